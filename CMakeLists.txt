@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.22)
+# PCL's CMake config needs the C language enabled.
+project(afford VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(AFFORD_BUILD_TESTS "Build the unit, integration and data tests" ON)
+option(AFFORD_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
+
+# Warnings on, for our code only (generated IDL code opts out in idl/CMakeLists.txt).
+add_compile_options(-Wall -Wextra)
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+# Only the PCL modules we use: keeps link lines and configure time small.
+find_package(PCL 1.12 REQUIRED COMPONENTS common io)
+find_package(Threads REQUIRED)
+
+# Where the tools find the QoS profiles and the real data by default.
+set(AFFORD_QOS_FILE "${PROJECT_SOURCE_DIR}/qos/afford_qos.xml")
+set(AFFORD_SOURCE_DIR "${PROJECT_SOURCE_DIR}")
+
+include(cmake/afford_component.cmake)
+
+add_subdirectory(idl)
+add_subdirectory(common)
+add_subdirectory(components)
+
+if(AFFORD_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(AFFORD_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,31 @@
+# Runs fastddsgen on one IDL file and keeps only that file's own outputs.
+#
+# fastddsgen 2.3 also regenerates every included IDL next to the requested one; keeping those
+# copies would define each included type twice in afford_idl. So each file is generated into a
+# scratch directory and only <Name>.{h,cxx} and <Name>PubSubTypes.{h,cxx} are copied to
+# OUT_DIR/<pkg>/msg/, mirroring the include paths the generated headers use
+# ("builtin_interfaces/msg/Time.h").
+#
+# Inputs: FASTDDSGEN, IDL_ROOT, IDL_FILE (relative to IDL_ROOT), OUT_DIR, SCRATCH_DIR.
+get_filename_component(name "${IDL_FILE}" NAME_WE)
+get_filename_component(rel_dir "${IDL_FILE}" DIRECTORY)
+set(scratch "${SCRATCH_DIR}/${rel_dir}/${name}")
+file(REMOVE_RECURSE "${scratch}")
+file(MAKE_DIRECTORY "${scratch}" "${OUT_DIR}/${rel_dir}")
+execute_process(
+  COMMAND "${FASTDDSGEN}" -typeros2 -cs -replace -I "${IDL_ROOT}" -d "${scratch}"
+          "${IDL_ROOT}/${IDL_FILE}"
+  RESULT_VARIABLE result
+  OUTPUT_VARIABLE output
+  ERROR_VARIABLE output)
+if(NOT result EQUAL 0)
+  message(FATAL_ERROR "fastddsgen failed on ${IDL_ROOT}/${IDL_FILE} (exit ${result}):\n${output}")
+endif()
+foreach(suffix ".h" ".cxx" "PubSubTypes.h" "PubSubTypes.cxx")
+  if(NOT EXISTS "${scratch}/${name}${suffix}")
+    message(FATAL_ERROR "fastddsgen did not produce ${name}${suffix} for ${IDL_FILE}:\n${output}")
+  endif()
+  # copy_if_different keeps timestamps, so unchanged IDL does not rebuild its dependents.
+  execute_process(COMMAND "${CMAKE_COMMAND}" -E copy_if_different
+                          "${scratch}/${name}${suffix}" "${OUT_DIR}/${rel_dir}/${name}${suffix}")
+endforeach()

@@ -1,0 +1,26 @@
+# afford_common: pure C++ (geometry, config, logging, PointCloud2 layout); no DDS.
+add_library(afford_common STATIC
+  src/error.cpp
+  src/geometry.cpp
+  src/config.cpp
+  src/log.cpp
+  src/cloud_message.cpp)
+target_include_directories(afford_common PUBLIC include)
+target_link_libraries(afford_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE yaml-cpp)
+
+# afford_common_pcl: PointCloud2 layout <-> PCL. Only code that handles points links it.
+add_library(afford_common_pcl STATIC src/point_cloud.cpp)
+target_link_libraries(afford_common_pcl PUBLIC afford_common ${PCL_COMMON_LIBRARIES})
+target_include_directories(afford_common_pcl SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
+target_compile_definitions(afford_common_pcl PUBLIC ${PCL_DEFINITIONS})
+
+# afford_dds: the node runtime (participant, typed readers/writers, heartbeat, shutdown) and
+# IDL <-> domain conversions. Only *_dds targets and tools link it.
+add_library(afford_dds STATIC
+  src/dds/participant.cpp
+  src/dds/node.cpp
+  src/dds/shutdown.cpp
+  src/dds/conversions.cpp
+  src/dds/cli.cpp)
+target_link_libraries(afford_dds PUBLIC afford_common afford_idl fastrtps Threads::Threads CLI11::CLI11)
+target_compile_definitions(afford_dds PRIVATE AFFORD_DEFAULT_QOS_FILE="${AFFORD_QOS_FILE}")

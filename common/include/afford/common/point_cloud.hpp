@@ -1,0 +1,55 @@
+// Decoding a CloudMessage (sensor_msgs/PointCloud2 layout) into a PCL cloud and back.
+// Includes PCL: only code that handles points includes this header.
+#pragma once
+
+#include <pcl/PCLPointCloud2.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <string>
+#include <vector>
+
+#include "afford/common/cloud_message.hpp"
+
+namespace afford::cloud {
+
+// A field that is neither x, y, z nor colour (e.g. mOSD's `label`), kept per point so it can be
+// passed through. values[i * count + k] is element k of point i, converted to double (exact for
+// every integer type up to 32 bits and for FLOAT32).
+struct ExtraChannel {
+  std::string name;
+  std::uint8_t datatype = 0;
+  std::uint32_t count = 1;
+  std::vector<double> values;
+};
+
+struct Cloud {
+  std::string frame_id;
+  std::int32_t stamp_sec = 0;
+  std::uint32_t stamp_nanosec = 0;
+  // Organized when points.height > 1. Invalid points have NaN coordinates.
+  pcl::PointCloud<pcl::PointXYZRGBA> points;
+  // Whether the message carried an rgb or rgba field (else colours are white).
+  bool has_color = false;
+  std::vector<ExtraChannel> extras;
+
+  const ExtraChannel* find_extra(const std::string& name) const;
+  // Number of points with finite x, y and z.
+  std::size_t finite_count() const;
+};
+
+// Validates (see validate()) and decodes `message` into `out`, reusing out's buffers.
+// Colour comes from a field named rgb or rgba, FLOAT32 (PCL's packed float) or UINT32.
+// Throws InvalidInput naming the field at fault.
+void decode(const CloudMessage& message, Cloud& out);
+Cloud decode(const CloudMessage& message);
+
+// Encodes `cloud` as x, y, z (FLOAT32), rgb (FLOAT32, packed as PCL and rviz2 expect) when
+// has_color, then every extra channel with its own datatype; little-endian, no padding rows.
+void encode(const Cloud& cloud, CloudMessage& out);
+CloudMessage encode(const Cloud& cloud);
+
+// The same layout, from PCL's own container (as PCL's PCD and PLY readers fill it).
+CloudMessage from_pcl(const pcl::PCLPointCloud2& pcl_cloud);
+
+}  // namespace afford::cloud

@@ -1,0 +1,28 @@
+// IDL <-> domain conversions for the ROS 2 interfaces every component shares. Each has a
+// round-trip test in tests/unit/foundation/test_conversions.cpp.
+#pragma once
+
+#include <chrono>
+
+#include "afford/common/cloud_message.hpp"
+#include "afford/common/geometry.hpp"
+#include "builtin_interfaces/msg/Time.h"
+#include "geometry_msgs/msg/Pose.h"
+#include "sensor_msgs/msg/PointCloud2.h"
+
+namespace afford::dds {
+
+void set_stamp(builtin_interfaces::msg::Time& stamp, std::chrono::system_clock::time_point time);
+std::chrono::system_clock::time_point to_time_point(const builtin_interfaces::msg::Time& stamp);
+
+void to_msg(const geometry::Pose3& pose, geometry_msgs::msg::Pose& out);
+// Throws InvalidInput for non-finite values or a quaternion far from unit norm (> 1e-3);
+// a nearly-unit quaternion is normalized.
+geometry::Pose3 from_msg(const geometry_msgs::msg::Pose& pose);
+
+// Moves the message's data buffer (no copy of the points); `message` is left without data.
+void to_cloud_message(sensor_msgs::msg::PointCloud2& message, cloud::CloudMessage& out);
+// Copies `in` into `out`, reusing out's buffers.
+void to_msg(const cloud::CloudMessage& in, sensor_msgs::msg::PointCloud2& out);
+
+}  // namespace afford::dds

@@ -1,0 +1,223 @@
+// The DDS node runtime: a participant made from a named profile of qos/afford_qos.xml, and
+// typed writers and readers that apply ROS 2's topic naming (/afford/x -> rt/afford/x) and a
+// named QoS profile (sensor_stream, state, command, status).
+#pragma once
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <atomic>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+namespace afford::dds {
+
+// "/afford/x" -> "rt/afford/x" (ROS 2's mapping; rmw_fastrtps does the same).
+// Throws InvalidInput for names that are not absolute ROS topic names.
+std::string ros_to_dds_topic(const std::string& ros_topic);
+
+struct ParticipantOptions {
+  // Participant profile in the QoS file: shm_udp (default), loopback, cross_host,
+  // discovery_client.
+  std::string transport = "shm_udp";
+  // DDS domain; -1 reads ROS_DOMAIN_ID, else 0 (as ROS 2 does).
+  int domain_id = -1;
+  // QoS XML; empty reads AFFORD_QOS_FILE, then FASTRTPS_DEFAULT_PROFILES_FILE, then the
+  // qos/afford_qos.xml of the source tree this was built from.
+  std::string qos_file;
+  // Participant name as shown by discovery tools.
+  std::string name = "afford";
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("transport", transport, "participant profile: shm_udp, loopback, cross_host, discovery_client");
+    v("domain_id", domain_id, "DDS domain; -1 = ROS_DOMAIN_ID or 0");
+    v("qos_file", qos_file, "Fast DDS XML profiles; empty = AFFORD_QOS_FILE or the built-in one");
+  }
+};
+
+// The QoS file actually used for `options` (see ParticipantOptions::qos_file).
+std::string resolve_qos_file(const std::string& configured);
+// Loads a QoS XML file into Fast DDS once per process and path. Throws InvalidInput on failure.
+void load_qos_file(const std::string& path);
+// The domain id `configured` resolves to (see ParticipantOptions::domain_id).
+int resolve_domain_id(int configured);
+
+class Participant {
+ public:
+  explicit Participant(const ParticipantOptions& options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  eprosima::fastdds::dds::DomainParticipant& get() { return *participant_; }
+  eprosima::fastdds::dds::Publisher& publisher() { return *publisher_; }
+  eprosima::fastdds::dds::Subscriber& subscriber() { return *subscriber_; }
+  int domain_id() const { return domain_id_; }
+  const std::string& qos_file() const { return qos_file_; }
+
+  // The topic `dds_topic` of type `type`, created (and the type registered) on first use.
+  eprosima::fastdds::dds::Topic& topic(const std::string& dds_topic,
+                                       eprosima::fastdds::dds::TypeSupport type);
+
+ private:
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
+  std::mutex mutex_;
+  int domain_id_ = 0;
+  std::string qos_file_;
+};
+
+// Writer QoS of a named profile; throws InvalidInput when the profile does not exist.
+eprosima::fastdds::dds::DataWriterQos writer_qos(Participant& participant, const std::string& profile);
+eprosima::fastdds::dds::DataReaderQos reader_qos(Participant& participant, const std::string& profile);
+
+// Communication status counters of one endpoint, for ComponentStatus.
+struct EndpointCounters {
+  std::atomic<std::uint64_t> samples{0};
+  std::atomic<std::uint64_t> callback_errors{0};
+  std::atomic<std::uint64_t> deadlines_missed{0};
+  std::atomic<std::uint64_t> liveliness_lost{0};
+  std::atomic<std::uint64_t> samples_lost{0};
+};
+
+// A typed data writer. PubSubType is the fastddsgen type support, e.g.
+// sensor_msgs::msg::PointCloud2PubSubType.
+template <class PubSubType>
+class Writer {
+ public:
+  using Message = typename PubSubType::type;
+
+  Writer(Participant& participant, const std::string& ros_topic, const std::string& qos_profile)
+      : participant_(participant), ros_topic_(ros_topic) {
+    auto& topic = participant.topic(ros_to_dds_topic(ros_topic),
+                                    eprosima::fastdds::dds::TypeSupport(new PubSubType()));
+    writer_ = participant.publisher().create_datawriter(&topic, writer_qos(participant, qos_profile));
+    if (writer_ == nullptr) {
+      throw std::runtime_error("cannot create a writer on " + ros_topic + " with QoS profile '" +
+                               qos_profile + "'");
+    }
+  }
+  ~Writer() { participant_.publisher().delete_datawriter(writer_); }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  // False when Fast DDS refused the sample (e.g. history full on a reliable topic).
+  bool write(Message& message) {
+    const bool ok = writer_->write(&message);
+    if (ok) counters_.samples++;
+    return ok;
+  }
+  std::size_t matched_readers() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus status;
+    writer_->get_publication_matched_status(status);
+    return static_cast<std::size_t>(status.current_count);
+  }
+  const std::string& ros_topic() const { return ros_topic_; }
+  EndpointCounters& counters() { return counters_; }
+  eprosima::fastdds::dds::DataWriter& get() { return *writer_; }
+
+ private:
+  Participant& participant_;
+  std::string ros_topic_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  EndpointCounters counters_;
+};
+
+// Called with a description whenever a reader's callback throws; the reader keeps going.
+using ErrorHandler = std::function<void(const std::string& topic, const std::string& what)>;
+
+// A typed data reader calling `callback` for every valid sample, from Fast DDS's listener
+// thread. The sample object is reused between calls (no allocation per sample once its
+// buffers have grown); the callback may move data out of it. Exceptions thrown by the
+// callback are caught, counted and passed to `on_error`.
+template <class PubSubType>
+class Reader : private eprosima::fastdds::dds::DataReaderListener {
+ public:
+  using Message = typename PubSubType::type;
+  using Callback = std::function<void(Message&, const eprosima::fastdds::dds::SampleInfo&)>;
+
+  Reader(Participant& participant, const std::string& ros_topic, const std::string& qos_profile,
+         Callback callback, ErrorHandler on_error = {})
+      : participant_(participant),
+        ros_topic_(ros_topic),
+        callback_(std::move(callback)),
+        on_error_(std::move(on_error)) {
+    auto& topic = participant.topic(ros_to_dds_topic(ros_topic),
+                                    eprosima::fastdds::dds::TypeSupport(new PubSubType()));
+    reader_ = participant.subscriber().create_datareader(
+        &topic, reader_qos(participant, qos_profile), this, eprosima::fastdds::dds::StatusMask::all());
+    if (reader_ == nullptr) {
+      throw std::runtime_error("cannot create a reader on " + ros_topic + " with QoS profile '" +
+                               qos_profile + "'");
+    }
+  }
+  ~Reader() override {
+    reader_->set_listener(nullptr);
+    participant_.subscriber().delete_datareader(reader_);
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  std::size_t matched_writers() const {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus status;
+    reader_->get_subscription_matched_status(status);
+    return static_cast<std::size_t>(status.current_count);
+  }
+  const std::string& ros_topic() const { return ros_topic_; }
+  EndpointCounters& counters() { return counters_; }
+  eprosima::fastdds::dds::DataReader& get() { return *reader_; }
+
+ private:
+  void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      counters_.samples++;
+      try {
+        callback_(sample_, info);
+      } catch (const std::exception& e) {
+        counters_.callback_errors++;
+        if (on_error_) on_error_(ros_topic_, e.what());
+      } catch (...) {
+        counters_.callback_errors++;
+        if (on_error_) on_error_(ros_topic_, "unknown exception");
+      }
+    }
+  }
+  void on_requested_deadline_missed(
+      eprosima::fastdds::dds::DataReader*,
+      const eprosima::fastdds::dds::RequestedDeadlineMissedStatus& status) override {
+    counters_.deadlines_missed = static_cast<std::uint64_t>(status.total_count);
+  }
+  void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                             const eprosima::fastdds::dds::LivelinessChangedStatus& status) override {
+    if (status.not_alive_count_change > 0) counters_.liveliness_lost += status.not_alive_count_change;
+  }
+  void on_sample_lost(eprosima::fastdds::dds::DataReader*,
+                      const eprosima::fastdds::dds::SampleLostStatus& status) override {
+    counters_.samples_lost = static_cast<std::uint64_t>(status.total_count);
+  }
+
+  Participant& participant_;
+  std::string ros_topic_;
+  Callback callback_;
+  ErrorHandler on_error_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  Message sample_;
+  EndpointCounters counters_;
+};
+
+}  // namespace afford::dds

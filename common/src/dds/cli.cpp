@@ -1,0 +1,74 @@
+#include "afford/dds/cli.hpp"
+
+#include "afford/common/error.hpp"
+#include "afford/common/log.hpp"
+#include "afford/dds/shutdown.hpp"
+
+namespace afford::dds {
+
+void add_common_options(CLI::App& app, CommonOptions& options) {
+  app.add_option("--transport", options.node.participant.transport,
+                 "DDS participant profile: shm_udp, loopback, cross_host, discovery_client")
+      ->capture_default_str();
+  app.add_option("--domain", options.node.participant.domain_id,
+                 "DDS domain id (-1: ROS_DOMAIN_ID, else 0)")
+      ->capture_default_str();
+  app.add_option("--qos-file", options.node.participant.qos_file,
+                 "Fast DDS XML profiles (default: AFFORD_QOS_FILE, FASTRTPS_DEFAULT_PROFILES_FILE, "
+                 "or the built-in qos/afford_qos.xml)");
+  app.add_option("--status-period", options.node.status_period,
+                 "ComponentStatus heartbeat period on /afford/status [s] (0: off)")
+      ->capture_default_str();
+  app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error, off")
+      ->capture_default_str();
+}
+
+void add_config_option(CLI::App& app, std::string& config_file) {
+  app.add_option("-c,--config", config_file,
+                 "YAML parameter file (see --print-config); command-line options override it");
+}
+
+namespace {
+// The value of -c/--config in argv, or "" (CLI11 parses it again later, harmlessly).
+std::string find_config_argument(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if ((arg == "-c" || arg == "--config") && i + 1 < argc) return argv[i + 1];
+    if (arg.rfind("--config=", 0) == 0) return arg.substr(9);
+  }
+  return "";
+}
+}  // namespace
+
+int run_main(CLI::App& app, CommonOptions& options, const std::string& component, int argc, char** argv,
+             const std::function<int()>& body,
+             const std::function<void(const std::string&)>& load_config) {
+  auto log = afford::log::get(component);
+  const std::string config_file = find_config_argument(argc, argv);
+  if (!config_file.empty() && load_config) {
+    try {
+      load_config(config_file);
+    } catch (const std::exception& e) {
+      log->error("{}", e.what());
+      return 2;
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    afford::log::set_level(options.log_level);
+    install_shutdown_handlers();
+    return body();
+  } catch (const InvalidInput& e) {
+    log->error("{}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    log->error("fatal: {}", e.what());
+    return 1;
+  }
+}
+
+}  // namespace afford::dds

@@ -1,0 +1,170 @@
+#include "afford/dds/participant.hpp"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <cstdlib>
+#include <set>
+#include <sstream>
+
+#include "afford/common/error.hpp"
+#include "afford/common/log.hpp"
+
+#ifndef AFFORD_DEFAULT_QOS_FILE
+#error "AFFORD_DEFAULT_QOS_FILE must be defined by the build"
+#endif
+
+namespace afford::dds {
+
+using namespace eprosima::fastdds::dds;
+
+std::string ros_to_dds_topic(const std::string& ros_topic) {
+  if (ros_topic.size() < 2 || ros_topic[0] != '/' || ros_topic.back() == '/' ||
+      ros_topic.find("//") != std::string::npos) {
+    throw InvalidInput("topic '" + ros_topic + "' is not an absolute ROS 2 topic name (e.g. /afford/x)");
+  }
+  for (char c : ros_topic) {
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                    c == '_' || c == '/';
+    if (!ok) throw InvalidInput("topic '" + ros_topic + "' contains '" + std::string(1, c) + "'");
+  }
+  return "rt" + ros_topic;
+}
+
+std::string resolve_qos_file(const std::string& configured) {
+  if (!configured.empty()) return configured;
+  for (const char* name : {"AFFORD_QOS_FILE", "FASTRTPS_DEFAULT_PROFILES_FILE"}) {
+    const char* env = std::getenv(name);
+    if (env != nullptr && env[0] != '\0') return env;
+  }
+  return AFFORD_DEFAULT_QOS_FILE;
+}
+
+void load_qos_file(const std::string& path) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (loaded.count(path) != 0) return;
+  if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
+      ReturnCode_t::RETCODE_OK) {
+    throw InvalidInput(path + ": cannot load Fast DDS XML profiles (missing file or invalid XML; "
+                              "Fast DDS logged the details above)");
+  }
+  loaded.insert(path);
+}
+
+int resolve_domain_id(int configured) {
+  if (configured >= 0) {
+    if (configured > 232) {
+      throw InvalidInput("domain_id " + std::to_string(configured) + " is out of range 0..232");
+    }
+    return configured;
+  }
+  const char* env = std::getenv("ROS_DOMAIN_ID");
+  if (env == nullptr || env[0] == '\0') return 0;
+  char* end = nullptr;
+  const long value = std::strtol(env, &end, 10);
+  if (*end != '\0' || value < 0 || value > 232) {
+    throw InvalidInput(std::string("ROS_DOMAIN_ID='") + env + "' is not a domain id in 0..232");
+  }
+  return static_cast<int>(value);
+}
+
+namespace {
+
+// AFFORD_PEERS="10.0.0.2,10.0.0.3:7412" adds unicast initial peers (cross-host profile), so the
+// same XML serves any set of hosts.
+void add_initial_peers_from_environment(DomainParticipantQos& qos) {
+  const char* env = std::getenv("AFFORD_PEERS");
+  if (env == nullptr || env[0] == '\0') return;
+  std::stringstream list(env);
+  std::string item;
+  while (std::getline(list, item, ',')) {
+    if (item.empty()) continue;
+    eprosima::fastrtps::rtps::Locator_t locator;
+    std::string address = item;
+    const auto colon = item.find(':');
+    if (colon != std::string::npos) {
+      address = item.substr(0, colon);
+      locator.port = static_cast<std::uint32_t>(std::stoul(item.substr(colon + 1)));
+    }
+    if (!eprosima::fastrtps::rtps::IPLocator::setIPv4(locator, address)) {
+      throw InvalidInput("AFFORD_PEERS: '" + item + "' is not an IPv4 address[:port]");
+    }
+    qos.wire_protocol().builtin.initialPeersList.push_back(locator);
+  }
+}
+
+}  // namespace
+
+Participant::Participant(const ParticipantOptions& options) {
+  qos_file_ = resolve_qos_file(options.qos_file);
+  load_qos_file(qos_file_);
+  domain_id_ = resolve_domain_id(options.domain_id);
+
+  auto* factory = DomainParticipantFactory::get_instance();
+  DomainParticipantQos qos = factory->get_default_participant_qos();
+  if (factory->get_participant_qos_from_profile(options.transport, qos) != ReturnCode_t::RETCODE_OK) {
+    throw InvalidInput(qos_file_ + ": no participant profile named '" + options.transport +
+                       "' (expected shm_udp, loopback, cross_host or discovery_client)");
+  }
+  qos.name(options.name);
+  add_initial_peers_from_environment(qos);
+  participant_ = factory->create_participant(static_cast<DomainId_t>(domain_id_), qos);
+  if (participant_ == nullptr) {
+    throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain_id_) +
+                             " with profile '" + options.transport + "'");
+  }
+  publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    factory->delete_participant(participant_);
+    throw std::runtime_error("cannot create a DDS publisher or subscriber");
+  }
+}
+
+Participant::~Participant() {
+  // Writers and readers are owned by Writer/Reader objects, which must be gone by now.
+  participant_->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+Topic& Participant::topic(const std::string& dds_topic, TypeSupport type) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = topics_.find(dds_topic);
+  if (it != topics_.end()) {
+    if (it->second->get_type_name() != type.get_type_name()) {
+      throw InvalidInput("topic " + dds_topic + " already has type " + it->second->get_type_name() +
+                         ", not " + type.get_type_name());
+    }
+    return *it->second;
+  }
+  const std::string type_name = type.get_type_name();
+  if (participant_->find_type(type_name).empty() &&
+      type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("cannot register type " + type_name);
+  }
+  Topic* topic = participant_->create_topic(dds_topic, type_name, TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw std::runtime_error("cannot create topic " + dds_topic);
+  topics_.emplace(dds_topic, topic);
+  return *topic;
+}
+
+DataWriterQos writer_qos(Participant& participant, const std::string& profile) {
+  DataWriterQos qos = participant.publisher().get_default_datawriter_qos();
+  if (participant.publisher().get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw InvalidInput(participant.qos_file() + ": no data_writer profile named '" + profile + "'");
+  }
+  return qos;
+}
+
+DataReaderQos reader_qos(Participant& participant, const std::string& profile) {
+  DataReaderQos qos = participant.subscriber().get_default_datareader_qos();
+  if (participant.subscriber().get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw InvalidInput(participant.qos_file() + ": no data_reader profile named '" + profile + "'");
+  }
+  return qos;
+}
+
+}  // namespace afford::dds

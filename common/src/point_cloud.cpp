@@ -1,0 +1,223 @@
+#include "afford/common/point_cloud.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "afford/common/error.hpp"
+
+namespace afford::cloud {
+namespace {
+
+double read_scalar(const std::uint8_t* p, std::uint8_t datatype) {
+  switch (static_cast<Datatype>(datatype)) {
+    case Datatype::Int8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
+    case Datatype::Uint8: return *p;
+    case Datatype::Int16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
+    case Datatype::Uint16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
+    case Datatype::Int32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
+    case Datatype::Uint32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
+    case Datatype::Float32: { float v; std::memcpy(&v, p, 4); return v; }
+    case Datatype::Float64: { double v; std::memcpy(&v, p, 8); return v; }
+  }
+  AFFORD_DEMAND(false && "datatype checked by validate()");
+  return 0.0;
+}
+
+void write_scalar(std::uint8_t* p, std::uint8_t datatype, double value) {
+  switch (static_cast<Datatype>(datatype)) {
+    case Datatype::Int8: { auto v = static_cast<std::int8_t>(value); std::memcpy(p, &v, 1); return; }
+    case Datatype::Uint8: { auto v = static_cast<std::uint8_t>(value); std::memcpy(p, &v, 1); return; }
+    case Datatype::Int16: { auto v = static_cast<std::int16_t>(value); std::memcpy(p, &v, 2); return; }
+    case Datatype::Uint16: { auto v = static_cast<std::uint16_t>(value); std::memcpy(p, &v, 2); return; }
+    case Datatype::Int32: { auto v = static_cast<std::int32_t>(value); std::memcpy(p, &v, 4); return; }
+    case Datatype::Uint32: { auto v = static_cast<std::uint32_t>(value); std::memcpy(p, &v, 4); return; }
+    case Datatype::Float32: { auto v = static_cast<float>(value); std::memcpy(p, &v, 4); return; }
+    case Datatype::Float64: { std::memcpy(p, &value, 8); return; }
+  }
+  AFFORD_DEMAND(false && "datatype checked by the caller");
+}
+
+bool is_color_field(const std::string& name) { return name == "rgb" || name == "rgba"; }
+
+}  // namespace
+
+const ExtraChannel* Cloud::find_extra(const std::string& name) const {
+  for (const auto& extra : extras) {
+    if (extra.name == name) return &extra;
+  }
+  return nullptr;
+}
+
+std::size_t Cloud::finite_count() const {
+  std::size_t n = 0;
+  for (const auto& p : points.points) {
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) ++n;
+  }
+  return n;
+}
+
+void decode(const CloudMessage& m, Cloud& out) {
+  validate(m);
+  const FieldDescription* fx = m.find_field("x");
+  const FieldDescription* fy = m.find_field("y");
+  const FieldDescription* fz = m.find_field("z");
+  const FieldDescription* fc = m.find_field("rgba");
+  if (fc == nullptr) fc = m.find_field("rgb");
+  if (fc != nullptr && fc->datatype != std::uint8_t(Datatype::Float32) &&
+      fc->datatype != std::uint8_t(Datatype::Uint32)) {
+    throw InvalidInput("PointCloud2: colour field '" + fc->name + "' has datatype " +
+                       datatype_name(fc->datatype) + "; expected FLOAT32 or UINT32");
+  }
+
+  const std::size_t n = m.point_count();
+  out.frame_id = m.frame_id;
+  out.stamp_sec = m.stamp_sec;
+  out.stamp_nanosec = m.stamp_nanosec;
+  out.has_color = fc != nullptr;
+  out.points.resize(n);  // keeps capacity when n shrinks or stays
+  out.points.width = m.width;
+  out.points.height = m.height;
+  out.points.is_dense = m.is_dense;
+
+  // Extra channels, in field order, reusing the vectors of a previous decode.
+  std::vector<const FieldDescription*> extra_fields;
+  for (const auto& field : m.fields) {
+    if (field.name == "x" || field.name == "y" || field.name == "z" || &field == fc) continue;
+    if (is_color_field(field.name)) continue;  // the other of rgb/rgba: one colour is enough
+    extra_fields.push_back(&field);
+  }
+  out.extras.resize(extra_fields.size());
+  for (std::size_t e = 0; e < extra_fields.size(); ++e) {
+    out.extras[e].name = extra_fields[e]->name;
+    out.extras[e].datatype = extra_fields[e]->datatype;
+    out.extras[e].count = extra_fields[e]->count;
+    out.extras[e].values.resize(n * extra_fields[e]->count);
+  }
+
+  bool dense = true;
+  for (std::uint32_t row = 0; row < m.height; ++row) {
+    const std::uint8_t* row_data = m.data.data() + std::size_t(row) * m.row_step;
+    for (std::uint32_t col = 0; col < m.width; ++col) {
+      const std::size_t i = std::size_t(row) * m.width + col;
+      const std::uint8_t* p = row_data + std::size_t(col) * m.point_step;
+      auto& point = out.points.points[i];
+      point.x = static_cast<float>(read_scalar(p + fx->offset, fx->datatype));
+      point.y = static_cast<float>(read_scalar(p + fy->offset, fy->datatype));
+      point.z = static_cast<float>(read_scalar(p + fz->offset, fz->datatype));
+      if (!(std::isfinite(point.x) && std::isfinite(point.y) && std::isfinite(point.z))) {
+        dense = false;
+      }
+      if (fc != nullptr) {
+        std::uint32_t rgba;
+        std::memcpy(&rgba, p + fc->offset, 4);  // FLOAT32 and UINT32 carry the same packed bits
+        point.rgba = rgba;
+        if (fc->name == "rgb") point.a = 255;  // rgb leaves alpha undefined
+      } else {
+        point.rgba = 0xFFFFFFFFu;
+      }
+      for (std::size_t e = 0; e < extra_fields.size(); ++e) {
+        const FieldDescription& f = *extra_fields[e];
+        const std::size_t size = datatype_size(f.datatype);
+        for (std::uint32_t k = 0; k < f.count; ++k) {
+          out.extras[e].values[i * f.count + k] = read_scalar(p + f.offset + k * size, f.datatype);
+        }
+      }
+    }
+  }
+  // Trust what we saw over the header's claim (the Kinect v2 stairs files claim dense wrongly).
+  out.points.is_dense = dense;
+}
+
+Cloud decode(const CloudMessage& message) {
+  Cloud cloud;
+  decode(message, cloud);
+  return cloud;
+}
+
+void encode(const Cloud& cloud, CloudMessage& out) {
+  const std::size_t n = cloud.points.size();
+  out.frame_id = cloud.frame_id;
+  out.stamp_sec = cloud.stamp_sec;
+  out.stamp_nanosec = cloud.stamp_nanosec;
+  out.height = cloud.points.height;
+  out.width = cloud.points.width;
+  if (std::size_t(out.height) * out.width != n) {
+    // An unorganized cloud whose width was not kept in step with its size.
+    out.height = 1;
+    out.width = static_cast<std::uint32_t>(n);
+  }
+  out.is_bigendian = false;
+  out.fields.clear();
+  std::uint32_t offset = 0;
+  auto add_field = [&](const std::string& name, Datatype type, std::uint32_t count) {
+    const std::uint32_t size = static_cast<std::uint32_t>(datatype_size(std::uint8_t(type)));
+    offset = (offset + size - 1) / size * size;  // natural alignment
+    out.fields.push_back({name, offset, std::uint8_t(type), count});
+    offset += size * count;
+  };
+  add_field("x", Datatype::Float32, 1);
+  add_field("y", Datatype::Float32, 1);
+  add_field("z", Datatype::Float32, 1);
+  if (cloud.has_color) add_field("rgb", Datatype::Float32, 1);
+  for (const auto& extra : cloud.extras) {
+    if (datatype_size(extra.datatype) == 0 || extra.values.size() != n * extra.count) {
+      throw InvalidInput("encode: extra channel '" + extra.name + "' has datatype " +
+                         std::to_string(extra.datatype) + " and " +
+                         std::to_string(extra.values.size()) + " values for " +
+                         std::to_string(n) + " points x count " + std::to_string(extra.count));
+    }
+    add_field(extra.name, static_cast<Datatype>(extra.datatype), extra.count);
+  }
+  out.point_step = (offset + 3) / 4 * 4;
+  out.row_step = out.point_step * out.width;
+  out.data.resize(std::size_t(out.row_step) * out.height);
+  out.is_dense = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& point = cloud.points.points[i];
+    std::uint8_t* p = out.data.data() + i * out.point_step;
+    std::memcpy(p + 0, &point.x, 4);
+    std::memcpy(p + 4, &point.y, 4);
+    std::memcpy(p + 8, &point.z, 4);
+    if (!(std::isfinite(point.x) && std::isfinite(point.y) && std::isfinite(point.z))) {
+      out.is_dense = false;
+    }
+    std::size_t field_index = 3;
+    if (cloud.has_color) {
+      const std::uint32_t rgba = point.rgba;
+      std::memcpy(p + out.fields[field_index].offset, &rgba, 4);
+      ++field_index;
+    }
+    for (const auto& extra : cloud.extras) {
+      const FieldDescription& f = out.fields[field_index++];
+      const std::size_t size = datatype_size(f.datatype);
+      for (std::uint32_t k = 0; k < f.count; ++k) {
+        write_scalar(p + f.offset + k * size, f.datatype, extra.values[i * f.count + k]);
+      }
+    }
+  }
+}
+
+CloudMessage encode(const Cloud& cloud) {
+  CloudMessage message;
+  encode(cloud, message);
+  return message;
+}
+
+CloudMessage from_pcl(const pcl::PCLPointCloud2& in) {
+  CloudMessage m;
+  m.stamp_sec = static_cast<std::int32_t>(in.header.stamp / 1000000);  // PCL stamps are in µs
+  m.stamp_nanosec = static_cast<std::uint32_t>(in.header.stamp % 1000000) * 1000;
+  m.frame_id = in.header.frame_id;
+  m.height = in.height;
+  m.width = in.width;
+  for (const auto& f : in.fields) m.fields.push_back({f.name, f.offset, f.datatype, f.count});
+  m.is_bigendian = in.is_bigendian != 0;
+  m.point_step = in.point_step;
+  m.row_step = in.row_step;
+  m.data = in.data;
+  m.is_dense = in.is_dense != 0;
+  return m;
+}
+
+}  // namespace afford::cloud

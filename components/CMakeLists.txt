@@ -1,0 +1,4 @@
+# One directory per component: afford_<name>_core (algorithm, no DDS), afford_<name>_dds (the
+# node) and the afford_<name> executable.
+add_subdirectory(scene_source)
+add_subdirectory(monitor)

@@ -1,0 +1,38 @@
+// What scene_source publishes for one frame: the cloud (camera optical frame) and, when known,
+// the accelerometer reading (gravity as the IMU measures it: +9.81 m/s^2 pointing up).
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+
+#include "afford/common/cloud_message.hpp"
+
+namespace afford::scene_source {
+
+struct Frame {
+  // The cloud in sensor_msgs/PointCloud2 layout; extra fields (e.g. `label`) pass through.
+  cloud::CloudMessage cloud;
+  // Specific force in the camera frame [m/s^2] (at rest: -gravity, i.e. pointing up).
+  std::optional<Eigen::Vector3d> linear_acceleration_C;
+  // Where it came from, for logs: a file path or "synthetic:<scene>".
+  std::string origin;
+};
+
+// Pinhole intrinsics of an organized depth image [px].
+struct Intrinsics {
+  double fx = 525.0;
+  double fy = 525.0;
+  double cx = 319.5;
+  double cy = 239.5;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("fx", fx, "focal length x [px]");
+    v("fy", fy, "focal length y [px]");
+    v("cx", cx, "principal point x [px]");
+    v("cy", cy, "principal point y [px]");
+  }
+};
+
+}  // namespace afford::scene_source

@@ -1,0 +1,43 @@
+// The scene_source DDS node. Ports (README.md lists them):
+//   out /afford/camera/points  sensor_msgs/msg/PointCloud2   sensor_stream
+//   out /afford/camera/imu     sensor_msgs/msg/Imu           sensor_stream (when gravity is known)
+//   out /afford/camera/pose    geometry_msgs/msg/PoseStamped state (X_WC, synthetic scenes)
+//   out /afford/status         afford_msgs/msg/ComponentStatus status (from dds::Node)
+#pragma once
+
+#include <memory>
+
+#include "afford/dds/node.hpp"
+#include "afford/scene_source/source.hpp"
+
+namespace afford::scene_source {
+
+struct Port {
+  const char* topic;
+  const char* type;
+  const char* qos_profile;
+};
+inline constexpr Port kPointsPort{"/afford/camera/points", "sensor_msgs/msg/PointCloud2", "sensor_stream"};
+inline constexpr Port kImuPort{"/afford/camera/imu", "sensor_msgs/msg/Imu", "sensor_stream"};
+inline constexpr Port kPosePort{"/afford/camera/pose", "geometry_msgs/msg/PoseStamped", "state"};
+
+class SceneSourceNode {
+ public:
+  SceneSourceNode(const SceneSourceParams& params, const dds::NodeOptions& options);
+  ~SceneSourceNode();
+
+  // Publishes frames at params.rate_hz until shutdown is requested or the inputs run out.
+  // A bad file is reported (log, ComponentStatus) and skipped. Returns frames published.
+  std::uint64_t run();
+
+  dds::Node& node() { return *node_; }
+
+ private:
+  struct Writers;
+  SceneSourceParams params_;
+  std::unique_ptr<dds::Node> node_;
+  std::unique_ptr<FrameSource> source_;
+  std::unique_ptr<Writers> writers_;
+};
+
+}  // namespace afford::scene_source

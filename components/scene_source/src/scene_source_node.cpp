@@ -1,0 +1,109 @@
+#include "afford/scene_source/scene_source_node.hpp"
+
+#include <thread>
+
+#include "afford/dds/conversions.hpp"
+#include "afford/dds/shutdown.hpp"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "sensor_msgs/msg/ImuPubSubTypes.h"
+#include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+
+namespace afford::scene_source {
+
+struct SceneSourceNode::Writers {
+  dds::Writer<sensor_msgs::msg::PointCloud2PubSubType> points;
+  dds::Writer<sensor_msgs::msg::ImuPubSubType> imu;
+  dds::Writer<geometry_msgs::msg::PoseStampedPubSubType> pose;
+  // Reused every frame: their buffers grow once and stay (DESIGN.md style rule 10).
+  sensor_msgs::msg::PointCloud2 points_message;
+  sensor_msgs::msg::Imu imu_message;
+
+  explicit Writers(dds::Participant& p)
+      : points(p, kPointsPort.topic, kPointsPort.qos_profile),
+        imu(p, kImuPort.topic, kImuPort.qos_profile),
+        pose(p, kPosePort.topic, kPosePort.qos_profile) {}
+};
+
+SceneSourceNode::SceneSourceNode(const SceneSourceParams& params, const dds::NodeOptions& options)
+    : params_(params) {
+  node_ = std::make_unique<dds::Node>("scene_source", options);
+  source_ = std::make_unique<FrameSource>(params);
+  writers_ = std::make_unique<Writers>(node_->participant());
+  if (source_->synthetic()) {
+    node_->log().info("synthetic scene '{}', {}x{}, camera at ({:.2f}, {:.2f}, {:.2f}), seed {}", params.scene,
+                      params.sensor.width, params.sensor.height, source_->X_WC().translation().x(),
+                      source_->X_WC().translation().y(), source_->X_WC().translation().z(), params.seed);
+    if (!params.ground_truth_file.empty()) {
+      node_->log().info("ground truth written to {}", params.ground_truth_file);
+    }
+    geometry_msgs::msg::PoseStamped pose;
+    dds::set_stamp(pose.header().stamp(), std::chrono::system_clock::now());
+    pose.header().frame_id("world");
+    dds::to_msg(source_->X_WC(), pose.pose());
+    writers_->pose.write(pose);
+  } else {
+    node_->log().info("{} input file(s), {}", source_->items().size(), params.loop ? "looping" : "once");
+  }
+}
+
+SceneSourceNode::~SceneSourceNode() {
+  writers_.reset();
+  source_.reset();
+  node_.reset();
+}
+
+std::uint64_t SceneSourceNode::run() {
+  node_->set_state(dds::NodeState::Running);
+  const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(1.0 / params_.rate_hz));
+  auto next = std::chrono::steady_clock::now();
+  std::uint64_t published = 0;
+  for (std::uint64_t index = 0; source_->has_frame(index) && !dds::shutdown_requested(); ++index) {
+    Frame frame;
+    try {
+      frame = source_->frame(index);
+    } catch (const std::exception& e) {
+      node_->count("bad_inputs");
+      node_->report_error(e.what());
+      if (!source_->synthetic() && node_->counter("bad_inputs") >= source_->items().size() &&
+          published == 0) {
+        node_->log().error("none of the inputs could be read; stopping");
+        break;
+      }
+      continue;
+    }
+    const auto stamp = std::chrono::system_clock::now();
+    auto& m = writers_->points_message;
+    dds::to_msg(frame.cloud, m);
+    dds::set_stamp(m.header().stamp(), stamp);
+    if (writers_->points.write(m)) {
+      ++published;
+      node_->count("frames_published");
+    } else {
+      node_->count("write_failures");
+    }
+    if (frame.linear_acceleration_C) {
+      auto& imu = writers_->imu_message;
+      imu.header() = m.header();
+      imu.orientation_covariance()[0] = -1.0;  // orientation not provided
+      imu.angular_velocity_covariance()[0] = -1.0;
+      imu.linear_acceleration().x(frame.linear_acceleration_C->x());
+      imu.linear_acceleration().y(frame.linear_acceleration_C->y());
+      imu.linear_acceleration().z(frame.linear_acceleration_C->z());
+      writers_->imu.write(imu);
+    }
+    node_->log().debug("frame {} from {}: {}x{} points", index, frame.origin, frame.cloud.width,
+                       frame.cloud.height);
+    next += period;
+    const auto now = std::chrono::steady_clock::now();
+    if (next > now) {
+      dds::wait_for_shutdown(next - now);
+    } else {
+      next = now;  // running late (e.g. a slow file): don't try to catch up in a burst
+    }
+  }
+  node_->log().info("published {} frame(s)", published);
+  return published;
+}
+
+}  // namespace afford::scene_source

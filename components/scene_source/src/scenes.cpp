@@ -1,0 +1,194 @@
+// The built-in synthetic scenes. Sizes are those of ordinary furniture and of the objects in
+// the papers' experiments (handrail and rung radii 1.6-2.5 cm, valve wheel radius 18 cm).
+#include <cmath>
+
+#include "afford/common/error.hpp"
+#include "afford/scene_source/synthetic.hpp"
+
+namespace afford::scene_source {
+namespace {
+
+using Eigen::Vector3d;
+using geometry::Pose3;
+
+Pose3 at(const Vector3d& p) { return Pose3(Eigen::Quaterniond::Identity(), p); }
+Pose3 rotated_z(double angle, const Vector3d& p) {
+  return Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(angle, Vector3d::UnitZ())), p);
+}
+// A frame at `centre` whose z axis is `axis`.
+Pose3 along(const Vector3d& axis, const Vector3d& centre) {
+  return Pose3(geometry::rotation_from_z_and_x_hint(axis, Vector3d::UnitX() + 0.3 * Vector3d::UnitY()),
+               centre);
+}
+
+Shape box(std::uint32_t object, const Pose3& X_WS, const Vector3d& half, std::uint32_t color) {
+  return {Shape::Kind::Box, X_WS, half, object, color};
+}
+Shape cylinder(std::uint32_t object, const Pose3& X_WS, double radius, double half_length,
+               std::uint32_t color) {
+  return {Shape::Kind::Cylinder, X_WS, Vector3d(radius, radius, half_length), object, color};
+}
+// A cylinder between two points.
+Shape rod(std::uint32_t object, const Vector3d& a, const Vector3d& b, double radius, std::uint32_t color) {
+  return cylinder(object, along(b - a, 0.5 * (a + b)), radius, 0.5 * (b - a).norm(), color);
+}
+Shape sphere(std::uint32_t object, const Vector3d& centre, double radius, std::uint32_t color) {
+  return {Shape::Kind::Sphere, at(centre), Vector3d(radius, 0, 0), object, color};
+}
+
+void add_floor(Scene& s, std::uint32_t id) {
+  s.objects.push_back({id, "floor", {"Sp"}, {}});
+  s.shapes.push_back(box(id, at({1.0, 0.0, -0.01}), {6.0, 6.0, 0.01}, 0x808078));
+}
+
+Scene table() {
+  Scene s;
+  s.name = "table";
+  add_floor(s, 1);
+  s.objects.push_back({2, "table_top", {"Sp", "Bi-Sp", "Ps"}, {}});
+  s.shapes.push_back(box(2, at({0.0, 0.0, 0.73}), {0.5, 0.4, 0.02}, 0x9C6B3C));
+  std::uint32_t id = 3;
+  for (double x : {-0.45, 0.45}) {
+    for (double y : {-0.35, 0.35}) {
+      s.objects.push_back({id, "table_leg", {}, {}});
+      s.shapes.push_back(box(id, at({x, y, 0.355}), {0.025, 0.025, 0.355}, 0x6B4A2A));
+      ++id;
+    }
+  }
+  s.objects.push_back({7, "box_small", {"G-Pl", "Lf", "Ps", "Bi-G-Pl"}, {}});
+  s.shapes.push_back(box(7, rotated_z(0.35, {0.05, -0.15, 0.81}), {0.08, 0.05, 0.06}, 0xC83C32));
+  s.objects.push_back({8, "box_tall", {"G-Pl", "Lf", "Ps", "Bi-G-Pl"}, {}});
+  s.shapes.push_back(box(8, rotated_z(-0.2, {0.2, 0.2, 0.85}), {0.06, 0.06, 0.1}, 0x3278C8));
+  s.objects.push_back({9, "can_small", {"G-Pr", "G", "Lf"}, {}});
+  s.shapes.push_back(cylinder(9, at({-0.15, 0.1, 0.81}), 0.033, 0.06, 0x32B450));
+  s.objects.push_back({10, "can_large", {"G-Pr", "G", "Lf"}, {}});
+  s.shapes.push_back(cylinder(10, at({0.0, 0.25, 0.84}), 0.045, 0.09, 0xDCC83C));
+  s.objects.push_back({11, "ball", {"G", "Lf"}, {}});
+  s.shapes.push_back(sphere(11, {-0.2, -0.2, 0.81}, 0.06, 0xE07020));
+  s.camera_position = {-1.1, 0.0, 1.45};
+  s.camera_target = {0.05, 0.0, 0.75};
+  return s;
+}
+
+Scene staircase() {
+  Scene s;
+  s.name = "staircase";
+  add_floor(s, 1);
+  const double x0 = 1.0, rise = 0.17, run = 0.28;
+  const int steps = 4;
+  for (int i = 0; i < steps; ++i) {
+    const std::uint32_t id = 2 + i;
+    s.objects.push_back({id, "step_" + std::to_string(i + 1), {"Sp"}, {}});
+    // The top step is a landing, 0.6 m deep.
+    const double depth = i + 1 == steps ? 0.6 : run;
+    const double height = (i + 1) * rise;
+    s.shapes.push_back(box(id, at({x0 + i * run + 0.5 * depth, 0.0, 0.5 * height}),
+                           {0.5 * depth, 0.5, 0.5 * height}, 0xA0A0A0 - 0x080808 * i));
+  }
+  const std::uint32_t rail = 2 + steps;
+  s.objects.push_back({rail, "handrail", {"G-Pr", "Hd", "Bi-G-Pr", "Bi-Hd"}, {}});
+  const double y = 0.56, height = 0.9;
+  const Vector3d start(x0 - 0.1, y, height), end(x0 + steps * run, y, height + steps * rise);
+  s.shapes.push_back(rod(rail, start, end + (end - start).normalized() * 0.1, 0.025, 0xC0C0C8));
+  const std::uint32_t posts = rail + 1;
+  s.objects.push_back({posts, "handrail_posts", {"G-Pr"}, {}});
+  for (double f : {0.1, 0.9}) {
+    const Vector3d top = start + f * (end - start);
+    // Beside the steps (|y| > 0.5), so the posts stand on the floor.
+    s.shapes.push_back(rod(posts, {top.x(), y, 0.0}, top - Vector3d(0, 0, 0.025), 0.02, 0x909098));
+  }
+  const std::uint32_t wall = posts + 1;
+  s.objects.push_back({wall, "wall", {"Ln", "Bi-Ln"}, {}});
+  s.shapes.push_back(box(wall, at({x0 + 1.0, 0.75, 1.25}), {2.0, 0.05, 1.25}, 0xE0DCD0));
+  s.camera_position = {-0.4, -0.5, 1.55};
+  s.camera_target = {1.5, 0.15, 0.45};
+  return s;
+}
+
+Scene ladder() {
+  Scene s;
+  s.name = "ladder";
+  add_floor(s, 1);
+  s.objects.push_back({2, "wall", {"Ln", "Bi-Ln"}, {}});
+  s.shapes.push_back(box(2, at({1.55, 0.0, 1.5}), {0.05, 2.0, 1.5}, 0xE0DCD0));
+  // A 3 m ladder leaning on the wall at 75 degrees from the floor.
+  const double angle = 75.0 * M_PI / 180.0, length = 3.0;
+  const Vector3d base(1.5 - length * std::cos(angle), 0.0, 0.0);
+  const Vector3d up_ladder(std::cos(angle), 0.0, std::sin(angle));
+  s.objects.push_back({3, "ladder_rails", {"G-Pr", "Hd"}, {}});
+  for (double y : {-0.22, 0.22}) {
+    const Vector3d centre = base + Vector3d(0, y, 0) + 0.5 * length * up_ladder - Vector3d(0.02, 0, 0);
+    const Eigen::Matrix3d r = geometry::rotation_from_z_and_x_hint(up_ladder, Vector3d::UnitX());
+    s.shapes.push_back(box(3, Pose3(r, centre), {0.015, 0.03, 0.5 * length}, 0xB0B0B8));
+  }
+  s.objects.push_back({4, "ladder_rungs", {"G-Pr", "Hd", "Bi-G-Pr", "Bi-Hd", "Sp"}, {}});
+  for (double d = 0.28; d < length - 0.1; d += 0.28) {
+    const Vector3d c = base + d * up_ladder - Vector3d(0.02, 0, 0);
+    s.shapes.push_back(rod(4, c - Vector3d(0, 0.22, 0), c + Vector3d(0, 0.22, 0), 0.016, 0xC8C8D0));
+  }
+  s.camera_position = {-0.9, -0.3, 1.4};
+  s.camera_target = {1.2, 0.0, 1.1};
+  return s;
+}
+
+Scene valve() {
+  Scene s;
+  s.name = "valve";
+  add_floor(s, 1);
+  s.objects.push_back({2, "wall", {"Ln", "Bi-Ln"}, {}});
+  s.shapes.push_back(box(2, at({1.3, 0.0, 1.25}), {0.05, 1.5, 1.25}, 0xE0DCD0));
+  const Vector3d centre(1.05, 0.0, 1.2);
+  const Vector3d axis = -Vector3d::UnitX();  // the wheel faces the camera
+  const double major = 0.18, minor = 0.015;
+  SceneObject wheel{3, "valve_wheel", {"G-Pr", "Tn", "Bi-G-Pr", "Bi-Tn"}, {}};
+  wheel.torus = Torus{centre, axis, major, minor};
+  s.objects.push_back(wheel);
+  // The rim as 24 short rods joined by spheres: a torus to within 0.2 mm at this size.
+  constexpr int segments = 24;
+  for (int i = 0; i < segments; ++i) {
+    const double a0 = 2.0 * M_PI * i / segments, a1 = 2.0 * M_PI * (i + 1) / segments;
+    const Vector3d p0 = centre + major * Vector3d(0, std::cos(a0), std::sin(a0));
+    const Vector3d p1 = centre + major * Vector3d(0, std::cos(a1), std::sin(a1));
+    s.shapes.push_back(rod(3, p0, p1, minor, 0xC02828));
+    s.shapes.push_back(sphere(3, p0, minor, 0xC02828));
+  }
+  s.objects.push_back({4, "valve_hub", {}, {}});
+  s.shapes.push_back(cylinder(4, along(axis, centre), 0.03, 0.02, 0x902020));
+  for (int i = 0; i < 3; ++i) {
+    const double a = 2.0 * M_PI * i / 3 + 0.5;
+    s.shapes.push_back(rod(4, centre, centre + major * Vector3d(0, std::cos(a), std::sin(a)), 0.01, 0x902020));
+  }
+  s.objects.push_back({5, "valve_stem", {}, {}});
+  s.shapes.push_back(rod(5, centre + Vector3d(0.01, 0, 0), Vector3d(1.25, 0, 1.2), 0.02, 0x707070));
+  s.camera_position = {-0.3, -0.35, 1.45};
+  s.camera_target = {1.05, 0.0, 1.15};
+  return s;
+}
+
+Scene wall() {
+  Scene s;
+  s.name = "wall";
+  add_floor(s, 1);
+  s.objects.push_back({2, "wall", {"Ln", "Bi-Ln"}, {}});
+  s.shapes.push_back(box(2, at({1.05, 0.0, 1.25}), {0.05, 1.5, 1.25}, 0xE0DCD0));
+  s.camera_position = {-0.6, -0.5, 1.5};
+  s.camera_target = {1.0, 0.2, 1.0};
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> scene_names() { return {"table", "staircase", "ladder", "valve", "wall"}; }
+
+Scene make_scene(const std::string& name) {
+  if (name == "table") return table();
+  if (name == "staircase") return staircase();
+  if (name == "ladder") return ladder();
+  if (name == "valve") return valve();
+  if (name == "wall") return wall();
+  std::string known;
+  for (const auto& n : scene_names()) known += (known.empty() ? "" : ", ") + n;
+  throw InvalidInput("unknown synthetic scene '" + name + "' (known: " + known + ")");
+}
+
+}  // namespace afford::scene_source

@@ -1,0 +1,130 @@
+#include "afford/scene_source/source.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "afford/common/error.hpp"
+
+namespace afford::scene_source {
+namespace fs = std::filesystem;
+
+namespace {
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+bool is_cloud_file(const fs::path& p) {
+  const auto ext = lower(p.extension().string());
+  return ext == ".pcd" || ext == ".ply";
+}
+bool is_image_file(const fs::path& p) {
+  const auto ext = lower(p.extension().string());
+  return ext == ".png" || ext == ".tif" || ext == ".tiff" || ext == ".pgm";
+}
+Eigen::Vector3d to_vector(const std::vector<double>& v, const char* name) {
+  if (v.size() != 3) {
+    throw InvalidInput(std::string(name) + " needs 3 numbers [x, y, z], got " + std::to_string(v.size()));
+  }
+  return {v[0], v[1], v[2]};
+}
+}  // namespace
+
+std::vector<std::string> list_directory_frames(const std::string& directory) {
+  std::vector<fs::path> clouds, images;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(directory, ec)) {
+    if (!entry.is_regular_file()) continue;
+    if (is_cloud_file(entry.path())) clouds.push_back(entry.path());
+    if (is_image_file(entry.path())) images.push_back(entry.path());
+  }
+  if (ec) throw InvalidInput(directory + ": cannot list directory: " + ec.message());
+  std::vector<fs::path> chosen = clouds;
+  if (chosen.empty()) {
+    std::vector<fs::path> depth;
+    for (const auto& p : images) {
+      if (lower(p.filename().string()).find("depth") != std::string::npos) depth.push_back(p);
+    }
+    chosen = depth.empty() ? images : depth;
+  }
+  std::sort(chosen.begin(), chosen.end());
+  std::vector<std::string> out;
+  for (const auto& p : chosen) out.push_back(p.string());
+  return out;
+}
+
+FrameSource::FrameSource(const SceneSourceParams& params) : params_(params) {
+  if (!(params.rate_hz > 0.0)) {
+    throw InvalidInput("rate_hz = " + std::to_string(params.rate_hz) + " must be positive");
+  }
+  for (const auto& input : params.inputs) {
+    std::error_code ec;
+    if (fs::is_directory(input, ec)) {
+      const auto files = list_directory_frames(input);
+      if (files.empty()) throw InvalidInput(input + ": directory holds no .pcd, .ply or depth images");
+      items_.insert(items_.end(), files.begin(), files.end());
+    } else if (fs::exists(input, ec)) {
+      if (!is_cloud_file(input) && !is_image_file(input)) {
+        throw InvalidInput(input + ": unsupported file type (expected .pcd .ply .png .tif .tiff .pgm)");
+      }
+      items_.push_back(input);
+    } else {
+      throw InvalidInput(input + ": no such file or directory");
+    }
+  }
+  if (!params.imu_file.empty()) imu_acceleration_ = read_imu_acceleration(params.imu_file);
+  if (items_.empty()) {
+    const Scene scene = make_scene(params.scene);
+    const Eigen::Vector3d position =
+        params.camera_position.empty() ? scene.camera_position : to_vector(params.camera_position, "camera_position");
+    const Eigen::Vector3d target =
+        params.camera_target.empty() ? scene.camera_target : to_vector(params.camera_target, "camera_target");
+    X_WC_ = geometry::look_at(position, target, Eigen::Vector3d::UnitZ());
+    hits_ = render_exact(scene, X_WC_, params.sensor);
+    ground_truth_ = std::make_unique<nlohmann::json>(scene_source::ground_truth(scene, X_WC_, params.sensor, hits_));
+    // The IMU at rest measures +g along world up, expressed in the camera frame.
+    if (!imu_acceleration_) {
+      imu_acceleration_ = X_WC_.rotation().conjugate() * Eigen::Vector3d(0.0, 0.0, 9.80665);
+    }
+    if (!params.ground_truth_file.empty()) {
+      std::ofstream out(params.ground_truth_file);
+      if (!out) throw InvalidInput(params.ground_truth_file + ": cannot open for writing");
+      out << ground_truth_->dump(1) << "\n";
+    }
+  }
+}
+
+FrameSource::~FrameSource() = default;
+
+const nlohmann::json& FrameSource::ground_truth() const {
+  static const nlohmann::json empty = nlohmann::json::object();
+  return ground_truth_ ? *ground_truth_ : empty;
+}
+
+bool FrameSource::has_frame(std::uint64_t index) const {
+  if (params_.count != 0 && index >= params_.count) return false;
+  if (params_.loop) return true;
+  return index < (synthetic() ? 1 : items_.size());
+}
+
+Frame FrameSource::frame(std::uint64_t index) const {
+  Frame frame;
+  frame.linear_acceleration_C = imu_acceleration_;
+  if (synthetic()) {
+    frame.cloud = simulate_sensor(hits_, params_.sensor, params_.seed, index);
+    frame.origin = "synthetic:" + params_.scene;
+  } else {
+    const std::string& path = items_[index % items_.size()];
+    frame.origin = path;
+    if (is_cloud_file(path)) {
+      frame.cloud = read_cloud_file(path);
+    } else {
+      frame.cloud = read_depth_image(path, params_.intrinsics, params_.depth);
+    }
+  }
+  frame.cloud.frame_id = params_.frame_id;
+  return frame;
+}
+
+}  // namespace afford::scene_source

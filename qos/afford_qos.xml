@@ -1,0 +1,265 @@
+<?xml version="1.0" encoding="UTF-8" ?>
+<!--
+  afford's Fast DDS 2.9 profiles (DESIGN.md, "Topics").
+
+  Participant profiles (transport variants), chosen with the transport option of every tool:
+    shm_udp           default: shared memory between processes of one host, UDPv4 otherwise
+    loopback          UDPv4 on 127.0.0.1 only; nothing leaves the host, no shared memory
+    cross_host        UDPv4 only, unicast discovery to the peers in AFFORD_PEERS="ip[:port],..."
+    discovery_client  client of a discovery server at 127.0.0.1:11811
+                      (`fastdds discovery -i 0 -l 127.0.0.1 -p 11811`)
+
+  Endpoint profiles (one data_writer and one data_reader each):
+    sensor_stream  best effort, keep last 5, volatile       (ROS 2's sensor-data profile)
+    state          reliable, keep last 1, transient local   (late joiners get the latest result)
+    command        reliable, keep all, volatile             (no accepted request is lost)
+    status         best effort, keep last 1, volatile, liveliness lease 3 s
+
+  Every policy is set explicitly: Fast DDS 2.9's own defaults differ from ROS 2's.
+  Load it with FASTRTPS_DEFAULT_PROFILES_FILE or AFFORD_QOS_FILE (the afford tools do).
+-->
+<dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <profiles>
+    <transport_descriptors>
+      <transport_descriptor>
+        <transport_id>afford_udp_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>afford_udp_large</transport_id>
+        <type>UDPv4</type>
+        <!-- Clouds are megabytes: larger socket buffers cut fragment loss (capped by
+             net.core.wmem_max / rmem_max). -->
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
+      </transport_descriptor>
+    </transport_descriptors>
+
+    <participant profile_name="shm_udp" is_default_profile="true">
+      <rtps>
+        <name>afford</name>
+      </rtps>
+    </participant>
+
+    <participant profile_name="loopback">
+      <rtps>
+        <name>afford</name>
+        <builtin>
+          <initialPeersList>
+            <locator>
+              <udpv4>
+                <address>127.0.0.1</address>
+              </udpv4>
+            </locator>
+          </initialPeersList>
+        </builtin>
+        <userTransports>
+          <transport_id>afford_udp_loopback</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <participant profile_name="cross_host">
+      <rtps>
+        <name>afford</name>
+        <userTransports>
+          <transport_id>afford_udp_large</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <participant profile_name="discovery_client">
+      <rtps>
+        <name>afford</name>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>CLIENT</discoveryProtocol>
+            <discoveryServersList>
+              <!-- The GUID prefix `fastdds discovery -i 0` uses. -->
+              <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
+                <metatrafficUnicastLocatorList>
+                  <locator>
+                    <udpv4>
+                      <address>127.0.0.1</address>
+                      <port>11811</port>
+                    </udpv4>
+                  </locator>
+                </metatrafficUnicastLocatorList>
+              </RemoteServer>
+            </discoveryServersList>
+          </discovery_config>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <!-- sensor_stream: ROS 2's rmw_qos_profile_sensor_data. -->
+    <data_writer profile_name="sensor_stream">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>5</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <!-- Large samples are fragmented in Fast DDS's own thread, so write() never blocks
+             the producer on the network. -->
+        <publishMode>
+          <kind>ASYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="sensor_stream">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>5</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- state: the latest result, re-delivered to late joiners. -->
+    <data_writer profile_name="state">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <publishMode>
+          <kind>ASYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="state">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- command: every accepted request arrives. -->
+    <data_writer profile_name="command">
+      <topic>
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="command">
+      <topic>
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- status: heartbeats; a component silent for 3 s is reported not alive. -->
+    <data_writer profile_name="status">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>3</sec>
+          </lease_duration>
+          <announcement_period>
+            <sec>1</sec>
+          </announcement_period>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="status">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>3</sec>
+          </lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+  </profiles>
+</dds>
