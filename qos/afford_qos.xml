@@ -22,25 +22,37 @@
   <profiles>
     <transport_descriptors>
       <transport_descriptor>
-        <transport_id>afford_udp_loopback</transport_id>
-        <type>UDPv4</type>
-        <interfaceWhiteList>
-          <address>127.0.0.1</address>
-        </interfaceWhiteList>
+        <transport_id>afford_shm</transport_id>
+        <type>SHM</type>
+        <!-- A 640x480 cloud with colour and labels is 6 MB; the default 512 KB segment would
+             hold a fraction of one sample and drop most best-effort frames. -->
+        <segment_size>33554432</segment_size>
       </transport_descriptor>
       <transport_descriptor>
-        <transport_id>afford_udp_large</transport_id>
+        <transport_id>afford_udp</transport_id>
         <type>UDPv4</type>
         <!-- Clouds are megabytes: larger socket buffers cut fragment loss (capped by
              net.core.wmem_max / rmem_max). -->
         <sendBufferSize>4194304</sendBufferSize>
         <receiveBufferSize>4194304</receiveBufferSize>
       </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>afford_udp_loopback</transport_id>
+        <type>UDPv4</type>
+        <interfaceWhiteList>
+          <address>127.0.0.1</address>
+        </interfaceWhiteList>
+      </transport_descriptor>
     </transport_descriptors>
 
     <participant profile_name="shm_udp" is_default_profile="true">
       <rtps>
         <name>afford</name>
+        <userTransports>
+          <transport_id>afford_shm</transport_id>
+          <transport_id>afford_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 
@@ -67,7 +79,7 @@
       <rtps>
         <name>afford</name>
         <userTransports>
-          <transport_id>afford_udp_large</transport_id>
+          <transport_id>afford_udp</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>

@@ -1,0 +1,160 @@
+// Two processes exchanging PointCloud2 over DDS on loopback: afford_scene_source publishes,
+// this test (and afford_monitor) subscribe. Each test has its own domain id.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <pcl/io/pcd_io.h>
+
+#include "afford/common/point_cloud.hpp"
+#include "afford/dds/conversions.hpp"
+#include "afford/dds/participant.hpp"
+#include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
+#include "process.hpp"
+#include "sensor_msgs/msg/ImuPubSubTypes.h"
+#include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+
+using namespace std::chrono_literals;
+using afford::test::ChildProcess;
+
+namespace {
+
+const std::string kBin = AFFORD_BIN_DIR;
+const std::string kQos = AFFORD_SOURCE_DIR "/qos/afford_qos.xml";
+
+afford::dds::ParticipantOptions options(int domain) {
+  afford::dds::ParticipantOptions o;
+  o.transport = "loopback";
+  o.domain_id = domain;
+  o.qos_file = kQos;
+  return o;
+}
+
+template <class F>
+bool eventually(F done, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (done()) return true;
+    std::this_thread::sleep_for(20ms);
+  }
+  return done();
+}
+
+// Collects clouds and status messages published by another process.
+struct Listener {
+  afford::dds::Participant participant;
+  std::mutex mutex;
+  std::vector<afford::cloud::Cloud> clouds;
+  std::vector<afford_msgs::msg::ComponentStatus> statuses;
+  std::atomic<int> imu{0};
+  afford::dds::Reader<sensor_msgs::msg::PointCloud2PubSubType> points;
+  afford::dds::Reader<sensor_msgs::msg::ImuPubSubType> imu_reader;
+  afford::dds::Reader<afford_msgs::msg::ComponentStatusPubSubType> status;
+
+  explicit Listener(int domain)
+      : participant(options(domain)),
+        points(participant, "/afford/camera/points", "sensor_stream",
+               [this](sensor_msgs::msg::PointCloud2& m, const auto&) {
+                 afford::cloud::CloudMessage message;
+                 afford::dds::to_cloud_message(m, message);
+                 auto cloud = afford::cloud::decode(message);
+                 std::lock_guard<std::mutex> lock(mutex);
+                 clouds.push_back(std::move(cloud));
+               }),
+        imu_reader(participant, "/afford/camera/imu", "sensor_stream",
+                   [this](sensor_msgs::msg::Imu&, const auto&) { ++imu; }),
+        status(participant, "/afford/status", "status",
+               [this](afford_msgs::msg::ComponentStatus& s, const auto&) {
+                 std::lock_guard<std::mutex> lock(mutex);
+                 statuses.push_back(s);
+               }) {}
+  std::size_t cloud_count() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return clouds.size();
+  }
+};
+
+}  // namespace
+
+TEST(TwoProcesses, SyntheticCloudsArriveAndTheSourceStopsOnSigterm) {
+  constexpr int kDomain = 121;
+  Listener listener(kDomain);
+  ChildProcess source({kBin + "/afford_scene_source", "--transport", "loopback", "--domain", std::to_string(kDomain),
+                       "--qos-file", kQos, "--rate", "10", "--status-period", "0.2", "--log-level", "warn"});
+  ASSERT_TRUE(eventually([&] { return listener.cloud_count() >= 3; }, 30s)) << "no clouds from afford_scene_source";
+  {
+    std::lock_guard<std::mutex> lock(listener.mutex);
+    const auto& c = listener.clouds.back();
+    EXPECT_EQ(c.points.width, 640u);
+    EXPECT_EQ(c.points.height, 480u);
+    EXPECT_EQ(c.frame_id, "camera_optical");
+    EXPECT_TRUE(c.has_color);
+    ASSERT_NE(c.find_extra("label"), nullptr);
+    // The table scene fills most of the image; the sensor model loses a few percent.
+    EXPECT_GT(c.finite_count(), 200000u);
+  }
+  EXPECT_TRUE(eventually([&] { return listener.imu > 0; }, 5s));
+  source.signal(SIGTERM);
+  const auto code = source.wait(10s);
+  ASSERT_TRUE(code.has_value()) << "afford_scene_source did not stop on SIGTERM";
+  EXPECT_EQ(*code, 0);
+  std::lock_guard<std::mutex> lock(listener.mutex);
+  bool saw_running = false;
+  for (const auto& s : listener.statuses) {
+    if (s.component_name() != "scene_source") continue;
+    saw_running |= s.state() == 1;
+  }
+  EXPECT_TRUE(saw_running);
+}
+
+TEST(TwoProcesses, MonitorReceivesWhatTheSourcePublishes) {
+  constexpr int kDomain = 122;
+  const std::string summary = std::filesystem::temp_directory_path() / ("afford_monitor_" + std::to_string(::getpid()) + ".json");
+  ChildProcess source({kBin + "/afford_scene_source", "--transport", "loopback", "--domain", std::to_string(kDomain),
+                       "--qos-file", kQos, "--scene", "valve", "--rate", "10", "--log-level", "warn"});
+  ChildProcess monitor({kBin + "/afford_monitor", "--transport", "loopback", "--domain", std::to_string(kDomain),
+                        "--qos-file", kQos, "--count", "3", "--timeout", "40", "--quiet", "--json", summary});
+  const auto code = monitor.wait(60s);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0) << "afford_monitor did not get 3 valid clouds";
+  std::ifstream in(summary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("sensor_msgs::msg::dds_::PointCloud2_"), std::string::npos) << text;
+  std::filesystem::remove(summary);
+  source.signal(SIGINT);
+  ASSERT_TRUE(source.wait(10s).has_value());
+}
+
+TEST(TwoProcesses, SourceReportsABadFileAndKeepsPublishingTheGoodOnes) {
+  constexpr int kDomain = 123;
+  const auto dir = std::filesystem::temp_directory_path() / ("afford_two_proc_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  pcl::PointCloud<pcl::PointXYZ> good(8, 6);
+  for (auto& p : good) p = pcl::PointXYZ(0.0f, 0.0f, 1.0f);
+  pcl::io::savePCDFileBinary((dir / "a_good.pcd").string(), good);
+  std::ofstream(dir / "b_bad.pcd") << "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\ngarbage\n";
+  Listener listener(kDomain);
+  ChildProcess source({kBin + "/afford_scene_source", "--transport", "loopback", "--domain", std::to_string(kDomain),
+                       "--qos-file", kQos, "-i", dir.string(), "--rate", "20", "--status-period", "0.2",
+                       "--log-level", "off"});
+  ASSERT_TRUE(eventually([&] { return listener.cloud_count() >= 4; }, 30s));
+  ASSERT_TRUE(eventually(
+      [&] {
+        std::lock_guard<std::mutex> lock(listener.mutex);
+        for (const auto& s : listener.statuses) {
+          if (s.last_error().find("b_bad.pcd") != std::string::npos) return true;
+        }
+        return false;
+      },
+      10s))
+      << "the bad file was not reported in ComponentStatus";
+  {
+    std::lock_guard<std::mutex> lock(listener.mutex);
+    for (const auto& c : listener.clouds) EXPECT_EQ(c.points.size(), 48u);
+  }
+  source.signal(SIGTERM);
+  EXPECT_EQ(source.wait(10s).value_or(-100), 0);
+  std::filesystem::remove_all(dir);
+}

@@ -1,0 +1,183 @@
+// The DDS node runtime: typed readers/writers with the rt/ naming, the QoS profiles' behaviour
+// (late joiners on state, no loss on command), exceptions in callbacks caught and counted, and
+// the ComponentStatus heartbeat.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <condition_variable>
+#include <csignal>
+#include <thread>
+
+#include "afford/common/error.hpp"
+#include "afford/dds/node.hpp"
+#include "afford/dds/shutdown.hpp"
+#include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
+#include "afford_msgs/msg/TaskRequestPubSubTypes.h"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+
+using namespace afford::dds;
+using namespace std::chrono_literals;
+
+namespace {
+constexpr int kDomain = 112;
+
+ParticipantOptions options() {
+  ParticipantOptions o;
+  o.transport = "loopback";
+  o.domain_id = kDomain;
+  o.qos_file = AFFORD_SOURCE_DIR "/qos/afford_qos.xml";
+  return o;
+}
+
+// Waits up to `timeout` for `done()`; polling keeps the test free of callback plumbing.
+template <class F>
+bool eventually(F done, std::chrono::milliseconds timeout = 10s) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (done()) return true;
+    std::this_thread::sleep_for(10ms);
+  }
+  return done();
+}
+
+template <class W, class R>
+bool matched(W& writer, R& reader) {
+  return eventually([&] { return writer.matched_readers() > 0 && reader.matched_writers() > 0; });
+}
+}  // namespace
+
+TEST(Node, WritersAndReadersMeetOnRtTopics) {
+  Participant a(options()), b(options());
+  Writer<geometry_msgs::msg::PoseStampedPubSubType> writer(a, "/afford/test/pose", "sensor_stream");
+  EXPECT_EQ(writer.get().get_topic()->get_name(), "rt/afford/test/pose");
+  std::atomic<int> received{0};
+  std::atomic<double> last_z{0.0};
+  Reader<geometry_msgs::msg::PoseStampedPubSubType> reader(
+      b, "/afford/test/pose", "sensor_stream", [&](geometry_msgs::msg::PoseStamped& m, const auto&) {
+        last_z = m.pose().position().z();
+        ++received;
+      });
+  ASSERT_TRUE(matched(writer, reader));
+  geometry_msgs::msg::PoseStamped m;
+  m.pose().position().z(1.5);
+  // Best effort: keep writing until one arrives.
+  EXPECT_TRUE(eventually([&] {
+    writer.write(m);
+    return received > 0;
+  }));
+  EXPECT_DOUBLE_EQ(last_z, 1.5);
+}
+
+TEST(Node, StateProfileDeliversTheLatestSampleToLateJoiners) {
+  Participant a(options());
+  Writer<geometry_msgs::msg::PoseStampedPubSubType> writer(a, "/afford/test/state", "state");
+  geometry_msgs::msg::PoseStamped m;
+  for (int i = 1; i <= 3; ++i) {
+    m.pose().position().x(i);
+    writer.write(m);
+  }
+  Participant b(options());
+  std::vector<double> seen;
+  std::mutex mutex;
+  Reader<geometry_msgs::msg::PoseStampedPubSubType> reader(
+      b, "/afford/test/state", "state", [&](geometry_msgs::msg::PoseStamped& s, const auto&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        seen.push_back(s.pose().position().x());
+      });
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return !seen.empty();
+  }));
+  std::this_thread::sleep_for(200ms);
+  std::lock_guard<std::mutex> lock(mutex);
+  ASSERT_EQ(seen.size(), 1u);  // keep last 1
+  EXPECT_DOUBLE_EQ(seen[0], 3.0);
+}
+
+TEST(Node, CommandProfileLosesNoRequest) {
+  Participant a(options()), b(options());
+  Writer<afford_msgs::msg::TaskRequestPubSubType> writer(a, "/afford/test/task", "command");
+  std::atomic<int> received{0};
+  std::atomic<bool> in_order{true};
+  Reader<afford_msgs::msg::TaskRequestPubSubType> reader(
+      b, "/afford/test/task", "command", [&](afford_msgs::msg::TaskRequest& t, const auto&) {
+        if (t.request_id() != std::to_string(received.load())) in_order = false;
+        ++received;
+      });
+  ASSERT_TRUE(matched(writer, reader));
+  constexpr int kRequests = 200;
+  afford_msgs::msg::TaskRequest t;
+  for (int i = 0; i < kRequests; ++i) {
+    t.request_id(std::to_string(i));
+    ASSERT_TRUE(writer.write(t));
+  }
+  EXPECT_TRUE(eventually([&] { return received == kRequests; }));
+  EXPECT_EQ(received, kRequests);
+  EXPECT_TRUE(in_order);
+}
+
+TEST(Node, ExceptionsInCallbacksAreCountedAndTheReaderGoesOn) {
+  NodeOptions node_options;
+  node_options.participant = options();
+  node_options.status_period = 0.0;
+  Node node("test_node", node_options);
+  Participant other(options());
+  Writer<afford_msgs::msg::TaskRequestPubSubType> writer(other, "/afford/test/bad", "command");
+  std::atomic<int> good{0};
+  Reader<afford_msgs::msg::TaskRequestPubSubType> reader(
+      node.participant(), "/afford/test/bad", "command",
+      [&](afford_msgs::msg::TaskRequest& t, const auto&) {
+        if (t.affordance_label() == "bad") throw afford::InvalidInput("label 'bad' is not in Table II");
+        ++good;
+      },
+      node.error_handler());
+  ASSERT_TRUE(matched(writer, reader));
+  afford_msgs::msg::TaskRequest t;
+  for (const char* label : {"G-Pr", "bad", "Sp", "bad", "Bi-Tn"}) {
+    t.affordance_label(label);
+    writer.write(t);
+  }
+  EXPECT_TRUE(eventually([&] { return good == 3 && node.counter("callback_errors") == 2; }));
+  EXPECT_EQ(reader.counters().callback_errors, 2u);
+  EXPECT_EQ(node.counter("errors"), 2u);
+}
+
+TEST(Node, HeartbeatPublishesComponentStatus) {
+  Participant monitor(options());
+  std::mutex mutex;
+  afford_msgs::msg::ComponentStatus last;
+  std::atomic<int> received{0};
+  Reader<afford_msgs::msg::ComponentStatusPubSubType> reader(
+      monitor, "/afford/status", "status", [&](afford_msgs::msg::ComponentStatus& s, const auto&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (s.component_name() != "heartbeat_test") return;
+        last = s;
+        ++received;
+      });
+  NodeOptions node_options;
+  node_options.participant = options();
+  node_options.status_period = 0.1;
+  Node node("heartbeat_test", node_options);
+  node.set_state(NodeState::Running);
+  node.count("frames", 7);
+  node.report_error("file x.pcd: truncated");
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return received >= 3 && last.counters().size() == 2;
+  }));
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(last.state(), std::uint8_t(NodeState::Running));
+  EXPECT_EQ(last.last_error(), "file x.pcd: truncated");
+  EXPECT_GT(last.uptime(), 0.0);
+  bool found = false;
+  for (const auto& c : last.counters()) found |= c.name() == "frames" && c.value() == 7;
+  EXPECT_TRUE(found);
+}
+
+TEST(Node, SigtermRequestsShutdown) {
+  install_shutdown_handlers();
+  EXPECT_FALSE(shutdown_requested());
+  EXPECT_FALSE(wait_for_shutdown(20ms));
+  std::raise(SIGTERM);
+  EXPECT_TRUE(wait_for_shutdown(1s));
+}
