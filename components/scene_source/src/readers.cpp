@@ -15,6 +15,7 @@
 #include "afford/common/config.hpp"
 #include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
+#include "pcd_check.hpp"
 
 namespace afford::scene_source {
 namespace {
@@ -64,8 +65,10 @@ cloud::CloudMessage read_cloud_file(const std::string& path) {
   pcl::PCLPointCloud2 pcl_cloud;
   int result = -1;
   if (ext == ".pcd") {
+    check_pcd_file(path);
     result = pcl::io::loadPCDFile(path, pcl_cloud);
   } else if (ext == ".ply") {
+    check_ply_file(path);
     result = pcl::io::loadPLYFile(path, pcl_cloud);
   } else {
     throw InvalidInput(path + ": unknown cloud file extension '" + ext + "' (expected .pcd or .ply)");
@@ -105,12 +108,35 @@ cloud::CloudMessage read_depth_image(const std::string& path, const Intrinsics& 
     throw InvalidInput(path + ": depth encoding kind '" + encoding.kind +
                        "' is not one of scale, kinect_disparity");
   }
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH);
+  if (encoding.swap_bytes != "auto" && encoding.swap_bytes != "true" && encoding.swap_bytes != "false") {
+    throw InvalidInput(path + ": swap_bytes '" + encoding.swap_bytes + "' is not one of auto, true, false");
+  }
+  cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH);
   if (raw.empty()) throw InvalidInput(path + ": cannot decode image (truncated or not an image)");
   if (raw.type() != CV_16UC1) {
     throw InvalidInput(path + ": expected a 16-bit single-channel depth image, got OpenCV type " +
                        std::to_string(raw.type()) + " (" + std::to_string(raw.elemSize1() * 8) +
                        "-bit, " + std::to_string(raw.channels()) + " channels)");
+  }
+  bool swap = encoding.swap_bytes == "true";
+  if (encoding.swap_bytes == "auto" && encoding.kind == "kinect_disparity") {
+    // Kinect v1 raw disparity is 11 bits: values above 2047 mean the bytes are the wrong way round.
+    constexpr std::uint16_t kMaxKinectRaw = 2047;
+    std::uint16_t max_as_read = 0, max_swapped = 0;
+    for (int v = 0; v < raw.rows; ++v) {
+      for (int u = 0; u < raw.cols; ++u) {
+        const std::uint16_t value = raw.at<std::uint16_t>(v, u);
+        max_as_read = std::max(max_as_read, value);
+        max_swapped = std::max<std::uint16_t>(max_swapped, std::uint16_t((value >> 8) | (value << 8)));
+      }
+    }
+    swap = max_as_read > kMaxKinectRaw && max_swapped <= kMaxKinectRaw;
+  }
+  if (swap) {
+    for (int v = 0; v < raw.rows; ++v) {
+      auto* row = raw.ptr<std::uint16_t>(v);
+      for (int u = 0; u < raw.cols; ++u) row[u] = std::uint16_t((row[u] >> 8) | (row[u] << 8));
+    }
   }
   cv::Mat color;
   if (!color_path.empty()) {
@@ -134,7 +160,7 @@ cloud::CloudMessage read_depth_image(const std::string& path, const Intrinsics& 
   for (int v = 0; v < raw.rows; ++v) {
     const std::uint16_t* row = raw.ptr<std::uint16_t>(v);
     for (int u = 0; u < raw.cols; ++u) {
-      auto& p = cloud.points.at(u, v);
+      auto& p = cloud.points[std::size_t(v) * raw.cols + u];  // at(u, v) refuses a single row
       const double value = row[u];
       double z = 0.0;
       if (disparity) {

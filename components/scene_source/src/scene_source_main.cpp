@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   app.add_option("--depth-scale", params.depth.scale, "depth images: metres per raw unit (TUM 0.0002, mm 0.001)");
   app.add_option("--depth-encoding", params.depth.kind,
                  "depth images: scale, or kinect_disparity (NYU: z = 351.3 / (1092.5 - raw))");
+  app.add_option("--depth-swap-bytes", params.depth.swap_bytes, "depth images: 16-bit byte order: auto, true, false");
   app.add_option("--imu-file", params.imu_file, "stair-perception IMU text file: gravity for every frame");
   app.add_option("--frame-id", params.frame_id, "frame_id of the published clouds");
   app.add_flag("--print-config", print_config, "print the effective parameters as YAML and exit");

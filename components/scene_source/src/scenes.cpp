@@ -160,8 +160,9 @@ Scene valve() {
   }
   s.objects.push_back({5, "valve_stem", {}, {}});
   s.shapes.push_back(rod(5, centre + Vector3d(0.01, 0, 0), Vector3d(1.25, 0, 1.2), 0.02, 0x707070));
-  s.camera_position = {-0.3, -0.35, 1.45};
-  s.camera_target = {1.05, 0.0, 1.15};
+  // Far and low enough to see the floor in front of the wall as well as the wheel.
+  s.camera_position = {-0.8, -0.4, 1.5};
+  s.camera_target = {1.05, 0.0, 0.9};
   return s;
 }
 

@@ -208,3 +208,20 @@ TEST_F(Readers, ImuTextFile) {
   EXPECT_NE(error_of([&] { read_imu_acceleration(path("short.txt")); }).find("expected at least 6 values"),
             std::string::npos);
 }
+
+TEST_F(Readers, KinectDisparityWithSwappedBytesIsDetected) {
+  // What the NYU file does: little-endian samples in a (big-endian) PGM.
+  cv::Mat raw(1, 2, CV_16UC1);
+  const std::uint16_t value = 700, swapped = std::uint16_t((value >> 8) | (value << 8));
+  raw.at<std::uint16_t>(0, 0) = swapped;
+  raw.at<std::uint16_t>(0, 1) = std::uint16_t((2047 >> 8) | (2047 << 8));
+  cv::imwrite(path("swapped.pgm"), raw);
+  DepthEncoding e;
+  e.kind = "kinect_disparity";
+  auto c = afford::cloud::decode(read_depth_image(path("swapped.pgm"), Intrinsics{}, e));
+  EXPECT_NEAR(c.points[0].z, 351.3 / (1092.5 - 700.0), 1e-6);
+  EXPECT_EQ(c.finite_count(), 1u);
+  e.swap_bytes = "false";
+  c = afford::cloud::decode(read_depth_image(path("swapped.pgm"), Intrinsics{}, e));
+  EXPECT_EQ(c.finite_count(), 0u);  // as read, both values are beyond the valid range
+}

@@ -25,6 +25,11 @@ struct DepthEncoding {
   double disparity_numerator = 351.3;
   double disparity_offset = 1092.5;
   double disparity_max_valid = 1092.0;
+  // Byte order of 16-bit samples: "false" as decoded, "true" swapped, "auto" (the default)
+  // swaps kinect_disparity images whose values only fit the Kinect's 11-bit range (<= 2047)
+  // when swapped. The NYU Depth v2 PGM stores little-endian samples although PGM is
+  // big-endian: decoded as PGM its values reach 65287, swapped they span 839..2047.
+  std::string swap_bytes = "auto";
   // Depths outside [min_depth, max_depth] are invalid [m].
   double min_depth = 0.1;
   double max_depth = 20.0;
@@ -36,6 +41,7 @@ struct DepthEncoding {
     v("disparity_numerator", disparity_numerator, "z = numerator / (offset - raw) [m]");
     v("disparity_offset", disparity_offset, "raw disparity offset");
     v("disparity_max_valid", disparity_max_valid, "raw values at or above are invalid");
+    v("swap_bytes", swap_bytes, "16-bit byte order: auto, true, false");
     v("min_depth", min_depth, "nearest valid depth [m]");
     v("max_depth", max_depth, "farthest valid depth [m]");
   }
