@@ -1,0 +1,77 @@
+// Micro-benchmarks of the per-frame foundation work: PointCloud2 decode/encode of a 640x480
+// cloud, the synthetic renderer and the sensor model, and reading a real mOSD PCD (when the
+// shared data is present). Run: build/bin/bench_foundation
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "afford/common/point_cloud.hpp"
+#include "afford/scene_source/readers.hpp"
+#include "afford/scene_source/synthetic.hpp"
+
+using namespace afford;
+
+namespace {
+
+const scene_source::RayHits& table_hits() {
+  static const scene_source::RayHits hits = [] {
+    const auto scene = scene_source::make_scene("table");
+    return scene_source::render_exact(scene, geometry::look_at(scene.camera_position, scene.camera_target),
+                                      scene_source::SensorModel{});
+  }();
+  return hits;
+}
+
+void BM_DecodePointCloud2_640x480(benchmark::State& state) {
+  const cloud::CloudMessage message = scene_source::simulate_sensor(table_hits(), scene_source::SensorModel{}, 1, 0);
+  cloud::Cloud out;  // reused across iterations, as a node reuses it across frames
+  for (auto _ : state) {
+    cloud::decode(message, out);
+    benchmark::DoNotOptimize(out.points.points.data());
+  }
+  state.SetBytesProcessed(std::int64_t(state.iterations()) * std::int64_t(message.data.size()));
+}
+BENCHMARK(BM_DecodePointCloud2_640x480)->Unit(benchmark::kMillisecond);
+
+void BM_EncodePointCloud2_640x480(benchmark::State& state) {
+  const cloud::Cloud cloud =
+      cloud::decode(scene_source::simulate_sensor(table_hits(), scene_source::SensorModel{}, 1, 0));
+  cloud::CloudMessage out;
+  for (auto _ : state) {
+    cloud::encode(cloud, out);
+    benchmark::DoNotOptimize(out.data.data());
+  }
+}
+BENCHMARK(BM_EncodePointCloud2_640x480)->Unit(benchmark::kMillisecond);
+
+void BM_RenderExactTable(benchmark::State& state) {
+  const auto scene = scene_source::make_scene("table");
+  const auto X_WC = geometry::look_at(scene.camera_position, scene.camera_target);
+  for (auto _ : state) benchmark::DoNotOptimize(scene_source::render_exact(scene, X_WC, scene_source::SensorModel{}));
+}
+BENCHMARK(BM_RenderExactTable)->Unit(benchmark::kMillisecond);
+
+void BM_SimulateStructuredLightSensor(benchmark::State& state) {
+  std::uint64_t frame = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(scene_source::simulate_sensor(table_hits(), scene_source::SensorModel{}, 1, frame++));
+  }
+}
+BENCHMARK(BM_SimulateStructuredLightSensor)->Unit(benchmark::kMillisecond);
+
+void BM_ReadMosdPcd(benchmark::State& state) {
+  const char* env = std::getenv("AFFORD_DATA_DIR");
+  const std::filesystem::path dir = env ? std::filesystem::path(env) : std::filesystem::path(AFFORD_SOURCE_DIR "/../shared/data");
+  const auto file = dir / "mosd" / "learn" / "learn0.pcd";
+  if (!std::filesystem::exists(file)) {
+    state.SkipWithError(("no real data at " + file.string()).c_str());
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(scene_source::read_cloud_file(file.string()));
+}
+BENCHMARK(BM_ReadMosdPcd)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

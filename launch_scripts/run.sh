@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# The main job: install, build, then run the pipeline on the built-in default scene and show
+# the result. Today the pipeline is scene_source publishing the synthetic table scene over DDS
+# and afford_monitor printing what arrives (topic, DDS type, points, rate).
+#
+# Environment: AFFORD_SCENE (default: table), AFFORD_SECONDS (default: 5), ROS_DOMAIN_ID
+# (default: 42), plus those of setup.sh.
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+"$root/launch_scripts/setup.sh"
+bin="${AFFORD_BUILD_DIR:-$root/build}/bin"
+out="${AFFORD_BUILD_DIR:-$root/build}/run"
+mkdir -p "$out"
+export AFFORD_QOS_FILE="${AFFORD_QOS_FILE:-$root/qos/afford_qos.xml}"
+domain="${ROS_DOMAIN_ID:-42}"
+scene="${AFFORD_SCENE:-table}"
+seconds="${AFFORD_SECONDS:-5}"
+
+echo "[run] scene_source: synthetic '$scene' scene at 10 Hz on DDS domain $domain; ground truth: $out/ground_truth.json"
+"$bin/afford_scene_source" --domain "$domain" --scene "$scene" --rate 10 \
+  --ground-truth "$out/ground_truth.json" &
+source_pid=$!
+trap 'kill "$source_pid" 2>/dev/null || true' EXIT
+
+echo "[run] afford_monitor: listening for $seconds s"
+"$bin/afford_monitor" --domain "$domain" --duration "$seconds" --json "$out/monitor.json"
+kill -INT "$source_pid" 2>/dev/null || true
+wait "$source_pid" 2>/dev/null || true
+trap - EXIT
+echo "[run] summary written to $out/monitor.json"
