@@ -24,7 +24,8 @@ source_pid=$!
 trap 'kill "$source_pid" 2>/dev/null || true' EXIT
 
 echo "[run] afford_monitor: listening for $seconds s"
-"$bin/afford_monitor" --domain "$domain" --duration "$seconds" --json "$out/monitor.json"
+"$bin/afford_monitor" --domain "$domain" --duration "$seconds" --json "$out/monitor.json" \
+  --snapshot "$out/snapshot.png"
 kill -INT "$source_pid" 2>/dev/null || true
 wait "$source_pid" 2>/dev/null || true
 trap - EXIT

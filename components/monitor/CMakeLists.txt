@@ -2,4 +2,5 @@ add_library(afford_monitor_core STATIC src/topic_stats.cpp)
 target_include_directories(afford_monitor_core PUBLIC include)
 
 add_executable(afford_monitor src/monitor_main.cpp)
-target_link_libraries(afford_monitor PRIVATE afford_monitor_core afford_dds afford_common_pcl nlohmann_json::nlohmann_json)
+target_link_libraries(afford_monitor PRIVATE afford_monitor_core afford_dds afford_common_pcl nlohmann_json::nlohmann_json
+  opencv_imgproc opencv_imgcodecs opencv_core)

@@ -158,3 +158,52 @@ TEST(TwoProcesses, SourceReportsABadFileAndKeepsPublishingTheGoodOnes) {
   EXPECT_EQ(source.wait(10s).value_or(-100), 0);
   std::filesystem::remove_all(dir);
 }
+
+namespace {
+std::string run_and_capture(std::vector<std::string> argv, int& exit_code) {
+  const std::string out = std::filesystem::temp_directory_path() /
+                          ("afford_cli_" + std::to_string(::getpid()) + "_" + std::to_string(std::rand()) + ".txt");
+  ChildProcess child(std::move(argv), out);
+  exit_code = child.wait(30s).value_or(-100);
+  std::ifstream in(out);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::filesystem::remove(out);
+  return text;
+}
+}  // namespace
+
+TEST(Executables, HelpPrintConfigAndBadYaml) {
+  int code = -1;
+  for (const char* exe : {"/afford_scene_source", "/afford_monitor"}) {
+    const std::string help = run_and_capture({kBin + exe, "--help"}, code);
+    EXPECT_EQ(code, 0) << exe;
+    EXPECT_NE(help.find("--transport"), std::string::npos) << exe;
+  }
+  // --print-config output is valid input for -c, and reads back unchanged.
+  const std::string printed = run_and_capture({kBin + "/afford_scene_source", "--scene", "ladder", "--print-config"}, code);
+  ASSERT_EQ(code, 0) << printed;
+  EXPECT_NE(printed.find("scene: \"ladder\""), std::string::npos) << printed;
+  const auto dir = std::filesystem::temp_directory_path();
+  const std::string config = dir / ("afford_params_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(config) << printed;
+  const std::string reprinted = run_and_capture({kBin + "/afford_scene_source", "-c", config, "--print-config"}, code);
+  EXPECT_EQ(code, 0);
+  EXPECT_EQ(reprinted, printed);
+  // The command line overrides the file.
+  const std::string overridden =
+      run_and_capture({kBin + "/afford_scene_source", "-c", config, "--scene", "valve", "--print-config"}, code);
+  EXPECT_NE(overridden.find("scene: \"valve\""), std::string::npos);
+  // Bad YAML: exit code 2 and a message naming file, line and key.
+  std::ofstream(config) << "rate_hz: 10\nsensor:\n  baseline: wide\n";
+  const std::string error = run_and_capture({kBin + "/afford_scene_source", "-c", config}, code);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(error.find(config + ":3:13: key 'sensor.baseline': expected a number, got 'wide'"), std::string::npos)
+      << error;
+  std::filesystem::remove(config);
+  // An unknown scene is named, with the known ones.
+  const std::string scene_error = run_and_capture({kBin + "/afford_scene_source", "--scene", "kitchen", "--domain", "124"}, code);
+  EXPECT_EQ(code, 2);
+  EXPECT_NE(scene_error.find("unknown synthetic scene 'kitchen' (known: table, staircase, ladder, valve, wall)"),
+            std::string::npos)
+      << scene_error;
+}

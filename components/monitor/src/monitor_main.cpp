@@ -3,9 +3,12 @@
 // check that frames arrive: exit 0 once N clouds came, 3 on timeout.
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <mutex>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
@@ -16,6 +19,39 @@
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 #include "sensor_msgs/msg/ImuPubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+
+namespace {
+
+// Colour and depth of an organized cloud side by side, so a person can see what arrived.
+void write_snapshot(const afford::cloud::Cloud& cloud, const std::string& path) {
+  const int w = static_cast<int>(cloud.points.width), h = static_cast<int>(cloud.points.height);
+  if (h <= 1) throw afford::InvalidInput("--snapshot: the last cloud is unorganized (" + std::to_string(w) + " points)");
+  float z_min = INFINITY, z_max = -INFINITY;
+  for (const auto& p : cloud.points) {
+    if (std::isfinite(p.z)) {
+      z_min = std::min(z_min, p.z);
+      z_max = std::max(z_max, p.z);
+    }
+  }
+  cv::Mat image(h, 2 * w, CV_8UC3, cv::Scalar(0, 0, 0));
+  cv::Mat depth(h, w, CV_8UC1, cv::Scalar(0));
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const auto& p = cloud.points[std::size_t(v) * w + u];
+      if (!std::isfinite(p.z)) continue;
+      image.at<cv::Vec3b>(v, u) = cv::Vec3b(p.b, p.g, p.r);
+      const float t = z_max > z_min ? (p.z - z_min) / (z_max - z_min) : 0.0f;
+      depth.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(255 - 230 * t);
+    }
+  }
+  cv::Mat depth_colour;
+  cv::applyColorMap(depth, depth_colour, cv::COLORMAP_INFERNO);
+  depth_colour.setTo(cv::Scalar(0, 0, 0), depth == 0);
+  depth_colour.copyTo(image(cv::Rect(w, 0, w, h)));
+  if (!cv::imwrite(path, image)) throw afford::InvalidInput(path + ": cannot write PNG");
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
 
@@ -29,11 +65,14 @@ int main(int argc, char** argv) {
   std::uint64_t expect = 0;
   std::string json_file;
   bool quiet = false;
+  std::string snapshot_file;
   app.add_option("--duration", duration, "stop after this many seconds (0: until Ctrl-C)");
   app.add_option("--count", expect, "stop with exit 0 once this many valid clouds arrived");
   app.add_option("--timeout", timeout, "with --count: give up after this many seconds (exit 3)");
   app.add_option("--json", json_file, "write a summary (counts, rates, last cloud) as JSON here");
   app.add_flag("-q,--quiet", quiet, "print only the summary");
+  app.add_option("--snapshot", snapshot_file,
+                 "write the last organized cloud as a PNG here: colours left, depth right (near = bright)");
 
   return afford::dds::run_main(app, common, "monitor", argc, argv, [&]() -> int {
     auto log = afford::log::get("monitor");
@@ -135,6 +174,10 @@ int main(int argc, char** argv) {
                                           {"last", last_cloud}}},
                               {"imu", {{"received", imu_stats.count()}}},
                               {"status", {{"received", status_stats.count()}}}};
+    if (!snapshot_file.empty() && valid_clouds > 0) {
+      write_snapshot(decoded, snapshot_file);
+      std::cout << "snapshot of the last cloud written to " << snapshot_file << std::endl;
+    }
     std::cout << "summary: " << cloud_stats.count() << " clouds (" << valid_clouds << " valid, " << invalid_clouds
               << " invalid), " << imu_stats.count() << " imu, " << status_stats.count() << " status messages"
               << std::endl;

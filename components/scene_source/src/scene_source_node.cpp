@@ -17,6 +17,7 @@ struct SceneSourceNode::Writers {
   // Reused every frame: their buffers grow once and stay (DESIGN.md style rule 10).
   sensor_msgs::msg::PointCloud2 points_message;
   sensor_msgs::msg::Imu imu_message;
+  Frame frame;
 
   explicit Writers(dds::Participant& p)
       : points(p, kPointsPort.topic, kPointsPort.qos_profile),
@@ -59,9 +60,9 @@ std::uint64_t SceneSourceNode::run() {
   auto next = std::chrono::steady_clock::now();
   std::uint64_t published = 0;
   for (std::uint64_t index = 0; source_->has_frame(index) && !dds::shutdown_requested(); ++index) {
-    Frame frame;
+    Frame& frame = writers_->frame;
     try {
-      frame = source_->frame(index);
+      source_->frame(index, frame);
     } catch (const std::exception& e) {
       node_->count("bad_inputs");
       node_->report_error(e.what());

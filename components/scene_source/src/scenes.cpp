@@ -41,6 +41,12 @@ void add_floor(Scene& s, std::uint32_t id) {
   s.shapes.push_back(box(id, at({1.0, 0.0, -0.01}), {6.0, 6.0, 0.01}, 0x808078));
 }
 
+// A 10 cm thick wall standing on the floor, to lean on.
+void add_wall(Scene& s, std::uint32_t id, const Vector3d& centre, const Vector3d& half_extents) {
+  s.objects.push_back({id, "wall", {"Ln", "Bi-Ln"}, {}});
+  s.shapes.push_back(box(id, at(centre), half_extents, 0xE0DCD0));
+}
+
 Scene table() {
   Scene s;
   s.name = "table";
@@ -97,9 +103,7 @@ Scene staircase() {
     // Beside the steps (|y| > 0.5), so the posts stand on the floor.
     s.shapes.push_back(rod(posts, {top.x(), y, 0.0}, top - Vector3d(0, 0, 0.025), 0.02, 0x909098));
   }
-  const std::uint32_t wall = posts + 1;
-  s.objects.push_back({wall, "wall", {"Ln", "Bi-Ln"}, {}});
-  s.shapes.push_back(box(wall, at({x0 + 1.0, 0.75, 1.25}), {2.0, 0.05, 1.25}, 0xE0DCD0));
+  add_wall(s, posts + 1, {x0 + 1.0, 0.75, 1.25}, {2.0, 0.05, 1.25});
   s.camera_position = {-0.4, -0.5, 1.55};
   s.camera_target = {1.5, 0.15, 0.45};
   return s;
@@ -109,8 +113,7 @@ Scene ladder() {
   Scene s;
   s.name = "ladder";
   add_floor(s, 1);
-  s.objects.push_back({2, "wall", {"Ln", "Bi-Ln"}, {}});
-  s.shapes.push_back(box(2, at({1.55, 0.0, 1.5}), {0.05, 2.0, 1.5}, 0xE0DCD0));
+  add_wall(s, 2, {1.55, 0.0, 1.5}, {0.05, 2.0, 1.5});
   // A 3 m ladder leaning on the wall at 75 degrees from the floor.
   const double angle = 75.0 * M_PI / 180.0, length = 3.0;
   const Vector3d base(1.5 - length * std::cos(angle), 0.0, 0.0);
@@ -135,8 +138,7 @@ Scene valve() {
   Scene s;
   s.name = "valve";
   add_floor(s, 1);
-  s.objects.push_back({2, "wall", {"Ln", "Bi-Ln"}, {}});
-  s.shapes.push_back(box(2, at({1.3, 0.0, 1.25}), {0.05, 1.5, 1.25}, 0xE0DCD0));
+  add_wall(s, 2, {1.3, 0.0, 1.25}, {0.05, 1.5, 1.25});
   const Vector3d centre(1.05, 0.0, 1.2);
   const Vector3d axis = -Vector3d::UnitX();  // the wheel faces the camera
   const double major = 0.18, minor = 0.015;
@@ -170,8 +172,7 @@ Scene wall() {
   Scene s;
   s.name = "wall";
   add_floor(s, 1);
-  s.objects.push_back({2, "wall", {"Ln", "Bi-Ln"}, {}});
-  s.shapes.push_back(box(2, at({1.05, 0.0, 1.25}), {0.05, 1.5, 1.25}, 0xE0DCD0));
+  add_wall(s, 2, {1.05, 0.0, 1.25}, {0.05, 1.5, 1.25});
   s.camera_position = {-0.6, -0.5, 1.5};
   s.camera_target = {1.0, 0.2, 1.0};
   return s;

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "afford/common/error.hpp"
+#include "afford/common/point_cloud.hpp"
 
 namespace afford::scene_source {
 namespace fs = std::filesystem;
@@ -54,7 +55,8 @@ std::vector<std::string> list_directory_frames(const std::string& directory) {
   return out;
 }
 
-FrameSource::FrameSource(const SceneSourceParams& params) : params_(params) {
+FrameSource::FrameSource(const SceneSourceParams& params)
+    : params_(params), scratch_(std::make_unique<cloud::Cloud>()) {
   if (!(params.rate_hz > 0.0)) {
     throw InvalidInput("rate_hz = " + std::to_string(params.rate_hz) + " must be positive");
   }
@@ -108,11 +110,16 @@ bool FrameSource::has_frame(std::uint64_t index) const {
   return index < (synthetic() ? 1 : items_.size());
 }
 
-Frame FrameSource::frame(std::uint64_t index) const {
+Frame FrameSource::frame(std::uint64_t index) {
   Frame frame;
+  this->frame(index, frame);
+  return frame;
+}
+
+void FrameSource::frame(std::uint64_t index, Frame& frame) {
   frame.linear_acceleration_C = imu_acceleration_;
   if (synthetic()) {
-    frame.cloud = simulate_sensor(hits_, params_.sensor, params_.seed, index);
+    simulate_sensor(hits_, params_.sensor, params_.seed, index, *scratch_, frame.cloud);
     frame.origin = "synthetic:" + params_.scene;
   } else {
     const std::string& path = items_[index % items_.size()];
@@ -124,7 +131,6 @@ Frame FrameSource::frame(std::uint64_t index) const {
     }
   }
   frame.cloud.frame_id = params_.frame_id;
-  return frame;
 }
 
 }  // namespace afford::scene_source

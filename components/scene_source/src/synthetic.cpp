@@ -242,6 +242,14 @@ double quantize_depth(double z, const SensorModel& sensor) {
 
 cloud::CloudMessage simulate_sensor(const RayHits& hits, const SensorModel& sensor, std::uint64_t seed,
                                     std::uint64_t frame_index) {
+  cloud::Cloud scratch;
+  cloud::CloudMessage out;
+  simulate_sensor(hits, sensor, seed, frame_index, scratch, out);
+  return out;
+}
+
+void simulate_sensor(const RayHits& hits, const SensorModel& sensor, std::uint64_t seed,
+                     std::uint64_t frame_index, cloud::Cloud& cloud, cloud::CloudMessage& out) {
   // One stream per frame, decorrelated by a SplitMix64 step over (seed, frame).
   std::uint64_t state = seed + 0x9E3779B97F4A7C15ull * (frame_index + 1);
   state = (state ^ (state >> 30)) * 0xBF58476D1CE4E5B9ull;
@@ -250,14 +258,16 @@ cloud::CloudMessage simulate_sensor(const RayHits& hits, const SensorModel& sens
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   std::normal_distribution<double> disparity_noise(0.0, sensor.disparity_noise);
 
-  cloud::Cloud cloud;
   cloud.frame_id = "camera_optical";
   cloud.has_color = true;
   cloud.points.resize(hits.depth.size());
   cloud.points.width = hits.width;
   cloud.points.height = hits.height;
-  cloud.extras.push_back({"label", std::uint8_t(cloud::Datatype::Uint32), 1, {}});
-  auto& labels = cloud.extras.back().values;
+  cloud.extras.resize(1);
+  cloud.extras[0].name = "label";
+  cloud.extras[0].datatype = std::uint8_t(cloud::Datatype::Uint32);
+  cloud.extras[0].count = 1;
+  auto& labels = cloud.extras[0].values;
   labels.assign(hits.depth.size(), 0.0);
 
   const double fb = sensor.intrinsics.fx * sensor.baseline;
@@ -304,7 +314,7 @@ cloud::CloudMessage simulate_sensor(const RayHits& hits, const SensorModel& sens
       labels[i] = hits.label[i];
     }
   }
-  return cloud::encode(cloud);
+  cloud::encode(cloud, out);
 }
 
 nlohmann::json ground_truth(const Scene& scene, const geometry::Pose3& X_WC, const SensorModel& sensor,

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <csignal>
+#include <set>
 #include <thread>
 
 #include "afford/common/error.hpp"
@@ -180,4 +181,34 @@ TEST(Node, SigtermRequestsShutdown) {
   EXPECT_FALSE(wait_for_shutdown(20ms));
   std::raise(SIGTERM);
   EXPECT_TRUE(wait_for_shutdown(1s));
+}
+
+TEST(Node, SeveralNodesLiveInOneProcess) {
+  Participant monitor(options());
+  std::mutex mutex;
+  std::set<std::string> seen;
+  Reader<afford_msgs::msg::ComponentStatusPubSubType> reader(
+      monitor, "/afford/status", "status", [&](afford_msgs::msg::ComponentStatus& s, const auto&) {
+        std::lock_guard<std::mutex> lock(mutex);
+        seen.insert(s.component_name());
+      });
+  NodeOptions node_options;
+  node_options.participant = options();
+  node_options.status_period = 0.1;
+  Node first("first_in_process", node_options);
+  Node second("second_in_process", node_options);
+  // The two nodes also talk to each other in-process.
+  Writer<afford_msgs::msg::TaskRequestPubSubType> writer(first.participant(), "/afford/test/in_process", "command");
+  std::atomic<int> received{0};
+  Reader<afford_msgs::msg::TaskRequestPubSubType> task_reader(
+      second.participant(), "/afford/test/in_process", "command",
+      [&](afford_msgs::msg::TaskRequest&, const auto&) { ++received; }, second.error_handler());
+  ASSERT_TRUE(matched(writer, task_reader));
+  afford_msgs::msg::TaskRequest t;
+  writer.write(t);
+  EXPECT_TRUE(eventually([&] { return received == 1; }));
+  EXPECT_TRUE(eventually([&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return seen.count("first_in_process") == 1 && seen.count("second_in_process") == 1;
+  }));
 }

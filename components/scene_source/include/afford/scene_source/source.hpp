@@ -73,7 +73,9 @@ class FrameSource {
   const std::vector<std::string>& items() const { return items_; }
   // Frame `index` of the stream (files: items()[index % size]); throws InvalidInput when that
   // file is missing, truncated or malformed — the caller logs it and goes on with the next.
-  Frame frame(std::uint64_t index) const;
+  Frame frame(std::uint64_t index);
+  // The same into `out`, reusing its buffers (the node's per-frame path).
+  void frame(std::uint64_t index, Frame& out);
   // Whether frame `index` exists under the loop/count settings.
   bool has_frame(std::uint64_t index) const;
 
@@ -87,6 +89,7 @@ class FrameSource {
   std::optional<Eigen::Vector3d> imu_acceleration_;
   geometry::Pose3 X_WC_;
   RayHits hits_;
+  std::unique_ptr<cloud::Cloud> scratch_;  // reused by every synthetic frame
   std::unique_ptr<nlohmann::json> ground_truth_;
 };
 

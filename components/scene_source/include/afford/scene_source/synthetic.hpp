@@ -22,6 +22,10 @@
 #include "afford/common/geometry.hpp"
 #include "afford/scene_source/frame.hpp"
 
+namespace afford::cloud {
+struct Cloud;  // afford/common/point_cloud.hpp; kept out of this header to keep PCL out
+}  // namespace afford::cloud
+
 namespace afford::scene_source {
 
 struct Shape {
@@ -114,6 +118,10 @@ RayHits render_exact(const Scene& scene, const geometry::Pose3& X_WC, const Sens
 // optical frame. `seed` and `frame_index` make the noise reproducible and different per frame.
 cloud::CloudMessage simulate_sensor(const RayHits& hits, const SensorModel& sensor,
                                     std::uint64_t seed, std::uint64_t frame_index);
+// The same into `out`, reusing its buffers and those of `scratch` (no allocation per frame once
+// they have grown).
+void simulate_sensor(const RayHits& hits, const SensorModel& sensor, std::uint64_t seed,
+                     std::uint64_t frame_index, cloud::Cloud& scratch, cloud::CloudMessage& out);
 
 // Depth after the iso-disparity quantization of `sensor` (no noise): the layer the sensor
 // reports for true depth z.
