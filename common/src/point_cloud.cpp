@@ -95,6 +95,9 @@ void decode(const CloudMessage& m, Cloud& out) {
     out.extras[e].values.resize(n * extra_fields[e]->count);
   }
 
+  // The common case (every camera driver we know): FLOAT32 coordinates, copied without conversion.
+  const bool float32_xyz = fx->datatype == std::uint8_t(Datatype::Float32) && fy->datatype == fx->datatype &&
+                           fz->datatype == fx->datatype;
   bool dense = true;
   for (std::uint32_t row = 0; row < m.height; ++row) {
     const std::uint8_t* row_data = m.data.data() + std::size_t(row) * m.row_step;
@@ -102,9 +105,15 @@ void decode(const CloudMessage& m, Cloud& out) {
       const std::size_t i = std::size_t(row) * m.width + col;
       const std::uint8_t* p = row_data + std::size_t(col) * m.point_step;
       auto& point = out.points.points[i];
-      point.x = static_cast<float>(read_scalar(p + fx->offset, fx->datatype));
-      point.y = static_cast<float>(read_scalar(p + fy->offset, fy->datatype));
-      point.z = static_cast<float>(read_scalar(p + fz->offset, fz->datatype));
+      if (float32_xyz) {
+        std::memcpy(&point.x, p + fx->offset, 4);
+        std::memcpy(&point.y, p + fy->offset, 4);
+        std::memcpy(&point.z, p + fz->offset, 4);
+      } else {
+        point.x = static_cast<float>(read_scalar(p + fx->offset, fx->datatype));
+        point.y = static_cast<float>(read_scalar(p + fy->offset, fy->datatype));
+        point.z = static_cast<float>(read_scalar(p + fz->offset, fz->datatype));
+      }
       if (!(std::isfinite(point.x) && std::isfinite(point.y) && std::isfinite(point.z))) {
         dense = false;
       }

@@ -207,3 +207,42 @@ TEST(Executables, HelpPrintConfigAndBadYaml) {
             std::string::npos)
       << scene_error;
 }
+
+TEST(TwoProcesses, MonitorCountsAMalformedCloudAndKeepsServing) {
+  constexpr int kDomain = 125;
+  const std::string summary =
+      std::filesystem::temp_directory_path() / ("afford_monitor_bad_" + std::to_string(::getpid()) + ".json");
+  ChildProcess monitor({kBin + "/afford_monitor", "--transport", "loopback", "--domain", std::to_string(kDomain),
+                        "--qos-file", kQos, "--count", "2", "--timeout", "40", "--quiet", "--json", summary,
+                        "--log-level", "off"});
+  afford::dds::Participant participant(options(kDomain));
+  afford::dds::Writer<sensor_msgs::msg::PointCloud2PubSubType> writer(participant, "/afford/camera/points",
+                                                                      "sensor_stream");
+  ASSERT_TRUE(eventually([&] { return writer.matched_readers() > 0; }, 30s));
+  std::this_thread::sleep_for(300ms);  // let the monitor's reader see our writer too
+  afford::cloud::Cloud good;
+  good.frame_id = "camera_optical";
+  good.points.resize(4);
+  for (auto& p : good.points) p.z = 1.0f;
+  sensor_msgs::msg::PointCloud2 m;
+  afford::dds::to_msg(afford::cloud::encode(good), m);
+  sensor_msgs::msg::PointCloud2 bad = m;
+  bad.row_step(bad.row_step() + 4);  // row_step * height no longer matches the data
+  // Best effort: a few rounds of bad, good, good, until the monitor has its two good clouds.
+  for (int round = 0; round < 50 && !monitor.wait(0ms).has_value(); ++round) {
+    writer.write(bad);
+    std::this_thread::sleep_for(50ms);
+    writer.write(m);
+    std::this_thread::sleep_for(50ms);
+    writer.write(m);
+    std::this_thread::sleep_for(100ms);
+  }
+  const auto code = monitor.wait(20s);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0);
+  std::ifstream in(summary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\"invalid\": "), std::string::npos) << text;
+  EXPECT_EQ(text.find("\"invalid\": 0"), std::string::npos) << "the malformed cloud was not counted: " << text;
+  std::filesystem::remove(summary);
+}
