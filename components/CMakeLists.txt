@@ -2,3 +2,4 @@
 # node) and the afford_<name> executable.
 add_subdirectory(scene_source)
 add_subdirectory(monitor)
+add_subdirectory(perception)

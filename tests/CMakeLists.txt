@@ -37,3 +37,7 @@ afford_add_test(NAME test_integration LABEL integration
   LIBS afford_dds afford_common_pcl ${PCL_IO_LIBRARIES})
 # The processes under test must be built first.
 add_dependencies(test_integration afford_scene_source afford_monitor)
+
+afford_add_test(NAME test_perception LABEL perception
+  SOURCES unit/perception/test_depth_model.cpp unit/perception/test_depth_model_real_data.cpp
+  LIBS afford_perception_core opencv_imgcodecs opencv_core)
