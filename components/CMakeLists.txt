@@ -3,3 +3,4 @@
 add_subdirectory(scene_source)
 add_subdirectory(monitor)
 add_subdirectory(perception)
+add_subdirectory(eval)

@@ -40,4 +40,5 @@ add_dependencies(test_integration afford_scene_source afford_monitor)
 
 afford_add_test(NAME test_perception LABEL perception
   SOURCES unit/perception/test_depth_model.cpp unit/perception/test_depth_model_real_data.cpp
-  LIBS afford_perception_core opencv_imgcodecs opencv_core)
+          unit/perception/test_plane_segmentation.cpp
+  LIBS afford_perception_core afford_scene_source_core opencv_imgcodecs opencv_core)

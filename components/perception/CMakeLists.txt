@@ -1,6 +1,8 @@
-# Perception (issue 3), in progress: the depth model and temporal fusion so far.
+# Perception (issue 3), in progress: the depth model, temporal fusion and cell-based plane segmentation so far.
 add_library(afford_perception_core STATIC
   src/depth_model.cpp
-  src/temporal_fusion.cpp)
+  src/temporal_fusion.cpp
+  src/plane_segmentation.cpp
+  src/evaluation.cpp)
 target_include_directories(afford_perception_core PUBLIC include)
-target_link_libraries(afford_perception_core PUBLIC afford_common)
+target_link_libraries(afford_perception_core PUBLIC afford_common afford_common_pcl)

@@ -1,0 +1,223 @@
+// afford_eval: measures components against ground truth. Today: `afford_eval perception`.
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <regex>
+
+#include "afford/common/error.hpp"
+#include "afford/common/log.hpp"
+#include "afford/common/point_cloud.hpp"
+#include "afford/perception/evaluation.hpp"
+#include "afford/perception/plane_segmentation.hpp"
+#include "afford/scene_source/readers.hpp"
+#include "afford/scene_source/source.hpp"
+
+namespace {
+
+using afford::perception::DetectedPrimitive;
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+double mean(const std::vector<double>& v) {
+  if (v.empty()) return std::nan("");
+  double s = 0;
+  for (double x : v) s += x;
+  return s / double(v.size());
+}
+nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+struct Tally {
+  std::size_t frames = 0, table_frames = 0, tables_found = 0, cylinder_objects = 0, cylinders_found = 0;
+  std::vector<double> purities, coverages, table_errors, milliseconds, cylinder_radius_errors_mm;
+  void add(const afford::perception::FrameScore& s, std::uint32_t table, double ms) {
+    ++frames;
+    purities.insert(purities.end(), s.purities.begin(), s.purities.end());
+    for (const auto& [region, c] : s.coverage) {
+      if (region != table) coverages.push_back(c);
+    }
+    if (table != 0) {
+      ++table_frames;
+      tables_found += s.table_found;
+      if (s.table_normal_error_deg) table_errors.push_back(*s.table_normal_error_deg);
+    }
+    milliseconds.push_back(ms);
+  }
+  double covered_80() const {
+    if (coverages.empty()) return std::nan("");
+    return double(std::count_if(coverages.begin(), coverages.end(), [](double c) { return c >= 0.8; })) /
+           double(coverages.size());
+  }
+  nlohmann::json json() const {
+    return {{"frames", frames},
+            {"mean_purity", number_or_null(mean(purities))},
+            {"objects_covered_80", number_or_null(covered_80())},
+            {"table_found", table_frames ? nlohmann::json(double(tables_found) / double(table_frames)) : nlohmann::json(nullptr)},
+            {"table_normal_err_deg_median", number_or_null(median(table_errors))},
+            {"cylinders_found", cylinder_objects ? nlohmann::json(double(cylinders_found) / double(cylinder_objects)) : nlohmann::json(nullptr)},
+            {"cylinder_radius_err_mm_median", number_or_null(median(cylinder_radius_errors_mm))},
+            {"ms_per_frame_median", number_or_null(median(milliseconds))}};
+  }
+};
+
+// Runs the detector on one frame, timing it.
+std::vector<DetectedPrimitive> detect(const afford::perception::PlaneSegmenter& segmenter,
+                                      const afford::cloud::Cloud& cloud, double& ms) {
+  static afford::perception::PlaneSegmentation segmentation;  // reused across frames
+  const auto start = std::chrono::steady_clock::now();
+  segmenter.segment(cloud, segmentation);
+  ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  std::vector<DetectedPrimitive> out;
+  for (const auto& plane : segmentation.planes) {
+    DetectedPrimitive p;
+    p.type = DetectedPrimitive::Type::Plane;
+    p.pixels = plane.pixels;
+    p.normal = plane.normal;
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+void print_row(const std::string& name, const Tally& t) {
+  const auto j = t.json();
+  auto show = [](const nlohmann::json& v, int precision) {
+    std::ostringstream s;
+    if (v.is_null()) s << "-";
+    else s << std::fixed << std::setprecision(precision) << v.get<double>();
+    return s.str();
+  };
+  std::cout << std::left << std::setw(13) << name << std::right << std::setw(7) << t.frames << std::setw(9)
+            << show(j["mean_purity"], 3) << std::setw(11) << show(j["objects_covered_80"], 3) << std::setw(8)
+            << show(j["table_found"], 2) << std::setw(11) << show(j["table_normal_err_deg_median"], 2)
+            << std::setw(10) << show(j["cylinders_found"], 2) << std::setw(10) << show(j["ms_per_frame_median"], 1)
+            << "\n";
+}
+
+void print_header() {
+  std::cout << std::left << std::setw(13) << "category" << std::right << std::setw(7) << "frames" << std::setw(9)
+            << "purity" << std::setw(11) << "covered80" << std::setw(8) << "table" << std::setw(11) << "table_deg"
+            << std::setw(10) << "cylinders" << std::setw(10) << "ms" << "\n";
+}
+
+int evaluate_mosd(const std::string& dir, const afford::perception::PlaneSegmenter& segmenter) {
+  auto log = afford::log::get("eval");
+  const auto files = afford::scene_source::list_directory_frames(dir);
+  if (files.empty()) throw afford::InvalidInput(dir + ": no PCD files");
+  std::map<std::string, Tally> by_category;
+  Tally all;
+  std::size_t done = 0;
+  for (const auto& file : files) {
+    afford::cloud::Cloud cloud;
+    try {
+      cloud = afford::cloud::decode(afford::scene_source::read_cloud_file(file));
+    } catch (const afford::InvalidInput& e) {
+      log->error("{}", e.what());
+      continue;
+    }
+    const auto truth = afford::perception::mosd_regions(cloud);
+    double ms = 0;
+    const auto detected = detect(segmenter, cloud, ms);
+    const auto score = afford::perception::score_frame(cloud, truth, detected, 1);
+    std::smatch m;
+    const std::string name = std::filesystem::path(file).stem().string();
+    const int number = std::regex_search(name, m, std::regex("(\\d+)$")) ? std::stoi(m[1]) : 0;
+    const std::string category = afford::perception::mosd_category(number);
+    // Cylindrical frames: every object is a cylinder; none is found until cylinders are detected.
+    if (category == "cylindrical") {
+      for (const auto& [region, c] : score.coverage) {
+        if (region == 1) continue;
+        by_category[category].cylinder_objects++;
+        all.cylinder_objects++;
+        bool found = false;
+        for (const auto& p : detected) found |= p.type == DetectedPrimitive::Type::Cylinder && c > 0.0;
+        by_category[category].cylinders_found += found;
+        all.cylinders_found += found;
+      }
+    }
+    by_category[category].add(score, 1, ms);
+    all.add(score, 1, ms);
+    if (++done % 10 == 0) log->info("{} / {} frames", done, files.size());
+  }
+  print_header();
+  for (const char* c : {"boxes", "stacked", "occluded", "cylindrical"}) {
+    if (by_category.count(c)) print_row(c, by_category[c]);
+  }
+  print_row("all", all);
+  std::cout << all.json().dump() << std::endl;
+  return 0;
+}
+
+int evaluate_synthetic(const afford::perception::PlaneSegmenter& segmenter) {
+  Tally all;
+  print_header();
+  for (const auto& name : afford::scene_source::scene_names()) {
+    afford::scene_source::SceneSourceParams params;
+    params.scene = name;
+    afford::scene_source::FrameSource source(params);
+    const auto cloud = afford::cloud::decode(source.frame(0).cloud);
+    // Regions are the labels themselves (object and part): each face, side or cap is one surface.
+    std::vector<std::uint32_t> truth(cloud.points.size());
+    const auto* label = cloud.find_extra("label");
+    for (std::size_t i = 0; i < truth.size(); ++i) truth[i] = static_cast<std::uint32_t>(label->values[i]);
+    // The table scene's table is the top face of object 2 (label 24).
+    const std::uint32_t table = name == "table" ? 24 : 0;
+    double ms = 0;
+    const auto detected = detect(segmenter, cloud, ms);
+    Tally one;
+    const auto score = afford::perception::score_frame(cloud, truth, detected, table);
+    for (const auto& p : detected) {
+      std::map<std::uint32_t, std::size_t> votes;
+      for (auto i : p.pixels) votes[truth[i]]++;
+      std::string text;
+      for (const auto& [l, c] : votes) {
+        if (c * 20 >= p.pixels.size()) text += " " + std::to_string(l) + ":" + std::to_string(c);
+      }
+      afford::log::get("eval")->debug("{}: plane of {} px, n = ({:.3f} {:.3f} {:.3f}), labels{}", name, p.pixels.size(),
+                                      p.normal.x(), p.normal.y(), p.normal.z(), text);
+    }
+    one.add(score, table, ms);
+    all.add(score, table, ms);
+    print_row(name, one);
+  }
+  print_row("all", all);
+  std::cout << all.json().dump() << std::endl;
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"afford_eval: measures afford's components against ground truth."};
+  app.require_subcommand(1);
+  auto* perception = app.add_subcommand(
+      "perception",
+      "primitives against labelled frames: per-category table, then one JSON line (frames, mean_purity, "
+      "objects_covered_80, table_found, table_normal_err_deg_median, cylinders_found, "
+      "cylinder_radius_err_mm_median, ms_per_frame_median)");
+  std::string mosd_dir;
+  bool synthetic = false;
+  std::string log_level = "info";
+  perception->add_option("--mosd", mosd_dir, "directory of mOSD-format labelled PCDs (label decades = objects, 1-9 = table)");
+  perception->add_flag("--synthetic", synthetic, "the built-in synthetic scenes against their ground truth");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
+  app.fallthrough();
+  perception->fallthrough();
+  CLI11_PARSE(app, argc, argv);
+  auto log = afford::log::get("eval");
+  try {
+    afford::log::set_level(log_level);
+    if (mosd_dir.empty() == !synthetic) throw afford::InvalidInput("perception: give exactly one of --mosd DIR or --synthetic");
+    const afford::perception::PlaneSegmenter segmenter;
+    return synthetic ? evaluate_synthetic(segmenter) : evaluate_mosd(mosd_dir, segmenter);
+  } catch (const afford::InvalidInput& e) {
+    log->error("{}", e.what());
+    return 2;
+  }
+}

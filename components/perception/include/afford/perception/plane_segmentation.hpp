@@ -1,0 +1,74 @@
+// Planes from an organized cloud without a kd-tree (DESIGN.md, "What the fastest peers do"):
+// the image is cut into cells, each cell fitted from running sums (a plane's PCA is a 3x3
+// eigenproblem on the sums of x, y, z and their products), planar cells grown into regions on the
+// cell grid, coplanar regions merged, and the regions' boundary pixels refined by a flood fill
+// that checks plane distance and depth continuity (the depth model's Theta, eq. 3).
+//
+// Thresholds scale with the sensor's depth noise sigma(z) = sigma_1m * z^2 (structured light:
+// disparity noise maps to depth noise growing with z^2).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "afford/common/point_cloud.hpp"
+#include "afford/perception/depth_model.hpp"
+
+namespace afford::perception {
+
+struct PlaneSegmentationParams {
+  int cell_size = 8;                    // cells of cell_size x cell_size pixels
+  double min_valid_fraction = 0.75;     // a cell needs this share of measured pixels
+  double sigma_1m = 0.0015;             // depth noise at 1 m [m]; sigma(z) = sigma_1m z^2
+  double cell_planarity = 1.5;          // planar cell: RMS plane distance < this * sigma(z)
+  double max_normal_angle_deg = 12.0;   // growing: cell normal vs region normal
+  double max_plane_distance = 4.0;      // growing and refinement: distance < this * sigma(z)
+  int min_region_cells = 6;             // smaller regions are dropped
+  double merge_angle_deg = 5.0;         // coplanar regions: normals within this angle ...
+  double merge_offset = 0.015;          // ... and plane offsets within this [m]
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("cell_size", cell_size, "cell edge [px]");
+    v("min_valid_fraction", min_valid_fraction, "share of measured pixels a cell needs");
+    v("sigma_1m", sigma_1m, "depth noise at 1 m [m]; sigma(z) = sigma_1m z^2");
+    v("cell_planarity", cell_planarity, "planar cell: RMS plane distance < this * sigma(z)");
+    v("max_normal_angle_deg", max_normal_angle_deg, "region growing: cell vs region normal [deg]");
+    v("max_plane_distance", max_plane_distance, "growing/refinement: plane distance < this * sigma(z)");
+    v("min_region_cells", min_region_cells, "regions with fewer cells are dropped");
+    v("merge_angle_deg", merge_angle_deg, "coplanar merge: normal angle [deg]");
+    v("merge_offset", merge_offset, "coplanar merge: plane offset [m]");
+  }
+};
+
+struct PlaneRegion {
+  // n . p + d = 0 in the cloud's frame, n unit and pointing towards the camera.
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double d = 0.0;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  double rms = 0.0;  // RMS distance of the inliers to the plane [m]
+  std::vector<std::uint32_t> pixels;  // row-major pixel indices of the inliers
+};
+
+struct PlaneSegmentation {
+  std::vector<PlaneRegion> planes;
+  // Per pixel: index into planes, or -1.
+  std::vector<std::int32_t> labels;
+};
+
+class PlaneSegmenter {
+ public:
+  explicit PlaneSegmenter(const PlaneSegmentationParams& params = {}, const DepthModel& model = DepthModel());
+  // Throws InvalidInput for an unorganized cloud. An empty or all-NaN cloud gives no planes.
+  void segment(const cloud::Cloud& cloud, PlaneSegmentation& out) const;
+
+ private:
+  PlaneSegmentationParams params_;
+  DepthModel model_;
+};
+
+// Least-squares plane through points (PCA): normal, d, centroid, RMS. Needs >= 3 points.
+PlaneRegion fit_plane(const std::vector<Eigen::Vector3d>& points);
+
+}  // namespace afford::perception

@@ -1,0 +1,298 @@
+#include "afford/perception/plane_segmentation.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <numeric>
+
+#include "afford/common/error.hpp"
+
+namespace afford::perception {
+namespace {
+
+// Running sums of points: enough to fit a plane by PCA without revisiting the points.
+struct Sums {
+  double n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
+  void add(double x, double y, double z) {
+    n += 1;
+    sx += x; sy += y; sz += z;
+    sxx += x * x; sxy += x * y; sxz += x * z;
+    syy += y * y; syz += y * z; szz += z * z;
+  }
+  void add(const Sums& o) {
+    n += o.n;
+    sx += o.sx; sy += o.sy; sz += o.sz;
+    sxx += o.sxx; sxy += o.sxy; sxz += o.sxz;
+    syy += o.syy; syz += o.syz; szz += o.szz;
+  }
+  Eigen::Vector3d centroid() const { return Eigen::Vector3d(sx, sy, sz) / n; }
+  // Plane through the centroid along the smallest principal direction; the smallest eigenvalue
+  // of the covariance is the mean squared distance of the points to that plane.
+  void fit(Eigen::Vector3d& normal, double& d, double& mse) const {
+    const Eigen::Vector3d c = centroid();
+    Eigen::Matrix3d cov;
+    cov(0, 0) = sxx / n - c.x() * c.x();
+    cov(0, 1) = cov(1, 0) = sxy / n - c.x() * c.y();
+    cov(0, 2) = cov(2, 0) = sxz / n - c.x() * c.z();
+    cov(1, 1) = syy / n - c.y() * c.y();
+    cov(1, 2) = cov(2, 1) = syz / n - c.y() * c.z();
+    cov(2, 2) = szz / n - c.z() * c.z();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(cov);
+    normal = eig.eigenvectors().col(0);
+    if (normal.dot(c) > 0.0) normal = -normal;  // towards the camera at the origin
+    d = -normal.dot(c);
+    mse = std::max(0.0, eig.eigenvalues()(0));
+  }
+};
+
+struct Cell {
+  Sums sums;
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  double d = 0.0, rms = 0.0, z = 0.0;
+  bool planar = false;
+  std::int32_t region = -1;
+  bool tried = false;
+};
+
+bool finite_point(const pcl::PointXYZRGBA& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+
+}  // namespace
+
+PlaneRegion fit_plane(const std::vector<Eigen::Vector3d>& points) {
+  if (points.size() < 3) throw InvalidInput("fit_plane: " + std::to_string(points.size()) + " points; need 3");
+  Sums s;
+  for (const auto& p : points) s.add(p.x(), p.y(), p.z());
+  PlaneRegion r;
+  double mse = 0;
+  s.fit(r.normal, r.d, mse);
+  r.centroid = s.centroid();
+  r.rms = std::sqrt(mse);
+  return r;
+}
+
+PlaneSegmenter::PlaneSegmenter(const PlaneSegmentationParams& params, const DepthModel& model)
+    : params_(params), model_(model) {
+  if (params.cell_size < 2) throw InvalidInput("plane segmentation: cell_size must be >= 2");
+  if (!(params.sigma_1m > 0.0)) throw InvalidInput("plane segmentation: sigma_1m must be positive");
+}
+
+void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) const {
+  const auto& pts = cloud.points;
+  const int width = static_cast<int>(pts.width), height = static_cast<int>(pts.height);
+  if (std::size_t(width) * std::size_t(height) != pts.size() || (height <= 1 && !pts.empty())) {
+    throw InvalidInput("plane segmentation needs an organized cloud; got " + std::to_string(width) + "x" +
+                       std::to_string(height) + " with " + std::to_string(pts.size()) + " points");
+  }
+  out.planes.clear();
+  out.labels.assign(pts.size(), -1);
+  if (pts.empty()) return;
+  const int cs = params_.cell_size;
+  const int cells_x = width / cs, cells_y = height / cs;
+  auto sigma = [&](double z) { return params_.sigma_1m * z * z; };
+
+  // 1. Cells.
+  std::vector<Cell> cells(std::size_t(cells_x) * cells_y);
+  const double min_valid = params_.min_valid_fraction * cs * cs;
+  for (int cy = 0; cy < cells_y; ++cy) {
+    for (int cx = 0; cx < cells_x; ++cx) {
+      Cell& cell = cells[std::size_t(cy) * cells_x + cx];
+      for (int v = cy * cs; v < (cy + 1) * cs; ++v) {
+        for (int u = cx * cs; u < (cx + 1) * cs; ++u) {
+          const auto& p = pts[std::size_t(v) * width + u];
+          if (finite_point(p)) cell.sums.add(p.x, p.y, p.z);
+        }
+      }
+      if (cell.sums.n < min_valid) continue;
+      // A depth discontinuity inside the cell (Theta = 0 between neighbours) rules it out.
+      bool continuous = true;
+      for (int v = cy * cs; v < (cy + 1) * cs && continuous; ++v) {
+        for (int u = cx * cs; u + 1 < (cx + 1) * cs; ++u) {
+          const float z0 = pts[std::size_t(v) * width + u].z, z1 = pts[std::size_t(v) * width + u + 1].z;
+          if (std::isfinite(z0) && std::isfinite(z1) && !model_.adjacent(z0, z1)) {
+            continuous = false;
+            break;
+          }
+        }
+      }
+      if (!continuous) continue;
+      double mse = 0;
+      cell.sums.fit(cell.normal, cell.d, mse);
+      cell.rms = std::sqrt(mse);
+      cell.z = cell.sums.sz / cell.sums.n;
+      cell.planar = cell.rms < params_.cell_planarity * sigma(cell.z) + 1e-4;
+    }
+  }
+
+  // 2. Region growing on the cell grid, seeds from the flattest cells.
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    if (cells[i].planar) order.push_back(i);
+  }
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return cells[a].rms / sigma(cells[a].z) < cells[b].rms / sigma(cells[b].z);
+  });
+  const double cos_grow = std::cos(params_.max_normal_angle_deg * M_PI / 180.0);
+  struct Region {
+    Sums sums;
+    Eigen::Vector3d normal;
+    double d;
+    std::vector<std::size_t> cells;
+  };
+  std::vector<Region> regions;
+  std::deque<std::size_t> queue;
+  for (std::size_t seed : order) {
+    if (cells[seed].region >= 0 || cells[seed].tried) continue;
+    Region region{cells[seed].sums, cells[seed].normal, cells[seed].d, {seed}};
+    const auto id = static_cast<std::int32_t>(regions.size());
+    cells[seed].region = id;
+    queue.assign(1, seed);
+    double refit_at = 2.0 * region.sums.n;
+    while (!queue.empty()) {
+      const std::size_t c = queue.front();
+      queue.pop_front();
+      const int cx = int(c % cells_x), cy = int(c / cells_x);
+      const int nx[] = {cx + 1, cx - 1, cx, cx}, ny[] = {cy, cy, cy + 1, cy - 1};
+      for (int k = 0; k < 4; ++k) {
+        if (nx[k] < 0 || ny[k] < 0 || nx[k] >= cells_x || ny[k] >= cells_y) continue;
+        const std::size_t nb = std::size_t(ny[k]) * cells_x + nx[k];
+        Cell& cell = cells[nb];
+        if (!cell.planar || cell.region >= 0) continue;
+        if (cell.normal.dot(region.normal) < cos_grow) continue;
+        const Eigen::Vector3d c_nb = cell.sums.centroid();
+        if (std::abs(region.normal.dot(c_nb) + region.d) > params_.max_plane_distance * sigma(cell.z)) continue;
+        cell.region = id;
+        region.sums.add(cell.sums);
+        region.cells.push_back(nb);
+        queue.push_back(nb);
+        if (region.sums.n > refit_at) {  // refit as the region doubles: O(log n) eigenproblems
+          double mse;
+          region.sums.fit(region.normal, region.d, mse);
+          refit_at = 2.0 * region.sums.n;
+        }
+      }
+    }
+    if (int(region.cells.size()) < params_.min_region_cells) {
+      for (std::size_t c : region.cells) {
+        cells[c].region = -1;
+        cells[c].tried = true;  // not a seed again; may still join a larger region
+      }
+      continue;
+    }
+    double mse;
+    region.sums.fit(region.normal, region.d, mse);
+    regions.push_back(std::move(region));
+  }
+
+  // 3. Merge coplanar regions (a table cut in parts by the objects on it is one plane).
+  const double cos_merge = std::cos(params_.merge_angle_deg * M_PI / 180.0);
+  std::vector<std::int32_t> parent(regions.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  auto root = [&](std::int32_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    for (std::size_t j = i + 1; j < regions.size(); ++j) {
+      if (regions[i].normal.dot(regions[j].normal) < cos_merge) continue;
+      const Eigen::Vector3d ci = regions[i].sums.centroid(), cj = regions[j].sums.centroid();
+      if (std::abs(regions[i].normal.dot(cj) + regions[i].d) > params_.merge_offset) continue;
+      if (std::abs(regions[j].normal.dot(ci) + regions[j].d) > params_.merge_offset) continue;
+      parent[root(std::int32_t(j))] = root(std::int32_t(i));
+    }
+  }
+  std::vector<std::int32_t> merged_index(regions.size(), -1);
+  std::vector<Region> merged;
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    const std::int32_t r = root(std::int32_t(i));
+    if (merged_index[r] < 0) {
+      merged_index[r] = std::int32_t(merged.size());
+      merged.push_back(Region{Sums{}, Eigen::Vector3d::Zero(), 0.0, {}});
+    }
+    Region& m = merged[merged_index[r]];
+    m.sums.add(regions[i].sums);
+    m.cells.insert(m.cells.end(), regions[i].cells.begin(), regions[i].cells.end());
+  }
+  for (auto& m : merged) {
+    double mse;
+    m.sums.fit(m.normal, m.d, mse);
+  }
+
+  // 4. Pixels: those of the region cells within the plane band, then a flood fill outwards
+  //    through pixels within the band that are depth-continuous (Theta, eq. 3) with the region,
+  //    only into the ring of cells around the region (refining its boundary; a flood without
+  //    bounds would run along the band where another surface crosses the plane).
+  std::vector<std::int32_t> cell_owner(cells.size(), -1);
+  for (std::size_t r = 0; r < merged.size(); ++r) {
+    for (std::size_t c : merged[r].cells) cell_owner[c] = std::int32_t(r);
+  }
+  auto near_region = [&](std::uint32_t pixel, std::int32_t r) {
+    const int cx = std::min(int(pixel % width) / cs, cells_x - 1), cy = std::min(int(pixel / width) / cs, cells_y - 1);
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int x = cx + dx, y = cy + dy;
+        if (x < 0 || y < 0 || x >= cells_x || y >= cells_y) continue;
+        if (cell_owner[std::size_t(y) * cells_x + x] == r) return true;
+      }
+    }
+    return false;
+  };
+  std::deque<std::uint32_t> frontier;
+  for (std::size_t r = 0; r < merged.size(); ++r) {
+    for (std::size_t c : merged[r].cells) {
+      const int cx = int(c % cells_x), cy = int(c / cells_x);
+      for (int v = cy * cs; v < (cy + 1) * cs; ++v) {
+        for (int u = cx * cs; u < (cx + 1) * cs; ++u) {
+          const std::uint32_t i = std::uint32_t(v) * width + u;
+          const auto& p = pts[i];
+          if (!finite_point(p)) continue;
+          const double dist = std::abs(merged[r].normal.dot(Eigen::Vector3d(p.x, p.y, p.z)) + merged[r].d);
+          if (dist <= params_.max_plane_distance * sigma(p.z)) {
+            out.labels[i] = std::int32_t(r);
+            frontier.push_back(i);
+          }
+        }
+      }
+    }
+  }
+  while (!frontier.empty()) {
+    const std::uint32_t i = frontier.front();
+    frontier.pop_front();
+    const std::int32_t r = out.labels[i];
+    const int u = int(i % width), v = int(i / width);
+    const int nu[] = {u + 1, u - 1, u, u}, nv[] = {v, v, v + 1, v - 1};
+    for (int k = 0; k < 4; ++k) {
+      if (nu[k] < 0 || nv[k] < 0 || nu[k] >= width || nv[k] >= height) continue;
+      const std::uint32_t j = std::uint32_t(nv[k]) * width + nu[k];
+      if (out.labels[j] >= 0) continue;
+      const auto& q = pts[j];
+      if (!finite_point(q) || !model_.adjacent(pts[i].z, q.z) || !near_region(j, r)) continue;
+      const double dist = std::abs(merged[r].normal.dot(Eigen::Vector3d(q.x, q.y, q.z)) + merged[r].d);
+      if (dist > params_.max_plane_distance * sigma(q.z)) continue;
+      out.labels[j] = r;
+      frontier.push_back(j);
+    }
+  }
+
+  // 5. Final planes from their pixels.
+  std::vector<Sums> sums(merged.size());
+  out.planes.resize(merged.size());
+  for (std::uint32_t i = 0; i < out.labels.size(); ++i) {
+    const std::int32_t r = out.labels[i];
+    if (r < 0) continue;
+    sums[r].add(pts[i].x, pts[i].y, pts[i].z);
+    out.planes[r].pixels.push_back(i);
+  }
+  for (std::size_t r = 0; r < merged.size(); ++r) {
+    PlaneRegion& plane = out.planes[r];
+    double mse = 0;
+    sums[r].fit(plane.normal, plane.d, mse);
+    plane.centroid = sums[r].centroid();
+    plane.rms = std::sqrt(mse);
+  }
+}
+
+}  // namespace afford::perception

@@ -1,0 +1,148 @@
+// Cell-based plane segmentation and the evaluation metrics, on synthetic scenes with exact
+// ground truth and on the labelled mOSD frames.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+#include "afford/common/error.hpp"
+#include "afford/perception/evaluation.hpp"
+#include "afford/perception/plane_segmentation.hpp"
+#include "afford/scene_source/readers.hpp"
+#include "afford/scene_source/source.hpp"
+
+using namespace afford::perception;
+namespace fs = std::filesystem;
+
+namespace {
+
+afford::cloud::Cloud synthetic_frame(const std::string& scene, bool noise) {
+  afford::scene_source::SceneSourceParams params;
+  params.scene = scene;
+  params.sensor.noise = noise;
+  afford::scene_source::FrameSource source(params);
+  return afford::cloud::decode(source.frame(0).cloud);
+}
+
+std::vector<std::uint32_t> labels_of(const afford::cloud::Cloud& cloud) {
+  std::vector<std::uint32_t> truth(cloud.points.size());
+  const auto* label = cloud.find_extra("label");
+  for (std::size_t i = 0; i < truth.size(); ++i) truth[i] = static_cast<std::uint32_t>(label->values[i]);
+  return truth;
+}
+
+std::vector<DetectedPrimitive> as_detected(const PlaneSegmentation& s) {
+  std::vector<DetectedPrimitive> out;
+  for (const auto& plane : s.planes) out.push_back({DetectedPrimitive::Type::Plane, plane.pixels, plane.normal, 0.0});
+  return out;
+}
+
+}  // namespace
+
+TEST(PlaneSegmentation, FindsTheWallAndFloorOfTheWallScene) {
+  const auto cloud = synthetic_frame("wall", true);
+  PlaneSegmentation s;
+  PlaneSegmenter().segment(cloud, s);
+  const auto truth = labels_of(cloud);
+  const FrameScore score = score_frame(cloud, truth, as_detected(s), 0);
+  // Two surfaces (the floor's top, label 14, and the wall's front, label 21), both covered and
+  // nothing mixed: the planes are far apart in normal.
+  ASSERT_GE(s.planes.size(), 2u);
+  for (double purity : score.purities) EXPECT_GT(purity, 0.98);
+  EXPECT_GT(score.coverage.at(14), 0.9);
+  EXPECT_GT(score.coverage.at(21), 0.9);
+}
+
+TEST(PlaneSegmentation, TablePlaneMatchesTheSceneGeometry) {
+  const auto cloud = synthetic_frame("table", true);
+  afford::scene_source::SceneSourceParams params;
+  afford::scene_source::FrameSource source(params);
+  PlaneSegmentation s;
+  PlaneSegmenter().segment(cloud, s);
+  const auto truth = labels_of(cloud);
+  // The table top (label 24) is the plane z = 0.75 in the world: its normal in the camera frame
+  // is R_CW * (0, 0, 1).
+  const Eigen::Vector3d up_C = source.X_WC().rotation().conjugate() * Eigen::Vector3d::UnitZ();
+  const PlaneRegion* table = nullptr;
+  for (const auto& plane : s.planes) {
+    std::size_t on = 0;
+    for (auto i : plane.pixels) on += truth[i] == 24;
+    if (on * 2 > plane.pixels.size() && (table == nullptr || plane.pixels.size() > table->pixels.size())) table = &plane;
+  }
+  ASSERT_NE(table, nullptr);
+  // Noise sigma ~3 mm at 1.4 m averaged over ~80000 points: the normal is good to far below 0.1 deg.
+  EXPECT_LT(std::acos(std::min(1.0, table->normal.dot(up_C))) * 180.0 / M_PI, 0.1);
+  const Eigen::Vector3d p_W = source.X_WC() * table->centroid;
+  EXPECT_NEAR(p_W.z(), 0.75, 0.002);
+  EXPECT_LT(table->rms, 0.005);
+}
+
+TEST(PlaneSegmentation, BadInputGivesNoPlanesOrAClearError) {
+  PlaneSegmentation s;
+  afford::cloud::Cloud empty;
+  PlaneSegmenter().segment(empty, s);
+  EXPECT_TRUE(s.planes.empty());
+  afford::cloud::Cloud nan_cloud;
+  nan_cloud.points.resize(64 * 48);
+  nan_cloud.points.width = 64;
+  nan_cloud.points.height = 48;
+  for (auto& p : nan_cloud.points) p.x = p.y = p.z = std::nanf("");
+  PlaneSegmenter().segment(nan_cloud, s);
+  EXPECT_TRUE(s.planes.empty());
+  afford::cloud::Cloud unorganized;
+  unorganized.points.resize(100);
+  unorganized.points.width = 100;
+  unorganized.points.height = 1;
+  EXPECT_THROW(PlaneSegmenter().segment(unorganized, s), afford::InvalidInput);
+}
+
+TEST(Evaluation, PurityCoverageAndTableError) {
+  afford::cloud::Cloud cloud;
+  cloud.points.resize(1000);
+  cloud.points.width = 1000;
+  cloud.points.height = 1;
+  std::vector<std::uint32_t> truth(1000, 0);
+  for (std::size_t i = 0; i < 1000; ++i) {
+    auto& p = cloud.points[i];
+    // Region 1: the plane z = 1 (i < 600); region 2: points above it.
+    p.x = float(i % 30) * 0.01f;
+    p.y = float(i / 30) * 0.01f;
+    p.z = i < 600 ? 1.0f : 0.8f;
+    truth[i] = i < 600 ? 1 : 2;
+  }
+  DetectedPrimitive plane{DetectedPrimitive::Type::Plane, {}, Eigen::Vector3d(0, std::sin(0.01), std::cos(0.01)), 0};
+  for (std::uint32_t i = 0; i < 550; ++i) plane.pixels.push_back(i);  // 550 table points ...
+  for (std::uint32_t i = 600; i < 650; ++i) plane.pixels.push_back(i);  // ... and 50 of the object
+  const FrameScore score = score_frame(cloud, truth, {plane}, 1);
+  ASSERT_EQ(score.purities.size(), 1u);
+  EXPECT_NEAR(score.purities[0], 550.0 / 600.0, 1e-12);
+  EXPECT_NEAR(score.coverage.at(1), 550.0 / 600.0, 1e-12);
+  EXPECT_NEAR(score.coverage.at(2), 0.0, 1e-12);
+  ASSERT_TRUE(score.table_normal_error_deg.has_value());
+  EXPECT_NEAR(*score.table_normal_error_deg, 0.01 * 180.0 / M_PI, 1e-3);
+  EXPECT_TRUE(score.table_found);
+}
+
+TEST(PlaneSegmentationRealData, MosdTablesAreFoundWithPurePlanes) {
+  const char* env = std::getenv("AFFORD_DATA_DIR");
+  const fs::path dir = (env != nullptr && env[0] != '\0' ? fs::path(env) : fs::path(AFFORD_SOURCE_DIR "/../shared/data")) /
+                       "mosd" / "learn";
+  if (!fs::exists(dir)) GTEST_SKIP() << "real data not found at " << dir << " (set AFFORD_DATA_DIR to run)";
+  const PlaneSegmenter segmenter;
+  PlaneSegmentation s;
+  std::vector<double> purities;
+  for (const char* frame : {"learn0.pcd", "learn20.pcd", "learn30.pcd", "learn40.pcd"}) {
+    const auto cloud = afford::cloud::decode(afford::scene_source::read_cloud_file((dir / frame).string()));
+    segmenter.segment(cloud, s);
+    const FrameScore score = score_frame(cloud, mosd_regions(cloud), as_detected(s), 1);
+    ASSERT_TRUE(score.table_normal_error_deg.has_value()) << frame;
+    // Issue 3's target: the table within 1 degree of the plane through its labelled points.
+    EXPECT_LT(*score.table_normal_error_deg, 1.0) << frame;
+    EXPECT_GT(score.coverage.at(1), 0.8) << frame << ": the table's coverage";
+    purities.insert(purities.end(), score.purities.begin(), score.purities.end());
+  }
+  double mean = 0;
+  for (double p : purities) mean += p / double(purities.size());
+  EXPECT_GT(mean, 0.95);  // issue 3's target for mean purity
+}
