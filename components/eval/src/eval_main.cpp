@@ -12,6 +12,7 @@
 #include "afford/common/error.hpp"
 #include "afford/common/log.hpp"
 #include "afford/common/point_cloud.hpp"
+#include "afford/perception/curved_primitives.hpp"
 #include "afford/perception/evaluation.hpp"
 #include "afford/perception/plane_segmentation.hpp"
 #include "afford/scene_source/readers.hpp"
@@ -67,14 +68,28 @@ struct Tally {
   }
 };
 
+struct Detector {
+  afford::perception::PlaneSegmenter planes;
+  afford::perception::CurvedPrimitiveFinder curved;
+};
+
 // Runs the detector on one frame, timing it.
-std::vector<DetectedPrimitive> detect(const afford::perception::PlaneSegmenter& segmenter,
-                                      const afford::cloud::Cloud& cloud, double& ms) {
+std::vector<DetectedPrimitive> detect(const Detector& detector, const afford::cloud::Cloud& cloud, double& ms) {
   static afford::perception::PlaneSegmentation segmentation;  // reused across frames
+  static std::vector<afford::perception::CurvedPrimitive> curved;
   const auto start = std::chrono::steady_clock::now();
-  segmenter.segment(cloud, segmentation);
+  detector.planes.segment(cloud, segmentation);
+  detector.curved.find(cloud, segmentation, curved);
   ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   std::vector<DetectedPrimitive> out;
+  for (const auto& c : curved) {
+    DetectedPrimitive p;
+    p.type = c.type == afford::perception::CurvedPrimitive::Type::Cylinder ? DetectedPrimitive::Type::Cylinder
+                                                                           : DetectedPrimitive::Type::Sphere;
+    p.pixels = c.pixels;
+    p.radius = c.radius;
+    out.push_back(std::move(p));
+  }
   for (const auto& plane : segmentation.planes) {
     DetectedPrimitive p;
     p.type = DetectedPrimitive::Type::Plane;
@@ -106,7 +121,7 @@ void print_header() {
             << std::setw(10) << "cylinders" << std::setw(10) << "ms" << "\n";
 }
 
-int evaluate_mosd(const std::string& dir, const afford::perception::PlaneSegmenter& segmenter) {
+int evaluate_mosd(const std::string& dir, const Detector& segmenter) {
   auto log = afford::log::get("eval");
   const auto files = afford::scene_source::list_directory_frames(dir);
   if (files.empty()) throw afford::InvalidInput(dir + ": no PCD files");
@@ -129,16 +144,35 @@ int evaluate_mosd(const std::string& dir, const afford::perception::PlaneSegment
     const std::string name = std::filesystem::path(file).stem().string();
     const int number = std::regex_search(name, m, std::regex("(\\d+)$")) ? std::stoi(m[1]) : 0;
     const std::string category = afford::perception::mosd_category(number);
-    // Cylindrical frames: every object is a cylinder; none is found until cylinders are detected.
+    // Cylindrical frames: each object is a cylinder. Found when a cylinder primitive's majority
+    // is the object; its radius is compared with a cylinder fitted to the object's labelled points.
     if (category == "cylindrical") {
       for (const auto& [region, c] : score.coverage) {
         if (region == 1) continue;
-        by_category[category].cylinder_objects++;
-        all.cylinder_objects++;
-        bool found = false;
-        for (const auto& p : detected) found |= p.type == DetectedPrimitive::Type::Cylinder && c > 0.0;
-        by_category[category].cylinders_found += found;
-        all.cylinders_found += found;
+        std::vector<std::uint32_t> object_pixels;
+        for (std::uint32_t i = 0; i < truth.size(); ++i) {
+          if (truth[i] == region && std::isfinite(cloud.points[i].z)) object_pixels.push_back(i);
+        }
+        afford::perception::CurvedPrimitive reference;
+        if (!afford::perception::fit_cylinder(cloud, object_pixels, afford::perception::CurvedPrimitiveParams{}, reference)) {
+          log->warn("{}: no reference cylinder fits object {}", name, region);
+          continue;
+        }
+        for (Tally* t : {&by_category[category], &all}) t->cylinder_objects++;
+        const DetectedPrimitive* match = nullptr;
+        for (const auto& p : detected) {
+          if (p.type != DetectedPrimitive::Type::Cylinder) continue;
+          std::size_t on = 0;
+          for (auto i : p.pixels) on += truth[i] == region;
+          if (2 * on > p.pixels.size() && (match == nullptr || p.pixels.size() > match->pixels.size())) match = &p;
+        }
+        if (match == nullptr) continue;
+        for (Tally* t : {&by_category[category], &all}) {
+          t->cylinders_found++;
+          t->cylinder_radius_errors_mm.push_back(std::abs(match->radius - reference.radius) * 1000.0);
+        }
+        log->debug("{}: object {} reference radius {:.1f} mm, detected {:.1f} mm", name, region,
+                   reference.radius * 1000.0, match->radius * 1000.0);
       }
     }
     by_category[category].add(score, 1, ms);
@@ -154,7 +188,7 @@ int evaluate_mosd(const std::string& dir, const afford::perception::PlaneSegment
   return 0;
 }
 
-int evaluate_synthetic(const afford::perception::PlaneSegmenter& segmenter) {
+int evaluate_synthetic(const Detector& segmenter) {
   Tally all;
   print_header();
   for (const auto& name : afford::scene_source::scene_names()) {
@@ -214,7 +248,7 @@ int main(int argc, char** argv) {
   try {
     afford::log::set_level(log_level);
     if (mosd_dir.empty() == !synthetic) throw afford::InvalidInput("perception: give exactly one of --mosd DIR or --synthetic");
-    const afford::perception::PlaneSegmenter segmenter;
+    const Detector segmenter;
     return synthetic ? evaluate_synthetic(segmenter) : evaluate_mosd(mosd_dir, segmenter);
   } catch (const afford::InvalidInput& e) {
     log->error("{}", e.what());

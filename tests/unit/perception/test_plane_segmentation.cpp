@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "afford/common/error.hpp"
+#include "afford/perception/curved_primitives.hpp"
 #include "afford/perception/evaluation.hpp"
 #include "afford/perception/plane_segmentation.hpp"
 #include "afford/scene_source/readers.hpp"
@@ -145,4 +146,30 @@ TEST(PlaneSegmentationRealData, MosdTablesAreFoundWithPurePlanes) {
   double mean = 0;
   for (double p : purities) mean += p / double(purities.size());
   EXPECT_GT(mean, 0.95);  // issue 3's target for mean purity
+}
+
+TEST(CurvedPrimitives, CansOfTheTableSceneAreCylindersOfTheirRadius) {
+  const auto cloud = synthetic_frame("table", true);
+  PlaneSegmentation planes;
+  PlaneSegmenter().segment(cloud, planes);
+  std::vector<afford::perception::CurvedPrimitive> curved;
+  afford::perception::CurvedPrimitiveFinder().find(cloud, planes, curved);
+  const auto truth = labels_of(cloud);
+  // can_small (object 9, side = label 90): r = 33 mm; can_large (object 10, label 100): r = 45 mm.
+  for (const auto& [label, radius] : std::vector<std::pair<std::uint32_t, double>>{{90, 0.033}, {100, 0.045}}) {
+    const afford::perception::CurvedPrimitive* match = nullptr;
+    for (const auto& c : curved) {
+      std::size_t on = 0;
+      for (auto i : c.pixels) on += truth[i] == label;
+      if (c.type == afford::perception::CurvedPrimitive::Type::Cylinder && 2 * on > c.pixels.size()) match = &c;
+    }
+    ASSERT_NE(match, nullptr) << "no cylinder on label " << label;
+    // Issue 3's target for the radius error is 5 mm; a partial view with 2-3 mm depth noise.
+    EXPECT_NEAR(match->radius, radius, 0.005) << label;
+    // Upright cans: the axis is the world's up-vector.
+    afford::scene_source::SceneSourceParams params;
+    afford::scene_source::FrameSource source(params);
+    const Eigen::Vector3d up_C = source.X_WC().rotation().conjugate() * Eigen::Vector3d::UnitZ();
+    EXPECT_GT(std::abs(match->axis.dot(up_C)), std::cos(5.0 * M_PI / 180.0)) << label;
+  }
 }

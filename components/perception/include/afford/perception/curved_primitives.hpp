@@ -1,0 +1,71 @@
+// Cylinders and spheres among what the planes leave (whole-body paper II, "RANSAC"): connected,
+// depth-continuous segments of the pixels outside planes (and of narrow plane strips, which is how
+// a cylinder's surface looks at the scale of a cell), each fitted by RANSAC with normals (PCL's
+// SAC models, deterministic: PCL seeds its generator with a constant) and refined by least
+// squares over the inliers. A first version: on mOSD it finds about two thirds of the cans with
+// radius errors far above the 5 mm target, and costs 100+ ms a frame (see the README).
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "afford/common/point_cloud.hpp"
+#include "afford/perception/depth_model.hpp"
+#include "afford/perception/plane_segmentation.hpp"
+
+namespace afford::perception {
+
+struct CurvedPrimitiveParams {
+  std::size_t min_segment_points = 300;
+  double narrow_plane_width = 0.015;   // planes whose in-plane minor std dev is below this [m] are re-examined
+  double max_neighbour_distance = 0.02;  // segment growing: 3D step between neighbouring pixels [m]
+  int normal_step = 3;                 // normals from neighbours this many pixels away
+  double distance_threshold = 0.008;   // RANSAC inlier band [m]
+  // PCL adds weight * angle [rad] to the (1 - weight) * distance [m]: a weight of 0.1 spends
+  // the whole band on 3 degrees of normal noise.
+  double normal_distance_weight = 0.02;
+  int max_iterations = 300;
+  double min_radius = 0.015, max_radius = 0.15;  // cylinders [m]; mOSD cans: 3.5-6 cm
+  double min_inlier_fraction = 0.6;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("min_segment_points", min_segment_points, "smallest segment worth a fit");
+    v("narrow_plane_width", narrow_plane_width, "planes narrower than this (std dev, m) are re-examined");
+    v("max_neighbour_distance", max_neighbour_distance, "segment growing: 3D step between pixels [m]");
+    v("normal_step", normal_step, "normals from neighbours this many pixels away");
+    v("distance_threshold", distance_threshold, "RANSAC inlier band [m]");
+    v("normal_distance_weight", normal_distance_weight, "weight of the normal angle in the RANSAC distance");
+    v("max_iterations", max_iterations, "RANSAC iterations");
+    v("min_radius", min_radius, "smallest cylinder/sphere radius [m]");
+    v("max_radius", max_radius, "largest cylinder/sphere radius [m]");
+    v("min_inlier_fraction", min_inlier_fraction, "a fit must explain this share of its segment");
+  }
+};
+
+struct CurvedPrimitive {
+  enum class Type { Cylinder, Sphere } type = Type::Cylinder;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();  // cylinder: on the axis; sphere: centre
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();  // cylinders
+  double radius = 0.0;
+  std::vector<std::uint32_t> pixels;  // inliers, row-major pixel indices
+};
+
+class CurvedPrimitiveFinder {
+ public:
+  explicit CurvedPrimitiveFinder(const CurvedPrimitiveParams& params = {}, const DepthModel& model = DepthModel());
+  // `planes` is updated: narrow planes that turn out to be parts of a cylinder or sphere are removed.
+  void find(const cloud::Cloud& cloud, PlaneSegmentation& planes, std::vector<CurvedPrimitive>& out) const;
+
+ private:
+  CurvedPrimitiveParams params_;
+  DepthModel model_;
+};
+
+// Least-squares-refined RANSAC cylinder through `pixels` of an organized cloud (the ground truth
+// of the evaluation uses it on labelled points). False when no cylinder fits.
+bool fit_cylinder(const cloud::Cloud& cloud, const std::vector<std::uint32_t>& pixels,
+                  const CurvedPrimitiveParams& params, CurvedPrimitive& out);
+
+}  // namespace afford::perception

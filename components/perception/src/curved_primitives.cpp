@@ -1,0 +1,213 @@
+#include "afford/perception/curved_primitives.hpp"
+
+#include <pcl/ModelCoefficients.h>
+#include <pcl/PointIndices.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <deque>
+
+#include "afford/common/error.hpp"
+
+namespace afford::perception {
+namespace {
+
+bool finite(const pcl::PointXYZRGBA& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
+Eigen::Vector3f at(const cloud::Cloud& c, std::uint32_t i) {
+  const auto& p = c.points[i];
+  return {p.x, p.y, p.z};
+}
+
+// Normal at pixel i: the smallest principal direction of its (2 step + 1)^2 window, over the
+// neighbours that are depth-continuous with it (Theta), oriented towards the camera. Differences
+// of single neighbours are too noisy on a Kinect (1.5 mm noise over 6 mm baselines: ~15 deg).
+bool pixel_normal(const cloud::Cloud& c, const DepthModel& model, std::uint32_t i, int step, Eigen::Vector3f& n) {
+  const int w = int(c.points.width), h = int(c.points.height);
+  const int u = int(i % w), v = int(i / w);
+  const float z = c.points[i].z;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  int count = 0;
+  for (int dv = -step; dv <= step; ++dv) {
+    for (int du = -step; du <= step; ++du) {
+      const int uu = u + du, vv = v + dv;
+      if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+      const auto& p = c.points[std::size_t(vv) * w + uu];
+      if (!finite(p) || !model.adjacent(z, p.z)) continue;
+      const Eigen::Vector3d q(p.x, p.y, p.z);
+      sum += q;
+      outer += q * q.transpose();
+      ++count;
+    }
+  }
+  if (count < (2 * step + 1) * (2 * step + 1) / 2) return false;
+  const Eigen::Vector3d mean = sum / count;
+  const Eigen::Matrix3d cov = outer / count - mean * mean.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+  eig.computeDirect(cov);
+  n = eig.eigenvectors().col(0).cast<float>();
+  if (n.dot(at(c, i)) > 0.0f) n = -n;
+  return true;
+}
+
+struct Fit {
+  bool ok = false;
+  std::vector<std::uint32_t> inliers;
+  std::vector<float> coefficients;
+};
+
+Fit ransac(const cloud::Cloud& c, const DepthModel& depth_model, const std::vector<std::uint32_t>& pixels, int model,
+           const CurvedPrimitiveParams& p) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr points(new pcl::PointCloud<pcl::PointXYZ>);
+  pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+  std::vector<std::uint32_t> kept;
+  for (auto i : pixels) {
+    Eigen::Vector3f n;
+    if (!pixel_normal(c, depth_model, i, p.normal_step, n)) continue;
+    points->push_back(pcl::PointXYZ(c.points[i].x, c.points[i].y, c.points[i].z));
+    normals->push_back(pcl::Normal(n.x(), n.y(), n.z()));
+    kept.push_back(i);
+  }
+  Fit fit;
+  if (kept.size() < 50) return fit;
+  pcl::SACSegmentationFromNormals<pcl::PointXYZ, pcl::Normal> sac;
+  sac.setOptimizeCoefficients(true);
+  sac.setModelType(model);
+  sac.setMethodType(pcl::SAC_RANSAC);
+  sac.setNormalDistanceWeight(p.normal_distance_weight);
+  sac.setMaxIterations(p.max_iterations);
+  sac.setDistanceThreshold(p.distance_threshold);
+  sac.setRadiusLimits(p.min_radius, p.max_radius);
+  sac.setInputCloud(points);
+  sac.setInputNormals(normals);
+  pcl::PointIndices inliers;
+  pcl::ModelCoefficients coefficients;
+  sac.segment(inliers, coefficients);
+  if (inliers.indices.empty()) return fit;
+  fit.ok = true;
+  fit.coefficients = coefficients.values;
+  for (int k : inliers.indices) fit.inliers.push_back(kept[k]);
+  return fit;
+}
+
+}  // namespace
+
+bool fit_cylinder(const cloud::Cloud& cloud, const std::vector<std::uint32_t>& pixels,
+                  const CurvedPrimitiveParams& params, CurvedPrimitive& out) {
+  const Fit fit = ransac(cloud, DepthModel(), pixels, pcl::SACMODEL_CYLINDER, params);
+  if (!fit.ok || fit.coefficients.size() != 7) return false;
+  out.type = CurvedPrimitive::Type::Cylinder;
+  out.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
+  out.axis = Eigen::Vector3d(fit.coefficients[3], fit.coefficients[4], fit.coefficients[5]).normalized();
+  out.radius = fit.coefficients[6];
+  out.pixels = fit.inliers;
+  return true;
+}
+
+CurvedPrimitiveFinder::CurvedPrimitiveFinder(const CurvedPrimitiveParams& params, const DepthModel& model)
+    : params_(params), model_(model) {
+  if (params.normal_step < 1) throw InvalidInput("curved primitives: normal_step must be >= 1");
+}
+
+void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& planes,
+                                 std::vector<CurvedPrimitive>& out) const {
+  out.clear();
+  const std::size_t n = cloud.points.size();
+  if (n == 0 || cloud.points.height <= 1) return;
+  const int w = int(cloud.points.width), h = int(cloud.points.height);
+  // 1. Candidates: pixels outside planes, and the pixels of narrow planes.
+  std::vector<bool> narrow(planes.planes.size(), false);
+  for (std::size_t r = 0; r < planes.planes.size(); ++r) {
+    const auto& plane = planes.planes[r];
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (auto i : plane.pixels) {
+      const Eigen::Vector3d d = at(cloud, i).cast<double>() - plane.centroid;
+      cov += d * d.transpose();
+    }
+    cov /= double(std::max<std::size_t>(1, plane.pixels.size()));
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+    eig.computeDirect(cov);
+    narrow[r] = std::sqrt(std::max(0.0, eig.eigenvalues()(1))) < params_.narrow_plane_width;
+  }
+  std::vector<std::int32_t> segment(n, -1);
+  std::vector<bool> candidate(n, false);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t r = planes.labels[i];
+    candidate[i] = finite(cloud.points[i]) && (r < 0 || narrow[r]);
+  }
+  // 2. Connected, depth-continuous segments.
+  std::vector<std::vector<std::uint32_t>> segments;
+  std::deque<std::uint32_t> queue;
+  const float max_step2 = float(params_.max_neighbour_distance * params_.max_neighbour_distance);
+  for (std::uint32_t seed = 0; seed < n; ++seed) {
+    if (!candidate[seed] || segment[seed] >= 0) continue;
+    const auto id = std::int32_t(segments.size());
+    segments.emplace_back();
+    segment[seed] = id;
+    queue.assign(1, seed);
+    while (!queue.empty()) {
+      const std::uint32_t i = queue.front();
+      queue.pop_front();
+      segments.back().push_back(i);
+      const int u = int(i % w), v = int(i / w);
+      const int nu[] = {u + 1, u - 1, u, u}, nv[] = {v, v, v + 1, v - 1};
+      for (int k = 0; k < 4; ++k) {
+        if (nu[k] < 0 || nv[k] < 0 || nu[k] >= w || nv[k] >= h) continue;
+        const std::uint32_t j = std::uint32_t(nv[k]) * w + nu[k];
+        if (!candidate[j] || segment[j] >= 0) continue;
+        if (!model_.adjacent(cloud.points[i].z, cloud.points[j].z)) continue;
+        if ((at(cloud, i) - at(cloud, j)).squaredNorm() > max_step2) continue;
+        segment[j] = id;
+        queue.push_back(j);
+      }
+    }
+  }
+  // 3. A cylinder, else a sphere, per segment.
+  std::vector<bool> claimed(n, false);
+  for (const auto& pixels : segments) {
+    if (pixels.size() < params_.min_segment_points) continue;
+    CurvedPrimitive primitive;
+    Fit fit = ransac(cloud, model_, pixels, pcl::SACMODEL_CYLINDER, params_);
+    if (fit.ok && fit.coefficients.size() == 7 &&
+        fit.inliers.size() >= params_.min_inlier_fraction * double(pixels.size())) {
+      primitive.type = CurvedPrimitive::Type::Cylinder;
+      primitive.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
+      primitive.axis = Eigen::Vector3d(fit.coefficients[3], fit.coefficients[4], fit.coefficients[5]).normalized();
+      primitive.radius = fit.coefficients[6];
+    } else {
+      fit = ransac(cloud, model_, pixels, pcl::SACMODEL_NORMAL_SPHERE, params_);
+      if (!fit.ok || fit.coefficients.size() != 4 ||
+          fit.inliers.size() < params_.min_inlier_fraction * double(pixels.size())) {
+        continue;
+      }
+      primitive.type = CurvedPrimitive::Type::Sphere;
+      primitive.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
+      primitive.radius = fit.coefficients[3];
+    }
+    primitive.pixels = std::move(fit.inliers);
+    for (auto i : primitive.pixels) claimed[i] = true;
+    out.push_back(std::move(primitive));
+  }
+  // 4. Narrow planes now inside a curved primitive are no planes.
+  std::vector<PlaneRegion> kept;
+  std::vector<std::int32_t> remap(planes.planes.size(), -1);
+  for (std::size_t r = 0; r < planes.planes.size(); ++r) {
+    if (narrow[r]) {
+      std::size_t inside = 0;
+      for (auto i : planes.planes[r].pixels) inside += claimed[i];
+      if (2 * inside > planes.planes[r].pixels.size()) continue;
+    }
+    remap[r] = std::int32_t(kept.size());
+    kept.push_back(std::move(planes.planes[r]));
+  }
+  planes.planes = std::move(kept);
+  for (auto& label : planes.labels) {
+    if (label >= 0) label = remap[label];
+  }
+}
+
+}  // namespace afford::perception
