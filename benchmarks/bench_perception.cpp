@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <map>
 
+#include "afford/perception/curved_primitives.hpp"
 #include "afford/perception/depth_model.hpp"
 #include "afford/perception/plane_segmentation.hpp"
 #include "afford/perception/temporal_fusion.hpp"
@@ -42,6 +43,25 @@ void BM_PlaneSegmentationMosd(benchmark::State& state) {
   state.counters["planes"] = double(out.planes.size());
 }
 BENCHMARK(BM_PlaneSegmentationMosd)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
+// Planes, then cylinders and spheres: the whole frame as far as perception goes today.
+void BM_PlanesAndCurvedMosd(benchmark::State& state) {
+  const char* frames[] = {"learn0.pcd", "learn20.pcd", "learn40.pcd"};
+  const auto* cloud = mosd_frame(state, frames[state.range(0)]);
+  if (cloud == nullptr) return;
+  const afford::perception::PlaneSegmenter segmenter;
+  const afford::perception::CurvedPrimitiveFinder finder;
+  afford::perception::PlaneSegmentation planes;
+  std::vector<afford::perception::CurvedPrimitive> curved;
+  for (auto _ : state) {
+    segmenter.segment(*cloud, planes);
+    finder.find(*cloud, planes, curved);
+    benchmark::DoNotOptimize(curved.data());
+  }
+  state.counters["planes"] = double(planes.planes.size());
+  state.counters["curved"] = double(curved.size());
+}
+BENCHMARK(BM_PlanesAndCurvedMosd)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 void BM_TemporalFusion3Frames(benchmark::State& state) {
   const auto* cloud = mosd_frame(state, "learn0.pcd");

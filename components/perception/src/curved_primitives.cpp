@@ -65,7 +65,9 @@ Fit ransac(const cloud::Cloud& c, const DepthModel& depth_model, const std::vect
   pcl::PointCloud<pcl::PointXYZ>::Ptr points(new pcl::PointCloud<pcl::PointXYZ>);
   pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
   std::vector<std::uint32_t> kept;
-  for (auto i : pixels) {
+  const std::size_t stride = std::max<std::size_t>(1, (pixels.size() + p.max_sample_points - 1) / p.max_sample_points);
+  for (std::size_t k = 0; k < pixels.size(); k += stride) {
+    const std::uint32_t i = pixels[k];
     Eigen::Vector3f n;
     if (!pixel_normal(c, depth_model, i, p.normal_step, n)) continue;
     points->push_back(pcl::PointXYZ(c.points[i].x, c.points[i].y, c.points[i].z));
@@ -90,7 +92,26 @@ Fit ransac(const cloud::Cloud& c, const DepthModel& depth_model, const std::vect
   if (inliers.indices.empty()) return fit;
   fit.ok = true;
   fit.coefficients = coefficients.values;
-  for (int k : inliers.indices) fit.inliers.push_back(kept[k]);
+  if (stride == 1) {
+    for (int k : inliers.indices) fit.inliers.push_back(kept[k]);
+    return fit;
+  }
+  // Inliers over the whole segment: points within the band of the refined model.
+  const auto& m = fit.coefficients;
+  for (auto i : pixels) {
+    const Eigen::Vector3d q(c.points[i].x, c.points[i].y, c.points[i].z);
+    double distance;
+    if (model == pcl::SACMODEL_CYLINDER && m.size() == 7) {
+      const Eigen::Vector3d a = Eigen::Vector3d(m[3], m[4], m[5]).normalized();
+      const Eigen::Vector3d d = q - Eigen::Vector3d(m[0], m[1], m[2]);
+      distance = std::abs((d - d.dot(a) * a).norm() - m[6]);
+    } else if (m.size() == 4) {
+      distance = std::abs((q - Eigen::Vector3d(m[0], m[1], m[2])).norm() - m[3]);
+    } else {
+      continue;
+    }
+    if (distance <= p.distance_threshold) fit.inliers.push_back(i);
+  }
   return fit;
 }
 

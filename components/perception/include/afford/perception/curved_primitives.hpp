@@ -26,6 +26,9 @@ struct CurvedPrimitiveParams {
   // the whole band on 3 degrees of normal noise.
   double normal_distance_weight = 0.02;
   int max_iterations = 300;
+  // RANSAC runs on at most this many points of a segment (evenly strided); the inliers are then
+  // counted over the whole segment. Cost per segment: iterations x sample, not x segment size.
+  std::size_t max_sample_points = 1500;
   double min_radius = 0.015, max_radius = 0.15;  // cylinders [m]; mOSD cans: 3.5-6 cm
   double min_inlier_fraction = 0.6;
 
@@ -38,6 +41,7 @@ struct CurvedPrimitiveParams {
     v("distance_threshold", distance_threshold, "RANSAC inlier band [m]");
     v("normal_distance_weight", normal_distance_weight, "weight of the normal angle in the RANSAC distance");
     v("max_iterations", max_iterations, "RANSAC iterations");
+    v("max_sample_points", max_sample_points, "RANSAC sees at most this many points of a segment");
     v("min_radius", min_radius, "smallest cylinder/sphere radius [m]");
     v("max_radius", max_radius, "largest cylinder/sphere radius [m]");
     v("min_inlier_fraction", min_inlier_fraction, "a fit must explain this share of its segment");
