@@ -100,6 +100,24 @@ std::vector<DetectedPrimitive> detect(const Detector& detector, const afford::cl
   return out;
 }
 
+// At debug level: every primitive with the ground-truth regions holding >= 5 % of it.
+void log_primitives(const std::string& frame, const std::vector<DetectedPrimitive>& detected,
+                    const std::vector<std::uint32_t>& truth) {
+  auto log = afford::log::get("eval");
+  if (!log->should_log(spdlog::level::debug)) return;
+  for (const auto& p : detected) {
+    std::map<std::uint32_t, std::size_t> votes;
+    for (auto i : p.pixels) votes[truth[i]]++;
+    std::string text;
+    for (const auto& [l, c] : votes) {
+      if (c * 20 >= p.pixels.size()) text += " " + std::to_string(l) + ":" + std::to_string(c);
+    }
+    const char* kind = p.type == DetectedPrimitive::Type::Plane ? "plane" : p.type == DetectedPrimitive::Type::Cylinder ? "cylinder" : "sphere";
+    log->debug("{}: {} of {} px, n = ({:.3f} {:.3f} {:.3f}), r = {:.1f} mm, regions{}", frame, kind, p.pixels.size(),
+               p.normal.x(), p.normal.y(), p.normal.z(), p.radius * 1000.0, text);
+  }
+}
+
 void print_row(const std::string& name, const Tally& t) {
   const auto j = t.json();
   auto show = [](const nlohmann::json& v, int precision) {
@@ -142,8 +160,12 @@ int evaluate_mosd(const std::string& dir, const Detector& segmenter) {
     const auto score = afford::perception::score_frame(cloud, truth, detected, 1);
     std::smatch m;
     const std::string name = std::filesystem::path(file).stem().string();
+    log_primitives(name, detected, truth);
     const int number = std::regex_search(name, m, std::regex("(\\d+)$")) ? std::stoi(m[1]) : 0;
     const std::string category = afford::perception::mosd_category(number);
+    for (const auto& [region, c] : score.coverage) {
+      if (c < 0.8) log->debug("{}: region {} covered {:.2f}", name, region, c);
+    }
     // Cylindrical frames: each object is a cylinder. Found when a cylinder primitive's majority
     // is the object; its radius is compared with a cylinder fitted to the object's labelled points.
     if (category == "cylindrical") {
@@ -206,16 +228,7 @@ int evaluate_synthetic(const Detector& segmenter) {
     const auto detected = detect(segmenter, cloud, ms);
     Tally one;
     const auto score = afford::perception::score_frame(cloud, truth, detected, table);
-    for (const auto& p : detected) {
-      std::map<std::uint32_t, std::size_t> votes;
-      for (auto i : p.pixels) votes[truth[i]]++;
-      std::string text;
-      for (const auto& [l, c] : votes) {
-        if (c * 20 >= p.pixels.size()) text += " " + std::to_string(l) + ":" + std::to_string(c);
-      }
-      afford::log::get("eval")->debug("{}: plane of {} px, n = ({:.3f} {:.3f} {:.3f}), labels{}", name, p.pixels.size(),
-                                      p.normal.x(), p.normal.y(), p.normal.z(), text);
-    }
+    log_primitives(name, detected, truth);
     one.add(score, table, ms);
     all.add(score, table, ms);
     print_row(name, one);

@@ -107,17 +107,20 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
         }
       }
       if (cell.sums.n < min_valid) continue;
-      // A depth discontinuity inside the cell (Theta = 0 between neighbours) rules it out.
-      bool continuous = true;
-      for (int v = cy * cs; v < (cy + 1) * cs && continuous; ++v) {
+      // A depth discontinuity across the cell (Theta = 0 between horizontal neighbours in at least
+      // half its rows) rules it out. Single violations are no discontinuity: on a surface seen
+      // at 70 degrees neighbours are ~2 layers apart and noise pushes some pairs over.
+      int broken_rows = 0;
+      for (int v = cy * cs; v < (cy + 1) * cs; ++v) {
         for (int u = cx * cs; u + 1 < (cx + 1) * cs; ++u) {
           const float z0 = pts[std::size_t(v) * width + u].z, z1 = pts[std::size_t(v) * width + u + 1].z;
           if (std::isfinite(z0) && std::isfinite(z1) && !model_.adjacent(z0, z1)) {
-            continuous = false;
+            ++broken_rows;
             break;
           }
         }
       }
+      const bool continuous = 2 * broken_rows < cs;
       if (!continuous) continue;
       double mse = 0;
       cell.sums.fit(cell.normal, cell.d, mse);

@@ -24,7 +24,7 @@ struct PlaneSegmentationParams {
   double cell_planarity = 1.5;          // planar cell: RMS plane distance < this * sigma(z)
   double max_normal_angle_deg = 12.0;   // growing: cell normal vs region normal
   double max_plane_distance = 4.0;      // growing and refinement: distance < this * sigma(z)
-  int min_region_cells = 6;             // smaller regions are dropped
+  int min_region_cells = 4;             // smaller regions are dropped
   double merge_angle_deg = 5.0;         // coplanar regions: normals within this angle ...
   double merge_offset = 0.015;          // ... and plane offsets within this [m]
 
