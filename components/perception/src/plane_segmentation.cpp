@@ -178,7 +178,19 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
         }
       }
     }
-    if (int(region.cells.size()) < params_.min_region_cells) {
+    // A region one cell thin is the crease between two faces (cells straddling the edge fit an
+    // in-between plane within the noise), not a surface.
+    double mx = 0, my = 0, mxx = 0, myy = 0, mxy = 0;
+    for (std::size_t c : region.cells) {
+      const double x = double(c % cells_x), y = double(c / cells_x);
+      mx += x; my += y; mxx += x * x; myy += y * y; mxy += x * y;
+    }
+    const double k = double(region.cells.size());
+    mx /= k; my /= k;
+    const double a = mxx / k - mx * mx, b = mxy / k - mx * my, e = myy / k - my * my;
+    const double minor_variance = 0.5 * (a + e) - std::sqrt(0.25 * (a - e) * (a - e) + b * b);
+    const bool thin = minor_variance < 0.1;  // a line of cells, one wide
+    if (int(region.cells.size()) < params_.min_region_cells || thin) {
       for (std::size_t c : region.cells) {
         cells[c].region = -1;
         cells[c].tried = true;  // not a seed again; may still join a larger region
