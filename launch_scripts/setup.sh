@@ -17,6 +17,7 @@ packages=(
   libeigen3-dev libpcl-dev libopencv-dev      # geometry, clouds, images
   libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3-rosidl                              # ROS 2's IDL parser, checks idl/ in the tests
 )
 
 log() { printf '[setup] %s\n' "$*"; }
@@ -43,14 +44,15 @@ if [[ "${AFFORD_SKIP_INSTALL:-0}" != 1 ]]; then
   fi
 fi
 
+mkdir -p "$build_dir"
 log "configuring $build_dir ($build_type)"
-cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" >"$build_dir.configure.log" 2>&1 ||
-  { cat "$build_dir.configure.log"; exit 1; }
-log "building with $jobs jobs (log: $build_dir.build.log)"
+cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" >"$build_dir/configure.log" 2>&1 ||
+  { cat "$build_dir/configure.log"; exit 1; }
+log "building with $jobs jobs (log: $build_dir/build.log)"
 start=$(date +%s)
-if ! cmake --build "$build_dir" -j "$jobs" >"$build_dir.build.log" 2>&1; then
-  grep -E "error|Error" -A3 "$build_dir.build.log" | head -60
-  log "build failed; the whole log is $build_dir.build.log"
+if ! cmake --build "$build_dir" -j "$jobs" >"$build_dir/build.log" 2>&1; then
+  grep -E "error|Error" -A3 "$build_dir/build.log" | head -60
+  log "build failed; the whole log is $build_dir/build.log"
   exit 1
 fi
 log "built in $(( $(date +%s) - start )) s; executables in $build_dir/bin"

@@ -42,3 +42,9 @@ afford_add_test(NAME test_perception LABEL perception
   SOURCES unit/perception/test_depth_model.cpp unit/perception/test_depth_model_real_data.cpp
           unit/perception/test_plane_segmentation.cpp
   LIBS afford_perception_core afford_scene_source_core opencv_imgcodecs opencv_core)
+
+# Every IDL file parsed by ROS 2's own parser (rosidl_parser from Debian's python3-rosidl): what
+# rosidl_generate_interfaces accepts, so afford_msgs drops into a ROS 2 package unchanged.
+add_test(NAME Interop.IdlParsesWithRosidl
+         COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/interop/check_rosidl.py" "${PROJECT_SOURCE_DIR}/idl")
+set_tests_properties(Interop.IdlParsesWithRosidl PROPERTIES LABELS interop)
