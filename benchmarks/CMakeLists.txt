@@ -2,7 +2,9 @@
 add_executable(bench_foundation bench_cloud.cpp)
 target_link_libraries(bench_foundation PRIVATE afford_scene_source_core afford_common_pcl benchmark::benchmark)
 target_compile_definitions(bench_foundation PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
+target_include_directories(bench_foundation PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
 
 add_executable(bench_perception bench_perception.cpp)
 target_link_libraries(bench_perception PRIVATE afford_perception_core afford_scene_source_core benchmark::benchmark)
 target_compile_definitions(bench_perception PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
+target_include_directories(bench_perception PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")

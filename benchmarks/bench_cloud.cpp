@@ -9,6 +9,7 @@
 #include "afford/common/point_cloud.hpp"
 #include "afford/scene_source/readers.hpp"
 #include "afford/scene_source/synthetic.hpp"
+#include "test_support.hpp"
 
 using namespace afford;
 
@@ -61,9 +62,7 @@ void BM_SimulateStructuredLightSensor(benchmark::State& state) {
 BENCHMARK(BM_SimulateStructuredLightSensor)->Unit(benchmark::kMillisecond);
 
 void BM_ReadMosdPcd(benchmark::State& state) {
-  const char* env = std::getenv("AFFORD_DATA_DIR");
-  const std::filesystem::path dir = env ? std::filesystem::path(env) : std::filesystem::path(AFFORD_SOURCE_DIR "/../shared/data");
-  const auto file = dir / "mosd" / "learn" / "learn0.pcd";
+  const auto file = afford::test::data_dir() / "mosd" / "learn" / "learn0.pcd";
   if (!std::filesystem::exists(file)) {
     state.SkipWithError(("no real data at " + file.string()).c_str());
     return;

@@ -12,15 +12,14 @@
 #include "afford/perception/plane_segmentation.hpp"
 #include "afford/perception/temporal_fusion.hpp"
 #include "afford/scene_source/readers.hpp"
+#include "test_support.hpp"
 
 namespace {
 
 const afford::cloud::Cloud* mosd_frame(benchmark::State& state, const char* name) {
   static std::map<std::string, afford::cloud::Cloud> cache;
   if (!cache.count(name)) {
-    const char* env = std::getenv("AFFORD_DATA_DIR");
-    const std::filesystem::path dir = env ? std::filesystem::path(env) : std::filesystem::path(AFFORD_SOURCE_DIR "/../shared/data");
-    const auto file = dir / "mosd" / "learn" / name;
+    const auto file = afford::test::data_dir() / "mosd" / "learn" / name;
     if (!std::filesystem::exists(file)) {
       state.SkipWithError(("no real data at " + file.string()).c_str());
       return nullptr;

@@ -10,23 +10,12 @@
 #include "afford/common/point_cloud.hpp"
 #include "afford/scene_source/readers.hpp"
 #include "afford/scene_source/source.hpp"
+#include "test_support.hpp"
 
 using namespace afford::scene_source;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path data_dir() {
-  const char* env = std::getenv("AFFORD_DATA_DIR");
-  return env != nullptr && env[0] != '\0' ? fs::path(env) : fs::path(AFFORD_SOURCE_DIR) / ".." / "shared" / "data";
-}
-
-#define REQUIRE_DATA(relative)                                                                          \
-  const fs::path data_path = data_dir() / (relative);                                                   \
-  if (!fs::exists(data_path)) {                                                                         \
-    GTEST_SKIP() << "real data not found at " << data_path                                              \
-                 << " (set AFFORD_DATA_DIR to the shared data folder to run this test)";                \
-  }
 
 struct Bounds {
   Eigen::Vector3f min = Eigen::Vector3f::Constant(1e9f), max = Eigen::Vector3f::Constant(-1e9f);
@@ -48,7 +37,7 @@ Bounds bounds_of(const afford::cloud::Cloud& c) {
 }  // namespace
 
 TEST(RealData, MosdLearnFramesAreOrganizedLabelledTabletops) {
-  REQUIRE_DATA("mosd/learn");
+  AFFORD_REQUIRE_DATA("mosd/learn");
   const auto files = list_directory_frames(data_path.string());
   ASSERT_EQ(files.size(), 45u) << "the README lists 45 learn frames";
   for (const auto& file : files) {
@@ -79,7 +68,7 @@ TEST(RealData, MosdLearnFramesAreOrganizedLabelledTabletops) {
 }
 
 TEST(RealData, PclClassicScenes) {
-  REQUIRE_DATA("pcl");
+  AFFORD_REQUIRE_DATA("pcl");
   for (const char* name : {"table_scene_mug_stereo_textured.pcd", "milk_cartoon_all_small_clorox.pcd"}) {
     const auto cloud = afford::cloud::decode(read_cloud_file((data_path / name).string()));
     EXPECT_EQ(cloud.points.width, 640u) << name;
@@ -93,7 +82,7 @@ TEST(RealData, PclClassicScenes) {
 }
 
 TEST(RealData, GrabberDepthTiffsReprojectToTheirPcdExactly) {
-  REQUIRE_DATA("pcl/grabber_sequences");
+  AFFORD_REQUIRE_DATA("pcl/grabber_sequences");
   const auto tiffs = list_directory_frames((data_path / "tiff").string());
   ASSERT_EQ(tiffs.size(), 3u);  // three consecutive frames; the RGB TIFFs are skipped
   for (const auto& tiff : tiffs) {
@@ -129,7 +118,7 @@ TEST(RealData, GrabberDepthTiffsReprojectToTheirPcdExactly) {
 }
 
 TEST(RealData, StairsKinect2InvalidZerosBecomeNanAndImuShowsGravity) {
-  REQUIRE_DATA("stairs_kinect2");
+  AFFORD_REQUIRE_DATA("stairs_kinect2");
   for (const char* frame : {"0000", "0001"}) {
     const auto cloud = afford::cloud::decode(read_cloud_file((data_path / (std::string(frame) + "_cloud.pcd")).string()));
     EXPECT_EQ(cloud.points.width, 512u);
@@ -152,7 +141,7 @@ TEST(RealData, StairsKinect2InvalidZerosBecomeNanAndImuShowsGravity) {
 }
 
 TEST(RealData, TumFrameWithFreiburg3Intrinsics) {
-  REQUIRE_DATA("tum_rgbd");
+  AFFORD_REQUIRE_DATA("tum_rgbd");
   Intrinsics k{535.4, 539.2, 320.1, 247.6};
   DepthEncoding encoding;
   encoding.scale = 1.0 / 5000.0;
@@ -168,7 +157,7 @@ TEST(RealData, TumFrameWithFreiburg3Intrinsics) {
 }
 
 TEST(RealData, NyuRawDisparityFrame) {
-  REQUIRE_DATA("nyu_depth_v2");
+  AFFORD_REQUIRE_DATA("nyu_depth_v2");
   Intrinsics k{582.6, 582.7, 313.0, 238.4};
   DepthEncoding encoding;
   encoding.kind = "kinect_disparity";

@@ -15,9 +15,11 @@
 #include "process.hpp"
 #include "sensor_msgs/msg/ImuPubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+#include "test_support.hpp"
 
 using namespace std::chrono_literals;
 using afford::test::ChildProcess;
+using afford::test::eventually;
 
 namespace {
 
@@ -30,16 +32,6 @@ afford::dds::ParticipantOptions options(int domain) {
   o.domain_id = domain;
   o.qos_file = kQos;
   return o;
-}
-
-template <class F>
-bool eventually(F done, std::chrono::milliseconds timeout) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (done()) return true;
-    std::this_thread::sleep_for(20ms);
-  }
-  return done();
 }
 
 // Collects clouds and status messages published by another process.

@@ -60,7 +60,9 @@ void to_cloud_message(sensor_msgs::msg::PointCloud2& m, cloud::CloudMessage& out
   out.is_dense = m.is_dense();
 }
 
-void to_msg(const cloud::CloudMessage& in, sensor_msgs::msg::PointCloud2& out) {
+namespace {
+// Everything but the data.
+void copy_layout(const cloud::CloudMessage& in, sensor_msgs::msg::PointCloud2& out) {
   out.header().stamp().sec(in.stamp_sec);
   out.header().stamp().nanosec(in.stamp_nanosec);
   out.header().frame_id(in.frame_id);
@@ -76,8 +78,18 @@ void to_msg(const cloud::CloudMessage& in, sensor_msgs::msg::PointCloud2& out) {
   out.is_bigendian(in.is_bigendian);
   out.point_step(in.point_step);
   out.row_step(in.row_step);
-  out.data().assign(in.data.begin(), in.data.end());
   out.is_dense(in.is_dense);
+}
+}  // namespace
+
+void to_msg(const cloud::CloudMessage& in, sensor_msgs::msg::PointCloud2& out) {
+  copy_layout(in, out);
+  out.data().assign(in.data.begin(), in.data.end());
+}
+
+void move_to_msg(cloud::CloudMessage& in, sensor_msgs::msg::PointCloud2& out) {
+  copy_layout(in, out);
+  out.data().swap(in.data);
 }
 
 }  // namespace afford::dds

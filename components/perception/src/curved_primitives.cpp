@@ -6,11 +6,11 @@
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
-#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <deque>
 
 #include "afford/common/error.hpp"
+#include "point_sums.hpp"
 
 namespace afford::perception {
 namespace {
@@ -29,27 +29,18 @@ bool pixel_normal(const cloud::Cloud& c, const DepthModel& model, std::uint32_t 
   const int w = int(c.points.width), h = int(c.points.height);
   const int u = int(i % w), v = int(i / w);
   const float z = c.points[i].z;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
-  int count = 0;
+  detail::PointSums sums;
   for (int dv = -step; dv <= step; ++dv) {
     for (int du = -step; du <= step; ++du) {
       const int uu = u + du, vv = v + dv;
       if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
       const auto& p = c.points[std::size_t(vv) * w + uu];
       if (!finite(p) || !model.adjacent(z, p.z)) continue;
-      const Eigen::Vector3d q(p.x, p.y, p.z);
-      sum += q;
-      outer += q * q.transpose();
-      ++count;
+      sums.add(p.x, p.y, p.z);
     }
   }
-  if (count < (2 * step + 1) * (2 * step + 1) / 2) return false;
-  const Eigen::Vector3d mean = sum / count;
-  const Eigen::Matrix3d cov = outer / count - mean * mean.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-  eig.computeDirect(cov);
-  n = eig.eigenvectors().col(0).cast<float>();
+  if (sums.n < (2 * step + 1) * (2 * step + 1) / 2) return false;
+  n = sums.principal().eigenvectors().col(0).cast<float>();
   if (n.dot(at(c, i)) > 0.0f) n = -n;
   return true;
 }
@@ -144,15 +135,14 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
   std::vector<bool> narrow(planes.planes.size(), false);
   for (std::size_t r = 0; r < planes.planes.size(); ++r) {
     const auto& plane = planes.planes[r];
-    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-    for (auto i : plane.pixels) {
-      const Eigen::Vector3d d = at(cloud, i).cast<double>() - plane.centroid;
-      cov += d * d.transpose();
+    if (plane.pixels.empty()) {
+      narrow[r] = true;
+      continue;
     }
-    cov /= double(std::max<std::size_t>(1, plane.pixels.size()));
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-    eig.computeDirect(cov);
-    narrow[r] = std::sqrt(std::max(0.0, eig.eigenvalues()(1))) < params_.narrow_plane_width;
+    detail::PointSums sums;
+    for (auto i : plane.pixels) sums.add(cloud.points[i].x, cloud.points[i].y, cloud.points[i].z);
+    // The in-plane minor spread: the middle principal variance.
+    narrow[r] = std::sqrt(std::max(0.0, sums.principal().eigenvalues()(1))) < params_.narrow_plane_width;
   }
   std::vector<std::int32_t> segment(n, -1);
   std::vector<bool> candidate(n, false);

@@ -1,51 +1,17 @@
 #include "afford/perception/plane_segmentation.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <deque>
 #include <numeric>
 
 #include "afford/common/error.hpp"
+#include "point_sums.hpp"
 
 namespace afford::perception {
 namespace {
 
-// Running sums of points: enough to fit a plane by PCA without revisiting the points.
-struct Sums {
-  double n = 0, sx = 0, sy = 0, sz = 0, sxx = 0, sxy = 0, sxz = 0, syy = 0, syz = 0, szz = 0;
-  void add(double x, double y, double z) {
-    n += 1;
-    sx += x; sy += y; sz += z;
-    sxx += x * x; sxy += x * y; sxz += x * z;
-    syy += y * y; syz += y * z; szz += z * z;
-  }
-  void add(const Sums& o) {
-    n += o.n;
-    sx += o.sx; sy += o.sy; sz += o.sz;
-    sxx += o.sxx; sxy += o.sxy; sxz += o.sxz;
-    syy += o.syy; syz += o.syz; szz += o.szz;
-  }
-  Eigen::Vector3d centroid() const { return Eigen::Vector3d(sx, sy, sz) / n; }
-  // Plane through the centroid along the smallest principal direction; the smallest eigenvalue
-  // of the covariance is the mean squared distance of the points to that plane.
-  void fit(Eigen::Vector3d& normal, double& d, double& mse) const {
-    const Eigen::Vector3d c = centroid();
-    Eigen::Matrix3d cov;
-    cov(0, 0) = sxx / n - c.x() * c.x();
-    cov(0, 1) = cov(1, 0) = sxy / n - c.x() * c.y();
-    cov(0, 2) = cov(2, 0) = sxz / n - c.x() * c.z();
-    cov(1, 1) = syy / n - c.y() * c.y();
-    cov(1, 2) = cov(2, 1) = syz / n - c.y() * c.z();
-    cov(2, 2) = szz / n - c.z() * c.z();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-    eig.computeDirect(cov);
-    normal = eig.eigenvectors().col(0);
-    if (normal.dot(c) > 0.0) normal = -normal;  // towards the camera at the origin
-    d = -normal.dot(c);
-    mse = std::max(0.0, eig.eigenvalues()(0));
-  }
-};
+using Sums = detail::PointSums;
 
 struct Cell {
   Sums sums;
@@ -68,7 +34,7 @@ PlaneRegion fit_plane(const std::vector<Eigen::Vector3d>& points) {
   for (const auto& p : points) s.add(p.x(), p.y(), p.z());
   PlaneRegion r;
   double mse = 0;
-  s.fit(r.normal, r.d, mse);
+  s.fit_plane(r.normal, r.d, mse);
   r.centroid = s.centroid();
   r.rms = std::sqrt(mse);
   return r;
@@ -123,7 +89,7 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
       const bool continuous = 2 * broken_rows < cs;
       if (!continuous) continue;
       double mse = 0;
-      cell.sums.fit(cell.normal, cell.d, mse);
+      cell.sums.fit_plane(cell.normal, cell.d, mse);
       cell.rms = std::sqrt(mse);
       cell.z = cell.sums.sz / cell.sums.n;
       cell.planar = cell.rms < params_.cell_planarity * sigma(cell.z) + 1e-4;
@@ -173,7 +139,7 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
         queue.push_back(nb);
         if (region.sums.n > refit_at) {  // refit as the region doubles: O(log n) eigenproblems
           double mse;
-          region.sums.fit(region.normal, region.d, mse);
+          region.sums.fit_plane(region.normal, region.d, mse);
           refit_at = 2.0 * region.sums.n;
         }
       }
@@ -198,7 +164,7 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
       continue;
     }
     double mse;
-    region.sums.fit(region.normal, region.d, mse);
+    region.sums.fit_plane(region.normal, region.d, mse);
     regions.push_back(std::move(region));
   }
 
@@ -233,7 +199,7 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
   }
   for (auto& m : merged) {
     double mse;
-    m.sums.fit(m.normal, m.d, mse);
+    m.sums.fit_plane(m.normal, m.d, mse);
   }
 
   // 4. Pixels: those of the region cells within the plane band, then a flood fill outwards
@@ -304,7 +270,7 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
   for (std::size_t r = 0; r < merged.size(); ++r) {
     PlaneRegion& plane = out.planes[r];
     double mse = 0;
-    sums[r].fit(plane.normal, plane.d, mse);
+    sums[r].fit_plane(plane.normal, plane.d, mse);
     plane.centroid = sums[r].centroid();
     plane.rms = std::sqrt(mse);
   }

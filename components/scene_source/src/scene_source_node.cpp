@@ -75,7 +75,7 @@ std::uint64_t SceneSourceNode::run() {
     }
     const auto stamp = std::chrono::system_clock::now();
     auto& m = writers_->points_message;
-    dds::to_msg(frame.cloud, m);
+    dds::move_to_msg(frame.cloud, m);  // the points are not copied
     dds::set_stamp(m.header().stamp(), stamp);
     if (writers_->points.write(m)) {
       ++published;

@@ -15,9 +15,11 @@
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "test_support.hpp"
 
 using namespace afford::dds;
 using namespace std::chrono_literals;
+using afford::test::eventually;
 
 namespace {
 constexpr int kDomain = 112;
@@ -28,17 +30,6 @@ ParticipantOptions options() {
   o.domain_id = kDomain;
   o.qos_file = AFFORD_SOURCE_DIR "/qos/afford_qos.xml";
   return o;
-}
-
-// Waits up to `timeout` for `done()`; polling keeps the test free of callback plumbing.
-template <class F>
-bool eventually(F done, std::chrono::milliseconds timeout = 10s) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (done()) return true;
-    std::this_thread::sleep_for(10ms);
-  }
-  return done();
 }
 
 template <class W, class R>

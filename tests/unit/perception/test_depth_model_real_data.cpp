@@ -9,17 +9,14 @@
 
 #include "afford/perception/depth_model.hpp"
 #include "afford/perception/temporal_fusion.hpp"
+#include "test_support.hpp"
 
 using namespace afford::perception;
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path grabber_dir() {
-  const char* env = std::getenv("AFFORD_DATA_DIR");
-  const fs::path data = env != nullptr && env[0] != '\0' ? fs::path(env) : fs::path(AFFORD_SOURCE_DIR "/../shared/data");
-  return data / "pcl" / "grabber_sequences" / "tiff";
-}
+fs::path grabber_dir() { return afford::test::data_dir() / "pcl" / "grabber_sequences" / "tiff"; }
 
 // The three depth images in metres (the TIFFs hold integer millimetres; 0 = no measurement).
 std::vector<std::vector<float>> load_frames(int& width, int& height) {
@@ -42,6 +39,24 @@ std::vector<std::vector<float>> load_frames(int& width, int& height) {
   return frames;
 }
 
+// The distinct depths of `frames`, in whole millimetres as the driver wrote them.
+std::set<int> distinct_millimetres(const std::vector<std::vector<float>>& frames) {
+  std::set<int> mm;
+  for (const auto& f : frames) {
+    for (float z : f) {
+      if (z > 0) mm.insert(int(std::lround(z * 1000.0f)));
+    }
+  }
+  return mm;
+}
+
+// The depth model fitted to those depths; this OpenNI driver truncates to millimetres.
+DepthModel fit_to(const std::set<int>& distinct_mm) {
+  std::vector<double> depths;
+  for (int mm : distinct_mm) depths.push_back(mm / 1000.0);
+  return DepthModel::fit(depths, 0.001, 0.315, 9.870, DepthModel::Quantization::Truncate);
+}
+
 #define REQUIRE_GRABBER_DATA()                                                                      \
   if (!fs::exists(grabber_dir())) {                                                                 \
     GTEST_SKIP() << "real data not found at " << grabber_dir() << " (set AFFORD_DATA_DIR to run)"; \
@@ -54,15 +69,8 @@ TEST(DepthModelRealData, DistinctKinectDepthsFallOnTheFittedLayers) {
   int w = 0, h = 0;
   const auto frames = load_frames(w, h);
   ASSERT_EQ(frames.size(), 3u);
-  std::set<int> distinct_mm;
-  for (const auto& f : frames) {
-    for (float z : f) {
-      if (z > 0) distinct_mm.insert(int(std::lround(z * 1000.0f)));
-    }
-  }
-  std::vector<double> depths;
-  for (int mm : distinct_mm) depths.push_back(mm / 1000.0);
-  const DepthModel model = DepthModel::fit(depths, 0.001, 0.315, 9.870, DepthModel::Quantization::Truncate);
+  const std::set<int> distinct_mm = distinct_millimetres(frames);
+  const DepthModel model = fit_to(distinct_mm);
   // The fitted step is the Kinect's: 1 / (f b * 8 sub-pixel steps) with f ~ 580 px, b ~ 7.5 cm.
   const double fb8 = 1.0 / model.inverse_depth_step();
   EXPECT_NEAR(fb8, 580.0 * 0.075 * 8.0, 0.05 * 580.0 * 0.075 * 8.0);
@@ -95,11 +103,7 @@ TEST(DepthModelRealData, TemporalFusionOfThreeConsecutiveFrames) {
   int w = 0, h = 0;
   const auto frames = load_frames(w, h);
   ASSERT_EQ(frames.size(), 3u);
-  std::vector<double> depths;
-  for (float z : frames[0]) {
-    if (z > 0) depths.push_back(z);
-  }
-  const DepthModel model = DepthModel::fit(depths, 0.001, 0.315, 9.870, DepthModel::Quantization::Truncate);
+  const DepthModel model = fit_to(distinct_millimetres({frames[0]}));
   const TemporalFusion fusion(model);
   const std::size_t total = std::size_t(w) * h;
   FusionResult result;

@@ -12,6 +12,7 @@
 #include "afford/perception/plane_segmentation.hpp"
 #include "afford/scene_source/readers.hpp"
 #include "afford/scene_source/source.hpp"
+#include "test_support.hpp"
 
 using namespace afford::perception;
 namespace fs = std::filesystem;
@@ -126,10 +127,8 @@ TEST(Evaluation, PurityCoverageAndTableError) {
 }
 
 TEST(PlaneSegmentationRealData, MosdTablesAreFoundWithPurePlanes) {
-  const char* env = std::getenv("AFFORD_DATA_DIR");
-  const fs::path dir = (env != nullptr && env[0] != '\0' ? fs::path(env) : fs::path(AFFORD_SOURCE_DIR "/../shared/data")) /
-                       "mosd" / "learn";
-  if (!fs::exists(dir)) GTEST_SKIP() << "real data not found at " << dir << " (set AFFORD_DATA_DIR to run)";
+  AFFORD_REQUIRE_DATA("mosd/learn");
+  const fs::path& dir = data_path;
   const PlaneSegmenter segmenter;
   PlaneSegmentation s;
   std::vector<double> purities;

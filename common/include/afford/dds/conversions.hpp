@@ -24,5 +24,8 @@ geometry::Pose3 from_msg(const geometry_msgs::msg::Pose& pose);
 void to_cloud_message(sensor_msgs::msg::PointCloud2& message, cloud::CloudMessage& out);
 // Copies `in` into `out`, reusing out's buffers.
 void to_msg(const cloud::CloudMessage& in, sensor_msgs::msg::PointCloud2& out);
+// The same without copying the points: the data buffers are swapped, so `in` is left holding
+// out's previous buffer (a publisher that refills `in` every frame then allocates nothing).
+void move_to_msg(cloud::CloudMessage& in, sensor_msgs::msg::PointCloud2& out);
 
 }  // namespace afford::dds
