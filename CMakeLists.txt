@@ -29,6 +29,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # Only the PCL modules we use: keeps link lines and configure time small.
 find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation)
 find_package(Threads REQUIRED)
+find_package(octomap 1.9 REQUIRED)
 
 # Where the tools find the QoS profiles and the real data by default.
 set(AFFORD_QOS_FILE "${PROJECT_SOURCE_DIR}/qos/afford_qos.xml")

@@ -15,6 +15,7 @@ packages=(
   build-essential cmake pkg-config
   libfastrtps-dev fastddsgen fastdds-tools   # DDS, IDL code generation, `fastdds` CLI
   libeigen3-dev libpcl-dev libopencv-dev      # geometry, clouds, images
+  liboctomap-dev                              # occupancy (perception -> reach planner)
   libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-rosidl                              # ROS 2's IDL parser, checks idl/ in the tests

@@ -38,6 +38,11 @@ void Node::count(const std::string& counter, std::uint64_t n) {
   counters_[counter] += n;
 }
 
+void Node::set_counter(const std::string& counter, std::uint64_t value) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  counters_[counter] = value;
+}
+
 std::uint64_t Node::counter(const std::string& counter) const {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = counters_.find(counter);

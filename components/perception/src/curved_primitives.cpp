@@ -1,6 +1,7 @@
 #include "afford/perception/curved_primitives.hpp"
 
 #include <pcl/ModelCoefficients.h>
+#include <pcl/console/print.h>
 #include <pcl/PointIndices.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
@@ -123,6 +124,8 @@ bool fit_cylinder(const cloud::Cloud& cloud, const std::vector<std::uint32_t>& p
 CurvedPrimitiveFinder::CurvedPrimitiveFinder(const CurvedPrimitiveParams& params, const DepthModel& model)
     : params_(params), model_(model) {
   if (params.normal_step < 1) throw InvalidInput("curved primitives: normal_step must be >= 1");
+  // A segment without a cylinder is an ordinary outcome here, not an error worth PCL's console.
+  pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
 }
 
 void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& planes,

@@ -13,6 +13,11 @@ class InvalidInput : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Throws InvalidInput(message) unless `condition` holds: for checking configuration and input.
+inline void require_input(bool condition, const std::string& message) {
+  if (!condition) throw InvalidInput(message);
+}
+
 namespace detail {
 [[noreturn]] void demand_failed(const char* condition, const char* file, int line);
 }  // namespace detail

@@ -40,6 +40,8 @@ class Node {
 
   // Adds `n` to the named counter reported in ComponentStatus.
   void count(const std::string& counter, std::uint64_t n = 1);
+  // Sets a gauge-like counter (e.g. the last frame's stage time in microseconds).
+  void set_counter(const std::string& counter, std::uint64_t value);
   std::uint64_t counter(const std::string& counter) const;
   // Logs an error, counts it under "errors" and reports it as last_error. The node goes on.
   void report_error(const std::string& message);

@@ -1,0 +1,39 @@
+// The perception DDS node. Ports:
+//   in  /afford/camera/points  sensor_msgs/msg/PointCloud2        sensor_stream
+//   in  /afford/camera/imu     sensor_msgs/msg/Imu                sensor_stream (gravity = up)
+//   in  /afford/camera/pose    geometry_msgs/msg/PoseStamped      state (X_WC; else the parameter)
+//   out /afford/primitives     afford_msgs/msg/PrimitiveArray     state
+//   out /afford/patches        afford_msgs/msg/SurfacePatchArray  state
+//   out /afford/occupancy      octomap_msgs/msg/Octomap           state
+//   out /afford/status         afford_msgs/msg/ComponentStatus    status: counters frames_processed,
+//       frames_dropped, bad_inputs, frames_rejected, and the last frame's stage times
+//       stage_us_{planes,curved,describe,surface,patches,occupancy,total}.
+// Clouds are processed on a worker thread, newest first: a cloud arriving while one is being
+// processed replaces the waiting one (counted as dropped), so a slow frame never blocks DDS.
+#pragma once
+
+#include <memory>
+
+#include "afford/dds/node.hpp"
+#include "afford/perception/pipeline.hpp"
+
+namespace afford::perception {
+
+class PerceptionNode {
+ public:
+  PerceptionNode(const PerceptionParams& params, const dds::NodeOptions& options);
+  ~PerceptionNode();
+
+  // Processes clouds until shutdown is requested, or until `max_frames` were processed (0: no
+  // limit). Returns the frames processed.
+  std::uint64_t run(std::uint64_t max_frames = 0);
+
+  dds::Node& node() { return *node_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<dds::Node> node_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace afford::perception

@@ -1,0 +1,113 @@
+// One perception frame, stage by stage (whole-body paper II; fusion paper III-A): planes,
+// cylinders and spheres, their descriptions with shape scores, boundary and up-vector, surface
+// normals and principal curvatures, supervoxel patches with their Local Curvature Frames —
+// everything in the world frame through X_WC. The occupancy map (occupancy.hpp) is separate: it
+// costs more than the rest and the node updates it on its own thread. The DDS node and afford_eval
+// both run this; it has no DDS in it.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "afford/common/geometry.hpp"
+#include "afford/common/point_cloud.hpp"
+#include "afford/perception/curved_primitives.hpp"
+#include "afford/perception/depth_model.hpp"
+#include "afford/perception/occupancy.hpp"
+#include "afford/perception/plane_segmentation.hpp"
+#include "afford/perception/primitives.hpp"
+#include "afford/perception/surface_geometry.hpp"
+#include "afford/perception/surface_patches.hpp"
+
+namespace afford::perception {
+
+struct PerceptionParams {
+  DepthModelParams depth_model;
+  PlaneSegmentationParams planes;
+  CurvedPrimitiveParams curved;
+  DescriptionParams description;
+  SurfaceGeometryParams surface;
+  SurfacePatchParams patches;
+  OccupancyParams occupancy;
+  bool find_curved = true;
+  bool find_patches = true;
+  // Occupancy is updated every n-th frame (0: never); ray casting costs more than the rest.
+  int occupancy_every = 5;
+  // Up-vector in the world frame when there is no IMU; empty: the dominant support plane.
+  std::vector<double> up;
+  // X_WC as x y z qx qy qz qw when no pose arrives on /afford/camera/pose; empty: identity
+  // (the world is the camera frame).
+  std::vector<double> camera_pose;
+  std::string world_frame = "world";
+  // Clouds with more points than this are rejected (a 1280x1024 sensor has 1.3 M).
+  std::uint64_t max_points = 4000000;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("depth_model", depth_model, "structured-light depth model (whole-body paper eqs. 1-3)");
+    v("planes", planes, "plane segmentation");
+    v("curved", curved, "cylinders and spheres");
+    v("description", description, "shape scores and boundaries");
+    v("surface", surface, "normals and principal curvatures (eqs. 5-7, quadric fit)");
+    v("patches", patches, "supervoxel surface patches (fusion paper III-A)");
+    v("occupancy", occupancy, "OctoMap of occupied and free space");
+    v("find_curved", find_curved, "look for cylinders and spheres");
+    v("find_patches", find_patches, "compute surface patches");
+    v("occupancy_every", occupancy_every, "update the occupancy map every n-th frame (0: never)");
+    v("up", up, "up-vector x y z in the world frame when there is no IMU; empty = support plane");
+    v("camera_pose", camera_pose, "X_WC x y z qx qy qz qw when none is published; empty = identity");
+    v("world_frame", world_frame, "frame_id of the outputs when X_WC is known");
+    v("max_points", max_points, "larger clouds are rejected");
+  }
+};
+
+// Wall-clock time of each stage of one frame [ms].
+struct StageTimes {
+  double planes = 0, curved = 0, describe = 0, surface = 0, patches = 0, total = 0;
+};
+
+struct PerceptionFrame {
+  std::vector<Primitive> primitives;           // world frame
+  std::vector<SurfacePatchResult> patches;     // world frame
+  UpSource up_source = UpSource::None;
+  Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();
+  StageTimes times;
+  // Why the frame gave nothing (empty cloud, no finite points, unorganized, ...); empty when
+  // the frame was processed. A frame with structure but no primitive is not an error.
+  std::string rejected;
+};
+
+class PerceptionPipeline {
+ public:
+  explicit PerceptionPipeline(const PerceptionParams& params = {});
+
+  // Processes one frame. Bad input gives an empty frame with `rejected` set, never a throw.
+  void process(const cloud::Cloud& cloud, const std::optional<Eigen::Vector3d>& accelerometer_C,
+               const geometry::Pose3& X_WC, PerceptionFrame& out);
+
+  // X_WC from params.camera_pose (identity when empty). Throws InvalidInput when malformed.
+  geometry::Pose3 configured_camera_pose() const;
+  const PerceptionParams& params() const { return params_; }
+  // The intermediate results of the last frame (camera frame), for tests and tools.
+  const PlaneSegmentation& planes() const { return planes_; }
+  const SurfaceGeometry& surface() const { return surface_; }
+
+ private:
+  PerceptionParams params_;
+  DepthModel model_;
+  PlaneSegmenter segmenter_;
+  CurvedPrimitiveFinder curved_finder_;
+  SurfaceEstimator surface_estimator_;
+  SurfacePatcher patcher_;
+  std::optional<Eigen::Vector3d> configured_up_;
+  // Reused across frames.
+  PlaneSegmentation planes_;
+  std::vector<CurvedPrimitive> curved_;
+  SurfaceGeometry surface_;
+  std::vector<std::uint8_t> plane_mask_;
+  std::vector<std::uint32_t> primitive_of_pixel_;
+};
+
+}  // namespace afford::perception

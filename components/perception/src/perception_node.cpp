@@ -1,0 +1,253 @@
+#include "afford/perception/perception_node.hpp"
+
+#include <condition_variable>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "afford/common/error.hpp"
+#include "afford/dds/conversions.hpp"
+#include "afford/dds/shutdown.hpp"
+#include "afford/perception/perception_messages.hpp"
+#include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
+#include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "octomap_msgs/msg/OctomapPubSubTypes.h"
+#include "sensor_msgs/msg/ImuPubSubTypes.h"
+#include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+
+namespace afford::perception {
+namespace {
+
+// An IMU sample older than this (wall clock, at the cloud's arrival) is not used for up.
+constexpr auto kImuMaxAge = std::chrono::seconds(1);
+
+}  // namespace
+
+struct PerceptionNode::Impl {
+  explicit Impl(dds::Node& node, const PerceptionParams& params)
+      : node(node),
+        pipeline(params),
+        occupancy(params.occupancy),
+        configured_X_WC(pipeline.configured_camera_pose()),
+        primitives_writer(node.participant(), "/afford/primitives", "state"),
+        patches_writer(node.participant(), "/afford/patches", "state"),
+        occupancy_writer(node.participant(), "/afford/occupancy", "state"),
+        points_reader(node.participant(), "/afford/camera/points", "sensor_stream",
+                      [this](sensor_msgs::msg::PointCloud2& m, const auto&) { on_points(m); }, node.error_handler()),
+        imu_reader(node.participant(), "/afford/camera/imu", "sensor_stream",
+                   [this](sensor_msgs::msg::Imu& m, const auto&) { on_imu(m); }, node.error_handler()),
+        pose_reader(node.participant(), "/afford/camera/pose", "state",
+                    [this](geometry_msgs::msg::PoseStamped& m, const auto&) { on_pose(m); }, node.error_handler()) {
+    occupancy_thread = std::thread([this] { occupancy_loop(); });
+  }
+  ~Impl() { stop_occupancy(); }
+
+  void on_points(sensor_msgs::msg::PointCloud2& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (pending) node.count("frames_dropped");
+    pending_message = std::move(m);
+    pending = true;
+    ready.notify_one();
+  }
+  void on_imu(sensor_msgs::msg::Imu& m) {
+    const Eigen::Vector3d a(m.linear_acceleration().x(), m.linear_acceleration().y(), m.linear_acceleration().z());
+    if (!a.allFinite() || a.norm() < 1e-6) {
+      node.count("bad_inputs");
+      node.report_error("/afford/camera/imu: linear_acceleration is not a finite non-zero vector; sample ignored");
+      return;
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    accelerometer_C = a;
+    imu_time = std::chrono::steady_clock::now();
+  }
+  void on_pose(geometry_msgs::msg::PoseStamped& m) {
+    geometry::Pose3 X_WC;
+    try {
+      X_WC = dds::from_msg(m.pose());
+    } catch (const InvalidInput& e) {
+      node.count("bad_inputs");
+      node.report_error(std::string("/afford/camera/pose: ") + e.what() + "; keeping the previous pose");
+      return;
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    topic_X_WC = X_WC;
+    topic_world_frame = m.header().frame_id().empty() ? pipeline.params().world_frame : m.header().frame_id();
+  }
+
+  // Publishes `frame` (empty when the cloud was rejected) with the cloud's stamp.
+  void publish(const std_msgs::msg::Header& header, const PerceptionFrame& frame) {
+    primitives_message.header(header);
+    primitives_message.primitives().resize(frame.primitives.size());
+    for (std::size_t i = 0; i < frame.primitives.size(); ++i) {
+      to_msg(frame.primitives[i], primitives_message.primitives()[i]);
+    }
+    primitives_writer.write(primitives_message);
+    patches_message.header(header);
+    patches_message.patches().resize(frame.patches.size());
+    for (std::size_t i = 0; i < frame.patches.size(); ++i) to_msg(frame.patches[i], patches_message.patches()[i]);
+    patches_writer.write(patches_message);
+  }
+
+  void process_one() {
+    std::optional<Eigen::Vector3d> accel;
+    geometry::Pose3 X_WC = configured_X_WC;
+    std::string world_frame;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      std::swap(message, pending_message);
+      pending = false;
+      if (accelerometer_C && std::chrono::steady_clock::now() - imu_time < kImuMaxAge) accel = accelerometer_C;
+      if (topic_X_WC) X_WC = *topic_X_WC, world_frame = topic_world_frame;
+    }
+    std_msgs::msg::Header header = message.header();
+    const bool world_known = !world_frame.empty() || !pipeline.params().camera_pose.empty();
+    if (world_known) header.frame_id(world_frame.empty() ? pipeline.params().world_frame : world_frame);
+    try {
+      dds::to_cloud_message(message, cloud_message);
+      cloud::decode(cloud_message, cloud);
+    } catch (const InvalidInput& e) {
+      node.count("bad_inputs");
+      node.report_error(std::string("/afford/camera/points: ") + e.what() + "; published no primitives");
+      frame = PerceptionFrame{};
+      publish(header, frame);
+      return;
+    }
+    pipeline.process(cloud, accel, X_WC, frame);
+    ++frames;
+    if (frame.rejected.empty()) maybe_update_occupancy(header, X_WC);
+    if (!frame.rejected.empty()) {
+      node.count("frames_rejected");
+      node.report_error("/afford/camera/points: " + frame.rejected + "; published no primitives");
+    }
+    publish(header, frame);
+    node.count("frames_processed");
+    const auto& t = frame.times;
+    const std::pair<const char*, double> stages[] = {{"planes", t.planes},   {"curved", t.curved},
+                                                     {"describe", t.describe}, {"surface", t.surface},
+                                                     {"patches", t.patches}, {"total", t.total}};
+    for (const auto& [name, ms] : stages) node.set_counter(std::string("stage_us_") + name, std::uint64_t(ms * 1000.0));
+    node.log().debug(
+        "frame: {} primitives, {} patches, up from {}; ms: planes {:.1f} curved {:.1f} describe {:.1f} surface {:.1f} "
+        "patches {:.1f} total {:.1f}",
+        frame.primitives.size(), frame.patches.size(), to_string(frame.up_source), t.planes, t.curved, t.describe,
+        t.surface, t.patches, t.total);
+  }
+
+  // Hands every occupancy_every-th accepted cloud to the occupancy thread, unless it is still
+  // busy with the previous one (then this cloud is skipped: the map lags, the frames do not).
+  void maybe_update_occupancy(const std_msgs::msg::Header& header, const geometry::Pose3& X_WC) {
+    const int every = pipeline.params().occupancy_every;
+    if (every <= 0 || (frames - 1) % std::uint64_t(every) != 0) return;
+    std::lock_guard<std::mutex> lock(occupancy_mutex);
+    if (occupancy_pending) {
+      node.count("occupancy_skipped");
+      return;
+    }
+    occupancy_cloud.points = cloud.points;
+    occupancy_header = header;
+    occupancy_X_WC = X_WC;
+    occupancy_pending = true;
+    occupancy_ready.notify_one();
+  }
+  void occupancy_loop() {
+    while (true) {
+      {
+        std::unique_lock<std::mutex> lock(occupancy_mutex);
+        occupancy_ready.wait(lock, [&] { return occupancy_pending || occupancy_stop; });
+        if (occupancy_stop) return;
+      }
+      const auto start = std::chrono::steady_clock::now();
+      try {
+        occupancy.insert(occupancy_cloud, occupancy_X_WC);
+        occupancy_message.header(occupancy_header);
+        to_msg(occupancy, occupancy_message);
+        occupancy_writer.write(occupancy_message);
+        node.count("occupancy_updates");
+      } catch (const std::exception& e) {
+        node.report_error(std::string("occupancy update failed: ") + e.what());
+      }
+      node.set_counter("stage_us_occupancy",
+                       std::uint64_t(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count()));
+      std::lock_guard<std::mutex> lock(occupancy_mutex);
+      occupancy_pending = false;
+    }
+  }
+  void stop_occupancy() {
+    {
+      std::lock_guard<std::mutex> lock(occupancy_mutex);
+      occupancy_stop = true;
+      occupancy_ready.notify_one();
+    }
+    if (occupancy_thread.joinable()) occupancy_thread.join();
+  }
+
+  dds::Node& node;
+  PerceptionPipeline pipeline;
+  std::uint64_t frames = 0;
+  OccupancyMap occupancy;
+  std::mutex occupancy_mutex;
+  std::condition_variable occupancy_ready;
+  bool occupancy_pending = false, occupancy_stop = false;
+  cloud::Cloud occupancy_cloud;
+  std_msgs::msg::Header occupancy_header;
+  geometry::Pose3 occupancy_X_WC;
+  std::thread occupancy_thread;
+  geometry::Pose3 configured_X_WC;
+  dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives_writer;
+  dds::Writer<afford_msgs::msg::SurfacePatchArrayPubSubType> patches_writer;
+  dds::Writer<octomap_msgs::msg::OctomapPubSubType> occupancy_writer;
+
+  std::mutex mutex;
+  std::condition_variable ready;
+  bool pending = false;
+  sensor_msgs::msg::PointCloud2 pending_message;
+  std::optional<Eigen::Vector3d> accelerometer_C;
+  std::chrono::steady_clock::time_point imu_time;
+  std::optional<geometry::Pose3> topic_X_WC;
+  std::string topic_world_frame;
+
+  // Worker-thread state, reused every frame.
+  sensor_msgs::msg::PointCloud2 message;
+  cloud::CloudMessage cloud_message;
+  cloud::Cloud cloud;
+  PerceptionFrame frame;
+  afford_msgs::msg::PrimitiveArray primitives_message;
+  afford_msgs::msg::SurfacePatchArray patches_message;
+  octomap_msgs::msg::Octomap occupancy_message;
+
+  // Readers last: their callbacks use everything above.
+  dds::Reader<sensor_msgs::msg::PointCloud2PubSubType> points_reader;
+  dds::Reader<sensor_msgs::msg::ImuPubSubType> imu_reader;
+  dds::Reader<geometry_msgs::msg::PoseStampedPubSubType> pose_reader;
+};
+
+PerceptionNode::PerceptionNode(const PerceptionParams& params, const dds::NodeOptions& options) {
+  node_ = std::make_unique<dds::Node>("perception", options);
+  impl_ = std::make_unique<Impl>(*node_, params);
+  node_->log().info("listening on /afford/camera/points; publishing /afford/primitives, /afford/patches, "
+                    "/afford/occupancy");
+}
+
+PerceptionNode::~PerceptionNode() {
+  impl_.reset();
+  node_.reset();
+}
+
+std::uint64_t PerceptionNode::run(std::uint64_t max_frames) {
+  node_->set_state(dds::NodeState::Running);
+  std::uint64_t processed = 0;
+  while (!dds::shutdown_requested() && (max_frames == 0 || processed < max_frames)) {
+    {
+      std::unique_lock<std::mutex> lock(impl_->mutex);
+      impl_->ready.wait_for(lock, std::chrono::milliseconds(100), [&] { return impl_->pending; });
+      if (!impl_->pending) continue;
+    }
+    impl_->process_one();
+    ++processed;
+  }
+  node_->log().info("processed {} frame(s), dropped {}", processed, node_->counter("frames_dropped"));
+  return processed;
+}
+
+}  // namespace afford::perception

@@ -1,0 +1,135 @@
+#include "afford/perception/pipeline.hpp"
+
+#include <chrono>
+#include <cmath>
+
+#include "afford/common/error.hpp"
+
+namespace afford::perception {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point& start) {
+  const auto now = Clock::now();
+  const double ms = std::chrono::duration<double, std::milli>(now - start).count();
+  start = now;
+  return ms;
+}
+
+}  // namespace
+
+PerceptionPipeline::PerceptionPipeline(const PerceptionParams& params)
+    : params_(params),
+      model_(params.depth_model),
+      segmenter_(params.planes, model_),
+      curved_finder_(params.curved, model_),
+      surface_estimator_(params.surface, model_),
+      patcher_(params.patches) {
+  if (!params_.up.empty()) {
+    require_input(params_.up.size() == 3, "perception: up must have 3 values (x y z), got " +
+                                              std::to_string(params_.up.size()));
+    const Eigen::Vector3d u(params_.up[0], params_.up[1], params_.up[2]);
+    require_input(u.allFinite() && u.norm() > 1e-9, "perception: up must be a finite non-zero vector");
+    configured_up_ = u.normalized();
+  }
+  configured_camera_pose();  // validates
+}
+
+geometry::Pose3 PerceptionPipeline::configured_camera_pose() const {
+  const auto& c = params_.camera_pose;
+  if (c.empty()) return geometry::Pose3();
+  require_input(c.size() == 7, "perception: camera_pose must have 7 values (x y z qx qy qz qw), got " +
+                                   std::to_string(c.size()));
+  const Eigen::Quaterniond q(c[6], c[3], c[4], c[5]);
+  require_input(std::isfinite(q.norm()) && std::abs(q.norm() - 1.0) < 1e-3, "perception: camera_pose quaternion must have unit norm, has " + std::to_string(q.norm()));
+  const Eigen::Vector3d t(c[0], c[1], c[2]);
+  require_input(t.allFinite(), "perception: camera_pose position must be finite");
+  return geometry::Pose3(q, t);
+}
+
+void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<Eigen::Vector3d>& accelerometer_C,
+                                 const geometry::Pose3& X_WC, PerceptionFrame& out) {
+  out.primitives.clear();
+  out.patches.clear();
+  out.rejected.clear();
+  out.times = StageTimes{};
+  out.up_source = UpSource::None;
+  const auto& pts = cloud.points;
+  if (pts.empty()) {
+    out.rejected = "empty cloud";
+    return;
+  }
+  if (pts.size() > params_.max_points) {
+    out.rejected = "cloud of " + std::to_string(pts.size()) + " points exceeds max_points " +
+                   std::to_string(params_.max_points);
+    return;
+  }
+  if (!pts.isOrganized()) {
+    out.rejected = "unorganized cloud (" + std::to_string(pts.width) + "x" + std::to_string(pts.height) +
+                   "): perception needs an organized depth-camera cloud";
+    return;
+  }
+  if (!X_WC.is_valid(1e-6)) {
+    out.rejected = "invalid camera pose X_WC";
+    return;
+  }
+  if (cloud.finite_count() == 0) {
+    out.rejected = "no finite points";
+    return;
+  }
+  const auto start = Clock::now();
+  auto t = start;
+  segmenter_.segment(cloud, planes_);
+  out.times.planes = ms_since(t);
+  curved_.clear();
+  if (params_.find_curved) curved_finder_.find(cloud, planes_, curved_);
+  out.times.curved = ms_since(t);
+
+  std::vector<Primitive>& primitives = out.primitives;
+  describe_primitives(cloud, planes_, curved_, params_.description, primitives);
+  Eigen::Vector3d up_C;
+  out.up_source = choose_up(accelerometer_C, configured_up_, X_WC, primitives, up_C);
+  out.times.describe = ms_since(t);
+
+  if (params_.find_patches) {
+    // Plane pixels take their plane's normal and zero curvature; the estimator skips them.
+    plane_mask_.assign(pts.size(), 0);
+    primitive_of_pixel_.assign(pts.size(), 0xFFFFFFFFu);
+    for (const auto& p : primitives) {
+      for (auto i : p.pixels) {
+        primitive_of_pixel_[i] = p.id;
+        if (p.type == Primitive::Type::Plane) plane_mask_[i] = 1;
+      }
+    }
+    surface_estimator_.estimate(cloud, surface_, &plane_mask_);
+    double focal = params_.description.focal_length > 0.0 ? params_.description.focal_length
+                                                           : estimate_focal_length(cloud);
+    if (focal <= 0.0) focal = 525.0;
+    for (std::size_t k = 0; k < surface_.points.size(); ++k) {
+      const std::uint32_t pixel = surface_.pixel(k);
+      if (!plane_mask_[pixel]) continue;
+      const Primitive& plane = primitives[primitive_of_pixel_[pixel] - 1];
+      const auto& q = pts[pixel];
+      SurfacePoint& s = surface_.points[k];
+      const Eigen::Matrix3d R = plane.pose.rotation_matrix();
+      s.position = Eigen::Vector3f(q.x, q.y, q.z);
+      s.normal = R.col(2).cast<float>();
+      s.direction_max = R.col(0).cast<float>();
+      s.direction_min = R.col(1).cast<float>();
+      s.kappa_min = s.kappa_max = 0.0f;
+      s.variation = 0.0f;
+      const double spacing = double(surface_.stride) * q.z / focal;
+      s.footprint = float(spacing * spacing / std::max(0.2, std::abs(R.col(2).dot(s.position.cast<double>().normalized()))));
+      s.valid = true;
+    }
+    out.times.surface = ms_since(t);
+    patcher_.cluster(cloud, surface_, primitive_of_pixel_, up_C, out.patches);
+    transform_patches(out.patches, X_WC);
+    out.times.patches = ms_since(t);
+  }
+  finalize_primitives(primitives, up_C, X_WC);
+  out.up_W = X_WC.rotation() * up_C;
+  out.times.total = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+}  // namespace afford::perception

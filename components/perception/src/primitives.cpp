@@ -1,0 +1,272 @@
+#include "afford/perception/primitives.hpp"
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "afford/perception/surface_geometry.hpp"
+#include "point_sums.hpp"
+
+namespace afford::perception {
+namespace {
+
+Eigen::Vector3d at(const cloud::Cloud& c, std::uint32_t i) {
+  const auto& p = c.points[i];
+  return {p.x, p.y, p.z};
+}
+
+double sigma(const DescriptionParams& p, double z) { return p.sigma_1m * z * z; }
+
+// Pixel footprint [m^2] of a point seen along its ray with surface normal n.
+double footprint(const Eigen::Vector3d& x, const Eigen::Vector3d& n, double focal) {
+  const double pixel = x.z() / focal;
+  return pixel * pixel / std::max(0.2, std::abs(n.dot(x.normalized())));
+}
+
+// planar: share of the inliers within 2 sigma(z) of their least-squares plane (header).
+double planar_score(const cloud::Cloud& c, const std::vector<std::uint32_t>& pixels, const DescriptionParams& params) {
+  if (pixels.size() < 3) return 0.0;
+  detail::PointSums sums;
+  for (auto i : pixels) {
+    const auto x = at(c, i);
+    sums.add(x.x(), x.y(), x.z());
+  }
+  Eigen::Vector3d n;
+  double d, mse;
+  sums.fit_plane(n, d, mse);
+  std::size_t within = 0;
+  for (auto i : pixels) {
+    const auto x = at(c, i);
+    within += std::abs(n.dot(x) + d) <= 2.0 * sigma(params, x.z());
+  }
+  return double(within) / double(pixels.size());
+}
+
+// Outer boundary of a pixel set (largest external contour), its pixels' points projected onto
+// the plane, simplified in plane coordinates; counter-clockwise about the plane's z axis.
+std::vector<Eigen::Vector3d> plane_boundary(const cloud::Cloud& c, const std::vector<std::uint32_t>& pixels,
+                                            const geometry::Pose3& X_CP, double tolerance, double& hull_quotient) {
+  hull_quotient = 0.0;
+  const std::uint32_t w = c.points.width;
+  std::uint32_t u0 = w, v0 = c.points.height, u1 = 0, v1 = 0;
+  for (auto i : pixels) {
+    u0 = std::min(u0, i % w), u1 = std::max(u1, i % w);
+    v0 = std::min(v0, i / w), v1 = std::max(v1, i / w);
+  }
+  // One pixel of margin so that contours never touch the image border.
+  cv::Mat mask = cv::Mat::zeros(int(v1 - v0 + 3), int(u1 - u0 + 3), CV_8U);
+  for (auto i : pixels) mask.at<std::uint8_t>(int(i / w - v0 + 1), int(i % w - u0 + 1)) = 255;
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  if (contours.empty()) return {};
+  const auto& outer = *std::max_element(contours.begin(), contours.end(), [](const auto& a, const auto& b) {
+    return cv::contourArea(a) < cv::contourArea(b);
+  });
+  const geometry::Pose3 X_PC = X_CP.inverse();
+  std::vector<cv::Point2f> plane_points;
+  plane_points.reserve(outer.size());
+  for (const auto& q : outer) {
+    const std::uint32_t pixel = std::uint32_t(q.y - 1 + int(v0)) * w + std::uint32_t(q.x - 1 + int(u0));
+    const Eigen::Vector3d x_P = X_PC * at(c, pixel);
+    if (x_P.allFinite()) plane_points.emplace_back(float(x_P.x()), float(x_P.y()));
+  }
+  if (plane_points.size() < 3) return {};
+  std::vector<cv::Point2f> simplified;
+  cv::approxPolyDP(plane_points, simplified, tolerance, true);
+  if (simplified.size() < 3) return {};
+  if (cv::contourArea(simplified, true) < 0.0) std::reverse(simplified.begin(), simplified.end());
+  std::vector<cv::Point2f> hull;
+  cv::convexHull(plane_points, hull);
+  const double area = cv::contourArea(hull), perimeter = cv::arcLength(hull, true);
+  if (perimeter > 0.0) hull_quotient = 4.0 * M_PI * area / (perimeter * perimeter);
+  std::vector<Eigen::Vector3d> boundary;
+  boundary.reserve(simplified.size());
+  for (const auto& q : simplified) boundary.push_back(X_CP * Eigen::Vector3d(q.x, q.y, 0.0));
+  return boundary;
+}
+
+Primitive describe_plane(const cloud::Cloud& c, const PlaneRegion& region, const DescriptionParams& params,
+                         double focal) {
+  Primitive p;
+  p.type = Primitive::Type::Plane;
+  p.parameters = {region.normal.x(), region.normal.y(), region.normal.z(), region.d};
+  // In-plane principal directions of the inliers.
+  detail::PointSums sums;
+  for (auto i : region.pixels) {
+    const auto x = at(c, i);
+    sums.add(x.x(), x.y(), x.z());
+  }
+  const Eigen::Vector3d major = sums.principal().eigenvectors().col(2);
+  const Eigen::Vector3d centroid = sums.centroid();
+  // The origin on the plane itself.
+  const Eigen::Vector3d origin = centroid - (region.normal.dot(centroid) + region.d) * region.normal;
+  p.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(region.normal, major), origin);
+  double quotient = 0.0;
+  p.boundary = plane_boundary(c, region.pixels, p.pose, params.boundary_tolerance, quotient);
+  const geometry::Pose3 X_PC = p.pose.inverse();
+  Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  for (const auto& b : p.boundary) {
+    const Eigen::Vector3d b_P = X_PC * b;
+    lo = lo.cwiseMin(b_P.head<2>());
+    hi = hi.cwiseMax(b_P.head<2>());
+  }
+  if (!p.boundary.empty()) p.extents = Eigen::Vector3d(hi.x() - lo.x(), hi.y() - lo.y(), 0.0);
+  double area = 0.0, residual = 0.0;
+  for (auto i : region.pixels) {
+    const auto x = at(c, i);
+    area += footprint(x, region.normal, focal);
+    residual += std::abs(region.normal.dot(x) + region.d);
+  }
+  p.area = area;
+  p.fit_residual = region.pixels.empty() ? 0.0 : residual / double(region.pixels.size());
+  p.planar = planar_score(c, region.pixels, params);
+  constexpr double kSquare = M_PI / 4.0;
+  p.circular = std::clamp((quotient - kSquare) / (1.0 - kSquare), 0.0, 1.0);
+  p.inlier_count = std::uint32_t(region.pixels.size());
+  p.pixels = region.pixels;
+  return p;
+}
+
+Primitive describe_curved(const cloud::Cloud& c, const CurvedPrimitive& curved, const DescriptionParams& params,
+                          double focal) {
+  Primitive p;
+  p.pixels = curved.pixels;
+  p.inlier_count = std::uint32_t(curved.pixels.size());
+  p.planar = planar_score(c, curved.pixels, params);
+  const double r = curved.radius;
+  double residual = 0.0, area = 0.0;
+  std::size_t within = 0;
+  if (curved.type == CurvedPrimitive::Type::Cylinder) {
+    p.type = Primitive::Type::Cylinder;
+    const Eigen::Vector3d a = curved.axis.normalized();
+    double t0 = 1e9, t1 = -1e9;
+    for (auto i : curved.pixels) {
+      const auto x = at(c, i);
+      const double t = a.dot(x - curved.point);
+      t0 = std::min(t0, t), t1 = std::max(t1, t);
+      const Eigen::Vector3d radial = (x - curved.point) - t * a;
+      const double dist = std::abs(radial.norm() - r);
+      residual += dist;
+      within += dist <= std::max(2.0 * sigma(params, x.z()), 0.003);
+      area += footprint(x, radial.normalized(), focal);
+    }
+    const double length = curved.pixels.empty() ? 0.0 : t1 - t0;
+    const Eigen::Vector3d origin = curved.point + 0.5 * (t0 + t1) * a;
+    // x from the axis towards the camera (at the origin of C).
+    p.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(a, -origin), origin);
+    p.extents = Eigen::Vector3d(2 * r, 2 * r, length);
+    p.parameters = {origin.x(), origin.y(), origin.z(), a.x(), a.y(), a.z(), r};
+    p.cylindrical = curved.pixels.empty() ? 0.0 : double(within) / double(curved.pixels.size());
+    p.circular = std::clamp(2.0 - length / (2.0 * r), 0.0, 1.0);
+  } else {
+    p.type = Primitive::Type::Sphere;
+    for (auto i : curved.pixels) {
+      const auto x = at(c, i);
+      const double dist = std::abs((x - curved.point).norm() - r);
+      residual += dist;
+      within += dist <= std::max(2.0 * sigma(params, x.z()), 0.003);
+      area += footprint(x, (x - curved.point).normalized(), focal);
+    }
+    p.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(-Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX()),
+                             curved.point);
+    p.extents = Eigen::Vector3d::Constant(2 * r);
+    p.parameters = {curved.point.x(), curved.point.y(), curved.point.z(), r};
+    p.spherical = curved.pixels.empty() ? 0.0 : double(within) / double(curved.pixels.size());
+    p.circular = 1.0;
+  }
+  p.area = area;
+  p.fit_residual = curved.pixels.empty() ? 0.0 : residual / double(curved.pixels.size());
+  return p;
+}
+
+}  // namespace
+
+double up_angle(const Primitive& p) {
+  const double c = p.normal().dot(p.up) / (p.normal().norm() * p.up.norm());
+  return std::acos(std::clamp(c, -1.0, 1.0));
+}
+
+void describe_primitives(const cloud::Cloud& cloud, const PlaneSegmentation& planes,
+                         const std::vector<CurvedPrimitive>& curved, const DescriptionParams& params,
+                         std::vector<Primitive>& out) {
+  out.clear();
+  double focal = params.focal_length > 0.0 ? params.focal_length : estimate_focal_length(cloud);
+  if (focal <= 0.0) focal = 525.0;
+  for (const auto& region : planes.planes) out.push_back(describe_plane(cloud, region, params, focal));
+  for (const auto& c : curved) out.push_back(describe_curved(cloud, c, params, focal));
+  for (std::size_t i = 0; i < out.size(); ++i) out[i].id = std::uint32_t(i + 1);
+}
+
+const char* to_string(UpSource source) {
+  switch (source) {
+    case UpSource::Imu: return "imu";
+    case UpSource::Configured: return "configured";
+    case UpSource::SupportPlane: return "support_plane";
+    case UpSource::None: return "none";
+  }
+  return "?";
+}
+
+UpSource choose_up(const std::optional<Eigen::Vector3d>& accelerometer_C,
+                   const std::optional<Eigen::Vector3d>& configured_W, const geometry::Pose3& X_WC,
+                   const std::vector<Primitive>& primitives_C, Eigen::Vector3d& up_C) {
+  if (accelerometer_C && accelerometer_C->allFinite() && accelerometer_C->norm() > 1e-6) {
+    up_C = accelerometer_C->normalized();
+    return UpSource::Imu;
+  }
+  if (configured_W && configured_W->allFinite() && configured_W->norm() > 1e-9) {
+    up_C = X_WC.rotation().conjugate() * configured_W->normalized();
+    return UpSource::Configured;
+  }
+  const Primitive* best = nullptr;
+  const double cos60 = 0.5;
+  for (const auto& p : primitives_C) {
+    if (p.type != Primitive::Type::Plane) continue;
+    if (p.normal().dot(-Eigen::Vector3d::UnitY()) < cos60) continue;
+    if (best == nullptr || p.area > best->area) best = &p;
+  }
+  if (best != nullptr) {
+    up_C = best->normal();
+    return UpSource::SupportPlane;
+  }
+  up_C = -Eigen::Vector3d::UnitY();
+  return UpSource::None;
+}
+
+void finalize_primitives(std::vector<Primitive>& primitives, const Eigen::Vector3d& up_C, const geometry::Pose3& X_WC) {
+  const Eigen::Vector3d u = up_C.normalized();
+  for (auto& p : primitives) {
+    p.up = u;
+    if (p.type == Primitive::Type::Cylinder) {
+      Eigen::Vector3d a = p.normal();
+      if (a.dot(u) < 0.0) {
+        a = -a;
+        p.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(a, p.pose.rotation_matrix().col(0)),
+                                 p.pose.translation());
+        p.parameters[3] = a.x(), p.parameters[4] = a.y(), p.parameters[5] = a.z();
+      }
+    } else if (p.type == Primitive::Type::Sphere) {
+      p.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(u, -p.pose.translation()), p.pose.translation());
+    }
+    // Into the world frame.
+    p.pose = X_WC * p.pose;
+    for (auto& b : p.boundary) b = X_WC * b;
+    p.up = X_WC.rotation() * p.up;
+    const Eigen::Matrix3d R = X_WC.rotation_matrix();
+    if (p.type == Primitive::Type::Plane) {
+      const Eigen::Vector3d n = R * Eigen::Vector3d(p.parameters[0], p.parameters[1], p.parameters[2]);
+      p.parameters = {n.x(), n.y(), n.z(), -n.dot(p.pose.translation())};
+    } else {
+      const Eigen::Vector3d c = X_WC * Eigen::Vector3d(p.parameters[0], p.parameters[1], p.parameters[2]);
+      p.parameters[0] = c.x(), p.parameters[1] = c.y(), p.parameters[2] = c.z();
+      if (p.type == Primitive::Type::Cylinder) {
+        const Eigen::Vector3d a = R * Eigen::Vector3d(p.parameters[3], p.parameters[4], p.parameters[5]);
+        p.parameters[3] = a.x(), p.parameters[4] = a.y(), p.parameters[5] = a.z();
+      }
+    }
+  }
+}
+
+}  // namespace afford::perception
