@@ -41,8 +41,13 @@ add_dependencies(test_integration afford_scene_source afford_monitor)
 
 afford_add_test(NAME test_perception LABEL perception
   SOURCES unit/perception/test_depth_model.cpp unit/perception/test_depth_model_real_data.cpp
-          unit/perception/test_plane_segmentation.cpp
+          unit/perception/test_plane_segmentation.cpp unit/perception/test_surface.cpp
+          unit/perception/test_occupancy.cpp
   LIBS afford_perception_core afford_scene_source_core opencv_imgcodecs opencv_core)
+
+afford_add_test(NAME test_perception_node LABEL perception
+  SOURCES unit/perception/test_perception_node.cpp
+  LIBS afford_perception_dds afford_scene_source_core)
 
 # Every IDL file parsed by ROS 2's own parser (rosidl_parser from Debian's python3-rosidl): what
 # rosidl_generate_interfaces accepts, so afford_msgs drops into a ROS 2 package unchanged.

@@ -237,7 +237,7 @@ PerceptionNode::~PerceptionNode() {
 std::uint64_t PerceptionNode::run(std::uint64_t max_frames) {
   node_->set_state(dds::NodeState::Running);
   std::uint64_t processed = 0;
-  while (!dds::shutdown_requested() && (max_frames == 0 || processed < max_frames)) {
+  while (!stop_ && !dds::shutdown_requested() && (max_frames == 0 || processed < max_frames)) {
     {
       std::unique_lock<std::mutex> lock(impl_->mutex);
       impl_->ready.wait_for(lock, std::chrono::milliseconds(100), [&] { return impl_->pending; });

@@ -12,6 +12,7 @@
 // processed replaces the waiting one (counted as dropped), so a slow frame never blocks DDS.
 #pragma once
 
+#include <atomic>
 #include <memory>
 
 #include "afford/dds/node.hpp"
@@ -27,6 +28,8 @@ class PerceptionNode {
   // Processes clouds until shutdown is requested, or until `max_frames` were processed (0: no
   // limit). Returns the frames processed.
   std::uint64_t run(std::uint64_t max_frames = 0);
+  // Makes run() return after the frame in progress (from any thread).
+  void stop() { stop_ = true; }
 
   dds::Node& node() { return *node_; }
 
@@ -34,6 +37,7 @@ class PerceptionNode {
   struct Impl;
   std::unique_ptr<dds::Node> node_;
   std::unique_ptr<Impl> impl_;
+  std::atomic<bool> stop_{false};
 };
 
 }  // namespace afford::perception

@@ -1,0 +1,192 @@
+// The afford_perception node over DDS: a cloud in, primitives, patches and an occupancy map out
+// in the world frame with the cloud's stamp; a malformed cloud gives an empty PrimitiveArray, a
+// counted error in ComponentStatus, and the node goes on with the next valid cloud.
+#include <gtest/gtest.h>
+
+#include <mutex>
+#include <thread>
+
+#include "afford/common/error.hpp"
+#include "afford/dds/conversions.hpp"
+#include "afford/perception/perception_messages.hpp"
+#include "afford/perception/perception_node.hpp"
+#include "afford/scene_source/source.hpp"
+#include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
+#include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
+#include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
+#include "octomap_msgs/msg/OctomapPubSubTypes.h"
+#include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+#include "test_support.hpp"
+
+namespace perception = afford::perception;
+namespace scene_source = afford::scene_source;
+namespace geometry = afford::geometry;
+using afford::InvalidInput;
+using afford::test::eventually;
+using namespace std::chrono_literals;
+
+namespace {
+
+afford::dds::ParticipantOptions participant_options() {
+  afford::dds::ParticipantOptions o;
+  o.transport = "loopback";
+  o.domain_id = 113;
+  o.qos_file = AFFORD_SOURCE_DIR "/qos/afford_qos.xml";
+  return o;
+}
+
+struct Received {
+  std::mutex mutex;
+  std::map<std::int32_t, afford_msgs::msg::PrimitiveArray> primitives;  // by stamp sec
+  std::map<std::int32_t, afford_msgs::msg::SurfacePatchArray> patches;
+  std::optional<octomap_msgs::msg::Octomap> occupancy;
+  std::string last_error;
+};
+
+}  // namespace
+
+TEST(PerceptionNode, PublishesPrimitivesPatchesAndOccupancyAndSurvivesBadClouds) {
+  scene_source::SceneSourceParams source_params;
+  source_params.scene = "table";
+  scene_source::FrameSource source(source_params);
+  const auto frame = source.frame(0);
+
+  perception::PerceptionParams params;
+  const auto X_WC = source.X_WC();
+  const auto q = X_WC.rotation();
+  params.camera_pose = {X_WC.translation().x(), X_WC.translation().y(), X_WC.translation().z(), q.x(), q.y(), q.z(),
+                        q.w()};
+  params.up = {0, 0, 1};
+  params.occupancy_every = 1;
+  afford::dds::NodeOptions node_options;
+  node_options.participant = participant_options();
+  node_options.status_period = 0.2;
+  perception::PerceptionNode node(params, node_options);
+  std::thread worker([&] { node.run(); });
+
+  afford::dds::Participant peer(participant_options());
+  Received got;
+  afford::dds::Writer<sensor_msgs::msg::PointCloud2PubSubType> points(peer, "/afford/camera/points", "sensor_stream");
+  afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(
+      peer, "/afford/primitives", "state", [&](afford_msgs::msg::PrimitiveArray& m, const auto&) {
+        std::lock_guard<std::mutex> lock(got.mutex);
+        got.primitives[m.header().stamp().sec()] = m;
+      });
+  afford::dds::Reader<afford_msgs::msg::SurfacePatchArrayPubSubType> patches(
+      peer, "/afford/patches", "state", [&](afford_msgs::msg::SurfacePatchArray& m, const auto&) {
+        std::lock_guard<std::mutex> lock(got.mutex);
+        got.patches[m.header().stamp().sec()] = m;
+      });
+  afford::dds::Reader<octomap_msgs::msg::OctomapPubSubType> occupancy(
+      peer, "/afford/occupancy", "state", [&](octomap_msgs::msg::Octomap& m, const auto&) {
+        std::lock_guard<std::mutex> lock(got.mutex);
+        got.occupancy = m;
+      });
+  afford::dds::Reader<afford_msgs::msg::ComponentStatusPubSubType> status(
+      peer, "/afford/status", "status", [&](afford_msgs::msg::ComponentStatus& m, const auto&) {
+        std::lock_guard<std::mutex> lock(got.mutex);
+        if (m.component_name() == "perception") got.last_error = m.last_error();
+      });
+  ASSERT_TRUE(eventually([&] { return points.matched_readers() > 0 && primitives.matched_writers() > 0; }));
+
+  sensor_msgs::msg::PointCloud2 valid;
+  afford::dds::to_msg(frame.cloud, valid);
+  // Sends `m` with stamp `sec` until the node answered it (best effort may drop a sample).
+  auto exchange = [&](sensor_msgs::msg::PointCloud2 m, std::int32_t sec) {
+    m.header().stamp().sec(sec);
+    return eventually(
+        [&] {
+          points.write(m);
+          std::this_thread::sleep_for(200ms);
+          std::lock_guard<std::mutex> lock(got.mutex);
+          return got.primitives.count(sec) > 0;
+        },
+        20s);
+  };
+
+  ASSERT_TRUE(exchange(valid, 100));
+  {
+    std::lock_guard<std::mutex> lock(got.mutex);
+    const auto& a = got.primitives[100];
+    EXPECT_EQ(a.header().frame_id(), "world");
+    ASSERT_FALSE(a.primitives().empty());
+    bool table_top = false;
+    for (const auto& p : a.primitives()) {
+      const auto primitive = perception::from_msg(p);  // valid by construction
+      if (p.type() == afford_msgs::msg::Primitive_Constants::PLANE &&
+          std::abs(primitive.pose.translation().z() - 0.75) < 0.02 && primitive.normal().z() > 0.999) {
+        table_top = true;
+        EXPECT_GE(p.boundary().size(), 4u);
+        EXPECT_NEAR(p.up().z(), 1.0, 1e-9);
+      }
+    }
+    EXPECT_TRUE(table_top);
+  }
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard<std::mutex> lock(got.mutex);
+    return got.patches.count(100) > 0 && got.occupancy.has_value();
+  }));
+  {
+    std::lock_guard<std::mutex> lock(got.mutex);
+    EXPECT_GT(got.patches[100].patches().size(), 20u);
+    EXPECT_EQ(got.occupancy->id(), "OcTree");
+    const auto map = perception::OccupancyMap::deserialize(got.occupancy->id(), got.occupancy->resolution(),
+                                                           got.occupancy->data());
+    EXPECT_GT(map.occupied_leaves(), 100u);
+  }
+  EXPECT_GT(node.node().counter("stage_us_total"), 0u);
+  EXPECT_GT(node.node().counter("stage_us_planes"), 0u);
+
+  // A cloud whose point_step is too small for its fields.
+  sensor_msgs::msg::PointCloud2 bad = valid;
+  bad.point_step(4);
+  ASSERT_TRUE(exchange(bad, 200));
+  {
+    std::lock_guard<std::mutex> lock(got.mutex);
+    EXPECT_TRUE(got.primitives[200].primitives().empty());
+  }
+  EXPECT_GE(node.node().counter("bad_inputs"), 1u);
+  EXPECT_TRUE(eventually([&] {
+    std::lock_guard<std::mutex> lock(got.mutex);
+    return got.last_error.find("/afford/camera/points") != std::string::npos;
+  }));
+
+  // ... and the next valid cloud is processed as before.
+  ASSERT_TRUE(exchange(valid, 300));
+  {
+    std::lock_guard<std::mutex> lock(got.mutex);
+    EXPECT_FALSE(got.primitives[300].primitives().empty());
+  }
+  node.stop();
+  worker.join();
+}
+
+TEST(PerceptionMessages, PrimitiveRoundTripsAndBadMessagesNameTheField) {
+  perception::Primitive p;
+  p.id = 4;
+  p.type = perception::Primitive::Type::Cylinder;
+  p.parameters = {1, 2, 3, 0, 0, 1, 0.04};
+  p.pose = geometry::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX())), {1, 2, 3});
+  p.extents = {0.08, 0.08, 0.3};
+  p.cylindrical = 0.9;
+  p.area = 0.02;
+  p.inlier_count = 900;
+  afford_msgs::msg::Primitive m;
+  perception::to_msg(p, m);
+  const auto back = perception::from_msg(m);
+  EXPECT_EQ(back.type, p.type);
+  EXPECT_EQ(back.parameters, p.parameters);
+  EXPECT_TRUE(back.pose.is_approx(p.pose, 1e-12));
+  EXPECT_DOUBLE_EQ(back.cylindrical, 0.9);
+  EXPECT_EQ(back.inlier_count, 900u);
+
+  m.parameters().pop_back();
+  try {
+    perception::from_msg(m);
+    FAIL() << "accepted a cylinder with 6 parameters";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("parameters"), std::string::npos) << e.what();
+  }
+  m.type(9);
+  EXPECT_THROW(perception::from_msg(m), InvalidInput);
+}
