@@ -4,7 +4,8 @@ target_link_libraries(bench_foundation PRIVATE afford_scene_source_core afford_c
 target_compile_definitions(bench_foundation PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
 target_include_directories(bench_foundation PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
 
-add_executable(bench_perception bench_perception.cpp)
-target_link_libraries(bench_perception PRIVATE afford_perception_core afford_scene_source_core benchmark::benchmark)
+add_executable(bench_perception bench_perception.cpp pcl_baselines.cpp)
+target_link_libraries(bench_perception PRIVATE afford_perception_core afford_scene_source_core benchmark::benchmark
+  ${PCL_FEATURES_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES})
 target_compile_definitions(bench_perception PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
 target_include_directories(bench_perception PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")

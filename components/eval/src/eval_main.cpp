@@ -14,6 +14,7 @@
 #include "afford/common/point_cloud.hpp"
 #include "afford/perception/curved_primitives.hpp"
 #include "afford/perception/evaluation.hpp"
+#include "afford/perception/pipeline.hpp"
 #include "afford/perception/plane_segmentation.hpp"
 #include "afford/scene_source/readers.hpp"
 #include "afford/scene_source/source.hpp"
@@ -37,8 +38,10 @@ nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::js
 
 struct Tally {
   std::size_t frames = 0, table_frames = 0, tables_found = 0, cylinder_objects = 0, cylinders_found = 0;
-  std::vector<double> purities, coverages, table_errors, milliseconds, cylinder_radius_errors_mm;
-  void add(const afford::perception::FrameScore& s, std::uint32_t table, double ms) {
+  std::vector<double> purities, coverages, table_errors, milliseconds, primitive_milliseconds,
+      cylinder_radius_errors_mm;
+  void add(const afford::perception::FrameScore& s, std::uint32_t table, double ms, double primitives_ms) {
+    primitive_milliseconds.push_back(primitives_ms);
     ++frames;
     purities.insert(purities.end(), s.purities.begin(), s.purities.end());
     for (const auto& [region, c] : s.coverage) {
@@ -64,38 +67,32 @@ struct Tally {
             {"table_normal_err_deg_median", number_or_null(median(table_errors))},
             {"cylinders_found", cylinder_objects ? nlohmann::json(double(cylinders_found) / double(cylinder_objects)) : nlohmann::json(nullptr)},
             {"cylinder_radius_err_mm_median", number_or_null(median(cylinder_radius_errors_mm))},
-            {"ms_per_frame_median", number_or_null(median(milliseconds))}};
+            {"ms_per_frame_median", number_or_null(median(milliseconds))},
+            {"ms_planes_and_curved_median", number_or_null(median(primitive_milliseconds))}};
   }
 };
 
-struct Detector {
-  afford::perception::PlaneSegmenter planes;
-  afford::perception::CurvedPrimitiveFinder curved;
-};
+// The whole perception frame (planes, cylinders, spheres, descriptions, surface geometry and
+// patches) as the node runs it, in the camera frame.
+using Detector = afford::perception::PerceptionPipeline;
 
-// Runs the detector on one frame, timing it.
-std::vector<DetectedPrimitive> detect(const Detector& detector, const afford::cloud::Cloud& cloud, double& ms) {
-  static afford::perception::PlaneSegmentation segmentation;  // reused across frames
-  static std::vector<afford::perception::CurvedPrimitive> curved;
-  const auto start = std::chrono::steady_clock::now();
-  detector.planes.segment(cloud, segmentation);
-  detector.curved.find(cloud, segmentation, curved);
-  ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+// Runs the pipeline on one frame; `ms` is the whole frame, `primitives_ms` planes + curved.
+std::vector<DetectedPrimitive> detect(Detector& pipeline, const afford::cloud::Cloud& cloud, double& ms,
+                                      double& primitives_ms) {
+  static afford::perception::PerceptionFrame frame;  // reused across frames
+  pipeline.process(cloud, std::nullopt, afford::geometry::Pose3(), frame);
+  ms = frame.times.total;
+  primitives_ms = frame.times.planes + frame.times.curved;
   std::vector<DetectedPrimitive> out;
-  for (const auto& c : curved) {
-    DetectedPrimitive p;
-    p.type = c.type == afford::perception::CurvedPrimitive::Type::Cylinder ? DetectedPrimitive::Type::Cylinder
-                                                                           : DetectedPrimitive::Type::Sphere;
-    p.pixels = c.pixels;
-    p.radius = c.radius;
-    out.push_back(std::move(p));
-  }
-  for (const auto& plane : segmentation.planes) {
-    DetectedPrimitive p;
-    p.type = DetectedPrimitive::Type::Plane;
-    p.pixels = plane.pixels;
-    p.normal = plane.normal;
-    out.push_back(std::move(p));
+  for (const auto& p : frame.primitives) {
+    DetectedPrimitive d;
+    using T = afford::perception::Primitive::Type;
+    d.type = p.type == T::Plane ? DetectedPrimitive::Type::Plane
+             : p.type == T::Cylinder ? DetectedPrimitive::Type::Cylinder : DetectedPrimitive::Type::Sphere;
+    d.pixels = p.pixels;
+    if (p.type == T::Plane) d.normal = p.normal();
+    if (p.type != T::Plane) d.radius = p.parameters.back();
+    out.push_back(std::move(d));
   }
   return out;
 }
@@ -139,7 +136,7 @@ void print_header() {
             << std::setw(10) << "cylinders" << std::setw(10) << "ms" << "\n";
 }
 
-int evaluate_mosd(const std::string& dir, const Detector& segmenter) {
+int evaluate_mosd(const std::string& dir, Detector& segmenter) {
   auto log = afford::log::get("eval");
   const auto files = afford::scene_source::list_directory_frames(dir);
   if (files.empty()) throw afford::InvalidInput(dir + ": no PCD files");
@@ -155,8 +152,8 @@ int evaluate_mosd(const std::string& dir, const Detector& segmenter) {
       continue;
     }
     const auto truth = afford::perception::mosd_regions(cloud);
-    double ms = 0;
-    const auto detected = detect(segmenter, cloud, ms);
+    double ms = 0, primitives_ms = 0;
+    const auto detected = detect(segmenter, cloud, ms, primitives_ms);
     const auto score = afford::perception::score_frame(cloud, truth, detected, 1);
     std::smatch m;
     const std::string name = std::filesystem::path(file).stem().string();
@@ -197,8 +194,8 @@ int evaluate_mosd(const std::string& dir, const Detector& segmenter) {
                    reference.radius * 1000.0, match->radius * 1000.0);
       }
     }
-    by_category[category].add(score, 1, ms);
-    all.add(score, 1, ms);
+    by_category[category].add(score, 1, ms, primitives_ms);
+    all.add(score, 1, ms, primitives_ms);
     if (++done % 10 == 0) log->info("{} / {} frames", done, files.size());
   }
   print_header();
@@ -210,7 +207,7 @@ int evaluate_mosd(const std::string& dir, const Detector& segmenter) {
   return 0;
 }
 
-int evaluate_synthetic(const Detector& segmenter) {
+int evaluate_synthetic(Detector& segmenter) {
   Tally all;
   print_header();
   for (const auto& name : afford::scene_source::scene_names()) {
@@ -224,13 +221,13 @@ int evaluate_synthetic(const Detector& segmenter) {
     for (std::size_t i = 0; i < truth.size(); ++i) truth[i] = static_cast<std::uint32_t>(label->values[i]);
     // The table scene's table is the top face of object 2 (label 24).
     const std::uint32_t table = name == "table" ? 24 : 0;
-    double ms = 0;
-    const auto detected = detect(segmenter, cloud, ms);
+    double ms = 0, primitives_ms = 0;
+    const auto detected = detect(segmenter, cloud, ms, primitives_ms);
     Tally one;
     const auto score = afford::perception::score_frame(cloud, truth, detected, table);
     log_primitives(name, detected, truth);
-    one.add(score, table, ms);
-    all.add(score, table, ms);
+    one.add(score, table, ms, primitives_ms);
+    all.add(score, table, ms, primitives_ms);
     print_row(name, one);
   }
   print_row("all", all);
@@ -261,7 +258,7 @@ int main(int argc, char** argv) {
   try {
     afford::log::set_level(log_level);
     if (mosd_dir.empty() == !synthetic) throw afford::InvalidInput("perception: give exactly one of --mosd DIR or --synthetic");
-    const Detector segmenter;
+    Detector segmenter;
     return synthetic ? evaluate_synthetic(segmenter) : evaluate_mosd(mosd_dir, segmenter);
   } catch (const afford::InvalidInput& e) {
     log->error("{}", e.what());

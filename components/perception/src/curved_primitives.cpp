@@ -52,20 +52,36 @@ struct Fit {
   std::vector<float> coefficients;
 };
 
-Fit ransac(const cloud::Cloud& c, const DepthModel& depth_model, const std::vector<std::uint32_t>& pixels, int model,
-           const CurvedPrimitiveParams& p) {
-  pcl::PointCloud<pcl::PointXYZ>::Ptr points(new pcl::PointCloud<pcl::PointXYZ>);
-  pcl::PointCloud<pcl::Normal>::Ptr normals(new pcl::PointCloud<pcl::Normal>);
+// The RANSAC input of one segment: at most max_sample_points of its pixels (evenly strided) with
+// their window normals, computed once for both the cylinder and the sphere attempt.
+struct Sample {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr points{new pcl::PointCloud<pcl::PointXYZ>};
+  pcl::PointCloud<pcl::Normal>::Ptr normals{new pcl::PointCloud<pcl::Normal>};
   std::vector<std::uint32_t> kept;
-  const std::size_t stride = std::max<std::size_t>(1, (pixels.size() + p.max_sample_points - 1) / p.max_sample_points);
-  for (std::size_t k = 0; k < pixels.size(); k += stride) {
+  std::size_t stride = 1;
+};
+
+Sample make_sample(const cloud::Cloud& c, const DepthModel& depth_model, const std::vector<std::uint32_t>& pixels,
+                   const CurvedPrimitiveParams& p) {
+  Sample s;
+  s.stride = std::max<std::size_t>(1, (pixels.size() + p.max_sample_points - 1) / p.max_sample_points);
+  for (std::size_t k = 0; k < pixels.size(); k += s.stride) {
     const std::uint32_t i = pixels[k];
     Eigen::Vector3f n;
     if (!pixel_normal(c, depth_model, i, p.normal_step, n)) continue;
-    points->push_back(pcl::PointXYZ(c.points[i].x, c.points[i].y, c.points[i].z));
-    normals->push_back(pcl::Normal(n.x(), n.y(), n.z()));
-    kept.push_back(i);
+    s.points->push_back(pcl::PointXYZ(c.points[i].x, c.points[i].y, c.points[i].z));
+    s.normals->push_back(pcl::Normal(n.x(), n.y(), n.z()));
+    s.kept.push_back(i);
   }
+  return s;
+}
+
+Fit ransac(const cloud::Cloud& c, const Sample& sample, const std::vector<std::uint32_t>& pixels, int model,
+           const CurvedPrimitiveParams& p) {
+  const auto& points = sample.points;
+  const auto& normals = sample.normals;
+  const auto& kept = sample.kept;
+  const std::size_t stride = sample.stride;
   Fit fit;
   if (kept.size() < 50) return fit;
   pcl::SACSegmentationFromNormals<pcl::PointXYZ, pcl::Normal> sac;
@@ -111,7 +127,7 @@ Fit ransac(const cloud::Cloud& c, const DepthModel& depth_model, const std::vect
 
 bool fit_cylinder(const cloud::Cloud& cloud, const std::vector<std::uint32_t>& pixels,
                   const CurvedPrimitiveParams& params, CurvedPrimitive& out) {
-  const Fit fit = ransac(cloud, DepthModel(), pixels, pcl::SACMODEL_CYLINDER, params);
+  const Fit fit = ransac(cloud, make_sample(cloud, DepthModel(), pixels, params), pixels, pcl::SACMODEL_CYLINDER, params);
   if (!fit.ok || fit.coefficients.size() != 7) return false;
   out.type = CurvedPrimitive::Type::Cylinder;
   out.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
@@ -185,7 +201,8 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
   for (const auto& pixels : segments) {
     if (pixels.size() < params_.min_segment_points) continue;
     CurvedPrimitive primitive;
-    Fit fit = ransac(cloud, model_, pixels, pcl::SACMODEL_CYLINDER, params_);
+    const Sample sample = make_sample(cloud, model_, pixels, params_);
+    Fit fit = ransac(cloud, sample, pixels, pcl::SACMODEL_CYLINDER, params_);
     if (fit.ok && fit.coefficients.size() == 7 &&
         fit.inliers.size() >= params_.min_inlier_fraction * double(pixels.size())) {
       primitive.type = CurvedPrimitive::Type::Cylinder;
@@ -193,7 +210,7 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
       primitive.axis = Eigen::Vector3d(fit.coefficients[3], fit.coefficients[4], fit.coefficients[5]).normalized();
       primitive.radius = fit.coefficients[6];
     } else {
-      fit = ransac(cloud, model_, pixels, pcl::SACMODEL_NORMAL_SPHERE, params_);
+      fit = ransac(cloud, sample, pixels, pcl::SACMODEL_NORMAL_SPHERE, params_);
       if (!fit.ok || fit.coefficients.size() != 4 ||
           fit.inliers.size() < params_.min_inlier_fraction * double(pixels.size())) {
         continue;

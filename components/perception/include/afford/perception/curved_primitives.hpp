@@ -25,7 +25,10 @@ struct CurvedPrimitiveParams {
   // PCL adds weight * angle [rad] to the (1 - weight) * distance [m]: a weight of 0.1 spends
   // the whole band on 3 degrees of normal noise.
   double normal_distance_weight = 0.02;
-  int max_iterations = 300;
+  // A fit must explain min_inlier_fraction w of its segment; RANSAC draws 2 points (with
+  // normals) per model, so it misses such a model after k draws with probability (1 - w^2)^k:
+  // 3e-20 for w = 0.6 and k = 100. More iterations only cost time on segments with no model.
+  int max_iterations = 100;
   // RANSAC runs on at most this many points of a segment (evenly strided); the inliers are then
   // counted over the whole segment. Cost per segment: iterations x sample, not x segment size.
   std::size_t max_sample_points = 1500;
