@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job: install, build, then run the pipeline on the built-in default scene and show
-# the result. Today the pipeline is scene_source publishing the synthetic table scene over DDS
-# and afford_monitor printing what arrives (topic, DDS type, points, rate).
+# the result. Today the pipeline is scene_source publishing the synthetic table scene over DDS,
+# afford_perception turning it into primitives, surface patches and an occupancy map, and
+# afford_monitor printing what arrives (topics, DDS types, points, primitives, rates).
 #
 # Environment: AFFORD_SCENE (default: table), AFFORD_SECONDS (default: 5), ROS_DOMAIN_ID
 # (default: 42), plus those of setup.sh.
@@ -21,12 +22,15 @@ echo "[run] scene_source: synthetic '$scene' scene at 10 Hz on DDS domain $domai
 "$bin/afford_scene_source" --domain "$domain" --scene "$scene" --rate 10 \
   --ground-truth "$out/ground_truth.json" &
 source_pid=$!
-trap 'kill "$source_pid" 2>/dev/null || true' EXIT
+echo "[run] perception: primitives, patches and occupancy in the world frame (X_WC from scene_source)"
+"$bin/afford_perception" --domain "$domain" &
+perception_pid=$!
+trap 'kill "$source_pid" "$perception_pid" 2>/dev/null || true' EXIT
 
 echo "[run] afford_monitor: listening for $seconds s"
 "$bin/afford_monitor" --domain "$domain" --duration "$seconds" --json "$out/monitor.json" \
   --snapshot "$out/snapshot.png"
-kill -INT "$source_pid" 2>/dev/null || true
-wait "$source_pid" 2>/dev/null || true
+kill -INT "$source_pid" "$perception_pid" 2>/dev/null || true
+wait "$source_pid" "$perception_pid" 2>/dev/null || true
 trap - EXIT
 echo "[run] summary written to $out/monitor.json"

@@ -3,7 +3,9 @@
 // check that frames arrive: exit 0 once N clouds came, 3 on timeout.
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <fstream>
 #include <iostream>
 #include <mutex>
@@ -17,6 +19,9 @@
 #include "afford/dds/shutdown.hpp"
 #include "afford/monitor/topic_stats.hpp"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
+#include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
+#include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
+#include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "sensor_msgs/msg/ImuPubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
 
@@ -51,13 +56,39 @@ void write_snapshot(const afford::cloud::Cloud& cloud, const std::string& path) 
   if (!cv::imwrite(path, image)) throw afford::InvalidInput(path + ": cannot write PNG");
 }
 
+// One primitive as a person reads it, and as JSON.
+nlohmann::json describe(const afford_msgs::msg::Primitive& p) {
+  static const char* kTypes[] = {"plane", "cylinder", "sphere"};
+  const auto& q = p.pose().orientation();
+  // The frame's z axis (plane normal, cylinder axis) from the quaternion.
+  const double zx = 2 * (q.x() * q.z() + q.w() * q.y()), zy = 2 * (q.y() * q.z() - q.w() * q.x()),
+               zz = 1 - 2 * (q.x() * q.x() + q.y() * q.y());
+  const double up_deg =
+      std::acos(std::clamp(zx * p.up().x() + zy * p.up().y() + zz * p.up().z(), -1.0, 1.0)) * 180.0 / M_PI;
+  nlohmann::json j = {{"id", p.id()},
+                      {"type", p.type() < 3 ? kTypes[p.type()] : "unknown"},
+                      {"position", {p.pose().position().x(), p.pose().position().y(), p.pose().position().z()}},
+                      {"extents", {p.extents().x(), p.extents().y(), p.extents().z()}},
+                      {"area", p.area()},
+                      {"up_deg", up_deg},
+                      {"planar", p.planar_score()},
+                      {"circular", p.circular_score()},
+                      {"cylindrical", p.cylindrical_score()},
+                      {"spherical", p.spherical_score()},
+                      {"boundary_points", p.boundary().size()},
+                      {"inliers", p.inlier_count()}};
+  if (p.type() != 0 && !p.parameters().empty()) j["radius"] = p.parameters().back();
+  return j;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
 
   CLI::App app{
-      "afford_monitor: subscribes to /afford/camera/points, /afford/camera/imu and /afford/status and prints "
-      "what arrives (topic, DDS type, points, rate). Clouds are decoded and validated as a consumer would."};
+      "afford_monitor: subscribes to /afford/camera/points, /afford/camera/imu, /afford/primitives, /afford/patches, "
+      "/afford/occupancy and /afford/status and prints what arrives (topic, DDS type, points, primitives, rate). "
+      "Clouds are decoded and validated as a consumer would."};
   afford::dds::CommonOptions common;
   common.node.status_period = 0.0;  // a listener, not a component: no heartbeat of its own
   afford::dds::add_common_options(app, common);
@@ -78,7 +109,10 @@ int main(int argc, char** argv) {
     auto log = afford::log::get("monitor");
     afford::dds::Participant participant(common.node.participant);
     std::mutex mutex;
-    afford::monitor::TopicStats cloud_stats, imu_stats, status_stats;
+    afford::monitor::TopicStats cloud_stats, imu_stats, status_stats, primitive_stats, patch_stats, occupancy_stats;
+    nlohmann::json last_primitives = nlohmann::json::array(), last_occupancy = nlohmann::json::object();
+    std::string primitives_frame;
+    std::size_t last_patch_count = 0;
     std::uint64_t valid_clouds = 0, invalid_clouds = 0;
     nlohmann::json last_cloud = nlohmann::json::object();
     afford::cloud::CloudMessage cloud_message;
@@ -148,6 +182,64 @@ int main(int argc, char** argv) {
         },
         on_error);
 
+    afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(
+        participant, "/afford/primitives", "state",
+        [&](afford_msgs::msg::PrimitiveArray& m, const eprosima::fastdds::dds::SampleInfo&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          primitive_stats.add(m.primitives().size());
+          last_primitives = nlohmann::json::array();
+          std::map<std::string, int> kinds;
+          for (const auto& p : m.primitives()) {
+            last_primitives.push_back(describe(p));
+            kinds[last_primitives.back()["type"].get<std::string>()]++;
+          }
+          primitives_frame = m.header().frame_id();
+          if (!quiet && primitive_stats.count() % 10 == 1) {
+            std::string text;
+            for (const auto& [k, n] : kinds) text += " " + std::to_string(n) + " " + k + (n > 1 ? "s" : "");
+            std::cout << "rt/afford/primitives     " << afford_msgs::msg::PrimitiveArrayPubSubType().getName() << " "
+                      << m.primitives().size() << " primitives:" << text << "  frame '" << primitives_frame << "'  "
+                      << std::fixed << std::setprecision(1) << primitive_stats.rate() << " Hz" << std::endl;
+            for (const auto& j : last_primitives) {
+              std::cout << "    #" << j["id"] << " " << std::setw(8) << std::left << j["type"].get<std::string>()
+                        << std::right << std::setprecision(3) << " area " << j["area"].get<double>() << " m^2"
+                        << std::setprecision(1) << "  up " << j["up_deg"].get<double>() << " deg" << std::setprecision(2)
+                        << "  planar " << j["planar"].get<double>() << " circular " << j["circular"].get<double>()
+                        << " cylindrical " << j["cylindrical"].get<double>() << " spherical "
+                        << j["spherical"].get<double>();
+              if (j.contains("radius")) std::cout << std::setprecision(1) << "  r " << j["radius"].get<double>() * 100 << " cm";
+              std::cout << std::endl;
+            }
+          }
+        },
+        on_error);
+    afford::dds::Reader<afford_msgs::msg::SurfacePatchArrayPubSubType> patches(
+        participant, "/afford/patches", "state",
+        [&](afford_msgs::msg::SurfacePatchArray& m, const eprosima::fastdds::dds::SampleInfo&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          patch_stats.add(m.patches().size());
+          last_patch_count = m.patches().size();
+          if (!quiet && patch_stats.count() % 10 == 1) {
+            std::cout << "rt/afford/patches        " << afford_msgs::msg::SurfacePatchArrayPubSubType().getName()
+                      << " " << m.patches().size() << " surface patches  " << std::fixed << std::setprecision(1)
+                      << patch_stats.rate() << " Hz" << std::endl;
+          }
+        },
+        on_error);
+    afford::dds::Reader<octomap_msgs::msg::OctomapPubSubType> occupancy(
+        participant, "/afford/occupancy", "state",
+        [&](octomap_msgs::msg::Octomap& m, const eprosima::fastdds::dds::SampleInfo&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          occupancy_stats.add(m.data().size());
+          last_occupancy = {{"id", m.id()}, {"resolution", m.resolution()}, {"bytes", m.data().size()}};
+          if (!quiet && occupancy_stats.count() % 10 == 1) {
+            std::cout << "rt/afford/occupancy      " << octomap_msgs::msg::OctomapPubSubType().getName() << " "
+                      << m.id() << " at " << m.resolution() * 100 << " cm, " << m.data().size() / 1024 << " KiB"
+                      << std::endl;
+          }
+        },
+        on_error);
+
     const auto start = std::chrono::steady_clock::now();
     int exit_code = 0;
     while (!afford::dds::shutdown_requested()) {
@@ -173,13 +265,20 @@ int main(int argc, char** argv) {
                                           {"rate_hz", cloud_stats.rate()},
                                           {"last", last_cloud}}},
                               {"imu", {{"received", imu_stats.count()}}},
+                              {"primitives", {{"received", primitive_stats.count()},
+                                              {"frame_id", primitives_frame},
+                                              {"last", last_primitives}}},
+                              {"patches", {{"received", patch_stats.count()}, {"last_count", last_patch_count}}},
+                              {"occupancy", {{"received", occupancy_stats.count()}, {"last", last_occupancy}}},
                               {"status", {{"received", status_stats.count()}}}};
     if (!snapshot_file.empty() && valid_clouds > 0) {
       write_snapshot(decoded, snapshot_file);
       std::cout << "snapshot of the last cloud written to " << snapshot_file << std::endl;
     }
     std::cout << "summary: " << cloud_stats.count() << " clouds (" << valid_clouds << " valid, " << invalid_clouds
-              << " invalid), " << imu_stats.count() << " imu, " << status_stats.count() << " status messages"
+              << " invalid), " << imu_stats.count() << " imu, " << primitive_stats.count() << " primitive arrays (last: "
+              << last_primitives.size() << " primitives), " << patch_stats.count() << " patch arrays, "
+              << occupancy_stats.count() << " occupancy maps, " << status_stats.count() << " status messages"
               << std::endl;
     if (!json_file.empty()) {
       std::ofstream out(json_file);

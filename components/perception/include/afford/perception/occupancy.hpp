@@ -21,7 +21,9 @@ namespace afford::perception {
 struct OccupancyParams {
   double resolution = 0.02;  // leaf size [m]
   double max_range = 4.0;    // rays are cut here [m]; farther Kinect depths are too coarse
-  int pixel_stride = 4;      // cast every stride-th pixel of every stride-th row
+  // Cast every stride-th pixel of every stride-th row: 80x60 rays of a VGA frame; 8 px span
+  // 1.4 cm at 1 m and 2.8 cm at 2 m against 2 cm leaves, so near surfaces get no holes.
+  int pixel_stride = 8;
   bool accumulate = true;    // false: every frame starts a new map
 
   template <class Visitor>
