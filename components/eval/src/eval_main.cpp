@@ -7,6 +7,7 @@
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <regex>
 
 #include "afford/common/error.hpp"
@@ -115,6 +116,37 @@ void log_primitives(const std::string& frame, const std::vector<DetectedPrimitiv
   }
 }
 
+// With --debug-dir: one PNG per frame showing what the scores count. Green: a ground-truth
+// object's pixel inside a primitive whose majority it is (covered); red: an object's pixel
+// outside (uncovered); blue: a primitive's pixel of another region (impure); grey: the rest.
+std::string debug_dir;
+void write_debug_image(const std::string& frame, const afford::cloud::Cloud& cloud,
+                       const std::vector<DetectedPrimitive>& detected, const std::vector<std::uint32_t>& truth) {
+  if (debug_dir.empty()) return;
+  const int w = int(cloud.points.width), h = int(cloud.points.height);
+  cv::Mat image(h, w, CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int i = 0; i < w * h; ++i) {
+    if (std::isfinite(cloud.points[i].z)) image.at<cv::Vec3b>(i / w, i % w) = cv::Vec3b(90, 90, 90);
+    if (truth[i] > 1) image.at<cv::Vec3b>(i / w, i % w) = cv::Vec3b(0, 0, 220);
+  }
+  for (const auto& p : detected) {
+    std::map<std::uint32_t, std::size_t> votes;
+    for (auto i : p.pixels) votes[truth[i]]++;
+    std::uint32_t majority = 0;
+    std::size_t best = 0;
+    for (const auto& [l, c] : votes) {
+      if (c > best) best = c, majority = l;
+    }
+    for (auto i : p.pixels) {
+      cv::Vec3b colour = truth[i] == majority ? (majority > 1 ? cv::Vec3b(0, 200, 0) : cv::Vec3b(140, 140, 140))
+                                              : cv::Vec3b(220, 80, 0);
+      image.at<cv::Vec3b>(int(i) / w, int(i) % w) = colour;
+    }
+  }
+  const std::string path = (std::filesystem::path(debug_dir) / (frame + ".png")).string();
+  if (!cv::imwrite(path, image)) throw afford::InvalidInput(path + ": cannot write PNG");
+}
+
 void print_row(const std::string& name, const Tally& t) {
   const auto j = t.json();
   auto show = [](const nlohmann::json& v, int precision) {
@@ -158,6 +190,7 @@ int evaluate_mosd(const std::string& dir, Detector& segmenter) {
     std::smatch m;
     const std::string name = std::filesystem::path(file).stem().string();
     log_primitives(name, detected, truth);
+    write_debug_image(name, cloud, detected, truth);
     const int number = std::regex_search(name, m, std::regex("(\\d+)$")) ? std::stoi(m[1]) : 0;
     const std::string category = afford::perception::mosd_category(number);
     for (const auto& [region, c] : score.coverage) {
@@ -173,7 +206,11 @@ int evaluate_mosd(const std::string& dir, Detector& segmenter) {
           if (truth[i] == region && std::isfinite(cloud.points[i].z)) object_pixels.push_back(i);
         }
         afford::perception::CurvedPrimitive reference;
-        if (!afford::perception::fit_cylinder(cloud, object_pixels, afford::perception::CurvedPrimitiveParams{}, reference)) {
+        // The reference sees (nearly) every labelled point and searches longer than the detector.
+        afford::perception::CurvedPrimitiveParams reference_params;
+        reference_params.max_sample_points = 5000;
+        reference_params.max_iterations = 500;
+        if (!afford::perception::fit_cylinder(cloud, object_pixels, reference_params, reference)) {
           log->warn("{}: no reference cylinder fits object {}", name, region);
           continue;
         }
@@ -226,6 +263,7 @@ int evaluate_synthetic(Detector& segmenter) {
     Tally one;
     const auto score = afford::perception::score_frame(cloud, truth, detected, table);
     log_primitives(name, detected, truth);
+    write_debug_image(name, cloud, detected, truth);
     one.add(score, table, ms, primitives_ms);
     all.add(score, table, ms, primitives_ms);
     print_row(name, one);
@@ -250,6 +288,8 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   perception->add_option("--mosd", mosd_dir, "directory of mOSD-format labelled PCDs (label decades = objects, 1-9 = table)");
   perception->add_flag("--synthetic", synthetic, "the built-in synthetic scenes against their ground truth");
+  perception->add_option("--debug-dir", debug_dir,
+                         "write a PNG per frame here: green covered, red uncovered object pixels, blue impure");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
   app.fallthrough();
   perception->fallthrough();
@@ -258,6 +298,7 @@ int main(int argc, char** argv) {
   try {
     afford::log::set_level(log_level);
     if (mosd_dir.empty() == !synthetic) throw afford::InvalidInput("perception: give exactly one of --mosd DIR or --synthetic");
+    if (!debug_dir.empty()) std::filesystem::create_directories(debug_dir);
     Detector segmenter;
     return synthetic ? evaluate_synthetic(segmenter) : evaluate_mosd(mosd_dir, segmenter);
   } catch (const afford::InvalidInput& e) {

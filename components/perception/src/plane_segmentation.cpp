@@ -73,14 +73,34 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
         }
       }
       if (cell.sums.n < min_valid) continue;
-      // A depth discontinuity across the cell (Theta = 0 between horizontal neighbours in at least
-      // half its rows) rules it out. Single violations are no discontinuity: on a surface seen
-      // at 70 degrees neighbours are ~2 layers apart and noise pushes some pairs over.
+      // A depth discontinuity across the cell rules it out: a jump between horizontal neighbours
+      // of more than 2 layers (Theta, eq. 3) beyond the row's own gradient (the median step), in
+      // at least half its rows. Measuring against the gradient keeps steep faces: seen at 75
+      // degrees neighbours on one plane are 2-3 layers apart everywhere, which plain Theta would
+      // call a discontinuity at every pixel; an occluding edge is one large jump.
       int broken_rows = 0;
       for (int v = cy * cs; v < (cy + 1) * cs; ++v) {
+        int steps[64];
+        int count = 0;
+        bool missing = false;
         for (int u = cx * cs; u + 1 < (cx + 1) * cs; ++u) {
           const float z0 = pts[std::size_t(v) * width + u].z, z1 = pts[std::size_t(v) * width + u + 1].z;
-          if (std::isfinite(z0) && std::isfinite(z1) && !model_.adjacent(z0, z1)) {
+          if (!std::isfinite(z0) || !std::isfinite(z1)) continue;
+          const std::int32_t l0 = model_.layer(z0), l1 = model_.layer(z1);
+          if (l0 == kNoLayer || l1 == kNoLayer) {
+            missing = true;
+            continue;
+          }
+          if (count < 64) steps[count++] = l1 - l0;
+        }
+        if (missing && count == 0) continue;
+        if (count == 0) continue;
+        int sorted[64];
+        std::copy(steps, steps + count, sorted);
+        std::nth_element(sorted, sorted + count / 2, sorted + count);
+        const int median = sorted[count / 2];
+        for (int k = 0; k < count; ++k) {
+          if (std::abs(steps[k] - median) > 2) {
             ++broken_rows;
             break;
           }
@@ -250,8 +270,20 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
       const std::uint32_t j = std::uint32_t(nv[k]) * width + nu[k];
       if (out.labels[j] >= 0) continue;
       const auto& q = pts[j];
-      if (!finite_point(q) || !model_.adjacent(pts[i].z, q.z) || !near_region(j, r)) continue;
-      const double dist = std::abs(merged[r].normal.dot(Eigen::Vector3d(q.x, q.y, q.z)) + merged[r].d);
+      if (!finite_point(q) || !near_region(j, r)) continue;
+      // Theta relative to the plane: the layer step between i and j may exceed 2 by what the
+      // plane itself predicts between their rays (steep faces), not more.
+      const Eigen::Vector3d qj(q.x, q.y, q.z);
+      if (!model_.adjacent(pts[i].z, q.z)) {
+        const Eigen::Vector3d& n = merged[r].normal;
+        const Eigen::Vector3d ray_i(pts[i].x / pts[i].z, pts[i].y / pts[i].z, 1.0), ray_j = qj / double(q.z);
+        const double zi = -merged[r].d / n.dot(ray_i), zj = -merged[r].d / n.dot(ray_j);
+        const std::int32_t li = model_.layer(pts[i].z), lj = model_.layer(q.z);
+        const std::int32_t pi = model_.layer(zi), pj = model_.layer(zj);
+        if (li == kNoLayer || lj == kNoLayer || pi == kNoLayer || pj == kNoLayer) continue;
+        if (std::abs((lj - li) - (pj - pi)) > 2) continue;
+      }
+      const double dist = std::abs(merged[r].normal.dot(qj) + merged[r].d);
       if (dist > params_.max_plane_distance * sigma(q.z)) continue;
       out.labels[j] = r;
       frontier.push_back(j);

@@ -38,7 +38,8 @@ WallView wall_view() {
 TEST(Occupancy, RaysMakeFreeSpaceInFrontOfTheWallAndUnknownBehindIt) {
   const auto view = wall_view();
   OccupancyMap map;
-  EXPECT_GT(map.insert(view.cloud, view.X_WC), 10000u);
+  // The wall fills the view: one ray per 8x8 pixels, 80 x 60 of them, less the grazing border.
+  EXPECT_GT(map.insert(view.cloud, view.X_WC), 4000u);
   // The wall's near face is at x = 1.99; leaves are 2 cm, so cells at x >= 1.98 may be hit.
   EXPECT_EQ(map.query({1.0, 0.1, -0.2}), Occupancy::Free);
   EXPECT_EQ(map.query({0.3, 0.0, 0.0}), Occupancy::Free);

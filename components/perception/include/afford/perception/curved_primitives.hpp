@@ -31,7 +31,7 @@ struct CurvedPrimitiveParams {
   int max_iterations = 100;
   // RANSAC runs on at most this many points of a segment (evenly strided); the inliers are then
   // counted over the whole segment. Cost per segment: iterations x sample, not x segment size.
-  std::size_t max_sample_points = 1500;
+  std::size_t max_sample_points = 600;
   double min_radius = 0.015, max_radius = 0.15;  // cylinders [m]; mOSD cans: 3.5-6 cm
   double min_inlier_fraction = 0.6;
 

@@ -21,7 +21,9 @@ struct PlaneSegmentationParams {
   int cell_size = 8;                    // cells of cell_size x cell_size pixels
   double min_valid_fraction = 0.75;     // a cell needs this share of measured pixels
   double sigma_1m = 0.0015;             // depth noise at 1 m [m]; sigma(z) = sigma_1m z^2
-  double cell_planarity = 1.5;          // planar cell: RMS plane distance < this * sigma(z)
+  // Planar cell: RMS plane distance < this * sigma(z). 64 points on a plane scatter with an RMS
+  // of ~sigma(z); the iso-disparity staircase of a steep face adds up to a layer / sqrt(12).
+  double cell_planarity = 2.0;
   double max_normal_angle_deg = 12.0;   // growing: cell normal vs region normal
   double max_plane_distance = 4.0;      // growing and refinement: distance < this * sigma(z)
   int min_region_cells = 4;             // smaller regions are dropped
