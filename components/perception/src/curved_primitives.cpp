@@ -200,6 +200,17 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
   std::vector<bool> claimed(n, false);
   for (const auto& pixels : segments) {
     if (pixels.size() < params_.min_segment_points) continue;
+    {
+      // A flat segment (the leftovers of a plane: a table's border strips) holds no cylinder or
+      // sphere: skip its RANSAC. Flat: RMS distance to its PCA plane below 2 sigma(z) — a
+      // cylinder of radius r seen over an arc of 90 degrees deviates from its chord plane by
+      // ~0.1 r, 3 mm for the smallest 3 cm can.
+      detail::PointSums sums;
+      for (auto i : pixels) sums.add(cloud.points[i].x, cloud.points[i].y, cloud.points[i].z);
+      const double z = sums.sz / sums.n;
+      const double rms = std::sqrt(std::max(0.0, sums.principal().eigenvalues()(0)));
+      if (rms < 2.0 * params_.sigma_1m * z * z) continue;
+    }
     CurvedPrimitive primitive;
     const Sample sample = make_sample(cloud, model_, pixels, params_);
     Fit fit = ransac(cloud, sample, pixels, pcl::SACMODEL_CYLINDER, params_);

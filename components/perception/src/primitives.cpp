@@ -19,29 +19,33 @@ Eigen::Vector3d at(const cloud::Cloud& c, std::uint32_t i) {
 
 double sigma(const DescriptionParams& p, double z) { return p.sigma_1m * z * z; }
 
-// Pixel footprint [m^2] of a point seen along its ray with surface normal n.
+// Pixel footprint [m^2] of a point seen along its ray with surface normal n: the pixel's
+// (z / f)^2 stretched by 1 / |cos| of the incidence (capped at 5, i.e. 78 degrees).
 double footprint(const Eigen::Vector3d& x, const Eigen::Vector3d& n, double focal) {
   const double pixel = x.z() / focal;
-  return pixel * pixel / std::max(0.2, std::abs(n.dot(x.normalized())));
+  const double norm = x.norm();
+  return pixel * pixel * norm / std::max(0.2 * norm, std::abs(n.dot(x)));
 }
 
-// planar: share of the inliers within 2 sigma(z) of their least-squares plane (header).
+// planar: share of the inliers within 2 sigma(z) of their least-squares plane (header). On a
+// fixed sample of at most 4000 inliers: a share estimated from 4000 draws is good to +-0.8 %.
 double planar_score(const cloud::Cloud& c, const std::vector<std::uint32_t>& pixels, const DescriptionParams& params) {
   if (pixels.size() < 3) return 0.0;
+  const std::size_t step = std::max<std::size_t>(1, pixels.size() / 4000);
   detail::PointSums sums;
-  for (auto i : pixels) {
-    const auto x = at(c, i);
-    sums.add(x.x(), x.y(), x.z());
+  for (std::size_t k = 0; k < pixels.size(); k += step) {
+    const auto& p = c.points[pixels[k]];
+    sums.add(p.x, p.y, p.z);
   }
   Eigen::Vector3d n;
   double d, mse;
   sums.fit_plane(n, d, mse);
-  std::size_t within = 0;
-  for (auto i : pixels) {
-    const auto x = at(c, i);
+  std::size_t within = 0, total = 0;
+  for (std::size_t k = 0; k < pixels.size(); k += step, ++total) {
+    const auto x = at(c, pixels[k]);
     within += std::abs(n.dot(x) + d) <= 2.0 * sigma(params, x.z());
   }
-  return double(within) / double(pixels.size());
+  return double(within) / double(total);
 }
 
 // Outer boundary of a pixel set (largest external contour), its pixels' points projected onto

@@ -54,34 +54,36 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
   const bool use_colour = cloud.has_color;
   constexpr double kColourDiagonal = 441.67;  // 255 sqrt(3)
 
-  auto features_of = [&](std::uint32_t k) {
+  // Every sample's features once, contiguous (the growth evaluates d_aug ~8 times per sample).
+  std::vector<Features> features(n);
+  std::vector<float> reach2(n, -1.0f);  // squared neighbour distance limit; < 0: invalid sample
+  for (std::uint32_t k = 0; k < n; ++k) {
     const SurfacePoint& s = surface.points[k];
-    Features f;
+    if (!s.valid) continue;
+    Features& f = features[k];
     f.t = s.position.cast<double>();
     if (use_colour) f.c = colour(cloud, surface.pixel(k));
     f.n = s.normal.cast<double>();
     f.k = s.direction_min.cast<double>();
     f.K = s.gaussian_curvature();
-    return f;
-  };
+    // Depth-continuous grid neighbours: closer than three sample spacings (footprint^1/2 is the
+    // spacing stretched by the viewing angle).
+    reach2[k] = 9.0f * s.footprint;
+  }
+  auto features_of = [&](std::uint32_t k) { return features[k]; };
+  const double alpha = params_.alpha / R, beta = params_.beta / kColourDiagonal;
+  const double inverse_k_scale = 1.0 / params_.curvature_scale;
   auto distance = [&](std::uint32_t k, const Features& centre) {
-    const SurfacePoint& s = surface.points[k];
-    const Eigen::Vector3d t = s.position.cast<double>();
-    double d = params_.alpha * (t - centre.t).norm() / R;
-    if (use_colour) d += params_.beta * (colour(cloud, surface.pixel(k)) - centre.c).norm() / kColourDiagonal;
-    d += params_.gamma * (1.0 - std::abs(s.normal.cast<double>().dot(centre.n)));
-    d += params_.delta * (1.0 - std::abs(s.direction_min.cast<double>().dot(centre.k))) *
-         std::min(1.0, std::abs(double(s.gaussian_curvature()) - centre.K) / params_.curvature_scale);
+    const Features& f = features[k];
+    double d = alpha * (f.t - centre.t).norm();
+    if (use_colour) d += beta * (f.c - centre.c).norm();
+    d += params_.gamma * (1.0 - std::abs(f.n.dot(centre.n)));
+    d += params_.delta * (1.0 - std::abs(f.k.dot(centre.k))) * std::min(1.0, std::abs(f.K - centre.K) * inverse_k_scale);
     return d;
   };
-  // Depth-continuous grid neighbours: closer than three sample spacings (footprint^1/2 is the
-  // spacing stretched by the viewing angle).
   auto connected = [&](std::uint32_t a, std::uint32_t b) {
-    const SurfacePoint& p = surface.points[a];
-    const SurfacePoint& q = surface.points[b];
-    if (!q.valid) return false;
-    const double spacing = std::sqrt(double(std::max(p.footprint, q.footprint)));
-    return (p.position - q.position).norm() <= 3.0 * spacing;
+    if (reach2[b] < 0.0f) return false;
+    return (features[a].t - features[b].t).squaredNorm() <= double(std::max(reach2[a], reach2[b]));
   };
 
   // Seeds: per cell of a 3D grid of the seed resolution, the sample nearest the cell's centre.
@@ -133,7 +135,7 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
         if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
         const std::uint32_t nb = std::uint32_t(vv * W + uu);
         if (owner[nb] >= 0 || !connected(c.sample, nb)) continue;
-        if ((surface.points[nb].position.cast<double>() - centre.t).norm() > 2.0 * R) continue;
+        if ((features[nb].t - centre.t).squaredNorm() > 4.0 * R * R) continue;
         const double d = distance(nb, centre);
         if (d >= tentative[nb]) continue;  // a closer supervoxel already reaches it
         tentative[nb] = float(d);

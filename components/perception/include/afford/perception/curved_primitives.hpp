@@ -33,6 +33,7 @@ struct CurvedPrimitiveParams {
   // counted over the whole segment. Cost per segment: iterations x sample, not x segment size.
   std::size_t max_sample_points = 600;
   double min_radius = 0.015, max_radius = 0.15;  // cylinders [m]; mOSD cans: 3.5-6 cm
+  double sigma_1m = 0.0015;  // depth noise at 1 m [m]: flatter segments are not examined
   double min_inlier_fraction = 0.6;
 
   template <class Visitor>
@@ -48,6 +49,7 @@ struct CurvedPrimitiveParams {
     v("min_radius", min_radius, "smallest cylinder/sphere radius [m]");
     v("max_radius", max_radius, "largest cylinder/sphere radius [m]");
     v("min_inlier_fraction", min_inlier_fraction, "a fit must explain this share of its segment");
+    v("sigma_1m", sigma_1m, "depth noise at 1 m [m]; segments flatter than 2 sigma(z) are skipped");
   }
 };
 
