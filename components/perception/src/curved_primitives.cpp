@@ -7,6 +7,7 @@
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <algorithm>
 #include <cmath>
 #include <deque>
 
@@ -76,6 +77,21 @@ Sample make_sample(const cloud::Cloud& c, const DepthModel& depth_model, const s
   return s;
 }
 
+// The same from surface samples: their positions and (adaptive-bandwidth) normals.
+Sample make_sample(const SurfaceGeometry& surface, const std::vector<std::uint32_t>& samples,
+                   const CurvedPrimitiveParams& p) {
+  Sample s;
+  const std::size_t every = std::max<std::size_t>(1, (samples.size() + p.max_sample_points - 1) / p.max_sample_points);
+  for (std::size_t k = 0; k < samples.size(); k += every) {
+    const SurfacePoint& q = surface.points[samples[k]];
+    s.points->push_back(pcl::PointXYZ(q.position.x(), q.position.y(), q.position.z()));
+    s.normals->push_back(pcl::Normal(q.normal.x(), q.normal.y(), q.normal.z()));
+    s.kept.push_back(surface.pixel(samples[k]));
+  }
+  s.stride = 2;  // a subsample: inliers are counted again over every pixel of the segment
+  return s;
+}
+
 Fit ransac(const cloud::Cloud& c, const Sample& sample, const std::vector<std::uint32_t>& pixels, int model,
            const CurvedPrimitiveParams& p) {
   const auto& points = sample.points;
@@ -123,6 +139,13 @@ Fit ransac(const cloud::Cloud& c, const Sample& sample, const std::vector<std::u
   return fit;
 }
 
+// Distance of x to the primitive's surface [m].
+double model_distance(const CurvedPrimitive& p, const Eigen::Vector3d& x) {
+  const Eigen::Vector3d d = x - p.point;
+  if (p.type == CurvedPrimitive::Type::Sphere) return std::abs(d.norm() - p.radius);
+  return std::abs((d - d.dot(p.axis) * p.axis).norm() - p.radius);
+}
+
 }  // namespace
 
 bool fit_cylinder(const cloud::Cloud& cloud, const std::vector<std::uint32_t>& pixels,
@@ -144,13 +167,7 @@ CurvedPrimitiveFinder::CurvedPrimitiveFinder(const CurvedPrimitiveParams& params
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
 }
 
-void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& planes,
-                                 std::vector<CurvedPrimitive>& out) const {
-  out.clear();
-  const std::size_t n = cloud.points.size();
-  if (n == 0 || cloud.points.height <= 1) return;
-  const int w = int(cloud.points.width), h = int(cloud.points.height);
-  // 1. Candidates: pixels outside planes, and the pixels of narrow planes.
+std::vector<bool> CurvedPrimitiveFinder::narrow_planes(const cloud::Cloud& cloud, const PlaneSegmentation& planes) const {
   std::vector<bool> narrow(planes.planes.size(), false);
   for (std::size_t r = 0; r < planes.planes.size(); ++r) {
     const auto& plane = planes.planes[r];
@@ -163,42 +180,143 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
     // The in-plane minor spread: the middle principal variance.
     narrow[r] = std::sqrt(std::max(0.0, sums.principal().eigenvalues()(1))) < params_.narrow_plane_width;
   }
+  return narrow;
+}
+
+void CurvedPrimitiveFinder::grow_on_surface(const cloud::Cloud& cloud, const SurfaceGeometry& surface,
+                                            const std::vector<bool>& candidate,
+                                            std::vector<std::vector<std::uint32_t>>& segments,
+                                            std::vector<std::vector<std::uint32_t>>& samples) const {
+  // Region growing on the samples (whole-body paper II, "Surface segmentation"): normal angle,
+  // curvature (surface variation), Theta (layers at most 2 apart per pixel of the sample step)
+  // and the adaptive distance |delta| < w(u) of eq. 7.
+  const std::size_t m = surface.points.size();
+  const int W = int(surface.width), H = int(surface.height), step = surface.stride;
+  const double cos_alpha = std::cos(params_.max_normal_angle_deg * M_PI / 180.0);
+  std::vector<std::int32_t> label(m, -1);
+  auto usable = [&](std::size_t k) { return surface.points[k].valid && candidate[surface.pixel(k)]; };
+  std::deque<std::uint32_t> queue;
+  const int dx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  for (std::uint32_t seed = 0; seed < m; ++seed) {
+    if (label[seed] >= 0 || !usable(seed)) continue;
+    const auto id = std::int32_t(samples.size());
+    samples.emplace_back();
+    label[seed] = id;
+    queue.assign(1, seed);
+    while (!queue.empty()) {
+      const std::uint32_t k = queue.front();
+      queue.pop_front();
+      samples.back().push_back(k);
+      const SurfacePoint& a = surface.points[k];
+      const std::int32_t la = model_.layer(a.position.z());
+      const int u = int(k % std::uint32_t(W)), v = int(k / std::uint32_t(W));
+      for (int e = 0; e < 8; ++e) {
+        const int uu = u + dx[e], vv = v + dy[e];
+        if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
+        const std::uint32_t j = std::uint32_t(vv * W + uu);
+        if (label[j] >= 0 || !usable(j)) continue;
+        const SurfacePoint& b = surface.points[j];
+        if (a.normal.dot(b.normal) < cos_alpha) continue;
+        if (std::abs(a.variation - b.variation) > params_.max_variation_difference) continue;
+        const std::int32_t lb = model_.layer(b.position.z());
+        if (la == kNoLayer || lb == kNoLayer || std::abs(la - lb) > 2 * step) continue;
+        if ((a.position - b.position).norm() >= a.bandwidth) continue;
+        label[j] = id;
+        queue.push_back(j);
+      }
+    }
+  }
+  // Every candidate pixel joins the segment of the sample whose cell it lies in or, when that
+  // sample has none (invalid near edges), of the nearest labelled sample of the neighbouring
+  // cells within 2 cm — RANSAC's inlier test decides afterwards.
+  segments.assign(samples.size(), {});
+  const std::uint32_t w = cloud.points.width;
+  for (std::uint32_t i = 0; i < cloud.points.size(); ++i) {
+    if (!candidate[i]) continue;
+    const int gu = int((i % w) / std::uint32_t(step)), gv = int((i / w) / std::uint32_t(step));
+    if (gu >= W || gv >= H) continue;
+    std::int32_t l = label[std::size_t(gv) * W + gu];
+    if (l < 0) {
+      const Eigen::Vector3f x = at(cloud, i);
+      float best = 0.02f * 0.02f;
+      for (int e = 0; e < 8; ++e) {
+        const int uu = gu + dx[e], vv = gv + dy[e];
+        if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
+        const std::size_t k = std::size_t(vv) * W + uu;
+        if (label[k] < 0) continue;
+        const float d2 = (surface.points[k].position - x).squaredNorm();
+        if (d2 < best) best = d2, l = label[k];
+      }
+    }
+    if (l >= 0) segments[std::size_t(l)].push_back(i);
+  }
+}
+
+void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& planes,
+                                 std::vector<CurvedPrimitive>& out, const SurfaceGeometry* surface) const {
+  out.clear();
+  const std::size_t n = cloud.points.size();
+  if (n == 0 || cloud.points.height <= 1) return;
+  if (planes.layers.size() != n) {  // a segmentation that did not come from PlaneSegmenter
+    planes.layers.resize(n);
+    for (std::size_t i = 0; i < n; ++i) planes.layers[i] = model_.layer(cloud.points[i].z);
+  }
+  const int w = int(cloud.points.width), h = int(cloud.points.height);
+  // 1. Candidates: pixels outside planes, and the pixels of narrow planes.
+  const std::vector<bool> narrow = narrow_planes(cloud, planes);
   std::vector<std::int32_t> segment(n, -1);
   std::vector<bool> candidate(n, false);
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t r = planes.labels[i];
     candidate[i] = finite(cloud.points[i]) && (r < 0 || narrow[r]);
   }
-  // 2. Connected, depth-continuous segments.
+  // 2. Segments.
   std::vector<std::vector<std::uint32_t>> segments;
-  std::deque<std::uint32_t> queue;
-  const float max_step2 = float(params_.max_neighbour_distance * params_.max_neighbour_distance);
-  for (std::uint32_t seed = 0; seed < n; ++seed) {
-    if (!candidate[seed] || segment[seed] >= 0) continue;
-    const auto id = std::int32_t(segments.size());
-    segments.emplace_back();
-    segment[seed] = id;
-    queue.assign(1, seed);
-    while (!queue.empty()) {
-      const std::uint32_t i = queue.front();
-      queue.pop_front();
-      segments.back().push_back(i);
-      const int u = int(i % w), v = int(i / w);
-      const int nu[] = {u + 1, u - 1, u, u}, nv[] = {v, v, v + 1, v - 1};
-      for (int k = 0; k < 4; ++k) {
-        if (nu[k] < 0 || nv[k] < 0 || nu[k] >= w || nv[k] >= h) continue;
-        const std::uint32_t j = std::uint32_t(nv[k]) * w + nu[k];
-        if (!candidate[j] || segment[j] >= 0) continue;
-        if (!model_.adjacent(cloud.points[i].z, cloud.points[j].z)) continue;
-        if ((at(cloud, i) - at(cloud, j)).squaredNorm() > max_step2) continue;
-        segment[j] = id;
-        queue.push_back(j);
+  std::vector<std::vector<std::uint32_t>> segment_samples;  // with `surface`: grid samples per segment
+  if (surface != nullptr) {
+    grow_on_surface(cloud, *surface, candidate, segments, segment_samples);
+  } else {
+    // Connected, depth-continuous segments of pixels.
+    std::deque<std::uint32_t> queue;
+    const float max_step2 = float(params_.max_neighbour_distance * params_.max_neighbour_distance);
+    for (std::uint32_t seed = 0; seed < n; ++seed) {
+      if (!candidate[seed] || segment[seed] >= 0) continue;
+      const auto id = std::int32_t(segments.size());
+      segments.emplace_back();
+      segment[seed] = id;
+      queue.assign(1, seed);
+      while (!queue.empty()) {
+        const std::uint32_t i = queue.front();
+        queue.pop_front();
+        segments.back().push_back(i);
+        const int u = int(i % w), v = int(i / w);
+        const int nu[] = {u + 1, u - 1, u, u}, nv[] = {v, v, v + 1, v - 1};
+        for (int k = 0; k < 4; ++k) {
+          if (nu[k] < 0 || nv[k] < 0 || nu[k] >= w || nv[k] >= h) continue;
+          const std::uint32_t j = std::uint32_t(nv[k]) * w + nu[k];
+          if (!candidate[j] || segment[j] >= 0) continue;
+          const std::int32_t li = planes.layers[i], lj = planes.layers[j];
+          if (li == kNoLayer || lj == kNoLayer || std::abs(li - lj) > 2) continue;  // Theta
+          if ((at(cloud, i) - at(cloud, j)).squaredNorm() > max_step2) continue;
+          segment[j] = id;
+          queue.push_back(j);
+        }
       }
     }
   }
-  // 3. A cylinder, else a sphere, per segment.
+  // 3. A cylinder, else a sphere, per segment, largest first; a fitted primitive grows over the
+  // neighbouring candidate pixels its model explains (a can split in two segments by a shading
+  // of normals becomes one), and those are no longer available to later segments.
   std::vector<bool> claimed(n, false);
-  for (const auto& pixels : segments) {
+  std::vector<std::size_t> order(segments.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return segments[a].size() > segments[b].size(); });
+  std::deque<std::uint32_t> grow;
+  for (std::size_t index : order) {
+    std::vector<std::uint32_t>& pixels = segments[index];
+    pixels.erase(std::remove_if(pixels.begin(), pixels.end(), [&](std::uint32_t i) { return bool(claimed[i]); }),
+                 pixels.end());
     if (pixels.size() < params_.min_segment_points) continue;
     {
       // A flat segment (the leftovers of a plane: a table's border strips) holds no cylinder or
@@ -212,7 +330,8 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
       if (rms < 2.0 * params_.sigma_1m * z * z) continue;
     }
     CurvedPrimitive primitive;
-    const Sample sample = make_sample(cloud, model_, pixels, params_);
+    const Sample sample = surface != nullptr ? make_sample(*surface, segment_samples[index], params_)
+                                             : make_sample(cloud, model_, pixels, params_);
     Fit fit = ransac(cloud, sample, pixels, pcl::SACMODEL_CYLINDER, params_);
     if (fit.ok && fit.coefficients.size() == 7 &&
         fit.inliers.size() >= params_.min_inlier_fraction * double(pixels.size())) {
@@ -232,6 +351,25 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
     }
     primitive.pixels = std::move(fit.inliers);
     for (auto i : primitive.pixels) claimed[i] = true;
+    // Growth over unclaimed candidates within the model's band, depth-continuous (Theta).
+    grow.assign(primitive.pixels.begin(), primitive.pixels.end());
+    while (!grow.empty()) {
+      const std::uint32_t i = grow.front();
+      grow.pop_front();
+      const int u = int(i % w), v = int(i / w);
+      const int nu[] = {u + 1, u - 1, u, u}, nv[] = {v, v, v + 1, v - 1};
+      for (int k = 0; k < 4; ++k) {
+        if (nu[k] < 0 || nv[k] < 0 || nu[k] >= w || nv[k] >= h) continue;
+        const std::uint32_t j = std::uint32_t(nv[k]) * w + nu[k];
+        if (!candidate[j] || claimed[j]) continue;
+        const std::int32_t li = planes.layers[i], lj = planes.layers[j];
+        if (li == kNoLayer || lj == kNoLayer || std::abs(li - lj) > 2) continue;
+        if (model_distance(primitive, at(cloud, j).cast<double>()) > params_.distance_threshold) continue;
+        claimed[j] = true;
+        primitive.pixels.push_back(j);
+        grow.push_back(j);
+      }
+    }
     out.push_back(std::move(primitive));
   }
   // 4. Narrow planes now inside a curved primitive are no planes.

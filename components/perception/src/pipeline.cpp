@@ -81,8 +81,21 @@ void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<
   auto t = start;
   segmenter_.segment(cloud, planes_);
   out.times.planes = ms_since(t);
+  // Surface geometry (normals, curvatures) except on the pixels of planes that cannot be part of
+  // a cylinder (all but the narrow ones): those take their plane's normal and zero curvature.
+  const bool need_surface = params_.find_curved || params_.find_patches;
+  plane_mask_.assign(pts.size(), 0);
+  if (need_surface) {
+    const std::vector<bool> narrow = curved_finder_.narrow_planes(cloud, planes_);
+    for (std::size_t r = 0; r < planes_.planes.size(); ++r) {
+      if (narrow[r]) continue;
+      for (auto i : planes_.planes[r].pixels) plane_mask_[i] = 1;
+    }
+    surface_estimator_.estimate(cloud, surface_, &plane_mask_);
+  }
+  out.times.surface = ms_since(t);
   curved_.clear();
-  if (params_.find_curved) curved_finder_.find(cloud, planes_, curved_);
+  if (params_.find_curved) curved_finder_.find(cloud, planes_, curved_, &surface_);
   out.times.curved = ms_since(t);
 
   std::vector<Primitive>& primitives = out.primitives;
@@ -92,23 +105,19 @@ void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<
   out.times.describe = ms_since(t);
 
   if (params_.find_patches) {
-    // Plane pixels take their plane's normal and zero curvature; the estimator skips them.
-    plane_mask_.assign(pts.size(), 0);
     primitive_of_pixel_.assign(pts.size(), 0xFFFFFFFFu);
     for (const auto& p : primitives) {
-      for (auto i : p.pixels) {
-        primitive_of_pixel_[i] = p.id;
-        if (p.type == Primitive::Type::Plane) plane_mask_[i] = 1;
-      }
+      for (auto i : p.pixels) primitive_of_pixel_[i] = p.id;
     }
-    surface_estimator_.estimate(cloud, surface_, &plane_mask_);
     double focal = params_.description.focal_length > 0.0 ? params_.description.focal_length
                                                            : estimate_focal_length(cloud);
     if (focal <= 0.0) focal = 525.0;
+    // The samples skipped on planes: their plane's normal and frame, zero curvature.
     for (std::size_t k = 0; k < surface_.points.size(); ++k) {
       const std::uint32_t pixel = surface_.pixel(k);
-      if (!plane_mask_[pixel]) continue;
+      if (!plane_mask_[pixel] || primitive_of_pixel_[pixel] == 0xFFFFFFFFu) continue;
       const Primitive& plane = primitives[primitive_of_pixel_[pixel] - 1];
+      if (plane.type != Primitive::Type::Plane) continue;
       const auto& q = pts[pixel];
       SurfacePoint& s = surface_.points[k];
       const Eigen::Matrix3d R = plane.pose.rotation_matrix();
@@ -122,7 +131,7 @@ void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<
       s.footprint = float(spacing * spacing / std::max(0.2, std::abs(R.col(2).dot(s.position.cast<double>().normalized()))));
       s.valid = true;
     }
-    out.times.surface = ms_since(t);
+    out.times.surface += ms_since(t);
     patcher_.cluster(cloud, surface_, primitive_of_pixel_, up_C, out.patches);
     transform_patches(out.patches, X_WC);
     out.times.patches = ms_since(t);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <deque>
 #include <numeric>
+#include <set>
 
 #include "afford/common/error.hpp"
 #include "point_sums.hpp"
@@ -55,6 +56,12 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
   }
   out.planes.clear();
   out.labels.assign(pts.size(), -1);
+  out.layers.resize(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) out.layers[i] = model_.layer(pts[i].z);
+  const auto& layer = out.layers;
+  auto adjacent = [&](std::size_t a, std::size_t b) {
+    return layer[a] != kNoLayer && layer[b] != kNoLayer && std::abs(layer[a] - layer[b]) <= 2;
+  };
   if (pts.empty()) return;
   const int cs = params_.cell_size;
   const int cells_x = width / cs, cells_y = height / cs;
@@ -84,9 +91,10 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
         int count = 0;
         bool missing = false;
         for (int u = cx * cs; u + 1 < (cx + 1) * cs; ++u) {
-          const float z0 = pts[std::size_t(v) * width + u].z, z1 = pts[std::size_t(v) * width + u + 1].z;
+          const std::size_t i0 = std::size_t(v) * width + u;
+          const float z0 = pts[i0].z, z1 = pts[i0 + 1].z;
           if (!std::isfinite(z0) || !std::isfinite(z1)) continue;
-          const std::int32_t l0 = model_.layer(z0), l1 = model_.layer(z1);
+          const std::int32_t l0 = layer[i0], l1 = layer[i0 + 1];
           if (l0 == kNoLayer || l1 == kNoLayer) {
             missing = true;
             continue;
@@ -196,9 +204,34 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
     while (parent[i] != i) i = parent[i] = parent[parent[i]];
     return i;
   };
+  // Regions touching on the cell grid (8-neighbourhood).
+  std::vector<std::int32_t> region_of_cell(cells.size(), -1);
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    for (std::size_t c : regions[r].cells) region_of_cell[c] = std::int32_t(r);
+  }
+  std::set<std::pair<std::int32_t, std::int32_t>> touching;
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const std::int32_t a = region_of_cell[c];
+    if (a < 0) continue;
+    const int cx = int(c % cells_x), cy = int(c / cells_x);
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int x = cx + dx, y = cy + dy;
+        if (x < 0 || y < 0 || x >= cells_x || y >= cells_y) continue;
+        const std::int32_t b = region_of_cell[std::size_t(y) * cells_x + x];
+        if (b >= 0 && b != a) touching.insert({std::min(a, b), std::max(a, b)});
+      }
+    }
+  }
   for (std::size_t i = 0; i < regions.size(); ++i) {
     for (std::size_t j = i + 1; j < regions.size(); ++j) {
       if (regions[i].normal.dot(regions[j].normal) < cos_merge) continue;
+      // Apart on the image, only large pieces merge (a table seen around the objects on it);
+      // two boxes' tops at the same height stay two.
+      const bool apart = !touching.count({std::int32_t(i), std::int32_t(j)});
+      if (apart && std::min(regions[i].cells.size(), regions[j].cells.size()) < std::size_t(params_.merge_apart_min_cells)) {
+        continue;
+      }
       const Eigen::Vector3d ci = regions[i].sums.centroid(), cj = regions[j].sums.centroid();
       if (std::abs(regions[i].normal.dot(cj) + regions[i].d) > params_.merge_offset) continue;
       if (std::abs(regions[j].normal.dot(ci) + regions[j].d) > params_.merge_offset) continue;
@@ -274,11 +307,11 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
       // Theta relative to the plane: the layer step between i and j may exceed 2 by what the
       // plane itself predicts between their rays (steep faces), not more.
       const Eigen::Vector3d qj(q.x, q.y, q.z);
-      if (!model_.adjacent(pts[i].z, q.z)) {
+      if (!adjacent(i, j)) {
         const Eigen::Vector3d& n = merged[r].normal;
         const Eigen::Vector3d ray_i(pts[i].x / pts[i].z, pts[i].y / pts[i].z, 1.0), ray_j = qj / double(q.z);
         const double zi = -merged[r].d / n.dot(ray_i), zj = -merged[r].d / n.dot(ray_j);
-        const std::int32_t li = model_.layer(pts[i].z), lj = model_.layer(q.z);
+        const std::int32_t li = layer[i], lj = layer[j];
         const std::int32_t pi = model_.layer(zi), pj = model_.layer(zj);
         if (li == kNoLayer || lj == kNoLayer || pi == kNoLayer || pj == kNoLayer) continue;
         if (std::abs((lj - li) - (pj - pi)) > 2) continue;

@@ -209,6 +209,7 @@ void SurfaceEstimator::estimate(const cloud::Cloud& cloud, SurfaceGeometry& out,
       sp.variation = total > 0.0 ? float(ev(0) / total) : 0.0f;
       const double pixel = double(s) * pu.z / focal;
       sp.footprint = float(pixel * pixel / std::max(0.2, std::abs(n.dot(xu.normalized()))));
+      sp.bandwidth = float(w);
       sp.valid = true;
     }
   }

@@ -19,10 +19,10 @@ struct Features {
   double K = 0.0;
 };
 
+// 8 bytes, so the heap moves little; the proposing supervoxel is kept per sample beside it.
 struct Candidate {
-  double d;
+  float d;
   std::uint32_t sample;
-  std::uint32_t supervoxel;
   bool operator>(const Candidate& o) const { return d > o.d; }
 };
 
@@ -117,18 +117,28 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
 
   std::vector<std::int32_t> owner(n, -1);
   std::vector<float> tentative(n);
+  std::vector<std::uint32_t> proposer(n);  // the supervoxel behind tentative[k]
+  std::vector<Candidate> heap_storage;
+  heap_storage.reserve(2 * n);
   const int dx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   for (int pass = 0; pass < params_.iterations; ++pass) {
     std::fill(owner.begin(), owner.end(), -1);
     std::fill(tentative.begin(), tentative.end(), std::numeric_limits<float>::infinity());
-    std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue;
-    for (std::uint32_t sv = 0; sv < seeds.size(); ++sv) queue.push({0.0, seeds[sv], sv});
+    heap_storage.clear();
+    std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue(
+        std::greater<Candidate>(), std::move(heap_storage));
+    for (std::uint32_t sv = 0; sv < seeds.size(); ++sv) {
+      tentative[seeds[sv]] = 0.0f;
+      proposer[seeds[sv]] = sv;
+      queue.push({0.0f, seeds[sv]});
+    }
     while (!queue.empty()) {
       const Candidate c = queue.top();
       queue.pop();
-      if (owner[c.sample] >= 0) continue;
-      owner[c.sample] = std::int32_t(c.supervoxel);
-      const Features& centre = centres[c.supervoxel];
+      if (owner[c.sample] >= 0 || c.d > tentative[c.sample]) continue;  // taken, or a stale entry
+      const std::uint32_t supervoxel = proposer[c.sample];
+      owner[c.sample] = std::int32_t(supervoxel);
+      const Features& centre = centres[supervoxel];
       const int u = int(c.sample % std::uint32_t(W)), v = int(c.sample / std::uint32_t(W));
       for (int e = 0; e < 8; ++e) {
         const int uu = u + dx[e], vv = v + dy[e];
@@ -136,12 +146,14 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
         const std::uint32_t nb = std::uint32_t(vv * W + uu);
         if (owner[nb] >= 0 || !connected(c.sample, nb)) continue;
         if ((features[nb].t - centre.t).squaredNorm() > 4.0 * R * R) continue;
-        const double d = distance(nb, centre);
+        const float d = float(distance(nb, centre));
         if (d >= tentative[nb]) continue;  // a closer supervoxel already reaches it
-        tentative[nb] = float(d);
-        queue.push({d, nb, c.supervoxel});
+        tentative[nb] = d;
+        proposer[nb] = supervoxel;
+        queue.push({d, nb});
       }
     }
+    heap_storage = std::vector<Candidate>();
     if (pass + 1 == params_.iterations) break;
     // Refresh the centres: mean features, the member nearest the mean position as the new seed.
     std::vector<Features> sum(seeds.size());

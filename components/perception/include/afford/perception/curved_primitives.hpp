@@ -13,6 +13,7 @@
 #include "afford/common/point_cloud.hpp"
 #include "afford/perception/depth_model.hpp"
 #include "afford/perception/plane_segmentation.hpp"
+#include "afford/perception/surface_geometry.hpp"
 
 namespace afford::perception {
 
@@ -35,6 +36,12 @@ struct CurvedPrimitiveParams {
   double min_radius = 0.015, max_radius = 0.15;  // cylinders [m]; mOSD cans: 3.5-6 cm
   double sigma_1m = 0.0015;  // depth noise at 1 m [m]: flatter segments are not examined
   double min_inlier_fraction = 0.6;
+  // Region growing on the surface samples (when find() gets them), whole-body paper II
+  // "Surface segmentation": neighbours join when their normals are within this angle ...
+  double max_normal_angle_deg = 25.0;  // a 3 cm can turns 23 deg between samples 1.2 cm apart
+  // ... their surface variations (curvature from C's eigenvalues) differ by less than this ...
+  double max_variation_difference = 0.05;
+  // ... Theta holds (scaled by the sample step) and |delta| < w(u).
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -50,6 +57,8 @@ struct CurvedPrimitiveParams {
     v("max_radius", max_radius, "largest cylinder/sphere radius [m]");
     v("min_inlier_fraction", min_inlier_fraction, "a fit must explain this share of its segment");
     v("sigma_1m", sigma_1m, "depth noise at 1 m [m]; segments flatter than 2 sigma(z) are skipped");
+    v("max_normal_angle_deg", max_normal_angle_deg, "region growing: normal angle between neighbours [deg]");
+    v("max_variation_difference", max_variation_difference, "region growing: surface variation difference");
   }
 };
 
@@ -65,9 +74,19 @@ class CurvedPrimitiveFinder {
  public:
   explicit CurvedPrimitiveFinder(const CurvedPrimitiveParams& params = {}, const DepthModel& model = DepthModel());
   // `planes` is updated: narrow planes that turn out to be parts of a cylinder or sphere are removed.
-  void find(const cloud::Cloud& cloud, PlaneSegmentation& planes, std::vector<CurvedPrimitive>& out) const;
+  // With `surface` (estimated at least on the candidate pixels: outside planes and on narrow
+  // planes), segments come from region growing on its samples and RANSAC uses its normals;
+  // without, from depth-continuous flood fill with window normals.
+  void find(const cloud::Cloud& cloud, PlaneSegmentation& planes, std::vector<CurvedPrimitive>& out,
+            const SurfaceGeometry* surface = nullptr) const;
+  // Per plane: whether it is narrow (its in-plane minor spread below narrow_plane_width), i.e. a
+  // candidate part of a cylinder.
+  std::vector<bool> narrow_planes(const cloud::Cloud& cloud, const PlaneSegmentation& planes) const;
 
  private:
+  void grow_on_surface(const cloud::Cloud& cloud, const SurfaceGeometry& surface, const std::vector<bool>& candidate,
+                       std::vector<std::vector<std::uint32_t>>& segments,
+                       std::vector<std::vector<std::uint32_t>>& samples) const;
   CurvedPrimitiveParams params_;
   DepthModel model_;
 };

@@ -28,7 +28,8 @@ struct PlaneSegmentationParams {
   double max_plane_distance = 4.0;      // growing and refinement: distance < this * sigma(z)
   int min_region_cells = 4;             // smaller regions are dropped
   double merge_angle_deg = 5.0;         // coplanar regions: normals within this angle ...
-  double merge_offset = 0.015;          // ... and plane offsets within this [m]
+  double merge_offset = 0.015;          // ... and plane offsets within this [m] ...
+  int merge_apart_min_cells = 64;       // ... and, unless they touch, both of at least this many cells
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -41,6 +42,7 @@ struct PlaneSegmentationParams {
     v("min_region_cells", min_region_cells, "regions with fewer cells are dropped");
     v("merge_angle_deg", merge_angle_deg, "coplanar merge: normal angle [deg]");
     v("merge_offset", merge_offset, "coplanar merge: plane offset [m]");
+    v("merge_apart_min_cells", merge_apart_min_cells, "coplanar merge of regions that do not touch: both this big [cells]");
   }
 };
 
@@ -57,6 +59,9 @@ struct PlaneSegmentation {
   std::vector<PlaneRegion> planes;
   // Per pixel: index into planes, or -1.
   std::vector<std::int32_t> labels;
+  // Per pixel: its depth layer Lambda(z) (eq. 1), kNoLayer when unmeasured; computed once per
+  // frame and shared with the later stages (Theta is |layer difference| <= 2).
+  std::vector<std::int32_t> layers;
 };
 
 class PlaneSegmenter {

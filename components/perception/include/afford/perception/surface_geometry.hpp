@@ -62,6 +62,7 @@ struct SurfacePoint {
   float kappa_min = 0.0f, kappa_max = 0.0f;  // principal curvatures [1/m], kappa_min <= kappa_max
   float variation = 0.0f;  // surface variation lambda_0 / (lambda_0 + lambda_1 + lambda_2) of C
   float footprint = 0.0f;  // surface area this sample stands for [m^2]
+  float bandwidth = 0.0f;  // w(u) of eq. 5 at this sample [m]
   bool valid = false;
 
   float gaussian_curvature() const { return kappa_min * kappa_max; }
