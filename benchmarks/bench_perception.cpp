@@ -56,11 +56,21 @@ void BM_CylindersAndSpheres(benchmark::State& state) {
   PlaneSegmentation planes, fresh;
   std::vector<CurvedPrimitive> curved;
   segmenter.segment(*cloud, fresh);
+  // The surface samples the pipeline gives it (off the planes that cannot hold a cylinder).
+  std::vector<std::uint8_t> mask(cloud->points.size(), 0);
+  const auto narrow = finder.narrow_planes(*cloud, fresh);
+  for (std::size_t r = 0; r < fresh.planes.size(); ++r) {
+    if (!narrow[r]) {
+      for (auto i : fresh.planes[r].pixels) mask[i] = 1;
+    }
+  }
+  SurfaceGeometry surface;
+  SurfaceEstimator().estimate(*cloud, surface, &mask);
   for (auto _ : state) {
     state.PauseTiming();
     planes = fresh;  // find() edits the planes
     state.ResumeTiming();
-    finder.find(*cloud, planes, curved);
+    finder.find(*cloud, planes, curved, &surface);
     benchmark::DoNotOptimize(curved.data());
   }
   state.counters["curved"] = double(curved.size());
