@@ -39,6 +39,8 @@
       <transport_descriptor>
         <transport_id>afford_udp_loopback</transport_id>
         <type>UDPv4</type>
+        <sendBufferSize>4194304</sendBufferSize>
+        <receiveBufferSize>4194304</receiveBufferSize>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>

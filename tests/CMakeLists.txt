@@ -35,9 +35,9 @@ afford_add_test(NAME test_real_data LABEL scene_source
 
 afford_add_test(NAME test_integration LABEL integration
   SOURCES integration/test_two_processes.cpp
-  LIBS afford_dds afford_common_pcl ${PCL_IO_LIBRARIES})
+  LIBS afford_dds afford_common_pcl ${PCL_IO_LIBRARIES} nlohmann_json::nlohmann_json)
 # The processes under test must be built first.
-add_dependencies(test_integration afford_scene_source afford_monitor)
+add_dependencies(test_integration afford_scene_source afford_monitor afford_perception)
 
 afford_add_test(NAME test_perception LABEL perception
   SOURCES unit/perception/test_depth_model.cpp unit/perception/test_depth_model_real_data.cpp

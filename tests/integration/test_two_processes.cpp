@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <pcl/io/pcd_io.h>
 
 #include "afford/common/point_cloud.hpp"
@@ -166,7 +167,7 @@ std::string run_and_capture(std::vector<std::string> argv, int& exit_code) {
 
 TEST(Executables, HelpPrintConfigAndBadYaml) {
   int code = -1;
-  for (const char* exe : {"/afford_scene_source", "/afford_monitor"}) {
+  for (const char* exe : {"/afford_scene_source", "/afford_monitor", "/afford_perception"}) {
     const std::string help = run_and_capture({kBin + exe, "--help"}, code);
     EXPECT_EQ(code, 0) << exe;
     EXPECT_NE(help.find("--transport"), std::string::npos) << exe;
@@ -237,4 +238,42 @@ TEST(TwoProcesses, MonitorCountsAMalformedCloudAndKeepsServing) {
   EXPECT_NE(text.find("\"invalid\": "), std::string::npos) << text;
   EXPECT_EQ(text.find("\"invalid\": 0"), std::string::npos) << "the malformed cloud was not counted: " << text;
   std::filesystem::remove(summary);
+}
+
+// The main job's pipeline as separate processes: scene_source -> afford_perception -> monitor.
+// The monitor's summary holds the table top: a plane in the world frame whose normal is up.
+TEST(Pipeline, SceneSourcePerceptionMonitor) {
+  constexpr int kDomain = 125;
+  const std::string summary =
+      std::filesystem::temp_directory_path() / ("afford_pipeline_" + std::to_string(::getpid()) + ".json");
+  const std::vector<std::string> common = {"--transport", "loopback", "--domain", std::to_string(kDomain), "--qos-file",
+                                           kQos, "--log-level", "warn"};
+  auto with = [&](std::vector<std::string> argv) {
+    argv.insert(argv.end(), common.begin(), common.end());
+    return argv;
+  };
+  ChildProcess perception(with({kBin + "/afford_perception"}));
+  ChildProcess source(with({kBin + "/afford_scene_source", "--rate", "5"}));
+  ChildProcess monitor(with({kBin + "/afford_monitor", "--duration", "8", "--quiet", "--json", summary}));
+  const auto code = monitor.wait(60s);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 0);
+  std::ifstream in(summary);
+  const auto json = nlohmann::json::parse(in);
+  ASSERT_GT(json["primitives"]["received"].get<int>(), 0) << json.dump(2);
+  EXPECT_EQ(json["primitives"]["frame_id"], "world");
+  bool table_top = false;
+  for (const auto& p : json["primitives"]["last"]) {
+    const double z = p["position"][2].get<double>();
+    if (p["type"] == "plane" && std::abs(z - 0.75) < 0.02 && p["up_deg"].get<double>() < 2.0) table_top = true;
+  }
+  EXPECT_TRUE(table_top) << json["primitives"].dump(2);
+  EXPECT_GT(json["patches"]["last_count"].get<int>(), 20);
+  std::filesystem::remove(summary);
+  source.signal(SIGINT);
+  perception.signal(SIGINT);
+  EXPECT_TRUE(source.wait(10s).has_value());
+  const auto perception_code = perception.wait(10s);
+  ASSERT_TRUE(perception_code.has_value());
+  EXPECT_EQ(*perception_code, 0);
 }
