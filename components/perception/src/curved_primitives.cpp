@@ -12,6 +12,7 @@
 #include <deque>
 
 #include "afford/common/error.hpp"
+#include "grid.hpp"
 #include "point_sums.hpp"
 
 namespace afford::perception {
@@ -284,24 +285,18 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
       const auto id = std::int32_t(segments.size());
       segments.emplace_back();
       segment[seed] = id;
+      segments.back().push_back(seed);
       queue.assign(1, seed);
-      while (!queue.empty()) {
-        const std::uint32_t i = queue.front();
-        queue.pop_front();
-        segments.back().push_back(i);
-        const int u = int(i % w), v = int(i / w);
-        const int nu[] = {u + 1, u - 1, u, u}, nv[] = {v, v, v + 1, v - 1};
-        for (int k = 0; k < 4; ++k) {
-          if (nu[k] < 0 || nv[k] < 0 || nu[k] >= w || nv[k] >= h) continue;
-          const std::uint32_t j = std::uint32_t(nv[k]) * w + nu[k];
-          if (!candidate[j] || segment[j] >= 0) continue;
-          const std::int32_t li = planes.layers[i], lj = planes.layers[j];
-          if (li == kNoLayer || lj == kNoLayer || std::abs(li - lj) > 2) continue;  // Theta
-          if ((at(cloud, i) - at(cloud, j)).squaredNorm() > max_step2) continue;
-          segment[j] = id;
-          queue.push_back(j);
-        }
-      }
+      detail::flood4(
+          queue, w, h,
+          [&](std::uint32_t i, std::uint32_t j) {
+            return candidate[j] && segment[j] < 0 && detail::theta(planes.layers, i, j) &&
+                   (at(cloud, i) - at(cloud, j)).squaredNorm() <= max_step2;
+          },
+          [&](std::uint32_t, std::uint32_t j) {
+            segment[j] = id;
+            segments.back().push_back(j);
+          });
     }
   }
   // 3. A cylinder, else a sphere, per segment, largest first; a fitted primitive grows over the
@@ -353,23 +348,16 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
     for (auto i : primitive.pixels) claimed[i] = true;
     // Growth over unclaimed candidates within the model's band, depth-continuous (Theta).
     grow.assign(primitive.pixels.begin(), primitive.pixels.end());
-    while (!grow.empty()) {
-      const std::uint32_t i = grow.front();
-      grow.pop_front();
-      const int u = int(i % w), v = int(i / w);
-      const int nu[] = {u + 1, u - 1, u, u}, nv[] = {v, v, v + 1, v - 1};
-      for (int k = 0; k < 4; ++k) {
-        if (nu[k] < 0 || nv[k] < 0 || nu[k] >= w || nv[k] >= h) continue;
-        const std::uint32_t j = std::uint32_t(nv[k]) * w + nu[k];
-        if (!candidate[j] || claimed[j]) continue;
-        const std::int32_t li = planes.layers[i], lj = planes.layers[j];
-        if (li == kNoLayer || lj == kNoLayer || std::abs(li - lj) > 2) continue;
-        if (model_distance(primitive, at(cloud, j).cast<double>()) > params_.distance_threshold) continue;
-        claimed[j] = true;
-        primitive.pixels.push_back(j);
-        grow.push_back(j);
-      }
-    }
+    detail::flood4(
+        grow, w, h,
+        [&](std::uint32_t i, std::uint32_t j) {
+          return candidate[j] && !claimed[j] && detail::theta(planes.layers, i, j) &&
+                 model_distance(primitive, at(cloud, j).cast<double>()) <= params_.distance_threshold;
+        },
+        [&](std::uint32_t, std::uint32_t j) {
+          claimed[j] = true;
+          primitive.pixels.push_back(j);
+        });
     out.push_back(std::move(primitive));
   }
   // 4. Narrow planes now inside a curved primitive are no planes.

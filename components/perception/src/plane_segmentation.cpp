@@ -7,6 +7,7 @@
 #include <set>
 
 #include "afford/common/error.hpp"
+#include "grid.hpp"
 #include "point_sums.hpp"
 
 namespace afford::perception {
@@ -59,9 +60,6 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
   out.layers.resize(pts.size());
   for (std::size_t i = 0; i < pts.size(); ++i) out.layers[i] = model_.layer(pts[i].z);
   const auto& layer = out.layers;
-  auto adjacent = [&](std::size_t a, std::size_t b) {
-    return layer[a] != kNoLayer && layer[b] != kNoLayer && std::abs(layer[a] - layer[b]) <= 2;
-  };
   if (pts.empty()) return;
   const int cs = params_.cell_size;
   const int cells_x = width / cs, cells_y = height / cs;
@@ -292,36 +290,28 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
       }
     }
   }
-  while (!frontier.empty()) {
-    const std::uint32_t i = frontier.front();
-    frontier.pop_front();
-    const std::int32_t r = out.labels[i];
-    const int u = int(i % width), v = int(i / width);
-    const int nu[] = {u + 1, u - 1, u, u}, nv[] = {v, v, v + 1, v - 1};
-    for (int k = 0; k < 4; ++k) {
-      if (nu[k] < 0 || nv[k] < 0 || nu[k] >= width || nv[k] >= height) continue;
-      const std::uint32_t j = std::uint32_t(nv[k]) * width + nu[k];
-      if (out.labels[j] >= 0) continue;
-      const auto& q = pts[j];
-      if (!finite_point(q) || !near_region(j, r)) continue;
-      // Theta relative to the plane: the layer step between i and j may exceed 2 by what the
-      // plane itself predicts between their rays (steep faces), not more.
-      const Eigen::Vector3d qj(q.x, q.y, q.z);
-      if (!adjacent(i, j)) {
-        const Eigen::Vector3d& n = merged[r].normal;
-        const Eigen::Vector3d ray_i(pts[i].x / pts[i].z, pts[i].y / pts[i].z, 1.0), ray_j = qj / double(q.z);
-        const double zi = -merged[r].d / n.dot(ray_i), zj = -merged[r].d / n.dot(ray_j);
-        const std::int32_t li = layer[i], lj = layer[j];
-        const std::int32_t pi = model_.layer(zi), pj = model_.layer(zj);
-        if (li == kNoLayer || lj == kNoLayer || pi == kNoLayer || pj == kNoLayer) continue;
-        if (std::abs((lj - li) - (pj - pi)) > 2) continue;
-      }
-      const double dist = std::abs(merged[r].normal.dot(qj) + merged[r].d);
-      if (dist > params_.max_plane_distance * sigma(q.z)) continue;
-      out.labels[j] = r;
-      frontier.push_back(j);
-    }
-  }
+  detail::flood4(
+      frontier, width, height,
+      [&](std::uint32_t i, std::uint32_t j) {
+        if (out.labels[j] >= 0) return false;
+        const std::int32_t r = out.labels[i];
+        const auto& q = pts[j];
+        if (!finite_point(q) || !near_region(j, r)) return false;
+        // Theta relative to the plane: the layer step between i and j may exceed 2 by what the
+        // plane itself predicts between their rays (steep faces), not more.
+        const Eigen::Vector3d qj(q.x, q.y, q.z);
+        if (!detail::theta(layer, i, j)) {
+          const Eigen::Vector3d& n = merged[r].normal;
+          const Eigen::Vector3d ray_i(pts[i].x / pts[i].z, pts[i].y / pts[i].z, 1.0), ray_j = qj / double(q.z);
+          const double zi = -merged[r].d / n.dot(ray_i), zj = -merged[r].d / n.dot(ray_j);
+          const std::int32_t li = layer[i], lj = layer[j];
+          const std::int32_t pi = model_.layer(zi), pj = model_.layer(zj);
+          if (li == kNoLayer || lj == kNoLayer || pi == kNoLayer || pj == kNoLayer) return false;
+          if (std::abs((lj - li) - (pj - pi)) > 2) return false;
+        }
+        return std::abs(merged[r].normal.dot(qj) + merged[r].d) <= params_.max_plane_distance * sigma(q.z);
+      },
+      [&](std::uint32_t i, std::uint32_t j) { out.labels[j] = out.labels[i]; });
 
   // 5. Final planes from their pixels.
   std::vector<Sums> sums(merged.size());

@@ -1,0 +1,38 @@
+// Pixel-grid helpers shared by the perception stages. Internal to afford_perception_core.
+#pragma once
+
+#include <cstdint>
+#include <cstdlib>
+#include <deque>
+#include <vector>
+
+#include "afford/perception/depth_model.hpp"
+
+namespace afford::perception::detail {
+
+// Theta (whole-body paper eq. 3) from a layer image: both measured, layers at most 2 apart.
+inline bool theta(const std::vector<std::int32_t>& layers, std::uint32_t a, std::uint32_t b) {
+  return layers[a] != kNoLayer && layers[b] != kNoLayer && std::abs(layers[a] - layers[b]) <= 2;
+}
+
+// Breadth-first flood over the 4-neighbours of a w x h row-major pixel grid: for every pixel i
+// taken from `queue` and every neighbour j with accept(i, j), take(i, j) is called and j queued.
+// accept must reject what was taken already.
+template <class Accept, class Take>
+void flood4(std::deque<std::uint32_t>& queue, int w, int h, Accept&& accept, Take&& take) {
+  while (!queue.empty()) {
+    const std::uint32_t i = queue.front();
+    queue.pop_front();
+    const int u = int(i % std::uint32_t(w)), v = int(i / std::uint32_t(w));
+    const std::uint32_t uw = std::uint32_t(w);
+    const bool inside[4] = {u + 1 < w, u > 0, v + 1 < h, v > 0};
+    const std::uint32_t next[4] = {i + 1, i - 1, i + uw, i - uw};
+    for (int k = 0; k < 4; ++k) {
+      if (!inside[k] || !accept(i, next[k])) continue;
+      take(i, next[k]);
+      queue.push_back(next[k]);
+    }
+  }
+}
+
+}  // namespace afford::perception::detail
