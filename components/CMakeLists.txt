@@ -3,4 +3,5 @@
 add_subdirectory(scene_source)
 add_subdirectory(monitor)
 add_subdirectory(perception)
+add_subdirectory(affordance_hierarchy)
 add_subdirectory(eval)

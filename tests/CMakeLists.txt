@@ -54,3 +54,7 @@ afford_add_test(NAME test_perception_node LABEL perception
 add_test(NAME Interop.IdlParsesWithRosidl
          COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/interop/check_rosidl.py" "${PROJECT_SOURCE_DIR}/idl")
 set_tests_properties(Interop.IdlParsesWithRosidl PROPERTIES LABELS interop)
+
+afford_add_test(NAME test_affordance_hierarchy LABEL affordance_hierarchy
+  SOURCES unit/affordance_hierarchy/test_foundations.cpp
+  LIBS afford_affordance_hierarchy_core)

@@ -187,11 +187,6 @@ Primitive describe_curved(const cloud::Cloud& c, const CurvedPrimitive& curved, 
 
 }  // namespace
 
-double up_angle(const Primitive& p) {
-  const double c = p.normal().dot(p.up) / (p.normal().norm() * p.up.norm());
-  return std::acos(std::clamp(c, -1.0, 1.0));
-}
-
 void describe_primitives(const cloud::Cloud& cloud, const PlaneSegmentation& planes,
                          const std::vector<CurvedPrimitive>& curved, const DescriptionParams& params,
                          std::vector<Primitive>& out) {

@@ -26,35 +26,9 @@
 #include "afford/common/point_cloud.hpp"
 #include "afford/perception/curved_primitives.hpp"
 #include "afford/perception/plane_segmentation.hpp"
+#include "afford/perception/primitive.hpp"
 
 namespace afford::perception {
-
-struct Primitive {
-  enum class Type : std::uint8_t { Plane = 0, Cylinder = 1, Sphere = 2 } type = Type::Plane;
-  std::uint32_t id = 0;
-  // Plane: n d (n.p + d = 0); cylinder: point on the axis, axis, radius; sphere: centre, radius.
-  std::vector<double> parameters;
-  // X_FP in the frame F the primitive is expressed in (camera, then world): origin at the
-  // inliers' centroid (cylinder: on the axis, mid-length); plane: z = normal, x = the larger
-  // in-plane principal direction; cylinder: z = axis (pointing up), x towards the camera;
-  // sphere: z = up.
-  geometry::Pose3 pose;
-  Eigen::Vector3d extents = Eigen::Vector3d::Zero();  // along the frame's axes [m]
-  double planar = 0, circular = 0, spherical = 0, cylindrical = 0;
-  // Planes: the outer boundary, counter-clockwise about the normal (frame F). Curved: empty.
-  std::vector<Eigen::Vector3d> boundary;
-  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // the global up-vector u (frame F)
-  double area = 0.0;  // [m^2], from the inlier pixels' footprints (holes excluded)
-  std::uint32_t inlier_count = 0;
-  double fit_residual = 0.0;  // mean distance of the inliers to the model [m]
-  std::vector<std::uint32_t> pixels;  // inlier pixels (row-major), not published
-
-  // The primitive's normal n(p): planes' z axis; curved primitives have none, and use z.
-  Eigen::Vector3d normal() const { return pose.rotation_matrix().col(2); }
-};
-
-// up(p) (eq. 3): the angle between n(p) and u, in [0, pi].
-double up_angle(const Primitive& p);
 
 struct DescriptionParams {
   double sigma_1m = 0.0015;            // depth noise at 1 m [m]

@@ -1,0 +1,8 @@
+# Affordance hierarchy (issue 4), first part: embodiments, decision functions, primitive and pair
+# properties. No PCL: it sees primitives through afford/perception/primitive.hpp only.
+add_library(afford_affordance_hierarchy_core STATIC src/embodiment.cpp src/properties.cpp)
+target_include_directories(afford_affordance_hierarchy_core PUBLIC include
+  "${PROJECT_SOURCE_DIR}/components/perception/include")
+target_link_libraries(afford_affordance_hierarchy_core PUBLIC afford_common)
+target_compile_definitions(afford_affordance_hierarchy_core
+  PRIVATE AFFORD_EMBODIMENT_DIR="${CMAKE_CURRENT_SOURCE_DIR}/embodiments")

@@ -1,0 +1,43 @@
+// Properties of primitives and end-effector poses that the certainty functions read (hierarchy
+// paper II-A, III-B): the distance function d(p, x, v) (eq. 2) and its values d_x, d_y, d_z along
+// an end-effector's axes, and for two end-effector poses their distance, angle and relative
+// orientation (eqs. 13-15).
+//
+// d(p, x, v) = max{lambda : x +- lambda/2 v in p}, the longest line through x along v that stays
+// in p, symmetric about x. Primitives are taken as the solids they bound:
+//   plane:    its boundary polygon, x projected onto the plane; 0 when x lies outside it or v
+//             leaves the plane by more than 10 degrees (a plane is thin: d_z of a hand on a
+//             table is 0);
+//   cylinder: the solid cylinder, the line taken through the point of the axis nearest x (the
+//             centre of the cross-section the hand closes around): across the axis it is the
+//             diameter, along it twice the distance to the nearer end;
+//   sphere:   the ball, through its centre: the diameter for every v.
+// So a hand around a 3 cm handrail sees d = 3 cm across and the rail's length along.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "afford/common/geometry.hpp"
+#include "afford/perception/primitive.hpp"
+
+namespace afford::affordance_hierarchy {
+
+// d(p, x, v) (eq. 2) [m]; x, v in the frame the primitive is expressed in; v need not be unit.
+double extent(const perception::Primitive& p, const Eigen::Vector3d& x, const Eigen::Vector3d& v);
+
+// d_x, d_y, d_z of p at the end-effector pose e (Fig. 6: z into the grasp, y along the longest
+// end-effector extent): d(p, t(e), R(e) 1_axis).
+struct EndEffectorExtents {
+  double dx = 0, dy = 0, dz = 0;
+};
+EndEffectorExtents extents_at(const perception::Primitive& p, const geometry::Pose3& e);
+
+// d(e1, e2) = |t(e1) - t(e2)| (eq. 13).
+double pair_distance(const geometry::Pose3& e1, const geometry::Pose3& e2);
+// alpha(e1, e2) = arccos(R(e1) 1_x . R(e2) 1_x) (eq. 14), in [0, pi].
+double pair_angle(const geometry::Pose3& e1, const geometry::Pose3& e2);
+// up(e1, e2) = arccos((t(e1) - t(e2)) . u / |t(e1) - t(e2)|) (eq. 15), in [0, pi]; pi/2 when the
+// poses coincide (no direction to speak of).
+double pair_up(const geometry::Pose3& e1, const geometry::Pose3& e2, const Eigen::Vector3d& up);
+
+}  // namespace afford::affordance_hierarchy
