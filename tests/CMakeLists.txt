@@ -56,5 +56,5 @@ add_test(NAME Interop.IdlParsesWithRosidl
 set_tests_properties(Interop.IdlParsesWithRosidl PROPERTIES LABELS interop)
 
 afford_add_test(NAME test_affordance_hierarchy LABEL affordance_hierarchy
-  SOURCES unit/affordance_hierarchy/test_foundations.cpp
+  SOURCES unit/affordance_hierarchy/test_foundations.cpp unit/affordance_hierarchy/test_hierarchy.cpp
   LIBS afford_affordance_hierarchy_core)
