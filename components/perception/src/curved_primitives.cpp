@@ -327,23 +327,42 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
     CurvedPrimitive primitive;
     const Sample sample = surface != nullptr ? make_sample(*surface, segment_samples[index], params_)
                                              : make_sample(cloud, model_, pixels, params_);
-    Fit fit = ransac(cloud, sample, pixels, pcl::SACMODEL_CYLINDER, params_);
-    if (fit.ok && fit.coefficients.size() == 7 &&
-        fit.inliers.size() >= params_.min_inlier_fraction * double(pixels.size())) {
+    // Which model first: with surface samples, a segment whose principal curvatures agree
+    // (median kappa_max / kappa_min above 1/2: a ball gives 1, a cylinder 0) is tried as a
+    // sphere first — a cylinder fitted to a ball's cap explains most of it too.
+    bool sphere_first = false;
+    if (surface != nullptr) {
+      std::vector<float> ratio;
+      for (auto k : segment_samples[index]) {
+        const SurfacePoint& q = surface->points[k];
+        if (q.kappa_min < -1.0f) ratio.push_back(q.kappa_max / q.kappa_min);
+      }
+      if (ratio.size() >= 10) {
+        std::nth_element(ratio.begin(), ratio.begin() + ratio.size() / 2, ratio.end());
+        sphere_first = ratio[ratio.size() / 2] > 0.5f;
+      }
+    }
+    const std::size_t needed = std::size_t(std::ceil(params_.min_inlier_fraction * double(pixels.size())));
+    auto try_cylinder = [&]() {
+      const Fit fit = ransac(cloud, sample, pixels, pcl::SACMODEL_CYLINDER, params_);
+      if (!fit.ok || fit.coefficients.size() != 7 || fit.inliers.size() < needed) return Fit{};
       primitive.type = CurvedPrimitive::Type::Cylinder;
       primitive.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
       primitive.axis = Eigen::Vector3d(fit.coefficients[3], fit.coefficients[4], fit.coefficients[5]).normalized();
       primitive.radius = fit.coefficients[6];
-    } else {
-      fit = ransac(cloud, sample, pixels, pcl::SACMODEL_NORMAL_SPHERE, params_);
-      if (!fit.ok || fit.coefficients.size() != 4 ||
-          fit.inliers.size() < params_.min_inlier_fraction * double(pixels.size())) {
-        continue;
-      }
+      return fit;
+    };
+    auto try_sphere = [&]() {
+      const Fit fit = ransac(cloud, sample, pixels, pcl::SACMODEL_NORMAL_SPHERE, params_);
+      if (!fit.ok || fit.coefficients.size() != 4 || fit.inliers.size() < needed) return Fit{};
       primitive.type = CurvedPrimitive::Type::Sphere;
       primitive.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
       primitive.radius = fit.coefficients[3];
-    }
+      return fit;
+    };
+    Fit fit = sphere_first ? try_sphere() : try_cylinder();
+    if (!fit.ok) fit = sphere_first ? try_cylinder() : try_sphere();
+    if (!fit.ok) continue;
     primitive.pixels = std::move(fit.inliers);
     for (auto i : primitive.pixels) claimed[i] = true;
     // Growth over unclaimed candidates within the model's band, depth-continuous (Theta).

@@ -463,3 +463,24 @@ TEST(Pipeline, RejectsMalformedParameters) {
   pose.camera_pose = {1, 2, 3, 0, 0, 0, 1};
   EXPECT_TRUE(PerceptionPipeline(pose).configured_camera_pose().translation().isApprox(Vector3d(1, 2, 3)));
 }
+
+// A ball on a table is a sphere of its radius, not a short cylinder over its cap: the segment's
+// principal curvatures agree, so the sphere is tried first.
+TEST(Primitives, BallIsASphere) {
+  Scene scene;
+  scene.shapes.push_back(shape(Shape::Kind::Box, at({0, 0, -0.05}), {0.5, 0.5, 0.05}, 1));
+  scene.shapes.push_back(shape(Shape::Kind::Sphere, at({0, 0, 0.07}), {0.07, 0, 0}, 2));
+  const auto r = render(scene, {-0.8, 0, 0.5}, {0, 0, 0.05}, true);
+  PerceptionParams params;
+  params.up = {0, 0, 1};
+  PerceptionPipeline pipeline(params);
+  PerceptionFrame frame;
+  pipeline.process(r.cloud, std::nullopt, r.X_WC, frame);
+  const auto* ball = majority_primitive(frame.primitives, r, 2);
+  ASSERT_NE(ball, nullptr);
+  ASSERT_EQ(ball->type, Primitive::Type::Sphere);
+  EXPECT_NEAR(ball->parameters[3], 0.07, 0.007);  // 10 %: RANSAC band 8 mm over a cap
+  EXPECT_TRUE(Vector3d(ball->parameters[0], ball->parameters[1], ball->parameters[2]).isApprox(Vector3d(0, 0, 0.07), 0.1));
+  EXPECT_GT(ball->spherical, 0.8);
+  EXPECT_EQ(ball->cylindrical, 0.0);
+}
