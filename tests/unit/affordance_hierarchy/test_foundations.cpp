@@ -11,6 +11,7 @@
 #include "afford/affordance_hierarchy/embodiment.hpp"
 #include "afford/affordance_hierarchy/properties.hpp"
 #include "afford/common/error.hpp"
+#include "shapes.hpp"
 
 using namespace afford::affordance_hierarchy;
 using afford::geometry::Pose3;
@@ -19,35 +20,15 @@ using Eigen::Vector3d;
 
 namespace {
 
-// A rectangle of a x b in the world plane z = h, normal up, centred at the origin.
-Primitive rectangle(double a, double b, double h = 0.0) {
-  Primitive p;
-  p.type = Primitive::Type::Plane;
-  p.pose = Pose3(Eigen::Quaterniond::Identity(), Vector3d(0, 0, h));
-  p.parameters = {0, 0, 1, -h};
-  p.boundary = {{-a / 2, -b / 2, h}, {a / 2, -b / 2, h}, {a / 2, b / 2, h}, {-a / 2, b / 2, h}};
-  return p;
-}
+using afford::test::cylinder;
+using afford::test::hand;
 
-// A cylinder of radius r and length l along world z, centred at c.
-Primitive cylinder(double r, double l, const Vector3d& c = Vector3d::Zero()) {
-  Primitive p;
-  p.type = Primitive::Type::Cylinder;
-  p.pose = Pose3(Eigen::Quaterniond::Identity(), c);
-  p.parameters = {c.x(), c.y(), c.z(), 0, 0, 1, r};
-  p.extents = {2 * r, 2 * r, l};
-  return p;
-}
+// A rectangle a x b in the world plane z = 0, normal up, centred at the origin.
+Primitive rectangle(double a, double b) { return afford::test::rectangle(a, b); }
 
 // A prismatic grasp pose on a vertical cylinder's surface: z into the grasp (towards the axis),
 // x along the axis (the hand's breadth), y across (the span the fingers close over).
-Pose3 grasp_on_vertical_cylinder(double r) {
-  Eigen::Matrix3d R;
-  R.col(0) = Vector3d::UnitZ();   // x: along the axis
-  R.col(2) = Vector3d::UnitX();   // z: into the grasp
-  R.col(1) = R.col(2).cross(R.col(0));
-  return Pose3(R, Vector3d(-r, 0, 0));
-}
+Pose3 grasp_on_vertical_cylinder(double r) { return hand(Vector3d(-r, 0, 0), Vector3d::UnitX(), Vector3d::UnitZ()); }
 
 double g_pr(const Embodiment& e, const Primitive& p, const Pose3& pose) {
   const auto d = extents_at(p, pose);

@@ -7,6 +7,7 @@
 
 #include "afford/affordance_hierarchy/hierarchy.hpp"
 #include "afford/common/error.hpp"
+#include "shapes.hpp"
 
 using namespace afford::affordance_hierarchy;
 using afford::geometry::Pose3;
@@ -15,51 +16,9 @@ using Eigen::Vector3d;
 
 namespace {
 
-// A disc of radius r in the world plane y = y0 (normal -y, towards a robot at y < 0), centred at
-// height h, as perception describes a valve wheel: a plane with a circular boundary.
-Primitive disc(double r, double h, double circular = 1.0) {
-  Primitive p;
-  p.type = Primitive::Type::Plane;
-  // Plane frame: z = -y (normal), x = world x.
-  Eigen::Matrix3d R;
-  R.col(0) = Vector3d::UnitX();
-  R.col(2) = -Vector3d::UnitY();
-  R.col(1) = R.col(2).cross(R.col(0));
-  p.pose = Pose3(R, Vector3d(0, 0, h));
-  p.parameters = {0, -1, 0, 0};
-  for (int k = 0; k < 64; ++k) {
-    const double a = 2 * M_PI * k / 64;
-    p.boundary.push_back(Vector3d(r * std::cos(a), 0, h + r * std::sin(a)));
-  }
-  p.circular = circular;
-  return p;
-}
-
-// A rectangle a x b (along its frame's x, y) with normal n through c.
-Primitive rectangle(double a, double b, const Vector3d& n, const Vector3d& x_axis, const Vector3d& c) {
-  Primitive p;
-  p.type = Primitive::Type::Plane;
-  Eigen::Matrix3d R;
-  R.col(2) = n.normalized();
-  R.col(0) = x_axis.normalized();
-  R.col(1) = R.col(2).cross(R.col(0));
-  p.pose = Pose3(R, c);
-  p.parameters = {n.x(), n.y(), n.z(), -n.normalized().dot(c)};
-  for (const auto& q : {Vector3d(-a / 2, -b / 2, 0), Vector3d(a / 2, -b / 2, 0), Vector3d(a / 2, b / 2, 0),
-                        Vector3d(-a / 2, b / 2, 0)}) {
-    p.boundary.push_back(p.pose * q);
-  }
-  return p;
-}
-
-// An end-effector pose at t with grasp direction z and x axis x (y = z cross x).
-Pose3 hand(const Vector3d& t, const Vector3d& z, const Vector3d& x) {
-  Eigen::Matrix3d R;
-  R.col(2) = z.normalized();
-  R.col(0) = x.normalized();
-  R.col(1) = R.col(2).cross(R.col(0));
-  return Pose3(R, t);
-}
+using afford::test::disc;
+using afford::test::hand;
+using afford::test::rectangle;
 
 const Hierarchy& paper() {
   static const Hierarchy h = Hierarchy::paper();
