@@ -9,3 +9,9 @@ target_link_libraries(bench_perception PRIVATE afford_perception_core afford_sce
   ${PCL_FEATURES_LIBRARIES} ${PCL_SEGMENTATION_LIBRARIES} ${PCL_SEARCH_LIBRARIES} ${PCL_KDTREE_LIBRARIES})
 target_compile_definitions(bench_perception PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
 target_include_directories(bench_perception PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
+
+add_executable(bench_affordances bench_affordances.cpp)
+target_link_libraries(bench_affordances PRIVATE afford_affordance_hierarchy_core afford_perception_core
+  afford_scene_source_core benchmark::benchmark)
+target_compile_definitions(bench_affordances PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
+target_include_directories(bench_affordances PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")

@@ -1,0 +1,61 @@
+// The whole affordance hierarchy (Table II, bimanual pairs included) on the primitives perception
+// finds in real 640x480 frames (mOSD learn, ../shared/data or $AFFORD_DATA_DIR), ARMAR-III, one
+// thread. Run: build/bin/bench_affordances
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <map>
+
+#include "afford/affordance_hierarchy/extraction.hpp"
+#include "afford/perception/pipeline.hpp"
+#include "afford/scene_source/readers.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+namespace ah = afford::affordance_hierarchy;
+
+const std::vector<afford::perception::Primitive>* mosd_primitives(benchmark::State& state) {
+  static std::map<std::string, std::vector<afford::perception::Primitive>> cache;
+  const char* frames[] = {"learn0.pcd", "learn20.pcd", "learn40.pcd"};
+  const std::string name = frames[state.range(0)];
+  if (!cache.count(name)) {
+    const auto file = afford::test::data_dir() / "mosd" / "learn" / name;
+    if (!std::filesystem::exists(file)) {
+      state.SkipWithError(("no real data at " + file.string()).c_str());
+      return nullptr;
+    }
+    const auto cloud = afford::cloud::decode(afford::scene_source::read_cloud_file(file.string()));
+    afford::perception::PerceptionPipeline pipeline;
+    afford::perception::PerceptionFrame frame;
+    pipeline.process(cloud, std::nullopt, afford::geometry::Pose3(), frame);
+    cache[name] = frame.primitives;
+  }
+  state.SetLabel(name);
+  return &cache[name];
+}
+
+void BM_WholeHierarchy(benchmark::State& state) {
+  const auto* primitives = mosd_primitives(state);
+  if (primitives == nullptr) return;
+  static const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
+  const ah::Extractor extractor(hierarchy, ah::load_embodiment("armar3"));
+  std::vector<ah::Extracted> out;
+  ah::ExtractionStats stats;
+  for (auto _ : state) {
+    extractor.extract(*primitives, out, &stats);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["primitives"] = double(primitives->size());
+  state.counters["samples"] = double(stats.samples);
+  state.counters["pairs_evaluated"] = double(stats.pairs_evaluated);
+  state.counters["pairs_skipped_by_cap"] = double(stats.pairs_skipped_by_cap);
+  state.counters["affordances"] = double(out.size());
+  state.counters["samples_per_s"] = benchmark::Counter(double(stats.samples), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["pairs_per_s"] = benchmark::Counter(double(stats.pairs_evaluated), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_WholeHierarchy)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,80 @@
+// Sampling S_red (hierarchy paper eq. 19) and evaluating the hierarchy on the samples.
+//
+// S_red holds the end-effector poses in contact with a primitive, e in dp. We sample dp with
+// the spatial step dx and the orientation step dphi (paper: 3 cm and pi/2):
+//   plane:    a dx grid over the boundary polygon, and points every dx along the polygon 1 cm
+//             inside it (where prismatic grasps close over an edge); z into the plane (-n), x the
+//             plane's x axis (interior) or the edge's tangent (boundary), turned by k dphi about z;
+//   cylinder: rings every dx along the axis, every dx around; z towards the axis, x along the
+//             axis turned by k dphi;
+//   sphere:   rings every dx from pole to pole; z towards the centre.
+// Bimanual affordances are evaluated on pairs of samples on the same primitive, pruned before
+// evaluation by two bounds that hold for every bimanual affordance of Table II (all are products
+// of Bi-G-Pl or Bi-G-Pr): the hands' distance lies in [beta_L, beta_Sh] (+- 1 cm, where the
+// sigmoids at 1/mm are below 5e-5), and G(e1) G(e2) reaches the threshold (a product never
+// exceeds its inputs). User bimanual affordances not built on those are evaluated unpruned.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "afford/affordance_hierarchy/hierarchy.hpp"
+
+namespace afford::affordance_hierarchy {
+
+struct ExtractionParams {
+  double step = 0.03;                // Delta x [m]
+  double angle_step = M_PI / 2.0;    // Delta phi [rad]
+  double edge_inset = 0.01;          // boundary samples this far inside the polygon [m]
+  double threshold = 0.5;            // certainties below are not reported
+  std::size_t max_pairs = 200000;    // evaluated pairs per primitive at most (evenly strided)
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("step", step, "spatial sampling step Delta x [m] (paper: 0.03)");
+    v("angle_step", angle_step, "orientation step Delta phi [rad] (paper: pi/2)");
+    v("edge_inset", edge_inset, "boundary samples lie this far inside the polygon [m]");
+    v("threshold", threshold, "report certainties at or above this");
+    v("max_pairs", max_pairs, "bimanual pairs evaluated per primitive at most");
+  }
+};
+
+struct PoseSample {
+  std::uint32_t primitive = 0;  // index into the primitives
+  geometry::Pose3 pose;
+};
+
+// S_red of one primitive (appends to `out`).
+void sample_poses(const perception::Primitive& p, std::uint32_t index, const ExtractionParams& params,
+                  std::vector<PoseSample>& out);
+
+struct Extracted {
+  std::string label;
+  std::uint32_t primitive = 0;  // index into the primitives
+  geometry::Pose3 e1;
+  std::optional<geometry::Pose3> e2;
+  double certainty = 0.0;
+};
+
+struct ExtractionStats {
+  std::size_t samples = 0, pairs_in_window = 0, pairs_evaluated = 0, pairs_skipped_by_cap = 0;
+};
+
+class Extractor {
+ public:
+  Extractor(const Hierarchy& hierarchy, const Embodiment& embodiment, const ExtractionParams& params = {});
+  // Every certainty >= threshold of the given labels (empty: all) on every primitive.
+  void extract(const std::vector<perception::Primitive>& primitives, std::vector<Extracted>& out,
+               ExtractionStats* stats = nullptr, const std::vector<std::string>& labels = {}) const;
+
+ private:
+  // Whether a bimanual label is bounded by Bi-G-Pl or Bi-G-Pr (so the pair bounds apply).
+  bool bounded_by_bimanual_grasp(const std::string& label) const;
+  const Hierarchy& hierarchy_;
+  Embodiment embodiment_;
+  ExtractionParams params_;
+};
+
+}  // namespace afford::affordance_hierarchy
