@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 
 #include "afford/affordance_hierarchy/properties.hpp"
 #include "afford/common/error.hpp"
@@ -148,6 +149,14 @@ void Extractor::extract(const std::vector<Primitive>& primitives, std::vector<Ex
       (bounded_by_bimanual_grasp(label) ? bounded : unbounded).push_back(label);
     }
   }
+  auto indices = [&](const std::vector<std::string>& names) {
+    std::vector<std::size_t> out_indices;
+    for (const auto& name : names) out_indices.push_back(hierarchy_.index_of(name));
+    return out_indices;
+  };
+  const auto unimanual_index = indices(unimanual), bounded_index = indices(bounded), unbounded_index = indices(unbounded);
+  Hierarchy::Memo memo;
+  std::vector<double> per_sample;
   const double low = embodiment_.hand_length - 0.01, high = embodiment_.shoulder() + 0.01;
   std::vector<PoseSample> samples;
   std::vector<double> grasp;  // G(e) = max(G-Pl, G-Pr) per sample, for the pair bound
@@ -157,13 +166,20 @@ void Extractor::extract(const std::vector<Primitive>& primitives, std::vector<Ex
     sample_poses(p, index, params_, samples);
     local.samples += samples.size();
     grasp.assign(samples.size(), 1.0);
+    // Every unimanual certainty of every sample once (the memo of the sample), reused by the pairs.
+    const std::size_t n_defs = hierarchy_.size();
+    const double unknown = std::numeric_limits<double>::quiet_NaN();
+    per_sample.assign(samples.size() * n_defs, unknown);
     const bool need_grasp = !bounded.empty() && hierarchy_.contains("G");
+    const std::size_t g_index = need_grasp ? hierarchy_.index_of("G") : 0;
     for (std::size_t k = 0; k < samples.size(); ++k) {
-      for (const auto& label : unimanual) {
-        const double c = hierarchy_.certainty(label, p, samples[k].pose, embodiment_);
-        if (c >= params_.threshold) out.push_back({label, index, samples[k].pose, std::nullopt, c});
+      memo.reset(n_defs);
+      for (std::size_t u = 0; u < unimanual_index.size(); ++u) {
+        const double c = hierarchy_.certainty(unimanual_index[u], p, samples[k].pose, nullptr, embodiment_, memo);
+        if (c >= params_.threshold) out.push_back({unimanual[u], index, samples[k].pose, std::nullopt, c});
       }
-      if (need_grasp) grasp[k] = hierarchy_.certainty("G", p, samples[k].pose, embodiment_);
+      if (need_grasp) grasp[k] = hierarchy_.certainty(g_index, p, samples[k].pose, nullptr, embodiment_, memo);
+      std::copy(memo.first.begin(), memo.first.end(), per_sample.begin() + std::ptrdiff_t(k * n_defs));
     }
     if (bounded.empty() && unbounded.empty()) continue;
     // Candidate pairs: within the distance window (for bounded labels), i < j.
@@ -183,15 +199,17 @@ void Extractor::extract(const std::vector<Primitive>& primitives, std::vector<Ex
       ++local.pairs_evaluated;
       const double d = pair_distance(samples[i].pose, samples[j].pose);
       const bool in_bounds = d >= low && d <= high && grasp[i] * grasp[j] >= params_.threshold;
-      for (const auto& label : bounded) {
-        if (!in_bounds) continue;
-        const double c = hierarchy_.certainty(label, p, samples[i].pose, samples[j].pose, embodiment_);
-        if (c >= params_.threshold) out.push_back({label, index, samples[i].pose, samples[j].pose, c});
-      }
-      for (const auto& label : unbounded) {
-        const double c = hierarchy_.certainty(label, p, samples[i].pose, samples[j].pose, embodiment_);
-        if (c >= params_.threshold) out.push_back({label, index, samples[i].pose, samples[j].pose, c});
-      }
+      memo.first.assign(per_sample.begin() + std::ptrdiff_t(i * n_defs), per_sample.begin() + std::ptrdiff_t((i + 1) * n_defs));
+      memo.second.assign(per_sample.begin() + std::ptrdiff_t(j * n_defs), per_sample.begin() + std::ptrdiff_t((j + 1) * n_defs));
+      memo.pair.assign(n_defs, unknown);
+      auto evaluate = [&](const std::vector<std::string>& names, const std::vector<std::size_t>& indices) {
+        for (std::size_t b = 0; b < names.size(); ++b) {
+          const double c = hierarchy_.certainty(indices[b], p, samples[i].pose, &samples[j].pose, embodiment_, memo);
+          if (c >= params_.threshold) out.push_back({names[b], index, samples[i].pose, samples[j].pose, c});
+        }
+      };
+      if (in_bounds) evaluate(bounded, bounded_index);
+      evaluate(unbounded, unbounded_index);
     }
     local.pairs_skipped_by_cap += pairs.size() - (pairs.size() + stride - 1) / stride;
   }

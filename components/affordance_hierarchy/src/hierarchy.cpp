@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -217,22 +218,49 @@ double Hierarchy::certainty(const std::string& label, const perception::Primitiv
                             const Embodiment& embodiment) const {
   const Definition& d = definition(label);
   if (d.hands != 1) throw InvalidInput("affordance '" + label + "' is bimanual: give two poses");
-  return evaluate(d, p, &e, nullptr, embodiment);
+  return evaluate(index_.at(label), p, &e, nullptr, embodiment, nullptr, nullptr);
 }
 
 double Hierarchy::certainty(const std::string& label, const perception::Primitive& p, const geometry::Pose3& e1,
                             const geometry::Pose3& e2, const Embodiment& embodiment) const {
   const Definition& d = definition(label);
   if (d.hands != 2) throw InvalidInput("affordance '" + label + "' is unimanual: give one pose");
-  return evaluate(d, p, &e1, &e2, embodiment);
+  return evaluate(index_.at(label), p, &e1, &e2, embodiment, nullptr, nullptr);
 }
 
-double Hierarchy::evaluate(const Definition& d, const perception::Primitive& p, const geometry::Pose3* e1,
-                           const geometry::Pose3* e2, const Embodiment& emb) const {
+void Hierarchy::Memo::reset(std::size_t size) {
+  const double unknown = std::numeric_limits<double>::quiet_NaN();
+  first.assign(size, unknown);
+  second.assign(size, unknown);
+  pair.assign(size, unknown);
+}
+
+std::size_t Hierarchy::index_of(const std::string& label) const {
+  auto it = index_.find(label);
+  if (it == index_.end()) throw InvalidInput("unknown affordance '" + label + "'");
+  return it->second;
+}
+
+double Hierarchy::certainty(std::size_t index, const perception::Primitive& p, const geometry::Pose3& e1,
+                            const geometry::Pose3* e2, const Embodiment& embodiment, Memo& memo) const {
+  AFFORD_DEMAND(index < definitions_.size() && (definitions_[index].hands == 2) == (e2 != nullptr));
+  if (memo.first.size() != definitions_.size()) memo.reset(definitions_.size());
+  return evaluate(index, p, &e1, e2, embodiment, &memo, e2 == nullptr ? &memo.first : &memo.pair);
+}
+
+double Hierarchy::evaluate(std::size_t index, const perception::Primitive& p, const geometry::Pose3* e1,
+                           const geometry::Pose3* e2, const Embodiment& emb, Memo* memo,
+                           std::vector<double>* own) const {
+  if (own != nullptr && !std::isnan((*own)[index])) return (*own)[index];
+  const Definition& d = definitions_[index];
+  auto remember = [&](double value) {
+    if (own != nullptr) (*own)[index] = value;
+    return value;
+  };
   if (d.is_max) {
     double best = 0.0;
-    for (const auto& m : d.max_of) best = std::max(best, evaluate(definitions_[index_.at(m)], p, e1, e2, emb));
-    return best;
+    for (const auto& m : d.max_of) best = std::max(best, evaluate(index_.at(m), p, e1, e2, emb, memo, own));
+    return remember(best);
   }
   double value = 1.0;
   EndEffectorExtents extents;
@@ -241,12 +269,12 @@ double Hierarchy::evaluate(const Definition& d, const perception::Primitive& p, 
     double factor = 1.0;
     switch (t.kind) {
       case Term::Kind::Affordance:
-        factor = evaluate(definitions_[index_.at(t.name)], p, e1, e2, emb);
+        factor = evaluate(index_.at(t.name), p, e1, e2, emb, memo, own);
         break;
       case Term::Kind::Each: {
-        const Definition& u = definitions_[index_.at(t.name)];
-        factor = evaluate(u, p, e1, nullptr, emb);
-        if (factor > 0.0) factor *= evaluate(u, p, e2, nullptr, emb);
+        const std::size_t u = index_.at(t.name);
+        factor = evaluate(u, p, e1, nullptr, emb, memo, memo != nullptr ? &memo->first : nullptr);
+        if (factor > 0.0) factor *= evaluate(u, p, e2, nullptr, emb, memo, memo != nullptr ? &memo->second : nullptr);
         break;
       }
       case Term::Kind::Score:
@@ -282,7 +310,7 @@ double Hierarchy::evaluate(const Definition& d, const perception::Primitive& p, 
     value *= factor;
     if (value == 0.0) break;
   }
-  return value;
+  return remember(value);
 }
 
 std::string Hierarchy::print() const {

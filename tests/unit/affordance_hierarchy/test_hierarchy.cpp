@@ -169,3 +169,27 @@ TEST(Hierarchy, BadDefinitionsNameFileLineAndProblem) {
   EXPECT_FALSE(h.contains("Ok"));
   EXPECT_THROW(h.certainty("Bi-Tn", Primitive{}, Pose3(), load_embodiment("armar3")), afford::InvalidInput);
 }
+
+// Shared lower certainties (the Memo) change nothing: every label, memoized per pose and pair,
+// equals its direct evaluation.
+TEST(Hierarchy, MemoizedEvaluationEqualsDirectEvaluation) {
+  const auto armar3 = load_embodiment("armar3");
+  const Primitive valve = disc(0.2, 1.0);
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  Hierarchy::Memo memo;
+  for (int trial = 0; trial < 50; ++trial) {
+    const Pose3 e1 = hand(Vector3d(u(rng), 0, 1.0 + u(rng)), Vector3d(0, 1, 0), Vector3d(u(rng), 0, u(rng)));
+    const Pose3 e2 = hand(Vector3d(u(rng), 0, 1.0 + u(rng)), Vector3d(0, 1, 0), Vector3d(u(rng), 0, u(rng)));
+    memo.reset(paper().size());
+    for (const auto& label : paper().labels()) {
+      const std::size_t index = paper().index_of(label);
+      if (paper().definition(label).hands == 1) {
+        EXPECT_DOUBLE_EQ(paper().certainty(index, valve, e1, nullptr, armar3, memo), paper().certainty(label, valve, e1, armar3));
+      } else {
+        EXPECT_DOUBLE_EQ(paper().certainty(index, valve, e1, &e2, armar3, memo),
+                         paper().certainty(label, valve, e1, e2, armar3));
+      }
+    }
+  }
+}

@@ -74,9 +74,24 @@ class Hierarchy {
   // The graph by layer, each affordance with its expression (Fig. 9 / Table II as text).
   std::string print() const;
 
+  // Evaluating many affordances at one pose or pair shares their lower certainties: a Memo holds
+  // what is known, per definition index (NaN: not yet) — unimanual ones at e1 (`first`) and at
+  // e2 (`second`), bimanual ones for the pair. reset() before each new pose or pair; `first` and
+  // `second` may be filled from an earlier evaluation at the same pose.
+  struct Memo {
+    std::vector<double> first, second, pair;
+    void reset(std::size_t size);
+  };
+  std::size_t size() const { return definitions_.size(); }
+  std::size_t index_of(const std::string& label) const;
+  // e2 == nullptr: the unimanual affordance `index` at e1.
+  double certainty(std::size_t index, const perception::Primitive& p, const geometry::Pose3& e1,
+                   const geometry::Pose3* e2, const Embodiment& embodiment, Memo& memo) const;
+
  private:
-  double evaluate(const Definition& d, const perception::Primitive& p, const geometry::Pose3* e1,
-                  const geometry::Pose3* e2, const Embodiment& embodiment) const;
+  double evaluate(std::size_t index, const perception::Primitive& p, const geometry::Pose3* e1,
+                  const geometry::Pose3* e2, const Embodiment& embodiment, Memo* memo,
+                  std::vector<double>* own) const;
   void check(const Definition& d) const;
   std::vector<Definition> definitions_;
   std::map<std::string, std::size_t> index_;
