@@ -7,6 +7,7 @@
 
 #include "afford/affordance_hierarchy/properties.hpp"
 #include "afford/common/error.hpp"
+#include "polygon.hpp"
 
 namespace afford::affordance_hierarchy {
 namespace {
@@ -31,18 +32,6 @@ void add_turns(std::uint32_t index, const Vector3d& t, const Vector3d& z, const 
   }
 }
 
-bool inside(const std::vector<Vector2d>& polygon, const Vector2d& q) {
-  bool in = false;
-  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
-    const Vector2d& a = polygon[i];
-    const Vector2d& b = polygon[j];
-    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) {
-      in = !in;
-    }
-  }
-  return in;
-}
-
 Vector3d any_perpendicular(const Vector3d& z) {
   const Vector3d a = std::abs(z.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
   return z.cross(a).normalized();
@@ -55,20 +44,15 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
   require_input(dx > 0.0 && params.angle_step > 0.0, "affordance sampling: step and angle_step must be > 0");
   if (p.type == Primitive::Type::Plane) {
     if (p.boundary.size() < 3) return;
-    const geometry::Pose3 X_PF = p.pose.inverse();
     const Eigen::Matrix3d R = p.pose.rotation_matrix();
     const Vector3d n = R.col(2);
-    std::vector<Vector2d> polygon;
+    const std::vector<Vector2d> polygon = detail::plane_polygon(p);
     Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
-    for (const auto& b : p.boundary) {
-      polygon.push_back((X_PF * b).head<2>());
-      lo = lo.cwiseMin(polygon.back());
-      hi = hi.cwiseMax(polygon.back());
-    }
+    for (const auto& q : polygon) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
     // The interior grid, offset by half a step so a square's samples sit symmetrically.
     for (double y = lo.y() + dx / 2; y < hi.y(); y += dx) {
       for (double x = lo.x() + dx / 2; x < hi.x(); x += dx) {
-        if (!inside(polygon, {x, y})) continue;
+        if (!detail::inside(polygon, {x, y})) continue;
         add_turns(index, p.pose * Vector3d(x, y, 0), -n, R.col(0), params.angle_step, out);
       }
     }
@@ -81,7 +65,7 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
       const Vector2d tangent = (b - a) / length, left(-tangent.y(), tangent.x());
       for (double s = dx / 2; s < length; s += dx) {
         const Vector2d q = a + s * tangent + params.edge_inset * left;
-        if (!inside(polygon, q)) continue;
+        if (!detail::inside(polygon, q)) continue;
         add_turns(index, p.pose * Vector3d(q.x(), q.y(), 0), -n, R * Vector3d(tangent.x(), tangent.y(), 0),
                   params.angle_step, out);
       }

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "polygon.hpp"
+
 namespace afford::affordance_hierarchy {
 namespace {
 
@@ -14,19 +16,6 @@ using perception::Primitive;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 double cross(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
-
-// Even-odd rule.
-bool inside(const std::vector<Vector2d>& polygon, const Vector2d& q) {
-  bool in = false;
-  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
-    const Vector2d& a = polygon[i];
-    const Vector2d& b = polygon[j];
-    if ((a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x()) {
-      in = !in;
-    }
-  }
-  return in;
-}
 
 // Distance from q along unit direction v to the nearest polygon edge.
 double exit_distance(const std::vector<Vector2d>& polygon, const Vector2d& q, const Vector2d& v) {
@@ -52,11 +41,9 @@ double plane_extent(const Primitive& p, const Vector3d& x, const Vector3d& v) {
   // A line leaving the plane leaves p at once; 10 degrees of tilt are allowed for the noise of
   // normals and sampled orientations.
   if (dir.norm() < std::cos(10.0 * M_PI / 180.0) * v_P.norm()) return 0.0;
-  std::vector<Vector2d> polygon;
-  polygon.reserve(p.boundary.size());
-  for (const auto& b : p.boundary) polygon.push_back((X_PF * b).head<2>());
+  const std::vector<Vector2d> polygon = detail::plane_polygon(p);
   const Vector2d q = x_P.head<2>();
-  if (!inside(polygon, q)) return 0.0;
+  if (!detail::inside(polygon, q)) return 0.0;
   const Vector2d u = dir.normalized();
   const double half = std::min(exit_distance(polygon, q, u), exit_distance(polygon, q, -u));
   return std::isfinite(half) ? 2.0 * half : 0.0;
