@@ -4,7 +4,9 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <unordered_map>
 
+#include "afford/affordance_hierarchy/decision.hpp"
 #include "afford/affordance_hierarchy/properties.hpp"
 #include "afford/common/error.hpp"
 #include "polygon.hpp"
@@ -56,19 +58,23 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
         add_turns(index, p.pose * Vector3d(x, y, 0), -n, R.col(0), params.angle_step, out);
       }
     }
-    // Along the boundary, inset towards the inside of each edge (polygons are counter-clockwise
+    // Along the boundary every dx of arc length (over the whole boundary, so edges shorter than
+    // dx are not skipped), inset towards the inside of the edge (polygons are counter-clockwise
     // about n, so the inside is to the left of each edge).
+    double next = dx / 2;  // arc length of the next sample
+    double walked = 0.0;   // arc length at the start of the current edge
     for (std::size_t i = 0; i < polygon.size(); ++i) {
       const Vector2d a = polygon[i], b = polygon[(i + 1) % polygon.size()];
       const double length = (b - a).norm();
       if (length < 1e-9) continue;
       const Vector2d tangent = (b - a) / length, left(-tangent.y(), tangent.x());
-      for (double s = dx / 2; s < length; s += dx) {
-        const Vector2d q = a + s * tangent + params.edge_inset * left;
+      for (; next < walked + length; next += dx) {
+        const Vector2d q = a + (next - walked) * tangent + params.edge_inset * left;
         if (!detail::inside(polygon, q)) continue;
         add_turns(index, p.pose * Vector3d(q.x(), q.y(), 0), -n, R * Vector3d(tangent.x(), tangent.y(), 0),
                   params.angle_step, out);
       }
+      walked += length;
     }
   } else if (p.type == Primitive::Type::Cylinder && p.parameters.size() == 7) {
     const Vector3d c(p.parameters[0], p.parameters[1], p.parameters[2]);
@@ -103,13 +109,24 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
 }
 
 Extractor::Extractor(const Hierarchy& hierarchy, const Embodiment& embodiment, const ExtractionParams& params)
-    : hierarchy_(hierarchy), embodiment_(embodiment), params_(params) {
-  validate(embodiment_);
-  require_input(params_.step > 0.0, "affordance extraction: step must be > 0");
+    : hierarchy_(hierarchy), embodiment_(embodiment), params_(params), compiled_(hierarchy, embodiment) {
+  require_input(params_.step > 0.0 && params_.pair_step > 0.0, "affordance extraction: step and pair_step must be > 0");
 }
 
 bool Extractor::bounded_by_bimanual_grasp(const std::string& label) const {
-  if (label == "Bi-G-Pl" || label == "Bi-G-Pr") return true;
+  if (label == "Bi-G-Pl" || label == "Bi-G-Pr") {
+    // Only in Table II's form: each G-Pl (G-Pr) and the window [hand_length, shoulder].
+    const Definition& d = hierarchy_.definition(label);
+    auto has = [&](Term::Kind kind, const std::string& name, Term::Function f, const std::string& beta) {
+      return std::any_of(d.product.begin(), d.product.end(), [&](const Term& t) {
+        return t.kind == kind && t.name == name && (kind != Term::Kind::Decision || (t.function == f && t.beta == beta));
+      });
+    };
+    const std::string grasp = label == "Bi-G-Pl" ? "G-Pl" : "G-Pr";
+    return !d.is_max && has(Term::Kind::Each, grasp, Term::Function::GammaT, "") &&
+           has(Term::Kind::Decision, "pair_distance", Term::Function::GammaT, "hand_length") &&
+           has(Term::Kind::Decision, "pair_distance", Term::Function::NotGammaT, "shoulder");
+  }
   const Definition& d = hierarchy_.definition(label);
   if (d.is_max) {
     return std::all_of(d.max_of.begin(), d.max_of.end(), [&](const std::string& m) { return bounded_by_bimanual_grasp(m); });
@@ -119,81 +136,146 @@ bool Extractor::bounded_by_bimanual_grasp(const std::string& label) const {
   });
 }
 
+namespace {
+
+// Pairs (i < j) of points whose distance lies in [low, high], found through a uniform grid of
+// cells `high` wide: each point meets only the points of its own and the 26 neighbouring cells.
+template <class Accept>
+void pairs_in_window(const std::vector<Vector3d>& points, const std::vector<std::uint32_t>& candidates, double low,
+                     double high, Accept&& accept, std::vector<std::pair<std::uint32_t, std::uint32_t>>& out) {
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
+  auto cell_of = [&](const Vector3d& t) {
+    return Eigen::Vector3i(int(std::floor(t.x() / high)), int(std::floor(t.y() / high)), int(std::floor(t.z() / high)));
+  };
+  auto key = [](const Eigen::Vector3i& c) {
+    return (std::uint64_t(std::uint32_t(c.x()) & 0x1FFFFF) << 42) | (std::uint64_t(std::uint32_t(c.y()) & 0x1FFFFF) << 21) |
+           std::uint64_t(std::uint32_t(c.z()) & 0x1FFFFF);
+  };
+  for (const std::uint32_t i : candidates) cells[key(cell_of(points[i]))].push_back(i);
+  const double low2 = low * low, high2 = high * high;
+  for (const std::uint32_t i : candidates) {
+    const Eigen::Vector3i c = cell_of(points[i]);
+    for (int dz = -1; dz <= 1; ++dz) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          auto it = cells.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells.end()) continue;
+          for (const std::uint32_t j : it->second) {
+            if (j <= i) continue;
+            const double d2 = (points[i] - points[j]).squaredNorm();
+            if (d2 >= low2 && d2 <= high2 && accept(i, j)) out.emplace_back(i, j);
+          }
+        }
+      }
+    }
+  }
+  // The order is the candidates' and the cells' (fixed), not the hash map's.
+}
+
+}  // namespace
+
 void Extractor::extract(const std::vector<Primitive>& primitives, std::vector<Extracted>& out, ExtractionStats* stats,
                         const std::vector<std::string>& labels) const {
   out.clear();
   ExtractionStats local;
   const std::vector<std::string> wanted = labels.empty() ? hierarchy_.labels() : labels;
-  std::vector<std::string> unimanual, bounded, unbounded;
+  std::vector<std::size_t> unimanual, bounded, unbounded;
   for (const auto& label : wanted) {
-    const Definition& d = hierarchy_.definition(label);
-    if (d.hands == 1) {
-      unimanual.push_back(label);
+    const std::size_t index = hierarchy_.index_of(label);
+    if (hierarchy_.definition(label).hands == 1) {
+      unimanual.push_back(index);
     } else {
-      (bounded_by_bimanual_grasp(label) ? bounded : unbounded).push_back(label);
+      (bounded_by_bimanual_grasp(label) ? bounded : unbounded).push_back(index);
     }
   }
-  auto indices = [&](const std::vector<std::string>& names) {
-    std::vector<std::size_t> out_indices;
-    for (const auto& name : names) out_indices.push_back(hierarchy_.index_of(name));
-    return out_indices;
-  };
-  const auto unimanual_index = indices(unimanual), bounded_index = indices(bounded), unbounded_index = indices(unbounded);
-  Hierarchy::Memo memo;
-  std::vector<double> per_sample;
-  const double low = embodiment_.hand_length - 0.01, high = embodiment_.shoulder() + 0.01;
-  std::vector<PoseSample> samples;
-  std::vector<double> grasp;  // G(e) = max(G-Pl, G-Pr) per sample, for the pair bound
+  const auto& definitions = hierarchy_.definitions();
+  const std::size_t n = compiled_.size();
+  const double threshold = params_.threshold;
+  // G(e) = max(G-Pl, G-Pr), the pair bound of the bounded labels (Table II defines both).
+  const std::size_t pl = bounded.empty() ? 0 : hierarchy_.index_of("G-Pl");
+  const std::size_t pr = bounded.empty() ? 0 : hierarchy_.index_of("G-Pr");
+  // The window's margin: beyond it the distance sigmoid (lambda_t, eq. 5) is below the threshold,
+  // sigm < t  <=>  lambda_t |d - beta| > ln(1/t - 1); plus 1 mm. A threshold <= 0 reports every
+  // certainty: then every pair is evaluated.
+  const double margin = threshold > 0.0 ? std::max(0.0, std::log(1.0 / threshold - 1.0)) / kLambdaT + 0.001
+                                        : std::numeric_limits<double>::infinity();
+  if (!std::isfinite(margin)) {
+    unbounded.insert(unbounded.end(), bounded.begin(), bounded.end());
+    bounded.clear();
+  }
+  const double low = embodiment_.hand_length - margin, high = embodiment_.shoulder() + margin;
+  ExtractionParams pair_params = params_;
+  pair_params.step = params_.pair_step;
+
+  std::vector<PoseSample> samples, pair_samples;
+  std::vector<double> values, pair_unimanual, pair_values(n);
+  std::vector<Vector3d> positions;
+  std::vector<CompiledHierarchy::Hand> hands;
+  std::vector<double> grasp;
+  std::vector<std::uint32_t> candidates;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
   for (std::uint32_t index = 0; index < primitives.size(); ++index) {
     const Primitive& p = primitives[index];
+    const ShapeQuery shape(p);
+    const CompiledHierarchy::Bound bound = compiled_.bind(p);
+    auto evaluate_unimanual = [&](const std::vector<PoseSample>& poses, std::vector<double>& into,
+                                  std::vector<CompiledHierarchy::Hand>* hands_out) {
+      into.assign(poses.size() * n, 0.0);
+      if (hands_out != nullptr) hands_out->resize(poses.size());
+      for (std::size_t k = 0; k < poses.size(); ++k) {
+        const Eigen::Matrix3d R = poses[k].pose.rotation_matrix();
+        const Vector3d& t = poses[k].pose.translation();
+        compiled_.unimanual(bound, shape.extents_at(t, R), threshold, &into[k * n]);
+        if (hands_out != nullptr) (*hands_out)[k] = {t, R.col(0)};
+      }
+    };
     samples.clear();
     sample_poses(p, index, params_, samples);
     local.samples += samples.size();
-    grasp.assign(samples.size(), 1.0);
-    // Every unimanual certainty of every sample once (the memo of the sample), reused by the pairs.
-    const std::size_t n_defs = hierarchy_.size();
-    const double unknown = std::numeric_limits<double>::quiet_NaN();
-    per_sample.assign(samples.size() * n_defs, unknown);
-    const bool need_grasp = !bounded.empty() && hierarchy_.contains("G");
-    const std::size_t g_index = need_grasp ? hierarchy_.index_of("G") : 0;
+    evaluate_unimanual(samples, values, nullptr);
     for (std::size_t k = 0; k < samples.size(); ++k) {
-      memo.reset(n_defs);
-      for (std::size_t u = 0; u < unimanual_index.size(); ++u) {
-        const double c = hierarchy_.certainty(unimanual_index[u], p, samples[k].pose, nullptr, embodiment_, memo);
-        if (c >= params_.threshold) out.push_back({unimanual[u], index, samples[k].pose, std::nullopt, c});
+      for (const std::size_t u : unimanual) {
+        const double c = values[k * n + u];
+        if (c >= threshold) out.push_back({definitions[u].label, index, samples[k].pose, std::nullopt, c});
       }
-      if (need_grasp) grasp[k] = hierarchy_.certainty(g_index, p, samples[k].pose, nullptr, embodiment_, memo);
-      std::copy(memo.first.begin(), memo.first.end(), per_sample.begin() + std::ptrdiff_t(k * n_defs));
     }
     if (bounded.empty() && unbounded.empty()) continue;
-    // Candidate pairs: within the distance window (for bounded labels), i < j.
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-    for (std::uint32_t i = 0; i < samples.size(); ++i) {
-      for (std::uint32_t j = i + 1; j < samples.size(); ++j) {
-        const double d = pair_distance(samples[i].pose, samples[j].pose);
-        if (unbounded.empty() && (d < low || d > high)) continue;
-        if (unbounded.empty() && grasp[i] * grasp[j] < params_.threshold) continue;
-        pairs.emplace_back(i, j);
+
+    pair_samples.clear();
+    sample_poses(p, index, pair_params, pair_samples);
+    local.pair_samples += pair_samples.size();
+    evaluate_unimanual(pair_samples, pair_unimanual, &hands);
+    const std::size_t m = pair_samples.size();
+    grasp.assign(m, 0.0);
+    candidates.clear();
+    positions.resize(m);
+    for (std::uint32_t k = 0; k < m; ++k) {
+      positions[k] = hands[k].t;
+      if (!bounded.empty()) grasp[k] = std::max(pair_unimanual[k * n + pl], pair_unimanual[k * n + pr]);
+      if (!unbounded.empty() || grasp[k] >= threshold) candidates.push_back(k);
+    }
+    pairs.clear();
+    if (unbounded.empty()) {
+      pairs_in_window(positions, candidates, low, high,
+                      [&](std::uint32_t i, std::uint32_t j) { return grasp[i] * grasp[j] >= threshold; }, pairs);
+    } else {
+      for (std::uint32_t i = 0; i < m; ++i) {
+        for (std::uint32_t j = i + 1; j < m; ++j) pairs.emplace_back(i, j);
       }
     }
     local.pairs_in_window += pairs.size();
     const std::size_t stride = std::max<std::size_t>(1, (pairs.size() + params_.max_pairs - 1) / params_.max_pairs);
-    for (std::size_t n = 0; n < pairs.size(); n += stride) {
-      const auto [i, j] = pairs[n];
+    for (std::size_t q = 0; q < pairs.size(); q += stride) {
+      const auto [i, j] = pairs[q];
       ++local.pairs_evaluated;
-      const double d = pair_distance(samples[i].pose, samples[j].pose);
-      const bool in_bounds = d >= low && d <= high && grasp[i] * grasp[j] >= params_.threshold;
-      memo.first.assign(per_sample.begin() + std::ptrdiff_t(i * n_defs), per_sample.begin() + std::ptrdiff_t((i + 1) * n_defs));
-      memo.second.assign(per_sample.begin() + std::ptrdiff_t(j * n_defs), per_sample.begin() + std::ptrdiff_t((j + 1) * n_defs));
-      memo.pair.assign(n_defs, unknown);
-      auto evaluate = [&](const std::vector<std::string>& names, const std::vector<std::size_t>& indices) {
-        for (std::size_t b = 0; b < names.size(); ++b) {
-          const double c = hierarchy_.certainty(indices[b], p, samples[i].pose, &samples[j].pose, embodiment_, memo);
-          if (c >= params_.threshold) out.push_back({names[b], index, samples[i].pose, samples[j].pose, c});
+      compiled_.bimanual(bound, &pair_unimanual[i * n], &pair_unimanual[j * n], hands[i], hands[j], threshold,
+                         pair_values.data());
+      for (const auto* which : {&bounded, &unbounded}) {
+        for (const std::size_t b : *which) {
+          const double c = pair_values[b];
+          if (c >= threshold) out.push_back({definitions[b].label, index, pair_samples[i].pose, pair_samples[j].pose, c});
         }
-      };
-      if (in_bounds) evaluate(bounded, bounded_index);
-      evaluate(unbounded, unbounded_index);
+      }
     }
     local.pairs_skipped_by_cap += pairs.size() - (pairs.size() + stride - 1) / stride;
   }

@@ -9,8 +9,8 @@
 #include <set>
 #include <sstream>
 
+#include "afford/affordance_hierarchy/compiled.hpp"
 #include "afford/affordance_hierarchy/decision.hpp"
-#include "afford/affordance_hierarchy/properties.hpp"
 #include "afford/common/error.hpp"
 
 namespace afford::affordance_hierarchy {
@@ -32,8 +32,9 @@ const char* function_name(Function f) {
   return "?";
 }
 
-// A threshold: a number, or a named embodiment parameter or constant.
-double threshold(const std::string& name, const Embodiment& e) {
+}  // namespace
+
+double threshold_value(const std::string& name, const Embodiment& e) {
   if (name == "hand_length") return e.hand_length;
   if (name == "hand_breadth") return e.hand_breadth;
   if (name == "hand_span") return e.hand_span;
@@ -47,16 +48,23 @@ double threshold(const std::string& name, const Embodiment& e) {
   if (name == "pi") return M_PI;
   if (name == "half_pi") return M_PI / 2.0;
   std::size_t used = 0;
-  const double v = std::stod(name, &used);
-  if (used != name.size()) throw std::invalid_argument(name);
+  double v = 0.0;
+  try {
+    v = std::stod(name, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != name.size()) throw InvalidInput("unknown threshold '" + name + "'");
   return v;
 }
 
+namespace {
+
 bool is_threshold(const std::string& name) {
   try {
-    threshold(name, Embodiment{});
+    threshold_value(name, Embodiment{});
     return true;
-  } catch (const std::exception&) {
+  } catch (const InvalidInput&) {
     return false;
   }
 }
@@ -218,99 +226,30 @@ double Hierarchy::certainty(const std::string& label, const perception::Primitiv
                             const Embodiment& embodiment) const {
   const Definition& d = definition(label);
   if (d.hands != 1) throw InvalidInput("affordance '" + label + "' is bimanual: give two poses");
-  return evaluate(index_.at(label), p, &e, nullptr, embodiment, nullptr, nullptr);
+  const CompiledHierarchy compiled(*this, embodiment);
+  std::vector<double> values(size(), 0.0);
+  compiled.unimanual(compiled.bind(p), extents_at(p, e), 0.0, values.data());
+  return values[index_of(label)];
 }
 
 double Hierarchy::certainty(const std::string& label, const perception::Primitive& p, const geometry::Pose3& e1,
                             const geometry::Pose3& e2, const Embodiment& embodiment) const {
   const Definition& d = definition(label);
   if (d.hands != 2) throw InvalidInput("affordance '" + label + "' is unimanual: give one pose");
-  return evaluate(index_.at(label), p, &e1, &e2, embodiment, nullptr, nullptr);
-}
-
-void Hierarchy::Memo::reset(std::size_t size) {
-  const double unknown = std::numeric_limits<double>::quiet_NaN();
-  first.assign(size, unknown);
-  second.assign(size, unknown);
-  pair.assign(size, unknown);
+  const CompiledHierarchy compiled(*this, embodiment);
+  const auto bound = compiled.bind(p);
+  std::vector<double> u1(size(), 0.0), u2(size(), 0.0), pair(size(), 0.0);
+  compiled.unimanual(bound, extents_at(p, e1), 0.0, u1.data());
+  compiled.unimanual(bound, extents_at(p, e2), 0.0, u2.data());
+  compiled.bimanual(bound, u1.data(), u2.data(), {e1.translation(), e1.rotation_matrix().col(0)},
+                    {e2.translation(), e2.rotation_matrix().col(0)}, 0.0, pair.data());
+  return pair[index_of(label)];
 }
 
 std::size_t Hierarchy::index_of(const std::string& label) const {
   auto it = index_.find(label);
   if (it == index_.end()) throw InvalidInput("unknown affordance '" + label + "'");
   return it->second;
-}
-
-double Hierarchy::certainty(std::size_t index, const perception::Primitive& p, const geometry::Pose3& e1,
-                            const geometry::Pose3* e2, const Embodiment& embodiment, Memo& memo) const {
-  AFFORD_DEMAND(index < definitions_.size() && (definitions_[index].hands == 2) == (e2 != nullptr));
-  if (memo.first.size() != definitions_.size()) memo.reset(definitions_.size());
-  return evaluate(index, p, &e1, e2, embodiment, &memo, e2 == nullptr ? &memo.first : &memo.pair);
-}
-
-double Hierarchy::evaluate(std::size_t index, const perception::Primitive& p, const geometry::Pose3* e1,
-                           const geometry::Pose3* e2, const Embodiment& emb, Memo* memo,
-                           std::vector<double>* own) const {
-  if (own != nullptr && !std::isnan((*own)[index])) return (*own)[index];
-  const Definition& d = definitions_[index];
-  auto remember = [&](double value) {
-    if (own != nullptr) (*own)[index] = value;
-    return value;
-  };
-  if (d.is_max) {
-    double best = 0.0;
-    for (const auto& m : d.max_of) best = std::max(best, evaluate(index_.at(m), p, e1, e2, emb, memo, own));
-    return remember(best);
-  }
-  double value = 1.0;
-  EndEffectorExtents extents;
-  bool have_extents = false;
-  for (const auto& t : d.product) {
-    double factor = 1.0;
-    switch (t.kind) {
-      case Term::Kind::Affordance:
-        factor = evaluate(index_.at(t.name), p, e1, e2, emb, memo, own);
-        break;
-      case Term::Kind::Each: {
-        const std::size_t u = index_.at(t.name);
-        factor = evaluate(u, p, e1, nullptr, emb, memo, memo != nullptr ? &memo->first : nullptr);
-        if (factor > 0.0) factor *= evaluate(u, p, e2, nullptr, emb, memo, memo != nullptr ? &memo->second : nullptr);
-        break;
-      }
-      case Term::Kind::Score:
-        factor = t.name == "planar" ? p.planar : t.name == "circular" ? p.circular
-                 : t.name == "spherical" ? p.spherical : p.cylindrical;
-        break;
-      case Term::Kind::Decision: {
-        double x = 0.0;
-        if (t.name == "up") {
-          x = perception::up_angle(p);
-        } else if (t.name == "pair_distance") {
-          x = pair_distance(*e1, *e2);
-        } else if (t.name == "pair_angle") {
-          x = pair_angle(*e1, *e2);
-        } else if (t.name == "pair_up") {
-          x = pair_up(*e1, *e2, p.up);
-        } else {
-          if (!have_extents) extents = extents_at(p, *e1), have_extents = true;
-          x = t.name == "dx" ? extents.dx : t.name == "dy" ? extents.dy : extents.dz;
-        }
-        const double beta = threshold(t.beta, emb), epsilon = threshold(t.epsilon, emb);
-        switch (t.function) {
-          case Function::GammaT: factor = gamma_t(beta, x); break;
-          case Function::NotGammaT: factor = not_gamma_t(beta, x); break;
-          case Function::DeltaT: factor = delta_t(beta, epsilon, x); break;
-          case Function::GammaR: factor = gamma_r(beta, x); break;
-          case Function::NotGammaR: factor = not_gamma_r(beta, x); break;
-          case Function::DeltaR: factor = delta_r(beta, epsilon, x); break;
-        }
-        break;
-      }
-    }
-    value *= factor;
-    if (value == 0.0) break;
-  }
-  return remember(value);
 }
 
 std::string Hierarchy::print() const {

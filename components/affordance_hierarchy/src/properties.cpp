@@ -17,35 +17,23 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 double cross(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
-// Distance from q along unit direction v to the nearest polygon edge.
-double exit_distance(const std::vector<Vector2d>& polygon, const Vector2d& q, const Vector2d& v) {
-  double best = kInfinity;
+// The chord of the polygon through q along the unit direction v: twice the distance to the
+// nearer edge, forwards or backwards (the line stays in p symmetrically about q, eq. 2). One pass
+// over the edges: for -v the crossing parameter t only changes sign.
+double symmetric_chord(const std::vector<Vector2d>& polygon, const Vector2d& q, const Vector2d& v) {
+  double forward = kInfinity, backward = kInfinity;
   for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
     const Vector2d a = polygon[j], e = polygon[i] - polygon[j];
     const double denom = cross(v, e);
     if (std::abs(denom) < 1e-15) continue;  // parallel edge
     const Vector2d w = a - q;
-    const double t = cross(w, e) / denom;   // along v
     const double s = cross(w, v) / denom;   // along the edge
-    if (t >= 0.0 && s >= 0.0 && s <= 1.0) best = std::min(best, t);
+    if (s < 0.0 || s > 1.0) continue;
+    const double t = cross(w, e) / denom;   // along v
+    if (t >= 0.0) forward = std::min(forward, t);
+    if (t <= 0.0) backward = std::min(backward, -t);
   }
-  return best;
-}
-
-double plane_extent(const Primitive& p, const Vector3d& x, const Vector3d& v) {
-  if (p.boundary.size() < 3) return 0.0;
-  const geometry::Pose3 X_PF = p.pose.inverse();
-  const Vector3d x_P = X_PF * x;
-  const Vector3d v_P = X_PF.rotation() * v;
-  const Vector2d dir = v_P.head<2>();
-  // A line leaving the plane leaves p at once; 10 degrees of tilt are allowed for the noise of
-  // normals and sampled orientations.
-  if (dir.norm() < std::cos(10.0 * M_PI / 180.0) * v_P.norm()) return 0.0;
-  const std::vector<Vector2d> polygon = detail::plane_polygon(p);
-  const Vector2d q = x_P.head<2>();
-  if (!detail::inside(polygon, q)) return 0.0;
-  const Vector2d u = dir.normalized();
-  const double half = std::min(exit_distance(polygon, q, u), exit_distance(polygon, q, -u));
+  const double half = std::min(forward, backward);
   return std::isfinite(half) ? 2.0 * half : 0.0;
 }
 
@@ -66,20 +54,57 @@ double cylinder_extent(const Primitive& p, const Vector3d& x, const Vector3d& v)
 
 }  // namespace
 
-double extent(const Primitive& p, const Vector3d& x, const Vector3d& v) {
+ShapeQuery::ShapeQuery(const Primitive& p) : p_(p), X_PF_(p.pose.inverse()) {
+  if (p.type == Primitive::Type::Plane && p.boundary.size() >= 3) polygon_ = detail::plane_polygon(p);
+}
+
+// x_P, v_P in the plane's frame, x_P inside the polygon.
+double ShapeQuery::plane_extent(const Vector3d& x_P, const Vector3d& v_P) const {
+  const Vector2d dir = v_P.head<2>();
+  // A line leaving the plane leaves p at once; 10 degrees of tilt are allowed for the noise of
+  // normals and sampled orientations.
+  if (dir.norm() < std::cos(10.0 * M_PI / 180.0) * v_P.norm()) return 0.0;
+  const Vector2d q = x_P.head<2>(), u = dir.normalized();
+  if (q != last_position_) {
+    last_position_ = q;
+    last_chords_.clear();
+  }
+  for (const Chord& c : last_chords_) {
+    if (std::abs(c.direction.dot(u)) > 1.0 - 1e-12) return c.length;  // the same line
+  }
+  const double length = symmetric_chord(polygon_, q, u);
+  if (last_chords_.size() < 8) last_chords_.push_back({u, length});
+  return length;
+}
+
+double ShapeQuery::extent(const Vector3d& x, const Vector3d& v) const {
   if (!(v.norm() > 0.0) || !x.allFinite() || !v.allFinite()) return 0.0;
-  switch (p.type) {
-    case Primitive::Type::Plane: return plane_extent(p, x, v);
-    case Primitive::Type::Cylinder: return p.parameters.size() == 7 ? cylinder_extent(p, x, v) : 0.0;
-    case Primitive::Type::Sphere: return p.parameters.size() == 4 ? 2.0 * p.parameters[3] : 0.0;
+  switch (p_.type) {
+    case Primitive::Type::Plane: {
+      const Vector3d x_P = X_PF_ * x;
+      if (polygon_.empty() || !detail::inside(polygon_, x_P.head<2>())) return 0.0;
+      return plane_extent(x_P, X_PF_.rotation() * v);
+    }
+    case Primitive::Type::Cylinder: return p_.parameters.size() == 7 ? cylinder_extent(p_, x, v) : 0.0;
+    case Primitive::Type::Sphere: return p_.parameters.size() == 4 ? 2.0 * p_.parameters[3] : 0.0;
   }
   return 0.0;
 }
 
+EndEffectorExtents ShapeQuery::extents_at(const Vector3d& t, const Eigen::Matrix3d& R) const {
+  if (p_.type != Primitive::Type::Plane) return {extent(t, R.col(0)), extent(t, R.col(1)), extent(t, R.col(2))};
+  // One transform and one inside test for the three axes.
+  if (polygon_.empty() || !t.allFinite() || !R.allFinite()) return {};
+  const Vector3d x_P = X_PF_ * t;
+  if (!detail::inside(polygon_, x_P.head<2>())) return {};
+  const Eigen::Matrix3d R_P = X_PF_.rotation_matrix() * R;
+  return {plane_extent(x_P, R_P.col(0)), plane_extent(x_P, R_P.col(1)), plane_extent(x_P, R_P.col(2))};
+}
+
+double extent(const Primitive& p, const Vector3d& x, const Vector3d& v) { return ShapeQuery(p).extent(x, v); }
+
 EndEffectorExtents extents_at(const Primitive& p, const geometry::Pose3& e) {
-  const Eigen::Matrix3d R = e.rotation_matrix();
-  return {extent(p, e.translation(), R.col(0)), extent(p, e.translation(), R.col(1)),
-          extent(p, e.translation(), R.col(2))};
+  return ShapeQuery(p).extents_at(e.translation(), e.rotation_matrix());
 }
 
 double pair_distance(const geometry::Pose3& e1, const geometry::Pose3& e2) {

@@ -2,7 +2,9 @@
 // the affordances a valve, a floor and a handrail yield, with the bimanual pruning bounds kept.
 #include <gtest/gtest.h>
 
+#include <map>
 #include <set>
+#include <tuple>
 
 #include "afford/affordance_hierarchy/extraction.hpp"
 #include "shapes.hpp"
@@ -10,6 +12,7 @@
 using namespace afford::affordance_hierarchy;
 using afford::perception::Primitive;
 using Eigen::Vector3d;
+using afford::geometry::Pose3;
 
 TEST(Sampling, PlaneGridAndEdgeSamplesLieOnThePlaneFacingIntoIt) {
   const Primitive square = afford::test::rectangle(0.30, 0.30);
@@ -77,4 +80,85 @@ TEST(Extraction, AValveYieldsBimanualTurnsAFloorSupportARailPrismaticGrasps) {
   EXPECT_EQ((count[{"Ln", 1}]), 0);    // a floor is no wall
   EXPECT_GT(stats.pairs_evaluated, 0u);
   EXPECT_LE(stats.pairs_evaluated, stats.pairs_in_window);
+}
+
+// The pruned extraction (pairs from the grid of cells, the distance window and G(e1) G(e2)
+// bounds, certainties pruned at the threshold) reports exactly what evaluating every label on
+// every sample and every pair of pair samples exactly, then thresholding, reports.
+TEST(Extraction, PrunedExtractionReportsExactlyWhatBruteForceReports) {
+  const auto armar3 = load_embodiment("armar3");
+  const Hierarchy hierarchy = Hierarchy::paper();
+  ExtractionParams params;
+  params.threshold = 0.6;
+  const Extractor extractor(hierarchy, armar3, params);
+  std::vector<Primitive> primitives = {afford::test::disc(0.20, 1.2),
+                                       afford::test::rectangle(0.6, 0.45, Vector3d::UnitZ(), Vector3d::UnitX(),
+                                                               Vector3d(2, 0, 0.7)),
+                                       afford::test::cylinder(0.015, 0.8, Vector3d(0, 2, 1))};
+  for (auto& p : primitives) p.up = Vector3d::UnitZ();
+  std::vector<Extracted> out;
+  ExtractionStats stats;
+  extractor.extract(primitives, out, &stats);
+
+  using Key = std::tuple<std::string, std::uint32_t, std::vector<double>>;
+  auto key = [](const std::string& label, std::uint32_t primitive, const Pose3& e1, const Pose3* e2) {
+    std::vector<double> v(e1.translation().data(), e1.translation().data() + 3);
+    for (int k = 0; k < 4; ++k) v.push_back(e1.rotation().coeffs()[k]);
+    if (e2 != nullptr) {
+      v.insert(v.end(), e2->translation().data(), e2->translation().data() + 3);
+      for (int k = 0; k < 4; ++k) v.push_back(e2->rotation().coeffs()[k]);
+    }
+    return Key{label, primitive, v};
+  };
+  std::map<Key, double> expected, got;
+  const CompiledHierarchy compiled(hierarchy, armar3);
+  const std::size_t n = compiled.size();
+  ExtractionParams pair_params = params;
+  pair_params.step = params.pair_step;
+  std::size_t pairs = 0;
+  for (std::uint32_t index = 0; index < primitives.size(); ++index) {
+    const Primitive& p = primitives[index];
+    const auto bound = compiled.bind(p);
+    std::vector<PoseSample> samples, pair_samples;
+    sample_poses(p, index, params, samples);
+    sample_poses(p, index, pair_params, pair_samples);
+    std::vector<double> values(n);
+    for (const auto& s : samples) {
+      compiled.unimanual(bound, extents_at(p, s.pose), 0.0, values.data());
+      for (std::size_t i = 0; i < n; ++i) {
+        if (compiled.hands(i) == 1 && values[i] >= params.threshold) {
+          expected[key(hierarchy.labels()[i], index, s.pose, nullptr)] = values[i];
+        }
+      }
+    }
+    std::vector<std::vector<double>> u(pair_samples.size(), std::vector<double>(n));
+    for (std::size_t k = 0; k < pair_samples.size(); ++k) {
+      compiled.unimanual(bound, extents_at(p, pair_samples[k].pose), 0.0, u[k].data());
+    }
+    for (std::size_t i = 0; i < pair_samples.size(); ++i) {
+      for (std::size_t j = i + 1; j < pair_samples.size(); ++j, ++pairs) {
+        const Pose3& e1 = pair_samples[i].pose;
+        const Pose3& e2 = pair_samples[j].pose;
+        compiled.bimanual(bound, u[i].data(), u[j].data(), {e1.translation(), e1.rotation_matrix().col(0)},
+                          {e2.translation(), e2.rotation_matrix().col(0)}, 0.0, values.data());
+        for (std::size_t b = 0; b < n; ++b) {
+          if (compiled.hands(b) == 2 && values[b] >= params.threshold) {
+            expected[key(hierarchy.labels()[b], index, e1, &e2)] = values[b];
+          }
+        }
+      }
+    }
+  }
+  for (const auto& e : out) got[key(e.label, e.primitive, e.e1, e.e2 ? &*e.e2 : nullptr)] = e.certainty;
+  EXPECT_EQ(got.size(), out.size());  // nothing reported twice
+  ASSERT_EQ(got.size(), expected.size());
+  for (const auto& [k, c] : expected) {
+    ASSERT_TRUE(got.count(k)) << std::get<0>(k) << " on primitive " << std::get<1>(k);
+    // Equal up to rounding: extraction reuses the chord along v for -v (the same line).
+    EXPECT_NEAR(got[k], c, 1e-12) << std::get<0>(k);
+  }
+  std::size_t bimanual = 0;
+  for (const auto& e : out) bimanual += e.e2.has_value();
+  EXPECT_GT(bimanual, 50u);                 // the valve's turns and the board's bimanual grasps
+  EXPECT_LT(stats.pairs_evaluated, pairs / 4);  // the bounds prune most pairs
 }

@@ -5,6 +5,7 @@
 
 #include <random>
 
+#include "afford/affordance_hierarchy/compiled.hpp"
 #include "afford/affordance_hierarchy/hierarchy.hpp"
 #include "afford/common/error.hpp"
 #include "shapes.hpp"
@@ -170,26 +171,51 @@ TEST(Hierarchy, BadDefinitionsNameFileLineAndProblem) {
   EXPECT_THROW(h.certainty("Bi-Tn", Primitive{}, Pose3(), load_embodiment("armar3")), afford::InvalidInput);
 }
 
-// Shared lower certainties (the Memo) change nothing: every label, memoized per pose and pair,
-// equals its direct evaluation.
-TEST(Hierarchy, MemoizedEvaluationEqualsDirectEvaluation) {
+// Pruning at a floor (compiled.hpp) changes no certainty at or above it and only zeroes the
+// others, on random hand pairs around a valve and a floor.
+TEST(Hierarchy, PruningAtAFloorKeepsEveryCertaintyAboveIt) {
   const auto armar3 = load_embodiment("armar3");
-  const Primitive valve = disc(0.2, 1.0);
+  const CompiledHierarchy compiled(paper(), armar3);
+  std::vector<Primitive> primitives = {disc(0.2, 1.0), rectangle(1.0, 1.0)};
+  for (auto& p : primitives) p.up = Vector3d::UnitZ();
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
-  Hierarchy::Memo memo;
-  for (int trial = 0; trial < 50; ++trial) {
-    const Pose3 e1 = hand(Vector3d(u(rng), 0, 1.0 + u(rng)), Vector3d(0, 1, 0), Vector3d(u(rng), 0, u(rng)));
-    const Pose3 e2 = hand(Vector3d(u(rng), 0, 1.0 + u(rng)), Vector3d(0, 1, 0), Vector3d(u(rng), 0, u(rng)));
-    memo.reset(paper().size());
-    for (const auto& label : paper().labels()) {
-      const std::size_t index = paper().index_of(label);
-      if (paper().definition(label).hands == 1) {
-        EXPECT_DOUBLE_EQ(paper().certainty(index, valve, e1, nullptr, armar3, memo), paper().certainty(label, valve, e1, armar3));
-      } else {
-        EXPECT_DOUBLE_EQ(paper().certainty(index, valve, e1, &e2, armar3, memo),
-                         paper().certainty(label, valve, e1, e2, armar3));
+  const std::size_t n = compiled.size();
+  std::size_t above = 0, below = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Primitive& p = primitives[trial % 2];
+    const auto bound = compiled.bind(p);
+    const Vector3d c = p.pose.translation();
+    const Vector3d z = -p.normal();
+    // Hands in the primitive's plane, their x axes at random in it, as S_red samples them.
+    auto random_hand = [&] {
+      const Vector3d x = z.cross(Vector3d(u(rng), u(rng), u(rng))).normalized();
+      return hand(c + p.pose.rotation_matrix() * Vector3d(u(rng), u(rng), 0), z, x);
+    };
+    const Pose3 e1 = random_hand(), e2 = random_hand();
+    const CompiledHierarchy::Hand h1{e1.translation(), e1.rotation_matrix().col(0)};
+    const CompiledHierarchy::Hand h2{e2.translation(), e2.rotation_matrix().col(0)};
+    for (const double floor : {0.5, 0.9}) {
+      std::vector<double> u1(n), u2(n), pair(n), u1f(n), u2f(n), pairf(n);
+      compiled.unimanual(bound, extents_at(p, e1), 0.0, u1.data());
+      compiled.unimanual(bound, extents_at(p, e2), 0.0, u2.data());
+      compiled.bimanual(bound, u1.data(), u2.data(), h1, h2, 0.0, pair.data());
+      compiled.unimanual(bound, extents_at(p, e1), floor, u1f.data());
+      compiled.unimanual(bound, extents_at(p, e2), floor, u2f.data());
+      compiled.bimanual(bound, u1f.data(), u2f.data(), h1, h2, floor, pairf.data());
+      for (std::size_t i = 0; i < n; ++i) {
+        const double exact = compiled.hands(i) == 1 ? u1[i] : pair[i];
+        const double pruned = compiled.hands(i) == 1 ? u1f[i] : pairf[i];
+        if (exact >= floor) {
+          EXPECT_EQ(pruned, exact) << paper().labels()[i];
+          ++above;
+        } else {
+          EXPECT_EQ(pruned, 0.0) << paper().labels()[i];
+          ++below;
+        }
       }
     }
   }
+  EXPECT_GT(above, 1000u);  // both sides are exercised
+  EXPECT_GT(below, 1000u);
 }

@@ -11,8 +11,13 @@ inline constexpr double kLambdaR = 20.0;         // [1/rad]
 inline constexpr double kEpsilon = M_PI / 8.0;   // interval half-width of Delta^r (Table II)
 
 // sigm_{lambda,beta}(x) = 1 / (1 + exp(-lambda (x - beta))) (eq. 5), computed without overflow.
+// Saturated without exp where |lambda (x - beta)| > 40: 1 is then exact in double (1 - 4e-18
+// rounds to 1) and 0 is off by less than 4.3e-18. At lambda_t = 1000/m that is 4 cm from beta,
+// where most of an extraction's terms lie.
 inline double sigm(double lambda, double beta, double x) {
   const double a = -lambda * (x - beta);
+  if (a < -40.0) return 1.0;
+  if (a > 40.0) return 0.0;
   if (a > 0.0) {
     const double e = std::exp(-a);
     return e / (1.0 + e);

@@ -8,11 +8,20 @@
 //   cylinder: rings every dx along the axis, every dx around; z towards the axis, x along the
 //             axis turned by k dphi;
 //   sphere:   rings every dx from pole to pole; z towards the centre.
-// Bimanual affordances are evaluated on pairs of samples on the same primitive, pruned before
-// evaluation by two bounds that hold for every bimanual affordance of Table II (all are products
-// of Bi-G-Pl or Bi-G-Pr): the hands' distance lies in [beta_L, beta_Sh] (+- 1 cm, where the
-// sigmoids at 1/mm are below 5e-5), and G(e1) G(e2) reaches the threshold (a product never
-// exceeds its inputs). User bimanual affordances not built on those are evaluated unpruned.
+// Bimanual affordances are evaluated on pairs of poses on the same primitive. The paper says only
+// that the reduction of eq. 19 "works in a similar way" for SE(3) x SE(3); all of S_red x S_red
+// at 3 cm is millions of pairs on a table (the hands' distance window alone admits ~1800
+// partners per pose), nearly all of them the same hint. So pairs are drawn from S_red sampled at
+// the coarser pair_step (default 9 cm: the window [beta_L, beta_Sh] of ARMAR-III is 23 cm wide,
+// so each pose still meets partners at two or three distances in every direction, and the
+// bimanual terms vary with the distance only at the window's ends), which keeps the pairs per
+// pose bounded and the pairs per primitive linear in its area. They are found with a uniform
+// grid of beta_Sh cells, not by scanning all pairs, and pruned before evaluation by two bounds
+// that hold for every bimanual affordance built on Bi-G-Pl or Bi-G-Pr (all of Table II): the
+// hands' distance lies in [beta_L, beta_Sh] (widened to where the sigmoids at 1/mm reach the
+// threshold: by 1 mm at 0.5, by 1 cm at 1e-4), and G(e1) G(e2) reaches the threshold (a product never exceeds its inputs). User
+// bimanual affordances not built on those are evaluated on every pair of the pair samples.
+// Certainties are evaluated pruned at the threshold (compiled.hpp): every reported one is exact.
 #pragma once
 
 #include <cstdint>
@@ -20,7 +29,7 @@
 #include <string>
 #include <vector>
 
-#include "afford/affordance_hierarchy/hierarchy.hpp"
+#include "afford/affordance_hierarchy/compiled.hpp"
 
 namespace afford::affordance_hierarchy {
 
@@ -29,6 +38,7 @@ struct ExtractionParams {
   double angle_step = M_PI / 2.0;    // Delta phi [rad]
   double edge_inset = 0.01;          // boundary samples this far inside the polygon [m]
   double threshold = 0.5;            // certainties below are not reported
+  double pair_step = 0.09;           // Delta x of the poses bimanual pairs are made of [m]
   std::size_t max_pairs = 200000;    // evaluated pairs per primitive at most (evenly strided)
 
   template <class Visitor>
@@ -37,6 +47,7 @@ struct ExtractionParams {
     v("angle_step", angle_step, "orientation step Delta phi [rad] (paper: pi/2)");
     v("edge_inset", edge_inset, "boundary samples lie this far inside the polygon [m]");
     v("threshold", threshold, "report certainties at or above this");
+    v("pair_step", pair_step, "spatial step of the poses paired for bimanual affordances [m]");
     v("max_pairs", max_pairs, "bimanual pairs evaluated per primitive at most");
   }
 };
@@ -59,7 +70,10 @@ struct Extracted {
 };
 
 struct ExtractionStats {
-  std::size_t samples = 0, pairs_in_window = 0, pairs_evaluated = 0, pairs_skipped_by_cap = 0;
+  std::size_t samples = 0;          // unimanual poses evaluated
+  std::size_t pair_samples = 0;     // poses bimanual pairs were made of
+  std::size_t pairs_in_window = 0;  // pairs that passed the bounds (or every pair, unbounded)
+  std::size_t pairs_evaluated = 0, pairs_skipped_by_cap = 0;
 };
 
 class Extractor {
@@ -70,11 +84,12 @@ class Extractor {
                ExtractionStats* stats = nullptr, const std::vector<std::string>& labels = {}) const;
 
  private:
-  // Whether a bimanual label is bounded by Bi-G-Pl or Bi-G-Pr (so the pair bounds apply).
+  // Whether a bimanual label is bounded by Table II's Bi-G-Pl or Bi-G-Pr (so the pair bounds apply).
   bool bounded_by_bimanual_grasp(const std::string& label) const;
   const Hierarchy& hierarchy_;
   Embodiment embodiment_;
   ExtractionParams params_;
+  CompiledHierarchy compiled_;
 };
 
 }  // namespace afford::affordance_hierarchy

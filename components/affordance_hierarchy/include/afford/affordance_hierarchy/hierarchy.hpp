@@ -65,7 +65,8 @@ class Hierarchy {
   std::vector<std::string> labels() const;
 
   // Theta_label(p, e) for a unimanual affordance; Theta_label(p, e1, e2) for a bimanual one.
-  // Throws InvalidInput for an unknown label or the wrong number of poses.
+  // Throws InvalidInput for an unknown label or the wrong number of poses. One evaluation at a
+  // time; for many, compile the hierarchy once (compiled.hpp) as extraction does.
   double certainty(const std::string& label, const perception::Primitive& p, const geometry::Pose3& e,
                    const Embodiment& embodiment) const;
   double certainty(const std::string& label, const perception::Primitive& p, const geometry::Pose3& e1,
@@ -74,28 +75,19 @@ class Hierarchy {
   // The graph by layer, each affordance with its expression (Fig. 9 / Table II as text).
   std::string print() const;
 
-  // Evaluating many affordances at one pose or pair shares their lower certainties: a Memo holds
-  // what is known, per definition index (NaN: not yet) — unimanual ones at e1 (`first`) and at
-  // e2 (`second`), bimanual ones for the pair. reset() before each new pose or pair; `first` and
-  // `second` may be filled from an earlier evaluation at the same pose.
-  struct Memo {
-    std::vector<double> first, second, pair;
-    void reset(std::size_t size);
-  };
   std::size_t size() const { return definitions_.size(); }
   std::size_t index_of(const std::string& label) const;
-  // e2 == nullptr: the unimanual affordance `index` at e1.
-  double certainty(std::size_t index, const perception::Primitive& p, const geometry::Pose3& e1,
-                   const geometry::Pose3* e2, const Embodiment& embodiment, Memo& memo) const;
+  const std::vector<Definition>& definitions() const { return definitions_; }
 
  private:
-  double evaluate(std::size_t index, const perception::Primitive& p, const geometry::Pose3* e1,
-                  const geometry::Pose3* e2, const Embodiment& embodiment, Memo* memo,
-                  std::vector<double>* own) const;
   void check(const Definition& d) const;
   std::vector<Definition> definitions_;
   std::map<std::string, std::size_t> index_;
 };
+
+// A threshold of a term: a number, or a named embodiment parameter or constant (see above).
+// Throws InvalidInput for anything else.
+double threshold_value(const std::string& name, const Embodiment& embodiment);
 
 // The folder of the shipped hierarchy.yaml.
 std::string hierarchy_file();

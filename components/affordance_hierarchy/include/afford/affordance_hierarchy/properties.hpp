@@ -16,6 +16,8 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <limits>
+#include <vector>
 
 #include "afford/common/geometry.hpp"
 #include "afford/perception/primitive.hpp"
@@ -31,6 +33,31 @@ struct EndEffectorExtents {
   double dx = 0, dy = 0, dz = 0;
 };
 EndEffectorExtents extents_at(const perception::Primitive& p, const geometry::Pose3& e);
+
+// A primitive prepared for many extent queries: a plane's polygon is taken into its own frame
+// once, not per query, and the chords of the last position are remembered — S_red's turns of
+// one position (Delta phi = pi/2) ask for the same lines again, along v and -v, which give the
+// same symmetric chord. Holds a reference: the primitive must outlive it. Not for use from
+// several threads at once.
+class ShapeQuery {
+ public:
+  explicit ShapeQuery(const perception::Primitive& p);
+  double extent(const Eigen::Vector3d& x, const Eigen::Vector3d& v) const;
+  // d_x, d_y, d_z at the pose with position t and rotation R (columns: the end effector's axes).
+  EndEffectorExtents extents_at(const Eigen::Vector3d& t, const Eigen::Matrix3d& R) const;
+
+ private:
+  double plane_extent(const Eigen::Vector3d& x_P, const Eigen::Vector3d& v_P) const;
+  const perception::Primitive& p_;
+  geometry::Pose3 X_PF_;                   // world (the primitive's frame F) to the plane's frame P
+  std::vector<Eigen::Vector2d> polygon_;   // planes: the boundary in P
+  struct Chord {
+    Eigen::Vector2d direction;
+    double length;
+  };
+  mutable Eigen::Vector2d last_position_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  mutable std::vector<Chord> last_chords_;  // at last_position_
+};
 
 // d(e1, e2) = |t(e1) - t(e2)| (eq. 13).
 double pair_distance(const geometry::Pose3& e1, const geometry::Pose3& e2);
