@@ -40,17 +40,18 @@ void BM_WholeHierarchy(benchmark::State& state) {
   if (primitives == nullptr) return;
   static const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
   const ah::Extractor extractor(hierarchy, ah::load_embodiment("armar3"));
-  std::vector<ah::Extracted> out;
-  ah::ExtractionStats stats;
+  ah::Extraction out;
   for (auto _ : state) {
-    extractor.extract(*primitives, out, &stats);
-    benchmark::DoNotOptimize(out.data());
+    extractor.extract(*primitives, out);
+    benchmark::DoNotOptimize(out.affordances.data());
   }
+  const ah::ExtractionStats& stats = out.stats;
   state.counters["primitives"] = double(primitives->size());
   state.counters["samples"] = double(stats.samples);
   state.counters["pairs_evaluated"] = double(stats.pairs_evaluated);
   state.counters["pairs_skipped_by_cap"] = double(stats.pairs_skipped_by_cap);
-  state.counters["affordances"] = double(out.size());
+  state.counters["pair_samples"] = double(stats.pair_samples);
+  state.counters["affordances"] = double(out.affordances.size());
   state.counters["samples_per_s"] = benchmark::Counter(double(stats.samples), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["pairs_per_s"] = benchmark::Counter(double(stats.pairs_evaluated), benchmark::Counter::kIsIterationInvariantRate);
 }

@@ -174,10 +174,13 @@ void pairs_in_window(const std::vector<Vector3d>& points, const std::vector<std:
 
 }  // namespace
 
-void Extractor::extract(const std::vector<Primitive>& primitives, std::vector<Extracted>& out, ExtractionStats* stats,
+void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& out,
                         const std::vector<std::string>& labels) const {
-  out.clear();
-  ExtractionStats local;
+  out.labels = hierarchy_.labels();
+  out.poses.clear();
+  out.affordances.clear();
+  ExtractionStats& local = out.stats;
+  local = {};
   const std::vector<std::string> wanted = labels.empty() ? hierarchy_.labels() : labels;
   std::vector<std::size_t> unimanual, bounded, unbounded;
   for (const auto& label : wanted) {
@@ -188,7 +191,6 @@ void Extractor::extract(const std::vector<Primitive>& primitives, std::vector<Ex
       (bounded_by_bimanual_grasp(label) ? bounded : unbounded).push_back(index);
     }
   }
-  const auto& definitions = hierarchy_.definitions();
   const std::size_t n = compiled_.size();
   const double threshold = params_.threshold;
   // G(e) = max(G-Pl, G-Pr), the pair bound of the bounded labels (Table II defines both).
@@ -233,10 +235,12 @@ void Extractor::extract(const std::vector<Primitive>& primitives, std::vector<Ex
     sample_poses(p, index, params_, samples);
     local.samples += samples.size();
     evaluate_unimanual(samples, values, nullptr);
-    for (std::size_t k = 0; k < samples.size(); ++k) {
+    const auto first_sample = std::uint32_t(out.poses.size());
+    out.poses.insert(out.poses.end(), samples.begin(), samples.end());
+    for (std::uint32_t k = 0; k < samples.size(); ++k) {
       for (const std::size_t u : unimanual) {
         const double c = values[k * n + u];
-        if (c >= threshold) out.push_back({definitions[u].label, index, samples[k].pose, std::nullopt, c});
+        if (c >= threshold) out.affordances.push_back({std::uint32_t(u), index, first_sample + k, Extraction::kNone, c});
       }
     }
     if (bounded.empty() && unbounded.empty()) continue;
@@ -244,6 +248,8 @@ void Extractor::extract(const std::vector<Primitive>& primitives, std::vector<Ex
     pair_samples.clear();
     sample_poses(p, index, pair_params, pair_samples);
     local.pair_samples += pair_samples.size();
+    const auto first_pair_sample = std::uint32_t(out.poses.size());
+    out.poses.insert(out.poses.end(), pair_samples.begin(), pair_samples.end());
     evaluate_unimanual(pair_samples, pair_unimanual, &hands);
     const std::size_t m = pair_samples.size();
     grasp.assign(m, 0.0);
@@ -273,13 +279,14 @@ void Extractor::extract(const std::vector<Primitive>& primitives, std::vector<Ex
       for (const auto* which : {&bounded, &unbounded}) {
         for (const std::size_t b : *which) {
           const double c = pair_values[b];
-          if (c >= threshold) out.push_back({definitions[b].label, index, pair_samples[i].pose, pair_samples[j].pose, c});
+          if (c >= threshold) {
+            out.affordances.push_back({std::uint32_t(b), index, first_pair_sample + i, first_pair_sample + j, c});
+          }
         }
       }
     }
     local.pairs_skipped_by_cap += pairs.size() - (pairs.size() + stride - 1) / stride;
   }
-  if (stats != nullptr) *stats = local;
 }
 
 }  // namespace afford::affordance_hierarchy

@@ -55,20 +55,22 @@ TEST(Extraction, AValveYieldsBimanualTurnsAFloorSupportARailPrismaticGrasps) {
                                                                Vector3d(2, 0, 0)),
                                        afford::test::cylinder(0.015, 0.8, Vector3d(0, 2, 1))};
   for (auto& p : primitives) p.up = Vector3d::UnitZ();
-  std::vector<Extracted> out;
-  ExtractionStats stats;
-  extractor.extract(primitives, out, &stats, {"Bi-Tn", "Sp", "G-Pr", "Ln"});
+  Extraction out;
+  extractor.extract(primitives, out, {"Bi-Tn", "Sp", "G-Pr", "Ln"});
+  const ExtractionStats& stats = out.stats;
   std::map<std::pair<std::string, std::uint32_t>, int> count;
-  for (const auto& e : out) {
+  for (const auto& e : out.affordances) {
     EXPECT_GE(e.certainty, 0.7);
-    ++count[{e.label, e.primitive}];
-    if (e.label == "Bi-Tn") {
-      ASSERT_TRUE(e.e2.has_value());
+    ++count[{out.label(e), e.primitive}];
+    EXPECT_EQ(out.poses[e.e1].primitive, e.primitive);
+    if (out.label(e) == "Bi-Tn") {
+      ASSERT_TRUE(e.bimanual());
+      const Pose3 &e1 = out.e1(e), &e2 = out.e2(e);
       // Opposed hands: x axes anti-parallel, the pair horizontal, both near the rim: G-Pr needs
       // the radial chord 2 (r - rho) below beta_S = 13 cm, so rho > 20 - 6.5 cm.
-      EXPECT_LT(e.e1.rotation_matrix().col(0).dot(e.e2->rotation_matrix().col(0)), -0.9);
-      EXPECT_LT(std::abs(e.e1.translation().z() - e.e2->translation().z()), 0.2 * 0.8);
-      for (const auto& t : {e.e1.translation(), e.e2->translation()}) {
+      EXPECT_LT(e1.rotation_matrix().col(0).dot(e2.rotation_matrix().col(0)), -0.9);
+      EXPECT_LT(std::abs(e1.translation().z() - e2.translation().z()), 0.2 * 0.8);
+      for (const auto& t : {e1.translation(), e2.translation()}) {
         EXPECT_GT(std::hypot(t.x(), t.z() - 1.2), 0.135);
       }
     }
@@ -96,9 +98,9 @@ TEST(Extraction, PrunedExtractionReportsExactlyWhatBruteForceReports) {
                                                                Vector3d(2, 0, 0.7)),
                                        afford::test::cylinder(0.015, 0.8, Vector3d(0, 2, 1))};
   for (auto& p : primitives) p.up = Vector3d::UnitZ();
-  std::vector<Extracted> out;
-  ExtractionStats stats;
-  extractor.extract(primitives, out, &stats);
+  Extraction out;
+  extractor.extract(primitives, out);
+  const ExtractionStats& stats = out.stats;
 
   using Key = std::tuple<std::string, std::uint32_t, std::vector<double>>;
   auto key = [](const std::string& label, std::uint32_t primitive, const Pose3& e1, const Pose3* e2) {
@@ -149,8 +151,10 @@ TEST(Extraction, PrunedExtractionReportsExactlyWhatBruteForceReports) {
       }
     }
   }
-  for (const auto& e : out) got[key(e.label, e.primitive, e.e1, e.e2 ? &*e.e2 : nullptr)] = e.certainty;
-  EXPECT_EQ(got.size(), out.size());  // nothing reported twice
+  for (const auto& e : out.affordances) {
+    got[key(out.label(e), e.primitive, out.e1(e), e.bimanual() ? &out.e2(e) : nullptr)] = e.certainty;
+  }
+  EXPECT_EQ(got.size(), out.affordances.size());  // nothing reported twice
   ASSERT_EQ(got.size(), expected.size());
   for (const auto& [k, c] : expected) {
     ASSERT_TRUE(got.count(k)) << std::get<0>(k) << " on primitive " << std::get<1>(k);
@@ -158,7 +162,7 @@ TEST(Extraction, PrunedExtractionReportsExactlyWhatBruteForceReports) {
     EXPECT_NEAR(got[k], c, 1e-12) << std::get<0>(k);
   }
   std::size_t bimanual = 0;
-  for (const auto& e : out) bimanual += e.e2.has_value();
+  for (const auto& e : out.affordances) bimanual += e.bimanual();
   EXPECT_GT(bimanual, 50u);                 // the valve's turns and the board's bimanual grasps
   EXPECT_LT(stats.pairs_evaluated, pairs / 4);  // the bounds prune most pairs
 }

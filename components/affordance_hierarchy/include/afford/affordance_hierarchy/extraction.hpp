@@ -61,14 +61,6 @@ struct PoseSample {
 void sample_poses(const perception::Primitive& p, std::uint32_t index, const ExtractionParams& params,
                   std::vector<PoseSample>& out);
 
-struct Extracted {
-  std::string label;
-  std::uint32_t primitive = 0;  // index into the primitives
-  geometry::Pose3 e1;
-  std::optional<geometry::Pose3> e2;
-  double certainty = 0.0;
-};
-
 struct ExtractionStats {
   std::size_t samples = 0;          // unimanual poses evaluated
   std::size_t pair_samples = 0;     // poses bimanual pairs were made of
@@ -76,12 +68,36 @@ struct ExtractionStats {
   std::size_t pairs_evaluated = 0, pairs_skipped_by_cap = 0;
 };
 
+// What one extraction found, compactly: a frame yields 10^4-10^5 certainties above 0.5 (most of
+// a table's poses support, many of its pairs are bimanual grasps), so each refers to its poses by
+// index instead of holding them.
+struct Extraction {
+  static constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+  struct Affordance {
+    std::uint32_t label = 0;      // index into `labels`
+    std::uint32_t primitive = 0;  // index into the primitives
+    std::uint32_t e1 = 0;         // index into `poses`
+    std::uint32_t e2 = kNone;     // the second hand's pose (bimanual), or kNone
+    double certainty = 0.0;
+    bool bimanual() const { return e2 != kNone; }
+  };
+  std::vector<std::string> labels;  // the hierarchy's labels, by definition index
+  std::vector<PoseSample> poses;    // S_red's samples (at step), then the pair samples (at pair_step)
+  std::vector<Affordance> affordances;
+  ExtractionStats stats;
+
+  const std::string& label(const Affordance& a) const { return labels[a.label]; }
+  const geometry::Pose3& e1(const Affordance& a) const { return poses[a.e1].pose; }
+  const geometry::Pose3& e2(const Affordance& a) const { return poses[a.e2].pose; }
+};
+
 class Extractor {
  public:
   Extractor(const Hierarchy& hierarchy, const Embodiment& embodiment, const ExtractionParams& params = {});
   // Every certainty >= threshold of the given labels (empty: all) on every primitive.
-  void extract(const std::vector<perception::Primitive>& primitives, std::vector<Extracted>& out,
-               ExtractionStats* stats = nullptr, const std::vector<std::string>& labels = {}) const;
+  // Throws InvalidInput for an unknown label.
+  void extract(const std::vector<perception::Primitive>& primitives, Extraction& out,
+               const std::vector<std::string>& labels = {}) const;
 
  private:
   // Whether a bimanual label is bounded by Table II's Bi-G-Pl or Bi-G-Pr (so the pair bounds apply).
