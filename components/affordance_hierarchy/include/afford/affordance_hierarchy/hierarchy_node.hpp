@@ -1,0 +1,71 @@
+// The affordance hierarchy DDS node. Ports:
+//   in  /afford/primitives   afford_msgs/msg/PrimitiveArray     state
+//   in  /afford/patches      afford_msgs/msg/SurfacePatchArray  state (patch_heuristics only)
+//   out /afford/affordances  afford_msgs/msg/AffordanceArray    state, the primitives' header
+//   out /afford/status       afford_msgs/msg/ComponentStatus    status: counters frames_processed,
+//       frames_dropped, bad_inputs, affordances_published, affordances_truncated, and the last
+//       frame's extraction time extract_us.
+// Every primitives message yields one AffordanceArray from the configured extractors: the
+// hierarchy of Table II (source HIERARCHY), the whole-body paper's rules (RULE_SET) and the
+// fusion paper's patch heuristics on the newest patches (PATCH). Frames are processed on a worker
+// thread, newest first, as in perception. A primitive that does not decode is skipped and
+// counted; the others are used.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "afford/affordance_hierarchy/extraction.hpp"
+#include "afford/affordance_hierarchy/rules.hpp"
+#include "afford/dds/node.hpp"
+
+namespace afford::affordance_hierarchy {
+
+struct HierarchyNodeParams {
+  std::string embodiment = "armar3";
+  std::vector<std::string> hierarchy_files;
+  std::vector<std::string> labels;
+  std::vector<std::string> extractors = {"hierarchy"};
+  std::uint64_t max_published = 20000;
+  ExtractionParams extraction;
+  WholeBodyRuleParams whole_body_rules;
+  PatchHeuristicParams patch_heuristics;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("embodiment", embodiment, "embodiment: human, armar3, armar4 or a YAML file (Table I)");
+    v("hierarchy_files", hierarchy_files, "YAML files of user affordances added to Table II");
+    v("labels", labels, "hierarchy labels to extract (empty: all)");
+    v("extractors", extractors, "any of hierarchy, whole_body_rules, patch_heuristics");
+    v("max_published", max_published, "affordances per message at most, the most certain first (0: all)");
+    v("extraction", extraction, "");
+    v("whole_body_rules", whole_body_rules, "");
+    v("patch_heuristics", patch_heuristics, "");
+  }
+};
+
+// The hierarchy of the parameters: Table II plus the hierarchy_files. Throws InvalidInput.
+Hierarchy load_hierarchy(const HierarchyNodeParams& params);
+
+class HierarchyNode {
+ public:
+  // Throws InvalidInput for a bad embodiment, hierarchy file, label or extractor.
+  HierarchyNode(const HierarchyNodeParams& params, const dds::NodeOptions& options);
+  ~HierarchyNode();
+
+  // Processes primitives messages until shutdown is requested or `max_frames` were processed (0:
+  // no limit). Returns the frames processed.
+  std::uint64_t run(std::uint64_t max_frames = 0);
+  void stop() { stop_ = true; }
+  dds::Node& node() { return *node_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<dds::Node> node_;
+  std::unique_ptr<Impl> impl_;
+  std::atomic<bool> stop_{false};
+};
+
+}  // namespace afford::affordance_hierarchy

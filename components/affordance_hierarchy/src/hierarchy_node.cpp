@@ -1,0 +1,188 @@
+#include "afford/affordance_hierarchy/hierarchy_node.hpp"
+
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <optional>
+
+#include "afford/affordance_hierarchy/affordance_messages.hpp"
+#include "afford/common/error.hpp"
+#include "afford/dds/shutdown.hpp"
+#include "afford/perception/perception_messages.hpp"
+#include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
+#include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
+#include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
+
+namespace afford::affordance_hierarchy {
+
+Hierarchy load_hierarchy(const HierarchyNodeParams& params) {
+  Hierarchy h = Hierarchy::paper();
+  for (const auto& file : params.hierarchy_files) h.add_file(file);
+  return h;
+}
+
+namespace {
+
+const std::vector<std::string> kExtractors = {"hierarchy", "whole_body_rules", "patch_heuristics"};
+
+bool uses(const HierarchyNodeParams& p, const std::string& extractor) {
+  return std::find(p.extractors.begin(), p.extractors.end(), extractor) != p.extractors.end();
+}
+
+const HierarchyNodeParams& checked(const HierarchyNodeParams& p) {
+  require_input(!p.extractors.empty(), "extractors: give at least one of hierarchy, whole_body_rules, patch_heuristics");
+  for (const auto& e : p.extractors) {
+    require_input(std::find(kExtractors.begin(), kExtractors.end(), e) != kExtractors.end(),
+                  "extractors: unknown extractor '" + e + "' (hierarchy, whole_body_rules or patch_heuristics)");
+  }
+  require_input(p.extraction.threshold >= 0.0 && p.extraction.threshold <= 1.0,
+                "extraction.threshold: " + std::to_string(p.extraction.threshold) + " is not in [0, 1]");
+  return p;
+}
+
+}  // namespace
+
+struct HierarchyNode::Impl {
+  Impl(dds::Node& node, const HierarchyNodeParams& p)
+      : node(node),
+        params(checked(p)),
+        embodiment(load_embodiment(params.embodiment)),
+        hierarchy(load_hierarchy(params)),
+        extractor(hierarchy, embodiment, params.extraction),
+        affordances_writer(node.participant(), "/afford/affordances", "state"),
+        primitives_reader(node.participant(), "/afford/primitives", "state",
+                          [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { on_primitives(m); },
+                          node.error_handler()),
+        patches_reader(node.participant(), "/afford/patches", "state",
+                       [this](afford_msgs::msg::SurfacePatchArray& m, const auto&) { on_patches(m); },
+                       node.error_handler()) {
+    for (const auto& label : params.labels) hierarchy.definition(label);  // throws for an unknown one
+  }
+
+  void on_primitives(afford_msgs::msg::PrimitiveArray& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (pending) node.count("frames_dropped");
+    pending_message = std::move(m);
+    pending = true;
+    ready.notify_one();
+  }
+  void on_patches(afford_msgs::msg::SurfacePatchArray& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    latest_patches = std::move(m);
+  }
+
+  void process_one() {
+    std::optional<afford_msgs::msg::SurfacePatchArray> patches;
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      std::swap(message, pending_message);
+      pending = false;
+      if (uses(params, "patch_heuristics")) patches = latest_patches;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    primitives.clear();
+    ids.clear();
+    for (const auto& pm : message.primitives()) {
+      try {
+        primitives.push_back(perception::from_msg(pm));
+        ids.push_back(pm.id());
+      } catch (const InvalidInput& e) {
+        node.count("bad_inputs");
+        node.report_error(std::string("/afford/primitives: ") + e.what() + "; primitive skipped");
+      }
+    }
+    out.header(message.header());
+    out.affordances().clear();
+    const std::string& name = embodiment.name;
+    if (uses(params, "hierarchy")) {
+      extractor.extract(primitives, extraction, params.labels);
+      append_msgs(extraction, ids, afford_msgs::msg::Affordance_Constants::SOURCE_HIERARCHY, name, out.affordances());
+    }
+    if (uses(params, "whole_body_rules")) {
+      whole_body_rules(primitives, params.whole_body_rules, params.extraction, extraction);
+      append_msgs(extraction, ids, afford_msgs::msg::Affordance_Constants::SOURCE_RULE_SET, name, out.affordances());
+    }
+    if (patches) {
+      observations.clear();
+      patch_ids.clear();
+      for (const auto& pm : patches->patches()) {
+        try {
+          observations.push_back(from_msg(pm));
+          patch_ids.push_back(pm.id());
+        } catch (const InvalidInput& e) {
+          node.count("bad_inputs");
+          node.report_error(std::string("/afford/patches: ") + e.what() + "; patch skipped");
+        }
+      }
+      const Eigen::Vector3d up = primitives.empty() ? Eigen::Vector3d::UnitZ() : primitives.front().up;
+      patch_heuristics(observations, up, embodiment, params.patch_heuristics, params.extraction.threshold, extraction);
+      append_msgs(extraction, patch_ids, afford_msgs::msg::Affordance_Constants::SOURCE_PATCH, name, out.affordances());
+    }
+    const std::size_t dropped = keep_most_certain(out.affordances(), params.max_published);
+    affordances_writer.write(out);
+    const auto us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+    node.count("frames_processed");
+    node.count("affordances_published", out.affordances().size());
+    if (dropped > 0) node.count("affordances_truncated", dropped);
+    node.set_counter("extract_us", std::uint64_t(us));
+    node.log().debug("frame: {} primitives -> {} affordances ({} over max_published dropped) in {:.1f} ms",
+                     primitives.size(), out.affordances().size(), dropped, us / 1000.0);
+  }
+
+  dds::Node& node;
+  HierarchyNodeParams params;
+  Embodiment embodiment;
+  Hierarchy hierarchy;
+  Extractor extractor;
+  dds::Writer<afford_msgs::msg::AffordanceArrayPubSubType> affordances_writer;
+
+  std::mutex mutex;
+  std::condition_variable ready;
+  bool pending = false;
+  afford_msgs::msg::PrimitiveArray pending_message;
+  std::optional<afford_msgs::msg::SurfacePatchArray> latest_patches;
+
+  // Worker-thread state, reused every frame.
+  afford_msgs::msg::PrimitiveArray message;
+  std::vector<perception::Primitive> primitives;
+  std::vector<std::uint32_t> ids, patch_ids;
+  std::vector<PatchObservation> observations;
+  Extraction extraction;
+  afford_msgs::msg::AffordanceArray out;
+
+  // Readers last: their callbacks use everything above.
+  dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives_reader;
+  dds::Reader<afford_msgs::msg::SurfacePatchArrayPubSubType> patches_reader;
+};
+
+HierarchyNode::HierarchyNode(const HierarchyNodeParams& params, const dds::NodeOptions& options) {
+  node_ = std::make_unique<dds::Node>("affordance_hierarchy", options);
+  impl_ = std::make_unique<Impl>(*node_, params);
+  std::string extractors;
+  for (const auto& e : params.extractors) extractors += (extractors.empty() ? "" : ", ") + e;
+  node_->log().info("embodiment {}, extractors {}; listening on /afford/primitives; publishing /afford/affordances",
+                    impl_->embodiment.name, extractors);
+}
+
+HierarchyNode::~HierarchyNode() {
+  impl_.reset();
+  node_.reset();
+}
+
+std::uint64_t HierarchyNode::run(std::uint64_t max_frames) {
+  node_->set_state(dds::NodeState::Running);
+  std::uint64_t processed = 0;
+  while (!stop_ && !dds::shutdown_requested() && (max_frames == 0 || processed < max_frames)) {
+    {
+      std::unique_lock<std::mutex> lock(impl_->mutex);
+      impl_->ready.wait_for(lock, std::chrono::milliseconds(100), [&] { return impl_->pending; });
+      if (!impl_->pending) continue;
+    }
+    impl_->process_one();
+    ++processed;
+  }
+  node_->log().info("processed {} frame(s), dropped {}", processed, node_->counter("frames_dropped"));
+  return processed;
+}
+
+}  // namespace afford::affordance_hierarchy
