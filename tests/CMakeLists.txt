@@ -57,5 +57,9 @@ set_tests_properties(Interop.IdlParsesWithRosidl PROPERTIES LABELS interop)
 
 afford_add_test(NAME test_affordance_hierarchy LABEL affordance_hierarchy
   SOURCES unit/affordance_hierarchy/test_foundations.cpp unit/affordance_hierarchy/test_hierarchy.cpp
-          unit/affordance_hierarchy/test_extraction.cpp
+          unit/affordance_hierarchy/test_extraction.cpp unit/affordance_hierarchy/test_rules.cpp
   LIBS afford_affordance_hierarchy_core)
+
+afford_add_test(NAME test_affordance_hierarchy_node LABEL affordance_hierarchy
+  SOURCES unit/affordance_hierarchy/test_hierarchy_node.cpp
+  LIBS afford_affordance_hierarchy_dds)

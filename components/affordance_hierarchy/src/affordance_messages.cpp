@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
@@ -29,12 +30,42 @@ void append_msgs(const Extraction& in, const std::vector<std::uint32_t>& primiti
   }
 }
 
-std::size_t keep_most_certain(std::vector<afford_msgs::msg::Affordance>& affordances, std::size_t max) {
+std::size_t keep_most_certain_per_label(std::vector<afford_msgs::msg::Affordance>& affordances, std::size_t max) {
   if (max == 0 || affordances.size() <= max) return 0;
-  std::stable_sort(affordances.begin(), affordances.end(),
-                   [](const auto& a, const auto& b) { return a.certainty() > b.certainty(); });
-  const std::size_t dropped = affordances.size() - max;
-  affordances.resize(max);
+  // Per (source, label), in order of first appearance: its indices, most certain first.
+  std::map<std::pair<std::uint8_t, std::string>, std::size_t> group_of;
+  std::vector<std::vector<std::size_t>> groups;
+  for (std::size_t i = 0; i < affordances.size(); ++i) {
+    const auto key = std::make_pair(affordances[i].source(), affordances[i].label());
+    auto it = group_of.find(key);
+    if (it == group_of.end()) it = group_of.emplace(key, groups.size()).first, groups.emplace_back();
+    groups[it->second].push_back(i);
+  }
+  for (auto& g : groups) {
+    std::stable_sort(g.begin(), g.end(), [&](std::size_t a, std::size_t b) {
+      return affordances[a].certainty() > affordances[b].certainty();
+    });
+  }
+  // Round robin over the groups, rank by rank.
+  std::vector<char> keep(affordances.size(), 0);
+  std::size_t kept = 0;
+  for (std::size_t rank = 0; kept < max; ++rank) {
+    bool any = false;
+    for (const auto& g : groups) {
+      if (rank >= g.size() || kept == max) continue;
+      keep[g[rank]] = 1, ++kept, any = true;
+    }
+    if (!any) break;
+  }
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < affordances.size(); ++i) {
+    if (keep[i]) {
+      if (w != i) affordances[w] = std::move(affordances[i]);
+      ++w;
+    }
+  }
+  const std::size_t dropped = affordances.size() - w;
+  affordances.resize(w);
   return dropped;
 }
 

@@ -118,7 +118,7 @@ struct HierarchyNode::Impl {
       patch_heuristics(observations, up, embodiment, params.patch_heuristics, params.extraction.threshold, extraction);
       append_msgs(extraction, patch_ids, afford_msgs::msg::Affordance_Constants::SOURCE_PATCH, name, out.affordances());
     }
-    const std::size_t dropped = keep_most_certain(out.affordances(), params.max_published);
+    const std::size_t dropped = keep_most_certain_per_label(out.affordances(), params.max_published);
     affordances_writer.write(out);
     const auto us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
     node.count("frames_processed");

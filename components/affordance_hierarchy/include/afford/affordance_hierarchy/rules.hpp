@@ -28,6 +28,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <vector>
 
 #include "afford/affordance_hierarchy/embodiment.hpp"
@@ -47,7 +48,7 @@ struct WholeBodyRuleParams {
   double hold_min_radius = 0.01;    // lambda8 [m]
   double hold_max_radius = 0.04;    // lambda9 [m]: a handrail or a ladder's rung
   double hold_min_length = 0.30;    // lambda10 [m]: long enough to slide along
-  double orientation_epsilon = 0.3927;  // half-width of "up" / "perpendicular" [rad] (pi/8)
+  double orientation_epsilon = M_PI / 8.0;  // half-width of "up" / "perpendicular" [rad]
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -83,7 +84,7 @@ struct PatchObservation {
 struct PatchHeuristicParams {
   double kappa_flat = 5.0;          // [1/m]: |kappa| below is flat (a radius over 20 cm)
   double place_area = 0.002;        // [m^2]: a supervoxel of at least ~4.5 cm x 4.5 cm
-  double orientation_epsilon = 0.3927;  // [rad] (pi/8)
+  double orientation_epsilon = M_PI / 8.0;  // [rad]
 
   template <class Visitor>
   void visit(Visitor& v) {
