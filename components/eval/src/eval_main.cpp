@@ -1,4 +1,5 @@
-// afford_eval: measures components against ground truth. Today: `afford_eval perception`.
+// afford_eval: measures components against ground truth: `afford_eval perception` and
+// `afford_eval affordances` (affordance_eval.cpp).
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
@@ -19,6 +20,7 @@
 #include "afford/perception/plane_segmentation.hpp"
 #include "afford/scene_source/readers.hpp"
 #include "afford/scene_source/source.hpp"
+#include "affordance_eval.hpp"
 
 namespace {
 
@@ -290,13 +292,33 @@ int main(int argc, char** argv) {
   perception->add_flag("--synthetic", synthetic, "the built-in synthetic scenes against their ground truth");
   perception->add_option("--debug-dir", debug_dir,
                          "write a PNG per frame here: green covered, red uncovered object pixels, blue impure");
+  auto* affordances = app.add_subcommand(
+      "affordances",
+      "the affordance hierarchy on perceived primitives: --synthetic prints per-label precision and recall, "
+      "--mosd support on the table and grasps on the objects that fit the hand; then one JSON line (precision, "
+      "recall or support_on_table, graspable_objects_with_grasp; ms_per_frame_median)");
+  std::string affordance_mosd;
+  bool affordance_synthetic = false;
+  afford::eval::AffordanceEvalOptions affordance_options;
+  affordances->add_option("--mosd", affordance_mosd, "directory of mOSD-format labelled PCDs");
+  affordances->add_flag("--synthetic", affordance_synthetic, "the built-in scenes against their expected affordances");
+  affordances->add_option("--embodiment", affordance_options.embodiment, "human, armar3, armar4 or a YAML file");
+  affordances->add_option("--threshold", affordance_options.threshold, "score poses with certainty >= this");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
   app.fallthrough();
   perception->fallthrough();
+  affordances->fallthrough();
   CLI11_PARSE(app, argc, argv);
   auto log = afford::log::get("eval");
   try {
     afford::log::set_level(log_level);
+    if (affordances->parsed()) {
+      if (affordance_mosd.empty() == !affordance_synthetic) {
+        throw afford::InvalidInput("affordances: give exactly one of --mosd DIR or --synthetic");
+      }
+      return affordance_synthetic ? afford::eval::evaluate_affordances_synthetic(affordance_options)
+                                  : afford::eval::evaluate_affordances_mosd(affordance_mosd, affordance_options);
+    }
     if (mosd_dir.empty() == !synthetic) throw afford::InvalidInput("perception: give exactly one of --mosd DIR or --synthetic");
     if (!debug_dir.empty()) std::filesystem::create_directories(debug_dir);
     Detector segmenter;

@@ -1,0 +1,380 @@
+// Scoring the affordance hierarchy against ground truth (issue 4, item 9).
+//
+// Synthetic scenes: a pose lies on the object whose exact surface (the scene's boxes, cylinders
+// and spheres) is nearest to it, if within on_object_tolerance. A pose of label L is correct when
+// its object expects L, where an object expecting L also expects what L implies in the hierarchy:
+// the lower affordances of L's product (Sp = G-Pl * ...: a support pose is a platform grasp) and
+// every max over L (G = max{G-Pl, G-Pr}). Bimanual poses need both hands on such an object.
+// Scored per scene are the labels its annotations imply (a scene annotating no bimanual grasp
+// does not judge them); objects annotated with nothing (table legs, the valve's hub) are not
+// judged either. Precision is over all scored poses; recall over the annotated (object, label)
+// pairs of objects in view (>= 200 labelled pixels): found when >= 1 correct pose has it.
+//
+// mOSD: frames are processed in the camera frame, up from the table (perception's choose_up).
+// A pose is on the region whose labelled pixel, within 3 px of its projection, has a depth within
+// 2 cm of the pose's; intrinsics are fitted to the organized cloud.
+#include "affordance_eval.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "afford/affordance_hierarchy/extraction.hpp"
+#include "afford/common/error.hpp"
+#include "afford/common/log.hpp"
+#include "afford/common/point_cloud.hpp"
+#include "afford/perception/evaluation.hpp"
+#include "afford/perception/pipeline.hpp"
+#include "afford/scene_source/readers.hpp"
+#include "afford/scene_source/source.hpp"
+
+namespace afford::eval {
+namespace {
+
+namespace ah = affordance_hierarchy;
+using Eigen::Vector3d;
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+nlohmann::json fraction(std::size_t a, std::size_t b) {
+  return b ? nlohmann::json(double(a) / double(b)) : nlohmann::json(nullptr);
+}
+
+// The labels `expected` implies (see the top of this file).
+std::set<std::string> implied(const ah::Hierarchy& h, const std::vector<std::string>& expected) {
+  std::set<std::string> out(expected.begin(), expected.end());
+  for (bool grown = true; grown;) {
+    grown = false;
+    for (const auto& d : h.definitions()) {
+      std::vector<std::string> add;
+      if (out.count(d.label)) {
+        for (const auto& t : d.product) {
+          if (t.kind == ah::Term::Kind::Affordance || t.kind == ah::Term::Kind::Each) add.push_back(t.name);
+        }
+      }
+      if (d.is_max && std::any_of(d.max_of.begin(), d.max_of.end(), [&](const auto& m) { return out.count(m) > 0; })) {
+        add.push_back(d.label);
+      }
+      for (const auto& a : add) grown = out.insert(a).second || grown;
+    }
+  }
+  return out;
+}
+
+// Unsigned distance from p to a shape's surface.
+double distance_to(const scene_source::Shape& s, const Vector3d& p_W) {
+  const Vector3d p = s.X_WS.inverse() * p_W;
+  using Kind = scene_source::Shape::Kind;
+  if (s.kind == Kind::Sphere) return std::abs(p.norm() - s.size.x());
+  Eigen::Vector3d q;
+  if (s.kind == Kind::Box) {
+    q = p.cwiseAbs() - s.size;
+  } else {
+    q = Vector3d(std::hypot(p.x(), p.y()) - s.size.x(), std::abs(p.z()) - s.size.z(), -1e9);
+  }
+  const double outside = q.cwiseMax(0.0).norm();
+  const double inside = std::min(q.maxCoeff(), 0.0);
+  return std::abs(outside + inside);
+}
+
+// The object a position lies on (0: none within the tolerance).
+std::uint32_t object_at(const scene_source::Scene& scene, const Vector3d& p, double tolerance) {
+  std::uint32_t best = 0;
+  double best_d = tolerance;
+  for (const auto& s : scene.shapes) {
+    const double d = distance_to(s, p);
+    if (d <= best_d) best_d = d, best = s.object;
+  }
+  return best;
+}
+
+struct LabelTally {
+  std::size_t poses = 0, correct = 0, expected = 0, found = 0;
+};
+
+}  // namespace
+
+int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
+  auto log = log::get("eval");
+  const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
+  const ah::Embodiment embodiment = ah::load_embodiment(options.embodiment);
+  ah::ExtractionParams xp;
+  xp.threshold = options.threshold;
+  const ah::Extractor extractor(hierarchy, embodiment, xp);
+  std::map<std::string, LabelTally> by_label;
+  std::vector<double> milliseconds;
+  for (const auto& name : scene_source::scene_names()) {
+    const scene_source::Scene scene = scene_source::make_scene(name);
+    scene_source::SceneSourceParams source_params;
+    source_params.scene = name;
+    scene_source::FrameSource source(source_params);
+    const auto cloud = cloud::decode(source.frame(0).cloud);
+    perception::PerceptionParams pp;
+    pp.up = {0, 0, 1};
+    perception::PerceptionPipeline pipeline(pp);
+    perception::PerceptionFrame frame;
+    pipeline.process(cloud, std::nullopt, source.X_WC(), frame);
+    ah::Extraction out;
+    const auto start = std::chrono::steady_clock::now();
+    extractor.extract(frame.primitives, out);
+    milliseconds.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+
+    std::map<std::uint32_t, std::set<std::string>> expects;  // object -> implied labels
+    std::set<std::string> scored;
+    for (const auto& o : scene.objects) {
+      if (o.expected_affordances.empty()) continue;
+      expects[o.id] = implied(hierarchy, o.expected_affordances);
+      scored.insert(expects[o.id].begin(), expects[o.id].end());
+    }
+    std::map<std::uint32_t, std::size_t> pixels;  // visible pixels per object
+    if (const auto* label = cloud.find_extra("label")) {
+      for (std::size_t i = 0; i < label->values.size(); ++i) {
+        if (std::isfinite(cloud.points[i].z) && label->values[i] >= 10) pixels[std::uint32_t(label->values[i]) / 10]++;
+      }
+    }
+    std::map<std::pair<std::uint32_t, std::string>, bool> found;
+    std::map<std::string, LabelTally> scene_tally;
+    for (const auto& a : out.affordances) {
+      const std::string& label = out.label(a);
+      if (!scored.count(label)) continue;
+      const std::uint32_t o1 = object_at(scene, out.e1(a).translation(), options.on_object_tolerance);
+      const std::uint32_t o2 = a.bimanual() ? object_at(scene, out.e2(a).translation(), options.on_object_tolerance) : o1;
+      const bool judged = [&] {
+        for (const auto o : {o1, o2}) {
+          if (o == 0) return true;  // on nothing: wrong
+          auto it = std::find_if(scene.objects.begin(), scene.objects.end(), [&](const auto& x) { return x.id == o; });
+          if (it != scene.objects.end() && !it->expected_affordances.empty()) return true;
+        }
+        return false;  // both on unannotated objects
+      }();
+      if (!judged) continue;
+      const bool correct = o1 != 0 && o1 == o2 && expects.count(o1) && expects[o1].count(label);
+      auto& t = scene_tally[label];
+      ++t.poses;
+      t.correct += correct;
+      if (correct) found[{o1, label}] = true;
+    }
+    for (const auto& o : scene.objects) {
+      if (pixels[o.id] < 200) continue;
+      for (const auto& label : o.expected_affordances) {
+        auto& t = scene_tally[label];
+        ++t.expected;
+        t.found += found.count({o.id, label}) > 0;
+        if (!found.count({o.id, label})) log->info("{}: no {} pose on {}", name, label, o.name);
+      }
+    }
+    std::size_t poses = 0, correct = 0;
+    for (const auto& [label, t] : scene_tally) {
+      poses += t.poses, correct += t.correct;
+      auto& all = by_label[label];
+      all.poses += t.poses, all.correct += t.correct, all.expected += t.expected, all.found += t.found;
+      if (t.poses > t.correct) log->debug("{}: {} of {} {} poses off their objects", name, t.poses - t.correct, t.poses, label);
+    }
+    log->info("{}: {} primitives, {} affordances >= {}, {} scored, precision {:.3f}, {:.1f} ms", name,
+              frame.primitives.size(), out.affordances.size(), options.threshold, poses,
+              poses ? double(correct) / double(poses) : std::nan(""), milliseconds.back());
+  }
+  std::cout << std::left << std::setw(12) << "label" << std::right << std::setw(9) << "poses" << std::setw(11)
+            << "precision" << std::setw(10) << "expected" << std::setw(8) << "recall" << "\n";
+  std::size_t poses = 0, correct = 0, expected = 0, found = 0;
+  nlohmann::json per_label = nlohmann::json::object();
+  for (const auto& [label, t] : by_label) {
+    poses += t.poses, correct += t.correct, expected += t.expected, found += t.found;
+    auto show = [](std::size_t a, std::size_t b) {
+      std::ostringstream s;
+      if (b == 0) s << "-";
+      else s << std::fixed << std::setprecision(3) << double(a) / double(b);
+      return s.str();
+    };
+    std::cout << std::left << std::setw(12) << label << std::right << std::setw(9) << t.poses << std::setw(11)
+              << show(t.correct, t.poses) << std::setw(10) << t.expected << std::setw(8) << show(t.found, t.expected)
+              << "\n";
+    per_label[label] = {{"precision", fraction(t.correct, t.poses)}, {"recall", fraction(t.found, t.expected)}};
+  }
+  nlohmann::json j = {{"scenes", scene_source::scene_names().size()},
+                      {"threshold", options.threshold},
+                      {"precision", fraction(correct, poses)},
+                      {"recall", fraction(found, expected)},
+                      {"poses_scored", poses},
+                      {"pairs_expected", expected},
+                      {"ms_per_frame_median", median(milliseconds)},
+                      {"per_label", per_label}};
+  std::cout << j.dump() << std::endl;
+  return 0;
+}
+
+namespace {
+
+// Pinhole intrinsics fitted to an organized cloud (u = fx x / z + cx, v = fy y / z + cy) by
+// least squares over its valid pixels.
+struct Projection {
+  double fx = 525, fy = 525, cx = 319.5, cy = 239.5;
+  bool fit(const cloud::Cloud& c) {
+    const int w = int(c.points.width), h = int(c.points.height);
+    double su[5] = {0}, sv[5] = {0};  // n, sum a, sum a^2, sum u, sum a u
+    for (int v = 0; v < h; v += 4) {
+      for (int u = 0; u < w; u += 4) {
+        const auto& p = c.points[std::size_t(v) * w + u];
+        if (!std::isfinite(p.z) || p.z <= 0) continue;
+        const double a = p.x / p.z, b = p.y / p.z;
+        su[0] += 1, su[1] += a, su[2] += a * a, su[3] += u, su[4] += a * u;
+        sv[0] += 1, sv[1] += b, sv[2] += b * b, sv[3] += v, sv[4] += b * v;
+      }
+    }
+    auto solve = [](const double* s, double& f, double& c0) {
+      const double det = s[0] * s[2] - s[1] * s[1];
+      if (std::abs(det) < 1e-12) return false;
+      f = (s[0] * s[4] - s[1] * s[3]) / det;
+      c0 = (s[3] - f * s[1]) / s[0];
+      return true;
+    };
+    return solve(su, fx, cx) && solve(sv, fy, cy);
+  }
+};
+
+}  // namespace
+
+int evaluate_affordances_mosd(const std::string& dir, const AffordanceEvalOptions& options) {
+  auto log = log::get("eval");
+  const auto files = scene_source::list_directory_frames(dir);
+  if (files.empty()) throw InvalidInput(dir + ": no PCD files");
+  const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
+  const ah::Embodiment embodiment = ah::load_embodiment(options.embodiment);
+  ah::ExtractionParams xp;
+  xp.threshold = options.threshold;
+  const ah::Extractor extractor(hierarchy, embodiment, xp);
+  perception::PerceptionPipeline pipeline;
+  perception::PerceptionFrame frame;
+  ah::Extraction out;
+  std::size_t frames = 0, support = 0, graspable = 0, grasped = 0, inside_frames = 0, done = 0;
+  std::vector<double> milliseconds;
+  for (const auto& file : files) {
+    cloud::Cloud cloud;
+    try {
+      cloud = cloud::decode(scene_source::read_cloud_file(file));
+    } catch (const InvalidInput& e) {
+      log->error("{}", e.what());
+      continue;
+    }
+    const std::string name = std::filesystem::path(file).stem().string();
+    const auto regions = perception::mosd_regions(cloud);  // 1 = table, k = object k
+    pipeline.process(cloud, std::nullopt, geometry::Pose3(), frame);
+    const auto start = std::chrono::steady_clock::now();
+    extractor.extract(frame.primitives, out, {"Sp", "G-Pl", "G-Pr"});
+    milliseconds.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ++frames;
+    Projection projection;
+    if (!projection.fit(cloud)) {
+      log->error("{}: cannot fit intrinsics to the cloud; frame skipped", name);
+      continue;
+    }
+    const int w = int(cloud.points.width), h = int(cloud.points.height);
+    // Integral image of "not table" pixels, for "far from the table's edges".
+    std::vector<std::int32_t> not_table((w + 1) * std::size_t(h + 1), 0);
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        const std::size_t i = std::size_t(v) * w + u;
+        const int off = !(regions[i] == 1 && std::isfinite(cloud.points[i].z));
+        not_table[(v + 1) * std::size_t(w + 1) + u + 1] = off + not_table[v * std::size_t(w + 1) + u + 1] +
+                                                         not_table[(v + 1) * std::size_t(w + 1) + u] -
+                                                         not_table[v * std::size_t(w + 1) + u];
+      }
+    }
+    auto region_of = [&](const Vector3d& p, int& u0, int& v0) -> std::uint32_t {
+      if (!(p.z() > 0)) return 0;
+      u0 = int(std::lround(projection.fx * p.x() / p.z() + projection.cx));
+      v0 = int(std::lround(projection.fy * p.y() / p.z() + projection.cy));
+      std::uint32_t best = 0;
+      double best_dz = 0.02;
+      for (int dv = -3; dv <= 3; ++dv) {
+        for (int du = -3; du <= 3; ++du) {
+          const int u = u0 + du, v = v0 + dv;
+          if (u < 0 || v < 0 || u >= w || v >= h) continue;
+          const std::size_t i = std::size_t(v) * w + u;
+          const double dz = std::abs(cloud.points[i].z - p.z());
+          if (regions[i] != 0 && dz <= best_dz) best_dz = dz, best = regions[i];
+        }
+      }
+      return best;
+    };
+    bool support_found = false, inside = false;
+    std::set<std::uint32_t> with_grasp;
+    for (const auto& a : out.affordances) {
+      const std::string& label = out.label(a);
+      int u = 0, v = 0;
+      const Vector3d t = out.e1(a).translation();
+      const std::uint32_t region = region_of(t, u, v);
+      if (label == "Sp" && region == 1) support_found = true;
+      if (label != "G-Pl" && label != "G-Pr") continue;
+      if (region > 1) with_grasp.insert(region);
+      if (region == 1 && label == "G-Pr") {
+        // Far from the table's edges: no non-table pixel within 10 cm (in pixels at this depth).
+        const int r = int(std::ceil(0.10 * projection.fx / t.z()));
+        const int u0 = std::max(0, u - r), u1 = std::min(w, u + r + 1), v0 = std::max(0, v - r), v1 = std::min(h, v + r + 1);
+        const auto at = [&](int y, int x) { return not_table[y * std::size_t(w + 1) + x]; };
+        if (u1 > u0 && v1 > v0 && at(v1, u1) - at(v0, u1) - at(v1, u0) + at(v0, u0) == 0) inside = true;
+      }
+    }
+    support += support_found;
+    inside_frames += inside;
+    if (!support_found) log->info("{}: no Sp pose on the table", name);
+    // Objects that fit the hand: extents of their labelled points along their principal axes.
+    std::map<std::uint32_t, std::vector<Vector3d>> points;
+    for (std::size_t i = 0; i < regions.size(); ++i) {
+      const auto& p = cloud.points[i];
+      if (regions[i] > 1 && std::isfinite(p.z)) points[regions[i]].emplace_back(p.x, p.y, p.z);
+    }
+    for (const auto& [region, pts] : points) {
+      if (pts.size() < 200) continue;
+      Vector3d mean = Vector3d::Zero();
+      for (const auto& p : pts) mean += p;
+      mean /= double(pts.size());
+      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+      for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+      Vector3d lo = Vector3d::Constant(1e9), hi = Vector3d::Constant(-1e9);
+      for (const auto& p : pts) {
+        const Vector3d q = es.eigenvectors().transpose() * (p - mean);
+        lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+      }
+      const Vector3d e = hi - lo;  // ascending principal variance: e(2) the longest
+      // Fits clearly (1 cm from the sigmoids' thresholds): a face along two of its extents with
+      // one >= beta_B and the other <= beta_S (prismatic) or >= beta_L (platform).
+      bool fits = false;
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          if (i == j || e(i) < embodiment.hand_breadth + 0.01) continue;
+          if (e(j) <= embodiment.hand_span - 0.01 || e(j) >= embodiment.hand_length + 0.01) fits = true;
+        }
+      }
+      if (!fits) continue;
+      ++graspable;
+      grasped += with_grasp.count(region) > 0;
+      if (!with_grasp.count(region)) {
+        log->info("{}: object {} ({:.0f} x {:.0f} x {:.0f} mm) has no grasp", name, region, e(2) * 1000, e(1) * 1000,
+                  e(0) * 1000);
+      }
+    }
+    if (++done % 10 == 0) log->info("{} / {} frames", done, files.size());
+  }
+  nlohmann::json j = {{"frames", frames},
+                      {"threshold", options.threshold},
+                      {"support_on_table", fraction(support, frames)},
+                      {"graspable_objects", graspable},
+                      {"graspable_objects_with_grasp", fraction(grasped, graspable)},
+                      {"frames_with_grasp_inside_table", inside_frames},
+                      {"ms_per_frame_median", median(milliseconds)}};
+  std::cout << j.dump() << std::endl;
+  return 0;
+}
+
+}  // namespace afford::eval
