@@ -1,0 +1,10 @@
+# Visualizer (issue 4): affordances drawn like the hierarchy paper's Figs. 10-12, to PNG and as a
+# MarkerArray.
+add_library(afford_visualizer_core STATIC src/render.cpp)
+target_include_directories(afford_visualizer_core PUBLIC include)
+target_link_libraries(afford_visualizer_core PUBLIC afford_dds PRIVATE afford_common_pcl opencv_imgproc opencv_imgcodecs
+  opencv_core)
+
+add_executable(afford_visualizer src/visualizer_main.cpp)
+target_link_libraries(afford_visualizer PRIVATE afford_visualizer_core afford_perception_core
+  afford_affordance_hierarchy_core afford_scene_source_core)

@@ -1,0 +1,68 @@
+// Drawing affordances as the hierarchy paper's Figs. 10-12 do: every sampled end-effector pose a
+// short line (along its grasp direction z, ending at the contact) coloured from red (certainty
+// 0) to green (1), very low certainties omitted, the two hands of a bimanual pose joined by a
+// line of the pair's colour — over the scene's points, to a PNG, or as a MarkerArray for rviz2.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "afford/common/geometry.hpp"
+#include "afford_msgs/msg/AffordanceArray.h"
+#include "visualization_msgs/msg/MarkerArray.h"
+
+namespace afford::cloud {
+struct Cloud;  // afford/common/point_cloud.hpp; kept out of this header to keep PCL out
+}  // namespace afford::cloud
+
+namespace afford::visualizer {
+
+struct DrawnAffordance {
+  std::string label;
+  geometry::Pose3 e1;
+  std::optional<geometry::Pose3> e2;
+  double certainty = 0.0;
+};
+
+struct RenderParams {
+  std::vector<std::string> labels;  // draw only these (empty: all)
+  double min_certainty = 0.05;      // "very low certainties are omitted" (Fig. 10)
+  double line_length = 0.04;        // a pose's line [m]
+  double scale = 2.0;               // PNG pixels per cloud pixel
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("labels", labels, "affordance labels to draw (empty: all)");
+    v("min_certainty", min_certainty, "omit certainties below this");
+    v("line_length", line_length, "length of a pose's line [m]");
+    v("scale", scale, "PNG pixels per cloud pixel");
+  }
+};
+
+// Affordances of a message (poses in its header's frame). Throws InvalidInput for a bad pose.
+std::vector<DrawnAffordance> from_msg(const afford_msgs::msg::AffordanceArray& in);
+
+// Red (0) to green (1), as r, g, b in [0, 1].
+void certainty_colour(double certainty, double& r, double& g, double& b);
+
+// The affordances (world frame) over the organized cloud (camera frame, X_WC its pose) to a PNG;
+// intrinsics are fitted to the cloud. Throws InvalidInput when the cloud is not organized or the
+// file cannot be written. Returns the number of affordances drawn.
+std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
+                       const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
+                       const std::string& path);
+
+// One LINE_LIST marker per label (namespace = label) with per-vertex colours, in header's frame;
+// a DELETEALL first, so labels gone since the last message disappear.
+void to_markers(const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
+                const std_msgs::msg::Header& header, visualization_msgs::msg::MarkerArray& out);
+
+// Pinhole intrinsics fitted to an organized cloud by least squares (u = fx x / z + cx, ...).
+struct Pinhole {
+  double fx = 525, fy = 525, cx = 319.5, cy = 239.5;
+};
+// Throws InvalidInput when the cloud has too few valid points.
+Pinhole fit_pinhole(const cloud::Cloud& cloud);
+
+}  // namespace afford::visualizer

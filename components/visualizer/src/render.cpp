@@ -1,0 +1,192 @@
+#include "afford/visualizer/render.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "afford/common/error.hpp"
+#include "afford/common/point_cloud.hpp"
+#include "afford/dds/conversions.hpp"
+
+namespace afford::visualizer {
+namespace {
+
+using Eigen::Vector3d;
+
+bool wanted(const RenderParams& params, const DrawnAffordance& a) {
+  if (!(a.certainty >= params.min_certainty)) return false;
+  return params.labels.empty() || std::find(params.labels.begin(), params.labels.end(), a.label) != params.labels.end();
+}
+
+// Drawing order: least certain first, so the certain ones end on top.
+std::vector<std::size_t> drawing_order(const std::vector<DrawnAffordance>& affordances, const RenderParams& params) {
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < affordances.size(); ++i) {
+    if (wanted(params, affordances[i])) order.push_back(i);
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return affordances[a].certainty < affordances[b].certainty; });
+  return order;
+}
+
+// The pose's line: from line_length back along z (out of the surface) to the contact.
+std::pair<Vector3d, Vector3d> pose_line(const geometry::Pose3& e, double length) {
+  const Vector3d t = e.translation();
+  return {t - length * e.rotation_matrix().col(2), t};
+}
+
+}  // namespace
+
+std::vector<DrawnAffordance> from_msg(const afford_msgs::msg::AffordanceArray& in) {
+  std::vector<DrawnAffordance> out;
+  out.reserve(in.affordances().size());
+  for (const auto& a : in.affordances()) {
+    if (a.end_effector_poses().empty()) throw InvalidInput("Affordance '" + a.label() + "': no end_effector_poses");
+    DrawnAffordance d;
+    d.label = a.label();
+    d.certainty = a.certainty();
+    d.e1 = dds::from_msg(a.end_effector_poses()[0]);
+    if (a.end_effector_poses().size() > 1) d.e2 = dds::from_msg(a.end_effector_poses()[1]);
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+void certainty_colour(double c, double& r, double& g, double& b) {
+  c = std::clamp(std::isfinite(c) ? c : 0.0, 0.0, 1.0);
+  r = 1.0 - c, g = c, b = 0.0;
+}
+
+Pinhole fit_pinhole(const cloud::Cloud& c) {
+  const int w = int(c.points.width), h = int(c.points.height);
+  if (h <= 1) throw InvalidInput("the cloud is not organized (height " + std::to_string(h) + "): cannot project");
+  double su[5] = {0}, sv[5] = {0};  // n, sum a, sum a^2, sum pixel, sum a * pixel
+  for (int v = 0; v < h; v += 2) {
+    for (int u = 0; u < w; u += 2) {
+      const auto& p = c.points[std::size_t(v) * w + u];
+      if (!std::isfinite(p.z) || p.z <= 0) continue;
+      const double a = p.x / p.z, b = p.y / p.z;
+      su[0] += 1, su[1] += a, su[2] += a * a, su[3] += u, su[4] += a * u;
+      sv[0] += 1, sv[1] += b, sv[2] += b * b, sv[3] += v, sv[4] += b * v;
+    }
+  }
+  Pinhole k;
+  auto solve = [](const double* s, double& f, double& c0) {
+    const double det = s[0] * s[2] - s[1] * s[1];
+    if (s[0] < 100 || std::abs(det) < 1e-12 * s[0] * s[0]) return false;
+    f = (s[0] * s[4] - s[1] * s[3]) / det;
+    c0 = (s[3] - f * s[1]) / s[0];
+    return std::isfinite(f) && f > 0;
+  };
+  if (!solve(su, k.fx, k.cx) || !solve(sv, k.fy, k.cy)) {
+    throw InvalidInput("too few valid points spread over the image to fit the camera's intrinsics");
+  }
+  return k;
+}
+
+std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
+                       const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
+                       const std::string& path) {
+  const Pinhole k = fit_pinhole(cloud_C);
+  const int w = int(cloud_C.points.width), h = int(cloud_C.points.height);
+  const double s = std::max(1.0, params.scale);
+  cv::Mat image(int(h * s), int(w * s), CV_8UC3, cv::Scalar(255, 255, 255));
+  // The scene's points, their colours faded so the affordances stand out.
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const auto& p = cloud_C.points[std::size_t(v) * w + u];
+      if (!std::isfinite(p.z)) continue;
+      const cv::Vec3b colour = cloud_C.has_color ? cv::Vec3b(p.b, p.g, p.r) : cv::Vec3b(128, 128, 128);
+      const cv::Vec3b faded(cv::saturate_cast<uchar>(0.45 * colour[0] + 0.55 * 200),
+                            cv::saturate_cast<uchar>(0.45 * colour[1] + 0.55 * 200),
+                            cv::saturate_cast<uchar>(0.45 * colour[2] + 0.55 * 200));
+      cv::rectangle(image, cv::Point(int(u * s), int(v * s)), cv::Point(int((u + 1) * s) - 1, int((v + 1) * s) - 1),
+                    cv::Scalar(faded[0], faded[1], faded[2]), cv::FILLED);
+    }
+  }
+  const geometry::Pose3 X_CW = X_WC.inverse();
+  auto project = [&](const Vector3d& p_W, cv::Point& out) {
+    const Vector3d p = X_CW * p_W;
+    if (!(p.z() > 0.05)) return false;
+    out = cv::Point(int(std::lround((k.fx * p.x() / p.z() + k.cx + 0.5) * s)),
+                    int(std::lround((k.fy * p.y() / p.z() + k.cy + 0.5) * s)));
+    return true;
+  };
+  std::size_t drawn = 0;
+  const int thickness = std::max(1, int(std::lround(s * 0.75)));
+  for (const std::size_t i : drawing_order(affordances, params)) {
+    const DrawnAffordance& a = affordances[i];
+    double r, g, b;
+    certainty_colour(a.certainty, r, g, b);
+    const cv::Scalar colour(255 * b, 255 * g, 255 * r);
+    bool any = false;
+    for (const auto* e : {&a.e1, a.e2 ? &*a.e2 : nullptr}) {
+      if (e == nullptr) continue;
+      const auto [from, to] = pose_line(*e, params.line_length);
+      cv::Point p0, p1;
+      if (project(from, p0) && project(to, p1)) cv::line(image, p0, p1, colour, thickness, cv::LINE_AA), any = true;
+    }
+    cv::Point q0, q1;
+    if (a.e2 && project(a.e1.translation(), q0) && project(a.e2->translation(), q1)) {
+      cv::line(image, q0, q1, colour, std::max(1, thickness / 2), cv::LINE_AA);
+    }
+    drawn += any;
+  }
+  if (!cv::imwrite(path, image)) throw InvalidInput(path + ": cannot write the PNG");
+  return drawn;
+}
+
+void to_markers(const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
+                const std_msgs::msg::Header& header, visualization_msgs::msg::MarkerArray& out) {
+  namespace M = visualization_msgs::msg::Marker_Constants;
+  out.markers().clear();
+  visualization_msgs::msg::Marker clear;
+  clear.header(header);
+  clear.action(M::DELETEALL);
+  out.markers().push_back(clear);
+  std::map<std::string, std::size_t> marker_of;
+  auto point = [](const Vector3d& v) {
+    geometry_msgs::msg::Point p;
+    p.x(v.x()), p.y(v.y()), p.z(v.z());
+    return p;
+  };
+  for (const std::size_t i : drawing_order(affordances, params)) {
+    const DrawnAffordance& a = affordances[i];
+    auto it = marker_of.find(a.label);
+    if (it == marker_of.end()) {
+      visualization_msgs::msg::Marker m;
+      m.header(header);
+      m.ns(a.label);
+      m.id(0);
+      m.type(M::LINE_LIST);
+      m.action(M::ADD);
+      m.pose().orientation().w(1.0);
+      m.scale().x(0.004);  // line width [m]
+      m.color().a(1.0);
+      it = marker_of.emplace(a.label, out.markers().size()).first;
+      out.markers().push_back(m);
+    }
+    auto& m = out.markers()[it->second];
+    double r, g, b;
+    certainty_colour(a.certainty, r, g, b);
+    std_msgs::msg::ColorRGBA c;
+    c.r(float(r)), c.g(float(g)), c.b(float(b)), c.a(1.0f);
+    auto segment = [&](const Vector3d& p0, const Vector3d& p1) {
+      m.points().push_back(point(p0));
+      m.points().push_back(point(p1));
+      m.colors().push_back(c);
+      m.colors().push_back(c);
+    };
+    for (const auto* e : {&a.e1, a.e2 ? &*a.e2 : nullptr}) {
+      if (e == nullptr) continue;
+      const auto [from, to] = pose_line(*e, params.line_length);
+      segment(from, to);
+    }
+    if (a.e2) segment(a.e1.translation(), a.e2->translation());
+  }
+}
+
+}  // namespace afford::visualizer
