@@ -60,6 +60,10 @@ afford_add_test(NAME test_affordance_hierarchy LABEL affordance_hierarchy
           unit/affordance_hierarchy/test_extraction.cpp unit/affordance_hierarchy/test_rules.cpp
   LIBS afford_affordance_hierarchy_core)
 
+afford_add_test(NAME test_visualizer LABEL affordance_hierarchy
+  SOURCES unit/affordance_hierarchy/test_visualizer.cpp
+  LIBS afford_visualizer_core afford_affordance_hierarchy_core afford_common_pcl opencv_imgcodecs opencv_core)
+
 afford_add_test(NAME test_affordance_hierarchy_node LABEL affordance_hierarchy
   SOURCES unit/affordance_hierarchy/test_hierarchy_node.cpp
   LIBS afford_affordance_hierarchy_dds)

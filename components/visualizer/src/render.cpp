@@ -111,8 +111,9 @@ std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
   auto project = [&](const Vector3d& p_W, cv::Point& out) {
     const Vector3d p = X_CW * p_W;
     if (!(p.z() > 0.05)) return false;
-    out = cv::Point(int(std::lround((k.fx * p.x() / p.z() + k.cx + 0.5) * s)),
-                    int(std::lround((k.fy * p.y() / p.z() + k.cy + 0.5) * s)));
+    // Cloud pixel u covers [u s, (u + 1) s) of the PNG; its centre is (u + 0.5) s - 0.5.
+    out = cv::Point(int(std::lround((k.fx * p.x() / p.z() + k.cx + 0.5) * s - 0.5)),
+                    int(std::lround((k.fy * p.y() / p.z() + k.cy + 0.5) * s - 0.5)));
     return true;
   };
   std::size_t drawn = 0;
