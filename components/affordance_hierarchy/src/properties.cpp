@@ -19,10 +19,15 @@ double cross(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y(
 
 // The chord of the polygon through q along the unit direction v: twice the distance to the
 // nearer edge, forwards or backwards (the line stays in p symmetrically about q, eq. 2). One pass
-// over the edges: for -v the crossing parameter t only changes sign.
-double symmetric_chord(const std::vector<Vector2d>& polygon, const Vector2d& q, const Vector2d& v) {
+// over the edges: for -v the crossing parameter t only changes sign. Occlusion and view
+// boundaries (`occluded[j]` for the edge from vertex j to j + 1) do not end the surface — it may
+// go on behind the occluder or outside the image — so they bound no chord; a chord with no real
+// edge either way is unbounded (infinity): long for every decision function.
+double symmetric_chord(const std::vector<Vector2d>& polygon, const std::vector<std::uint8_t>& occluded,
+                       const Vector2d& q, const Vector2d& v) {
   double forward = kInfinity, backward = kInfinity;
   for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+    if (j < occluded.size() && occluded[j]) continue;
     const Vector2d a = polygon[j], e = polygon[i] - polygon[j];
     const double denom = cross(v, e);
     if (std::abs(denom) < 1e-15) continue;  // parallel edge
@@ -33,8 +38,7 @@ double symmetric_chord(const std::vector<Vector2d>& polygon, const Vector2d& q, 
     if (t >= 0.0) forward = std::min(forward, t);
     if (t <= 0.0) backward = std::min(backward, -t);
   }
-  const double half = std::min(forward, backward);
-  return std::isfinite(half) ? 2.0 * half : 0.0;
+  return 2.0 * std::min(forward, backward);
 }
 
 double cylinder_extent(const Primitive& p, const Vector3d& x, const Vector3d& v) {
@@ -72,7 +76,7 @@ double ShapeQuery::plane_extent(const Vector3d& x_P, const Vector3d& v_P) const 
   for (const Chord& c : last_chords_) {
     if (std::abs(c.direction.dot(u)) > 1.0 - 1e-12) return c.length;  // the same line
   }
-  const double length = symmetric_chord(polygon_, q, u);
+  const double length = symmetric_chord(polygon_, p_.boundary_occluded, q, u);
   if (last_chords_.size() < 8) last_chords_.push_back({u, length});
   return length;
 }

@@ -7,8 +7,9 @@
 // every max over L (G = max{G-Pl, G-Pr}). Bimanual poses need both hands on such an object.
 // Scored per scene are the labels its annotations imply (a scene annotating no bimanual grasp
 // does not judge them); objects annotated with nothing (table legs, the valve's hub) are not
-// judged either. Precision is over all scored poses; recall over the annotated (object, label)
-// pairs of objects in view (>= 200 labelled pixels): found when >= 1 correct pose has it.
+// judged either. Precision is over all scored poses (precision_macro: the mean of the labels'
+// precisions, which the many plane poses do not dominate); recall over the annotated (object,
+// label) pairs of objects in view (>= 200 labelled pixels): found when >= 1 correct pose has it.
 //
 // mOSD: frames are processed in the camera frame, up from the table (perception's choose_up).
 // A pose is on the region whose labelled pixel, within 3 px of its projection, has a depth within
@@ -143,6 +144,7 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
     }
     std::map<std::pair<std::uint32_t, std::string>, bool> found;
     std::map<std::string, LabelTally> scene_tally;
+    std::map<std::pair<std::string, std::uint32_t>, std::size_t> wrong;  // (label, object) of wrong poses
     for (const auto& a : out.affordances) {
       const std::string& label = out.label(a);
       if (!scored.count(label)) continue;
@@ -158,6 +160,7 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
       }();
       if (!judged) continue;
       const bool correct = o1 != 0 && o1 == o2 && expects.count(o1) && expects[o1].count(label);
+      if (!correct) wrong[{label, o1 == o2 ? o1 : 1000 + o1}]++;
       auto& t = scene_tally[label];
       ++t.poses;
       t.correct += correct;
@@ -171,6 +174,14 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
         t.found += found.count({o.id, label}) > 0;
         if (!found.count({o.id, label})) log->info("{}: no {} pose on {}", name, label, o.name);
       }
+    }
+    for (const auto& [key, count] : wrong) {
+      std::string object = "nothing";
+      for (const auto& o : scene.objects) {
+        if (o.id == key.second % 1000) object = o.name;
+      }
+      if (key.second >= 1000) object += " and another";
+      log->debug("{}: {} {} poses on {}", name, count, key.first, object);
     }
     std::size_t poses = 0, correct = 0;
     for (const auto& [label, t] : scene_tally) {
@@ -186,9 +197,12 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
   std::cout << std::left << std::setw(12) << "label" << std::right << std::setw(9) << "poses" << std::setw(11)
             << "precision" << std::setw(10) << "expected" << std::setw(8) << "recall" << "\n";
   std::size_t poses = 0, correct = 0, expected = 0, found = 0;
+  double precision_sum = 0.0;
+  std::size_t precision_labels = 0;
   nlohmann::json per_label = nlohmann::json::object();
   for (const auto& [label, t] : by_label) {
     poses += t.poses, correct += t.correct, expected += t.expected, found += t.found;
+    if (t.poses > 0) precision_sum += double(t.correct) / double(t.poses), ++precision_labels;
     auto show = [](std::size_t a, std::size_t b) {
       std::ostringstream s;
       if (b == 0) s << "-";
@@ -204,6 +218,8 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
                       {"threshold", options.threshold},
                       {"precision", fraction(correct, poses)},
                       {"recall", fraction(found, expected)},
+                      {"precision_macro", precision_labels ? nlohmann::json(precision_sum / double(precision_labels))
+                                                           : nlohmann::json(nullptr)},
                       {"poses_scored", poses},
                       {"pairs_expected", expected},
                       {"ms_per_frame_median", median(milliseconds)},

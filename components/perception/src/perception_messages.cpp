@@ -34,6 +34,7 @@ void to_msg(const Primitive& in, afford_msgs::msg::Primitive& out) {
   out.cylindrical_score(in.cylindrical);
   out.boundary().resize(in.boundary.size());
   for (std::size_t i = 0; i < in.boundary.size(); ++i) to_point(in.boundary[i], out.boundary()[i]);
+  out.boundary_occluded(in.boundary_occluded);
   to_msg(in.up, out.up());
   out.area(in.area);
   out.inlier_count(in.inlier_count);
@@ -70,6 +71,12 @@ Primitive from_msg(const afford_msgs::msg::Primitive& in) {
     if (!v.allFinite()) throw InvalidInput("Primitive " + std::to_string(in.id()) + ": boundary point not finite");
     p.boundary.push_back(v);
   }
+  if (!in.boundary_occluded().empty() && in.boundary_occluded().size() != p.boundary.size()) {
+    throw InvalidInput("Primitive " + std::to_string(in.id()) + ": boundary_occluded has " +
+                       std::to_string(in.boundary_occluded().size()) + " values for " +
+                       std::to_string(p.boundary.size()) + " boundary edges");
+  }
+  p.boundary_occluded = in.boundary_occluded();
   p.up = from_vector(in.up());
   p.area = in.area();
   p.inlier_count = in.inlier_count();

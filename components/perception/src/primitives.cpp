@@ -48,11 +48,56 @@ double planar_score(const cloud::Cloud& c, const std::vector<std::uint32_t>& pix
   return double(within) / double(total);
 }
 
+// Whether the plane's boundary at contour pixel (u, v) is not a free edge where the surface
+// ends, but an occlusion or view boundary. Marching up to kMarch pixels outwards in each of the 4
+// directions that leave the region, the first valid point off the plane's extension decides: one
+// clearly in front of the extension along its ray (by kMargin) is an occluder — or a surface
+// meeting the plane in a concave corner — and the plane may go on behind it; one behind it means
+// the plane ends in a free (convex) edge there. Points on the extension (pixels the segmentation
+// left out, the same floor beyond a gap) are passed over. No decision in any direction (image
+// border, no measurement, only more of the plane) is the edge of the view.
+// kMargin: 3 sigma of the depth noise at the point's depth, at least 1 cm.
+constexpr int kMarch = 12;  // [px]: ~2 cm at 1 m with a Kinect-class camera
+bool occluded_at(const cloud::Cloud& c, const cv::Mat& mask, int u0, int v0, int mu, int mv, const Eigen::Vector3d& n,
+                 const Eigen::Vector3d& o, const DescriptionParams& params) {
+  const int w = int(c.points.width), h = int(c.points.height);
+  bool free_edge = false;
+  const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+  for (int k = 0; k < 4; ++k) {
+    if (mask.at<std::uint8_t>(mv + dv[k], mu + du[k]) != 0) continue;  // this direction stays in the region
+    for (int step = 1; step <= kMarch; ++step) {
+      const int u = u0 + du[k] * step, v = v0 + dv[k] * step;
+      if (u < 0 || v < 0 || u >= w || v >= h) break;
+      const int lu = mu + du[k] * step, lv = mv + dv[k] * step;
+      if (lu >= 0 && lv >= 0 && lu < mask.cols && lv < mask.rows && mask.at<std::uint8_t>(lv, lu) != 0) continue;
+      const Eigen::Vector3d x = at(c, std::uint32_t(v) * std::uint32_t(w) + std::uint32_t(u));
+      if (!x.allFinite() || x.norm() < 1e-6) continue;
+      const Eigen::Vector3d ray = x.normalized();
+      const double facing = n.dot(ray);
+      if (std::abs(facing) < 1e-6) continue;
+      const double t = n.dot(o) / facing;  // the plane's extension along the ray
+      if (t <= 0.0) continue;
+      const double margin = std::max(0.01, 3.0 * sigma(params, x.z()));
+      if (x.norm() < t - margin) return true;  // in front: occluded
+      if (x.norm() > t + margin) {
+        free_edge = true;  // behind: the plane ends here
+        break;
+      }
+    }
+  }
+  return !free_edge;
+}
+
 // Outer boundary of a pixel set (largest external contour), its pixels' points projected onto
-// the plane, simplified in plane coordinates; counter-clockwise about the plane's z axis.
+// the plane, simplified in plane coordinates; counter-clockwise about the plane's z axis. With
+// `occluded`: per boundary edge (from vertex i to i + 1) whether most of its contour pixels are
+// occlusion or view boundaries (occluded_at).
 std::vector<Eigen::Vector3d> plane_boundary(const cloud::Cloud& c, const std::vector<std::uint32_t>& pixels,
-                                            const geometry::Pose3& X_CP, double tolerance, double& hull_quotient) {
+                                            const geometry::Pose3& X_CP, const DescriptionParams& params,
+                                            double& hull_quotient, std::vector<std::uint8_t>& occluded) {
+  const double tolerance = params.boundary_tolerance;
   hull_quotient = 0.0;
+  occluded.clear();
   const std::uint32_t w = c.points.width;
   std::uint32_t u0 = w, v0 = c.points.height, u1 = 0, v1 = 0;
   for (auto i : pixels) {
@@ -69,18 +114,51 @@ std::vector<Eigen::Vector3d> plane_boundary(const cloud::Cloud& c, const std::ve
     return cv::contourArea(a) < cv::contourArea(b);
   });
   const geometry::Pose3 X_PC = X_CP.inverse();
+  const Eigen::Vector3d n = X_CP.rotation_matrix().col(2), o = X_CP.translation();
   std::vector<cv::Point2f> plane_points;
+  std::vector<std::uint8_t> point_occluded;
   plane_points.reserve(outer.size());
   for (const auto& q : outer) {
     const std::uint32_t pixel = std::uint32_t(q.y - 1 + int(v0)) * w + std::uint32_t(q.x - 1 + int(u0));
     const Eigen::Vector3d x_P = X_PC * at(c, pixel);
-    if (x_P.allFinite()) plane_points.emplace_back(float(x_P.x()), float(x_P.y()));
+    if (!x_P.allFinite()) continue;
+    plane_points.emplace_back(float(x_P.x()), float(x_P.y()));
+    point_occluded.push_back(occluded_at(c, mask, q.x - 1 + int(u0), q.y - 1 + int(v0), q.x, q.y, n, o, params));
   }
   if (plane_points.size() < 3) return {};
   std::vector<cv::Point2f> simplified;
   cv::approxPolyDP(plane_points, simplified, tolerance, true);
   if (simplified.size() < 3) return {};
-  if (cv::contourArea(simplified, true) < 0.0) std::reverse(simplified.begin(), simplified.end());
+  // approxPolyDP keeps a subset of the points in order: find each vertex's index to know which
+  // contour pixels an edge stands for.
+  // It may start anywhere on the closed contour.
+  std::vector<std::size_t> index;
+  const auto first = std::find(plane_points.begin(), plane_points.end(), simplified[0]);
+  if (first != plane_points.end()) {
+    const std::size_t start = std::size_t(first - plane_points.begin());
+    for (std::size_t k = 0, step = 0; k < simplified.size() && step < plane_points.size(); ++step) {
+      const std::size_t j = (start + step) % plane_points.size();
+      if (plane_points[j] == simplified[k]) index.push_back(j), ++k;
+    }
+  }
+  const bool have_index = index.size() == simplified.size();
+  std::vector<std::uint8_t> edge_occluded(simplified.size(), 0);
+  if (have_index) {
+    for (std::size_t k = 0; k < simplified.size(); ++k) {
+      const std::size_t a = index[k], b = index[(k + 1) % index.size()];
+      std::size_t total = 0, hidden = 0;
+      for (std::size_t j = a; j != b; j = (j + 1) % plane_points.size()) ++total, hidden += point_occluded[j];
+      edge_occluded[k] = 2 * hidden > total;
+    }
+  }
+  if (cv::contourArea(simplified, true) < 0.0) {
+    // Reversed, edge k (k -> k + 1) becomes the edge from the new vertex m - 2 - k to m - 1 - k.
+    std::reverse(simplified.begin(), simplified.end());
+    std::vector<std::uint8_t> reversed(edge_occluded.size());
+    const std::size_t m = edge_occluded.size();
+    for (std::size_t k = 0; k < m; ++k) reversed[(2 * m - 2 - k) % m] = edge_occluded[k];
+    edge_occluded = reversed;
+  }
   std::vector<cv::Point2f> hull;
   cv::convexHull(plane_points, hull);
   const double area = cv::contourArea(hull), perimeter = cv::arcLength(hull, true);
@@ -88,6 +166,7 @@ std::vector<Eigen::Vector3d> plane_boundary(const cloud::Cloud& c, const std::ve
   std::vector<Eigen::Vector3d> boundary;
   boundary.reserve(simplified.size());
   for (const auto& q : simplified) boundary.push_back(X_CP * Eigen::Vector3d(q.x, q.y, 0.0));
+  occluded = edge_occluded;
   return boundary;
 }
 
@@ -108,7 +187,7 @@ Primitive describe_plane(const cloud::Cloud& c, const PlaneRegion& region, const
   const Eigen::Vector3d origin = centroid - (region.normal.dot(centroid) + region.d) * region.normal;
   p.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(region.normal, major), origin);
   double quotient = 0.0;
-  p.boundary = plane_boundary(c, region.pixels, p.pose, params.boundary_tolerance, quotient);
+  p.boundary = plane_boundary(c, region.pixels, p.pose, params, quotient, p.boundary_occluded);
   const geometry::Pose3 X_PC = p.pose.inverse();
   Eigen::Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
   for (const auto& b : p.boundary) {

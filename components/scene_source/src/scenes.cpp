@@ -1,5 +1,11 @@
 // The built-in synthetic scenes. Sizes are those of ordinary furniture and of the objects in
 // the papers' experiments (handrail and rung radii 1.6-2.5 cm, valve wheel radius 18 cm).
+//
+// Expected affordances are those Table II of the hierarchy paper defines for ARMAR-III's hand
+// (Table I: 17 cm long, 10 cm broad, 13 cm span) on one primitive of the object: a platform grasp
+// needs a face at least 10 x 17 cm, a prismatic grasp an extent under 13 cm across and 10 cm
+// along (the rim of a slab, a rod, a small box's face), bimanual ones both hands on one face or
+// rim 17-40 cm apart. Grasping a box with two hands on two faces is outside Table II's form.
 #include <cmath>
 
 #include "afford/common/error.hpp"
@@ -37,7 +43,7 @@ Shape sphere(std::uint32_t object, const Vector3d& centre, double radius, std::u
 }
 
 void add_floor(Scene& s, std::uint32_t id) {
-  s.objects.push_back({id, "floor", {"Sp"}, {}});
+  s.objects.push_back({id, "floor", {"Sp", "Bi-Sp"}, {}});
   s.shapes.push_back(box(id, at({1.0, 0.0, -0.01}), {6.0, 6.0, 0.01}, 0x808078));
 }
 
@@ -51,7 +57,8 @@ Scene table() {
   Scene s;
   s.name = "table";
   add_floor(s, 1);
-  s.objects.push_back({2, "table_top", {"Sp", "Bi-Sp", "Ps"}, {}});
+  // A 4 cm slab: its rim is held like a rail, by one hand or two.
+  s.objects.push_back({2, "table_top", {"Sp", "Bi-Sp", "Ps", "G-Pr", "Hd", "Bi-G-Pr", "Bi-Hd"}, {}});
   s.shapes.push_back(box(2, at({0.0, 0.0, 0.73}), {0.5, 0.4, 0.02}, 0x9C6B3C));
   std::uint32_t id = 3;
   for (double x : {-0.45, 0.45}) {
@@ -61,9 +68,12 @@ Scene table() {
       ++id;
     }
   }
-  s.objects.push_back({7, "box_small", {"G-Pl", "Lf", "Ps", "Bi-G-Pl"}, {}});
+  // 16 x 10 x 12 cm: every face is smaller than the palm (no G-Pl, so no Ps), and too small for
+  // two hands on one face.
+  s.objects.push_back({7, "box_small", {"G-Pr", "Lf"}, {}});
   s.shapes.push_back(box(7, rotated_z(0.35, {0.05, -0.15, 0.81}), {0.08, 0.05, 0.06}, 0xC83C32));
-  s.objects.push_back({8, "box_tall", {"G-Pl", "Lf", "Ps", "Bi-G-Pl"}, {}});
+  // 12 x 12 x 20 cm: the palm fits its sides; one hand closes across any face.
+  s.objects.push_back({8, "box_tall", {"G-Pl", "G-Pr", "Lf", "Ps"}, {}});
   s.shapes.push_back(box(8, rotated_z(-0.2, {0.2, 0.2, 0.85}), {0.06, 0.06, 0.1}, 0x3278C8));
   s.objects.push_back({9, "can_small", {"G-Pr", "G", "Lf"}, {}});
   s.shapes.push_back(cylinder(9, at({-0.15, 0.1, 0.81}), 0.033, 0.06, 0x32B450));
@@ -84,7 +94,8 @@ Scene staircase() {
   const int steps = 4;
   for (int i = 0; i < steps; ++i) {
     const std::uint32_t id = 2 + i;
-    s.objects.push_back({id, "step_" + std::to_string(i + 1), {"Sp"}, {}});
+    // A tread supports hands and feet; its nosing is a free edge one grips like a rail.
+    s.objects.push_back({id, "step_" + std::to_string(i + 1), {"Sp", "Bi-Sp", "G-Pr", "Bi-G-Pr"}, {}});
     // The top step is a landing, 0.6 m deep.
     const double depth = i + 1 == steps ? 0.6 : run;
     const double height = (i + 1) * rise;

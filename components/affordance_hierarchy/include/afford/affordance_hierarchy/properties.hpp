@@ -7,7 +7,9 @@
 // in p, symmetric about x. Primitives are taken as the solids they bound:
 //   plane:    its boundary polygon, x projected onto the plane; 0 when x lies outside it or v
 //             leaves the plane by more than 10 degrees (a plane is thin: d_z of a hand on a
-//             table is 0);
+//             table is 0). Edges perception marks as occlusion or view boundaries
+//             (Primitive::boundary_occluded) do not end the line: the surface may go on behind
+//             them; with no real edge either way d is infinite;
 //   cylinder: the solid cylinder, the line taken through the point of the axis nearest x (the
 //             centre of the cross-section the hand closes around): across the axis it is the
 //             diameter, along it twice the distance to the nearer end;

@@ -27,6 +27,11 @@ struct Primitive {
   double planar = 0, circular = 0, spherical = 0, cylindrical = 0;
   // Planes: the outer boundary, counter-clockwise about the normal (frame F). Curved: empty.
   std::vector<Eigen::Vector3d> boundary;
+  // Planes: per boundary edge (boundary[i] to boundary[i + 1]), 1 where it is not a free edge but
+  // an occlusion or view boundary — something in front of the plane or meeting it in a concave
+  // corner, the image border, missing depth — where the surface may go on; 0 where the plane
+  // visibly ends in a free (convex) edge. Empty: all free edges.
+  std::vector<std::uint8_t> boundary_occluded;
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // the global up-vector u (frame F)
   double area = 0.0;  // [m^2], from the inlier pixels' footprints (holes excluded)
   std::uint32_t inlier_count = 0;
