@@ -161,3 +161,18 @@ TEST(FundamentalGrasps, PrismaticOnAHandrailNotOnAPillarPlatformOnAFloor) {
   const Pose3 across(palm_down.rotation(), Vector3d(0, 0, 0));
   EXPECT_LT(g_pl(armar3, strip, across), 1e-6);
 }
+
+// Edges perception marks as occlusion or view boundaries do not end a chord (eq. 2): the surface
+// may go on behind them.
+TEST(Extent, OccludedEdgesDoNotBoundTheChord) {
+  Primitive board = afford::test::rectangle(0.40, 0.20);  // x in [-0.2, 0.2], y in [-0.1, 0.1]
+  const Vector3d x(0.15, 0.0, 0.0);
+  EXPECT_NEAR(extent(board, x, Vector3d::UnitX()), 0.10, 1e-12);  // 5 cm to the edge x = 0.2
+  // Edges: 0 bottom (y = -0.1), 1 right (x = 0.2), 2 top, 3 left. The right one occluded: the
+  // chord along x is bounded by the left edge, 35 cm away.
+  board.boundary_occluded = {0, 1, 0, 0};
+  EXPECT_NEAR(extent(board, x, Vector3d::UnitX()), 0.70, 1e-12);
+  EXPECT_NEAR(extent(board, x, Vector3d::UnitY()), 0.20, 1e-12);  // across: unchanged
+  board.boundary_occluded = {0, 1, 0, 1};
+  EXPECT_TRUE(std::isinf(extent(board, x, Vector3d::UnitX())));
+}

@@ -189,4 +189,19 @@ TEST(PerceptionMessages, PrimitiveRoundTripsAndBadMessagesNameTheField) {
   }
   m.type(9);
   EXPECT_THROW(perception::from_msg(m), InvalidInput);
+
+  // A plane's per-edge boundary flags travel with it and must match its edges.
+  perception::Primitive plane;
+  plane.parameters = {0, 0, 1, 0};
+  plane.boundary = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  plane.boundary_occluded = {0, 1, 1, 0};
+  perception::to_msg(plane, m);
+  EXPECT_EQ(perception::from_msg(m).boundary_occluded, plane.boundary_occluded);
+  m.boundary_occluded().pop_back();
+  try {
+    perception::from_msg(m);
+    FAIL() << "accepted 3 boundary flags for 4 edges";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("boundary_occluded"), std::string::npos) << e.what();
+  }
 }

@@ -278,6 +278,47 @@ TEST(Primitives, TableTopIsUpInTheWorldFrame) {
   EXPECT_TRUE(vertical);  // the box on the table shows a vertical face
 }
 
+// Boundary edges that are not free edges: the table top's rim facing the camera is free (beyond
+// it the camera sees the top's front face and the floor, behind the plane's extension); the
+// floor's boundary is mostly where it leaves the view or disappears behind the table and the
+// steps of its legs, not where it ends.
+TEST(Primitives, FreeEdgesAreToldFromOcclusionAndViewBoundaries) {
+  afford::scene_source::SceneSourceParams params;
+  params.scene = "table";
+  afford::scene_source::FrameSource source(params);
+  const auto frame_in = source.frame(0);
+  const auto cloud = afford::cloud::decode(frame_in.cloud);
+  PerceptionPipeline pipeline;
+  PerceptionFrame frame;
+  pipeline.process(cloud, frame_in.linear_acceleration_C, source.X_WC(), frame);
+  const Primitive *top = nullptr, *floor = nullptr;
+  for (const auto& p : frame.primitives) {
+    if (p.type != Primitive::Type::Plane || p.normal().z() < 0.99) continue;
+    if (std::abs(p.pose.translation().z() - 0.75) < 0.02) top = &p;
+    if (std::abs(p.pose.translation().z()) < 0.02 && (floor == nullptr || p.area > floor->area)) floor = &p;
+  }
+  ASSERT_NE(top, nullptr);
+  ASSERT_NE(floor, nullptr);
+  for (const Primitive* p : {top, floor}) ASSERT_EQ(p->boundary_occluded.size(), p->boundary.size());
+  // The top's rim nearest the camera (x = -0.5; the camera is at x = -1.1): free, by length.
+  double front = 0.0, front_free = 0.0;
+  for (std::size_t i = 0; i < top->boundary.size(); ++i) {
+    const Vector3d a = top->boundary[i], b = top->boundary[(i + 1) % top->boundary.size()];
+    if (std::max(a.x(), b.x()) > -0.45) continue;
+    front += (b - a).norm();
+    front_free += top->boundary_occluded[i] ? 0.0 : (b - a).norm();
+  }
+  ASSERT_GT(front, 0.5);  // most of the 0.8 m rim
+  EXPECT_GT(front_free / front, 0.8);
+  double length = 0.0, hidden = 0.0;
+  for (std::size_t i = 0; i < floor->boundary.size(); ++i) {
+    const double l = (floor->boundary[(i + 1) % floor->boundary.size()] - floor->boundary[i]).norm();
+    length += l;
+    hidden += floor->boundary_occluded[i] ? l : 0.0;
+  }
+  EXPECT_GT(hidden / length, 0.9);
+}
+
 TEST(Primitives, UpVectorPrecedenceImuThenConfiguredThenSupportPlane) {
   const Pose3 X_WC = afford::geometry::look_at({-1, 0, 1.5}, {0, 0, 0.7});
   Primitive floor;
