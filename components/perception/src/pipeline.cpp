@@ -96,6 +96,17 @@ void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<
   out.times.surface = ms_since(t);
   curved_.clear();
   if (params_.find_curved) curved_finder_.find(cloud, planes_, curved_, &surface_);
+  if (params_.find_plates) {
+    // Plates among the points neither a plane nor a cylinder or sphere took.
+    taken_.assign(pts.size(), 0);
+    for (const auto& r : planes_.planes) {
+      for (auto i : r.pixels) taken_[i] = 1;
+    }
+    for (const auto& c : curved_) {
+      for (auto i : c.pixels) taken_[i] = 1;
+    }
+    find_plates(cloud, taken_, params_.plates, planes_.planes);
+  }
   out.times.curved = ms_since(t);
 
   std::vector<Primitive>& primitives = out.primitives;

@@ -331,4 +331,54 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
   }
 }
 
+void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& taken, const PlateParams& params,
+                 std::vector<PlaneRegion>& out) {
+  const auto& pts = cloud.points;
+  const int w = int(pts.width), h = int(pts.height);
+  std::vector<std::int32_t> component(pts.size(), -1);
+  std::vector<std::uint32_t> stack, members;
+  auto free_at = [&](std::size_t i) { return !taken[i] && std::isfinite(pts[i].z) && component[i] < 0; };
+  std::int32_t next = 0;
+  for (std::size_t seed = 0; seed < pts.size(); ++seed) {
+    if (!free_at(seed)) continue;
+    members.clear();
+    stack.assign(1, std::uint32_t(seed));
+    component[seed] = next;
+    while (!stack.empty()) {
+      const std::uint32_t i = stack.back();
+      stack.pop_back();
+      members.push_back(i);
+      const int u = int(i % std::uint32_t(w)), v = int(i / std::uint32_t(w));
+      const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+      for (int k = 0; k < 4; ++k) {
+        const int x = u + du[k], y = v + dv[k];
+        if (x < 0 || y < 0 || x >= w || y >= h) continue;
+        const std::size_t j = std::size_t(y) * std::size_t(w) + std::size_t(x);
+        if (!free_at(j) || std::abs(pts[j].z - pts[i].z) > params.max_depth_step) continue;
+        component[j] = next;
+        stack.push_back(std::uint32_t(j));
+      }
+    }
+    ++next;
+    if (int(members.size()) < params.min_pixels) continue;
+    detail::PointSums sums;
+    for (auto i : members) sums.add(pts[i].x, pts[i].y, pts[i].z);
+    Eigen::Vector3d n;
+    double d = 0.0, mse = 0.0;
+    sums.fit_plane(n, d, mse);
+    if (!(std::sqrt(mse) <= params.max_rms)) continue;
+    const Eigen::Vector3d c = sums.centroid();
+    if (n.dot(c) > 0.0) n = -n, d = -d;  // towards the camera
+    if (std::acos(std::clamp(-n.dot(c.normalized()), -1.0, 1.0)) > params.max_normal_view_deg * M_PI / 180.0) continue;
+    PlaneRegion r;
+    r.normal = n;
+    r.d = d;
+    r.centroid = c;
+    r.rms = std::sqrt(mse);
+    r.pixels = members;
+    std::sort(r.pixels.begin(), r.pixels.end());
+    out.push_back(std::move(r));
+  }
+}
+
 }  // namespace afford::perception

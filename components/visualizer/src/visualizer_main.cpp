@@ -70,6 +70,7 @@ int render_offline(const Options& o, spdlog::logger& log) {
   }
   const std::size_t n = viz::render_png(cloud, X_WC, drawn, o.render, o.png);
   log.info("{}: {} primitives, {} affordances drawn", o.png, frame.primitives.size(), n);
+  for (const auto& p : frame.primitives) log.debug("primitive {}: type {}, area {:.3f} m2, circular {:.2f}, {} boundary edges at ({:.2f} {:.2f} {:.2f})", p.id, int(p.type), p.area, p.circular, p.boundary.size(), p.pose.translation().x(), p.pose.translation().y(), p.pose.translation().z());
   for (const auto& [label, count] : per_label) log.info("  {}: {}", label, count);
   return 0;
 }

@@ -319,6 +319,41 @@ TEST(Primitives, FreeEdgesAreToldFromOcclusionAndViewBoundaries) {
   EXPECT_GT(hidden / length, 0.9);
 }
 
+// The valve scene's wheel — a 3 cm tube and thin spokes, a few pixels wide at 2 m, which no plane
+// cell or cylinder fits — is found as a plate: one plane facing the camera near the wheel's
+// plane (x = 1.05 m) and centre, with a circular score (the hierarchy paper sees the valve so).
+TEST(Primitives, AValveWheelOfThinPartsIsOneCircularPlate) {
+  afford::scene_source::SceneSourceParams params;
+  params.scene = "valve";
+  afford::scene_source::FrameSource source(params);
+  const auto frame_in = source.frame(0);
+  const auto cloud = afford::cloud::decode(frame_in.cloud);
+  PerceptionParams pp;
+  pp.up = {0, 0, 1};
+  PerceptionPipeline pipeline(pp);
+  PerceptionFrame frame;
+  pipeline.process(cloud, std::nullopt, source.X_WC(), frame);
+  const Primitive* plate = nullptr;
+  for (const auto& p : frame.primitives) {
+    const Vector3d t = p.pose.translation();
+    if (p.type == Primitive::Type::Plane && std::abs(t.x() - 1.05) < 0.03 && std::hypot(t.y(), t.z() - 1.2) < 0.1) {
+      plate = &p;
+    }
+  }
+  ASSERT_NE(plate, nullptr);
+  EXPECT_GT(std::abs(plate->normal().x()), std::cos(10.0 * M_PI / 180.0));
+  EXPECT_GT(plate->circular, 0.4);
+  EXPECT_GT(plate->area, 0.015);  // the rim and spokes seen: ~0.04 m^2 in all
+  pp.find_plates = false;
+  PerceptionPipeline without(pp);
+  without.process(cloud, std::nullopt, source.X_WC(), frame);
+  for (const auto& p : frame.primitives) {
+    const Vector3d t = p.pose.translation();
+    EXPECT_FALSE(p.type == Primitive::Type::Plane && std::abs(t.x() - 1.05) < 0.03 &&
+                 std::hypot(t.y(), t.z() - 1.2) < 0.1);
+  }
+}
+
 TEST(Primitives, UpVectorPrecedenceImuThenConfiguredThenSupportPlane) {
   const Pose3 X_WC = afford::geometry::look_at({-1, 0, 1.5}, {0, 0, 0.7});
   Primitive floor;

@@ -33,6 +33,8 @@ struct PerceptionParams {
   OccupancyParams occupancy;
   bool find_curved = true;
   bool find_patches = true;
+  PlateParams plates;
+  bool find_plates = true;
   // Occupancy is updated every n-th frame (0: never); ray casting costs more than the rest.
   int occupancy_every = 5;
   // Up-vector in the world frame when there is no IMU; empty: the dominant support plane.
@@ -54,6 +56,8 @@ struct PerceptionParams {
     v("patches", patches, "supervoxel surface patches (fusion paper III-A)");
     v("occupancy", occupancy, "OctoMap of occupied and free space");
     v("find_curved", find_curved, "look for cylinders and spheres");
+    v("plates", plates, "plate-like assemblies of thin parts (a valve wheel) as planes");
+    v("find_plates", find_plates, "look for plate-like assemblies among the points no primitive took");
     v("find_patches", find_patches, "compute surface patches");
     v("occupancy_every", occupancy_every, "update the occupancy map every n-th frame (0: never)");
     v("up", up, "up-vector x y z in the world frame when there is no IMU; empty = support plane");
@@ -106,7 +110,7 @@ class PerceptionPipeline {
   PlaneSegmentation planes_;
   std::vector<CurvedPrimitive> curved_;
   SurfaceGeometry surface_;
-  std::vector<std::uint8_t> plane_mask_;
+  std::vector<std::uint8_t> plane_mask_, taken_;
   std::vector<std::uint32_t> primitive_of_pixel_;
 };
 

@@ -55,6 +55,30 @@ struct PlaneRegion {
   std::vector<std::uint32_t> pixels;  // row-major pixel indices of the inliers
 };
 
+// Plate-like assemblies of thin parts — a valve wheel's rim and spokes, a grating — which no
+// plane cell and no cylinder fit because each part is only a few pixels wide: a connected set of
+// the points left over (4-neighbours, depth steps below max_depth_step) whose least-squares plane
+// they all lie near (RMS below max_rms) becomes one plane whose outer boundary spans the
+// assembly; the hierarchy paper's perception sees a valve so, as one circular plane (its IV-C).
+struct PlateParams {
+  int min_pixels = 300;           // smaller leftovers are noise or object rims
+  double max_rms = 0.012;         // [m]: a 3 cm tube's front lies within its radius of a plane
+  double max_depth_step = 0.02;   // [m] between neighbouring pixels of one assembly
+  double max_normal_view_deg = 70.0;  // plates seen more obliquely are left alone
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("min_pixels", min_pixels, "an assembly needs at least this many points");
+    v("max_rms", max_rms, "RMS distance to its plane at most [m]");
+    v("max_depth_step", max_depth_step, "depth step between neighbouring pixels at most [m]");
+    v("max_normal_view_deg", max_normal_view_deg, "angle between its normal and the view ray at most [deg]");
+  }
+};
+
+// Appends plates among the pixels with taken[i] == 0 to `out` (normal towards the camera).
+void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& taken, const PlateParams& params,
+                 std::vector<PlaneRegion>& out);
+
 struct PlaneSegmentation {
   std::vector<PlaneRegion> planes;
   // Per pixel: index into planes, or -1.
