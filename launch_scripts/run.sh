@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job: install, build, then run the pipeline on the built-in default scene and show
 # the result. Today the pipeline is scene_source publishing the synthetic table scene over DDS,
-# afford_perception turning it into primitives, surface patches and an occupancy map, and
-# afford_monitor printing what arrives (topics, DDS types, points, primitives, rates).
+# afford_perception turning it into primitives, surface patches and an occupancy map,
+# afford_affordance_hierarchy evaluating Table II's affordances on the primitives, and
+# afford_monitor printing what arrives (topics, DDS types, points, primitives, affordances, rates).
 #
 # Environment: AFFORD_SCENE (default: table), AFFORD_SECONDS (default: 5), ROS_DOMAIN_ID
 # (default: 42), plus those of setup.sh.
@@ -25,12 +26,15 @@ source_pid=$!
 echo "[run] perception: primitives, patches and occupancy in the world frame (X_WC from scene_source)"
 "$bin/afford_perception" --domain "$domain" &
 perception_pid=$!
-trap 'kill "$source_pid" "$perception_pid" 2>/dev/null || true' EXIT
+echo "[run] affordance_hierarchy: Table II for ARMAR-III on the primitives, certainties >= 0.5"
+"$bin/afford_affordance_hierarchy" --domain "$domain" &
+hierarchy_pid=$!
+trap 'kill "$source_pid" "$perception_pid" "$hierarchy_pid" 2>/dev/null || true' EXIT
 
 echo "[run] afford_monitor: listening for $seconds s"
 "$bin/afford_monitor" --domain "$domain" --duration "$seconds" --json "$out/monitor.json" \
   --snapshot "$out/snapshot.png"
-kill -INT "$source_pid" "$perception_pid" 2>/dev/null || true
-wait "$source_pid" "$perception_pid" 2>/dev/null || true
+kill -INT "$source_pid" "$perception_pid" "$hierarchy_pid" 2>/dev/null || true
+wait "$source_pid" "$perception_pid" "$hierarchy_pid" 2>/dev/null || true
 trap - EXIT
 echo "[run] summary written to $out/monitor.json"

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <sstream>
 #include <fstream>
 #include <iostream>
 #include <mutex>
@@ -19,6 +20,7 @@
 #include "afford/dds/shutdown.hpp"
 #include "afford/monitor/topic_stats.hpp"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
+#include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
 #include "octomap_msgs/msg/OctomapPubSubTypes.h"
@@ -87,7 +89,7 @@ int main(int argc, char** argv) {
 
   CLI::App app{
       "afford_monitor: subscribes to /afford/camera/points, /afford/camera/imu, /afford/primitives, /afford/patches, "
-      "/afford/occupancy and /afford/status and prints what arrives (topic, DDS type, points, primitives, rate). "
+      "/afford/occupancy, /afford/affordances and /afford/status and prints what arrives (topic, DDS type, points, primitives, rate). "
       "Clouds are decoded and validated as a consumer would."};
   afford::dds::CommonOptions common;
   common.node.status_period = 0.0;  // a listener, not a component: no heartbeat of its own
@@ -226,6 +228,31 @@ int main(int argc, char** argv) {
           }
         },
         on_error);
+    afford::monitor::TopicStats affordance_stats;
+    nlohmann::json last_affordances = nlohmann::json::object();  // label -> {count, best}
+    afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType> affordances(
+        participant, "/afford/affordances", "state",
+        [&](afford_msgs::msg::AffordanceArray& m, const eprosima::fastdds::dds::SampleInfo&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          affordance_stats.add(m.affordances().size());
+          std::map<std::string, std::pair<std::size_t, double>> by_label;
+          for (const auto& a : m.affordances()) {
+            auto& [count, best] = by_label[a.label()];
+            ++count;
+            best = std::max(best, a.certainty());
+          }
+          last_affordances = nlohmann::json::object();
+          std::ostringstream text;
+          for (const auto& [label, cb] : by_label) {
+            last_affordances[label] = {{"count", cb.first}, {"best", cb.second}};
+            text << " " << label << " " << cb.first;
+          }
+          if (!quiet && affordance_stats.count() % 10 == 1) {
+            std::cout << "rt/afford/affordances    " << afford_msgs::msg::AffordanceArrayPubSubType().getName() << " "
+                      << m.affordances().size() << " affordances:" << text.str() << std::endl;
+          }
+        },
+        on_error);
     afford::dds::Reader<octomap_msgs::msg::OctomapPubSubType> occupancy(
         participant, "/afford/occupancy", "state",
         [&](octomap_msgs::msg::Octomap& m, const eprosima::fastdds::dds::SampleInfo&) {
@@ -270,6 +297,7 @@ int main(int argc, char** argv) {
                                               {"last", last_primitives}}},
                               {"patches", {{"received", patch_stats.count()}, {"last_count", last_patch_count}}},
                               {"occupancy", {{"received", occupancy_stats.count()}, {"last", last_occupancy}}},
+                              {"affordances", {{"received", affordance_stats.count()}, {"last", last_affordances}}},
                               {"status", {{"received", status_stats.count()}}}};
     if (!snapshot_file.empty() && valid_clouds > 0) {
       write_snapshot(decoded, snapshot_file);
@@ -278,7 +306,8 @@ int main(int argc, char** argv) {
     std::cout << "summary: " << cloud_stats.count() << " clouds (" << valid_clouds << " valid, " << invalid_clouds
               << " invalid), " << imu_stats.count() << " imu, " << primitive_stats.count() << " primitive arrays (last: "
               << last_primitives.size() << " primitives), " << patch_stats.count() << " patch arrays, "
-              << occupancy_stats.count() << " occupancy maps, " << status_stats.count() << " status messages"
+              << occupancy_stats.count() << " occupancy maps, " << affordance_stats.count() << " affordance arrays, "
+              << status_stats.count() << " status messages"
               << std::endl;
     if (!json_file.empty()) {
       std::ofstream out(json_file);
