@@ -152,23 +152,34 @@ void CompiledHierarchy::unimanual(const Bound& b, const EndEffectorExtents& x, d
 }
 
 void CompiledHierarchy::bimanual(const Bound& b, const double* u1, const double* u2, const Hand& h1, const Hand& h2,
-                                 double floor, double* values) const {
+                                 double floor, double* values, TermMemo* memo) const {
   double cache[kMaxTerms];
   std::fill(cache, cache + terms_.size(), kUnknown);
+  if (memo != nullptr && memo->input.size() != terms_.size()) {
+    memo->input.assign(terms_.size(), kUnknown);
+    memo->value.assign(terms_.size(), kUnknown);
+  }
   const Eigen::Vector3d d = h1.t - h2.t;
   const double distance = d.norm();
   run(bimanual_, u1, u2, floor, values, [&](std::uint32_t k) {
     if (!std::isnan(b.constant[k])) return b.constant[k];
     if (std::isnan(cache[k])) {
       const DecisionTerm& t = terms_[k];
-      double x = distance;  // eq. 13
+      // The term's raw input: the distance (eq. 13) or the cosine of an angle (eqs. 14, 15).
+      double raw = distance;
+      bool angle = false;
       if (t.property == Property::PairAngle) {
-        x = std::acos(std::clamp(h1.x.dot(h2.x) / (h1.x.norm() * h2.x.norm()), -1.0, 1.0));  // eq. 14
+        raw = std::clamp(h1.x.dot(h2.x) / (h1.x.norm() * h2.x.norm()), -1.0, 1.0), angle = true;  // eq. 14
       } else if (t.property == Property::PairUp) {
         const double scale = distance * b.up.norm();
-        x = scale < 1e-12 ? M_PI / 2.0 : std::acos(std::clamp(d.dot(b.up) / scale, -1.0, 1.0));  // eq. 15
+        raw = scale < 1e-12 ? 0.0 : std::clamp(d.dot(b.up) / scale, -1.0, 1.0), angle = true;  // eq. 15
       }
-      cache[k] = apply(t, x);
+      if (memo != nullptr && memo->input[k] == raw) {
+        cache[k] = memo->value[k];
+      } else {
+        cache[k] = apply(t, angle ? std::acos(raw) : raw);
+        if (memo != nullptr) memo->input[k] = raw, memo->value[k] = cache[k];
+      }
     }
     return cache[k];
   });

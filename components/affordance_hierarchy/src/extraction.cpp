@@ -216,6 +216,7 @@ void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& ou
   std::vector<double> grasp;
   std::vector<std::uint32_t> candidates;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  CompiledHierarchy::TermMemo memo;
   for (std::uint32_t index = 0; index < primitives.size(); ++index) {
     const Primitive& p = primitives[index];
     const ShapeQuery shape(p);
@@ -275,7 +276,7 @@ void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& ou
       const auto [i, j] = pairs[q];
       ++local.pairs_evaluated;
       compiled_.bimanual(bound, &pair_unimanual[i * n], &pair_unimanual[j * n], hands[i], hands[j], threshold,
-                         pair_values.data());
+                         pair_values.data(), &memo);
       for (const auto* which : {&bounded, &unbounded}) {
         for (const std::size_t b : *which) {
           const double c = pair_values[b];

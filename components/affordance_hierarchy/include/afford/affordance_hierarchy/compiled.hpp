@@ -46,8 +46,14 @@ class CompiledHierarchy {
   struct Hand {
     Eigen::Vector3d t = Eigen::Vector3d::Zero(), x = Eigen::Vector3d::UnitX();
   };
+  // `memo` (optional, one per thread): the last input and value of each pair term. Pairs on one
+  // primitive repeat the same few angles (S_red's turns, hands at one height), so most terms are
+  // not recomputed; the values are the same either way.
+  struct TermMemo {
+    std::vector<double> input, value;
+  };
   void bimanual(const Bound& b, const double* u1, const double* u2, const Hand& h1, const Hand& h2, double floor,
-                double* values) const;
+                double* values, TermMemo* memo = nullptr) const;
 
  private:
   enum class Property : std::uint8_t { Dx, Dy, Dz, Up, Planar, Circular, Spherical, Cylindrical, PairDistance, PairAngle, PairUp };
