@@ -1,12 +1,12 @@
 #include "afford/affordance_hierarchy/hierarchy_node.hpp"
 
 #include <chrono>
-#include <condition_variable>
 #include <mutex>
 #include <optional>
 
 #include "afford/affordance_hierarchy/affordance_messages.hpp"
 #include "afford/common/error.hpp"
+#include "afford/dds/newest_first.hpp"
 #include "afford/dds/shutdown.hpp"
 #include "afford/perception/perception_messages.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
@@ -59,24 +59,17 @@ struct HierarchyNode::Impl {
     for (const auto& label : params.labels) hierarchy.definition(label);  // throws for an unknown one
   }
 
-  void on_primitives(afford_msgs::msg::PrimitiveArray& m) {
-    std::lock_guard<std::mutex> lock(mutex);
-    if (pending) node.count("frames_dropped");
-    pending_message = std::move(m);
-    pending = true;
-    ready.notify_one();
-  }
+  void on_primitives(afford_msgs::msg::PrimitiveArray& m) { frames.offer(m, node); }
   void on_patches(afford_msgs::msg::SurfacePatchArray& m) {
     std::lock_guard<std::mutex> lock(mutex);
     latest_patches = std::move(m);
   }
 
+  // With `message` just taken from `frames`.
   void process_one() {
     std::optional<afford_msgs::msg::SurfacePatchArray> patches;
     {
       std::lock_guard<std::mutex> lock(mutex);
-      std::swap(message, pending_message);
-      pending = false;
       if (uses(params, "patch_heuristics")) patches = latest_patches;
     }
     const auto start = std::chrono::steady_clock::now();
@@ -136,10 +129,8 @@ struct HierarchyNode::Impl {
   Extractor extractor;
   dds::Writer<afford_msgs::msg::AffordanceArrayPubSubType> affordances_writer;
 
-  std::mutex mutex;
-  std::condition_variable ready;
-  bool pending = false;
-  afford_msgs::msg::PrimitiveArray pending_message;
+  dds::NewestFirst<afford_msgs::msg::PrimitiveArray> frames;
+  std::mutex mutex;  // latest_patches
   std::optional<afford_msgs::msg::SurfacePatchArray> latest_patches;
 
   // Worker-thread state, reused every frame.
@@ -173,11 +164,7 @@ std::uint64_t HierarchyNode::run(std::uint64_t max_frames) {
   node_->set_state(dds::NodeState::Running);
   std::uint64_t processed = 0;
   while (!stop_ && !dds::shutdown_requested() && (max_frames == 0 || processed < max_frames)) {
-    {
-      std::unique_lock<std::mutex> lock(impl_->mutex);
-      impl_->ready.wait_for(lock, std::chrono::milliseconds(100), [&] { return impl_->pending; });
-      if (!impl_->pending) continue;
-    }
+    if (!impl_->frames.take(impl_->message, std::chrono::milliseconds(100))) continue;
     impl_->process_one();
     ++processed;
   }

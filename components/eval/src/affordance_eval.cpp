@@ -13,7 +13,7 @@
 //
 // mOSD: frames are processed in the camera frame, up from the table (perception's choose_up).
 // A pose is on the region whose labelled pixel, within 3 px of its projection, has a depth within
-// 2 cm of the pose's; intrinsics are fitted to the organized cloud.
+// 2 cm of the pose's; intrinsics are fitted to the organized cloud (visualizer::fit_pinhole).
 #include "affordance_eval.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -34,6 +34,7 @@
 #include "afford/perception/pipeline.hpp"
 #include "afford/scene_source/readers.hpp"
 #include "afford/scene_source/source.hpp"
+#include "afford/visualizer/render.hpp"
 
 namespace afford::eval {
 namespace {
@@ -228,37 +229,6 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
   return 0;
 }
 
-namespace {
-
-// Pinhole intrinsics fitted to an organized cloud (u = fx x / z + cx, v = fy y / z + cy) by
-// least squares over its valid pixels.
-struct Projection {
-  double fx = 525, fy = 525, cx = 319.5, cy = 239.5;
-  bool fit(const cloud::Cloud& c) {
-    const int w = int(c.points.width), h = int(c.points.height);
-    double su[5] = {0}, sv[5] = {0};  // n, sum a, sum a^2, sum u, sum a u
-    for (int v = 0; v < h; v += 4) {
-      for (int u = 0; u < w; u += 4) {
-        const auto& p = c.points[std::size_t(v) * w + u];
-        if (!std::isfinite(p.z) || p.z <= 0) continue;
-        const double a = p.x / p.z, b = p.y / p.z;
-        su[0] += 1, su[1] += a, su[2] += a * a, su[3] += u, su[4] += a * u;
-        sv[0] += 1, sv[1] += b, sv[2] += b * b, sv[3] += v, sv[4] += b * v;
-      }
-    }
-    auto solve = [](const double* s, double& f, double& c0) {
-      const double det = s[0] * s[2] - s[1] * s[1];
-      if (std::abs(det) < 1e-12) return false;
-      f = (s[0] * s[4] - s[1] * s[3]) / det;
-      c0 = (s[3] - f * s[1]) / s[0];
-      return true;
-    };
-    return solve(su, fx, cx) && solve(sv, fy, cy);
-  }
-};
-
-}  // namespace
-
 int evaluate_affordances_mosd(const std::string& dir, const AffordanceEvalOptions& options) {
   auto log = log::get("eval");
   const auto files = scene_source::list_directory_frames(dir);
@@ -288,9 +258,11 @@ int evaluate_affordances_mosd(const std::string& dir, const AffordanceEvalOption
     extractor.extract(frame.primitives, out, {"Sp", "G-Pl", "G-Pr"});
     milliseconds.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
     ++frames;
-    Projection projection;
-    if (!projection.fit(cloud)) {
-      log->error("{}: cannot fit intrinsics to the cloud; frame skipped", name);
+    visualizer::Pinhole projection;
+    try {
+      projection = visualizer::fit_pinhole(cloud);
+    } catch (const InvalidInput& e) {
+      log->error("{}: {}; frame skipped", name, e.what());
       continue;
     }
     const int w = int(cloud.points.width), h = int(cloud.points.height);

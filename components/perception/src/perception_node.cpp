@@ -7,6 +7,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/newest_first.hpp"
 #include "afford/dds/shutdown.hpp"
 #include "afford/perception/perception_messages.hpp"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -43,13 +44,7 @@ struct PerceptionNode::Impl {
   }
   ~Impl() { stop_occupancy(); }
 
-  void on_points(sensor_msgs::msg::PointCloud2& m) {
-    std::lock_guard<std::mutex> lock(mutex);
-    if (pending) node.count("frames_dropped");
-    pending_message = std::move(m);
-    pending = true;
-    ready.notify_one();
-  }
+  void on_points(sensor_msgs::msg::PointCloud2& m) { clouds.offer(m, node); }
   void on_imu(sensor_msgs::msg::Imu& m) {
     const Eigen::Vector3d a(m.linear_acceleration().x(), m.linear_acceleration().y(), m.linear_acceleration().z());
     if (!a.allFinite() || a.norm() < 1e-6) {
@@ -89,14 +84,13 @@ struct PerceptionNode::Impl {
     patches_writer.write(patches_message);
   }
 
+  // With `message` just taken from `clouds`.
   void process_one() {
     std::optional<Eigen::Vector3d> accel;
     geometry::Pose3 X_WC = configured_X_WC;
     std::string world_frame;
     {
       std::lock_guard<std::mutex> lock(mutex);
-      std::swap(message, pending_message);
-      pending = false;
       if (accelerometer_C && std::chrono::steady_clock::now() - imu_time < kImuMaxAge) accel = accelerometer_C;
       if (topic_X_WC) X_WC = *topic_X_WC, world_frame = topic_world_frame;
     }
@@ -198,10 +192,8 @@ struct PerceptionNode::Impl {
   dds::Writer<afford_msgs::msg::SurfacePatchArrayPubSubType> patches_writer;
   dds::Writer<octomap_msgs::msg::OctomapPubSubType> occupancy_writer;
 
-  std::mutex mutex;
-  std::condition_variable ready;
-  bool pending = false;
-  sensor_msgs::msg::PointCloud2 pending_message;
+  dds::NewestFirst<sensor_msgs::msg::PointCloud2> clouds;
+  std::mutex mutex;  // the IMU and pose state below
   std::optional<Eigen::Vector3d> accelerometer_C;
   std::chrono::steady_clock::time_point imu_time;
   std::optional<geometry::Pose3> topic_X_WC;
@@ -238,11 +230,7 @@ std::uint64_t PerceptionNode::run(std::uint64_t max_frames) {
   node_->set_state(dds::NodeState::Running);
   std::uint64_t processed = 0;
   while (!stop_ && !dds::shutdown_requested() && (max_frames == 0 || processed < max_frames)) {
-    {
-      std::unique_lock<std::mutex> lock(impl_->mutex);
-      impl_->ready.wait_for(lock, std::chrono::milliseconds(100), [&] { return impl_->pending; });
-      if (!impl_->pending) continue;
-    }
+    if (!impl_->clouds.take(impl_->message, std::chrono::milliseconds(100))) continue;
     impl_->process_one();
     ++processed;
   }
