@@ -58,6 +58,29 @@ struct Latest {
   std::optional<afford_msgs::msg::AffordanceArray> message;
 };
 
+// The other side of the node: writes primitives, keeps the newest AffordanceArray.
+struct Peer {
+  explicit Peer(int domain)
+      : participant(participant_options(domain)),
+        primitives(participant, "/afford/primitives", "state"),
+        affordances(participant, "/afford/affordances", "state",
+                    [this](afford_msgs::msg::AffordanceArray& m, const auto&) {
+                      std::lock_guard<std::mutex> lock(got.mutex);
+                      got.message = m;
+                    }) {}
+  bool matched() { return primitives.matched_readers() > 0 && affordances.matched_writers() > 0; }
+  bool received() {
+    return eventually([&] {
+      std::lock_guard<std::mutex> lock(got.mutex);
+      return got.message.has_value();
+    });
+  }
+  afford::dds::Participant participant;
+  Latest got;
+  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives;
+  afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType> affordances;
+};
+
 }  // namespace
 
 TEST(HierarchyNode, PublishesTheHierarchysAffordancesForThePrimitivesAndSkipsBadOnes) {
@@ -69,24 +92,15 @@ TEST(HierarchyNode, PublishesTheHierarchysAffordancesForThePrimitivesAndSkipsBad
   ah::HierarchyNode node(params, options);
   std::thread worker([&] { node.run(); });
 
-  afford::dds::Participant peer(participant_options(114));
-  Latest got;
-  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(peer, "/afford/primitives", "state");
-  afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType> affordances(
-      peer, "/afford/affordances", "state", [&](afford_msgs::msg::AffordanceArray& m, const auto&) {
-        std::lock_guard<std::mutex> lock(got.mutex);
-        got.message = m;
-      });
-  ASSERT_TRUE(eventually([&] { return primitives.matched_readers() > 0 && affordances.matched_writers() > 0; }));
+  Peer peer(114);
+  ASSERT_TRUE(eventually([&] { return peer.matched(); }));
   auto message = scene(42);
-  primitives.write(message);
-  ASSERT_TRUE(eventually([&] {
-    std::lock_guard<std::mutex> lock(got.mutex);
-    return got.message.has_value();
-  }));
+  peer.primitives.write(message);
+  ASSERT_TRUE(peer.received());
   node.stop();
   worker.join();
 
+  auto& got = peer.got;
   std::lock_guard<std::mutex> lock(got.mutex);
   const auto& m = *got.message;
   EXPECT_EQ(m.header().stamp().sec(), 42);
@@ -121,18 +135,10 @@ TEST(HierarchyNode, EveryExtractorContributesAndMaxPublishedKeepsEveryLabel) {
   ah::HierarchyNode node(params, options);
   std::thread worker([&] { node.run(); });
 
-  afford::dds::Participant peer(participant_options(115));
-  Latest got;
-  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(peer, "/afford/primitives", "state");
-  afford::dds::Writer<afford_msgs::msg::SurfacePatchArrayPubSubType> patches(peer, "/afford/patches", "state");
-  afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType> affordances(
-      peer, "/afford/affordances", "state", [&](afford_msgs::msg::AffordanceArray& m, const auto&) {
-        std::lock_guard<std::mutex> lock(got.mutex);
-        got.message = m;
-      });
-  ASSERT_TRUE(eventually([&] {
-    return primitives.matched_readers() > 0 && patches.matched_readers() > 0 && affordances.matched_writers() > 0;
-  }));
+  Peer peer(115);
+  afford::dds::Writer<afford_msgs::msg::SurfacePatchArrayPubSubType> patches(peer.participant, "/afford/patches",
+                                                                            "state");
+  ASSERT_TRUE(eventually([&] { return peer.matched() && patches.matched_readers() > 0; }));
   afford_msgs::msg::SurfacePatchArray patch_message;
   patch_message.patches().resize(2);
   auto& wall = patch_message.patches()[0];  // a flat patch facing +x: pushable
@@ -148,14 +154,12 @@ TEST(HierarchyNode, EveryExtractorContributesAndMaxPublishedKeepsEveryLabel) {
   // The node uses the newest patches it has when primitives arrive: wait until they can have.
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   auto message = scene(43);
-  primitives.write(message);
-  ASSERT_TRUE(eventually([&] {
-    std::lock_guard<std::mutex> lock(got.mutex);
-    return got.message.has_value();
-  }));
+  peer.primitives.write(message);
+  ASSERT_TRUE(peer.received());
   node.stop();
   worker.join();
 
+  auto& got = peer.got;
   std::lock_guard<std::mutex> lock(got.mutex);
   const auto& all = got.message->affordances();
   EXPECT_EQ(all.size(), 300u);
