@@ -25,6 +25,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(nanoflann REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 # Only the PCL modules we use: keeps link lines and configure time small.
 find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation features search kdtree)

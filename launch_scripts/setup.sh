@@ -17,6 +17,7 @@ packages=(
   libeigen3-dev libpcl-dev libopencv-dev      # geometry, clouds, images
   liboctomap-dev                              # occupancy (perception -> reach planner)
   libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev
+  libnanoflann-dev                            # kd-trees of hypothesis fusion
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-rosidl                              # ROS 2's IDL parser, checks idl/ in the tests
 )

@@ -67,3 +67,7 @@ afford_add_test(NAME test_visualizer LABEL affordance_hierarchy
 afford_add_test(NAME test_affordance_hierarchy_node LABEL affordance_hierarchy
   SOURCES unit/affordance_hierarchy/test_hierarchy_node.cpp
   LIBS afford_affordance_hierarchy_dds)
+
+afford_add_test(NAME test_hypothesis_fusion LABEL hypothesis_fusion
+  SOURCES unit/hypothesis_fusion/test_fusion.cpp
+  LIBS afford_hypothesis_fusion_core)

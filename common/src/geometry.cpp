@@ -150,6 +150,27 @@ Pose3 plus(const Pose3& pose, const Vector6d& xi) { return pose * se3_exp(xi); }
 
 Vector6d minus(const Pose3& y, const Pose3& x) { return se3_log(x.inverse() * y); }
 
+Pose3 plus_r3so3(const Pose3& pose, const Vector6d& xi) {
+  return Pose3(pose.rotation() * so3_exp(xi.head<3>()), pose.translation() + xi.tail<3>());
+}
+
+Vector6d minus_r3so3(const Pose3& y, const Pose3& x) {
+  Vector6d xi;
+  xi.head<3>() = so3_log(x.rotation().conjugate() * y.rotation());
+  xi.tail<3>() = y.translation() - x.translation();
+  return xi;
+}
+
+Pose3 pose_from_vector(const std::vector<double>& c, const std::string& what) {
+  require_input(c.size() == 7, what + " must have 7 values (x y z qx qy qz qw), got " + std::to_string(c.size()));
+  const Eigen::Quaterniond q(c[6], c[3], c[4], c[5]);
+  require_input(std::isfinite(q.norm()) && std::abs(q.norm() - 1.0) < 1e-3,
+                what + ": the quaternion must have unit norm, has " + std::to_string(q.norm()));
+  const Eigen::Vector3d t(c[0], c[1], c[2]);
+  require_input(t.allFinite(), what + ": the position must be finite");
+  return Pose3(q, t);
+}
+
 Matrix6d adjoint(const Pose3& pose) {
   const Eigen::Matrix3d r = pose.rotation_matrix();
   Matrix6d ad = Matrix6d::Zero();

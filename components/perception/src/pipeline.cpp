@@ -36,15 +36,8 @@ PerceptionPipeline::PerceptionPipeline(const PerceptionParams& params)
 }
 
 geometry::Pose3 PerceptionPipeline::configured_camera_pose() const {
-  const auto& c = params_.camera_pose;
-  if (c.empty()) return geometry::Pose3();
-  require_input(c.size() == 7, "perception: camera_pose must have 7 values (x y z qx qy qz qw), got " +
-                                   std::to_string(c.size()));
-  const Eigen::Quaterniond q(c[6], c[3], c[4], c[5]);
-  require_input(std::isfinite(q.norm()) && std::abs(q.norm() - 1.0) < 1e-3, "perception: camera_pose quaternion must have unit norm, has " + std::to_string(q.norm()));
-  const Eigen::Vector3d t(c[0], c[1], c[2]);
-  require_input(t.allFinite(), "perception: camera_pose position must be finite");
-  return geometry::Pose3(q, t);
+  if (params_.camera_pose.empty()) return geometry::Pose3();
+  return geometry::pose_from_vector(params_.camera_pose, "perception: camera_pose");
 }
 
 void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<Eigen::Vector3d>& accelerometer_C,

@@ -89,6 +89,36 @@ TEST(Geometry, PlusMinusAreInverse) {
   }
 }
 
+// R^3 x SO(3) (hypothesis fusion's state): the same inverse identities, the rotation part equal
+// to SE(3)'s right plus, the translation part added in the parent frame.
+TEST(Geometry, R3So3PlusMinusAreInverseAndShareSe3Rotation) {
+  RandomPoses r;
+  for (int i = 0; i < 300; ++i) {
+    const Pose3 x = r.pose(), y = r.pose();
+    EXPECT_TRUE(plus_r3so3(x, minus_r3so3(y, x)).is_approx(y, 1e-9));
+    const Vector6d xi = r.tangent();
+    EXPECT_LT((minus_r3so3(plus_r3so3(x, xi), x) - xi).norm(), 1e-9);
+    const Pose3 a = plus_r3so3(x, xi), b = plus(x, xi);
+    EXPECT_LT(a.rotation().angularDistance(b.rotation()), 1e-12);
+    EXPECT_LT((a.translation() - x.translation() - xi.tail<3>()).norm(), 1e-12);
+    EXPECT_LT((minus_r3so3(y, x).head<3>() - minus(y, x).head<3>()).norm(), 1e-9);
+  }
+}
+
+TEST(Geometry, PoseFromVectorNamesTheFault) {
+  const Pose3 p = pose_from_vector({1, 2, 3, 0, 0, std::sin(0.25), std::cos(0.25)}, "camera_pose");
+  EXPECT_LT((p.translation() - Vector3d(1, 2, 3)).norm(), 1e-15);
+  EXPECT_NEAR(p.rotation().angularDistance(Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Vector3d::UnitZ()))), 0.0, 1e-12);
+  try {
+    pose_from_vector({1, 2, 3}, "camera_pose");
+    FAIL();
+  } catch (const afford::InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("camera_pose must have 7 values"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(pose_from_vector({0, 0, 0, 0, 0, 0, 2}, "camera_pose"), afford::InvalidInput);
+  EXPECT_THROW(pose_from_vector({0, 0, NAN, 0, 0, 0, 1}, "camera_pose"), afford::InvalidInput);
+}
+
 TEST(Geometry, ComposeInverseAndActOnPoints) {
   RandomPoses r;
   for (int i = 0; i < 100; ++i) {

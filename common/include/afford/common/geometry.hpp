@@ -13,6 +13,8 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <string>
+#include <vector>
 
 namespace afford::geometry {
 
@@ -75,6 +77,19 @@ Matrix6d se3_left_jacobian(const Vector6d& xi);
 Matrix6d se3_right_jacobian(const Vector6d& xi);
 Matrix6d se3_left_jacobian_inverse(const Vector6d& xi);
 Matrix6d se3_right_jacobian_inverse(const Vector6d& xi);
+
+// ---- R^3 x SO(3) ----
+// The same pose, seen as a rotation and a world-frame translation that are perturbed apart
+// (used by hypothesis fusion, whose positions are gated by world-frame spheres). Tangent order
+// [rotation; translation] as above; the rotation part is SO(3)'s right plus, exactly the rotation
+// part of plus() for SE(3); the translation is added in the parent frame:
+//   X (+) [omega; v] = (R Exp(omega), t + v),  Y (-) X = [Log(R_X^T R_Y); t_Y - t_X].
+Pose3 plus_r3so3(const Pose3& pose, const Vector6d& xi);
+Vector6d minus_r3so3(const Pose3& y, const Pose3& x);
+
+// A pose from 7 numbers "x y z qx qy qz qw" (a near-unit quaternion is normalized). Throws
+// InvalidInput naming `what` for another count, non-finite values or a quaternion far from unit.
+Pose3 pose_from_vector(const std::vector<double>& values, const std::string& what);
 
 // Block swap between our [rotation; translation] order and ROS's (x, y, z, rx, ry, rz).
 Matrix6d covariance_to_ros(const Matrix6d& covariance_rotation_first);

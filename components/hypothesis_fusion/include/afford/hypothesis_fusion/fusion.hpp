@@ -1,0 +1,199 @@
+// Spatio-temporal fusion of action observations into tracked hypotheses (fusion paper III-C):
+// correspondence search, a UKF on manifolds per pose (ukf.hpp) and a 2-state HMM per affordance
+// (existence.hpp). No DDS: the node (fusion_node.hpp) converts messages to ActionObservations.
+//
+// One step takes the observations A_t = (X, t, {a_i}) of one frame of one input stream, already
+// in the world frame, and
+//  1. gates: for every hypothesis, the observations inside the sphere r = 3 sigma_m around it
+//     (kd-tree, nanoflann), where sigma_m is the largest position standard deviation of
+//     S = P + Q dt + R, the covariance an observation of it has. (The paper writes the
+//     hypothesis's own Sigma_t; once a hypothesis is fused to millimetres that sphere would reject
+//     its own noisy observations, so the measurement noise is added as the predictive
+//     distribution says.) The orientation residual must also pass a chi^2(3) gate.
+//  2. scores every gated pair with log p(R | C) p(t | C) (the concentrated Gaussians, tangent-space
+//     residual Log(R_h^T R_o)) and assigns greedily, best first, each hypothesis and observation
+//     at most once;
+//  3. fuses each assigned pair (UKF-M update) and steps each observed affordance's HMM with o1
+//     and p = p(C | R, t), the correspondence certainty (paper III-C.2). The paper's Bayes rule
+//     p(C | R, t) = p(C) p(R | C) p(t | C) / (p(R) p(t)) is evaluated with the marginal by total
+//     probability: p(C) = 1/2, and an observation of some other action is uniform over the
+//     region observations are compared in (the visibility sphere) and over all rotations, so
+//     p = N / (N + u), N = p(R | C) p(t | C), u = 1 / (V_sphere V_rotations). Inside the gate
+//     this is close to 1 unless the hypothesis is still very uncertain. The affordance's own
+//     certainty is kept beside it (the last observed value), not multiplied in;
+//  4. steps with o2 every affordance of this stream that should have been seen and was not: its
+//     hypothesis was not matched (or the observation lacked the affordance), lies in the
+//     camera's frustum (when the camera pose is known) and the frame observed something within
+//     visibility_radius of it — the region was seen, the action was not there;
+//  5. drops affordances whose existence fell under removal_threshold and hypotheses left with
+//     none, and starts a hypothesis (P0 = diag(sigma_R0^2, sigma_t0^2)) from every observation no
+//     hypothesis gated. An observation inside a matched hypothesis's gate that lost to a better
+//     one is the same action seen twice (dense sampling) and is dropped as a duplicate.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "afford/hypothesis_fusion/existence.hpp"
+#include "afford/hypothesis_fusion/ukf.hpp"
+
+namespace afford::hypothesis_fusion {
+
+// A pinhole camera: which world points a frame could have seen.
+struct CameraModel {
+  std::uint32_t width = 640, height = 480;
+  double fx = 580.0, fy = 580.0, cx = 319.5, cy = 239.5;
+  double min_depth = 0.5, max_depth = 8.0;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("width", width, "image width [px]");
+    v("height", height, "image height [px]");
+    v("fx", fx, "focal length x [px]");
+    v("fy", fy, "focal length y [px]");
+    v("cx", cx, "principal point x [px]");
+    v("cy", cy, "principal point y [px]");
+    v("min_depth", min_depth, "nearest depth the sensor measures [m]");
+    v("max_depth", max_depth, "farthest depth the sensor measures [m]");
+  }
+  // True when p_W projects into the image within the depth range (camera optical frame C).
+  bool sees(const Pose3& X_WC, const Eigen::Vector3d& p_W) const;
+};
+
+struct FusionParams {
+  double initial_sigma_position = 0.01;   // paper IV-A: 1 cm
+  double initial_sigma_rotation = 0.1;    // paper IV-A: 0.1 rad
+  double measurement_sigma_position = 0.01;
+  double measurement_sigma_rotation = 0.1;
+  double process_sigma_position = 0.002;  // random walk [m / sqrt(s)]
+  double process_sigma_rotation = 0.02;   // random walk [rad / sqrt(s)]
+  double max_dt = 1.0;                    // [s] process noise accrues over at most this long a gap
+  double ukf_alpha = 1e-3;
+  double orientation_gate = 14.16;        // chi^2(3) at 99.7 %: the 3-sigma analogue of the sphere
+  double removal_threshold = 0.1;
+  double visibility_radius = 0.2;
+  bool use_camera_frustum = true;
+  ExistenceParams existence;
+  CameraModel camera;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("initial_sigma_position", initial_sigma_position, "standard deviation of a new hypothesis's position [m] (paper: 0.01)");
+    v("initial_sigma_rotation", initial_sigma_rotation, "standard deviation of a new hypothesis's rotation [rad] (paper: 0.1)");
+    v("measurement_sigma_position", measurement_sigma_position, "observation noise, position [m]");
+    v("measurement_sigma_rotation", measurement_sigma_rotation, "observation noise, rotation [rad]");
+    v("process_sigma_position", process_sigma_position, "process noise, position random walk [m/sqrt(s)]");
+    v("process_sigma_rotation", process_sigma_rotation, "process noise, rotation random walk [rad/sqrt(s)]");
+    v("max_dt", max_dt, "process noise accrues over at most this long a gap [s]");
+    v("ukf_alpha", ukf_alpha, "UKF-M sigma-point spread alpha");
+    v("orientation_gate", orientation_gate, "largest squared Mahalanobis distance of a corresponding rotation (chi^2, 3 dof)");
+    v("removal_threshold", removal_threshold, "affordances whose existence falls below this are removed");
+    v("visibility_radius", visibility_radius, "a hypothesis counts as seen-but-missing when the frame observed something this close [m]");
+    v("use_camera_frustum", use_camera_frustum, "only hypotheses inside the camera's view can be missed (needs the camera pose)");
+    v("existence", existence, "");
+    v("camera", camera, "");
+  }
+  // Throws InvalidInput naming the first parameter out of range.
+  void validate() const;
+};
+
+struct ObservedAffordance {
+  std::string label;
+  double certainty = 1.0;
+  std::uint8_t source = 0;  // afford_msgs Affordance SOURCE_*
+};
+
+// A_t = (X, t, {a_i}) of the paper; t is the step's time.
+struct ActionObservation {
+  Pose3 X_WA;                             // the action frame (the LCF for patches)
+  std::vector<ObservedAffordance> affordances;
+  std::vector<Pose3> X_AE;                // end effectors in the action frame: 1, or 2 (bimanual)
+  std::vector<std::uint32_t> primitive_ids;
+};
+
+struct AffordanceBelief {
+  std::string label;
+  std::uint8_t source = 0;
+  double certainty = 0.0;  // the last observed certainty
+  Existence existence;
+  std::uint32_t observation_count = 0;
+  std::uint32_t streams = 0;  // bit s: input stream s has observed it
+};
+
+struct Hypothesis {
+  std::uint64_t id = 0;
+  PoseUkf filter;
+  std::vector<Pose3> X_AE;  // from the last observation
+  std::vector<std::uint32_t> primitive_ids;
+  std::vector<AffordanceBelief> beliefs;
+  double first_seen = 0.0, last_seen = 0.0;  // [s]
+  double last_update = 0.0;                   // time the covariance was last propagated to [s]
+
+  const Pose3& X_WA() const { return filter.mean(); }
+  // The largest existence over the affordances.
+  double existence() const;
+  const AffordanceBelief* belief(const std::string& label) const;
+};
+
+struct FusionStats {
+  std::size_t observations = 0, matched = 0, created = 0, duplicates = 0;
+  std::size_t missed = 0;   // hypotheses that should have been seen and were not
+  std::size_t removed = 0;  // hypotheses dropped (existence under the threshold)
+  std::size_t hypotheses = 0;
+};
+
+class Fusion {
+ public:
+  // Throws InvalidInput for parameters out of range.
+  explicit Fusion(const FusionParams& params);
+
+  // One frame of input stream `stream` (0..31: one per topic) at `time` [s]. X_WC is that frame's
+  // camera pose when known.
+  FusionStats step(double time, const std::vector<ActionObservation>& observations,
+                   const std::optional<Pose3>& X_WC = std::nullopt, unsigned stream = 0);
+
+  const std::vector<Hypothesis>& hypotheses() const { return hypotheses_; }
+  const FusionParams& params() const { return params_; }
+
+ private:
+  FusionParams params_;
+  Matrix6d r_, p0_;
+  Vector6d q_rate_;
+  std::uint64_t next_id_ = 1;
+  std::vector<Hypothesis> hypotheses_;
+  // Per-step scratch, kept to reuse its memory.
+  struct Candidate {
+    double score;  // log p(R | C) p(t | C)
+    double p;      // p(C | R, t) in [0, 1]
+    std::uint32_t hypothesis, observation;
+  };
+  std::vector<Candidate> candidates_;
+  std::vector<std::int32_t> observation_match_, hypothesis_match_;
+  std::vector<double> match_p_;
+  std::vector<char> gated_;
+};
+
+// ---- Building observations ----
+
+// One evaluated affordance as the extractors publish it (end-effector poses in frame F).
+struct AffordanceSample {
+  std::string label;
+  std::uint8_t source = 0;
+  double certainty = 0.0;
+  std::vector<std::uint32_t> primitive_ids;
+  std::vector<Pose3> X_FE;  // 1, or 2 (left, right)
+};
+
+// The action frame of end-effector poses: the pose itself for one hand; for two hands the
+// midpoint with the first hand's rotation.
+Pose3 action_frame(const std::vector<Pose3>& X_WE);
+
+// Groups samples that share their end-effector poses (to 1 mm and 1e-3 in the quaternion) and
+// primitives into one observation with several affordances, in the world frame (X_WF). Appends to
+// `out`. Throws InvalidInput for a sample without one or two end effectors.
+void group_samples(const std::vector<AffordanceSample>& samples, const Pose3& X_WF,
+                   std::vector<ActionObservation>& out);
+
+}  // namespace afford::hypothesis_fusion

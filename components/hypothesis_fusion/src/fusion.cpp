@@ -1,0 +1,321 @@
+#include "afford/hypothesis_fusion/fusion.hpp"
+
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <unordered_map>
+
+namespace afford::hypothesis_fusion {
+namespace {
+
+// nanoflann's view of the observations' positions.
+struct PointSet {
+  const std::vector<Eigen::Vector3d>& points;
+  std::size_t kdtree_get_point_count() const { return points.size(); }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const { return points[i][int(d)]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+};
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointSet>, PointSet, 3, std::uint32_t>;
+
+Matrix6d diagonal(double rotation_variance, double position_variance) {
+  Vector6d d;
+  d << Eigen::Vector3d::Constant(rotation_variance), Eigen::Vector3d::Constant(position_variance);
+  return d.asDiagonal();
+}
+
+void require_in(double value, double lo, double hi, const char* name) {
+  require_input(std::isfinite(value) && value >= lo && value <= hi,
+                std::string("hypothesis_fusion: ") + name + " = " + std::to_string(value) + " is not in [" +
+                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
+}
+
+constexpr double kLog2Pi = 1.8378770664093453;
+constexpr double kBall = 4.0 * M_PI / 3.0;  // volume of the unit ball in R^3
+
+}  // namespace
+
+bool CameraModel::sees(const Pose3& X_WC, const Eigen::Vector3d& p_W) const {
+  const Eigen::Vector3d p_C = X_WC.inverse() * p_W;
+  if (!(p_C.z() >= min_depth && p_C.z() <= max_depth)) return false;
+  const double u = fx * p_C.x() / p_C.z() + cx, v = fy * p_C.y() / p_C.z() + cy;
+  return u >= -0.5 && u < double(width) - 0.5 && v >= -0.5 && v < double(height) - 0.5;
+}
+
+void FusionParams::validate() const {
+  const double inf = std::numeric_limits<double>::max();
+  require_in(initial_sigma_position, 1e-9, inf, "initial_sigma_position");
+  require_in(initial_sigma_rotation, 1e-9, M_PI, "initial_sigma_rotation");
+  require_in(measurement_sigma_position, 1e-9, inf, "measurement_sigma_position");
+  require_in(measurement_sigma_rotation, 1e-9, M_PI, "measurement_sigma_rotation");
+  require_in(process_sigma_position, 0.0, inf, "process_sigma_position");
+  require_in(process_sigma_rotation, 0.0, M_PI, "process_sigma_rotation");
+  require_in(max_dt, 0.0, inf, "max_dt");
+  require_in(ukf_alpha, 1e-9, 1.0, "ukf_alpha");
+  require_in(orientation_gate, 1e-9, inf, "orientation_gate");
+  require_in(removal_threshold, 0.0, 1.0, "removal_threshold");
+  require_in(visibility_radius, 0.0, inf, "visibility_radius");
+  require_in(existence.a11, 0.0, 1.0, "existence.a11");
+  require_in(existence.b22, 0.0, 1.0, "existence.b22");
+  require_in(existence.detection_probability, 0.0, 1.0, "existence.detection_probability");
+  require_input(camera.width > 0 && camera.height > 0, "hypothesis_fusion: camera.width and camera.height must be positive");
+  require_in(camera.fx, 1e-9, inf, "camera.fx");
+  require_in(camera.fy, 1e-9, inf, "camera.fy");
+  require_in(camera.min_depth, 0.0, inf, "camera.min_depth");
+  require_in(camera.max_depth, camera.min_depth, inf, "camera.max_depth");
+}
+
+double Hypothesis::existence() const {
+  double e = 0.0;
+  for (const auto& b : beliefs) e = std::max(e, b.existence.probability());
+  return e;
+}
+
+const AffordanceBelief* Hypothesis::belief(const std::string& label) const {
+  for (const auto& b : beliefs) {
+    if (b.label == label) return &b;
+  }
+  return nullptr;
+}
+
+Fusion::Fusion(const FusionParams& params) : params_(params) {
+  params_.validate();
+  r_ = diagonal(std::pow(params_.measurement_sigma_rotation, 2), std::pow(params_.measurement_sigma_position, 2));
+  p0_ = diagonal(std::pow(params_.initial_sigma_rotation, 2), std::pow(params_.initial_sigma_position, 2));
+  q_rate_ << Eigen::Vector3d::Constant(std::pow(params_.process_sigma_rotation, 2)),
+      Eigen::Vector3d::Constant(std::pow(params_.process_sigma_position, 2));
+}
+
+FusionStats Fusion::step(double time, const std::vector<ActionObservation>& observations,
+                         const std::optional<Pose3>& X_WC, unsigned stream) {
+  AFFORD_DEMAND(stream < 32);
+  const std::uint32_t bit = 1u << stream;
+  FusionStats stats;
+  stats.observations = observations.size();
+  for (const auto& o : observations) {
+    require_input(o.X_AE.size() == 1 || o.X_AE.size() == 2,
+                  "hypothesis_fusion: an observation has " + std::to_string(o.X_AE.size()) +
+                      " end effectors; one or two expected");
+  }
+
+  std::vector<Eigen::Vector3d> positions(observations.size());
+  for (std::size_t i = 0; i < observations.size(); ++i) positions[i] = observations[i].X_WA.translation();
+  const PointSet point_set{positions};
+  KdTree tree(3, point_set, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+
+  const std::size_t n_h = hypotheses_.size();
+  candidates_.clear();
+  hypothesis_match_.assign(n_h, -1);
+  match_p_.assign(n_h, 0.0);
+  observation_match_.assign(observations.size(), -1);
+  gated_.assign(observations.size(), 0);
+  std::vector<std::pair<std::uint32_t, double>> in_sphere;
+  const nanoflann::SearchParams unsorted(32, 0.0f, false);
+
+  // 1-2. Gate and score.
+  if (!observations.empty()) {
+    for (std::size_t h = 0; h < n_h; ++h) {
+      const Hypothesis& hyp = hypotheses_[h];
+      const double dt = std::clamp(time - hyp.last_update, 0.0, params_.max_dt);
+      const Matrix6d s = hyp.filter.covariance() + Matrix6d(q_rate_.asDiagonal()) * dt + r_;
+      const Eigen::Matrix3d s_t = s.bottomRightCorner<3, 3>(), s_r = s.topLeftCorner<3, 3>();
+      const double radius = 3.0 * std::sqrt(s_t.diagonal().maxCoeff());
+      const Eigen::Vector3d& t_h = hyp.X_WA().translation();
+      in_sphere.clear();
+      tree.radiusSearch(t_h.data(), radius * radius, in_sphere, unsorted);
+      if (in_sphere.empty()) continue;
+      const Eigen::Matrix3d s_t_inv = s_t.inverse(), s_r_inv = s_r.inverse();
+      const double log_det_r = std::log(s_r.determinant());
+      const double log_norm = 0.5 * (6.0 * kLog2Pi + std::log(s_t.determinant()) + log_det_r);
+      // log of the density of an observation of some other action: uniform over the region the
+      // frame's observations are taken from (the sphere of visibility_radius, or the gate when
+      // larger) and over every rotation (the ball of radius pi).
+      const double region = std::max(params_.visibility_radius, radius);
+      const double log_other = -std::log(kBall * region * region * region) - std::log(kBall * M_PI * M_PI * M_PI);
+      const Eigen::Quaterniond r_h_inv = hyp.X_WA().rotation().conjugate();
+      for (const auto& [i, d2] : in_sphere) {
+        const ActionObservation& o = observations[i];
+        if (o.X_AE.size() != hyp.X_AE.size()) continue;
+        const Eigen::Vector3d e_r = geometry::so3_log(r_h_inv * o.X_WA.rotation());
+        const double d_r = e_r.dot(s_r_inv * e_r);
+        if (d_r > params_.orientation_gate) continue;
+        const Eigen::Vector3d e_t = o.X_WA.translation() - t_h;
+        const double d_t = e_t.dot(s_t_inv * e_t);
+        const double score = -0.5 * (d_t + d_r) - log_norm;
+        candidates_.push_back({score, 1.0 / (1.0 + std::exp(log_other - score)), std::uint32_t(h), i});
+        gated_[i] = 1;
+      }
+    }
+  }
+  std::sort(candidates_.begin(), candidates_.end(),
+            [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
+  for (const Candidate& c : candidates_) {
+    if (hypothesis_match_[c.hypothesis] >= 0 || observation_match_[c.observation] >= 0) continue;
+    hypothesis_match_[c.hypothesis] = std::int32_t(c.observation);
+    observation_match_[c.observation] = std::int32_t(c.hypothesis);
+    match_p_[c.hypothesis] = c.p;
+  }
+
+  const ExistenceParams& hmm = params_.existence;
+  for (std::size_t h = 0; h < n_h; ++h) {
+    Hypothesis& hyp = hypotheses_[h];
+    if (hypothesis_match_[h] >= 0) {
+      // 3. Fuse the pose and step the observed affordances with o1.
+      const ActionObservation& o = observations[std::size_t(hypothesis_match_[h])];
+      const double dt = std::clamp(time - hyp.last_update, 0.0, params_.max_dt);
+      hyp.filter.propagate_static(Matrix6d(q_rate_.asDiagonal()) * dt);
+      hyp.filter.update_pose(o.X_WA, r_);
+      hyp.last_update = std::max(hyp.last_update, time);
+      hyp.last_seen = std::max(hyp.last_seen, time);
+      hyp.X_AE = o.X_AE;
+      hyp.primitive_ids = o.primitive_ids;
+      const std::size_t old_beliefs = hyp.beliefs.size();
+      std::vector<char> seen(old_beliefs, 0);
+      for (const auto& a : o.affordances) {
+        auto it = std::find_if(hyp.beliefs.begin(), hyp.beliefs.end(),
+                               [&](const AffordanceBelief& b) { return b.label == a.label; });
+        if (it == hyp.beliefs.end()) {
+          AffordanceBelief b;
+          b.label = a.label, b.source = a.source, b.certainty = a.certainty;
+          b.observation_count = 1, b.streams = bit;
+          hyp.beliefs.push_back(std::move(b));
+          continue;
+        }
+        const std::size_t k = std::size_t(it - hyp.beliefs.begin());
+        if (k < old_beliefs) seen[k] = 1;
+        it->existence.step(true, match_p_[h], hmm);
+        it->certainty = a.certainty, it->source = a.source;
+        ++it->observation_count;
+        it->streams |= bit;
+      }
+      for (std::size_t k = 0; k < old_beliefs; ++k) {
+        if (!seen[k] && (hyp.beliefs[k].streams & bit)) hyp.beliefs[k].existence.step(false, hmm.detection_probability, hmm);
+      }
+      ++stats.matched;
+      continue;
+    }
+    // 4. Should it have been seen?
+    const bool from_this_stream = std::any_of(hyp.beliefs.begin(), hyp.beliefs.end(),
+                                              [&](const AffordanceBelief& b) { return (b.streams & bit) != 0; });
+    if (!from_this_stream || observations.empty()) continue;
+    const Eigen::Vector3d& t_h = hyp.X_WA().translation();
+    if (params_.use_camera_frustum && X_WC && !params_.camera.sees(*X_WC, t_h)) continue;
+    std::uint32_t nearest = 0;
+    double nearest_d2 = 0.0;
+    tree.knnSearch(t_h.data(), 1, &nearest, &nearest_d2);
+    if (nearest_d2 > params_.visibility_radius * params_.visibility_radius) continue;
+    for (auto& b : hyp.beliefs) {
+      if (b.streams & bit) b.existence.step(false, hmm.detection_probability, hmm);
+    }
+    ++stats.missed;
+  }
+
+  // 5. Remove what vanished, start what is new.
+  for (auto& hyp : hypotheses_) {
+    hyp.beliefs.erase(std::remove_if(hyp.beliefs.begin(), hyp.beliefs.end(),
+                                     [&](const AffordanceBelief& b) {
+                                       return b.existence.probability() < params_.removal_threshold;
+                                     }),
+                      hyp.beliefs.end());
+  }
+  const std::size_t before = hypotheses_.size();
+  hypotheses_.erase(std::remove_if(hypotheses_.begin(), hypotheses_.end(),
+                                   [](const Hypothesis& h) { return h.beliefs.empty(); }),
+                    hypotheses_.end());
+  stats.removed = before - hypotheses_.size();
+  for (std::size_t i = 0; i < observations.size(); ++i) {
+    if (observation_match_[i] >= 0) continue;
+    if (gated_[i]) {
+      ++stats.duplicates;
+      continue;
+    }
+    const ActionObservation& o = observations[i];
+    if (o.affordances.empty()) continue;
+    Hypothesis hyp{next_id_++, PoseUkf(o.X_WA, p0_, params_.ukf_alpha), o.X_AE, o.primitive_ids, {}, time, time, time};
+    for (const auto& a : o.affordances) {
+      if (hyp.belief(a.label)) continue;
+      AffordanceBelief b;
+      b.label = a.label, b.source = a.source, b.certainty = a.certainty;
+      b.observation_count = 1, b.streams = bit;
+      hyp.beliefs.push_back(std::move(b));
+    }
+    hypotheses_.push_back(std::move(hyp));
+    ++stats.created;
+  }
+  stats.hypotheses = hypotheses_.size();
+  return stats;
+}
+
+// ---- Building observations ----
+
+Pose3 action_frame(const std::vector<Pose3>& X_WE) {
+  require_input(X_WE.size() == 1 || X_WE.size() == 2,
+                "hypothesis_fusion: an affordance has " + std::to_string(X_WE.size()) + " end-effector poses; one or two expected");
+  if (X_WE.size() == 1) return X_WE[0];
+  return Pose3(X_WE[0].rotation(), 0.5 * (X_WE[0].translation() + X_WE[1].translation()));
+}
+
+namespace {
+
+// Quantized end-effector poses and primitives: samples with the same key are one action.
+using GroupKey = std::array<std::int64_t, 17>;
+struct GroupKeyHash {
+  std::size_t operator()(const GroupKey& k) const {
+    std::uint64_t h = 1469598103934665603ull;
+    for (std::int64_t v : k) h = (h ^ std::uint64_t(v)) * 1099511628211ull;
+    return std::size_t(h);
+  }
+};
+
+GroupKey group_key(const AffordanceSample& s) {
+  GroupKey k{};
+  k[0] = std::int64_t(s.X_FE.size());
+  for (std::size_t i = 0; i < s.primitive_ids.size() && i < 2; ++i) k[1 + i] = s.primitive_ids[i];
+  for (std::size_t e = 0; e < s.X_FE.size(); ++e) {
+    const Eigen::Vector3d& t = s.X_FE[e].translation();
+    Eigen::Quaterniond q = s.X_FE[e].rotation();
+    if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // q and -q are one rotation
+    const double values[7] = {t.x() * 1e3, t.y() * 1e3, t.z() * 1e3, q.w() * 1e3, q.x() * 1e3, q.y() * 1e3, q.z() * 1e3};
+    for (int j = 0; j < 7; ++j) k[3 + 7 * e + j] = std::llround(values[j]);
+  }
+  return k;
+}
+
+}  // namespace
+
+void group_samples(const std::vector<AffordanceSample>& samples, const Pose3& X_WF, std::vector<ActionObservation>& out) {
+  std::unordered_map<GroupKey, std::size_t, GroupKeyHash> index;
+  index.reserve(samples.size());
+  std::vector<Pose3> X_WE;
+  for (const auto& s : samples) {
+    require_input(s.X_FE.size() == 1 || s.X_FE.size() == 2,
+                  "hypothesis_fusion: affordance '" + s.label + "' has " + std::to_string(s.X_FE.size()) +
+                      " end-effector poses; one or two expected");
+    const auto [it, inserted] = index.try_emplace(group_key(s), out.size());
+    if (inserted) {
+      X_WE.clear();
+      for (const auto& X_FE : s.X_FE) X_WE.push_back(X_WF * X_FE);
+      ActionObservation o;
+      o.X_WA = action_frame(X_WE);
+      const Pose3 X_AW = o.X_WA.inverse();
+      for (const auto& X : X_WE) o.X_AE.push_back(X_AW * X);
+      o.primitive_ids = s.primitive_ids;
+      out.push_back(std::move(o));
+    }
+    auto& affordances = out[it->second].affordances;
+    auto same = std::find_if(affordances.begin(), affordances.end(),
+                             [&](const ObservedAffordance& a) { return a.label == s.label; });
+    if (same == affordances.end()) {
+      affordances.push_back({s.label, s.certainty, s.source});
+    } else if (s.certainty > same->certainty) {
+      same->certainty = s.certainty, same->source = s.source;
+    }
+  }
+}
+
+}  // namespace afford::hypothesis_fusion

@@ -1,0 +1,312 @@
+// Hypothesis fusion core: the UKF on manifolds (accuracy, consistency, conventions), the existence
+// HMM against a hand-computed forward pass, and the fusion step (vanishing, no merging, frames).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "afford/common/error.hpp"
+#include "afford/hypothesis_fusion/fusion.hpp"
+
+namespace hf = afford::hypothesis_fusion;
+using afford::geometry::minus_r3so3;
+using afford::geometry::Matrix6d;
+using afford::geometry::plus_r3so3;
+using afford::geometry::Pose3;
+using afford::geometry::so3_exp;
+using afford::geometry::Vector6d;
+using Eigen::Vector3d;
+
+namespace {
+
+Matrix6d diag(double sigma_rotation, double sigma_position) {
+  Vector6d d;
+  d << Vector3d::Constant(sigma_rotation * sigma_rotation), Vector3d::Constant(sigma_position * sigma_position);
+  return d.asDiagonal();
+}
+
+// v ~ N(0, diag(sr^2 I, sp^2 I)) in the tangent [rotation; translation].
+Vector6d noise(std::mt19937_64& rng, double sigma_rotation, double sigma_position) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  Vector6d v;
+  for (int i = 0; i < 3; ++i) v[i] = sigma_rotation * n(rng);
+  for (int i = 3; i < 6; ++i) v[i] = sigma_position * n(rng);
+  return v;
+}
+
+Pose3 random_pose(std::mt19937_64& rng) {
+  std::normal_distribution<double> n(0.0, 1.0);
+  return Pose3(so3_exp(Vector3d(n(rng), n(rng), n(rng))), Vector3d(n(rng), n(rng), n(rng)));
+}
+
+// Wilson-Hilferty approximation of the chi^2 quantile with k degrees of freedom at the normal
+// quantile z (accurate to < 0.1 % for k in the thousands).
+double chi2_quantile(double k, double z) {
+  const double c = 2.0 / (9.0 * k);
+  return k * std::pow(1.0 - c + z * std::sqrt(c), 3.0);
+}
+
+hf::ActionObservation observation(const Pose3& X_WA, const std::string& label = "G-Pr", double certainty = 1.0) {
+  hf::ActionObservation o;
+  o.X_WA = X_WA;
+  o.affordances.push_back({label, certainty, 0});
+  o.X_AE.push_back(Pose3());
+  return o;
+}
+
+}  // namespace
+
+// UKF-M with the paper's 1 cm / 0.1 rad: 20 observations of a static pose with exactly that noise
+// leave a mean error of about 1/sqrt(20) = 0.22 of one observation's; asserted <= 1/3 (the
+// issue's target) over 200 seeds, where the sampling error of the ratio is about 3 %.
+TEST(PoseUkf, TwentyObservationsCutTheErrorToAThird) {
+  const double sr = 0.1, sp = 0.01;
+  double single_t = 0.0, single_r = 0.0, fused_t = 0.0, fused_r = 0.0;
+  for (int seed = 0; seed < 200; ++seed) {
+    std::mt19937_64 rng(1000 + seed);
+    const Pose3 truth = random_pose(rng);
+    Pose3 y = plus_r3so3(truth, noise(rng, sr, sp));
+    hf::PoseUkf ukf(y, diag(sr, sp));
+    single_t += (y.translation() - truth.translation()).norm();
+    single_r += y.rotation().angularDistance(truth.rotation());
+    for (int k = 1; k < 20; ++k) ukf.update_pose(plus_r3so3(truth, noise(rng, sr, sp)), diag(sr, sp));
+    fused_t += (ukf.mean().translation() - truth.translation()).norm();
+    fused_r += ukf.mean().rotation().angularDistance(truth.rotation());
+  }
+  EXPECT_LE(fused_t, single_t / 3.0) << "fused " << fused_t / 200 << " m, single " << single_t / 200 << " m";
+  EXPECT_LE(fused_r, single_r / 3.0) << "fused " << fused_r / 200 << " rad, single " << single_r / 200 << " rad";
+  EXPECT_GT(fused_t, single_t / 8.0);  // not better than a perfect average could be (1/sqrt(20))
+}
+
+// Consistency: e = truth (-) mean, NEES = e^T P^-1 e. Over N runs the sum of NEES is chi^2(6N)
+// when the filter is consistent; its 95 % band is checked after 1, 5 and 20 observations.
+TEST(PoseUkf, IsConsistentNeesInsideTheChiSquareBand) {
+  const double sr = 0.1, sp = 0.01;
+  const int runs = 400;
+  const int checks[] = {1, 5, 20};
+  double nees[3] = {0, 0, 0};
+  for (int seed = 0; seed < runs; ++seed) {
+    std::mt19937_64 rng(1 + seed);
+    const Pose3 truth = random_pose(rng);
+    hf::PoseUkf ukf(plus_r3so3(truth, noise(rng, sr, sp)), diag(sr, sp));
+    int c = 0;
+    for (int k = 1; k <= 20; ++k) {
+      if (k > 1) {
+        ukf.propagate_static(diag(0.0, 0.0));
+        ukf.update_pose(plus_r3so3(truth, noise(rng, sr, sp)), diag(sr, sp));
+      }
+      if (k == checks[c]) {
+        const Vector6d e = minus_r3so3(truth, ukf.mean());
+        nees[c] += e.dot(ukf.covariance().ldlt().solve(e));
+        if (++c == 3) break;
+      }
+    }
+  }
+  const double lo = chi2_quantile(6.0 * runs, -1.959964) / runs, hi = chi2_quantile(6.0 * runs, 1.959964) / runs;
+  for (int c = 0; c < 3; ++c) {
+    std::printf("average NEES after %d observations: %.3f (95 %% band %.3f..%.3f)\n", checks[c], nees[c] / runs, lo, hi);
+    EXPECT_GT(nees[c] / runs, lo) << "after " << checks[c] << " observations";
+    EXPECT_LT(nees[c] / runs, hi) << "after " << checks[c] << " observations";
+  }
+}
+
+// The filter's retraction is common/geometry's plus_r3so3: with P = R a measurement X (+) xi moves
+// the mean exactly to X (+) xi/2 — the rotation right-multiplied by Exp(omega/2), the translation
+// moved by v/2 in the world frame — and halves the covariance.
+TEST(PoseUkf, UsesTheGeometryConventions) {
+  std::mt19937_64 rng(7);
+  const Pose3 x = random_pose(rng);
+  Vector6d xi;
+  xi << 0.3, -0.2, 0.1, 0.05, 0.02, -0.04;
+  hf::PoseUkf ukf(x, diag(0.1, 0.01));
+  ukf.update_pose(plus_r3so3(x, xi), diag(0.1, 0.01));
+  EXPECT_LT(ukf.mean().rotation().angularDistance(x.rotation() * so3_exp(0.5 * xi.head<3>())), 1e-9);
+  EXPECT_LT((ukf.mean().translation() - x.translation() - 0.5 * xi.tail<3>()).norm(), 1e-9);
+  EXPECT_LT((minus_r3so3(ukf.mean(), x) - 0.5 * xi).norm(), 1e-9);
+  EXPECT_LT((ukf.covariance() - 0.5 * diag(0.1, 0.01)).norm(), 1e-9);
+  // The covariance stays symmetric positive definite.
+  EXPECT_LT((ukf.covariance() - ukf.covariance().transpose()).norm(), 1e-15);
+  EXPECT_EQ(Eigen::LLT<Matrix6d>(ukf.covariance()).info(), Eigen::Success);
+}
+
+TEST(PoseUkf, KeepsANearlySingularCovariancePositiveDefinite) {
+  Matrix6d p = diag(0.1, 0.01);
+  p(0, 1) = p(1, 0) = 0.0100000001;  // makes the rotation block indefinite
+  hf::PoseUkf ukf(Pose3(), p);
+  EXPECT_EQ(Eigen::LLT<Matrix6d>(ukf.covariance()).info(), Eigen::Success);
+  ukf.update_pose(Pose3(), diag(1e-9, 1e-9));
+  EXPECT_EQ(Eigen::LLT<Matrix6d>(ukf.covariance()).info(), Eigen::Success);
+}
+
+// The forward pass worked by hand with pi = (1, 0), a11 = 0.9, b22 = 0.5:
+//  o1 p=0.8: (0.9*0.8, 0.1*0.5) = (0.72, 0.05)                        -> 0.72/0.77 = 0.935065
+//  o2 p=0.9: (0.935065*0.9*0.1, (0.064935 + 0.0935065)*0.5)           -> 0.515103
+//  o1 p=1.0: (0.515103*0.9*1.0, (0.484897 + 0.0515103)*0.5)           -> 0.633500
+//  o2 p=0.9, o2 p=0.9                                                 -> 0.209660, 0.044449
+TEST(Existence, MatchesAHandComputedForwardPass) {
+  hf::Existence e;
+  const hf::ExistenceParams params;
+  EXPECT_DOUBLE_EQ(e.probability(), 1.0);
+  EXPECT_NEAR(e.step(true, 0.8, params), 0.9350649350649352, 1e-12);
+  EXPECT_NEAR(e.step(false, 0.9, params), 0.5151033386327504, 1e-12);
+  EXPECT_NEAR(e.step(true, 1.0, params), 0.63349989137519, 1e-12);
+  EXPECT_NEAR(e.step(false, 0.9, params), 0.20966015306693078, 1e-12);
+  EXPECT_NEAR(e.step(false, 0.9, params), 0.04444857615363132, 1e-12);
+}
+
+TEST(Existence, OnceGoneStaysGone) {
+  hf::Existence e;
+  const hf::ExistenceParams params;
+  EXPECT_DOUBLE_EQ(e.step(true, 0.0, params), 0.0);  // p = 0: S1 cannot emit o1
+  EXPECT_DOUBLE_EQ(e.step(true, 1.0, params), 0.0);  // S2 is absorbing
+}
+
+// Two objects 8 cm apart, each observed every frame with 3 mm noise; then B is taken away. B's
+// hypothesis must drop below 0.5 existence within 5 frames (A's observations show the region was
+// seen) and disappear; A keeps its id and its existence.
+TEST(Fusion, ARemovedObjectVanishesWithinFiveFrames) {
+  hf::Fusion fusion{hf::FusionParams{}};
+  std::mt19937_64 rng(3);
+  const Pose3 a(Eigen::Quaterniond::Identity(), Vector3d(0.5, 0.0, 0.8)), b(Eigen::Quaterniond::Identity(), Vector3d(0.5, 0.08, 0.8));
+  for (int f = 0; f < 10; ++f) {
+    fusion.step(0.1 * f, {observation(plus_r3so3(a, noise(rng, 0.02, 0.003))), observation(plus_r3so3(b, noise(rng, 0.02, 0.003)))});
+  }
+  ASSERT_EQ(fusion.hypotheses().size(), 2u);
+  const std::uint64_t id_a = fusion.hypotheses()[0].id, id_b = fusion.hypotheses()[1].id;
+  int frames_to_vanish = -1;
+  bool b_gone = false;
+  for (int f = 10; f < 20; ++f) {
+    fusion.step(0.1 * f, {observation(plus_r3so3(a, noise(rng, 0.02, 0.003)))});
+    const hf::Hypothesis* hb = nullptr;
+    for (const auto& h : fusion.hypotheses()) {
+      if (h.id == id_b) hb = &h;
+    }
+    if (frames_to_vanish < 0 && (!hb || hb->existence() < 0.5)) frames_to_vanish = f - 9;
+    b_gone = !hb;
+  }
+  EXPECT_GE(frames_to_vanish, 1);
+  EXPECT_LE(frames_to_vanish, 5);
+  EXPECT_TRUE(b_gone);
+  ASSERT_EQ(fusion.hypotheses().size(), 1u);
+  EXPECT_EQ(fusion.hypotheses()[0].id, id_a);
+  EXPECT_GT(fusion.hypotheses()[0].existence(), 0.8);
+}
+
+// Out of the camera's view nothing is missed: a hypothesis the camera turned away from is kept.
+TEST(Fusion, WhatTheCameraCannotSeeDoesNotDecay) {
+  hf::Fusion fusion{hf::FusionParams{}};
+  const Pose3 a(Eigen::Quaterniond::Identity(), Vector3d(0.0, 0.0, 2.0)), b(Eigen::Quaterniond::Identity(), Vector3d(0.1, 0.0, 2.0));
+  const Pose3 X_WC_looking(Eigen::Quaterniond::Identity(), Vector3d::Zero());  // optical z = world z
+  fusion.step(0.0, {observation(a), observation(b)}, X_WC_looking);
+  // Turned so that b (0.1 m right) is outside a 0.1-px-wide image: make the image tiny instead.
+  hf::FusionParams narrow;
+  narrow.camera.width = 2, narrow.camera.height = 2, narrow.camera.cx = 0.5, narrow.camera.cy = 0.5;
+  hf::Fusion tiny(narrow);
+  tiny.step(0.0, {observation(a), observation(b)}, X_WC_looking);
+  for (int f = 1; f < 10; ++f) tiny.step(0.1 * f, {observation(a)}, X_WC_looking);
+  ASSERT_EQ(tiny.hypotheses().size(), 2u) << "b projects 29 px off the 2 px image: never expected, never missed";
+  for (int f = 1; f < 10; ++f) fusion.step(0.1 * f, {observation(a)}, X_WC_looking);
+  EXPECT_EQ(fusion.hypotheses().size(), 1u) << "in the 640 px image b is missed and removed";
+}
+
+// Two actions 10 cm apart observed with 1 cm / 0.1 rad noise for 100 frames keep their first two
+// hypotheses, each at its own action: the gate (3 sigma of P + R, about 3.2 cm once fused) never
+// reaches the other one. (An observation beyond 3 sigma of its own hypothesis, ~3 % of them in
+// 3D, starts a short-lived extra hypothesis that loses the next frames to the fused one and is
+// removed; at most one such is alive at a time here.)
+TEST(Fusion, TwoHypothesesTenCentimetresApartNeverMerge) {
+  hf::Fusion fusion{hf::FusionParams{}};
+  std::mt19937_64 rng(11);
+  const Pose3 a(so3_exp(Vector3d(0.1, 0.2, 0.3)), Vector3d(1.0, 0.0, 0.7));
+  const Pose3 b(a.rotation(), a.translation() + Vector3d(0.0, 0.1, 0.0));
+  std::uint64_t id_a = 0, id_b = 0;
+  for (int f = 0; f < 100; ++f) {
+    fusion.step(f / 30.0, {observation(plus_r3so3(a, noise(rng, 0.1, 0.01))), observation(plus_r3so3(b, noise(rng, 0.1, 0.01)))});
+    if (f == 0) id_a = fusion.hypotheses()[0].id, id_b = fusion.hypotheses()[1].id;
+    const hf::Hypothesis *ha = nullptr, *hb = nullptr;
+    for (const auto& h : fusion.hypotheses()) {
+      if (h.id == id_a) ha = &h;
+      if (h.id == id_b) hb = &h;
+    }
+    ASSERT_TRUE(ha && hb) << "frame " << f << ": a first hypothesis was lost";
+    EXPECT_LT((ha->X_WA().translation() - a.translation()).norm(), 0.015) << "frame " << f;
+    EXPECT_LT((hb->X_WA().translation() - b.translation()).norm(), 0.015) << "frame " << f;
+    EXPECT_LE(fusion.hypotheses().size(), 3u) << "frame " << f;
+  }
+  for (const auto& h : fusion.hypotheses()) {
+    if (h.id == id_a) {
+      EXPECT_LT((h.X_WA().translation() - a.translation()).norm(), 0.005);
+    }
+    if (h.id == id_b) {
+      EXPECT_LT((h.X_WA().translation() - b.translation()).norm(), 0.005);
+    }
+  }
+}
+
+// A moving camera: the same world pose seen from two camera poses, published in the camera frame
+// and transformed with each frame's X_WC, is one hypothesis.
+TEST(Fusion, ObservationsFromAMovingCameraFuseInTheWorldFrame) {
+  const Pose3 X_WA(so3_exp(Vector3d(0.0, 0.0, 0.5)), Vector3d(0.8, 0.1, 0.75));
+  hf::Fusion fusion{hf::FusionParams{}};
+  for (int f = 0; f < 5; ++f) {
+    const Pose3 X_WC = afford::geometry::look_at(Vector3d(-1.0, -0.5 + 0.25 * f, 1.5), X_WA.translation());
+    hf::AffordanceSample s{"G-Pr", 0, 0.9, {7}, {X_WC.inverse() * X_WA}};
+    std::vector<hf::ActionObservation> obs;
+    hf::group_samples({s}, X_WC, obs);
+    const auto stats = fusion.step(0.1 * f, obs, X_WC);
+    EXPECT_EQ(stats.created, f == 0 ? 1u : 0u);
+  }
+  ASSERT_EQ(fusion.hypotheses().size(), 1u);
+  EXPECT_LT(minus_r3so3(fusion.hypotheses()[0].X_WA(), X_WA).norm(), 1e-9);
+  EXPECT_EQ(fusion.hypotheses()[0].belief("G-Pr")->observation_count, 5u);
+}
+
+TEST(Fusion, GroupsLabelsSharingAPoseAndFramesBimanualActionsAtTheMidpoint) {
+  const Pose3 e1(so3_exp(Vector3d(0.0, 0.3, 0.0)), Vector3d(0.5, 0.2, 0.9));
+  const Pose3 e2(so3_exp(Vector3d(0.0, -0.3, 0.0)), Vector3d(0.5, -0.2, 0.9));
+  std::vector<hf::AffordanceSample> samples = {
+      {"G-Pr", 0, 0.7, {1}, {e1}}, {"Hd", 0, 0.6, {1}, {e1}}, {"G-Pr", 1, 0.9, {1}, {e1}},
+      {"G-Pr", 0, 0.7, {2}, {e1}},  // another primitive: another action
+      {"Bi-G-Pr", 0, 0.8, {1, 1}, {e1, e2}}};
+  std::vector<hf::ActionObservation> obs;
+  hf::group_samples(samples, Pose3(), obs);
+  ASSERT_EQ(obs.size(), 3u);
+  ASSERT_EQ(obs[0].affordances.size(), 2u);
+  EXPECT_EQ(obs[0].affordances[0].label, "G-Pr");
+  EXPECT_DOUBLE_EQ(obs[0].affordances[0].certainty, 0.9);  // the most certain of the two
+  EXPECT_EQ(obs[0].affordances[0].source, 1);
+  EXPECT_LT((obs[2].X_WA.translation() - Vector3d(0.5, 0.0, 0.9)).norm(), 1e-12);
+  EXPECT_LT(obs[2].X_WA.rotation().angularDistance(e1.rotation()), 1e-12);
+  ASSERT_EQ(obs[2].X_AE.size(), 2u);
+  EXPECT_TRUE((obs[2].X_WA * obs[2].X_AE[1]).is_approx(e2, 1e-12));
+  EXPECT_THROW(hf::group_samples({{"G-Pr", 0, 0.7, {1}, {}}}, Pose3(), obs), afford::InvalidInput);
+}
+
+// Unimanual and bimanual observations never correspond, even at the same pose.
+TEST(Fusion, KeepsUnimanualAndBimanualApart) {
+  hf::Fusion fusion{hf::FusionParams{}};
+  hf::ActionObservation uni = observation(Pose3()), bi = observation(Pose3(), "Bi-G-Pr");
+  bi.X_AE.push_back(Pose3());
+  fusion.step(0.0, {uni, bi});
+  fusion.step(0.1, {uni, bi});
+  EXPECT_EQ(fusion.hypotheses().size(), 2u);
+  hf::ActionObservation three = uni;
+  three.X_AE.resize(3);
+  EXPECT_THROW(fusion.step(0.2, {three}), afford::InvalidInput);
+  EXPECT_EQ(fusion.hypotheses().size(), 2u);  // nothing accepted is lost
+}
+
+TEST(Fusion, RejectsParametersOutOfRangeNamingThem) {
+  hf::FusionParams p;
+  p.existence.a11 = 1.5;
+  try {
+    hf::Fusion f(p);
+    FAIL();
+  } catch (const afford::InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("existence.a11"), std::string::npos) << e.what();
+  }
+  p = hf::FusionParams{};
+  p.initial_sigma_position = -1.0;
+  EXPECT_THROW(hf::Fusion{p}, afford::InvalidInput);
+}
