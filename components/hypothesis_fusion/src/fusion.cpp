@@ -318,4 +318,29 @@ void group_samples(const std::vector<AffordanceSample>& samples, const Pose3& X_
   }
 }
 
+void observations_from_patches(const std::vector<affordance_hierarchy::PatchObservation>& patches,
+                               const affordance_hierarchy::Extraction& extraction, std::uint8_t source,
+                               const Pose3& X_WF, std::vector<ActionObservation>& out) {
+  const std::size_t first = out.size();
+  for (const auto& patch : patches) {
+    ActionObservation o;
+    o.X_WA = X_WF * patch.local_curvature_frame;
+    o.X_AE.push_back(Pose3());
+    if (patch.primitive_id != affordance_hierarchy::Extraction::kNone) o.primitive_ids.push_back(patch.primitive_id);
+    out.push_back(std::move(o));
+  }
+  for (const auto& a : extraction.affordances) {
+    AFFORD_DEMAND(a.primitive < patches.size() && !a.bimanual());
+    ActionObservation& o = out[first + a.primitive];
+    o.X_AE[0] = patches[a.primitive].local_curvature_frame.inverse() * extraction.e1(a);
+    auto same = std::find_if(o.affordances.begin(), o.affordances.end(),
+                             [&](const ObservedAffordance& b) { return b.label == extraction.label(a); });
+    if (same == o.affordances.end()) {
+      o.affordances.push_back({extraction.label(a), a.certainty, source});
+    } else {
+      same->certainty = std::max(same->certainty, a.certainty);
+    }
+  }
+}
+
 }  // namespace afford::hypothesis_fusion

@@ -36,6 +36,7 @@
 #include <string>
 #include <vector>
 
+#include "afford/affordance_hierarchy/rules.hpp"
 #include "afford/hypothesis_fusion/existence.hpp"
 #include "afford/hypothesis_fusion/ukf.hpp"
 
@@ -195,5 +196,13 @@ Pose3 action_frame(const std::vector<Pose3>& X_WE);
 // `out`. Throws InvalidInput for a sample without one or two end effectors.
 void group_samples(const std::vector<AffordanceSample>& samples, const Pose3& X_WF,
                    std::vector<ActionObservation>& out);
+
+// Surface patches as action observations (the fusion paper's own pipeline, III-B): one per patch,
+// its pose the Local Curvature Frame (X_WF * LCF), its affordances those `extraction` (the patch
+// heuristics run on `patches`) found on it, the end effector relative to the LCF. A patch that
+// affords nothing is still an observation: it shows the region was seen. Appends to `out`.
+void observations_from_patches(const std::vector<affordance_hierarchy::PatchObservation>& patches,
+                               const affordance_hierarchy::Extraction& extraction, std::uint8_t source,
+                               const Pose3& X_WF, std::vector<ActionObservation>& out);
 
 }  // namespace afford::hypothesis_fusion

@@ -1,0 +1,72 @@
+// The hypothesis fusion DDS node. Ports:
+//   in  /afford/affordances     afford_msgs/msg/AffordanceArray    state (stream 0)
+//   in  /afford/learned_grasps  afford_msgs/msg/AffordanceArray    state (stream 1)
+//   in  /afford/patches         afford_msgs/msg/SurfacePatchArray  state (stream 2; the fusion
+//       paper's patch heuristics give their affordances, pose = Local Curvature Frame)
+//   in  /afford/camera/pose     geometry_msgs/msg/PoseStamped      state: X_WC by stamp (else
+//       the camera_pose parameter)
+//   out /afford/hypotheses      afford_msgs/msg/HypothesisArray    state, after every input frame,
+//       header = that frame's stamp and the world frame
+//   out /afford/status          afford_msgs/msg/ComponentStatus    status: counters
+//       frames_processed, frames_dropped, bad_inputs, frames_rejected, observations, matched,
+//       created, duplicates, missed, removed, hypotheses and the last step's time fuse_us.
+// A message whose frame_id is not the world frame is taken in the camera frame and moved into
+// the world with the camera pose nearest its stamp; with no camera pose known it is rejected
+// (counted, named in last_error). An affordance or patch that does not decode is skipped and
+// counted; the rest of its frame is fused.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "afford/affordance_hierarchy/rules.hpp"
+#include "afford/dds/node.hpp"
+#include "afford/hypothesis_fusion/fusion.hpp"
+
+namespace afford::hypothesis_fusion {
+
+struct FusionNodeParams {
+  std::string world_frame = "world";
+  std::vector<double> camera_pose;
+  std::vector<std::string> inputs = {"affordances", "learned_grasps", "patches"};
+  std::string embodiment = "armar3";
+  double publish_min_existence = 0.0;
+  double patch_threshold = 0.5;
+  FusionParams fusion;
+  affordance_hierarchy::PatchHeuristicParams patch_heuristics;
+
+  template <class Visitor>
+  void visit(Visitor& v) {
+    v("world_frame", world_frame, "frame_id of the world; other frame_ids are taken as the camera frame");
+    v("camera_pose", camera_pose, "X_WC x y z qx qy qz qw when none is published on /afford/camera/pose; empty: none");
+    v("inputs", inputs, "any of affordances, learned_grasps, patches");
+    v("embodiment", embodiment, "hand size for the patch heuristics: human, armar3, armar4 or a YAML file");
+    v("publish_min_existence", publish_min_existence, "publish hypotheses whose existence is at least this");
+    v("patch_threshold", patch_threshold, "patch affordances at or above this certainty are observed");
+    v("fusion", fusion, "");
+    v("patch_heuristics", patch_heuristics, "");
+  }
+};
+
+class FusionNode {
+ public:
+  // Throws InvalidInput for bad parameters.
+  FusionNode(const FusionNodeParams& params, const dds::NodeOptions& options);
+  ~FusionNode();
+
+  // Fuses input frames until shutdown is requested or `max_frames` were processed (0: no limit).
+  // Returns the frames processed.
+  std::uint64_t run(std::uint64_t max_frames = 0);
+  void stop() { stop_ = true; }
+  dds::Node& node() { return *node_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<dds::Node> node_;
+  std::unique_ptr<Impl> impl_;
+  std::atomic<bool> stop_{false};
+};
+
+}  // namespace afford::hypothesis_fusion
