@@ -15,3 +15,6 @@ target_link_libraries(bench_affordances PRIVATE afford_affordance_hierarchy_core
   afford_scene_source_core benchmark::benchmark)
 target_compile_definitions(bench_affordances PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
 target_include_directories(bench_affordances PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
+
+add_executable(bench_fusion bench_fusion.cpp)
+target_link_libraries(bench_fusion PRIVATE afford_hypothesis_fusion_core benchmark::benchmark)

@@ -2,7 +2,8 @@
 # The main job: install, build, then run the pipeline on the built-in default scene and show
 # the result. Today the pipeline is scene_source publishing the synthetic table scene over DDS,
 # afford_perception turning it into primitives, surface patches and an occupancy map,
-# afford_affordance_hierarchy evaluating Table II's affordances on the primitives, and
+# afford_affordance_hierarchy evaluating Table II's affordances on the primitives,
+# afford_hypothesis_fusion fusing them (and the patches) over frames into tracked hypotheses, and
 # afford_monitor printing what arrives (topics, DDS types, points, primitives, affordances, rates).
 #
 # Environment: AFFORD_SCENE (default: table), AFFORD_SECONDS (default: 5), ROS_DOMAIN_ID
@@ -29,12 +30,15 @@ perception_pid=$!
 echo "[run] affordance_hierarchy: Table II for ARMAR-III on the primitives, certainties >= 0.5"
 "$bin/afford_affordance_hierarchy" --domain "$domain" &
 hierarchy_pid=$!
-trap 'kill "$source_pid" "$perception_pid" "$hierarchy_pid" 2>/dev/null || true' EXIT
+echo "[run] hypothesis_fusion: affordances and patches fused over frames (UKF on R3xSO(3), existence HMM)"
+"$bin/afford_hypothesis_fusion" --domain "$domain" &
+fusion_pid=$!
+trap 'kill "$source_pid" "$perception_pid" "$hierarchy_pid" "$fusion_pid" 2>/dev/null || true' EXIT
 
 echo "[run] afford_monitor: listening for $seconds s"
 "$bin/afford_monitor" --domain "$domain" --duration "$seconds" --json "$out/monitor.json" \
   --snapshot "$out/snapshot.png"
-kill -INT "$source_pid" "$perception_pid" "$hierarchy_pid" 2>/dev/null || true
-wait "$source_pid" "$perception_pid" "$hierarchy_pid" 2>/dev/null || true
+kill -INT "$source_pid" "$perception_pid" "$hierarchy_pid" "$fusion_pid" 2>/dev/null || true
+wait "$source_pid" "$perception_pid" "$hierarchy_pid" "$fusion_pid" 2>/dev/null || true
 trap - EXIT
 echo "[run] summary written to $out/monitor.json"

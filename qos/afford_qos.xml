@@ -41,6 +41,9 @@
         <type>UDPv4</type>
         <sendBufferSize>4194304</sendBufferSize>
         <receiveBufferSize>4194304</receiveBufferSize>
+        <!-- Participant ids count up per process: with the default 4, the fifth participant one
+             process creates (tests, afford_pipeline) is never found by unicast discovery. -->
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>

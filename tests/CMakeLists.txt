@@ -71,3 +71,7 @@ afford_add_test(NAME test_affordance_hierarchy_node LABEL affordance_hierarchy
 afford_add_test(NAME test_hypothesis_fusion LABEL hypothesis_fusion
   SOURCES unit/hypothesis_fusion/test_fusion.cpp
   LIBS afford_hypothesis_fusion_core)
+
+afford_add_test(NAME test_hypothesis_fusion_node LABEL hypothesis_fusion
+  SOURCES unit/hypothesis_fusion/test_fusion_node.cpp
+  LIBS afford_hypothesis_fusion_dds)

@@ -21,6 +21,7 @@
 #include "afford/scene_source/readers.hpp"
 #include "afford/scene_source/source.hpp"
 #include "affordance_eval.hpp"
+#include "fusion_eval.hpp"
 
 namespace {
 
@@ -304,6 +305,21 @@ int main(int argc, char** argv) {
   affordances->add_flag("--synthetic", affordance_synthetic, "the built-in scenes against their expected affordances");
   affordances->add_option("--embodiment", affordance_options.embodiment, "human, armar3, armar4 or a YAML file");
   affordances->add_option("--threshold", affordance_options.threshold, "score poses with certainty >= this");
+  auto* fusion = app.add_subcommand(
+      "fusion",
+      "hypothesis fusion: --synthetic a simulated moving-camera sequence with known action poses, sensor noise, "
+      "dropouts, clutter and an object removed half way; --sequence DIR consecutive PCD frames through perception, "
+      "the hierarchy and the patch heuristics; then one JSON line (single_frame_pos_err_mm, fused_pos_err_mm, "
+      "single_frame_rot_err_deg, fused_rot_err_deg, removed_object_frames_to_vanish, id_switches; or ids kept and "
+      "pose jitter)");
+  bool fusion_synthetic = false;
+  std::string fusion_sequence;
+  afford::eval::FusionEvalOptions fusion_options;
+  fusion->add_flag("--synthetic", fusion_synthetic, "the built-in simulated sequence against its ground truth");
+  fusion->add_option("--sequence", fusion_sequence, "a directory of consecutive organized PCD frames (e.g. grabber_sequences/pcd)");
+  fusion->add_option("--seeds", fusion_options.seeds, "synthetic: runs averaged (default 10)");
+  fusion->add_option("--frames", fusion_options.frames, "synthetic: frames per run (default 40)");
+  fusion->fallthrough();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
   app.fallthrough();
   perception->fallthrough();
@@ -312,6 +328,13 @@ int main(int argc, char** argv) {
   auto log = afford::log::get("eval");
   try {
     afford::log::set_level(log_level);
+    if (fusion->parsed()) {
+      if (fusion_sequence.empty() == !fusion_synthetic) {
+        throw afford::InvalidInput("fusion: give exactly one of --synthetic or --sequence DIR");
+      }
+      return fusion_synthetic ? afford::eval::evaluate_fusion_synthetic(fusion_options)
+                              : afford::eval::evaluate_fusion_sequence(fusion_sequence, fusion_options);
+    }
     if (affordances->parsed()) {
       if (affordance_mosd.empty() == !affordance_synthetic) {
         throw afford::InvalidInput("affordances: give exactly one of --mosd DIR or --synthetic");

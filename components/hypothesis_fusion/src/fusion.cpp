@@ -318,6 +318,26 @@ void group_samples(const std::vector<AffordanceSample>& samples, const Pose3& X_
   }
 }
 
+void samples_from_extraction(const affordance_hierarchy::Extraction& extraction,
+                             const std::vector<std::uint32_t>& primitive_ids, std::uint8_t source,
+                             std::vector<AffordanceSample>& out) {
+  out.reserve(out.size() + extraction.affordances.size());
+  for (const auto& a : extraction.affordances) {
+    AffordanceSample s;
+    s.label = extraction.label(a);
+    s.source = source;
+    s.certainty = a.certainty;
+    const std::uint32_t id = a.primitive < primitive_ids.size() ? primitive_ids[a.primitive] : a.primitive;
+    s.primitive_ids.push_back(id);
+    s.X_FE.push_back(extraction.e1(a));
+    if (a.bimanual()) {
+      s.primitive_ids.push_back(id);
+      s.X_FE.push_back(extraction.e2(a));
+    }
+    out.push_back(std::move(s));
+  }
+}
+
 void observations_from_patches(const std::vector<affordance_hierarchy::PatchObservation>& patches,
                                const affordance_hierarchy::Extraction& extraction, std::uint8_t source,
                                const Pose3& X_WF, std::vector<ActionObservation>& out) {

@@ -21,6 +21,7 @@
 #include "afford/monitor/topic_stats.hpp"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
+#include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
 #include "octomap_msgs/msg/OctomapPubSubTypes.h"
@@ -89,7 +90,7 @@ int main(int argc, char** argv) {
 
   CLI::App app{
       "afford_monitor: subscribes to /afford/camera/points, /afford/camera/imu, /afford/primitives, /afford/patches, "
-      "/afford/occupancy, /afford/affordances and /afford/status and prints what arrives (topic, DDS type, points, primitives, rate). "
+      "/afford/occupancy, /afford/affordances, /afford/hypotheses and /afford/status and prints what arrives (topic, DDS type, points, primitives, rate). "
       "Clouds are decoded and validated as a consumer would."};
   afford::dds::CommonOptions common;
   common.node.status_period = 0.0;  // a listener, not a component: no heartbeat of its own
@@ -253,6 +254,35 @@ int main(int argc, char** argv) {
           }
         },
         on_error);
+    afford::monitor::TopicStats hypothesis_stats;
+    nlohmann::json last_hypotheses = nlohmann::json::object();  // label -> {count, best existence}
+    std::size_t last_hypothesis_count = 0;
+    afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> hypotheses(
+        participant, "/afford/hypotheses", "state",
+        [&](afford_msgs::msg::HypothesisArray& m, const eprosima::fastdds::dds::SampleInfo&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          hypothesis_stats.add(m.hypotheses().size());
+          last_hypothesis_count = m.hypotheses().size();
+          std::map<std::string, std::pair<std::size_t, double>> by_label;
+          for (const auto& h : m.hypotheses()) {
+            for (const auto& b : h.affordances()) {
+              auto& [count, best] = by_label[b.label()];
+              ++count;
+              best = std::max(best, b.existence());
+            }
+          }
+          last_hypotheses = nlohmann::json::object();
+          std::ostringstream text;
+          for (const auto& [label, cb] : by_label) {
+            last_hypotheses[label] = {{"count", cb.first}, {"best_existence", cb.second}};
+            text << " " << label << " " << cb.first;
+          }
+          if (!quiet && hypothesis_stats.count() % 10 == 1) {
+            std::cout << "rt/afford/hypotheses     " << afford_msgs::msg::HypothesisArrayPubSubType().getName() << " "
+                      << m.hypotheses().size() << " hypotheses:" << text.str() << std::endl;
+          }
+        },
+        on_error);
     afford::dds::Reader<octomap_msgs::msg::OctomapPubSubType> occupancy(
         participant, "/afford/occupancy", "state",
         [&](octomap_msgs::msg::Octomap& m, const eprosima::fastdds::dds::SampleInfo&) {
@@ -298,6 +328,9 @@ int main(int argc, char** argv) {
                               {"patches", {{"received", patch_stats.count()}, {"last_count", last_patch_count}}},
                               {"occupancy", {{"received", occupancy_stats.count()}, {"last", last_occupancy}}},
                               {"affordances", {{"received", affordance_stats.count()}, {"last", last_affordances}}},
+                              {"hypotheses", {{"received", hypothesis_stats.count()},
+                                              {"last_count", last_hypothesis_count},
+                                              {"last", last_hypotheses}}},
                               {"status", {{"received", status_stats.count()}}}};
     if (!snapshot_file.empty() && valid_clouds > 0) {
       write_snapshot(decoded, snapshot_file);
@@ -307,6 +340,7 @@ int main(int argc, char** argv) {
               << " invalid), " << imu_stats.count() << " imu, " << primitive_stats.count() << " primitive arrays (last: "
               << last_primitives.size() << " primitives), " << patch_stats.count() << " patch arrays, "
               << occupancy_stats.count() << " occupancy maps, " << affordance_stats.count() << " affordance arrays, "
+              << hypothesis_stats.count() << " hypothesis arrays (last: " << last_hypothesis_count << " hypotheses), "
               << status_stats.count() << " status messages"
               << std::endl;
     if (!json_file.empty()) {

@@ -1,0 +1,264 @@
+// The afford_hypothesis_fusion node over DDS: affordances published in the camera frame by a
+// moving camera fuse into one hypothesis with a stable id in the world frame; a malformed
+// affordance is skipped and counted; a frame in an unknown frame is rejected and the node keeps
+// fusing; patches become hypotheses at their Local Curvature Frame. And the message conversions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "afford/common/error.hpp"
+#include "afford/dds/conversions.hpp"
+#include "afford/hypothesis_fusion/fusion_messages.hpp"
+#include "afford/hypothesis_fusion/fusion_node.hpp"
+#include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
+#include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
+#include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "test_support.hpp"
+
+namespace hf = afford::hypothesis_fusion;
+using afford::geometry::Pose3;
+using afford::test::eventually;
+using Eigen::Vector3d;
+
+namespace {
+
+afford::dds::ParticipantOptions participant_options(int domain) {
+  afford::dds::ParticipantOptions o;
+  o.transport = "loopback";
+  o.domain_id = domain;
+  o.qos_file = AFFORD_SOURCE_DIR "/qos/afford_qos.xml";
+  return o;
+}
+
+afford::dds::NodeOptions node_options(int domain) {
+  afford::dds::NodeOptions options;
+  options.participant = participant_options(domain);
+  options.status_period = 0;
+  return options;
+}
+
+// The other side of the node: writes its inputs, keeps every HypothesisArray.
+struct Peer {
+  explicit Peer(int domain)
+      : participant(participant_options(domain)),
+        affordances(participant, "/afford/affordances", "state"),
+        patches(participant, "/afford/patches", "state"),
+        camera(participant, "/afford/camera/pose", "state"),
+        hypotheses(participant, "/afford/hypotheses", "state",
+                   [this](afford_msgs::msg::HypothesisArray& m, const auto&) {
+                     std::lock_guard<std::mutex> lock(mutex);
+                     received.push_back(m);
+                   }) {}
+  bool matched() {
+    return affordances.matched_readers() > 0 && patches.matched_readers() > 0 && camera.matched_readers() > 0 &&
+           hypotheses.matched_writers() > 0;
+  }
+  bool received_at_least(std::size_t n) {
+    return eventually([&] {
+      std::lock_guard<std::mutex> lock(mutex);
+      return received.size() >= n;
+    });
+  }
+  afford_msgs::msg::HypothesisArray last() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return received.back();
+  }
+  afford::dds::Participant participant;
+  std::mutex mutex;
+  std::vector<afford_msgs::msg::HypothesisArray> received;
+  afford::dds::Writer<afford_msgs::msg::AffordanceArrayPubSubType> affordances;
+  afford::dds::Writer<afford_msgs::msg::SurfacePatchArrayPubSubType> patches;
+  afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType> camera;
+  afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> hypotheses;
+};
+
+afford_msgs::msg::Affordance affordance(const std::string& label, const Pose3& X_CE, double certainty) {
+  afford_msgs::msg::Affordance a;
+  a.label(label);
+  a.certainty(certainty);
+  a.primitive_ids().push_back(4);
+  a.end_effector_poses().emplace_back();
+  afford::dds::to_msg(X_CE, a.end_effector_poses().back());
+  return a;
+}
+
+}  // namespace
+
+TEST(FusionNode, FusesAMovingCamerasObservationsIntoOneWorldHypothesisWithAStableId) {
+  hf::FusionNode node(hf::FusionNodeParams{}, node_options(140));
+  std::thread worker([&] { node.run(); });
+  Peer peer(140);
+  ASSERT_TRUE(eventually([&] { return peer.matched(); }));
+
+  const Pose3 X_WA(afford::geometry::so3_exp(Vector3d(0.0, 0.0, 0.4)), Vector3d(0.6, 0.1, 0.8));
+  for (int f = 0; f < 3; ++f) {
+    const Pose3 X_WC = afford::geometry::look_at(Vector3d(-1.0, -0.4 + 0.4 * f, 1.5), X_WA.translation());
+    geometry_msgs::msg::PoseStamped pose;
+    pose.header().stamp().sec(100 + f);
+    pose.header().frame_id("world");
+    afford::dds::to_msg(X_WC, pose.pose());
+    peer.camera.write(pose);
+    // The node looks camera poses up by stamp: give this one time to arrive first.
+    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    afford_msgs::msg::AffordanceArray m;
+    m.header().stamp().sec(100 + f);
+    m.header().frame_id("camera_optical");
+    m.affordances().push_back(affordance("G-Pr", X_WC.inverse() * X_WA, 0.8));
+    m.affordances().push_back(affordance("Hd", X_WC.inverse() * X_WA, 0.7));
+    auto broken = affordance("Sp", Pose3(), 0.9);
+    broken.end_effector_poses()[0].orientation().w(std::nan(""));
+    m.affordances().push_back(broken);
+    peer.affordances.write(m);
+    ASSERT_TRUE(peer.received_at_least(std::size_t(f + 1))) << "frame " << f;
+  }
+  node.stop();
+  worker.join();
+
+  std::vector<std::uint64_t> ids;
+  {
+    std::lock_guard<std::mutex> lock(peer.mutex);
+    for (const auto& m : peer.received) {
+      EXPECT_EQ(m.header().frame_id(), "world");
+      ASSERT_EQ(m.hypotheses().size(), 1u);
+      ids.push_back(m.hypotheses()[0].id());
+    }
+  }
+  EXPECT_EQ(ids.front(), ids.back());
+  const auto last = peer.last();
+  EXPECT_EQ(last.header().stamp().sec(), 102);
+  const auto& h = last.hypotheses()[0];
+  const Pose3 mean = afford::dds::from_msg(h.pose().pose());
+  EXPECT_LT((mean.translation() - X_WA.translation()).norm(), 1e-6);
+  EXPECT_LT(mean.rotation().angularDistance(X_WA.rotation()), 1e-6);
+  // Covariance in ROS order: x y z first (1 cm^2 shrunk by three observations), rotations last.
+  EXPECT_LT(h.pose().covariance()[0], 1e-4);
+  EXPECT_GT(h.pose().covariance()[35], 1e-3);
+  ASSERT_EQ(h.affordances().size(), 2u);
+  EXPECT_EQ(h.affordances()[0].label(), "G-Pr");
+  EXPECT_EQ(h.affordances()[0].observation_count(), 3u);
+  EXPECT_DOUBLE_EQ(h.affordances()[0].certainty(), 0.8);
+  EXPECT_GT(h.affordances()[0].existence(), 0.85);
+  ASSERT_EQ(h.end_effector_poses().size(), 1u);
+  EXPECT_EQ(h.first_seen().sec(), 100);
+  EXPECT_EQ(h.last_seen().sec(), 102);
+  EXPECT_EQ(node.node().counter("bad_inputs"), 3u);  // the broken affordance, each frame
+  EXPECT_EQ(node.node().counter("frames_processed"), 3u);
+  EXPECT_EQ(node.node().counter("created"), 1u);
+}
+
+TEST(FusionNode, RejectsAFrameItCannotPlaceAndKeepsFusing) {
+  hf::FusionNode node(hf::FusionNodeParams{}, node_options(141));
+  std::thread worker([&] { node.run(); });
+  Peer peer(141);
+  ASSERT_TRUE(eventually([&] { return peer.matched(); }));
+  afford_msgs::msg::AffordanceArray m;
+  m.header().stamp().sec(5);
+  m.header().frame_id("camera_optical");  // no camera pose known: cannot be placed
+  m.affordances().push_back(affordance("G-Pr", Pose3(), 0.8));
+  peer.affordances.write(m);
+  ASSERT_TRUE(eventually([&] { return node.node().counter("frames_rejected") == 1; }));
+  m.header().stamp().sec(6);
+  m.header().frame_id("world");
+  peer.affordances.write(m);
+  ASSERT_TRUE(peer.received_at_least(1));
+  node.stop();
+  worker.join();
+  EXPECT_EQ(peer.last().hypotheses().size(), 1u);
+  EXPECT_EQ(node.node().counter("frames_rejected"), 1u);
+  EXPECT_EQ(node.node().counter("frames_processed"), 1u);
+}
+
+TEST(FusionNode, PatchesBecomeHypothesesAtTheirLocalCurvatureFrame) {
+  hf::FusionNodeParams params;
+  params.inputs = {"patches", "affordances"};
+  hf::FusionNode node(params, node_options(142));
+  std::thread worker([&] { node.run(); });
+  Peer peer(142);
+  ASSERT_TRUE(eventually([&] { return peer.matched(); })) << peer.affordances.matched_readers() << peer.patches.matched_readers() << peer.camera.matched_readers() << peer.hypotheses.matched_writers();
+  afford_msgs::msg::SurfacePatchArray m;
+  m.header().stamp().sec(9);
+  m.header().frame_id("world");
+  m.patches().resize(1);
+  auto& top = m.patches()[0];  // a flat patch facing up: placeable
+  top.id(2);
+  top.normal().z(1.0);
+  top.local_curvature_frame().position().x(0.3);
+  top.local_curvature_frame().position().z(0.75);
+  top.local_curvature_frame().orientation().w(1.0);
+  top.area(0.004);
+  top.radius(0.035);
+  top.primitive_id(0xFFFFFFFFu);
+  peer.patches.write(m);
+  ASSERT_TRUE(peer.received_at_least(1));
+  node.stop();
+  worker.join();
+  const auto last = peer.last();
+  ASSERT_EQ(last.hypotheses().size(), 1u);
+  const auto& h = last.hypotheses()[0];
+  EXPECT_NEAR(h.pose().pose().position().x(), 0.3, 1e-12);
+  EXPECT_NEAR(h.pose().pose().position().z(), 0.75, 1e-12);
+  ASSERT_FALSE(h.affordances().empty());
+  EXPECT_EQ(h.affordances()[0].label(), "Sp");
+  // The end effector is the LCF turned into the surface: its z points down.
+  const Pose3 X_WE = afford::dds::from_msg(h.end_effector_poses()[0]);
+  EXPECT_NEAR((X_WE.rotation() * Vector3d::UnitZ()).z(), -1.0, 1e-9);
+}
+
+TEST(FusionNode, BadParametersAreRefusedNamingThem) {
+  auto error_of = [](hf::FusionNodeParams params) {
+    try {
+      hf::FusionNode node(params, node_options(143));
+    } catch (const afford::InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  hf::FusionNodeParams p;
+  p.inputs = {"radar"};
+  EXPECT_NE(error_of(p).find("'radar'"), std::string::npos);
+  p = {};
+  p.camera_pose = {1, 2, 3};
+  EXPECT_NE(error_of(p).find("camera_pose"), std::string::npos);
+  p = {};
+  p.fusion.removal_threshold = 2.0;
+  EXPECT_NE(error_of(p).find("removal_threshold"), std::string::npos);
+}
+
+TEST(FusionMessages, AffordancesDecodeAndBadOnesNameTheField) {
+  const auto ok = hf::from_msg(affordance("G-Pr", Pose3(), 0.5));
+  EXPECT_EQ(ok.label, "G-Pr");
+  ASSERT_EQ(ok.X_FE.size(), 1u);
+  auto error_of = [](const afford_msgs::msg::Affordance& a) {
+    try {
+      hf::from_msg(a);
+    } catch (const afford::InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  auto a = affordance("G-Pr", Pose3(), 1.5);
+  EXPECT_NE(error_of(a).find("certainty"), std::string::npos);
+  a = affordance("G-Pr", Pose3(), 0.5);
+  a.end_effector_poses().clear();
+  EXPECT_NE(error_of(a).find("end_effector_poses has 0"), std::string::npos);
+  a = affordance("G-Pr", Pose3(), 0.5);
+  a.end_effector_poses()[0].position().y(INFINITY);
+  EXPECT_NE(error_of(a).find("end_effector_poses[0]"), std::string::npos);
+  a = affordance("", Pose3(), 0.5);
+  EXPECT_NE(error_of(a).find("label"), std::string::npos);
+}
+
+TEST(FusionMessages, StampsConvertBothWays) {
+  builtin_interfaces::msg::Time t;
+  hf::set_seconds(t, 1765700000.25);
+  EXPECT_EQ(t.sec(), 1765700000);
+  EXPECT_EQ(t.nanosec(), 250000000u);
+  EXPECT_NEAR(hf::to_seconds(t), 1765700000.25, 1e-6);
+  hf::set_seconds(t, 3.9999999999);
+  EXPECT_EQ(t.sec(), 4);
+  EXPECT_EQ(t.nanosec(), 0u);
+}
