@@ -16,7 +16,12 @@ foreach(idl ${IDL_FILES})
   if(EXISTS "${out}")
     file(READ "${out}" old)
     if(old STREQUAL guarded)
-      continue()  # unchanged: keep the timestamp, so nothing downstream regenerates
+      # Unchanged, but this rule only runs when an input is newer than the copies (an edited IDL
+      # or script, a fresh checkout of an old build tree): left old, the copies would make it
+      # run on every build. Touched, the fastddsgen rules run once; their copy_if_different
+      # keeps the generated code's timestamps, so nothing is recompiled.
+      file(TOUCH_NOCREATE "${out}")
+      continue()
     endif()
   endif()
   file(WRITE "${out}" "${guarded}")

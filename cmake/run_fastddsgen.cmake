@@ -25,7 +25,9 @@ foreach(suffix ".h" ".cxx" "PubSubTypes.h" "PubSubTypes.cxx")
   if(NOT EXISTS "${scratch}/${name}${suffix}")
     message(FATAL_ERROR "fastddsgen did not produce ${name}${suffix} for ${IDL_FILE}:\n${output}")
   endif()
-  # copy_if_different keeps timestamps, so unchanged IDL does not rebuild its dependents.
+  # The copy must end up newer than the guarded IDL this rule depends on, or make would run
+  # the rule again on every build (copy_if_different alone keeps an old timestamp).
   execute_process(COMMAND "${CMAKE_COMMAND}" -E copy_if_different
                           "${scratch}/${name}${suffix}" "${OUT_DIR}/${rel_dir}/${name}${suffix}")
+  file(TOUCH_NOCREATE "${OUT_DIR}/${rel_dir}/${name}${suffix}")
 endforeach()

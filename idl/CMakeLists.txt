@@ -43,6 +43,10 @@ target_include_directories(afford_idl SYSTEM PUBLIC "${AFFORD_IDL_GEN_DIR}")
 target_link_libraries(afford_idl PUBLIC fastrtps fastcdr)
 # Generated code is not ours to keep warning-clean.
 target_compile_options(afford_idl PRIVATE -w)
+# The guard rule's outputs feed every fastddsgen rule of afford_idl; building the guarded copy
+# first keeps two targets from running that rule at once (CMake runs a custom command in each
+# target that depends on its outputs).
+add_dependencies(afford_idl afford_idl_guarded)
 set_target_properties(afford_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The list of IDL files, for the conformance tests that iterate over every type.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -37,32 +38,61 @@ nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::js
 // ---- The synthetic sequence ----
 //
 // A table (top at z = 0.75 m) with three objects and their true action frames: a box with two
-// grasps, a can with one grasp and one hold, a second box with two grasps that is taken away at
-// half time, and four support poses on the table top. The camera moves on an arc 1.6 m from the
-// table centre at 1.5 m height, sweeping 50 degrees, looking at the table; its pose is known
-// (odometry) and every observation is published in the camera frame, as a camera-side extractor
-// would, so fusion has to move it into the world with that frame's X_WC.
+// grasps, a can with a grasp and a hold, and a second box with two grasps that is taken away at
+// half time; and a 7 x 7 grid of support poses on the table top, 10 cm apart, those under an
+// object hidden while it stands there. The camera moves on an arc 1.6 m from the table centre at
+// 1.5 m height, sweeping 50 degrees, looking at the table; its pose is known (odometry) and every
+// observation is published in the camera frame, as a camera-side extractor would, so fusion has
+// to move it into the world with that frame's X_WC.
 // Sensor noise, in the camera frame as a Kinect v1's: lateral sigma 3 mm, depth sigma
-// 1.5 mm + 2.85 mm/m^2 z^2 (disparity noise, whole-body paper II), rotation 0.05 rad per axis.
-// A visible action is detected with probability 0.9; each frame also has one false observation
-// at a random place on the table top.
+// 1.5 mm + 2.85 mm/m^2 z^2 (disparity noise, whole-body paper II), rotation 0.05 rad per axis; the
+// filter is told 3 mm lateral, 3 mm + 2.85 mm/m^2 z^2 along the ray and 0.05 rad. A visible action
+// is detected with probability 0.9; each frame also has one false observation at a random place
+// on the table top at least 5 cm from every true action.
 struct TrueAction {
   Pose3 X_WA;
   std::string label;
-  bool removed = false;  // the second box's, from half time on
+  int object = -1;  // the object it belongs to (-1: the table)
 };
+
+struct Footprint {
+  Eigen::Vector2d centre, half;
+  bool removed;  // taken away at half time
+};
+
+const std::vector<Footprint>& footprints() {
+  static const std::vector<Footprint> f = {{{0.05, -0.2}, {0.05, 0.1}, false},
+                                           {{0.15, 0.05}, {0.04, 0.04}, false},
+                                           {{0.03, 0.275}, {0.06, 0.06}, true}};
+  return f;
+}
 
 std::vector<TrueAction> true_actions() {
   const auto pose = [](double yaw, const Vector3d& p) {
     return Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(M_PI, Vector3d::UnitX())), p);
   };
-  return {
-      {pose(0.0, {0.05, -0.25, 0.95}), "G-Pl", false}, {pose(M_PI / 2, {0.05, -0.15, 0.95}), "G-Pr", false},
-      {pose(0.3, {0.15, 0.05, 0.88}), "G-Pr", false},  {pose(0.3, {0.15, 0.05, 0.82}), "Hd", false},
-      {pose(0.0, {0.0, 0.25, 0.90}), "G-Pl", true},    {pose(M_PI / 2, {0.06, 0.30, 0.90}), "G-Pr", true},
-      {pose(0.0, {-0.25, -0.25, 0.75}), "Sp", false},   {pose(0.0, {-0.25, 0.25, 0.75}), "Sp", false},
-      {pose(0.0, {0.30, -0.05, 0.75}), "Sp", false},    {pose(0.0, {-0.10, 0.0, 0.75}), "Sp", false},
-  };
+  std::vector<TrueAction> a = {
+      {pose(0.0, {0.05, -0.25, 0.95}), "G-Pl", 0}, {pose(M_PI / 2, {0.05, -0.15, 0.95}), "G-Pr", 0},
+      {pose(0.3, {0.15, 0.05, 0.88}), "G-Pr", 1},  {pose(0.3, {0.15, 0.05, 0.82}), "Hd", 1},
+      {pose(0.0, {0.0, 0.25, 0.90}), "G-Pl", 2},    {pose(M_PI / 2, {0.06, 0.30, 0.90}), "G-Pr", 2}};
+  for (int i = -3; i <= 3; ++i) {
+    for (int j = -3; j <= 3; ++j) a.push_back({pose(0.0, {0.1 * i, 0.1 * j, 0.75}), "Sp", -1});
+  }
+  return a;
+}
+
+bool removed_object(const TrueAction& a) { return a.object >= 0 && footprints()[std::size_t(a.object)].removed; }
+
+// Present at frame f and not hidden under an object standing there.
+bool observable(const TrueAction& a, int f, int removal) {
+  if (removed_object(a)) return f < removal;
+  if (a.object >= 0) return true;
+  const Eigen::Vector2d p = a.X_WA.translation().head<2>();
+  for (const auto& fp : footprints()) {
+    if (fp.removed && f >= removal) continue;
+    if (((p - fp.centre).cwiseAbs() - fp.half).maxCoeff() < 0.02) return false;
+  }
+  return true;
 }
 
 Pose3 camera_pose(int frame, int frames) {
@@ -90,12 +120,16 @@ struct RunResult {
   int id_switches = 0;
   int false_hypotheses_at_end = 0;
   int actions_tracked_at_end = 0;
+  int actions_static = 0;
   double ms_per_step = 0.0;
 };
 
 RunResult run_synthetic(int seed, int frames) {
   const std::vector<TrueAction> actions = true_actions();
-  const hf::FusionParams params;
+  hf::FusionParams params;
+  params.measurement_sigma_position = 0.003;
+  params.measurement_depth_coefficient = 0.00285;
+  params.measurement_sigma_rotation = 0.05;
   hf::Fusion fusion(params);
   std::mt19937_64 rng{std::uint64_t(seed)};
   std::normal_distribution<double> normal(0.0, 1.0);
@@ -110,7 +144,7 @@ RunResult run_synthetic(int seed, int frames) {
     const Pose3 X_CW = X_WC.inverse();
     std::vector<hf::AffordanceSample> samples;
     for (const auto& a : actions) {
-      if (a.removed && f >= removal) continue;
+      if (!observable(a, f, removal)) continue;
       if (!params.camera.sees(X_WC, a.X_WA.translation()) || unit(rng) > 0.9) continue;
       const Pose3 X_CA = X_CW * a.X_WA;
       const double z = X_CA.translation().z();
@@ -122,45 +156,72 @@ RunResult run_synthetic(int seed, int frames) {
       result.single_t.push_back((X_WO.translation() - a.X_WA.translation()).norm());
       result.single_r.push_back(X_WO.rotation().angularDistance(a.X_WA.rotation()));
     }
-    // One false observation on the table top.
-    const Pose3 clutter(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitX())),
-                        Vector3d(-0.35 + 0.7 * unit(rng), -0.35 + 0.7 * unit(rng), 0.75));
+    // One false observation on the table top, at least 5 cm from every true action (else it
+    // would be a true observation).
+    Vector3d p_clutter;
+    do {
+      p_clutter = Vector3d(-0.35 + 0.7 * unit(rng), -0.35 + 0.7 * unit(rng), 0.75);
+    } while (std::any_of(actions.begin(), actions.end(),
+                         [&](const TrueAction& a) { return (a.X_WA.translation() - p_clutter).norm() < 0.05; }));
+    const Pose3 clutter(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitX())), p_clutter);
     samples.push_back({"Sp", 0, 0.8, {2}, {X_CW * clutter}});
     std::vector<hf::ActionObservation> observations;
     hf::group_samples(samples, X_WC, observations);
     const auto start = std::chrono::steady_clock::now();
-    fusion.step(t, observations, X_WC);
+    const auto stats = fusion.step(t, observations, X_WC);
+    if (std::getenv("AFFORD_EVAL_TRACE")) {
+      std::cout << "  frame " << f << ": " << stats.observations << " observations, " << stats.matched << " matched, "
+                << stats.created << " new, " << stats.duplicates << " duplicates, " << stats.missed << " missed, "
+                << stats.removed << " removed, " << stats.hypotheses << " hypotheses" << std::endl;
+    }
+    if (const char* watch = std::getenv("AFFORD_EVAL_WATCH")) {
+      for (const auto& h : fusion.hypotheses()) {
+        if (h.id != std::stoull(watch)) continue;
+        std::cout << "  frame " << f << ": hypothesis " << h.id << " existence " << h.existence() << " last seen frame "
+                  << std::lround(h.last_seen * 30.0) << " at " << h.X_WA().translation().transpose() << " sigma "
+                  << std::sqrt(h.filter.covariance()(3, 3)) << std::endl;
+      }
+    }
     step_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 
-    // Score: per true action its hypothesis (the most existent one associated with it).
+    // Score: per true action the hypothesis a consumer keeps seeing for it, the oldest one
+    // associated with it.
     std::map<std::size_t, const hf::Hypothesis*> tracked;
+    bool removed_alive = false;
     for (const auto& h : fusion.hypotheses()) {
       const int a = associated_action(h, actions);
       if (a < 0) continue;
+      if (removed_object(actions[std::size_t(a)]) && f >= removal && h.existence() >= 0.5) removed_alive = true;
       auto& slot = tracked[std::size_t(a)];
-      if (!slot || h.existence() > slot->existence()) slot = &h;
+      if (!slot || h.first_seen < slot->first_seen || (h.first_seen == slot->first_seen && h.id < slot->id)) slot = &h;
     }
-    bool removed_alive = false;
     for (const auto& [a, h] : tracked) {
-      if (actions[a].removed && f >= removal) {
-        removed_alive = removed_alive || h->existence() >= 0.5;
-        continue;
-      }
-      if (h->existence() < 0.5) continue;
-      if (f >= 10) {  // once the camera has seen the scene for a third of a second
+      if (removed_object(actions[a]) && f >= removal) continue;
+      if (h->existence() >= 0.5 && f - int(std::lround(h->first_seen * 30.0)) >= 10) {  // fused over 10 frames or more
         result.fused_t.push_back((h->X_WA().translation() - actions[a].X_WA.translation()).norm());
         result.fused_r.push_back(h->X_WA().rotation().angularDistance(actions[a].X_WA.rotation()));
       }
       auto it = last_id.find(a);
-      if (it != last_id.end() && it->second != h->id) ++result.id_switches;
+      if (it != last_id.end() && it->second != h->id) {
+        ++result.id_switches;
+        if (std::getenv("AFFORD_EVAL_TRACE")) {
+          bool old_alive = false;
+          for (const auto& o : fusion.hypotheses()) old_alive = old_alive || o.id == it->second;
+          std::cout << "  frame " << f << ": action " << a << " (" << actions[a].label << ") now tracked by hypothesis "
+                    << h->id << " (first seen frame " << std::lround(h->first_seen * 30.0) << "), was " << it->second
+                    << (old_alive ? " (still alive)" : " (removed)") << std::endl;
+        }
+      }
       last_id[a] = h->id;
     }
     if (f >= removal && result.frames_to_vanish < 0 && !removed_alive) result.frames_to_vanish = f - removal + 1;
     if (f == frames - 1) {
       for (const auto& h : fusion.hypotheses()) {
-        if (h.existence() >= 0.5 && associated_action(h, actions) < 0) ++result.false_hypotheses_at_end;
+        const bool old_enough = t - h.first_seen >= 5.0 / 30.0 - 1e-9;
+        if (h.existence() >= 0.5 && old_enough && associated_action(h, actions) < 0) ++result.false_hypotheses_at_end;
       }
-      for (const auto& [a, h] : tracked) result.actions_tracked_at_end += (!actions[a].removed && h->existence() >= 0.5);
+      for (const auto& [a, h] : tracked) result.actions_tracked_at_end += !removed_object(actions[a]) && h->existence() >= 0.5;
+      for (const auto& a : actions) result.actions_static += !removed_object(a) && observable(a, frames - 1, removal);
     }
   }
   result.ms_per_step = step_ms / frames;
@@ -192,13 +253,14 @@ int evaluate_fusion_synthetic(const FusionEvalOptions& options) {
     all.fused_r.insert(all.fused_r.end(), r.fused_r.begin(), r.fused_r.end());
     vanish.push_back(r.frames_to_vanish < 0 ? std::nan("") : double(r.frames_to_vanish));
     switches += r.id_switches;
-    tracked.push_back(r.actions_tracked_at_end);
+    tracked.push_back(double(r.actions_tracked_at_end) / double(r.actions_static));
     false_end.push_back(r.false_hypotheses_at_end);
     ms.push_back(r.ms_per_step);
     std::cout << "seed " << seed << ": position error single " << 1e3 * mean(r.single_t) << " mm, fused "
               << 1e3 * mean(r.fused_t) << " mm; removed object gone after " << r.frames_to_vanish << " frame(s); "
-              << r.id_switches << " id switches; " << r.actions_tracked_at_end << "/8 static actions tracked, "
-              << r.false_hypotheses_at_end << " false hypotheses at the end" << std::endl;
+              << r.id_switches << " id switches; " << r.actions_tracked_at_end << "/" << r.actions_static
+              << " static actions tracked, " << r.false_hypotheses_at_end << " false hypotheses 5+ frames old at the end"
+              << std::endl;
   }
   const bool all_vanished = std::none_of(vanish.begin(), vanish.end(), [](double v) { return std::isnan(v); });
   nlohmann::json j = {{"runs", options.seeds},
@@ -209,8 +271,8 @@ int evaluate_fusion_synthetic(const FusionEvalOptions& options) {
                       {"fused_rot_err_deg", number_or_null(mean(all.fused_r) * 180.0 / M_PI)},
                       {"removed_object_frames_to_vanish", all_vanished ? nlohmann::json(*std::max_element(vanish.begin(), vanish.end())) : nlohmann::json(nullptr)},
                       {"id_switches", switches},
-                      {"static_actions_tracked_at_end", mean(tracked) / 8.0},
-                      {"false_hypotheses_at_end", mean(false_end)},
+                      {"static_actions_tracked_at_end", mean(tracked)},
+                      {"false_hypotheses_5_frames_old_at_end", mean(false_end)},
                       {"ms_per_step", mean(ms)}};
   std::cout << j.dump() << std::endl;
   return 0;

@@ -44,7 +44,7 @@ bool CameraModel::sees(const Pose3& X_WC, const Eigen::Vector3d& p_W) const {
   const Eigen::Vector3d p_C = X_WC.inverse() * p_W;
   if (!(p_C.z() >= min_depth && p_C.z() <= max_depth)) return false;
   const double u = fx * p_C.x() / p_C.z() + cx, v = fy * p_C.y() / p_C.z() + cy;
-  return u >= -0.5 && u < double(width) - 0.5 && v >= -0.5 && v < double(height) - 0.5;
+  return u >= border - 0.5 && u < double(width) - 0.5 - border && v >= border - 0.5 && v < double(height) - 0.5 - border;
 }
 
 void FusionParams::validate() const {
@@ -53,10 +53,12 @@ void FusionParams::validate() const {
   require_in(initial_sigma_rotation, 1e-9, M_PI, "initial_sigma_rotation");
   require_in(measurement_sigma_position, 1e-9, inf, "measurement_sigma_position");
   require_in(measurement_sigma_rotation, 1e-9, M_PI, "measurement_sigma_rotation");
+  require_in(measurement_depth_coefficient, 0.0, inf, "measurement_depth_coefficient");
   require_in(process_sigma_position, 0.0, inf, "process_sigma_position");
   require_in(process_sigma_rotation, 0.0, M_PI, "process_sigma_rotation");
   require_in(max_dt, 0.0, inf, "max_dt");
   require_in(ukf_alpha, 1e-9, 1.0, "ukf_alpha");
+  require_in(position_gate, 1e-9, inf, "position_gate");
   require_in(orientation_gate, 1e-9, inf, "orientation_gate");
   require_in(removal_threshold, 0.0, 1.0, "removal_threshold");
   require_in(visibility_radius, 0.0, inf, "visibility_radius");
@@ -91,6 +93,18 @@ Fusion::Fusion(const FusionParams& params) : params_(params) {
       Eigen::Vector3d::Constant(std::pow(params_.process_sigma_position, 2));
 }
 
+Matrix6d Fusion::measurement_noise(const Eigen::Vector3d& p_W, const std::optional<Pose3>& X_WC) const {
+  if (!X_WC || params_.measurement_depth_coefficient <= 0.0) return r_;
+  const double z = std::max(0.0, (X_WC->inverse() * p_W).z());
+  const double lateral = params_.measurement_sigma_position;
+  const double depth = lateral + params_.measurement_depth_coefficient * z * z;
+  const Eigen::Matrix3d r_wc = X_WC->rotation_matrix();
+  Matrix6d r = r_;
+  r.bottomRightCorner<3, 3>() =
+      r_wc * Eigen::Vector3d(lateral * lateral, lateral * lateral, depth * depth).asDiagonal() * r_wc.transpose();
+  return r;
+}
+
 FusionStats Fusion::step(double time, const std::vector<ActionObservation>& observations,
                          const std::optional<Pose3>& X_WC, unsigned stream) {
   AFFORD_DEMAND(stream < 32);
@@ -122,10 +136,10 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
     for (std::size_t h = 0; h < n_h; ++h) {
       const Hypothesis& hyp = hypotheses_[h];
       const double dt = std::clamp(time - hyp.last_update, 0.0, params_.max_dt);
-      const Matrix6d s = hyp.filter.covariance() + Matrix6d(q_rate_.asDiagonal()) * dt + r_;
-      const Eigen::Matrix3d s_t = s.bottomRightCorner<3, 3>(), s_r = s.topLeftCorner<3, 3>();
-      const double radius = 3.0 * std::sqrt(s_t.diagonal().maxCoeff());
       const Eigen::Vector3d& t_h = hyp.X_WA().translation();
+      const Matrix6d s = hyp.filter.covariance() + Matrix6d(q_rate_.asDiagonal()) * dt + measurement_noise(t_h, X_WC);
+      const Eigen::Matrix3d s_t = s.bottomRightCorner<3, 3>(), s_r = s.topLeftCorner<3, 3>();
+      const double radius = 3.0 * std::sqrt(s_t.cwiseAbs().rowwise().sum().maxCoeff());
       in_sphere.clear();
       tree.radiusSearch(t_h.data(), radius * radius, in_sphere, unsorted);
       if (in_sphere.empty()) continue;
@@ -146,6 +160,7 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
         if (d_r > params_.orientation_gate) continue;
         const Eigen::Vector3d e_t = o.X_WA.translation() - t_h;
         const double d_t = e_t.dot(s_t_inv * e_t);
+        if (d_t > params_.position_gate) continue;
         const double score = -0.5 * (d_t + d_r) - log_norm;
         candidates_.push_back({score, 1.0 / (1.0 + std::exp(log_other - score)), std::uint32_t(h), i});
         gated_[i] = 1;
@@ -169,7 +184,7 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
       const ActionObservation& o = observations[std::size_t(hypothesis_match_[h])];
       const double dt = std::clamp(time - hyp.last_update, 0.0, params_.max_dt);
       hyp.filter.propagate_static(Matrix6d(q_rate_.asDiagonal()) * dt);
-      hyp.filter.update_pose(o.X_WA, r_);
+      hyp.filter.update_pose(o.X_WA, measurement_noise(o.X_WA.translation(), X_WC));
       hyp.last_update = std::max(hyp.last_update, time);
       hyp.last_seen = std::max(hyp.last_seen, time);
       hyp.X_AE = o.X_AE;

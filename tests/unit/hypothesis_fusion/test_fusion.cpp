@@ -202,6 +202,7 @@ TEST(Fusion, WhatTheCameraCannotSeeDoesNotDecay) {
   // Turned so that b (0.1 m right) is outside a 0.1-px-wide image: make the image tiny instead.
   hf::FusionParams narrow;
   narrow.camera.width = 2, narrow.camera.height = 2, narrow.camera.cx = 0.5, narrow.camera.cy = 0.5;
+  narrow.camera.border = 0.0;
   hf::Fusion tiny(narrow);
   tiny.step(0.0, {observation(a), observation(b)}, X_WC_looking);
   for (int f = 1; f < 10; ++f) tiny.step(0.1 * f, {observation(a)}, X_WC_looking);

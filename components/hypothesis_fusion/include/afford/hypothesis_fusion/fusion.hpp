@@ -5,11 +5,16 @@
 // One step takes the observations A_t = (X, t, {a_i}) of one frame of one input stream, already
 // in the world frame, and
 //  1. gates: for every hypothesis, the observations inside the sphere r = 3 sigma_m around it
-//     (kd-tree, nanoflann), where sigma_m is the largest position standard deviation of
-//     S = P + Q dt + R, the covariance an observation of it has. (The paper writes the
-//     hypothesis's own Sigma_t; once a hypothesis is fused to millimetres that sphere would reject
-//     its own noisy observations, so the measurement noise is added as the predictive
-//     distribution says.) The orientation residual must also pass a chi^2(3) gate.
+//     (kd-tree, nanoflann), where sigma_m^2 bounds the largest eigenvalue of the position block
+//     of S = P + Q dt + R, the covariance an observation of it has. The paper writes the
+//     hypothesis's own Sigma_t and max diag; once a hypothesis is fused to millimetres its own
+//     Sigma_t would reject its own noisy observations, so the measurement noise is added as the
+//     predictive distribution says, and Gershgorin's bound replaces max diag, which encloses the
+//     3-sigma ellipsoid only when it is axis-aligned (a depth-dominated R seen from an oblique
+//     camera is not). Inside the sphere a pair must pass chi^2(3) gates (99.7 %) on the position
+//     and on the orientation residual: the sphere is the search, the 3-sigma ellipsoid the gate
+//     (a sphere as wide as the depth noise would otherwise hand a hypothesis a neighbour's
+//     observation ten lateral sigmas away, whose p(C | R, t) ~ 0 wipes out its existence).
 //  2. scores every gated pair with log p(R | C) p(t | C) (the concentrated Gaussians, tangent-space
 //     residual Log(R_h^T R_o)) and assigns greedily, best first, each hypothesis and observation
 //     at most once;
@@ -47,6 +52,7 @@ struct CameraModel {
   std::uint32_t width = 640, height = 480;
   double fx = 580.0, fy = 580.0, cx = 319.5, cy = 239.5;
   double min_depth = 0.5, max_depth = 8.0;
+  double border = 10.0;  // [px] a point this close to the image border may or may not be seen
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -58,8 +64,10 @@ struct CameraModel {
     v("cy", cy, "principal point y [px]");
     v("min_depth", min_depth, "nearest depth the sensor measures [m]");
     v("max_depth", max_depth, "farthest depth the sensor measures [m]");
+    v("border", border, "points this close to the image border do not count as seen [px]");
   }
-  // True when p_W projects into the image within the depth range (camera optical frame C).
+  // True when p_W projects into the image, `border` pixels inside its edges, within the depth
+  // range (camera optical frame C).
   bool sees(const Pose3& X_WC, const Eigen::Vector3d& p_W) const;
 };
 
@@ -68,11 +76,16 @@ struct FusionParams {
   double initial_sigma_rotation = 0.1;    // paper IV-A: 0.1 rad
   double measurement_sigma_position = 0.01;
   double measurement_sigma_rotation = 0.1;
+  // Depth noise of an RGB-D sensor grows with z^2 (disparity noise; Kinect v1 ~2.85 mm/m^2):
+  // with the camera pose known, the position noise is sigma_p laterally and sigma_p + k z^2 along
+  // the viewing ray, rotated into the world. 0: isotropic sigma_p.
+  double measurement_depth_coefficient = 0.0;
   double process_sigma_position = 0.002;  // random walk [m / sqrt(s)]
   double process_sigma_rotation = 0.02;   // random walk [rad / sqrt(s)]
   double max_dt = 1.0;                    // [s] process noise accrues over at most this long a gap
   double ukf_alpha = 1e-3;
-  double orientation_gate = 14.16;        // chi^2(3) at 99.7 %: the 3-sigma analogue of the sphere
+  double position_gate = 14.16;           // chi^2(3) at 99.7 %: the 3-sigma ellipsoid inside the sphere
+  double orientation_gate = 14.16;        // chi^2(3) at 99.7 %: its analogue for the rotation
   double removal_threshold = 0.1;
   double visibility_radius = 0.2;
   bool use_camera_frustum = true;
@@ -85,10 +98,13 @@ struct FusionParams {
     v("initial_sigma_rotation", initial_sigma_rotation, "standard deviation of a new hypothesis's rotation [rad] (paper: 0.1)");
     v("measurement_sigma_position", measurement_sigma_position, "observation noise, position [m]");
     v("measurement_sigma_rotation", measurement_sigma_rotation, "observation noise, rotation [rad]");
+    v("measurement_depth_coefficient", measurement_depth_coefficient,
+      "observation noise along the viewing ray grows by this times depth^2 [1/m] (needs the camera pose; 0: isotropic)");
     v("process_sigma_position", process_sigma_position, "process noise, position random walk [m/sqrt(s)]");
     v("process_sigma_rotation", process_sigma_rotation, "process noise, rotation random walk [rad/sqrt(s)]");
     v("max_dt", max_dt, "process noise accrues over at most this long a gap [s]");
     v("ukf_alpha", ukf_alpha, "UKF-M sigma-point spread alpha");
+    v("position_gate", position_gate, "largest squared Mahalanobis distance of a corresponding position (chi^2, 3 dof)");
     v("orientation_gate", orientation_gate, "largest squared Mahalanobis distance of a corresponding rotation (chi^2, 3 dof)");
     v("removal_threshold", removal_threshold, "affordances whose existence falls below this are removed");
     v("visibility_radius", visibility_radius, "a hypothesis counts as seen-but-missing when the frame observed something this close [m]");
@@ -160,6 +176,8 @@ class Fusion {
 
  private:
   FusionParams params_;
+  // R for an observation at p_W seen from X_WC (isotropic without a camera pose).
+  Matrix6d measurement_noise(const Eigen::Vector3d& p_W, const std::optional<Pose3>& X_WC) const;
   Matrix6d r_, p0_;
   Vector6d q_rate_;
   std::uint64_t next_id_ = 1;
