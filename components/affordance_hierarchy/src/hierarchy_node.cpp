@@ -7,7 +7,7 @@
 #include "afford/affordance_hierarchy/affordance_messages.hpp"
 #include "afford/common/error.hpp"
 #include "afford/dds/newest_first.hpp"
-#include "afford/dds/shutdown.hpp"
+#include "afford/dds/worker.hpp"
 #include "afford/perception/perception_messages.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -161,15 +161,11 @@ HierarchyNode::~HierarchyNode() {
 }
 
 std::uint64_t HierarchyNode::run(std::uint64_t max_frames) {
-  node_->set_state(dds::NodeState::Running);
-  std::uint64_t processed = 0;
-  while (!stop_ && !dds::shutdown_requested() && (max_frames == 0 || processed < max_frames)) {
-    if (!impl_->frames.take(impl_->message, std::chrono::milliseconds(100))) continue;
+  return dds::run_frames(*node_, stop_, max_frames, [this] {
+    if (!impl_->frames.take(impl_->message, std::chrono::milliseconds(100))) return false;
     impl_->process_one();
-    ++processed;
-  }
-  node_->log().info("processed {} frame(s), dropped {}", processed, node_->counter("frames_dropped"));
-  return processed;
+    return true;
+  });
 }
 
 }  // namespace afford::affordance_hierarchy

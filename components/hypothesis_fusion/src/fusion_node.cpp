@@ -12,7 +12,7 @@
 #include "afford/affordance_hierarchy/embodiment.hpp"
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
-#include "afford/dds/shutdown.hpp"
+#include "afford/dds/worker.hpp"
 #include "afford/hypothesis_fusion/fusion_messages.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
@@ -253,15 +253,12 @@ FusionNode::~FusionNode() {
 }
 
 std::uint64_t FusionNode::run(std::uint64_t max_frames) {
-  node_->set_state(dds::NodeState::Running);
-  std::uint64_t processed = 0;
-  while (!stop_ && !dds::shutdown_requested() && (max_frames == 0 || processed < max_frames)) {
-    if (!impl_->take(std::chrono::milliseconds(100))) continue;
+  const std::uint64_t processed = dds::run_frames(*node_, stop_, max_frames, [this] {
+    if (!impl_->take(std::chrono::milliseconds(100))) return false;
     impl_->process_one();
-    ++processed;
-  }
-  node_->log().info("processed {} frame(s), dropped {}; {} hypotheses", processed, node_->counter("frames_dropped"),
-                    impl_->fusion.hypotheses().size());
+    return true;
+  });
+  node_->log().info("{} hypotheses", impl_->fusion.hypotheses().size());
   return processed;
 }
 
