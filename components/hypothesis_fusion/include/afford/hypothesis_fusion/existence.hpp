@@ -7,8 +7,8 @@
 // probability a visible, existing affordance has. The forward algorithm (scaled) gives
 // p_E = alpha_t(S1) / (alpha_t(S1) + alpha_t(S2)).
 // With a11 = 0.9 and b22 = 0.5 a hypothesis observed every frame settles at p_E = 0.889; the
-// detection probability 0.8 keeps it above 0.5 through one missed frame (0.62) and takes it below
-// after two (0.33) and under the removal threshold 0.1 after four (0.06). (0.9 would drop a
+// detection probability 0.8 keeps it above 0.5 through one missed frame (0.62), takes it below
+// after two (0.33) and under the removal threshold 0.01 after six (0.008). (0.9 would drop a
 // well-established hypothesis to 0.44 on a single miss.)
 #pragma once
 

@@ -86,7 +86,11 @@ struct FusionParams {
   double ukf_alpha = 1e-3;
   double position_gate = 14.16;           // chi^2(3) at 99.7 %: the 3-sigma ellipsoid inside the sphere
   double orientation_gate = 14.16;        // chi^2(3) at 99.7 %: its analogue for the rotation
-  double removal_threshold = 0.1;
+  // The paper leaves it open. Reported gone (< 0.5) after two missed frames, a hypothesis is kept
+  // until six, so that three missed detections in a row (1e-3 per frame at a 10 % miss rate)
+  // do not give a static action a new id; 0.1 (removal after three or four) did, 14 times in the
+  // synthetic evaluation's 10 runs.
+  double removal_threshold = 0.01;
   double visibility_radius = 0.2;
   bool use_camera_frustum = true;
   ExistenceParams existence;
