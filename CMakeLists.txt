@@ -31,6 +31,11 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation features search kdtree)
 find_package(Threads REQUIRED)
 find_package(octomap 1.9 REQUIRED)
+# The robot model: URDF, kinematics and masses, collision geometry.
+find_package(urdfdom REQUIRED)
+find_package(console_bridge REQUIRED)
+find_package(orocos_kdl 1.4 REQUIRED)
+find_package(fcl 0.6 REQUIRED)
 
 # Where the tools find the QoS profiles and the real data by default.
 set(AFFORD_QOS_FILE "${PROJECT_SOURCE_DIR}/qos/afford_qos.xml")

@@ -24,3 +24,12 @@ add_library(afford_dds STATIC
   src/dds/cli.cpp)
 target_link_libraries(afford_dds PUBLIC afford_common afford_idl fastrtps Threads::Threads CLI11::CLI11)
 target_compile_definitions(afford_dds PRIVATE AFFORD_DEFAULT_QOS_FILE="${AFFORD_QOS_FILE}")
+
+# afford_robot: the robot model (URDF with urdfdom -> KDL kinematics and masses, FCL collision
+# shapes), shared by reachability, execution planning and the reach planner.
+add_library(afford_robot STATIC src/robot/robot_model.cpp src/robot/kinematic_chain.cpp)
+target_include_directories(afford_robot PUBLIC include)
+target_link_libraries(afford_robot
+  PUBLIC afford_common Eigen3::Eigen
+  PRIVATE ${urdfdom_LIBRARIES} ${orocos_kdl_LIBRARIES} fcl console_bridge::console_bridge)
+target_include_directories(afford_robot SYSTEM PRIVATE ${urdfdom_INCLUDE_DIRS} ${orocos_kdl_INCLUDE_DIRS})

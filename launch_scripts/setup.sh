@@ -18,6 +18,7 @@ packages=(
   liboctomap-dev                              # occupancy (perception -> reach planner)
   libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev
   libnanoflann-dev                            # kd-trees of hypothesis fusion
+  liburdfdom-dev liborocos-kdl-dev libfcl-dev # robot model: URDF, kinematics, collision
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-rosidl                              # ROS 2's IDL parser, checks idl/ in the tests
 )

@@ -75,3 +75,7 @@ afford_add_test(NAME test_hypothesis_fusion LABEL hypothesis_fusion
 afford_add_test(NAME test_hypothesis_fusion_node LABEL hypothesis_fusion
   SOURCES unit/hypothesis_fusion/test_fusion_node.cpp
   LIBS afford_hypothesis_fusion_dds)
+
+afford_add_test(NAME test_reachability LABEL reachability
+  SOURCES unit/reachability/test_robot_model.cpp unit/reachability/test_stability_maps.cpp
+  LIBS afford_reachability_core)

@@ -1,0 +1,383 @@
+// URDF (urdfdom) -> KDL tree, mass properties and FCL shapes; forward kinematics, centre of mass
+// and self-collision.
+#include "afford/robot/robot_model.hpp"
+
+#include <console_bridge/console.h>
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <sstream>
+
+#include "afford/common/error.hpp"
+#include "afford/common/log.hpp"
+#include "internals.hpp"
+
+namespace afford::robot {
+namespace {
+
+// Collects urdfdom's console_bridge messages while it parses, so an exception can say what
+// urdfdom found wrong (it names the element) instead of only printing it.
+class CapturingOutput : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) messages += (messages.empty() ? "" : "; ") + text;
+  }
+  std::string messages;
+};
+
+KDL::Frame to_kdl(const urdf::Pose& pose) {
+  double x, y, z, w;
+  pose.rotation.getQuaternion(x, y, z, w);
+  return KDL::Frame(KDL::Rotation::Quaternion(x, y, z, w),
+                    KDL::Vector(pose.position.x, pose.position.y, pose.position.z));
+}
+
+Eigen::Isometry3d to_eigen(const urdf::Pose& pose) {
+  double x, y, z, w;
+  pose.rotation.getQuaternion(x, y, z, w);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  X.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return X;
+}
+
+Eigen::Isometry3d to_eigen(const KDL::Frame& frame) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) X.linear()(r, c) = frame.M(r, c);
+    X.translation()(r) = frame.p(r);
+  }
+  return X;
+}
+
+bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+}  // namespace
+
+std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t hash) {
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < size; ++i) {
+    hash ^= bytes[i];
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
+RobotModel::RobotModel() : internals_(std::make_unique<Internals>()) {}
+RobotModel::~RobotModel() = default;
+
+std::shared_ptr<const RobotModel> RobotModel::from_urdf_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  require_input(in.good(), "cannot open URDF file '" + path + "'");
+  std::stringstream text;
+  text << in.rdbuf();
+  return from_urdf_string(text.str(), path);
+}
+
+std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string& urdf_text,
+                                                               const std::string& source) {
+  const std::string where = "URDF '" + source + "'";
+  require_input(!urdf_text.empty(), where + " is empty");
+  CapturingOutput capture;
+  console_bridge::useOutputHandler(&capture);
+  urdf::ModelInterfaceSharedPtr parsed = urdf::parseURDF(urdf_text);
+  console_bridge::restorePreviousOutputHandler();
+  require_input(parsed != nullptr,
+                where + " is not a valid robot description: " +
+                    (capture.messages.empty() ? std::string("urdfdom rejected it") : capture.messages));
+  require_input(parsed->getRoot() != nullptr, where + " has no root link");
+
+  std::shared_ptr<RobotModel> model(new RobotModel());
+  model->name_ = parsed->getName();
+  model->source_ = source;
+  model->urdf_ = urdf_text;
+  model->hash_ = fnv1a64(urdf_text.data(), urdf_text.size());
+  Internals& in = *model->internals_;
+  const std::string root = parsed->getRoot()->name;
+  in.tree = KDL::Tree(root);
+
+  // Depth-first from the root keeps links in topological order.
+  std::map<std::string, int> index_of;
+  std::function<void(const urdf::LinkConstSharedPtr&, int)> visit =
+      [&](const urdf::LinkConstSharedPtr& link, int parent) {
+        Link out;
+        out.name = link->name;
+        out.parent = parent;
+        const std::string at = where + ", link '" + link->name + "'";
+        KDL::RigidBodyInertia inertia = KDL::RigidBodyInertia::Zero();
+        if (link->inertial) {
+          const auto& inertial = *link->inertial;
+          require_input(std::isfinite(inertial.mass) && inertial.mass >= 0.0,
+                        at + ": <mass value> must be finite and >= 0, got " + std::to_string(inertial.mass));
+          out.mass = inertial.mass;
+          const Eigen::Isometry3d X_LI = to_eigen(inertial.origin);
+          out.p_LCm = X_LI.translation();
+          // KDL wants the rotational inertia about the link origin in link axes.
+          Eigen::Matrix3d I_I;
+          I_I << inertial.ixx, inertial.ixy, inertial.ixz, inertial.ixy, inertial.iyy, inertial.iyz,
+              inertial.ixz, inertial.iyz, inertial.izz;
+          require_input(I_I.allFinite(), at + ": <inertia> has a non-finite entry");
+          const Eigen::Matrix3d I_L = X_LI.linear() * I_I * X_LI.linear().transpose();
+          inertia = KDL::RigidBodyInertia(
+              inertial.mass, KDL::Vector(out.p_LCm.x(), out.p_LCm.y(), out.p_LCm.z()),
+              KDL::RotationalInertia(I_L(0, 0), I_L(1, 1), I_L(2, 2), I_L(0, 1), I_L(0, 2), I_L(1, 2)));
+        }
+        for (std::size_t k = 0; k < link->collision_array.size(); ++k) {
+          const auto& collision = link->collision_array[k];
+          if (!collision || !collision->geometry) continue;
+          CollisionShape shape;
+          shape.X_LS = to_eigen(collision->origin);
+          const std::string element = at + ", <collision> " + std::to_string(k + 1);
+          std::shared_ptr<fcl::CollisionGeometryd> geometry;
+          switch (collision->geometry->type) {
+            case urdf::Geometry::BOX: {
+              const auto& box = static_cast<const urdf::Box&>(*collision->geometry);
+              shape.type = CollisionShape::Type::Box;
+              shape.dimensions = Eigen::Vector3d(box.dim.x, box.dim.y, box.dim.z);
+              require_input(finite_positive(box.dim.x) && finite_positive(box.dim.y) && finite_positive(box.dim.z),
+                            element + ": <box size> must be three positive numbers");
+              shape.bounding_radius = 0.5 * shape.dimensions.norm();
+              geometry = std::make_shared<fcl::Boxd>(box.dim.x, box.dim.y, box.dim.z);
+              break;
+            }
+            case urdf::Geometry::CYLINDER: {
+              const auto& cylinder = static_cast<const urdf::Cylinder&>(*collision->geometry);
+              require_input(finite_positive(cylinder.radius) && finite_positive(cylinder.length),
+                            element + ": <cylinder> radius and length must be positive");
+              shape.type = CollisionShape::Type::Cylinder;
+              shape.dimensions = Eigen::Vector3d(cylinder.radius, cylinder.length, 0.0);
+              shape.bounding_radius = std::hypot(cylinder.radius, 0.5 * cylinder.length);
+              geometry = std::make_shared<fcl::Cylinderd>(cylinder.radius, cylinder.length);
+              break;
+            }
+            case urdf::Geometry::SPHERE: {
+              const auto& sphere = static_cast<const urdf::Sphere&>(*collision->geometry);
+              require_input(finite_positive(sphere.radius), element + ": <sphere radius> must be positive");
+              shape.type = CollisionShape::Type::Sphere;
+              shape.dimensions = Eigen::Vector3d(sphere.radius, 0.0, 0.0);
+              shape.bounding_radius = sphere.radius;
+              geometry = std::make_shared<fcl::Sphered>(sphere.radius);
+              break;
+            }
+            default:
+              throw InvalidInput(element + ": only <box>, <cylinder> and <sphere> collision geometry is "
+                                 "supported (meshes would need a mesh loader); approximate it with those");
+          }
+          out.shapes.push_back(shape);
+          in.geometry.resize(model->links_.size() + 1);
+          in.geometry[model->links_.size()].push_back(geometry);
+        }
+        KDL::Segment segment;
+        if (parent >= 0) {
+          const auto& joint = *link->parent_joint;
+          const std::string jat = where + ", joint '" + joint.name + "'";
+          out.joint_name = joint.name;
+          const KDL::Frame X_PJ = to_kdl(joint.parent_to_joint_origin_transform);
+          const KDL::Vector axis(joint.axis.x, joint.axis.y, joint.axis.z);
+          KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
+          switch (joint.type) {
+            case urdf::Joint::FIXED:
+              break;
+            case urdf::Joint::REVOLUTE:
+            case urdf::Joint::CONTINUOUS:
+            case urdf::Joint::PRISMATIC: {
+              require_input(axis.Norm() > 1e-9, jat + ": <axis> must not be zero");
+              Joint j;
+              j.name = joint.name;
+              j.prismatic = joint.type == urdf::Joint::PRISMATIC;
+              if (joint.type == urdf::Joint::CONTINUOUS) {
+                j.lower = -M_PI;
+                j.upper = M_PI;
+              } else {
+                require_input(joint.limits != nullptr, jat + ": a " +
+                                  std::string(j.prismatic ? "prismatic" : "revolute") + " joint needs <limit>");
+                j.lower = joint.limits->lower;
+                j.upper = joint.limits->upper;
+                require_input(std::isfinite(j.lower) && std::isfinite(j.upper) && j.lower < j.upper,
+                              jat + ": <limit lower upper> must be finite with lower < upper, got [" +
+                                  std::to_string(j.lower) + ", " + std::to_string(j.upper) + "]");
+              }
+              if (joint.limits) j.velocity = joint.limits->velocity;
+              require_input(std::isfinite(j.velocity) && j.velocity >= 0.0,
+                            jat + ": <limit velocity> must be finite and >= 0");
+              out.joint = static_cast<int>(model->joints_.size());
+              model->joints_.push_back(j);
+              // The axis is given in the joint frame; KDL wants it in the parent frame at the origin.
+              kdl_joint = KDL::Joint(joint.name, X_PJ.p, X_PJ.M * axis,
+                                     j.prismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
+              break;
+            }
+            default:
+              throw InvalidInput(jat + ": floating, planar and unknown joints are not supported "
+                                 "(the root link is the floating base)");
+          }
+          segment = KDL::Segment(link->name, kdl_joint, X_PJ, inertia);
+          in.tree.addSegment(segment, model->links_[parent].name);
+        }
+        const int self = static_cast<int>(model->links_.size());
+        index_of[link->name] = self;
+        model->links_.push_back(out);
+        in.segments.push_back(segment);
+        in.geometry.resize(model->links_.size());
+        for (const auto& child : link->child_links) visit(child, self);
+      };
+  visit(parsed->getRoot(), -1);
+
+  for (const auto& link : model->links_) model->total_mass_ += link.mass;
+  require_input(model->total_mass_ > 0.0, where + ": the robot has no mass (no <inertial> with mass > 0)");
+
+  // Collision pairs: not adjacent through links without geometry, not touching at neutral.
+  const auto nearest_with_geometry = [&](int link) {
+    int p = model->links_[link].parent;
+    while (p >= 0 && model->links_[p].shapes.empty()) p = model->links_[p].parent;
+    return p;
+  };
+  std::vector<std::pair<int, int>> candidates;
+  for (int a = 0; a < static_cast<int>(model->links_.size()); ++a) {
+    if (model->links_[a].shapes.empty()) continue;
+    for (int b = a + 1; b < static_cast<int>(model->links_.size()); ++b) {
+      if (model->links_[b].shapes.empty()) continue;
+      if (nearest_with_geometry(a) == b || nearest_with_geometry(b) == a) continue;
+      candidates.emplace_back(a, b);
+    }
+  }
+  model->checked_pairs_ = candidates;
+  LinkPoses X_RL;
+  model->forward_kinematics(model->neutral_configuration(), X_RL);
+  std::vector<std::pair<int, int>> checked;
+  std::string disabled;
+  for (const auto& pair : candidates) {
+    model->checked_pairs_ = {pair};
+    if (model->in_self_collision(X_RL)) {
+      disabled += (disabled.empty() ? "" : ", ") + model->links_[pair.first].name + "/" +
+                  model->links_[pair.second].name;
+    } else {
+      checked.push_back(pair);
+    }
+  }
+  model->checked_pairs_ = checked;
+  if (!disabled.empty())
+    log::get("robot")->warn("{}: link pairs touching at the neutral configuration are not checked: {}", source,
+                            disabled);
+  return model;
+}
+
+int RobotModel::link_index(const std::string& link, const std::string& role) const {
+  for (std::size_t i = 0; i < links_.size(); ++i)
+    if (links_[i].name == link) return static_cast<int>(i);
+  throw InvalidInput("robot '" + name_ + "' (" + source_ + ") has no link '" + link + "' for " + role);
+}
+
+bool RobotModel::has_link(const std::string& link) const {
+  for (const auto& l : links_)
+    if (l.name == link) return true;
+  return false;
+}
+
+int RobotModel::joint_index(const std::string& joint) const {
+  for (std::size_t i = 0; i < joints_.size(); ++i)
+    if (joints_[i].name == joint) return static_cast<int>(i);
+  throw InvalidInput("robot '" + name_ + "' (" + source_ + ") has no movable joint '" + joint + "'");
+}
+
+Eigen::VectorXd RobotModel::neutral_configuration() const {
+  Eigen::VectorXd q(joints_.size());
+  for (std::size_t i = 0; i < joints_.size(); ++i)
+    q[i] = std::clamp(0.0, joints_[i].lower, joints_[i].upper);
+  return q;
+}
+
+Eigen::VectorXd RobotModel::clamp(const Eigen::VectorXd& q) const {
+  AFFORD_DEMAND(static_cast<std::size_t>(q.size()) == joints_.size());
+  Eigen::VectorXd out = q;
+  for (std::size_t i = 0; i < joints_.size(); ++i) out[i] = std::clamp(q[i], joints_[i].lower, joints_[i].upper);
+  return out;
+}
+
+bool RobotModel::within_limits(const Eigen::VectorXd& q, double tolerance) const {
+  if (static_cast<std::size_t>(q.size()) != joints_.size()) return false;
+  for (std::size_t i = 0; i < joints_.size(); ++i)
+    if (!(q[i] >= joints_[i].lower - tolerance && q[i] <= joints_[i].upper + tolerance)) return false;
+  return true;
+}
+
+void RobotModel::forward_kinematics(const Eigen::VectorXd& q, LinkPoses& X_RL) const {
+  AFFORD_DEMAND(static_cast<std::size_t>(q.size()) == joints_.size());
+  X_RL.resize(links_.size());
+  X_RL[0].setIdentity();
+  for (std::size_t i = 1; i < links_.size(); ++i) {
+    const Link& link = links_[i];
+    const double value = link.joint >= 0 ? q[link.joint] : 0.0;
+    X_RL[i] = X_RL[link.parent] * to_eigen(internals_->segments[i].pose(value));
+  }
+}
+
+Eigen::Vector3d RobotModel::center_of_mass(const LinkPoses& X_RL) const {
+  AFFORD_DEMAND(X_RL.size() == links_.size());
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < links_.size(); ++i) sum += links_[i].mass * (X_RL[i] * links_[i].p_LCm);
+  return sum / total_mass_;
+}
+
+bool RobotModel::in_self_collision(const LinkPoses& X_RL) const {
+  AFFORD_DEMAND(X_RL.size() == links_.size());
+  fcl::CollisionRequestd request;
+  for (const auto& [a, b] : checked_pairs_) {
+    for (std::size_t i = 0; i < links_[a].shapes.size(); ++i) {
+      const CollisionShape& sa = links_[a].shapes[i];
+      const Eigen::Isometry3d X_RA = X_RL[a] * sa.X_LS;
+      for (std::size_t j = 0; j < links_[b].shapes.size(); ++j) {
+        const CollisionShape& sb = links_[b].shapes[j];
+        const Eigen::Isometry3d X_RB = X_RL[b] * sb.X_LS;
+        const double reach = sa.bounding_radius + sb.bounding_radius;
+        if ((X_RA.translation() - X_RB.translation()).squaredNorm() > reach * reach) continue;
+        fcl::CollisionResultd result;
+        fcl::collide(internals_->geometry[a][i].get(), X_RA, internals_->geometry[b][j].get(), X_RB, request,
+                     result);
+        if (result.isCollision()) return true;
+      }
+    }
+  }
+  return false;
+}
+
+double RobotModel::lowest_point(const LinkPoses& X_RL, const std::vector<int>& excluded) const {
+  double lowest = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < links_.size(); ++i) {
+    if (std::find(excluded.begin(), excluded.end(), static_cast<int>(i)) != excluded.end()) continue;
+    for (const CollisionShape& shape : links_[i].shapes) {
+      const Eigen::Isometry3d X_RS = X_RL[i] * shape.X_LS;
+      const Eigen::Matrix3d& R = X_RS.linear();
+      double half_extent_z = 0.0;  // half of the shape's extent along R's z
+      switch (shape.type) {
+        case CollisionShape::Type::Box:
+          half_extent_z = 0.5 * (std::abs(R(2, 0)) * shape.dimensions.x() + std::abs(R(2, 1)) * shape.dimensions.y() +
+                                 std::abs(R(2, 2)) * shape.dimensions.z());
+          break;
+        case CollisionShape::Type::Cylinder: {
+          // A cylinder's support in direction z: r * |z x a| + (l/2) |z . a|, a its axis.
+          const double along = std::abs(R(2, 2));
+          half_extent_z = shape.dimensions.x() * std::sqrt(std::max(0.0, 1.0 - along * along)) +
+                          0.5 * shape.dimensions.y() * along;
+          break;
+        }
+        case CollisionShape::Type::Sphere:
+          half_extent_z = shape.dimensions.x();
+          break;
+      }
+      lowest = std::min(lowest, X_RS.translation().z() - half_extent_z);
+    }
+  }
+  return lowest;
+}
+
+}  // namespace afford::robot

@@ -1,0 +1,79 @@
+// The reachability DDS node. Ports:
+//   in  /afford/hypotheses       afford_msgs/msg/HypothesisArray   state (world frame)
+//   in  /afford/robot/base_pose  geometry_msgs/msg/PoseStamped     state: X_WB (else the
+//       base_pose parameter)
+//   out /afford/reachable        afford_msgs/msg/HypothesisArray   state: H_R (eq. 13), each
+//       with its stability per end effector (eq. 12) and the hotspot flag (eq. 14); re-published
+//       when the base pose changes (hypotheses are re-scored, not dropped)
+//   out /afford/status           afford_msgs/msg/ComponentStatus   status: counters
+//       frames_processed, frames_dropped, frames_rejected, bad_inputs, base_pose_updates,
+//       hypotheses, reachable, hotspots and the last scoring's time score_us.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "afford/dds/node.hpp"
+#include "afford/reachability/reachable.hpp"
+
+namespace afford::reachability {
+
+// One end effector's map and the affordance labels it scores; an empty map leaves it out.
+struct EndEffectorMapParams {
+  std::string map;
+  std::vector<std::string> labels{"*"};
+  template <class V>
+  void visit(V& v) {
+    v("map", map, "stability map file (afford_reachability build-map); empty: not used");
+    v("labels", labels, "affordance labels it scores; * = every unimanual label");
+  }
+};
+
+struct ReachabilityNodeParams {
+  std::string robot;  // URDF; empty: the humanoid shipped in robots/
+  std::string world_frame = "world";
+  std::vector<double> base_pose{0, 0, 0, 0, 0, 0, 1};
+  bool publish_unreachable = false;
+  EndEffectorMapParams left_hand, right_hand;
+  EndEffectorMapParams left_foot{"", {"Sp"}}, right_foot{"", {"Sp"}};
+  ReachabilityParams reachability;
+
+  template <class V>
+  void visit(V& v) {
+    v("robot", robot, "robot URDF; empty: robots/afford_humanoid.urdf");
+    v("world_frame", world_frame, "frame_id of the hypotheses");
+    v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /afford/robot/base_pose says otherwise");
+    v("publish_unreachable", publish_unreachable, "also publish hypotheses outside H_R (eq. 13)");
+    v("left_hand", left_hand, "");
+    v("right_hand", right_hand, "");
+    v("left_foot", left_foot, "");
+    v("right_foot", right_foot, "");
+    v("reachability", reachability, "");
+  }
+};
+
+// The humanoid's URDF in the source tree.
+std::string default_robot_path();
+
+class ReachabilityNode {
+ public:
+  // Throws InvalidInput for bad parameters, a URDF or map that does not load, or a map of another
+  // robot or end effector.
+  ReachabilityNode(const ReachabilityNodeParams& params, const dds::NodeOptions& options);
+  ~ReachabilityNode();
+
+  // Scores until shutdown or `max_frames` publications (0: no limit); returns the publications.
+  std::uint64_t run(std::uint64_t max_frames = 0);
+  void stop() { stop_ = true; }
+  dds::Node& node() { return *node_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<dds::Node> node_;
+  std::unique_ptr<Impl> impl_;
+  std::atomic<bool> stop_{false};
+};
+
+}  // namespace afford::reachability

@@ -1,0 +1,198 @@
+#include "afford/reachability/reachability_node.hpp"
+
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <optional>
+
+#include "afford/common/error.hpp"
+#include "afford/dds/conversions.hpp"
+#include "afford/dds/worker.hpp"
+#include "afford/reachability/reachability_messages.hpp"
+#include "afford/robot/robot_model.hpp"
+#include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+
+#ifndef AFFORD_SOURCE_DIR
+#define AFFORD_SOURCE_DIR "."
+#endif
+
+namespace afford::reachability {
+
+std::string default_robot_path() { return std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf"; }
+
+namespace {
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& i : items) out += (out.empty() ? "" : ", ") + i;
+  return out;
+}
+
+// Loads every configured map, checked against the robot and its end-effector name.
+std::vector<EndEffectorMap> load_maps(const ReachabilityNodeParams& p, const robot::RobotModel& model,
+                                      spdlog::logger& log) {
+  std::vector<EndEffectorMap> maps;
+  const std::pair<const char*, const EndEffectorMapParams*> entries[] = {
+      {"left_hand", &p.left_hand}, {"right_hand", &p.right_hand}, {"left_foot", &p.left_foot}, {"right_foot", &p.right_foot}};
+  for (const auto& [name, e] : entries) {
+    if (e->map.empty()) continue;
+    auto map = std::make_shared<StabilityMap>(StabilityMap::load(e->map));
+    require_compatible(map->header(), model.description_hash(), model.name(), name, e->map);
+    log.info("{}: map {} ({} samples, {} valid; {} of {} voxels reached) scores {}", name, e->map,
+             map->header().samples, map->header().valid_samples, map->filled_voxels(),
+             map->stability_cells().size() / map->header().orientation_count(), join(e->labels));
+    maps.push_back({name, map, e->labels});
+  }
+  require_input(!maps.empty(), "reachability: no stability map configured (left_hand.map, right_hand.map, ...); "
+                               "build them with `afford_reachability build-map`");
+  return maps;
+}
+
+}  // namespace
+
+struct ReachabilityNode::Impl {
+  Impl(dds::Node& node, const ReachabilityNodeParams& p)
+      : node(node),
+        params(p),
+        model(robot::RobotModel::from_urdf_file(p.robot.empty() ? default_robot_path() : p.robot)),
+        scorer(load_maps(p, *model, node.log()), p.reachability),
+        X_WB(geometry::pose_from_vector(p.base_pose, "base_pose")),
+        writer(node.participant(), "/afford/reachable", "state") {
+    require_input(!p.world_frame.empty(), "world_frame: must not be empty");
+    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state",
+                        [this](geometry_msgs::msg::PoseStamped& m, const auto&) { on_base_pose(m); },
+                        node.error_handler());
+    hypotheses_reader.emplace(node.participant(), "/afford/hypotheses", "state",
+                              [this](afford_msgs::msg::HypothesisArray& m, const auto&) { on_hypotheses(m); },
+                              node.error_handler());
+  }
+
+  void on_hypotheses(afford_msgs::msg::HypothesisArray& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (incoming) node.count("frames_dropped");  // scoring fell behind: the newest replaces it
+    incoming = std::move(m);
+    ready.notify_one();
+  }
+
+  void on_base_pose(geometry_msgs::msg::PoseStamped& m) {
+    geometry::Pose3 pose;
+    try {
+      pose = dds::from_msg(m.pose());
+    } catch (const InvalidInput& e) {
+      node.count("bad_inputs");
+      node.report_error(std::string("/afford/robot/base_pose: ") + e.what() + "; pose ignored, keeping the last one");
+      return;
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    new_base_pose = pose;
+    ready.notify_one();
+  }
+
+  // Waits for new hypotheses or a new base pose; false on timeout.
+  bool take(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex);
+    if (!ready.wait_for(lock, timeout, [&] { return incoming.has_value() || new_base_pose.has_value(); })) return false;
+    if (new_base_pose) {
+      X_WB = *new_base_pose;
+      new_base_pose.reset();
+      node.count("base_pose_updates");
+    }
+    if (incoming) {
+      if (!incoming->header().frame_id().empty() && incoming->header().frame_id() != params.world_frame) {
+        node.count("frames_rejected");
+        node.report_error("/afford/hypotheses: frame_id '" + incoming->header().frame_id() +
+                          "' is not the world frame '" + params.world_frame + "'; frame not scored");
+        incoming.reset();
+        return true;
+      }
+      current = std::move(*incoming);
+      incoming.reset();
+      have_hypotheses = true;
+    }
+    return have_hypotheses;
+  }
+
+  void score_and_publish() {
+    const auto start = std::chrono::steady_clock::now();
+    candidates.clear();
+    kept.clear();
+    for (std::size_t i = 0; i < current.hypotheses().size(); ++i) {
+      try {
+        candidates.push_back(from_msg(current.hypotheses()[i]));
+        kept.push_back(i);
+      } catch (const InvalidInput& e) {
+        node.count("bad_inputs");
+        node.report_error(std::string("/afford/hypotheses: ") + e.what() + "; hypothesis skipped");
+      }
+    }
+    const std::vector<ScoredCandidate> scored = scorer.score(candidates, X_WB);
+    out.header() = current.header();
+    out.header().frame_id(params.world_frame);
+    out.hypotheses().clear();
+    std::uint64_t reachable = 0, hotspots = 0;
+    for (std::size_t k = 0; k < scored.size(); ++k) {
+      reachable += scored[k].reachable;
+      hotspots += scored[k].hotspot;
+      if (!scored[k].reachable && !params.publish_unreachable) continue;
+      out.hypotheses().push_back(current.hypotheses()[kept[k]]);
+      annotate(scored[k], out.hypotheses().back());
+    }
+    writer.write(out);
+    const auto us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+    node.count("frames_processed");
+    node.set_counter("hypotheses", candidates.size());
+    node.set_counter("reachable", reachable);
+    node.set_counter("hotspots", hotspots);
+    node.set_counter("score_us", static_cast<std::uint64_t>(us));
+    node.log().debug("{} hypotheses -> {} reachable, {} hotspots in {:.2f} ms", candidates.size(), reachable, hotspots,
+                     us / 1000.0);
+  }
+
+  dds::Node& node;
+  ReachabilityNodeParams params;
+  std::shared_ptr<const robot::RobotModel> model;
+  ReachabilityScorer scorer;
+  geometry::Pose3 X_WB;
+  dds::Writer<afford_msgs::msg::HypothesisArrayPubSubType> writer;
+
+  std::mutex mutex;
+  std::condition_variable ready;
+  std::optional<afford_msgs::msg::HypothesisArray> incoming;
+  std::optional<geometry::Pose3> new_base_pose;
+
+  // Worker-thread state.
+  bool have_hypotheses = false;
+  afford_msgs::msg::HypothesisArray current, out;
+  std::vector<Candidate> candidates;
+  std::vector<std::size_t> kept;
+
+  std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;
+  std::optional<dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType>> hypotheses_reader;
+};
+
+ReachabilityNode::ReachabilityNode(const ReachabilityNodeParams& params, const dds::NodeOptions& options) {
+  node_ = std::make_unique<dds::Node>("reachability", options);
+  impl_ = std::make_unique<Impl>(*node_, params);
+  node_->log().info("robot '{}' ({}); scoring /afford/hypotheses at base pose {}; publishing /afford/reachable",
+                    impl_->model->name(), impl_->model->source(), [&] {
+                      std::string s;
+                      for (double v : params.base_pose) s += (s.empty() ? "" : " ") + std::to_string(v);
+                      return s;
+                    }());
+}
+
+ReachabilityNode::~ReachabilityNode() {
+  impl_.reset();
+  node_.reset();
+}
+
+std::uint64_t ReachabilityNode::run(std::uint64_t max_frames) {
+  return dds::run_frames(*node_, stop_, max_frames, [this] {
+    if (!impl_->take(std::chrono::milliseconds(100))) return false;
+    impl_->score_and_publish();
+    return true;
+  });
+}
+
+}  // namespace afford::reachability

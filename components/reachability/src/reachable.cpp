@@ -1,0 +1,128 @@
+#include "afford/reachability/reachable.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "afford/common/error.hpp"
+
+namespace afford::reachability {
+
+ReachabilityScorer::ReachabilityScorer(std::vector<EndEffectorMap> maps, ReachabilityParams params)
+    : maps_(std::move(maps)), params_(std::move(params)) {
+  require_input(params_.orientation_samples >= 1 && params_.orientation_samples <= 360,
+                "reachability: orientation_samples must be in [1, 360], got " +
+                    std::to_string(params_.orientation_samples));
+  require_input(std::isfinite(params_.stability_threshold) && params_.stability_threshold >= 0.0 &&
+                    params_.stability_threshold < 1.0,
+                "reachability: stability_threshold (sigma) must be in [0, 1), got " +
+                    std::to_string(params_.stability_threshold));
+  for (std::size_t i = 0; i < maps_.size(); ++i) {
+    require_input(maps_[i].map != nullptr, "reachability: end effector '" + maps_[i].name + "' has no map");
+    for (std::size_t j = 0; j < i; ++j)
+      require_input(maps_[j].name != maps_[i].name, "reachability: end effector '" + maps_[i].name + "' twice");
+  }
+  for (int k = 0; k < params_.orientation_samples; ++k) {
+    const double angle = 2.0 * M_PI * k / params_.orientation_samples;
+    rotations_x_.push_back(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX()).toRotationMatrix());
+    rotations_z_.push_back(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+  }
+}
+
+const EndEffectorMap* ReachabilityScorer::find(const std::string& name) const {
+  for (const auto& m : maps_)
+    if (m.name == name) return &m;
+  return nullptr;
+}
+
+bool ReachabilityScorer::applies(const EndEffectorMap& map, const std::string& label) const {
+  for (const auto& l : map.labels)
+    if (l == label || (l == "*" && !is_bimanual(label))) return true;
+  return false;
+}
+
+EndEffectorScore ReachabilityScorer::score_pose(const EndEffectorMap& em, const geometry::Pose3& X_BE,
+                                                const std::string& label) const {
+  EndEffectorScore out;
+  out.end_effector = em.name;
+  out.best_pose_B = X_BE;
+  const StabilityMap& map = *em.map;
+  const Eigen::Vector3d& p = X_BE.translation();
+  const std::int64_t first = map.position_cell_of(p);
+  if (first < 0 || map.voxel_best(p) <= 0.0) return out;  // nothing reaches this voxel
+  const Eigen::Matrix3d R = X_BE.rotation().toRotationMatrix();
+  const bool fixed = std::find(params_.fixed_labels.begin(), params_.fixed_labels.end(), label) != params_.fixed_labels.end();
+  const bool about_z = std::find(params_.z_free_labels.begin(), params_.z_free_labels.end(), label) !=
+                       params_.z_free_labels.end();
+  const auto& turns = about_z ? rotations_z_ : rotations_x_;
+  const std::uint8_t ceiling = static_cast<std::uint8_t>(std::lround(map.voxel_best(p) * 255.0));
+  std::uint8_t best = 0;
+  std::int64_t best_cell = -1;
+  std::size_t best_k = 0;
+  const std::size_t count = fixed ? 1 : turns.size();
+  for (std::size_t k = 0; k < count && best < ceiling; ++k) {
+    // Eq. 12: R in Omega_(p,h) = R_h Rot_axis(theta), the affordance's axis kept.
+    const std::int64_t cell = map.orientation_cell(first, R * turns[k]);
+    const std::uint8_t value = map.raw_stability(cell);
+    if (value > best) {
+      best = value;
+      best_cell = cell;
+      best_k = k;
+    }
+  }
+  if (best_cell < 0) return out;
+  out.stability = StabilityMap::dequantize(best);
+  out.manipulability = StabilityMap::dequantize(map.raw_manipulability(best_cell)) * map.header().manipulability_scale;
+  out.reachable = out.stability > params_.stability_threshold;
+  out.best_pose_B = geometry::Pose3(Eigen::Matrix3d(R * turns[best_k]), p);
+  return out;
+}
+
+std::vector<ScoredCandidate> ReachabilityScorer::score(const std::vector<Candidate>& candidates,
+                                                       const geometry::Pose3& X_WB) const {
+  const geometry::Pose3 X_BW = X_WB.inverse();
+  std::vector<ScoredCandidate> out(candidates.size());
+  const EndEffectorMap* left = find(params_.left_hand);
+  const EndEffectorMap* right = find(params_.right_hand);
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const Candidate& c = candidates[i];
+    ScoredCandidate& s = out[i];
+    if (c.end_effector_poses.empty()) continue;
+    if (is_bimanual(c.label)) {
+      // Both hands must reach: try both assignments of the two poses, keep the better weaker hand.
+      if (!left || !right || c.end_effector_poses.size() < 2) continue;
+      const geometry::Pose3 a = X_BW * c.end_effector_poses[0], b = X_BW * c.end_effector_poses[1];
+      EndEffectorScore la = score_pose(*left, a, c.label), rb = score_pose(*right, b, c.label);
+      EndEffectorScore lb = score_pose(*left, b, c.label), ra = score_pose(*right, a, c.label);
+      const double first = std::min(la.stability, rb.stability), second = std::min(lb.stability, ra.stability);
+      if (first >= second) {
+        s.scores = {la, rb};
+        s.stability = first;
+      } else {
+        s.scores = {lb, ra};
+        s.stability = second;
+      }
+    } else {
+      const geometry::Pose3 X_BE = X_BW * c.end_effector_poses[0];
+      for (const auto& em : maps_) {
+        if (!applies(em, c.label)) continue;
+        s.scores.push_back(score_pose(em, X_BE, c.label));
+        s.stability = std::max(s.stability, s.scores.back().stability);
+      }
+    }
+    s.reachable = s.stability > params_.stability_threshold;  // eq. 13
+    s.hotspot_score = s.stability;
+  }
+  // Eq. 14: per primitive and label, the most stable reachable hypothesis is the hotspot.
+  std::map<std::pair<std::uint32_t, std::string>, std::size_t> best;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (!out[i].reachable) continue;
+    const auto key = std::make_pair(candidates[i].primitive, candidates[i].label);
+    const auto it = best.find(key);
+    if (it == best.end() || out[i].stability > out[it->second].stability) best[key] = i;
+  }
+  for (const auto& [key, index] : best) out[index].hotspot = true;
+  return out;
+}
+
+}  // namespace afford::reachability

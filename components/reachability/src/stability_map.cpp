@@ -1,0 +1,327 @@
+#include "afford/reachability/stability_map.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "afford/common/error.hpp"
+#include "afford/robot/robot_model.hpp"
+
+namespace afford::reachability {
+namespace {
+
+constexpr char kMagic[8] = {'A', 'F', 'F', 'O', 'R', 'D', 'S', 'M'};
+constexpr double kPi = M_PI;
+
+// Little-endian fields, one after another (x86 and arm64 are little-endian; a big-endian host
+// would need byte swaps here and nowhere else).
+class Writer {
+ public:
+  template <class T>
+  void put(const T& value) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    const auto* p = reinterpret_cast<const char*>(&value);
+    bytes.insert(bytes.end(), p, p + sizeof(T));
+  }
+  void put_string(const std::string& s) {
+    put(static_cast<std::uint32_t>(s.size()));
+    bytes.insert(bytes.end(), s.begin(), s.end());
+  }
+  std::vector<char> bytes;
+};
+
+class Reader {
+ public:
+  Reader(const std::vector<char>& bytes, std::string path) : bytes_(bytes), path_(std::move(path)) {}
+  template <class T>
+  T get(const char* field) {
+    T value;
+    need(sizeof(T), field);
+    std::memcpy(&value, bytes_.data() + offset_, sizeof(T));
+    offset_ += sizeof(T);
+    return value;
+  }
+  std::string get_string(const char* field) {
+    const auto size = get<std::uint32_t>(field);
+    require_input(size <= 4096, "map file '" + path_ + "': field '" + field + "' has an implausible length " +
+                                    std::to_string(size) + " (corrupted file?)");
+    need(size, field);
+    std::string s(bytes_.data() + offset_, size);
+    offset_ += size;
+    return s;
+  }
+  const char* take(std::size_t size, const char* field) {
+    need(size, field);
+    const char* p = bytes_.data() + offset_;
+    offset_ += size;
+    return p;
+  }
+  std::size_t offset() const { return offset_; }
+
+ private:
+  void need(std::size_t size, const char* field) const {
+    require_input(offset_ + size <= bytes_.size(),
+                  "map file '" + path_ + "' is truncated: it ends in field '" + field + "' at byte " +
+                      std::to_string(bytes_.size()) + " (needs " + std::to_string(offset_ + size) + ")");
+  }
+  const std::vector<char>& bytes_;
+  std::string path_;
+  std::size_t offset_ = 0;
+};
+
+int bins(double range, double resolution) { return std::max(1, static_cast<int>(std::ceil(range / resolution - 1e-9))); }
+
+int clamp_bin(double value, double low, double width, int count) {
+  const int i = static_cast<int>(std::floor((value - low) / width));
+  return std::clamp(i, 0, count - 1);
+}
+
+}  // namespace
+
+void require_compatible(const MapHeader& h, std::uint64_t robot_hash, const std::string& robot_name,
+                        const std::string& end_effector, const std::string& path) {
+  require_input(h.robot_hash == robot_hash,
+                "map file '" + path + "' was built for robot '" + h.robot_name + "' (description hash " +
+                    std::to_string(h.robot_hash) + "), not for '" + robot_name + "' (hash " +
+                    std::to_string(robot_hash) + "); build a map for this robot");
+  require_input(end_effector.empty() || h.end_effector == end_effector,
+                "map file '" + path + "' is for end effector '" + h.end_effector + "', not '" + end_effector + "'");
+}
+
+Eigen::Vector3d roll_pitch_yaw(const Eigen::Matrix3d& R) {
+  const double pitch = std::asin(std::clamp(-R(2, 0), -1.0, 1.0));
+  const double roll = std::atan2(R(2, 1), R(2, 2));
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  return {roll, pitch, yaw};
+}
+
+Eigen::Vector3d MapHeader::max() const {
+  return min + position_resolution * Eigen::Vector3d(position_cells[0], position_cells[1], position_cells[2]);
+}
+
+std::size_t MapHeader::orientation_count() const {
+  return static_cast<std::size_t>(orientation_cells[0]) * orientation_cells[1] * orientation_cells[2];
+}
+
+std::size_t MapHeader::cell_count() const {
+  return static_cast<std::size_t>(position_cells[0]) * position_cells[1] * position_cells[2] * orientation_count();
+}
+
+StabilityMap::StabilityMap(MapHeader header) : header_(std::move(header)) {
+  const MapHeader& h = header_;
+  require_input(std::isfinite(h.position_resolution) && h.position_resolution >= 0.005 && h.position_resolution <= 1.0,
+                "stability map: position_resolution must be in [0.005, 1] m, got " +
+                    std::to_string(h.position_resolution));
+  require_input(std::isfinite(h.orientation_resolution) && h.orientation_resolution >= 0.05 &&
+                    h.orientation_resolution <= kPi,
+                "stability map: orientation_resolution must be in [0.05, pi] rad, got " +
+                    std::to_string(h.orientation_resolution));
+  require_input(h.min.allFinite(), "stability map: bounds must be finite");
+  for (int i = 0; i < 3; ++i)
+    require_input(h.position_cells[i] >= 1 && h.position_cells[i] <= 2000,
+                  "stability map: position cells must be in [1, 2000] per axis");
+  const std::array<int, 3> expected{bins(2 * kPi, h.orientation_resolution), bins(kPi, h.orientation_resolution),
+                                    bins(2 * kPi, h.orientation_resolution)};
+  if (h.orientation_cells == std::array<int, 3>{0, 0, 0}) header_.orientation_cells = expected;
+  require_input(header_.orientation_cells == expected,
+                "stability map: orientation cells do not match orientation_resolution " +
+                    std::to_string(h.orientation_resolution));
+  require_input(h.cell_count() <= (std::size_t{1} << 31),
+                "stability map: " + std::to_string(h.cell_count()) + " cells is too many (at most 2^31); "
+                "coarsen the resolution or tighten the bounds");
+  require_input(std::isfinite(h.manipulability_scale) && h.manipulability_scale > 0.0,
+                "stability map: manipulability_scale must be positive");
+  stability_.assign(header_.cell_count(), 0);
+  manipulability_.assign(header_.cell_count(), 0);
+  voxel_best_.assign(header_.cell_count() / header_.orientation_count(), 0);
+  inv_resolution_ = Eigen::Vector3d::Constant(1.0 / h.position_resolution);
+  bin_width_ = {2 * kPi / header_.orientation_cells[0], kPi / header_.orientation_cells[1],
+                2 * kPi / header_.orientation_cells[2]};
+}
+
+std::int64_t StabilityMap::position_cell_of(const Eigen::Vector3d& p) const {
+  const Eigen::Vector3d f = (p - header_.min).cwiseProduct(inv_resolution_);
+  const auto& n = header_.position_cells;
+  if (!(f.x() >= 0 && f.y() >= 0 && f.z() >= 0 && f.x() < n[0] && f.y() < n[1] && f.z() < n[2])) return -1;
+  const std::int64_t voxel = (static_cast<std::int64_t>(f.x()) * n[1] + static_cast<std::int64_t>(f.y())) * n[2] +
+                             static_cast<std::int64_t>(f.z());
+  return voxel * static_cast<std::int64_t>(header_.orientation_count());
+}
+
+std::int64_t StabilityMap::cell_of(const Eigen::Vector3d& p, const Eigen::Matrix3d& R) const {
+  const std::int64_t first = position_cell_of(p);
+  if (first < 0) return -1;
+  return orientation_cell(first, R);
+}
+
+std::int64_t StabilityMap::orientation_cell(std::int64_t first, const Eigen::Matrix3d& R) const {
+  const Eigen::Vector3d rpy = roll_pitch_yaw(R);
+  const auto& n = header_.orientation_cells;
+  const int ir = clamp_bin(rpy[0], -kPi, bin_width_[0], n[0]);
+  const int ip = clamp_bin(rpy[1], -kPi / 2, bin_width_[1], n[1]);
+  const int iy = clamp_bin(rpy[2], -kPi, bin_width_[2], n[2]);
+  return first + (static_cast<std::int64_t>(ir) * n[1] + ip) * n[2] + iy;
+}
+
+double StabilityMap::stability(const Eigen::Vector3d& p, const Eigen::Matrix3d& R) const {
+  const std::int64_t cell = cell_of(p, R);
+  return cell < 0 ? 0.0 : dequantize(stability_[cell]);
+}
+
+double StabilityMap::manipulability(const Eigen::Vector3d& p, const Eigen::Matrix3d& R) const {
+  const std::int64_t cell = cell_of(p, R);
+  return cell < 0 ? 0.0 : dequantize(manipulability_[cell]) * header_.manipulability_scale;
+}
+
+double StabilityMap::projected(const Eigen::Vector3d& p) const {
+  const std::int64_t first = position_cell_of(p);
+  if (first < 0) return 0.0;
+  const std::size_t count = header_.orientation_count();
+  unsigned sum = 0;
+  for (std::size_t k = 0; k < count; ++k) sum += stability_[first + k];
+  return sum / (255.0 * count);
+}
+
+bool StabilityMap::reachable(const Eigen::Vector3d& p) const { return voxel_best(p) > 0.0; }
+
+double StabilityMap::voxel_best(const Eigen::Vector3d& p) const {
+  const std::int64_t first = position_cell_of(p);
+  if (first < 0) return 0.0;
+  return dequantize(voxel_best_[first / static_cast<std::int64_t>(header_.orientation_count())]);
+}
+
+void StabilityMap::update_voxel_best() {
+  const std::size_t count = header_.orientation_count();
+  voxel_best_.assign(stability_.size() / count, 0);
+  for (std::size_t v = 0; v < voxel_best_.size(); ++v)
+    voxel_best_[v] = *std::max_element(stability_.begin() + v * count, stability_.begin() + (v + 1) * count);
+}
+
+Eigen::Vector3d StabilityMap::voxel_center(int ix, int iy, int iz) const {
+  return header_.min + header_.position_resolution * Eigen::Vector3d(ix + 0.5, iy + 0.5, iz + 0.5);
+}
+
+Eigen::Matrix3d StabilityMap::bin_rotation(int ir, int ip, int iy) const {
+  const double roll = -kPi + (ir + 0.5) * bin_width_[0];
+  const double pitch = -kPi / 2 + (ip + 0.5) * bin_width_[1];
+  const double yaw = -kPi + (iy + 0.5) * bin_width_[2];
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+void StabilityMap::merge_max(const std::vector<std::uint8_t>& stability,
+                             const std::vector<std::uint8_t>& manipulability) {
+  AFFORD_DEMAND(stability.size() == stability_.size() && manipulability.size() == manipulability_.size());
+  for (std::size_t i = 0; i < stability_.size(); ++i) {
+    stability_[i] = std::max(stability_[i], stability[i]);
+    manipulability_[i] = std::max(manipulability_[i], manipulability[i]);
+  }
+  update_voxel_best();
+}
+
+void StabilityMap::set_counts(std::uint64_t samples, std::uint64_t valid_samples) {
+  header_.samples = samples;
+  header_.valid_samples = valid_samples;
+}
+
+std::size_t StabilityMap::filled_voxels() const {
+  return static_cast<std::size_t>(std::count_if(voxel_best_.begin(), voxel_best_.end(), [](std::uint8_t v) { return v > 0; }));
+}
+
+std::size_t StabilityMap::filled_cells() const {
+  return static_cast<std::size_t>(std::count_if(stability_.begin(), stability_.end(), [](std::uint8_t v) { return v > 0; }));
+}
+
+std::uint8_t StabilityMap::quantize(double value01) {
+  // Reached cells keep at least 1 so a configuration on the polygon's edge still counts as reached.
+  return static_cast<std::uint8_t>(std::clamp(static_cast<int>(std::lround(value01 * 255.0)), 1, 255));
+}
+
+void StabilityMap::save(const std::string& path) const {
+  Writer w;
+  w.bytes.insert(w.bytes.end(), kMagic, kMagic + 8);
+  w.put(MapHeader::kVersion);
+  const MapHeader& h = header_;
+  w.put_string(h.robot_name);
+  w.put(h.robot_hash);
+  w.put_string(h.end_effector);
+  w.put_string(h.tip_link);
+  w.put_string(h.support);
+  w.put(h.position_resolution);
+  w.put(h.orientation_resolution);
+  for (int i = 0; i < 3; ++i) w.put(h.min[i]);
+  for (int i = 0; i < 3; ++i) w.put(static_cast<std::int32_t>(h.position_cells[i]));
+  for (int i = 0; i < 3; ++i) w.put(static_cast<std::int32_t>(h.orientation_cells[i]));
+  w.put(h.seed);
+  w.put(h.samples);
+  w.put(h.valid_samples);
+  w.put(h.manipulability_scale);
+  w.bytes.insert(w.bytes.end(), stability_.begin(), stability_.end());
+  w.bytes.insert(w.bytes.end(), manipulability_.begin(), manipulability_.end());
+  const std::uint64_t checksum = robot::fnv1a64(w.bytes.data(), w.bytes.size());
+  w.put(checksum);
+  // Write next to the target, then rename: a reader never sees half a map.
+  const std::string partial = path + ".partial";
+  {
+    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
+    require_input(out.good(), "cannot write map file '" + partial + "'");
+    out.write(w.bytes.data(), static_cast<std::streamsize>(w.bytes.size()));
+    require_input(out.good(), "writing map file '" + partial + "' failed (disk full?)");
+  }
+  require_input(std::rename(partial.c_str(), path.c_str()) == 0, "cannot rename '" + partial + "' to '" + path + "'");
+}
+
+StabilityMap StabilityMap::load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  require_input(in.good(), "cannot open map file '" + path + "'");
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string where = "map file '" + path + "'";
+  require_input(bytes.size() >= 8 && std::memcmp(bytes.data(), kMagic, 8) == 0,
+                where + " is not an afford stability map (no AFFORDSM magic)");
+  Reader r(bytes, path);
+  r.take(8, "magic");
+  const auto version = r.get<std::uint32_t>("version");
+  require_input(version == MapHeader::kVersion, where + " has format version " + std::to_string(version) +
+                                                    "; this build reads version " +
+                                                    std::to_string(MapHeader::kVersion) + " (rebuild the map)");
+  MapHeader h;
+  h.robot_name = r.get_string("robot_name");
+  h.robot_hash = r.get<std::uint64_t>("robot_hash");
+  h.end_effector = r.get_string("end_effector");
+  h.tip_link = r.get_string("tip_link");
+  h.support = r.get_string("support");
+  h.position_resolution = r.get<double>("position_resolution");
+  h.orientation_resolution = r.get<double>("orientation_resolution");
+  for (int i = 0; i < 3; ++i) h.min[i] = r.get<double>("min");
+  for (int i = 0; i < 3; ++i) h.position_cells[i] = r.get<std::int32_t>("position_cells");
+  for (int i = 0; i < 3; ++i) h.orientation_cells[i] = r.get<std::int32_t>("orientation_cells");
+  h.seed = r.get<std::uint64_t>("seed");
+  h.samples = r.get<std::uint64_t>("samples");
+  h.valid_samples = r.get<std::uint64_t>("valid_samples");
+  h.manipulability_scale = r.get<double>("manipulability_scale");
+  StabilityMap map = [&] {
+    try {
+      return StabilityMap(h);
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(where + ": inconsistent header: " + e.what());
+    }
+  }();
+  const std::size_t cells = map.header_.cell_count();
+  const char* stability = r.take(cells, "stability cells");
+  const char* manipulability = r.take(cells, "manipulability cells");
+  const std::size_t payload = r.offset();
+  const auto stored = r.get<std::uint64_t>("checksum");
+  require_input(r.offset() == bytes.size(), where + " has " + std::to_string(bytes.size() - r.offset()) +
+                                                " unexpected bytes after the checksum");
+  require_input(robot::fnv1a64(bytes.data(), payload) == stored,
+                where + " is corrupted: its checksum does not match its contents");
+  std::memcpy(map.stability_.data(), stability, cells);
+  std::memcpy(map.manipulability_.data(), manipulability, cells);
+  map.update_voxel_best();
+  return map;
+}
+
+}  // namespace afford::reachability

@@ -1,0 +1,293 @@
+// Stability maps: eq. 9 against hand computations, the builder's verdicts on hand-built
+// configurations, determinism and refinement, the file format's round trip and its refusals,
+// and eqs. 12-14 on a hand-made map.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <thread>
+
+#include "afford/common/error.hpp"
+#include "afford/reachability/map_builder.hpp"
+#include "afford/reachability/map_render.hpp"
+#include "afford/reachability/reachable.hpp"
+
+namespace ra = afford::reachability;
+namespace robot = afford::robot;
+using afford::geometry::Pose3;
+using Eigen::Vector2d;
+using Eigen::Vector3d;
+
+namespace {
+const std::string kHumanoid = std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf";
+
+std::shared_ptr<const robot::RobotModel> humanoid() {
+  static auto model = robot::RobotModel::from_urdf_file(kHumanoid);
+  return model;
+}
+
+// A small, coarse map that builds in about a second: what the tests need of a real one.
+ra::MapBuildParams small_params(std::uint64_t samples = 32768) {
+  ra::MapBuildParams p;
+  p.samples = samples;
+  p.seed = 7;
+  p.threads = 2;
+  p.position_resolution = 0.10;
+  p.prepass_samples = 8192;
+  return p;
+}
+
+std::string temp_path(const std::string& name) {
+  return ::testing::TempDir() + "/afford_reachability_" + name;
+}
+
+std::string error_of_load(const std::string& path) {
+  try {
+    ra::StabilityMap::load(path);
+  } catch (const afford::InvalidInput& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST(Stability, Eq9AgainstAHandComputation) {
+  // A 0.30 x 0.20 rectangle: its centre is 0.10 from the nearest edge.
+  const auto polygon = ra::SupportPolygon::hull({{0, 0}, {0.3, 0}, {0.3, 0.2}, {0, 0.2}, {0.15, 0.1}});
+  EXPECT_EQ(polygon.vertices().size(), 4u);
+  EXPECT_TRUE(polygon.center().isApprox(Vector2d(0.15, 0.10)));
+  EXPECT_NEAR(polygon.area(), 0.06, 1e-12);
+  EXPECT_NEAR(ra::stability(polygon, {0.15, 0.10}), 1.0, 1e-12);
+  // 0.04 off in y: 0.06 from the nearest edge, 0.06 / 0.10.
+  EXPECT_NEAR(ra::stability(polygon, {0.15, 0.14}), 0.6, 1e-12);
+  // Near a corner: 0.02 from the x = 0.3 edge.
+  EXPECT_NEAR(ra::stability(polygon, {0.28, 0.05}), 0.2, 1e-12);
+  EXPECT_EQ(ra::stability(polygon, {0.31, 0.1}), 0.0);  // outside: statically unstable
+  EXPECT_THROW(ra::SupportPolygon::hull({{0, 0}, {1, 1}, {2, 2}}), afford::InvalidInput);
+}
+
+TEST(Stability, SymmetricDoubleSupportIsOneAtThePolygonCentre) {
+  ra::MapBuilder builder(humanoid(), small_params());
+  const auto& polygon = builder.support_polygon();
+  // Both feet: soles 0.22 x 0.11 around x = +0.03 at y = +-0.10: the hull is 0.22 x 0.31.
+  EXPECT_NEAR(polygon.area(), 0.22 * 0.31, 1e-9);
+  EXPECT_NEAR(polygon.center().y(), 0.0, 1e-12);
+  EXPECT_NEAR(ra::stability(polygon, polygon.center()), 1.0, 1e-12);
+  // Standing upright at the reference pelvis pose: valid, and eq. 9 from its centre of mass by
+  // hand: the nearest edges are the front and back ones, 0.11 from the centre.
+  const auto e = builder.evaluate(humanoid()->neutral_configuration(), builder.reference_pelvis_pose());
+  ASSERT_EQ(e.verdict, ra::Verdict::Valid);
+  const double dx = std::abs(e.p_BCm.x() - polygon.center().x());
+  EXPECT_NEAR(e.stability, (0.11 - dx) / 0.11, 1e-9);
+  EXPECT_NEAR(e.p_BCm.y(), 0.0, 1e-12);
+  // Pelvis moved 8 cm forward: the centre of mass follows and the stability drops.
+  Eigen::Isometry3d forward = builder.reference_pelvis_pose();
+  forward.translation().x() += 0.08;
+  const auto leaning = builder.evaluate(humanoid()->neutral_configuration(), forward);
+  ASSERT_EQ(leaning.verdict, ra::Verdict::Valid);
+  EXPECT_LT(leaning.stability, e.stability - 0.5);
+  forward.translation().x() += 0.10;
+  EXPECT_EQ(builder.evaluate(humanoid()->neutral_configuration(), forward).verdict, ra::Verdict::Unstable);
+}
+
+TEST(Stability, TheBuilderRejectsHandBuiltInvalidConfigurations) {
+  ra::MapBuilder builder(humanoid(), small_params());
+  const auto& m = *humanoid();
+  Eigen::VectorXd q = m.neutral_configuration();
+  q[m.joint_index("l_shoulder_pitch")] = -1.4;
+  q[m.joint_index("l_shoulder_yaw")] = 1.5;
+  q[m.joint_index("l_elbow")] = -2.2;
+  EXPECT_EQ(builder.evaluate(q, builder.reference_pelvis_pose()).verdict, ra::Verdict::SelfCollision);
+  q = m.neutral_configuration();
+  q[m.joint_index("l_knee")] = 3.0;  // beyond its 2.3 limit
+  EXPECT_EQ(builder.evaluate(q, builder.reference_pelvis_pose()).verdict, ra::Verdict::OutOfLimits);
+  // Pelvis 0.1 m lower with straight legs: the feet sink into the floor... they may, they are the
+  // support; but bending forward 1.5 rad puts the head below the hips' height and the hands
+  // into the floor.
+  q = m.neutral_configuration();
+  Eigen::Isometry3d low = builder.reference_pelvis_pose();
+  low.translation().z() = 0.3;
+  EXPECT_EQ(builder.evaluate(q, low).verdict, ra::Verdict::Ground);
+}
+
+TEST(StabilityMaps, BuiltMapsAreDeterministicAndRefinementEqualsOneBuild) {
+  auto p = small_params(16384);
+  p.threads = 1;
+  const ra::StabilityMap one = ra::MapBuilder(humanoid(), p).build();
+  p.threads = 2;
+  const ra::StabilityMap two = ra::MapBuilder(humanoid(), p).build();
+  EXPECT_EQ(one.stability_cells(), two.stability_cells());
+  EXPECT_EQ(one.manipulability_cells(), two.manipulability_cells());
+  EXPECT_GT(one.header().valid_samples, 1000u);
+  EXPECT_EQ(one.header().valid_samples, two.header().valid_samples);
+  // Refine 16384 -> 32768 equals building 32768 at once.
+  ra::StabilityMap refined = one;
+  ra::MapBuilder(humanoid(), p).extend(refined, 32768);
+  const ra::StabilityMap direct = ra::MapBuilder(humanoid(), small_params(32768)).build();
+  EXPECT_EQ(refined.header().samples, 32768u);
+  EXPECT_EQ(refined.stability_cells(), direct.stability_cells());
+  EXPECT_GE(refined.filled_cells(), one.filled_cells());
+  // Stopping early leaves a whole prefix of chunks, which resumes to the same map.
+  std::atomic<bool> stop{true};
+  ra::StabilityMap partial = ra::MapBuilder(humanoid(), small_params(32768)).build({}, &stop);
+  EXPECT_LT(partial.header().samples, 32768u);
+  ra::MapBuilder(humanoid(), small_params(32768)).extend(partial, 32768);
+  EXPECT_EQ(partial.stability_cells(), direct.stability_cells());
+}
+
+TEST(StabilityMaps, PosesBeyondReachHaveZeroStability) {
+  const ra::StabilityMap map = ra::MapBuilder(humanoid(), small_params()).build();
+  const Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  // The arm (0.28 + 0.25 + 0.095 m) from a shoulder at most ~1.5 m up and 0.1 m + pelvis range
+  // from B's origin cannot reach 1.5 m ahead, 2.3 m up or 1.2 m to the side.
+  for (const Vector3d& p : {Vector3d(1.5, 0.2, 1.0), Vector3d(0.0, 0.2, 2.3), Vector3d(0.1, 1.2, 1.0),
+                           Vector3d(-1.2, 0.0, 1.0)}) {
+    EXPECT_EQ(map.stability(p, R), 0.0) << p.transpose();
+    EXPECT_FALSE(map.reachable(p)) << p.transpose();
+  }
+  // Beside the left hip, where the hanging left hand is, something is reachable and stable.
+  const Vector3d hip(0.0, 0.2, 0.75);
+  EXPECT_TRUE(map.reachable(hip));
+  EXPECT_GT(map.voxel_best(hip), 0.3);
+  EXPECT_GT(map.projected(hip), 0.0);
+  EXPECT_GT(map.filled_voxels(), 50u);
+}
+
+TEST(StabilityMaps, FileRoundTripAndRefusals) {
+  const ra::StabilityMap map = ra::MapBuilder(humanoid(), small_params()).build();
+  const std::string path = temp_path("left_hand.map");
+  map.save(path);
+  const ra::StabilityMap back = ra::StabilityMap::load(path);
+  EXPECT_EQ(back.stability_cells(), map.stability_cells());
+  EXPECT_EQ(back.manipulability_cells(), map.manipulability_cells());
+  EXPECT_EQ(back.header().samples, map.header().samples);
+  EXPECT_EQ(back.header().robot_hash, humanoid()->description_hash());
+  EXPECT_TRUE(back.header().min.isApprox(map.header().min));
+  EXPECT_EQ(back.header().end_effector, "left_hand");
+  EXPECT_NO_THROW(ra::require_compatible(back.header(), humanoid()->description_hash(), "afford_humanoid",
+                                         "left_hand", path));
+
+  // Another robot: the same humanoid with a heavier torso has another description.
+  std::ifstream in(kHumanoid);
+  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  urdf.replace(urdf.find("<mass value=\"15.0\"/>"), 20, "<mass value=\"25.0\"/>");
+  const auto other = robot::RobotModel::from_urdf_string(urdf, "heavy.urdf");
+  EXPECT_THROW(ra::require_compatible(back.header(), other->description_hash(), other->name(), "left_hand", path),
+               afford::InvalidInput);
+  EXPECT_THROW(ra::require_compatible(back.header(), humanoid()->description_hash(), "afford_humanoid",
+                                      "right_hand", path),
+               afford::InvalidInput);
+  ra::StabilityMap copy = back;
+  EXPECT_THROW(ra::MapBuilder(other, small_params()).extend(copy, 65536), afford::InvalidInput);
+
+  // Truncated, corrupted, not a map.
+  std::ifstream file(path, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const auto write = [](const std::string& p, const std::vector<char>& b) {
+    std::ofstream out(p, std::ios::binary);
+    out.write(b.data(), static_cast<std::streamsize>(b.size()));
+  };
+  const std::string bad = temp_path("bad.map");
+  write(bad, std::vector<char>(bytes.begin(), bytes.begin() + bytes.size() / 2));
+  EXPECT_NE(error_of_load(bad).find("truncated"), std::string::npos) << error_of_load(bad);
+  std::vector<char> flipped = bytes;
+  flipped[flipped.size() / 2] ^= 0x5a;
+  write(bad, flipped);
+  EXPECT_NE(error_of_load(bad).find("corrupted"), std::string::npos) << error_of_load(bad);
+  write(bad, std::vector<char>(bytes.begin(), bytes.begin() + 40));
+  EXPECT_NE(error_of_load(bad).find("truncated"), std::string::npos) << error_of_load(bad);
+  write(bad, {'h', 'e', 'l', 'l', 'o'});
+  EXPECT_NE(error_of_load(bad).find("not an afford stability map"), std::string::npos);
+  std::vector<char> version = bytes;
+  version[8] = 9;
+  write(bad, version);
+  EXPECT_NE(error_of_load(bad).find("version 9"), std::string::npos) << error_of_load(bad);
+  EXPECT_NE(error_of_load(temp_path("missing.map")).find("cannot open"), std::string::npos);
+
+  // The PNG cut of eq. 11.
+  const std::string png = temp_path("slice.png");
+  ra::write_slice_png(back, {'y', 0.2, 6}, nullptr, png);
+  EXPECT_GT(std::ifstream(png, std::ios::binary | std::ios::ate).tellg(), 1000);
+  EXPECT_THROW(ra::write_slice_png(back, {'y', 9.0, 6}, nullptr, png), afford::InvalidInput);
+}
+
+namespace {
+// A 1 m cube of 0.1 m voxels where one cell per voxel holds a known value.
+std::shared_ptr<ra::StabilityMap> hand_made_map(const std::string& name) {
+  ra::MapHeader h;
+  h.robot_name = "test";
+  h.end_effector = name;
+  h.position_resolution = 0.1;
+  h.orientation_resolution = 0.75;
+  h.min = Vector3d(0, -0.5, 0);
+  h.position_cells = {10, 10, 10};
+  return std::make_shared<ra::StabilityMap>(h);
+}
+
+void set_cell(ra::StabilityMap& map, const Vector3d& p, const Eigen::Matrix3d& R, double value) {
+  std::vector<std::uint8_t> s(map.stability_cells().size(), 0), m(s.size(), 0);
+  s[map.cell_of(p, R)] = ra::StabilityMap::quantize(value);
+  m[map.cell_of(p, R)] = ra::StabilityMap::quantize(0.5);
+  map.merge_max(s, m);
+}
+
+Eigen::Matrix3d about(const Vector3d& axis, double angle) { return Eigen::AngleAxisd(angle, axis).toRotationMatrix(); }
+}  // namespace
+
+TEST(ReachableHypotheses, Eqs12To14OnAHandMadeMap) {
+  auto left = hand_made_map("left_hand");
+  auto right = hand_made_map("right_hand");
+  const Eigen::Matrix3d R_h = about(Vector3d::UnitY(), 0.3);  // the hypothesis' own orientation
+  // Reachable only turned 90 degrees about the grasp's x axis (in Omega), with stability 0.8.
+  set_cell(*left, Vector3d(0.55, 0.25, 0.55), R_h * about(Vector3d::UnitX(), M_PI / 2), 0.8);
+  // A second point of the same primitive with stability 0.4 at its own orientation.
+  set_cell(*left, Vector3d(0.55, 0.05, 0.55), R_h, 0.4);
+  // The right hand reaches a point at 0.3.
+  set_cell(*right, Vector3d(0.35, -0.25, 0.55), R_h, 0.3);
+  ra::ReachabilityScorer scorer({{"left_hand", left, {"*"}}, {"right_hand", right, {"*"}}}, {});
+
+  // The base is 1 m behind the world origin: world points are base points minus 1 m in x.
+  Pose3 X_WB(Eigen::Quaterniond::Identity(), Vector3d(-1.0, 0, 0));
+  const auto at = [&](const Vector3d& p_B, const Eigen::Matrix3d& R) {
+    return Pose3(R, p_B + X_WB.translation());
+  };
+  std::vector<ra::Candidate> c(5);
+  c[0] = {1, {at({0.55, 0.25, 0.55}, R_h)}, 7, "G-Pr"};
+  c[1] = {2, {at({0.55, 0.05, 0.55}, R_h)}, 7, "G-Pr"};
+  c[2] = {3, {at({0.95, 0.45, 0.95}, R_h)}, 7, "G-Pr"};  // nothing reaches it
+  c[3] = {4, {at({0.35, -0.25, 0.55}, R_h), at({0.55, 0.25, 0.55}, R_h)}, 8, "Bi-G-Pr"};
+  c[4] = {5, {at({0.55, 0.25, 0.55}, R_h)}, 9, "Sp"};  // turns about z: never reaches x's 90 degrees
+  const auto scored = scorer.score(c, X_WB);
+  ASSERT_EQ(scored.size(), 5u);
+  EXPECT_NEAR(scored[0].stability, ra::StabilityMap::dequantize(ra::StabilityMap::quantize(0.8)), 1e-12);
+  EXPECT_TRUE(scored[0].reachable);
+  EXPECT_TRUE(scored[0].hotspot);   // eq. 14: the best point of primitive 7 for G-Pr
+  EXPECT_NEAR(scored[1].stability, 0.4, 0.5 / 255);
+  EXPECT_TRUE(scored[1].reachable);
+  EXPECT_FALSE(scored[1].hotspot);
+  EXPECT_EQ(scored[2].stability, 0.0);
+  EXPECT_FALSE(scored[2].reachable);  // eq. 13: not in H_R
+  // Bimanual: the weaker hand counts; the poses were given right first and are swapped.
+  ASSERT_EQ(scored[3].scores.size(), 2u);
+  EXPECT_EQ(scored[3].scores[0].end_effector, "left_hand");
+  EXPECT_NEAR(scored[3].stability, 0.3, 0.5 / 255);
+  EXPECT_TRUE(scored[3].hotspot);
+  EXPECT_LT(scored[4].stability, 0.1);  // about z the 90 degree turn about x is not in Omega
+  // The best pose found is the turned one, and its manipulability is the cell's.
+  EXPECT_NEAR(scored[0].scores[0].manipulability, 0.5, 0.01);
+  EXPECT_TRUE(scored[0].scores[0].best_pose_B.rotation().toRotationMatrix().isApprox(
+      R_h * about(Vector3d::UnitX(), M_PI / 2), 1e-9));
+  // sigma above 0.4 drops the second point from H_R.
+  ra::ReachabilityParams strict;
+  strict.stability_threshold = 0.5;
+  const auto filtered = ra::ReachabilityScorer({{"left_hand", left, {"*"}}, {"right_hand", right, {"*"}}}, strict)
+                            .score(c, X_WB);
+  EXPECT_TRUE(filtered[0].reachable);
+  EXPECT_FALSE(filtered[1].reachable);
+  // The robot walks 0.2 m forward: the same world poses are now 0.2 m closer in B, out of the
+  // reached cells: re-scored, not dropped.
+  Pose3 moved(Eigen::Quaterniond::Identity(), Vector3d(-0.8, 0, 0));
+  const auto again = scorer.score(c, moved);
+  ASSERT_EQ(again.size(), 5u);
+  EXPECT_FALSE(again[0].reachable);
+}
