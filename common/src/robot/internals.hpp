@@ -14,8 +14,12 @@ namespace afford::robot {
 
 struct RobotModel::Internals {
   KDL::Tree tree;
-  // segments[i]: the KDL segment ending at link i (unused for the root).
-  std::vector<KDL::Segment> segments;
+  // Link i's joint: the pose of the joint frame in the parent link, X_PJ, and the unit axis in
+  // the joint frame. The same numbers as the KDL segment (f_tip = X_PJ, axis X_PJ.M * axis), kept
+  // apart because KDL::Joint::pose caches its last angle in mutable members: sharing segments
+  // between threads races (found as maps that changed with the thread count).
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> X_PJ;
+  std::vector<Eigen::Vector3d> axis;
   // geometry[i][k]: FCL geometry of links()[i].shapes[k].
   std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometryd>>> geometry;
 };

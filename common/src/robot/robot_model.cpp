@@ -50,15 +50,6 @@ Eigen::Isometry3d to_eigen(const urdf::Pose& pose) {
   return X;
 }
 
-Eigen::Isometry3d to_eigen(const KDL::Frame& frame) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  for (int r = 0; r < 3; ++r) {
-    for (int c = 0; c < 3; ++c) X.linear()(r, c) = frame.M(r, c);
-    X.translation()(r) = frame.p(r);
-  }
-  return X;
-}
-
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
 
 }  // namespace
@@ -177,12 +168,15 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
           in.geometry[model->links_.size()].push_back(geometry);
         }
         KDL::Segment segment;
+        Eigen::Isometry3d X_PJ_eigen = Eigen::Isometry3d::Identity();
+        Eigen::Vector3d axis_eigen = Eigen::Vector3d::Zero();
         if (parent >= 0) {
           const auto& joint = *link->parent_joint;
           const std::string jat = where + ", joint '" + joint.name + "'";
           out.joint_name = joint.name;
           const KDL::Frame X_PJ = to_kdl(joint.parent_to_joint_origin_transform);
           const KDL::Vector axis(joint.axis.x, joint.axis.y, joint.axis.z);
+          X_PJ_eigen = to_eigen(joint.parent_to_joint_origin_transform);
           KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
           switch (joint.type) {
             case urdf::Joint::FIXED:
@@ -210,6 +204,7 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
               require_input(std::isfinite(j.velocity) && j.velocity >= 0.0,
                             jat + ": <limit velocity> must be finite and >= 0");
               out.joint = static_cast<int>(model->joints_.size());
+              axis_eigen = Eigen::Vector3d(axis.x(), axis.y(), axis.z()).normalized();
               model->joints_.push_back(j);
               // The axis is given in the joint frame; KDL wants it in the parent frame at the origin.
               kdl_joint = KDL::Joint(joint.name, X_PJ.p, X_PJ.M * axis,
@@ -226,7 +221,8 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
         const int self = static_cast<int>(model->links_.size());
         index_of[link->name] = self;
         model->links_.push_back(out);
-        in.segments.push_back(segment);
+        in.X_PJ.push_back(X_PJ_eigen);
+        in.axis.push_back(axis_eigen);
         in.geometry.resize(model->links_.size());
         for (const auto& child : link->child_links) visit(child, self);
       };
@@ -316,8 +312,14 @@ void RobotModel::forward_kinematics(const Eigen::VectorXd& q, LinkPoses& X_RL) c
   X_RL[0].setIdentity();
   for (std::size_t i = 1; i < links_.size(); ++i) {
     const Link& link = links_[i];
-    const double value = link.joint >= 0 ? q[link.joint] : 0.0;
-    X_RL[i] = X_RL[link.parent] * to_eigen(internals_->segments[i].pose(value));
+    X_RL[i] = X_RL[link.parent] * internals_->X_PJ[i];
+    if (link.joint < 0) continue;
+    const double value = q[link.joint];
+    if (joints_[link.joint].prismatic) {
+      X_RL[i].translate(value * internals_->axis[i]);
+    } else {
+      X_RL[i].rotate(Eigen::AngleAxisd(value, internals_->axis[i]));
+    }
   }
 }
 

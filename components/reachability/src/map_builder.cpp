@@ -161,12 +161,8 @@ struct MapBuilder::Worker {
   Worker(const MapBuilder& builder, std::size_t cells)
       : tip_chain(builder.model_, builder.model_->links()[0].name, builder.model_->links()[builder.tip_].name),
         stability(cells, 0),
-        manipulability(cells, 0) {
-    for (int sole : builder.support_legs_)
-      legs.emplace_back(builder.model_, builder.model_->links()[0].name, builder.model_->links()[sole].name);
-  }
+        manipulability(cells, 0) {}
   robot::KinematicChain tip_chain;
-  std::vector<robot::KinematicChain> legs;
   std::vector<std::uint8_t> stability, manipulability;
   BuildProgress counts;
 };
@@ -180,6 +176,12 @@ Eigen::VectorXd mid_range(const robot::RobotModel& m) {
   return q;
 }
 }  // namespace
+
+std::vector<std::pair<std::string, std::string>> MapBuilder::leg_chains() const {
+  std::vector<std::pair<std::string, std::string>> chains;
+  for (int sole : support_legs_) chains.emplace_back(model_->links()[0].name, model_->links()[sole].name);
+  return chains;
+}
 
 MapHeader MapBuilder::new_header() const {
   MapHeader h;
@@ -198,12 +200,17 @@ namespace {
 // Draws and evaluates the samples of chunk `chunk`, calling `use` for every valid one.
 template <class Use>
 void run_chunk(const MapBuilder& builder, const std::vector<int>& free_joints,
-               std::vector<robot::KinematicChain>& legs, const std::vector<Eigen::Isometry3d>& sole_targets,
+               const std::vector<std::pair<std::string, std::string>>& leg_chains,
+               const std::vector<Eigen::Isometry3d>& sole_targets,
                std::uint64_t seed, std::uint64_t stream, int samples, int per_pelvis, BuildProgress& counts,
                Use&& use) {
   const robot::RobotModel& m = builder.model();
   const PelvisSampling& ps = builder.params().pelvis;
   Random random(seed, stream);
+  // Fresh solvers per chunk: KDL's solver keeps state between calls, and a chunk must not depend
+  // on which chunks its thread ran before (the map would depend on the thread count).
+  std::vector<robot::KinematicChain> legs;
+  for (const auto& [base, tip] : leg_chains) legs.emplace_back(builder.model_ptr(), base, tip);
   Eigen::VectorXd q = mid_range(m);
   const Eigen::VectorXd seed_q = q;
   const Point2 center = builder.support_polygon().center();
@@ -266,7 +273,7 @@ StabilityMap MapBuilder::build(const ProgressCallback& progress, const std::atom
   BuildProgress pre;
   std::vector<Eigen::Isometry3d> soles;
   for (int sole : support_legs_) soles.push_back(sole == left_sole_ ? X_B_left_sole_ : X_B_right_sole_);
-  run_chunk(*this, free_joints_, worker.legs, soles, params_.seed, ~std::uint64_t{0}, params_.prepass_samples,
+  run_chunk(*this, free_joints_, leg_chains(), soles, params_.seed, ~std::uint64_t{0}, params_.prepass_samples,
             params_.upper_body_per_pelvis, pre, [&](const Eigen::VectorXd& q, const Evaluation& e) {
               low = low.cwiseMin(e.X_BE.translation());
               high = high.cwiseMax(e.X_BE.translation());
@@ -311,6 +318,7 @@ BuildProgress MapBuilder::extend(StabilityMap& map, std::uint64_t target, const 
 
   std::vector<Eigen::Isometry3d> soles;
   for (int sole : support_legs_) soles.push_back(sole == left_sole_ ? X_B_left_sole_ : X_B_right_sole_);
+  const auto legs = leg_chains();
   std::vector<std::unique_ptr<Worker>> workers;
   for (int t = 0; t < threads; ++t) workers.push_back(std::make_unique<Worker>(*this, h.cell_count()));
 
@@ -330,7 +338,7 @@ BuildProgress MapBuilder::extend(StabilityMap& map, std::uint64_t target, const 
       pool.emplace_back([&, t] {
         Worker& w = *workers[t];
         for (std::uint64_t c = next++; c < end; c = next++) {
-          run_chunk(*this, free_joints_, w.legs, soles, params_.seed, c, params_.chunk_samples,
+          run_chunk(*this, free_joints_, legs, soles, params_.seed, c, params_.chunk_samples,
                     params_.upper_body_per_pelvis, w.counts, [&](const Eigen::VectorXd& q, const Evaluation& e) {
                       const std::int64_t cell = map.cell_of(e.X_BE.translation(), e.X_BE.linear());
                       if (cell < 0) {

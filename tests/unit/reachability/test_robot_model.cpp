@@ -137,11 +137,11 @@ TEST(RobotModel, SelfCollisionOfAHandBuiltPoseIsFound) {
   Eigen::VectorXd q = m->neutral_configuration();
   m->forward_kinematics(q, X);
   EXPECT_FALSE(m->in_self_collision(X)) << "standing upright, arms hanging";
-  // Left arm swung across the chest: shoulder roll inwards to its limit (-0.3) and the elbow bent
-  // so the forearm points at the right shoulder; the hand and forearm pass through the torso box.
-  q[m->joint_index("l_shoulder_pitch")] = -1.4;
-  q[m->joint_index("l_shoulder_yaw")] = 1.5;
-  q[m->joint_index("l_elbow")] = -2.2;
+  // Left arm forward, turned so the elbow bends sideways, forearm folded back across the chest:
+  // by hand the hand ends near (0.03, -0.03) at shoulder height, inside the torso.
+  q[m->joint_index("l_shoulder_pitch")] = -M_PI / 2;  // upper arm forward
+  q[m->joint_index("l_shoulder_yaw")] = -M_PI / 2;    // elbow axis vertical
+  q[m->joint_index("l_elbow")] = -2.4;                // forearm back across the chest
   m->forward_kinematics(q, X);
   const Vector3d hand = X[m->link_index("l_hand")].translation();
   // The hand is inside the torso's box (0.20 x 0.30 x 0.42 centred 0.32 m above the pelvis).

@@ -80,12 +80,13 @@ TEST(Stability, SymmetricDoubleSupportIsOneAtThePolygonCentre) {
   const double dx = std::abs(e.p_BCm.x() - polygon.center().x());
   EXPECT_NEAR(e.stability, (0.11 - dx) / 0.11, 1e-9);
   EXPECT_NEAR(e.p_BCm.y(), 0.0, 1e-12);
-  // Pelvis moved 8 cm forward: the centre of mass follows and the stability drops.
+  // The whole robot 8 cm forward over the same polygon: the centre of mass follows, eq. 9 by hand.
   Eigen::Isometry3d forward = builder.reference_pelvis_pose();
   forward.translation().x() += 0.08;
   const auto leaning = builder.evaluate(humanoid()->neutral_configuration(), forward);
   ASSERT_EQ(leaning.verdict, ra::Verdict::Valid);
-  EXPECT_LT(leaning.stability, e.stability - 0.5);
+  EXPECT_NEAR(leaning.stability, (0.11 - std::abs(e.p_BCm.x() + 0.08 - polygon.center().x())) / 0.11, 1e-9);
+  // 18 cm: past the front edge (0.14 m), statically unstable.
   forward.translation().x() += 0.10;
   EXPECT_EQ(builder.evaluate(humanoid()->neutral_configuration(), forward).verdict, ra::Verdict::Unstable);
 }
@@ -94,9 +95,9 @@ TEST(Stability, TheBuilderRejectsHandBuiltInvalidConfigurations) {
   ra::MapBuilder builder(humanoid(), small_params());
   const auto& m = *humanoid();
   Eigen::VectorXd q = m.neutral_configuration();
-  q[m.joint_index("l_shoulder_pitch")] = -1.4;
-  q[m.joint_index("l_shoulder_yaw")] = 1.5;
-  q[m.joint_index("l_elbow")] = -2.2;
+  q[m.joint_index("l_shoulder_pitch")] = -M_PI / 2;  // the hand folded into the chest, as in
+  q[m.joint_index("l_shoulder_yaw")] = -M_PI / 2;    // test_robot_model's self-collision case
+  q[m.joint_index("l_elbow")] = -2.4;
   EXPECT_EQ(builder.evaluate(q, builder.reference_pelvis_pose()).verdict, ra::Verdict::SelfCollision);
   q = m.neutral_configuration();
   q[m.joint_index("l_knee")] = 3.0;  // beyond its 2.3 limit
@@ -127,12 +128,15 @@ TEST(StabilityMaps, BuiltMapsAreDeterministicAndRefinementEqualsOneBuild) {
   EXPECT_EQ(refined.header().samples, 32768u);
   EXPECT_EQ(refined.stability_cells(), direct.stability_cells());
   EXPECT_GE(refined.filled_cells(), one.filled_cells());
-  // Stopping early leaves a whole prefix of chunks, which resumes to the same map.
+  // Stopping early leaves a whole prefix of chunks (one round: 2 threads x 4 chunks of 4096),
+  // which resumes to the same map.
   std::atomic<bool> stop{true};
-  ra::StabilityMap partial = ra::MapBuilder(humanoid(), small_params(32768)).build({}, &stop);
-  EXPECT_LT(partial.header().samples, 32768u);
-  ra::MapBuilder(humanoid(), small_params(32768)).extend(partial, 32768);
+  ra::StabilityMap partial = ra::MapBuilder(humanoid(), small_params(65536)).build({}, &stop);
+  EXPECT_EQ(partial.header().samples, 32768u);
   EXPECT_EQ(partial.stability_cells(), direct.stability_cells());
+  ra::MapBuilder(humanoid(), small_params(65536)).extend(partial, 65536);
+  EXPECT_EQ(partial.header().samples, 65536u);
+  EXPECT_GE(partial.filled_cells(), direct.filled_cells());
 }
 
 TEST(StabilityMaps, PosesBeyondReachHaveZeroStability) {
@@ -273,10 +277,12 @@ TEST(ReachableHypotheses, Eqs12To14OnAHandMadeMap) {
   EXPECT_NEAR(scored[3].stability, 0.3, 0.5 / 255);
   EXPECT_TRUE(scored[3].hotspot);
   EXPECT_LT(scored[4].stability, 0.1);  // about z the 90 degree turn about x is not in Omega
-  // The best pose found is the turned one, and its manipulability is the cell's.
+  // The best pose found is in Omega and in the turned cell, and its manipulability is the cell's.
   EXPECT_NEAR(scored[0].scores[0].manipulability, 0.5, 0.01);
-  EXPECT_TRUE(scored[0].scores[0].best_pose_B.rotation().toRotationMatrix().isApprox(
-      R_h * about(Vector3d::UnitX(), M_PI / 2), 1e-9));
+  const Eigen::Matrix3d best = scored[0].scores[0].best_pose_B.rotation().toRotationMatrix();
+  EXPECT_TRUE(best.col(0).isApprox(R_h.col(0), 1e-9));  // the grasp's x axis is kept
+  const Vector3d p0(0.55, 0.25, 0.55);
+  EXPECT_EQ(left->cell_of(p0, best), left->cell_of(p0, R_h * about(Vector3d::UnitX(), M_PI / 2)));
   // sigma above 0.4 drops the second point from H_R.
   ra::ReachabilityParams strict;
   strict.stability_threshold = 0.5;

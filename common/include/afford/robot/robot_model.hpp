@@ -78,8 +78,9 @@ class RobotModel {
   Eigen::VectorXd clamp(const Eigen::VectorXd& q) const;
   bool within_limits(const Eigen::VectorXd& q, double tolerance = 1e-9) const;
 
-  // X_RL for every link, with KDL's segment kinematics (joint pose times tip frame). `X_RL` is
-  // resized on first use and reused after.
+  // X_RL for every link: X_RP X_PJ Rot(axis, q) down the tree (the product KDL's segments form;
+  // KinematicChain's KDL solvers agree, see the tests). Thread-safe; `X_RL` is resized on first
+  // use and reused after.
   void forward_kinematics(const Eigen::VectorXd& q, LinkPoses& X_RL) const;
   // Centre of mass in R from the link poses: sum m_i X_RL[i] p_LCm[i] / M.
   Eigen::Vector3d center_of_mass(const LinkPoses& X_RL) const;

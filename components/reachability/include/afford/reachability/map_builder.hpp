@@ -132,6 +132,7 @@ class MapBuilder {
 
   const MapBuildParams& params() const { return params_; }
   const robot::RobotModel& model() const { return *model_; }
+  const std::shared_ptr<const robot::RobotModel>& model_ptr() const { return model_; }
   const SupportPolygon& support_polygon() const { return polygon_; }
   // The fixed soles in B, and the pelvis pose X_BR with straight legs.
   const Eigen::Isometry3d& left_sole_pose() const { return X_B_left_sole_; }
@@ -156,6 +157,7 @@ class MapBuilder {
  private:
   struct Worker;
   MapHeader new_header() const;
+  std::vector<std::pair<std::string, std::string>> leg_chains() const;  // root -> supporting soles
   std::shared_ptr<const robot::RobotModel> model_;
   MapBuildParams params_;
   int tip_ = -1, left_sole_ = -1, right_sole_ = -1, left_foot_ = -1, right_foot_ = -1;
