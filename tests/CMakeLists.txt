@@ -79,3 +79,7 @@ afford_add_test(NAME test_hypothesis_fusion_node LABEL hypothesis_fusion
 afford_add_test(NAME test_reachability LABEL reachability
   SOURCES unit/reachability/test_robot_model.cpp unit/reachability/test_stability_maps.cpp
   LIBS afford_reachability_core)
+
+afford_add_test(NAME test_reachability_node LABEL reachability
+  SOURCES unit/reachability/test_reachability_node.cpp
+  LIBS afford_reachability_dds)

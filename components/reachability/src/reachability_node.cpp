@@ -93,6 +93,7 @@ struct ReachabilityNode::Impl {
   bool take(std::chrono::milliseconds timeout) {
     std::unique_lock<std::mutex> lock(mutex);
     if (!ready.wait_for(lock, timeout, [&] { return incoming.has_value() || new_base_pose.has_value(); })) return false;
+    const bool base_changed = new_base_pose.has_value();
     if (new_base_pose) {
       X_WB = *new_base_pose;
       new_base_pose.reset();
@@ -104,17 +105,19 @@ struct ReachabilityNode::Impl {
         node.report_error("/afford/hypotheses: frame_id '" + incoming->header().frame_id() +
                           "' is not the world frame '" + params.world_frame + "'; frame not scored");
         incoming.reset();
-        return true;
+        return base_changed && have_hypotheses;
       }
       current = std::move(*incoming);
       incoming.reset();
       have_hypotheses = true;
+      lock.unlock();
+      decode();
     }
     return have_hypotheses;
   }
 
-  void score_and_publish() {
-    const auto start = std::chrono::steady_clock::now();
+  // Once per received frame; re-scoring for a new base pose reuses the candidates.
+  void decode() {
     candidates.clear();
     kept.clear();
     for (std::size_t i = 0; i < current.hypotheses().size(); ++i) {
@@ -126,6 +129,10 @@ struct ReachabilityNode::Impl {
         node.report_error(std::string("/afford/hypotheses: ") + e.what() + "; hypothesis skipped");
       }
     }
+  }
+
+  void score_and_publish() {
+    const auto start = std::chrono::steady_clock::now();
     const std::vector<ScoredCandidate> scored = scorer.score(candidates, X_WB);
     out.header() = current.header();
     out.header().frame_id(params.world_frame);

@@ -1,0 +1,253 @@
+// The afford_reachability node over DDS: hypotheses in the world frame are scored with the
+// hands' maps; H_R (eq. 13) comes out with stability per end effector and hotspots; a new base
+// pose re-scores the same hypotheses; bad hypotheses and base poses are counted and skipped; a
+// map of another robot is refused at start. And the message conversions.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <mutex>
+#include <thread>
+
+#include "afford/common/error.hpp"
+#include "afford/dds/conversions.hpp"
+#include "afford/reachability/map_builder.hpp"
+#include "afford/reachability/reachability_messages.hpp"
+#include "afford/reachability/reachability_node.hpp"
+#include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "test_support.hpp"
+
+namespace ra = afford::reachability;
+using afford::geometry::Pose3;
+using afford::test::eventually;
+using Eigen::Vector3d;
+
+namespace {
+
+afford::dds::ParticipantOptions participant_options(int domain) {
+  afford::dds::ParticipantOptions o;
+  o.transport = "loopback";
+  o.domain_id = domain;
+  o.qos_file = AFFORD_SOURCE_DIR "/qos/afford_qos.xml";
+  return o;
+}
+
+afford::dds::NodeOptions node_options(int domain) {
+  afford::dds::NodeOptions options;
+  options.participant = participant_options(domain);
+  options.status_period = 0;
+  return options;
+}
+
+// Maps of both hands, built once for the file (a few seconds at 0.1 m voxels).
+const std::string& map_path(const std::string& hand) {
+  static std::map<std::string, std::string> paths;
+  if (!paths.count(hand)) {
+    ra::MapBuildParams p;
+    p.end_effector = hand;
+    p.tip_link = hand == "left_hand" ? "l_hand_tcp" : "r_hand_tcp";
+    p.samples = 65536;
+    p.position_resolution = 0.10;
+    p.prepass_samples = 8192;
+    p.threads = 2;
+    const auto model = afford::robot::RobotModel::from_urdf_file(ra::default_robot_path());
+    const std::string path = ::testing::TempDir() + "/afford_node_" + hand + ".map";
+    ra::MapBuilder(model, p).build().save(path);
+    paths[hand] = path;
+  }
+  return paths[hand];
+}
+
+ra::ReachabilityNodeParams params() {
+  ra::ReachabilityNodeParams p;
+  p.left_hand.map = map_path("left_hand");
+  p.right_hand.map = map_path("right_hand");
+  return p;
+}
+
+struct Peer {
+  explicit Peer(int domain)
+      : participant(participant_options(domain)),
+        hypotheses(participant, "/afford/hypotheses", "state"),
+        base(participant, "/afford/robot/base_pose", "state"),
+        reachable(participant, "/afford/reachable", "state", [this](afford_msgs::msg::HypothesisArray& m, const auto&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          received.push_back(m);
+        }) {}
+  bool matched() {
+    return hypotheses.matched_readers() > 0 && base.matched_readers() > 0 && reachable.matched_writers() > 0;
+  }
+  bool received_at_least(std::size_t n) {
+    return eventually([&] {
+      std::lock_guard<std::mutex> lock(mutex);
+      return received.size() >= n;
+    });
+  }
+  afford_msgs::msg::HypothesisArray last() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return received.back();
+  }
+  afford::dds::Participant participant;
+  std::mutex mutex;
+  std::vector<afford_msgs::msg::HypothesisArray> received;
+  afford::dds::Writer<afford_msgs::msg::HypothesisArrayPubSubType> hypotheses;
+  afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType> base;
+  afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> reachable;
+};
+
+afford_msgs::msg::Hypothesis hypothesis(std::uint64_t id, const std::string& label, const std::vector<Pose3>& X_WE,
+                                        std::uint32_t primitive) {
+  afford_msgs::msg::Hypothesis h;
+  h.id(id);
+  afford::dds::to_msg(X_WE[0], h.pose().pose());
+  for (const auto& X : X_WE) {
+    h.end_effector_poses().emplace_back();
+    afford::dds::to_msg(X, h.end_effector_poses().back());
+  }
+  h.primitive_ids().push_back(primitive);
+  afford_msgs::msg::AffordanceBelief b;
+  b.label(label);
+  b.certainty(0.9);
+  b.existence(0.8);
+  h.affordances().push_back(b);
+  return h;
+}
+
+// The centre of the left-hand map's most stable cell, in B: a pose the map says is reachable.
+Pose3 reachable_left_hand() {
+  const auto map = ra::StabilityMap::load(map_path("left_hand"));
+  const auto& cells = map.stability_cells();
+  const std::size_t best = std::max_element(cells.begin(), cells.end()) - cells.begin();
+  const auto& h = map.header();
+  const std::size_t orientations = h.orientation_count();
+  const std::size_t voxel = best / orientations, o = best % orientations;
+  const int iz = voxel % h.position_cells[2], iy = (voxel / h.position_cells[2]) % h.position_cells[1],
+            ix = voxel / (h.position_cells[2] * h.position_cells[1]);
+  const int iyaw = o % h.orientation_cells[2], ipitch = (o / h.orientation_cells[2]) % h.orientation_cells[1],
+            iroll = o / (h.orientation_cells[2] * h.orientation_cells[1]);
+  return Pose3(map.bin_rotation(iroll, ipitch, iyaw), map.voxel_center(ix, iy, iz));
+}
+
+// The left hand's pose hanging beside the hip, in B.
+Pose3 hanging_left_hand() {
+  Eigen::Matrix3d R;
+  R.col(0) = -Vector3d::UnitX();
+  R.col(1) = -Vector3d::UnitZ();
+  R.col(2) = -Vector3d::UnitY();
+  return Pose3(R, Vector3d(0.0, 0.18, 0.74));
+}
+
+}  // namespace
+
+TEST(ReachabilityMessages, CandidateFromAHypothesis) {
+  auto h = hypothesis(9, "G-Pr", {hanging_left_hand()}, 3);
+  afford_msgs::msg::AffordanceBelief weaker;
+  weaker.label("Hd");
+  weaker.certainty(0.5);
+  weaker.existence(0.5);
+  h.affordances().push_back(weaker);
+  const ra::Candidate c = ra::from_msg(h);
+  EXPECT_EQ(c.id, 9u);
+  EXPECT_EQ(c.label, "G-Pr");  // 0.72 beats 0.25
+  EXPECT_EQ(c.primitive, 3u);
+  ASSERT_EQ(c.end_effector_poses.size(), 1u);
+  EXPECT_TRUE(c.end_effector_poses[0].is_approx(hanging_left_hand(), 1e-9));
+  auto no_pose = h;
+  no_pose.end_effector_poses().clear();
+  EXPECT_THROW(ra::from_msg(no_pose), afford::InvalidInput);
+  auto no_affordance = h;
+  no_affordance.affordances().clear();
+  EXPECT_THROW(ra::from_msg(no_affordance), afford::InvalidInput);
+  auto nan = h;
+  nan.end_effector_poses()[0].position().x(std::nan(""));
+  EXPECT_THROW(ra::from_msg(nan), afford::InvalidInput);
+}
+
+TEST(ReachabilityNode, ScoresHypothesesAndReScoresWhenTheBaseMoves) {
+  ra::ReachabilityNode node(params(), node_options(150));
+  std::thread worker([&] { node.run(); });
+  Peer peer(150);
+  ASSERT_TRUE(eventually([&] { return peer.matched(); }));
+
+  // The robot stands at (2, 1) in the world, turned 90 degrees: B's x is the world's y.
+  const Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ())), Vector3d(2.0, 1.0, 0.0));
+  geometry_msgs::msg::PoseStamped base;
+  base.header().frame_id("world");
+  afford::dds::to_msg(X_WB, base.pose());
+  peer.base.write(base);
+  ASSERT_TRUE(eventually([&] { return node.node().counter("base_pose_updates") == 1; }));
+
+  afford_msgs::msg::HypothesisArray in;
+  in.header().frame_id("world");
+  in.header().stamp().sec(5);
+  in.hypotheses().push_back(hypothesis(1, "G-Pr", {X_WB * reachable_left_hand()}, 7));
+  // Three metres away: not in H_R.
+  in.hypotheses().push_back(hypothesis(2, "G-Pr", {Pose3(Eigen::Quaterniond::Identity(), Vector3d(5, 5, 1))}, 8));
+  auto broken = hypothesis(3, "G-Pr", {X_WB * hanging_left_hand()}, 7);
+  broken.end_effector_poses()[0].orientation().w(std::nan(""));
+  in.hypotheses().push_back(broken);
+  peer.hypotheses.write(in);
+  ASSERT_TRUE(peer.received_at_least(1));
+  auto out = peer.last();
+  EXPECT_EQ(out.header().stamp().sec(), 5);
+  EXPECT_EQ(out.header().frame_id(), "world");
+  ASSERT_EQ(out.hypotheses().size(), 1u);
+  const auto& h = out.hypotheses()[0];
+  EXPECT_EQ(h.id(), 1u);
+  ASSERT_EQ(h.stability().size(), 2u);  // both hands score unimanual grasps
+  EXPECT_EQ(h.stability()[0].end_effector(), "left_hand");
+  EXPECT_TRUE(h.stability()[0].reachable());
+  EXPECT_GT(h.stability()[0].stability(), 0.5);  // the map's best cell
+  EXPECT_GT(h.stability()[0].manipulability(), 0.0);
+  EXPECT_TRUE(h.hotspot());  // the only reachable point of primitive 7
+  EXPECT_EQ(node.node().counter("bad_inputs"), 1u);
+  EXPECT_EQ(node.node().counter("reachable"), 1u);
+
+  // The robot walks 3 m away: the same hypotheses, re-scored, leave H_R; nothing is dropped from
+  // the node's input, so walking back brings hypothesis 1 back without a new HypothesisArray.
+  afford::dds::to_msg(Pose3(X_WB.rotation(), Vector3d(2.0, -2.0, 0.0)), base.pose());
+  peer.base.write(base);
+  ASSERT_TRUE(peer.received_at_least(2));
+  EXPECT_TRUE(eventually([&] { return peer.last().hypotheses().empty(); }));
+  afford::dds::to_msg(X_WB, base.pose());
+  peer.base.write(base);
+  ASSERT_TRUE(peer.received_at_least(3));
+  EXPECT_TRUE(eventually([&] { return peer.last().hypotheses().size() == 1; }));
+
+  // A bad base pose is counted and ignored; a frame in another frame is rejected.
+  base.pose().orientation().w(std::nan(""));
+  peer.base.write(base);
+  ASSERT_TRUE(eventually([&] { return node.node().counter("bad_inputs") == 2; }));
+  in.header().frame_id("camera");
+  peer.hypotheses.write(in);
+  ASSERT_TRUE(eventually([&] { return node.node().counter("frames_rejected") == 1; }));
+  node.stop();
+  worker.join();
+}
+
+TEST(ReachabilityNode, RefusesAMapOfAnotherRobotOrEndEffector) {
+  auto p = params();
+  std::swap(p.left_hand.map, p.right_hand.map);
+  try {
+    ra::ReachabilityNode node(p, node_options(151));
+    FAIL() << "a right-hand map was accepted for the left hand";
+  } catch (const afford::InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("right_hand"), std::string::npos) << e.what();
+  }
+  // Another robot: the humanoid with a heavier torso.
+  std::ifstream in(ra::default_robot_path());
+  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  urdf.replace(urdf.find("<mass value=\"15.0\"/>"), 20, "<mass value=\"25.0\"/>");
+  const std::string other = ::testing::TempDir() + "/afford_heavy.urdf";
+  std::ofstream(other) << urdf;
+  p = params();
+  p.robot = other;
+  try {
+    ra::ReachabilityNode node(p, node_options(151));
+    FAIL() << "a map of another robot was accepted";
+  } catch (const afford::InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("built for robot"), std::string::npos) << e.what();
+  }
+  p = ra::ReachabilityNodeParams{};
+  EXPECT_THROW(ra::ReachabilityNode(p, node_options(151)), afford::InvalidInput);  // no map at all
+}
