@@ -18,3 +18,7 @@ target_include_directories(bench_affordances PRIVATE "${PROJECT_SOURCE_DIR}/test
 
 add_executable(bench_fusion bench_fusion.cpp)
 target_link_libraries(bench_fusion PRIVATE afford_hypothesis_fusion_core benchmark::benchmark)
+
+add_executable(bench_reachability bench_reachability.cpp)
+target_link_libraries(bench_reachability PRIVATE afford_reachability_core benchmark::benchmark)
+target_compile_definitions(bench_reachability PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")

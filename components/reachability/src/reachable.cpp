@@ -26,6 +26,9 @@ ReachabilityScorer::ReachabilityScorer(std::vector<EndEffectorMap> maps, Reachab
     const double angle = 2.0 * M_PI * k / params_.orientation_samples;
     rotations_x_.push_back(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitX()).toRotationMatrix());
     rotations_z_.push_back(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+    angles_.push_back(angle);
+    cos_.push_back(std::cos(angle));
+    sin_.push_back(std::sin(angle));
   }
 }
 
@@ -60,9 +63,21 @@ EndEffectorScore ReachabilityScorer::score_pose(const EndEffectorMap& em, const 
   std::int64_t best_cell = -1;
   std::size_t best_k = 0;
   const std::size_t count = fixed ? 1 : turns.size();
+  // Eq. 12: R in Omega_(p,h) = R_h Rot_axis(theta), the affordance's axis kept. Only the angles
+  // are needed: turning about x keeps R's first column, so pitch and yaw stay and roll grows by
+  // theta; turning about z keeps the third, so only the entries below change.
+  const Eigen::Vector3d rpy = roll_pitch_yaw(R);
   for (std::size_t k = 0; k < count && best < ceiling; ++k) {
-    // Eq. 12: R in Omega_(p,h) = R_h Rot_axis(theta), the affordance's axis kept.
-    const std::int64_t cell = map.orientation_cell(first, R * turns[k]);
+    std::int64_t cell;
+    if (!about_z) {
+      cell = map.orientation_cell_rpy(first, rpy[0] + angles_[k], rpy[1], rpy[2]);
+    } else {
+      const double c = cos_[k], s = sin_[k];
+      const double r00 = c * R(0, 0) + s * R(0, 1), r10 = c * R(1, 0) + s * R(1, 1), r20 = c * R(2, 0) + s * R(2, 1);
+      const double r21 = -s * R(2, 0) + c * R(2, 1);
+      cell = map.orientation_cell_rpy(first, std::atan2(r21, R(2, 2)), std::asin(std::clamp(-r20, -1.0, 1.0)),
+                                      std::atan2(r10, r00));
+    }
     const std::uint8_t value = map.raw_stability(cell);
     if (value > best) {
       best = value;

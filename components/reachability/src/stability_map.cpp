@@ -158,10 +158,15 @@ std::int64_t StabilityMap::cell_of(const Eigen::Vector3d& p, const Eigen::Matrix
 
 std::int64_t StabilityMap::orientation_cell(std::int64_t first, const Eigen::Matrix3d& R) const {
   const Eigen::Vector3d rpy = roll_pitch_yaw(R);
+  return orientation_cell_rpy(first, rpy[0], rpy[1], rpy[2]);
+}
+
+std::int64_t StabilityMap::orientation_cell_rpy(std::int64_t first, double roll, double pitch, double yaw) const {
+  const auto wrap = [](double a) { return a - 2.0 * kPi * std::floor((a + kPi) / (2.0 * kPi)); };
   const auto& n = header_.orientation_cells;
-  const int ir = clamp_bin(rpy[0], -kPi, bin_width_[0], n[0]);
-  const int ip = clamp_bin(rpy[1], -kPi / 2, bin_width_[1], n[1]);
-  const int iy = clamp_bin(rpy[2], -kPi, bin_width_[2], n[2]);
+  const int ir = clamp_bin(wrap(roll), -kPi, bin_width_[0], n[0]);
+  const int ip = clamp_bin(pitch, -kPi / 2, bin_width_[1], n[1]);
+  const int iy = clamp_bin(wrap(yaw), -kPi, bin_width_[2], n[2]);
   return first + (static_cast<std::int64_t>(ir) * n[1] + ip) * n[2] + iy;
 }
 

@@ -100,6 +100,7 @@ class ReachabilityScorer {
   std::vector<EndEffectorMap> maps_;
   ReachabilityParams params_;
   std::vector<Eigen::Matrix3d, Eigen::aligned_allocator<Eigen::Matrix3d>> rotations_x_, rotations_z_;
+  std::vector<double> angles_, cos_, sin_;
 };
 
 }  // namespace afford::reachability

@@ -68,6 +68,8 @@ class StabilityMap {
   std::int64_t position_cell_of(const Eigen::Vector3d& p_BE) const;  // first cell of the voxel
   // The cell of orientation R within the voxel whose first cell is `first`.
   std::int64_t orientation_cell(std::int64_t first, const Eigen::Matrix3d& R_BE) const;
+  // The same from roll, pitch, yaw (roll and yaw any angle, wrapped; pitch in [-pi/2, pi/2]).
+  std::int64_t orientation_cell_rpy(std::int64_t first, double roll, double pitch, double yaw) const;
   std::uint8_t raw_stability(std::int64_t cell) const { return stability_[cell]; }
   std::uint8_t raw_manipulability(std::int64_t cell) const { return manipulability_[cell]; }
   // Centre of a position voxel and rotation at the centre of an orientation bin.
