@@ -11,6 +11,7 @@
 #include "afford/reachability/reachability_messages.hpp"
 #include "afford/robot/robot_model.hpp"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
+#include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 
 #ifndef AFFORD_SOURCE_DIR
@@ -60,6 +61,11 @@ struct ReachabilityNode::Impl {
         X_WB(geometry::pose_from_vector(p.base_pose, "base_pose")),
         writer(node.participant(), "/afford/reachable", "state") {
     require_input(!p.world_frame.empty(), "world_frame: must not be empty");
+    if (p.markers) {
+      markers_writer.emplace(node.participant(), "/afford/reachability/markers", "state");
+      for (const auto& m : scorer.maps()) voxels.push_back(projected_voxels(*m.map, p.marker_min_value));
+      publish_markers();
+    }
     pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state",
                         [this](geometry_msgs::msg::PoseStamped& m, const auto&) { on_base_pose(m); },
                         node.error_handler());
@@ -89,6 +95,17 @@ struct ReachabilityNode::Impl {
     ready.notify_one();
   }
 
+  void publish_markers() {
+    if (!markers_writer) return;
+    visualization_msgs::msg::MarkerArray array;
+    for (std::size_t i = 0; i < scorer.maps().size(); ++i) {
+      array.markers().emplace_back();
+      to_marker(voxels[i], scorer.maps()[i].map->header().position_resolution, scorer.maps()[i].name,
+                static_cast<int>(i), X_WB, params.world_frame, array.markers().back());
+    }
+    markers_writer->write(array);
+  }
+
   // Waits for new hypotheses or a new base pose; false on timeout.
   bool take(std::chrono::milliseconds timeout) {
     std::unique_lock<std::mutex> lock(mutex);
@@ -98,6 +115,9 @@ struct ReachabilityNode::Impl {
       X_WB = *new_base_pose;
       new_base_pose.reset();
       node.count("base_pose_updates");
+      lock.unlock();
+      publish_markers();
+      lock.lock();
     }
     if (incoming) {
       if (!incoming->header().frame_id().empty() && incoming->header().frame_id() != params.world_frame) {
@@ -162,6 +182,8 @@ struct ReachabilityNode::Impl {
   ReachabilityScorer scorer;
   geometry::Pose3 X_WB;
   dds::Writer<afford_msgs::msg::HypothesisArrayPubSubType> writer;
+  std::optional<dds::Writer<visualization_msgs::msg::MarkerArrayPubSubType>> markers_writer;
+  std::vector<std::vector<ProjectedVoxel>> voxels;
 
   std::mutex mutex;
   std::condition_variable ready;

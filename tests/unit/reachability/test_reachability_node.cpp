@@ -15,6 +15,7 @@
 #include "afford/reachability/reachability_node.hpp"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 #include "test_support.hpp"
 
 namespace ra = afford::reachability;
@@ -73,7 +74,12 @@ struct Peer {
         reachable(participant, "/afford/reachable", "state", [this](afford_msgs::msg::HypothesisArray& m, const auto&) {
           std::lock_guard<std::mutex> lock(mutex);
           received.push_back(m);
-        }) {}
+        }),
+        markers(participant, "/afford/reachability/markers", "state",
+                [this](visualization_msgs::msg::MarkerArray& m, const auto&) {
+                  std::lock_guard<std::mutex> lock(mutex);
+                  last_markers = m;
+                }) {}
   bool matched() {
     return hypotheses.matched_readers() > 0 && base.matched_readers() > 0 && reachable.matched_writers() > 0;
   }
@@ -93,6 +99,8 @@ struct Peer {
   afford::dds::Writer<afford_msgs::msg::HypothesisArrayPubSubType> hypotheses;
   afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType> base;
   afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> reachable;
+  visualization_msgs::msg::MarkerArray last_markers;
+  afford::dds::Reader<visualization_msgs::msg::MarkerArrayPubSubType> markers;
 };
 
 afford_msgs::msg::Hypothesis hypothesis(std::uint64_t id, const std::string& label, const std::vector<Pose3>& X_WE,
@@ -176,6 +184,19 @@ TEST(ReachabilityNode, ScoresHypothesesAndReScoresWhenTheBaseMoves) {
   afford::dds::to_msg(X_WB, base.pose());
   peer.base.write(base);
   ASSERT_TRUE(eventually([&] { return node.node().counter("base_pose_updates") == 1; }));
+  // The maps' eq. 11 voxels, one CUBE_LIST per hand, placed at the new base pose.
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard<std::mutex> lock(peer.mutex);
+    return peer.last_markers.markers().size() == 2 && std::abs(peer.last_markers.markers()[0].pose().position().x() - 2.0) < 1e-9;
+  }));
+  {
+    std::lock_guard<std::mutex> lock(peer.mutex);
+    const auto& marker = peer.last_markers.markers()[0];
+    EXPECT_EQ(marker.ns(), "stability/left_hand");
+    EXPECT_EQ(marker.type(), visualization_msgs::msg::Marker_Constants::CUBE_LIST);
+    EXPECT_EQ(marker.points().size(), ra::StabilityMap::load(map_path("left_hand")).filled_voxels());
+    EXPECT_EQ(marker.colors().size(), marker.points().size());
+  }
 
   afford_msgs::msg::HypothesisArray in;
   in.header().frame_id("world");

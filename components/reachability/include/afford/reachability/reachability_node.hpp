@@ -5,6 +5,9 @@
 //   out /afford/reachable        afford_msgs/msg/HypothesisArray   state: H_R (eq. 13), each
 //       with its stability per end effector (eq. 12) and the hotspot flag (eq. 14); re-published
 //       when the base pose changes (hypotheses are re-scored, not dropped)
+//   out /afford/reachability/markers  visualization_msgs/msg/MarkerArray  state: eq. 11's
+//       projection of every map as a CUBE_LIST at the base pose (for rviz2); re-published when
+//       the base moves
 //   out /afford/status           afford_msgs/msg/ComponentStatus   status: counters
 //       frames_processed, frames_dropped, frames_rejected, bad_inputs, base_pose_updates,
 //       hypotheses, reachable, hotspots and the last scoring's time score_us.
@@ -36,6 +39,8 @@ struct ReachabilityNodeParams {
   std::string world_frame = "world";
   std::vector<double> base_pose{0, 0, 0, 0, 0, 0, 1};
   bool publish_unreachable = false;
+  bool markers = true;
+  double marker_min_value = 0.0;
   EndEffectorMapParams left_hand, right_hand;
   EndEffectorMapParams left_foot{"", {"Sp"}}, right_foot{"", {"Sp"}};
   ReachabilityParams reachability;
@@ -46,6 +51,8 @@ struct ReachabilityNodeParams {
     v("world_frame", world_frame, "frame_id of the hypotheses");
     v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /afford/robot/base_pose says otherwise");
     v("publish_unreachable", publish_unreachable, "also publish hypotheses outside H_R (eq. 13)");
+    v("markers", markers, "publish the maps' eq. 11 projection on /afford/reachability/markers");
+    v("marker_min_value", marker_min_value, "leave out voxels whose eq. 11 value is at most this");
     v("left_hand", left_hand, "");
     v("right_hand", right_hand, "");
     v("left_foot", left_foot, "");
