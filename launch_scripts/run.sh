@@ -3,11 +3,14 @@
 # the result. Today the pipeline is scene_source publishing the synthetic table scene over DDS,
 # afford_perception turning it into primitives, surface patches and an occupancy map,
 # afford_affordance_hierarchy evaluating Table II's affordances on the primitives,
-# afford_hypothesis_fusion fusing them (and the patches) over frames into tracked hypotheses, and
-# afford_monitor printing what arrives (topics, DDS types, points, primitives, affordances, rates).
+# afford_hypothesis_fusion fusing them (and the patches) over frames into tracked hypotheses,
+# afford_reachability keeping those the humanoid standing in front of the table reaches stably
+# (stability maps of both hands, built once into build/maps), and afford_monitor printing what
+# arrives (topics, DDS types, points, primitives, affordances, hypotheses, reachable ones, rates).
 #
 # Environment: AFFORD_SCENE (default: table), AFFORD_SECONDS (default: 5), ROS_DOMAIN_ID
-# (default: 42), plus those of setup.sh.
+# (default: 42), AFFORD_MAP_SAMPLES (default: 1000000 per hand), AFFORD_BASE_POSE (X_WB, default:
+# 0.65 m in front of the table, facing it), plus those of setup.sh.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -19,6 +22,19 @@ export AFFORD_QOS_FILE="${AFFORD_QOS_FILE:-$root/qos/afford_qos.xml}"
 domain="${ROS_DOMAIN_ID:-42}"
 scene="${AFFORD_SCENE:-table}"
 seconds="${AFFORD_SECONDS:-5}"
+maps="${AFFORD_BUILD_DIR:-$root/build}/maps"
+map_samples="${AFFORD_MAP_SAMPLES:-1000000}"
+read -r -a base_pose <<<"${AFFORD_BASE_POSE:--0.65 0 0 0 0 0 1}"
+
+# Stability maps of both hands (whole-body paper III-B): built once, then reused; a map of an
+# older robot description is refused by the node, so rebuild when the URDF changes.
+for hand in left_hand right_hand; do
+  if [[ ! -f "$maps/$hand.map" ]]; then
+    echo "[run] reachability: building the $hand stability map ($map_samples samples, once) -> $maps/$hand.map"
+    "$bin/afford_reachability" build-map --end-effector "$hand" --samples "$map_samples" --out "$maps/$hand.map" |
+      tail -n 3
+  fi
+done
 
 echo "[run] scene_source: synthetic '$scene' scene at 10 Hz on DDS domain $domain; ground truth: $out/ground_truth.json"
 "$bin/afford_scene_source" --domain "$domain" --scene "$scene" --rate 10 \
@@ -33,12 +49,16 @@ hierarchy_pid=$!
 echo "[run] hypothesis_fusion: affordances and patches fused over frames (UKF on R3xSO(3), existence HMM)"
 "$bin/afford_hypothesis_fusion" --domain "$domain" &
 fusion_pid=$!
-trap 'kill "$source_pid" "$perception_pid" "$hierarchy_pid" "$fusion_pid" 2>/dev/null || true' EXIT
+echo "[run] reachability: hypotheses the humanoid reaches stably from X_WB = ${base_pose[*]} (eqs. 12-14)"
+"$bin/afford_reachability" --domain "$domain" --base-pose "${base_pose[@]}" \
+  --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" &
+reachability_pid=$!
+trap 'kill "$source_pid" "$perception_pid" "$hierarchy_pid" "$fusion_pid" "$reachability_pid" 2>/dev/null || true' EXIT
 
 echo "[run] afford_monitor: listening for $seconds s"
 "$bin/afford_monitor" --domain "$domain" --duration "$seconds" --json "$out/monitor.json" \
   --snapshot "$out/snapshot.png"
-kill -INT "$source_pid" "$perception_pid" "$hierarchy_pid" "$fusion_pid" 2>/dev/null || true
-wait "$source_pid" "$perception_pid" "$hierarchy_pid" "$fusion_pid" 2>/dev/null || true
+kill -INT "$source_pid" "$perception_pid" "$hierarchy_pid" "$fusion_pid" "$reachability_pid" 2>/dev/null || true
+wait "$source_pid" "$perception_pid" "$hierarchy_pid" "$fusion_pid" "$reachability_pid" 2>/dev/null || true
 trap - EXIT
 echo "[run] summary written to $out/monitor.json"

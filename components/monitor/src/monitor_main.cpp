@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 #include <fstream>
+#include <iomanip>
 #include <iostream>
 #include <mutex>
 #include <opencv2/imgcodecs.hpp>
@@ -90,7 +91,7 @@ int main(int argc, char** argv) {
 
   CLI::App app{
       "afford_monitor: subscribes to /afford/camera/points, /afford/camera/imu, /afford/primitives, /afford/patches, "
-      "/afford/occupancy, /afford/affordances, /afford/hypotheses and /afford/status and prints what arrives (topic, DDS type, points, primitives, rate). "
+      "/afford/occupancy, /afford/affordances, /afford/hypotheses, /afford/reachable and /afford/status and prints what arrives (topic, DDS type, points, primitives, rate). "
       "Clouds are decoded and validated as a consumer would."};
   afford::dds::CommonOptions common;
   common.node.status_period = 0.0;  // a listener, not a component: no heartbeat of its own
@@ -283,6 +284,43 @@ int main(int argc, char** argv) {
           }
         },
         on_error);
+    // /afford/reachable: H_R with stability per end effector and hotspots (reachability).
+    afford::monitor::TopicStats reachable_stats;
+    nlohmann::json last_reachable = nlohmann::json::object();  // label -> {count, hotspots, best stability}
+    std::size_t last_reachable_count = 0;
+    afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> reachable(
+        participant, "/afford/reachable", "state",
+        [&](afford_msgs::msg::HypothesisArray& m, const eprosima::fastdds::dds::SampleInfo&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          reachable_stats.add(m.hypotheses().size());
+          last_reachable_count = m.hypotheses().size();
+          struct Entry {
+            std::size_t count = 0, hotspots = 0;
+            double best = 0.0;
+          };
+          std::map<std::string, Entry> by_label;
+          for (const auto& h : m.hypotheses()) {
+            if (h.affordances().empty()) continue;
+            double stability = 0.0;
+            for (const auto& s : h.stability()) stability = std::max(stability, s.stability());
+            auto& e = by_label[h.affordances()[0].label()];
+            ++e.count;
+            e.hotspots += h.hotspot();
+            e.best = std::max(e.best, stability);
+          }
+          last_reachable = nlohmann::json::object();
+          std::ostringstream text;
+          for (const auto& [label, e] : by_label) {
+            last_reachable[label] = {{"count", e.count}, {"hotspots", e.hotspots}, {"best_stability", e.best}};
+            text << " " << label << " " << e.count << " (" << e.hotspots << " hotspots, best " << std::setprecision(2)
+                 << e.best << ")";
+          }
+          if (!quiet && reachable_stats.count() % 10 == 1) {
+            std::cout << "rt/afford/reachable      " << afford_msgs::msg::HypothesisArrayPubSubType().getName() << " "
+                      << m.hypotheses().size() << " reachable:" << text.str() << std::endl;
+          }
+        },
+        on_error);
     afford::dds::Reader<octomap_msgs::msg::OctomapPubSubType> occupancy(
         participant, "/afford/occupancy", "state",
         [&](octomap_msgs::msg::Octomap& m, const eprosima::fastdds::dds::SampleInfo&) {
@@ -331,6 +369,9 @@ int main(int argc, char** argv) {
                               {"hypotheses", {{"received", hypothesis_stats.count()},
                                               {"last_count", last_hypothesis_count},
                                               {"last", last_hypotheses}}},
+                              {"reachable", {{"received", reachable_stats.count()},
+                                             {"last_count", last_reachable_count},
+                                             {"last", last_reachable}}},
                               {"status", {{"received", status_stats.count()}}}};
     if (!snapshot_file.empty() && valid_clouds > 0) {
       write_snapshot(decoded, snapshot_file);
@@ -341,6 +382,7 @@ int main(int argc, char** argv) {
               << last_primitives.size() << " primitives), " << patch_stats.count() << " patch arrays, "
               << occupancy_stats.count() << " occupancy maps, " << affordance_stats.count() << " affordance arrays, "
               << hypothesis_stats.count() << " hypothesis arrays (last: " << last_hypothesis_count << " hypotheses), "
+              << reachable_stats.count() << " reachable arrays (last: " << last_reachable_count << " reachable), "
               << status_stats.count() << " status messages"
               << std::endl;
     if (!json_file.empty()) {
