@@ -297,3 +297,23 @@ TEST(ReachableHypotheses, Eqs12To14OnAHandMadeMap) {
   ASSERT_EQ(again.size(), 5u);
   EXPECT_FALSE(again[0].reachable);
 }
+
+TEST(StabilityMaps, SingleSupportFootMap) {
+  // The whole-body paper's S_RightFoot: the robot stands on its left foot only.
+  auto p = small_params(32768);
+  p.end_effector = "right_foot";
+  p.tip_link = "r_sole";
+  p.support = "left_foot";
+  const ra::MapBuilder builder(humanoid(), p);
+  EXPECT_NEAR(builder.support_polygon().area(), 0.22 * 0.11, 1e-9);
+  EXPECT_NEAR(builder.support_polygon().center().y(), 0.10, 1e-9);
+  // Standing upright on one foot: the centre of mass (y = 0) is outside the left sole.
+  EXPECT_EQ(builder.evaluate(humanoid()->neutral_configuration(), builder.reference_pelvis_pose()).verdict,
+            ra::Verdict::Unstable);
+  const ra::StabilityMap map = builder.build();
+  EXPECT_GT(map.header().valid_samples, 500u);
+  // The right foot can be put down beside the left one, and nowhere under the ground or 1.5 m up.
+  EXPECT_TRUE(map.reachable(Vector3d(0.0, -0.10, 0.03)));
+  EXPECT_FALSE(map.reachable(Vector3d(0.0, -0.10, 1.5)));
+  EXPECT_FALSE(map.reachable(Vector3d(0.0, -0.10, -0.08)));
+}
