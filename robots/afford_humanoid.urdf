@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- afford_humanoid: the humanoid used by afford's reachability, execution planning and reach
-     planner. Our own description: a 1.55 m, ~64 kg biped with a 2-DOF torso, 2-DOF neck, two
+     planner. Our own description: a 1.63 m, 57 kg biped with a 2-DOF torso, 2-DOF neck, two
      7-DOF arms and two 6-DOF legs. Hands follow ARMAR-III's body-scaled parameters (hierarchy
      paper, Table I): hand length 17 cm, breadth 10 cm, span 13 cm, shoulder length 40 cm
      (shoulder joints 0.40 m apart). x forward, y left, z up; all joints zero = standing upright,

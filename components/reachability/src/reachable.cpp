@@ -7,6 +7,20 @@
 #include "afford/common/error.hpp"
 
 namespace afford::reachability {
+namespace {
+// atan2 to within 1e-5 rad (a minimax polynomial on [0, 1] and the octant's symmetries): eq. 12's
+// search only needs the 0.75 rad bin an angle falls in, and the library call dominated it.
+inline double fast_atan2(double y, double x) {
+  const double ax = std::abs(x), ay = std::abs(y);
+  const double hi = std::max(ax, ay), lo = std::min(ax, ay);
+  if (hi == 0.0) return 0.0;
+  const double a = lo / hi, s = a * a;
+  double r = ((-0.0464964749 * s + 0.15931422) * s - 0.327622764) * s * a + a;
+  if (ay > ax) r = M_PI_2 - r;
+  if (x < 0) r = M_PI - r;
+  return y < 0 ? -r : r;
+}
+}  // namespace
 
 ReachabilityScorer::ReachabilityScorer(std::vector<EndEffectorMap> maps, ReachabilityParams params)
     : maps_(std::move(maps)), params_(std::move(params)) {
@@ -75,8 +89,9 @@ EndEffectorScore ReachabilityScorer::score_pose(const EndEffectorMap& em, const 
       const double c = cos_[k], s = sin_[k];
       const double r00 = c * R(0, 0) + s * R(0, 1), r10 = c * R(1, 0) + s * R(1, 1), r20 = c * R(2, 0) + s * R(2, 1);
       const double r21 = -s * R(2, 0) + c * R(2, 1);
-      cell = map.orientation_cell_rpy(first, std::atan2(r21, R(2, 2)), std::asin(std::clamp(-r20, -1.0, 1.0)),
-                                      std::atan2(r10, r00));
+      // asin(-r20) as atan2(-r20, cos pitch), with cos pitch = |(r00, r10)| >= 0.
+      cell = map.orientation_cell_rpy(first, fast_atan2(r21, R(2, 2)), fast_atan2(-r20, std::sqrt(r00 * r00 + r10 * r10)),
+                                      fast_atan2(r10, r00));
     }
     const std::uint8_t value = map.raw_stability(cell);
     if (value > best) {

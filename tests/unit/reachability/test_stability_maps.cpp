@@ -246,6 +246,8 @@ TEST(ReachableHypotheses, Eqs12To14OnAHandMadeMap) {
   set_cell(*left, Vector3d(0.55, 0.25, 0.55), R_h * about(Vector3d::UnitX(), M_PI / 2), 0.8);
   // A second point of the same primitive with stability 0.4 at its own orientation.
   set_cell(*left, Vector3d(0.55, 0.05, 0.55), R_h, 0.4);
+  // A support at a third point, reachable only turned 135 degrees about z (the contact normal).
+  set_cell(*left, Vector3d(0.25, 0.25, 0.25), R_h * about(Vector3d::UnitZ(), 0.75 * M_PI), 0.7);
   // The right hand reaches a point at 0.3.
   set_cell(*right, Vector3d(0.35, -0.25, 0.55), R_h, 0.3);
   ra::ReachabilityScorer scorer({{"left_hand", left, {"*"}}, {"right_hand", right, {"*"}}}, {});
@@ -255,14 +257,17 @@ TEST(ReachableHypotheses, Eqs12To14OnAHandMadeMap) {
   const auto at = [&](const Vector3d& p_B, const Eigen::Matrix3d& R) {
     return Pose3(R, p_B + X_WB.translation());
   };
-  std::vector<ra::Candidate> c(5);
+  std::vector<ra::Candidate> c(6);
   c[0] = {1, {at({0.55, 0.25, 0.55}, R_h)}, 7, "G-Pr"};
   c[1] = {2, {at({0.55, 0.05, 0.55}, R_h)}, 7, "G-Pr"};
   c[2] = {3, {at({0.95, 0.45, 0.95}, R_h)}, 7, "G-Pr"};  // nothing reaches it
   c[3] = {4, {at({0.35, -0.25, 0.55}, R_h), at({0.55, 0.25, 0.55}, R_h)}, 8, "Bi-G-Pr"};
   c[4] = {5, {at({0.55, 0.25, 0.55}, R_h)}, 9, "Sp"};  // turns about z: never reaches x's 90 degrees
+  c[5] = {6, {at({0.25, 0.25, 0.25}, R_h)}, 10, "Sp"};
   const auto scored = scorer.score(c, X_WB);
-  ASSERT_EQ(scored.size(), 5u);
+  ASSERT_EQ(scored.size(), 6u);
+  EXPECT_NEAR(scored[5].stability, 0.7, 0.5 / 255);  // found by turning about z
+  EXPECT_TRUE(scored[5].hotspot);
   EXPECT_NEAR(scored[0].stability, ra::StabilityMap::dequantize(ra::StabilityMap::quantize(0.8)), 1e-12);
   EXPECT_TRUE(scored[0].reachable);
   EXPECT_TRUE(scored[0].hotspot);   // eq. 14: the best point of primitive 7 for G-Pr
@@ -294,7 +299,7 @@ TEST(ReachableHypotheses, Eqs12To14OnAHandMadeMap) {
   // reached cells: re-scored, not dropped.
   Pose3 moved(Eigen::Quaterniond::Identity(), Vector3d(-0.8, 0, 0));
   const auto again = scorer.score(c, moved);
-  ASSERT_EQ(again.size(), 5u);
+  ASSERT_EQ(again.size(), 6u);
   EXPECT_FALSE(again[0].reachable);
 }
 
