@@ -12,6 +12,7 @@
 #include "afford/affordance_hierarchy/embodiment.hpp"
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/input.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/hypothesis_fusion/fusion_messages.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
@@ -79,16 +80,10 @@ struct FusionNode::Impl {
     inbox.ready.notify_one();
   }
   void on_pose(geometry_msgs::msg::PoseStamped& m) {
-    geometry::Pose3 X_WC;
-    try {
-      X_WC = dds::from_msg(m.pose());
-    } catch (const InvalidInput& e) {
-      node.count("bad_inputs");
-      node.report_error(std::string("/afford/camera/pose: ") + e.what() + "; pose ignored");
-      return;
-    }
+    const auto X_WC = dds::decode_pose(node, m.pose(), "/afford/camera/pose", "pose ignored");
+    if (!X_WC) return;
     std::lock_guard<std::mutex> lock(inbox.mutex);
-    camera_poses.emplace_back(to_seconds(m.header().stamp()), X_WC);
+    camera_poses.emplace_back(to_seconds(m.header().stamp()), *X_WC);
     if (camera_poses.size() > kCameraPoseHistory) camera_poses.pop_front();
   }
 

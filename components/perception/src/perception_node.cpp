@@ -7,6 +7,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/input.hpp"
 #include "afford/dds/newest_first.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/perception/perception_messages.hpp"
@@ -57,16 +58,10 @@ struct PerceptionNode::Impl {
     imu_time = std::chrono::steady_clock::now();
   }
   void on_pose(geometry_msgs::msg::PoseStamped& m) {
-    geometry::Pose3 X_WC;
-    try {
-      X_WC = dds::from_msg(m.pose());
-    } catch (const InvalidInput& e) {
-      node.count("bad_inputs");
-      node.report_error(std::string("/afford/camera/pose: ") + e.what() + "; keeping the previous pose");
-      return;
-    }
+    const auto X_WC = dds::decode_pose(node, m.pose(), "/afford/camera/pose", "keeping the previous pose");
+    if (!X_WC) return;
     std::lock_guard<std::mutex> lock(mutex);
-    topic_X_WC = X_WC;
+    topic_X_WC = *X_WC;
     topic_world_frame = m.header().frame_id().empty() ? pipeline.params().world_frame : m.header().frame_id();
   }
 

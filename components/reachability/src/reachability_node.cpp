@@ -7,6 +7,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/input.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/reachability/reachability_messages.hpp"
 #include "afford/robot/robot_model.hpp"
@@ -82,14 +83,8 @@ struct ReachabilityNode::Impl {
   }
 
   void on_base_pose(geometry_msgs::msg::PoseStamped& m) {
-    geometry::Pose3 pose;
-    try {
-      pose = dds::from_msg(m.pose());
-    } catch (const InvalidInput& e) {
-      node.count("bad_inputs");
-      node.report_error(std::string("/afford/robot/base_pose: ") + e.what() + "; pose ignored, keeping the last one");
-      return;
-    }
+    const auto pose = dds::decode_pose(node, m.pose(), "/afford/robot/base_pose", "pose ignored, keeping the last one");
+    if (!pose) return;
     std::lock_guard<std::mutex> lock(mutex);
     new_base_pose = pose;
     ready.notify_one();

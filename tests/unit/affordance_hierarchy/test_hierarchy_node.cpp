@@ -16,6 +16,7 @@
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
 #include "shapes.hpp"
+#include "dds_test_support.hpp"
 #include "test_support.hpp"
 
 namespace ah = afford::affordance_hierarchy;
@@ -25,13 +26,7 @@ namespace Constants = afford_msgs::msg::Affordance_Constants;
 
 namespace {
 
-afford::dds::ParticipantOptions participant_options(int domain) {
-  afford::dds::ParticipantOptions o;
-  o.transport = "loopback";
-  o.domain_id = domain;
-  o.qos_file = AFFORD_SOURCE_DIR "/qos/afford_qos.xml";
-  return o;
-}
+afford::dds::ParticipantOptions participant_options(int domain) { return afford::test::loopback_participant(domain); }
 
 afford_msgs::msg::PrimitiveArray scene(std::int32_t sec) {
   afford_msgs::msg::PrimitiveArray m;

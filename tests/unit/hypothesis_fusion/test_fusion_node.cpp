@@ -17,6 +17,7 @@
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "dds_test_support.hpp"
 #include "test_support.hpp"
 
 namespace hf = afford::hypothesis_fusion;
@@ -26,20 +27,9 @@ using Eigen::Vector3d;
 
 namespace {
 
-afford::dds::ParticipantOptions participant_options(int domain) {
-  afford::dds::ParticipantOptions o;
-  o.transport = "loopback";
-  o.domain_id = domain;
-  o.qos_file = AFFORD_SOURCE_DIR "/qos/afford_qos.xml";
-  return o;
-}
+afford::dds::ParticipantOptions participant_options(int domain) { return afford::test::loopback_participant(domain); }
 
-afford::dds::NodeOptions node_options(int domain) {
-  afford::dds::NodeOptions options;
-  options.participant = participant_options(domain);
-  options.status_period = 0;
-  return options;
-}
+afford::dds::NodeOptions node_options(int domain) { return afford::test::loopback_node(domain); }
 
 // The other side of the node: writes its inputs, keeps every HypothesisArray.
 struct Peer {
@@ -48,28 +38,15 @@ struct Peer {
         affordances(participant, "/afford/affordances", "state"),
         patches(participant, "/afford/patches", "state"),
         camera(participant, "/afford/camera/pose", "state"),
-        hypotheses(participant, "/afford/hypotheses", "state",
-                   [this](afford_msgs::msg::HypothesisArray& m, const auto&) {
-                     std::lock_guard<std::mutex> lock(mutex);
-                     received.push_back(m);
-                   }) {}
+        hypotheses(participant, "/afford/hypotheses", "state", inbox.callback()) {}
   bool matched() {
     return affordances.matched_readers() > 0 && patches.matched_readers() > 0 && camera.matched_readers() > 0 &&
            hypotheses.matched_writers() > 0;
   }
-  bool received_at_least(std::size_t n) {
-    return eventually([&] {
-      std::lock_guard<std::mutex> lock(mutex);
-      return received.size() >= n;
-    });
-  }
-  afford_msgs::msg::HypothesisArray last() {
-    std::lock_guard<std::mutex> lock(mutex);
-    return received.back();
-  }
+  bool received_at_least(std::size_t n) { return inbox.at_least(n); }
+  afford_msgs::msg::HypothesisArray last() { return inbox.last(); }
   afford::dds::Participant participant;
-  std::mutex mutex;
-  std::vector<afford_msgs::msg::HypothesisArray> received;
+  afford::test::Inbox<afford_msgs::msg::HypothesisArray> inbox;
   afford::dds::Writer<afford_msgs::msg::AffordanceArrayPubSubType> affordances;
   afford::dds::Writer<afford_msgs::msg::SurfacePatchArrayPubSubType> patches;
   afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType> camera;
@@ -120,8 +97,7 @@ TEST(FusionNode, FusesAMovingCamerasObservationsIntoOneWorldHypothesisWithAStabl
 
   std::vector<std::uint64_t> ids;
   {
-    std::lock_guard<std::mutex> lock(peer.mutex);
-    for (const auto& m : peer.received) {
+    for (const auto& m : peer.inbox.all()) {
       EXPECT_EQ(m.header().frame_id(), "world");
       ASSERT_EQ(m.hypotheses().size(), 1u);
       ids.push_back(m.hypotheses()[0].id());

@@ -16,6 +16,7 @@
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
 #include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+#include "dds_test_support.hpp"
 #include "test_support.hpp"
 
 namespace perception = afford::perception;
@@ -27,13 +28,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-afford::dds::ParticipantOptions participant_options() {
-  afford::dds::ParticipantOptions o;
-  o.transport = "loopback";
-  o.domain_id = 113;
-  o.qos_file = AFFORD_SOURCE_DIR "/qos/afford_qos.xml";
-  return o;
-}
+afford::dds::ParticipantOptions participant_options() { return afford::test::loopback_participant(113); }
 
 struct Received {
   std::mutex mutex;

@@ -16,6 +16,7 @@
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
+#include "dds_test_support.hpp"
 #include "test_support.hpp"
 
 namespace ra = afford::reachability;
@@ -25,20 +26,9 @@ using Eigen::Vector3d;
 
 namespace {
 
-afford::dds::ParticipantOptions participant_options(int domain) {
-  afford::dds::ParticipantOptions o;
-  o.transport = "loopback";
-  o.domain_id = domain;
-  o.qos_file = AFFORD_SOURCE_DIR "/qos/afford_qos.xml";
-  return o;
-}
+afford::dds::ParticipantOptions participant_options(int domain) { return afford::test::loopback_participant(domain); }
 
-afford::dds::NodeOptions node_options(int domain) {
-  afford::dds::NodeOptions options;
-  options.participant = participant_options(domain);
-  options.status_period = 0;
-  return options;
-}
+afford::dds::NodeOptions node_options(int domain) { return afford::test::loopback_node(domain); }
 
 // Maps of both hands, built once for the file (a few seconds at 0.1 m voxels).
 const std::string& map_path(const std::string& hand) {
@@ -71,35 +61,19 @@ struct Peer {
       : participant(participant_options(domain)),
         hypotheses(participant, "/afford/hypotheses", "state"),
         base(participant, "/afford/robot/base_pose", "state"),
-        reachable(participant, "/afford/reachable", "state", [this](afford_msgs::msg::HypothesisArray& m, const auto&) {
-          std::lock_guard<std::mutex> lock(mutex);
-          received.push_back(m);
-        }),
-        markers(participant, "/afford/reachability/markers", "state",
-                [this](visualization_msgs::msg::MarkerArray& m, const auto&) {
-                  std::lock_guard<std::mutex> lock(mutex);
-                  last_markers = m;
-                }) {}
+        reachable(participant, "/afford/reachable", "state", inbox.callback()),
+        markers(participant, "/afford/reachability/markers", "state", marker_inbox.callback()) {}
   bool matched() {
     return hypotheses.matched_readers() > 0 && base.matched_readers() > 0 && reachable.matched_writers() > 0;
   }
-  bool received_at_least(std::size_t n) {
-    return eventually([&] {
-      std::lock_guard<std::mutex> lock(mutex);
-      return received.size() >= n;
-    });
-  }
-  afford_msgs::msg::HypothesisArray last() {
-    std::lock_guard<std::mutex> lock(mutex);
-    return received.back();
-  }
+  bool received_at_least(std::size_t n) { return inbox.at_least(n); }
+  afford_msgs::msg::HypothesisArray last() { return inbox.last(); }
   afford::dds::Participant participant;
-  std::mutex mutex;
-  std::vector<afford_msgs::msg::HypothesisArray> received;
+  afford::test::Inbox<afford_msgs::msg::HypothesisArray> inbox;
+  afford::test::Inbox<visualization_msgs::msg::MarkerArray> marker_inbox;
   afford::dds::Writer<afford_msgs::msg::HypothesisArrayPubSubType> hypotheses;
   afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType> base;
   afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> reachable;
-  visualization_msgs::msg::MarkerArray last_markers;
   afford::dds::Reader<visualization_msgs::msg::MarkerArrayPubSubType> markers;
 };
 
@@ -186,12 +160,13 @@ TEST(ReachabilityNode, ScoresHypothesesAndReScoresWhenTheBaseMoves) {
   ASSERT_TRUE(eventually([&] { return node.node().counter("base_pose_updates") == 1; }));
   // The maps' eq. 11 voxels, one CUBE_LIST per hand, placed at the new base pose.
   ASSERT_TRUE(eventually([&] {
-    std::lock_guard<std::mutex> lock(peer.mutex);
-    return peer.last_markers.markers().size() == 2 && std::abs(peer.last_markers.markers()[0].pose().position().x() - 2.0) < 1e-9;
+    if (!peer.marker_inbox.at_least(1)) return false;
+    const auto last = peer.marker_inbox.last();
+    return last.markers().size() == 2 && std::abs(last.markers()[0].pose().position().x() - 2.0) < 1e-9;
   }));
   {
-    std::lock_guard<std::mutex> lock(peer.mutex);
-    const auto& marker = peer.last_markers.markers()[0];
+    const auto last = peer.marker_inbox.last();
+    const auto& marker = last.markers()[0];
     EXPECT_EQ(marker.ns(), "stability/left_hand");
     EXPECT_EQ(marker.type(), visualization_msgs::msg::Marker_Constants::CUBE_LIST);
     EXPECT_EQ(marker.points().size(), ra::StabilityMap::load(map_path("left_hand")).filled_voxels());

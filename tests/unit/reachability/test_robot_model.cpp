@@ -10,17 +10,14 @@
 #include "afford/common/error.hpp"
 #include "afford/robot/kinematic_chain.hpp"
 #include "afford/robot/robot_model.hpp"
+#include "humanoid.hpp"
 
 namespace robot = afford::robot;
 using Eigen::Vector3d;
 
 namespace {
-const std::string kHumanoid = std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf";
-
-std::shared_ptr<const robot::RobotModel> humanoid() {
-  static auto model = robot::RobotModel::from_urdf_file(kHumanoid);
-  return model;
-}
+const std::string& kHumanoid = afford::test::humanoid_path();
+using afford::test::humanoid;
 
 std::string read(const std::string& path) {
   std::ifstream in(path);

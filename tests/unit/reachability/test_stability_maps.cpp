@@ -11,6 +11,7 @@
 #include "afford/reachability/map_builder.hpp"
 #include "afford/reachability/map_render.hpp"
 #include "afford/reachability/reachable.hpp"
+#include "humanoid.hpp"
 
 namespace ra = afford::reachability;
 namespace robot = afford::robot;
@@ -19,12 +20,8 @@ using Eigen::Vector2d;
 using Eigen::Vector3d;
 
 namespace {
-const std::string kHumanoid = std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf";
-
-std::shared_ptr<const robot::RobotModel> humanoid() {
-  static auto model = robot::RobotModel::from_urdf_file(kHumanoid);
-  return model;
-}
+const std::string& kHumanoid = afford::test::humanoid_path();
+using afford::test::humanoid;
 
 // A small, coarse map that builds in about a second: what the tests need of a real one.
 ra::MapBuildParams small_params(std::uint64_t samples = 32768) {

@@ -1,0 +1,60 @@
+// Helpers for the tests that run nodes over DDS: loopback participants on a domain of the test's
+// own (so tests running in parallel do not see each other), with the repository's QoS profiles.
+#pragma once
+
+#include <mutex>
+#include <vector>
+
+#include "afford/dds/node.hpp"
+#include "test_support.hpp"
+
+namespace afford::test {
+
+inline dds::ParticipantOptions loopback_participant(int domain) {
+  dds::ParticipantOptions o;
+  o.transport = "loopback";
+  o.domain_id = domain;
+  o.qos_file = AFFORD_SOURCE_DIR "/qos/afford_qos.xml";
+  return o;
+}
+
+// A node on that participant; status_period 0 = no heartbeat unless the test wants one.
+inline dds::NodeOptions loopback_node(int domain, double status_period = 0.0) {
+  dds::NodeOptions options;
+  options.participant = loopback_participant(domain);
+  options.status_period = status_period;
+  return options;
+}
+
+// Keeps every message a reader delivers, for the test thread to wait on and look at.
+template <class Message>
+class Inbox {
+ public:
+  // The reader callback: `dds::Reader<...>(participant, topic, profile, inbox.callback())`.
+  auto callback() {
+    return [this](Message& m, const auto&) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      messages_.push_back(m);
+    };
+  }
+  bool at_least(std::size_t n) {
+    return eventually([&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return messages_.size() >= n;
+    });
+  }
+  Message last() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return messages_.back();
+  }
+  std::vector<Message> all() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return messages_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<Message> messages_;
+};
+
+}  // namespace afford::test
