@@ -83,3 +83,7 @@ afford_add_test(NAME test_reachability LABEL reachability
 afford_add_test(NAME test_reachability_node LABEL reachability
   SOURCES unit/reachability/test_reachability_node.cpp
   LIBS afford_reachability_dds)
+
+afford_add_test(NAME test_demonstration_learning LABEL demonstration_learning
+  SOURCES unit/demonstration_learning/test_demonstration_learning.cpp
+  LIBS afford_demonstration_learning_core)
