@@ -87,3 +87,7 @@ afford_add_test(NAME test_reachability_node LABEL reachability
 afford_add_test(NAME test_demonstration_learning LABEL demonstration_learning
   SOURCES unit/demonstration_learning/test_demonstration_learning.cpp
   LIBS afford_demonstration_learning_core)
+
+afford_add_test(NAME test_demonstration_learning_node LABEL demonstration_learning
+  SOURCES unit/demonstration_learning/test_demonstration_node.cpp
+  LIBS afford_demonstration_learning_dds)
