@@ -22,3 +22,6 @@ target_link_libraries(bench_fusion PRIVATE afford_hypothesis_fusion_core benchma
 add_executable(bench_reachability bench_reachability.cpp)
 target_link_libraries(bench_reachability PRIVATE afford_reachability_core benchmark::benchmark)
 target_compile_definitions(bench_reachability PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
+
+add_executable(bench_demonstration bench_demonstration.cpp)
+target_link_libraries(bench_demonstration PRIVATE afford_demonstration_learning_core benchmark::benchmark)

@@ -11,7 +11,9 @@
 namespace afford::demonstration_learning {
 namespace {
 
-constexpr double kSeriesLimit = 400.0;
+// Below this the power series (at most ~150 terms), above it the asymptotic expansion, whose
+// smallest term, near n = kappa, is about e^-kappa: 1e-13 relative at 30.
+constexpr double kSeriesLimit = 30.0;
 
 double log_add(double a, double b) {
   if (a == -std::numeric_limits<double>::infinity()) return b;

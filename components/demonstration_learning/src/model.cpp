@@ -160,7 +160,7 @@ double adjusted_rand_index(const std::vector<int>& a, const std::vector<int>& b)
 }
 
 Model Model::train(const std::vector<Demonstration>& input, const ModelParams& params,
-                   const std::function<void(const TrainingProgress&)>& progress) {
+                   const std::function<void(const TrainingProgress&)>& progress, const OrientationMixture* canonical) {
   params.validate();
   require_input(input.size() >= 2 && input.size() >= static_cast<std::size_t>(params.orientations),
                 "model: " + std::to_string(input.size()) + " demonstrations are too few (need at least 2 and Q = " +
@@ -170,10 +170,17 @@ Model Model::train(const std::vector<Demonstration>& input, const ModelParams& p
   // Canonical orientations (III-C) from the training hand orientations.
   std::vector<Eigen::Quaterniond> quaternions;
   for (const auto& d : input) quaternions.push_back(d.hand_orientation);
-  MixtureParams mp;
-  mp.components = params.orientations;
-  mp.seed = params.seed;
-  model.orientations_ = fit_orientation_mixture(quaternions, mp);
+  if (canonical) {
+    require_input(static_cast<int>(canonical->components.size()) == params.orientations,
+                  "model: the canonical orientations given have " + std::to_string(canonical->components.size()) +
+                      " components, not Q = " + std::to_string(params.orientations));
+    model.orientations_ = *canonical;
+  } else {
+    MixtureParams mp;
+    mp.components = params.orientations;
+    mp.seed = params.seed;
+    model.orientations_ = fit_orientation_mixture(quaternions, mp);
+  }
 
   // Data by object (documents).
   std::map<std::string, int> object_index;

@@ -190,6 +190,29 @@ std::vector<Demonstration> demonstrate(const SyntheticObject& o, const HandModel
   return out;
 }
 
+SyntheticWorld make_world(const SyntheticWorldParams& p, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  SyntheticWorld world;
+  const auto families = default_families();
+  const HandModel hand;
+  for (std::size_t f = 0; f < families.size(); ++f) {
+    for (int i = 0; i < p.train_per_family + p.test_per_family; ++i) {
+      const SyntheticObject object = family_member(families[f], i, p.jitter, rng);
+      std::vector<int> types;
+      const auto d = demonstrate(object, hand, p.per_type, p.position_sigma, p.orientation_sigma, p.focal, p.depth,
+                                 p.blob_noise, rng, &types);
+      if (i < p.train_per_family) {
+        world.train.insert(world.train.end(), d.begin(), d.end());
+        for (int t : types) world.planted.push_back(static_cast<int>(f) * 3 + t);
+      } else {
+        world.test.insert(world.test.end(), d.begin(), d.end());
+        world.test_objects.push_back(object);
+      }
+    }
+  }
+  return world;
+}
+
 namespace {
 double hemisphere_radius(const Eigen::Matrix2d& blob, double focal, double depth) {
   // A uniform rectangle of side L has second moment L^2 / 12.

@@ -21,6 +21,7 @@
 #include "afford/scene_source/readers.hpp"
 #include "afford/scene_source/source.hpp"
 #include "affordance_eval.hpp"
+#include "demonstration_eval.hpp"
 #include "fusion_eval.hpp"
 
 namespace {
@@ -320,6 +321,17 @@ int main(int argc, char** argv) {
   fusion->add_option("--seeds", fusion_options.seeds, "synthetic: runs averaged (default 10)");
   fusion->add_option("--frames", fusion_options.frames, "synthetic: frames per run (default 40)");
   fusion->fallthrough();
+  auto* demonstration = app.add_subcommand(
+      "demonstration",
+      "grasp affordances from demonstration: --synthetic trains on demonstrated objects of the synthetic grasping world "
+      "(three families, planted shared affordances), proposes 6 grasps per novel object, judges them with the grasp "
+      "oracle beside the paper's naive model; then one JSON line (ari, learned_success, naive_success, "
+      "heldout_loglik, baseline_loglik)");
+  bool demonstration_synthetic = false;
+  afford::eval::DemonstrationEvalOptions demonstration_options;
+  demonstration->add_flag("--synthetic", demonstration_synthetic, "the synthetic grasping world")->required();
+  demonstration->add_option("--seeds", demonstration_options.seeds, "worlds averaged (default 5)");
+  demonstration->fallthrough();
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
   app.fallthrough();
   perception->fallthrough();
@@ -328,6 +340,7 @@ int main(int argc, char** argv) {
   auto log = afford::log::get("eval");
   try {
     afford::log::set_level(log_level);
+    if (demonstration->parsed()) return afford::eval::evaluate_demonstration_synthetic(demonstration_options);
     if (fusion->parsed()) {
       if (fusion_sequence.empty() == !fusion_synthetic) {
         throw afford::InvalidInput("fusion: give exactly one of --synthetic or --sequence DIR");

@@ -34,31 +34,8 @@ Quaterniond sample_watson(const Quaterniond& mode, double kappa, std::mt19937_64
   }
 }
 
-// The training set of the synthetic world: 6 members of each default family, 5 demonstrations
-// per grasp type; `planted` is family * 3 + type.
-struct World {
-  std::vector<dl::Demonstration> train, test;
-  std::vector<int> planted;
-  std::vector<dl::SyntheticObject> test_objects;
-  explicit World(std::uint64_t seed) {
-    std::mt19937_64 rng(seed);
-    const auto families = dl::default_families();
-    for (std::size_t f = 0; f < families.size(); ++f) {
-      for (int i = 0; i < 10; ++i) {
-        const auto object = dl::family_member(families[f], i, 0.08, rng);
-        std::vector<int> types;
-        const auto d = dl::demonstrate(object, dl::HandModel{}, 5, 0.008, 0.07, 580, 1.0, 0.05, rng, &types);
-        if (i < 6) {
-          train.insert(train.end(), d.begin(), d.end());
-          for (int t : types) planted.push_back(static_cast<int>(f) * 3 + t);
-        } else {
-          test.insert(test.end(), d.begin(), d.end());
-          test_objects.push_back(object);
-        }
-      }
-    }
-  }
-};
+// The synthetic study of the evaluation: 18 training objects of three families, 12 novel ones.
+dl::SyntheticWorld world_of(std::uint64_t seed) { return dl::make_world({}, seed); }
 
 }  // namespace
 
@@ -83,8 +60,10 @@ TEST(DimrothWatson, NormalizerMatchesMonteCarloOnS3AndThePapersEq22DoesNot) {
 }
 
 TEST(DimrothWatson, NormalizerIsStableForLargeConcentrations) {
-  // Series and asymptotic expansion agree where they meet (kappa = 400), and stay finite.
-  EXPECT_NEAR(dl::log_kummer_half(2.0, 399.999), dl::log_kummer_half(2.0, 400.001), 0.01);
+  // Series and asymptotic expansion agree where they meet (kappa = 30): the function's slope
+  // there is about 1 - 1.5 / 30, so 2e-6 apart in kappa they differ by about 1.9e-6.
+  EXPECT_NEAR(dl::log_kummer_half(2.0, 30.000001) - dl::log_kummer_half(2.0, 29.999999), 1.9e-6, 1e-8);
+  EXPECT_NEAR(dl::watson_mean_square(2.0, 30.000001), dl::watson_mean_square(2.0, 29.999999), 1e-8);
   for (double kappa : {1e3, 1e4, 1e6}) EXPECT_TRUE(std::isfinite(dl::log_kummer_half(2.0, kappa)));
   // Large kappa: log M ~ kappa - 1.5 log kappa + log(Gamma(2) / Gamma(1/2)).
   EXPECT_NEAR(dl::log_kummer_half(2.0, 1e6), 1e6 - 1.5 * std::log(1e6) - std::lgamma(0.5), 1e-5);
@@ -187,7 +166,7 @@ TEST(SyntheticWorld, OracleOnHandBuiltGrasps) {
 }
 
 TEST(GraspModel, RecoversPlantedSharedAffordancesAndBeatsTheBaseline) {
-  const World world(1);
+  const dl::SyntheticWorld world = world_of(1);
   dl::ModelParams p;
   const dl::Model model = dl::Model::train(world.train, p);
   ASSERT_EQ(model.samples().size(), 10u);  // the paper's 10 stored samples
@@ -224,7 +203,7 @@ TEST(GraspModel, RecoversPlantedSharedAffordancesAndBeatsTheBaseline) {
 }
 
 TEST(GraspModel, TrainingIsReproducibleAndModelFilesRoundTrip) {
-  const World world(2);
+  const dl::SyntheticWorld world = world_of(2);
   dl::ModelParams p;
   p.burn_in = 20;
   p.chains = 1;

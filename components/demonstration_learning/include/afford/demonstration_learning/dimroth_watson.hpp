@@ -14,10 +14,10 @@
 
 namespace afford::demonstration_learning {
 
-// log 1F1(1/2; b; kappa) for kappa >= 0: the power series summed in log space up to kappa = 400
+// log 1F1(1/2; b; kappa) for kappa >= 0: the power series summed in log space up to kappa = 30
 // (no overflow: each term is formed from the previous one's logarithm), the large-kappa
 // asymptotic expansion Gamma(b)/Gamma(1/2) e^kappa kappa^(1/2 - b) (1 + sum_n c_n / kappa^n)
-// beyond (relative error below 1e-12 there).
+// beyond, summed to its smallest term (relative error about e^-kappa, 1e-13 at the switch).
 double log_kummer_half(double b, double kappa);
 
 // A(kappa) = d/dkappa log 1F1(1/2; b; kappa) = E[(q . q^)^2] under the distribution.

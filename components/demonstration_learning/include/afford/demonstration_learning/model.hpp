@@ -97,8 +97,11 @@ class Model {
 
   // Fits the canonical orientations (EM, Q components) and runs the Gibbs sampler. Throws
   // InvalidInput for bad parameters, fewer than two demonstrations or fewer than Q.
+  // `canonical`, when given, are the canonical orientations to use instead of fitting them (they
+  // must have Q components).
   static Model train(const std::vector<Demonstration>& data, const ModelParams& params,
-                     const std::function<void(const TrainingProgress&)>& progress = {});
+                     const std::function<void(const TrainingProgress&)>& progress = {},
+                     const OrientationMixture* canonical = nullptr);
 
   const ModelParams& params() const { return params_; }
   const OrientationMixture& orientations() const { return orientations_; }

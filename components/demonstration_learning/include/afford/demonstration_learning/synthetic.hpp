@@ -74,6 +74,27 @@ std::vector<Demonstration> demonstrate(const SyntheticObject& object, const Hand
                                        double position_sigma, double orientation_sigma, double focal, double depth,
                                        double blob_noise, std::mt19937_64& rng, std::vector<int>* types = nullptr);
 
+// A study like the paper's (VI): members of every family, the first `train_per_family` of each
+// demonstrated for training (planted label family * 3 + type), the rest novel test objects with
+// their own demonstrations held out.
+struct SyntheticWorldParams {
+  int train_per_family = 6;   // 3 families: 18 training objects (the paper: 19)
+  int test_per_family = 4;    // 12 test objects, as the paper's
+  int per_type = 5;           // demonstrations per grasp type and object (the paper: five)
+  double position_sigma = 0.008;     // m
+  double orientation_sigma = 0.07;   // rad (4 degrees)
+  double focal = 580.0;              // px
+  double depth = 1.0;                // m, camera to object
+  double blob_noise = 0.05;          // relative
+  double jitter = 0.08;              // relative size variation in a family
+};
+struct SyntheticWorld {
+  std::vector<Demonstration> train, test;
+  std::vector<int> planted;  // per training demonstration
+  std::vector<SyntheticObject> test_objects;
+};
+SyntheticWorld make_world(const SyntheticWorldParams& params, std::uint64_t seed);
+
 // The paper's naive model (VI): points on the upper hemisphere around the centroid with radius
 // half the object's longest dimension (from the blob), the palm facing the centroid, a uniform
 // random roll about that ray.
