@@ -91,7 +91,6 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
   model->name_ = parsed->getName();
   model->source_ = source;
   model->urdf_ = urdf_text;
-  model->hash_ = fnv1a64(urdf_text.data(), urdf_text.size());
   Internals& in = *model->internals_;
   const std::string root = parsed->getRoot()->name;
   in.tree = KDL::Tree(root);
@@ -229,6 +228,29 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
   visit(parsed->getRoot(), -1);
 
   for (const auto& link : model->links_) model->total_mass_ += link.mass;
+
+  // The description hash covers what the robot is, not how its file is written: links, joints
+  // (type, origin, axis, limits), masses, centres of mass and collision shapes, so comments and
+  // formatting do not invalidate its maps.
+  {
+    std::ostringstream canonical;
+    canonical.precision(17);
+    for (std::size_t i = 0; i < model->links_.size(); ++i) {
+      const Link& l = model->links_[i];
+      canonical << l.name << '|' << l.parent << '|' << l.joint_name << '|' << l.mass << '|' << l.p_LCm.transpose()
+                << '|' << in.X_PJ[i].matrix().reshaped().transpose() << '|' << in.axis[i].transpose() << '|';
+      if (l.joint >= 0) {
+        const Joint& j = model->joints_[l.joint];
+        canonical << j.prismatic << ' ' << j.lower << ' ' << j.upper << ' ' << j.velocity << '|';
+      }
+      for (const auto& shape : l.shapes)
+        canonical << static_cast<int>(shape.type) << ' ' << shape.dimensions.transpose() << ' '
+                  << shape.X_LS.matrix().reshaped().transpose() << ';';
+      canonical << '\n';
+    }
+    const std::string text = canonical.str();
+    model->hash_ = fnv1a64(text.data(), text.size());
+  }
   require_input(model->total_mass_ > 0.0, where + ": the robot has no mass (no <inertial> with mass > 0)");
 
   // Collision pairs: not adjacent through links without geometry, not touching at neutral.

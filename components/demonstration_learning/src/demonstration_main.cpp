@@ -8,7 +8,10 @@
 #include "afford/common/error.hpp"
 #include "afford/common/log.hpp"
 #include "afford/dds/cli.hpp"
+#include <fstream>
+
 #include "afford/demonstration_learning/demonstration_node.hpp"
+#include "afford/demonstration_learning/synthetic.hpp"
 
 namespace dl = afford::demonstration_learning;
 
@@ -58,6 +61,17 @@ int main(int argc, char** argv) {
   record->add_option("--out", record_out, "demonstration file (appended to)")->required();
   record->add_option("--count", record_count, "stop after this many demonstrations (0: no limit)");
 
+  auto* synthesize = app.add_subcommand(
+      "synthesize", "write the training demonstrations of the synthetic grasping world (afford_eval demonstration's) "
+                    "to a file, to try train and the node without a robot");
+  std::string synthesize_out;
+  std::uint64_t synthesize_seed = 1;
+  synthesize->add_option("--out", synthesize_out, "demonstration file to write")->required();
+  synthesize->add_option("--seed", synthesize_seed, "world seed (default 1)");
+
+  // The shared options (--domain, --log-level, ...) may also follow a subcommand.
+  for (auto* sub : {train, record, synthesize}) sub->fallthrough();
+
   return afford::dds::run_main(app, common, "demonstration_learning", argc, argv, [&]() -> int {
     auto log = afford::log::get("demonstration_learning");
     if (*train) {
@@ -89,6 +103,17 @@ int main(int argc, char** argv) {
       log->info("wrote {}: {} objects, {} demonstrations, {} of {} affordances in use, {} samples (chain {})", model_out,
                 model.objects().size(), data.size(), used, model_params.affordances, model.samples().size(),
                 model.chain() + 1);
+      return 0;
+    }
+    if (*synthesize) {
+      const auto world = dl::make_world({}, synthesize_seed);
+      std::ofstream out(synthesize_out);
+      afford::require_input(out.good(), "cannot write '" + synthesize_out + "'");
+      out << "# object_id b00 b01 b10 b11 cx cy cz px py pz qx qy qz qw  (synthetic grasping world, seed "
+          << synthesize_seed << ")\n";
+      for (const auto& d : world.train) out << dl::format_demonstration(d) << "\n";
+      afford::require_input(out.good(), "writing '" + synthesize_out + "' failed");
+      log->info("wrote {} demonstrations of {} objects to {}", world.train.size(), 18, synthesize_out);
       return 0;
     }
     if (*record) {

@@ -124,7 +124,9 @@ int main(int argc, char** argv) {
   build->add_option("--orientation-resolution", map_params.orientation_resolution, "orientation bin [rad] (0.75)");
   build->add_option("--params", map_config, "YAML file of map parameters (pelvis sampling, stance, ...)");
   build->add_option("--out", out_path, "map file to write")->required();
-  bool print_map_config = false;
+  bool print_map_config = false, replace_stale = false;
+  build->add_flag("--replace-stale", replace_stale,
+                  "rebuild an existing --out map of another robot or end effector instead of refusing it");
   build->add_flag("--print-config", print_map_config, "print the map parameters as YAML and exit");
 
   auto* info = app.add_subcommand("info", "print a map's header and coverage");
@@ -146,6 +148,9 @@ int main(int argc, char** argv) {
   std::vector<double> pose;
   query->add_option("map", query_path, "map file")->required();
   query->add_option("pose", pose, "x y z roll pitch yaw (m, rad)")->expected(6)->required();
+
+  // The shared options (--domain, --log-level, ...) may also follow a subcommand.
+  for (auto* sub : {build, info, slice, query}) sub->fallthrough();
 
   return afford::dds::run_main(app, common, "reachability", argc, argv, [&]() -> int {
     if (*build) {
@@ -181,7 +186,18 @@ int main(int argc, char** argv) {
       };
       ra::StabilityMap map;
       const auto start = std::chrono::steady_clock::now();
-      if (std::filesystem::exists(out_path)) {
+      bool resume = std::filesystem::exists(out_path);
+      if (resume && replace_stale) {
+        try {
+          const auto existing = ra::StabilityMap::load(out_path);
+          ra::require_compatible(existing.header(), model->description_hash(), model->name(), map_params.end_effector,
+                                 out_path);
+        } catch (const afford::InvalidInput& e) {
+          log->warn("{}; building it again", e.what());
+          resume = false;
+        }
+      }
+      if (resume) {
         map = ra::StabilityMap::load(out_path);
         ra::require_compatible(map.header(), model->description_hash(), model->name(), map_params.end_effector,
                                out_path);

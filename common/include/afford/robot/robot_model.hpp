@@ -57,7 +57,8 @@ class RobotModel {
 
   const std::string& name() const { return name_; }
   const std::string& source() const { return source_; }
-  // FNV-1a 64 of the URDF text: a map file records it so a map of another robot is refused.
+  // FNV-1a 64 of the robot's kinematics, masses and shapes (not of the file's text: comments and
+  // formatting do not count): a map file records it so a map of another robot is refused.
   std::uint64_t description_hash() const { return hash_; }
   const std::string& urdf() const { return urdf_; }
 
