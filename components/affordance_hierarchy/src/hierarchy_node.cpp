@@ -42,8 +42,8 @@ const HierarchyNodeParams& checked(const HierarchyNodeParams& p) {
 
 }  // namespace
 
-struct HierarchyNode::Impl {
-  Impl(dds::Node& node, const HierarchyNodeParams& p)
+struct HierarchyNodeState {
+  HierarchyNodeState(dds::Node& node, const HierarchyNodeParams& p)
       : node(node),
         params(checked(p)),
         embodiment(load_embodiment(params.embodiment)),
@@ -148,17 +148,14 @@ struct HierarchyNode::Impl {
 
 HierarchyNode::HierarchyNode(const HierarchyNodeParams& params, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("affordance_hierarchy", options);
-  impl_ = std::make_unique<Impl>(*node_, params);
+  impl_ = std::make_unique<HierarchyNodeState>(*node_, params);
   std::string extractors;
   for (const auto& e : params.extractors) extractors += (extractors.empty() ? "" : ", ") + e;
   node_->log().info("embodiment {}, extractors {}; listening on /afford/primitives; publishing /afford/affordances",
                     impl_->embodiment.name, extractors);
 }
 
-HierarchyNode::~HierarchyNode() {
-  impl_.reset();
-  node_.reset();
-}
+HierarchyNode::~HierarchyNode() = default;
 
 std::uint64_t HierarchyNode::run(std::uint64_t max_frames) {
   return dds::run_frames(*node_, stop_, max_frames, [this] {

@@ -19,8 +19,8 @@
 namespace afford::demonstration_learning {
 
 // ---------------------------------------------------------------------------------------------
-struct LearnedGraspNode::Impl {
-  Impl(dds::Node& node, const LearnedGraspParams& p)
+struct LearnedGraspNodeState {
+  LearnedGraspNodeState(dds::Node& node, const LearnedGraspParams& p)
       : node(node),
         params(p),
         model(Model::load(p.model)),
@@ -138,7 +138,7 @@ struct LearnedGraspNode::Impl {
 
 LearnedGraspNode::LearnedGraspNode(const LearnedGraspParams& params, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("demonstration_learning", options);
-  impl_ = std::make_unique<Impl>(*node_, params);
+  impl_ = std::make_unique<LearnedGraspNodeState>(*node_, params);
   node_->log().info("model {} ({} affordances with data, {} samples); {} candidates per object on /afford/learned_grasps",
                     params.model, [&] {
                       int used = 0;
@@ -148,10 +148,7 @@ LearnedGraspNode::LearnedGraspNode(const LearnedGraspParams& params, const dds::
                     impl_->model.samples().size(), params.candidates);
 }
 
-LearnedGraspNode::~LearnedGraspNode() {
-  impl_.reset();
-  node_.reset();
-}
+LearnedGraspNode::~LearnedGraspNode() = default;
 
 std::uint64_t LearnedGraspNode::run(std::uint64_t max_frames) {
   return dds::run_frames(*node_, stop_, max_frames, [this] {
@@ -162,8 +159,8 @@ std::uint64_t LearnedGraspNode::run(std::uint64_t max_frames) {
 }
 
 // ---------------------------------------------------------------------------------------------
-struct DemonstrationRecorder::Impl {
-  Impl(dds::Node& node, const std::string& path) : node(node), path(path), file(path, std::ios::app) {
+struct DemonstrationRecorderState {
+  DemonstrationRecorderState(dds::Node& node, const std::string& path) : node(node), path(path), file(path, std::ios::app) {
     require_input(file.good(), "cannot open demonstration file '" + path + "' for appending");
     reader.emplace(node.participant(), "/afford/grasp_demonstrations", "command",
                    [this](afford_msgs::msg::GraspDemonstration& m, const auto&) { on_demonstration(m); },
@@ -209,14 +206,11 @@ struct DemonstrationRecorder::Impl {
 
 DemonstrationRecorder::DemonstrationRecorder(const std::string& path, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("demonstration_recorder", options);
-  impl_ = std::make_unique<Impl>(*node_, path);
+  impl_ = std::make_unique<DemonstrationRecorderState>(*node_, path);
   node_->log().info("recording /afford/grasp_demonstrations into {}", path);
 }
 
-DemonstrationRecorder::~DemonstrationRecorder() {
-  impl_.reset();
-  node_.reset();
-}
+DemonstrationRecorder::~DemonstrationRecorder() = default;
 
 std::uint64_t DemonstrationRecorder::run(std::uint64_t max_demonstrations) {
   // One "frame" per recorded demonstration.

@@ -111,6 +111,22 @@ Matrix matrix_from(const nlohmann::json& j, const std::string& where) {
   return m;
 }
 
+// The parameters by their visit(): one JSON field per parameter, written and read alike.
+struct JsonWriter {
+  nlohmann::json& j;
+  template <class T>
+  void operator()(const char* key, const T& value, const char*) {
+    j[key] = value;
+  }
+};
+struct JsonReader {
+  const nlohmann::json& j;
+  template <class T>
+  void operator()(const char* key, T& value, const char*) {
+    value = j.at(key).get<T>();
+  }
+};
+
 }  // namespace
 
 void ModelParams::validate() const {
@@ -358,13 +374,8 @@ void Model::save(const std::string& path) const {
   nlohmann::json j;
   j["format"] = "afford_grasp_affordance_model";
   j["version"] = kFileVersion;
-  j["params"] = {{"affordances", params_.affordances}, {"orientations", params_.orientations},
-                 {"alpha", params_.alpha},             {"beta", params_.beta},
-                 {"blob_dof", params_.blob_dof},       {"blob_prior", params_.blob_prior},
-                 {"position_dof", params_.position_dof}, {"position_prior", params_.position_prior},
-                 {"burn_in", params_.burn_in},         {"lag", params_.lag},
-                 {"samples", params_.samples},         {"seed", params_.seed},
-                 {"chains", params_.chains}};
+  JsonWriter writer{j["params"]};
+  const_cast<ModelParams&>(params_).visit(writer);  // visit() only reads through a writer
   j["objects"] = objects_;
   for (std::size_t k = 0; k < orientations_.components.size(); ++k) {
     const auto& c = orientations_.components[k];
@@ -409,19 +420,8 @@ Model Model::load(const std::string& path) {
                       std::to_string(kFileVersion));
     Model m;
     const auto& p = j.at("params");
-    m.params_.affordances = p.at("affordances");
-    m.params_.orientations = p.at("orientations");
-    m.params_.alpha = p.at("alpha");
-    m.params_.beta = p.at("beta");
-    m.params_.blob_dof = p.at("blob_dof");
-    m.params_.blob_prior = p.at("blob_prior");
-    m.params_.position_dof = p.at("position_dof");
-    m.params_.position_prior = p.at("position_prior");
-    m.params_.burn_in = p.at("burn_in");
-    m.params_.lag = p.at("lag");
-    m.params_.samples = p.at("samples");
-    m.params_.seed = p.at("seed");
-    m.params_.chains = p.at("chains");
+    JsonReader reader{p};
+    m.params_.visit(reader);
     m.params_.validate();
     m.objects_ = j.at("objects").get<std::vector<std::string>>();
     for (const auto& c : j.at("orientations")) {

@@ -44,8 +44,8 @@ bool uses(const FusionNodeParams& p, const std::string& input) {
 
 }  // namespace
 
-struct FusionNode::Impl {
-  Impl(dds::Node& node, const FusionNodeParams& p)
+struct FusionNodeState {
+  FusionNodeState(dds::Node& node, const FusionNodeParams& p)
       : node(node),
         params(checked(p)),
         embodiment(affordance_hierarchy::load_embodiment(params.embodiment)),
@@ -236,16 +236,13 @@ struct FusionNode::Impl {
 
 FusionNode::FusionNode(const FusionNodeParams& params, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("hypothesis_fusion", options);
-  impl_ = std::make_unique<Impl>(*node_, params);
+  impl_ = std::make_unique<FusionNodeState>(*node_, params);
   std::string inputs;
   for (const auto& i : params.inputs) inputs += (inputs.empty() ? "/afford/" : ", /afford/") + i;
   node_->log().info("fusing {} in frame '{}'; publishing /afford/hypotheses", inputs, params.world_frame);
 }
 
-FusionNode::~FusionNode() {
-  impl_.reset();
-  node_.reset();
-}
+FusionNode::~FusionNode() = default;
 
 std::uint64_t FusionNode::run(std::uint64_t max_frames) {
   const std::uint64_t processed = dds::run_frames(*node_, stop_, max_frames, [this] {

@@ -26,8 +26,8 @@ constexpr auto kImuMaxAge = std::chrono::seconds(1);
 
 }  // namespace
 
-struct PerceptionNode::Impl {
-  explicit Impl(dds::Node& node, const PerceptionParams& params)
+struct PerceptionNodeState {
+  explicit PerceptionNodeState(dds::Node& node, const PerceptionParams& params)
       : node(node),
         pipeline(params),
         occupancy(params.occupancy),
@@ -43,7 +43,7 @@ struct PerceptionNode::Impl {
                     [this](geometry_msgs::msg::PoseStamped& m, const auto&) { on_pose(m); }, node.error_handler()) {
     occupancy_thread = std::thread([this] { occupancy_loop(); });
   }
-  ~Impl() { stop_occupancy(); }
+  ~PerceptionNodeState() { stop_occupancy(); }
 
   void on_points(sensor_msgs::msg::PointCloud2& m) { clouds.offer(m, node); }
   void on_imu(sensor_msgs::msg::Imu& m) {
@@ -211,15 +211,12 @@ struct PerceptionNode::Impl {
 
 PerceptionNode::PerceptionNode(const PerceptionParams& params, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("perception", options);
-  impl_ = std::make_unique<Impl>(*node_, params);
+  impl_ = std::make_unique<PerceptionNodeState>(*node_, params);
   node_->log().info("listening on /afford/camera/points; publishing /afford/primitives, /afford/patches, "
                     "/afford/occupancy");
 }
 
-PerceptionNode::~PerceptionNode() {
-  impl_.reset();
-  node_.reset();
-}
+PerceptionNode::~PerceptionNode() = default;
 
 std::uint64_t PerceptionNode::run(std::uint64_t max_frames) {
   return dds::run_frames(*node_, stop_, max_frames, [this] {

@@ -53,8 +53,8 @@ std::vector<EndEffectorMap> load_maps(const ReachabilityNodeParams& p, const rob
 
 }  // namespace
 
-struct ReachabilityNode::Impl {
-  Impl(dds::Node& node, const ReachabilityNodeParams& p)
+struct ReachabilityNodeState {
+  ReachabilityNodeState(dds::Node& node, const ReachabilityNodeParams& p)
       : node(node),
         params(p),
         model(robot::RobotModel::from_urdf_file(p.robot.empty() ? default_robot_path() : p.robot)),
@@ -197,7 +197,7 @@ struct ReachabilityNode::Impl {
 
 ReachabilityNode::ReachabilityNode(const ReachabilityNodeParams& params, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("reachability", options);
-  impl_ = std::make_unique<Impl>(*node_, params);
+  impl_ = std::make_unique<ReachabilityNodeState>(*node_, params);
   node_->log().info("robot '{}' ({}); scoring /afford/hypotheses at base pose {}; publishing /afford/reachable",
                     impl_->model->name(), impl_->model->source(), [&] {
                       std::string s;
@@ -206,10 +206,7 @@ ReachabilityNode::ReachabilityNode(const ReachabilityNodeParams& params, const d
                     }());
 }
 
-ReachabilityNode::~ReachabilityNode() {
-  impl_.reset();
-  node_.reset();
-}
+ReachabilityNode::~ReachabilityNode() = default;
 
 std::uint64_t ReachabilityNode::run(std::uint64_t max_frames) {
   return dds::run_frames(*node_, stop_, max_frames, [this] {

@@ -4,11 +4,30 @@
 
 #include <atomic>
 #include <cstdint>
+#include <memory>
 
 #include "afford/dds/node.hpp"
 #include "afford/dds/shutdown.hpp"
 
 namespace afford::dds {
+
+// The shell every component's node class shares: the node runtime, the component's state (a
+// struct defined in its .cpp; the derived class declares its destructor there, where the state is
+// complete) and a stop flag. The state is destroyed first: its readers' callbacks use the node.
+template <class State>
+class Component {
+ public:
+  // Makes run() return after the frame in progress (from any thread).
+  void stop() { stop_ = true; }
+  Node& node() { return *node_; }
+
+ protected:
+  Component() = default;
+  ~Component() { impl_.reset(); }
+  std::unique_ptr<Node> node_;
+  std::unique_ptr<State> impl_;
+  std::atomic<bool> stop_{false};
+};
 
 // Calls `step()` until `stop`, a shutdown request or `max_frames` processed frames (0: no limit);
 // `step()` returns whether it processed a frame (false: nothing arrived in time). Returns the

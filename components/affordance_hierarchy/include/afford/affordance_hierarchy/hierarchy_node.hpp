@@ -20,6 +20,7 @@
 #include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/affordance_hierarchy/rules.hpp"
 #include "afford/dds/node.hpp"
+#include "afford/dds/worker.hpp"
 
 namespace afford::affordance_hierarchy {
 
@@ -49,7 +50,9 @@ struct HierarchyNodeParams {
 // The hierarchy of the parameters: Table II plus the hierarchy_files. Throws InvalidInput.
 Hierarchy load_hierarchy(const HierarchyNodeParams& params);
 
-class HierarchyNode {
+struct HierarchyNodeState;
+
+class HierarchyNode : public dds::Component<HierarchyNodeState> {
  public:
   // Throws InvalidInput for a bad embodiment, hierarchy file, label or extractor.
   HierarchyNode(const HierarchyNodeParams& params, const dds::NodeOptions& options);
@@ -58,14 +61,6 @@ class HierarchyNode {
   // Processes primitives messages until shutdown is requested or `max_frames` were processed (0:
   // no limit). Returns the frames processed.
   std::uint64_t run(std::uint64_t max_frames = 0);
-  void stop() { stop_ = true; }
-  dds::Node& node() { return *node_; }
-
- private:
-  struct Impl;
-  std::unique_ptr<dds::Node> node_;
-  std::unique_ptr<Impl> impl_;
-  std::atomic<bool> stop_{false};
 };
 
 }  // namespace afford::affordance_hierarchy

@@ -22,6 +22,7 @@
 
 #include "afford/demonstration_learning/model.hpp"
 #include "afford/dds/node.hpp"
+#include "afford/dds/worker.hpp"
 
 namespace afford::demonstration_learning {
 
@@ -51,37 +52,25 @@ struct LearnedGraspParams {
   }
 };
 
-class LearnedGraspNode {
+struct LearnedGraspNodeState;
+
+class LearnedGraspNode : public dds::Component<LearnedGraspNodeState> {
  public:
   // Throws InvalidInput for bad parameters or a model file that does not load.
   LearnedGraspNode(const LearnedGraspParams& params, const dds::NodeOptions& options);
   ~LearnedGraspNode();
   std::uint64_t run(std::uint64_t max_frames = 0);
-  void stop() { stop_ = true; }
-  dds::Node& node() { return *node_; }
-
- private:
-  struct Impl;
-  std::unique_ptr<dds::Node> node_;
-  std::unique_ptr<Impl> impl_;
-  std::atomic<bool> stop_{false};
 };
 
-class DemonstrationRecorder {
+struct DemonstrationRecorderState;
+
+class DemonstrationRecorder : public dds::Component<DemonstrationRecorderState> {
  public:
   // Appends to `path` (created if missing). Throws InvalidInput when it cannot be opened.
   DemonstrationRecorder(const std::string& path, const dds::NodeOptions& options);
   ~DemonstrationRecorder();
   // Records until shutdown or `max_demonstrations` were written (0: no limit); returns them.
   std::uint64_t run(std::uint64_t max_demonstrations = 0);
-  void stop() { stop_ = true; }
-  dds::Node& node() { return *node_; }
-
- private:
-  struct Impl;
-  std::unique_ptr<dds::Node> node_;
-  std::unique_ptr<Impl> impl_;
-  std::atomic<bool> stop_{false};
 };
 
 }  // namespace afford::demonstration_learning

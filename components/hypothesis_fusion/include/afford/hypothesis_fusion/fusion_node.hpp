@@ -23,6 +23,7 @@
 
 #include "afford/affordance_hierarchy/rules.hpp"
 #include "afford/dds/node.hpp"
+#include "afford/dds/worker.hpp"
 #include "afford/hypothesis_fusion/fusion.hpp"
 
 namespace afford::hypothesis_fusion {
@@ -50,7 +51,9 @@ struct FusionNodeParams {
   }
 };
 
-class FusionNode {
+struct FusionNodeState;
+
+class FusionNode : public dds::Component<FusionNodeState> {
  public:
   // Throws InvalidInput for bad parameters.
   FusionNode(const FusionNodeParams& params, const dds::NodeOptions& options);
@@ -59,14 +62,6 @@ class FusionNode {
   // Fuses input frames until shutdown is requested or `max_frames` were processed (0: no limit).
   // Returns the frames processed.
   std::uint64_t run(std::uint64_t max_frames = 0);
-  void stop() { stop_ = true; }
-  dds::Node& node() { return *node_; }
-
- private:
-  struct Impl;
-  std::unique_ptr<dds::Node> node_;
-  std::unique_ptr<Impl> impl_;
-  std::atomic<bool> stop_{false};
 };
 
 }  // namespace afford::hypothesis_fusion

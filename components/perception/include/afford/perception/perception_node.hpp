@@ -16,11 +16,14 @@
 #include <memory>
 
 #include "afford/dds/node.hpp"
+#include "afford/dds/worker.hpp"
 #include "afford/perception/pipeline.hpp"
 
 namespace afford::perception {
 
-class PerceptionNode {
+struct PerceptionNodeState;
+
+class PerceptionNode : public dds::Component<PerceptionNodeState> {
  public:
   PerceptionNode(const PerceptionParams& params, const dds::NodeOptions& options);
   ~PerceptionNode();
@@ -28,16 +31,6 @@ class PerceptionNode {
   // Processes clouds until shutdown is requested, or until `max_frames` were processed (0: no
   // limit). Returns the frames processed.
   std::uint64_t run(std::uint64_t max_frames = 0);
-  // Makes run() return after the frame in progress (from any thread).
-  void stop() { stop_ = true; }
-
-  dds::Node& node() { return *node_; }
-
- private:
-  struct Impl;
-  std::unique_ptr<dds::Node> node_;
-  std::unique_ptr<Impl> impl_;
-  std::atomic<bool> stop_{false};
 };
 
 }  // namespace afford::perception

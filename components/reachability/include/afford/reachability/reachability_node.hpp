@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "afford/dds/node.hpp"
+#include "afford/dds/worker.hpp"
 #include "afford/reachability/reachable.hpp"
 
 namespace afford::reachability {
@@ -64,7 +65,9 @@ struct ReachabilityNodeParams {
 // The humanoid's URDF in the source tree.
 std::string default_robot_path();
 
-class ReachabilityNode {
+struct ReachabilityNodeState;
+
+class ReachabilityNode : public dds::Component<ReachabilityNodeState> {
  public:
   // Throws InvalidInput for bad parameters, a URDF or map that does not load, or a map of another
   // robot or end effector.
@@ -73,14 +76,6 @@ class ReachabilityNode {
 
   // Scores until shutdown or `max_frames` publications (0: no limit); returns the publications.
   std::uint64_t run(std::uint64_t max_frames = 0);
-  void stop() { stop_ = true; }
-  dds::Node& node() { return *node_; }
-
- private:
-  struct Impl;
-  std::unique_ptr<dds::Node> node_;
-  std::unique_ptr<Impl> impl_;
-  std::atomic<bool> stop_{false};
 };
 
 }  // namespace afford::reachability
