@@ -26,8 +26,6 @@ namespace Constants = afford_msgs::msg::Affordance_Constants;
 
 namespace {
 
-afford::dds::ParticipantOptions participant_options(int domain) { return afford::test::loopback_participant(domain); }
-
 afford_msgs::msg::PrimitiveArray scene(std::int32_t sec) {
   afford_msgs::msg::PrimitiveArray m;
   m.header().stamp().sec(sec);
@@ -56,7 +54,7 @@ struct Latest {
 // The other side of the node: writes primitives, keeps the newest AffordanceArray.
 struct Peer {
   explicit Peer(int domain)
-      : participant(participant_options(domain)),
+      : participant(afford::test::loopback_participant(domain)),
         primitives(participant, "/afford/primitives", "state"),
         affordances(participant, "/afford/affordances", "state",
                     [this](afford_msgs::msg::AffordanceArray& m, const auto&) {
@@ -80,7 +78,7 @@ struct Peer {
 
 TEST(HierarchyNode, PublishesTheHierarchysAffordancesForThePrimitivesAndSkipsBadOnes) {
   afford::dds::NodeOptions options;
-  options.participant = participant_options(114);
+  options.participant = afford::test::loopback_participant(114);
   options.status_period = 0;
   ah::HierarchyNodeParams params;
   params.extraction.threshold = 0.7;
@@ -122,7 +120,7 @@ TEST(HierarchyNode, PublishesTheHierarchysAffordancesForThePrimitivesAndSkipsBad
 
 TEST(HierarchyNode, EveryExtractorContributesAndMaxPublishedKeepsEveryLabel) {
   afford::dds::NodeOptions options;
-  options.participant = participant_options(115);
+  options.participant = afford::test::loopback_participant(115);
   options.status_period = 0;
   ah::HierarchyNodeParams params;
   params.extractors = {"hierarchy", "whole_body_rules", "patch_heuristics"};
@@ -176,7 +174,7 @@ TEST(HierarchyNode, EveryExtractorContributesAndMaxPublishedKeepsEveryLabel) {
 
 TEST(HierarchyNode, BadParametersAreRefusedNamingTheValue) {
   afford::dds::NodeOptions options;
-  options.participant = participant_options(116);
+  options.participant = afford::test::loopback_participant(116);
   options.status_period = 0;
   auto error_of = [&](ah::HierarchyNodeParams params) {
     try {

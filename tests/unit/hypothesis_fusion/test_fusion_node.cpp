@@ -27,14 +27,10 @@ using Eigen::Vector3d;
 
 namespace {
 
-afford::dds::ParticipantOptions participant_options(int domain) { return afford::test::loopback_participant(domain); }
-
-afford::dds::NodeOptions node_options(int domain) { return afford::test::loopback_node(domain); }
-
 // The other side of the node: writes its inputs, keeps every HypothesisArray.
 struct Peer {
   explicit Peer(int domain)
-      : participant(participant_options(domain)),
+      : participant(afford::test::loopback_participant(domain)),
         affordances(participant, "/afford/affordances", "state"),
         patches(participant, "/afford/patches", "state"),
         camera(participant, "/afford/camera/pose", "state"),
@@ -66,7 +62,7 @@ afford_msgs::msg::Affordance affordance(const std::string& label, const Pose3& X
 }  // namespace
 
 TEST(FusionNode, FusesAMovingCamerasObservationsIntoOneWorldHypothesisWithAStableId) {
-  hf::FusionNode node(hf::FusionNodeParams{}, node_options(140));
+  hf::FusionNode node(hf::FusionNodeParams{}, afford::test::loopback_node(140));
   std::thread worker([&] { node.run(); });
   Peer peer(140);
   ASSERT_TRUE(eventually([&] { return peer.matched(); }));
@@ -127,7 +123,7 @@ TEST(FusionNode, FusesAMovingCamerasObservationsIntoOneWorldHypothesisWithAStabl
 }
 
 TEST(FusionNode, RejectsAFrameItCannotPlaceAndKeepsFusing) {
-  hf::FusionNode node(hf::FusionNodeParams{}, node_options(141));
+  hf::FusionNode node(hf::FusionNodeParams{}, afford::test::loopback_node(141));
   std::thread worker([&] { node.run(); });
   Peer peer(141);
   ASSERT_TRUE(eventually([&] { return peer.matched(); }));
@@ -151,7 +147,7 @@ TEST(FusionNode, RejectsAFrameItCannotPlaceAndKeepsFusing) {
 TEST(FusionNode, PatchesBecomeHypothesesAtTheirLocalCurvatureFrame) {
   hf::FusionNodeParams params;
   params.inputs = {"patches", "affordances"};
-  hf::FusionNode node(params, node_options(142));
+  hf::FusionNode node(params, afford::test::loopback_node(142));
   std::thread worker([&] { node.run(); });
   Peer peer(142);
   ASSERT_TRUE(eventually([&] { return peer.matched(); })) << peer.affordances.matched_readers() << peer.patches.matched_readers() << peer.camera.matched_readers() << peer.hypotheses.matched_writers();
@@ -187,7 +183,7 @@ TEST(FusionNode, PatchesBecomeHypothesesAtTheirLocalCurvatureFrame) {
 TEST(FusionNode, BadParametersAreRefusedNamingThem) {
   auto error_of = [](hf::FusionNodeParams params) {
     try {
-      hf::FusionNode node(params, node_options(143));
+      hf::FusionNode node(params, afford::test::loopback_node(143));
     } catch (const afford::InvalidInput& e) {
       return std::string(e.what());
     }

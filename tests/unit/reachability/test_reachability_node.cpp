@@ -26,10 +26,6 @@ using Eigen::Vector3d;
 
 namespace {
 
-afford::dds::ParticipantOptions participant_options(int domain) { return afford::test::loopback_participant(domain); }
-
-afford::dds::NodeOptions node_options(int domain) { return afford::test::loopback_node(domain); }
-
 // Maps of both hands, built once for the file (a few seconds at 0.1 m voxels).
 const std::string& map_path(const std::string& hand) {
   static std::map<std::string, std::string> paths;
@@ -58,7 +54,7 @@ ra::ReachabilityNodeParams params() {
 
 struct Peer {
   explicit Peer(int domain)
-      : participant(participant_options(domain)),
+      : participant(afford::test::loopback_participant(domain)),
         hypotheses(participant, "/afford/hypotheses", "state"),
         base(participant, "/afford/robot/base_pose", "state"),
         reachable(participant, "/afford/reachable", "state", inbox.callback()),
@@ -146,7 +142,7 @@ TEST(ReachabilityMessages, CandidateFromAHypothesis) {
 }
 
 TEST(ReachabilityNode, ScoresHypothesesAndReScoresWhenTheBaseMoves) {
-  ra::ReachabilityNode node(params(), node_options(150));
+  ra::ReachabilityNode node(params(), afford::test::loopback_node(150));
   std::thread worker([&] { node.run(); });
   Peer peer(150);
   ASSERT_TRUE(eventually([&] { return peer.matched(); }));
@@ -225,7 +221,7 @@ TEST(ReachabilityNode, RefusesAMapOfAnotherRobotOrEndEffector) {
   auto p = params();
   std::swap(p.left_hand.map, p.right_hand.map);
   try {
-    ra::ReachabilityNode node(p, node_options(151));
+    ra::ReachabilityNode node(p, afford::test::loopback_node(151));
     FAIL() << "a right-hand map was accepted for the left hand";
   } catch (const afford::InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("right_hand"), std::string::npos) << e.what();
@@ -239,11 +235,11 @@ TEST(ReachabilityNode, RefusesAMapOfAnotherRobotOrEndEffector) {
   p = params();
   p.robot = other;
   try {
-    ra::ReachabilityNode node(p, node_options(151));
+    ra::ReachabilityNode node(p, afford::test::loopback_node(151));
     FAIL() << "a map of another robot was accepted";
   } catch (const afford::InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("built for robot"), std::string::npos) << e.what();
   }
   p = ra::ReachabilityNodeParams{};
-  EXPECT_THROW(ra::ReachabilityNode(p, node_options(151)), afford::InvalidInput);  // no map at all
+  EXPECT_THROW(ra::ReachabilityNode(p, afford::test::loopback_node(151)), afford::InvalidInput);  // no map at all
 }
