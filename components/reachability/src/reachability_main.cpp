@@ -30,12 +30,18 @@ void apply_end_effector_defaults(ra::MapBuildParams& p, const std::string& tip, 
                                      {"right_hand", "r_hand_tcp", "both_feet"},
                                      {"left_foot", "l_sole", "right_foot"},
                                      {"right_foot", "r_sole", "left_foot"}};
+  bool known = false;
   for (const auto& d : defaults) {
     if (p.end_effector == d.name) {
       p.tip_link = d.tip;
       p.support = d.support;
+      known = true;
     }
   }
+  afford::require_input(known || !tip.empty(),
+                        "--end-effector '" + p.end_effector +
+                            "' has no default tool link (the humanoid's are left_hand, right_hand, left_foot, "
+                            "right_foot); give --tip-link LINK and --support");
   if (!tip.empty()) p.tip_link = tip;
   if (!support.empty()) p.support = support;
 }
