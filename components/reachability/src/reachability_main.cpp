@@ -132,7 +132,8 @@ int main(int argc, char** argv) {
   build->add_option("--out", out_path, "map file to write")->required();
   bool print_map_config = false, replace_stale = false;
   build->add_flag("--replace-stale", replace_stale,
-                  "rebuild an existing --out map of another robot or end effector instead of refusing it");
+                  "rebuild an existing --out map of another robot, end effector, tool link or support instead of "
+                  "refusing it");
   build->add_flag("--print-config", print_map_config, "print the map parameters as YAML and exit");
 
   auto* info = app.add_subcommand("info", "print a map's header and coverage");
@@ -171,12 +172,21 @@ int main(int argc, char** argv) {
       const auto model = afford::robot::RobotModel::from_urdf_file(robot_path);
       ra::MapBuilder builder(model, map_params);
       const int threads = map_params.threads > 0 ? map_params.threads : int(std::thread::hardware_concurrency());
-      std::atomic<bool> stop{false};
-      std::thread watcher([&] {
-        while (!stop) {
-          if (afford::dds::wait_for_shutdown(std::chrono::milliseconds(200))) stop = true;
+      // Ctrl-C stops the build after the current round (the map is saved and can be resumed). The
+      // watcher is joined however the build ends, an exception included.
+      std::atomic<bool> stop{false}, done{false};
+      struct Watcher {
+        std::atomic<bool>& done;
+        std::thread thread;
+        ~Watcher() {
+          done = true;
+          thread.join();
         }
-      });
+      } watcher{done, std::thread([&] {
+                  while (!done && !stop) {
+                    if (afford::dds::wait_for_shutdown(std::chrono::milliseconds(200))) stop = true;
+                  }
+                })};
       double last = -10.0;
       const auto progress = [&](const ra::BuildProgress& p) {
         if (p.seconds - last < 2.0 && p.samples < p.target) return;
@@ -198,6 +208,11 @@ int main(int argc, char** argv) {
           const auto existing = ra::StabilityMap::load(out_path);
           ra::require_compatible(existing.header(), model->description_hash(), model->name(), map_params.end_effector,
                                  out_path);
+          afford::require_input(existing.header().tip_link == map_params.tip_link &&
+                                    existing.header().support == map_params.support,
+                                "map file '" + out_path + "' maps link '" + existing.header().tip_link + "' on " +
+                                    existing.header().support + ", not '" + map_params.tip_link + "' on " +
+                                    map_params.support);
         } catch (const afford::InvalidInput& e) {
           log->warn("{}; building it again", e.what());
           resume = false;
@@ -217,8 +232,6 @@ int main(int argc, char** argv) {
         map = builder.build(progress, &stop);
       }
       const bool interrupted = stop.load();
-      stop = true;
-      watcher.join();
       if (const auto dir = std::filesystem::path(out_path).parent_path(); !dir.empty())
         std::filesystem::create_directories(dir);
       map.save(out_path);
