@@ -27,12 +27,6 @@ class Random {
   std::mt19937_64 engine_;
 };
 
-Eigen::Matrix3d rpy(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
-}
-
 // Corners of a link's shapes in frame F (boxes exactly, cylinders and spheres by their bounding box).
 std::vector<Point2> footprint(const robot::Link& link, const Eigen::Isometry3d& X_FL) {
   std::vector<Point2> points;
@@ -220,7 +214,7 @@ void run_chunk(const MapBuilder& builder, const std::vector<int>& free_joints,
     X_BR.translation() = Eigen::Vector3d(center.x() + random.uniform(-ps.x_range, ps.x_range),
                                          center.y() + random.uniform(-ps.y_range, ps.y_range),
                                          height + random.uniform(-ps.lowest, ps.highest));
-    X_BR.linear() = rpy(random.uniform(-ps.roll, ps.roll), random.uniform(-ps.pitch_back, ps.pitch_forward),
+    X_BR.linear() = rotation_from_rpy(random.uniform(-ps.roll, ps.roll), random.uniform(-ps.pitch_back, ps.pitch_forward),
                         random.uniform(-ps.yaw, ps.yaw));
     bool legs_ok = true;
     for (std::size_t k = 0; k < legs.size() && legs_ok; ++k) {

@@ -256,10 +256,7 @@ int main(int argc, char** argv) {
     if (*query) {
       const auto map = ra::StabilityMap::load(query_path);
       const Eigen::Vector3d p(pose[0], pose[1], pose[2]);
-      const Eigen::Matrix3d R = (Eigen::AngleAxisd(pose[5], Eigen::Vector3d::UnitZ()) *
-                                 Eigen::AngleAxisd(pose[4], Eigen::Vector3d::UnitY()) *
-                                 Eigen::AngleAxisd(pose[3], Eigen::Vector3d::UnitX()))
-                                    .toRotationMatrix();
+      const Eigen::Matrix3d R = ra::rotation_from_rpy(pose[3], pose[4], pose[5]);
       std::printf("stability %.4f  manipulability %.5f  projected (eq. 11) %.4f  best in voxel %.4f\n",
                   map.stability(p, R), map.manipulability(p, R), map.projected(p), map.voxel_best(p));
       return 0;

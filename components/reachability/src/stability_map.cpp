@@ -80,6 +80,12 @@ int clamp_bin(double value, double low, double width, int count) {
 
 }  // namespace
 
+Eigen::Matrix3d rotation_from_rpy(double roll, double pitch, double yaw) {
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
 void require_compatible(const MapHeader& h, std::uint64_t robot_hash, const std::string& robot_name,
                         const std::string& end_effector, const std::string& path) {
   require_input(h.robot_hash == robot_hash,
@@ -212,9 +218,7 @@ Eigen::Matrix3d StabilityMap::bin_rotation(int ir, int ip, int iy) const {
   const double roll = -kPi + (ir + 0.5) * bin_width_[0];
   const double pitch = -kPi / 2 + (ip + 0.5) * bin_width_[1];
   const double yaw = -kPi + (iy + 0.5) * bin_width_[2];
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
-          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
-      .toRotationMatrix();
+  return rotation_from_rpy(roll, pitch, yaw);
 }
 
 void StabilityMap::merge_max(const std::vector<std::uint8_t>& stability,

@@ -115,5 +115,7 @@ void require_compatible(const MapHeader& header, std::uint64_t robot_hash, const
 
 // Roll, pitch, yaw with R = Rz(yaw) Ry(pitch) Rx(roll); pitch in [-pi/2, pi/2].
 Eigen::Vector3d roll_pitch_yaw(const Eigen::Matrix3d& R);
+// Its inverse: R = Rz(yaw) Ry(pitch) Rx(roll).
+Eigen::Matrix3d rotation_from_rpy(double roll, double pitch, double yaw);
 
 }  // namespace afford::reachability
