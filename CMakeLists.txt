@@ -36,6 +36,8 @@ find_package(urdfdom REQUIRED)
 find_package(console_bridge REQUIRED)
 find_package(orocos_kdl 1.4 REQUIRED)
 find_package(fcl 0.6 REQUIRED)
+# The reach planner.
+find_package(ompl 1.5 REQUIRED)
 
 # Where the tools find the QoS profiles and the real data by default.
 set(AFFORD_QOS_FILE "${PROJECT_SOURCE_DIR}/qos/afford_qos.xml")

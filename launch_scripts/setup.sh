@@ -19,6 +19,7 @@ packages=(
   libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev
   libnanoflann-dev                            # kd-trees of hypothesis fusion
   liburdfdom-dev liborocos-kdl-dev libfcl-dev # robot model: URDF, kinematics, collision
+  libompl-dev                                 # reach planner: sampling-based motion planning
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-rosidl                              # ROS 2's IDL parser, checks idl/ in the tests
 )

@@ -91,3 +91,7 @@ afford_add_test(NAME test_demonstration_learning LABEL demonstration_learning
 afford_add_test(NAME test_demonstration_learning_node LABEL demonstration_learning
   SOURCES unit/demonstration_learning/test_demonstration_node.cpp
   LIBS afford_demonstration_learning_dds)
+
+afford_add_test(NAME test_reach_planner LABEL reach_planner
+  SOURCES unit/reach_planner/test_reach_planner.cpp
+  LIBS afford_reach_planner_core ${OCTOMAP_LIBRARIES})

@@ -1,0 +1,1 @@
+# Execution planning (issue 7)

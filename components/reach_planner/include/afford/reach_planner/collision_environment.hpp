@@ -1,0 +1,127 @@
+// What the reach planner collides with (issue 7): the scene's primitives as FCL shapes — planes as
+// thin boxes over their boundary polygon's extent, cylinders, spheres — the occupancy octree from
+// /afford/occupancy as FCL's OcTree, and the robot itself (RobotModel::in_self_collision).
+//
+// Contact: at a grasp the hand touches its target, so the hand's links are excepted from the
+// target's own primitives while the hand is at the contact — its tool frame within
+// contact_radius of its grasp position, which covers the approach from the pre-grasp pose — and
+// the octree's voxels near those primitives' surfaces within carve_radius of each grasp position
+// are carved out (they are the same surface, seen by the camera). Everywhere else the target is
+// an obstacle like any other.
+//
+// FCL and octomap stay in collision_environment.cpp; this header carries Eigen only.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "afford/robot/robot_model.hpp"
+
+namespace afford::reach_planner {
+
+// A perceived primitive as an obstacle, in the world frame (afford_msgs/msg/Primitive).
+struct ObstaclePrimitive {
+  enum class Type { Plane, Cylinder, Sphere };
+  std::uint32_t id = 0;
+  Type type = Type::Plane;
+  // Plane: z = normal (out of the surface, towards the free side); cylinder: z = axis; sphere: the
+  // centre.
+  Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();
+  // Along X_WP's axes [m]; cylinder: extents.z() is its length.
+  Eigen::Vector3d extents = Eigen::Vector3d::Zero();
+  double radius = 0.0;  // cylinder and sphere
+  // Plane: boundary polygon in the world frame; its extent in the plane sizes the box (empty: the
+  // extents are used).
+  std::vector<Eigen::Vector3d> boundary;
+};
+
+struct EnvironmentParams {
+  double plane_thickness = 0.03;  // planes become boxes this thick behind their surface [m]
+  double contact_radius = 0.12;   // "at the contact": tool frame within this of its grasp [m]
+  double carve_radius = 0.25;     // voxels are carved within this of a grasp position [m]
+  double contact_margin = 0.03;   // ... and within this of a contact primitive's surface [m]
+  template <class V>
+  void visit(V& v) {
+    v("plane_thickness", plane_thickness, "planes become boxes this thick behind their surface [m]");
+    v("contact_radius", contact_radius, "the hand is at the contact when its tool frame is this close to its grasp [m]");
+    v("carve_radius", carve_radius, "occupied voxels near the contact primitives are carved this close to a grasp [m]");
+    v("contact_margin", contact_margin, "occupied voxels this close to a contact primitive are carved [m]");
+  }
+};
+
+// The obstacles of one scene: the latest primitives and occupancy. Immutable once built; the
+// planner takes a snapshot per request.
+class ObstacleScene {
+ public:
+  // Throws InvalidInput naming the primitive and field at fault (non-finite pose, non-positive
+  // radius, a plane without extent).
+  ObstacleScene(std::vector<ObstaclePrimitive> primitives, const EnvironmentParams& params = {});
+  ~ObstacleScene();
+  ObstacleScene(ObstacleScene&&) noexcept;
+  ObstacleScene& operator=(ObstacleScene&&) noexcept;
+
+  // Octomap binary data (octomap_msgs/Octomap with binary = true, id "OcTree"), world frame.
+  // Throws InvalidInput for another id, a bad resolution, or truncated data.
+  void set_occupancy(const std::string& id, double resolution, const std::vector<std::int8_t>& data);
+  bool has_occupancy() const;
+  std::size_t occupied_voxels() const;
+
+  const std::vector<ObstaclePrimitive>& primitives() const { return primitives_; }
+  const EnvironmentParams& params() const { return params_; }
+
+  struct Internals;
+  const Internals& internals() const { return *internals_; }
+
+ private:
+  std::vector<ObstaclePrimitive> primitives_;
+  EnvironmentParams params_;
+  std::unique_ptr<Internals> internals_;
+};
+
+// The contact of one request: the target's primitives and, per end effector, its tool link, the
+// links of its hand (excepted from those primitives at the contact) and its grasp position.
+struct Contact {
+  struct Hand {
+    int tool_link = -1;
+    std::vector<int> links;
+    Eigen::Vector3d grasp_point = Eigen::Vector3d::Zero();  // world frame
+  };
+  std::vector<std::uint32_t> primitive_ids;
+  std::vector<Hand> hands;
+};
+
+// Collision checks of robot configurations against one scene, for one request. The robot's root
+// (pelvis) stands at X_WR; only `moving_links` (those the planned joints move) are checked
+// against the environment — the legs stand where the base pose says. Keeps scratch: one per
+// thread.
+class CollisionChecker {
+ public:
+  CollisionChecker(std::shared_ptr<const robot::RobotModel> model, const Eigen::Isometry3d& X_WR,
+                   const ObstacleScene& scene, std::vector<int> moving_links, Contact contact);
+  ~CollisionChecker();
+  CollisionChecker(CollisionChecker&&) noexcept;
+
+  // True when q (the model's full joint vector) is free of self-collision and of the
+  // environment. `what`, when given, names the first collision found ("l_hand vs primitive 7").
+  bool valid(const Eigen::VectorXd& q, std::string* what = nullptr);
+  // Link poses in the world frame of the last valid() call.
+  const robot::LinkPoses& world_link_poses() const { return X_WL_; }
+  std::uint64_t checks() const { return checks_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  robot::LinkPoses X_RL_, X_WL_;
+  std::uint64_t checks_ = 0;
+};
+
+// Links whose pose depends on any of `joints` (model joint indices): the joints' child links and
+// everything below them.
+std::vector<int> links_moved_by(const robot::RobotModel& model, const std::vector<int>& joints);
+// `link` and every link below it.
+std::vector<int> subtree_links(const robot::RobotModel& model, int link);
+
+}  // namespace afford::reach_planner

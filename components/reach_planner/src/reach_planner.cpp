@@ -1,0 +1,615 @@
+#include "afford/reach_planner/reach_planner.hpp"
+
+#include <ompl/base/goals/GoalStates.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/planners/est/BiEST.h>
+#include <ompl/geometric/planners/est/EST.h>
+#include <ompl/geometric/planners/fmt/BFMT.h>
+#include <ompl/geometric/planners/fmt/FMT.h>
+#include <ompl/geometric/planners/informedtrees/ABITstar.h>
+#include <ompl/geometric/planners/informedtrees/AITstar.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/kpiece/BKPIECE1.h>
+#include <ompl/geometric/planners/kpiece/KPIECE1.h>
+#include <ompl/geometric/planners/kpiece/LBKPIECE1.h>
+#include <ompl/geometric/planners/prm/LazyPRM.h>
+#include <ompl/geometric/planners/prm/LazyPRMstar.h>
+#include <ompl/geometric/planners/prm/PRM.h>
+#include <ompl/geometric/planners/prm/PRMstar.h>
+#include <ompl/geometric/planners/rrt/BiTRRT.h>
+#include <ompl/geometric/planners/rrt/InformedRRTstar.h>
+#include <ompl/geometric/planners/rrt/LazyRRT.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/geometric/planners/rrt/TRRT.h>
+#include <ompl/geometric/planners/sbl/SBL.h>
+#include <ompl/util/Console.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <random>
+
+#include "afford/common/error.hpp"
+#include "afford/robot/kinematic_chain.hpp"
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace afford::reach_planner {
+
+const char* to_string(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::Success: return "SUCCESS";
+    case PlanStatus::NoHypothesis: return "NO_HYPOTHESIS";
+    case PlanStatus::NotReachable: return "NOT_REACHABLE";
+    case PlanStatus::IkFailed: return "IK_FAILED";
+    case PlanStatus::PlanningFailed: return "PLANNING_FAILED";
+    case PlanStatus::InvalidRequest: return "INVALID_REQUEST";
+    case PlanStatus::Timeout: return "TIMEOUT";
+  }
+  return "UNKNOWN";
+}
+
+Eigen::VectorXd ReachResult::configuration(std::size_t k) const {
+  Eigen::VectorXd q = start;
+  for (std::size_t j = 0; j < joint_indices.size(); ++j) q(joint_indices[j]) = trajectory.positions.at(k)(j);
+  return q;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+using PlannerFactory = std::function<ob::PlannerPtr(const ob::SpaceInformationPtr&)>;
+template <class P>
+PlannerFactory make() {
+  return [](const ob::SpaceInformationPtr& si) { return std::make_shared<P>(si); };
+}
+const std::map<std::string, PlannerFactory>& planners() {
+  static const std::map<std::string, PlannerFactory> table{
+      {"RRTConnect", make<og::RRTConnect>()}, {"RRT", make<og::RRT>()},
+      {"RRTstar", make<og::RRTstar>()},       {"InformedRRTstar", make<og::InformedRRTstar>()},
+      {"LazyRRT", make<og::LazyRRT>()},       {"TRRT", make<og::TRRT>()},
+      {"BiTRRT", make<og::BiTRRT>()},         {"PRM", make<og::PRM>()},
+      {"PRMstar", make<og::PRMstar>()},       {"LazyPRM", make<og::LazyPRM>()},
+      {"LazyPRMstar", make<og::LazyPRMstar>()}, {"BITstar", make<og::BITstar>()},
+      {"ABITstar", make<og::ABITstar>()},     {"AITstar", make<og::AITstar>()},
+      {"KPIECE1", make<og::KPIECE1>()},       {"BKPIECE1", make<og::BKPIECE1>()},
+      {"LBKPIECE1", make<og::LBKPIECE1>()},   {"EST", make<og::EST>()},
+      {"BiEST", make<og::BiEST>()},           {"SBL", make<og::SBL>()},
+      {"FMT", make<og::FMT>()},               {"BFMT", make<og::BFMT>()}};
+  return table;
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& i : items) out += (out.empty() ? "" : ", ") + i;
+  return out;
+}
+
+// Sets name=value parameters on a planner; throws InvalidInput naming the one at fault.
+void apply_parameters(ob::Planner& planner, const std::vector<std::string>& parameters) {
+  for (const auto& p : parameters) {
+    const auto eq = p.find('=');
+    require_input(eq != std::string::npos && eq > 0,
+                  "planner parameter '" + p + "' is not name=value");
+    const std::string name = p.substr(0, eq), value = p.substr(eq + 1);
+    if (!planner.params().hasParam(name)) {
+      std::vector<std::string> names;
+      planner.params().getParamNames(names);
+      throw InvalidInput("planner " + planner.getName() + " has no parameter '" + name + "' (it has: " + join(names) + ")");
+    }
+    require_input(planner.params().setParam(name, value),
+                  "planner " + planner.getName() + ": parameter " + name + " does not take the value '" + value + "'");
+  }
+}
+
+ob::PlannerPtr make_planner(const std::string& name, const ob::SpaceInformationPtr& si,
+                            const std::vector<std::string>& parameters) {
+  const auto it = planners().find(name);
+  if (it == planners().end()) {
+    throw InvalidInput("unknown OMPL planner '" + name + "' (known: " + join(ReachPlanner::planner_names()) + ")");
+  }
+  ob::PlannerPtr planner = it->second(si);
+  apply_parameters(*planner, parameters);
+  return planner;
+}
+
+bool finite(const Eigen::Isometry3d& X) {
+  return X.matrix().allFinite() && (X.linear().transpose() * X.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-3;
+}
+
+// Angles of the free rotation, least first: 0, d, -d, 2d, ...
+std::vector<double> free_angles(int samples) {
+  std::vector<double> out{0.0};
+  const double step = 2.0 * M_PI / std::max(samples, 1);
+  for (int k = 1; static_cast<int>(out.size()) < samples; ++k) {
+    out.push_back(k * step);
+    if (static_cast<int>(out.size()) < samples) out.push_back(-k * step);
+  }
+  return out;
+}
+
+}  // namespace
+
+// The joints one request plans, its end effectors and their chains' roots.
+struct ReachPlanner::Group {
+  std::vector<int> joints;                         // model joint indices, in state order
+  std::vector<const EndEffectorChain*> chains;     // per target
+  std::vector<int> tool_links;
+  std::vector<int> torso_joints;                   // bimanual only
+};
+
+std::vector<std::string> ReachPlanner::planner_names() {
+  std::vector<std::string> names;
+  for (const auto& [name, factory] : planners()) names.push_back(name);
+  return names;
+}
+
+ReachPlanner::ReachPlanner(std::shared_ptr<const robot::RobotModel> model, ReachPlannerParams params)
+    : model_(std::move(model)), params_(std::move(params)) {
+  ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+  const auto& p = params_;
+  require_input(p.planning_time > 0.0 && std::isfinite(p.planning_time), "reach planner: planning_time must be positive");
+  require_input(p.simplify_time >= 0.0, "reach planner: simplify_time must not be negative");
+  require_input(p.ik_seeds >= 1 && p.orientation_samples >= 1 && p.max_goals >= 1,
+                "reach planner: ik_seeds, orientation_samples and max_goals must be at least 1");
+  require_input(p.ik_time_share > 0.0 && p.ik_time_share < 1.0, "reach planner: ik_time_share must be in (0, 1)");
+  require_input(p.validity_resolution > 0.0 && p.validity_resolution < 1.0,
+                "reach planner: validity_resolution must be in (0, 1)");
+  require_input(p.dense_step_angle > 0.0 && p.dense_step_distance > 0.0,
+                "reach planner: dense_step_angle and dense_step_distance must be positive");
+  require_input(p.velocity_scale > 0.0 && p.velocity_scale <= 1.0 && p.default_velocity > 0.0,
+                "reach planner: velocity_scale must be in (0, 1] and default_velocity positive");
+  require_input(planners().count(p.planner) == 1,
+                "reach planner: unknown OMPL planner '" + p.planner + "' (known: " + join(planner_names()) + ")");
+  {
+    // The parameters are checked once here, on a throw-away planner.
+    auto space = std::make_shared<ob::RealVectorStateSpace>(1);
+    space->setBounds(0.0, 1.0);
+    make_planner(p.planner, std::make_shared<ob::SpaceInformation>(space), p.planner_parameters);
+  }
+  for (const auto& e : p.end_effectors) {
+    model_->link_index(e.tool_link, "tool link of end effector '" + e.name + "'");
+    model_->link_index(e.hand_link, "hand link of end effector '" + e.name + "'");
+  }
+  model_->link_index(p.torso_link, "the torso link (bimanual chains)");
+  for (const auto& j : p.torso_joints) model_->joint_index(j);
+
+  // The stance: B on the ground midway between the soles at the neutral configuration, as the
+  // stability maps define it (reachability's map_builder).
+  current_ = model_->neutral_configuration();
+  robot::LinkPoses X_RL;
+  model_->forward_kinematics(current_, X_RL);
+  const int left = model_->link_index(p.left_sole, "the left sole"), right = model_->link_index(p.right_sole, "the right sole");
+  X_BR_ = Eigen::Translation3d(-0.5 * (X_RL[left].translation() + X_RL[right].translation()));
+
+  // Reach bound per link: joint origin offsets from the root down to it, plus its shapes' extent.
+  link_reach_.assign(model_->num_links(), 0.0);
+  const auto& links = model_->links();
+  std::vector<double> chain(model_->num_links(), 0.0);
+  for (std::size_t i = 1; i < links.size(); ++i) {
+    chain[i] = chain[links[i].parent] + (X_RL[links[i].parent].inverse() * X_RL[i]).translation().norm();
+  }
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    double extent = 0.0;
+    for (const auto& s : links[i].shapes) extent = std::max(extent, s.X_LS.translation().norm() + s.bounding_radius);
+    link_reach_[i] = chain[i] + extent;
+  }
+}
+
+ReachPlanner::~ReachPlanner() = default;
+
+void ReachPlanner::set_current_configuration(const Eigen::VectorXd& q) {
+  require_input(q.size() == static_cast<Eigen::Index>(model_->num_joints()),
+                "joint state: " + std::to_string(q.size()) + " values for a robot of " +
+                    std::to_string(model_->num_joints()) + " joints");
+  require_input(q.allFinite(), "joint state: a value is not finite");
+  for (std::size_t j = 0; j < model_->num_joints(); ++j) {
+    const auto& joint = model_->joints()[j];
+    require_input(q(j) >= joint.lower - 1e-6 && q(j) <= joint.upper + 1e-6,
+                  "joint state: " + joint.name + " = " + std::to_string(q(j)) + " is outside [" +
+                      std::to_string(joint.lower) + ", " + std::to_string(joint.upper) + "]");
+  }
+  current_ = model_->clamp(q);
+}
+
+Eigen::Isometry3d ReachPlanner::tool_pose(const std::string& end_effector, const Eigen::VectorXd& q,
+                                          const Eigen::Isometry3d& X_WB) const {
+  for (const auto& e : params_.end_effectors) {
+    if (e.name != end_effector) continue;
+    robot::LinkPoses X_RL;
+    model_->forward_kinematics(q, X_RL);
+    return X_WB * X_BR_ * X_RL[model_->link_index(e.tool_link)];
+  }
+  throw InvalidInput("unknown end effector '" + end_effector + "'");
+}
+
+ReachPlanner::Group ReachPlanner::group_for(const ReachProblem& problem) const {
+  Group g;
+  require_input(problem.targets.size() == 1 || problem.targets.size() == 2,
+                "a request needs one or two targets, got " + std::to_string(problem.targets.size()));
+  for (const auto& t : problem.targets) {
+    const EndEffectorChain* chain = nullptr;
+    for (const auto& e : params_.end_effectors) chain = e.name == t.end_effector ? &e : chain;
+    if (!chain) {
+      std::vector<std::string> names;
+      for (const auto& e : params_.end_effectors) names.push_back(e.name);
+      throw InvalidInput("unknown end effector '" + t.end_effector + "' (known: " + join(names) + ")");
+    }
+    for (const auto* c : g.chains) require_input(c != chain, "end effector '" + t.end_effector + "' is targeted twice");
+    require_input(finite(t.X_W_grasp) && finite(t.X_W_pre_grasp),
+                  "target of " + t.end_effector + ": pose not finite or rotation not orthonormal");
+    g.chains.push_back(chain);
+    g.tool_links.push_back(model_->link_index(chain->tool_link));
+  }
+  const std::string root = model_->links().front().name;
+  if (g.chains.size() == 2) {
+    for (const auto& j : params_.torso_joints) g.torso_joints.push_back(model_->joint_index(j));
+    g.joints = g.torso_joints;
+    for (const auto* c : g.chains) {
+      robot::KinematicChain arm(model_, params_.torso_link, c->tool_link);
+      g.joints.insert(g.joints.end(), arm.joint_indices().begin(), arm.joint_indices().end());
+    }
+  } else {
+    robot::KinematicChain chain(model_, root, g.chains[0]->tool_link);
+    g.joints = chain.joint_indices();
+  }
+  return g;
+}
+
+namespace {
+
+// Steps between a and b (full configurations over `joints`) so that no joint moves more than
+// step_angle and no point of a moving link more than step_distance.
+int dense_steps(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const std::vector<int>& joints, double reach,
+                double step_angle, double step_distance) {
+  double largest = 0.0, total = 0.0;
+  for (int j : joints) {
+    const double d = std::abs(b(j) - a(j));
+    largest = std::max(largest, d);
+    total += d;
+  }
+  return std::max(1, static_cast<int>(std::ceil(std::max(largest / step_angle, total * reach / step_distance))));
+}
+
+}  // namespace
+
+ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene& scene, const Eigen::Isometry3d& X_WB) const {
+  const auto started = Clock::now();
+  ReachResult result;
+  result.planner = problem.planner.empty() ? params_.planner : problem.planner;
+  const double budget = problem.planning_time > 0.0 ? problem.planning_time : params_.planning_time;
+  const auto finish = [&](PlanStatus status, std::string reason) {
+    result.status = status;
+    result.reason = std::move(reason);
+    result.planning_time = seconds_since(started);
+    return result;
+  };
+
+  // The request.
+  Group group;
+  Eigen::VectorXd start = current_;
+  ob::PlannerPtr planner;
+  ob::SpaceInformationPtr si;
+  try {
+    require_input(finite(X_WB), "base pose is not finite");
+    require_input(std::isfinite(budget) && budget > 0.0, "planning_time must be positive");
+    group = group_for(problem);
+    require_input(problem.start_joint_names.size() == problem.start_positions.size(),
+                  "start: " + std::to_string(problem.start_joint_names.size()) + " joint names but " +
+                      std::to_string(problem.start_positions.size()) + " positions");
+    for (std::size_t k = 0; k < problem.start_joint_names.size(); ++k) {
+      const int j = model_->joint_index(problem.start_joint_names[k]);
+      const auto& joint = model_->joints()[j];
+      const double v = problem.start_positions[k];
+      require_input(std::isfinite(v) && v >= joint.lower - 1e-6 && v <= joint.upper + 1e-6,
+                    "start: " + joint.name + " = " + std::to_string(v) + " is outside [" + std::to_string(joint.lower) +
+                        ", " + std::to_string(joint.upper) + "]");
+      start(j) = std::clamp(v, joint.lower, joint.upper);
+    }
+    auto space = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned>(group.joints.size()));
+    ob::RealVectorBounds bounds(static_cast<unsigned>(group.joints.size()));
+    for (std::size_t k = 0; k < group.joints.size(); ++k) {
+      bounds.setLow(k, model_->joints()[group.joints[k]].lower);
+      bounds.setHigh(k, model_->joints()[group.joints[k]].upper);
+    }
+    space->setBounds(bounds);
+    si = std::make_shared<ob::SpaceInformation>(space);
+    planner = make_planner(result.planner, si, problem.planner.empty() ? params_.planner_parameters
+                                                                       : std::vector<std::string>{});
+  } catch (const std::exception& e) {
+    return finish(PlanStatus::InvalidRequest, e.what());
+  }
+  result.start = start;
+  result.joint_indices = group.joints;
+  for (int j : group.joints) result.joint_names.push_back(model_->joints()[j].name);
+
+  const Eigen::Isometry3d X_WR = X_WB * X_BR_;
+  Contact contact;
+  contact.primitive_ids = problem.contact_primitive_ids;
+  for (std::size_t t = 0; t < problem.targets.size(); ++t) {
+    Contact::Hand hand;
+    hand.tool_link = group.tool_links[t];
+    hand.links = subtree_links(*model_, model_->link_index(group.chains[t]->hand_link));
+    hand.grasp_point = problem.targets[t].X_W_grasp.translation();
+    contact.hands.push_back(std::move(hand));
+  }
+  const std::vector<int> moving = links_moved_by(*model_, group.joints);
+  double reach = 0.0;
+  for (int l : moving) reach = std::max(reach, link_reach_[l]);
+  CollisionChecker checker(model_, X_WR, scene, moving, contact);
+  std::string what;
+  if (!checker.valid(start, &what)) return finish(PlanStatus::InvalidRequest, "the start configuration collides: " + what);
+
+  const auto segment_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, std::string* why) {
+    const int n = dense_steps(a, b, group.joints, reach, params_.dense_step_angle, params_.dense_step_distance);
+    for (int s = 1; s <= n; ++s) {
+      if (!checker.valid(a + (b - a) * (static_cast<double>(s) / n), why)) return false;
+    }
+    return true;
+  };
+
+  // 1. Goals by inverse kinematics.
+  const auto ik_start = Clock::now();
+  const double ik_budget = params_.ik_time_share * budget;
+  std::mt19937_64 rng(params_.seed ^ std::hash<std::string>()(problem.request_id));
+  const auto random_over = [&](Eigen::VectorXd q, const std::vector<int>& joints) {
+    for (int j : joints) {
+      std::uniform_real_distribution<double> u(model_->joints()[j].lower, model_->joints()[j].upper);
+      q(j) = u(rng);
+    }
+    return q;
+  };
+  const std::vector<double> angles = free_angles(params_.orientation_samples);
+  const bool z_free = std::find(params_.z_free_labels.begin(), params_.z_free_labels.end(), problem.affordance_label) !=
+                      params_.z_free_labels.end();
+  const Eigen::Vector3d axis = z_free ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+  // Target t turned by angle a about the free axis, in the frame `X_WF`: (pre-grasp, grasp).
+  const auto targets_in = [&](std::size_t t, double a, const Eigen::Isometry3d& X_WF) {
+    const auto& target = problem.targets[t];
+    const Eigen::Isometry3d X_WG = target.X_W_grasp * Eigen::AngleAxisd(a, axis);
+    const Eigen::Isometry3d X_WP = X_WG * (target.X_W_grasp.inverse() * target.X_W_pre_grasp);
+    return std::make_pair(X_WF.inverse() * X_WP, X_WF.inverse() * X_WG);
+  };
+  struct Goal {
+    Eigen::VectorXd pre, grasp;
+  };
+  std::vector<Goal> goals;
+  std::size_t ik_converged = 0;
+  std::string last_collision;
+  const auto accept = [&](const Eigen::VectorXd& pre, const Eigen::VectorXd& grasp) {
+    ++ik_converged;
+    std::string why;
+    if (!checker.valid(pre, &why) || !checker.valid(grasp, &why) || !segment_free(pre, grasp, &why)) {
+      last_collision = why;
+      return false;
+    }
+    goals.push_back({pre, grasp});
+    return true;
+  };
+  const auto ik_time_left = [&] { return seconds_since(ik_start) < ik_budget; };
+  const int root = 0;
+  if (group.chains.size() == 1) {
+    robot::KinematicChain chain(model_, model_->links()[root].name, group.chains[0]->tool_link);
+    for (double a : angles) {
+      if (static_cast<int>(goals.size()) >= params_.max_goals || !ik_time_left()) break;
+      const auto [X_R_pre, X_R_grasp] = targets_in(0, a, X_WR);
+      for (int s = 0; s < params_.ik_seeds && ik_time_left(); ++s) {
+        Eigen::VectorXd pre = s == 0 ? start : random_over(start, group.joints);
+        if (!chain.inverse_kinematics(X_R_pre, pre)) continue;
+        Eigen::VectorXd grasp = pre;
+        if (!chain.inverse_kinematics(X_R_grasp, grasp)) continue;
+        if (accept(pre, grasp)) break;
+      }
+    }
+  } else {
+    std::vector<robot::KinematicChain> arms;
+    for (const auto* c : group.chains) arms.emplace_back(model_, params_.torso_link, c->tool_link);
+    const int torso = model_->link_index(params_.torso_link);
+    robot::LinkPoses X_RL;
+    for (int s = 0; s < params_.ik_seeds && ik_time_left() && static_cast<int>(goals.size()) < params_.max_goals; ++s) {
+      Eigen::VectorXd pre = s == 0 ? start : random_over(start, group.joints);
+      model_->forward_kinematics(pre, X_RL);
+      const Eigen::Isometry3d X_WT = X_WR * X_RL[torso];
+      Eigen::VectorXd grasp = pre;
+      bool both = true;
+      for (std::size_t t = 0; t < 2 && both; ++t) {
+        bool found = false;
+        for (double a : angles) {
+          if (!ik_time_left()) break;
+          const auto [X_T_pre, X_T_grasp] = targets_in(t, a, X_WT);
+          Eigen::VectorXd p = pre;
+          if (!arms[t].inverse_kinematics(X_T_pre, p)) continue;
+          Eigen::VectorXd g = grasp;
+          for (int j : arms[t].joint_indices()) g(j) = p(j);
+          if (!arms[t].inverse_kinematics(X_T_grasp, g)) continue;
+          for (int j : arms[t].joint_indices()) {
+            pre(j) = p(j);
+            grasp(j) = g(j);
+          }
+          found = true;
+          break;
+        }
+        both = found;
+      }
+      if (both) accept(pre, grasp);
+    }
+  }
+  result.ik_time = seconds_since(ik_start);
+  if (goals.empty()) {
+    std::string where;
+    for (const auto& t : problem.targets) {
+      const Eigen::Vector3d p = t.X_W_grasp.translation();
+      where += (where.empty() ? "" : ", ") + t.end_effector + " at (" + std::to_string(p.x()).substr(0, 6) + ", " +
+               std::to_string(p.y()).substr(0, 6) + ", " + std::to_string(p.z()).substr(0, 6) + ")";
+    }
+    if (ik_converged == 0) {
+      return finish(PlanStatus::IkFailed, "no inverse kinematics solution within the joint limits for " + where + " (" +
+                                              std::to_string(params_.ik_seeds) + " seeds x " +
+                                              std::to_string(angles.size()) + " turns about the free axis, " +
+                                              std::to_string(result.ik_time).substr(0, 5) + " s)");
+    }
+    return finish(PlanStatus::IkFailed, std::to_string(ik_converged) + " inverse kinematics solution(s) for " + where +
+                                            ", all in collision (last: " + last_collision + ")");
+  }
+
+  // 2. Transit with OMPL, re-checked densely; a path that fails the re-check is planned again
+  // with a finer motion check.
+  const auto to_full = [&](const ob::State* state) {
+    Eigen::VectorXd q = start;
+    const double* v = state->as<ob::RealVectorStateSpace::StateType>()->values;
+    for (std::size_t k = 0; k < group.joints.size(); ++k) q(group.joints[k]) = v[k];
+    return q;
+  };
+  const auto set_state = [&](ob::State* state, const Eigen::VectorXd& q) {
+    double* v = state->as<ob::RealVectorStateSpace::StateType>()->values;
+    for (std::size_t k = 0; k < group.joints.size(); ++k) v[k] = q(group.joints[k]);
+  };
+  si->setStateValidityChecker([&](const ob::State* state) { return checker.valid(to_full(state)); });
+  double resolution = params_.validity_resolution;
+  std::vector<Eigen::VectorXd> waypoints;
+  const Goal* reached = nullptr;
+  const auto transit_start = Clock::now();
+  std::string failure;
+  for (int attempt = 0; attempt < 3 && !reached; ++attempt, resolution *= 0.25) {
+    const double left = budget - seconds_since(started);
+    if (left <= 0.0) break;
+    si->setStateValidityCheckingResolution(resolution);
+    si->setup();
+    auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+    ob::ScopedState<> s(si->getStateSpace());
+    set_state(s.get(), start);
+    pdef->addStartState(s);
+    auto goal = std::make_shared<ob::GoalStates>(si);
+    for (const auto& g : goals) {
+      ob::ScopedState<> gs(si->getStateSpace());
+      set_state(gs.get(), g.pre);
+      goal->addState(gs);
+    }
+    pdef->setGoal(goal);
+    if (attempt > 0) planner = make_planner(result.planner, si, problem.planner.empty() ? params_.planner_parameters
+                                                                                        : std::vector<std::string>{});
+    planner->setProblemDefinition(pdef);
+    planner->setup();
+    const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(left));
+    if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+      failure = std::string("no collision-free path within ") + std::to_string(budget).substr(0, 5) + " s (" +
+                result.planner + ": " + status.asString() + ", " + std::to_string(goals.size()) + " goal(s))";
+      break;
+    }
+    auto& path = *pdef->getSolutionPath()->as<og::PathGeometric>();
+    const auto simplify_start = Clock::now();
+    const double simplify = std::min(params_.simplify_time, std::max(0.0, budget - seconds_since(started)));
+    if (simplify > 0.0) {
+      og::PathSimplifier simplifier(si);
+      simplifier.simplify(path, simplify);
+    }
+    result.simplify_time += seconds_since(simplify_start);
+    std::vector<Eigen::VectorXd> candidate;
+    for (std::size_t k = 0; k < path.getStateCount(); ++k) candidate.push_back(to_full(path.getState(k)));
+    // Which goal it ended at.
+    const Goal* end = nullptr;
+    for (const auto& g : goals) {
+      if (!end || (g.pre - candidate.back()).norm() < (end->pre - candidate.back()).norm()) end = &g;
+    }
+    candidate.back() = end->pre;
+    bool free = true;
+    for (std::size_t k = 0; k + 1 < candidate.size() && free; ++k) free = segment_free(candidate[k], candidate[k + 1], &what);
+    if (!free) {
+      failure = "the path failed the dense re-check (" + what + ") at every motion-check resolution tried";
+      continue;
+    }
+    waypoints = std::move(candidate);
+    reached = end;
+  }
+  result.transit_time = seconds_since(transit_start);
+  if (!reached) {
+    const bool out_of_time = seconds_since(started) >= budget;
+    return finish(out_of_time ? PlanStatus::Timeout : PlanStatus::PlanningFailed,
+                  failure.empty() ? "no time left for the transit after inverse kinematics" : failure);
+  }
+
+  // 3. Approach and 4. timing.
+  result.approach_start = waypoints.size() - 1;
+  waypoints.push_back(reached->grasp);
+  Eigen::VectorXd limits(group.joints.size());
+  for (std::size_t k = 0; k < group.joints.size(); ++k) {
+    const double v = model_->joints()[group.joints[k]].velocity;
+    limits(k) = v > 0.0 ? v : params_.default_velocity;
+  }
+  std::vector<Eigen::VectorXd> path;
+  for (const auto& q : waypoints) {
+    Eigen::VectorXd v(group.joints.size());
+    for (std::size_t k = 0; k < group.joints.size(); ++k) v(k) = q(group.joints[k]);
+    path.push_back(v);
+  }
+  result.trajectory = time_parameterize(path, limits, params_.velocity_scale);
+  // Keep the approach index on the de-duplicated waypoints.
+  result.approach_start = std::min(result.approach_start, result.trajectory.positions.size() - 1);
+  result.collision_checks = checker.checks();
+  if (const auto collision = verify(result, problem, scene, X_WB, params_.dense_step_angle, params_.dense_step_distance)) {
+    // The monotone velocities bend the motion off the checked straight segments; stopping at
+    // every waypoint follows them exactly.
+    for (auto& v : result.trajectory.velocities) v.setZero();
+  }
+  return finish(PlanStatus::Success, "");
+}
+
+std::optional<std::string> ReachPlanner::verify(const ReachResult& result, const ReachProblem& problem,
+                                                const ObstacleScene& scene, const Eigen::Isometry3d& X_WB,
+                                                double step_angle, double step_distance) const {
+  if (result.trajectory.positions.empty()) return std::string("empty trajectory");
+  Group group;
+  try {
+    group = group_for(problem);
+  } catch (const std::exception& e) {
+    return std::string(e.what());
+  }
+  Contact contact;
+  contact.primitive_ids = problem.contact_primitive_ids;
+  for (std::size_t t = 0; t < problem.targets.size(); ++t) {
+    contact.hands.push_back({group.tool_links[t], subtree_links(*model_, model_->link_index(group.chains[t]->hand_link)),
+                             problem.targets[t].X_W_grasp.translation()});
+  }
+  const std::vector<int> moving = links_moved_by(*model_, result.joint_indices);
+  double reach = 0.0;
+  for (int l : moving) reach = std::max(reach, link_reach_[l]);
+  CollisionChecker checker(model_, X_WB * X_BR_, scene, moving, contact);
+  // Time steps so that consecutive samples move no joint more than step_angle and no link point
+  // more than step_distance; halved until they do.
+  const auto full = [&](const Eigen::VectorXd& v) {
+    Eigen::VectorXd q = result.start;
+    for (std::size_t k = 0; k < result.joint_indices.size(); ++k) q(result.joint_indices[k]) = v(k);
+    return q;
+  };
+  Eigen::VectorXd q, v, q_next, v_next;
+  evaluate(result.trajectory, 0.0, q, v);
+  std::string what;
+  if (!checker.valid(full(q), &what)) return "at t = 0 s: " + what;
+  double t = 0.0, dt = 0.01;
+  const double end = result.trajectory.duration();
+  while (t < end) {
+    double step = std::min(dt, end - t);
+    for (;;) {
+      evaluate(result.trajectory, t + step, q_next, v_next);
+      const Eigen::ArrayXd d = (q_next - q).cwiseAbs();
+      if (d.maxCoeff() <= step_angle && d.sum() * reach <= step_distance) break;
+      step *= 0.5;
+    }
+    t += step;
+    q = q_next;
+    dt = 2.0 * step;
+    if (!checker.valid(full(q), &what)) return "at t = " + std::to_string(t) + " s: " + what;
+  }
+  return std::nullopt;
+}
+
+}  // namespace afford::reach_planner
