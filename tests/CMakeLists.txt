@@ -95,3 +95,11 @@ afford_add_test(NAME test_demonstration_learning_node LABEL demonstration_learni
 afford_add_test(NAME test_reach_planner LABEL reach_planner
   SOURCES unit/reach_planner/test_reach_planner.cpp
   LIBS afford_reach_planner_core ${OCTOMAP_LIBRARIES})
+
+afford_add_test(NAME test_execution_planning LABEL execution_planning
+  SOURCES unit/execution_planning/test_selection.cpp
+  LIBS afford_execution_planning_core)
+
+afford_add_test(NAME test_planning_nodes LABEL execution_planning
+  SOURCES unit/execution_planning/test_planning_nodes.cpp
+  LIBS afford_execution_planning_dds afford_reach_planner_dds)

@@ -1,1 +1,10 @@
-# Execution planning (issue 7)
+# Execution planning (issue 7): from a task to end-effector targets and a reach request.
+add_library(afford_execution_planning_core STATIC src/selection.cpp)
+target_include_directories(afford_execution_planning_core PUBLIC include)
+target_link_libraries(afford_execution_planning_core PUBLIC afford_common)
+
+add_library(afford_execution_planning_dds STATIC src/execution_messages.cpp src/execution_planning_node.cpp)
+target_link_libraries(afford_execution_planning_dds PUBLIC afford_execution_planning_core afford_dds)
+
+add_executable(afford_execution_planning src/execution_planning_main.cpp)
+target_link_libraries(afford_execution_planning PRIVATE afford_execution_planning_dds)

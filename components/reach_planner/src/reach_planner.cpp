@@ -176,9 +176,9 @@ ReachPlanner::ReachPlanner(std::shared_ptr<const robot::RobotModel> model, Reach
     space->setBounds(0.0, 1.0);
     make_planner(p.planner, std::make_shared<ob::SpaceInformation>(space), p.planner_parameters);
   }
-  for (const auto& e : p.end_effectors) {
-    model_->link_index(e.tool_link, "tool link of end effector '" + e.name + "'");
-    model_->link_index(e.hand_link, "hand link of end effector '" + e.name + "'");
+  for (const auto* e : p.end_effectors()) {
+    model_->link_index(e->tool_link, "tool link of end effector '" + e->name + "'");
+    model_->link_index(e->hand_link, "hand link of end effector '" + e->name + "'");
   }
   model_->link_index(p.torso_link, "the torso link (bimanual chains)");
   for (const auto& j : p.torso_joints) model_->joint_index(j);
@@ -223,11 +223,11 @@ void ReachPlanner::set_current_configuration(const Eigen::VectorXd& q) {
 
 Eigen::Isometry3d ReachPlanner::tool_pose(const std::string& end_effector, const Eigen::VectorXd& q,
                                           const Eigen::Isometry3d& X_WB) const {
-  for (const auto& e : params_.end_effectors) {
-    if (e.name != end_effector) continue;
+  for (const auto* e : params_.end_effectors()) {
+    if (e->name != end_effector) continue;
     robot::LinkPoses X_RL;
     model_->forward_kinematics(q, X_RL);
-    return X_WB * X_BR_ * X_RL[model_->link_index(e.tool_link)];
+    return X_WB * X_BR_ * X_RL[model_->link_index(e->tool_link)];
   }
   throw InvalidInput("unknown end effector '" + end_effector + "'");
 }
@@ -238,10 +238,10 @@ ReachPlanner::Group ReachPlanner::group_for(const ReachProblem& problem) const {
                 "a request needs one or two targets, got " + std::to_string(problem.targets.size()));
   for (const auto& t : problem.targets) {
     const EndEffectorChain* chain = nullptr;
-    for (const auto& e : params_.end_effectors) chain = e.name == t.end_effector ? &e : chain;
+    for (const auto* e : params_.end_effectors()) chain = e->name == t.end_effector ? e : chain;
     if (!chain) {
       std::vector<std::string> names;
-      for (const auto& e : params_.end_effectors) names.push_back(e.name);
+      for (const auto* e : params_.end_effectors()) names.push_back(e->name);
       throw InvalidInput("unknown end effector '" + t.end_effector + "' (known: " + join(names) + ")");
     }
     for (const auto* c : g.chains) require_input(c != chain, "end effector '" + t.end_effector + "' is targeted twice");

@@ -89,7 +89,7 @@ Pinhole fit_pinhole(const cloud::Cloud& c) {
 
 std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
                        const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
-                       const std::string& path) {
+                       const std::string& path, const std::vector<DrawnPath>& paths) {
   const Pinhole k = fit_pinhole(cloud_C);
   const int w = int(cloud_C.points.width), h = int(cloud_C.points.height);
   const double s = std::max(1.0, params.scale);
@@ -135,6 +135,19 @@ std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
       cv::line(image, q0, q1, colour, std::max(1, thickness / 2), cv::LINE_AA);
     }
     drawn += any;
+  }
+  for (const auto& path_W : paths) {
+    const cv::Scalar colour(path_W.color & 0xFF, (path_W.color >> 8) & 0xFF, (path_W.color >> 16) & 0xFF);
+    cv::Point previous;
+    bool have_previous = false;
+    for (const auto& p : path_W.points) {
+      cv::Point q;
+      const bool visible = project(p, q);
+      if (visible && have_previous) cv::line(image, previous, q, colour, thickness + 1, cv::LINE_AA);
+      if (visible && &p == &path_W.points.back()) cv::circle(image, q, 3 * thickness, colour, cv::FILLED, cv::LINE_AA);
+      previous = q;
+      have_previous = visible;
+    }
   }
   if (!cv::imwrite(path, image)) throw InvalidInput(path + ": cannot write the PNG");
   return drawn;

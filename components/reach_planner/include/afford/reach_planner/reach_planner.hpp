@@ -109,7 +109,9 @@ struct ReachPlannerParams {
   std::string torso_link = "torso";  // bimanual: both arms solve from here
   std::vector<std::string> torso_joints{"torso_yaw", "torso_pitch"};
   std::vector<std::string> z_free_labels{"Sp", "Ln", "Ps", "Bi-Sp", "Bi-Ln", "Bi-Ps"};
-  std::vector<EndEffectorChain> end_effectors{{"left_hand", "l_hand_tcp", "l_hand"}, {"right_hand", "r_hand_tcp", "r_hand"}};
+  EndEffectorChain left_hand{"left_hand", "l_hand_tcp", "l_hand"};
+  EndEffectorChain right_hand{"right_hand", "r_hand_tcp", "r_hand"};
+  std::vector<const EndEffectorChain*> end_effectors() const { return {&left_hand, &right_hand}; }
   std::string left_sole = "l_sole", right_sole = "r_sole";
   std::uint64_t seed = 1;
   EnvironmentParams environment;
@@ -132,10 +134,11 @@ struct ReachPlannerParams {
     v("torso_link", torso_link, "link both arms solve from in bimanual requests");
     v("torso_joints", torso_joints, "joints between the pelvis and torso_link");
     v("z_free_labels", z_free_labels, "labels free to turn about the end effector's z (else x)");
-    v("end_effectors", end_effectors, "");
+    v("left_hand", left_hand, "");
+    v("right_hand", right_hand, "");
     v("left_sole", left_sole, "left sole frame: the stance's B lies midway between the soles");
     v("right_sole", right_sole, "right sole frame");
-    v("seed", seed, "random seed of IK seeds and OMPL");
+    v("seed", seed, "random seed of the inverse kinematics' starting configurations");
     v("environment", environment, "");
   }
 };

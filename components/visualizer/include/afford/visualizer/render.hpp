@@ -40,6 +40,12 @@ struct RenderParams {
   }
 };
 
+// A polyline in the world frame (e.g. the path of a hand), drawn in colour 0xRRGGBB.
+struct DrawnPath {
+  std::vector<Eigen::Vector3d> points;
+  std::uint32_t color = 0x2060FF;
+};
+
 // Affordances of a message (poses in its header's frame). Throws InvalidInput for a bad pose.
 std::vector<DrawnAffordance> from_msg(const afford_msgs::msg::AffordanceArray& in);
 
@@ -48,10 +54,10 @@ void certainty_colour(double certainty, double& r, double& g, double& b);
 
 // The affordances (world frame) over the organized cloud (camera frame, X_WC its pose) to a PNG;
 // intrinsics are fitted to the cloud. Throws InvalidInput when the cloud is not organized or the
-// file cannot be written. Returns the number of affordances drawn.
+// file cannot be written. Returns the number of affordances drawn. `paths` are drawn on top.
 std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
                        const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
-                       const std::string& path);
+                       const std::string& path, const std::vector<DrawnPath>& paths = {});
 
 // One LINE_LIST marker per label (namespace = label) with per-vertex colours, in header's frame;
 // a DELETEALL first, so labels gone since the last message disappear.

@@ -1,0 +1,73 @@
+// The execution planning DDS node. Ports:
+//   in  /afford/task             afford_msgs/msg/TaskRequest       command: every task is answered
+//   in  /afford/reachable        afford_msgs/msg/HypothesisArray   state: H_R with stabilities
+//   in  /afford/robot/base_pose  geometry_msgs/msg/PoseStamped     state: X_WB (else base_pose)
+//   in  /afford/reach_plan       afford_msgs/msg/ReachPlan         command: the planner's answers
+//   out /afford/reach_request    afford_msgs/msg/ReachRequest      command: targets of the
+//       selected hypothesis (request_id = the task's; "<task>#2", ... for later attempts)
+//   out /afford/reach_plan       afford_msgs/msg/ReachPlan         command: the task's failure
+//       when nothing fits (NO_HYPOTHESIS, NOT_REACHABLE, INVALID_REQUEST) or every attempt failed
+//   out /afford/status           afford_msgs/msg/ComponentStatus   status: counters tasks,
+//       requests_sent, tasks_succeeded, tasks_failed, bad_inputs
+//
+// A task waits up to task_timeout for a hypothesis that fits (fusion and reachability may still
+// be warming up); a plan that fails (IK, planning, timeout) makes it try the next best hypothesis,
+// up to max_attempts.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "afford/dds/node.hpp"
+#include "afford/dds/worker.hpp"
+#include "afford/execution_planning/selection.hpp"
+
+namespace afford::execution_planning {
+
+struct ExecutionPlanningNodeParams {
+  std::string world_frame = "world";
+  std::vector<double> base_pose{0, 0, 0, 0, 0, 0, 1};
+  double task_timeout = 10.0;  // s a task waits for a fitting hypothesis
+  int max_attempts = 3;        // hypotheses tried per task
+  std::string planner;         // passed on in ReachRequest ("" = the planner's default)
+  double planning_time = 0.0;  // passed on (0 = the planner's default)
+  SelectionParams selection;
+  template <class V>
+  void visit(V& v) {
+    v("world_frame", world_frame, "frame_id of hypotheses and targets");
+    v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /afford/robot/base_pose says otherwise");
+    v("task_timeout", task_timeout, "a task waits this long for a hypothesis that fits [s]");
+    v("max_attempts", max_attempts, "hypotheses tried per task when plans fail");
+    v("planner", planner, "OMPL planner asked for (empty: the reach planner's default)");
+    v("planning_time", planning_time, "planning budget asked for [s] (0: the reach planner's default)");
+    v("selection", selection, "");
+  }
+};
+
+// What became of one task, for logs and summaries.
+struct TaskOutcome {
+  std::string request_id;
+  bool success = false;
+  std::uint8_t status = 0;  // ReachPlan's status code
+  std::string reason;
+  Selection selection;  // the last selected hypothesis (status says whether there was one)
+  int attempts = 0;
+};
+
+struct ExecutionPlanningNodeState;
+
+class ExecutionPlanningNode : public dds::Component<ExecutionPlanningNodeState> {
+ public:
+  // Throws InvalidInput for bad parameters.
+  ExecutionPlanningNode(const ExecutionPlanningNodeParams& params, const dds::NodeOptions& options);
+  ~ExecutionPlanningNode();
+  // Called (from the node's thread) when a task is settled, with its outcome.
+  void on_outcome(std::function<void(const TaskOutcome&)> callback);
+  // Works until shutdown or `max_tasks` settled (0: no limit); returns the tasks settled.
+  std::uint64_t run(std::uint64_t max_tasks = 0);
+};
+
+}  // namespace afford::execution_planning

@@ -1,0 +1,97 @@
+// Execution planning (issue 7 item 1): from a task to end-effector targets.
+//
+// A task names an affordance label of the hierarchy (Table II: "Bi-Tn", "G-Pr", "Sp", ...),
+// optionally the end effectors to use and a region of interest. Among the reachable hypotheses
+// (reachability's H_R, eq. 13) those that afford the label, lie in the region and are reachable
+// by the allowed end effectors are scored
+//
+//     score = certainty x existence x stability
+//
+// (the hierarchy's certainty, fusion's HMM existence, reachability's eq. 12 stability: the best
+// allowed end effector, or the weaker hand of a bimanual pair). Ties — certainties often saturate
+// at exactly 1 — go to the hotspot (eq. 14), then to the hypothesis nearest the robot's base,
+// then to the smaller id, so the choice is deterministic.
+//
+// Targets: the grasp is the hypothesis' end-effector pose; the pre-grasp lies pre_grasp_distance
+// back along its z (the grasp axis, into the contact). A bimanual pair gives the pose on the
+// robot's left (larger y in the base frame) to the left hand.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "afford/common/geometry.hpp"
+
+namespace afford::execution_planning {
+
+// ReachPlan's status codes (idl/afford_msgs/msg/ReachPlan.idl) that selection can give.
+enum class SelectionStatus : std::uint8_t { Selected = 0, NoHypothesis = 1, NotReachable = 2, InvalidRequest = 5 };
+
+struct Belief {
+  std::string label;
+  double certainty = 0.0;
+  double existence = 0.0;
+};
+
+struct EndEffectorReach {
+  std::string end_effector;
+  double stability = 0.0;
+  bool reachable = false;
+};
+
+// A hypothesis of /afford/reachable.
+struct ReachableHypothesis {
+  std::uint64_t id = 0;
+  std::vector<geometry::Pose3> end_effector_poses;  // world frame
+  std::vector<std::uint32_t> primitive_ids;
+  std::vector<Belief> beliefs;
+  std::vector<EndEffectorReach> stability;
+  bool hotspot = false;
+};
+
+struct Task {
+  std::string request_id;
+  std::string label;
+  std::vector<std::string> end_effectors;  // empty: any that fits
+  bool use_region = false;
+  Eigen::Vector3d region_min = Eigen::Vector3d::Zero(), region_max = Eigen::Vector3d::Zero();  // world
+};
+
+struct SelectionParams {
+  double pre_grasp_distance = 0.10;  // m back along the grasp axis
+  std::string left_hand = "left_hand";
+  std::string right_hand = "right_hand";
+  template <class V>
+  void visit(V& v) {
+    v("pre_grasp_distance", pre_grasp_distance, "pre-grasp pose this far back along the grasp axis [m]");
+    v("left_hand", left_hand, "end effector of the left hand");
+    v("right_hand", right_hand, "end effector of the right hand");
+  }
+};
+
+struct Target {
+  std::string end_effector;
+  geometry::Pose3 pre_grasp, grasp;  // world frame
+};
+
+struct Selection {
+  SelectionStatus status = SelectionStatus::NoHypothesis;
+  std::string reason;          // why nothing was selected, in words
+  std::size_t index = 0;       // of the selected hypothesis in the input
+  std::uint64_t hypothesis_id = 0;
+  double score = 0.0, certainty = 0.0, existence = 0.0, stability = 0.0;
+  std::size_t candidates = 0;  // hypotheses that fitted
+  std::vector<Target> targets;
+  std::vector<std::uint32_t> contact_primitive_ids;
+};
+
+bool is_bimanual(const std::string& label);
+
+// The best hypothesis for `task` at base pose X_WB, hypotheses whose id is in `excluded` left
+// out (those already tried).
+Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task& task, const geometry::Pose3& X_WB,
+                 const SelectionParams& params, const std::vector<std::uint64_t>& excluded = {});
+
+}  // namespace afford::execution_planning

@@ -1,0 +1,271 @@
+#include "afford/execution_planning/execution_planning_node.hpp"
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <mutex>
+#include <optional>
+
+#include "afford/common/error.hpp"
+#include "afford/dds/conversions.hpp"
+#include "afford/dds/input.hpp"
+#include "afford/execution_planning/execution_messages.hpp"
+#include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
+#include "afford_msgs/msg/ReachPlanPubSubTypes.h"
+#include "afford_msgs/msg/ReachRequestPubSubTypes.h"
+#include "afford_msgs/msg/TaskRequestPubSubTypes.h"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+
+namespace afford::execution_planning {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+namespace C = afford_msgs::msg::ReachPlan_Constants;
+}  // namespace
+
+struct ExecutionPlanningNodeState {
+  struct Pending {
+    Task task;
+    Clock::time_point deadline;
+    int attempts = 0;
+    std::vector<std::uint64_t> tried;
+    std::string in_flight;  // request_id awaiting a plan
+    Clock::time_point answer_deadline;
+    Selection selection;
+    std::string last_failure;
+    std::uint8_t last_status = C::NO_HYPOTHESIS;
+  };
+
+  ExecutionPlanningNodeState(dds::Node& node, const ExecutionPlanningNodeParams& p)
+      : node(node),
+        params(p),
+        X_WB(geometry::pose_from_vector(p.base_pose, "base_pose")),
+        request_writer(node.participant(), "/afford/reach_request", "command"),
+        plan_writer(node.participant(), "/afford/reach_plan", "command") {
+    require_input(p.task_timeout >= 0.0 && std::isfinite(p.task_timeout), "task_timeout must be a non-negative number");
+    require_input(p.max_attempts >= 1, "max_attempts must be at least 1");
+    require_input(p.planning_time >= 0.0, "planning_time must not be negative");
+    require_input(p.selection.pre_grasp_distance >= 0.0, "selection.pre_grasp_distance must not be negative");
+    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state",
+                        [this](geometry_msgs::msg::PoseStamped& m, const auto&) {
+                          const auto pose = dds::decode_pose(this->node, m.pose(), "/afford/robot/base_pose",
+                                                             "pose ignored, keeping the last one");
+                          if (!pose) return;
+                          std::lock_guard<std::mutex> lock(mutex);
+                          X_WB = *pose;
+                        },
+                        node.error_handler());
+    hypotheses_reader.emplace(node.participant(), "/afford/reachable", "state",
+                              [this](afford_msgs::msg::HypothesisArray& m, const auto&) { on_hypotheses(m); },
+                              node.error_handler());
+    plan_reader.emplace(node.participant(), "/afford/reach_plan", "command",
+                        [this](afford_msgs::msg::ReachPlan& m, const auto&) {
+                          std::lock_guard<std::mutex> lock(mutex);
+                          plans.push_back(std::move(m));
+                          ready.notify_one();
+                        },
+                        node.error_handler());
+    task_reader.emplace(node.participant(), "/afford/task", "command",
+                        [this](afford_msgs::msg::TaskRequest& m, const auto&) {
+                          std::lock_guard<std::mutex> lock(mutex);
+                          tasks.push_back(std::move(m));
+                          ready.notify_one();
+                        },
+                        node.error_handler());
+  }
+
+  void on_hypotheses(const afford_msgs::msg::HypothesisArray& m) {
+    if (!m.header().frame_id().empty() && m.header().frame_id() != params.world_frame) {
+      node.count("bad_inputs");
+      node.report_error("/afford/reachable: frame_id '" + m.header().frame_id() + "' is not the world frame '" +
+                        params.world_frame + "'; ignored");
+      return;
+    }
+    std::vector<ReachableHypothesis> decoded;
+    decoded.reserve(m.hypotheses().size());
+    for (const auto& h : m.hypotheses()) {
+      try {
+        decoded.push_back(from_msg(h));
+      } catch (const InvalidInput& e) {
+        node.count("bad_inputs");
+        node.report_error(std::string("/afford/reachable: ") + e.what() + "; hypothesis skipped");
+      }
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    hypotheses = std::move(decoded);
+    have_hypotheses = true;
+    ++hypotheses_version;
+    ready.notify_one();
+  }
+
+  void settle(Pending& p, bool success, std::uint8_t status, const std::string& reason) {
+    TaskOutcome outcome{p.task.request_id, success, status, reason, p.selection, p.attempts};
+    if (!success) {
+      afford_msgs::msg::ReachPlan plan;
+      plan.header().frame_id(params.world_frame);
+      dds::set_stamp(plan.header().stamp(), std::chrono::system_clock::now());
+      plan.request_id(p.task.request_id);
+      plan.status(status);
+      plan.reason(reason);
+      plan_writer.write(plan);
+      node.count("tasks_failed");
+      node.log().warn("task '{}' ({}): {}", p.task.request_id, p.task.label, reason);
+    } else {
+      node.count("tasks_succeeded");
+      node.log().info("task '{}' ({}): planned on hypothesis {} after {} attempt(s)", p.task.request_id, p.task.label,
+                      p.selection.hypothesis_id, p.attempts);
+    }
+    if (callback) callback(outcome);
+  }
+
+  // One pass over new tasks, plans and pending tasks; returns the tasks settled.
+  std::uint64_t step() {
+    std::unique_lock<std::mutex> lock(mutex);
+    ready.wait_for(lock, std::chrono::milliseconds(100),
+                   [&] { return !tasks.empty() || !plans.empty() || hypotheses_version != seen_version; });
+    std::deque<afford_msgs::msg::TaskRequest> new_tasks;
+    new_tasks.swap(tasks);
+    std::deque<afford_msgs::msg::ReachPlan> new_plans;
+    new_plans.swap(plans);
+    seen_version = hypotheses_version;
+    const std::vector<ReachableHypothesis> hyps = hypotheses;
+    const geometry::Pose3 base = X_WB;
+    lock.unlock();
+
+    std::uint64_t settled = 0;
+    const auto now = Clock::now();
+    for (auto& m : new_tasks) {
+      node.count("tasks");
+      Pending p;
+      p.task = from_msg(m);
+      p.deadline = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params.task_timeout));
+      if (!m.header().frame_id().empty() && m.header().frame_id() != params.world_frame) {
+        node.count("bad_inputs");
+        settle(p, false, C::INVALID_REQUEST,
+               "region frame_id '" + m.header().frame_id() + "' is not the world frame '" + params.world_frame + "'");
+        ++settled;
+        continue;
+      }
+      node.log().info("task '{}': {} with {}{}", p.task.request_id, p.task.label,
+                      p.task.end_effectors.empty() ? std::string("any end effector") : [&] {
+                        std::string s;
+                        for (const auto& e : p.task.end_effectors) s += (s.empty() ? "" : ", ") + e;
+                        return s;
+                      }(),
+                      p.task.use_region ? " in a region" : "");
+      pending.push_back(std::move(p));
+    }
+    for (const auto& plan : new_plans) {
+      for (auto& p : pending) {
+        if (p.in_flight.empty() || plan.request_id() != p.in_flight) continue;
+        p.in_flight.clear();
+        if (plan.status() == C::SUCCESS) {
+          p.last_status = C::SUCCESS;
+        } else {
+          p.last_status = plan.status();
+          p.last_failure = "attempt " + std::to_string(p.attempts) + " on hypothesis " +
+                           std::to_string(p.selection.hypothesis_id) + ": " + plan.reason();
+          node.log().info("task '{}': {}", p.task.request_id, p.last_failure);
+        }
+      }
+    }
+    for (auto it = pending.begin(); it != pending.end();) {
+      Pending& p = *it;
+      bool done = false;
+      if (p.last_status == C::SUCCESS) {
+        settle(p, true, C::SUCCESS, "");
+        done = true;
+      } else if (!p.in_flight.empty()) {
+        if (now > p.answer_deadline) {
+          settle(p, false, C::PLANNING_FAILED, "no answer from the reach planner to '" + p.in_flight + "'");
+          done = true;
+        }
+      } else if (p.attempts >= params.max_attempts) {
+        settle(p, false, p.last_status, "every attempt failed; last " + p.last_failure);
+        done = true;
+      } else {
+        const Selection s = select(hyps, p.task, base, params.selection, p.tried);
+        if (s.status == SelectionStatus::Selected) {
+          p.selection = s;
+          p.tried.push_back(s.hypothesis_id);
+          ++p.attempts;
+          p.in_flight = p.attempts == 1 ? p.task.request_id : p.task.request_id + "#" + std::to_string(p.attempts);
+          const double budget = params.planning_time > 0.0 ? params.planning_time : 5.0;
+          p.answer_deadline = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget + 10.0));
+          afford_msgs::msg::ReachRequest request;
+          request.header().frame_id(params.world_frame);
+          dds::set_stamp(request.header().stamp(), std::chrono::system_clock::now());
+          to_msg(s, p.task, p.in_flight, request);
+          request.planner(params.planner);
+          request.planning_time(params.planning_time);
+          request_writer.write(request);
+          node.count("requests_sent");
+          node.log().info("task '{}': hypothesis {} of {} candidates (score {:.3f} = certainty {:.2f} x existence {:.2f} "
+                          "x stability {:.2f}) -> request '{}'",
+                          p.task.request_id, s.hypothesis_id, s.candidates, s.score, s.certainty, s.existence, s.stability,
+                          p.in_flight);
+        } else if (s.status == SelectionStatus::InvalidRequest) {
+          node.count("bad_inputs");
+          settle(p, false, static_cast<std::uint8_t>(s.status), s.reason);
+          done = true;
+        } else if (now >= p.deadline) {
+          const std::string wait = have_hypotheses ? "" : " (nothing arrived on /afford/reachable)";
+          settle(p, false, p.attempts > 0 ? p.last_status : static_cast<std::uint8_t>(s.status),
+                 (p.attempts > 0 ? p.last_failure + "; then " : std::string()) + s.reason + wait);
+          done = true;
+        }
+      }
+      if (done) {
+        ++settled;
+        it = pending.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    return settled;
+  }
+
+  dds::Node& node;
+  ExecutionPlanningNodeParams params;
+  std::function<void(const TaskOutcome&)> callback;
+
+  std::mutex mutex;
+  std::condition_variable ready;
+  geometry::Pose3 X_WB;
+  std::vector<ReachableHypothesis> hypotheses;
+  bool have_hypotheses = false;
+  std::uint64_t hypotheses_version = 0, seen_version = 0;
+  std::deque<afford_msgs::msg::TaskRequest> tasks;
+  std::deque<afford_msgs::msg::ReachPlan> plans;
+
+  std::vector<Pending> pending;  // worker thread only
+
+  dds::Writer<afford_msgs::msg::ReachRequestPubSubType> request_writer;
+  dds::Writer<afford_msgs::msg::ReachPlanPubSubType> plan_writer;
+  std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;
+  std::optional<dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType>> hypotheses_reader;
+  std::optional<dds::Reader<afford_msgs::msg::ReachPlanPubSubType>> plan_reader;
+  std::optional<dds::Reader<afford_msgs::msg::TaskRequestPubSubType>> task_reader;
+};
+
+ExecutionPlanningNode::ExecutionPlanningNode(const ExecutionPlanningNodeParams& params, const dds::NodeOptions& options) {
+  node_ = std::make_unique<dds::Node>("execution_planning", options);
+  impl_ = std::make_unique<ExecutionPlanningNodeState>(*node_, params);
+  node_->log().info("selecting targets for /afford/task among /afford/reachable; requests on /afford/reach_request");
+}
+
+ExecutionPlanningNode::~ExecutionPlanningNode() = default;
+
+void ExecutionPlanningNode::on_outcome(std::function<void(const TaskOutcome&)> callback) {
+  impl_->callback = std::move(callback);
+}
+
+std::uint64_t ExecutionPlanningNode::run(std::uint64_t max_tasks) {
+  node_->set_state(dds::NodeState::Running);
+  std::uint64_t settled = 0;
+  while (!stop_ && !dds::shutdown_requested() && (max_tasks == 0 || settled < max_tasks)) settled += impl_->step();
+  node_->log().info("settled {} task(s)", settled);
+  return settled;
+}
+
+}  // namespace afford::execution_planning

@@ -1,0 +1,62 @@
+// The reach planner DDS node. Ports:
+//   in  /afford/reach_request    afford_msgs/msg/ReachRequest      command: every request is
+//       planned, in arrival order
+//   in  /afford/primitives       afford_msgs/msg/PrimitiveArray    state: obstacles (world frame)
+//   in  /afford/occupancy        octomap_msgs/msg/Octomap          state: occupied voxels
+//   in  /afford/robot/base_pose  geometry_msgs/msg/PoseStamped     state: X_WB (else base_pose)
+//   out /afford/reach_plan       afford_msgs/msg/ReachPlan         command: one per request, with
+//       the JointTrajectory, or the failure's status and reason
+//   out /afford/status           afford_msgs/msg/ComponentStatus   status: counters requests,
+//       plans_succeeded, plans_failed, bad_inputs, scenes, occupancy_updates, plan_ms (last)
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "afford/dds/node.hpp"
+#include "afford/dds/worker.hpp"
+#include "afford/reach_planner/reach_planner.hpp"
+
+namespace afford::reach_planner {
+
+struct ReachPlannerNodeParams {
+  std::string robot;  // URDF; empty: the humanoid shipped in robots/
+  std::string world_frame = "world";
+  std::vector<double> base_pose{0, 0, 0, 0, 0, 0, 1};
+  // The current joint state until one is known: these joints at these values over the neutral
+  // configuration.
+  std::vector<std::string> joint_names;
+  std::vector<double> joint_positions;
+  bool use_occupancy = true;
+  double scene_wait = 3.0;  // s a request waits for the first primitives
+  ReachPlannerParams planner;
+
+  template <class V>
+  void visit(V& v) {
+    v("robot", robot, "robot URDF; empty: robots/afford_humanoid.urdf");
+    v("world_frame", world_frame, "frame_id of primitives, occupancy and targets");
+    v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /afford/robot/base_pose says otherwise");
+    v("joint_names", joint_names, "current joint state: these joints (others neutral)");
+    v("joint_positions", joint_positions, "... at these values [rad]");
+    v("use_occupancy", use_occupancy, "collide with /afford/occupancy's voxels too");
+    v("scene_wait", scene_wait, "a request waits this long for the first primitives [s], then fails");
+    v("planner", planner, "");
+  }
+};
+
+std::string default_robot_path();
+
+struct ReachPlannerNodeState;
+
+class ReachPlannerNode : public dds::Component<ReachPlannerNodeState> {
+ public:
+  // Throws InvalidInput for bad parameters or a URDF that does not load.
+  ReachPlannerNode(const ReachPlannerNodeParams& params, const dds::NodeOptions& options);
+  ~ReachPlannerNode();
+  // Plans until shutdown or `max_requests` answered (0: no limit); returns the answers.
+  std::uint64_t run(std::uint64_t max_requests = 0);
+};
+
+}  // namespace afford::reach_planner

@@ -1,0 +1,94 @@
+#include "afford/reach_planner/planner_messages.hpp"
+
+#include <cmath>
+
+#include "afford/common/error.hpp"
+#include "afford/dds/conversions.hpp"
+
+namespace afford::reach_planner {
+namespace {
+
+Eigen::Isometry3d pose(const geometry_msgs::msg::Pose& p, const std::string& field) {
+  const auto& q = p.orientation();
+  const double norm = std::sqrt(q.x() * q.x() + q.y() * q.y() + q.z() * q.z() + q.w() * q.w());
+  require_input(std::isfinite(p.position().x()) && std::isfinite(p.position().y()) && std::isfinite(p.position().z()) &&
+                    std::isfinite(norm),
+                field + ": not finite");
+  require_input(std::abs(norm - 1.0) < 1e-3, field + ": quaternion norm " + std::to_string(norm) + " is not 1");
+  return dds::from_msg(p).isometry();
+}
+
+}  // namespace
+
+ObstaclePrimitive from_msg(const afford_msgs::msg::Primitive& in) {
+  const std::string name = "primitive " + std::to_string(in.id());
+  ObstaclePrimitive out;
+  out.id = in.id();
+  out.X_WP = pose(in.pose(), name + " pose");
+  out.extents = Eigen::Vector3d(in.extents().x(), in.extents().y(), in.extents().z());
+  const auto& p = in.parameters();
+  switch (in.type()) {
+    case afford_msgs::msg::Primitive_Constants::PLANE:
+      out.type = ObstaclePrimitive::Type::Plane;
+      for (const auto& b : in.boundary()) out.boundary.emplace_back(b.x(), b.y(), b.z());
+      break;
+    case afford_msgs::msg::Primitive_Constants::CYLINDER:
+      require_input(p.size() == 7, name + ": a cylinder has 7 parameters, got " + std::to_string(p.size()));
+      out.type = ObstaclePrimitive::Type::Cylinder;
+      out.radius = p[6];
+      break;
+    case afford_msgs::msg::Primitive_Constants::SPHERE:
+      require_input(p.size() == 4, name + ": a sphere has 4 parameters, got " + std::to_string(p.size()));
+      out.type = ObstaclePrimitive::Type::Sphere;
+      out.radius = p[3];
+      out.X_WP.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+      break;
+    default:
+      throw InvalidInput(name + ": unknown type " + std::to_string(in.type()));
+  }
+  return out;
+}
+
+ReachProblem from_msg(const afford_msgs::msg::ReachRequest& in) {
+  ReachProblem out;
+  out.request_id = in.request_id();
+  out.affordance_label = in.affordance_label();
+  for (std::size_t k = 0; k < in.targets().size(); ++k) {
+    const auto& t = in.targets()[k];
+    const std::string field = "targets[" + std::to_string(k) + "] (" + t.end_effector() + ")";
+    out.targets.push_back({t.end_effector(), pose(t.pre_grasp(), field + ".pre_grasp"), pose(t.grasp(), field + ".grasp")});
+  }
+  out.start_joint_names = in.joint_names();
+  out.start_positions = in.start_positions();
+  out.contact_primitive_ids = in.contact_primitive_ids();
+  out.planner = in.planner();
+  out.planning_time = in.planning_time();
+  require_input(std::isfinite(out.planning_time) && out.planning_time >= 0.0,
+                "planning_time " + std::to_string(out.planning_time) + " is not a non-negative number");
+  return out;
+}
+
+void to_msg(const ReachResult& in, const std::string& request_id, afford_msgs::msg::ReachPlan& out) {
+  out.request_id(request_id);
+  out.status(static_cast<std::uint8_t>(in.status));
+  out.reason(in.reason);
+  out.planner(in.planner);
+  out.planning_time(in.planning_time);
+  auto& trajectory = out.trajectory();
+  trajectory.header(out.header());
+  trajectory.joint_names(in.status == PlanStatus::Success ? in.joint_names : std::vector<std::string>{});
+  trajectory.points().clear();
+  if (in.status != PlanStatus::Success) return;
+  const auto& t = in.trajectory;
+  for (std::size_t k = 0; k < t.positions.size(); ++k) {
+    trajectory_msgs::msg::JointTrajectoryPoint p;
+    p.positions(std::vector<double>(t.positions[k].data(), t.positions[k].data() + t.positions[k].size()));
+    p.velocities(std::vector<double>(t.velocities[k].data(), t.velocities[k].data() + t.velocities[k].size()));
+    const long long ns = std::llround(t.times[k] * 1e9);
+    p.time_from_start().sec(static_cast<std::int32_t>(ns / 1000000000));
+    p.time_from_start().nanosec(static_cast<std::uint32_t>(ns % 1000000000));
+    trajectory.points().push_back(std::move(p));
+  }
+}
+
+}  // namespace afford::reach_planner

@@ -1,0 +1,170 @@
+// Execution planning and the reach planner over DDS (issue 7 items 1, 2 and 4): a task becomes a
+// ReachRequest and then a ReachPlan with a JointTrajectory; a task nothing fits is answered with
+// its reason; malformed requests are answered INVALID_REQUEST and the planner keeps serving.
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "afford/dds/conversions.hpp"
+#include "afford/execution_planning/execution_planning_node.hpp"
+#include "afford/reach_planner/reach_planner_node.hpp"
+#include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
+#include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
+#include "afford_msgs/msg/ReachPlanPubSubTypes.h"
+#include "afford_msgs/msg/ReachRequestPubSubTypes.h"
+#include "afford_msgs/msg/TaskRequestPubSubTypes.h"
+#include "dds_test_support.hpp"
+#include "test_support.hpp"
+#include "humanoid.hpp"
+
+namespace ep = afford::execution_planning;
+namespace rp = afford::reach_planner;
+namespace C = afford_msgs::msg::ReachPlan_Constants;
+using afford::geometry::Pose3;
+
+namespace {
+
+constexpr int kDomain = 160;
+
+afford_msgs::msg::PrimitiveArray floor_only() {
+  afford_msgs::msg::PrimitiveArray a;
+  a.header().frame_id("world");
+  afford_msgs::msg::Primitive p;
+  p.id(1);
+  p.type(afford_msgs::msg::Primitive_Constants::PLANE);
+  p.parameters({0, 0, 1, 0});
+  afford::dds::to_msg(Pose3(), p.pose());
+  p.extents().x(6.0);
+  p.extents().y(6.0);
+  a.primitives().push_back(p);
+  return a;
+}
+
+// A G-Pr hypothesis at the left hand's tool pose of a collision-free configuration.
+afford_msgs::msg::HypothesisArray reachable_grasp() {
+  rp::ReachPlanner planner(afford::test::humanoid(), {});
+  Eigen::VectorXd q = planner.current_configuration();
+  q(planner.model().joint_index("l_shoulder_pitch")) = -0.9;
+  q(planner.model().joint_index("l_shoulder_roll")) = 0.5;
+  q(planner.model().joint_index("l_elbow")) = -0.9;
+  const Pose3 X(planner.tool_pose("left_hand", q, Eigen::Isometry3d::Identity()).linear(),
+                planner.tool_pose("left_hand", q, Eigen::Isometry3d::Identity()).translation());
+  afford_msgs::msg::HypothesisArray a;
+  a.header().frame_id("world");
+  afford_msgs::msg::Hypothesis h;
+  h.id(42);
+  afford::dds::to_msg(X, h.pose().pose());
+  h.end_effector_poses().emplace_back();
+  afford::dds::to_msg(X, h.end_effector_poses().back());
+  h.primitive_ids().push_back(9);
+  afford_msgs::msg::AffordanceBelief b;
+  b.label("G-Pr");
+  b.certainty(0.9);
+  b.existence(0.95);
+  h.affordances().push_back(b);
+  afford_msgs::msg::EndEffectorStability s;
+  s.end_effector("left_hand");
+  s.stability(0.6);
+  s.reachable(true);
+  h.stability().push_back(s);
+  a.hypotheses().push_back(h);
+  return a;
+}
+
+afford_msgs::msg::TaskRequest task(const std::string& id, const std::string& label) {
+  afford_msgs::msg::TaskRequest t;
+  t.header().frame_id("world");
+  t.request_id(id);
+  t.affordance_label(label);
+  return t;
+}
+
+}  // namespace
+
+TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
+  ep::ExecutionPlanningNodeParams ep_params;
+  ep_params.task_timeout = 1.0;
+  ep::ExecutionPlanningNode executive(ep_params, afford::test::loopback_node(kDomain));
+  std::vector<ep::TaskOutcome> outcomes;
+  std::mutex outcomes_mutex;
+  executive.on_outcome([&](const ep::TaskOutcome& o) {
+    std::lock_guard<std::mutex> lock(outcomes_mutex);
+    outcomes.push_back(o);
+  });
+  rp::ReachPlannerNode planner({}, afford::test::loopback_node(kDomain));
+  std::thread executive_thread([&] { executive.run(2); });
+  std::thread planner_thread([&] { planner.run(2); });
+
+  afford::dds::Participant participant(afford::test::loopback_participant(kDomain));
+  afford::test::Inbox<afford_msgs::msg::ReachPlan> plans;
+  afford::test::Inbox<afford_msgs::msg::ReachRequest> requests;
+  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant, "/afford/primitives", "state");
+  afford::dds::Writer<afford_msgs::msg::HypothesisArrayPubSubType> reachable(participant, "/afford/reachable", "state");
+  afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(participant, "/afford/task", "command");
+  afford::dds::Writer<afford_msgs::msg::ReachRequestPubSubType> raw_requests(participant, "/afford/reach_request", "command");
+  afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plan_reader(participant, "/afford/reach_plan", "command",
+                                                                          plans.callback());
+  afford::dds::Reader<afford_msgs::msg::ReachRequestPubSubType> request_reader(participant, "/afford/reach_request",
+                                                                                "command", requests.callback());
+  ASSERT_TRUE(afford::test::eventually([&] {
+    return primitives.matched_readers() > 0 && reachable.matched_readers() > 0 && tasks.matched_readers() > 0 &&
+           raw_requests.matched_readers() > 0 && plan_reader.matched_writers() >= 2;
+  }));
+  auto scene = floor_only();
+  primitives.write(scene);
+  auto hypotheses = reachable_grasp();
+  reachable.write(hypotheses);
+
+  // A malformed request first: answered, and the planner goes on.
+  afford_msgs::msg::ReachRequest bad;
+  bad.header().frame_id("world");
+  bad.request_id("bad");
+  bad.targets().emplace_back();
+  bad.targets().back().end_effector("left_hand");
+  bad.targets().back().grasp().orientation().w(2.0);  // not a unit quaternion
+  raw_requests.write(bad);
+
+  auto grasp_task = task("grasp", "G-Pr"), turn_task = task("turn", "Bi-Tn");
+  tasks.write(grasp_task);
+  tasks.write(turn_task);
+  ASSERT_TRUE(plans.at_least(3));
+  executive_thread.join();
+  planner_thread.join();
+
+  std::map<std::string, afford_msgs::msg::ReachPlan> by_id;
+  for (const auto& p : plans.all()) by_id[p.request_id()] = p;
+  ASSERT_EQ(by_id.count("bad"), 1u);
+  EXPECT_EQ(by_id["bad"].status(), C::INVALID_REQUEST);
+  EXPECT_NE(by_id["bad"].reason().find("quaternion norm"), std::string::npos) << by_id["bad"].reason();
+
+  ASSERT_EQ(by_id.count("grasp"), 1u);
+  const auto& plan = by_id["grasp"];
+  ASSERT_EQ(plan.status(), C::SUCCESS) << plan.reason();
+  EXPECT_EQ(plan.planner(), "RRTConnect");
+  EXPECT_EQ(plan.trajectory().joint_names().size(), 9u);
+  ASSERT_GE(plan.trajectory().points().size(), 2u);
+  double last = -1.0;
+  for (const auto& p : plan.trajectory().points()) {
+    EXPECT_EQ(p.positions().size(), 9u);
+    EXPECT_EQ(p.velocities().size(), 9u);
+    const double t = p.time_from_start().sec() + 1e-9 * p.time_from_start().nanosec();
+    EXPECT_GT(t, last);
+    last = t;
+  }
+  // The request carried the hypothesis, its primitive and a pre-grasp 10 cm back.
+  const auto sent = requests.all();
+  ASSERT_FALSE(sent.empty());
+  const auto& r = sent.back().request_id() == "grasp" ? sent.back() : sent.front();
+  EXPECT_EQ(r.hypothesis_id(), 42u);
+  EXPECT_EQ(r.contact_primitive_ids(), std::vector<std::uint32_t>{9});
+  ASSERT_EQ(r.targets().size(), 1u);
+  const auto& pre = r.targets()[0].pre_grasp().position();
+  const auto& grasp = r.targets()[0].grasp().position();
+  EXPECT_NEAR(std::hypot(pre.x() - grasp.x(), pre.y() - grasp.y(), pre.z() - grasp.z()), 0.10, 1e-9);
+
+  ASSERT_EQ(by_id.count("turn"), 1u);
+  EXPECT_EQ(by_id["turn"].status(), C::NO_HYPOTHESIS);
+  EXPECT_NE(by_id["turn"].reason().find("no hypothesis affords 'Bi-Tn'"), std::string::npos) << by_id["turn"].reason();
+  std::lock_guard<std::mutex> lock(outcomes_mutex);
+  ASSERT_EQ(outcomes.size(), 2u);
+}

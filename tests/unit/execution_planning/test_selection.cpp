@@ -1,0 +1,113 @@
+// Execution planning's selection (issue 7 item 1): the best reachable hypothesis by certainty x
+// existence x stability with the documented tie-break, targets with the pre-grasp offset, and a
+// clear reason when nothing fits.
+#include <gtest/gtest.h>
+
+#include "afford/execution_planning/selection.hpp"
+
+namespace ep = afford::execution_planning;
+using afford::geometry::Pose3;
+using Eigen::Vector3d;
+
+namespace {
+
+Pose3 at(const Vector3d& p) { return Pose3(Eigen::Quaterniond::Identity(), p); }
+
+ep::ReachableHypothesis hypothesis(std::uint64_t id, const std::string& label, std::vector<Pose3> poses, double certainty,
+                                   double existence, double left, double right) {
+  ep::ReachableHypothesis h;
+  h.id = id;
+  h.end_effector_poses = std::move(poses);
+  h.primitive_ids = {static_cast<std::uint32_t>(100 + id)};
+  h.beliefs = {{label, certainty, existence}, {"G", 1.0, 1.0}};
+  h.stability = {{"left_hand", left, left > 0.1}, {"right_hand", right, right > 0.1}};
+  return h;
+}
+
+ep::Task task(const std::string& label) {
+  ep::Task t;
+  t.request_id = "t";
+  t.label = label;
+  return t;
+}
+
+}  // namespace
+
+TEST(Selection, BestScoreWinsAndTargetsBackOffAlongTheGraspAxis) {
+  const std::vector<ep::ReachableHypothesis> hs{
+      hypothesis(1, "G-Pr", {at({0.5, 0.2, 1.0})}, 0.9, 0.9, 0.5, 0.2),  // 0.405 with the left hand
+      hypothesis(2, "G-Pr", {at({0.5, -0.2, 1.0})}, 1.0, 0.8, 0.1, 0.6),  // 0.48 with the right hand
+      hypothesis(3, "Sp", {at({0.5, 0.0, 0.7})}, 1.0, 1.0, 0.9, 0.9)};
+  const ep::Selection s = ep::select(hs, task("G-Pr"), Pose3(), {});
+  ASSERT_EQ(s.status, ep::SelectionStatus::Selected) << s.reason;
+  EXPECT_EQ(s.hypothesis_id, 2u);
+  EXPECT_NEAR(s.score, 1.0 * 0.8 * 0.6, 1e-12);
+  EXPECT_EQ(s.candidates, 2u);
+  ASSERT_EQ(s.targets.size(), 1u);
+  EXPECT_EQ(s.targets[0].end_effector, "right_hand");
+  // The grasp axis is z (identity rotation): the pre-grasp is 10 cm back along -z.
+  EXPECT_LT((s.targets[0].pre_grasp.translation() - Vector3d(0.5, -0.2, 0.9)).norm(), 1e-12);
+  EXPECT_EQ(s.contact_primitive_ids, std::vector<std::uint32_t>{102});
+  // Only the left hand allowed: hypothesis 1.
+  ep::Task left = task("G-Pr");
+  left.end_effectors = {"left_hand"};
+  EXPECT_EQ(ep::select(hs, left, Pose3(), {}).hypothesis_id, 1u);
+  // Tried ones are left out.
+  EXPECT_EQ(ep::select(hs, task("G-Pr"), Pose3(), {}, {2}).hypothesis_id, 1u);
+}
+
+TEST(Selection, TiesGoToTheHotspotThenTheNearestThenTheSmallestId) {
+  std::vector<ep::ReachableHypothesis> hs{hypothesis(7, "Sp", {at({0.9, 0.0, 0.7})}, 1.0, 1.0, 0.5, 0.5),
+                                          hypothesis(5, "Sp", {at({0.4, 0.0, 0.7})}, 1.0, 1.0, 0.5, 0.5),
+                                          hypothesis(3, "Sp", {at({0.4, 0.0, 0.7})}, 1.0, 1.0, 0.5, 0.5)};
+  EXPECT_EQ(ep::select(hs, task("Sp"), Pose3(), {}).hypothesis_id, 3u);  // nearest, then smallest id
+  hs[0].hotspot = true;
+  EXPECT_EQ(ep::select(hs, task("Sp"), Pose3(), {}).hypothesis_id, 7u);  // the hotspot first
+  // Nearest is measured from the base: with the robot at x = 1 the far one is near.
+  hs[0].hotspot = false;
+  EXPECT_EQ(ep::select(hs, task("Sp"), at({1.0, 0.0, 0.0}), {}).hypothesis_id, 7u);
+}
+
+TEST(Selection, BimanualPairsGiveTheLeftPoseToTheLeftHand) {
+  const std::vector<ep::ReachableHypothesis> hs{
+      hypothesis(1, "Bi-Tn", {at({0.6, -0.18, 1.2}), at({0.6, 0.18, 1.2})}, 0.8, 0.9, 0.4, 0.3)};
+  const ep::Selection s = ep::select(hs, task("Bi-Tn"), Pose3(), {});
+  ASSERT_EQ(s.status, ep::SelectionStatus::Selected) << s.reason;
+  EXPECT_NEAR(s.stability, 0.3, 1e-12);  // the weaker hand
+  ASSERT_EQ(s.targets.size(), 2u);
+  EXPECT_EQ(s.targets[0].end_effector, "right_hand");  // y = -0.18: the robot's right
+  EXPECT_EQ(s.targets[1].end_effector, "left_hand");
+  // Turned around (facing -x), the robot's left is -y.
+  const Pose3 facing_back(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitZ())), Vector3d(1.2, 0, 0));
+  EXPECT_EQ(ep::select(hs, task("Bi-Tn"), facing_back, {}).targets[0].end_effector, "left_hand");
+  // One hand out of reach: not reachable, and said so.
+  std::vector<ep::ReachableHypothesis> weak = hs;
+  weak[0].stability[1].reachable = false;
+  const ep::Selection none = ep::select(weak, task("Bi-Tn"), Pose3(), {});
+  EXPECT_EQ(none.status, ep::SelectionStatus::NotReachable);
+  EXPECT_NE(none.reason.find("left_hand and right_hand"), std::string::npos) << none.reason;
+}
+
+TEST(Selection, SaysWhyNothingFits) {
+  const std::vector<ep::ReachableHypothesis> hs{hypothesis(1, "G-Pr", {at({0.5, 0.2, 1.0})}, 0.9, 0.9, 0.05, 0.02)};
+  ep::Selection s = ep::select(hs, task("Bi-Tn"), Pose3(), {});
+  EXPECT_EQ(s.status, ep::SelectionStatus::NoHypothesis);
+  EXPECT_NE(s.reason.find("no hypothesis affords 'Bi-Tn'"), std::string::npos) << s.reason;
+  EXPECT_NE(s.reason.find("G-Pr 1"), std::string::npos) << s.reason;  // the labels seen
+  s = ep::select(hs, task("G-Pr"), Pose3(), {});
+  EXPECT_EQ(s.status, ep::SelectionStatus::NotReachable);
+  EXPECT_NE(s.reason.find("best stability 0.050"), std::string::npos) << s.reason;
+  ep::Task region = task("G-Pr");
+  region.use_region = true;
+  region.region_min = Vector3d(1, 1, 1);
+  region.region_max = Vector3d(2, 2, 2);
+  s = ep::select(hs, region, Pose3(), {});
+  EXPECT_EQ(s.status, ep::SelectionStatus::NoHypothesis);
+  EXPECT_NE(s.reason.find("none lies inside the region"), std::string::npos) << s.reason;
+  std::swap(region.region_min, region.region_max);
+  EXPECT_EQ(ep::select(hs, region, Pose3(), {}).status, ep::SelectionStatus::InvalidRequest);
+  ep::Task bad = task("G-Pr");
+  bad.end_effectors = {"tail"};
+  EXPECT_EQ(ep::select(hs, bad, Pose3(), {}).status, ep::SelectionStatus::InvalidRequest);
+  EXPECT_EQ(ep::select(hs, task(""), Pose3(), {}).status, ep::SelectionStatus::InvalidRequest);
+}
