@@ -209,10 +209,20 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
     const auto& shapes = m.model->links()[link].shapes;
     for (std::size_t k = 0; k < shapes.size(); ++k) m.shapes.push_back({link, k, robot_geometry(shapes[k]), hand});
   }
+  // The target's primitives, and any other the grasp touches: perception may split one surface
+  // into several primitives (a valve wheel into plane fragments), and the hand touches them all.
   const auto& env = scene.internals().shapes;
-  for (const auto& s : env) {
-    m.contact_primitive.push_back(std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(),
-                                            s.primitive) != m.contact.primitive_ids.end());
+  for (std::size_t e = 0; e < env.size(); ++e) {
+    bool touched = std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(), env[e].primitive) !=
+                   m.contact.primitive_ids.end();
+    for (const auto& h : m.contact.hands) {
+      touched |= (h.grasp_point - env[e].X_WS.translation()).norm() <= env[e].bounding_radius &&
+                 surface_distance(scene.primitives()[e], h.grasp_point) <= scene.params().contact_margin;
+    }
+    if (touched && std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(), env[e].primitive) ==
+                       m.contact.primitive_ids.end())
+      m.contact.primitive_ids.push_back(env[e].primitive);
+    m.contact_primitive.push_back(touched);
   }
   if (scene.internals().octree) {
     // Carve the target's own surface out of the octree around each grasp: a new tree of the kept

@@ -3,7 +3,8 @@
 // /afford/occupancy as FCL's OcTree, and the robot itself (RobotModel::in_self_collision).
 //
 // Contact: at a grasp the hand touches its target, so the hand's links are excepted from the
-// target's own primitives while the hand is at the contact — its tool frame within
+// target's own primitives (and from any primitive whose surface passes within contact_margin of a
+// grasp point: perception may split one surface into several primitives) while the hand is at the contact — its tool frame within
 // contact_radius of its grasp position, which covers the approach from the pre-grasp pose — and
 // the octree's voxels near those primitives' surfaces within carve_radius of each grasp position
 // are carved out (they are the same surface, seen by the camera). Everywhere else the target is

@@ -1,0 +1,381 @@
+// afford_pipeline: every component's node in one process (DESIGN.md: Fast DDS delivers between
+// them intra-process), a task sent once the pipeline has reachable hypotheses, and a readable
+// summary of what came out — primitives, affordances, fused and reachable hypotheses, the
+// selected target and the plan — with PNG renders of the scene's affordances and of the chosen
+// poses with the hands' paths.
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "afford/common/error.hpp"
+#include "afford/common/log.hpp"
+#include "afford/common/point_cloud.hpp"
+#include "afford/dds/cli.hpp"
+#include "afford/dds/conversions.hpp"
+#include "afford/dds/shutdown.hpp"
+#include "afford/affordance_hierarchy/hierarchy_node.hpp"
+#include "afford/demonstration_learning/demonstration_node.hpp"
+#include "afford/execution_planning/execution_planning_node.hpp"
+#include "afford/hypothesis_fusion/fusion_node.hpp"
+#include "afford/perception/perception_node.hpp"
+#include "afford/reach_planner/reach_planner_node.hpp"
+#include "afford/reachability/reachability_node.hpp"
+#include "afford/scene_source/scene_source_node.hpp"
+#include "afford/visualizer/render.hpp"
+#include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
+#include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
+#include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
+#include "afford_msgs/msg/ReachPlanPubSubTypes.h"
+#include "afford_msgs/msg/TaskRequestPubSubTypes.h"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+
+namespace {
+
+namespace ep = afford::execution_planning;
+namespace rp = afford::reach_planner;
+namespace viz = afford::visualizer;
+using Clock = std::chrono::steady_clock;
+
+struct Options {
+  afford::scene_source::SceneSourceParams source;
+  bool no_source = false;
+  bool observe = false;  // no nodes: the components run as their own processes
+  std::string task = "Bi-Tn";
+  std::vector<std::string> end_effectors;
+  std::vector<double> region;
+  std::vector<double> base_pose{0.45, 0, 0, 0, 0, 0, 1};
+  std::string left_map, right_map, grasp_model, out = "build/run";
+  double task_delay = 4.0, seconds = 90.0, planning_time = 0.0;
+  std::string planner;
+};
+
+// What the pipeline published, as the summary needs it.
+struct Seen {
+  std::mutex mutex;
+  std::optional<sensor_msgs::msg::PointCloud2> cloud;
+  std::optional<afford::geometry::Pose3> X_WC;
+  afford_msgs::msg::PrimitiveArray primitives;
+  afford_msgs::msg::AffordanceArray affordances;
+  std::size_t hypotheses = 0, reachable = 0, hotspots = 0, reachable_arrays = 0;
+  std::optional<afford_msgs::msg::ReachPlan> plan;
+  std::optional<ep::TaskOutcome> outcome;
+};
+
+std::string fixed(double v, int digits = 2) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%.*f", digits, v);
+  return text;
+}
+std::string point(const Eigen::Vector3d& p) { return "(" + fixed(p.x()) + ", " + fixed(p.y()) + ", " + fixed(p.z()) + ")"; }
+
+void print_summary(Seen& seen, const Options& o) {
+  std::lock_guard<std::mutex> lock(seen.mutex);
+  std::map<int, int> types;
+  for (const auto& p : seen.primitives.primitives()) types[p.type()]++;
+  std::printf("\n=== afford pipeline: task %s%s ===\n", o.task.c_str(), o.no_source ? "" : (" on the " + o.source.scene + " scene").c_str());
+  std::printf("primitives found:   %zu (%d planes, %d cylinders, %d spheres)\n", seen.primitives.primitives().size(), types[0],
+              types[1], types[2]);
+  std::map<std::string, std::pair<std::size_t, double>> labels;
+  for (const auto& a : seen.affordances.affordances()) {
+    auto& l = labels[a.label()];
+    ++l.first;
+    l.second = std::max(l.second, a.certainty());
+  }
+  std::vector<std::pair<std::size_t, std::string>> order;
+  for (const auto& [label, l] : labels) order.emplace_back(l.first, label);
+  std::sort(order.rbegin(), order.rend());
+  std::string top;
+  for (std::size_t k = 0; k < order.size() && k < 10; ++k) {
+    top += (top.empty() ? "" : ", ") + order[k].second + " " + std::to_string(order[k].first) + " (max " +
+           fixed(labels[order[k].second].second) + ")";
+  }
+  std::printf("top affordances:    %zu in the last frame: %s\n", seen.affordances.affordances().size(), top.c_str());
+  std::printf("fused hypotheses:   %zu, of them reachable (eq. 13) %zu with %zu hotspots (eq. 14)\n", seen.hypotheses,
+              seen.reachable, seen.hotspots);
+  if (seen.outcome && seen.outcome->selection.status == ep::SelectionStatus::Selected) {
+    const auto& s = seen.outcome->selection;
+    std::printf("selected target:    hypothesis %llu, score %.3f = certainty %.2f x existence %.2f x stability %.2f "
+                "(%zu candidates, attempt %d)\n",
+                static_cast<unsigned long long>(s.hypothesis_id), s.score, s.certainty, s.existence, s.stability,
+                s.candidates, seen.outcome->attempts);
+    for (const auto& t : s.targets) {
+      std::printf("                    %s: grasp at %s, pre-grasp at %s\n", t.end_effector.c_str(),
+                  point(t.grasp.translation()).c_str(), point(t.pre_grasp.translation()).c_str());
+    }
+  }
+  if (seen.plan && seen.plan->status() == 0) {
+    const auto& t = seen.plan->trajectory();
+    const auto& last = t.points().back().time_from_start();
+    std::string joints;
+    for (const auto& j : t.joint_names()) joints += (joints.empty() ? "" : " ") + j;
+    std::printf("plan:               SUCCESS by %s in %.1f ms: %zu waypoints, %.2f s long\n",
+                seen.plan->planner().c_str(), seen.plan->planning_time() * 1000.0, t.points().size(),
+                last.sec() + 1e-9 * last.nanosec());
+    std::printf("                    joints (%zu): %s\n", t.joint_names().size(), joints.c_str());
+  } else if (seen.plan) {
+    static const char* names[] = {"SUCCESS", "NO_HYPOTHESIS", "NOT_REACHABLE", "IK_FAILED", "PLANNING_FAILED", "INVALID_REQUEST", "TIMEOUT"};
+    std::printf("plan:               %s: %s\n", seen.plan->status() < 7 ? names[seen.plan->status()] : "?",
+                seen.plan->reason().c_str());
+  } else {
+    std::printf("plan:               none within %.0f s\n", o.seconds);
+  }
+}
+
+// The two pictures: the last frame's affordances; the chosen poses with the hands' paths.
+void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlog::logger& log) {
+  std::lock_guard<std::mutex> lock(seen.mutex);
+  if (!seen.cloud || !seen.X_WC) {
+    log.warn("no cloud with a camera pose arrived: no pictures");
+    return;
+  }
+  afford::cloud::CloudMessage message;
+  afford::dds::to_cloud_message(*seen.cloud, message);
+  const afford::cloud::Cloud cloud = afford::cloud::decode(message);
+  std::vector<viz::DrawnAffordance> drawn;
+  for (const auto& a : seen.affordances.affordances()) {
+    if (a.end_effector_poses().empty()) continue;
+    drawn.push_back({a.label(), afford::dds::from_msg(a.end_effector_poses()[0]),
+                     a.end_effector_poses().size() > 1 ? std::optional(afford::dds::from_msg(a.end_effector_poses()[1]))
+                                                       : std::nullopt,
+                     a.certainty()});
+  }
+  std::filesystem::create_directories(o.out);
+  const std::string scene_png = o.out + "/scene_affordances.png";
+  viz::RenderParams params;
+  params.scale = 1.0;
+  viz::render_png(cloud, *seen.X_WC, drawn, params, scene_png);
+  std::printf("picture:            %s (the last frame's affordances, red = certainty 0 to green = 1)\n", scene_png.c_str());
+  if (!seen.plan || seen.plan->status() != 0 || !seen.outcome) return;
+  // The hands along the trajectory, by forward kinematics at the time samples.
+  const auto& t = seen.plan->trajectory();
+  rp::TimedPath path;
+  for (const auto& p : t.points()) {
+    path.positions.push_back(Eigen::Map<const Eigen::VectorXd>(p.positions().data(), p.positions().size()));
+    path.velocities.push_back(Eigen::Map<const Eigen::VectorXd>(p.velocities().data(), p.velocities().size()));
+    path.times.push_back(p.time_from_start().sec() + 1e-9 * p.time_from_start().nanosec());
+  }
+  const Eigen::Isometry3d X_WB = afford::geometry::pose_from_vector(o.base_pose, "base_pose").isometry();
+  std::vector<viz::DrawnPath> paths;
+  std::vector<viz::DrawnAffordance> chosen;
+  for (const auto& target : seen.outcome->selection.targets) {
+    viz::DrawnPath hand;
+    hand.color = target.end_effector == "left_hand" ? 0x1E64FF : 0xFF8C00;
+    Eigen::VectorXd q, v;
+    for (int k = 0; k <= 60; ++k) {
+      rp::evaluate(path, path.duration() * k / 60.0, q, v);
+      Eigen::VectorXd full = planner.current_configuration();
+      for (std::size_t j = 0; j < t.joint_names().size(); ++j) full(planner.model().joint_index(t.joint_names()[j])) = q(j);
+      hand.points.push_back(planner.tool_pose(target.end_effector, full, X_WB).translation());
+    }
+    paths.push_back(hand);
+    chosen.push_back({"grasp", target.grasp, std::nullopt, 1.0});
+    chosen.push_back({"pre-grasp", target.pre_grasp, std::nullopt, 0.5});
+  }
+  params.line_length = 0.08;
+  const std::string plan_png = o.out + "/plan.png";
+  viz::render_png(cloud, *seen.X_WC, chosen, params, plan_png, paths);
+  std::printf("picture:            %s (chosen grasp poses green, pre-grasps yellow; left hand's path blue, right "
+              "hand's orange)\n", plan_png.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "afford_pipeline: the whole pipeline in one process — scene_source, perception, affordance_hierarchy, "
+      "hypothesis_fusion, demonstration_learning (with --grasp-model), reachability, execution_planning and "
+      "reach_planner — then one task, a summary and two pictures.\n"
+      "Examples:\n"
+      "  afford_pipeline --scene valve --task Bi-Tn --left-hand-map build/maps/left_hand.map --right-hand-map "
+      "build/maps/right_hand.map\n"
+      "  afford_pipeline --input scans/ --camera-position 0 0 1.5 --task G-Pr --end-effector right_hand ...\n"
+      "  afford_pipeline --no-source --task Sp ...   (clouds from another publisher of /afford/camera/points)"};
+  afford::dds::CommonOptions common;
+  afford::dds::add_common_options(app, common);
+  Options o;
+  o.source.rate_hz = 10.0;
+  app.add_option("--scene", o.source.scene, "built-in synthetic scene: table, staircase, ladder, valve, wall (valve)");
+  app.add_option("--input", o.source.inputs, "PCD/PLY/depth files or directories instead of a synthetic scene");
+  app.add_option("--camera-position", o.source.camera_position, "synthetic camera position [m]")->expected(3);
+  app.add_option("--camera-target", o.source.camera_target, "synthetic camera look-at target [m]")->expected(3);
+  app.add_option("--rate", o.source.rate_hz, "frames per second (10)");
+  app.add_flag("--no-source", o.no_source, "no scene_source: clouds come from another publisher");
+  app.add_flag("--observe", o.observe,
+               "run no node: send the task to, and summarize, a pipeline running as one process per component");
+  app.add_option("--task", o.task, "affordance label of the task (Bi-Tn: turn with both hands)");
+  app.add_option("--end-effector", o.end_effectors, "end effectors to use (repeatable; default any)");
+  app.add_option("--region", o.region, "region of interest x0 y0 z0 x1 y1 z1 [m], world frame")->expected(6);
+  app.add_option("--base-pose", o.base_pose, "X_WB x y z qx qy qz qw (0.45 0 0 0 0 0 1)")->expected(7);
+  app.add_option("--left-hand-map", o.left_map, "left hand stability map (required unless --observe)");
+  app.add_option("--right-hand-map", o.right_map, "right hand stability map (required unless --observe)");
+  app.add_option("--grasp-model", o.grasp_model, "learned grasp model (afford_demonstration_learning train)");
+  app.add_option("--task-delay", o.task_delay, "send the task this long after the first reachable hypotheses [s] (4)");
+  app.add_option("--seconds", o.seconds, "give up after this long [s] (90)");
+  app.add_option("--planner", o.planner, "OMPL planner (default RRTConnect)");
+  app.add_option("--planning-time", o.planning_time, "planning budget [s] (default 1)");
+  app.add_option("--out", o.out, "directory of the pictures (build/run)");
+  o.source.scene = "valve";
+  return afford::dds::run_main(app, common, "pipeline", argc, argv, [&]() -> int {
+    auto log = afford::log::get("pipeline");
+    afford::require_input(o.observe || (!o.left_map.empty() && !o.right_map.empty()),
+                          "--left-hand-map and --right-hand-map are required (build them with afford_reachability "
+                          "build-map)");
+    const auto& node = common.node;
+    // Every node, in pipeline order (none with --observe).
+    std::optional<afford::scene_source::SceneSourceNode> source;
+    std::optional<afford::perception::PerceptionNode> perception;
+    std::optional<afford::affordance_hierarchy::HierarchyNode> hierarchy;
+    std::optional<afford::hypothesis_fusion::FusionNode> fusion;
+    std::optional<afford::demonstration_learning::LearnedGraspNode> learned;
+    std::optional<afford::reachability::ReachabilityNode> reachability;
+    std::optional<rp::ReachPlannerNode> planner;
+    std::optional<ep::ExecutionPlanningNode> executive;
+    rp::ReachPlannerNodeParams planner_params;
+    planner_params.base_pose = o.base_pose;
+    if (!o.planner.empty()) planner_params.planner.planner = o.planner;
+    if (o.planning_time > 0) planner_params.planner.planning_time = o.planning_time;
+    if (!o.observe) {
+      if (!o.no_source) source.emplace(o.source, node);
+      perception.emplace(afford::perception::PerceptionParams{}, node);
+      hierarchy.emplace(afford::affordance_hierarchy::HierarchyNodeParams{}, node);
+      fusion.emplace(afford::hypothesis_fusion::FusionNodeParams{}, node);
+      if (!o.grasp_model.empty()) {
+        afford::demonstration_learning::LearnedGraspParams lp;
+        lp.model = o.grasp_model;
+        learned.emplace(lp, node);
+      }
+      afford::reachability::ReachabilityNodeParams rp_params;
+      rp_params.base_pose = o.base_pose;
+      rp_params.left_hand.map = o.left_map;
+      rp_params.right_hand.map = o.right_map;
+      reachability.emplace(rp_params, node);
+      planner.emplace(planner_params, node);
+      ep::ExecutionPlanningNodeParams ep_params;
+      ep_params.base_pose = o.base_pose;
+      ep_params.task_timeout = 20.0;
+      executive.emplace(ep_params, node);
+    }
+    // The planner's model, for the hands' paths in the picture.
+    const rp::ReachPlanner kinematics(afford::robot::RobotModel::from_urdf_file(afford::reach_planner::default_robot_path()),
+                                      planner_params.planner);
+
+    Seen seen;
+    if (executive) {
+      executive->on_outcome([&](const ep::TaskOutcome& outcome) {
+        std::lock_guard<std::mutex> lock(seen.mutex);
+        seen.outcome = outcome;
+      });
+    }
+    afford::dds::Node observer("pipeline", [&] {
+      auto n = node;
+      n.status_period = 0.0;
+      return n;
+    }());
+    auto& participant = observer.participant();
+    const auto keep = [&](auto& field) {
+      return [&](auto& m, const auto&) {
+        std::lock_guard<std::mutex> lock(seen.mutex);
+        field = m;
+      };
+    };
+    afford::dds::Reader<sensor_msgs::msg::PointCloud2PubSubType> clouds(participant, "/afford/camera/points", "sensor_stream",
+                                                                        keep(seen.cloud), observer.error_handler());
+    afford::dds::Reader<geometry_msgs::msg::PoseStampedPubSubType> camera(
+        participant, "/afford/camera/pose", "state",
+        [&](geometry_msgs::msg::PoseStamped& m, const auto&) {
+          std::lock_guard<std::mutex> lock(seen.mutex);
+          seen.X_WC = afford::dds::from_msg(m.pose());
+        },
+        observer.error_handler());
+    afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant, "/afford/primitives", "state",
+                                                                                keep(seen.primitives), observer.error_handler());
+    afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType> affordances(
+        participant, "/afford/affordances", "state", keep(seen.affordances), observer.error_handler());
+    afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> hypotheses(
+        participant, "/afford/hypotheses", "state",
+        [&](afford_msgs::msg::HypothesisArray& m, const auto&) {
+          std::lock_guard<std::mutex> lock(seen.mutex);
+          seen.hypotheses = m.hypotheses().size();
+        },
+        observer.error_handler());
+    afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> reachable(
+        participant, "/afford/reachable", "state",
+        [&](afford_msgs::msg::HypothesisArray& m, const auto&) {
+          std::lock_guard<std::mutex> lock(seen.mutex);
+          seen.reachable = m.hypotheses().size();
+          seen.hotspots = std::count_if(m.hypotheses().begin(), m.hypotheses().end(), [](const auto& h) { return h.hotspot(); });
+          ++seen.reachable_arrays;
+        },
+        observer.error_handler());
+    const std::string task_id = "pipeline-" + o.task;
+    afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plans(
+        participant, "/afford/reach_plan", "command",
+        [&](afford_msgs::msg::ReachPlan& m, const auto&) {
+          std::lock_guard<std::mutex> lock(seen.mutex);
+          // The task's final answer: its plan, or its failure (attempts are "<id>#k").
+          if (m.request_id() == task_id || (m.request_id().rfind(task_id + "#", 0) == 0 && m.status() == 0)) seen.plan = m;
+        },
+        observer.error_handler());
+    afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(participant, "/afford/task", "command");
+
+    std::vector<std::thread> threads;
+    if (source) threads.emplace_back([&] { source->run(); });
+    if (perception) threads.emplace_back([&] { perception->run(); });
+    if (hierarchy) threads.emplace_back([&] { hierarchy->run(); });
+    if (fusion) threads.emplace_back([&] { fusion->run(); });
+    if (learned) threads.emplace_back([&] { learned->run(); });
+    if (reachability) threads.emplace_back([&] { reachability->run(); });
+    if (planner) threads.emplace_back([&] { planner->run(); });
+    if (executive) threads.emplace_back([&] { executive->run(); });
+    const auto stop_all = [&] {
+      afford::dds::request_shutdown();
+      for (auto& t : threads) t.join();
+    };
+
+    // Wait for reachable hypotheses, let fusion gather a few frames, then send the task.
+    const auto started = Clock::now();
+    const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - started).count(); };
+    log->info("waiting for reachable hypotheses (fusion and reachability warming up)");
+    auto first_reachable = std::optional<double>();
+    bool sent = false, answered = false;
+    double last_progress = 0.0;
+    while (!afford::dds::shutdown_requested() && elapsed() < o.seconds && !answered) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      std::lock_guard<std::mutex> lock(seen.mutex);
+      if (!first_reachable && seen.reachable_arrays > 0) first_reachable = elapsed();
+      if (!sent && first_reachable && elapsed() - *first_reachable >= o.task_delay) {
+        afford_msgs::msg::TaskRequest task;
+        task.header().frame_id("world");
+        afford::dds::set_stamp(task.header().stamp(), std::chrono::system_clock::now());
+        task.request_id(task_id);
+        task.affordance_label(o.task);
+        task.end_effectors(o.end_effectors);
+        if (o.region.size() == 6) {
+          task.use_region(true);
+          task.region_min().x(o.region[0]), task.region_min().y(o.region[1]), task.region_min().z(o.region[2]);
+          task.region_max().x(o.region[3]), task.region_max().y(o.region[4]), task.region_max().z(o.region[5]);
+        }
+        tasks.write(task);
+        sent = true;
+        log->info("task '{}' sent: {} ({} fused hypotheses, {} reachable)", task_id, o.task, seen.hypotheses, seen.reachable);
+      }
+      answered = seen.plan.has_value() && (seen.outcome.has_value() || o.observe);
+      if (elapsed() - last_progress >= 5.0) {
+        last_progress = elapsed();
+        log->info("{:.0f} s: {} primitives, {} affordances, {} hypotheses, {} reachable{}", elapsed(),
+                 seen.primitives.primitives().size(), seen.affordances.affordances().size(), seen.hypotheses,
+                 seen.reachable, sent ? ", task sent, waiting for the plan" : "");
+      }
+    }
+    stop_all();
+    print_summary(seen, o);
+    render(seen, o, kinematics, *log);
+    return seen.plan && seen.plan->status() == 0 ? 0 : 3;
+  });
+}

@@ -1,0 +1,89 @@
+#!/usr/bin/env bash
+# The same pipeline as run.sh, one process per component: install, build, then scene_source publishing the synthetic table scene over DDS,
+# afford_perception turning it into primitives, surface patches and an occupancy map,
+# afford_affordance_hierarchy evaluating Table II's affordances on the primitives,
+# afford_hypothesis_fusion fusing them (and the patches) over frames into tracked hypotheses,
+# afford_reachability keeping those the humanoid standing in front of the table reaches stably
+# (stability maps of both hands, built once into build/maps), afford_demonstration_learning
+# proposing grasps for the objects from a model learned once from the synthetic grasping world's
+# demonstrations (build/models), afford_reach_planner and afford_execution_planning answering the
+# task, which `afford_pipeline --observe` sends and summarizes, and afford_monitor printing what
+# arrives (topics, DDS types, points, primitives, affordances, hypotheses, reachable ones, rates).
+#
+# Environment: AFFORD_SCENE (default: wall), AFFORD_TASK (default: Ln), AFFORD_SECONDS (default: 5), ROS_DOMAIN_ID
+# (default: 42), AFFORD_MAP_SAMPLES (default: 1000000 per hand), AFFORD_BASE_POSE (X_WB, default:
+# 0.65 m in front of the table, facing it), plus those of setup.sh.
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+"$root/launch_scripts/setup.sh"
+bin="${AFFORD_BUILD_DIR:-$root/build}/bin"
+out="${AFFORD_BUILD_DIR:-$root/build}/run"
+mkdir -p "$out"
+export AFFORD_QOS_FILE="${AFFORD_QOS_FILE:-$root/qos/afford_qos.xml}"
+domain="${ROS_DOMAIN_ID:-42}"
+scene="${AFFORD_SCENE:-wall}"
+task="${AFFORD_TASK:-Ln}"
+seconds="${AFFORD_SECONDS:-5}"
+maps="${AFFORD_BUILD_DIR:-$root/build}/maps"
+map_samples="${AFFORD_MAP_SAMPLES:-1000000}"
+read -r -a base_pose <<<"${AFFORD_BASE_POSE:-0.5 0 0 0 0 0 1}"
+
+# Stability maps of both hands (whole-body paper III-B): built once, then reused (build-map finds
+# them complete); rebuilt when the robot description changed (the node refuses stale maps).
+for hand in left_hand right_hand; do
+  [[ -f "$maps/$hand.map" ]] ||
+    echo "[run] reachability: building the $hand stability map ($map_samples samples, once) -> $maps/$hand.map"
+  "$bin/afford_reachability" build-map --end-effector "$hand" --samples "$map_samples" --out "$maps/$hand.map" \
+    --replace-stale --log-level warn >/dev/null
+done
+
+# Every process started below is stopped when this script exits, however it exits.
+pids=()
+trap 'kill "${pids[@]}" 2>/dev/null || true' EXIT
+
+echo "[run] scene_source: synthetic '$scene' scene at 10 Hz on DDS domain $domain; ground truth: $out/ground_truth.json"
+"$bin/afford_scene_source" --domain "$domain" --scene "$scene" --rate 10 \
+  --ground-truth "$out/ground_truth.json" &
+pids+=($!)
+echo "[run] perception: primitives, patches and occupancy in the world frame (X_WC from scene_source)"
+"$bin/afford_perception" --domain "$domain" &
+pids+=($!)
+echo "[run] affordance_hierarchy: Table II for ARMAR-III on the primitives, certainties >= 0.5"
+"$bin/afford_affordance_hierarchy" --domain "$domain" &
+pids+=($!)
+echo "[run] hypothesis_fusion: affordances and patches fused over frames (UKF on R3xSO(3), existence HMM)"
+"$bin/afford_hypothesis_fusion" --domain "$domain" &
+pids+=($!)
+model="${AFFORD_BUILD_DIR:-$root/build}/models/grasp_model.json"
+if [[ ! -f "$model" ]]; then
+  echo "[run] demonstration_learning: learning grasp affordances from the synthetic world's demonstrations (once) -> $model"
+  mkdir -p "$(dirname "$model")"
+  "$bin/afford_demonstration_learning" synthesize --out "$(dirname "$model")/synthetic_demonstrations.txt" --log-level warn
+  "$bin/afford_demonstration_learning" train --demonstrations "$(dirname "$model")/synthetic_demonstrations.txt" \
+    --out "$model" --log-level warn
+fi
+echo "[run] demonstration_learning: 6 learned grasps per object primitive on /afford/learned_grasps (eqs. 16-18)"
+"$bin/afford_demonstration_learning" --domain "$domain" --model "$model" &
+pids+=($!)
+echo "[run] reachability: hypotheses the humanoid reaches stably from X_WB = ${base_pose[*]} (eqs. 12-14)"
+"$bin/afford_reachability" --domain "$domain" --base-pose "${base_pose[@]}" \
+  --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" &
+pids+=($!)
+
+echo "[run] reach_planner and execution_planning: the task '$task' becomes a collision-free reach"
+"$bin/afford_reach_planner" --domain "$domain" --base-pose "${base_pose[@]}" &
+pids+=($!)
+"$bin/afford_execution_planning" --domain "$domain" --base-pose "${base_pose[@]}" --task-timeout 20 &
+pids+=($!)
+"$bin/afford_pipeline" --observe --domain "$domain" --task "$task" --base-pose "${base_pose[@]}" --out "$out" --seconds 90 &
+observer=$!
+
+echo "[run] afford_monitor: listening for $seconds s"
+"$bin/afford_monitor" --domain "$domain" --duration "$seconds" --json "$out/monitor.json" \
+  --snapshot "$out/snapshot.png"
+wait "$observer" || true
+kill -INT "${pids[@]}" 2>/dev/null || true
+wait "${pids[@]}" 2>/dev/null || true
+trap - EXIT
+echo "[run] summary written to $out/monitor.json"
