@@ -38,6 +38,12 @@ find_package(orocos_kdl 1.4 REQUIRED)
 find_package(fcl 0.6 REQUIRED)
 # The reach planner.
 find_package(ompl 1.5 REQUIRED)
+# KDL first among every executable's shared libraries: Debian's libompl exports its own instance
+# of Eigen::JacobiSVD<MatrixXd>, built with another layout, and whichever library loads first
+# wins the symbol — KDL's Levenberg-Marquardt IK then asserted inside Eigen (found in afford_eval,
+# whose link line had OMPL before KDL). Flags come before the objects, so KDL is the first NEEDED.
+find_library(AFFORD_KDL_LIBRARY NAMES orocos-kdl HINTS ${orocos_kdl_LIBRARY_DIRS} REQUIRED)
+set(CMAKE_EXE_LINKER_FLAGS "${CMAKE_EXE_LINKER_FLAGS} -Wl,--no-as-needed ${AFFORD_KDL_LIBRARY}")
 
 # Where the tools find the QoS profiles and the real data by default.
 set(AFFORD_QOS_FILE "${PROJECT_SOURCE_DIR}/qos/afford_qos.xml")

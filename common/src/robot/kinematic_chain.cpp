@@ -1,5 +1,7 @@
 #include "afford/robot/kinematic_chain.hpp"
 
+#include <algorithm>
+
 #include <kdl/chain.hpp>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainiksolverpos_lma.hpp>
@@ -125,6 +127,35 @@ bool KinematicChain::inverse_kinematics(const Eigen::Isometry3d& X_base_tip, Eig
     if (q[index] < joint.lower || q[index] > joint.upper) return false;
   }
   return true;
+}
+
+bool KinematicChain::inverse_kinematics_within_limits(const Eigen::Isometry3d& X_base_tip, Eigen::VectorXd& q,
+                                                      const InverseKinematicsParams& params, int refine_iterations) {
+  if (inverse_kinematics(X_base_tip, q, params)) return true;
+  if (!q.allFinite()) return false;
+  const auto& joints = model_->joints();
+  for (int j : joint_indices_) q[j] = std::clamp(q[j], joints[j].lower, joints[j].upper);
+  // Damping 0.1 (lambda^2 = 0.01): steps stay bounded near singularities, at a few more
+  // iterations where the arm is well conditioned.
+  constexpr double damping = 0.01;
+  Eigen::Matrix<double, 6, 1> error;
+  for (int iteration = 0; iteration < refine_iterations; ++iteration) {
+    const Eigen::Isometry3d X = pose(q);
+    error.head<3>() = X_base_tip.translation() - X.translation();
+    const Eigen::AngleAxisd turn(X_base_tip.linear() * X.linear().transpose());
+    error.tail<3>() = turn.angle() * turn.axis();
+    if (error.head<3>().norm() <= params.position_tolerance && error.tail<3>().norm() <= params.orientation_tolerance) {
+      return true;
+    }
+    const Eigen::MatrixXd J = jacobian(q);
+    const Eigen::Matrix<double, 6, 6> JJt = J * J.transpose() + damping * Eigen::Matrix<double, 6, 6>::Identity();
+    const Eigen::VectorXd step = J.transpose() * JJt.ldlt().solve(error);
+    for (std::size_t k = 0; k < joint_indices_.size(); ++k) {
+      const int j = joint_indices_[k];
+      q[j] = std::clamp(q[j] + step(k), joints[j].lower, joints[j].upper);
+    }
+  }
+  return false;
 }
 
 }  // namespace afford::robot

@@ -352,7 +352,7 @@ Eigen::Vector3d RobotModel::center_of_mass(const LinkPoses& X_RL) const {
   return sum / total_mass_;
 }
 
-bool RobotModel::in_self_collision(const LinkPoses& X_RL) const {
+bool RobotModel::in_self_collision(const LinkPoses& X_RL, std::pair<int, int>* colliding) const {
   AFFORD_DEMAND(X_RL.size() == links_.size());
   fcl::CollisionRequestd request;
   for (const auto& [a, b] : checked_pairs_) {
@@ -367,7 +367,10 @@ bool RobotModel::in_self_collision(const LinkPoses& X_RL) const {
         fcl::CollisionResultd result;
         fcl::collide(internals_->geometry[a][i].get(), X_RA, internals_->geometry[b][j].get(), X_RB, request,
                      result);
-        if (result.isCollision()) return true;
+        if (result.isCollision()) {
+          if (colliding) *colliding = {a, b};
+          return true;
+        }
       }
     }
   }

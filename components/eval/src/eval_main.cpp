@@ -22,6 +22,7 @@
 #include "afford/scene_source/source.hpp"
 #include "affordance_eval.hpp"
 #include "demonstration_eval.hpp"
+#include "planning_eval.hpp"
 #include "fusion_eval.hpp"
 
 namespace {
@@ -321,6 +322,24 @@ int main(int argc, char** argv) {
   fusion->add_option("--seeds", fusion_options.seeds, "synthetic: runs averaged (default 10)");
   fusion->add_option("--frames", fusion_options.frames, "synthetic: frames per run (default 40)");
   fusion->fallthrough();
+  auto* planning = app.add_subcommand(
+      "planning",
+      "reach planning: --scenarios runs the built-in scenarios (valve turn, ladder rung, box lift, wall lean, "
+      "handrail) x frames x start configurations through perception, the hierarchy, reachability, selection and the "
+      "reach planner, and re-checks every plan densely (1 cm / 1 deg)");
+  bool planning_scenarios = false;
+  afford::eval::PlanningEvalOptions planning_options;
+  planning->add_flag("--scenarios", planning_scenarios, "the built-in scenarios")->required();
+  planning->add_option("--maps", planning_options.maps_dir, "directory of left_hand.map and right_hand.map (build/maps)");
+  planning->add_option("--seeds", planning_options.seeds, "frames per scenario, also the IK seeds (default 3)");
+  planning->add_option("--starts", planning_options.starts, "start configurations, 1-4 (default 3)");
+  planning->add_option("--planner", planning_options.planner, "OMPL planner (default RRTConnect)");
+  planning->add_option("--planning-time", planning_options.planning_time, "budget per plan [s] (default 1)");
+  planning->add_option("--only", planning_options.only, "one scenario by name");
+  planning->add_option("--base-pose", planning_options.base_pose, "X_WB x y z qx qy qz qw for the scenarios run")->expected(7);
+  planning->add_option("--frames", planning_options.frames, "frames pooled per run, as fusion would (default 5)");
+  planning->fallthrough();
+
   auto* demonstration = app.add_subcommand(
       "demonstration",
       "grasp affordances from demonstration: --synthetic trains on demonstrated objects of the synthetic grasping world "
@@ -340,6 +359,7 @@ int main(int argc, char** argv) {
   auto log = afford::log::get("eval");
   try {
     afford::log::set_level(log_level);
+    if (planning->parsed()) return afford::eval::evaluate_planning_scenarios(planning_options);
     if (demonstration->parsed()) return afford::eval::evaluate_demonstration_synthetic(demonstration_options);
     if (fusion->parsed()) {
       if (fusion_sequence.empty() == !fusion_synthetic) {

@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   app.add_option("--base-pose", base_pose, "X_WB x y z qx qy qz qw until /afford/robot/base_pose is published")
       ->expected(7);
   app.add_option("--task-timeout", params.task_timeout, "a task waits this long for a fitting hypothesis [s] (10)");
-  app.add_option("--max-attempts", params.max_attempts, "hypotheses tried per task when plans fail (3)");
+  app.add_option("--max-attempts", params.max_attempts, "hypotheses tried per task when plans fail (5)");
   app.add_option("--pre-grasp-distance", params.selection.pre_grasp_distance, "pre-grasp offset [m] (0.10)");
   app.add_option("--planner", params.planner, "OMPL planner to ask for (default: the reach planner's)");
   app.add_option("--planning-time", params.planning_time, "planning budget to ask for [s] (default: the planner's)");

@@ -68,9 +68,21 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
   };
   std::vector<Scored> scored;
   const geometry::Pose3 X_BW = X_WB.inverse();
+  std::vector<Eigen::Vector3d> tried;
+  for (const auto& h : hypotheses) {
+    if (std::find(excluded.begin(), excluded.end(), h.id) != excluded.end() && !h.end_effector_poses.empty())
+      tried.push_back(h.end_effector_poses[0].translation());
+  }
+  const auto near_tried = [&](const ReachableHypothesis& h) {
+    for (const auto& p : tried) {
+      if ((h.end_effector_poses[0].translation() - p).norm() < params.exclusion_radius) return true;
+    }
+    return false;
+  };
   for (std::size_t i = 0; i < hypotheses.size(); ++i) {
     const auto& h = hypotheses[i];
     if (std::find(excluded.begin(), excluded.end(), h.id) != excluded.end()) continue;
+    if (!h.end_effector_poses.empty() && near_tried(h)) continue;
     const Belief* belief = nullptr;
     for (const auto& b : h.beliefs) {
       ++labels_seen[b.label];

@@ -6,7 +6,9 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <octomap/OcTree.h>
 #include <sstream>
@@ -21,6 +23,8 @@ bool finite(const Eigen::Isometry3d& X) { return X.matrix().allFinite(); }
 // One environment shape: FCL geometry at X_WS, with a bounding sphere for a cheap pre-test.
 struct EnvironmentShape {
   std::uint32_t primitive = 0;
+  bool plane = false;  // a plane's box is moved behind the surface, away from the robot, per checker
+  bool weak = false;   // a plane whose planar score is below min_planar_score
   std::shared_ptr<fcl::CollisionGeometryd> geometry;
   Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
   double bounding_radius = 0.0;
@@ -28,32 +32,91 @@ struct EnvironmentShape {
 
 std::string describe(const ObstaclePrimitive& p) { return "primitive " + std::to_string(p.id); }
 
+// A rectangle in the plane: centre, edge lengths along its axes, and its x axis' angle.
+struct Rectangle {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero(), size = Eigen::Vector2d::Zero();
+  double angle = 0.0;
+};
+
+// Andrew's monotone chain: the convex hull, counter-clockwise.
+std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points) {
+  std::sort(points.begin(), points.end(),
+            [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  if (points.size() < 3) return points;
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> hull(2 * points.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], points[i]) <= 0) --k;
+    hull[k++] = points[i];
+  }
+  for (std::size_t i = points.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], points[i - 1]) <= 0) --k;
+    hull[k++] = points[i - 1];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+// The smallest-area rectangle holding the points: one of its sides lies on a hull edge.
+Rectangle minimum_area_rectangle(const std::vector<Eigen::Vector2d>& points) {
+  const std::vector<Eigen::Vector2d> hull = convex_hull(points);
+  Rectangle best;
+  double best_area = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d edge = hull[(i + 1) % hull.size()] - hull[i];
+    if (edge.norm() < 1e-12) continue;
+    const Eigen::Vector2d u = edge.normalized(), v(-u.y(), u.x());
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (const auto& q : hull) {
+      const Eigen::Vector2d c(q.dot(u), q.dot(v));
+      lo = lo.cwiseMin(c);
+      hi = hi.cwiseMax(c);
+    }
+    const Eigen::Vector2d size = hi - lo;
+    if (size.x() * size.y() < best_area) {
+      best_area = size.x() * size.y();
+      const Eigen::Vector2d mid = 0.5 * (lo + hi);
+      best.centre = mid.x() * u + mid.y() * v;
+      best.size = size;
+      best.angle = std::atan2(u.y(), u.x());
+    }
+  }
+  return best;
+}
+
 EnvironmentShape make_shape(const ObstaclePrimitive& p, const EnvironmentParams& params) {
   require_input(finite(p.X_WP), describe(p) + ": pose is not finite");
   EnvironmentShape s;
   s.primitive = p.id;
   switch (p.type) {
     case ObstaclePrimitive::Type::Plane: {
-      // The polygon's extent in the plane frame, as a box behind the surface (z < 0).
-      Eigen::Vector2d lo(-0.5 * p.extents.x(), -0.5 * p.extents.y()), hi = -lo;
-      if (!p.boundary.empty()) {
-        lo.setConstant(std::numeric_limits<double>::infinity());
-        hi = -lo;
-        const Eigen::Isometry3d X_PW = p.X_WP.inverse();
-        for (const auto& b : p.boundary) {
-          require_input(b.allFinite(), describe(p) + ": boundary point is not finite");
-          const Eigen::Vector3d q = X_PW * b;
-          lo = lo.cwiseMin(q.head<2>());
-          hi = hi.cwiseMax(q.head<2>());
-        }
+      // The polygon's extent in the plane as its minimum-area bounding rectangle (a rectangle
+      // aligned with perception's principal axes overhangs a square table's edges by up to a
+      // fifth of its size), as a box centred on the surface here; each CollisionChecker moves it
+      // behind the surface, to the side away from the robot (normals need not point to the free
+      // side).
+      std::vector<Eigen::Vector2d> points;
+      const Eigen::Isometry3d X_PW = p.X_WP.inverse();
+      for (const auto& b : p.boundary) {
+        require_input(b.allFinite(), describe(p) + ": boundary point is not finite");
+        points.push_back((X_PW * b).head<2>());
       }
-      const Eigen::Vector2d size = hi - lo;
-      require_input(size.allFinite() && size.minCoeff() > 0.0,
+      if (points.empty()) {
+        const Eigen::Vector2d h(0.5 * p.extents.x(), 0.5 * p.extents.y());
+        points = {-h, Eigen::Vector2d(h.x(), -h.y()), h, Eigen::Vector2d(-h.x(), h.y())};
+      }
+      const Rectangle r = minimum_area_rectangle(points);
+      require_input(r.size.allFinite() && r.size.minCoeff() > 0.0,
                     describe(p) + ": a plane needs a boundary polygon or positive extents x and y");
-      s.geometry = std::make_shared<fcl::Boxd>(size.x(), size.y(), params.plane_thickness);
-      const Eigen::Vector2d centre = 0.5 * (lo + hi);
-      s.X_WS = p.X_WP * Eigen::Translation3d(centre.x(), centre.y(), -0.5 * params.plane_thickness);
-      s.bounding_radius = 0.5 * std::sqrt(size.squaredNorm() + params.plane_thickness * params.plane_thickness);
+      s.geometry = std::make_shared<fcl::Boxd>(r.size.x(), r.size.y(), params.plane_thickness);
+      s.X_WS = p.X_WP * Eigen::Translation3d(r.centre.x(), r.centre.y(), 0.0) *
+               Eigen::AngleAxisd(r.angle, Eigen::Vector3d::UnitZ());
+      s.bounding_radius = 0.5 * std::sqrt(r.size.squaredNorm() + params.plane_thickness * params.plane_thickness);
+      s.plane = true;
+      s.weak = p.planar_score < params.min_planar_score;
       break;
     }
     case ObstaclePrimitive::Type::Cylinder: {
@@ -91,15 +154,17 @@ double surface_distance(const ObstaclePrimitive& p, const Eigen::Vector3d& x) {
   return std::numeric_limits<double>::infinity();
 }
 
-std::shared_ptr<fcl::CollisionGeometryd> robot_geometry(const robot::CollisionShape& shape) {
+// The shape grown by `padding` on every side.
+std::shared_ptr<fcl::CollisionGeometryd> robot_geometry(const robot::CollisionShape& shape, double padding) {
   using Type = robot::CollisionShape::Type;
+  const Eigen::Vector3d& d = shape.dimensions;
   std::shared_ptr<fcl::CollisionGeometryd> g;
   if (shape.type == Type::Box) {
-    g = std::make_shared<fcl::Boxd>(shape.dimensions.x(), shape.dimensions.y(), shape.dimensions.z());
+    g = std::make_shared<fcl::Boxd>(d.x() + 2 * padding, d.y() + 2 * padding, d.z() + 2 * padding);
   } else if (shape.type == Type::Cylinder) {
-    g = std::make_shared<fcl::Cylinderd>(shape.dimensions.x(), shape.dimensions.y());
+    g = std::make_shared<fcl::Cylinderd>(d.x() + padding, d.y() + 2 * padding);
   } else {
-    g = std::make_shared<fcl::Sphered>(shape.dimensions.x());
+    g = std::make_shared<fcl::Sphered>(d.x() + padding);
   }
   g->computeLocalAABB();
   return g;
@@ -185,19 +250,39 @@ struct CollisionChecker::Impl {
   };
   std::shared_ptr<const robot::RobotModel> model;
   Eigen::Isometry3d X_WR;
+  double padding = 0.0;
   const ObstacleScene* scene = nullptr;
   std::vector<RobotShape> shapes;
   Contact contact;
   std::vector<bool> contact_primitive;  // per scene shape
+  std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> X_WS;  // per scene shape
   std::shared_ptr<fcl::OcTreed> octree;
+  std::shared_ptr<const octomap::OcTree> tree;  // the (carved) voxels octree wraps
+
+  // Whether an occupied voxel overlaps the sphere: octomap's key-range iteration over the
+  // sphere's box is far cheaper than FCL's traversal of the whole tree, which only runs then.
+  bool voxels_near(const Eigen::Vector3d& c, double r) const {
+    const octomap::point3d lo(c.x() - r, c.y() - r, c.z() - r), hi(c.x() + r, c.y() + r, c.z() + r);
+    for (auto it = tree->begin_leafs_bbx(lo, hi), end = tree->end_leafs_bbx(); it != end; ++it) {
+      if (!tree->isNodeOccupied(*it)) continue;
+      const double h = 0.5 * it.getSize();
+      const Eigen::Vector3d v(it.getX(), it.getY(), it.getZ());
+      const Eigen::Vector3d d = ((c - v).cwiseAbs() - Eigen::Vector3d::Constant(h)).cwiseMax(0.0);
+      if (d.squaredNorm() <= r * r) return true;
+    }
+    return false;
+  }
 };
 
 CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> model, const Eigen::Isometry3d& X_WR,
-                                   const ObstacleScene& scene, std::vector<int> moving_links, Contact contact)
+                                   const ObstacleScene& scene, std::vector<int> moving_links, Contact contact,
+                                   double padding)
     : impl_(std::make_unique<Impl>()) {
+  require_input(padding >= 0.0 && std::isfinite(padding), "collision checker: padding must not be negative");
   Impl& m = *impl_;
   m.model = std::move(model);
   m.X_WR = X_WR;
+  m.padding = padding;
   m.scene = &scene;
   m.contact = std::move(contact);
   for (int link : moving_links) {
@@ -207,7 +292,7 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
       if (std::find(links.begin(), links.end(), link) != links.end()) hand = static_cast<int>(h);
     }
     const auto& shapes = m.model->links()[link].shapes;
-    for (std::size_t k = 0; k < shapes.size(); ++k) m.shapes.push_back({link, k, robot_geometry(shapes[k]), hand});
+    for (std::size_t k = 0; k < shapes.size(); ++k) m.shapes.push_back({link, k, robot_geometry(shapes[k], padding), hand});
   }
   // The target's primitives, and any other the grasp touches: perception may split one surface
   // into several primitives (a valve wheel into plane fragments), and the hand touches them all.
@@ -223,6 +308,14 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
                        m.contact.primitive_ids.end())
       m.contact.primitive_ids.push_back(env[e].primitive);
     m.contact_primitive.push_back(touched);
+    // A plane's box lies on the far side of the surface from the robot's root.
+    Eigen::Isometry3d X = env[e].X_WS;
+    if (env[e].plane) {
+      const Eigen::Vector3d n = X.linear().col(2);
+      const double side = n.dot(X_WR.translation() - X.translation()) >= 0.0 ? -1.0 : 1.0;
+      X.translation() += side * 0.5 * scene.params().plane_thickness * n;
+    }
+    m.X_WS.push_back(X);
   }
   if (scene.internals().octree) {
     // Carve the target's own surface out of the octree around each grasp: a new tree of the kept
@@ -269,6 +362,7 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
       kept->updateInnerOccupancy();
       tree = kept;
     }
+    m.tree = tree;
     m.octree = std::make_shared<fcl::OcTreed>(tree);
     m.octree->computeLocalAABB();
   }
@@ -283,8 +377,9 @@ bool CollisionChecker::valid(const Eigen::VectorXd& q, std::string* what) {
   m.model->forward_kinematics(q, X_RL_);
   X_WL_.resize(X_RL_.size());
   for (std::size_t i = 0; i < X_RL_.size(); ++i) X_WL_[i] = m.X_WR * X_RL_[i];
-  if (m.model->in_self_collision(X_RL_)) {
-    if (what) *what = "self-collision";
+  std::pair<int, int> pair;
+  if (m.model->in_self_collision(X_RL_, what ? &pair : nullptr)) {
+    if (what) *what = "self-collision " + m.model->links()[pair.first].name + " vs " + m.model->links()[pair.second].name;
     return false;
   }
   // Which hands are at their contact now.
@@ -301,15 +396,21 @@ bool CollisionChecker::valid(const Eigen::VectorXd& q, std::string* what) {
     const Eigen::Isometry3d X_WS = X_WL_[r.link] * shape.X_LS;
     for (std::size_t e = 0; e < env.size(); ++e) {
       if (r.hand >= 0 && r.hand < 2 && at_contact[r.hand] && m.contact_primitive[e]) continue;
-      const double reach = shape.bounding_radius + env[e].bounding_radius;
-      if ((X_WS.translation() - env[e].X_WS.translation()).squaredNorm() > reach * reach) continue;
+      if (env[e].weak && m.octree) continue;  // its points are voxels
+      const double reach = shape.bounding_radius + m.padding + env[e].bounding_radius;
+      if ((X_WS.translation() - m.X_WS[e].translation()).squaredNorm() > reach * reach) continue;
       fcl::CollisionResultd result;
-      if (fcl::collide(r.geometry.get(), X_WS, env[e].geometry.get(), env[e].X_WS, request, result) > 0) {
-        if (what) *what = m.model->links()[r.link].name + " vs primitive " + std::to_string(env[e].primitive);
+      if (fcl::collide(r.geometry.get(), X_WS, env[e].geometry.get(), m.X_WS[e], request, result) > 0) {
+        if (what) {
+          const Eigen::Vector3d c = m.X_WS[e].translation();
+          char where[96];
+          std::snprintf(where, sizeof(where), " (%s at %.2f %.2f %.2f)", env[e].plane ? "plane" : "shape", c.x(), c.y(), c.z());
+          *what = m.model->links()[r.link].name + " vs primitive " + std::to_string(env[e].primitive) + where;
+        }
         return false;
       }
     }
-    if (m.octree) {
+    if (m.octree && m.voxels_near(X_WS.translation(), shape.bounding_radius + m.padding)) {
       fcl::CollisionResultd result;
       if (fcl::collide(r.geometry.get(), X_WS, m.octree.get(), identity, request, result) > 0) {
         if (what) *what = m.model->links()[r.link].name + " vs occupied voxels";

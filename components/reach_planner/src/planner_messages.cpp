@@ -30,6 +30,7 @@ ObstaclePrimitive from_msg(const afford_msgs::msg::Primitive& in) {
   switch (in.type()) {
     case afford_msgs::msg::Primitive_Constants::PLANE:
       out.type = ObstaclePrimitive::Type::Plane;
+      out.planar_score = in.planar_score();
       for (const auto& b : in.boundary()) out.boundary.emplace_back(b.x(), b.y(), b.z());
       break;
     case afford_msgs::msg::Primitive_Constants::CYLINDER:

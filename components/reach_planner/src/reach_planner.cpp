@@ -27,6 +27,7 @@
 #include <ompl/geometric/planners/rrt/TRRT.h>
 #include <ompl/geometric/planners/sbl/SBL.h>
 #include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
 #include <chrono>
@@ -147,6 +148,10 @@ struct ReachPlanner::Group {
   std::vector<int> torso_joints;                   // bimanual only
 };
 
+void ReachPlanner::seed_random_generators(std::uint64_t seed) {
+  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed));
+}
+
 std::vector<std::string> ReachPlanner::planner_names() {
   std::vector<std::string> names;
   for (const auto& [name, factory] : planners()) names.push_back(name);
@@ -179,6 +184,7 @@ ReachPlanner::ReachPlanner(std::shared_ptr<const robot::RobotModel> model, Reach
   for (const auto* e : p.end_effectors()) {
     model_->link_index(e->tool_link, "tool link of end effector '" + e->name + "'");
     model_->link_index(e->hand_link, "hand link of end effector '" + e->name + "'");
+    model_->link_index(e->contact_link, "contact link of end effector '" + e->name + "'");
   }
   model_->link_index(p.torso_link, "the torso link (bimanual chains)");
   for (const auto& j : p.torso_joints) model_->joint_index(j);
@@ -190,6 +196,13 @@ ReachPlanner::ReachPlanner(std::shared_ptr<const robot::RobotModel> model, Reach
   model_->forward_kinematics(current_, X_RL);
   const int left = model_->link_index(p.left_sole, "the left sole"), right = model_->link_index(p.right_sole, "the right sole");
   X_BR_ = Eigen::Translation3d(-0.5 * (X_RL[left].translation() + X_RL[right].translation()));
+
+  // The ready configuration (the stance's legs are the neutral ones).
+  require_input(p.ready_joints.size() == p.ready_positions.size(),
+                "reach planner: ready_joints and ready_positions differ in length");
+  Eigen::VectorXd ready = current_;
+  for (std::size_t k = 0; k < p.ready_joints.size(); ++k) ready(model_->joint_index(p.ready_joints[k])) = p.ready_positions[k];
+  set_current_configuration(ready);
 
   // Reach bound per link: joint origin offsets from the root down to it, plus its shapes' extent.
   link_reach_.assign(model_->num_links(), 0.0);
@@ -230,6 +243,11 @@ Eigen::Isometry3d ReachPlanner::tool_pose(const std::string& end_effector, const
     return X_WB * X_BR_ * X_RL[model_->link_index(e->tool_link)];
   }
   throw InvalidInput("unknown end effector '" + end_effector + "'");
+}
+
+const std::string& ReachPlanner::contact_link(const EndEffectorChain& chain, const std::string& label) const {
+  const bool contact = std::find(params_.z_free_labels.begin(), params_.z_free_labels.end(), label) != params_.z_free_labels.end();
+  return contact ? chain.contact_link : chain.hand_link;
 }
 
 ReachPlanner::Group ReachPlanner::group_for(const ReachProblem& problem) const {
@@ -338,16 +356,22 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
   for (std::size_t t = 0; t < problem.targets.size(); ++t) {
     Contact::Hand hand;
     hand.tool_link = group.tool_links[t];
-    hand.links = subtree_links(*model_, model_->link_index(group.chains[t]->hand_link));
+    hand.links = subtree_links(*model_, model_->link_index(contact_link(*group.chains[t], problem.affordance_label)));
     hand.grasp_point = problem.targets[t].X_W_grasp.translation();
     contact.hands.push_back(std::move(hand));
   }
   const std::vector<int> moving = links_moved_by(*model_, group.joints);
   double reach = 0.0;
   for (int l : moving) reach = std::max(reach, link_reach_[l]);
-  CollisionChecker checker(model_, X_WR, scene, moving, contact);
   std::string what;
-  if (!checker.valid(start, &what)) return finish(PlanStatus::InvalidRequest, "the start configuration collides: " + what);
+  {
+    CollisionChecker exact(model_, X_WR, scene, moving, contact);
+    if (!exact.valid(start, &what)) return finish(PlanStatus::InvalidRequest, "the start configuration collides: " + what);
+  }
+  // Plans keep the padding's clearance, unless the start itself is closer than that to something.
+  double padding = scene.params().padding;
+  if (padding > 0.0 && !CollisionChecker(model_, X_WR, scene, moving, contact, padding).valid(start)) padding = 0.0;
+  CollisionChecker checker(model_, X_WR, scene, moving, contact, padding);
 
   const auto segment_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, std::string* why) {
     const int n = dense_steps(a, b, group.joints, reach, params_.dense_step_angle, params_.dense_step_distance);
@@ -368,14 +392,22 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
     }
     return q;
   };
-  const std::vector<double> angles = free_angles(params_.orientation_samples);
   const bool z_free = std::find(params_.z_free_labels.begin(), params_.z_free_labels.end(), problem.affordance_label) !=
                       params_.z_free_labels.end();
   const Eigen::Vector3d axis = z_free ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
-  // Target t turned by angle a about the free axis, in the frame `X_WF`: (pre-grasp, grasp).
-  const auto targets_in = [&](std::size_t t, double a, const Eigen::Isometry3d& X_WF) {
+  // The turns searched: about the free axis, least first; a grasp about x may also be taken with
+  // the hand turned half a turn about its approach axis z (fingers the other way along the same
+  // rod), which a bimanual grasp of one rim needs when the hands' fingers would meet.
+  std::vector<Eigen::Matrix3d, Eigen::aligned_allocator<Eigen::Matrix3d>> angles;
+  for (double a : free_angles(params_.orientation_samples)) {
+    angles.push_back(Eigen::AngleAxisd(a, axis).toRotationMatrix());
+    if (!z_free) angles.push_back((Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a, axis)).toRotationMatrix());
+  }
+  // Target t turned by `turn`, in the frame `X_WF`: (pre-grasp, grasp).
+  const auto targets_in = [&](std::size_t t, const Eigen::Matrix3d& turn, const Eigen::Isometry3d& X_WF) {
     const auto& target = problem.targets[t];
-    const Eigen::Isometry3d X_WG = target.X_W_grasp * Eigen::AngleAxisd(a, axis);
+    Eigen::Isometry3d X_WG = target.X_W_grasp;
+    X_WG.linear() = target.X_W_grasp.linear() * turn;
     const Eigen::Isometry3d X_WP = X_WG * (target.X_W_grasp.inverse() * target.X_W_pre_grasp);
     return std::make_pair(X_WF.inverse() * X_WP, X_WF.inverse() * X_WG);
   };
@@ -395,18 +427,29 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
     goals.push_back({pre, grasp});
     return true;
   };
-  const auto ik_time_left = [&] { return seconds_since(ik_start) < ik_budget; };
+  // IK stops at its share of the budget, and once a goal is found after goal_search_time more.
+  std::optional<Clock::time_point> first_goal;
+  const auto ik_time_left = [&] {
+    if (!goals.empty() && !first_goal) first_goal = Clock::now();
+    if (first_goal && seconds_since(*first_goal) >= params_.goal_search_time) return false;
+    return seconds_since(ik_start) < ik_budget;
+  };
   const int root = 0;
+  robot::InverseKinematicsParams ik;
+  ik.max_iterations = params_.ik_iterations;
   if (group.chains.size() == 1) {
     robot::KinematicChain chain(model_, model_->links()[root].name, group.chains[0]->tool_link);
-    for (double a : angles) {
+    // Every turn from the start first, then from seeded random configurations: one goal per seed.
+    for (int s = 0; s < params_.ik_seeds; ++s) {
       if (static_cast<int>(goals.size()) >= params_.max_goals || !ik_time_left()) break;
-      const auto [X_R_pre, X_R_grasp] = targets_in(0, a, X_WR);
-      for (int s = 0; s < params_.ik_seeds && ik_time_left(); ++s) {
-        Eigen::VectorXd pre = s == 0 ? start : random_over(start, group.joints);
-        if (!chain.inverse_kinematics(X_R_pre, pre)) continue;
+      const Eigen::VectorXd seed = s == 0 ? start : random_over(start, group.joints);
+      for (const auto& a : angles) {
+        if (!ik_time_left()) break;
+        const auto [X_R_pre, X_R_grasp] = targets_in(0, a, X_WR);
+        Eigen::VectorXd pre = seed;
+        if (!chain.inverse_kinematics_within_limits(X_R_pre, pre, ik, params_.ik_refine_iterations)) continue;
         Eigen::VectorXd grasp = pre;
-        if (!chain.inverse_kinematics(X_R_grasp, grasp)) continue;
+        if (!chain.inverse_kinematics_within_limits(X_R_grasp, grasp, ik, params_.ik_refine_iterations)) continue;
         if (accept(pre, grasp)) break;
       }
     }
@@ -423,14 +466,14 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
       bool both = true;
       for (std::size_t t = 0; t < 2 && both; ++t) {
         bool found = false;
-        for (double a : angles) {
+        for (const auto& a : angles) {
           if (!ik_time_left()) break;
           const auto [X_T_pre, X_T_grasp] = targets_in(t, a, X_WT);
           Eigen::VectorXd p = pre;
-          if (!arms[t].inverse_kinematics(X_T_pre, p)) continue;
+          if (!arms[t].inverse_kinematics_within_limits(X_T_pre, p, ik, params_.ik_refine_iterations)) continue;
           Eigen::VectorXd g = grasp;
           for (int j : arms[t].joint_indices()) g(j) = p(j);
-          if (!arms[t].inverse_kinematics(X_T_grasp, g)) continue;
+          if (!arms[t].inverse_kinematics_within_limits(X_T_grasp, g, ik, params_.ik_refine_iterations)) continue;
           for (int j : arms[t].joint_indices()) {
             pre(j) = p(j);
             grasp(j) = g(j);
@@ -454,7 +497,7 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
     if (ik_converged == 0) {
       return finish(PlanStatus::IkFailed, "no inverse kinematics solution within the joint limits for " + where + " (" +
                                               std::to_string(params_.ik_seeds) + " seeds x " +
-                                              std::to_string(angles.size()) + " turns about the free axis, " +
+                                              std::to_string(angles.size()) + " turns of the grasp, " +
                                               std::to_string(result.ik_time).substr(0, 5) + " s)");
     }
     return finish(PlanStatus::IkFailed, std::to_string(ik_converged) + " inverse kinematics solution(s) for " + where +
@@ -576,7 +619,8 @@ std::optional<std::string> ReachPlanner::verify(const ReachResult& result, const
   Contact contact;
   contact.primitive_ids = problem.contact_primitive_ids;
   for (std::size_t t = 0; t < problem.targets.size(); ++t) {
-    contact.hands.push_back({group.tool_links[t], subtree_links(*model_, model_->link_index(group.chains[t]->hand_link)),
+    contact.hands.push_back({group.tool_links[t],
+                             subtree_links(*model_, model_->link_index(contact_link(*group.chains[t], problem.affordance_label))),
                              problem.targets[t].X_W_grasp.translation()});
   }
   const std::vector<int> moving = links_moved_by(*model_, result.joint_indices);

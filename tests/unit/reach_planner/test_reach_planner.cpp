@@ -101,9 +101,10 @@ void expect_on_targets(const rp::ReachPlanner& planner, const rp::ReachResult& r
   for (const auto& t : problem.targets) {
     const Isometry3d X = planner.tool_pose(t.end_effector, q, Isometry3d::Identity());
     // IK converges to 1e-4 m and 1e-3 rad (InverseKinematicsParams); the goal may turn about
-    // the grasp's free axis (x for grasps), which keeps the position and that axis.
+    // the grasp's free axis (x for grasps) and half a turn about its approach axis z, which keep
+    // the position, the approach axis and the line of x.
     EXPECT_LT((X.translation() - t.X_W_grasp.translation()).norm(), 2e-4) << t.end_effector;
-    EXPECT_GT(X.linear().col(0).dot(t.X_W_grasp.linear().col(0)), std::cos(2e-3)) << t.end_effector;
+    EXPECT_GT(std::abs(X.linear().col(0).dot(t.X_W_grasp.linear().col(0))), std::cos(2e-3)) << t.end_effector;
   }
 }
 
@@ -263,19 +264,27 @@ TEST(ReachPlanner, OccupiedVoxelsAreObstaclesExceptTheTargetsOwnSurface) {
   const std::string bytes = data_only.str();
   const std::vector<std::int8_t> data(bytes.begin(), bytes.end());
 
-  rp::ObstacleScene scene({floor_plane(), sphere(4, centre, 0.03)});
-  scene.set_occupancy("OcTree", 0.02, data);
-  EXPECT_GT(scene.occupied_voxels(), 10u);
   rp::ReachProblem problem;
   problem.request_id = "ball";
   problem.affordance_label = "G";
   problem.targets = r.targets;
-  // Without the contact exception the hand cannot touch the ball.
-  EXPECT_NE(planner->plan(problem, scene, Isometry3d::Identity()).status, rp::PlanStatus::Success);
-  problem.contact_primitive_ids = {4};
-  const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
-  ASSERT_EQ(result.status, rp::PlanStatus::Success) << result.reason;
-  EXPECT_FALSE(planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
+  problem.planning_time = 0.5;
+  // The voxels alone, with no primitive to carve them by, keep the hand off the ball.
+  rp::ObstacleScene voxels_only({floor_plane()});
+  voxels_only.set_occupancy("OcTree", 0.02, data);
+  EXPECT_GT(voxels_only.occupied_voxels(), 10u);
+  EXPECT_NE(planner->plan(problem, voxels_only, Isometry3d::Identity()).status, rp::PlanStatus::Success);
+  // With the ball as the target's primitive its voxels are carved and the hand may touch it —
+  // named in the request, or found as the primitive the grasp point lies on.
+  rp::ObstacleScene scene({floor_plane(), sphere(4, centre, 0.03)});
+  scene.set_occupancy("OcTree", 0.02, data);
+  for (const std::vector<std::uint32_t>& ids : {std::vector<std::uint32_t>{4}, std::vector<std::uint32_t>{}}) {
+    problem.contact_primitive_ids = ids;
+    problem.planning_time = 1.0;
+    const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
+    ASSERT_EQ(result.status, rp::PlanStatus::Success) << result.reason;
+    EXPECT_FALSE(planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
+  }
 
   // Voxels alone (no primitive to carve them with) in front of the target block it.
   octomap::OcTree block(0.02);

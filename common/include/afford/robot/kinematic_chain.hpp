@@ -46,6 +46,12 @@ class KinematicChain {
   // limits; q is changed either way.
   bool inverse_kinematics(const Eigen::Isometry3d& X_base_tip, Eigen::VectorXd& q,
                           const InverseKinematicsParams& params = {});
+  // The same, then — when the solution leaves the joint limits — damped least squares from it
+  // clamped into the limits, every step projected back into them (KDL's solver knows no limits:
+  // for a 9-joint arm and a grasp at the edge of its wrist's range most of its solutions fall
+  // outside). True when it ends within the tolerances and the limits.
+  bool inverse_kinematics_within_limits(const Eigen::Isometry3d& X_base_tip, Eigen::VectorXd& q,
+                                        const InverseKinematicsParams& params = {}, int refine_iterations = 150);
 
  private:
   struct Solvers;

@@ -89,8 +89,9 @@ class RobotModel {
   // Self-collision with FCL between every pair of shapes whose links are not adjacent (parent
   // and child, skipping links without geometry) and did not already touch at the neutral
   // configuration (as MoveIt's setup assistant disables "default" collisions). A bounding-sphere
-  // test skips far pairs before FCL's narrow phase. Thread-safe: no state is kept.
-  bool in_self_collision(const LinkPoses& X_RL) const;
+  // test skips far pairs before FCL's narrow phase. Thread-safe: no state is kept. `colliding`,
+  // when given, receives the first colliding pair of link indices.
+  bool in_self_collision(const LinkPoses& X_RL, std::pair<int, int>* colliding = nullptr) const;
   // The pairs checked, as (link, link) indices.
   const std::vector<std::pair<int, int>>& checked_link_pairs() const { return checked_pairs_; }
   // The lowest z in R over the shapes of every link except `excluded` (e.g. the feet on the

@@ -31,7 +31,7 @@ struct ExecutionPlanningNodeParams {
   std::string world_frame = "world";
   std::vector<double> base_pose{0, 0, 0, 0, 0, 0, 1};
   double task_timeout = 10.0;  // s a task waits for a fitting hypothesis
-  int max_attempts = 3;        // hypotheses tried per task
+  int max_attempts = 5;        // hypotheses tried per task
   std::string planner;         // passed on in ReachRequest ("" = the planner's default)
   double planning_time = 0.0;  // passed on (0 = the planner's default)
   SelectionParams selection;

@@ -61,11 +61,15 @@ struct Task {
 
 struct SelectionParams {
   double pre_grasp_distance = 0.10;  // m back along the grasp axis
+  // Hypotheses whose first pose lies this close to an excluded one (already tried) are left out
+  // too: a neighbour of a target the planner could not reach rarely fares better.
+  double exclusion_radius = 0.10;
   std::string left_hand = "left_hand";
   std::string right_hand = "right_hand";
   template <class V>
   void visit(V& v) {
     v("pre_grasp_distance", pre_grasp_distance, "pre-grasp pose this far back along the grasp axis [m]");
+    v("exclusion_radius", exclusion_radius, "after a failed plan, skip hypotheses this close to the tried ones [m]");
     v("left_hand", left_hand, "end effector of the left hand");
     v("right_hand", right_hand, "end effector of the right hand");
   }
@@ -89,8 +93,8 @@ struct Selection {
 
 bool is_bimanual(const std::string& label);
 
-// The best hypothesis for `task` at base pose X_WB, hypotheses whose id is in `excluded` left
-// out (those already tried).
+// The best hypothesis for `task` at base pose X_WB, hypotheses whose id is in `excluded` (those
+// already tried) left out, and those within exclusion_radius of them.
 Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task& task, const geometry::Pose3& X_WB,
                  const SelectionParams& params, const std::vector<std::uint64_t>& excluded = {});
 

@@ -1,5 +1,6 @@
 // What the reach planner collides with (issue 7): the scene's primitives as FCL shapes — planes as
-// thin boxes over their boundary polygon's extent, cylinders, spheres — the occupancy octree from
+// thin boxes over their boundary polygon's extent, on the far side of the surface from the robot
+// (the side that is not free space), cylinders, spheres — the occupancy octree from
 // /afford/occupancy as FCL's OcTree, and the robot itself (RobotModel::in_self_collision).
 //
 // Contact: at a grasp the hand touches its target, so the hand's links are excepted from the
@@ -28,8 +29,7 @@ struct ObstaclePrimitive {
   enum class Type { Plane, Cylinder, Sphere };
   std::uint32_t id = 0;
   Type type = Type::Plane;
-  // Plane: z = normal (out of the surface, towards the free side); cylinder: z = axis; sphere: the
-  // centre.
+  // Plane: z = normal; cylinder: z = axis; sphere: the centre.
   Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();
   // Along X_WP's axes [m]; cylinder: extents.z() is its length.
   Eigen::Vector3d extents = Eigen::Vector3d::Zero();
@@ -37,6 +37,8 @@ struct ObstaclePrimitive {
   // Plane: boundary polygon in the world frame; its extent in the plane sizes the box (empty: the
   // extents are used).
   std::vector<Eigen::Vector3d> boundary;
+  // Plane: perception's planar score (hierarchy paper eq. 1); 1 when unknown.
+  double planar_score = 1.0;
 };
 
 struct EnvironmentParams {
@@ -44,12 +46,21 @@ struct EnvironmentParams {
   double contact_radius = 0.12;   // "at the contact": tool frame within this of its grasp [m]
   double carve_radius = 0.25;     // voxels are carved within this of a grasp position [m]
   double contact_margin = 0.03;   // ... and within this of a contact primitive's surface [m]
+  // With an occupancy map, planes scoring below this are left to its voxels: perception's mixed
+  // planes (pixels of two surfaces, e.g. a valve rim and the wall behind it, planar score
+  // 0.74-0.79 against >= 0.89 for real ones on the synthetic valve) span empty space.
+  double min_planar_score = 0.85;
+  // Clearance plans keep from the environment (the robot's moving shapes grown by it); the dense
+  // re-check (1 cm steps) then cannot miss a contact between its samples. Verification uses 0.
+  double padding = 0.01;
   template <class V>
   void visit(V& v) {
-    v("plane_thickness", plane_thickness, "planes become boxes this thick behind their surface [m]");
+    v("plane_thickness", plane_thickness, "planes become boxes this thick, behind the surface seen from the robot [m]");
     v("contact_radius", contact_radius, "the hand is at the contact when its tool frame is this close to its grasp [m]");
     v("carve_radius", carve_radius, "occupied voxels near the contact primitives are carved this close to a grasp [m]");
     v("contact_margin", contact_margin, "occupied voxels this close to a contact primitive are carved [m]");
+    v("min_planar_score", min_planar_score, "with occupancy: planes scoring below this are left to the voxels");
+    v("padding", padding, "clearance plans keep from the environment [m]");
   }
 };
 
@@ -101,7 +112,7 @@ struct Contact {
 class CollisionChecker {
  public:
   CollisionChecker(std::shared_ptr<const robot::RobotModel> model, const Eigen::Isometry3d& X_WR,
-                   const ObstacleScene& scene, std::vector<int> moving_links, Contact contact);
+                   const ObstacleScene& scene, std::vector<int> moving_links, Contact contact, double padding = 0.0);
   ~CollisionChecker();
   CollisionChecker(CollisionChecker&&) noexcept;
 

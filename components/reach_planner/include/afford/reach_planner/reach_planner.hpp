@@ -5,7 +5,8 @@
 // request's end effectors choose the planned joints: one hand plans the torso and that arm (the
 // chain pelvis -> tool), two hands plan the torso and both arms jointly.
 //
-// 1. Goals: KDL numerical inverse kinematics (Levenberg-Marquardt) for the pre-grasp pose from
+// 1. Goals: KDL numerical inverse kinematics (Levenberg-Marquardt, then damped least squares
+//    kept inside the joint limits) for the pre-grasp pose from
 //    several seeds — the start first, then seeded random configurations — then for the grasp
 //    from the pre-grasp solution. The affordance's free rotation (reachability's Omega, eq. 12:
 //    about z for contacts, about x for grasps) is searched too, least rotation first. Bimanual:
@@ -80,14 +81,18 @@ struct ReachResult {
 };
 
 struct EndEffectorChain {
-  std::string name;       // e.g. left_hand
-  std::string tool_link;  // e.g. l_hand_tcp
-  std::string hand_link;  // the hand's first link, excepted from its target at the contact
+  std::string name;          // e.g. left_hand
+  std::string tool_link;     // e.g. l_hand_tcp
+  std::string hand_link;     // the hand's first link, excepted from its target at the contact
+  std::string contact_link;  // contacts (support, lean, push): the forearm may touch the surface too
   template <class V>
   void visit(V& v) {
     v("name", name, "end-effector name in requests");
     v("tool_link", tool_link, "its tool frame (z into the grasp)");
-    v("hand_link", hand_link, "the hand's first link: it and the links below it may touch the target");
+    v("hand_link", hand_link, "the hand's first link: it and the links below it may touch a grasped target");
+    v("contact_link", contact_link,
+      "for contact labels (z_free_labels): it and the links below it may touch the surface (a palm flat on a "
+      "wall brings the forearm within a few cm of it when the wrist bends at most 0.8 rad)");
   }
 };
 
@@ -98,10 +103,13 @@ struct ReachPlannerParams {
   double planning_time = 1.0;       // default budget [s], goals and transit together
   double simplify_time = 0.05;      // at most this of it simplifying [s]
   int ik_seeds = 24;                // configurations each IK starts from (at most)
+  int ik_iterations = 100;          // Levenberg-Marquardt iterations per solve
+  int ik_refine_iterations = 60;    // damped least squares steps inside the limits after it
   int orientation_samples = 16;     // of the free rotation
   int max_goals = 4;                // goal configurations handed to OMPL
   double ik_time_share = 0.5;       // IK may use at most this share of the budget
-  double validity_resolution = 0.01;  // OMPL motion checks every this share of the space's extent
+  double goal_search_time = 0.02;   // s spent looking for more goals after the first
+  double validity_resolution = 0.005;  // OMPL motion checks every this share of the space's extent
   double dense_step_angle = M_PI / 180.0;  // dense re-check: joint step [rad]
   double dense_step_distance = 0.01;       // dense re-check: link displacement [m]
   double velocity_scale = 0.5;      // share of the URDF's joint velocity limits
@@ -109,10 +117,16 @@ struct ReachPlannerParams {
   std::string torso_link = "torso";  // bimanual: both arms solve from here
   std::vector<std::string> torso_joints{"torso_yaw", "torso_pitch"};
   std::vector<std::string> z_free_labels{"Sp", "Ln", "Ps", "Bi-Sp", "Bi-Ln", "Bi-Ps"};
-  EndEffectorChain left_hand{"left_hand", "l_hand_tcp", "l_hand"};
-  EndEffectorChain right_hand{"right_hand", "r_hand_tcp", "r_hand"};
+  EndEffectorChain left_hand{"left_hand", "l_hand_tcp", "l_hand", "l_forearm"};
+  EndEffectorChain right_hand{"right_hand", "r_hand_tcp", "r_hand", "r_forearm"};
   std::vector<const EndEffectorChain*> end_effectors() const { return {&left_hand, &right_hand}; }
   std::string left_sole = "l_sole", right_sole = "r_sole";
+  // Where plans start until a joint state is given: these joints at these values over the neutral
+  // configuration. The default stands with the arms lowered beside the body, clear of a table or
+  // wall in front (the neutral configuration holds the forearms out at table height).
+  std::vector<std::string> ready_joints{"l_shoulder_pitch", "l_shoulder_roll", "l_elbow", "r_shoulder_pitch",
+                                        "r_shoulder_roll", "r_elbow"};
+  std::vector<double> ready_positions{0.0, 0.2, -0.3, 0.0, -0.2, -0.3};
   std::uint64_t seed = 1;
   EnvironmentParams environment;
 
@@ -123,9 +137,12 @@ struct ReachPlannerParams {
     v("planning_time", planning_time, "time budget of a request without its own [s]");
     v("simplify_time", simplify_time, "at most this long simplifying the path [s]");
     v("ik_seeds", ik_seeds, "starting configurations for inverse kinematics");
+    v("ik_iterations", ik_iterations, "Levenberg-Marquardt iterations per inverse kinematics solve");
+    v("ik_refine_iterations", ik_refine_iterations, "damped least squares steps inside the joint limits after it");
     v("orientation_samples", orientation_samples, "samples of the affordance's free rotation at the goal");
     v("max_goals", max_goals, "goal configurations handed to OMPL");
     v("ik_time_share", ik_time_share, "share of the budget inverse kinematics may use");
+    v("goal_search_time", goal_search_time, "time spent looking for more goals once one is found [s]");
     v("validity_resolution", validity_resolution, "OMPL motion check step, share of the space's extent");
     v("dense_step_angle", dense_step_angle, "final re-check: largest joint step [rad]");
     v("dense_step_distance", dense_step_distance, "final re-check: largest link displacement [m]");
@@ -136,6 +153,8 @@ struct ReachPlannerParams {
     v("z_free_labels", z_free_labels, "labels free to turn about the end effector's z (else x)");
     v("left_hand", left_hand, "");
     v("right_hand", right_hand, "");
+    v("ready_joints", ready_joints, "joints of the configuration plans start from (others neutral)");
+    v("ready_positions", ready_positions, "... and their values [rad]");
     v("left_sole", left_sole, "left sole frame: the stance's B lies midway between the soles");
     v("right_sole", right_sole, "right sole frame");
     v("seed", seed, "random seed of the inverse kinematics' starting configurations");
@@ -154,7 +173,7 @@ class ReachPlanner {
   const ReachPlannerParams& params() const { return params_; }
   // The pelvis in B while standing (legs at the neutral configuration).
   const Eigen::Isometry3d& root_pose_in_base() const { return X_BR_; }
-  // The current configuration: where plans start. Neutral until set; throws InvalidInput for a
+  // The current configuration: where plans start. The ready configuration until set; throws InvalidInput for a
   // wrong size, a non-finite value or a value outside the limits.
   void set_current_configuration(const Eigen::VectorXd& q);
   const Eigen::VectorXd& current_configuration() const { return current_; }
@@ -171,6 +190,9 @@ class ReachPlanner {
 
   // The end effector's tool pose in W at a full configuration.
   Eigen::Isometry3d tool_pose(const std::string& end_effector, const Eigen::VectorXd& q, const Eigen::Isometry3d& X_WB) const;
+  // Seeds OMPL's random generators (once, before any planning in the process: OMPL seeds every
+  // planner's generator from one process-wide sequence). For reproducible evaluations.
+  static void seed_random_generators(std::uint64_t seed);
   // OMPL geometric planners selectable by name.
   static std::vector<std::string> planner_names();
 
@@ -178,6 +200,8 @@ class ReachPlanner {
 
  private:
   Group group_for(const ReachProblem& problem) const;
+  // The first link that may touch the target: the hand for grasps, contact_link for contacts.
+  const std::string& contact_link(const EndEffectorChain& chain, const std::string& label) const;
   std::shared_ptr<const robot::RobotModel> model_;
   ReachPlannerParams params_;
   Eigen::Isometry3d X_BR_ = Eigen::Isometry3d::Identity();

@@ -1,0 +1,167 @@
+#include "afford/pipeline/scenarios.hpp"
+
+#include <chrono>
+
+#include "afford/affordance_hierarchy/extraction.hpp"
+#include "afford/affordance_hierarchy/hierarchy.hpp"
+#include "afford/common/error.hpp"
+#include "afford/common/point_cloud.hpp"
+#include "afford/perception/occupancy.hpp"
+#include "afford/perception/perception_messages.hpp"
+#include "afford/perception/pipeline.hpp"
+#include "afford/reach_planner/planner_messages.hpp"
+#include "afford/scene_source/source.hpp"
+
+namespace afford::pipeline {
+namespace {
+
+namespace ah = affordance_hierarchy;
+using Clock = std::chrono::steady_clock;
+
+Scenario make(const std::string& name, const std::string& scene, const std::string& label, const Eigen::Vector3d& base,
+              double yaw = 0.0) {
+  Scenario s;
+  s.name = name;
+  s.scene = scene;
+  s.task.request_id = name;
+  s.task.label = label;
+  s.X_WB = geometry::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())), base);
+  return s;
+}
+
+void region(Scenario& s, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  s.task.use_region = true;
+  s.task.region_min = lo;
+  s.task.region_max = hi;
+}
+
+}  // namespace
+
+std::vector<Scenario> builtin_scenarios() {
+  std::vector<Scenario> out;
+  // The valve wheel (centre (1.05, 0, 1.2), radius 18 cm) 0.4 m in front of the robot.
+  out.push_back(make("valve_turn", "valve", "Bi-Tn", {0.62, 0.0, 0.0}));
+  // The rungs of the ladder leaning on the wall (rungs at 0.27 m steps of height, x ~ 0.8-1.0).
+  out.push_back(make("ladder_rung", "ladder", "G-Pr", {0.42, 0.0, 0.0}));
+  region(out.back(), {0.6, -0.25, 0.6}, {1.3, 0.25, 1.5});
+  // The boxes on the table, from its side (y = -0.4 edge, 0.3 m away), facing +y.
+  out.push_back(make("box_lift", "table", "Lf", {0.1, -0.7, 0.0}, M_PI / 2));
+  // The wall 0.55 m in front.
+  out.push_back(make("wall_lean", "wall", "Ln", {0.45, 0.0, 0.0}));
+  // The handrail of the staircase (y = 0.56, from 0.9 m high at x = 0.9), to the robot's left.
+  out.push_back(make("handrail", "staircase", "G-Pr", {0.6, 0.15, 0.0}));
+  region(out.back(), {0.6, 0.45, 0.7}, {1.6, 0.7, 1.4});
+  return out;
+}
+
+Scenario builtin_scenario(const std::string& name) {
+  std::string known;
+  for (const auto& s : builtin_scenarios()) {
+    if (s.name == name) return s;
+    known += (known.empty() ? "" : ", ") + s.name;
+  }
+  throw InvalidInput("unknown scenario '" + name + "' (known: " + known + ")");
+}
+
+PreparedScenario prepare(const Scenario& scenario, const std::vector<reachability::EndEffectorMap>& maps,
+                         std::uint64_t first, int frames) {
+  require_input(frames >= 1, "prepare: frames must be at least 1");
+  const auto started = Clock::now();
+  PreparedScenario out;
+  out.scenario = scenario;
+  scene_source::SceneSourceParams sp;
+  sp.scene = scenario.scene;
+  sp.seed = 1 + first;
+  scene_source::FrameSource source(sp);
+  perception::PerceptionParams pp;
+  pp.up = {0, 0, 1};
+  perception::PerceptionPipeline perceiver(pp);
+  perception::PerceptionFrame perceived;
+  const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
+  ah::ExtractionParams xp;
+  xp.threshold = 0.5;  // the hierarchy node's default publication threshold
+  const ah::Extractor extractor(hierarchy, ah::load_embodiment("armar3"), xp);
+  ah::Extraction extraction;
+  std::vector<reachability::Candidate> candidates;
+  std::vector<double> certainties;
+  for (int f = 0; f < frames; ++f) {
+    const cloud::Cloud cloud = cloud::decode(source.frame(first + f).cloud);
+    perceiver.process(cloud, std::nullopt, source.X_WC(), perceived);
+    require_input(perceived.rejected.empty(), scenario.name + ": perception rejected a frame: " + perceived.rejected);
+    if (f == 0) {
+      perception::OccupancyMap occupancy;
+      occupancy.insert(cloud, source.X_WC());
+      out.occupancy_id = perception::OccupancyMap::tree_type();
+      out.occupancy_resolution = occupancy.resolution();
+      out.occupancy = occupancy.serialize();
+      out.primitives = perceived.primitives.size();
+      for (const auto& p : perceived.primitives) {
+        afford_msgs::msg::Primitive m;
+        perception::to_msg(p, m);
+        out.obstacles.push_back(reach_planner::from_msg(m));
+      }
+    }
+    extractor.extract(perceived.primitives, extraction, {scenario.task.label});
+    out.affordances += extraction.affordances.size();
+    for (const auto& a : extraction.affordances) {
+      reachability::Candidate c;
+      c.id = candidates.size() + 1;
+      c.end_effector_poses.push_back(extraction.e1(a));
+      if (a.bimanual()) c.end_effector_poses.push_back(extraction.e2(a));
+      // Primitive ids are per frame; only the first frame's are the obstacles' ids.
+      c.primitive = f == 0 ? perceived.primitives[a.primitive].id : 0;
+      c.label = extraction.label(a);
+      candidates.push_back(std::move(c));
+      certainties.push_back(a.certainty);
+    }
+  }
+  const reachability::ReachabilityScorer scorer(maps, {});
+  const auto scored = scorer.score(candidates, scenario.X_WB);
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (!scored[i].reachable) continue;
+    execution_planning::ReachableHypothesis h;
+    h.id = candidates[i].id;
+    h.end_effector_poses = candidates[i].end_effector_poses;
+    if (candidates[i].primitive != 0) h.primitive_ids = {candidates[i].primitive};
+    h.beliefs = {{candidates[i].label, certainties[i], 1.0}};
+    for (const auto& s : scored[i].scores) h.stability.push_back({s.end_effector, s.stability, s.reachable});
+    h.hotspot = scored[i].hotspot;
+    out.hypotheses.push_back(std::move(h));
+  }
+  out.perceive_ms = std::chrono::duration<double, std::milli>(Clock::now() - started).count();
+  return out;
+}
+
+reach_planner::ObstacleScene obstacle_scene(const PreparedScenario& prepared, const reach_planner::EnvironmentParams& params) {
+  reach_planner::ObstacleScene scene(prepared.obstacles, params);
+  scene.set_occupancy(prepared.occupancy_id, prepared.occupancy_resolution, prepared.occupancy);
+  return scene;
+}
+
+Outcome run(const PreparedScenario& prepared, const reach_planner::ReachPlanner& planner,
+            const reach_planner::ObstacleScene& scene, const std::string& request_id, int max_attempts,
+            const execution_planning::SelectionParams& selection) {
+  Outcome out;
+  std::vector<std::uint64_t> tried;
+  execution_planning::Task task = prepared.scenario.task;
+  task.request_id = request_id;
+  for (int attempt = 1; attempt <= max_attempts; ++attempt) {
+    out.selection = execution_planning::select(prepared.hypotheses, task, prepared.scenario.X_WB, selection, tried);
+    if (out.selection.status != execution_planning::SelectionStatus::Selected) break;
+    tried.push_back(out.selection.hypothesis_id);
+    out.attempts = attempt;
+    out.problem = reach_planner::ReachProblem{};
+    out.problem.request_id = request_id + "#" + std::to_string(attempt);
+    out.problem.affordance_label = task.label;
+    for (const auto& t : out.selection.targets) {
+      out.problem.targets.push_back({t.end_effector, t.pre_grasp.isometry(), t.grasp.isometry()});
+    }
+    out.problem.contact_primitive_ids = out.selection.contact_primitive_ids;
+    out.result = planner.plan(out.problem, scene, prepared.scenario.X_WB.isometry());
+    out.plan_ms += out.result.planning_time * 1000.0;
+    if (out.result.status == reach_planner::PlanStatus::Success) break;
+  }
+  return out;
+}
+
+}  // namespace afford::pipeline
