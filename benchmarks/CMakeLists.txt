@@ -25,3 +25,7 @@ target_compile_definitions(bench_reachability PRIVATE AFFORD_SOURCE_DIR="${AFFOR
 
 add_executable(bench_demonstration bench_demonstration.cpp)
 target_link_libraries(bench_demonstration PRIVATE afford_demonstration_learning_core benchmark::benchmark)
+
+add_executable(bench_planning bench_planning.cpp)
+target_link_libraries(bench_planning PRIVATE afford_planning_scenarios afford_reachability_core benchmark::benchmark)
+target_compile_definitions(bench_planning PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")

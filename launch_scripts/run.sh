@@ -4,14 +4,14 @@
 # affordances, fused and reachable hypotheses, the selected target and the reach plan, and two
 # PNG renders (the scene's affordances; the chosen poses and the hands' paths).
 #
-# The default is the wall scene with the task Ln (lean on the wall with one hand): the robot
-# stands 0.5 m in front of it. AFFORD_SCENE=valve AFFORD_TASK=Bi-Tn AFFORD_BASE_POSE="0.62 0 0 0 0
-# 0 1" asks for the paper's two-handed valve turn, which our perception of the synthetic valve does
-# not yet support (components/execution_planning/README.md says why). run_processes.sh runs the
-# same pipeline as one process per component; run_user_data.sh on your own files or topic.
+# The default is the valve scene with the task Bi-Tn (turn the valve with both hands): the robot
+# stands 0.43 m in front of the wheel. AFFORD_SCENE=wall AFFORD_TASK=Ln AFFORD_BASE_POSE="0.45 0 0 0
+# 0 0 1" leans on the wall instead, and so on for the other scenarios of afford_eval planning.
+# run_processes.sh runs the same pipeline as one process per component; run_user_data.sh on your
+# own files or topic.
 #
-# Environment: AFFORD_SCENE (default: wall), AFFORD_TASK (default: Ln), AFFORD_BASE_POSE (X_WB,
-# default "0.5 0 0 0 0 0 1"), AFFORD_MAP_SAMPLES (default: 1000000 per hand), ROS_DOMAIN_ID
+# Environment: AFFORD_SCENE (default: valve), AFFORD_TASK (default: Bi-Tn), AFFORD_BASE_POSE (X_WB,
+# default "0.62 0 0 0 0 0 1"), AFFORD_MAP_SAMPLES (default: 1000000 per hand), ROS_DOMAIN_ID
 # (default: 42), plus those of setup.sh.
 set -euo pipefail
 
@@ -22,7 +22,7 @@ out="${AFFORD_BUILD_DIR:-$root/build}/run"
 maps="${AFFORD_BUILD_DIR:-$root/build}/maps"
 mkdir -p "$out"
 export AFFORD_QOS_FILE="${AFFORD_QOS_FILE:-$root/qos/afford_qos.xml}"
-read -r -a base_pose <<<"${AFFORD_BASE_POSE:-0.5 0 0 0 0 0 1}"
+read -r -a base_pose <<<"${AFFORD_BASE_POSE:-0.62 0 0 0 0 0 1}"
 
 # Stability maps of both hands (whole-body paper III-B): built once, then reused; rebuilt when
 # the robot description changed.
@@ -33,9 +33,9 @@ for hand in left_hand right_hand; do
     --out "$maps/$hand.map" --replace-stale --log-level warn >/dev/null
 done
 
-echo "[run] afford_pipeline: scene '${AFFORD_SCENE:-wall}', task '${AFFORD_TASK:-Ln}', robot at X_WB = ${base_pose[*]}"
+echo "[run] afford_pipeline: scene '${AFFORD_SCENE:-valve}', task '${AFFORD_TASK:-Bi-Tn}', robot at X_WB = ${base_pose[*]}"
 status=0
-"$bin/afford_pipeline" --domain "${ROS_DOMAIN_ID:-42}" --scene "${AFFORD_SCENE:-wall}" --task "${AFFORD_TASK:-Ln}" \
+"$bin/afford_pipeline" --domain "${ROS_DOMAIN_ID:-42}" --scene "${AFFORD_SCENE:-valve}" --task "${AFFORD_TASK:-Bi-Tn}" \
   --base-pose "${base_pose[@]}" --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" \
   --out "$out" --log-level warn || status=$?
 exit "$status"

@@ -10,7 +10,7 @@
 # task, which `afford_pipeline --observe` sends and summarizes, and afford_monitor printing what
 # arrives (topics, DDS types, points, primitives, affordances, hypotheses, reachable ones, rates).
 #
-# Environment: AFFORD_SCENE (default: wall), AFFORD_TASK (default: Ln), AFFORD_SECONDS (default: 5), ROS_DOMAIN_ID
+# Environment: AFFORD_SCENE (default: valve), AFFORD_TASK (default: Bi-Tn), AFFORD_SECONDS (default: 5), ROS_DOMAIN_ID
 # (default: 42), AFFORD_MAP_SAMPLES (default: 1000000 per hand), AFFORD_BASE_POSE (X_WB, default:
 # 0.65 m in front of the table, facing it), plus those of setup.sh.
 set -euo pipefail
@@ -22,12 +22,12 @@ out="${AFFORD_BUILD_DIR:-$root/build}/run"
 mkdir -p "$out"
 export AFFORD_QOS_FILE="${AFFORD_QOS_FILE:-$root/qos/afford_qos.xml}"
 domain="${ROS_DOMAIN_ID:-42}"
-scene="${AFFORD_SCENE:-wall}"
-task="${AFFORD_TASK:-Ln}"
+scene="${AFFORD_SCENE:-valve}"
+task="${AFFORD_TASK:-Bi-Tn}"
 seconds="${AFFORD_SECONDS:-5}"
 maps="${AFFORD_BUILD_DIR:-$root/build}/maps"
 map_samples="${AFFORD_MAP_SAMPLES:-1000000}"
-read -r -a base_pose <<<"${AFFORD_BASE_POSE:-0.5 0 0 0 0 0 1}"
+read -r -a base_pose <<<"${AFFORD_BASE_POSE:-0.62 0 0 0 0 0 1}"
 
 # Stability maps of both hands (whole-body paper III-B): built once, then reused (build-map finds
 # them complete); rebuilt when the robot description changed (the node refuses stale maps).

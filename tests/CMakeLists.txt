@@ -103,3 +103,7 @@ afford_add_test(NAME test_execution_planning LABEL execution_planning
 afford_add_test(NAME test_planning_nodes LABEL execution_planning
   SOURCES unit/execution_planning/test_planning_nodes.cpp
   LIBS afford_execution_planning_dds afford_reach_planner_dds)
+
+afford_add_test(NAME test_planning_scenarios LABEL execution_planning
+  SOURCES integration/test_planning_scenarios.cpp
+  LIBS afford_planning_scenarios afford_reachability_core)

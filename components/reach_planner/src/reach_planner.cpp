@@ -34,6 +34,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <mutex>
 #include <random>
 
 #include "afford/common/error.hpp"
@@ -149,7 +150,8 @@ struct ReachPlanner::Group {
 };
 
 void ReachPlanner::seed_random_generators(std::uint64_t seed) {
-  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed));
+  static std::once_flag once;
+  std::call_once(once, [seed] { ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed)); });
 }
 
 std::vector<std::string> ReachPlanner::planner_names() {

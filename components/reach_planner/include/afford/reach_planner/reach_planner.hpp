@@ -190,8 +190,9 @@ class ReachPlanner {
 
   // The end effector's tool pose in W at a full configuration.
   Eigen::Isometry3d tool_pose(const std::string& end_effector, const Eigen::VectorXd& q, const Eigen::Isometry3d& X_WB) const;
-  // Seeds OMPL's random generators (once, before any planning in the process: OMPL seeds every
-  // planner's generator from one process-wide sequence). For reproducible evaluations.
+  // Seeds OMPL's random generators: the first call in a process counts, before any planning
+  // (OMPL seeds every planner's generator from one process-wide sequence); later calls do
+  // nothing. For reproducible evaluations.
   static void seed_random_generators(std::uint64_t seed);
   // OMPL geometric planners selectable by name.
   static std::vector<std::string> planner_names();

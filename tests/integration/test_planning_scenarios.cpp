@@ -1,0 +1,70 @@
+// The end-to-end pipeline on each synthetic scene yields a plan for its natural task (issue 7 item
+// 4): perception, the hierarchy, reachability with freshly built stability maps, selection and the
+// reach planner on the built-in scenarios, every plan re-checked densely (1 cm / 1 deg).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <map>
+
+#include "afford/pipeline/scenarios.hpp"
+#include "afford/reachability/map_builder.hpp"
+#include "humanoid.hpp"
+
+namespace pl = afford::pipeline;
+namespace ra = afford::reachability;
+namespace rp = afford::reach_planner;
+
+namespace {
+
+// The maps run.sh builds (1 M samples, the default seed and cells): a few seconds each.
+std::vector<ra::EndEffectorMap> maps() {
+  static std::vector<ra::EndEffectorMap> built;
+  if (built.empty()) {
+    for (const char* hand : {"left_hand", "right_hand"}) {
+      ra::MapBuildParams p;
+      p.end_effector = hand;
+      p.tip_link = std::string(hand) == "left_hand" ? "l_hand_tcp" : "r_hand_tcp";
+      p.samples = 1000000;
+      p.threads = 2;
+      built.push_back({hand, std::make_shared<ra::StabilityMap>(ra::MapBuilder(afford::test::humanoid(), p).build()), {"*"}});
+    }
+  }
+  return built;
+}
+
+class Scenario : public ::testing::TestWithParam<std::string> {};
+
+}  // namespace
+
+TEST_P(Scenario, YieldsACollisionFreePlanForItsNaturalTask) {
+  rp::ReachPlanner::seed_random_generators(1);
+  const pl::Scenario scenario = pl::builtin_scenario(GetParam());
+  const pl::PreparedScenario prepared = pl::prepare(scenario, maps());
+  ASSERT_GT(prepared.primitives, 0u);
+  ASSERT_FALSE(prepared.hypotheses.empty()) << "no reachable " << scenario.task.label << " hypothesis";
+  const rp::ObstacleScene scene = pl::obstacle_scene(prepared);
+  rp::ReachPlannerParams params;
+  params.planning_time = 5.0;  // generous: CI's two cores are shared with other tests
+  const rp::ReachPlanner planner(afford::test::humanoid(), params);
+  const pl::Outcome outcome = pl::run(prepared, planner, scene, scenario.name);
+  ASSERT_EQ(outcome.result.status, rp::PlanStatus::Success)
+      << scenario.name << ": " << rp::to_string(outcome.result.status) << ": " << outcome.result.reason
+      << outcome.selection.reason;
+  EXPECT_FALSE(planner.verify(outcome.result, outcome.problem, scene, scenario.X_WB.isometry(), M_PI / 180.0, 0.01));
+  // The trajectory ends with each hand on its target, turned only as the affordance allows: about
+  // z for contacts (z kept), about x and half a turn about z for grasps (the line of x kept).
+  const Eigen::VectorXd q = outcome.result.configuration(outcome.result.trajectory.positions.size() - 1);
+  const auto& z_free = params.z_free_labels;
+  const bool contact = std::find(z_free.begin(), z_free.end(), scenario.task.label) != z_free.end();
+  for (const auto& t : outcome.problem.targets) {
+    const Eigen::Isometry3d X = planner.tool_pose(t.end_effector, q, scenario.X_WB.isometry());
+    EXPECT_LT((X.translation() - t.X_W_grasp.translation()).norm(), 2e-4) << t.end_effector;
+    const int axis = contact ? 2 : 0;
+    const double alignment = X.linear().col(axis).dot(t.X_W_grasp.linear().col(axis));
+    EXPECT_GT(contact ? alignment : std::abs(alignment), std::cos(2e-3)) << t.end_effector;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Builtin, Scenario,
+                         ::testing::Values("valve_turn", "ladder_rung", "box_lift", "wall_lean", "handrail"),
+                         [](const auto& info) { return info.param; });
