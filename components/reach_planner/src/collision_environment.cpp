@@ -12,6 +12,7 @@
 #include <limits>
 #include <octomap/OcTree.h>
 #include <sstream>
+#include <unordered_set>
 
 #include "afford/common/error.hpp"
 
@@ -259,9 +260,39 @@ struct CollisionChecker::Impl {
   std::shared_ptr<fcl::OcTreed> octree;
   std::shared_ptr<const octomap::OcTree> tree;  // the (carved) voxels octree wraps
 
-  // Whether an occupied voxel overlaps the sphere: octomap's key-range iteration over the
-  // sphere's box is far cheaper than FCL's traversal of the whole tree, which only runs then.
+  // Coarse cells (kCell edge) holding an occupied voxel: a hash lookup rules out most spheres
+  // before octomap's key-range iteration does.
+  static constexpr double kCell = 0.16;
+  std::unordered_set<std::int64_t> cells;
+  static std::int64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
+    return (x & 0x1FFFFF) | ((y & 0x1FFFFF) << 21) | ((z & 0x1FFFFF) << 42);
+  }
+  void index_cells() {
+    cells.clear();
+    for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
+      if (!tree->isNodeOccupied(*it)) continue;
+      const double h = 0.5 * it.getSize();
+      const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+      const Eigen::Vector3d lo = ((c.array() - h) / kCell).floor(), hi = ((c.array() + h) / kCell).floor();
+      for (auto x = std::int64_t(lo.x()); x <= std::int64_t(hi.x()); ++x)
+        for (auto y = std::int64_t(lo.y()); y <= std::int64_t(hi.y()); ++y)
+          for (auto z = std::int64_t(lo.z()); z <= std::int64_t(hi.z()); ++z) cells.insert(cell_key(x, y, z));
+    }
+  }
+  bool cells_near(const Eigen::Vector3d& c, double r) const {
+    const Eigen::Vector3d lo = ((c.array() - r) / kCell).floor(), hi = ((c.array() + r) / kCell).floor();
+    for (auto x = std::int64_t(lo.x()); x <= std::int64_t(hi.x()); ++x)
+      for (auto y = std::int64_t(lo.y()); y <= std::int64_t(hi.y()); ++y)
+        for (auto z = std::int64_t(lo.z()); z <= std::int64_t(hi.z()); ++z)
+          if (cells.count(cell_key(x, y, z))) return true;
+    return false;
+  }
+
+  // Whether an occupied voxel overlaps the sphere: the coarse cells first, then octomap's
+  // key-range iteration over the sphere's box — far cheaper than FCL's traversal of the whole
+  // tree, which only runs then.
   bool voxels_near(const Eigen::Vector3d& c, double r) const {
+    if (!cells_near(c, r)) return false;
     const octomap::point3d lo(c.x() - r, c.y() - r, c.z() - r), hi(c.x() + r, c.y() + r, c.z() + r);
     for (auto it = tree->begin_leafs_bbx(lo, hi), end = tree->end_leafs_bbx(); it != end; ++it) {
       if (!tree->isNodeOccupied(*it)) continue;
@@ -363,9 +394,17 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
       tree = kept;
     }
     m.tree = tree;
+    m.index_cells();
     m.octree = std::make_shared<fcl::OcTreed>(tree);
     m.octree->computeLocalAABB();
   }
+}
+
+CollisionChecker::CollisionChecker(const CollisionChecker& other, double padding)
+    : impl_(std::make_unique<Impl>(*other.impl_)) {
+  require_input(padding >= 0.0 && std::isfinite(padding), "collision checker: padding must not be negative");
+  impl_->padding = padding;
+  for (auto& r : impl_->shapes) r.geometry = robot_geometry(impl_->model->links()[r.link].shapes[r.shape], padding);
 }
 
 CollisionChecker::~CollisionChecker() = default;

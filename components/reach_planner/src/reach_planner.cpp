@@ -366,14 +366,12 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
   double reach = 0.0;
   for (int l : moving) reach = std::max(reach, link_reach_[l]);
   std::string what;
-  {
-    CollisionChecker exact(model_, X_WR, scene, moving, contact);
-    if (!exact.valid(start, &what)) return finish(PlanStatus::InvalidRequest, "the start configuration collides: " + what);
-  }
+  CollisionChecker exact(model_, X_WR, scene, moving, contact);
+  if (!exact.valid(start, &what)) return finish(PlanStatus::InvalidRequest, "the start configuration collides: " + what);
   // Plans keep the padding's clearance, unless the start itself is closer than that to something.
   double padding = scene.params().padding;
-  if (padding > 0.0 && !CollisionChecker(model_, X_WR, scene, moving, contact, padding).valid(start)) padding = 0.0;
-  CollisionChecker checker(model_, X_WR, scene, moving, contact, padding);
+  if (padding > 0.0 && !CollisionChecker(exact, padding).valid(start)) padding = 0.0;
+  CollisionChecker checker(exact, padding);
 
   const auto segment_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, std::string* why) {
     const int n = dense_steps(a, b, group.joints, reach, params_.dense_step_angle, params_.dense_step_distance);
@@ -600,7 +598,7 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
   // Keep the approach index on the de-duplicated waypoints.
   result.approach_start = std::min(result.approach_start, result.trajectory.positions.size() - 1);
   result.collision_checks = checker.checks();
-  if (const auto collision = verify(result, problem, scene, X_WB, params_.dense_step_angle, params_.dense_step_distance)) {
+  if (const auto collision = verify_trajectory(result, exact, reach, params_.dense_step_angle, params_.dense_step_distance)) {
     // The monotone velocities bend the motion off the checked straight segments; stopping at
     // every waypoint follows them exactly.
     for (auto& v : result.trajectory.velocities) v.setZero();
@@ -629,6 +627,11 @@ std::optional<std::string> ReachPlanner::verify(const ReachResult& result, const
   double reach = 0.0;
   for (int l : moving) reach = std::max(reach, link_reach_[l]);
   CollisionChecker checker(model_, X_WB * X_BR_, scene, moving, contact);
+  return verify_trajectory(result, checker, reach, step_angle, step_distance);
+}
+
+std::optional<std::string> ReachPlanner::verify_trajectory(const ReachResult& result, CollisionChecker& checker,
+                                                           double reach, double step_angle, double step_distance) const {
   // Time steps so that consecutive samples move no joint more than step_angle and no link point
   // more than step_distance; halved until they do.
   const auto full = [&](const Eigen::VectorXd& v) {

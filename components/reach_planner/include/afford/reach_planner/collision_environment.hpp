@@ -113,6 +113,9 @@ class CollisionChecker {
  public:
   CollisionChecker(std::shared_ptr<const robot::RobotModel> model, const Eigen::Isometry3d& X_WR,
                    const ObstacleScene& scene, std::vector<int> moving_links, Contact contact, double padding = 0.0);
+  // The same checker (environment, carved voxels, contact) with the robot's shapes grown by
+  // `padding` instead: carving is done once per request.
+  CollisionChecker(const CollisionChecker& other, double padding);
   ~CollisionChecker();
   CollisionChecker(CollisionChecker&&) noexcept;
 

@@ -101,7 +101,7 @@ struct ReachPlannerParams {
   // OMPL planner parameters as name=value (e.g. range=0.5); each is checked against the planner.
   std::vector<std::string> planner_parameters;
   double planning_time = 1.0;       // default budget [s], goals and transit together
-  double simplify_time = 0.05;      // at most this of it simplifying [s]
+  double simplify_time = 0.015;     // at most this of it simplifying [s] (one pass at least)
   int ik_seeds = 24;                // configurations each IK starts from (at most)
   int ik_iterations = 100;          // Levenberg-Marquardt iterations per solve
   int ik_refine_iterations = 60;    // damped least squares steps inside the limits after it
@@ -109,7 +109,7 @@ struct ReachPlannerParams {
   int max_goals = 4;                // goal configurations handed to OMPL
   double ik_time_share = 0.5;       // IK may use at most this share of the budget
   double goal_search_time = 0.02;   // s spent looking for more goals after the first
-  double validity_resolution = 0.005;  // OMPL motion checks every this share of the space's extent
+  double validity_resolution = 0.01;  // OMPL motion checks every this share of the space's extent
   double dense_step_angle = M_PI / 180.0;  // dense re-check: joint step [rad]
   double dense_step_distance = 0.01;       // dense re-check: link displacement [m]
   double velocity_scale = 0.5;      // share of the URDF's joint velocity limits
@@ -201,6 +201,8 @@ class ReachPlanner {
 
  private:
   Group group_for(const ReachProblem& problem) const;
+  std::optional<std::string> verify_trajectory(const ReachResult& result, CollisionChecker& checker, double reach,
+                                               double step_angle, double step_distance) const;
   // The first link that may touch the target: the hand for grasps, contact_link for contacts.
   const std::string& contact_link(const EndEffectorChain& chain, const std::string& label) const;
   std::shared_ptr<const robot::RobotModel> model_;
