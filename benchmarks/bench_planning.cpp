@@ -1,4 +1,5 @@
-// Reach planning time per scenario and OMPL planner (issue 7 item 6). Each scenario is perceived
+// Reach planning time per scenario and OMPL planner (issue 7 item 6): RRTConnect, PRM, RRTstar,
+// KPIECE1. Each scenario is perceived
 // once (5 frames, as afford_eval planning does); its selected hypothesis' request is then planned
 // again and again. Counters: success (share of plans that succeeded), waypoints, ik_ms and
 // transit_ms (means). Maps: build/maps of the source tree or $AFFORD_MAPS_DIR (run.sh builds
@@ -90,7 +91,7 @@ void plan(benchmark::State& state, std::size_t scenario, const std::string& plan
 
 const int registered = [] {
   const auto scenarios = pl::builtin_scenarios();
-  for (const char* planner : {"RRTConnect", "PRM", "BITstar", "KPIECE1"}) {
+  for (const char* planner : {"RRTConnect", "PRM", "RRTstar", "KPIECE1"}) {
     for (std::size_t i = 0; i < scenarios.size(); ++i) {
       benchmark::RegisterBenchmark(("plan/" + scenarios[i].name + "/" + planner).c_str(),
                                    [i, planner](benchmark::State& s) { plan(s, i, planner); })

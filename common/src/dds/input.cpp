@@ -16,4 +16,14 @@ std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg:
   }
 }
 
+std::function<void(geometry_msgs::msg::PoseStamped&, const eprosima::fastdds::dds::SampleInfo&)> store_base_pose(
+    Node& node, std::mutex& mutex, geometry::Pose3& X_WB) {
+  return [&node, &mutex, &X_WB](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo&) {
+    const auto pose = decode_pose(node, m.pose(), "/afford/robot/base_pose", "pose ignored, keeping the last one");
+    if (!pose) return;
+    std::lock_guard<std::mutex> lock(mutex);
+    X_WB = *pose;
+  };
+}
+
 }  // namespace afford::dds

@@ -46,31 +46,14 @@ struct ExecutionPlanningNodeState {
     require_input(p.max_attempts >= 1, "max_attempts must be at least 1");
     require_input(p.planning_time >= 0.0, "planning_time must not be negative");
     require_input(p.selection.pre_grasp_distance >= 0.0, "selection.pre_grasp_distance must not be negative");
-    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state",
-                        [this](geometry_msgs::msg::PoseStamped& m, const auto&) {
-                          const auto pose = dds::decode_pose(this->node, m.pose(), "/afford/robot/base_pose",
-                                                             "pose ignored, keeping the last one");
-                          if (!pose) return;
-                          std::lock_guard<std::mutex> lock(mutex);
-                          X_WB = *pose;
-                        },
+    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state", dds::store_base_pose(node, mutex, X_WB),
                         node.error_handler());
     hypotheses_reader.emplace(node.participant(), "/afford/reachable", "state",
                               [this](afford_msgs::msg::HypothesisArray& m, const auto&) { on_hypotheses(m); },
                               node.error_handler());
-    plan_reader.emplace(node.participant(), "/afford/reach_plan", "command",
-                        [this](afford_msgs::msg::ReachPlan& m, const auto&) {
-                          std::lock_guard<std::mutex> lock(mutex);
-                          plans.push_back(std::move(m));
-                          ready.notify_one();
-                        },
+    plan_reader.emplace(node.participant(), "/afford/reach_plan", "command", dds::enqueue_into(mutex, plans, ready),
                         node.error_handler());
-    task_reader.emplace(node.participant(), "/afford/task", "command",
-                        [this](afford_msgs::msg::TaskRequest& m, const auto&) {
-                          std::lock_guard<std::mutex> lock(mutex);
-                          tasks.push_back(std::move(m));
-                          ready.notify_one();
-                        },
+    task_reader.emplace(node.participant(), "/afford/task", "command", dds::enqueue_into(mutex, tasks, ready),
                         node.error_handler());
   }
 

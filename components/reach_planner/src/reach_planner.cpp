@@ -8,9 +8,6 @@
 #include <ompl/geometric/planners/est/EST.h>
 #include <ompl/geometric/planners/fmt/BFMT.h>
 #include <ompl/geometric/planners/fmt/FMT.h>
-#include <ompl/geometric/planners/informedtrees/ABITstar.h>
-#include <ompl/geometric/planners/informedtrees/AITstar.h>
-#include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/geometric/planners/kpiece/BKPIECE1.h>
 #include <ompl/geometric/planners/kpiece/KPIECE1.h>
 #include <ompl/geometric/planners/kpiece/LBKPIECE1.h>
@@ -19,7 +16,6 @@
 #include <ompl/geometric/planners/prm/PRM.h>
 #include <ompl/geometric/planners/prm/PRMstar.h>
 #include <ompl/geometric/planners/rrt/BiTRRT.h>
-#include <ompl/geometric/planners/rrt/InformedRRTstar.h>
 #include <ompl/geometric/planners/rrt/LazyRRT.h>
 #include <ompl/geometric/planners/rrt/RRT.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
@@ -77,13 +73,12 @@ PlannerFactory make() {
 const std::map<std::string, PlannerFactory>& planners() {
   static const std::map<std::string, PlannerFactory> table{
       {"RRTConnect", make<og::RRTConnect>()}, {"RRT", make<og::RRT>()},
-      {"RRTstar", make<og::RRTstar>()},       {"InformedRRTstar", make<og::InformedRRTstar>()},
-      {"LazyRRT", make<og::LazyRRT>()},       {"TRRT", make<og::TRRT>()},
+      {"RRTstar", make<og::RRTstar>()},       {"LazyRRT", make<og::LazyRRT>()},
+      {"TRRT", make<og::TRRT>()},
       {"BiTRRT", make<og::BiTRRT>()},         {"PRM", make<og::PRM>()},
       {"PRMstar", make<og::PRMstar>()},       {"LazyPRM", make<og::LazyPRM>()},
-      {"LazyPRMstar", make<og::LazyPRMstar>()}, {"BITstar", make<og::BITstar>()},
-      {"ABITstar", make<og::ABITstar>()},     {"AITstar", make<og::AITstar>()},
-      {"KPIECE1", make<og::KPIECE1>()},       {"BKPIECE1", make<og::BKPIECE1>()},
+      {"LazyPRMstar", make<og::LazyPRMstar>()}, {"KPIECE1", make<og::KPIECE1>()},
+      {"BKPIECE1", make<og::BKPIECE1>()},
       {"LBKPIECE1", make<og::LBKPIECE1>()},   {"EST", make<og::EST>()},
       {"BiEST", make<og::BiEST>()},           {"SBL", make<og::SBL>()},
       {"FMT", make<og::FMT>()},               {"BFMT", make<og::BFMT>()}};
@@ -113,9 +108,23 @@ void apply_parameters(ob::Planner& planner, const std::vector<std::string>& para
   }
 }
 
+// OMPL's informed planners sample through ompl::ProlateHyperspheroid, whose Eigen code Debian's
+// libompl shares (as exported template instances) with liborocos-kdl, built for another
+// alignment: with KDL loaded first (which KDL's IK needs, see CMakeLists.txt) they crash in
+// Eigen (general protection fault, found with BITstar on the 16-joint bimanual valve turn).
+bool informed(const std::string& name) {
+  return name == "BITstar" || name == "ABITstar" || name == "AITstar" || name == "InformedRRTstar" ||
+         name == "SORRTstar";
+}
+
 ob::PlannerPtr make_planner(const std::string& name, const ob::SpaceInformationPtr& si,
                             const std::vector<std::string>& parameters) {
   const auto it = planners().find(name);
+  if (informed(name)) {
+    throw InvalidInput("OMPL planner '" + name + "' is not available here: Debian's libompl and liborocos-kdl " +
+                       "share Eigen instances built for different alignments, and informed sampling crashes in them "
+                       "(known: " + join(ReachPlanner::planner_names()) + ")");
+  }
   if (it == planners().end()) {
     throw InvalidInput("unknown OMPL planner '" + name + "' (known: " + join(ReachPlanner::planner_names()) + ")");
   }

@@ -17,7 +17,7 @@ int main(int argc, char** argv) {
       "Planners: " + planners + ".\n"
       "Examples:\n"
       "  afford_reach_planner --base-pose 0.45 0 0 0 0 0 1\n"
-      "  afford_reach_planner --planner BITstar --planning-time 2\n"
+      "  afford_reach_planner --planner PRM --planning-time 2\n"
       "  afford_reach_planner --planner RRTConnect --planner-parameter range=0.4"};
   afford::dds::CommonOptions common;
   afford::dds::add_common_options(app, common);

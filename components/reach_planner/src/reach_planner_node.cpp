@@ -48,14 +48,7 @@ struct ReachPlannerNodeState {
         X_WB(geometry::pose_from_vector(p.base_pose, "base_pose")),
         writer(node.participant(), "/afford/reach_plan", "command") {
     require_input(p.scene_wait >= 0.0, "scene_wait must not be negative");
-    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state",
-                        [this](geometry_msgs::msg::PoseStamped& m, const auto&) {
-                          const auto pose = dds::decode_pose(this->node, m.pose(), "/afford/robot/base_pose",
-                                                             "pose ignored, keeping the last one");
-                          if (!pose) return;
-                          std::lock_guard<std::mutex> lock(mutex);
-                          X_WB = *pose;
-                        },
+    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state", dds::store_base_pose(node, mutex, X_WB),
                         node.error_handler());
     primitives_reader.emplace(node.participant(), "/afford/primitives", "state",
                               [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { on_primitives(m); },
@@ -66,12 +59,7 @@ struct ReachPlannerNodeState {
                                node.error_handler());
     }
     request_reader.emplace(node.participant(), "/afford/reach_request", "command",
-                           [this](afford_msgs::msg::ReachRequest& m, const auto&) {
-                             std::lock_guard<std::mutex> lock(mutex);
-                             requests.push_back(std::move(m));
-                             ready.notify_one();
-                           },
-                           node.error_handler());
+                           dds::enqueue_into(mutex, requests, ready), node.error_handler());
   }
 
   bool in_world(const std::string& frame, const std::string& topic) {

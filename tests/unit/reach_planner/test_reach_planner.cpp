@@ -339,6 +339,14 @@ TEST(ReachPlanner, BadRequestsAreRefusedWithTheirReason) {
   EXPECT_THROW(make_planner(params), afford::InvalidInput);
   params.planner_parameters = {"range=0.5"};
   EXPECT_NO_THROW(make_planner(params));
+  // Refused with the reason (see reach_planner.cpp: Eigen instances shared by OMPL and KDL).
+  problem.start_joint_names.clear();
+  problem.start_positions.clear();
+  problem.planner = "BITstar";
+  result = planner->plan(problem, scene, Isometry3d::Identity());
+  EXPECT_EQ(result.status, rp::PlanStatus::InvalidRequest);
+  EXPECT_NE(result.reason.find("not available here"), std::string::npos) << result.reason;
+  problem.planner.clear();
   EXPECT_THROW(planner->set_current_configuration(Eigen::VectorXd::Zero(3)), afford::InvalidInput);
 }
 
@@ -346,7 +354,7 @@ TEST(ReachPlanner, OtherOmplPlannersBySelectedName) {
   auto planner = make_planner();
   const rp::ObstacleScene scene({floor_plane()});
   const Reachable r = reachable_targets(*planner, scene, {"right_hand"}, 31);
-  for (const char* name : {"PRM", "BITstar", "RRTstar", "KPIECE1"}) {
+  for (const char* name : {"PRM", "RRTstar", "KPIECE1", "BiTRRT"}) {
     rp::ReachProblem problem;
     problem.request_id = name;
     problem.affordance_label = "G-Pr";

@@ -3,17 +3,38 @@
 // instead, and the node keeps running.
 #pragma once
 
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <mutex>
 #include <optional>
 #include <string>
 
 #include "afford/common/geometry.hpp"
 #include "afford/dds/node.hpp"
 #include "geometry_msgs/msg/Pose.h"
+#include "geometry_msgs/msg/PoseStamped.h"
 
 namespace afford::dds {
 
 // The pose, or nullopt after counting and reporting "<topic>: <why>; <instead>".
 std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg::Pose& pose, const std::string& topic,
                                            const std::string& instead);
+
+// A /afford/robot/base_pose reader callback: each valid pose replaces `X_WB` under `mutex`; a bad
+// one is counted and reported, and the last pose kept.
+std::function<void(geometry_msgs::msg::PoseStamped&, const eprosima::fastdds::dds::SampleInfo&)> store_base_pose(
+    Node& node, std::mutex& mutex, geometry::Pose3& X_WB);
+
+// A reader callback that appends every sample to `queue` under `mutex` and wakes `ready`: how a
+// command topic (reliable, keep all: nothing accepted is lost) feeds a node's worker thread.
+template <class Message>
+auto enqueue_into(std::mutex& mutex, std::deque<Message>& queue, std::condition_variable& ready) {
+  return [&mutex, &queue, &ready](Message& m, const auto&) {
+    std::lock_guard<std::mutex> lock(mutex);
+    queue.push_back(std::move(m));
+    ready.notify_one();
+  };
+}
 
 }  // namespace afford::dds

@@ -132,7 +132,7 @@ struct ReachPlannerParams {
 
   template <class V>
   void visit(V& v) {
-    v("planner", planner, "OMPL geometric planner: RRTConnect, RRT, RRTstar, PRM, PRMstar, LazyPRM, BITstar, ...");
+    v("planner", planner, "OMPL geometric planner: RRTConnect, RRT, RRTstar, PRM, PRMstar, LazyPRM, KPIECE1, ...");
     v("planner_parameters", planner_parameters, "OMPL planner parameters, name=value");
     v("planning_time", planning_time, "time budget of a request without its own [s]");
     v("simplify_time", simplify_time, "at most this long simplifying the path [s]");
