@@ -172,7 +172,7 @@ struct ExecutionPlanningNodeState {
           p.selection = s;
           p.tried.push_back(s.hypothesis_id);
           ++p.attempts;
-          p.in_flight = p.attempts == 1 ? p.task.request_id : p.task.request_id + "#" + std::to_string(p.attempts);
+          p.in_flight = p.task.request_id + "#" + std::to_string(p.attempts);
           const double budget = params.planning_time > 0.0 ? params.planning_time : 5.0;
           p.answer_deadline = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget + 10.0));
           afford_msgs::msg::ReachRequest request;

@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -318,7 +319,7 @@ int main(int argc, char** argv) {
         participant, "/afford/reach_plan", "command",
         [&](afford_msgs::msg::ReachPlan& m, const auto&) {
           std::lock_guard<std::mutex> lock(seen.mutex);
-          // The task's final answer: its plan, or its failure (attempts are "<id>#k").
+          // The task's final answer: the plan of an attempt ("<id>#k"), or the task's failure ("<id>").
           if (m.request_id() == task_id || (m.request_id().rfind(task_id + "#", 0) == 0 && m.status() == 0)) seen.plan = m;
         },
         observer.error_handler());
@@ -376,6 +377,11 @@ int main(int argc, char** argv) {
     stop_all();
     print_summary(seen, o);
     render(seen, o, kinematics, *log);
-    return seen.plan && seen.plan->status() == 0 ? 0 : 3;
+    // Leave without destroying the participants: tearing down the nine in-process participants
+    // deadlocked once in Fast DDS 2.9 (a writer's destructor waiting for its event thread, which
+    // was blocked delivering a liveliness assertion intra-process). Everything is written.
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::_Exit(seen.plan && seen.plan->status() == 0 ? 0 : 3);
   });
 }

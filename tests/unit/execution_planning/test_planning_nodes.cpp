@@ -137,8 +137,9 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   EXPECT_EQ(by_id["bad"].status(), C::INVALID_REQUEST);
   EXPECT_NE(by_id["bad"].reason().find("quaternion norm"), std::string::npos) << by_id["bad"].reason();
 
-  ASSERT_EQ(by_id.count("grasp"), 1u);
-  const auto& plan = by_id["grasp"];
+  ASSERT_EQ(by_id.count("grasp#1"), 1u);  // the first attempt's plan
+  EXPECT_EQ(by_id.count("grasp"), 0u);    // no failure of the task
+  const auto& plan = by_id["grasp#1"];
   ASSERT_EQ(plan.status(), C::SUCCESS) << plan.reason();
   EXPECT_EQ(plan.planner(), "RRTConnect");
   EXPECT_EQ(plan.trajectory().joint_names().size(), 9u);
@@ -154,7 +155,7 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   // The request carried the hypothesis, its primitive and a pre-grasp 10 cm back.
   const auto sent = requests.all();
   ASSERT_FALSE(sent.empty());
-  const auto& r = sent.back().request_id() == "grasp" ? sent.back() : sent.front();
+  const auto& r = sent.back().request_id() == "grasp#1" ? sent.back() : sent.front();
   EXPECT_EQ(r.hypothesis_id(), 42u);
   EXPECT_EQ(r.contact_primitive_ids(), std::vector<std::uint32_t>{9});
   ASSERT_EQ(r.targets().size(), 1u);
