@@ -3,15 +3,13 @@
 // once (5 frames, as afford_eval planning does); its selected hypothesis' request is then planned
 // again and again. Counters: success (share of plans that succeeded), waypoints, ik_ms and
 // transit_ms (means). Maps: build/maps of the source tree or $AFFORD_MAPS_DIR (run.sh builds
-// them), else built here (1 M samples per hand, about 20 s).
+// them), else built there first (1 M samples per hand, about 20 s).
 //   build/bin/bench_planning --benchmark_filter=RRTConnect
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
-#include <filesystem>
 
 #include "afford/pipeline/scenarios.hpp"
-#include "afford/reachability/map_builder.hpp"
 
 namespace pl = afford::pipeline;
 namespace ra = afford::reachability;
@@ -26,22 +24,7 @@ std::shared_ptr<const afford::robot::RobotModel> model() {
 
 std::vector<ra::EndEffectorMap> maps() {
   const char* env = std::getenv("AFFORD_MAPS_DIR");
-  const std::string dir = env ? env : std::string(AFFORD_SOURCE_DIR) + "/build/maps";
-  std::vector<ra::EndEffectorMap> out;
-  for (const char* hand : {"left_hand", "right_hand"}) {
-    const std::string path = dir + "/" + hand + ".map";
-    std::shared_ptr<ra::StabilityMap> map;
-    if (std::filesystem::exists(path)) {
-      map = std::make_shared<ra::StabilityMap>(ra::StabilityMap::load(path));
-    } else {
-      ra::MapBuildParams p;
-      p.end_effector = hand;
-      p.tip_link = std::string(hand) == "left_hand" ? "l_hand_tcp" : "r_hand_tcp";
-      map = std::make_shared<ra::StabilityMap>(ra::MapBuilder(model(), p).build());
-    }
-    out.push_back({hand, map, {"*"}});
-  }
-  return out;
+  return pl::hand_maps(env ? env : std::string(AFFORD_SOURCE_DIR) + "/build/maps", model(), true);
 }
 
 struct Prepared {

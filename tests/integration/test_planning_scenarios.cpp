@@ -5,11 +5,9 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
 #include <map>
 
 #include "afford/pipeline/scenarios.hpp"
-#include "afford/reachability/map_builder.hpp"
 #include "humanoid.hpp"
 
 namespace pl = afford::pipeline;
@@ -18,32 +16,17 @@ namespace rp = afford::reach_planner;
 
 namespace {
 
-// The maps run.sh builds (1 M samples, the default seed and cells), about 10 s each: built by the
-// first test process and kept in the test temp directory for the others (ctest runs every case in
-// a process of its own), named by the robot's description hash so another robot's are not reused.
+// The maps run.sh builds, built by the first test process and kept in the test temp directory
+// for the others (ctest runs every case in a process of its own), in a directory named by the
+// robot's description hash so another robot's are not reused.
 std::vector<ra::EndEffectorMap> maps() {
   static std::vector<ra::EndEffectorMap> built;
   if (built.empty()) {
     const auto model = afford::test::humanoid();
-    for (const char* hand : {"left_hand", "right_hand"}) {
-      char name[96];
-      std::snprintf(name, sizeof(name), "afford_scenarios_%s_%016llx.map", hand,
-                    static_cast<unsigned long long>(model->description_hash()));
-      const std::string path = ::testing::TempDir() + "/" + name;
-      std::shared_ptr<ra::StabilityMap> map;
-      if (std::filesystem::exists(path)) {
-        map = std::make_shared<ra::StabilityMap>(ra::StabilityMap::load(path));
-      } else {
-        ra::MapBuildParams p;
-        p.end_effector = hand;
-        p.tip_link = std::string(hand) == "left_hand" ? "l_hand_tcp" : "r_hand_tcp";
-        p.samples = 1000000;
-        p.threads = 2;
-        map = std::make_shared<ra::StabilityMap>(ra::MapBuilder(model, p).build());
-        map->save(path);  // written to a .partial file, then renamed: a parallel reader sees all or nothing
-      }
-      built.push_back({hand, map, {"*"}});
-    }
+    char name[64];
+    std::snprintf(name, sizeof(name), "afford_scenario_maps_%016llx",
+                  static_cast<unsigned long long>(model->description_hash()));
+    built = pl::hand_maps(::testing::TempDir() + "/" + name, model, true);
   }
   return built;
 }

@@ -7,7 +7,6 @@
 
 #include "afford/common/error.hpp"
 #include "afford/pipeline/scenarios.hpp"
-#include "afford/reachability/stability_map.hpp"
 #include "afford/robot/robot_model.hpp"
 
 namespace afford::eval {
@@ -42,13 +41,7 @@ std::vector<Eigen::VectorXd> start_configurations(const reach_planner::ReachPlan
 int evaluate_planning_scenarios(const PlanningEvalOptions& o) {
   const std::string dir = o.maps_dir.empty() ? std::string(AFFORD_SOURCE_DIR) + "/build/maps" : o.maps_dir;
   const auto model = robot::RobotModel::from_urdf_file(std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf");
-  std::vector<reachability::EndEffectorMap> maps;
-  for (const char* hand : {"left_hand", "right_hand"}) {
-    const std::string path = dir + "/" + hand + ".map";
-    auto map = std::make_shared<reachability::StabilityMap>(reachability::StabilityMap::load(path));
-    reachability::require_compatible(map->header(), model->description_hash(), model->name(), hand, path);
-    maps.push_back({hand, map, {"*"}});
-  }
+  const std::vector<reachability::EndEffectorMap> maps = pipeline::hand_maps(dir, model, false);
   reach_planner::ReachPlanner::seed_random_generators(1);
   reach_planner::ReachPlannerParams params;
   params.planner = o.planner;

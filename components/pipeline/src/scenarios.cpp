@@ -1,6 +1,7 @@
 #include "afford/pipeline/scenarios.hpp"
 
 #include <chrono>
+#include <filesystem>
 
 #include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/affordance_hierarchy/hierarchy.hpp"
@@ -10,6 +11,8 @@
 #include "afford/perception/perception_messages.hpp"
 #include "afford/perception/pipeline.hpp"
 #include "afford/reach_planner/planner_messages.hpp"
+#include "afford/reachability/map_builder.hpp"
+#include "afford/reachability/stability_map.hpp"
 #include "afford/scene_source/source.hpp"
 
 namespace afford::pipeline {
@@ -51,6 +54,31 @@ std::vector<Scenario> builtin_scenarios() {
   // The handrail of the staircase (y = 0.56, from 0.9 m high at x = 0.9), to the robot's left.
   out.push_back(make("handrail", "staircase", "G-Pr", {0.6, 0.15, 0.0}));
   region(out.back(), {0.6, 0.45, 0.7}, {1.6, 0.7, 1.4});
+  return out;
+}
+
+std::vector<reachability::EndEffectorMap> hand_maps(const std::string& directory,
+                                                    const std::shared_ptr<const robot::RobotModel>& model,
+                                                    bool build_missing) {
+  std::vector<reachability::EndEffectorMap> out;
+  for (const char* hand : {"left_hand", "right_hand"}) {
+    const std::string path = directory + "/" + hand + ".map";
+    std::shared_ptr<reachability::StabilityMap> map;
+    if (std::filesystem::exists(path)) {
+      map = std::make_shared<reachability::StabilityMap>(reachability::StabilityMap::load(path));
+      reachability::require_compatible(map->header(), model->description_hash(), model->name(), hand, path);
+    } else {
+      require_input(build_missing, path + ": no stability map; build it with `afford_reachability build-map --end-effector " +
+                                       hand + " --out " + path + "` (or run ./launch_scripts/run.sh once)");
+      reachability::MapBuildParams p;
+      p.end_effector = hand;
+      p.tip_link = std::string(hand) == "left_hand" ? "l_hand_tcp" : "r_hand_tcp";
+      std::filesystem::create_directories(directory);
+      map = std::make_shared<reachability::StabilityMap>(reachability::MapBuilder(model, p).build());
+      map->save(path);  // a .partial file renamed: a parallel reader sees all or nothing
+    }
+    out.push_back({hand, map, {"*"}});
+  }
   return out;
 }
 

@@ -24,6 +24,13 @@ struct Scenario {
   geometry::Pose3 X_WB;  // where the robot stands
 };
 
+// The stability maps of both hands in `directory` (left_hand.map, right_hand.map), checked against
+// the robot. A missing one is built as run.sh builds it (1 M samples, default seed and cells, about
+// 10 s) and saved there when `build_missing`; else InvalidInput names the file and how to build it.
+std::vector<reachability::EndEffectorMap> hand_maps(const std::string& directory,
+                                                    const std::shared_ptr<const robot::RobotModel>& model,
+                                                    bool build_missing);
+
 // valve_turn (Bi-Tn), ladder_rung (G-Pr on the rungs), box_lift (Lf from the table), wall_lean
 // (Ln), handrail (G-Pr on the staircase's rail).
 std::vector<Scenario> builtin_scenarios();
