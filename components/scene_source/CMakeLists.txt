@@ -1,5 +1,6 @@
 add_library(afford_scene_source_core STATIC
   src/readers.cpp
+  src/writers.cpp
   src/pcd_check.cpp
   src/scenes.cpp
   src/synthetic.cpp

@@ -34,6 +34,8 @@ int main(int argc, char** argv) {
   app.add_option("--camera-target", camera_target, "synthetic camera look-at target x y z [m]")->expected(3);
   app.add_flag("--no-noise", [&](std::int64_t) { params.sensor.noise = false; }, "synthetic: exact depths");
   app.add_option("--ground-truth", params.ground_truth_file, "write the synthetic scene's ground truth JSON here");
+  app.add_option("--save", params.save_directory,
+                 "also write every published frame to this directory as binary PCD (VIEWPOINT = camera pose)");
   app.add_option("--fx", params.intrinsics.fx, "depth images: focal length x [px]");
   app.add_option("--fy", params.intrinsics.fy, "depth images: focal length y [px]");
   app.add_option("--cx", params.intrinsics.cx, "depth images: principal point x [px]");

@@ -1,9 +1,12 @@
 #include "afford/scene_source/scene_source_node.hpp"
 
+#include <cstdio>
+#include <filesystem>
 #include <thread>
 
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/shutdown.hpp"
+#include "afford/scene_source/readers.hpp"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "sensor_msgs/msg/ImuPubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
@@ -53,6 +56,19 @@ SceneSourceNode::~SceneSourceNode() {
   node_.reset();
 }
 
+void SceneSourceNode::save(std::uint64_t index, const Frame& frame) {
+  char name[32];
+  std::snprintf(name, sizeof(name), "/frame_%06llu.pcd", static_cast<unsigned long long>(index));
+  try {
+    std::filesystem::create_directories(params_.save_directory);
+    write_pcd_file(frame.cloud, source_->synthetic() ? source_->X_WC() : geometry::Pose3::identity(),
+                   params_.save_directory + name);
+    node_->count("frames_saved");
+  } catch (const std::exception& e) {
+    node_->report_error(std::string("saving frame ") + std::to_string(index) + ": " + e.what());
+  }
+}
+
 std::uint64_t SceneSourceNode::run() {
   node_->set_state(dds::NodeState::Running);
   const auto period = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -73,6 +89,7 @@ std::uint64_t SceneSourceNode::run() {
       }
       continue;
     }
+    if (!params_.save_directory.empty()) save(index, frame);
     const auto stamp = std::chrono::system_clock::now();
     auto& m = writers_->points_message;
     dds::move_to_msg(frame.cloud, m);  // the points are not copied

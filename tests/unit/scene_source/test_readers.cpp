@@ -225,3 +225,32 @@ TEST_F(Readers, KinectDisparityWithSwappedBytesIsDetected) {
   c = afford::cloud::decode(read_depth_image(path("swapped.pgm"), Intrinsics{}, e));
   EXPECT_EQ(c.finite_count(), 0u);  // as read, both values are beyond the valid range
 }
+
+TEST_F(Readers, WrittenPcdReadsBackByteForByteWithTheCameraPose) {
+  pcl::io::savePCDFileBinary(path("in.pcd"), labelled_cloud());
+  const auto original = read_cloud_file(path("in.pcd"));
+  const afford::geometry::Pose3 X_WC(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized())),
+                                     Eigen::Vector3d(0.5, -1.25, 1.5));
+  write_pcd_file(original, X_WC, path("out.pcd"));
+  const auto copy = read_cloud_file(path("out.pcd"));
+  EXPECT_EQ(copy.width, original.width);
+  EXPECT_EQ(copy.height, original.height);
+  EXPECT_EQ(copy.point_step, original.point_step);
+  EXPECT_EQ(copy.data, original.data);  // NaN points included: bytes, not values, are compared
+  for (const auto& f : original.fields) {
+    const auto* g = copy.find_field(f.name);
+    ASSERT_NE(g, nullptr) << f.name;
+    EXPECT_EQ(g->offset, f.offset) << f.name;
+    EXPECT_EQ(g->datatype, f.datatype) << f.name;
+    EXPECT_EQ(g->count, f.count) << f.name;
+  }
+  // VIEWPOINT carries X_WC; written with 9 significant digits.
+  pcl::PCLPointCloud2 header;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0, type = 0;
+  unsigned int offset = 0;
+  ASSERT_EQ(pcl::PCDReader().readHeader(path("out.pcd"), header, origin, orientation, version, type, offset), 0);
+  EXPECT_LT((origin.head<3>().cast<double>() - X_WC.translation()).norm(), 1e-6);
+  EXPECT_GT(std::abs(orientation.cast<double>().dot(X_WC.rotation())), 1.0 - 1e-6);
+}

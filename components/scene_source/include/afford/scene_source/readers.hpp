@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "afford/common/geometry.hpp"
 #include "afford/scene_source/frame.hpp"
 
 namespace afford::scene_source {
@@ -62,5 +63,10 @@ double read_grabber_depth_scale(const std::string& path);
 // The accelerometer reading of a stair-perception IMU text file (lines "Euler[0-2],Acc[0-2],...";
 // accelerations in milli-g), as specific force in m/s^2 in the sensor frame.
 Eigen::Vector3d read_imu_acceleration(const std::string& path);
+
+// Writes `cloud` as a binary PCD file that read_cloud_file() (and PCL) reads back with every field
+// and byte unchanged; gaps between fields become "_" padding fields. VIEWPOINT holds X_WC
+// (tx ty tz qw qx qy qz), so a replaying program knows where the camera stood.
+void write_pcd_file(const cloud::CloudMessage& cloud, const geometry::Pose3& X_WC, const std::string& path);
 
 }  // namespace afford::scene_source

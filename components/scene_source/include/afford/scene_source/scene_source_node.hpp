@@ -33,6 +33,9 @@ class SceneSourceNode {
   dds::Node& node() { return *node_; }
 
  private:
+  // Writes frame `index` to params_.save_directory; a failure is reported, not fatal.
+  void save(std::uint64_t index, const Frame& frame);
+
   struct Writers;
   SceneSourceParams params_;
   std::unique_ptr<dds::Node> node_;

@@ -36,6 +36,8 @@ struct SceneSourceParams {
   SensorModel sensor;
   std::uint64_t seed = 1;
   std::string ground_truth_file;
+  // Also write every published frame as DIR/frame_NNNNNN.pcd (binary, VIEWPOINT = X_WC); empty: no.
+  std::string save_directory;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -53,6 +55,7 @@ struct SceneSourceParams {
     v("sensor", sensor, "synthetic structured-light sensor model");
     v("seed", seed, "noise seed of synthetic frames");
     v("ground_truth_file", ground_truth_file, "write synthetic ground truth JSON here; empty = none");
+    v("save_directory", save_directory, "write every published frame here as binary PCD; empty = none");
   }
 };
 
