@@ -51,3 +51,5 @@ set_target_properties(afford_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The list of IDL files, for the conformance tests that iterate over every type.
 set(AFFORD_IDL_FILES ${idl_files} PARENT_SCOPE)
+# The include-guarded copy, for other IDL compilers (Cyclone's idlc in tests/interop).
+set(AFFORD_GUARDED_IDL_ROOT "${guarded_root}" PARENT_SCOPE)

@@ -107,3 +107,5 @@ afford_add_test(NAME test_planning_nodes LABEL execution_planning
 afford_add_test(NAME test_planning_scenarios LABEL execution_planning
   SOURCES integration/test_planning_scenarios.cpp
   LIBS afford_planning_scenarios afford_reachability_core)
+
+add_subdirectory(interop)

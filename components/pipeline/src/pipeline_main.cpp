@@ -47,6 +47,7 @@ struct Options {
   afford::scene_source::SceneSourceParams source;
   bool no_source = false;
   bool observe = false;  // no nodes: the components run as their own processes
+  bool serve = false;    // no task of its own: serve other publishers of /afford/task
   std::string task = "Bi-Tn";
   std::vector<std::string> end_effectors;
   std::vector<double> region;
@@ -209,6 +210,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-source", o.no_source, "no scene_source: clouds come from another publisher");
   app.add_flag("--observe", o.observe,
                "run no node: send the task to, and summarize, a pipeline running as one process per component");
+  app.add_flag("--serve", o.serve,
+               "send no task: serve the tasks other nodes publish on /afford/task until --seconds or Ctrl-C")
+      ->excludes("--observe");
   app.add_option("--task", o.task, "affordance label of the task (Bi-Tn: turn with both hands)");
   app.add_option("--end-effector", o.end_effectors, "end effectors to use (repeatable; default any)");
   app.add_option("--region", o.region, "region of interest x0 y0 z0 x1 y1 z1 [m], world frame")->expected(6);
@@ -350,7 +354,7 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       std::lock_guard<std::mutex> lock(seen.mutex);
       if (!first_reachable && seen.reachable_arrays > 0) first_reachable = elapsed();
-      if (!sent && first_reachable && elapsed() - *first_reachable >= o.task_delay) {
+      if (!sent && !o.serve && first_reachable && elapsed() - *first_reachable >= o.task_delay) {
         afford_msgs::msg::TaskRequest task;
         task.header().frame_id("world");
         afford::dds::set_stamp(task.header().stamp(), std::chrono::system_clock::now());
@@ -375,6 +379,12 @@ int main(int argc, char** argv) {
       }
     }
     stop_all();
+    if (o.serve) {
+      log->info("served for {:.0f} s", elapsed());
+      std::fflush(stdout);
+      std::fflush(stderr);
+      std::_Exit(0);  // as below
+    }
     print_summary(seen, o);
     render(seen, o, kinematics, *log);
     // Leave without destroying the participants: tearing down the nine in-process participants

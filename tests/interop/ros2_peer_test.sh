@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# ctest Interop.Ros2PeerOnCycloneDds: the afford pipeline (Fast DDS) served to a ROS 2-style peer on
+# Cyclone DDS. The peer replays the wall scene's frames on /afford/camera/points, asks for a lean
+# (Ln) on /afford/task, and checks every output topic field by field; the pipeline runs as
+# afford_pipeline --no-source --serve plus afford_visualizer (for /afford/markers).
+# Both vendors talk unicast UDP on 127.0.0.1 only: Fast DDS's `loopback` profile, and a Cyclone
+# configuration with the same peers.
+#
+# Usage: ros2_peer_test.sh BIN_DIR TEST_BIN_DIR WORK_DIR   (ctest passes them)
+set -euo pipefail
+bin="$1"; tests="$2"; work="$3"
+domain="${AFFORD_INTEROP_DOMAIN:-181}"
+mkdir -p "$work"
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; }
+trap cleanup EXIT
+
+# 1. Three frames of the wall scene, saved as binary PCD with the camera pose (on a domain of
+#    their own, so nothing of the pipeline sees them being made).
+rm -rf "$work/frames"
+"$bin/afford_scene_source" --scene wall --count 3 --rate 20 --save "$work/frames" --domain $((domain + 1)) \
+  --transport loopback --status-period 0 --log-level warn
+frames=()
+for f in "$work"/frames/*.pcd; do frames+=(--pcd "$f"); done
+echo "[interop] $((${#frames[@]} / 2)) frames in $work/frames"
+
+# 2. Stability maps of both hands, built once per build tree (a coarse 200k samples: enough for
+#    the wall lean, which succeeds on every run of afford_eval planning).
+for hand in left_hand right_hand; do
+  "$bin/afford_reachability" build-map --end-effector "$hand" --samples 200000 --out "$work/maps/$hand.map" \
+    --replace-stale --log-level warn >/dev/null
+done
+
+# 3. The pipeline, then the visualizer.
+common=(--transport loopback --domain "$domain" --log-level warn)
+"$bin/afford_pipeline" "${common[@]}" --no-source --serve --seconds 300 --base-pose 0.45 0 0 0 0 0 1 \
+  --left-hand-map "$work/maps/left_hand.map" --right-hand-map "$work/maps/right_hand.map" \
+  >"$work/pipeline.log" 2>&1 &
+pids+=($!)
+"$bin/afford_visualizer" "${common[@]}" >"$work/visualizer.log" 2>&1 &
+pids+=($!)
+
+# 4. The peer: Cyclone on the loopback interface, unicast discovery of the participants there.
+export CYCLONEDDS_URI="<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>\
+<AllowMulticast>false</AllowMulticast><MaxMessageSize>65000B</MaxMessageSize></General>\
+<Internal><SocketReceiveBufferSize min=\"1MB\"/></Internal>\
+<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>\
+<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>"
+status=0
+"$tests/afford_ros2_peer" --domain "$domain" "${frames[@]}" --task Ln --rate 5 --seconds 240 --require-plan \
+  --component perception --component affordance_hierarchy --component hypothesis_fusion --component reachability \
+  --component execution_planning --component reach_planner --component visualizer || status=$?
+if [[ $status -ne 0 ]]; then
+  echo "[interop] the peer failed; the pipeline's log:"; tail -30 "$work/pipeline.log"
+fi
+exit $status
