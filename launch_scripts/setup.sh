@@ -22,6 +22,8 @@ packages=(
   libompl-dev                                 # reach planner: sampling-based motion planning
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-rosidl                              # ROS 2's IDL parser, checks idl/ in the tests
+  rosidl-core librosidl-runtime-c-cpp-dev     # rosidl_generate_interfaces builds afford_msgs (tests)
+  cyclonedds-dev cyclonedds-tools             # the foreign-vendor ROS 2-style peer (tests), ddsperf
 )
 
 log() { printf '[setup] %s\n' "$*"; }

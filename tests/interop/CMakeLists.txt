@@ -40,3 +40,9 @@ add_test(NAME Interop.Ros2PeerOnCycloneDds
                  "${CMAKE_BINARY_DIR}/interop")
 set_tests_properties(Interop.Ros2PeerOnCycloneDds PROPERTIES LABELS interop TIMEOUT 600
                      ENVIRONMENT "AFFORD_QOS_FILE=${AFFORD_QOS_FILE}")
+
+# afford_msgs built by ROS 2's rosidl_generate_interfaces (Debian's rosidl-core) from ros2/afford_msgs.
+add_test(NAME Interop.AffordMsgsBuildWithRosidlGenerateInterfaces
+         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/rosidl_packages.sh" "${PROJECT_SOURCE_DIR}/idl" "${PROJECT_SOURCE_DIR}/ros2"
+                 "${CMAKE_BINARY_DIR}/interop/rosidl_ws")
+set_tests_properties(Interop.AffordMsgsBuildWithRosidlGenerateInterfaces PROPERTIES LABELS interop TIMEOUT 600)

@@ -1,0 +1,21 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>afford_msgs</name>
+  <version>0.1.0</version>
+  <description>afford's interfaces: primitives, affordances, hypotheses, reach requests and plans, component status.</description>
+  <maintainer email="afford@example.com">afford developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <depend>builtin_interfaces</depend>
+  <depend>std_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>trajectory_msgs</depend>
+  <exec_depend>rosidl_default_runtime</exec_depend>
+  <member_of_group>rosidl_interface_packages</member_of_group>
+
+  <export>
+    <build_type>ament_cmake</build_type>
+  </export>
+</package>

@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# ctest Interop.AffordMsgsBuildWithRosidlGenerateInterfaces: afford_msgs as a ROS 2 package, built by
+# ROS 2's own rosidl_generate_interfaces (Debian's rosidl-cmake, rosidl-generator-c-cpp, ament-cmake):
+#  1. the ROS 2 packages afford_msgs depends on (builtin_interfaces, std_msgs, geometry_msgs,
+#     trajectory_msgs), made here from afford's copies of their IDL (a ROS 2 install has them);
+#  2. ros2/afford_msgs (committed CMakeLists.txt and package.xml) with idl/afford_msgs/msg/*.idl
+#     copied in unchanged: the C and C++ types and both introspection type supports;
+#  3. ros2/afford_msgs_consumer, a C++ program using the generated types' fields and constants.
+# Usage: rosidl_packages.sh IDL_DIR ROS2_DIR WORK_DIR   (ctest passes them)
+set -euo pipefail
+idl="$1"; ros2="$2"; work="$3"
+# ament and rosidl run Debian's python3 modules: not a pyenv or virtualenv interpreter.
+export PATH="/usr/bin:$PATH"
+python=/usr/bin/python3
+rm -rf "$work"; mkdir -p "$work/src" "$work/install"
+export CMAKE_PREFIX_PATH="$work/install"
+
+build() {  # build PACKAGE SOURCE_DIR
+  echo "[rosidl] building $1"
+  cmake -S "$2" -B "$work/build/$1" -DCMAKE_INSTALL_PREFIX="$work/install" -DPython3_EXECUTABLE=$python \
+    -DBUILD_TESTING=OFF >"$work/$1.configure.log" 2>&1 || { cat "$work/$1.configure.log"; exit 1; }
+  cmake --build "$work/build/$1" -j "${AFFORD_JOBS:-2}" >"$work/$1.build.log" 2>&1 || { tail -40 "$work/$1.build.log"; exit 1; }
+  cmake --install "$work/build/$1" >/dev/null
+}
+
+# 1. Stand-ins for ROS 2's own interface packages, from afford's copies of them.
+dependency_package() {  # dependency_package NAME DEPENDENCIES...
+  local name="$1"; shift
+  local dir="$work/src/$name"
+  mkdir -p "$dir/msg"; cp "$idl/$name/msg/"*.idl "$dir/msg/"
+  local finds="" depends=""
+  for d in "$@"; do finds+="find_package($d REQUIRED)"$'\n'; depends+="  <depend>$d</depend>"$'\n'; done
+  cat >"$dir/CMakeLists.txt" <<CMAKE
+cmake_minimum_required(VERSION 3.16)
+project($name C CXX)
+find_package(ament_cmake REQUIRED)
+foreach(p rosidl_cmake rosidl_generator_c rosidl_generator_cpp rosidl_typesupport_introspection_c rosidl_typesupport_introspection_cpp)
+  find_package(\${p} REQUIRED)
+endforeach()
+$finds
+file(GLOB idl RELATIVE "\${CMAKE_CURRENT_SOURCE_DIR}" "\${CMAKE_CURRENT_SOURCE_DIR}/msg/*.idl")
+rosidl_generate_interfaces(\${PROJECT_NAME} \${idl} ${*:+DEPENDENCIES $*})
+ament_package()
+CMAKE
+  cat >"$dir/package.xml" <<XML
+<?xml version="1.0"?>
+<package format="3">
+  <name>$name</name><version>0.0.0</version><description>stand-in for ROS 2's $name</description>
+  <maintainer email="afford@example.com">afford developers</maintainer><license>Apache-2.0</license>
+  <buildtool_depend>ament_cmake</buildtool_depend>
+$depends  <member_of_group>rosidl_interface_packages</member_of_group>
+  <export><build_type>ament_cmake</build_type></export>
+</package>
+XML
+  build "$name" "$dir"
+}
+dependency_package builtin_interfaces
+dependency_package std_msgs builtin_interfaces
+dependency_package geometry_msgs std_msgs
+dependency_package trajectory_msgs builtin_interfaces std_msgs
+
+# 2. afford_msgs exactly as the README tells a ROS 2 user to add it.
+cp -r "$ros2/afford_msgs" "$work/src/afford_msgs"
+mkdir -p "$work/src/afford_msgs/msg"
+cp "$idl/afford_msgs/msg/"*.idl "$work/src/afford_msgs/msg/"
+build afford_msgs "$work/src/afford_msgs"
+count=$(find "$work/install/include" -path "*afford_msgs/msg/*.hpp" -not -path "*/detail/*" | wc -l)
+expected=$(ls "$idl/afford_msgs/msg/"*.idl | wc -l)
+echo "[rosidl] afford_msgs: $expected interfaces, $count C++ message headers installed"
+[[ $count -eq $expected ]] || { echo "expected one C++ header per interface"; exit 1; }
+
+# 3. A ROS 2-side C++ user of the generated types.
+build afford_msgs_consumer "$ros2/afford_msgs_consumer"
+output=$("$work/build/afford_msgs_consumer/afford_msgs_consumer")
+echo "[rosidl] consumer: $output"
+[[ "$output" == "plan ros2-node#1 status 0 points 2 bounded 2 state 1" ]] || { echo "unexpected consumer output"; exit 1; }
+echo "[rosidl] afford_msgs builds with rosidl_generate_interfaces unchanged"
