@@ -29,3 +29,8 @@ target_link_libraries(bench_demonstration PRIVATE afford_demonstration_learning_
 add_executable(bench_planning bench_planning.cpp)
 target_link_libraries(bench_planning PRIVATE afford_planning_scenarios afford_reachability_core benchmark::benchmark)
 target_compile_definitions(bench_planning PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
+
+# The latency harness (launch_scripts/latency.sh): a program of its own, not Google Benchmark,
+# since its cases span processes and hosts.
+add_executable(bench_latency bench_latency.cpp)
+target_link_libraries(bench_latency PRIVATE afford_dds)

@@ -22,7 +22,8 @@ add_library(afford_dds STATIC
   src/dds/shutdown.cpp
   src/dds/conversions.cpp
   src/dds/cli.cpp
-  src/dds/input.cpp)
+  src/dds/input.cpp
+  src/dds/realtime.cpp)
 target_link_libraries(afford_dds PUBLIC afford_common afford_idl fastrtps Threads::Threads CLI11::CLI11)
 target_compile_definitions(afford_dds PRIVATE AFFORD_DEFAULT_QOS_FILE="${AFFORD_QOS_FILE}")
 

@@ -12,7 +12,15 @@
 #
 # Environment: AFFORD_SCENE (default: valve), AFFORD_TASK (default: Bi-Tn), AFFORD_SECONDS (default: 5), ROS_DOMAIN_ID
 # (default: 42), AFFORD_MAP_SAMPLES (default: 1000000 per hand), AFFORD_BASE_POSE (X_WB, default:
-# 0.65 m in front of the table, facing it), plus those of setup.sh.
+# 0.65 m in front of the table, facing it), AFFORD_REALTIME=1 for the real-time profile (below),
+# plus those of setup.sh.
+#
+# The real-time profile (AFFORD_REALTIME=1): every process gets --realtime (shared-memory-only
+# participant; deadline, liveliness and preallocated-history QoS, with missed deadlines and lost
+# liveliness counted in each ComponentStatus), --mlockall, a SCHED_FIFO priority that falls along
+# the data path (scene_source 80 ... execution_planning 50, the monitor 40) and a CPU: the sensor
+# path alternates over the machine's CPUs. Without CAP_SYS_NICE / CAP_IPC_LOCK (or rtprio and
+# memlock limits) each component logs a warning naming the setting and runs on without it.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -38,22 +46,30 @@ for hand in left_hand right_hand; do
     --replace-stale --log-level warn >/dev/null
 done
 
+# rt PRIORITY INDEX: the real-time options of one process (nothing without AFFORD_REALTIME=1).
+cpus=$(nproc)
+rt() {
+  [[ "${AFFORD_REALTIME:-0}" == 1 ]] || return 0
+  echo "--realtime --mlockall --rt-priority $1 --cpu-affinity $(( $2 % cpus ))"
+}
+[[ "${AFFORD_REALTIME:-0}" == 1 ]] && echo "[run] real-time profile: SHM-only QoS with deadlines, SCHED_FIFO, mlockall, $cpus CPU(s)"
+
 # Every process started below is stopped when this script exits, however it exits.
 pids=()
 trap 'kill "${pids[@]}" 2>/dev/null || true' EXIT
 
 echo "[run] scene_source: synthetic '$scene' scene at 10 Hz on DDS domain $domain; ground truth: $out/ground_truth.json"
-"$bin/afford_scene_source" --domain "$domain" --scene "$scene" --rate 10 \
+"$bin/afford_scene_source" --domain "$domain" $(rt 80 0) --scene "$scene" --rate 10 \
   --ground-truth "$out/ground_truth.json" &
 pids+=($!)
 echo "[run] perception: primitives, patches and occupancy in the world frame (X_WC from scene_source)"
-"$bin/afford_perception" --domain "$domain" &
+"$bin/afford_perception" --domain "$domain" $(rt 75 1) &
 pids+=($!)
 echo "[run] affordance_hierarchy: Table II for ARMAR-III on the primitives, certainties >= 0.5"
-"$bin/afford_affordance_hierarchy" --domain "$domain" &
+"$bin/afford_affordance_hierarchy" --domain "$domain" $(rt 70 0) &
 pids+=($!)
 echo "[run] hypothesis_fusion: affordances and patches fused over frames (UKF on R3xSO(3), existence HMM)"
-"$bin/afford_hypothesis_fusion" --domain "$domain" &
+"$bin/afford_hypothesis_fusion" --domain "$domain" $(rt 65 1) &
 pids+=($!)
 model="${AFFORD_BUILD_DIR:-$root/build}/models/grasp_model.json"
 if [[ ! -f "$model" ]]; then
@@ -64,23 +80,23 @@ if [[ ! -f "$model" ]]; then
     --out "$model" --log-level warn
 fi
 echo "[run] demonstration_learning: 6 learned grasps per object primitive on /afford/learned_grasps (eqs. 16-18)"
-"$bin/afford_demonstration_learning" --domain "$domain" --model "$model" &
+"$bin/afford_demonstration_learning" --domain "$domain" $(rt 60 0) --model "$model" &
 pids+=($!)
 echo "[run] reachability: hypotheses the humanoid reaches stably from X_WB = ${base_pose[*]} (eqs. 12-14)"
-"$bin/afford_reachability" --domain "$domain" --base-pose "${base_pose[@]}" \
+"$bin/afford_reachability" --domain "$domain" $(rt 60 0) --base-pose "${base_pose[@]}" \
   --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" &
 pids+=($!)
 
 echo "[run] reach_planner and execution_planning: the task '$task' becomes a collision-free reach"
-"$bin/afford_reach_planner" --domain "$domain" --base-pose "${base_pose[@]}" &
+"$bin/afford_reach_planner" --domain "$domain" $(rt 55 1) --base-pose "${base_pose[@]}" &
 pids+=($!)
-"$bin/afford_execution_planning" --domain "$domain" --base-pose "${base_pose[@]}" --task-timeout 20 &
+"$bin/afford_execution_planning" --domain "$domain" $(rt 50 0) --base-pose "${base_pose[@]}" --task-timeout 20 &
 pids+=($!)
-"$bin/afford_pipeline" --observe --domain "$domain" --task "$task" --base-pose "${base_pose[@]}" --out "$out" --seconds 90 &
+"$bin/afford_pipeline" --observe --domain "$domain" $(rt 45 1) --task "$task" --base-pose "${base_pose[@]}" --out "$out" --seconds 90 &
 observer=$!
 
 echo "[run] afford_monitor: listening for $seconds s"
-"$bin/afford_monitor" --domain "$domain" --duration "$seconds" --json "$out/monitor.json" \
+"$bin/afford_monitor" --domain "$domain" $(rt 40 0) --duration "$seconds" --json "$out/monitor.json" \
   --snapshot "$out/snapshot.png"
 wait "$observer" || true
 kill -INT "${pids[@]}" 2>/dev/null || true

@@ -24,6 +24,7 @@ packages=(
   python3-rosidl                              # ROS 2's IDL parser, checks idl/ in the tests
   rosidl-core librosidl-runtime-c-cpp-dev     # rosidl_generate_interfaces builds afford_msgs (tests)
   cyclonedds-dev cyclonedds-tools             # the foreign-vendor ROS 2-style peer (tests), ddsperf
+  iproute2 python3-matplotlib                 # simulated hosts (ip netns); latency.sh's plot
 )
 
 log() { printf '[setup] %s\n' "$*"; }

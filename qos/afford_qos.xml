@@ -6,14 +6,36 @@
     shm_udp           default: shared memory between processes of one host, UDPv4 otherwise
     loopback          UDPv4 on 127.0.0.1 only; nothing leaves the host, no shared memory
     cross_host        UDPv4 only, unicast discovery to the peers in AFFORD_PEERS="ip[:port],..."
-    discovery_client  client of a discovery server at 127.0.0.1:11811
-                      (`fastdds discovery -i 0 -l 127.0.0.1 -p 11811`)
+    discovery_client  client of the discovery servers in ROS_DISCOVERY_SERVER="ip:port;...",
+                      else of one at 127.0.0.1:11811
+                      (`fastdds discovery -i 0 -l 127.0.0.1 -p 11811`); UDPv4 only
+    realtime          shared memory only, one host (the real-time profile, below)
 
   Endpoint profiles (one data_writer and one data_reader each):
     sensor_stream  best effort, keep last 5, volatile       (ROS 2's sensor-data profile)
     state          reliable, keep last 1, transient local   (late joiners get the latest result)
     command        reliable, keep all, volatile             (no accepted request is lost)
     status         best effort, keep last 1, volatile, liveliness lease 3 s
+
+  The real-time profile (the realtime flag of every tool, or `realtime: true` in a
+  component's YAML) uses the participant profile `realtime` (shared memory only: no UDP stack on
+  the data path; one host) and, for every endpoint, `realtime.<profile>` in place of <profile>:
+    realtime.sensor_stream  as sensor_stream, plus a 200 ms deadline (a 10-30 Hz camera missing
+                            2-6 frames in a row) and MANUAL_BY_TOPIC liveliness with a 1 s lease
+                            (the stream is alive while it publishes)
+    realtime.state          as state, plus a 2 s deadline and AUTOMATIC liveliness, lease 2 s
+                            (the publishing process is alive)
+    realtime.command        as command, plus AUTOMATIC liveliness, lease 2 s; no deadline
+                            (commands are sporadic); history bounded to 1000 requests
+    realtime.status         as status, plus a 3 s deadline
+  and a preallocated history: allocated_samples = depth, so the payload pool exists before the
+  first sample (PREALLOCATED_WITH_REALLOC: a sample larger than the first estimate grows its
+  slot once; a strict PREALLOCATED pool would need bounded sequences, and a cloud is megabytes).
+  Missed deadlines and lost liveliness are counted per endpoint and reported in every
+  component's ComponentStatus (counters deadlines_missed, liveliness_lost, and per topic).
+  A ROS 2 peer matches these endpoints only if its QoS asks no more than they offer (a reader
+  without deadline and liveliness matches; a reader of a realtime.* reader needs a writer with
+  a deadline <= 200 ms, as rclcpp's QoS can set).
 
   Every policy is set explicitly: Fast DDS 2.9's own defaults differ from ROS 2's.
   Load it with FASTRTPS_DEFAULT_PROFILES_FILE or AFFORD_QOS_FILE (the afford tools do).
@@ -111,6 +133,23 @@
             </discoveryServersList>
           </discovery_config>
         </builtin>
+        <!-- UDPv4 only: a client's peers are usually on other hosts (and network namespaces
+             on one machine share /dev/shm, which would hide the network from a test). -->
+        <userTransports>
+          <transport_id>afford_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- realtime: shared memory only (one host); discovery runs over shared memory as well. -->
+    <participant profile_name="realtime">
+      <rtps>
+        <name>afford</name>
+        <userTransports>
+          <transport_id>afford_shm</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
       </rtps>
     </participant>
 
@@ -269,6 +308,280 @@
         <durability>
           <kind>VOLATILE</kind>
         </durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>3</sec>
+          </lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+
+    <!-- The real-time variants (see the header). -->
+    <data_writer profile_name="realtime.sensor_stream">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>5</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>5</max_samples>
+          <allocated_samples>5</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>0</sec>
+            <nanosec>200000000</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>MANUAL_BY_TOPIC</kind>
+          <lease_duration>
+            <sec>1</sec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>333333333</nanosec>
+          </announcement_period>
+        </liveliness>
+        <publishMode>
+          <kind>ASYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_writer profile_name="realtime.state">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>1</max_samples>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>666666666</nanosec>
+          </announcement_period>
+        </liveliness>
+        <publishMode>
+          <kind>ASYNCHRONOUS</kind>
+        </publishMode>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_writer profile_name="realtime.command">
+      <topic>
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>1000</max_samples>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+          </lease_duration>
+          <announcement_period>
+            <sec>0</sec>
+            <nanosec>666666666</nanosec>
+          </announcement_period>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_writer profile_name="realtime.status">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>1</max_samples>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>3</sec>
+            <nanosec>0</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>3</sec>
+          </lease_duration>
+          <announcement_period>
+            <sec>1</sec>
+            <nanosec>0</nanosec>
+          </announcement_period>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_writer>
+    <data_reader profile_name="realtime.sensor_stream">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>5</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>5</max_samples>
+          <allocated_samples>5</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>0</sec>
+            <nanosec>200000000</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>1</sec>
+          </lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+    <data_reader profile_name="realtime.state">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>1</max_samples>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>TRANSIENT_LOCAL</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>2</sec>
+            <nanosec>0</nanosec>
+          </period>
+        </deadline>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+          </lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+    <data_reader profile_name="realtime.command">
+      <topic>
+        <historyQos>
+          <kind>KEEP_ALL</kind>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>1000</max_samples>
+          <allocated_samples>16</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>RELIABLE</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <liveliness>
+          <kind>AUTOMATIC</kind>
+          <lease_duration>
+            <sec>2</sec>
+          </lease_duration>
+        </liveliness>
+      </qos>
+      <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
+    </data_reader>
+    <data_reader profile_name="realtime.status">
+      <topic>
+        <historyQos>
+          <kind>KEEP_LAST</kind>
+          <depth>1</depth>
+        </historyQos>
+        <resourceLimitsQos>
+          <max_samples>1</max_samples>
+          <allocated_samples>1</allocated_samples>
+        </resourceLimitsQos>
+      </topic>
+      <qos>
+        <reliability>
+          <kind>BEST_EFFORT</kind>
+        </reliability>
+        <durability>
+          <kind>VOLATILE</kind>
+        </durability>
+        <deadline>
+          <period>
+            <sec>3</sec>
+            <nanosec>0</nanosec>
+          </period>
+        </deadline>
         <liveliness>
           <kind>AUTOMATIC</kind>
           <lease_duration>

@@ -46,3 +46,11 @@ add_test(NAME Interop.AffordMsgsBuildWithRosidlGenerateInterfaces
          COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/rosidl_packages.sh" "${PROJECT_SOURCE_DIR}/idl" "${PROJECT_SOURCE_DIR}/ros2"
                  "${CMAKE_BINARY_DIR}/interop/rosidl_ws")
 set_tests_properties(Interop.AffordMsgsBuildWithRosidlGenerateInterfaces PROPERTIES LABELS interop TIMEOUT 600)
+
+# Two hosts in network namespaces (launch_scripts/multi_host.sh), with either discovery.
+foreach(mode peers server)
+  add_test(NAME Interop.MultiHost.${mode}
+           COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/multi_host_test.sh" ${mode} "${CMAKE_BINARY_DIR}")
+  set_tests_properties(Interop.MultiHost.${mode} PROPERTIES LABELS interop TIMEOUT 300 SKIP_RETURN_CODE 77
+                       RESOURCE_LOCK afford_netns)
+endforeach()

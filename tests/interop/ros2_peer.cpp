@@ -416,8 +416,12 @@ void check(const afford_msgs_msg_HypothesisArray& m, bool reachable) {
   }
 }
 
+std::map<std::string, std::pair<std::int32_t, std::uint32_t>> request_stamps;  // request_id -> header.stamp
+
 void check(const afford_msgs_msg_ReachRequest& m, const Options& o) {
   const std::string id = str(m.request_id);
+  check_frame_header(m.header);  // stamped with the camera frame behind the chosen hypothesis
+  request_stamps[id] = {m.header.stamp.sec, m.header.stamp.nanosec};
   report.check(id == o.task_id || id.rfind(o.task_id + "#", 0) == 0, "request_id '" + id + "' is not an attempt of task '" + o.task_id + "'");
   requested_hypotheses.insert(m.hypothesis_id);
   report.check(str(m.affordance_label) == o.task, "affordance_label '" + str(m.affordance_label) + "', task was " + o.task);
@@ -449,6 +453,11 @@ bool check(const afford_msgs_msg_ReachPlan& m, const Options& o, bool& success) 
   const bool attempt = id.rfind(o.task_id + "#", 0) == 0 || requested_joints.count(id) == 1;
   report.check(id == o.task_id || attempt, "request_id '" + id + "' answers no request of this peer's task");
   report.check(m.status == 0 || !str(m.reason).empty(), "status " + std::to_string(m.status) + " without a reason");
+  const auto stamp = request_stamps.find(id);
+  if (stamp != request_stamps.end()) {
+    report.check(stamp->second == std::make_pair(m.header.stamp.sec, m.header.stamp.nanosec),
+                 "header.stamp differs from the request's (the camera frame planned on)");
+  }
   const auto& tr = m.trajectory;
   const std::size_t joints = tr.joint_names._length;
   if (m.status == 0) {

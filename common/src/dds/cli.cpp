@@ -21,6 +21,15 @@ void add_common_options(CLI::App& app, CommonOptions& options) {
       ->capture_default_str();
   app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error, off")
       ->capture_default_str();
+  app.add_flag("--realtime", options.node.participant.realtime,
+               "real-time QoS: participant profile 'realtime' (shared memory only) and the realtime.* endpoint "
+               "profiles (deadlines, liveliness, preallocated history); replaces --transport");
+  app.add_option("--rt-priority", options.realtime.priority,
+                 "SCHED_FIFO priority 1..99 of the component's threads (0: normal scheduling; a warning if not permitted)")
+      ->capture_default_str();
+  app.add_option("--cpu-affinity", options.realtime.cpus, "CPUs to run on, e.g. 1 or 0,2-3 (default: any)");
+  app.add_flag("--mlockall", options.realtime.lock_memory,
+               "lock the process's memory (mlockall; a warning if the memlock limit refuses)");
 }
 
 void add_config_option(CLI::App& app, std::string& config_file) {
@@ -60,6 +69,7 @@ int run_main(CLI::App& app, CommonOptions& options, const std::string& component
   }
   try {
     afford::log::set_level(options.log_level);
+    apply_realtime(options.realtime, *log);
     install_shutdown_handlers();
     return body();
   } catch (const InvalidInput& e) {

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/realtime.hpp"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 
 namespace afford::dds {
@@ -79,10 +80,11 @@ void Node::publish_status() {
   m.state(static_cast<std::uint8_t>(state_.load()));
   m.uptime(std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count());
   {
+    const auto all = status_counters();
     std::lock_guard<std::mutex> lock(mutex_);
-    m.counters().resize(counters_.size());
+    m.counters().resize(all.size());
     std::size_t i = 0;
-    for (const auto& [name, value] : counters_) {
+    for (const auto& [name, value] : all) {
       m.counters()[i].name(name);
       m.counters()[i].value(value);
       ++i;
@@ -91,6 +93,35 @@ void Node::publish_status() {
     if (!last_error_.empty()) set_stamp(m.last_error_stamp(), last_error_time_);
   }
   status_writer_->writer.write(m);
+}
+
+std::map<std::string, std::uint64_t> Node::status_counters() const {
+  std::map<std::string, std::uint64_t> out;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    out = counters_;
+  }
+  // The endpoints' QoS status: totals always (0 says "watched, nothing missed"), and per
+  // topic where something happened, e.g. "deadlines_missed /afford/camera/points".
+  std::uint64_t deadlines = 0, liveliness = 0, lost = 0;
+  for (const auto& e : participant_->endpoints()) {
+    deadlines += e.deadlines_missed, liveliness += e.liveliness_lost, lost += e.samples_lost;
+    const std::string side = e.writer ? " (writer)" : "";
+    if (e.deadlines_missed > 0) out["deadlines_missed " + e.topic + side] += e.deadlines_missed;
+    if (e.liveliness_lost > 0) out["liveliness_lost " + e.topic + side] += e.liveliness_lost;
+    if (e.samples_lost > 0) out["samples_lost " + e.topic] += e.samples_lost;
+  }
+  out["deadlines_missed"] = deadlines;
+  out["liveliness_lost"] = liveliness;
+  out["samples_lost"] = lost;
+  // What the real-time process settings achieved (0 when not asked for or not permitted).
+  const RealtimeStatus rt = realtime_status();
+  if (rt.requested) {
+    out["rt_priority"] = static_cast<std::uint64_t>(rt.priority);
+    out["rt_memory_locked"] = rt.memory_locked ? 1 : 0;
+    out["rt_cpu_mask"] = rt.cpu_mask;
+  }
+  return out;
 }
 
 void Node::heartbeat_loop() {

@@ -1,9 +1,11 @@
 #include "afford/dds/participant.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <set>
 #include <sstream>
@@ -96,6 +98,19 @@ void add_initial_peers_from_environment(DomainParticipantQos& qos) {
   }
 }
 
+// ROS_DISCOVERY_SERVER="10.0.0.1:11811;10.0.0.2:11811" (ROS 2's variable; position i is server id
+// i, as `fastdds discovery -i i` numbers them) replaces the discovery_client profile's servers.
+void use_discovery_servers_from_environment(DomainParticipantQos& qos) {
+  const char* env = std::getenv("ROS_DISCOVERY_SERVER");
+  if (env == nullptr || env[0] == '\0') return;
+  eprosima::fastdds::rtps::RemoteServerList_t servers;
+  if (!eprosima::fastdds::rtps::load_environment_server_info(env, servers)) {
+    throw InvalidInput(std::string("ROS_DISCOVERY_SERVER='") + env +
+                       "' is not a ';'-separated list of ip:port (an empty item skips a server id)");
+  }
+  qos.wire_protocol().builtin.discovery_config.m_DiscoveryServers = servers;
+}
+
 }  // namespace
 
 Participant::Participant(const ParticipantOptions& options) {
@@ -105,12 +120,15 @@ Participant::Participant(const ParticipantOptions& options) {
 
   auto* factory = DomainParticipantFactory::get_instance();
   DomainParticipantQos qos = factory->get_default_participant_qos();
-  if (factory->get_participant_qos_from_profile(options.transport, qos) != ReturnCode_t::RETCODE_OK) {
-    throw InvalidInput(qos_file_ + ": no participant profile named '" + options.transport +
-                       "' (expected shm_udp, loopback, cross_host or discovery_client)");
+  const std::string profile = options.realtime ? "realtime" : options.transport;
+  if (options.realtime) endpoint_prefix_ = "realtime.";
+  if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw InvalidInput(qos_file_ + ": no participant profile named '" + profile +
+                       "' (expected shm_udp, loopback, cross_host, discovery_client or realtime)");
   }
   qos.name(options.name);
   add_initial_peers_from_environment(qos);
+  if (profile == "discovery_client") use_discovery_servers_from_environment(qos);
   participant_ = factory->create_participant(static_cast<DomainId_t>(domain_id_), qos);
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain_id_) +
@@ -151,18 +169,42 @@ Topic& Participant::topic(const std::string& dds_topic, TypeSupport type) {
   return *topic;
 }
 
+void Participant::add_endpoint(const std::string& ros_topic, bool writer, const EndpointCounters* counters) {
+  std::lock_guard<std::mutex> lock(endpoints_mutex_);
+  endpoints_.push_back({ros_topic, writer, counters});
+}
+
+void Participant::remove_endpoint(const EndpointCounters* counters) {
+  std::lock_guard<std::mutex> lock(endpoints_mutex_);
+  endpoints_.erase(std::remove_if(endpoints_.begin(), endpoints_.end(),
+                                  [&](const Endpoint& e) { return e.counters == counters; }),
+                   endpoints_.end());
+}
+
+std::vector<EndpointStatus> Participant::endpoints() const {
+  std::lock_guard<std::mutex> lock(endpoints_mutex_);
+  std::vector<EndpointStatus> out;
+  for (const auto& e : endpoints_) {
+    out.push_back({e.topic, e.writer, e.counters->deadlines_missed.load(), e.counters->liveliness_lost.load(),
+                   e.counters->samples_lost.load()});
+  }
+  return out;
+}
+
 DataWriterQos writer_qos(Participant& participant, const std::string& profile) {
+  const std::string name = participant.endpoint_profile_prefix() + profile;
   DataWriterQos qos = participant.publisher().get_default_datawriter_qos();
-  if (participant.publisher().get_datawriter_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
-    throw InvalidInput(participant.qos_file() + ": no data_writer profile named '" + profile + "'");
+  if (participant.publisher().get_datawriter_qos_from_profile(name, qos) != ReturnCode_t::RETCODE_OK) {
+    throw InvalidInput(participant.qos_file() + ": no data_writer profile named '" + name + "'");
   }
   return qos;
 }
 
 DataReaderQos reader_qos(Participant& participant, const std::string& profile) {
+  const std::string name = participant.endpoint_profile_prefix() + profile;
   DataReaderQos qos = participant.subscriber().get_default_datareader_qos();
-  if (participant.subscriber().get_datareader_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
-    throw InvalidInput(participant.qos_file() + ": no data_reader profile named '" + profile + "'");
+  if (participant.subscriber().get_datareader_qos_from_profile(name, qos) != ReturnCode_t::RETCODE_OK) {
+    throw InvalidInput(participant.qos_file() + ": no data_reader profile named '" + name + "'");
   }
   return qos;
 }

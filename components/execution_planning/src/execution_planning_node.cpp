@@ -76,6 +76,7 @@ struct ExecutionPlanningNodeState {
     }
     std::lock_guard<std::mutex> lock(mutex);
     hypotheses = std::move(decoded);
+    hypotheses_stamp = m.header().stamp();
     have_hypotheses = true;
     ++hypotheses_version;
     ready.notify_one();
@@ -112,6 +113,7 @@ struct ExecutionPlanningNodeState {
     new_plans.swap(plans);
     seen_version = hypotheses_version;
     const std::vector<ReachableHypothesis> hyps = hypotheses;
+    const builtin_interfaces::msg::Time hyps_stamp = hypotheses_stamp;
     const geometry::Pose3 base = X_WB;
     lock.unlock();
 
@@ -177,7 +179,9 @@ struct ExecutionPlanningNodeState {
           p.answer_deadline = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget + 10.0));
           afford_msgs::msg::ReachRequest request;
           request.header().frame_id(params.world_frame);
-          dds::set_stamp(request.header().stamp(), std::chrono::system_clock::now());
+          // The time of the data the request is built on: the camera frame behind the reachable
+          // hypotheses (so a plan's age is measured from the camera, as ROS 2 headers mean it).
+          request.header().stamp(hyps_stamp);
           to_msg(s, p.task, p.in_flight, request);
           request.planner(params.planner);
           request.planning_time(params.planning_time);
@@ -216,6 +220,7 @@ struct ExecutionPlanningNodeState {
   std::condition_variable ready;
   geometry::Pose3 X_WB;
   std::vector<ReachableHypothesis> hypotheses;
+  builtin_interfaces::msg::Time hypotheses_stamp;
   bool have_hypotheses = false;
   std::uint64_t hypotheses_version = 0, seen_version = 0;
   std::deque<afford_msgs::msg::TaskRequest> tasks;

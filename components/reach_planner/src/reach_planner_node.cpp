@@ -132,7 +132,7 @@ struct ReachPlannerNodeState {
 
     afford_msgs::msg::ReachPlan plan;
     plan.header().frame_id(params.world_frame);
-    dds::set_stamp(plan.header().stamp(), std::chrono::system_clock::now());
+    plan.header().stamp(request.header().stamp());  // the data's time: the camera frame planned on
     ReachResult result;
     if (!request.header().frame_id().empty() && request.header().frame_id() != params.world_frame) {
       result.status = PlanStatus::InvalidRequest;

@@ -7,15 +7,18 @@
 #include <string>
 
 #include "afford/dds/node.hpp"
+#include "afford/dds/realtime.hpp"
 
 namespace afford::dds {
 
 struct CommonOptions {
   NodeOptions node;
   std::string log_level = "info";
+  RealtimeOptions realtime;
 };
 
-// Adds --transport, --domain, --qos-file, --status-period and --log-level.
+// Adds --transport, --domain, --qos-file, --status-period, --log-level and the real-time options
+// --realtime (QoS), --rt-priority, --cpu-affinity and --mlockall (process settings).
 void add_common_options(CLI::App& app, CommonOptions& options);
 
 // Adds -c/--config FILE. run_main() loads it through `load_config` *before* parsing the other
@@ -23,7 +26,7 @@ void add_common_options(CLI::App& app, CommonOptions& options);
 void add_config_option(CLI::App& app, std::string& config_file);
 
 // Loads the YAML file named by -c/--config (if any) with `load_config`, parses argv, applies the
-// log level, installs the shutdown handlers and runs `body`. InvalidInput and other exceptions
+// log level, applies the real-time process settings, installs the shutdown handlers and runs `body`. InvalidInput and other exceptions
 // are logged under `component` and turned into exit code 2 (bad input or configuration) or 1.
 int run_main(CLI::App& app, CommonOptions& options, const std::string& component, int argc, char** argv,
              const std::function<int()>& body,

@@ -54,6 +54,9 @@ class Node {
 
   // Publishes one ComponentStatus now (the heartbeat thread calls it periodically).
   void publish_status();
+  // The counters ComponentStatus reports: the node's own, its endpoints' QoS status (deadlines
+  // missed, liveliness lost, samples lost: totals and per topic) and the real-time settings.
+  std::map<std::string, std::uint64_t> status_counters() const;
 
  private:
   void heartbeat_loop();

@@ -5,6 +5,7 @@
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
@@ -19,6 +20,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace afford::dds {
 
@@ -37,10 +39,15 @@ struct ParticipantOptions {
   std::string qos_file;
   // Participant name as shown by discovery tools.
   std::string name = "afford";
+  // The real-time profile: the participant profile "realtime" (shared memory only) and the
+  // "realtime.<profile>" endpoint profiles (deadline, liveliness, preallocated history) in place
+  // of transport and the plain endpoint profiles.
+  bool realtime = false;
 
   template <class Visitor>
   void visit(Visitor& v) {
     v("transport", transport, "participant profile: shm_udp, loopback, cross_host, discovery_client");
+    v("realtime", realtime, "real-time QoS: SHM-only participant and realtime.* endpoint profiles");
     v("domain_id", domain_id, "DDS domain; -1 = ROS_DOMAIN_ID or 0");
     v("qos_file", qos_file, "Fast DDS XML profiles; empty = AFFORD_QOS_FILE or the built-in one");
   }
@@ -52,6 +59,22 @@ std::string resolve_qos_file(const std::string& configured);
 void load_qos_file(const std::string& path);
 // The domain id `configured` resolves to (see ParticipantOptions::domain_id).
 int resolve_domain_id(int configured);
+
+// Communication status counters of one endpoint, for ComponentStatus.
+struct EndpointCounters {
+  std::atomic<std::uint64_t> samples{0};
+  std::atomic<std::uint64_t> callback_errors{0};
+  std::atomic<std::uint64_t> deadlines_missed{0};
+  std::atomic<std::uint64_t> liveliness_lost{0};
+  std::atomic<std::uint64_t> samples_lost{0};
+};
+
+// One endpoint's counters as a snapshot, with what the endpoint is.
+struct EndpointStatus {
+  std::string topic;
+  bool writer = false;
+  std::uint64_t deadlines_missed = 0, liveliness_lost = 0, samples_lost = 0;
+};
 
 class Participant {
  public:
@@ -70,33 +93,41 @@ class Participant {
   eprosima::fastdds::dds::Topic& topic(const std::string& dds_topic,
                                        eprosima::fastdds::dds::TypeSupport type);
 
+  // "realtime." with the realtime option, else "": the prefix of every endpoint profile name.
+  const std::string& endpoint_profile_prefix() const { return endpoint_prefix_; }
+
+  // Writers and readers register their counters here, so that the node reports them.
+  void add_endpoint(const std::string& ros_topic, bool writer, const EndpointCounters* counters);
+  void remove_endpoint(const EndpointCounters* counters);
+  std::vector<EndpointStatus> endpoints() const;
+
  private:
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;
   std::mutex mutex_;
+  struct Endpoint {
+    std::string topic;
+    bool writer;
+    const EndpointCounters* counters;
+  };
+  std::vector<Endpoint> endpoints_;
+  mutable std::mutex endpoints_mutex_;
+  std::string endpoint_prefix_;
   int domain_id_ = 0;
   std::string qos_file_;
 };
 
-// Writer QoS of a named profile; throws InvalidInput when the profile does not exist.
+// Writer QoS of a named profile; throws InvalidInput when the profile does not exist. With the
+// participant's realtime option, "realtime.<profile>" is used instead.
 eprosima::fastdds::dds::DataWriterQos writer_qos(Participant& participant, const std::string& profile);
 eprosima::fastdds::dds::DataReaderQos reader_qos(Participant& participant, const std::string& profile);
-
-// Communication status counters of one endpoint, for ComponentStatus.
-struct EndpointCounters {
-  std::atomic<std::uint64_t> samples{0};
-  std::atomic<std::uint64_t> callback_errors{0};
-  std::atomic<std::uint64_t> deadlines_missed{0};
-  std::atomic<std::uint64_t> liveliness_lost{0};
-  std::atomic<std::uint64_t> samples_lost{0};
-};
 
 // A typed data writer. PubSubType is the fastddsgen type support, e.g.
 // sensor_msgs::msg::PointCloud2PubSubType.
 template <class PubSubType>
-class Writer {
+class Writer : private eprosima::fastdds::dds::DataWriterListener {
  public:
   using Message = typename PubSubType::type;
 
@@ -104,13 +135,19 @@ class Writer {
       : participant_(participant), ros_topic_(ros_topic) {
     auto& topic = participant.topic(ros_to_dds_topic(ros_topic),
                                     eprosima::fastdds::dds::TypeSupport(new PubSubType()));
-    writer_ = participant.publisher().create_datawriter(&topic, writer_qos(participant, qos_profile));
+    writer_ = participant.publisher().create_datawriter(&topic, writer_qos(participant, qos_profile), this,
+                                                        eprosima::fastdds::dds::StatusMask::all());
     if (writer_ == nullptr) {
       throw std::runtime_error("cannot create a writer on " + ros_topic + " with QoS profile '" +
                                qos_profile + "'");
     }
+    participant_.add_endpoint(ros_topic_, true, &counters_);
   }
-  ~Writer() { participant_.publisher().delete_datawriter(writer_); }
+  ~Writer() override {
+    participant_.remove_endpoint(&counters_);
+    writer_->set_listener(nullptr);
+    participant_.publisher().delete_datawriter(writer_);
+  }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
@@ -130,6 +167,15 @@ class Writer {
   eprosima::fastdds::dds::DataWriter& get() { return *writer_; }
 
  private:
+  void on_offered_deadline_missed(eprosima::fastdds::dds::DataWriter*,
+                                  const eprosima::fastdds::dds::OfferedDeadlineMissedStatus& status) override {
+    counters_.deadlines_missed = static_cast<std::uint64_t>(status.total_count);
+  }
+  void on_liveliness_lost(eprosima::fastdds::dds::DataWriter*,
+                          const eprosima::fastdds::dds::LivelinessLostStatus& status) override {
+    counters_.liveliness_lost = static_cast<std::uint64_t>(status.total_count);
+  }
+
   Participant& participant_;
   std::string ros_topic_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
@@ -163,8 +209,10 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
       throw std::runtime_error("cannot create a reader on " + ros_topic + " with QoS profile '" +
                                qos_profile + "'");
     }
+    participant_.add_endpoint(ros_topic_, false, &counters_);
   }
   ~Reader() override {
+    participant_.remove_endpoint(&counters_);
     reader_->set_listener(nullptr);
     participant_.subscriber().delete_datareader(reader_);
   }
