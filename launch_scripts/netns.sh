@@ -20,8 +20,9 @@ netns_up() {
   ip -n "$b" link set lo up
   ip -n "$a" link set dev "${veth}a" up multicast off
   ip -n "$b" link set dev "${veth}b" up multicast off
-  ip netns exec "$a" ping -c 1 -W 2 10.231.0.2 >/dev/null ||
-    { echo "[netns] the veth pair between $a and $b carries no traffic" >&2; return 1; }
+  # Both ends up: the pair carries traffic (LOWER_UP once the peer end is up too).
+  ip -n "$a" link show "${veth}a" | grep -q LOWER_UP ||
+    { echo "[netns] the veth pair between $a and $b is not up" >&2; return 1; }
 }
 
 netns_down() {

@@ -6,8 +6,8 @@
 #   ./launch_scripts/run_host.sh launch_scripts/hosts/peers/workstation.env  (on the workstation)
 #
 # Discovery, set by AFFORD_DISCOVERY in the file:
-#   peers   every host lists the others in AFFORD_PEERS="ip,ip:port,..." (unicast initial peers,
-#           participant profile cross_host); no multicast needed, nothing else to run.
+#   peers   every host lists every host, itself included, in AFFORD_PEERS="ip,ip:port,..." (unicast
+#           initial peers, participant profile cross_host); no multicast needed, nothing else to run.
 #   server  one host runs a Fast DDS discovery server (AFFORD_RUN_DISCOVERY_SERVER=1, listening on
 #           AFFORD_HOST_ADDRESS:AFFORD_DISCOVERY_PORT); every host points ROS_DISCOVERY_SERVER at it
 #           (profile discovery_client). ROS 2 nodes started with the same ROS_DISCOVERY_SERVER join.
