@@ -47,6 +47,7 @@
 #include "afford/dds/cli.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/node.hpp"
+#include "afford/dds/realtime.hpp"
 #include "afford/dds/shutdown.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
@@ -211,6 +212,7 @@ struct PingPongOptions {
   int domain = 90;
   std::vector<std::size_t> sizes = {1024, 16384, 65536, 262144, 1048576, 5000000, 8388608};
   std::size_t samples = 200, warmup = 10;
+  afford::dds::RealtimeOptions realtime;  // both ends (the forked pong inherits it)
   double size_budget = 10.0;  // seconds per payload size at most
 };
 
@@ -261,8 +263,14 @@ int run_ping(const PingPongOptions& o, char** argv) {
     child = fork();
     if (*child == 0) {
       const std::string domain = std::to_string(o.domain);
-      execl("/proc/self/exe", argv[0], "pingpong", "--role", "pong", "--impl", o.impl.c_str(), "--transport",
-            o.transport.c_str(), "--qos", o.qos.c_str(), "--domain", domain.c_str(), static_cast<char*>(nullptr));
+      // Scheduling and affinity are inherited through fork and exec; locked memory is not.
+      std::vector<std::string> args = {argv[0], "pingpong", "--role", "pong", "--impl", o.impl, "--transport",
+                                       o.transport, "--qos", o.qos, "--domain", domain};
+      if (o.realtime.lock_memory) args.push_back("--mlockall");
+      std::vector<char*> c_args;
+      for (auto& a : args) c_args.push_back(a.data());
+      c_args.push_back(nullptr);
+      execv("/proc/self/exe", c_args.data());
       std::_Exit(127);
     }
   }
@@ -434,9 +442,11 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
 
   // Per stage: camera stamp -> arrival here. Per hop: the difference between consecutive stages
   // for the same camera frame (only frames that reached both).
+  // Fusion publishes a frame's hypotheses when the first of its inputs (patches or affordances)
+  // arrives, so its hop is measured from the patches.
   const std::vector<std::pair<std::string, std::string>> hops = {
-      {"camera/points", "primitives"}, {"primitives", "affordances"}, {"affordances", "hypotheses"},
-      {"hypotheses", "reachable"},     {"reachable", "reach_plan"},   {"camera/points", "patches"}};
+      {"camera/points", "primitives"}, {"camera/points", "patches"}, {"primitives", "affordances"},
+      {"patches", "hypotheses"},       {"hypotheses", "reachable"},  {"reachable", "reach_plan"}};
   std::lock_guard<std::mutex> lock(log.mutex);
   const std::size_t clouds = log.arrival["camera/points"].size();
   for (const char* s : {"camera/points", "primitives", "patches", "occupancy", "affordances", "hypotheses", "reachable", "reach_plan"}) {
@@ -508,6 +518,9 @@ int main(int argc, char** argv) {
   pp->add_option("--samples", po.samples, "round trips per size")->capture_default_str();
   pp->add_option("--size-budget", po.size_budget, "seconds per size at most")->capture_default_str();
   pp->add_option("--csv", po.csv, "append the figures to this CSV file");
+  pp->add_option("--rt-priority", po.realtime.priority, "SCHED_FIFO priority of both ends (0: normal scheduling)");
+  pp->add_option("--cpu-affinity", po.realtime.cpus, "CPUs of both ends, e.g. 1 or 0-1");
+  pp->add_flag("--mlockall", po.realtime.lock_memory, "lock both ends' memory");
   PipelineOptions pl;
   auto* pipe = app.add_subcommand("pipeline", "observe a running pipeline: camera stamp -> every stage -> reach plan");
   afford::dds::add_common_options(*pipe, common);
@@ -526,6 +539,8 @@ int main(int argc, char** argv) {
     afford::log::set_level(pipe->parsed() ? common.log_level : "warn");
     afford::dds::install_shutdown_handlers();
     if (pp->parsed()) {
+      auto log = afford::log::get("bench_latency");
+      afford::dds::apply_realtime(po.realtime, *log);
       if (!sizes.empty()) {
         po.sizes.clear();
         for (const auto& s : sizes) po.sizes.push_back(parse_size(s));

@@ -10,7 +10,7 @@
 #      bench_latency pipeline: camera stamp -> each stage -> reach plan.
 # Results: build/latency/latency.csv and build/latency/latency.png.
 #
-# Environment: AFFORD_LATENCY_SAMPLES (round trips per size, default 200), AFFORD_LATENCY_SIZES
+# Environment: AFFORD_LATENCY_CASES (default "pingpong ddsperf netns pipeline"), AFFORD_LATENCY_SAMPLES (round trips per size, default 200), AFFORD_LATENCY_SIZES
 # (default "1KiB 16KiB 64KiB 256KiB 1MiB 5MB 8MiB"), AFFORD_PIPELINE_SECONDS (default 60; 0 skips
 # the pipeline), AFFORD_SKIP_NETNS=1 (no namespaces; they need root), plus those of setup.sh.
 # Bounded: each size stops after 10 s, each ddsperf run after 6 s, the namespaces are removed on
@@ -30,9 +30,18 @@ command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 read -r -a sizes <<<"${AFFORD_LATENCY_SIZES:-1KiB 16KiB 64KiB 256KiB 1MiB 5MB 8MiB}"
 samples="${AFFORD_LATENCY_SAMPLES:-200}"
 log() { printf '[latency] %s\n' "$*"; }
-
+cases=" ${AFFORD_LATENCY_CASES:-pingpong ddsperf netns pipeline} "
+want() { [[ "$cases" == *" $1 "* ]]; }
+# Payload sizes in bytes (ddsperf reads "5MB" as 5 MiB; ours is 5,000,000 bytes).
+bytes_of() {
+  local v="${1%%[A-Za-z]*}" unit="${1##*[0-9.]}"
+  case "$unit" in
+    ""|B) echo "$v" ;; KiB) echo $((v * 1024)) ;; MiB) echo $((v * 1048576)) ;; kB) echo $((v * 1000)) ;;
+    MB) echo $((v * 1000000)) ;; *) echo "[latency] size '$1': expected e.g. 1KiB, 5MB, 8MiB" >&2; return 2 ;;
+  esac
+}
 # 1. Ping-pong on this host.
-for transport in intra shm udp; do
+want pingpong && for transport in intra shm udp; do
   for impl in raw afford; do
     log "ping-pong: $impl over $transport"
     "$bin/bench_latency" pingpong --impl "$impl" --transport "$transport" --sizes "${sizes[@]}" --samples "$samples" \
@@ -60,7 +69,7 @@ ddsperf_case() {
     local pong=$!
     sleep 1
     # shellcheck disable=SC2086
-    $ping_prefix ddsperf -i 92 -D 6 ping size "$size" 2>/dev/null >"$out/ddsperf_${label}_$size.txt" || true
+    $ping_prefix ddsperf -i 92 -D 6 ping size "$(bytes_of "$size")" 2>/dev/null >"$out/ddsperf_${label}_$size.txt" || true
     wait "$pong" 2>/dev/null || true
     /usr/bin/python3 - "$out/ddsperf_${label}_$size.txt" "$label" "$size" "$csv" <<'PY'
 import re, sys
@@ -80,12 +89,14 @@ with open(csv, "a") as f:
 PY
   done
 }
-log "ddsperf (Cyclone DDS) ping-pong on the loopback"
-export CYCLONEDDS_URI="$(cyclone_config lo 127.0.0.1)"
-ddsperf_case udp "" ""
+if want ddsperf; then
+  log "ddsperf (Cyclone DDS) ping-pong on the loopback"
+  export CYCLONEDDS_URI="$(cyclone_config lo 127.0.0.1)"
+  ddsperf_case udp "" ""
+fi
 
 # 2. Across two simulated hosts.
-if [[ "${AFFORD_SKIP_NETNS:-0}" != 1 && $(id -u) -eq 0 ]]; then
+if want netns && [[ "${AFFORD_SKIP_NETNS:-0}" != 1 && $(id -u) -eq 0 ]]; then
   # shellcheck source=netns.sh
   source "$root/launch_scripts/netns.sh"
   a="afford-$$-ping"; b="afford-$$-pong"
@@ -101,10 +112,12 @@ if [[ "${AFFORD_SKIP_NETNS:-0}" != 1 && $(id -u) -eq 0 ]]; then
     ip netns exec "$b" kill "$pong" 2>/dev/null || kill "$pong" 2>/dev/null || true
     wait "$pong" 2>/dev/null || true
   done
-  log "ddsperf across network namespaces"
+  want ddsperf && log "ddsperf across network namespaces"
   # Inside a namespace Cyclone picks the veth (the only interface besides lo); both sides list both.
-  export CYCLONEDDS_URI="$(cyclone_config "" 10.231.0.1 10.231.0.2)"
-  ddsperf_case netns "ip netns exec $a" "ip netns exec $b" || true
+  if want ddsperf; then
+    export CYCLONEDDS_URI="$(cyclone_config "" 10.231.0.1 10.231.0.2)"
+    ddsperf_case netns "ip netns exec $a" "ip netns exec $b" || true
+  fi
   netns_down "$a" "$b"
   trap - EXIT
 else
@@ -113,7 +126,7 @@ fi
 
 # 3. The whole pipeline at 30 Hz, full 640x480 clouds, in one process (intra-process delivery).
 pipeline_seconds="${AFFORD_PIPELINE_SECONDS:-60}"
-if [[ "$pipeline_seconds" != 0 ]]; then
+if want pipeline && [[ "$pipeline_seconds" != 0 ]]; then
   maps="$build/maps"
   for hand in left_hand right_hand; do
     "$bin/afford_reachability" build-map --end-effector "$hand" --samples "${AFFORD_MAP_SAMPLES:-1000000}" \
@@ -122,7 +135,7 @@ if [[ "$pipeline_seconds" != 0 ]]; then
   log "pipeline: afford_pipeline --serve on the valve scene at 30 Hz for $pipeline_seconds s, observed"
   "$bin/afford_pipeline" --serve --domain 94 --scene valve --rate 30 --base-pose 0.62 0 0 0 0 0 1 \
     --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" --seconds $((pipeline_seconds + 15)) \
-    --log-level warn >"$out/pipeline.log" 2>&1 &
+    >"$out/pipeline.log" 2>&1 &
   pipeline=$!
   "$bin/bench_latency" pipeline --domain 94 --seconds "$pipeline_seconds" --task Bi-Tn --task-period 5 --csv "$csv" \
     --log-level warn || true

@@ -417,12 +417,16 @@ void check(const afford_msgs_msg_HypothesisArray& m, bool reachable) {
 }
 
 std::map<std::string, std::pair<std::int32_t, std::uint32_t>> request_stamps;  // request_id -> header.stamp
+std::set<std::string> task_ids;  // the TaskRequests this peer sent
+// "<task>#k" -> "<task>"
+std::string task_of(const std::string& request_id) { return request_id.substr(0, request_id.find('#')); }
 
 void check(const afford_msgs_msg_ReachRequest& m, const Options& o) {
   const std::string id = str(m.request_id);
   check_frame_header(m.header);  // stamped with the camera frame behind the chosen hypothesis
   request_stamps[id] = {m.header.stamp.sec, m.header.stamp.nanosec};
-  report.check(id == o.task_id || id.rfind(o.task_id + "#", 0) == 0, "request_id '" + id + "' is not an attempt of task '" + o.task_id + "'");
+  report.check(task_ids.count(task_of(id)) == 1 && id != task_of(id),
+               "request_id '" + id + "' is not an attempt '<task>#k' of a task this peer sent");
   requested_hypotheses.insert(m.hypothesis_id);
   report.check(str(m.affordance_label) == o.task, "affordance_label '" + str(m.affordance_label) + "', task was " + o.task);
   report.check(m.targets._length >= 1 && m.targets._length <= 2, std::to_string(m.targets._length) + " targets");
@@ -447,11 +451,11 @@ void check(const afford_msgs_msg_ReachRequest& m, const Options& o) {
 }
 
 // Returns true when this plan answers the task (a successful attempt or the task's failure).
-bool check(const afford_msgs_msg_ReachPlan& m, const Options& o, bool& success) {
+bool check(const afford_msgs_msg_ReachPlan& m, bool& success) {
   const std::string id = str(m.request_id);
   report.check(m.status <= 6, "status " + std::to_string(m.status) + " is not a ReachPlan constant");
-  const bool attempt = id.rfind(o.task_id + "#", 0) == 0 || requested_joints.count(id) == 1;
-  report.check(id == o.task_id || attempt, "request_id '" + id + "' answers no request of this peer's task");
+  const bool attempt = requested_joints.count(id) == 1 || (task_ids.count(task_of(id)) == 1 && id != task_of(id));
+  report.check(task_ids.count(id) == 1 || attempt, "request_id '" + id + "' answers no request of this peer's tasks");
   report.check(m.status == 0 || !str(m.reason).empty(), "status " + std::to_string(m.status) + " without a reason");
   const auto stamp = request_stamps.find(id);
   if (stamp != request_stamps.end()) {
@@ -490,7 +494,7 @@ bool check(const afford_msgs_msg_ReachPlan& m, const Options& o, bool& success) 
     report.check(!str(m.planner).empty(), "planner is empty on a successful plan");
   }
   success = m.status == 0 && attempt;
-  return success || id == o.task_id;
+  return success || task_ids.count(id) == 1;
 }
 
 void check(const visualization_msgs_msg_MarkerArray& m) {
@@ -655,7 +659,7 @@ int main(int argc, char** argv) {
       drain<afford_msgs_msg_ReachRequest>(request_r, "/afford/reach_request", [&](const auto& m) { check(m, o); });
       drain<afford_msgs_msg_ReachPlan>(plan_r, "/afford/reach_plan", [&](const auto& m) {
         bool success = false;
-        if (check(m, o, success) && !answered) {
+        if (check(m, success) && !answered) {
           answered = true, answered_at = elapsed(), plan_success = success;
           std::printf("[peer] %.1f s: task answered on /afford/reach_plan: request %s, status %u%s%s, %u points over %u joints\n",
                       elapsed(), str(m.request_id).c_str(), m.status, str(m.reason).empty() ? "" : ", ", str(m.reason).c_str(),
@@ -665,15 +669,23 @@ int main(int argc, char** argv) {
       drain<visualization_msgs_msg_MarkerArray>(markers_r, "/afford/markers", [](const auto& m) { check(m); });
       drain<afford_msgs_msg_ComponentStatus>(status_r, "/afford/status", [](const auto& m) { check(m); });
 
+      // A task answered without a plan (the planner may time out on a loaded machine) is sent
+      // again under a new id, twice at most, as a ROS 2 client would retry.
+      if (answered && !plan_success && task_ids.size() < 3 && elapsed() - answered_at > 1.0) {
+        std::printf("[peer] %.1f s: the task got no plan; asking again\n", elapsed());
+        answered = false, task_sent = false;
+      }
       if (!task_sent && first_reachable >= 0 && elapsed() - first_reachable >= o.task_delay) {
+        const std::string id = task_ids.empty() ? o.task_id : o.task_id + "-" + std::to_string(task_ids.size() + 1);
+        task_ids.insert(id);
         afford_msgs_msg_TaskRequest task{};
         set_now(task.header.stamp);
         task.header.frame_id = const_cast<char*>("world");
-        task.request_id = const_cast<char*>(o.task_id.c_str());
+        task.request_id = const_cast<char*>(id.c_str());
         task.affordance_label = const_cast<char*>(o.task.c_str());
         dds_write(task_w, &task);
         task_sent = true;
-        std::printf("[peer] %.1f s: TaskRequest %s (%s) sent on /afford/task\n", elapsed(), o.task_id.c_str(), o.task.c_str());
+        std::printf("[peer] %.1f s: TaskRequest %s (%s) sent on /afford/task\n", elapsed(), id.c_str(), o.task.c_str());
       }
       // Done once answered and every output has spoken; a second more for samples in flight.
       if (answered && all_seen() && elapsed() - answered_at > 1.0) break;

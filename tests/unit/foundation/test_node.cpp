@@ -6,6 +6,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <csignal>
+#include <map>
 #include <set>
 #include <thread>
 
@@ -155,15 +156,18 @@ TEST(Node, HeartbeatPublishesComponentStatus) {
   node.report_error("file x.pcd: truncated");
   ASSERT_TRUE(eventually([&] {
     std::lock_guard<std::mutex> lock(mutex);
-    return received >= 3 && last.counters().size() == 2;
+    return received >= 3;
   }));
   std::lock_guard<std::mutex> lock(mutex);
   EXPECT_EQ(last.state(), std::uint8_t(NodeState::Running));
   EXPECT_EQ(last.last_error(), "file x.pcd: truncated");
   EXPECT_GT(last.uptime(), 0.0);
-  bool found = false;
-  for (const auto& c : last.counters()) found |= c.name() == "frames" && c.value() == 7;
-  EXPECT_TRUE(found);
+  std::map<std::string, std::uint64_t> counters;
+  for (const auto& c : last.counters()) counters[c.name()] = c.value();
+  // The node's own counters, and its endpoints' QoS totals (nothing missed on this quiet node).
+  const std::map<std::string, std::uint64_t> expected = {
+      {"frames", 7}, {"errors", 1}, {"deadlines_missed", 0}, {"liveliness_lost", 0}, {"samples_lost", 0}};
+  EXPECT_EQ(counters, expected);
 }
 
 TEST(Node, SigtermRequestsShutdown) {
