@@ -330,7 +330,7 @@ int run_ping(const PingPongOptions& o, char** argv) {
       one_way.push_back((pong_arrival - sent) / 1e3);
       rtt_half.push_back((ping_arrival - sent) / 2e3);
     }
-    const std::string tr = o.transport == "peers" ? "netns" : o.transport;
+    const std::string tr = (o.transport == "peers" ? "netns" : o.transport) + (o.realtime.priority > 0 ? "_rt" : "");
     if (o.transport != "peers") csv.row("pingpong", o.impl, tr, o.qos, "one_way", bytes, one_way.size(), lost, "one_way", percentiles(one_way));
     csv.row("pingpong", o.impl, tr, o.qos, "rtt_half", bytes, rtt_half.size(), lost, "rtt_half", percentiles(rtt_half));
   }

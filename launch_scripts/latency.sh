@@ -2,8 +2,9 @@
 # The latency harness: every case of build/bin/bench_latency plus Cyclone's ddsperf as a baseline,
 # into one CSV and one PNG.
 #   1. PointCloud2 ping-pong, 1 KiB .. 8 MiB, through our runtime ("afford") and through plain
-#      Fast DDS ("raw"), intra-process, over shared memory and over UDP loopback (one-way latency,
-#      one clock), and across two network namespaces joined by a veth pair (half the round trip);
+#      Fast DDS ("raw"), intra-process, over shared memory (also with SCHED_FIFO and mlockall) and
+#      over UDP loopback (one-way latency, one clock), and across two network namespaces joined by
+#      a veth pair (half the round trip);
 #   2. ddsperf ping/pong with the same payloads on the loopback and across the namespaces (its
 #      round trip, halved);
 #   3. the whole pipeline at 30 Hz with full 640x480 clouds (afford_pipeline --serve) observed by
@@ -47,6 +48,14 @@ want pingpong && for transport in intra shm udp; do
     "$bin/bench_latency" pingpong --impl "$impl" --transport "$transport" --sizes "${sizes[@]}" --samples "$samples" \
       --domain 91 --csv "$csv"
   done
+done
+
+# The same over shared memory with the real-time process settings (SCHED_FIFO 80, locked memory):
+# rows "shm_rt". Without the permission bench_latency warns and the rows are plain shm figures.
+want pingpong && for impl in raw afford; do
+  log "ping-pong: $impl over shm, SCHED_FIFO 80 and mlockall"
+  "$bin/bench_latency" pingpong --impl "$impl" --transport shm --rt-priority 80 --mlockall --sizes "${sizes[@]}" \
+    --samples "$samples" --domain 91 --csv "$csv"
 done
 
 # ddsperf's payload: its KS topic carries a sequence of octets of the given size.

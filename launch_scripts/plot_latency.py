@@ -26,7 +26,7 @@ def main() -> int:
                 (int(r["payload_bytes"]), float(r["p50_us"]), float(r["p99_us"])))
     stages = [r for r in rows if r["metric"] == "from_camera" and int(r["samples"]) > 0]
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(15, 6))
-    colors = {"intra": "tab:blue", "shm": "tab:green", "udp": "tab:orange", "netns": "tab:red"}
+    colors = {"intra": "tab:blue", "shm": "tab:green", "shm_rt": "tab:olive", "udp": "tab:orange", "netns": "tab:red"}
     styles = {"afford": "-", "raw": "--", "cyclone": ":"}
     for (impl, transport, metric), pts in sorted(series.items()):
         pts.sort()

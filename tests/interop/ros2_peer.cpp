@@ -263,7 +263,12 @@ std::set<std::pair<std::int32_t, std::uint32_t>> sent_stamps;
 std::map<std::pair<std::int32_t, std::uint32_t>, std::set<std::uint32_t>> primitive_ids_by_stamp;
 // Ids that must refer to what another topic published. Samples of different writers arrive in
 // no particular order, so these are checked when the run ends.
-std::set<std::uint64_t> hypothesis_ids, reachable_ids, requested_hypotheses;
+// Ids that must refer to what another topic published, checked when the run ends (samples of
+// different writers arrive in no particular order). A reach request must name a hypothesis that
+// /afford/reachable published. Reachable hypotheses are not compared with /afford/hypotheses:
+// fusion publishes several arrays per camera frame (one per input) on a keep-last-1 state topic,
+// so a reader may never see the array that gave birth to a hypothesis reachability scored.
+std::set<std::uint64_t> reachable_ids, requested_hypotheses;
 std::map<std::string, std::vector<std::string>> requested_joints;  // request_id -> joint_names
 std::set<std::string> components_seen;
 
@@ -347,7 +352,7 @@ void check(const octomap_msgs_msg_Octomap& m) {
   report.check(m.data._length > 0, "data is empty");
 }
 
-void check(const afford_msgs_msg_AffordanceArray& m) {
+void check(const afford_msgs_msg_AffordanceArray& m, bool learned) {
   check_frame_header(m.header);
   const auto ids = primitive_ids_by_stamp.find({m.header.stamp.sec, m.header.stamp.nanosec});
   for (std::uint32_t i = 0; i < m.affordances._length; ++i) {
@@ -357,7 +362,8 @@ void check(const afford_msgs_msg_AffordanceArray& m) {
     report.check(!label.empty() && label.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz-") ==
                                        std::string::npos,
                  f + ".label is not a Table II label");
-    report.check(a.source <= 3, f + ".source " + std::to_string(a.source));
+    report.check(learned ? a.source == 2 : a.source <= 3,
+                 f + ".source " + std::to_string(a.source) + (learned ? ", expected SOURCE_LEARNED (2)" : ""));
     report.check(!str(a.embodiment).empty(), f + ".embodiment is empty");
     report.check(a.primitive_ids._length <= 2 && a.end_effector_poses._length >= 1 && a.end_effector_poses._length <= 2,
                  f + ": " + std::to_string(a.primitive_ids._length) + " primitive ids, " +
@@ -410,8 +416,6 @@ void check(const afford_msgs_msg_HypothesisArray& m, bool reachable) {
                      f + ".stability " + ee + ": " + num(s.stability) + ", manipulability " + num(s.manipulability));
       }
       reachable_ids.insert(h.id);
-    } else {
-      hypothesis_ids.insert(h.id);
     }
   }
 }
@@ -584,6 +588,7 @@ int main(int argc, char** argv) {
     const auto patches_r = make_reader(participant, afford_msgs_msg_SurfacePatchArray_desc, "/afford/patches", Profile::Default);
     const auto occupancy_r = make_reader(participant, octomap_msgs_msg_Octomap_desc, "/afford/occupancy", Profile::Default);
     const auto affordances_r = make_reader(participant, afford_msgs_msg_AffordanceArray_desc, "/afford/affordances", Profile::Default);
+    const auto learned_r = make_reader(participant, afford_msgs_msg_AffordanceArray_desc, "/afford/learned_grasps", Profile::Default);
     const auto hypotheses_r = make_reader(participant, afford_msgs_msg_HypothesisArray_desc, "/afford/hypotheses", Profile::Default);
     const auto reachable_r = make_reader(participant, afford_msgs_msg_HypothesisArray_desc, "/afford/reachable", Profile::Default);
     const auto request_r = make_reader(participant, afford_msgs_msg_ReachRequest_desc, "/afford/reach_request", Profile::Default);
@@ -591,7 +596,8 @@ int main(int argc, char** argv) {
     const auto markers_r = make_reader(participant, visualization_msgs_msg_MarkerArray_desc, "/afford/markers", Profile::Default);
     const auto status_r = make_reader(participant, afford_msgs_msg_ComponentStatus_desc, "/afford/status", Profile::SensorData);
     const std::vector<std::string> outputs = {"/afford/primitives", "/afford/patches",       "/afford/occupancy",
-                                              "/afford/affordances", "/afford/hypotheses",   "/afford/reachable",
+                                              "/afford/affordances", "/afford/learned_grasps", "/afford/hypotheses",
+                                              "/afford/reachable",
                                               "/afford/reach_request", "/afford/reach_plan", "/afford/markers",
                                               "/afford/status"};
 
@@ -650,7 +656,8 @@ int main(int argc, char** argv) {
       drain<afford_msgs_msg_PrimitiveArray>(primitives_r, "/afford/primitives", [](const auto& m) { check(m); });
       drain<afford_msgs_msg_SurfacePatchArray>(patches_r, "/afford/patches", [](const auto& m) { check(m); });
       drain<octomap_msgs_msg_Octomap>(occupancy_r, "/afford/occupancy", [](const auto& m) { check(m); });
-      drain<afford_msgs_msg_AffordanceArray>(affordances_r, "/afford/affordances", [](const auto& m) { check(m); });
+      drain<afford_msgs_msg_AffordanceArray>(affordances_r, "/afford/affordances", [](const auto& m) { check(m, false); });
+      drain<afford_msgs_msg_AffordanceArray>(learned_r, "/afford/learned_grasps", [](const auto& m) { check(m, true); });
       drain<afford_msgs_msg_HypothesisArray>(hypotheses_r, "/afford/hypotheses", [](const auto& m) { check(m, false); });
       drain<afford_msgs_msg_HypothesisArray>(reachable_r, "/afford/reachable", [&](const auto& m) {
         check(m, true);
@@ -699,9 +706,6 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
 
-    report.topic = "/afford/reachable";
-    for (const auto id : reachable_ids)
-      report.check(hypothesis_ids.count(id) == 1, "hypothesis " + std::to_string(id) + " was never published on /afford/hypotheses");
     report.topic = "/afford/reach_request";
     for (const auto id : requested_hypotheses)
       report.check(reachable_ids.count(id) == 1, "hypothesis_id " + std::to_string(id) + " was never published on /afford/reachable");

@@ -31,11 +31,16 @@ for hand in left_hand right_hand; do
     --replace-stale --log-level warn >/dev/null
 done
 
+# A grasp model learned from the synthetic demonstrations, for /afford/learned_grasps.
+"$bin/afford_demonstration_learning" synthesize --out "$work/demonstrations.txt" --log-level warn
+"$bin/afford_demonstration_learning" train --demonstrations "$work/demonstrations.txt" --out "$work/grasp_model.json" \
+  --log-level warn
+
 # 3. The pipeline, then the visualizer.
 common=(--transport loopback --domain "$domain" --log-level warn)
 "$bin/afford_pipeline" "${common[@]}" --no-source --serve --seconds 300 --base-pose 0.45 0 0 0 0 0 1 \
   --left-hand-map "$work/maps/left_hand.map" --right-hand-map "$work/maps/right_hand.map" \
-  >"$work/pipeline.log" 2>&1 &
+  --grasp-model "$work/grasp_model.json" >"$work/pipeline.log" 2>&1 &
 pids+=($!)
 "$bin/afford_visualizer" "${common[@]}" >"$work/visualizer.log" 2>&1 &
 pids+=($!)
@@ -49,7 +54,8 @@ export CYCLONEDDS_URI="<CycloneDDS><Domain Id=\"any\"><General><Interfaces><Netw
 status=0
 "$tests/afford_ros2_peer" --domain "$domain" "${frames[@]}" --task Ln --rate 5 --seconds 240 --require-plan \
   --component perception --component affordance_hierarchy --component hypothesis_fusion --component reachability \
-  --component execution_planning --component reach_planner --component visualizer || status=$?
+  --component execution_planning --component reach_planner --component visualizer \
+  --component demonstration_learning || status=$?
 if [[ $status -ne 0 ]]; then
   echo "[interop] the peer failed; the pipeline's log:"; tail -30 "$work/pipeline.log"
 fi
