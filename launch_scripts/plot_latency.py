@@ -25,23 +25,23 @@ def main() -> int:
             series[(r["impl"], r["transport"], r["metric"])].append(
                 (int(r["payload_bytes"]), float(r["p50_us"]), float(r["p99_us"])))
     stages = [r for r in rows if r["metric"] == "from_camera" and int(r["samples"]) > 0]
-    fig, (ax, bx) = plt.subplots(1, 2, figsize=(15, 6))
+    fig, (ax, ax99, bx) = plt.subplots(1, 3, figsize=(20, 6.5))
     colors = {"intra": "tab:blue", "shm": "tab:green", "shm_rt": "tab:olive", "udp": "tab:orange", "netns": "tab:red"}
     styles = {"afford": "-", "raw": "--", "cyclone": ":"}
     for (impl, transport, metric), pts in sorted(series.items()):
         pts.sort()
         x = [p[0] for p in pts]
         label = f"{impl} {transport} ({metric.replace('_', ' ')})"
-        ax.plot(x, [p[1] for p in pts], styles.get(impl, "-"), color=colors.get(transport, "k"), marker="o", ms=3,
-                label=label + " p50")
-        ax.plot(x, [p[2] for p in pts], styles.get(impl, "-"), color=colors.get(transport, "k"), marker="^", ms=3,
-                alpha=0.4)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("PointCloud2 payload [bytes]")
-    ax.set_ylabel("latency [µs] (circles p50, faint triangles p99)")
-    ax.set_title("ping-pong: afford runtime vs plain Fast DDS vs Cyclone ddsperf")
-    ax.grid(True, which="both", alpha=0.3)
+        for axis, column in ((ax, 1), (ax99, 2)):
+            axis.plot(x, [p[column] for p in pts], styles.get(impl, "-"), color=colors.get(transport, "k"), marker="o",
+                      ms=3, label=label)
+    for axis, which in ((ax, "p50"), (ax99, "p99")):
+        axis.set_xscale("log")
+        axis.set_yscale("log")
+        axis.set_xlabel("PointCloud2 payload [bytes]")
+        axis.set_ylabel(f"{which} latency [µs]")
+        axis.set_title(f"ping-pong {which}: afford (solid), plain Fast DDS (dashed), ddsperf (dotted)", fontsize=10)
+        axis.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=7, loc="upper left")
     if stages:
         names = [r["stage"] for r in stages]

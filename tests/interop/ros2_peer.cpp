@@ -226,20 +226,22 @@ dds_qos_t* ros2_qos(Profile p) {
   return q;
 }
 
-dds_entity_t make_writer(dds_entity_t participant, const dds_topic_descriptor_t& d, const std::string& topic, Profile p) {
-  dds_qos_t* q = ros2_qos(p);
-  const dds_entity_t w = dds_create_writer(participant, ros2_topic(participant, d, topic), q, nullptr);
-  dds_delete_qos(q);
-  if (w < 0) throw std::runtime_error("dds_create_writer " + topic + ": " + dds_strretcode(w));
-  return w;
-}
+enum class Side { Writer, Reader };
 
-dds_entity_t make_reader(dds_entity_t participant, const dds_topic_descriptor_t& d, const std::string& topic, Profile p) {
+dds_entity_t make_endpoint(Side side, dds_entity_t participant, const dds_topic_descriptor_t& d, const std::string& topic,
+                           Profile p) {
   dds_qos_t* q = ros2_qos(p);
-  const dds_entity_t r = dds_create_reader(participant, ros2_topic(participant, d, topic), q, nullptr);
+  const dds_entity_t t = ros2_topic(participant, d, topic);
+  const dds_entity_t e = side == Side::Writer ? dds_create_writer(participant, t, q, nullptr) : dds_create_reader(participant, t, q, nullptr);
   dds_delete_qos(q);
-  if (r < 0) throw std::runtime_error("dds_create_reader " + topic + ": " + dds_strretcode(r));
-  return r;
+  if (e < 0) throw std::runtime_error(std::string(side == Side::Writer ? "dds_create_writer " : "dds_create_reader ") + topic + ": " + dds_strretcode(e));
+  return e;
+}
+dds_entity_t make_writer(dds_entity_t participant, const dds_topic_descriptor_t& d, const std::string& topic, Profile p) {
+  return make_endpoint(Side::Writer, participant, d, topic, p);
+}
+dds_entity_t make_reader(dds_entity_t participant, const dds_topic_descriptor_t& d, const std::string& topic, Profile p) {
+  return make_endpoint(Side::Reader, participant, d, topic, p);
 }
 
 // ---------------------------------------------------------------------------------------------

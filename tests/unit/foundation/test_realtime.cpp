@@ -17,7 +17,7 @@
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
-#include "test_support.hpp"
+#include "dds_test_support.hpp"
 
 using namespace afford::dds;
 using namespace std::chrono_literals;
@@ -27,10 +27,8 @@ namespace {
 constexpr int kDomain = 113;
 
 ParticipantOptions realtime_options() {
-  ParticipantOptions o;
-  o.realtime = true;
-  o.domain_id = kDomain;
-  o.qos_file = AFFORD_SOURCE_DIR "/qos/afford_qos.xml";
+  ParticipantOptions o = afford::test::loopback_participant(kDomain);
+  o.realtime = true;  // replaces the loopback profile by the shared-memory-only one
   return o;
 }
 }  // namespace
