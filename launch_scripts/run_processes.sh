@@ -17,10 +17,15 @@
 #
 # The real-time profile (AFFORD_REALTIME=1): every process gets --realtime (shared-memory-only
 # participant; deadline, liveliness and preallocated-history QoS, with missed deadlines and lost
-# liveliness counted in each ComponentStatus), --mlockall, a SCHED_FIFO priority that falls along
-# the data path (scene_source 80 ... execution_planning 50, the monitor 40) and a CPU: the sensor
-# path alternates over the machine's CPUs. Without CAP_SYS_NICE / CAP_IPC_LOCK (or rtprio and
-# memlock limits) each component logs a warning naming the setting and runs on without it.
+# liveliness counted in each ComponentStatus), --mlockall and a CPU (alternating over the
+# machine's CPUs). SCHED_FIFO goes only to the processes that wait more than they compute:
+# scene_source (80, the camera), afford_pipeline --observe (45) and the monitor (40). A
+# compute-bound component at SCHED_FIFO takes its CPU from everything else on it, its own DDS
+# threads included: with perception and the hierarchy at SCHED_FIFO on a 2-CPU machine, the machine
+# stopped answering for minutes. AFFORD_RT_PRIORITY_<component>=N (e.g.
+# AFFORD_RT_PRIORITY_perception=60) sets one anyway, for a machine with CPUs to spare. Without
+# CAP_SYS_NICE / CAP_IPC_LOCK (or rtprio and memlock limits) each component logs a warning naming
+# the setting and runs on without it.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -46,30 +51,32 @@ for hand in left_hand right_hand; do
     --replace-stale --log-level warn >/dev/null
 done
 
-# rt PRIORITY INDEX: the real-time options of one process (nothing without AFFORD_REALTIME=1).
+# rt COMPONENT PRIORITY INDEX: the real-time options of one process (nothing without
+# AFFORD_REALTIME=1); PRIORITY 0 = normal scheduling unless AFFORD_RT_PRIORITY_<component> says.
 cpus=$(nproc)
 rt() {
   [[ "${AFFORD_REALTIME:-0}" == 1 ]] || return 0
-  echo "--realtime --mlockall --rt-priority $1 --cpu-affinity $(( $2 % cpus ))"
+  local override="AFFORD_RT_PRIORITY_$1"
+  echo "--realtime --mlockall --rt-priority ${!override:-$2} --cpu-affinity $(( $3 % cpus ))"
 }
-[[ "${AFFORD_REALTIME:-0}" == 1 ]] && echo "[run] real-time profile: SHM-only QoS with deadlines, SCHED_FIFO, mlockall, $cpus CPU(s)"
+[[ "${AFFORD_REALTIME:-0}" == 1 ]] && echo "[run] real-time profile: SHM-only QoS with deadlines, mlockall, CPUs shared out over $cpus, SCHED_FIFO for the camera and the observers"
 
 # Every process started below is stopped when this script exits, however it exits.
 pids=()
 trap 'kill "${pids[@]}" 2>/dev/null || true' EXIT
 
 echo "[run] scene_source: synthetic '$scene' scene at 10 Hz on DDS domain $domain; ground truth: $out/ground_truth.json"
-"$bin/afford_scene_source" --domain "$domain" $(rt 80 0) --scene "$scene" --rate 10 \
+"$bin/afford_scene_source" --domain "$domain" $(rt scene_source 80 0) --scene "$scene" --rate 10 \
   --ground-truth "$out/ground_truth.json" &
 pids+=($!)
 echo "[run] perception: primitives, patches and occupancy in the world frame (X_WC from scene_source)"
-"$bin/afford_perception" --domain "$domain" $(rt 75 1) &
+"$bin/afford_perception" --domain "$domain" $(rt perception 0 1) &
 pids+=($!)
 echo "[run] affordance_hierarchy: Table II for ARMAR-III on the primitives, certainties >= 0.5"
-"$bin/afford_affordance_hierarchy" --domain "$domain" $(rt 70 0) &
+"$bin/afford_affordance_hierarchy" --domain "$domain" $(rt affordance_hierarchy 0 0) &
 pids+=($!)
 echo "[run] hypothesis_fusion: affordances and patches fused over frames (UKF on R3xSO(3), existence HMM)"
-"$bin/afford_hypothesis_fusion" --domain "$domain" $(rt 65 1) &
+"$bin/afford_hypothesis_fusion" --domain "$domain" $(rt hypothesis_fusion 0 1) &
 pids+=($!)
 model="${AFFORD_BUILD_DIR:-$root/build}/models/grasp_model.json"
 if [[ ! -f "$model" ]]; then
@@ -80,23 +87,23 @@ if [[ ! -f "$model" ]]; then
     --out "$model" --log-level warn
 fi
 echo "[run] demonstration_learning: 6 learned grasps per object primitive on /afford/learned_grasps (eqs. 16-18)"
-"$bin/afford_demonstration_learning" --domain "$domain" $(rt 60 0) --model "$model" &
+"$bin/afford_demonstration_learning" --domain "$domain" $(rt demonstration_learning 0 0) --model "$model" &
 pids+=($!)
 echo "[run] reachability: hypotheses the humanoid reaches stably from X_WB = ${base_pose[*]} (eqs. 12-14)"
-"$bin/afford_reachability" --domain "$domain" $(rt 60 0) --base-pose "${base_pose[@]}" \
+"$bin/afford_reachability" --domain "$domain" $(rt reachability 0 0) --base-pose "${base_pose[@]}" \
   --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" &
 pids+=($!)
 
 echo "[run] reach_planner and execution_planning: the task '$task' becomes a collision-free reach"
-"$bin/afford_reach_planner" --domain "$domain" $(rt 55 1) --base-pose "${base_pose[@]}" &
+"$bin/afford_reach_planner" --domain "$domain" $(rt reach_planner 0 1) --base-pose "${base_pose[@]}" &
 pids+=($!)
-"$bin/afford_execution_planning" --domain "$domain" $(rt 50 0) --base-pose "${base_pose[@]}" --task-timeout 20 &
+"$bin/afford_execution_planning" --domain "$domain" $(rt execution_planning 0 0) --base-pose "${base_pose[@]}" --task-timeout 20 &
 pids+=($!)
-"$bin/afford_pipeline" --observe --domain "$domain" $(rt 45 1) --task "$task" --base-pose "${base_pose[@]}" --out "$out" --seconds 90 &
+"$bin/afford_pipeline" --observe --domain "$domain" $(rt pipeline 45 1) --task "$task" --base-pose "${base_pose[@]}" --out "$out" --seconds 90 &
 observer=$!
 
 echo "[run] afford_monitor: listening for $seconds s"
-"$bin/afford_monitor" --domain "$domain" $(rt 40 0) --duration "$seconds" --json "$out/monitor.json" \
+"$bin/afford_monitor" --domain "$domain" $(rt monitor 40 0) --duration "$seconds" --json "$out/monitor.json" \
   --snapshot "$out/snapshot.png"
 wait "$observer" || true
 kill -INT "${pids[@]}" 2>/dev/null || true
