@@ -378,4 +378,13 @@ void observations_from_patches(const std::vector<affordance_hierarchy::PatchObse
   }
 }
 
+void Fusion::restore(std::vector<Hypothesis> hypotheses, std::uint64_t next_id) {
+  for (const auto& h : hypotheses) {
+    require_input(h.id < next_id, "snapshot: hypothesis id " + std::to_string(h.id) + " is not below next_id " +
+                                      std::to_string(next_id));
+  }
+  hypotheses_ = std::move(hypotheses);
+  next_id_ = next_id;
+}
+
 }  // namespace afford::hypothesis_fusion

@@ -29,6 +29,9 @@ int main(int argc, char** argv) {
   app.add_option("--camera-pose", camera_pose, "X_WC x y z qx qy qz qw when none is published on /afford/camera/pose")
       ->expected(7);
   app.add_option("--world-frame", params.world_frame, "frame_id of the world (default world)");
+  app.add_option("--snapshot", params.snapshot_file,
+                 "save the fused hypotheses to this file (every --snapshot-period s and at exit) and restore them at start");
+  app.add_option("--snapshot-period", params.snapshot_period, "snapshot period [s] (default 5)");
   app.add_option("--count", count, "stop after this many input frames (0: no limit)");
   app.add_flag("--print-config", print_config, "print the effective parameters as YAML and exit");
 

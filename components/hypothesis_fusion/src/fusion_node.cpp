@@ -5,6 +5,7 @@
 #include <limits>
 #include <condition_variable>
 #include <deque>
+#include <filesystem>
 #include <mutex>
 #include <optional>
 
@@ -15,6 +16,7 @@
 #include "afford/dds/input.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/hypothesis_fusion/fusion_messages.hpp"
+#include "afford/hypothesis_fusion/snapshot.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
@@ -33,6 +35,7 @@ const FusionNodeParams& checked(const FusionNodeParams& p) {
                   "inputs: unknown input '" + i + "' (affordances, learned_grasps or patches)");
   }
   require_input(!p.world_frame.empty(), "world_frame: must not be empty");
+  require_input(p.snapshot_period > 0.0, "snapshot_period: " + std::to_string(p.snapshot_period) + " must be positive");
   if (!p.camera_pose.empty()) geometry::pose_from_vector(p.camera_pose, "camera_pose");
   p.fusion.validate();
   return p;
@@ -52,6 +55,7 @@ struct FusionNodeState {
         fusion(params.fusion),
         hypotheses_writer(node.participant(), "/afford/hypotheses", "state") {
     if (!params.camera_pose.empty()) static_X_WC = geometry::pose_from_vector(params.camera_pose, "camera_pose");
+    restore();
     pose_reader.emplace(node.participant(), "/afford/camera/pose", "state",
                         [this](geometry_msgs::msg::PoseStamped& m, const auto&) { on_pose(m); }, node.error_handler());
     if (uses(params, "affordances")) {
@@ -175,6 +179,7 @@ struct FusionNodeState {
     }
     const FusionStats stats = fusion.step(t, observations, X_WC, stream);
     publish(header);
+    save(false);
     const auto us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
     node.count("frames_processed");
     node.count("observations", stats.observations);
@@ -189,6 +194,41 @@ struct FusionNodeState {
                      "in {:.1f} ms",
                      topic(stream), stats.observations, stats.matched, stats.created, stats.duplicates, stats.missed,
                      stats.removed, stats.hypotheses, us / 1000.0);
+  }
+
+  // The snapshot of an earlier run, if any; published at once for the state topic's late joiners.
+  void restore() {
+    if (params.snapshot_file.empty() || !std::filesystem::exists(params.snapshot_file)) return;
+    try {
+      Snapshot s = load_snapshot(params.snapshot_file, params.fusion.ukf_alpha);
+      const std::size_t n = s.hypotheses.size();
+      fusion.restore(std::move(s.hypotheses), s.next_id);
+      node.log().info("restored {} hypotheses from {} (saved {:.1f} s ago)", n, params.snapshot_file,
+                      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() - s.saved_at);
+      node.set_counter("restored", n);
+      std_msgs::msg::Header header;
+      dds::set_stamp(header.stamp(), std::chrono::system_clock::now());
+      publish(header);
+    } catch (const InvalidInput& e) {
+      node.count("snapshot_errors");
+      node.report_error(std::string(e.what()) + "; starting with no hypotheses");
+    }
+  }
+
+  // Saves the snapshot when `force` or snapshot_period has passed since the last save.
+  void save(bool force) {
+    if (params.snapshot_file.empty()) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!force && now - last_save < std::chrono::duration<double>(params.snapshot_period)) return;
+    last_save = now;
+    try {
+      save_snapshot(fusion, params.snapshot_file,
+                    std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
+      node.count("snapshots_saved");
+    } catch (const InvalidInput& e) {
+      node.count("snapshot_errors");
+      node.report_error(e.what());
+    }
   }
 
   void publish(const std_msgs::msg::Header& header) {
@@ -217,6 +257,7 @@ struct FusionNodeState {
     std::optional<afford_msgs::msg::SurfacePatchArray> patches;
   } inbox;
   std::deque<std::pair<double, geometry::Pose3>> camera_poses;
+  std::chrono::steady_clock::time_point last_save = std::chrono::steady_clock::now();
 
   // Worker-thread state, reused every frame.
   unsigned stream = 0;
@@ -250,7 +291,9 @@ std::uint64_t FusionNode::run(std::uint64_t max_frames) {
     impl_->process_one();
     return true;
   });
-  node_->log().info("{} hypotheses", impl_->fusion.hypotheses().size());
+  impl_->save(true);
+  node_->log().info("{} hypotheses{}", impl_->fusion.hypotheses().size(),
+                    impl_->params.snapshot_file.empty() ? "" : ", saved to " + impl_->params.snapshot_file);
   return processed;
 }
 

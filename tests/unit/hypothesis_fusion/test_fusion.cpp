@@ -4,10 +4,16 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <iterator>
+#include <unistd.h>
 #include <random>
 
 #include "afford/common/error.hpp"
 #include "afford/hypothesis_fusion/fusion.hpp"
+#include "afford/hypothesis_fusion/snapshot.hpp"
 
 namespace hf = afford::hypothesis_fusion;
 using afford::geometry::minus_r3so3;
@@ -310,4 +316,106 @@ TEST(Fusion, RejectsParametersOutOfRangeNamingThem) {
   p = hf::FusionParams{};
   p.initial_sigma_position = -1.0;
   EXPECT_THROW(hf::Fusion{p}, afford::InvalidInput);
+}
+
+namespace {
+std::string snapshot_path(const std::string& name) {
+  return ::testing::TempDir() + "/afford_snapshot_" + std::to_string(::getpid()) + "_" + name;
+}
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const afford::InvalidInput& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+// A restart restores exactly the state saved: ids, filters, beliefs and times; new hypotheses
+// continue the ids, and the next step behaves as it would have without the restart.
+TEST(Snapshot, RestoresTheFusedStateExactly) {
+  std::mt19937_64 rng(3);
+  const Pose3 a = random_pose(rng), b = random_pose(rng);
+  hf::Fusion fusion{hf::FusionParams{}};
+  for (int f = 0; f < 8; ++f) {
+    auto oa = observation(plus_r3so3(a, noise(rng, 0.02, 0.003)), "Bi-Tn", 0.7);
+    oa.X_AE.push_back(Pose3(Eigen::Quaterniond(0, 0, 0, 1), Vector3d(0, 0.3, 0)));
+    oa.primitive_ids = {4, 9};
+    fusion.step(0.1 * f, {oa, observation(plus_r3so3(b, noise(rng, 0.02, 0.003)))}, std::nullopt, f % 3);
+  }
+  ASSERT_GE(fusion.hypotheses().size(), 2u);
+  const std::string path = snapshot_path("exact");
+  hf::save_snapshot(fusion, path, 1700000000.5);
+  const hf::Snapshot s = hf::load_snapshot(path, fusion.params().ukf_alpha);
+  EXPECT_EQ(s.next_id, fusion.next_id());
+  EXPECT_DOUBLE_EQ(s.saved_at, 1700000000.5);
+  ASSERT_EQ(s.hypotheses.size(), fusion.hypotheses().size());
+  for (std::size_t i = 0; i < s.hypotheses.size(); ++i) {
+    const auto &x = fusion.hypotheses()[i], &y = s.hypotheses[i];
+    EXPECT_EQ(y.id, x.id);
+    // Doubles are stored as they are; the filter re-normalizes the quaternion and re-symmetrizes the
+    // covariance when it is built, which moves them by rounding only (~1e-16).
+    EXPECT_EQ(y.filter.mean().translation(), x.filter.mean().translation());
+    EXPECT_TRUE(y.filter.mean().rotation().coeffs().isApprox(x.filter.mean().rotation().coeffs(), 1e-14));
+    EXPECT_TRUE(y.filter.covariance().isApprox(x.filter.covariance(), 1e-12));
+    ASSERT_EQ(y.X_AE.size(), x.X_AE.size());
+    for (std::size_t k = 0; k < x.X_AE.size(); ++k) EXPECT_EQ(y.X_AE[k].translation(), x.X_AE[k].translation());
+    EXPECT_EQ(y.primitive_ids, x.primitive_ids);
+    ASSERT_EQ(y.beliefs.size(), x.beliefs.size());
+    for (std::size_t k = 0; k < x.beliefs.size(); ++k) {
+      EXPECT_EQ(y.beliefs[k].label, x.beliefs[k].label);
+      EXPECT_EQ(y.beliefs[k].source, x.beliefs[k].source);
+      EXPECT_EQ(y.beliefs[k].certainty, x.beliefs[k].certainty);
+      EXPECT_EQ(y.beliefs[k].existence.probability(), x.beliefs[k].existence.probability());
+      EXPECT_EQ(y.beliefs[k].observation_count, x.beliefs[k].observation_count);
+      EXPECT_EQ(y.beliefs[k].streams, x.beliefs[k].streams);
+    }
+    EXPECT_EQ(y.first_seen, x.first_seen);
+    EXPECT_EQ(y.last_seen, x.last_seen);
+    EXPECT_EQ(y.last_update, x.last_update);
+  }
+  // The restarted fusion and the original take the same next step.
+  hf::Fusion restarted{hf::FusionParams{}};
+  restarted.restore(s.hypotheses, s.next_id);
+  const auto next = {observation(plus_r3so3(a, noise(rng, 0.02, 0.003))), observation(random_pose(rng))};
+  fusion.step(0.9, next);
+  restarted.step(0.9, next);
+  ASSERT_EQ(restarted.hypotheses().size(), fusion.hypotheses().size());
+  for (std::size_t i = 0; i < fusion.hypotheses().size(); ++i) {
+    EXPECT_EQ(restarted.hypotheses()[i].id, fusion.hypotheses()[i].id);
+    EXPECT_LT((restarted.hypotheses()[i].X_WA().translation() - fusion.hypotheses()[i].X_WA().translation()).norm(), 1e-12);
+    EXPECT_NEAR(restarted.hypotheses()[i].existence(), fusion.hypotheses()[i].existence(), 1e-12);
+  }
+  EXPECT_THROW(restarted.restore(s.hypotheses, 1), afford::InvalidInput);  // ids would repeat
+  std::filesystem::remove(path);
+}
+
+TEST(Snapshot, CorruptTruncatedOrForeignFilesAreRefusedNamingWhy) {
+  hf::Fusion fusion{hf::FusionParams{}};
+  fusion.step(0.0, {observation(Pose3()), observation(Pose3(Eigen::Quaterniond::Identity(), Vector3d(1, 0, 0)))});
+  const std::string path = snapshot_path("bad");
+  hf::save_snapshot(fusion, path, 0.0);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const auto write = [&](const std::string& b) { std::ofstream(path, std::ios::binary | std::ios::trunc) << b; };
+  const auto load = [&] { hf::load_snapshot(path, 1e-3); };
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x10;
+  write(flipped);
+  EXPECT_NE(error_of(load).find("checksum mismatch"), std::string::npos);
+  write(bytes.substr(0, bytes.size() - 9));
+  EXPECT_NE(error_of(load).find("truncated"), std::string::npos);
+  std::string other = bytes;
+  other[8] = 2;  // version 2
+  write(other);
+  EXPECT_NE(error_of(load).find("snapshot version 2"), std::string::npos);
+  write("{\"hypotheses\": []}");
+  EXPECT_NE(error_of(load).find("not a fusion snapshot"), std::string::npos);
+  EXPECT_NE(error_of(load).find(path), std::string::npos);  // every message names the file
+  std::filesystem::remove(path);
+  EXPECT_NE(error_of(load).find("no such snapshot file"), std::string::npos);
 }

@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -233,4 +236,54 @@ TEST(FusionMessages, StampsConvertBothWays) {
   hf::set_seconds(t, 3.9999999999);
   EXPECT_EQ(t.sec(), 4);
   EXPECT_EQ(t.nanosec(), 0u);
+}
+
+// A fusion restart keeps what was fused: the stopped node saves its snapshot, the new one restores
+// it and publishes the same hypotheses before any new input; a corrupt snapshot is reported and
+// the node fuses from scratch.
+TEST(FusionNode, HypothesesSurviveARestartThroughTheSnapshot) {
+  const std::string file = ::testing::TempDir() + "/afford_fusion_node_" + std::to_string(::getpid()) + ".snapshot";
+  std::filesystem::remove(file);
+  hf::FusionNodeParams params;
+  params.camera_pose = {0, 0, 0, 0, 0, 0, 1};  // the camera at the world origin
+  params.snapshot_file = file;
+  std::vector<std::uint64_t> before;
+  {
+    hf::FusionNode node(params, afford::test::loopback_node(144));
+    std::thread worker([&] { node.run(); });
+    Peer peer(144);
+    ASSERT_TRUE(eventually([&] { return peer.matched(); }));
+    afford_msgs::msg::AffordanceArray m;
+    m.header().stamp().sec(10);
+    m.header().frame_id("world");
+    m.affordances().push_back(affordance("G-Pr", Pose3(Eigen::Quaterniond::Identity(), Vector3d(0.5, 0, 1)), 0.8));
+    m.affordances().push_back(affordance("Sp", Pose3(Eigen::Quaterniond::Identity(), Vector3d(1, 0.5, 0.7)), 0.9));
+    peer.affordances.write(m);
+    ASSERT_TRUE(peer.received_at_least(1));
+    node.stop();
+    worker.join();  // run() saves on the way out
+    const auto last = peer.last();
+    for (const auto& h : last.hypotheses()) before.push_back(h.id());
+  }
+  ASSERT_EQ(before.size(), 2u);
+  ASSERT_TRUE(std::filesystem::exists(file));
+  {
+    hf::FusionNode restarted(params, afford::test::loopback_node(145));
+    Peer peer(145);  // a late joiner: the restored array arrives through transient local
+    ASSERT_TRUE(peer.received_at_least(1));
+    std::vector<std::uint64_t> after;
+    const auto last = peer.last();
+    for (const auto& h : last.hypotheses()) after.push_back(h.id());
+    EXPECT_EQ(after, before);
+    EXPECT_EQ(restarted.node().counter("restored"), 2u);
+  }
+  {
+    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(40);
+    f.put('\x7f');  // corrupt the payload
+  }
+  hf::FusionNode fresh(params, afford::test::loopback_node(146));
+  EXPECT_EQ(fresh.node().counter("snapshot_errors"), 1u);
+  EXPECT_EQ(fresh.node().counter("restored"), 0u);
+  std::filesystem::remove(file);
 }

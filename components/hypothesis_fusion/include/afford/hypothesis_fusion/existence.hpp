@@ -53,6 +53,13 @@ class Existence {
 
   double probability() const { return alpha_[0]; }
 
+  // The state after a restart: the forward variables are normalized, so p_E is all there is.
+  static Existence with_probability(double p) {
+    Existence e;
+    e.alpha_[0] = p, e.alpha_[1] = 1.0 - p;
+    return e;
+  }
+
  private:
   double alpha_[2] = {1.0, 0.0};
 };

@@ -177,6 +177,11 @@ class Fusion {
 
   const std::vector<Hypothesis>& hypotheses() const { return hypotheses_; }
   const FusionParams& params() const { return params_; }
+  // The id the next new hypothesis gets.
+  std::uint64_t next_id() const { return next_id_; }
+  // Replaces the state with one saved earlier (snapshot.hpp). Throws InvalidInput when `next_id`
+  // is not above every hypothesis id (ids must stay unique after a restart).
+  void restore(std::vector<Hypothesis> hypotheses, std::uint64_t next_id);
 
  private:
   FusionParams params_;

@@ -14,6 +14,10 @@
 // the world with the camera pose nearest its stamp; with no camera pose known it is rejected
 // (counted, named in last_error). An affordance or patch that does not decode is skipped and
 // counted; the rest of its frame is fused.
+// With snapshot_file set, the hypotheses are saved there every snapshot_period seconds and when
+// the node stops, and restored when it starts (then published at once, so a restarted fusion
+// keeps what it had fused). A snapshot that does not read (corrupt, another version) is reported
+// and counted (snapshot_errors), and fusion starts empty.
 #pragma once
 
 #include <atomic>
@@ -35,6 +39,8 @@ struct FusionNodeParams {
   std::string embodiment = "armar3";
   double publish_min_existence = 0.0;
   double patch_threshold = 0.5;
+  std::string snapshot_file;
+  double snapshot_period = 5.0;
   FusionParams fusion;
   affordance_hierarchy::PatchHeuristicParams patch_heuristics;
 
@@ -46,6 +52,8 @@ struct FusionNodeParams {
     v("embodiment", embodiment, "hand size for the patch heuristics: human, armar3, armar4 or a YAML file");
     v("publish_min_existence", publish_min_existence, "publish hypotheses whose existence is at least this");
     v("patch_threshold", patch_threshold, "patch affordances at or above this certainty are observed");
+    v("snapshot_file", snapshot_file, "save the hypotheses here and restore them at start; empty: none");
+    v("snapshot_period", snapshot_period, "save the snapshot this often [s]");
     v("fusion", fusion, "");
     v("patch_heuristics", patch_heuristics, "");
   }

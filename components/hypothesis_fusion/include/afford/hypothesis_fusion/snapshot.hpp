@@ -1,0 +1,40 @@
+// Fusion's state on disk, so fused hypotheses survive a restart of the fusion component.
+//
+// A snapshot file is binary, little-endian:
+//   "AFFSNAP\0"  u32 version (1)  u32 0  u64 payload bytes  u64 FNV-1a-64 of the payload
+//   payload: u64 next_id, f64 saved_at (Unix time [s]), u64 count, then per hypothesis
+//     u64 id; mean t xyz, q xyzw (7 f64); covariance (36 f64, row-major, tangent [rotation;
+//     translation] as PoseUkf); u32 n, n end-effector poses in the action frame (7 f64 each);
+//     u32 n, n primitive ids (u32); u32 n, n beliefs (u32 length + label bytes, u8 source,
+//     f64 certainty, f64 existence p_E, u32 observation_count, u32 streams); first_seen,
+//     last_seen, last_update (f64).
+// Written to "<file>.partial" and renamed, so a reader (or a crash mid-write) never sees half a
+// file. Every read checks the magic, the version, the size and the checksum, then every value
+// (finite numbers, unit quaternions, a symmetric covariance, counts that fit the bytes left).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "afford/hypothesis_fusion/fusion.hpp"
+
+namespace afford::hypothesis_fusion {
+
+inline constexpr std::uint32_t kSnapshotVersion = 1;
+
+struct Snapshot {
+  std::uint64_t next_id = 1;
+  double saved_at = 0.0;  // Unix time [s]
+  std::vector<Hypothesis> hypotheses;
+};
+
+// Writes `fusion`'s hypotheses and next id. Throws InvalidInput naming the file when it cannot.
+void save_snapshot(const Fusion& fusion, const std::string& path, double saved_at);
+
+// Reads a snapshot; the hypotheses' filters get `ukf_alpha`. Throws InvalidInput naming the file
+// and what is wrong: no such file, not a snapshot, another version, truncated, checksum mismatch,
+// or the hypothesis and field whose value is bad.
+Snapshot load_snapshot(const std::string& path, double ukf_alpha);
+
+}  // namespace afford::hypothesis_fusion
