@@ -5,7 +5,11 @@
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
+#include <string>
 #include <thread>
+
+#include "afford/common/error.hpp"
 
 namespace afford::test {
 
@@ -25,6 +29,16 @@ bool eventually(F done, std::chrono::milliseconds timeout = std::chrono::seconds
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   return done();
+}
+
+// The message of the InvalidInput that `f` throws, or "" when it throws none.
+inline std::string invalid_input_message(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const afford::InvalidInput& e) {
+    return e.what();
+  }
+  return "";
 }
 
 }  // namespace afford::test

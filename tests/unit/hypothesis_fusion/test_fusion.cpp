@@ -12,6 +12,7 @@
 #include <random>
 
 #include "afford/common/error.hpp"
+#include "test_support.hpp"
 #include "afford/hypothesis_fusion/fusion.hpp"
 #include "afford/hypothesis_fusion/snapshot.hpp"
 
@@ -322,14 +323,7 @@ namespace {
 std::string snapshot_path(const std::string& name) {
   return ::testing::TempDir() + "/afford_snapshot_" + std::to_string(::getpid()) + "_" + name;
 }
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const afford::InvalidInput& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const std::function<void()>& f) { return afford::test::invalid_input_message(f); }
 }  // namespace
 
 // A restart restores exactly the state saved: ids, filters, beliefs and times; new hypotheses

@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "afford/common/error.hpp"
+#include "test_support.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/scene_source/readers.hpp"
 
@@ -30,14 +31,7 @@ class Readers : public ::testing::Test {
   fs::path dir_;
 };
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const afford::InvalidInput& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const std::function<void()>& f) { return afford::test::invalid_input_message(f); }
 
 pcl::PointCloud<pcl::PointXYZRGBL> labelled_cloud() {
   pcl::PointCloud<pcl::PointXYZRGBL> c(4, 3);
