@@ -447,11 +447,12 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
   const std::vector<std::pair<std::string, std::string>> hops = {
       {"camera/points", "primitives"}, {"camera/points", "patches"}, {"primitives", "affordances"},
       {"patches", "hypotheses"},       {"hypotheses", "reachable"},  {"reachable", "reach_plan"}};
+  const std::string transport = common.node.participant.realtime ? "realtime" : common.node.participant.transport;
   std::lock_guard<std::mutex> lock(log.mutex);
   const std::size_t clouds = log.arrival["camera/points"].size();
   for (const char* s : {"camera/points", "primitives", "patches", "occupancy", "affordances", "hypotheses", "reachable", "reach_plan"}) {
     const std::size_t n = log.latency_us[s].size();
-    csv.row(o.label, "afford", common.node.participant.realtime ? "realtime" : common.node.participant.transport, "profiles", s, 0, n,
+    csv.row(o.label, "afford", transport, "profiles", s, 0, n,
             0, "from_camera", percentiles(log.latency_us[s]));
   }
   for (const auto& [from, to] : hops) {
@@ -460,10 +461,10 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
       const auto f = log.arrival[from].find(stamp);
       if (f != log.arrival[from].end()) d.push_back((at - f->second) / 1e3);
     }
-    csv.row(o.label, "afford", common.node.participant.transport, "profiles", from + "->" + to, 0, d.size(), 0, "hop",
+    csv.row(o.label, "afford", transport, "profiles", from + "->" + to, 0, d.size(), 0, "hop",
             percentiles(d));
   }
-  csv.row(o.label, "afford", common.node.participant.transport, "command", "task->reach_plan", 0, task_to_plan_us.size(),
+  csv.row(o.label, "afford", transport, "command", "task->reach_plan", 0, task_to_plan_us.size(),
           plans_failed, "task", percentiles(task_to_plan_us));
   // Frames perception skipped (newest-first under load) and samples lost on any reader.
   const std::size_t perceived = log.arrival["primitives"].size();

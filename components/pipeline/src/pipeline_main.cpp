@@ -381,17 +381,15 @@ int main(int argc, char** argv) {
     stop_all();
     if (o.serve) {
       log->info("served for {:.0f} s", elapsed());
-      std::fflush(stdout);
-      std::fflush(stderr);
-      std::_Exit(0);  // as below
+    } else {
+      print_summary(seen, o);
+      render(seen, o, kinematics, *log);
     }
-    print_summary(seen, o);
-    render(seen, o, kinematics, *log);
     // Leave without destroying the participants: tearing down the nine in-process participants
     // deadlocked once in Fast DDS 2.9 (a writer's destructor waiting for its event thread, which
     // was blocked delivering a liveliness assertion intra-process). Everything is written.
     std::fflush(stdout);
     std::fflush(stderr);
-    std::_Exit(seen.plan && seen.plan->status() == 0 ? 0 : 3);
+    std::_Exit(o.serve || (seen.plan && seen.plan->status() == 0) ? 0 : 3);
   });
 }
