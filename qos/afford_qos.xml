@@ -10,6 +10,8 @@
                       else of one at 127.0.0.1:11811
                       (`fastdds discovery -i 0 -l 127.0.0.1 -p 11811`); UDPv4 only
     realtime          shared memory only, one host (the real-time profile, below)
+    secure            shm_udp with DDS Security: authentication, access control, encryption;
+                      needs a keystore (launch_scripts/security.sh, --keystore)
 
   Endpoint profiles (one data_writer and one data_reader each):
     sensor_stream  best effort, keep last 5, volatile       (ROS 2's sensor-data profile)
@@ -150,6 +152,39 @@
           <transport_id>afford_shm</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
+    <!-- secure: shm_udp with DDS Security (authentication builtin.PKI-DH, access control
+         builtin.Access-Permissions, cryptography builtin.AES-GCM-GMAC). The six files of an
+         enclave (identity CA, certificate, private key, permissions CA, governance, permissions)
+         are added per participant from its keystore and enclave (--keystore/--enclave or
+         ROS_SECURITY_KEYSTORE/ROS_SECURITY_ENCLAVE; launch_scripts/security.sh makes them),
+         as rmw_fastrtps does for ROS 2. -->
+    <participant profile_name="secure">
+      <rtps>
+        <name>afford</name>
+        <userTransports>
+          <transport_id>afford_shm</transport_id>
+          <transport_id>afford_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <propertiesPolicy>
+          <properties>
+            <property>
+              <name>dds.sec.auth.plugin</name>
+              <value>builtin.PKI-DH</value>
+            </property>
+            <property>
+              <name>dds.sec.access.plugin</name>
+              <value>builtin.Access-Permissions</value>
+            </property>
+            <property>
+              <name>dds.sec.crypto.plugin</name>
+              <value>builtin.AES-GCM-GMAC</value>
+            </property>
+          </properties>
+        </propertiesPolicy>
       </rtps>
     </participant>
 

@@ -109,3 +109,4 @@ afford_add_test(NAME test_planning_scenarios LABEL execution_planning
   LIBS afford_planning_scenarios afford_reachability_core)
 
 add_subdirectory(interop)
+add_subdirectory(security)

@@ -8,8 +8,13 @@ namespace afford::dds {
 
 void add_common_options(CLI::App& app, CommonOptions& options) {
   app.add_option("--transport", options.node.participant.transport,
-                 "DDS participant profile: shm_udp, loopback, cross_host, discovery_client")
+                 "DDS participant profile: shm_udp, loopback, cross_host, discovery_client, secure")
       ->capture_default_str();
+  app.add_option("--keystore", options.node.participant.keystore,
+                 "DDS Security keystore for --transport secure (default: ROS_SECURITY_KEYSTORE; "
+                 "launch_scripts/security.sh create DIR makes one)");
+  app.add_option("--enclave", options.node.participant.enclave,
+                 "enclave in the keystore (default: ROS_SECURITY_ENCLAVE, else /afford/<component>)");
   app.add_option("--domain", options.node.participant.domain_id,
                  "DDS domain id (-1: ROS_DOMAIN_ID, else 0)")
       ->capture_default_str();

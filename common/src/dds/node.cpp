@@ -16,12 +16,10 @@ struct Node::StatusWriter {
 
 Node::Node(const std::string& component, const NodeOptions& options)
     : component_(component), log_(afford::log::get(component)), status_period_(options.status_period) {
-  ParticipantOptions participant_options = options.participant;
-  if (participant_options.name == "afford") participant_options.name = "afford_" + component;
-  participant_ = std::make_unique<Participant>(participant_options);
+  participant_ = std::make_unique<Participant>(component_participant(options.participant, component));
   status_writer_ = std::make_unique<StatusWriter>(*participant_);
   log_->debug("participant on domain {} with profile '{}' from {}", participant_->domain_id(),
-              participant_options.transport, participant_->qos_file());
+              options.participant.transport, participant_->qos_file());
   if (status_period_ > 0.0) heartbeat_ = std::thread([this] { heartbeat_loop(); });
 }
 

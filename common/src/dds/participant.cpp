@@ -6,6 +6,8 @@
 #include <fastrtps/utils/IPLocator.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <filesystem>
 #include <cstdlib>
 #include <set>
 #include <sstream>
@@ -75,6 +77,68 @@ int resolve_domain_id(int configured) {
 
 namespace {
 
+std::string from_environment(const std::string& configured, const char* variable) {
+  if (!configured.empty()) return configured;
+  const char* env = std::getenv(variable);
+  return env == nullptr ? std::string() : std::string(env);
+}
+
+}  // namespace
+
+ParticipantOptions component_participant(ParticipantOptions options, const std::string& component) {
+  if (options.name == "afford") options.name = "afford_" + component;
+  if (from_environment(options.enclave, "ROS_SECURITY_ENCLAVE").empty()) options.enclave = "/afford/" + component;
+  return options;
+}
+
+std::vector<std::pair<std::string, std::string>> security_properties(const std::string& keystore_option,
+                                                                     const std::string& enclave_option) {
+  const std::string keystore = from_environment(keystore_option, "ROS_SECURITY_KEYSTORE");
+  const std::string enclave = from_environment(enclave_option, "ROS_SECURITY_ENCLAVE");
+  if (keystore.empty()) {
+    throw InvalidInput("a secure participant needs a keystore: --keystore DIR (or keystore: in YAML, or "
+                       "ROS_SECURITY_KEYSTORE); launch_scripts/security.sh create DIR makes one");
+  }
+  if (enclave.empty() || enclave[0] != '/' || enclave.find("..") != std::string::npos) {
+    throw InvalidInput("enclave '" + enclave + "' is not an absolute enclave name like /afford/perception");
+  }
+  // Fast DDS takes file:// URIs; an absolute path keeps a relative keystore valid wherever it runs.
+  const std::string dir = std::filesystem::absolute(keystore + "/enclaves" + enclave).lexically_normal().string();
+  const std::pair<const char*, const char*> files[] = {
+      {"dds.sec.auth.builtin.PKI-DH.identity_ca", "identity_ca.cert.pem"},
+      {"dds.sec.auth.builtin.PKI-DH.identity_certificate", "cert.pem"},
+      {"dds.sec.auth.builtin.PKI-DH.private_key", "key.pem"},
+      {"dds.sec.access.builtin.Access-Permissions.permissions_ca", "permissions_ca.cert.pem"},
+      {"dds.sec.access.builtin.Access-Permissions.governance", "governance.p7s"},
+      {"dds.sec.access.builtin.Access-Permissions.permissions", "permissions.p7s"},
+  };
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& [property, file] : files) {
+    const std::string path = dir + "/" + file;
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+      std::fclose(f);
+    } else {
+      throw InvalidInput(path + ": cannot read the enclave's " + file + " (keystore '" + keystore + "', enclave '" +
+                         enclave + "'; launch_scripts/security.sh enclave adds one)");
+    }
+    out.emplace_back(property, "file://" + path);
+  }
+  return out;
+}
+
+namespace {
+
+// True when the participant QoS names a security plugin (a profile like "secure").
+bool uses_security(const DomainParticipantQos& qos) {
+  for (const auto& p : qos.properties().properties()) {
+    if (p.name() == "dds.sec.auth.plugin" || p.name() == "dds.sec.access.plugin" ||
+        p.name() == "dds.sec.crypto.plugin") {
+      return true;
+    }
+  }
+  return false;
+}
+
 // AFFORD_PEERS="10.0.0.2,10.0.0.3:7412" adds unicast initial peers (cross-host profile), so the
 // same XML serves any set of hosts.
 void add_initial_peers_from_environment(DomainParticipantQos& qos) {
@@ -127,12 +191,21 @@ Participant::Participant(const ParticipantOptions& options) {
                        "' (expected shm_udp, loopback, cross_host, discovery_client or realtime)");
   }
   qos.name(options.name);
+  const bool secure = uses_security(qos);
+  if (secure) {
+    for (const auto& [name, value] : security_properties(options.keystore, options.enclave)) {
+      qos.properties().properties().emplace_back(name, value);
+    }
+  }
   add_initial_peers_from_environment(qos);
   if (profile == "discovery_client") use_discovery_servers_from_environment(qos);
   participant_ = factory->create_participant(static_cast<DomainId_t>(domain_id_), qos);
   if (participant_ == nullptr) {
-    throw std::runtime_error("cannot create a DDS participant on domain " + std::to_string(domain_id_) +
-                             " with profile '" + options.transport + "'");
+    throw std::runtime_error(
+        "cannot create a DDS participant on domain " + std::to_string(domain_id_) + " with profile '" + profile + "'" +
+        (secure ? " (DDS Security refused the enclave's identity, governance or permissions: a certificate or "
+                  "document not signed by its CA, or permissions not granting this domain; Fast DDS logged why above)"
+                : ""));
   }
   publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);

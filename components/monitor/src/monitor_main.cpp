@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
 
   return afford::dds::run_main(app, common, "monitor", argc, argv, [&]() -> int {
     auto log = afford::log::get("monitor");
-    afford::dds::Participant participant(common.node.participant);
+    afford::dds::Participant participant(afford::dds::component_participant(common.node.participant, "monitor"));
     std::mutex mutex;
     afford::monitor::TopicStats cloud_stats, imu_stats, status_stats, primitive_stats, patch_stats, occupancy_stats;
     nlohmann::json last_primitives = nlohmann::json::array(), last_occupancy = nlohmann::json::object();

@@ -30,7 +30,7 @@ std::string ros_to_dds_topic(const std::string& ros_topic);
 
 struct ParticipantOptions {
   // Participant profile in the QoS file: shm_udp (default), loopback, cross_host,
-  // discovery_client.
+  // discovery_client, secure.
   std::string transport = "shm_udp";
   // DDS domain; -1 reads ROS_DOMAIN_ID, else 0 (as ROS 2 does).
   int domain_id = -1;
@@ -43,6 +43,11 @@ struct ParticipantOptions {
   // "realtime.<profile>" endpoint profiles (deadline, liveliness, preallocated history) in place
   // of transport and the plain endpoint profiles.
   bool realtime = false;
+  // DDS Security (profiles that name the security plugins, e.g. "secure"): the keystore
+  // (launch_scripts/security.sh; empty reads ROS_SECURITY_KEYSTORE) and this participant's
+  // enclave in it (empty reads ROS_SECURITY_ENCLAVE; a Node falls back to /afford/<component>).
+  std::string keystore;
+  std::string enclave;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -50,6 +55,8 @@ struct ParticipantOptions {
     v("realtime", realtime, "real-time QoS: SHM-only participant and realtime.* endpoint profiles");
     v("domain_id", domain_id, "DDS domain; -1 = ROS_DOMAIN_ID or 0");
     v("qos_file", qos_file, "Fast DDS XML profiles; empty = AFFORD_QOS_FILE or the built-in one");
+    v("keystore", keystore, "DDS Security keystore (transport secure); empty = ROS_SECURITY_KEYSTORE");
+    v("enclave", enclave, "enclave in the keystore; empty = ROS_SECURITY_ENCLAVE or /afford/<component>");
   }
 };
 
@@ -57,6 +64,16 @@ struct ParticipantOptions {
 std::string resolve_qos_file(const std::string& configured);
 // Loads a QoS XML file into Fast DDS once per process and path. Throws InvalidInput on failure.
 void load_qos_file(const std::string& path);
+// The options of `component`'s participant: named afford_<component> (unless named otherwise)
+// and, when secured, in the enclave /afford/<component> unless the options or
+// ROS_SECURITY_ENCLAVE name one (launch_scripts/security.sh makes one per component).
+ParticipantOptions component_participant(ParticipantOptions options, const std::string& component);
+
+// The files of `enclave` in `keystore` (SROS2's layout: KEYSTORE/enclaves/<enclave>/cert.pem, ...)
+// as the builtin security plugins' properties. Empty arguments read ROS_SECURITY_KEYSTORE and
+// ROS_SECURITY_ENCLAVE. Throws InvalidInput naming what is missing.
+std::vector<std::pair<std::string, std::string>> security_properties(const std::string& keystore,
+                                                                     const std::string& enclave);
 // The domain id `configured` resolves to (see ParticipantOptions::domain_id).
 int resolve_domain_id(int configured);
 

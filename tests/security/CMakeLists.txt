@@ -1,0 +1,22 @@
+# DDS Security (ctest -L security): keystores made by launch_scripts/security.sh in the build tree
+# (fixture Security.Keystores), then the access tests and the pipeline run with security on.
+set(security_dir "${CMAKE_BINARY_DIR}/security")
+set(keystore "${security_dir}/keystore")
+set(foreign_keystore "${security_dir}/foreign_keystore")
+add_test(NAME Security.Keystores
+         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/make_test_keystores.sh" "${PROJECT_SOURCE_DIR}/launch_scripts/security.sh"
+                 "${keystore}" "${foreign_keystore}")
+set_tests_properties(Security.Keystores PROPERTIES LABELS security FIXTURES_SETUP afford_keystores)
+
+afford_add_test(NAME test_security LABEL security
+  SOURCES test_security.cpp
+  LIBS afford_dds
+  FIXTURES_REQUIRED afford_keystores)
+target_compile_definitions(test_security PRIVATE AFFORD_TEST_KEYSTORE="${keystore}"
+                                                 AFFORD_TEST_FOREIGN_KEYSTORE="${foreign_keystore}")
+
+add_test(NAME Security.PipelineRunsSecured
+         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/secure_pipeline_test.sh" "${CMAKE_BINARY_DIR}/bin" "${keystore}"
+                 "${security_dir}/pipeline")
+set_tests_properties(Security.PipelineRunsSecured PROPERTIES LABELS security TIMEOUT 300
+                     FIXTURES_REQUIRED afford_keystores ENVIRONMENT "AFFORD_QOS_FILE=${AFFORD_QOS_FILE}")

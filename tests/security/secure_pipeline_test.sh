@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# ctest Security.PipelineRunsSecured: the whole pipeline with DDS Security on, and who sees it.
+#   - afford_pipeline --transport secure: every node authenticates with its own enclave
+#     (/afford/<component>) of the test keystore, on the wall scene with a lean task (Ln); it
+#     must answer the task with a plan (exit 0).
+#   - afford_monitor --transport secure (enclave /afford/monitor), another process, must receive
+#     the clouds, primitives, affordances, hypotheses and status (decrypted, across processes).
+#   - afford_monitor without security on the same domain must receive nothing at all.
+# Usage: secure_pipeline_test.sh BIN_DIR KEYSTORE WORK_DIR   (ctest passes them)
+set -euo pipefail
+bin="$1"; keystore="$2"; work="$3"
+domain="${AFFORD_SECURITY_DOMAIN:-191}"
+mkdir -p "$work"
+pids=()
+cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; }
+trap cleanup EXIT
+
+for hand in left_hand right_hand; do
+  "$bin/afford_reachability" build-map --end-effector "$hand" --samples 200000 --out "$work/maps/$hand.map" \
+    --replace-stale --log-level warn >/dev/null
+done
+
+secure=(--transport secure --keystore "$keystore" --domain "$domain")
+"$bin/afford_monitor" "${secure[@]}" --duration 150 --quiet --json "$work/secure_monitor.json" \
+  >"$work/secure_monitor.log" 2>&1 &
+pids+=($!)
+"$bin/afford_monitor" --transport shm_udp --domain "$domain" --duration 150 --quiet --json "$work/open_monitor.json" \
+  >"$work/open_monitor.log" 2>&1 &
+pids+=($!)
+
+status=0
+"$bin/afford_pipeline" "${secure[@]}" --log-level info --scene wall --task Ln --base-pose 0.45 0 0 0 0 0 1 \
+  --left-hand-map "$work/maps/left_hand.map" --right-hand-map "$work/maps/right_hand.map" --seconds 120 \
+  --out "$work" >"$work/pipeline.log" 2>&1 || status=$?
+grep -E "warn|error|task|plan|===|found|hypotheses:" "$work/pipeline.log" | tail -30
+if [[ $status -ne 0 ]]; then
+  echo "[security] FAIL: the secured pipeline exited with $status (no plan for the task)"
+  exit 1
+fi
+# Both monitors stop at SIGTERM and write their summaries (a script's background jobs ignore SIGINT).
+kill -TERM "${pids[@]}" 2>/dev/null || true
+wait "${pids[@]}" 2>/dev/null || true
+pids=()
+/usr/bin/python3 - "$work/secure_monitor.json" "$work/open_monitor.json" <<'PY'
+import json, sys
+secure, open_ = (json.load(open(p)) for p in sys.argv[1:3])
+topics = ["points", "primitives", "affordances", "hypotheses", "status"]
+failures = []
+for t in topics:
+    if secure[t]["received"] == 0:
+        failures.append(f"the secured monitor received no {t}")
+    if open_[t]["received"] != 0:
+        failures.append(f"the monitor without a certificate received {open_[t]['received']} {t}")
+for t in ["imu", "patches", "occupancy", "reachable"]:
+    if open_[t]["received"] != 0:
+        failures.append(f"the monitor without a certificate received {open_[t]['received']} {t}")
+print("[security] secured monitor:", {t: secure[t]["received"] for t in topics})
+print("[security] monitor without a certificate:", {t: open_[t]["received"] for t in topics})
+if failures:
+    print("[security] FAIL: " + "; ".join(failures))
+    sys.exit(1)
+print("[security] PASS")
+PY

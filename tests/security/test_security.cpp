@@ -1,0 +1,241 @@
+// DDS Security (issue 10, point 1): the keystore launch_scripts/security.sh makes, loaded through
+// the `secure` participant profile. Authorised components exchange data; a participant without a
+// certificate, with a certificate of another CA, or with permissions for other topics neither
+// reads nor writes a pipeline topic; tampered permissions are refused at creation.
+//
+// The keystores come from the ctest fixture Security.Keystores, in the build tree
+// (AFFORD_TEST_KEYSTORE: the pipeline's keystore plus the enclave /intruder/other_topics;
+// AFFORD_TEST_FOREIGN_KEYSTORE: a keystore of another CA holding its own /afford/perception).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include <unistd.h>
+
+#include "afford/common/error.hpp"
+#include "afford/dds/node.hpp"
+#include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
+#include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
+#include "afford_msgs/msg/TaskRequestPubSubTypes.h"
+#include "dds_test_support.hpp"
+
+using namespace afford::dds;
+using namespace std::chrono_literals;
+using afford::test::eventually;
+namespace fs = std::filesystem;
+
+namespace {
+
+using Primitives = afford_msgs::msg::PrimitiveArrayPubSubType;
+
+#define REQUIRE_KEYSTORES()                                                                             \
+  const std::string keystore = AFFORD_TEST_KEYSTORE;                                                    \
+  const std::string foreign_keystore = AFFORD_TEST_FOREIGN_KEYSTORE;                                    \
+  if (!fs::exists(keystore + "/public/ca.cert.pem") || !fs::exists(foreign_keystore + "/public/ca.cert.pem")) { \
+    GTEST_SKIP() << "no keystores at " << keystore << " and " << foreign_keystore                       \
+                 << ": run through ctest (fixture Security.Keystores runs launch_scripts/security.sh)";  \
+  }
+
+// Each test on a domain of its own: a secure participant's discovery is the shm_udp profile's
+// multicast, so tests running in parallel must not meet.
+ParticipantOptions secure(int domain, const std::string& keystore, const std::string& enclave) {
+  ParticipantOptions o = afford::test::loopback_participant(domain);
+  o.transport = "secure";
+  o.keystore = keystore;
+  o.enclave = enclave;
+  return o;
+}
+
+afford_msgs::msg::PrimitiveArray primitives_message(const std::string& tag) {
+  afford_msgs::msg::PrimitiveArray m;
+  m.header().frame_id(tag);
+  return m;
+}
+
+// Counts what a reader receives, and which tags.
+struct Counter {
+  std::atomic<int> count{0};
+  std::atomic<int> intruder{0};
+  auto callback() {
+    return [this](afford_msgs::msg::PrimitiveArray& m, const auto&) {
+      count++;
+      if (m.header().frame_id() == "intruder") intruder++;
+    };
+  }
+};
+
+// The authorised pair: perception publishes /afford/primitives, the hierarchy reads it. The
+// control of every refusal test: while the intruder gets nothing, the authorised reader does.
+struct AuthorisedPair {
+  Participant perception, hierarchy;
+  Writer<Primitives> writer;
+  Counter received;
+  Reader<Primitives> reader;
+  AuthorisedPair(int domain, const std::string& keystore)
+      : perception(secure(domain, keystore, "/afford/perception")),
+        hierarchy(secure(domain, keystore, "/afford/affordance_hierarchy")),
+        writer(perception, "/afford/primitives", "sensor_stream"),
+        reader(hierarchy, "/afford/primitives", "sensor_stream", received.callback()) {}
+  // Publishes for `duration` (every 50 ms) and returns how many the authorised reader got.
+  int publish_for(std::chrono::milliseconds duration) {
+    const auto end = std::chrono::steady_clock::now() + duration;
+    auto m = primitives_message("world");
+    while (std::chrono::steady_clock::now() < end) {
+      writer.write(m);
+      std::this_thread::sleep_for(50ms);
+    }
+    return received.count.load();
+  }
+};
+
+// The intruder's side on one pipeline topic: what it reads, and whether what it writes arrives.
+// A writer or reader the intruder cannot even create counts as refused.
+template <class MakeParticipant>
+void expect_intruder_locked_out(int domain, const std::string& keystore, MakeParticipant make_intruder) {
+  AuthorisedPair pair(domain, keystore);
+  std::unique_ptr<Participant> intruder = make_intruder();
+  Counter stolen;
+  std::unique_ptr<Reader<Primitives>> spy;
+  std::unique_ptr<Writer<Primitives>> forger;
+  try {
+    spy = std::make_unique<Reader<Primitives>>(*intruder, "/afford/primitives", "sensor_stream", stolen.callback());
+  } catch (const std::runtime_error&) {
+    // Access control refused the reader locally: nothing can be read.
+  }
+  try {
+    forger = std::make_unique<Writer<Primitives>>(*intruder, "/afford/primitives", "sensor_stream");
+  } catch (const std::runtime_error&) {
+  }
+  // 4 s: authentication and key exchange between the authorised two take well under a second
+  // here; the control below shows the window was long enough for data to flow.
+  std::thread forging([&] {
+    auto m = primitives_message("intruder");
+    for (int i = 0; i < 80 && forger; ++i) {
+      forger->write(m);
+      std::this_thread::sleep_for(50ms);
+    }
+  });
+  const int authorised = pair.publish_for(4s);
+  forging.join();
+  EXPECT_GT(authorised, 10) << "control: the authorised reader received too little for the test to mean anything";
+  // The intruder's reader may well see the intruder's own writer: only the pipeline's samples count.
+  EXPECT_EQ(stolen.count.load() - stolen.intruder.load(), 0) << "the intruder read a pipeline topic";
+  EXPECT_EQ(pair.received.intruder.load(), 0) << "the intruder's samples reached a component";
+  if (spy) {
+    EXPECT_EQ(spy->matched_writers(), forger ? 1u : 0u) << "the intruder's reader matched a pipeline writer";
+  }
+  if (forger) {
+    EXPECT_EQ(forger->matched_readers(), spy ? 1u : 0u) << "the intruder's writer matched a pipeline reader";
+  }
+}
+
+}  // namespace
+
+TEST(Security, AuthorisedComponentsExchangeDataAndStatus) {
+  REQUIRE_KEYSTORES();
+  AuthorisedPair pair(171, keystore);
+  EXPECT_TRUE(eventually([&] { return pair.writer.matched_readers() == 1; }, 10s));
+  pair.publish_for(1s);
+  EXPECT_TRUE(eventually([&] { return pair.received.count.load() >= 5; }, 5s));
+  // The participant really is secured: the plugins and the enclave's files are in its QoS.
+  const auto& properties = pair.perception.get().get_qos().properties().properties();
+  auto value = [&](const std::string& name) {
+    for (const auto& p : properties) {
+      if (p.name() == name) return p.value();
+    }
+    return std::string();
+  };
+  EXPECT_EQ(value("dds.sec.crypto.plugin"), "builtin.AES-GCM-GMAC");
+  EXPECT_EQ(value("dds.sec.auth.builtin.PKI-DH.identity_certificate"),
+            "file://" + keystore + "/enclaves/afford/perception/cert.pem");
+}
+
+TEST(Security, NodesTakeTheEnclaveOfTheirComponent) {
+  REQUIRE_KEYSTORES();
+  NodeOptions options;
+  options.participant = secure(172, keystore, "");
+  options.status_period = 0.2;
+  // A node named "monitor" gets /afford/monitor, whose permissions let it read the status that
+  // the node "perception" (enclave /afford/perception) publishes.
+  Node perception("perception", options);
+  Node monitor("monitor", options);
+  std::atomic<int> statuses{0};
+  Reader<afford_msgs::msg::ComponentStatusPubSubType> reader(
+      monitor.participant(), "/afford/status", "status",
+      [&](afford_msgs::msg::ComponentStatus& s, const auto&) {
+        if (s.component_name() == "perception") statuses++;
+      });
+  EXPECT_TRUE(eventually([&] { return statuses.load() >= 2; }, 10s));
+  // ... and the permissions deny what the component does not do: perception does not read tasks.
+  EXPECT_THROW(Reader<afford_msgs::msg::TaskRequestPubSubType>(perception.participant(), "/afford/task", "command",
+                                                                [](auto&, const auto&) {}),
+               std::runtime_error);
+}
+
+TEST(Security, ParticipantWithoutCertificateNeitherReadsNorWrites) {
+  REQUIRE_KEYSTORES();
+  expect_intruder_locked_out(173, keystore, [] {
+    ParticipantOptions o = afford::test::loopback_participant(173);
+    o.transport = "shm_udp";  // the same transports as `secure`, no security
+    return std::make_unique<Participant>(o);
+  });
+}
+
+TEST(Security, CertificateFromAnotherCaIsNotAuthenticated) {
+  REQUIRE_KEYSTORES();
+  // The foreign keystore's /afford/perception: the right name, signed by the wrong CA.
+  expect_intruder_locked_out(174, keystore, [&] {
+    return std::make_unique<Participant>(secure(174, foreign_keystore, "/afford/perception"));
+  });
+}
+
+TEST(Security, PermissionsForOtherTopicsGrantNoPipelineTopic) {
+  REQUIRE_KEYSTORES();
+  // Signed by our CA, but granted only /other/topic.
+  expect_intruder_locked_out(175, keystore, [&] {
+    return std::make_unique<Participant>(secure(175, keystore, "/intruder/other_topics"));
+  });
+  // Its identity itself is valid: it may use the topic it was granted.
+  Participant p(secure(176, keystore, "/intruder/other_topics"));
+  EXPECT_NO_THROW(Writer<afford_msgs::msg::TaskRequestPubSubType>(p, "/other/topic", "state"));
+}
+
+TEST(Security, TamperedPermissionsAreRefused) {
+  REQUIRE_KEYSTORES();
+  // A copy of perception's enclave whose signed permissions were edited to grant /afford/task.
+  const fs::path copy = fs::temp_directory_path() / ("afford_tampered_" + std::to_string(::getpid()));
+  const fs::path enclave = copy / "enclaves/afford/perception";
+  fs::create_directories(enclave);
+  fs::copy(fs::path(keystore) / "enclaves/afford/perception", enclave, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  const fs::path p7s = enclave / "permissions.p7s";
+  std::stringstream text;
+  text << std::ifstream(p7s).rdbuf();
+  std::string s = text.str();
+  const auto at = s.find("rt/afford/primitives");
+  ASSERT_NE(at, std::string::npos);
+  s.replace(at, std::string("rt/afford/primitives").size(), "rt/afford/task");
+  std::ofstream(p7s, std::ios::trunc) << s;
+  EXPECT_THROW(Participant(secure(177, copy.string(), "/afford/perception")), std::runtime_error);
+  // The untouched enclave still works, so it is the tampering that was refused.
+  EXPECT_NO_THROW(Participant(secure(177, keystore, "/afford/perception")));
+  fs::remove_all(copy);
+}
+
+TEST(Security, MissingKeystoreOrEnclaveIsNamed) {
+  REQUIRE_KEYSTORES();
+  ::unsetenv("ROS_SECURITY_KEYSTORE");
+  EXPECT_NE(afford::test::invalid_input_message([] { Participant p(secure(178, "", "/afford/perception")); })
+                .find("needs a keystore"),
+            std::string::npos);
+  const std::string message =
+      afford::test::invalid_input_message([&] { Participant p(secure(178, keystore, "/afford/nobody")); });
+  EXPECT_NE(message.find(keystore + "/enclaves/afford/nobody/identity_ca.cert.pem"), std::string::npos) << message;
+  EXPECT_NE(afford::test::invalid_input_message([&] { Participant p(secure(178, keystore, "afford/x")); })
+                .find("not an absolute enclave name"),
+            std::string::npos);
+}
