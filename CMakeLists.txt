@@ -15,8 +15,26 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(AFFORD_BUILD_TESTS "Build the unit, integration and data tests" ON)
 option(AFFORD_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
 
+option(AFFORD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (launch_scripts/sanitize.sh)" OFF)
+option(AFFORD_FUZZ "Build the libFuzzer targets (clang; instruments the whole build for coverage)" OFF)
+
 # Warnings on, for our code only (generated IDL code opts out in idl/CMakeLists.txt).
 add_compile_options(-Wall -Wextra)
+
+if(AFFORD_SANITIZE)
+  # Every report is fatal (no recovery), so a test that triggers one fails.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+  # Eigen's fixed-size members need 16-byte alignment; glibc's and ASan's malloc give it, and this
+  # keeps Eigen from over-aligning by hand in our code while Debian's PCL frees with plain free().
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
+endif()
+if(AFFORD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "AFFORD_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
@@ -60,6 +78,9 @@ if(AFFORD_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   add_subdirectory(tests)
+  if(AFFORD_FUZZ)
+    add_subdirectory(tests/fuzz)
+  endif()
 endif()
 if(AFFORD_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)

@@ -470,6 +470,16 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
   const std::size_t perceived = log.arrival["primitives"].size();
   std::printf("[bench_latency] camera frames seen %zu, perceived %zu (%.0f%% skipped by perception under load); plans %zu ok, %zu failed\n",
               clouds, perceived, clouds ? 100.0 * (1.0 - double(perceived) / clouds) : 0.0, plans_ok, plans_failed);
+  {
+    // A task still unanswered long after it was sent is a lost command (execution planning answers
+    // every task, planned or failed, within its task_timeout, 20 s by default, plus a budget).
+    std::lock_guard<std::mutex> plock(plans_mutex);
+    const std::int64_t cutoff = now_ns() - static_cast<std::int64_t>(40e9);
+    std::size_t old_unanswered = 0;
+    for (const auto& [id, sent_ns] : task_sent) old_unanswered += sent_ns < cutoff ? 1 : 0;
+    std::printf("[bench_latency] tasks sent %d, answered %zu, unanswered %zu of which sent over 40 s before the end %zu\n",
+                task_index, plans_ok + plans_failed, task_sent.size(), old_unanswered);
+  }
   std::lock_guard<std::mutex> slock(status_mutex);
   std::uint64_t lost_total = 0;
   for (const auto& [component, counters] : status) {

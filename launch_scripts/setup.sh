@@ -3,7 +3,8 @@
 # and builds it with 2 jobs. Sourced or run by run.sh and test.sh; safe to run again.
 #
 # Environment: AFFORD_BUILD_DIR (default: build), AFFORD_BUILD_TYPE (default: RelWithDebInfo),
-#              AFFORD_JOBS (default: 2), AFFORD_SKIP_INSTALL=1 to skip the package step.
+#              AFFORD_JOBS (default: 2), AFFORD_SKIP_INSTALL=1 to skip the package step,
+#              AFFORD_SKIP_BUILD=1 to install only (sanitize.sh builds its own tree).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -25,6 +26,8 @@ packages=(
   rosidl-core librosidl-runtime-c-cpp-dev     # rosidl_generate_interfaces builds afford_msgs (tests)
   cyclonedds-dev cyclonedds-tools             # the foreign-vendor ROS 2-style peer (tests), ddsperf
   iproute2 python3-matplotlib                 # simulated hosts (ip netns); latency.sh's plot
+  openssl                                     # DDS Security keystores (security.sh)
+  clang libclang-rt-dev                       # sanitizers and libFuzzer (sanitize.sh)
 )
 
 log() { printf '[setup] %s\n' "$*"; }
@@ -51,6 +54,7 @@ if [[ "${AFFORD_SKIP_INSTALL:-0}" != 1 ]]; then
   fi
 fi
 
+[[ "${AFFORD_SKIP_BUILD:-0}" == 1 ]] && exit 0
 mkdir -p "$build_dir"
 log "configuring $build_dir ($build_type)"
 cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" >"$build_dir/configure.log" 2>&1 ||

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs, builds, then runs the whole test suite with ctest (2 jobs). The exit status is the
+# Installs, builds, then runs the whole test suite with ctest (2 jobs); with CI=true or
+# AFFORD_SANITIZE=1 also the sanitized suite and the fuzzers (sanitize.sh). The exit status is the
 # suite's. Extra arguments go to ctest, e.g. `./launch_scripts/test.sh -L foundation`.
 set -euo pipefail
 
@@ -15,4 +16,13 @@ ctest --test-dir "$build_dir" -j "${AFFORD_JOBS:-2}" --output-on-failure --timeo
 status=$?
 set -e
 echo "[test] suite finished in $(( $(date +%s) - start )) s with status $status"
+# In CI (or with AFFORD_SANITIZE=1): the suite again under ASan and UBSan, and the fuzzers.
+if [[ "${CI:-}" == true || "${AFFORD_SANITIZE:-0}" == 1 ]]; then
+  set +e
+  "$root/launch_scripts/sanitize.sh"
+  sanitized=$?
+  set -e
+  echo "[test] sanitizers and fuzzing finished with status $sanitized"
+  (( status == 0 )) && status=$sanitized
+fi
 exit $status

@@ -110,3 +110,4 @@ afford_add_test(NAME test_planning_scenarios LABEL execution_planning
 
 add_subdirectory(interop)
 add_subdirectory(security)
+add_subdirectory(reliability)

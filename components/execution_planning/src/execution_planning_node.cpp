@@ -31,10 +31,21 @@ struct ExecutionPlanningNodeState {
     std::vector<std::uint64_t> tried;
     std::string in_flight;  // request_id awaiting a plan
     Clock::time_point answer_deadline;
+    afford_msgs::msg::ReachRequest request;  // the one in flight, for sending again
+    int resends = 0;
+    afford_msgs::msg::ReachPlan plan;  // the successful attempt's plan
     Selection selection;
     std::string last_failure;
     std::uint8_t last_status = C::NO_HYPOTHESIS;
   };
+
+  // A request unanswered this long is sent again, at most kMaxResends times: the planning budget
+  // (5 s when the planner's own is used) plus 10 s for queueing behind other requests.
+  static constexpr int kMaxResends = 3;
+  Clock::duration answer_time() const {
+    const double budget = params.planning_time > 0.0 ? params.planning_time : 5.0;
+    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget + 10.0));
+  }
 
   ExecutionPlanningNodeState(dds::Node& node, const ExecutionPlanningNodeParams& p)
       : node(node),
@@ -95,6 +106,11 @@ struct ExecutionPlanningNodeState {
       node.count("tasks_failed");
       node.log().warn("task '{}' ({}): {}", p.task.request_id, p.task.label, reason);
     } else {
+      // The task's answer under its own id, as for a failure: the client needs to have matched
+      // only this node, not the planner that answered the attempt (a restarted planner's writer
+      // can still be undiscovered by a client when its plan goes out on the volatile topic).
+      p.plan.request_id(p.task.request_id);
+      plan_writer.write(p.plan);
       node.count("tasks_succeeded");
       node.log().info("task '{}' ({}): planned on hypothesis {} after {} attempt(s)", p.task.request_id, p.task.label,
                       p.selection.hypothesis_id, p.attempts);
@@ -146,6 +162,7 @@ struct ExecutionPlanningNodeState {
         p.in_flight.clear();
         if (plan.status() == C::SUCCESS) {
           p.last_status = C::SUCCESS;
+          p.plan = plan;
         } else {
           p.last_status = plan.status();
           p.last_failure = "attempt " + std::to_string(p.attempts) + " on hypothesis " +
@@ -161,8 +178,18 @@ struct ExecutionPlanningNodeState {
         settle(p, true, C::SUCCESS, "");
         done = true;
       } else if (!p.in_flight.empty()) {
-        if (now > p.answer_deadline) {
-          settle(p, false, C::PLANNING_FAILED, "no answer from the reach planner to '" + p.in_flight + "'");
+        if (now > p.answer_deadline && p.resends < kMaxResends) {
+          // The planner died, or was not there when the request went out (/afford/reach_request is
+          // volatile): the same request again, so an accepted task survives a planner restart.
+          ++p.resends;
+          p.answer_deadline = now + answer_time();
+          request_writer.write(p.request);
+          node.count("requests_resent");
+          node.log().warn("task '{}': no answer from the reach planner to '{}'; sending it again ({} of {}, {} planner(s) matched)",
+                          p.task.request_id, p.in_flight, p.resends, kMaxResends, request_writer.matched_readers());
+        } else if (now > p.answer_deadline) {
+          settle(p, false, C::PLANNING_FAILED,
+                 "no answer from the reach planner to '" + p.in_flight + "' (sent " + std::to_string(1 + p.resends) + " times)");
           done = true;
         }
       } else if (p.attempts >= params.max_attempts) {
@@ -175,9 +202,10 @@ struct ExecutionPlanningNodeState {
           p.tried.push_back(s.hypothesis_id);
           ++p.attempts;
           p.in_flight = p.task.request_id + "#" + std::to_string(p.attempts);
-          const double budget = params.planning_time > 0.0 ? params.planning_time : 5.0;
-          p.answer_deadline = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget + 10.0));
-          afford_msgs::msg::ReachRequest request;
+          p.answer_deadline = now + answer_time();
+          p.resends = 0;
+          afford_msgs::msg::ReachRequest& request = p.request;
+          request = afford_msgs::msg::ReachRequest();
           request.header().frame_id(params.world_frame);
           // The time of the data the request is built on: the camera frame behind the reachable
           // hypotheses (so a plan's age is measured from the camera, as ROS 2 headers mean it).

@@ -49,6 +49,7 @@ struct Options {
   bool observe = false;  // no nodes: the components run as their own processes
   bool serve = false;    // no task of its own: serve other publishers of /afford/task
   std::string task = "Bi-Tn";
+  std::string task_id;  // empty: pipeline-<task>
   std::vector<std::string> end_effectors;
   std::vector<double> region;
   std::vector<double> base_pose{0.45, 0, 0, 0, 0, 0, 1};
@@ -214,6 +215,7 @@ int main(int argc, char** argv) {
                "send no task: serve the tasks other nodes publish on /afford/task until --seconds or Ctrl-C")
       ->excludes("--observe");
   app.add_option("--task", o.task, "affordance label of the task (Bi-Tn: turn with both hands)");
+  app.add_option("--task-id", o.task_id, "request id of the task (default pipeline-<task>; unique per request)");
   app.add_option("--end-effector", o.end_effectors, "end effectors to use (repeatable; default any)");
   app.add_option("--region", o.region, "region of interest x0 y0 z0 x1 y1 z1 [m], world frame")->expected(6);
   app.add_option("--base-pose", o.base_pose, "X_WB x y z qx qy qz qw (0.45 0 0 0 0 0 1)")->expected(7);
@@ -318,7 +320,7 @@ int main(int argc, char** argv) {
           ++seen.reachable_arrays;
         },
         observer.error_handler());
-    const std::string task_id = "pipeline-" + o.task;
+    const std::string task_id = o.task_id.empty() ? "pipeline-" + o.task : o.task_id;
     afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plans(
         participant, "/afford/reach_plan", "command",
         [&](afford_msgs::msg::ReachPlan& m, const auto&) {
@@ -354,7 +356,13 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       std::lock_guard<std::mutex> lock(seen.mutex);
       if (!first_reachable && seen.reachable_arrays > 0) first_reachable = elapsed();
-      if (!sent && !o.serve && first_reachable && elapsed() - *first_reachable >= o.task_delay) {
+      // The task goes out once execution planning's task reader and a plan writer have matched:
+      // /afford/task is volatile, so a request written before discovery completes reaches no one.
+      const bool matched = tasks.matched_readers() > 0 && plans.matched_writers() > 0;
+      if (!sent && !o.serve && first_reachable && !matched && elapsed() - last_progress >= 5.0) {
+        log->info("waiting for execution planning to match /afford/task and /afford/reach_plan");
+      }
+      if (!sent && !o.serve && first_reachable && matched && elapsed() - *first_reachable >= o.task_delay) {
         afford_msgs::msg::TaskRequest task;
         task.header().frame_id("world");
         afford::dds::set_stamp(task.header().stamp(), std::chrono::system_clock::now());

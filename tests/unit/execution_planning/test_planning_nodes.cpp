@@ -127,7 +127,7 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   auto grasp_task = task("grasp", "G-Pr"), turn_task = task("turn", "Bi-Tn");
   tasks.write(grasp_task);
   tasks.write(turn_task);
-  ASSERT_TRUE(plans.at_least(3));
+  ASSERT_TRUE(plans.at_least(4));
   executive_thread.join();
   planner_thread.join();
 
@@ -138,8 +138,11 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   EXPECT_NE(by_id["bad"].reason().find("quaternion norm"), std::string::npos) << by_id["bad"].reason();
 
   ASSERT_EQ(by_id.count("grasp#1"), 1u);  // the first attempt's plan
-  EXPECT_EQ(by_id.count("grasp"), 0u);    // no failure of the task
   const auto& plan = by_id["grasp#1"];
+  // ... and the task's answer under its own id: the same plan, a success.
+  ASSERT_EQ(by_id.count("grasp"), 1u);
+  EXPECT_EQ(by_id["grasp"].status(), C::SUCCESS) << by_id["grasp"].reason();
+  EXPECT_EQ(by_id["grasp"].trajectory().points().size(), plan.trajectory().points().size());
   ASSERT_EQ(plan.status(), C::SUCCESS) << plan.reason();
   EXPECT_EQ(plan.planner(), "RRTConnect");
   EXPECT_EQ(plan.trajectory().joint_names().size(), 9u);

@@ -9,11 +9,13 @@
 //   out /afford/reach_plan       afford_msgs/msg/ReachPlan         command: the task's failure
 //       when nothing fits (NO_HYPOTHESIS, NOT_REACHABLE, INVALID_REQUEST) or every attempt failed
 //   out /afford/status           afford_msgs/msg/ComponentStatus   status: counters tasks,
-//       requests_sent, tasks_succeeded, tasks_failed, bad_inputs
+//       requests_sent, requests_resent, tasks_succeeded, tasks_failed, bad_inputs
 //
 // A task waits up to task_timeout for a hypothesis that fits (fusion and reachability may still
 // be warming up); a plan that fails (IK, planning, timeout) makes it try the next best hypothesis,
-// up to max_attempts.
+// up to max_attempts. A request the reach planner does not answer within its budget + 10 s (it
+// died, or was not yet there) is sent again, three times at most, so an accepted task survives a
+// planner restart.
 #pragma once
 
 #include <cstdint>

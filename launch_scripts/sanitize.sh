@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# The test suite under AddressSanitizer and UndefinedBehaviorSanitizer, and the parsers' fuzzers:
+# a second build tree (default build-sanitize) compiled by clang with AFFORD_SANITIZE and
+# AFFORD_FUZZ, then ctest there: every test but the interop, reliability and security labels
+# (those run whole pipelines against wall-clock budgets that a sanitized build, 2-5 times slower,
+# does not keep; they run in the normal build), then each fuzz target for AFFORD_FUZZ_SECONDS
+# (default 30) from the generated seed corpus. Any sanitizer report fails its test.
+# test.sh runs this after the normal suite when CI=true or AFFORD_SANITIZE=1.
+#
+# Environment: AFFORD_SANITIZE_BUILD_DIR (default: build-sanitize), AFFORD_FUZZ_SECONDS (30),
+#              AFFORD_JOBS (2), AFFORD_SKIP_INSTALL=1 to skip the package step.
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build_dir="${AFFORD_SANITIZE_BUILD_DIR:-$root/build-sanitize}"
+jobs="${AFFORD_JOBS:-2}"
+fuzz_seconds="${AFFORD_FUZZ_SECONDS:-30}"
+log() { printf '[sanitize] %s\n' "$*"; }
+[[ "$fuzz_seconds" =~ ^[0-9]+$ ]] || { log "AFFORD_FUZZ_SECONDS='$fuzz_seconds' is not a number of seconds"; exit 2; }
+
+# The Debian packages (clang and its runtimes among them), without building the normal tree.
+AFFORD_SKIP_BUILD=1 "$root/launch_scripts/setup.sh"
+
+mkdir -p "$build_dir"
+log "configuring $build_dir (clang, ASan + UBSan, libFuzzer targets)"
+cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+  -DAFFORD_SANITIZE=ON -DAFFORD_FUZZ=ON -DAFFORD_BUILD_BENCHMARKS=OFF -DAFFORD_FUZZ_SECONDS="$fuzz_seconds" \
+  >"$build_dir/configure.log" 2>&1 || { cat "$build_dir/configure.log"; exit 1; }
+log "building with $jobs jobs (log: $build_dir/build.log)"
+start=$(date +%s)
+if ! cmake --build "$build_dir" -j "$jobs" >"$build_dir/build.log" 2>&1; then
+  grep -E "error|Error" -A3 "$build_dir/build.log" | head -60
+  log "build failed; the whole log is $build_dir/build.log"
+  exit 1
+fi
+log "built in $(( $(date +%s) - start )) s"
+
+# halt_on_error: the first report ends the process, so the test fails; LeakSanitizer's reports of
+# what third-party libraries keep until exit are suppressed by name (tests/sanitizers/lsan.supp).
+export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
+export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
+command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
+start=$(date +%s)
+set +e
+ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure --timeout 900 -LE "interop|reliability|security|fuzz" "$@"
+suite=$?
+ctest --test-dir "$build_dir" --output-on-failure -L fuzz
+fuzz=$?
+set -e
+log "sanitized suite: status $suite; fuzzing ($fuzz_seconds s per target): status $fuzz; $(( $(date +%s) - start )) s"
+(( suite == 0 && fuzz == 0 ))
