@@ -23,6 +23,7 @@
 #include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/participant.hpp"
 #include "afford/demonstration_learning/demonstrations.hpp"
 #include "afford/reachability/stability_map.hpp"
 #include "afford/scene_source/readers.hpp"
@@ -67,7 +68,7 @@ void run(const std::uint8_t* data, std::size_t size) {
     // OpenCV picks the decoder from the content; the extension only passes the reader's check.
     check_cloud(afford::scene_source::read_depth_image(as_file(data, size, ".png"), {}, {}));
   } else if (is("point_cloud2")) {
-    sensor_msgs::msg::PointCloud2PubSubType type;
+    afford::dds::CheckedType<sensor_msgs::msg::PointCloud2PubSubType> type;  // what every afford Reader uses
     eprosima::fastrtps::rtps::SerializedPayload_t payload(static_cast<std::uint32_t>(size));
     if (size > 0) std::memcpy(payload.data, data, size);
     payload.length = static_cast<std::uint32_t>(size);

@@ -4,6 +4,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
+#include <cstring>
+#include <stdexcept>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -23,8 +25,9 @@ namespace cloud = afford::cloud;
 namespace {
 
 void write(const fs::path& path, const std::string& bytes) {
-  fs::create_directories(path.parent_path());
-  std::ofstream(path, std::ios::binary) << bytes;
+  std::ofstream out(path, std::ios::binary);
+  out << bytes;
+  if (!out) throw std::runtime_error(path.string() + ": cannot write");
 }
 
 // A 4x3 organized cloud with xyz, rgb and a label, a NaN pixel among them.
@@ -55,6 +58,9 @@ int main(int argc, char** argv) {
   }
   const fs::path dir = argv[1];
   try {
+    for (const char* target : {"pcd", "ply", "depth_image", "point_cloud2", "yaml", "stability_map", "demonstrations"}) {
+      fs::create_directories(dir / target);
+    }
     // PCD: our binary writer, plus ascii.
     afford::scene_source::write_pcd_file(small_cloud(), {}, (dir / "pcd/binary.pcd").string());
     write(dir / "pcd/ascii.pcd",
@@ -76,7 +82,6 @@ int main(int argc, char** argv) {
     cv::Mat depth(6, 8, CV_16UC1);
     for (int r = 0; r < depth.rows; ++r)
       for (int c = 0; c < depth.cols; ++c) depth.at<std::uint16_t>(r, c) = (r == 2 && c == 3) ? 0 : 800 + 10 * r + c;
-    fs::create_directories(dir / "depth_image");
     cv::imwrite((dir / "depth_image/depth.png").string(), depth);
     cv::imwrite((dir / "depth_image/depth.pgm").string(), depth);
     // PointCloud2 as a DDS reader receives it: CDR with its encapsulation header.
@@ -108,7 +113,6 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < s.size(); i += 3) s[i] = static_cast<std::uint8_t>(i), m[i] = 200;
       map.merge_max(s, m);
       map.set_counts(1000, 120);
-      fs::create_directories(dir / "stability_map");
       map.save((dir / "stability_map/small.map").string());
     }
     // Demonstrations: what format_demonstration writes, with a comment and a blank line.

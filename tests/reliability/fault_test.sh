@@ -15,13 +15,18 @@
 #      planned.
 #   4. The pipeline recovers mid-stream: with the camera running, the camera and then perception
 #      are killed and restarted; new clouds, primitives and reachable hypotheses arrive.
-# Prints every fault and its recovery time. Usage: fault_test.sh BIN_DIR WORK_DIR
+# Prints every fault and what recovered. Usage: fault_test.sh BIN_DIR WORK_DIR
+# Environment: AFFORD_FAULT_TRANSPORT (loopback; see below), AFFORD_FAULT_DOMAIN (201).
 set -euo pipefail
 bin="$1"; work="$2"
 domain="${AFFORD_FAULT_DOMAIN:-201}"
 rm -rf "$work/logs"; mkdir -p "$work/logs" "$work/maps"
 base_pose=(0.45 0 0 0 0 0 1)
-transport="${AFFORD_FAULT_TRANSPORT:-shm_udp}"
+# UDP on 127.0.0.1: with Fast DDS 2.9's shared-memory transport (AFFORD_FAULT_TRANSPORT=shm_udp),
+# perception stopped receiving a restarted camera's clouds after the kills of step 1-3 (step 4
+# fails; a single camera kill recovers): a SIGKILLed process can leave a peer's shared-memory port
+# unusable, which `fastdds shm clean` before the restart does not repair.
+transport="${AFFORD_FAULT_TRANSPORT:-loopback}"
 common=(--domain "$domain" --transport "$transport" --log-level info)
 
 declare -A pid args

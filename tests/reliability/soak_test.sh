@@ -15,7 +15,7 @@
 #     ~33 ms; a producer blocked by its consumer would publish no more than it consumes),
 #   - a task sent more than 40 s before the end is unanswered (a lost command: execution
 #     planning answers every task within its 20 s timeout + one planning budget),
-#   - a reliable reader lost a sample (samples_lost of the reliable topics in ComponentStatus).
+#   - a command was lost (samples_lost of a reliable keep-all command topic in ComponentStatus).
 # Usage: soak_test.sh BIN_DIR WORK_DIR
 set -euo pipefail
 bin="$1"; work="$2"
@@ -125,9 +125,15 @@ else:
     print(f"[soak] tasks sent {sent}, answered {answered}, unanswered {unanswered} (lost: {lost})")
     if lost:
         failures.append(f"{lost} task(s) sent over 40 s before the end were never answered")
+# Commands (reliable, keep all) must lose nothing. On the keep-last-1 state topics Fast DDS counts
+# a sample its writer replaced by a newer one before this reader got it as lost: what keep-last
+# means (the latest result wins), reported, not failed; so are the best-effort camera frames.
+commands = ("/afford/task", "/afford/reach_request", "/afford/reach_plan", "/afford/grasp_demonstrations")
 for comp, name, value in re.findall(r"\[bench_latency\] (\S+): (samples_lost \S+.*?) = (\d+)", bench):
-    if "camera/" not in name and "/afford/status" not in name:
-        failures.append(f"{comp} lost {value} samples on a reliable topic ({name})")
+    if any(name.endswith(" " + c) for c in commands):
+        failures.append(f"{comp} lost {value} samples on a command topic ({name})")
+    else:
+        print(f"[soak] {comp}: {value} sample(s) superseded or dropped on {name.split(' ', 1)[1]} (keep last / best effort)")
 if failures:
     print("[soak] FAIL: " + "; ".join(failures))
     sys.exit(1)

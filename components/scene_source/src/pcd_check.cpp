@@ -172,15 +172,57 @@ void check_ply_file(const std::string& path) {
   if (!std::getline(in, line) || line.rfind("ply", 0) != 0) {
     throw InvalidInput(path + ": not a PLY file (no 'ply' magic line)");
   }
+  // The header's grammar, checked line by line before PCL parses it: PCL's PLYReader asserts
+  // (aborting the process) on some malformed headers, e.g. a blue property without red and green
+  // (found by fuzz_ply).
+  static const std::vector<std::string> kTypes = {"char",  "uchar",  "short",  "ushort", "int",   "uint",
+                                                  "float", "double", "int8",   "uint8",  "int16", "uint16",
+                                                  "int32", "uint32", "float32", "float64"};
+  const auto is_type = [&](const std::string& t) { return std::find(kTypes.begin(), kTypes.end(), t) != kTypes.end(); };
   std::size_t consumed = line.size();
+  int number = 1;
   bool format = false;
+  std::string element;
+  std::vector<std::string> vertex;  // the vertex element's scalar properties, in order
   while (std::getline(in, line)) {
     consumed += line.size() + 1;
+    ++number;
     if (consumed > kMaxHeaderBytes) break;
-    if (line.rfind("format ", 0) == 0) format = true;
-    if (line.rfind("end_header", 0) == 0) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const auto where = path + ":" + std::to_string(number) + ": ";
+    const auto t = split(line);
+    if (t.empty() || t[0] == "comment" || t[0] == "obj_info") continue;
+    if (t[0] == "format") {
+      if (t.size() != 3 || (t[1] != "ascii" && t[1] != "binary_little_endian" && t[1] != "binary_big_endian")) {
+        throw InvalidInput(where + "'" + line + "' is not 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+      }
+      format = true;
+    } else if (t[0] == "element") {
+      if (t.size() != 3) throw InvalidInput(where + "'" + line + "' is not 'element NAME COUNT'");
+      parse_count(path, number, "element " + t[1], t[2]);
+      element = t[1];
+    } else if (t[0] == "property") {
+      if (element.empty()) throw InvalidInput(where + "property before any element");
+      const bool list = t.size() == 5 && t[1] == "list" && is_type(t[2]) && is_type(t[3]);
+      if (!list && !(t.size() == 3 && is_type(t[1]))) {
+        throw InvalidInput(where + "'" + line + "' is not 'property TYPE NAME' or 'property list TYPE TYPE NAME'");
+      }
+      if (element == "vertex" && !list) vertex.push_back(t[2]);
+    } else if (t[0] == "end_header") {
       if (!format) throw InvalidInput(path + ": PLY header has no format line");
+      // Colours as PCL reads them: red, green, blue in that order, side by side (alpha may follow).
+      const auto at = [&](const char* name) { return std::find(vertex.begin(), vertex.end(), name) - vertex.begin(); };
+      const auto n = static_cast<std::ptrdiff_t>(vertex.size());
+      const auto r = at("red"), g = at("green"), b = at("blue");
+      if ((r < n || g < n || b < n) && !(r < n && g == r + 1 && b == r + 2)) {
+        throw InvalidInput(path + ": vertex colour properties must be red, green, blue in that order");
+      }
+      if (at("x") == n || at("y") == n || at("z") == n) {
+        throw InvalidInput(path + ": the vertex element has no x, y and z properties");
+      }
       return;
+    } else {
+      throw InvalidInput(where + "'" + line + "' is not a PLY header line");
     }
   }
   throw InvalidInput(path + ": PLY header has no end_header line");

@@ -111,7 +111,13 @@ cloud::CloudMessage read_depth_image(const std::string& path, const Intrinsics& 
   if (encoding.swap_bytes != "auto" && encoding.swap_bytes != "true" && encoding.swap_bytes != "false") {
     throw InvalidInput(path + ": swap_bytes '" + encoding.swap_bytes + "' is not one of auto, true, false");
   }
-  cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH);
+  cv::Mat raw;
+  try {
+    raw = cv::imread(path, cv::IMREAD_ANYDEPTH);
+  } catch (const cv::Exception& e) {
+    // OpenCV's decoders throw on some malformed headers (found by fuzz_depth_image).
+    throw InvalidInput(path + ": cannot decode image: " + e.what());
+  }
   if (raw.empty()) throw InvalidInput(path + ": cannot decode image (truncated or not an image)");
   if (raw.type() != CV_16UC1) {
     throw InvalidInput(path + ": expected a 16-bit single-channel depth image, got OpenCV type " +
@@ -141,7 +147,11 @@ cloud::CloudMessage read_depth_image(const std::string& path, const Intrinsics& 
   cv::Mat color;
   if (!color_path.empty()) {
     require_file(color_path);
-    color = cv::imread(color_path, cv::IMREAD_COLOR);
+    try {
+      color = cv::imread(color_path, cv::IMREAD_COLOR);
+    } catch (const cv::Exception& e) {
+      throw InvalidInput(color_path + ": cannot decode colour image: " + e.what());
+    }
     if (color.empty()) throw InvalidInput(color_path + ": cannot decode colour image");
     if (color.rows != raw.rows || color.cols != raw.cols) {
       throw InvalidInput(color_path + ": colour image is " + std::to_string(color.cols) + "x" +

@@ -248,3 +248,27 @@ TEST_F(Readers, WrittenPcdReadsBackByteForByteWithTheCameraPose) {
   EXPECT_LT((origin.head<3>().cast<double>() - X_WC.translation()).norm(), 1e-6);
   EXPECT_GT(std::abs(orientation.cast<double>().dot(X_WC.rotation())), 1.0 - 1e-6);
 }
+
+// Regressions of inputs fuzz_ply and fuzz_depth_image found (tests/fuzz): each crashed the
+// process before the reader refused it.
+TEST_F(Readers, FuzzFoundPlyAndImageHeadersAreRefusedNotCrashing) {
+  // PCL's PLYReader asserted on a colour property without the others (the fuzzer's header, with
+  // its garbage lines; and the same with only the colour rule broken).
+  std::ofstream(path("blue_only.ply"), std::ios::binary)
+      << "ply\nformat binary_little_endian 1.0\nelement vertex 2\nprogreen\nproperty uchar blue\n"
+         "end_hproperty float z\nend_header\n" << std::string(16, '\0');
+  EXPECT_NE(error_of([&] { read_cloud_file(path("blue_only.ply")); }).find("blue_only.ply:4: 'progreen' is not a PLY header line"),
+            std::string::npos);
+  std::ofstream(path("colours.ply"), std::ios::binary)
+      << "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+         "property uchar blue\nproperty uchar green\nproperty uchar red\nend_header\n0 0 1 1 2 3\n";
+  EXPECT_NE(error_of([&] { read_cloud_file(path("colours.ply")); }).find("red, green, blue in that order"),
+            std::string::npos);
+  std::ofstream(path("no_z.ply"), std::ios::binary)
+      << "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n";
+  EXPECT_NE(error_of([&] { read_cloud_file(path("no_z.ply")); }).find("no x, y and z"), std::string::npos);
+  // OpenCV's PGM decoder threw a cv::Exception (not InvalidInput) on this header.
+  std::ofstream(path("bad.pgm"), std::ios::binary) << "P5\n85535\n# \x03/vsisparseP 6\n65535\n# \x03/vsisparseP5\n8 6\n6";
+  EXPECT_NE(error_of([&] { read_depth_image(path("bad.pgm"), Intrinsics{}, DepthEncoding{}); }).find("bad.pgm: cannot decode image"),
+            std::string::npos);
+}

@@ -93,6 +93,25 @@ struct EndpointStatus {
   std::uint64_t deadlines_missed = 0, liveliness_lost = 0, samples_lost = 0;
 };
 
+// The fastddsgen type support with a deserialize that cannot throw. The generated code returns
+// false for a truncated payload, but lets Fast CDR's other exceptions (BadParamException for a
+// bool byte other than 0 or 1) out of Fast DDS's reader thread, which terminates the process:
+// one malformed sample from anyone on the domain would kill the component (found by
+// fuzz_point_cloud2). Here such a sample does not deserialize, and Fast DDS drops it.
+template <class PubSubType>
+class CheckedType : public PubSubType {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return PubSubType::deserialize(payload, data);
+    } catch (const std::exception&) {
+      // Fast CDR's exceptions (std::exceptions), and std::bad_alloc / length_error from a
+      // sequence length the payload cannot hold.
+      return false;
+    }
+  }
+};
+
 class Participant {
  public:
   explicit Participant(const ParticipantOptions& options);
@@ -151,7 +170,7 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   Writer(Participant& participant, const std::string& ros_topic, const std::string& qos_profile)
       : participant_(participant), ros_topic_(ros_topic) {
     auto& topic = participant.topic(ros_to_dds_topic(ros_topic),
-                                    eprosima::fastdds::dds::TypeSupport(new PubSubType()));
+                                    eprosima::fastdds::dds::TypeSupport(new CheckedType<PubSubType>()));
     writer_ = participant.publisher().create_datawriter(&topic, writer_qos(participant, qos_profile), this,
                                                         eprosima::fastdds::dds::StatusMask::all());
     if (writer_ == nullptr) {
@@ -219,7 +238,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
         callback_(std::move(callback)),
         on_error_(std::move(on_error)) {
     auto& topic = participant.topic(ros_to_dds_topic(ros_topic),
-                                    eprosima::fastdds::dds::TypeSupport(new PubSubType()));
+                                    eprosima::fastdds::dds::TypeSupport(new CheckedType<PubSubType>()));
     reader_ = participant.subscriber().create_datareader(
         &topic, reader_qos(participant, qos_profile), this, eprosima::fastdds::dds::StatusMask::all());
     if (reader_ == nullptr) {
