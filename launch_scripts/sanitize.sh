@@ -18,22 +18,10 @@ fuzz_seconds="${AFFORD_FUZZ_SECONDS:-30}"
 log() { printf '[sanitize] %s\n' "$*"; }
 [[ "$fuzz_seconds" =~ ^[0-9]+$ ]] || { log "AFFORD_FUZZ_SECONDS='$fuzz_seconds' is not a number of seconds"; exit 2; }
 
-# The Debian packages (clang and its runtimes among them), without building the normal tree.
-AFFORD_SKIP_BUILD=1 "$root/launch_scripts/setup.sh"
-
-mkdir -p "$build_dir"
-log "configuring $build_dir (clang, ASan + UBSan, libFuzzer targets)"
-cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DAFFORD_SANITIZE=ON -DAFFORD_FUZZ=ON -DAFFORD_BUILD_BENCHMARKS=OFF -DAFFORD_FUZZ_SECONDS="$fuzz_seconds" \
-  >"$build_dir/configure.log" 2>&1 || { cat "$build_dir/configure.log"; exit 1; }
-log "building with $jobs jobs (log: $build_dir/build.log)"
-start=$(date +%s)
-if ! cmake --build "$build_dir" -j "$jobs" >"$build_dir/build.log" 2>&1; then
-  grep -E "error|Error" -A3 "$build_dir/build.log" | head -60
-  log "build failed; the whole log is $build_dir/build.log"
-  exit 1
-fi
-log "built in $(( $(date +%s) - start )) s"
+# The Debian packages (clang and its runtimes among them), then this tree, as setup.sh builds.
+AFFORD_BUILD_DIR="$build_dir" AFFORD_BUILD_TYPE=RelWithDebInfo \
+  AFFORD_CMAKE_ARGS="-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DAFFORD_SANITIZE=ON -DAFFORD_FUZZ=ON \
+-DAFFORD_BUILD_BENCHMARKS=OFF -DAFFORD_FUZZ_SECONDS=$fuzz_seconds" "$root/launch_scripts/setup.sh"
 
 # halt_on_error: the first report ends the process, so the test fails; LeakSanitizer's reports of
 # what third-party libraries keep until exit are suppressed by name (tests/sanitizers/lsan.supp).

@@ -4,7 +4,7 @@
 #
 # Environment: AFFORD_BUILD_DIR (default: build), AFFORD_BUILD_TYPE (default: RelWithDebInfo),
 #              AFFORD_JOBS (default: 2), AFFORD_SKIP_INSTALL=1 to skip the package step,
-#              AFFORD_SKIP_BUILD=1 to install only (sanitize.sh builds its own tree).
+#              AFFORD_CMAKE_ARGS for more configure options (sanitize.sh builds its tree this way).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -54,10 +54,10 @@ if [[ "${AFFORD_SKIP_INSTALL:-0}" != 1 ]]; then
   fi
 fi
 
-[[ "${AFFORD_SKIP_BUILD:-0}" == 1 ]] && exit 0
 mkdir -p "$build_dir"
-log "configuring $build_dir ($build_type)"
-cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" >"$build_dir/configure.log" 2>&1 ||
+log "configuring $build_dir ($build_type${AFFORD_CMAKE_ARGS:+ ${AFFORD_CMAKE_ARGS}})"
+read -r -a cmake_args <<<"${AFFORD_CMAKE_ARGS:-}"
+cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" "${cmake_args[@]}" >"$build_dir/configure.log" 2>&1 ||
   { cat "$build_dir/configure.log"; exit 1; }
 log "building with $jobs jobs (log: $build_dir/build.log)"
 start=$(date +%s)

@@ -24,12 +24,8 @@ frames=()
 for f in "$work"/frames/*.pcd; do frames+=(--pcd "$f"); done
 echo "[interop] $((${#frames[@]} / 2)) frames in $work/frames"
 
-# 2. Stability maps of both hands, built once per build tree (a coarse 200k samples: enough for
-#    the wall lean, which succeeds on every run of afford_eval planning).
-for hand in left_hand right_hand; do
-  "$bin/afford_reachability" build-map --end-effector "$hand" --samples 200000 --out "$work/maps/$hand.map" \
-    --replace-stale --log-level warn >/dev/null
-done
+# 2. Stability maps of both hands (built once per build tree).
+"$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$work/maps"
 
 # A grasp model learned from the synthetic demonstrations, for /afford/learned_grasps.
 "$bin/afford_demonstration_learning" synthesize --out "$work/demonstrations.txt" --log-level warn

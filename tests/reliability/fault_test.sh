@@ -37,10 +37,7 @@ cleanup() {
 trap cleanup EXIT
 fail() { echo "[fault] FAIL: $*"; for c in "${!pid[@]}"; do echo "--- $c"; tail -5 "$work/logs/$c.log"; done; exit 1; }
 
-for hand in left_hand right_hand; do
-  "$bin/afford_reachability" build-map --end-effector "$hand" --samples 200000 --out "$work/maps/$hand.map" \
-    --replace-stale --log-level warn >/dev/null
-done
+"$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$work/maps"
 
 args[scene_source]="--scene wall --rate 5"
 args[perception]=""

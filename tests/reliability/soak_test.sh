@@ -29,10 +29,7 @@ declare -A pid
 cleanup() { for c in "${!pid[@]}"; do kill "${pid[$c]}" 2>/dev/null || true; done; wait 2>/dev/null || true; }
 trap cleanup EXIT
 
-for hand in left_hand right_hand; do
-  "$bin/afford_reachability" build-map --end-effector "$hand" --samples 200000 --out "$work/maps/$hand.map" \
-    --replace-stale --log-level warn >/dev/null
-done
+"$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$work/maps"
 maps=(--left-hand-map "$work/maps/left_hand.map" --right-hand-map "$work/maps/right_hand.map")
 start() {
   local name="$1"; shift

@@ -15,10 +15,7 @@ pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; }
 trap cleanup EXIT
 
-for hand in left_hand right_hand; do
-  "$bin/afford_reachability" build-map --end-effector "$hand" --samples 200000 --out "$work/maps/$hand.map" \
-    --replace-stale --log-level warn >/dev/null
-done
+"$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$work/maps"
 
 secure=(--transport secure --keystore "$keystore" --domain "$domain")
 "$bin/afford_monitor" "${secure[@]}" --duration 150 --quiet --json "$work/secure_monitor.json" \
