@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The test suite under AddressSanitizer and UndefinedBehaviorSanitizer, and the parsers' fuzzers:
 # a second build tree (default build-sanitize) compiled by clang with AFFORD_SANITIZE and
-# AFFORD_FUZZ, then ctest there: every test but the interop, reliability and security labels
-# (those run whole pipelines against wall-clock budgets that a sanitized build, 2-5 times slower,
-# does not keep; they run in the normal build), then each fuzz target for AFFORD_FUZZ_SECONDS
+# AFFORD_FUZZ, then ctest there: every test but the interop, reliability and security labels and
+# the planning scenarios (those run whole pipelines or OMPL against wall-clock budgets that a
+# sanitized build, 3-5 times slower, does not keep: valve_turn timed out at 4 times its budget;
+# they run in the normal build), then each fuzz target for AFFORD_FUZZ_SECONDS
 # (default 30) from the generated seed corpus. Any sanitizer report fails its test.
 # test.sh runs this after the normal suite when CI=true or AFFORD_SANITIZE=1.
 #
@@ -25,13 +26,15 @@ AFFORD_BUILD_DIR="$build_dir" AFFORD_BUILD_TYPE=RelWithDebInfo \
 
 # halt_on_error: the first report ends the process, so the test fails; LeakSanitizer's reports of
 # what third-party libraries keep until exit are suppressed by name (tests/sanitizers/lsan.supp).
-export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"
+# new_delete_type_mismatch=0: Debian's libfastrtps 2.9 itself deletes its StatisticsReaderImpl with the
+# wrong size when a reader is destroyed (reported inside the library, at every participant's end).
+export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:new_delete_type_mismatch=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 export LSAN_OPTIONS="suppressions=$root/tests/sanitizers/lsan.supp:print_suppressions=0"
 command -v fastdds >/dev/null && fastdds shm clean >/dev/null 2>&1 || true
 start=$(date +%s)
 set +e
-ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure --timeout 900 -LE "interop|reliability|security|fuzz" "$@"
+ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure --timeout 900 -LE "interop|reliability|security|fuzz" -E "^Builtin/Scenario" "$@"
 suite=$?
 ctest --test-dir "$build_dir" --output-on-failure -L fuzz
 fuzz=$?

@@ -9,6 +9,7 @@
 
 #include "afford/pipeline/scenarios.hpp"
 #include "humanoid.hpp"
+#include "test_support.hpp"
 
 namespace pl = afford::pipeline;
 namespace ra = afford::reachability;
@@ -43,7 +44,7 @@ TEST_P(Scenario, YieldsACollisionFreePlanForItsNaturalTask) {
   ASSERT_FALSE(prepared.hypotheses.empty()) << "no reachable " << scenario.task.label << " hypothesis";
   const rp::ObstacleScene scene = pl::obstacle_scene(prepared);
   rp::ReachPlannerParams params;
-  params.planning_time = 5.0;  // generous: CI's two cores are shared with other tests
+  params.planning_time = 5.0 * afford::test::kSlowdown;  // generous: CI's two cores are shared with other tests
   const rp::ReachPlanner planner(afford::test::humanoid(), params);
   const pl::Outcome outcome = pl::run(prepared, planner, scene, scenario.name);
   ASSERT_EQ(outcome.result.status, rp::PlanStatus::Success)

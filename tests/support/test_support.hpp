@@ -11,7 +11,25 @@
 
 #include "afford/common/error.hpp"
 
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define AFFORD_TEST_UNDER_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) && !defined(AFFORD_TEST_UNDER_ASAN)
+#define AFFORD_TEST_UNDER_ASAN 1
+#endif
+
 namespace afford::test {
+
+// How many times slower code runs in this build: AddressSanitizer's checks slow the planners'
+// collision checks 3-4 times (measured on the scenario tests), so wall-clock planning budgets of
+// tests are scaled by it; 1 in a normal build.
+#ifdef AFFORD_TEST_UNDER_ASAN
+inline constexpr double kSlowdown = 4.0;
+#else
+inline constexpr double kSlowdown = 1.0;
+#endif
 
 // The shared real-data folder: $AFFORD_DATA_DIR, else ../shared/data beside the source tree.
 inline std::filesystem::path data_dir() {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <fstream>
 #include <sstream>
 
@@ -311,6 +312,23 @@ StabilityMap StabilityMap::load(const std::string& path) {
   h.samples = r.get<std::uint64_t>("samples");
   h.valid_samples = r.get<std::uint64_t>("valid_samples");
   h.manipulability_scale = r.get<double>("manipulability_scale");
+  // The cells the header claims must be in the file before they are allocated: a corrupt header
+  // claiming billions of cells made the constructor allocate them (found by fuzz_stability_map).
+  {
+    std::uint64_t claimed = 1;
+    bool overflow = false;
+    for (const auto n : {h.position_cells[0], h.position_cells[1], h.position_cells[2], h.orientation_cells[0],
+                         h.orientation_cells[1], h.orientation_cells[2]}) {
+      if (n <= 0) break;  // the constructor names the bad count
+      overflow = overflow || claimed > std::numeric_limits<std::uint64_t>::max() / static_cast<std::uint64_t>(n);
+      if (!overflow) claimed *= static_cast<std::uint64_t>(n);
+    }
+    const std::uint64_t left = bytes.size() - r.offset();
+    require_input(!overflow && claimed <= left / 2, where + ": its header claims " +
+                                                        (overflow ? std::string("more than 2^64") : std::to_string(claimed)) +
+                                                        " cells, but " + std::to_string(left) +
+                                                        " bytes follow it (truncated or corrupted)");
+  }
   StabilityMap map = [&] {
     try {
       return StabilityMap(h);

@@ -66,6 +66,14 @@ void check_pcd_file(const std::string& path) {
                          line.substr(0, 60) + "'");
     }
     tokens.erase(tokens.begin());
+    // Value counts PCL's reader takes on trust: it crashed (null dereference) on a header whose
+    // WIDTH line ran into HEIGHT through a lone '\r' and whose VIEWPOINT had 4 values (found by
+    // fuzz_pcd).
+    const bool single = key == "VERSION" || key == "WIDTH" || key == "HEIGHT" || key == "POINTS" || key == "DATA";
+    if ((single && tokens.size() != 1) || (key == "VIEWPOINT" && tokens.size() != 7)) {
+      throw InvalidInput(path + ":" + std::to_string(line_number) + ": " + key + " has " + std::to_string(tokens.size()) +
+                         " values (expected " + (single ? "1" : "7: tx ty tz qw qx qy qz") + ")");
+    }
     header[key == "COLUMNS" ? "FIELDS" : key] = tokens;
     header_line[key == "COLUMNS" ? "FIELDS" : key] = line_number;
     if (key == "DATA") break;

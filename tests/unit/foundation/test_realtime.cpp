@@ -156,7 +156,11 @@ TEST(Realtime, ProcessSettingsTakeEffectOrAreReportedAsRefused) {
     long locked_kb = 0;
     while (std::getline(proc, line))
       if (line.rfind("VmLck:", 0) == 0) locked_kb = std::stol(line.substr(6));
+#ifndef AFFORD_TEST_UNDER_ASAN
     EXPECT_EQ(s.memory_locked, locked_kb > 0) << "VmLck " << locked_kb << " kB";
+#else
+    (void)locked_kb;  // ASan intercepts mlockall as a no-op (it would lock its terabytes of shadow)
+#endif
     EXPECT_EQ(realtime_status().priority, s.priority);
     munlockall();
   }).join();

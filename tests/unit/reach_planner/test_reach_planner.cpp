@@ -13,6 +13,7 @@
 #include "afford/common/error.hpp"
 #include "afford/reach_planner/reach_planner.hpp"
 #include "humanoid.hpp"
+#include "test_support.hpp"
 
 namespace rp = afford::reach_planner;
 using Eigen::Isometry3d;
@@ -360,7 +361,7 @@ TEST(ReachPlanner, OtherOmplPlannersBySelectedName) {
     problem.affordance_label = "G-Pr";
     problem.targets = r.targets;
     problem.planner = name;
-    problem.planning_time = 0.5;
+    problem.planning_time = 0.5 * afford::test::kSlowdown;
     const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
     ASSERT_EQ(result.status, rp::PlanStatus::Success) << name << ": " << result.reason;
     EXPECT_EQ(result.planner, name);

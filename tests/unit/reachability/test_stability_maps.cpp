@@ -3,6 +3,9 @@
 // and eqs. 12-14 on a hand-made map.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
+
 #include <cstdio>
 #include <fstream>
 #include <thread>
@@ -203,6 +206,19 @@ TEST(StabilityMaps, FileRoundTripAndRefusals) {
   version[8] = 9;
   write(bad, version);
   EXPECT_NE(error_of_load(bad).find("version 9"), std::string::npos) << error_of_load(bad);
+  // A header claiming far more cells than follow it is refused before they are allocated (a
+  // regression of fuzz_stability_map, which ran out of memory on such a header).
+  {
+    std::vector<char> huge = bytes;
+    const auto& cells = map.header().position_cells;
+    const auto at = std::search(huge.begin(), huge.end(), reinterpret_cast<const char*>(cells.data()),
+                                reinterpret_cast<const char*>(cells.data()) + 3 * sizeof(std::int32_t));
+    ASSERT_NE(at, huge.end());
+    const std::int32_t big[3] = {100000, 100000, 100000};
+    std::memcpy(&*at, big, sizeof big);
+    write(bad, huge);
+    EXPECT_NE(error_of_load(bad).find("cells, but"), std::string::npos) << error_of_load(bad);
+  }
   EXPECT_NE(error_of_load(temp_path("missing.map")).find("cannot open"), std::string::npos);
 
   // The PNG cut of eq. 11.

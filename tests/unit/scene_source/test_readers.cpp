@@ -272,3 +272,17 @@ TEST_F(Readers, FuzzFoundPlyAndImageHeadersAreRefusedNotCrashing) {
   EXPECT_NE(error_of([&] { read_depth_image(path("bad.pgm"), Intrinsics{}, DepthEncoding{}); }).find("bad.pgm: cannot decode image"),
             std::string::npos);
 }
+
+// Regressions of fuzz_pcd (PCL's reader crashed on this header) and fuzz_stability_map (a header
+// claiming more cells than the file holds was allocated first).
+TEST_F(Readers, FuzzFoundPcdHeaderIsRefusedNotCrashing) {
+  std::ofstream(path("run_on.pcd"), std::ios::binary)
+      << "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\n"
+         "WIDTH 3\rHEIGHT 1\nVIEWPOINT 0 0 0 1 \nDATA ascii\n1 2 3 0\n";
+  EXPECT_NE(error_of([&] { read_cloud_file(path("run_on.pcd")); }).find("run_on.pcd:7: WIDTH has 3 values"),
+            std::string::npos);
+  std::ofstream(path("viewpoint.pcd"), std::ios::binary)
+      << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1\n"
+         "POINTS 1\nDATA ascii\n1 2 3\n";
+  EXPECT_NE(error_of([&] { read_cloud_file(path("viewpoint.pcd")); }).find("VIEWPOINT has 4 values"), std::string::npos);
+}
