@@ -36,6 +36,12 @@ const FieldDescription* CloudMessage::find_field(const std::string& name) const 
 void validate(const CloudMessage& m) {
   const std::string prefix = "PointCloud2 (" + std::to_string(m.width) + "x" +
                              std::to_string(m.height) + ", frame '" + m.frame_id + "'): ";
+  // An empty cloud is height 0 or 1 with width 0; a width 0 with a large height passes every size
+  // check below and made a reader loop over billions of empty rows (found by fuzz_point_cloud2).
+  if ((m.width == 0 && m.height > 1) || (m.height == 0 && m.width > 0)) {
+    throw InvalidInput(prefix + "width " + std::to_string(m.width) + " x height " + std::to_string(m.height) +
+                       ": an empty cloud has width 0 and height 0 or 1");
+  }
   if (m.is_bigendian) {
     throw InvalidInput(prefix + "is_bigendian = true: big-endian data is not supported");
   }

@@ -147,6 +147,14 @@ TEST(Cloud, RejectsBrokenLayoutsNamingTheFault) {
   m.is_bigendian = true;
   EXPECT_NE(error_of(m).find("big-endian"), std::string::npos);
 
+  // Width 0 with a huge height: every size agrees (0 bytes), and decoding looped over 4 billion
+  // empty rows (a regression of fuzz_point_cloud2).
+  m = plain_xyz(0, 0);
+  m.height = 4000000000u;
+  m.row_step = 0;
+  m.data.clear();
+  EXPECT_NE(error_of(m).find("an empty cloud has width 0 and height 0 or 1"), std::string::npos) << error_of(m);
+
   m = plain_xyz();
   m.point_step = 10;
   m.row_step = 40;
