@@ -7,8 +7,8 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
 #include <cstdlib>
+#include <filesystem>
 #include <set>
 #include <sstream>
 
@@ -188,7 +188,7 @@ Participant::Participant(const ParticipantOptions& options) {
   if (options.realtime) endpoint_prefix_ = "realtime.";
   if (factory->get_participant_qos_from_profile(profile, qos) != ReturnCode_t::RETCODE_OK) {
     throw InvalidInput(qos_file_ + ": no participant profile named '" + profile +
-                       "' (expected shm_udp, loopback, cross_host, discovery_client or realtime)");
+                       "' (expected shm_udp, loopback, cross_host, discovery_client, secure or realtime)");
   }
   qos.name(options.name);
   const bool secure = uses_security(qos);

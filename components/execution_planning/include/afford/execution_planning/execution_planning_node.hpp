@@ -5,9 +5,10 @@
 //   in  /afford/reach_plan       afford_msgs/msg/ReachPlan         command: the planner's answers
 //   out /afford/reach_request    afford_msgs/msg/ReachRequest      command: targets of the
 //       selected hypothesis (request_id "<task>#1", "<task>#2", ... per attempt, so the
-//       planner's successful plan is "<task>#k" and a task's failure is "<task>" itself)
-//   out /afford/reach_plan       afford_msgs/msg/ReachPlan         command: the task's failure
-//       when nothing fits (NO_HYPOTHESIS, NOT_REACHABLE, INVALID_REQUEST) or every attempt failed
+//       planner's successful plan is "<task>#k")
+//   out /afford/reach_plan       afford_msgs/msg/ReachPlan         command: the task's answer
+//       under its own id "<task>": the successful attempt's plan, or the failure when nothing
+//       fits (NO_HYPOTHESIS, NOT_REACHABLE, INVALID_REQUEST) or every attempt failed
 //   out /afford/status           afford_msgs/msg/ComponentStatus   status: counters tasks,
 //       requests_sent, requests_resent, tasks_succeeded, tasks_failed, bad_inputs
 //
