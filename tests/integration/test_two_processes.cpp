@@ -243,7 +243,7 @@ TEST(TwoProcesses, MonitorCountsAMalformedCloudAndKeepsServing) {
 // The main job's pipeline as separate processes: scene_source -> afford_perception -> monitor.
 // The monitor's summary holds the table top: a plane in the world frame whose normal is up.
 TEST(Pipeline, SceneSourcePerceptionMonitor) {
-  constexpr int kDomain = 125;
+  constexpr int kDomain = 126;  // its own: ctest runs the malformed-cloud test (125) beside it
   const std::string summary =
       std::filesystem::temp_directory_path() / ("afford_pipeline_" + std::to_string(::getpid()) + ".json");
   const std::vector<std::string> common = {"--transport", "loopback", "--domain", std::to_string(kDomain), "--qos-file",

@@ -5,14 +5,18 @@
 # observer measures camera -> stage latencies and sends a Bi-Tn task every 5 s; every process's
 # resident memory (VmRSS) is sampled every 5 s into memory.csv. Reports dropped frames, latency
 # percentiles and memory over time, and fails when
-#   - a component's memory grows: the median RSS of the last third of the run exceeds that of the
-#     middle third by more than 10 % + 16 MB (the first third is warm-up: stability maps, history
-#     pools and the fusion's hypothesis set grow to their steady size there; the margin is what
-#     malloc's arenas move by between samples here, an unbounded leak of even 100 kB/s exceeds
-#     it over 50 s),
-#   - the camera was held back by its slow consumers: it must publish at least 3 times as many
-#     frames as perception perceives (perception takes ~0.3 s a frame on 2 CPUs, the camera
-#     ~33 ms; a producer blocked by its consumer would publish no more than it consumes),
+#   - a component's memory grows: the floor (lowest RSS) of the last third of the run exceeds the
+#     floor of the middle third by more than 10 % + 16 MB. The first third is warm-up: stability
+#     maps, history pools and the fusion's hypothesis set grow to their steady size there. The
+#     floor, not the median, because a leak can never give memory back, so it raises the floor
+#     at its own rate, while a large frame's working set comes and goes (the hierarchy sat 54 MB
+#     higher for 45 s on one CI run, then dropped back below its middle-third level); an
+#     unbounded leak of even 100 kB/s exceeds the margin's 16 MB over the 50 s between thirds,
+#   - the camera was held back by its slow consumers: it must publish at least 1.5 times as many
+#     frames as perception perceives. A producer blocked by its consumer publishes at the
+#     consumer's pace (at most perceived + its history depth of 1); perception takes ~0.3 s a
+#     frame on 2 CPUs, the camera ~33 ms, so a free camera publishes several times more even
+#     when the 2 CPUs starve it below 30 Hz (17 Hz with a ratio of 2.9 on CI),
 #   - a task sent more than 40 s before the end is unanswered (a lost command: execution
 #     planning answers every task within its 20 s timeout + one planning budget),
 #   - a command was lost (samples_lost of a reliable keep-all command topic in ComponentStatus).
@@ -71,7 +75,7 @@ for c in "${!pid[@]}"; do
 done
 
 /usr/bin/python3 - "$work" "$seconds" <<'PY'
-import csv, re, statistics, sys
+import csv, re, sys
 work, seconds = sys.argv[1], int(sys.argv[2])
 failures = []
 
@@ -91,11 +95,12 @@ for c, samples in sorted(by.items()):
     if not middle or not last:
         failures.append(f"{c}: too few memory samples")
         continue
-    m, l = statistics.median(middle), statistics.median(last)
+    m, l = min(middle), min(last)
     growth = (l - m) / 1024
-    print(f"[soak]   {c:<22}{line}   middle->last third {growth:+.1f} MB")
+    print(f"[soak]   {c:<22}{line}   floor, middle->last third {growth:+.1f} MB "
+          f"(peak {max(middle + last) / 1024:.0f} MB)")
     if l > m * 1.10 + 16 * 1024:
-        failures.append(f"{c}: memory grew from {m/1024:.0f} MB to {l/1024:.0f} MB between the middle and last third")
+        failures.append(f"{c}: memory floor grew from {m/1024:.0f} MB to {l/1024:.0f} MB between the middle and last third")
 
 # Latency, frames, tasks and losses from bench_latency.
 bench = open(f"{work}/logs/bench.log").read()
@@ -112,7 +117,7 @@ else:
           f"{seen - perceived} dropped by perception (best effort, newest first); tasks planned {ok}, failed {failed}")
     if perceived == 0:
         failures.append("perception perceived no frame")
-    elif seen < 3 * perceived:
+    elif seen < 1.5 * perceived:
         failures.append(f"the camera published only {seen} frames for {perceived} perceived: held back by its consumers")
 m = re.search(r"tasks sent (\d+), answered (\d+), unanswered (\d+) of which sent over 40 s before the end (\d+)", bench)
 if not m:

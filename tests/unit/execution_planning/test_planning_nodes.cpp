@@ -24,7 +24,7 @@ using afford::geometry::Pose3;
 
 namespace {
 
-constexpr int kDomain = 160;
+constexpr int kDomain = 162;  // 160 and 161 are the demonstration node test's
 
 afford_msgs::msg::PrimitiveArray floor_only() {
   afford_msgs::msg::PrimitiveArray a;

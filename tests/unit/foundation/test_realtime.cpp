@@ -24,7 +24,7 @@ using namespace std::chrono_literals;
 using afford::test::eventually;
 
 namespace {
-constexpr int kDomain = 113;
+constexpr int kDomain = 117;  // 113 is the perception node test's
 
 ParticipantOptions realtime_options() {
   ParticipantOptions o = afford::test::loopback_participant(kDomain);
