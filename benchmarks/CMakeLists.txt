@@ -1,6 +1,6 @@
 # Google Benchmark micro-benchmarks (figures, never asserted by tests).
 add_executable(bench_foundation bench_cloud.cpp)
-target_link_libraries(bench_foundation PRIVATE afford_scene_source_core afford_common_pcl benchmark::benchmark)
+target_link_libraries(bench_foundation PRIVATE afford_scene_source_core afford_common_pcl ${PCL_IO_LIBRARIES} benchmark::benchmark)
 target_compile_definitions(bench_foundation PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
 target_include_directories(bench_foundation PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
 

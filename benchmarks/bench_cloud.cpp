@@ -1,7 +1,9 @@
 // Micro-benchmarks of the per-frame foundation work: PointCloud2 decode/encode of a 640x480
 // cloud, the synthetic renderer and the sensor model, and reading a real mOSD PCD (when the
-// shared data is present). Run: build/bin/bench_foundation
+// shared data is present) with our PCD reader and, for reference, with PCL's.
+// Run: build/bin/bench_foundation
 #include <benchmark/benchmark.h>
+#include <pcl/io/pcd_io.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -61,15 +63,31 @@ void BM_SimulateStructuredLightSensor(benchmark::State& state) {
 }
 BENCHMARK(BM_SimulateStructuredLightSensor)->Unit(benchmark::kMillisecond);
 
-void BM_ReadMosdPcd(benchmark::State& state) {
+// A 640x480 binary_compressed mOSD frame (label x y z rgba), or empty when the data is absent.
+std::string mosd_frame(benchmark::State& state) {
   const auto file = afford::test::data_dir() / "mosd" / "learn" / "learn0.pcd";
-  if (!std::filesystem::exists(file)) {
-    state.SkipWithError(("no real data at " + file.string()).c_str());
-    return;
-  }
-  for (auto _ : state) benchmark::DoNotOptimize(scene_source::read_cloud_file(file.string()));
+  if (std::filesystem::exists(file)) return file.string();
+  state.SkipWithError(("no real data at " + file.string()).c_str());
+  return "";
+}
+
+void BM_ReadMosdPcd(benchmark::State& state) {
+  const std::string file = mosd_frame(state);
+  if (file.empty()) return;
+  for (auto _ : state) benchmark::DoNotOptimize(scene_source::read_cloud_file(file));
 }
 BENCHMARK(BM_ReadMosdPcd)->Unit(benchmark::kMillisecond);
+
+// The same file through PCL 1.13's PCDReader, which read_cloud_file no longer uses.
+void BM_ReadMosdPcdWithPcl(benchmark::State& state) {
+  const std::string file = mosd_frame(state);
+  if (file.empty()) return;
+  for (auto _ : state) {
+    pcl::PCLPointCloud2 cloud;
+    benchmark::DoNotOptimize(pcl::io::loadPCDFile(file, cloud));
+  }
+}
+BENCHMARK(BM_ReadMosdPcdWithPcl)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -36,10 +36,7 @@ start=$(date +%s)
 set +e
 ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure --timeout 900 -LE "interop|reliability|security|fuzz" -E "^Builtin/Scenario" "$@"
 suite=$?
-# Fuzz.pcd is left out of this run while its open finding stands: PCL 1.13's PCDReader asks for
-# a ~68 TB string on a fuzzed binary PCD that our header check passes (found in seconds; the
-# input is kept as build-sanitize/fuzz/artifacts/pcd-crash-*). `ctest -L fuzz` still runs it.
-ctest --test-dir "$build_dir" --output-on-failure -L fuzz -E "^Fuzz\.pcd$"
+ctest --test-dir "$build_dir" --output-on-failure -L fuzz
 fuzz=$?
 set -e
 log "sanitized suite: status $suite; fuzzing ($fuzz_seconds s per target): status $fuzz; $(( $(date +%s) - start )) s"

@@ -1,7 +1,7 @@
 add_library(afford_scene_source_core STATIC
   src/readers.cpp
   src/writers.cpp
-  src/pcd_check.cpp
+  src/cloud_files.cpp
   src/scenes.cpp
   src/synthetic.cpp
   src/source.cpp)

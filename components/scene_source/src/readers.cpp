@@ -1,6 +1,5 @@
 #include "afford/scene_source/readers.hpp"
 
-#include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
 #include <cmath>
@@ -15,7 +14,7 @@
 #include "afford/common/config.hpp"
 #include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
-#include "pcd_check.hpp"
+#include "cloud_files.hpp"
 
 namespace afford::scene_source {
 namespace {
@@ -62,22 +61,19 @@ void zero_points_to_nan(cloud::CloudMessage& m, const cloud::FieldDescription& f
 cloud::CloudMessage read_cloud_file(const std::string& path) {
   require_file(path);
   const std::string ext = lower_extension(path);
-  pcl::PCLPointCloud2 pcl_cloud;
-  int result = -1;
+  cloud::CloudMessage m;
   if (ext == ".pcd") {
-    check_pcd_file(path);
-    result = pcl::io::loadPCDFile(path, pcl_cloud);
+    m = read_pcd_file(path);
   } else if (ext == ".ply") {
     check_ply_file(path);
-    result = pcl::io::loadPLYFile(path, pcl_cloud);
+    pcl::PCLPointCloud2 pcl_cloud;
+    if (pcl::io::loadPLYFile(path, pcl_cloud) < 0) {
+      throw InvalidInput(path + ": cannot parse ply file (truncated or malformed; PCL's message is above)");
+    }
+    m = cloud::from_pcl(pcl_cloud);
   } else {
     throw InvalidInput(path + ": unknown cloud file extension '" + ext + "' (expected .pcd or .ply)");
   }
-  if (result < 0) {
-    throw InvalidInput(path + ": cannot parse " + ext.substr(1) +
-                       " file (truncated or malformed; PCL's message is above)");
-  }
-  cloud::CloudMessage m = cloud::from_pcl(pcl_cloud);
   try {
     cloud::validate(m);
   } catch (const InvalidInput& e) {

@@ -5,6 +5,7 @@
 #include <pcl/io/ply_io.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -68,6 +69,162 @@ TEST_F(Readers, PcdBinaryCompressedKeepsLabelsAndMakesZeroPointsNan) {
   EXPECT_EQ(c.finite_count(), 11u);
   EXPECT_DOUBLE_EQ(c.find_extra("label")->values[11], 31.0);
   EXPECT_EQ(c.points[2].g, 20);
+}
+
+namespace {
+
+// A PCLPointCloud2 with every PCD type our reader maps (I/U 1, 2, 4; F 4, 8), a COUNT of 5 and
+// a 3-byte gap PCL writes as "_" padding: 7 x 3 points, no point at the origin.
+pcl::PCLPointCloud2 every_type_cloud() {
+  pcl::PCLPointCloud2 c;
+  c.width = 7, c.height = 3;
+  const auto field = [&](const char* name, std::uint32_t offset, std::uint8_t type, std::uint32_t count) {
+    pcl::PCLPointField f;
+    f.name = name, f.offset = offset, f.datatype = type, f.count = count;
+    c.fields.push_back(f);
+  };
+  using F = pcl::PCLPointField;
+  field("x", 0, F::FLOAT32, 1), field("y", 4, F::FLOAT32, 1), field("z", 8, F::FLOAT32, 1);
+  field("hist", 12, F::FLOAT32, 5);     // 12..32
+  field("i8", 32, F::INT8, 1);          // 33..35 left as a gap
+  field("u16", 36, F::UINT16, 1), field("i16", 38, F::INT16, 1);
+  field("u32", 40, F::UINT32, 1), field("i32", 44, F::INT32, 1);
+  field("u8", 48, F::UINT8, 1);         // 49..55 a gap
+  field("d", 56, F::FLOAT64, 1);
+  c.point_step = 64, c.row_step = 64 * c.width;
+  c.data.assign(std::size_t(c.row_step) * c.height, 0);
+  for (std::uint32_t i = 0; i < c.width * c.height; ++i) {
+    std::uint8_t* p = c.data.data() + i * c.point_step;
+    const auto put = [&](std::uint32_t offset, auto v) { std::memcpy(p + offset, &v, sizeof v); };
+    put(0, 0.125f * i - 1.0f), put(4, -0.0625f * i), put(8, 1.0f + 0.01f * i);
+    for (int k = 0; k < 5; ++k) put(12 + 4 * k, 0.1f * k + 1e-3f * i);
+    put(32, std::int8_t(-100 + 9 * i)), put(36, std::uint16_t(65000 + i)), put(38, std::int16_t(-32000 + i));
+    put(40, std::uint32_t(4000000000u + i)), put(44, std::int32_t(-2000000000 + int(i))), put(48, std::uint8_t(250 + i % 6));
+    put(56, 1e300 / (i + 1));
+  }
+  return c;
+}
+
+double value_of(const std::uint8_t* p, std::uint8_t datatype) {
+  const auto get = [&](auto v) { std::memcpy(&v, p, sizeof v); return double(v); };
+  switch (datatype) {
+    case 1: return get(std::int8_t{});
+    case 2: return get(std::uint8_t{});
+    case 3: return get(std::int16_t{});
+    case 4: return get(std::uint16_t{});
+    case 5: return get(std::int32_t{});
+    case 6: return get(std::uint32_t{});
+    case 7: return get(float{});
+    default: return get(double{});
+  }
+}
+
+}  // namespace
+
+// Our PCD reader against PCL's, on the files PCL's writer makes in each encoding: the same fields
+// (types, counts), the same size and the same value in every point's every field. Ascii text is
+// parsed by each reader from the same characters (8 significant digits): a float may differ by the
+// last bit between parsing through double and directly, hence 1e-6 relative for floating point;
+// integers are exact, and binary data is bytes.
+TEST_F(Readers, PcdReaderAgreesWithPclsInEveryEncoding) {
+  const pcl::PCLPointCloud2 written = every_type_cloud();
+  pcl::PCDWriter writer;
+  for (const char* encoding : {"ascii", "binary", "binary_compressed"}) {
+    SCOPED_TRACE(encoding);
+    const std::string file = path(std::string(encoding) + ".pcd");
+    const std::string e = encoding;
+    if (e == "ascii") writer.writeASCII(file, written, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), 8);
+    else if (e == "binary") writer.writeBinary(file, written);
+    else writer.writeBinaryCompressed(file, written);
+    pcl::PCLPointCloud2 theirs;
+    ASSERT_EQ(pcl::io::loadPCDFile(file, theirs), 0);
+    const auto ours = read_cloud_file(file);
+    EXPECT_EQ(ours.width, theirs.width);
+    EXPECT_EQ(ours.height, theirs.height);
+    EXPECT_TRUE(ours.is_dense);
+    std::size_t compared = 0;
+    for (const auto& f : theirs.fields) {
+      if (f.name == "_") continue;
+      const auto* g = ours.find_field(f.name);
+      ASSERT_NE(g, nullptr) << f.name;
+      EXPECT_EQ(g->datatype, f.datatype) << f.name;
+      ASSERT_EQ(g->count, f.count) << f.name;
+      const std::size_t size = afford::cloud::datatype_size(f.datatype);
+      for (std::size_t i = 0; i < std::size_t(ours.width) * ours.height; ++i) {
+        for (std::uint32_t k = 0; k < f.count; ++k) {
+          const double a = value_of(ours.data.data() + i * ours.point_step + g->offset + k * size, g->datatype);
+          const double b = value_of(theirs.data.data() + i * theirs.point_step + f.offset + k * size, f.datatype);
+          if (f.datatype >= 7) EXPECT_NEAR(a, b, 1e-6 * std::abs(b)) << f.name << " point " << i;
+          else EXPECT_EQ(a, b) << f.name << " point " << i;
+          ++compared;
+        }
+      }
+    }
+    EXPECT_EQ(compared, 21u * 15u);  // 21 points x (3 + 5 + 7 values)
+  }
+  // The values written are the values read (binary: bytes).
+  const auto ours = read_cloud_file(path("binary.pcd"));
+  EXPECT_EQ(value_of(ours.data.data() + 20 * ours.point_step + ours.find_field("u32")->offset, 6), 4000000020.0);
+  EXPECT_EQ(value_of(ours.data.data() + 4 * ours.point_step + ours.find_field("i8")->offset, 1), -64.0);
+}
+
+// Regression of fuzz_pcd: on this binary PCD (a valid header, 240 bytes of points, then 7 bytes
+// more), PCL 1.13's PCDReader asked for a 68 TB string and aborted the process. Ours reads the 12
+// points the header announces.
+TEST_F(Readers, FuzzFoundBinaryPcdReadsItsPointsWithoutPcl) {
+  static const char kFound[] =
+      "# .PCD v0.7 r -witten by afford_scene_srame_id camera_optical)\n"
+      "VERSION 0.7\nFIELDS x y z rgb label\nSIZE 4 4 4 4 4\nTYPE F F F F U\n"
+      "COUNT 1 1 1 1 1\nWIDTH 4\nHEIGHT 3\nVIEWPOINT 0 0 0 1 0 0 0\n"
+      "POINTS 12\nDATA binary\nFIELDSVERSION\377\000\000\200\077@\200\377\000\000\000\000\000\315\314\314"
+      "=\000\000\000\000\256G\201\274\331v0.7\nVNT 7 1 1 1\nWINTS 3\n"
+      "DATA asTA a\377\377\377\377\377\377\377\377\377\377\377\336\377\377\377\377\377\377\377\377\377\377"
+      "\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377"
+      "\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\377\000\000\000\000\000"
+      "\232\231\231>\315\314\314=\303\365\210\077G\200\377\000\001\000\000\000\000\000\000\000\315\314L>"
+      "q=\212\077H\200\377\000\002\000\000\000\315\326\314=\315\314L>\037\205\213\077I\200\377\000\000\000"
+      "\000\000\315\314L>\315\314L>\315\314\214\077J\200\377\000\001\000\000\000\232\231g\30126L>{\024\216"
+      "\077K\200\377\000\002\000\000\000";
+  std::ofstream(path("found.pcd"), std::ios::binary).write(kFound, sizeof kFound - 1);
+  const auto m = read_cloud_file(path("found.pcd"));
+  EXPECT_EQ(m.width, 4u);
+  EXPECT_EQ(m.height, 3u);
+  EXPECT_EQ(m.point_step, 20u);
+  ASSERT_EQ(m.data.size(), 240u);
+  EXPECT_EQ(std::memcmp(m.data.data(), kFound + 207, 240), 0);  // the bytes after "DATA binary\n"
+}
+
+TEST_F(Readers, PcdSizesThatCannotBeTrueAreRefusedBeforeAllocating) {
+  const std::string head = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  const auto refusal = [&](const std::string& name, const std::string& body) {
+    std::ofstream(path(name), std::ios::binary) << body;
+    return error_of([&] { read_cloud_file(path(name)); });
+  };
+  EXPECT_NE(refusal("wide.pcd", head + "WIDTH 4294967296\nHEIGHT 1\nDATA binary\n").find("WIDTH 4294967296 exceeds"),
+            std::string::npos);
+  EXPECT_NE(refusal("huge.pcd", head + "WIDTH 65536\nHEIGHT 65536\nDATA binary\n" + std::string(64, 'a'))
+                .find("truncated: binary data holds 64 bytes"),
+            std::string::npos);
+  std::string lzf = head + "WIDTH 100000\nHEIGHT 10\nDATA binary_compressed\n";
+  const std::uint32_t sizes[2] = {16, 12000000};  // 16 bytes claimed to hold 12 MB
+  lzf.append(reinterpret_cast<const char*>(sizes), 8).append(16, '\0');
+  EXPECT_NE(refusal("ratio.pcd", lzf).find("beyond LZF's largest ratio"), std::string::npos);
+  std::string corrupt = head + "WIDTH 2\nHEIGHT 1\nDATA binary_compressed\n";
+  const std::uint32_t small[2] = {8, 24};
+  corrupt.append(reinterpret_cast<const char*>(small), 8).append(8, '\xff');  // not an LZF block
+  EXPECT_NE(refusal("corrupt.pcd", corrupt).find("does not decompress to 24 bytes"), std::string::npos);
+  EXPECT_NE(refusal("int64.pcd", "VERSION 0.7\nFIELDS x y z t\nSIZE 4 4 4 8\nTYPE F F F U\nWIDTH 1\nDATA ascii\n1 2 3 4\n")
+                .find("field 't' is U with SIZE 8: PointCloud2 has no 64-bit integer type"),
+            std::string::npos);
+  EXPECT_NE(refusal("twice.pcd", "VERSION 0.7\nFIELDS x y x\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2 3\n")
+                .find("twice.pcd:2: field 'x' appears twice"),
+            std::string::npos);
+  EXPECT_NE(refusal("text.pcd", head + "WIDTH 2\nDATA ascii\n1 2 3\n1 two 3\n")
+                .find("text.pcd:9: field 'y' value 'two' is not a 4-byte floating-point (TYPE F)"),
+            std::string::npos);
+  EXPECT_NE(refusal("range.pcd", "VERSION 0.7\nFIELDS x y z n\nSIZE 4 4 4 1\nTYPE F F F U\nWIDTH 1\nDATA ascii\n1 2 3 256\n")
+                .find("field 'n' value '256' is not a 1-byte unsigned integer"),
+            std::string::npos);
 }
 
 TEST_F(Readers, PcdAsciiAndPly) {
