@@ -2,6 +2,7 @@
 // (so every seed is a valid input of its parser) plus the text variants they do not write.
 // Generated at build time: the seeds are binary files, which the repository does not hold.
 #include <opencv2/imgcodecs.hpp>
+#include <pcl/io/pcd_io.h>
 
 #include <cmath>
 #include <cstring>
@@ -61,8 +62,21 @@ int main(int argc, char** argv) {
     for (const char* target : {"pcd", "ply", "depth_image", "point_cloud2", "yaml", "stability_map", "demonstrations"}) {
       fs::create_directories(dir / target);
     }
-    // PCD: our binary writer, plus ascii.
+    // PCD: our binary writer, PCL's binary_compressed writer (ours writes none), plus ascii.
     afford::scene_source::write_pcd_file(small_cloud(), {}, (dir / "pcd/binary.pcd").string());
+    {
+      const cloud::CloudMessage m = small_cloud();
+      pcl::PCLPointCloud2 c;
+      c.width = m.width, c.height = m.height, c.point_step = m.point_step, c.row_step = m.row_step, c.data = m.data;
+      for (const auto& f : m.fields) {
+        pcl::PCLPointField pf;
+        pf.name = f.name, pf.offset = f.offset, pf.datatype = f.datatype, pf.count = f.count;
+        c.fields.push_back(pf);
+      }
+      if (pcl::PCDWriter().writeBinaryCompressed((dir / "pcd/compressed.pcd").string(), c) != 0) {
+        throw std::runtime_error("cannot write the binary_compressed PCD seed");
+      }
+    }
     write(dir / "pcd/ascii.pcd",
           "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 3\nHEIGHT 1\n"
           "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n0.1 0.2 1.0 4.2108e+06\n0 0 0 0\nnan nan nan 0\n");
