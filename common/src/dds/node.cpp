@@ -59,7 +59,11 @@ void Node::report_error(const std::string& message) {
 void Node::set_state(NodeState state) { state_ = state; }
 
 ErrorHandler Node::error_handler() {
-  return [this](const std::string& topic, const std::string& what) {
+  return [this](const std::string& topic, ReaderFault fault, const std::string& what) {
+    if (fault == ReaderFault::Undecodable) {
+      report_error(topic + ": " + what);  // counted by the reader: "undecodable_samples"
+      return;
+    }
     count("callback_errors");
     report_error("callback on " + topic + " failed: " + what);
   };
@@ -101,9 +105,11 @@ std::map<std::string, std::uint64_t> Node::status_counters() const {
   }
   // The endpoints' QoS status: totals always (0 says "watched, nothing missed"), and per
   // topic where something happened, e.g. "deadlines_missed /afford/camera/points".
-  std::uint64_t deadlines = 0, liveliness = 0, lost = 0;
+  std::uint64_t deadlines = 0, liveliness = 0, lost = 0, undecodable = 0;
   for (const auto& e : participant_->endpoints()) {
     deadlines += e.deadlines_missed, liveliness += e.liveliness_lost, lost += e.samples_lost;
+    undecodable += e.undecodable;
+    if (e.undecodable > 0) out["undecodable_samples " + e.topic] += e.undecodable;
     const std::string side = e.writer ? " (writer)" : "";
     if (e.deadlines_missed > 0) out["deadlines_missed " + e.topic + side] += e.deadlines_missed;
     if (e.liveliness_lost > 0) out["liveliness_lost " + e.topic + side] += e.liveliness_lost;
@@ -112,6 +118,7 @@ std::map<std::string, std::uint64_t> Node::status_counters() const {
   out["deadlines_missed"] = deadlines;
   out["liveliness_lost"] = liveliness;
   out["samples_lost"] = lost;
+  out["undecodable_samples"] = undecodable;
   // What the real-time process settings achieved (0 when not asked for or not permitted).
   const RealtimeStatus rt = realtime_status();
   if (rt.requested) {

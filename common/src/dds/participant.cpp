@@ -259,7 +259,7 @@ std::vector<EndpointStatus> Participant::endpoints() const {
   std::vector<EndpointStatus> out;
   for (const auto& e : endpoints_) {
     out.push_back({e.topic, e.writer, e.counters->deadlines_missed.load(), e.counters->liveliness_lost.load(),
-                   e.counters->samples_lost.load()});
+                   e.counters->samples_lost.load(), e.counters->undecodable.load()});
   }
   return out;
 }

@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
     afford::cloud::Cloud decoded;
     const std::string points_type = sensor_msgs::msg::PointCloud2PubSubType().getName();
 
-    auto on_error = [&](const std::string& topic, const std::string& what) {
+    auto on_error = [&](const std::string& topic, afford::dds::ReaderFault, const std::string& what) {
       log->error("{}: {}", topic, what);
     };
     afford::dds::Reader<sensor_msgs::msg::PointCloud2PubSubType> points(

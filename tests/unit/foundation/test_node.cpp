@@ -166,7 +166,8 @@ TEST(Node, HeartbeatPublishesComponentStatus) {
   for (const auto& c : last.counters()) counters[c.name()] = c.value();
   // The node's own counters, and its endpoints' QoS totals (nothing missed on this quiet node).
   const std::map<std::string, std::uint64_t> expected = {
-      {"frames", 7}, {"errors", 1}, {"deadlines_missed", 0}, {"liveliness_lost", 0}, {"samples_lost", 0}};
+      {"frames", 7}, {"errors", 1}, {"deadlines_missed", 0}, {"liveliness_lost", 0}, {"samples_lost", 0},
+      {"undecodable_samples", 0}};
   EXPECT_EQ(counters, expected);
 }
 

@@ -48,14 +48,16 @@ class Node {
   void set_state(NodeState state);
   NodeState state() const { return state_.load(); }
 
-  // For Reader's on_error: "callback on <topic> failed: <what>", counted under
-  // "callback_errors" and reported like report_error().
+  // For Reader's on_error: a callback's exception as "callback on <topic> failed: <what>",
+  // counted under "callback_errors"; an undecodable sample as "<topic>: dropped a sample ..."
+  // (the reader counts it, see status_counters). Both are reported like report_error().
   ErrorHandler error_handler();
 
   // Publishes one ComponentStatus now (the heartbeat thread calls it periodically).
   void publish_status();
   // The counters ComponentStatus reports: the node's own, its endpoints' QoS status (deadlines
-  // missed, liveliness lost, samples lost: totals and per topic) and the real-time settings.
+  // missed, liveliness lost, samples lost, undecodable samples dropped: totals and per topic)
+  // and the real-time settings.
   std::map<std::string, std::uint64_t> status_counters() const;
 
  private:

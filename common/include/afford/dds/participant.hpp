@@ -84,31 +84,42 @@ struct EndpointCounters {
   std::atomic<std::uint64_t> deadlines_missed{0};
   std::atomic<std::uint64_t> liveliness_lost{0};
   std::atomic<std::uint64_t> samples_lost{0};
+  std::atomic<std::uint64_t> undecodable{0};  // samples dropped because they do not deserialize
 };
 
 // One endpoint's counters as a snapshot, with what the endpoint is.
 struct EndpointStatus {
   std::string topic;
   bool writer = false;
-  std::uint64_t deadlines_missed = 0, liveliness_lost = 0, samples_lost = 0;
+  std::uint64_t deadlines_missed = 0, liveliness_lost = 0, samples_lost = 0, undecodable = 0;
 };
+
+namespace detail {
+// Counted by CheckedType::deserialize for every sample that does not deserialize, on the thread
+// that takes it. Fast DDS 2.9 removes such a sample from the reader's history inside
+// take_next_sample and goes on to the next one without telling anyone (ReadTakeCommand), so
+// Reader reads this count around every take to report what was dropped.
+inline thread_local std::uint64_t undecodable_in_take = 0;
+}  // namespace detail
 
 // The fastddsgen type support with a deserialize that cannot throw. The generated code returns
 // false for a truncated payload, but lets Fast CDR's other exceptions (BadParamException for a
 // bool byte other than 0 or 1) out of Fast DDS's reader thread, which terminates the process:
 // one malformed sample from anyone on the domain would kill the component (found by
-// fuzz_point_cloud2). Here such a sample does not deserialize, and Fast DDS drops it.
+// fuzz_point_cloud2). Here such a sample does not deserialize: Fast DDS drops it, Reader counts it.
 template <class PubSubType>
 class CheckedType : public PubSubType {
  public:
   bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    bool ok = false;
     try {
-      return PubSubType::deserialize(payload, data);
+      ok = PubSubType::deserialize(payload, data);
     } catch (const std::exception&) {
       // Fast CDR's exceptions (std::exceptions), and std::bad_alloc / length_error from a
       // sequence length the payload cannot hold.
-      return false;
     }
+    if (!ok) ++detail::undecodable_in_take;
+    return ok;
   }
 };
 
@@ -218,13 +229,19 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   EndpointCounters counters_;
 };
 
-// Called with a description whenever a reader's callback throws; the reader keeps going.
-using ErrorHandler = std::function<void(const std::string& topic, const std::string& what)>;
+// What went wrong with a sample a Reader took; either way the reader keeps going.
+enum class ReaderFault {
+  CallbackThrew,  // the callback threw: `what` is the exception's message
+  Undecodable,    // the sample does not deserialize as the topic's type (malformed CDR): dropped
+};
+// Called with the topic, the fault and a description.
+using ErrorHandler = std::function<void(const std::string& topic, ReaderFault fault, const std::string& what)>;
 
 // A typed data reader calling `callback` for every valid sample, from Fast DDS's listener
 // thread. The sample object is reused between calls (no allocation per sample once its
 // buffers have grown); the callback may move data out of it. Exceptions thrown by the
-// callback are caught, counted and passed to `on_error`.
+// callback are caught, counted and passed to `on_error`; so are the samples that do not
+// deserialize (malformed CDR), which Fast DDS drops before the callback.
 template <class PubSubType>
 class Reader : private eprosima::fastdds::dds::DataReaderListener {
  public:
@@ -267,17 +284,29 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
  private:
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
     eprosima::fastdds::dds::SampleInfo info;
-    while (reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+    while (true) {
+      detail::undecodable_in_take = 0;
+      const bool taken = reader->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK;
+      if (const std::uint64_t dropped = detail::undecodable_in_take; dropped > 0) {
+        counters_.undecodable += dropped;
+        if (on_error_) {
+          on_error_(ros_topic_, ReaderFault::Undecodable,
+                    "dropped " + std::to_string(dropped) + " sample(s) that do not deserialize as " +
+                        reader->type().get_type_name() + " (malformed CDR; " +
+                        std::to_string(counters_.undecodable.load()) + " so far)");
+        }
+      }
+      if (!taken) break;
       if (!info.valid_data) continue;
       counters_.samples++;
       try {
         callback_(sample_, info);
       } catch (const std::exception& e) {
         counters_.callback_errors++;
-        if (on_error_) on_error_(ros_topic_, e.what());
+        if (on_error_) on_error_(ros_topic_, ReaderFault::CallbackThrew, e.what());
       } catch (...) {
         counters_.callback_errors++;
-        if (on_error_) on_error_(ros_topic_, "unknown exception");
+        if (on_error_) on_error_(ros_topic_, ReaderFault::CallbackThrew, "unknown exception");
       }
     }
   }
