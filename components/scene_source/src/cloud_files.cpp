@@ -62,7 +62,7 @@ struct PcdHeader {
   std::uint64_t values_per_point = 0;
   std::string data;       // ascii, binary or binary_compressed
   int data_line = 0;      // the DATA line's number
-  std::uint64_t data_start = 0;
+  std::uint64_t data_bytes = 0;  // the file's bytes after the DATA line
 };
 
 std::uint8_t datatype_of(char type, std::uint32_t size) {
@@ -196,8 +196,9 @@ PcdHeader read_header(const std::string& path, std::ifstream& in) {
   }
   h.data = require("DATA")[0];
   h.data_line = header_line["DATA"];
-  h.data_start = static_cast<std::uint64_t>(in.tellg());
-  const std::uint64_t remaining = file_size >= h.data_start ? file_size - h.data_start : 0;
+  const std::uint64_t data_start = static_cast<std::uint64_t>(in.tellg());
+  h.data_bytes = file_size >= data_start ? file_size - data_start : 0;
+  const std::uint64_t remaining = h.data_bytes;
   if (h.data == "binary") {
     if (h.points > remaining / h.point_size) {  // by division: points x point_size may not fit 64 bits
       throw InvalidInput(path + ": truncated: binary data holds " + std::to_string(remaining) + " bytes, " +
@@ -231,8 +232,7 @@ void read_binary(const std::string& path, std::ifstream& in, const PcdHeader& h,
 // binary_compressed: two 32-bit sizes (compressed, uncompressed), then one LZF block holding
 // the points field by field (all x, then all y, ...): transposed back to one point after another.
 void read_compressed(const std::string& path, std::ifstream& in, const PcdHeader& h, cloud::CloudMessage& m) {
-  const std::uint64_t file_size = std::filesystem::file_size(path);
-  const std::uint64_t remaining = file_size >= h.data_start ? file_size - h.data_start : 0;
+  const std::uint64_t remaining = h.data_bytes;
   std::uint32_t sizes[2] = {0, 0};
   if (remaining < 8 || !in.read(reinterpret_cast<char*>(sizes), 8)) {
     throw InvalidInput(path + ": truncated: binary_compressed data has no size header");
