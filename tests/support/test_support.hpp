@@ -22,11 +22,14 @@
 
 namespace afford::test {
 
-// How many times slower code runs in this build: AddressSanitizer's checks slow the planners'
-// collision checks 3-4 times (measured on the scenario tests), so wall-clock planning budgets of
-// tests are scaled by it; 1 in a normal build.
+// How many times slower code runs in this build, for the wall-clock planning budgets of tests; 1 in
+// a normal build. The sanitizer build (launch_scripts/sanitize.sh) has ASan, UBSan and libFuzzer's
+// coverage instrumentation together: ReachPlanner.OtherOmplPlannersBySelectedName measured inverse
+// kinematics 6-30 times and the OMPL transits 15-60 times slower than in the normal build (KPIECE1
+// 0.013-0.049 s there, 0.96-2.9 s here), and RRTstar once found no exact path in 2 s. 16 covers the
+// typical slowdown; the budgets it scales are generous already.
 #ifdef AFFORD_TEST_UNDER_ASAN
-inline constexpr double kSlowdown = 4.0;
+inline constexpr double kSlowdown = 16.0;
 #else
 inline constexpr double kSlowdown = 1.0;
 #endif

@@ -363,7 +363,9 @@ TEST(ReachPlanner, OtherOmplPlannersBySelectedName) {
     problem.planner = name;
     problem.planning_time = 0.5 * afford::test::kSlowdown;
     const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
-    ASSERT_EQ(result.status, rp::PlanStatus::Success) << name << ": " << result.reason;
+    ASSERT_EQ(result.status, rp::PlanStatus::Success)
+        << name << ": " << result.reason << " (inverse kinematics " << result.ik_time << " s, transit "
+        << result.transit_time << " s)";
     EXPECT_EQ(result.planner, name);
     EXPECT_FALSE(planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance)) << name;
   }
