@@ -11,7 +11,7 @@ target_compile_definitions(bench_perception PRIVATE AFFORD_SOURCE_DIR="${AFFORD_
 target_include_directories(bench_perception PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
 
 add_executable(bench_affordances bench_affordances.cpp)
-target_link_libraries(bench_affordances PRIVATE afford_affordance_hierarchy_core afford_perception_core
+target_link_libraries(bench_affordances PRIVATE afford_affordance_hierarchy_dds afford_perception_core
   afford_scene_source_core benchmark::benchmark)
 target_compile_definitions(bench_affordances PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
 target_include_directories(bench_affordances PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")

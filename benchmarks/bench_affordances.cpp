@@ -1,11 +1,13 @@
 // The whole affordance hierarchy (Table II, bimanual pairs included) on the primitives perception
 // finds in real 640x480 frames (mOSD learn, ../shared/data or $AFFORD_DATA_DIR), ARMAR-III, one
-// thread. Run: build/bin/bench_affordances
+// thread; and the extraction becoming afford_msgs/Affordance messages, bounded by the node's
+// max_published (20000) or all of them (max 0). Run: build/bin/bench_affordances
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
 #include <map>
 
+#include "afford/affordance_hierarchy/affordance_messages.hpp"
 #include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/perception/pipeline.hpp"
 #include "afford/scene_source/readers.hpp"
@@ -56,6 +58,34 @@ void BM_WholeHierarchy(benchmark::State& state) {
   state.counters["pairs_per_s"] = benchmark::Counter(double(stats.pairs_evaluated), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_WholeHierarchy)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
+// Arguments: the frame, and the maximum (0: every candidate becomes a message).
+void BM_AffordanceMessages(benchmark::State& state) {
+  const auto* primitives = mosd_primitives(state);
+  if (primitives == nullptr) return;
+  static const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
+  const ah::Extractor extractor(hierarchy, ah::load_embodiment("armar3"));
+  ah::Extraction extraction;
+  extractor.extract(*primitives, extraction);
+  std::vector<std::uint32_t> ids(primitives->size());
+  for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = std::uint32_t(i);
+  const std::vector<ah::SourceExtraction> sources = {{0, &extraction, &ids}};
+  std::vector<afford_msgs::msg::Affordance> out;
+  std::size_t dropped = 0;
+  for (auto _ : state) {
+    out.clear();
+    dropped = ah::append_msgs(sources, "armar3", std::size_t(state.range(1)), out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["candidates"] = double(extraction.affordances.size());
+  state.counters["messages"] = double(out.size());
+  state.counters["dropped"] = double(dropped);
+  state.counters["vector_MB"] = double(out.capacity() * sizeof(afford_msgs::msg::Affordance)) / 1e6;
+}
+BENCHMARK(BM_AffordanceMessages)
+    ->ArgsProduct({{0, 1, 2}, {20000, 0}})
+    ->ArgNames({"frame", "max"})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

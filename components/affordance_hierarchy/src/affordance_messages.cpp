@@ -9,64 +9,99 @@
 
 namespace afford::affordance_hierarchy {
 
-void append_msgs(const Extraction& in, const std::vector<std::uint32_t>& primitive_ids, std::uint8_t source,
-                 const std::string& embodiment, std::vector<afford_msgs::msg::Affordance>& out) {
-  out.reserve(out.size() + in.affordances.size());
-  for (const auto& a : in.affordances) {
-    afford_msgs::msg::Affordance m;
-    m.label(in.label(a));
-    m.source(source);
-    m.embodiment(embodiment);
-    const std::uint32_t id = a.primitive < primitive_ids.size() ? primitive_ids[a.primitive] : a.primitive;
-    m.primitive_ids().push_back(id);
-    m.end_effector_poses().resize(a.bimanual() ? 2 : 1);
-    dds::to_msg(in.e1(a), m.end_effector_poses()[0]);
-    if (a.bimanual()) {
-      m.primitive_ids().push_back(id);  // both hands on the same primitive (Theta(p, e1, e2))
-      dds::to_msg(in.e2(a), m.end_effector_poses()[1]);
-    }
-    m.certainty(a.certainty);
-    out.push_back(std::move(m));
+namespace {
+
+void to_msg(const Extraction& in, const Extraction::Affordance& a, const std::vector<std::uint32_t>& primitive_ids,
+            std::uint8_t source, const std::string& embodiment, afford_msgs::msg::Affordance& m) {
+  m.label(in.label(a));
+  m.source(source);
+  m.embodiment(embodiment);
+  const std::uint32_t id = a.primitive < primitive_ids.size() ? primitive_ids[a.primitive] : a.primitive;
+  m.primitive_ids().push_back(id);
+  m.end_effector_poses().resize(a.bimanual() ? 2 : 1);
+  dds::to_msg(in.e1(a), m.end_effector_poses()[0]);
+  if (a.bimanual()) {
+    m.primitive_ids().push_back(id);  // both hands on the same primitive (Theta(p, e1, e2))
+    dds::to_msg(in.e2(a), m.end_effector_poses()[1]);
+  }
+  m.certainty(a.certainty);
+}
+
+// Items 0..n-1 in groups (`group[i]` < groups) with certainties: sets `keep[i]` for at most `max`
+// of them (all when max == 0 or n <= max). What a round robin over the groups keeps, in order of
+// their first item, rank by rank, each group's ranks most certain first (ties: the earlier item
+// first); so a group with fewer than its share leaves the rest to the others. Computed as each
+// group's quota, then its quota of most certain items, in O(n) instead of sorting.
+void keep_fair_share(const std::vector<std::uint32_t>& group, std::size_t groups, const std::vector<double>& certainty,
+                     std::size_t max, std::vector<char>& keep) {
+  const std::size_t n = group.size();
+  keep.assign(n, max == 0 || n <= max ? 1 : 0);
+  if (max == 0 || n <= max) return;
+  constexpr std::size_t kUnseen = ~std::size_t(0);
+  std::vector<std::size_t> place(groups, kUnseen);  // group id -> its place in order of first appearance
+  std::vector<std::vector<std::size_t>> members;
+  for (std::size_t i = 0; i < n; ++i) {
+    std::size_t& p = place.at(group[i]);
+    if (p == kUnseen) p = members.size(), members.emplace_back();
+    members[p].push_back(i);
+  }
+  // Full rounds: the largest level L with sum(min(size, L)) <= max; then one more item for each of
+  // the first groups (in order) with more than L, while the maximum allows.
+  const auto taken_at = [&](std::size_t level) {
+    std::size_t sum = 0;
+    for (const auto& m : members) sum += std::min(m.size(), level);
+    return sum;
+  };
+  std::size_t lo = 0, hi = max;  // taken_at(lo) <= max; n > max, so some level gives more than max
+  while (lo < hi) {
+    const std::size_t mid = lo + (hi - lo + 1) / 2;
+    if (taken_at(mid) <= max) lo = mid; else hi = mid - 1;
+  }
+  std::size_t left = max - taken_at(lo);
+  const auto more_certain = [&](std::size_t a, std::size_t b) {
+    return certainty[a] > certainty[b] || (certainty[a] == certainty[b] && a < b);
+  };
+  for (auto& m : members) {
+    std::size_t quota = std::min(m.size(), lo);
+    if (m.size() > lo && left > 0) ++quota, --left;
+    if (quota < m.size()) std::nth_element(m.begin(), m.begin() + std::ptrdiff_t(quota), m.end(), more_certain);
+    for (std::size_t k = 0; k < quota; ++k) keep[m[k]] = 1;
   }
 }
 
-std::size_t keep_most_certain_per_label(std::vector<afford_msgs::msg::Affordance>& affordances, std::size_t max) {
-  if (max == 0 || affordances.size() <= max) return 0;
-  // Per (source, label), in order of first appearance: its indices, most certain first.
-  std::map<std::pair<std::uint8_t, std::string>, std::size_t> group_of;
-  std::vector<std::vector<std::size_t>> groups;
-  for (std::size_t i = 0; i < affordances.size(); ++i) {
-    const auto key = std::make_pair(affordances[i].source(), affordances[i].label());
-    auto it = group_of.find(key);
-    if (it == group_of.end()) it = group_of.emplace(key, groups.size()).first, groups.emplace_back();
-    groups[it->second].push_back(i);
-  }
-  for (auto& g : groups) {
-    std::stable_sort(g.begin(), g.end(), [&](std::size_t a, std::size_t b) {
-      return affordances[a].certainty() > affordances[b].certainty();
-    });
-  }
-  // Round robin over the groups, rank by rank.
-  std::vector<char> keep(affordances.size(), 0);
-  std::size_t kept = 0;
-  for (std::size_t rank = 0; kept < max; ++rank) {
-    bool any = false;
-    for (const auto& g : groups) {
-      if (rank >= g.size() || kept == max) continue;
-      keep[g[rank]] = 1, ++kept, any = true;
+}  // namespace
+
+std::size_t append_msgs(const std::vector<SourceExtraction>& sources, const std::string& embodiment, std::size_t max,
+                        std::vector<afford_msgs::msg::Affordance>& out) {
+  // Group ids: one per distinct (source, label), whichever extraction and label index it comes by.
+  std::map<std::pair<std::uint8_t, std::string>, std::uint32_t> group_of;
+  std::vector<std::uint32_t> group;
+  std::vector<double> certainty;
+  for (const auto& s : sources) {
+    std::vector<std::uint32_t> of_label(s.extraction->labels.size());
+    for (std::size_t l = 0; l < of_label.size(); ++l) {
+      const auto key = std::make_pair(s.source, s.extraction->labels[l]);
+      of_label[l] = group_of.emplace(key, std::uint32_t(group_of.size())).first->second;
     }
-    if (!any) break;
-  }
-  std::size_t w = 0;
-  for (std::size_t i = 0; i < affordances.size(); ++i) {
-    if (keep[i]) {
-      if (w != i) affordances[w] = std::move(affordances[i]);
-      ++w;
+    for (const auto& a : s.extraction->affordances) {
+      group.push_back(of_label.at(a.label));
+      certainty.push_back(a.certainty);
     }
   }
-  const std::size_t dropped = affordances.size() - w;
-  affordances.resize(w);
-  return dropped;
+  std::vector<char> keep;
+  keep_fair_share(group, group_of.size(), certainty, max, keep);
+  const auto kept = std::size_t(std::count(keep.begin(), keep.end(), char(1)));
+  out.reserve(out.size() + kept);
+  std::size_t i = 0;
+  for (const auto& s : sources) {
+    for (const auto& a : s.extraction->affordances) {
+      if (keep[i++]) {
+        out.emplace_back();
+        to_msg(*s.extraction, a, *s.ids, s.source, embodiment, out.back());
+      }
+    }
+  }
+  return group.size() - kept;
 }
 
 PatchObservation from_msg(const afford_msgs::msg::SurfacePatch& in) {

@@ -1,5 +1,6 @@
 #include "afford/affordance_hierarchy/hierarchy_node.hpp"
 
+#include <array>
 #include <chrono>
 #include <mutex>
 #include <optional>
@@ -86,14 +87,14 @@ struct HierarchyNodeState {
     }
     out.header(message.header());
     out.affordances().clear();
-    const std::string& name = embodiment.name;
+    sources.clear();
     if (uses(params, "hierarchy")) {
-      extractor.extract(primitives, extraction, params.labels);
-      append_msgs(extraction, ids, afford_msgs::msg::Affordance_Constants::SOURCE_HIERARCHY, name, out.affordances());
+      extractor.extract(primitives, extraction[0], params.labels);
+      sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_HIERARCHY, &extraction[0], &ids});
     }
     if (uses(params, "whole_body_rules")) {
-      whole_body_rules(primitives, params.whole_body_rules, params.extraction, extraction);
-      append_msgs(extraction, ids, afford_msgs::msg::Affordance_Constants::SOURCE_RULE_SET, name, out.affordances());
+      whole_body_rules(primitives, params.whole_body_rules, params.extraction, extraction[1]);
+      sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_RULE_SET, &extraction[1], &ids});
     }
     if (patches) {
       observations.clear();
@@ -108,10 +109,11 @@ struct HierarchyNodeState {
         }
       }
       const Eigen::Vector3d up = primitives.empty() ? Eigen::Vector3d::UnitZ() : primitives.front().up;
-      patch_heuristics(observations, up, embodiment, params.patch_heuristics, params.extraction.threshold, extraction);
-      append_msgs(extraction, patch_ids, afford_msgs::msg::Affordance_Constants::SOURCE_PATCH, name, out.affordances());
+      patch_heuristics(observations, up, embodiment, params.patch_heuristics, params.extraction.threshold,
+                       extraction[2]);
+      sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_PATCH, &extraction[2], &patch_ids});
     }
-    const std::size_t dropped = keep_most_certain_per_label(out.affordances(), params.max_published);
+    const std::size_t dropped = append_msgs(sources, embodiment.name, params.max_published, out.affordances());
     affordances_writer.write(out);
     const auto us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
     node.count("frames_processed");
@@ -138,7 +140,8 @@ struct HierarchyNodeState {
   std::vector<perception::Primitive> primitives;
   std::vector<std::uint32_t> ids, patch_ids;
   std::vector<PatchObservation> observations;
-  Extraction extraction;
+  std::array<Extraction, 3> extraction;  // hierarchy, whole-body rules, patch heuristics
+  std::vector<SourceExtraction> sources;
   afford_msgs::msg::AffordanceArray out;
 
   // Readers last: their callbacks use everything above.

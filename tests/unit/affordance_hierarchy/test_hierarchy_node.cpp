@@ -3,6 +3,11 @@
 // used; every extractor contributes with its source; max_published keeps the most certain.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <random>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -217,21 +222,116 @@ TEST(AffordanceMessages, PatchesDecodeAndBadOnesNameTheField) {
   }
 }
 
+// append_msgs selects before it builds messages, by each pair's quota; a plain round robin over
+// sorted groups, as the rule is stated, must keep the same ones, ties and all.
+TEST(AffordanceMessages, TruncationKeepsWhatARoundRobinKeeps) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::array<ah::Extraction, 2> ex;
+    const std::vector<std::uint32_t> ids = {9};
+    std::vector<std::pair<int, std::uint32_t>> items;  // (source, pose index = x of its pose), in order
+    for (int s = 0; s < 2; ++s) {
+      ex[s].labels = {"G-Pl", "Sp", "Ln", "Bi-Tn", "Pu"};
+      const int n = std::uniform_int_distribution<int>(0, 60)(rng);
+      for (int i = 0; i < n; ++i) {
+        // Skewed labels and a few certainty values, so groups differ in size and ties are common.
+        const auto label = std::uint32_t(std::min(4.0, std::floor(std::exponential_distribution<double>(0.8)(rng))));
+        const double c = 0.5 + 0.1 * std::uniform_int_distribution<int>(0, 5)(rng);
+        const auto pose = std::uint32_t(ex[s].poses.size());
+        ex[s].poses.push_back({0, afford::geometry::Pose3(Eigen::Quaterniond::Identity(), Vector3d(pose, s, 0))});
+        ex[s].affordances.push_back({label, 0, pose, ah::Extraction::kNone, c});
+        items.emplace_back(s, pose);
+      }
+    }
+    const std::size_t max = std::uniform_int_distribution<std::size_t>(1, 80)(rng);
+    std::vector<afford_msgs::msg::Affordance> got;
+    const std::size_t dropped = ah::append_msgs(
+        {{Constants::SOURCE_HIERARCHY, &ex[0], &ids}, {Constants::SOURCE_RULE_SET, &ex[1], &ids}}, "human", max, got);
+
+    // The rule as stated: groups in order of first appearance, each sorted most certain first
+    // (stable), taken rank by rank.
+    std::vector<std::pair<int, std::uint32_t>> order;  // (source, label) of each group
+    std::vector<std::vector<std::size_t>> groups;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      const auto& a = ex[items[i].first].affordances[items[i].second];
+      const auto key = std::make_pair(items[i].first, a.label);
+      auto it = std::find(order.begin(), order.end(), key);
+      if (it == order.end()) order.push_back(key), groups.emplace_back(), it = order.end() - 1;
+      groups[std::size_t(it - order.begin())].push_back(i);
+    }
+    const auto certainty = [&](std::size_t i) { return ex[items[i].first].affordances[items[i].second].certainty; };
+    for (auto& g : groups) {
+      std::stable_sort(g.begin(), g.end(), [&](std::size_t a, std::size_t b) { return certainty(a) > certainty(b); });
+    }
+    std::vector<char> keep(items.size(), items.size() <= max ? 1 : 0);
+    for (std::size_t rank = 0, kept = 0; items.size() > max && kept < max; ++rank) {
+      for (const auto& g : groups) {
+        if (rank < g.size() && kept < max) keep[g[rank]] = 1, ++kept;
+      }
+    }
+    std::vector<std::pair<int, std::uint32_t>> expected, kept_items;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+      if (keep[i]) expected.push_back(items[i]);
+    }
+    for (const auto& m : got) {
+      const auto& p = m.end_effector_poses()[0].position();
+      kept_items.emplace_back(int(p.y()), std::uint32_t(p.x()));
+    }
+    ASSERT_EQ(kept_items, expected) << "trial " << trial << ", max " << max << ", " << items.size() << " candidates";
+    EXPECT_EQ(dropped, items.size() - expected.size());
+  }
+}
+
 TEST(AffordanceMessages, TruncationSharesTheMaximumAmongLabelsMostCertainFirst) {
-  std::vector<afford_msgs::msg::Affordance> a;
-  auto add = [&](const std::string& label, double c) {
-    a.emplace_back();
-    a.back().label(label);
-    a.back().certainty(c);
+  ah::Extraction hierarchy;
+  hierarchy.labels = {"G-Pl", "Sp", "Bi-Tn"};
+  hierarchy.poses.resize(2);
+  hierarchy.poses[1].pose = afford::geometry::Pose3(Eigen::Quaterniond::Identity(), Vector3d(0.0, 0.3, 1.0));
+  auto add = [](ah::Extraction& e, std::uint32_t label, double c, std::uint32_t e2 = ah::Extraction::kNone) {
+    e.affordances.push_back({label, 1, 0, e2, c});
   };
-  for (int i = 0; i < 10; ++i) add("G-Pl", 1.0);
-  add("Sp", 0.8), add("Sp", 0.95), add("Sp", 0.9), add("Bi-Tn", 0.7);
-  EXPECT_EQ(ah::keep_most_certain_per_label(a, 5), 9u);  // round robin: G-Pl Sp Bi-Tn, G-Pl Sp
+  for (int i = 0; i < 10; ++i) add(hierarchy, 0, 1.0);
+  add(hierarchy, 1, 0.8), add(hierarchy, 1, 0.95), add(hierarchy, 1, 0.9), add(hierarchy, 2, 0.7, 1);
+  const std::vector<std::uint32_t> ids = {40, 41};
+  const ah::SourceExtraction from_hierarchy{Constants::SOURCE_HIERARCHY, &hierarchy, &ids};
+
+  std::vector<afford_msgs::msg::Affordance> a;
+  EXPECT_EQ(ah::append_msgs({from_hierarchy}, "armar3", 5, a), 9u);  // round robin: G-Pl Sp Bi-Tn, G-Pl Sp
   std::map<std::string, std::vector<double>> by_label;
   for (const auto& x : a) by_label[x.label()].push_back(x.certainty());
   EXPECT_EQ(by_label["Bi-Tn"].size(), 1u);
   EXPECT_EQ(by_label["Sp"], (std::vector<double>{0.95, 0.9}));  // its two most certain, in order
   EXPECT_EQ(by_label["G-Pl"].size(), 2u);
-  EXPECT_EQ(ah::keep_most_certain_per_label(a, 0), 0u);
-  EXPECT_EQ(a.size(), 5u);
+  // Each kept one is its message: the primitive's id, the embodiment, both hands of a pair.
+  ASSERT_EQ(a.size(), 5u);
+  for (const auto& x : a) {
+    EXPECT_EQ(x.embodiment(), "armar3");
+    EXPECT_EQ(x.source(), Constants::SOURCE_HIERARCHY);
+    const std::size_t hands = x.label() == "Bi-Tn" ? 2 : 1;
+    EXPECT_EQ(x.primitive_ids(), std::vector<std::uint32_t>(hands, 41u));
+    ASSERT_EQ(x.end_effector_poses().size(), hands);
+    EXPECT_EQ(x.end_effector_poses().back().position().y(), hands == 2 ? 0.3 : 0.0);
+  }
+
+  // No maximum: all 14, in order.
+  a.clear();
+  EXPECT_EQ(ah::append_msgs({from_hierarchy}, "armar3", 0, a), 0u);
+  ASSERT_EQ(a.size(), 14u);
+  EXPECT_EQ(a[10].certainty(), 0.8);
+
+  // A label is shared per source: the rule set's Sp is a pair of its own, after the hierarchy's.
+  ah::Extraction rules;
+  rules.labels = {"Ln", "Sp"};
+  rules.poses.resize(2);
+  for (int i = 0; i < 3; ++i) add(rules, 1, 0.99);
+  const ah::SourceExtraction from_rules{Constants::SOURCE_RULE_SET, &rules, &ids};
+  a.clear();
+  EXPECT_EQ(ah::append_msgs({from_hierarchy, from_rules}, "armar3", 6, a), 11u);
+  std::map<std::pair<int, std::string>, int> count;
+  for (const auto& x : a) ++count[{x.source(), x.label()}];
+  EXPECT_EQ(count[std::make_pair(int(Constants::SOURCE_HIERARCHY), std::string("G-Pl"))], 2);
+  EXPECT_EQ(count[std::make_pair(int(Constants::SOURCE_HIERARCHY), std::string("Sp"))], 2);
+  EXPECT_EQ(count[std::make_pair(int(Constants::SOURCE_HIERARCHY), std::string("Bi-Tn"))], 1);
+  EXPECT_EQ(count[std::make_pair(int(Constants::SOURCE_RULE_SET), std::string("Sp"))], 1);
+  EXPECT_EQ(a.back().source(), Constants::SOURCE_RULE_SET);  // the kept ones stay in their order
 }

@@ -12,17 +12,24 @@
 
 namespace afford::affordance_hierarchy {
 
-// Appends the affordances of `in` to `out`; `primitive_ids[i]` is the id of the i-th primitive
-// (or patch) the extraction saw. `source`: afford_msgs::msg::Affordance_Constants::SOURCE_*.
-void append_msgs(const Extraction& in, const std::vector<std::uint32_t>& primitive_ids, std::uint8_t source,
-                 const std::string& embodiment, std::vector<afford_msgs::msg::Affordance>& out);
+// One extractor's output, with `ids[i]` the id of the i-th primitive (or patch) it saw, and its
+// afford_msgs::msg::Affordance_Constants::SOURCE_*.
+struct SourceExtraction {
+  std::uint8_t source = 0;
+  const Extraction* extraction = nullptr;
+  const std::vector<std::uint32_t>* ids = nullptr;
+};
 
-// Keeps at most `max` (all when max == 0 or there are fewer), shared fairly among the labels:
-// each (source, label) keeps its most certain ones, and a label with fewer than its share leaves
-// the rest to the others. By certainty alone a table's platform grasps and their pairs, which
-// saturate at exactly 1, would crowd out every label with an orientation term (Delta^r peaks at
-// 0.9992). The kept ones stay in their order. Returns how many were dropped.
-std::size_t keep_most_certain_per_label(std::vector<afford_msgs::msg::Affordance>& affordances, std::size_t max);
+// Appends to `out` at most `max` of the affordances of `sources` (all when max == 0 or there are
+// fewer), in their order, and returns how many it left out. The maximum is shared fairly among
+// the (source, label) pairs: each keeps its most certain, round robin in order of first
+// appearance, and a pair with fewer than its share leaves the rest to the others. By certainty
+// alone a table's platform grasps and their pairs, which saturate at exactly 1, would crowd out
+// every label with an orientation term (Delta^r peaks at 0.9992). Only the kept ones become
+// messages: a table-top frame has 10^5-10^6 candidates, and materializing them all first made
+// the node's memory and time follow the scene instead of `max`.
+std::size_t append_msgs(const std::vector<SourceExtraction>& sources, const std::string& embodiment, std::size_t max,
+                        std::vector<afford_msgs::msg::Affordance>& out);
 
 // Throws InvalidInput naming the patch and the field at fault.
 PatchObservation from_msg(const afford_msgs::msg::SurfacePatch& in);
