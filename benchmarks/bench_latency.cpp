@@ -432,10 +432,19 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
     }
     if (elapsed() - last_progress >= 10) {
       last_progress = elapsed();
+      // The fusion's state size (its `hypotheses` counter), beside the soak's memory samples.
+      std::string tracked;
+      {
+        std::lock_guard<std::mutex> slock(status_mutex);
+        const auto f = status.find("hypothesis_fusion");
+        if (f != status.end() && f->second.count("hypotheses")) {
+          tracked = ", " + std::to_string(f->second.at("hypotheses")) + " hypotheses tracked";
+        }
+      }
       std::lock_guard<std::mutex> lock(log.mutex);
-      std::printf("[bench_latency] %.0f s: %zu clouds, %zu primitives, %zu reachable, %zu plans\n", elapsed(),
+      std::printf("[bench_latency] %.0f s: %zu clouds, %zu primitives, %zu reachable, %zu plans%s\n", elapsed(),
                   log.latency_us["camera/points"].size(), log.latency_us["primitives"].size(),
-                  log.latency_us["reachable"].size(), plans_ok);
+                  log.latency_us["reachable"].size(), plans_ok, tracked.c_str());
       std::fflush(stdout);
     }
   }

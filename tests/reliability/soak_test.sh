@@ -4,7 +4,8 @@
 # that, a longer soak is the same command with more seconds). bench_latency's pipeline
 # observer measures camera -> stage latencies and sends a Bi-Tn task every 5 s; every process's
 # resident memory (VmRSS) is sampled every 5 s into memory.csv. Reports dropped frames, latency
-# percentiles and memory over time, and fails when
+# percentiles and memory over time, with the number of hypotheses the fusion tracks (its state,
+# from ComponentStatus) beside it, and fails when
 #   - a component's memory grows: the floor (lowest RSS) of the last third of the run exceeds the
 #     floor of the middle third by more than 10 % + 16 MB. The first third is warm-up: stability
 #     maps, history pools and the fusion's hypothesis set grow to their steady size there. The
@@ -104,6 +105,14 @@ for c, samples in sorted(by.items()):
 
 # Latency, frames, tasks and losses from bench_latency.
 bench = open(f"{work}/logs/bench.log").read()
+# The fusion's state size at the same times (bench_latency's progress lines, every 10 s): its
+# memory follows the number of hypotheses it tracks.
+tracked = [(float(t), int(n)) for t, n in re.findall(r"\[bench_latency\] (\d+) s: .*?(\d+) hypotheses tracked", bench)]
+if tracked:
+    step = max(5, seconds // 10 // 5 * 5)
+    at = lambda s: next((f"{n:5d}" for t, n in reversed(tracked) if t <= s), "    -")  # the latest by then
+    line = "  ".join(at(s) for s in range(0, seconds + 1, step))
+    print(f"[soak]   {'(hypotheses tracked)':<22}{line}")
 for r in csv.DictReader(open(f"{work}/latency.csv")):
     if r["metric"] in ("from_camera", "task"):
         print(f"[soak] {r['metric']:<11} {r['stage']:<18} n {r['samples']:>5}  p50 {float(r['p50_us'])/1e3:8.1f} ms  "
