@@ -37,11 +37,17 @@ const std::vector<afford::perception::Primitive>* mosd_primitives(benchmark::Sta
   return &cache[name];
 }
 
+// Table II's hierarchy for ARMAR-III.
+const ah::Extractor& armar3_extractor() {
+  static const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
+  static const ah::Extractor extractor(hierarchy, ah::load_embodiment("armar3"));
+  return extractor;
+}
+
 void BM_WholeHierarchy(benchmark::State& state) {
   const auto* primitives = mosd_primitives(state);
   if (primitives == nullptr) return;
-  static const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
-  const ah::Extractor extractor(hierarchy, ah::load_embodiment("armar3"));
+  const ah::Extractor& extractor = armar3_extractor();
   ah::Extraction out;
   for (auto _ : state) {
     extractor.extract(*primitives, out);
@@ -63,8 +69,7 @@ BENCHMARK(BM_WholeHierarchy)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 void BM_AffordanceMessages(benchmark::State& state) {
   const auto* primitives = mosd_primitives(state);
   if (primitives == nullptr) return;
-  static const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
-  const ah::Extractor extractor(hierarchy, ah::load_embodiment("armar3"));
+  const ah::Extractor& extractor = armar3_extractor();
   ah::Extraction extraction;
   extractor.extract(*primitives, extraction);
   std::vector<std::uint32_t> ids(primitives->size());
