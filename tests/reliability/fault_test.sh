@@ -25,7 +25,8 @@ base_pose=(0.45 0 0 0 0 0 1)
 # UDP on 127.0.0.1: with Fast DDS 2.9's shared-memory transport (AFFORD_FAULT_TRANSPORT=shm_udp),
 # perception stopped receiving a restarted camera's clouds after the kills of step 1-3 (step 4
 # fails; a single camera kill recovers): a SIGKILLed process can leave a peer's shared-memory port
-# unusable, which `fastdds shm clean` before the restart does not repair.
+# unusable, which `fastdds shm clean` before the restart does not repair. A known Fast DDS fault
+# (eProsima/Fast-DDS issues #2811, #5053, #5469; pull request #4728), not fixed in Debian's 2.9.1.
 transport="${AFFORD_FAULT_TRANSPORT:-loopback}"
 common=(--domain "$domain" --transport "$transport" --log-level info)
 
