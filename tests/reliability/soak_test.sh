@@ -85,14 +85,14 @@ rows = list(csv.DictReader(open(f"{work}/memory.csv")))
 by = {}
 for r in rows:
     by.setdefault(r["component"], []).append((int(r["t_s"]), int(r["rss_kb"])))
-print("[soak] memory (VmRSS, MB) at  " + "  ".join(f"{t:>4}s" for t in range(0, seconds + 1, max(5, seconds // 10 // 5 * 5))))
+times = range(0, seconds + 1, max(5, seconds // 10 // 5 * 5))  # the report's columns, about 10
+print("[soak] memory (VmRSS, MB) at  " + "  ".join(f"{t:>4}s" for t in times))
 for c, samples in sorted(by.items()):
     samples.sort()
     end = samples[-1][0]
     middle = [kb for t, kb in samples if end / 3 <= t < 2 * end / 3]
     last = [kb for t, kb in samples if t >= 2 * end / 3]
-    step = max(5, seconds // 10 // 5 * 5)
-    line = "  ".join(f"{next((kb for t, kb in samples if t >= s), samples[-1][1]) / 1024:5.0f}" for s in range(0, seconds + 1, step))
+    line = "  ".join(f"{next((kb for t, kb in samples if t >= s), samples[-1][1]) / 1024:5.0f}" for s in times)
     if not middle or not last:
         failures.append(f"{c}: too few memory samples")
         continue
@@ -109,9 +109,8 @@ bench = open(f"{work}/logs/bench.log").read()
 # memory follows the number of hypotheses it tracks.
 tracked = [(float(t), int(n)) for t, n in re.findall(r"\[bench_latency\] (\d+) s: .*?(\d+) hypotheses tracked", bench)]
 if tracked:
-    step = max(5, seconds // 10 // 5 * 5)
     at = lambda s: next((f"{n:5d}" for t, n in reversed(tracked) if t <= s), "    -")  # the latest by then
-    line = "  ".join(at(s) for s in range(0, seconds + 1, step))
+    line = "  ".join(at(s) for s in times)
     print(f"[soak]   {'(hypotheses tracked)':<22}{line}")
 for r in csv.DictReader(open(f"{work}/latency.csv")):
     if r["metric"] in ("from_camera", "task"):
