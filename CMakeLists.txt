@@ -21,9 +21,45 @@ option(AFFORD_FUZZ "Build the libFuzzer targets (clang; instruments the whole bu
 # Warnings on, for our code only (generated IDL code opts out in idl/CMakeLists.txt).
 add_compile_options(-Wall -Wextra)
 
+# Debug information: line tables (-g1) unless said otherwise. Backtraces, sanitizer reports and
+# perf still name every function, file and line; full -g (variables and types, for stepping in
+# gdb: -DAFFORD_DEBUG_INFO=2) makes each object several times larger and the build and its links
+# slower, for what the suite and CI never use. 0 turns it off.
+set(AFFORD_DEBUG_INFO 1 CACHE STRING "debug information level: 0 none, 1 line tables, 2 full (-g)")
+set_property(CACHE AFFORD_DEBUG_INFO PROPERTY STRINGS 0 1 2)
+if(NOT AFFORD_DEBUG_INFO MATCHES "^[012]$")
+  message(FATAL_ERROR "AFFORD_DEBUG_INFO='${AFFORD_DEBUG_INFO}': expected 0, 1 or 2")
+endif()
+foreach(lang C CXX)
+  foreach(config DEBUG RELWITHDEBINFO)
+    string(REGEX REPLACE "(^| )-g[0-9]?( |$)" " " CMAKE_${lang}_FLAGS_${config} "${CMAKE_${lang}_FLAGS_${config}}")
+  endforeach()
+endforeach()
+if(AFFORD_DEBUG_INFO STREQUAL "2")
+  add_compile_options(-g)
+elseif(AFFORD_DEBUG_INFO STREQUAL "1")
+  add_compile_options(-g1)
+endif()
+
+# lld links the many test and tool executables in a fraction of GNU ld's time (each pulls in PCL,
+# VTK's dependencies, Fast DDS, OMPL); GNU ld when lld is not installed.
+option(AFFORD_USE_LLD "Link with lld when it is available" ON)
+if(AFFORD_USE_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX "-fuse-ld=lld" AFFORD_HAVE_LLD)
+  if(AFFORD_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  else()
+    message(STATUS "lld not found: linking with the default linker (apt-get install lld for faster links)")
+  endif()
+endif()
+
 if(AFFORD_SANITIZE)
   # Every report is fatal (no recovery), so a test that triggers one fails.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # -O1, the sanitizers' usual level (after the build type's -O2, so it wins): it compiles faster
+  # and keeps reports exact.
+  add_compile_options(-O1)
   add_link_options(-fsanitize=address,undefined)
   # Eigen's fixed-size members need 16-byte alignment; glibc's and ASan's malloc give it, and this
   # keeps Eigen from over-aligning by hand in our code while Debian's PCL frees with plain free().

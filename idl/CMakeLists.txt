@@ -19,30 +19,51 @@ add_custom_command(
   COMMENT "Adding include guards to the IDL for fastddsgen"
   VERBATIM)
 add_custom_target(afford_idl_guarded DEPENDS ${guarded_files})
+# AFFORD_IDL_PREGENERATED: the generated/idl directory of another build tree of the same sources
+# (launch_scripts/sanitize.sh passes the main tree's), compiled here instead of running fastddsgen
+# again: generation takes about 4 s of one core per file.
+set(AFFORD_IDL_PREGENERATED "" CACHE PATH "generated/idl of another build tree of these IDL files, reused as is")
 set(generated_sources "")
-foreach(idl ${idl_files})
-  get_filename_component(name "${idl}" NAME_WE)
-  get_filename_component(rel_dir "${idl}" DIRECTORY)
-  set(out "${AFFORD_IDL_GEN_DIR}/${rel_dir}/${name}")
-  # The generated code of a file depends on every IDL it includes; depending on all IDL is
-  # the simple, safe over-approximation (regeneration takes seconds).
-  add_custom_command(
-    OUTPUT "${out}.h" "${out}.cxx" "${out}PubSubTypes.h" "${out}PubSubTypes.cxx"
-    COMMAND "${CMAKE_COMMAND}" -DFASTDDSGEN=${FASTDDSGEN}
-            -DIDL_ROOT=${guarded_root} -DIDL_FILE=${idl}
-            -DOUT_DIR=${AFFORD_IDL_GEN_DIR} -DSCRATCH_DIR=${CMAKE_BINARY_DIR}/generated/scratch
-            -P "${PROJECT_SOURCE_DIR}/cmake/run_fastddsgen.cmake"
-    DEPENDS ${guarded_files} "${PROJECT_SOURCE_DIR}/cmake/run_fastddsgen.cmake"
-    COMMENT "fastddsgen ${idl}"
-    VERBATIM)
-  list(APPEND generated_sources "${out}.cxx" "${out}PubSubTypes.cxx")
-endforeach()
+if(AFFORD_IDL_PREGENERATED)
+  set(AFFORD_IDL_GEN_DIR "${AFFORD_IDL_PREGENERATED}")
+  foreach(idl ${idl_files})
+    string(REGEX REPLACE "\\.idl$" "" stem "${idl}")
+    foreach(suffix ".h" ".cxx" "PubSubTypes.h" "PubSubTypes.cxx")
+      if(NOT EXISTS "${AFFORD_IDL_GEN_DIR}/${stem}${suffix}")
+        message(FATAL_ERROR "AFFORD_IDL_PREGENERATED=${AFFORD_IDL_PREGENERATED}: no ${stem}${suffix} there "
+                            "(build that tree first, or leave AFFORD_IDL_PREGENERATED empty to generate here)")
+      endif()
+    endforeach()
+    list(APPEND generated_sources "${AFFORD_IDL_GEN_DIR}/${stem}.cxx" "${AFFORD_IDL_GEN_DIR}/${stem}PubSubTypes.cxx")
+  endforeach()
+else()
+  foreach(idl ${idl_files})
+    get_filename_component(name "${idl}" NAME_WE)
+    get_filename_component(rel_dir "${idl}" DIRECTORY)
+    set(out "${AFFORD_IDL_GEN_DIR}/${rel_dir}/${name}")
+    # The generated code of a file depends on every IDL it includes; depending on all IDL is
+    # the simple, safe over-approximation (regeneration takes seconds).
+    add_custom_command(
+      OUTPUT "${out}.h" "${out}.cxx" "${out}PubSubTypes.h" "${out}PubSubTypes.cxx"
+      COMMAND "${CMAKE_COMMAND}" -DFASTDDSGEN=${FASTDDSGEN}
+              -DIDL_ROOT=${guarded_root} -DIDL_FILE=${idl}
+              -DOUT_DIR=${AFFORD_IDL_GEN_DIR} -DSCRATCH_DIR=${CMAKE_BINARY_DIR}/generated/scratch
+              -P "${PROJECT_SOURCE_DIR}/cmake/run_fastddsgen.cmake"
+      DEPENDS ${guarded_files} "${PROJECT_SOURCE_DIR}/cmake/run_fastddsgen.cmake"
+      COMMENT "fastddsgen ${idl}"
+      VERBATIM)
+    list(APPEND generated_sources "${out}.cxx" "${out}PubSubTypes.cxx")
+  endforeach()
+endif()
 
 add_library(afford_idl STATIC ${generated_sources})
 target_include_directories(afford_idl SYSTEM PUBLIC "${AFFORD_IDL_GEN_DIR}")
 target_link_libraries(afford_idl PUBLIC fastrtps fastcdr)
 # Generated code is not ours to keep warning-clean.
 target_compile_options(afford_idl PRIVATE -w)
+# Compiled in batches: each generated file is small, and parsing Fast DDS's headers for each of
+# the 112 alone took most of afford_idl's compile time.
+set_target_properties(afford_idl PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 16)
 # The guard rule's outputs feed every fastddsgen rule of afford_idl; building the guarded copy
 # first keeps two targets from running that rule at once (CMake runs a custom command in each
 # target that depends on its outputs).

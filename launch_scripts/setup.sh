@@ -4,7 +4,9 @@
 #
 # Environment: AFFORD_BUILD_DIR (default: build), AFFORD_BUILD_TYPE (default: RelWithDebInfo),
 #              AFFORD_JOBS (default: 2), AFFORD_SKIP_INSTALL=1 to skip the package step,
-#              AFFORD_CMAKE_ARGS for more configure options (sanitize.sh builds its tree this way).
+#              AFFORD_CMAKE_ARGS for more configure options and AFFORD_BUILD_TARGET for one target
+#              (sanitize.sh builds its tree this way), AFFORD_BUILD_ESTIMATE for the first-build
+#              time it announces.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -13,7 +15,7 @@ build_type="${AFFORD_BUILD_TYPE:-RelWithDebInfo}"
 jobs="${AFFORD_JOBS:-2}"
 
 packages=(
-  build-essential cmake pkg-config
+  build-essential cmake pkg-config ninja-build lld  # Ninja schedules the 2 jobs; lld links
   libfastrtps-dev fastddsgen fastdds-tools   # DDS, IDL code generation, `fastdds` CLI
   libeigen3-dev libpcl-dev libopencv-dev      # geometry, clouds, images
   liboctomap-dev                              # occupancy (perception -> reach planner)
@@ -55,15 +57,51 @@ if [[ "${AFFORD_SKIP_INSTALL:-0}" != 1 ]]; then
 fi
 
 mkdir -p "$build_dir"
+# Ninja when there is no tree yet or the tree is Ninja's (an existing Makefiles tree keeps its
+# generator: cmake refuses to switch one).
+generator=()
+if [[ ! -f "$build_dir/CMakeCache.txt" ]] || grep -q "^CMAKE_GENERATOR:INTERNAL=Ninja$" "$build_dir/CMakeCache.txt"; then
+  command -v ninja >/dev/null && generator=(-G Ninja)
+fi
 log "configuring $build_dir ($build_type${AFFORD_CMAKE_ARGS:+ ${AFFORD_CMAKE_ARGS}})"
 read -r -a cmake_args <<<"${AFFORD_CMAKE_ARGS:-}"
-cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" "${cmake_args[@]}" >"$build_dir/configure.log" 2>&1 ||
-  { cat "$build_dir/configure.log"; exit 1; }
-log "building with $jobs jobs (log: $build_dir/build.log)"
+cmake -S "$root" -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE="$build_type" "${cmake_args[@]}" \
+  >"$build_dir/configure.log" 2>&1 || { cat "$build_dir/configure.log"; exit 1; }
+targets=()
+[[ -n "${AFFORD_BUILD_TARGET:-}" ]] && targets=(--target "$AFFORD_BUILD_TARGET")
+if [[ -f "$build_dir/.afford_built" ]]; then
+  log "building with $jobs jobs: what changed since the last build (log: $build_dir/build.log)"
+else
+  log "building with $jobs jobs (log: $build_dir/build.log); a first build takes ${AFFORD_BUILD_ESTIMATE:-about 10 minutes} on 2 cores"
+fi
 start=$(date +%s)
-if ! cmake --build "$build_dir" -j "$jobs" >"$build_dir/build.log" 2>&1; then
-  grep -E "error|Error" -A3 "$build_dir/build.log" | head -60
+cmake --build "$build_dir" -j "$jobs" "${targets[@]}" >"$build_dir/build.log" 2>&1 &
+build_pid=$!
+# Progress every 15 s: the step count and the step now running, from the build's own lines
+# ("[123/409] Building CXX object ..." from Ninja, "[ 45%] Building ..." from make).
+last=""
+while kill -0 "$build_pid" 2>/dev/null; do
+  for _ in 1 2 3 4 5 6 7 8 9 10 11 12 13 14 15; do
+    kill -0 "$build_pid" 2>/dev/null || break
+    sleep 1
+  done
+  kill -0 "$build_pid" 2>/dev/null || break
+  line=$(grep -E '^\[ *[0-9]+(/[0-9]+|%)\]' "$build_dir/build.log" | tail -1 || true)
+  [[ -z "$line" || "$line" == "$last" ]] && continue
+  last="$line"
+  elapsed=$(( $(date +%s) - start ))
+  if [[ "$line" =~ ^\[([0-9]+)/([0-9]+)\]\ (.*)$ ]]; then
+    what="${BASH_REMATCH[3]}"
+    log "$(printf '%3d%% (%s of %s steps, %d:%02d) %s' $(( BASH_REMATCH[1] * 100 / BASH_REMATCH[2] )) \
+      "${BASH_REMATCH[1]}" "${BASH_REMATCH[2]}" $((elapsed / 60)) $((elapsed % 60)) "${what##*/}")"
+  else
+    log "$(printf '%d:%02d %s' $((elapsed / 60)) $((elapsed % 60)) "$line")"
+  fi
+done
+if ! wait "$build_pid"; then
+  grep -E "error|Error|FAILED" -A3 "$build_dir/build.log" | head -60
   log "build failed; the whole log is $build_dir/build.log"
   exit 1
 fi
+touch "$build_dir/.afford_built"
 log "built in $(( $(date +%s) - start )) s; executables in $build_dir/bin"

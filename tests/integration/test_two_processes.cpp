@@ -76,7 +76,7 @@ TEST(TwoProcesses, SyntheticCloudsArriveAndTheSourceStopsOnSigterm) {
   Listener listener(kDomain);
   ChildProcess source({kBin + "/afford_scene_source", "--transport", "loopback", "--domain", std::to_string(kDomain),
                        "--qos-file", kQos, "--rate", "10", "--status-period", "0.2", "--log-level", "warn"});
-  ASSERT_TRUE(eventually([&] { return listener.cloud_count() >= 3; }, 30s)) << "no clouds from afford_scene_source";
+  ASSERT_TRUE(eventually([&] { return listener.cloud_count() >= 3; }, 120s)) << "no clouds from afford_scene_source";
   {
     std::lock_guard<std::mutex> lock(listener.mutex);
     const auto& c = listener.clouds.back();
@@ -88,7 +88,7 @@ TEST(TwoProcesses, SyntheticCloudsArriveAndTheSourceStopsOnSigterm) {
     // The table scene fills most of the image; the sensor model loses a few percent.
     EXPECT_GT(c.finite_count(), 200000u);
   }
-  EXPECT_TRUE(eventually([&] { return listener.imu > 0; }, 5s));
+  EXPECT_TRUE(eventually([&] { return listener.imu > 0; }, 60s));
   source.signal(SIGTERM);
   const auto code = source.wait(10s);
   ASSERT_TRUE(code.has_value()) << "afford_scene_source did not stop on SIGTERM";
@@ -108,8 +108,8 @@ TEST(TwoProcesses, MonitorReceivesWhatTheSourcePublishes) {
   ChildProcess source({kBin + "/afford_scene_source", "--transport", "loopback", "--domain", std::to_string(kDomain),
                        "--qos-file", kQos, "--scene", "valve", "--rate", "10", "--log-level", "warn"});
   ChildProcess monitor({kBin + "/afford_monitor", "--transport", "loopback", "--domain", std::to_string(kDomain),
-                        "--qos-file", kQos, "--count", "3", "--timeout", "40", "--quiet", "--json", summary});
-  const auto code = monitor.wait(60s);
+                        "--qos-file", kQos, "--count", "3", "--timeout", "120", "--quiet", "--json", summary});
+  const auto code = monitor.wait(150s);
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 0) << "afford_monitor did not get 3 valid clouds";
   std::ifstream in(summary);
@@ -132,7 +132,7 @@ TEST(TwoProcesses, SourceReportsABadFileAndKeepsPublishingTheGoodOnes) {
   ChildProcess source({kBin + "/afford_scene_source", "--transport", "loopback", "--domain", std::to_string(kDomain),
                        "--qos-file", kQos, "-i", dir.string(), "--rate", "20", "--status-period", "0.2",
                        "--log-level", "off"});
-  ASSERT_TRUE(eventually([&] { return listener.cloud_count() >= 4; }, 30s));
+  ASSERT_TRUE(eventually([&] { return listener.cloud_count() >= 4; }, 120s));
   ASSERT_TRUE(eventually(
       [&] {
         std::lock_guard<std::mutex> lock(listener.mutex);
@@ -141,8 +141,8 @@ TEST(TwoProcesses, SourceReportsABadFileAndKeepsPublishingTheGoodOnes) {
         }
         return false;
       },
-      10s))
-      << "the bad file was not reported in ComponentStatus";
+      60s))
+      << "the bad file was not reported in ComponentStatus within 60 s";
   {
     std::lock_guard<std::mutex> lock(listener.mutex);
     for (const auto& c : listener.clouds) EXPECT_EQ(c.points.size(), 48u);
@@ -206,12 +206,12 @@ TEST(TwoProcesses, MonitorCountsAMalformedCloudAndKeepsServing) {
   const std::string summary =
       std::filesystem::temp_directory_path() / ("afford_monitor_bad_" + std::to_string(::getpid()) + ".json");
   ChildProcess monitor({kBin + "/afford_monitor", "--transport", "loopback", "--domain", std::to_string(kDomain),
-                        "--qos-file", kQos, "--count", "2", "--timeout", "40", "--quiet", "--json", summary,
+                        "--qos-file", kQos, "--count", "2", "--timeout", "120", "--quiet", "--json", summary,
                         "--log-level", "off"});
   afford::dds::Participant participant(options(kDomain));
   afford::dds::Writer<sensor_msgs::msg::PointCloud2PubSubType> writer(participant, "/afford/camera/points",
                                                                       "sensor_stream");
-  ASSERT_TRUE(eventually([&] { return writer.matched_readers() > 0; }, 30s));
+  ASSERT_TRUE(eventually([&] { return writer.matched_readers() > 0; }, 120s));
   std::this_thread::sleep_for(300ms);  // let the monitor's reader see our writer too
   afford::cloud::Cloud good;
   good.frame_id = "camera_optical";
@@ -221,8 +221,10 @@ TEST(TwoProcesses, MonitorCountsAMalformedCloudAndKeepsServing) {
   afford::dds::to_msg(afford::cloud::encode(good), m);
   sensor_msgs::msg::PointCloud2 bad = m;
   bad.row_step(bad.row_step() + 4);  // row_step * height no longer matches the data
-  // Best effort: a few rounds of bad, good, good, until the monitor has its two good clouds.
-  for (int round = 0; round < 50 && !monitor.wait(0ms).has_value(); ++round) {
+  // Best effort: rounds of bad, good, good, until the monitor has its two good clouds and exits
+  // (its own deadline is 120 s).
+  const auto deadline = std::chrono::steady_clock::now() + 130s;
+  while (std::chrono::steady_clock::now() < deadline && !monitor.wait(0ms).has_value()) {
     writer.write(bad);
     std::this_thread::sleep_for(50ms);
     writer.write(m);
@@ -254,10 +256,12 @@ TEST(Pipeline, SceneSourcePerceptionMonitor) {
   };
   ChildProcess perception(with({kBin + "/afford_perception"}));
   ChildProcess source(with({kBin + "/afford_scene_source", "--rate", "5"}));
-  ChildProcess monitor(with({kBin + "/afford_monitor", "--duration", "8", "--quiet", "--json", summary}));
-  const auto code = monitor.wait(60s);
+  // Until 3 primitive arrays (the last one's patches with them) arrived, at most 120 s.
+  ChildProcess monitor(with({kBin + "/afford_monitor", "--until", "primitives=3", "--until", "patches=3", "--timeout",
+                             "120", "--quiet", "--json", summary}));
+  const auto code = monitor.wait(150s);
   ASSERT_TRUE(code.has_value());
-  EXPECT_EQ(*code, 0);
+  EXPECT_EQ(*code, 0) << "the monitor did not receive 3 primitive and 3 patch arrays within 120 s";
   std::ifstream in(summary);
   const auto json = nlohmann::json::parse(in);
   ASSERT_GT(json["primitives"]["received"].get<int>(), 0) << json.dump(2);

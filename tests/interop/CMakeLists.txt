@@ -35,11 +35,10 @@ add_executable(afford_ros2_peer ros2_peer.cpp)
 target_link_libraries(afford_ros2_peer PRIVATE afford_cyclone_idl)
 set_target_properties(afford_ros2_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
 
-add_test(NAME Interop.Ros2PeerOnCycloneDds
-         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/ros2_peer_test.sh" "${CMAKE_BINARY_DIR}/bin" "${CMAKE_BINARY_DIR}/tests"
-                 "${CMAKE_BINARY_DIR}/interop")
-set_tests_properties(Interop.Ros2PeerOnCycloneDds PROPERTIES LABELS interop TIMEOUT 600
-                     ENVIRONMENT "AFFORD_QOS_FILE=${AFFORD_QOS_FILE}")
+afford_pipeline_test(Interop.Ros2PeerOnCycloneDds
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/ros2_peer_test.sh" "${CMAKE_BINARY_DIR}/bin" "${CMAKE_BINARY_DIR}/tests"
+          "${CMAKE_BINARY_DIR}/interop"
+  PROPERTIES LABELS interop TIMEOUT 600)
 
 # afford_msgs built by ROS 2's rosidl_generate_interfaces (Debian's rosidl-core) from ros2/afford_msgs.
 add_test(NAME Interop.AffordMsgsBuildWithRosidlGenerateInterfaces

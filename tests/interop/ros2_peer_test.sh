@@ -24,8 +24,10 @@ frames=()
 for f in "$work"/frames/*.pcd; do frames+=(--pcd "$f"); done
 echo "[interop] $((${#frames[@]} / 2)) frames in $work/frames"
 
-# 2. Stability maps of both hands (built once per build tree).
-"$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$work/maps"
+# 2. Stability maps of both hands: the suite's shared ones (AFFORD_TEST_MAPS, fixture Pipeline.Maps),
+# built here when absent or stale.
+maps="${AFFORD_TEST_MAPS:-$work/maps}"
+"$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$maps"
 
 # A grasp model learned from the synthetic demonstrations, for /afford/learned_grasps.
 "$bin/afford_demonstration_learning" synthesize --out "$work/demonstrations.txt" --log-level warn
@@ -35,7 +37,7 @@ echo "[interop] $((${#frames[@]} / 2)) frames in $work/frames"
 # 3. The pipeline, then the visualizer.
 common=(--transport loopback --domain "$domain" --log-level warn)
 "$bin/afford_pipeline" "${common[@]}" --no-source --serve --seconds 300 --base-pose 0.45 0 0 0 0 0 1 \
-  --left-hand-map "$work/maps/left_hand.map" --right-hand-map "$work/maps/right_hand.map" \
+  --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" \
   --grasp-model "$work/grasp_model.json" >"$work/pipeline.log" 2>&1 &
 pids+=($!)
 "$bin/afford_visualizer" "${common[@]}" >"$work/visualizer.log" 2>&1 &

@@ -20,7 +20,7 @@
 set -euo pipefail
 bin="$1"; work="$2"
 domain="${AFFORD_FAULT_DOMAIN:-201}"
-rm -rf "$work/logs"; mkdir -p "$work/logs" "$work/maps"
+rm -rf "$work/logs"; mkdir -p "$work/logs"
 base_pose=(0.45 0 0 0 0 0 1)
 # UDP on 127.0.0.1: with Fast DDS 2.9's shared-memory transport (AFFORD_FAULT_TRANSPORT=shm_udp),
 # perception stopped receiving a restarted camera's clouds after the kills of step 1-3 (step 4
@@ -38,13 +38,16 @@ cleanup() {
 trap cleanup EXIT
 fail() { echo "[fault] FAIL: $*"; for c in "${!pid[@]}"; do echo "--- $c"; tail -5 "$work/logs/$c.log"; done; exit 1; }
 
-"$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$work/maps"
+# The suite's shared maps (AFFORD_TEST_MAPS, built once by the ctest fixture Pipeline.Maps); built
+# here when absent or stale, e.g. when the script runs on its own.
+maps="${AFFORD_TEST_MAPS:-$work/maps}"
+"$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$maps"
 
 args[scene_source]="--scene wall --rate 5"
 args[perception]=""
 args[affordance_hierarchy]=""
 args[hypothesis_fusion]="--snapshot $work/fusion.snapshot --snapshot-period 1"
-args[reachability]="--base-pose ${base_pose[*]} --left-hand-map $work/maps/left_hand.map --right-hand-map $work/maps/right_hand.map"
+args[reachability]="--base-pose ${base_pose[*]} --left-hand-map $maps/left_hand.map --right-hand-map $maps/right_hand.map"
 args[reach_planner]="--base-pose ${base_pose[*]}"
 args[execution_planning]="--base-pose ${base_pose[*]} --task-timeout 60"
 rm -f "$work/fusion.snapshot"
@@ -65,9 +68,17 @@ restart() {
   start "$1"
 }
 clean_shm() { [[ "$transport" != shm_udp ]] || fastdds shm clean >/dev/null 2>&1 || true; }
-# observe SECONDS NAME: an afford_monitor on the domain for SECONDS; its summary in NAME.json.
+# observe NAME TOPIC=N...: an afford_monitor on the domain until each TOPIC received N messages
+# (exit 0) or the deadline passed (exit 3); its summary in NAME.json. The deadline is generous
+# (AFFORD_FAULT_DEADLINE, 120 s): on a loaded machine a restarted node's discovery and first output
+# take several times what they take on a quiet one, and a passing step returns at the event.
+deadline="${AFFORD_FAULT_DEADLINE:-120}"
 observe() {
-  "$bin/afford_monitor" --domain "$domain" --transport "$transport" --duration "$1" --quiet --json "$work/$2.json" >"$work/logs/monitor_$2.log" 2>&1
+  local name="$1"; shift
+  local until=()
+  for u in "$@"; do until+=(--until "$u"); done
+  "$bin/afford_monitor" --domain "$domain" --transport "$transport" "${until[@]}" --timeout "$deadline" --quiet \
+    --json "$work/$name.json" >"$work/logs/monitor_$name.log" 2>&1
 }
 # count NAME FIELD: how many FIELD messages the monitor of NAME received.
 count() { /usr/bin/python3 -c "import json,sys; print(json.load(open(sys.argv[1]))[sys.argv[2]]['received'])" "$work/$1.json" "$2"; }
@@ -81,12 +92,7 @@ for c in scene_source perception affordance_hierarchy hypothesis_fusion reachabi
   start "$c"
 done
 echo "[fault] split pipeline started on domain $domain; waiting for reachable hypotheses"
-ready=0
-for _ in $(seq 1 12); do
-  observe 5 warmup
-  if [[ $(count warmup reachable) -ge 2 ]]; then ready=1; break; fi
-done
-[[ $ready == 1 ]] || fail "the pipeline never published reachable hypotheses"
+observe warmup reachable=2 || fail "no 2 reachable hypothesis arrays within $deadline s of the start"
 faults=0
 
 # 1. Re-delivery of state to restarted nodes, with the camera paused.
@@ -96,10 +102,10 @@ sleep 8
 for pair in affordance_hierarchy:affordances hypothesis_fusion:hypotheses reachability:reachable; do
   c="${pair%%:*}"; topic="${pair##*:}"
   restart "$c"; faults=$((faults + 1))
-  observe 12 "redelivery_$c"
-  n=$(count "redelivery_$c" "$topic")
-  [[ $n -ge 1 ]] || fail "restarted $c published no $topic with the camera paused: its inputs were not re-delivered"
-  echo "[fault] $c restarted: published $n $topic array(s) in the 12 s after, from re-delivered state"
+  t0=$(date +%s)
+  observe "redelivery_$c" "$topic=1" ||
+    fail "restarted $c published no $topic within $deadline s with the camera paused: its inputs were not re-delivered"
+  echo "[fault] $c restarted: published $(count "redelivery_$c" "$topic") $topic array(s) from re-delivered state, $(( $(date +%s) - t0 )) s after the restart"
 done
 grep -q "restored" "$work/logs/hypothesis_fusion.log" || fail "the restarted fusion did not restore its snapshot"
 grep "restored" "$work/logs/hypothesis_fusion.log" | tail -1 | sed 's/^/[fault]   /'
@@ -116,10 +122,12 @@ echo "[fault] SIGKILL reach_planner; sending a task while it is down"; faults=$(
 echo "=== SIGKILL, restarted ===" >>"$work/logs/reach_planner.log"
 task down 120 &
 task_pid=$!
-for _ in $(seq 1 100); do
-  grep -q "request 'fault-down#1'" "$work/logs/execution_planning.log" && break
+sent=0
+for _ in $(seq 1 $(( deadline * 5 ))); do
+  if grep -q "request 'fault-down#1'" "$work/logs/execution_planning.log"; then sent=1; break; fi
   sleep 0.2
 done
+[[ $sent == 1 ]] || fail "execution planning sent no request for task fault-down within $deadline s"
 sleep 2
 clean_shm
 start reach_planner
@@ -133,11 +141,9 @@ kill -CONT "${pid[scene_source]}"
 echo "[fault] camera resumed"
 for c in scene_source perception; do
   restart "$c"; faults=$((faults + 1))
-  observe 15 "recovery_$c"
-  for topic in points primitives reachable; do
-    n=$(count "recovery_$c" "$topic")
-    [[ $n -ge 2 ]] || fail "after restarting $c: only $n $topic in 15 s"
-  done
-  echo "[fault] $c restarted mid-stream: $(count "recovery_$c" points) clouds, $(count "recovery_$c" primitives) primitive arrays, $(count "recovery_$c" reachable) reachable arrays in the next 15 s"
+  t0=$(date +%s)
+  observe "recovery_$c" points=2 primitives=2 reachable=2 ||
+    fail "after restarting $c: only $(count "recovery_$c" points) clouds, $(count "recovery_$c" primitives) primitive arrays and $(count "recovery_$c" reachable) reachable arrays of 2 each within $deadline s"
+  echo "[fault] $c restarted mid-stream: $(count "recovery_$c" points) clouds, $(count "recovery_$c" primitives) primitive arrays, $(count "recovery_$c" reachable) reachable arrays within $(( $(date +%s) - t0 )) s"
 done
 echo "[fault] PASS: $faults faults injected, the pipeline recovered from each"

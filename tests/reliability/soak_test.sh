@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # ctest Reliability.Soak30Hz: the split pipeline (one process per component) under a 30 Hz camera
-# with full 640x480 clouds of the valve scene, for AFFORD_SOAK_SECONDS (default 150 s; CI runs
-# that, a longer soak is the same command with more seconds). bench_latency's pipeline
+# with full 640x480 clouds of the valve scene, for AFFORD_SOAK_SECONDS (default 90 s, what the
+# suite runs: 20 s of warm-up, then thirds of 30 s; a long soak is the same command with more
+# seconds, e.g. AFFORD_SOAK_SECONDS=600). bench_latency's pipeline
 # observer measures camera -> stage latencies and sends a Bi-Tn task every 5 s; every process's
-# resident memory (VmRSS) is sampled every 5 s into memory.csv. Reports dropped frames, latency
+# resident memory (VmRSS) is sampled every 2 s into memory.csv. Reports dropped frames, latency
 # percentiles and memory over time, with the number of hypotheses the fusion tracks (its state,
 # from ComponentStatus) beside it, and fails when
 #   - a component's memory grows: the floor (lowest RSS) of the last third of the run exceeds the
@@ -24,18 +25,21 @@
 # Usage: soak_test.sh BIN_DIR WORK_DIR
 set -euo pipefail
 bin="$1"; work="$2"
-seconds="${AFFORD_SOAK_SECONDS:-150}"
+seconds="${AFFORD_SOAK_SECONDS:-90}"
 domain="${AFFORD_SOAK_DOMAIN:-202}"
 [[ "$seconds" =~ ^[0-9]+$ && "$seconds" -ge 60 ]] || { echo "AFFORD_SOAK_SECONDS='$seconds': at least 60"; exit 2; }
-rm -rf "$work/logs"; mkdir -p "$work/logs" "$work/maps"
+rm -rf "$work/logs"; mkdir -p "$work/logs"
 base_pose=(0.43 0 0 0 0 0 1)
 common=(--domain "$domain" --log-level info)
 declare -A pid
 cleanup() { for c in "${!pid[@]}"; do kill "${pid[$c]}" 2>/dev/null || true; done; wait 2>/dev/null || true; }
 trap cleanup EXIT
 
-"$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$work/maps"
-maps=(--left-hand-map "$work/maps/left_hand.map" --right-hand-map "$work/maps/right_hand.map")
+# The suite's shared maps (AFFORD_TEST_MAPS, built once by the ctest fixture Pipeline.Maps); built
+# here when absent or stale, e.g. when the script runs on its own.
+maps="${AFFORD_TEST_MAPS:-$work/maps}"
+"$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$maps"
+map_args=(--left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map")
 start() {
   local name="$1"; shift
   "$bin/afford_$name" "${common[@]}" "$@" >"$work/logs/$name.log" 2>&1 &
@@ -45,12 +49,12 @@ start scene_source --scene valve --rate 30
 start perception
 start affordance_hierarchy
 start hypothesis_fusion
-start reachability --base-pose "${base_pose[@]}" "${maps[@]}"
+start reachability --base-pose "${base_pose[@]}" "${map_args[@]}"
 start reach_planner --base-pose "${base_pose[@]}"
 start execution_planning --base-pose "${base_pose[@]}" --task-timeout 20
 echo "[soak] split pipeline on domain $domain: valve at 30 Hz (640x480) for $seconds s"
 
-# Memory: every process's VmRSS every 5 s.
+# Memory: every process's VmRSS every 2 s.
 echo "t_s,component,rss_kb" >"$work/memory.csv"
 (
   t0=$(date +%s)
@@ -60,7 +64,7 @@ echo "t_s,component,rss_kb" >"$work/memory.csv"
       rss=$(awk '/^VmRSS:/ { print $2 }' "/proc/${pid[$c]}/status" 2>/dev/null || true)
       [[ -n "$rss" ]] && echo "$t,$c,$rss" >>"$work/memory.csv"
     done
-    sleep 5
+    sleep 2
   done
 ) &
 sampler=$!

@@ -15,8 +15,8 @@ afford_add_test(NAME test_security LABEL security
 target_compile_definitions(test_security PRIVATE AFFORD_TEST_KEYSTORE="${keystore}"
                                                  AFFORD_TEST_FOREIGN_KEYSTORE="${foreign_keystore}")
 
-add_test(NAME Security.PipelineRunsSecured
-         COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/secure_pipeline_test.sh" "${CMAKE_BINARY_DIR}/bin" "${keystore}"
-                 "${security_dir}/pipeline")
-set_tests_properties(Security.PipelineRunsSecured PROPERTIES LABELS security TIMEOUT 300
-                     FIXTURES_REQUIRED afford_keystores ENVIRONMENT "AFFORD_QOS_FILE=${AFFORD_QOS_FILE}")
+afford_pipeline_test(Security.PipelineRunsSecured
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/secure_pipeline_test.sh" "${CMAKE_BINARY_DIR}/bin" "${keystore}"
+          "${security_dir}/pipeline"
+  FIXTURES afford_keystores
+  PROPERTIES LABELS security TIMEOUT 600)

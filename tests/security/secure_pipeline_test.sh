@@ -15,23 +15,34 @@ pids=()
 cleanup() { for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done; wait 2>/dev/null || true; }
 trap cleanup EXIT
 
-"$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$work/maps"
+# The suite's shared maps (AFFORD_TEST_MAPS, built once by the ctest fixture Pipeline.Maps); built
+# here when absent or stale, e.g. when the script runs on its own.
+maps="${AFFORD_TEST_MAPS:-$work/maps}"
+"$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$maps"
 
 secure=(--transport secure --keystore "$keystore" --domain "$domain")
-"$bin/afford_monitor" "${secure[@]}" --duration 150 --quiet --json "$work/secure_monitor.json" \
+# The monitors listen until the pipeline is done (they are stopped below), at most 600 s.
+"$bin/afford_monitor" "${secure[@]}" --duration 600 --quiet --json "$work/secure_monitor.json" \
   >"$work/secure_monitor.log" 2>&1 &
 pids+=($!)
-"$bin/afford_monitor" --transport shm_udp --domain "$domain" --duration 150 --quiet --json "$work/open_monitor.json" \
+"$bin/afford_monitor" --transport shm_udp --domain "$domain" --duration 600 --quiet --json "$work/open_monitor.json" \
   >"$work/open_monitor.log" 2>&1 &
 pids+=($!)
 
+# The pipeline returns as soon as the task is answered; the deadline (AFFORD_SECURITY_DEADLINE,
+# 240 s) and the planning budget (5 s, RRTConnect stops at its first path) are for a loaded
+# machine, where the handshakes of nine secured participants and each planning attempt take
+# several times what they take on a quiet one.
+deadline="${AFFORD_SECURITY_DEADLINE:-240}"
 status=0
+start=$(date +%s)
 "$bin/afford_pipeline" "${secure[@]}" --log-level info --scene wall --task Ln --base-pose 0.45 0 0 0 0 0 1 \
-  --left-hand-map "$work/maps/left_hand.map" --right-hand-map "$work/maps/right_hand.map" --seconds 120 \
-  --out "$work" >"$work/pipeline.log" 2>&1 || status=$?
+  --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" --seconds "$deadline" \
+  --planning-time 5 --out "$work" >"$work/pipeline.log" 2>&1 || status=$?
+echo "[security] the secured pipeline finished in $(( $(date +%s) - start )) s with status $status"
 grep -E "warn|error|task|plan|===|found|hypotheses:" "$work/pipeline.log" | tail -30
 if [[ $status -ne 0 ]]; then
-  echo "[security] FAIL: the secured pipeline exited with $status (no plan for the task)"
+  echo "[security] FAIL: the secured pipeline exited with $status: no plan for the task Ln within $deadline s (waited for the secured nodes' handshakes, reachable hypotheses, then the plan; the last progress lines above say how far it got)"
   exit 1
 fi
 # Both monitors stop at SIGTERM and write their summaries (a script's background jobs ignore SIGINT).

@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <thread>
 
@@ -81,11 +82,13 @@ struct AuthorisedPair {
         hierarchy(secure(domain, keystore, "/afford/affordance_hierarchy")),
         writer(perception, "/afford/primitives", "sensor_stream"),
         reader(hierarchy, "/afford/primitives", "sensor_stream", received.callback()) {}
-  // Publishes for `duration` (every 50 ms) and returns how many the authorised reader got.
-  int publish_for(std::chrono::milliseconds duration) {
-    const auto end = std::chrono::steady_clock::now() + duration;
+  // Publishes every 50 ms until the authorised reader has `wanted` samples or `deadline` passed;
+  // returns how many it got. The wait is for the secure handshake and key exchange, which take
+  // well under a second on a quiet machine and several times that under load.
+  int publish_until(int wanted, std::chrono::milliseconds deadline) {
+    const auto end = std::chrono::steady_clock::now() + deadline;
     auto m = primitives_message("world");
-    while (std::chrono::steady_clock::now() < end) {
+    while (received.count.load() < wanted && std::chrono::steady_clock::now() < end) {
       writer.write(m);
       std::this_thread::sleep_for(50ms);
     }
@@ -111,18 +114,29 @@ void expect_intruder_locked_out(int domain, const std::string& keystore, MakePar
     forger = std::make_unique<Writer<Primitives>>(*intruder, "/afford/primitives", "sensor_stream");
   } catch (const std::runtime_error&) {
   }
-  // 4 s: authentication and key exchange between the authorised two take well under a second
-  // here; the control below shows the window was long enough for data to flow.
+  // The intruder forges and spies for as long as the authorised pair needs to exchange 20 samples
+  // (the control: the handshakes were done and data flowed while the intruder tried), at most
+  // 120 s, the deadline for a loaded machine's secure handshakes.
+  std::atomic<bool> done{false};
   std::thread forging([&] {
     auto m = primitives_message("intruder");
-    for (int i = 0; i < 80 && forger; ++i) {
+    while (forger && !done.load()) {
       forger->write(m);
       std::this_thread::sleep_for(50ms);
     }
   });
-  const int authorised = pair.publish_for(4s);
+  const auto started = std::chrono::steady_clock::now();
+  const int authorised = pair.publish_until(20, 120s);
+  // A little longer, so the intruder's samples sent after the handshakes had time to arrive.
+  pair.publish_until(authorised + 10, 10s);
+  done = true;
   forging.join();
-  EXPECT_GT(authorised, 10) << "control: the authorised reader received too little for the test to mean anything";
+  EXPECT_GE(authorised, 20) << "control: the authorised reader received only " << authorised
+                            << " samples in 120 s of publishing (waited for the secure handshake between "
+                               "/afford/perception and /afford/affordance_hierarchy): the test means nothing";
+  std::cout << "[security] the authorised pair exchanged 20 samples "
+            << std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()
+            << " s after the intruder joined" << std::endl;
   // The intruder's reader may well see the intruder's own writer: only the pipeline's samples count.
   EXPECT_EQ(stolen.count.load() - stolen.intruder.load(), 0) << "the intruder read a pipeline topic";
   EXPECT_EQ(pair.received.intruder.load(), 0) << "the intruder's samples reached a component";
@@ -139,9 +153,9 @@ void expect_intruder_locked_out(int domain, const std::string& keystore, MakePar
 TEST(Security, AuthorisedComponentsExchangeDataAndStatus) {
   REQUIRE_KEYSTORES();
   AuthorisedPair pair(171, keystore);
-  EXPECT_TRUE(eventually([&] { return pair.writer.matched_readers() == 1; }, 10s));
-  pair.publish_for(1s);
-  EXPECT_TRUE(eventually([&] { return pair.received.count.load() >= 5; }, 5s));
+  EXPECT_TRUE(eventually([&] { return pair.writer.matched_readers() == 1; }, 120s))
+      << "the secured writer matched no reader in 120 s (waited for authentication and discovery)";
+  EXPECT_GE(pair.publish_until(5, 120s), 5) << "the authorised reader got fewer than 5 samples in 120 s";
   // The participant really is secured: the plugins and the enclave's files are in its QoS.
   const auto& properties = pair.perception.get().get_qos().properties().properties();
   auto value = [&](const std::string& name) {
@@ -170,7 +184,8 @@ TEST(Security, NodesTakeTheEnclaveOfTheirComponent) {
       [&](afford_msgs::msg::ComponentStatus& s, const auto&) {
         if (s.component_name() == "perception") statuses++;
       });
-  EXPECT_TRUE(eventually([&] { return statuses.load() >= 2; }, 10s));
+  EXPECT_TRUE(eventually([&] { return statuses.load() >= 2; }, 120s))
+      << "the monitor received " << statuses.load() << " of 2 perception statuses in 120 s (waited for the secure handshake)";
   // ... and the permissions deny what the component does not do: perception does not read tasks.
   EXPECT_THROW(Reader<afford_msgs::msg::TaskRequestPubSubType>(perception.participant(), "/afford/task", "command",
                                                                 [](auto&, const auto&) {}),

@@ -41,9 +41,12 @@ inline std::filesystem::path data_dir() {
   return std::filesystem::path(AFFORD_SOURCE_DIR) / ".." / "shared" / "data";
 }
 
-// Polls `done()` every 10 ms until it holds or `timeout` passes; returns its last value.
+// Polls `done()` every 10 ms until it holds or `timeout` passes; returns its last value. The
+// default deadline is for an event that takes well under a second on a quiet machine (discovery
+// on loopback, a sample's delivery, a node's answer) and may take tens of seconds on a loaded one
+// or under the sanitizers: a passing wait returns at the event, so only a failure pays for it.
 template <class F>
-bool eventually(F done, std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
+bool eventually(F done, std::chrono::milliseconds timeout = std::chrono::seconds(60)) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (std::chrono::steady_clock::now() < deadline) {
     if (done()) return true;

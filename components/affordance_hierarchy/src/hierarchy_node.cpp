@@ -62,8 +62,11 @@ struct HierarchyNodeState {
 
   void on_primitives(afford_msgs::msg::PrimitiveArray& m) { frames.offer(m, node); }
   void on_patches(afford_msgs::msg::SurfacePatchArray& m) {
-    std::lock_guard<std::mutex> lock(mutex);
-    latest_patches = std::move(m);
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      latest_patches = std::move(m);
+    }
+    node.count("patch_arrays_received");
   }
 
   // With `message` just taken from `frames`.

@@ -86,9 +86,12 @@ struct FusionNodeState {
   void on_pose(geometry_msgs::msg::PoseStamped& m) {
     const auto X_WC = dds::decode_pose(node, m.pose(), "/afford/camera/pose", "pose ignored");
     if (!X_WC) return;
-    std::lock_guard<std::mutex> lock(inbox.mutex);
-    camera_poses.emplace_back(to_seconds(m.header().stamp()), *X_WC);
-    if (camera_poses.size() > kCameraPoseHistory) camera_poses.pop_front();
+    {
+      std::lock_guard<std::mutex> lock(inbox.mutex);
+      camera_poses.emplace_back(to_seconds(m.header().stamp()), *X_WC);
+      if (camera_poses.size() > kCameraPoseHistory) camera_poses.pop_front();
+    }
+    node.count("camera_poses_received");
   }
 
   // The camera pose of the frame stamped `t`: the published one nearest in time, else the

@@ -1,6 +1,7 @@
 // afford_monitor: listens to afford's topics and prints what arrives — topic, DDS type name,
 // points (decoded and validated like any consumer would), rate. With --count it is also the
-// check that frames arrive: exit 0 once N clouds came, 3 on timeout.
+// check that frames arrive: exit 0 once N clouds came, 3 on timeout; --until TOPIC=N waits the
+// same way for any topic (what the fault test waits on after each restart).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <iomanip>
 #include <iostream>
 #include <mutex>
+#include <vector>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -101,9 +103,13 @@ int main(int argc, char** argv) {
   std::string json_file;
   bool quiet = false;
   std::string snapshot_file;
+  std::vector<std::string> until_args;
   app.add_option("--duration", duration, "stop after this many seconds (0: until Ctrl-C)");
   app.add_option("--count", expect, "stop with exit 0 once this many valid clouds arrived");
-  app.add_option("--timeout", timeout, "with --count: give up after this many seconds (exit 3)");
+  app.add_option("--until", until_args,
+                 "stop with exit 0 once TOPIC (points, imu, primitives, patches, occupancy, affordances, hypotheses, "
+                 "reachable, status) received N messages; TOPIC=N, repeatable (all must hold)");
+  app.add_option("--timeout", timeout, "with --count or --until: give up after this many seconds (exit 3)");
   app.add_option("--json", json_file, "write a summary (counts, rates, last cloud) as JSON here");
   app.add_flag("-q,--quiet", quiet, "print only the summary");
   app.add_option("--snapshot", snapshot_file,
@@ -335,6 +341,35 @@ int main(int argc, char** argv) {
         },
         on_error);
 
+    const std::map<std::string, const afford::monitor::TopicStats*> by_topic = {
+        {"points", &cloud_stats},        {"imu", &imu_stats},          {"primitives", &primitive_stats},
+        {"patches", &patch_stats},       {"occupancy", &occupancy_stats}, {"affordances", &affordance_stats},
+        {"hypotheses", &hypothesis_stats}, {"reachable", &reachable_stats}, {"status", &status_stats}};
+    std::vector<std::pair<std::string, std::uint64_t>> until;
+    for (const auto& arg : until_args) {
+      const auto eq = arg.find('=');
+      const std::string topic = arg.substr(0, eq);
+      std::uint64_t n = 0;
+      std::size_t used = 0;
+      try {
+        if (eq != std::string::npos) n = std::stoull(arg.substr(eq + 1), &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (eq == std::string::npos || used == 0 || used != arg.size() - eq - 1 || n == 0) {
+        throw afford::InvalidInput("--until '" + arg + "': expected TOPIC=N with N a positive count");
+      }
+      if (!by_topic.count(topic)) throw afford::InvalidInput("--until '" + arg + "': no topic '" + topic + "'");
+      until.emplace_back(topic, n);
+    }
+    auto until_text = [&] {
+      std::string text;
+      for (const auto& [topic, n] : until) {
+        text += (text.empty() ? "" : ", ") + topic + " " + std::to_string(by_topic.at(topic)->count()) + " of " +
+                std::to_string(n);
+      }
+      return text;
+    };
     const auto start = std::chrono::steady_clock::now();
     int exit_code = 0;
     while (!afford::dds::shutdown_requested()) {
@@ -342,12 +377,17 @@ int main(int argc, char** argv) {
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       {
         std::lock_guard<std::mutex> lock(mutex);
-        if (expect > 0 && valid_clouds >= expect) break;
-      }
-      if (expect > 0 && timeout > 0.0 && elapsed >= timeout) {
-        log->error("timeout: {} of {} clouds after {:.1f} s", valid_clouds, expect, elapsed);
-        exit_code = 3;
-        break;
+        const bool clouds_done = expect == 0 || valid_clouds >= expect;
+        const bool until_done = std::all_of(until.begin(), until.end(), [&](const auto& u) {
+          return by_topic.at(u.first)->count() >= u.second;
+        });
+        if ((expect > 0 || !until.empty()) && clouds_done && until_done) break;
+        if ((expect > 0 || !until.empty()) && timeout > 0.0 && elapsed >= timeout) {
+          if (!clouds_done) log->error("timeout: {} of {} clouds after {:.1f} s", valid_clouds, expect, elapsed);
+          if (!until_done) log->error("timeout after {:.1f} s waiting for {}", elapsed, until_text());
+          exit_code = 3;
+          break;
+        }
       }
       if (duration > 0.0 && elapsed >= duration) break;
     }

@@ -149,8 +149,9 @@ TEST(HierarchyNode, EveryExtractorContributesAndMaxPublishedKeepsEveryLabel) {
   broken.id(4);
   broken.local_curvature_frame().orientation().w(1.0);
   patches.write(patch_message);
-  // The node uses the newest patches it has when primitives arrive: wait until they can have.
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  // The node uses the newest patches it has when primitives arrive: wait until it has them.
+  ASSERT_TRUE(eventually([&] { return node.node().counter("patch_arrays_received") >= 1; }, std::chrono::seconds(60)))
+      << "the node received no SurfacePatchArray within 60 s of writing one";
   auto message = scene(43);
   peer.primitives.write(message);
   ASSERT_TRUE(peer.received());

@@ -88,9 +88,9 @@ TEST(Realtime, SilentStreamCountsMissedDeadlinesAndLostLivelinessInComponentStat
     }));
     // Then silence: the 200 ms deadline passes at once, the 1 s manual lease a second later.
     ASSERT_TRUE(eventually([&] { return reader.counters().deadlines_missed > 0 && reader.counters().liveliness_lost > 0; },
-                           5s));
+                           30s));
     EXPECT_GT(writer.counters().deadlines_missed.load(), 0u);
-    EXPECT_TRUE(eventually([&] { return writer.counters().liveliness_lost > 0; }, 5s));
+    EXPECT_TRUE(eventually([&] { return writer.counters().liveliness_lost > 0; }, 30s));
     const auto counters = node.status_counters();
     EXPECT_GE(counters.at("deadlines_missed"), 1u);
     EXPECT_GE(counters.at("liveliness_lost"), 1u);

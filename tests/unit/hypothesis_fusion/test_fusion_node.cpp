@@ -78,8 +78,11 @@ TEST(FusionNode, FusesAMovingCamerasObservationsIntoOneWorldHypothesisWithAStabl
     pose.header().frame_id("world");
     afford::dds::to_msg(X_WC, pose.pose());
     peer.camera.write(pose);
-    // The node looks camera poses up by stamp: give this one time to arrive first.
-    std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    // The node looks camera poses up by stamp: wait until this one has arrived.
+    ASSERT_TRUE(eventually([&] { return node.node().counter("camera_poses_received") >= std::uint64_t(f + 1); },
+                           std::chrono::seconds(60)))
+        << "the node received " << node.node().counter("camera_poses_received") << " of " << f + 1
+        << " camera poses within 60 s";
     afford_msgs::msg::AffordanceArray m;
     m.header().stamp().sec(100 + f);
     m.header().frame_id("camera_optical");

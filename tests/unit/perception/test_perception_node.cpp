@@ -96,7 +96,7 @@ TEST(PerceptionNode, PublishesPrimitivesPatchesAndOccupancyAndSurvivesBadClouds)
           std::lock_guard<std::mutex> lock(got.mutex);
           return got.primitives.count(sec) > 0;
         },
-        20s);
+        120s);  // a frame takes ~40 ms here, seconds under the sanitizers on a loaded machine
   };
 
   ASSERT_TRUE(exchange(valid, 100));

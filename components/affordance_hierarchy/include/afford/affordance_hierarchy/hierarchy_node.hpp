@@ -3,7 +3,8 @@
 //   in  /afford/patches      afford_msgs/msg/SurfacePatchArray  state (patch_heuristics only)
 //   out /afford/affordances  afford_msgs/msg/AffordanceArray    state, the primitives' header
 //   out /afford/status       afford_msgs/msg/ComponentStatus    status: counters frames_processed,
-//       frames_dropped, bad_inputs, affordances_published, affordances_truncated, and the last
+//       frames_dropped, bad_inputs, affordances_published, affordances_truncated,
+//       patch_arrays_received, and the last
 //       frame's extraction time extract_us.
 // Every primitives message yields one AffordanceArray from the configured extractors: the
 // hierarchy of Table II (source HIERARCHY), the whole-body paper's rules (RULE_SET) and the

@@ -9,7 +9,8 @@
 //       header = that frame's stamp and the world frame
 //   out /afford/status          afford_msgs/msg/ComponentStatus    status: counters
 //       frames_processed, frames_dropped, bad_inputs, frames_rejected, observations, matched,
-//       created, duplicates, missed, removed, hypotheses and the last step's time fuse_us.
+//       created, duplicates, missed, removed, hypotheses, camera_poses_received and the last
+//       step's time fuse_us.
 // A message whose frame_id is not the world frame is taken in the camera frame and moved into
 // the world with the camera pose nearest its stamp; with no camera pose known it is rejected
 // (counted, named in last_error). An affordance or patch that does not decode is skipped and

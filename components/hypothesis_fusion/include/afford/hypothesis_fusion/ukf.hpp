@@ -17,9 +17,6 @@
 // definite (eigenvalues floored) after every step.
 #pragma once
 
-#include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
-
 #include "afford/common/error.hpp"
 #include "afford/common/geometry.hpp"
 
@@ -30,29 +27,14 @@ using geometry::Pose3;
 using geometry::Vector6d;
 
 // Symmetrizes `p` and floors its eigenvalues at `floor` when it is not positive definite.
-inline void keep_spd(Matrix6d& p, double floor = 1e-14) {
-  p = 0.5 * (p + p.transpose());
-  Eigen::LLT<Matrix6d> llt(p);
-  if (llt.info() == Eigen::Success) return;
-  Eigen::SelfAdjointEigenSolver<Matrix6d> eig(p);
-  const Vector6d values = eig.eigenvalues().cwiseMax(floor);
-  p = eig.eigenvectors() * values.asDiagonal() * eig.eigenvectors().transpose();
-  p = 0.5 * (p + p.transpose());
-}
+void keep_spd(Matrix6d& p, double floor = 1e-14);
 
+// The filter's steps are compiled once, in ukf.cpp: their fixed-size Eigen decompositions and
+// products cost about 20 s of template instantiation in every file that would include them.
 class PoseUkf {
  public:
   // `alpha` spreads the sigma points (UKF-M's default 1e-3).
-  PoseUkf(const Pose3& mean, const Matrix6d& covariance, double alpha = 1e-3)
-      : mean_(mean), covariance_(covariance) {
-    require_input(alpha > 0.0 && alpha <= 1.0, "ukf alpha " + std::to_string(alpha) + " is not in (0, 1]");
-    const double d = 6.0, lambda = (alpha * alpha - 1.0) * d;
-    sqrt_d_lambda_ = std::sqrt(d + lambda);
-    w_j_ = 1.0 / (2.0 * (d + lambda));
-    w_m0_ = lambda / (d + lambda);
-    w_c0_ = w_m0_ + 3.0 - alpha * alpha;
-    keep_spd(covariance_);
-  }
+  PoseUkf(const Pose3& mean, const Matrix6d& covariance, double alpha = 1e-3);
 
   const Pose3& mean() const { return mean_; }
   const Matrix6d& covariance() const { return covariance_; }
@@ -60,47 +42,17 @@ class PoseUkf {
   // Propagation for a static pose X_k = X_{k-1} (+) w, w ~ N(0, Q). UKF-M propagates the sigma
   // points through f = identity and reads them back with (-); in R^3 x SO(3)
   // (X (+) xi) (-) X = xi exactly, so the sigma points come back unchanged and P <- P + Q.
-  void propagate_static(const Matrix6d& process_noise) {
-    covariance_ += process_noise;
-    keep_spd(covariance_);
-  }
-
-  // The UKF-M update with a measurement y = h(X) + v, v ~ N(0, R) in R^M.
-  template <int M, class Measurement>
-  void update(const Measurement& h, const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, M>& r) {
-    using VectorM = Eigen::Matrix<double, M, 1>;
-    Eigen::LLT<Matrix6d> llt(covariance_);
-    AFFORD_DEMAND(llt.info() == Eigen::Success);  // keep_spd() holds this between steps
-    const Matrix6d spread = sqrt_d_lambda_ * Matrix6d(llt.matrixL());
-    const VectorM y0 = h(mean_);
-    Eigen::Matrix<double, M, 12> ys;
-    for (int j = 0; j < 6; ++j) {
-      ys.col(j) = h(geometry::plus_r3so3(mean_, spread.col(j)));
-      ys.col(6 + j) = h(geometry::plus_r3so3(mean_, -spread.col(j)));
-    }
-    const VectorM y_bar = w_m0_ * y0 + w_j_ * ys.rowwise().sum();
-    const VectorM d0 = y0 - y_bar;
-    ys.colwise() -= y_bar;
-    const Eigen::Matrix<double, M, M> p_yy =
-        w_c0_ * d0 * d0.transpose() + w_j_ * ys * ys.transpose() + r;
-    Eigen::Matrix<double, 6, 12> xis;
-    xis << spread, -spread;
-    const Eigen::Matrix<double, 6, M> p_xy = w_j_ * xis * ys.transpose();
-    const Eigen::Matrix<double, 6, M> gain = p_yy.ldlt().solve(p_xy.transpose()).transpose();
-    mean_ = geometry::plus_r3so3(mean_, gain * (y - y_bar));
-    covariance_ -= gain * p_yy * gain.transpose();
-    keep_spd(covariance_);
-  }
+  void propagate_static(const Matrix6d& process_noise);
 
   // A full pose measurement Y = X (+) v, v ~ N(0, R): written in the chart at the prior mean,
   // y = Y (-) X_prior and h(X) = X (-) X_prior.
-  void update_pose(const Pose3& measured, const Matrix6d& r) {
-    const Pose3 prior = mean_;
-    update<6>([&prior](const Pose3& x) -> Vector6d { return geometry::minus_r3so3(x, prior); },
-              geometry::minus_r3so3(measured, prior), r);
-  }
+  void update_pose(const Pose3& measured, const Matrix6d& r);
 
  private:
+  // The UKF-M update with a measurement y = h(X) + v, v ~ N(0, R) in R^M (defined in ukf.cpp).
+  template <int M, class Measurement>
+  void update(const Measurement& h, const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, M>& r);
+
   Pose3 mean_;
   Matrix6d covariance_;
   double sqrt_d_lambda_ = 0.0, w_j_ = 0.0, w_m0_ = 0.0, w_c0_ = 0.0;
