@@ -6,7 +6,7 @@
 # AFFORD_INPUT_TESTS_ONLY, which builds only those tests, the fuzzers and what they link (target
 # afford_tests), at -O1 with line tables, and compiles the IDL code the main tree generated (no
 # second fastddsgen run). Then ctest there, then each fuzz target for AFFORD_FUZZ_SECONDS (default
-# 30) from the generated seed corpus. Any sanitizer report fails its test. The whole-pipeline
+# 30; two at a time) from the generated seed corpus. Any sanitizer report fails its test. The whole-pipeline
 # scripts (interop, reliability, security) and the planning scenarios run in the normal build only:
 # they keep wall-clock budgets that a sanitized build, 6-60 times slower, does not.
 # test.sh runs this after the normal suite when CI=true or AFFORD_SANITIZE=1.
@@ -48,7 +48,8 @@ start=$(date +%s)
 set +e
 ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure --timeout 900 -LE fuzz "$@"
 suite=$?
-ctest --test-dir "$build_dir" --output-on-failure -L fuzz
+# Two fuzzers at a time (each is one process on one core), each for its full AFFORD_FUZZ_SECONDS.
+ctest --test-dir "$build_dir" -j "$jobs" --output-on-failure -L fuzz
 fuzz=$?
 set -e
 log "sanitized suite: status $suite; fuzzing ($fuzz_seconds s per target): status $fuzz; $(( $(date +%s) - start )) s"

@@ -27,8 +27,13 @@ target_include_directories(test_foundation_dds PRIVATE "${CMAKE_BINARY_DIR}/gene
 target_compile_definitions(test_foundation_dds PRIVATE AFFORD_IDL_FILE_COUNT=${idl_count})
 
 afford_add_test(NAME test_scene_source LABEL scene_source INPUT
-  SOURCES unit/scene_source/test_readers.cpp unit/scene_source/test_synthetic.cpp unit/scene_source/test_source.cpp
+  SOURCES unit/scene_source/test_readers.cpp unit/scene_source/test_source.cpp
   LIBS afford_scene_source_core afford_common_pcl ${PCL_IO_LIBRARIES} opencv_imgcodecs)
+
+# The synthetic scenes' renderer and sensor model: no outside input.
+afford_add_test(NAME test_synthetic LABEL scene_source
+  SOURCES unit/scene_source/test_synthetic.cpp
+  LIBS afford_scene_source_core afford_common_pcl)
 
 afford_add_test(NAME test_monitor LABEL monitor
   SOURCES unit/monitor/test_topic_stats.cpp
@@ -38,7 +43,7 @@ afford_add_test(NAME test_real_data LABEL scene_source INPUT
   SOURCES integration/test_real_data.cpp
   LIBS afford_scene_source_core afford_common_pcl)
 
-afford_add_test(NAME test_integration LABEL integration INPUT
+afford_add_test(NAME test_integration LABEL integration
   SOURCES integration/test_two_processes.cpp
   LIBS afford_dds afford_common_pcl ${PCL_IO_LIBRARIES} nlohmann_json::nlohmann_json)
 # The processes under test must be built first.
@@ -105,7 +110,13 @@ afford_add_test(NAME test_planning_nodes LABEL execution_planning INPUT
 
 afford_add_test(NAME test_planning_scenarios LABEL execution_planning
   SOURCES integration/test_planning_scenarios.cpp
-  LIBS afford_planning_scenarios afford_reachability_core)
+  LIBS afford_planning_scenarios afford_reachability_core
+  FIXTURES_REQUIRED afford_scenario_maps)
+# The scenarios' stability maps, built by one process before the scenarios run two at a time.
+if(TARGET test_planning_scenarios)
+  add_test(NAME Scenario.Maps COMMAND test_planning_scenarios --gtest_filter=ScenarioMaps.BuiltOnceForEveryScenario)
+  set_tests_properties(Scenario.Maps PROPERTIES LABELS execution_planning FIXTURES_SETUP afford_scenario_maps)
+endif()
 
 if(AFFORD_INPUT_TESTS_ONLY)
   return()

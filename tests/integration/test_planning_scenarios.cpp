@@ -36,6 +36,14 @@ class Scenario : public ::testing::TestWithParam<std::string> {};
 
 }  // namespace
 
+// The maps every scenario loads, built here once: ctest runs this case first (fixture
+// Scenario.Maps), so the scenarios running in parallel do not each build them.
+TEST(ScenarioMaps, BuiltOnceForEveryScenario) {
+  const auto built = maps();
+  ASSERT_EQ(built.size(), 2u);
+  for (const auto& m : built) EXPECT_FALSE(m.map->stability_cells().empty()) << m.name;
+}
+
 TEST_P(Scenario, YieldsACollisionFreePlanForItsNaturalTask) {
   rp::ReachPlanner::seed_random_generators(1);
   const pl::Scenario scenario = pl::builtin_scenario(GetParam());

@@ -12,21 +12,34 @@ idl="$1"; ros2="$2"; work="$3"
 # ament and rosidl run Debian's python3 modules: not a pyenv or virtualenv interpreter.
 export PATH="/usr/bin:$PATH"
 python=/usr/bin/python3
-rm -rf "$work"; mkdir -p "$work/src" "$work/install"
-export CMAKE_PREFIX_PATH="$work/install"
+# The dependency packages are built once into $work/deps and reused while their IDL, this script
+# and the installed rosidl are unchanged (a stamp holds their hash); afford_msgs and its consumer,
+# what the test is about, are built from scratch every run.
+deps="$work/deps"
+stamp_value=$( { cat "${BASH_SOURCE[0]}"; for p in builtin_interfaces std_msgs geometry_msgs trajectory_msgs; do
+  cat "$idl/$p/msg/"*.idl; done; dpkg-query -W rosidl-core librosidl-runtime-c-cpp-dev 2>/dev/null || true; } | sha256sum | cut -d' ' -f1)
+reuse_deps=0
+[[ -f "$deps/stamp" && "$(cat "$deps/stamp")" == "$stamp_value" ]] && reuse_deps=1
+rm -rf "$work/src" "$work/build" "$work/install"
+mkdir -p "$work/src" "$work/install"
+(( reuse_deps )) || { rm -rf "$deps"; mkdir -p "$deps/src" "$deps/install"; }
+export CMAKE_PREFIX_PATH="$work/install:$deps/install"
 
-build() {  # build PACKAGE SOURCE_DIR
+build() {  # build PACKAGE SOURCE_DIR [PREFIX]
+  local prefix="${3:-$work}"
   echo "[rosidl] building $1"
-  cmake -S "$2" -B "$work/build/$1" -DCMAKE_INSTALL_PREFIX="$work/install" -DPython3_EXECUTABLE=$python \
-    -DBUILD_TESTING=OFF >"$work/$1.configure.log" 2>&1 || { cat "$work/$1.configure.log"; exit 1; }
-  cmake --build "$work/build/$1" -j "${AFFORD_JOBS:-2}" >"$work/$1.build.log" 2>&1 || { tail -40 "$work/$1.build.log"; exit 1; }
-  cmake --install "$work/build/$1" >/dev/null
+  local started=$(date +%s)
+  cmake -S "$2" -B "$prefix/build/$1" -DCMAKE_INSTALL_PREFIX="$prefix/install" -DPython3_EXECUTABLE=$python \
+    -DBUILD_TESTING=OFF >"$prefix/$1.configure.log" 2>&1 || { cat "$prefix/$1.configure.log"; exit 1; }
+  cmake --build "$prefix/build/$1" -j "${AFFORD_JOBS:-2}" >"$prefix/$1.build.log" 2>&1 || { tail -40 "$prefix/$1.build.log"; exit 1; }
+  cmake --install "$prefix/build/$1" >/dev/null
+  echo "[rosidl] built $1 in $(( $(date +%s) - started )) s"
 }
 
 # 1. Stand-ins for ROS 2's own interface packages, from afford's copies of them.
 dependency_package() {  # dependency_package NAME DEPENDENCIES...
   local name="$1"; shift
-  local dir="$work/src/$name"
+  local dir="$deps/src/$name"
   mkdir -p "$dir/msg"; cp "$idl/$name/msg/"*.idl "$dir/msg/"
   local finds="" depends=""
   for d in "$@"; do finds+="find_package($d REQUIRED)"$'\n'; depends+="  <depend>$d</depend>"$'\n'; done
@@ -52,12 +65,17 @@ $depends  <member_of_group>rosidl_interface_packages</member_of_group>
   <export><build_type>ament_cmake</build_type></export>
 </package>
 XML
-  build "$name" "$dir"
+  build "$name" "$dir" "$deps"
 }
-dependency_package builtin_interfaces
-dependency_package std_msgs builtin_interfaces
-dependency_package geometry_msgs std_msgs
-dependency_package trajectory_msgs builtin_interfaces std_msgs
+if (( reuse_deps )); then
+  echo "[rosidl] dependency packages reused from $deps (unchanged since they were built)"
+else
+  dependency_package builtin_interfaces
+  dependency_package std_msgs builtin_interfaces
+  dependency_package geometry_msgs std_msgs
+  dependency_package trajectory_msgs builtin_interfaces std_msgs
+  echo "$stamp_value" >"$deps/stamp"
+fi
 
 # 2. afford_msgs exactly as the README tells a ROS 2 user to add it.
 cp -r "$ros2/afford_msgs" "$work/src/afford_msgs"

@@ -89,7 +89,7 @@ rows = list(csv.DictReader(open(f"{work}/memory.csv")))
 by = {}
 for r in rows:
     by.setdefault(r["component"], []).append((int(r["t_s"]), int(r["rss_kb"])))
-times = range(0, seconds + 1, max(5, seconds // 10 // 5 * 5))  # the report's columns, about 10
+times = range(0, seconds + 1, max(5, round(seconds / 50) * 5))  # the report's columns, about 10
 print("[soak] memory (VmRSS, MB) at  " + "  ".join(f"{t:>4}s" for t in times))
 for c, samples in sorted(by.items()):
     samples.sort()

@@ -74,3 +74,13 @@ inline std::string invalid_input_message(const std::function<void()>& f) {
     GTEST_SKIP() << "real data not found at " << data_path                                     \
                  << " (set AFFORD_DATA_DIR to the shared data folder to run this test)";       \
   }
+
+// In a test body: skips the test in the sanitizer build (launch_scripts/sanitize.sh), whose stage
+// is for code that reads outside input, when the test is long computation on inputs of its own
+// making (a stability map built from the robot model takes minutes under ASan); `why` says so.
+// The test runs in the normal build.
+#ifdef AFFORD_TEST_UNDER_ASAN
+#define AFFORD_SKIP_UNDER_SANITIZERS(why) GTEST_SKIP() << "not in the sanitizer stage: " << (why)
+#else
+#define AFFORD_SKIP_UNDER_SANITIZERS(why) static_cast<void>(0)
+#endif

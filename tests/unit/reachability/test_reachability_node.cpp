@@ -142,6 +142,7 @@ TEST(ReachabilityMessages, CandidateFromAHypothesis) {
 }
 
 TEST(ReachabilityNode, ScoresHypothesesAndReScoresWhenTheBaseMoves) {
+  AFFORD_SKIP_UNDER_SANITIZERS("scores well-formed hypotheses on maps it builds; the node's refusals are tested beside it");
   ra::ReachabilityNode node(params(), afford::test::loopback_node(150));
   std::thread worker([&] { node.run(); });
   Peer peer(150);

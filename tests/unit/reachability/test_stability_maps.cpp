@@ -15,6 +15,7 @@
 #include "afford/reachability/map_render.hpp"
 #include "afford/reachability/reachable.hpp"
 #include "humanoid.hpp"
+#include "test_support.hpp"
 
 namespace ra = afford::reachability;
 namespace robot = afford::robot;
@@ -112,6 +113,7 @@ TEST(Stability, TheBuilderRejectsHandBuiltInvalidConfigurations) {
 }
 
 TEST(StabilityMaps, BuiltMapsAreDeterministicAndRefinementEqualsOneBuild) {
+  AFFORD_SKIP_UNDER_SANITIZERS("builds maps from the robot model; reads no outside input");
   auto p = small_params(16384);
   p.threads = 1;
   const ra::StabilityMap one = ra::MapBuilder(humanoid(), p).build();
@@ -140,6 +142,7 @@ TEST(StabilityMaps, BuiltMapsAreDeterministicAndRefinementEqualsOneBuild) {
 }
 
 TEST(StabilityMaps, PosesBeyondReachHaveZeroStability) {
+  AFFORD_SKIP_UNDER_SANITIZERS("builds a map from the robot model; reads no outside input");
   const ra::StabilityMap map = ra::MapBuilder(humanoid(), small_params()).build();
   const Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   // The arm (0.28 + 0.25 + 0.095 m) from a shoulder at most ~1.5 m up and 0.1 m + pelvis range
@@ -317,6 +320,7 @@ TEST(ReachableHypotheses, Eqs12To14OnAHandMadeMap) {
 }
 
 TEST(StabilityMaps, SingleSupportFootMap) {
+  AFFORD_SKIP_UNDER_SANITIZERS("builds a map from the robot model; reads no outside input");
   // The whole-body paper's S_RightFoot: the robot stands on its left foot only.
   auto p = small_params(32768);
   p.end_effector = "right_foot";
