@@ -47,7 +47,9 @@ afford_add_test(NAME test_integration LABEL integration
   SOURCES integration/test_two_processes.cpp
   LIBS afford_dds afford_common_pcl ${PCL_IO_LIBRARIES} nlohmann_json::nlohmann_json)
 # The processes under test must be built first.
-add_dependencies(test_integration afford_scene_source afford_monitor afford_perception)
+if(TARGET test_integration)
+  add_dependencies(test_integration afford_scene_source afford_monitor afford_perception)
+endif()
 
 afford_add_test(NAME test_perception LABEL perception
   SOURCES unit/perception/test_depth_model.cpp unit/perception/test_depth_model_real_data.cpp

@@ -127,15 +127,18 @@ void expect_intruder_locked_out(int domain, const std::string& keystore, MakePar
   });
   const auto started = std::chrono::steady_clock::now();
   const int authorised = pair.publish_until(20, 120s);
-  // A little longer, so the intruder's samples sent after the handshakes had time to arrive.
-  pair.publish_until(authorised + 10, 10s);
+  const double handshake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  // Then on for at least 4 s in all (the intruder's own handshakes run beside the pair's and
+  // take as long) and 10 samples more, so what the intruder sent after them had time to arrive.
+  const auto at_least = started + 4s;
+  while (std::chrono::steady_clock::now() < at_least) pair.publish_until(pair.received.count.load() + 1, 1s);
+  pair.publish_until(pair.received.count.load() + 10, 10s);
   done = true;
   forging.join();
   EXPECT_GE(authorised, 20) << "control: the authorised reader received only " << authorised
                             << " samples in 120 s of publishing (waited for the secure handshake between "
                                "/afford/perception and /afford/affordance_hierarchy): the test means nothing";
-  std::cout << "[security] the authorised pair exchanged 20 samples "
-            << std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count()
+  std::cout << "[security] the authorised pair had exchanged 20 samples " << handshake_s
             << " s after the intruder joined" << std::endl;
   // The intruder's reader may well see the intruder's own writer: only the pipeline's samples count.
   EXPECT_EQ(stolen.count.load() - stolen.intruder.load(), 0) << "the intruder read a pipeline topic";
