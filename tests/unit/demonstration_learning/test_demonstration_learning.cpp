@@ -12,6 +12,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/demonstration_learning/synthetic.hpp"
+#include "test_support.hpp"
 
 namespace dl = afford::demonstration_learning;
 using Eigen::Quaterniond;
@@ -166,6 +167,7 @@ TEST(SyntheticWorld, OracleOnHandBuiltGrasps) {
 }
 
 TEST(GraspModel, RecoversPlantedSharedAffordancesAndBeatsTheBaseline) {
+  AFFORD_SKIP_UNDER_SANITIZERS("trains the topic model on synthetic demonstrations; reads no outside input");
   const dl::SyntheticWorld world = world_of(1);
   dl::ModelParams p;
   const dl::Model model = dl::Model::train(world.train, p);

@@ -26,16 +26,19 @@ using Eigen::Vector3d;
 
 namespace {
 
-// Maps of both hands, built once for the file (a few seconds at 0.1 m voxels).
+// Maps of both hands, built once for the test process (a few seconds at 0.1 m voxels).
 const std::string& map_path(const std::string& hand) {
   static std::map<std::string, std::string> paths;
   if (!paths.count(hand)) {
     ra::MapBuildParams p;
     p.end_effector = hand;
     p.tip_link = hand == "left_hand" ? "l_hand_tcp" : "r_hand_tcp";
-    p.samples = 65536;
+    // Under the sanitizers only the refusals run (the scoring test is skipped there), and they
+    // need a map of the right robot and hand, not a dense one: 16 times fewer samples.
+    const bool sanitized = afford::test::kSlowdown > 1.0;
+    p.samples = sanitized ? 4096 : 65536;
     p.position_resolution = 0.10;
-    p.prepass_samples = 8192;
+    p.prepass_samples = sanitized ? 1024 : 8192;
     p.threads = 2;
     const auto model = afford::robot::RobotModel::from_urdf_file(ra::default_robot_path());
     const std::string path = ::testing::TempDir() + "/afford_node_" + hand + ".map";

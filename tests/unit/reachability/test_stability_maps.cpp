@@ -161,7 +161,10 @@ TEST(StabilityMaps, PosesBeyondReachHaveZeroStability) {
 }
 
 TEST(StabilityMaps, FileRoundTripAndRefusals) {
-  const ra::StabilityMap map = ra::MapBuilder(humanoid(), small_params()).build();
+  // The file's round trip and refusals hold for any map: a smaller one under the sanitizers,
+  // where building the usual one takes most of a minute.
+  const ra::MapBuildParams params = afford::test::kSlowdown > 1.0 ? small_params(4096) : small_params();
+  const ra::StabilityMap map = ra::MapBuilder(humanoid(), params).build();
   const std::string path = temp_path("left_hand.map");
   map.save(path);
   const ra::StabilityMap back = ra::StabilityMap::load(path);
