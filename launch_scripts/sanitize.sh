@@ -5,10 +5,13 @@
 # (default build-sanitize) compiled by clang with AFFORD_SANITIZE, AFFORD_FUZZ and
 # AFFORD_INPUT_TESTS_ONLY, which builds only those tests, the fuzzers and what they link (target
 # afford_tests), at -O1 with line tables, and compiles the IDL code the main tree generated (no
-# second fastddsgen run). Then ctest there, then each fuzz target for AFFORD_FUZZ_SECONDS (default
-# 30; two at a time) from the generated seed corpus. Any sanitizer report fails its test. The whole-pipeline
-# scripts (interop, reliability, security) and the planning scenarios run in the normal build only:
-# they keep wall-clock budgets that a sanitized build, 6-60 times slower, does not.
+# second fastddsgen run). Then ctest there, then each fuzz target for AFFORD_FUZZ_SECONDS
+# (default 30; two at a time) from the generated seed corpus. Any sanitizer report fails its test.
+# The whole-pipeline scripts (interop, reliability, security), the planning scenarios and the
+# executables' two-process tests run in the normal build only: they keep wall-clock budgets that a
+# sanitized build, 6-60 times slower, does not, and the input handling they go through is tested
+# here in the libraries. Long computations on a test's own inputs (stability maps built from the
+# robot model, topic-model training) skip themselves here (AFFORD_SKIP_UNDER_SANITIZERS).
 # test.sh runs this after the normal suite when CI=true or AFFORD_SANITIZE=1.
 #
 # Environment: AFFORD_SANITIZE_BUILD_DIR (default: build-sanitize), AFFORD_FUZZ_SECONDS (30),

@@ -72,12 +72,15 @@ targets=()
 if [[ -f "$build_dir/.afford_built" ]]; then
   log "building with $jobs jobs: what changed since the last build (log: $build_dir/build.log)"
 else
-  log "building with $jobs jobs (log: $build_dir/build.log); a first build takes ${AFFORD_BUILD_ESTIMATE:-about 10 minutes} on 2 cores"
+  log "building with $jobs jobs (log: $build_dir/build.log); a first build takes ${AFFORD_BUILD_ESTIMATE:-10-11 minutes} on 2 cores"
 fi
 start=$(date +%s)
 cmake --build "$build_dir" -j "$jobs" "${targets[@]}" >"$build_dir/build.log" 2>&1 &
 build_pid=$!
-# Progress every 15 s: the step count and the step now running, from the build's own lines
+# A background job of a script ignores Ctrl-C: stop the build (Ninja stops its compilers) with us.
+trap 'pkill -TERM -P "$build_pid" 2>/dev/null || true; kill -TERM "$build_pid" 2>/dev/null || true
+      log "build interrupted"; exit 130' INT TERM
+# Progress every 15 s: the step count and the latest step, from the build's own lines
 # ("[123/409] Building CXX object ..." from Ninja, "[ 45%] Building ..." from make).
 last=""
 while kill -0 "$build_pid" 2>/dev/null; do
@@ -99,9 +102,11 @@ while kill -0 "$build_pid" 2>/dev/null; do
   fi
 done
 if ! wait "$build_pid"; then
+  trap - INT TERM
   grep -E "error|Error|FAILED" -A3 "$build_dir/build.log" | head -60
   log "build failed; the whole log is $build_dir/build.log"
   exit 1
 fi
+trap - INT TERM
 touch "$build_dir/.afford_built"
 log "built in $(( $(date +%s) - start )) s; executables in $build_dir/bin"

@@ -499,7 +499,8 @@ bool check(const afford_msgs_msg_ReachPlan& m, bool& success) {
     }
     report.check(!str(m.planner).empty(), "planner is empty on a successful plan");
   }
-  success = m.status == 0 && attempt;
+  // A plan: an attempt's ("<task>#k") or the task's own answer ("<task>"), whichever comes first.
+  success = m.status == 0 && (attempt || task_ids.count(id) == 1);
   return success || task_ids.count(id) == 1;
 }
 

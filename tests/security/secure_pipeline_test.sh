@@ -30,15 +30,17 @@ pids+=($!)
 pids+=($!)
 
 # The pipeline returns as soon as the task is answered; the deadline (AFFORD_SECURITY_DEADLINE,
-# 240 s) and the planning budget (5 s, RRTConnect stops at its first path) are for a loaded
-# machine, where the handshakes of nine secured participants and each planning attempt take
-# several times what they take on a quiet one.
+# 240 s), the task's wait for a reachable hypothesis (180 s: execution planning's own secured
+# reader of /afford/reachable may match well after the pipeline's observer saw one) and the
+# planning budget (5 s, RRTConnect stops at its first path) are for a loaded machine, where the
+# handshakes of nine secured participants and each planning attempt take several times what they
+# take on a quiet one.
 deadline="${AFFORD_SECURITY_DEADLINE:-240}"
 status=0
 start=$(date +%s)
 "$bin/afford_pipeline" "${secure[@]}" --log-level info --scene wall --task Ln --base-pose 0.45 0 0 0 0 0 1 \
   --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" --seconds "$deadline" \
-  --planning-time 5 --out "$work" >"$work/pipeline.log" 2>&1 || status=$?
+  --planning-time 5 --task-timeout 180 --out "$work" >"$work/pipeline.log" 2>&1 || status=$?
 echo "[security] the secured pipeline finished in $(( $(date +%s) - start )) s with status $status"
 grep -E "warn|error|task|plan|===|found|hypotheses:" "$work/pipeline.log" | tail -30
 if [[ $status -ne 0 ]]; then

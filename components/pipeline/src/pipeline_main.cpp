@@ -54,7 +54,7 @@ struct Options {
   std::vector<double> region;
   std::vector<double> base_pose{0.45, 0, 0, 0, 0, 0, 1};
   std::string left_map, right_map, grasp_model, out = "build/run";
-  double task_delay = 4.0, seconds = 90.0, planning_time = 0.0;
+  double task_delay = 4.0, seconds = 90.0, planning_time = 0.0, task_timeout = 20.0;
   std::string planner;
 };
 
@@ -224,6 +224,8 @@ int main(int argc, char** argv) {
   app.add_option("--grasp-model", o.grasp_model, "learned grasp model (afford_demonstration_learning train)");
   app.add_option("--task-delay", o.task_delay, "send the task this long after the first reachable hypotheses [s] (4)");
   app.add_option("--seconds", o.seconds, "give up after this long [s] (90)");
+  app.add_option("--task-timeout", o.task_timeout,
+                 "execution planning waits this long for a reachable hypothesis that fits the task [s] (20)");
   app.add_option("--planner", o.planner, "OMPL planner (default RRTConnect)");
   app.add_option("--planning-time", o.planning_time, "planning budget [s] (default 1)");
   app.add_option("--out", o.out, "directory of the pictures (build/run)");
@@ -265,7 +267,7 @@ int main(int argc, char** argv) {
       planner.emplace(planner_params, node);
       ep::ExecutionPlanningNodeParams ep_params;
       ep_params.base_pose = o.base_pose;
-      ep_params.task_timeout = 20.0;
+      ep_params.task_timeout = o.task_timeout;
       executive.emplace(ep_params, node);
     }
     // The planner's model, for the hands' paths in the picture.

@@ -4,6 +4,9 @@
 // map of another robot is refused at start. And the message conversions.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <unistd.h>
+
 #include <fstream>
 #include <mutex>
 #include <thread>
@@ -26,9 +29,18 @@ using Eigen::Vector3d;
 
 namespace {
 
+// The map files this process built, removed when it ends.
+struct MapFiles {
+  std::map<std::string, std::string> paths;
+  ~MapFiles() {
+    for (const auto& [hand, path] : paths) std::remove(path.c_str());
+  }
+};
+
 // Maps of both hands, built once for the test process (a few seconds at 0.1 m voxels).
 const std::string& map_path(const std::string& hand) {
-  static std::map<std::string, std::string> paths;
+  static MapFiles files;
+  auto& paths = files.paths;
   if (!paths.count(hand)) {
     ra::MapBuildParams p;
     p.end_effector = hand;
@@ -41,7 +53,9 @@ const std::string& map_path(const std::string& hand) {
     p.prepass_samples = sanitized ? 1024 : 8192;
     p.threads = 2;
     const auto model = afford::robot::RobotModel::from_urdf_file(ra::default_robot_path());
-    const std::string path = ::testing::TempDir() + "/afford_node_" + hand + ".map";
+    // One file per test process: ctest runs this file's cases in parallel processes.
+    const std::string path =
+        ::testing::TempDir() + "/afford_node_" + std::to_string(::getpid()) + "_" + hand + ".map";
     ra::MapBuilder(model, p).build().save(path);
     paths[hand] = path;
   }
