@@ -1,5 +1,5 @@
-// Hypothesis fusion: one step of 1000 tracked hypotheses against 1000 observations (issue 6's
-// target: <= 5 ms median on one core), and the grouping of a hierarchy frame's samples.
+// Hypothesis fusion: one step of 1000 tracked hypotheses against 1000 observations, and the
+// grouping of a hierarchy frame's samples.
 //   build/bin/bench_fusion --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 

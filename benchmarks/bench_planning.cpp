@@ -1,4 +1,4 @@
-// Reach planning time per scenario and OMPL planner (issue 7 item 6): RRTConnect, PRM, RRTstar,
+// Reach planning time per scenario and OMPL planner: RRTConnect, PRM, RRTstar,
 // KPIECE1. Each scenario is perceived
 // once (5 frames, as afford_eval planning does); its selected hypothesis' request is then planned
 // again and again. Counters: success (share of plans that succeeded), waypoints, ik_ms and

@@ -33,7 +33,7 @@ BaselineResult pcl_organized_multi_plane(const cloud::Cloud& cloud) {
   pcl::PointCloud<Point>::ConstPtr input(new pcl::PointCloud<Point>(cloud.points));
   const auto normals = integral_normals(input);
   pcl::OrganizedMultiPlaneSegmentation<Point, pcl::Normal, pcl::Label> mps;
-  mps.setMinInliers(200);  // issue 3's primitive size
+  mps.setMinInliers(200);  // the smallest primitive scored (200 points)
   mps.setAngularThreshold(3.0 * M_PI / 180.0);
   mps.setDistanceThreshold(0.02);
   mps.setInputNormals(normals);

@@ -1,4 +1,4 @@
-// PCL's own ways to the same primitives, as baselines for bench_perception (issue 3):
+// PCL's own ways to the same primitives, as baselines for bench_perception:
 // OrganizedMultiPlaneSegmentation on integral-image normals, and plain RegionGrowing followed by
 // SAC model fits per segment. PCL stays inside pcl_baselines.cpp.
 #pragma once

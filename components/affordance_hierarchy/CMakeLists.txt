@@ -1,4 +1,4 @@
-# Affordance hierarchy (issue 4), first part: embodiments, decision functions, primitive and pair
+# Affordance hierarchy: embodiments, decision functions, primitive and pair
 # properties. No PCL: it sees primitives through afford/perception/primitive.hpp only.
 add_library(afford_affordance_hierarchy_core STATIC src/embodiment.cpp src/properties.cpp src/hierarchy.cpp
   src/extraction.cpp src/compiled.cpp src/rules.cpp)

@@ -1,4 +1,4 @@
-# Demonstration learning (issue 8): shared grasp affordances from demonstration, a topic model
+# Demonstration learning: shared grasp affordances from demonstration, a topic model
 # trained by collapsed Gibbs sampling, canonical orientations by Dimroth-Watson EM
 # (demonstration paper III-V).
 add_library(afford_demonstration_learning_core STATIC

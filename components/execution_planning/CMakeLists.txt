@@ -1,4 +1,4 @@
-# Execution planning (issue 7): from a task to end-effector targets and a reach request.
+# Execution planning: from a task to end-effector targets and a reach request.
 add_library(afford_execution_planning_core STATIC src/selection.cpp)
 target_include_directories(afford_execution_planning_core PUBLIC include)
 target_link_libraries(afford_execution_planning_core PUBLIC afford_common)

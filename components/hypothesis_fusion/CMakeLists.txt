@@ -1,4 +1,4 @@
-# Hypothesis fusion (issue 6): action observations fused over time, a UKF on manifolds per pose
+# Hypothesis fusion: action observations fused over time, a UKF on manifolds per pose
 # and a 2-state HMM per affordance (fusion paper III-C).
 add_library(afford_hypothesis_fusion_core STATIC src/fusion.cpp src/snapshot.cpp src/ukf.cpp)
 target_include_directories(afford_hypothesis_fusion_core PUBLIC include)

@@ -1,4 +1,4 @@
-# Perception (issue 3): primitives, surface patches and occupancy from organized RGB-D clouds.
+# Perception: primitives, surface patches and occupancy from organized RGB-D clouds.
 add_library(afford_perception_core STATIC
   src/depth_model.cpp
   src/temporal_fusion.cpp

@@ -1,4 +1,4 @@
-# The planning scenarios (issue 7 item 5): perception, hierarchy, reachability, selection and the
+# The planning scenarios: perception, hierarchy, reachability, selection and the
 # reach planner in-process on one frame of a built-in scene; afford_eval, the end-to-end test and
 # bench_planning use them.
 add_library(afford_planning_scenarios STATIC src/scenarios.cpp)
@@ -7,7 +7,7 @@ target_link_libraries(afford_planning_scenarios PUBLIC afford_execution_planning
   afford_reachability_core PRIVATE afford_perception_dds afford_affordance_hierarchy_core afford_scene_source_core
   afford_common_pcl)
 
-# afford_pipeline (issue 7): every node in one process, one task, a summary and pictures. A tool
+# afford_pipeline: every node in one process, one task, a summary and pictures. A tool
 # that composes components (DESIGN.md style rule 9).
 add_executable(afford_pipeline src/pipeline_main.cpp)
 target_link_libraries(afford_pipeline PRIVATE afford_scene_source_dds afford_perception_dds afford_affordance_hierarchy_dds

@@ -1,4 +1,4 @@
-# Reach planner (issue 7): OMPL in joint space, FCL against the scene's primitives, the occupancy
+# Reach planner: OMPL in joint space, FCL against the scene's primitives, the occupancy
 # octree and the robot itself; KDL inverse kinematics for the goals.
 add_library(afford_reach_planner_core STATIC src/collision_environment.cpp src/trajectory.cpp src/reach_planner.cpp)
 target_include_directories(afford_reach_planner_core PUBLIC include)

@@ -1,4 +1,4 @@
-# Reachability (issue 5): whole-body stability maps from the robot model and reachable
+# Reachability: whole-body stability maps from the robot model and reachable
 # hypotheses with their hotspots (whole-body paper III-B to III-D, eqs. 8-14).
 add_library(afford_reachability_core STATIC
   src/support.cpp src/stability_map.cpp src/map_builder.cpp src/map_render.cpp src/reachable.cpp)

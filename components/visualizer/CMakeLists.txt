@@ -1,4 +1,4 @@
-# Visualizer (issue 4): affordances drawn like the hierarchy paper's Figs. 10-12, to PNG and as a
+# Visualizer: affordances drawn like the hierarchy paper's Figs. 10-12, to PNG and as a
 # MarkerArray.
 add_library(afford_visualizer_core STATIC src/render.cpp)
 target_include_directories(afford_visualizer_core PUBLIC include)

@@ -1,4 +1,4 @@
-// libFuzzer targets for every parser of outside data (issue 10, point 2). One source, one binary
+// libFuzzer targets for every parser of outside data. One source, one binary
 // per target: AFFORD_FUZZ_TARGET selects which parser the input goes to.
 //   pcd, ply            read_cloud_file (PCD ascii/binary/binary_compressed; PLY ascii/binary)
 //   depth_image         read_depth_image (16-bit PNG, TIFF, PGM through OpenCV)

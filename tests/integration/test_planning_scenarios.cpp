@@ -1,5 +1,5 @@
-// The end-to-end pipeline on each synthetic scene yields a plan for its natural task (issue 7 item
-// 4): perception, the hierarchy, reachability with freshly built stability maps, selection and the
+// The end-to-end pipeline on each synthetic scene yields a plan for its natural task: perception,
+// the hierarchy, reachability with freshly built stability maps, selection and the
 // reach planner on the built-in scenarios, every plan re-checked densely (1 cm / 1 deg).
 #include <gtest/gtest.h>
 

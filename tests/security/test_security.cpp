@@ -1,4 +1,4 @@
-// DDS Security (issue 10, point 1): the keystore launch_scripts/security.sh makes, loaded through
+// DDS Security: the keystore launch_scripts/security.sh makes, loaded through
 // the `secure` participant profile. Authorised components exchange data; a participant without a
 // certificate, with a certificate of another CA, or with permissions for other topics neither
 // reads nor writes a pipeline topic; tampered permissions are refused at creation.

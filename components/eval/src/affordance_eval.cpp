@@ -1,4 +1,4 @@
-// Scoring the affordance hierarchy against ground truth (issue 4, item 9).
+// Scoring the affordance hierarchy against ground truth.
 //
 // Synthetic scenes: a pose lies on the object whose exact surface (the scene's boxes, cylinders
 // and spheres) is nearest to it, if within on_object_tolerance. A pose of label L is correct when

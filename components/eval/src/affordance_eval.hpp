@@ -8,7 +8,7 @@ namespace afford::eval {
 
 struct AffordanceEvalOptions {
   std::string embodiment = "armar3";
-  double threshold = 0.7;  // issue 4: poses with certainty >= 0.7 are scored
+  double threshold = 0.7;  // poses with certainty >= 0.7 are scored
   // On a pose: within this distance of the object's surface [m] — the 1 cm edge inset plus a
   // primitive's extent and fit error of about a centimetre at 1-2 m.
   double on_object_tolerance = 0.02;

@@ -1,4 +1,4 @@
-// afford_eval planning --scenarios: the built-in planning scenarios (issue 7 item 5) x frames
+// afford_eval planning --scenarios: the built-in planning scenarios x frames
 // (noise seeds, which are also the IK seeds) x start configurations, through perception, the
 // hierarchy, reachability, selection and the reach planner; every plan re-checked densely.
 #pragma once

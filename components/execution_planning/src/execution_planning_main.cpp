@@ -1,4 +1,4 @@
-// afford_execution_planning: from a task to a reach request, and the task's outcome (issue 7).
+// afford_execution_planning: from a task to a reach request, and the task's outcome.
 #include <iostream>
 
 #include "afford/common/config.hpp"

@@ -1,4 +1,4 @@
-// afford_reach_planner: plans collision-free reaches to end-effector targets with OMPL (issue 7).
+// afford_reach_planner: plans collision-free reaches to end-effector targets with OMPL.
 #include <iostream>
 
 #include "afford/common/config.hpp"

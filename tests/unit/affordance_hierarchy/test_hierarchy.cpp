@@ -1,5 +1,5 @@
 // The declarative hierarchy of Table II: closed-form certainties on simple primitives for
-// ARMAR-III (issue 4's list), products never above the affordances they multiply, the human
+// ARMAR-III (Table II), products never above the affordances they multiply, the human
 // embodiment scaling with H, and user-defined affordances in YAML with their errors.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Execution planning and the reach planner over DDS (issue 7 items 1, 2 and 4): a task becomes a
+// Execution planning and the reach planner over DDS: a task becomes a
 // ReachRequest and then a ReachPlan with a JointTrajectory; a task nothing fits is answered with
 // its reason; malformed requests are answered INVALID_REQUEST and the planner keeps serving.
 #include <gtest/gtest.h>

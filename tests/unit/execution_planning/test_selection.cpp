@@ -1,4 +1,4 @@
-// Execution planning's selection (issue 7 item 1): the best reachable hypothesis by certainty x
+// Execution planning's selection: the best reachable hypothesis by certainty x
 // existence x stability with the documented tie-break, targets with the pre-grasp offset, and a
 // clear reason when nothing fits.
 #include <gtest/gtest.h>

@@ -65,8 +65,8 @@ hf::ActionObservation observation(const Pose3& X_WA, const std::string& label = 
 }  // namespace
 
 // UKF-M with the paper's 1 cm / 0.1 rad: 20 observations of a static pose with exactly that noise
-// leave a mean error of about 1/sqrt(20) = 0.22 of one observation's; asserted <= 1/3 (the
-// issue's target) over 200 seeds, where the sampling error of the ratio is about 3 %.
+// leave a mean error of about 1/sqrt(20) = 0.22 of one observation's; asserted <= 1/3 over 200
+// seeds, where the sampling error of the ratio is about 3 %.
 TEST(PoseUkf, TwentyObservationsCutTheErrorToAThird) {
   const double sr = 0.1, sp = 0.01;
   double single_t = 0.0, single_r = 0.0, fused_t = 0.0, fused_r = 0.0;

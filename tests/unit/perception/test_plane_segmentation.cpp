@@ -144,7 +144,7 @@ TEST(PlaneSegmentationRealData, MosdTablesAreFoundWithPurePlanes) {
   }
   double mean = 0;
   for (double p : purities) mean += p / double(purities.size());
-  EXPECT_GT(mean, 0.95);  // issue 3's target for mean purity
+  EXPECT_GT(mean, 0.95);  // the target for mean purity
 }
 
 TEST(CurvedPrimitives, CansOfTheTableSceneAreCylindersOfTheirRadius) {

@@ -1,4 +1,4 @@
-// The reach planner (issue 7 item 2 and 4): plans are collision-free when re-checked densely
+// The reach planner: plans are collision-free when re-checked densely
 // (1 cm / 1 deg), unreachable targets fail clearly within the budget, obstacles are planned
 // around or refused, never planned through, bimanual plans put both hands on their targets, and
 // the trajectory keeps the joint velocity limits.
@@ -21,7 +21,7 @@ using Eigen::Vector3d;
 
 namespace {
 
-constexpr double kDenseAngle = M_PI / 180.0;  // the issue's 1 deg
+constexpr double kDenseAngle = M_PI / 180.0;  // 1 deg, the dense re-check
 constexpr double kDenseDistance = 0.01;       // and 1 cm
 
 rp::ObstaclePrimitive floor_plane() {

@@ -1,4 +1,4 @@
-// Execution planning (issue 7 item 1): from a task to end-effector targets.
+// Execution planning: from a task to end-effector targets.
 //
 // A task names an affordance label of the hierarchy (Table II: "Bi-Tn", "G-Pr", "Sp", ...),
 // optionally the end effectors to use and a region of interest. Among the reachable hypotheses

@@ -1,4 +1,4 @@
-// Scoring detected primitives against per-pixel ground-truth labels (issue 3's evaluation):
+// Scoring detected primitives against per-pixel ground-truth labels (the perception evaluation):
 // purity of each detected primitive, coverage of each ground-truth region, the table plane's
 // normal error against a plane fitted to the table's labelled points.
 #pragma once
@@ -29,7 +29,7 @@ struct FrameScore {
 };
 
 struct EvaluationParams {
-  std::size_t min_primitive_points = 200;  // issue 3: purity of primitives of >= 200 points
+  std::size_t min_primitive_points = 200;  // purity is scored on primitives of >= 200 points
   std::size_t min_region_points = 200;     // regions smaller than a primitive cannot be covered
   double table_found_deg = 2.0;
 };

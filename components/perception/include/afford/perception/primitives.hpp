@@ -48,7 +48,7 @@ void describe_primitives(const cloud::Cloud& cloud, const PlaneSegmentation& pla
                          const std::vector<CurvedPrimitive>& curved, const DescriptionParams& params,
                          std::vector<Primitive>& out);
 
-// Where the up-vector came from (the precedence of issue 3: IMU, configuration, support plane).
+// Where the up-vector came from (in order of precedence: IMU, configuration, support plane).
 enum class UpSource { Imu, Configured, SupportPlane, None };
 const char* to_string(UpSource source);
 

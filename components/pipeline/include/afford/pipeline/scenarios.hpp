@@ -1,4 +1,4 @@
-// The planning scenarios of issue 7 (item 5): a built-in scene, its natural task and where the
+// The planning scenarios: a built-in scene, its natural task and where the
 // robot stands. A scenario runs the pipeline's algorithms in-process on one rendered frame —
 // perception, the affordance hierarchy, reachability (eqs. 12-14), execution planning's
 // selection and the reach planner with the first frame's primitives and occupancy map — the path

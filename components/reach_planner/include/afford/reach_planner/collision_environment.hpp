@@ -1,4 +1,4 @@
-// What the reach planner collides with (issue 7): the scene's primitives as FCL shapes — planes as
+// What the reach planner collides with: the scene's primitives as FCL shapes — planes as
 // thin boxes over their boundary polygon's extent, on the far side of the surface from the robot
 // (the side that is not free space), cylinders, spheres — the occupancy octree from
 // /afford/occupancy as FCL's OcTree, and the robot itself (RobotModel::in_self_collision).

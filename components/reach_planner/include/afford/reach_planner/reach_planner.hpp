@@ -1,4 +1,4 @@
-// The reach planner (issue 7): from end-effector targets to a collision-free joint trajectory.
+// The reach planner: from end-effector targets to a collision-free joint trajectory.
 //
 // The robot stands at its base pose X_WB with the stance of the stability maps (B on the ground
 // midway between the soles; legs and pelvis fixed, as in reachability's reference pose). A
