@@ -15,8 +15,12 @@ file(MAKE_DIRECTORY "${scratch}" "${OUT_DIR}/${rel_dir}")
 # fastddsgen is a short-lived JVM: the client compiler alone and the serial collector start it
 # faster (about 25 % less per file, measured), and the build runs it once per IDL file.
 set(ENV{JAVA_TOOL_OPTIONS} "-XX:TieredStopAtLevel=1 -XX:+UseSerialGC -Xshare:auto")
+# fastddsgen writes its preprocessed input to <temp dir>/<Name>.cc, /tmp/ unless told: two builds
+# on one machine (or another project's) generating a Quaternion.idl at once would read each
+# other's half-written file. The per-file scratch directory is this run's alone (the trailing
+# slash matters: fastddsgen appends the file name to it as is).
 execute_process(
-  COMMAND "${FASTDDSGEN}" -typeros2 -cs -replace -I "${IDL_ROOT}" -d "${scratch}"
+  COMMAND "${FASTDDSGEN}" -typeros2 -cs -replace -I "${IDL_ROOT}" -d "${scratch}" -t "${scratch}/"
           "${IDL_ROOT}/${IDL_FILE}"
   RESULT_VARIABLE result
   OUTPUT_VARIABLE output
