@@ -30,6 +30,10 @@ add_executable(bench_planning bench_planning.cpp)
 target_link_libraries(bench_planning PRIVATE afford_planning_scenarios afford_reachability_core benchmark::benchmark)
 target_compile_definitions(bench_planning PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
 
+add_executable(bench_ik bench_ik.cpp)
+target_link_libraries(bench_ik PRIVATE afford_robot benchmark::benchmark)
+target_compile_definitions(bench_ik PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
+
 # The latency harness (launch_scripts/latency.sh): a program of its own, not Google Benchmark,
 # since its cases span processes and hosts.
 add_executable(bench_latency bench_latency.cpp)

@@ -446,6 +446,14 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
   const int root = 0;
   robot::InverseKinematicsParams ik;
   ik.max_iterations = params_.ik_iterations;
+  // From each seed: our bounded solver (limits as bounds), then KDL's from the same seed when
+  // it fails; the seeds themselves are the restarts.
+  const auto solve = [&](robot::KinematicChain& c, const Eigen::Isometry3d& X, Eigen::VectorXd& q) {
+    robot::InverseKinematicsSearch search;
+    search.max_attempts = params_.ik_attempts;
+    search.timeout = std::max(0.0, ik_budget - seconds_since(ik_start));
+    return c.solve_inverse_kinematics(X, q, rng, ik, search).success;
+  };
   if (group.chains.size() == 1) {
     robot::KinematicChain chain(model_, model_->links()[root].name, group.chains[0]->tool_link);
     // Every turn from the start first, then from seeded random configurations: one goal per seed.
@@ -456,9 +464,9 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
         if (!ik_time_left()) break;
         const auto [X_R_pre, X_R_grasp] = targets_in(0, a, X_WR);
         Eigen::VectorXd pre = seed;
-        if (!chain.inverse_kinematics_within_limits(X_R_pre, pre, ik, params_.ik_refine_iterations)) continue;
+        if (!solve(chain, X_R_pre, pre)) continue;
         Eigen::VectorXd grasp = pre;
-        if (!chain.inverse_kinematics_within_limits(X_R_grasp, grasp, ik, params_.ik_refine_iterations)) continue;
+        if (!solve(chain, X_R_grasp, grasp)) continue;
         if (accept(pre, grasp)) break;
       }
     }
@@ -479,10 +487,10 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
           if (!ik_time_left()) break;
           const auto [X_T_pre, X_T_grasp] = targets_in(t, a, X_WT);
           Eigen::VectorXd p = pre;
-          if (!arms[t].inverse_kinematics_within_limits(X_T_pre, p, ik, params_.ik_refine_iterations)) continue;
+          if (!solve(arms[t], X_T_pre, p)) continue;
           Eigen::VectorXd g = grasp;
           for (int j : arms[t].joint_indices()) g(j) = p(j);
-          if (!arms[t].inverse_kinematics_within_limits(X_T_grasp, g, ik, params_.ik_refine_iterations)) continue;
+          if (!solve(arms[t], X_T_grasp, g)) continue;
           for (int j : arms[t].joint_indices()) {
             pre(j) = p(j);
             grasp(j) = g(j);

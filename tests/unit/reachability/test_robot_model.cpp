@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "afford/common/error.hpp"
@@ -126,6 +127,94 @@ TEST(RobotModel, InverseKinematicsReachesAPoseAndRespectsLimits) {
   Eigen::Isometry3d far = goal;
   far.translation().z() -= 0.5;
   EXPECT_FALSE(leg.inverse_kinematics(far, start));
+}
+
+// Poses of the hand chains from configurations drawn inside the limits: each is reachable within
+// them, so a solver that keeps the limits as bounds must find nearly all. The searches here are
+// bounded by attempts, not time, so a loaded machine changes nothing.
+TEST(RobotModel, BoundedInverseKinematicsReachesRandomPosesWithinTheLimits) {
+  const auto m = humanoid();
+  const robot::InverseKinematicsParams params;
+  for (const char* base : {"pelvis", "torso"}) {
+    robot::KinematicChain arm(m, base, "l_hand_tcp");
+    std::mt19937_64 rng(3);
+    int solved = 0, single = 0;
+    constexpr int kPoses = 200;
+    for (int i = 0; i < kPoses; ++i) {
+      Eigen::VectorXd q = m->neutral_configuration();
+      for (int j : arm.joint_indices())
+        q[j] = std::uniform_real_distribution<double>(m->joints()[j].lower, m->joints()[j].upper)(rng);
+      const Eigen::Isometry3d goal = arm.pose(q);
+      // One attempt from the neutral configuration: whatever it ends on stays inside the box.
+      Eigen::VectorXd once = m->neutral_configuration();
+      single += arm.bounded_inverse_kinematics(goal, once, params) ? 1 : 0;
+      EXPECT_TRUE(m->within_limits(once)) << base << " pose " << i;
+      // The search with restarts, the bounded solver alone.
+      robot::InverseKinematicsSearch search;
+      search.kdl = false;
+      search.timeout = 1e9;
+      search.max_attempts = 30;
+      Eigen::VectorXd solution = m->neutral_configuration();
+      const auto out = arm.solve_inverse_kinematics(goal, solution, rng, params, search);
+      if (!out.success) {
+        EXPECT_EQ(solution, m->neutral_configuration()) << "a failed search leaves q as it was";
+        continue;
+      }
+      ++solved;
+      EXPECT_FALSE(out.by_kdl);
+      EXPECT_TRUE(m->within_limits(solution)) << base << " pose " << i;
+      const Eigen::Isometry3d X = arm.pose(solution);
+      EXPECT_LE((X.translation() - goal.translation()).norm(), params.position_tolerance) << base << " pose " << i;
+      EXPECT_LE(Eigen::AngleAxisd(Eigen::Matrix3d(goal.linear() * X.linear().transpose())).angle(),
+                params.orientation_tolerance) << base << " pose " << i;
+      // Only the chain's joints move.
+      for (int j = 0; j < solution.size(); ++j) {
+        if (std::find(arm.joint_indices().begin(), arm.joint_indices().end(), j) == arm.joint_indices().end()) {
+          EXPECT_EQ(solution[j], m->neutral_configuration()[j]) << m->joints()[j].name;
+        }
+      }
+    }
+    // bench_ik measures 100 % of 10 000 poses within 5 ms (about 1.6 attempts each); 30
+    // attempts leave a wide margin, and one miss in 200 is allowed.
+    EXPECT_GE(solved, kPoses - 1) << base;
+    // A single attempt from the neutral configuration solves most (about 60 % measured): the
+    // restarts are there for the rest, not for every pose.
+    EXPECT_GE(single, kPoses / 3) << base;
+  }
+}
+
+TEST(RobotModel, InverseKinematicsSearchReportsUnreachablePosesAndRacesKdl) {
+  const auto m = humanoid();
+  robot::KinematicChain arm(m, "pelvis", "r_hand_tcp");
+  std::mt19937_64 rng(5);
+  robot::InverseKinematicsSearch search;
+  search.timeout = 1e9;
+  search.max_attempts = 12;
+  // Two metres in front of the pelvis: beyond the arm and torso.
+  Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+  far.translation() << 2.0, 0.0, 0.3;
+  Eigen::VectorXd q = m->neutral_configuration();
+  const auto miss = arm.solve_inverse_kinematics(far, q, rng, {}, search);
+  EXPECT_FALSE(miss.success);
+  EXPECT_EQ(miss.attempts, 12);
+  EXPECT_EQ(q, m->neutral_configuration());
+  // KDL alone finds solutions too (its out-of-limit ones are not counted): the race's other side.
+  search.bounded = false;
+  int kdl_solved = 0;
+  for (int i = 0; i < 20; ++i) {
+    Eigen::VectorXd target = m->neutral_configuration();
+    for (int j : arm.joint_indices())
+      target[j] = 0.5 * (m->joints()[j].lower + m->joints()[j].upper) +
+                  0.3 * std::uniform_real_distribution<double>(m->joints()[j].lower, m->joints()[j].upper)(rng);
+    target = m->clamp(target);
+    Eigen::VectorXd solution = m->neutral_configuration();
+    const auto out = arm.solve_inverse_kinematics(arm.pose(target), solution, rng, {}, search);
+    if (!out.success) continue;
+    ++kdl_solved;
+    EXPECT_TRUE(out.by_kdl);
+    EXPECT_TRUE(m->within_limits(solution));
+  }
+  EXPECT_GE(kdl_solved, 10);
 }
 
 TEST(RobotModel, SelfCollisionOfAHandBuiltPoseIsFound) {

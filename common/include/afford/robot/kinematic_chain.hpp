@@ -1,6 +1,7 @@
-// One serial chain of a RobotModel (base link -> tip link) with Orocos KDL's solvers: pose,
-// Jacobian, Yoshikawa manipulability and numerical inverse kinematics (KDL's
-// Levenberg-Marquardt solver). Solvers keep scratch, so a KinematicChain belongs to one thread;
+// One serial chain of a RobotModel (base link -> tip link): pose, Jacobian, Yoshikawa
+// manipulability and numerical inverse kinematics — KDL's Levenberg-Marquardt solver, and our
+// own bounded Levenberg-Marquardt solver that keeps the joint limits as bounds, raced against
+// KDL restarts by solve_inverse_kinematics. Solvers keep scratch, so a KinematicChain belongs to one thread;
 // the model it reads is shared and immutable. Joint vectors are the model's full q: the chain
 // reads and writes only its own joints.
 #pragma once
@@ -8,6 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,27 @@ struct InverseKinematicsParams {
   double position_tolerance = 1e-4;     // m
   double orientation_tolerance = 1e-3;  // rad
   int max_iterations = 200;
+};
+
+// The search solve_inverse_kinematics makes: attempts from the given q, then from
+// configurations drawn uniformly inside the joint limits, until one ends within the tolerances
+// and the limits or the time is up.
+struct InverseKinematicsSearch {
+  double timeout = 0.005;  // s over all attempts (an attempt started is finished)
+  int max_attempts = 0;    // 0: as many as the timeout allows
+  // Which solvers take turns: both, or one alone (for comparisons). With both, one thread
+  // shares its time between them as two threads racing would share two cores: the next attempt
+  // is KDL's while KDL has had less than kdl_share of the time spent (the bounded solver starts).
+  bool bounded = true;
+  bool kdl = true;
+  double kdl_share = 0.25;
+};
+
+struct InverseKinematicsOutcome {
+  bool success = false;
+  int attempts = 0;
+  bool by_kdl = false;   // the solution came from a KDL attempt
+  double seconds = 0.0;  // wall time of the search
 };
 
 class KinematicChain {
@@ -46,12 +69,20 @@ class KinematicChain {
   // limits; q is changed either way.
   bool inverse_kinematics(const Eigen::Isometry3d& X_base_tip, Eigen::VectorXd& q,
                           const InverseKinematicsParams& params = {});
-  // The same, then — when the solution leaves the joint limits — damped least squares from it
-  // clamped into the limits, every step projected back into them (KDL's solver knows no limits:
-  // for a 9-joint arm and a grasp at the edge of its wrist's range most of its solutions fall
-  // outside). True when it ends within the tolerances and the limits.
-  bool inverse_kinematics_within_limits(const Eigen::Isometry3d& X_base_tip, Eigen::VectorXd& q,
-                                        const InverseKinematicsParams& params = {}, int refine_iterations = 150);
+  // Bounded Levenberg-Marquardt from q clamped into the limits: min 1/2 |e(q)|^2 with
+  // lower <= q <= upper, e the position error and the rotation vector of the remaining turn
+  // (metres and radians alike). A joint at a bound whose descent direction points out of the
+  // box is held for that step (projected LM, active set); the step is clamped into the box. At
+  // most params.max_iterations steps. True when it ends within the tolerances (and, by
+  // construction, the limits); q is changed either way.
+  bool bounded_inverse_kinematics(const Eigen::Isometry3d& X_base_tip, Eigen::VectorXd& q,
+                                  const InverseKinematicsParams& params = {});
+  // The first solution within the tolerances and the limits from a search with restarts
+  // (InverseKinematicsSearch): the bounded solver and KDL's take turns, each from its own start.
+  // On success q holds the solution; otherwise q is unchanged.
+  InverseKinematicsOutcome solve_inverse_kinematics(const Eigen::Isometry3d& X_base_tip, Eigen::VectorXd& q,
+                                                    std::mt19937_64& rng, const InverseKinematicsParams& params = {},
+                                                    const InverseKinematicsSearch& search = {});
 
  private:
   struct Solvers;

@@ -104,7 +104,8 @@ struct ReachPlannerParams {
   double simplify_time = 0.015;     // at most this of it simplifying [s] (one pass at least)
   int ik_seeds = 24;                // configurations each IK starts from (at most)
   int ik_iterations = 100;          // Levenberg-Marquardt iterations per solve
-  int ik_refine_iterations = 60;    // damped least squares steps inside the limits after it
+  // Solves from each seed: the bounded solver's, then KDL's (KinematicChain::solve_inverse_kinematics).
+  int ik_attempts = 2;
   int orientation_samples = 16;     // of the free rotation
   int max_goals = 4;                // goal configurations handed to OMPL
   double ik_time_share = 0.5;       // IK may use at most this share of the budget
@@ -138,7 +139,7 @@ struct ReachPlannerParams {
     v("simplify_time", simplify_time, "at most this long simplifying the path [s]");
     v("ik_seeds", ik_seeds, "starting configurations for inverse kinematics");
     v("ik_iterations", ik_iterations, "Levenberg-Marquardt iterations per inverse kinematics solve");
-    v("ik_refine_iterations", ik_refine_iterations, "damped least squares steps inside the joint limits after it");
+    v("ik_attempts", ik_attempts, "inverse kinematics solves from each seed (bounded Levenberg-Marquardt, then KDL's)");
     v("orientation_samples", orientation_samples, "samples of the affordance's free rotation at the goal");
     v("max_goals", max_goals, "goal configurations handed to OMPL");
     v("ik_time_share", ik_time_share, "share of the budget inverse kinematics may use");
