@@ -155,6 +155,19 @@ double surface_distance(const ObstaclePrimitive& p, const Eigen::Vector3d& x) {
   return std::numeric_limits<double>::infinity();
 }
 
+// Distance from x (in the shape's frame) to a robot collision shape, 0 inside.
+double shape_distance(const robot::CollisionShape& shape, const Eigen::Vector3d& x) {
+  using Type = robot::CollisionShape::Type;
+  const Eigen::Vector3d& d = shape.dimensions;
+  if (shape.type == Type::Box) return ((x.cwiseAbs() - 0.5 * d).cwiseMax(0.0)).norm();
+  if (shape.type == Type::Cylinder) {
+    const double radial = std::max(0.0, x.head<2>().norm() - d.x());
+    const double axial = std::max(0.0, std::abs(x.z()) - 0.5 * d.y());
+    return std::hypot(radial, axial);
+  }
+  return std::max(0.0, x.norm() - d.x());
+}
+
 // The shape grown by `padding` on every side.
 std::shared_ptr<fcl::CollisionGeometryd> robot_geometry(const robot::CollisionShape& shape, double padding) {
   using Type = robot::CollisionShape::Type;
@@ -184,6 +197,8 @@ ObstacleScene::ObstacleScene(std::vector<ObstaclePrimitive> primitives, const En
                     params_.contact_margin >= 0.0,
                 "environment: plane_thickness must be positive, contact_radius, carve_radius and contact_margin "
                 "not negative");
+  require_input(std::isfinite(params_.self_filter_padding),
+                "environment: self_filter_padding must be a number (negative turns the self-filter off)");
   for (const auto& p : primitives_) internals_->shapes.push_back(make_shape(p, params_));
 }
 
@@ -349,9 +364,38 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
     m.X_WS.push_back(X);
   }
   if (scene.internals().octree) {
-    // Carve the target's own surface out of the octree around each grasp: a new tree of the kept
-    // occupied leaves (octomap 1.9's deleteNode corrupts trees with pruned inner nodes).
+    // Carve the target's own surface out of the octree around each grasp, and the robot's own
+    // image: a new tree of the kept occupied leaves (octomap 1.9's deleteNode corrupts trees with
+    // pruned inner nodes).
     const auto& source = *scene.internals().octree;
+    struct SelfShape {
+      const robot::CollisionShape* shape;
+      Eigen::Isometry3d X_SW;  // world -> shape frame
+      Eigen::Vector3d centre;  // world
+    };
+    std::vector<SelfShape, Eigen::aligned_allocator<SelfShape>> self;
+    const double self_padding = scene.params().self_filter_padding;
+    if (self_padding >= 0.0 && m.contact.robot_configuration.size() > 0) {
+      require_input(static_cast<std::size_t>(m.contact.robot_configuration.size()) == m.model->num_joints() &&
+                        m.contact.robot_configuration.allFinite(),
+                    "collision checker: the robot configuration for the self-filter must have one finite value per joint");
+      robot::LinkPoses X_RL;
+      m.model->forward_kinematics(m.contact.robot_configuration, X_RL);
+      for (std::size_t l = 0; l < X_RL.size(); ++l) {
+        for (const auto& shape : m.model->links()[l].shapes) {
+          const Eigen::Isometry3d X_WS = X_WR * X_RL[l] * shape.X_LS;
+          self.push_back({&shape, X_WS.inverse(), X_WS.translation()});
+        }
+      }
+    }
+    const auto robot_image = [&](const Eigen::Vector3d& c, double half_diagonal) {
+      for (const auto& s : self) {
+        const double reach = s.shape->bounding_radius + self_padding + half_diagonal;
+        if ((c - s.centre).squaredNorm() > reach * reach) continue;
+        if (shape_distance(*s.shape, s.X_SW * c) <= self_padding + half_diagonal) return true;
+      }
+      return false;
+    };
     std::vector<const ObstaclePrimitive*> touched;
     for (const auto& p : scene.primitives()) {
       if (std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(), p.id) != m.contact.primitive_ids.end())
@@ -360,6 +404,7 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
     const double carve = scene.params().carve_radius, margin = scene.params().contact_margin;
     const auto carved = [&](const Eigen::Vector3d& c, double size) {
       const double half_diagonal = 0.5 * std::sqrt(3.0) * size;
+      if (robot_image(c, half_diagonal)) return true;
       bool near_grasp = false;
       for (const auto& h : m.contact.hands) near_grasp |= (c - h.grasp_point).norm() <= carve + half_diagonal;
       if (!near_grasp) return false;

@@ -371,6 +371,7 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
     hand.grasp_point = problem.targets[t].X_W_grasp.translation();
     contact.hands.push_back(std::move(hand));
   }
+  contact.robot_configuration = start;
   const std::vector<int> moving = links_moved_by(*model_, group.joints);
   double reach = 0.0;
   for (int l : moving) reach = std::max(reach, link_reach_[l]);
@@ -640,6 +641,7 @@ std::optional<std::string> ReachPlanner::verify(const ReachResult& result, const
                              subtree_links(*model_, model_->link_index(contact_link(*group.chains[t], problem.affordance_label))),
                              problem.targets[t].X_W_grasp.translation()});
   }
+  contact.robot_configuration = result.start;
   const std::vector<int> moving = links_moved_by(*model_, result.joint_indices);
   double reach = 0.0;
   for (int l : moving) reach = std::max(reach, link_reach_[l]);

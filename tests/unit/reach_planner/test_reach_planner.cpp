@@ -310,6 +310,111 @@ TEST(ReachPlanner, OccupiedVoxelsAreObstaclesExceptTheTargetsOwnSurface) {
   EXPECT_THROW(blocked.set_occupancy("ColorOcTree", 0.02, data), afford::InvalidInput);
 }
 
+namespace {
+// What a depth camera around the robot puts into the occupancy map of the robot's own links:
+// points on the surfaces of their collision shapes at q, every 1 cm, as occupied voxels.
+void insert_robot_image(octomap::OcTree& tree, const afford::robot::RobotModel& model, const Eigen::VectorXd& q,
+                        const Isometry3d& X_WR, const std::vector<int>& links) {
+  afford::robot::LinkPoses X_RL;
+  model.forward_kinematics(q, X_RL);
+  const auto add = [&](const Isometry3d& X_WS, const Vector3d& p) {
+    const Vector3d w = X_WS * p;
+    tree.updateNode(octomap::point3d(w.x(), w.y(), w.z()), true);
+  };
+  constexpr double kStep = 0.01;
+  for (int l : links) {
+    for (const auto& shape : model.links()[l].shapes) {
+      const Isometry3d X_WS = X_WR * X_RL[l] * shape.X_LS;
+      const Vector3d& d = shape.dimensions;
+      using Type = afford::robot::CollisionShape::Type;
+      if (shape.type == Type::Box) {
+        const Vector3d h = 0.5 * d;
+        for (double a = -h.x(); a <= h.x(); a += kStep)
+          for (double b = -h.y(); b <= h.y(); b += kStep)
+            for (double c = -h.z(); c <= h.z(); c += kStep) {
+              const bool surface = std::abs(a) + kStep > h.x() || std::abs(b) + kStep > h.y() || std::abs(c) + kStep > h.z();
+              if (surface) add(X_WS, Vector3d(a, b, c));
+            }
+      } else if (shape.type == Type::Cylinder) {
+        for (double z = -0.5 * d.y(); z <= 0.5 * d.y(); z += kStep)
+          for (double t = 0; t < 2 * M_PI; t += kStep / d.x()) add(X_WS, Vector3d(d.x() * std::cos(t), d.x() * std::sin(t), z));
+      } else {
+        for (double u = 0; u <= M_PI; u += kStep / d.x())
+          for (double t = 0; t < 2 * M_PI; t += kStep / d.x())
+            add(X_WS, d.x() * Vector3d(std::sin(u) * std::cos(t), std::sin(u) * std::sin(t), std::cos(u)));
+      }
+    }
+  }
+}
+
+std::vector<std::int8_t> binary_data(const octomap::OcTree& tree) {
+  std::stringstream stream;
+  tree.writeBinaryData(stream);
+  const std::string bytes = stream.str();
+  return std::vector<std::int8_t>(bytes.begin(), bytes.end());
+}
+}  // namespace
+
+// A camera that sees the robot's arms: their voxels are the robot's own image at its current
+// configuration, carved before planning, while a real obstacle beside them stays one.
+TEST(ReachPlanner, TheRobotsOwnImageInTheMapIsNotAnObstacle) {
+  auto planner = make_planner();
+  const auto& model = planner->model();
+  const Isometry3d X_WR = planner->root_pose_in_base();  // base at the world origin
+  const Eigen::VectorXd start = planner->current_configuration();
+  const std::vector<int> arms =
+      rp::links_moved_by(model, {model.joint_index("l_shoulder_pitch"), model.joint_index("r_shoulder_pitch")});
+  const Reachable r = reachable_targets(*planner, rp::ObstacleScene({floor_plane()}), {"left_hand"}, 4);
+  octomap::OcTree tree(0.02);
+  insert_robot_image(tree, model, start, X_WR, arms);
+  // A real obstacle: a 6 cm cube of voxels where the right hand would be with the right arm
+  // raised forward, well away from both arms as they hang.
+  Eigen::VectorXd raised = start;
+  raised[model.joint_index("r_shoulder_pitch")] = -1.2;
+  const Vector3d obstacle = planner->tool_pose("right_hand", raised, Isometry3d::Identity()).translation();
+  for (double x = -0.03; x <= 0.03; x += 0.02)
+    for (double y = -0.03; y <= 0.03; y += 0.02)
+      for (double z = -0.03; z <= 0.03; z += 0.02)
+        tree.updateNode(octomap::point3d(obstacle.x() + x, obstacle.y() + y, obstacle.z() + z), true);
+  const std::vector<std::int8_t> data = binary_data(tree);
+
+  rp::ReachProblem problem;
+  problem.request_id = "self";
+  problem.affordance_label = "G-Pr";
+  problem.targets = r.targets;
+  problem.planning_time = 1.0;
+  // Without the self-filter the arms' image collides with the arms themselves.
+  rp::EnvironmentParams unfiltered;
+  unfiltered.self_filter_padding = -1.0;
+  rp::ObstacleScene raw({floor_plane()}, unfiltered);
+  raw.set_occupancy("OcTree", 0.02, data);
+  const rp::ReachResult refused = planner->plan(problem, raw, Isometry3d::Identity());
+  EXPECT_EQ(refused.status, rp::PlanStatus::InvalidRequest);
+  EXPECT_NE(refused.reason.find("start configuration collides"), std::string::npos) << refused.reason;
+  EXPECT_NE(refused.reason.find("occupied voxels"), std::string::npos) << refused.reason;
+  // With it (the default) the same map plans, and the plan keeps clear of the real obstacle.
+  rp::ObstacleScene scene({floor_plane()});
+  scene.set_occupancy("OcTree", 0.02, data);
+  const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
+  ASSERT_EQ(result.status, rp::PlanStatus::Success) << result.reason;
+  EXPECT_FALSE(planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
+  // The obstacle's voxels are not the robot's: the raised right hand hits them.
+  rp::Contact contact;
+  contact.robot_configuration = start;
+  rp::CollisionChecker checker(planner->model_ptr(), X_WR, scene, rp::links_moved_by(model, {model.joint_index("r_shoulder_pitch")}),
+                               contact);
+  std::string what;
+  EXPECT_TRUE(checker.valid(start, &what)) << what;
+  EXPECT_FALSE(checker.valid(raised, &what));
+  EXPECT_NE(what.find("occupied voxels"), std::string::npos) << what;
+  EXPECT_THROW(rp::ObstacleScene({floor_plane()}, [] {
+                 rp::EnvironmentParams p;
+                 p.self_filter_padding = std::nan("");
+                 return p;
+               }()),
+               afford::InvalidInput);
+}
+
 TEST(ReachPlanner, BadRequestsAreRefusedWithTheirReason) {
   auto planner = make_planner();
   const rp::ObstacleScene scene({floor_plane()});

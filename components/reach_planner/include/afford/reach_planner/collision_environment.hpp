@@ -3,6 +3,10 @@
 // (the side that is not free space), cylinders, spheres — the occupancy octree from
 // /afford/occupancy as FCL's OcTree, and the robot itself (RobotModel::in_self_collision).
 //
+// Self-filter: the camera sees the robot's own arm, and the occupancy map holds it; the voxels
+// the robot's links fill at its current configuration are carved before planning, so a start
+// never collides with the robot's own image.
+//
 // Contact: at a grasp the hand touches its target, so the hand's links are excepted from the
 // target's own primitives (and from any primitive whose surface passes within contact_margin of a
 // grasp point: perception may split one surface into several primitives) while the hand is at the contact — its tool frame within
@@ -53,6 +57,10 @@ struct EnvironmentParams {
   // Clearance plans keep from the environment (the robot's moving shapes grown by it); the dense
   // re-check (1 cm steps) then cannot miss a contact between its samples. Verification uses 0.
   double padding = 0.01;
+  // Self-filter: occupied voxels within this of the robot's own collision shapes at its current
+  // configuration are the camera's image of the robot, not obstacles, and are carved (with the
+  // voxel's half diagonal on top). Negative: no self-filter.
+  double self_filter_padding = 0.02;
   template <class V>
   void visit(V& v) {
     v("plane_thickness", plane_thickness, "planes become boxes this thick, behind the surface seen from the robot [m]");
@@ -61,6 +69,8 @@ struct EnvironmentParams {
     v("contact_margin", contact_margin, "occupied voxels this close to a contact primitive are carved [m]");
     v("min_planar_score", min_planar_score, "with occupancy: planes scoring below this are left to the voxels");
     v("padding", padding, "clearance plans keep from the environment [m]");
+    v("self_filter_padding", self_filter_padding,
+      "voxels this close to the robot's own links at its current configuration are carved [m]; negative: none");
   }
 };
 
@@ -94,7 +104,9 @@ class ObstacleScene {
 };
 
 // The contact of one request: the target's primitives and, per end effector, its tool link, the
-// links of its hand (excepted from those primitives at the contact) and its grasp position.
+// links of its hand (excepted from those primitives at the contact) and its grasp position; and
+// the robot's configuration now (the request's start), whose own image in the occupancy map is
+// carved (EnvironmentParams::self_filter_padding; empty: nothing carved).
 struct Contact {
   struct Hand {
     int tool_link = -1;
@@ -103,6 +115,7 @@ struct Contact {
   };
   std::vector<std::uint32_t> primitive_ids;
   std::vector<Hand> hands;
+  Eigen::VectorXd robot_configuration;
 };
 
 // Collision checks of robot configurations against one scene, for one request. The robot's root
