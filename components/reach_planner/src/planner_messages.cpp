@@ -81,10 +81,12 @@ void to_msg(const ReachResult& in, const std::string& request_id, afford_msgs::m
   trajectory.points().clear();
   if (in.status != PlanStatus::Success) return;
   const auto& t = in.trajectory;
+  const std::vector<Eigen::VectorXd> accelerations = waypoint_accelerations(t);
   for (std::size_t k = 0; k < t.positions.size(); ++k) {
     trajectory_msgs::msg::JointTrajectoryPoint p;
     p.positions(std::vector<double>(t.positions[k].data(), t.positions[k].data() + t.positions[k].size()));
     p.velocities(std::vector<double>(t.velocities[k].data(), t.velocities[k].data() + t.velocities[k].size()));
+    p.accelerations(std::vector<double>(accelerations[k].data(), accelerations[k].data() + accelerations[k].size()));
     const long long ns = std::llround(t.times[k] * 1e9);
     p.time_from_start().sec(static_cast<std::int32_t>(ns / 1000000000));
     p.time_from_start().nanosec(static_cast<std::uint32_t>(ns % 1000000000));

@@ -182,8 +182,9 @@ ReachPlanner::ReachPlanner(std::shared_ptr<const robot::RobotModel> model, Reach
                 "reach planner: validity_resolution must be in (0, 1)");
   require_input(p.dense_step_angle > 0.0 && p.dense_step_distance > 0.0,
                 "reach planner: dense_step_angle and dense_step_distance must be positive");
-  require_input(p.velocity_scale > 0.0 && p.velocity_scale <= 1.0 && p.default_velocity > 0.0,
-                "reach planner: velocity_scale must be in (0, 1] and default_velocity positive");
+  require_input(p.velocity_scale > 0.0 && p.velocity_scale <= 1.0 && p.default_velocity > 0.0 &&
+                    p.max_acceleration > 0.0 && std::isfinite(p.max_acceleration),
+                "reach planner: velocity_scale must be in (0, 1], default_velocity and max_acceleration positive");
   require_input(planners().count(p.planner) == 1,
                 "reach planner: unknown OMPL planner '" + p.planner + "' (known: " + join(planner_names()) + ")");
   {
@@ -612,7 +613,8 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
     for (std::size_t k = 0; k < group.joints.size(); ++k) v(k) = q(group.joints[k]);
     path.push_back(v);
   }
-  result.trajectory = time_parameterize(path, limits, params_.velocity_scale);
+  result.trajectory = time_parameterize(path, limits, Eigen::VectorXd::Constant(limits.size(), params_.max_acceleration),
+                                        params_.velocity_scale);
   // Keep the approach index on the de-duplicated waypoints.
   result.approach_start = std::min(result.approach_start, result.trajectory.positions.size() - 1);
   result.collision_checks = checker.checks();

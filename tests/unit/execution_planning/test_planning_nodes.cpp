@@ -3,6 +3,7 @@
 // its reason; malformed requests are answered INVALID_REQUEST and the planner keeps serving.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <thread>
 
 #include "afford/dds/conversions.hpp"
@@ -151,6 +152,9 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   for (const auto& p : plan.trajectory().points()) {
     EXPECT_EQ(p.positions().size(), 9u);
     EXPECT_EQ(p.velocities().size(), 9u);
+    ASSERT_EQ(p.accelerations().size(), 9u);
+    // The planner's default limits: 3 rad/s^2 at velocity_scale 0.5.
+    for (double a : p.accelerations()) EXPECT_LE(std::abs(a), 1.5 + 1e-6);
     const double t = p.time_from_start().sec() + 1e-9 * p.time_from_start().nanosec();
     EXPECT_GT(t, last);
     last = t;

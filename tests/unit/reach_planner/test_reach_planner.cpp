@@ -111,11 +111,37 @@ void expect_on_targets(const rp::ReachPlanner& planner, const rp::ReachResult& r
 
 }  // namespace
 
-TEST(TimeParameterization, KeepsVelocityLimitsAndPassesThroughWaypoints) {
+// Peak |v| / (s v_max) and |a| / (s a_max) over the trajectory, sampled every 0.1 ms, and the
+// acceleration checked against the velocity's finite difference.
+std::pair<double, double> peak_ratios(const rp::TimedPath& timed, const Eigen::VectorXd& vmax, const Eigen::VectorXd& amax,
+                                      double scale) {
+  double peak_v = 0.0, peak_a = 0.0;
+  Eigen::VectorXd q, v, a, q2, v2;
+  constexpr double dt = 1e-4;
+  for (double t = 0; t + dt <= timed.duration(); t += dt) {
+    rp::evaluate(timed, t, q, v, a);
+    peak_v = std::max(peak_v, (v.array().abs() / (scale * vmax.array())).maxCoeff());
+    peak_a = std::max(peak_a, (a.array().abs() / (scale * amax.array())).maxCoeff());
+    rp::evaluate(timed, t + dt, q2, v2);
+    // Within a segment v' = a (a is linear there: the difference is a's mean over dt); across a
+    // waypoint a jumps, so only segments' interiors are compared.
+    const auto next = std::upper_bound(timed.times.begin(), timed.times.end(), t);
+    if (next != timed.times.end() && t + dt < *next) {
+      Eigen::VectorXd a2;
+      rp::evaluate(timed, t + dt, q2, v2, a2);
+      EXPECT_LT(((v2 - v) / dt - 0.5 * (a + a2)).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + a.cwiseAbs().maxCoeff())) << t;
+    }
+  }
+  return {peak_v, peak_a};
+}
+
+TEST(TimeParameterization, KeepsVelocityAndAccelerationLimitsAndPassesThroughWaypoints) {
   std::vector<Eigen::VectorXd> path{Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0.2, -0.5),
                                     Eigen::Vector3d(1.5, -0.3, -0.5), Eigen::Vector3d(0.5, -0.3, 0.4)};
   const Eigen::Vector3d vmax(2.0, 1.0, 3.0);
-  const rp::TimedPath timed = rp::time_parameterize(path, vmax, 0.5);
+  // Generous accelerations: the velocity limits bind (long segments).
+  const Eigen::Vector3d loose(50.0, 50.0, 50.0);
+  const rp::TimedPath timed = rp::time_parameterize(path, vmax, loose, 0.5);
   ASSERT_EQ(timed.positions.size(), 4u);
   EXPECT_TRUE(timed.velocities.front().isZero());
   EXPECT_TRUE(timed.velocities.back().isZero());
@@ -124,14 +150,34 @@ TEST(TimeParameterization, KeepsVelocityLimitsAndPassesThroughWaypoints) {
     rp::evaluate(timed, timed.times[k], q, v);
     EXPECT_LT((q - path[k]).norm(), 1e-12);
   }
-  double peak_ratio = 0.0;
-  for (double t = 0; t <= timed.duration(); t += 1e-3) {
-    rp::evaluate(timed, t, q, v);
-    peak_ratio = std::max(peak_ratio, (v.array().abs() / (0.5 * vmax.array())).maxCoeff());
+  auto [peak_v, peak_a] = peak_ratios(timed, vmax, loose, 0.5);
+  EXPECT_LE(peak_v, 1.0 + 1e-9);  // the 1.5 m bound of trajectory.hpp
+  EXPECT_GT(peak_v, 0.9);         // and not needlessly slow
+  EXPECT_LE(peak_a, 1.0 + 1e-9);
+  // Tight accelerations bind instead: short moves take sqrt(6 |dq| / (s a_max)).
+  const Eigen::Vector3d tight(0.5, 0.8, 0.6);
+  const rp::TimedPath slow = rp::time_parameterize(path, vmax, tight, 0.5);
+  EXPECT_GT(slow.duration(), timed.duration());
+  std::tie(peak_v, peak_a) = peak_ratios(slow, vmax, tight, 0.5);
+  EXPECT_LE(peak_v, 1.0 + 1e-9);
+  EXPECT_LE(peak_a, 1.0 + 1e-9);
+  EXPECT_GT(peak_a, 0.9);  // the bound is reached where a joint starts from rest
+  // Zeroed waypoint velocities (stopping at every waypoint) keep both bounds.
+  rp::TimedPath stopping = slow;
+  for (auto& w : stopping.velocities) w.setZero();
+  std::tie(peak_v, peak_a) = peak_ratios(stopping, vmax, tight, 0.5);
+  EXPECT_LE(peak_v, 1.0 + 1e-9);
+  EXPECT_LE(peak_a, 1.0 + 1e-9);
+  // The accelerations a trajectory message carries: the segment leaving each waypoint.
+  const auto acc = rp::waypoint_accelerations(slow);
+  ASSERT_EQ(acc.size(), slow.positions.size());
+  for (std::size_t k = 0; k + 1 < acc.size(); ++k) {
+    Eigen::VectorXd a;
+    rp::evaluate(slow, slow.times[k] + 1e-9, q, v, a);
+    EXPECT_LT((acc[k] - a).cwiseAbs().maxCoeff(), 1e-5) << k;
   }
-  EXPECT_LE(peak_ratio, 1.0 + 1e-9);  // the 1.5 m bound of trajectory.hpp
-  EXPECT_GT(peak_ratio, 0.9);         // and not needlessly slow
-  EXPECT_THROW(rp::time_parameterize(path, Eigen::Vector3d(1, 0, 1), 0.5), afford::InvalidInput);
+  EXPECT_THROW(rp::time_parameterize(path, Eigen::Vector3d(1, 0, 1), loose, 0.5), afford::InvalidInput);
+  EXPECT_THROW(rp::time_parameterize(path, vmax, Eigen::Vector3d(1, -1, 1), 0.5), afford::InvalidInput);
 }
 
 TEST(ReachPlanner, PlansACollisionFreeReachThatEndsOnTheTarget) {

@@ -113,8 +113,11 @@ struct ReachPlannerParams {
   double validity_resolution = 0.01;  // OMPL motion checks every this share of the space's extent
   double dense_step_angle = M_PI / 180.0;  // dense re-check: joint step [rad]
   double dense_step_distance = 0.01;       // dense re-check: link displacement [m]
-  double velocity_scale = 0.5;      // share of the URDF's joint velocity limits
+  double velocity_scale = 0.5;      // share of the joint velocity and acceleration limits
   double default_velocity = 1.0;    // rad/s for joints whose URDF gives none
+  // URDF has no acceleration limits: every joint gets this one [rad/s^2 or m/s^2] (scaled by
+  // velocity_scale like the velocity limits).
+  double max_acceleration = 3.0;
   std::string torso_link = "torso";  // bimanual: both arms solve from here
   std::vector<std::string> torso_joints{"torso_yaw", "torso_pitch"};
   std::vector<std::string> z_free_labels{"Sp", "Ln", "Ps", "Bi-Sp", "Bi-Ln", "Bi-Ps"};
@@ -149,6 +152,7 @@ struct ReachPlannerParams {
     v("dense_step_distance", dense_step_distance, "final re-check: largest link displacement [m]");
     v("velocity_scale", velocity_scale, "share of the joint velocity limits the trajectory uses");
     v("default_velocity", default_velocity, "velocity limit of joints without one [rad/s]");
+    v("max_acceleration", max_acceleration, "acceleration limit of every joint (URDF gives none) [rad/s^2]");
     v("torso_link", torso_link, "link both arms solve from in bimanual requests");
     v("torso_joints", torso_joints, "joints between the pelvis and torso_link");
     v("z_free_labels", z_free_labels, "labels free to turn about the end effector's z (else x)");
