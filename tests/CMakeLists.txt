@@ -82,6 +82,10 @@ afford_add_test(NAME test_hypothesis_fusion_node LABEL hypothesis_fusion INPUT
   SOURCES unit/hypothesis_fusion/test_fusion_node.cpp
   LIBS afford_hypothesis_fusion_dds)
 
+afford_add_test(NAME test_eval LABEL perception INPUT
+  SOURCES unit/eval/test_perception_eval.cpp
+  LIBS afford_eval_perception)
+
 afford_add_test(NAME test_reachability LABEL reachability INPUT
   SOURCES unit/reachability/test_robot_model.cpp unit/reachability/test_stability_maps.cpp
   LIBS afford_reachability_core)

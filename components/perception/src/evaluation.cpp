@@ -76,11 +76,4 @@ std::vector<std::uint32_t> mosd_regions(const cloud::Cloud& cloud) {
   return regions;
 }
 
-std::string mosd_category(int n) {
-  if (n <= 16) return "boxes";
-  if (n <= 24) return "stacked";
-  if (n <= 32) return "occluded";
-  return "cylindrical";
-}
-
 }  // namespace afford::perception

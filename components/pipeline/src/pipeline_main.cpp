@@ -362,7 +362,9 @@ int main(int argc, char** argv) {
       // /afford/task is volatile, so a request written before discovery completes reaches no one.
       const bool matched = tasks.matched_readers() > 0 && plans.matched_writers() > 0;
       if (!sent && !o.serve && first_reachable && !matched && elapsed() - last_progress >= 5.0) {
-        log->info("waiting for execution planning to match /afford/task and /afford/reach_plan");
+        log->info("waiting for execution planning to match /afford/task ({} reader(s) matched) and the reach planner "
+                  "/afford/reach_plan ({} writer(s) matched)",
+                  tasks.matched_readers(), plans.matched_writers());
       }
       if (!sent && !o.serve && first_reachable && matched && elapsed() - *first_reachable >= o.task_delay) {
         afford_msgs::msg::TaskRequest task;

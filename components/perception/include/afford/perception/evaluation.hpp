@@ -42,8 +42,5 @@ FrameScore score_frame(const cloud::Cloud& cloud, const std::vector<std::uint32_
 
 // mOSD labels to regions: 0 invalid -> 0; 1..9 (parts of the table) -> 1; 10 * k + part -> k.
 std::vector<std::uint32_t> mosd_regions(const cloud::Cloud& cloud);
-// mOSD learn frame categories by frame number: boxes (0-16), stacked (17-24), occluded (25-32),
-// cylindrical (33-44).
-std::string mosd_category(int frame_number);
 
 }  // namespace afford::perception
