@@ -19,4 +19,6 @@ afford_pipeline_test(Security.PipelineRunsSecured
   COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/secure_pipeline_test.sh" "${CMAKE_BINARY_DIR}/bin" "${keystore}"
           "${security_dir}/pipeline"
   FIXTURES afford_keystores
-  PROPERTIES LABELS security TIMEOUT 600)
+  # Alone: nine secured participants authenticate each other pairwise at start, and with another
+  # heavy test beside it on two cores a pair once never matched its task endpoints.
+  PROPERTIES LABELS security TIMEOUT 600 RUN_SERIAL TRUE)
