@@ -54,7 +54,7 @@ struct Options {
   std::vector<double> region;
   std::vector<double> base_pose{0.45, 0, 0, 0, 0, 0, 1};
   std::string left_map, right_map, grasp_model, out = "build/run";
-  double task_delay = 4.0, seconds = 90.0, planning_time = 0.0, task_timeout = 20.0;
+  double task_delay = 4.0, seconds = 90.0, planning_time = 0.0, task_timeout = 20.0, scene_wait = 3.0;
   std::string planner;
 };
 
@@ -226,6 +226,8 @@ int main(int argc, char** argv) {
   app.add_option("--seconds", o.seconds, "give up after this long [s] (90)");
   app.add_option("--task-timeout", o.task_timeout,
                  "execution planning waits this long for a reachable hypothesis that fits the task [s] (20)");
+  app.add_option("--scene-wait", o.scene_wait,
+                 "a reach request waits this long for the planner's first primitives [s] (3); it ends when they arrive");
   app.add_option("--planner", o.planner, "OMPL planner (default RRTConnect)");
   app.add_option("--planning-time", o.planning_time, "planning budget [s] (default 1)");
   app.add_option("--out", o.out, "directory of the pictures (build/run)");
@@ -249,6 +251,7 @@ int main(int argc, char** argv) {
     planner_params.base_pose = o.base_pose;
     if (!o.planner.empty()) planner_params.planner.planner = o.planner;
     if (o.planning_time > 0) planner_params.planner.planning_time = o.planning_time;
+    planner_params.scene_wait = o.scene_wait;
     if (!o.observe) {
       if (!o.no_source) source.emplace(o.source, node);
       perception.emplace(afford::perception::PerceptionParams{}, node);
