@@ -137,6 +137,18 @@ void log_primitives(const std::string& frame, const std::vector<DetectedPrimitiv
   }
 }
 
+// The majority ground-truth region of a primitive's pixels.
+std::uint32_t majority_region(const DetectedPrimitive& p, const std::vector<std::uint32_t>& truth) {
+  std::map<std::uint32_t, std::size_t> votes;
+  for (auto i : p.pixels) votes[truth[i]]++;
+  std::uint32_t best = 0;
+  std::size_t most = 0;
+  for (const auto& [region, n] : votes) {
+    if (n > most) most = n, best = region;
+  }
+  return best;
+}
+
 // With --debug-dir: one PNG per frame showing what the scores count. Green: a ground-truth
 // object's pixel inside a primitive whose majority it is (covered); red: an object's pixel
 // outside (uncovered); blue: a primitive's pixel of another region (impure); grey: the rest.
@@ -150,13 +162,7 @@ void write_debug_image(const std::string& debug_dir, const std::string& frame, c
     if (truth[i] > 1) image.at<cv::Vec3b>(i / w, i % w) = cv::Vec3b(0, 0, 220);
   }
   for (const auto& p : detected) {
-    std::map<std::uint32_t, std::size_t> votes;
-    for (auto i : p.pixels) votes[truth[i]]++;
-    std::uint32_t majority = 0;
-    std::size_t best = 0;
-    for (const auto& [l, c] : votes) {
-      if (c > best) best = c, majority = l;
-    }
+    const std::uint32_t majority = majority_region(p, truth);
     for (auto i : p.pixels) {
       cv::Vec3b colour = truth[i] == majority ? (majority > 1 ? cv::Vec3b(0, 200, 0) : cv::Vec3b(140, 140, 140))
                                               : cv::Vec3b(220, 80, 0);
@@ -190,18 +196,6 @@ void print_header() {
             << std::setw(10) << "ms" << "\n";
 }
 
-
-// The majority ground-truth region of a primitive's pixels.
-std::uint32_t majority_region(const DetectedPrimitive& p, const std::vector<std::uint32_t>& truth) {
-  std::map<std::uint32_t, std::size_t> votes;
-  for (auto i : p.pixels) votes[truth[i]]++;
-  std::uint32_t best = 0;
-  std::size_t most = 0;
-  for (const auto& [region, n] : votes) {
-    if (n > most) most = n, best = region;
-  }
-  return best;
-}
 
 }  // namespace
 
