@@ -13,12 +13,13 @@ afford_add_test(NAME test_security LABEL security
   LIBS afford_dds
   FIXTURES_REQUIRED afford_keystores)
 target_compile_definitions(test_security PRIVATE AFFORD_TEST_KEYSTORE="${keystore}"
+                                                 AFFORD_SECURITY_SH="${PROJECT_SOURCE_DIR}/launch_scripts/security.sh"
                                                  AFFORD_TEST_FOREIGN_KEYSTORE="${foreign_keystore}")
 
 afford_pipeline_test(Security.PipelineRunsSecured
   COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/secure_pipeline_test.sh" "${CMAKE_BINARY_DIR}/bin" "${keystore}"
           "${security_dir}/pipeline"
   FIXTURES afford_keystores
-  # Alone: nine secured participants authenticate each other pairwise at start, and with another
-  # heavy test beside it on two cores a pair once never matched its task endpoints.
+  # Alone: nine secured participants authenticate each other pairwise at start, CPU-heavy work
+  # that another heavy test beside it on two cores would slow several times over.
   PROPERTIES LABELS security TIMEOUT 600 RUN_SERIAL TRUE)

@@ -10,7 +10,7 @@ rm -rf "$keystore" "$foreign"
 "$security" enclave "$keystore" /intruder/other_topics "/other/topic" "/other/topic"
 "$security" create "$foreign" >/dev/null
 # The two CAs differ (else the foreign test would prove nothing).
-if cmp -s "$keystore/public/ca.cert.pem" "$foreign/public/ca.cert.pem"; then
+if cmp -s "$keystore/public/identity_ca.cert.pem" "$foreign/public/identity_ca.cert.pem"; then
   echo "the two keystores have the same CA" >&2
   exit 1
 fi

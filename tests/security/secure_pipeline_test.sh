@@ -29,23 +29,21 @@ pids+=($!)
   >"$work/open_monitor.log" 2>&1 &
 pids+=($!)
 
-# The pipeline returns as soon as the task is answered; the deadline (AFFORD_SECURITY_DEADLINE,
-# 240 s), the task's wait for a reachable hypothesis (180 s: execution planning's own secured
-# reader of /afford/reachable may match well after the pipeline's observer saw one) and the
-# planning budget (5 s, RRTConnect stops at its first path) are for a loaded machine, where the
-# handshakes of nine secured participants and each planning attempt take several times what they
-# take on a quiet one. The reach planner's own secured reader of /afford/primitives may match
-# after the task is sent (seen: nothing within 3 s on each of 5 attempts): a request waits up to
-# 40 s for its scene (--scene-wait; the primitives are latched, and execution planning re-sends an
-# unanswered request twice, 15 s apart, before it gives up at 45 s).
+# The pipeline returns as soon as the task is answered (about 15 s on a quiet machine). The
+# deadlines are for a loaded one, where the handshakes of nine secured participants and each
+# planning attempt take several times as long: the whole run (AFFORD_SECURITY_DEADLINE, 240 s),
+# each node's handshakes with the nodes started before it (--handshake-wait, 30 s, after which
+# the node is started again), the task's wait for a reachable hypothesis (180 s), a reach
+# request's wait for its scene (40 s) and the planning budget (5 s, RRTConnect stops at its
+# first path).
 deadline="${AFFORD_SECURITY_DEADLINE:-240}"
 status=0
 start=$(date +%s)
 "$bin/afford_pipeline" "${secure[@]}" --log-level info --scene wall --task Ln --base-pose 0.45 0 0 0 0 0 1 \
   --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" --seconds "$deadline" \
-  --planning-time 5 --task-timeout 180 --scene-wait 40 --out "$work" >"$work/pipeline.log" 2>&1 || status=$?
+  --planning-time 5 --task-timeout 180 --scene-wait 40 --handshake-wait 30 --out "$work" >"$work/pipeline.log" 2>&1 || status=$?
 echo "[security] the secured pipeline finished in $(( $(date +%s) - start )) s with status $status"
-grep -E "warn|error|task|plan|===|found|hypotheses:" "$work/pipeline.log" | tail -30
+grep -E "warn|error|task|plan|===|found|hypotheses:|participant\(s\)" "$work/pipeline.log" | grep -v "refused participant" | tail -40 || true
 if [[ $status -ne 0 ]]; then
   echo "[security] FAIL: the secured pipeline exited with $status: no plan for the task Ln within $deadline s (waited for the secured nodes' handshakes, reachable hypotheses, then the plan; the last progress lines above say how far it got)"
   exit 1

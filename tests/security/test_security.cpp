@@ -37,7 +37,7 @@ using Primitives = afford_msgs::msg::PrimitiveArrayPubSubType;
 #define REQUIRE_KEYSTORES()                                                                             \
   const std::string keystore = AFFORD_TEST_KEYSTORE;                                                    \
   const std::string foreign_keystore = AFFORD_TEST_FOREIGN_KEYSTORE;                                    \
-  if (!fs::exists(keystore + "/public/ca.cert.pem") || !fs::exists(foreign_keystore + "/public/ca.cert.pem")) { \
+  if (!fs::exists(keystore + "/public/identity_ca.cert.pem") || !fs::exists(foreign_keystore + "/public/identity_ca.cert.pem")) { \
     GTEST_SKIP() << "no keystores at " << keystore << " and " << foreign_keystore                       \
                  << ": run through ctest (fixture Security.Keystores runs launch_scripts/security.sh)";  \
   }
@@ -242,6 +242,114 @@ TEST(Security, TamperedPermissionsAreRefused) {
   // The untouched enclave still works, so it is the tampering that was refused.
   EXPECT_NO_THROW(Participant(secure(177, keystore, "/afford/perception")));
   fs::remove_all(copy);
+}
+
+namespace {
+
+// A copy of `enclave` of `keystore` in a fresh temporary keystore, removed with the object.
+struct EnclaveCopy {
+  fs::path root, dir;
+  EnclaveCopy(const std::string& keystore, const std::string& enclave, const std::string& tag)
+      : root(fs::temp_directory_path() / ("afford_" + tag + "_" + std::to_string(::getpid()))),
+        dir(root / ("enclaves" + enclave)) {
+    fs::remove_all(root);
+    fs::create_directories(dir);
+    fs::copy(fs::path(keystore) / ("enclaves" + enclave), dir,
+             fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  }
+  ~EnclaveCopy() { fs::remove_all(root); }
+};
+
+std::string read_text(const fs::path& p) {
+  std::stringstream s;
+  s << std::ifstream(p).rdbuf();
+  return s.str();
+}
+
+// `text` with the first `from` replaced by `to`, or a test failure.
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << "'" << from << "' not in the document";
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// S/MIME-signs `xml` into `out` as security.sh does, with the given signer; true on success.
+bool smime_sign(const fs::path& dir, const std::string& xml, const fs::path& out, const fs::path& cert,
+                const fs::path& key) {
+  const fs::path in = dir / "forged.xml";
+  std::ofstream(in, std::ios::trunc) << xml;
+  const std::string command = "openssl smime -sign -text -in '" + in.string() + "' -out '" + out.string() +
+                              "' -signer '" + cert.string() + "' -inkey '" + key.string() + "' 2>/dev/null";
+  return std::system(command.c_str()) == 0;
+}
+
+}  // namespace
+
+// The attack of CVE-2023-24010 on Debian's Fast DDS 2.9.1: a component re-signs permissions that
+// grant it every topic with its own identity key. The keystore's permissions CA signs no identity,
+// so no component key chains to it and the document is refused. The control: the same document
+// signed by the permissions CA is accepted and grants /afford/task, which the monitor's real
+// permissions do not: the refusal is the signer's, and the document would have been a real grant.
+TEST(Security, PermissionsReSignedWithAnIdentityKeyAreRefused) {
+  REQUIRE_KEYSTORES();
+  EnclaveCopy copy(keystore, "/afford/monitor", "resigned_permissions");
+  const std::string all_topics =
+      replaced(read_text(copy.dir / "permissions.xml"), "<topic>rt/afford/status</topic>", "<topic>*</topic>");
+  ASSERT_TRUE(smime_sign(copy.dir, all_topics, copy.dir / "permissions.p7s", copy.dir / "cert.pem",
+                         copy.dir / "key.pem"));
+  EXPECT_THROW(Participant(secure(179, copy.root.string(), "/afford/monitor")), std::runtime_error)
+      << "permissions signed with the monitor's own identity key were accepted";
+
+  ASSERT_TRUE(smime_sign(copy.dir, all_topics, copy.dir / "permissions.p7s",
+                         fs::path(keystore) / "public/permissions_ca.cert.pem",
+                         fs::path(keystore) / "private/permissions_ca.key.pem"));
+  Participant granted(secure(179, copy.root.string(), "/afford/monitor"));
+  EXPECT_NO_THROW(Writer<afford_msgs::msg::TaskRequestPubSubType>(granted, "/afford/task", "command"));
+  Participant real(secure(179, keystore, "/afford/monitor"));
+  EXPECT_THROW(Writer<afford_msgs::msg::TaskRequestPubSubType>(real, "/afford/task", "command"), std::runtime_error)
+      << "the monitor's own permissions grant /afford/task: the control proves nothing";
+}
+
+// The same attack on the governance: a domain opened to unauthenticated participants with join
+// access control off, signed with a component's identity key, is refused; signed by the
+// permissions CA it is accepted (the document itself is valid).
+TEST(Security, GovernanceReSignedWithAnIdentityKeyIsRefused) {
+  REQUIRE_KEYSTORES();
+  EnclaveCopy copy(keystore, "/afford/monitor", "resigned_governance");
+  std::string open = read_text(fs::path(keystore) / "enclaves/governance.xml");
+  open = replaced(open, "<allow_unauthenticated_participants>false", "<allow_unauthenticated_participants>true");
+  open = replaced(open, "<enable_join_access_control>true", "<enable_join_access_control>false");
+  ASSERT_TRUE(
+      smime_sign(copy.dir, open, copy.dir / "governance.p7s", copy.dir / "cert.pem", copy.dir / "key.pem"));
+  EXPECT_THROW(Participant(secure(180, copy.root.string(), "/afford/monitor")), std::runtime_error)
+      << "a governance signed with the monitor's own identity key was accepted";
+  ASSERT_TRUE(smime_sign(copy.dir, open, copy.dir / "governance.p7s",
+                         fs::path(keystore) / "public/permissions_ca.cert.pem",
+                         fs::path(keystore) / "private/permissions_ca.key.pem"));
+  EXPECT_NO_THROW(Participant(secure(180, copy.root.string(), "/afford/monitor")));
+}
+
+// security.sh deploy: the enclaves without the CA keys, usable as a keystore.
+TEST(Security, DeployedKeystoreHoldsNoCaKeyAndWorks) {
+  REQUIRE_KEYSTORES();
+  const fs::path out = fs::temp_directory_path() / ("afford_deployed_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string command = "'" + std::string(AFFORD_SECURITY_SH) + "' deploy '" + keystore + "' '" +
+                              out.string() + "' /afford/perception /afford/affordance_hierarchy >/dev/null";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  std::vector<std::string> keys;
+  for (const auto& entry : fs::recursive_directory_iterator(out)) {
+    if (entry.path().filename().string().find("key") != std::string::npos) keys.push_back(entry.path().string());
+  }
+  EXPECT_EQ(keys.size(), 2u) << "a deployed keystore holds each enclave's key.pem and nothing else that signs";
+  for (const auto& k : keys) EXPECT_EQ(fs::path(k).filename(), "key.pem") << k;
+  EXPECT_FALSE(fs::exists(out / "private"));
+  EXPECT_FALSE(fs::exists(out / "enclaves/afford/monitor")) << "only the named enclaves are deployed";
+  // The deployed pair authenticates and exchanges data (the handshake's deadline: a loaded machine).
+  AuthorisedPair pair(185, out.string());
+  EXPECT_GE(pair.publish_until(5, 120s), 5) << "the deployed enclaves did not exchange 5 samples in 120 s";
+  fs::remove_all(out);
 }
 
 TEST(Security, MissingKeystoreOrEnclaveIsNamed) {

@@ -97,6 +97,21 @@ void Node::publish_status() {
   status_writer_->writer.write(m);
 }
 
+std::string Node::connectivity() const {
+  const PeerCounts peers = participant_->peers();
+  std::string out = component_ + ": " + std::to_string(peers.discovered) + " participant(s) discovered";
+  if (participant_->secure()) {
+    out += " (secured: " + std::to_string(peers.authorized) + " authenticated, " +
+           std::to_string(peers.unauthorized) + " refused)";
+  }
+  std::string unmatched;
+  for (const auto& e : participant_->endpoints()) {
+    if (e.matched > 0 || e.topic == "/afford/status") continue;
+    unmatched += (unmatched.empty() ? "" : ", ") + std::string(e.writer ? "writer " : "reader ") + e.topic;
+  }
+  return out + (unmatched.empty() ? "; every endpoint matched" : "; no match yet for " + unmatched);
+}
+
 std::map<std::string, std::uint64_t> Node::status_counters() const {
   std::map<std::string, std::uint64_t> out;
   {

@@ -1,9 +1,11 @@
 #include "afford/dds/participant.hpp"
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -45,11 +47,34 @@ std::string resolve_qos_file(const std::string& configured) {
   return AFFORD_DEFAULT_QOS_FILE;
 }
 
+namespace {
+
+// AFFORD_FASTDDS_LOG=warning|info turns up Fast DDS's own log (errors only by default), e.g. to
+// see the security handshakes: AFFORD_FASTDDS_LOG=info.
+void apply_fastdds_log_level() {
+  const char* env = std::getenv("AFFORD_FASTDDS_LOG");
+  if (env == nullptr || env[0] == '\0') return;
+  const std::string level = env;
+  using eprosima::fastdds::dds::Log;
+  if (level == "info") {
+    Log::SetVerbosity(Log::Kind::Info);
+  } else if (level == "warning") {
+    Log::SetVerbosity(Log::Kind::Warning);
+  } else if (level == "error") {
+    Log::SetVerbosity(Log::Kind::Error);
+  } else {
+    throw InvalidInput("AFFORD_FASTDDS_LOG='" + level + "' is not one of error, warning, info");
+  }
+}
+
+}  // namespace
+
 void load_qos_file(const std::string& path) {
   static std::mutex mutex;
   static std::set<std::string> loaded;
   std::lock_guard<std::mutex> lock(mutex);
   if (loaded.count(path) != 0) return;
+  if (loaded.empty()) apply_fastdds_log_level();
   if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
       ReturnCode_t::RETCODE_OK) {
     throw InvalidInput(path + ": cannot load Fast DDS XML profiles (missing file or invalid XML; "
@@ -177,7 +202,52 @@ void use_discovery_servers_from_environment(DomainParticipantQos& qos) {
 
 }  // namespace
 
-Participant::Participant(const ParticipantOptions& options) {
+void Participant::PeerListener::on_participant_discovery(DomainParticipant*,
+                                                         eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
+  using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+  const auto prefix = info.info.m_guid.guidPrefix;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (info.status == Status::DISCOVERED_PARTICIPANT) {
+    ++discovered;
+    if (!secure_) known_.push_back(prefix);
+  } else if (info.status == Status::REMOVED_PARTICIPANT || info.status == Status::DROPPED_PARTICIPANT) {
+    --discovered;
+    known_.erase(std::remove(known_.begin(), known_.end(), prefix), known_.end());
+  }
+}
+
+bool Participant::PeerListener::knows(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return std::find(known_.begin(), known_.end(), prefix) != known_.end();
+}
+
+bool Participant::authenticated(const Participant& other) const {
+  return peer_listener_.knows(other.participant_->guid().guidPrefix);
+}
+
+#if HAVE_SECURITY
+void Participant::PeerListener::onParticipantAuthentication(
+    DomainParticipant*, eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) {
+  if (info.status == eprosima::fastrtps::rtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT) {
+    ++authorized;
+    std::lock_guard<std::mutex> lock(mutex_);
+    known_.push_back(info.guid.guidPrefix);
+    return;
+  }
+  ++unauthorized;
+  std::ostringstream guid;
+  guid << info.guid;
+  afford::log::get(name_)->warn("DDS Security refused participant {} (not secured, or its identity or "
+                                "permissions do not verify against this keystore's CAs, or its handshake failed)",
+                                guid.str());
+}
+#endif
+
+PeerCounts Participant::peers() const {
+  return {peer_listener_.discovered.load(), peer_listener_.authorized.load(), peer_listener_.unauthorized.load()};
+}
+
+Participant::Participant(const ParticipantOptions& options) : peer_listener_(options.name) {
   qos_file_ = resolve_qos_file(options.qos_file);
   load_qos_file(qos_file_);
   domain_id_ = resolve_domain_id(options.domain_id);
@@ -192,14 +262,30 @@ Participant::Participant(const ParticipantOptions& options) {
   }
   qos.name(options.name);
   const bool secure = uses_security(qos);
+  secure_ = secure;
+  peer_listener_.secure_ = secure;
   if (secure) {
+    // Secured participants of one process talk through the transports, not Fast DDS's
+    // intra-process delivery. 2.9 delivers intra-process between secured participants too,
+    // builtin security endpoints included, bypassing the crypto transforms those endpoints
+    // expect: some pairs of a process then never authenticate, or match and never decode what
+    // the other writes (seen in the one-process pipeline: reachability received no hypotheses
+    // for 240 s while a monitor in another process decoded every one). The setting is
+    // process-wide; it is made before the first secured participant exists, so every match
+    // between secured participants of the process uses it.
+    auto settings = eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings();
+    if (settings.intraprocess_delivery != eprosima::fastrtps::INTRAPROCESS_OFF) {
+      settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
+      eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(settings);
+    }
     for (const auto& [name, value] : security_properties(options.keystore, options.enclave)) {
       qos.properties().properties().emplace_back(name, value);
     }
   }
   add_initial_peers_from_environment(qos);
   if (profile == "discovery_client") use_discovery_servers_from_environment(qos);
-  participant_ = factory->create_participant(static_cast<DomainId_t>(domain_id_), qos);
+  participant_ = factory->create_participant(static_cast<DomainId_t>(domain_id_), qos, &peer_listener_,
+                                             StatusMask::none());
   if (participant_ == nullptr) {
     throw std::runtime_error(
         "cannot create a DDS participant on domain " + std::to_string(domain_id_) + " with profile '" + profile + "'" +
@@ -216,6 +302,7 @@ Participant::Participant(const ParticipantOptions& options) {
 }
 
 Participant::~Participant() {
+  participant_->set_listener(nullptr);
   // Writers and readers are owned by Writer/Reader objects, which must be gone by now.
   participant_->delete_contained_entities();
   DomainParticipantFactory::get_instance()->delete_participant(participant_);
@@ -259,7 +346,8 @@ std::vector<EndpointStatus> Participant::endpoints() const {
   std::vector<EndpointStatus> out;
   for (const auto& e : endpoints_) {
     out.push_back({e.topic, e.writer, e.counters->deadlines_missed.load(), e.counters->liveliness_lost.load(),
-                   e.counters->samples_lost.load(), e.counters->undecodable.load()});
+                   e.counters->samples_lost.load(), e.counters->undecodable.load(),
+                   e.counters->matched.load()});
   }
   return out;
 }

@@ -55,6 +55,7 @@ struct Options {
   std::vector<double> base_pose{0.45, 0, 0, 0, 0, 0, 1};
   std::string left_map, right_map, grasp_model, out = "build/run";
   double task_delay = 4.0, seconds = 90.0, planning_time = 0.0, task_timeout = 20.0, scene_wait = 3.0;
+  double handshake_wait = 20.0;
   std::string planner;
 };
 
@@ -228,6 +229,9 @@ int main(int argc, char** argv) {
                  "execution planning waits this long for a reachable hypothesis that fits the task [s] (20)");
   app.add_option("--scene-wait", o.scene_wait,
                  "a reach request waits this long for the planner's first primitives [s] (3); it ends when they arrive");
+  app.add_option("--handshake-wait", o.handshake_wait,
+                 "secured (--transport secure): a node whose handshakes with the nodes started before it have not "
+                 "completed after this long is started again with a new participant, up to 3 times [s] (20)");
   app.add_option("--planner", o.planner, "OMPL planner (default RRTConnect)");
   app.add_option("--planning-time", o.planning_time, "planning budget [s] (default 1)");
   app.add_option("--out", o.out, "directory of the pictures (build/run)");
@@ -252,26 +256,66 @@ int main(int argc, char** argv) {
     if (!o.planner.empty()) planner_params.planner.planner = o.planner;
     if (o.planning_time > 0) planner_params.planner.planning_time = o.planning_time;
     planner_params.scene_wait = o.scene_wait;
+    // Under DDS Security the participants of this process start one at a time, each once it and
+    // every one started before it have authenticated each other. Fast DDS 2.9.1 leaves the odd
+    // pair of secured participants that start together without a completed handshake for good
+    // (seen in about 1 run in 5: both sides discovered, neither authorized, no refusal), and then
+    // one topic between them stays silent. A node whose handshakes are not all done within
+    // --handshake-wait is made again: a new participant is a new handshake.
+    std::vector<afford::dds::Participant*> started_participants;
+    const auto handshakes_missing = [&](afford::dds::Participant& p, const std::string& name) {
+      const auto deadline = Clock::now() + std::chrono::duration<double>(o.handshake_wait);
+      std::vector<std::string> missing;
+      do {
+        missing.clear();
+        for (std::size_t i = 0; i < started_participants.size(); ++i) {
+          const auto* q = started_participants[i];
+          if (!p.authenticated(*q) || !q->authenticated(p)) missing.push_back(std::to_string(i + 1));
+        }
+        if (missing.empty()) return std::string();
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      } while (Clock::now() < deadline);
+      std::string out = name + " and participant(s) ";
+      for (std::size_t i = 0; i < missing.size(); ++i) out += (i ? ", " : "") + missing[i];
+      return out + " of this process";
+    };
+    const auto start = [&](auto& component, const std::string& name, auto&&... args) {
+      for (int attempt = 1;; ++attempt) {
+        component.emplace(args...);
+        afford::dds::Participant& p = component->node().participant();
+        if (!p.secure()) break;
+        const std::string missing = handshakes_missing(p, name);
+        if (missing.empty()) break;
+        if (attempt == 3) {
+          log->warn("no completed handshake between {} after {} attempts; going on", missing, attempt);
+          break;
+        }
+        log->warn("no completed handshake between {} within {:.0f} s: starting {} again with a new participant",
+                  missing, o.handshake_wait, name);
+        component.reset();
+      }
+      started_participants.push_back(&component->node().participant());
+    };
     if (!o.observe) {
-      if (!o.no_source) source.emplace(o.source, node);
-      perception.emplace(afford::perception::PerceptionParams{}, node);
-      hierarchy.emplace(afford::affordance_hierarchy::HierarchyNodeParams{}, node);
-      fusion.emplace(afford::hypothesis_fusion::FusionNodeParams{}, node);
+      if (!o.no_source) start(source, "scene_source", o.source, node);
+      start(perception, "perception", afford::perception::PerceptionParams{}, node);
+      start(hierarchy, "affordance_hierarchy", afford::affordance_hierarchy::HierarchyNodeParams{}, node);
+      start(fusion, "hypothesis_fusion", afford::hypothesis_fusion::FusionNodeParams{}, node);
       if (!o.grasp_model.empty()) {
         afford::demonstration_learning::LearnedGraspParams lp;
         lp.model = o.grasp_model;
-        learned.emplace(lp, node);
+        start(learned, "demonstration_learning", lp, node);
       }
       afford::reachability::ReachabilityNodeParams rp_params;
       rp_params.base_pose = o.base_pose;
       rp_params.left_hand.map = o.left_map;
       rp_params.right_hand.map = o.right_map;
-      reachability.emplace(rp_params, node);
-      planner.emplace(planner_params, node);
+      start(reachability, "reachability", rp_params, node);
+      start(planner, "reach_planner", planner_params, node);
       ep::ExecutionPlanningNodeParams ep_params;
       ep_params.base_pose = o.base_pose;
       ep_params.task_timeout = o.task_timeout;
-      executive.emplace(ep_params, node);
+      start(executive, "execution_planning", ep_params, node);
     }
     // The planner's model, for the hands' paths in the picture.
     const rp::ReachPlanner kinematics(afford::robot::RobotModel::from_urdf_file(afford::reach_planner::default_robot_path()),
@@ -284,11 +328,30 @@ int main(int argc, char** argv) {
         seen.outcome = outcome;
       });
     }
-    afford::dds::Node observer("pipeline", [&] {
+    // The in-process nodes, for the connectivity lines of the progress log.
+    const auto nodes = [&] {
+      std::vector<afford::dds::Node*> out;
+      const auto add = [&](auto& component) {
+        if (component) out.push_back(&component->node());
+      };
+      add(source), add(perception), add(hierarchy), add(fusion), add(learned), add(reachability), add(planner);
+      add(executive);
+      return out;
+    };
+    // The observer: the task client and the summary's eyes, a Node (with a node() like the
+    // components', so that it starts as they do).
+    struct Observer {
+      afford::dds::Node n;
+      explicit Observer(const afford::dds::NodeOptions& options) : n("pipeline", options) {}
+      afford::dds::Node& node() { return n; }
+    };
+    std::optional<Observer> observer_slot;
+    start(observer_slot, "the observer", [&] {
       auto n = node;
       n.status_period = 0.0;
       return n;
     }());
+    afford::dds::Node& observer = observer_slot->node();
     auto& participant = observer.participant();
     const auto keep = [&](auto& field) {
       return [&](auto& m, const auto&) {
@@ -388,6 +451,12 @@ int main(int argc, char** argv) {
       answered = seen.plan.has_value() && (seen.outcome.has_value() || o.observe);
       if (elapsed() - last_progress >= 5.0) {
         last_progress = elapsed();
+        // Every 30 s without an answer: how each participant is connected, which names the pair
+        // that never matched when data stops at one stage.
+        if (!answered && static_cast<int>(last_progress) / 5 % 6 == 0) {
+          for (afford::dds::Node* n : nodes()) log->info("  {}", n->connectivity());
+          log->info("  {}", observer.connectivity());
+        }
         log->info("{:.0f} s: {} primitives, {} affordances, {} hypotheses, {} reachable{}", elapsed(),
                  seen.primitives.primitives().size(), seen.affordances.affordances().size(), seen.hypotheses,
                  seen.reachable, sent ? ", task sent, waiting for the plan" : "");

@@ -59,6 +59,10 @@ class Node {
   // missed, liveliness lost, samples lost, undecodable samples dropped: totals and per topic)
   // and the real-time settings.
   std::map<std::string, std::uint64_t> status_counters() const;
+  // One line on how the node is connected, for logs when data does not arrive:
+  // "<component>: 10 participants discovered (secured: 10 authenticated, 0 refused); no match yet
+  // for reader /afford/hypotheses" (or "every endpoint matched").
+  std::string connectivity() const;
 
  private:
   void heartbeat_loop();

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -85,6 +86,7 @@ struct EndpointCounters {
   std::atomic<std::uint64_t> liveliness_lost{0};
   std::atomic<std::uint64_t> samples_lost{0};
   std::atomic<std::uint64_t> undecodable{0};  // samples dropped because they do not deserialize
+  std::atomic<int> matched{0};                // remote endpoints matched now
 };
 
 // One endpoint's counters as a snapshot, with what the endpoint is.
@@ -92,6 +94,15 @@ struct EndpointStatus {
   std::string topic;
   bool writer = false;
   std::uint64_t deadlines_missed = 0, liveliness_lost = 0, samples_lost = 0, undecodable = 0;
+  int matched = 0;
+};
+
+// What a participant has learnt of the others on its domain: discovered, and under DDS Security
+// authenticated (the handshake completed and the permissions were accepted) or refused.
+struct PeerCounts {
+  int discovered = 0;     // remote participants known now
+  int authorized = 0;     // handshakes completed, in total
+  int unauthorized = 0;   // handshakes or permissions refused, in total
 };
 
 namespace detail {
@@ -147,8 +158,36 @@ class Participant {
   void add_endpoint(const std::string& ros_topic, bool writer, const EndpointCounters* counters);
   void remove_endpoint(const EndpointCounters* counters);
   std::vector<EndpointStatus> endpoints() const;
+  // Whether the participant is secured, and what it knows of its peers.
+  bool secure() const { return secure_; }
+  PeerCounts peers() const;
+  // Under DDS Security: whether this participant has authenticated `other` (its handshake with
+  // it completed and its permissions were accepted). Without security: whether it discovered it.
+  bool authenticated(const Participant& other) const;
 
  private:
+  // Discovery and authentication events of the participant, counted (and refusals logged).
+  class PeerListener : public eprosima::fastdds::dds::DomainParticipantListener {
+   public:
+    explicit PeerListener(std::string name) : name_(std::move(name)) {}
+    void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
+                                  eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+#if HAVE_SECURITY
+    void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant*,
+                                     eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
+#endif
+    std::atomic<int> discovered{0}, authorized{0}, unauthorized{0};
+    bool knows(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
+
+   private:
+    std::string name_;
+    mutable std::mutex mutex_;
+    std::vector<eprosima::fastrtps::rtps::GuidPrefix_t> known_;  // discovered (open) or authorized (secure)
+    bool secure_ = false;
+    friend class Participant;
+  };
+  PeerListener peer_listener_;
+  bool secure_ = false;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
@@ -214,6 +253,10 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   eprosima::fastdds::dds::DataWriter& get() { return *writer_; }
 
  private:
+  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                              const eprosima::fastdds::dds::PublicationMatchedStatus& status) override {
+    counters_.matched = status.current_count;
+  }
   void on_offered_deadline_missed(eprosima::fastdds::dds::DataWriter*,
                                   const eprosima::fastdds::dds::OfferedDeadlineMissedStatus& status) override {
     counters_.deadlines_missed = static_cast<std::uint64_t>(status.total_count);
@@ -309,6 +352,10 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
         if (on_error_) on_error_(ros_topic_, ReaderFault::CallbackThrew, "unknown exception");
       }
     }
+  }
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
+    counters_.matched = status.current_count;
   }
   void on_requested_deadline_missed(
       eprosima::fastdds::dds::DataReader*,
