@@ -1,5 +1,6 @@
 #include "afford/common/cloud_message.hpp"
 
+#include <algorithm>
 #include <set>
 
 #include "afford/common/error.hpp"
@@ -35,7 +36,22 @@ const FieldDescription* CloudMessage::find_field(const std::string& name) const 
 
 void validate(const CloudMessage& m) {
   const std::string prefix = "PointCloud2 (" + std::to_string(m.width) + "x" +
-                             std::to_string(m.height) + ", frame '" + m.frame_id + "'): ";
+                             std::to_string(m.height) + ", frame '" + printable(m.frame_id, 64) + "'): ";
+  // Fields bound what decoding allocates: every field is decoded for every point, so 20 000
+  // one-byte fields sharing one offset made a 300 kB cloud ask for 49 GB. At most kMaxFields
+  // fields whose values fit the point_step together keep the decoded cloud within 8 doubles per
+  // byte of data.
+  if (m.fields.size() > kMaxFields) {
+    throw InvalidInput(prefix + std::to_string(m.fields.size()) + " fields; at most " + std::to_string(kMaxFields) +
+                       " are accepted");
+  }
+  std::uint64_t values_per_point = 0;
+  for (const auto& field : m.fields) values_per_point += field.count;
+  if (values_per_point > m.point_step) {
+    throw InvalidInput(prefix + "the fields hold " + std::to_string(values_per_point) +
+                       " values per point in a point_step of " + std::to_string(m.point_step) +
+                       " bytes (overlapping fields)");
+  }
   // An empty cloud is height 0 or 1 with width 0; a width 0 with a large height passes every size
   // check below and made a reader loop over billions of empty rows (found by fuzz_point_cloud2).
   if ((m.width == 0 && m.height > 1) || (m.height == 0 && m.width > 0)) {
@@ -47,6 +63,10 @@ void validate(const CloudMessage& m) {
   }
   std::set<std::string> names;
   for (const auto& field : m.fields) {
+    if (!is_name(field.name, kMaxFieldName, "_-.")) {
+      throw InvalidInput(prefix + "field name '" + printable(field.name, kMaxFieldName) + "' is not 1.." +
+                         std::to_string(kMaxFieldName) + " letters, digits, '_', '-' or '.'");
+    }
     const std::size_t size = datatype_size(field.datatype);
     if (size == 0) {
       throw InvalidInput(prefix + "field '" + field.name + "' has unknown datatype " +

@@ -1,5 +1,7 @@
 #include "afford/dds/node.hpp"
 
+#include "afford/common/error.hpp"
+
 #include <unistd.h>
 
 #include "afford/dds/conversions.hpp"
@@ -49,10 +51,13 @@ std::uint64_t Node::counter(const std::string& counter) const {
 }
 
 void Node::report_error(const std::string& message) {
-  log_->error("{}", message);
+  // Errors quote input from the domain (frame ids, labels, field names): bounded and escaped
+  // before they reach the log and every later ComponentStatus.
+  const std::string safe = printable(message, 2000);
+  log_->error("{}", safe);
   std::lock_guard<std::mutex> lock(mutex_);
   counters_["errors"] += 1;
-  last_error_ = message;
+  last_error_ = safe;
   last_error_time_ = std::chrono::system_clock::now();
 }
 

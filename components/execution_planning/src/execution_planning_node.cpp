@@ -19,6 +19,25 @@
 namespace afford::execution_planning {
 
 namespace {
+
+// Why a task cannot be served whatever the hypotheses (empty when it can): its label is not a
+// label (letters, digits and '-', Table II's "Bi-G-Al-Pr" at most 32) or an end effector not a name.
+std::string task_fault(const Task& task) {
+  if (!is_name(task.label, 32, "-")) {
+    return "affordance_label '" + printable(task.label, 40) +
+           "' is not an affordance label (1..32 letters, digits and '-', e.g. G-Pr or Bi-Tn)";
+  }
+  if (task.end_effectors.size() > 8) {
+    return std::to_string(task.end_effectors.size()) + " end effectors asked for; at most 8";
+  }
+  for (const auto& e : task.end_effectors) {
+    if (!is_name(e, 64, "_")) {
+      return "end effector '" + printable(e, 40) + "' is not a name (1..64 letters, digits and '_')";
+    }
+  }
+  return {};
+}
+
 using Clock = std::chrono::steady_clock;
 namespace C = afford_msgs::msg::ReachPlan_Constants;
 }  // namespace
@@ -104,7 +123,7 @@ struct ExecutionPlanningNodeState {
       plan.reason(reason);
       plan_writer.write(plan);
       node.count("tasks_failed");
-      node.log().warn("task '{}' ({}): {}", p.task.request_id, p.task.label, reason);
+      node.log().warn("task '{}' ({}): {}", p.task.request_id, printable(p.task.label, 40), reason);
     } else {
       // The task's answer under its own id, as for a failure: the client needs to have matched
       // only this node, not the planner that answered the attempt (a restarted planner's writer
@@ -137,13 +156,30 @@ struct ExecutionPlanningNodeState {
     const auto now = Clock::now();
     for (auto& m : new_tasks) {
       node.count("tasks");
+      // An id that cannot be echoed (too long, control characters) is not answered.
+      if (!is_request_id(m.request_id())) {
+        node.count("bad_inputs");
+        node.report_error("task with request_id '" + printable(m.request_id(), 32) + "' (" +
+                          std::to_string(m.request_id().size()) +
+                          " bytes; at most 256, no control characters): dropped unanswered");
+        continue;
+      }
       Pending p;
       p.task = from_msg(m);
       p.deadline = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params.task_timeout));
       if (!m.header().frame_id().empty() && m.header().frame_id() != params.world_frame) {
         node.count("bad_inputs");
         settle(p, false, C::INVALID_REQUEST,
-               "region frame_id '" + m.header().frame_id() + "' is not the world frame '" + params.world_frame + "'");
+               "region frame_id '" + printable(m.header().frame_id(), 64) + "' is not the world frame '" +
+                   params.world_frame + "'");
+        ++settled;
+        continue;
+      }
+      // Refused at once rather than held for the task timeout: what cannot be a label of the
+      // hierarchy, or an end effector, never will be.
+      if (const std::string fault = task_fault(p.task); !fault.empty()) {
+        node.count("bad_inputs");
+        settle(p, false, C::INVALID_REQUEST, fault);
         ++settled;
         continue;
       }

@@ -263,6 +263,7 @@ int main(int argc, char** argv) {
     // one topic between them stays silent. A node whose handshakes are not all done within
     // --handshake-wait is made again: a new participant is a new handshake.
     std::vector<afford::dds::Participant*> started_participants;
+    std::vector<std::string> started_names;
     const auto handshakes_missing = [&](afford::dds::Participant& p, const std::string& name) {
       const auto deadline = Clock::now() + std::chrono::duration<double>(o.handshake_wait);
       std::vector<std::string> missing;
@@ -270,14 +271,14 @@ int main(int argc, char** argv) {
         missing.clear();
         for (std::size_t i = 0; i < started_participants.size(); ++i) {
           const auto* q = started_participants[i];
-          if (!p.authenticated(*q) || !q->authenticated(p)) missing.push_back(std::to_string(i + 1));
+          if (!p.authenticated(*q) || !q->authenticated(p)) missing.push_back(started_names[i]);
         }
         if (missing.empty()) return std::string();
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
       } while (Clock::now() < deadline);
-      std::string out = name + " and participant(s) ";
+      std::string out = name + " and ";
       for (std::size_t i = 0; i < missing.size(); ++i) out += (i ? ", " : "") + missing[i];
-      return out + " of this process";
+      return out;
     };
     const auto start = [&](auto& component, const std::string& name, auto&&... args) {
       for (int attempt = 1;; ++attempt) {
@@ -295,6 +296,7 @@ int main(int argc, char** argv) {
         component.reset();
       }
       started_participants.push_back(&component->node().participant());
+      started_names.push_back(name);
     };
     if (!o.observe) {
       if (!o.no_source) start(source, "scene_source", o.source, node);

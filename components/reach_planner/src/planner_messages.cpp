@@ -54,8 +54,15 @@ ReachProblem from_msg(const afford_msgs::msg::ReachRequest& in) {
   ReachProblem out;
   out.request_id = in.request_id();
   out.affordance_label = in.affordance_label();
+  require_input(out.affordance_label.empty() || is_name(out.affordance_label, 32, "-"),
+                "affordance_label '" + printable(out.affordance_label, 40) +
+                    "' is not an affordance label (1..32 letters, digits and '-')");
+  require_input(in.targets().size() <= 8, std::to_string(in.targets().size()) + " targets; at most 8");
   for (std::size_t k = 0; k < in.targets().size(); ++k) {
     const auto& t = in.targets()[k];
+    require_input(is_name(t.end_effector(), 64, "_"), "targets[" + std::to_string(k) + "]: end effector '" +
+                                                         printable(t.end_effector(), 40) +
+                                                         "' is not a name (1..64 letters, digits and '_')");
     const std::string field = "targets[" + std::to_string(k) + "] (" + t.end_effector() + ")";
     out.targets.push_back({t.end_effector(), pose(t.pre_grasp(), field + ".pre_grasp"), pose(t.grasp(), field + ".grasp")});
   }
@@ -63,6 +70,8 @@ ReachProblem from_msg(const afford_msgs::msg::ReachRequest& in) {
   out.start_positions = in.start_positions();
   out.contact_primitive_ids = in.contact_primitive_ids();
   out.planner = in.planner();
+  require_input(out.planner.empty() || is_name(out.planner, 32, ""),
+                "planner '" + printable(out.planner, 40) + "' is not an OMPL planner name");
   out.planning_time = in.planning_time();
   require_input(std::isfinite(out.planning_time) && out.planning_time >= 0.0,
                 "planning_time " + std::to_string(out.planning_time) + " is not a non-negative number");

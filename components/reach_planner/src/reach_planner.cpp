@@ -174,6 +174,8 @@ ReachPlanner::ReachPlanner(std::shared_ptr<const robot::RobotModel> model, Reach
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
   const auto& p = params_;
   require_input(p.planning_time > 0.0 && std::isfinite(p.planning_time), "reach planner: planning_time must be positive");
+  require_input(p.max_planning_time > 0.0 && std::isfinite(p.max_planning_time),
+                "reach planner: max_planning_time must be positive");
   require_input(p.simplify_time >= 0.0, "reach planner: simplify_time must not be negative");
   require_input(p.ik_seeds >= 1 && p.orientation_samples >= 1 && p.max_goals >= 1,
                 "reach planner: ik_seeds, orientation_samples and max_goals must be at least 1");
@@ -332,6 +334,10 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
   try {
     require_input(finite(X_WB), "base pose is not finite");
     require_input(std::isfinite(budget) && budget > 0.0, "planning_time must be positive");
+    const double limit = std::max(params_.max_planning_time, params_.planning_time);
+    require_input(budget <= limit, "planning_time " + std::to_string(budget) + " s is more than this planner grants a "
+                                   "request (" + std::to_string(limit) + " s, max_planning_time)");
+
     group = group_for(problem);
     require_input(problem.start_joint_names.size() == problem.start_positions.size(),
                   "start: " + std::to_string(problem.start_joint_names.size()) + " joint names but " +
@@ -355,6 +361,12 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
     si = std::make_shared<ob::SpaceInformation>(space);
     planner = make_planner(result.planner, si, problem.planner.empty() ? params_.planner_parameters
                                                                        : std::vector<std::string>{});
+    // After make_planner, so that an unknown name is named as such.
+    require_input(result.planner == params_.planner ||
+                      std::find(params_.request_planners.begin(), params_.request_planners.end(), result.planner) !=
+                          params_.request_planners.end(),
+                  "planner '" + result.planner + "' is not one a request may ask for here (" + params_.planner +
+                      " or request_planners: " + join(params_.request_planners) + ")");
   } catch (const std::exception& e) {
     return finish(PlanStatus::InvalidRequest, e.what());
   }

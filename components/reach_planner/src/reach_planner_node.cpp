@@ -65,7 +65,8 @@ struct ReachPlannerNodeState {
   bool in_world(const std::string& frame, const std::string& topic) {
     if (frame.empty() || frame == params.world_frame) return true;
     node.count("bad_inputs");
-    node.report_error(topic + ": frame_id '" + frame + "' is not the world frame '" + params.world_frame + "'; ignored");
+    node.report_error(topic + ": frame_id '" + printable(frame, 64) + "' is not the world frame '" + params.world_frame +
+                      "'; ignored");
     return false;
   }
 
@@ -122,6 +123,14 @@ struct ReachPlannerNodeState {
     afford_msgs::msg::ReachRequest request = std::move(requests.front());
     requests.pop_front();
     node.count("requests");
+    if (!is_request_id(request.request_id())) {
+      node.count("bad_inputs");
+      lock.unlock();
+      node.report_error("reach request with request_id '" + printable(request.request_id(), 32) + "' (" +
+                        std::to_string(request.request_id().size()) +
+                        " bytes; at most 256, no control characters): dropped unanswered");
+      return true;
+    }
     if (!have_primitives) {
       ready.wait_for(lock, std::chrono::duration<double>(params.scene_wait), [&] { return have_primitives; });
     }
@@ -136,7 +145,8 @@ struct ReachPlannerNodeState {
     ReachResult result;
     if (!request.header().frame_id().empty() && request.header().frame_id() != params.world_frame) {
       result.status = PlanStatus::InvalidRequest;
-      result.reason = "frame_id '" + request.header().frame_id() + "' is not the world frame '" + params.world_frame + "'";
+      result.reason =
+          "frame_id '" + printable(request.header().frame_id(), 64) + "' is not the world frame '" + params.world_frame + "'";
     } else if (!scene_known) {
       result.status = PlanStatus::PlanningFailed;
       result.reason = "no scene: nothing arrived on /afford/primitives within " + std::to_string(params.scene_wait) +

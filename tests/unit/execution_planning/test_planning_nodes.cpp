@@ -93,8 +93,8 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
     outcomes.push_back(o);
   });
   rp::ReachPlannerNode planner({}, afford::test::loopback_node(kDomain));
-  std::thread executive_thread([&] { executive.run(2); });
-  std::thread planner_thread([&] { planner.run(2); });
+  std::thread executive_thread([&] { executive.run(3); });
+  std::thread planner_thread([&] { planner.run(3); });
 
   afford::dds::Participant participant(afford::test::loopback_participant(kDomain));
   afford::test::Inbox<afford_msgs::msg::ReachPlan> plans;
@@ -124,11 +124,22 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   bad.targets().back().end_effector("left_hand");
   bad.targets().back().grasp().orientation().w(2.0);  // not a unit quaternion
   raw_requests.write(bad);
+  // A request for longer than the planner grants: refused before planning.
+  afford_msgs::msg::ReachRequest greedy = bad;
+  greedy.request_id("greedy");
+  greedy.affordance_label("G-Pr");
+  greedy.targets().back().grasp().orientation().w(1.0);
+  greedy.targets().back().pre_grasp().orientation().w(1.0);
+  greedy.planning_time(120.0);
+  raw_requests.write(greedy);
 
   auto grasp_task = task("grasp", "G-Pr"), turn_task = task("turn", "Bi-Tn");
+  // A label no hierarchy can have (a newline and an ANSI escape in it): refused at once.
+  auto forged_task = task("forged", "Sp\n[12:00:00] [info] ok\x1b[31m");
   tasks.write(grasp_task);
   tasks.write(turn_task);
-  ASSERT_TRUE(plans.at_least(4));
+  tasks.write(forged_task);
+  ASSERT_TRUE(plans.at_least(6));
   executive_thread.join();
   planner_thread.join();
 
@@ -137,6 +148,16 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   ASSERT_EQ(by_id.count("bad"), 1u);
   EXPECT_EQ(by_id["bad"].status(), C::INVALID_REQUEST);
   EXPECT_NE(by_id["bad"].reason().find("quaternion norm"), std::string::npos) << by_id["bad"].reason();
+
+  ASSERT_EQ(by_id.count("greedy"), 1u);
+  EXPECT_EQ(by_id["greedy"].status(), C::INVALID_REQUEST);
+  EXPECT_NE(by_id["greedy"].reason().find("more than this planner grants"), std::string::npos)
+      << by_id["greedy"].reason();
+  ASSERT_EQ(by_id.count("forged"), 1u);
+  EXPECT_EQ(by_id["forged"].status(), C::INVALID_REQUEST);
+  EXPECT_NE(by_id["forged"].reason().find("'Sp\\n[12:00:00] [info] ok\\x1b[31m' is not an affordance label"),
+            std::string::npos)
+      << by_id["forged"].reason();
 
   ASSERT_EQ(by_id.count("grasp#1"), 1u);  // the first attempt's plan
   const auto& plan = by_id["grasp#1"];
@@ -174,5 +195,5 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   EXPECT_EQ(by_id["turn"].status(), C::NO_HYPOTHESIS);
   EXPECT_NE(by_id["turn"].reason().find("no hypothesis affords 'Bi-Tn'"), std::string::npos) << by_id["turn"].reason();
   std::lock_guard<std::mutex> lock(outcomes_mutex);
-  ASSERT_EQ(outcomes.size(), 2u);
+  ASSERT_EQ(outcomes.size(), 3u);  // grasp, turn and the forged label
 }

@@ -195,6 +195,37 @@ TEST(Cloud, RejectsBrokenLayoutsNamingTheFault) {
   EXPECT_NE(error_of(m).find("colour field 'rgb' has datatype UINT16"), std::string::npos);
 }
 
+// What decoding allocates stays proportional to the sample: every field is decoded for every
+// point, so a small cloud with many fields that share one offset asked for gigabytes.
+TEST(Cloud, RefusesFieldListsThatWouldOutgrowTheSample) {
+  CloudMessage m = plain_xyz();
+  for (int k = 0; k < 20000; ++k) m.fields.push_back({"f" + std::to_string(k), 11, U8, 1});
+  EXPECT_NE(error_of(m).find("20003 fields; at most 64 are accepted"), std::string::npos) << error_of(m);
+
+  m = plain_xyz();
+  for (int k = 0; k < 20; ++k) m.fields.push_back({"f" + std::to_string(k), 11, U8, 1});
+  EXPECT_NE(error_of(m).find("the fields hold 23 values per point in a point_step of 12 bytes"), std::string::npos)
+      << error_of(m);
+
+  // Within the limits: 9 one-byte extras beside x, y, z in a 24-byte point decode.
+  m = make({{"x", 0, F32, 1}, {"y", 4, F32, 1}, {"z", 8, F32, 1}}, 24, 4, 1, 0, [](std::size_t i, std::uint8_t* p) {
+    for (int a = 0; a < 3; ++a) put(p + 4 * a, coordinate(i, a));
+  });
+  for (int k = 0; k < 9; ++k) m.fields.push_back({"e" + std::to_string(k), std::uint32_t(12 + k), U8, 1});
+  EXPECT_EQ(error_of(m), "");
+
+  // Names are printable and bounded; the frame id a message quotes is cut and escaped.
+  m = plain_xyz();
+  m.fields.push_back({"bad\nname", 11, U8, 1});
+  EXPECT_NE(error_of(m).find("field name 'bad\\nname' is not 1..64 letters"), std::string::npos) << error_of(m);
+  m = plain_xyz();
+  m.frame_id = std::string(1 << 20, 'f') + "\x1b[31m";
+  m.is_bigendian = true;
+  const std::string e = error_of(m);
+  EXPECT_LT(e.size(), 300u);
+  EXPECT_NE(e.find("...(+"), std::string::npos) << e;
+}
+
 TEST(Cloud, EncodeDecodeRoundTripKeepsPointsColoursExtrasAndNan) {
   Cloud c;
   c.frame_id = "camera_optical";

@@ -502,8 +502,48 @@ TEST(ReachPlanner, BadRequestsAreRefusedWithTheirReason) {
   EXPECT_THROW(planner->set_current_configuration(Eigen::VectorXd::Zero(3)), afford::InvalidInput);
 }
 
-TEST(ReachPlanner, OtherOmplPlannersBySelectedName) {
+// A request cannot hold the planner longer than the node allows, nor pick a planner the node
+// did not offer (RRTstar for 120 s kept a planner busy for 120 s). Both are refused before any
+// planning, with the limit named.
+TEST(ReachPlanner, RequestsStayWithinTheNodesLimits) {
   auto planner = make_planner();
+  const rp::ObstacleScene scene({floor_plane()});
+  rp::ReachProblem problem;
+  problem.request_id = "greedy";
+  problem.affordance_label = "G-Pr";
+  problem.targets = {{"left_hand", Isometry3d::Identity(), Isometry3d::Identity()}};
+  problem.planning_time = 120.0;
+  auto result = planner->plan(problem, scene, Isometry3d::Identity());
+  EXPECT_EQ(result.status, rp::PlanStatus::InvalidRequest);
+  EXPECT_NE(result.reason.find("planning_time 120.000000 s is more than this planner grants a request (10.000000 s"),
+            std::string::npos)
+      << result.reason;
+  problem.planning_time = 0.0;
+  problem.planner = "RRTstar";
+  result = planner->plan(problem, scene, Isometry3d::Identity());
+  EXPECT_EQ(result.status, rp::PlanStatus::InvalidRequest);
+  EXPECT_NE(result.reason.find("planner 'RRTstar' is not one a request may ask for here"), std::string::npos)
+      << result.reason;
+
+  // A node whose own default budget is longer grants up to it (the request then fails only on
+  // its target, which is checked after the limits); OtherOmplPlannersBySelectedName shows an
+  // offered planner served.
+  rp::ReachPlannerParams params;
+  params.planning_time = 30.0;
+  auto generous = make_planner(params);
+  problem.planner.clear();
+  problem.planning_time = 25.0;
+  problem.targets[0].X_W_grasp.translation().x() = std::nan("");
+  result = generous->plan(problem, scene, Isometry3d::Identity());
+  EXPECT_EQ(result.status, rp::PlanStatus::InvalidRequest);
+  EXPECT_EQ(result.reason.find("more than this planner grants"), std::string::npos) << result.reason;
+  EXPECT_NE(result.reason.find("left_hand"), std::string::npos) << result.reason;
+}
+
+TEST(ReachPlanner, OtherOmplPlannersBySelectedName) {
+  rp::ReachPlannerParams offered;
+  offered.request_planners.push_back("RRTstar");
+  auto planner = make_planner(offered);
   const rp::ObstacleScene scene({floor_plane()});
   const Reachable r = reachable_targets(*planner, scene, {"right_hand"}, 31);
   for (const char* name : {"PRM", "RRTstar", "KPIECE1", "BiTRRT"}) {

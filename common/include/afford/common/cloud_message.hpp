@@ -3,6 +3,7 @@
 // decodes it (point_cloud.hpp).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -50,10 +51,17 @@ struct CloudMessage {
   const FieldDescription* find_field(const std::string& name) const;
 };
 
+// Limits on a cloud's fields (a camera's clouds have 3 to 10; PCL's widest point type 16).
+constexpr std::size_t kMaxFields = 64;
+constexpr std::size_t kMaxFieldName = 64;
+
 // Throws InvalidInput naming the field and value at fault when the layout cannot be read:
 // big-endian data, an unknown datatype, a field reaching past point_step, a row_step below
 // width * point_step, a data size other than row_step * height, duplicate field names, or a
-// missing or non-floating-point x, y or z.
+// missing or non-floating-point x, y or z. Also refused, as what no sensor sends and what would
+// make decoding allocate far more than the sample: more than kMaxFields fields, field names that
+// are not 1..kMaxFieldName letters, digits, '_', '-' or '.', and fields holding more values per
+// point than point_step has bytes (fields overlapping each other).
 void validate(const CloudMessage& message);
 
 }  // namespace afford::cloud

@@ -101,6 +101,10 @@ struct ReachPlannerParams {
   // OMPL planner parameters as name=value (e.g. range=0.5); each is checked against the planner.
   std::vector<std::string> planner_parameters;
   double planning_time = 1.0;       // default budget [s], goals and transit together
+  // What one request may ask for: a budget of at most this (or planning_time when larger) [s],
+  // and planners of this list or `planner` (the optimizing ones plan until their budget ends).
+  double max_planning_time = 10.0;
+  std::vector<std::string> request_planners{"RRTConnect", "RRT", "BiTRRT", "LazyRRT", "KPIECE1", "PRM", "LazyPRM"};
   double simplify_time = 0.015;     // at most this of it simplifying [s] (one pass at least)
   int ik_seeds = 24;                // configurations each IK starts from (at most)
   int ik_iterations = 100;          // Levenberg-Marquardt iterations per solve
@@ -139,6 +143,8 @@ struct ReachPlannerParams {
     v("planner", planner, "OMPL geometric planner: RRTConnect, RRT, RRTstar, PRM, PRMstar, LazyPRM, KPIECE1, ...");
     v("planner_parameters", planner_parameters, "OMPL planner parameters, name=value");
     v("planning_time", planning_time, "time budget of a request without its own [s]");
+    v("max_planning_time", max_planning_time, "largest budget a request may ask for [s] (planning_time when larger)");
+    v("request_planners", request_planners, "planners a request may ask for (besides planner)");
     v("simplify_time", simplify_time, "at most this long simplifying the path [s]");
     v("ik_seeds", ik_seeds, "starting configurations for inverse kinematics");
     v("ik_iterations", ik_iterations, "Levenberg-Marquardt iterations per inverse kinematics solve");
