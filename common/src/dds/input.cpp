@@ -1,5 +1,7 @@
 #include "afford/dds/input.hpp"
 
+#include <algorithm>
+
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
 
@@ -16,11 +18,32 @@ std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg:
   }
 }
 
+bool StateOwner::admit(Node& node, const std::string& topic, const Handle& writer,
+                       const std::function<bool(const Handle&)>& matched) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!owner_ || *owner_ == writer || !matched(*owner_)) {
+    if (owner_ && *owner_ != writer) node.log().info("{}: its writer is gone; taking the next one's", topic);
+    owner_ = writer;
+    reported_.clear();
+    return true;
+  }
+  node.count("foreign_writer_samples");
+  if (std::find(reported_.begin(), reported_.end(), writer) == reported_.end()) {
+    reported_.push_back(writer);
+    node.report_error(topic + ": a second writer publishes it while the first is alive; its samples are "
+                              "ignored (a topic like this has one source: stop the other publisher)");
+  }
+  return false;
+}
+
 std::function<void(geometry_msgs::msg::PoseStamped&, const eprosima::fastdds::dds::SampleInfo&)> store_base_pose(
-    Node& node, std::mutex& mutex, geometry::Pose3& X_WB) {
-  return [&node, &mutex, &X_WB](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo&) {
+    Node& node, std::mutex& mutex, geometry::Pose3& X_WB, StateOwner* owner,
+    std::function<bool(const StateOwner::Handle&)> matched) {
+  return [&node, &mutex, &X_WB, owner, matched](geometry_msgs::msg::PoseStamped& m,
+                                                const eprosima::fastdds::dds::SampleInfo& info) {
     const auto pose = decode_pose(node, m.pose(), "/afford/robot/base_pose", "pose ignored, keeping the last one");
     if (!pose) return;
+    if (owner != nullptr && !owner->admit(node, "/afford/robot/base_pose", info.publication_handle, matched)) return;
     std::lock_guard<std::mutex> lock(mutex);
     X_WB = *pose;
   };

@@ -266,13 +266,12 @@ Participant::Participant(const ParticipantOptions& options) : peer_listener_(opt
   peer_listener_.secure_ = secure;
   if (secure) {
     // Secured participants of one process talk through the transports, not Fast DDS's
-    // intra-process delivery. 2.9 delivers intra-process between secured participants too,
-    // builtin security endpoints included, bypassing the crypto transforms those endpoints
-    // expect: some pairs of a process then never authenticate, or match and never decode what
-    // the other writes (seen in the one-process pipeline: reachability received no hypotheses
-    // for 240 s while a monitor in another process decoded every one). The setting is
-    // process-wide; it is made before the first secured participant exists, so every match
-    // between secured participants of the process uses it.
+    // intra-process delivery, which 2.9 also uses between secured participants, for their
+    // builtin security endpoints too. With it, the nine secured participants of the one-process
+    // pipeline took 60-250 s before every pair exchanged data (a monitor in another process was
+    // served all along); without it, 14-20 s on a quiet machine. The setting is process-wide and
+    // made before the first secured participant exists, so every match between secured
+    // participants of the process uses it.
     auto settings = eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings();
     if (settings.intraprocess_delivery != eprosima::fastrtps::INTRAPROCESS_OFF) {
       settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;

@@ -31,9 +31,13 @@ struct LearnedGraspNodeState {
     require_input(!p.label.empty(), "label must not be empty");
     if (!p.camera_pose.empty()) static_X_WC = geometry::pose_from_vector(p.camera_pose, "camera_pose");
     pose_reader.emplace(node.participant(), "/afford/camera/pose", "state",
-                        [this](geometry_msgs::msg::PoseStamped& m, const auto&) {
+                        [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
                           const auto X = dds::decode_pose(this->node, m.pose(), "/afford/camera/pose", "pose ignored");
                           if (!X) return;
+                          if (!pose_owner.admit(this->node, "/afford/camera/pose", info.publication_handle,
+                                                [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); })) {
+                            return;
+                          }
                           std::lock_guard<std::mutex> lock(mutex);
                           topic_X_WC = *X;
                         },
@@ -132,6 +136,7 @@ struct LearnedGraspNodeState {
   std::optional<afford_msgs::msg::PrimitiveArray> incoming;
   afford_msgs::msg::PrimitiveArray current;
   afford_msgs::msg::AffordanceArray out;
+  dds::StateOwner pose_owner;
   std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;
   std::optional<dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType>> primitives_reader;
 };

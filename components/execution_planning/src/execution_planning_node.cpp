@@ -76,7 +76,7 @@ struct ExecutionPlanningNodeState {
     require_input(p.max_attempts >= 1, "max_attempts must be at least 1");
     require_input(p.planning_time >= 0.0, "planning_time must not be negative");
     require_input(p.selection.pre_grasp_distance >= 0.0, "selection.pre_grasp_distance must not be negative");
-    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state", dds::store_base_pose(node, mutex, X_WB),
+    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state", dds::store_base_pose(node, mutex, X_WB, &pose_owner, [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
                         node.error_handler());
     hypotheses_reader.emplace(node.participant(), "/afford/reachable", "state",
                               [this](afford_msgs::msg::HypothesisArray& m, const auto&) { on_hypotheses(m); },
@@ -294,6 +294,7 @@ struct ExecutionPlanningNodeState {
 
   dds::Writer<afford_msgs::msg::ReachRequestPubSubType> request_writer;
   dds::Writer<afford_msgs::msg::ReachPlanPubSubType> plan_writer;
+  dds::StateOwner pose_owner;
   std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;
   std::optional<dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType>> hypotheses_reader;
   std::optional<dds::Reader<afford_msgs::msg::ReachPlanPubSubType>> plan_reader;

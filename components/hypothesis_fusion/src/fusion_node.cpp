@@ -57,7 +57,10 @@ struct FusionNodeState {
     if (!params.camera_pose.empty()) static_X_WC = geometry::pose_from_vector(params.camera_pose, "camera_pose");
     restore();
     pose_reader.emplace(node.participant(), "/afford/camera/pose", "state",
-                        [this](geometry_msgs::msg::PoseStamped& m, const auto&) { on_pose(m); }, node.error_handler());
+                        [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
+                          on_pose(m, info);
+                        },
+                        node.error_handler());
     if (uses(params, "affordances")) {
       affordances_reader.emplace(node.participant(), "/afford/affordances", "state",
                                  [this](afford_msgs::msg::AffordanceArray& m, const auto&) { offer(m, inbox.affordances); },
@@ -83,9 +86,13 @@ struct FusionNodeState {
     slot = std::move(m);
     inbox.ready.notify_one();
   }
-  void on_pose(geometry_msgs::msg::PoseStamped& m) {
+  void on_pose(geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
     const auto X_WC = dds::decode_pose(node, m.pose(), "/afford/camera/pose", "pose ignored");
     if (!X_WC) return;
+    if (!pose_owner.admit(node, "/afford/camera/pose", info.publication_handle,
+                          [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); })) {
+      return;
+    }
     {
       std::lock_guard<std::mutex> lock(inbox.mutex);
       camera_poses.emplace_back(to_seconds(m.header().stamp()), *X_WC);
@@ -273,6 +280,7 @@ struct FusionNodeState {
   afford_msgs::msg::HypothesisArray out;
 
   // Readers last: their callbacks use everything above.
+  dds::StateOwner pose_owner;
   std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;
   std::optional<dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType>> affordances_reader, learned_reader;
   std::optional<dds::Reader<afford_msgs::msg::SurfacePatchArrayPubSubType>> patches_reader;

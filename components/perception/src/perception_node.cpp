@@ -40,7 +40,10 @@ struct PerceptionNodeState {
         imu_reader(node.participant(), "/afford/camera/imu", "sensor_stream",
                    [this](sensor_msgs::msg::Imu& m, const auto&) { on_imu(m); }, node.error_handler()),
         pose_reader(node.participant(), "/afford/camera/pose", "state",
-                    [this](geometry_msgs::msg::PoseStamped& m, const auto&) { on_pose(m); }, node.error_handler()) {
+                    [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
+                      on_pose(m, info);
+                    },
+                    node.error_handler()) {
     occupancy_thread = std::thread([this] { occupancy_loop(); });
   }
   ~PerceptionNodeState() { stop_occupancy(); }
@@ -57,26 +60,53 @@ struct PerceptionNodeState {
     accelerometer_C = a;
     imu_time = std::chrono::steady_clock::now();
   }
-  void on_pose(geometry_msgs::msg::PoseStamped& m) {
+  void on_pose(geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
     const auto X_WC = dds::decode_pose(node, m.pose(), "/afford/camera/pose", "keeping the previous pose");
     if (!X_WC) return;
+    if (!pose_owner.admit(node, "/afford/camera/pose", info.publication_handle,
+                          [this](const dds::StateOwner::Handle& h) { return pose_reader.writer_matched(h); })) {
+      return;
+    }
     std::lock_guard<std::mutex> lock(mutex);
     topic_X_WC = *X_WC;
     topic_world_frame = m.header().frame_id().empty() ? pipeline.params().world_frame : m.header().frame_id();
   }
 
   // Publishes `frame` (empty when the cloud was rejected) with the cloud's stamp.
+  // Only what a reader would accept goes out: a primitive or patch with a non-finite or absurd
+  // value (what extreme finite input such as rows of +-3e38 leaves) is dropped and counted as
+  // `invalid_primitives_dropped`, and the frame's other results are published.
   void publish(const std_msgs::msg::Header& header, const PerceptionFrame& frame) {
     primitives_message.header(header);
-    primitives_message.primitives().resize(frame.primitives.size());
-    for (std::size_t i = 0; i < frame.primitives.size(); ++i) {
-      to_msg(frame.primitives[i], primitives_message.primitives()[i]);
+    auto& primitives = primitives_message.primitives();
+    primitives.clear();
+    std::uint64_t dropped = 0;
+    for (const auto& p : frame.primitives) {
+      if (!primitive_fault(p).empty() || degenerate_plane(p)) {
+        ++dropped;
+        continue;
+      }
+      primitives.emplace_back();
+      to_msg(p, primitives.back());
     }
     primitives_writer.write(primitives_message);
     patches_message.header(header);
-    patches_message.patches().resize(frame.patches.size());
-    for (std::size_t i = 0; i < frame.patches.size(); ++i) to_msg(frame.patches[i], patches_message.patches()[i]);
+    auto& patches = patches_message.patches();
+    patches.clear();
+    for (const auto& patch : frame.patches) {
+      const bool finite = patch.centroid.allFinite() && patch.normal.allFinite() && std::isfinite(patch.area) &&
+                          std::isfinite(patch.radius) && std::isfinite(patch.kappa_max) &&
+                          std::isfinite(patch.kappa_min) && patch.direction_max.allFinite() &&
+                          patch.direction_min.allFinite();
+      if (!finite) {
+        ++dropped;
+        continue;
+      }
+      patches.emplace_back();
+      to_msg(patch, patches.back());
+    }
     patches_writer.write(patches_message);
+    if (dropped > 0) node.count("invalid_primitives_dropped", dropped);
   }
 
   // With `message` just taken from `clouds`.
@@ -206,6 +236,7 @@ struct PerceptionNodeState {
   // Readers last: their callbacks use everything above.
   dds::Reader<sensor_msgs::msg::PointCloud2PubSubType> points_reader;
   dds::Reader<sensor_msgs::msg::ImuPubSubType> imu_reader;
+  dds::StateOwner pose_owner;
   dds::Reader<geometry_msgs::msg::PoseStampedPubSubType> pose_reader;
 };
 

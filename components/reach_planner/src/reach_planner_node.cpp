@@ -48,7 +48,7 @@ struct ReachPlannerNodeState {
         X_WB(geometry::pose_from_vector(p.base_pose, "base_pose")),
         writer(node.participant(), "/afford/reach_plan", "command") {
     require_input(p.scene_wait >= 0.0, "scene_wait must not be negative");
-    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state", dds::store_base_pose(node, mutex, X_WB),
+    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state", dds::store_base_pose(node, mutex, X_WB, &pose_owner, [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
                         node.error_handler());
     primitives_reader.emplace(node.participant(), "/afford/primitives", "state",
                               [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { on_primitives(m); },
@@ -188,6 +188,7 @@ struct ReachPlannerNodeState {
   std::optional<octomap_msgs::msg::Octomap> occupancy;
   std::shared_ptr<const ObstacleScene> scene;
 
+  dds::StateOwner pose_owner;
   std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;
   std::optional<dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType>> primitives_reader;
   std::optional<dds::Reader<octomap_msgs::msg::OctomapPubSubType>> occupancy_reader;

@@ -68,7 +68,9 @@ struct ReachabilityNodeState {
       publish_markers();
     }
     pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state",
-                        [this](geometry_msgs::msg::PoseStamped& m, const auto&) { on_base_pose(m); },
+                        [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
+                          on_base_pose(m, info);
+                        },
                         node.error_handler());
     hypotheses_reader.emplace(node.participant(), "/afford/hypotheses", "state",
                               [this](afford_msgs::msg::HypothesisArray& m, const auto&) { on_hypotheses(m); },
@@ -82,9 +84,13 @@ struct ReachabilityNodeState {
     ready.notify_one();
   }
 
-  void on_base_pose(geometry_msgs::msg::PoseStamped& m) {
+  void on_base_pose(geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
     const auto pose = dds::decode_pose(node, m.pose(), "/afford/robot/base_pose", "pose ignored, keeping the last one");
     if (!pose) return;
+    if (!pose_owner.admit(node, "/afford/robot/base_pose", info.publication_handle,
+                          [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); })) {
+      return;
+    }
     std::lock_guard<std::mutex> lock(mutex);
     new_base_pose = pose;
     ready.notify_one();
@@ -191,6 +197,7 @@ struct ReachabilityNodeState {
   std::vector<Candidate> candidates;
   std::vector<std::size_t> kept;
 
+  dds::StateOwner pose_owner;
   std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;
   std::optional<dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType>> hypotheses_reader;
 };

@@ -1,16 +1,19 @@
 // The DDS node runtime: typed readers/writers with the rt/ naming, the QoS profiles' behaviour
 // (late joiners on state, no loss on command), exceptions in callbacks caught and counted, and
-// the ComponentStatus heartbeat.
+// the ComponentStatus heartbeat, and a state topic's one source (StateOwner).
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <condition_variable>
 #include <csignal>
 #include <map>
+#include <memory>
+#include <optional>
 #include <set>
 #include <thread>
 
 #include "afford/common/error.hpp"
+#include "afford/dds/input.hpp"
 #include "afford/dds/node.hpp"
 #include "afford/dds/shutdown.hpp"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
@@ -207,4 +210,62 @@ TEST(Node, SeveralNodesLiveInOneProcess) {
     std::lock_guard<std::mutex> lock(mutex);
     return seen.count("first_in_process") == 1 && seen.count("second_in_process") == 1;
   }));
+}
+
+// A state topic has one source: the first writer's poses are taken; a stranger's, published
+// while that writer lives, are refused and counted; once the first writer is gone (its component
+// stopped or restarted), the next writer's are taken.
+TEST(Node, AStateTopicFollowsItsFirstLiveWriter) {
+  NodeOptions node_options;
+  node_options.participant = options();
+  node_options.status_period = 0.0;
+  Node node("owner_test", node_options);
+  StateOwner owner;
+  std::mutex mutex;
+  std::vector<double> taken;
+  std::optional<Reader<geometry_msgs::msg::PoseStampedPubSubType>> reader;
+  reader.emplace(node.participant(), "/afford/camera/pose", "state",
+                 [&](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
+                   if (!owner.admit(node, "/afford/camera/pose", info.publication_handle,
+                                    [&](const StateOwner::Handle& h) { return reader->writer_matched(h); })) {
+                     return;
+                   }
+                   std::lock_guard<std::mutex> lock(mutex);
+                   taken.push_back(m.pose().position().x());
+                 });
+  const auto pose = [](double x) {
+    geometry_msgs::msg::PoseStamped m;
+    m.header().frame_id("world");
+    m.pose().position().x(x);
+    m.pose().orientation().w(1.0);
+    return m;
+  };
+  const auto taken_count = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return taken.size();
+  };
+  Participant camera(options()), stranger(options());
+  auto owner_writer = std::make_unique<Writer<geometry_msgs::msg::PoseStampedPubSubType>>(camera, "/afford/camera/pose", "state");
+  Writer<geometry_msgs::msg::PoseStampedPubSubType> stranger_writer(stranger, "/afford/camera/pose", "state");
+  ASSERT_TRUE(eventually([&] { return reader->matched_writers() == 2; })) << "waited for both writers to match";
+  auto m = pose(1.0);
+  owner_writer->write(m);
+  ASSERT_TRUE(eventually([&] { return taken_count() == 1; })) << "waited for the first writer's pose";
+  m = pose(9.0);
+  stranger_writer.write(m);
+  ASSERT_TRUE(eventually([&] { return node.counter("foreign_writer_samples") == 1; }))
+      << "waited for the stranger's pose to be refused";
+  m = pose(2.0);
+  owner_writer->write(m);
+  ASSERT_TRUE(eventually([&] { return taken_count() == 2; })) << "waited for the owner's second pose";
+
+  owner_writer.reset();  // the camera's driver stops
+  ASSERT_TRUE(eventually([&] { return reader->matched_writers() == 1; })) << "waited for the owner to unmatch";
+  m = pose(3.0);
+  stranger_writer.write(m);
+  ASSERT_TRUE(eventually([&] { return taken_count() == 3; })) << "waited for the next writer's pose";
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(taken, (std::vector<double>{1.0, 2.0, 3.0}));
+  EXPECT_EQ(node.counter("foreign_writer_samples"), 1u);
+  reader.reset();
 }

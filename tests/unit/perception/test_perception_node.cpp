@@ -3,6 +3,9 @@
 // counted error in ComponentStatus, and the node goes on with the next valid cloud.
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <limits>
+
 #include <mutex>
 #include <thread>
 
@@ -146,6 +149,38 @@ TEST(PerceptionNode, PublishesPrimitivesPatchesAndOccupancyAndSurvivesBadClouds)
     return got.last_error.find("/afford/camera/points") != std::string::npos;
   }));
 
+  // Extreme finite input over a band of rows: +-3e38, +-Inf, 1e-40 coordinates. Whatever
+  // perception makes of it, everything it publishes is what a reader accepts.
+  sensor_msgs::msg::PointCloud2 extreme = valid;
+  {
+    std::vector<std::uint32_t> offsets;
+    for (const auto& f : extreme.fields()) {
+      if (f.name() == "x" || f.name() == "y" || f.name() == "z") offsets.push_back(f.offset());
+    }
+    ASSERT_EQ(offsets.size(), 3u);
+    const float values[] = {3e38f, -3e38f, std::numeric_limits<float>::infinity(),
+                            -std::numeric_limits<float>::infinity(), 1e-40f};
+    std::size_t k = 0;
+    for (std::uint32_t r = extreme.height() / 3; r < extreme.height() / 2; ++r) {
+      for (std::uint32_t c = 0; c < extreme.width(); ++c) {
+        for (std::uint32_t o : offsets) {
+          const float v = values[(k++ / 7) % 5];
+          std::memcpy(extreme.data().data() + std::size_t(r) * extreme.row_step() + std::size_t(c) * extreme.point_step() + o,
+                      &v, sizeof(v));
+        }
+      }
+    }
+  }
+  ASSERT_TRUE(exchange(extreme, 250));
+  {
+    std::lock_guard<std::mutex> lock(got.mutex);
+    for (const auto& m : got.primitives[250].primitives()) {
+      perception::Primitive decoded;
+      EXPECT_NO_THROW(decoded = perception::from_msg(m)) << "perception published a primitive it refuses";
+      EXPECT_FALSE(perception::degenerate_plane(decoded)) << "a plane without boundary or extent was published";
+    }
+  }
+
   // ... and the next valid cloud is processed as before.
   ASSERT_TRUE(exchange(valid, 300));
   {
@@ -183,6 +218,24 @@ TEST(PerceptionMessages, PrimitiveRoundTripsAndBadMessagesNameTheField) {
     EXPECT_NE(std::string(e.what()).find("parameters"), std::string::npos) << e.what();
   }
   m.type(9);
+  EXPECT_THROW(perception::from_msg(m), InvalidInput);
+  // Values no stage can use are refused by name.
+  perception::to_msg(p, m);
+  m.extents().y(std::nan(""));
+  try {
+    perception::from_msg(m);
+    FAIL() << "accepted non-finite extents";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("extents"), std::string::npos) << e.what();
+  }
+  perception::to_msg(p, m);
+  m.pose().position().x(3e38);
+  EXPECT_THROW(perception::from_msg(m), InvalidInput);
+  perception::to_msg(p, m);
+  m.cylindrical_score(2.0);
+  EXPECT_THROW(perception::from_msg(m), InvalidInput);
+  perception::to_msg(p, m);
+  m.area(std::numeric_limits<double>::infinity());
   EXPECT_THROW(perception::from_msg(m), InvalidInput);
 
   // A plane's per-edge boundary flags travel with it and must match its edges.

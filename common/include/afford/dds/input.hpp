@@ -9,6 +9,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "afford/common/geometry.hpp"
 #include "afford/dds/node.hpp"
@@ -21,10 +22,31 @@ namespace afford::dds {
 std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg::Pose& pose, const std::string& topic,
                                            const std::string& instead);
 
+// Who may move a state topic such as /afford/camera/pose or /afford/robot/base_pose: the writer
+// of the first valid sample owns it for as long as it stays matched; samples of any other writer
+// meanwhile are refused, counted as `foreign_writer_samples` and reported (once per writer).
+// When the owner is gone (its component stopped or restarted), the next writer's sample is taken
+// and that writer owns the topic. Without DDS Security anyone on the domain can write a pose; a
+// pose written once (transient local) by the camera's driver can then no longer be replaced for
+// good by a stranger. Under DDS Security the permissions already grant the topic to one enclave.
+class StateOwner {
+ public:
+  using Handle = eprosima::fastrtps::rtps::InstanceHandle_t;
+  // True when a sample of `writer` may be used; `matched(h)` says whether writer h is matched now.
+  bool admit(Node& node, const std::string& topic, const Handle& writer, const std::function<bool(const Handle&)>& matched);
+
+ private:
+  std::mutex mutex_;
+  std::optional<Handle> owner_;
+  std::vector<Handle> reported_;
+};
+
 // A /afford/robot/base_pose reader callback: each valid pose replaces `X_WB` under `mutex`; a bad
-// one is counted and reported, and the last pose kept.
+// one is counted and reported, and the last pose kept. With `owner` and `matched`, only the
+// owning writer's poses are taken (StateOwner).
 std::function<void(geometry_msgs::msg::PoseStamped&, const eprosima::fastdds::dds::SampleInfo&)> store_base_pose(
-    Node& node, std::mutex& mutex, geometry::Pose3& X_WB);
+    Node& node, std::mutex& mutex, geometry::Pose3& X_WB, StateOwner* owner = nullptr,
+    std::function<bool(const StateOwner::Handle&)> matched = {});
 
 // A reader callback that appends every sample to `queue` under `mutex` and wakes `ready`: how a
 // command topic (reliable, keep all: nothing accepted is lost) feeds a node's worker thread.

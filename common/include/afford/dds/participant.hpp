@@ -15,6 +15,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <functional>
 #include <map>
@@ -243,11 +244,10 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
     if (ok) counters_.samples++;
     return ok;
   }
-  std::size_t matched_readers() const {
-    eprosima::fastdds::dds::PublicationMatchedStatus status;
-    writer_->get_publication_matched_status(status);
-    return static_cast<std::size_t>(status.current_count);
-  }
+  // Kept by the listener, so that asking takes no Fast DDS lock: get_publication_matched_status
+  // takes the writer's mutex, and a caller holding a lock its own reader callbacks also take
+  // (while Fast DDS holds that mutex to call them) would deadlock.
+  std::size_t matched_readers() const { return static_cast<std::size_t>(std::max(0, counters_.matched.load())); }
   const std::string& ros_topic() const { return ros_topic_; }
   EndpointCounters& counters() { return counters_; }
   eprosima::fastdds::dds::DataWriter& get() { return *writer_; }
@@ -315,10 +315,14 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
 
-  std::size_t matched_writers() const {
-    eprosima::fastdds::dds::SubscriptionMatchedStatus status;
-    reader_->get_subscription_matched_status(status);
-    return static_cast<std::size_t>(status.current_count);
+  // Kept by the listener: get_subscription_matched_status takes the reader's mutex, which Fast
+  // DDS holds while it calls on_data_available; asking it while holding a lock the callback
+  // takes deadlocked afford_pipeline's observer.
+  std::size_t matched_writers() const { return static_cast<std::size_t>(std::max(0, counters_.matched.load())); }
+  // Whether the writer of `publication_handle` (SampleInfo::publication_handle) is matched now.
+  bool writer_matched(const eprosima::fastrtps::rtps::InstanceHandle_t& publication_handle) const {
+    std::lock_guard<std::mutex> lock(matched_mutex_);
+    return std::find(matched_handles_.begin(), matched_handles_.end(), publication_handle) != matched_handles_.end();
   }
   const std::string& ros_topic() const { return ros_topic_; }
   EndpointCounters& counters() { return counters_; }
@@ -356,6 +360,13 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
                                const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
     counters_.matched = status.current_count;
+    std::lock_guard<std::mutex> lock(matched_mutex_);
+    auto& h = matched_handles_;
+    if (status.current_count_change > 0) {
+      h.push_back(status.last_publication_handle);
+    } else if (status.current_count_change < 0) {
+      h.erase(std::remove(h.begin(), h.end(), status.last_publication_handle), h.end());
+    }
   }
   void on_requested_deadline_missed(
       eprosima::fastdds::dds::DataReader*,
@@ -375,6 +386,8 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   std::string ros_topic_;
   Callback callback_;
   ErrorHandler on_error_;
+  mutable std::mutex matched_mutex_;
+  std::vector<eprosima::fastrtps::rtps::InstanceHandle_t> matched_handles_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   Message sample_;
   EndpointCounters counters_;
