@@ -57,6 +57,19 @@ std::size_t Cloud::finite_count() const {
   return n;
 }
 
+std::size_t invalidate_beyond(Cloud& cloud, float max_abs) {
+  std::size_t n = 0;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (auto& p : cloud.points.points) {
+    if (std::abs(p.x) > max_abs || std::abs(p.y) > max_abs || std::abs(p.z) > max_abs) {
+      p.x = p.y = p.z = nan;
+      ++n;
+    }
+  }
+  if (n > 0) cloud.points.is_dense = false;
+  return n;
+}
+
 void decode(const CloudMessage& m, Cloud& out) {
   validate(m);
   const FieldDescription* fx = m.find_field("x");

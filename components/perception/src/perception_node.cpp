@@ -125,6 +125,8 @@ struct PerceptionNodeState {
     try {
       dds::to_cloud_message(message, cloud_message);
       cloud::decode(cloud_message, cloud);
+      // Beyond 10 km is no measurement (the bound primitive_fault applies to results too).
+      if (const std::size_t far = cloud::invalidate_beyond(cloud, 1e4f); far > 0) node.count("implausible_points", far);
     } catch (const InvalidInput& e) {
       node.count("bad_inputs");
       node.report_error(std::string("/afford/camera/points: ") + e.what() + "; published no primitives");

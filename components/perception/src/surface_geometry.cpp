@@ -117,7 +117,10 @@ void SurfaceEstimator::estimate(const cloud::Cloud& cloud, SurfaceGeometry& out,
       const Eigen::Vector3d xu(pu.x, pu.y, pu.z);
       const double w = bandwidth(pu.z);
       if (!(w > 0.0)) continue;
-      const int radius = std::clamp(int(std::ceil(w * focal / pu.z)), 1, params_.max_window);
+      // In double until clamped: a depth like 1e-40 (finite, positive, absurd) makes the window
+      // far larger than an int holds.
+      const double window = std::ceil(w * focal / pu.z);
+      const int radius = window >= params_.max_window ? params_.max_window : std::max(1, int(window));
       const int step = std::max(1, (radius + k - 1) / k);
       const int side = std::min(k, radius / step);
       // A(u) with Theta along the line to u (header), weights Upsilon (eqs. 6-7).

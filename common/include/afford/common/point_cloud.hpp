@@ -38,6 +38,11 @@ struct Cloud {
   std::size_t finite_count() const;
 };
 
+// Makes invalid (NaN) every point with a coordinate beyond `max_abs` metres, which no sensor
+// measures: overflowed or hostile values such as 3e38 would overflow the integer grids and
+// windows of the stages after. Returns how many points it invalidated.
+std::size_t invalidate_beyond(Cloud& cloud, float max_abs);
+
 // Validates (see validate()) and decodes `message` into `out`, reusing out's buffers.
 // Colour comes from a field named rgb or rgba, FLOAT32 (PCL's packed float) or UINT32.
 // Throws InvalidInput naming the field at fault.
