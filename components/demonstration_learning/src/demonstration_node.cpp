@@ -34,10 +34,7 @@ struct LearnedGraspNodeState {
                         [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
                           const auto X = dds::decode_pose(this->node, m.pose(), "/afford/camera/pose", "pose ignored");
                           if (!X) return;
-                          if (!pose_owner.admit(this->node, "/afford/camera/pose", info.publication_handle,
-                                                [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); })) {
-                            return;
-                          }
+                          if (!pose_owner.admit(this->node, "/afford/camera/pose", info, *pose_reader)) return;
                           std::lock_guard<std::mutex> lock(mutex);
                           topic_X_WC = *X;
                         },

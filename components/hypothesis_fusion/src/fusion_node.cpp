@@ -89,10 +89,7 @@ struct FusionNodeState {
   void on_pose(geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
     const auto X_WC = dds::decode_pose(node, m.pose(), "/afford/camera/pose", "pose ignored");
     if (!X_WC) return;
-    if (!pose_owner.admit(node, "/afford/camera/pose", info.publication_handle,
-                          [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); })) {
-      return;
-    }
+    if (!pose_owner.admit(node, "/afford/camera/pose", info, *pose_reader)) return;
     {
       std::lock_guard<std::mutex> lock(inbox.mutex);
       camera_poses.emplace_back(to_seconds(m.header().stamp()), *X_WC);

@@ -63,10 +63,7 @@ struct PerceptionNodeState {
   void on_pose(geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
     const auto X_WC = dds::decode_pose(node, m.pose(), "/afford/camera/pose", "keeping the previous pose");
     if (!X_WC) return;
-    if (!pose_owner.admit(node, "/afford/camera/pose", info.publication_handle,
-                          [this](const dds::StateOwner::Handle& h) { return pose_reader.writer_matched(h); })) {
-      return;
-    }
+    if (!pose_owner.admit(node, "/afford/camera/pose", info, pose_reader)) return;
     std::lock_guard<std::mutex> lock(mutex);
     topic_X_WC = *X_WC;
     topic_world_frame = m.header().frame_id().empty() ? pipeline.params().world_frame : m.header().frame_id();

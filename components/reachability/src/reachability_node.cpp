@@ -87,10 +87,7 @@ struct ReachabilityNodeState {
   void on_base_pose(geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
     const auto pose = dds::decode_pose(node, m.pose(), "/afford/robot/base_pose", "pose ignored, keeping the last one");
     if (!pose) return;
-    if (!pose_owner.admit(node, "/afford/robot/base_pose", info.publication_handle,
-                          [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); })) {
-      return;
-    }
+    if (!pose_owner.admit(node, "/afford/robot/base_pose", info, *pose_reader)) return;
     std::lock_guard<std::mutex> lock(mutex);
     new_base_pose = pose;
     ready.notify_one();

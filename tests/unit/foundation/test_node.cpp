@@ -226,10 +226,7 @@ TEST(Node, AStateTopicFollowsItsFirstLiveWriter) {
   std::optional<Reader<geometry_msgs::msg::PoseStampedPubSubType>> reader;
   reader.emplace(node.participant(), "/afford/camera/pose", "state",
                  [&](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
-                   if (!owner.admit(node, "/afford/camera/pose", info.publication_handle,
-                                    [&](const StateOwner::Handle& h) { return reader->writer_matched(h); })) {
-                     return;
-                   }
+                   if (!owner.admit(node, "/afford/camera/pose", info, *reader)) return;
                    std::lock_guard<std::mutex> lock(mutex);
                    taken.push_back(m.pose().position().x());
                  });

@@ -34,6 +34,12 @@ class StateOwner {
   using Handle = eprosima::fastrtps::rtps::InstanceHandle_t;
   // True when a sample of `writer` may be used; `matched(h)` says whether writer h is matched now.
   bool admit(Node& node, const std::string& topic, const Handle& writer, const std::function<bool(const Handle&)>& matched);
+  // The same for a sample `info` taken by `reader` (a Reader, which knows its matched writers).
+  template <class ReaderT>
+  bool admit(Node& node, const std::string& topic, const eprosima::fastdds::dds::SampleInfo& info,
+             const ReaderT& reader) {
+    return admit(node, topic, info.publication_handle, [&reader](const Handle& h) { return reader.writer_matched(h); });
+  }
 
  private:
   std::mutex mutex_;
