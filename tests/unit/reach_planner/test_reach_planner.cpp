@@ -93,6 +93,12 @@ Reachable reachable_targets(const rp::ReachPlanner& planner, const rp::ObstacleS
   return {};
 }
 
+// A budget for a request that must succeed: `seconds` on a plain build, scaled for a sanitized one
+// (which plans up to kSlowdown times slower), within what the planner grants a request.
+double generous_budget(double seconds) {
+  return std::min(seconds * afford::test::kSlowdown, rp::ReachPlannerParams{}.max_planning_time);
+}
+
 std::shared_ptr<rp::ReachPlanner> make_planner(rp::ReachPlannerParams params = {}) {
   return std::make_shared<rp::ReachPlanner>(afford::test::humanoid(), params);
 }
@@ -189,6 +195,7 @@ TEST(ReachPlanner, PlansACollisionFreeReachThatEndsOnTheTarget) {
     problem.request_id = "reach-" + std::to_string(seed);
     problem.affordance_label = "G-Pr";
     problem.targets = r.targets;
+    problem.planning_time = generous_budget(1.0);
     const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
     ASSERT_EQ(result.status, rp::PlanStatus::Success) << result.reason;
     EXPECT_EQ(result.joint_names.size(), 9u);  // torso 2 + arm 7
@@ -241,8 +248,10 @@ TEST(ReachPlanner, TargetBehindAWallIsRefusedNotPlannedThrough) {
                   result.status == rp::PlanStatus::PlanningFailed);
       EXPECT_FALSE(result.reason.empty());
     }
-    // The same target without the wall is planned.
-    EXPECT_EQ(planner->plan(problem, open, Isometry3d::Identity()).status, rp::PlanStatus::Success);
+    // The same target without the wall is planned, given time enough for a sanitized build.
+    problem.planning_time = generous_budget(0.5);
+    const rp::ReachResult clear = planner->plan(problem, open, Isometry3d::Identity());
+    EXPECT_EQ(clear.status, rp::PlanStatus::Success) << clear.reason;
   }
 }
 
@@ -262,6 +271,7 @@ TEST(ReachPlanner, PlansAroundAnObstacleOnTheWay) {
     problem.request_id = "around-" + std::to_string(seed);
     problem.affordance_label = "G-Pr";
     problem.targets = r.targets;
+    problem.planning_time = generous_budget(1.0);
     const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
     if (result.status != rp::PlanStatus::Success) continue;  // e.g. the ball blocks every goal
     ++planned;
@@ -281,7 +291,7 @@ TEST(ReachPlanner, BimanualPlansKeepBothHandsOnTheirTargets) {
     problem.request_id = "both";
     problem.affordance_label = "Bi-Tn";
     problem.targets = r.targets;
-    problem.planning_time = 2.0;
+    problem.planning_time = generous_budget(2.0);
     const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
     ASSERT_EQ(result.status, rp::PlanStatus::Success) << result.reason;
     EXPECT_EQ(result.joint_names.size(), 16u);  // torso 2 + two arms of 7, planned jointly
@@ -327,7 +337,7 @@ TEST(ReachPlanner, OccupiedVoxelsAreObstaclesExceptTheTargetsOwnSurface) {
   scene.set_occupancy("OcTree", 0.02, data);
   for (const std::vector<std::uint32_t>& ids : {std::vector<std::uint32_t>{4}, std::vector<std::uint32_t>{}}) {
     problem.contact_primitive_ids = ids;
-    problem.planning_time = 1.0;
+    problem.planning_time = generous_budget(1.0);
     const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
     ASSERT_EQ(result.status, rp::PlanStatus::Success) << result.reason;
     EXPECT_FALSE(planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
@@ -428,7 +438,7 @@ TEST(ReachPlanner, TheRobotsOwnImageInTheMapIsNotAnObstacle) {
   problem.request_id = "self";
   problem.affordance_label = "G-Pr";
   problem.targets = r.targets;
-  problem.planning_time = 1.0;
+  problem.planning_time = generous_budget(1.0);
   // Without the self-filter the arms' image collides with the arms themselves.
   rp::EnvironmentParams unfiltered;
   unfiltered.self_filter_padding = -1.0;
@@ -552,7 +562,7 @@ TEST(ReachPlanner, OtherOmplPlannersBySelectedName) {
     problem.affordance_label = "G-Pr";
     problem.targets = r.targets;
     problem.planner = name;
-    problem.planning_time = 0.5 * afford::test::kSlowdown;
+    problem.planning_time = generous_budget(0.5);
     const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
     ASSERT_EQ(result.status, rp::PlanStatus::Success)
         << name << ": " << result.reason << " (inverse kinematics " << result.ik_time << " s, transit "
