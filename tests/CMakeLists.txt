@@ -28,7 +28,7 @@ target_include_directories(test_foundation_dds PRIVATE "${CMAKE_BINARY_DIR}/gene
 target_compile_definitions(test_foundation_dds PRIVATE AFFORD_IDL_FILE_COUNT=${idl_count})
 
 afford_add_test(NAME test_scene_source LABEL scene_source INPUT
-  SOURCES unit/scene_source/test_readers.cpp unit/scene_source/test_source.cpp
+  SOURCES unit/scene_source/test_readers.cpp unit/scene_source/test_source.cpp unit/scene_source/test_camera_pose.cpp
   LIBS afford_scene_source_core afford_common_pcl ${PCL_IO_LIBRARIES} opencv_imgcodecs)
 
 # The synthetic scenes' renderer and sensor model: no outside input.

@@ -63,6 +63,9 @@ struct PcdHeader {
   std::string data;       // ascii, binary or binary_compressed
   int data_line = 0;      // the DATA line's number
   std::uint64_t data_bytes = 0;  // the file's bytes after the DATA line
+  // VIEWPOINT tx ty tz qw qx qy qz (identity when the header has none).
+  Eigen::Vector3d viewpoint_t = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond viewpoint_q = Eigen::Quaterniond::Identity();
 };
 
 std::uint8_t datatype_of(char type, std::uint32_t size) {
@@ -193,6 +196,26 @@ PcdHeader read_header(const std::string& path, std::ifstream& in) {
   if (std::uint64_t(h.width) * h.point_size > std::numeric_limits<std::uint32_t>::max()) {
     throw InvalidInput(where("WIDTH") + "a row of " + std::to_string(h.width) + " points x " +
                        std::to_string(h.point_size) + " bytes exceeds PointCloud2's 32-bit row_step");
+  }
+  if (header.count("VIEWPOINT")) {
+    double v[7];
+    const auto& tokens = header["VIEWPOINT"];
+    for (int i = 0; i < 7; ++i) {
+      char* end = nullptr;
+      v[i] = std::strtod(tokens[i].c_str(), &end);
+      if (end == tokens[i].c_str() || *end != '\0' || !std::isfinite(v[i])) {
+        throw InvalidInput(where("VIEWPOINT") + "VIEWPOINT value " + std::to_string(i + 1) + " '" +
+                           tokens[i].substr(0, 32) + "' is not a finite number");
+      }
+    }
+    const double norm = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
+    // Written with 6 to 9 significant digits, a unit quaternion is within 1e-5 of norm 1.
+    if (std::abs(norm - 1.0) > 1e-3) {
+      throw InvalidInput(where("VIEWPOINT") + "VIEWPOINT quaternion (qw qx qy qz) has norm " + std::to_string(norm) +
+                         ", not 1");
+    }
+    h.viewpoint_t = Eigen::Vector3d(v[0], v[1], v[2]);
+    h.viewpoint_q = Eigen::Quaterniond(v[3] / norm, v[4] / norm, v[5] / norm, v[6] / norm);
   }
   h.data = require("DATA")[0];
   h.data_line = header_line["DATA"];
@@ -359,10 +382,11 @@ bool all_finite(const cloud::CloudMessage& m, const cloud::FieldDescription& fx,
 
 }  // namespace
 
-cloud::CloudMessage read_pcd_file(const std::string& path) {
+cloud::CloudMessage read_pcd_file(const std::string& path, geometry::Pose3* viewpoint) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InvalidInput(path + ": cannot open file for reading");
   const PcdHeader h = read_header(path, in);
+  if (viewpoint != nullptr) *viewpoint = geometry::Pose3(h.viewpoint_q, h.viewpoint_t);
   cloud::CloudMessage m = empty_message(h);
   if (h.data == "binary") read_binary(path, in, h, m);
   else if (h.data == "binary_compressed") read_compressed(path, in, h, m);

@@ -12,14 +12,16 @@
 #include <string>
 
 #include "afford/common/cloud_message.hpp"
+#include "afford/common/geometry.hpp"
 
 namespace afford::scene_source {
 
 // The cloud in a PCD file (ascii, binary or binary_compressed; PCD v0.7), every field kept but
 // PCL's "_" padding, whose bytes stay as gaps in point_step. frame_id is left empty; is_dense
 // says whether every x, y and z is finite. Throws InvalidInput naming the file, the header line
-// and the field or value at fault.
-cloud::CloudMessage read_pcd_file(const std::string& path);
+// and the field or value at fault. `viewpoint`, when given, receives the header's VIEWPOINT as a
+// pose (identity when there is none).
+cloud::CloudMessage read_pcd_file(const std::string& path, geometry::Pose3* viewpoint = nullptr);
 
 // Throws InvalidInput unless the file starts like a PLY file PCL's PLYReader can take ("ply", a
 // format line, element and property lines, "end_header"; x, y and z; colours as red, green,

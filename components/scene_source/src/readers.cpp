@@ -58,12 +58,13 @@ void zero_points_to_nan(cloud::CloudMessage& m, const cloud::FieldDescription& f
 
 }  // namespace
 
-cloud::CloudMessage read_cloud_file(const std::string& path) {
+cloud::CloudMessage read_cloud_file(const std::string& path, geometry::Pose3* viewpoint) {
   require_file(path);
   const std::string ext = lower_extension(path);
   cloud::CloudMessage m;
+  if (viewpoint != nullptr) *viewpoint = geometry::Pose3::identity();
   if (ext == ".pcd") {
-    m = read_pcd_file(path);
+    m = read_pcd_file(path, viewpoint);
   } else if (ext == ".ply") {
     check_ply_file(path);
     pcl::PCLPointCloud2 pcl_cloud;

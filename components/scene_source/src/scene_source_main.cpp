@@ -3,8 +3,9 @@
 
 #include "afford/common/config.hpp"
 #include "afford/dds/cli.hpp"
+#include "afford/dds/shutdown.hpp"
 #include "afford/scene_source/scene_source_node.hpp"
-#include "afford/scene_source/readers.hpp"
+#include "afford/scene_source/options.hpp"
 
 int main(int argc, char** argv) {
 
@@ -16,11 +17,14 @@ int main(int argc, char** argv) {
       "  afford_scene_source                                  # synthetic table scene at 10 Hz\n"
       "  afford_scene_source --scene valve --ground-truth gt.json --count 30\n"
       "  afford_scene_source -i ../shared/data/mosd/learn --rate 5\n"
-      "  afford_scene_source -i depth.png --fx 535.4 --fy 539.2 --cx 320.1 --cy 247.6 --depth-scale 0.0002"};
+      "  afford_scene_source -i depth.png --fx 535.4 --fy 539.2 --cx 320.1 --cy 247.6 --depth-scale 0.0002\n"
+      "A file's camera pose (published on /afford/camera/pose with each frame) is --camera-pose, else a PCD's "
+      "VIEWPOINT, else estimated from the support plane in view (world z up, the plane at z = --support-height)."};
   afford::dds::CommonOptions common;
   afford::dds::add_common_options(app, common);
   afford::scene_source::SceneSourceParams params;
-  std::string config_file, intrinsics_xml;
+  std::string config_file;
+  afford::scene_source::FileOptions file_options;
   bool once = false, print_config = false, list_scenes = false;
   std::vector<double> camera_position, camera_target;
   afford::dds::add_config_option(app, config_file);
@@ -36,16 +40,7 @@ int main(int argc, char** argv) {
   app.add_option("--ground-truth", params.ground_truth_file, "write the synthetic scene's ground truth JSON here");
   app.add_option("--save", params.save_directory,
                  "also write every published frame to this directory as binary PCD (VIEWPOINT = camera pose)");
-  app.add_option("--fx", params.intrinsics.fx, "depth images: focal length x [px]");
-  app.add_option("--fy", params.intrinsics.fy, "depth images: focal length y [px]");
-  app.add_option("--cx", params.intrinsics.cx, "depth images: principal point x [px]");
-  app.add_option("--cy", params.intrinsics.cy, "depth images: principal point y [px]");
-  app.add_option("--intrinsics-xml", intrinsics_xml, "depth images: PCL grabber intrinsics XML (sets fx fy cx cy and scale)");
-  app.add_option("--depth-scale", params.depth.scale, "depth images: metres per raw unit (TUM 0.0002, mm 0.001)");
-  app.add_option("--depth-encoding", params.depth.kind,
-                 "depth images: scale, or kinect_disparity (NYU: z = 351.3 / (1092.5 - raw))");
-  app.add_option("--depth-swap-bytes", params.depth.swap_bytes, "depth images: 16-bit byte order: auto, true, false");
-  app.add_option("--imu-file", params.imu_file, "stair-perception IMU text file: gravity for every frame");
+  afford::scene_source::add_file_options(app, params, file_options);
   app.add_option("--frame-id", params.frame_id, "frame_id of the published clouds");
   app.add_flag("--print-config", print_config, "print the effective parameters as YAML and exit");
   app.add_flag("--list-scenes", list_scenes, "list the synthetic scenes and exit");
@@ -54,10 +49,7 @@ int main(int argc, char** argv) {
     if (once) params.loop = false;
     if (!camera_position.empty()) params.camera_position = camera_position;
     if (!camera_target.empty()) params.camera_target = camera_target;
-    if (!intrinsics_xml.empty()) {
-      params.intrinsics = afford::scene_source::read_grabber_intrinsics(intrinsics_xml);
-      params.depth.scale = afford::scene_source::read_grabber_depth_scale(intrinsics_xml);
-    }
+    afford::scene_source::apply_file_options(file_options, params);
     if (list_scenes) {
       for (const auto& name : afford::scene_source::scene_names()) std::cout << name << "\n";
       return 0;
@@ -67,7 +59,10 @@ int main(int argc, char** argv) {
       return 0;
     }
     afford::scene_source::SceneSourceNode node(params, common.node);
-    node.run();
+    if (node.run() == 0 && !afford::dds::shutdown_requested()) {
+      node.node().log().error("no frame could be published");
+      return 1;
+    }
     return 0;
   }, [&](const std::string& path) { afford::config::load_yaml_file(path, params); });
 }

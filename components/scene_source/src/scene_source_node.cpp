@@ -20,6 +20,7 @@ struct SceneSourceNode::Writers {
   // Reused every frame: their buffers grow once and stay (DESIGN.md style rule 10).
   sensor_msgs::msg::PointCloud2 points_message;
   sensor_msgs::msg::Imu imu_message;
+  geometry_msgs::msg::PoseStamped pose_message;
   Frame frame;
 
   explicit Writers(dds::Participant& p)
@@ -56,12 +57,35 @@ SceneSourceNode::~SceneSourceNode() {
   node_.reset();
 }
 
+// A file's camera pose goes out with every frame of it, stamped as the cloud, before the cloud:
+// the components find X_WC at the cloud's stamp, and every one of them uses the same estimate.
+void SceneSourceNode::publish_file_pose(const Frame& frame, std::chrono::system_clock::time_point stamp) {
+  if (frame.first_read) {
+    if (frame.X_WC) {
+      const auto& t = frame.X_WC->translation();
+      node_->log().info("{}: camera pose from {}; X_WC at ({:.2f}, {:.2f}, {:.2f})", frame.origin, frame.pose_source,
+                        t.x(), t.y(), t.z());
+    } else {
+      node_->log().warn("{}: camera pose {}: its points stay in the camera frame, which the components do not take "
+                        "as the world (give --camera-pose x y z qx qy qz qw)",
+                        frame.origin, frame.pose_source);
+    }
+  }
+  if (!frame.X_WC) return;
+  auto& pose = writers_->pose_message;
+  dds::set_stamp(pose.header().stamp(), stamp);
+  pose.header().frame_id("world");
+  dds::to_msg(*frame.X_WC, pose.pose());
+  writers_->pose.write(pose);
+  node_->count("camera_poses_published");
+}
+
 void SceneSourceNode::save(std::uint64_t index, const Frame& frame) {
   char name[32];
   std::snprintf(name, sizeof(name), "/frame_%06llu.pcd", static_cast<unsigned long long>(index));
   try {
     std::filesystem::create_directories(params_.save_directory);
-    write_pcd_file(frame.cloud, source_->synthetic() ? source_->X_WC() : geometry::Pose3::identity(),
+    write_pcd_file(frame.cloud, frame.X_WC.value_or(geometry::Pose3::identity()),
                    params_.save_directory + name);
     node_->count("frames_saved");
   } catch (const std::exception& e) {
@@ -91,6 +115,7 @@ std::uint64_t SceneSourceNode::run() {
     }
     if (!params_.save_directory.empty()) save(index, frame);
     const auto stamp = std::chrono::system_clock::now();
+    if (!source_->synthetic()) publish_file_pose(frame, stamp);
     auto& m = writers_->points_message;
     dds::move_to_msg(frame.cloud, m);  // the points are not copied
     dds::set_stamp(m.header().stamp(), stamp);

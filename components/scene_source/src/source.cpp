@@ -76,6 +76,9 @@ FrameSource::FrameSource(const SceneSourceParams& params)
     }
   }
   if (!params.imu_file.empty()) imu_acceleration_ = read_imu_acceleration(params.imu_file);
+  validate(params.pose_estimation);
+  if (!params.camera_pose.empty()) configured_X_WC_ = geometry::pose_from_vector(params.camera_pose, "camera_pose");
+  item_poses_.resize(items_.size());
   if (items_.empty()) {
     const Scene scene = make_scene(params.scene);
     const Eigen::Vector3d position =
@@ -122,15 +125,39 @@ void FrameSource::frame(std::uint64_t index, Frame& frame) {
     simulate_sensor(hits_, params_.sensor, params_.seed, index, *scratch_, frame.cloud);
     frame.origin = "synthetic:" + params_.scene;
   } else {
-    const std::string& path = items_[index % items_.size()];
+    const std::size_t item = index % items_.size();
+    const std::string& path = items_[item];
     frame.origin = path;
+    geometry::Pose3 viewpoint;
     if (is_cloud_file(path)) {
-      frame.cloud = read_cloud_file(path);
+      frame.cloud = read_cloud_file(path, &viewpoint);
     } else {
       frame.cloud = read_depth_image(path, params_.intrinsics, params_.depth);
     }
+    frame.first_read = !item_poses_[item];
+    if (frame.first_read) item_poses_[item] = file_pose(frame.cloud, viewpoint);
+    frame.X_WC = item_poses_[item]->X_WC;
+    frame.pose_source = item_poses_[item]->source;
+    frame.cloud.frame_id = params_.frame_id;
+    return;
   }
+  frame.X_WC = X_WC_;
+  frame.pose_source = "the synthetic camera";
+  frame.first_read = index == 0;
   frame.cloud.frame_id = params_.frame_id;
+}
+
+FrameSource::ItemPose FrameSource::file_pose(const cloud::CloudMessage& cloud, const geometry::Pose3& viewpoint) const {
+  if (configured_X_WC_) return {configured_X_WC_, "camera_pose (configured)"};
+  if (!viewpoint.is_approx(geometry::Pose3::identity(), 1e-6)) return {viewpoint, "the PCD's VIEWPOINT"};
+  if (!params_.pose_estimation.enabled) return {std::nullopt, "none (no VIEWPOINT; estimation disabled)"};
+  const auto estimate = estimate_camera_pose(cloud, imu_acceleration_, params_.pose_estimation);
+  if (!estimate) {
+    return {std::nullopt, std::string("none: no VIEWPOINT, and no plane facing ") +
+                              (imu_acceleration_ ? "the IMU's up" : "the camera's up (-y)") +
+                              " holds enough points to stand on"};
+  }
+  return {estimate->X_WC, "estimated: " + estimate->describe()};
 }
 
 }  // namespace afford::scene_source

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "afford/common/cloud_message.hpp"
+#include "afford/common/geometry.hpp"
 
 namespace afford::scene_source {
 
@@ -17,6 +18,12 @@ struct Frame {
   std::optional<Eigen::Vector3d> linear_acceleration_C;
   // Where it came from, for logs: a file path or "synthetic:<scene>".
   std::string origin;
+  // X_WC when known: the synthetic camera, a configured pose, a PCD VIEWPOINT or an estimate from
+  // the support plane (camera_pose.hpp); `pose_source` says which, with the estimate's figures.
+  std::optional<geometry::Pose3> X_WC;
+  std::string pose_source;
+  // True the first time a file is read: its pose (or why it has none) is then worth a log line.
+  bool first_read = false;
 };
 
 // Pinhole intrinsics of an organized depth image [px].

@@ -14,7 +14,9 @@ namespace afford::scene_source {
 // PCD (ascii, binary, binary_compressed) or PLY, by extension. All fields are kept.
 // Points stored as (0, 0, 0) — how some drivers write invalid pixels although the header
 // claims a dense cloud — are turned into NaN: no real camera measures its own centre.
-cloud::CloudMessage read_cloud_file(const std::string& path);
+// `viewpoint`, when given, receives a PCD's VIEWPOINT (identity for PLY files and PCDs without
+// one); write_pcd_file stores X_WC there.
+cloud::CloudMessage read_cloud_file(const std::string& path, geometry::Pose3* viewpoint = nullptr);
 
 // How raw depth image values become metres.
 struct DepthEncoding {

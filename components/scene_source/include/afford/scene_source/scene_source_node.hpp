@@ -1,10 +1,12 @@
 // The scene_source DDS node. Ports (README.md lists them):
 //   out /afford/camera/points  sensor_msgs/msg/PointCloud2   sensor_stream
 //   out /afford/camera/imu     sensor_msgs/msg/Imu           sensor_stream (when gravity is known)
-//   out /afford/camera/pose    geometry_msgs/msg/PoseStamped state (X_WC, synthetic scenes)
+//   out /afford/camera/pose    geometry_msgs/msg/PoseStamped state (X_WC: synthetic camera, or a file's
+//                              configured, VIEWPOINT or estimated pose, with every frame)
 //   out /afford/status         afford_msgs/msg/ComponentStatus status (from dds::Node)
 #pragma once
 
+#include <chrono>
 #include <memory>
 
 #include "afford/dds/node.hpp"
@@ -35,6 +37,7 @@ class SceneSourceNode {
  private:
   // Writes frame `index` to params_.save_directory; a failure is reported, not fatal.
   void save(std::uint64_t index, const Frame& frame);
+  void publish_file_pose(const Frame& frame, std::chrono::system_clock::time_point stamp);
 
   struct Writers;
   SceneSourceParams params_;

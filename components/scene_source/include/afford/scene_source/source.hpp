@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "afford/scene_source/camera_pose.hpp"
 #include "afford/scene_source/frame.hpp"
 #include "afford/scene_source/readers.hpp"
 #include "afford/scene_source/synthetic.hpp"
@@ -38,6 +39,10 @@ struct SceneSourceParams {
   std::string ground_truth_file;
   // Also write every published frame as DIR/frame_NNNNNN.pcd (binary, VIEWPOINT = X_WC); empty: no.
   std::string save_directory;
+  // Files: X_WC (x y z qx qy qz qw, world frame) for every file; empty: each file's PCD VIEWPOINT
+  // when it is not the identity, else estimated from the file's support plane.
+  std::vector<double> camera_pose;
+  CameraPoseEstimation pose_estimation;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -56,6 +61,8 @@ struct SceneSourceParams {
     v("seed", seed, "noise seed of synthetic frames");
     v("ground_truth_file", ground_truth_file, "write synthetic ground truth JSON here; empty = none");
     v("save_directory", save_directory, "write every published frame here as binary PCD; empty = none");
+    v("camera_pose", camera_pose, "files: X_WC x y z qx qy qz qw; [] = VIEWPOINT, else estimated");
+    v("pose_estimation", pose_estimation, "files without a camera pose: the estimate from their support plane");
   }
 };
 
@@ -74,8 +81,9 @@ class FrameSource {
   bool synthetic() const { return items_.empty(); }
   // The files of one pass (empty for synthetic).
   const std::vector<std::string>& items() const { return items_; }
-  // Frame `index` of the stream (files: items()[index % size]); throws InvalidInput when that
-  // file is missing, truncated or malformed — the caller logs it and goes on with the next.
+  // Frame `index` of the stream (files: items()[index % size]) with its camera pose when one is
+  // known; throws InvalidInput when that file is missing, truncated or malformed — the caller
+  // logs it and goes on with the next.
   Frame frame(std::uint64_t index);
   // The same into `out`, reusing its buffers (the node's per-frame path).
   void frame(std::uint64_t index, Frame& out);
@@ -94,6 +102,14 @@ class FrameSource {
   RayHits hits_;
   std::unique_ptr<cloud::Cloud> scratch_;  // reused by every synthetic frame
   std::unique_ptr<nlohmann::json> ground_truth_;
+  // Files: each item's camera pose and its source, found when it is first read.
+  struct ItemPose {
+    std::optional<geometry::Pose3> X_WC;
+    std::string source;
+  };
+  std::vector<std::optional<ItemPose>> item_poses_;
+  ItemPose file_pose(const cloud::CloudMessage& cloud, const geometry::Pose3& viewpoint) const;
+  std::optional<geometry::Pose3> configured_X_WC_;
 };
 
 }  // namespace afford::scene_source

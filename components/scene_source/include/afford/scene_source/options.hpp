@@ -1,0 +1,25 @@
+// The command-line options of a file source — depth image intrinsics and encoding, IMU file,
+// camera pose — shared by afford_scene_source and afford_pipeline, so that one spelling reaches
+// the same parameter in both.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "afford/scene_source/source.hpp"
+
+namespace afford::scene_source {
+
+// What the options hold until parsing ends; apply_file_options moves it into the parameters.
+struct FileOptions {
+  std::string intrinsics_xml;
+  std::vector<double> camera_pose;
+  bool no_pose_estimate = false;
+};
+
+void add_file_options(CLI::App& app, SceneSourceParams& params, FileOptions& options);
+// After parsing: reads the intrinsics XML (throws InvalidInput naming it), sets the camera pose.
+void apply_file_options(const FileOptions& options, SceneSourceParams& params);
+
+}  // namespace afford::scene_source
