@@ -5,11 +5,14 @@
 # Examples:
 #   launch_scripts/run_user_data.sh Sp ../shared/data/mosd/learn/learn0.pcd -- --base-pose -0.6 0 0 0 0 0 1
 #   launch_scripts/run_user_data.sh G-Pr --topic -- --end-effector right_hand
-# The stability maps are built once as in run.sh. Files give no camera pose: perception finds the
-# up direction itself (see components/perception/README.md), and the world frame is the camera's.
+#   launch_scripts/run_user_data.sh G-Pr depth.png -- --fx 535.4 --fy 539.2 --cx 320.1 --cy 247.6 --depth-scale 0.0002
+# The stability maps are built once as in run.sh. A file's camera pose is --camera-pose when
+# given, else a PCD's VIEWPOINT, else estimated from the floor or table in view (world z up, that
+# plane at z = --support-height, the robot at the origin standing where the camera stands and
+# facing what it sees); the log says which and what was estimated.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-[[ $# -ge 2 ]] || { sed -n 2,9p "$0"; exit 2; }
+[[ $# -ge 2 ]] || { sed -n 2,12p "$0"; exit 2; }
 task="$1"; shift
 inputs=()
 while [[ $# -gt 0 && "$1" != "--" ]]; do inputs+=("$1"); shift; done

@@ -150,6 +150,13 @@ function(afford_pipeline_test name)
                        ENVIRONMENT "AFFORD_QOS_FILE=${AFFORD_QOS_FILE};AFFORD_TEST_MAPS=${AFFORD_TEST_MAPS}" ${P_PROPERTIES})
 endfunction()
 
+# A user's own scans through afford_pipeline without a camera pose, and careless input failing
+# at once (tests/integration/user_data_test.sh; skipped without the shared real data).
+afford_pipeline_test(Pipeline.UserScansPlanWithoutAPose
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/integration/user_data_test.sh" "${CMAKE_BINARY_DIR}/bin"
+          "${CMAKE_BINARY_DIR}/user_data" "${PROJECT_SOURCE_DIR}/../shared/data"
+  PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 900)
+
 add_subdirectory(interop)
 add_subdirectory(security)
 add_subdirectory(reliability)

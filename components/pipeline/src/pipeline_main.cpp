@@ -3,6 +3,7 @@
 // summary of what came out — primitives, affordances, fused and reachable hypotheses, the
 // selected target and the plan — with PNG renders of the scene's affordances and of the chosen
 // poses with the hands' paths.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -19,6 +20,7 @@
 #include "afford/dds/cli.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/shutdown.hpp"
+#include "afford/affordance_hierarchy/hierarchy.hpp"
 #include "afford/affordance_hierarchy/hierarchy_node.hpp"
 #include "afford/demonstration_learning/demonstration_node.hpp"
 #include "afford/execution_planning/execution_planning_node.hpp"
@@ -26,6 +28,7 @@
 #include "afford/perception/perception_node.hpp"
 #include "afford/reach_planner/reach_planner_node.hpp"
 #include "afford/reachability/reachability_node.hpp"
+#include "afford/scene_source/options.hpp"
 #include "afford/scene_source/scene_source_node.hpp"
 #include "afford/visualizer/render.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
@@ -82,7 +85,12 @@ void print_summary(Seen& seen, const Options& o) {
   std::lock_guard<std::mutex> lock(seen.mutex);
   std::map<int, int> types;
   for (const auto& p : seen.primitives.primitives()) types[p.type()]++;
-  std::printf("\n=== afford pipeline: task %s%s ===\n", o.task.c_str(), o.no_source ? "" : (" on the " + o.source.scene + " scene").c_str());
+  std::string input = o.no_source || o.observe ? " on the clouds of /afford/camera/points" : " on the " + o.source.scene + " scene";
+  if (!o.no_source && !o.observe && !o.source.inputs.empty()) {
+    input = " on " + o.source.inputs.front() +
+            (o.source.inputs.size() > 1 ? " and " + std::to_string(o.source.inputs.size() - 1) + " more" : "");
+  }
+  std::printf("\n=== afford pipeline: task %s%s ===\n", o.task.c_str(), input.c_str());
   std::printf("primitives found:   %zu (%d planes, %d cylinders, %d spheres)\n", seen.primitives.primitives().size(), types[0],
               types[1], types[2]);
   std::map<std::string, std::pair<std::size_t, double>> labels;
@@ -208,6 +216,8 @@ int main(int argc, char** argv) {
   app.add_option("--input", o.source.inputs, "PCD/PLY/depth files or directories instead of a synthetic scene");
   app.add_option("--camera-position", o.source.camera_position, "synthetic camera position [m]")->expected(3);
   app.add_option("--camera-target", o.source.camera_target, "synthetic camera look-at target [m]")->expected(3);
+  afford::scene_source::FileOptions file_options;
+  afford::scene_source::add_file_options(app, o.source, file_options);
   app.add_option("--rate", o.source.rate_hz, "frames per second (10)");
   app.add_flag("--no-source", o.no_source, "no scene_source: clouds come from another publisher");
   app.add_flag("--observe", o.observe,
@@ -219,7 +229,8 @@ int main(int argc, char** argv) {
   app.add_option("--task-id", o.task_id, "request id of the task (default pipeline-<task>; unique per request)");
   app.add_option("--end-effector", o.end_effectors, "end effectors to use (repeatable; default any)");
   app.add_option("--region", o.region, "region of interest x0 y0 z0 x1 y1 z1 [m], world frame")->expected(6);
-  app.add_option("--base-pose", o.base_pose, "X_WB x y z qx qy qz qw (0.45 0 0 0 0 0 1)")->expected(7);
+  app.add_option("--base-pose", o.base_pose, "X_WB x y z qx qy qz qw (0.45 0 0 0 0 0 1; with --input 0 0 0 0 0 0 1)")
+      ->expected(7);
   app.add_option("--left-hand-map", o.left_map, "left hand stability map (required unless --observe)");
   app.add_option("--right-hand-map", o.right_map, "right hand stability map (required unless --observe)");
   app.add_option("--grasp-model", o.grasp_model, "learned grasp model (afford_demonstration_learning train)");
@@ -238,6 +249,30 @@ int main(int argc, char** argv) {
   o.source.scene = "valve";
   return afford::dds::run_main(app, common, "pipeline", argc, argv, [&]() -> int {
     auto log = afford::log::get("pipeline");
+    afford::scene_source::apply_file_options(file_options, o.source);
+    // On files the world's origin is below the camera (a configured pose or VIEWPOINT aside, where
+    // it is the user's): the robot stands there unless told otherwise.
+    if (!o.source.inputs.empty() && !o.no_source && app.count("--base-pose") == 0) {
+      o.base_pose = {0, 0, 0, 0, 0, 0, 1};
+      log->info("files: the robot stands at the world origin (below an estimated camera); --base-pose moves it");
+    }
+    // A task for an affordance no component produces is refused now, not after the whole run.
+    if (!o.serve) {
+      const auto labels = afford::affordance_hierarchy::Hierarchy::paper().labels();
+      if (std::find(labels.begin(), labels.end(), o.task) == labels.end()) {
+        std::string known;
+        for (const auto& l : labels) known += (known.empty() ? "" : ", ") + l;
+        throw afford::InvalidInput("--task '" + afford::printable(o.task, 40) + "' is no affordance label of the hierarchy; "
+                                   "known labels: " + known);
+      }
+    }
+    // Pictures of an earlier run would pass for this run's.
+    if (!o.serve) {
+      for (const char* name : {"scene_affordances.png", "plan.png"}) {
+        std::error_code ec;
+        if (std::filesystem::remove(std::filesystem::path(o.out) / name, ec)) log->info("removed the earlier {}/{}", o.out, name);
+      }
+    }
     afford::require_input(o.observe || (!o.left_map.empty() && !o.right_map.empty()),
                           "--left-hand-map and --right-hand-map are required (build them with afford_reachability "
                           "build-map)");
@@ -402,7 +437,12 @@ int main(int argc, char** argv) {
     afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(participant, "/afford/task", "command");
 
     std::vector<std::thread> threads;
-    if (source) threads.emplace_back([&] { source->run(); });
+    std::atomic<bool> source_gave_up{false};
+    if (source) {
+      threads.emplace_back([&] {
+        if (source->run() == 0 && !afford::dds::shutdown_requested()) source_gave_up = true;
+      });
+    }
     if (perception) threads.emplace_back([&] { perception->run(); });
     if (hierarchy) threads.emplace_back([&] { hierarchy->run(); });
     if (fusion) threads.emplace_back([&] { fusion->run(); });
@@ -422,8 +462,19 @@ int main(int argc, char** argv) {
     auto first_reachable = std::optional<double>();
     bool sent = false, answered = false;
     double last_progress = 0.0;
+    std::string gave_up;  // why the run cannot produce a plan, when it cannot
     while (!afford::dds::shutdown_requested() && elapsed() < o.seconds && !answered) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      // Files that cannot be read, or that give no world frame, end the run at once.
+      if (source_gave_up) {
+        gave_up = "none of the inputs could be read (see the errors above)";
+        break;
+      }
+      if (source && !o.source.inputs.empty() && source->node().counter("camera_poses_published") == 0 &&
+          source->node().counter("frames_without_pose") >= source->frame_source().items().size()) {
+        gave_up = "no input has a camera pose (see the warnings above): give --camera-pose x y z qx qy qz qw";
+        break;
+      }
       std::lock_guard<std::mutex> lock(seen.mutex);
       if (!first_reachable && seen.reachable_arrays > 0) first_reachable = elapsed();
       // The task goes out once execution planning's task reader and a plan writer have matched:
@@ -465,6 +516,12 @@ int main(int argc, char** argv) {
       }
     }
     stop_all();
+    if (!gave_up.empty()) {
+      log->error("stopped after {:.0f} s: {}", elapsed(), gave_up);
+      std::fflush(stdout);
+      std::fflush(stderr);
+      std::_Exit(3);
+    }
     if (o.serve) {
       log->info("served for {:.0f} s", elapsed());
     } else {

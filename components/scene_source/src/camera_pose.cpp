@@ -113,6 +113,9 @@ void validate(const CameraPoseEstimation& p) {
   check(p.inlier_distance > 0.0 && p.inlier_distance < 1.0 && p.inlier_distance_z2 >= 0.0 && p.inlier_distance_z2 < 1.0,
         "inlier_distance must be in (0, 1) m and inlier_distance_z2 in [0, 1)");
   check(p.min_fraction > 0.0 && p.min_fraction < 1.0, "min_fraction " + std::to_string(p.min_fraction) + " must be in (0, 1)");
+  check(std::isfinite(p.table_height) && p.table_height >= 0.0 && p.table_height < 3.0 &&
+            std::isfinite(p.table_camera_height) && p.table_camera_height >= 0.0 && p.table_camera_height < 3.0,
+        "table_height and table_camera_height must be in [0, 3) m");
   check(p.lower_plane_fraction > 0.0 && p.lower_plane_fraction <= 1.0,
         "lower_plane_fraction " + std::to_string(p.lower_plane_fraction) + " must be in (0, 1]");
 }
@@ -136,19 +139,31 @@ std::string CameraPoseEstimate::describe() const {
   std::snprintf(text, sizeof(text),
                 "up from the %s, support plane %.0f %% of the surface seen, camera %.2f m above it, pitched %.0f deg %s",
                 up_from.c_str(), 100.0 * fraction, height, std::abs(pitch), pitch >= 0 ? "down" : "up");
-  return text;
+  std::string out = text;
+  if (table) {
+    std::snprintf(text, sizeof(text),
+                  "; taken for a table top at %.2f m (the only level surface, the camera less than a table's "
+                  "reach above it; --support-height 0 if it is the floor)",
+                  support_height);
+    out += text;
+  } else if (support_height != 0.0) {
+    std::snprintf(text, sizeof(text), "; the plane at %.2f m", support_height);
+    out += text;
+  }
+  return out;
 }
 
 std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage& cloud,
                                                        const std::optional<Eigen::Vector3d>& accelerometer_C,
-                                                       const CameraPoseEstimation& params) {
+                                                       const CameraPoseEstimation& params,
+                                                       const Eigen::Vector3d& camera_up_C) {
   validate(params);
   const Samples samples = sample_points(cloud);
   const std::vector<Eigen::Vector3d>& points = samples.points;
   const std::vector<Eigen::Vector3d>& normals = samples.normals;
   if (points.size() < 500) return std::nullopt;
   const bool imu = accelerometer_C && accelerometer_C->allFinite() && accelerometer_C->norm() > 1e-6;
-  const Eigen::Vector3d prior = imu ? Eigen::Vector3d(accelerometer_C->normalized()) : Eigen::Vector3d(-Eigen::Vector3d::UnitY());
+  const Eigen::Vector3d prior = imu ? Eigen::Vector3d(accelerometer_C->normalized()) : Eigen::Vector3d(camera_up_C.normalized());
   const double cos_limit = std::cos((imu ? params.imu_max_angle : params.max_tilt) * kDegree);
   const double cos_cluster = std::cos(kClusterAngle);
   // Each point stands for the surface its pixel sees, which grows with depth squared: a floor
@@ -197,12 +212,17 @@ std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage
   }
   const double largest = *std::max_element(windowed.begin(), windowed.end());
   if (largest < params.min_fraction) return std::nullopt;
-  int peak = -1;
+  int peak = -1, first_peak = -1;
   for (int b = 0; b < int(windowed.size()); ++b) {
     const bool local_max = (b == 0 || windowed[b] >= windowed[b - 1]) &&
                            (b + 1 == int(windowed.size()) || windowed[b] > windowed[b + 1]);
-    if (local_max && windowed[b] >= std::max(params.min_fraction, params.lower_plane_fraction * largest)) peak = b;
+    if (local_max && windowed[b] >= std::max(params.min_fraction, params.lower_plane_fraction * largest)) {
+      peak = b;
+      if (first_peak < 0) first_peak = b;
+    }
   }
+  // Planes closer than 10 cm are one plane's noise; farther apart, a table top above a floor.
+  const bool one_level = (peak - first_peak) * kBin < 0.1;
   const double h_peak = (peak + 0.5) * kBin;
   // 3. The plane by least squares (PCA) over that peak's points, within the depth-dependent
   // inlier distance of it.
@@ -232,7 +252,11 @@ std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage
   // The camera's height along up: the plane's point straight below it is -t up, n.(-t up) + d = 0.
   out.height = d / std::max(n.dot(out.up_C), 0.5);
   out.fraction = mass;
-  out.X_WC = camera_pose_above_plane(out.up_C, out.height, params.support_height);
+  // A camera this low over the only level surface in view looks at a table top: the robot stands
+  // on the floor below it.
+  out.table = one_level && out.height < params.table_camera_height;
+  out.support_height = out.table ? params.table_height : params.support_height;
+  out.X_WC = camera_pose_above_plane(out.up_C, out.height, out.support_height);
   return out;
 }
 

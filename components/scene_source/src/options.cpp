@@ -20,9 +20,9 @@ void add_file_options(CLI::App& app, SceneSourceParams& params, FileOptions& opt
                  "files: X_WC x y z qx qy qz qw of the camera in the world (default: a PCD's VIEWPOINT, else "
                  "estimated from the support plane)")
       ->expected(7);
-  app.add_option("--support-height", params.pose_estimation.support_height,
-                 "files: world height of the support plane the estimate finds [m] (0: the floor; a table's height "
-                 "when the scan shows no floor)");
+  app.add_option("--support-height", options.support_height,
+                 "files: world height of the support plane the estimate finds [m] (default: 0 for a floor, 0.72 for "
+                 "a table top, which is what a camera less than 1 m above the only level surface sees)");
   app.add_flag("--no-pose-estimate", options.no_pose_estimate,
                "files: do not estimate a camera pose (the clouds then stay in the camera frame)");
 }
@@ -34,6 +34,10 @@ void apply_file_options(const FileOptions& options, SceneSourceParams& params) {
   }
   if (!options.camera_pose.empty()) params.camera_pose = options.camera_pose;
   if (options.no_pose_estimate) params.pose_estimation.enabled = false;
+  if (options.support_height) {
+    params.pose_estimation.support_height = *options.support_height;
+    params.pose_estimation.table_camera_height = 0.0;  // the user said where the plane is
+  }
 }
 
 }  // namespace afford::scene_source

@@ -71,7 +71,10 @@ void SceneSourceNode::publish_file_pose(const Frame& frame, std::chrono::system_
                         frame.origin, frame.pose_source);
     }
   }
-  if (!frame.X_WC) return;
+  if (!frame.X_WC) {
+    node_->count("frames_without_pose");
+    return;
+  }
   auto& pose = writers_->pose_message;
   dds::set_stamp(pose.header().stamp(), stamp);
   pose.header().frame_id("world");

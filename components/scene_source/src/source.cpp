@@ -149,7 +149,11 @@ void FrameSource::frame(std::uint64_t index, Frame& frame) {
 
 FrameSource::ItemPose FrameSource::file_pose(const cloud::CloudMessage& cloud, const geometry::Pose3& viewpoint) const {
   if (configured_X_WC_) return {configured_X_WC_, "camera_pose (configured)"};
-  if (!viewpoint.is_approx(geometry::Pose3::identity(), 1e-6)) return {viewpoint, "the PCD's VIEWPOINT"};
+  // A VIEWPOINT with a position is a camera pose in a world (as write_pcd_file stores X_WC). One
+  // with a rotation alone is PCL's sensor orientation, which its grabbers and viewers set by
+  // their own conventions (0 0 0 0 1 0 0 on a cloud in the usual optical frame, y down): it says
+  // nothing of where up is, and is ignored.
+  if (viewpoint.translation().norm() > 1e-9) return {viewpoint, "the PCD's VIEWPOINT"};
   if (!params_.pose_estimation.enabled) return {std::nullopt, "none (no VIEWPOINT; estimation disabled)"};
   const auto estimate = estimate_camera_pose(cloud, imu_acceleration_, params_.pose_estimation);
   if (!estimate) {

@@ -176,8 +176,9 @@ TEST(CameraPoseEstimate, AViewpointThatIsNoPoseIsRefusedNamingTheLine) {
 }
 
 // On a real tabletop scan (mOSD learn0, Kinect class sensor, floor cropped away) the support
-// plane found is the labelled table: its points lie at world height 0 within the sensor's noise
-// (the data's own note: the table fits one plane to 1 cm).
+// plane found is the labelled table: its points lie at the table height the estimate gives a
+// table top seen from 0.6 m, within the sensor's noise (the data's own note: the table fits one
+// plane to 1 cm).
 TEST(CameraPoseEstimate, TheTableOfARealScanIsTheSupportPlane) {
   AFFORD_REQUIRE_DATA("mosd/learn/learn0.pcd");
   SceneSourceParams params;
@@ -197,7 +198,13 @@ TEST(CameraPoseEstimate, TheTableOfARealScanIsTheSupportPlane) {
   }
   ASSERT_GT(heights.size(), 10000u);
   std::sort(heights.begin(), heights.end());
-  EXPECT_NEAR(heights[heights.size() / 2], 0.0, 0.01) << frame.pose_source;
-  EXPECT_NEAR(heights[heights.size() / 20], 0.0, 0.02) << frame.pose_source;
-  EXPECT_NEAR(heights[heights.size() * 19 / 20], 0.0, 0.02) << frame.pose_source;
+  EXPECT_NE(frame.pose_source.find("taken for a table top at 0.72 m"), std::string::npos) << frame.pose_source;
+  const double table = CameraPoseEstimation{}.table_height;
+  EXPECT_NEAR(heights[heights.size() / 2], table, 0.01) << frame.pose_source;
+  EXPECT_NEAR(heights[heights.size() / 20], table, 0.02) << frame.pose_source;
+  EXPECT_NEAR(heights[heights.size() * 19 / 20], table, 0.02) << frame.pose_source;
+  // Told it is the floor, the estimate puts it at 0.
+  params.pose_estimation.table_camera_height = 0.0;
+  const Frame floor = FrameSource(params).frame(0);
+  EXPECT_NEAR(floor.X_WC->translation().z(), frame.X_WC->translation().z() - table, 1e-9);
 }

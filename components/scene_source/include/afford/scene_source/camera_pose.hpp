@@ -22,6 +22,12 @@ struct CameraPoseEstimation {
   // World height of the support plane found [m]: 0 when it is the floor; a table's height when
   // the scan shows a table top and no floor.
   double support_height = 0.0;
+  // A camera less than table_camera_height above the only level surface in view (no floor below
+  // it) looks at a table top from beside it, as a person or a humanoid's head camera does: that
+  // plane is put at table_height (EN 527 office tables: 0.72-0.75 m) and the floor below. 0 turns
+  // this off (the plane is then at support_height).
+  double table_height = 0.72;
+  double table_camera_height = 1.0;
   // Without an IMU the support's normal must lie within this angle of the camera's up (-y of the
   // optical frame: a camera rolled and pitched less than that) [deg]; with one, within
   // imu_max_angle of gravity's up. Of the surfaces facing up, the direction shared by the most
@@ -45,6 +51,9 @@ struct CameraPoseEstimation {
   void visit(Visitor& v) {
     v("enabled", enabled, "estimate the camera pose of files without one from their support plane");
     v("support_height", support_height, "world height of the support plane found [m] (0: the floor)");
+    v("table_height", table_height, "world height of a table top seen without a floor [m]");
+    v("table_camera_height", table_camera_height,
+      "a camera less than this above the only level surface sees a table top [m]; 0 = never");
     v("max_tilt", max_tilt, "largest angle between the support normal and the camera's up (-y) [deg]");
     v("imu_max_angle", imu_max_angle, "largest angle between the support normal and the IMU's up [deg]");
     v("inlier_distance", inlier_distance, "inlier distance of the final plane fit at the camera [m]");
@@ -61,6 +70,8 @@ struct CameraPoseEstimate {
   double height = 0.0;                             // camera above the support plane [m]
   double fraction = 0.0;                           // the plane's share of the surface seen
   std::string up_from;                             // "support plane" or "IMU"
+  bool table = false;                              // the plane was taken for a table top
+  double support_height = 0.0;                     // the plane's world height [m]
   // One line for a log: where up came from, the plane, the camera's height and pitch.
   std::string describe() const;
 };
@@ -72,9 +83,12 @@ void validate(const CameraPoseEstimation& params);
 // IMU's specific force at rest (pointing up) when there is one. Empty when no plane qualifies
 // (too few valid points, no surface facing up on 2 % of the view, an unorganized cloud, whose
 // points have no neighbours to give normals): the caller must then be given a pose.
+// `camera_up_C`: the camera's up in the cloud's frame when there is no IMU (-y of an optical
+// frame; a PCD whose VIEWPOINT turns the sensor gives another).
 std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage& cloud,
                                                        const std::optional<Eigen::Vector3d>& accelerometer_C,
-                                                       const CameraPoseEstimation& params);
+                                                       const CameraPoseEstimation& params,
+                                                       const Eigen::Vector3d& camera_up_C = -Eigen::Vector3d::UnitY());
 
 // The world frame described above for a support plane n . p + d = 0 in the camera frame, n the
 // world's up (unit, the camera on its positive side, d > 0).

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@ struct FileOptions {
   std::string intrinsics_xml;
   std::vector<double> camera_pose;
   bool no_pose_estimate = false;
+  std::optional<double> support_height;
 };
 
 void add_file_options(CLI::App& app, SceneSourceParams& params, FileOptions& options);

@@ -33,6 +33,7 @@ class SceneSourceNode {
   std::uint64_t run();
 
   dds::Node& node() { return *node_; }
+  const FrameSource& frame_source() const { return *source_; }
 
  private:
   // Writes frame `index` to params_.save_directory; a failure is reported, not fatal.
