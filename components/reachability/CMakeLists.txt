@@ -1,7 +1,7 @@
 # Reachability: whole-body stability maps from the robot model and reachable
 # hypotheses with their hotspots (whole-body paper III-B to III-D, eqs. 8-14).
 add_library(afford_reachability_core STATIC
-  src/support.cpp src/stability_map.cpp src/map_builder.cpp src/map_render.cpp src/reachable.cpp)
+  src/support.cpp src/stability_map.cpp src/map_builder.cpp src/map_render.cpp src/reachable.cpp src/stance.cpp)
 target_include_directories(afford_reachability_core PUBLIC include)
 target_link_libraries(afford_reachability_core PUBLIC afford_common afford_robot PRIVATE opencv_imgproc opencv_imgcodecs opencv_core Threads::Threads)
 

@@ -12,6 +12,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <thread>
 
 #include "afford/common/error.hpp"
@@ -27,7 +28,9 @@
 #include "afford/hypothesis_fusion/fusion_node.hpp"
 #include "afford/perception/perception_node.hpp"
 #include "afford/reach_planner/reach_planner_node.hpp"
+#include "afford/reachability/reachability_messages.hpp"
 #include "afford/reachability/reachability_node.hpp"
+#include "afford/reachability/stance.hpp"
 #include "afford/scene_source/options.hpp"
 #include "afford/scene_source/scene_source_node.hpp"
 #include "afford/visualizer/render.hpp"
@@ -56,6 +59,8 @@ struct Options {
   std::vector<std::string> end_effectors;
   std::vector<double> region;
   std::vector<double> base_pose{0.45, 0, 0, 0, 0, 0, 1};
+  std::vector<std::string> base_pose_text;  // as given: 7 numbers, or "auto"
+  bool auto_stance = false;
   std::string left_map, right_map, grasp_model, out = "build/run";
   double task_delay = 4.0, seconds = 90.0, planning_time = 0.0, task_timeout = 20.0, scene_wait = 3.0;
   double handshake_wait = 20.0;
@@ -72,6 +77,10 @@ struct Seen {
   std::size_t hypotheses = 0, reachable = 0, hotspots = 0, reachable_arrays = 0;
   std::optional<afford_msgs::msg::ReachPlan> plan;
   std::optional<ep::TaskOutcome> outcome;
+  // --base-pose auto: the latest fused hypotheses that afford the task, most certain first.
+  std::vector<afford::reachability::Candidate> task_candidates;
+  std::size_t hypothesis_arrays = 0;
+  std::set<std::string> labels_fused;
 };
 
 std::string fixed(double v, int digits = 2) {
@@ -229,8 +238,10 @@ int main(int argc, char** argv) {
   app.add_option("--task-id", o.task_id, "request id of the task (default pipeline-<task>; unique per request)");
   app.add_option("--end-effector", o.end_effectors, "end effectors to use (repeatable; default any)");
   app.add_option("--region", o.region, "region of interest x0 y0 z0 x1 y1 z1 [m], world frame")->expected(6);
-  app.add_option("--base-pose", o.base_pose, "X_WB x y z qx qy qz qw (0.45 0 0 0 0 0 1; with --input 0 0 0 0 0 0 1)")
-      ->expected(7);
+  app.add_option("--base-pose", o.base_pose_text,
+                 "X_WB x y z qx qy qz qw, or auto: stand where the stability maps best reach the task's candidates, "
+                 "clear of what the camera sees (default 0.45 0 0 0 0 0 1; with --input auto)")
+      ->expected(1, 7);
   app.add_option("--left-hand-map", o.left_map, "left hand stability map (required unless --observe)");
   app.add_option("--right-hand-map", o.right_map, "right hand stability map (required unless --observe)");
   app.add_option("--grasp-model", o.grasp_model, "learned grasp model (afford_demonstration_learning train)");
@@ -252,9 +263,25 @@ int main(int argc, char** argv) {
     afford::scene_source::apply_file_options(file_options, o.source);
     // On files the world's origin is below the camera (a configured pose or VIEWPOINT aside, where
     // it is the user's): the robot stands there unless told otherwise.
-    if (!o.source.inputs.empty() && !o.no_source && app.count("--base-pose") == 0) {
+    if (o.base_pose_text.size() == 1 && o.base_pose_text[0] == "auto") {
+      o.auto_stance = true;
+    } else if (!o.base_pose_text.empty()) {
+      afford::require_input(o.base_pose_text.size() == 7, "--base-pose takes 7 numbers (x y z qx qy qz qw) or 'auto', got " +
+                                                              std::to_string(o.base_pose_text.size()) + " value(s)");
+      o.base_pose.clear();
+      for (const auto& v : o.base_pose_text) {
+        char* end = nullptr;
+        o.base_pose.push_back(std::strtod(v.c_str(), &end));
+        afford::require_input(end != v.c_str() && *end == '\0', "--base-pose: '" + afford::printable(v, 32) + "' is not a number");
+      }
+      afford::geometry::pose_from_vector(o.base_pose, "--base-pose");  // validates
+    } else if (!o.source.inputs.empty() && !o.no_source) {
+      o.auto_stance = true;  // a file's world has no robot in it: find where it stands
+    }
+    if (o.auto_stance) {
+      afford::require_input(!o.serve && !o.observe, "--base-pose auto needs the task of this run (not --serve or --observe)");
+      // Until the stance is chosen the robot waits at the origin, below an estimated camera.
       o.base_pose = {0, 0, 0, 0, 0, 0, 1};
-      log->info("files: the robot stands at the world origin (below an estimated camera); --base-pose moves it");
     }
     // A task for an affordance no component produces is refused now, not after the whole run.
     if (!o.serve) {
@@ -359,6 +386,7 @@ int main(int argc, char** argv) {
                                       planner_params.planner);
 
     Seen seen;
+    std::atomic<bool> stance_chosen{false};
     if (executive) {
       executive->on_outcome([&](const ep::TaskOutcome& outcome) {
         std::lock_guard<std::mutex> lock(seen.mutex);
@@ -414,6 +442,24 @@ int main(int argc, char** argv) {
         [&](afford_msgs::msg::HypothesisArray& m, const auto&) {
           std::lock_guard<std::mutex> lock(seen.mutex);
           seen.hypotheses = m.hypotheses().size();
+          ++seen.hypothesis_arrays;
+          if (!o.auto_stance || stance_chosen) return;
+          std::vector<std::pair<double, afford::reachability::Candidate>> found;
+          for (const auto& h : m.hypotheses()) {
+            for (const auto& b : h.affordances()) {
+              seen.labels_fused.insert(b.label());
+              if (b.label() != o.task) continue;
+              try {
+                found.emplace_back(b.certainty() * b.existence(), afford::reachability::from_msg(h));
+                found.back().second.label = o.task;
+              } catch (const afford::InvalidInput&) {
+                // reachability reports bad hypotheses; the stance search skips them
+              }
+            }
+          }
+          std::stable_sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+          seen.task_candidates.clear();
+          for (auto& f : found) seen.task_candidates.push_back(std::move(f.second));
         },
         observer.error_handler());
     afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> reachable(
@@ -425,7 +471,10 @@ int main(int argc, char** argv) {
           ++seen.reachable_arrays;
         },
         observer.error_handler());
-    const std::string task_id = o.task_id.empty() ? "pipeline-" + o.task : o.task_id;
+    // The request id; with --base-pose auto each further stance tried sends the task anew as
+    // <id>-stance<k> (a request id answers once).
+    const std::string first_task_id = o.task_id.empty() ? "pipeline-" + o.task : o.task_id;
+    std::string task_id = first_task_id;
     afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plans(
         participant, "/afford/reach_plan", "command",
         [&](afford_msgs::msg::ReachPlan& m, const auto&) {
@@ -435,6 +484,8 @@ int main(int argc, char** argv) {
         },
         observer.error_handler());
     afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(participant, "/afford/task", "command");
+    std::optional<afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType>> base_pose_writer;
+    if (o.auto_stance) base_pose_writer.emplace(participant, "/afford/robot/base_pose", "state");
 
     std::vector<std::thread> threads;
     std::atomic<bool> source_gave_up{false};
@@ -459,10 +510,14 @@ int main(int argc, char** argv) {
     const auto started = Clock::now();
     const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - started).count(); };
     log->info("waiting for reachable hypotheses (fusion and reachability warming up)");
-    auto first_reachable = std::optional<double>();
+    double first_reachable = -1.0;  // when the first reachable hypotheses arrived [s]; < 0: not yet
     bool sent = false, answered = false;
     double last_progress = 0.0;
     std::string gave_up;  // why the run cannot produce a plan, when it cannot
+    std::optional<double> first_hypotheses;
+    std::size_t reachable_before_stance = 0;  // reachable arrays scored from the stance before it
+    std::vector<Eigen::Vector2d> stances_tried;
+    constexpr std::size_t kMaxStances = 2;  // further stances after the first
     while (!afford::dds::shutdown_requested() && elapsed() < o.seconds && !answered) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       // Files that cannot be read, or that give no world frame, end the run at once.
@@ -475,17 +530,79 @@ int main(int argc, char** argv) {
         gave_up = "no input has a camera pose (see the warnings above): give --camera-pose x y z qx qy qz qw";
         break;
       }
-      std::lock_guard<std::mutex> lock(seen.mutex);
-      if (!first_reachable && seen.reachable_arrays > 0) first_reachable = elapsed();
+      std::unique_lock<std::mutex> lock(seen.mutex);
+      if (o.auto_stance && !stance_chosen) {
+        if (seen.hypothesis_arrays == 0) continue;
+        if (!first_hypotheses) first_hypotheses = elapsed();
+        // Fusion gathers a few frames first, as for the task itself.
+        if (elapsed() - *first_hypotheses < o.task_delay) continue;
+        if (seen.task_candidates.empty()) {
+          if (elapsed() - *first_hypotheses < o.task_delay + 10.0) continue;
+          std::string labels;
+          for (const auto& l : seen.labels_fused) labels += (labels.empty() ? "" : ", ") + l;
+          gave_up = "no fused hypothesis affords '" + o.task + "' (the scene affords: " + (labels.empty() ? "nothing" : labels) + ")";
+          break;
+        }
+        std::vector<Eigen::Vector3d> obstacles;
+        const auto candidates = seen.task_candidates;
+        auto cloud_message = seen.cloud;
+        const auto X_WC = seen.X_WC;
+        lock.unlock();  // the search takes a second or two; the readers go on meanwhile
+        if (cloud_message && X_WC) {
+          afford::cloud::CloudMessage message;
+          afford::dds::to_cloud_message(*cloud_message, message);
+          const afford::cloud::Cloud cloud = afford::cloud::decode(message);
+          for (std::size_t i = 0; i < cloud.points.size(); i += 4) {
+            const auto& q = cloud.points[i];
+            if (std::isfinite(q.z)) obstacles.push_back(*X_WC * Eigen::Vector3d(q.x, q.y, q.z));
+          }
+        }
+        log->info("choosing where to stand for {} among {} candidate(s) ...", o.task, candidates.size());
+        const auto load = [](const std::string& path) {
+          return std::make_shared<const afford::reachability::StabilityMap>(afford::reachability::StabilityMap::load(path));
+        };
+        const afford::reachability::ReachabilityScorer scorer({{"left_hand", load(o.left_map), {"*"}}, {"right_hand", load(o.right_map), {"*"}}},
+                                                             afford::reachability::ReachabilityParams{});
+        // The footprint: the body, and each hand where the reach starts from (the planner's
+        // start configuration), so that no stance begins with a hand inside the table.
+        afford::reachability::StanceSearch search;
+        search.excluded = stances_tried;
+        for (const char* hand : {"left_hand", "right_hand"}) {
+          const Eigen::Vector3d p = kinematics.tool_pose(hand, kinematics.current_configuration(), Eigen::Isometry3d::Identity()).translation();
+          search.footprint.emplace_back(p.x(), p.y(), 0.2);  // the hand and the planner's clearance around it
+        }
+        const afford::reachability::Stance stance = afford::reachability::choose_stance(scorer, candidates, obstacles, search);
+        if (stance.reachable == 0) {
+          lock.lock();
+          gave_up = "no base pose on the floor near the " + std::to_string(candidates.size()) + " '" + o.task +
+                    "' candidate(s) reaches one (" + stance.describe() + ")";
+          break;
+        }
+        const auto& t = stance.X_WB.translation();
+        const auto& q = stance.X_WB.rotation();
+        o.base_pose = {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
+        geometry_msgs::msg::PoseStamped pose;
+        pose.header().frame_id("world");
+        afford::dds::set_stamp(pose.header().stamp(), std::chrono::system_clock::now());
+        afford::dds::to_msg(stance.X_WB, pose.pose());
+        base_pose_writer->write(pose);
+        log->info("stance for {}: {}; --base-pose {:.3f} {:.3f} 0 0 0 {:.4f} {:.4f} repeats it", o.task, stance.describe(),
+                  t.x(), t.y(), q.z(), q.w());
+        stance_chosen = true;
+        lock.lock();
+        reachable_before_stance = seen.reachable_arrays;
+        continue;
+      }
+      if (first_reachable < 0 && seen.reachable_arrays > reachable_before_stance) first_reachable = elapsed();
       // The task goes out once execution planning's task reader and a plan writer have matched:
       // /afford/task is volatile, so a request written before discovery completes reaches no one.
       const bool matched = tasks.matched_readers() > 0 && plans.matched_writers() > 0;
-      if (!sent && !o.serve && first_reachable && !matched && elapsed() - last_progress >= 5.0) {
+      if (!sent && !o.serve && first_reachable >= 0 && !matched && elapsed() - last_progress >= 5.0) {
         log->info("waiting for execution planning to match /afford/task ({} reader(s) matched) and the reach planner "
                   "/afford/reach_plan ({} writer(s) matched)",
                   tasks.matched_readers(), plans.matched_writers());
       }
-      if (!sent && !o.serve && first_reachable && matched && elapsed() - *first_reachable >= o.task_delay) {
+      if (!sent && !o.serve && first_reachable >= 0 && matched && elapsed() - first_reachable >= o.task_delay) {
         afford_msgs::msg::TaskRequest task;
         task.header().frame_id("world");
         afford::dds::set_stamp(task.header().stamp(), std::chrono::system_clock::now());
@@ -502,6 +619,19 @@ int main(int argc, char** argv) {
         log->info("task '{}' sent: {} ({} fused hypotheses, {} reachable)", task_id, o.task, seen.hypotheses, seen.reachable);
       }
       answered = seen.plan.has_value() && (seen.outcome.has_value() || o.observe);
+      // A stance from which every attempt failed (the maps are coarser than inverse kinematics
+      // and collision checks): the next best stance, away from those tried.
+      if (answered && o.auto_stance && seen.plan->status() != 0 && stances_tried.size() < kMaxStances) {
+        stances_tried.emplace_back(o.base_pose[0], o.base_pose[1]);
+        log->warn("the task failed from stance {} ({}); trying stance {} of at most {}", stances_tried.size(),
+                  seen.plan->reason(), stances_tried.size() + 1, kMaxStances + 1);
+        seen.plan.reset();
+        seen.outcome.reset();
+        answered = sent = false;
+        stance_chosen = false;
+        first_reachable = -1.0;
+        task_id = first_task_id + "-stance" + std::to_string(stances_tried.size() + 1);
+      }
       if (elapsed() - last_progress >= 5.0) {
         last_progress = elapsed();
         // Every 30 s without an answer: how each participant is connected, which names the pair

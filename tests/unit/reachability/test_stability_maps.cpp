@@ -8,12 +8,14 @@
 
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <thread>
 
 #include "afford/common/error.hpp"
 #include "afford/reachability/map_builder.hpp"
 #include "afford/reachability/map_render.hpp"
 #include "afford/reachability/reachable.hpp"
+#include "afford/reachability/stance.hpp"
 #include "humanoid.hpp"
 #include "test_support.hpp"
 
@@ -341,4 +343,85 @@ TEST(StabilityMaps, SingleSupportFootMap) {
   EXPECT_TRUE(map.reachable(Vector3d(0.0, -0.10, 0.03)));
   EXPECT_FALSE(map.reachable(Vector3d(0.0, -0.10, 1.5)));
   EXPECT_FALSE(map.reachable(Vector3d(0.0, -0.10, -0.08)));
+}
+
+namespace {
+// A hand pose X_BE the map holds as stable (> 0.5), searched over its voxels and orientation bins.
+std::optional<afford::geometry::Pose3> stable_hand_pose(const ra::StabilityMap& map) {
+  const auto& h = map.header();
+  for (int iz = h.position_cells[2] - 1; iz >= 0; --iz)
+    for (int ix = 0; ix < h.position_cells[0]; ++ix)
+      for (int iy = 0; iy < h.position_cells[1]; ++iy) {
+        const Vector3d p = map.voxel_center(ix, iy, iz);
+        // In front of the robot (within 25 degrees of ahead), at a table's height or above.
+        if (p.x() < 0.25 || p.z() < 0.7 || std::abs(std::atan2(p.y(), p.x())) > 25.0 * M_PI / 180.0) continue;
+        for (int r = 0; r < h.orientation_cells[0]; ++r)
+          for (int q = 0; q < h.orientation_cells[1]; ++q)
+            for (int y = 0; y < h.orientation_cells[2]; ++y) {
+              const Eigen::Matrix3d R = map.bin_rotation(r, q, y);
+              if (map.stability(p, R) > 0.5) return afford::geometry::Pose3(R, p);
+            }
+      }
+  return std::nullopt;
+}
+}  // namespace
+
+// The stance search: from the origin, candidates 2.5 m away are out of reach; the stance it picks
+// reaches them (as the scorer confirms), keeps its footprint clear of the seen points, avoids the
+// stances already tried, and finds none where every stance is blocked.
+TEST(Stance, StandsWhereTheMapsReachTheCandidatesClearOfObstacles) {
+  AFFORD_SKIP_UNDER_SANITIZERS("builds a map from the robot model; reads no outside input");
+  auto map = std::make_shared<const ra::StabilityMap>(ra::MapBuilder(humanoid(), small_params()).build());
+  const ra::ReachabilityScorer scorer({{"left_hand", map, {"*"}}}, ra::ReachabilityParams{});
+  const auto X_BE = stable_hand_pose(*map);
+  ASSERT_TRUE(X_BE);
+  // Candidates where a robot standing at (2.5, 0.5) facing +y would reach: a hand pose and two
+  // neighbours 3 cm off along y.
+  const afford::geometry::Pose3 X_WB_hidden(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ())),
+                                            Vector3d(2.5, 0.5, 0.0));
+  std::vector<ra::Candidate> candidates;
+  for (double dy : {0.0, 0.03, -0.03}) {
+    ra::Candidate c;
+    c.id = candidates.size() + 1;
+    c.label = "G";
+    c.end_effector_poses = {X_WB_hidden * afford::geometry::Pose3(X_BE->rotation(), X_BE->translation() + Vector3d(0, dy, 0))};
+    candidates.push_back(c);
+  }
+  const auto reachable_from = [&](const afford::geometry::Pose3& X_WB) {
+    std::size_t n = 0;
+    for (const auto& s : scorer.score(candidates, X_WB)) n += s.reachable ? 1 : 0;
+    return n;
+  };
+  EXPECT_EQ(reachable_from(afford::geometry::Pose3()), 0u);
+  ASSERT_GT(reachable_from(X_WB_hidden), 0u);
+  // A wall of seen points 0.5 m beyond the candidates (x = const), from the floor up.
+  const Vector3d target = candidates[0].end_effector_poses[0].translation();
+  std::vector<Vector3d> seen;
+  for (double y = -2.0; y <= 3.0; y += 0.05)
+    for (double z = 0.0; z <= 2.0; z += 0.1) seen.emplace_back(target.x() + 0.5, y, z);
+  const ra::Stance stance = ra::choose_stance(scorer, candidates, seen);
+  EXPECT_GT(stance.reachable, 0u) << stance.describe();
+  EXPECT_EQ(stance.reachable, reachable_from(stance.X_WB)) << stance.describe();
+  EXPECT_EQ(stance.X_WB.translation().z(), 0.0);
+  const Eigen::Vector2d base = stance.X_WB.translation().head<2>();
+  for (const auto& p : seen) {
+    if (p.z() > 0.08 && p.z() < 1.8) {
+      ASSERT_GE((p.head<2>() - base).norm(), 0.35) << stance.describe();
+    }
+  }
+  // Not where it stood before.
+  ra::StanceSearch again;
+  again.excluded = {base};
+  const ra::Stance next = ra::choose_stance(scorer, candidates, seen, again);
+  if (next.reachable > 0) {
+    EXPECT_GE((next.X_WB.translation().head<2>() - base).norm(), again.exclusion_radius);
+  }
+  // Points everywhere around the candidates: nowhere to stand.
+  std::vector<Vector3d> crowd;
+  for (double x = target.x() - 1.5; x <= target.x() + 1.5; x += 0.1)
+    for (double y = target.y() - 1.5; y <= target.y() + 1.5; y += 0.1) crowd.emplace_back(x, y, 0.5);
+  const ra::Stance none = ra::choose_stance(scorer, candidates, crowd);
+  EXPECT_EQ(none.reachable, 0u);
+  EXPECT_GT(none.blocked, 0u);
+  EXPECT_THROW(ra::choose_stance(scorer, {}, seen), afford::InvalidInput);
 }

@@ -1,0 +1,52 @@
+// Where the robot should stand for a task: the base pose on the floor from which the stability
+// maps reach the task's candidates best (whole-body paper eq. 12-13 evaluated over base poses
+// instead of one), clear of what the camera saw.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "afford/common/geometry.hpp"
+#include "afford/reachability/reachable.hpp"
+
+namespace afford::reachability {
+
+struct StanceSearch {
+  // Up to `seeds` of the most certain candidates, at least seed_spacing apart [m], are searched
+  // around: base positions on the floor (z = 0) on rings around the seed [m], at `bearings`
+  // directions, each facing the seed turned by each of `yaw_offsets` [deg], scored on the
+  // candidates within max_distance + arm_reach of the seed.
+  std::size_t seeds = 8;
+  double seed_spacing = 0.5;
+  double min_distance = 0.3, max_distance = 0.9, distance_step = 0.15;
+  double arm_reach = 0.8;
+  int bearings = 16;
+  std::vector<double> yaw_offsets{-30.0, 0.0, 30.0};
+  // The robot's footprint: discs x y radius in the base frame [m] (its body, and its hands where
+  // they are before the reach) in which no seen point may lie between these heights (the floor
+  // and what a foot steps over below, the head above) [m].
+  std::vector<Eigen::Vector3d> footprint{Eigen::Vector3d(0.0, 0.0, 0.35)};
+  double clear_from = 0.08, clear_to = 1.8;
+  // Stances already tried: none within exclusion_radius of them is chosen again [m].
+  std::vector<Eigen::Vector2d> excluded;
+  double exclusion_radius = 0.4;
+  // At most this many candidates are scored per stance (the most certain first).
+  std::size_t max_candidates = 200;
+};
+
+struct Stance {
+  geometry::Pose3 X_WB;
+  double score = 0.0;          // the sum of eq. 12 stability over the reachable candidates
+  std::size_t reachable = 0;   // candidates in H_R (eq. 13) from it
+  std::size_t evaluated = 0;   // stances scored (clear of obstacles)
+  std::size_t blocked = 0;     // stances refused for a seen point in the footprint
+  std::string describe() const;
+};
+
+// The best stance for `candidates` (world frame; certainty-ordered is best, see max_candidates),
+// with `obstacles_W` the points seen in the world. Score 0 and reachable 0 when no stance reaches
+// any of them. Throws InvalidInput for empty candidates or bad search parameters.
+Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candidate>& candidates,
+                     const std::vector<Eigen::Vector3d>& obstacles_W, const StanceSearch& search = {});
+
+}  // namespace afford::reachability
