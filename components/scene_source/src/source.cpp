@@ -1,6 +1,9 @@
 #include "afford/scene_source/source.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -135,7 +138,11 @@ void FrameSource::frame(std::uint64_t index, Frame& frame) {
       frame.cloud = read_depth_image(path, params_.intrinsics, params_.depth);
     }
     frame.first_read = !item_poses_[item];
-    if (frame.first_read) item_poses_[item] = file_pose(frame.cloud, viewpoint);
+    frame.warning.clear();
+    if (frame.first_read) {
+      item_poses_[item] = file_pose(frame.cloud, viewpoint);
+      if (!is_cloud_file(path)) frame.warning = depth_image_warning(frame.cloud);
+    }
     frame.X_WC = item_poses_[item]->X_WC;
     frame.pose_source = item_poses_[item]->source;
     frame.cloud.frame_id = params_.frame_id;
@@ -145,6 +152,49 @@ void FrameSource::frame(std::uint64_t index, Frame& frame) {
   frame.pose_source = "the synthetic camera";
   frame.first_read = index == 0;
   frame.cloud.frame_id = params_.frame_id;
+}
+
+std::string FrameSource::depth_image_warning(const cloud::CloudMessage& cloud) const {
+  std::string out;
+  const Intrinsics defaults;
+  const DepthEncoding default_depth;
+  const auto& k = params_.intrinsics;
+  if (k.fx == defaults.fx && k.fy == defaults.fy && k.cx == defaults.cx && k.cy == defaults.cy) {
+    out += "intrinsics are the defaults (fx fy 525, cx 319.5, cy 239.5: a Kinect v1 at 640x480); give --fx --fy --cx --cy "
+           "(or --intrinsics-xml) for another camera";
+  }
+  if (params_.depth.kind == default_depth.kind && params_.depth.scale == default_depth.scale) {
+    out += std::string(out.empty() ? "" : "; ") + "depth scale is the default 0.001 m per unit (millimetres); give "
+                                                  "--depth-scale (TUM: 0.0002) if the image stores another unit";
+  }
+  // Depth range: a structured-light or time-of-flight camera indoors sees 0.3-8 m.
+  std::vector<float> z;
+  const auto* fz = cloud.find_field("z");
+  if (fz != nullptr && fz->datatype == std::uint8_t(cloud::Datatype::Float32)) {
+    for (std::size_t i = 0; i < cloud.point_count(); i += 7) {
+      float v;
+      std::memcpy(&v, cloud.data.data() + i * cloud.point_step + fz->offset, sizeof v);
+      if (std::isfinite(v)) z.push_back(v);
+    }
+  }
+  const std::size_t decoded = (cloud.point_count() + 6) / 7;
+  char text[240];
+  if (z.empty()) {
+    std::snprintf(text, sizeof(text), "no pixel gives a depth within [%.2f, %.2f] m: check --depth-scale or --depth-encoding",
+                  params_.depth.min_depth, params_.depth.max_depth);
+    out += std::string(out.empty() ? "" : "; ") + text;
+  } else {
+    std::nth_element(z.begin(), z.begin() + std::ptrdiff_t(z.size() / 2), z.end());
+    const double median = z[z.size() / 2];
+    if (median > 8.0 || median < 0.25 || z.size() * 5 < decoded) {
+      std::snprintf(text, sizeof(text),
+                    "median depth %.2f m over the %.0f %% of pixels within [%.2f, %.2f] m: a scale error is likely "
+                    "(check --depth-scale or --depth-encoding)",
+                    median, 100.0 * double(z.size()) / double(decoded), params_.depth.min_depth, params_.depth.max_depth);
+      out += std::string(out.empty() ? "" : "; ") + text;
+    }
+  }
+  return out;
 }
 
 FrameSource::ItemPose FrameSource::file_pose(const cloud::CloudMessage& cloud, const geometry::Pose3& viewpoint) const {

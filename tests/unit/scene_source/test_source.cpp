@@ -92,3 +92,27 @@ TEST(FrameSourceFiles, MissingAndUnsupportedInputsAreNamed) {
   params.inputs = {dir.path.string()};  // a directory with nothing to publish
   EXPECT_THROW(FrameSource{params}, afford::InvalidInput);
 }
+
+// A depth image read with what was not given is said so when it is first read: the default
+// intrinsics and depth scale are named, and depths no indoor camera sees (a PNG in mm x 8 read
+// as mm puts a 1.2 m wall at 9.6 m) are called a likely scale error.
+TEST(FrameSourceFiles, DepthImagesWarnOfDefaultsAndImplausibleDepths) {
+  TempDir dir;
+  cv::imwrite(dir / "mm.png", cv::Mat(48, 64, CV_16UC1, cv::Scalar(1200)));      // 1.2 m in mm
+  cv::imwrite(dir / "mm8.png", cv::Mat(48, 64, CV_16UC1, cv::Scalar(1200 * 8)));  // 1.2 m in mm x 8
+  SceneSourceParams params;
+  params.inputs = {dir / "mm.png", dir / "mm8.png"};
+  FrameSource source(params);
+  const Frame mm = source.frame(0);
+  EXPECT_NE(mm.warning.find("intrinsics are the defaults"), std::string::npos) << mm.warning;
+  EXPECT_NE(mm.warning.find("depth scale is the default 0.001"), std::string::npos) << mm.warning;
+  EXPECT_EQ(mm.warning.find("scale error"), std::string::npos) << mm.warning;
+  const Frame mm8 = source.frame(1);
+  EXPECT_NE(mm8.warning.find("median depth 9.60 m"), std::string::npos) << mm8.warning;
+  EXPECT_TRUE(source.frame(2).warning.empty());  // said once per file
+  // Given, nothing to say; the right scale for mm x 8 gives the 1.2 m.
+  params.intrinsics.fx = params.intrinsics.fy = 519.0;
+  params.depth.scale = 0.000125;
+  FrameSource told(params);
+  EXPECT_EQ(told.frame(1).warning, "");
+}

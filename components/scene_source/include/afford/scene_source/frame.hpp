@@ -24,6 +24,9 @@ struct Frame {
   std::string pose_source;
   // True the first time a file is read: its pose (or why it has none) is then worth a log line.
   bool first_read = false;
+  // What looks wrong with the file, for a warning when it is first read (default intrinsics on a
+  // depth image, depths no indoor scene has).
+  std::string warning;
 };
 
 // Pinhole intrinsics of an organized depth image [px].

@@ -109,6 +109,7 @@ class FrameSource {
   };
   std::vector<std::optional<ItemPose>> item_poses_;
   ItemPose file_pose(const cloud::CloudMessage& cloud, const geometry::Pose3& viewpoint) const;
+  std::string depth_image_warning(const cloud::CloudMessage& cloud) const;
   std::optional<geometry::Pose3> configured_X_WC_;
 };
 
