@@ -10,12 +10,23 @@
 # run_processes.sh runs the same pipeline as one process per component; run_user_data.sh on your
 # own files or topic.
 #
+# Usage: run.sh [--help] [afford_pipeline options]. With options (e.g. --scene wall --task Ln
+# --base-pose 0.45 0 0 0 0 0 1) they replace the default scene, task and stance; the maps, the
+# output folder and the domain are still run.sh's. `run.sh --help` also lists afford_pipeline's.
+#
 # Environment: AFFORD_SCENE (default: valve), AFFORD_TASK (default: Bi-Tn), AFFORD_BASE_POSE (X_WB,
 # default "0.62 0 0 0 0 0 1"), AFFORD_MAP_SAMPLES (default: 1000000 per hand), ROS_DOMAIN_ID
 # (default: 42), plus those of setup.sh.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then
+  sed -n '2,/^set -euo/p' "$0" | sed '$d' | sed 's/^# \{0,1\}//'
+  if [[ -x "${AFFORD_BUILD_DIR:-$root/build}/bin/afford_pipeline" ]]; then
+    echo; "${AFFORD_BUILD_DIR:-$root/build}/bin/afford_pipeline" --help
+  fi
+  exit 0
+fi
 "$root/launch_scripts/setup.sh"
 bin="${AFFORD_BUILD_DIR:-$root/build}/bin"
 out="${AFFORD_BUILD_DIR:-$root/build}/run"
@@ -33,9 +44,14 @@ for hand in left_hand right_hand; do
     --out "$maps/$hand.map" --replace-stale --log-level warn >/dev/null
 done
 
-echo "[run] afford_pipeline: scene '${AFFORD_SCENE:-valve}', task '${AFFORD_TASK:-Bi-Tn}', robot at X_WB = ${base_pose[*]}"
+job=("$@")
+if [[ ${#job[@]} -eq 0 ]]; then
+  job=(--scene "${AFFORD_SCENE:-valve}" --task "${AFFORD_TASK:-Bi-Tn}" --base-pose "${base_pose[@]}" --log-level warn)
+  echo "[run] afford_pipeline: scene '${AFFORD_SCENE:-valve}', task '${AFFORD_TASK:-Bi-Tn}', robot at X_WB = ${base_pose[*]}"
+else
+  echo "[run] afford_pipeline ${job[*]}"
+fi
 status=0
-"$bin/afford_pipeline" --domain "${ROS_DOMAIN_ID:-42}" --scene "${AFFORD_SCENE:-valve}" --task "${AFFORD_TASK:-Bi-Tn}" \
-  --base-pose "${base_pose[@]}" --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" \
-  --out "$out" --log-level warn || status=$?
+"$bin/afford_pipeline" --domain "${ROS_DOMAIN_ID:-42}" --left-hand-map "$maps/left_hand.map" \
+  --right-hand-map "$maps/right_hand.map" --out "$out" "${job[@]}" || status=$?
 exit "$status"

@@ -12,7 +12,8 @@
 # facing what it sees); the log says which and what was estimated.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-[[ $# -ge 2 ]] || { sed -n 2,12p "$0"; exit 2; }
+if [[ "${1:-}" == "-h" || "${1:-}" == "--help" ]]; then sed -n 2,12p "$0" | sed 's/^# \{0,1\}//'; exit 0; fi
+[[ $# -ge 2 ]] || { sed -n 2,12p "$0" | sed 's/^# \{0,1\}//'; exit 2; }
 task="$1"; shift
 inputs=()
 while [[ $# -gt 0 && "$1" != "--" ]]; do inputs+=("$1"); shift; done

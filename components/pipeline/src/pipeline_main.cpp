@@ -146,6 +146,12 @@ void print_summary(Seen& seen, const Options& o) {
   } else {
     std::printf("plan:               none within %.0f s\n", o.seconds);
   }
+  if ((!seen.plan || seen.plan->status() != 0) && seen.hypotheses > 0 && seen.reachable == 0) {
+    std::printf("                    nothing of the %zu fused hypotheses is within reach from the base pose (%.2f, %.2f, "
+                "%.2f)%s\n",
+                seen.hypotheses, o.base_pose[0], o.base_pose[1], o.base_pose[2],
+                o.auto_stance ? "" : ": --base-pose auto finds where to stand");
+  }
 }
 
 // The two pictures: the last frame's affordances; the chosen poses with the hands' paths.
@@ -215,7 +221,8 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  afford_pipeline --scene valve --task Bi-Tn --left-hand-map build/maps/left_hand.map --right-hand-map "
       "build/maps/right_hand.map\n"
-      "  afford_pipeline --input scans/ --camera-position 0 0 1.5 --task G-Pr --end-effector right_hand ...\n"
+      "  afford_pipeline --input scan.pcd --task G-Pr ...   (camera pose estimated, the robot stands where it reaches)\n"
+      "  afford_pipeline --input depth.png --fx 535.4 --fy 539.2 --cx 320.1 --cy 247.6 --depth-scale 0.0002 --task G-Pr ...\n"
       "  afford_pipeline --no-source --task Sp ...   (clouds from another publisher of /afford/camera/points)"};
   afford::dds::CommonOptions common;
   afford::dds::add_common_options(app, common);
