@@ -36,7 +36,9 @@ maps="${AFFORD_TEST_MAPS:-$work/maps}"
 
 # 3. The pipeline, then the visualizer.
 common=(--transport loopback --domain "$domain" --log-level warn)
-"$bin/afford_pipeline" "${common[@]}" --no-source --serve --seconds 300 --base-pose 0.45 0 0 0 0 0 1 \
+# The pipeline logs at info: its progress every 5 s and, every 30 s, how each of its participants
+# is connected (what a failure needs to say which side stopped).
+"$bin/afford_pipeline" "${common[@]}" --log-level info --no-source --serve --seconds 300 --base-pose 0.45 0 0 0 0 0 1 \
   --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" \
   --grasp-model "$work/grasp_model.json" >"$work/pipeline.log" 2>&1 &
 pids+=($!)
@@ -55,6 +57,14 @@ status=0
   --component execution_planning --component reach_planner --component visualizer \
   --component demonstration_learning || status=$?
 if [[ $status -ne 0 ]]; then
-  echo "[interop] the peer failed; the pipeline's log:"; tail -30 "$work/pipeline.log"
+  echo "[interop] the peer failed; the pipeline's log:"; tail -40 "$work/pipeline.log"
+  # Where every thread of the pipeline stands: a stalled delivery shows as threads waiting in
+  # Fast DDS or in a component's callback.
+  if command -v gdb >/dev/null && kill -0 "${pids[0]}" 2>/dev/null; then
+    timeout 60 gdb -p "${pids[0]}" -batch -ex "thread apply all bt 25" >"$work/pipeline_stacks.txt" 2>&1 || true
+    echo "[interop] the pipeline's thread stacks: $work/pipeline_stacks.txt; the frames of its waiting threads:"
+    grep -E "^#[0-9]+ .* in (afford::|eprosima::fastrtps::rtps::(RTPSReader|StatefulReader|StatelessReader|RTPSWriter|UDPChannel)|std::condition_variable|__lll_lock_wait|pthread_mutex_lock)" \
+      "$work/pipeline_stacks.txt" | sed 's/ (.*//' | sort | uniq -c | sort -rn | head -20 || true
+  fi
 fi
 exit $status
