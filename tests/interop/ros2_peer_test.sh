@@ -38,7 +38,7 @@ maps="${AFFORD_TEST_MAPS:-$work/maps}"
 common=(--transport loopback --domain "$domain" --log-level warn)
 # The pipeline logs at info: its progress every 5 s and, every 30 s, how each of its participants
 # is connected (what a failure needs to say which side stopped).
-"$bin/afford_pipeline" "${common[@]}" --log-level info --no-source --serve --seconds 300 --base-pose 0.45 0 0 0 0 0 1 \
+"$bin/afford_pipeline" --transport loopback --domain "$domain" --log-level info --no-source --serve --seconds 300 --base-pose 0.45 0 0 0 0 0 1 \
   --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" \
   --grasp-model "$work/grasp_model.json" >"$work/pipeline.log" 2>&1 &
 pids+=($!)
