@@ -264,7 +264,7 @@ Participant::Participant(const ParticipantOptions& options) : peer_listener_(opt
   const bool secure = uses_security(qos);
   secure_ = secure;
   peer_listener_.secure_ = secure;
-  if (secure) {
+  if (secure || !options.intraprocess) {
     // Secured participants of one process talk through the transports, not Fast DDS's
     // intra-process delivery, which 2.9 also uses between secured participants, for their
     // builtin security endpoints too. With it, the nine secured participants of the one-process
@@ -277,6 +277,8 @@ Participant::Participant(const ParticipantOptions& options) : peer_listener_(opt
       settings.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_OFF;
       eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(settings);
     }
+  }
+  if (secure) {
     for (const auto& [name, value] : security_properties(options.keystore, options.enclave)) {
       qos.properties().properties().emplace_back(name, value);
     }

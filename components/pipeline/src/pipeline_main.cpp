@@ -1,5 +1,5 @@
-// afford_pipeline: every component's node in one process (DESIGN.md: Fast DDS delivers between
-// them intra-process), a task sent once the pipeline has reachable hypotheses, and a readable
+// afford_pipeline: every component's node in one process (their samples go through the
+// transports, see below), a task sent once the pipeline has reachable hypotheses, and a readable
 // summary of what came out — primitives, affordances, fused and reachable hypotheses, the
 // selected target and the plan — with PNG renders of the scene's affordances and of the chosen
 // poses with the hands' paths.
@@ -310,6 +310,12 @@ int main(int argc, char** argv) {
     afford::require_input(o.observe || (!o.left_map.empty() && !o.right_map.empty()),
                           "--left-hand-map and --right-hand-map are required (build them with afford_reachability "
                           "build-map)");
+    // No intra-process delivery between the nodes: in Fast DDS 2.9.1 it deadlocks the writer
+    // liveliness protocol of two participants of one process (each participant's event thread,
+    // asserting liveliness, holds its WLP lock while delivering to the other's WLP reader, whose
+    // listener waits for the other's WLP lock; seen on a loaded machine in 1 of 4 runs of
+    // Interop.Ros2PeerOnCycloneDds, after which no sample reached any node).
+    common.node.participant.intraprocess = false;
     const auto& node = common.node;
     // Every node, in pipeline order (none with --observe).
     std::optional<afford::scene_source::SceneSourceNode> source;

@@ -50,6 +50,10 @@ struct ParticipantOptions {
   // enclave in it (empty reads ROS_SECURITY_ENCLAVE; a Node falls back to /afford/<component>).
   std::string keystore;
   std::string enclave;
+  // Fast DDS's intra-process delivery between the participants of this process. false turns it
+  // off process-wide, before this participant is made (DDS Security always does): samples then
+  // go through the transports, as between processes.
+  bool intraprocess = true;
 
   template <class Visitor>
   void visit(Visitor& v) {
