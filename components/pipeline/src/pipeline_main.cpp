@@ -530,6 +530,7 @@ int main(int argc, char** argv) {
     std::optional<double> first_hypotheses;
     std::size_t reachable_before_stance = 0;  // reachable arrays scored from the stance before it
     std::vector<Eigen::Vector2d> stances_tried;
+    std::optional<afford::reachability::ReachabilityScorer> stance_scorer;  // --base-pose auto
     constexpr std::size_t kMaxStances = 2;  // further stances after the first
     while (!afford::dds::shutdown_requested() && elapsed() < o.seconds && !answered) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -571,11 +572,15 @@ int main(int argc, char** argv) {
           }
         }
         log->info("choosing where to stand for {} among {} candidate(s) ...", o.task, candidates.size());
-        const auto load = [](const std::string& path) {
-          return std::make_shared<const afford::reachability::StabilityMap>(afford::reachability::StabilityMap::load(path));
-        };
-        const afford::reachability::ReachabilityScorer scorer({{"left_hand", load(o.left_map), {"*"}}, {"right_hand", load(o.right_map), {"*"}}},
-                                                             afford::reachability::ReachabilityParams{});
+        if (!stance_scorer) {  // loaded once, for every stance tried
+          const auto load = [](const std::string& path) {
+            return std::make_shared<const afford::reachability::StabilityMap>(afford::reachability::StabilityMap::load(path));
+          };
+          stance_scorer.emplace(std::vector<afford::reachability::EndEffectorMap>{{"left_hand", load(o.left_map), {"*"}},
+                                                                                 {"right_hand", load(o.right_map), {"*"}}},
+                                afford::reachability::ReachabilityParams{});
+        }
+        const afford::reachability::ReachabilityScorer& scorer = *stance_scorer;
         // The footprint: the body, and each hand where the reach starts from (the planner's
         // start configuration), so that no stance begins with a hand inside the table.
         afford::reachability::StanceSearch search;

@@ -155,15 +155,14 @@ std::string CameraPoseEstimate::describe() const {
 
 std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage& cloud,
                                                        const std::optional<Eigen::Vector3d>& accelerometer_C,
-                                                       const CameraPoseEstimation& params,
-                                                       const Eigen::Vector3d& camera_up_C) {
+                                                       const CameraPoseEstimation& params) {
   validate(params);
   const Samples samples = sample_points(cloud);
   const std::vector<Eigen::Vector3d>& points = samples.points;
   const std::vector<Eigen::Vector3d>& normals = samples.normals;
   if (points.size() < 500) return std::nullopt;
   const bool imu = accelerometer_C && accelerometer_C->allFinite() && accelerometer_C->norm() > 1e-6;
-  const Eigen::Vector3d prior = imu ? Eigen::Vector3d(accelerometer_C->normalized()) : Eigen::Vector3d(camera_up_C.normalized());
+  const Eigen::Vector3d prior = imu ? Eigen::Vector3d(accelerometer_C->normalized()) : Eigen::Vector3d(-Eigen::Vector3d::UnitY());
   const double cos_limit = std::cos((imu ? params.imu_max_angle : params.max_tilt) * kDegree);
   const double cos_cluster = std::cos(kClusterAngle);
   // Each point stands for the surface its pixel sees, which grows with depth squared: a floor

@@ -83,12 +83,9 @@ void validate(const CameraPoseEstimation& params);
 // IMU's specific force at rest (pointing up) when there is one. Empty when no plane qualifies
 // (too few valid points, no surface facing up on 2 % of the view, an unorganized cloud, whose
 // points have no neighbours to give normals): the caller must then be given a pose.
-// `camera_up_C`: the camera's up in the cloud's frame when there is no IMU (-y of an optical
-// frame; a PCD whose VIEWPOINT turns the sensor gives another).
 std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage& cloud,
                                                        const std::optional<Eigen::Vector3d>& accelerometer_C,
-                                                       const CameraPoseEstimation& params,
-                                                       const Eigen::Vector3d& camera_up_C = -Eigen::Vector3d::UnitY());
+                                                       const CameraPoseEstimation& params);
 
 // The world frame described above for a support plane n . p + d = 0 in the camera frame, n the
 // world's up (unit, the camera on its positive side, d > 0).
