@@ -21,7 +21,7 @@ add_custom_command(
 add_custom_target(afford_idl_guarded DEPENDS ${guarded_files})
 # AFFORD_IDL_PREGENERATED: the generated/idl directory of another build tree of the same sources
 # (launch_scripts/sanitize.sh passes the main tree's), compiled here instead of running fastddsgen
-# again: generation takes about 4 s of one core per file.
+# again.
 set(AFFORD_IDL_PREGENERATED "" CACHE PATH "generated/idl of another build tree of these IDL files, reused as is")
 set(generated_sources "")
 if(AFFORD_IDL_PREGENERATED)
@@ -37,23 +37,24 @@ if(AFFORD_IDL_PREGENERATED)
     list(APPEND generated_sources "${AFFORD_IDL_GEN_DIR}/${stem}.cxx" "${AFFORD_IDL_GEN_DIR}/${stem}PubSubTypes.cxx")
   endforeach()
 else()
+  set(generated_outputs "")
   foreach(idl ${idl_files})
-    get_filename_component(name "${idl}" NAME_WE)
-    get_filename_component(rel_dir "${idl}" DIRECTORY)
-    set(out "${AFFORD_IDL_GEN_DIR}/${rel_dir}/${name}")
-    # The generated code of a file depends on every IDL it includes; depending on all IDL is
-    # the simple, safe over-approximation (regeneration takes seconds).
-    add_custom_command(
-      OUTPUT "${out}.h" "${out}.cxx" "${out}PubSubTypes.h" "${out}PubSubTypes.cxx"
-      COMMAND "${CMAKE_COMMAND}" -DFASTDDSGEN=${FASTDDSGEN}
-              -DIDL_ROOT=${guarded_root} -DIDL_FILE=${idl}
-              -DOUT_DIR=${AFFORD_IDL_GEN_DIR} -DSCRATCH_DIR=${CMAKE_BINARY_DIR}/generated/scratch
-              -P "${PROJECT_SOURCE_DIR}/cmake/run_fastddsgen.cmake"
-      DEPENDS ${guarded_files} "${PROJECT_SOURCE_DIR}/cmake/run_fastddsgen.cmake"
-      COMMENT "fastddsgen ${idl}"
-      VERBATIM)
+    string(REGEX REPLACE "\\.idl$" "" stem "${idl}")
+    set(out "${AFFORD_IDL_GEN_DIR}/${stem}")
+    list(APPEND generated_outputs "${out}.h" "${out}.cxx" "${out}PubSubTypes.h" "${out}PubSubTypes.cxx")
     list(APPEND generated_sources "${out}.cxx" "${out}PubSubTypes.cxx")
   endforeach()
+  # One fastddsgen run for every file (one JVM start, not one per file). The generated code of
+  # a file depends on every IDL it includes, so any IDL change regenerates all of it (18 s).
+  add_custom_command(
+    OUTPUT ${generated_outputs}
+    COMMAND "${CMAKE_COMMAND}" -DFASTDDSGEN=${FASTDDSGEN}
+            -DIDL_ROOT=${guarded_root} "-DIDL_FILES=${idl_files}"
+            -DOUT_DIR=${AFFORD_IDL_GEN_DIR} -DSCRATCH_DIR=${CMAKE_BINARY_DIR}/generated/scratch
+            -P "${PROJECT_SOURCE_DIR}/cmake/run_fastddsgen.cmake"
+    DEPENDS ${guarded_files} "${PROJECT_SOURCE_DIR}/cmake/run_fastddsgen.cmake"
+    COMMENT "fastddsgen: ${CMAKE_CURRENT_SOURCE_DIR}/**/*.idl"
+    VERBATIM)
 endif()
 
 add_library(afford_idl STATIC ${generated_sources})
