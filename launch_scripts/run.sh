@@ -5,8 +5,10 @@
 # PNG renders (the scene's affordances; the chosen poses and the hands' paths).
 #
 # The default is the valve scene with the task Bi-Tn (turn the valve with both hands): the robot
-# stands 0.43 m in front of the wheel. AFFORD_SCENE=wall AFFORD_TASK=Ln AFFORD_BASE_POSE="0.45 0 0 0
-# 0 0 1" leans on the wall instead, and so on for the other scenarios of afford_eval planning.
+# stands 0.43 m in front of the wheel. AFFORD_SCENARIO=box_lift lifts a box from the table instead
+# (scene, task and stance of that scenario of afford_eval planning: valve_turn, ladder_rung,
+# box_lift, wall_lean, handrail); AFFORD_SCENE=wall AFFORD_TASK=Ln AFFORD_BASE_POSE="0.45 0 0"
+# (x y yaw in degrees, or x y z qx qy qz qw) choose each part yourself.
 # run_processes.sh runs the same pipeline as one process per component; run_user_data.sh on your
 # own files or topic.
 #
@@ -14,8 +16,8 @@
 # --base-pose 0.45 0 0 0 0 0 1) they replace the default scene, task and stance; the maps, the
 # output folder and the domain are still run.sh's. `run.sh --help` also lists afford_pipeline's.
 #
-# Environment: AFFORD_SCENE (default: valve), AFFORD_TASK (default: Bi-Tn), AFFORD_BASE_POSE (X_WB,
-# default "0.62 0 0 0 0 0 1"), AFFORD_MAP_SAMPLES (default: 1000000 per hand), ROS_DOMAIN_ID
+# Environment: AFFORD_SCENARIO (a scenario's name), AFFORD_SCENE (default: valve), AFFORD_TASK
+# (default: Bi-Tn), AFFORD_BASE_POSE (X_WB, default "0.62 0 0"), AFFORD_MAP_SAMPLES (default: 1000000 per hand), ROS_DOMAIN_ID
 # (default: 42), plus those of setup.sh.
 set -euo pipefail
 
@@ -33,7 +35,7 @@ out="${AFFORD_BUILD_DIR:-$root/build}/run"
 maps="${AFFORD_BUILD_DIR:-$root/build}/maps"
 mkdir -p "$out"
 export AFFORD_QOS_FILE="${AFFORD_QOS_FILE:-$root/qos/afford_qos.xml}"
-read -r -a base_pose <<<"${AFFORD_BASE_POSE:-0.62 0 0 0 0 0 1}"
+read -r -a base_pose <<<"${AFFORD_BASE_POSE:-0.62 0 0}"
 
 # Stability maps of both hands (whole-body paper III-B): built once, then reused; rebuilt when
 # the robot description changed.
@@ -45,7 +47,13 @@ for hand in left_hand right_hand; do
 done
 
 job=("$@")
-if [[ ${#job[@]} -eq 0 ]]; then
+if [[ ${#job[@]} -eq 0 && -n "${AFFORD_SCENARIO:-}" ]]; then
+  job=(--scenario "$AFFORD_SCENARIO" --log-level warn)
+  [[ -n "${AFFORD_SCENE:-}" ]] && job+=(--scene "$AFFORD_SCENE")
+  [[ -n "${AFFORD_TASK:-}" ]] && job+=(--task "$AFFORD_TASK")
+  [[ -n "${AFFORD_BASE_POSE:-}" ]] && job+=(--base-pose "${base_pose[@]}")
+  echo "[run] afford_pipeline: scenario '$AFFORD_SCENARIO' ${job[*]:2}"
+elif [[ ${#job[@]} -eq 0 ]]; then
   job=(--scene "${AFFORD_SCENE:-valve}" --task "${AFFORD_TASK:-Bi-Tn}" --base-pose "${base_pose[@]}" --log-level warn)
   echo "[run] afford_pipeline: scene '${AFFORD_SCENE:-valve}', task '${AFFORD_TASK:-Bi-Tn}', robot at X_WB = ${base_pose[*]}"
 else

@@ -1,9 +1,9 @@
 # Visualizer: affordances drawn like the hierarchy paper's Figs. 10-12, to PNG and as a
-# MarkerArray.
-add_library(afford_visualizer_core STATIC src/render.cpp)
+# MarkerArray; the pipeline's plan and affordance pictures (pictures.hpp).
+add_library(afford_visualizer_core STATIC src/render.cpp src/canvas.cpp src/pictures.cpp)
 target_include_directories(afford_visualizer_core PUBLIC include)
-target_link_libraries(afford_visualizer_core PUBLIC afford_dds PRIVATE afford_common_pcl opencv_imgproc opencv_imgcodecs
-  opencv_core)
+target_link_libraries(afford_visualizer_core PUBLIC afford_dds afford_robot
+  PRIVATE afford_common_pcl opencv_imgproc opencv_imgcodecs opencv_core)
 
 add_executable(afford_visualizer src/visualizer_main.cpp)
 target_link_libraries(afford_visualizer PRIVATE afford_visualizer_core afford_perception_core

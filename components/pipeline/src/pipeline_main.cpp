@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -33,7 +34,8 @@
 #include "afford/reachability/stance.hpp"
 #include "afford/scene_source/options.hpp"
 #include "afford/scene_source/scene_source_node.hpp"
-#include "afford/visualizer/render.hpp"
+#include "afford/pipeline/scenarios.hpp"
+#include "afford/visualizer/pictures.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -59,7 +61,8 @@ struct Options {
   std::vector<std::string> end_effectors;
   std::vector<double> region;
   std::vector<double> base_pose{0.45, 0, 0, 0, 0, 0, 1};
-  std::vector<std::string> base_pose_text;  // as given: 7 numbers, or "auto"
+  std::vector<std::string> base_pose_text;  // as given: 7 numbers, x y yaw-degrees, or "auto"
+  std::string scenario;                     // a built-in planning scenario's scene, task and stance
   bool auto_stance = false;
   std::string left_map, right_map, grasp_model, out = "build/run";
   double task_delay = 4.0, seconds = 90.0, planning_time = 0.0, task_timeout = 20.0, scene_wait = 3.0;
@@ -90,16 +93,39 @@ std::string fixed(double v, int digits = 2) {
 }
 std::string point(const Eigen::Vector3d& p) { return "(" + fixed(p.x()) + ", " + fixed(p.y()) + ", " + fixed(p.z()) + ")"; }
 
+// --base-pose as given: x y z qx qy qz qw, or x y yaw with the yaw in degrees about the vertical.
+std::vector<double> parse_base_pose(const std::vector<std::string>& text) {
+  afford::require_input(text.size() == 7 || text.size() == 3,
+                        "--base-pose takes 7 numbers (x y z qx qy qz qw), 3 (x y yaw-degrees) or 'auto', got " +
+                            std::to_string(text.size()) + " value(s)");
+  std::vector<double> v;
+  for (const auto& t : text) {
+    char* end = nullptr;
+    v.push_back(std::strtod(t.c_str(), &end));
+    afford::require_input(end != t.c_str() && *end == '\0' && std::isfinite(v.back()),
+                          "--base-pose: '" + afford::printable(t, 32) + "' is not a number");
+  }
+  if (v.size() == 3) {
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(v[2] * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+    v = {v[0], v[1], 0.0, q.x(), q.y(), q.z(), q.w()};
+  }
+  afford::geometry::pose_from_vector(v, "--base-pose");  // validates
+  return v;
+}
+
+// What the run looked at, for headings and titles: the scene, the file(s) or the topic.
+std::string input_name(const Options& o) {
+  if (o.no_source || o.observe) return "the clouds of /afford/camera/points";
+  if (o.source.inputs.empty()) return "the " + o.source.scene + " scene";
+  return std::filesystem::path(o.source.inputs.front()).filename().string() +
+         (o.source.inputs.size() > 1 ? " and " + std::to_string(o.source.inputs.size() - 1) + " more" : "");
+}
+
 void print_summary(Seen& seen, const Options& o) {
   std::lock_guard<std::mutex> lock(seen.mutex);
   std::map<int, int> types;
   for (const auto& p : seen.primitives.primitives()) types[p.type()]++;
-  std::string input = o.no_source || o.observe ? " on the clouds of /afford/camera/points" : " on the " + o.source.scene + " scene";
-  if (!o.no_source && !o.observe && !o.source.inputs.empty()) {
-    input = " on " + o.source.inputs.front() +
-            (o.source.inputs.size() > 1 ? " and " + std::to_string(o.source.inputs.size() - 1) + " more" : "");
-  }
-  std::printf("\n=== afford pipeline: task %s%s ===\n", o.task.c_str(), input.c_str());
+  std::printf("\n=== afford pipeline: task %s on %s ===\n", o.task.c_str(), input_name(o).c_str());
   std::printf("primitives found:   %zu (%d planes, %d cylinders, %d spheres)\n", seen.primitives.primitives().size(), types[0],
               types[1], types[2]);
   std::map<std::string, std::pair<std::size_t, double>> labels;
@@ -154,7 +180,7 @@ void print_summary(Seen& seen, const Options& o) {
   }
 }
 
-// The two pictures: the last frame's affordances; the chosen poses with the hands' paths.
+// The two pictures: the last frame's affordances by label; the robot carrying out the plan.
 void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlog::logger& log) {
   std::lock_guard<std::mutex> lock(seen.mutex);
   if (!seen.cloud || !seen.X_WC) {
@@ -172,14 +198,27 @@ void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlo
                                                        : std::nullopt,
                      a.certainty()});
   }
+  static const char* status_names[] = {"SUCCESS", "NO_HYPOTHESIS", "NOT_REACHABLE", "IK_FAILED", "PLANNING_FAILED",
+                                       "INVALID_REQUEST", "TIMEOUT"};
+  const std::string result = !seen.plan ? "no plan"
+                             : seen.plan->status() < 7 ? status_names[seen.plan->status()]
+                                                       : "status " + std::to_string(seen.plan->status());
+  const bool planned = seen.plan && seen.plan->status() == 0 && seen.outcome;
   std::filesystem::create_directories(o.out);
+
+  viz::AffordancePicture affordances;
+  affordances.title = input_name(o) + "  |  the last frame's affordances  |  task " + o.task;
+  affordances.top_label = o.task;
+  if (planned) {
+    for (const auto& target : seen.outcome->selection.targets) affordances.ringed.push_back(target.grasp);
+  }
   const std::string scene_png = o.out + "/scene_affordances.png";
-  viz::RenderParams params;
-  params.scale = 1.0;
-  viz::render_png(cloud, *seen.X_WC, drawn, params, scene_png);
-  std::printf("picture:            %s (the last frame's affordances, red = certainty 0 to green = 1)\n", scene_png.c_str());
-  if (!seen.plan || seen.plan->status() != 0 || !seen.outcome) return;
-  // The hands along the trajectory, by forward kinematics at the time samples.
+  viz::render_affordances_png(cloud, *seen.X_WC, drawn, affordances, scene_png);
+  std::printf("picture:            %s (the last frame's affordances, one colour per label, brighter = more certain%s)\n",
+              scene_png.c_str(), planned ? "; the chosen target ringed" : "");
+  if (!planned) return;
+
+  // The robot and its hands along the trajectory, by forward kinematics at the time samples.
   const auto& t = seen.plan->trajectory();
   rp::TimedPath path;
   for (const auto& p : t.points()) {
@@ -188,27 +227,39 @@ void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlo
     path.times.push_back(p.time_from_start().sec() + 1e-9 * p.time_from_start().nanosec());
   }
   const Eigen::Isometry3d X_WB = afford::geometry::pose_from_vector(o.base_pose, "base_pose").isometry();
-  std::vector<viz::DrawnPath> paths;
-  std::vector<viz::DrawnAffordance> chosen;
-  for (const auto& target : seen.outcome->selection.targets) {
-    viz::DrawnPath hand;
-    hand.color = target.end_effector == "left_hand" ? 0x1E64FF : 0xFF8C00;
+  auto configuration_at = [&](double fraction) {
     Eigen::VectorXd q, v;
+    rp::evaluate(path, path.duration() * fraction, q, v);
+    Eigen::VectorXd full = planner.current_configuration();
+    for (std::size_t j = 0; j < t.joint_names().size(); ++j) full(planner.model().joint_index(t.joint_names()[j])) = q(j);
+    return full;
+  };
+  viz::PlanPicture picture;
+  picture.title = input_name(o) + "  |  task " + o.task + "  |  " + result + " (" + seen.plan->planner() + ", " +
+                  fixed(path.duration(), 1) + " s)";
+  viz::DrawnRobot robot;
+  robot.model = planner.model_ptr();
+  robot.X_WR = X_WB * planner.root_pose_in_base();
+  robot.configuration = configuration_at(1.0);
+  for (const double f : {0.0, 0.35, 0.7}) robot.ghosts.push_back(configuration_at(f));
+  picture.robot = robot;
+  for (const auto& target : seen.outcome->selection.targets) {
+    const bool left = target.end_effector == "left_hand";
+    const std::string hand = left ? "left" : target.end_effector == "right_hand" ? "right" : target.end_effector;
+    viz::DrawnPath trace;
+    trace.color = left ? 0x1E64FF : 0xFF8C00;
     for (int k = 0; k <= 60; ++k) {
-      rp::evaluate(path, path.duration() * k / 60.0, q, v);
-      Eigen::VectorXd full = planner.current_configuration();
-      for (std::size_t j = 0; j < t.joint_names().size(); ++j) full(planner.model().joint_index(t.joint_names()[j])) = q(j);
-      hand.points.push_back(planner.tool_pose(target.end_effector, full, X_WB).translation());
+      trace.points.push_back(planner.tool_pose(target.end_effector, configuration_at(k / 60.0), X_WB).translation());
     }
-    paths.push_back(hand);
-    chosen.push_back({"grasp", target.grasp, std::nullopt, 1.0});
-    chosen.push_back({"pre-grasp", target.pre_grasp, std::nullopt, 0.5});
+    picture.paths.push_back(trace);
+    picture.path_names.push_back(hand + " hand's path");
+    picture.targets.push_back({hand + " pre-grasp", target.pre_grasp, 0xFFC800, true});
+    picture.targets.push_back({hand + " grasp", target.grasp, 0x00B400, false});
   }
-  params.line_length = 0.08;
   const std::string plan_png = o.out + "/plan.png";
-  viz::render_png(cloud, *seen.X_WC, chosen, params, plan_png, paths);
-  std::printf("picture:            %s (chosen grasp poses green, pre-grasps yellow; left hand's path blue, right "
-              "hand's orange)\n", plan_png.c_str());
+  viz::render_plan_png(cloud, *seen.X_WC, picture, plan_png);
+  std::printf("picture:            %s (the robot at its stance carrying out the plan, seen from the camera and from "
+              "above; the legend names the rest)\n", plan_png.c_str());
 }
 
 }  // namespace
@@ -246,9 +297,13 @@ int main(int argc, char** argv) {
   app.add_option("--end-effector", o.end_effectors, "end effectors to use (repeatable; default any)");
   app.add_option("--region", o.region, "region of interest x0 y0 z0 x1 y1 z1 [m], world frame")->expected(6);
   app.add_option("--base-pose", o.base_pose_text,
-                 "X_WB x y z qx qy qz qw, or auto: stand where the stability maps best reach the task's candidates, "
-                 "clear of what the camera sees (default 0.45 0 0 0 0 0 1; with --input auto)")
+                 "X_WB as x y z qx qy qz qw, or x y yaw (yaw in degrees, on the floor), or auto: stand where the "
+                 "stability maps best reach the task's candidates, clear of what the camera sees (default 0.45 0 0 "
+                 "0 0 0 1; with --input auto)")
       ->expected(1, 7);
+  app.add_option("--scenario", o.scenario,
+                 "a planning scenario of afford_eval planning: its scene, task, region and stance, each unless given "
+                 "(valve_turn, ladder_rung, box_lift, wall_lean, handrail)");
   app.add_option("--left-hand-map", o.left_map, "left hand stability map (required unless --observe)");
   app.add_option("--right-hand-map", o.right_map, "right hand stability map (required unless --observe)");
   app.add_option("--grasp-model", o.grasp_model, "learned grasp model (afford_demonstration_learning train)");
@@ -268,20 +323,29 @@ int main(int argc, char** argv) {
   return afford::dds::run_main(app, common, "pipeline", argc, argv, [&]() -> int {
     auto log = afford::log::get("pipeline");
     afford::scene_source::apply_file_options(file_options, o.source);
+    // A scenario gives the scene, task, stance and region that the options do not.
+    std::optional<afford::pipeline::Scenario> scenario;
+    if (!o.scenario.empty()) {
+      scenario = afford::pipeline::builtin_scenario(o.scenario);
+      if (app.count("--scene") == 0) o.source.scene = scenario->scene;
+      if (app.count("--task") == 0) o.task = scenario->task.label;
+      if (app.count("--region") == 0 && scenario->task.use_region) {
+        const auto &lo = scenario->task.region_min, &hi = scenario->task.region_max;
+        o.region = {lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()};
+      }
+      log->info("scenario {}: scene {}, task {}{}", o.scenario, o.source.scene, o.task,
+                app.count("--base-pose") ? "" : ", its stance");
+    }
     // On files the world's origin is below the camera (a configured pose or VIEWPOINT aside, where
     // it is the user's): the robot stands there unless told otherwise.
     if (o.base_pose_text.size() == 1 && o.base_pose_text[0] == "auto") {
       o.auto_stance = true;
     } else if (!o.base_pose_text.empty()) {
-      afford::require_input(o.base_pose_text.size() == 7, "--base-pose takes 7 numbers (x y z qx qy qz qw) or 'auto', got " +
-                                                              std::to_string(o.base_pose_text.size()) + " value(s)");
-      o.base_pose.clear();
-      for (const auto& v : o.base_pose_text) {
-        char* end = nullptr;
-        o.base_pose.push_back(std::strtod(v.c_str(), &end));
-        afford::require_input(end != v.c_str() && *end == '\0', "--base-pose: '" + afford::printable(v, 32) + "' is not a number");
-      }
-      afford::geometry::pose_from_vector(o.base_pose, "--base-pose");  // validates
+      o.base_pose = parse_base_pose(o.base_pose_text);
+    } else if (!o.scenario.empty()) {
+      const auto& p = scenario->X_WB;
+      o.base_pose = {p.translation().x(), p.translation().y(), p.translation().z(), p.rotation().x(),
+                     p.rotation().y(),    p.rotation().z(),    p.rotation().w()};
     } else if (!o.source.inputs.empty() && !o.no_source) {
       o.auto_stance = true;  // a file's world has no robot in it: find where it stands
     }

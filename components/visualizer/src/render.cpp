@@ -10,6 +10,7 @@
 #include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/dds/conversions.hpp"
+#include "canvas.hpp"
 
 namespace afford::visualizer {
 namespace {
@@ -90,32 +91,12 @@ Pinhole fit_pinhole(const cloud::Cloud& c) {
 std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
                        const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
                        const std::string& path, const std::vector<DrawnPath>& paths) {
-  const Pinhole k = fit_pinhole(cloud_C);
-  const int w = int(cloud_C.points.width), h = int(cloud_C.points.height);
+  // CameraView fits the intrinsics, and throws for a cloud that is not organized.
   const double s = std::max(1.0, params.scale);
-  cv::Mat image(int(h * s), int(w * s), CV_8UC3, cv::Scalar(255, 255, 255));
-  // The scene's points, their colours faded so the affordances stand out.
-  for (int v = 0; v < h; ++v) {
-    for (int u = 0; u < w; ++u) {
-      const auto& p = cloud_C.points[std::size_t(v) * w + u];
-      if (!std::isfinite(p.z)) continue;
-      const cv::Vec3b colour = cloud_C.has_color ? cv::Vec3b(p.b, p.g, p.r) : cv::Vec3b(128, 128, 128);
-      const cv::Vec3b faded(cv::saturate_cast<uchar>(0.45 * colour[0] + 0.55 * 200),
-                            cv::saturate_cast<uchar>(0.45 * colour[1] + 0.55 * 200),
-                            cv::saturate_cast<uchar>(0.45 * colour[2] + 0.55 * 200));
-      cv::rectangle(image, cv::Point(int(u * s), int(v * s)), cv::Point(int((u + 1) * s) - 1, int((v + 1) * s) - 1),
-                    cv::Scalar(faded[0], faded[1], faded[2]), cv::FILLED);
-    }
-  }
-  const geometry::Pose3 X_CW = X_WC.inverse();
-  auto project = [&](const Vector3d& p_W, cv::Point& out) {
-    const Vector3d p = X_CW * p_W;
-    if (!(p.z() > 0.05)) return false;
-    // Cloud pixel u covers [u s, (u + 1) s) of the PNG; its centre is (u + 0.5) s - 0.5.
-    out = cv::Point(int(std::lround((k.fx * p.x() / p.z() + k.cx + 0.5) * s - 0.5)),
-                    int(std::lround((k.fy * p.y() / p.z() + k.cy + 0.5) * s - 0.5)));
-    return true;
-  };
+  cv::Mat image(int(cloud_C.points.height * s), int(cloud_C.points.width * s), CV_8UC3);
+  cv::Mat key(image.size(), CV_32F);
+  detail::CameraView view(cloud_C, X_WC, s, {image, key});
+  auto project = [&](const Vector3d& p_W, cv::Point& out) { return view.project(p_W, out); };
   std::size_t drawn = 0;
   const int thickness = std::max(1, int(std::lround(s * 0.75)));
   for (const std::size_t i : drawing_order(affordances, params)) {
