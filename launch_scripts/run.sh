@@ -2,7 +2,7 @@
 # The main job: install, build, then run the whole pipeline on the built-in default scene in one
 # process (afford_pipeline) with a default task, and show the result: a summary of primitives,
 # affordances, fused and reachable hypotheses, the selected target and the reach plan, and two
-# PNG renders (the scene's affordances; the chosen poses and the hands' paths).
+# PNG pictures (the scene's affordances by label; the robot carrying out the plan).
 #
 # The default is the valve scene with the task Bi-Tn (turn the valve with both hands): the robot
 # stands 0.43 m in front of the wheel. AFFORD_SCENARIO=box_lift lifts a box from the table instead
@@ -17,8 +17,8 @@
 # output folder and the domain are still run.sh's. `run.sh --help` also lists afford_pipeline's.
 #
 # Environment: AFFORD_SCENARIO (a scenario's name), AFFORD_SCENE (default: valve), AFFORD_TASK
-# (default: Bi-Tn), AFFORD_BASE_POSE (X_WB, default "0.62 0 0"), AFFORD_MAP_SAMPLES (default: 1000000 per hand), ROS_DOMAIN_ID
-# (default: 42), plus those of setup.sh.
+# (default: Bi-Tn), AFFORD_BASE_POSE (X_WB, default "0.62 0 0"), AFFORD_MAP_SAMPLES (default:
+# 1000000 per hand), ROS_DOMAIN_ID (default: 42), plus those of setup.sh.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -52,7 +52,7 @@ if [[ ${#job[@]} -eq 0 && -n "${AFFORD_SCENARIO:-}" ]]; then
   [[ -n "${AFFORD_SCENE:-}" ]] && job+=(--scene "$AFFORD_SCENE")
   [[ -n "${AFFORD_TASK:-}" ]] && job+=(--task "$AFFORD_TASK")
   [[ -n "${AFFORD_BASE_POSE:-}" ]] && job+=(--base-pose "${base_pose[@]}")
-  echo "[run] afford_pipeline: scenario '$AFFORD_SCENARIO' ${job[*]:2}"
+  echo "[run] afford_pipeline ${job[*]}"
 elif [[ ${#job[@]} -eq 0 ]]; then
   job=(--scene "${AFFORD_SCENE:-valve}" --task "${AFFORD_TASK:-Bi-Tn}" --base-pose "${base_pose[@]}" --log-level warn)
   echo "[run] afford_pipeline: scene '${AFFORD_SCENE:-valve}', task '${AFFORD_TASK:-Bi-Tn}', robot at X_WB = ${base_pose[*]}"
