@@ -104,6 +104,7 @@ set(AFFORD_QOS_FILE "${PROJECT_SOURCE_DIR}/qos/afford_qos.xml")
 set(AFFORD_SOURCE_DIR "${PROJECT_SOURCE_DIR}")
 
 include(cmake/afford_component.cmake)
+include(cmake/afford_pch.cmake)
 
 add_subdirectory(idl)
 add_subdirectory(common)
@@ -122,3 +123,6 @@ if(AFFORD_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(benchmarks)
 endif()
+
+# Last, when every target exists: the shared precompiled header.
+afford_pch_apply()

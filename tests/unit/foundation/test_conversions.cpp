@@ -12,27 +12,27 @@ TEST(Conversions, StampRoundTripKeepsNanoseconds) {
   const auto t = std::chrono::system_clock::time_point(std::chrono::duration_cast<std::chrono::system_clock::duration>(
       std::chrono::seconds(1765680000) + std::chrono::nanoseconds(123456789)));
   builtin_interfaces::msg::Time stamp;
-  dds::set_stamp(stamp, t);
+  afford::dds::set_stamp(stamp, t);
   EXPECT_EQ(stamp.sec(), 1765680000);
   EXPECT_EQ(stamp.nanosec(), 123456789u);
-  EXPECT_EQ(dds::to_time_point(stamp), t);
+  EXPECT_EQ(afford::dds::to_time_point(stamp), t);
 }
 
 TEST(Conversions, PoseRoundTripAndRejection) {
   const geometry::Pose3 x(Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())),
                           Eigen::Vector3d(0.5, -1.25, 2.0));
   geometry_msgs::msg::Pose m;
-  dds::to_msg(x, m);
-  EXPECT_TRUE(dds::from_msg(m).is_approx(x, 1e-12));
+  afford::dds::to_msg(x, m);
+  EXPECT_TRUE(afford::dds::from_msg(m).is_approx(x, 1e-12));
   // A slightly denormalized quaternion (as ROS tools write them) is normalized ...
   m.orientation().w(m.orientation().w() * (1.0 + 5e-4));
-  EXPECT_TRUE(dds::from_msg(m).is_valid());
+  EXPECT_TRUE(afford::dds::from_msg(m).is_valid());
   // ... an invalid one, or NaN, is refused with the values.
   m.orientation().w(2.0);
-  EXPECT_THROW(dds::from_msg(m), InvalidInput);
-  dds::to_msg(x, m);
+  EXPECT_THROW(afford::dds::from_msg(m), InvalidInput);
+  afford::dds::to_msg(x, m);
   m.position().y(std::nan(""));
-  EXPECT_THROW(dds::from_msg(m), InvalidInput);
+  EXPECT_THROW(afford::dds::from_msg(m), InvalidInput);
 }
 
 namespace {
@@ -75,9 +75,9 @@ void expect_same(const cloud::CloudMessage& a, const cloud::CloudMessage& b) {
 TEST(Conversions, PointCloud2CopyAndMoveRoundTrips) {
   const cloud::CloudMessage original = sample_cloud();
   sensor_msgs::msg::PointCloud2 m;
-  dds::to_msg(original, m);
+  afford::dds::to_msg(original, m);
   cloud::CloudMessage back;
-  dds::to_cloud_message(m, back);  // moves the data out of m
+  afford::dds::to_cloud_message(m, back);  // moves the data out of m
   expect_same(back, original);
   EXPECT_TRUE(m.data().empty());
 
@@ -86,9 +86,9 @@ TEST(Conversions, PointCloud2CopyAndMoveRoundTrips) {
   reused.data().assign(500, 1);
   const auto* old_buffer = reused.data().data();
   cloud::CloudMessage moving = sample_cloud();
-  dds::move_to_msg(moving, reused);
+  afford::dds::move_to_msg(moving, reused);
   EXPECT_EQ(moving.data.data(), old_buffer);
   cloud::CloudMessage again;
-  dds::to_cloud_message(reused, again);
+  afford::dds::to_cloud_message(reused, again);
   expect_same(again, original);
 }
