@@ -738,7 +738,13 @@ int main(int argc, char** argv) {
       log->info("served for {:.0f} s", elapsed());
     } else {
       print_summary(seen, o);
-      render(seen, o, kinematics, *log);
+      try {
+        render(seen, o, kinematics, *log);
+      } catch (const afford::InvalidInput& e) {
+        // A cloud that cannot be drawn from its camera (not organized) or an unwritable folder
+        // costs the pictures, not the run's result.
+        log->warn("no pictures: {}", e.what());
+      }
     }
     // Leave without destroying the participants: tearing down the nine in-process participants
     // deadlocked once in Fast DDS 2.9 (a writer's destructor waiting for its event thread, which
