@@ -35,11 +35,14 @@ packages=(
 log() { printf '[setup] %s\n' "$*"; }
 
 if [[ "${AFFORD_SKIP_INSTALL:-0}" != 1 ]]; then
+  # One dpkg-query for every package (one per package took a second).
+  declare -A installed=()
+  while read -r name want ok state; do
+    [[ "$want $ok $state" == "install ok installed" ]] && installed[$name]=1
+  done < <(dpkg-query -W -f='${Package} ${Status}\n' "${packages[@]}" 2>/dev/null || true)
   missing=()
   for p in "${packages[@]}"; do
-    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
-      missing+=("$p")
-    fi
+    [[ -n "${installed[$p]:-}" ]] || missing+=("$p")
   done
   if ((${#missing[@]})); then
     if [[ $(id -u) -ne 0 ]]; then
@@ -63,10 +66,21 @@ generator=()
 if [[ ! -f "$build_dir/CMakeCache.txt" ]] || grep -q "^CMAKE_GENERATOR:INTERNAL=Ninja$" "$build_dir/CMakeCache.txt"; then
   command -v ninja >/dev/null && generator=(-G Ninja)
 fi
-log "configuring $build_dir ($build_type${AFFORD_CMAKE_ARGS:+ ${AFFORD_CMAKE_ARGS}})"
-read -r -a cmake_args <<<"${AFFORD_CMAKE_ARGS:-}"
-cmake -S "$root" -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE="$build_type" "${cmake_args[@]}" \
-  >"$build_dir/configure.log" 2>&1 || { cat "$build_dir/configure.log"; exit 1; }
+# Configured once per set of options: after that the build itself re-runs cmake when a
+# CMakeLists.txt or an IDL directory changed (a configure each call took 2 s).
+configuration="$build_type|${AFFORD_CMAKE_ARGS:-}|${generator[*]}"
+stamp="$build_dir/.afford_configured"
+if [[ -f "$build_dir/CMakeCache.txt" && ( -f "$build_dir/build.ninja" || -f "$build_dir/Makefile" ) &&
+      -f "$stamp" && "$(cat "$stamp")" == "$configuration" ]]; then
+  log "configured $build_dir ($build_type${AFFORD_CMAKE_ARGS:+ ${AFFORD_CMAKE_ARGS}}) already"
+else
+  log "configuring $build_dir ($build_type${AFFORD_CMAKE_ARGS:+ ${AFFORD_CMAKE_ARGS}})"
+  rm -f "$stamp"
+  read -r -a cmake_args <<<"${AFFORD_CMAKE_ARGS:-}"
+  cmake -S "$root" -B "$build_dir" "${generator[@]}" -DCMAKE_BUILD_TYPE="$build_type" "${cmake_args[@]}" \
+    >"$build_dir/configure.log" 2>&1 || { cat "$build_dir/configure.log"; exit 1; }
+  printf '%s' "$configuration" >"$stamp"
+fi
 targets=()
 [[ -n "${AFFORD_BUILD_TARGET:-}" ]] && targets=(--target "$AFFORD_BUILD_TARGET")
 if [[ -f "$build_dir/.afford_built" ]]; then
