@@ -27,7 +27,7 @@ if(AFFORD_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT AFFORD_SANITIZE A
   include_directories(SYSTEM ${PCL_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
 endif()
 
-# Every C++ target under `dir`, recursively.
+# Every target under `dir`, recursively (afford_pch_apply picks the C++ ones).
 function(afford_pch_targets dir out)
   get_property(targets DIRECTORY "${dir}" PROPERTY BUILDSYSTEM_TARGETS)
   get_property(subdirs DIRECTORY "${dir}" PROPERTY SUBDIRECTORIES)

@@ -166,8 +166,7 @@ void print_summary(Seen& seen, const Options& o) {
                 last.sec() + 1e-9 * last.nanosec());
     std::printf("                    joints (%zu): %s\n", t.joint_names().size(), joints.c_str());
   } else if (seen.plan) {
-    static const char* names[] = {"SUCCESS", "NO_HYPOTHESIS", "NOT_REACHABLE", "IK_FAILED", "PLANNING_FAILED", "INVALID_REQUEST", "TIMEOUT"};
-    std::printf("plan:               %s: %s\n", seen.plan->status() < 7 ? names[seen.plan->status()] : "?",
+    std::printf("plan:               %s: %s\n", rp::to_string(rp::PlanStatus(seen.plan->status())),
                 seen.plan->reason().c_str());
   } else {
     std::printf("plan:               none within %.0f s\n", o.seconds);
@@ -198,11 +197,7 @@ void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlo
                                                        : std::nullopt,
                      a.certainty()});
   }
-  static const char* status_names[] = {"SUCCESS", "NO_HYPOTHESIS", "NOT_REACHABLE", "IK_FAILED", "PLANNING_FAILED",
-                                       "INVALID_REQUEST", "TIMEOUT"};
-  const std::string result = !seen.plan ? "no plan"
-                             : seen.plan->status() < 7 ? status_names[seen.plan->status()]
-                                                       : "status " + std::to_string(seen.plan->status());
+  const std::string result = seen.plan ? rp::to_string(rp::PlanStatus(seen.plan->status())) : "no plan";
   const bool planned = seen.plan && seen.plan->status() == 0 && seen.outcome;
   std::filesystem::create_directories(o.out);
 

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
 
 namespace afford::visualizer::detail {
@@ -26,6 +28,16 @@ cv::Vec3b faded(const cloud::Cloud& c, const pcl::PointXYZRGBA& p, double bright
 }  // namespace
 
 cv::Scalar bgr(std::uint32_t rgb) { return cv::Scalar(rgb & 0xFF, (rgb >> 8) & 0xFF, (rgb >> 16) & 0xFF); }
+
+void write_png(const cv::Mat& image, const std::string& path) {
+  bool ok = false;
+  try {
+    ok = cv::imwrite(path, image);
+  } catch (const cv::Exception& e) {
+    throw InvalidInput(path + ": cannot write the PNG: " + e.what());
+  }
+  if (!ok) throw InvalidInput(path + ": cannot write the PNG");
+}
 
 CameraView::CameraView(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC, double scale, Panel panel)
     : k_(fit_pinhole(cloud_C)), s_(std::max(1.0, scale)), X_WC_(X_WC), X_CW_(X_WC.inverse()), panel_(std::move(panel)) {

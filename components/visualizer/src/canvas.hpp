@@ -7,6 +7,7 @@
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "afford/common/geometry.hpp"
@@ -16,6 +17,15 @@
 namespace afford::visualizer::detail {
 
 cv::Scalar bgr(std::uint32_t rgb);
+
+// A pose's line: from `length` back along its z (out of the surface) to the contact.
+inline std::pair<Eigen::Vector3d, Eigen::Vector3d> pose_line(const geometry::Pose3& e, double length) {
+  const Eigen::Vector3d t = e.translation();
+  return {t - length * e.rotation_matrix().col(2), t};
+}
+
+// Throws InvalidInput naming the file when it cannot be written.
+void write_png(const cv::Mat& image, const std::string& path);
 
 // A picture region with a "nearness" buffer: a pixel drawn with a larger key hides one with a
 // smaller. The camera view's key is 1/z (linear in screen space, so interpolation over a

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "afford/common/error.hpp"
@@ -25,24 +24,15 @@ constexpr double kGhostAlpha = 0.2;       // the robot along the trajectory
 constexpr double kCameraRobotAlpha = 0.6;
 constexpr int kMinCameraWidth = 640;      // small clouds are scaled up to this width
 
-void write(const cv::Mat& image, const std::string& path) {
-  bool ok = false;
-  try {
-    ok = cv::imwrite(path, image);
-  } catch (const cv::Exception& e) {
-    throw InvalidInput(path + ": cannot write the PNG: " + e.what());
-  }
-  if (!ok) throw InvalidInput(path + ": cannot write the PNG");
-}
-
 // A target: its approach line, a disc or ring at the contact, its text beside it.
 template <class View>
 void draw_target(View& view, const DrawnTarget& t, bool with_text) {
   const cv::Scalar colour = detail::bgr(t.color);
   cv::Point contact, back;
   if (!view.project(t.pose.translation(), contact)) return;
-  const Vector3d from = t.pose.translation() - kTargetLine * t.pose.rotation_matrix().col(2);
-  if (view.project(from, back)) cv::line(view.panel().image, back, contact, colour, 3, cv::LINE_AA);
+  if (view.project(detail::pose_line(t.pose, kTargetLine).first, back)) {
+    cv::line(view.panel().image, back, contact, colour, 3, cv::LINE_AA);
+  }
   if (t.ring) {
     cv::circle(view.panel().image, contact, 10, cv::Scalar(30, 30, 30), 4, cv::LINE_AA);
     cv::circle(view.panel().image, contact, 10, colour, 2, cv::LINE_AA);
@@ -170,7 +160,7 @@ PictureLayout render_plan_png(const cloud::Cloud& cloud_C, const geometry::Pose3
 
   detail::draw_title(image, picture.title, kTitleHeight);
   detail::draw_legend(image, legend, legend_h);
-  write(image, path);
+  detail::write_png(image, path);
   return layout;
 }
 
@@ -219,7 +209,7 @@ PictureLayout render_affordances_png(const cloud::Cloud& cloud_C, const geometry
     cv::Point p0, p1;
     for (const auto* e : {&a.e1, a.e2 ? &*a.e2 : nullptr}) {
       if (e == nullptr) continue;
-      const Vector3d to = e->translation(), from = to - picture.line_length * e->rotation_matrix().col(2);
+      const auto [from, to] = detail::pose_line(*e, picture.line_length);
       if (camera.project(from, p0) && camera.project(to, p1)) {
         if (top) cv::line(camera.panel().image, p0, p1, cv::Scalar(20, 20, 20), thickness + 4, cv::LINE_AA);
         cv::line(camera.panel().image, p0, p1, colour, top ? thickness + 2 : thickness, cv::LINE_AA);
@@ -237,7 +227,7 @@ PictureLayout render_affordances_png(const cloud::Cloud& cloud_C, const geometry
   }
   detail::draw_title(image, picture.title, kTitleHeight);
   detail::draw_legend(image, legend, legend_h);
-  write(image, path);
+  detail::write_png(image, path);
 
   PictureLayout layout;
   layout.title_height = kTitleHeight;

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <map>
 #include <numeric>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "afford/common/error.hpp"
@@ -31,12 +30,6 @@ std::vector<std::size_t> drawing_order(const std::vector<DrawnAffordance>& affor
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t a, std::size_t b) { return affordances[a].certainty < affordances[b].certainty; });
   return order;
-}
-
-// The pose's line: from line_length back along z (out of the surface) to the contact.
-std::pair<Vector3d, Vector3d> pose_line(const geometry::Pose3& e, double length) {
-  const Vector3d t = e.translation();
-  return {t - length * e.rotation_matrix().col(2), t};
 }
 
 }  // namespace
@@ -107,7 +100,7 @@ std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
     bool any = false;
     for (const auto* e : {&a.e1, a.e2 ? &*a.e2 : nullptr}) {
       if (e == nullptr) continue;
-      const auto [from, to] = pose_line(*e, params.line_length);
+      const auto [from, to] = detail::pose_line(*e, params.line_length);
       cv::Point p0, p1;
       if (project(from, p0) && project(to, p1)) cv::line(image, p0, p1, colour, thickness, cv::LINE_AA), any = true;
     }
@@ -130,7 +123,7 @@ std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
       have_previous = visible;
     }
   }
-  if (!cv::imwrite(path, image)) throw InvalidInput(path + ": cannot write the PNG");
+  detail::write_png(image, path);
   return drawn;
 }
 
@@ -177,7 +170,7 @@ void to_markers(const std::vector<DrawnAffordance>& affordances, const RenderPar
     };
     for (const auto* e : {&a.e1, a.e2 ? &*a.e2 : nullptr}) {
       if (e == nullptr) continue;
-      const auto [from, to] = pose_line(*e, params.line_length);
+      const auto [from, to] = detail::pose_line(*e, params.line_length);
       segment(from, to);
     }
     if (a.e2) segment(a.e1.translation(), a.e2->translation());
