@@ -7,14 +7,17 @@
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/distance.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <fstream>
 #include <functional>
 #include <map>
+#include <random>
 #include <sstream>
 
 #include "afford/common/error.hpp"
@@ -253,40 +256,197 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
   }
   require_input(model->total_mass_ > 0.0, where + ": the robot has no mass (no <inertial> with mass > 0)");
 
-  // Collision pairs: not adjacent through links without geometry, not touching at neutral.
+  model->shape_offset_.assign(1, 0);
+  for (const auto& l : model->links_) model->shape_offset_.push_back(model->shape_offset_.back() + l.shapes.size());
+  model->select_collision_pairs();
+  // Reach bounds: the joint origin offsets from the root down to each link (fixed by the
+  // description: a revolute joint turns about its origin; a prismatic one adds its travel), plus
+  // the link's shapes' extent.
+  model->link_reach_.assign(model->links_.size(), 0.0);
+  std::vector<double> chain(model->links_.size(), 0.0);
+  for (std::size_t i = 1; i < model->links_.size(); ++i) {
+    const Link& l = model->links_[i];
+    double travel = 0.0;
+    if (l.joint >= 0 && model->joints_[l.joint].prismatic)
+      travel = std::max(std::abs(model->joints_[l.joint].lower), std::abs(model->joints_[l.joint].upper));
+    chain[i] = chain[l.parent] + in.X_PJ[i].translation().norm() + travel;
+  }
+  for (std::size_t i = 0; i < model->links_.size(); ++i) {
+    double extent = 0.0;
+    for (const auto& shape : model->links_[i].shapes)
+      extent = std::max(extent, shape.X_LS.translation().norm() + shape.bounding_radius);
+    model->link_reach_[i] = chain[i] + extent;
+  }
+  return model;
+}
+
+namespace {
+
+// The shape grown by `margin` on every side.
+std::shared_ptr<fcl::CollisionGeometryd> grown(const CollisionShape& shape, double margin) {
+  const Eigen::Vector3d& d = shape.dimensions;
+  std::shared_ptr<fcl::CollisionGeometryd> g;
+  switch (shape.type) {
+    case CollisionShape::Type::Box:
+      g = std::make_shared<fcl::Boxd>(d.x() + 2 * margin, d.y() + 2 * margin, d.z() + 2 * margin);
+      break;
+    case CollisionShape::Type::Cylinder:
+      g = std::make_shared<fcl::Cylinderd>(d.x() + margin, d.y() + 2 * margin);
+      break;
+    case CollisionShape::Type::Sphere:
+      g = std::make_shared<fcl::Sphered>(d.x() + margin);
+      break;
+  }
+  g->computeLocalAABB();
+  return g;
+}
+
+}  // namespace
+
+void RobotModel::select_collision_pairs() {
+  // The pairs self-collision checks, as MoveIt's setup assistant chooses them: every pair of
+  // links with geometry except
+  //  - adjacent ones (parent and child, skipping links without geometry): their joint touches;
+  //  - pairs touching at the neutral configuration ("default" collisions);
+  //  - pairs that never come within kPairMargin of each other in kPairSamples configurations
+  //    drawn uniformly inside the joint limits ("never" collisions). The margin makes the
+  //    sampling conservative: a pair that only touches in configurations between the samples
+  //    comes near in some sample first.
   const auto nearest_with_geometry = [&](int link) {
-    int p = model->links_[link].parent;
-    while (p >= 0 && model->links_[p].shapes.empty()) p = model->links_[p].parent;
+    int p = links_[link].parent;
+    while (p >= 0 && links_[p].shapes.empty()) p = links_[p].parent;
     return p;
   };
   std::vector<std::pair<int, int>> candidates;
-  for (int a = 0; a < static_cast<int>(model->links_.size()); ++a) {
-    if (model->links_[a].shapes.empty()) continue;
-    for (int b = a + 1; b < static_cast<int>(model->links_.size()); ++b) {
-      if (model->links_[b].shapes.empty()) continue;
-      if (nearest_with_geometry(a) == b || nearest_with_geometry(b) == a) continue;
+  std::size_t adjacent = 0;
+  for (int a = 0; a < static_cast<int>(links_.size()); ++a) {
+    if (links_[a].shapes.empty()) continue;
+    for (int b = a + 1; b < static_cast<int>(links_.size()); ++b) {
+      if (links_[b].shapes.empty()) continue;
+      if (nearest_with_geometry(a) == b || nearest_with_geometry(b) == a) {
+        ++adjacent;
+        continue;
+      }
       candidates.emplace_back(a, b);
     }
   }
-  model->checked_pairs_ = candidates;
   LinkPoses X_RL;
-  model->forward_kinematics(model->neutral_configuration(), X_RL);
-  std::vector<std::pair<int, int>> checked;
-  std::string disabled;
+  forward_kinematics(neutral_configuration(), X_RL);
+  std::vector<std::pair<int, int>> apart;
+  std::string touching;
   for (const auto& pair : candidates) {
-    model->checked_pairs_ = {pair};
-    if (model->in_self_collision(X_RL)) {
-      disabled += (disabled.empty() ? "" : ", ") + model->links_[pair.first].name + "/" +
-                  model->links_[pair.second].name;
+    if (in_self_collision(X_RL, {pair})) {
+      touching += (touching.empty() ? "" : ", ") + links_[pair.first].name + "/" + links_[pair.second].name;
     } else {
-      checked.push_back(pair);
+      apart.push_back(pair);
     }
   }
-  model->checked_pairs_ = checked;
-  if (!disabled.empty())
-    log::get("robot")->warn("{}: link pairs touching at the neutral configuration are not checked: {}", source,
-                            disabled);
-  return model;
+  // Sampling, with every shape grown by the margin; per pair the samples that came closest (by
+  // bounding spheres) are kept for the descent below.
+  std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometryd>>> margin_geometry(links_.size());
+  for (std::size_t l = 0; l < links_.size(); ++l)
+    for (const auto& shape : links_[l].shapes) margin_geometry[l].push_back(grown(shape, kPairMargin));
+  const auto& geometry = internals_->geometry;
+  const fcl::CollisionRequestd request;
+  const auto shapes_near = [&](const LinkPoses& X, int a, int b, double* clearance) {
+    for (std::size_t i = 0; i < links_[a].shapes.size(); ++i) {
+      const CollisionShape& sa = links_[a].shapes[i];
+      const Eigen::Isometry3d X_RA = X[a] * sa.X_LS;
+      for (std::size_t j = 0; j < links_[b].shapes.size(); ++j) {
+        const CollisionShape& sb = links_[b].shapes[j];
+        const Eigen::Isometry3d X_RB = X[b] * sb.X_LS;
+        const double gap = (X_RA.translation() - X_RB.translation()).norm() - sa.bounding_radius - sb.bounding_radius;
+        if (clearance) *clearance = std::min(*clearance, gap);
+        if (gap > 2 * std::sqrt(3.0) * kPairMargin) continue;  // a grown box's half diagonal grows by sqrt(3) margin
+        fcl::CollisionResultd result;
+        if (fcl::collide(margin_geometry[a][i].get(), X_RA, margin_geometry[b][j].get(), X_RB, request, result) > 0)
+          return true;
+      }
+    }
+    return false;
+  };
+  constexpr int kStarts = 2;
+  struct Closest {
+    double clearance = std::numeric_limits<double>::infinity();
+    Eigen::VectorXd q;
+  };
+  std::vector<bool> near(apart.size(), false);
+  std::vector<std::array<Closest, kStarts>> closest(apart.size());
+  std::mt19937_64 rng(0x5eedc0111de5ull);
+  Eigen::VectorXd q(joints_.size());
+  for (int s = 0; s < kPairSamples; ++s) {
+    for (std::size_t j = 0; j < joints_.size(); ++j)
+      q[j] = std::uniform_real_distribution<double>(joints_[j].lower, joints_[j].upper)(rng);
+    forward_kinematics(q, X_RL);
+    for (std::size_t k = 0; k < apart.size(); ++k) {
+      if (near[k]) continue;
+      double clearance = std::numeric_limits<double>::infinity();
+      near[k] = shapes_near(X_RL, apart[k].first, apart[k].second, &clearance);
+      auto& kept = closest[k];
+      if (clearance < kept.back().clearance) {
+        kept.back() = {clearance, q};
+        std::sort(kept.begin(), kept.end(), [](const Closest& x, const Closest& y) { return x.clearance < y.clearance; });
+      }
+    }
+  }
+  // Pairs that touch only in a corner of the joint space (a foot kicked up to a lowered hand)
+  // are rare among uniform samples: from each pair's closest samples, a descent on the exact
+  // distance between its shapes (FCL), over the joints that move either link, finds whether they
+  // come within the margin.
+  const fcl::DistanceRequestd distance_request;
+  const auto distance = [&](const LinkPoses& X, int a, int b) {
+    double d = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < links_[a].shapes.size(); ++i)
+      for (std::size_t j = 0; j < links_[b].shapes.size(); ++j) {
+        fcl::DistanceResultd result;
+        d = std::min(d, fcl::distance(geometry[a][i].get(), X[a] * links_[a].shapes[i].X_LS, geometry[b][j].get(),
+                                      X[b] * links_[b].shapes[j].X_LS, distance_request, result));
+      }
+    return d;
+  };
+  for (std::size_t k = 0; k < apart.size(); ++k) {
+    if (near[k]) continue;
+    const auto [a, b] = apart[k];
+    std::vector<int> moving;
+    for (int l : {a, b})
+      for (int x = l; x >= 0; x = links_[x].parent)
+        if (links_[x].joint >= 0 && std::find(moving.begin(), moving.end(), links_[x].joint) == moving.end())
+          moving.push_back(links_[x].joint);
+    if (moving.empty()) continue;
+    std::uniform_int_distribution<std::size_t> pick(0, moving.size() - 1);
+    for (const Closest& from : closest[k]) {
+      if (near[k] || from.q.size() == 0) break;
+      Eigen::VectorXd x = from.q;
+      forward_kinematics(x, X_RL);
+      double d = distance(X_RL, a, b), step = 0.5;
+      for (int it = 0, failures = 0; it < 250 && step > 1e-3 && !near[k]; ++it) {
+        const int j = moving[pick(rng)];
+        Eigen::VectorXd y = x;
+        y[j] = std::clamp(y[j] + std::normal_distribution<double>(0.0, step)(rng), joints_[j].lower, joints_[j].upper);
+        forward_kinematics(y, X_RL);
+        const double e = distance(X_RL, a, b);
+        if (e < d) {
+          x = y;
+          d = e;
+          failures = 0;
+          near[k] = d <= kPairMargin;
+        } else if (++failures == 20) {
+          step *= 0.5;
+          failures = 0;
+        }
+      }
+    }
+  }
+  checked_pairs_.clear();
+  never_pairs_.clear();
+  for (std::size_t k = 0; k < apart.size(); ++k) (near[k] ? checked_pairs_ : never_pairs_).push_back(apart[k]);
+  const auto log = log::get("robot");
+  if (!touching.empty())
+    log->warn("{}: link pairs touching at the neutral configuration are not checked: {}", source_, touching);
+  log->debug("{}: {} link pairs checked for self-collision; not checked: {} adjacent, {} touching at neutral, {} never "
+             "within {} m in {} sampled configurations",
+             source_, checked_pairs_.size(), adjacent, candidates.size() - apart.size(), never_pairs_.size(),
+             kPairMargin, kPairSamples);
 }
 
 int RobotModel::link_index(const std::string& link, const std::string& role) const {
@@ -353,21 +513,28 @@ Eigen::Vector3d RobotModel::center_of_mass(const LinkPoses& X_RL) const {
 }
 
 bool RobotModel::in_self_collision(const LinkPoses& X_RL, std::pair<int, int>* colliding) const {
-  AFFORD_DEMAND(X_RL.size() == links_.size());
-  fcl::CollisionRequestd request;
-  for (const auto& [a, b] : checked_pairs_) {
-    for (std::size_t i = 0; i < links_[a].shapes.size(); ++i) {
-      const CollisionShape& sa = links_[a].shapes[i];
-      const Eigen::Isometry3d X_RA = X_RL[a] * sa.X_LS;
-      for (std::size_t j = 0; j < links_[b].shapes.size(); ++j) {
-        const CollisionShape& sb = links_[b].shapes[j];
-        const Eigen::Isometry3d X_RB = X_RL[b] * sb.X_LS;
+  return in_self_collision(X_RL, checked_pairs_, colliding);
+}
+
+namespace {
+
+// Self-collision over `pairs`, the pose of link l's shape k given by pose_of(l, k, slot): slot 0
+// for a pair's first link, 1 for its second (the first's pose stays in use meanwhile).
+template <class PoseOf>
+bool pairs_collide(const std::vector<Link>& links, const std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometryd>>>& geometry,
+                   const std::vector<std::pair<int, int>>& pairs, PoseOf pose_of, std::pair<int, int>* colliding) {
+  const fcl::CollisionRequestd request;
+  for (const auto& [a, b] : pairs) {
+    for (std::size_t i = 0; i < links[a].shapes.size(); ++i) {
+      const CollisionShape& sa = links[a].shapes[i];
+      const Eigen::Isometry3d& X_RA = pose_of(a, i, 0);
+      for (std::size_t j = 0; j < links[b].shapes.size(); ++j) {
+        const CollisionShape& sb = links[b].shapes[j];
+        const Eigen::Isometry3d& X_RB = pose_of(b, j, 1);
         const double reach = sa.bounding_radius + sb.bounding_radius;
         if ((X_RA.translation() - X_RB.translation()).squaredNorm() > reach * reach) continue;
         fcl::CollisionResultd result;
-        fcl::collide(internals_->geometry[a][i].get(), X_RA, internals_->geometry[b][j].get(), X_RB, request,
-                     result);
-        if (result.isCollision()) {
+        if (fcl::collide(geometry[a][i].get(), X_RA, geometry[b][j].get(), X_RB, request, result) > 0) {
           if (colliding) *colliding = {a, b};
           return true;
         }
@@ -375,6 +542,36 @@ bool RobotModel::in_self_collision(const LinkPoses& X_RL, std::pair<int, int>* c
     }
   }
   return false;
+}
+
+}  // namespace
+
+bool RobotModel::in_self_collision(const LinkPoses& X_RL, const std::vector<std::pair<int, int>>& pairs,
+                                   std::pair<int, int>* colliding) const {
+  AFFORD_DEMAND(X_RL.size() == links_.size());
+  Eigen::Isometry3d X_RS[2];
+  return pairs_collide(
+      links_, internals_->geometry, pairs,
+      [&](int l, std::size_t k, int slot) -> const Eigen::Isometry3d& {
+        return X_RS[slot] = X_RL[l] * links_[l].shapes[k].X_LS;
+      },
+      colliding);
+}
+
+void RobotModel::shape_poses(const LinkPoses& X_RL, LinkPoses& X_RS) const {
+  AFFORD_DEMAND(X_RL.size() == links_.size());
+  X_RS.resize(shape_offset_.back());
+  for (std::size_t l = 0; l < links_.size(); ++l)
+    for (std::size_t k = 0; k < links_[l].shapes.size(); ++k)
+      X_RS[shape_offset_[l] + k] = X_RL[l] * links_[l].shapes[k].X_LS;
+}
+
+bool RobotModel::shapes_in_self_collision(const LinkPoses& X_RS, const std::vector<std::pair<int, int>>& pairs,
+                                          std::pair<int, int>* colliding) const {
+  AFFORD_DEMAND(X_RS.size() == shape_offset_.back());
+  return pairs_collide(
+      links_, internals_->geometry, pairs,
+      [&](int l, std::size_t k, int) -> const Eigen::Isometry3d& { return X_RS[shape_offset_[l] + k]; }, colliding);
 }
 
 double RobotModel::lowest_point(const LinkPoses& X_RL, const std::vector<int>& excluded) const {

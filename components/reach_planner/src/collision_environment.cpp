@@ -269,8 +269,15 @@ struct CollisionChecker::Impl {
   double padding = 0.0;
   const ObstacleScene* scene = nullptr;
   std::vector<RobotShape> shapes;
+  // The checked self-collision pairs with a moving link: a pair of links that both stand still
+  // keeps its start poses.
+  std::vector<std::pair<int, int>> self_pairs;
   Contact contact;
   std::vector<bool> contact_primitive;  // per scene shape
+  // The scene shapes a moving link can reach (bounding spheres within the links' reach of the
+  // root): the per-request broad phase, built once.
+  std::vector<std::size_t> reachable;
+  robot::LinkPoses X_RS;  // scratch: the robot's shape poses in R
   std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>> X_WS;  // per scene shape
   std::shared_ptr<fcl::OcTreed> octree;
   std::shared_ptr<const octomap::OcTree> tree;  // the (carved) voxels octree wraps
@@ -340,6 +347,10 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
     const auto& shapes = m.model->links()[link].shapes;
     for (std::size_t k = 0; k < shapes.size(); ++k) m.shapes.push_back({link, k, robot_geometry(shapes[k], padding), hand});
   }
+  std::vector<bool> moves(m.model->num_links(), false);
+  for (int link : moving_links) moves.at(static_cast<std::size_t>(link)) = true;
+  for (const auto& pair : m.model->checked_link_pairs())
+    if (moves[pair.first] || moves[pair.second]) m.self_pairs.push_back(pair);
   // The target's primitives, and any other the grasp touches: perception may split one surface
   // into several primitives (a valve wheel into plane fragments), and the hand touches them all.
   const auto& env = scene.internals().shapes;
@@ -362,6 +373,12 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
       X.translation() += side * 0.5 * scene.params().plane_thickness * n;
     }
     m.X_WS.push_back(X);
+  }
+  double reach = 0.0;
+  for (int link : moving_links) reach = std::max(reach, m.model->link_reach(link));
+  for (std::size_t e = 0; e < env.size(); ++e) {
+    const double within = reach + padding + env[e].bounding_radius;
+    if ((m.X_WS[e].translation() - X_WR.translation()).squaredNorm() <= within * within) m.reachable.push_back(e);
   }
   if (scene.internals().octree) {
     // Carve the target's own surface out of the octree around each grasp, and the robot's own
@@ -458,11 +475,11 @@ CollisionChecker::CollisionChecker(CollisionChecker&&) noexcept = default;
 bool CollisionChecker::valid(const Eigen::VectorXd& q, std::string* what) {
   Impl& m = *impl_;
   ++checks_;
+  // Forward kinematics and the shapes' poses once per state, for self-collision and the scene.
   m.model->forward_kinematics(q, X_RL_);
-  X_WL_.resize(X_RL_.size());
-  for (std::size_t i = 0; i < X_RL_.size(); ++i) X_WL_[i] = m.X_WR * X_RL_[i];
+  m.model->shape_poses(X_RL_, m.X_RS);
   std::pair<int, int> pair;
-  if (m.model->in_self_collision(X_RL_, what ? &pair : nullptr)) {
+  if (m.model->shapes_in_self_collision(m.X_RS, m.self_pairs, what ? &pair : nullptr)) {
     if (what) *what = "self-collision " + m.model->links()[pair.first].name + " vs " + m.model->links()[pair.second].name;
     return false;
   }
@@ -470,15 +487,15 @@ bool CollisionChecker::valid(const Eigen::VectorXd& q, std::string* what) {
   bool at_contact[2] = {false, false};
   for (std::size_t h = 0; h < m.contact.hands.size() && h < 2; ++h) {
     const auto& hand = m.contact.hands[h];
-    at_contact[h] = (X_WL_[hand.tool_link].translation() - hand.grasp_point).norm() <= m.scene->params().contact_radius;
+    at_contact[h] = (m.X_WR * X_RL_[hand.tool_link].translation() - hand.grasp_point).norm() <= m.scene->params().contact_radius;
   }
   const auto& env = m.scene->internals().shapes;
   const fcl::CollisionRequestd request;
   const Eigen::Isometry3d identity = Eigen::Isometry3d::Identity();
   for (const auto& r : m.shapes) {
     const robot::CollisionShape& shape = m.model->links()[r.link].shapes[r.shape];
-    const Eigen::Isometry3d X_WS = X_WL_[r.link] * shape.X_LS;
-    for (std::size_t e = 0; e < env.size(); ++e) {
+    const Eigen::Isometry3d X_WS = m.X_WR * m.X_RS[m.model->shape_offset(r.link) + r.shape];
+    for (const std::size_t e : m.reachable) {
       if (r.hand >= 0 && r.hand < 2 && at_contact[r.hand] && m.contact_primitive[e]) continue;
       if (env[e].weak && m.octree) continue;  // its points are voxels
       const double reach = shape.bounding_radius + m.padding + env[e].bounding_radius;

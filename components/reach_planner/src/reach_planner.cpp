@@ -218,18 +218,6 @@ ReachPlanner::ReachPlanner(std::shared_ptr<const robot::RobotModel> model, Reach
   for (std::size_t k = 0; k < p.ready_joints.size(); ++k) ready(model_->joint_index(p.ready_joints[k])) = p.ready_positions[k];
   set_current_configuration(ready);
 
-  // Reach bound per link: joint origin offsets from the root down to it, plus its shapes' extent.
-  link_reach_.assign(model_->num_links(), 0.0);
-  const auto& links = model_->links();
-  std::vector<double> chain(model_->num_links(), 0.0);
-  for (std::size_t i = 1; i < links.size(); ++i) {
-    chain[i] = chain[links[i].parent] + (X_RL[links[i].parent].inverse() * X_RL[i]).translation().norm();
-  }
-  for (std::size_t i = 0; i < links.size(); ++i) {
-    double extent = 0.0;
-    for (const auto& s : links[i].shapes) extent = std::max(extent, s.X_LS.translation().norm() + s.bounding_radius);
-    link_reach_[i] = chain[i] + extent;
-  }
 }
 
 ReachPlanner::~ReachPlanner() = default;
@@ -298,6 +286,14 @@ ReachPlanner::Group ReachPlanner::group_for(const ReachProblem& problem) const {
 }
 
 namespace {
+
+// Self-collision over every checked pair, static links included (a CollisionChecker checks the
+// pairs its motion changes).
+std::optional<std::string> full_self_collision(const robot::RobotModel& model, const robot::LinkPoses& X_RL) {
+  std::pair<int, int> pair;
+  if (!model.in_self_collision(X_RL, &pair)) return std::nullopt;
+  return "self-collision " + model.links()[pair.first].name + " vs " + model.links()[pair.second].name;
+}
 
 // Steps between a and b (full configurations over `joints`) so that no joint moves more than
 // step_angle and no point of a moving link more than step_distance.
@@ -375,22 +371,12 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
   for (int j : group.joints) result.joint_names.push_back(model_->joints()[j].name);
 
   const Eigen::Isometry3d X_WR = X_WB * X_BR_;
-  Contact contact;
-  contact.primitive_ids = problem.contact_primitive_ids;
-  for (std::size_t t = 0; t < problem.targets.size(); ++t) {
-    Contact::Hand hand;
-    hand.tool_link = group.tool_links[t];
-    hand.links = subtree_links(*model_, model_->link_index(contact_link(*group.chains[t], problem.affordance_label)));
-    hand.grasp_point = problem.targets[t].X_W_grasp.translation();
-    contact.hands.push_back(std::move(hand));
-  }
-  contact.robot_configuration = start;
-  const std::vector<int> moving = links_moved_by(*model_, group.joints);
   double reach = 0.0;
-  for (int l : moving) reach = std::max(reach, link_reach_[l]);
   std::string what;
-  CollisionChecker exact(model_, X_WR, scene, moving, contact);
+  CollisionChecker exact = checker_for(group, problem, scene, X_WB, start, &reach);
   if (!exact.valid(start, &what)) return finish(PlanStatus::InvalidRequest, "the start configuration collides: " + what);
+  if (const auto self = full_self_collision(*model_, exact.link_poses()))
+    return finish(PlanStatus::InvalidRequest, "the start configuration collides: " + *self);
   // Plans keep the padding's clearance, unless the start itself is closer than that to something.
   double padding = scene.params().padding;
   if (padding > 0.0 && !CollisionChecker(exact, padding).valid(start)) padding = 0.0;
@@ -648,19 +634,39 @@ std::optional<std::string> ReachPlanner::verify(const ReachResult& result, const
   } catch (const std::exception& e) {
     return std::string(e.what());
   }
+  double reach = 0.0;
+  CollisionChecker checker = checker_for(group, problem, scene, X_WB, result.start, &reach);
+  return verify_trajectory(result, checker, reach, step_angle, step_distance);
+}
+
+CollisionChecker ReachPlanner::checker_for(const Group& group, const ReachProblem& problem, const ObstacleScene& scene,
+                                           const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& start,
+                                           double* reach) const {
   Contact contact;
   contact.primitive_ids = problem.contact_primitive_ids;
   for (std::size_t t = 0; t < problem.targets.size(); ++t) {
-    contact.hands.push_back({group.tool_links[t],
-                             subtree_links(*model_, model_->link_index(contact_link(*group.chains[t], problem.affordance_label))),
-                             problem.targets[t].X_W_grasp.translation()});
+    Contact::Hand hand;
+    hand.tool_link = group.tool_links[t];
+    hand.links = subtree_links(*model_, model_->link_index(contact_link(*group.chains[t], problem.affordance_label)));
+    hand.grasp_point = problem.targets[t].X_W_grasp.translation();
+    contact.hands.push_back(std::move(hand));
   }
-  contact.robot_configuration = result.start;
-  const std::vector<int> moving = links_moved_by(*model_, result.joint_indices);
-  double reach = 0.0;
-  for (int l : moving) reach = std::max(reach, link_reach_[l]);
-  CollisionChecker checker(model_, X_WB * X_BR_, scene, moving, contact);
-  return verify_trajectory(result, checker, reach, step_angle, step_distance);
+  contact.robot_configuration = start;
+  const std::vector<int> moving = links_moved_by(*model_, group.joints);
+  if (reach) {
+    *reach = 0.0;
+    for (int l : moving) *reach = std::max(*reach, model_->link_reach(l));
+  }
+  return CollisionChecker(model_, X_WB * X_BR_, scene, moving, std::move(contact));
+}
+
+CollisionChecker ReachPlanner::collision_checker(const ReachProblem& problem, const ObstacleScene& scene,
+                                                 const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& start,
+                                                 double padding) const {
+  require_input(static_cast<std::size_t>(start.size()) == model_->num_joints() && start.allFinite(),
+                "collision checker: the start needs one finite value per joint");
+  CollisionChecker exact = checker_for(group_for(problem), problem, scene, X_WB, start, nullptr);
+  return padding > 0.0 ? CollisionChecker(exact, padding) : std::move(exact);
 }
 
 std::optional<std::string> ReachPlanner::verify_trajectory(const ReachResult& result, CollisionChecker& checker,
@@ -676,6 +682,7 @@ std::optional<std::string> ReachPlanner::verify_trajectory(const ReachResult& re
   evaluate(result.trajectory, 0.0, q, v);
   std::string what;
   if (!checker.valid(full(q), &what)) return "at t = 0 s: " + what;
+  if (const auto self = full_self_collision(*model_, checker.link_poses())) return "at t = 0 s: " + *self;
   double t = 0.0, dt = 0.01;
   const double end = result.trajectory.duration();
   while (t < end) {

@@ -3,6 +3,7 @@
 // bad URDFs are refused naming the element.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -239,6 +240,52 @@ TEST(RobotModel, SelfCollisionOfAHandBuiltPoseIsFound) {
   q[m->joint_index("l_hip_roll")] = -0.4;
   m->forward_kinematics(q, X);
   EXPECT_TRUE(m->in_self_collision(X));
+}
+
+// The checked pairs leave out only pairs that cannot touch: on configurations drawn with another
+// seed than the model's own sampling, no left-out pair ever collides (the sampling keeps pairs
+// that come within 2 cm, so one that touches between its samples was kept), while the checked
+// pairs do collide in some of them. Pairs no arm or leg can bring together are left out.
+TEST(RobotModel, SelfCollisionPairsLeaveOutOnlyPairsThatNeverTouch) {
+  const auto m = humanoid();
+  const auto& checked = m->checked_link_pairs();
+  const auto& never = m->never_colliding_link_pairs();
+  ASSERT_FALSE(checked.empty());
+  ASSERT_FALSE(never.empty());
+  const auto named = [&](const std::string& a, const std::string& b) {
+    const int i = m->link_index(a), j = m->link_index(b);
+    return std::make_pair(std::min(i, j), std::max(i, j));
+  };
+  const auto has = [](const std::vector<std::pair<int, int>>& pairs, const std::pair<int, int>& p) {
+    return std::find(pairs.begin(), pairs.end(), p) != pairs.end();
+  };
+  EXPECT_TRUE(has(never, named("head", "l_foot")));
+  EXPECT_TRUE(has(never, named("pelvis", "head")));
+  EXPECT_TRUE(has(never, named("l_upper_arm", "r_upper_arm")));
+  EXPECT_TRUE(has(checked, named("l_hand", "torso")));
+  // Rare among uniform samples (about 1 in 10^5 collide): found by the descent from the closest.
+  EXPECT_TRUE(has(checked, named("r_foot", "l_forearm")));
+  EXPECT_TRUE(has(checked, named("l_hand", "r_hand")));
+  EXPECT_TRUE(has(checked, named("l_foot", "r_foot")));
+  for (const auto& p : never) EXPECT_FALSE(has(checked, p));
+
+  std::mt19937_64 rng(42);
+  robot::LinkPoses X;
+  Eigen::VectorXd q(m->num_joints());
+  std::size_t checked_collisions = 0;
+  for (int s = 0; s < 20000; ++s) {
+    for (std::size_t j = 0; j < m->num_joints(); ++j)
+      q[j] = std::uniform_real_distribution<double>(m->joints()[j].lower, m->joints()[j].upper)(rng);
+    m->forward_kinematics(q, X);
+    std::pair<int, int> pair;
+    ASSERT_FALSE(m->in_self_collision(X, never, &pair))
+        << m->links()[pair.first].name << " vs " << m->links()[pair.second].name << " collide at sample " << s;
+    checked_collisions += m->in_self_collision(X);
+  }
+  EXPECT_GT(checked_collisions, 100u);
+  // The choice is the robot's: another load chooses the same pairs.
+  const auto again = robot::RobotModel::from_urdf_file(kHumanoid);
+  EXPECT_EQ(again->checked_link_pairs(), checked);
 }
 
 TEST(RobotModel, BadUrdfsAreRefusedNamingTheElement) {

@@ -86,14 +86,33 @@ class RobotModel {
   // Centre of mass in R from the link poses: sum m_i X_RL[i] p_LCm[i] / M.
   Eigen::Vector3d center_of_mass(const LinkPoses& X_RL) const;
 
-  // Self-collision with FCL between every pair of shapes whose links are not adjacent (parent
-  // and child, skipping links without geometry) and did not already touch at the neutral
-  // configuration (as MoveIt's setup assistant disables "default" collisions). A bounding-sphere
-  // test skips far pairs before FCL's narrow phase. Thread-safe: no state is kept. `colliding`,
-  // when given, receives the first colliding pair of link indices.
+  // Self-collision with FCL between the shapes of the checked link pairs, chosen once per robot
+  // as MoveIt's setup assistant chooses them: not adjacent (parent and child, skipping links
+  // without geometry), not touching at the neutral configuration ("default" collisions), and
+  // within kPairMargin of each other in at least one of kPairSamples configurations drawn
+  // uniformly inside the limits (the others "never" collide). A bounding-sphere test skips far
+  // pairs before FCL's narrow phase. Thread-safe: no state is kept. `colliding`, when given,
+  // receives the first colliding pair of link indices.
   bool in_self_collision(const LinkPoses& X_RL, std::pair<int, int>* colliding = nullptr) const;
-  // The pairs checked, as (link, link) indices.
+  // The same over `pairs` only (e.g. the checked pairs a motion can change).
+  bool in_self_collision(const LinkPoses& X_RL, const std::vector<std::pair<int, int>>& pairs,
+                         std::pair<int, int>* colliding = nullptr) const;
+  // Every collision shape's pose, X_RS[shape_offset(l) + k] = X_RL[l] X_LS of link l's shape k,
+  // and self-collision from them: a caller that needs the shapes' poses anyway (the reach
+  // planner's environment checks) composes them once.
+  void shape_poses(const LinkPoses& X_RL, LinkPoses& X_RS) const;
+  std::size_t shape_offset(int link) const { return shape_offset_[static_cast<std::size_t>(link)]; }
+  std::size_t num_shapes() const { return shape_offset_.back(); }
+  bool shapes_in_self_collision(const LinkPoses& X_RS, const std::vector<std::pair<int, int>>& pairs,
+                                std::pair<int, int>* colliding = nullptr) const;
+  // A bound on the distance from R's origin of any point of link l's shapes, in every
+  // configuration.
+  double link_reach(int link) const { return link_reach_[static_cast<std::size_t>(link)]; }
+  // The pairs checked, as (link, link) indices, and the pairs sampling found never near.
   const std::vector<std::pair<int, int>>& checked_link_pairs() const { return checked_pairs_; }
+  const std::vector<std::pair<int, int>>& never_colliding_link_pairs() const { return never_pairs_; }
+  static constexpr int kPairSamples = 2000;
+  static constexpr double kPairMargin = 0.02;  // m
   // The lowest z in R over the shapes of every link except `excluded` (e.g. the feet on the
   // ground): a cheap ground-penetration test from the shapes' exact extents.
   double lowest_point(const LinkPoses& X_RL, const std::vector<int>& excluded) const;
@@ -107,12 +126,15 @@ class RobotModel {
 
  private:
   RobotModel();
+  void select_collision_pairs();
   std::string name_, source_, urdf_;
   std::uint64_t hash_ = 0;
   std::vector<Joint> joints_;
   std::vector<Link> links_;  // topological order: a parent before its children
   double total_mass_ = 0.0;
-  std::vector<std::pair<int, int>> checked_pairs_;
+  std::vector<std::pair<int, int>> checked_pairs_, never_pairs_;
+  std::vector<std::size_t> shape_offset_;  // per link, then the total
+  std::vector<double> link_reach_;
   std::unique_ptr<Internals> internals_;
 };
 

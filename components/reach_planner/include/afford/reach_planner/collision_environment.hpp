@@ -120,8 +120,9 @@ struct Contact {
 
 // Collision checks of robot configurations against one scene, for one request. The robot's root
 // (pelvis) stands at X_WR; only `moving_links` (those the planned joints move) are checked
-// against the environment — the legs stand where the base pose says. Keeps scratch: one per
-// thread.
+// against the environment — the legs stand where the base pose says — and only self-collision
+// pairs with a moving link are checked: the others keep the start's poses, which the caller
+// checks once (RobotModel::in_self_collision). Keeps scratch: one per thread.
 class CollisionChecker {
  public:
   CollisionChecker(std::shared_ptr<const robot::RobotModel> model, const Eigen::Isometry3d& X_WR,
@@ -135,14 +136,14 @@ class CollisionChecker {
   // True when q (the model's full joint vector) is free of self-collision and of the
   // environment. `what`, when given, names the first collision found ("l_hand vs primitive 7").
   bool valid(const Eigen::VectorXd& q, std::string* what = nullptr);
-  // Link poses in the world frame of the last valid() call.
-  const robot::LinkPoses& world_link_poses() const { return X_WL_; }
+  // Link poses in the robot's root frame R of the last valid() call.
+  const robot::LinkPoses& link_poses() const { return X_RL_; }
   std::uint64_t checks() const { return checks_; }
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-  robot::LinkPoses X_RL_, X_WL_;
+  robot::LinkPoses X_RL_;
   std::uint64_t checks_ = 0;
 };
 

@@ -199,6 +199,12 @@ class ReachPlanner {
   std::optional<std::string> verify(const ReachResult& result, const ReachProblem& problem, const ObstacleScene& scene,
                                     const Eigen::Isometry3d& X_WB, double step_angle, double step_distance) const;
 
+  // The collision checks plan() makes for `problem` from `start` (a full configuration): the
+  // request's moving links, its hands' contact, the self-filter at `start`, the robot's shapes
+  // grown by `padding`. For benchmarks and tests; throws InvalidInput for a bad request.
+  CollisionChecker collision_checker(const ReachProblem& problem, const ObstacleScene& scene, const Eigen::Isometry3d& X_WB,
+                                     const Eigen::VectorXd& start, double padding = 0.0) const;
+
   // The end effector's tool pose in W at a full configuration.
   Eigen::Isometry3d tool_pose(const std::string& end_effector, const Eigen::VectorXd& q, const Eigen::Isometry3d& X_WB) const;
   // Seeds OMPL's random generators: the first call in a process counts, before any planning
@@ -212,6 +218,9 @@ class ReachPlanner {
 
  private:
   Group group_for(const ReachProblem& problem) const;
+  // The checker of one request; `reach`, when given, receives its moving links' reach bound.
+  CollisionChecker checker_for(const Group& group, const ReachProblem& problem, const ObstacleScene& scene,
+                               const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& start, double* reach) const;
   std::optional<std::string> verify_trajectory(const ReachResult& result, CollisionChecker& checker, double reach,
                                                double step_angle, double step_distance) const;
   // The first link that may touch the target: the hand for grasps, contact_link for contacts.
@@ -220,7 +229,6 @@ class ReachPlanner {
   ReachPlannerParams params_;
   Eigen::Isometry3d X_BR_ = Eigen::Isometry3d::Identity();
   Eigen::VectorXd current_;
-  std::vector<double> link_reach_;  // per link: bound on its points' distance from any ancestor joint
 };
 
 }  // namespace afford::reach_planner
