@@ -82,6 +82,7 @@ int evaluate_planning_scenarios(const PlanningEvalOptions& o) {
           detail = timing + std::to_string(outcome.result.trajectory.positions.size()) + " waypoints, " +
                    std::to_string(outcome.result.trajectory.duration()).substr(0, 4) + " s" +
                    (collision ? ", DENSE RE-CHECK FAILED: " + *collision : ", dense re-check clean");
+          for (const auto& f : outcome.failed_attempts) detail += "; before: " + f;
         } else {
           for (const auto& t : outcome.problem.targets) {
             const Eigen::Matrix3d R = t.X_W_grasp.linear();

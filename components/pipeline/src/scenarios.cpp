@@ -1,5 +1,7 @@
 #include "afford/pipeline/scenarios.hpp"
 
+#include <cstdio>
+
 #include <chrono>
 #include <filesystem>
 
@@ -188,7 +190,11 @@ Outcome run(const PreparedScenario& prepared, const reach_planner::ReachPlanner&
     out.result = planner.plan(out.problem, scene, prepared.scenario.X_WB.isometry());
     out.plan_ms += out.result.planning_time * 1000.0;
     if (out.result.status == reach_planner::PlanStatus::Success) break;
+    char ms[32];
+    std::snprintf(ms, sizeof(ms), " (%.0f ms)", out.result.planning_time * 1000.0);
+    out.failed_attempts.push_back(std::string(reach_planner::to_string(out.result.status)) + ": " + out.result.reason + ms);
   }
+  if (out.result.status != reach_planner::PlanStatus::Success && !out.failed_attempts.empty()) out.failed_attempts.pop_back();
   return out;
 }
 

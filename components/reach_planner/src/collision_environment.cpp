@@ -12,7 +12,6 @@
 #include <limits>
 #include <octomap/OcTree.h>
 #include <sstream>
-#include <unordered_set>
 
 #include "afford/common/error.hpp"
 
@@ -282,31 +281,39 @@ struct CollisionChecker::Impl {
   std::shared_ptr<fcl::OcTreed> octree;
   std::shared_ptr<const octomap::OcTree> tree;  // the (carved) voxels octree wraps
 
-  // Coarse cells (kCell edge) holding an occupied voxel: a hash lookup rules out most spheres
-  // before octomap's key-range iteration does.
+  // Coarse cells (kCell edge) holding an occupied voxel, as a dense grid over the box the moving
+  // links can reach: one lookup per cell rules out most spheres before octomap's key-range
+  // iteration does. Spheres reaching outside the box are left to octomap.
   static constexpr double kCell = 0.16;
-  std::unordered_set<std::int64_t> cells;
-  static std::int64_t cell_key(std::int64_t x, std::int64_t y, std::int64_t z) {
-    return (x & 0x1FFFFF) | ((y & 0x1FFFFF) << 21) | ((z & 0x1FFFFF) << 42);
+  Eigen::Vector3d grid_origin = Eigen::Vector3d::Zero();
+  Eigen::Array3i grid_size = Eigen::Array3i::Zero();
+  std::vector<bool> cells;
+  std::size_t cell_index(const Eigen::Array3i& c) const {
+    return (static_cast<std::size_t>(c.z()) * grid_size.y() + c.y()) * grid_size.x() + c.x();
   }
-  void index_cells() {
-    cells.clear();
+  void index_cells(const Eigen::Vector3d& centre, double radius) {
+    grid_origin = centre - Eigen::Vector3d::Constant(radius);
+    grid_size = Eigen::Array3i::Constant(static_cast<int>(std::ceil(2.0 * radius / kCell)) + 1);
+    cells.assign(static_cast<std::size_t>(grid_size.prod()), false);
     for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end; ++it) {
       if (!tree->isNodeOccupied(*it)) continue;
       const double h = 0.5 * it.getSize();
       const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
-      const Eigen::Vector3d lo = ((c.array() - h) / kCell).floor(), hi = ((c.array() + h) / kCell).floor();
-      for (auto x = std::int64_t(lo.x()); x <= std::int64_t(hi.x()); ++x)
-        for (auto y = std::int64_t(lo.y()); y <= std::int64_t(hi.y()); ++y)
-          for (auto z = std::int64_t(lo.z()); z <= std::int64_t(hi.z()); ++z) cells.insert(cell_key(x, y, z));
+      const Eigen::Array3i lo = (((c.array() - h) - grid_origin.array()) / kCell).floor().cast<int>().max(0);
+      const Eigen::Array3i hi = (((c.array() + h) - grid_origin.array()) / kCell).floor().cast<int>().min(grid_size - 1);
+      for (int z = lo.z(); z <= hi.z(); ++z)
+        for (int y = lo.y(); y <= hi.y(); ++y)
+          for (int x = lo.x(); x <= hi.x(); ++x) cells[cell_index({x, y, z})] = true;
     }
   }
   bool cells_near(const Eigen::Vector3d& c, double r) const {
-    const Eigen::Vector3d lo = ((c.array() - r) / kCell).floor(), hi = ((c.array() + r) / kCell).floor();
-    for (auto x = std::int64_t(lo.x()); x <= std::int64_t(hi.x()); ++x)
-      for (auto y = std::int64_t(lo.y()); y <= std::int64_t(hi.y()); ++y)
-        for (auto z = std::int64_t(lo.z()); z <= std::int64_t(hi.z()); ++z)
-          if (cells.count(cell_key(x, y, z))) return true;
+    const Eigen::Array3i lo = (((c.array() - r) - grid_origin.array()) / kCell).floor().cast<int>();
+    const Eigen::Array3i hi = (((c.array() + r) - grid_origin.array()) / kCell).floor().cast<int>();
+    if ((lo < 0).any() || (hi >= grid_size).any()) return true;
+    for (int z = lo.z(); z <= hi.z(); ++z)
+      for (int y = lo.y(); y <= hi.y(); ++y)
+        for (int x = lo.x(); x <= hi.x(); ++x)
+          if (cells[cell_index({x, y, z})]) return true;
     return false;
   }
 
@@ -430,33 +437,32 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
       }
       return false;
     };
-    std::shared_ptr<const octomap::OcTree> tree = scene.internals().octree;
-    bool any = false;
-    for (auto it = source.begin_leafs(), end = source.end_leafs(); it != end && !any; ++it) {
-      any = source.isNodeOccupied(*it) && carved(Eigen::Vector3d(it.getX(), it.getY(), it.getZ()), it.getSize());
+    // The voxels kept: those in the box the moving links reach (with room for a copy's larger
+    // padding) that are not carved, as a new tree; voxels beyond the links' reach cost nothing
+    // per check.
+    const double box = reach + padding + 0.25;
+    const Eigen::Vector3d centre = X_WR.translation();
+    const octomap::point3d lo(centre.x() - box, centre.y() - box, centre.z() - box);
+    const octomap::point3d hi(centre.x() + box, centre.y() + box, centre.z() + box);
+    auto tree = std::make_shared<octomap::OcTree>(source.getResolution());
+    const double res = source.getResolution();
+    const float occupied = source.getClampingThresMaxLog();
+    for (auto it = source.begin_leafs_bbx(lo, hi), end = source.end_leafs_bbx(); it != end; ++it) {
+      if (!source.isNodeOccupied(*it)) continue;
+      const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+      if (carved(c, it.getSize())) continue;
+      const int n = std::max(1, static_cast<int>(std::lround(it.getSize() / res)));
+      const Eigen::Vector3d first = c - Eigen::Vector3d::Constant(0.5 * (n - 1) * res);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+          for (int k = 0; k < n; ++k) {
+            const Eigen::Vector3d p = first + res * Eigen::Vector3d(i, j, k);
+            tree->setNodeValue(octomap::point3d(p.x(), p.y(), p.z()), occupied, true);
+          }
     }
-    if (any) {
-      auto kept = std::make_shared<octomap::OcTree>(source.getResolution());
-      const double res = source.getResolution();
-      const float occupied = source.getClampingThresMaxLog();
-      for (auto it = source.begin_leafs(), end = source.end_leafs(); it != end; ++it) {
-        if (!source.isNodeOccupied(*it)) continue;
-        const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
-        if (carved(c, it.getSize())) continue;
-        const int n = std::max(1, static_cast<int>(std::lround(it.getSize() / res)));
-        const Eigen::Vector3d first = c - Eigen::Vector3d::Constant(0.5 * (n - 1) * res);
-        for (int i = 0; i < n; ++i)
-          for (int j = 0; j < n; ++j)
-            for (int k = 0; k < n; ++k) {
-              const Eigen::Vector3d p = first + res * Eigen::Vector3d(i, j, k);
-              kept->setNodeValue(octomap::point3d(p.x(), p.y(), p.z()), occupied, true);
-            }
-      }
-      kept->updateInnerOccupancy();
-      tree = kept;
-    }
+    tree->updateInnerOccupancy();
     m.tree = tree;
-    m.index_cells();
+    m.index_cells(centre, box);
     m.octree = std::make_shared<fcl::OcTreed>(tree);
     m.octree->computeLocalAABB();
   }

@@ -177,8 +177,8 @@ ReachPlanner::ReachPlanner(std::shared_ptr<const robot::RobotModel> model, Reach
   require_input(p.max_planning_time > 0.0 && std::isfinite(p.max_planning_time),
                 "reach planner: max_planning_time must be positive");
   require_input(p.simplify_time >= 0.0, "reach planner: simplify_time must not be negative");
-  require_input(p.ik_seeds >= 1 && p.orientation_samples >= 1 && p.max_goals >= 1,
-                "reach planner: ik_seeds, orientation_samples and max_goals must be at least 1");
+  require_input(p.ik_seeds >= 1 && p.orientation_samples >= 1 && p.max_goals >= 1 && p.ik_collision_limit >= 1,
+                "reach planner: ik_seeds, orientation_samples, max_goals and ik_collision_limit must be at least 1");
   require_input(p.ik_time_share > 0.0 && p.ik_time_share < 1.0, "reach planner: ik_time_share must be in (0, 1)");
   require_input(p.validity_resolution > 0.0 && p.validity_resolution < 1.0,
                 "reach planner: validity_resolution must be in (0, 1)");
@@ -441,6 +441,7 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
   const auto ik_time_left = [&] {
     if (!goals.empty() && !first_goal) first_goal = Clock::now();
     if (first_goal && seconds_since(*first_goal) >= params_.goal_search_time) return false;
+    if (goals.empty() && static_cast<int>(ik_converged) >= params_.ik_collision_limit) return false;
     return seconds_since(ik_start) < ik_budget;
   };
   const int root = 0;

@@ -66,6 +66,7 @@ struct Outcome {
   reach_planner::ReachResult result;
   int attempts = 0;
   double plan_ms = 0.0;  // the planning time of all attempts
+  std::vector<std::string> failed_attempts;  // "STATUS: reason (N ms)" of each attempt before the last
 };
 Outcome run(const PreparedScenario& prepared, const reach_planner::ReachPlanner& planner,
             const reach_planner::ObstacleScene& scene, const std::string& request_id, int max_attempts = 5,

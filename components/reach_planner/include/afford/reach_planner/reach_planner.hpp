@@ -113,7 +113,10 @@ struct ReachPlannerParams {
   int orientation_samples = 16;     // of the free rotation
   int max_goals = 4;                // goal configurations handed to OMPL
   double ik_time_share = 0.5;       // IK may use at most this share of the budget
-  double goal_search_time = 0.02;   // s spent looking for more goals after the first
+  double goal_search_time = 0.005;  // s spent looking for more goals after the first
+  // Inverse kinematics gives up after this many solutions, all in collision: a target the hand
+  // cannot reach without touching something costs milliseconds, not the IK budget.
+  int ik_collision_limit = 48;
   double validity_resolution = 0.01;  // OMPL motion checks every this share of the space's extent
   double dense_step_angle = M_PI / 180.0;  // dense re-check: joint step [rad]
   double dense_step_distance = 0.01;       // dense re-check: link displacement [m]
@@ -153,6 +156,7 @@ struct ReachPlannerParams {
     v("max_goals", max_goals, "goal configurations handed to OMPL");
     v("ik_time_share", ik_time_share, "share of the budget inverse kinematics may use");
     v("goal_search_time", goal_search_time, "time spent looking for more goals once one is found [s]");
+    v("ik_collision_limit", ik_collision_limit, "inverse kinematics gives up after this many solutions all in collision");
     v("validity_resolution", validity_resolution, "OMPL motion check step, share of the space's extent");
     v("dense_step_angle", dense_step_angle, "final re-check: largest joint step [rad]");
     v("dense_step_distance", dense_step_distance, "final re-check: largest link displacement [m]");
