@@ -6,6 +6,7 @@
 // them), else built there first (1 M samples per hand, about 20 s).
 //   build/bin/bench_planning --benchmark_filter=RRTConnect
 //   build/bin/bench_planning --benchmark_filter=checks
+// AFFORD_BENCH_PLANS sets the plans per scenario and planner (default 10).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
@@ -135,7 +136,7 @@ const int registered = [] {
       benchmark::RegisterBenchmark(("plan/" + scenarios[i].name + "/" + planner).c_str(),
                                    [i, planner](benchmark::State& s) { plan(s, i, planner); })
           ->Unit(benchmark::kMillisecond)
-          ->Iterations(10);
+          ->Iterations(std::getenv("AFFORD_BENCH_PLANS") ? std::atoi(std::getenv("AFFORD_BENCH_PLANS")) : 10);
     }
   }
   return 0;

@@ -176,7 +176,8 @@ ReachPlanner::ReachPlanner(std::shared_ptr<const robot::RobotModel> model, Reach
   require_input(p.planning_time > 0.0 && std::isfinite(p.planning_time), "reach planner: planning_time must be positive");
   require_input(p.max_planning_time > 0.0 && std::isfinite(p.max_planning_time),
                 "reach planner: max_planning_time must be positive");
-  require_input(p.simplify_time >= 0.0, "reach planner: simplify_time must not be negative");
+  require_input(p.simplify_time >= 0.0 && p.transit_slice >= 0.0 && std::isfinite(p.transit_slice),
+                "reach planner: simplify_time and transit_slice must not be negative");
   require_input(p.ik_seeds >= 1 && p.orientation_samples >= 1 && p.max_goals >= 1 && p.ik_collision_limit >= 1,
                 "reach planner: ik_seeds, orientation_samples, max_goals and ik_collision_limit must be at least 1");
   require_input(p.ik_time_share > 0.0 && p.ik_time_share < 1.0, "reach planner: ik_time_share must be in (0, 1)");
@@ -536,11 +537,27 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
   };
   si->setStateValidityChecker([&](const ob::State* state) { return checker.valid(to_full(state)); });
   double resolution = params_.validity_resolution;
-  std::vector<Eigen::VectorXd> waypoints;
   const Goal* reached = nullptr;
+  Eigen::VectorXd limits(group.joints.size());
+  for (std::size_t k = 0; k < group.joints.size(); ++k) {
+    const double v = model_->joints()[group.joints[k]].velocity;
+    limits(k) = v > 0.0 ? v : params_.default_velocity;
+  }
+  const Eigen::VectorXd accelerations = Eigen::VectorXd::Constant(limits.size(), params_.max_acceleration);
+  // A full configuration's planned joints.
+  const auto planned = [&](const Eigen::VectorXd& q) {
+    Eigen::VectorXd v(group.joints.size());
+    for (std::size_t k = 0; k < group.joints.size(); ++k) v(k) = q(group.joints[k]);
+    return v;
+  };
   const auto transit_start = Clock::now();
   std::string failure;
-  for (int attempt = 0; attempt < 3 && !reached; ++attempt, resolution *= 0.25) {
+  // Sampling planners' solve times are heavy-tailed: a run that has not connected within
+  // transit_slice is restarted with fresh trees (Luby et al.'s argument for restarts), until the
+  // budget ends. A path that fails the dense re-check is planned again with a 4x finer motion
+  // check, at most twice.
+  int restarts = 0, refinements = 0;
+  for (int attempt = 0; !reached; ++attempt) {
     const double left = budget - seconds_since(started);
     if (left <= 0.0) break;
     si->setStateValidityCheckingResolution(resolution);
@@ -560,11 +577,14 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
                                                                                         : std::vector<std::string>{});
     planner->setProblemDefinition(pdef);
     planner->setup();
-    const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(left));
+    const double slice = params_.transit_slice > 0.0 ? std::min(left, params_.transit_slice) : left;
+    const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(slice));
     if (status != ob::PlannerStatus::EXACT_SOLUTION) {
       failure = std::string("no collision-free path within ") + std::to_string(budget).substr(0, 5) + " s (" +
-                result.planner + ": " + status.asString() + ", " + std::to_string(goals.size()) + " goal(s))";
-      break;
+                result.planner + ": " + status.asString() + ", " + std::to_string(goals.size()) + " goal(s), " +
+                std::to_string(restarts) + " restart(s))";
+      ++restarts;
+      continue;
     }
     auto& path = *pdef->getSolutionPath()->as<og::PathGeometric>();
     const auto simplify_start = Clock::now();
@@ -582,45 +602,38 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
       if (!end || (g.pre - candidate.back()).norm() < (end->pre - candidate.back()).norm()) end = &g;
     }
     candidate.back() = end->pre;
+    // 3. The approach, and 4. timing. The timed curve is re-checked densely first (without the
+    // padding, as verify() does): free, the plan is done. Its monotone velocities bend it off the
+    // straight segments; when that bend touches something, the straight segments themselves are
+    // re-checked densely (with the padding) and, free, become the motion with a stop at every
+    // waypoint, which follows them exactly.
+    std::vector<Eigen::VectorXd> timed_path;
+    for (const auto& q : candidate) timed_path.push_back(planned(q));
+    timed_path.push_back(planned(end->grasp));
+    result.trajectory = time_parameterize(timed_path, limits, accelerations, params_.velocity_scale);
+    // The approach index on the de-duplicated waypoints.
+    result.approach_start = std::min(candidate.size() - 1, result.trajectory.positions.size() - 1);
+    if (!verify_trajectory(result, exact, reach, params_.dense_step_angle, params_.dense_step_distance)) {
+      reached = end;
+      break;
+    }
     bool free = true;
     for (std::size_t k = 0; k + 1 < candidate.size() && free; ++k) free = segment_free(candidate[k], candidate[k + 1], &what);
     if (!free) {
       failure = "the path failed the dense re-check (" + what + ") at every motion-check resolution tried";
+      if (++refinements == 3) break;
+      resolution *= 0.25;
       continue;
     }
-    waypoints = std::move(candidate);
+    for (auto& v : result.trajectory.velocities) v.setZero();
     reached = end;
   }
   result.transit_time = seconds_since(transit_start);
+  result.collision_checks = checker.checks() + exact.checks();
   if (!reached) {
     const bool out_of_time = seconds_since(started) >= budget;
     return finish(out_of_time ? PlanStatus::Timeout : PlanStatus::PlanningFailed,
                   failure.empty() ? "no time left for the transit after inverse kinematics" : failure);
-  }
-
-  // 3. Approach and 4. timing.
-  result.approach_start = waypoints.size() - 1;
-  waypoints.push_back(reached->grasp);
-  Eigen::VectorXd limits(group.joints.size());
-  for (std::size_t k = 0; k < group.joints.size(); ++k) {
-    const double v = model_->joints()[group.joints[k]].velocity;
-    limits(k) = v > 0.0 ? v : params_.default_velocity;
-  }
-  std::vector<Eigen::VectorXd> path;
-  for (const auto& q : waypoints) {
-    Eigen::VectorXd v(group.joints.size());
-    for (std::size_t k = 0; k < group.joints.size(); ++k) v(k) = q(group.joints[k]);
-    path.push_back(v);
-  }
-  result.trajectory = time_parameterize(path, limits, Eigen::VectorXd::Constant(limits.size(), params_.max_acceleration),
-                                        params_.velocity_scale);
-  // Keep the approach index on the de-duplicated waypoints.
-  result.approach_start = std::min(result.approach_start, result.trajectory.positions.size() - 1);
-  result.collision_checks = checker.checks();
-  if (const auto collision = verify_trajectory(result, exact, reach, params_.dense_step_angle, params_.dense_step_distance)) {
-    // The monotone velocities bend the motion off the checked straight segments; stopping at
-    // every waypoint follows them exactly.
-    for (auto& v : result.trajectory.velocities) v.setZero();
   }
   return finish(PlanStatus::Success, "");
 }

@@ -106,6 +106,9 @@ struct ReachPlannerParams {
   double max_planning_time = 10.0;
   std::vector<std::string> request_planners{"RRTConnect", "RRT", "BiTRRT", "LazyRRT", "KPIECE1", "PRM", "LazyPRM"};
   double simplify_time = 0.015;     // at most this of it simplifying [s] (one pass at least)
+  // A transit search that has not connected within this is restarted with fresh trees while the
+  // budget lasts [s]; 0: one search for the whole budget.
+  double transit_slice = 0.3;
   int ik_seeds = 24;                // configurations each IK starts from (at most)
   int ik_iterations = 100;          // Levenberg-Marquardt iterations per solve
   // Solves from each seed: the bounded solver's, then KDL's (KinematicChain::solve_inverse_kinematics).
@@ -149,6 +152,7 @@ struct ReachPlannerParams {
     v("max_planning_time", max_planning_time, "largest budget a request may ask for [s] (planning_time when larger)");
     v("request_planners", request_planners, "planners a request may ask for (besides planner)");
     v("simplify_time", simplify_time, "at most this long simplifying the path [s]");
+    v("transit_slice", transit_slice, "a transit search not connected after this long restarts with fresh trees [s]; 0: never");
     v("ik_seeds", ik_seeds, "starting configurations for inverse kinematics");
     v("ik_iterations", ik_iterations, "Levenberg-Marquardt iterations per inverse kinematics solve");
     v("ik_attempts", ik_attempts, "inverse kinematics solves from each seed (bounded Levenberg-Marquardt, then KDL's)");
