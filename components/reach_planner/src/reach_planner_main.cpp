@@ -18,7 +18,8 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  afford_reach_planner --base-pose 0.45 0 0 0 0 0 1\n"
       "  afford_reach_planner --planner PRM --planning-time 2\n"
-      "  afford_reach_planner --planner RRTConnect --planner-parameter range=0.4"};
+      "  afford_reach_planner --planner RRTConnect --planner-parameter range=0.4\n"
+      "  afford_reach_planner --joint-states /my_robot/joint_states --joint-state-max-age 0.5"};
   afford::dds::CommonOptions common;
   afford::dds::add_common_options(app, common);
   std::string config_file;
@@ -34,6 +35,10 @@ int main(int argc, char** argv) {
   app.add_option("--planner-parameter", params.planner.planner_parameters, "name=value for the planner (repeatable)");
   app.add_option("--planning-time", params.planner.planning_time, "time budget per request [s] (default 1)");
   app.add_flag("--no-occupancy", [&](std::int64_t) { params.use_occupancy = false; }, "ignore /afford/occupancy");
+  app.add_option("--joint-states", params.joint_states_topic,
+                 "sensor_msgs/JointState topic plans start from once it speaks (default /joint_states; \"\": none)");
+  app.add_option("--joint-state-max-age", params.joint_state_max_age,
+                 "refuse requests while a joint's latest position is older than this [s] (default 1)");
   app.add_option("--count", count, "stop after answering this many requests (0: no limit)");
   app.add_flag("--print-config", print_config, "print the node's effective parameters as YAML and exit");
   return afford::dds::run_main(app, common, "reach_planner", argc, argv, [&]() -> int {

@@ -1,7 +1,10 @@
 #include "afford/reach_planner/reach_planner_node.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <mutex>
 #include <optional>
@@ -15,6 +18,7 @@
 #include "afford_msgs/msg/ReachRequestPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "octomap_msgs/msg/OctomapPubSubTypes.h"
+#include "sensor_msgs/msg/JointStatePubSubTypes.h"
 
 #ifndef AFFORD_SOURCE_DIR
 #define AFFORD_SOURCE_DIR "."
@@ -48,6 +52,15 @@ struct ReachPlannerNodeState {
         X_WB(geometry::pose_from_vector(p.base_pose, "base_pose")),
         writer(node.participant(), "/afford/reach_plan", "command") {
     require_input(p.scene_wait >= 0.0, "scene_wait must not be negative");
+    require_input(std::isfinite(p.joint_state_max_age) && p.joint_state_max_age > 0.0,
+                  "joint_state_max_age must be positive");
+    joint_position.assign(planner->model().num_joints(), 0.0);
+    joint_arrived.assign(planner->model().num_joints(), std::nullopt);
+    if (!p.joint_states_topic.empty()) {
+      joint_state_reader.emplace(node.participant(), p.joint_states_topic, "sensor_stream",
+                                 [this](sensor_msgs::msg::JointState& m, const auto&) { on_joint_state(m); },
+                                 node.error_handler());
+    }
     pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state", dds::store_base_pose(node, mutex, X_WB, &pose_owner, [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
                         node.error_handler());
     primitives_reader.emplace(node.participant(), "/afford/primitives", "state",
@@ -107,6 +120,78 @@ struct ReachPlannerNodeState {
     node.count("occupancy_updates");
   }
 
+  // Joint positions by name, merged over messages (a robot may publish its arms and its hands
+  // apart). A message is taken whole or not at all: at most 4096 names, as many positions, no name
+  // twice, every position finite and within its joint's limits (0.01 rad or m of encoder slack,
+  // then clamped). Names the robot model does not have (a gripper's fingers) are skipped.
+  void on_joint_state(const sensor_msgs::msg::JointState& m) {
+    const std::string where = params.joint_states_topic + ": ";
+    const auto refuse = [&](const std::string& why) {
+      node.count("bad_inputs");
+      node.report_error(where + why + "; joint state ignored");
+    };
+    if (m.name().size() > 4096) return refuse(std::to_string(m.name().size()) + " joints (at most 4096)");
+    if (m.name().size() != m.position().size()) {
+      return refuse(std::to_string(m.name().size()) + " names but " + std::to_string(m.position().size()) + " positions");
+    }
+    const auto& model = planner->model();
+    std::vector<std::pair<int, double>> update;
+    for (std::size_t k = 0; k < m.name().size(); ++k) {
+      const std::string& name = m.name()[k];
+      for (std::size_t i = 0; i < k; ++i)
+        if (m.name()[i] == name) return refuse("joint '" + printable(name, 64) + "' named twice");
+      int j = -1;
+      for (std::size_t i = 0; i < model.num_joints(); ++i)
+        if (model.joints()[i].name == name) j = static_cast<int>(i);
+      if (j < 0) continue;
+      const double v = m.position()[k];
+      const auto& joint = model.joints()[j];
+      if (!std::isfinite(v)) return refuse("joint '" + name + "' position is not finite");
+      if (v < joint.lower - 0.01 || v > joint.upper + 0.01) {
+        return refuse("joint '" + name + "' position " + std::to_string(v) + " is outside its limits [" +
+                      std::to_string(joint.lower) + ", " + std::to_string(joint.upper) + "]");
+      }
+      update.emplace_back(j, std::clamp(v, joint.lower, joint.upper));
+    }
+    const auto now = std::chrono::steady_clock::now();
+    std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& [j, v] : update) {
+      joint_position[j] = v;
+      joint_arrived[j] = now;
+    }
+    any_joint_state = true;
+    node.count("joint_states");
+  }
+
+  // The configuration a request starts from: the joint states' once any arrived. Throws
+  // InvalidInput naming the joints without a position, or stale ones and their age.
+  Eigen::VectorXd start_configuration() const {
+    Eigen::VectorXd q = planner->current_configuration();
+    if (!any_joint_state) return q;
+    const auto& model = planner->model();
+    const auto now = std::chrono::steady_clock::now();
+    std::string missing, stale;
+    double oldest = 0.0;
+    for (std::size_t j = 0; j < model.num_joints(); ++j) {
+      if (!joint_arrived[j]) {
+        missing += (missing.empty() ? "" : ", ") + model.joints()[j].name;
+        continue;
+      }
+      const double age = std::chrono::duration<double>(now - *joint_arrived[j]).count();
+      if (age > params.joint_state_max_age) {
+        stale += (stale.empty() ? "" : ", ") + model.joints()[j].name;
+        oldest = std::max(oldest, age);
+      }
+      q(j) = joint_position[j];
+    }
+    require_input(missing.empty(), params.joint_states_topic + " has given no position for " + missing);
+    char age[96];
+    std::snprintf(age, sizeof(age), " are stale (up to %.2f s old, joint_state_max_age %g s)", oldest,
+                  params.joint_state_max_age);
+    require_input(stale.empty(), params.joint_states_topic + ": the positions of " + stale + age);
+    return q;
+  }
+
   // The scene of the latest primitives and occupancy (built when either changed).
   std::shared_ptr<const ObstacleScene> current_scene() {
     if (!scene) {
@@ -137,6 +222,13 @@ struct ReachPlannerNodeState {
     const bool scene_known = have_primitives;
     std::shared_ptr<const ObstacleScene> s = scene_known ? current_scene() : nullptr;
     const Eigen::Isometry3d base = X_WB.isometry();
+    std::optional<Eigen::VectorXd> start;
+    std::string start_error;
+    try {
+      start = start_configuration();
+    } catch (const InvalidInput& e) {
+      start_error = e.what();
+    }
     lock.unlock();
 
     afford_msgs::msg::ReachPlan plan;
@@ -151,8 +243,12 @@ struct ReachPlannerNodeState {
       result.status = PlanStatus::PlanningFailed;
       result.reason = "no scene: nothing arrived on /afford/primitives within " + std::to_string(params.scene_wait) +
                       " s, and planning blind could hit anything";
+    } else if (!start) {
+      result.status = PlanStatus::InvalidRequest;
+      result.reason = "no start configuration: " + start_error;
     } else {
       try {
+        planner->set_current_configuration(*start);
         result = planner->plan(from_msg(request), *s, base);
       } catch (const InvalidInput& e) {
         result.status = PlanStatus::InvalidRequest;
@@ -187,20 +283,28 @@ struct ReachPlannerNodeState {
   bool have_primitives = false;
   std::optional<octomap_msgs::msg::Octomap> occupancy;
   std::shared_ptr<const ObstacleScene> scene;
+  std::vector<double> joint_position;  // per model joint
+  std::vector<std::optional<std::chrono::steady_clock::time_point>> joint_arrived;
+  bool any_joint_state = false;
 
   dds::StateOwner pose_owner;
   std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;
   std::optional<dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType>> primitives_reader;
   std::optional<dds::Reader<octomap_msgs::msg::OctomapPubSubType>> occupancy_reader;
   std::optional<dds::Reader<afford_msgs::msg::ReachRequestPubSubType>> request_reader;
+  std::optional<dds::Reader<sensor_msgs::msg::JointStatePubSubType>> joint_state_reader;
 };
 
 ReachPlannerNode::ReachPlannerNode(const ReachPlannerNodeParams& params, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("reach_planner", options);
   impl_ = std::make_unique<ReachPlannerNodeState>(*node_, params);
-  node_->log().info("robot '{}'; planning /afford/reach_request with {} ({} s budget) against /afford/primitives{}",
+  node_->log().info("robot '{}'; planning /afford/reach_request with {} ({} s budget) against /afford/primitives{}; {}",
                     impl_->planner->model().name(), params.planner.planner, params.planner.planning_time,
-                    params.use_occupancy ? " and /afford/occupancy" : "");
+                    params.use_occupancy ? " and /afford/occupancy" : "",
+                    params.joint_states_topic.empty()
+                        ? std::string("plans start from the configured joint state")
+                        : "plans start from " + params.joint_states_topic + " once it speaks (positions at most " +
+                              std::to_string(params.joint_state_max_age).substr(0, 4) + " s old)");
 }
 
 ReachPlannerNode::~ReachPlannerNode() = default;

@@ -1,8 +1,10 @@
 // Execution planning and the reach planner over DDS: a task becomes a
 // ReachRequest and then a ReachPlan with a JointTrajectory; a task nothing fits is answered with
-// its reason; malformed requests are answered INVALID_REQUEST and the planner keeps serving.
+// its reason; malformed requests are answered INVALID_REQUEST and the planner keeps serving; plans
+// start from /joint_states, and partial, stale or malformed joint states are refused.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <thread>
 
@@ -14,6 +16,7 @@
 #include "afford_msgs/msg/ReachPlanPubSubTypes.h"
 #include "afford_msgs/msg/ReachRequestPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
+#include "sensor_msgs/msg/JointStatePubSubTypes.h"
 #include "dds_test_support.hpp"
 #include "test_support.hpp"
 #include "humanoid.hpp"
@@ -196,4 +199,155 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   EXPECT_NE(by_id["turn"].reason().find("no hypothesis affords 'Bi-Tn'"), std::string::npos) << by_id["turn"].reason();
   std::lock_guard<std::mutex> lock(outcomes_mutex);
   ASSERT_EQ(outcomes.size(), 3u);  // grasp, turn and the forged label
+}
+
+// The reach planner on /joint_states, as a ROS 2 robot publishes it: a state that leaves joints
+// out refuses requests naming them; once every joint is published (in two messages, as a robot
+// that publishes its arms and its legs apart does), plans start exactly there, malformed messages
+// in between changing nothing; when the publisher stops, requests are refused as stale.
+TEST(PlanningNodes, PlansStartFromTheLatestJointStateAndRefuseStaleOrPartialOnes) {
+  constexpr int kJointDomain = 163;
+  rp::ReachPlannerNodeParams params;
+  params.joint_state_max_age = 1.0;
+  rp::ReachPlannerNode planner(params, afford::test::loopback_node(kJointDomain));
+  std::thread planner_thread([&] { planner.run(); });
+
+  afford::dds::Participant participant(afford::test::loopback_participant(kJointDomain));
+  afford::test::Inbox<afford_msgs::msg::ReachPlan> plans;
+  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant, "/afford/primitives", "state");
+  // ROS 2's default publisher QoS for /joint_states: reliable, volatile.
+  afford::dds::Writer<sensor_msgs::msg::JointStatePubSubType> joint_states(participant, "/joint_states", "command");
+  afford::dds::Writer<afford_msgs::msg::ReachRequestPubSubType> requests(participant, "/afford/reach_request", "command");
+  afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plan_reader(participant, "/afford/reach_plan", "command",
+                                                                          plans.callback());
+  ASSERT_TRUE(afford::test::eventually([&] {
+    return primitives.matched_readers() > 0 && joint_states.matched_readers() > 0 && requests.matched_readers() > 0 &&
+           plan_reader.matched_writers() > 0;
+  })) << "the planner's readers and writer did not match";
+  auto scene = floor_only();
+  primitives.write(scene);
+
+  // The robot where it really is: left arm raised, right arm bent.
+  const auto model = afford::test::humanoid();
+  rp::ReachPlanner reference(model, {});
+  Eigen::VectorXd q = reference.current_configuration();
+  q(model->joint_index("l_shoulder_pitch")) = -0.5;
+  q(model->joint_index("l_shoulder_roll")) = 0.4;
+  q(model->joint_index("r_elbow")) = -1.0;
+  q(model->joint_index("torso_yaw")) = 0.1;
+  const auto state_of = [&](bool arms_and_torso) {
+    sensor_msgs::msg::JointState m;
+    m.header().frame_id("");
+    for (std::size_t j = 0; j < model->num_joints(); ++j) {
+      const std::string& name = model->joints()[j].name;
+      const bool arm_or_torso = name.rfind("l_sh", 0) == 0 || name.rfind("l_el", 0) == 0 || name.rfind("l_wr", 0) == 0 ||
+                                name.rfind("r_sh", 0) == 0 || name.rfind("r_el", 0) == 0 || name.rfind("r_wr", 0) == 0 ||
+                                name.rfind("torso", 0) == 0;
+      if (arm_or_torso != arms_and_torso) continue;
+      m.name().push_back(name);
+      m.position().push_back(q(j));
+    }
+    m.name().push_back("l_finger_joint");  // not in the model: skipped
+    m.position().push_back(0.3);
+    return m;
+  };
+  // A grasp the left hand reaches from there.
+  Eigen::VectorXd goal = q;
+  goal(model->joint_index("l_shoulder_pitch")) = -0.9;
+  goal(model->joint_index("l_elbow")) = -0.9;
+  const Eigen::Isometry3d X_WG = reference.tool_pose("left_hand", goal, Eigen::Isometry3d::Identity());
+  const auto request = [&](const std::string& id) {
+    afford_msgs::msg::ReachRequest r;
+    r.header().frame_id("world");
+    r.request_id(id);
+    r.affordance_label("G-Pr");
+    r.targets().emplace_back();
+    r.targets().back().end_effector("left_hand");
+    afford::dds::to_msg(Pose3(X_WG.linear(), X_WG.translation()), r.targets().back().grasp());
+    const Eigen::Isometry3d X_WP = X_WG * Eigen::Translation3d(0, 0, -0.1);
+    afford::dds::to_msg(Pose3(X_WP.linear(), X_WP.translation()), r.targets().back().pre_grasp());
+    return r;
+  };
+
+  // The answer to request `id` (the planner answers every request).
+  const auto answer = [&](const std::string& id) {
+    afford_msgs::msg::ReachPlan out;
+    const bool got = afford::test::eventually([&] {
+      for (const auto& p : plans.all())
+        if (p.request_id() == id) {
+          out = p;
+          return true;
+        }
+      return false;
+    });
+    EXPECT_TRUE(got) << "no answer to request '" << id << "'";
+    return out;
+  };
+
+  // 1. Only the legs, head and a finger: the arms and torso have no position. (A request the
+  // planner takes before the first joint state arrives plans from its configured start; it is
+  // asked again.)
+  auto legs = state_of(false);
+  afford_msgs::msg::ReachPlan partial;
+  partial.status(C::SUCCESS);
+  for (int attempt = 0; attempt < 20 && partial.status() != C::INVALID_REQUEST; ++attempt) {
+    joint_states.write(legs);
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    auto r = request("partial-" + std::to_string(attempt));
+    requests.write(r);
+    partial = answer(r.request_id());
+  }
+  EXPECT_EQ(partial.status(), C::INVALID_REQUEST);
+  for (const char* joint : {"torso_yaw", "l_shoulder_pitch", "r_elbow"})
+    EXPECT_NE(partial.reason().find(joint), std::string::npos) << partial.reason();
+  EXPECT_NE(partial.reason().find("no position"), std::string::npos) << partial.reason();
+  EXPECT_EQ(partial.reason().find("l_knee"), std::string::npos) << partial.reason();
+
+  // 2. Arms and torso too, republished at 20 Hz as a robot does; malformed states in between.
+  std::atomic<bool> publishing{true};
+  std::thread publisher([&] {
+    auto arms = state_of(true);
+    sensor_msgs::msg::JointState short_one = arms, not_finite = arms, twice = arms;
+    short_one.position().pop_back();
+    not_finite.position()[0] = std::nan("");
+    twice.name()[1] = twice.name()[0];
+    for (auto& v : twice.position()) v = 0.0;
+    while (publishing) {
+      joint_states.write(legs);
+      joint_states.write(arms);
+      joint_states.write(short_one);
+      joint_states.write(not_finite);
+      joint_states.write(twice);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+  afford_msgs::msg::ReachPlan plan;
+  plan.status(C::INVALID_REQUEST);
+  for (int attempt = 0; attempt < 20 && plan.status() != C::SUCCESS; ++attempt) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    auto r = request("fresh-" + std::to_string(attempt));
+    requests.write(r);
+    plan = answer(r.request_id());
+  }
+  publishing = false;
+  publisher.join();
+  ASSERT_EQ(plan.status(), C::SUCCESS) << plan.reason();
+  ASSERT_FALSE(plan.trajectory().points().empty());
+  const auto& first = plan.trajectory().points().front().positions();
+  ASSERT_EQ(first.size(), plan.trajectory().joint_names().size());
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    // Exactly the published positions (doubles through CDR): the malformed states changed nothing.
+    EXPECT_EQ(first[k], q(model->joint_index(plan.trajectory().joint_names()[k]))) << plan.trajectory().joint_names()[k];
+  }
+
+  // 3. The publisher stopped: past joint_state_max_age, the state is stale.
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  auto r = request("stale");
+  requests.write(r);
+  const auto stale = answer("stale");
+  planner.stop();
+  planner_thread.join();
+  EXPECT_EQ(stale.status(), C::INVALID_REQUEST);
+  EXPECT_NE(stale.reason().find("stale"), std::string::npos) << stale.reason();
+  EXPECT_NE(stale.reason().find("l_shoulder_pitch"), std::string::npos) << stale.reason();
 }

@@ -25,6 +25,8 @@
   X(sensor_msgs, PointCloud2)                                    \
   X(sensor_msgs, Imu)                                            \
   X(sensor_msgs, CompressedImage)                                \
+  X(sensor_msgs, JointState)                                     \
+  X(tf2_msgs, TFMessage)                                         \
   X(visualization_msgs, UVCoordinate)                            \
   X(visualization_msgs, MeshFile)                                \
   X(visualization_msgs, Marker)                                  \
@@ -139,6 +141,26 @@ TEST(Idl, PointFieldHasRos2ClassicCdrLayout) {
   ASSERT_EQ(bytes.size(), expected.size());
   for (std::size_t i = 0; i < expected.size(); ++i) {
     if (i == 10 || i == 11 || i == 17 || i == 18 || i == 19) continue;  // padding: any value
+    EXPECT_EQ(bytes[i], expected[i]) << "byte " << i;
+  }
+}
+
+TEST(Idl, JointStateHasRos2ClassicCdrLayout) {
+  sensor_msgs::msg::JointState m;
+  m.header().stamp().sec(1);
+  m.header().stamp().nanosec(2);
+  m.name({"j"});
+  m.position({0.5});
+  const auto bytes = serialize<sensor_msgs::msg::JointStatePubSubType>(m);
+  // CDR_LE; stamp 1, 2; frame_id "" (length 1); 3 pad; name: 1 string of length 2 "j\0"; 2 pad;
+  // position: 1 double, 8-aligned from the payload's start; velocity and effort empty. What
+  // joint_state_broadcaster sends through rmw_fastrtps for this message.
+  const std::vector<std::uint8_t> expected = {0x00, 0x01, 0x00, 0x00, 1, 0, 0, 0, 2, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0,
+                                              0,    1,    0,    0,    0, 2, 0, 0, 0, 'j', 0, 0, 0, 1, 0, 0, 0,
+                                              0,    0,    0,    0,    0, 0, 0xE0, 0x3F, 0, 0, 0, 0, 0, 0, 0, 0};
+  ASSERT_EQ(bytes.size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    if (i == 17 || i == 18 || i == 19 || i == 30 || i == 31) continue;  // padding: any value
     EXPECT_EQ(bytes[i], expected[i]) << "byte " << i;
   }
 }

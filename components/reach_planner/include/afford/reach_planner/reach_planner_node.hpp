@@ -4,10 +4,16 @@
 //   in  /afford/primitives       afford_msgs/msg/PrimitiveArray    state: obstacles (world frame)
 //   in  /afford/occupancy        octomap_msgs/msg/Octomap          state: occupied voxels
 //   in  /afford/robot/base_pose  geometry_msgs/msg/PoseStamped     state: X_WB (else base_pose)
+//   in  /joint_states            sensor_msgs/msg/JointState        sensor_stream (matches ROS 2's
+//       reliable and best-effort publishers): the robot's joint positions, merged by name as
+//       robot_state_publisher does; once any arrived, every plan starts from them, and a request
+//       is refused (INVALID_REQUEST) while a joint of the robot has no position or one older
+//       than joint_state_max_age
 //   out /afford/reach_plan       afford_msgs/msg/ReachPlan         command: one per request, with
 //       the JointTrajectory, or the failure's status and reason
 //   out /afford/status           afford_msgs/msg/ComponentStatus   status: counters requests,
-//       plans_succeeded, plans_failed, bad_inputs, scenes, occupancy_updates, plan_ms (last)
+//       plans_succeeded, plans_failed, bad_inputs, scenes, occupancy_updates, joint_states,
+//       plan_ms (last)
 #pragma once
 
 #include <cstdint>
@@ -29,6 +35,10 @@ struct ReachPlannerNodeParams {
   // configuration.
   std::vector<std::string> joint_names;
   std::vector<double> joint_positions;
+  // The robot's joint states (empty: none; plans start from joint_names / joint_positions).
+  std::string joint_states_topic = "/joint_states";
+  // A joint position older than this (since it arrived) is stale: requests are refused [s].
+  double joint_state_max_age = 1.0;
   bool use_occupancy = true;
   double scene_wait = 3.0;  // s a request waits for the first primitives
   ReachPlannerParams planner;
@@ -40,6 +50,10 @@ struct ReachPlannerNodeParams {
     v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /afford/robot/base_pose says otherwise");
     v("joint_names", joint_names, "current joint state: these joints (others neutral)");
     v("joint_positions", joint_positions, "... at these values [rad]");
+    v("joint_states_topic", joint_states_topic,
+      "sensor_msgs/JointState topic plans start from once it speaks (empty: none)");
+    v("joint_state_max_age", joint_state_max_age,
+      "requests are refused while a joint's latest position is older than this [s]");
     v("use_occupancy", use_occupancy, "collide with /afford/occupancy's voxels too");
     v("scene_wait", scene_wait, "a request waits this long for the first primitives [s], then fails");
     v("planner", planner, "");
