@@ -577,7 +577,9 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
                                                                                         : std::vector<std::string>{});
     planner->setProblemDefinition(pdef);
     planner->setup();
-    const double slice = params_.transit_slice > 0.0 ? std::min(left, params_.transit_slice) : left;
+    // Optimizing planners (RRT*, PRM*, ...) improve their path until their budget ends: no slices.
+    const bool sliced = params_.transit_slice > 0.0 && !planner->getSpecs().optimizingPaths;
+    const double slice = sliced ? std::min(left, params_.transit_slice) : left;
     const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(slice));
     if (status != ob::PlannerStatus::EXACT_SOLUTION) {
       failure = std::string("no collision-free path within ") + std::to_string(budget).substr(0, 5) + " s (" +

@@ -107,7 +107,7 @@ struct ReachPlannerParams {
   std::vector<std::string> request_planners{"RRTConnect", "RRT", "BiTRRT", "LazyRRT", "KPIECE1", "PRM", "LazyPRM"};
   double simplify_time = 0.015;     // at most this of it simplifying [s] (one pass at least)
   // A transit search that has not connected within this is restarted with fresh trees while the
-  // budget lasts [s]; 0: one search for the whole budget.
+  // budget lasts [s]; 0: one search for the whole budget. Optimizing planners are not restarted.
   double transit_slice = 0.3;
   int ik_seeds = 24;                // configurations each IK starts from (at most)
   int ik_iterations = 100;          // Levenberg-Marquardt iterations per solve
