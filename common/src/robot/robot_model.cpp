@@ -1,6 +1,7 @@
 // URDF (urdfdom) -> KDL tree, mass properties and FCL shapes; forward kinematics, centre of mass
 // and self-collision.
 #include "afford/robot/robot_model.hpp"
+#include "afford/robot/collision_geometry.hpp"
 
 #include <console_bridge/console.h>
 #include <fcl/geometry/shape/box.h>
@@ -130,7 +131,6 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
           CollisionShape shape;
           shape.X_LS = to_eigen(collision->origin);
           const std::string element = at + ", <collision> " + std::to_string(k + 1);
-          std::shared_ptr<fcl::CollisionGeometryd> geometry;
           switch (collision->geometry->type) {
             case urdf::Geometry::BOX: {
               const auto& box = static_cast<const urdf::Box&>(*collision->geometry);
@@ -139,7 +139,6 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
               require_input(finite_positive(box.dim.x) && finite_positive(box.dim.y) && finite_positive(box.dim.z),
                             element + ": <box size> must be three positive numbers");
               shape.bounding_radius = 0.5 * shape.dimensions.norm();
-              geometry = std::make_shared<fcl::Boxd>(box.dim.x, box.dim.y, box.dim.z);
               break;
             }
             case urdf::Geometry::CYLINDER: {
@@ -149,7 +148,6 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
               shape.type = CollisionShape::Type::Cylinder;
               shape.dimensions = Eigen::Vector3d(cylinder.radius, cylinder.length, 0.0);
               shape.bounding_radius = std::hypot(cylinder.radius, 0.5 * cylinder.length);
-              geometry = std::make_shared<fcl::Cylinderd>(cylinder.radius, cylinder.length);
               break;
             }
             case urdf::Geometry::SPHERE: {
@@ -158,7 +156,6 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
               shape.type = CollisionShape::Type::Sphere;
               shape.dimensions = Eigen::Vector3d(sphere.radius, 0.0, 0.0);
               shape.bounding_radius = sphere.radius;
-              geometry = std::make_shared<fcl::Sphered>(sphere.radius);
               break;
             }
             default:
@@ -167,7 +164,7 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
           }
           out.shapes.push_back(shape);
           in.geometry.resize(model->links_.size() + 1);
-          in.geometry[model->links_.size()].push_back(geometry);
+          in.geometry[model->links_.size()].push_back(grown_geometry(shape, 0.0));
         }
         KDL::Segment segment;
         Eigen::Isometry3d X_PJ_eigen = Eigen::Isometry3d::Identity();
@@ -280,10 +277,7 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
   return model;
 }
 
-namespace {
-
-// The shape grown by `margin` on every side.
-std::shared_ptr<fcl::CollisionGeometryd> grown(const CollisionShape& shape, double margin) {
+std::shared_ptr<fcl::CollisionGeometryd> grown_geometry(const CollisionShape& shape, double margin) {
   const Eigen::Vector3d& d = shape.dimensions;
   std::shared_ptr<fcl::CollisionGeometryd> g;
   switch (shape.type) {
@@ -301,17 +295,15 @@ std::shared_ptr<fcl::CollisionGeometryd> grown(const CollisionShape& shape, doub
   return g;
 }
 
-}  // namespace
-
 void RobotModel::select_collision_pairs() {
   // The pairs self-collision checks, as MoveIt's setup assistant chooses them: every pair of
   // links with geometry except
   //  - adjacent ones (parent and child, skipping links without geometry): their joint touches;
   //  - pairs touching at the neutral configuration ("default" collisions);
-  //  - pairs that never come within kPairMargin of each other in kPairSamples configurations
-  //    drawn uniformly inside the joint limits ("never" collisions). The margin makes the
-  //    sampling conservative: a pair that only touches in configurations between the samples
-  //    comes near in some sample first.
+  //  - pairs that never come within kPairMargin of each other ("never" collisions): not in
+  //    kPairSamples configurations drawn uniformly inside the joint limits, nor in a descent on
+  //    their exact distance from the samples that came closest (below). The margin makes the
+  //    search conservative.
   const auto nearest_with_geometry = [&](int link) {
     int p = links_[link].parent;
     while (p >= 0 && links_[p].shapes.empty()) p = links_[p].parent;
@@ -345,7 +337,7 @@ void RobotModel::select_collision_pairs() {
   // bounding spheres) are kept for the descent below.
   std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometryd>>> margin_geometry(links_.size());
   for (std::size_t l = 0; l < links_.size(); ++l)
-    for (const auto& shape : links_[l].shapes) margin_geometry[l].push_back(grown(shape, kPairMargin));
+    for (const auto& shape : links_[l].shapes) margin_geometry[l].push_back(grown_geometry(shape, kPairMargin));
   const auto& geometry = internals_->geometry;
   const fcl::CollisionRequestd request;
   const auto shapes_near = [&](const LinkPoses& X, int a, int b, double* clearance) {

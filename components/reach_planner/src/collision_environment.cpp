@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "afford/common/error.hpp"
+#include "afford/robot/collision_geometry.hpp"
 
 namespace afford::reach_planner {
 namespace {
@@ -165,22 +166,6 @@ double shape_distance(const robot::CollisionShape& shape, const Eigen::Vector3d&
     return std::hypot(radial, axial);
   }
   return std::max(0.0, x.norm() - d.x());
-}
-
-// The shape grown by `padding` on every side.
-std::shared_ptr<fcl::CollisionGeometryd> robot_geometry(const robot::CollisionShape& shape, double padding) {
-  using Type = robot::CollisionShape::Type;
-  const Eigen::Vector3d& d = shape.dimensions;
-  std::shared_ptr<fcl::CollisionGeometryd> g;
-  if (shape.type == Type::Box) {
-    g = std::make_shared<fcl::Boxd>(d.x() + 2 * padding, d.y() + 2 * padding, d.z() + 2 * padding);
-  } else if (shape.type == Type::Cylinder) {
-    g = std::make_shared<fcl::Cylinderd>(d.x() + padding, d.y() + 2 * padding);
-  } else {
-    g = std::make_shared<fcl::Sphered>(d.x() + padding);
-  }
-  g->computeLocalAABB();
-  return g;
 }
 
 }  // namespace
@@ -352,7 +337,7 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
       if (std::find(links.begin(), links.end(), link) != links.end()) hand = static_cast<int>(h);
     }
     const auto& shapes = m.model->links()[link].shapes;
-    for (std::size_t k = 0; k < shapes.size(); ++k) m.shapes.push_back({link, k, robot_geometry(shapes[k], padding), hand});
+    for (std::size_t k = 0; k < shapes.size(); ++k) m.shapes.push_back({link, k, robot::grown_geometry(shapes[k], padding), hand});
   }
   std::vector<bool> moves(m.model->num_links(), false);
   for (int link : moving_links) moves.at(static_cast<std::size_t>(link)) = true;
@@ -472,7 +457,7 @@ CollisionChecker::CollisionChecker(const CollisionChecker& other, double padding
     : impl_(std::make_unique<Impl>(*other.impl_)) {
   require_input(padding >= 0.0 && std::isfinite(padding), "collision checker: padding must not be negative");
   impl_->padding = padding;
-  for (auto& r : impl_->shapes) r.geometry = robot_geometry(impl_->model->links()[r.link].shapes[r.shape], padding);
+  for (auto& r : impl_->shapes) r.geometry = robot::grown_geometry(impl_->model->links()[r.link].shapes[r.shape], padding);
 }
 
 CollisionChecker::~CollisionChecker() = default;
