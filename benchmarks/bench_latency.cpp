@@ -23,7 +23,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -519,7 +518,7 @@ std::size_t parse_size(const std::string& s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  afford::cli::App app{
       "bench_latency: DDS latency of afford's node runtime against plain Fast DDS (pingpong), and of the whole "
       "pipeline from the camera stamp to every stage and to the reach plan (pipeline). launch_scripts/latency.sh runs "
       "every case, with Cyclone's ddsperf, and plots them."};
@@ -550,11 +549,7 @@ int main(int argc, char** argv) {
   pipe->add_option("--task-period", pl.task_period, "send a task this often [s] (0: none)")->capture_default_str();
   pipe->add_option("--label", pl.label, "the CSV's case column")->capture_default_str();
   pipe->add_option("--csv", pl.csv, "append the figures to this CSV file");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto exit_code = app.parse(argc, argv)) return *exit_code;
   try {
     afford::log::set_level(pipe->parsed() ? common.log_level : "warn");
     afford::dds::install_shutdown_handlers();

@@ -1,12 +1,13 @@
-# afford_common: pure C++ (geometry, config, logging, PointCloud2 layout); no DDS.
+# afford_common: pure C++ (geometry, config, logging, PointCloud2 layout, command lines); no DDS.
 add_library(afford_common STATIC
   src/error.cpp
   src/geometry.cpp
   src/config.cpp
   src/log.cpp
-  src/cloud_message.cpp)
+  src/cloud_message.cpp
+  src/command_line.cpp)
 target_include_directories(afford_common PUBLIC include)
-target_link_libraries(afford_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE yaml-cpp)
+target_link_libraries(afford_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE yaml-cpp CLI11::CLI11)
 
 # afford_common_pcl: PointCloud2 layout <-> PCL. Only code that handles points links it.
 add_library(afford_common_pcl STATIC src/point_cloud.cpp)
@@ -24,7 +25,7 @@ add_library(afford_dds STATIC
   src/dds/cli.cpp
   src/dds/input.cpp
   src/dds/realtime.cpp)
-target_link_libraries(afford_dds PUBLIC afford_common afford_idl fastrtps Threads::Threads CLI11::CLI11)
+target_link_libraries(afford_dds PUBLIC afford_common afford_idl fastrtps Threads::Threads)
 target_compile_definitions(afford_dds PRIVATE AFFORD_DEFAULT_QOS_FILE="${AFFORD_QOS_FILE}")
 
 # afford_robot: the robot model (URDF with urdfdom -> KDL kinematics and masses, FCL collision

@@ -16,7 +16,7 @@ file(CONFIGURE OUTPUT "${CMAKE_BINARY_DIR}/generated/tests/afford_idl_includes.h
 
 afford_add_test(NAME test_foundation LABEL foundation INPUT
   SOURCES unit/foundation/test_geometry.cpp unit/foundation/test_config.cpp unit/foundation/test_cloud.cpp
-          unit/foundation/test_error.cpp
+          unit/foundation/test_error.cpp unit/foundation/test_command_line.cpp
   LIBS afford_common afford_common_pcl)
 
 afford_add_test(NAME test_foundation_dds LABEL foundation INPUT

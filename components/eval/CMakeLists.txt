@@ -7,5 +7,5 @@ target_link_libraries(afford_eval_perception PUBLIC afford_perception_core affor
 
 add_executable(afford_eval src/eval_main.cpp src/affordance_eval.cpp src/fusion_eval.cpp src/demonstration_eval.cpp src/planning_eval.cpp)
 target_link_libraries(afford_eval PRIVATE afford_eval_perception afford_planning_scenarios afford_demonstration_learning_core afford_hypothesis_fusion_core afford_perception_core afford_affordance_hierarchy_core afford_visualizer_core afford_scene_source_core afford_common_pcl opencv_imgcodecs
-  CLI11::CLI11 nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json)
 target_compile_definitions(afford_eval PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")

@@ -6,7 +6,7 @@
 
 namespace afford::dds {
 
-void add_common_options(CLI::App& app, CommonOptions& options) {
+void add_common_options(afford::cli::App& app, CommonOptions& options) {
   app.add_option("--transport", options.node.participant.transport,
                  "DDS participant profile: shm_udp, loopback, cross_host, discovery_client, secure")
       ->capture_default_str();
@@ -37,7 +37,7 @@ void add_common_options(CLI::App& app, CommonOptions& options) {
                "lock the process's memory (mlockall; a warning if the memlock limit refuses)");
 }
 
-void add_config_option(CLI::App& app, std::string& config_file) {
+void add_config_option(afford::cli::App& app, std::string& config_file) {
   app.add_option("-c,--config", config_file,
                  "YAML parameter file (see --print-config); command-line options override it");
 }
@@ -54,7 +54,7 @@ std::string find_config_argument(int argc, char** argv) {
 }
 }  // namespace
 
-int run_main(CLI::App& app, CommonOptions& options, const std::string& component, int argc, char** argv,
+int run_main(afford::cli::App& app, CommonOptions& options, const std::string& component, int argc, char** argv,
              const std::function<int()>& body,
              const std::function<void(const std::string&)>& load_config) {
   auto log = afford::log::get(component);
@@ -67,11 +67,7 @@ int run_main(CLI::App& app, CommonOptions& options, const std::string& component
       return 2;
     }
   }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e);
-  }
+  if (const auto exit_code = app.parse(argc, argv)) return *exit_code;
   try {
     afford::log::set_level(options.log_level);
     apply_realtime(options.realtime, *log);

@@ -7,7 +7,7 @@
 #include "afford/dds/cli.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  afford::cli::App app{
       "afford_affordance_hierarchy: evaluates the affordance hierarchy of the hierarchy paper (Table II: grasps, "
       "support, lean, hold, lift, push, turn and their bimanual variants), scaled to an embodiment, on end-effector "
       "poses sampled on the primitives of /afford/primitives, and publishes every certainty above the threshold on "

@@ -16,7 +16,7 @@
 namespace dl = afford::demonstration_learning;
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  afford::cli::App app{
       "afford_demonstration_learning: the demonstration paper's topic model of grasp affordances shared among "
       "objects. `train` fits it to demonstration files (canonical orientations by Dimroth-Watson EM, affordances "
       "by collapsed Gibbs sampling, eqs. 10-15); `record` writes demonstrations arriving on "

@@ -1,6 +1,5 @@
 // afford_eval: measures components against ground truth: `afford_eval perception` and
 // `afford_eval affordances` (affordance_eval.cpp).
-#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
@@ -9,6 +8,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "afford/common/command_line.hpp"
 #include "afford/common/error.hpp"
 #include "afford/common/log.hpp"
 #include "afford/common/point_cloud.hpp"
@@ -19,7 +19,7 @@
 #include "perception_eval.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{"afford_eval: measures afford's components against ground truth."};
+  afford::cli::App app{"afford_eval: measures afford's components against ground truth."};
   app.require_subcommand(1);
   auto* perception = app.add_subcommand(
       "perception",
@@ -101,7 +101,7 @@ int main(int argc, char** argv) {
   app.fallthrough();
   perception->fallthrough();
   affordances->fallthrough();
-  CLI11_PARSE(app, argc, argv);
+  if (const auto exit_code = app.parse(argc, argv)) return *exit_code;
   auto log = afford::log::get("eval");
   try {
     afford::log::set_level(log_level);

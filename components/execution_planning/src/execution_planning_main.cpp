@@ -8,7 +8,7 @@
 namespace ep = afford::execution_planning;
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  afford::cli::App app{
       "afford_execution_planning: for each TaskRequest on /afford/task (an affordance label of Table II, optional "
       "end effectors and region) selects the best reachable hypothesis of /afford/reachable (certainty x existence x "
       "stability; ties: hotspot, nearest the base, smallest id), derives pre-grasp and grasp poses and sends a "

@@ -7,7 +7,7 @@
 #include "afford/hypothesis_fusion/fusion_node.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  afford::cli::App app{
       "afford_hypothesis_fusion: fuses the action observations of /afford/affordances, /afford/learned_grasps and "
       "/afford/patches over time into hypotheses with a mean pose, a 6x6 covariance (unscented Kalman filter on "
       "R^3 x SO(3)) and an existence certainty per affordance (2-state HMM), following the fusion paper III-C, and "

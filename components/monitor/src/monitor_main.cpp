@@ -91,7 +91,7 @@ nlohmann::json describe(const afford_msgs::msg::Primitive& p) {
 
 int main(int argc, char** argv) {
 
-  CLI::App app{
+  afford::cli::App app{
       "afford_monitor: subscribes to /afford/camera/points, /afford/camera/imu, /afford/primitives, /afford/patches, "
       "/afford/occupancy, /afford/affordances, /afford/hypotheses, /afford/reachable and /afford/status and prints what arrives (topic, DDS type, points, primitives, rate). "
       "Clouds are decoded and validated as a consumer would."};

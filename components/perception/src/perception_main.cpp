@@ -6,7 +6,7 @@
 #include "afford/perception/perception_node.hpp"
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  afford::cli::App app{
       "afford_perception: turns organized RGB-D clouds from /afford/camera/points into environmental primitives "
       "(planes, cylinders, spheres with shape scores, boundary polygons and up-vector) on /afford/primitives, "
       "supervoxel surface patches with their Local Curvature Frames on /afford/patches, and an OctoMap of "
@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   afford::dds::add_common_options(app, common);
   afford::perception::PerceptionParams params;
   std::string config_file;
-  bool print_config = false;
+  bool print_config = false, no_patches = false;
   std::uint64_t count = 0;
   std::vector<double> camera_pose, up;
   afford::dds::add_config_option(app, config_file);
@@ -28,13 +28,14 @@ int main(int argc, char** argv) {
       ->expected(7);
   app.add_option("--up", up, "up-vector x y z in the world frame when there is no IMU")->expected(3);
   app.add_option("--count", count, "stop after this many frames (0: no limit)");
-  app.add_flag("--no-patches", [&](std::int64_t) { params.find_patches = false; }, "skip the surface patches");
+  app.add_flag("--no-patches", no_patches, "skip the surface patches");
   app.add_option("--occupancy-every", params.occupancy_every, "update the occupancy map every n-th frame (0: never)");
   app.add_flag("--print-config", print_config, "print the effective parameters as YAML and exit");
 
   return afford::dds::run_main(app, common, "perception", argc, argv, [&]() -> int {
     if (!camera_pose.empty()) params.camera_pose = camera_pose;
     if (!up.empty()) params.up = up;
+    if (no_patches) params.find_patches = false;
     if (print_config) {
       std::cout << afford::config::to_yaml(params);
       return 0;

@@ -260,7 +260,7 @@ void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlo
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  afford::cli::App app{
       "afford_pipeline: the whole pipeline in one process — scene_source, perception, affordance_hierarchy, "
       "hypothesis_fusion, demonstration_learning (with --grasp-model), reachability, execution_planning and "
       "reach_planner — then one task, a summary and two pictures.\n"

@@ -10,7 +10,7 @@ namespace rp = afford::reach_planner;
 int main(int argc, char** argv) {
   std::string planners;
   for (const auto& name : rp::ReachPlanner::planner_names()) planners += (planners.empty() ? "" : ", ") + name;
-  CLI::App app{
+  afford::cli::App app{
       "afford_reach_planner: answers every ReachRequest on /afford/reach_request with a ReachPlan on "
       "/afford/reach_plan: a collision-free joint trajectory (OMPL in joint space; goals by KDL inverse kinematics; "
       "FCL against /afford/primitives, /afford/occupancy and the robot itself) or the reason there is none.\n"
@@ -27,14 +27,14 @@ int main(int argc, char** argv) {
   rp::ReachPlannerNodeParams params;
   std::vector<double> base_pose;
   std::uint64_t count = 0;
-  bool print_config = false;
+  bool print_config = false, no_occupancy = false;
   app.add_option("--robot", params.robot, "robot URDF (default: robots/afford_humanoid.urdf)");
   app.add_option("--base-pose", base_pose, "X_WB x y z qx qy qz qw until /afford/robot/base_pose is published")
       ->expected(7);
   app.add_option("--planner", params.planner.planner, "OMPL geometric planner (default RRTConnect)");
   app.add_option("--planner-parameter", params.planner.planner_parameters, "name=value for the planner (repeatable)");
   app.add_option("--planning-time", params.planner.planning_time, "time budget per request [s] (default 1)");
-  app.add_flag("--no-occupancy", [&](std::int64_t) { params.use_occupancy = false; }, "ignore /afford/occupancy");
+  app.add_flag("--no-occupancy", no_occupancy, "ignore /afford/occupancy");
   app.add_option("--joint-states", params.joint_states_topic,
                  "sensor_msgs/JointState topic plans start from once it speaks (default /joint_states; \"\": none)");
   app.add_option("--joint-state-max-age", params.joint_state_max_age,
@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   app.add_flag("--print-config", print_config, "print the node's effective parameters as YAML and exit");
   return afford::dds::run_main(app, common, "reach_planner", argc, argv, [&]() -> int {
     if (!base_pose.empty()) params.base_pose = base_pose;
+    if (no_occupancy) params.use_occupancy = false;
     if (print_config) {
       std::cout << afford::config::to_yaml(params);
       return 0;

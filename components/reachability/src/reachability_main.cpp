@@ -79,7 +79,7 @@ void print_info(const ra::StabilityMap& map, const std::string& path) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  afford::cli::App app{
       "afford_reachability: whole-body stability maps (whole-body paper III-B, eqs. 8-11) and the node that keeps "
       "the reachable hypotheses (eqs. 12-14). Without a subcommand it runs the node: it scores /afford/hypotheses "
       "for the robot's base pose (/afford/robot/base_pose or --base-pose) and publishes /afford/reachable.\n"

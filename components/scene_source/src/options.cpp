@@ -4,7 +4,7 @@
 
 namespace afford::scene_source {
 
-void add_file_options(CLI::App& app, SceneSourceParams& params, FileOptions& options) {
+void add_file_options(afford::cli::App& app, SceneSourceParams& params, FileOptions& options) {
   app.add_option("--fx", params.intrinsics.fx, "depth images: focal length x [px] (525)");
   app.add_option("--fy", params.intrinsics.fy, "depth images: focal length y [px] (525)");
   app.add_option("--cx", params.intrinsics.cx, "depth images: principal point x [px] (319.5)");

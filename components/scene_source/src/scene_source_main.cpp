@@ -9,7 +9,7 @@
 
 int main(int argc, char** argv) {
 
-  CLI::App app{
+  afford::cli::App app{
       "afford_scene_source: publishes sensor_msgs/PointCloud2 on /afford/camera/points (and Imu gravity on "
       "/afford/camera/imu) from PCD/PLY files, depth images with intrinsics, directories of frames, or a "
       "built-in synthetic scene rendered through a structured-light noise model.\n"
@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   afford::scene_source::SceneSourceParams params;
   std::string config_file;
   afford::scene_source::FileOptions file_options;
-  bool once = false, print_config = false, list_scenes = false;
+  bool once = false, no_noise = false, print_config = false, list_scenes = false;
   std::vector<double> camera_position, camera_target;
   afford::dds::add_config_option(app, config_file);
   app.add_option("-i,--input", params.inputs, "PCD/PLY/depth image files or directories, in order");
@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", params.seed, "noise seed of synthetic frames");
   app.add_option("--camera-position", camera_position, "synthetic camera position x y z [m] (world, z up)")->expected(3);
   app.add_option("--camera-target", camera_target, "synthetic camera look-at target x y z [m]")->expected(3);
-  app.add_flag("--no-noise", [&](std::int64_t) { params.sensor.noise = false; }, "synthetic: exact depths");
+  app.add_flag("--no-noise", no_noise, "synthetic: exact depths");
   app.add_option("--ground-truth", params.ground_truth_file, "write the synthetic scene's ground truth JSON here");
   app.add_option("--save", params.save_directory,
                  "also write every published frame to this directory as binary PCD (VIEWPOINT = camera pose)");
@@ -47,6 +47,7 @@ int main(int argc, char** argv) {
 
   return afford::dds::run_main(app, common, "scene_source", argc, argv, [&]() -> int {
     if (once) params.loop = false;
+    if (no_noise) params.sensor.noise = false;
     if (!camera_position.empty()) params.camera_position = camera_position;
     if (!camera_target.empty()) params.camera_target = camera_target;
     afford::scene_source::apply_file_options(file_options, params);

@@ -78,7 +78,7 @@ int render_offline(const Options& o, spdlog::logger& log) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{
+  afford::cli::App app{
       "afford_visualizer: draws affordances as the hierarchy paper's Figs. 10-12 (each end-effector pose a short "
       "line from red, certainty 0, to green, 1; bimanual hands joined by a line). With --png: a built-in scene "
       "(--scene) or a cloud file (--cloud) through perception and the hierarchy in-process, to a PNG. Without: a "

@@ -3,11 +3,11 @@
 // the same parameter in both.
 #pragma once
 
-#include <CLI/CLI.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "afford/common/command_line.hpp"
 #include "afford/scene_source/source.hpp"
 
 namespace afford::scene_source {
@@ -20,7 +20,7 @@ struct FileOptions {
   std::optional<double> support_height;
 };
 
-void add_file_options(CLI::App& app, SceneSourceParams& params, FileOptions& options);
+void add_file_options(afford::cli::App& app, SceneSourceParams& params, FileOptions& options);
 // After parsing: reads the intrinsics XML (throws InvalidInput naming it), sets the camera pose.
 void apply_file_options(const FileOptions& options, SceneSourceParams& params);
 
