@@ -21,37 +21,77 @@ maps="${AFFORD_TEST_MAPS:-$work/maps}"
 "$(dirname "${BASH_SOURCE[0]}")/../support/test_maps.sh" "$bin" "$maps"
 
 secure=(--transport secure --keystore "$keystore" --domain "$domain")
-# The monitors listen until the pipeline is done (they are stopped below), at most 600 s.
-"$bin/afford_monitor" "${secure[@]}" --duration 600 --quiet --json "$work/secure_monitor.json" \
-  >"$work/secure_monitor.log" 2>&1 &
-pids+=($!)
-"$bin/afford_monitor" --transport shm_udp --domain "$domain" --duration 600 --quiet --json "$work/open_monitor.json" \
+topics=(points primitives affordances hypotheses status)
+# The secured monitor stops by itself once it has received every topic (--until), and gives up
+# after --timeout; the open one listens until it is stopped below.
+until_args=()
+for t in "${topics[@]}"; do until_args+=(--until "$t=1"); done
+monitor_deadline="${AFFORD_SECURITY_MONITOR_DEADLINE:-300}"
+"$bin/afford_monitor" "${secure[@]}" "${until_args[@]}" --timeout "$monitor_deadline" --quiet \
+  --json "$work/secure_monitor.json" >"$work/secure_monitor.log" 2>&1 &
+secure_monitor=$!
+pids+=($secure_monitor)
+"$bin/afford_monitor" --transport shm_udp --domain "$domain" --duration 900 --quiet --json "$work/open_monitor.json" \
   >"$work/open_monitor.log" 2>&1 &
-pids+=($!)
+open_monitor=$!
+pids+=($open_monitor)
 
-# The pipeline returns as soon as the task is answered (about 15 s on a quiet machine). The
-# deadlines are for a loaded one, where the handshakes of nine secured participants and each
-# planning attempt take several times as long: the whole run (AFFORD_SECURITY_DEADLINE, 240 s),
-# each node's handshakes with the nodes started before it (--handshake-wait, 30 s, after which
-# the node is started again), the task's wait for a reachable hypothesis (180 s), a reach
-# request's wait for its scene (40 s) and the planning budget (5 s, RRTConnect stops at its
-# first path).
+# The pipeline answers the task in about 15 s on a quiet machine. The deadlines are for a loaded
+# one, where the handshakes of nine secured participants and each planning attempt take several
+# times as long: the answer (AFFORD_SECURITY_DEADLINE, 240 s), each node's handshakes with the
+# nodes started before it (--handshake-wait, 30 s, after which the node is started again), the
+# task's wait for a reachable hypothesis (180 s), a reach request's wait for its scene (40 s) and
+# the planning budget (5 s, RRTConnect stops at its first path). With --stay the pipeline then
+# keeps running until it is stopped, so that the secured monitor, whose own handshakes with the
+# nine may end after the answer, still receives every topic.
 deadline="${AFFORD_SECURITY_DEADLINE:-240}"
-status=0
 start=$(date +%s)
 "$bin/afford_pipeline" "${secure[@]}" --log-level info --scene wall --task Ln --base-pose 0.45 0 0 0 0 0 1 \
-  --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" --seconds "$deadline" \
-  --planning-time 5 --task-timeout 180 --scene-wait 40 --handshake-wait 30 --out "$work" >"$work/pipeline.log" 2>&1 || status=$?
-echo "[security] the secured pipeline finished in $(( $(date +%s) - start )) s with status $status"
-grep -E "warn|error|task|plan|===|found|hypotheses:|participant\(s\)" "$work/pipeline.log" | grep -v "refused participant" | tail -40 || true
-if [[ $status -ne 0 ]]; then
-  echo "[security] FAIL: the secured pipeline exited with $status: no plan for the task Ln within $deadline s (waited for the secured nodes' handshakes, reachable hypotheses, then the plan; the last progress lines above say how far it got)"
+  --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" --stay \
+  --seconds $(( deadline + monitor_deadline + 60 )) --planning-time 5 --task-timeout 180 --scene-wait 40 \
+  --handshake-wait 30 --out "$work" >"$work/pipeline.log" 2>&1 &
+pipeline=$!
+pids+=($pipeline)
+show_log() {
+  grep -E "warn|error|task|plan|===|found|hypotheses:|participant\(s\)|staying" "$work/pipeline.log" |
+    grep -v "refused participant" | tail -40 || true
+}
+# Wait for the answer: the pipeline's "staying up" line, its exit, or the deadline.
+while ! grep -q "staying up" "$work/pipeline.log" && kill -0 "$pipeline" 2>/dev/null &&
+      (( $(date +%s) - start < deadline )); do
+  sleep 1
+done
+if ! grep -q "staying up" "$work/pipeline.log"; then
+  show_log
+  if kill -0 "$pipeline" 2>/dev/null; then
+    echo "[security] FAIL: no answer to the task Ln within $deadline s (waited for the secured nodes' handshakes, reachable hypotheses, then the plan; the last progress lines above say how far it got)"
+  else
+    status=0
+    wait "$pipeline" || status=$?
+    echo "[security] FAIL: the secured pipeline exited with $status before answering the task Ln (see the lines above)"
+  fi
   exit 1
 fi
-# Both monitors stop at SIGTERM and write their summaries (a script's background jobs ignore SIGINT).
-kill -TERM "${pids[@]}" 2>/dev/null || true
-wait "${pids[@]}" 2>/dev/null || true
+echo "[security] the secured pipeline answered after $(( $(date +%s) - start )) s"
+# Wait for the secured monitor to receive every topic (it exits 0), or to give up (exit 3).
+monitor_status=0
+wait "$secure_monitor" || monitor_status=$?
+echo "[security] the secured monitor finished with status $monitor_status after $(( $(date +%s) - start )) s"
+# Both stop at SIGTERM: the pipeline's exit status is the task's, the monitor writes its summary.
+kill -TERM "$pipeline" "$open_monitor" 2>/dev/null || true
+status=0
+wait "$pipeline" || status=$?
+wait "$open_monitor" 2>/dev/null || true
 pids=()
+show_log
+if [[ $status -ne 0 ]]; then
+  echo "[security] FAIL: the secured pipeline exited with $status: the task Ln was answered without a plan (see the lines above)"
+  exit 1
+fi
+if [[ $monitor_status -ne 0 ]]; then
+  tail -5 "$work/secure_monitor.log"
+  echo "[security] FAIL: the secured monitor did not receive every one of ${topics[*]} within $monitor_deadline s (exit $monitor_status; its summary follows)"
+fi
 /usr/bin/python3 - "$work/secure_monitor.json" "$work/open_monitor.json" <<'PY'
 import json, sys
 secure, open_ = (json.load(open(p)) for p in sys.argv[1:3])

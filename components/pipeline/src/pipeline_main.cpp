@@ -56,6 +56,7 @@ struct Options {
   bool no_source = false;
   bool observe = false;  // no nodes: the components run as their own processes
   bool serve = false;    // no task of its own: serve other publishers of /afford/task
+  bool stay = false;     // after the answer, keep the nodes running until --seconds or a signal
   std::string task = "Bi-Tn";
   std::string task_id;  // empty: pipeline-<task>
   std::vector<std::string> end_effectors;
@@ -287,6 +288,9 @@ int main(int argc, char** argv) {
   app.add_flag("--serve", o.serve,
                "send no task: serve the tasks other nodes publish on /afford/task until --seconds or Ctrl-C")
       ->excludes("--observe");
+  app.add_flag("--stay", o.stay,
+               "once the task is answered, keep every node running (for observers that join late) until --seconds "
+               "or SIGTERM/Ctrl-C; the exit status is still the task's");
   app.add_option("--task", o.task, "affordance label of the task (Bi-Tn: turn with both hands)");
   app.add_option("--task-id", o.task_id, "request id of the task (default pipeline-<task>; unique per request)");
   app.add_option("--end-effector", o.end_effectors, "end effectors to use (repeatable; default any)");
@@ -720,6 +724,13 @@ int main(int argc, char** argv) {
         log->info("{:.0f} s: {} primitives, {} affordances, {} hypotheses, {} reachable{}", elapsed(),
                  seen.primitives.primitives().size(), seen.affordances.affordances().size(), seen.hypotheses,
                  seen.reachable, sent ? ", task sent, waiting for the plan" : "");
+      }
+    }
+    if (o.stay && answered && gave_up.empty()) {
+      log->info("task answered after {:.1f} s (plan status {}); staying up until {:.0f} s or a signal", elapsed(),
+                seen.plan->status(), o.seconds);
+      while (!afford::dds::shutdown_requested() && elapsed() < o.seconds) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
       }
     }
     stop_all();
