@@ -5,7 +5,8 @@ add_library(afford_common STATIC
   src/config.cpp
   src/log.cpp
   src/cloud_message.cpp
-  src/command_line.cpp)
+  src/command_line.cpp
+  src/tf_buffer.cpp)
 target_include_directories(afford_common PUBLIC include)
 target_link_libraries(afford_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE yaml-cpp CLI11::CLI11)
 
@@ -24,14 +25,16 @@ add_library(afford_dds STATIC
   src/dds/conversions.cpp
   src/dds/cli.cpp
   src/dds/input.cpp
-  src/dds/realtime.cpp)
+  src/dds/realtime.cpp
+  src/dds/tf_listener.cpp)
 target_link_libraries(afford_dds PUBLIC afford_common afford_idl fastrtps Threads::Threads)
 target_compile_definitions(afford_dds PRIVATE AFFORD_DEFAULT_QOS_FILE="${AFFORD_QOS_FILE}")
 
 # afford_robot: the robot model (URDF with urdfdom -> KDL kinematics and masses, FCL collision
 # shapes), shared by reachability, execution planning and the reach planner.
-add_library(afford_robot STATIC src/robot/robot_model.cpp src/robot/kinematic_chain.cpp)
+add_library(afford_robot STATIC src/robot/robot_model.cpp src/robot/kinematic_chain.cpp src/robot/joint_state.cpp)
 target_include_directories(afford_robot PUBLIC include)
+target_compile_definitions(afford_robot PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
 target_link_libraries(afford_robot
   PUBLIC afford_common Eigen3::Eigen
   PRIVATE ${urdfdom_LIBRARIES} ${orocos_kdl_LIBRARIES} fcl console_bridge::console_bridge)

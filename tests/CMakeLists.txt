@@ -16,7 +16,7 @@ file(CONFIGURE OUTPUT "${CMAKE_BINARY_DIR}/generated/tests/afford_idl_includes.h
 
 afford_add_test(NAME test_foundation LABEL foundation INPUT
   SOURCES unit/foundation/test_geometry.cpp unit/foundation/test_config.cpp unit/foundation/test_cloud.cpp
-          unit/foundation/test_error.cpp unit/foundation/test_command_line.cpp
+          unit/foundation/test_error.cpp unit/foundation/test_command_line.cpp unit/foundation/test_tf_buffer.cpp
   LIBS afford_common afford_common_pcl)
 
 afford_add_test(NAME test_foundation_dds LABEL foundation INPUT
@@ -61,6 +61,10 @@ afford_add_test(NAME test_perception LABEL perception
 afford_add_test(NAME test_perception_node LABEL perception INPUT
   SOURCES unit/perception/test_perception_node.cpp
   LIBS afford_perception_dds afford_scene_source_core)
+
+afford_add_test(NAME test_robot_state LABEL robot_state INPUT
+  SOURCES unit/robot_state/test_robot_state.cpp
+  LIBS afford_robot_state_dds)
 
 afford_add_test(NAME test_affordance_hierarchy LABEL affordance_hierarchy INPUT
   SOURCES unit/affordance_hierarchy/test_foundations.cpp unit/affordance_hierarchy/test_hierarchy.cpp

@@ -26,6 +26,8 @@
 #include "internals.hpp"
 
 namespace afford::robot {
+
+std::string default_robot_path() { return std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf"; }
 namespace {
 
 // Collects urdfdom's console_bridge messages while it parses, so an exception can say what

@@ -14,6 +14,7 @@
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/input.hpp"
+#include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/hypothesis_fusion/fusion_messages.hpp"
 #include "afford/hypothesis_fusion/snapshot.hpp"
@@ -53,6 +54,7 @@ struct FusionNodeState {
         params(checked(p)),
         embodiment(affordance_hierarchy::load_embodiment(params.embodiment)),
         fusion(params.fusion),
+        tf(node, params.tf),
         hypotheses_writer(node.participant(), "/afford/hypotheses", "state") {
     if (!params.camera_pose.empty()) static_X_WC = geometry::pose_from_vector(params.camera_pose, "camera_pose");
     restore();
@@ -136,9 +138,15 @@ struct FusionNodeState {
     return stream == 0 ? "/afford/affordances" : stream == 1 ? "/afford/learned_grasps" : "/afford/patches";
   }
 
-  // X_WF of a frame: identity in the world frame, else the camera pose.
-  std::optional<geometry::Pose3> frame_pose(const std::string& frame_id, const std::optional<geometry::Pose3>& X_WC) {
+  // X_WF of a frame: identity in the world frame, else from /tf at the stamp, else the camera pose.
+  std::optional<geometry::Pose3> frame_pose(const std_msgs::msg::Header& header,
+                                            const std::optional<geometry::Pose3>& X_WC) {
+    const std::string& frame_id = header.frame_id();
     if (frame_id.empty() || frame_id == params.world_frame) return geometry::Pose3();
+    if (auto X = tf.lookup(params.world_frame, frame_id, tf::to_ns(header.stamp().sec(), header.stamp().nanosec()),
+                           std::string(topic(stream)) + "'s frame; using /afford/camera/pose or camera_pose")) {
+      return X;
+    }
     return X_WC;
   }
 
@@ -147,11 +155,11 @@ struct FusionNodeState {
     const std_msgs::msg::Header& header = stream == 2 ? patches_in.header() : affordances_in.header();
     const double t = to_seconds(header.stamp());
     const std::optional<geometry::Pose3> X_WC = camera_pose_at(t);
-    const std::optional<geometry::Pose3> X_WF = frame_pose(header.frame_id(), X_WC);
+    const std::optional<geometry::Pose3> X_WF = frame_pose(header, X_WC);
     if (!X_WF) {
       node.count("frames_rejected");
       node.report_error(std::string(topic(stream)) + ": frame_id '" + header.frame_id() + "' is not the world frame '" +
-                        params.world_frame + "' and no camera pose is known (publish /afford/camera/pose or set "
+                        params.world_frame + "' and no camera pose is known (publish /tf, /afford/camera/pose or set "
                         "camera_pose); frame not fused");
       return;
     }
@@ -255,6 +263,7 @@ struct FusionNodeState {
   affordance_hierarchy::Embodiment embodiment;
   Fusion fusion;
   std::optional<geometry::Pose3> static_X_WC;
+  dds::TfListener tf;
   dds::Writer<afford_msgs::msg::HypothesisArrayPubSubType> hypotheses_writer;
 
   struct Inbox {

@@ -9,6 +9,7 @@
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/input.hpp"
 #include "afford/dds/newest_first.hpp"
+#include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/perception/perception_messages.hpp"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -32,6 +33,7 @@ struct PerceptionNodeState {
         pipeline(params),
         occupancy(params.occupancy),
         configured_X_WC(pipeline.configured_camera_pose()),
+        tf(node, params.tf),
         primitives_writer(node.participant(), "/afford/primitives", "state"),
         patches_writer(node.participant(), "/afford/patches", "state"),
         occupancy_writer(node.participant(), "/afford/occupancy", "state"),
@@ -117,6 +119,13 @@ struct PerceptionNodeState {
       if (topic_X_WC) X_WC = *topic_X_WC, world_frame = topic_world_frame;
     }
     std_msgs::msg::Header header = message.header();
+    // /tf first: the world frame <- the cloud's frame at the cloud's stamp.
+    const std::string& world = pipeline.params().world_frame;
+    if (!header.frame_id().empty() && header.frame_id() != world) {
+      const auto X = tf.lookup(world, header.frame_id(), tf::to_ns(header.stamp().sec(), header.stamp().nanosec()),
+                               "camera pose of /afford/camera/points; using /afford/camera/pose or camera_pose");
+      if (X) X_WC = *X, world_frame = world;
+    }
     const bool world_known = !world_frame.empty() || !pipeline.params().camera_pose.empty();
     if (world_known) header.frame_id(world_frame.empty() ? pipeline.params().world_frame : world_frame);
     try {
@@ -212,6 +221,7 @@ struct PerceptionNodeState {
   geometry::Pose3 occupancy_X_WC;
   std::thread occupancy_thread;
   geometry::Pose3 configured_X_WC;
+  dds::TfListener tf;
   dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives_writer;
   dds::Writer<afford_msgs::msg::SurfacePatchArrayPubSubType> patches_writer;
   dds::Writer<octomap_msgs::msg::OctomapPubSubType> occupancy_writer;

@@ -458,7 +458,7 @@ int main(int argc, char** argv) {
       start(executive, "execution_planning", ep_params, node);
     }
     // The planner's model, for the hands' paths in the picture.
-    const rp::ReachPlanner kinematics(afford::robot::RobotModel::from_urdf_file(afford::reach_planner::default_robot_path()),
+    const rp::ReachPlanner kinematics(afford::robot::RobotModel::from_urdf_file(afford::robot::default_robot_path()),
                                       planner_params.planner);
 
     Seen seen;

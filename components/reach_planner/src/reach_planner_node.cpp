@@ -13,6 +13,7 @@
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/input.hpp"
 #include "afford/reach_planner/planner_messages.hpp"
+#include "afford/robot/joint_state.hpp"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/ReachPlanPubSubTypes.h"
 #include "afford_msgs/msg/ReachRequestPubSubTypes.h"
@@ -26,12 +27,11 @@
 
 namespace afford::reach_planner {
 
-std::string default_robot_path() { return std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf"; }
 
 namespace {
 
 std::shared_ptr<ReachPlanner> make_planner(const ReachPlannerNodeParams& p) {
-  auto planner = std::make_shared<ReachPlanner>(robot::RobotModel::from_urdf_file(p.robot.empty() ? default_robot_path() : p.robot),
+  auto planner = std::make_shared<ReachPlanner>(robot::RobotModel::from_urdf_file(p.robot.empty() ? robot::default_robot_path() : p.robot),
                                                 p.planner);
   require_input(p.joint_names.size() == p.joint_positions.size(),
                 "joint_names and joint_positions: " + std::to_string(p.joint_names.size()) + " names but " +
@@ -54,8 +54,6 @@ struct ReachPlannerNodeState {
     require_input(p.scene_wait >= 0.0, "scene_wait must not be negative");
     require_input(std::isfinite(p.joint_state_max_age) && p.joint_state_max_age > 0.0,
                   "joint_state_max_age must be positive");
-    joint_position.assign(planner->model().num_joints(), 0.0);
-    joint_arrived.assign(planner->model().num_joints(), std::nullopt);
     if (!p.joint_states_topic.empty()) {
       joint_state_reader.emplace(node.participant(), p.joint_states_topic, "sensor_stream",
                                  [this](sensor_msgs::msg::JointState& m, const auto&) { on_joint_state(m); },
@@ -120,76 +118,24 @@ struct ReachPlannerNodeState {
     node.count("occupancy_updates");
   }
 
-  // Joint positions by name, merged over messages (a robot may publish its arms and its hands
-  // apart). A message is taken whole or not at all: at most 4096 names, as many positions, no name
-  // twice, every position finite and within its joint's limits (0.01 rad or m of encoder slack,
-  // then clamped). Names the robot model does not have (a gripper's fingers) are skipped.
+  // Joint positions by name, merged over messages (robot::JointPositions says what is refused).
   void on_joint_state(const sensor_msgs::msg::JointState& m) {
-    const std::string where = params.joint_states_topic + ": ";
-    const auto refuse = [&](const std::string& why) {
+    std::unique_lock<std::mutex> lock(mutex);
+    const std::string why = joints.update(m.name(), m.position(), std::chrono::steady_clock::now());
+    lock.unlock();
+    if (!why.empty()) {
       node.count("bad_inputs");
-      node.report_error(where + why + "; joint state ignored");
-    };
-    if (m.name().size() > 4096) return refuse(std::to_string(m.name().size()) + " joints (at most 4096)");
-    if (m.name().size() != m.position().size()) {
-      return refuse(std::to_string(m.name().size()) + " names but " + std::to_string(m.position().size()) + " positions");
+      node.report_error(params.joint_states_topic + ": " + why + "; joint state ignored");
+      return;
     }
-    const auto& model = planner->model();
-    std::vector<std::pair<int, double>> update;
-    for (std::size_t k = 0; k < m.name().size(); ++k) {
-      const std::string& name = m.name()[k];
-      for (std::size_t i = 0; i < k; ++i)
-        if (m.name()[i] == name) return refuse("joint '" + printable(name, 64) + "' named twice");
-      int j = -1;
-      for (std::size_t i = 0; i < model.num_joints(); ++i)
-        if (model.joints()[i].name == name) j = static_cast<int>(i);
-      if (j < 0) continue;
-      const double v = m.position()[k];
-      const auto& joint = model.joints()[j];
-      if (!std::isfinite(v)) return refuse("joint '" + name + "' position is not finite");
-      if (v < joint.lower - 0.01 || v > joint.upper + 0.01) {
-        return refuse("joint '" + name + "' position " + std::to_string(v) + " is outside its limits [" +
-                      std::to_string(joint.lower) + ", " + std::to_string(joint.upper) + "]");
-      }
-      update.emplace_back(j, std::clamp(v, joint.lower, joint.upper));
-    }
-    const auto now = std::chrono::steady_clock::now();
-    std::lock_guard<std::mutex> lock(mutex);
-    for (const auto& [j, v] : update) {
-      joint_position[j] = v;
-      joint_arrived[j] = now;
-    }
-    any_joint_state = true;
     node.count("joint_states");
   }
 
   // The configuration a request starts from: the joint states' once any arrived. Throws
   // InvalidInput naming the joints without a position, or stale ones and their age.
   Eigen::VectorXd start_configuration() const {
-    Eigen::VectorXd q = planner->current_configuration();
-    if (!any_joint_state) return q;
-    const auto& model = planner->model();
-    const auto now = std::chrono::steady_clock::now();
-    std::string missing, stale;
-    double oldest = 0.0;
-    for (std::size_t j = 0; j < model.num_joints(); ++j) {
-      if (!joint_arrived[j]) {
-        missing += (missing.empty() ? "" : ", ") + model.joints()[j].name;
-        continue;
-      }
-      const double age = std::chrono::duration<double>(now - *joint_arrived[j]).count();
-      if (age > params.joint_state_max_age) {
-        stale += (stale.empty() ? "" : ", ") + model.joints()[j].name;
-        oldest = std::max(oldest, age);
-      }
-      q(j) = joint_position[j];
-    }
-    require_input(missing.empty(), params.joint_states_topic + " has given no position for " + missing);
-    char age[96];
-    std::snprintf(age, sizeof(age), " are stale (up to %.2f s old, joint_state_max_age %g s)", oldest,
-                  params.joint_state_max_age);
-    require_input(stale.empty(), params.joint_states_topic + ": the positions of " + stale + age);
-    return q;
+    return joints.configuration(planner->current_configuration(), std::chrono::steady_clock::now(),
+                                params.joint_state_max_age, params.joint_states_topic);
   }
 
   // The scene of the latest primitives and occupancy (built when either changed).
@@ -283,9 +229,7 @@ struct ReachPlannerNodeState {
   bool have_primitives = false;
   std::optional<octomap_msgs::msg::Octomap> occupancy;
   std::shared_ptr<const ObstacleScene> scene;
-  std::vector<double> joint_position;  // per model joint
-  std::vector<std::optional<std::chrono::steady_clock::time_point>> joint_arrived;
-  bool any_joint_state = false;
+  robot::JointPositions joints{planner->model()};
 
   dds::StateOwner pose_owner;
   std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;

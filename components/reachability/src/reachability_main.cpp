@@ -161,7 +161,7 @@ int main(int argc, char** argv) {
 
   return afford::dds::run_main(app, common, "reachability", argc, argv, [&]() -> int {
     if (*build) {
-      if (robot_path.empty()) robot_path = ra::default_robot_path();
+      if (robot_path.empty()) robot_path = afford::robot::default_robot_path();
       if (!map_config.empty()) afford::config::load_yaml_file(map_config, map_params);
       apply_end_effector_defaults(map_params, tip_link, support);
       if (print_map_config) {

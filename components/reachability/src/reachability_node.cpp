@@ -8,6 +8,7 @@
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/input.hpp"
+#include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/reachability/reachability_messages.hpp"
 #include "afford/robot/robot_model.hpp"
@@ -21,7 +22,6 @@
 
 namespace afford::reachability {
 
-std::string default_robot_path() { return std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf"; }
 
 namespace {
 
@@ -57,9 +57,10 @@ struct ReachabilityNodeState {
   ReachabilityNodeState(dds::Node& node, const ReachabilityNodeParams& p)
       : node(node),
         params(p),
-        model(robot::RobotModel::from_urdf_file(p.robot.empty() ? default_robot_path() : p.robot)),
+        model(robot::RobotModel::from_urdf_file(p.robot.empty() ? robot::default_robot_path() : p.robot)),
         scorer(load_maps(p, *model, node.log()), p.reachability),
         X_WB(geometry::pose_from_vector(p.base_pose, "base_pose")),
+        tf(node, p.tf),
         writer(node.participant(), "/afford/reachable", "state") {
     require_input(!p.world_frame.empty(), "world_frame: must not be empty");
     if (p.markers) {
@@ -104,9 +105,18 @@ struct ReachabilityNodeState {
     markers_writer->write(array);
   }
 
+  // Whether the base moved enough for the reachable set to change (the maps' cells are 5 cm).
+  static bool moved(const geometry::Pose3& a, const geometry::Pose3& b) {
+    return (a.translation() - b.translation()).norm() > 0.005 || a.rotation().angularDistance(b.rotation()) > 0.005;
+  }
+
   // Waits for new hypotheses or a new base pose; false on timeout.
   bool take(std::chrono::milliseconds timeout) {
+    // /tf first: while it gives X_WB, the pose topic's updates are not used.
+    const auto from_tf = tf.lookup(params.world_frame, params.base_frame, 0,
+                                   "base pose X_WB; using /afford/robot/base_pose or base_pose");
     std::unique_lock<std::mutex> lock(mutex);
+    if (from_tf) new_base_pose = moved(*from_tf, X_WB) ? from_tf : std::nullopt;
     if (!ready.wait_for(lock, timeout, [&] { return incoming.has_value() || new_base_pose.has_value(); })) return false;
     const bool base_changed = new_base_pose.has_value();
     if (new_base_pose) {
@@ -179,6 +189,7 @@ struct ReachabilityNodeState {
   std::shared_ptr<const robot::RobotModel> model;
   ReachabilityScorer scorer;
   geometry::Pose3 X_WB;
+  dds::TfListener tf;
   dds::Writer<afford_msgs::msg::HypothesisArrayPubSubType> writer;
   std::optional<dds::Writer<visualization_msgs::msg::MarkerArrayPubSubType>> markers_writer;
   std::vector<std::vector<ProjectedVoxel>> voxels;

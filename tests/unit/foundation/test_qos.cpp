@@ -125,6 +125,34 @@ TEST(Qos, EndpointProfilesCarryTheDesignedPolicies) {
   EXPECT_EQ(status.liveliness().lease_duration.seconds, 3);
 }
 
+// ROS 2's tf2_ros QoS, so that a robot's robot_state_publisher and our readers match (and the
+// fixed transforms reach a reader that joins late).
+TEST(Qos, TfProfilesAreRos2s) {
+  for (const bool realtime : {false, true}) {
+    auto o = options("loopback");
+    o.realtime = realtime;
+    Participant p(o);
+    const DataWriterQos tf_w = afford::dds::writer_qos(p, "tf");
+    const DataReaderQos tf_r = afford::dds::reader_qos(p, "tf");
+    for (const auto& [reliability, durability, kind, depth] :
+         {std::tuple{tf_w.reliability().kind, tf_w.durability().kind, tf_w.history().kind, tf_w.history().depth},
+          std::tuple{tf_r.reliability().kind, tf_r.durability().kind, tf_r.history().kind, tf_r.history().depth}}) {
+      EXPECT_EQ(reliability, RELIABLE_RELIABILITY_QOS) << realtime;
+      EXPECT_EQ(durability, VOLATILE_DURABILITY_QOS) << realtime;
+      EXPECT_EQ(kind, KEEP_LAST_HISTORY_QOS) << realtime;
+      EXPECT_EQ(depth, 100) << realtime;
+    }
+    const DataWriterQos static_w = afford::dds::writer_qos(p, "tf_static");
+    const DataReaderQos static_r = afford::dds::reader_qos(p, "tf_static");
+    EXPECT_EQ(static_w.reliability().kind, RELIABLE_RELIABILITY_QOS);
+    EXPECT_EQ(static_r.reliability().kind, RELIABLE_RELIABILITY_QOS);
+    EXPECT_EQ(static_w.durability().kind, TRANSIENT_LOCAL_DURABILITY_QOS);
+    EXPECT_EQ(static_r.durability().kind, TRANSIENT_LOCAL_DURABILITY_QOS);
+    EXPECT_EQ(static_w.history().depth, 1);
+    EXPECT_EQ(static_r.history().depth, 100);
+  }
+}
+
 TEST(Qos, UnknownProfilesAreNamedInTheError) {
   try {
     Participant p(options("no_such_transport"));

@@ -19,6 +19,7 @@
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
 #include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "dds_test_support.hpp"
 #include "test_support.hpp"
 
@@ -187,6 +188,107 @@ TEST(PerceptionNode, PublishesPrimitivesPatchesAndOccupancyAndSurvivesBadClouds)
     std::lock_guard<std::mutex> lock(got.mutex);
     EXPECT_FALSE(got.primitives[300].primitives().empty());
   }
+  node.stop();
+  worker.join();
+}
+
+// X_WC from /tf: the world frame <- the cloud's frame at the cloud's stamp, through a moving
+// base and a fixed camera mount; a cloud newer than the robot's last /tf by more than the
+// tolerance gets no camera pose from it (counted, with the stale link named).
+TEST(PerceptionNode, TakesTheCameraPoseFromTfAtTheCloudsStamp) {
+  scene_source::SceneSourceParams source_params;
+  source_params.scene = "table";
+  scene_source::FrameSource source(source_params);
+  const auto frame = source.frame(0);
+  const geometry::Pose3 X_WC = source.X_WC();
+  // world -> base_footprint moving (/tf), base_footprint -> camera_optical fixed (/tf_static).
+  const geometry::Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())), {0.3, -0.2, 0.0});
+  const geometry::Pose3 X_BC = X_WB.inverse() * X_WC;
+
+  perception::PerceptionParams params;
+  params.up = {0, 0, 1};
+  params.occupancy_every = 0;
+  params.find_patches = false;
+  constexpr int kDomain = 216;
+  perception::PerceptionNode node(params, afford::test::loopback_node(kDomain, 0.2));
+  std::thread worker([&] { node.run(); });
+  afford::dds::Participant peer(afford::test::loopback_participant(kDomain));
+  afford::dds::Writer<sensor_msgs::msg::PointCloud2PubSubType> points(peer, "/afford/camera/points", "sensor_stream");
+  afford::dds::Writer<tf2_msgs::msg::TFMessagePubSubType> tf(peer, "/tf", "tf"), tf_static(peer, "/tf_static", "tf_static");
+  Received got;
+  afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(
+      peer, "/afford/primitives", "state", [&](afford_msgs::msg::PrimitiveArray& m, const auto&) {
+        std::lock_guard<std::mutex> lock(got.mutex);
+        got.primitives[m.header().stamp().sec()] = m;
+      });
+  ASSERT_TRUE(eventually([&] {
+    return points.matched_readers() > 0 && tf.matched_readers() > 0 && tf_static.matched_readers() > 0 &&
+           primitives.matched_writers() > 0;
+  })) << "waited for the node's readers and writer";
+  const auto transform = [](const std::string& parent, const std::string& child, const geometry::Pose3& X,
+                            std::int32_t sec) {
+    tf2_msgs::msg::TFMessage m;
+    m.transforms().emplace_back();
+    auto& t = m.transforms().back();
+    t.header().stamp().sec(sec);
+    t.header().frame_id(parent);
+    t.child_frame_id(child);
+    t.transform().translation().x(X.translation().x());
+    t.transform().translation().y(X.translation().y());
+    t.transform().translation().z(X.translation().z());
+    t.transform().rotation().x(X.rotation().x());
+    t.transform().rotation().y(X.rotation().y());
+    t.transform().rotation().z(X.rotation().z());
+    t.transform().rotation().w(X.rotation().w());
+    return m;
+  };
+  auto mount = transform("base_footprint", frame.cloud.frame_id, X_BC, 0);
+  tf_static.write(mount);
+  // The base at 99 s somewhere else, at 101 s where it is: the cloud at 100 s is between.
+  const geometry::Pose3 X_WB_before(X_WB.rotation(), X_WB.translation() - Eigen::Vector3d(0.2, 0, 0));
+  const geometry::Pose3 X_WB_after(X_WB.rotation(), X_WB.translation() + Eigen::Vector3d(0.2, 0, 0));
+  auto before = transform("world", "base_footprint", X_WB_before, 99);
+  auto after = transform("world", "base_footprint", X_WB_after, 101);
+  tf.write(before);
+  tf.write(after);
+
+  sensor_msgs::msg::PointCloud2 cloud;
+  afford::dds::to_msg(frame.cloud, cloud);
+  ASSERT_EQ(cloud.header().frame_id(), "camera_optical");
+  auto exchange = [&](std::int32_t sec) {
+    cloud.header().stamp().sec(sec);
+    return eventually(
+        [&] {
+          points.write(cloud);
+          std::this_thread::sleep_for(200ms);
+          std::lock_guard<std::mutex> lock(got.mutex);
+          return got.primitives.count(sec) > 0;
+        },
+        120s);
+  };
+  ASSERT_TRUE(exchange(100)) << "waited for the primitives of the cloud stamped 100 s";
+  {
+    std::lock_guard<std::mutex> lock(got.mutex);
+    const auto& a = got.primitives[100];
+    EXPECT_EQ(a.header().frame_id(), "world");
+    bool table_top = false;
+    for (const auto& p : a.primitives()) {
+      const auto primitive = perception::from_msg(p);
+      // The interpolated base pose is the true one: the table top at its height and level.
+      if (p.type() == afford_msgs::msg::Primitive_Constants::PLANE &&
+          std::abs(primitive.pose.translation().z() - 0.75) < 0.02 && primitive.normal().z() > 0.999) {
+        table_top = true;
+      }
+    }
+    EXPECT_TRUE(table_top) << "no level table top at 0.75 m: the camera pose from /tf is wrong";
+  }
+  // 5 s after the newest /tf: stale (tolerance 0.1 s), so no world frame.
+  ASSERT_TRUE(exchange(106)) << "waited for the primitives of the cloud stamped 106 s";
+  {
+    std::lock_guard<std::mutex> lock(got.mutex);
+    EXPECT_EQ(got.primitives[106].header().frame_id(), "camera_optical");
+  }
+  EXPECT_GE(node.node().counter("tf_lookup_failures"), 1u);
   node.stop();
   worker.join();
 }

@@ -52,7 +52,7 @@ const std::string& map_path(const std::string& hand) {
     p.position_resolution = 0.10;
     p.prepass_samples = sanitized ? 1024 : 8192;
     p.threads = 2;
-    const auto model = afford::robot::RobotModel::from_urdf_file(ra::default_robot_path());
+    const auto model = afford::robot::RobotModel::from_urdf_file(afford::robot::default_robot_path());
     // One file per test process: ctest runs this file's cases in parallel processes.
     const std::string path =
         ::testing::TempDir() + "/afford_node_" + std::to_string(::getpid()) + "_" + hand + ".map";
@@ -245,7 +245,7 @@ TEST(ReachabilityNode, RefusesAMapOfAnotherRobotOrEndEffector) {
     EXPECT_NE(std::string(e.what()).find("right_hand"), std::string::npos) << e.what();
   }
   // Another robot: the humanoid with a heavier torso.
-  std::ifstream in(ra::default_robot_path());
+  std::ifstream in(afford::robot::default_robot_path());
   std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   urdf.replace(urdf.find("<mass value=\"15.0\"/>"), 20, "<mass value=\"25.0\"/>");
   const std::string other = ::testing::TempDir() + "/afford_heavy.urdf";

@@ -45,6 +45,9 @@ struct Link {
   std::vector<CollisionShape> shapes;
 };
 
+// The humanoid shipped in the source tree (robots/afford_humanoid.urdf): the default robot.
+std::string default_robot_path();
+
 class RobotModel {
  public:
   // Throws InvalidInput naming the file and the element at fault: unreadable or malformed XML,

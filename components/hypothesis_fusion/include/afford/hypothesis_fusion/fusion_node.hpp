@@ -3,8 +3,10 @@
 //   in  /afford/learned_grasps  afford_msgs/msg/AffordanceArray    state (stream 1)
 //   in  /afford/patches         afford_msgs/msg/SurfacePatchArray  state (stream 2; the fusion
 //       paper's patch heuristics give their affordances, pose = Local Curvature Frame)
-//   in  /afford/camera/pose     geometry_msgs/msg/PoseStamped      state: X_WC by stamp (else
-//       the camera_pose parameter)
+//   in  /tf, /tf_static         tf2_msgs/msg/TFMessage             tf, tf_static: X_WF, the world
+//       frame <- an input's frame_id at its stamp
+//   in  /afford/camera/pose     geometry_msgs/msg/PoseStamped      state: X_WC by stamp when /tf
+//       gives none (else the camera_pose parameter)
 //   out /afford/hypotheses      afford_msgs/msg/HypothesisArray    state, after every input frame,
 //       header = that frame's stamp and the world frame
 //   out /afford/status          afford_msgs/msg/ComponentStatus    status: counters
@@ -27,6 +29,7 @@
 #include <vector>
 
 #include "afford/affordance_hierarchy/rules.hpp"
+#include "afford/common/tf_buffer.hpp"
 #include "afford/dds/node.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/hypothesis_fusion/fusion.hpp"
@@ -36,6 +39,7 @@ namespace afford::hypothesis_fusion {
 struct FusionNodeParams {
   std::string world_frame = "world";
   std::vector<double> camera_pose;
+  tf::TfParams tf;
   std::vector<std::string> inputs = {"affordances", "learned_grasps", "patches"};
   std::string embodiment = "armar3";
   double publish_min_existence = 0.0;
@@ -49,6 +53,7 @@ struct FusionNodeParams {
   void visit(Visitor& v) {
     v("world_frame", world_frame, "frame_id of the world; other frame_ids are taken as the camera frame");
     v("camera_pose", camera_pose, "X_WC x y z qx qy qz qw when none is published on /afford/camera/pose; empty: none");
+    v("tf", tf, "X_WF from /tf: world_frame <- an input's frame_id at its stamp, before /afford/camera/pose");
     v("inputs", inputs, "any of affordances, learned_grasps, patches");
     v("embodiment", embodiment, "hand size for the patch heuristics: human, armar3, armar4 or a YAML file");
     v("publish_min_existence", publish_min_existence, "publish hypotheses whose existence is at least this");

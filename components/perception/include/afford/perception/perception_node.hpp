@@ -1,7 +1,10 @@
 // The perception DDS node. Ports:
 //   in  /afford/camera/points  sensor_msgs/msg/PointCloud2        sensor_stream
 //   in  /afford/camera/imu     sensor_msgs/msg/Imu                sensor_stream (gravity = up)
-//   in  /afford/camera/pose    geometry_msgs/msg/PoseStamped      state (X_WC; else the parameter)
+//   in  /tf, /tf_static        tf2_msgs/msg/TFMessage             tf, tf_static (X_WC: world_frame <-
+//       the cloud's frame_id at its stamp; bad transforms counted as bad_transforms)
+//   in  /afford/camera/pose    geometry_msgs/msg/PoseStamped      state (X_WC when /tf gives none;
+//       else the parameter)
 //   out /afford/primitives     afford_msgs/msg/PrimitiveArray     state
 //   out /afford/patches        afford_msgs/msg/SurfacePatchArray  state
 //   out /afford/occupancy      octomap_msgs/msg/Octomap           state

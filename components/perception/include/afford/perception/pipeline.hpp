@@ -13,6 +13,7 @@
 
 #include "afford/common/geometry.hpp"
 #include "afford/common/point_cloud.hpp"
+#include "afford/common/tf_buffer.hpp"
 #include "afford/perception/curved_primitives.hpp"
 #include "afford/perception/depth_model.hpp"
 #include "afford/perception/occupancy.hpp"
@@ -43,6 +44,9 @@ struct PerceptionParams {
   // (the world is the camera frame).
   std::vector<double> camera_pose;
   std::string world_frame = "world";
+  // X_WC from /tf (world_frame <- the cloud's frame_id at the cloud's stamp), before
+  // /afford/camera/pose and camera_pose.
+  tf::TfParams tf;
   // Clouds with more points than this are rejected (a 1280x1024 sensor has 1.3 M).
   std::uint64_t max_points = 4000000;
 
@@ -63,6 +67,7 @@ struct PerceptionParams {
     v("up", up, "up-vector x y z in the world frame when there is no IMU; empty = support plane");
     v("camera_pose", camera_pose, "X_WC x y z qx qy qz qw when none is published; empty = identity");
     v("world_frame", world_frame, "frame_id of the outputs when X_WC is known");
+    v("tf", tf, "X_WC from /tf: world_frame <- the cloud's frame_id at its stamp, before /afford/camera/pose");
     v("max_points", max_points, "larger clouds are rejected");
   }
 };

@@ -60,8 +60,6 @@ struct ReachPlannerNodeParams {
   }
 };
 
-std::string default_robot_path();
-
 struct ReachPlannerNodeState;
 
 class ReachPlannerNode : public dds::Component<ReachPlannerNodeState> {

@@ -1,7 +1,9 @@
 // The reachability DDS node. Ports:
 //   in  /afford/hypotheses       afford_msgs/msg/HypothesisArray   state (world frame)
-//   in  /afford/robot/base_pose  geometry_msgs/msg/PoseStamped     state: X_WB (else the
-//       base_pose parameter)
+//   in  /tf, /tf_static          tf2_msgs/msg/TFMessage            tf, tf_static: X_WB, world_frame
+//       <- base_frame, the newest (re-scored when the base moves by 5 mm or 0.3 degrees)
+//   in  /afford/robot/base_pose  geometry_msgs/msg/PoseStamped     state: X_WB when /tf gives none
+//       (else the base_pose parameter)
 //   out /afford/reachable        afford_msgs/msg/HypothesisArray   state: H_R (eq. 13), each
 //       with its stability per end effector (eq. 12) and the hotspot flag (eq. 14); re-published
 //       when the base pose changes (hypotheses are re-scored, not dropped)
@@ -18,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "afford/common/tf_buffer.hpp"
 #include "afford/dds/node.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/reachability/reachable.hpp"
@@ -38,7 +41,9 @@ struct EndEffectorMapParams {
 struct ReachabilityNodeParams {
   std::string robot;  // URDF; empty: the humanoid shipped in robots/
   std::string world_frame = "world";
+  std::string base_frame = "base_footprint";
   std::vector<double> base_pose{0, 0, 0, 0, 0, 0, 1};
+  tf::TfParams tf;
   bool publish_unreachable = false;
   bool markers = true;
   double marker_min_value = 0.0;
@@ -50,7 +55,9 @@ struct ReachabilityNodeParams {
   void visit(V& v) {
     v("robot", robot, "robot URDF; empty: robots/afford_humanoid.urdf");
     v("world_frame", world_frame, "frame_id of the hypotheses");
-    v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /afford/robot/base_pose says otherwise");
+    v("base_frame", base_frame, "the base frame B in /tf: on the floor, z up, between the soles (REP 105's base_footprint)");
+    v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /tf or /afford/robot/base_pose says otherwise");
+    v("tf", tf, "X_WB from /tf: world_frame <- base_frame, before /afford/robot/base_pose");
     v("publish_unreachable", publish_unreachable, "also publish hypotheses outside H_R (eq. 13)");
     v("markers", markers, "publish the maps' eq. 11 projection on /afford/reachability/markers");
     v("marker_min_value", marker_min_value, "leave out voxels whose eq. 11 value is at most this");
@@ -61,9 +68,6 @@ struct ReachabilityNodeParams {
     v("reachability", reachability, "");
   }
 };
-
-// The humanoid's URDF in the source tree.
-std::string default_robot_path();
 
 struct ReachabilityNodeState;
 
