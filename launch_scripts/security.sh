@@ -57,7 +57,7 @@ SUB[perception]="/afford/camera/points /afford/camera/imu /afford/camera/pose /t
 PUB[affordance_hierarchy]="/afford/affordances"
 SUB[affordance_hierarchy]="/afford/primitives /afford/patches"
 PUB[demonstration_learning]="/afford/learned_grasps"
-SUB[demonstration_learning]="/afford/camera/pose /afford/primitives"
+SUB[demonstration_learning]="/afford/camera/pose /afford/primitives /tf /tf_static"
 PUB[demonstration_recorder]=""
 SUB[demonstration_recorder]="/afford/grasp_demonstrations"
 PUB[hypothesis_fusion]="/afford/hypotheses"
@@ -193,6 +193,8 @@ EOF
     if [[ -n "$pub" ]]; then
       printf '        <publish>\n          <topics>\n'
       xml_topics "$pub"
+      # The ROS 2 graph (`ros2 node list`): every node announces itself, as ROS 2 nodes do.
+      printf '            <topic>ros_discovery_info</topic>\n'
       printf '          </topics>\n        </publish>\n'
     fi
     if [[ -n "$sub" ]]; then

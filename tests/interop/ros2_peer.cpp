@@ -18,6 +18,7 @@
 #include <dds/dds.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -41,6 +42,9 @@
 #include "afford_msgs/msg/SurfacePatchArray.h"
 #include "afford_msgs/msg/TaskRequest.h"
 #include "geometry_msgs/msg/PoseStamped.h"
+#include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
+#include "sensor_msgs/msg/JointState.h"
+#include "tf2_msgs/msg/TFMessage.h"
 #include "octomap_msgs/msg/Octomap.h"
 #include "sensor_msgs/msg/Imu.h"
 #include "sensor_msgs/msg/PointCloud2.h"
@@ -62,7 +66,10 @@ struct Options {
   double task_delay = 3.0;
   double seconds = 120.0;
   bool require_plan = false;
-  std::vector<std::string> components;  // expected on /afford/status
+  std::vector<std::string> components;  // expected on /afford/status and in ros_discovery_info
+  std::vector<std::string> joint_names;  // published on /joint_states at 10 Hz
+  std::vector<double> joint_positions;
+  std::vector<double> base_pose{0, 0, 0, 0, 0, 0, 1};  // world -> base_footprint on /tf_static
 };
 
 void usage() {
@@ -78,7 +85,12 @@ void usage() {
       "  --task-delay S      send the task this long after the first reachable hypotheses (3)\n"
       "  --seconds S         give up after this long (120)\n"
       "  --require-plan      fail unless the task is answered with a successful plan\n"
-      "  --component NAME    a component that must report on /afford/status; repeatable\n"
+      "  --component NAME    a component that must report on /afford/status and be the ROS 2 node\n"
+      "                      /afford/NAME in ros_discovery_info; repeatable\n"
+      "  --joint NAME=VALUE  a joint position published on /joint_states at 10 Hz; repeatable; a successful\n"
+      "                      plan must start there\n"
+      "  --base-pose X Y Z QX QY QZ QW  world -> base_footprint on /tf_static (default identity)\n"
+      "The camera pose (each PCD's VIEWPOINT) goes on /tf_static as world -> camera_optical.\n"
       "Cyclone reads its configuration from CYCLONEDDS_URI.\n");
 }
 
@@ -104,6 +116,18 @@ Options parse(int argc, char** argv) {
     else if (a == "--seconds") o.seconds = std::stod(value());
     else if (a == "--require-plan") o.require_plan = true;
     else if (a == "--component") o.components.push_back(value());
+    else if (a == "--joint") {
+      const std::string v = value();
+      const auto eq = v.find('=');
+      if (eq == std::string::npos) {
+        std::fprintf(stderr, "afford_ros2_peer: --joint '%s': expected NAME=VALUE\n", v.c_str());
+        std::exit(2);
+      }
+      o.joint_names.push_back(v.substr(0, eq));
+      o.joint_positions.push_back(std::stod(v.substr(eq + 1)));
+    } else if (a == "--base-pose") {
+      for (double& x : o.base_pose) x = std::stod(value());
+    }
     else {
       std::fprintf(stderr, "afford_ros2_peer: unknown option '%s' (see --help)\n", a.c_str());
       std::exit(2);
@@ -555,6 +579,87 @@ void drain(dds_entity_t reader, const std::string& topic, F&& f) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// The ROS 2 graph: ros_discovery_info (what rmw implementations publish of their nodes) against
+// the endpoints DDS discovery found (Cyclone's built-in DCPSPublication / DCPSSubscription).
+
+using Guid = std::array<std::uint8_t, 16>;
+struct GraphNode {
+  std::string ns, name;
+  std::vector<Guid> readers, writers;
+};
+std::map<Guid, std::vector<GraphNode>> graph;           // by participant GID, the latest announcement
+std::map<Guid, std::string> publications, subscriptions;  // endpoint GUID -> DDS topic
+
+Guid guid_of(const std::uint8_t* gid24) {
+  Guid g{};
+  std::copy(gid24, gid24 + 16, g.begin());
+  return g;
+}
+
+void drain_graph(dds_entity_t info_r, dds_entity_t pubs_r, dds_entity_t subs_r) {
+  drain<rmw_dds_common_msg_ParticipantEntitiesInfo>(info_r, "ros_discovery_info", [](const auto& m) {
+    auto& nodes = graph[guid_of(m.gid.data)];
+    nodes.clear();
+    for (std::uint32_t i = 0; i < m.node_entities_info_seq._length; ++i) {
+      const auto& n = m.node_entities_info_seq._buffer[i];
+      GraphNode g{str(n.node_namespace), str(n.node_name), {}, {}};
+      for (std::uint32_t k = 0; k < n.reader_gid_seq._length; ++k) g.readers.push_back(guid_of(n.reader_gid_seq._buffer[k].data));
+      for (std::uint32_t k = 0; k < n.writer_gid_seq._length; ++k) g.writers.push_back(guid_of(n.writer_gid_seq._buffer[k].data));
+      nodes.push_back(std::move(g));
+    }
+  });
+  for (auto [reader, into] : {std::pair{pubs_r, &publications}, std::pair{subs_r, &subscriptions}}) {
+    void* samples[16] = {nullptr};
+    dds_sample_info_t infos[16];
+    for (;;) {
+      const dds_return_t n = dds_take(reader, samples, infos, 16, 16);
+      if (n <= 0) break;
+      for (dds_return_t i = 0; i < n; ++i) {
+        if (!infos[i].valid_data) continue;
+        const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(samples[i]);
+        Guid g{};
+        std::copy(std::begin(e->key.v), std::end(e->key.v), g.begin());
+        (*into)[g] = str(e->topic_name);
+      }
+      dds_return_loan(reader, samples, n);
+    }
+  }
+}
+
+// Every component is the node /afford/<component>, its readers and writers endpoints that
+// discovery knows, on the topics it serves (/afford/status among its writers).
+bool check_graph(const std::vector<std::string>& components) {
+  report.topic = "ros_discovery_info";
+  bool ok = true;
+  for (const auto& c : components) {
+    const GraphNode* found = nullptr;
+    for (const auto& [gid, nodes] : graph)
+      for (const auto& n : nodes)
+        if (n.ns == "/afford" && n.name == c) found = &n;
+    if (!found) {
+      std::printf("component %s is not the ROS 2 node /afford/%s in ros_discovery_info\n", c.c_str(), c.c_str());
+      ok = false;
+      continue;
+    }
+    std::set<std::string> topics;
+    for (const auto& [ids, known, kind] : {std::tuple{&found->writers, &publications, "writer"},
+                                          std::tuple{&found->readers, &subscriptions, "reader"}}) {
+      for (const auto& g : *ids) {
+        const auto it = known->find(g);
+        report.check(it != known->end(), "/afford/" + c + ": a " + kind + " GID that discovery does not know");
+        if (it != known->end()) topics.insert(std::string(kind) + " " + it->second);
+      }
+    }
+    report.check(topics.count("writer rt/afford/status") == 1, "/afford/" + c + " has no writer on rt/afford/status");
+    std::string list;
+    for (const auto& t : topics) list += (list.empty() ? "" : ", ") + t;
+    std::printf("[peer] ROS 2 node /afford/%s: %zu writers, %zu readers (%s)\n", c.c_str(), found->writers.size(),
+                found->readers.size(), list.c_str());
+  }
+  return ok;
+}
+
 void set_now(builtin_interfaces_msg_Time& t) {
   const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
   t.sec = static_cast<std::int32_t>(ns / 1000000000);
@@ -584,7 +689,10 @@ int main(int argc, char** argv) {
   try {
     const auto points_w = make_writer(participant, sensor_msgs_msg_PointCloud2_desc, "/afford/camera/points", Profile::SensorData);
     const auto imu_w = make_writer(participant, sensor_msgs_msg_Imu_desc, "/afford/camera/imu", Profile::SensorData);
-    const auto pose_w = make_writer(participant, geometry_msgs_msg_PoseStamped_desc, "/afford/camera/pose", Profile::Latched);
+    // The poses as a ROS 2 robot gives them: /tf_static (tf2_ros's static QoS is the latched one)
+    // and its joints on /joint_states (joint_state_broadcaster's default QoS).
+    const auto tf_static_w = make_writer(participant, tf2_msgs_msg_TFMessage_desc, "/tf_static", Profile::Latched);
+    const auto joints_w = make_writer(participant, sensor_msgs_msg_JointState_desc, "/joint_states", Profile::Default);
     const auto task_w = make_writer(participant, afford_msgs_msg_TaskRequest_desc, "/afford/task", Profile::Default);
 
     const auto primitives_r = make_reader(participant, afford_msgs_msg_PrimitiveArray_desc, "/afford/primitives", Profile::Default);
@@ -604,14 +712,46 @@ int main(int argc, char** argv) {
                                               "/afford/reach_request", "/afford/reach_plan", "/afford/markers",
                                               "/afford/status"};
 
-    // The camera pose, latched (perception and fusion read it as state).
+    // The ROS 2 graph and what discovery knows, to check ros_discovery_info against.
+    const auto info_r = [&] {
+      mangled_names.push_back(ros2_type_name(rmw_dds_common_msg_ParticipantEntitiesInfo_desc.m_typename));
+      renamed_descriptors.push_back(rmw_dds_common_msg_ParticipantEntitiesInfo_desc);
+      renamed_descriptors.back().m_typename = mangled_names.back().c_str();
+      const dds_entity_t t = dds_create_topic(participant, &renamed_descriptors.back(), "ros_discovery_info", nullptr, nullptr);
+      if (t < 0) throw std::runtime_error(std::string("dds_create_topic ros_discovery_info: ") + dds_strretcode(t));
+      dds_qos_t* q = ros2_qos(Profile::Latched);
+      dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);  // rmw_fastrtps's subscription
+      const dds_entity_t r = dds_create_reader(participant, t, q, nullptr);
+      dds_delete_qos(q);
+      if (r < 0) throw std::runtime_error(std::string("dds_create_reader ros_discovery_info: ") + dds_strretcode(r));
+      return r;
+    }();
+    const auto pubs_r = dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
+    const auto subs_r = dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr);
+    if (pubs_r < 0 || subs_r < 0) throw std::runtime_error("cannot read Cyclone's built-in discovery topics");
+
+    // The camera pose and the base pose, on /tf_static: world -> camera_optical (the first
+    // frame's VIEWPOINT) and world -> base_footprint.
     const double* v = frames[0].viewpoint;
-    geometry_msgs_msg_PoseStamped pose{};
-    set_now(pose.header.stamp);
-    pose.header.frame_id = const_cast<char*>("world");
-    pose.pose.position = {v[0], v[1], v[2]};
-    pose.pose.orientation = {v[4], v[5], v[6], v[3]};
-    dds_write(pose_w, &pose);
+    geometry_msgs_msg_TransformStamped transforms[2]{};
+    for (auto& t : transforms) {
+      set_now(t.header.stamp);
+      t.header.frame_id = const_cast<char*>("world");
+    }
+    transforms[0].child_frame_id = const_cast<char*>("camera_optical");
+    transforms[0].transform.translation = {v[0], v[1], v[2]};
+    transforms[0].transform.rotation = {v[4], v[5], v[6], v[3]};
+    const auto& b = o.base_pose;
+    transforms[1].child_frame_id = const_cast<char*>("base_footprint");
+    transforms[1].transform.translation = {b[0], b[1], b[2]};
+    transforms[1].transform.rotation = {b[3], b[4], b[5], b[6]};
+    tf2_msgs_msg_TFMessage tf_static{};
+    tf_static.transforms._length = tf_static.transforms._maximum = 2;
+    tf_static.transforms._buffer = transforms;
+    dds_write(tf_static_w, &tf_static);
+    std::vector<char*> joint_names;
+    for (const auto& n : o.joint_names) joint_names.push_back(const_cast<char*>(n.c_str()));
+    double next_joint_state = 0.0;
     // Gravity as an accelerometer at rest reads it: +g along the world's up, in the camera frame.
     const double qw = v[3], qx = v[4], qy = v[5], qz = v[6];
     const double up_C[3] = {2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)};  // R_WC^T e_z
@@ -630,6 +770,17 @@ int main(int argc, char** argv) {
     };
 
     while (elapsed() < o.seconds) {
+      if (!o.joint_names.empty() && elapsed() >= next_joint_state) {
+        sensor_msgs_msg_JointState js{};
+        set_now(js.header.stamp);
+        js.name._length = js.name._maximum = static_cast<std::uint32_t>(joint_names.size());
+        js.name._buffer = joint_names.data();
+        js.position._length = js.position._maximum = static_cast<std::uint32_t>(o.joint_positions.size());
+        js.position._buffer = const_cast<double*>(o.joint_positions.data());
+        dds_write(joints_w, &js);
+        next_joint_state += 0.1;
+      }
+      drain_graph(info_r, pubs_r, subs_r);
       if (elapsed() >= next_frame) {
         const Frame& f = frames[frame_index++ % frames.size()];
         sensor_msgs_msg_PointCloud2 cloud{};
@@ -669,7 +820,20 @@ int main(int argc, char** argv) {
       drain<afford_msgs_msg_ReachRequest>(request_r, "/afford/reach_request", [&](const auto& m) { check(m, o); });
       drain<afford_msgs_msg_ReachPlan>(plan_r, "/afford/reach_plan", [&](const auto& m) {
         bool success = false;
-        if (check(m, success) && !answered) {
+        const bool ours = check(m, success);
+        if (ours && success && m.trajectory.points._length > 0) {
+          // The plan starts from the robot's joint state, not from a configured one.
+          const auto& first = m.trajectory.points._buffer[0];
+          for (std::uint32_t k = 0; k < m.trajectory.joint_names._length && k < first.positions._length; ++k) {
+            const auto it = std::find(o.joint_names.begin(), o.joint_names.end(), str(m.trajectory.joint_names._buffer[k]));
+            if (it == o.joint_names.end()) continue;
+            const double want = o.joint_positions[static_cast<std::size_t>(it - o.joint_names.begin())];
+            report.check(std::abs(first.positions._buffer[k] - want) < 1e-6,
+                         "the plan starts " + *it + " at " + num(first.positions._buffer[k]) + ", not at its /joint_states " +
+                             num(want));
+          }
+        }
+        if (ours && !answered) {
           answered = true, answered_at = elapsed(), plan_success = success;
           std::printf("[peer] %.1f s: task answered on /afford/reach_plan: request %s, status %u%s%s, %u points over %u joints\n",
                       elapsed(), str(m.request_id).c_str(), m.status, str(m.reason).empty() ? "" : ", ", str(m.reason).c_str(),
@@ -709,11 +873,13 @@ int main(int argc, char** argv) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
 
+    drain_graph(info_r, pubs_r, subs_r);
+    const bool graph_ok = check_graph(o.components);
     report.topic = "/afford/reach_request";
     for (const auto id : requested_hypotheses)
       report.check(reachable_ids.count(id) == 1, "hypothesis_id " + std::to_string(id) + " was never published on /afford/reachable");
     std::printf("\n%-24s %8s %8s\n", "topic", "samples", "failed");
-    bool ok = true;
+    bool ok = graph_ok && report.failures["ros_discovery_info"] == 0;
     for (const auto& t : outputs) {
       std::printf("%-24s %8zu %8zu\n", t.c_str(), report.samples[t], report.failures[t]);
       ok = ok && report.samples[t] > 0 && report.failures[t] == 0;

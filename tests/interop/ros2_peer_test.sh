@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
 # ctest Interop.Ros2PeerOnCycloneDds: the afford pipeline (Fast DDS) served to a ROS 2-style peer on
-# Cyclone DDS. The peer replays the wall scene's frames on /afford/camera/points, asks for a lean
-# (Ln) on /afford/task, and checks every output topic field by field; the pipeline runs as
+# Cyclone DDS. The peer replays the wall scene's frames on /afford/camera/points, gives the camera
+# and base poses on /tf_static and the robot's joints on /joint_states as a ROS 2 robot does, asks
+# for a lean (Ln) on /afford/task, checks every output topic field by field, that the plan starts
+# at the joint state, and that every component is a ROS 2 node in ros_discovery_info whose
+# readers and writers discovery knows; the pipeline runs as
 # afford_pipeline --no-source --serve plus afford_visualizer (for /afford/markers).
 # Both vendors talk unicast UDP on 127.0.0.1 only: Fast DDS's `loopback` profile, and a Cyclone
 # configuration with the same peers.
@@ -45,7 +48,26 @@ pids+=($!)
 "$bin/afford_visualizer" "${common[@]}" >"$work/visualizer.log" 2>&1 &
 pids+=($!)
 
-# 4. The peer: Cyclone on the loopback interface, unicast discovery of the participants there.
+# 4. The robot's joint state the peer publishes on /joint_states: every joint of the URDF at 0
+#    (within its limits), the elbows bent by 0.3 rad, so that a plan that starts there did not
+#    start from the planner's own neutral configuration.
+joints=()
+while read -r j; do joints+=(--joint "$j"); done < <(/usr/bin/python3 - "$(dirname "${BASH_SOURCE[0]}")/../../robots/afford_humanoid.urdf" <<'PY'
+import sys, xml.etree.ElementTree as ET
+for j in ET.parse(sys.argv[1]).getroot().iter("joint"):
+    if j.get("type") == "fixed":
+        continue
+    lim = j.find("limit")
+    lo, hi = float(lim.get("lower")), float(lim.get("upper"))
+    v = min(max(0.0, lo), hi)
+    if j.get("name").endswith("_elbow"):
+        v = 0.3 if hi >= 0.3 else -0.3
+    print(f"{j.get('name')}={v}")
+PY
+)
+echo "[interop] ${#joints[@]} joint arguments for /joint_states"
+
+# 5. The peer: Cyclone on the loopback interface, unicast discovery of the participants there.
 export CYCLONEDDS_URI="<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>\
 <AllowMulticast>false</AllowMulticast><MaxMessageSize>65000B</MaxMessageSize></General>\
 <Internal><SocketReceiveBufferSize min=\"1MB\"/></Internal>\
@@ -53,6 +75,7 @@ export CYCLONEDDS_URI="<CycloneDDS><Domain Id=\"any\"><General><Interfaces><Netw
 <Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>"
 status=0
 "$tests/afford_ros2_peer" --domain "$domain" "${frames[@]}" --task Ln --rate 5 --seconds 240 --require-plan \
+  --base-pose 0.45 0 0 0 0 0 1 "${joints[@]}" \
   --component perception --component affordance_hierarchy --component hypothesis_fusion --component reachability \
   --component execution_planning --component reach_planner --component visualizer \
   --component demonstration_learning || status=$?

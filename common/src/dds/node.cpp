@@ -19,6 +19,7 @@ struct Node::StatusWriter {
 Node::Node(const std::string& component, const NodeOptions& options)
     : component_(component), log_(afford::log::get(component)), status_period_(options.status_period) {
   participant_ = std::make_unique<Participant>(component_participant(options.participant, component));
+  participant_->announce_node(kRosNamespace, component_);
   status_writer_ = std::make_unique<StatusWriter>(*participant_);
   log_->debug("participant on domain {} with profile '{}' from {}", participant_->domain_id(),
               options.participant.transport, participant_->qos_file());

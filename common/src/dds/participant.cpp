@@ -16,6 +16,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/common/log.hpp"
+#include "rmw_dds_common/msg/ParticipantEntitiesInfoPubSubTypes.h"
 
 #ifndef AFFORD_DEFAULT_QOS_FILE
 #error "AFFORD_DEFAULT_QOS_FILE must be defined by the build"
@@ -247,7 +248,16 @@ PeerCounts Participant::peers() const {
   return {peer_listener_.discovered.load(), peer_listener_.authorized.load(), peer_listener_.unauthorized.load()};
 }
 
-Participant::Participant(const ParticipantOptions& options) : peer_listener_(options.name) {
+// The ROS 2 graph entry of this participant (announce_node). The writer is a plain DataWriter,
+// not a Writer, which would register itself as an endpoint of the node.
+struct Participant::Graph {
+  std::mutex mutex;  // taken before endpoints_mutex_
+  DataWriter* writer = nullptr;
+  std::string node_namespace, node_name;
+};
+
+Participant::Participant(const ParticipantOptions& options)
+    : peer_listener_(options.name), graph_(std::make_unique<Graph>()) {
   qos_file_ = resolve_qos_file(options.qos_file);
   load_qos_file(qos_file_);
   domain_id_ = resolve_domain_id(options.domain_id);
@@ -303,6 +313,10 @@ Participant::Participant(const ParticipantOptions& options) : peer_listener_(opt
 }
 
 Participant::~Participant() {
+  {
+    std::lock_guard<std::mutex> lock(graph_->mutex);
+    graph_->writer = nullptr;  // deleted with the contained entities below
+  }
   participant_->set_listener(nullptr);
   // Writers and readers are owned by Writer/Reader objects, which must be gone by now.
   participant_->delete_contained_entities();
@@ -330,16 +344,76 @@ Topic& Participant::topic(const std::string& dds_topic, TypeSupport type) {
   return *topic;
 }
 
-void Participant::add_endpoint(const std::string& ros_topic, bool writer, const EndpointCounters* counters) {
-  std::lock_guard<std::mutex> lock(endpoints_mutex_);
-  endpoints_.push_back({ros_topic, writer, counters});
+void Participant::add_endpoint(const std::string& ros_topic, bool writer, const EndpointCounters* counters,
+                               const eprosima::fastrtps::rtps::GUID_t& guid) {
+  {
+    std::lock_guard<std::mutex> lock(endpoints_mutex_);
+    endpoints_.push_back({ros_topic, writer, counters, guid});
+  }
+  publish_graph();
 }
 
 void Participant::remove_endpoint(const EndpointCounters* counters) {
-  std::lock_guard<std::mutex> lock(endpoints_mutex_);
-  endpoints_.erase(std::remove_if(endpoints_.begin(), endpoints_.end(),
-                                  [&](const Endpoint& e) { return e.counters == counters; }),
-                   endpoints_.end());
+  {
+    std::lock_guard<std::mutex> lock(endpoints_mutex_);
+    endpoints_.erase(std::remove_if(endpoints_.begin(), endpoints_.end(),
+                                    [&](const Endpoint& e) { return e.counters == counters; }),
+                     endpoints_.end());
+  }
+  publish_graph();
+}
+
+namespace {
+// rmw_fastrtps's GID of an entity: its GUID (prefix, then entity id) in the first 16 bytes.
+rmw_dds_common::msg::Gid to_gid(const eprosima::fastrtps::rtps::GUID_t& guid) {
+  rmw_dds_common::msg::Gid gid;
+  gid.data().fill(0);
+  std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), gid.data().begin());
+  std::copy(std::begin(guid.entityId.value), std::end(guid.entityId.value), gid.data().begin() + 12);
+  return gid;
+}
+}  // namespace
+
+void Participant::announce_node(const std::string& node_namespace, const std::string& node_name) {
+  {
+    std::lock_guard<std::mutex> lock(graph_->mutex);
+    graph_->node_namespace = node_namespace;
+    graph_->node_name = node_name;
+    if (graph_->writer == nullptr) {
+      Topic& t = topic("ros_discovery_info",
+                       TypeSupport(new CheckedType<rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType>()));
+      DataWriterQos qos = publisher_->get_default_datawriter_qos();
+      qos.reliability().kind = RELIABLE_RELIABILITY_QOS;
+      qos.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+      qos.history().kind = KEEP_LAST_HISTORY_QOS;
+      qos.history().depth = 1;
+      graph_->writer = publisher_->create_datawriter(&t, qos);
+      if (graph_->writer == nullptr) {
+        afford::log::get("dds")->warn(
+            "{}{}: cannot publish ros_discovery_info (not granted by the enclave's permissions?); the node is not "
+            "in the ROS 2 graph",
+            node_namespace == "/" ? "/" : node_namespace + "/", node_name);
+        return;
+      }
+    }
+  }
+  publish_graph();
+}
+
+void Participant::publish_graph() {
+  std::lock_guard<std::mutex> lock(graph_->mutex);
+  if (graph_->writer == nullptr) return;
+  rmw_dds_common::msg::ParticipantEntitiesInfo info;
+  info.gid(to_gid(participant_->guid()));
+  rmw_dds_common::msg::NodeEntitiesInfo node;
+  node.node_namespace(graph_->node_namespace);
+  node.node_name(graph_->node_name);
+  {
+    std::lock_guard<std::mutex> endpoints_lock(endpoints_mutex_);
+    for (const auto& e : endpoints_) (e.writer ? node.writer_gid_seq() : node.reader_gid_seq()).push_back(to_gid(e.guid));
+  }
+  info.node_entities_info_seq().push_back(std::move(node));
+  graph_->writer->write(&info);
 }
 
 std::vector<EndpointStatus> Participant::endpoints() const {

@@ -10,6 +10,7 @@
 #include "afford/demonstration_learning/segments.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/input.hpp"
+#include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/GraspDemonstrationPubSubTypes.h"
@@ -25,7 +26,8 @@ struct LearnedGraspNodeState {
         params(p),
         model(Model::load(p.model)),
         rng(p.seed),
-        writer(node.participant(), "/afford/learned_grasps", "state") {
+        writer(node.participant(), "/afford/learned_grasps", "state"),
+        tf(node, p.tf) {
     require_input(p.candidates >= 1 && p.candidates <= 1000, "candidates must be in [1, 1000]");
     require_input(p.focal > 0, "focal must be positive");
     require_input(!p.label.empty(), "label must not be empty");
@@ -54,7 +56,10 @@ struct LearnedGraspNodeState {
     if (!ready.wait_for(lock, timeout, [&] { return incoming.has_value(); })) return false;
     current = std::move(*incoming);
     incoming.reset();
-    X_WC = topic_X_WC ? topic_X_WC : static_X_WC;
+    const auto& stamp = current.header().stamp();
+    const auto from_tf = tf.lookup(params.world_frame, params.camera_frame, tf::to_ns(stamp.sec(), stamp.nanosec()),
+                                   "camera pose of the blob features; using /afford/camera/pose or camera_pose");
+    X_WC = from_tf ? from_tf : topic_X_WC ? topic_X_WC : static_X_WC;
     return true;
   }
 
@@ -69,7 +74,7 @@ struct LearnedGraspNodeState {
     }
     if (!X_WC) {
       node.count("frames_rejected");
-      node.report_error("no camera pose (publish /afford/camera/pose or set camera_pose): the blob features need it; "
+      node.report_error("no camera pose (publish /tf, /afford/camera/pose or set camera_pose): the blob features need it; "
                         "frame not used");
       return;
     }
@@ -127,6 +132,7 @@ struct LearnedGraspNodeState {
   Model model;
   std::mt19937_64 rng;
   dds::Writer<afford_msgs::msg::AffordanceArrayPubSubType> writer;
+  dds::TfListener tf;
   std::optional<geometry::Pose3> static_X_WC, topic_X_WC, X_WC;
   std::mutex mutex;
   std::condition_variable ready;

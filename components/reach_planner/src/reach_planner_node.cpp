@@ -27,7 +27,6 @@
 
 namespace afford::reach_planner {
 
-
 namespace {
 
 std::shared_ptr<ReachPlanner> make_planner(const ReachPlannerNodeParams& p) {

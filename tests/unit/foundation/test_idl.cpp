@@ -27,6 +27,9 @@
   X(sensor_msgs, CompressedImage)                                \
   X(sensor_msgs, JointState)                                     \
   X(tf2_msgs, TFMessage)                                         \
+  X(rmw_dds_common, Gid)                                         \
+  X(rmw_dds_common, NodeEntitiesInfo)                            \
+  X(rmw_dds_common, ParticipantEntitiesInfo)                     \
   X(visualization_msgs, UVCoordinate)                            \
   X(visualization_msgs, MeshFile)                                \
   X(visualization_msgs, Marker)                                  \

@@ -19,6 +19,7 @@
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "rmw_dds_common/msg/ParticipantEntitiesInfoPubSubTypes.h"
 #include "test_support.hpp"
 
 using namespace afford::dds;
@@ -265,4 +266,72 @@ TEST(Node, AStateTopicFollowsItsFirstLiveWriter) {
   EXPECT_EQ(taken, (std::vector<double>{1.0, 2.0, 3.0}));
   EXPECT_EQ(node.counter("foreign_writer_samples"), 1u);
   reader.reset();
+}
+
+// Every node is a ROS 2 node in the ROS 2 graph, announced as rmw_fastrtps_cpp does: on the DDS
+// topic ros_discovery_info (no rt/ prefix; reliable, transient local, so a late joiner such as
+// `ros2 node list` gets it), its participant's GID and, per node, the namespace, the name and the
+// GIDs of its readers and writers (each a GUID: 12-byte prefix, 4-byte entity id, 8 zero bytes),
+// published again when an endpoint comes or goes.
+TEST(Node, AnnouncesItselfOnRosDiscoveryInfoAsRos2NodesDo) {
+  ParticipantOptions o = options();
+  o.domain_id = kDomain + 100;
+  Node node("perception", NodeOptions{o, 0.0});
+  Writer<afford_msgs::msg::TaskRequestPubSubType> writer(node.participant(), "/afford/task", "command");
+  std::optional<Reader<geometry_msgs::msg::PoseStampedPubSubType>> reader;
+  reader.emplace(node.participant(), "/afford/camera/pose", "state",
+                 [](geometry_msgs::msg::PoseStamped&, const eprosima::fastdds::dds::SampleInfo&) {});
+
+  // The graph reader joins late, with rmw_fastrtps's subscription QoS.
+  Participant graph(o);
+  using Info = rmw_dds_common::msg::ParticipantEntitiesInfo;
+  auto& topic = graph.topic("ros_discovery_info",
+                            eprosima::fastdds::dds::TypeSupport(new rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType()));
+  EXPECT_EQ(topic.get_type_name(), "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_");
+  auto qos = graph.subscriber().get_default_datareader_qos();
+  qos.reliability().kind = eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS;
+  qos.durability().kind = eprosima::fastdds::dds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  qos.history().kind = eprosima::fastdds::dds::KEEP_ALL_HISTORY_QOS;
+  auto* raw = graph.subscriber().create_datareader(&topic, qos);
+  ASSERT_NE(raw, nullptr);
+  const auto gid_of = [](const eprosima::fastrtps::rtps::GUID_t& g) {
+    std::array<std::uint8_t, 24> d{};
+    std::copy(std::begin(g.guidPrefix.value), std::end(g.guidPrefix.value), d.begin());
+    std::copy(std::begin(g.entityId.value), std::end(g.entityId.value), d.begin() + 12);
+    return d;
+  };
+  const auto contains = [](const std::vector<rmw_dds_common::msg::Gid>& seq, const std::array<std::uint8_t, 24>& gid) {
+    return std::any_of(seq.begin(), seq.end(), [&](const auto& g) { return g.data() == gid; });
+  };
+  std::optional<Info> last;
+  const auto take_all = [&] {
+    Info info;
+    eprosima::fastdds::dds::SampleInfo si;
+    while (raw->take_next_sample(&info, &si) == ReturnCode_t::RETCODE_OK) {
+      if (si.valid_data && info.gid().data() == gid_of(node.participant().get().guid())) last = info;
+    }
+  };
+  const auto reader_gid = gid_of(reader->get().guid()), writer_gid = gid_of(writer.get().guid());
+  ASSERT_TRUE(eventually([&] {
+    take_all();
+    return last && last->node_entities_info_seq().size() == 1 &&
+           contains(last->node_entities_info_seq()[0].reader_gid_seq(), reader_gid) &&
+           contains(last->node_entities_info_seq()[0].writer_gid_seq(), writer_gid);
+  }, 60s)) << "waited for the node's ros_discovery_info with its reader and writer";
+  const auto& entry = last->node_entities_info_seq()[0];
+  EXPECT_EQ(entry.node_namespace(), "/afford");
+  EXPECT_EQ(entry.node_name(), "perception");
+  EXPECT_FALSE(contains(entry.reader_gid_seq(), writer_gid));
+  EXPECT_FALSE(contains(entry.writer_gid_seq(), reader_gid));
+  // The heartbeat's writer (/afford/status) is one of the node's writers too.
+  EXPECT_EQ(entry.writer_gid_seq().size(), 2u);
+  EXPECT_EQ(entry.reader_gid_seq().size(), 1u);
+
+  // A reader removed: announced again without it.
+  reader.reset();
+  ASSERT_TRUE(eventually([&] {
+    take_all();
+    return last->node_entities_info_seq()[0].reader_gid_seq().empty();
+  }, 60s)) << "waited for the announcement without the removed reader";
+  graph.subscriber().delete_datareader(raw);
 }

@@ -18,6 +18,9 @@
 
 namespace afford::dds {
 
+// Every component is the ROS 2 node /afford/<component> in the ROS 2 graph (ros_discovery_info).
+inline constexpr const char* kRosNamespace = "/afford";
+
 enum class NodeState : std::uint8_t { Starting = 0, Running = 1, Degraded = 2, Error = 3, Stopping = 4 };
 
 struct NodeOptions {

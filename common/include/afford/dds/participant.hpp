@@ -159,9 +159,18 @@ class Participant {
   // "realtime." with the realtime option, else "": the prefix of every endpoint profile name.
   const std::string& endpoint_profile_prefix() const { return endpoint_prefix_; }
 
-  // Writers and readers register their counters here, so that the node reports them.
-  void add_endpoint(const std::string& ros_topic, bool writer, const EndpointCounters* counters);
+  // Writers and readers register their counters here, so that the node reports them, and their
+  // GUIDs, so that ros_discovery_info names them.
+  void add_endpoint(const std::string& ros_topic, bool writer, const EndpointCounters* counters,
+                    const eprosima::fastrtps::rtps::GUID_t& guid);
   void remove_endpoint(const EndpointCounters* counters);
+  // Makes the participant a ROS 2 node in the ROS 2 graph (`ros2 node list`, `ros2 node info`),
+  // as rmw_fastrtps_cpp does: rmw_dds_common/msg/ParticipantEntitiesInfo on the DDS topic
+  // ros_discovery_info (reliable, transient local, keep last 1) with the participant's GID, the
+  // node's name and namespace and the GIDs of its readers and writers, published again whenever
+  // one is added or removed. A participant whose permissions do not grant the topic logs a
+  // warning and goes on without it.
+  void announce_node(const std::string& node_namespace, const std::string& node_name);
   std::vector<EndpointStatus> endpoints() const;
   // Whether the participant is secured, and what it knows of its peers.
   bool secure() const { return secure_; }
@@ -202,7 +211,11 @@ class Participant {
     std::string topic;
     bool writer;
     const EndpointCounters* counters;
+    eprosima::fastrtps::rtps::GUID_t guid;
   };
+  struct Graph;
+  std::unique_ptr<Graph> graph_;
+  void publish_graph();
   std::vector<Endpoint> endpoints_;
   mutable std::mutex endpoints_mutex_;
   std::string endpoint_prefix_;
@@ -232,7 +245,7 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
       throw std::runtime_error("cannot create a writer on " + ros_topic + " with QoS profile '" +
                                qos_profile + "'");
     }
-    participant_.add_endpoint(ros_topic_, true, &counters_);
+    participant_.add_endpoint(ros_topic_, true, &counters_, writer_->guid());
   }
   ~Writer() override {
     participant_.remove_endpoint(&counters_);
@@ -309,7 +322,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
       throw std::runtime_error("cannot create a reader on " + ros_topic + " with QoS profile '" +
                                qos_profile + "'");
     }
-    participant_.add_endpoint(ros_topic_, false, &counters_);
+    participant_.add_endpoint(ros_topic_, false, &counters_, reader_->guid());
   }
   ~Reader() override {
     participant_.remove_endpoint(&counters_);

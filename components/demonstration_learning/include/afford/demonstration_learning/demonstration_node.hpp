@@ -3,7 +3,10 @@
 // LearnedGraspNode (afford_demonstration_learning): grasps for novel objects.
 //   in  /afford/primitives      afford_msgs/msg/PrimitiveArray   state: objects are the primitives
 //       no larger than max_object_area / max_object_extent (world frame)
-//   in  /afford/camera/pose     geometry_msgs/msg/PoseStamped    state: X_WC (else camera_pose)
+//   in  /tf, /tf_static         tf2_msgs/msg/TFMessage           tf, tf_static: X_WC, world_frame <-
+//       camera_frame at the primitives' stamp
+//   in  /afford/camera/pose     geometry_msgs/msg/PoseStamped    state: X_WC when /tf gives none (else
+//       camera_pose)
 //   out /afford/learned_grasps  afford_msgs/msg/AffordanceArray  state: `candidates` per object
 //       (eq. 16), label `label`, source SOURCE_LEARNED, certainty p(z | b) (eq. 17), one
 //       end-effector pose each, the object's primitive id
@@ -20,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "afford/common/tf_buffer.hpp"
 #include "afford/demonstration_learning/model.hpp"
 #include "afford/dds/node.hpp"
 #include "afford/dds/worker.hpp"
@@ -30,6 +34,8 @@ struct LearnedGraspParams {
   std::string model;  // trained model file (afford_demonstration_learning train)
   std::string world_frame = "world";
   std::vector<double> camera_pose;  // X_WC x y z qx qy qz qw until /afford/camera/pose arrives
+  std::string camera_frame = "camera_optical";
+  tf::TfParams tf;
   double focal = 580.0;             // px, the camera's focal length (blob features are in px^2)
   int candidates = 6;               // per object; the paper's 6
   bool average_prior = false;       // eq. 18 instead of eq. 17's uniform prior over affordances
@@ -42,6 +48,8 @@ struct LearnedGraspParams {
     v("model", model, "trained model file");
     v("world_frame", world_frame, "frame_id of the primitives and of the output");
     v("camera_pose", camera_pose, "X_WC x y z qx qy qz qw when none is published on /afford/camera/pose");
+    v("camera_frame", camera_frame, "the camera's frame in /tf (the clouds' frame_id)");
+    v("tf", tf, "X_WC from /tf: world_frame <- camera_frame at the primitives' stamp, before /afford/camera/pose");
     v("focal", focal, "focal length [px] for the blob features");
     v("candidates", candidates, "grasps per object (paper: 6)");
     v("average_prior", average_prior, "p(z) from the training objects (eq. 18) instead of uniform (eq. 17)");
