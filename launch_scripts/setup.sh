@@ -86,7 +86,7 @@ targets=()
 if [[ -f "$build_dir/.afford_built" ]]; then
   log "building with $jobs jobs: what changed since the last build (log: $build_dir/build.log)"
 else
-  log "building with $jobs jobs (log: $build_dir/build.log); a first build takes ${AFFORD_BUILD_ESTIMATE:-about 10 minutes} on 2 cores"
+  log "building with $jobs jobs (log: $build_dir/build.log); a first build takes ${AFFORD_BUILD_ESTIMATE:-about 8 minutes} on 2 cores"
 fi
 start=$(date +%s)
 cmake --build "$build_dir" -j "$jobs" "${targets[@]}" >"$build_dir/build.log" 2>&1 &

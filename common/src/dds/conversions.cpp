@@ -27,6 +27,16 @@ void to_msg(const geometry::Pose3& pose, geometry_msgs::msg::Pose& out) {
   out.orientation().w(pose.rotation().w());
 }
 
+void to_msg(const geometry::Pose3& pose, geometry_msgs::msg::Transform& out) {
+  out.translation().x(pose.translation().x());
+  out.translation().y(pose.translation().y());
+  out.translation().z(pose.translation().z());
+  out.rotation().x(pose.rotation().x());
+  out.rotation().y(pose.rotation().y());
+  out.rotation().z(pose.rotation().z());
+  out.rotation().w(pose.rotation().w());
+}
+
 geometry::Pose3 from_msg(const geometry_msgs::msg::Pose& pose) {
   const Eigen::Vector3d p(pose.position().x(), pose.position().y(), pose.position().z());
   const Eigen::Quaterniond q(pose.orientation().w(), pose.orientation().x(), pose.orientation().y(),

@@ -7,6 +7,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/common/geometry.hpp"
+#include "afford/dds/conversions.hpp"
 #include "afford/robot/joint_state.hpp"
 #include "afford/robot/robot_model.hpp"
 #include "sensor_msgs/msg/JointStatePubSubTypes.h"
@@ -16,23 +17,9 @@ namespace afford::robot_state {
 
 namespace {
 
-void set_transform(const geometry::Pose3& X, geometry_msgs::msg::Transform& t) {
-  t.translation().x(X.translation().x());
-  t.translation().y(X.translation().y());
-  t.translation().z(X.translation().z());
-  t.rotation().x(X.rotation().x());
-  t.rotation().y(X.rotation().y());
-  t.rotation().z(X.rotation().z());
-  t.rotation().w(X.rotation().w());
-}
-
 builtin_interfaces::msg::Time now_stamp() {
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                      std::chrono::system_clock::now().time_since_epoch())
-                      .count();
   builtin_interfaces::msg::Time t;
-  t.sec(static_cast<std::int32_t>(ns / 1000000000LL));
-  t.nanosec(static_cast<std::uint32_t>(ns % 1000000000LL));
+  dds::set_stamp(t, std::chrono::system_clock::now());
   return t;
 }
 
@@ -67,7 +54,7 @@ struct RobotStateNodeState {
     t.header().stamp(stamp);
     t.header().frame_id(params.frame_prefix + model->links()[static_cast<std::size_t>(model->links()[link].parent)].name);
     t.child_frame_id(params.frame_prefix + model->links()[link].name);
-    set_transform(link_in_parent(X_RL, link), t.transform());
+    dds::to_msg(link_in_parent(X_RL, link), t.transform());
   }
 
   void publish_static() {

@@ -92,3 +92,13 @@ TEST(Conversions, PointCloud2CopyAndMoveRoundTrips) {
   afford::dds::to_cloud_message(reused, again);
   expect_same(again, original);
 }
+
+TEST(Conversions, PoseToTransformKeepsEveryComponent) {
+  const afford::geometry::Pose3 X(Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())),
+                                  Eigen::Vector3d(0.1, -2.5, 3e3));
+  geometry_msgs::msg::Transform t;
+  afford::dds::to_msg(X, t);
+  const afford::geometry::Pose3 back(Eigen::Quaterniond(t.rotation().w(), t.rotation().x(), t.rotation().y(), t.rotation().z()),
+                                     Eigen::Vector3d(t.translation().x(), t.translation().y(), t.translation().z()));
+  EXPECT_TRUE(back.is_approx(X, 1e-15));
+}

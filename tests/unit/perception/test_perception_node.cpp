@@ -233,13 +233,7 @@ TEST(PerceptionNode, TakesTheCameraPoseFromTfAtTheCloudsStamp) {
     t.header().stamp().sec(sec);
     t.header().frame_id(parent);
     t.child_frame_id(child);
-    t.transform().translation().x(X.translation().x());
-    t.transform().translation().y(X.translation().y());
-    t.transform().translation().z(X.translation().z());
-    t.transform().rotation().x(X.rotation().x());
-    t.transform().rotation().y(X.rotation().y());
-    t.transform().rotation().z(X.rotation().z());
-    t.transform().rotation().w(X.rotation().w());
+    afford::dds::to_msg(X, t.transform());
     return m;
   };
   auto mount = transform("base_footprint", frame.cloud.frame_id, X_BC, 0);

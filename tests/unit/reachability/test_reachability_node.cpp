@@ -18,6 +18,7 @@
 #include "afford/reachability/reachability_node.hpp"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 #include "dds_test_support.hpp"
 #include "test_support.hpp"
@@ -231,6 +232,46 @@ TEST(ReachabilityNode, ScoresHypothesesAndReScoresWhenTheBaseMoves) {
   in.header().frame_id("camera");
   peer.hypotheses.write(in);
   ASSERT_TRUE(eventually([&] { return node.node().counter("frames_rejected") == 1; }));
+  node.stop();
+  worker.join();
+}
+
+// X_WB from /tf (world <- base_footprint, the newest): the node's base_pose parameter is the
+// identity, so only /tf puts the robot where the hypothesis is reachable; a base that moves on
+// /tf re-scores the hypotheses.
+TEST(ReachabilityNode, TakesTheBasePoseFromTfBeforeThePoseTopic) {
+  AFFORD_SKIP_UNDER_SANITIZERS("scores well-formed hypotheses on maps it builds; the node's refusals are tested beside it");
+  constexpr int kDomain = 217;
+  ra::ReachabilityNode node(params(), afford::test::loopback_node(kDomain));
+  std::thread worker([&] { node.run(); });
+  Peer peer(kDomain);
+  afford::dds::Writer<tf2_msgs::msg::TFMessagePubSubType> tf(peer.participant, "/tf", "tf");
+  ASSERT_TRUE(eventually([&] { return peer.matched() && tf.matched_readers() > 0; })) << "waited for the node's readers";
+  const auto send_base = [&](const Pose3& X_WB, std::int32_t sec) {
+    tf2_msgs::msg::TFMessage m;
+    m.transforms().emplace_back();
+    auto& t = m.transforms().back();
+    t.header().stamp().sec(sec);
+    t.header().frame_id("world");
+    t.child_frame_id("base_footprint");
+    afford::dds::to_msg(X_WB, t.transform());
+    tf.write(m);
+  };
+  const Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ())), Vector3d(2.0, 1.0, 0.0));
+  send_base(X_WB, 10);
+  afford_msgs::msg::HypothesisArray in;
+  in.header().frame_id("world");
+  in.header().stamp().sec(10);
+  in.hypotheses().push_back(hypothesis(1, "G-Pr", {X_WB * reachable_left_hand()}, 7));
+  peer.hypotheses.write(in);
+  ASSERT_TRUE(eventually([&] { return peer.received_at_least(1) && peer.last().hypotheses().size() == 1; }))
+      << "waited for the hypothesis to be reachable from the base pose on /tf";
+  // /tf moves the base 3 m away: re-scored, the hypothesis leaves H_R; back again, it returns.
+  send_base(Pose3(X_WB.rotation(), Vector3d(2.0, -2.0, 0.0)), 11);
+  ASSERT_TRUE(eventually([&] { return peer.last().hypotheses().empty(); })) << "waited for the re-score after /tf moved";
+  send_base(X_WB, 12);
+  ASSERT_TRUE(eventually([&] { return peer.last().hypotheses().size() == 1; })) << "waited for the re-score back";
+  EXPECT_EQ(node.node().counter("tf_lookup_failures"), 0u);
   node.stop();
   worker.join();
 }

@@ -8,6 +8,7 @@
 #include "afford/common/geometry.hpp"
 #include "builtin_interfaces/msg/Time.h"
 #include "geometry_msgs/msg/Pose.h"
+#include "geometry_msgs/msg/Transform.h"
 #include "sensor_msgs/msg/PointCloud2.h"
 
 namespace afford::dds {
@@ -16,6 +17,7 @@ void set_stamp(builtin_interfaces::msg::Time& stamp, std::chrono::system_clock::
 std::chrono::system_clock::time_point to_time_point(const builtin_interfaces::msg::Time& stamp);
 
 void to_msg(const geometry::Pose3& pose, geometry_msgs::msg::Pose& out);
+void to_msg(const geometry::Pose3& pose, geometry_msgs::msg::Transform& out);
 // Throws InvalidInput for non-finite values or a quaternion far from unit norm (> 1e-3);
 // a nearly-unit quaternion is normalized.
 geometry::Pose3 from_msg(const geometry_msgs::msg::Pose& pose);
