@@ -136,10 +136,6 @@ Lookup Buffer::lookup(const std::string& target_in, const std::string& source_in
     return result;
   }
   std::lock_guard<std::mutex> lock(mutex_);
-  const auto known = [&](const std::string& f) {
-    if (frames_.count(f)) return true;
-    return std::any_of(frames_.begin(), frames_.end(), [&](const auto& kv) { return kv.second.parent == f; });
-  };
   for (const std::string* f : {&source, &target}) {
     if (known(*f)) continue;
     std::string names;
@@ -205,11 +201,14 @@ Lookup Buffer::lookup(const std::string& target_in, const std::string& source_in
   return result;
 }
 
+bool Buffer::known(const std::string& frame) const {
+  if (frames_.count(frame)) return true;
+  return std::any_of(frames_.begin(), frames_.end(), [&](const auto& kv) { return kv.second.parent == frame; });
+}
+
 bool Buffer::has_frame(const std::string& frame) const {
-  const std::string f = strip(frame);
   std::lock_guard<std::mutex> lock(mutex_);
-  if (frames_.count(f)) return true;
-  return std::any_of(frames_.begin(), frames_.end(), [&](const auto& kv) { return kv.second.parent == f; });
+  return known(strip(frame));
 }
 
 std::size_t Buffer::accepted() const {

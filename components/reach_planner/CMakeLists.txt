@@ -8,7 +8,6 @@ target_link_libraries(afford_reach_planner_core PUBLIC afford_common afford_robo
 
 add_library(afford_reach_planner_dds STATIC src/planner_messages.cpp src/reach_planner_node.cpp)
 target_link_libraries(afford_reach_planner_dds PUBLIC afford_reach_planner_core afford_dds)
-target_compile_definitions(afford_reach_planner_dds PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")
 
 add_executable(afford_reach_planner src/reach_planner_main.cpp)
 target_link_libraries(afford_reach_planner PRIVATE afford_reach_planner_dds)

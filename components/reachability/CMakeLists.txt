@@ -10,4 +10,3 @@ target_link_libraries(afford_reachability_dds PUBLIC afford_reachability_core af
 
 add_executable(afford_reachability src/reachability_main.cpp)
 target_link_libraries(afford_reachability PRIVATE afford_reachability_dds)
-target_compile_definitions(afford_reachability_dds PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_DIR}")

@@ -5,10 +5,25 @@
 #include <mutex>
 #include <vector>
 
+#include "afford/dds/conversions.hpp"
 #include "afford/dds/node.hpp"
 #include "test_support.hpp"
+#include "tf2_msgs/msg/TFMessage.h"
 
 namespace afford::test {
+
+// A /tf or /tf_static message of one transform X_parent_child stamped `sec`.
+inline tf2_msgs::msg::TFMessage tf_message(const std::string& parent, const std::string& child,
+                                           const geometry::Pose3& X_parent_child, std::int32_t sec) {
+  tf2_msgs::msg::TFMessage m;
+  m.transforms().emplace_back();
+  auto& t = m.transforms().back();
+  t.header().stamp().sec(sec);
+  t.header().frame_id(parent);
+  t.child_frame_id(child);
+  dds::to_msg(X_parent_child, t.transform());
+  return m;
+}
 
 inline dds::ParticipantOptions loopback_participant(int domain) {
   dds::ParticipantOptions o;

@@ -46,14 +46,11 @@ TfListener::TfListener(Node& node, const tf::TfParams& params)
       }
       if (refused == 0) return;
       node_.count("bad_transforms", refused);
-      std::lock_guard<std::mutex> lock(report_mutex_);
-      auto& last = last_report_[topic];
-      const auto now = std::chrono::steady_clock::now();
-      if (now - last < std::chrono::seconds(1)) return;
-      last = now;
-      node_.report_error(topic + ": " + first_reason +
-                         (refused > 1 ? " (and " + std::to_string(refused - 1) + " more in the message)" : "") +
-                         "; the message's other transforms are kept");
+      report(topic, [&] {
+        return topic + ": " + first_reason +
+               (refused > 1 ? " (and " + std::to_string(refused - 1) + " more in the message)" : "") +
+               "; the message's other transforms are kept";
+      });
     };
   };
   readers_->dynamic.emplace(node.participant(), "/tf", "tf", take("/tf", false), node.error_handler());
@@ -68,14 +65,19 @@ std::optional<geometry::Pose3> TfListener::lookup(const std::string& target, con
   const auto found = buffer_.lookup(target, source, stamp_ns, params_.tolerance);
   if (found) return found.transform;
   node_.count("tf_lookup_failures");
-  std::lock_guard<std::mutex> lock(report_mutex_);
-  auto& last = last_report_[target + "\n" + source];
-  const auto now = std::chrono::steady_clock::now();
-  if (now - last >= std::chrono::seconds(1)) {
-    last = now;
-    node_.report_error("/tf: " + found.error + " (" + purpose + ")");
-  }
+  report(target + "\n" + source, [&] { return "/tf: " + found.error + " (" + purpose + ")"; });
   return std::nullopt;
+}
+
+void TfListener::report(const std::string& key, const std::function<std::string()>& message) {
+  {
+    std::lock_guard<std::mutex> lock(report_mutex_);
+    auto& last = last_report_[key];
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last < std::chrono::seconds(1)) return;
+    last = now;
+  }
+  node_.report_error(message());
 }
 
 }  // namespace afford::dds

@@ -1,10 +1,8 @@
 #include "afford/reach_planner/reach_planner_node.hpp"
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
-#include <cstdio>
 #include <deque>
 #include <mutex>
 #include <optional>
@@ -20,10 +18,6 @@
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "sensor_msgs/msg/JointStatePubSubTypes.h"
-
-#ifndef AFFORD_SOURCE_DIR
-#define AFFORD_SOURCE_DIR "."
-#endif
 
 namespace afford::reach_planner {
 

@@ -16,12 +16,7 @@
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 
-#ifndef AFFORD_SOURCE_DIR
-#define AFFORD_SOURCE_DIR "."
-#endif
-
 namespace afford::reachability {
-
 
 namespace {
 

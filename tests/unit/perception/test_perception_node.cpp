@@ -225,24 +225,14 @@ TEST(PerceptionNode, TakesTheCameraPoseFromTfAtTheCloudsStamp) {
     return points.matched_readers() > 0 && tf.matched_readers() > 0 && tf_static.matched_readers() > 0 &&
            primitives.matched_writers() > 0;
   })) << "waited for the node's readers and writer";
-  const auto transform = [](const std::string& parent, const std::string& child, const geometry::Pose3& X,
-                            std::int32_t sec) {
-    tf2_msgs::msg::TFMessage m;
-    m.transforms().emplace_back();
-    auto& t = m.transforms().back();
-    t.header().stamp().sec(sec);
-    t.header().frame_id(parent);
-    t.child_frame_id(child);
-    afford::dds::to_msg(X, t.transform());
-    return m;
-  };
-  auto mount = transform("base_footprint", frame.cloud.frame_id, X_BC, 0);
+  using afford::test::tf_message;
+  auto mount = tf_message("base_footprint", frame.cloud.frame_id, X_BC, 0);
   tf_static.write(mount);
   // The base at 99 s somewhere else, at 101 s where it is: the cloud at 100 s is between.
   const geometry::Pose3 X_WB_before(X_WB.rotation(), X_WB.translation() - Eigen::Vector3d(0.2, 0, 0));
   const geometry::Pose3 X_WB_after(X_WB.rotation(), X_WB.translation() + Eigen::Vector3d(0.2, 0, 0));
-  auto before = transform("world", "base_footprint", X_WB_before, 99);
-  auto after = transform("world", "base_footprint", X_WB_after, 101);
+  auto before = tf_message("world", "base_footprint", X_WB_before, 99);
+  auto after = tf_message("world", "base_footprint", X_WB_after, 101);
   tf.write(before);
   tf.write(after);
 

@@ -248,13 +248,7 @@ TEST(ReachabilityNode, TakesTheBasePoseFromTfBeforeThePoseTopic) {
   afford::dds::Writer<tf2_msgs::msg::TFMessagePubSubType> tf(peer.participant, "/tf", "tf");
   ASSERT_TRUE(eventually([&] { return peer.matched() && tf.matched_readers() > 0; })) << "waited for the node's readers";
   const auto send_base = [&](const Pose3& X_WB, std::int32_t sec) {
-    tf2_msgs::msg::TFMessage m;
-    m.transforms().emplace_back();
-    auto& t = m.transforms().back();
-    t.header().stamp().sec(sec);
-    t.header().frame_id("world");
-    t.child_frame_id("base_footprint");
-    afford::dds::to_msg(X_WB, t.transform());
+    auto m = afford::test::tf_message("world", "base_footprint", X_WB, sec);
     tf.write(m);
   };
   const Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ())), Vector3d(2.0, 1.0, 0.0));

@@ -81,6 +81,8 @@ class Buffer {
     bool is_static = false;
     std::deque<Sample> history;  // ascending stamps; one sample when static
   };
+  // Whether `frame` is a child or a parent of a transform (caller holds the mutex).
+  bool known(const std::string& frame) const;
   // The parent chain of `frame` up to its root, `frame` first (caller holds the mutex).
   std::vector<std::string> chain(const std::string& frame) const;
   std::string transform_at(const std::string& child, const Frame& f, std::int64_t t, double tolerance_s,

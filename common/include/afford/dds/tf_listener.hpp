@@ -5,6 +5,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -38,6 +39,8 @@ class TfListener {
   const tf::Buffer& buffer() const { return buffer_; }
 
  private:
+  // Reports message() unless `key` was reported less than a second ago.
+  void report(const std::string& key, const std::function<std::string()>& message);
   struct Readers;
   Node& node_;
   tf::TfParams params_;
