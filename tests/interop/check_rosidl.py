@@ -8,7 +8,7 @@ path names (pkg/msg/T.idl defines pkg::msg::T). Exit status 0 when every file pa
 import pathlib
 import sys
 
-from rosidl_parser.definition import Message
+from rosidl_parser.definition import Action, Message, Service
 from rosidl_parser.parser import parse_idl_file
 from rosidl_parser.definition import IdlLocator
 
@@ -24,12 +24,25 @@ def main() -> int:
         relative = path.relative_to(root)
         try:
             idl = parse_idl_file(IdlLocator(root, relative))
-            messages = idl.content.get_elements_of_type(Message)
-            expected = (relative.parts[0], "msg", path.stem)
-            names = [tuple(m.structure.namespaced_type.namespaced_name()) for m in messages]
+            kind = relative.parts[1]
+            expected = (relative.parts[0], kind, path.stem)
+            if kind == "msg":
+                found = idl.content.get_elements_of_type(Message)
+                names = [tuple(m.structure.namespaced_type.namespaced_name()) for m in found]
+                parts = [m.structure for m in found[:1]]
+            elif kind == "srv":
+                found = idl.content.get_elements_of_type(Service)
+                names = [tuple(s.namespaced_type.namespaced_name()) for s in found]
+                parts = [m.structure for s in found[:1] for m in (s.request_message, s.response_message)]
+            elif kind == "action":
+                found = idl.content.get_elements_of_type(Action)
+                names = [tuple(a.namespaced_type.namespaced_name()) for a in found]
+                parts = [m.structure for a in found[:1] for m in (a.goal, a.result, a.feedback)]
+            else:
+                raise ValueError(f"'{kind}' is not msg, srv or action")
             if expected not in names:
                 raise ValueError(f"defines {names}, expected {expected}")
-            fields = len(messages[0].structure.members)
+            fields = "+".join(str(len(p.members)) for p in parts)
             print(f"ok   {relative}  ({fields} fields)")
         except Exception as error:  # the parser raises many kinds; each is a failure to report
             failed += 1

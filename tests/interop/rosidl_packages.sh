@@ -2,7 +2,10 @@
 # ctest Interop.AffordMsgsBuildWithRosidlGenerateInterfaces: afford_msgs as a ROS 2 package, built by
 # ROS 2's own rosidl_generate_interfaces (Debian's rosidl-cmake, rosidl-generator-c-cpp, ament-cmake):
 #  1. the ROS 2 packages afford_msgs depends on (builtin_interfaces, std_msgs, geometry_msgs,
-#     trajectory_msgs), made here from afford's copies of their IDL (a ROS 2 install has them);
+#     trajectory_msgs), and those of the other interfaces afford speaks (unique_identifier_msgs,
+#     action_msgs with its service, sensor_msgs, tf2_msgs, control_msgs with the action
+#     FollowJointTrajectory), made here from afford's copies of their IDL (a ROS 2 install has
+#     them): each copy builds with rosidl_generate_interfaces as it stands;
 #  2. ros2/afford_msgs (committed CMakeLists.txt and package.xml) with idl/afford_msgs/msg/*.idl
 #     copied in unchanged: the C and C++ types and both introspection type supports;
 #  3. ros2/afford_msgs_consumer, a C++ program using the generated types' fields and constants.
@@ -16,8 +19,10 @@ python=/usr/bin/python3
 # and the installed rosidl are unchanged (a stamp holds their hash); afford_msgs and its consumer,
 # what the test is about, are built from scratch every run.
 deps="$work/deps"
-stamp_value=$( { cat "${BASH_SOURCE[0]}"; for p in builtin_interfaces std_msgs geometry_msgs trajectory_msgs; do
-  cat "$idl/$p/msg/"*.idl; done; dpkg-query -W rosidl-core librosidl-runtime-c-cpp-dev 2>/dev/null || true; } | sha256sum | cut -d' ' -f1)
+dependency_names=(builtin_interfaces std_msgs geometry_msgs trajectory_msgs unique_identifier_msgs action_msgs
+                  sensor_msgs tf2_msgs control_msgs)
+stamp_value=$( { cat "${BASH_SOURCE[0]}"; for p in "${dependency_names[@]}"; do
+  cat "$idl/$p/"*/*.idl; done; dpkg-query -W rosidl-core librosidl-runtime-c-cpp-dev 2>/dev/null || true; } | sha256sum | cut -d' ' -f1)
 reuse_deps=0
 [[ -f "$deps/stamp" && "$(cat "$deps/stamp")" == "$stamp_value" ]] && reuse_deps=1
 rm -rf "$work/src" "$work/build" "$work/install"
@@ -40,7 +45,10 @@ build() {  # build PACKAGE SOURCE_DIR [PREFIX]
 dependency_package() {  # dependency_package NAME DEPENDENCIES...
   local name="$1"; shift
   local dir="$deps/src/$name"
-  mkdir -p "$dir/msg"; cp "$idl/$name/msg/"*.idl "$dir/msg/"
+  local kind
+  for kind in msg srv action; do
+    [[ -d "$idl/$name/$kind" ]] && { mkdir -p "$dir/$kind"; cp "$idl/$name/$kind/"*.idl "$dir/$kind/"; }
+  done
   local finds="" depends=""
   for d in "$@"; do finds+="find_package($d REQUIRED)"$'\n'; depends+="  <depend>$d</depend>"$'\n'; done
   cat >"$dir/CMakeLists.txt" <<CMAKE
@@ -51,7 +59,7 @@ foreach(p rosidl_cmake rosidl_generator_c rosidl_generator_cpp rosidl_typesuppor
   find_package(\${p} REQUIRED)
 endforeach()
 $finds
-file(GLOB idl RELATIVE "\${CMAKE_CURRENT_SOURCE_DIR}" "\${CMAKE_CURRENT_SOURCE_DIR}/msg/*.idl")
+file(GLOB idl RELATIVE "\${CMAKE_CURRENT_SOURCE_DIR}" "\${CMAKE_CURRENT_SOURCE_DIR}/*/*.idl")
 rosidl_generate_interfaces(\${PROJECT_NAME} \${idl} ${*:+DEPENDENCIES $*})
 ament_package()
 CMAKE
@@ -73,7 +81,17 @@ else
   dependency_package builtin_interfaces
   dependency_package std_msgs builtin_interfaces
   dependency_package geometry_msgs std_msgs
-  dependency_package trajectory_msgs builtin_interfaces std_msgs
+  dependency_package trajectory_msgs builtin_interfaces std_msgs geometry_msgs
+  dependency_package unique_identifier_msgs
+  dependency_package action_msgs builtin_interfaces unique_identifier_msgs
+  dependency_package sensor_msgs builtin_interfaces std_msgs geometry_msgs
+  dependency_package tf2_msgs geometry_msgs
+  dependency_package control_msgs action_msgs builtin_interfaces std_msgs geometry_msgs trajectory_msgs
+  # What rosidl derived from control_msgs's action: the C++ types of its services and feedback.
+  for t in follow_joint_trajectory; do
+    [[ -f "$deps/install/include/control_msgs/control_msgs/action/$t.hpp" ]] ||
+      { echo "control_msgs: no C++ header action/$t.hpp installed"; exit 1; }
+  done
   echo "$stamp_value" >"$deps/stamp"
 fi
 

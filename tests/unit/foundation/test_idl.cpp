@@ -8,52 +8,71 @@
 #include <string>
 
 #define AFFORD_IDL_TYPES(X)                                      \
-  X(builtin_interfaces, Time)                                    \
-  X(builtin_interfaces, Duration)                                \
-  X(std_msgs, Header)                                            \
-  X(std_msgs, ColorRGBA)                                         \
-  X(geometry_msgs, Point)                                        \
-  X(geometry_msgs, Vector3)                                      \
-  X(geometry_msgs, Quaternion)                                   \
-  X(geometry_msgs, Pose)                                         \
-  X(geometry_msgs, PoseStamped)                                  \
-  X(geometry_msgs, PoseArray)                                    \
-  X(geometry_msgs, PoseWithCovariance)                           \
-  X(geometry_msgs, Transform)                                    \
-  X(geometry_msgs, TransformStamped)                             \
-  X(sensor_msgs, PointField)                                     \
-  X(sensor_msgs, PointCloud2)                                    \
-  X(sensor_msgs, Imu)                                            \
-  X(sensor_msgs, CompressedImage)                                \
-  X(sensor_msgs, JointState)                                     \
-  X(tf2_msgs, TFMessage)                                         \
-  X(rmw_dds_common, Gid)                                         \
-  X(rmw_dds_common, NodeEntitiesInfo)                            \
-  X(rmw_dds_common, ParticipantEntitiesInfo)                     \
-  X(visualization_msgs, UVCoordinate)                            \
-  X(visualization_msgs, MeshFile)                                \
-  X(visualization_msgs, Marker)                                  \
-  X(visualization_msgs, MarkerArray)                             \
-  X(trajectory_msgs, JointTrajectoryPoint)                       \
-  X(trajectory_msgs, JointTrajectory)                            \
-  X(octomap_msgs, Octomap)                                       \
-  X(afford_msgs, Primitive)                                      \
-  X(afford_msgs, PrimitiveArray)                                 \
-  X(afford_msgs, SurfacePatch)                                   \
-  X(afford_msgs, SurfacePatchArray)                              \
-  X(afford_msgs, Affordance)                                     \
-  X(afford_msgs, AffordanceArray)                                \
-  X(afford_msgs, AffordanceBelief)                               \
-  X(afford_msgs, EndEffectorStability)                           \
-  X(afford_msgs, Hypothesis)                                     \
-  X(afford_msgs, HypothesisArray)                                \
-  X(afford_msgs, TaskRequest)                                    \
-  X(afford_msgs, EndEffectorTarget)                              \
-  X(afford_msgs, ReachRequest)                                   \
-  X(afford_msgs, ReachPlan)                                      \
-  X(afford_msgs, Counter)                                        \
-  X(afford_msgs, ComponentStatus)                                \
-  X(afford_msgs, GraspDemonstration)
+  X(builtin_interfaces, msg, Time)                                    \
+  X(builtin_interfaces, msg, Duration)                                \
+  X(std_msgs, msg, Header)                                            \
+  X(std_msgs, msg, ColorRGBA)                                         \
+  X(geometry_msgs, msg, Point)                                        \
+  X(geometry_msgs, msg, Vector3)                                      \
+  X(geometry_msgs, msg, Quaternion)                                   \
+  X(geometry_msgs, msg, Pose)                                         \
+  X(geometry_msgs, msg, PoseStamped)                                  \
+  X(geometry_msgs, msg, PoseArray)                                    \
+  X(geometry_msgs, msg, PoseWithCovariance)                           \
+  X(geometry_msgs, msg, Transform)                                    \
+  X(geometry_msgs, msg, TransformStamped)                             \
+  X(sensor_msgs, msg, PointField)                                     \
+  X(sensor_msgs, msg, PointCloud2)                                    \
+  X(sensor_msgs, msg, Imu)                                            \
+  X(sensor_msgs, msg, CompressedImage)                                \
+  X(sensor_msgs, msg, JointState)                                     \
+  X(tf2_msgs, msg, TFMessage)                                         \
+  X(rmw_dds_common, msg, Gid)                                         \
+  X(rmw_dds_common, msg, NodeEntitiesInfo)                            \
+  X(rmw_dds_common, msg, ParticipantEntitiesInfo)                     \
+  X(visualization_msgs, msg, UVCoordinate)                            \
+  X(visualization_msgs, msg, MeshFile)                                \
+  X(visualization_msgs, msg, Marker)                                  \
+  X(visualization_msgs, msg, MarkerArray)                             \
+  X(trajectory_msgs, msg, JointTrajectoryPoint)                       \
+  X(trajectory_msgs, msg, JointTrajectory)                            \
+  X(octomap_msgs, msg, Octomap)                                       \
+  X(unique_identifier_msgs, msg, UUID)                          \
+  X(action_msgs, msg, GoalInfo)                                 \
+  X(action_msgs, msg, GoalStatus)                               \
+  X(action_msgs, msg, GoalStatusArray)                          \
+  X(action_msgs, srv, CancelGoal_Request)                       \
+  X(action_msgs, srv, CancelGoal_Response)                      \
+  X(geometry_msgs, msg, Twist)                                  \
+  X(trajectory_msgs, msg, MultiDOFJointTrajectoryPoint)         \
+  X(trajectory_msgs, msg, MultiDOFJointTrajectory)              \
+  X(control_msgs, msg, JointTolerance)                          \
+  X(control_msgs, msg, JointComponentTolerance)                 \
+  X(control_msgs, action, FollowJointTrajectory_Goal)           \
+  X(control_msgs, action, FollowJointTrajectory_Result)         \
+  X(control_msgs, action, FollowJointTrajectory_Feedback)       \
+  X(control_msgs, action, FollowJointTrajectory_SendGoal_Request)  \
+  X(control_msgs, action, FollowJointTrajectory_SendGoal_Response) \
+  X(control_msgs, action, FollowJointTrajectory_GetResult_Request) \
+  X(control_msgs, action, FollowJointTrajectory_GetResult_Response) \
+  X(control_msgs, action, FollowJointTrajectory_FeedbackMessage) \
+  X(afford_msgs, msg, Primitive)                                      \
+  X(afford_msgs, msg, PrimitiveArray)                                 \
+  X(afford_msgs, msg, SurfacePatch)                                   \
+  X(afford_msgs, msg, SurfacePatchArray)                              \
+  X(afford_msgs, msg, Affordance)                                     \
+  X(afford_msgs, msg, AffordanceArray)                                \
+  X(afford_msgs, msg, AffordanceBelief)                               \
+  X(afford_msgs, msg, EndEffectorStability)                           \
+  X(afford_msgs, msg, Hypothesis)                                     \
+  X(afford_msgs, msg, HypothesisArray)                                \
+  X(afford_msgs, msg, TaskRequest)                                    \
+  X(afford_msgs, msg, EndEffectorTarget)                              \
+  X(afford_msgs, msg, ReachRequest)                                   \
+  X(afford_msgs, msg, ReachPlan)                                      \
+  X(afford_msgs, msg, Counter)                                        \
+  X(afford_msgs, msg, ComponentStatus)                                \
+  X(afford_msgs, msg, GraspDemonstration)
 
 #include "afford_idl_includes.hpp"  // generated by tests/CMakeLists.txt: every *PubSubTypes.h
 
@@ -99,7 +118,7 @@ TypeInfo inspect(const std::string& ros_name) {
 
 std::vector<TypeInfo> all_types() {
   std::vector<TypeInfo> out;
-#define AFFORD_INSPECT(pkg, T) out.push_back(inspect<pkg::msg::T##PubSubType>(#pkg "/msg/" #T));
+#define AFFORD_INSPECT(pkg, kind, T) out.push_back(inspect<pkg::kind::T##PubSubType>(#pkg "/" #kind "/" #T));
   AFFORD_IDL_TYPES(AFFORD_INSPECT)
 #undef AFFORD_INSPECT
   return out;
@@ -108,17 +127,25 @@ std::vector<TypeInfo> all_types() {
 }  // namespace
 
 TEST(Idl, EveryIdlFileIsCoveredByTheseTests) {
-  // AFFORD_IDL_FILE_COUNT comes from CMake's glob over idl/: a new file must be added above.
-  EXPECT_EQ(all_types().size(), std::size_t(AFFORD_IDL_FILE_COUNT));
+  // AFFORD_IDL_FILE_COUNT comes from CMake's glob over idl/: a new file must be added above. A
+  // message is one file (pkg/msg/T.idl); a service's or an action's types (T_Request, T_Goal,
+  // T_SendGoal_Request, ...) share the file pkg/srv/T.idl or pkg/action/T.idl.
+  std::set<std::string> files;
+  for (const auto& t : all_types()) files.insert(t.ros_name.substr(0, t.ros_name.find('_', t.ros_name.rfind('/'))));
+  EXPECT_EQ(files.size(), std::size_t(AFFORD_IDL_FILE_COUNT));
 }
 
 TEST(Idl, TypeNamesFollowRos2Mangling) {
   for (const auto& t : all_types()) {
-    // pkg/msg/T -> pkg::msg::dds_::T_
+    // pkg/msg/T -> pkg::msg::dds_::T_, pkg/srv/T_Request -> pkg::srv::dds_::T_Request_, and
+    // pkg/action/T_Goal -> pkg::action::dds_::T_Goal_ (rmw_fastrtps's names of a service's and
+    // an action's types).
     const auto slash = t.ros_name.find('/');
+    const auto last = t.ros_name.rfind('/');
     const std::string pkg = t.ros_name.substr(0, slash);
-    const std::string name = t.ros_name.substr(t.ros_name.rfind('/') + 1);
-    EXPECT_EQ(t.dds_name, pkg + "::msg::dds_::" + name + "_") << t.ros_name;
+    const std::string kind = t.ros_name.substr(slash + 1, last - slash - 1);
+    const std::string name = t.ros_name.substr(last + 1);
+    EXPECT_EQ(t.dds_name, pkg + "::" + kind + "::dds_::" + name + "_") << t.ros_name;
   }
 }
 
