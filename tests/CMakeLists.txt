@@ -22,7 +22,7 @@ afford_add_test(NAME test_foundation LABEL foundation INPUT
 afford_add_test(NAME test_foundation_dds LABEL foundation INPUT
   SOURCES unit/foundation/test_idl.cpp unit/foundation/test_qos.cpp unit/foundation/test_node.cpp
           unit/foundation/test_conversions.cpp unit/foundation/test_realtime.cpp
-          unit/foundation/test_checked_type.cpp
+          unit/foundation/test_checked_type.cpp unit/foundation/test_action.cpp
   LIBS afford_dds)
 target_include_directories(test_foundation_dds PRIVATE "${CMAKE_BINARY_DIR}/generated/tests")
 target_compile_definitions(test_foundation_dds PRIVATE AFFORD_IDL_FILE_COUNT=${idl_count})

@@ -1,0 +1,99 @@
+#include "afford/dds/action.hpp"
+
+#include <cstdio>
+#include <random>
+
+#include "afford/dds/follow_joint_trajectory.hpp"
+
+namespace afford::dds {
+
+std::string service_request_topic(const std::string& service) {
+  // ros_to_dds_topic checks the name; rmw_fastrtps puts "rq" and "Request" around it.
+  return "rq" + ros_to_dds_topic(service).substr(2) + "Request";
+}
+
+std::string service_reply_topic(const std::string& service) {
+  return "rr" + ros_to_dds_topic(service).substr(2) + "Reply";
+}
+
+namespace detail {
+
+std::int64_t to_int64(const eprosima::fastrtps::rtps::SequenceNumber_t& s) {
+  return (static_cast<std::int64_t>(s.high) << 32) | static_cast<std::int64_t>(s.low);
+}
+
+eprosima::fastrtps::rtps::SequenceNumber_t to_sequence_number(std::int64_t n) {
+  eprosima::fastrtps::rtps::SequenceNumber_t s;
+  s.high = static_cast<std::int32_t>((static_cast<std::uint64_t>(n) >> 32) & 0xFFFFFFFFu);
+  s.low = static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) & 0xFFFFFFFFu);
+  return s;
+}
+
+bool is_reader(const eprosima::fastrtps::rtps::GUID_t& guid) { return (guid.entityId.value[3] & 0x04) != 0; }
+
+}  // namespace detail
+
+GoalId random_goal_id() {
+  static thread_local std::mt19937_64 rng{std::random_device{}()};
+  GoalId id;
+  for (std::size_t i = 0; i < id.size(); i += 8) {
+    const std::uint64_t r = rng();
+    for (std::size_t k = 0; k < 8; ++k) id[i + k] = static_cast<std::uint8_t>(r >> (8 * k));
+  }
+  id[6] = static_cast<std::uint8_t>((id[6] & 0x0F) | 0x40);  // version 4
+  id[8] = static_cast<std::uint8_t>((id[8] & 0x3F) | 0x80);  // RFC 4122 variant
+  return id;
+}
+
+std::string to_string(const GoalId& id) {
+  std::string out;
+  char byte[3];
+  for (std::size_t i = 0; i < id.size(); ++i) {
+    if (i == 4 || i == 6 || i == 8 || i == 10) out += '-';
+    std::snprintf(byte, sizeof byte, "%02x", id[i]);
+    out += byte;
+  }
+  return out;
+}
+
+const char* to_string(GoalStatus status) {
+  switch (status) {
+    case GoalStatus::Unknown: return "UNKNOWN";
+    case GoalStatus::Accepted: return "ACCEPTED";
+    case GoalStatus::Executing: return "EXECUTING";
+    case GoalStatus::Canceling: return "CANCELING";
+    case GoalStatus::Succeeded: return "SUCCEEDED";
+    case GoalStatus::Canceled: return "CANCELED";
+    case GoalStatus::Aborted: return "ABORTED";
+  }
+  return "UNKNOWN";
+}
+
+builtin_interfaces::msg::Time stamp_now() {
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                      std::chrono::system_clock::now().time_since_epoch()).count();
+  builtin_interfaces::msg::Time t;
+  t.sec(static_cast<std::int32_t>(ns / 1000000000));
+  t.nanosec(static_cast<std::uint32_t>(ns % 1000000000));
+  return t;
+}
+
+std::string action_part(const std::string& action, const char* part) {
+  ros_to_dds_topic(action);  // throws for a name that is not an absolute ROS 2 name
+  return action + "/_action/" + part;
+}
+
+std::string follow_joint_trajectory_error(std::int32_t error_code) {
+  namespace C = control_msgs::action::FollowJointTrajectory_Result_Constants;
+  switch (error_code) {
+    case C::SUCCESSFUL: return "SUCCESSFUL";
+    case C::INVALID_GOAL: return "INVALID_GOAL";
+    case C::INVALID_JOINTS: return "INVALID_JOINTS";
+    case C::OLD_HEADER_TIMESTAMP: return "OLD_HEADER_TIMESTAMP";
+    case C::PATH_TOLERANCE_VIOLATED: return "PATH_TOLERANCE_VIOLATED";
+    case C::GOAL_TOLERANCE_VIOLATED: return "GOAL_TOLERANCE_VIOLATED";
+  }
+  return std::to_string(error_code);
+}
+
+}  // namespace afford::dds
