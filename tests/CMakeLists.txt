@@ -107,6 +107,10 @@ afford_add_test(NAME test_demonstration_learning_node LABEL demonstration_learni
   SOURCES unit/demonstration_learning/test_demonstration_node.cpp
   LIBS afford_demonstration_learning_dds)
 
+afford_add_test(NAME test_sim_controller LABEL sim_controller INPUT
+  SOURCES unit/sim_controller/test_sim_controller.cpp
+  LIBS afford_sim_controller_dds)
+
 afford_add_test(NAME test_reach_planner LABEL reach_planner INPUT
   SOURCES unit/reach_planner/test_reach_planner.cpp
   LIBS afford_reach_planner_core ${OCTOMAP_LIBRARIES})
@@ -117,7 +121,7 @@ afford_add_test(NAME test_execution_planning LABEL execution_planning
 
 afford_add_test(NAME test_planning_nodes LABEL execution_planning INPUT
   SOURCES unit/execution_planning/test_planning_nodes.cpp
-  LIBS afford_execution_planning_dds afford_reach_planner_dds)
+  LIBS afford_execution_planning_dds afford_reach_planner_dds afford_sim_controller_dds)
 
 afford_add_test(NAME test_planning_scenarios LABEL execution_planning
   SOURCES integration/test_planning_scenarios.cpp

@@ -76,4 +76,20 @@ Eigen::VectorXd JointPositions::configuration(const Eigen::VectorXd& fallback, C
   return q;
 }
 
+NamedPositions ready_positions() {
+  return {{"l_shoulder_pitch", "l_shoulder_roll", "l_elbow", "r_shoulder_pitch", "r_shoulder_roll", "r_elbow"},
+          {0.0, 0.2, -0.3, 0.0, -0.2, -0.3}};
+}
+
+Eigen::VectorXd with_positions(const RobotModel& model, Eigen::VectorXd q, const NamedPositions& named,
+                               const std::string& what) {
+  require_input(named.joints.size() == named.positions.size(),
+                what + ": " + std::to_string(named.joints.size()) + " joint names but " +
+                    std::to_string(named.positions.size()) + " positions");
+  for (std::size_t k = 0; k < named.joints.size(); ++k) {
+    q(model.joint_index(named.joints[k])) = named.positions[k];
+  }
+  return q;
+}
+
 }  // namespace afford::robot

@@ -1,4 +1,5 @@
 #include "afford/reach_planner/reach_planner.hpp"
+#include "afford/robot/joint_state.hpp"
 
 #include <ompl/base/goals/GoalStates.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -213,12 +214,8 @@ ReachPlanner::ReachPlanner(std::shared_ptr<const robot::RobotModel> model, Reach
   X_BR_ = Eigen::Translation3d(-0.5 * (X_RL[left].translation() + X_RL[right].translation()));
 
   // The ready configuration (the stance's legs are the neutral ones).
-  require_input(p.ready_joints.size() == p.ready_positions.size(),
-                "reach planner: ready_joints and ready_positions differ in length");
-  Eigen::VectorXd ready = current_;
-  for (std::size_t k = 0; k < p.ready_joints.size(); ++k) ready(model_->joint_index(p.ready_joints[k])) = p.ready_positions[k];
-  set_current_configuration(ready);
-
+  set_current_configuration(robot::with_positions(*model_, current_, {p.ready_joints, p.ready_positions},
+                                                  "reach planner: ready_joints and ready_positions"));
 }
 
 ReachPlanner::~ReachPlanner() = default;

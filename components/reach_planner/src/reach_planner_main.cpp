@@ -19,7 +19,8 @@ int main(int argc, char** argv) {
       "  afford_reach_planner --base-pose 0.45 0 0 0 0 0 1\n"
       "  afford_reach_planner --planner PRM --planning-time 2\n"
       "  afford_reach_planner --planner RRTConnect --planner-parameter range=0.4\n"
-      "  afford_reach_planner --joint-states /my_robot/joint_states --joint-state-max-age 0.5"};
+      "  afford_reach_planner --joint-states /my_robot/joint_states --joint-state-max-age 0.5\n"
+      "  afford_reach_planner --controller-action /joint_trajectory_controller/follow_joint_trajectory   (execute plans)"};
   afford::dds::CommonOptions common;
   afford::dds::add_common_options(app, common);
   std::string config_file;
@@ -39,6 +40,10 @@ int main(int argc, char** argv) {
                  "sensor_msgs/JointState topic plans start from once it speaks (default /joint_states; \"\": none)");
   app.add_option("--joint-state-max-age", params.joint_state_max_age,
                  "refuse requests while a joint's latest position is older than this [s] (default 1)");
+  app.add_option("--controller-action", params.controller_action,
+                 "send each successful plan to this FollowJointTrajectory action (default none: plans are not executed)");
+  app.add_option("--execution-margin", params.execution_margin,
+                 "cancel an execution not ended this long after the trajectory's duration [s] (default 5)");
   app.add_option("--count", count, "stop after answering this many requests (0: no limit)");
   app.add_flag("--print-config", print_config, "print the node's effective parameters as YAML and exit");
   return afford::dds::run_main(app, common, "reach_planner", argc, argv, [&]() -> int {

@@ -6,9 +6,12 @@
 #include <deque>
 #include <mutex>
 #include <optional>
+#include <thread>
 
 #include "afford/common/error.hpp"
+#include "afford/dds/action.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/follow_joint_trajectory.hpp"
 #include "afford/dds/input.hpp"
 #include "afford/reach_planner/planner_messages.hpp"
 #include "afford/robot/joint_state.hpp"
@@ -26,14 +29,151 @@ namespace {
 std::shared_ptr<ReachPlanner> make_planner(const ReachPlannerNodeParams& p) {
   auto planner = std::make_shared<ReachPlanner>(robot::RobotModel::from_urdf_file(p.robot.empty() ? robot::default_robot_path() : p.robot),
                                                 p.planner);
-  require_input(p.joint_names.size() == p.joint_positions.size(),
-                "joint_names and joint_positions: " + std::to_string(p.joint_names.size()) + " names but " +
-                    std::to_string(p.joint_positions.size()) + " positions");
-  Eigen::VectorXd q = planner->current_configuration();
-  for (std::size_t k = 0; k < p.joint_names.size(); ++k) q(planner->model().joint_index(p.joint_names[k])) = p.joint_positions[k];
-  planner->set_current_configuration(q);
+  planner->set_current_configuration(robot::with_positions(planner->model(), planner->current_configuration(),
+                                                          {p.joint_names, p.joint_positions},
+                                                          "joint_names and joint_positions"));
   return planner;
 }
+
+namespace C = afford_msgs::msg::ReachPlan_Constants;
+
+// Sends successful plans to the robot's FollowJointTrajectory controller, one goal at a time on
+// its own thread, and publishes each plan again with what became of it.
+class PlanExecutor {
+ public:
+  using Action = dds::FollowJointTrajectoryAction;
+  using Clock = std::chrono::steady_clock;
+
+  PlanExecutor(dds::Node& node, const ReachPlannerNodeParams& p,
+               dds::Writer<afford_msgs::msg::ReachPlanPubSubType>& writer)
+      : node_(node), params_(p), writer_(writer), client_(node.participant(), p.controller_action),
+        thread_([this] { loop(); }) {}
+  ~PlanExecutor() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      stop_ = true;
+    }
+    ready_.notify_all();
+    thread_.join();
+  }
+
+  // Queues `plan` (a successful one, published with execution SENT); a plan still waiting is
+  // replaced, and published as CANCELED.
+  void execute(const afford_msgs::msg::ReachPlan& plan) {
+    std::optional<afford_msgs::msg::ReachPlan> replaced;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (next_) replaced = std::move(next_);
+      next_ = plan;
+    }
+    ready_.notify_all();
+    if (replaced) finish(*replaced, C::EXECUTION_CANCELED, "superseded by plan '" + plan.request_id() + "' before it was sent", 0.0);
+  }
+
+ private:
+  void loop() {
+    while (true) {
+      afford_msgs::msg::ReachPlan plan;
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        ready_.wait(lock, [&] { return stop_ || next_.has_value(); });
+        if (stop_) return;
+        plan = std::move(*next_);
+        next_.reset();
+      }
+      run(plan);
+    }
+  }
+
+  void run(afford_msgs::msg::ReachPlan& plan) {
+    const auto started = Clock::now();
+    const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - started).count(); };
+    const auto wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params_.controller_wait));
+    const std::string& action = params_.controller_action;
+    while (!client_.server_ready() && Clock::now() - started < wait && !stopping()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (!client_.server_ready()) {
+      return finish(plan, C::EXECUTION_NO_CONTROLLER,
+                    "no FollowJointTrajectory server on " + action + " within " + std::to_string(params_.controller_wait) +
+                        " s (is the controller running, on this domain?)", elapsed());
+    }
+    Action::Goal goal;
+    goal.trajectory(plan.trajectory());
+    // A zero stamp: start now (joint_trajectory_controller's reading of the header).
+    goal.trajectory().header().stamp(builtin_interfaces::msg::Time());
+    const dds::GoalId id = dds::random_goal_id();
+    const auto answer = client_.send_goal(id, goal, Clock::now() + wait);
+    if (!answer) {
+      return finish(plan, C::EXECUTION_NO_CONTROLLER,
+                    action + " did not answer the goal within " + std::to_string(params_.controller_wait) + " s", elapsed());
+    }
+    if (!answer->accepted) {
+      return finish(plan, C::EXECUTION_REJECTED,
+                    action + " rejected the goal (joints it does not own, or a first point away from where the robot "
+                             "stands; the controller's log says which)", elapsed());
+    }
+    const auto& points = plan.trajectory().points();
+    const double duration = points.empty() ? 0.0
+                                           : points.back().time_from_start().sec() + 1e-9 * points.back().time_from_start().nanosec();
+    node_.log().info("request '{}': executing on {} (goal {}, {:.2f} s)", plan.request_id(), action, dds::to_string(id), duration);
+    const double budget = duration + params_.execution_margin;
+    const auto outcome = client_.get_result(
+        id, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget)));
+    if (!outcome) {
+      const auto cancel = client_.cancel_goal(id, Clock::now() + wait);
+      return finish(plan, C::EXECUTION_TIMED_OUT,
+                    "no result from " + action + " within " + std::to_string(budget) + " s (the trajectory takes " +
+                        std::to_string(duration) + " s); " + (cancel ? "goal canceled" : "the cancel request went unanswered"),
+                    elapsed());
+    }
+    const std::string code = dds::follow_joint_trajectory_error(outcome->result.error_code());
+    const std::string text = outcome->result.error_string().empty() ? code : code + ": " + outcome->result.error_string();
+    switch (outcome->status) {
+      case dds::GoalStatus::Succeeded:
+        if (outcome->result.error_code() == control_msgs::action::FollowJointTrajectory_Result_Constants::SUCCESSFUL) {
+          return finish(plan, C::EXECUTION_SUCCEEDED, "", elapsed());
+        }
+        return finish(plan, C::EXECUTION_ABORTED, "the controller ended the goal with " + text, elapsed());
+      case dds::GoalStatus::Canceled:
+        return finish(plan, C::EXECUTION_CANCELED, "the controller canceled the goal (" + text + ")", elapsed());
+      case dds::GoalStatus::Aborted:
+        return finish(plan, C::EXECUTION_ABORTED, "the controller aborted the goal (" + text + ")", elapsed());
+      default:
+        return finish(plan, C::EXECUTION_ABORTED,
+                      std::string("the controller answered get_result with status ") + dds::to_string(outcome->status), elapsed());
+    }
+  }
+
+  void finish(afford_msgs::msg::ReachPlan plan, std::uint8_t execution, const std::string& reason, double seconds) {
+    plan.execution(execution);
+    plan.execution_reason(reason);
+    plan.execution_time(seconds);
+    writer_.write(plan);
+    if (execution == C::EXECUTION_SUCCEEDED) {
+      node_.count("executions_succeeded");
+      node_.log().info("request '{}': executed in {:.2f} s", plan.request_id(), seconds);
+    } else {
+      node_.count("executions_failed");
+      node_.report_error("request '" + plan.request_id() + "': not executed: " + reason);
+    }
+  }
+
+  bool stopping() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return stop_;
+  }
+
+  dds::Node& node_;
+  const ReachPlannerNodeParams& params_;
+  dds::Writer<afford_msgs::msg::ReachPlanPubSubType>& writer_;
+  dds::ActionClient<Action> client_;
+  std::mutex mutex_;
+  std::condition_variable ready_;
+  std::optional<afford_msgs::msg::ReachPlan> next_;
+  bool stop_ = false;
+  std::thread thread_;  // last: it uses everything above
+};
 
 }  // namespace
 
@@ -62,6 +202,9 @@ struct ReachPlannerNodeState {
                                [this](octomap_msgs::msg::Octomap& m, const auto&) { on_occupancy(m); },
                                node.error_handler());
     }
+    require_input(std::isfinite(p.controller_wait) && p.controller_wait > 0.0, "controller_wait must be positive");
+    require_input(std::isfinite(p.execution_margin) && p.execution_margin >= 0.0, "execution_margin must not be negative");
+    if (!p.controller_action.empty()) executor.emplace(node, params, writer);
     request_reader.emplace(node.participant(), "/afford/reach_request", "command",
                            dds::enqueue_into(mutex, requests, ready), node.error_handler());
   }
@@ -196,7 +339,10 @@ struct ReachPlannerNodeState {
     }
     if (result.status == PlanStatus::InvalidRequest) node.count("bad_inputs");
     to_msg(result, request.request_id(), plan);
+    const bool execute = executor && result.status == PlanStatus::Success;
+    plan.execution(execute ? C::EXECUTION_SENT : C::EXECUTION_NOT_SENT);
     writer.write(plan);
+    if (execute) executor->execute(plan);
     node.count(result.status == PlanStatus::Success ? "plans_succeeded" : "plans_failed");
     node.set_counter("plan_ms", static_cast<std::uint64_t>(result.planning_time * 1000.0));
     if (result.status == PlanStatus::Success) {
@@ -223,6 +369,7 @@ struct ReachPlannerNodeState {
   std::optional<octomap_msgs::msg::Octomap> occupancy;
   std::shared_ptr<const ObstacleScene> scene;
   robot::JointPositions joints{planner->model()};
+  std::optional<PlanExecutor> executor;
 
   dds::StateOwner pose_owner;
   std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;

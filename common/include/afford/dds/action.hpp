@@ -110,20 +110,28 @@ class ActionServer {
   void on_send_goal(const RequestId& request, typename Action::SendGoalRequest::type& r) {
     const GoalId id = r.goal_id().uuid();
     typename Action::SendGoalResponse::type response;
-    bool known = false;
+    response.stamp(stamp_now());
+    // The goal is known (Accepted) before the handler decides, so that the caller may act on it
+    // (executing(), succeed()) from the moment it accepts. A goal id already in use is refused,
+    // as rcl_action does.
+    bool fresh = false;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      known = goals_.count(id) != 0;
-    }
-    // A goal id already in use is refused, as rcl_action does.
-    const bool accepted = !known && handlers_.accept && handlers_.accept(id, r.goal());
-    response.stamp(stamp_now());
-    response.accepted(accepted);
-    if (accepted) {
-      std::lock_guard<std::mutex> lock(mutex_);
       prune();
-      goals_[id].accepted = response.stamp();
+      fresh = goals_.count(id) == 0;
+      if (fresh) goals_[id].accepted = response.stamp();
     }
+    bool accepted = false;
+    try {
+      accepted = fresh && handlers_.accept && handlers_.accept(id, r.goal());
+    } catch (const std::exception&) {
+      accepted = false;  // a handler that throws rejects the goal
+    }
+    if (fresh && !accepted) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      goals_.erase(id);
+    }
+    response.accepted(accepted);
     send_goal_.reply(request, response);
     if (accepted) publish_status();
   }

@@ -15,6 +15,20 @@
 
 namespace afford::robot {
 
+// Named joint positions over a configuration (the others as they are).
+struct NamedPositions {
+  std::vector<std::string> joints;
+  std::vector<double> positions;
+};
+// The shipped humanoid's ready configuration: the arms lowered beside the body, clear of a table
+// or a wall in front (its neutral configuration holds the forearms out at table height). Where
+// plans start, and the simulated controller stands, until a joint state says otherwise.
+NamedPositions ready_positions();
+// `q` with `named`'s joints set. Throws InvalidInput naming `what`, for a joint the model does
+// not have or as many positions as names.
+Eigen::VectorXd with_positions(const RobotModel& model, Eigen::VectorXd q, const NamedPositions& named,
+                               const std::string& what);
+
 class JointPositions {
  public:
   using Clock = std::chrono::steady_clock;

@@ -30,6 +30,7 @@
 
 #include "afford/reach_planner/collision_environment.hpp"
 #include "afford/reach_planner/trajectory.hpp"
+#include "afford/robot/joint_state.hpp"
 #include "afford/robot/robot_model.hpp"
 
 namespace afford::reach_planner {
@@ -138,9 +139,8 @@ struct ReachPlannerParams {
   // Where plans start until a joint state is given: these joints at these values over the neutral
   // configuration. The default stands with the arms lowered beside the body, clear of a table or
   // wall in front (the neutral configuration holds the forearms out at table height).
-  std::vector<std::string> ready_joints{"l_shoulder_pitch", "l_shoulder_roll", "l_elbow", "r_shoulder_pitch",
-                                        "r_shoulder_roll", "r_elbow"};
-  std::vector<double> ready_positions{0.0, 0.2, -0.3, 0.0, -0.2, -0.3};
+  std::vector<std::string> ready_joints = robot::ready_positions().joints;
+  std::vector<double> ready_positions = robot::ready_positions().positions;
   std::uint64_t seed = 1;
   EnvironmentParams environment;
 

@@ -10,10 +10,16 @@
 //       is refused (INVALID_REQUEST) while a joint of the robot has no position or one older
 //       than joint_state_max_age
 //   out /afford/reach_plan       afford_msgs/msg/ReachPlan         command: one per request, with
-//       the JointTrajectory, or the failure's status and reason
+//       the JointTrajectory, or the failure's status and reason; with a controller_action, a
+//       successful plan goes out with execution SENT and again, same request_id, once the
+//       controller has executed it (SUCCEEDED) or not (REJECTED, ABORTED, CANCELED, TIMED_OUT,
+//       NO_CONTROLLER, with execution_reason)
+//   client <controller_action>   control_msgs/action/FollowJointTrajectory (dds/action.hpp, the
+//       wire of rmw_fastrtps_cpp): each successful plan's trajectory, one goal at a time; a plan
+//       that arrives while one executes waits, and only the newest waits
 //   out /afford/status           afford_msgs/msg/ComponentStatus   status: counters requests,
 //       plans_succeeded, plans_failed, bad_inputs, scenes, occupancy_updates, joint_states,
-//       plan_ms (last)
+//       plan_ms (last), executions_succeeded, executions_failed
 #pragma once
 
 #include <cstdint>
@@ -41,6 +47,11 @@ struct ReachPlannerNodeParams {
   double joint_state_max_age = 1.0;
   bool use_occupancy = true;
   double scene_wait = 3.0;  // s a request waits for the first primitives
+  // The robot's FollowJointTrajectory action (ros2_control: /<controller>/follow_joint_trajectory);
+  // empty: plans are published, not executed.
+  std::string controller_action;
+  double controller_wait = 5.0;    // s for the controller to be found and to answer a goal
+  double execution_margin = 5.0;   // s past the trajectory's duration before the goal is canceled
   ReachPlannerParams planner;
 
   template <class V>
@@ -56,6 +67,11 @@ struct ReachPlannerNodeParams {
       "requests are refused while a joint's latest position is older than this [s]");
     v("use_occupancy", use_occupancy, "collide with /afford/occupancy's voxels too");
     v("scene_wait", scene_wait, "a request waits this long for the first primitives [s], then fails");
+    v("controller_action", controller_action,
+      "FollowJointTrajectory action each successful plan is sent to (empty: plans are not executed)");
+    v("controller_wait", controller_wait, "the controller must be found and answer a goal within this [s]");
+    v("execution_margin", execution_margin,
+      "an execution not ended this long after the trajectory's duration is canceled [s]");
     v("planner", planner, "");
   }
 };
