@@ -111,6 +111,11 @@ afford_add_test(NAME test_sim_controller LABEL sim_controller INPUT
   SOURCES unit/sim_controller/test_sim_controller.cpp
   LIBS afford_sim_controller_dds)
 
+# ROS 2's action wire between afford and a plain Fast DDS client and server (support/raw_action.hpp).
+afford_add_test(NAME test_action_interop LABEL interop
+  SOURCES integration/test_action_interop.cpp
+  LIBS afford_sim_controller_dds)
+
 afford_add_test(NAME test_reach_planner LABEL reach_planner INPUT
   SOURCES unit/reach_planner/test_reach_planner.cpp
   LIBS afford_reach_planner_core ${OCTOMAP_LIBRARIES})

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -36,6 +37,12 @@ std::shared_ptr<ReachPlanner> make_planner(const ReachPlannerNodeParams& p) {
 }
 
 namespace C = afford_msgs::msg::ReachPlan_Constants;
+
+std::string seconds_text(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f s", s);
+  return text;
+}
 
 // Sends successful plans to the robot's FollowJointTrajectory controller, one goal at a time on
 // its own thread, and publishes each plan again with what became of it.
@@ -95,8 +102,8 @@ class PlanExecutor {
     }
     if (!client_.server_ready()) {
       return finish(plan, C::EXECUTION_NO_CONTROLLER,
-                    "no FollowJointTrajectory server on " + action + " within " + std::to_string(params_.controller_wait) +
-                        " s (is the controller running, on this domain?)", elapsed());
+                    "no FollowJointTrajectory server on " + action + " within " + seconds_text(params_.controller_wait) +
+                        " (is the controller running, on this domain?)", elapsed());
     }
     Action::Goal goal;
     goal.trajectory(plan.trajectory());
@@ -106,7 +113,7 @@ class PlanExecutor {
     const auto answer = client_.send_goal(id, goal, Clock::now() + wait);
     if (!answer) {
       return finish(plan, C::EXECUTION_NO_CONTROLLER,
-                    action + " did not answer the goal within " + std::to_string(params_.controller_wait) + " s", elapsed());
+                    action + " did not answer the goal within " + seconds_text(params_.controller_wait), elapsed());
     }
     if (!answer->accepted) {
       return finish(plan, C::EXECUTION_REJECTED,
@@ -123,8 +130,8 @@ class PlanExecutor {
     if (!outcome) {
       const auto cancel = client_.cancel_goal(id, Clock::now() + wait);
       return finish(plan, C::EXECUTION_TIMED_OUT,
-                    "no result from " + action + " within " + std::to_string(budget) + " s (the trajectory takes " +
-                        std::to_string(duration) + " s); " + (cancel ? "goal canceled" : "the cancel request went unanswered"),
+                    "no result from " + action + " within " + seconds_text(budget) + " (the trajectory takes " +
+                        seconds_text(duration) + "); " + (cancel ? "goal canceled" : "the cancel request went unanswered"),
                     elapsed());
     }
     const std::string code = dds::follow_joint_trajectory_error(outcome->result.error_code());
@@ -342,7 +349,6 @@ struct ReachPlannerNodeState {
     const bool execute = executor && result.status == PlanStatus::Success;
     plan.execution(execute ? C::EXECUTION_SENT : C::EXECUTION_NOT_SENT);
     writer.write(plan);
-    if (execute) executor->execute(plan);
     node.count(result.status == PlanStatus::Success ? "plans_succeeded" : "plans_failed");
     node.set_counter("plan_ms", static_cast<std::uint64_t>(result.planning_time * 1000.0));
     if (result.status == PlanStatus::Success) {
@@ -352,6 +358,7 @@ struct ReachPlannerNodeState {
     } else {
       node.log().warn("request '{}': {}: {}", request.request_id(), to_string(result.status), result.reason);
     }
+    if (execute) executor->execute(plan);
     return true;
   }
 
