@@ -2,7 +2,11 @@
 # The main job: install, build, then run the whole pipeline on the built-in default scene in one
 # process (afford_pipeline) with a default task, and show the result: a summary of primitives,
 # affordances, fused and reachable hypotheses, the selected target and the reach plan, and two
-# PNG pictures (the scene's affordances by label; the robot carrying out the plan).
+# PNG pictures (the scene's affordances by label; the robot carrying out the plan). The plan is
+# then executed on a simulated joint_trajectory_controller (afford_sim_controller's
+# FollowJointTrajectory action, in the same process) and the task asked again: the summary shows
+# the execution's outcome, the joint state it left, and the second plan starting there
+# (AFFORD_EXECUTE=0 leaves the plan unexecuted).
 #
 # The default is the valve scene with the task Bi-Tn (turn the valve with both hands): the robot
 # stands 0.43 m in front of the wheel. AFFORD_SCENARIO=box_lift lifts a box from the table instead
@@ -18,7 +22,7 @@
 #
 # Environment: AFFORD_SCENARIO (a scenario's name), AFFORD_SCENE (default: valve), AFFORD_TASK
 # (default: Bi-Tn), AFFORD_BASE_POSE (X_WB, default "0.62 0 0"), AFFORD_MAP_SAMPLES (default:
-# 1000000 per hand), ROS_DOMAIN_ID (default: 42), plus those of setup.sh.
+# 1000000 per hand), AFFORD_EXECUTE (default 1), ROS_DOMAIN_ID (default: 42), plus those of setup.sh.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -49,12 +53,14 @@ done
 job=("$@")
 if [[ ${#job[@]} -eq 0 && -n "${AFFORD_SCENARIO:-}" ]]; then
   job=(--scenario "$AFFORD_SCENARIO" --log-level warn)
+  [[ "${AFFORD_EXECUTE:-1}" == 1 ]] && job+=(--execute)
   [[ -n "${AFFORD_SCENE:-}" ]] && job+=(--scene "$AFFORD_SCENE")
   [[ -n "${AFFORD_TASK:-}" ]] && job+=(--task "$AFFORD_TASK")
   [[ -n "${AFFORD_BASE_POSE:-}" ]] && job+=(--base-pose "${base_pose[@]}")
   echo "[run] afford_pipeline ${job[*]}"
 elif [[ ${#job[@]} -eq 0 ]]; then
   job=(--scene "${AFFORD_SCENE:-valve}" --task "${AFFORD_TASK:-Bi-Tn}" --base-pose "${base_pose[@]}" --log-level warn)
+  [[ "${AFFORD_EXECUTE:-1}" == 1 ]] && job+=(--execute)
   echo "[run] afford_pipeline: scene '${AFFORD_SCENE:-valve}', task '${AFFORD_TASK:-Bi-Tn}', robot at X_WB = ${base_pose[*]}"
 else
   echo "[run] afford_pipeline ${job[*]}"

@@ -68,20 +68,31 @@ PUB[execution_planning]="/afford/reach_request /afford/reach_plan"
 SUB[execution_planning]="/afford/robot/base_pose /afford/reachable /afford/reach_plan /afford/task"
 PUB[robot_state]="/tf /tf_static"
 SUB[robot_state]="/joint_states"
-PUB[reach_planner]="/afford/reach_plan"
-SUB[reach_planner]="/afford/robot/base_pose /afford/primitives /afford/occupancy /afford/reach_request /joint_states"
+# A ROS 2 action's client publishes its three services' requests and subscribes to their replies,
+# its feedback and its status (the action's name is configurable: any action's).
+ACTION_CLIENT_PUB="rq/*/_action/*Request"
+ACTION_CLIENT_SUB="rr/*/_action/*Reply rt/*/_action/feedback rt/*/_action/status"
+PUB[reach_planner]="/afford/reach_plan $ACTION_CLIENT_PUB"
+SUB[reach_planner]="/afford/robot/base_pose /afford/primitives /afford/occupancy /afford/reach_request /joint_states $ACTION_CLIENT_SUB"
+PUB[sim_controller]="/joint_states rr/*/_action/*Reply rt/*/_action/feedback rt/*/_action/status"
+SUB[sim_controller]="rq/*/_action/*Request"
 PUB[visualizer]="/afford/markers"
 SUB[visualizer]="/afford/affordances"
 PUB[monitor]=""
 SUB[monitor]="/afford/status /afford/camera/points /afford/camera/imu /afford/primitives /afford/patches /afford/affordances /afford/hypotheses /afford/reachable /afford/occupancy"
 # The task client (afford_pipeline's observer; a ROS 2 operator node would use the same).
 PUB[pipeline]="/afford/task"
-SUB[pipeline]="/afford/camera/points /afford/camera/pose /afford/primitives /afford/affordances /afford/hypotheses /afford/reachable /afford/reach_plan"
+SUB[pipeline]="/afford/camera/points /afford/camera/pose /afford/primitives /afford/affordances /afford/hypotheses /afford/reachable /afford/reach_plan /joint_states"
 
-# xml_topics "ROS names": <topic>rt/...</topic> lines.
+# xml_topics "ROS names": <topic>rt/...</topic> lines. A name already in DDS form (rt/, rq/ or
+# rr/, the last two a service's request and reply topics) goes in as it is, * patterns included.
 xml_topics() {
   local t
   for t in $1; do
+    if [[ "$t" =~ ^r[tqr]/[A-Za-z0-9_/*]+$ ]]; then
+      printf '            <topic>%s</topic>\n' "$t"
+      continue
+    fi
     [[ "$t" =~ ^/[A-Za-z0-9_/]+$ && "$t" != */ ]] || die "'$t' is not an absolute ROS 2 topic name"
     printf '            <topic>rt%s</topic>\n' "$t"
   done

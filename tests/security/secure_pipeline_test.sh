@@ -2,7 +2,8 @@
 # ctest Security.PipelineRunsSecured: the whole pipeline with DDS Security on, and who sees it.
 #   - afford_pipeline --transport secure: every node authenticates with its own enclave
 #     (/afford/<component>) of the test keystore, on the wall scene with a lean task (Ln); it
-#     must answer the task with a plan (exit 0).
+#     must answer the task with a plan executed by the secured simulated controller (exit 0),
+#     then plan the task again from the joint state the execution left.
 #   - afford_monitor --transport secure (enclave /afford/monitor), another process, must receive
 #     the clouds, primitives, affordances, hypotheses and status (decrypted, across processes).
 #   - afford_monitor without security on the same domain must receive nothing at all.
@@ -43,11 +44,12 @@ pids+=($open_monitor)
 # task's wait for a reachable hypothesis (180 s), a reach request's wait for its scene (40 s) and
 # the planning budget (5 s, RRTConnect stops at its first path). With --stay the pipeline then
 # keeps running until it is stopped, so that the secured monitor, whose own handshakes with the
-# nine may end after the answer, still receives every topic.
+# nine may end after the answer, still receives every topic. With --execute the answer includes the
+# plan's execution on the simulated controller, and a second plan from where it left the robot.
 deadline="${AFFORD_SECURITY_DEADLINE:-240}"
 start=$(date +%s)
 "$bin/afford_pipeline" "${secure[@]}" --log-level info --scene wall --task Ln --base-pose 0.45 0 0 0 0 0 1 \
-  --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" --stay \
+  --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" --stay --execute \
   --seconds $(( deadline + monitor_deadline + 60 )) --planning-time 5 --task-timeout 180 --scene-wait 40 \
   --handshake-wait 30 --out "$work" >"$work/pipeline.log" 2>&1 &
 pipeline=$!
@@ -85,7 +87,14 @@ wait "$open_monitor" 2>/dev/null || true
 pids=()
 show_log
 if [[ $status -ne 0 ]]; then
-  echo "[security] FAIL: the secured pipeline exited with $status: the task Ln was answered without a plan (see the lines above)"
+  echo "[security] FAIL: the secured pipeline exited with $status: the task Ln was answered without a plan, or the plan was not executed (see the lines above)"
+  exit 1
+fi
+# --execute: the plan went through the secured FollowJointTrajectory action (services rq/ and rr/,
+# granted by pattern), and the task asked again planned from the joint state it left.
+grep -E "^execution:|joint state after it" "$work/pipeline.log" || true
+if ! grep -qE "^next task: .* SUCCESS, .*executed: SUCCEEDED" "$work/pipeline.log"; then
+  echo "[security] FAIL: the task asked again after the execution was not planned and executed (see the lines above)"
   exit 1
 fi
 if [[ $monitor_status -ne 0 ]]; then

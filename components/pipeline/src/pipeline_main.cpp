@@ -34,6 +34,7 @@
 #include "afford/reachability/stance.hpp"
 #include "afford/scene_source/options.hpp"
 #include "afford/scene_source/scene_source_node.hpp"
+#include "afford/sim_controller/sim_controller_node.hpp"
 #include "afford/pipeline/scenarios.hpp"
 #include "afford/visualizer/pictures.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
@@ -42,6 +43,7 @@
 #include "afford_msgs/msg/ReachPlanPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "sensor_msgs/msg/JointStatePubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
 
 namespace {
@@ -57,6 +59,7 @@ struct Options {
   bool observe = false;  // no nodes: the components run as their own processes
   bool serve = false;    // no task of its own: serve other publishers of /afford/task
   bool stay = false;     // after the answer, keep the nodes running until --seconds or a signal
+  bool execute = false;  // the simulated controller executes the plan; the task is then asked again
   std::string task = "Bi-Tn";
   std::string task_id;  // empty: pipeline-<task>
   std::vector<std::string> end_effectors;
@@ -81,6 +84,12 @@ struct Seen {
   std::size_t hypotheses = 0, reachable = 0, hotspots = 0, reachable_arrays = 0;
   std::optional<afford_msgs::msg::ReachPlan> plan;
   std::optional<ep::TaskOutcome> outcome;
+  // --execute: the latest joint state, and the first task's executed plan once the task is asked
+  // again (plan is then the second's).
+  std::optional<sensor_msgs::msg::JointState> joint_state;
+  std::optional<afford_msgs::msg::ReachPlan> executed;
+  std::map<std::string, double> joints_after_first;  // the joint state once the first plan ran
+  std::optional<afford_msgs::msg::ReachPlan> again;   // the second plan, when the run ends
   // --base-pose auto: the latest fused hypotheses that afford the task, most certain first.
   std::vector<afford::reachability::Candidate> task_candidates;
   std::size_t hypothesis_arrays = 0;
@@ -120,6 +129,52 @@ std::string input_name(const Options& o) {
   if (o.source.inputs.empty()) return "the " + o.source.scene + " scene";
   return std::filesystem::path(o.source.inputs.front()).filename().string() +
          (o.source.inputs.size() > 1 ? " and " + std::to_string(o.source.inputs.size() - 1) + " more" : "");
+}
+
+const char* execution_name(std::uint8_t e) {
+  static const char* names[] = {"NOT_SENT", "SENT", "SUCCEEDED", "REJECTED", "ABORTED", "CANCELED", "TIMED_OUT",
+                                "NO_CONTROLLER"};
+  return e < sizeof(names) / sizeof(names[0]) ? names[e] : "UNKNOWN";
+}
+
+// The largest |q - q_ref| over the trajectory's joints, q from `positions` by name.
+double largest_difference(const trajectory_msgs::msg::JointTrajectory& t, const trajectory_msgs::msg::JointTrajectoryPoint& ref,
+                          const std::map<std::string, double>& positions) {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < t.joint_names().size(); ++k) {
+    const auto it = positions.find(t.joint_names()[k]);
+    worst = std::max(worst, it == positions.end() ? INFINITY : std::abs(it->second - ref.positions()[k]));
+  }
+  return worst;
+}
+
+std::map<std::string, double> by_name(const sensor_msgs::msg::JointState& m) {
+  std::map<std::string, double> out;
+  for (std::size_t k = 0; k < m.name().size() && k < m.position().size(); ++k) out[m.name()[k]] = m.position()[k];
+  return out;
+}
+
+// --execute: what the simulated controller made of the plan, where the robot ended, and the
+// plan of the task asked again from there.
+void print_execution(const Seen& seen) {
+  const auto& plan = *seen.plan;
+  const auto& t = plan.trajectory();
+  std::printf("execution:          %s on the simulated controller in %.2f s%s%s\n", execution_name(plan.execution()),
+              plan.execution_time(), plan.execution_reason().empty() ? "" : ": ", plan.execution_reason().c_str());
+  if (!seen.executed) return;
+  std::printf("                    joint state after it: max |q - q_goal| = %.1e rad over the plan's %zu joints\n",
+              largest_difference(t, t.points().back(), seen.joints_after_first), t.joint_names().size());
+  if (!seen.again) {
+    std::printf("next task:          no answer within the run\n");
+  } else if (seen.again->status() != 0) {
+    std::printf("next task:          %s: %s\n", rp::to_string(rp::PlanStatus(seen.again->status())), seen.again->reason().c_str());
+  } else {
+    const auto& u = seen.again->trajectory();
+    std::printf("next task:          %s again: SUCCESS, %zu waypoints, starting where the robot stands (max |q_start - q| = "
+                "%.1e rad); executed: %s\n",
+                seen.again->request_id().c_str(), u.points().size(),
+                largest_difference(u, u.points().front(), seen.joints_after_first), execution_name(seen.again->execution()));
+  }
 }
 
 void print_summary(Seen& seen, const Options& o) {
@@ -166,6 +221,7 @@ void print_summary(Seen& seen, const Options& o) {
                 seen.plan->planner().c_str(), seen.plan->planning_time() * 1000.0, t.points().size(),
                 last.sec() + 1e-9 * last.nanosec());
     std::printf("                    joints (%zu): %s\n", t.joint_names().size(), joints.c_str());
+    if (o.execute) print_execution(seen);
   } else if (seen.plan) {
     std::printf("plan:               %s: %s\n", rp::to_string(rp::PlanStatus(seen.plan->status())),
                 seen.plan->reason().c_str());
@@ -291,6 +347,10 @@ int main(int argc, char** argv) {
   app.add_flag("--stay", o.stay,
                "once the task is answered, keep every node running (for observers that join late) until --seconds "
                "or SIGTERM/Ctrl-C; the exit status is still the task's");
+  app.add_flag("--execute", o.execute,
+               "execute the plan on a simulated joint_trajectory_controller in this process (afford_sim_controller, "
+               "its FollowJointTrajectory action and /joint_states), then ask the task again: the second plan starts "
+               "where the first left the robot");
   app.add_option("--task", o.task, "affordance label of the task (Bi-Tn: turn with both hands)");
   app.add_option("--task-id", o.task_id, "request id of the task (default pipeline-<task>; unique per request)");
   app.add_option("--end-effector", o.end_effectors, "end effectors to use (repeatable; default any)");
@@ -389,7 +449,10 @@ int main(int argc, char** argv) {
     std::optional<afford::reachability::ReachabilityNode> reachability;
     std::optional<rp::ReachPlannerNode> planner;
     std::optional<ep::ExecutionPlanningNode> executive;
+    std::optional<afford::sim_controller::SimControllerNode> controller;
+    afford::sim_controller::SimControllerParams controller_params;
     rp::ReachPlannerNodeParams planner_params;
+    if (o.execute) planner_params.controller_action = controller_params.action;
     planner_params.base_pose = o.base_pose;
     if (!o.planner.empty()) planner_params.planner.planner = o.planner;
     if (o.planning_time > 0) planner_params.planner.planning_time = o.planning_time;
@@ -451,6 +514,12 @@ int main(int argc, char** argv) {
       rp_params.left_hand.map = o.left_map;
       rp_params.right_hand.map = o.right_map;
       start(reachability, "reachability", rp_params, node);
+      if (o.execute) {
+        // The robot stands where plans start without a joint state.
+        controller_params.initial_joints = planner_params.planner.ready_joints;
+        controller_params.initial_positions = planner_params.planner.ready_positions;
+        start(controller, "sim_controller", controller_params, node);
+      }
       start(planner, "reach_planner", planner_params, node);
       ep::ExecutionPlanningNodeParams ep_params;
       ep_params.base_pose = o.base_pose;
@@ -475,7 +544,7 @@ int main(int argc, char** argv) {
       const auto add = [&](auto& component) {
         if (component) out.push_back(&component->node());
       };
-      add(source), add(perception), add(hierarchy), add(fusion), add(learned), add(reachability), add(planner);
+      add(source), add(perception), add(hierarchy), add(fusion), add(learned), add(reachability), add(controller), add(planner);
       add(executive);
       return out;
     };
@@ -560,6 +629,10 @@ int main(int argc, char** argv) {
         },
         observer.error_handler());
     afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(participant, "/afford/task", "command");
+    std::optional<afford::dds::Reader<sensor_msgs::msg::JointStatePubSubType>> joint_states;
+    if (o.execute) {
+      joint_states.emplace(participant, "/joint_states", "sensor_stream", keep(seen.joint_state), observer.error_handler());
+    }
     std::optional<afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType>> base_pose_writer;
     if (o.auto_stance) base_pose_writer.emplace(participant, "/afford/robot/base_pose", "state");
 
@@ -577,6 +650,7 @@ int main(int argc, char** argv) {
     if (reachability) threads.emplace_back([&] { reachability->run(); });
     if (planner) threads.emplace_back([&] { planner->run(); });
     if (executive) threads.emplace_back([&] { executive->run(); });
+    if (controller) threads.emplace_back([&] { controller->run(); });
     const auto stop_all = [&] {
       afford::dds::request_shutdown();
       for (auto& t : threads) t.join();
@@ -700,6 +774,29 @@ int main(int argc, char** argv) {
         log->info("task '{}' sent: {} ({} fused hypotheses, {} reachable)", task_id, o.task, seen.hypotheses, seen.reachable);
       }
       answered = seen.plan.has_value() && (seen.outcome.has_value() || o.observe);
+      // --execute: a successful plan is answered once its execution has ended; the first one
+      // executed, the task is asked again from where the robot now stands.
+      if (answered && o.execute && seen.plan->status() == 0) {
+        answered = seen.plan->execution() != afford_msgs::msg::ReachPlan_Constants::EXECUTION_SENT;
+        if (answered && !seen.executed &&
+            seen.plan->execution() == afford_msgs::msg::ReachPlan_Constants::EXECUTION_SUCCEEDED) {
+          // The controller's last state, once it holds the plan's end (it publishes at 100 Hz).
+          const auto& t = seen.plan->trajectory();
+          if (!seen.joint_state || largest_difference(t, t.points().back(), by_name(*seen.joint_state)) > 1e-6) {
+            answered = false;
+            continue;
+          }
+          seen.executed = seen.plan;
+          seen.joints_after_first = by_name(*seen.joint_state);
+          log->info("plan '{}' executed in {:.2f} s; asking for '{}' again from where the robot stands", seen.plan->request_id(),
+                    seen.plan->execution_time(), o.task);
+          seen.plan.reset();
+          seen.outcome.reset();
+          answered = sent = false;
+          task_id = first_task_id + "-again";
+          first_reachable = elapsed() - o.task_delay;  // fusion has converged: send it at once
+        }
+      }
       // A stance from which every attempt failed (the maps are coarser than inverse kinematics
       // and collision checks): the next best stance, away from those tried.
       if (answered && o.auto_stance && seen.plan->status() != 0 && stances_tried.size() < kMaxStances) {
@@ -734,6 +831,10 @@ int main(int argc, char** argv) {
       }
     }
     stop_all();
+    if (seen.executed) {  // the summary and pictures are the first plan's; the second is its sequel
+      seen.again = std::move(seen.plan);
+      seen.plan = seen.executed;
+    }
     if (!gave_up.empty()) {
       log->error("stopped after {:.0f} s: {}", elapsed(), gave_up);
       std::fflush(stdout);
@@ -757,6 +858,7 @@ int main(int argc, char** argv) {
     // was blocked delivering a liveliness assertion intra-process). Everything is written.
     std::fflush(stdout);
     std::fflush(stderr);
-    std::_Exit(o.serve || (seen.plan && seen.plan->status() == 0) ? 0 : 3);
+    const bool executed = !o.execute || (seen.plan && seen.plan->execution() == afford_msgs::msg::ReachPlan_Constants::EXECUTION_SUCCEEDED);
+    std::_Exit(o.serve || (seen.plan && seen.plan->status() == 0 && executed) ? 0 : 3);
   });
 }
