@@ -38,3 +38,8 @@ target_compile_definitions(bench_ik PRIVATE AFFORD_SOURCE_DIR="${AFFORD_SOURCE_D
 # since its cases span processes and hosts.
 add_executable(bench_latency bench_latency.cpp)
 target_link_libraries(bench_latency PRIVATE afford_dds)
+
+# The FollowJointTrajectory round trip (goal -> accepted -> result) against the simulated controller.
+add_executable(bench_action bench_action.cpp)
+target_include_directories(bench_action PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
+target_link_libraries(bench_action PRIVATE afford_sim_controller_dds benchmark::benchmark)
