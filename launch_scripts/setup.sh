@@ -24,7 +24,7 @@ packages=(
   liburdfdom-dev liborocos-kdl-dev libfcl-dev # robot model: URDF, kinematics, collision
   libompl-dev                                 # reach planner: sampling-based motion planning
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3-rosidl                              # ROS 2's IDL parser, checks idl/ in the tests
+  python3-rosidl python3-yaml                 # ROS 2's IDL parser, checks idl/; YAML of the rviz2 config check
   rosidl-core librosidl-runtime-c-cpp-dev     # rosidl_generate_interfaces builds afford_msgs (tests)
   cyclonedds-dev cyclonedds-tools             # the foreign-vendor ROS 2-style peer (tests), ddsperf
   iproute2 python3-matplotlib                 # simulated hosts (ip netns); latency.sh's plot

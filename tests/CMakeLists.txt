@@ -142,6 +142,12 @@ if(AFFORD_INPUT_TESTS_ONLY)
   return()
 endif()
 
+# The rviz2 configuration checked without rviz2: its displays, topics, QoS and fixed frame.
+add_test(NAME Interop.RvizConfigShowsAffordsTopics
+         COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/interop/check_rviz.py" "${PROJECT_SOURCE_DIR}/ros2/afford.rviz"
+                 "${PROJECT_SOURCE_DIR}/launch_scripts/security.sh")
+set_tests_properties(Interop.RvizConfigShowsAffordsTopics PROPERTIES LABELS interop)
+
 # Every IDL file parsed by ROS 2's own parser (rosidl_parser from Debian's python3-rosidl): what
 # rosidl_generate_interfaces accepts, so afford_msgs drops into a ROS 2 package unchanged.
 add_test(NAME Interop.IdlParsesWithRosidl
