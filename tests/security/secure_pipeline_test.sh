@@ -50,7 +50,7 @@ deadline="${AFFORD_SECURITY_DEADLINE:-240}"
 start=$(date +%s)
 "$bin/afford_pipeline" "${secure[@]}" --log-level info --scene wall --task Ln --base-pose 0.45 0 0 0 0 0 1 \
   --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" --stay --execute \
-  --seconds $(( deadline + monitor_deadline + 60 )) --planning-time 5 --task-timeout 180 --scene-wait 40 \
+  --seconds $(( deadline + monitor_deadline * 3 / 2 + 60 )) --planning-time 5 --task-timeout 180 --scene-wait 40 \
   --handshake-wait 30 --out "$work" >"$work/pipeline.log" 2>&1 &
 pipeline=$!
 pids+=($pipeline)
@@ -79,6 +79,21 @@ echo "[security] the secured pipeline answered after $(( $(date +%s) - start )) 
 monitor_status=0
 wait "$secure_monitor" || monitor_status=$?
 echo "[security] the secured monitor finished with status $monitor_status after $(( $(date +%s) - start )) s"
+# Fast DDS 2.9.1 now and then leaves a pair of secured participants discovered but never
+# authenticated, for good (the pipeline starts such a node again; see --handshake-wait): the
+# monitor then misses that node's topics however long it waits. Once, a second secured monitor, a
+# new participant with new handshakes, listens again while the pipeline stays up.
+if [[ $monitor_status -ne 0 ]]; then
+  tail -2 "$work/secure_monitor.log"
+  echo "[security] the secured monitor missed a topic (a handshake that never completed?): a second secured monitor listens for up to $(( monitor_deadline / 2 )) s"
+  "$bin/afford_monitor" "${secure[@]}" "${until_args[@]}" --timeout $(( monitor_deadline / 2 )) --quiet \
+    --json "$work/secure_monitor.json" >"$work/secure_monitor.log" 2>&1 &
+  secure_monitor=$!
+  pids+=($secure_monitor)
+  monitor_status=0
+  wait "$secure_monitor" || monitor_status=$?
+  echo "[security] the second secured monitor finished with status $monitor_status after $(( $(date +%s) - start )) s"
+fi
 # Both stop at SIGTERM: the pipeline's exit status is the task's, the monitor writes its summary.
 kill -TERM "$pipeline" "$open_monitor" 2>/dev/null || true
 status=0

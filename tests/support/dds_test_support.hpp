@@ -2,6 +2,9 @@
 // own (so tests running in parallel do not see each other), with the repository's QoS profiles.
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <initializer_list>
 #include <mutex>
 #include <vector>
 
@@ -23,6 +26,17 @@ inline tf2_msgs::msg::TFMessage tf_message(const std::string& parent, const std:
   t.child_frame_id(child);
   dds::to_msg(X_parent_child, t.transform());
   return m;
+}
+
+// ctest runs each case of a test executable as a process of its own, two at a time: the cases of
+// one fixture need a domain each. The domain `table` gives the running case, by its name.
+inline int domain_of_this_test(std::initializer_list<std::pair<const char*, int>> table) {
+  const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  for (const auto& [test, domain] : table) {
+    if (name == test) return domain;
+  }
+  ADD_FAILURE() << "no DDS domain for test " << name;
+  return 0;
 }
 
 inline dds::ParticipantOptions loopback_participant(int domain) {

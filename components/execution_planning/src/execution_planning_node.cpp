@@ -9,6 +9,7 @@
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/input.hpp"
+#include "afford/dds/tf_listener.hpp"
 #include "afford/execution_planning/execution_messages.hpp"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/ReachPlanPubSubTypes.h"
@@ -71,7 +72,8 @@ struct ExecutionPlanningNodeState {
         params(p),
         X_WB(geometry::pose_from_vector(p.base_pose, "base_pose")),
         request_writer(node.participant(), "/afford/reach_request", "command"),
-        plan_writer(node.participant(), "/afford/reach_plan", "command") {
+        plan_writer(node.participant(), "/afford/reach_plan", "command"),
+        tf(node, p.tf) {
     require_input(p.task_timeout >= 0.0 && std::isfinite(p.task_timeout), "task_timeout must be a non-negative number");
     require_input(p.max_attempts >= 1, "max_attempts must be at least 1");
     require_input(p.planning_time >= 0.0, "planning_time must not be negative");
@@ -149,8 +151,13 @@ struct ExecutionPlanningNodeState {
     seen_version = hypotheses_version;
     const std::vector<ReachableHypothesis> hyps = hypotheses;
     const builtin_interfaces::msg::Time hyps_stamp = hypotheses_stamp;
-    const geometry::Pose3 base = X_WB;
+    geometry::Pose3 base = X_WB;
     lock.unlock();
+    // /tf first, as reachability takes it: the newest X_WB.
+    if (const auto from_tf = tf.lookup(params.world_frame, params.base_frame, 0,
+                                       "base pose X_WB; using /afford/robot/base_pose or base_pose")) {
+      base = *from_tf;
+    }
 
     std::uint64_t settled = 0;
     const auto now = Clock::now();
@@ -294,6 +301,7 @@ struct ExecutionPlanningNodeState {
 
   dds::Writer<afford_msgs::msg::ReachRequestPubSubType> request_writer;
   dds::Writer<afford_msgs::msg::ReachPlanPubSubType> plan_writer;
+  dds::TfListener tf;
   dds::StateOwner pose_owner;
   std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;
   std::optional<dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType>> hypotheses_reader;

@@ -14,6 +14,7 @@
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/follow_joint_trajectory.hpp"
 #include "afford/dds/input.hpp"
+#include "afford/dds/tf_listener.hpp"
 #include "afford/reach_planner/planner_messages.hpp"
 #include "afford/robot/joint_state.hpp"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -190,7 +191,8 @@ struct ReachPlannerNodeState {
         params(p),
         planner(make_planner(p)),
         X_WB(geometry::pose_from_vector(p.base_pose, "base_pose")),
-        writer(node.participant(), "/afford/reach_plan", "command") {
+        writer(node.participant(), "/afford/reach_plan", "command"),
+        tf(node, p.tf) {
     require_input(p.scene_wait >= 0.0, "scene_wait must not be negative");
     require_input(std::isfinite(p.joint_state_max_age) && p.joint_state_max_age > 0.0,
                   "joint_state_max_age must be positive");
@@ -310,7 +312,7 @@ struct ReachPlannerNodeState {
     }
     const bool scene_known = have_primitives;
     std::shared_ptr<const ObstacleScene> s = scene_known ? current_scene() : nullptr;
-    const Eigen::Isometry3d base = X_WB.isometry();
+    Eigen::Isometry3d base = X_WB.isometry();
     std::optional<Eigen::VectorXd> start;
     std::string start_error;
     try {
@@ -319,6 +321,11 @@ struct ReachPlannerNodeState {
       start_error = e.what();
     }
     lock.unlock();
+    // /tf first, as reachability takes it: the newest X_WB.
+    if (const auto from_tf = tf.lookup(params.world_frame, params.base_frame, 0,
+                                       "base pose X_WB of a reach request; using /afford/robot/base_pose or base_pose")) {
+      base = from_tf->isometry();
+    }
 
     afford_msgs::msg::ReachPlan plan;
     plan.header().frame_id(params.world_frame);
@@ -367,6 +374,7 @@ struct ReachPlannerNodeState {
   std::shared_ptr<ReachPlanner> planner;
   geometry::Pose3 X_WB;
   dds::Writer<afford_msgs::msg::ReachPlanPubSubType> writer;
+  dds::TfListener tf;
 
   std::mutex mutex;
   std::condition_variable ready;

@@ -105,7 +105,10 @@ TEST(Service, RepliesReachTheClientThatAskedInTheOrderGiven) {
 }
 
 struct ActionFixture : ::testing::Test {
-  Participant server_side{loopback_participant(219)}, client_side{loopback_participant(219)};
+  const int domain = afford::test::domain_of_this_test({{"AGoalIsAcceptedExecutedAndItsResultAndFeedbackCome", 219},
+                                                        {"RejectedGoalsAndUnknownIdsAreAnsweredAsRclActionDoes", 225},
+                                                        {"CancelMarksTheGoalCancelingAndTheServerEndsIt", 226}});
+  Participant server_side{loopback_participant(domain)}, client_side{loopback_participant(domain)};
   std::atomic<int> accepted{0};
   std::mutex mutex;
   std::vector<GoalId> cancel_requests;

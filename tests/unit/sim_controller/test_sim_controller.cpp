@@ -111,17 +111,18 @@ TEST(TrajectoryFollower, SamplesInterpolateThePointsAndHoldTheLast) {
 
 namespace {
 
-constexpr int kDomain = 220;
-
 struct SimFixture : ::testing::Test {
+  const int domain = afford::test::domain_of_this_test({{"StartsAtTheReadyConfigurationAndFollowsAGoalToItsEnd", 220},
+                                                        {"RejectsGoalsForOtherJointsOrFromElsewhere", 227},
+                                                        {"ACancelStopsTheArmWhereItIsAndANewerGoalPreempts", 228}});
   sc::SimControllerParams params = [] {
     sc::SimControllerParams p;
     p.action = "/arm_controller/follow_joint_trajectory";
     return p;
   }();
-  sc::SimControllerNode sim{params, afford::test::loopback_node(kDomain)};
+  sc::SimControllerNode sim{params, afford::test::loopback_node(domain)};
   std::thread runner{[this] { sim.run(); }};
-  afford::dds::Participant participant{afford::test::loopback_participant(kDomain)};
+  afford::dds::Participant participant{afford::test::loopback_participant(domain)};
   afford::test::Inbox<sensor_msgs::msg::JointState> states;
   afford::dds::Reader<sensor_msgs::msg::JointStatePubSubType> state_reader{participant, "/joint_states", "sensor_stream",
                                                                            states.callback()};

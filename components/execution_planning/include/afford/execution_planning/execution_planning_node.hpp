@@ -1,7 +1,10 @@
 // The execution planning DDS node. Ports:
 //   in  /afford/task             afford_msgs/msg/TaskRequest       command: every task is answered
 //   in  /afford/reachable        afford_msgs/msg/HypothesisArray   state: H_R with stabilities
-//   in  /afford/robot/base_pose  geometry_msgs/msg/PoseStamped     state: X_WB (else base_pose)
+//   in  /tf, /tf_static          tf2_msgs/msg/TFMessage            tf, tf_static: X_WB = world_frame
+//       <- base_frame, the newest
+//   in  /afford/robot/base_pose  geometry_msgs/msg/PoseStamped     state: X_WB when /tf gives none
+//       (else base_pose)
 //   in  /afford/reach_plan       afford_msgs/msg/ReachPlan         command: the planner's answers
 //   out /afford/reach_request    afford_msgs/msg/ReachRequest      command: targets of the
 //       selected hypothesis (request_id "<task>#1", "<task>#2", ... per attempt, so the
@@ -25,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "afford/common/tf_buffer.hpp"
 #include "afford/dds/node.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/execution_planning/selection.hpp"
@@ -33,6 +37,8 @@ namespace afford::execution_planning {
 
 struct ExecutionPlanningNodeParams {
   std::string world_frame = "world";
+  std::string base_frame = "base_footprint";  // B in /tf (the stability maps' base frame)
+  tf::TfParams tf;
   std::vector<double> base_pose{0, 0, 0, 0, 0, 0, 1};
   double task_timeout = 10.0;  // s a task waits for a fitting hypothesis
   int max_attempts = 5;        // hypotheses tried per task
@@ -42,7 +48,9 @@ struct ExecutionPlanningNodeParams {
   template <class V>
   void visit(V& v) {
     v("world_frame", world_frame, "frame_id of hypotheses and targets");
-    v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /afford/robot/base_pose says otherwise");
+    v("base_frame", base_frame, "the base frame B in /tf: on the floor, z up, between the soles (base_footprint)");
+    v("tf", tf, "X_WB from /tf: world_frame <- base_frame, before /afford/robot/base_pose");
+    v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /tf or /afford/robot/base_pose says otherwise");
     v("task_timeout", task_timeout, "a task waits this long for a hypothesis that fits [s]");
     v("max_attempts", max_attempts, "hypotheses tried per task when plans fail");
     v("planner", planner, "OMPL planner asked for (empty: the reach planner's default)");

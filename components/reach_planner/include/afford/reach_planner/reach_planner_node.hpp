@@ -3,7 +3,10 @@
 //       planned, in arrival order
 //   in  /afford/primitives       afford_msgs/msg/PrimitiveArray    state: obstacles (world frame)
 //   in  /afford/occupancy        octomap_msgs/msg/Octomap          state: occupied voxels
-//   in  /afford/robot/base_pose  geometry_msgs/msg/PoseStamped     state: X_WB (else base_pose)
+//   in  /tf, /tf_static          tf2_msgs/msg/TFMessage            tf, tf_static: X_WB = world_frame
+//       <- base_frame, the newest, for each request
+//   in  /afford/robot/base_pose  geometry_msgs/msg/PoseStamped     state: X_WB when /tf gives none
+//       (else base_pose)
 //   in  /joint_states            sensor_msgs/msg/JointState        sensor_stream (matches ROS 2's
 //       reliable and best-effort publishers): the robot's joint positions, merged by name as
 //       robot_state_publisher does; once any arrived, every plan starts from them, and a request
@@ -27,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "afford/common/tf_buffer.hpp"
 #include "afford/dds/node.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/reach_planner/reach_planner.hpp"
@@ -36,6 +40,8 @@ namespace afford::reach_planner {
 struct ReachPlannerNodeParams {
   std::string robot;  // URDF; empty: the humanoid shipped in robots/
   std::string world_frame = "world";
+  std::string base_frame = "base_footprint";  // B in /tf (the stability maps' base frame)
+  tf::TfParams tf;
   std::vector<double> base_pose{0, 0, 0, 0, 0, 0, 1};
   // The current joint state until one is known: these joints at these values over the neutral
   // configuration.
@@ -58,7 +64,9 @@ struct ReachPlannerNodeParams {
   void visit(V& v) {
     v("robot", robot, "robot URDF; empty: robots/afford_humanoid.urdf");
     v("world_frame", world_frame, "frame_id of primitives, occupancy and targets");
-    v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /afford/robot/base_pose says otherwise");
+    v("base_frame", base_frame, "the base frame B in /tf: on the floor, z up, between the soles (base_footprint)");
+    v("tf", tf, "X_WB from /tf: world_frame <- base_frame, before /afford/robot/base_pose");
+    v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /tf or /afford/robot/base_pose says otherwise");
     v("joint_names", joint_names, "current joint state: these joints (others neutral)");
     v("joint_positions", joint_positions, "... at these values [rad]");
     v("joint_states_topic", joint_states_topic,
