@@ -62,58 +62,65 @@ void wait_for(Wait ready, benchmark::State& state) {
   if (!ready()) state.SkipWithError("the client did not match the controller within 30 s");
 }
 
+// Goals sent one after another: `send(id)` answers whether the goal was accepted, `result(id)`
+// whether it succeeded. The iteration's time is the whole round trip; the counters split it.
+template <class Send, class Result>
+void round_trips(benchmark::State& state, Send send, Result result) {
+  double accept_ms = 0.0, result_ms = 0.0;
+  for (auto _ : state) {
+    const auto id = afford::dds::random_goal_id();
+    const auto t0 = Clock::now();
+    const bool accepted = send(id, t0 + std::chrono::seconds(10));
+    const auto t1 = Clock::now();
+    const bool succeeded = accepted && result(id, t1 + std::chrono::seconds(10));
+    const auto t2 = Clock::now();
+    if (!succeeded) {
+      state.SkipWithError("a goal was not accepted or did not succeed");
+      break;
+    }
+    accept_ms += ms(t1 - t0);
+    result_ms += ms(t2 - t1);
+    state.SetIterationTime(std::chrono::duration<double>(t2 - t0).count());
+  }
+  state.counters["accept_ms"] = benchmark::Counter(accept_ms, benchmark::Counter::kAvgIterations);
+  state.counters["result_ms"] = benchmark::Counter(result_ms, benchmark::Counter::kAvgIterations);
+}
+
 void BM_ActionRoundTrip_Afford(benchmark::State& state) {
   controller();
   afford::dds::Participant participant(node_options().participant);
   afford::dds::ActionClient<Action> client(participant, kAction);
   wait_for([&] { return client.server_ready(); }, state);
   const Action::Goal goal = hold_goal();
-  double accept = 0.0, result = 0.0;
-  for (auto _ : state) {
-    const auto id = afford::dds::random_goal_id();
-    const auto t0 = Clock::now();
-    const auto answer = client.send_goal(id, goal, t0 + std::chrono::seconds(10));
-    const auto t1 = Clock::now();
-    const auto outcome = client.get_result(id, t1 + std::chrono::seconds(10));
-    const auto t2 = Clock::now();
-    if (!answer || !answer->accepted || !outcome || outcome->status != afford::dds::GoalStatus::Succeeded) {
-      state.SkipWithError("a goal was not accepted or did not succeed");
-      break;
-    }
-    accept += ms(t1 - t0);
-    result += ms(t2 - t1);
-    state.SetIterationTime(std::chrono::duration<double>(t2 - t0).count());
-  }
-  state.counters["accept_ms"] = benchmark::Counter(accept, benchmark::Counter::kAvgIterations);
-  state.counters["result_ms"] = benchmark::Counter(result, benchmark::Counter::kAvgIterations);
+  round_trips(
+      state,
+      [&](const afford::dds::GoalId& id, Clock::time_point deadline) {
+        const auto answer = client.send_goal(id, goal, deadline);
+        return answer && answer->accepted;
+      },
+      [&](const afford::dds::GoalId& id, Clock::time_point deadline) {
+        const auto outcome = client.get_result(id, deadline);
+        return outcome && outcome->status == afford::dds::GoalStatus::Succeeded;
+      });
 }
 BENCHMARK(BM_ActionRoundTrip_Afford)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(200);
 
 void BM_ActionRoundTrip_RawFastDds(benchmark::State& state) {
   controller();
-  afford::dds::load_qos_file(afford::dds::resolve_qos_file(""));
   afford::test::raw::Peer peer(afford::dds::resolve_qos_file(""), "shm_udp", kDomain);
   afford::test::raw::Client client(peer, kAction);
   wait_for([&] { return client.ready(); }, state);
   const Action::Goal goal = hold_goal();
-  double accept = 0.0, result = 0.0;
-  for (auto _ : state) {
-    const auto id = afford::dds::random_goal_id();
-    const auto t0 = Clock::now();
-    const auto answer = client.send_goal(id, goal, t0 + std::chrono::seconds(10));
-    const auto t1 = Clock::now();
-    const auto outcome = client.get_result(id, t1 + std::chrono::seconds(10));
-    const auto t2 = Clock::now();
-    if (!answer || !answer->accepted() || !outcome || outcome->status() != 4) {
-      state.SkipWithError("a goal was not accepted or did not succeed");
-      break;
-    }
-    accept += ms(t1 - t0);
-    result += ms(t2 - t1);
-    state.SetIterationTime(std::chrono::duration<double>(t2 - t0).count());
-  }
-  state.counters["accept_ms"] = benchmark::Counter(accept, benchmark::Counter::kAvgIterations);
-  state.counters["result_ms"] = benchmark::Counter(result, benchmark::Counter::kAvgIterations);
+  round_trips(
+      state,
+      [&](const afford::dds::GoalId& id, Clock::time_point deadline) {
+        const auto answer = client.send_goal(id, goal, deadline);
+        return answer && answer->accepted();
+      },
+      [&](const afford::dds::GoalId& id, Clock::time_point deadline) {
+        const auto outcome = client.get_result(id, deadline);
+        return outcome && outcome->status() == 4;  // STATUS_SUCCEEDED
+      });
 }
 BENCHMARK(BM_ActionRoundTrip_RawFastDds)->UseManualTime()->Unit(benchmark::kMillisecond)->Iterations(200);
 

@@ -27,6 +27,7 @@ add_library(afford_dds STATIC
   src/dds/input.cpp
   src/dds/realtime.cpp
   src/dds/tf_listener.cpp
+  src/dds/service.cpp
   src/dds/action.cpp)
 target_link_libraries(afford_dds PUBLIC afford_common afford_idl fastrtps Threads::Threads)
 target_compile_definitions(afford_dds PRIVATE AFFORD_DEFAULT_QOS_FILE="${AFFORD_QOS_FILE}")

@@ -27,7 +27,7 @@ topics=(points primitives affordances hypotheses status)
 # after --timeout; the open one listens until it is stopped below.
 until_args=()
 for t in "${topics[@]}"; do until_args+=(--until "$t=1"); done
-monitor_deadline="${AFFORD_SECURITY_MONITOR_DEADLINE:-300}"
+monitor_deadline="${AFFORD_SECURITY_MONITOR_DEADLINE:-150}"
 "$bin/afford_monitor" "${secure[@]}" "${until_args[@]}" --timeout "$monitor_deadline" --quiet \
   --json "$work/secure_monitor.json" >"$work/secure_monitor.log" 2>&1 &
 secure_monitor=$!
@@ -50,7 +50,7 @@ deadline="${AFFORD_SECURITY_DEADLINE:-240}"
 start=$(date +%s)
 "$bin/afford_pipeline" "${secure[@]}" --log-level info --scene wall --task Ln --base-pose 0.45 0 0 0 0 0 1 \
   --left-hand-map "$maps/left_hand.map" --right-hand-map "$maps/right_hand.map" --stay --execute \
-  --seconds $(( deadline + monitor_deadline * 3 / 2 + 60 )) --planning-time 5 --task-timeout 180 --scene-wait 40 \
+  --seconds $(( deadline + monitor_deadline * 2 + 60 )) --planning-time 5 --task-timeout 180 --scene-wait 40 \
   --handshake-wait 30 --out "$work" >"$work/pipeline.log" 2>&1 &
 pipeline=$!
 pids+=($pipeline)
@@ -85,8 +85,9 @@ echo "[security] the secured monitor finished with status $monitor_status after 
 # new participant with new handshakes, listens again while the pipeline stays up.
 if [[ $monitor_status -ne 0 ]]; then
   tail -2 "$work/secure_monitor.log"
-  echo "[security] the secured monitor missed a topic (a handshake that never completed?): a second secured monitor listens for up to $(( monitor_deadline / 2 )) s"
-  "$bin/afford_monitor" "${secure[@]}" "${until_args[@]}" --timeout $(( monitor_deadline / 2 )) --quiet \
+  mv "$work/secure_monitor.log" "$work/secure_monitor.first.log"
+  echo "[security] the secured monitor missed a topic (a handshake that never completed?): a second secured monitor listens for up to $monitor_deadline s"
+  "$bin/afford_monitor" "${secure[@]}" "${until_args[@]}" --timeout "$monitor_deadline" --quiet \
     --json "$work/secure_monitor.json" >"$work/secure_monitor.log" 2>&1 &
   secure_monitor=$!
   pids+=($secure_monitor)

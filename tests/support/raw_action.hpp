@@ -24,6 +24,7 @@
 #include <thread>
 
 #include "action_msgs/msg/GoalStatusArrayPubSubTypes.h"
+#include "action_msgs/srv/CancelGoalPubSubTypes.h"
 #include "control_msgs/action/FollowJointTrajectoryPubSubTypes.h"
 
 namespace afford::test::raw {
@@ -167,11 +168,14 @@ class Client {
 
 // A server that decides each goal with `accept`, ends every accepted goal at once with status
 // SUCCEEDED (4) and error_string "raw", and answers get_result (UNKNOWN for goals it does not
-// know). Its thread polls the request readers.
+// know). With `end_goals` false its goals execute for ever instead: get_result waits unanswered
+// and a cancel request is accepted. Its thread polls the request readers.
 class Server {
  public:
-  Server(Peer& peer, const std::string& action, std::function<bool(const fjt::FollowJointTrajectory_Goal&)> accept)
+  Server(Peer& peer, const std::string& action, std::function<bool(const fjt::FollowJointTrajectory_Goal&)> accept,
+         bool end_goals = true)
       : accept_(std::move(accept)),
+        end_goals_(end_goals),
         goal_requests_(peer.reader<fjt::FollowJointTrajectory_SendGoal_RequestPubSubType>("rq" + action + "/_action/send_goalRequest")),
         goal_replies_(peer.writer<fjt::FollowJointTrajectory_SendGoal_ResponsePubSubType>("rr" + action + "/_action/send_goalReply")),
         result_requests_(peer.reader<fjt::FollowJointTrajectory_GetResult_RequestPubSubType>("rq" + action + "/_action/get_resultRequest")),
@@ -185,6 +189,7 @@ class Server {
     thread_.join();
   }
   int goals() const { return goals_; }
+  int cancels() const { return cancels_; }
 
  private:
   // The reply to the request `info` describes: related_sample_identity = (the reader the client
@@ -216,7 +221,7 @@ class Server {
           for (const auto& id : ended_) {
             action_msgs::msg::GoalStatus s;
             s.goal_info().goal_id().uuid(id);
-            s.status(4);
+            s.status(end_goals_ ? 4 : 2);
             a.status_list().push_back(s);
           }
           status_->write(&a);
@@ -228,6 +233,7 @@ class Server {
         if (!info.valid_data) continue;
         fjt::FollowJointTrajectory_GetResult_Response r;
         const bool known = std::find(ended_.begin(), ended_.end(), ask.goal_id().uuid()) != ended_.end();
+        if (known && !end_goals_) continue;  // still executing: no answer yet, nor ever
         r.status(known ? 4 : 0);
         if (known) r.result().error_string("raw");
         reply(result_replies_, r, info);
@@ -236,13 +242,15 @@ class Server {
       while (cancel_requests_->take_next_sample(&cancel, &info) == ReturnCode_t::RETCODE_OK) {
         if (!info.valid_data) continue;
         action_msgs::srv::CancelGoal_Response r;
-        r.return_code(3);  // every goal has ended already
+        ++cancels_;
+        r.return_code(end_goals_ ? 3 : 0);  // ERROR_GOAL_TERMINATED, or ERROR_NONE: canceling
         reply(cancel_replies_, r, info);
       }
     }
   }
 
   std::function<bool(const fjt::FollowJointTrajectory_Goal&)> accept_;
+  bool end_goals_;
   fdds::DataReader* goal_requests_;
   fdds::DataWriter* goal_replies_;
   fdds::DataReader* result_requests_;
@@ -251,7 +259,7 @@ class Server {
   fdds::DataWriter* cancel_replies_;
   fdds::DataWriter* status_;
   std::vector<Uuid> ended_;
-  std::atomic<int> goals_{0};
+  std::atomic<int> goals_{0}, cancels_{0};
   std::atomic<bool> stop_{false};
   std::thread thread_;
 };

@@ -7,32 +7,6 @@
 
 namespace afford::dds {
 
-std::string service_request_topic(const std::string& service) {
-  // ros_to_dds_topic checks the name; rmw_fastrtps puts "rq" and "Request" around it.
-  return "rq" + ros_to_dds_topic(service).substr(2) + "Request";
-}
-
-std::string service_reply_topic(const std::string& service) {
-  return "rr" + ros_to_dds_topic(service).substr(2) + "Reply";
-}
-
-namespace detail {
-
-std::int64_t to_int64(const eprosima::fastrtps::rtps::SequenceNumber_t& s) {
-  return (static_cast<std::int64_t>(s.high) << 32) | static_cast<std::int64_t>(s.low);
-}
-
-eprosima::fastrtps::rtps::SequenceNumber_t to_sequence_number(std::int64_t n) {
-  eprosima::fastrtps::rtps::SequenceNumber_t s;
-  s.high = static_cast<std::int32_t>((static_cast<std::uint64_t>(n) >> 32) & 0xFFFFFFFFu);
-  s.low = static_cast<std::uint32_t>(static_cast<std::uint64_t>(n) & 0xFFFFFFFFu);
-  return s;
-}
-
-bool is_reader(const eprosima::fastrtps::rtps::GUID_t& guid) { return (guid.entityId.value[3] & 0x04) != 0; }
-
-}  // namespace detail
-
 GoalId random_goal_id() {
   static thread_local std::mt19937_64 rng{std::random_device{}()};
   GoalId id;

@@ -20,6 +20,7 @@
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
 #include "sensor_msgs/msg/JointStatePubSubTypes.h"
 #include "dds_test_support.hpp"
+#include "raw_action.hpp"
 #include "test_support.hpp"
 #include "humanoid.hpp"
 
@@ -75,6 +76,20 @@ afford_msgs::msg::HypothesisArray reachable_grasp() {
   h.stability().push_back(s);
   a.hypotheses().push_back(h);
   return a;
+}
+
+// A G-Pr reach of the left hand to X_WG, its pre-grasp 0.1 m back along the tool's z.
+afford_msgs::msg::ReachRequest grasp_request(const std::string& id, const Eigen::Isometry3d& X_WG) {
+  afford_msgs::msg::ReachRequest r;
+  r.header().frame_id("world");
+  r.request_id(id);
+  r.affordance_label("G-Pr");
+  r.targets().emplace_back();
+  r.targets().back().end_effector("left_hand");
+  afford::dds::to_msg(Pose3(X_WG.linear(), X_WG.translation()), r.targets().back().grasp());
+  const Eigen::Isometry3d X_WP = X_WG * Eigen::Translation3d(0, 0, -0.1);
+  afford::dds::to_msg(Pose3(X_WP.linear(), X_WP.translation()), r.targets().back().pre_grasp());
+  return r;
 }
 
 afford_msgs::msg::TaskRequest task(const std::string& id, const std::string& label) {
@@ -258,18 +273,7 @@ TEST(PlanningNodes, PlansStartFromTheLatestJointStateAndRefuseStaleOrPartialOnes
   goal(model->joint_index("l_shoulder_pitch")) = -0.9;
   goal(model->joint_index("l_elbow")) = -0.9;
   const Eigen::Isometry3d X_WG = reference.tool_pose("left_hand", goal, Eigen::Isometry3d::Identity());
-  const auto request = [&](const std::string& id) {
-    afford_msgs::msg::ReachRequest r;
-    r.header().frame_id("world");
-    r.request_id(id);
-    r.affordance_label("G-Pr");
-    r.targets().emplace_back();
-    r.targets().back().end_effector("left_hand");
-    afford::dds::to_msg(Pose3(X_WG.linear(), X_WG.translation()), r.targets().back().grasp());
-    const Eigen::Isometry3d X_WP = X_WG * Eigen::Translation3d(0, 0, -0.1);
-    afford::dds::to_msg(Pose3(X_WP.linear(), X_WP.translation()), r.targets().back().pre_grasp());
-    return r;
-  };
+  const auto request = [&](const std::string& id) { return grasp_request(id, X_WG); };
 
   // The answer to request `id` (the planner answers every request).
   const auto answer = [&](const std::string& id) {
@@ -394,18 +398,7 @@ TEST(PlanningNodes, PlansAreExecutedAndTheNextStartsWhereTheLastEnded) {
     q(model->joint_index("l_elbow")) = elbow;
     return reference.tool_pose("left_hand", q, Eigen::Isometry3d::Identity());
   };
-  const auto request = [&](const std::string& id, const Eigen::Isometry3d& X_WG) {
-    afford_msgs::msg::ReachRequest r;
-    r.header().frame_id("world");
-    r.request_id(id);
-    r.affordance_label("G-Pr");
-    r.targets().emplace_back();
-    r.targets().back().end_effector("left_hand");
-    afford::dds::to_msg(Pose3(X_WG.linear(), X_WG.translation()), r.targets().back().grasp());
-    const Eigen::Isometry3d X_WP = X_WG * Eigen::Translation3d(0, 0, -0.1);
-    afford::dds::to_msg(Pose3(X_WP.linear(), X_WP.translation()), r.targets().back().pre_grasp());
-    return r;
-  };
+  const auto request = grasp_request;
   // The plan of request `id` once its execution has ended (any EXECUTION_* but SENT). Planning
   // and execution take seconds; the wait is for the event, with a deadline far beyond it.
   const auto executed = [&](const std::string& id) {
@@ -470,9 +463,9 @@ TEST(PlanningNodes, PlansAreExecutedAndTheNextStartsWhereTheLastEnded) {
   for (auto& t : threads) t.join();
 }
 
-// A controller that rejects the goal (it owns the right arm only), and one that is not there:
-// each plan says so, with the reason, and the planner goes on serving.
-TEST(PlanningNodes, RejectedOrUnservedExecutionsAreReportedOnThePlan) {
+// A controller that rejects the goal (it owns the right arm only), one that is not there, and one
+// that never ends the goal: each plan says so, with the reason, and the planner goes on serving.
+TEST(PlanningNodes, RejectedUnservedOrStuckExecutionsAreReportedOnThePlan) {
   constexpr int kRejectDomain = 222;
   const auto model = afford::test::humanoid();
   // The whole robot's state, from a controller nobody sends goals to.
@@ -499,20 +492,14 @@ TEST(PlanningNodes, RejectedOrUnservedExecutionsAreReportedOnThePlan) {
   q(model->joint_index("l_shoulder_roll")) = 0.4;
   q(model->joint_index("l_elbow")) = -0.9;
   const Eigen::Isometry3d X_WG = reference.tool_pose("left_hand", q, Eigen::Isometry3d::Identity());
-  afford_msgs::msg::ReachRequest r;
-  r.header().frame_id("world");
-  r.affordance_label("G-Pr");
-  r.targets().emplace_back();
-  r.targets().back().end_effector("left_hand");
-  afford::dds::to_msg(Pose3(X_WG.linear(), X_WG.translation()), r.targets().back().grasp());
-  const Eigen::Isometry3d X_WP = X_WG * Eigen::Translation3d(0, 0, -0.1);
-  afford::dds::to_msg(Pose3(X_WP.linear(), X_WP.translation()), r.targets().back().pre_grasp());
+  afford_msgs::msg::ReachRequest r = grasp_request("", X_WG);
 
   // One planner at a time (each answers every request), sent to `action`.
-  const auto executed_on = [&](const std::string& action, const std::string& id) {
+  const auto executed_on = [&](const std::string& action, const std::string& id, double margin = 5.0) {
     rp::ReachPlannerNodeParams params;
     params.controller_action = action;
     params.controller_wait = 2.0;
+    params.execution_margin = margin;
     rp::ReachPlannerNode planner(params, afford::test::loopback_node(kRejectDomain));
     std::thread t([&] { planner.run(); });
     EXPECT_TRUE(afford::test::eventually([&] {
@@ -543,6 +530,15 @@ TEST(PlanningNodes, RejectedOrUnservedExecutionsAreReportedOnThePlan) {
   const auto unserved = executed_on("/nobody/follow_joint_trajectory", "to-nobody");
   EXPECT_EQ(unserved.execution(), C::EXECUTION_NO_CONTROLLER) << unserved.execution_reason();
   EXPECT_NE(unserved.execution_reason().find("/nobody/follow_joint_trajectory"), std::string::npos);
+  // A controller (plain Fast DDS) that accepts the goal and never ends it: after the trajectory's
+  // duration and the margin the planner cancels it and says so.
+  afford::test::raw::Peer peer(AFFORD_SOURCE_DIR "/qos/afford_qos.xml", "loopback", kRejectDomain);
+  afford::test::raw::Server stuck(peer, "/stuck_controller/follow_joint_trajectory",
+                                  [](const auto&) { return true; }, /*end_goals=*/false);
+  const auto timed_out = executed_on("/stuck_controller/follow_joint_trajectory", "to-a-stuck-controller", 0.5);
+  EXPECT_EQ(timed_out.execution(), C::EXECUTION_TIMED_OUT) << timed_out.execution_reason();
+  EXPECT_NE(timed_out.execution_reason().find("goal canceled"), std::string::npos) << timed_out.execution_reason();
+  EXPECT_EQ(stuck.cancels(), 1);
   state.stop();
   right_arm.stop();
   state_thread.join();

@@ -47,13 +47,52 @@ std::int64_t to_int64(const eprosima::fastrtps::rtps::SequenceNumber_t& s);
 eprosima::fastrtps::rtps::SequenceNumber_t to_sequence_number(std::int64_t n);
 // Whether an entity id names a reader (RTPS 9.3.1.2: the reader kinds have bit 0x04 set).
 bool is_reader(const eprosima::fastrtps::rtps::GUID_t& guid);
+
+// One side of a service: a writer on one of its two topics and a reader on the other, with
+// ROS 2's service QoS, their counters and GUIDs registered with the participant, and the readers
+// its writer has matched (from the start: matching may begin before the constructor ends). Data
+// reaches the derived class once it attaches itself (listen()), whole.
+class ServiceEndpoints : protected eprosima::fastdds::dds::DataReaderListener,
+                         protected eprosima::fastdds::dds::DataWriterListener {
+ public:
+  ServiceEndpoints(const ServiceEndpoints&) = delete;
+  ServiceEndpoints& operator=(const ServiceEndpoints&) = delete;
+  const std::string& service() const { return service_; }
+
+ protected:
+  // `client`: requests written, replies read; else the other way round.
+  ServiceEndpoints(Participant& participant, const std::string& service, bool client,
+                   eprosima::fastdds::dds::TypeSupport request_type, eprosima::fastdds::dds::TypeSupport reply_type,
+                   const std::string& qos_profile);
+  ~ServiceEndpoints() override;
+  // Attaches this object as both endpoints' listener; unlisten() detaches it (a derived class's
+  // destructor calls it before its members go).
+  void listen();
+  void unlisten();
+  // Waits until the writer has matched `reader`; false after `timeout`.
+  bool wait_matched(const eprosima::fastrtps::rtps::GUID_t& reader, std::chrono::milliseconds timeout);
+  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
+                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override;
+  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                              const eprosima::fastdds::dds::PublicationMatchedStatus& status) override;
+
+  Participant& participant_;
+  std::string service_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  EndpointCounters writer_counters_, reader_counters_;
+
+ private:
+  std::mutex matched_mutex_;
+  std::condition_variable matched_cv_;
+  std::set<eprosima::fastrtps::rtps::GUID_t> matched_readers_;
+};
 }  // namespace detail
 
 // The client side of a service. Requests go out with send(); replies are taken on Fast DDS's
 // listener thread, kept by sequence number and handed out by wait(), or passed to on_reply.
 template <class RequestType, class ResponseType>
-class ServiceClient : private eprosima::fastdds::dds::DataReaderListener,
-                      private eprosima::fastdds::dds::DataWriterListener {
+class ServiceClient : public detail::ServiceEndpoints {
  public:
   using Request = typename RequestType::type;
   using Response = typename ResponseType::type;
@@ -63,30 +102,13 @@ class ServiceClient : private eprosima::fastdds::dds::DataReaderListener,
 
   ServiceClient(Participant& participant, const std::string& service, OnReply on_reply = {},
                 const std::string& qos_profile = "service")
-      : participant_(participant), service_(service), on_reply_(std::move(on_reply)) {
-    using namespace eprosima::fastdds::dds;
-    auto& request_topic = participant.topic(service_request_topic(service), TypeSupport(new CheckedType<RequestType>()));
-    auto& reply_topic = participant.topic(service_reply_topic(service), TypeSupport(new CheckedType<ResponseType>()));
-    reader_ = participant.subscriber().create_datareader(&reply_topic, reader_qos(participant, qos_profile),
-                                                         static_cast<DataReaderListener*>(this), StatusMask::all());
-    writer_ = participant.publisher().create_datawriter(&request_topic, writer_qos(participant, qos_profile),
-                                                        static_cast<DataWriterListener*>(this), StatusMask::all());
-    if (reader_ == nullptr || writer_ == nullptr) {
-      throw std::runtime_error("cannot create the request writer and reply reader of service " + service);
-    }
-    participant_.add_endpoint(service + " (reply)", false, &reader_counters_, reader_->guid());
-    participant_.add_endpoint(service + " (request)", true, &writer_counters_, writer_->guid());
+      : ServiceEndpoints(participant, service, true,
+                         eprosima::fastdds::dds::TypeSupport(new CheckedType<RequestType>()),
+                         eprosima::fastdds::dds::TypeSupport(new CheckedType<ResponseType>()), qos_profile),
+        on_reply_(std::move(on_reply)) {
+    listen();
   }
-  ~ServiceClient() override {
-    participant_.remove_endpoint(&writer_counters_);
-    participant_.remove_endpoint(&reader_counters_);
-    writer_->set_listener(nullptr);
-    reader_->set_listener(nullptr);
-    participant_.publisher().delete_datawriter(writer_);
-    participant_.subscriber().delete_datareader(reader_);
-  }
-  ServiceClient(const ServiceClient&) = delete;
-  ServiceClient& operator=(const ServiceClient&) = delete;
+  ~ServiceClient() override { unlisten(); }
 
   // Whether a server's request reader and reply writer have both matched this client.
   bool server_ready() const { return writer_counters_.matched.load() > 0 && reader_counters_.matched.load() > 0; }
@@ -111,7 +133,6 @@ class ServiceClient : private eprosima::fastdds::dds::DataReaderListener,
     std::lock_guard<std::mutex> lock(mutex_);
     replies_.erase(sequence);
   }
-  const std::string& service() const { return service_; }
   eprosima::fastrtps::rtps::GUID_t reply_reader_guid() const { return reader_->guid(); }
 
  private:
@@ -144,21 +165,8 @@ class ServiceClient : private eprosima::fastdds::dds::DataReaderListener,
       cv_.notify_all();
     }
   }
-  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
-                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
-    reader_counters_.matched = status.current_count;
-  }
-  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
-                              const eprosima::fastdds::dds::PublicationMatchedStatus& status) override {
-    writer_counters_.matched = status.current_count;
-  }
 
-  Participant& participant_;
-  std::string service_;
   OnReply on_reply_;
-  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
-  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
-  EndpointCounters reader_counters_, writer_counters_;
   std::mutex mutex_;
   std::condition_variable cv_;
   std::map<std::int64_t, Response> replies_;
@@ -169,8 +177,7 @@ class ServiceClient : private eprosima::fastdds::dds::DataReaderListener,
 // thread with the request's id, and answers it with reply(), then or later (an action's
 // get_result is answered when its goal ends).
 template <class RequestType, class ResponseType>
-class ServiceServer : private eprosima::fastdds::dds::DataReaderListener,
-                      private eprosima::fastdds::dds::DataWriterListener {
+class ServiceServer : public detail::ServiceEndpoints {
  public:
   using Request = typename RequestType::type;
   using Response = typename ResponseType::type;
@@ -178,30 +185,13 @@ class ServiceServer : private eprosima::fastdds::dds::DataReaderListener,
 
   ServiceServer(Participant& participant, const std::string& service, Handler handler,
                 const std::string& qos_profile = "service")
-      : participant_(participant), service_(service), handler_(std::move(handler)) {
-    using namespace eprosima::fastdds::dds;
-    auto& request_topic = participant.topic(service_request_topic(service), TypeSupport(new CheckedType<RequestType>()));
-    auto& reply_topic = participant.topic(service_reply_topic(service), TypeSupport(new CheckedType<ResponseType>()));
-    writer_ = participant.publisher().create_datawriter(&reply_topic, writer_qos(participant, qos_profile),
-                                                        static_cast<DataWriterListener*>(this), StatusMask::all());
-    reader_ = participant.subscriber().create_datareader(&request_topic, reader_qos(participant, qos_profile),
-                                                         static_cast<DataReaderListener*>(this), StatusMask::all());
-    if (reader_ == nullptr || writer_ == nullptr) {
-      throw std::runtime_error("cannot create the request reader and reply writer of service " + service);
-    }
-    participant_.add_endpoint(service + " (request)", false, &reader_counters_, reader_->guid());
-    participant_.add_endpoint(service + " (reply)", true, &writer_counters_, writer_->guid());
+      : ServiceEndpoints(participant, service, false,
+                         eprosima::fastdds::dds::TypeSupport(new CheckedType<RequestType>()),
+                         eprosima::fastdds::dds::TypeSupport(new CheckedType<ResponseType>()), qos_profile),
+        handler_(std::move(handler)) {
+    listen();
   }
-  ~ServiceServer() override {
-    participant_.remove_endpoint(&writer_counters_);
-    participant_.remove_endpoint(&reader_counters_);
-    reader_->set_listener(nullptr);
-    writer_->set_listener(nullptr);
-    participant_.subscriber().delete_datareader(reader_);
-    participant_.publisher().delete_datawriter(writer_);
-  }
-  ServiceServer(const ServiceServer&) = delete;
-  ServiceServer& operator=(const ServiceServer&) = delete;
+  ~ServiceServer() override { unlisten(); }
 
   // Answers request `id`. When the client named its reply reader, waits (up to `match_wait`)
   // for this server's reply writer to match it, as rmw_fastrtps does: a reply written before
@@ -209,10 +199,7 @@ class ServiceServer : private eprosima::fastdds::dds::DataReaderListener,
   // the sample.
   bool reply(const RequestId& id, Response& response,
              std::chrono::milliseconds match_wait = std::chrono::milliseconds(2000)) {
-    if (detail::is_reader(id.client)) {
-      std::unique_lock<std::mutex> lock(mutex_);
-      if (!cv_.wait_for(lock, match_wait, [&] { return matched_readers_.count(id.client) != 0; })) return false;
-    }
+    if (detail::is_reader(id.client) && !wait_matched(id.client, match_wait)) return false;
     eprosima::fastrtps::rtps::WriteParams params;
     params.related_sample_identity().writer_guid() = id.client;
     params.related_sample_identity().sequence_number() = detail::to_sequence_number(id.sequence);
@@ -220,7 +207,6 @@ class ServiceServer : private eprosima::fastdds::dds::DataReaderListener,
     if (ok) writer_counters_.samples++;
     return ok;
   }
-  const std::string& service() const { return service_; }
 
  private:
   void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
@@ -244,33 +230,8 @@ class ServiceServer : private eprosima::fastdds::dds::DataReaderListener,
       }
     }
   }
-  void on_subscription_matched(eprosima::fastdds::dds::DataReader*,
-                               const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
-    reader_counters_.matched = status.current_count;
-  }
-  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
-                              const eprosima::fastdds::dds::PublicationMatchedStatus& status) override {
-    writer_counters_.matched = status.current_count;
-    eprosima::fastrtps::rtps::GUID_t reader;
-    eprosima::fastrtps::rtps::iHandle2GUID(reader, status.last_subscription_handle);
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (status.current_count_change > 0) matched_readers_.insert(reader);
-      if (status.current_count_change < 0) matched_readers_.erase(reader);
-    }
-    cv_.notify_all();
-  }
-
-  Participant& participant_;
-  std::string service_;
   Handler handler_;
-  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
-  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
-  EndpointCounters reader_counters_, writer_counters_;
   Request request_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::set<eprosima::fastrtps::rtps::GUID_t> matched_readers_;
 };
 
 }  // namespace afford::dds
