@@ -22,7 +22,7 @@ afford_add_test(NAME test_foundation LABEL foundation INPUT
 afford_add_test(NAME test_foundation_dds LABEL foundation INPUT
   SOURCES unit/foundation/test_idl.cpp unit/foundation/test_qos.cpp unit/foundation/test_node.cpp
           unit/foundation/test_conversions.cpp unit/foundation/test_realtime.cpp
-          unit/foundation/test_checked_type.cpp unit/foundation/test_action.cpp
+          unit/foundation/test_checked_type.cpp
   LIBS afford_dds)
 target_include_directories(test_foundation_dds PRIVATE "${CMAKE_BINARY_DIR}/generated/tests")
 target_compile_definitions(test_foundation_dds PRIVATE AFFORD_IDL_FILE_COUNT=${idl_count})
@@ -107,14 +107,13 @@ afford_add_test(NAME test_demonstration_learning_node LABEL demonstration_learni
   SOURCES unit/demonstration_learning/test_demonstration_node.cpp
   LIBS afford_demonstration_learning_dds)
 
-afford_add_test(NAME test_sim_controller LABEL sim_controller INPUT
-  SOURCES unit/sim_controller/test_sim_controller.cpp
-  LIBS afford_sim_controller_dds)
-
-# ROS 2's action wire between afford and a plain Fast DDS client and server (support/raw_action.hpp).
-afford_add_test(NAME test_action_interop LABEL interop
-  SOURCES integration/test_action_interop.cpp
-  LIBS afford_sim_controller_dds)
+# ROS 2's FollowJointTrajectory action: the runtime's services and actions, the simulated
+# controller, plans executed through it, and the wire against a plain Fast DDS client and server
+# (support/raw_action.hpp). Typed goals, not decoded bytes: not among the sanitizer's input tests.
+afford_add_test(NAME test_actions LABEL interop
+  SOURCES unit/foundation/test_action.cpp unit/sim_controller/test_sim_controller.cpp
+          unit/sim_controller/test_plan_execution.cpp integration/test_action_interop.cpp
+  LIBS afford_sim_controller_dds afford_reach_planner_dds)
 
 afford_add_test(NAME test_reach_planner LABEL reach_planner INPUT
   SOURCES unit/reach_planner/test_reach_planner.cpp
@@ -126,7 +125,7 @@ afford_add_test(NAME test_execution_planning LABEL execution_planning
 
 afford_add_test(NAME test_planning_nodes LABEL execution_planning INPUT
   SOURCES unit/execution_planning/test_planning_nodes.cpp
-  LIBS afford_execution_planning_dds afford_reach_planner_dds afford_sim_controller_dds)
+  LIBS afford_execution_planning_dds afford_reach_planner_dds)
 
 afford_add_test(NAME test_planning_scenarios LABEL execution_planning
   SOURCES integration/test_planning_scenarios.cpp

@@ -78,15 +78,24 @@ XML
 if (( reuse_deps )); then
   echo "[rosidl] dependency packages reused from $deps (unchanged since they were built)"
 else
-  dependency_package builtin_interfaces
-  dependency_package std_msgs builtin_interfaces
-  dependency_package geometry_msgs std_msgs
-  dependency_package trajectory_msgs builtin_interfaces std_msgs geometry_msgs
-  dependency_package unique_identifier_msgs
-  dependency_package action_msgs builtin_interfaces unique_identifier_msgs
-  dependency_package sensor_msgs builtin_interfaces std_msgs geometry_msgs
-  dependency_package tf2_msgs geometry_msgs
-  dependency_package control_msgs action_msgs builtin_interfaces std_msgs geometry_msgs trajectory_msgs
+  # In waves: the packages of a wave need only those of the waves before, and build side by side
+  # (CMake's configure step, most of a package's time, is single-threaded).
+  wave() {  # wave "NAME DEPENDENCIES..." ...
+    local spec pids=() failed=0
+    for spec in "$@"; do
+      # shellcheck disable=SC2086
+      dependency_package $spec &
+      pids+=($!)
+    done
+    for p in "${pids[@]}"; do wait "$p" || failed=1; done
+    (( failed == 0 )) || { echo "[rosidl] a dependency package failed to build (its log is above)"; exit 1; }
+  }
+  wave "builtin_interfaces" "unique_identifier_msgs"
+  wave "std_msgs builtin_interfaces" "action_msgs builtin_interfaces unique_identifier_msgs"
+  wave "geometry_msgs std_msgs"
+  wave "trajectory_msgs builtin_interfaces std_msgs geometry_msgs" "sensor_msgs builtin_interfaces std_msgs geometry_msgs" \
+       "tf2_msgs geometry_msgs"
+  wave "control_msgs action_msgs builtin_interfaces std_msgs geometry_msgs trajectory_msgs"
   # What rosidl derived from control_msgs's action: the C++ types of its services and feedback.
   for t in follow_joint_trajectory; do
     [[ -f "$deps/install/include/control_msgs/control_msgs/action/$t.hpp" ]] ||
