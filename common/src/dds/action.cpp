@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <random>
 
+#include "afford/dds/conversions.hpp"
 #include "afford/dds/follow_joint_trajectory.hpp"
 
 namespace afford::dds {
@@ -44,11 +45,8 @@ const char* to_string(GoalStatus status) {
 }
 
 builtin_interfaces::msg::Time stamp_now() {
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                      std::chrono::system_clock::now().time_since_epoch()).count();
   builtin_interfaces::msg::Time t;
-  t.sec(static_cast<std::int32_t>(ns / 1000000000));
-  t.nanosec(static_cast<std::uint32_t>(ns % 1000000000));
+  set_stamp(t, std::chrono::system_clock::now());
   return t;
 }
 

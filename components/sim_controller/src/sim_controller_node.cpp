@@ -158,7 +158,7 @@ struct SimControllerNodeState {
         }
         if (++ticks % std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::lround(params.rate / params.feedback_rate))) == 0) {
           Action::Feedback f;
-          dds_stamp(f.header().stamp());
+          f.header().stamp(dds::stamp_now());
           f.joint_names(active->goal.joints);
           set_point(f.desired(), q, qd);
           set_point(f.actual(), q, qd);
@@ -178,13 +178,11 @@ struct SimControllerNodeState {
     message.position().assign(state.positions.data(), state.positions.data() + state.positions.size());
     message.velocity().assign(velocities.data(), velocities.data() + velocities.size());
     lock.unlock();
-    dds_stamp(message.header().stamp());
+    message.header().stamp(dds::stamp_now());
     writer.write(message);
     node.count("joint_states_published");
     return ended;
   }
-
-  static void dds_stamp(builtin_interfaces::msg::Time& t) { t = dds::stamp_now(); }
 
   dds::Node& node;
   SimControllerParams params;
