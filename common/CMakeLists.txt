@@ -6,7 +6,8 @@ add_library(afford_common STATIC
   src/log.cpp
   src/cloud_message.cpp
   src/command_line.cpp
-  src/tf_buffer.cpp)
+  src/tf_buffer.cpp
+  src/memory.cpp)
 target_include_directories(afford_common PUBLIC include)
 target_link_libraries(afford_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE yaml-cpp CLI11::CLI11)
 
@@ -28,7 +29,8 @@ add_library(afford_dds STATIC
   src/dds/realtime.cpp
   src/dds/tf_listener.cpp
   src/dds/service.cpp
-  src/dds/action.cpp)
+  src/dds/action.cpp
+  src/dds/removal_guard.cpp)
 target_link_libraries(afford_dds PUBLIC afford_common afford_idl fastrtps Threads::Threads)
 target_compile_definitions(afford_dds PRIVATE AFFORD_DEFAULT_QOS_FILE="${AFFORD_QOS_FILE}")
 

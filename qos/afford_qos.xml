@@ -10,8 +10,9 @@
                       else of one at 127.0.0.1:11811
                       (`fastdds discovery -i 0 -l 127.0.0.1 -p 11811`); UDPv4 only
     realtime          shared memory only, one host (the real-time profile, below)
-    secure            shm_udp with DDS Security: authentication, access control, encryption;
-                      needs a keystore (launch_scripts/security.sh, --keystore)
+    secure            UDPv4 with DDS Security: authentication, access control, encryption;
+                      needs a keystore (launch_scripts/security.sh, --keystore); no shared
+                      memory (Fast DDS 2.9 makes its segments world-readable)
 
   Endpoint profiles (one data_writer and one data_reader each):
     sensor_stream  best effort, keep last 5, volatile       (ROS 2's sensor-data profile)
@@ -161,11 +162,14 @@
          are added per participant from its keystore and enclave (--keystore/--enclave or
          ROS_SECURITY_KEYSTORE/ROS_SECURITY_ENCLAVE; launch_scripts/security.sh makes them),
          as rmw_fastrtps does for ROS 2. -->
+    <!-- secure: UDPv4 only. Fast DDS 2.9 creates its shared-memory segments world-readable
+         (0644, whatever the umask) and a secured run's segments hold its handshake messages;
+         over UDP nothing is left in /dev/shm. The afford runtime wraps this profile's UDP
+         transport in a guard that drops unauthenticated participant removals (removal_guard.hpp). -->
     <participant profile_name="secure">
       <rtps>
         <name>afford</name>
         <userTransports>
-          <transport_id>afford_shm</transport_id>
           <transport_id>afford_udp</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>

@@ -17,12 +17,13 @@ file(CONFIGURE OUTPUT "${CMAKE_BINARY_DIR}/generated/tests/afford_idl_includes.h
 afford_add_test(NAME test_foundation LABEL foundation INPUT
   SOURCES unit/foundation/test_geometry.cpp unit/foundation/test_config.cpp unit/foundation/test_cloud.cpp
           unit/foundation/test_error.cpp unit/foundation/test_command_line.cpp unit/foundation/test_tf_buffer.cpp
+          unit/foundation/test_memory.cpp
   LIBS afford_common afford_common_pcl)
 
 afford_add_test(NAME test_foundation_dds LABEL foundation INPUT
   SOURCES unit/foundation/test_idl.cpp unit/foundation/test_qos.cpp unit/foundation/test_node.cpp
           unit/foundation/test_conversions.cpp unit/foundation/test_realtime.cpp
-          unit/foundation/test_checked_type.cpp
+          unit/foundation/test_checked_type.cpp unit/foundation/test_removal_guard.cpp
   LIBS afford_dds)
 target_include_directories(test_foundation_dds PRIVATE "${CMAKE_BINARY_DIR}/generated/tests")
 target_compile_definitions(test_foundation_dds PRIVATE AFFORD_IDL_FILE_COUNT=${idl_count})

@@ -23,3 +23,15 @@ afford_pipeline_test(Security.PipelineRunsSecured
   # Alone: nine secured participants authenticate each other pairwise at start, CPU-heavy work
   # that another heavy test beside it on two cores would slow several times over.
   PROPERTIES LABELS security TIMEOUT 600 RUN_SERIAL TRUE)
+
+# Hostile input against the split pipeline: afford_hostile_peer replays an audit's findings (greedy
+# reach requests, clouds of 20 003 and 200 003 fields, a stranger's camera pose, megabyte strings,
+# a forged log line, an outsized cloud); then a valid task must still be planned.
+add_executable(afford_hostile_peer hostile_peer.cpp)
+target_link_libraries(afford_hostile_peer PRIVATE afford_dds)
+set_target_properties(afford_hostile_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
+afford_pipeline_test(Security.HostilePeerIsRefusedAndSurvived
+  COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/hostile_peer_test.sh" "${CMAKE_BINARY_DIR}/bin" "${CMAKE_BINARY_DIR}/tests"
+          "${security_dir}/hostile"
+  # Alone: it measures the components' memory, and runs the whole split pipeline.
+  PROPERTIES LABELS security TIMEOUT 600 RUN_SERIAL TRUE)

@@ -8,7 +8,10 @@
 // AFFORD_TEST_FOREIGN_KEYSTORE: a keystore of another CA holding its own /afford/perception).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
+#include <cstring>
+#include <functional>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -24,6 +27,7 @@
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
 #include "dds_test_support.hpp"
+#include "rtps_spoof.hpp"
 
 using namespace afford::dds;
 using namespace std::chrono_literals;
@@ -364,4 +368,62 @@ TEST(Security, MissingKeystoreOrEnclaveIsNamed) {
   EXPECT_NE(afford::test::invalid_input_message([&] { Participant p(secure(178, keystore, "afford/x")); })
                 .find("not an absolute enclave name"),
             std::string::npos);
+}
+
+// Spoofed participant removal (CVE-2023-50257's pattern; Debian 12's Fast DDS 2.9.1 obeys it):
+// unsigned SPDP DATA claiming to come from /afford/perception and saying it is disposed, sent to
+// every metatraffic port of the domain on this host. Two readers of perception's primitives: one
+// participant without the removal guard (the control: it drops perception, so the spoof is real
+// on this build) and one with it (the deployment's default: it keeps perception authenticated,
+// counts the dropped removals, and perception's samples written after the spoof still arrive).
+TEST(Security, SpoofedParticipantRemovalIsDropped) {
+  REQUIRE_KEYSTORES();
+  constexpr int kDomain = 186;
+  Participant perception(secure(kDomain, keystore, "/afford/perception"));
+  ParticipantOptions unguarded_options = secure(kDomain, keystore, "/afford/affordance_hierarchy");
+  unguarded_options.guard_removals = false;
+  Participant guarded(secure(kDomain, keystore, "/afford/affordance_hierarchy")), unguarded(unguarded_options);
+  Writer<Primitives> writer(perception, "/afford/primitives", "sensor_stream");
+  Counter got_guarded, got_unguarded;
+  Reader<Primitives> guarded_reader(guarded, "/afford/primitives", "sensor_stream", got_guarded.callback());
+  Reader<Primitives> unguarded_reader(unguarded, "/afford/primitives", "sensor_stream", got_unguarded.callback());
+  auto m = primitives_message("world");
+  // Publishes until `done`, at most `deadline`.
+  const auto publish_until = [&](const std::function<bool()>& done, std::chrono::seconds deadline) {
+    const auto end = std::chrono::steady_clock::now() + deadline;
+    while (!done() && std::chrono::steady_clock::now() < end) {
+      writer.write(m);
+      std::this_thread::sleep_for(50ms);
+    }
+    return done();
+  };
+  ASSERT_TRUE(publish_until(
+      [&] {
+        return guarded.authenticated(perception) && unguarded.authenticated(perception) &&
+               got_guarded.count.load() > 0 && got_unguarded.count.load() > 0;
+      },
+      120s))
+      << "waited 120 s for both readers' handshakes with perception and a first sample each";
+
+  std::array<std::uint8_t, 12> prefix{};
+  std::memcpy(prefix.data(), perception.get().guid().guidPrefix.value, 12);
+  std::uint32_t sequence = 1;
+  const bool dropped_by_control = eventually(
+      [&] {
+        afford::test::send_to_domain(afford::test::spdp_removal(prefix, sequence++), kDomain);
+        return !unguarded.authenticated(perception);
+      },
+      60s);
+  ASSERT_TRUE(dropped_by_control)
+      << "waited 60 s for the participant without the guard to drop perception on the spoofed removal: the "
+         "spoof did not reach it, and the guard's test proves nothing";
+  std::cout << "[security] the spoof removed perception from the unguarded participant after " << sequence - 1
+            << " burst(s); the guarded one dropped " << guarded.peers().removals_dropped << " removal(s)" << std::endl;
+  EXPECT_GT(guarded.peers().removals_dropped, 0u) << "the guarded participant saw none of the removals";
+  EXPECT_EQ(guarded.peers().removed, 0) << "the guarded participant removed a peer";
+  EXPECT_TRUE(guarded.authenticated(perception)) << "the guarded participant dropped perception";
+  const int before = got_guarded.count.load();
+  EXPECT_TRUE(publish_until([&] { return got_guarded.count.load() >= before + 10; }, 60s))
+      << "waited 60 s for 10 of perception's samples written after the spoof at the guarded reader; got "
+      << got_guarded.count.load() - before;
 }

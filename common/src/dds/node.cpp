@@ -4,6 +4,8 @@
 
 #include <unistd.h>
 
+#include <algorithm>
+
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/realtime.hpp"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
@@ -108,7 +110,8 @@ std::string Node::connectivity() const {
   std::string out = component_ + ": " + std::to_string(peers.discovered) + " participant(s) discovered";
   if (participant_->secure()) {
     out += " (secured: " + std::to_string(peers.authorized) + " authenticated, " +
-           std::to_string(peers.unauthorized) + " refused)";
+           std::to_string(peers.unauthorized) + " refused, " + std::to_string(peers.removals_dropped) +
+           " unauthenticated removals dropped)";
   }
   std::string unmatched;
   for (const auto& e : participant_->endpoints()) {
@@ -140,6 +143,11 @@ std::map<std::string, std::uint64_t> Node::status_counters() const {
   out["liveliness_lost"] = liveliness;
   out["samples_lost"] = lost;
   out["undecodable_samples"] = undecodable;
+  if (participant_->secure()) {
+    const PeerCounts peers = participant_->peers();
+    out["participant_removals_dropped"] = peers.removals_dropped;
+    out["participants_removed"] = std::uint64_t(std::max(peers.removed, 0));
+  }
   // What the real-time process settings achieved (0 when not asked for or not permitted).
   const RealtimeStatus rt = realtime_status();
   if (rt.requested) {

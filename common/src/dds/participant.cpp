@@ -16,6 +16,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/common/log.hpp"
+#include "afford/dds/removal_guard.hpp"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfoPubSubTypes.h"
 
 #ifndef AFFORD_DEFAULT_QOS_FILE
@@ -213,6 +214,7 @@ void Participant::PeerListener::on_participant_discovery(DomainParticipant*,
     if (!secure_) known_.push_back(prefix);
   } else if (info.status == Status::REMOVED_PARTICIPANT || info.status == Status::DROPPED_PARTICIPANT) {
     --discovered;
+    if (info.status == Status::REMOVED_PARTICIPANT) ++removed;
     known_.erase(std::remove(known_.begin(), known_.end(), prefix), known_.end());
   }
 }
@@ -245,7 +247,8 @@ void Participant::PeerListener::onParticipantAuthentication(
 #endif
 
 PeerCounts Participant::peers() const {
-  return {peer_listener_.discovered.load(), peer_listener_.authorized.load(), peer_listener_.unauthorized.load()};
+  return {peer_listener_.discovered.load(), peer_listener_.authorized.load(), peer_listener_.unauthorized.load(),
+          peer_listener_.removed.load(), removals_dropped_->load()};
 }
 
 // The ROS 2 graph entry of this participant (announce_node). The writer is a plain DataWriter,
@@ -291,6 +294,13 @@ Participant::Participant(const ParticipantOptions& options)
   if (secure) {
     for (const auto& [name, value] : security_properties(options.keystore, options.enclave)) {
       qos.properties().properties().emplace_back(name, value);
+    }
+    if (options.guard_removals) {
+      for (auto& transport : qos.transport().user_transports) {
+        if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPTransportDescriptor>(transport)) {
+          transport = guard_participant_removals(transport, removals_dropped_);
+        }
+      }
     }
   }
   add_initial_peers_from_environment(qos);

@@ -1,5 +1,6 @@
 #include "afford/execution_planning/execution_planning_node.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -10,6 +11,7 @@
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/input.hpp"
 #include "afford/dds/tf_listener.hpp"
+#include "afford/execution_planning/labels.hpp"
 #include "afford/execution_planning/execution_messages.hpp"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/ReachPlanPubSubTypes.h"
@@ -23,10 +25,14 @@ namespace {
 
 // Why a task cannot be served whatever the hypotheses (empty when it can): its label is not a
 // label (letters, digits and '-', Table II's "Bi-G-Al-Pr" at most 32) or an end effector not a name.
-std::string task_fault(const Task& task) {
+// With `labels` (the rule set's), a label outside them is refused too, naming the known ones.
+std::string task_fault(const Task& task, const std::vector<std::string>& labels) {
   if (!is_name(task.label, 32, "-")) {
     return "affordance_label '" + printable(task.label, 40) +
            "' is not an affordance label (1..32 letters, digits and '-', e.g. G-Pr or Bi-Tn)";
+  }
+  if (!labels.empty() && std::find(labels.begin(), labels.end(), task.label) == labels.end()) {
+    return "affordance_label '" + task.label + "' is not a label of the hierarchy; known: " + join_labels(labels);
   }
   if (task.end_effectors.size() > 8) {
     return std::to_string(task.end_effectors.size()) + " end effectors asked for; at most 8";
@@ -78,6 +84,13 @@ struct ExecutionPlanningNodeState {
     require_input(p.max_attempts >= 1, "max_attempts must be at least 1");
     require_input(p.planning_time >= 0.0, "planning_time must not be negative");
     require_input(p.selection.pre_grasp_distance >= 0.0, "selection.pre_grasp_distance must not be negative");
+    if (p.check_labels) {
+      labels = hierarchy_labels(default_hierarchy_file());
+      for (const auto& file : p.hierarchy_files) {
+        const auto more = hierarchy_labels(file);
+        labels.insert(labels.end(), more.begin(), more.end());
+      }
+    }
     pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state", dds::store_base_pose(node, mutex, X_WB, &pose_owner, [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
                         node.error_handler());
     hypotheses_reader.emplace(node.participant(), "/afford/reachable", "state",
@@ -184,7 +197,7 @@ struct ExecutionPlanningNodeState {
       }
       // Refused at once rather than held for the task timeout: what cannot be a label of the
       // hierarchy, or an end effector, never will be.
-      if (const std::string fault = task_fault(p.task); !fault.empty()) {
+      if (const std::string fault = task_fault(p.task, labels); !fault.empty()) {
         node.count("bad_inputs");
         settle(p, false, C::INVALID_REQUEST, fault);
         ++settled;
@@ -285,6 +298,7 @@ struct ExecutionPlanningNodeState {
 
   dds::Node& node;
   ExecutionPlanningNodeParams params;
+  std::vector<std::string> labels;  // a task may ask for (empty: any)
   std::function<void(const TaskOutcome&)> callback;
 
   std::mutex mutex;

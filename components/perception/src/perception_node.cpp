@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "afford/common/error.hpp"
+#include "afford/common/memory.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/input.hpp"
 #include "afford/dds/newest_first.hpp"
@@ -108,8 +109,33 @@ struct PerceptionNodeState {
     if (dropped > 0) node.count("invalid_primitives_dropped", dropped);
   }
 
-  // With `message` just taken from `clouds`.
+  // With `message` just taken from `clouds`: processes it, then lets the buffers it grew go when
+  // it was outsized.
   void process_one() {
+    const std::size_t bytes = message.data().size();
+    process_message();
+    if (const std::size_t grown_for = outsized.release_after(bytes)) release_buffers(grown_for);
+  }
+  void release_buffers(std::size_t grown_for) {
+    message = sensor_msgs::msg::PointCloud2{};
+    cloud_message = cloud::CloudMessage{};
+    cloud = cloud::Cloud{};
+    frame = PerceptionFrame{};
+    pipeline.release_buffers();
+    {
+      std::lock_guard<std::mutex> lock(occupancy_mutex);
+      if (occupancy_pending) {
+        occupancy_release = true;
+      } else {
+        occupancy_cloud = cloud::Cloud{};
+      }
+    }
+    return_free_memory();
+    node.count("buffers_released");
+    node.log().info("released the buffers grown by an outsized cloud of {:.1f} MB (over twice the recent ones)",
+                    double(grown_for) / 1e6);
+  }
+  void process_message() {
     std::optional<Eigen::Vector3d> accel;
     geometry::Pose3 X_WC = configured_X_WC;
     std::string world_frame;
@@ -198,6 +224,10 @@ struct PerceptionNodeState {
                        std::uint64_t(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count()));
       std::lock_guard<std::mutex> lock(occupancy_mutex);
       occupancy_pending = false;
+      if (occupancy_release) {
+        occupancy_cloud = cloud::Cloud{};
+        occupancy_release = false;
+      }
     }
   }
   void stop_occupancy() {
@@ -215,7 +245,7 @@ struct PerceptionNodeState {
   OccupancyMap occupancy;
   std::mutex occupancy_mutex;
   std::condition_variable occupancy_ready;
-  bool occupancy_pending = false, occupancy_stop = false;
+  bool occupancy_pending = false, occupancy_stop = false, occupancy_release = false;
   cloud::Cloud occupancy_cloud;
   std_msgs::msg::Header occupancy_header;
   geometry::Pose3 occupancy_X_WC;
@@ -241,6 +271,7 @@ struct PerceptionNodeState {
   afford_msgs::msg::PrimitiveArray primitives_message;
   afford_msgs::msg::SurfacePatchArray patches_message;
   octomap_msgs::msg::Octomap occupancy_message;
+  OutsizedInputs outsized;
 
   // Readers last: their callbacks use everything above.
   dds::Reader<sensor_msgs::msg::PointCloud2PubSubType> points_reader;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "afford/common/error.hpp"
+#include "afford/common/memory.hpp"
 
 namespace afford::perception {
 namespace {
@@ -38,6 +39,24 @@ PerceptionPipeline::PerceptionPipeline(const PerceptionParams& params)
 geometry::Pose3 PerceptionPipeline::configured_camera_pose() const {
   if (params_.camera_pose.empty()) return geometry::Pose3();
   return geometry::pose_from_vector(params_.camera_pose, "perception: camera_pose");
+}
+
+std::size_t PerceptionPipeline::retained_bytes() const {
+  std::size_t bytes = planes_.labels.capacity() * sizeof(std::int32_t) +
+                      planes_.layers.capacity() * sizeof(std::int32_t) +
+                      surface_.points.capacity() * sizeof(SurfacePoint) + plane_mask_.capacity() + taken_.capacity() +
+                      primitive_of_pixel_.capacity() * sizeof(std::uint32_t);
+  for (const auto& plane : planes_.planes) bytes += plane.pixels.capacity() * sizeof(std::uint32_t);
+  return bytes;
+}
+
+void PerceptionPipeline::release_buffers() {
+  planes_ = PlaneSegmentation{};
+  release(curved_);
+  surface_ = SurfaceGeometry{};
+  release(plane_mask_);
+  release(taken_);
+  release(primitive_of_pixel_);
 }
 
 void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<Eigen::Vector3d>& accelerometer_C,

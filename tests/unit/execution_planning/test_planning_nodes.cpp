@@ -84,7 +84,7 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
     outcomes.push_back(o);
   });
   rp::ReachPlannerNode planner({}, afford::test::loopback_node(kDomain));
-  std::thread executive_thread([&] { executive.run(3); });
+  std::thread executive_thread([&] { executive.run(4); });
   std::thread planner_thread([&] { planner.run(3); });
 
   afford::dds::Participant participant(afford::test::loopback_participant(kDomain));
@@ -130,7 +130,10 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   tasks.write(grasp_task);
   tasks.write(turn_task);
   tasks.write(forged_task);
-  ASSERT_TRUE(plans.at_least(6));
+  // A name, but no label of Table II: refused at once, the known labels listed.
+  auto unknown_task = task("unknown", "Grasp");
+  tasks.write(unknown_task);
+  ASSERT_TRUE(plans.at_least(7));
   executive_thread.join();
   planner_thread.join();
 
@@ -149,6 +152,11 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   EXPECT_NE(by_id["forged"].reason().find("'Sp\\n[12:00:00] [info] ok\\x1b[31m' is not an affordance label"),
             std::string::npos)
       << by_id["forged"].reason();
+  ASSERT_EQ(by_id.count("unknown"), 1u);
+  EXPECT_EQ(by_id["unknown"].status(), C::INVALID_REQUEST);
+  EXPECT_NE(by_id["unknown"].reason().find("'Grasp' is not a label of the hierarchy; known: G-Pl, G-Pr, G, Sp"),
+            std::string::npos)
+      << by_id["unknown"].reason();
 
   ASSERT_EQ(by_id.count("grasp#1"), 1u);  // the first attempt's plan
   const auto& plan = by_id["grasp#1"];
@@ -186,7 +194,7 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   EXPECT_EQ(by_id["turn"].status(), C::NO_HYPOTHESIS);
   EXPECT_NE(by_id["turn"].reason().find("no hypothesis affords 'Bi-Tn'"), std::string::npos) << by_id["turn"].reason();
   std::lock_guard<std::mutex> lock(outcomes_mutex);
-  ASSERT_EQ(outcomes.size(), 3u);  // grasp, turn and the forged label
+  ASSERT_EQ(outcomes.size(), 4u);  // grasp, turn, the forged label and the unknown one
 }
 
 // The reach planner on /joint_states, as a ROS 2 robot publishes it: a state that leaves joints

@@ -560,3 +560,41 @@ TEST(Primitives, BallIsASphere) {
   EXPECT_GT(ball->spherical, 0.8);
   EXPECT_EQ(ball->cylindrical, 0.0);
 }
+
+// The buffers the pipeline reuses grow with the largest frame; release_buffers gives them back,
+// and the next frame is processed exactly as before.
+TEST(PerceptionPipeline, ReleasedBuffersGoAndTheNextFrameIsTheSame) {
+  const auto scene = plates_scene();
+  const auto X_WC = afford::geometry::look_at({-1.2, 0, 0}, {0, 0, 0});
+  const auto capture = [&](std::uint32_t scale) {
+    afford::scene_source::SensorModel sensor;
+    sensor.noise = false;
+    sensor.width *= scale;
+    sensor.height *= scale;
+    sensor.intrinsics = {sensor.intrinsics.fx * scale, sensor.intrinsics.fy * scale, (sensor.width - 1) / 2.0,
+                         (sensor.height - 1) / 2.0};
+    return afford::cloud::decode(
+        afford::scene_source::simulate_sensor(afford::scene_source::render_exact(scene, X_WC, sensor), sensor, 7, 0));
+  };
+  const auto usual = capture(1), outsized = capture(2);
+  PerceptionPipeline pipeline;
+  PerceptionFrame first, big, after;
+  pipeline.process(usual, std::nullopt, X_WC, first);
+  ASSERT_TRUE(first.rejected.empty()) << first.rejected;
+  const std::size_t usual_bytes = pipeline.retained_bytes();
+  // Per pixel at least the plane labels and layers (8 bytes).
+  EXPECT_GE(usual_bytes, 640u * 480u * 8u);
+  pipeline.process(outsized, std::nullopt, X_WC, big);
+  ASSERT_TRUE(big.rejected.empty()) << big.rejected;
+  EXPECT_GE(pipeline.retained_bytes(), 3 * usual_bytes) << "four times the pixels: about four times the buffers";
+  pipeline.release_buffers();
+  EXPECT_EQ(pipeline.retained_bytes(), 0u);
+  pipeline.process(usual, std::nullopt, X_WC, after);
+  EXPECT_LE(pipeline.retained_bytes(), usual_bytes + usual_bytes / 4);
+  ASSERT_EQ(after.primitives.size(), first.primitives.size());
+  for (std::size_t i = 0; i < first.primitives.size(); ++i) {
+    EXPECT_EQ(after.primitives[i].type, first.primitives[i].type);
+    EXPECT_EQ(after.primitives[i].inlier_count, first.primitives[i].inlier_count);
+    EXPECT_TRUE(after.primitives[i].pose.is_approx(first.primitives[i].pose, 1e-12));
+  }
+}

@@ -54,6 +54,9 @@ struct ParticipantOptions {
   // off process-wide, before this participant is made (DDS Security always does): samples then
   // go through the transports, as between processes.
   bool intraprocess = true;
+  // Under DDS Security: drop unauthenticated participant removals (SPDP disposes) arriving over
+  // UDP, which Fast DDS 2.9.1 would obey (removal_guard.hpp). Off only to show the attack.
+  bool guard_removals = true;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -108,6 +111,8 @@ struct PeerCounts {
   int discovered = 0;     // remote participants known now
   int authorized = 0;     // handshakes completed, in total
   int unauthorized = 0;   // handshakes or permissions refused, in total
+  int removed = 0;        // participants removed on their (or a spoofed) announcement of leaving
+  std::uint64_t removals_dropped = 0;  // unauthenticated removals dropped (guard_removals)
 };
 
 namespace detail {
@@ -190,7 +195,7 @@ class Participant {
     void onParticipantAuthentication(eprosima::fastdds::dds::DomainParticipant*,
                                      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
 #endif
-    std::atomic<int> discovered{0}, authorized{0}, unauthorized{0};
+    std::atomic<int> discovered{0}, authorized{0}, unauthorized{0}, removed{0};
     bool knows(const eprosima::fastrtps::rtps::GuidPrefix_t& prefix) const;
 
    private:
@@ -202,6 +207,7 @@ class Participant {
   };
   PeerListener peer_listener_;
   bool secure_ = false;
+  std::shared_ptr<std::atomic<std::uint64_t>> removals_dropped_ = std::make_shared<std::atomic<std::uint64_t>>(0);
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

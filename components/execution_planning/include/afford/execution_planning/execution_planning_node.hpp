@@ -44,6 +44,10 @@ struct ExecutionPlanningNodeParams {
   int max_attempts = 5;        // hypotheses tried per task
   std::string planner;         // passed on in ReachRequest ("" = the planner's default)
   double planning_time = 0.0;  // passed on (0 = the planner's default)
+  // The labels a task may ask for: Table II's and those of the user affordances the hierarchy
+  // adds (its hierarchy_files); others are refused at once. check_labels false: any label.
+  bool check_labels = true;
+  std::vector<std::string> hierarchy_files;
   SelectionParams selection;
   template <class V>
   void visit(V& v) {
@@ -55,6 +59,8 @@ struct ExecutionPlanningNodeParams {
     v("max_attempts", max_attempts, "hypotheses tried per task when plans fail");
     v("planner", planner, "OMPL planner asked for (empty: the reach planner's default)");
     v("planning_time", planning_time, "planning budget asked for [s] (0: the reach planner's default)");
+    v("check_labels", check_labels, "refuse at once a task whose label is not Table II's or a hierarchy_files' one");
+    v("hierarchy_files", hierarchy_files, "the hierarchy's YAML files of user affordances: their labels are known too");
     v("selection", selection, "");
   }
 };

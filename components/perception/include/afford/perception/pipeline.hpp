@@ -102,6 +102,10 @@ class PerceptionPipeline {
   // The intermediate results of the last frame (camera frame), for tests and tools.
   const PlaneSegmentation& planes() const { return planes_; }
   const SurfaceGeometry& surface() const { return surface_; }
+  // The bytes held by the buffers reused across frames (their capacities), and their release:
+  // after an outsized frame, so that its memory is not kept for good.
+  std::size_t retained_bytes() const;
+  void release_buffers();
 
  private:
   PerceptionParams params_;
