@@ -1,5 +1,6 @@
 #include "afford/common/point_cloud.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -240,6 +241,97 @@ CloudMessage from_pcl(const pcl::PCLPointCloud2& in) {
   m.data = in.data;
   m.is_dense = in.is_dense != 0;
   return m;
+}
+
+}  // namespace afford::cloud
+
+namespace afford::cloud {
+
+OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels) {
+  OrganizeResult result;
+  // Image-plane coordinates of the points in front of the origin.
+  std::vector<float> u, v;
+  std::size_t finite = 0;
+  for (const auto& p : in.points) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    ++finite;
+    if (p.z <= 1e-3f) continue;
+    u.push_back(p.x / p.z);
+    v.push_back(p.y / p.z);
+  }
+  if (finite == 0) {
+    result.refused = "no finite points";
+    return result;
+  }
+  if (u.size() < 1000 || u.size() * 10 < finite * 9) {
+    result.refused = std::to_string(finite - u.size()) + " of its " + std::to_string(finite) +
+                     " points are not in front of its frame (z > 0): organizing an unorganized cloud needs it in "
+                     "the camera's optical frame, seen from one place (not a 360-degree scan or a merged map)";
+    return result;
+  }
+  const auto bounds = [](std::vector<float> values) {
+    const auto at = [&](double q) {
+      const auto k = values.begin() + std::ptrdiff_t(q * double(values.size() - 1));
+      std::nth_element(values.begin(), k, values.end());
+      return double(*k);
+    };
+    return std::pair<double, double>(at(0.01), at(0.99));
+  };
+  const auto [u0, u1] = bounds(u);
+  const auto [v0, v1] = bounds(v);
+  const double du = u1 - u0, dv = v1 - v0;
+  if (!(du > 1e-6 && dv > 1e-6) || du > 20.0 || dv > 20.0) {
+    result.refused = "its points span no usable field of view from the origin";
+    return result;
+  }
+  // The share of the field of view the points cover.
+  constexpr int kGrid = 128;
+  std::vector<std::uint8_t> occupied(kGrid * kGrid, 0);
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    const int gx = int((u[i] - u0) / du * kGrid), gy = int((v[i] - v0) / dv * kGrid);
+    if (gx < 0 || gy < 0 || gx >= kGrid || gy >= kGrid) continue;
+    occupied[std::size_t(gy) * kGrid + std::size_t(gx)] = 1;
+    ++inside;
+  }
+  std::size_t cells = 0;
+  for (auto o : occupied) cells += o;
+  const double area = du * dv * double(cells) / double(kGrid * kGrid);
+  double pitch = 1.15 * std::sqrt(area / double(std::max<std::size_t>(inside, 1)));
+  if ((du / pitch) * (dv / pitch) > double(max_pixels)) pitch = std::sqrt(du * dv / double(max_pixels));
+  const auto width = std::uint32_t(std::ceil(du / pitch)), height = std::uint32_t(std::ceil(dv / pitch));
+  if (width < 16 || height < 16) {
+    result.refused = "its points would make a depth image of only " + std::to_string(width) + "x" +
+                     std::to_string(height) + " pixels";
+    return result;
+  }
+  result.focal = 1.0 / pitch;
+  out.frame_id = in.frame_id;
+  out.stamp_sec = in.stamp_sec;
+  out.stamp_nanosec = in.stamp_nanosec;
+  out.has_color = in.has_color;
+  out.extras.clear();
+  pcl::PointXYZRGBA invalid;
+  invalid.x = invalid.y = invalid.z = std::numeric_limits<float>::quiet_NaN();
+  invalid.rgba = 0xffffffffu;
+  out.points.width = width;
+  out.points.height = height;
+  out.points.is_dense = false;
+  out.points.points.assign(std::size_t(width) * height, invalid);
+  for (const auto& p : in.points) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || p.z <= 1e-3f) continue;
+    const double px = (p.x / p.z - u0) / pitch, py = (p.y / p.z - v0) / pitch;
+    if (px < 0 || py < 0 || px >= width || py >= height) continue;
+    auto& slot = out.points.points[std::size_t(py) * width + std::size_t(px)];
+    if (std::isfinite(slot.z)) {
+      ++result.hidden;
+      if (slot.z <= p.z) continue;
+    } else {
+      ++result.kept;
+    }
+    slot = p;
+  }
+  return result;
 }
 
 }  // namespace afford::cloud

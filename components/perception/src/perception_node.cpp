@@ -168,6 +168,10 @@ struct PerceptionNodeState {
     }
     pipeline.process(cloud, accel, X_WC, frame);
     ++frames;
+    if (!frame.organized.empty()) {
+      node.count("clouds_organized");
+      if (node.counter("clouds_organized") == 1) node.log().info("/afford/camera/points: {}", frame.organized);
+    }
     if (frame.rejected.empty()) maybe_update_occupancy(header, X_WC);
     if (!frame.rejected.empty()) {
       node.count("frames_rejected");

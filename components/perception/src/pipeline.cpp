@@ -1,6 +1,7 @@
 #include "afford/perception/pipeline.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 
 #include "afford/common/error.hpp"
@@ -45,7 +46,8 @@ std::size_t PerceptionPipeline::retained_bytes() const {
   std::size_t bytes = planes_.labels.capacity() * sizeof(std::int32_t) +
                       planes_.layers.capacity() * sizeof(std::int32_t) +
                       surface_.points.capacity() * sizeof(SurfacePoint) + plane_mask_.capacity() + taken_.capacity() +
-                      primitive_of_pixel_.capacity() * sizeof(std::uint32_t);
+                      primitive_of_pixel_.capacity() * sizeof(std::uint32_t) +
+                      organized_.points.points.capacity() * sizeof(pcl::PointXYZRGBA);
   for (const auto& plane : planes_.planes) bytes += plane.pixels.capacity() * sizeof(std::uint32_t);
   return bytes;
 }
@@ -57,6 +59,7 @@ void PerceptionPipeline::release_buffers() {
   release(plane_mask_);
   release(taken_);
   release(primitive_of_pixel_);
+  organized_ = cloud::Cloud{};
 }
 
 void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<Eigen::Vector3d>& accelerometer_C,
@@ -64,6 +67,7 @@ void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<
   out.primitives.clear();
   out.patches.clear();
   out.rejected.clear();
+  out.organized.clear();
   out.times = StageTimes{};
   out.up_source = UpSource::None;
   const auto& pts = cloud.points;
@@ -76,11 +80,31 @@ void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<
                    std::to_string(params_.max_points);
     return;
   }
-  if (!pts.isOrganized()) {
-    out.rejected = "unorganized cloud (" + std::to_string(pts.width) + "x" + std::to_string(pts.height) +
-                   "): perception needs an organized depth-camera cloud";
+  if (pts.isOrganized()) {
+    process_organized(cloud, accelerometer_C, X_WC, out);
     return;
   }
+  const auto organized = cloud::organize(cloud, organized_);
+  if (!organized.refused.empty()) {
+    out.rejected = "unorganized cloud (" + std::to_string(pts.width) + "x" + std::to_string(pts.height) +
+                   ") that cannot be organized as a depth image: " + organized.refused;
+    return;
+  }
+  char text[200];
+  std::snprintf(text, sizeof(text), "unorganized cloud of %zu points organized as a %ux%u depth image (focal %.0f px, "
+                "%zu points behind nearer ones dropped)",
+                pts.size(), organized_.points.width, organized_.points.height, organized.focal, organized.hidden);
+  out.organized = text;
+  // The virtual camera's focal length is known: the per-pixel footprints (areas) use it.
+  organized_focal_ = organized.focal;
+  process_organized(organized_, accelerometer_C, X_WC, out);
+  organized_focal_ = 0.0;
+}
+
+void PerceptionPipeline::process_organized(const cloud::Cloud& cloud,
+                                           const std::optional<Eigen::Vector3d>& accelerometer_C,
+                                           const geometry::Pose3& X_WC, PerceptionFrame& out) {
+  const auto& pts = cloud.points;
   if (!X_WC.is_valid(1e-6)) {
     out.rejected = "invalid camera pose X_WC";
     return;
@@ -122,7 +146,9 @@ void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<
   out.times.curved = ms_since(t);
 
   std::vector<Primitive>& primitives = out.primitives;
-  describe_primitives(cloud, planes_, curved_, params_.description, primitives);
+  DescriptionParams description = params_.description;
+  if (organized_focal_ > 0.0 && description.focal_length <= 0.0) description.focal_length = organized_focal_;
+  describe_primitives(cloud, planes_, curved_, description, primitives);
   Eigen::Vector3d up_C;
   out.up_source = choose_up(accelerometer_C, configured_up_, X_WC, primitives, up_C);
   out.times.describe = ms_since(t);
@@ -132,8 +158,7 @@ void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<
     for (const auto& p : primitives) {
       for (auto i : p.pixels) primitive_of_pixel_[i] = p.id;
     }
-    double focal = params_.description.focal_length > 0.0 ? params_.description.focal_length
-                                                           : estimate_focal_length(cloud);
+    double focal = description.focal_length > 0.0 ? description.focal_length : estimate_focal_length(cloud);
     if (focal <= 0.0) focal = 525.0;
     // The samples skipped on planes: their plane's normal and frame, zero curvature.
     for (std::size_t k = 0; k < surface_.points.size(); ++k) {

@@ -60,6 +60,7 @@ SceneSourceNode::~SceneSourceNode() {
 // A file's camera pose goes out with every frame of it, stamped as the cloud, before the cloud:
 // the components find X_WC at the cloud's stamp, and every one of them uses the same estimate.
 void SceneSourceNode::publish_file_pose(const Frame& frame, std::chrono::system_clock::time_point stamp) {
+  if (frame.first_read && !frame.note.empty()) node_->log().info("{}: {}", frame.origin, frame.note);
   if (frame.first_read && !frame.warning.empty()) node_->log().warn("{}: {}", frame.origin, frame.warning);
   if (frame.first_read) {
     if (frame.X_WC) {

@@ -132,8 +132,30 @@ void FrameSource::frame(std::uint64_t index, Frame& frame) {
     const std::string& path = items_[item];
     frame.origin = path;
     geometry::Pose3 viewpoint;
+    frame.note.clear();
     if (is_cloud_file(path)) {
       frame.cloud = read_cloud_file(path, &viewpoint);
+      // Unorganized (a PCD another tool wrote without its invalid points): organized again as a
+      // depth image from the cloud's origin, so that the pose estimate and perception, which need
+      // pixel neighbours, can run on it.
+      if (frame.cloud.height <= 1 && frame.cloud.point_count() > 0) {
+        const cloud::Cloud points = cloud::decode(frame.cloud);
+        cloud::Cloud organized;
+        const auto result = cloud::organize(points, organized);
+        char text[240];
+        if (result.refused.empty()) {
+          frame.cloud = cloud::encode(organized);
+          std::snprintf(text, sizeof(text),
+                        "unorganized cloud of %zu points organized as a %ux%u depth image from its origin (focal %.0f "
+                        "px; %zu points behind nearer ones dropped)",
+                        points.points.size(), organized.points.width, organized.points.height, result.focal,
+                        result.hidden);
+        } else {
+          std::snprintf(text, sizeof(text), "unorganized cloud of %zu points left as it is: %s", points.points.size(),
+                        result.refused.c_str());
+        }
+        frame.note = text;
+      }
     } else {
       frame.cloud = read_depth_image(path, params_.intrinsics, params_.depth);
     }

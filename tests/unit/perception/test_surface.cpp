@@ -598,3 +598,40 @@ TEST(PerceptionPipeline, ReleasedBuffersGoAndTheNextFrameIsTheSame) {
     EXPECT_TRUE(after.primitives[i].pose.is_approx(first.primitives[i].pose, 1e-12));
   }
 }
+
+// An unorganized cloud (the table scene without its invalid points, in reverse order) is
+// organized and perceived: the table top is found level at its height, as in the organized frame.
+TEST(PerceptionPipeline, AnUnorganizedCloudIsOrganizedAndPerceived) {
+  afford::scene_source::SceneSourceParams params;
+  params.scene = "table";
+  afford::scene_source::FrameSource source(params);
+  const auto frame_in = source.frame(0);
+  const auto organized = afford::cloud::decode(frame_in.cloud);
+  afford::cloud::Cloud unorganized;
+  for (const auto& p : organized.points)
+    if (std::isfinite(p.z)) unorganized.points.push_back(p);
+  std::reverse(unorganized.points.points.begin(), unorganized.points.points.end());
+  ASSERT_EQ(unorganized.points.height, 1u);
+  PerceptionPipeline pipeline;
+  PerceptionFrame frame;
+  pipeline.process(unorganized, frame_in.linear_acceleration_C, source.X_WC(), frame);
+  ASSERT_TRUE(frame.rejected.empty()) << frame.rejected;
+  EXPECT_NE(frame.organized.find("organized as a"), std::string::npos);
+  const Primitive* top = nullptr;
+  for (const auto& p : frame.primitives) {
+    if (p.type == Primitive::Type::Plane && std::abs(p.pose.translation().z() - 0.75) < 0.02 &&
+        p.normal().z() > std::cos(2.0 * M_PI / 180.0))
+      top = &p;
+  }
+  ASSERT_NE(top, nullptr) << "no level table top at 0.75 m among " << frame.primitives.size() << " primitives ("
+                          << frame.organized << ")";
+  // Its area as in the organized frame's (within 15 %: pixels lost to the z-buffer and holes).
+  PerceptionFrame reference;
+  pipeline.process(organized, frame_in.linear_acceleration_C, source.X_WC(), reference);
+  for (const auto& p : reference.primitives) {
+    if (p.type == Primitive::Type::Plane && std::abs(p.pose.translation().z() - 0.75) < 0.02 &&
+        p.normal().z() > 0.999) {
+      EXPECT_NEAR(top->area, p.area, 0.15 * p.area);
+    }
+  }
+}

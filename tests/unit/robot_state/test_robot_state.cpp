@@ -145,3 +145,49 @@ TEST(TfListener, RefusesBadTransformsOneByOneAndKeepsTheRest) {
   EXPECT_FALSE(tf.lookup("odom", "camera_optical", 0, "test"));
   EXPECT_EQ(listener.counter("tf_lookup_failures"), 1u);
 }
+
+// One authority per frame: a stranger's transform of the robot's base is refused while the base's
+// own publisher is matched, and taken once that publisher is gone (a restart takes over).
+constexpr int kAuthorityDomain = 229;  // kDomain + 2 is another test's
+TEST(TfListener, AFrameIsMovedOnlyByTheWriterThatGivesIt) {
+  afford::dds::Node listener("listener", afford::test::loopback_node(kAuthorityDomain));
+  afford::dds::TfListener tf(listener, {});
+  afford::dds::Participant robot(afford::test::loopback_participant(kAuthorityDomain));
+  afford::dds::Participant stranger(afford::test::loopback_participant(kAuthorityDomain));
+  auto robot_writer = std::make_unique<afford::dds::Writer<tf2_msgs::msg::TFMessagePubSubType>>(robot, "/tf", "tf");
+  afford::dds::Writer<tf2_msgs::msg::TFMessagePubSubType> stranger_writer(stranger, "/tf", "tf");
+  ASSERT_TRUE(eventually([&] { return robot_writer->matched_readers() > 0 && stranger_writer.matched_readers() > 0; },
+                         60s))
+      << "waited for the listener's /tf";
+  const auto base = [](double x, std::int32_t sec) {
+    tf2_msgs::msg::TFMessage m;
+    m.transforms().emplace_back();
+    auto& t = m.transforms().back();
+    t.header().stamp().sec(sec);
+    t.header().frame_id("odom");
+    t.child_frame_id("base_footprint");
+    t.transform().translation().x(x);
+    t.transform().rotation().w(1.0);
+    return m;
+  };
+  const auto base_x = [&] {
+    const auto found = tf.buffer().lookup("odom", "base_footprint", 0);
+    return found ? found.transform.translation().x() : std::nan("");
+  };
+  auto own = base(1.0, 10);
+  robot_writer->write(own);
+  ASSERT_TRUE(eventually([&] { return base_x() == 1.0; }, 60s)) << "waited for the robot's own base transform";
+  auto forged = base(50.0, 11);
+  stranger_writer.write(forged);
+  ASSERT_TRUE(eventually([&] { return listener.counter("foreign_writer_samples") >= 1; }, 60s))
+      << "waited for the stranger's transform to be refused";
+  EXPECT_EQ(base_x(), 1.0) << "the stranger moved the robot's base";
+  // The robot's publisher goes; the next writer of the frame is its authority.
+  robot_writer.reset();
+  ASSERT_TRUE(eventually([&] {
+    auto next = base(2.0, 12);
+    stranger_writer.write(next);
+    std::this_thread::sleep_for(50ms);
+    return base_x() == 2.0;
+  }, 60s)) << "waited for the frame to be taken from its next writer once the first one was gone";
+}

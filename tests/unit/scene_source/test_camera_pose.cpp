@@ -208,3 +208,70 @@ TEST(CameraPoseEstimate, TheTableOfARealScanIsTheSupportPlane) {
   const Frame floor = FrameSource(params).frame(0);
   EXPECT_NEAR(floor.X_WC->translation().z(), frame.X_WC->translation().z() - table, 1e-9);
 }
+
+// A PCD written without its invalid points (height 1, as other tools write it) is organized again
+// from its origin, so that its pose is estimated as for the organized original, and the rows and
+// columns of the image it becomes are the camera's (focal length within the 15 % widening).
+TEST(CameraPoseEstimate, AnUnorganizedPcdIsOrganizedAndItsPoseEstimated) {
+  const Frame synthetic = synthetic_frame("table");
+  afford::cloud::Cloud dense = afford::cloud::decode(synthetic.cloud);
+  pcl::PointCloud<pcl::PointXYZRGBA> kept;
+  for (const auto& p : dense.points)
+    if (std::isfinite(p.z)) kept.push_back(p);  // width = size, height = 1
+  std::reverse(kept.points.begin(), kept.points.end());  // the order says nothing either
+  dense.points = kept;
+  dense.extras.clear();
+  const std::string path = temp_file("unorganized.pcd");
+  write_pcd_file(afford::cloud::encode(dense), Pose3::identity(), path);
+  SceneSourceParams params;
+  params.inputs = {path};
+  FrameSource source(params);
+  const Frame frame = source.frame(0);
+  EXPECT_GT(frame.cloud.height, 100u) << frame.note;
+  EXPECT_NE(frame.note.find("organized as a"), std::string::npos) << frame.note;
+  ASSERT_TRUE(frame.X_WC) << frame.pose_source;
+  EXPECT_NEAR(frame.X_WC->translation().z(), synthetic.X_WC->translation().z(), 0.03) << frame.pose_source;
+  const Vector3d up_C = frame.X_WC->rotation().inverse() * Vector3d::UnitZ();
+  const Vector3d true_up_C = synthetic.X_WC->rotation().inverse() * Vector3d::UnitZ();
+  EXPECT_GT(up_C.dot(true_up_C), std::cos(1.5 * M_PI / 180.0)) << "up off by more than 1.5 degrees";
+  fs::remove(path);
+}
+
+TEST(CameraPoseEstimate, AScanAllAroundItsOriginIsNotOrganized) {
+  afford::cloud::Cloud ring;
+  for (int i = 0; i < 20000; ++i) {
+    const double a = 2.0 * M_PI * i / 20000.0;
+    pcl::PointXYZRGBA p;
+    p.x = float(3.0 * std::cos(a)), p.y = float(0.001 * (i % 100)), p.z = float(3.0 * std::sin(a));
+    ring.points.push_back(p);
+  }
+  afford::cloud::Cloud out;
+  const auto result = afford::cloud::organize(ring, out);
+  EXPECT_NE(result.refused.find("not in front of its frame"), std::string::npos) << result.refused;
+}
+
+// The same on a real scan: mOSD learn0 without its invalid points gets the pose its organized
+// original gets (camera height within 2 cm, up within 1.5 degrees).
+TEST(CameraPoseEstimate, AnUnorganizedRealScanGetsThePoseOfItsOrganizedOriginal) {
+  AFFORD_REQUIRE_DATA("mosd/learn/learn0.pcd");
+  SceneSourceParams params;
+  params.inputs = {data_path.string()};
+  const Frame original = FrameSource(params).frame(0);
+  ASSERT_TRUE(original.X_WC) << original.pose_source;
+  afford::cloud::Cloud dense = afford::cloud::decode(original.cloud);
+  pcl::PointCloud<pcl::PointXYZRGBA> kept;
+  for (const auto& p : dense.points)
+    if (std::isfinite(p.z)) kept.push_back(p);
+  dense.points = kept;
+  dense.extras.clear();
+  const std::string path = temp_file("learn0_unorganized.pcd");
+  write_pcd_file(afford::cloud::encode(dense), Pose3::identity(), path);
+  params.inputs = {path};
+  const Frame frame = FrameSource(params).frame(0);
+  fs::remove(path);
+  ASSERT_TRUE(frame.X_WC) << frame.note << "; " << frame.pose_source;
+  EXPECT_NEAR(frame.X_WC->translation().z(), original.X_WC->translation().z(), 0.02) << frame.pose_source;
+  const Vector3d up = frame.X_WC->rotation().inverse() * Vector3d::UnitZ();
+  const Vector3d true_up = original.X_WC->rotation().inverse() * Vector3d::UnitZ();
+  EXPECT_GT(up.dot(true_up), std::cos(1.5 * M_PI / 180.0)) << frame.note << "; " << frame.pose_source;
+}

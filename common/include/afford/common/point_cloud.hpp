@@ -43,6 +43,21 @@ struct Cloud {
 // windows of the stages after. Returns how many points it invalidated.
 std::size_t invalidate_beyond(Cloud& cloud, float max_abs);
 
+// An unorganized cloud (height 1: a PCD written by another tool with its invalid points dropped,
+// a cloud filtered or merged) organized again as the depth image of a pinhole camera at the
+// cloud's origin looking along +z, the optical frame's convention, so that the stages that need
+// pixel neighbours can run on it. The focal length is chosen so that the points fill the image:
+// the pixel pitch is the square root of the image-plane area the points cover (measured on a
+// 128 x 128 occupancy grid over the central 98 % of x/z and y/z) over their count, widened by
+// 15 % so that pixels between points are rarely empty; the image is capped at max_pixels. Each
+// pixel takes its nearest point (a z-buffer); extra channels are dropped.
+struct OrganizeResult {
+  std::string refused;  // why the cloud could not be organized (empty on success)
+  double focal = 0.0;   // of the virtual camera [px]
+  std::size_t kept = 0, hidden = 0;  // points placed, and points behind a nearer one in their pixel
+};
+OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels = 1280 * 960);
+
 // Validates (see validate()) and decodes `message` into `out`, reusing out's buffers.
 // Colour comes from a field named rgb or rgba, FLOAT32 (PCL's packed float) or UINT32.
 // Throws InvalidInput naming the field at fault.

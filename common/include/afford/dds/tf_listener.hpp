@@ -2,9 +2,16 @@
 // with ROS 2's tf QoS (reliable, volatile, keep last 100), /tf_static transient local so that a
 // late joiner gets the robot's fixed transforms. Bad transforms are refused one by one (the rest
 // of the message is kept), counted under "bad_transforms" and reported with their reason.
+// A frame has one authority: its transforms (child_frame_id) are taken from the writer that first
+// gave one, for as long as that writer stays matched; another writer's transforms of the frame
+// meanwhile are refused, counted as "foreign_writer_samples" and reported, so that without DDS
+// Security a stranger on the domain cannot move the robot's frames (a restarted publisher, once
+// its old writer is gone, takes over).
 #pragma once
 
+#include <array>
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -42,11 +49,15 @@ class TfListener {
   // Reports message() unless `key` was reported less than a second ago.
   void report(const std::string& key, const std::function<std::string()>& message);
   struct Readers;
+  // Whether `writer` may set `child_frame` (the authority rule above); records a new authority.
+  bool authority(const std::string& child_frame, bool is_static, const std::array<std::uint8_t, 16>& writer);
   Node& node_;
   tf::TfParams params_;
   tf::Buffer buffer_;
   std::mutex report_mutex_;
   std::map<std::string, std::chrono::steady_clock::time_point> last_report_;
+  std::mutex authority_mutex_;
+  std::map<std::pair<std::string, bool>, std::array<std::uint8_t, 16>> authorities_;  // (frame, static)
   std::unique_ptr<Readers> readers_;
 };
 

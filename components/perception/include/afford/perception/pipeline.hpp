@@ -86,13 +86,18 @@ struct PerceptionFrame {
   // Why the frame gave nothing (empty cloud, no finite points, unorganized, ...); empty when
   // the frame was processed. A frame with structure but no primitive is not an error.
   std::string rejected;
+  // How an unorganized cloud was organized as a depth image (cloud::organize); empty for an
+  // organized one.
+  std::string organized;
 };
 
 class PerceptionPipeline {
  public:
   explicit PerceptionPipeline(const PerceptionParams& params = {});
 
-  // Processes one frame. Bad input gives an empty frame with `rejected` set, never a throw.
+  // Processes one frame. Bad input gives an empty frame with `rejected` set, never a throw. An
+  // unorganized cloud is first organized as the depth image of a camera at its origin looking
+  // along +z (cloud::organize); one that cannot be (a 360-degree scan) is rejected.
   void process(const cloud::Cloud& cloud, const std::optional<Eigen::Vector3d>& accelerometer_C,
                const geometry::Pose3& X_WC, PerceptionFrame& out);
 
@@ -108,6 +113,8 @@ class PerceptionPipeline {
   void release_buffers();
 
  private:
+  void process_organized(const cloud::Cloud& cloud, const std::optional<Eigen::Vector3d>& accelerometer_C,
+                         const geometry::Pose3& X_WC, PerceptionFrame& out);
   PerceptionParams params_;
   DepthModel model_;
   PlaneSegmenter segmenter_;
@@ -121,6 +128,8 @@ class PerceptionPipeline {
   SurfaceGeometry surface_;
   std::vector<std::uint8_t> plane_mask_, taken_;
   std::vector<std::uint32_t> primitive_of_pixel_;
+  cloud::Cloud organized_;  // an unorganized input, organized
+  double organized_focal_ = 0.0;  // its virtual camera's focal length while it is processed
 };
 
 }  // namespace afford::perception

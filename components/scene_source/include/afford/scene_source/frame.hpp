@@ -27,6 +27,8 @@ struct Frame {
   // What looks wrong with the file, for a warning when it is first read (default intrinsics on a
   // depth image, depths no indoor scene has).
   std::string warning;
+  // How the file was read, for an info line when it is first read (an unorganized cloud organized).
+  std::string note;
 };
 
 // Pinhole intrinsics of an organized depth image [px].
