@@ -29,6 +29,7 @@ afford_pipeline_test(Security.PipelineRunsSecured
 # a forged log line, an outsized cloud); then a valid task must still be planned.
 add_executable(afford_hostile_peer hostile_peer.cpp)
 target_link_libraries(afford_hostile_peer PRIVATE afford_dds)
+target_include_directories(afford_hostile_peer PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
 set_target_properties(afford_hostile_peer PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/tests")
 afford_pipeline_test(Security.HostilePeerIsRefusedAndSurvived
   COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/hostile_peer_test.sh" "${CMAKE_BINARY_DIR}/bin" "${CMAKE_BINARY_DIR}/tests"

@@ -37,6 +37,7 @@
 #include "afford_msgs/msg/ReachRequestPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "reach_requests.hpp"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
 
 namespace {
@@ -229,17 +230,9 @@ class HostilePeer {
   // Finding: one ReachRequest kept the planner busy as long as it asked.
   void planner() {
     std::printf("[hostile] planner: RRTstar for 120 s, and a planner that is none\n");
+    // A left-hand grasp 0.5 m ahead at 1 m, asking for `planner_name` and `seconds`.
     auto request = [](const std::string& id, const std::string& planner_name, double seconds) {
-      afford_msgs::msg::ReachRequest r;
-      r.header().frame_id("world");
-      r.request_id(id);
-      r.affordance_label("G-Pr");
-      r.targets().emplace_back();
-      r.targets().back().end_effector("left_hand");
-      r.targets().back().grasp().position().x(0.5);
-      r.targets().back().grasp().position().z(1.0);
-      r.targets().back().grasp().orientation().w(1.0);
-      r.targets().back().pre_grasp() = r.targets().back().grasp();
+      auto r = afford::test::grasp_request(id, Eigen::Isometry3d(Eigen::Translation3d(0.5, 0.0, 1.0)));
       r.planner(planner_name);
       r.planning_time(seconds);
       return r;
