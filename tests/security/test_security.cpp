@@ -21,6 +21,8 @@
 
 #include <unistd.h>
 
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
 #include "afford/common/error.hpp"
 #include "afford/dds/node.hpp"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -174,6 +176,15 @@ TEST(Security, AuthorisedComponentsExchangeDataAndStatus) {
   EXPECT_EQ(value("dds.sec.crypto.plugin"), "builtin.AES-GCM-GMAC");
   EXPECT_EQ(value("dds.sec.auth.builtin.PKI-DH.identity_certificate"),
             "file://" + keystore + "/enclaves/afford/perception/cert.pem");
+  // UDP only: Fast DDS 2.9 makes shared-memory segments world-readable, and a secured run's would
+  // hold its handshake messages.
+  const auto& transport = pair.perception.get().get_qos().transport();
+  EXPECT_FALSE(transport.use_builtin_transports) << "the builtin transports include shared memory";
+  ASSERT_FALSE(transport.user_transports.empty());
+  for (const auto& t : transport.user_transports) {
+    EXPECT_EQ(std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t), nullptr)
+        << "a secured participant has a shared-memory transport";
+  }
 }
 
 TEST(Security, NodesTakeTheEnclaveOfTheirComponent) {
