@@ -1,6 +1,6 @@
 // Reachability: stability-map generation in configurations per second (1 and 2 threads), the
 // latency of one S_e(x, R) query and of eq. 11's projection, and scoring 1000 hypotheses with
-// both hands (eqs. 12-14). Issue 5's targets: a query <= 1 us median, 1000 hypotheses <= 1 ms.
+// both hands (eqs. 12-14). The targets: a query <= 1 us median, 1000 hypotheses <= 1 ms.
 //   build/bin/bench_reachability --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 

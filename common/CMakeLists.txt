@@ -7,7 +7,8 @@ add_library(afford_common STATIC
   src/cloud_message.cpp
   src/command_line.cpp
   src/tf_buffer.cpp
-  src/memory.cpp)
+  src/memory.cpp
+  src/hash.cpp)
 target_include_directories(afford_common PUBLIC include)
 target_link_libraries(afford_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE yaml-cpp CLI11::CLI11)
 

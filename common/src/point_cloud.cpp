@@ -310,7 +310,15 @@ OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels) {
   out.stamp_sec = in.stamp_sec;
   out.stamp_nanosec = in.stamp_nanosec;
   out.has_color = in.has_color;
+  // Extra channels (labels, intensities) follow their points; an empty pixel holds 0.
   out.extras.clear();
+  for (const auto& e : in.extras) {
+    if (e.values.size() != in.points.size() * e.count) continue;
+    out.extras.push_back({e.name, e.datatype, e.count, std::vector<double>(std::size_t(width) * height * e.count, 0.0)});
+  }
+  std::vector<const ExtraChannel*> sources;
+  for (const auto& e : in.extras)
+    if (e.values.size() == in.points.size() * e.count) sources.push_back(&e);
   pcl::PointXYZRGBA invalid;
   invalid.x = invalid.y = invalid.z = std::numeric_limits<float>::quiet_NaN();
   invalid.rgba = 0xffffffffu;
@@ -318,11 +326,13 @@ OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels) {
   out.points.height = height;
   out.points.is_dense = false;
   out.points.points.assign(std::size_t(width) * height, invalid);
-  for (const auto& p : in.points) {
+  for (std::size_t i = 0; i < in.points.size(); ++i) {
+    const auto& p = in.points[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || p.z <= 1e-3f) continue;
     const double px = (p.x / p.z - u0) / pitch, py = (p.y / p.z - v0) / pitch;
     if (px < 0 || py < 0 || px >= width || py >= height) continue;
-    auto& slot = out.points.points[std::size_t(py) * width + std::size_t(px)];
+    const std::size_t pixel = std::size_t(py) * width + std::size_t(px);
+    auto& slot = out.points.points[pixel];
     if (std::isfinite(slot.z)) {
       ++result.hidden;
       if (slot.z <= p.z) continue;
@@ -330,6 +340,10 @@ OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels) {
       ++result.kept;
     }
     slot = p;
+    for (std::size_t k = 0; k < sources.size(); ++k) {
+      const std::uint32_t n = sources[k]->count;
+      for (std::uint32_t c = 0; c < n; ++c) out.extras[k].values[pixel * n + c] = sources[k]->values[i * n + c];
+    }
   }
   return result;
 }

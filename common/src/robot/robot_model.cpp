@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "afford/common/error.hpp"
+#include "afford/common/hash.hpp"
 #include "afford/common/log.hpp"
 #include "internals.hpp"
 
@@ -59,15 +60,6 @@ Eigen::Isometry3d to_eigen(const urdf::Pose& pose) {
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
 
 }  // namespace
-
-std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t hash) {
-  const auto* bytes = static_cast<const unsigned char*>(data);
-  for (std::size_t i = 0; i < size; ++i) {
-    hash ^= bytes[i];
-    hash *= 1099511628211ull;
-  }
-  return hash;
-}
 
 RobotModel::RobotModel() : internals_(std::make_unique<Internals>()) {}
 RobotModel::~RobotModel() = default;

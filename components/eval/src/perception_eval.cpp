@@ -246,6 +246,14 @@ nlohmann::json evaluate_perception_files(const std::vector<std::string>& files, 
     std::vector<std::uint32_t> truth;
     try {
       cloud = afford::cloud::decode(afford::scene_source::read_cloud_file(file));
+      // An unorganized file is organized here, labels with their points, so that perception's
+      // pixels and the labels' are the same image.
+      if (!cloud.points.isOrganized()) {
+        afford::cloud::Cloud organized;
+        const auto result = afford::cloud::organize(cloud, organized);
+        if (!result.refused.empty()) throw afford::InvalidInput("unorganized, and cannot be organized: " + result.refused);
+        cloud = std::move(organized);
+      }
       truth = afford::perception::mosd_regions(cloud);
     } catch (const afford::InvalidInput& e) {
       reject(file, e.what());

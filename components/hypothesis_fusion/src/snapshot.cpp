@@ -7,6 +7,7 @@
 #include <iterator>
 
 #include "afford/common/error.hpp"
+#include "afford/common/hash.hpp"
 
 namespace afford::hypothesis_fusion {
 namespace {
@@ -14,13 +15,9 @@ namespace {
 constexpr char kMagic[8] = {'A', 'F', 'F', 'S', 'N', 'A', 'P', '\0'};
 constexpr std::size_t kHeaderBytes = 8 + 4 + 4 + 8 + 8;
 
-std::uint64_t fnv1a64(const std::string& bytes, std::size_t from) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (std::size_t i = from; i < bytes.size(); ++i) {
-    h ^= static_cast<unsigned char>(bytes[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
+// The checksum of everything after the header.
+std::uint64_t payload_checksum(const std::string& bytes) {
+  return fnv1a64(bytes.data() + kHeaderBytes, bytes.size() - kHeaderBytes);
 }
 
 // Little-endian on the x86-64 and ARM64 hosts afford runs on; the header's magic and the
@@ -124,7 +121,7 @@ void save_snapshot(const Fusion& fusion, const std::string& path, double saved_a
   // Header: magic, version, reserved, payload size, checksum.
   std::memcpy(w.bytes.data(), kMagic, 8);
   const std::uint32_t version = kSnapshotVersion, reserved = 0;
-  const std::uint64_t payload = w.bytes.size() - kHeaderBytes, sum = fnv1a64(w.bytes, kHeaderBytes);
+  const std::uint64_t payload = w.bytes.size() - kHeaderBytes, sum = payload_checksum(w.bytes);
   std::memcpy(w.bytes.data() + 8, &version, 4);
   std::memcpy(w.bytes.data() + 12, &reserved, 4);
   std::memcpy(w.bytes.data() + 16, &payload, 8);
@@ -162,7 +159,7 @@ Snapshot load_snapshot(const std::string& path, double ukf_alpha) {
     throw InvalidInput(path + ": truncated or padded: the header says " + std::to_string(payload) + " payload bytes, the file has " +
                        std::to_string(bytes.size() - kHeaderBytes));
   }
-  if (fnv1a64(bytes, kHeaderBytes) != sum) throw InvalidInput(path + ": checksum mismatch (the file is corrupt)");
+  if (payload_checksum(bytes) != sum) throw InvalidInput(path + ": checksum mismatch (the file is corrupt)");
 
   Reader r(bytes, kHeaderBytes, path);
   Snapshot s;

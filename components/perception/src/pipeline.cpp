@@ -115,6 +115,11 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud,
   }
   const auto start = Clock::now();
   auto t = start;
+  // The camera's focal length, once per frame for every stage that needs it: configured, the
+  // virtual camera's of an organized unorganized cloud, or estimated from the cloud.
+  DescriptionParams description = params_.description;
+  description.focal_length =
+      focal_length_of(cloud, description.focal_length > 0.0 ? description.focal_length : organized_focal_);
   segmenter_.segment(cloud, planes_);
   out.times.planes = ms_since(t);
   // Surface geometry (normals, curvatures) except on the pixels of planes that cannot be part of
@@ -127,7 +132,7 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud,
       if (narrow[r]) continue;
       for (auto i : planes_.planes[r].pixels) plane_mask_[i] = 1;
     }
-    surface_estimator_.estimate(cloud, surface_, &plane_mask_);
+    surface_estimator_.estimate(cloud, surface_, &plane_mask_, description.focal_length);
   }
   out.times.surface = ms_since(t);
   curved_.clear();
@@ -146,8 +151,6 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud,
   out.times.curved = ms_since(t);
 
   std::vector<Primitive>& primitives = out.primitives;
-  DescriptionParams description = params_.description;
-  if (organized_focal_ > 0.0 && description.focal_length <= 0.0) description.focal_length = organized_focal_;
   describe_primitives(cloud, planes_, curved_, description, primitives);
   Eigen::Vector3d up_C;
   out.up_source = choose_up(accelerometer_C, configured_up_, X_WC, primitives, up_C);
@@ -158,8 +161,7 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud,
     for (const auto& p : primitives) {
       for (auto i : p.pixels) primitive_of_pixel_[i] = p.id;
     }
-    double focal = description.focal_length > 0.0 ? description.focal_length : estimate_focal_length(cloud);
-    if (focal <= 0.0) focal = 525.0;
+    const double focal = description.focal_length;
     // The samples skipped on planes: their plane's normal and frame, zero curvature.
     for (std::size_t k = 0; k < surface_.points.size(); ++k) {
       const std::uint32_t pixel = surface_.pixel(k);

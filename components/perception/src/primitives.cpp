@@ -270,8 +270,7 @@ void describe_primitives(const cloud::Cloud& cloud, const PlaneSegmentation& pla
                          const std::vector<CurvedPrimitive>& curved, const DescriptionParams& params,
                          std::vector<Primitive>& out) {
   out.clear();
-  double focal = params.focal_length > 0.0 ? params.focal_length : estimate_focal_length(cloud);
-  if (focal <= 0.0) focal = 525.0;
+  const double focal = focal_length_of(cloud, params.focal_length);
   for (const auto& region : planes.planes) out.push_back(describe_plane(cloud, region, params, focal));
   for (const auto& c : curved) out.push_back(describe_curved(cloud, c, params, focal));
   for (std::size_t i = 0; i < out.size(); ++i) out[i].id = std::uint32_t(i + 1);

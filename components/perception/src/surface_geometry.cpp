@@ -64,6 +64,12 @@ double SurfaceEstimator::bandwidth(double z) const {
   return params_.a0 + g * (params_.a1 + g * (params_.a2 + g * params_.a3));
 }
 
+double focal_length_of(const cloud::Cloud& cloud, double configured) {
+  if (configured > 0.0) return configured;
+  const double estimate = estimate_focal_length(cloud);
+  return estimate > 0.0 ? estimate : kFallbackFocalLength;
+}
+
 double estimate_focal_length(const cloud::Cloud& cloud) {
   const auto& pts = cloud.points;
   if (pts.height <= 1) return 0.0;
@@ -82,8 +88,8 @@ double estimate_focal_length(const cloud::Cloud& cloud) {
   return f[f.size() / 2];
 }
 
-void SurfaceEstimator::estimate(const cloud::Cloud& cloud, SurfaceGeometry& out,
-                                const std::vector<std::uint8_t>* skip) const {
+void SurfaceEstimator::estimate(const cloud::Cloud& cloud, SurfaceGeometry& out, const std::vector<std::uint8_t>* skip,
+                                double focal) const {
   const auto& pts = cloud.points;
   if (!pts.isOrganized() && !pts.empty()) {
     throw InvalidInput("surface geometry needs an organized cloud (height > 1), got " + std::to_string(pts.width) +
@@ -97,8 +103,7 @@ void SurfaceEstimator::estimate(const cloud::Cloud& cloud, SurfaceGeometry& out,
   out.points.assign(std::size_t(out.width) * out.height, SurfacePoint{});
   if (out.points.empty()) return;
   if (skip != nullptr) AFFORD_DEMAND(skip->size() == pts.size());
-  double focal = estimate_focal_length(cloud);
-  if (focal <= 0.0) focal = 525.0;  // a Kinect's, when the cloud shows too little to tell
+  focal = focal_length_of(cloud, focal);
 
   const int W = int(pts.width), H = int(pts.height), k = params_.samples_per_side;
   std::array<std::int32_t, kGrid * kGrid> layer{};

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "afford/common/error.hpp"
+#include "afford/common/hash.hpp"
 #include "afford/robot/robot_model.hpp"
 
 namespace afford::reachability {
@@ -271,7 +272,7 @@ void StabilityMap::save(const std::string& path) const {
   w.put(h.manipulability_scale);
   w.bytes.insert(w.bytes.end(), stability_.begin(), stability_.end());
   w.bytes.insert(w.bytes.end(), manipulability_.begin(), manipulability_.end());
-  const std::uint64_t checksum = robot::fnv1a64(w.bytes.data(), w.bytes.size());
+  const std::uint64_t checksum = afford::fnv1a64(w.bytes.data(), w.bytes.size());
   w.put(checksum);
   // Write next to the target, then rename: a reader never sees half a map.
   const std::string partial = path + ".partial";
@@ -343,7 +344,7 @@ StabilityMap StabilityMap::load(const std::string& path) {
   const auto stored = r.get<std::uint64_t>("checksum");
   require_input(r.offset() == bytes.size(), where + " has " + std::to_string(bytes.size() - r.offset()) +
                                                 " unexpected bytes after the checksum");
-  require_input(robot::fnv1a64(bytes.data(), payload) == stored,
+  require_input(afford::fnv1a64(bytes.data(), payload) == stored,
                 where + " is corrupted: its checksum does not match its contents");
   std::memcpy(map.stability_.data(), stability, cells);
   std::memcpy(map.manipulability_.data(), manipulability, cells);

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "afford/common/error.hpp"
+#include "afford/common/hash.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "canvas.hpp"
 
@@ -108,7 +109,7 @@ std::uint32_t label_colour(const std::string& label) {
   static_assert(sizeof(palette) / sizeof(palette[0]) == 22, "one colour per label");
   const auto it = std::find(known.begin(), known.end(), label);
   if (it != known.end()) return palette[std::size_t(it - known.begin())];
-  return palette[robot::fnv1a64(label.data(), label.size()) % 22];
+  return palette[afford::fnv1a64(label.data(), label.size()) % 22];
 }
 
 PictureLayout render_plan_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC, const PlanPicture& picture,

@@ -141,7 +141,7 @@ TEST(PairProperties, DistanceAngleAndUp) {
   EXPECT_NEAR(pair_up(a, a, Vector3d::UnitZ()), M_PI / 2, 1e-12);
 }
 
-// Issue 4's closed forms for ARMAR-III: G-Pr ~1 on a 3 cm handrail and ~0 on a 30 cm pillar;
+// Closed forms for ARMAR-III: G-Pr ~1 on a 3 cm handrail and ~0 on a 30 cm pillar;
 // G-Pl ~1 on a floor.
 TEST(FundamentalGrasps, PrismaticOnAHandrailNotOnAPillarPlatformOnAFloor) {
   const auto armar3 = load_embodiment("armar3");

@@ -75,7 +75,7 @@ TEST_F(PerceptionEval, CategoriesComeFromTheSidecarFile) {
 TEST_F(PerceptionEval, FramesThatCannotBeScoredAreCountedWithTheirReason) {
   const afford::cloud::CloudMessage organized = table_frame();
   afford::scene_source::write_pcd_file(organized, afford::geometry::Pose3(), path("good.pcd"));
-  // The same points as one row: perception needs an organized cloud.
+  // The same points as one row: organized again (labels with their points) and scored.
   afford::cloud::CloudMessage row = organized;
   row.width = organized.width * organized.height;
   row.height = 1;
@@ -86,19 +86,19 @@ TEST_F(PerceptionEval, FramesThatCannotBeScoredAreCountedWithTheirReason) {
   ev::PerceptionEvalOptions options;
   options.categories_file = categories;
   const auto out = ev::evaluate_perception_files({path("good.pcd"), path("row.pcd"), path("broken.pcd")}, options);
-  EXPECT_EQ(out["frames"], 1u);
-  ASSERT_EQ(out["frames_rejected"], 2u);
-  const std::string row_reason = out["rejected"][0]["reason"], broken_reason = out["rejected"][1]["reason"];
-  EXPECT_EQ(out["rejected"][0]["file"], path("row.pcd"));
-  EXPECT_NE(row_reason.find("unorganized"), std::string::npos) << row_reason;
-  EXPECT_EQ(out["rejected"][1]["file"], path("broken.pcd"));
+  EXPECT_EQ(out["frames"], 2u);
+  ASSERT_EQ(out["frames_rejected"], 1u);
+  const std::string broken_reason = out["rejected"][0]["reason"];
+  EXPECT_EQ(out["rejected"][0]["file"], path("broken.pcd"));
   EXPECT_FALSE(broken_reason.empty());
-  // The scored frame is a box-only frame by its category: every cylinder or sphere of 200 px or
-  // more on it counts as spurious, and the precision figures are over it alone.
-  EXPECT_EQ(out["box_only_frames"], 1u);
+  // Organized from one row, the frame scores as its organized original (the table found).
+  EXPECT_EQ(out["table_found"], 1.0);
+  // The scored frames are box-only frames by their category: every cylinder or sphere of 200 px
+  // or more on them counts as spurious, and the precision figures are over them alone.
+  EXPECT_EQ(out["box_only_frames"], 2u);
   EXPECT_EQ(out["frames_uncategorised"], 0u);
   const double spurious = out["spurious_cylinders_per_frame"];
-  EXPECT_EQ(spurious, static_cast<double>(out["cylinders_reported"].get<std::size_t>()));
+  EXPECT_EQ(2.0 * spurious, static_cast<double>(out["cylinders_reported"].get<std::size_t>()));
   if (out["cylinders_reported"].get<std::size_t>() > 0) {
     EXPECT_EQ(out["cylinder_precision"], 0.0);
   }

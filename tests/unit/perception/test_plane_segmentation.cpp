@@ -137,7 +137,7 @@ TEST(PlaneSegmentationRealData, MosdTablesAreFoundWithPurePlanes) {
     segmenter.segment(cloud, s);
     const FrameScore score = score_frame(cloud, mosd_regions(cloud), as_detected(s), 1);
     ASSERT_TRUE(score.table_normal_error_deg.has_value()) << frame;
-    // Issue 3's target: the table within 1 degree of the plane through its labelled points.
+    // The target: the table within 1 degree of the plane through its labelled points.
     EXPECT_LT(*score.table_normal_error_deg, 1.0) << frame;
     EXPECT_GT(score.coverage.at(1), 0.8) << frame << ": the table's coverage";
     purities.insert(purities.end(), score.purities.begin(), score.purities.end());
@@ -163,7 +163,7 @@ TEST(CurvedPrimitives, CansOfTheTableSceneAreCylindersOfTheirRadius) {
       if (c.type == afford::perception::CurvedPrimitive::Type::Cylinder && 2 * on > c.pixels.size()) match = &c;
     }
     ASSERT_NE(match, nullptr) << "no cylinder on label " << label;
-    // Issue 3's target for the radius error is 5 mm; a partial view with 2-3 mm depth noise.
+    // The target for the radius error is 5 mm; a partial view with 2-3 mm depth noise.
     EXPECT_NEAR(match->radius, radius, 0.005) << label;
     // Upright cans: the axis is the world's up-vector.
     afford::scene_source::SceneSourceParams params;

@@ -50,7 +50,7 @@ std::size_t invalidate_beyond(Cloud& cloud, float max_abs);
 // the pixel pitch is the square root of the image-plane area the points cover (measured on a
 // 128 x 128 occupancy grid over the central 98 % of x/z and y/z) over their count, widened by
 // 15 % so that pixels between points are rarely empty; the image is capped at max_pixels. Each
-// pixel takes its nearest point (a z-buffer); extra channels are dropped.
+// pixel takes its nearest point (a z-buffer) with its extra channels (0 in an empty pixel).
 struct OrganizeResult {
   std::string refused;  // why the cloud could not be organized (empty on success)
   double focal = 0.0;   // of the virtual camera [px]

@@ -141,7 +141,5 @@ class RobotModel {
   std::unique_ptr<Internals> internals_;
 };
 
-// FNV-1a 64 over bytes: the description hash and the map files' checksums.
-std::uint64_t fnv1a64(const void* data, std::size_t size, std::uint64_t hash = 14695981039346656037ull);
 
 }  // namespace afford::robot

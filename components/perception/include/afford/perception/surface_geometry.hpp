@@ -86,8 +86,10 @@ class SurfaceEstimator {
 
   // Estimates every grid sample; with `skip` (one flag per cloud pixel), flagged pixels are left
   // invalid (the pipeline skips pixels whose plane already gives normal and zero curvature).
+  // `focal`: the camera's focal length [px] when known (0: focal_length_of the cloud).
   // Throws InvalidInput for an unorganized cloud.
-  void estimate(const cloud::Cloud& cloud, SurfaceGeometry& out, const std::vector<std::uint8_t>* skip = nullptr) const;
+  void estimate(const cloud::Cloud& cloud, SurfaceGeometry& out, const std::vector<std::uint8_t>* skip = nullptr,
+                double focal = 0.0) const;
 
   // w(u) for a depth z (eq. 5) [m].
   double bandwidth(double z) const;
@@ -100,5 +102,9 @@ class SurfaceEstimator {
 // Focal length [px] of an organized cloud, from the spacing of horizontally neighbouring points
 // at equal depth (median over a sample of rows). 0 when the cloud shows too little.
 double estimate_focal_length(const cloud::Cloud& cloud);
+// A Kinect v1's focal length at 640x480, taken when a cloud shows too little to tell its own.
+constexpr double kFallbackFocalLength = 525.0;
+// `configured` when positive, else the estimate, else kFallbackFocalLength [px].
+double focal_length_of(const cloud::Cloud& cloud, double configured = 0.0);
 
 }  // namespace afford::perception
