@@ -159,11 +159,14 @@ TEST(PlanExecution, RejectedUnservedOrStuckExecutionsAreReportedOnThePlan) {
   const Eigen::Isometry3d X_WG = reference.tool_pose("left_hand", q, Eigen::Isometry3d::Identity());
   afford_msgs::msg::ReachRequest r = afford::test::grasp_request("", X_WG);
 
-  // One planner at a time (each answers every request), sent to `action`.
-  const auto executed_on = [&](const std::string& action, const std::string& id, double margin = 5.0) {
+  // One planner at a time (each answers every request), sent to `action`. It waits up to `wait`
+  // for the controller's server, returning as soon as it is matched: a generous 60 s where there
+  // is one (discovery on a loaded machine), 2 s where there is none (nothing can come).
+  const auto executed_on = [&](const std::string& action, const std::string& id, double margin = 5.0,
+                               double wait = 60.0) {
     rp::ReachPlannerNodeParams params;
     params.controller_action = action;
-    params.controller_wait = 2.0;
+    params.controller_wait = wait;
     params.execution_margin = margin;
     rp::ReachPlannerNode planner(params, afford::test::loopback_node(kRejectDomain));
     std::thread t([&] { planner.run(); });
@@ -192,7 +195,7 @@ TEST(PlanExecution, RejectedUnservedOrStuckExecutionsAreReportedOnThePlan) {
   EXPECT_EQ(rejected.execution(), C::EXECUTION_REJECTED) << rejected.execution_reason();
   EXPECT_NE(rejected.execution_reason().find("rejected"), std::string::npos) << rejected.execution_reason();
   EXPECT_GE(right_arm.node().counter("goals_rejected"), 1u);
-  const auto unserved = executed_on("/nobody/follow_joint_trajectory", "to-nobody");
+  const auto unserved = executed_on("/nobody/follow_joint_trajectory", "to-nobody", 5.0, 2.0);
   EXPECT_EQ(unserved.execution(), C::EXECUTION_NO_CONTROLLER) << unserved.execution_reason();
   EXPECT_NE(unserved.execution_reason().find("/nobody/follow_joint_trajectory"), std::string::npos);
   // A controller (plain Fast DDS) that accepts the goal and never ends it: after the trajectory's
