@@ -11,6 +11,7 @@
 #include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/perception/pipeline.hpp"
 #include "afford/scene_source/readers.hpp"
+#include "afford/scene_source/source.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -90,6 +91,45 @@ void BM_AffordanceMessages(benchmark::State& state) {
 BENCHMARK(BM_AffordanceMessages)
     ->ArgsProduct({{0, 1, 2}, {20000, 0}})
     ->ArgNames({"frame", "max"})
+    ->Unit(benchmark::kMillisecond);
+
+// The synthetic scenes as the pipeline sees them (world-frame primitives of the first frame), the
+// robot at the pipeline's default stance (0.45, 0): everything in view, or full resolution only
+// within the action radius (2.5 m, the pipeline's default) and nothing beyond. Arguments: the
+// scene (valve, wall, staircase, ladder) and the radius in cm (0: everywhere).
+void BM_ActionRadius(benchmark::State& state) {
+  static std::map<int, std::vector<afford::perception::Primitive>> cache;
+  const char* scenes[] = {"valve", "wall", "staircase", "ladder"};
+  const int scene = int(state.range(0));
+  if (!cache.count(scene)) {
+    afford::scene_source::SceneSourceParams params;
+    params.scene = scenes[scene];
+    afford::scene_source::FrameSource source(params);
+    const auto cloud = afford::cloud::decode(source.frame(0).cloud);
+    afford::perception::PerceptionPipeline pipeline;
+    afford::perception::PerceptionFrame frame;
+    pipeline.process(cloud, source.frame(0).linear_acceleration_C, source.X_WC(), frame);
+    cache[scene] = frame.primitives;
+  }
+  const auto& primitives = cache[scene];
+  ah::ExtractionParams params;
+  params.action_radius = double(state.range(1)) / 100.0;
+  static const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
+  const ah::Extractor extractor(hierarchy, ah::load_embodiment("armar3"), params);
+  ah::Extraction out;
+  for (auto _ : state) {
+    extractor.extract(primitives, out, {}, Eigen::Vector2d(0.45, 0.0));
+    benchmark::DoNotOptimize(out.affordances.data());
+  }
+  state.SetLabel(scenes[scene]);
+  state.counters["primitives"] = double(primitives.size());
+  state.counters["samples"] = double(out.stats.samples);
+  state.counters["pair_samples"] = double(out.stats.pair_samples);
+  state.counters["affordances"] = double(out.affordances.size());
+}
+BENCHMARK(BM_ActionRadius)
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 250}})
+    ->ArgNames({"scene", "radius_cm"})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

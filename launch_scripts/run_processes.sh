@@ -72,8 +72,9 @@ pids+=($!)
 echo "[run] perception: primitives, patches and occupancy in the world frame (X_WC from scene_source)"
 "$bin/afford_perception" --domain "$domain" $(rt perception 0 1) &
 pids+=($!)
-echo "[run] affordance_hierarchy: Table II for ARMAR-III on the primitives, certainties >= 0.5"
-"$bin/afford_affordance_hierarchy" --domain "$domain" $(rt affordance_hierarchy 0 0) &
+echo "[run] affordance_hierarchy: Table II for ARMAR-III on the primitives within 2.5 m of the robot, certainties >= 0.5"
+"$bin/afford_affordance_hierarchy" --domain "$domain" $(rt affordance_hierarchy 0 0) --action-radius 2.5 \
+  --base-pose "${base_pose[@]}" &
 pids+=($!)
 echo "[run] hypothesis_fusion: affordances and patches fused over frames (UKF on R3xSO(3), existence HMM)"
 "$bin/afford_hypothesis_fusion" --domain "$domain" $(rt hypothesis_fusion 0 1) &

@@ -47,7 +47,7 @@ start() {
 }
 start scene_source --scene valve --rate 30
 start perception
-start affordance_hierarchy
+start affordance_hierarchy --action-radius 2.5 --base-pose "${base_pose[@]}"
 start hypothesis_fusion
 start reachability --base-pose "${base_pose[@]}" "${map_args[@]}"
 start reach_planner --base-pose "${base_pose[@]}"

@@ -41,9 +41,15 @@ Vector3d any_perpendicular(const Vector3d& z) {
 
 }  // namespace
 
-void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParams& params, std::vector<PoseSample>& out) {
+void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParams& params, std::vector<PoseSample>& out,
+                  const SampleRegion* region) {
   const double dx = params.step;
   require_input(dx > 0.0 && params.angle_step > 0.0, "affordance sampling: step and angle_step must be > 0");
+  // The turns about z of the pose at t, when the region (if any) takes t.
+  const auto add_turns = [&](std::uint32_t i, const Vector3d& t, const Vector3d& z, const Vector3d& x, double angle_step,
+                             std::vector<PoseSample>& into) {
+    if (region == nullptr || region->accepts(t)) affordance_hierarchy::add_turns(i, t, z, x, angle_step, into);
+  };
   if (p.type == Primitive::Type::Plane) {
     if (p.boundary.size() < 3) return;
     const Eigen::Matrix3d R = p.pose.rotation_matrix();
@@ -111,6 +117,9 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
 Extractor::Extractor(const Hierarchy& hierarchy, const Embodiment& embodiment, const ExtractionParams& params)
     : hierarchy_(hierarchy), embodiment_(embodiment), params_(params), compiled_(hierarchy, embodiment) {
   require_input(params_.step > 0.0 && params_.pair_step > 0.0, "affordance extraction: step and pair_step must be > 0");
+  require_input(std::isfinite(params_.action_radius) && params_.action_radius >= 0.0 && std::isfinite(params_.far_step) &&
+                    params_.far_step >= 0.0,
+                "affordance extraction: action_radius and far_step must be finite and >= 0");
 }
 
 bool Extractor::bounded_by_bimanual_grasp(const std::string& label) const {
@@ -174,8 +183,8 @@ void pairs_in_window(const std::vector<Vector3d>& points, const std::vector<std:
 
 }  // namespace
 
-void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& out,
-                        const std::vector<std::string>& labels) const {
+void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& out, const std::vector<std::string>& labels,
+                        const Eigen::Vector2d& action_centre) const {
   out.labels = hierarchy_.labels();
   out.poses.clear();
   out.affordances.clear();
@@ -208,6 +217,12 @@ void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& ou
   const double low = embodiment_.hand_length - margin, high = embodiment_.shoulder() + margin;
   ExtractionParams pair_params = params_;
   pair_params.step = params_.pair_step;
+  // Where the robot can act (params_.action_radius): full resolution and pairs inside, far_step
+  // beyond.
+  const bool cropped = params_.action_radius > 0.0;
+  const SampleRegion near{action_centre, params_.action_radius, true}, far{action_centre, params_.action_radius, false};
+  ExtractionParams far_params = params_;
+  far_params.step = params_.far_step;
 
   std::vector<PoseSample> samples, pair_samples;
   std::vector<double> values, pair_unimanual, pair_values(n);
@@ -233,7 +248,8 @@ void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& ou
       }
     };
     samples.clear();
-    sample_poses(p, index, params_, samples);
+    sample_poses(p, index, params_, samples, cropped ? &near : nullptr);
+    if (cropped && params_.far_step > 0.0) sample_poses(p, index, far_params, samples, &far);
     local.samples += samples.size();
     evaluate_unimanual(samples, values, nullptr);
     const auto first_sample = std::uint32_t(out.poses.size());
@@ -247,7 +263,7 @@ void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& ou
     if (bounded.empty() && unbounded.empty()) continue;
 
     pair_samples.clear();
-    sample_poses(p, index, pair_params, pair_samples);
+    sample_poses(p, index, pair_params, pair_samples, cropped ? &near : nullptr);
     local.pair_samples += pair_samples.size();
     const auto first_pair_sample = std::uint32_t(out.poses.size());
     out.poses.insert(out.poses.end(), pair_samples.begin(), pair_samples.end());

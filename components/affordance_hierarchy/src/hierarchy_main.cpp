@@ -31,6 +31,11 @@ int main(int argc, char** argv) {
   app.add_option("--hierarchy-file", files, "a YAML file of user affordances added to Table II (repeatable)");
   app.add_option("--extractors", extractors, "hierarchy, whole_body_rules, patch_heuristics (default hierarchy)");
   app.add_option("--threshold", threshold, "publish certainties at or above this (default 0.5)");
+  app.add_option("--action-radius", params.extraction.action_radius,
+                 "full-resolution sampling only this far from the base [m] (0, default: everywhere)");
+  app.add_option("--base-pose", params.base_pose,
+                 "X_WB x y z qx qy qz qw, the base until /tf or /afford/robot/base_pose gives it (with --action-radius)")
+      ->expected(7);
   app.add_option("--count", count, "stop after this many frames (0: no limit)");
   app.add_flag("--print-hierarchy", print_hierarchy, "print the hierarchy by layer (Fig. 9) and exit");
   app.add_flag("--print-config", print_config, "print the effective parameters as YAML and exit");

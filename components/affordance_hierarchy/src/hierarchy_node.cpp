@@ -7,12 +7,15 @@
 
 #include "afford/affordance_hierarchy/affordance_messages.hpp"
 #include "afford/common/error.hpp"
+#include "afford/dds/input.hpp"
 #include "afford/dds/newest_first.hpp"
+#include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/perception/perception_messages.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 
 namespace afford::affordance_hierarchy {
 
@@ -51,6 +54,13 @@ struct HierarchyNodeState {
         hierarchy(load_hierarchy(params)),
         extractor(hierarchy, embodiment, params.extraction),
         affordances_writer(node.participant(), "/afford/affordances", "state"),
+        X_WB(geometry::pose_from_vector(params.base_pose, "base_pose")),
+        // The base's position matters only to action_radius: without it, no /tf is listened to.
+        tf(node, [&] {
+          tf::TfParams t = params.tf;
+          t.use_tf = t.use_tf && params.extraction.action_radius > 0.0;
+          return t;
+        }()),
         primitives_reader(node.participant(), "/afford/primitives", "state",
                           [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { on_primitives(m); },
                           node.error_handler()),
@@ -58,6 +68,22 @@ struct HierarchyNodeState {
                        [this](afford_msgs::msg::SurfacePatchArray& m, const auto&) { on_patches(m); },
                        node.error_handler()) {
     for (const auto& label : params.labels) hierarchy.definition(label);  // throws for an unknown one
+    if (params.extraction.action_radius > 0.0) {
+      pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state",
+                          dds::store_base_pose(node, mutex, X_WB, &pose_owner,
+                                               [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
+                          node.error_handler());
+    }
+  }
+
+  // The base's world x, y: /tf first, then /afford/robot/base_pose, then the base_pose parameter.
+  Eigen::Vector2d base_position() {
+    if (const auto from_tf = tf.lookup(params.world_frame, params.base_frame, 0,
+                                       "base pose X_WB for action_radius; using /afford/robot/base_pose or base_pose")) {
+      return from_tf->translation().head<2>();
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    return X_WB.translation().head<2>();
   }
 
   void on_primitives(afford_msgs::msg::PrimitiveArray& m) { frames.offer(m, node); }
@@ -92,7 +118,10 @@ struct HierarchyNodeState {
     out.affordances().clear();
     sources.clear();
     if (uses(params, "hierarchy")) {
-      extractor.extract(primitives, extraction[0], params.labels);
+      const Eigen::Vector2d centre =
+          params.extraction.action_radius > 0.0 ? base_position() : Eigen::Vector2d::Zero().eval();
+      extractor.extract(primitives, extraction[0], params.labels, centre);
+      node.set_counter("samples_evaluated", extraction[0].stats.samples);
       sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_HIERARCHY, &extraction[0], &ids});
     }
     if (uses(params, "whole_body_rules")) {
@@ -135,8 +164,11 @@ struct HierarchyNodeState {
   dds::Writer<afford_msgs::msg::AffordanceArrayPubSubType> affordances_writer;
 
   dds::NewestFirst<afford_msgs::msg::PrimitiveArray> frames;
-  std::mutex mutex;  // latest_patches
+  std::mutex mutex;  // latest_patches, X_WB
   std::optional<afford_msgs::msg::SurfacePatchArray> latest_patches;
+  geometry::Pose3 X_WB;
+  dds::TfListener tf;
+  dds::StateOwner pose_owner;
 
   // Worker-thread state, reused every frame.
   afford_msgs::msg::PrimitiveArray message;
@@ -150,6 +182,7 @@ struct HierarchyNodeState {
   // Readers last: their callbacks use everything above.
   dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives_reader;
   dds::Reader<afford_msgs::msg::SurfacePatchArrayPubSubType> patches_reader;
+  std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;
 };
 
 HierarchyNode::HierarchyNode(const HierarchyNodeParams& params, const dds::NodeOptions& options) {

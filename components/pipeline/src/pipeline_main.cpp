@@ -71,6 +71,7 @@ struct Options {
   std::string left_map, right_map, grasp_model, out = "build/run";
   double task_delay = 4.0, seconds = 90.0, planning_time = 0.0, task_timeout = 20.0, scene_wait = 3.0;
   double handshake_wait = 20.0;
+  double action_radius = 2.5;  // the hierarchy's full-resolution radius around a given base pose
   std::string planner;
 };
 
@@ -366,6 +367,9 @@ int main(int argc, char** argv) {
   app.add_option("--left-hand-map", o.left_map, "left hand stability map (required unless --observe)");
   app.add_option("--right-hand-map", o.right_map, "right hand stability map (required unless --observe)");
   app.add_option("--grasp-model", o.grasp_model, "learned grasp model (afford_demonstration_learning train)");
+  app.add_option("--action-radius", o.action_radius,
+                 "with a base pose given (not auto): the hierarchy samples at full resolution only this far from the "
+                 "base, its reach plus a walking radius [m] (2.5; 0: everywhere)");
   app.add_option("--task-delay", o.task_delay, "send the task this long after the first reachable hypotheses [s] (4)");
   app.add_option("--seconds", o.seconds, "give up after this long [s] (90)");
   app.add_option("--task-timeout", o.task_timeout,
@@ -502,7 +506,14 @@ int main(int argc, char** argv) {
     if (!o.observe) {
       if (!o.no_source) start(source, "scene_source", o.source, node);
       start(perception, "perception", afford::perception::PerceptionParams{}, node);
-      start(hierarchy, "affordance_hierarchy", afford::affordance_hierarchy::HierarchyNodeParams{}, node);
+      // Where the robot stands is known (not --base-pose auto, which chooses it from the candidates
+      // everywhere): affordances are computed at full resolution only around it.
+      afford::affordance_hierarchy::HierarchyNodeParams hierarchy_params;
+      if (!o.auto_stance) {
+        hierarchy_params.extraction.action_radius = o.action_radius;
+        hierarchy_params.base_pose = o.base_pose;
+      }
+      start(hierarchy, "affordance_hierarchy", hierarchy_params, node);
       start(fusion, "hypothesis_fusion", afford::hypothesis_fusion::FusionNodeParams{}, node);
       if (!o.grasp_model.empty()) {
         afford::demonstration_learning::LearnedGraspParams lp;

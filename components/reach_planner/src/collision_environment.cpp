@@ -258,6 +258,12 @@ struct CollisionChecker::Impl {
   std::vector<std::pair<int, int>> self_pairs;
   Contact contact;
   std::vector<bool> contact_primitive;  // per scene shape
+  // Where the robot already touches the scene in the start configuration (a hand left on the
+  // wall by the plan before): per robot shape, the scene shapes it collides with there, exempt
+  // while the shape stays within contact_radius of its start position, so that a plan can leave
+  // the contact it starts in. Empty without a start configuration.
+  std::vector<std::vector<std::size_t>> start_touching;
+  std::vector<Eigen::Vector3d> start_position;  // per robot shape, world
   // The scene shapes a moving link can reach (bounding spheres within the links' reach of the
   // root): the per-request broad phase, built once.
   std::vector<std::size_t> reachable;
@@ -372,6 +378,31 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
     const double within = reach + padding + env[e].bounding_radius;
     if ((m.X_WS[e].translation() - X_WR.translation()).squaredNorm() <= within * within) m.reachable.push_back(e);
   }
+  if (static_cast<std::size_t>(m.contact.robot_configuration.size()) == m.model->num_joints() &&
+      m.contact.robot_configuration.allFinite()) {
+    robot::LinkPoses X_RL, X_RS;
+    m.model->forward_kinematics(m.contact.robot_configuration, X_RL);
+    m.model->shape_poses(X_RL, X_RS);
+    const fcl::CollisionRequestd request;
+    bool any = false;
+    m.start_touching.resize(m.shapes.size());
+    for (std::size_t i = 0; i < m.shapes.size(); ++i) {
+      const auto& r = m.shapes[i];
+      const Eigen::Isometry3d X_WS = X_WR * X_RS[m.model->shape_offset(r.link) + r.shape];
+      m.start_position.push_back(X_WS.translation());
+      const double radius = m.model->links()[r.link].shapes[r.shape].bounding_radius + padding;
+      for (const std::size_t e : m.reachable) {
+        const double within = radius + env[e].bounding_radius;
+        if ((X_WS.translation() - m.X_WS[e].translation()).squaredNorm() > within * within) continue;
+        fcl::CollisionResultd result;
+        if (fcl::collide(r.geometry.get(), X_WS, env[e].geometry.get(), m.X_WS[e], request, result) > 0) {
+          m.start_touching[i].push_back(e);
+          any = true;
+        }
+      }
+    }
+    if (!any) m.start_touching.clear();
+  }
   if (scene.internals().octree) {
     // Carve the target's own surface out of the octree around each grasp, and the robot's own
     // image: a new tree of the kept occupied leaves (octomap 1.9's deleteNode corrupts trees with
@@ -483,11 +514,21 @@ bool CollisionChecker::valid(const Eigen::VectorXd& q, std::string* what) {
   const auto& env = m.scene->internals().shapes;
   const fcl::CollisionRequestd request;
   const Eigen::Isometry3d identity = Eigen::Isometry3d::Identity();
-  for (const auto& r : m.shapes) {
+  const double contact_radius2 = m.scene->params().contact_radius * m.scene->params().contact_radius;
+  for (std::size_t i = 0; i < m.shapes.size(); ++i) {
+    const auto& r = m.shapes[i];
     const robot::CollisionShape& shape = m.model->links()[r.link].shapes[r.shape];
     const Eigen::Isometry3d X_WS = m.X_WR * m.X_RS[m.model->shape_offset(r.link) + r.shape];
+    const std::vector<std::size_t>* touching_at_start =
+        !m.start_touching.empty() && !m.start_touching[i].empty() &&
+                (X_WS.translation() - m.start_position[i]).squaredNorm() <= contact_radius2
+            ? &m.start_touching[i]
+            : nullptr;
     for (const std::size_t e : m.reachable) {
       if (r.hand >= 0 && r.hand < 2 && at_contact[r.hand] && m.contact_primitive[e]) continue;
+      if (touching_at_start != nullptr &&
+          std::find(touching_at_start->begin(), touching_at_start->end(), e) != touching_at_start->end())
+        continue;
       if (env[e].weak && m.octree) continue;  // its points are voxels
       const double reach = shape.bounding_radius + m.padding + env[e].bounding_radius;
       if ((X_WS.translation() - m.X_WS[e].translation()).squaredNorm() > reach * reach) continue;

@@ -166,3 +166,56 @@ TEST(Extraction, PrunedExtractionReportsExactlyWhatBruteForceReports) {
   EXPECT_GT(bimanual, 50u);                 // the valve's turns and the board's bimanual grasps
   EXPECT_LT(stats.pairs_evaluated, pairs / 4);  // the bounds prune most pairs
 }
+
+// Where the robot can act: on a 12 m x 12 m floor, a 2.5 m action radius around a base at
+// (1, 0) keeps the full-resolution samples (and every bimanual pair pose) within 2.5 m, the
+// count that area's share (pi 2.5^2 / 144, give or take the circle's 3 cm staircase); the
+// certainties there are exactly those of the uncropped run; beyond it far_step samples only.
+TEST(Extraction, AnActionRadiusKeepsFullResolutionWhereTheRobotCanAct) {
+  const auto armar3 = load_embodiment("armar3");
+  const Hierarchy hierarchy = Hierarchy::paper();
+  std::vector<Primitive> floor = {afford::test::rectangle(12.0, 12.0)};
+  floor[0].up = Vector3d::UnitZ();
+  const Eigen::Vector2d base(1.0, 0.0);
+  ExtractionParams everywhere;
+  ExtractionParams near = everywhere;
+  near.action_radius = 2.5;
+  ExtractionParams coarse = near;
+  coarse.far_step = 0.3;
+  Extraction all, cropped, with_far;
+  Extractor(hierarchy, armar3, everywhere).extract(floor, all, {"Sp", "Bi-Sp"}, base);
+  Extractor(hierarchy, armar3, near).extract(floor, cropped, {"Sp", "Bi-Sp"}, base);
+  Extractor(hierarchy, armar3, coarse).extract(floor, with_far, {"Sp", "Bi-Sp"}, base);
+
+  const double share = M_PI * 2.5 * 2.5 / 144.0;
+  EXPECT_NEAR(double(cropped.stats.samples) / double(all.stats.samples), share, 0.01);
+  EXPECT_LT(cropped.stats.pair_samples, all.stats.pair_samples);
+  for (const auto& s : cropped.poses) EXPECT_LE((s.pose.translation().head<2>() - base).norm(), 2.5 + 1e-9);
+  // The same certainties at the same poses.
+  std::map<std::tuple<std::uint32_t, long, long, long>, double> reference;
+  const auto key = [](const Extraction& e, const Extraction::Affordance& a) {
+    const Vector3d t = e.e1(a).translation();
+    const Vector3d x = e.e1(a).rotation_matrix().col(0);
+    return std::make_tuple(a.label, std::lround(t.x() * 1000), std::lround(t.y() * 1000),
+                           std::lround(std::atan2(x.y(), x.x()) * 1000));
+  };
+  for (const auto& a : all.affordances)
+    if (!a.bimanual()) reference[key(all, a)] = a.certainty;
+  std::size_t compared = 0;
+  for (const auto& a : cropped.affordances) {
+    if (a.bimanual()) continue;
+    const auto it = reference.find(key(cropped, a));
+    ASSERT_NE(it, reference.end()) << "a pose the uncropped run does not have";
+    EXPECT_DOUBLE_EQ(a.certainty, it->second);
+    ++compared;
+  }
+  EXPECT_GT(compared, 1000u);
+  // far_step: beyond the radius, samples 0.3 m apart; within it, as without.
+  std::size_t far = 0;
+  for (const auto& s : with_far.poses) far += (s.pose.translation().head<2>() - base).norm() > 2.5 ? 1 : 0;
+  // Four turns of one interior sample per 0.3 m x 0.3 m cell beyond the radius, and of one edge
+  // sample per 0.3 m of the 48 m boundary (all of it beyond).
+  const double far_positions = (144.0 - M_PI * 2.5 * 2.5) / (0.3 * 0.3) + 48.0 / 0.3;
+  EXPECT_NEAR(double(far) / 4.0, far_positions, 0.05 * far_positions);
+  EXPECT_EQ(with_far.stats.pair_samples, cropped.stats.pair_samples) << "no pairs beyond the radius";
+}

@@ -20,6 +20,7 @@
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "shapes.hpp"
 #include "dds_test_support.hpp"
 #include "test_support.hpp"
@@ -335,4 +336,66 @@ TEST(AffordanceMessages, TruncationSharesTheMaximumAmongLabelsMostCertainFirst) 
   EXPECT_EQ(count[std::make_pair(int(Constants::SOURCE_HIERARCHY), std::string("Bi-Tn"))], 1);
   EXPECT_EQ(count[std::make_pair(int(Constants::SOURCE_RULE_SET), std::string("Sp"))], 1);
   EXPECT_EQ(a.back().source(), Constants::SOURCE_RULE_SET);  // the kept ones stay in their order
+}
+
+// With an action radius the node samples only around the base: from its base_pose parameter at
+// first, then from /afford/robot/base_pose when the robot moves.
+TEST(HierarchyNode, AnActionRadiusFollowsTheBase) {
+  constexpr int kDomain = 224;
+  ah::HierarchyNodeParams params;
+  params.labels = {"Sp"};
+  params.extraction.action_radius = 1.0;
+  params.base_pose = {0, 0, 0, 0, 0, 0, 1};
+  params.tf.use_tf = false;
+  afford::dds::NodeOptions options;
+  options.participant = afford::test::loopback_participant(kDomain);
+  ah::HierarchyNode node(params, options);
+  std::thread worker([&] { node.run(); });
+  Peer peer(kDomain);
+  afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType> base(peer.participant, "/afford/robot/base_pose",
+                                                                     "state");
+  ASSERT_TRUE(eventually([&] { return peer.matched() && base.matched_readers() > 0; }))
+      << "waited for the node's readers and writer";
+  afford_msgs::msg::PrimitiveArray floor;
+  floor.header().frame_id("world");
+  auto p = afford::test::rectangle(6.0, 6.0);
+  p.id = 3;
+  p.up = Vector3d::UnitZ();
+  floor.primitives().emplace_back();
+  afford::perception::to_msg(p, floor.primitives().back());
+  // The newest affordances' largest distance from (x, 0), once a message with stamp `sec` came.
+  const auto farthest_from = [&](double x, std::int32_t sec) {
+    double farthest = -1.0;
+    const bool got = eventually([&] {
+      floor.header().stamp().sec(sec);
+      peer.primitives.write(floor);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      std::lock_guard<std::mutex> lock(peer.got.mutex);
+      if (!peer.got.message || peer.got.message->header().stamp().sec() != sec) return false;
+      farthest = 0.0;
+      for (const auto& a : peer.got.message->affordances()) {
+        const auto& t = a.end_effector_poses()[0].position();
+        farthest = std::max(farthest, std::hypot(t.x() - x, t.y()));
+      }
+      return !peer.got.message->affordances().empty();
+    }, std::chrono::seconds(60));
+    EXPECT_TRUE(got) << "waited for affordances of the frame stamped " << sec;
+    return farthest;
+  };
+  EXPECT_LE(farthest_from(0.0, 1), 1.0 + 1e-6) << "sampled beyond the action radius around the base_pose parameter";
+  geometry_msgs::msg::PoseStamped moved;
+  moved.header().frame_id("world");
+  moved.pose().position().x(2.0);
+  moved.pose().orientation().w(1.0);
+  base.write(moved);
+  // The pose and the frames arrive on different topics: a frame may still be taken before it.
+  bool followed = false;
+  for (std::int32_t sec = 2; sec < 40 && !followed; ++sec) {
+    const double far = farthest_from(2.0, sec);
+    followed = far >= 0.0 && far <= 1.0 + 1e-6;
+  }
+  EXPECT_TRUE(followed) << "the affordances did not follow the base to (2, 0) within 38 frames";
+  EXPECT_GT(node.node().counter("samples_evaluated"), 0u);
+  node.stop();
+  worker.join();
 }

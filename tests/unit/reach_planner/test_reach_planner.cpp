@@ -571,3 +571,53 @@ TEST(ReachPlanner, OtherOmplPlannersBySelectedName) {
     EXPECT_FALSE(planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance)) << name;
   }
 }
+
+// A plan that starts where the last one ended, the left hand against a wall (its palm 1 cm into
+// the wall's box, as a contact leaves it): the wall is excepted for the shapes touching it while
+// they stay near where they started, so the plan leaves the contact. Before, every such start was
+// refused ("the start configuration collides").
+TEST(ReachPlanner, APlanLeavesTheContactItStartsIn) {
+  auto planner = make_planner();
+  const auto& model = planner->model();
+  const rp::ObstacleScene open({floor_plane()});
+  const Reachable pressed = reachable_targets(*planner, open, {"left_hand"}, 11);
+  const Vector3d hand = planner->tool_pose("left_hand", pressed.q, Isometry3d::Identity()).translation();
+  const rp::ObstacleScene scene({floor_plane(), wall(7, hand.x() - 0.01, 1.0)});
+  // Control: the start does touch the wall.
+  afford::reach_planner::Contact none;
+  rp::CollisionChecker plain(planner->model_ptr(), planner->root_pose_in_base(), scene,
+                             rp::links_moved_by(model, {model.joint_index("l_shoulder_pitch")}), none);
+  std::string what;
+  ASSERT_FALSE(plain.valid(pressed.q, &what)) << "the start was meant to touch the wall";
+  EXPECT_NE(what.find("primitive 7"), std::string::npos) << what;
+  // The next task: the left hand back down beside the body, on the robot's side of the wall.
+  Isometry3d X = Isometry3d::Identity();
+  for (double elbow : {-0.3, -0.5, -0.7, -0.9}) {
+    Eigen::VectorXd down = model.neutral_configuration();
+    down[model.joint_index("l_elbow")] = elbow;
+    X = planner->tool_pose("left_hand", down, Isometry3d::Identity());
+    if (X.translation().x() < hand.x() - 0.1) break;
+  }
+  ASSERT_LT(X.translation().x(), hand.x() - 0.1) << "no lowered hand pose 10 cm back from the wall";
+  rp::ReachProblem problem;
+  problem.request_id = "leave";
+  problem.affordance_label = "G-Pr";
+  problem.targets = {{"left_hand", X * Eigen::Translation3d(0, 0, -0.05), X}};
+  problem.planning_time = generous_budget(1.0);
+  for (std::size_t j = 0; j < model.num_joints(); ++j) {
+    problem.start_joint_names.push_back(model.joints()[j].name);
+    problem.start_positions.push_back(pressed.q[Eigen::Index(j)]);
+  }
+  const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
+  ASSERT_EQ(result.status, rp::PlanStatus::Success) << result.reason;
+  EXPECT_TRUE(result.start.isApprox(pressed.q, 1e-9));
+  // Once the hand is a contact radius away from the wall's touch, it never comes back into it.
+  const auto& contact_radius = scene.params().contact_radius;
+  for (std::size_t k = 0; k < result.trajectory.positions.size(); ++k) {
+    const Eigen::VectorXd q = result.configuration(k);
+    const Vector3d t = planner->tool_pose("left_hand", q, Isometry3d::Identity()).translation();
+    if ((t - hand).norm() > contact_radius) {
+      EXPECT_LT(t.x(), hand.x() - 0.01) << "waypoint " << k << " in the wall";
+    }
+  }
+}

@@ -40,6 +40,13 @@ struct ExtractionParams {
   double threshold = 0.5;            // certainties below are not reported
   double pair_step = 0.09;           // Delta x of the poses bimanual pairs are made of [m]
   std::size_t max_pairs = 200000;    // evaluated pairs per primitive at most (evenly strided)
+  // Where the robot can act. With action_radius > 0, S_red is sampled at `step` only within
+  // action_radius of the base's position (horizontally; Extractor::extract's action_centre), and
+  // bimanual pairs only there; beyond it at far_step (0: not at all). A robot acts within its
+  // reach of where it stands plus a few steps: the rest of what the camera sees (up to 12 m of
+  // floor on the synthetic scenes) costs a coarse pass or nothing.
+  double action_radius = 0.0;        // [m]; 0: everywhere at step
+  double far_step = 0.0;             // [m]; 0: nothing beyond action_radius
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -49,6 +56,9 @@ struct ExtractionParams {
     v("threshold", threshold, "report certainties at or above this");
     v("pair_step", pair_step, "spatial step of the poses paired for bimanual affordances [m]");
     v("max_pairs", max_pairs, "bimanual pairs evaluated per primitive at most");
+    v("action_radius", action_radius,
+      "full-resolution sampling only this far from the base (its reach plus a walking radius) [m]; 0: everywhere");
+    v("far_step", far_step, "sampling step beyond action_radius [m]; 0: no sampling there");
   }
 };
 
@@ -57,9 +67,20 @@ struct PoseSample {
   geometry::Pose3 pose;
 };
 
-// S_red of one primitive (appends to `out`).
+// A vertical cylinder around `centre` (world x, y): the poses within `radius` of its axis, or
+// with inside false those beyond.
+struct SampleRegion {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double radius = 0.0;
+  bool inside = true;
+  bool accepts(const Eigen::Vector3d& t) const {
+    return ((t.head<2>() - centre).squaredNorm() <= radius * radius) == inside;
+  }
+};
+
+// S_red of one primitive (appends to `out`); with `region`, only the poses it accepts.
 void sample_poses(const perception::Primitive& p, std::uint32_t index, const ExtractionParams& params,
-                  std::vector<PoseSample>& out);
+                  std::vector<PoseSample>& out, const SampleRegion* region = nullptr);
 
 struct ExtractionStats {
   std::size_t samples = 0;          // unimanual poses evaluated
@@ -94,10 +115,12 @@ struct Extraction {
 class Extractor {
  public:
   Extractor(const Hierarchy& hierarchy, const Embodiment& embodiment, const ExtractionParams& params = {});
-  // Every certainty >= threshold of the given labels (empty: all) on every primitive.
-  // Throws InvalidInput for an unknown label.
+  // Every certainty >= threshold of the given labels (empty: all) on every primitive, at full
+  // resolution within params.action_radius of `action_centre` (the base's world x, y) when that
+  // is set. Throws InvalidInput for an unknown label.
   void extract(const std::vector<perception::Primitive>& primitives, Extraction& out,
-               const std::vector<std::string>& labels = {}) const;
+               const std::vector<std::string>& labels = {},
+               const Eigen::Vector2d& action_centre = Eigen::Vector2d::Zero()) const;
 
  private:
   // Whether a bimanual label is bounded by Table II's Bi-G-Pl or Bi-G-Pr (so the pair bounds apply).

@@ -1,6 +1,8 @@
 // The affordance hierarchy DDS node. Ports:
 //   in  /afford/primitives   afford_msgs/msg/PrimitiveArray     state
 //   in  /afford/patches      afford_msgs/msg/SurfacePatchArray  state (patch_heuristics only)
+//   in  /tf, /tf_static, /afford/robot/base_pose: the base's position, around which
+//       extraction.action_radius (when set) bounds the full-resolution sampling
 //   out /afford/affordances  afford_msgs/msg/AffordanceArray    state, the primitives' header
 //   out /afford/status       afford_msgs/msg/ComponentStatus    status: counters frames_processed,
 //       frames_dropped, bad_inputs, affordances_published, affordances_truncated,
@@ -20,6 +22,7 @@
 
 #include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/affordance_hierarchy/rules.hpp"
+#include "afford/common/tf_buffer.hpp"
 #include "afford/dds/node.hpp"
 #include "afford/dds/worker.hpp"
 
@@ -31,6 +34,10 @@ struct HierarchyNodeParams {
   std::vector<std::string> labels;
   std::vector<std::string> extractors = {"hierarchy"};
   std::uint64_t max_published = 20000;
+  std::string world_frame = "world";
+  std::string base_frame = "base_footprint";
+  std::vector<double> base_pose{0, 0, 0, 0, 0, 0, 1};
+  tf::TfParams tf;
   ExtractionParams extraction;
   WholeBodyRuleParams whole_body_rules;
   PatchHeuristicParams patch_heuristics;
@@ -42,6 +49,10 @@ struct HierarchyNodeParams {
     v("labels", labels, "hierarchy labels to extract (empty: all)");
     v("extractors", extractors, "any of hierarchy, whole_body_rules, patch_heuristics");
     v("max_published", max_published, "affordances per message at most, the most certain first (0: all)");
+    v("world_frame", world_frame, "the world frame of the primitives and of /tf");
+    v("base_frame", base_frame, "the base frame B in /tf, whose position centres extraction.action_radius");
+    v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /tf or /afford/robot/base_pose says otherwise");
+    v("tf", tf, "X_WB from /tf: world_frame <- base_frame, before /afford/robot/base_pose");
     v("extraction", extraction, "");
     v("whole_body_rules", whole_body_rules, "");
     v("patch_heuristics", patch_heuristics, "");

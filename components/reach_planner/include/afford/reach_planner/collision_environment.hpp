@@ -15,6 +15,11 @@
 // are carved out (they are the same surface, seen by the camera). Everywhere else the target is
 // an obstacle like any other.
 //
+// Leaving a contact: a plan may start where the last one ended, a hand on the wall. The primitives
+// a robot shape collides with in the start configuration (Contact::robot_configuration) are
+// excepted for that shape while it stays within contact_radius of where it started, so the plan
+// can move away; beyond that they are obstacles again.
+//
 // FCL and octomap stay in collision_environment.cpp; this header carries Eigen only.
 #pragma once
 
