@@ -239,18 +239,22 @@ TEST(PerceptionNode, TakesTheCameraPoseFromTfAtTheCloudsStamp) {
   sensor_msgs::msg::PointCloud2 cloud;
   afford::dds::to_msg(frame.cloud, cloud);
   ASSERT_EQ(cloud.header().frame_id(), "camera_optical");
-  auto exchange = [&](std::int32_t sec) {
+  // Sends the cloud stamped `sec` until its primitives came (with `frame`, when given: /tf and
+  // the cloud arrive on different topics, and a cloud taken before the transforms has none).
+  auto exchange = [&](std::int32_t sec, const std::string& frame = "") {
     cloud.header().stamp().sec(sec);
     return eventually(
         [&] {
           points.write(cloud);
           std::this_thread::sleep_for(200ms);
           std::lock_guard<std::mutex> lock(got.mutex);
-          return got.primitives.count(sec) > 0;
+          const auto it = got.primitives.find(sec);
+          return it != got.primitives.end() && (frame.empty() || it->second.header().frame_id() == frame);
         },
         120s);
   };
-  ASSERT_TRUE(exchange(100)) << "waited for the primitives of the cloud stamped 100 s";
+  ASSERT_TRUE(exchange(100, "world")) << "waited for the primitives of the cloud stamped 100 s in the world frame "
+                                         "(for /tf to reach the node)";
   {
     std::lock_guard<std::mutex> lock(got.mutex);
     const auto& a = got.primitives[100];
