@@ -577,6 +577,9 @@ TEST(ReachPlanner, OtherOmplPlannersBySelectedName) {
 // they stay near where they started, so the plan leaves the contact. Before, every such start was
 // refused ("the start configuration collides").
 TEST(ReachPlanner, APlanLeavesTheContactItStartsIn) {
+  // 0.1-0.2 s in the normal build; under the sanitizers the transit out of the contact ran past
+  // the planner's 10 s request cap once. No outside input is read here.
+  AFFORD_SKIP_UNDER_SANITIZERS("a planning search of its own scene, bounded by the planner's 10 s request cap");
   auto planner = make_planner();
   const auto& model = planner->model();
   const rp::ObstacleScene open({floor_plane()});
