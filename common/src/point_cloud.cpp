@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 
@@ -247,8 +248,23 @@ CloudMessage from_pcl(const pcl::PCLPointCloud2& in) {
 
 namespace afford::cloud {
 
+std::string OrganizeResult::describe() const {
+  char text[200];
+  if (!refused.empty()) {
+    std::snprintf(text, sizeof(text), "unorganized cloud of %zu points that cannot be organized as a depth image: ",
+                  points);
+    return text + refused;
+  }
+  std::snprintf(text, sizeof(text),
+                "unorganized cloud of %zu points organized as a %ux%u depth image from its origin (focal %.0f px; %zu "
+                "points behind nearer ones dropped)",
+                points, width, height, focal, hidden);
+  return text;
+}
+
 OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels) {
   OrganizeResult result;
+  result.points = in.points.size();
   // Image-plane coordinates of the points in front of the origin.
   std::vector<float> u, v;
   std::size_t finite = 0;
@@ -306,19 +322,20 @@ OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels) {
     return result;
   }
   result.focal = 1.0 / pitch;
+  result.width = width;
+  result.height = height;
   out.frame_id = in.frame_id;
   out.stamp_sec = in.stamp_sec;
   out.stamp_nanosec = in.stamp_nanosec;
   out.has_color = in.has_color;
   // Extra channels (labels, intensities) follow their points; an empty pixel holds 0.
   out.extras.clear();
+  std::vector<const ExtraChannel*> sources;  // the input channel of each out.extras
   for (const auto& e : in.extras) {
     if (e.values.size() != in.points.size() * e.count) continue;
     out.extras.push_back({e.name, e.datatype, e.count, std::vector<double>(std::size_t(width) * height * e.count, 0.0)});
+    sources.push_back(&e);
   }
-  std::vector<const ExtraChannel*> sources;
-  for (const auto& e : in.extras)
-    if (e.values.size() == in.points.size() * e.count) sources.push_back(&e);
   pcl::PointXYZRGBA invalid;
   invalid.x = invalid.y = invalid.z = std::numeric_limits<float>::quiet_NaN();
   invalid.rgba = 0xffffffffu;

@@ -1,7 +1,6 @@
 #include "afford/perception/pipeline.hpp"
 
 #include <chrono>
-#include <cstdio>
 #include <cmath>
 
 #include "afford/common/error.hpp"
@@ -81,27 +80,20 @@ void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<
     return;
   }
   if (pts.isOrganized()) {
-    process_organized(cloud, accelerometer_C, X_WC, out);
+    process_organized(cloud, 0.0, accelerometer_C, X_WC, out);
     return;
   }
   const auto organized = cloud::organize(cloud, organized_);
   if (!organized.refused.empty()) {
-    out.rejected = "unorganized cloud (" + std::to_string(pts.width) + "x" + std::to_string(pts.height) +
-                   ") that cannot be organized as a depth image: " + organized.refused;
+    out.rejected = organized.describe();
     return;
   }
-  char text[200];
-  std::snprintf(text, sizeof(text), "unorganized cloud of %zu points organized as a %ux%u depth image (focal %.0f px, "
-                "%zu points behind nearer ones dropped)",
-                pts.size(), organized_.points.width, organized_.points.height, organized.focal, organized.hidden);
-  out.organized = text;
+  out.organized = organized.describe();
   // The virtual camera's focal length is known: the per-pixel footprints (areas) use it.
-  organized_focal_ = organized.focal;
-  process_organized(organized_, accelerometer_C, X_WC, out);
-  organized_focal_ = 0.0;
+  process_organized(organized_, organized.focal, accelerometer_C, X_WC, out);
 }
 
-void PerceptionPipeline::process_organized(const cloud::Cloud& cloud,
+void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double known_focal,
                                            const std::optional<Eigen::Vector3d>& accelerometer_C,
                                            const geometry::Pose3& X_WC, PerceptionFrame& out) {
   const auto& pts = cloud.points;
@@ -119,7 +111,7 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud,
   // virtual camera's of an organized unorganized cloud, or estimated from the cloud.
   DescriptionParams description = params_.description;
   description.focal_length =
-      focal_length_of(cloud, description.focal_length > 0.0 ? description.focal_length : organized_focal_);
+      focal_length_of(cloud, description.focal_length > 0.0 ? description.focal_length : known_focal);
   segmenter_.segment(cloud, planes_);
   out.times.planes = ms_since(t);
   // Surface geometry (normals, curvatures) except on the pixels of planes that cannot be part of

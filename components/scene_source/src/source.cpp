@@ -142,19 +142,8 @@ void FrameSource::frame(std::uint64_t index, Frame& frame) {
         const cloud::Cloud points = cloud::decode(frame.cloud);
         cloud::Cloud organized;
         const auto result = cloud::organize(points, organized);
-        char text[240];
-        if (result.refused.empty()) {
-          frame.cloud = cloud::encode(organized);
-          std::snprintf(text, sizeof(text),
-                        "unorganized cloud of %zu points organized as a %ux%u depth image from its origin (focal %.0f "
-                        "px; %zu points behind nearer ones dropped)",
-                        points.points.size(), organized.points.width, organized.points.height, result.focal,
-                        result.hidden);
-        } else {
-          std::snprintf(text, sizeof(text), "unorganized cloud of %zu points left as it is: %s", points.points.size(),
-                        result.refused.c_str());
-        }
-        frame.note = text;
+        if (result.refused.empty()) frame.cloud = cloud::encode(organized);
+        frame.note = result.describe();
       }
     } else {
       frame.cloud = read_depth_image(path, params_.intrinsics, params_.depth);

@@ -54,7 +54,10 @@ std::size_t invalidate_beyond(Cloud& cloud, float max_abs);
 struct OrganizeResult {
   std::string refused;  // why the cloud could not be organized (empty on success)
   double focal = 0.0;   // of the virtual camera [px]
-  std::size_t kept = 0, hidden = 0;  // points placed, and points behind a nearer one in their pixel
+  std::size_t points = 0, kept = 0, hidden = 0;  // input points; placed; behind a nearer one in their pixel
+  std::uint32_t width = 0, height = 0;           // of the image
+  // "unorganized cloud of N points organized as a WxH depth image (...)", or why it was not.
+  std::string describe() const;
 };
 OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels = 1280 * 960);
 

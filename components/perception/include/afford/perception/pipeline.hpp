@@ -113,8 +113,10 @@ class PerceptionPipeline {
   void release_buffers();
 
  private:
-  void process_organized(const cloud::Cloud& cloud, const std::optional<Eigen::Vector3d>& accelerometer_C,
-                         const geometry::Pose3& X_WC, PerceptionFrame& out);
+  // `known_focal`: the camera's focal length when known (an organized unorganized cloud's), else 0.
+  void process_organized(const cloud::Cloud& cloud, double known_focal,
+                         const std::optional<Eigen::Vector3d>& accelerometer_C, const geometry::Pose3& X_WC,
+                         PerceptionFrame& out);
   PerceptionParams params_;
   DepthModel model_;
   PlaneSegmenter segmenter_;
@@ -129,7 +131,6 @@ class PerceptionPipeline {
   std::vector<std::uint8_t> plane_mask_, taken_;
   std::vector<std::uint32_t> primitive_of_pixel_;
   cloud::Cloud organized_;  // an unorganized input, organized
-  double organized_focal_ = 0.0;  // its virtual camera's focal length while it is processed
 };
 
 }  // namespace afford::perception
