@@ -3,7 +3,9 @@
 # no camera pose given. What must hold:
 #   1. A labelled tabletop scan (mOSD learn0) and a carton on a level surface (PCL
 #      milk_cartoon_all_small_clorox), neither with a camera pose: the pose is estimated from the
-#      support plane, logged, and the task G-Pr is planned (exit 0, SUCCESS).
+#      support plane, logged, and the task G-Pr is planned (exit 0, SUCCESS). The same for the
+#      NYU basement's raw Kinect disparity with its intrinsics and the task Hd: its
+#      stance stands on floor the camera saw, not behind the wall beside it.
 #   2. Careless input fails at once with the reason: an unknown label lists the known ones; a file
 #      that cannot be read stops the run ("none of the inputs could be read"); a file in which no
 #      surface can be stood on stops it ("no input has a camera pose"); afford_scene_source --once
@@ -57,27 +59,33 @@ set -e
 grep -q "no input has a camera pose" "$work/wall.log" || fail "a scan without a support plane: no reason given: $(tail -3 "$work/wall.log")"
 echo "[user_data] a scan with nothing to stand on stops the run with the reason"
 
-# 1. Real scans, no pose given.
-scans=(mosd/learn/learn0.pcd pcl/milk_cartoon_all_small_clorox.pcd)
-for scan in "${scans[@]}"; do
-  if [[ ! -f "$data/$scan" ]]; then
-    echo "[user_data] SKIPPED: real data not found at $data/$scan (set AFFORD_DATA_DIR to the shared data folder)"
+# 1. Real scans, no pose given: TASK FILE [OPTIONS...], one per line.
+scans=("G-Pr mosd/learn/learn0.pcd"
+       "G-Pr pcl/milk_cartoon_all_small_clorox.pcd"
+       "Hd nyu_depth_v2/depth.pgm --depth-encoding kinect_disparity --fx 582.6 --fy 582.7 --cx 313.0 --cy 238.4")
+for line in "${scans[@]}"; do
+  read -r -a args <<<"$line"
+  if [[ ! -f "$data/${args[1]}" ]]; then
+    echo "[user_data] SKIPPED: real data not found at $data/${args[1]} (set AFFORD_DATA_DIR to the shared data folder)"
     exit 77
   fi
 done
-for scan in "${scans[@]}"; do
-  name="$(basename "$scan" .pcd)"
+for line in "${scans[@]}"; do
+  read -r -a args <<<"$line"
+  task="${args[0]}" scan="${args[1]}"
+  name="$(basename "${scan%.*}")"
   set +e
-  "$bin/afford_pipeline" "${common[@]}" --task G-Pr --input "$data/$scan" --seconds 300 --out "$work/$name" \
-    >"$work/$name.log" 2>&1
+  "$bin/afford_pipeline" "${common[@]}" --task "$task" --input "$data/$scan" "${args[@]:2}" --seconds 300 \
+    --out "$work/$name" >"$work/$name.log" 2>&1
   status=$?
   set -e
   grep -q "camera pose from estimated: up from the support plane" "$work/$name.log" ||
     fail "$scan: no estimated camera pose logged: $(grep -m2 'camera pose' "$work/$name.log")"
   [[ $status -eq 0 ]] || fail "$scan: exit $status: $(grep -E 'plan:|stopped' "$work/$name.log")"
-  grep -q "plan:               SUCCESS" "$work/$name.log" || fail "$scan: no plan"
+  grep -q "plan:               SUCCESS" "$work/$name.log" || fail "$scan: no plan for $task"
   [[ -s "$work/$name/plan.png" ]] || fail "$scan: no plan picture"
   echo "[user_data] $scan: $(grep -m1 -o 'camera pose from estimated: [^;]*' "$work/$name.log" | cut -c1-120)"
-  echo "[user_data] $scan: $(grep 'plan:' "$work/$name.log" | sed 's/  */ /g')"
+  echo "[user_data] $scan: $(grep -m1 -o 'stance for .*' "$work/$name.log" | cut -c1-200)"
+  echo "[user_data] $scan: $task $(grep 'plan:' "$work/$name.log" | sed 's/  */ /g')"
 done
 echo "[user_data] PASS"

@@ -733,6 +733,9 @@ int main(int argc, char** argv) {
         // start configuration), so that no stance begins with a hand inside the table.
         afford::reachability::StanceSearch search;
         search.excluded = stances_tried;
+        std::optional<afford::reachability::SeenFrom> seen_from;
+        if (X_WC) seen_from.emplace(obstacles, *X_WC);
+        search.seen_from = seen_from ? &*seen_from : nullptr;
         for (const char* hand : {"left_hand", "right_hand"}) {
           const Eigen::Vector3d p = kinematics.tool_pose(hand, kinematics.current_configuration(), Eigen::Isometry3d::Identity()).translation();
           search.footprint.emplace_back(p.x(), p.y(), 0.2);  // the hand and the planner's clearance around it

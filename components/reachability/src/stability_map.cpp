@@ -212,6 +212,19 @@ void StabilityMap::update_voxel_best() {
     voxel_best_[v] = *std::max_element(stability_.begin() + v * count, stability_.begin() + (v + 1) * count);
 }
 
+std::pair<double, double> StabilityMap::reached_heights() const {
+  const auto& n = header_.position_cells;
+  int lowest = n[2], highest = -1;
+  for (std::size_t v = 0; v < voxel_best_.size(); ++v) {
+    if (voxel_best_[v] == 0) continue;
+    const int iz = static_cast<int>(v % static_cast<std::size_t>(n[2]));  // voxels are x-major, z fastest
+    lowest = std::min(lowest, iz);
+    highest = std::max(highest, iz);
+  }
+  const double r = header_.position_resolution;
+  return {header_.min.z() + lowest * r, header_.min.z() + (highest + 1) * r};
+}
+
 Eigen::Vector3d StabilityMap::voxel_center(int ix, int iy, int iz) const {
   return header_.min + header_.position_resolution * Eigen::Vector3d(ix + 0.5, iy + 0.5, iz + 0.5);
 }

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "afford/common/error.hpp"
 
@@ -12,11 +13,65 @@ namespace afford::reachability {
 std::string Stance::describe() const {
   const Eigen::Vector3d p = X_WB.translation();
   const Eigen::Vector3d x = X_WB.rotation() * Eigen::Vector3d::UnitX();
-  char text[200];
+  char text[320];
   std::snprintf(text, sizeof(text), "base at (%.2f, %.2f) facing %.0f deg: %zu candidate(s) reachable, stability sum %.2f "
-                "(%zu stances scored, %zu blocked)",
-                p.x(), p.y(), std::atan2(x.y(), x.x()) * 180.0 / M_PI, reachable, score, evaluated, blocked);
+                "(%zu stances scored, %zu blocked, %zu where the camera did not see; %zu candidate(s) at heights the "
+                "maps never reach)",
+                p.x(), p.y(), std::atan2(x.y(), x.x()) * 180.0 / M_PI, reachable, score, evaluated, blocked, hidden,
+                out_of_height);
   return text;
+}
+
+SeenFrom::SeenFrom(const std::vector<Eigen::Vector3d>& points_W, const geometry::Pose3& X_WC, double bin)
+    : X_CW_(X_WC.inverse()), bin_(bin) {
+  require_input(std::isfinite(bin) && bin > 0.0, "seen-from view: the direction bin must be positive");
+  // Directions as image-plane tangents x/z, y/z, limited to a 140 degree cone.
+  constexpr double kMaxTangent = 2.75;
+  std::vector<std::pair<Eigen::Vector2i, float>> seen;
+  seen.reserve(points_W.size());
+  Eigen::Vector2i low(std::numeric_limits<int>::max(), std::numeric_limits<int>::max()), high = -low;
+  for (const auto& p : points_W) {
+    const Eigen::Vector3d q = X_CW_ * p;
+    if (!q.allFinite() || q.z() <= 1e-3) continue;
+    const Eigen::Vector2d t(q.x() / q.z(), q.y() / q.z());
+    if (t.cwiseAbs().maxCoeff() > kMaxTangent) continue;
+    const Eigen::Vector2i cell(static_cast<int>(std::floor(t.x() / bin_)), static_cast<int>(std::floor(t.y() / bin_)));
+    low = low.cwiseMin(cell);
+    high = high.cwiseMax(cell);
+    seen.emplace_back(cell, static_cast<float>(q.norm()));
+  }
+  if (seen.empty()) return;
+  u0_ = low.x(), v0_ = low.y();
+  width_ = high.x() - low.x() + 1, height_ = high.y() - low.y() + 1;
+  nearest_.assign(static_cast<std::size_t>(width_) * height_, std::numeric_limits<float>::infinity());
+  for (const auto& [cell, range] : seen) {
+    float& n = nearest_[static_cast<std::size_t>(cell.y() - v0_) * width_ + (cell.x() - u0_)];
+    n = std::min(n, range);
+  }
+}
+
+bool SeenFrom::seen(const Eigen::Vector3d& p_W, double margin) const {
+  const Eigen::Vector3d q = X_CW_ * p_W;
+  if (nearest_.empty() || !q.allFinite() || q.z() <= 1e-3) return false;
+  const int u = static_cast<int>(std::floor(q.x() / q.z() / bin_)) - u0_;
+  const int v = static_cast<int>(std::floor(q.y() / q.z() / bin_)) - v0_;
+  const double range = q.norm();
+  for (int dv = -1; dv <= 1; ++dv) {
+    for (int du = -1; du <= 1; ++du) {
+      if (u + du < 0 || v + dv < 0 || u + du >= width_ || v + dv >= height_) continue;
+      if (std::abs(nearest_[static_cast<std::size_t>(v + dv) * width_ + (u + du)] - range) <= margin) return true;
+    }
+  }
+  return false;
+}
+
+bool SeenFrom::hidden(const Eigen::Vector3d& p_W, double margin) const {
+  const Eigen::Vector3d q = X_CW_ * p_W;
+  if (nearest_.empty() || !q.allFinite() || q.z() <= 1e-3) return false;
+  const int u = static_cast<int>(std::floor(q.x() / q.z() / bin_)) - u0_;
+  const int v = static_cast<int>(std::floor(q.y() / q.z() / bin_)) - v0_;
+  if (u < 0 || v < 0 || u >= width_ || v >= height_) return false;
+  return nearest_[static_cast<std::size_t>(v) * width_ + u] < q.norm() - margin;
 }
 
 Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candidate>& candidates,
@@ -31,11 +86,30 @@ Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candida
     for (const auto& X : c.end_effector_poses) mean += X.translation();
     return Eigen::Vector3d(mean / double(std::max<std::size_t>(1, c.end_effector_poses.size())));
   };
+  // With the base on the floor, a candidate above or below every height the maps reach (an edge
+  // of the floor, the ceiling) is out of reach from any stance: it neither seeds a search nor is
+  // scored, so that it cannot crowd out the ones that can be reached.
+  double lowest = std::numeric_limits<double>::infinity(), highest = -lowest;
+  for (const auto& m : scorer.maps()) {
+    const auto [low, high] = m.map->reached_heights();
+    lowest = std::min(lowest, low);
+    highest = std::max(highest, high);
+  }
+  std::vector<Candidate> within;
+  for (const auto& c : candidates) {
+    const bool inside = std::all_of(c.end_effector_poses.begin(), c.end_effector_poses.end(), [&](const geometry::Pose3& X) {
+      return X.translation().z() >= lowest && X.translation().z() <= highest;
+    });
+    if (inside && !c.end_effector_poses.empty()) within.push_back(c);
+  }
+  Stance best;
+  best.out_of_height = candidates.size() - within.size();
+  if (within.empty()) return best;
   // Seeds: the most certain candidates, each at least seed_spacing from the others, so that
   // separate objects (a desk, a shelf across the room) each get their own search; the stances of
   // a seed are scored on the candidates within reach of it.
   std::vector<Eigen::Vector3d> seeds;
-  for (const auto& c : candidates) {
+  for (const auto& c : within) {
     const Eigen::Vector3d p = position(c);
     if (!p.allFinite()) continue;
     bool near = false;
@@ -65,11 +139,25 @@ Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candida
     }
     return true;
   };
+  // Whether the floor on the way from below the camera to `at` (a straight walk) runs behind
+  // something the camera saw: the stance is then behind a wall or across a table.
+  const auto unseen_way = [&](const Eigen::Vector2d& at) {
+    if (!search.seen_from) return false;
+    const Eigen::Vector2d from = search.seen_from->camera_position().head<2>();
+    if ((at - from).norm() > search.unseen_radius && !search.seen_from->seen(Eigen::Vector3d(at.x(), at.y(), 0.0), search.hidden_margin)) {
+      return true;
+    }
+    const int steps = static_cast<int>(std::ceil((at - from).norm() / 0.1));
+    for (int k = steps; k >= 0; --k) {  // from the stance back, where hidden floor is likeliest
+      const Eigen::Vector2d p = from + (at - from) * (steps > 0 ? double(k) / steps : 1.0);
+      if (search.seen_from->hidden(Eigen::Vector3d(p.x(), p.y(), 0.0), search.hidden_margin)) return true;
+    }
+    return false;
+  };
   const double reach = search.max_distance + search.arm_reach;
-  Stance best;
   for (const auto& seed : seeds) {
     std::vector<Candidate> local;
-    for (const auto& c : candidates) {
+    for (const auto& c : within) {
       if ((position(c) - seed).head<2>().norm() < reach) local.push_back(c);
       if (local.size() == search.max_candidates) break;
     }
@@ -79,6 +167,10 @@ Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candida
         const Eigen::Vector2d at = seed.head<2>() + distance * Eigen::Vector2d(std::cos(bearing), std::sin(bearing));
         if (std::any_of(search.excluded.begin(), search.excluded.end(),
                         [&](const Eigen::Vector2d& e) { return (e - at).norm() < search.exclusion_radius; })) {
+          continue;
+        }
+        if (unseen_way(at)) {
+          best.hidden += search.yaw_offsets.size();
           continue;
         }
         const double facing = std::atan2(seed.y() - at.y(), seed.x() - at.x());

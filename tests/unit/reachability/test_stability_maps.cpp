@@ -8,6 +8,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <thread>
 
@@ -424,4 +425,99 @@ TEST(Stance, StandsWhereTheMapsReachTheCandidatesClearOfObstacles) {
   EXPECT_EQ(none.reachable, 0u);
   EXPECT_GT(none.blocked, 0u);
   EXPECT_THROW(ra::choose_stance(scorer, {}, seen), afford::InvalidInput);
+}
+
+namespace {
+
+// What a camera 1.5 m above the origin looking along +x sees of a floor and of a wall at x = 2 m
+// spanning y 0..3 m and z 0..2 m: the nearest hit of each ray of a view 0.55 (tangent) to either
+// side, 0.3 up and 0.75 down,
+// with the camera's pose.
+std::vector<Vector3d> raycast_room(Pose3& X_WC) {
+  Eigen::Matrix3d R_WC;
+  R_WC << 0, 0, 1, -1, 0, 0, 0, -1, 0;  // optical z along world x, x along -y, y along -z
+  X_WC = Pose3(Eigen::Quaterniond(R_WC), Vector3d(0, 0, 1.5));
+  std::vector<Vector3d> seen;
+  for (double u = -0.55; u <= 0.55; u += 0.005) {
+    for (double v = -0.3; v <= 0.75; v += 0.005) {
+      const Vector3d d = R_WC * Vector3d(u, v, 1.0);
+      double t = std::numeric_limits<double>::infinity();
+      const Vector3d wall = X_WC.translation() + d * (2.0 / d.x());
+      if (wall.y() >= 0.0 && wall.y() <= 3.0 && wall.z() >= 0.0 && wall.z() <= 2.0) t = 2.0 / d.x();
+      if (d.z() < 0.0) t = std::min(t, -1.5 / d.z());
+      const Vector3d p = X_WC.translation() + t * d;
+      if (std::isfinite(t) && p.x() <= 8.0) seen.push_back(p);
+    }
+  }
+  return seen;
+}
+
+}  // namespace
+
+TEST(Stance, StandsOnlyWhereTheCameraSawTheFloorAndTheWayToIt) {
+  AFFORD_SKIP_UNDER_SANITIZERS("builds a map from the robot model; reads no outside input");
+  Pose3 X_WC;
+  const std::vector<Vector3d> seen = raycast_room(X_WC);
+  const ra::SeenFrom view(seen, X_WC);
+  // The view itself: floor in front is seen, floor behind the wall is hidden, floor out of the
+  // view's cone is neither.
+  EXPECT_TRUE(view.seen(Vector3d(3.0, -1.0, 0.0), 0.25));
+  EXPECT_FALSE(view.hidden(Vector3d(3.0, -1.0, 0.0), 0.25));
+  EXPECT_TRUE(view.hidden(Vector3d(3.0, 1.0, 0.0), 0.25));
+  EXPECT_FALSE(view.seen(Vector3d(3.0, 1.0, 0.0), 0.25));
+  EXPECT_FALSE(view.hidden(Vector3d(3.0, -3.5, 0.0), 0.25));
+  EXPECT_FALSE(view.seen(Vector3d(3.0, -3.5, 0.0), 0.25));
+  EXPECT_FALSE(view.hidden(Vector3d(-1.0, 0.0, 0.0), 0.25));  // behind the camera
+  EXPECT_DOUBLE_EQ((view.camera_position() - X_WC.translation()).norm(), 0.0);
+
+  auto map = std::make_shared<const ra::StabilityMap>(ra::MapBuilder(humanoid(), small_params()).build());
+  const ra::ReachabilityScorer scorer({{"left_hand", map, {"*"}}}, ra::ReachabilityParams{});
+  const auto X_BE = stable_hand_pose(*map);
+  ASSERT_TRUE(X_BE);
+  const auto [lowest, highest] = map->reached_heights();
+  EXPECT_LE(lowest, X_BE->translation().z());
+  EXPECT_GE(highest, X_BE->translation().z());
+  // Three candidates reached from behind the wall (3, 1), three from out of view (3, -3.5) and
+  // one from seen floor (3, -1), each group facing -y, plus one on the floor that no height of
+  // the map reaches.
+  std::vector<ra::Candidate> candidates;
+  const auto add = [&](const Vector2d& at, int count) {
+    const Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Vector3d::UnitZ())), Vector3d(at.x(), at.y(), 0.0));
+    for (int k = 0; k < count; ++k) {
+      ra::Candidate c;
+      c.id = candidates.size() + 1;
+      c.label = "G";
+      c.end_effector_poses = {X_WB * Pose3(X_BE->rotation(), X_BE->translation() + Vector3d(0, 0.03 * k, 0))};
+      candidates.push_back(c);
+    }
+  };
+  add({3.0, 1.0}, 3);
+  add({3.0, -3.5}, 3);
+  add({3.0, -1.0}, 1);
+  ra::Candidate floor;
+  floor.id = 99;
+  floor.label = "G";
+  floor.end_effector_poses = {Pose3(Eigen::Quaterniond::Identity(), Vector3d(3.0, -1.0, lowest - 0.05))};
+  candidates.insert(candidates.begin(), floor);  // the most certain, yet out of reach
+  const Vector2d front(3.0, -1.0);
+
+  const ra::Stance blind = ra::choose_stance(scorer, candidates, seen);
+  ASSERT_GT(blind.reachable, 0u) << blind.describe();
+  EXPECT_EQ(blind.out_of_height, 1u);
+  EXPECT_GT((blind.X_WB.translation().head<2>() - front).norm(), 1.0)
+      << "without the view, the groups of three should win: " << blind.describe();
+
+  ra::StanceSearch search;
+  search.seen_from = &view;
+  const ra::Stance stance = ra::choose_stance(scorer, candidates, seen, search);
+  ASSERT_GT(stance.reachable, 0u) << stance.describe();
+  EXPECT_GT(stance.hidden, 0u);
+  const Vector3d base = stance.X_WB.translation();
+  EXPECT_LT((base.head<2>() - front).norm(), 1.0) << stance.describe();
+  EXPECT_TRUE(view.seen(base, search.hidden_margin)) << stance.describe();
+  for (double s = 0.0; s <= 1.0; s += 0.05) EXPECT_FALSE(view.hidden(s * base, search.hidden_margin)) << s;
+  // Only candidates out of reach: nothing to stand for.
+  const ra::Stance none = ra::choose_stance(scorer, {floor}, seen, search);
+  EXPECT_EQ(none.reachable, 0u);
+  EXPECT_EQ(none.out_of_height, 1u);
 }

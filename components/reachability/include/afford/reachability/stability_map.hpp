@@ -18,6 +18,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace afford::reachability {
@@ -87,6 +88,9 @@ class StabilityMap {
   // Coverage: position voxels with any orientation reached, and cells reached.
   std::size_t filled_voxels() const;
   std::size_t filled_cells() const;
+  // The heights in B that any orientation reaches: [lowest, highest] voxel bounds [m]; an empty
+  // map gives lowest > highest.
+  std::pair<double, double> reached_heights() const;
 
   // Writes the versioned binary file: magic "AFFORDSM", version, header, stability cells,
   // manipulability cells, FNV-1a 64 checksum of all that. Throws InvalidInput when the file

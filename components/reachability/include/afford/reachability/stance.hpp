@@ -11,6 +11,29 @@
 
 namespace afford::reachability {
 
+// What the camera saw, as the nearest seen surface in each direction from it (directions binned
+// on its image plane, `bin` wide in tangent). A floor position farther than a seen surface in its
+// direction lies behind a wall or a table top: the camera never saw that floor, nor the way to it.
+class SeenFrom {
+ public:
+  // points_W: what the camera at X_WC saw, in the world frame. Points behind the camera or not
+  // finite are skipped.
+  SeenFrom(const std::vector<Eigen::Vector3d>& points_W, const geometry::Pose3& X_WC, double bin = 0.008);
+  // Whether p_W lies more than `margin` beyond the nearest surface seen in its direction [m].
+  // A direction out of view or with nothing seen is not hidden: nothing says it is occupied.
+  bool hidden(const Eigen::Vector3d& p_W, double margin) const;
+  // Whether the camera saw a surface at p_W: a seen range within `margin` of its range in its
+  // direction or the next one [m].
+  bool seen(const Eigen::Vector3d& p_W, double margin) const;
+  Eigen::Vector3d camera_position() const { return X_CW_.inverse().translation(); }
+
+ private:
+  geometry::Pose3 X_CW_;
+  double bin_ = 0.008;
+  int u0_ = 0, v0_ = 0, width_ = 0, height_ = 0;
+  std::vector<float> nearest_;  // per bin, the nearest range seen [m]; +inf when none
+};
+
 struct StanceSearch {
   // Up to `seeds` of the most certain candidates, at least seed_spacing apart [m], are searched
   // around: base positions on the floor (z = 0) on rings around the seed [m], at `bearings`
@@ -27,6 +50,15 @@ struct StanceSearch {
   // and what a foot steps over below, the head above) [m].
   std::vector<Eigen::Vector3d> footprint{Eigen::Vector3d(0.0, 0.0, 0.35)};
   double clear_from = 0.08, clear_to = 1.8;
+  // With a view: a stance is refused when the floor on the straight way to it from below the
+  // camera lies more than hidden_margin behind what the camera saw (behind a wall, across a
+  // table) [m], and, farther than unseen_radius from below the camera, when the camera did not
+  // see the floor where it stands (a robot carrying the camera may step that far unseen; beyond,
+  // unseen floor may be anywhere, even behind a wall seen only up to the view's edge) [m].
+  // Without a view, unseen floor counts as clear.
+  const SeenFrom* seen_from = nullptr;
+  double hidden_margin = 0.25;
+  double unseen_radius = 1.5;
   // Stances already tried: none within exclusion_radius of them is chosen again [m].
   std::vector<Eigen::Vector2d> excluded;
   double exclusion_radius = 0.4;
@@ -40,6 +72,8 @@ struct Stance {
   std::size_t reachable = 0;   // candidates in H_R (eq. 13) from it
   std::size_t evaluated = 0;   // stances scored (clear of obstacles)
   std::size_t blocked = 0;     // stances refused for a seen point in the footprint
+  std::size_t hidden = 0;      // stances refused for lying or being reached where the camera did not see
+  std::size_t out_of_height = 0;  // candidates above or below every height the maps reach
   std::string describe() const;
 };
 
