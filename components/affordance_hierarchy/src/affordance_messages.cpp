@@ -72,11 +72,12 @@ void keep_fair_share(const std::vector<std::uint32_t>& group, std::size_t groups
 }  // namespace
 
 std::size_t append_msgs(const std::vector<SourceExtraction>& sources, const std::string& embodiment, std::size_t max,
-                        std::vector<afford_msgs::msg::Affordance>& out) {
+                        std::vector<afford_msgs::msg::Affordance>& out, const AffordanceFilter& first) {
   // Group ids: one per distinct (source, label), whichever extraction and label index it comes by.
   std::map<std::pair<std::uint8_t, std::string>, std::uint32_t> group_of;
   std::vector<std::uint32_t> group;
   std::vector<double> certainty;
+  std::vector<std::size_t> priority, rest;  // indices of the affordances `first` picks, and the others
   for (const auto& s : sources) {
     std::vector<std::uint32_t> of_label(s.extraction->labels.size());
     for (std::size_t l = 0; l < of_label.size(); ++l) {
@@ -84,12 +85,31 @@ std::size_t append_msgs(const std::vector<SourceExtraction>& sources, const std:
       of_label[l] = group_of.emplace(key, std::uint32_t(group_of.size())).first->second;
     }
     for (const auto& a : s.extraction->affordances) {
+      (first && first(*s.extraction, a) ? priority : rest).push_back(group.size());
       group.push_back(of_label.at(a.label));
       certainty.push_back(a.certainty);
     }
   }
   std::vector<char> keep;
-  keep_fair_share(group, group_of.size(), certainty, max, keep);
+  if (priority.empty() || max == 0 || group.size() <= max) {
+    keep_fair_share(group, group_of.size(), certainty, max, keep);
+  } else if (priority.size() >= max) {
+    // The picked ones alone fill the message: their most certain.
+    std::nth_element(priority.begin(), priority.begin() + std::ptrdiff_t(max), priority.end(),
+                     [&](std::size_t a, std::size_t b) { return certainty[a] > certainty[b] || (certainty[a] == certainty[b] && a < b); });
+    keep.assign(group.size(), 0);
+    for (std::size_t k = 0; k < max; ++k) keep[priority[k]] = 1;
+  } else {
+    // Every picked one, and the rest's fair share of what is left.
+    std::vector<std::uint32_t> rest_group(rest.size());
+    std::vector<double> rest_certainty(rest.size());
+    for (std::size_t k = 0; k < rest.size(); ++k) rest_group[k] = group[rest[k]], rest_certainty[k] = certainty[rest[k]];
+    std::vector<char> rest_keep;
+    keep_fair_share(rest_group, group_of.size(), rest_certainty, max - priority.size(), rest_keep);
+    keep.assign(group.size(), 0);
+    for (const std::size_t i : priority) keep[i] = 1;
+    for (std::size_t k = 0; k < rest.size(); ++k) keep[rest[k]] = rest_keep[k];
+  }
   const auto kept = std::size_t(std::count(keep.begin(), keep.end(), char(1)));
   out.reserve(out.size() + kept);
   std::size_t i = 0;

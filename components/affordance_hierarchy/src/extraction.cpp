@@ -184,7 +184,7 @@ void pairs_in_window(const std::vector<Vector3d>& points, const std::vector<std:
 }  // namespace
 
 void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& out, const std::vector<std::string>& labels,
-                        const Eigen::Vector2d& action_centre) const {
+                        const Eigen::Vector2d& action_centre, const Eigen::AlignedBox3d* focus) const {
   out.labels = hierarchy_.labels();
   out.poses.clear();
   out.affordances.clear();
@@ -217,10 +217,11 @@ void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& ou
   const double low = embodiment_.hand_length - margin, high = embodiment_.shoulder() + margin;
   ExtractionParams pair_params = params_;
   pair_params.step = params_.pair_step;
-  // Where the robot can act (params_.action_radius): full resolution and pairs inside, far_step
-  // beyond.
+  // Where the robot can act (params_.action_radius) and the task's region (`focus`): full
+  // resolution and pairs inside, far_step beyond.
   const bool cropped = params_.action_radius > 0.0;
-  const SampleRegion near{action_centre, params_.action_radius, true}, far{action_centre, params_.action_radius, false};
+  const SampleRegion near{action_centre, params_.action_radius, true, focus},
+      far{action_centre, params_.action_radius, false, focus};
   ExtractionParams far_params = params_;
   far_params.step = params_.far_step;
 

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <chrono>
+#include <cmath>
 #include <mutex>
 #include <optional>
 
@@ -15,6 +16,7 @@
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
+#include "afford_msgs/msg/TaskRequestPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 
 namespace afford::affordance_hierarchy {
@@ -41,8 +43,17 @@ const HierarchyNodeParams& checked(const HierarchyNodeParams& p) {
   }
   require_input(p.extraction.threshold >= 0.0 && p.extraction.threshold <= 1.0,
                 "extraction.threshold: " + std::to_string(p.extraction.threshold) + " is not in [0, 1]");
+  require_input(std::isfinite(p.task_hold) && p.task_hold >= 0.0,
+                "task_hold: " + std::to_string(p.task_hold) + " must be a finite number of seconds >= 0");
   return p;
 }
+
+// The task request the node focuses on: its label, and its region when it gives one.
+struct PendingTask {
+  std::string label;
+  std::optional<Eigen::AlignedBox3d> region;
+  std::chrono::steady_clock::time_point received;
+};
 
 }  // namespace
 
@@ -68,6 +79,10 @@ struct HierarchyNodeState {
                        [this](afford_msgs::msg::SurfacePatchArray& m, const auto&) { on_patches(m); },
                        node.error_handler()) {
     for (const auto& label : params.labels) hierarchy.definition(label);  // throws for an unknown one
+    if (params.task_focus) {
+      task_reader.emplace(node.participant(), "/afford/task", "command",
+                          [this](afford_msgs::msg::TaskRequest& m, const auto&) { on_task(m); }, node.error_handler());
+    }
     if (params.extraction.action_radius > 0.0) {
       pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state",
                           dds::store_base_pose(node, mutex, X_WB, &pose_owner,
@@ -87,6 +102,46 @@ struct HierarchyNodeState {
   }
 
   void on_primitives(afford_msgs::msg::PrimitiveArray& m) { frames.offer(m, node); }
+
+  // A task request: pending from now on, in place of the one before. A request this node cannot
+  // use (an unknown label, a region that is not a box in the world frame) is counted and said;
+  // the task pending before stays.
+  void on_task(const afford_msgs::msg::TaskRequest& m) {
+    const std::string at = "/afford/task '" + m.request_id() + "': ";
+    PendingTask task;
+    task.label = m.affordance_label();
+    try {
+      hierarchy.definition(task.label);
+    } catch (const InvalidInput&) {
+      node.count("bad_inputs");
+      node.report_error(at + "label '" + task.label + "' is not in the hierarchy; not focused on");
+      return;
+    }
+    if (m.use_region()) {
+      const Eigen::Vector3d lo(m.region_min().x(), m.region_min().y(), m.region_min().z());
+      const Eigen::Vector3d hi(m.region_max().x(), m.region_max().y(), m.region_max().z());
+      if (m.header().frame_id() != params.world_frame || !lo.allFinite() || !hi.allFinite() || (lo.array() > hi.array()).any()) {
+        node.count("bad_inputs");
+        node.report_error(at + "region in frame '" + m.header().frame_id() + "' is not a finite box (min <= max) in '" +
+                          params.world_frame + "'; not focused on");
+        return;
+      }
+      task.region = Eigen::AlignedBox3d(lo, hi);
+    }
+    task.received = std::chrono::steady_clock::now();
+    std::lock_guard<std::mutex> lock(mutex);
+    pending = std::move(task);
+    node.count("tasks_received");
+  }
+
+  // The task pending now, if any (task_hold after it came).
+  std::optional<PendingTask> pending_task() {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (pending && std::chrono::duration<double>(std::chrono::steady_clock::now() - pending->received).count() > params.task_hold) {
+      pending.reset();
+    }
+    return pending;
+  }
   void on_patches(afford_msgs::msg::SurfacePatchArray& m) {
     {
       std::lock_guard<std::mutex> lock(mutex);
@@ -117,10 +172,15 @@ struct HierarchyNodeState {
     out.header(message.header());
     out.affordances().clear();
     sources.clear();
+    const std::optional<PendingTask> task = pending_task();
     if (uses(params, "hierarchy")) {
       const Eigen::Vector2d centre =
           params.extraction.action_radius > 0.0 ? base_position() : Eigen::Vector2d::Zero().eval();
-      extractor.extract(primitives, extraction[0], params.labels, centre);
+      labels = params.labels;
+      if (task && !labels.empty() && std::find(labels.begin(), labels.end(), task->label) == labels.end()) {
+        labels.push_back(task->label);
+      }
+      extractor.extract(primitives, extraction[0], labels, centre, task && task->region ? &*task->region : nullptr);
       node.set_counter("samples_evaluated", extraction[0].stats.samples);
       sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_HIERARCHY, &extraction[0], &ids});
     }
@@ -145,7 +205,25 @@ struct HierarchyNodeState {
                        extraction[2]);
       sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_PATCH, &extraction[2], &patch_ids});
     }
-    const std::size_t dropped = append_msgs(sources, embodiment.name, params.max_published, out.affordances());
+    // The task's own affordances (its label, within its region) go first, whatever the cap.
+    std::size_t focused = 0;
+    AffordanceFilter first;
+    if (task) {
+      first = [&](const Extraction& e, const Extraction::Affordance& a) {
+        if (e.label(a) != task->label) return false;
+        if (task->region && !(task->region->contains(e.e1(a).translation()) &&
+                              (!a.bimanual() || task->region->contains(e.e2(a).translation())))) {
+          return false;
+        }
+        ++focused;
+        return true;
+      };
+    }
+    const std::size_t dropped = append_msgs(sources, embodiment.name, params.max_published, out.affordances(), first);
+    if (task) {
+      node.count("task_frames");
+      node.set_counter("task_affordances", std::min<std::size_t>(focused, params.max_published ? params.max_published : focused));
+    }
     affordances_writer.write(out);
     const auto us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
     node.count("frames_processed");
@@ -164,8 +242,9 @@ struct HierarchyNodeState {
   dds::Writer<afford_msgs::msg::AffordanceArrayPubSubType> affordances_writer;
 
   dds::NewestFirst<afford_msgs::msg::PrimitiveArray> frames;
-  std::mutex mutex;  // latest_patches, X_WB
+  std::mutex mutex;  // latest_patches, X_WB, pending
   std::optional<afford_msgs::msg::SurfacePatchArray> latest_patches;
+  std::optional<PendingTask> pending;
   geometry::Pose3 X_WB;
   dds::TfListener tf;
   dds::StateOwner pose_owner;
@@ -174,6 +253,7 @@ struct HierarchyNodeState {
   afford_msgs::msg::PrimitiveArray message;
   std::vector<perception::Primitive> primitives;
   std::vector<std::uint32_t> ids, patch_ids;
+  std::vector<std::string> labels;
   std::vector<PatchObservation> observations;
   std::array<Extraction, 3> extraction;  // hierarchy, whole-body rules, patch heuristics
   std::vector<SourceExtraction> sources;
@@ -183,6 +263,7 @@ struct HierarchyNodeState {
   dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives_reader;
   dds::Reader<afford_msgs::msg::SurfacePatchArrayPubSubType> patches_reader;
   std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;
+  std::optional<dds::Reader<afford_msgs::msg::TaskRequestPubSubType>> task_reader;
 };
 
 HierarchyNode::HierarchyNode(const HierarchyNodeParams& params, const dds::NodeOptions& options) {

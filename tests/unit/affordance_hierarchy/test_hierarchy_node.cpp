@@ -20,6 +20,7 @@
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
+#include "afford_msgs/msg/TaskRequestPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "shapes.hpp"
 #include "dds_test_support.hpp"
@@ -321,6 +322,23 @@ TEST(AffordanceMessages, TruncationSharesTheMaximumAmongLabelsMostCertainFirst) 
   ASSERT_EQ(a.size(), 14u);
   EXPECT_EQ(a[10].certainty(), 0.8);
 
+  // A task's label first: all three Sp kept before the round robin shares the other two places;
+  // with two places, its two most certain alone.
+  const ah::AffordanceFilter sp = [](const ah::Extraction& e, const ah::Extraction::Affordance& x) { return e.label(x) == "Sp"; };
+  a.clear();
+  EXPECT_EQ(ah::append_msgs({from_hierarchy}, "armar3", 5, a, sp), 9u);
+  by_label.clear();
+  for (const auto& x : a) by_label[x.label()].push_back(x.certainty());
+  EXPECT_EQ(by_label["Sp"], (std::vector<double>{0.8, 0.95, 0.9}));
+  EXPECT_EQ(by_label["G-Pl"].size(), 1u);
+  EXPECT_EQ(by_label["Bi-Tn"].size(), 1u);
+  a.clear();
+  EXPECT_EQ(ah::append_msgs({from_hierarchy}, "armar3", 2, a, sp), 12u);
+  by_label.clear();
+  for (const auto& x : a) by_label[x.label()].push_back(x.certainty());
+  EXPECT_EQ(by_label.size(), 1u);
+  EXPECT_EQ(by_label["Sp"], (std::vector<double>{0.95, 0.9}));
+
   // A label is shared per source: the rule set's Sp is a pair of its own, after the hierarchy's.
   ah::Extraction rules;
   rules.labels = {"Ln", "Sp"};
@@ -396,6 +414,99 @@ TEST(HierarchyNode, AnActionRadiusFollowsTheBase) {
   }
   EXPECT_TRUE(followed) << "the affordances did not follow the base to (2, 0) within 38 frames";
   EXPECT_GT(node.node().counter("samples_evaluated"), 0u);
+  node.stop();
+  worker.join();
+}
+
+// A pending task: its label is extracted though `labels` leaves it out, its region at full
+// resolution beyond the action radius, and its affordances are published before the others
+// whatever max_published; a request it cannot use changes nothing.
+TEST(HierarchyNode, APendingTaskIsExtractedFirstWhereverItsRegionLies) {
+  constexpr int kDomain = 119;
+  ah::HierarchyNodeParams params;
+  params.labels = {"Sp"};
+  params.extraction.action_radius = 1.0;
+  params.max_published = 600;
+  params.tf.use_tf = false;
+  afford::dds::NodeOptions options;
+  options.participant = afford::test::loopback_participant(kDomain);
+  ah::HierarchyNode node(params, options);
+  std::thread worker([&] { node.run(); });
+  Peer peer(kDomain);
+  afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(peer.participant, "/afford/task", "command");
+  ASSERT_TRUE(eventually([&] { return peer.matched() && tasks.matched_readers() > 0; }))
+      << "waited for the node's readers and writer";
+  // A 6 m floor around the base at the origin, and a 0.5 m box top at (4, 0, 0.4): the box is
+  // beyond the 1 m action radius.
+  afford_msgs::msg::PrimitiveArray frame;
+  frame.header().frame_id("world");
+  auto add = [&](afford::perception::Primitive p, std::uint32_t id) {
+    p.id = id;
+    p.up = Vector3d::UnitZ();
+    frame.primitives().emplace_back();
+    afford::perception::to_msg(p, frame.primitives().back());
+  };
+  add(afford::test::rectangle(6.0, 6.0), 3);
+  add(afford::test::rectangle(0.5, 0.5, Vector3d::UnitZ(), Vector3d::UnitX(), {4.0, 0.0, 0.4}), 5);
+  // The newest message once one stamped `sec` came (after `before` task requests were counted).
+  const auto frame_at = [&](std::int32_t sec) {
+    std::optional<afford_msgs::msg::AffordanceArray> got;
+    EXPECT_TRUE(eventually([&] {
+      frame.header().stamp().sec(sec);
+      peer.primitives.write(frame);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      std::lock_guard<std::mutex> lock(peer.got.mutex);
+      if (peer.got.message && peer.got.message->header().stamp().sec() == sec) got = peer.got.message;
+      return got.has_value();
+    }, std::chrono::seconds(60))) << "waited for the affordances of the frame stamped " << sec;
+    return got.value_or(afford_msgs::msg::AffordanceArray{});
+  };
+  const auto count = [](const afford_msgs::msg::AffordanceArray& m, const std::string& label, bool on_box) {
+    return std::count_if(m.affordances().begin(), m.affordances().end(), [&](const auto& a) {
+      return a.label() == label && (a.end_effector_poses()[0].position().x() > 3.5) == on_box;
+    });
+  };
+  // No task: Sp only, nothing on the box, the cap shared by what there is.
+  const auto before = frame_at(1);
+  EXPECT_EQ(before.affordances().size(), 600u);
+  EXPECT_EQ(count(before, "Sp", true), 0);
+  EXPECT_EQ(count(before, "G-Pr", false) + count(before, "G-Pr", true), 0);
+  // A task G-Pr on the box: the box's edges are sampled at full resolution and its G-Pr come
+  // first. The task and the frames come on different topics, so later frames are tried until one
+  // was extracted with the task.
+  afford_msgs::msg::TaskRequest task;
+  task.header().frame_id("world");
+  task.request_id("box");
+  task.affordance_label("G-Pr");
+  task.use_region(true);
+  task.region_min().x(3.6), task.region_min().y(-0.4), task.region_min().z(0.2);
+  task.region_max().x(4.4), task.region_max().y(0.4), task.region_max().z(0.6);
+  tasks.write(task);
+  ASSERT_TRUE(eventually([&] { return node.node().counter("tasks_received") == 1; }, std::chrono::seconds(60)))
+      << "waited for the node to take the task";
+  afford_msgs::msg::AffordanceArray focused;
+  for (std::int32_t sec = 2; sec < 40 && count(focused, "G-Pr", true) == 0; ++sec) focused = frame_at(sec);
+  const auto on_box = count(focused, "G-Pr", true);
+  ASSERT_GT(on_box, 0) << "no G-Pr on the box within 38 frames of the task";
+  EXPECT_EQ(count(focused, "G-Pr", false), 0) << "G-Pr outside the task's region";
+  EXPECT_EQ(focused.affordances().size(), 600u);
+  EXPECT_GT(count(focused, "Sp", false), 0) << "the other labels share what the task's affordances leave";
+  EXPECT_EQ(std::uint64_t(on_box), node.node().counter("task_affordances"));
+  // Its box's G-Pr are at full resolution: a sample every `step` along its 2 m of edge has four
+  // turns (angle_step pi/2), of which those across the edge grasp it (and so do interior samples
+  // near it); at far_step (0: none) there would be none.
+  const double edge_samples = 2.0 / params.extraction.step;
+  EXPECT_GE(double(on_box), 2.0 * edge_samples) << "the box's edges were not sampled at full resolution";
+  EXPECT_GT(node.node().counter("task_frames"), 0u);
+  // A request in another frame is refused and counted; the pending task stays.
+  const auto bad = node.node().counter("bad_inputs");
+  task.header().frame_id("camera_optical");
+  task.request_id("elsewhere");
+  tasks.write(task);
+  EXPECT_TRUE(eventually([&] { return node.node().counter("bad_inputs") > bad; }, std::chrono::seconds(60)))
+      << "waited for the request in the camera frame to be refused";
+  EXPECT_EQ(node.node().counter("tasks_received"), 1u);
+  EXPECT_GT(count(frame_at(50), "G-Pr", true), 0);
   node.stop();
   worker.join();
 }

@@ -2,6 +2,7 @@
 // for the patch heuristics. Round trips are tested in tests/unit/affordance_hierarchy.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -28,8 +29,11 @@ struct SourceExtraction {
 // every label with an orientation term (Delta^r peaks at 0.9992). Only the kept ones become
 // messages: a table-top frame has 10^5-10^6 candidates, and materializing them all first made
 // the node's memory and time follow the scene instead of `max`.
+// With `first`, the affordances it picks (a pending task's label in its region) are kept before
+// any other, the most certain of them when they alone exceed `max`; the rest share what is left.
+using AffordanceFilter = std::function<bool(const Extraction&, const Extraction::Affordance&)>;
 std::size_t append_msgs(const std::vector<SourceExtraction>& sources, const std::string& embodiment, std::size_t max,
-                        std::vector<afford_msgs::msg::Affordance>& out);
+                        std::vector<afford_msgs::msg::Affordance>& out, const AffordanceFilter& first = {});
 
 // Throws InvalidInput naming the patch and the field at fault.
 PatchObservation from_msg(const afford_msgs::msg::SurfacePatch& in);

@@ -24,6 +24,7 @@
 // Certainties are evaluated pruned at the threshold (compiled.hpp): every reported one is exact.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -67,14 +68,17 @@ struct PoseSample {
   geometry::Pose3 pose;
 };
 
-// A vertical cylinder around `centre` (world x, y): the poses within `radius` of its axis, or
-// with inside false those beyond.
+// A vertical cylinder around `centre` (world x, y), joined by `box` when given (a pending task's
+// region, sampled at full resolution wherever it lies): the poses within either, or with inside
+// false those beyond both.
 struct SampleRegion {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   double radius = 0.0;
   bool inside = true;
+  const Eigen::AlignedBox3d* box = nullptr;
   bool accepts(const Eigen::Vector3d& t) const {
-    return ((t.head<2>() - centre).squaredNorm() <= radius * radius) == inside;
+    const bool within = (t.head<2>() - centre).squaredNorm() <= radius * radius || (box != nullptr && box->contains(t));
+    return within == inside;
   }
 };
 
@@ -117,10 +121,11 @@ class Extractor {
   Extractor(const Hierarchy& hierarchy, const Embodiment& embodiment, const ExtractionParams& params = {});
   // Every certainty >= threshold of the given labels (empty: all) on every primitive, at full
   // resolution within params.action_radius of `action_centre` (the base's world x, y) when that
-  // is set. Throws InvalidInput for an unknown label.
+  // is set, and within `focus` (world) wherever it lies. Throws InvalidInput for an unknown label.
   void extract(const std::vector<perception::Primitive>& primitives, Extraction& out,
                const std::vector<std::string>& labels = {},
-               const Eigen::Vector2d& action_centre = Eigen::Vector2d::Zero()) const;
+               const Eigen::Vector2d& action_centre = Eigen::Vector2d::Zero(),
+               const Eigen::AlignedBox3d* focus = nullptr) const;
 
  private:
   // Whether a bimanual label is bounded by Table II's Bi-G-Pl or Bi-G-Pr (so the pair bounds apply).

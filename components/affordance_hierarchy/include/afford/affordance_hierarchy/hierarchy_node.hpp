@@ -3,11 +3,15 @@
 //   in  /afford/patches      afford_msgs/msg/SurfacePatchArray  state (patch_heuristics only)
 //   in  /tf, /tf_static, /afford/robot/base_pose: the base's position, around which
 //       extraction.action_radius (when set) bounds the full-resolution sampling
+//   in  /afford/task         afford_msgs/msg/TaskRequest        command (task_focus): a pending
+//       task's label is extracted even when `labels` leaves it out, its region at full resolution
+//       wherever it lies, and its affordances are published before any other
 //   out /afford/affordances  afford_msgs/msg/AffordanceArray    state, the primitives' header
 //   out /afford/status       afford_msgs/msg/ComponentStatus    status: counters frames_processed,
 //       frames_dropped, bad_inputs, affordances_published, affordances_truncated,
-//       patch_arrays_received, and the last
-//       frame's extraction time extract_us.
+//       patch_arrays_received, tasks_received, task_frames (frames that kept a task's
+//       affordances first), and the last frame's extraction time extract_us and
+//       task_affordances (how many of its affordances were the task's).
 // Every primitives message yields one AffordanceArray from the configured extractors: the
 // hierarchy of Table II (source HIERARCHY), the whole-body paper's rules (RULE_SET) and the
 // fusion paper's patch heuristics on the newest patches (PATCH). Frames are processed on a worker
@@ -38,6 +42,8 @@ struct HierarchyNodeParams {
   std::string base_frame = "base_footprint";
   std::vector<double> base_pose{0, 0, 0, 0, 0, 0, 1};
   tf::TfParams tf;
+  bool task_focus = true;
+  double task_hold = 30.0;
   ExtractionParams extraction;
   WholeBodyRuleParams whole_body_rules;
   PatchHeuristicParams patch_heuristics;
@@ -53,6 +59,8 @@ struct HierarchyNodeParams {
     v("base_frame", base_frame, "the base frame B in /tf, whose position centres extraction.action_radius");
     v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /tf or /afford/robot/base_pose says otherwise");
     v("tf", tf, "X_WB from /tf: world_frame <- base_frame, before /afford/robot/base_pose");
+    v("task_focus", task_focus, "listen to /afford/task: the pending task's label and region first, at full resolution");
+    v("task_hold", task_hold, "a task is pending this long after it came, or until the next one [s]");
     v("extraction", extraction, "");
     v("whole_body_rules", whole_body_rules, "");
     v("patch_heuristics", patch_heuristics, "");
