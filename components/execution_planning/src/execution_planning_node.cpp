@@ -272,9 +272,9 @@ struct ExecutionPlanningNodeState {
           request_writer.write(request);
           node.count("requests_sent");
           node.log().info("task '{}': hypothesis {} of {} candidates (score {:.3f} = certainty {:.2f} x existence {:.2f} "
-                          "x stability {:.2f}) -> request '{}'",
+                          "x stability {:.2f}{}) -> request '{}'",
                           p.task.request_id, s.hypothesis_id, s.candidates, s.score, s.certainty, s.existence, s.stability,
-                          p.in_flight);
+                          s.body < 1.0 ? fmt::format(" x body height {:.2f}", s.body) : std::string(), p.in_flight);
         } else if (s.status == SelectionStatus::InvalidRequest) {
           node.count("bad_inputs");
           settle(p, false, static_cast<std::uint8_t>(s.status), s.reason);

@@ -54,6 +54,14 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
     return refuse(SelectionStatus::InvalidRequest, "task '" + task.request_id + "': region_min " + point(task.region_min) +
                                                        " is not below region_max " + point(task.region_max));
   }
+  if (!(std::isfinite(params.hip_height) && std::isfinite(params.shoulder_height) && params.hip_height <= params.shoulder_height &&
+        std::isfinite(params.height_falloff) && params.height_falloff >= 0.0)) {
+    return refuse(SelectionStatus::InvalidRequest, "selection: hip_height " + fixed(params.hip_height) + " must not exceed shoulder_height " +
+                                                       fixed(params.shoulder_height) + ", height_falloff " +
+                                                       fixed(params.height_falloff) + " must be >= 0");
+  }
+  const bool by_body = std::find(params.body_height_labels.begin(), params.body_height_labels.end(), task.label) !=
+                       params.body_height_labels.end();
   std::vector<std::string> allowed = task.end_effectors;
   if (allowed.empty()) allowed = {params.left_hand, params.right_hand};
 
@@ -63,7 +71,7 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
   double best_unreachable = 0.0;
   struct Scored {
     std::size_t index;
-    double score, certainty, existence, stability, distance;
+    double score, certainty, existence, stability, distance, body;
     std::vector<std::string> hands;
   };
   std::vector<Scored> scored;
@@ -97,7 +105,7 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
     }
     if (!inside) continue;
     ++in_region;
-    Scored s{i, 0.0, belief->certainty, belief->existence, 0.0, 0.0, {}};
+    Scored s{i, 0.0, belief->certainty, belief->existence, 0.0, 0.0, 1.0, {}};
     if (bimanual) {
       const EndEffectorReach* l = reach_of(h, params.left_hand);
       const EndEffectorReach* r = reach_of(h, params.right_hand);
@@ -127,7 +135,14 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
       s.stability = best->stability;
       s.hands = {best->end_effector};
     }
-    s.score = s.certainty * s.existence * s.stability;
+    if (by_body && params.height_falloff > 0.0) {
+      for (std::size_t k = 0; k < (bimanual ? 2u : 1u); ++k) {
+        const double z = (X_BW * h.end_effector_poses[k].translation()).z();
+        const double d = std::max({0.0, params.hip_height - z, z - params.shoulder_height});
+        s.body *= std::exp(-0.5 * d * d / (params.height_falloff * params.height_falloff));
+      }
+    }
+    s.score = s.certainty * s.existence * s.stability * s.body;
     s.distance = (X_BW * h.end_effector_poses[0].translation()).head<2>().norm();
     scored.push_back(std::move(s));
   }
@@ -175,6 +190,7 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
   out.certainty = best.certainty;
   out.existence = best.existence;
   out.stability = best.stability;
+  out.body = best.body;
   out.candidates = scored.size();
   out.contact_primitive_ids = h.primitive_ids;
   for (std::size_t k = 0; k < best.hands.size(); ++k) {

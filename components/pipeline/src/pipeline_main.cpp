@@ -204,10 +204,11 @@ void print_summary(Seen& seen, const Options& o) {
               seen.reachable, seen.hotspots);
   if (seen.outcome && seen.outcome->selection.status == ep::SelectionStatus::Selected) {
     const auto& s = seen.outcome->selection;
-    std::printf("selected target:    hypothesis %llu, score %.3f = certainty %.2f x existence %.2f x stability %.2f "
+    const std::string body = s.body < 1.0 ? " x body height " + fixed(s.body) : "";
+    std::printf("selected target:    hypothesis %llu, score %.3f = certainty %.2f x existence %.2f x stability %.2f%s "
                 "(%zu candidates, attempt %d)\n",
                 static_cast<unsigned long long>(s.hypothesis_id), s.score, s.certainty, s.existence, s.stability,
-                s.candidates, seen.outcome->attempts);
+                body.c_str(), s.candidates, seen.outcome->attempts);
     for (const auto& t : s.targets) {
       std::printf("                    %s: grasp at %s, pre-grasp at %s\n", t.end_effector.c_str(),
                   point(t.grasp.translation()).c_str(), point(t.pre_grasp.translation()).c_str());

@@ -3,6 +3,8 @@
 // clear reason when nothing fits.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "afford/execution_planning/selection.hpp"
 
 namespace ep = afford::execution_planning;
@@ -110,4 +112,39 @@ TEST(Selection, SaysWhyNothingFits) {
   bad.end_effectors = {"tail"};
   EXPECT_EQ(ep::select(hs, bad, Pose3(), {}).status, ep::SelectionStatus::InvalidRequest);
   EXPECT_EQ(ep::select(hs, task(""), Pose3(), {}).status, ep::SelectionStatus::InvalidRequest);
+}
+
+TEST(Selection, LeansAndPushesArePreferredBetweenHipAndShoulder) {
+  // A wall 0.5 m ahead: a contact above the head the maps rate highly, one at the chest rated
+  // lower. Heights are in B: with the base raised by 0.3 m both are 0.3 m lower in B.
+  const std::vector<ep::ReachableHypothesis> hs{hypothesis(1, "Ln", {at({0.5, 0.0, 1.59})}, 1.0, 1.0, 0.9, 0.9),
+                                                hypothesis(2, "Ln", {at({0.5, 0.0, 1.10})}, 1.0, 1.0, 0.6, 0.6)};
+  const ep::SelectionParams params;
+  const ep::Selection lean = ep::select(hs, task("Ln"), Pose3(), params);
+  ASSERT_EQ(lean.status, ep::SelectionStatus::Selected) << lean.reason;
+  EXPECT_EQ(lean.hypothesis_id, 2u);
+  EXPECT_DOUBLE_EQ(lean.body, 1.0);  // 1.10 m lies between 0.82 and 1.36
+  // The one above the shoulders, alone: chosen, its score lowered by exp(-d^2 / 2 falloff^2).
+  const ep::Selection high = ep::select({hs[0]}, task("Ln"), Pose3(), params);
+  const double d = 1.59 - params.shoulder_height;
+  EXPECT_NEAR(high.body, std::exp(-0.5 * d * d / (params.height_falloff * params.height_falloff)), 1e-12);
+  EXPECT_NEAR(high.score, 0.9 * high.body, 1e-12);
+  // Heights are the base's: from 0.3 m higher the contact at 1.59 m is at 1.29 m, within the band.
+  EXPECT_EQ(ep::select(hs, task("Ln"), at({0.0, 0.0, 0.3}), params).hypothesis_id, 1u);
+  // Not a body label (a grasp goes where the maps say), or no falloff: the maps' choice.
+  std::vector<ep::ReachableHypothesis> grasps = hs;
+  for (auto& h : grasps) h.beliefs[0].label = "G-Pr";
+  EXPECT_EQ(ep::select(grasps, task("G-Pr"), Pose3(), params).hypothesis_id, 1u);
+  ep::SelectionParams flat = params;
+  flat.height_falloff = 0.0;
+  EXPECT_EQ(ep::select(hs, task("Ln"), Pose3(), flat).hypothesis_id, 1u);
+  // A pair's two hands each count.
+  const std::vector<ep::ReachableHypothesis> pairs{
+      hypothesis(3, "Bi-Ln", {at({0.5, 0.3, 1.1}), at({0.5, -0.3, 1.6})}, 1.0, 1.0, 0.9, 0.9),
+      hypothesis(4, "Bi-Ln", {at({0.5, 0.3, 1.1}), at({0.5, -0.3, 1.2})}, 1.0, 1.0, 0.7, 0.7)};
+  EXPECT_EQ(ep::select(pairs, task("Bi-Ln"), Pose3(), params).hypothesis_id, 4u);
+  // Parameters that make no band are refused.
+  ep::SelectionParams upside = params;
+  upside.hip_height = 1.5;
+  EXPECT_EQ(ep::select(hs, task("Ln"), Pose3(), upside).status, ep::SelectionStatus::InvalidRequest);
 }

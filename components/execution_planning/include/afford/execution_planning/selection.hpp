@@ -66,10 +66,21 @@ struct SelectionParams {
   double exclusion_radius = 0.10;
   std::string left_hand = "left_hand";
   std::string right_hand = "right_hand";
+  // Where a body leans and pushes: the hands of these labels are preferred between hip and
+  // shoulder height in B (the stability maps alone rate a hand above the head as well as one at
+  // the chest when both are reachable). Outside that band the score is multiplied by
+  // exp(-d^2 / 2 falloff^2), d the distance to the band; a task's region still bounds where it
+  // looks. Defaults: the project's humanoid standing (hip joints 0.82 m, shoulders 1.36 m).
+  std::vector<std::string> body_height_labels{"Ln", "Ps", "Bi-Ln", "Bi-Ps"};
+  double hip_height = 0.82, shoulder_height = 1.36, height_falloff = 0.10;
   template <class V>
   void visit(V& v) {
     v("pre_grasp_distance", pre_grasp_distance, "pre-grasp pose this far back along the grasp axis [m]");
     v("exclusion_radius", exclusion_radius, "after a failed plan, skip hypotheses this close to the tried ones [m]");
+    v("body_height_labels", body_height_labels, "labels whose hands are preferred between hip and shoulder height");
+    v("hip_height", hip_height, "the hips' height in B [m]");
+    v("shoulder_height", shoulder_height, "the shoulders' height in B [m]");
+    v("height_falloff", height_falloff, "how fast the preference falls outside hip..shoulder [m]; 0: none");
     v("left_hand", left_hand, "end effector of the left hand");
     v("right_hand", right_hand, "end effector of the right hand");
   }
@@ -86,6 +97,7 @@ struct Selection {
   std::size_t index = 0;       // of the selected hypothesis in the input
   std::uint64_t hypothesis_id = 0;
   double score = 0.0, certainty = 0.0, existence = 0.0, stability = 0.0;
+  double body = 1.0;           // the hip-to-shoulder preference (1 for other labels)
   std::size_t candidates = 0;  // hypotheses that fitted
   std::vector<Target> targets;
   std::vector<std::uint32_t> contact_primitive_ids;
