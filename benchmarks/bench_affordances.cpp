@@ -76,17 +76,28 @@ void BM_AffordanceMessages(benchmark::State& state) {
   std::vector<std::uint32_t> ids(primitives->size());
   for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = std::uint32_t(i);
   const std::vector<ah::SourceExtraction> sources = {{0, &extraction, &ids}};
-  std::vector<afford_msgs::msg::Affordance> out;
+  afford_msgs::msg::AffordanceArray out;
   std::size_t dropped = 0;
   for (auto _ : state) {
-    out.clear();
-    dropped = ah::append_msgs(sources, "armar3", std::size_t(state.range(1)), out);
-    benchmark::DoNotOptimize(out.data());
+    dropped = ah::to_msg(sources, "armar3", std::size_t(state.range(1)), out);
+    benchmark::DoNotOptimize(out.affordances().data());
   }
   state.counters["candidates"] = double(extraction.affordances.size());
-  state.counters["messages"] = double(out.size());
+  state.counters["messages"] = double(out.affordances().size());
+  state.counters["poses"] = double(out.poses().size());
   state.counters["dropped"] = double(dropped);
-  state.counters["vector_MB"] = double(out.capacity() * sizeof(afford_msgs::msg::Affordance)) / 1e6;
+  // What goes on the wire (CDR), and about what it was when every affordance carried its own
+  // poses (7 doubles each) and embodiment string instead of indices into the table (alignment
+  // padding aside).
+  const double wire = double(afford_msgs::msg::AffordanceArray::getCdrSerializedSize(out));
+  const double name = 4.0 + double(out.embodiment().size()) + 1.0;
+  double without = wire - (4.0 + 56.0 * double(out.poses().size())) - name;
+  for (const auto& a : out.affordances()) {
+    const double n = double(a.pose_indices().size());
+    without += (4.0 + 56.0 * n) + name - (4.0 + 4.0 * n);
+  }
+  state.counters["wire_MB"] = wire / 1e6;
+  state.counters["wire_MB_without_table"] = without / 1e6;
 }
 BENCHMARK(BM_AffordanceMessages)
     ->ArgsProduct({{0, 1, 2}, {20000, 0}})

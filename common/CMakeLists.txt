@@ -25,6 +25,7 @@ add_library(afford_dds STATIC
   src/dds/node.cpp
   src/dds/shutdown.cpp
   src/dds/conversions.cpp
+  src/dds/affordance_array.cpp
   src/dds/cli.cpp
   src/dds/input.cpp
   src/dds/realtime.cpp

@@ -380,6 +380,8 @@ void check(const octomap_msgs_msg_Octomap& m) {
 
 void check(const afford_msgs_msg_AffordanceArray& m, bool learned) {
   check_frame_header(m.header);
+  report.check(!str(m.embodiment).empty(), "AffordanceArray.embodiment is empty");
+  for (std::uint32_t k = 0; k < m.poses._length; ++k) check_pose(m.poses._buffer[k], "AffordanceArray.poses");
   const auto ids = primitive_ids_by_stamp.find({m.header.stamp.sec, m.header.stamp.nanosec});
   for (std::uint32_t i = 0; i < m.affordances._length; ++i) {
     const auto& a = m.affordances._buffer[i];
@@ -390,11 +392,14 @@ void check(const afford_msgs_msg_AffordanceArray& m, bool learned) {
                  f + ".label is not a Table II label");
     report.check(learned ? a.source == 2 : a.source <= 3,
                  f + ".source " + std::to_string(a.source) + (learned ? ", expected SOURCE_LEARNED (2)" : ""));
-    report.check(!str(a.embodiment).empty(), f + ".embodiment is empty");
-    report.check(a.primitive_ids._length <= 2 && a.end_effector_poses._length >= 1 && a.end_effector_poses._length <= 2,
+    report.check(a.primitive_ids._length <= 2 && a.pose_indices._length >= 1 && a.pose_indices._length <= 2,
                  f + ": " + std::to_string(a.primitive_ids._length) + " primitive ids, " +
-                     std::to_string(a.end_effector_poses._length) + " end-effector poses");
-    for (std::uint32_t k = 0; k < a.end_effector_poses._length; ++k) check_pose(a.end_effector_poses._buffer[k], f + ".end_effector_poses");
+                     std::to_string(a.pose_indices._length) + " pose indices");
+    for (std::uint32_t k = 0; k < a.pose_indices._length; ++k) {
+      report.check(a.pose_indices._buffer[k] < m.poses._length,
+                   f + ".pose_indices[" + std::to_string(k) + "] " + std::to_string(a.pose_indices._buffer[k]) +
+                       " is past the array's " + std::to_string(m.poses._length) + " poses");
+    }
     report.check(in01(a.certainty), f + ".certainty " + num(a.certainty));
     if (ids != primitive_ids_by_stamp.end() && a.source != 3) {  // patch affordances name no primitive
       for (std::uint32_t k = 0; k < a.primitive_ids._length; ++k)

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "afford/common/error.hpp"
+#include "afford/dds/affordance_array.hpp"
 #include "afford/dds/conversions.hpp"
 
 namespace afford::affordance_hierarchy {
@@ -12,17 +13,15 @@ namespace afford::affordance_hierarchy {
 namespace {
 
 void to_msg(const Extraction& in, const Extraction::Affordance& a, const std::vector<std::uint32_t>& primitive_ids,
-            std::uint8_t source, const std::string& embodiment, afford_msgs::msg::Affordance& m) {
+            std::uint8_t source, std::size_t key_offset, dds::AffordancePoseTable& poses, afford_msgs::msg::Affordance& m) {
   m.label(in.label(a));
   m.source(source);
-  m.embodiment(embodiment);
   const std::uint32_t id = a.primitive < primitive_ids.size() ? primitive_ids[a.primitive] : a.primitive;
   m.primitive_ids().push_back(id);
-  m.end_effector_poses().resize(a.bimanual() ? 2 : 1);
-  dds::to_msg(in.e1(a), m.end_effector_poses()[0]);
+  m.pose_indices().push_back(poses.index(key_offset + a.e1, in.e1(a)));
   if (a.bimanual()) {
     m.primitive_ids().push_back(id);  // both hands on the same primitive (Theta(p, e1, e2))
-    dds::to_msg(in.e2(a), m.end_effector_poses()[1]);
+    m.pose_indices().push_back(poses.index(key_offset + a.e2, in.e2(a)));
   }
   m.certainty(a.certainty);
 }
@@ -71,8 +70,8 @@ void keep_fair_share(const std::vector<std::uint32_t>& group, std::size_t groups
 
 }  // namespace
 
-std::size_t append_msgs(const std::vector<SourceExtraction>& sources, const std::string& embodiment, std::size_t max,
-                        std::vector<afford_msgs::msg::Affordance>& out, const AffordanceFilter& first) {
+std::size_t to_msg(const std::vector<SourceExtraction>& sources, const std::string& embodiment, std::size_t max,
+                   afford_msgs::msg::AffordanceArray& array, const AffordanceFilter& first) {
   // Group ids: one per distinct (source, label), whichever extraction and label index it comes by.
   std::map<std::pair<std::uint8_t, std::string>, std::uint32_t> group_of;
   std::vector<std::uint32_t> group;
@@ -111,15 +110,24 @@ std::size_t append_msgs(const std::vector<SourceExtraction>& sources, const std:
     for (std::size_t k = 0; k < rest.size(); ++k) keep[rest[k]] = rest_keep[k];
   }
   const auto kept = std::size_t(std::count(keep.begin(), keep.end(), char(1)));
-  out.reserve(out.size() + kept);
-  std::size_t i = 0;
+  array.embodiment(embodiment);
+  auto& out = array.affordances();
+  out.clear();
+  out.reserve(kept);
+  // One pose table over every source: source k's pose j is key offset_k + j.
+  std::size_t keys = 0;
+  for (const auto& s : sources) keys += s.extraction->poses.size();
+  thread_local dds::AffordancePoseTable table;  // its index buffer reused frame after frame
+  table.reset(array, keys);
+  std::size_t i = 0, offset = 0;
   for (const auto& s : sources) {
     for (const auto& a : s.extraction->affordances) {
       if (keep[i++]) {
         out.emplace_back();
-        to_msg(*s.extraction, a, *s.ids, s.source, embodiment, out.back());
+        to_msg(*s.extraction, a, *s.ids, s.source, offset, table, out.back());
       }
     }
+    offset += s.extraction->poses.size();
   }
   return group.size() - kept;
 }

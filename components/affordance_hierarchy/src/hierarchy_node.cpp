@@ -170,7 +170,6 @@ struct HierarchyNodeState {
       }
     }
     out.header(message.header());
-    out.affordances().clear();
     sources.clear();
     const std::optional<PendingTask> task = pending_task();
     if (uses(params, "hierarchy")) {
@@ -219,7 +218,7 @@ struct HierarchyNodeState {
         return true;
       };
     }
-    const std::size_t dropped = append_msgs(sources, embodiment.name, params.max_published, out.affordances(), first);
+    const std::size_t dropped = to_msg(sources, embodiment.name, params.max_published, out, first);
     if (task) {
       node.count("task_frames");
       node.set_counter("task_affordances", std::min<std::size_t>(focused, params.max_published ? params.max_published : focused));

@@ -80,6 +80,8 @@ struct LearnedGraspNodeState {
     }
     out.header() = current.header();
     out.header().frame_id(params.world_frame);
+    out.embodiment("learned");
+    out.poses().clear();
     out.affordances().clear();
     std::uint64_t objects = 0;
     for (const auto& p : current.primitives()) {
@@ -111,10 +113,10 @@ struct LearnedGraspNodeState {
         afford_msgs::msg::Affordance a;
         a.label(params.label);
         a.source(afford_msgs::msg::Affordance_Constants::SOURCE_LEARNED);
-        a.embodiment("learned");
         a.primitive_ids().push_back(s.id);
-        a.end_effector_poses().emplace_back();
-        dds::to_msg(X_WO * geometry::Pose3(c.orientation, c.position), a.end_effector_poses().back());
+        a.pose_indices().push_back(static_cast<std::uint32_t>(out.poses().size()));  // each candidate its own pose
+        out.poses().emplace_back();
+        dds::to_msg(X_WO * geometry::Pose3(c.orientation, c.position), out.poses().back());
         a.certainty(model.affordance_posterior(blob, static_cast<std::size_t>(c.sample), params.average_prior)[c.affordance]);
         out.affordances().push_back(a);
       }

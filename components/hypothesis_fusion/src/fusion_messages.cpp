@@ -18,7 +18,7 @@ void set_seconds(builtin_interfaces::msg::Time& stamp, double seconds) {
   stamp.nanosec(nanosec);
 }
 
-AffordanceSample from_msg(const afford_msgs::msg::Affordance& in) {
+AffordanceSample from_msg(const afford_msgs::msg::Affordance& in, const dds::AffordancePoses& poses) {
   AffordanceSample s;
   require_input(!in.label().empty(), "affordance: label is empty");
   s.label = in.label();
@@ -26,16 +26,7 @@ AffordanceSample from_msg(const afford_msgs::msg::Affordance& in) {
                 "affordance '" + s.label + "': certainty " + std::to_string(in.certainty()) + " is not in [0, 1]");
   s.certainty = in.certainty();
   s.source = in.source();
-  const std::size_t n = in.end_effector_poses().size();
-  require_input(n == 1 || n == 2, "affordance '" + s.label + "': end_effector_poses has " + std::to_string(n) +
-                                      " poses; one or two expected");
-  for (std::size_t i = 0; i < n; ++i) {
-    try {
-      s.X_FE.push_back(dds::from_msg(in.end_effector_poses()[i]));
-    } catch (const InvalidInput& e) {
-      throw InvalidInput("affordance '" + s.label + "': end_effector_poses[" + std::to_string(i) + "]: " + e.what());
-    }
-  }
+  s.X_FE = poses.of(in);
   s.primitive_ids.assign(in.primitive_ids().begin(), in.primitive_ids().end());
   return s;
 }

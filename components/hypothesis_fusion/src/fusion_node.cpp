@@ -182,9 +182,10 @@ struct FusionNodeState {
                                 observations);
     } else {
       samples.clear();
+      pose_table.assign(affordances_in);
       for (const auto& am : affordances_in.affordances()) {
         try {
-          samples.push_back(from_msg(am));
+          samples.push_back(from_msg(am, pose_table));
         } catch (const InvalidInput& e) {
           node.count("bad_inputs");
           node.report_error(std::string(topic(stream)) + ": " + e.what() + "; affordance skipped");
@@ -261,6 +262,7 @@ struct FusionNodeState {
   dds::Node& node;
   FusionNodeParams params;
   affordance_hierarchy::Embodiment embodiment;
+  dds::AffordancePoses pose_table;  // the affordance array's poses, decoded once per frame
   Fusion fusion;
   std::optional<geometry::Pose3> static_X_WC;
   dds::TfListener tf;

@@ -257,7 +257,8 @@ int main(int argc, char** argv) {
           }
           if (!quiet && affordance_stats.count() % 10 == 1) {
             std::cout << "rt/afford/affordances    " << afford_msgs::msg::AffordanceArrayPubSubType().getName() << " "
-                      << m.affordances().size() << " affordances:" << text.str() << std::endl;
+                      << m.affordances().size() << " affordances on " << m.poses().size() << " poses ("
+                      << m.embodiment() << "):" << text.str() << std::endl;
           }
         },
         on_error);

@@ -249,12 +249,10 @@ void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlo
   afford::dds::to_cloud_message(*seen.cloud, message);
   const afford::cloud::Cloud cloud = afford::cloud::decode(message);
   std::vector<viz::DrawnAffordance> drawn;
-  for (const auto& a : seen.affordances.affordances()) {
-    if (a.end_effector_poses().empty()) continue;
-    drawn.push_back({a.label(), afford::dds::from_msg(a.end_effector_poses()[0]),
-                     a.end_effector_poses().size() > 1 ? std::optional(afford::dds::from_msg(a.end_effector_poses()[1]))
-                                                       : std::nullopt,
-                     a.certainty()});
+  try {
+    drawn = viz::from_msg(seen.affordances);
+  } catch (const afford::InvalidInput& e) {
+    log.warn("the affordances cannot be drawn: {}", e.what());
   }
   const std::string result = seen.plan ? rp::to_string(rp::PlanStatus(seen.plan->status())) : "no plan";
   const bool planned = seen.plan && seen.plan->status() == 0 && seen.outcome;

@@ -8,6 +8,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
+#include "afford/dds/affordance_array.hpp"
 #include "afford/dds/conversions.hpp"
 #include "canvas.hpp"
 
@@ -37,13 +38,14 @@ std::vector<std::size_t> drawing_order(const std::vector<DrawnAffordance>& affor
 std::vector<DrawnAffordance> from_msg(const afford_msgs::msg::AffordanceArray& in) {
   std::vector<DrawnAffordance> out;
   out.reserve(in.affordances().size());
+  const dds::AffordancePoses poses(in);
   for (const auto& a : in.affordances()) {
-    if (a.end_effector_poses().empty()) throw InvalidInput("Affordance '" + a.label() + "': no end_effector_poses");
+    const auto& X = poses.of(a);
     DrawnAffordance d;
     d.label = a.label();
     d.certainty = a.certainty();
-    d.e1 = dds::from_msg(a.end_effector_poses()[0]);
-    if (a.end_effector_poses().size() > 1) d.e2 = dds::from_msg(a.end_effector_poses()[1]);
+    d.e1 = X[0];
+    if (X.size() > 1) d.e2 = X[1];
     out.push_back(std::move(d));
   }
   return out;

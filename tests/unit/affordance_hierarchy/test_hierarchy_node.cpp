@@ -16,6 +16,7 @@
 #include "afford/affordance_hierarchy/affordance_messages.hpp"
 #include "afford/affordance_hierarchy/hierarchy_node.hpp"
 #include "afford/common/error.hpp"
+#include "afford/dds/affordance_array.hpp"
 #include "afford/perception/perception_messages.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -105,14 +106,17 @@ TEST(HierarchyNode, PublishesTheHierarchysAffordancesForThePrimitivesAndSkipsBad
   const auto& m = *got.message;
   EXPECT_EQ(m.header().stamp().sec(), 42);
   EXPECT_EQ(m.header().frame_id(), "world");
+  EXPECT_EQ(m.embodiment(), "armar3");
+  // Each pose once in the table: the hierarchy evaluates several labels at a pose.
+  EXPECT_LT(m.poses().size(), m.affordances().size());
   std::map<std::pair<std::string, std::uint32_t>, int> count;
   for (const auto& a : m.affordances()) {
     EXPECT_GE(a.certainty(), 0.7);
     EXPECT_LE(a.certainty(), 1.0);
     EXPECT_EQ(a.source(), Constants::SOURCE_HIERARCHY);
-    EXPECT_EQ(a.embodiment(), "armar3");
     ASSERT_FALSE(a.primitive_ids().empty());
-    EXPECT_EQ(a.end_effector_poses().size(), a.primitive_ids().size());
+    EXPECT_EQ(a.pose_indices().size(), a.primitive_ids().size());
+    for (const auto i : a.pose_indices()) EXPECT_LT(i, m.poses().size());
     EXPECT_NE(a.primitive_ids()[0], 11u);
     ++count[{a.label(), a.primitive_ids()[0]}];
 
@@ -225,7 +229,7 @@ TEST(AffordanceMessages, PatchesDecodeAndBadOnesNameTheField) {
   }
 }
 
-// append_msgs selects before it builds messages, by each pair's quota; a plain round robin over
+// to_msg selects before it builds messages, by each pair's quota; a plain round robin over
 // sorted groups, as the rule is stated, must keep the same ones, ties and all.
 TEST(AffordanceMessages, TruncationKeepsWhatARoundRobinKeeps) {
   std::mt19937 rng(3);
@@ -247,8 +251,8 @@ TEST(AffordanceMessages, TruncationKeepsWhatARoundRobinKeeps) {
       }
     }
     const std::size_t max = std::uniform_int_distribution<std::size_t>(1, 80)(rng);
-    std::vector<afford_msgs::msg::Affordance> got;
-    const std::size_t dropped = ah::append_msgs(
+    afford_msgs::msg::AffordanceArray got;
+    const std::size_t dropped = ah::to_msg(
         {{Constants::SOURCE_HIERARCHY, &ex[0], &ids}, {Constants::SOURCE_RULE_SET, &ex[1], &ids}}, "human", max, got);
 
     // The rule as stated: groups in order of first appearance, each sorted most certain first
@@ -276,8 +280,8 @@ TEST(AffordanceMessages, TruncationKeepsWhatARoundRobinKeeps) {
     for (std::size_t i = 0; i < items.size(); ++i) {
       if (keep[i]) expected.push_back(items[i]);
     }
-    for (const auto& m : got) {
-      const auto& p = m.end_effector_poses()[0].position();
+    for (const auto& m : got.affordances()) {
+      const auto& p = got.poses().at(m.pose_indices().at(0)).position();
       kept_items.emplace_back(int(p.y()), std::uint32_t(p.x()));
     }
     ASSERT_EQ(kept_items, expected) << "trial " << trial << ", max " << max << ", " << items.size() << " candidates";
@@ -298,42 +302,43 @@ TEST(AffordanceMessages, TruncationSharesTheMaximumAmongLabelsMostCertainFirst) 
   const std::vector<std::uint32_t> ids = {40, 41};
   const ah::SourceExtraction from_hierarchy{Constants::SOURCE_HIERARCHY, &hierarchy, &ids};
 
-  std::vector<afford_msgs::msg::Affordance> a;
-  EXPECT_EQ(ah::append_msgs({from_hierarchy}, "armar3", 5, a), 9u);  // round robin: G-Pl Sp Bi-Tn, G-Pl Sp
+  afford_msgs::msg::AffordanceArray array;
+  const auto& a = array.affordances();
+  EXPECT_EQ(ah::to_msg({from_hierarchy}, "armar3", 5, array), 9u);  // round robin: G-Pl Sp Bi-Tn, G-Pl Sp
   std::map<std::string, std::vector<double>> by_label;
   for (const auto& x : a) by_label[x.label()].push_back(x.certainty());
   EXPECT_EQ(by_label["Bi-Tn"].size(), 1u);
   EXPECT_EQ(by_label["Sp"], (std::vector<double>{0.95, 0.9}));  // its two most certain, in order
   EXPECT_EQ(by_label["G-Pl"].size(), 2u);
-  // Each kept one is its message: the primitive's id, the embodiment, both hands of a pair.
+  // Each kept one is its message: the primitive's id, both hands of a pair; the embodiment once,
+  // and the two poses once each in the table though five affordances use them.
   ASSERT_EQ(a.size(), 5u);
+  EXPECT_EQ(array.embodiment(), "armar3");
+  ASSERT_EQ(array.poses().size(), 2u);
   for (const auto& x : a) {
-    EXPECT_EQ(x.embodiment(), "armar3");
     EXPECT_EQ(x.source(), Constants::SOURCE_HIERARCHY);
     const std::size_t hands = x.label() == "Bi-Tn" ? 2 : 1;
     EXPECT_EQ(x.primitive_ids(), std::vector<std::uint32_t>(hands, 41u));
-    ASSERT_EQ(x.end_effector_poses().size(), hands);
-    EXPECT_EQ(x.end_effector_poses().back().position().y(), hands == 2 ? 0.3 : 0.0);
+    ASSERT_EQ(x.pose_indices().size(), hands);
+    EXPECT_EQ(array.poses().at(x.pose_indices().back()).position().y(), hands == 2 ? 0.3 : 0.0);
   }
+  EXPECT_EQ(afford::dds::AffordancePoses(array).of(a.back()).back().translation().z(), a.back().label() == "Bi-Tn" ? 1.0 : 0.0);
 
   // No maximum: all 14, in order.
-  a.clear();
-  EXPECT_EQ(ah::append_msgs({from_hierarchy}, "armar3", 0, a), 0u);
+  EXPECT_EQ(ah::to_msg({from_hierarchy}, "armar3", 0, array), 0u);
   ASSERT_EQ(a.size(), 14u);
   EXPECT_EQ(a[10].certainty(), 0.8);
 
   // A task's label first: all three Sp kept before the round robin shares the other two places;
   // with two places, its two most certain alone.
   const ah::AffordanceFilter sp = [](const ah::Extraction& e, const ah::Extraction::Affordance& x) { return e.label(x) == "Sp"; };
-  a.clear();
-  EXPECT_EQ(ah::append_msgs({from_hierarchy}, "armar3", 5, a, sp), 9u);
+  EXPECT_EQ(ah::to_msg({from_hierarchy}, "armar3", 5, array, sp), 9u);
   by_label.clear();
   for (const auto& x : a) by_label[x.label()].push_back(x.certainty());
   EXPECT_EQ(by_label["Sp"], (std::vector<double>{0.8, 0.95, 0.9}));
   EXPECT_EQ(by_label["G-Pl"].size(), 1u);
   EXPECT_EQ(by_label["Bi-Tn"].size(), 1u);
-  a.clear();
-  EXPECT_EQ(ah::append_msgs({from_hierarchy}, "armar3", 2, a, sp), 12u);
+  EXPECT_EQ(ah::to_msg({from_hierarchy}, "armar3", 2, array, sp), 12u);
   by_label.clear();
   for (const auto& x : a) by_label[x.label()].push_back(x.certainty());
   EXPECT_EQ(by_label.size(), 1u);
@@ -345,8 +350,7 @@ TEST(AffordanceMessages, TruncationSharesTheMaximumAmongLabelsMostCertainFirst) 
   rules.poses.resize(2);
   for (int i = 0; i < 3; ++i) add(rules, 1, 0.99);
   const ah::SourceExtraction from_rules{Constants::SOURCE_RULE_SET, &rules, &ids};
-  a.clear();
-  EXPECT_EQ(ah::append_msgs({from_hierarchy, from_rules}, "armar3", 6, a), 11u);
+  EXPECT_EQ(ah::to_msg({from_hierarchy, from_rules}, "armar3", 6, array), 11u);
   std::map<std::pair<int, std::string>, int> count;
   for (const auto& x : a) ++count[{x.source(), x.label()}];
   EXPECT_EQ(count[std::make_pair(int(Constants::SOURCE_HIERARCHY), std::string("G-Pl"))], 2);
@@ -392,7 +396,7 @@ TEST(HierarchyNode, AnActionRadiusFollowsTheBase) {
       if (!peer.got.message || peer.got.message->header().stamp().sec() != sec) return false;
       farthest = 0.0;
       for (const auto& a : peer.got.message->affordances()) {
-        const auto& t = a.end_effector_poses()[0].position();
+        const auto& t = peer.got.message->poses().at(a.pose_indices().at(0)).position();
         farthest = std::max(farthest, std::hypot(t.x() - x, t.y()));
       }
       return !peer.got.message->affordances().empty();
@@ -463,7 +467,7 @@ TEST(HierarchyNode, APendingTaskIsExtractedFirstWhereverItsRegionLies) {
   };
   const auto count = [](const afford_msgs::msg::AffordanceArray& m, const std::string& label, bool on_box) {
     return std::count_if(m.affordances().begin(), m.affordances().end(), [&](const auto& a) {
-      return a.label() == label && (a.end_effector_poses()[0].position().x() > 3.5) == on_box;
+      return a.label() == label && (m.poses().at(a.pose_indices().at(0)).position().x() > 3.5) == on_box;
     });
   };
   // No task: Sp only, nothing on the box, the cap shared by what there is.

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "afford/common/error.hpp"
+#include "afford/dds/affordance_array.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/demonstration_learning/demonstration_node.hpp"
 #include "afford/demonstration_learning/segments.hpp"
@@ -140,6 +141,9 @@ TEST(LearnedGraspNode, ProposesGraspsForAnObjectPrimitive) {
   const auto out = inbox.last();
   EXPECT_EQ(out.header().stamp().sec(), 7);
   ASSERT_EQ(out.affordances().size(), 6u);  // the can's 6 candidates only
+  EXPECT_EQ(out.embodiment(), "learned");
+  EXPECT_EQ(out.poses().size(), 6u);
+  const afford::dds::AffordancePoses poses(out);
   for (const auto& a : out.affordances()) {
     EXPECT_EQ(a.source(), afford_msgs::msg::Affordance_Constants::SOURCE_LEARNED);
     EXPECT_EQ(a.label(), "G");
@@ -147,7 +151,8 @@ TEST(LearnedGraspNode, ProposesGraspsForAnObjectPrimitive) {
     EXPECT_EQ(a.primitive_ids()[0], 3u);
     EXPECT_GE(a.certainty(), 0.0);
     EXPECT_LE(a.certainty(), 1.0);
-    const Pose3 X_WE = afford::dds::from_msg(a.end_effector_poses()[0]);
+    ASSERT_EQ(poses.of(a).size(), 1u);
+    const Pose3 X_WE = poses.of(a)[0];
     EXPECT_LT((X_WE.translation() - can).norm(), 0.25);  // grasps of a can, not of the table
   }
   EXPECT_EQ(node.node().counter("bad_inputs"), 1u);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "afford/common/error.hpp"
+#include "afford/dds/affordance_array.hpp"
 #include "afford/dds/conversions.hpp"
 
 using namespace afford;
@@ -101,4 +102,49 @@ TEST(Conversions, PoseToTransformKeepsEveryComponent) {
   const afford::geometry::Pose3 back(Eigen::Quaterniond(t.rotation().w(), t.rotation().x(), t.rotation().y(), t.rotation().z()),
                                      Eigen::Vector3d(t.translation().x(), t.translation().y(), t.translation().z()));
   EXPECT_TRUE(back.is_approx(X, 1e-15));
+}
+
+// An AffordanceArray's pose table: each pose once however many affordances use it, read back by
+// index; a bad index or pose is refused with the affordance, index and reason named.
+TEST(AffordanceArray, ThePoseTableHoldsEachPoseOnceAndReadsItBackByIndex) {
+  using afford::geometry::Pose3;
+  afford_msgs::msg::AffordanceArray array;
+  afford::dds::AffordancePoseTable table;
+  table.reset(array, 3);
+  const Pose3 a(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(1, 2, 3));
+  const Pose3 b(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0.4, 1));
+  EXPECT_EQ(table.index(2, a), 0u);
+  EXPECT_EQ(table.index(0, b), 1u);
+  EXPECT_EQ(table.index(2, a), 0u);  // the same key: the same entry
+  EXPECT_EQ(table.index(7, b), 2u);  // keys past the reset count grow the table
+  ASSERT_EQ(array.poses().size(), 3u);
+  for (const auto& [label, indices] : {std::pair<std::string, std::vector<std::uint32_t>>{"G-Pr", {0}},
+                                       {"Bi-G-Pr", {0, 1}}, {"Sp", {0}}}) {
+    array.affordances().emplace_back();
+    array.affordances().back().label(label);
+    array.affordances().back().pose_indices(indices);
+  }
+  const afford::dds::AffordancePoses poses(array);
+  EXPECT_EQ(poses.size(), 3u);
+  ASSERT_EQ(poses.of(array.affordances()[1]).size(), 2u);
+  EXPECT_LT((poses.of(array.affordances()[1])[1].translation() - b.translation()).norm(), 1e-12);
+  EXPECT_LT(afford::geometry::so3_log((poses.of(array.affordances()[0])[0].rotation().conjugate() * a.rotation())).norm(), 1e-9);
+  const auto error_of = [&](const afford::dds::AffordancePoses& p, const afford_msgs::msg::Affordance& x) {
+    try {
+      p.of(x);
+    } catch (const afford::InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  afford_msgs::msg::Affordance bad;
+  bad.label("Hd");
+  bad.pose_indices({0, 1, 2});
+  EXPECT_NE(error_of(poses, bad).find("affordance 'Hd': pose_indices has 3 entries"), std::string::npos);
+  bad.pose_indices({5});
+  EXPECT_NE(error_of(poses, bad).find("pose_indices[0] = 5 is past the array's 3 poses"), std::string::npos);
+  array.poses()[1].orientation().w(std::nan(""));
+  const afford::dds::AffordancePoses broken(array);
+  EXPECT_EQ(error_of(broken, array.affordances()[0]), "accepted");  // pose 0 is fine
+  EXPECT_NE(error_of(broken, array.affordances()[1]).find("poses[1]"), std::string::npos);
 }

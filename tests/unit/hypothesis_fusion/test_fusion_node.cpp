@@ -52,14 +52,18 @@ struct Peer {
   afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> hypotheses;
 };
 
-afford_msgs::msg::Affordance affordance(const std::string& label, const Pose3& X_CE, double certainty) {
+// Appends an affordance at X_CE to `m`, its pose a new entry of the table; returns the affordance.
+afford_msgs::msg::Affordance& add_affordance(afford_msgs::msg::AffordanceArray& m, const std::string& label, const Pose3& X_CE,
+                                             double certainty) {
   afford_msgs::msg::Affordance a;
   a.label(label);
   a.certainty(certainty);
   a.primitive_ids().push_back(4);
-  a.end_effector_poses().emplace_back();
-  afford::dds::to_msg(X_CE, a.end_effector_poses().back());
-  return a;
+  a.pose_indices().push_back(std::uint32_t(m.poses().size()));
+  m.poses().emplace_back();
+  afford::dds::to_msg(X_CE, m.poses().back());
+  m.affordances().push_back(a);
+  return m.affordances().back();
 }
 
 }  // namespace
@@ -86,11 +90,12 @@ TEST(FusionNode, FusesAMovingCamerasObservationsIntoOneWorldHypothesisWithAStabl
     afford_msgs::msg::AffordanceArray m;
     m.header().stamp().sec(100 + f);
     m.header().frame_id("camera_optical");
-    m.affordances().push_back(affordance("G-Pr", X_WC.inverse() * X_WA, 0.8));
-    m.affordances().push_back(affordance("Hd", X_WC.inverse() * X_WA, 0.7));
-    auto broken = affordance("Sp", Pose3(), 0.9);
-    broken.end_effector_poses()[0].orientation().w(std::nan(""));
-    m.affordances().push_back(broken);
+    m.embodiment("armar3");
+    add_affordance(m, "G-Pr", X_WC.inverse() * X_WA, 0.8);
+    add_affordance(m, "Hd", X_WC.inverse() * X_WA, 0.7).pose_indices()[0] = 0;  // the same pose, shared
+    m.poses().pop_back();
+    add_affordance(m, "Sp", Pose3(), 0.9);
+    m.poses().back().orientation().w(std::nan(""));  // a broken pose: its affordance is skipped
     peer.affordances.write(m);
     ASSERT_TRUE(peer.received_at_least(std::size_t(f + 1))) << "frame " << f;
   }
@@ -136,7 +141,7 @@ TEST(FusionNode, RejectsAFrameItCannotPlaceAndKeepsFusing) {
   afford_msgs::msg::AffordanceArray m;
   m.header().stamp().sec(5);
   m.header().frame_id("camera_optical");  // no camera pose known: cannot be placed
-  m.affordances().push_back(affordance("G-Pr", Pose3(), 0.8));
+  add_affordance(m, "G-Pr", Pose3(), 0.8);
   peer.affordances.write(m);
   ASSERT_TRUE(eventually([&] { return node.node().counter("frames_rejected") == 1; }));
   m.header().stamp().sec(6);
@@ -207,26 +212,42 @@ TEST(FusionNode, BadParametersAreRefusedNamingThem) {
 }
 
 TEST(FusionMessages, AffordancesDecodeAndBadOnesNameTheField) {
-  const auto ok = hf::from_msg(affordance("G-Pr", Pose3(), 0.5));
+  afford_msgs::msg::AffordanceArray m;
+  add_affordance(m, "G-Pr", Pose3(), 0.5);
+  const auto ok = hf::from_msg(m.affordances()[0], afford::dds::AffordancePoses(m));
   EXPECT_EQ(ok.label, "G-Pr");
   ASSERT_EQ(ok.X_FE.size(), 1u);
-  auto error_of = [](const afford_msgs::msg::Affordance& a) {
+  // A bimanual affordance on the one pose and a second one.
+  add_affordance(m, "Bi-G-Pr", Pose3(Eigen::Quaterniond::Identity(), Vector3d(0, 0.4, 0)), 0.5).pose_indices().insert(
+      m.affordances().back().pose_indices().begin(), 0u);
+  const auto pair = hf::from_msg(m.affordances()[1], afford::dds::AffordancePoses(m));
+  ASSERT_EQ(pair.X_FE.size(), 2u);
+  EXPECT_DOUBLE_EQ(pair.X_FE[1].translation().y(), 0.4);
+  auto error_of = [](const afford_msgs::msg::AffordanceArray& array) {
     try {
-      hf::from_msg(a);
+      hf::from_msg(array.affordances().back(), afford::dds::AffordancePoses(array));
     } catch (const afford::InvalidInput& e) {
       return std::string(e.what());
     }
     return std::string("accepted");
   };
-  auto a = affordance("G-Pr", Pose3(), 1.5);
+  const auto one = [](const std::string& label, double certainty) {
+    afford_msgs::msg::AffordanceArray array;
+    add_affordance(array, label, Pose3(), certainty);
+    return array;
+  };
+  auto a = one("G-Pr", 1.5);
   EXPECT_NE(error_of(a).find("certainty"), std::string::npos);
-  a = affordance("G-Pr", Pose3(), 0.5);
-  a.end_effector_poses().clear();
-  EXPECT_NE(error_of(a).find("end_effector_poses has 0"), std::string::npos);
-  a = affordance("G-Pr", Pose3(), 0.5);
-  a.end_effector_poses()[0].position().y(INFINITY);
-  EXPECT_NE(error_of(a).find("end_effector_poses[0]"), std::string::npos);
-  a = affordance("", Pose3(), 0.5);
+  a = one("G-Pr", 0.5);
+  a.affordances()[0].pose_indices().clear();
+  EXPECT_NE(error_of(a).find("pose_indices has 0"), std::string::npos);
+  a = one("G-Pr", 0.5);
+  a.affordances()[0].pose_indices()[0] = 3;
+  EXPECT_NE(error_of(a).find("pose_indices[0] = 3 is past the array's 1 poses"), std::string::npos);
+  a = one("G-Pr", 0.5);
+  a.poses()[0].position().y(INFINITY);
+  EXPECT_NE(error_of(a).find("poses[0]"), std::string::npos);
+  a = one("", 0.5);
   EXPECT_NE(error_of(a).find("label"), std::string::npos);
 }
 
@@ -259,8 +280,8 @@ TEST(FusionNode, HypothesesSurviveARestartThroughTheSnapshot) {
     afford_msgs::msg::AffordanceArray m;
     m.header().stamp().sec(10);
     m.header().frame_id("world");
-    m.affordances().push_back(affordance("G-Pr", Pose3(Eigen::Quaterniond::Identity(), Vector3d(0.5, 0, 1)), 0.8));
-    m.affordances().push_back(affordance("Sp", Pose3(Eigen::Quaterniond::Identity(), Vector3d(1, 0.5, 0.7)), 0.9));
+    add_affordance(m, "G-Pr", Pose3(Eigen::Quaterniond::Identity(), Vector3d(0.5, 0, 1)), 0.8);
+    add_affordance(m, "Sp", Pose3(Eigen::Quaterniond::Identity(), Vector3d(1, 0.5, 0.7)), 0.9);
     peer.affordances.write(m);
     ASSERT_TRUE(peer.received_at_least(1));
     node.stop();

@@ -8,7 +8,7 @@
 
 #include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/affordance_hierarchy/rules.hpp"
-#include "afford_msgs/msg/Affordance.h"
+#include "afford_msgs/msg/AffordanceArray.h"
 #include "afford_msgs/msg/SurfacePatch.h"
 
 namespace afford::affordance_hierarchy {
@@ -21,19 +21,21 @@ struct SourceExtraction {
   const std::vector<std::uint32_t>* ids = nullptr;
 };
 
-// Appends to `out` at most `max` of the affordances of `sources` (all when max == 0 or there are
-// fewer), in their order, and returns how many it left out. The maximum is shared fairly among
-// the (source, label) pairs: each keeps its most certain, round robin in order of first
-// appearance, and a pair with fewer than its share leaves the rest to the others. By certainty
-// alone a table's platform grasps and their pairs, which saturate at exactly 1, would crowd out
-// every label with an orientation term (Delta^r peaks at 0.9992). Only the kept ones become
-// messages: a table-top frame has 10^5-10^6 candidates, and materializing them all first made
-// the node's memory and time follow the scene instead of `max`.
-// With `first`, the affordances it picks (a pending task's label in its region) are kept before
-// any other, the most certain of them when they alone exceed `max`; the rest share what is left.
+// Fills `array` (its embodiment, pose table and affordances; the header is the caller's) with at
+// most `max` of the affordances of `sources` (all when max == 0 or there are fewer), in their
+// order, and returns how many it left out. Each end-effector pose goes into the table once,
+// however many labels it carries. The maximum is shared fairly among the (source, label) pairs:
+// each keeps its most certain, round robin in order of first appearance, and a pair with fewer
+// than its share leaves the rest to the others. By certainty alone a table's platform grasps and
+// their pairs, which saturate at exactly 1, would crowd out every label with an orientation term
+// (Delta^r peaks at 0.9992). Only the kept ones become messages: a table-top frame has 10^5-10^6
+// candidates, and materializing them all first made the node's memory and time follow the scene
+// instead of `max`. With `first`, the affordances it picks (a pending task's label in its region)
+// are kept before any other, the most certain of them when they alone exceed `max`; the rest
+// share what is left.
 using AffordanceFilter = std::function<bool(const Extraction&, const Extraction::Affordance&)>;
-std::size_t append_msgs(const std::vector<SourceExtraction>& sources, const std::string& embodiment, std::size_t max,
-                        std::vector<afford_msgs::msg::Affordance>& out, const AffordanceFilter& first = {});
+std::size_t to_msg(const std::vector<SourceExtraction>& sources, const std::string& embodiment, std::size_t max,
+                   afford_msgs::msg::AffordanceArray& array, const AffordanceFilter& first = {});
 
 // Throws InvalidInput naming the patch and the field at fault.
 PatchObservation from_msg(const afford_msgs::msg::SurfacePatch& in);

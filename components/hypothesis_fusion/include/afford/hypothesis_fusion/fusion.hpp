@@ -224,7 +224,7 @@ Pose3 action_frame(const std::vector<Pose3>& X_WE);
 void group_samples(const std::vector<AffordanceSample>& samples, const Pose3& X_WF,
                    std::vector<ActionObservation>& out);
 
-// The affordances of an extraction as samples, as the hierarchy node publishes them (append_msgs):
+// The affordances of an extraction as samples, as the hierarchy node publishes them (to_msg):
 // `primitive_ids[i]` is the id of the i-th primitive the extraction saw. Appends to `out`.
 void samples_from_extraction(const affordance_hierarchy::Extraction& extraction,
                              const std::vector<std::uint32_t>& primitive_ids, std::uint8_t source,

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "afford/hypothesis_fusion/fusion.hpp"
+#include "afford/dds/affordance_array.hpp"
 #include "afford_msgs/msg/Affordance.h"
 #include "afford_msgs/msg/Hypothesis.h"
 #include "builtin_interfaces/msg/Time.h"
@@ -16,9 +17,10 @@ namespace afford::hypothesis_fusion {
 double to_seconds(const builtin_interfaces::msg::Time& stamp);
 void set_seconds(builtin_interfaces::msg::Time& stamp, double seconds);
 
-// Throws InvalidInput naming the field at fault: an empty label, a certainty outside [0, 1], not
-// one or two end-effector poses, a pose that is not finite or whose quaternion is far from unit.
-AffordanceSample from_msg(const afford_msgs::msg::Affordance& in);
+// An affordance of an AffordanceArray whose pose table is `poses`. Throws InvalidInput naming the
+// field at fault: an empty label, a certainty outside [0, 1], not one or two pose indices, an
+// index past the table, a pose that is not finite or whose quaternion is far from unit.
+AffordanceSample from_msg(const afford_msgs::msg::Affordance& in, const dds::AffordancePoses& poses);
 
 // The hypothesis with its mean pose X_WA, covariance (ROS order x y z rx ry rz), end-effector
 // poses X_WA * X_AE and one AffordanceBelief per affordance. Stability and hotspot stay empty
