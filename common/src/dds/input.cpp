@@ -4,6 +4,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/ports.hpp"
 
 namespace afford::dds {
 
@@ -41,9 +42,9 @@ std::function<void(geometry_msgs::msg::PoseStamped&, const eprosima::fastdds::dd
     std::function<bool(const StateOwner::Handle&)> matched) {
   return [&node, &mutex, &X_WB, owner, matched](geometry_msgs::msg::PoseStamped& m,
                                                 const eprosima::fastdds::dds::SampleInfo& info) {
-    const auto pose = decode_pose(node, m.pose(), "/afford/robot/base_pose", "pose ignored, keeping the last one");
+    const auto pose = decode_pose(node, m.pose(), ports::kBasePose.topic, "pose ignored, keeping the last one");
     if (!pose) return;
-    if (owner != nullptr && !owner->admit(node, "/afford/robot/base_pose", info.publication_handle, matched)) return;
+    if (owner != nullptr && !owner->admit(node, ports::kBasePose.topic, info.publication_handle, matched)) return;
     std::lock_guard<std::mutex> lock(mutex);
     X_WB = *pose;
   };

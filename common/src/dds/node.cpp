@@ -8,6 +8,7 @@
 
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/realtime.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 
 namespace afford::dds {
@@ -15,7 +16,7 @@ namespace afford::dds {
 struct Node::StatusWriter {
   Writer<afford_msgs::msg::ComponentStatusPubSubType> writer;
   afford_msgs::msg::ComponentStatus message;
-  StatusWriter(Participant& p) : writer(p, "/afford/status", "status") {}
+  StatusWriter(Participant& p) : writer(p, dds::ports::kStatus) {}
 };
 
 Node::Node(const std::string& component, const NodeOptions& options)
@@ -115,7 +116,7 @@ std::string Node::connectivity() const {
   }
   std::string unmatched;
   for (const auto& e : participant_->endpoints()) {
-    if (e.matched > 0 || e.topic == "/afford/status") continue;
+    if (e.matched > 0 || e.topic == ports::kStatus.topic) continue;
     unmatched += (unmatched.empty() ? "" : ", ") + std::string(e.writer ? "writer " : "reader ") + e.topic;
   }
   return out + (unmatched.empty() ? "; every endpoint matched" : "; no match yet for " + unmatched);

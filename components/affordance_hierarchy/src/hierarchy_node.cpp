@@ -13,6 +13,7 @@
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/perception/perception_messages.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
@@ -64,7 +65,7 @@ struct HierarchyNodeState {
         embodiment(load_embodiment(params.embodiment)),
         hierarchy(load_hierarchy(params)),
         extractor(hierarchy, embodiment, params.extraction),
-        affordances_writer(node.participant(), "/afford/affordances", "state"),
+        affordances_writer(node.participant(), dds::ports::kAffordances),
         X_WB(geometry::pose_from_vector(params.base_pose, "base_pose")),
         // The base's position matters only to action_radius: without it, no /tf is listened to.
         tf(node, [&] {
@@ -72,19 +73,19 @@ struct HierarchyNodeState {
           t.use_tf = t.use_tf && params.extraction.action_radius > 0.0;
           return t;
         }()),
-        primitives_reader(node.participant(), "/afford/primitives", "state",
+        primitives_reader(node.participant(), dds::ports::kPrimitives,
                           [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { on_primitives(m); },
                           node.error_handler()),
-        patches_reader(node.participant(), "/afford/patches", "state",
+        patches_reader(node.participant(), dds::ports::kPatches,
                        [this](afford_msgs::msg::SurfacePatchArray& m, const auto&) { on_patches(m); },
                        node.error_handler()) {
     for (const auto& label : params.labels) hierarchy.definition(label);  // throws for an unknown one
     if (params.task_focus) {
-      task_reader.emplace(node.participant(), "/afford/task", "command",
+      task_reader.emplace(node.participant(), dds::ports::kTask,
                           [this](afford_msgs::msg::TaskRequest& m, const auto&) { on_task(m); }, node.error_handler());
     }
     if (params.extraction.action_radius > 0.0) {
-      pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state",
+      pose_reader.emplace(node.participant(), dds::ports::kBasePose,
                           dds::store_base_pose(node, mutex, X_WB, &pose_owner,
                                                [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
                           node.error_handler());

@@ -12,6 +12,7 @@
 #include "afford/dds/input.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/GraspDemonstrationPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -26,22 +27,22 @@ struct LearnedGraspNodeState {
         params(p),
         model(Model::load(p.model)),
         rng(p.seed),
-        writer(node.participant(), "/afford/learned_grasps", "state"),
+        writer(node.participant(), dds::ports::kLearnedGrasps),
         tf(node, p.tf) {
     require_input(p.candidates >= 1 && p.candidates <= 1000, "candidates must be in [1, 1000]");
     require_input(p.focal > 0, "focal must be positive");
     require_input(!p.label.empty(), "label must not be empty");
     if (!p.camera_pose.empty()) static_X_WC = geometry::pose_from_vector(p.camera_pose, "camera_pose");
-    pose_reader.emplace(node.participant(), "/afford/camera/pose", "state",
+    pose_reader.emplace(node.participant(), dds::ports::kCameraPose,
                         [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
-                          const auto X = dds::decode_pose(this->node, m.pose(), "/afford/camera/pose", "pose ignored");
+                          const auto X = dds::decode_pose(this->node, m.pose(), dds::ports::kCameraPose.topic, "pose ignored");
                           if (!X) return;
-                          if (!pose_owner.admit(this->node, "/afford/camera/pose", info, *pose_reader)) return;
+                          if (!pose_owner.admit(this->node, dds::ports::kCameraPose.topic, info, *pose_reader)) return;
                           std::lock_guard<std::mutex> lock(mutex);
                           topic_X_WC = *X;
                         },
                         node.error_handler());
-    primitives_reader.emplace(node.participant(), "/afford/primitives", "state",
+    primitives_reader.emplace(node.participant(), dds::ports::kPrimitives,
                               [this](afford_msgs::msg::PrimitiveArray& m, const auto&) {
                                 std::lock_guard<std::mutex> lock(mutex);
                                 if (incoming) this->node.count("frames_dropped");
@@ -172,7 +173,7 @@ std::uint64_t LearnedGraspNode::run(std::uint64_t max_frames) {
 struct DemonstrationRecorderState {
   DemonstrationRecorderState(dds::Node& node, const std::string& path) : node(node), path(path), file(path, std::ios::app) {
     require_input(file.good(), "cannot open demonstration file '" + path + "' for appending");
-    reader.emplace(node.participant(), "/afford/grasp_demonstrations", "command",
+    reader.emplace(node.participant(), dds::ports::kGraspDemonstrations,
                    [this](afford_msgs::msg::GraspDemonstration& m, const auto&) { on_demonstration(m); },
                    node.error_handler());
   }

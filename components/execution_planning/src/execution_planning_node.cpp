@@ -13,6 +13,7 @@
 #include "afford/dds/tf_listener.hpp"
 #include "afford/execution_planning/labels.hpp"
 #include "afford/execution_planning/execution_messages.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/ReachPlanPubSubTypes.h"
 #include "afford_msgs/msg/ReachRequestPubSubTypes.h"
@@ -77,8 +78,8 @@ struct ExecutionPlanningNodeState {
       : node(node),
         params(p),
         X_WB(geometry::pose_from_vector(p.base_pose, "base_pose")),
-        request_writer(node.participant(), "/afford/reach_request", "command"),
-        plan_writer(node.participant(), "/afford/reach_plan", "command"),
+        request_writer(node.participant(), dds::ports::kReachRequest),
+        plan_writer(node.participant(), dds::ports::kReachPlan),
         tf(node, p.tf) {
     require_input(p.task_timeout >= 0.0 && std::isfinite(p.task_timeout), "task_timeout must be a non-negative number");
     require_input(p.max_attempts >= 1, "max_attempts must be at least 1");
@@ -91,14 +92,14 @@ struct ExecutionPlanningNodeState {
         labels.insert(labels.end(), more.begin(), more.end());
       }
     }
-    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state", dds::store_base_pose(node, mutex, X_WB, &pose_owner, [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
+    pose_reader.emplace(node.participant(), dds::ports::kBasePose, dds::store_base_pose(node, mutex, X_WB, &pose_owner, [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
                         node.error_handler());
-    hypotheses_reader.emplace(node.participant(), "/afford/reachable", "state",
+    hypotheses_reader.emplace(node.participant(), dds::ports::kReachable,
                               [this](afford_msgs::msg::HypothesisArray& m, const auto&) { on_hypotheses(m); },
                               node.error_handler());
-    plan_reader.emplace(node.participant(), "/afford/reach_plan", "command", dds::enqueue_into(mutex, plans, ready),
+    plan_reader.emplace(node.participant(), dds::ports::kReachPlan, dds::enqueue_into(mutex, plans, ready),
                         node.error_handler());
-    task_reader.emplace(node.participant(), "/afford/task", "command", dds::enqueue_into(mutex, tasks, ready),
+    task_reader.emplace(node.participant(), dds::ports::kTask, dds::enqueue_into(mutex, tasks, ready),
                         node.error_handler());
   }
 

@@ -18,6 +18,7 @@
 #include "afford/dds/worker.hpp"
 #include "afford/hypothesis_fusion/fusion_messages.hpp"
 #include "afford/hypothesis_fusion/snapshot.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
@@ -55,26 +56,26 @@ struct FusionNodeState {
         embodiment(affordance_hierarchy::load_embodiment(params.embodiment)),
         fusion(params.fusion),
         tf(node, params.tf),
-        hypotheses_writer(node.participant(), "/afford/hypotheses", "state") {
+        hypotheses_writer(node.participant(), dds::ports::kHypotheses) {
     if (!params.camera_pose.empty()) static_X_WC = geometry::pose_from_vector(params.camera_pose, "camera_pose");
     restore();
-    pose_reader.emplace(node.participant(), "/afford/camera/pose", "state",
+    pose_reader.emplace(node.participant(), dds::ports::kCameraPose,
                         [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
                           on_pose(m, info);
                         },
                         node.error_handler());
     if (uses(params, "affordances")) {
-      affordances_reader.emplace(node.participant(), "/afford/affordances", "state",
+      affordances_reader.emplace(node.participant(), dds::ports::kAffordances,
                                  [this](afford_msgs::msg::AffordanceArray& m, const auto&) { offer(m, inbox.affordances); },
                                  node.error_handler());
     }
     if (uses(params, "learned_grasps")) {
-      learned_reader.emplace(node.participant(), "/afford/learned_grasps", "state",
+      learned_reader.emplace(node.participant(), dds::ports::kLearnedGrasps,
                              [this](afford_msgs::msg::AffordanceArray& m, const auto&) { offer(m, inbox.learned); },
                              node.error_handler());
     }
     if (uses(params, "patches")) {
-      patches_reader.emplace(node.participant(), "/afford/patches", "state",
+      patches_reader.emplace(node.participant(), dds::ports::kPatches,
                              [this](afford_msgs::msg::SurfacePatchArray& m, const auto&) { offer(m, inbox.patches); },
                              node.error_handler());
     }
@@ -89,9 +90,9 @@ struct FusionNodeState {
     inbox.ready.notify_one();
   }
   void on_pose(geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
-    const auto X_WC = dds::decode_pose(node, m.pose(), "/afford/camera/pose", "pose ignored");
+    const auto X_WC = dds::decode_pose(node, m.pose(), dds::ports::kCameraPose.topic, "pose ignored");
     if (!X_WC) return;
-    if (!pose_owner.admit(node, "/afford/camera/pose", info, *pose_reader)) return;
+    if (!pose_owner.admit(node, dds::ports::kCameraPose.topic, info, *pose_reader)) return;
     {
       std::lock_guard<std::mutex> lock(inbox.mutex);
       camera_poses.emplace_back(to_seconds(m.header().stamp()), *X_WC);
@@ -135,7 +136,7 @@ struct FusionNodeState {
   }
 
   static const char* topic(unsigned stream) {
-    return stream == 0 ? "/afford/affordances" : stream == 1 ? "/afford/learned_grasps" : "/afford/patches";
+    return stream == 0 ? dds::ports::kAffordances.topic : stream == 1 ? dds::ports::kLearnedGrasps.topic : dds::ports::kPatches.topic;
   }
 
   // X_WF of a frame: identity in the world frame, else from /tf at the stamp, else the camera pose.

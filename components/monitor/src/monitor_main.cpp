@@ -22,6 +22,7 @@
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/shutdown.hpp"
 #include "afford/monitor/topic_stats.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
@@ -133,7 +134,7 @@ int main(int argc, char** argv) {
       log->error("{}: {}", topic, what);
     };
     afford::dds::Reader<sensor_msgs::msg::PointCloud2PubSubType> points(
-        participant, "/afford/camera/points", "sensor_stream",
+        participant, afford::dds::ports::kCameraPoints,
         [&](sensor_msgs::msg::PointCloud2& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
           const std::size_t bytes = m.data().size();
@@ -164,7 +165,7 @@ int main(int argc, char** argv) {
         },
         on_error);
     afford::dds::Reader<sensor_msgs::msg::ImuPubSubType> imu(
-        participant, "/afford/camera/imu", "sensor_stream",
+        participant, afford::dds::ports::kCameraImu,
         [&](sensor_msgs::msg::Imu& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
           imu_stats.add(sizeof(m));
@@ -177,7 +178,7 @@ int main(int argc, char** argv) {
         },
         on_error);
     afford::dds::Reader<afford_msgs::msg::ComponentStatusPubSubType> status(
-        participant, "/afford/status", "status",
+        participant, afford::dds::ports::kStatus,
         [&](afford_msgs::msg::ComponentStatus& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
           status_stats.add(sizeof(m));
@@ -193,7 +194,7 @@ int main(int argc, char** argv) {
         on_error);
 
     afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(
-        participant, "/afford/primitives", "state",
+        participant, afford::dds::ports::kPrimitives,
         [&](afford_msgs::msg::PrimitiveArray& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
           primitive_stats.add(m.primitives().size());
@@ -224,7 +225,7 @@ int main(int argc, char** argv) {
         },
         on_error);
     afford::dds::Reader<afford_msgs::msg::SurfacePatchArrayPubSubType> patches(
-        participant, "/afford/patches", "state",
+        participant, afford::dds::ports::kPatches,
         [&](afford_msgs::msg::SurfacePatchArray& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
           patch_stats.add(m.patches().size());
@@ -239,7 +240,7 @@ int main(int argc, char** argv) {
     afford::monitor::TopicStats affordance_stats;
     nlohmann::json last_affordances = nlohmann::json::object();  // label -> {count, best}
     afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType> affordances(
-        participant, "/afford/affordances", "state",
+        participant, afford::dds::ports::kAffordances,
         [&](afford_msgs::msg::AffordanceArray& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
           affordance_stats.add(m.affordances().size());
@@ -266,7 +267,7 @@ int main(int argc, char** argv) {
     nlohmann::json last_hypotheses = nlohmann::json::object();  // label -> {count, best existence}
     std::size_t last_hypothesis_count = 0;
     afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> hypotheses(
-        participant, "/afford/hypotheses", "state",
+        participant, afford::dds::ports::kHypotheses,
         [&](afford_msgs::msg::HypothesisArray& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
           hypothesis_stats.add(m.hypotheses().size());
@@ -296,7 +297,7 @@ int main(int argc, char** argv) {
     nlohmann::json last_reachable = nlohmann::json::object();  // label -> {count, hotspots, best stability}
     std::size_t last_reachable_count = 0;
     afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> reachable(
-        participant, "/afford/reachable", "state",
+        participant, afford::dds::ports::kReachable,
         [&](afford_msgs::msg::HypothesisArray& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
           reachable_stats.add(m.hypotheses().size());
@@ -329,7 +330,7 @@ int main(int argc, char** argv) {
         },
         on_error);
     afford::dds::Reader<octomap_msgs::msg::OctomapPubSubType> occupancy(
-        participant, "/afford/occupancy", "state",
+        participant, afford::dds::ports::kOccupancy,
         [&](octomap_msgs::msg::Octomap& m, const eprosima::fastdds::dds::SampleInfo&) {
           std::lock_guard<std::mutex> lock(mutex);
           occupancy_stats.add(m.data().size());

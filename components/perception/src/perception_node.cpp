@@ -13,6 +13,7 @@
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/perception/perception_messages.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
@@ -35,14 +36,14 @@ struct PerceptionNodeState {
         occupancy(params.occupancy),
         configured_X_WC(pipeline.configured_camera_pose()),
         tf(node, params.tf),
-        primitives_writer(node.participant(), "/afford/primitives", "state"),
-        patches_writer(node.participant(), "/afford/patches", "state"),
-        occupancy_writer(node.participant(), "/afford/occupancy", "state"),
-        points_reader(node.participant(), "/afford/camera/points", "sensor_stream",
+        primitives_writer(node.participant(), dds::ports::kPrimitives),
+        patches_writer(node.participant(), dds::ports::kPatches),
+        occupancy_writer(node.participant(), dds::ports::kOccupancy),
+        points_reader(node.participant(), dds::ports::kCameraPoints,
                       [this](sensor_msgs::msg::PointCloud2& m, const auto&) { on_points(m); }, node.error_handler()),
-        imu_reader(node.participant(), "/afford/camera/imu", "sensor_stream",
+        imu_reader(node.participant(), dds::ports::kCameraImu,
                    [this](sensor_msgs::msg::Imu& m, const auto&) { on_imu(m); }, node.error_handler()),
-        pose_reader(node.participant(), "/afford/camera/pose", "state",
+        pose_reader(node.participant(), dds::ports::kCameraPose,
                     [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
                       on_pose(m, info);
                     },
@@ -64,9 +65,9 @@ struct PerceptionNodeState {
     imu_time = std::chrono::steady_clock::now();
   }
   void on_pose(geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
-    const auto X_WC = dds::decode_pose(node, m.pose(), "/afford/camera/pose", "keeping the previous pose");
+    const auto X_WC = dds::decode_pose(node, m.pose(), dds::ports::kCameraPose.topic, "keeping the previous pose");
     if (!X_WC) return;
-    if (!pose_owner.admit(node, "/afford/camera/pose", info, pose_reader)) return;
+    if (!pose_owner.admit(node, dds::ports::kCameraPose.topic, info, pose_reader)) return;
     std::lock_guard<std::mutex> lock(mutex);
     topic_X_WC = *X_WC;
     topic_world_frame = m.header().frame_id().empty() ? pipeline.params().world_frame : m.header().frame_id();
@@ -287,8 +288,8 @@ struct PerceptionNodeState {
 PerceptionNode::PerceptionNode(const PerceptionParams& params, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("perception", options);
   impl_ = std::make_unique<PerceptionNodeState>(*node_, params);
-  node_->log().info("listening on /afford/camera/points; publishing /afford/primitives, /afford/patches, "
-                    "/afford/occupancy");
+  node_->log().info("listening on {}; publishing {}, {}, {}", dds::ports::kCameraPoints.topic, dds::ports::kPrimitives.topic,
+                    dds::ports::kPatches.topic, dds::ports::kOccupancy.topic);
 }
 
 PerceptionNode::~PerceptionNode() = default;

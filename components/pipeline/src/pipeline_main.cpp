@@ -37,6 +37,7 @@
 #include "afford/sim_controller/sim_controller_node.hpp"
 #include "afford/pipeline/scenarios.hpp"
 #include "afford/visualizer/pictures.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -579,21 +580,21 @@ int main(int argc, char** argv) {
         field = m;
       };
     };
-    afford::dds::Reader<sensor_msgs::msg::PointCloud2PubSubType> clouds(participant, "/afford/camera/points", "sensor_stream",
+    afford::dds::Reader<sensor_msgs::msg::PointCloud2PubSubType> clouds(participant, afford::dds::ports::kCameraPoints,
                                                                         keep(seen.cloud), observer.error_handler());
     afford::dds::Reader<geometry_msgs::msg::PoseStampedPubSubType> camera(
-        participant, "/afford/camera/pose", "state",
+        participant, afford::dds::ports::kCameraPose,
         [&](geometry_msgs::msg::PoseStamped& m, const auto&) {
           std::lock_guard<std::mutex> lock(seen.mutex);
           seen.X_WC = afford::dds::from_msg(m.pose());
         },
         observer.error_handler());
-    afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant, "/afford/primitives", "state",
+    afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant, afford::dds::ports::kPrimitives,
                                                                                 keep(seen.primitives), observer.error_handler());
     afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType> affordances(
-        participant, "/afford/affordances", "state", keep(seen.affordances), observer.error_handler());
+        participant, afford::dds::ports::kAffordances, keep(seen.affordances), observer.error_handler());
     afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> hypotheses(
-        participant, "/afford/hypotheses", "state",
+        participant, afford::dds::ports::kHypotheses,
         [&](afford_msgs::msg::HypothesisArray& m, const auto&) {
           std::lock_guard<std::mutex> lock(seen.mutex);
           seen.hypotheses = m.hypotheses().size();
@@ -618,7 +619,7 @@ int main(int argc, char** argv) {
         },
         observer.error_handler());
     afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> reachable(
-        participant, "/afford/reachable", "state",
+        participant, afford::dds::ports::kReachable,
         [&](afford_msgs::msg::HypothesisArray& m, const auto&) {
           std::lock_guard<std::mutex> lock(seen.mutex);
           seen.reachable = m.hypotheses().size();
@@ -631,20 +632,20 @@ int main(int argc, char** argv) {
     const std::string first_task_id = o.task_id.empty() ? "pipeline-" + o.task : o.task_id;
     std::string task_id = first_task_id;
     afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plans(
-        participant, "/afford/reach_plan", "command",
+        participant, afford::dds::ports::kReachPlan,
         [&](afford_msgs::msg::ReachPlan& m, const auto&) {
           std::lock_guard<std::mutex> lock(seen.mutex);
           // The task's final answer: the plan of an attempt ("<id>#k"), or the task's failure ("<id>").
           if (m.request_id() == task_id || (m.request_id().rfind(task_id + "#", 0) == 0 && m.status() == 0)) seen.plan = m;
         },
         observer.error_handler());
-    afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(participant, "/afford/task", "command");
+    afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(participant, afford::dds::ports::kTask);
     std::optional<afford::dds::Reader<sensor_msgs::msg::JointStatePubSubType>> joint_states;
     if (o.execute) {
       joint_states.emplace(participant, "/joint_states", "sensor_stream", keep(seen.joint_state), observer.error_handler());
     }
     std::optional<afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType>> base_pose_writer;
-    if (o.auto_stance) base_pose_writer.emplace(participant, "/afford/robot/base_pose", "state");
+    if (o.auto_stance) base_pose_writer.emplace(participant, afford::dds::ports::kBasePose);
 
     std::vector<std::thread> threads;
     std::atomic<bool> source_gave_up{false};

@@ -17,6 +17,7 @@
 #include "afford/dds/tf_listener.hpp"
 #include "afford/reach_planner/planner_messages.hpp"
 #include "afford/robot/joint_state.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/ReachPlanPubSubTypes.h"
 #include "afford_msgs/msg/ReachRequestPubSubTypes.h"
@@ -191,7 +192,7 @@ struct ReachPlannerNodeState {
         params(p),
         planner(make_planner(p)),
         X_WB(geometry::pose_from_vector(p.base_pose, "base_pose")),
-        writer(node.participant(), "/afford/reach_plan", "command"),
+        writer(node.participant(), dds::ports::kReachPlan),
         tf(node, p.tf) {
     require_input(p.scene_wait >= 0.0, "scene_wait must not be negative");
     require_input(std::isfinite(p.joint_state_max_age) && p.joint_state_max_age > 0.0,
@@ -201,20 +202,20 @@ struct ReachPlannerNodeState {
                                  [this](sensor_msgs::msg::JointState& m, const auto&) { on_joint_state(m); },
                                  node.error_handler());
     }
-    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state", dds::store_base_pose(node, mutex, X_WB, &pose_owner, [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
+    pose_reader.emplace(node.participant(), dds::ports::kBasePose, dds::store_base_pose(node, mutex, X_WB, &pose_owner, [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
                         node.error_handler());
-    primitives_reader.emplace(node.participant(), "/afford/primitives", "state",
+    primitives_reader.emplace(node.participant(), dds::ports::kPrimitives,
                               [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { on_primitives(m); },
                               node.error_handler());
     if (p.use_occupancy) {
-      occupancy_reader.emplace(node.participant(), "/afford/occupancy", "state",
+      occupancy_reader.emplace(node.participant(), dds::ports::kOccupancy,
                                [this](octomap_msgs::msg::Octomap& m, const auto&) { on_occupancy(m); },
                                node.error_handler());
     }
     require_input(std::isfinite(p.controller_wait) && p.controller_wait > 0.0, "controller_wait must be positive");
     require_input(std::isfinite(p.execution_margin) && p.execution_margin >= 0.0, "execution_margin must not be negative");
     if (!p.controller_action.empty()) executor.emplace(node, params, writer);
-    request_reader.emplace(node.participant(), "/afford/reach_request", "command",
+    request_reader.emplace(node.participant(), dds::ports::kReachRequest,
                            dds::enqueue_into(mutex, requests, ready), node.error_handler());
   }
 
@@ -227,7 +228,7 @@ struct ReachPlannerNodeState {
   }
 
   void on_primitives(const afford_msgs::msg::PrimitiveArray& m) {
-    if (!in_world(m.header().frame_id(), "/afford/primitives")) return;
+    if (!in_world(m.header().frame_id(), dds::ports::kPrimitives.topic)) return;
     std::vector<ObstaclePrimitive> decoded;
     for (const auto& p : m.primitives()) {
       try {
@@ -248,7 +249,7 @@ struct ReachPlannerNodeState {
   }
 
   void on_occupancy(const octomap_msgs::msg::Octomap& m) {
-    if (!in_world(m.header().frame_id(), "/afford/occupancy")) return;
+    if (!in_world(m.header().frame_id(), dds::ports::kOccupancy.topic)) return;
     try {
       ObstacleScene check({}, params.planner.environment);
       check.set_occupancy(m.id(), m.resolution(), m.data());

@@ -12,6 +12,7 @@
 #include "afford/dds/worker.hpp"
 #include "afford/reachability/reachability_messages.hpp"
 #include "afford/robot/robot_model.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
@@ -56,19 +57,19 @@ struct ReachabilityNodeState {
         scorer(load_maps(p, *model, node.log()), p.reachability),
         X_WB(geometry::pose_from_vector(p.base_pose, "base_pose")),
         tf(node, p.tf),
-        writer(node.participant(), "/afford/reachable", "state") {
+        writer(node.participant(), dds::ports::kReachable) {
     require_input(!p.world_frame.empty(), "world_frame: must not be empty");
     if (p.markers) {
-      markers_writer.emplace(node.participant(), "/afford/reachability/markers", "state");
+      markers_writer.emplace(node.participant(), dds::ports::kReachabilityMarkers);
       for (const auto& m : scorer.maps()) voxels.push_back(projected_voxels(*m.map, p.marker_min_value));
       publish_markers();
     }
-    pose_reader.emplace(node.participant(), "/afford/robot/base_pose", "state",
+    pose_reader.emplace(node.participant(), dds::ports::kBasePose,
                         [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
                           on_base_pose(m, info);
                         },
                         node.error_handler());
-    hypotheses_reader.emplace(node.participant(), "/afford/hypotheses", "state",
+    hypotheses_reader.emplace(node.participant(), dds::ports::kHypotheses,
                               [this](afford_msgs::msg::HypothesisArray& m, const auto&) { on_hypotheses(m); },
                               node.error_handler());
   }
@@ -81,9 +82,9 @@ struct ReachabilityNodeState {
   }
 
   void on_base_pose(geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
-    const auto pose = dds::decode_pose(node, m.pose(), "/afford/robot/base_pose", "pose ignored, keeping the last one");
+    const auto pose = dds::decode_pose(node, m.pose(), dds::ports::kBasePose.topic, "pose ignored, keeping the last one");
     if (!pose) return;
-    if (!pose_owner.admit(node, "/afford/robot/base_pose", info, *pose_reader)) return;
+    if (!pose_owner.admit(node, dds::ports::kBasePose.topic, info, *pose_reader)) return;
     std::lock_guard<std::mutex> lock(mutex);
     new_base_pose = pose;
     ready.notify_one();

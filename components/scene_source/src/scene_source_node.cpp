@@ -24,9 +24,7 @@ struct SceneSourceNode::Writers {
   Frame frame;
 
   explicit Writers(dds::Participant& p)
-      : points(p, kPointsPort.topic, kPointsPort.qos_profile),
-        imu(p, kImuPort.topic, kImuPort.qos_profile),
-        pose(p, kPosePort.topic, kPosePort.qos_profile) {}
+      : points(p, dds::ports::kCameraPoints), imu(p, dds::ports::kCameraImu), pose(p, dds::ports::kCameraPose) {}
 };
 
 SceneSourceNode::SceneSourceNode(const SceneSourceParams& params, const dds::NodeOptions& options)

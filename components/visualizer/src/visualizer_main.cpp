@@ -20,6 +20,7 @@
 #include "afford/scene_source/readers.hpp"
 #include "afford/scene_source/source.hpp"
 #include "afford/visualizer/render.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 
@@ -117,13 +118,12 @@ int main(int argc, char** argv) {
     }
     if (!o.scene.empty() || !o.cloud_file.empty()) throw afford::InvalidInput("--scene and --cloud need --png");
     afford::dds::Node node("visualizer", common.node);
-    afford::dds::Writer<visualization_msgs::msg::MarkerArrayPubSubType> markers(node.participant(), "/afford/markers",
-                                                                               "state");
+    afford::dds::Writer<visualization_msgs::msg::MarkerArrayPubSubType> markers(node.participant(), afford::dds::ports::kMarkers);
     std::atomic<std::uint64_t> received{0};
     visualization_msgs::msg::MarkerArray message;
     std::mutex mutex;
     afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType> affordances(
-        node.participant(), "/afford/affordances", "state",
+        node.participant(), afford::dds::ports::kAffordances,
         [&](afford_msgs::msg::AffordanceArray& m, const auto&) {
           std::lock_guard<std::mutex> lock(mutex);
           try {

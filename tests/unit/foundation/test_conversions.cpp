@@ -2,10 +2,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+#include <type_traits>
 
 #include "afford/common/error.hpp"
 #include "afford/dds/affordance_array.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/participant.hpp"
+#include "afford/dds/ports.hpp"
+#include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
+#include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
+#include "afford_msgs/msg/TaskRequestPubSubTypes.h"
 
 using namespace afford;
 
@@ -147,4 +154,36 @@ TEST(AffordanceArray, ThePoseTableHoldsEachPoseOnceAndReadsItBackByIndex) {
   const afford::dds::AffordancePoses broken(array);
   EXPECT_EQ(error_of(broken, array.affordances()[0]), "accepted");  // pose 0 is fine
   EXPECT_NE(error_of(broken, array.affordances()[1]).find("poses[1]"), std::string::npos);
+}
+
+// The project's ports: ROS 2 names under /afford, a QoS profile each, and a Reader or Writer of
+// another type cannot be made from one.
+TEST(Ports, AreRos2NamesWithAProfileAndTheirTypeIsChecked) {
+  namespace ports = afford::dds::ports;
+  using afford::dds::Reader;
+  using afford::dds::Writer;
+  static_assert(std::is_constructible_v<Writer<afford_msgs::msg::PrimitiveArrayPubSubType>, afford::dds::Participant&,
+                                        decltype(ports::kPrimitives)>);
+  static_assert(!std::is_constructible_v<Writer<afford_msgs::msg::HypothesisArrayPubSubType>, afford::dds::Participant&,
+                                         decltype(ports::kPrimitives)>);
+  static_assert(!std::is_constructible_v<Reader<afford_msgs::msg::HypothesisArrayPubSubType>, afford::dds::Participant&,
+                                         decltype(ports::kTask), Reader<afford_msgs::msg::HypothesisArrayPubSubType>::Callback>);
+  const std::vector<std::pair<std::string, std::string>> all = {
+      {ports::kCameraPoints.topic, ports::kCameraPoints.qos}, {ports::kCameraImu.topic, ports::kCameraImu.qos},
+      {ports::kCameraPose.topic, ports::kCameraPose.qos},     {ports::kPrimitives.topic, ports::kPrimitives.qos},
+      {ports::kPatches.topic, ports::kPatches.qos},           {ports::kOccupancy.topic, ports::kOccupancy.qos},
+      {ports::kAffordances.topic, ports::kAffordances.qos},   {ports::kLearnedGrasps.topic, ports::kLearnedGrasps.qos},
+      {ports::kGraspDemonstrations.topic, ports::kGraspDemonstrations.qos},
+      {ports::kHypotheses.topic, ports::kHypotheses.qos},     {ports::kReachable.topic, ports::kReachable.qos},
+      {ports::kTask.topic, ports::kTask.qos},                 {ports::kReachRequest.topic, ports::kReachRequest.qos},
+      {ports::kReachPlan.topic, ports::kReachPlan.qos},       {ports::kBasePose.topic, ports::kBasePose.qos},
+      {ports::kMarkers.topic, ports::kMarkers.qos},           {ports::kReachabilityMarkers.topic, ports::kReachabilityMarkers.qos},
+      {ports::kStatus.topic, ports::kStatus.qos}};
+  std::set<std::string> topics;
+  for (const auto& [topic, qos] : all) {
+    EXPECT_EQ(topic.rfind("/afford/", 0), 0u) << topic;
+    EXPECT_EQ(afford::dds::ros_to_dds_topic(topic), "rt" + topic);
+    EXPECT_TRUE(qos == "state" || qos == "command" || qos == "status" || qos == "sensor_stream") << topic << ": " << qos;
+    EXPECT_TRUE(topics.insert(topic).second) << topic << " is two ports";
+  }
 }

@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "afford/dds/ports.hpp"
+
 namespace afford::dds {
 
 // "/afford/x" -> "rt/afford/x" (ROS 2's mapping; rmw_fastrtps does the same).
@@ -241,6 +243,8 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
  public:
   using Message = typename PubSubType::type;
 
+  // On a port of the project (afford/dds/ports.hpp): its topic and profile, its type checked.
+  Writer(Participant& participant, const Port<PubSubType>& port) : Writer(participant, port.topic, port.qos) {}
   Writer(Participant& participant, const std::string& ros_topic, const std::string& qos_profile)
       : participant_(participant), ros_topic_(ros_topic) {
     auto& topic = participant.topic(ros_to_dds_topic(ros_topic),
@@ -314,6 +318,8 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   using Message = typename PubSubType::type;
   using Callback = std::function<void(Message&, const eprosima::fastdds::dds::SampleInfo&)>;
 
+  Reader(Participant& participant, const Port<PubSubType>& port, Callback callback, ErrorHandler on_error = {})
+      : Reader(participant, port.topic, port.qos, std::move(callback), std::move(on_error)) {}
   Reader(Participant& participant, const std::string& ros_topic, const std::string& qos_profile,
          Callback callback, ErrorHandler on_error = {})
       : participant_(participant),

@@ -10,18 +10,10 @@
 #include <memory>
 
 #include "afford/dds/node.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford/scene_source/source.hpp"
 
 namespace afford::scene_source {
-
-struct Port {
-  const char* topic;
-  const char* type;
-  const char* qos_profile;
-};
-inline constexpr Port kPointsPort{"/afford/camera/points", "sensor_msgs/msg/PointCloud2", "sensor_stream"};
-inline constexpr Port kImuPort{"/afford/camera/imu", "sensor_msgs/msg/Imu", "sensor_stream"};
-inline constexpr Port kPosePort{"/afford/camera/pose", "geometry_msgs/msg/PoseStamped", "state"};
 
 class SceneSourceNode {
  public:
