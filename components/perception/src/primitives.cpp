@@ -52,10 +52,14 @@ double planar_score(const cloud::Cloud& c, const std::vector<std::uint32_t>& pix
 // ends, but an occlusion or view boundary. Marching up to kMarch pixels outwards in each of the 4
 // directions that leave the region, the first valid point off the plane's extension decides: one
 // clearly in front of the extension along its ray (by kMargin) is an occluder — or a surface
-// meeting the plane in a concave corner — and the plane may go on behind it; one behind it means
-// the plane ends in a free (convex) edge there. Points on the extension (pixels the segmentation
-// left out, the same floor beyond a gap) are passed over. No decision in any direction (image
-// border, no measurement, only more of the plane) is the edge of the view.
+// meeting the plane in a concave corner — and the plane may go on behind it; one behind it, and
+// beneath the plane by kMargin measured along its normal, means the plane ends in a free (convex)
+// edge there. Points on the extension (pixels the segmentation left out, the same floor beyond a
+// gap) are passed over. No decision in any direction (image border, no measurement, only more of
+// the plane) is the edge of the view.
+// Beneath the plane, not only behind it along the ray: seen at a grazing angle (a floor 4 m
+// away), the plane's extension along a ray moves by metres for a degree of fitting error, so more
+// of the same floor lies far "behind" it while it stays within the noise of the plane itself.
 // kMargin: 3 sigma of the depth noise at the point's depth, at least 1 cm.
 constexpr int kMarch = 12;  // [px]: ~2 cm at 1 m with a Kinect-class camera
 bool occluded_at(const cloud::Cloud& c, const cv::Mat& mask, int u0, int v0, int mu, int mv, const Eigen::Vector3d& n,
@@ -79,8 +83,10 @@ bool occluded_at(const cloud::Cloud& c, const cv::Mat& mask, int u0, int v0, int
       if (t <= 0.0) continue;
       const double margin = std::max(0.01, 3.0 * sigma(params, x.z()));
       if (x.norm() < t - margin) return true;  // in front: occluded
-      if (x.norm() > t + margin) {
-        free_edge = true;  // behind: the plane ends here
+      // Beneath: on the plane's far side from the camera (at the origin), by the margin.
+      const double beneath = (n.dot(o) > 0.0 ? 1.0 : -1.0) * (n.dot(x) - n.dot(o));
+      if (x.norm() > t + margin && beneath > margin) {
+        free_edge = true;  // behind and beneath: the plane ends here
         break;
       }
     }

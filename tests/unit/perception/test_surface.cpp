@@ -12,6 +12,7 @@
 #include "afford/perception/pipeline.hpp"
 #include "afford/scene_source/source.hpp"
 #include "afford/scene_source/synthetic.hpp"
+#include "test_support.hpp"
 
 using namespace afford::perception;
 using afford::geometry::Pose3;
@@ -317,6 +318,42 @@ TEST(Primitives, FreeEdgesAreToldFromOcclusionAndViewBoundaries) {
     hidden += floor->boundary_occluded[i] ? l : 0.0;
   }
   EXPECT_GT(hidden / length, 0.9);
+}
+
+// A real floor seen at a grazing angle (the NYU basement: the camera 1.46 m up, the floor out to
+// 5 m): where its segmented region stops, more of the same floor goes on within its noise, which
+// lies far "behind" the plane's extension along the rays but not beneath it. Those are view
+// boundaries, not free edges where a hand could wrap around the floor: at most a tenth of its
+// boundary is free (the synthetic floor above: likewise), where judged along the ray alone 28 %
+// (7 of 25 m) was.
+TEST(Primitives, AFloorSeenAtAGrazingAngleHasNoFreeEdgeWhereItGoesOn) {
+  AFFORD_REQUIRE_DATA("nyu_depth_v2/depth.pgm");
+  afford::scene_source::SceneSourceParams params;
+  params.inputs = {data_path.string()};
+  params.intrinsics = {582.6, 582.7, 313.0, 238.4};
+  params.depth.kind = "kinect_disparity";
+  afford::scene_source::FrameSource source(params);
+  const auto frame_in = source.frame(0);
+  ASSERT_TRUE(frame_in.X_WC.has_value()) << frame_in.pose_source;
+  const auto cloud = afford::cloud::decode(frame_in.cloud);
+  PerceptionPipeline pipeline;
+  PerceptionFrame frame;
+  pipeline.process(cloud, std::nullopt, *frame_in.X_WC, frame);
+  const Primitive* floor = nullptr;
+  for (const auto& p : frame.primitives) {
+    if (p.type != Primitive::Type::Plane || p.normal().z() < 0.98 || std::abs(p.pose.translation().z()) > 0.05) continue;
+    if (floor == nullptr || p.area > floor->area) floor = &p;
+  }
+  ASSERT_NE(floor, nullptr) << "no level plane at the floor's height";
+  ASSERT_EQ(floor->boundary_occluded.size(), floor->boundary.size());
+  double length = 0.0, free_length = 0.0;
+  for (std::size_t i = 0; i < floor->boundary.size(); ++i) {
+    const double l = (floor->boundary[(i + 1) % floor->boundary.size()] - floor->boundary[i]).norm();
+    length += l;
+    free_length += floor->boundary_occluded[i] ? 0.0 : l;
+  }
+  ASSERT_GT(length, 2.0) << "the floor's boundary";
+  EXPECT_LT(free_length / length, 0.1) << free_length << " m of " << length << " m free";
 }
 
 // The valve scene's wheel — a 3 cm tube and thin spokes, a few pixels wide at 2 m, which no plane
