@@ -196,7 +196,7 @@ TEST(Executables, HelpPrintConfigAndBadYaml) {
   // An unknown scene is named, with the known ones.
   const std::string scene_error = run_and_capture({kBin + "/afford_scene_source", "--scene", "kitchen", "--domain", "124"}, code);
   EXPECT_EQ(code, 2);
-  EXPECT_NE(scene_error.find("unknown synthetic scene 'kitchen' (known: table, staircase, ladder, valve, wall)"),
+  EXPECT_NE(scene_error.find("unknown synthetic scene 'kitchen' (known: table, staircase, ladder, valve, wall, clutter)"),
             std::string::npos)
       << scene_error;
 }

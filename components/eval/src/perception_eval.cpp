@@ -382,8 +382,8 @@ int evaluate_perception_synthetic(const PerceptionEvalOptions& options) {
     std::vector<std::uint32_t> truth(cloud.points.size());
     const auto* label = cloud.find_extra("label");
     for (std::size_t i = 0; i < truth.size(); ++i) truth[i] = static_cast<std::uint32_t>(label->values[i]);
-    // The table scene's table is the top face of object 2 (label 24).
-    const std::uint32_t table = name == "table" ? 24 : 0;
+    // The table and clutter scenes' table is the top face of object 2 (label 24).
+    const std::uint32_t table = name == "table" || name == "clutter" ? 24 : 0;
     double ms = 0, primitives_ms = 0;
     const auto detected = detect(segmenter, cloud, ms, primitives_ms);
     Tally one;

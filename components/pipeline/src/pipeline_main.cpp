@@ -332,7 +332,7 @@ int main(int argc, char** argv) {
   afford::dds::add_common_options(app, common);
   Options o;
   o.source.rate_hz = 10.0;
-  app.add_option("--scene", o.source.scene, "built-in synthetic scene: table, staircase, ladder, valve, wall (valve)");
+  app.add_option("--scene", o.source.scene, "built-in synthetic scene: table, staircase, ladder, valve, wall, clutter (valve)");
   app.add_option("--input", o.source.inputs, "PCD/PLY/depth files or directories instead of a synthetic scene");
   app.add_option("--camera-position", o.source.camera_position, "synthetic camera position [m]")->expected(3);
   app.add_option("--camera-target", o.source.camera_target, "synthetic camera look-at target [m]")->expected(3);

@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   std::vector<double> camera_position, camera_target;
   afford::dds::add_config_option(app, config_file);
   app.add_option("-i,--input", params.inputs, "PCD/PLY/depth image files or directories, in order");
-  app.add_option("--scene", params.scene, "synthetic scene when there is no input: table, staircase, ladder, valve, wall");
+  app.add_option("--scene", params.scene, "synthetic scene when there is no input: table, staircase, ladder, valve, wall, clutter");
   app.add_option("--rate", params.rate_hz, "frames per second");
   app.add_option("--count", params.count, "stop after this many frames (0: no limit)");
   app.add_flag("--once", once, "publish the inputs once (synthetic: a single frame) instead of looping");

@@ -6,6 +6,7 @@
 // needs a face at least 10 x 17 cm, a prismatic grasp an extent under 13 cm across and 10 cm
 // along (the rim of a slab, a rod, a small box's face), bimanual ones both hands on one face or
 // rim 17-40 cm apart. Grasping a box with two hands on two faces is outside Table II's form.
+#include <algorithm>
 #include <cmath>
 
 #include "afford/common/error.hpp"
@@ -83,6 +84,60 @@ Scene table() {
   s.shapes.push_back(sphere(11, {-0.2, -0.2, 0.81}, 0.06, 0xE07020));
   s.camera_position = {-1.1, 0.0, 1.45};
   s.camera_target = {0.05, 0.0, 0.75};
+  return s;
+}
+
+// The table's clutter: 18 objects of the table scene's four kinds on the same table, some
+// touching (two boxes face to face, two cans, two balls), two stacked on others, so that
+// segments meet, occlude and rest on one another as on a real cluttered tabletop.
+Scene clutter() {
+  Scene s = table();
+  s.name = "clutter";
+  // Keep the floor, the top and its legs (objects 1-6); replace the objects on it.
+  s.objects.erase(std::remove_if(s.objects.begin(), s.objects.end(), [](const SceneObject& o) { return o.id > 6; }),
+                  s.objects.end());
+  s.shapes.erase(std::remove_if(s.shapes.begin(), s.shapes.end(), [](const Shape& sh) { return sh.object > 6; }),
+                 s.shapes.end());
+  constexpr double kTop = 0.75;  // the top face of the table
+  std::uint32_t id = 7;
+  const Vector3d small(0.08, 0.05, 0.06), tall(0.06, 0.06, 0.1);
+  // Boxes: the table scene's 16 x 10 x 12 cm (no face a palm fits) and 12 x 12 x 20 cm ones.
+  const auto add_box = [&](const Vector3d& half, double x, double y, double yaw, double bottom) {
+    const bool is_small = half.z() < 0.08;
+    s.objects.push_back({id, is_small ? "box_small_" + std::to_string(id) : "box_tall_" + std::to_string(id),
+                         is_small ? std::vector<std::string>{"G-Pr", "Lf"} : std::vector<std::string>{"G-Pl", "G-Pr", "Lf", "Ps"},
+                         {}});
+    s.shapes.push_back(box(id, rotated_z(yaw, {x, y, bottom + half.z()}), half, 0xC83C32 + 0x0A0A00 * (id % 5)));
+    return id++;
+  };
+  const auto add_can = [&](double radius, double half_length, double x, double y) {
+    s.objects.push_back({id, "can_" + std::to_string(id), {"G-Pr", "G", "Lf"}, {}});
+    s.shapes.push_back(cylinder(id, at({x, y, kTop + half_length}), radius, half_length, 0x32B450 + 0x0A000A * (id % 5)));
+    return id++;
+  };
+  const auto add_ball = [&](double x, double y) {
+    s.objects.push_back({id, "ball_" + std::to_string(id), {"G", "Lf"}, {}});
+    s.shapes.push_back(sphere(id, {x, y, kTop + 0.06}, 0.06, 0xE07020 + 0x000A0A * (id % 5)));
+    return id++;
+  };
+  add_box(small, -0.25, -0.25, 0.0, kTop);           // two boxes face to face (x = -0.17)
+  add_box(small, -0.09, -0.25, 0.0, kTop);
+  add_box(small, -0.09, -0.25, 0.3, kTop + 0.12);    // ... the second with a box on it
+  add_box(tall, 0.25, -0.25, -0.3, kTop);
+  add_box(small, 0.25, -0.25, -0.3, kTop + 0.20);    // stacked on the tall one
+  add_box(tall, 0.30, 0.10, 0.5, kTop);
+  add_box(small, 0.38, -0.05, 0.0, kTop);
+  add_box(small, -0.10, 0.28, 1.2, kTop);
+  add_box(tall, -0.42, -0.05, 0.2, kTop);
+  add_can(0.033, 0.06, -0.30, 0.05);                  // two cans side by side
+  add_can(0.045, 0.09, -0.222, 0.05);
+  add_can(0.045, 0.09, 0.05, 0.25);
+  add_can(0.033, 0.06, 0.0, 0.15);
+  add_can(0.033, 0.06, -0.05, -0.12);
+  add_can(0.045, 0.09, -0.42, 0.20);
+  add_ball(0.0, 0.0);                                 // two balls touching
+  add_ball(0.12, 0.0);
+  add_ball(-0.35, 0.30);
   return s;
 }
 
@@ -191,7 +246,7 @@ Scene wall() {
 
 }  // namespace
 
-std::vector<std::string> scene_names() { return {"table", "staircase", "ladder", "valve", "wall"}; }
+std::vector<std::string> scene_names() { return {"table", "staircase", "ladder", "valve", "wall", "clutter"}; }
 
 Scene make_scene(const std::string& name) {
   if (name == "table") return table();
@@ -199,6 +254,7 @@ Scene make_scene(const std::string& name) {
   if (name == "ladder") return ladder();
   if (name == "valve") return valve();
   if (name == "wall") return wall();
+  if (name == "clutter") return clutter();
   std::string known;
   for (const auto& n : scene_names()) known += (known.empty() ? "" : ", ") + n;
   throw InvalidInput("unknown synthetic scene '" + name + "' (known: " + known + ")");

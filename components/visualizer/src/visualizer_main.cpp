@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
   bool print_config = false;
   afford::dds::add_config_option(app, config_file);
   app.add_option("--png", o.png, "render to this PNG file instead of running as a node");
-  app.add_option("--scene", o.scene, "with --png: a built-in scene (table, staircase, ladder, valve, wall)");
+  app.add_option("--scene", o.scene, "with --png: a built-in scene (table, staircase, ladder, valve, wall, clutter)");
   app.add_option("--cloud", o.cloud_file, "with --png: an organized cloud file (PCD, PLY, depth image)");
   app.add_option("--camera-pose", o.camera_pose, "with --cloud: X_WC x y z qx qy qz qw")->expected(7);
   app.add_option("--embodiment", o.embodiment, "with --png: human, armar3, armar4 or a YAML file");

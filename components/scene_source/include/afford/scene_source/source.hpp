@@ -47,7 +47,7 @@ struct SceneSourceParams {
   template <class Visitor>
   void visit(Visitor& v) {
     v("inputs", inputs, "files or directories; empty = synthetic scene");
-    v("scene", scene, "synthetic scene: table, staircase, ladder, valve, wall");
+    v("scene", scene, "synthetic scene: table, staircase, ladder, valve, wall, clutter");
     v("rate_hz", rate_hz, "frames per second");
     v("loop", loop, "repeat file sequences / stream synthetic frames forever");
     v("count", count, "stop after this many frames; 0 = no limit");

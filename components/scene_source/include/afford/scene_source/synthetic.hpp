@@ -65,7 +65,8 @@ struct Scene {
   Eigen::Vector3d camera_target = Eigen::Vector3d(0.0, 0.0, 0.75);
 };
 
-// Names of the built-in scenes: table (default), staircase, ladder, valve, wall.
+// Names of the built-in scenes: table (default), staircase, ladder, valve, wall, clutter (the
+// table with 18 objects, some touching, some stacked).
 std::vector<std::string> scene_names();
 // Throws InvalidInput for an unknown name, listing the known ones.
 Scene make_scene(const std::string& name);
