@@ -161,15 +161,10 @@ struct HierarchyNodeState {
     const auto start = std::chrono::steady_clock::now();
     primitives.clear();
     ids.clear();
-    for (const auto& pm : message.primitives()) {
-      try {
-        primitives.push_back(perception::from_msg(pm));
-        ids.push_back(pm.id());
-      } catch (const InvalidInput& e) {
-        node.count("bad_inputs");
-        node.report_error(std::string("/afford/primitives: ") + e.what() + "; primitive skipped");
-      }
-    }
+    dds::for_each_decoded(node, dds::ports::kPrimitives.topic, message.primitives(), [&](const auto& pm) {
+      primitives.push_back(perception::from_msg(pm));
+      ids.push_back(pm.id());
+    }, "primitive skipped");
     out.header(message.header());
     sources.clear();
     const std::optional<PendingTask> task = pending_task();
@@ -191,15 +186,10 @@ struct HierarchyNodeState {
     if (patches) {
       observations.clear();
       patch_ids.clear();
-      for (const auto& pm : patches->patches()) {
-        try {
-          observations.push_back(from_msg(pm));
-          patch_ids.push_back(pm.id());
-        } catch (const InvalidInput& e) {
-          node.count("bad_inputs");
-          node.report_error(std::string("/afford/patches: ") + e.what() + "; patch skipped");
-        }
-      }
+      dds::for_each_decoded(node, dds::ports::kPatches.topic, patches->patches(), [&](const auto& pm) {
+        observations.push_back(from_msg(pm));
+        patch_ids.push_back(pm.id());
+      }, "patch skipped");
       const Eigen::Vector3d up = primitives.empty() ? Eigen::Vector3d::UnitZ() : primitives.front().up;
       patch_heuristics(observations, up, embodiment, params.patch_heuristics, params.extraction.threshold,
                        extraction[2]);

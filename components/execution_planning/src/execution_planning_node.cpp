@@ -112,14 +112,8 @@ struct ExecutionPlanningNodeState {
     }
     std::vector<ReachableHypothesis> decoded;
     decoded.reserve(m.hypotheses().size());
-    for (const auto& h : m.hypotheses()) {
-      try {
-        decoded.push_back(from_msg(h));
-      } catch (const InvalidInput& e) {
-        node.count("bad_inputs");
-        node.report_error(std::string("/afford/reachable: ") + e.what() + "; hypothesis skipped");
-      }
-    }
+    dds::for_each_decoded(node, dds::ports::kReachable.topic, m.hypotheses(),
+                          [&](const auto& h) { decoded.push_back(from_msg(h)); }, "hypothesis skipped");
     std::lock_guard<std::mutex> lock(mutex);
     hypotheses = std::move(decoded);
     hypotheses_stamp = m.header().stamp();

@@ -167,14 +167,8 @@ struct FusionNodeState {
     observations.clear();
     if (stream == 2) {
       patches.clear();
-      for (const auto& pm : patches_in.patches()) {
-        try {
-          patches.push_back(affordance_hierarchy::from_msg(pm));
-        } catch (const InvalidInput& e) {
-          node.count("bad_inputs");
-          node.report_error(std::string("/afford/patches: ") + e.what() + "; patch skipped");
-        }
-      }
+      dds::for_each_decoded(node, dds::ports::kPatches.topic, patches_in.patches(),
+                            [&](const auto& pm) { patches.push_back(affordance_hierarchy::from_msg(pm)); }, "patch skipped");
       // The heuristics compare normals with up in the patches' own frame (world up seen from F).
       const Eigen::Vector3d up_F = X_WF->rotation().conjugate() * Eigen::Vector3d::UnitZ();
       affordance_hierarchy::patch_heuristics(patches, up_F, embodiment, params.patch_heuristics, params.patch_threshold,
@@ -184,14 +178,8 @@ struct FusionNodeState {
     } else {
       samples.clear();
       pose_table.assign(affordances_in);
-      for (const auto& am : affordances_in.affordances()) {
-        try {
-          samples.push_back(from_msg(am, pose_table));
-        } catch (const InvalidInput& e) {
-          node.count("bad_inputs");
-          node.report_error(std::string(topic(stream)) + ": " + e.what() + "; affordance skipped");
-        }
-      }
+      dds::for_each_decoded(node, topic(stream), affordances_in.affordances(),
+                            [&](const auto& am) { samples.push_back(from_msg(am, pose_table)); }, "affordance skipped");
       group_samples(samples, *X_WF, observations);
     }
     const FusionStats stats = fusion.step(t, observations, X_WC, stream);

@@ -230,16 +230,14 @@ struct ReachPlannerNodeState {
   void on_primitives(const afford_msgs::msg::PrimitiveArray& m) {
     if (!in_world(m.header().frame_id(), dds::ports::kPrimitives.topic)) return;
     std::vector<ObstaclePrimitive> decoded;
-    for (const auto& p : m.primitives()) {
-      try {
-        ObstaclePrimitive obstacle = from_msg(p);
-        ObstacleScene check({obstacle}, params.planner.environment);  // its shape builds
-        decoded.push_back(std::move(obstacle));
-      } catch (const InvalidInput& e) {
-        node.count("bad_inputs");
-        node.report_error(std::string("/afford/primitives: ") + e.what() + "; primitive left out");
-      }
-    }
+    dds::for_each_decoded(
+        node, dds::ports::kPrimitives.topic, m.primitives(),
+        [&](const auto& p) {
+          ObstaclePrimitive obstacle = from_msg(p);
+          ObstacleScene check({obstacle}, params.planner.environment);  // its shape builds
+          decoded.push_back(std::move(obstacle));
+        },
+        "primitive left out");
     std::lock_guard<std::mutex> lock(mutex);
     primitives = std::move(decoded);
     have_primitives = true;

@@ -144,15 +144,12 @@ struct ReachabilityNodeState {
   void decode() {
     candidates.clear();
     kept.clear();
-    for (std::size_t i = 0; i < current.hypotheses().size(); ++i) {
-      try {
-        candidates.push_back(from_msg(current.hypotheses()[i]));
-        kept.push_back(i);
-      } catch (const InvalidInput& e) {
-        node.count("bad_inputs");
-        node.report_error(std::string("/afford/hypotheses: ") + e.what() + "; hypothesis skipped");
-      }
-    }
+    std::size_t i = 0;
+    dds::for_each_decoded(node, dds::ports::kHypotheses.topic, current.hypotheses(), [&](const auto& h) {
+      const std::size_t index = i++;
+      candidates.push_back(from_msg(h));
+      kept.push_back(index);
+    }, "hypothesis skipped");
   }
 
   void score_and_publish() {

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "afford/common/error.hpp"
 #include "afford/common/geometry.hpp"
 #include "afford/dds/node.hpp"
 #include "geometry_msgs/msg/Pose.h"
@@ -21,6 +22,26 @@ namespace afford::dds {
 // The pose, or nullopt after counting and reporting "<topic>: <why>; <instead>".
 std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg::Pose& pose, const std::string& topic,
                                            const std::string& instead);
+
+// Each item of a message (its primitives, hypotheses, affordances, ...) given to `use`, which
+// decodes and keeps it; an item for which `use` throws InvalidInput is counted as `bad_inputs`
+// and named in last_error as "<topic>: <why>; <instead>", and the others are used. `use` must
+// keep nothing of an item before the step that may throw. Returns how many were skipped.
+template <class Items, class Use>
+std::size_t for_each_decoded(Node& node, const std::string& topic, const Items& items, Use&& use,
+                             const std::string& instead = "skipped") {
+  std::size_t skipped = 0;
+  for (const auto& item : items) {
+    try {
+      use(item);
+    } catch (const InvalidInput& e) {
+      ++skipped;
+      node.count("bad_inputs");
+      node.report_error(topic + ": " + e.what() + "; " + instead);
+    }
+  }
+  return skipped;
+}
 
 // Who may move a state topic such as /afford/camera/pose or /afford/robot/base_pose: the writer
 // of the first valid sample owns it for as long as it stays matched; samples of any other writer
