@@ -635,8 +635,14 @@ int main(int argc, char** argv) {
         participant, afford::dds::ports::kReachPlan,
         [&](afford_msgs::msg::ReachPlan& m, const auto&) {
           std::lock_guard<std::mutex> lock(seen.mutex);
-          // The task's final answer: the plan of an attempt ("<id>#k"), or the task's failure ("<id>").
-          if (m.request_id() == task_id || (m.request_id().rfind(task_id + "#", 0) == 0 && m.status() == 0)) seen.plan = m;
+          // The task's final answer: the plan of an attempt ("<id>#k"), or the task's answer ("<id>").
+          // The answer repeats its successful attempt's plan as it was when planned, while the
+          // attempt's own samples (the reach planner's) carry its execution as it goes on; the two
+          // come from different writers, so an answer resent late over UDP can arrive after the
+          // attempt's "executed". It then must not replace the attempt, whose execution is newer.
+          const bool attempt = m.request_id().rfind(task_id + "#", 0) == 0 && m.status() == 0;
+          const bool holding_attempt = seen.plan && seen.plan->request_id() != task_id && seen.plan->status() == 0;
+          if (attempt || (m.request_id() == task_id && !holding_attempt)) seen.plan = m;
         },
         observer.error_handler());
     afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(participant, afford::dds::ports::kTask);
