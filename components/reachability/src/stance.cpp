@@ -50,28 +50,36 @@ SeenFrom::SeenFrom(const std::vector<Eigen::Vector3d>& points_W, const geometry:
   }
 }
 
-bool SeenFrom::seen(const Eigen::Vector3d& p_W, double margin) const {
+bool SeenFrom::bin_of(const Eigen::Vector3d& p_W, int& u, int& v, double& range) const {
   const Eigen::Vector3d q = X_CW_ * p_W;
   if (nearest_.empty() || !q.allFinite() || q.z() <= 1e-3) return false;
-  const int u = static_cast<int>(std::floor(q.x() / q.z() / bin_)) - u0_;
-  const int v = static_cast<int>(std::floor(q.y() / q.z() / bin_)) - v0_;
-  const double range = q.norm();
+  u = static_cast<int>(std::floor(q.x() / q.z() / bin_)) - u0_;
+  v = static_cast<int>(std::floor(q.y() / q.z() / bin_)) - v0_;
+  range = q.norm();
+  return true;
+}
+
+float SeenFrom::nearest(int u, int v) const {
+  if (u < 0 || v < 0 || u >= width_ || v >= height_) return std::numeric_limits<float>::infinity();
+  return nearest_[static_cast<std::size_t>(v) * width_ + u];
+}
+
+bool SeenFrom::seen(const Eigen::Vector3d& p_W, double margin) const {
+  int u = 0, v = 0;
+  double range = 0.0;
+  if (!bin_of(p_W, u, v, range)) return false;
   for (int dv = -1; dv <= 1; ++dv) {
     for (int du = -1; du <= 1; ++du) {
-      if (u + du < 0 || v + dv < 0 || u + du >= width_ || v + dv >= height_) continue;
-      if (std::abs(nearest_[static_cast<std::size_t>(v + dv) * width_ + (u + du)] - range) <= margin) return true;
+      if (std::abs(nearest(u + du, v + dv) - range) <= margin) return true;  // inf - range is never within
     }
   }
   return false;
 }
 
 bool SeenFrom::hidden(const Eigen::Vector3d& p_W, double margin) const {
-  const Eigen::Vector3d q = X_CW_ * p_W;
-  if (nearest_.empty() || !q.allFinite() || q.z() <= 1e-3) return false;
-  const int u = static_cast<int>(std::floor(q.x() / q.z() / bin_)) - u0_;
-  const int v = static_cast<int>(std::floor(q.y() / q.z() / bin_)) - v0_;
-  if (u < 0 || v < 0 || u >= width_ || v >= height_) return false;
-  return nearest_[static_cast<std::size_t>(v) * width_ + u] < q.norm() - margin;
+  int u = 0, v = 0;
+  double range = 0.0;
+  return bin_of(p_W, u, v, range) && nearest(u, v) < range - margin;
 }
 
 Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candidate>& candidates,
@@ -144,9 +152,8 @@ Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candida
   const auto unseen_way = [&](const Eigen::Vector2d& at) {
     if (!search.seen_from) return false;
     const Eigen::Vector2d from = search.seen_from->camera_position().head<2>();
-    if ((at - from).norm() > search.unseen_radius && !search.seen_from->seen(Eigen::Vector3d(at.x(), at.y(), 0.0), search.hidden_margin)) {
-      return true;
-    }
+    const Eigen::Vector3d on_floor(at.x(), at.y(), 0.0);
+    if ((at - from).norm() > search.unseen_radius && !search.seen_from->seen(on_floor, search.hidden_margin)) return true;
     const int steps = static_cast<int>(std::ceil((at - from).norm() / 0.1));
     for (int k = steps; k >= 0; --k) {  // from the stance back, where hidden floor is likeliest
       const Eigen::Vector2d p = from + (at - from) * (steps > 0 ? double(k) / steps : 1.0);

@@ -28,6 +28,11 @@ class SeenFrom {
   Eigen::Vector3d camera_position() const { return X_CW_.inverse().translation(); }
 
  private:
+  // The bin of p_W's direction (possibly outside the grid) and its range; false when behind the
+  // camera or with nothing seen at all.
+  bool bin_of(const Eigen::Vector3d& p_W, int& u, int& v, double& range) const;
+  // The nearest range seen in bin (u, v); +inf outside the grid or where nothing was seen.
+  float nearest(int u, int v) const;
   geometry::Pose3 X_CW_;
   double bin_ = 0.008;
   int u0_ = 0, v0_ = 0, width_ = 0, height_ = 0;
