@@ -212,7 +212,8 @@ struct HierarchyNodeState {
     const std::size_t dropped = to_msg(sources, embodiment.name, params.max_published, out, first);
     if (task) {
       node.count("task_frames");
-      node.set_counter("task_affordances", std::min<std::size_t>(focused, params.max_published ? params.max_published : focused));
+      const std::size_t cap = params.max_published;  // 0: no cap
+      node.set_counter("task_affordances", cap == 0 ? focused : std::min<std::size_t>(focused, cap));
     }
     affordances_writer.write(out);
     const auto us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();

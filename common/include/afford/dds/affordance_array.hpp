@@ -22,7 +22,8 @@ class AffordancePoses {
   void assign(const afford_msgs::msg::AffordanceArray& array);
   // The end-effector poses of `a`: one, or two (left, right). Throws InvalidInput naming the
   // affordance, the index and what is wrong with it: not one or two indices, an index past the
-  // table, or the pose it names not finite or far from unit.
+  // table, or the pose it names not finite or far from unit. The vector is this reader's own
+  // buffer, valid until its next call: copy what must outlive it.
   const std::vector<geometry::Pose3>& of(const afford_msgs::msg::Affordance& a) const;
   std::size_t size() const { return poses_.size(); }
 
