@@ -1,11 +1,16 @@
-// Hypothesis fusion: one step of 1000 tracked hypotheses against 1000 observations, and the
-// grouping of a hierarchy frame's samples.
+// Hypothesis fusion: one step of 100-5000 tracked hypotheses against as many observations; the
+// grouping of a synthetic scene's hierarchy samples into actions, and a fusion step at that size.
 //   build/bin/bench_fusion --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <map>
 #include <random>
 
+#include "afford/affordance_hierarchy/actions.hpp"
+#include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/hypothesis_fusion/fusion.hpp"
+#include "afford/perception/pipeline.hpp"
+#include "afford/scene_source/source.hpp"
 
 namespace {
 
@@ -59,23 +64,84 @@ void BM_FusionStep(benchmark::State& state) {
 }
 BENCHMARK(BM_FusionStep)->Arg(100)->Arg(1000)->Arg(5000)->Unit(benchmark::kMillisecond);
 
-// A hierarchy frame's worth of samples (20000, two labels per pose) grouped into observations.
-void BM_GroupSamples(benchmark::State& state) {
-  const Scene scene(10000, 1);
-  std::vector<hf::AffordanceSample> samples;
-  for (const auto& o : scene.frames[0]) {
-    samples.push_back({"G-Pr", 0, 0.9, {1}, {o.X_WA}});
-    samples.push_back({"Hd", 0, 0.8, {1}, {o.X_WA}});
+// The hierarchy's samples of one frame of a synthetic scene (Table II for ARMAR-III on what
+// perception finds), noisy frames from its camera, in the world frame.
+struct SceneSamples {
+  std::vector<afford::affordance_hierarchy::Extraction> extractions;
+  std::vector<std::vector<hf::AffordanceSample>> frames;  // the actions' samples
+  Pose3 X_WC;
+};
+
+const SceneSamples& scene_samples(const std::string& name) {
+  static std::map<std::string, SceneSamples> cache;
+  auto it = cache.find(name);
+  if (it != cache.end()) return it->second;
+  namespace ah = afford::affordance_hierarchy;
+  static const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
+  const ah::Extractor extractor(hierarchy, ah::load_embodiment("armar3"));
+  afford::scene_source::SceneSourceParams source_params;
+  source_params.scene = name;
+  afford::scene_source::FrameSource source(source_params);
+  afford::perception::PerceptionParams pp;
+  pp.up = {0, 0, 1};
+  afford::perception::PerceptionPipeline pipeline(pp);
+  SceneSamples out;
+  out.X_WC = source.X_WC();
+  for (std::size_t f = 0; f < 4; ++f) {
+    const auto cloud = afford::cloud::decode(source.frame(f).cloud);
+    afford::perception::PerceptionFrame frame;
+    pipeline.process(cloud, std::nullopt, source.X_WC(), frame);
+    out.extractions.emplace_back();
+    ah::Extraction& extraction = out.extractions.back();
+    extractor.extract(frame.primitives, extraction);
+    std::vector<ah::Action> actions;
+    ah::group_actions(extraction, ah::ActionParams{}, actions);
+    std::vector<std::uint32_t> ids(frame.primitives.size());
+    for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = std::uint32_t(i);
+    out.frames.emplace_back();
+    hf::samples_from_extraction(extraction, ids, 0, out.frames.back(), &actions);
   }
-  std::vector<hf::ActionObservation> out;
+  return cache.emplace(name, std::move(out)).first->second;
+}
+
+const char* kScenes[] = {"valve", "table", "wall", "staircase", "clutter"};
+
+// A frame's hierarchy samples (every label everywhere, no action radius: 0.6-0.9 M) grouped into
+// actions, as the hierarchy node does before publishing.
+void BM_GroupActions(benchmark::State& state) {
+  const SceneSamples& scene = scene_samples(kScenes[state.range(0)]);
+  std::vector<afford::affordance_hierarchy::Action> out;
   for (auto _ : state) {
-    out.clear();
-    hf::group_samples(samples, Pose3(), out);
+    afford::affordance_hierarchy::group_actions(scene.extractions[0], afford::affordance_hierarchy::ActionParams{}, out);
     benchmark::DoNotOptimize(out.data());
   }
-  state.counters["observations"] = double(out.size());
+  state.SetLabel(kScenes[state.range(0)]);
+  state.counters["samples"] = double(scene.extractions[0].affordances.size());
+  state.counters["actions"] = double(out.size());
+  state.counters["published"] = double(scene.frames[0].size());
 }
-BENCHMARK(BM_GroupSamples)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GroupActions)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+
+// One fusion step of a scene's actions against the hypotheses of the frames before (the
+// grouping not included: BM_GroupActions).
+void BM_FusionStepScene(benchmark::State& state) {
+  const SceneSamples& scene = scene_samples(kScenes[state.range(0)]);
+  std::vector<std::vector<hf::ActionObservation>> frames(scene.frames.size());
+  for (std::size_t f = 0; f < frames.size(); ++f)
+    hf::observations_from_samples(scene.frames[f], Pose3(), frames[f]);
+  hf::Fusion fusion{hf::FusionParams{}};
+  double t = 0.0;
+  for (std::size_t f = 0; f < frames.size(); ++f) fusion.step(t += 1.0 / 30.0, frames[f], scene.X_WC);
+  std::size_t f = 0;
+  for (auto _ : state) {
+    const auto stats = fusion.step(t += 1.0 / 30.0, frames[f++ % frames.size()], scene.X_WC);
+    benchmark::DoNotOptimize(stats.matched);
+  }
+  state.SetLabel(kScenes[state.range(0)]);
+  state.counters["observations"] = double(frames[0].size());
+  state.counters["hypotheses"] = double(fusion.hypotheses().size());
+}
+BENCHMARK(BM_FusionStepScene)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

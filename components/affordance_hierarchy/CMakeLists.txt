@@ -1,7 +1,7 @@
 # Affordance hierarchy: embodiments, decision functions, primitive and pair
 # properties. No PCL: it sees primitives through afford/perception/primitive.hpp only.
 add_library(afford_affordance_hierarchy_core STATIC src/embodiment.cpp src/properties.cpp src/hierarchy.cpp
-  src/extraction.cpp src/compiled.cpp src/rules.cpp)
+  src/extraction.cpp src/compiled.cpp src/rules.cpp src/actions.cpp)
 target_include_directories(afford_affordance_hierarchy_core PUBLIC include
   "${PROJECT_SOURCE_DIR}/components/perception/include")
 target_link_libraries(afford_affordance_hierarchy_core PUBLIC afford_common PRIVATE yaml-cpp)

@@ -77,16 +77,34 @@ std::size_t to_msg(const std::vector<SourceExtraction>& sources, const std::stri
   std::vector<std::uint32_t> group;
   std::vector<double> certainty;
   std::vector<std::size_t> priority, rest;  // indices of the affordances `first` picks, and the others
-  for (const auto& s : sources) {
+  // The candidates: per source its affordances, or its actions' kept samples, with the action's
+  // number (0: none).
+  struct Item {
+    std::uint32_t source, affordance, action;
+  };
+  std::vector<Item> items;
+  std::uint32_t actions = 0;
+  for (std::uint32_t k = 0; k < sources.size(); ++k) {
+    const auto& s = sources[k];
     std::vector<std::uint32_t> of_label(s.extraction->labels.size());
     for (std::size_t l = 0; l < of_label.size(); ++l) {
       const auto key = std::make_pair(s.source, s.extraction->labels[l]);
       of_label[l] = group_of.emplace(key, std::uint32_t(group_of.size())).first->second;
     }
-    for (const auto& a : s.extraction->affordances) {
+    const auto add = [&](std::uint32_t i, std::uint32_t action) {
+      const Extraction::Affordance& a = s.extraction->affordances[i];
       (first && first(*s.extraction, a) ? priority : rest).push_back(group.size());
       group.push_back(of_label.at(a.label));
       certainty.push_back(a.certainty);
+      items.push_back({k, i, action});
+    };
+    if (s.actions != nullptr) {
+      for (const Action& action : *s.actions) {
+        ++actions;
+        for (std::uint32_t i : action.samples) add(i, actions);
+      }
+    } else {
+      for (std::uint32_t i = 0; i < s.extraction->affordances.size(); ++i) add(i, 0);
     }
   }
   std::vector<char> keep;
@@ -116,18 +134,17 @@ std::size_t to_msg(const std::vector<SourceExtraction>& sources, const std::stri
   out.reserve(kept);
   // One pose table over every source: source k's pose j is key offset_k + j.
   std::size_t keys = 0;
-  for (const auto& s : sources) keys += s.extraction->poses.size();
+  std::vector<std::size_t> offset(sources.size());
+  for (std::size_t k = 0; k < sources.size(); ++k) offset[k] = keys, keys += sources[k].extraction->poses.size();
   thread_local dds::AffordancePoseTable table;  // its index buffer reused frame after frame
   table.reset(array, keys);
-  std::size_t i = 0, offset = 0;
-  for (const auto& s : sources) {
-    for (const auto& a : s.extraction->affordances) {
-      if (keep[i++]) {
-        out.emplace_back();
-        to_msg(*s.extraction, a, *s.ids, s.source, offset, table, out.back());
-      }
-    }
-    offset += s.extraction->poses.size();
+  for (std::size_t i = 0; i < items.size(); ++i) {
+    if (!keep[i]) continue;
+    const SourceExtraction& s = sources[items[i].source];
+    out.emplace_back();
+    to_msg(*s.extraction, s.extraction->affordances[items[i].affordance], *s.ids, s.source, offset[items[i].source], table,
+           out.back());
+    out.back().action(items[i].action);
   }
   return group.size() - kept;
 }

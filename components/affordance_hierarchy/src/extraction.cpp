@@ -30,7 +30,7 @@ void add_turns(std::uint32_t index, const Vector3d& t, const Vector3d& z, const 
     R.col(0) = x;
     R.col(2) = zn;
     R.col(1) = zn.cross(x);
-    out.push_back({index, geometry::Pose3(R, t)});
+    out.push_back({index, geometry::Pose3(R, t), 0.0});
   }
 }
 
@@ -45,6 +45,15 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
                   const SampleRegion* region) {
   const double dx = params.step;
   require_input(dx > 0.0 && params.angle_step > 0.0, "affordance sampling: step and angle_step must be > 0");
+  const std::size_t first = out.size();
+  struct StepStamp {  // every pose added is stamped with the step it was sampled at
+    std::vector<PoseSample>& out;
+    std::size_t first;
+    double step;
+    ~StepStamp() {
+      for (std::size_t k = first; k < out.size(); ++k) out[k].step = step;
+    }
+  } stamp{out, first, dx};
   // The turns about z of the pose at t, when the region (if any) takes t.
   const auto add_turns = [&](std::uint32_t i, const Vector3d& t, const Vector3d& z, const Vector3d& x, double angle_step,
                              std::vector<PoseSample>& into) {

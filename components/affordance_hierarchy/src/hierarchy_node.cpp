@@ -46,6 +46,7 @@ const HierarchyNodeParams& checked(const HierarchyNodeParams& p) {
                 "extraction.threshold: " + std::to_string(p.extraction.threshold) + " is not in [0, 1]");
   require_input(std::isfinite(p.task_hold) && p.task_hold >= 0.0,
                 "task_hold: " + std::to_string(p.task_hold) + " must be a finite number of seconds >= 0");
+  p.actions.validate();
   return p;
 }
 
@@ -177,11 +178,11 @@ struct HierarchyNodeState {
       }
       extractor.extract(primitives, extraction[0], labels, centre, task && task->region ? &*task->region : nullptr);
       node.set_counter("samples_evaluated", extraction[0].stats.samples);
-      sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_HIERARCHY, &extraction[0], &ids});
+      sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_HIERARCHY, &extraction[0], &ids, &actions[0]});
     }
     if (uses(params, "whole_body_rules")) {
       whole_body_rules(primitives, params.whole_body_rules, params.extraction, extraction[1]);
-      sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_RULE_SET, &extraction[1], &ids});
+      sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_RULE_SET, &extraction[1], &ids, &actions[1]});
     }
     if (patches) {
       observations.clear();
@@ -193,8 +194,16 @@ struct HierarchyNodeState {
       const Eigen::Vector3d up = primitives.empty() ? Eigen::Vector3d::UnitZ() : primitives.front().up;
       patch_heuristics(observations, up, embodiment, params.patch_heuristics, params.extraction.threshold,
                        extraction[2]);
-      sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_PATCH, &extraction[2], &patch_ids});
+      sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_PATCH, &extraction[2], &patch_ids, &actions[2]});
     }
+    // Samples become actions: connected regions of a label, a few samples each.
+    std::size_t action_count = 0;
+    for (const auto& s : sources) {
+      auto& of_source = actions[std::size_t(s.extraction - extraction.data())];
+      group_actions(*s.extraction, params.actions, of_source, task && task->region ? &*task->region : nullptr);
+      action_count += of_source.size();
+    }
+    node.set_counter("actions", action_count);
     // The task's own affordances (its label, within its region) go first, whatever the cap.
     std::size_t focused = 0;
     AffordanceFilter first;
@@ -247,6 +256,7 @@ struct HierarchyNodeState {
   std::vector<std::string> labels;
   std::vector<PatchObservation> observations;
   std::array<Extraction, 3> extraction;  // hierarchy, whole-body rules, patch heuristics
+  std::array<std::vector<Action>, 3> actions;
   std::vector<SourceExtraction> sources;
   afford_msgs::msg::AffordanceArray out;
 

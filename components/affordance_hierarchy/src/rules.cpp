@@ -125,7 +125,7 @@ void patch_heuristics(const std::vector<PatchObservation>& patches, const Vector
     R.col(2) = -L.col(2);
     R.col(1) = L.col(1);
     R.col(0) = R.col(1).cross(R.col(2));
-    out.poses.push_back({index, geometry::Pose3(R, patch.local_curvature_frame.translation())});
+    out.poses.push_back({index, geometry::Pose3(R, patch.local_curvature_frame.translation()), 0.0});
     ++out.stats.samples;
     const auto pose = std::uint32_t(out.poses.size() - 1);
     for (const auto& [label, c] : {std::pair{g, grasp}, std::pair{ps, push}, std::pair{sp, place}}) {

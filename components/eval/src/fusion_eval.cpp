@@ -151,7 +151,7 @@ RunResult run_synthetic(int seed, int frames) {
       const Vector3d dp(0.003 * normal(rng), 0.003 * normal(rng), (0.0015 + 0.00285 * z * z) * normal(rng));
       const Vector3d dr(0.05 * normal(rng), 0.05 * normal(rng), 0.05 * normal(rng));
       const Pose3 noisy(X_CA.rotation() * geometry::so3_exp(dr), X_CA.translation() + dp);
-      samples.push_back({a.label, 0, 0.9, {1}, {noisy}});
+      samples.push_back({a.label, 0, 0.9, {1}, {noisy}, 0});
       const Pose3 X_WO = X_WC * noisy;
       result.single_t.push_back((X_WO.translation() - a.X_WA.translation()).norm());
       result.single_r.push_back(X_WO.rotation().angularDistance(a.X_WA.rotation()));
@@ -164,9 +164,9 @@ RunResult run_synthetic(int seed, int frames) {
     } while (std::any_of(actions.begin(), actions.end(),
                          [&](const TrueAction& a) { return (a.X_WA.translation() - p_clutter).norm() < 0.05; }));
     const Pose3 clutter(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitX())), p_clutter);
-    samples.push_back({"Sp", 0, 0.8, {2}, {X_CW * clutter}});
+    samples.push_back({"Sp", 0, 0.8, {2}, {X_CW * clutter}, 0});
     std::vector<hf::ActionObservation> observations;
-    hf::group_samples(samples, X_WC, observations);
+    hf::observations_from_samples(samples, X_WC, observations);
     const auto start = std::chrono::steady_clock::now();
     const auto stats = fusion.step(t, observations, X_WC);
     if (std::getenv("AFFORD_EVAL_TRACE")) {
@@ -290,6 +290,7 @@ int evaluate_fusion_sequence(const std::string& dir, const FusionEvalOptions&) {
   perception::PerceptionFrame frame;
   hf::Fusion fusion{hf::FusionParams{}};
   ah::Extraction extraction, patch_extraction;
+  std::vector<ah::Action> actions;
   nlohmann::json per_frame = nlohmann::json::array();
   std::map<std::uint64_t, Pose3> previous;  // id -> mean, the frame before
   std::vector<std::uint64_t> first_ids;
@@ -300,10 +301,11 @@ int evaluate_fusion_sequence(const std::string& dir, const FusionEvalOptions&) {
     std::vector<std::uint32_t> ids(frame.primitives.size());
     for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = std::uint32_t(i);
     extractor.extract(frame.primitives, extraction);
+    ah::group_actions(extraction, ah::ActionParams{}, actions);
     std::vector<hf::AffordanceSample> samples;
-    hf::samples_from_extraction(extraction, ids, 0, samples);
+    hf::samples_from_extraction(extraction, ids, 0, samples, &actions);
     std::vector<hf::ActionObservation> observations;
-    hf::group_samples(samples, Pose3(), observations);
+    hf::observations_from_samples(samples, Pose3(), observations);
     const auto stats = fusion.step(f / 30.0, observations, Pose3(), 0);
     // The patches as the fusion paper's own observations (stream 2).
     std::vector<ah::PatchObservation> patches;

@@ -55,7 +55,7 @@ struct ExecutionPlanningNodeState {
     Task task;
     Clock::time_point deadline;
     int attempts = 0;
-    std::vector<std::uint64_t> tried;
+    std::vector<Tried> tried;
     std::string in_flight;  // request_id awaiting a plan
     Clock::time_point answer_deadline;
     afford_msgs::msg::ReachRequest request;  // the one in flight, for sending again
@@ -250,7 +250,9 @@ struct ExecutionPlanningNodeState {
         const Selection s = select(hyps, p.task, base, params.selection, p.tried);
         if (s.status == SelectionStatus::Selected) {
           p.selection = s;
-          p.tried.push_back(s.hypothesis_id);
+          const ReachableHypothesis& h = hyps[s.index];
+          const auto& poses = h.samples.empty() ? h.end_effector_poses : h.samples[s.sample].end_effector_poses;
+          p.tried.push_back({s.hypothesis_id, poses[0].translation()});
           ++p.attempts;
           p.in_flight = p.task.request_id + "#" + std::to_string(p.attempts);
           p.answer_deadline = now + answer_time();

@@ -22,8 +22,8 @@ Selection refuse(SelectionStatus status, std::string reason) {
   return s;
 }
 
-const EndEffectorReach* reach_of(const ReachableHypothesis& h, const std::string& end_effector) {
-  for (const auto& s : h.stability) {
+const EndEffectorReach* reach_of(const std::vector<EndEffectorReach>& stability, const std::string& end_effector) {
+  for (const auto& s : stability) {
     if (s.end_effector == end_effector) return &s;
   }
   return nullptr;
@@ -34,7 +34,7 @@ const EndEffectorReach* reach_of(const ReachableHypothesis& h, const std::string
 bool is_bimanual(const std::string& label) { return label.rfind("Bi-", 0) == 0; }
 
 Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task& task, const geometry::Pose3& X_WB,
-                 const SelectionParams& params, const std::vector<std::uint64_t>& excluded) {
+                 const SelectionParams& params, const std::vector<Tried>& tried) {
   // The task itself.
   if (task.label.empty()) return refuse(SelectionStatus::InvalidRequest, "task '" + task.request_id + "': no affordance_label");
   const bool bimanual = is_bimanual(task.label);
@@ -65,65 +65,54 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
   std::vector<std::string> allowed = task.end_effectors;
   if (allowed.empty()) allowed = {params.left_hand, params.right_hand};
 
-  // The hypotheses that afford the label, in the region, reachable by the allowed hands.
+  // The places that afford the label, in the region, reachable by the allowed hands.
   std::map<std::string, std::size_t> labels_seen;
   std::size_t with_label = 0, in_region = 0;
   double best_unreachable = 0.0;
   struct Scored {
-    std::size_t index;
+    std::size_t index, sample;
     double score, certainty, existence, stability, distance, body;
     std::vector<std::string> hands;
   };
   std::vector<Scored> scored;
   const geometry::Pose3 X_BW = X_WB.inverse();
-  std::vector<Eigen::Vector3d> tried;
-  for (const auto& h : hypotheses) {
-    if (std::find(excluded.begin(), excluded.end(), h.id) != excluded.end() && !h.end_effector_poses.empty())
-      tried.push_back(h.end_effector_poses[0].translation());
-  }
-  const auto near_tried = [&](const ReachableHypothesis& h) {
-    for (const auto& p : tried) {
-      if ((h.end_effector_poses[0].translation() - p).norm() < params.exclusion_radius) return true;
+  const auto near_tried = [&](const std::vector<geometry::Pose3>& poses) {
+    for (const auto& t : tried) {
+      if (!poses.empty() && (poses[0].translation() - t.position).norm() < params.exclusion_radius) return true;
     }
     return false;
   };
-  for (std::size_t i = 0; i < hypotheses.size(); ++i) {
-    const auto& h = hypotheses[i];
-    if (std::find(excluded.begin(), excluded.end(), h.id) != excluded.end()) continue;
-    if (!h.end_effector_poses.empty() && near_tried(h)) continue;
-    const Belief* belief = nullptr;
-    for (const auto& b : h.beliefs) {
-      ++labels_seen[b.label];
-      if (b.label == task.label) belief = &b;
-    }
-    if (!belief || h.end_effector_poses.size() < (bimanual ? 2u : 1u)) continue;
-    ++with_label;
+  const auto was_tried = [&](std::uint64_t id) {
+    return std::any_of(tried.begin(), tried.end(), [&](const Tried& t) { return t.hypothesis_id == id; });
+  };
+  // One place: its poses, certainty and stability.
+  const auto consider = [&](std::size_t i, std::size_t sample, const std::vector<geometry::Pose3>& poses, double certainty,
+                            double existence, const std::vector<EndEffectorReach>& stability) {
     bool inside = true;
     for (std::size_t k = 0; k < (bimanual ? 2u : 1u) && task.use_region; ++k) {
-      const Eigen::Vector3d p = h.end_effector_poses[k].translation();
+      const Eigen::Vector3d p = poses[k].translation();
       inside &= (p.array() >= task.region_min.array()).all() && (p.array() <= task.region_max.array()).all();
     }
-    if (!inside) continue;
+    if (!inside) return;
     ++in_region;
-    Scored s{i, 0.0, belief->certainty, belief->existence, 0.0, 0.0, 1.0, {}};
+    Scored s{i, sample, 0.0, certainty, existence, 0.0, 0.0, 1.0, {}};
     if (bimanual) {
-      const EndEffectorReach* l = reach_of(h, params.left_hand);
-      const EndEffectorReach* r = reach_of(h, params.right_hand);
+      const EndEffectorReach* l = reach_of(stability, params.left_hand);
+      const EndEffectorReach* r = reach_of(stability, params.right_hand);
       const double st = std::min(l ? l->stability : 0.0, r ? r->stability : 0.0);
       if (!(l && r && l->reachable && r->reachable)) {
         best_unreachable = std::max(best_unreachable, st);
-        continue;
+        return;
       }
       s.stability = st;
       // The pose on the robot's left goes to the left hand.
-      const bool first_left = (X_BW * h.end_effector_poses[0].translation()).y() >=
-                              (X_BW * h.end_effector_poses[1].translation()).y();
+      const bool first_left = (X_BW * poses[0].translation()).y() >= (X_BW * poses[1].translation()).y();
       s.hands = first_left ? std::vector<std::string>{params.left_hand, params.right_hand}
                            : std::vector<std::string>{params.right_hand, params.left_hand};
     } else {
       const EndEffectorReach* best = nullptr;
       for (const auto& e : allowed) {
-        const EndEffectorReach* r = reach_of(h, e);
+        const EndEffectorReach* r = reach_of(stability, e);
         if (!r) continue;
         if (!r->reachable) {
           best_unreachable = std::max(best_unreachable, r->stability);
@@ -131,20 +120,43 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
         }
         if (!best || r->stability > best->stability) best = r;
       }
-      if (!best) continue;
+      if (!best) return;
       s.stability = best->stability;
       s.hands = {best->end_effector};
     }
     if (by_body && params.height_falloff > 0.0) {
       for (std::size_t k = 0; k < (bimanual ? 2u : 1u); ++k) {
-        const double z = (X_BW * h.end_effector_poses[k].translation()).z();
+        const double z = (X_BW * poses[k].translation()).z();
         const double d = std::max({0.0, params.hip_height - z, z - params.shoulder_height});
         s.body *= std::exp(-0.5 * d * d / (params.height_falloff * params.height_falloff));
       }
     }
     s.score = s.certainty * s.existence * s.stability * s.body;
-    s.distance = (X_BW * h.end_effector_poses[0].translation()).head<2>().norm();
+    s.distance = (X_BW * poses[0].translation()).head<2>().norm();
     scored.push_back(std::move(s));
+  };
+  const std::size_t hands = bimanual ? 2u : 1u;
+  for (std::size_t i = 0; i < hypotheses.size(); ++i) {
+    const auto& h = hypotheses[i];
+    const Belief* belief = nullptr;
+    for (const auto& b : h.beliefs) {
+      ++labels_seen[b.label];
+      if (b.label == task.label) belief = &b;
+    }
+    if (!belief) continue;
+    if (h.samples.empty()) {
+      if (was_tried(h.id) || h.end_effector_poses.size() < hands || near_tried(h.end_effector_poses)) continue;
+      ++with_label;
+      consider(i, 0, h.end_effector_poses, belief->certainty, belief->existence, h.stability);
+      continue;
+    }
+    bool counted = false;
+    for (std::size_t k = 0; k < h.samples.size(); ++k) {
+      const Place& place = h.samples[k];
+      if (place.end_effector_poses.size() < hands || near_tried(place.end_effector_poses)) continue;
+      if (!counted) ++with_label, counted = true;
+      consider(i, k, place.end_effector_poses, place.certainty, belief->existence, place.stability);
+    }
   }
 
   if (with_label == 0) {
@@ -157,7 +169,7 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
     }
     return refuse(SelectionStatus::NoHypothesis,
                   "no hypothesis affords '" + task.label + "' among " + std::to_string(hypotheses.size()) +
-                      " reachable hypotheses" + (excluded.empty() ? "" : " not yet tried") +
+                      " reachable hypotheses" + (tried.empty() ? "" : " not yet tried") +
                       (seen.empty() ? "" : " (labels seen: " + seen + ")"));
   }
   if (in_region == 0) {
@@ -178,7 +190,8 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
     const bool ha = hypotheses[a.index].hotspot, hb = hypotheses[b.index].hotspot;
     if (ha != hb) return ha;
     if (a.distance != b.distance) return a.distance < b.distance;
-    return hypotheses[a.index].id < hypotheses[b.index].id;
+    if (hypotheses[a.index].id != hypotheses[b.index].id) return hypotheses[a.index].id < hypotheses[b.index].id;
+    return a.sample < b.sample;
   };
   const Scored& best = *std::min_element(scored.begin(), scored.end(), better);
   const auto& h = hypotheses[best.index];
@@ -186,6 +199,7 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
   out.status = SelectionStatus::Selected;
   out.index = best.index;
   out.hypothesis_id = h.id;
+  out.sample = best.sample;
   out.score = best.score;
   out.certainty = best.certainty;
   out.existence = best.existence;
@@ -194,7 +208,7 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
   out.candidates = scored.size();
   out.contact_primitive_ids = h.primitive_ids;
   for (std::size_t k = 0; k < best.hands.size(); ++k) {
-    const geometry::Pose3& grasp = h.end_effector_poses[k];
+    const geometry::Pose3& grasp = h.samples.empty() ? h.end_effector_poses[k] : h.samples[best.sample].end_effector_poses[k];
     const geometry::Pose3 back(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, -params.pre_grasp_distance));
     out.targets.push_back({best.hands[k], grasp * back, grasp});
   }

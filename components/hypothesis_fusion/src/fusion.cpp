@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <unordered_map>
 
 namespace afford::hypothesis_fusion {
@@ -35,6 +37,16 @@ void require_in(double value, double lo, double hi, const char* name) {
                     std::to_string(lo) + ", " + std::to_string(hi) + "]");
 }
 
+// An observation is of a hypothesis's action only when it observes one of its labels; one that
+// affords nothing (a patch) shows only that its region was seen, and may be of any.
+bool same_action(const Hypothesis& h, const ActionObservation& o) {
+  if (o.affordances.empty()) return true;
+  for (const auto& a : o.affordances) {
+    if (h.belief(a.label)) return true;
+  }
+  return false;
+}
+
 constexpr double kLog2Pi = 1.8378770664093453;
 constexpr double kBall = 4.0 * M_PI / 3.0;  // volume of the unit ball in R^3
 
@@ -62,6 +74,7 @@ void FusionParams::validate() const {
   require_in(orientation_gate, 1e-9, inf, "orientation_gate");
   require_in(removal_threshold, 0.0, 1.0, "removal_threshold");
   require_in(visibility_radius, 0.0, inf, "visibility_radius");
+  require_in(extent_noise, 0.0, 10.0, "extent_noise");
   require_in(existence.a11, 0.0, 1.0, "existence.a11");
   require_in(existence.b22, 0.0, 1.0, "existence.b22");
   require_in(existence.detection_probability, 0.0, 1.0, "existence.detection_probability");
@@ -122,6 +135,7 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
   const PointSet point_set{positions};
   KdTree tree(3, point_set, nanoflann::KDTreeSingleIndexAdaptorParams(10));
 
+  const double extent_variance = params_.extent_noise * params_.extent_noise;
   const std::size_t n_h = hypotheses_.size();
   candidates_.clear();
   hypothesis_match_.assign(n_h, -1);
@@ -137,7 +151,8 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
       const Hypothesis& hyp = hypotheses_[h];
       const double dt = std::clamp(time - hyp.last_update, 0.0, params_.max_dt);
       const Eigen::Vector3d& t_h = hyp.X_WA().translation();
-      const Matrix6d s = hyp.filter.covariance() + Matrix6d(q_rate_.asDiagonal()) * dt + measurement_noise(t_h, X_WC);
+      Matrix6d s = hyp.filter.covariance() + Matrix6d(q_rate_.asDiagonal()) * dt + measurement_noise(t_h, X_WC);
+      s.bottomRightCorner<3, 3>() += extent_variance * hyp.spread;
       const Eigen::Matrix3d s_t = s.bottomRightCorner<3, 3>(), s_r = s.topLeftCorner<3, 3>();
       const double radius = 3.0 * std::sqrt(s_t.cwiseAbs().rowwise().sum().maxCoeff());
       in_sphere.clear();
@@ -154,7 +169,7 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
       const Eigen::Quaterniond r_h_inv = hyp.X_WA().rotation().conjugate();
       for (const auto& [i, d2] : in_sphere) {
         const ActionObservation& o = observations[i];
-        if (o.X_AE.size() != hyp.X_AE.size()) continue;
+        if (o.X_AE.size() != hyp.X_AE.size() || !same_action(hyp, o)) continue;
         const Eigen::Vector3d e_r = geometry::so3_log(r_h_inv * o.X_WA.rotation());
         const double d_r = e_r.dot(s_r_inv * e_r);
         if (d_r > params_.orientation_gate) continue;
@@ -184,11 +199,25 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
       const ActionObservation& o = observations[std::size_t(hypothesis_match_[h])];
       const double dt = std::clamp(time - hyp.last_update, 0.0, params_.max_dt);
       hyp.filter.propagate_static(Matrix6d(q_rate_.asDiagonal()) * dt);
-      hyp.filter.update_pose(o.X_WA, measurement_noise(o.X_WA.translation(), X_WC));
+      Matrix6d r = measurement_noise(o.X_WA.translation(), X_WC);
+      r.bottomRightCorner<3, 3>() += extent_variance * o.spread;
+      hyp.filter.update_pose(o.X_WA, r);
       hyp.last_update = std::max(hyp.last_update, time);
       hyp.last_seen = std::max(hyp.last_seen, time);
       hyp.X_AE = o.X_AE;
       hyp.primitive_ids = o.primitive_ids;
+      hyp.samples = o.samples;
+      hyp.spread = o.spread;
+      hyp.extent = o.extent;
+      if (o.spread.trace() > 0.0) {
+        // A region: its samples stay where this frame saw them. Its centroid moves with what is
+        // seen of it, so the filtered mean follows the action, not the samples' geometry; a single
+        // pose keeps the fused one.
+        const Pose3 X_HO = hyp.X_WA().inverse() * o.X_WA;
+        for (auto& X : hyp.X_AE) X = X_HO * X;
+        for (auto& sample : hyp.samples)
+          for (auto& X : sample.X_AE) X = X_HO * X;
+      }
       const std::size_t old_beliefs = hyp.beliefs.size();
       std::vector<char> seen(old_beliefs, 0);
       for (const auto& a : o.affordances) {
@@ -251,7 +280,10 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
     }
     const ActionObservation& o = observations[i];
     if (o.affordances.empty()) continue;
-    Hypothesis hyp{next_id_++, PoseUkf(o.X_WA, p0_, params_.ukf_alpha), o.X_AE, o.primitive_ids, {}, time, time, time};
+    Matrix6d p0 = p0_;
+    p0.bottomRightCorner<3, 3>() += extent_variance * o.spread;
+    Hypothesis hyp{next_id_++, PoseUkf(o.X_WA, p0, params_.ukf_alpha), o.X_AE, o.primitive_ids, {}, time, time, time,
+                   o.samples, o.spread, o.extent};
     for (const auto& a : o.affordances) {
       if (hyp.belief(a.label)) continue;
       AffordanceBelief b;
@@ -277,67 +309,104 @@ Pose3 action_frame(const std::vector<Pose3>& X_WE) {
 
 namespace {
 
-// Quantized end-effector poses and primitives: samples with the same key are one action.
-using GroupKey = std::array<std::int64_t, 17>;
-struct GroupKeyHash {
-  std::size_t operator()(const GroupKey& k) const {
-    std::uint64_t h = 1469598103934665603ull;
-    for (std::int64_t v : k) h = (h ^ std::uint64_t(v)) * 1099511628211ull;
-    return std::size_t(h);
-  }
+// One sample in the world: its end effectors and its action frame.
+struct WorldSample {
+  Pose3 X_WA;
+  std::array<Pose3, 2> X_WE;
+  double certainty;
 };
 
-GroupKey group_key(const AffordanceSample& s) {
-  GroupKey k{};
-  k[0] = std::int64_t(s.X_FE.size());
-  for (std::size_t i = 0; i < s.primitive_ids.size() && i < 2; ++i) k[1 + i] = s.primitive_ids[i];
-  for (std::size_t e = 0; e < s.X_FE.size(); ++e) {
-    const Eigen::Vector3d& t = s.X_FE[e].translation();
-    Eigen::Quaterniond q = s.X_FE[e].rotation();
-    if (q.w() < 0.0) q.coeffs() = -q.coeffs();  // q and -q are one rotation
-    const double values[7] = {t.x() * 1e3, t.y() * 1e3, t.z() * 1e3, q.w() * 1e3, q.x() * 1e3, q.y() * 1e3, q.z() * 1e3};
-    for (int j = 0; j < 7; ++j) k[3 + 7 * e + j] = std::llround(values[j]);
+// The rotation of a region's frame: z the mean of its samples' grasp axes, x the world's x (or y,
+// when z is near x) made perpendicular to it. A region's samples turn about their grasp axes
+// (the hierarchy's pi/2 steps are one action), so their rotations have no mean; their axes do,
+// and it moves little from frame to frame.
+Eigen::Quaterniond region_rotation(const std::vector<WorldSample>& members) {
+  Eigen::Vector3d z = Eigen::Vector3d::Zero();
+  for (const auto& m : members) z += m.X_WA.rotation() * Eigen::Vector3d::UnitZ();
+  if (z.norm() < 1e-9) return members[0].X_WA.rotation();
+  z.normalize();
+  const Eigen::Vector3d ref = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  Eigen::Matrix3d R;
+  R.col(0) = (ref - ref.dot(z) * z).normalized();
+  R.col(2) = z;
+  R.col(1) = z.cross(R.col(0));
+  return Eigen::Quaterniond(R);
+}
+
+// An action from its samples: centroid, rotation, spread, extent; the samples in order. A grouped
+// action (numbered by the hierarchy) is framed by region_rotation, a single sample by its own.
+ActionObservation make_action(const AffordanceSample& first, const std::vector<WorldSample>& members, bool grouped) {
+  const std::size_t hands = first.X_FE.size();
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  std::size_t best = 0;
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    centroid += members[m].X_WA.translation();
+    if (members[m].certainty > members[best].certainty) best = m;
   }
-  return k;
+  centroid /= double(members.size());
+  ActionObservation o;
+  o.X_WA = Pose3(grouped ? region_rotation(members) : members[0].X_WA.rotation(), centroid);
+  const Pose3 X_AW = o.X_WA.inverse();
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const auto& m : members) {
+    const Eigen::Vector3d d = m.X_WA.translation() - centroid;
+    o.spread += d * d.transpose();
+    const Eigen::Vector3d p_A = X_AW * m.X_WA.translation();
+    lo = lo.cwiseMin(p_A), hi = hi.cwiseMax(p_A);
+  }
+  o.spread /= double(members.size());
+  o.extent = 0.5 * (hi - lo);
+  for (const auto& m : members) {
+    ActionSample a;
+    a.certainty = m.certainty;
+    for (std::size_t e = 0; e < hands; ++e) a.X_AE.push_back(X_AW * m.X_WE[e]);
+    o.samples.push_back(std::move(a));
+  }
+  o.X_AE = o.samples[best].X_AE;
+  o.affordances.push_back({first.label, members[best].certainty, first.source});
+  o.primitive_ids = first.primitive_ids;
+  return o;
 }
 
 }  // namespace
 
-void group_samples(const std::vector<AffordanceSample>& samples, const Pose3& X_WF, std::vector<ActionObservation>& out) {
-  std::unordered_map<GroupKey, std::size_t, GroupKeyHash> index;
-  index.reserve(samples.size());
-  std::vector<Pose3> X_WE;
-  for (const auto& s : samples) {
+void observations_from_samples(const std::vector<AffordanceSample>& samples, const Pose3& X_WF,
+                               std::vector<ActionObservation>& out) {
+  std::unordered_map<std::uint32_t, std::size_t> action_of;  // action number -> index in `members`
+  std::vector<std::size_t> first;                            // each action's first sample
+  std::vector<std::vector<WorldSample>> members;
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const AffordanceSample& s = samples[i];
     require_input(s.X_FE.size() == 1 || s.X_FE.size() == 2,
                   "hypothesis_fusion: affordance '" + s.label + "' has " + std::to_string(s.X_FE.size()) +
                       " end-effector poses; one or two expected");
-    const auto [it, inserted] = index.try_emplace(group_key(s), out.size());
-    if (inserted) {
-      X_WE.clear();
-      for (const auto& X_FE : s.X_FE) X_WE.push_back(X_WF * X_FE);
-      ActionObservation o;
-      o.X_WA = action_frame(X_WE);
-      const Pose3 X_AW = o.X_WA.inverse();
-      for (const auto& X : X_WE) o.X_AE.push_back(X_AW * X);
-      o.primitive_ids = s.primitive_ids;
-      out.push_back(std::move(o));
+    WorldSample w{Pose3(), {}, s.certainty};
+    for (std::size_t e = 0; e < s.X_FE.size(); ++e) w.X_WE[e] = X_WF * s.X_FE[e];
+    w.X_WA = s.X_FE.size() == 1 ? w.X_WE[0] : action_frame({w.X_WE[0], w.X_WE[1]});
+    std::size_t k = members.size();
+    if (s.action != 0) {
+      const auto [it, inserted] = action_of.try_emplace(s.action, members.size());
+      k = it->second;
+      if (!inserted) {
+        const AffordanceSample& f = samples[first[k]];
+        require_input(f.label == s.label && f.X_FE.size() == s.X_FE.size(),
+                      "hypothesis_fusion: action " + std::to_string(s.action) + " has samples of '" + f.label + "' (" +
+                          std::to_string(f.X_FE.size()) + " hands) and of '" + s.label + "' (" +
+                          std::to_string(s.X_FE.size()) + " hands); an action is one label");
+      }
     }
-    auto& affordances = out[it->second].affordances;
-    auto same = std::find_if(affordances.begin(), affordances.end(),
-                             [&](const ObservedAffordance& a) { return a.label == s.label; });
-    if (same == affordances.end()) {
-      affordances.push_back({s.label, s.certainty, s.source});
-    } else if (s.certainty > same->certainty) {
-      same->certainty = s.certainty, same->source = s.source;
-    }
+    if (k == members.size()) first.push_back(i), members.emplace_back();
+    members[k].push_back(w);
   }
+  for (std::size_t k = 0; k < members.size(); ++k)
+    out.push_back(make_action(samples[first[k]], members[k], samples[first[k]].action != 0));
 }
 
 void samples_from_extraction(const affordance_hierarchy::Extraction& extraction,
                              const std::vector<std::uint32_t>& primitive_ids, std::uint8_t source,
-                             std::vector<AffordanceSample>& out) {
-  out.reserve(out.size() + extraction.affordances.size());
-  for (const auto& a : extraction.affordances) {
+                             std::vector<AffordanceSample>& out,
+                             const std::vector<affordance_hierarchy::Action>* actions) {
+  const auto add = [&](const affordance_hierarchy::Extraction::Affordance& a, std::uint32_t action) {
     AffordanceSample s;
     s.label = extraction.label(a);
     s.source = source;
@@ -349,7 +418,18 @@ void samples_from_extraction(const affordance_hierarchy::Extraction& extraction,
       s.primitive_ids.push_back(id);
       s.X_FE.push_back(extraction.e2(a));
     }
+    s.action = action;
     out.push_back(std::move(s));
+  };
+  if (actions == nullptr) {
+    out.reserve(out.size() + extraction.affordances.size());
+    for (const auto& a : extraction.affordances) add(a, 0);
+    return;
+  }
+  std::uint32_t number = 0;
+  for (const auto& action : *actions) {
+    ++number;
+    for (std::uint32_t i : action.samples) add(extraction.affordances[i], number);
   }
 }
 

@@ -1,5 +1,6 @@
 #include "afford/hypothesis_fusion/fusion_messages.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "afford/common/error.hpp"
@@ -28,6 +29,7 @@ AffordanceSample from_msg(const afford_msgs::msg::Affordance& in, const dds::Aff
   s.source = in.source();
   s.X_FE = poses.of(in);
   s.primitive_ids.assign(in.primitive_ids().begin(), in.primitive_ids().end());
+  s.action = in.action();
   return s;
 }
 
@@ -40,6 +42,23 @@ void to_msg(const Hypothesis& in, afford_msgs::msg::Hypothesis& out) {
   }
   out.end_effector_poses().resize(in.X_AE.size());
   for (std::size_t i = 0; i < in.X_AE.size(); ++i) dds::to_msg(in.X_WA() * in.X_AE[i], out.end_effector_poses()[i]);
+  out.extent().x(in.extent.x());
+  out.extent().y(in.extent.y());
+  out.extent().z(in.extent.z());
+  out.samples().clear();
+  const auto add_sample = [&](const std::vector<geometry::Pose3>& X_AE, double certainty) {
+    afford_msgs::msg::ActionSample m;
+    m.end_effector_poses().resize(X_AE.size());
+    for (std::size_t i = 0; i < X_AE.size(); ++i) dds::to_msg(in.X_WA() * X_AE[i], m.end_effector_poses()[i]);
+    m.certainty(certainty);
+    out.samples().push_back(std::move(m));
+  };
+  for (const auto& sample : in.samples) add_sample(sample.X_AE, sample.certainty);
+  if (in.samples.empty()) {  // a single pose: the hypothesis itself
+    double certainty = 0.0;
+    for (const auto& b : in.beliefs) certainty = std::max(certainty, b.certainty);
+    add_sample(in.X_AE, certainty);
+  }
   out.primitive_ids().assign(in.primitive_ids.begin(), in.primitive_ids.begin() + std::min<std::size_t>(2, in.primitive_ids.size()));
   out.affordances().resize(in.beliefs.size());
   for (std::size_t i = 0; i < in.beliefs.size(); ++i) {

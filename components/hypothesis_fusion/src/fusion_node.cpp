@@ -180,7 +180,7 @@ struct FusionNodeState {
       pose_table.assign(affordances_in);
       dds::for_each_decoded(node, topic(stream), affordances_in.affordances(),
                             [&](const auto& am) { samples.push_back(from_msg(am, pose_table)); }, "affordance skipped");
-      group_samples(samples, *X_WF, observations);
+      observations_from_samples(samples, *X_WF, observations);
     }
     const FusionStats stats = fusion.step(t, observations, X_WC, stream);
     publish(header);

@@ -117,6 +117,14 @@ void save_snapshot(const Fusion& fusion, const std::string& path, double saved_a
       w.put<std::uint32_t>(b.streams);
     }
     for (double t : {h.first_seen, h.last_seen, h.last_update}) w.put<double>(t);
+    w.put<std::uint32_t>(static_cast<std::uint32_t>(h.samples.size()));
+    for (const auto& sample : h.samples) {
+      w.put<double>(sample.certainty);
+      for (const auto& X : sample.X_AE) w.pose(X);  // as many as X_AE above
+    }
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) w.put<double>(h.spread(r, c));
+    for (int k = 0; k < 3; ++k) w.put<double>(h.extent[k]);
   }
   // Header: magic, version, reserved, payload size, checksum.
   std::memcpy(w.bytes.data(), kMagic, 8);
@@ -166,15 +174,16 @@ Snapshot load_snapshot(const std::string& path, double ukf_alpha) {
   s.next_id = r.get<std::uint64_t>("next_id");
   s.saved_at = r.number("saved_at");
   const auto count = r.get<std::uint64_t>("hypothesis count");
-  // The smallest hypothesis: id, mean, covariance, three counts, three times.
-  constexpr std::size_t kMinBytes = 8 + 7 * 8 + 36 * 8 + 3 * 4 + 3 * 8;
+  // The smallest hypothesis: id, mean, covariance, four counts, three times, spread, extent.
+  constexpr std::size_t kMinBytes = 8 + 7 * 8 + 36 * 8 + 4 * 4 + 3 * 8 + 12 * 8;
   if (count > (bytes.size() - r.at()) / kMinBytes) {
     throw InvalidInput(path + ": hypothesis count " + std::to_string(count) + " does not fit the file");
   }
   s.hypotheses.reserve(count);
   for (std::uint64_t i = 0; i < count; ++i) {
     const std::string at = "hypothesis " + std::to_string(i);
-    Hypothesis h{r.get<std::uint64_t>(at + " id"), PoseUkf(Pose3(), Matrix6d::Identity(), ukf_alpha), {}, {}, {}, 0, 0, 0};
+    Hypothesis h{r.get<std::uint64_t>(at + " id"), PoseUkf(Pose3(), Matrix6d::Identity(), ukf_alpha), {}, {}, {}, 0, 0, 0,
+                 {}, Eigen::Matrix3d::Zero(), Eigen::Vector3d::Zero()};
     const Pose3 mean = r.pose(at + " mean");
     Matrix6d P;
     for (int row = 0; row < 6; ++row)
@@ -206,6 +215,22 @@ Snapshot load_snapshot(const std::string& path, double ukf_alpha) {
     h.first_seen = r.number(at + " first_seen");
     h.last_seen = r.number(at + " last_seen");
     h.last_update = r.number(at + " last_update");
+    const std::uint32_t ns = r.count(at + " sample count", 8 + ne * 7 * 8, 1u << 16);
+    for (std::uint32_t k = 0; k < ns; ++k) {
+      ActionSample sample;
+      sample.certainty = r.number(at + " sample certainty");
+      if (sample.certainty < 0.0 || sample.certainty > 1.0) {
+        throw InvalidInput(path + ": " + at + " sample certainty " + std::to_string(sample.certainty) + " outside [0, 1]");
+      }
+      for (std::uint32_t e = 0; e < ne; ++e) sample.X_AE.push_back(r.pose(at + " sample end effector"));
+      h.samples.push_back(std::move(sample));
+    }
+    for (int row = 0; row < 3; ++row)
+      for (int c = 0; c < 3; ++c) h.spread(row, c) = r.number(at + " spread");
+    if (!h.spread.isApprox(h.spread.transpose(), 1e-9) || h.spread.diagonal().minCoeff() < 0.0) {
+      throw InvalidInput(path + ": " + at + " spread is not symmetric with a non-negative diagonal");
+    }
+    for (int k = 0; k < 3; ++k) h.extent[k] = r.number(at + " extent");
     s.hypotheses.push_back(std::move(h));
   }
   if (!r.done()) throw InvalidInput(path + ": " + std::to_string(bytes.size() - r.at()) + " bytes after the last hypothesis");

@@ -606,8 +606,19 @@ int main(int argc, char** argv) {
               seen.labels_fused.insert(b.label());
               if (b.label() != o.task) continue;
               try {
-                found.emplace_back(b.certainty() * b.existence(), afford::reachability::from_msg(h));
-                found.back().second.label = o.task;
+                // Each sample of the action is a place the stance may serve.
+                afford::reachability::Candidate c = afford::reachability::from_msg(h);
+                c.label = o.task;
+                if (c.samples.empty()) {
+                  found.emplace_back(b.certainty() * b.existence(), std::move(c));
+                  continue;
+                }
+                for (std::size_t k = 0; k < c.samples.size(); ++k) {
+                  afford::reachability::Candidate place = c;
+                  place.end_effector_poses = c.samples[k];
+                  place.samples.clear();
+                  found.emplace_back(h.samples()[k].certainty() * b.existence(), std::move(place));
+                }
               } catch (const afford::InvalidInput&) {
                 // reachability reports bad hypotheses; the stance search skips them
               }

@@ -172,13 +172,14 @@ Outcome run(const PreparedScenario& prepared, const reach_planner::ReachPlanner&
             const reach_planner::ObstacleScene& scene, const std::string& request_id, int max_attempts,
             const execution_planning::SelectionParams& selection) {
   Outcome out;
-  std::vector<std::uint64_t> tried;
+  std::vector<execution_planning::Tried> tried;
   execution_planning::Task task = prepared.scenario.task;
   task.request_id = request_id;
   for (int attempt = 1; attempt <= max_attempts; ++attempt) {
     out.selection = execution_planning::select(prepared.hypotheses, task, prepared.scenario.X_WB, selection, tried);
     if (out.selection.status != execution_planning::SelectionStatus::Selected) break;
-    tried.push_back(out.selection.hypothesis_id);
+    tried.push_back({out.selection.hypothesis_id,
+                     prepared.hypotheses[out.selection.index].end_effector_poses[0].translation()});
     out.attempts = attempt;
     out.problem = reach_planner::ReachProblem{};
     out.problem.request_id = request_id + "#" + std::to_string(attempt);

@@ -20,6 +20,21 @@ Candidate from_msg(const afford_msgs::msg::Hypothesis& in) {
       throw InvalidInput(what + ": end_effector_poses[" + std::to_string(i) + "]: " + e.what());
     }
   }
+  for (std::size_t k = 0; k < in.samples().size(); ++k) {
+    const auto& sample = in.samples()[k];
+    require_input(sample.end_effector_poses().size() == c.end_effector_poses.size(),
+                  what + ": samples[" + std::to_string(k) + "] has " + std::to_string(sample.end_effector_poses().size()) +
+                      " end-effector poses, end_effector_poses " + std::to_string(c.end_effector_poses.size()));
+    c.samples.emplace_back();
+    for (std::size_t i = 0; i < sample.end_effector_poses().size(); ++i) {
+      try {
+        c.samples.back().push_back(dds::from_msg(sample.end_effector_poses()[i]));
+      } catch (const InvalidInput& e) {
+        throw InvalidInput(what + ": samples[" + std::to_string(k) + "].end_effector_poses[" + std::to_string(i) +
+                           "]: " + e.what());
+      }
+    }
+  }
   c.primitive = in.primitive_ids().empty() ? 0u : in.primitive_ids()[0];
   double best = -1.0;
   for (const auto& belief : in.affordances()) {
@@ -34,15 +49,29 @@ Candidate from_msg(const afford_msgs::msg::Hypothesis& in) {
   return c;
 }
 
-void annotate(const ScoredCandidate& scored, afford_msgs::msg::Hypothesis& out) {
-  out.stability().clear();
-  for (const auto& s : scored.scores) {
+namespace {
+
+void to_msg(const std::vector<EndEffectorScore>& scores, std::vector<afford_msgs::msg::EndEffectorStability>& out) {
+  out.clear();
+  for (const auto& s : scores) {
     afford_msgs::msg::EndEffectorStability m;
     m.end_effector(s.end_effector);
     m.stability(s.stability);
     m.manipulability(s.manipulability);
     m.reachable(s.reachable);
-    out.stability().push_back(m);
+    out.push_back(m);
+  }
+}
+
+}  // namespace
+
+void annotate(const ScoredCandidate& scored, afford_msgs::msg::Hypothesis& out) {
+  to_msg(scored.scores, out.stability());
+  if (!scored.sample_scores.empty() && scored.sample_scores.size() == out.samples().size()) {
+    for (std::size_t k = 0; k < out.samples().size(); ++k) to_msg(scored.sample_scores[k], out.samples()[k].stability());
+    // The most stable sample first, its poses the hypothesis's.
+    std::swap(out.samples()[0], out.samples()[scored.best_sample]);
+    out.end_effector_poses(out.samples()[0].end_effector_poses());
   }
   out.hotspot(scored.hotspot);
   out.hotspot_score(scored.hotspot_score);

@@ -108,37 +108,51 @@ EndEffectorScore ReachabilityScorer::score_pose(const EndEffectorMap& em, const 
   return out;
 }
 
+double ReachabilityScorer::score_poses(const std::vector<geometry::Pose3>& X_WE, const std::string& label,
+                                       const geometry::Pose3& X_BW, std::vector<EndEffectorScore>& scores) const {
+  scores.clear();
+  if (X_WE.empty()) return 0.0;
+  if (is_bimanual(label)) {
+    // Both hands must reach: try both assignments of the two poses, keep the better weaker hand.
+    const EndEffectorMap* left = find(params_.left_hand);
+    const EndEffectorMap* right = find(params_.right_hand);
+    if (!left || !right || X_WE.size() < 2) return 0.0;
+    const geometry::Pose3 a = X_BW * X_WE[0], b = X_BW * X_WE[1];
+    EndEffectorScore la = score_pose(*left, a, label), rb = score_pose(*right, b, label);
+    EndEffectorScore lb = score_pose(*left, b, label), ra = score_pose(*right, a, label);
+    const double first = std::min(la.stability, rb.stability), second = std::min(lb.stability, ra.stability);
+    scores = first >= second ? std::vector<EndEffectorScore>{la, rb} : std::vector<EndEffectorScore>{lb, ra};
+    return std::max(first, second);
+  }
+  const geometry::Pose3 X_BE = X_BW * X_WE[0];
+  double stability = 0.0;
+  for (const auto& em : maps_) {
+    if (!applies(em, label)) continue;
+    scores.push_back(score_pose(em, X_BE, label));
+    stability = std::max(stability, scores.back().stability);
+  }
+  return stability;
+}
+
 std::vector<ScoredCandidate> ReachabilityScorer::score(const std::vector<Candidate>& candidates,
                                                        const geometry::Pose3& X_WB) const {
   const geometry::Pose3 X_BW = X_WB.inverse();
   std::vector<ScoredCandidate> out(candidates.size());
-  const EndEffectorMap* left = find(params_.left_hand);
-  const EndEffectorMap* right = find(params_.right_hand);
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     const Candidate& c = candidates[i];
     ScoredCandidate& s = out[i];
-    if (c.end_effector_poses.empty()) continue;
-    if (is_bimanual(c.label)) {
-      // Both hands must reach: try both assignments of the two poses, keep the better weaker hand.
-      if (!left || !right || c.end_effector_poses.size() < 2) continue;
-      const geometry::Pose3 a = X_BW * c.end_effector_poses[0], b = X_BW * c.end_effector_poses[1];
-      EndEffectorScore la = score_pose(*left, a, c.label), rb = score_pose(*right, b, c.label);
-      EndEffectorScore lb = score_pose(*left, b, c.label), ra = score_pose(*right, a, c.label);
-      const double first = std::min(la.stability, rb.stability), second = std::min(lb.stability, ra.stability);
-      if (first >= second) {
-        s.scores = {la, rb};
-        s.stability = first;
-      } else {
-        s.scores = {lb, ra};
-        s.stability = second;
-      }
+    if (c.samples.empty()) {
+      s.stability = score_poses(c.end_effector_poses, c.label, X_BW, s.scores);
     } else {
-      const geometry::Pose3 X_BE = X_BW * c.end_effector_poses[0];
-      for (const auto& em : maps_) {
-        if (!applies(em, c.label)) continue;
-        s.scores.push_back(score_pose(em, X_BE, c.label));
-        s.stability = std::max(s.stability, s.scores.back().stability);
+      // An action: eq. 12 at each of its samples; the hypothesis is as stable as its best.
+      s.sample_scores.resize(c.samples.size());
+      s.sample_stability.resize(c.samples.size());
+      for (std::size_t k = 0; k < c.samples.size(); ++k) {
+        s.sample_stability[k] = score_poses(c.samples[k], c.label, X_BW, s.sample_scores[k]);
+        if (s.sample_stability[k] > s.sample_stability[s.best_sample]) s.best_sample = k;
       }
+      s.stability = s.sample_stability[s.best_sample];
+      s.scores = s.sample_scores[s.best_sample];
     }
     s.reachable = s.stability > params_.stability_threshold;  // eq. 13
     s.hotspot_score = s.stability;

@@ -6,7 +6,9 @@
 #include <set>
 #include <tuple>
 
+#include "afford/affordance_hierarchy/actions.hpp"
 #include "afford/affordance_hierarchy/extraction.hpp"
+#include "afford/common/error.hpp"
 #include "shapes.hpp"
 
 using namespace afford::affordance_hierarchy;
@@ -218,4 +220,84 @@ TEST(Extraction, AnActionRadiusKeepsFullResolutionWhereTheRobotCanAct) {
   const double far_positions = (144.0 - M_PI * 2.5 * 2.5) / (0.3 * 0.3) + 48.0 / 0.3;
   EXPECT_NEAR(double(far) / 4.0, far_positions, 0.05 * far_positions);
   EXPECT_EQ(with_far.stats.pair_samples, cropped.stats.pair_samples) << "no pairs beyond the radius";
+}
+
+// Actions: a floor's support samples (a grid at four turns) are one action; a rail's prismatic
+// grasps are one action per side of the rail the hand comes from, each spanning the rail; every
+// sample is in exactly one action of its own label and primitive, and each action keeps its most
+// certain sample first and the rest spread over its region (or inside a task's region).
+TEST(Actions, AFloorIsOneSupportActionARailAFewGraspsEachSampleInOne) {
+  const auto armar3 = load_embodiment("armar3");
+  const Hierarchy hierarchy = Hierarchy::paper();
+  const Extractor extractor(hierarchy, armar3, ExtractionParams{});
+  std::vector<Primitive> primitives = {afford::test::disc(0.20, 1.2),
+                                       afford::test::rectangle(1.0, 1.0, Vector3d::UnitZ(), Vector3d::UnitX(),
+                                                               Vector3d(2, 0, 0)),
+                                       afford::test::cylinder(0.015, 0.8, Vector3d(0, 2, 1))};
+  for (auto& p : primitives) p.up = Vector3d::UnitZ();
+  Extraction out;
+  extractor.extract(primitives, out, {"Bi-Tn", "Sp", "G-Pr"});
+  ActionParams params;
+  std::vector<Action> actions;
+  group_actions(out, params, actions);
+  std::size_t total = 0;
+  std::map<std::pair<std::string, std::uint32_t>, std::vector<const Action*>> by;
+  for (const auto& a : actions) {
+    total += a.size;
+    ASSERT_FALSE(a.samples.empty());
+    EXPECT_LE(a.samples.size(), std::min<std::size_t>(a.size, params.max_samples));
+    for (std::uint32_t i : a.samples) {
+      EXPECT_EQ(out.affordances[i].label, a.label);
+      EXPECT_EQ(out.affordances[i].primitive, a.primitive);
+      EXPECT_EQ(out.affordances[i].bimanual(), a.bimanual);
+      EXPECT_LE(out.affordances[i].certainty, out.affordances[a.samples[0]].certainty);
+    }
+    by[{out.labels[a.label], a.primitive}].push_back(&a);
+  }
+  EXPECT_EQ(total, out.affordances.size());
+  // The floor: one support action, its samples spread so that every support sample lies within
+  // 25 cm of one kept (24 over a square metre leave about 20 cm between them).
+  ASSERT_EQ((by[{"Sp", 1}].size()), 1u);
+  const Action& floor = *by[{"Sp", 1}][0];
+  EXPECT_EQ(floor.samples.size(), params.max_samples);
+  for (const auto& e : out.affordances) {
+    if (out.label(e) != "Sp" || e.primitive != 1) continue;
+    double nearest = 1e9;
+    for (std::uint32_t k : floor.samples) nearest = std::min(nearest, (out.e1(out.affordances[k]).translation() - out.e1(e).translation()).norm());
+    EXPECT_LT(nearest, 0.25);
+  }
+  // The 1.5 cm rail: sampled every 3 cm around, its grasp axes 120 deg apart, so one action per
+  // side, each along the whole 80 cm rail.
+  const auto& rail = by[{"G-Pr", 2}];
+  ASSERT_FALSE(rail.empty());
+  EXPECT_LE(rail.size(), 4u);
+  double span = 0.0;
+  for (const Action* a : rail) {
+    for (std::uint32_t i : a->samples)
+      for (std::uint32_t j : a->samples)
+        span = std::max(span, (out.e1(out.affordances[i]).translation() - out.e1(out.affordances[j]).translation()).norm());
+  }
+  EXPECT_GT(span, 0.6);
+  // The valve's turns: bimanual families, fewer than their pairs.
+  const auto& turns = by[{"Bi-Tn", 0}];
+  ASSERT_FALSE(turns.empty());
+  std::size_t pairs = 0;
+  for (const Action* a : turns) {
+    EXPECT_TRUE(a->bimanual);
+    pairs += a->size;
+  }
+  EXPECT_LT(turns.size(), pairs);
+  // A task's region over one corner of the floor: the floor keeps samples from inside it only.
+  const Eigen::AlignedBox3d corner(Vector3d(1.5, -0.5, -0.1), Vector3d(2.0, 0.0, 0.1));
+  group_actions(out, params, actions, &corner);
+  bool found = false;
+  for (const auto& a : actions) {
+    if (out.labels[a.label] != "Sp" || a.primitive != 1) continue;
+    found = true;
+    for (std::uint32_t i : a.samples) EXPECT_TRUE(corner.contains(out.e1(out.affordances[i]).translation()));
+  }
+  EXPECT_TRUE(found);
+  ActionParams bad;
+  bad.link_factor = 0.0;
+  EXPECT_THROW(bad.validate(), afford::InvalidInput);
 }

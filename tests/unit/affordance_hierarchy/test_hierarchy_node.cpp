@@ -110,6 +110,7 @@ TEST(HierarchyNode, PublishesTheHierarchysAffordancesForThePrimitivesAndSkipsBad
   // Each pose once in the table: the hierarchy evaluates several labels at a pose.
   EXPECT_LT(m.poses().size(), m.affordances().size());
   std::map<std::pair<std::string, std::uint32_t>, int> count;
+  std::set<std::uint32_t> floor_actions;
   for (const auto& a : m.affordances()) {
     EXPECT_GE(a.certainty(), 0.7);
     EXPECT_LE(a.certainty(), 1.0);
@@ -119,10 +120,13 @@ TEST(HierarchyNode, PublishesTheHierarchysAffordancesForThePrimitivesAndSkipsBad
     for (const auto i : a.pose_indices()) EXPECT_LT(i, m.poses().size());
     EXPECT_NE(a.primitive_ids()[0], 11u);
     ++count[{a.label(), a.primitive_ids()[0]}];
-
+    EXPECT_GT(a.action(), 0u);  // every sample is of an action
+    if (a.label() == "Sp" && a.primitive_ids()[0] == 9) floor_actions.insert(a.action());
   }
   EXPECT_GT((count[{"Bi-Tn", 7}]), 0);  // the valve
-  EXPECT_GT((count[{"Sp", 9}]), 100);   // the floor
+  // The floor is one support action: its kept samples, spread over it.
+  EXPECT_EQ((count[{"Sp", 9}]), int(ah::ActionParams{}.max_samples));
+  EXPECT_EQ(floor_actions.size(), 1u);
   EXPECT_EQ((count[{"Sp", 7}]), 0);
   EXPECT_GE(node.node().counter("bad_inputs"), 1u);
   EXPECT_EQ(node.node().counter("frames_processed"), 1u);
@@ -470,9 +474,10 @@ TEST(HierarchyNode, APendingTaskIsExtractedFirstWhereverItsRegionLies) {
       return a.label() == label && (m.poses().at(a.pose_indices().at(0)).position().x() > 3.5) == on_box;
     });
   };
-  // No task: Sp only, nothing on the box, the cap shared by what there is.
+  // No task: Sp only, nothing on the box.
   const auto before = frame_at(1);
-  EXPECT_EQ(before.affordances().size(), 600u);
+  EXPECT_GT(before.affordances().size(), 0u);
+  EXPECT_LE(before.affordances().size(), 600u);
   EXPECT_EQ(count(before, "Sp", true), 0);
   EXPECT_EQ(count(before, "G-Pr", false) + count(before, "G-Pr", true), 0);
   // A task G-Pr on the box: the box's edges are sampled at full resolution and its G-Pr come
@@ -493,14 +498,19 @@ TEST(HierarchyNode, APendingTaskIsExtractedFirstWhereverItsRegionLies) {
   const auto on_box = count(focused, "G-Pr", true);
   ASSERT_GT(on_box, 0) << "no G-Pr on the box within 38 frames of the task";
   EXPECT_EQ(count(focused, "G-Pr", false), 0) << "G-Pr outside the task's region";
-  EXPECT_EQ(focused.affordances().size(), 600u);
+  EXPECT_LE(focused.affordances().size(), 600u);
   EXPECT_GT(count(focused, "Sp", false), 0) << "the other labels share what the task's affordances leave";
   EXPECT_EQ(std::uint64_t(on_box), node.node().counter("task_affordances"));
-  // Its box's G-Pr are at full resolution: a sample every `step` along its 2 m of edge has four
-  // turns (angle_step pi/2), of which those across the edge grasp it (and so do interior samples
-  // near it); at far_step (0: none) there would be none.
-  const double edge_samples = 2.0 / params.extraction.step;
-  EXPECT_GE(double(on_box), 2.0 * edge_samples) << "the box's edges were not sampled at full resolution";
+  // Its box's G-Pr are sampled at full resolution (at far_step, 0, there would be none) and
+  // kept spread over the box top's edges: each of its four edges has a kept sample within 4 cm.
+  for (const auto& [axis, at] : std::vector<std::pair<int, double>>{{0, 3.75}, {0, 4.25}, {1, -0.25}, {1, 0.25}}) {
+    const bool near_edge = std::any_of(focused.affordances().begin(), focused.affordances().end(), [&](const auto& a) {
+      if (a.label() != "G-Pr") return false;
+      const auto& p = focused.poses().at(a.pose_indices().at(0)).position();
+      return std::abs((axis == 0 ? p.x() : p.y()) - at) < 0.04;
+    });
+    EXPECT_TRUE(near_edge) << "no kept G-Pr sample by the box's edge at " << (axis == 0 ? "x" : "y") << " = " << at;
+  }
   EXPECT_GT(node.node().counter("task_frames"), 0u);
   // A request in another frame is refused and counted; the pending task stays.
   const auto bad = node.node().counter("bad_inputs");

@@ -55,7 +55,7 @@ TEST(Selection, BestScoreWinsAndTargetsBackOffAlongTheGraspAxis) {
   left.end_effectors = {"left_hand"};
   EXPECT_EQ(ep::select(hs, left, Pose3(), {}).hypothesis_id, 1u);
   // Tried ones are left out.
-  EXPECT_EQ(ep::select(hs, task("G-Pr"), Pose3(), {}, {2}).hypothesis_id, 1u);
+  EXPECT_EQ(ep::select(hs, task("G-Pr"), Pose3(), {}, {{2, Vector3d(0.5, -0.2, 1.0)}}).hypothesis_id, 1u);
 }
 
 TEST(Selection, TiesGoToTheHotspotThenTheNearestThenTheSmallestId) {
@@ -147,4 +147,35 @@ TEST(Selection, LeansAndPushesArePreferredBetweenHipAndShoulder) {
   ep::SelectionParams upside = params;
   upside.hip_height = 1.5;
   EXPECT_EQ(ep::select(hs, task("Ln"), Pose3(), upside).status, ep::SelectionStatus::InvalidRequest);
+}
+
+// An action is taken at one of its samples, each scored on its own: the wall's lean goes to its
+// sample between hip and shoulder, not to its most certain sample overhead; a failed plan leaves
+// out the place tried and its neighbours, not the whole wall.
+TEST(Selection, ChoosesAmongAnActionsSamplesAndRetriesElsewhereOnIt) {
+  ep::ReachableHypothesis wall = hypothesis(1, "Ln", {at({0.6, 0.0, 1.55})}, 1.0, 0.9, 0.8, 0.8);
+  const auto place = [](const Vector3d& p, double certainty, double stability) {
+    return ep::Place{{at(p)}, certainty, {{"left_hand", stability, stability > 0.1}, {"right_hand", stability, stability > 0.1}}};
+  };
+  wall.samples = {place({0.6, 0.0, 1.55}, 1.0, 0.8),   // overhead: the most certain
+                  place({0.6, 0.2, 1.10}, 0.9, 0.7),   // at the chest
+                  place({0.6, -0.2, 1.05}, 0.9, 0.6),  // at the chest, less stable
+                  place({0.6, 0.0, 0.30}, 0.9, 0.9)};  // at the shins
+  ep::Selection s = ep::select({wall}, task("Ln"), Pose3(), {});
+  ASSERT_EQ(s.status, ep::SelectionStatus::Selected) << s.reason;
+  EXPECT_EQ(s.sample, 1u);
+  EXPECT_NEAR(s.score, 0.9 * 0.9 * 0.7, 1e-12);
+  EXPECT_EQ(s.candidates, 4u);
+  EXPECT_LT((s.targets[0].grasp.translation() - Vector3d(0.6, 0.2, 1.10)).norm(), 1e-12);
+  // Tried there: the next place on the same wall, 40 cm away.
+  s = ep::select({wall}, task("Ln"), Pose3(), {}, {{1, Vector3d(0.6, 0.2, 1.10)}});
+  ASSERT_EQ(s.status, ep::SelectionStatus::Selected) << s.reason;
+  EXPECT_EQ(s.hypothesis_id, 1u);
+  EXPECT_EQ(s.sample, 2u);
+  // A place no hand reaches is never chosen, however certain.
+  wall.samples[1].stability = {{"left_hand", 0.05, false}, {"right_hand", 0.05, false}};
+  wall.samples[2].stability = wall.samples[1].stability;
+  s = ep::select({wall}, task("Ln"), Pose3(), {});
+  EXPECT_NE(s.sample, 1u);
+  EXPECT_NE(s.sample, 2u);
 }

@@ -259,9 +259,9 @@ TEST(Fusion, ObservationsFromAMovingCameraFuseInTheWorldFrame) {
   hf::Fusion fusion{hf::FusionParams{}};
   for (int f = 0; f < 5; ++f) {
     const Pose3 X_WC = afford::geometry::look_at(Vector3d(-1.0, -0.5 + 0.25 * f, 1.5), X_WA.translation());
-    hf::AffordanceSample s{"G-Pr", 0, 0.9, {7}, {X_WC.inverse() * X_WA}};
+    hf::AffordanceSample s{"G-Pr", 0, 0.9, {7}, {X_WC.inverse() * X_WA}, 0};
     std::vector<hf::ActionObservation> obs;
-    hf::group_samples({s}, X_WC, obs);
+    hf::observations_from_samples({s}, X_WC, obs);
     const auto stats = fusion.step(0.1 * f, obs, X_WC);
     EXPECT_EQ(stats.created, f == 0 ? 1u : 0u);
   }
@@ -270,25 +270,108 @@ TEST(Fusion, ObservationsFromAMovingCameraFuseInTheWorldFrame) {
   EXPECT_EQ(fusion.hypotheses()[0].belief("G-Pr")->observation_count, 5u);
 }
 
-TEST(Fusion, GroupsLabelsSharingAPoseAndFramesBimanualActionsAtTheMidpoint) {
-  const Pose3 e1(so3_exp(Vector3d(0.0, 0.3, 0.0)), Vector3d(0.5, 0.2, 0.9));
-  const Pose3 e2(so3_exp(Vector3d(0.0, -0.3, 0.0)), Vector3d(0.5, -0.2, 0.9));
-  std::vector<hf::AffordanceSample> samples = {
-      {"G-Pr", 0, 0.7, {1}, {e1}}, {"Hd", 0, 0.6, {1}, {e1}}, {"G-Pr", 1, 0.9, {1}, {e1}},
-      {"G-Pr", 0, 0.7, {2}, {e1}},  // another primitive: another action
-      {"Bi-G-Pr", 0, 0.8, {1, 1}, {e1, e2}}};
+// A grid of support poses 3 cm apart, as the hierarchy samples a table top, all samples of
+// action `action`: `turn` turns them about their z, `certainty` per sample.
+static std::vector<hf::AffordanceSample> grid(const std::string& label, std::uint32_t action, const Vector3d& corner,
+                                              int nx, int ny, double turn, double certainty = 0.8) {
+  std::vector<hf::AffordanceSample> out;
+  const Eigen::Quaterniond down(Eigen::AngleAxisd(M_PI, Vector3d::UnitX()));
+  for (int i = 0; i < nx; ++i)
+    for (int j = 0; j < ny; ++j)
+      out.push_back({label, 0, certainty, {1},
+                     {Pose3(down * Eigen::Quaterniond(Eigen::AngleAxisd(turn, Vector3d::UnitZ())),
+                            corner + Vector3d(0.03 * i, 0.03 * j, 0.0))},
+                     action});
+  return out;
+}
+
+// The samples of one action number are one observation: framed at their centroid with their
+// rotation, its spread and extent theirs, its certainty and X_AE the best sample's; a sample
+// without a number is an observation of its own, its frame the pose itself.
+TEST(Fusion, SamplesOfOneActionAreOneObservationFramedAtTheirCentroid) {
+  const Vector3d corner(0.2, -0.3, 0.75);
+  std::vector<hf::AffordanceSample> samples = grid("Sp", 7, corner, 10, 10, 0.0);
+  samples[37].certainty = 0.95;
+  const Eigen::Quaterniond r(Eigen::AngleAxisd(0.3, Vector3d::UnitY()));
+  for (int k = 0; k < 6; ++k) {  // a bimanual family along a rail, its hands 40 cm apart
+    const Vector3d along(0.09 * k, 0.0, 0.0);
+    samples.push_back({"Bi-G-Pr", 0, 0.8, {4, 4},
+                       {Pose3(r, Vector3d(0.3, 0.2, 1.0) + along), Pose3(r, Vector3d(0.3, -0.2, 1.0) + along)}, 3});
+  }
+  const Pose3 e(so3_exp(Vector3d(0.0, 0.3, 0.0)), Vector3d(0.5, 0.2, 0.9));
+  samples.push_back({"G-Pr", 1, 0.7, {2}, {e}, 0});
+  samples.push_back({"G-Pr", 1, 0.7, {2}, {e}, 0});
   std::vector<hf::ActionObservation> obs;
-  hf::group_samples(samples, Pose3(), obs);
-  ASSERT_EQ(obs.size(), 3u);
-  ASSERT_EQ(obs[0].affordances.size(), 2u);
-  EXPECT_EQ(obs[0].affordances[0].label, "G-Pr");
-  EXPECT_DOUBLE_EQ(obs[0].affordances[0].certainty, 0.9);  // the most certain of the two
-  EXPECT_EQ(obs[0].affordances[0].source, 1);
-  EXPECT_LT((obs[2].X_WA.translation() - Vector3d(0.5, 0.0, 0.9)).norm(), 1e-12);
-  EXPECT_LT(obs[2].X_WA.rotation().angularDistance(e1.rotation()), 1e-12);
-  ASSERT_EQ(obs[2].X_AE.size(), 2u);
-  EXPECT_TRUE((obs[2].X_WA * obs[2].X_AE[1]).is_approx(e2, 1e-12));
-  EXPECT_THROW(hf::group_samples({{"G-Pr", 0, 0.7, {1}, {}}}, Pose3(), obs), afford::InvalidInput);
+  hf::observations_from_samples(samples, Pose3(), obs);
+  ASSERT_EQ(obs.size(), 4u);
+  const hf::ActionObservation& table = obs[0];
+  ASSERT_EQ(table.affordances.size(), 1u);
+  EXPECT_EQ(table.affordances[0].label, "Sp");
+  EXPECT_DOUBLE_EQ(table.affordances[0].certainty, 0.95);
+  // The variance of ten points 3 cm apart is (0.03)^2 (10^2 - 1) / 12 along x and y; the extent
+  // half of 27 cm.
+  EXPECT_LT((table.X_WA.translation() - (corner + Vector3d(0.135, 0.135, 0.0))).norm(), 1e-12);
+  EXPECT_LT(table.X_WA.rotation().angularDistance(samples[0].X_FE[0].rotation()), 1e-9);
+  EXPECT_NEAR(table.spread(0, 0), 0.03 * 0.03 * 99.0 / 12.0, 1e-12);
+  EXPECT_NEAR(table.spread(1, 1), 0.03 * 0.03 * 99.0 / 12.0, 1e-12);
+  EXPECT_NEAR(table.spread(2, 2), 0.0, 1e-12);
+  EXPECT_NEAR(table.extent.x(), 0.135, 1e-9);
+  EXPECT_NEAR(table.extent.y(), 0.135, 1e-9);
+  ASSERT_EQ(table.samples.size(), 100u);
+  EXPECT_TRUE((table.X_WA * table.X_AE[0]).is_approx(samples[37].X_FE[0], 1e-12));
+  EXPECT_TRUE((table.X_WA * table.samples[5].X_AE[0]).is_approx(samples[5].X_FE[0], 1e-12));  // in order
+  // The rail: framed at the pairs' mean midpoint with their rotation, every pair's hands 40 cm apart.
+  const hf::ActionObservation& rail = obs[1];
+  EXPECT_LT((rail.X_WA.translation() - Vector3d(0.3 + 0.09 * 2.5, 0.0, 1.0)).norm(), 1e-12);
+  EXPECT_LT(rail.X_WA.rotation().angularDistance(r), 1e-12);
+  ASSERT_EQ(rail.samples.size(), 6u);
+  for (const auto& sample : rail.samples) {
+    ASSERT_EQ(sample.X_AE.size(), 2u);
+    EXPECT_NEAR((sample.X_AE[0].translation() - sample.X_AE[1].translation()).norm(), 0.4, 1e-12);
+  }
+  // The unnumbered ones: each its own, at its pose.
+  EXPECT_TRUE(obs[2].X_WA.is_approx(e, 1e-12));
+  EXPECT_EQ(obs[2].samples.size(), 1u);
+  EXPECT_EQ(obs[2].spread.norm(), 0.0);
+  EXPECT_EQ(obs[2].affordances[0].source, 1);
+  // An action is one label; a sample needs one or two hands.
+  std::vector<hf::AffordanceSample> mixed = grid("Sp", 1, corner, 2, 1, 0.0);
+  mixed[1].label = "Ln";
+  EXPECT_THROW(hf::observations_from_samples(mixed, Pose3(), obs), afford::InvalidInput);
+  EXPECT_THROW(hf::observations_from_samples({{"G-Pr", 0, 0.7, {1}, {}, 0}}, Pose3(), obs), afford::InvalidInput);
+}
+
+// A table top seen a little differently in each frame (the camera pans: a column fewer on one
+// side, one more on the other) is one action, tracked by one hypothesis: its centroid moves by
+// 3 cm a frame, which the region's own spread admits. Its samples are where the last frame saw
+// them, whatever the filtered mean: a region's centroid is where it was seen from, not where the
+// action is.
+TEST(Fusion, TracksARegionWhoseVisiblePartChangesAsOneHypothesis) {
+  hf::Fusion fusion{hf::FusionParams{}};
+  for (int f = 0; f < 8; ++f) {
+    std::vector<hf::ActionObservation> obs;
+    hf::observations_from_samples(grid("Sp", 1, Vector3d(0.2 + 0.03 * f, -0.3, 0.75), 20, 20, 0.0), Pose3(), obs);
+    ASSERT_EQ(obs.size(), 1u);
+    const auto stats = fusion.step(f / 30.0, obs);
+    EXPECT_EQ(stats.created, f == 0 ? 1u : 0u) << "frame " << f;
+  }
+  ASSERT_EQ(fusion.hypotheses().size(), 1u);
+  const hf::Hypothesis& h = fusion.hypotheses()[0];
+  EXPECT_EQ(h.belief("Sp")->observation_count, 8u);
+  EXPECT_EQ(h.samples.size(), 400u);
+  EXPECT_NEAR(h.extent.x(), 0.285, 1e-9);
+  const auto last = grid("Sp", 1, Vector3d(0.2 + 0.21, -0.3, 0.75), 20, 20, 0.0);
+  for (const auto& sample : h.samples) {
+    const Pose3 X_WE = h.X_WA() * sample.X_AE[0];
+    EXPECT_TRUE(std::any_of(last.begin(), last.end(), [&](const auto& l) { return l.X_FE[0].is_approx(X_WE, 1e-9); }))
+        << "a sample at " << X_WE.translation().transpose() << " is not one of the last frame's";
+  }
+  // The mean lies within the region last seen.
+  EXPECT_LT((h.X_WA().translation() - Vector3d(0.2 + 0.21 + 0.285, -0.3 + 0.285, 0.75)).norm(), h.extent.x());
+  // Another label on the same region is another hypothesis.
+  std::vector<hf::ActionObservation> obs;
+  hf::observations_from_samples(grid("Ln", 1, Vector3d(0.41, -0.3, 0.75), 20, 20, 0.0), Pose3(), obs);
+  EXPECT_EQ(fusion.step(8 / 30.0, obs).created, 1u);
 }
 
 // Unimanual and bimanual observations never correspond, even at the same pose.
@@ -404,9 +487,9 @@ TEST(Snapshot, CorruptTruncatedOrForeignFilesAreRefusedNamingWhy) {
   write(bytes.substr(0, bytes.size() - 9));
   EXPECT_NE(error_of(load).find("truncated"), std::string::npos);
   std::string other = bytes;
-  other[8] = 2;  // version 2
+  other[8] = 9;  // version 9
   write(other);
-  EXPECT_NE(error_of(load).find("snapshot version 2"), std::string::npos);
+  EXPECT_NE(error_of(load).find("snapshot version 9"), std::string::npos);
   write("{\"hypotheses\": []}");
   EXPECT_NE(error_of(load).find("not a fusion snapshot"), std::string::npos);
   EXPECT_NE(error_of(load).find(path), std::string::npos);  // every message names the file

@@ -102,35 +102,41 @@ TEST(FusionNode, FusesAMovingCamerasObservationsIntoOneWorldHypothesisWithAStabl
   node.stop();
   worker.join();
 
-  std::vector<std::uint64_t> ids;
+  // The two labels at the shared pose are two actions, each tracked with a stable id.
+  std::vector<std::vector<std::uint64_t>> ids;
   {
     for (const auto& m : peer.inbox.all()) {
       EXPECT_EQ(m.header().frame_id(), "world");
-      ASSERT_EQ(m.hypotheses().size(), 1u);
-      ids.push_back(m.hypotheses()[0].id());
+      ASSERT_EQ(m.hypotheses().size(), 2u);
+      ids.push_back({m.hypotheses()[0].id(), m.hypotheses()[1].id()});
     }
   }
   EXPECT_EQ(ids.front(), ids.back());
   const auto last = peer.last();
   EXPECT_EQ(last.header().stamp().sec(), 102);
   const auto& h = last.hypotheses()[0];
+  EXPECT_EQ(last.hypotheses()[1].affordances().at(0).label(), "Hd");
   const Pose3 mean = afford::dds::from_msg(h.pose().pose());
   EXPECT_LT((mean.translation() - X_WA.translation()).norm(), 1e-6);
   EXPECT_LT(mean.rotation().angularDistance(X_WA.rotation()), 1e-6);
   // Covariance in ROS order: x y z first (1 cm^2 shrunk by three observations), rotations last.
   EXPECT_LT(h.pose().covariance()[0], 1e-4);
   EXPECT_GT(h.pose().covariance()[35], 1e-3);
-  ASSERT_EQ(h.affordances().size(), 2u);
+  ASSERT_EQ(h.affordances().size(), 1u);
   EXPECT_EQ(h.affordances()[0].label(), "G-Pr");
   EXPECT_EQ(h.affordances()[0].observation_count(), 3u);
   EXPECT_DOUBLE_EQ(h.affordances()[0].certainty(), 0.8);
   EXPECT_GT(h.affordances()[0].existence(), 0.85);
   ASSERT_EQ(h.end_effector_poses().size(), 1u);
+  // A single pose is an action of one sample: the hypothesis itself.
+  ASSERT_EQ(h.samples().size(), 1u);
+  EXPECT_TRUE(afford::dds::from_msg(h.samples()[0].end_effector_poses().at(0)).is_approx(afford::dds::from_msg(h.end_effector_poses()[0]), 1e-12));
+  EXPECT_DOUBLE_EQ(h.samples()[0].certainty(), 0.8);
   EXPECT_EQ(h.first_seen().sec(), 100);
   EXPECT_EQ(h.last_seen().sec(), 102);
   EXPECT_EQ(node.node().counter("bad_inputs"), 3u);  // the broken affordance, each frame
   EXPECT_EQ(node.node().counter("frames_processed"), 3u);
-  EXPECT_EQ(node.node().counter("created"), 1u);
+  EXPECT_EQ(node.node().counter("created"), 2u);
 }
 
 TEST(FusionNode, RejectsAFrameItCannotPlaceAndKeepsFusing) {

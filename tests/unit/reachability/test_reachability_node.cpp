@@ -159,6 +159,43 @@ TEST(ReachabilityMessages, CandidateFromAHypothesis) {
   EXPECT_THROW(ra::from_msg(nan), afford::InvalidInput);
 }
 
+// An action's samples: read with the hypothesis (a broken one named), and once scored the most
+// stable sample goes first, its poses the hypothesis's, every sample with its own stability.
+TEST(ReachabilityMessages, AnActionsMostStableSampleBecomesItsPose) {
+  auto h = hypothesis(9, "G-Pr", {hanging_left_hand()}, 3);
+  for (const auto& X : {hanging_left_hand(), reachable_left_hand()}) {
+    afford_msgs::msg::ActionSample sample;
+    sample.end_effector_poses().emplace_back();
+    afford::dds::to_msg(X, sample.end_effector_poses().back());
+    sample.certainty(0.9);
+    h.samples().push_back(sample);
+  }
+  const ra::Candidate c = ra::from_msg(h);
+  ASSERT_EQ(c.samples.size(), 2u);
+  EXPECT_TRUE(c.samples[1][0].is_approx(reachable_left_hand(), 1e-9));
+  ra::ScoredCandidate scored;
+  scored.best_sample = 1;
+  scored.sample_scores = {{{"left_hand", 0.0, 0.0, false, Pose3()}}, {{"left_hand", 0.7, 0.1, true, Pose3()}}};
+  scored.scores = scored.sample_scores[1];
+  scored.stability = 0.7;
+  auto out = h;
+  ra::annotate(scored, out);
+  EXPECT_TRUE(afford::dds::from_msg(out.end_effector_poses().at(0)).is_approx(reachable_left_hand(), 1e-9));
+  ASSERT_EQ(out.samples().size(), 2u);
+  EXPECT_TRUE(afford::dds::from_msg(out.samples()[0].end_effector_poses().at(0)).is_approx(reachable_left_hand(), 1e-9));
+  ASSERT_EQ(out.samples()[0].stability().size(), 1u);
+  EXPECT_DOUBLE_EQ(out.samples()[0].stability()[0].stability(), 0.7);
+  EXPECT_FALSE(out.samples()[1].stability()[0].reachable());
+  auto broken = h;
+  broken.samples()[1].end_effector_poses()[0].orientation().w(std::nan(""));
+  try {
+    ra::from_msg(broken);
+    ADD_FAILURE() << "a broken sample pose was accepted";
+  } catch (const afford::InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("samples[1]"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ReachabilityNode, ScoresHypothesesAndReScoresWhenTheBaseMoves) {
   AFFORD_SKIP_UNDER_SANITIZERS("scores well-formed hypotheses on maps it builds; the node's refusals are tested beside it");
   ra::ReachabilityNode node(params(), afford::test::loopback_node(150));

@@ -310,6 +310,17 @@ TEST(ReachableHypotheses, Eqs12To14OnAHandMadeMap) {
   EXPECT_TRUE(best.col(0).isApprox(R_h.col(0), 1e-9));  // the grasp's x axis is kept
   const Vector3d p0(0.55, 0.25, 0.55);
   EXPECT_EQ(left->cell_of(p0, best), left->cell_of(p0, R_h * about(Vector3d::UnitX(), M_PI / 2)));
+  // An action whose samples are the three G-Pr points is as stable as its best sample, and says
+  // which: eq. 12 at each place, the first (unreachable) one given as its end-effector pose.
+  ra::Candidate action{7, {at({0.95, 0.45, 0.95}, R_h)}, 7, "G-Pr"};
+  action.samples = {{at({0.95, 0.45, 0.95}, R_h)}, {at({0.55, 0.05, 0.55}, R_h)}, {at({0.55, 0.25, 0.55}, R_h)}};
+  const auto region = scorer.score({action}, X_WB);
+  EXPECT_EQ(region[0].best_sample, 2u);
+  EXPECT_NEAR(region[0].stability, scored[0].stability, 1e-12);
+  EXPECT_TRUE(region[0].reachable);
+  ASSERT_EQ(region[0].sample_stability.size(), 3u);
+  EXPECT_EQ(region[0].sample_stability[0], 0.0);
+  EXPECT_NEAR(region[0].sample_stability[1], scored[1].stability, 1e-12);
   // sigma above 0.4 drops the second point from H_R.
   ra::ReachabilityParams strict;
   strict.stability_threshold = 0.5;

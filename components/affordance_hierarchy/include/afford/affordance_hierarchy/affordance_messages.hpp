@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "afford/affordance_hierarchy/actions.hpp"
 #include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/affordance_hierarchy/rules.hpp"
 #include "afford_msgs/msg/AffordanceArray.h"
@@ -14,16 +15,18 @@
 namespace afford::affordance_hierarchy {
 
 // One extractor's output, with `ids[i]` the id of the i-th primitive (or patch) it saw, and its
-// afford_msgs::msg::Affordance_Constants::SOURCE_*.
+// afford_msgs::msg::Affordance_Constants::SOURCE_*. With `actions` (group_actions of the
+// extraction), only the actions' kept samples are published, each with its action's number.
 struct SourceExtraction {
   std::uint8_t source = 0;
   const Extraction* extraction = nullptr;
   const std::vector<std::uint32_t>* ids = nullptr;
+  const std::vector<Action>* actions = nullptr;
 };
 
 // Fills `array` (its embodiment, pose table and affordances; the header is the caller's) with at
 // most `max` of the affordances of `sources` (all when max == 0 or there are fewer), in their
-// order, and returns how many it left out. Each end-effector pose goes into the table once,
+// order (a source's actions' samples action by action), and returns how many it left out. Each end-effector pose goes into the table once,
 // however many labels it carries. The maximum is shared fairly among the (source, label) pairs:
 // each keeps its most certain, round robin in order of first appearance, and a pair with fewer
 // than its share leaves the rest to the others. By certainty alone a table's platform grasps and

@@ -66,6 +66,7 @@ struct ExtractionParams {
 struct PoseSample {
   std::uint32_t primitive = 0;  // index into the primitives
   geometry::Pose3 pose;
+  double step = 0.0;            // the spatial step it was sampled at [m]; 0: not from a grid
 };
 
 // A vertical cylinder around `centre` (world x, y), joined by `box` when given (a pending task's

@@ -10,11 +10,12 @@
 //   out /afford/status       afford_msgs/msg/ComponentStatus    status: counters frames_processed,
 //       frames_dropped, bad_inputs, affordances_published, affordances_truncated,
 //       patch_arrays_received, tasks_received, task_frames (frames that kept a task's
-//       affordances first), and the last frame's extraction time extract_us and
-//       task_affordances (how many of its affordances were the task's).
+//       affordances first), and the last frame's extraction time extract_us, actions (how many
+//       it found) and task_affordances (how many of its affordances were the task's).
 // Every primitives message yields one AffordanceArray from the configured extractors: the
 // hierarchy of Table II (source HIERARCHY), the whole-body paper's rules (RULE_SET) and the
-// fusion paper's patch heuristics on the newest patches (PATCH). Frames are processed on a worker
+// fusion paper's patch heuristics on the newest patches (PATCH), grouped into actions
+// (actions.hpp): each action's kept samples are published, numbered by action. Frames are processed on a worker
 // thread, newest first, as in perception. A primitive that does not decode is skipped and
 // counted; the others are used.
 #pragma once
@@ -24,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "afford/affordance_hierarchy/actions.hpp"
 #include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/affordance_hierarchy/rules.hpp"
 #include "afford/common/tf_buffer.hpp"
@@ -45,6 +47,7 @@ struct HierarchyNodeParams {
   bool task_focus = true;
   double task_hold = 30.0;
   ExtractionParams extraction;
+  ActionParams actions;
   WholeBodyRuleParams whole_body_rules;
   PatchHeuristicParams patch_heuristics;
 
@@ -62,6 +65,7 @@ struct HierarchyNodeParams {
     v("task_focus", task_focus, "listen to /afford/task: the pending task's label and region first, at full resolution");
     v("task_hold", task_hold, "a task is pending this long after it came, or until the next one [s]");
     v("extraction", extraction, "");
+    v("actions", actions, "how samples become actions (connected regions of a label), and the samples each keeps");
     v("whole_body_rules", whole_body_rules, "");
     v("patch_heuristics", patch_heuristics, "");
   }

@@ -12,7 +12,11 @@
 // at exactly 1 — go to the hotspot (eq. 14), then to the hypothesis nearest the robot's base,
 // then to the smaller id, so the choice is deterministic.
 //
-// Targets: the grasp is the hypothesis' end-effector pose; the pre-grasp lies pre_grasp_distance
+// A hypothesis is an action over a region: each of its samples is a place to take it, scored on
+// its own (its certainty, its stability, its height), so a lean goes where a body leans on the
+// wall, not where the wall's most certain sample happens to be.
+//
+// Targets: the grasp is the place's end-effector pose; the pre-grasp lies pre_grasp_distance
 // back along its z (the grasp axis, into the contact). A bimanual pair gives the pose on the
 // robot's left (larger y in the base frame) to the left hand.
 #pragma once
@@ -41,7 +45,15 @@ struct EndEffectorReach {
   bool reachable = false;
 };
 
-// A hypothesis of /afford/reachable.
+// One place where a hypothesis's action can be taken: a sample of its region.
+struct Place {
+  std::vector<geometry::Pose3> end_effector_poses;  // world frame
+  double certainty = 0.0;
+  std::vector<EndEffectorReach> stability;
+};
+
+// A hypothesis of /afford/reachable: an action, to be taken at one of its samples (or at
+// end_effector_poses with `stability` when it has none).
 struct ReachableHypothesis {
   std::uint64_t id = 0;
   std::vector<geometry::Pose3> end_effector_poses;  // world frame
@@ -49,6 +61,13 @@ struct ReachableHypothesis {
   std::vector<Belief> beliefs;
   std::vector<EndEffectorReach> stability;
   bool hotspot = false;
+  std::vector<Place> samples;
+};
+
+// A target already tried: its hypothesis and where its first hand was to go.
+struct Tried {
+  std::uint64_t hypothesis_id = 0;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
 };
 
 struct Task {
@@ -61,8 +80,8 @@ struct Task {
 
 struct SelectionParams {
   double pre_grasp_distance = 0.10;  // m back along the grasp axis
-  // Hypotheses whose first pose lies this close to an excluded one (already tried) are left out
-  // too: a neighbour of a target the planner could not reach rarely fares better.
+  // Places whose first pose lies this close to one already tried are left out: a neighbour of a
+  // target the planner could not reach rarely fares better.
   double exclusion_radius = 0.10;
   std::string left_hand = "left_hand";
   std::string right_hand = "right_hand";
@@ -76,7 +95,7 @@ struct SelectionParams {
   template <class V>
   void visit(V& v) {
     v("pre_grasp_distance", pre_grasp_distance, "pre-grasp pose this far back along the grasp axis [m]");
-    v("exclusion_radius", exclusion_radius, "after a failed plan, skip hypotheses this close to the tried ones [m]");
+    v("exclusion_radius", exclusion_radius, "after a failed plan, skip places this close to the tried ones [m]");
     v("body_height_labels", body_height_labels, "labels whose hands are preferred between hip and shoulder height");
     v("hip_height", hip_height, "the hips' height in B [m]");
     v("shoulder_height", shoulder_height, "the shoulders' height in B [m]");
@@ -96,18 +115,20 @@ struct Selection {
   std::string reason;          // why nothing was selected, in words
   std::size_t index = 0;       // of the selected hypothesis in the input
   std::uint64_t hypothesis_id = 0;
+  std::size_t sample = 0;      // the place chosen among its samples (0 without samples)
   double score = 0.0, certainty = 0.0, existence = 0.0, stability = 0.0;
   double body = 1.0;           // the hip-to-shoulder preference (1 for other labels)
-  std::size_t candidates = 0;  // hypotheses that fitted
+  std::size_t candidates = 0;  // places that fitted
   std::vector<Target> targets;
   std::vector<std::uint32_t> contact_primitive_ids;
 };
 
 bool is_bimanual(const std::string& label);
 
-// The best hypothesis for `task` at base pose X_WB, hypotheses whose id is in `excluded` (those
-// already tried) left out, and those within exclusion_radius of them.
+// The best place for `task` at base pose X_WB: each sample of each hypothesis is scored as above
+// with its own certainty and stability (a hypothesis without samples is one place). Places within
+// exclusion_radius of a tried one are left out, and so are sample-less hypotheses tried before.
 Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task& task, const geometry::Pose3& X_WB,
-                 const SelectionParams& params, const std::vector<std::uint64_t>& excluded = {});
+                 const SelectionParams& params, const std::vector<Tried>& tried = {});
 
 }  // namespace afford::execution_planning

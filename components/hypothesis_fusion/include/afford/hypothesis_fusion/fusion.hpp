@@ -41,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include "afford/affordance_hierarchy/actions.hpp"
 #include "afford/affordance_hierarchy/rules.hpp"
 #include "afford/hypothesis_fusion/existence.hpp"
 #include "afford/hypothesis_fusion/ukf.hpp"
@@ -92,6 +93,11 @@ struct FusionParams {
   // synthetic evaluation's 10 runs.
   double removal_threshold = 0.01;
   double visibility_radius = 0.2;
+  // An action's frame is the centroid of its region's samples, which moves as more or less of the
+  // region is seen: its position noise grows by this fraction of the samples' spread (their
+  // covariance; 0 for a single pose). 0.25: a half-seen region's centroid is off by about a
+  // quarter of its extent.
+  double extent_noise = 0.25;
   bool use_camera_frustum = true;
   ExistenceParams existence;
   CameraModel camera;
@@ -112,6 +118,7 @@ struct FusionParams {
     v("orientation_gate", orientation_gate, "largest squared Mahalanobis distance of a corresponding rotation (chi^2, 3 dof)");
     v("removal_threshold", removal_threshold, "affordances whose existence falls below this are removed");
     v("visibility_radius", visibility_radius, "a hypothesis counts as seen-but-missing when the frame observed something this close [m]");
+    v("extent_noise", extent_noise, "an action's position noise grows by this fraction of its samples' spread");
     v("use_camera_frustum", use_camera_frustum, "only hypotheses inside the camera's view can be missed (needs the camera pose)");
     v("existence", existence, "");
     v("camera", camera, "");
@@ -126,12 +133,22 @@ struct ObservedAffordance {
   std::uint8_t source = 0;  // afford_msgs Affordance SOURCE_*
 };
 
-// A_t = (X, t, {a_i}) of the paper; t is the step's time.
+// One place in an action's region where it can be taken.
+struct ActionSample {
+  std::vector<Pose3> X_AE;  // end effectors in the action frame: 1, or 2 (bimanual)
+  double certainty = 0.0;
+};
+
+// A_t = (X, t, {a_i}) of the paper; t is the step's time. An action is a region of samples (see
+// group_actions); the paper's single pose is a region of one.
 struct ActionObservation {
   Pose3 X_WA;                             // the action frame (the LCF for patches)
   std::vector<ObservedAffordance> affordances;
-  std::vector<Pose3> X_AE;                // end effectors in the action frame: 1, or 2 (bimanual)
+  std::vector<Pose3> X_AE;                // end effectors of the best sample: 1, or 2 (bimanual)
   std::vector<std::uint32_t> primitive_ids;
+  std::vector<ActionSample> samples;      // the region's best samples, best first; empty: X_AE only
+  Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();  // covariance of the region's sample positions (W)
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();  // half the region's size along A's axes [m]
 };
 
 struct AffordanceBelief {
@@ -146,11 +163,16 @@ struct AffordanceBelief {
 struct Hypothesis {
   std::uint64_t id = 0;
   PoseUkf filter;
-  std::vector<Pose3> X_AE;  // from the last observation
+  std::vector<Pose3> X_AE;  // from the last observation (a region's: where it was seen, relative to the mean)
   std::vector<std::uint32_t> primitive_ids;
   std::vector<AffordanceBelief> beliefs;
   double first_seen = 0.0, last_seen = 0.0;  // [s]
   double last_update = 0.0;                   // time the covariance was last propagated to [s]
+  // The region, from the last observation: its best samples (X_AE relative to the mean), the
+  // spread of its sample positions and its extent (ActionObservation).
+  std::vector<ActionSample> samples;
+  Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();
 
   const Pose3& X_WA() const { return filter.mean(); }
   // The largest existence over the affordances.
@@ -212,23 +234,32 @@ struct AffordanceSample {
   double certainty = 0.0;
   std::vector<std::uint32_t> primitive_ids;
   std::vector<Pose3> X_FE;  // 1, or 2 (left, right)
+  std::uint32_t action = 0;  // samples with one non-zero number are one action; 0: its own
 };
 
 // The action frame of end-effector poses: the pose itself for one hand; for two hands the
 // midpoint with the first hand's rotation.
 Pose3 action_frame(const std::vector<Pose3>& X_WE);
 
-// Groups samples that share their end-effector poses (to 1 mm and 1e-3 in the quaternion) and
-// primitives into one observation with several affordances, in the world frame (X_WF). Appends to
-// `out`. Throws InvalidInput for a sample without one or two end effectors.
-void group_samples(const std::vector<AffordanceSample>& samples, const Pose3& X_WF,
-                   std::vector<ActionObservation>& out);
+// The observations of a frame's samples (in frame F, X_WF into the world): one action per
+// non-zero action number, framed at the centroid of its samples' action frames, z their mean
+// grasp axis and x the world's x made perpendicular to it (the samples turn about their axes:
+// their rotations have no mean), its samples in the order given (the hierarchy sends the best first), its affordance
+// certainty the best sample's; every sample without a number is an action of its own, framed by
+// its own pose (the paper's observation). Appends to
+// `out`. Throws InvalidInput for a sample without one or two end effectors, or an action whose
+// samples differ in label or hand count.
+void observations_from_samples(const std::vector<AffordanceSample>& samples, const Pose3& X_WF,
+                               std::vector<ActionObservation>& out);
 
 // The affordances of an extraction as samples, as the hierarchy node publishes them (to_msg):
-// `primitive_ids[i]` is the id of the i-th primitive the extraction saw. Appends to `out`.
+// `primitive_ids[i]` is the id of the i-th primitive the extraction saw. With `actions`
+// (affordance_hierarchy::group_actions), the actions' kept samples numbered by action, else every
+// affordance. Appends to `out`.
 void samples_from_extraction(const affordance_hierarchy::Extraction& extraction,
                              const std::vector<std::uint32_t>& primitive_ids, std::uint8_t source,
-                             std::vector<AffordanceSample>& out);
+                             std::vector<AffordanceSample>& out,
+                             const std::vector<affordance_hierarchy::Action>* actions = nullptr);
 
 // Surface patches as action observations (the fusion paper's own pipeline, III-B): one per patch,
 // its pose the Local Curvature Frame (X_WF * LCF), its affordances those `extraction` (the patch

@@ -21,7 +21,7 @@
 
 namespace afford::hypothesis_fusion {
 
-inline constexpr std::uint32_t kSnapshotVersion = 1;
+inline constexpr std::uint32_t kSnapshotVersion = 2;
 
 struct Snapshot {
   std::uint64_t next_id = 1;
