@@ -64,6 +64,7 @@
   X(afford_msgs, msg, AffordanceArray)                                \
   X(afford_msgs, msg, AffordanceBelief)                               \
   X(afford_msgs, msg, EndEffectorStability)                           \
+  X(afford_msgs, msg, ActionSample)                                   \
   X(afford_msgs, msg, Hypothesis)                                     \
   X(afford_msgs, msg, HypothesisArray)                                \
   X(afford_msgs, msg, TaskRequest)                                    \
