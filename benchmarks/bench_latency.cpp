@@ -15,7 +15,9 @@
 //     Observes a running pipeline (afford_pipeline --serve, or one process per component): for every
 //     output, receive time minus the camera stamp its header carries, per stage and per hop; sends a
 //     task every --task-period seconds and measures camera stamp -> reach plan; counts the camera
-//     frames perception skipped and the samples lost on reliable topics (ComponentStatus counters).
+//     frames perception skipped and the samples lost on reliable topics (ComponentStatus counters);
+//     and each stage's own compute time (its component's last-frame counter, sampled from every
+//     status after a new frame) beside its hop, so compute, transport and queueing can be told apart.
 //
 // CSV columns: case,impl,transport,qos,stage,payload_bytes,samples,lost,metric,p50_us,p90_us,p99_us,max_us
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -405,10 +407,32 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
   });
   std::mutex status_mutex;
   std::map<std::string, std::map<std::string, std::uint64_t>> status;  // component -> counters
+  // Each stage's own compute time: the component's counter of its last frame, taken from every
+  // status message that follows a new frame (one sample a status period).
+  struct ComputeCounter {
+    const char* component;
+    const char* counter;
+    const char* stage;
+    double to_us;
+  };
+  static const ComputeCounter kCompute[] = {{"perception", "stage_us_total", "primitives", 1.0},
+                                            {"affordance_hierarchy", "extract_us", "affordances", 1.0},
+                                            {"hypothesis_fusion", "fuse_us", "hypotheses", 1.0},
+                                            {"reachability", "score_us", "reachable", 1.0},
+                                            {"reach_planner", "plan_ms", "reach_plan", 1000.0}};
+  std::map<std::string, std::vector<double>> compute_us;  // stage -> samples
   afford::dds::Reader<ComponentStatusPubSubType> statuses(p, "/afford/status", "status", [&](ComponentStatus& m, const fdds::SampleInfo&) {
     std::lock_guard<std::mutex> lock(status_mutex);
     auto& c = status[m.component_name()];
+    std::map<std::string, std::uint64_t> before = c;
     for (const auto& k : m.counters()) c[k.name()] = k.value();
+    for (const auto& k : kCompute) {
+      if (m.component_name() != k.component || !c.count(k.counter) || elapsed() < o.warmup) continue;
+      // A new frame since the last status: frames_processed moved (or, without it, the value).
+      const char* progress = c.count("frames_processed") ? "frames_processed" : k.counter;
+      if (before.count(progress) && before[progress] == c[progress]) continue;
+      compute_us[k.stage].push_back(double(c[k.counter]) * k.to_us);
+    }
   });
   afford::dds::Writer<TaskRequestPubSubType> tasks(p, "/afford/task", "command");
 
@@ -474,6 +498,39 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
   }
   csv.row(o.label, "afford", transport, "command", "task->reach_plan", 0, task_to_plan_us.size(),
           plans_failed, "task", percentiles(task_to_plan_us));
+  {
+    // Compute beside transport and queueing: a stage's latency from the camera is the stages
+    // before it plus its hop, and its hop is its own compute plus the wait for it.
+    std::lock_guard<std::mutex> slock(status_mutex);
+    std::printf("[bench_latency] %-12s %22s %22s\n", "stage", "compute p50 / p99 ms", "hop p50 / p99 ms");
+    for (const auto& k : kCompute) {
+      const auto& samples = compute_us[k.stage];
+      csv.row(o.label, "afford", transport, "profiles", k.stage, 0, samples.size(), 0, "compute", percentiles(samples));
+      std::string hop = "-";
+      for (const auto& [from, to] : hops) {
+        if (to != k.stage) continue;
+        std::vector<double> d;
+        for (const auto& [stamp, at] : log.arrival[to]) {
+          const auto f = log.arrival[from].find(stamp);
+          if (f != log.arrival[from].end()) d.push_back((at - f->second) / 1e3);
+        }
+        if (d.empty()) break;
+        const auto q = percentiles(d);
+        char text[64];
+        std::snprintf(text, sizeof(text), "%.1f / %.1f", q.p50 / 1e3, q.p99 / 1e3);
+        hop = text;
+        break;
+      }
+      if (samples.empty()) {
+        std::printf("[bench_latency] %-12s %22s %22s\n", k.stage, "-", hop.c_str());
+      } else {
+        const auto q = percentiles(samples);
+        char text[64];
+        std::snprintf(text, sizeof(text), "%.1f / %.1f", q.p50 / 1e3, q.p99 / 1e3);
+        std::printf("[bench_latency] %-12s %22s %22s\n", k.stage, text, hop.c_str());
+      }
+    }
+  }
   // Frames perception skipped (newest-first under load) and samples lost on any reader.
   const std::size_t perceived = log.arrival["primitives"].size();
   std::printf("[bench_latency] camera frames seen %zu, perceived %zu (%.0f%% skipped by perception under load); plans %zu ok, %zu failed\n",

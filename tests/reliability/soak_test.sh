@@ -28,7 +28,7 @@ bin="$1"; work="$2"
 seconds="${AFFORD_SOAK_SECONDS:-90}"
 domain="${AFFORD_SOAK_DOMAIN:-202}"
 [[ "$seconds" =~ ^[0-9]+$ && "$seconds" -ge 60 ]] || { echo "AFFORD_SOAK_SECONDS='$seconds': at least 60"; exit 2; }
-rm -rf "$work/logs"; mkdir -p "$work/logs"
+rm -rf "$work/logs" "$work/latency.csv"; mkdir -p "$work/logs"  # this run's figures only
 base_pose=(0.43 0 0 0 0 0 1)
 common=(--domain "$domain" --log-level info)
 declare -A pid
@@ -117,7 +117,7 @@ if tracked:
     line = "  ".join(at(s) for s in times)
     print(f"[soak]   {'(hypotheses tracked)':<22}{line}")
 for r in csv.DictReader(open(f"{work}/latency.csv")):
-    if r["metric"] in ("from_camera", "task"):
+    if r["metric"] in ("from_camera", "task", "compute"):
         print(f"[soak] {r['metric']:<11} {r['stage']:<18} n {r['samples']:>5}  p50 {float(r['p50_us'])/1e3:8.1f} ms  "
               f"p99 {float(r['p99_us'])/1e3:8.1f} ms  max {float(r['max_us'])/1e3:8.1f} ms")
 m = re.search(r"camera frames seen (\d+), perceived (\d+).*plans (\d+) ok, (\d+) failed", bench)
