@@ -5,6 +5,7 @@
 #include <chrono>
 #include <filesystem>
 
+#include "afford/affordance_hierarchy/actions.hpp"
 #include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/affordance_hierarchy/hierarchy.hpp"
 #include "afford/common/error.hpp"
@@ -112,8 +113,9 @@ PreparedScenario prepare(const Scenario& scenario, const std::vector<reachabilit
   xp.threshold = 0.5;  // the hierarchy node's default publication threshold
   const ah::Extractor extractor(hierarchy, ah::load_embodiment("armar3"), xp);
   ah::Extraction extraction;
+  std::vector<ah::Action> actions;
   std::vector<reachability::Candidate> candidates;
-  std::vector<double> certainties;
+  std::vector<std::vector<double>> certainties;  // per candidate, per sample
   for (int f = 0; f < frames; ++f) {
     const cloud::Cloud cloud = cloud::decode(source.frame(first + f).cloud);
     perceiver.process(cloud, std::nullopt, source.X_WC(), perceived);
@@ -133,28 +135,44 @@ PreparedScenario prepare(const Scenario& scenario, const std::vector<reachabilit
     }
     extractor.extract(perceived.primitives, extraction, {scenario.task.label});
     out.affordances += extraction.affordances.size();
-    for (const auto& a : extraction.affordances) {
+    // As the hierarchy node publishes them: actions, each with its kept samples.
+    ah::group_actions(extraction, ah::ActionParams{}, actions);
+    for (const auto& action : actions) {
       reachability::Candidate c;
       c.id = candidates.size() + 1;
-      c.end_effector_poses.push_back(extraction.e1(a));
-      if (a.bimanual()) c.end_effector_poses.push_back(extraction.e2(a));
+      std::vector<double> certainty;
+      for (const std::uint32_t i : action.samples) {
+        const auto& a = extraction.affordances[i];
+        c.samples.push_back({extraction.e1(a)});
+        if (a.bimanual()) c.samples.back().push_back(extraction.e2(a));
+        certainty.push_back(a.certainty);
+      }
+      c.end_effector_poses = c.samples.front();
       // Primitive ids are per frame; only the first frame's are the obstacles' ids.
-      c.primitive = f == 0 ? perceived.primitives[a.primitive].id : 0;
-      c.label = extraction.label(a);
+      c.primitive = f == 0 ? perceived.primitives[action.primitive].id : 0;
+      c.label = extraction.labels[action.label];
       candidates.push_back(std::move(c));
-      certainties.push_back(a.certainty);
+      certainties.push_back(std::move(certainty));
     }
   }
   const reachability::ReachabilityScorer scorer(maps, {});
   const auto scored = scorer.score(candidates, scenario.X_WB);
+  const auto reach = [](const std::vector<reachability::EndEffectorScore>& scores) {
+    std::vector<execution_planning::EndEffectorReach> out;
+    for (const auto& s : scores) out.push_back({s.end_effector, s.stability, s.reachable});
+    return out;
+  };
   for (std::size_t i = 0; i < candidates.size(); ++i) {
     if (!scored[i].reachable) continue;
     execution_planning::ReachableHypothesis h;
     h.id = candidates[i].id;
-    h.end_effector_poses = candidates[i].end_effector_poses;
+    h.end_effector_poses = candidates[i].samples[scored[i].best_sample];
     if (candidates[i].primitive != 0) h.primitive_ids = {candidates[i].primitive};
-    h.beliefs = {{candidates[i].label, certainties[i], 1.0}};
-    for (const auto& s : scored[i].scores) h.stability.push_back({s.end_effector, s.stability, s.reachable});
+    h.beliefs = {{candidates[i].label, certainties[i].front(), 1.0}};
+    h.stability = reach(scored[i].scores);
+    for (std::size_t k = 0; k < candidates[i].samples.size(); ++k) {
+      h.samples.push_back({candidates[i].samples[k], certainties[i][k], reach(scored[i].sample_scores[k])});
+    }
     h.hotspot = scored[i].hotspot;
     out.hypotheses.push_back(std::move(h));
   }
@@ -178,8 +196,9 @@ Outcome run(const PreparedScenario& prepared, const reach_planner::ReachPlanner&
   for (int attempt = 1; attempt <= max_attempts; ++attempt) {
     out.selection = execution_planning::select(prepared.hypotheses, task, prepared.scenario.X_WB, selection, tried);
     if (out.selection.status != execution_planning::SelectionStatus::Selected) break;
+    const auto& h = prepared.hypotheses[out.selection.index];
     tried.push_back({out.selection.hypothesis_id,
-                     prepared.hypotheses[out.selection.index].end_effector_poses[0].translation()});
+                     (h.samples.empty() ? h.end_effector_poses : h.samples[out.selection.sample].end_effector_poses)[0].translation()});
     out.attempts = attempt;
     out.problem = reach_planner::ReachProblem{};
     out.problem.request_id = request_id + "#" + std::to_string(attempt);

@@ -503,7 +503,9 @@ TEST(HierarchyNode, APendingTaskIsExtractedFirstWhereverItsRegionLies) {
   EXPECT_EQ(std::uint64_t(on_box), node.node().counter("task_affordances"));
   // Its box's G-Pr are sampled at full resolution (at far_step, 0, there would be none) and
   // kept spread over the box top's edges: each of its four edges has a kept sample within 4 cm.
-  for (const auto& [axis, at] : std::vector<std::pair<int, double>>{{0, 3.75}, {0, 4.25}, {1, -0.25}, {1, 0.25}}) {
+  for (const auto& edge : std::vector<std::pair<int, double>>{{0, 3.75}, {0, 4.25}, {1, -0.25}, {1, 0.25}}) {
+    const int axis = edge.first;  // named copies: a lambda cannot capture structured bindings in C++17
+    const double at = edge.second;
     const bool near_edge = std::any_of(focused.affordances().begin(), focused.affordances().end(), [&](const auto& a) {
       if (a.label() != "G-Pr") return false;
       const auto& p = focused.poses().at(a.pose_indices().at(0)).position();
