@@ -46,17 +46,27 @@ TEST(Sampling, CylinderSamplesLieOnItsSurfaceFacingTheAxis) {
   }
 }
 
+namespace {
+
+// A 20 cm valve at 1.2 m, a 1 m square floor at x = 2 m and a 1.5 cm rail 0.8 m long, z up.
+std::vector<Primitive> valve_floor_rail() {
+  std::vector<Primitive> primitives = {afford::test::disc(0.20, 1.2),
+                                       afford::test::rectangle(1.0, 1.0, Vector3d::UnitZ(), Vector3d::UnitX(),
+                                                               Vector3d(2, 0, 0)),
+                                       afford::test::cylinder(0.015, 0.8, Vector3d(0, 2, 1))};
+  for (auto& p : primitives) p.up = Vector3d::UnitZ();
+  return primitives;
+}
+
+}  // namespace
+
 TEST(Extraction, AValveYieldsBimanualTurnsAFloorSupportARailPrismaticGrasps) {
   const auto armar3 = load_embodiment("armar3");
   const Hierarchy hierarchy = Hierarchy::paper();
   ExtractionParams params;
   params.threshold = 0.7;
   const Extractor extractor(hierarchy, armar3, params);
-  std::vector<Primitive> primitives = {afford::test::disc(0.20, 1.2),
-                                       afford::test::rectangle(1.0, 1.0, Vector3d::UnitZ(), Vector3d::UnitX(),
-                                                               Vector3d(2, 0, 0)),
-                                       afford::test::cylinder(0.015, 0.8, Vector3d(0, 2, 1))};
-  for (auto& p : primitives) p.up = Vector3d::UnitZ();
+  const std::vector<Primitive> primitives = valve_floor_rail();
   Extraction out;
   extractor.extract(primitives, out, {"Bi-Tn", "Sp", "G-Pr", "Ln"});
   const ExtractionStats& stats = out.stats;
@@ -230,11 +240,7 @@ TEST(Actions, AFloorIsOneSupportActionARailAFewGraspsEachSampleInOne) {
   const auto armar3 = load_embodiment("armar3");
   const Hierarchy hierarchy = Hierarchy::paper();
   const Extractor extractor(hierarchy, armar3, ExtractionParams{});
-  std::vector<Primitive> primitives = {afford::test::disc(0.20, 1.2),
-                                       afford::test::rectangle(1.0, 1.0, Vector3d::UnitZ(), Vector3d::UnitX(),
-                                                               Vector3d(2, 0, 0)),
-                                       afford::test::cylinder(0.015, 0.8, Vector3d(0, 2, 1))};
-  for (auto& p : primitives) p.up = Vector3d::UnitZ();
+  const std::vector<Primitive> primitives = valve_floor_rail();
   Extraction out;
   extractor.extract(primitives, out, {"Bi-Tn", "Sp", "G-Pr"});
   ActionParams params;
