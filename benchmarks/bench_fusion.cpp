@@ -72,6 +72,8 @@ struct SceneSamples {
   Pose3 X_WC;
 };
 
+constexpr std::size_t kFrames = 12;
+
 const SceneSamples& scene_samples(const std::string& name) {
   static std::map<std::string, SceneSamples> cache;
   auto it = cache.find(name);
@@ -87,7 +89,7 @@ const SceneSamples& scene_samples(const std::string& name) {
   afford::perception::PerceptionPipeline pipeline(pp);
   SceneSamples out;
   out.X_WC = source.X_WC();
-  for (std::size_t f = 0; f < 4; ++f) {
+  for (std::size_t f = 0; f < kFrames; ++f) {
     const auto cloud = afford::cloud::decode(source.frame(f).cloud);
     afford::perception::PerceptionFrame frame;
     pipeline.process(cloud, std::nullopt, source.X_WC(), frame);

@@ -73,6 +73,7 @@ void FusionParams::validate() const {
   require_in(position_gate, 1e-9, inf, "position_gate");
   require_in(orientation_gate, 1e-9, inf, "orientation_gate");
   require_in(removal_threshold, 0.0, 1.0, "removal_threshold");
+  require_input(confirm_region_observations >= 1, "hypothesis_fusion: confirm_region_observations must be at least 1");
   require_in(visibility_radius, 0.0, inf, "visibility_radius");
   require_in(extent_noise, 0.0, 10.0, "extent_noise");
   require_in(existence.a11, 0.0, 1.0, "existence.a11");
@@ -253,8 +254,18 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
     double nearest_d2 = 0.0;
     tree.knnSearch(t_h.data(), 1, &nearest, &nearest_d2);
     if (nearest_d2 > params_.visibility_radius * params_.visibility_radius) continue;
+    // A region (an action of several samples, a patch) seen once and missed where it should be
+    // seen again was a fragment of a surface perception split differently since (a region it
+    // sees steadily is matched the next frame).
+    const bool fragment = hyp.spread.trace() > 0.0 && std::all_of(hyp.beliefs.begin(), hyp.beliefs.end(), [&](const AffordanceBelief& b) {
+      return b.observation_count < params_.confirm_region_observations;
+    });
     for (auto& b : hyp.beliefs) {
-      if (b.streams & bit) b.existence.step(false, hmm.detection_probability, hmm);
+      if (fragment) {
+        b.existence = Existence::with_probability(0.0);
+      } else if (b.streams & bit) {
+        b.existence.step(false, hmm.detection_probability, hmm);
+      }
     }
     ++stats.missed;
   }
@@ -441,6 +452,11 @@ void observations_from_patches(const std::vector<affordance_hierarchy::PatchObse
     ActionObservation o;
     o.X_WA = X_WF * patch.local_curvature_frame;
     o.X_AE.push_back(Pose3());
+    // A patch is a region: a disc of its radius about its normal, whose centre moves with how
+    // the surface is segmented (covariance r^2 / 4 along each in-plane axis).
+    const Eigen::Vector3d n = (X_WF.rotation() * patch.normal).normalized();
+    o.spread = 0.25 * patch.radius * patch.radius * (Eigen::Matrix3d::Identity() - n * n.transpose());
+    o.extent = Eigen::Vector3d(patch.radius, patch.radius, 0.0);
     if (patch.primitive_id != affordance_hierarchy::Extraction::kNone) o.primitive_ids.push_back(patch.primitive_id);
     out.push_back(std::move(o));
   }

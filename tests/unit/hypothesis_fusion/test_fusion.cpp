@@ -2,6 +2,8 @@
 // HMM against a hand-computed forward pass, and the fusion step (vanishing, no merging, frames).
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -53,6 +55,8 @@ double chi2_quantile(double k, double z) {
   const double c = 2.0 / (9.0 * k);
   return k * std::pow(1.0 - c + z * std::sqrt(c), 3.0);
 }
+
+Pose3 at_pose(const Vector3d& t) { return Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitX())), t); }
 
 hf::ActionObservation observation(const Pose3& X_WA, const std::string& label = "G-Pr", double certainty = 1.0) {
   hf::ActionObservation o;
@@ -372,6 +376,41 @@ TEST(Fusion, TracksARegionWhoseVisiblePartChangesAsOneHypothesis) {
   std::vector<hf::ActionObservation> obs;
   hf::observations_from_samples(grid("Ln", 1, Vector3d(0.41, -0.3, 0.75), 20, 20, 0.0), Pose3(), obs);
   EXPECT_EQ(fusion.step(8 / 30.0, obs).created, 1u);
+}
+
+// A region seen once and not again where it should be was a fragment: gone at its first miss. A
+// region seen twice, and a single pose seen once, decay by the HMM and survive a miss.
+TEST(Fusion, ARegionSeenOnceAndMissedIsAFragmentAndGoes) {
+  hf::FusionParams params;
+  const auto frame_with = [](std::vector<std::vector<hf::AffordanceSample>> parts) {
+    std::vector<hf::AffordanceSample> all;
+    for (auto& p : parts) all.insert(all.end(), p.begin(), p.end());
+    std::vector<hf::ActionObservation> obs;
+    hf::observations_from_samples(all, Pose3(), obs);
+    return obs;
+  };
+  const auto fragment = grid("Sp", 1, Vector3d(0.0, 0.0, 0.75), 3, 3, 0.0);
+  const auto steady = grid("Ln", 2, Vector3d(0.5, 0.0, 0.75), 3, 3, 0.0);
+  const std::vector<hf::AffordanceSample> single = {{"G-Pr", 0, 0.9, {3}, {at_pose(Vector3d(0.0, 0.5, 0.75))}, 0}};
+  // Something else is seen near each of them in the frame they miss, so each should have been seen.
+  const auto nearby = grid("Ps", 4, Vector3d(0.1, 0.1, 0.75), 2, 2, 0.0);
+  const auto near_single = grid("Ps", 5, Vector3d(0.1, 0.55, 0.75), 2, 2, 0.0);
+  const auto near_steady = grid("Ps", 6, Vector3d(0.6, 0.1, 0.75), 2, 2, 0.0);
+  hf::Fusion fusion(params);
+  fusion.step(0.0, frame_with({fragment, steady, single}));
+  fusion.step(0.1, frame_with({steady}));  // the fragment and the single pose are not seen
+  const auto labels = [&] {
+    std::set<std::string> out;
+    for (const auto& h : fusion.hypotheses()) out.insert(h.beliefs[0].label);
+    return out;
+  };
+  fusion.step(0.2, frame_with({nearby, near_single, near_steady}));  // now the steady region misses once
+  const auto after = labels();
+  EXPECT_EQ(after.count("Sp"), 0u) << "a region seen once survived its miss";
+  EXPECT_EQ(after.count("Ln"), 1u) << "a region seen twice was removed at one miss";
+  EXPECT_EQ(after.count("G-Pr"), 1u) << "a single pose seen once was removed at one miss";
+  params.confirm_region_observations = 0;
+  EXPECT_THROW(hf::Fusion{params}, afford::InvalidInput);
 }
 
 // Unimanual and bimanual observations never correspond, even at the same pose.

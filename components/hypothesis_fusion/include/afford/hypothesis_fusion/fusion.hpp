@@ -93,6 +93,11 @@ struct FusionParams {
   // synthetic evaluation's 10 runs.
   double removal_threshold = 0.01;
   double visibility_radius = 0.2;
+  // A region (an action of several samples, or a surface patch) observed fewer times than this and
+  // then missed where it should have been seen is removed at once (1: never): it was a fragment of
+  // a surface that perception splits differently from frame to frame. Single poses decay by the
+  // HMM alone.
+  std::uint32_t confirm_region_observations = 2;
   // An action's frame is the centroid of its region's samples, which moves as more or less of the
   // region is seen: its position noise grows by this fraction of the samples' spread (their
   // covariance; 0 for a single pose). 0.25: a half-seen region's centroid is off by about a
@@ -118,6 +123,8 @@ struct FusionParams {
     v("orientation_gate", orientation_gate, "largest squared Mahalanobis distance of a corresponding rotation (chi^2, 3 dof)");
     v("removal_threshold", removal_threshold, "affordances whose existence falls below this are removed");
     v("visibility_radius", visibility_radius, "a hypothesis counts as seen-but-missing when the frame observed something this close [m]");
+    v("confirm_region_observations", confirm_region_observations,
+      "a region observed fewer times than this is removed at its first miss (1: never)");
     v("extent_noise", extent_noise, "an action's position noise grows by this fraction of its samples' spread");
     v("use_camera_frustum", use_camera_frustum, "only hypotheses inside the camera's view can be missed (needs the camera pose)");
     v("existence", existence, "");
@@ -262,9 +269,10 @@ void samples_from_extraction(const affordance_hierarchy::Extraction& extraction,
                              const std::vector<affordance_hierarchy::Action>* actions = nullptr);
 
 // Surface patches as action observations (the fusion paper's own pipeline, III-B): one per patch,
-// its pose the Local Curvature Frame (X_WF * LCF), its affordances those `extraction` (the patch
-// heuristics run on `patches`) found on it, the end effector relative to the LCF. A patch that
-// affords nothing is still an observation: it shows the region was seen. Appends to `out`.
+// a region (a disc of its radius: its spread and extent), its pose the Local Curvature Frame
+// (X_WF * LCF), its affordances those `extraction` (the patch heuristics run on `patches`) found
+// on it, the end effector relative to the LCF. A patch that affords nothing is still an
+// observation: it shows the region was seen. Appends to `out`.
 void observations_from_patches(const std::vector<affordance_hierarchy::PatchObservation>& patches,
                                const affordance_hierarchy::Extraction& extraction, std::uint8_t source,
                                const Pose3& X_WF, std::vector<ActionObservation>& out);
