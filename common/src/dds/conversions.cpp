@@ -51,6 +51,14 @@ geometry::Pose3 from_msg(const geometry_msgs::msg::Pose& pose) {
   return geometry::Pose3(q, p);
 }
 
+geometry::Pose3 from_msg(const geometry_msgs::msg::Pose& pose, const std::string& field) {
+  try {
+    return from_msg(pose);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(field + ": " + e.what());
+  }
+}
+
 void to_cloud_message(sensor_msgs::msg::PointCloud2& m, cloud::CloudMessage& out) {
   out.stamp_sec = m.header().stamp().sec();
   out.stamp_nanosec = m.header().stamp().nanosec();

@@ -9,16 +9,6 @@ namespace afford::execution_planning {
 
 namespace {
 
-// A pose of `what`: finite, with a unit quaternion.
-geometry::Pose3 checked_pose(const geometry_msgs::msg::Pose& p, const std::string& what) {
-  const auto& q = p.orientation();
-  const double norm = std::sqrt(q.x() * q.x() + q.y() * q.y() + q.z() * q.z() + q.w() * q.w());
-  require_input(std::isfinite(p.position().x()) && std::isfinite(p.position().y()) && std::isfinite(p.position().z()) &&
-                    std::abs(norm - 1.0) < 1e-3,
-                what + " is not a finite pose with a unit quaternion");
-  return dds::from_msg(p);
-}
-
 std::vector<EndEffectorReach> to_reach(const std::vector<afford_msgs::msg::EndEffectorStability>& in) {
   std::vector<EndEffectorReach> out;
   for (const auto& s : in) out.push_back({s.end_effector(), s.stability(), s.reachable()});
@@ -33,7 +23,7 @@ ReachableHypothesis from_msg(const afford_msgs::msg::Hypothesis& in) {
   const std::string name = "hypothesis " + std::to_string(in.id());
   require_input(!in.end_effector_poses().empty(), name + ": no end_effector_poses");
   for (std::size_t k = 0; k < in.end_effector_poses().size(); ++k) {
-    out.end_effector_poses.push_back(checked_pose(in.end_effector_poses()[k], name + ": end_effector_poses[" + std::to_string(k) + "]"));
+    out.end_effector_poses.push_back(dds::from_msg(in.end_effector_poses()[k], name + ": end_effector_poses[" + std::to_string(k) + "]"));
   }
   out.primitive_ids = in.primitive_ids();
   for (const auto& b : in.affordances()) out.beliefs.push_back({b.label(), b.certainty(), b.existence()});
@@ -43,7 +33,7 @@ ReachableHypothesis from_msg(const afford_msgs::msg::Hypothesis& in) {
     const auto& sample = in.samples()[k];
     Place place;
     for (std::size_t e = 0; e < sample.end_effector_poses().size(); ++e) {
-      place.end_effector_poses.push_back(checked_pose(sample.end_effector_poses()[e], name + ": samples[" + std::to_string(k) +
+      place.end_effector_poses.push_back(dds::from_msg(sample.end_effector_poses()[e], name + ": samples[" + std::to_string(k) +
                                                                                          "].end_effector_poses[" + std::to_string(e) + "]"));
     }
     require_input(std::isfinite(sample.certainty()), name + ": samples[" + std::to_string(k) + "].certainty is not finite");

@@ -14,11 +14,7 @@ Candidate from_msg(const afford_msgs::msg::Hypothesis& in) {
   const std::string what = "hypothesis " + std::to_string(in.id());
   require_input(!in.end_effector_poses().empty(), what + ": end_effector_poses is empty");
   for (std::size_t i = 0; i < in.end_effector_poses().size(); ++i) {
-    try {
-      c.end_effector_poses.push_back(dds::from_msg(in.end_effector_poses()[i]));
-    } catch (const InvalidInput& e) {
-      throw InvalidInput(what + ": end_effector_poses[" + std::to_string(i) + "]: " + e.what());
-    }
+    c.end_effector_poses.push_back(dds::from_msg(in.end_effector_poses()[i], what + ": end_effector_poses[" + std::to_string(i) + "]"));
   }
   for (std::size_t k = 0; k < in.samples().size(); ++k) {
     const auto& sample = in.samples()[k];
@@ -27,12 +23,9 @@ Candidate from_msg(const afford_msgs::msg::Hypothesis& in) {
                       " end-effector poses, end_effector_poses " + std::to_string(c.end_effector_poses.size()));
     c.samples.emplace_back();
     for (std::size_t i = 0; i < sample.end_effector_poses().size(); ++i) {
-      try {
-        c.samples.back().push_back(dds::from_msg(sample.end_effector_poses()[i]));
-      } catch (const InvalidInput& e) {
-        throw InvalidInput(what + ": samples[" + std::to_string(k) + "].end_effector_poses[" + std::to_string(i) +
-                           "]: " + e.what());
-      }
+      c.samples.back().push_back(dds::from_msg(
+          sample.end_effector_poses()[i],
+          what + ": samples[" + std::to_string(k) + "].end_effector_poses[" + std::to_string(i) + "]"));
     }
   }
   c.primitive = in.primitive_ids().empty() ? 0u : in.primitive_ids()[0];

@@ -41,6 +41,15 @@ TEST(Conversions, PoseRoundTripAndRejection) {
   afford::dds::to_msg(x, m);
   m.position().y(std::nan(""));
   EXPECT_THROW(afford::dds::from_msg(m), InvalidInput);
+  // With a field name, the error says which field.
+  try {
+    afford::dds::from_msg(m, "hypothesis 7: samples[1]");
+    ADD_FAILURE() << "a NaN pose was accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("hypothesis 7: samples[1]: Pose has non-finite values", 0), 0u) << e.what();
+  }
+  afford::dds::to_msg(x, m);
+  EXPECT_TRUE(afford::dds::from_msg(m, "pose").is_approx(x, 1e-12));
 }
 
 namespace {

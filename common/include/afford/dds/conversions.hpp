@@ -3,6 +3,7 @@
 #pragma once
 
 #include <chrono>
+#include <string>
 
 #include "afford/common/cloud_message.hpp"
 #include "afford/common/geometry.hpp"
@@ -21,6 +22,8 @@ void to_msg(const geometry::Pose3& pose, geometry_msgs::msg::Transform& out);
 // Throws InvalidInput for non-finite values or a quaternion far from unit norm (> 1e-3);
 // a nearly-unit quaternion is normalized.
 geometry::Pose3 from_msg(const geometry_msgs::msg::Pose& pose);
+// The same, its error prefixed with `field` (e.g. "hypothesis 7: end_effector_poses[1]").
+geometry::Pose3 from_msg(const geometry_msgs::msg::Pose& pose, const std::string& field);
 
 // Moves the message's data buffer (no copy of the points); `message` is left without data.
 void to_cloud_message(sensor_msgs::msg::PointCloud2& message, cloud::CloudMessage& out);
