@@ -614,9 +614,7 @@ int main(int argc, char** argv) {
                   continue;
                 }
                 for (std::size_t k = 0; k < c.samples.size(); ++k) {
-                  afford::reachability::Candidate place = c;
-                  place.end_effector_poses = c.samples[k];
-                  place.samples.clear();
+                  afford::reachability::Candidate place{c.id, std::move(c.samples[k]), c.primitive, c.label};
                   found.emplace_back(h.samples()[k].certainty() * b.existence(), std::move(place));
                 }
               } catch (const afford::InvalidInput&) {
