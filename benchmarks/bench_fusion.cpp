@@ -113,8 +113,9 @@ const char* kScenes[] = {"valve", "table", "wall", "staircase", "clutter"};
 void BM_GroupActions(benchmark::State& state) {
   const SceneSamples& scene = scene_samples(kScenes[state.range(0)]);
   std::vector<afford::affordance_hierarchy::Action> out;
+  afford::affordance_hierarchy::ActionGrouper grouper;  // buffers kept, as in the node
   for (auto _ : state) {
-    afford::affordance_hierarchy::group_actions(scene.extractions[0], afford::affordance_hierarchy::ActionParams{}, out);
+    grouper.group(scene.extractions[0], out);
     benchmark::DoNotOptimize(out.data());
   }
   state.SetLabel(kScenes[state.range(0)]);

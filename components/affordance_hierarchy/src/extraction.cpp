@@ -64,12 +64,13 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
     const Eigen::Matrix3d R = p.pose.rotation_matrix();
     const Vector3d n = R.col(2);
     const std::vector<Vector2d> polygon = detail::plane_polygon(p);
+    const detail::EdgeSlabs along_x(polygon, nullptr, Vector2d::UnitX());
     Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
     for (const auto& q : polygon) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
     // The interior grid, offset by half a step so a square's samples sit symmetrically.
     for (double y = lo.y() + dx / 2; y < hi.y(); y += dx) {
       for (double x = lo.x() + dx / 2; x < hi.x(); x += dx) {
-        if (!detail::inside(polygon, {x, y})) continue;
+        if (!detail::inside(polygon, along_x, {x, y})) continue;
         add_turns(index, p.pose * Vector3d(x, y, 0), -n, R.col(0), params.angle_step, out);
       }
     }
@@ -85,7 +86,7 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
       const Vector2d tangent = (b - a) / length, left(-tangent.y(), tangent.x());
       for (; next < walked + length; next += dx) {
         const Vector2d q = a + (next - walked) * tangent + params.edge_inset * left;
-        if (!detail::inside(polygon, q)) continue;
+        if (!detail::inside(polygon, along_x, q)) continue;
         add_turns(index, p.pose * Vector3d(q.x(), q.y(), 0), -n, R * Vector3d(tangent.x(), tangent.y(), 0),
                   params.angle_step, out);
       }

@@ -66,6 +66,7 @@ struct HierarchyNodeState {
         embodiment(load_embodiment(params.embodiment)),
         hierarchy(load_hierarchy(params)),
         extractor(hierarchy, embodiment, params.extraction),
+        grouper(params.actions),
         affordances_writer(node.participant(), dds::ports::kAffordances),
         X_WB(geometry::pose_from_vector(params.base_pose, "base_pose")),
         // The base's position matters only to action_radius: without it, no /tf is listened to.
@@ -200,7 +201,7 @@ struct HierarchyNodeState {
     std::size_t action_count = 0;
     for (const auto& s : sources) {
       auto& of_source = actions[std::size_t(s.extraction - extraction.data())];
-      group_actions(*s.extraction, params.actions, of_source, task && task->region ? &*task->region : nullptr);
+      grouper.group(*s.extraction, of_source, task && task->region ? &*task->region : nullptr);
       action_count += of_source.size();
     }
     node.set_counter("actions", action_count);
@@ -239,6 +240,7 @@ struct HierarchyNodeState {
   Embodiment embodiment;
   Hierarchy hierarchy;
   Extractor extractor;
+  ActionGrouper grouper;  // worker thread only
   dds::Writer<afford_msgs::msg::AffordanceArrayPubSubType> affordances_writer;
 
   dds::NewestFirst<afford_msgs::msg::PrimitiveArray> frames;

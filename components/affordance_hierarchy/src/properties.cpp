@@ -23,22 +23,41 @@ double cross(const Vector2d& a, const Vector2d& b) { return a.x() * b.y() - a.y(
 // boundaries (`occluded[j]` for the edge from vertex j to j + 1) do not end the surface — it may
 // go on behind the occluder or outside the image — so they bound no chord; a chord with no real
 // edge either way is unbounded (infinity): long for every decision function.
-double symmetric_chord(const std::vector<Vector2d>& polygon, const std::vector<std::uint8_t>& occluded,
-                       const Vector2d& q, const Vector2d& v) {
+struct Chord {
   double forward = kInfinity, backward = kInfinity;
-  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
-    if (j < occluded.size() && occluded[j]) continue;
-    const Vector2d a = polygon[j], e = polygon[i] - polygon[j];
+
+  // The line through q along v and the edge from a to a + e.
+  void meet(const Vector2d& a, const Vector2d& e, const Vector2d& q, const Vector2d& v) {
     const double denom = cross(v, e);
-    if (std::abs(denom) < 1e-15) continue;  // parallel edge
+    if (std::abs(denom) < 1e-15) return;  // parallel edge
     const Vector2d w = a - q;
-    const double s = cross(w, v) / denom;   // along the edge
-    if (s < 0.0 || s > 1.0) continue;
-    const double t = cross(w, e) / denom;   // along v
+    const double s = cross(w, v) / denom;  // along the edge
+    if (s < 0.0 || s > 1.0) return;
+    const double t = cross(w, e) / denom;  // along v
     if (t >= 0.0) forward = std::min(forward, t);
     if (t <= 0.0) backward = std::min(backward, -t);
   }
-  return 2.0 * std::min(forward, backward);
+  double length() const { return 2.0 * std::min(forward, backward); }
+};
+
+double symmetric_chord(const std::vector<Vector2d>& polygon, const std::vector<std::uint8_t>& occluded,
+                       const Vector2d& q, const Vector2d& v) {
+  Chord chord;
+  for (std::size_t i = 0, j = polygon.size() - 1; i < polygon.size(); j = i++) {
+    if (j < occluded.size() && occluded[j]) continue;
+    chord.meet(polygon[j], polygon[i] - polygon[j], q, v);
+  }
+  return chord.length();
+}
+
+// The same chord from the edges an index of the real edges lists for the line.
+double symmetric_chord(const std::vector<Vector2d>& polygon, const detail::EdgeSlabs& real_edges, const Vector2d& q,
+                       const Vector2d& v) {
+  Chord chord;
+  real_edges.for_each_edge(q, polygon.size(), [&](std::size_t j, std::size_t i) {
+    chord.meet(polygon[j], polygon[i] - polygon[j], q, v);
+  });
+  return chord.length();
 }
 
 double cylinder_extent(const Primitive& p, const Vector3d& x, const Vector3d& v) {
@@ -62,6 +81,8 @@ ShapeQuery::ShapeQuery(const Primitive& p) : p_(p), X_PF_(p.pose.inverse()) {
   if (p.type == Primitive::Type::Plane && p.boundary.size() >= 3) polygon_ = detail::plane_polygon(p);
 }
 
+ShapeQuery::~ShapeQuery() = default;
+
 // x_P, v_P in the plane's frame, x_P inside the polygon.
 double ShapeQuery::plane_extent(const Vector3d& x_P, const Vector3d& v_P) const {
   const Vector2d dir = v_P.head<2>();
@@ -76,9 +97,40 @@ double ShapeQuery::plane_extent(const Vector3d& x_P, const Vector3d& v_P) const 
   for (const Chord& c : last_chords_) {
     if (std::abs(c.direction.dot(u)) > 1.0 - 1e-12) return c.length;  // the same line
   }
-  const double length = symmetric_chord(polygon_, p_.boundary_occluded, q, u);
+  const double length = chord(q, u);
   if (last_chords_.size() < 8) last_chords_.push_back({u, length});
   return length;
+}
+
+// Indexes pay for themselves over many queries only: the first few go over every edge.
+constexpr int kQueriesBeforeIndexing = 8;
+constexpr std::size_t kMaxChordIndexes = 16;
+
+bool ShapeQuery::inside(const Vector2d& q) const {
+  if (inside_slabs_ == nullptr && ++inside_queries_ > kQueriesBeforeIndexing) {
+    inside_slabs_ = std::make_unique<detail::EdgeSlabs>(polygon_, nullptr, Vector2d::UnitX());
+  }
+  return inside_slabs_ != nullptr ? detail::inside(polygon_, *inside_slabs_, q) : detail::inside(polygon_, q);
+}
+
+// A direction gets an index of the real edges once it is asked for a second time (a plane's
+// samples share a few turns; the boundary's tangents are asked for once each).
+double ShapeQuery::chord(const Vector2d& q, const Vector2d& u) const {
+  for (const auto& slabs : chord_slabs_) {
+    if (slabs.serves(u)) return symmetric_chord(polygon_, slabs, q, u);
+  }
+  if (chord_slabs_.size() < kMaxChordIndexes) {
+    const auto seen = std::find_if(seen_directions_.begin(), seen_directions_.end(),
+                                   [&](const Vector2d& d) { return std::abs(cross(d, u)) < 1e-9; });
+    if (seen != seen_directions_.end()) {
+      chord_slabs_.emplace_back(polygon_, &p_.boundary_occluded, *seen);
+      seen_directions_.erase(seen);
+      if (chord_slabs_.back().serves(u)) return symmetric_chord(polygon_, chord_slabs_.back(), q, u);
+    } else if (seen_directions_.size() < 64) {
+      seen_directions_.push_back(u);
+    }
+  }
+  return symmetric_chord(polygon_, p_.boundary_occluded, q, u);
 }
 
 double ShapeQuery::extent(const Vector3d& x, const Vector3d& v) const {
@@ -86,7 +138,7 @@ double ShapeQuery::extent(const Vector3d& x, const Vector3d& v) const {
   switch (p_.type) {
     case Primitive::Type::Plane: {
       const Vector3d x_P = X_PF_ * x;
-      if (polygon_.empty() || !detail::inside(polygon_, x_P.head<2>())) return 0.0;
+      if (polygon_.empty() || !inside(x_P.head<2>())) return 0.0;
       return plane_extent(x_P, X_PF_.rotation() * v);
     }
     case Primitive::Type::Cylinder: return p_.parameters.size() == 7 ? cylinder_extent(p_, x, v) : 0.0;
@@ -100,7 +152,7 @@ EndEffectorExtents ShapeQuery::extents_at(const Vector3d& t, const Eigen::Matrix
   // One transform and one inside test for the three axes.
   if (polygon_.empty() || !t.allFinite() || !R.allFinite()) return {};
   const Vector3d x_P = X_PF_ * t;
-  if (!detail::inside(polygon_, x_P.head<2>())) return {};
+  if (!inside(x_P.head<2>())) return {};
   const Eigen::Matrix3d R_P = X_PF_.rotation_matrix() * R;
   return {plane_extent(x_P, R_P.col(0)), plane_extent(x_P, R_P.col(1)), plane_extent(x_P, R_P.col(2))};
 }

@@ -176,3 +176,42 @@ TEST(Extent, OccludedEdgesDoNotBoundTheChord) {
   board.boundary_occluded = {0, 1, 0, 1};
   EXPECT_TRUE(std::isinf(extent(board, x, Vector3d::UnitX())));
 }
+
+TEST(Extent, ManyQueriesOfOneShapeAnswerAsOneQueryEach) {
+  // A prepared ShapeQuery indexes the polygon's edges by the directions it is asked for again
+  // and again; its answers must be those of a fresh query over every edge (the same arithmetic
+  // on the same edges: equal, not near). A jagged 400-gon (radius 1-2 m, concave everywhere) with
+  // every seventh edge occluded, asked along the four turns a plane's samples use and along
+  // directions never repeated, inside and outside.
+  Primitive p = rectangle(1, 1);
+  p.boundary.clear();
+  p.boundary_occluded.clear();
+  constexpr int kVertices = 400;
+  for (int k = 0; k < kVertices; ++k) {
+    const double phi = 2.0 * M_PI * k / kVertices, r = 1.5 + 0.5 * std::sin(37.0 * phi) * std::cos(5.0 * phi);
+    p.boundary.emplace_back(r * std::cos(phi), r * std::sin(phi), 0.0);
+    p.boundary_occluded.push_back(k % 7 == 3);
+  }
+  const ShapeQuery prepared(p);
+  std::uint64_t state = 12345;
+  const auto uniform = [&] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) / double(1ull << 53);
+  };
+  int inside = 0, unbounded = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const Vector3d t(4.4 * uniform() - 2.2, 4.4 * uniform() - 2.2, 0.0);
+    const double turn = (k % 5 == 4) ? 2.0 * M_PI * uniform() : (k % 4) * M_PI / 4.0;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(turn, Vector3d::UnitZ()).toRotationMatrix();
+    const auto got = prepared.extents_at(t, R);
+    EXPECT_EQ(got.dx, extent(p, t, R.col(0))) << "query " << k;
+    EXPECT_EQ(got.dy, extent(p, t, R.col(1))) << "query " << k;
+    EXPECT_EQ(got.dz, 0.0);
+    inside += got.dx > 0.0;
+    unbounded += std::isinf(got.dx);
+  }
+  // The queries cover both sides of the boundary and chords that only occluded edges would end.
+  EXPECT_GT(inside, 1000);
+  EXPECT_LT(inside, 3500);
+  EXPECT_GT(unbounded, 0);
+}

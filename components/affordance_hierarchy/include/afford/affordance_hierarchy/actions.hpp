@@ -19,6 +19,8 @@
 #pragma once
 
 #include <cstdint>
+#include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "afford/affordance_hierarchy/extraction.hpp"
@@ -56,5 +58,43 @@ struct Action {
 // inside it only.
 void group_actions(const Extraction& extraction, const ActionParams& params, std::vector<Action>& out,
                    const Eigen::AlignedBox3d* focus = nullptr);
+
+// group_actions with its working memory kept from call to call: a component that groups every
+// frame allocates nothing once its buffers have grown to the scene.
+class ActionGrouper {
+ public:
+  explicit ActionGrouper(const ActionParams& params = {});
+  void group(const Extraction& extraction, std::vector<Action>& out, const Eigen::AlignedBox3d* focus = nullptr);
+  const ActionParams& params() const { return params_; }
+
+ private:
+  struct Cell {  // a run of poses of one grid in one cell of the neighbour hash
+    std::uint64_t key = 0;
+    std::uint32_t grid = 0, first = 0, count = 0;
+  };
+  struct Entry {  // a site in the neighbour hash, and its first pose
+    std::uint64_t key;
+    std::uint32_t grid, site, pose;
+  };
+  void link_sites(const Extraction& extraction);
+  const Cell* find(std::uint32_t grid, std::uint64_t key) const;
+  void keep_samples(const Extraction& extraction, const Eigen::AlignedBox3d* focus, std::vector<std::uint32_t>& kept);
+
+  ActionParams params_;
+  // Each pose's site; the sites linked to each site with a larger index (links are symmetric),
+  // compressed rows.
+  std::vector<std::uint32_t> site_of_, next_start_, next_;
+  std::vector<Eigen::Vector3d> site_z_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> links_;
+  std::vector<Entry> entries_;
+  std::vector<Cell> table_;
+  // Affordances by label, and by action, compressed rows.
+  std::vector<std::uint32_t> label_start_, by_label_, action_start_, by_action_;
+  std::vector<std::uint32_t> region_, at_, site_parent_, rank_, touched_, family_table_, action_of_, fill_;
+  std::vector<std::uint32_t> members_, tier_;
+  std::vector<Eigen::Vector3d> tier_at_;
+  std::vector<double> nearest_;
+  std::unordered_map<std::uint64_t, std::uint32_t> family_;  // pair families when too many for a table
+};
 
 }  // namespace afford::affordance_hierarchy

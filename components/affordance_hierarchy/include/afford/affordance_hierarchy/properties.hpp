@@ -19,12 +19,16 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "afford/common/geometry.hpp"
 #include "afford/perception/primitive.hpp"
 
 namespace afford::affordance_hierarchy {
+namespace detail {
+class EdgeSlabs;
+}
 
 // d(p, x, v) (eq. 2) [m]; x, v in the frame the primitive is expressed in; v need not be unit.
 double extent(const perception::Primitive& p, const Eigen::Vector3d& x, const Eigen::Vector3d& v);
@@ -44,12 +48,15 @@ EndEffectorExtents extents_at(const perception::Primitive& p, const geometry::Po
 class ShapeQuery {
  public:
   explicit ShapeQuery(const perception::Primitive& p);
+  ~ShapeQuery();
   double extent(const Eigen::Vector3d& x, const Eigen::Vector3d& v) const;
   // d_x, d_y, d_z at the pose with position t and rotation R (columns: the end effector's axes).
   EndEffectorExtents extents_at(const Eigen::Vector3d& t, const Eigen::Matrix3d& R) const;
 
  private:
   double plane_extent(const Eigen::Vector3d& x_P, const Eigen::Vector3d& v_P) const;
+  bool inside(const Eigen::Vector2d& q) const;
+  double chord(const Eigen::Vector2d& q, const Eigen::Vector2d& u) const;
   const perception::Primitive& p_;
   geometry::Pose3 X_PF_;                   // world (the primitive's frame F) to the plane's frame P
   std::vector<Eigen::Vector2d> polygon_;   // planes: the boundary in P
@@ -59,6 +66,12 @@ class ShapeQuery {
   };
   mutable Eigen::Vector2d last_position_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   mutable std::vector<Chord> last_chords_;  // at last_position_
+  // Indexes of the polygon's edges (detail::EdgeSlabs): along x for the inside test, along the
+  // directions asked for repeatedly (real edges only) for chords.
+  mutable int inside_queries_ = 0;
+  mutable std::unique_ptr<detail::EdgeSlabs> inside_slabs_;
+  mutable std::vector<detail::EdgeSlabs> chord_slabs_;
+  mutable std::vector<Eigen::Vector2d> seen_directions_;
 };
 
 // d(e1, e2) = |t(e1) - t(e2)| (eq. 13).
