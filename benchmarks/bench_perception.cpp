@@ -11,6 +11,7 @@
 #include "afford/perception/pipeline.hpp"
 #include "afford/perception/temporal_fusion.hpp"
 #include "afford/scene_source/readers.hpp"
+#include "afford/scene_source/source.hpp"
 #include "pcl_baselines.hpp"
 #include "test_support.hpp"
 
@@ -91,14 +92,13 @@ BENCHMARK(BM_SurfaceGeometry)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 // The whole frame as the node runs it (occupancy excluded: it has its own thread), and the
 // stage times of the last run as counters.
-void BM_WholeFrame(benchmark::State& state) {
-  const auto* cloud = mosd_frame(state);
-  if (cloud == nullptr) return;
-  PerceptionPipeline pipeline;
+void whole_frame(benchmark::State& state, const afford::cloud::Cloud& cloud, const afford::geometry::Pose3& X_WC,
+                 const PerceptionParams& params) {
+  PerceptionPipeline pipeline(params);
   PerceptionFrame frame;
   StageTimes sum;
   for (auto _ : state) {
-    pipeline.process(*cloud, std::nullopt, afford::geometry::Pose3(), frame);
+    pipeline.process(cloud, std::nullopt, X_WC, frame);
     benchmark::DoNotOptimize(frame.primitives.data());
     sum.planes += frame.times.planes, sum.curved += frame.times.curved, sum.describe += frame.times.describe;
     sum.surface += frame.times.surface, sum.patches += frame.times.patches;
@@ -112,7 +112,27 @@ void BM_WholeFrame(benchmark::State& state) {
   state.counters["ms_surface"] = sum.surface / n;
   state.counters["ms_patches"] = sum.patches / n;
 }
+
+void BM_WholeFrame(benchmark::State& state) {
+  const auto* cloud = mosd_frame(state);
+  if (cloud != nullptr) whole_frame(state, *cloud, afford::geometry::Pose3(), PerceptionParams{});
+}
 BENCHMARK(BM_WholeFrame)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
+
+// The whole frame on the synthetic scenes the pipeline and its soak run (640x480, sensor noise,
+// up known), in the world frame.
+const char* kScenes[] = {"valve", "table", "staircase"};
+void BM_WholeFrameSynthetic(benchmark::State& state) {
+  afford::scene_source::SceneSourceParams source_params;
+  source_params.scene = kScenes[state.range(0)];
+  afford::scene_source::FrameSource source(source_params);
+  const auto cloud = afford::cloud::decode(source.frame(0).cloud);
+  PerceptionParams params;
+  params.up = {0, 0, 1};
+  state.SetLabel(kScenes[state.range(0)]);
+  whole_frame(state, cloud, source.X_WC(), params);
+}
+BENCHMARK(BM_WholeFrameSynthetic)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 void BM_OccupancyUpdate(benchmark::State& state) {
   const auto* cloud = mosd_frame(state);

@@ -1,6 +1,7 @@
 #include "afford/perception/plane_segmentation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <numeric>
@@ -261,8 +262,38 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
   for (std::size_t r = 0; r < merged.size(); ++r) {
     for (std::size_t c : merged[r].cells) cell_owner[c] = std::int32_t(r);
   }
+  // The regions owning a cell or one of its 8 neighbours, up to four (kCrowded: more), and the
+  // cell of each image column and row: the flood asks for every pixel it tests.
+  constexpr std::int32_t kCrowded = -2;
+  std::vector<std::array<std::int32_t, 4>> ring(cells.size());
+  for (int cy = 0; cy < cells_y; ++cy) {
+    for (int cx = 0; cx < cells_x; ++cx) {
+      std::array<std::int32_t, 4>& owners = ring[std::size_t(cy) * cells_x + cx];
+      owners.fill(-1);
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int x = cx + dx, y = cy + dy;
+          if (x < 0 || y < 0 || x >= cells_x || y >= cells_y) continue;
+          const std::int32_t r = cell_owner[std::size_t(y) * cells_x + x];
+          if (r < 0 || owners[3] == kCrowded) continue;
+          int k = 0;
+          while (k < 4 && owners[k] >= 0 && owners[k] != r) ++k;
+          if (k == 4) {
+            owners[3] = kCrowded;
+          } else {
+            owners[k] = r;
+          }
+        }
+      }
+    }
+  }
+  std::vector<int> cell_of_column = std::vector<int>(std::size_t(width)), cell_of_row = std::vector<int>(std::size_t(height));
+  for (int u = 0; u < width; ++u) cell_of_column[u] = std::min(u / cs, cells_x - 1);
+  for (int v = 0; v < height; ++v) cell_of_row[v] = std::min(v / cs, cells_y - 1);
   auto near_region = [&](std::uint32_t pixel, std::int32_t r) {
-    const int cx = std::min(int(pixel % width) / cs, cells_x - 1), cy = std::min(int(pixel / width) / cs, cells_y - 1);
+    const int cx = cell_of_column[pixel % std::uint32_t(width)], cy = cell_of_row[pixel / std::uint32_t(width)];
+    const std::array<std::int32_t, 4>& owners = ring[std::size_t(cy) * cells_x + cx];
+    if (owners[3] != kCrowded) return owners[0] == r || owners[1] == r || owners[2] == r || owners[3] == r;
     for (int dy = -1; dy <= 1; ++dy) {
       for (int dx = -1; dx <= 1; ++dx) {
         const int x = cx + dx, y = cy + dy;
@@ -273,6 +304,7 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
     return false;
   };
   std::deque<std::uint32_t> frontier;
+  std::vector<std::uint32_t> seeds;
   for (std::size_t r = 0; r < merged.size(); ++r) {
     for (std::size_t c : merged[r].cells) {
       const int cx = int(c % cells_x), cy = int(c / cells_x);
@@ -284,10 +316,19 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
           const double dist = std::abs(merged[r].normal.dot(Eigen::Vector3d(p.x, p.y, p.z)) + merged[r].d);
           if (dist <= params_.max_plane_distance * sigma(p.z)) {
             out.labels[i] = std::int32_t(r);
-            frontier.push_back(i);
+            seeds.push_back(i);
           }
         }
       }
+    }
+  }
+  // The flood starts from the labelled pixels with an unlabelled neighbour, in the order labelled:
+  // the others can take nothing (labels are only ever set), so leaving them out changes no label.
+  for (const std::uint32_t i : seeds) {
+    const int u = int(i % std::uint32_t(width)), v = int(i / std::uint32_t(width));
+    if ((u + 1 < width && out.labels[i + 1] < 0) || (u > 0 && out.labels[i - 1] < 0) ||
+        (v + 1 < height && out.labels[i + std::uint32_t(width)] < 0) || (v > 0 && out.labels[i - std::uint32_t(width)] < 0)) {
+      frontier.push_back(i);
     }
   }
   detail::flood4(
