@@ -147,6 +147,70 @@ double model_distance(const CurvedPrimitive& p, const Eigen::Vector3d& x) {
   return std::abs((d - d.dot(p.axis) * p.axis).norm() - p.radius);
 }
 
+// How a cylinder's inliers lie in its cross-section (the plane across its axis): their RMS
+// distance to its circle, and to the best pair of lines of the cross-section (a crease: two planes
+// parallel to the axis meeting at an edge, which covers one plane too). A box's edge or corner
+// seen over 70-100 degrees is fitted by a 2-4 cm cylinder through the crease within the RANSAC
+// band, as a can's side is; in the cross-section the two lines explain the crease to the sensor
+// noise and the circle does not, while on a can the circle does and two chords of its arc leave
+// the arc's sagitta on top of the noise.
+struct CrossSection {
+  double circle_rms = 0.0, crease_rms = 0.0;
+};
+
+CrossSection cross_section(const cloud::Cloud& c, const std::vector<std::uint32_t>& inliers, const Eigen::Vector3d& point,
+                           const Eigen::Vector3d& axis, double radius) {
+  CrossSection out;
+  const std::size_t n = inliers.size();
+  if (n < 20) return out;
+  const Eigen::Vector3d a = axis.normalized();
+  const Eigen::Vector3d u0 = a.unitOrthogonal(), w0 = a.cross(u0);
+  std::vector<Eigen::Vector2d> q(n);
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  double circle = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d d = at(c, inliers[k]).cast<double>() - point;
+    q[k] = Eigen::Vector2d(d.dot(u0), d.dot(w0));
+    const double e = q[k].norm() - radius;
+    circle += e * e;
+    mean += q[k].normalized();
+  }
+  out.circle_rms = std::sqrt(circle / double(n));
+  // Order by the angle about the axis, from the mean direction (the seen arc is under 360 deg).
+  const double mid = std::atan2(mean.y(), mean.x());
+  std::vector<std::pair<double, std::uint32_t>> order(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    order[k] = {std::remainder(std::atan2(q[k].y(), q[k].x()) - mid, 2.0 * M_PI), std::uint32_t(k)};
+  }
+  std::sort(order.begin(), order.end());
+  // A line's squared residuals from running sums: n times the smaller eigenvalue of the scatter.
+  struct Sums {
+    double n = 0, x = 0, y = 0, xx = 0, xy = 0, yy = 0;
+    void add(const Eigen::Vector2d& p, double sign) {
+      n += sign, x += sign * p.x(), y += sign * p.y();
+      xx += sign * p.x() * p.x(), xy += sign * p.x() * p.y(), yy += sign * p.y() * p.y();
+    }
+    double sse() const {
+      if (n < 2) return 0.0;
+      const double mx = x / n, my = y / n;
+      const double sxx = xx / n - mx * mx, syy = yy / n - my * my, sxy = xy / n - mx * my;
+      const double lambda = 0.5 * (sxx + syy) - std::sqrt(0.25 * (sxx - syy) * (sxx - syy) + sxy * sxy);
+      return n * std::max(0.0, lambda);
+    }
+  };
+  Sums left, right;
+  for (const auto& o : order) right.add(q[o.second], 1.0);
+  const std::size_t least = std::max<std::size_t>(10, n / 10);
+  double best = right.sse();  // one line
+  for (std::size_t k = 0; k + least < n; ++k) {
+    left.add(q[order[k].second], 1.0);
+    right.add(q[order[k].second], -1.0);
+    if (k + 1 >= least) best = std::min(best, left.sse() + right.sse());
+  }
+  out.crease_rms = std::sqrt(best / double(n));
+  return out;
+}
+
 }  // namespace
 
 bool fit_cylinder(const cloud::Cloud& cloud, const std::vector<std::uint32_t>& pixels,
@@ -350,6 +414,8 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
       primitive.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
       primitive.axis = Eigen::Vector3d(fit.coefficients[3], fit.coefficients[4], fit.coefficients[5]).normalized();
       primitive.radius = fit.coefficients[6];
+      const CrossSection section = cross_section(cloud, fit.inliers, primitive.point, primitive.axis, primitive.radius);
+      if (section.crease_rms < params_.max_crease_ratio * section.circle_rms) return Fit{};  // a crease, not a cylinder
       return fit;
     };
     auto try_sphere = [&]() {

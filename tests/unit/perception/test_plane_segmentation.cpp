@@ -172,3 +172,93 @@ TEST(CurvedPrimitives, CansOfTheTableSceneAreCylindersOfTheirRadius) {
     EXPECT_GT(std::abs(match->axis.dot(up_C)), std::cos(5.0 * M_PI / 180.0)) << label;
   }
 }
+
+namespace {
+
+// A 320x240 pinhole view (f = 262.5 px) of a box's vertical edge pointing at the camera (two
+// faces 5 cm wide at 45 degrees to the view, 20 cm tall) beside a can of radius 3 cm, both about
+// 1 m away, with the depth noise of a Kinect there (1.5 mm); nothing else in view.
+afford::cloud::Cloud crease_and_can(std::uint64_t seed) {
+  afford::cloud::Cloud c;
+  const int w = 320, h = 240;
+  const double f = 262.5, cx = 159.5, cy = 119.5, sigma = 0.0015;
+  c.points.width = w;
+  c.points.height = h;
+  c.points.resize(std::size_t(w) * h);
+  const Eigen::Vector3d edge(-0.1, 0.0, 1.0), can(0.1, 0.0, 1.03);
+  const double s = std::sqrt(0.5), r = 0.03, half_height = 0.1;
+  const Eigen::Vector3d face_dir[2] = {{-s, 0.0, s}, {s, 0.0, s}};
+  std::uint64_t state = seed;
+  const auto gaussian = [&] {  // Box-Muller on a 64-bit LCG
+    const auto uniform = [&] {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      return (double(state >> 11) + 0.5) / double(1ull << 53);
+    };
+    return std::sqrt(-2.0 * std::log(uniform())) * std::cos(2.0 * M_PI * uniform());
+  };
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const Eigen::Vector3d ray((u - cx) / f, (v - cy) / f, 1.0);
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& d : face_dir) {  // a face: edge + a d + b y, a in [0, 5 cm]
+        const Eigen::Vector3d n = d.cross(Eigen::Vector3d::UnitY());
+        const double t = n.dot(edge) / n.dot(ray);
+        const Eigen::Vector3d x = t * ray;
+        const double along = (x - edge).dot(d);
+        if (t > 0 && along >= 0.0 && along <= 0.05 && std::abs(x.y()) <= half_height) best = std::min(best, t);
+      }
+      // The can: (t ray - can) across y has length r.
+      const double a = ray.x() * ray.x() + ray.z() * ray.z(), b = -2.0 * (ray.x() * can.x() + ray.z() * can.z()),
+                   k = can.x() * can.x() + can.z() * can.z() - r * r, disc = b * b - 4 * a * k;
+      if (disc >= 0.0) {
+        const double t = (-b - std::sqrt(disc)) / (2 * a);
+        if (std::abs(t * ray.y()) <= half_height) best = std::min(best, t);
+      }
+      auto& p = c.points[std::size_t(v) * w + u];
+      if (!std::isfinite(best)) {
+        p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN();
+        continue;
+      }
+      const double z = best + sigma * gaussian();  // depth noise along z
+      p.x = float(ray.x() * z), p.y = float(ray.y() * z), p.z = float(z);
+    }
+  }
+  return c;
+}
+
+// The cylinders the finder reports when every pixel is a candidate (no planes).
+std::vector<CurvedPrimitive> cylinders_of(const afford::cloud::Cloud& cloud, double max_crease_ratio) {
+  PlaneSegmentation planes;
+  planes.labels.assign(cloud.points.size(), -1);
+  CurvedPrimitiveParams params;
+  params.max_crease_ratio = max_crease_ratio;
+  std::vector<CurvedPrimitive> curved, cylinders;
+  CurvedPrimitiveFinder(params).find(cloud, planes, curved);
+  for (auto& c : curved) {
+    if (c.type == CurvedPrimitive::Type::Cylinder) cylinders.push_back(std::move(c));
+  }
+  return cylinders;
+}
+
+}  // namespace
+
+TEST(CurvedPrimitives, ABoxEdgeIsNoCylinderACanBesideItIs) {
+  // Without the crease test RANSAC takes the edge for a cylinder of a few centimetres in some of
+  // the seeds; with it, never, and the can stays (its radius within 5 mm: the evaluation's mark).
+  int creases_taken_without = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const auto cloud = crease_and_can(seed);
+    for (const auto& c : cylinders_of(cloud, 0.0)) creases_taken_without += c.point.x() < 0.0;
+    const auto cylinders = cylinders_of(cloud, CurvedPrimitiveParams{}.max_crease_ratio);
+    int cans = 0;
+    for (const auto& c : cylinders) {
+      EXPECT_GT(c.point.x(), 0.0) << "seed " << seed << ": a cylinder of radius " << c.radius << " on the box's edge";
+      if (c.point.x() > 0.0) {
+        ++cans;
+        EXPECT_NEAR(c.radius, 0.03, 0.005) << "seed " << seed;
+      }
+    }
+    EXPECT_EQ(cans, 1) << "seed " << seed;
+  }
+  EXPECT_GT(creases_taken_without, 0) << "the scene does not provoke the false fit it is meant to test";
+}

@@ -2,8 +2,8 @@
 // depth-continuous segments of the pixels outside planes (and of narrow plane strips, which is how
 // a cylinder's surface looks at the scale of a cell), each fitted by RANSAC with normals (PCL's
 // SAC models, deterministic: PCL seeds its generator with a constant) and refined by least
-// squares over the inliers. A first version: on mOSD it finds about two thirds of the cans with
-// radius errors far above the 5 mm target, and costs 100+ ms a frame (see the README).
+// squares over the inliers. A cylinder whose cross-section two planes explain better than its
+// circle (a box's edge) is refused.
 #pragma once
 
 #include <Eigen/Core>
@@ -36,6 +36,11 @@ struct CurvedPrimitiveParams {
   double min_radius = 0.015, max_radius = 0.15;  // cylinders [m]; mOSD cans: 3.5-6 cm
   double sigma_1m = 0.0015;  // depth noise at 1 m [m]: flatter segments are not examined
   double min_inlier_fraction = 0.6;
+  // A cylinder is refused when two planes parallel to its axis (a crease: a box's edge) fit its
+  // inliers' cross-section with an RMS distance below this share of its circle's. On the mOSD
+  // learn frames the ratio is 0.34-0.55 for the cylinders fitted to box edges and table strips
+  // and above 0.78 for those on cans: 0.7 lies in the gap.
+  double max_crease_ratio = 0.7;
   // Region growing on the surface samples (when find() gets them), whole-body paper II
   // "Surface segmentation": neighbours join when their normals are within this angle ...
   double max_normal_angle_deg = 25.0;  // a 3 cm can turns 23 deg between samples 1.2 cm apart
@@ -56,6 +61,7 @@ struct CurvedPrimitiveParams {
     v("min_radius", min_radius, "smallest cylinder/sphere radius [m]");
     v("max_radius", max_radius, "largest cylinder/sphere radius [m]");
     v("min_inlier_fraction", min_inlier_fraction, "a fit must explain this share of its segment");
+    v("max_crease_ratio", max_crease_ratio, "refuse a cylinder whose cross-section two planes fit with an RMS below this share of its circle's (0: off)");
     v("sigma_1m", sigma_1m, "depth noise at 1 m [m]; segments flatter than 2 sigma(z) are skipped");
     v("max_normal_angle_deg", max_normal_angle_deg, "region growing: normal angle between neighbours [deg]");
     v("max_variation_difference", max_variation_difference, "region growing: surface variation difference");
