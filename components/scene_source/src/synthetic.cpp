@@ -6,13 +6,51 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <random>
 
 #include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
 
 namespace afford::scene_source {
 namespace {
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+// A uniform in [0, 1) from 32 random bits.
+double unit(std::uint32_t bits) { return double(bits) * (1.0 / 4294967296.0); }
+
+// Standard normals from 32 random bits: the inverse normal CDF tabulated at 1024 equal steps of
+// probability and interpolated between them (the tails end at 1e-7 either side, 5.2 sigma): a
+// table look-up, not a logarithm and a cosine per pixel.
+class StandardNormal {
+ public:
+  StandardNormal() : table_(kSteps + 1) {
+    const auto cdf = [](double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); };
+    for (int k = 0; k <= kSteps; ++k) {
+      const double p = std::clamp(double(k) / kSteps, 1e-7, 1.0 - 1e-7);
+      double lo = -8.0, hi = 8.0;
+      for (int it = 0; it < 80; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (cdf(mid) < p ? lo : hi) = mid;
+      }
+      table_[k] = 0.5 * (lo + hi);
+    }
+  }
+  double operator()(std::uint32_t bits) const {
+    const double x = unit(bits) * kSteps;
+    const int k = std::min(int(x), kSteps - 1);
+    return table_[k] + (x - k) * (table_[k + 1] - table_[k]);
+  }
+
+ private:
+  static constexpr int kSteps = 1024;
+  std::vector<double> table_;
+};
+
 
 using Eigen::Vector3d;
 
@@ -254,9 +292,8 @@ void simulate_sensor(const RayHits& hits, const SensorModel& sensor, std::uint64
   std::uint64_t state = seed + 0x9E3779B97F4A7C15ull * (frame_index + 1);
   state = (state ^ (state >> 30)) * 0xBF58476D1CE4E5B9ull;
   state = (state ^ (state >> 27)) * 0x94D049BB133111EBull;
-  std::mt19937_64 rng(state ^ (state >> 31));
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  std::normal_distribution<double> disparity_noise(0.0, sensor.disparity_noise);
+  const std::uint64_t stream = state ^ (state >> 31);
+  static const StandardNormal standard_normal;
 
   cloud.frame_id = "camera_optical";
   cloud.has_color = true;
@@ -284,11 +321,14 @@ void simulate_sensor(const RayHits& hits, const SensorModel& sensor, std::uint64
       double z = hits.depth[i];
       if (z < sensor.min_depth || z > sensor.max_depth) continue;
       if (sensor.noise) {
+        // The pixel's own random bits (counter-based: a pixel's noise does not depend on the
+        // others): two uniforms and a normal.
+        const std::uint64_t r1 = splitmix64(stream + 2 * i), r2 = splitmix64(stream + 2 * i + 1);
         // Grazing incidence: the projected pattern smears and the pixel is lost.
         const double c = hits.cos_incidence[i];
         if (c < cos_start) {
           const double p_drop = std::clamp((cos_start - c) / (cos_start - cos_end), 0.0, 1.0);
-          if (uniform(rng) < p_drop) continue;
+          if (unit(std::uint32_t(r1)) < p_drop) continue;
         }
         // Depth edges: the far side of a jump lies in the projector's shadow.
         bool beside_edge = false;
@@ -299,10 +339,11 @@ void simulate_sensor(const RayHits& hits, const SensorModel& sensor, std::uint64
           const double zn = hits.depth[std::size_t(vv) * hits.width + uu];
           if (zn > 0.0 && z - zn > sensor.edge_jump * z) beside_edge = true;
         }
-        if (beside_edge && uniform(rng) < sensor.edge_dropout) continue;
+        if (beside_edge && unit(std::uint32_t(r1 >> 32)) < sensor.edge_dropout) continue;
         // Disparity noise, then iso-disparity quantization.
-        double disparity = fb / z + disparity_noise(rng);
-        disparity = std::round(disparity * sensor.disparity_subpixel) / sensor.disparity_subpixel;
+        double disparity = fb / z + sensor.disparity_noise * standard_normal(std::uint32_t(r2));
+        if (disparity <= 0.0) continue;
+        disparity = std::floor(disparity * sensor.disparity_subpixel + 0.5) / sensor.disparity_subpixel;
         if (disparity <= 0.0) continue;
         z = fb / disparity;
         if (z < sensor.min_depth || z > sensor.max_depth) continue;

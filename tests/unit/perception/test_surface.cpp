@@ -264,10 +264,14 @@ TEST(Primitives, TableTopIsUpInTheWorldFrame) {
   pipeline.process(cloud, frame_in.linear_acceleration_C, source.X_WC(), frame);
   EXPECT_EQ(frame.up_source, UpSource::Imu);
   EXPECT_GT(frame.up_W.dot(Vector3d::UnitZ()), std::cos(0.5 * M_PI / 180.0));
-  // The table top (world z = 0.75) is a plane whose up(p) is below 2 degrees.
+  // The table top (world z = 0.75: the largest plane there) is a plane whose up(p) is below 2
+  // degrees.
   const Primitive* top = nullptr;
   for (const auto& p : frame.primitives) {
-    if (p.type == Primitive::Type::Plane && std::abs(p.pose.translation().z() - 0.75) < 0.02) top = &p;
+    if (p.type == Primitive::Type::Plane && std::abs(p.pose.translation().z() - 0.75) < 0.02 &&
+        (top == nullptr || p.pixels.size() > top->pixels.size())) {
+      top = &p;
+    }
   }
   ASSERT_NE(top, nullptr);
   EXPECT_LT(up_angle(*top), 2.0 * M_PI / 180.0);
