@@ -220,8 +220,9 @@ void ActionGrouper::group(const Extraction& ex, std::vector<Action>& out, const 
   const std::size_t n = ex.affordances.size();
   if (n == 0) return;
   for (const auto& a : ex.affordances) {
-    require_input(a.label < ex.labels.size() && a.e1 < ex.poses.size() && (!a.bimanual() || a.e2 < ex.poses.size()),
-                  "affordance actions: an affordance refers to a label or pose the extraction does not have");
+    if (a.label >= ex.labels.size() || a.e1 >= ex.poses.size() || (a.bimanual() && a.e2 >= ex.poses.size())) {
+      throw InvalidInput("affordance actions: an affordance refers to a label or pose the extraction does not have");
+    }
   }
   link_sites(ex);
   const std::size_t sites = next_start_.size() - 1;

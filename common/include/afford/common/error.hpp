@@ -19,6 +19,10 @@ class InvalidInput : public std::runtime_error {
 inline void require_input(bool condition, const std::string& message) {
   if (!condition) throw InvalidInput(message);
 }
+// The same for a fixed message: no string is made unless it is thrown (checks in inner loops).
+inline void require_input(bool condition, const char* message) {
+  if (!condition) throw InvalidInput(message);
+}
 
 // Text from outside the program made safe to log or echo: at most `max_bytes` bytes of it, each
 // control character, DEL, backslash and non-ASCII byte written as an escape (\n, \t, \\, \xNN),
