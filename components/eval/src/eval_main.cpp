@@ -41,6 +41,11 @@ int main(int argc, char** argv) {
                          "listed count in every figure but the shape ones (default: the mOSD learn split's file)");
   perception->add_option("--min-curved-pixels", perception_options.min_curved_pixels,
                          "curved primitives of at least this many pixels count for cylinder and sphere precision (200)");
+  std::uint64_t unorganize_seed = 0;
+  perception->add_option(
+      "--unorganize", unorganize_seed,
+      "first make each organized frame unorganized: invalid points dropped, the rest shuffled by this seed "
+      "(perception organizes it again; ms includes that)");
   auto* affordances = app.add_subcommand(
       "affordances",
       "the affordance hierarchy on perceived primitives: --synthetic prints per-label precision and recall, "
@@ -122,6 +127,10 @@ int main(int argc, char** argv) {
                                   : afford::eval::evaluate_affordances_mosd(affordance_mosd, affordance_options);
     }
     if (mosd_dir.empty() == !synthetic) throw afford::InvalidInput("perception: give exactly one of --mosd DIR or --synthetic");
+    if (perception->count("--unorganize") > 0) {
+      if (synthetic) throw afford::InvalidInput("perception: --unorganize applies to --mosd files, not to --synthetic");
+      perception_options.unorganize_seed = unorganize_seed;
+    }
     return synthetic ? afford::eval::evaluate_perception_synthetic(perception_options)
                      : afford::eval::evaluate_perception_mosd(mosd_dir, perception_options);
   } catch (const afford::InvalidInput& e) {

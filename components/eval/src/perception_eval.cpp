@@ -1,6 +1,7 @@
 #include "perception_eval.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 #include <sstream>
 
 #include "afford/common/error.hpp"
+#include "afford/common/hash.hpp"
 #include "afford/common/log.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/perception/curved_primitives.hpp"
@@ -226,6 +228,39 @@ ObjectShape category_shape(const std::string& category) {
   return ObjectShape::Unknown;
 }
 
+afford::cloud::Cloud unorganized(const afford::cloud::Cloud& in, std::uint64_t seed) {
+  afford::cloud::Cloud out;
+  out.frame_id = in.frame_id;
+  out.stamp_sec = in.stamp_sec;
+  out.stamp_nanosec = in.stamp_nanosec;
+  out.has_color = in.has_color;
+  std::vector<std::uint32_t> kept;
+  for (std::uint32_t i = 0; i < in.points.size(); ++i) {
+    const auto& p = in.points[i];
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) kept.push_back(i);
+  }
+  std::uint64_t state = seed;
+  const auto next = [&state] {
+    std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  };
+  for (std::size_t k = kept.size(); k > 1; --k) std::swap(kept[k - 1], kept[next() % k]);
+  out.points.reserve(kept.size());
+  for (const std::uint32_t i : kept) out.points.push_back(in.points[i]);  // width = size, height 1
+  for (const auto& channel : in.extras) {
+    afford::cloud::ExtraChannel c = channel;
+    c.values.clear();
+    c.values.reserve(kept.size() * channel.count);
+    for (const std::uint32_t i : kept) {
+      for (std::uint32_t k = 0; k < channel.count; ++k) c.values.push_back(channel.values[std::size_t(i) * channel.count + k]);
+    }
+    out.extras.push_back(std::move(c));
+  }
+  return out;
+}
+
 nlohmann::json evaluate_perception_files(const std::vector<std::string>& files, const PerceptionEvalOptions& options) {
   auto log = afford::log::get("eval");
   const std::map<std::string, std::string> categories =
@@ -244,15 +279,21 @@ nlohmann::json evaluate_perception_files(const std::vector<std::string>& files, 
     const std::string name = std::filesystem::path(file).stem().string();
     afford::cloud::Cloud cloud;
     std::vector<std::uint32_t> truth;
+    double organize_ms = 0.0;
     try {
       cloud = afford::cloud::decode(afford::scene_source::read_cloud_file(file));
+      if (options.unorganize_seed && cloud.points.isOrganized()) {
+        cloud = unorganized(cloud, *options.unorganize_seed ^ afford::fnv1a64(name.data(), name.size()));
+      }
       // An unorganized file is organized here, labels with their points, so that perception's
-      // pixels and the labels' are the same image.
+      // pixels and the labels' are the same image; the time it takes counts as perception's.
       if (!cloud.points.isOrganized()) {
+        const auto start = std::chrono::steady_clock::now();
         afford::cloud::Cloud organized;
         const auto result = afford::cloud::organize(cloud, organized);
         if (!result.refused.empty()) throw afford::InvalidInput("unorganized, and cannot be organized: " + result.refused);
         cloud = std::move(organized);
+        organize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       }
       truth = afford::perception::mosd_regions(cloud);
     } catch (const afford::InvalidInput& e) {
@@ -262,6 +303,7 @@ nlohmann::json evaluate_perception_files(const std::vector<std::string>& files, 
     double ms = 0, primitives_ms = 0;
     std::string why;
     const auto detected = detect(segmenter, cloud, ms, primitives_ms, &why);
+    ms += organize_ms;
     if (!why.empty()) {
       reject(file, "perception rejected it: " + why);
       continue;

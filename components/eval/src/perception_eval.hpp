@@ -4,8 +4,11 @@
 
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "afford/common/point_cloud.hpp"
 
 namespace afford::eval {
 
@@ -26,7 +29,16 @@ struct PerceptionEvalOptions {
   // Curved primitives of at least this many pixels count for the precision figures (smaller
   // ones are fragments nobody plans on).
   std::size_t min_curved_pixels = 200;
+  // When set, each organized frame is first made unorganized as another tool would write it:
+  // its invalid points dropped and the rest (labels with them) shuffled by this seed. Perception
+  // then sees an unorganized cloud, and the time figures include organizing it again.
+  std::optional<std::uint64_t> unorganize_seed;
 };
+
+// The finite points of `in` in an order shuffled by `seed` (Fisher-Yates on SplitMix64), one
+// row: a cloud as a merged map or a PCD with its invalid points dropped comes. Every extra channel
+// (labels) is carried with its points; frame, stamp and colour flag are kept.
+afford::cloud::Cloud unorganized(const afford::cloud::Cloud& in, std::uint64_t seed);
 
 // Scores every PCD file: prints the per-category table and returns the summary (also the last
 // line printed): frames scored, frames_rejected with the reason of each, and the figures over

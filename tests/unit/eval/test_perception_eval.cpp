@@ -3,6 +3,7 @@
 // frames; the cylinder figures count what is reported on frames of known shapes.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -10,6 +11,7 @@
 #include "afford/scene_source/readers.hpp"
 #include "afford/scene_source/source.hpp"
 #include "perception_eval.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
 namespace ev = afford::eval;
@@ -109,4 +111,38 @@ TEST_F(PerceptionEval, FramesThatCannotBeScoredAreCountedWithTheirReason) {
   EXPECT_EQ(uncategorised["box_only_frames"], 0u);
   EXPECT_TRUE(uncategorised["spurious_cylinders_per_frame"].is_null());
   EXPECT_TRUE(uncategorised["cylinder_precision"].is_null());
+}
+
+TEST_F(PerceptionEval, ShuffledRealFramesAreOrganizedAgainAndScored) {
+  // Real frames as another tool writes them: invalid points dropped, the rest in any order.
+  // Perception must find the same table and objects.
+  AFFORD_REQUIRE_DATA("mosd/learn");
+  std::vector<std::string> files;
+  for (const char* name : {"learn0.pcd", "learn27.pcd", "learn44.pcd"}) files.push_back((data_path / name).string());
+  // The shuffle itself: every finite point once, labels with their points, order changed.
+  const auto organized = afford::cloud::decode(afford::scene_source::read_cloud_file(files[0]));
+  const auto shuffled = ev::unorganized(organized, 7);
+  EXPECT_EQ(shuffled.points.height, 1u);
+  EXPECT_EQ(shuffled.points.size(), organized.finite_count());
+  ASSERT_EQ(shuffled.extras.size(), organized.extras.size());
+  double label_sum_in = 0, label_sum_out = 0;
+  for (std::size_t i = 0; i < organized.points.size(); ++i) {
+    if (std::isfinite(organized.points[i].z)) label_sum_in += organized.extras[0].values[i];
+  }
+  for (double v : shuffled.extras[0].values) label_sum_out += v;
+  EXPECT_EQ(label_sum_in, label_sum_out);
+  // Scored: the three frames (boxes, occluded, cylinders; 7 objects) organized again from the
+  // shuffle, against the frames as recorded. Organizing again loses the points the new image's
+  // z-buffer hides and leaves holes, so an object near 80 % may drop below it: one of 7 (0.15)
+  // is allowed, no more; the table must be found in each frame.
+  ev::PerceptionEvalOptions options;
+  options.categories_file = std::string(AFFORD_SOURCE_DIR) + "/components/eval/data/mosd_learn_categories.txt";
+  const auto recorded = ev::evaluate_perception_files(files, options);
+  options.unorganize_seed = 1;
+  const auto out = ev::evaluate_perception_files(files, options);
+  EXPECT_EQ(out["frames"], 3u);
+  EXPECT_EQ(out["frames_rejected"], 0u);
+  EXPECT_EQ(out["table_found"], 1.0);
+  EXPECT_GE(out["mean_purity"].get<double>(), 0.98);
+  EXPECT_GE(out["objects_covered_80"].get<double>(), recorded["objects_covered_80"].get<double>() - 0.15);
 }
