@@ -120,7 +120,8 @@ void ActionGrouper::link_sites(const Extraction& ex) {
     const auto c = cell_of(poses[i].pose.translation(), link_of[it->second]);
     entries_.push_back({cell_key(c[0], c[1], c[2]), it->second, site_of_[i], i});
   }
-  std::vector<Entry> by_cell = entries_;
+  by_cell_ = entries_;
+  auto& by_cell = by_cell_;
   std::sort(by_cell.begin(), by_cell.end(), [](const Entry& a, const Entry& b) {
     return a.grid != b.grid ? a.grid < b.grid : a.key != b.key ? a.key < b.key : a.site < b.site;
   });

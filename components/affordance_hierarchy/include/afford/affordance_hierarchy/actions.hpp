@@ -60,7 +60,8 @@ void group_actions(const Extraction& extraction, const ActionParams& params, std
                    const Eigen::AlignedBox3d* focus = nullptr);
 
 // group_actions with its working memory kept from call to call: a component that groups every
-// frame allocates nothing once its buffers have grown to the scene.
+// frame reuses its buffers (per-pose, per-affordance and per-link arrays) once they have grown
+// to the scene.
 class ActionGrouper {
  public:
   explicit ActionGrouper(const ActionParams& params = {});
@@ -86,7 +87,7 @@ class ActionGrouper {
   std::vector<std::uint32_t> site_of_, next_start_, next_;
   std::vector<Eigen::Vector3d> site_z_;
   std::vector<std::pair<std::uint32_t, std::uint32_t>> links_;
-  std::vector<Entry> entries_;
+  std::vector<Entry> entries_, by_cell_;
   std::vector<Cell> table_;
   // Affordances by label, and by action, compressed rows.
   std::vector<std::uint32_t> label_start_, by_label_, action_start_, by_action_;
