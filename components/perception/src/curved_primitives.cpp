@@ -318,7 +318,8 @@ void CurvedPrimitiveFinder::grow_on_surface(const cloud::Cloud& cloud, const Sur
 }
 
 void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& planes,
-                                 std::vector<CurvedPrimitive>& out, const SurfaceGeometry* surface) const {
+                                 std::vector<CurvedPrimitive>& out, const SurfaceGeometry* surface,
+                                 const std::vector<bool>* narrow_given) const {
   out.clear();
   const std::size_t n = cloud.points.size();
   if (n == 0 || cloud.points.height <= 1) return;
@@ -328,7 +329,8 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
   }
   const int w = int(cloud.points.width), h = int(cloud.points.height);
   // 1. Candidates: pixels outside planes, and the pixels of narrow planes.
-  const std::vector<bool> narrow = narrow_planes(cloud, planes);
+  const std::vector<bool> narrow =
+      narrow_given != nullptr && narrow_given->size() == planes.planes.size() ? *narrow_given : narrow_planes(cloud, planes);
   std::vector<std::int32_t> segment(n, -1);
   std::vector<bool> candidate(n, false);
   for (std::size_t i = 0; i < n; ++i) {

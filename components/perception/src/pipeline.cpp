@@ -118,17 +118,18 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
   // a cylinder (all but the narrow ones): those take their plane's normal and zero curvature.
   const bool need_surface = params_.find_curved || params_.find_patches;
   plane_mask_.assign(pts.size(), 0);
+  narrow_.clear();
+  if (need_surface || params_.find_curved) narrow_ = curved_finder_.narrow_planes(cloud, planes_);
   if (need_surface) {
-    const std::vector<bool> narrow = curved_finder_.narrow_planes(cloud, planes_);
     for (std::size_t r = 0; r < planes_.planes.size(); ++r) {
-      if (narrow[r]) continue;
+      if (narrow_[r]) continue;
       for (auto i : planes_.planes[r].pixels) plane_mask_[i] = 1;
     }
     surface_estimator_.estimate(cloud, surface_, &plane_mask_, description.focal_length);
   }
   out.times.surface = ms_since(t);
   curved_.clear();
-  if (params_.find_curved) curved_finder_.find(cloud, planes_, curved_, &surface_);
+  if (params_.find_curved) curved_finder_.find(cloud, planes_, curved_, &surface_, &narrow_);
   if (params_.find_plates) {
     // Plates among the points neither a plane nor a cylinder or sphere took.
     taken_.assign(pts.size(), 0);

@@ -83,8 +83,9 @@ class CurvedPrimitiveFinder {
   // With `surface` (estimated at least on the candidate pixels: outside planes and on narrow
   // planes), segments come from region growing on its samples and RANSAC uses its normals;
   // without, from depth-continuous flood fill with window normals.
+  // `narrow`, when given, is narrow_planes(cloud, planes) computed already.
   void find(const cloud::Cloud& cloud, PlaneSegmentation& planes, std::vector<CurvedPrimitive>& out,
-            const SurfaceGeometry* surface = nullptr) const;
+            const SurfaceGeometry* surface = nullptr, const std::vector<bool>* narrow = nullptr) const;
   // Per plane: whether it is narrow (its in-plane minor spread below narrow_plane_width), i.e. a
   // candidate part of a cylinder.
   std::vector<bool> narrow_planes(const cloud::Cloud& cloud, const PlaneSegmentation& planes) const;

@@ -129,6 +129,7 @@ class PerceptionPipeline {
   std::vector<CurvedPrimitive> curved_;
   SurfaceGeometry surface_;
   std::vector<std::uint8_t> plane_mask_, taken_;
+  std::vector<bool> narrow_;  // per plane: narrow (a candidate part of a cylinder), once a frame
   std::vector<std::uint32_t> primitive_of_pixel_;
   cloud::Cloud organized_;  // an unorganized input, organized
 };
