@@ -15,6 +15,16 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(AFFORD_BUILD_TESTS "Build the unit, integration and data tests" ON)
 option(AFFORD_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ON)
 
+# The portable build is the default (-O2 of RelWithDebInfo, baseline x86-64). AFFORD_NATIVE builds
+# for this machine's CPU at -O3 (AVX2/AVX-512 where present); the binaries then run only on CPUs
+# like it. Eigen's alignment stays at 16 bytes so that our objects keep the layout Debian's PCL
+# and OMPL (built for baseline x86-64) were compiled against.
+option(AFFORD_NATIVE "Build with -O3 -march=native (not portable to other CPUs)" OFF)
+if(AFFORD_NATIVE)
+  add_compile_options(-O3 -march=native)
+  add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=16 EIGEN_MAX_STATIC_ALIGN_BYTES=16)
+endif()
+
 option(AFFORD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (launch_scripts/sanitize.sh)" OFF)
 option(AFFORD_FUZZ "Build the libFuzzer targets (clang; instruments the whole build for coverage)" OFF)
 

@@ -59,7 +59,8 @@ void BM_CylindersAndSpheres(benchmark::State& state) {
   segmenter.segment(*cloud, fresh);
   // The surface samples the pipeline gives it (off the planes that cannot hold a cylinder).
   std::vector<std::uint8_t> mask(cloud->points.size(), 0);
-  const auto narrow = finder.narrow_planes(*cloud, fresh);
+  std::vector<bool> narrow;
+  finder.narrow_planes(*cloud, fresh, narrow);
   for (std::size_t r = 0; r < fresh.planes.size(); ++r) {
     if (!narrow[r]) {
       for (auto i : fresh.planes[r].pixels) mask[i] = 1;

@@ -59,6 +59,11 @@ afford_add_test(NAME test_perception LABEL perception
           unit/perception/test_occupancy.cpp
   LIBS afford_perception_core afford_scene_source_core opencv_imgcodecs opencv_core)
 
+# Its own executable: it replaces malloc (no sanitizer build defines it, being no INPUT test).
+afford_add_test(NAME test_perception_allocations LABEL perception
+  SOURCES unit/perception/test_perception_allocations.cpp
+  LIBS afford_perception_core afford_scene_source_core)
+
 afford_add_test(NAME test_perception_node LABEL perception INPUT
   SOURCES unit/perception/test_perception_node.cpp
   LIBS afford_perception_dds afford_scene_source_core)

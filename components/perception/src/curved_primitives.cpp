@@ -232,20 +232,24 @@ CurvedPrimitiveFinder::CurvedPrimitiveFinder(const CurvedPrimitiveParams& params
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
 }
 
-std::vector<bool> CurvedPrimitiveFinder::narrow_planes(const cloud::Cloud& cloud, const PlaneSegmentation& planes) const {
-  std::vector<bool> narrow(planes.planes.size(), false);
+void CurvedPrimitiveFinder::narrow_planes(const cloud::Cloud& cloud, const PlaneSegmentation& planes,
+                                          std::vector<bool>& narrow) const {
+  narrow.assign(planes.planes.size(), false);
   for (std::size_t r = 0; r < planes.planes.size(); ++r) {
     const auto& plane = planes.planes[r];
     if (plane.pixels.empty()) {
       narrow[r] = true;
       continue;
     }
-    detail::PointSums sums;
-    for (auto i : plane.pixels) sums.add(cloud.points[i].x, cloud.points[i].y, cloud.points[i].z);
     // The in-plane minor spread: the middle principal variance.
-    narrow[r] = std::sqrt(std::max(0.0, sums.principal().eigenvalues()(1))) < params_.narrow_plane_width;
+    double variance = plane.variances(1);
+    if (!plane.moments) {
+      detail::PointSums sums;
+      for (auto i : plane.pixels) sums.add(cloud.points[i].x, cloud.points[i].y, cloud.points[i].z);
+      variance = sums.principal().eigenvalues()(1);
+    }
+    narrow[r] = std::sqrt(std::max(0.0, variance)) < params_.narrow_plane_width;
   }
-  return narrow;
 }
 
 void CurvedPrimitiveFinder::grow_on_surface(const cloud::Cloud& cloud, const SurfaceGeometry& surface,
@@ -329,8 +333,10 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
   }
   const int w = int(cloud.points.width), h = int(cloud.points.height);
   // 1. Candidates: pixels outside planes, and the pixels of narrow planes.
-  const std::vector<bool> narrow =
-      narrow_given != nullptr && narrow_given->size() == planes.planes.size() ? *narrow_given : narrow_planes(cloud, planes);
+  std::vector<bool> narrow_here;
+  const bool given = narrow_given != nullptr && narrow_given->size() == planes.planes.size();
+  if (!given) narrow_planes(cloud, planes, narrow_here);
+  const std::vector<bool>& narrow = given ? *narrow_given : narrow_here;
   std::vector<std::int32_t> segment(n, -1);
   std::vector<bool> candidate(n, false);
   for (std::size_t i = 0; i < n; ++i) {
@@ -454,7 +460,10 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
     if (narrow[r]) {
       std::size_t inside = 0;
       for (auto i : planes.planes[r].pixels) inside += claimed[i];
-      if (2 * inside > planes.planes[r].pixels.size()) continue;
+      if (2 * inside > planes.planes[r].pixels.size()) {
+        planes.spare_pixels.push_back(std::move(planes.planes[r].pixels));
+        continue;
+      }
     }
     remap[r] = std::int32_t(kept.size());
     kept.push_back(std::move(planes.planes[r]));

@@ -96,13 +96,6 @@ DepthModel DepthModel::fit(std::vector<double> depths, double resolution, double
   return DepthModel(near_on_layer, far, step);
 }
 
-std::int32_t DepthModel::layer(double z) const {
-  if (!(z > 0.0) || !std::isfinite(z) || z < near_ * (1.0 - 1e-9) || z > far_ * (1.0 + 1e-9)) return kNoLayer;
-  // Non-negative here (z >= N), so adding 0.5 and truncating rounds; std::lround is 5x slower and
-  // this runs for every neighbour of every pixel in the curved-primitive normals.
-  return static_cast<std::int32_t>((1.0 / near_ - 1.0 / z) / step_ + 0.5);
-}
-
 double DepthModel::depth(std::int32_t layer) const { return 1.0 / (1.0 / near_ - layer * step_); }
 
 double DepthModel::layer_range(std::int32_t layer) const { return depth(layer + 1) - depth(layer - 1); }

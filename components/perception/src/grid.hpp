@@ -15,11 +15,28 @@ inline bool theta(const std::vector<std::int32_t>& layers, std::uint32_t a, std:
   return layers[a] != kNoLayer && layers[b] != kNoLayer && std::abs(layers[a] - layers[b]) <= 2;
 }
 
-// Breadth-first flood over the 4-neighbours of a w x h row-major pixel grid: for every pixel i
+// A first-in first-out queue of pixels for floods in which every pixel enters at most once: a
+// vector and its head, kept with its capacity from frame to frame (a std::deque allocates as it
+// grows and frees its blocks as it drains).
+struct PixelFifo {
+  std::vector<std::uint32_t> items;
+  std::size_t head = 0;
+  void clear() {
+    items.clear();
+    head = 0;
+  }
+  bool empty() const { return head == items.size(); }
+  std::uint32_t front() const { return items[head]; }
+  void pop_front() { ++head; }
+  void push_back(std::uint32_t i) { items.push_back(i); }
+};
+
+// Breadth-first flood over the 4-neighbours of a w x h row-major pixel grid (`queue`: a
+// PixelFifo or a std::deque): for every pixel i
 // taken from `queue` and every neighbour j with accept(i, j), take(i, j) is called and j queued.
 // accept must reject what was taken already.
-template <class Accept, class Take>
-void flood4(std::deque<std::uint32_t>& queue, int w, int h, Accept&& accept, Take&& take) {
+template <class Queue, class Accept, class Take>
+void flood4(Queue& queue, int w, int h, Accept&& accept, Take&& take) {
   while (!queue.empty()) {
     const std::uint32_t i = queue.front();
     queue.pop_front();

@@ -114,12 +114,13 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
       focal_length_of(cloud, description.focal_length > 0.0 ? description.focal_length : known_focal);
   segmenter_.segment(cloud, planes_);
   out.times.planes = ms_since(t);
+  stage_done("planes");
   // Surface geometry (normals, curvatures) except on the pixels of planes that cannot be part of
   // a cylinder (all but the narrow ones): those take their plane's normal and zero curvature.
   const bool need_surface = params_.find_curved || params_.find_patches;
   plane_mask_.assign(pts.size(), 0);
   narrow_.clear();
-  if (need_surface || params_.find_curved) narrow_ = curved_finder_.narrow_planes(cloud, planes_);
+  if (need_surface || params_.find_curved) curved_finder_.narrow_planes(cloud, planes_, narrow_);
   if (need_surface) {
     for (std::size_t r = 0; r < planes_.planes.size(); ++r) {
       if (narrow_[r]) continue;
@@ -128,6 +129,7 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
     surface_estimator_.estimate(cloud, surface_, &plane_mask_, description.focal_length);
   }
   out.times.surface = ms_since(t);
+  stage_done("surface");
   curved_.clear();
   if (params_.find_curved) curved_finder_.find(cloud, planes_, curved_, &surface_, &narrow_);
   if (params_.find_plates) {
@@ -139,15 +141,17 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
     for (const auto& c : curved_) {
       for (auto i : c.pixels) taken_[i] = 1;
     }
-    find_plates(cloud, taken_, params_.plates, planes_.planes);
+    find_plates(cloud, taken_, params_.plates, planes_, plate_buffers_);
   }
   out.times.curved = ms_since(t);
+  stage_done("curved");
 
   std::vector<Primitive>& primitives = out.primitives;
   describe_primitives(cloud, planes_, curved_, description, primitives);
   Eigen::Vector3d up_C;
   out.up_source = choose_up(accelerometer_C, configured_up_, X_WC, primitives, up_C);
   out.times.describe = ms_since(t);
+  stage_done("describe");
 
   if (params_.find_patches) {
     primitive_of_pixel_.assign(pts.size(), 0xFFFFFFFFu);
@@ -175,12 +179,15 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
       s.valid = true;
     }
     out.times.surface += ms_since(t);
+    stage_done("surface");
     patcher_.cluster(cloud, surface_, primitive_of_pixel_, up_C, out.patches);
     transform_patches(out.patches, X_WC);
     out.times.patches = ms_since(t);
+    stage_done("patches");
   }
   finalize_primitives(primitives, up_C, X_WC);
   out.up_W = X_WC.rotation() * up_C;
+  stage_done("finalize");
   out.times.total = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 

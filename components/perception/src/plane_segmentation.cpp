@@ -3,9 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <deque>
 #include <numeric>
-#include <set>
 
 #include "afford/common/error.hpp"
 #include "grid.hpp"
@@ -29,6 +27,13 @@ bool finite_point(const pcl::PointXYZRGBA& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
 
+void set_moments(const Sums& sums, PlaneRegion& plane) {
+  const auto eig = sums.principal();
+  plane.variances = eig.eigenvalues();
+  plane.major = eig.eigenvectors().col(2);
+  plane.moments = true;
+}
+
 }  // namespace
 
 PlaneRegion fit_plane(const std::vector<Eigen::Vector3d>& points) {
@@ -43,11 +48,49 @@ PlaneRegion fit_plane(const std::vector<Eigen::Vector3d>& points) {
   return r;
 }
 
+namespace detail {
+
+// The segmenter's buffers, kept from frame to frame: a frame like the last allocates nothing.
+struct PlaneWorkspace {
+  struct Region {
+    Sums sums;
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+    double d = 0.0;
+    std::uint32_t begin = 0, end = 0;  // its cells: grown[begin, end), in the order they joined
+  };
+  std::vector<Cell> cells;
+  std::vector<std::uint32_t> order;          // planar cells, flattest first
+  std::vector<std::uint32_t> grown;          // the regions' cells, region after region
+  std::vector<Region> regions, merged;
+  std::vector<std::int32_t> parent, region_of_cell, merged_index, cell_owner;
+  std::vector<std::uint8_t> touching;        // regions x regions: touching on the cell grid
+  std::vector<std::uint32_t> merged_cells, merged_begin;  // each merged region's cells, flat
+  std::vector<std::array<std::int32_t, 4>> ring;
+  std::vector<int> cell_of_column, cell_of_row;
+  std::vector<std::uint32_t> seeds;
+  detail::PixelFifo frontier;
+  std::vector<std::uint8_t> full;            // per cell: every measured pixel labelled by the seeding
+  std::vector<Sums> sums;
+};
+
+}  // namespace detail
+
 PlaneSegmenter::PlaneSegmenter(const PlaneSegmentationParams& params, const DepthModel& model)
-    : params_(params), model_(model) {
+    : params_(params), model_(model), workspace_(std::make_unique<detail::PlaneWorkspace>()) {
   if (params.cell_size < 2) throw InvalidInput("plane segmentation: cell_size must be >= 2");
   if (!(params.sigma_1m > 0.0)) throw InvalidInput("plane segmentation: sigma_1m must be positive");
 }
+
+PlaneSegmenter::PlaneSegmenter(const PlaneSegmenter& other)
+    : params_(other.params_), model_(other.model_), workspace_(std::make_unique<detail::PlaneWorkspace>()) {}
+
+PlaneSegmenter& PlaneSegmenter::operator=(const PlaneSegmenter& other) {
+  params_ = other.params_;
+  model_ = other.model_;
+  return *this;
+}
+
+PlaneSegmenter::~PlaneSegmenter() = default;
 
 void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) const {
   const auto& pts = cloud.points;
@@ -55,6 +98,11 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
   if (std::size_t(width) * std::size_t(height) != pts.size() || (height <= 1 && !pts.empty())) {
     throw InvalidInput("plane segmentation needs an organized cloud; got " + std::to_string(width) + "x" +
                        std::to_string(height) + " with " + std::to_string(pts.size()) + " points");
+  }
+  detail::PlaneWorkspace& ws = *workspace_;
+  // The planes' pixel lists go back to the pool, to be refilled.
+  for (auto& plane : out.planes) {
+    if (plane.pixels.capacity() > 0) out.spare_pixels.push_back(std::move(plane.pixels));
   }
   out.planes.clear();
   out.labels.assign(pts.size(), -1);
@@ -67,7 +115,8 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
   auto sigma = [&](double z) { return params_.sigma_1m * z * z; };
 
   // 1. Cells.
-  std::vector<Cell> cells(std::size_t(cells_x) * cells_y);
+  auto& cells = ws.cells;
+  cells.assign(std::size_t(cells_x) * cells_y, Cell{});
   const double min_valid = params_.min_valid_fraction * cs * cs;
   for (int cy = 0; cy < cells_y; ++cy) {
     for (int cx = 0; cx < cells_x; ++cx) {
@@ -88,23 +137,22 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
       for (int v = cy * cs; v < (cy + 1) * cs; ++v) {
         int steps[64];
         int count = 0;
-        bool missing = false;
         for (int u = cx * cs; u + 1 < (cx + 1) * cs; ++u) {
           const std::size_t i0 = std::size_t(v) * width + u;
           const float z0 = pts[i0].z, z1 = pts[i0 + 1].z;
           if (!std::isfinite(z0) || !std::isfinite(z1)) continue;
           const std::int32_t l0 = layer[i0], l1 = layer[i0 + 1];
-          if (l0 == kNoLayer || l1 == kNoLayer) {
-            missing = true;
-            continue;
-          }
+          if (l0 == kNoLayer || l1 == kNoLayer) continue;
           if (count < 64) steps[count++] = l1 - l0;
         }
-        if (missing && count == 0) continue;
         if (count == 0) continue;
+        // The median step, by insertion sort: a row has cell_size - 1 steps.
         int sorted[64];
-        std::copy(steps, steps + count, sorted);
-        std::nth_element(sorted, sorted + count / 2, sorted + count);
+        for (int k = 0; k < count; ++k) {
+          int j = k;
+          while (j > 0 && sorted[j - 1] > steps[k]) sorted[j] = sorted[j - 1], --j;
+          sorted[j] = steps[k];
+        }
         const int median = sorted[count / 2];
         for (int k = 0; k < count; ++k) {
           if (std::abs(steps[k] - median) > 2) {
@@ -124,37 +172,35 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
   }
 
   // 2. Region growing on the cell grid, seeds from the flattest cells.
-  std::vector<std::size_t> order;
-  for (std::size_t i = 0; i < cells.size(); ++i) {
+  auto& order = ws.order;
+  order.clear();
+  for (std::uint32_t i = 0; i < cells.size(); ++i) {
     if (cells[i].planar) order.push_back(i);
   }
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
     return cells[a].rms / sigma(cells[a].z) < cells[b].rms / sigma(cells[b].z);
   });
   const double cos_grow = std::cos(params_.max_normal_angle_deg * M_PI / 180.0);
-  struct Region {
-    Sums sums;
-    Eigen::Vector3d normal;
-    double d;
-    std::vector<std::size_t> cells;
-  };
-  std::vector<Region> regions;
-  std::deque<std::size_t> queue;
-  for (std::size_t seed : order) {
+  auto& regions = ws.regions;
+  auto& grown = ws.grown;
+  regions.clear();
+  grown.clear();
+  for (std::uint32_t seed : order) {
     if (cells[seed].region >= 0 || cells[seed].tried) continue;
-    Region region{cells[seed].sums, cells[seed].normal, cells[seed].d, {seed}};
+    detail::PlaneWorkspace::Region region{cells[seed].sums, cells[seed].normal, cells[seed].d,
+                                          std::uint32_t(grown.size()), 0};
     const auto id = static_cast<std::int32_t>(regions.size());
     cells[seed].region = id;
-    queue.assign(1, seed);
+    grown.push_back(seed);
     double refit_at = 2.0 * region.sums.n;
-    while (!queue.empty()) {
-      const std::size_t c = queue.front();
-      queue.pop_front();
+    // Breadth first: the region's cells, in the order they joined, are the queue.
+    for (std::size_t head = region.begin; head < grown.size(); ++head) {
+      const std::uint32_t c = grown[head];
       const int cx = int(c % cells_x), cy = int(c / cells_x);
       const int nx[] = {cx + 1, cx - 1, cx, cx}, ny[] = {cy, cy, cy + 1, cy - 1};
       for (int k = 0; k < 4; ++k) {
         if (nx[k] < 0 || ny[k] < 0 || nx[k] >= cells_x || ny[k] >= cells_y) continue;
-        const std::size_t nb = std::size_t(ny[k]) * cells_x + nx[k];
+        const std::uint32_t nb = std::uint32_t(ny[k]) * cells_x + nx[k];
         Cell& cell = cells[nb];
         if (!cell.planar || cell.region >= 0) continue;
         if (cell.normal.dot(region.normal) < cos_grow) continue;
@@ -162,8 +208,7 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
         if (std::abs(region.normal.dot(c_nb) + region.d) > params_.max_plane_distance * sigma(cell.z)) continue;
         cell.region = id;
         region.sums.add(cell.sums);
-        region.cells.push_back(nb);
-        queue.push_back(nb);
+        grown.push_back(nb);
         if (region.sums.n > refit_at) {  // refit as the region doubles: O(log n) eigenproblems
           double mse;
           region.sums.fit_plane(region.normal, region.d, mse);
@@ -171,44 +216,51 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
         }
       }
     }
+    region.end = std::uint32_t(grown.size());
     // A region one cell thin is the crease between two faces (cells straddling the edge fit an
     // in-between plane within the noise), not a surface.
     double mx = 0, my = 0, mxx = 0, myy = 0, mxy = 0;
-    for (std::size_t c : region.cells) {
+    for (std::uint32_t k = region.begin; k < region.end; ++k) {
+      const std::uint32_t c = grown[k];
       const double x = double(c % cells_x), y = double(c / cells_x);
       mx += x; my += y; mxx += x * x; myy += y * y; mxy += x * y;
     }
-    const double k = double(region.cells.size());
+    const double k = double(region.end - region.begin);
     mx /= k; my /= k;
     const double a = mxx / k - mx * mx, b = mxy / k - mx * my, e = myy / k - my * my;
     const double minor_variance = 0.5 * (a + e) - std::sqrt(0.25 * (a - e) * (a - e) + b * b);
     const bool thin = minor_variance < 0.1;  // a line of cells, one wide
-    if (int(region.cells.size()) < params_.min_region_cells || thin) {
-      for (std::size_t c : region.cells) {
-        cells[c].region = -1;
-        cells[c].tried = true;  // not a seed again; may still join a larger region
+    if (int(region.end - region.begin) < params_.min_region_cells || thin) {
+      for (std::uint32_t j = region.begin; j < region.end; ++j) {
+        cells[grown[j]].region = -1;
+        cells[grown[j]].tried = true;  // not a seed again; may still join a larger region
       }
+      grown.resize(region.begin);
       continue;
     }
     double mse;
     region.sums.fit_plane(region.normal, region.d, mse);
-    regions.push_back(std::move(region));
+    regions.push_back(region);
   }
 
   // 3. Merge coplanar regions (a table cut in parts by the objects on it is one plane).
   const double cos_merge = std::cos(params_.merge_angle_deg * M_PI / 180.0);
-  std::vector<std::int32_t> parent(regions.size());
+  const std::size_t R = regions.size();
+  auto& parent = ws.parent;
+  parent.resize(R);
   std::iota(parent.begin(), parent.end(), 0);
   auto root = [&](std::int32_t i) {
     while (parent[i] != i) i = parent[i] = parent[parent[i]];
     return i;
   };
   // Regions touching on the cell grid (8-neighbourhood).
-  std::vector<std::int32_t> region_of_cell(cells.size(), -1);
-  for (std::size_t r = 0; r < regions.size(); ++r) {
-    for (std::size_t c : regions[r].cells) region_of_cell[c] = std::int32_t(r);
+  auto& region_of_cell = ws.region_of_cell;
+  region_of_cell.assign(cells.size(), -1);
+  for (std::size_t r = 0; r < R; ++r) {
+    for (std::uint32_t k = regions[r].begin; k < regions[r].end; ++k) region_of_cell[grown[k]] = std::int32_t(r);
   }
-  std::set<std::pair<std::int32_t, std::int32_t>> touching;
+  auto& touching = ws.touching;
+  touching.assign(R * R, 0);
   for (std::size_t c = 0; c < cells.size(); ++c) {
     const std::int32_t a = region_of_cell[c];
     if (a < 0) continue;
@@ -218,54 +270,69 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
         const int x = cx + dx, y = cy + dy;
         if (x < 0 || y < 0 || x >= cells_x || y >= cells_y) continue;
         const std::int32_t b = region_of_cell[std::size_t(y) * cells_x + x];
-        if (b >= 0 && b != a) touching.insert({std::min(a, b), std::max(a, b)});
+        if (b >= 0 && b != a) touching[std::size_t(std::min(a, b)) * R + std::size_t(std::max(a, b))] = 1;
       }
     }
   }
-  for (std::size_t i = 0; i < regions.size(); ++i) {
-    for (std::size_t j = i + 1; j < regions.size(); ++j) {
+  for (std::size_t i = 0; i < R; ++i) {
+    for (std::size_t j = i + 1; j < R; ++j) {
       if (regions[i].normal.dot(regions[j].normal) < cos_merge) continue;
       // Apart on the image, only large pieces merge (a table seen around the objects on it);
       // two boxes' tops at the same height stay two.
-      const bool apart = !touching.count({std::int32_t(i), std::int32_t(j)});
-      if (apart && std::min(regions[i].cells.size(), regions[j].cells.size()) < std::size_t(params_.merge_apart_min_cells)) {
-        continue;
-      }
+      const bool apart = !touching[i * R + j];
+      const std::size_t cells_i = regions[i].end - regions[i].begin, cells_j = regions[j].end - regions[j].begin;
+      if (apart && std::min(cells_i, cells_j) < std::size_t(params_.merge_apart_min_cells)) continue;
       const Eigen::Vector3d ci = regions[i].sums.centroid(), cj = regions[j].sums.centroid();
       if (std::abs(regions[i].normal.dot(cj) + regions[i].d) > params_.merge_offset) continue;
       if (std::abs(regions[j].normal.dot(ci) + regions[j].d) > params_.merge_offset) continue;
       parent[root(std::int32_t(j))] = root(std::int32_t(i));
     }
   }
-  std::vector<std::int32_t> merged_index(regions.size(), -1);
-  std::vector<Region> merged;
-  for (std::size_t i = 0; i < regions.size(); ++i) {
+  // Merged regions in the order of their first part; each one's cells are its parts' cells, part
+  // after part.
+  auto& merged_index = ws.merged_index;
+  auto& merged = ws.merged;
+  merged_index.assign(R, -1);
+  merged.clear();
+  for (std::size_t i = 0; i < R; ++i) {
     const std::int32_t r = root(std::int32_t(i));
     if (merged_index[r] < 0) {
       merged_index[r] = std::int32_t(merged.size());
-      merged.push_back(Region{Sums{}, Eigen::Vector3d::Zero(), 0.0, {}});
+      merged.push_back(detail::PlaneWorkspace::Region{});
     }
-    Region& m = merged[merged_index[r]];
+    auto& m = merged[merged_index[r]];
     m.sums.add(regions[i].sums);
-    m.cells.insert(m.cells.end(), regions[i].cells.begin(), regions[i].cells.end());
+    m.end += regions[i].end - regions[i].begin;  // its cell count, for now
   }
+  std::uint32_t offset = 0;
   for (auto& m : merged) {
+    const std::uint32_t count = m.end;
+    m.begin = m.end = offset;
+    offset += count;
     double mse;
     m.sums.fit_plane(m.normal, m.d, mse);
+  }
+  auto& merged_cells = ws.merged_cells;
+  merged_cells.resize(offset);
+  for (std::size_t i = 0; i < R; ++i) {
+    auto& m = merged[merged_index[root(std::int32_t(i))]];
+    for (std::uint32_t k = regions[i].begin; k < regions[i].end; ++k) merged_cells[m.end++] = grown[k];
   }
 
   // 4. Pixels: those of the region cells within the plane band, then a flood fill outwards
   //    through pixels within the band that are depth-continuous (Theta, eq. 3) with the region,
   //    only into the ring of cells around the region (refining its boundary; a flood without
   //    bounds would run along the band where another surface crosses the plane).
-  std::vector<std::int32_t> cell_owner(cells.size(), -1);
+  auto& cell_owner = ws.cell_owner;
+  cell_owner.assign(cells.size(), -1);
   for (std::size_t r = 0; r < merged.size(); ++r) {
-    for (std::size_t c : merged[r].cells) cell_owner[c] = std::int32_t(r);
+    for (std::uint32_t k = merged[r].begin; k < merged[r].end; ++k) cell_owner[merged_cells[k]] = std::int32_t(r);
   }
   // The regions owning a cell or one of its 8 neighbours, up to four (kCrowded: more), and the
   // cell of each image column and row: the flood asks for every pixel it tests.
   constexpr std::int32_t kCrowded = -2;
-  std::vector<std::array<std::int32_t, 4>> ring(cells.size());
+  auto& ring = ws.ring;
+  ring.resize(cells.size());
   for (int cy = 0; cy < cells_y; ++cy) {
     for (int cx = 0; cx < cells_x; ++cx) {
       std::array<std::int32_t, 4>& owners = ring[std::size_t(cy) * cells_x + cx];
@@ -287,7 +354,10 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
       }
     }
   }
-  std::vector<int> cell_of_column = std::vector<int>(std::size_t(width)), cell_of_row = std::vector<int>(std::size_t(height));
+  auto& cell_of_column = ws.cell_of_column;
+  auto& cell_of_row = ws.cell_of_row;
+  cell_of_column.resize(std::size_t(width));
+  cell_of_row.resize(std::size_t(height));
   for (int u = 0; u < width; ++u) cell_of_column[u] = std::min(u / cs, cells_x - 1);
   for (int v = 0; v < height; ++v) cell_of_row[v] = std::min(v / cs, cells_y - 1);
   auto near_region = [&](std::uint32_t pixel, std::int32_t r) {
@@ -303,11 +373,15 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
     }
     return false;
   };
-  std::deque<std::uint32_t> frontier;
-  std::vector<std::uint32_t> seeds;
+  auto& seeds = ws.seeds;
+  auto& full = ws.full;
+  seeds.clear();
+  full.assign(cells.size(), 0);
   for (std::size_t r = 0; r < merged.size(); ++r) {
-    for (std::size_t c : merged[r].cells) {
+    for (std::uint32_t k = merged[r].begin; k < merged[r].end; ++k) {
+      const std::uint32_t c = merged_cells[k];
       const int cx = int(c % cells_x), cy = int(c / cells_x);
+      double labelled = 0.0;
       for (int v = cy * cs; v < (cy + 1) * cs; ++v) {
         for (int u = cx * cs; u < (cx + 1) * cs; ++u) {
           const std::uint32_t i = std::uint32_t(v) * width + u;
@@ -317,13 +391,19 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
           if (dist <= params_.max_plane_distance * sigma(p.z)) {
             out.labels[i] = std::int32_t(r);
             seeds.push_back(i);
+            labelled += 1.0;
           }
         }
       }
+      // Labels are only ever set: such a cell's pixels stay its region's, and its running sums
+      // are theirs.
+      full[c] = labelled == cells[c].sums.n;
     }
   }
   // The flood starts from the labelled pixels with an unlabelled neighbour, in the order labelled:
   // the others can take nothing (labels are only ever set), so leaving them out changes no label.
+  auto& frontier = ws.frontier;
+  frontier.clear();
   for (const std::uint32_t i : seeds) {
     const int u = int(i % std::uint32_t(width)), v = int(i / std::uint32_t(width));
     if ((u + 1 < width && out.labels[i + 1] < 0) || (u > 0 && out.labels[i - 1] < 0) ||
@@ -354,14 +434,33 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
       },
       [&](std::uint32_t i, std::uint32_t j) { out.labels[j] = out.labels[i]; });
 
-  // 5. Final planes from their pixels.
-  std::vector<Sums> sums(merged.size());
+  // 5. Final planes from their pixels: the running sums of the full cells, the points of the
+  //    rest.
+  auto& sums = ws.sums;
+  sums.assign(merged.size(), Sums{});
   out.planes.resize(merged.size());
-  for (std::uint32_t i = 0; i < out.labels.size(); ++i) {
-    const std::int32_t r = out.labels[i];
-    if (r < 0) continue;
-    sums[r].add(pts[i].x, pts[i].y, pts[i].z);
-    out.planes[r].pixels.push_back(i);
+  for (auto& plane : out.planes) {
+    if (out.spare_pixels.empty()) continue;
+    plane.pixels = std::move(out.spare_pixels.back());
+    out.spare_pixels.pop_back();
+    plane.pixels.clear();
+  }
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    if (full[c]) sums[cell_owner[c]].add(cells[c].sums);
+  }
+  const int covered_w = cells_x * cs, covered_h = cells_y * cs;
+  for (int v = 0; v < height; ++v) {
+    const std::uint32_t row = std::uint32_t(v) * std::uint32_t(width);
+    const std::size_t cell_row = std::size_t(cell_of_row[v]) * std::size_t(cells_x);
+    const bool row_in_cells = v < covered_h;
+    for (int u = 0; u < width; ++u) {
+      const std::uint32_t i = row + std::uint32_t(u);
+      const std::int32_t r = out.labels[i];
+      if (r < 0) continue;
+      out.planes[r].pixels.push_back(i);
+      if (row_in_cells && u < covered_w && full[cell_row + std::size_t(cell_of_column[u])]) continue;
+      sums[r].add(pts[i].x, pts[i].y, pts[i].z);
+    }
   }
   for (std::size_t r = 0; r < merged.size(); ++r) {
     PlaneRegion& plane = out.planes[r];
@@ -369,15 +468,18 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
     sums[r].fit_plane(plane.normal, plane.d, mse);
     plane.centroid = sums[r].centroid();
     plane.rms = std::sqrt(mse);
+    set_moments(sums[r], plane);
   }
 }
 
 void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& taken, const PlateParams& params,
-                 std::vector<PlaneRegion>& out) {
+                 PlaneSegmentation& planes, PlateBuffers& buffers) {
   const auto& pts = cloud.points;
   const int w = int(pts.width), h = int(pts.height);
-  std::vector<std::int32_t> component(pts.size(), -1);
-  std::vector<std::uint32_t> stack, members;
+  auto& component = buffers.component;
+  auto& stack = buffers.stack;
+  auto& members = buffers.members;
+  component.assign(pts.size(), -1);
   auto free_at = [&](std::size_t i) { return !taken[i] && std::isfinite(pts[i].z) && component[i] < 0; };
   std::int32_t next = 0;
   for (std::size_t seed = 0; seed < pts.size(); ++seed) {
@@ -416,9 +518,14 @@ void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& tak
     r.d = d;
     r.centroid = c;
     r.rms = std::sqrt(mse);
-    r.pixels = members;
+    set_moments(sums, r);
+    if (!planes.spare_pixels.empty()) {
+      r.pixels = std::move(planes.spare_pixels.back());
+      planes.spare_pixels.pop_back();
+    }
+    r.pixels.assign(members.begin(), members.end());
     std::sort(r.pixels.begin(), r.pixels.end());
-    out.push_back(std::move(r));
+    planes.planes.push_back(std::move(r));
   }
 }
 

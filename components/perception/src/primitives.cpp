@@ -182,13 +182,16 @@ Primitive describe_plane(const cloud::Cloud& c, const PlaneRegion& region, const
   p.type = Primitive::Type::Plane;
   p.parameters = {region.normal.x(), region.normal.y(), region.normal.z(), region.d};
   // In-plane principal directions of the inliers.
-  detail::PointSums sums;
-  for (auto i : region.pixels) {
-    const auto x = at(c, i);
-    sums.add(x.x(), x.y(), x.z());
+  Eigen::Vector3d major = region.major, centroid = region.centroid;
+  if (!region.moments) {
+    detail::PointSums sums;
+    for (auto i : region.pixels) {
+      const auto x = at(c, i);
+      sums.add(x.x(), x.y(), x.z());
+    }
+    major = sums.principal().eigenvectors().col(2);
+    centroid = sums.centroid();
   }
-  const Eigen::Vector3d major = sums.principal().eigenvectors().col(2);
-  const Eigen::Vector3d centroid = sums.centroid();
   // The origin on the plane itself.
   const Eigen::Vector3d origin = centroid - (region.normal.dot(centroid) + region.d) * region.normal;
   p.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(region.normal, major), origin);

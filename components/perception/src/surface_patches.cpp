@@ -3,33 +3,72 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
-#include <unordered_map>
+#include <memory>
 
 #include "afford/common/error.hpp"
 
 namespace afford::perception {
 namespace {
 
+// A sample's features for d_aug, in float (the growth evaluates d_aug ~8 times per sample).
 struct Features {
-  Eigen::Vector3d t = Eigen::Vector3d::Zero();
-  Eigen::Vector3d c = Eigen::Vector3d::Zero();
-  Eigen::Vector3d n = Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d k = Eigen::Vector3d::UnitY();
-  double K = 0.0;
+  Eigen::Vector3f t = Eigen::Vector3f::Zero();  // position
+  Eigen::Vector3f c = Eigen::Vector3f::Zero();  // colour
+  Eigen::Vector3f n = Eigen::Vector3f::UnitZ();
+  Eigen::Vector3f k = Eigen::Vector3f::UnitY();  // direction of minimal curvature
+  float K = 0.0f;                                // Gaussian curvature
+  float reach2 = -1.0f;  // squared neighbour distance limit; < 0: invalid sample
 };
 
-// 8 bytes, so the heap moves little; the proposing supervoxel is kept per sample beside it.
 struct Candidate {
   float d;
   std::uint32_t sample;
-  bool operator>(const Candidate& o) const { return d > o.d; }
 };
 
-Eigen::Vector3d colour(const cloud::Cloud& c, std::uint32_t pixel) {
-  const auto& p = c.points[pixel];
-  return {double(p.r), double(p.g), double(p.b)};
-}
+// The growth's priority queue: a bucket queue over d_aug in steps of 1/kScale (d_aug is at most
+// 2 alpha + beta + gamma + delta = 25 with the paper's weights; larger values share the last
+// bucket). Push and pop are O(1), where a binary heap of the 10^5 candidates a frame pushes takes
+// ~16 levels a pop; candidates within one step of each other leave in last-in first-out order,
+// an error of at most 1/kScale in d_aug. A pushed d may lie below the last popped one (d_aug is
+// the distance to the supervoxel's centre, not a path length), so the cursor moves back.
+class CandidateQueue {
+ public:
+  static constexpr int kBuckets = 8192;
+  static constexpr float kScale = 256.0f;  // buckets per unit of d_aug: [0, 32)
+
+  void clear() {
+    head_.assign(kBuckets, kNil);
+    entries_.clear();
+    cursor_ = kBuckets;
+    size_ = 0;
+  }
+  bool empty() const { return size_ == 0; }
+  void push(float d, std::uint32_t sample) {
+    const int b = std::min(kBuckets - 1, int(d * kScale));
+    entries_.push_back({{d, sample}, head_[std::size_t(b)]});
+    head_[std::size_t(b)] = std::uint32_t(entries_.size() - 1);
+    cursor_ = std::min(cursor_, b);
+    ++size_;
+  }
+  Candidate pop() {  // the queue must not be empty
+    while (head_[std::size_t(cursor_)] == kNil) ++cursor_;
+    Entry& e = entries_[head_[std::size_t(cursor_)]];
+    head_[std::size_t(cursor_)] = e.next;
+    --size_;
+    return e.candidate;
+  }
+
+ private:
+  static constexpr std::uint32_t kNil = 0xFFFFFFFFu;
+  struct Entry {
+    Candidate candidate;
+    std::uint32_t next;  // the next entry of its bucket
+  };
+  std::vector<std::uint32_t> head_;  // per bucket: its last pushed entry
+  std::vector<Entry> entries_;       // every push of a pass, in order
+  int cursor_ = kBuckets;            // no bucket below it holds an entry
+  std::size_t size_ = 0;
+};
 
 Eigen::Vector3d orthonormal_to(const Eigen::Vector3d& z) {
   const Eigen::Vector3d a = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
@@ -38,60 +77,105 @@ Eigen::Vector3d orthonormal_to(const Eigen::Vector3d& z) {
 
 }  // namespace
 
-SurfacePatcher::SurfacePatcher(const SurfacePatchParams& params) : params_(params) {
+namespace detail {
+
+// The patcher's buffers, kept from frame to frame: a frame like the last allocates nothing.
+struct PatchWorkspace {
+  struct Accumulator {
+    Eigen::Vector3d t = Eigen::Vector3d::Zero(), c = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero(),
+                    k = Eigen::Vector3d::Zero(), kmax = Eigen::Vector3d::Zero();
+    double kappa_min = 0.0, kappa_max = 0.0, K = 0.0, area = 0.0;
+    std::uint32_t count = 0;
+    std::uint32_t candidate = 0xFFFFFFFFu, votes = 0;  // Boyer-Moore majority vote over the primitive ids
+  };
+  std::vector<Features> features;
+  // Seeds: a hash of the 3D grid cells of the seed resolution (open addressing, keys packed),
+  // each with the sample nearest the cell's centre.
+  std::vector<std::int64_t> cell_keys;
+  std::vector<std::uint32_t> cell_sample;
+  std::vector<float> cell_d2;
+  std::vector<std::uint32_t> seeds;
+  std::vector<Features> centres;
+  std::vector<std::int32_t> owner;
+  std::vector<float> tentative;
+  std::vector<std::uint32_t> proposer;  // the supervoxel behind tentative[k]
+  CandidateQueue queue;
+  std::vector<Accumulator> acc;
+  std::vector<float> best;
+  std::vector<std::int32_t> index_of;
+};
+
+}  // namespace detail
+
+SurfacePatcher::SurfacePatcher(const SurfacePatchParams& params)
+    : params_(params), workspace_(std::make_unique<detail::PatchWorkspace>()) {
   require_input(params_.seed_resolution > 0.0, "surface patches: seed_resolution must be > 0, got " +
                                                     std::to_string(params_.seed_resolution));
   require_input(params_.iterations >= 1, "surface patches: iterations must be >= 1");
 }
 
+SurfacePatcher::SurfacePatcher(const SurfacePatcher& other)
+    : params_(other.params_), workspace_(std::make_unique<detail::PatchWorkspace>()) {}
+
+SurfacePatcher& SurfacePatcher::operator=(const SurfacePatcher& other) {
+  params_ = other.params_;
+  return *this;
+}
+
+SurfacePatcher::~SurfacePatcher() = default;
+
 void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& surface,
                              const std::vector<std::uint32_t>& primitive_of_pixel, const Eigen::Vector3d& up_C,
                              std::vector<SurfacePatchResult>& out, std::vector<std::int32_t>* labels) const {
   out.clear();
+  detail::PatchWorkspace& ws = *workspace_;
   const std::size_t n = surface.points.size();
   const int W = int(surface.width), H = int(surface.height);
   const double R = params_.seed_resolution;
   const bool use_colour = cloud.has_color;
   constexpr double kColourDiagonal = 441.67;  // 255 sqrt(3)
 
-  // Every sample's features once, contiguous (the growth evaluates d_aug ~8 times per sample).
-  std::vector<Features> features(n);
-  std::vector<float> reach2(n, -1.0f);  // squared neighbour distance limit; < 0: invalid sample
+  // Every sample's features once, contiguous.
+  auto& features = ws.features;
+  features.assign(n, Features{});
   for (std::uint32_t k = 0; k < n; ++k) {
     const SurfacePoint& s = surface.points[k];
     if (!s.valid) continue;
     Features& f = features[k];
-    f.t = s.position.cast<double>();
-    if (use_colour) f.c = colour(cloud, surface.pixel(k));
-    f.n = s.normal.cast<double>();
-    f.k = s.direction_min.cast<double>();
+    f.t = s.position;
+    if (use_colour) {
+      const auto& p = cloud.points[surface.pixel(k)];
+      f.c = Eigen::Vector3f(float(p.r), float(p.g), float(p.b));
+    }
+    f.n = s.normal;
+    f.k = s.direction_min;
     f.K = s.gaussian_curvature();
     // Depth-continuous grid neighbours: closer than three sample spacings (footprint^1/2 is the
     // spacing stretched by the viewing angle).
-    reach2[k] = 9.0f * s.footprint;
+    f.reach2 = 9.0f * s.footprint;
   }
-  auto features_of = [&](std::uint32_t k) { return features[k]; };
-  const double alpha = params_.alpha / R, beta = params_.beta / kColourDiagonal;
-  const double inverse_k_scale = 1.0 / params_.curvature_scale;
-  auto distance = [&](std::uint32_t k, const Features& centre) {
-    const Features& f = features[k];
-    double d = alpha * (f.t - centre.t).norm();
+  const float alpha = float(params_.alpha / R), beta = float(params_.beta / kColourDiagonal);
+  const float gamma = float(params_.gamma), delta = float(params_.delta);
+  const float inverse_k_scale = float(1.0 / params_.curvature_scale);
+  auto distance = [&](const Features& f, const Features& centre) {
+    float d = alpha * (f.t - centre.t).norm();
     if (use_colour) d += beta * (f.c - centre.c).norm();
-    d += params_.gamma * (1.0 - std::abs(f.n.dot(centre.n)));
-    d += params_.delta * (1.0 - std::abs(f.k.dot(centre.k))) * std::min(1.0, std::abs(f.K - centre.K) * inverse_k_scale);
+    d += gamma * (1.0f - std::abs(f.n.dot(centre.n)));
+    d += delta * (1.0f - std::abs(f.k.dot(centre.k))) * std::min(1.0f, std::abs(f.K - centre.K) * inverse_k_scale);
     return d;
   };
-  auto connected = [&](std::uint32_t a, std::uint32_t b) {
-    if (reach2[b] < 0.0f) return false;
-    return (features[a].t - features[b].t).squaredNorm() <= double(std::max(reach2[a], reach2[b]));
+  auto connected = [&](const Features& a, const Features& b) {
+    if (b.reach2 < 0.0f) return false;
+    return (a.t - b.t).squaredNorm() <= std::max(a.reach2, b.reach2);
   };
 
   // Seeds: per cell of a 3D grid of the seed resolution, the sample nearest the cell's centre.
-  struct Seed {
-    std::uint32_t sample;
-    double d2;
-  };
-  std::unordered_map<std::int64_t, Seed> cells;
+  std::size_t slots = 64;
+  while (slots < 2 * n) slots *= 2;
+  constexpr std::int64_t kEmpty = std::numeric_limits<std::int64_t>::min();
+  ws.cell_keys.assign(slots, kEmpty);
+  ws.cell_sample.resize(slots);
+  ws.cell_d2.resize(slots);
   for (std::uint32_t k = 0; k < n; ++k) {
     const SurfacePoint& s = surface.points[k];
     if (!s.valid) continue;
@@ -99,115 +183,125 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
     const Eigen::Vector3d cell = t.array().floor();
     const std::int64_t key = (std::int64_t(cell.x()) & 0x1FFFFF) | ((std::int64_t(cell.y()) & 0x1FFFFF) << 21) |
                              ((std::int64_t(cell.z()) & 0x1FFFFF) << 42);
-    const double d2 = (t - cell - Eigen::Vector3d::Constant(0.5)).squaredNorm();
-    auto it = cells.find(key);
-    if (it == cells.end()) {
-      cells.emplace(key, Seed{k, d2});
-    } else if (d2 < it->second.d2) {
-      it->second = Seed{k, d2};
+    const float d2 = float((t - cell - Eigen::Vector3d::Constant(0.5)).squaredNorm());
+    std::size_t slot = std::size_t((std::uint64_t(key) * 0x9E3779B97F4A7C15ull) >> 20) & (slots - 1);
+    while (ws.cell_keys[slot] != kEmpty && ws.cell_keys[slot] != key) slot = (slot + 1) & (slots - 1);
+    if (ws.cell_keys[slot] == kEmpty) {
+      ws.cell_keys[slot] = key;
+      ws.cell_sample[slot] = k;
+      ws.cell_d2[slot] = d2;
+    } else if (d2 < ws.cell_d2[slot]) {
+      ws.cell_sample[slot] = k;
+      ws.cell_d2[slot] = d2;
     }
   }
-  std::vector<std::uint32_t> seeds;
-  seeds.reserve(cells.size());
-  for (const auto& [key, seed] : cells) seeds.push_back(seed.sample);
+  auto& seeds = ws.seeds;
+  seeds.clear();
+  for (std::size_t slot = 0; slot < slots; ++slot) {
+    if (ws.cell_keys[slot] != kEmpty) seeds.push_back(ws.cell_sample[slot]);
+  }
   std::sort(seeds.begin(), seeds.end());  // deterministic order, independent of the hash
-  std::vector<Features> centres;
-  centres.reserve(seeds.size());
-  for (auto s : seeds) centres.push_back(features_of(s));
+  auto& centres = ws.centres;
+  centres.clear();
+  for (auto s : seeds) centres.push_back(features[s]);
 
-  std::vector<std::int32_t> owner(n, -1);
-  std::vector<float> tentative(n);
-  std::vector<std::uint32_t> proposer(n);  // the supervoxel behind tentative[k]
-  std::vector<Candidate> heap_storage;
-  heap_storage.reserve(2 * n);
+  auto& owner = ws.owner;
+  auto& tentative = ws.tentative;
+  auto& proposer = ws.proposer;
+  auto& queue = ws.queue;
+  owner.resize(n);
+  tentative.resize(n);
+  proposer.resize(n);
+  const float reach_of_centre2 = float(4.0 * R * R);
   const int dx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   for (int pass = 0; pass < params_.iterations; ++pass) {
     std::fill(owner.begin(), owner.end(), -1);
     std::fill(tentative.begin(), tentative.end(), std::numeric_limits<float>::infinity());
-    heap_storage.clear();
-    std::priority_queue<Candidate, std::vector<Candidate>, std::greater<Candidate>> queue(
-        std::greater<Candidate>(), std::move(heap_storage));
+    queue.clear();
     for (std::uint32_t sv = 0; sv < seeds.size(); ++sv) {
       tentative[seeds[sv]] = 0.0f;
       proposer[seeds[sv]] = sv;
-      queue.push({0.0f, seeds[sv]});
+      queue.push(0.0f, seeds[sv]);
     }
     while (!queue.empty()) {
-      const Candidate c = queue.top();
-      queue.pop();
+      const Candidate c = queue.pop();
       if (owner[c.sample] >= 0 || c.d > tentative[c.sample]) continue;  // taken, or a stale entry
       const std::uint32_t supervoxel = proposer[c.sample];
       owner[c.sample] = std::int32_t(supervoxel);
       const Features& centre = centres[supervoxel];
+      const Features& here = features[c.sample];
       const int u = int(c.sample % std::uint32_t(W)), v = int(c.sample / std::uint32_t(W));
       for (int e = 0; e < 8; ++e) {
         const int uu = u + dx[e], vv = v + dy[e];
         if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
         const std::uint32_t nb = std::uint32_t(vv * W + uu);
-        if (owner[nb] >= 0 || !connected(c.sample, nb)) continue;
-        if ((features[nb].t - centre.t).squaredNorm() > 4.0 * R * R) continue;
-        const float d = float(distance(nb, centre));
+        if (owner[nb] >= 0) continue;
+        const Features& f = features[nb];
+        if (!connected(here, f)) continue;
+        if ((f.t - centre.t).squaredNorm() > reach_of_centre2) continue;
+        const float d = distance(f, centre);
         if (d >= tentative[nb]) continue;  // a closer supervoxel already reaches it
         tentative[nb] = d;
         proposer[nb] = supervoxel;
-        queue.push({d, nb});
+        queue.push(d, nb);
       }
     }
-    heap_storage = std::vector<Candidate>();
     if (pass + 1 == params_.iterations) break;
     // Refresh the centres: mean features, the member nearest the mean position as the new seed.
-    std::vector<Features> sum(seeds.size());
-    std::vector<double> count(seeds.size(), 0.0);
-    for (auto& f : sum) f.n = f.k = Eigen::Vector3d::Zero();
+    auto& acc = ws.acc;
+    acc.assign(seeds.size(), detail::PatchWorkspace::Accumulator{});
     for (std::uint32_t k = 0; k < n; ++k) {
       if (owner[k] < 0) continue;
       const std::size_t sv = std::size_t(owner[k]);
-      const Features f = features_of(k);
-      sum[sv].t += f.t;
-      sum[sv].c += f.c;
-      sum[sv].n += f.n.dot(centres[sv].n) >= 0.0 ? f.n : Eigen::Vector3d(-f.n);
-      sum[sv].k += f.k.dot(centres[sv].k) >= 0.0 ? f.k : Eigen::Vector3d(-f.k);
-      sum[sv].K += f.K;
-      count[sv] += 1.0;
+      const Features& f = features[k];
+      const Features& centre = centres[sv];
+      auto& a = acc[sv];
+      a.t += f.t.cast<double>();
+      a.c += f.c.cast<double>();
+      a.n += (f.n.dot(centre.n) >= 0.0f ? f.n : Eigen::Vector3f(-f.n)).cast<double>();
+      a.k += (f.k.dot(centre.k) >= 0.0f ? f.k : Eigen::Vector3f(-f.k)).cast<double>();
+      a.K += f.K;
+      ++a.count;
     }
-    std::vector<double> best(seeds.size(), 1e18);
     for (std::size_t sv = 0; sv < seeds.size(); ++sv) {
-      if (count[sv] == 0.0) continue;
-      centres[sv].t = sum[sv].t / count[sv];
-      centres[sv].c = sum[sv].c / count[sv];
-      if (sum[sv].n.norm() > 1e-9) centres[sv].n = sum[sv].n.normalized();
-      if (sum[sv].k.norm() > 1e-9) centres[sv].k = sum[sv].k.normalized();
-      centres[sv].K = sum[sv].K / count[sv];
+      const auto& a = acc[sv];
+      if (a.count == 0) continue;
+      const double count = double(a.count);
+      Features& centre = centres[sv];
+      centre.t = (a.t / count).cast<float>();
+      centre.c = (a.c / count).cast<float>();
+      if (a.n.norm() > 1e-9) centre.n = a.n.normalized().cast<float>();
+      if (a.k.norm() > 1e-9) centre.k = a.k.normalized().cast<float>();
+      centre.K = float(a.K / count);
     }
+    auto& best = ws.best;
+    best.assign(seeds.size(), std::numeric_limits<float>::infinity());
     for (std::uint32_t k = 0; k < n; ++k) {
       if (owner[k] < 0) continue;
       const std::size_t sv = std::size_t(owner[k]);
-      const double d = (surface.points[k].position.cast<double>() - centres[sv].t).squaredNorm();
+      const float d = (features[k].t - centres[sv].t).squaredNorm();
       if (d < best[sv]) best[sv] = d, seeds[sv] = k;
     }
   }
 
-  // Averaged features per supervoxel.
-  struct Accumulator {
-    Eigen::Vector3d t = Eigen::Vector3d::Zero(), n = Eigen::Vector3d::Zero(), k = Eigen::Vector3d::Zero(),
-                    kmax = Eigen::Vector3d::Zero();
-    double kappa_min = 0, kappa_max = 0, K = 0, area = 0;
-    std::uint32_t count = 0;
-    std::unordered_map<std::uint32_t, std::uint32_t> primitives;
-  };
-  std::vector<Accumulator> acc(seeds.size());
+  // Averaged features per supervoxel, and the primitive most of its samples lie on.
+  auto& acc = ws.acc;
+  acc.assign(seeds.size(), detail::PatchWorkspace::Accumulator{});
+  constexpr std::uint32_t kNone = 0xFFFFFFFFu;
   for (std::uint32_t k = 0; k < n; ++k) {
     if (owner[k] < 0) continue;
     const std::size_t sv = std::size_t(owner[k]);
     const SurfacePoint& s = surface.points[k];
-    Accumulator& a = acc[sv];
-    const Eigen::Vector3d nk = s.normal.cast<double>(), dk = s.direction_min.cast<double>(),
-                          mk = s.direction_max.cast<double>();
+    auto& a = acc[sv];
+    const Features& centre = centres[sv];
+    const Eigen::Vector3f& nk = s.normal;
+    const Eigen::Vector3f& dk = s.direction_min;
+    const Eigen::Vector3f& mk = s.direction_max;
     a.t += s.position.cast<double>();
-    a.n += nk.dot(centres[sv].n) >= 0.0 ? nk : Eigen::Vector3d(-nk);
-    a.k += dk.dot(centres[sv].k) >= 0.0 ? dk : Eigen::Vector3d(-dk);
-    const Eigen::Vector3d ref_max = centres[sv].n.cross(centres[sv].k);
-    a.kmax += mk.dot(ref_max) >= 0.0 ? mk : Eigen::Vector3d(-mk);
+    a.n += (nk.dot(centre.n) >= 0.0f ? nk : Eigen::Vector3f(-nk)).cast<double>();
+    a.k += (dk.dot(centre.k) >= 0.0f ? dk : Eigen::Vector3f(-dk)).cast<double>();
+    const Eigen::Vector3f ref_max = centre.n.cross(centre.k);
+    a.kmax += (mk.dot(ref_max) >= 0.0f ? mk : Eigen::Vector3f(-mk)).cast<double>();
     a.kappa_min += s.kappa_min;
     a.kappa_max += s.kappa_max;
     a.K += s.gaussian_curvature();
@@ -215,13 +309,28 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
     ++a.count;
     if (!primitive_of_pixel.empty()) {
       const std::uint32_t id = primitive_of_pixel[surface.pixel(k)];
-      if (id != 0xFFFFFFFFu) ++a.primitives[id];
+      if (id == kNone) continue;
+      if (a.votes == 0) {
+        a.candidate = id, a.votes = 1;
+      } else {
+        a.votes += a.candidate == id ? 1 : std::uint32_t(-1);
+      }
     }
   }
-  std::vector<std::int32_t> index_of(seeds.size(), -1);
+  // The vote's candidate is the only id that can hold a majority: count its votes.
+  for (auto& a : acc) a.votes = 0;
+  if (!primitive_of_pixel.empty()) {
+    for (std::uint32_t k = 0; k < n; ++k) {
+      if (owner[k] < 0) continue;
+      auto& a = acc[std::size_t(owner[k])];
+      if (a.candidate != kNone && primitive_of_pixel[surface.pixel(k)] == a.candidate) ++a.votes;
+    }
+  }
+  auto& index_of = ws.index_of;
+  index_of.assign(seeds.size(), -1);
   const Eigen::Vector3d up = up_C.norm() > 1e-9 ? Eigen::Vector3d(up_C.normalized()) : Eigen::Vector3d(-Eigen::Vector3d::UnitY());
   for (std::size_t sv = 0; sv < seeds.size(); ++sv) {
-    const Accumulator& a = acc[sv];
+    const auto& a = acc[sv];
     if (a.count < params_.min_samples || a.n.norm() < 1e-9) continue;
     SurfacePatchResult p;
     const double c = double(a.count);
@@ -246,10 +355,7 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
     p.area = a.area;
     p.radius = std::sqrt(a.area / M_PI);
     p.sample_count = a.count;
-    std::uint32_t best = 0;
-    for (const auto& [id, votes] : a.primitives) {
-      if (votes * 2 > a.count && votes > best) best = votes, p.primitive_id = id;
-    }
+    if (a.candidate != kNone && 2 * a.votes > a.count) p.primitive_id = a.candidate;
     p.id = std::uint32_t(out.size() + 1);
     index_of[sv] = std::int32_t(out.size());
     out.push_back(p);

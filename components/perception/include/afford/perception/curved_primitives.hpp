@@ -88,7 +88,7 @@ class CurvedPrimitiveFinder {
             const SurfaceGeometry* surface = nullptr, const std::vector<bool>* narrow = nullptr) const;
   // Per plane: whether it is narrow (its in-plane minor spread below narrow_plane_width), i.e. a
   // candidate part of a cylinder.
-  std::vector<bool> narrow_planes(const cloud::Cloud& cloud, const PlaneSegmentation& planes) const;
+  void narrow_planes(const cloud::Cloud& cloud, const PlaneSegmentation& planes, std::vector<bool>& narrow) const;
 
  private:
   void grow_on_surface(const cloud::Cloud& cloud, const SurfaceGeometry& surface, const std::vector<bool>& candidate,

@@ -8,6 +8,7 @@
 // Everything is in metres.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <vector>
@@ -51,7 +52,12 @@ class DepthModel {
                         Quantization quantization = Quantization::Round);
 
   // Lambda(z) (eq. 1): the nearest layer, or kNoLayer for z <= 0, NaN or outside [N, F].
-  std::int32_t layer(double z) const;
+  // Inline: it runs for every pixel of a frame and for the neighbours the flood fills test.
+  std::int32_t layer(double z) const {
+    if (!(z > 0.0) || !std::isfinite(z) || z < near_ * (1.0 - 1e-9) || z > far_ * (1.0 + 1e-9)) return kNoLayer;
+    // Non-negative here (z >= N), so adding 0.5 and truncating rounds (std::lround is 5x slower).
+    return static_cast<std::int32_t>((1.0 / near_ - 1.0 / z) / step_ + 0.5);
+  }
   // Lambda^-1(i): the depth of layer i [m].
   double depth(std::int32_t layer) const;
   // Gamma(i) (eq. 2) [m].

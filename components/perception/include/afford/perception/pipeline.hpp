@@ -112,11 +112,23 @@ class PerceptionPipeline {
   std::size_t retained_bytes() const;
   void release_buffers();
 
+  // Called as each stage of process() ends, with the stage's name ("planes", "surface",
+  // "curved", "describe", "patches", "finalize"): profilers and the allocation test see the
+  // stages apart.
+  using StageObserver = void (*)(const char* stage, void* context);
+  void set_stage_observer(StageObserver observer, void* context) {
+    observer_ = observer;
+    observer_context_ = context;
+  }
+
  private:
   // `known_focal`: the camera's focal length when known (an organized unorganized cloud's), else 0.
   void process_organized(const cloud::Cloud& cloud, double known_focal,
                          const std::optional<Eigen::Vector3d>& accelerometer_C, const geometry::Pose3& X_WC,
                          PerceptionFrame& out);
+  void stage_done(const char* stage) const {
+    if (observer_ != nullptr) observer_(stage, observer_context_);
+  }
   PerceptionParams params_;
   DepthModel model_;
   PlaneSegmenter segmenter_;
@@ -129,9 +141,12 @@ class PerceptionPipeline {
   std::vector<CurvedPrimitive> curved_;
   SurfaceGeometry surface_;
   std::vector<std::uint8_t> plane_mask_, taken_;
+  PlateBuffers plate_buffers_;
   std::vector<bool> narrow_;  // per plane: narrow (a candidate part of a cylinder), once a frame
   std::vector<std::uint32_t> primitive_of_pixel_;
   cloud::Cloud organized_;  // an unorganized input, organized
+  StageObserver observer_ = nullptr;
+  void* observer_context_ = nullptr;
 };
 
 }  // namespace afford::perception

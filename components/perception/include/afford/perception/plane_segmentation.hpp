@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "afford/common/point_cloud.hpp"
@@ -53,6 +54,12 @@ struct PlaneRegion {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   double rms = 0.0;  // RMS distance of the inliers to the plane [m]
   std::vector<std::uint32_t> pixels;  // row-major pixel indices of the inliers
+  // The inliers' principal variances (ascending) [m^2] and their direction of largest spread,
+  // when `moments` (the segmenter and find_plates set them, from the sums they fit the plane from;
+  // later stages then need not go over the pixels again).
+  bool moments = false;
+  Eigen::Vector3d variances = Eigen::Vector3d::Zero();
+  Eigen::Vector3d major = Eigen::Vector3d::UnitX();
 };
 
 // Plate-like assemblies of thin parts — a valve wheel's rim and spokes, a grating — which no
@@ -75,10 +82,6 @@ struct PlateParams {
   }
 };
 
-// Appends plates among the pixels with taken[i] == 0 to `out` (normal towards the camera).
-void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& taken, const PlateParams& params,
-                 std::vector<PlaneRegion>& out);
-
 struct PlaneSegmentation {
   std::vector<PlaneRegion> planes;
   // Per pixel: index into planes, or -1.
@@ -86,17 +89,40 @@ struct PlaneSegmentation {
   // Per pixel: its depth layer Lambda(z) (eq. 1), kNoLayer when unmeasured; computed once per
   // frame and shared with the later stages (Theta is |layer difference| <= 2).
   std::vector<std::int32_t> layers;
+  // Pixel lists of planes an earlier frame had or a later stage removed, kept for the next
+  // segmentation to fill (their capacity is what lets a steady stream allocate nothing).
+  std::vector<std::vector<std::uint32_t>> spare_pixels;
 };
+
+namespace detail {
+struct PlaneWorkspace;
+}
+
+// Keeps its working buffers from frame to frame (and `out`'s pixel lists): in steady state a
+// frame allocates nothing. One segmenter per thread; a copy gets buffers of its own.
+// Appends plates among the pixels with taken[i] == 0 to planes.planes (normal towards the
+// camera), their pixel lists from planes.spare_pixels where it has some. `buffers` are its working
+// memory, kept by the caller from frame to frame.
+struct PlateBuffers {
+  std::vector<std::int32_t> component;
+  std::vector<std::uint32_t> stack, members;
+};
+void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& taken, const PlateParams& params,
+                 PlaneSegmentation& planes, PlateBuffers& buffers);
 
 class PlaneSegmenter {
  public:
   explicit PlaneSegmenter(const PlaneSegmentationParams& params = {}, const DepthModel& model = DepthModel());
+  PlaneSegmenter(const PlaneSegmenter& other);
+  PlaneSegmenter& operator=(const PlaneSegmenter& other);
+  ~PlaneSegmenter();
   // Throws InvalidInput for an unorganized cloud. An empty or all-NaN cloud gives no planes.
   void segment(const cloud::Cloud& cloud, PlaneSegmentation& out) const;
 
  private:
   PlaneSegmentationParams params_;
   DepthModel model_;
+  std::unique_ptr<detail::PlaneWorkspace> workspace_;
 };
 
 // Least-squares plane through points (PCA): normal, d, centroid, RMS. Needs >= 3 points.

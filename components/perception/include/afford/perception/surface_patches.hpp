@@ -22,6 +22,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "afford/common/geometry.hpp"
@@ -62,9 +63,18 @@ struct SurfacePatchResult {
   geometry::Pose3 local_curvature_frame;
 };
 
+namespace detail {
+struct PatchWorkspace;
+}
+
+// Keeps its working buffers from frame to frame: in steady state a frame allocates nothing but
+// what `out` and `labels` need to grow. One patcher per thread; a copy gets buffers of its own.
 class SurfacePatcher {
  public:
   explicit SurfacePatcher(const SurfacePatchParams& params = {});
+  SurfacePatcher(const SurfacePatcher& other);
+  SurfacePatcher& operator=(const SurfacePatcher& other);
+  ~SurfacePatcher();
   // `primitive_of_pixel`: per cloud pixel the id of the primitive it belongs to, or 0xFFFFFFFF
   // (may be empty). `up_C`: the up-vector in the cloud's frame, for the LCF's sign.
   // `labels` (optional): per grid sample the index of its patch in `out`, or -1.
@@ -74,6 +84,7 @@ class SurfacePatcher {
 
  private:
   SurfacePatchParams params_;
+  std::unique_ptr<detail::PatchWorkspace> workspace_;
 };
 
 // Expresses patches (frame C) in the world frame.
