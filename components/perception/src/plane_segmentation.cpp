@@ -107,12 +107,19 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
   out.planes.clear();
   out.labels.assign(pts.size(), -1);
   out.layers.resize(pts.size());
-  for (std::size_t i = 0; i < pts.size(); ++i) out.layers[i] = model_.layer(pts[i].z);
-  const auto& layer = out.layers;
+  auto& layer = out.layers;
   if (pts.empty()) return;
   const int cs = params_.cell_size;
   const int cells_x = width / cs, cells_y = height / cs;
   auto sigma = [&](double z) { return params_.sigma_1m * z * z; };
+  // The layers of the pixels beyond the last full cell of a row or column; the cells' own are
+  // computed as the cells are summed.
+  for (int v = 0; v < height; ++v) {
+    for (int u = v < cells_y * cs ? cells_x * cs : 0; u < width; ++u) {
+      const std::size_t i = std::size_t(v) * width + u;
+      layer[i] = model_.layer(pts[i].z);
+    }
+  }
 
   // 1. Cells.
   auto& cells = ws.cells;
@@ -123,7 +130,9 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
       Cell& cell = cells[std::size_t(cy) * cells_x + cx];
       for (int v = cy * cs; v < (cy + 1) * cs; ++v) {
         for (int u = cx * cs; u < (cx + 1) * cs; ++u) {
-          const auto& p = pts[std::size_t(v) * width + u];
+          const std::size_t i = std::size_t(v) * width + u;
+          const auto& p = pts[i];
+          layer[i] = model_.layer(p.z);
           if (finite_point(p)) cell.sums.add(p.x, p.y, p.z);
         }
       }
@@ -146,6 +155,10 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
           if (count < 64) steps[count++] = l1 - l0;
         }
         if (count == 0) continue;
+        // Steps within 2 of each other are within 2 of their median: the common case, a smooth row.
+        int lo = steps[0], hi = steps[0];
+        for (int k = 1; k < count; ++k) lo = std::min(lo, steps[k]), hi = std::max(hi, steps[k]);
+        if (hi - lo <= 2) continue;
         // The median step, by insertion sort: a row has cell_size - 1 steps.
         int sorted[64];
         for (int k = 0; k < count; ++k) {

@@ -205,14 +205,21 @@ Primitive describe_plane(const cloud::Cloud& c, const PlaneRegion& region, const
     hi = hi.cwiseMax(b_P.head<2>());
   }
   if (!p.boundary.empty()) p.extents = Eigen::Vector3d(hi.x() - lo.x(), hi.y() - lo.y(), 0.0);
+  // Area and mean residual over at most ~8192 evenly strided inliers, scaled to all of them. The
+  // pixels are in row-major order, so the stride samples the plane like a Riemann sum: the
+  // footprint varies smoothly over a plane (with depth and incidence), and the residual's mean
+  // over 8192 draws of the depth noise is good to ~1 % of the noise.
+  const std::size_t count = region.pixels.size();
+  const std::size_t stride = std::max<std::size_t>(1, count / 8192);
   double area = 0.0, residual = 0.0;
-  for (auto i : region.pixels) {
-    const auto x = at(c, i);
+  std::size_t taken = 0;
+  for (std::size_t k = 0; k < count; k += stride, ++taken) {
+    const auto x = at(c, region.pixels[k]);
     area += footprint(x, region.normal, focal);
     residual += std::abs(region.normal.dot(x) + region.d);
   }
-  p.area = area;
-  p.fit_residual = region.pixels.empty() ? 0.0 : residual / double(region.pixels.size());
+  p.area = taken == 0 ? 0.0 : area * double(count) / double(taken);
+  p.fit_residual = taken == 0 ? 0.0 : residual / double(taken);
   p.planar = planar_score(c, region.pixels, params);
   constexpr double kSquare = M_PI / 4.0;
   p.circular = std::clamp((quotient - kSquare) / (1.0 - kSquare), 0.0, 1.0);
