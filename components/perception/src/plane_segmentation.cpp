@@ -18,6 +18,7 @@ struct Cell {
   Sums sums;
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
   double d = 0.0, rms = 0.0, z = 0.0;
+  double flatness = 0.0;  // rms / sigma(z): seeds are taken flattest first
   bool planar = false;
   std::int32_t region = -1;
   bool tried = false;
@@ -92,26 +93,71 @@ PlaneSegmenter& PlaneSegmenter::operator=(const PlaneSegmenter& other) {
 
 PlaneSegmenter::~PlaneSegmenter() = default;
 
-void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) const {
-  const auto& pts = cloud.points;
-  const int width = static_cast<int>(pts.width), height = static_cast<int>(pts.height);
-  if (std::size_t(width) * std::size_t(height) != pts.size() || (height <= 1 && !pts.empty())) {
-    throw InvalidInput("plane segmentation needs an organized cloud; got " + std::to_string(width) + "x" +
-                       std::to_string(height) + " with " + std::to_string(pts.size()) + " points");
-  }
-  detail::PlaneWorkspace& ws = *workspace_;
-  // The planes' pixel lists go back to the pool, to be refilled.
-  for (auto& plane : out.planes) {
-    if (plane.pixels.capacity() > 0) out.spare_pixels.push_back(std::move(plane.pixels));
-  }
-  out.planes.clear();
-  out.labels.assign(pts.size(), -1);
-  out.layers.resize(pts.size());
-  auto& layer = out.layers;
-  if (pts.empty()) return;
-  const int cs = params_.cell_size;
-  const int cells_x = width / cs, cells_y = height / cs;
-  auto sigma = [&](double z) { return params_.sigma_1m * z * z; };
+namespace {
+
+// One frame's segmentation: the stages of PlaneSegmenter::segment over the frame's cloud, in the
+// segmenter's kept buffers.
+class SegmentationFrame {
+ public:
+  using Region = detail::PlaneWorkspace::Region;
+  SegmentationFrame(const cloud::Cloud& cloud, const PlaneSegmentationParams& params, const DepthModel& model,
+                    detail::PlaneWorkspace& ws, PlaneSegmentation& out)
+      : pts(cloud.points),
+        width(int(cloud.points.width)),
+        height(int(cloud.points.height)),
+        cs(params.cell_size),
+        cells_x(width / cs),
+        cells_y(height / cs),
+        params_(params),
+        model_(model),
+        ws(ws),
+        out(out),
+        layer(out.layers) {}
+
+  void sum_cells();      // 1. cells: running sums, continuity, planarity; the layers
+  void grow_regions();   // 2. regions grown on the cell grid from the flattest cells
+  void merge_regions();  // 3. coplanar regions merged
+  void index_owners();   // 4. pixels: which regions own and surround each cell,
+  void seed_pixels();    //    the region cells' pixels within the plane band,
+  void flood_pixels();   //    a flood outwards from them
+  void fit_planes();     // 5. the planes from their pixels
+
+ private:
+  static constexpr std::int32_t kCrowded = -2;  // a cell surrounded by more than four regions
+  double sigma(double z) const { return params_.sigma_1m * z * z; }
+  bool depth_continuous(int cx, int cy) const;
+  bool one_cell_thin(const Region& region) const;
+  void find_touching(std::size_t R);
+  bool near_region(std::uint32_t pixel, std::int32_t r) const;
+
+  const pcl::PointCloud<pcl::PointXYZRGBA>& pts;
+  const int width, height, cs, cells_x, cells_y;
+  const PlaneSegmentationParams& params_;
+  const DepthModel& model_;
+  detail::PlaneWorkspace& ws;
+  PlaneSegmentation& out;
+  std::vector<std::int32_t>& layer;
+  std::vector<Cell>& cells = ws.cells;
+  std::vector<std::uint32_t>& order = ws.order;
+  std::vector<std::uint32_t>& grown = ws.grown;
+  std::vector<Region>& regions = ws.regions;
+  std::vector<Region>& merged = ws.merged;
+  std::vector<std::int32_t>& parent = ws.parent;
+  std::vector<std::int32_t>& region_of_cell = ws.region_of_cell;
+  std::vector<std::int32_t>& merged_index = ws.merged_index;
+  std::vector<std::int32_t>& cell_owner = ws.cell_owner;
+  std::vector<std::uint8_t>& touching = ws.touching;
+  std::vector<std::uint32_t>& merged_cells = ws.merged_cells;
+  std::vector<std::array<std::int32_t, 4>>& ring = ws.ring;
+  std::vector<int>& cell_of_column = ws.cell_of_column;
+  std::vector<int>& cell_of_row = ws.cell_of_row;
+  std::vector<std::uint32_t>& seeds = ws.seeds;
+  detail::PixelFifo& frontier = ws.frontier;
+  std::vector<std::uint8_t>& full = ws.full;
+  std::vector<Sums>& sums = ws.sums;
+};
+
+void SegmentationFrame::sum_cells() {
   // The layers of the pixels beyond the last full cell of a row or column; the cells' own are
   // computed as the cells are summed.
   for (int v = 0; v < height; ++v) {
@@ -120,9 +166,6 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
       layer[i] = model_.layer(pts[i].z);
     }
   }
-
-  // 1. Cells.
-  auto& cells = ws.cells;
   cells.assign(std::size_t(cells_x) * cells_y, Cell{});
   const double min_valid = params_.min_valid_fraction * cs * cs;
   for (int cy = 0; cy < cells_y; ++cy) {
@@ -137,65 +180,66 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
         }
       }
       if (cell.sums.n < min_valid) continue;
-      // A depth discontinuity across the cell rules it out: a jump between horizontal neighbours
-      // of more than 2 layers (Theta, eq. 3) beyond the row's own gradient (the median step), in
-      // at least half its rows. Measuring against the gradient keeps steep faces: seen at 75
-      // degrees neighbours on one plane are 2-3 layers apart everywhere, which plain Theta would
-      // call a discontinuity at every pixel; an occluding edge is one large jump.
-      int broken_rows = 0;
-      for (int v = cy * cs; v < (cy + 1) * cs; ++v) {
-        int steps[64];
-        int count = 0;
-        for (int u = cx * cs; u + 1 < (cx + 1) * cs; ++u) {
-          const std::size_t i0 = std::size_t(v) * width + u;
-          const float z0 = pts[i0].z, z1 = pts[i0 + 1].z;
-          if (!std::isfinite(z0) || !std::isfinite(z1)) continue;
-          const std::int32_t l0 = layer[i0], l1 = layer[i0 + 1];
-          if (l0 == kNoLayer || l1 == kNoLayer) continue;
-          if (count < 64) steps[count++] = l1 - l0;
-        }
-        if (count == 0) continue;
-        // Steps within 2 of each other are within 2 of their median: the common case, a smooth row.
-        int lo = steps[0], hi = steps[0];
-        for (int k = 1; k < count; ++k) lo = std::min(lo, steps[k]), hi = std::max(hi, steps[k]);
-        if (hi - lo <= 2) continue;
-        // The median step, by insertion sort: a row has cell_size - 1 steps.
-        int sorted[64];
-        for (int k = 0; k < count; ++k) {
-          int j = k;
-          while (j > 0 && sorted[j - 1] > steps[k]) sorted[j] = sorted[j - 1], --j;
-          sorted[j] = steps[k];
-        }
-        const int median = sorted[count / 2];
-        for (int k = 0; k < count; ++k) {
-          if (std::abs(steps[k] - median) > 2) {
-            ++broken_rows;
-            break;
-          }
-        }
-      }
-      const bool continuous = 2 * broken_rows < cs;
-      if (!continuous) continue;
+      if (!depth_continuous(cx, cy)) continue;
       double mse = 0;
       cell.sums.fit_plane(cell.normal, cell.d, mse);
       cell.rms = std::sqrt(mse);
       cell.z = cell.sums.sz / cell.sums.n;
+      cell.flatness = cell.rms / sigma(cell.z);
       cell.planar = cell.rms < params_.cell_planarity * sigma(cell.z) + 1e-4;
     }
   }
+}
 
-  // 2. Region growing on the cell grid, seeds from the flattest cells.
-  auto& order = ws.order;
+  // A depth discontinuity across the cell rules it out: a jump between horizontal neighbours
+  // of more than 2 layers (Theta, eq. 3) beyond the row's own gradient (the median step), in
+  // at least half its rows. Measuring against the gradient keeps steep faces: seen at 75
+  // degrees neighbours on one plane are 2-3 layers apart everywhere, which plain Theta would
+  // call a discontinuity at every pixel; an occluding edge is one large jump.
+bool SegmentationFrame::depth_continuous(int cx, int cy) const {
+  int broken_rows = 0;
+  for (int v = cy * cs; v < (cy + 1) * cs; ++v) {
+    int steps[64];
+    int count = 0;
+    for (int u = cx * cs; u + 1 < (cx + 1) * cs; ++u) {
+      const std::size_t i0 = std::size_t(v) * width + u;
+      const float z0 = pts[i0].z, z1 = pts[i0 + 1].z;
+      if (!std::isfinite(z0) || !std::isfinite(z1)) continue;
+      const std::int32_t l0 = layer[i0], l1 = layer[i0 + 1];
+      if (l0 == kNoLayer || l1 == kNoLayer) continue;
+      if (count < 64) steps[count++] = l1 - l0;
+    }
+    if (count == 0) continue;
+    // Steps within 2 of each other are within 2 of their median: the common case, a smooth row.
+    int lo = steps[0], hi = steps[0];
+    for (int k = 1; k < count; ++k) lo = std::min(lo, steps[k]), hi = std::max(hi, steps[k]);
+    if (hi - lo <= 2) continue;
+    // The median step, by insertion sort: a row has cell_size - 1 steps.
+    int sorted[64];
+    for (int k = 0; k < count; ++k) {
+      int j = k;
+      while (j > 0 && sorted[j - 1] > steps[k]) sorted[j] = sorted[j - 1], --j;
+      sorted[j] = steps[k];
+    }
+    const int median = sorted[count / 2];
+    for (int k = 0; k < count; ++k) {
+      if (std::abs(steps[k] - median) > 2) {
+        ++broken_rows;
+        break;
+      }
+    }
+  }
+  return 2 * broken_rows < cs;
+}
+
+void SegmentationFrame::grow_regions() {
   order.clear();
   for (std::uint32_t i = 0; i < cells.size(); ++i) {
     if (cells[i].planar) order.push_back(i);
   }
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return cells[a].rms / sigma(cells[a].z) < cells[b].rms / sigma(cells[b].z);
-  });
+  std::sort(order.begin(), order.end(),
+            [&](std::uint32_t a, std::uint32_t b) { return cells[a].flatness < cells[b].flatness; });
   const double cos_grow = std::cos(params_.max_normal_angle_deg * M_PI / 180.0);
-  auto& regions = ws.regions;
-  auto& grown = ws.grown;
   regions.clear();
   grown.clear();
   for (std::uint32_t seed : order) {
@@ -232,17 +276,7 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
     region.end = std::uint32_t(grown.size());
     // A region one cell thin is the crease between two faces (cells straddling the edge fit an
     // in-between plane within the noise), not a surface.
-    double mx = 0, my = 0, mxx = 0, myy = 0, mxy = 0;
-    for (std::uint32_t k = region.begin; k < region.end; ++k) {
-      const std::uint32_t c = grown[k];
-      const double x = double(c % cells_x), y = double(c / cells_x);
-      mx += x; my += y; mxx += x * x; myy += y * y; mxy += x * y;
-    }
-    const double k = double(region.end - region.begin);
-    mx /= k; my /= k;
-    const double a = mxx / k - mx * mx, b = mxy / k - mx * my, e = myy / k - my * my;
-    const double minor_variance = 0.5 * (a + e) - std::sqrt(0.25 * (a - e) * (a - e) + b * b);
-    const bool thin = minor_variance < 0.1;  // a line of cells, one wide
+    const bool thin = one_cell_thin(region);
     if (int(region.end - region.begin) < params_.min_region_cells || thin) {
       for (std::uint32_t j = region.begin; j < region.end; ++j) {
         cells[grown[j]].region = -1;
@@ -255,38 +289,32 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
     region.sums.fit_plane(region.normal, region.d, mse);
     regions.push_back(region);
   }
+}
 
-  // 3. Merge coplanar regions (a table cut in parts by the objects on it is one plane).
+bool SegmentationFrame::one_cell_thin(const Region& region) const {
+  double mx = 0, my = 0, mxx = 0, myy = 0, mxy = 0;
+  for (std::uint32_t k = region.begin; k < region.end; ++k) {
+    const std::uint32_t c = grown[k];
+    const double x = double(c % cells_x), y = double(c / cells_x);
+    mx += x; my += y; mxx += x * x; myy += y * y; mxy += x * y;
+  }
+  const double k = double(region.end - region.begin);
+  mx /= k; my /= k;
+  const double a = mxx / k - mx * mx, b = mxy / k - mx * my, e = myy / k - my * my;
+  const double minor_variance = 0.5 * (a + e) - std::sqrt(0.25 * (a - e) * (a - e) + b * b);
+  return minor_variance < 0.1;  // a line of cells, one wide
+}
+
+void SegmentationFrame::merge_regions() {
   const double cos_merge = std::cos(params_.merge_angle_deg * M_PI / 180.0);
   const std::size_t R = regions.size();
-  auto& parent = ws.parent;
   parent.resize(R);
   std::iota(parent.begin(), parent.end(), 0);
   auto root = [&](std::int32_t i) {
     while (parent[i] != i) i = parent[i] = parent[parent[i]];
     return i;
   };
-  // Regions touching on the cell grid (8-neighbourhood).
-  auto& region_of_cell = ws.region_of_cell;
-  region_of_cell.assign(cells.size(), -1);
-  for (std::size_t r = 0; r < R; ++r) {
-    for (std::uint32_t k = regions[r].begin; k < regions[r].end; ++k) region_of_cell[grown[k]] = std::int32_t(r);
-  }
-  auto& touching = ws.touching;
-  touching.assign(R * R, 0);
-  for (std::size_t c = 0; c < cells.size(); ++c) {
-    const std::int32_t a = region_of_cell[c];
-    if (a < 0) continue;
-    const int cx = int(c % cells_x), cy = int(c / cells_x);
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        const int x = cx + dx, y = cy + dy;
-        if (x < 0 || y < 0 || x >= cells_x || y >= cells_y) continue;
-        const std::int32_t b = region_of_cell[std::size_t(y) * cells_x + x];
-        if (b >= 0 && b != a) touching[std::size_t(std::min(a, b)) * R + std::size_t(std::max(a, b))] = 1;
-      }
-    }
-  }
+  find_touching(R);
   for (std::size_t i = 0; i < R; ++i) {
     for (std::size_t j = i + 1; j < R; ++j) {
       if (regions[i].normal.dot(regions[j].normal) < cos_merge) continue;
@@ -303,8 +331,6 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
   }
   // Merged regions in the order of their first part; each one's cells are its parts' cells, part
   // after part.
-  auto& merged_index = ws.merged_index;
-  auto& merged = ws.merged;
   merged_index.assign(R, -1);
   merged.clear();
   for (std::size_t i = 0; i < R; ++i) {
@@ -325,26 +351,42 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
     double mse;
     m.sums.fit_plane(m.normal, m.d, mse);
   }
-  auto& merged_cells = ws.merged_cells;
   merged_cells.resize(offset);
   for (std::size_t i = 0; i < R; ++i) {
     auto& m = merged[merged_index[root(std::int32_t(i))]];
     for (std::uint32_t k = regions[i].begin; k < regions[i].end; ++k) merged_cells[m.end++] = grown[k];
   }
+}
 
-  // 4. Pixels: those of the region cells within the plane band, then a flood fill outwards
-  //    through pixels within the band that are depth-continuous (Theta, eq. 3) with the region,
-  //    only into the ring of cells around the region (refining its boundary; a flood without
-  //    bounds would run along the band where another surface crosses the plane).
-  auto& cell_owner = ws.cell_owner;
+void SegmentationFrame::find_touching(std::size_t R) {
+  // Regions touching on the cell grid (8-neighbourhood).
+  region_of_cell.assign(cells.size(), -1);
+  for (std::size_t r = 0; r < R; ++r) {
+    for (std::uint32_t k = regions[r].begin; k < regions[r].end; ++k) region_of_cell[grown[k]] = std::int32_t(r);
+  }
+  touching.assign(R * R, 0);
+  for (std::size_t c = 0; c < cells.size(); ++c) {
+    const std::int32_t a = region_of_cell[c];
+    if (a < 0) continue;
+    const int cx = int(c % cells_x), cy = int(c / cells_x);
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int x = cx + dx, y = cy + dy;
+        if (x < 0 || y < 0 || x >= cells_x || y >= cells_y) continue;
+        const std::int32_t b = region_of_cell[std::size_t(y) * cells_x + x];
+        if (b >= 0 && b != a) touching[std::size_t(std::min(a, b)) * R + std::size_t(std::max(a, b))] = 1;
+      }
+    }
+  }
+}
+
+void SegmentationFrame::index_owners() {
   cell_owner.assign(cells.size(), -1);
   for (std::size_t r = 0; r < merged.size(); ++r) {
     for (std::uint32_t k = merged[r].begin; k < merged[r].end; ++k) cell_owner[merged_cells[k]] = std::int32_t(r);
   }
   // The regions owning a cell or one of its 8 neighbours, up to four (kCrowded: more), and the
   // cell of each image column and row: the flood asks for every pixel it tests.
-  constexpr std::int32_t kCrowded = -2;
-  auto& ring = ws.ring;
   ring.resize(cells.size());
   for (int cy = 0; cy < cells_y; ++cy) {
     for (int cx = 0; cx < cells_x; ++cx) {
@@ -367,27 +409,27 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
       }
     }
   }
-  auto& cell_of_column = ws.cell_of_column;
-  auto& cell_of_row = ws.cell_of_row;
   cell_of_column.resize(std::size_t(width));
   cell_of_row.resize(std::size_t(height));
   for (int u = 0; u < width; ++u) cell_of_column[u] = std::min(u / cs, cells_x - 1);
   for (int v = 0; v < height; ++v) cell_of_row[v] = std::min(v / cs, cells_y - 1);
-  auto near_region = [&](std::uint32_t pixel, std::int32_t r) {
-    const int cx = cell_of_column[pixel % std::uint32_t(width)], cy = cell_of_row[pixel / std::uint32_t(width)];
-    const std::array<std::int32_t, 4>& owners = ring[std::size_t(cy) * cells_x + cx];
-    if (owners[3] != kCrowded) return owners[0] == r || owners[1] == r || owners[2] == r || owners[3] == r;
-    for (int dy = -1; dy <= 1; ++dy) {
-      for (int dx = -1; dx <= 1; ++dx) {
-        const int x = cx + dx, y = cy + dy;
-        if (x < 0 || y < 0 || x >= cells_x || y >= cells_y) continue;
-        if (cell_owner[std::size_t(y) * cells_x + x] == r) return true;
-      }
+}
+
+bool SegmentationFrame::near_region(std::uint32_t pixel, std::int32_t r) const {
+  const int cx = cell_of_column[pixel % std::uint32_t(width)], cy = cell_of_row[pixel / std::uint32_t(width)];
+  const std::array<std::int32_t, 4>& owners = ring[std::size_t(cy) * cells_x + cx];
+  if (owners[3] != kCrowded) return owners[0] == r || owners[1] == r || owners[2] == r || owners[3] == r;
+  for (int dy = -1; dy <= 1; ++dy) {
+    for (int dx = -1; dx <= 1; ++dx) {
+      const int x = cx + dx, y = cy + dy;
+      if (x < 0 || y < 0 || x >= cells_x || y >= cells_y) continue;
+      if (cell_owner[std::size_t(y) * cells_x + x] == r) return true;
     }
-    return false;
-  };
-  auto& seeds = ws.seeds;
-  auto& full = ws.full;
+  }
+  return false;
+}
+
+void SegmentationFrame::seed_pixels() {
   seeds.clear();
   full.assign(cells.size(), 0);
   for (std::size_t r = 0; r < merged.size(); ++r) {
@@ -413,9 +455,11 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
       full[c] = labelled == cells[c].sums.n;
     }
   }
+}
+
+void SegmentationFrame::flood_pixels() {
   // The flood starts from the labelled pixels with an unlabelled neighbour, in the order labelled:
   // the others can take nothing (labels are only ever set), so leaving them out changes no label.
-  auto& frontier = ws.frontier;
   frontier.clear();
   for (const std::uint32_t i : seeds) {
     const int u = int(i % std::uint32_t(width)), v = int(i / std::uint32_t(width));
@@ -446,10 +490,9 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
         return std::abs(merged[r].normal.dot(qj) + merged[r].d) <= params_.max_plane_distance * sigma(q.z);
       },
       [&](std::uint32_t i, std::uint32_t j) { out.labels[j] = out.labels[i]; });
+}
 
-  // 5. Final planes from their pixels: the running sums of the full cells, the points of the
-  //    rest.
-  auto& sums = ws.sums;
+void SegmentationFrame::fit_planes() {
   sums.assign(merged.size(), Sums{});
   out.planes.resize(merged.size());
   for (auto& plane : out.planes) {
@@ -483,6 +526,33 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
     plane.rms = std::sqrt(mse);
     set_moments(sums[r], plane);
   }
+}
+
+}  // namespace
+
+void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) const {
+  const auto& pts = cloud.points;
+  const int width = static_cast<int>(pts.width), height = static_cast<int>(pts.height);
+  if (std::size_t(width) * std::size_t(height) != pts.size() || (height <= 1 && !pts.empty())) {
+    throw InvalidInput("plane segmentation needs an organized cloud; got " + std::to_string(width) + "x" +
+                       std::to_string(height) + " with " + std::to_string(pts.size()) + " points");
+  }
+  // The planes' pixel lists go back to the pool, to be refilled.
+  for (auto& plane : out.planes) {
+    if (plane.pixels.capacity() > 0) out.spare_pixels.push_back(std::move(plane.pixels));
+  }
+  out.planes.clear();
+  out.labels.assign(pts.size(), -1);
+  out.layers.resize(pts.size());
+  if (pts.empty()) return;
+  SegmentationFrame frame(cloud, params_, model_, *workspace_, out);
+  frame.sum_cells();
+  frame.grow_regions();
+  frame.merge_regions();
+  frame.index_owners();
+  frame.seed_pixels();
+  frame.flood_pixels();
+  frame.fit_planes();
 }
 
 void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& taken, const PlateParams& params,
