@@ -124,27 +124,77 @@ SurfacePatcher& SurfacePatcher::operator=(const SurfacePatcher& other) {
 
 SurfacePatcher::~SurfacePatcher() = default;
 
-void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& surface,
-                             const std::vector<std::uint32_t>& primitive_of_pixel, const Eigen::Vector3d& up_C,
-                             std::vector<SurfacePatchResult>& out, std::vector<std::int32_t>* labels) const {
-  out.clear();
-  detail::PatchWorkspace& ws = *workspace_;
-  const std::size_t n = surface.points.size();
-  const int W = int(surface.width), H = int(surface.height);
-  const double R = params_.seed_resolution;
-  const bool use_colour = cloud.has_color;
-  constexpr double kColourDiagonal = 441.67;  // 255 sqrt(3)
+namespace {
 
-  // Every sample's features once, contiguous.
-  auto& features = ws.features;
+// One frame's clustering: the stages of SurfacePatcher::cluster in the patcher's kept buffers.
+class PatchFrame {
+ public:
+  PatchFrame(const cloud::Cloud& cloud, const SurfaceGeometry& surface, const SurfacePatchParams& params,
+             detail::PatchWorkspace& ws)
+      : cloud_(cloud),
+        surface_(surface),
+        params_(params),
+        ws(ws),
+        n(surface.points.size()),
+        W(int(surface.width)),
+        H(int(surface.height)),
+        R(params.seed_resolution),
+        use_colour(cloud.has_color),
+        alpha(float(params.alpha / R)),
+        beta(float(params.beta / kColourDiagonal)),
+        gamma(float(params.gamma)),
+        delta(float(params.delta)),
+        inverse_k_scale(float(1.0 / params.curvature_scale)) {}
+
+  void compute_features();
+  void pick_seeds();
+  void grow();             // one pass of the competitive growth from the current seeds
+  void refresh_centres();  // mean features; the member nearest the mean position as the new seed
+  void accumulate(const std::vector<std::uint32_t>& primitive_of_pixel);
+  void emit(const Eigen::Vector3d& up_C, std::vector<SurfacePatchResult>& out, std::vector<std::int32_t>* labels);
+
+ private:
+  static constexpr double kColourDiagonal = 441.67;  // 255 sqrt(3)
+  static constexpr std::uint32_t kNone = 0xFFFFFFFFu;
+  // d_aug of a sample from a supervoxel's centre (header).
+  float distance(const Features& f, const Features& centre) const {
+    float d = alpha * (f.t - centre.t).norm();
+    if (use_colour) d += beta * (f.c - centre.c).norm();
+    d += gamma * (1.0f - std::abs(f.n.dot(centre.n)));
+    d += delta * (1.0f - std::abs(f.k.dot(centre.k))) * std::min(1.0f, std::abs(f.K - centre.K) * inverse_k_scale);
+    return d;
+  }
+  static bool connected(const Features& a, const Features& b) {
+    if (b.reach2 < 0.0f) return false;
+    return (a.t - b.t).squaredNorm() <= std::max(a.reach2, b.reach2);
+  }
+
+  const cloud::Cloud& cloud_;
+  const SurfaceGeometry& surface_;
+  const SurfacePatchParams& params_;
+  detail::PatchWorkspace& ws;
+  const std::size_t n;
+  const int W, H;
+  const double R;
+  const bool use_colour;
+  const float alpha, beta, gamma, delta, inverse_k_scale;
+  std::vector<Features>& features = ws.features;
+  std::vector<std::uint32_t>& seeds = ws.seeds;
+  std::vector<Features>& centres = ws.centres;
+  std::vector<std::int32_t>& owner = ws.owner;
+  std::vector<detail::PatchWorkspace::Accumulator>& acc = ws.acc;
+};
+
+// Every sample's features once, contiguous.
+void PatchFrame::compute_features() {
   features.assign(n, Features{});
   for (std::uint32_t k = 0; k < n; ++k) {
-    const SurfacePoint& s = surface.points[k];
+    const SurfacePoint& s = surface_.points[k];
     if (!s.valid) continue;
     Features& f = features[k];
     f.t = s.position;
     if (use_colour) {
-      const auto& p = cloud.points[surface.pixel(k)];
+      const auto& p = cloud_.points[surface_.pixel(k)];
       f.c = Eigen::Vector3f(float(p.r), float(p.g), float(p.b));
     }
     f.n = s.normal;
@@ -154,22 +204,10 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
     // spacing stretched by the viewing angle).
     f.reach2 = 9.0f * s.footprint;
   }
-  const float alpha = float(params_.alpha / R), beta = float(params_.beta / kColourDiagonal);
-  const float gamma = float(params_.gamma), delta = float(params_.delta);
-  const float inverse_k_scale = float(1.0 / params_.curvature_scale);
-  auto distance = [&](const Features& f, const Features& centre) {
-    float d = alpha * (f.t - centre.t).norm();
-    if (use_colour) d += beta * (f.c - centre.c).norm();
-    d += gamma * (1.0f - std::abs(f.n.dot(centre.n)));
-    d += delta * (1.0f - std::abs(f.k.dot(centre.k))) * std::min(1.0f, std::abs(f.K - centre.K) * inverse_k_scale);
-    return d;
-  };
-  auto connected = [&](const Features& a, const Features& b) {
-    if (b.reach2 < 0.0f) return false;
-    return (a.t - b.t).squaredNorm() <= std::max(a.reach2, b.reach2);
-  };
+}
 
-  // Seeds: per cell of a 3D grid of the seed resolution, the sample nearest the cell's centre.
+// Seeds: per cell of a 3D grid of the seed resolution, the sample nearest the cell's centre.
+void PatchFrame::pick_seeds() {
   std::size_t slots = 64;
   while (slots < 2 * n) slots *= 2;
   constexpr std::int64_t kEmpty = std::numeric_limits<std::int64_t>::min();
@@ -177,7 +215,7 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
   ws.cell_sample.resize(slots);
   ws.cell_d2.resize(slots);
   for (std::uint32_t k = 0; k < n; ++k) {
-    const SurfacePoint& s = surface.points[k];
+    const SurfacePoint& s = surface_.points[k];
     if (!s.valid) continue;
     const Eigen::Vector3d t = s.position.cast<double>() / R;
     const Eigen::Vector3d cell = t.array().floor();
@@ -195,103 +233,98 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
       ws.cell_d2[slot] = d2;
     }
   }
-  auto& seeds = ws.seeds;
   seeds.clear();
   for (std::size_t slot = 0; slot < slots; ++slot) {
     if (ws.cell_keys[slot] != kEmpty) seeds.push_back(ws.cell_sample[slot]);
   }
   std::sort(seeds.begin(), seeds.end());  // deterministic order, independent of the hash
-  auto& centres = ws.centres;
   centres.clear();
   for (auto s : seeds) centres.push_back(features[s]);
+}
 
-  auto& owner = ws.owner;
+void PatchFrame::grow() {
   auto& tentative = ws.tentative;
   auto& proposer = ws.proposer;
   auto& queue = ws.queue;
-  owner.resize(n);
-  tentative.resize(n);
+  owner.assign(n, -1);
+  tentative.assign(n, std::numeric_limits<float>::infinity());
   proposer.resize(n);
   const float reach_of_centre2 = float(4.0 * R * R);
   const int dx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  for (int pass = 0; pass < params_.iterations; ++pass) {
-    std::fill(owner.begin(), owner.end(), -1);
-    std::fill(tentative.begin(), tentative.end(), std::numeric_limits<float>::infinity());
-    queue.clear();
-    for (std::uint32_t sv = 0; sv < seeds.size(); ++sv) {
-      tentative[seeds[sv]] = 0.0f;
-      proposer[seeds[sv]] = sv;
-      queue.push(0.0f, seeds[sv]);
-    }
-    while (!queue.empty()) {
-      const Candidate c = queue.pop();
-      if (owner[c.sample] >= 0 || c.d > tentative[c.sample]) continue;  // taken, or a stale entry
-      const std::uint32_t supervoxel = proposer[c.sample];
-      owner[c.sample] = std::int32_t(supervoxel);
-      const Features& centre = centres[supervoxel];
-      const Features& here = features[c.sample];
-      const int u = int(c.sample % std::uint32_t(W)), v = int(c.sample / std::uint32_t(W));
-      for (int e = 0; e < 8; ++e) {
-        const int uu = u + dx[e], vv = v + dy[e];
-        if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
-        const std::uint32_t nb = std::uint32_t(vv * W + uu);
-        if (owner[nb] >= 0) continue;
-        const Features& f = features[nb];
-        if (!connected(here, f)) continue;
-        if ((f.t - centre.t).squaredNorm() > reach_of_centre2) continue;
-        const float d = distance(f, centre);
-        if (d >= tentative[nb]) continue;  // a closer supervoxel already reaches it
-        tentative[nb] = d;
-        proposer[nb] = supervoxel;
-        queue.push(d, nb);
-      }
-    }
-    if (pass + 1 == params_.iterations) break;
-    // Refresh the centres: mean features, the member nearest the mean position as the new seed.
-    auto& acc = ws.acc;
-    acc.assign(seeds.size(), detail::PatchWorkspace::Accumulator{});
-    for (std::uint32_t k = 0; k < n; ++k) {
-      if (owner[k] < 0) continue;
-      const std::size_t sv = std::size_t(owner[k]);
-      const Features& f = features[k];
-      const Features& centre = centres[sv];
-      auto& a = acc[sv];
-      a.t += f.t.cast<double>();
-      a.c += f.c.cast<double>();
-      a.n += (f.n.dot(centre.n) >= 0.0f ? f.n : Eigen::Vector3f(-f.n)).cast<double>();
-      a.k += (f.k.dot(centre.k) >= 0.0f ? f.k : Eigen::Vector3f(-f.k)).cast<double>();
-      a.K += f.K;
-      ++a.count;
-    }
-    for (std::size_t sv = 0; sv < seeds.size(); ++sv) {
-      const auto& a = acc[sv];
-      if (a.count == 0) continue;
-      const double count = double(a.count);
-      Features& centre = centres[sv];
-      centre.t = (a.t / count).cast<float>();
-      centre.c = (a.c / count).cast<float>();
-      if (a.n.norm() > 1e-9) centre.n = a.n.normalized().cast<float>();
-      if (a.k.norm() > 1e-9) centre.k = a.k.normalized().cast<float>();
-      centre.K = float(a.K / count);
-    }
-    auto& best = ws.best;
-    best.assign(seeds.size(), std::numeric_limits<float>::infinity());
-    for (std::uint32_t k = 0; k < n; ++k) {
-      if (owner[k] < 0) continue;
-      const std::size_t sv = std::size_t(owner[k]);
-      const float d = (features[k].t - centres[sv].t).squaredNorm();
-      if (d < best[sv]) best[sv] = d, seeds[sv] = k;
+  queue.clear();
+  for (std::uint32_t sv = 0; sv < seeds.size(); ++sv) {
+    tentative[seeds[sv]] = 0.0f;
+    proposer[seeds[sv]] = sv;
+    queue.push(0.0f, seeds[sv]);
+  }
+  while (!queue.empty()) {
+    const Candidate c = queue.pop();
+    if (owner[c.sample] >= 0 || c.d > tentative[c.sample]) continue;  // taken, or a stale entry
+    const std::uint32_t supervoxel = proposer[c.sample];
+    owner[c.sample] = std::int32_t(supervoxel);
+    const Features& centre = centres[supervoxel];
+    const Features& here = features[c.sample];
+    const int u = int(c.sample % std::uint32_t(W)), v = int(c.sample / std::uint32_t(W));
+    for (int e = 0; e < 8; ++e) {
+      const int uu = u + dx[e], vv = v + dy[e];
+      if (uu < 0 || vv < 0 || uu >= W || vv >= H) continue;
+      const std::uint32_t nb = std::uint32_t(vv * W + uu);
+      if (owner[nb] >= 0) continue;
+      const Features& f = features[nb];
+      if (!connected(here, f)) continue;
+      if ((f.t - centre.t).squaredNorm() > reach_of_centre2) continue;
+      const float d = distance(f, centre);
+      if (d >= tentative[nb]) continue;  // a closer supervoxel already reaches it
+      tentative[nb] = d;
+      proposer[nb] = supervoxel;
+      queue.push(d, nb);
     }
   }
+}
 
-  // Averaged features per supervoxel, and the primitive most of its samples lie on.
-  auto& acc = ws.acc;
+void PatchFrame::refresh_centres() {
   acc.assign(seeds.size(), detail::PatchWorkspace::Accumulator{});
-  constexpr std::uint32_t kNone = 0xFFFFFFFFu;
   for (std::uint32_t k = 0; k < n; ++k) {
     if (owner[k] < 0) continue;
     const std::size_t sv = std::size_t(owner[k]);
-    const SurfacePoint& s = surface.points[k];
+    const Features& f = features[k];
+    const Features& centre = centres[sv];
+    auto& a = acc[sv];
+    a.t += f.t.cast<double>();
+    a.c += f.c.cast<double>();
+    a.n += (f.n.dot(centre.n) >= 0.0f ? f.n : Eigen::Vector3f(-f.n)).cast<double>();
+    a.k += (f.k.dot(centre.k) >= 0.0f ? f.k : Eigen::Vector3f(-f.k)).cast<double>();
+    a.K += f.K;
+    ++a.count;
+  }
+  for (std::size_t sv = 0; sv < seeds.size(); ++sv) {
+    const auto& a = acc[sv];
+    if (a.count == 0) continue;
+    const double count = double(a.count);
+    Features& centre = centres[sv];
+    centre.t = (a.t / count).cast<float>();
+    centre.c = (a.c / count).cast<float>();
+    if (a.n.norm() > 1e-9) centre.n = a.n.normalized().cast<float>();
+    if (a.k.norm() > 1e-9) centre.k = a.k.normalized().cast<float>();
+    centre.K = float(a.K / count);
+  }
+  auto& best = ws.best;
+  best.assign(seeds.size(), std::numeric_limits<float>::infinity());
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (owner[k] < 0) continue;
+    const std::size_t sv = std::size_t(owner[k]);
+    const float d = (features[k].t - centres[sv].t).squaredNorm();
+    if (d < best[sv]) best[sv] = d, seeds[sv] = k;
+  }
+}
+
+// Averaged features per supervoxel, and the primitive most of its samples lie on.
+void PatchFrame::accumulate(const std::vector<std::uint32_t>& primitive_of_pixel) {
+  acc.assign(seeds.size(), detail::PatchWorkspace::Accumulator{});
+  for (std::uint32_t k = 0; k < n; ++k) {
+    if (owner[k] < 0) continue;
+    const std::size_t sv = std::size_t(owner[k]);
+    const SurfacePoint& s = surface_.points[k];
     auto& a = acc[sv];
     const Features& centre = centres[sv];
     const Eigen::Vector3f& nk = s.normal;
@@ -308,7 +341,7 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
     a.area += s.footprint;
     ++a.count;
     if (!primitive_of_pixel.empty()) {
-      const std::uint32_t id = primitive_of_pixel[surface.pixel(k)];
+      const std::uint32_t id = primitive_of_pixel[surface_.pixel(k)];
       if (id == kNone) continue;
       if (a.votes == 0) {
         a.candidate = id, a.votes = 1;
@@ -323,9 +356,13 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
     for (std::uint32_t k = 0; k < n; ++k) {
       if (owner[k] < 0) continue;
       auto& a = acc[std::size_t(owner[k])];
-      if (a.candidate != kNone && primitive_of_pixel[surface.pixel(k)] == a.candidate) ++a.votes;
+      if (a.candidate != kNone && primitive_of_pixel[surface_.pixel(k)] == a.candidate) ++a.votes;
     }
   }
+}
+
+void PatchFrame::emit(const Eigen::Vector3d& up_C, std::vector<SurfacePatchResult>& out,
+                      std::vector<std::int32_t>* labels) {
   auto& index_of = ws.index_of;
   index_of.assign(seeds.size(), -1);
   const Eigen::Vector3d up = up_C.norm() > 1e-9 ? Eigen::Vector3d(up_C.normalized()) : Eigen::Vector3d(-Eigen::Vector3d::UnitY());
@@ -366,6 +403,23 @@ void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& s
       if (owner[k] >= 0) (*labels)[k] = index_of[std::size_t(owner[k])];
     }
   }
+}
+
+}  // namespace
+
+void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& surface,
+                             const std::vector<std::uint32_t>& primitive_of_pixel, const Eigen::Vector3d& up_C,
+                             std::vector<SurfacePatchResult>& out, std::vector<std::int32_t>* labels) const {
+  out.clear();
+  PatchFrame frame(cloud, surface, params_, *workspace_);
+  frame.compute_features();
+  frame.pick_seeds();
+  for (int pass = 0; pass < params_.iterations; ++pass) {
+    frame.grow();
+    if (pass + 1 < params_.iterations) frame.refresh_centres();
+  }
+  frame.accumulate(primitive_of_pixel);
+  frame.emit(up_C, out, labels);
 }
 
 void transform_patches(std::vector<SurfacePatchResult>& patches, const geometry::Pose3& X_WC) {
