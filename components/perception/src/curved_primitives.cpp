@@ -9,7 +9,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <deque>
 
 #include "afford/common/error.hpp"
 #include "grid.hpp"
@@ -225,8 +224,36 @@ bool fit_cylinder(const cloud::Cloud& cloud, const std::vector<std::uint32_t>& p
   return true;
 }
 
+namespace detail {
+
+// The finder's buffers, kept from frame to frame.
+struct CurvedWorkspace {
+  std::vector<std::uint8_t> candidate, claimed;  // per pixel
+  std::vector<std::int32_t> segment;             // per pixel, the flood's segments (no surface)
+  std::vector<std::int32_t> label;               // per surface sample, its segment
+  PixelLists segments, samples;                  // per segment: its pixels, its surface samples
+  std::vector<std::size_t> order;
+  PixelFifo queue, grow;
+  std::vector<float> ratio;
+  std::vector<bool> narrow;
+  std::vector<std::int32_t> remap;
+};
+
+}  // namespace detail
+
+CurvedPrimitiveFinder::CurvedPrimitiveFinder(const CurvedPrimitiveFinder& other)
+    : params_(other.params_), model_(other.model_), workspace_(std::make_unique<detail::CurvedWorkspace>()) {}
+
+CurvedPrimitiveFinder& CurvedPrimitiveFinder::operator=(const CurvedPrimitiveFinder& other) {
+  params_ = other.params_;
+  model_ = other.model_;
+  return *this;
+}
+
+CurvedPrimitiveFinder::~CurvedPrimitiveFinder() = default;
+
 CurvedPrimitiveFinder::CurvedPrimitiveFinder(const CurvedPrimitiveParams& params, const DepthModel& model)
-    : params_(params), model_(model) {
+    : params_(params), model_(model), workspace_(std::make_unique<detail::CurvedWorkspace>()) {
   if (params.normal_step < 1) throw InvalidInput("curved primitives: normal_step must be >= 1");
   // A segment without a cylinder is an ordinary outcome here, not an error worth PCL's console.
   pcl::console::setVerbosityLevel(pcl::console::L_ALWAYS);
@@ -253,25 +280,28 @@ void CurvedPrimitiveFinder::narrow_planes(const cloud::Cloud& cloud, const Plane
 }
 
 void CurvedPrimitiveFinder::grow_on_surface(const cloud::Cloud& cloud, const SurfaceGeometry& surface,
-                                            const std::vector<bool>& candidate,
-                                            std::vector<std::vector<std::uint32_t>>& segments,
-                                            std::vector<std::vector<std::uint32_t>>& samples) const {
+                                            detail::CurvedWorkspace& ws) const {
+  const auto& candidate = ws.candidate;
+  auto& segments = ws.segments;
+  auto& samples = ws.samples;
   // Region growing on the samples (whole-body paper II, "Surface segmentation"): normal angle,
   // curvature (surface variation), Theta (layers at most 2 apart per pixel of the sample step)
   // and the adaptive distance |delta| < w(u) of eq. 7.
   const std::size_t m = surface.points.size();
   const int W = int(surface.width), H = int(surface.height), step = surface.stride;
   const double cos_alpha = std::cos(params_.max_normal_angle_deg * M_PI / 180.0);
-  std::vector<std::int32_t> label(m, -1);
+  auto& label = ws.label;
+  label.assign(m, -1);
   auto usable = [&](std::size_t k) { return surface.points[k].valid && candidate[surface.pixel(k)]; };
-  std::deque<std::uint32_t> queue;
+  auto& queue = ws.queue;
   const int dx[8] = {1, -1, 0, 0, 1, 1, -1, -1}, dy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
   for (std::uint32_t seed = 0; seed < m; ++seed) {
     if (label[seed] >= 0 || !usable(seed)) continue;
     const auto id = std::int32_t(samples.size());
-    samples.emplace_back();
+    samples.add();
     label[seed] = id;
-    queue.assign(1, seed);
+    queue.clear();
+    queue.push_back(seed);
     while (!queue.empty()) {
       const std::uint32_t k = queue.front();
       queue.pop_front();
@@ -298,7 +328,7 @@ void CurvedPrimitiveFinder::grow_on_surface(const cloud::Cloud& cloud, const Sur
   // Every candidate pixel joins the segment of the sample whose cell it lies in or, when that
   // sample has none (invalid near edges), of the nearest labelled sample of the neighbouring
   // cells within 2 cm — RANSAC's inlier test decides afterwards.
-  segments.assign(samples.size(), {});
+  segments.reset(samples.size());
   const std::uint32_t w = cloud.points.width;
   for (std::uint32_t i = 0; i < cloud.points.size(); ++i) {
     if (!candidate[i]) continue;
@@ -332,33 +362,37 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
     for (std::size_t i = 0; i < n; ++i) planes.layers[i] = model_.layer(cloud.points[i].z);
   }
   const int w = int(cloud.points.width), h = int(cloud.points.height);
+  detail::CurvedWorkspace& ws = *workspace_;
   // 1. Candidates: pixels outside planes, and the pixels of narrow planes.
-  std::vector<bool> narrow_here;
   const bool given = narrow_given != nullptr && narrow_given->size() == planes.planes.size();
-  if (!given) narrow_planes(cloud, planes, narrow_here);
-  const std::vector<bool>& narrow = given ? *narrow_given : narrow_here;
-  std::vector<std::int32_t> segment(n, -1);
-  std::vector<bool> candidate(n, false);
+  if (!given) narrow_planes(cloud, planes, ws.narrow);
+  const std::vector<bool>& narrow = given ? *narrow_given : ws.narrow;
+  auto& candidate = ws.candidate;
+  candidate.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t r = planes.labels[i];
     candidate[i] = finite(cloud.points[i]) && (r < 0 || narrow[r]);
   }
   // 2. Segments.
-  std::vector<std::vector<std::uint32_t>> segments;
-  std::vector<std::vector<std::uint32_t>> segment_samples;  // with `surface`: grid samples per segment
+  auto& segments = ws.segments;
+  auto& segment_samples = ws.samples;  // with `surface`: grid samples per segment
+  segments.clear();
+  segment_samples.clear();
   if (surface != nullptr) {
-    grow_on_surface(cloud, *surface, candidate, segments, segment_samples);
+    grow_on_surface(cloud, *surface, ws);
   } else {
     // Connected, depth-continuous segments of pixels.
-    std::deque<std::uint32_t> queue;
+    auto& segment = ws.segment;
+    segment.assign(n, -1);
+    auto& queue = ws.queue;
     const float max_step2 = float(params_.max_neighbour_distance * params_.max_neighbour_distance);
     for (std::uint32_t seed = 0; seed < n; ++seed) {
       if (!candidate[seed] || segment[seed] >= 0) continue;
       const auto id = std::int32_t(segments.size());
-      segments.emplace_back();
+      segments.add().push_back(seed);
       segment[seed] = id;
-      segments.back().push_back(seed);
-      queue.assign(1, seed);
+      queue.clear();
+      queue.push_back(seed);
       detail::flood4(
           queue, w, h,
           [&](std::uint32_t i, std::uint32_t j) {
@@ -374,12 +408,16 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
   // 3. A cylinder, else a sphere, per segment, largest first; a fitted primitive grows over the
   // neighbouring candidate pixels its model explains (a can split in two segments by a shading
   // of normals becomes one), and those are no longer available to later segments.
-  std::vector<bool> claimed(n, false);
-  std::vector<std::size_t> order(segments.size());
+  auto& claimed = ws.claimed;
+  claimed.assign(n, 0);
+  auto& order = ws.order;
+  order.resize(segments.size());
   for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return segments[a].size() > segments[b].size(); });
-  std::deque<std::uint32_t> grow;
+  // Largest first, ties in segment order (std::stable_sort's order without its buffer).
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return segments[a].size() != segments[b].size() ? segments[a].size() > segments[b].size() : a < b;
+  });
+  auto& grow = ws.grow;
   for (std::size_t index : order) {
     std::vector<std::uint32_t>& pixels = segments[index];
     pixels.erase(std::remove_if(pixels.begin(), pixels.end(), [&](std::uint32_t i) { return bool(claimed[i]); }),
@@ -404,7 +442,8 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
     // sphere first — a cylinder fitted to a ball's cap explains most of it too.
     bool sphere_first = false;
     if (surface != nullptr) {
-      std::vector<float> ratio;
+      auto& ratio = ws.ratio;
+      ratio.clear();
       for (auto k : segment_samples[index]) {
         const SurfacePoint& q = surface->points[k];
         if (q.kappa_min < -1.0f) ratio.push_back(q.kappa_max / q.kappa_min);
@@ -438,9 +477,10 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
     if (!fit.ok) fit = sphere_first ? try_cylinder() : try_sphere();
     if (!fit.ok) continue;
     primitive.pixels = std::move(fit.inliers);
-    for (auto i : primitive.pixels) claimed[i] = true;
+    for (auto i : primitive.pixels) claimed[i] = 1;
     // Growth over unclaimed candidates within the model's band, depth-continuous (Theta).
-    grow.assign(primitive.pixels.begin(), primitive.pixels.end());
+    grow.clear();
+    for (auto i : primitive.pixels) grow.push_back(i);
     detail::flood4(
         grow, w, h,
         [&](std::uint32_t i, std::uint32_t j) {
@@ -448,14 +488,16 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
                  model_distance(primitive, at(cloud, j).cast<double>()) <= params_.distance_threshold;
         },
         [&](std::uint32_t, std::uint32_t j) {
-          claimed[j] = true;
+          claimed[j] = 1;
           primitive.pixels.push_back(j);
         });
     out.push_back(std::move(primitive));
   }
-  // 4. Narrow planes now inside a curved primitive are no planes.
-  std::vector<PlaneRegion> kept;
-  std::vector<std::int32_t> remap(planes.planes.size(), -1);
+  // 4. Narrow planes now inside a curved primitive are no planes: the kept ones move up in place
+  //    (their pixel lists with them), the others' pixel lists go to the spare pool.
+  auto& remap = ws.remap;
+  remap.assign(planes.planes.size(), -1);
+  std::size_t kept = 0;
   for (std::size_t r = 0; r < planes.planes.size(); ++r) {
     if (narrow[r]) {
       std::size_t inside = 0;
@@ -465,10 +507,11 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
         continue;
       }
     }
-    remap[r] = std::int32_t(kept.size());
-    kept.push_back(std::move(planes.planes[r]));
+    remap[r] = std::int32_t(kept);
+    if (kept != r) planes.planes[kept] = std::move(planes.planes[r]);
+    ++kept;
   }
-  planes.planes = std::move(kept);
+  planes.planes.resize(kept);
   for (auto& label : planes.labels) {
     if (label >= 0) label = remap[label];
   }

@@ -31,6 +31,33 @@ struct PixelFifo {
   void push_back(std::uint32_t i) { items.push_back(i); }
 };
 
+// Lists of pixel (or sample) indices reused from frame to frame: the first size() are in use; a
+// list keeps its capacity when the pool is cleared, so a frame like the last allocates nothing.
+class PixelLists {
+ public:
+  void clear() { used_ = 0; }
+  std::size_t size() const { return used_; }
+  // A new, empty list at the end.
+  std::vector<std::uint32_t>& add() {
+    if (used_ == lists_.size()) lists_.emplace_back();
+    std::vector<std::uint32_t>& list = lists_[used_++];
+    list.clear();
+    return list;
+  }
+  // Exactly `count` empty lists.
+  void reset(std::size_t count) {
+    clear();
+    for (std::size_t k = 0; k < count; ++k) add();
+  }
+  std::vector<std::uint32_t>& operator[](std::size_t k) { return lists_[k]; }
+  const std::vector<std::uint32_t>& operator[](std::size_t k) const { return lists_[k]; }
+  std::vector<std::uint32_t>& back() { return lists_[used_ - 1]; }
+
+ private:
+  std::vector<std::vector<std::uint32_t>> lists_;
+  std::size_t used_ = 0;
+};
+
 // Breadth-first flood over the 4-neighbours of a w x h row-major pixel grid (`queue`: a
 // PixelFifo or a std::deque): for every pixel i
 // taken from `queue` and every neighbour j with accept(i, j), take(i, j) is called and j queued.

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "afford/common/point_cloud.hpp"
@@ -76,9 +77,18 @@ struct CurvedPrimitive {
   std::vector<std::uint32_t> pixels;  // inliers, row-major pixel indices
 };
 
+namespace detail {
+struct CurvedWorkspace;
+}
+
+// Keeps its working buffers from frame to frame; PCL's RANSAC, which it calls per segment,
+// allocates its own. One finder per thread; a copy gets buffers of its own.
 class CurvedPrimitiveFinder {
  public:
   explicit CurvedPrimitiveFinder(const CurvedPrimitiveParams& params = {}, const DepthModel& model = DepthModel());
+  CurvedPrimitiveFinder(const CurvedPrimitiveFinder& other);
+  CurvedPrimitiveFinder& operator=(const CurvedPrimitiveFinder& other);
+  ~CurvedPrimitiveFinder();
   // `planes` is updated: narrow planes that turn out to be parts of a cylinder or sphere are removed.
   // With `surface` (estimated at least on the candidate pixels: outside planes and on narrow
   // planes), segments come from region growing on its samples and RANSAC uses its normals;
@@ -91,11 +101,10 @@ class CurvedPrimitiveFinder {
   void narrow_planes(const cloud::Cloud& cloud, const PlaneSegmentation& planes, std::vector<bool>& narrow) const;
 
  private:
-  void grow_on_surface(const cloud::Cloud& cloud, const SurfaceGeometry& surface, const std::vector<bool>& candidate,
-                       std::vector<std::vector<std::uint32_t>>& segments,
-                       std::vector<std::vector<std::uint32_t>>& samples) const;
+  void grow_on_surface(const cloud::Cloud& cloud, const SurfaceGeometry& surface, detail::CurvedWorkspace& ws) const;
   CurvedPrimitiveParams params_;
   DepthModel model_;
+  std::unique_ptr<detail::CurvedWorkspace> workspace_;
 };
 
 // Least-squares-refined RANSAC cylinder through `pixels` of an organized cloud (the ground truth
