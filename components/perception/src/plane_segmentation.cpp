@@ -126,6 +126,7 @@ class SegmentationFrame {
   static constexpr std::int32_t kCrowded = -2;  // a cell surrounded by more than four regions
   double sigma(double z) const { return params_.sigma_1m * z * z; }
   bool depth_continuous(int cx, int cy) const;
+  int broken_lines(int cx, int cy, int along, int across) const;
   bool one_cell_thin(const Region& region) const;
   void find_touching(std::size_t R);
   bool near_region(std::uint32_t pixel, std::int32_t r) const;
@@ -191,30 +192,40 @@ void SegmentationFrame::sum_cells() {
   }
 }
 
-  // A depth discontinuity across the cell rules it out: a jump between horizontal neighbours
-  // of more than 2 layers (Theta, eq. 3) beyond the row's own gradient (the median step), in
-  // at least half its rows. Measuring against the gradient keeps steep faces: seen at 75
-  // degrees neighbours on one plane are 2-3 layers apart everywhere, which plain Theta would
-  // call a discontinuity at every pixel; an occluding edge is one large jump.
+// A depth discontinuity across the cell rules it out: a jump between neighbours of more than 2
+// layers (Theta, eq. 3) beyond the line's own gradient (the median step), in at least half its
+// rows or half its columns. Measuring against the gradient keeps steep faces: seen at 75 degrees
+// neighbours on one plane are 2-3 layers apart everywhere, which plain Theta would call a
+// discontinuity at every pixel; an occluding edge is one large jump. Columns as well as rows:
+// a cell cut by an edge running along its rows (a rim's top in front of a wall) holds two
+// parallel strips of points at different depths, which a plane tilted between them fits
+// exactly, so only the steps across the edge show it.
 bool SegmentationFrame::depth_continuous(int cx, int cy) const {
-  int broken_rows = 0;
-  for (int v = cy * cs; v < (cy + 1) * cs; ++v) {
+  return 2 * broken_lines(cx, cy, 1, width) < cs && 2 * broken_lines(cx, cy, width, 1) < cs;
+}
+
+// The lines of the cell (rows when `along` is 1, columns when it is the width) in which some
+// step to the next pixel along them is more than 2 layers off the line's median step.
+int SegmentationFrame::broken_lines(int cx, int cy, int along, int across) const {
+  const std::size_t first = std::size_t(cy * cs) * std::size_t(width) + std::size_t(cx * cs);
+  int broken = 0;
+  for (int line = 0; line < cs; ++line) {
     int steps[64];
     int count = 0;
-    for (int u = cx * cs; u + 1 < (cx + 1) * cs; ++u) {
-      const std::size_t i0 = std::size_t(v) * width + u;
-      const float z0 = pts[i0].z, z1 = pts[i0 + 1].z;
-      if (!std::isfinite(z0) || !std::isfinite(z1)) continue;
-      const std::int32_t l0 = layer[i0], l1 = layer[i0 + 1];
+    const std::size_t start = first + std::size_t(line) * std::size_t(across);
+    for (int k = 0; k + 1 < cs; ++k) {
+      const std::size_t i0 = start + std::size_t(k) * std::size_t(along), i1 = i0 + std::size_t(along);
+      if (!std::isfinite(pts[i0].z) || !std::isfinite(pts[i1].z)) continue;
+      const std::int32_t l0 = layer[i0], l1 = layer[i1];
       if (l0 == kNoLayer || l1 == kNoLayer) continue;
       if (count < 64) steps[count++] = l1 - l0;
     }
     if (count == 0) continue;
-    // Steps within 2 of each other are within 2 of their median: the common case, a smooth row.
+    // Steps within 2 of each other are within 2 of their median: the common case, a smooth line.
     int lo = steps[0], hi = steps[0];
     for (int k = 1; k < count; ++k) lo = std::min(lo, steps[k]), hi = std::max(hi, steps[k]);
     if (hi - lo <= 2) continue;
-    // The median step, by insertion sort: a row has cell_size - 1 steps.
+    // The median step, by insertion sort: a line has cell_size - 1 steps.
     int sorted[64];
     for (int k = 0; k < count; ++k) {
       int j = k;
@@ -224,12 +235,12 @@ bool SegmentationFrame::depth_continuous(int cx, int cy) const {
     const int median = sorted[count / 2];
     for (int k = 0; k < count; ++k) {
       if (std::abs(steps[k] - median) > 2) {
-        ++broken_rows;
+        ++broken;
         break;
       }
     }
   }
-  return 2 * broken_rows < cs;
+  return broken;
 }
 
 void SegmentationFrame::grow_regions() {

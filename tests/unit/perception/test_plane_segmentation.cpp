@@ -262,3 +262,18 @@ TEST(CurvedPrimitives, ABoxEdgeIsNoCylinderACanBesideItIs) {
   }
   EXPECT_GT(creases_taken_without, 0) << "the scene does not provoke the false fit it is meant to test";
 }
+
+TEST(PlaneSegmentation, NoPlaneBridgesAnEdgeAlongTheImageRows) {
+  // A cell that an edge cuts along its rows (the table's far edge above the floor, an object's
+  // top edge in front of the table) holds two parallel strips of points at two depths, which a
+  // plane tilted between them fits exactly; the steps between horizontal neighbours do not see
+  // the edge, the steps down its columns do. Such cells grew into a plane of 433 pixels holding
+  // table top, floor and an object with none of them a majority (purity 0.45). Every plane must
+  // be mostly one surface.
+  const auto cloud = synthetic_frame("table", true);
+  PlaneSegmentation s;
+  PlaneSegmenter().segment(cloud, s);
+  const FrameScore score = score_frame(cloud, labels_of(cloud), as_detected(s), 0);
+  ASSERT_FALSE(score.purities.empty());
+  for (double purity : score.purities) EXPECT_GT(purity, 0.5);
+}
