@@ -504,6 +504,7 @@ void SegmentationFrame::flood_pixels() {
 }
 
 void SegmentationFrame::fit_planes() {
+  const double cos_edge_on = std::cos(params_.max_incidence_deg * M_PI / 180.0);
   sums.assign(merged.size(), Sums{});
   out.planes.resize(merged.size());
   for (auto& plane : out.planes) {
@@ -536,6 +537,7 @@ void SegmentationFrame::fit_planes() {
     plane.centroid = sums[r].centroid();
     plane.rms = std::sqrt(mse);
     set_moments(sums[r], plane);
+    plane.veil = std::abs(plane.normal.dot(plane.centroid.normalized())) < cos_edge_on;
   }
 }
 

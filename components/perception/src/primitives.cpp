@@ -287,7 +287,9 @@ void describe_primitives(const cloud::Cloud& cloud, const PlaneSegmentation& pla
                          std::vector<Primitive>& out) {
   out.clear();
   const double focal = focal_length_of(cloud, params.focal_length);
-  for (const auto& region : planes.planes) out.push_back(describe_plane(cloud, region, params, focal));
+  for (const auto& region : planes.planes) {
+    if (!region.veil) out.push_back(describe_plane(cloud, region, params, focal));
+  }
   for (const auto& c : curved) out.push_back(describe_curved(cloud, c, params, focal));
   for (std::size_t i = 0; i < out.size(); ++i) out[i].id = std::uint32_t(i + 1);
 }

@@ -676,3 +676,33 @@ TEST(PerceptionPipeline, AnUnorganizedCloudIsOrganizedAndPerceived) {
     }
   }
 }
+
+// The valve's rim in front of the wall leaves a veil of mixed pixels along its silhouette (the
+// sensor model interpolates across depth edges, as a structured-light camera does); cells on it
+// fit planes seen within a few degrees of edge-on, holding rim and wall pixels. Those are veils:
+// the segmentation keeps them (so their pixels stay out of the plates and cylinders), but no
+// primitive is one.
+TEST(PerceptionPipeline, VeilsAlongDepthEdgesAreNoPrimitives) {
+  afford::scene_source::SceneSourceParams params;
+  params.scene = "valve";
+  afford::scene_source::FrameSource source(params);
+  const auto cloud = afford::cloud::decode(source.frame(1).cloud);
+  PerceptionParams perception;
+  perception.up = {0, 0, 1};
+  PerceptionPipeline pipeline(perception);
+  PerceptionFrame frame;
+  pipeline.process(cloud, std::nullopt, source.X_WC(), frame);
+  ASSERT_TRUE(frame.rejected.empty()) << frame.rejected;
+  std::size_t veils = 0;
+  for (const auto& plane : pipeline.planes().planes) veils += plane.veil;
+  EXPECT_GE(veils, 1u) << "the rim's veils are planes of the segmentation, flagged";
+  const double cos_edge_on = std::cos(perception.planes.max_incidence_deg * M_PI / 180.0);
+  const Eigen::Vector3d camera = source.X_WC().translation();
+  for (const auto& p : frame.primitives) {
+    if (p.type != Primitive::Type::Plane || p.inlier_count < 200) continue;
+    // Plates (seen within 70 deg) and segmented planes alike face the camera by more than 10 deg.
+    const Eigen::Vector3d ray = (p.pose.translation() - camera).normalized();
+    EXPECT_GE(std::abs(p.normal().dot(ray)), cos_edge_on - 0.02)
+        << "plane " << p.id << " of " << p.inlier_count << " px at " << p.pose.translation().transpose();
+  }
+}

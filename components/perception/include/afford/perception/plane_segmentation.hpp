@@ -28,6 +28,8 @@ struct PlaneSegmentationParams {
   double max_normal_angle_deg = 12.0;   // growing: cell normal vs region normal
   double max_plane_distance = 4.0;      // growing and refinement: distance < this * sigma(z)
   int min_region_cells = 4;             // smaller regions are dropped
+  // Planes whose normal lies further than this from the ray to their centroid are veils (below).
+  double max_incidence_deg = 80.0;
   double merge_angle_deg = 5.0;         // coplanar regions: normals within this angle ...
   double merge_offset = 0.015;          // ... and plane offsets within this [m] ...
   int merge_apart_min_cells = 64;       // ... and, unless they touch, both of at least this many cells
@@ -41,6 +43,7 @@ struct PlaneSegmentationParams {
     v("max_normal_angle_deg", max_normal_angle_deg, "region growing: cell vs region normal [deg]");
     v("max_plane_distance", max_plane_distance, "growing/refinement: plane distance < this * sigma(z)");
     v("min_region_cells", min_region_cells, "regions with fewer cells are dropped");
+    v("max_incidence_deg", max_incidence_deg, "planes seen more obliquely (normal to view ray) are veils, not described [deg]");
     v("merge_angle_deg", merge_angle_deg, "coplanar merge: normal angle [deg]");
     v("merge_offset", merge_offset, "coplanar merge: plane offset [m]");
     v("merge_apart_min_cells", merge_apart_min_cells, "coplanar merge of regions that do not touch: both this big [cells]");
@@ -60,6 +63,11 @@ struct PlaneRegion {
   bool moments = false;
   Eigen::Vector3d variances = Eigen::Vector3d::Zero();
   Eigen::Vector3d major = Eigen::Vector3d::UnitX();
+  // Seen within a few degrees of edge-on (max_incidence_deg): the veil of mixed pixels a depth
+  // sensor leaves between an edge and what lies behind it (they line the rays, so their "plane"
+  // holds the view direction), or a surface too oblique to measure. It keeps its pixels from the
+  // later stages (curved primitives, plates) as any plane does, but is no primitive.
+  bool veil = false;
 };
 
 // Plate-like assemblies of thin parts — a valve wheel's rim and spokes, a grating — which no
