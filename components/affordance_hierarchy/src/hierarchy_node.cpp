@@ -110,14 +110,16 @@ struct HierarchyNodeState {
   // use (an unknown label, a region that is not a box in the world frame) is counted and said;
   // the task pending before stays.
   void on_task(const afford_msgs::msg::TaskRequest& m) {
-    const std::string at = "/afford/task '" + m.request_id() + "': ";
+    // A peer's request id, label or frame id may be megabytes of anything: each is quoted short
+    // and escaped, so the error names the field and value without carrying them.
+    const std::string at = "/afford/task '" + printable(m.request_id(), 64) + "': ";
     PendingTask task;
     task.label = m.affordance_label();
     try {
       hierarchy.definition(task.label);
     } catch (const InvalidInput&) {
       node.count("bad_inputs");
-      node.report_error(at + "label '" + task.label + "' is not in the hierarchy; not focused on");
+      node.report_error(at + "label '" + printable(task.label, 64) + "' is not in the hierarchy; not focused on");
       return;
     }
     if (m.use_region()) {
@@ -125,7 +127,7 @@ struct HierarchyNodeState {
       const Eigen::Vector3d hi(m.region_max().x(), m.region_max().y(), m.region_max().z());
       if (m.header().frame_id() != params.world_frame || !lo.allFinite() || !hi.allFinite() || (lo.array() > hi.array()).any()) {
         node.count("bad_inputs");
-        node.report_error(at + "region in frame '" + m.header().frame_id() + "' is not a finite box (min <= max) in '" +
+        node.report_error(at + "region in frame '" + printable(m.header().frame_id(), 64) + "' is not a finite box (min <= max) in '" +
                           params.world_frame + "'; not focused on");
         return;
       }

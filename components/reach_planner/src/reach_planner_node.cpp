@@ -164,7 +164,7 @@ class PlanExecutor {
       node_.log().info("request '{}': executed in {:.2f} s", plan.request_id(), seconds);
     } else {
       node_.count("executions_failed");
-      node_.report_error("request '" + plan.request_id() + "': not executed: " + reason);
+      node_.report_error("request '" + printable(plan.request_id(), 64) + "': not executed: " + reason);
     }
   }
 
