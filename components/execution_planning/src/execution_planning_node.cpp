@@ -179,6 +179,12 @@ struct ExecutionPlanningNodeState {
                           " bytes; at most 256, no control characters): dropped unanswered");
         continue;
       }
+      // A sender that heard nothing writes its task again under the same id (/afford/task is
+      // volatile, so the first may have reached no one): a repeat of a pending task is that task.
+      if (std::any_of(pending.begin(), pending.end(), [&](const Pending& q) { return q.task.request_id == m.request_id(); })) {
+        node.count("tasks_repeated");
+        continue;
+      }
       Pending p;
       p.task = from_msg(m);
       p.deadline = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params.task_timeout));

@@ -689,6 +689,15 @@ int main(int argc, char** argv) {
     double first_reachable = -1.0;  // when the first reachable hypotheses arrived [s]; < 0: not yet
     bool sent = false, answered = false;
     double last_progress = 0.0;
+    // /afford/task is volatile: a request written while execution planning's reader has not yet
+    // matched our writer on its side (the writer sees the match first) reaches no one. So an
+    // unanswered task is written again, under the same id, every kResendPeriod seconds;
+    // execution planning takes a repeat of a task it holds pending for the same task.
+    constexpr double kResendPeriod = 10.0;
+    constexpr int kMaxResends = 5;
+    double sent_at = 0.0;
+    int resends = 0;
+    afford_msgs::msg::TaskRequest task_sent;
     std::string gave_up;  // why the run cannot produce a plan, when it cannot
     std::optional<double> first_hypotheses;
     std::size_t reachable_before_stance = 0;  // reachable arrays scored from the stance before it
@@ -800,7 +809,16 @@ int main(int argc, char** argv) {
         }
         tasks.write(task);
         sent = true;
+        sent_at = elapsed();
+        resends = 0;
+        task_sent = task;
         log->info("task '{}' sent: {} ({} fused hypotheses, {} reachable)", task_id, o.task, seen.hypotheses, seen.reachable);
+      } else if (sent && !seen.plan && !seen.outcome && resends < kMaxResends && elapsed() - sent_at >= kResendPeriod) {
+        tasks.write(task_sent);
+        sent_at = elapsed();
+        ++resends;
+        log->info("task '{}' unanswered after {:.0f} s: sent again ({} of {}; {} task reader(s) matched)", task_id,
+                  kResendPeriod, resends, kMaxResends, tasks.matched_readers());
       }
       answered = seen.plan.has_value() && (seen.outcome.has_value() || o.observe);
       // --execute: a successful plan is answered once its execution has ended; the first one
