@@ -120,7 +120,7 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
   const bool need_surface = params_.find_curved || params_.find_patches;
   plane_mask_.assign(pts.size(), 0);
   narrow_.clear();
-  if (need_surface || params_.find_curved) curved_finder_.narrow_planes(cloud, planes_, narrow_);
+  if (need_surface) curved_finder_.narrow_planes(cloud, planes_, narrow_);
   if (need_surface) {
     for (std::size_t r = 0; r < planes_.planes.size(); ++r) {
       if (narrow_[r]) continue;

@@ -507,12 +507,7 @@ void SegmentationFrame::fit_planes() {
   const double cos_edge_on = std::cos(params_.max_incidence_deg * M_PI / 180.0);
   sums.assign(merged.size(), Sums{});
   out.planes.resize(merged.size());
-  for (auto& plane : out.planes) {
-    if (out.spare_pixels.empty()) continue;
-    plane.pixels = std::move(out.spare_pixels.back());
-    out.spare_pixels.pop_back();
-    plane.pixels.clear();
-  }
+  for (auto& plane : out.planes) plane.pixels = out.take_spare_pixels();
   for (std::size_t c = 0; c < cells.size(); ++c) {
     if (full[c]) sums[cell_owner[c]].add(cells[c].sums);
   }
@@ -615,10 +610,7 @@ void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& tak
     r.centroid = c;
     r.rms = std::sqrt(mse);
     set_moments(sums, r);
-    if (!planes.spare_pixels.empty()) {
-      r.pixels = std::move(planes.spare_pixels.back());
-      planes.spare_pixels.pop_back();
-    }
+    r.pixels = planes.take_spare_pixels();
     r.pixels.assign(members.begin(), members.end());
     std::sort(r.pixels.begin(), r.pixels.end());
     planes.planes.push_back(std::move(r));

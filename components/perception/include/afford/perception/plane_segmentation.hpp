@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "afford/common/point_cloud.hpp"
@@ -100,6 +101,16 @@ struct PlaneSegmentation {
   // Pixel lists of planes an earlier frame had or a later stage removed, kept for the next
   // segmentation to fill (their capacity is what lets a steady stream allocate nothing).
   std::vector<std::vector<std::uint32_t>> spare_pixels;
+  // An empty pixel list for a new plane: a spare one, with its capacity, when there is one.
+  std::vector<std::uint32_t> take_spare_pixels() {
+    std::vector<std::uint32_t> pixels;
+    if (!spare_pixels.empty()) {
+      pixels = std::move(spare_pixels.back());
+      spare_pixels.pop_back();
+      pixels.clear();
+    }
+    return pixels;
+  }
 };
 
 namespace detail {
