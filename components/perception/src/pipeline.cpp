@@ -1,5 +1,7 @@
 #include "afford/perception/pipeline.hpp"
 
+#include <algorithm>
+
 #include <chrono>
 #include <cmath>
 
@@ -59,6 +61,23 @@ void PerceptionPipeline::release_buffers() {
   release(taken_);
   release(primitive_of_pixel_);
   organized_ = cloud::Cloud{};
+}
+
+void PerceptionPipeline::release_plated_veil_pixels(std::size_t first) {
+  constexpr std::uint8_t kPlated = 3;
+  bool any = false;
+  for (std::size_t r = first; r < planes_.planes.size(); ++r) {
+    for (auto i : planes_.planes[r].pixels) {
+      if (taken_[i] == kVeil) taken_[i] = kPlated, any = true;
+    }
+  }
+  if (!any) return;
+  for (std::size_t r = 0; r < first; ++r) {
+    auto& pixels = planes_.planes[r].pixels;
+    if (!planes_.planes[r].veil) continue;
+    pixels.erase(std::remove_if(pixels.begin(), pixels.end(), [&](std::uint32_t i) { return taken_[i] == kPlated; }),
+                 pixels.end());
+  }
 }
 
 void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<Eigen::Vector3d>& accelerometer_C,
@@ -133,15 +152,19 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
   curved_.clear();
   if (params_.find_curved) curved_finder_.find(cloud, planes_, curved_, &surface_, &narrow_);
   if (params_.find_plates) {
-    // Plates among the points neither a plane nor a cylinder or sphere took.
-    taken_.assign(pts.size(), 0);
+    // Plates among the points neither a plane nor a cylinder or sphere took; a veil's points go
+    // to the plate whose plane they lie on (a valve's rim, where the veil along its silhouette
+    // cut into it), and leave the veil.
+    taken_.assign(pts.size(), kFree);
     for (const auto& r : planes_.planes) {
-      for (auto i : r.pixels) taken_[i] = 1;
+      for (auto i : r.pixels) taken_[i] = r.veil ? kVeil : kTaken;
     }
     for (const auto& c : curved_) {
-      for (auto i : c.pixels) taken_[i] = 1;
+      for (auto i : c.pixels) taken_[i] = kTaken;
     }
+    const std::size_t before = planes_.planes.size();
     find_plates(cloud, taken_, params_.plates, planes_, plate_buffers_);
+    if (planes_.planes.size() > before) release_plated_veil_pixels(before);
   }
   out.times.curved = ms_since(t);
   stage_done("curved");

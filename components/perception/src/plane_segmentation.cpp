@@ -571,7 +571,7 @@ void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& tak
   auto& stack = buffers.stack;
   auto& members = buffers.members;
   component.assign(pts.size(), -1);
-  auto free_at = [&](std::size_t i) { return !taken[i] && std::isfinite(pts[i].z) && component[i] < 0; };
+  auto free_at = [&](std::size_t i) { return taken[i] != kTaken && std::isfinite(pts[i].z) && component[i] < 0; };
   std::int32_t next = 0;
   for (std::size_t seed = 0; seed < pts.size(); ++seed) {
     if (!free_at(seed)) continue;
@@ -594,13 +594,30 @@ void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& tak
       }
     }
     ++next;
-    if (int(members.size()) < params.min_pixels) continue;
+    // The plane is fitted to the assembly's own points; veil points (mixed pixels along its
+    // silhouette, which connect its parts across the gaps a veil plane cut) join it where they
+    // lie on that plane, and are left where they drift towards what lies behind.
     detail::PointSums sums;
-    for (auto i : members) sums.add(pts[i].x, pts[i].y, pts[i].z);
+    std::size_t own = 0;
+    for (auto i : members) {
+      if (taken[i] == kVeil) continue;
+      sums.add(pts[i].x, pts[i].y, pts[i].z);
+      ++own;
+    }
+    if (int(own) < params.min_pixels) continue;
     Eigen::Vector3d n;
     double d = 0.0, mse = 0.0;
     sums.fit_plane(n, d, mse);
     if (!(std::sqrt(mse) <= params.max_rms)) continue;
+    if (own < members.size()) {
+      const auto off_plane = [&](std::uint32_t i) {
+        return taken[i] == kVeil && !(std::abs(n.dot(Eigen::Vector3d(pts[i].x, pts[i].y, pts[i].z)) + d) <= params.max_rms);
+      };
+      members.erase(std::remove_if(members.begin(), members.end(), off_plane), members.end());
+      sums = detail::PointSums{};
+      for (auto i : members) sums.add(pts[i].x, pts[i].y, pts[i].z);
+      sums.fit_plane(n, d, mse);
+    }
     const Eigen::Vector3d c = sums.centroid();
     if (n.dot(c) > 0.0) n = -n, d = -d;  // towards the camera
     if (std::acos(std::clamp(-n.dot(c.normalized()), -1.0, 1.0)) > params.max_normal_view_deg * M_PI / 180.0) continue;

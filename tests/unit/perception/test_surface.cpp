@@ -363,31 +363,45 @@ TEST(Primitives, AFloorSeenAtAGrazingAngleHasNoFreeEdgeWhereItGoesOn) {
 // The valve scene's wheel — a 3 cm tube and thin spokes, a few pixels wide at 2 m, which no plane
 // cell or cylinder fits — is found as a plate: one plane facing the camera near the wheel's
 // plane (x = 1.05 m) and centre, with a circular score (the hierarchy paper sees the valve so).
+// The veil of mixed pixels along the rim's silhouette must not cut the rim: in every frame the
+// plate is the whole wheel, rim, spokes and hub (0.0447 m^2: the annulus pi (0.195^2 - 0.165^2),
+// three 13.5 x 2 cm spokes and the 3 cm hub), and its hull a circle (a wheel cut at the rim gives
+// 0.55-0.65).
 TEST(Primitives, AValveWheelOfThinPartsIsOneCircularPlate) {
   afford::scene_source::SceneSourceParams params;
   params.scene = "valve";
   afford::scene_source::FrameSource source(params);
-  const auto frame_in = source.frame(0);
-  const auto cloud = afford::cloud::decode(frame_in.cloud);
   PerceptionParams pp;
   pp.up = {0, 0, 1};
   PerceptionPipeline pipeline(pp);
   PerceptionFrame frame;
-  pipeline.process(cloud, std::nullopt, source.X_WC(), frame);
-  const Primitive* plate = nullptr;
-  for (const auto& p : frame.primitives) {
-    const Vector3d t = p.pose.translation();
-    if (p.type == Primitive::Type::Plane && std::abs(t.x() - 1.05) < 0.03 && std::hypot(t.y(), t.z() - 1.2) < 0.1) {
-      plate = &p;
+  const auto plate_of = [](const PerceptionFrame& f) {
+    const Primitive* plate = nullptr;
+    for (const auto& p : f.primitives) {
+      const Vector3d t = p.pose.translation();
+      if (p.type == Primitive::Type::Plane && std::abs(t.x() - 1.05) < 0.03 && std::hypot(t.y(), t.z() - 1.2) < 0.1) {
+        EXPECT_EQ(plate, nullptr) << "a second plate at the wheel: it is cut";
+        plate = &p;
+      }
     }
+    return plate;
+  };
+  const double wheel_area = M_PI * (0.195 * 0.195 - 0.165 * 0.165) + 3 * 0.135 * 0.02 + M_PI * 0.03 * 0.03;
+  for (std::uint64_t k = 0; k < 5; ++k) {
+    SCOPED_TRACE("frame " + std::to_string(k));
+    pipeline.process(afford::cloud::decode(source.frame(k).cloud), std::nullopt, source.X_WC(), frame);
+    const Primitive* plate = plate_of(frame);
+    ASSERT_NE(plate, nullptr);
+    EXPECT_GT(std::abs(plate->normal().x()), std::cos(10.0 * M_PI / 180.0));
+    EXPECT_GT(plate->circular, 0.9);
+    // Pixel footprints at 1.9 m are good to a few per cent; the hub's side and the rim's
+    // silhouette add or take a few more.
+    EXPECT_NEAR(plate->area, wheel_area, 0.15 * wheel_area);
+    EXPECT_NEAR(std::hypot(plate->pose.translation().y(), plate->pose.translation().z() - 1.2), 0.0, 0.02);
   }
-  ASSERT_NE(plate, nullptr);
-  EXPECT_GT(std::abs(plate->normal().x()), std::cos(10.0 * M_PI / 180.0));
-  EXPECT_GT(plate->circular, 0.4);
-  EXPECT_GT(plate->area, 0.015);  // the rim and spokes seen: ~0.04 m^2 in all
   pp.find_plates = false;
   PerceptionPipeline without(pp);
-  without.process(cloud, std::nullopt, source.X_WC(), frame);
+  without.process(afford::cloud::decode(source.frame(0).cloud), std::nullopt, source.X_WC(), frame);
   for (const auto& p : frame.primitives) {
     const Vector3d t = p.pose.translation();
     EXPECT_FALSE(p.type == Primitive::Type::Plane && std::abs(t.x() - 1.05) < 0.03 &&

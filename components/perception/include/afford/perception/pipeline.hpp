@@ -126,6 +126,8 @@ class PerceptionPipeline {
   void process_organized(const cloud::Cloud& cloud, double known_focal,
                          const std::optional<Eigen::Vector3d>& accelerometer_C, const geometry::Pose3& X_WC,
                          PerceptionFrame& out);
+  // The veil pixels that plates from planes_.planes[first] on took leave their veils.
+  void release_plated_veil_pixels(std::size_t first);
   void stage_done(const char* stage) const {
     if (observer_ != nullptr) observer_(stage, observer_context_);
   }

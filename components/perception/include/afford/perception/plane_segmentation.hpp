@@ -119,9 +119,12 @@ struct PlaneWorkspace;
 
 // Keeps its working buffers from frame to frame (and `out`'s pixel lists): in steady state a
 // frame allocates nothing. One segmenter per thread; a copy gets buffers of its own.
-// Appends plates among the pixels with taken[i] == 0 to planes.planes (normal towards the
-// camera), their pixel lists from planes.spare_pixels where it has some. `buffers` are its working
-// memory, kept by the caller from frame to frame.
+// Appends plates among the pixels with taken[i] != kTaken to planes.planes (normal towards the
+// camera), their pixel lists from planes.spare_pixels where it has some. Pixels marked kVeil (a
+// veil plane's) connect an assembly's parts and join a plate within max_rms of its plane; the
+// plane is fitted to the free pixels (kFree). `buffers` are its working memory, kept by the
+// caller from frame to frame.
+constexpr std::uint8_t kFree = 0, kTaken = 1, kVeil = 2;
 struct PlateBuffers {
   std::vector<std::int32_t> component;
   std::vector<std::uint32_t> stack, members;
