@@ -6,6 +6,7 @@ add_library(afford_perception_core STATIC
   src/curved_primitives.cpp
   src/surface_geometry.cpp
   src/primitives.cpp
+  src/rings.cpp
   src/surface_patches.cpp
   src/occupancy.cpp
   src/pipeline.cpp

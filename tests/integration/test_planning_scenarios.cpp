@@ -71,6 +71,22 @@ TEST_P(Scenario, YieldsACollisionFreePlanForItsNaturalTask) {
     const double alignment = X.linear().col(axis).dot(t.X_W_grasp.linear().col(axis));
     EXPECT_GT(contact ? alignment : std::abs(alignment), std::cos(2e-3)) << t.end_effector;
   }
+  if (scenario.name == "valve_turn") {
+    // Both hands close on the rim (the scene's wheel: an 18 cm ring of 1.5 cm tube about the axis
+    // x at y = 0, z = 1.2 m, its centre line at x = 1.05 m), not on the spokes or the hub: the
+    // grasp point lies on the tube's surface, to within the fit's few millimetres, and the
+    // hands' x axes are opposed.
+    ASSERT_EQ(outcome.problem.targets.size(), 2u);
+    for (const auto& t : outcome.problem.targets) {
+      const Eigen::Vector3d g = t.X_W_grasp.translation();
+      const double from_axis = std::hypot(g.y(), g.z() - 1.2);
+      EXPECT_NEAR(std::hypot(from_axis - 0.18, g.x() - 1.05), 0.015, 0.006)
+          << t.end_effector << " at " << g.transpose() << ", " << from_axis << " m from the axis";
+    }
+    const double opposed = outcome.problem.targets[0].X_W_grasp.linear().col(0).dot(
+        outcome.problem.targets[1].X_W_grasp.linear().col(0));
+    EXPECT_LT(opposed, -std::cos(M_PI / 8)) << "the hands' x axes are not opposed";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Builtin, Scenario,

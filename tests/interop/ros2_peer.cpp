@@ -334,7 +334,7 @@ void check(const afford_msgs_msg_PrimitiveArray& m) {
     const auto& p = m.primitives._buffer[i];
     const std::string f = "primitives[" + std::to_string(i) + "]";
     report.check(ids.insert(p.id).second, f + ".id " + std::to_string(p.id) + " repeats");
-    report.check(p.type <= 2, f + ".type " + std::to_string(p.type) + " is not PLANE, CYLINDER or SPHERE");
+    report.check(p.type <= 3, f + ".type " + std::to_string(p.type) + " is not PLANE, CYLINDER, SPHERE or TORUS");
     check_pose(p.pose, f + ".pose");
     report.check(p.extents.x >= 0 && p.extents.y >= 0 && p.extents.z >= 0, f + ".extents negative");
     for (double s : {p.planar_score, p.circular_score, p.spherical_score, p.cylindrical_score})

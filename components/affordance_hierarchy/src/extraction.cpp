@@ -105,6 +105,22 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
         add_turns(index, c + t * a + r * radial, -radial, a, params.angle_step, out);
       }
     }
+  } else if (p.type == Primitive::Type::Torus && p.parameters.size() == 8) {
+    const Vector3d c(p.parameters[0], p.parameters[1], p.parameters[2]);
+    const Vector3d a = Vector3d(p.parameters[3], p.parameters[4], p.parameters[5]).normalized();
+    const double R = p.parameters[6], r = p.parameters[7];
+    const Vector3d u = any_perpendicular(a), w = a.cross(u);
+    const int along = std::clamp(int(std::ceil(2 * M_PI * R / dx)), 8, 256);
+    const int around = std::clamp(int(std::ceil(2 * M_PI * r / dx)), 4, 64);
+    for (int i = 0; i < along; ++i) {
+      const double phi = 2 * M_PI * i / along;
+      const Vector3d out_of_ring = std::cos(phi) * u + std::sin(phi) * w, tangent = a.cross(out_of_ring);
+      for (int k = 0; k < around; ++k) {
+        const double theta = 2 * M_PI * k / around;
+        const Vector3d radial = std::cos(theta) * out_of_ring + std::sin(theta) * a;
+        add_turns(index, c + R * out_of_ring + r * radial, -radial, tangent, params.angle_step, out);
+      }
+    }
   } else if (p.type == Primitive::Type::Sphere && p.parameters.size() == 4) {
     const Vector3d c(p.parameters[0], p.parameters[1], p.parameters[2]);
     const double r = p.parameters[3];

@@ -75,6 +75,39 @@ double cylinder_extent(const Primitive& p, const Vector3d& x, const Vector3d& v)
   return std::min(by_radius, by_ends);
 }
 
+// The solid torus (centre c, unit axis a, major radius R, tube radius r): the line through the
+// point of the tube's centre circle nearest x (the centre of the cross-section a hand closes
+// around, as for a cylinder), along v, until it first leaves the tube either way. Along the
+// ring's tangent that is 2 sqrt((R + r)^2 - R^2); across the tube 2 r.
+double torus_extent(const Primitive& p, const Vector3d& x, const Vector3d& v) {
+  const Vector3d c(p.parameters[0], p.parameters[1], p.parameters[2]);
+  const Vector3d a = Vector3d(p.parameters[3], p.parameters[4], p.parameters[5]).normalized();
+  const double R = p.parameters[6], r = p.parameters[7];
+  if (!(R > 0.0 && r > 0.0)) return 0.0;
+  Vector3d radial = (x - c) - a.dot(x - c) * a;
+  if (radial.norm() < 1e-9) radial = a.unitOrthogonal();
+  const Vector3d q = c + R * radial.normalized();
+  const Vector3d u = v.normalized();
+  const auto inside = [&](double s) {
+    const Vector3d d = q + s * u - c;
+    const double h = a.dot(d);
+    return std::hypot((d - h * a).norm() - R, h) <= r;
+  };
+  // March out in steps of r / 8 to the first point outside, then bisect the last step.
+  const auto reach = [&](double sign) {
+    const double step = r / 8.0, limit = 2.0 * (R + r);
+    double s = 0.0;
+    while (s < limit && inside(sign * (s + step))) s += step;
+    double lo = s, hi = s + step;
+    for (int k = 0; k < 20; ++k) {
+      const double mid = 0.5 * (lo + hi);
+      (inside(sign * mid) ? lo : hi) = mid;
+    }
+    return lo;
+  };
+  return 2.0 * std::min(reach(1.0), reach(-1.0));
+}
+
 }  // namespace
 
 ShapeQuery::ShapeQuery(const Primitive& p) : p_(p), X_PF_(p.pose.inverse()) {
@@ -143,6 +176,7 @@ double ShapeQuery::extent(const Vector3d& x, const Vector3d& v) const {
     }
     case Primitive::Type::Cylinder: return p_.parameters.size() == 7 ? cylinder_extent(p_, x, v) : 0.0;
     case Primitive::Type::Sphere: return p_.parameters.size() == 4 ? 2.0 * p_.parameters[3] : 0.0;
+    case Primitive::Type::Torus: return p_.parameters.size() == 8 ? torus_extent(p_, x, v) : 0.0;
   }
   return 0.0;
 }

@@ -47,6 +47,7 @@ struct Tally {
   std::size_t shape_frames = 0, box_frames = 0;
   std::size_t cylinders_reported = 0, cylinders_on_cylinders = 0, cylinders_on_boxes = 0;
   std::size_t spheres_reported = 0, spheres_on_boxes = 0;
+  std::size_t rings_reported = 0;  // tori (none of the mOSD objects is a ring)
   std::vector<double> purities, coverages, table_errors, milliseconds, primitive_milliseconds,
       cylinder_radius_errors_mm;
   void add(const afford::perception::FrameScore& s, std::uint32_t table, double ms, double primitives_ms) {
@@ -81,6 +82,7 @@ struct Tally {
             // No mOSD object is a ball: every sphere reported on a frame of known shapes is spurious.
             {"sphere_precision", spheres_reported ? nlohmann::json(0.0) : nlohmann::json(nullptr)},
             {"spheres_reported", spheres_reported},
+            {"rings_reported", rings_reported},
             {"spurious_spheres_per_frame", share(spheres_on_boxes, box_frames)},
             {"mean_purity", number_or_null(mean(purities))},
             {"objects_covered_80", number_or_null(covered_80())},
@@ -111,11 +113,14 @@ std::vector<DetectedPrimitive> detect(Detector& pipeline, const afford::cloud::C
   for (const auto& p : frame.primitives) {
     DetectedPrimitive d;
     using T = afford::perception::Primitive::Type;
-    d.type = p.type == T::Plane ? DetectedPrimitive::Type::Plane
-             : p.type == T::Cylinder ? DetectedPrimitive::Type::Cylinder : DetectedPrimitive::Type::Sphere;
+    d.type = p.type == T::Plane      ? DetectedPrimitive::Type::Plane
+             : p.type == T::Cylinder ? DetectedPrimitive::Type::Cylinder
+             : p.type == T::Sphere   ? DetectedPrimitive::Type::Sphere
+                                     : DetectedPrimitive::Type::Torus;
     d.pixels = p.pixels;
     if (p.type == T::Plane) d.normal = p.normal();
-    if (p.type != T::Plane) d.radius = p.parameters.back();
+    if (p.type == T::Cylinder || p.type == T::Sphere) d.radius = p.parameters.back();
+    if (p.type == T::Torus) d.radius = p.parameters[6];
     out.push_back(std::move(d));
   }
   return out;
@@ -133,7 +138,8 @@ void log_primitives(const std::string& frame, const std::vector<DetectedPrimitiv
     for (const auto& [l, c] : votes) {
       if (c * 20 >= p.pixels.size()) text += " " + std::to_string(l) + ":" + std::to_string(c);
     }
-    const char* kind = p.type == DetectedPrimitive::Type::Plane ? "plane" : p.type == DetectedPrimitive::Type::Cylinder ? "cylinder" : "sphere";
+    const char* const kinds[] = {"plane", "cylinder", "sphere", "torus"};
+    const char* kind = kinds[int(p.type)];
     log->debug("{}: {} of {} px, n = ({:.3f} {:.3f} {:.3f}), r = {:.1f} mm, regions{}", frame, kind, p.pixels.size(),
                p.normal.x(), p.normal.y(), p.normal.z(), p.radius * 1000.0, text);
   }
@@ -331,7 +337,9 @@ nlohmann::json evaluate_perception_files(const std::vector<std::string>& files, 
         if (p.type == DetectedPrimitive::Type::Plane || p.pixels.size() < options.min_curved_pixels) continue;
         const std::uint32_t region = majority_region(p, truth);
         for (Tally* t : {&mine, &all}) {
-          if (p.type == DetectedPrimitive::Type::Cylinder) {
+          if (p.type == DetectedPrimitive::Type::Torus) {
+            ++t->rings_reported;
+          } else if (p.type == DetectedPrimitive::Type::Cylinder) {
             ++t->cylinders_reported;
             t->cylinders_on_cylinders += shape == ObjectShape::Cylinder && region > 1;
             t->cylinders_on_boxes += shape == ObjectShape::Box;

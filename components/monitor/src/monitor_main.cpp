@@ -65,7 +65,7 @@ void write_snapshot(const afford::cloud::Cloud& cloud, const std::string& path) 
 
 // One primitive as a person reads it, and as JSON.
 nlohmann::json describe(const afford_msgs::msg::Primitive& p) {
-  static const char* kTypes[] = {"plane", "cylinder", "sphere"};
+  static const char* kTypes[] = {"plane", "cylinder", "sphere", "torus"};
   const auto& q = p.pose().orientation();
   // The frame's z axis (plane normal, cylinder axis) from the quaternion.
   const double zx = 2 * (q.x() * q.z() + q.w() * q.y()), zy = 2 * (q.y() * q.z() - q.w() * q.x()),
@@ -73,7 +73,7 @@ nlohmann::json describe(const afford_msgs::msg::Primitive& p) {
   const double up_deg =
       std::acos(std::clamp(zx * p.up().x() + zy * p.up().y() + zz * p.up().z(), -1.0, 1.0)) * 180.0 / M_PI;
   nlohmann::json j = {{"id", p.id()},
-                      {"type", p.type() < 3 ? kTypes[p.type()] : "unknown"},
+                      {"type", p.type() < 4 ? kTypes[p.type()] : "unknown"},
                       {"position", {p.pose().position().x(), p.pose().position().y(), p.pose().position().z()}},
                       {"extents", {p.extents().x(), p.extents().y(), p.extents().z()}},
                       {"area", p.area()},

@@ -44,8 +44,11 @@ void to_msg(const Primitive& in, afford_msgs::msg::Primitive& out) {
 Primitive from_msg(const afford_msgs::msg::Primitive& in) {
   Primitive p;
   p.id = in.id();
-  const std::size_t expected[] = {4, 7, 4};
-  if (in.type() > 2) throw InvalidInput("Primitive " + std::to_string(in.id()) + ": type " + std::to_string(in.type()) + " is not PLANE, CYLINDER or SPHERE");
+  const std::size_t expected[] = {4, 7, 4, 8};
+  if (in.type() > 3) {
+    throw InvalidInput("Primitive " + std::to_string(in.id()) + ": type " + std::to_string(in.type()) +
+                       " is not PLANE, CYLINDER, SPHERE or TORUS");
+  }
   p.type = static_cast<Primitive::Type>(in.type());
   if (in.parameters().size() != expected[in.type()]) {
     throw InvalidInput("Primitive " + std::to_string(in.id()) + ": parameters has " +

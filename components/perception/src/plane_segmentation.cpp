@@ -626,6 +626,7 @@ void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& tak
     r.d = d;
     r.centroid = c;
     r.rms = std::sqrt(mse);
+    r.plate = true;
     set_moments(sums, r);
     r.pixels = planes.take_spare_pixels();
     r.pixels.assign(members.begin(), members.end());

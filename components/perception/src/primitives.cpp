@@ -8,6 +8,7 @@
 
 #include "afford/perception/surface_geometry.hpp"
 #include "point_sums.hpp"
+#include "rings.hpp"
 
 namespace afford::perception {
 namespace {
@@ -288,7 +289,14 @@ void describe_primitives(const cloud::Cloud& cloud, const PlaneSegmentation& pla
   out.clear();
   const double focal = focal_length_of(cloud, params.focal_length);
   for (const auto& region : planes.planes) {
-    if (!region.veil) out.push_back(describe_plane(cloud, region, params, focal));
+    if (region.veil) continue;
+    if (region.plate) {
+      if (auto ring = detail::describe_ring(cloud, region, focal, params.sigma_1m)) {
+        out.push_back(std::move(*ring));
+        continue;
+      }
+    }
+    out.push_back(describe_plane(cloud, region, params, focal));
   }
   for (const auto& c : curved) out.push_back(describe_curved(cloud, c, params, focal));
   for (std::size_t i = 0; i < out.size(); ++i) out[i].id = std::uint32_t(i + 1);
@@ -356,7 +364,7 @@ void finalize_primitives(std::vector<Primitive>& primitives, const Eigen::Vector
     } else {
       const Eigen::Vector3d c = X_WC * Eigen::Vector3d(p.parameters[0], p.parameters[1], p.parameters[2]);
       p.parameters[0] = c.x(), p.parameters[1] = c.y(), p.parameters[2] = c.z();
-      if (p.type == Primitive::Type::Cylinder) {
+      if (p.type == Primitive::Type::Cylinder || p.type == Primitive::Type::Torus) {
         const Eigen::Vector3d a = R * Eigen::Vector3d(p.parameters[3], p.parameters[4], p.parameters[5]);
         p.parameters[3] = a.x(), p.parameters[4] = a.y(), p.parameters[5] = a.z();
       }

@@ -184,8 +184,8 @@ void print_summary(Seen& seen, const Options& o) {
   std::map<int, int> types;
   for (const auto& p : seen.primitives.primitives()) types[p.type()]++;
   std::printf("\n=== afford pipeline: task %s on %s ===\n", o.task.c_str(), input_name(o).c_str());
-  std::printf("primitives found:   %zu (%d planes, %d cylinders, %d spheres)\n", seen.primitives.primitives().size(), types[0],
-              types[1], types[2]);
+  std::printf("primitives found:   %zu (%d planes, %d cylinders, %d spheres, %d rings)\n",
+              seen.primitives.primitives().size(), types[0], types[1], types[2], types[3]);
   std::map<std::string, std::pair<std::size_t, double>> labels;
   for (const auto& a : seen.affordances.affordances()) {
     auto& l = labels[a.label()];

@@ -2,6 +2,7 @@
 
 #include <fcl/geometry/octree/octree.h>
 #include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/capsule.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
@@ -24,6 +25,7 @@ bool finite(const Eigen::Isometry3d& X) { return X.matrix().allFinite(); }
 // One environment shape: FCL geometry at X_WS, with a bounding sphere for a cheap pre-test.
 struct EnvironmentShape {
   std::uint32_t primitive = 0;
+  std::size_t index = 0;  // of its primitive in ObstacleScene::primitives()
   bool plane = false;  // a plane's box is moved behind the surface, away from the robot, per checker
   bool weak = false;   // a plane whose planar score is below min_planar_score
   std::shared_ptr<fcl::CollisionGeometryd> geometry;
@@ -88,6 +90,36 @@ Rectangle minimum_area_rectangle(const std::vector<Eigen::Vector2d>& points) {
   return best;
 }
 
+// A torus as kTorusSegments capsules along its centre circle, each the tube's radius thick and
+// as long as a chord: their union holds the tube and bulges out of it by at most
+// R (1 - cos(pi / N)) = 1.5 mm at R = 18 cm, N = 24.
+constexpr int kTorusSegments = 24;
+
+void add_torus(const ObstaclePrimitive& p, std::size_t index, std::vector<EnvironmentShape>& out) {
+  require_input(std::isfinite(p.radius) && std::isfinite(p.minor_radius) && p.minor_radius > 0.0 &&
+                    p.radius > p.minor_radius,
+                describe(p) + ": a torus needs a tube radius > 0 below its major radius");
+  const double chord = 2.0 * p.radius * std::sin(M_PI / kTorusSegments);
+  for (int k = 0; k < kTorusSegments; ++k) {
+    const double phi = 2.0 * M_PI * (k + 0.5) / kTorusSegments;
+    EnvironmentShape s;
+    s.primitive = p.id;
+    s.index = index;
+    s.geometry = std::make_shared<fcl::Capsuled>(p.minor_radius, chord);
+    // In X_WP (z = the torus's axis), the segment's centre lies at angle phi in the xy plane and
+    // its capsule's axis (z) along the tangent.
+    const Eigen::Vector3d radial(std::cos(phi), std::sin(phi), 0.0), tangent(-std::sin(phi), std::cos(phi), 0.0);
+    Eigen::Matrix3d R;
+    R.col(2) = tangent;
+    R.col(0) = radial;
+    R.col(1) = tangent.cross(radial);
+    s.X_WS = p.X_WP * Eigen::Translation3d(p.radius * std::cos(M_PI / kTorusSegments) * radial) * Eigen::Quaterniond(R);
+    s.bounding_radius = 0.5 * chord + p.minor_radius;
+    s.geometry->computeLocalAABB();
+    out.push_back(std::move(s));
+  }
+}
+
 EnvironmentShape make_shape(const ObstaclePrimitive& p, const EnvironmentParams& params) {
   require_input(finite(p.X_WP), describe(p) + ": pose is not finite");
   EnvironmentShape s;
@@ -136,6 +168,7 @@ EnvironmentShape make_shape(const ObstaclePrimitive& p, const EnvironmentParams&
       s.bounding_radius = p.radius;
       break;
     }
+    case ObstaclePrimitive::Type::Torus: throw InvalidInput(describe(p) + ": a torus is made of capsules (add_torus)");
   }
   s.geometry->computeLocalAABB();
   return s;
@@ -151,6 +184,8 @@ double surface_distance(const ObstaclePrimitive& p, const Eigen::Vector3d& x) {
       return std::abs(q.head<2>().norm() - p.radius);
     case ObstaclePrimitive::Type::Sphere:
       return std::abs(q.norm() - p.radius);
+    case ObstaclePrimitive::Type::Torus:
+      return std::abs(std::hypot(q.head<2>().norm() - p.radius, q.z()) - p.minor_radius);
   }
   return std::numeric_limits<double>::infinity();
 }
@@ -183,7 +218,14 @@ ObstacleScene::ObstacleScene(std::vector<ObstaclePrimitive> primitives, const En
                 "not negative");
   require_input(std::isfinite(params_.self_filter_padding),
                 "environment: self_filter_padding must be a number (negative turns the self-filter off)");
-  for (const auto& p : primitives_) internals_->shapes.push_back(make_shape(p, params_));
+  for (std::size_t k = 0; k < primitives_.size(); ++k) {
+    if (primitives_[k].type == ObstaclePrimitive::Type::Torus) {
+      add_torus(primitives_[k], k, internals_->shapes);
+    } else {
+      internals_->shapes.push_back(make_shape(primitives_[k], params_));
+      internals_->shapes.back().index = k;
+    }
+  }
 }
 
 ObstacleScene::~ObstacleScene() = default;
@@ -351,14 +393,20 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
     if (moves[pair.first] || moves[pair.second]) m.self_pairs.push_back(pair);
   // The target's primitives, and any other the grasp touches: perception may split one surface
   // into several primitives (a valve wheel into plane fragments), and the hand touches them all.
+  // A primitive made of several shapes (a torus) is touched when one of them is.
   const auto& env = scene.internals().shapes;
+  std::vector<bool> touched_primitive(scene.primitives().size(), false);
   for (std::size_t e = 0; e < env.size(); ++e) {
     bool touched = std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(), env[e].primitive) !=
                    m.contact.primitive_ids.end();
     for (const auto& h : m.contact.hands) {
-      touched |= (h.grasp_point - env[e].X_WS.translation()).norm() <= env[e].bounding_radius &&
-                 surface_distance(scene.primitives()[e], h.grasp_point) <= scene.params().contact_margin;
+      touched = touched || ((h.grasp_point - env[e].X_WS.translation()).norm() <= env[e].bounding_radius &&
+                            surface_distance(scene.primitives()[env[e].index], h.grasp_point) <= scene.params().contact_margin);
     }
+    if (touched) touched_primitive[env[e].index] = true;
+  }
+  for (std::size_t e = 0; e < env.size(); ++e) {
+    const bool touched = touched_primitive[env[e].index];
     if (touched && std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(), env[e].primitive) ==
                        m.contact.primitive_ids.end())
       m.contact.primitive_ids.push_back(env[e].primitive);

@@ -44,6 +44,13 @@ ObstaclePrimitive from_msg(const afford_msgs::msg::Primitive& in) {
       out.radius = p[3];
       out.X_WP.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
       break;
+    case afford_msgs::msg::Primitive_Constants::TORUS:
+      require_input(p.size() == 8, name + ": a torus has 8 parameters, got " + std::to_string(p.size()));
+      out.type = ObstaclePrimitive::Type::Torus;
+      out.radius = p[6];
+      out.minor_radius = p[7];
+      out.X_WP.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
+      break;
     default:
       throw InvalidInput(name + ": unknown type " + std::to_string(in.type()));
   }

@@ -57,4 +57,18 @@ inline Primitive disc(double r, double h, double circular = 1.0) {
   return p;
 }
 
+// A ring (torus) of major radius R and tube radius r in the world plane y = 0 (axis -y, towards a
+// viewer at y < 0), centred at height h: a valve's handwheel as perception describes it.
+inline Primitive ring(double R, double r, double h) {
+  Primitive p;
+  p.type = Primitive::Type::Torus;
+  const Eigen::Vector3d c(0, 0, h), a = -Eigen::Vector3d::UnitY();
+  p.parameters = {c.x(), c.y(), c.z(), a.x(), a.y(), a.z(), R, r};
+  p.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(a, Eigen::Vector3d::UnitX()), c);
+  p.extents = {2 * (R + r), 2 * (R + r), 2 * r};
+  p.circular = 1.0;
+  p.up = Eigen::Vector3d::UnitZ();
+  return p;
+}
+
 }  // namespace afford::test

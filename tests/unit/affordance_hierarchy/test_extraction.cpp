@@ -96,6 +96,48 @@ TEST(Extraction, AValveYieldsBimanualTurnsAFloorSupportARailPrismaticGrasps) {
   EXPECT_LE(stats.pairs_evaluated, stats.pairs_in_window);
 }
 
+// A valve's handwheel seen as the ring it is (an 18 cm torus of 1.5 cm tube): the hands close on
+// the rim and only there — every Tn and Bi-Tn hand lies on the tube's surface (d(p, x, v) across
+// the tube is its 3 cm diameter, below beta_S; along the tangent 2 sqrt(19.5^2 - 18^2) = 15 cm,
+// above beta_B) — the bimanual turns are opposed, horizontal pairs, and no platform grasp fits
+// the 3 cm tube.
+TEST(Extraction, ARingIsTurnedWithBothHandsOnItsRim) {
+  const auto armar3 = load_embodiment("armar3");
+  const Hierarchy hierarchy = Hierarchy::paper();
+  ExtractionParams params;
+  params.threshold = 0.7;
+  const Extractor extractor(hierarchy, armar3, params);
+  const double R = 0.18, r = 0.015;
+  const std::vector<Primitive> primitives = {afford::test::ring(R, r, 1.2)};
+  Extraction out;
+  extractor.extract(primitives, out, {"Tn", "Bi-Tn", "G-Pl"});
+  std::map<std::string, int> count;
+  for (const auto& e : out.affordances) {
+    ++count[out.label(e)];
+    std::vector<Pose3> hands = {out.e1(e)};
+    if (e.bimanual()) hands.push_back(out.e2(e));
+    for (const Pose3& hand : hands) {
+      const Vector3d t = hand.translation();
+      EXPECT_NEAR(std::hypot(std::hypot(t.x(), t.z() - 1.2) - R, t.y()), r, 1e-9) << out.label(e) << " at " << t.transpose();
+    }
+    if (out.label(e) == "Bi-Tn") {
+      EXPECT_LT(hands[0].rotation_matrix().col(0).dot(hands[1].rotation_matrix().col(0)), -0.9);
+      // Horizontal: eq. 15's up(e1, e2) within epsilon = pi / 8 of pi / 2, a few degrees more
+      // where the sigmoids at the threshold allow.
+      const Vector3d d = hands[0].translation() - hands[1].translation();
+      EXPECT_LT(std::asin(std::abs(d.z()) / d.norm()), M_PI / 8 + 5.0 * M_PI / 180.0);
+    }
+  }
+  EXPECT_GT(count["Tn"], 20);
+  EXPECT_GT(count["Bi-Tn"], 0);
+  EXPECT_EQ(count["G-Pl"], 0);
+  // The extents the certainties read: across the tube and along the ring's tangent.
+  const Vector3d top(0, -r, 1.2 + R);  // the front of the tube at the top of the ring
+  EXPECT_NEAR(extent(primitives[0], top, Vector3d::UnitZ()), 2 * r, 1e-6);
+  EXPECT_NEAR(extent(primitives[0], top, Vector3d::UnitX()), 2 * std::sqrt((R + r) * (R + r) - R * R), 1e-6);
+  EXPECT_NEAR(extent(primitives[0], top, Vector3d::UnitY()), 2 * r, 1e-6);
+}
+
 // The pruned extraction (pairs from the grid of cells, the distance window and G(e1) G(e2)
 // bounds, certainties pruned at the threshold) reports exactly what evaluating every label on
 // every sample and every pair of pair samples exactly, then thresholding, reports.

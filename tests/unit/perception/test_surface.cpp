@@ -360,14 +360,13 @@ TEST(Primitives, AFloorSeenAtAGrazingAngleHasNoFreeEdgeWhereItGoesOn) {
   EXPECT_LT(free_length / length, 0.1) << free_length << " m of " << length << " m free";
 }
 
-// The valve scene's wheel — a 3 cm tube and thin spokes, a few pixels wide at 2 m, which no plane
-// cell or cylinder fits — is found as a plate: one plane facing the camera near the wheel's
-// plane (x = 1.05 m) and centre, with a circular score (the hierarchy paper sees the valve so).
-// The veil of mixed pixels along the rim's silhouette must not cut the rim: in every frame the
-// plate is the whole wheel, rim, spokes and hub (0.0447 m^2: the annulus pi (0.195^2 - 0.165^2),
-// three 13.5 x 2 cm spokes and the 3 cm hub), and its hull a circle (a wheel cut at the rim gives
-// 0.55-0.65).
-TEST(Primitives, AValveWheelOfThinPartsIsOneCircularPlate) {
+// The valve scene's wheel — an 18 cm ring of 1.5 cm tube with thin spokes, a few pixels wide at
+// 2 m, which no plane cell or cylinder fits — is found as a plate of its rim, spokes and hub, and
+// the plate described as the ring it is: a torus about the wheel's axis. The veil of mixed pixels
+// along the rim's silhouette must not cut the rim, so in every frame there is one. Tolerances:
+// the rim's pixels give its radii to a few millimetres (3.6 mm pixels at 1.9 m, their
+// silhouette's mixed pixels); the other scenes hold no ring.
+TEST(Primitives, AValveWheelOfThinPartsIsOneRing) {
   afford::scene_source::SceneSourceParams params;
   params.scene = "valve";
   afford::scene_source::FrameSource source(params);
@@ -375,37 +374,40 @@ TEST(Primitives, AValveWheelOfThinPartsIsOneCircularPlate) {
   pp.up = {0, 0, 1};
   PerceptionPipeline pipeline(pp);
   PerceptionFrame frame;
-  const auto plate_of = [](const PerceptionFrame& f) {
-    const Primitive* plate = nullptr;
-    for (const auto& p : f.primitives) {
-      const Vector3d t = p.pose.translation();
-      if (p.type == Primitive::Type::Plane && std::abs(t.x() - 1.05) < 0.03 && std::hypot(t.y(), t.z() - 1.2) < 0.1) {
-        EXPECT_EQ(plate, nullptr) << "a second plate at the wheel: it is cut";
-        plate = &p;
-      }
-    }
-    return plate;
+  const auto count_rings = [](const PerceptionFrame& f) {
+    return std::count_if(f.primitives.begin(), f.primitives.end(),
+                         [](const Primitive& p) { return p.type == Primitive::Type::Torus; });
   };
-  const double wheel_area = M_PI * (0.195 * 0.195 - 0.165 * 0.165) + 3 * 0.135 * 0.02 + M_PI * 0.03 * 0.03;
   for (std::uint64_t k = 0; k < 5; ++k) {
     SCOPED_TRACE("frame " + std::to_string(k));
     pipeline.process(afford::cloud::decode(source.frame(k).cloud), std::nullopt, source.X_WC(), frame);
-    const Primitive* plate = plate_of(frame);
-    ASSERT_NE(plate, nullptr);
-    EXPECT_GT(std::abs(plate->normal().x()), std::cos(10.0 * M_PI / 180.0));
-    EXPECT_GT(plate->circular, 0.9);
-    // Pixel footprints at 1.9 m are good to a few per cent; the hub's side and the rim's
-    // silhouette add or take a few more.
-    EXPECT_NEAR(plate->area, wheel_area, 0.15 * wheel_area);
-    EXPECT_NEAR(std::hypot(plate->pose.translation().y(), plate->pose.translation().z() - 1.2), 0.0, 0.02);
+    ASSERT_EQ(count_rings(frame), 1);
+    const Primitive& ring = *std::find_if(frame.primitives.begin(), frame.primitives.end(),
+                                          [](const Primitive& p) { return p.type == Primitive::Type::Torus; });
+    ASSERT_EQ(ring.parameters.size(), 8u);
+    EXPECT_LT((Vector3d(ring.parameters[0], ring.parameters[1], ring.parameters[2]) - Vector3d(1.05, 0.0, 1.2)).norm(), 0.01);
+    EXPECT_GT(-ring.parameters[3], std::cos(5.0 * M_PI / 180.0)) << "the axis, towards the camera";
+    EXPECT_NEAR(ring.parameters[6], 0.18, 0.005);
+    EXPECT_NEAR(ring.parameters[7], 0.015, 0.003);
+    EXPECT_GT(ring.circular, 0.9);
+    EXPECT_LT(ring.fit_residual, 0.005);
+    for (const auto& p : frame.primitives) {
+      const Vector3d t = p.pose.translation();
+      EXPECT_FALSE(p.type == Primitive::Type::Plane && std::abs(t.x() - 1.05) < 0.03 && std::hypot(t.y(), t.z() - 1.2) < 0.1)
+          << "a plate at the wheel besides the ring";
+    }
   }
   pp.find_plates = false;
   PerceptionPipeline without(pp);
   without.process(afford::cloud::decode(source.frame(0).cloud), std::nullopt, source.X_WC(), frame);
-  for (const auto& p : frame.primitives) {
-    const Vector3d t = p.pose.translation();
-    EXPECT_FALSE(p.type == Primitive::Type::Plane && std::abs(t.x() - 1.05) < 0.03 &&
-                 std::hypot(t.y(), t.z() - 1.2) < 0.1);
+  EXPECT_EQ(count_rings(frame), 0);
+  for (const auto& name : afford::scene_source::scene_names()) {
+    if (name == "valve") continue;
+    afford::scene_source::SceneSourceParams other;
+    other.scene = name;
+    afford::scene_source::FrameSource other_source(other);
+    pipeline.process(afford::cloud::decode(other_source.frame(0).cloud), std::nullopt, other_source.X_WC(), frame);
+    EXPECT_EQ(count_rings(frame), 0) << name;
   }
 }
 

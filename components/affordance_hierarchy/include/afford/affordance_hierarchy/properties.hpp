@@ -13,7 +13,10 @@
 //   cylinder: the solid cylinder, the line taken through the point of the axis nearest x (the
 //             centre of the cross-section the hand closes around): across the axis it is the
 //             diameter, along it twice the distance to the nearer end;
-//   sphere:   the ball, through its centre: the diameter for every v.
+//   sphere:   the ball, through its centre: the diameter for every v;
+//   torus:    the solid ring, the line taken through the point of the tube's centre circle
+//             nearest x, until it first leaves the tube: across the tube its diameter, along the
+//             ring's tangent 2 sqrt((R + r)^2 - R^2) (15 cm on an 18 cm wheel of 3 cm tube).
 // So a hand around a 3 cm handrail sees d = 3 cm across and the rail's length along.
 #pragma once
 

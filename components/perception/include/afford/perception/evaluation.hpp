@@ -15,10 +15,10 @@
 namespace afford::perception {
 
 struct DetectedPrimitive {
-  enum class Type { Plane, Cylinder, Sphere } type = Type::Plane;
+  enum class Type { Plane, Cylinder, Sphere, Torus } type = Type::Plane;
   std::vector<std::uint32_t> pixels;
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // planes
-  double radius = 0.0;                               // cylinders and spheres
+  double radius = 0.0;                               // cylinders and spheres; tori: major
 };
 
 struct FrameScore {

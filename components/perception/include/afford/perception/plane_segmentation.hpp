@@ -69,6 +69,8 @@ struct PlaneRegion {
   // holds the view direction), or a surface too oblique to measure. It keeps its pixels from the
   // later stages (curved primitives, plates) as any plane does, but is no primitive.
   bool veil = false;
+  // Formed by find_plates: an assembly of thin parts, which the description tries as a ring.
+  bool plate = false;
 };
 
 // Plate-like assemblies of thin parts — a valve wheel's rim and spokes, a grating — which no

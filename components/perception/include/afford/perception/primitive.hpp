@@ -14,14 +14,16 @@
 namespace afford::perception {
 
 struct Primitive {
-  enum class Type : std::uint8_t { Plane = 0, Cylinder = 1, Sphere = 2 } type = Type::Plane;
+  enum class Type : std::uint8_t { Plane = 0, Cylinder = 1, Sphere = 2, Torus = 3 } type = Type::Plane;
   std::uint32_t id = 0;
-  // Plane: n d (n.p + d = 0); cylinder: point on the axis, axis, radius; sphere: centre, radius.
+  // Plane: n d (n.p + d = 0); cylinder: point on the axis, axis, radius; sphere: centre, radius;
+  // torus (a ring: a valve's handwheel): centre, axis, major radius R (to the tube's centre
+  // line), minor radius r (the tube's).
   std::vector<double> parameters;
   // X_FP in the frame F the primitive is expressed in (camera, then world): origin at the
   // inliers' centroid (cylinder: on the axis, mid-length); plane: z = normal, x = the larger
   // in-plane principal direction; cylinder: z = axis (pointing up), x towards the camera;
-  // sphere: z = up.
+  // sphere: z = up; torus: origin at its centre, z = axis (towards the side it was seen from).
   geometry::Pose3 pose;
   Eigen::Vector3d extents = Eigen::Vector3d::Zero();  // along the frame's axes [m]
   double planar = 0, circular = 0, spherical = 0, cylindrical = 0;

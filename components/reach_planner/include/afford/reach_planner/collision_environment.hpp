@@ -35,14 +35,15 @@ namespace afford::reach_planner {
 
 // A perceived primitive as an obstacle, in the world frame (afford_msgs/msg/Primitive).
 struct ObstaclePrimitive {
-  enum class Type { Plane, Cylinder, Sphere };
+  enum class Type { Plane, Cylinder, Sphere, Torus };
   std::uint32_t id = 0;
   Type type = Type::Plane;
-  // Plane: z = normal; cylinder: z = axis; sphere: the centre.
+  // Plane: z = normal; cylinder: z = axis; sphere: the centre; torus: the centre, z = axis.
   Eigen::Isometry3d X_WP = Eigen::Isometry3d::Identity();
   // Along X_WP's axes [m]; cylinder: extents.z() is its length.
   Eigen::Vector3d extents = Eigen::Vector3d::Zero();
-  double radius = 0.0;  // cylinder and sphere
+  double radius = 0.0;        // cylinder and sphere; torus: to the tube's centre line
+  double minor_radius = 0.0;  // torus: the tube's
   // Plane: boundary polygon in the world frame; its extent in the plane sizes the box (empty: the
   // extents are used).
   std::vector<Eigen::Vector3d> boundary;

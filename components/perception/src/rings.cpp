@@ -1,0 +1,174 @@
+#include "rings.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+namespace afford::perception::detail {
+namespace {
+
+constexpr int kSectors = 72;
+constexpr int kRadii = 32;
+
+struct Circle {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double radius = 0.0;
+  double rms = 0.0;
+};
+
+// Kasa's fit: x^2 + y^2 + D x + E y + F = 0 in least squares (linear in D, E, F).
+std::optional<Circle> fit_circle(const std::vector<Eigen::Vector2d>& points) {
+  if (points.size() < 8) return std::nullopt;
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const auto& q : points) {
+    const Eigen::Vector3d row(q.x(), q.y(), 1.0);
+    A += row * row.transpose();
+    b -= row * q.squaredNorm();
+  }
+  const Eigen::Vector3d s = A.ldlt().solve(b);
+  Circle c;
+  c.centre = -0.5 * s.head<2>();
+  const double r2 = c.centre.squaredNorm() - s.z();
+  if (!(r2 > 0.0) || !s.allFinite()) return std::nullopt;
+  c.radius = std::sqrt(r2);
+  double sq = 0.0;
+  for (const auto& q : points) sq += std::pow((q - c.centre).norm() - c.radius, 2);
+  c.rms = std::sqrt(sq / double(points.size()));
+  return c;
+}
+
+int sector_of(const Eigen::Vector2d& d) {
+  const double a = std::atan2(d.y(), d.x()) + M_PI;  // [0, 2 pi]
+  return std::min(kSectors - 1, int(a / (2.0 * M_PI) * kSectors));
+}
+
+// The outermost point of each sector about `centre` (sectors without one are skipped).
+std::vector<Eigen::Vector2d> outermost(const std::vector<Eigen::Vector2d>& q, const Eigen::Vector2d& centre,
+                                       int& filled) {
+  std::array<double, kSectors> far{};
+  std::array<int, kSectors> at{};
+  at.fill(-1);
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    const Eigen::Vector2d d = q[k] - centre;
+    const int s = sector_of(d);
+    if (d.norm() > far[s]) far[s] = d.norm(), at[s] = int(k);
+  }
+  std::vector<Eigen::Vector2d> out;
+  for (int s = 0; s < kSectors; ++s) {
+    if (at[s] >= 0) out.push_back(q[std::size_t(at[s])]);
+  }
+  filled = int(out.size());
+  return out;
+}
+
+}  // namespace
+
+std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region, double focal,
+                                       double sigma_1m, const RingParams& params) {
+  if (region.pixels.size() < std::size_t(params.min_rim_pixels)) return std::nullopt;
+  const Eigen::Vector3d n = region.normal.normalized();  // towards the camera
+  const Eigen::Vector3d X = (region.major - region.major.dot(n) * n).normalized(), Y = n.cross(X);
+  const Eigen::Vector3d o = region.centroid - (n.dot(region.centroid) + region.d) * n;
+  std::vector<Eigen::Vector2d> q;
+  q.reserve(region.pixels.size());
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (auto i : region.pixels) {
+    const auto& p = cloud.points[i];
+    const Eigen::Vector3d d = Eigen::Vector3d(p.x, p.y, p.z) - o;
+    q.emplace_back(X.dot(d), Y.dot(d));
+    mean += q.back();
+  }
+  mean /= double(q.size());
+  // The outline's circle, about the centroid and then about its own centre.
+  std::optional<Circle> circle;
+  Eigen::Vector2d centre = mean;
+  for (int pass = 0; pass < 2; ++pass) {
+    int filled = 0;
+    circle = fit_circle(outermost(q, centre, filled));
+    if (!circle || filled < kSectors * 9 / 10) return std::nullopt;
+    centre = circle->centre;
+  }
+  const double R_out = circle->radius;
+  if (circle->rms > params.max_outline_rms * R_out) return std::nullopt;
+  // Sector occupancy per radius.
+  const double step = 1.05 * R_out / kRadii;
+  std::vector<std::uint8_t> hit(std::size_t(kRadii) * kSectors, 0);
+  for (const auto& p : q) {
+    const Eigen::Vector2d d = p - centre;
+    const int k = int(d.norm() / step);
+    if (k < kRadii) hit[std::size_t(k) * kSectors + std::size_t(sector_of(d))] = 1;
+  }
+  std::array<double, kRadii> occupancy{};
+  for (int k = 0; k < kRadii; ++k) {
+    int count = 0;
+    for (int s = 0; s < kSectors; ++s) count += hit[std::size_t(k) * kSectors + std::size_t(s)];
+    occupancy[std::size_t(k)] = double(count) / kSectors;
+  }
+  int outer = kRadii - 1;
+  while (outer >= 0 && occupancy[std::size_t(outer)] < params.min_rim_occupancy) --outer;
+  if (outer < 0) return std::nullopt;
+  int inner = outer;
+  while (inner > 0 && occupancy[std::size_t(inner - 1)] >= params.min_rim_occupancy) --inner;
+  const double r_in = inner * step;
+  if (R_out - r_in > params.max_rim_width * R_out) return std::nullopt;
+  const int hole_from = int(0.3 * R_out / step), hole_to = inner - 1;  // the run's neighbour is its edge
+  if (hole_to - hole_from < 2) return std::nullopt;
+  double hole = 0.0;
+  for (int k = hole_from; k < hole_to; ++k) hole += occupancy[std::size_t(k)];
+  if (hole / double(hole_to - hole_from) > params.max_hole_occupancy) return std::nullopt;
+  // The rim's pixels and the sectors they cover. Seen from the front, the tube's pixels spread
+  // evenly over the band [R - r, R + r]: R is their mean distance from the centre, r sqrt(3)
+  // times its standard deviation.
+  std::vector<std::uint32_t> rim;
+  std::array<std::uint8_t, kSectors> covered{};
+  double offset = 0.0, sum = 0.0, sum_sq = 0.0;
+  for (std::size_t k = 0; k < q.size(); ++k) {
+    const Eigen::Vector2d d = q[k] - centre;
+    const double rho = d.norm();
+    if (rho < r_in - 0.5 * step || rho > R_out + step) continue;
+    rim.push_back(region.pixels[k]);
+    covered[std::size_t(sector_of(d))] = 1;
+    const auto& p = cloud.points[region.pixels[k]];
+    offset += n.dot(Eigen::Vector3d(p.x, p.y, p.z) - o);
+    sum += rho, sum_sq += rho * rho;
+  }
+  if (rim.size() < std::size_t(params.min_rim_pixels)) return std::nullopt;
+  const double count = double(rim.size());
+  offset /= count;
+  const double major = sum / count;
+  const double minor = std::sqrt(3.0 * std::max(0.0, sum_sq / count - major * major));
+  if (!(minor > 0.0)) return std::nullopt;
+  const Eigen::Vector3d c = o + centre.x() * X + centre.y() * Y + (offset - M_PI * minor / 4.0) * n;
+  Primitive t;
+  t.type = Primitive::Type::Torus;
+  t.parameters = {c.x(), c.y(), c.z(), n.x(), n.y(), n.z(), major, minor};
+  t.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(n, X), c);
+  t.extents = Eigen::Vector3d::Constant(2.0 * (major + minor));
+  t.extents.z() = 2.0 * minor;
+  double residual = 0.0, area = 0.0;
+  std::size_t near_plane = 0;
+  for (auto i : rim) {
+    const auto& p = cloud.points[i];
+    const Eigen::Vector3d x(p.x, p.y, p.z);
+    const Eigen::Vector3d d = x - c;
+    const double h = n.dot(d), rho = (d - h * n).norm();
+    residual += std::abs(std::hypot(rho - major, h) - minor);
+    const double pixel = x.z() / focal;
+    area += pixel * pixel * x.norm() / std::max(0.2 * x.norm(), std::abs(n.dot(x)));
+    near_plane += std::abs(n.dot(x - o) - offset) <= 2.0 * sigma_1m * x.z() * x.z();
+  }
+  t.fit_residual = residual / double(rim.size());
+  t.area = area;
+  t.planar = double(near_plane) / double(rim.size());
+  int sectors = 0;
+  for (auto s : covered) sectors += s;
+  t.circular = double(sectors) / kSectors;
+  t.inlier_count = std::uint32_t(rim.size());
+  t.pixels = std::move(rim);
+  return t;
+}
+
+}  // namespace afford::perception::detail
