@@ -110,13 +110,16 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
     const Vector3d a = Vector3d(p.parameters[3], p.parameters[4], p.parameters[5]).normalized();
     const double R = p.parameters[6], r = p.parameters[7];
     const Vector3d u = any_perpendicular(a), w = a.cross(u);
+    // The half of the tube facing along the axis, the side perception saw (the axis points
+    // towards the camera): from the ring's outer edge over its front to its inner edge. The far
+    // side faces what the ring is mounted on (a valve's wall, a steering column).
     const int along = std::clamp(int(std::ceil(2 * M_PI * R / dx)), 8, 256);
-    const int around = std::clamp(int(std::ceil(2 * M_PI * r / dx)), 4, 64);
+    const int around = std::clamp(int(std::ceil(M_PI * r / dx)) + 1, 3, 33);
     for (int i = 0; i < along; ++i) {
       const double phi = 2 * M_PI * i / along;
       const Vector3d out_of_ring = std::cos(phi) * u + std::sin(phi) * w, tangent = a.cross(out_of_ring);
       for (int k = 0; k < around; ++k) {
-        const double theta = 2 * M_PI * k / around;
+        const double theta = M_PI * k / (around - 1);
         const Vector3d radial = std::cos(theta) * out_of_ring + std::sin(theta) * a;
         add_turns(index, c + R * out_of_ring + r * radial, -radial, tangent, params.angle_step, out);
       }

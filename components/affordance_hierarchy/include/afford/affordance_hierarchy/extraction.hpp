@@ -8,8 +8,9 @@
 //   cylinder: rings every dx along the axis, every dx around; z towards the axis, x along the
 //             axis turned by k dphi;
 //   sphere:   rings every dx from pole to pole; z towards the centre;
-//   torus:    cross-sections every dx along the ring, every dx around the tube; z towards the
-//             tube's centre line, x along the ring's tangent turned by k dphi.
+//   torus:    cross-sections every dx along the ring, every dx around the half of the tube that
+//             faces along the axis (the side perception saw: outer edge, front, inner edge); z
+//             towards the tube's centre line, x along the ring's tangent turned by k dphi.
 // Bimanual affordances are evaluated on pairs of poses on the same primitive. The paper says only
 // that the reduction of eq. 19 "works in a similar way" for SE(3) x SE(3); all of S_red x S_red
 // at 3 cm is millions of pairs on a table (the hands' distance window alone admits ~1800
