@@ -52,6 +52,19 @@ rp::ObstaclePrimitive sphere(std::uint32_t id, const Vector3d& c, double r) {
   return p;
 }
 
+// A ring of major radius R and tube radius r about the axis `axis` through c.
+rp::ObstaclePrimitive ring(std::uint32_t id, const Vector3d& c, const Vector3d& axis, double R, double r) {
+  rp::ObstaclePrimitive p;
+  p.id = id;
+  p.type = rp::ObstaclePrimitive::Type::Torus;
+  p.X_WP.linear() = Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), axis).toRotationMatrix();
+  p.X_WP.translation() = c;
+  p.radius = R;
+  p.minor_radius = r;
+  p.extents = Vector3d(2 * (R + r), 2 * (R + r), 2 * r);
+  return p;
+}
+
 // A target the hand surely reaches: the tool pose of a collision-free configuration whose arm
 // joints are drawn around the neutral ones; its pre-grasp 10 cm back along z.
 struct Reachable {
@@ -207,6 +220,30 @@ TEST(ReachPlanner, PlansACollisionFreeReachThatEndsOnTheTarget) {
     EXPECT_NEAR((X_pre.translation() - r.targets[0].X_W_grasp.translation()).norm(), 0.10, 1e-3);
     EXPECT_TRUE(result.start.isApprox(planner->current_configuration()));
   }
+}
+
+// A ring is an obstacle where its tube is and nowhere else: a hand inside the tube collides
+// with it, the same hand at the centre of a ring wide enough to clear the body is free (a disc or
+// a cylinder of its size would not be), and a torus's radii are checked.
+TEST(ReachPlanner, ARingCollidesWithItsTubeNotItsHole) {
+  auto planner = make_planner();
+  const auto& model = planner->model();
+  const rp::ObstacleScene open({floor_plane()});
+  const Reachable r = reachable_targets(*planner, open, {"left_hand"}, 21);
+  const Vector3d hand = planner->tool_pose("left_hand", r.q, Isometry3d::Identity()).translation();
+  afford::reach_planner::Contact none;
+  const auto moving = rp::links_moved_by(model, {model.joint_index("l_shoulder_pitch")});
+  // The tube through the hand: the ring's centre 30 cm to the side, its axis vertical.
+  const rp::ObstacleScene through({floor_plane(), ring(8, hand + Vector3d(0, 0.3, 0), Vector3d::UnitZ(), 0.3, 0.02)});
+  rp::CollisionChecker a(planner->model_ptr(), planner->root_pose_in_base(), through, moving, none);
+  std::string what;
+  EXPECT_FALSE(a.valid(r.q, &what));
+  EXPECT_NE(what.find("primitive 8"), std::string::npos) << what;
+  // The hand at the centre of a 1.5 m ring at its height: the tube is 1.5 m away.
+  const rp::ObstacleScene around({floor_plane(), ring(8, hand, Vector3d::UnitZ(), 1.5, 0.02)});
+  rp::CollisionChecker b(planner->model_ptr(), planner->root_pose_in_base(), around, moving, none);
+  EXPECT_TRUE(b.valid(r.q, &what)) << what;
+  EXPECT_THROW(rp::ObstacleScene({ring(9, hand, Vector3d::UnitZ(), 0.01, 0.02)}), afford::InvalidInput);
 }
 
 TEST(ReachPlanner, UnreachableTargetFailsClearlyWithinTheBudget) {
