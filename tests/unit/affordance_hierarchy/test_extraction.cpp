@@ -58,14 +58,23 @@ std::vector<Primitive> valve_floor_rail() {
   return primitives;
 }
 
+// Table II for ARMAR-III, reporting certainties at or above `threshold`.
+struct PaperExtractor {
+  Hierarchy hierarchy = Hierarchy::paper();
+  Extractor extractor;
+  explicit PaperExtractor(double threshold) : extractor(hierarchy, load_embodiment("armar3"), at(threshold)) {}
+  static ExtractionParams at(double threshold) {
+    ExtractionParams params;
+    params.threshold = threshold;
+    return params;
+  }
+};
+
 }  // namespace
 
 TEST(Extraction, AValveYieldsBimanualTurnsAFloorSupportARailPrismaticGrasps) {
-  const auto armar3 = load_embodiment("armar3");
-  const Hierarchy hierarchy = Hierarchy::paper();
-  ExtractionParams params;
-  params.threshold = 0.7;
-  const Extractor extractor(hierarchy, armar3, params);
+  const PaperExtractor paper(0.7);
+  const Extractor& extractor = paper.extractor;
   const std::vector<Primitive> primitives = valve_floor_rail();
   Extraction out;
   extractor.extract(primitives, out, {"Bi-Tn", "Sp", "G-Pr", "Ln"});
@@ -102,11 +111,8 @@ TEST(Extraction, AValveYieldsBimanualTurnsAFloorSupportARailPrismaticGrasps) {
 // above beta_B) — the bimanual turns are opposed, horizontal pairs, and no platform grasp fits
 // the 3 cm tube.
 TEST(Extraction, ARingIsTurnedWithBothHandsOnItsRim) {
-  const auto armar3 = load_embodiment("armar3");
-  const Hierarchy hierarchy = Hierarchy::paper();
-  ExtractionParams params;
-  params.threshold = 0.7;
-  const Extractor extractor(hierarchy, armar3, params);
+  const PaperExtractor paper(0.7);
+  const Extractor& extractor = paper.extractor;
   const double R = 0.18, r = 0.015;
   const std::vector<Primitive> primitives = {afford::test::ring(R, r, 1.2)};
   Extraction out;
