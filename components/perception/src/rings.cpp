@@ -82,13 +82,31 @@ std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneReg
     mean += q.back();
   }
   mean /= double(q.size());
-  // The outline's circle, about the centroid and then about its own centre.
+  // The outline's circle, about the centroid and then about its own centre; then again without
+  // the sectors whose outermost point lies off it by more than 3 times the median (something
+  // attached to the rim there: mixed pixels, a stem), when they are at most a tenth.
   std::optional<Circle> circle;
   Eigen::Vector2d centre = mean;
+  std::vector<Eigen::Vector2d> outline;
   for (int pass = 0; pass < 2; ++pass) {
     int filled = 0;
-    circle = fit_circle(outermost(q, centre, filled));
+    outline = outermost(q, centre, filled);
+    circle = fit_circle(outline);
     if (!circle || filled < kSectors * 9 / 10) return std::nullopt;
+    centre = circle->centre;
+  }
+  std::vector<double> off;
+  for (const auto& p : outline) off.push_back(std::abs((p - circle->centre).norm() - circle->radius));
+  std::vector<double> sorted = off;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double limit = 3.0 * sorted[sorted.size() / 2];
+  std::vector<Eigen::Vector2d> kept;
+  for (std::size_t k = 0; k < outline.size(); ++k) {
+    if (off[k] <= limit) kept.push_back(outline[k]);
+  }
+  if (kept.size() < outline.size() && kept.size() >= std::size_t(kSectors * 8 / 10)) {
+    circle = fit_circle(kept);
+    if (!circle) return std::nullopt;
     centre = circle->centre;
   }
   const double R_out = circle->radius;

@@ -2,7 +2,8 @@
 // around a hole that only spokes cross — described as a torus (Primitive::Type::Torus).
 //
 // In the plate's plane, about the centre of a circle fitted (Kasa's algebraic fit) to the
-// outermost point of each of 72 angular sectors:
+// outermost point of each of 72 angular sectors (refitted without the few sectors where something
+// attached to the rim sticks out):
 //   - the outline is a circle: those points lie within max_outline_rms of it (relative to its
 //     radius R_out; a square's corners give ~0.1);
 //   - the rim is the outermost run of radii, in steps of R_out / 32, at which at least

@@ -363,13 +363,18 @@ TEST(Primitives, AFloorSeenAtAGrazingAngleHasNoFreeEdgeWhereItGoesOn) {
 // The valve scene's wheel — an 18 cm ring of 1.5 cm tube with thin spokes, a few pixels wide at
 // 2 m, which no plane cell or cylinder fits — is found as a plate of its rim, spokes and hub, and
 // the plate described as the ring it is: a torus about the wheel's axis. The veil of mixed pixels
-// along the rim's silhouette must not cut the rim, so in every frame there is one. Tolerances:
+// along the rim's silhouette must not cut the rim, so in every frame there is one, seen from the
+// scene's camera and from straight in front (where mixed pixels below the rim stick out of its
+// outline in some frames). Tolerances:
 // the rim's pixels give its radii to a few millimetres (3.6 mm pixels at 1.9 m, their
 // silhouette's mixed pixels); the other scenes hold no ring.
 TEST(Primitives, AValveWheelOfThinPartsIsOneRing) {
   afford::scene_source::SceneSourceParams params;
   params.scene = "valve";
   afford::scene_source::FrameSource source(params);
+  afford::scene_source::SceneSourceParams in_front = params;
+  in_front.camera_position = {-1.2, 0.0, 1.2};
+  afford::scene_source::FrameSource front_source(in_front);
   PerceptionParams pp;
   pp.up = {0, 0, 1};
   PerceptionPipeline pipeline(pp);
@@ -378,9 +383,10 @@ TEST(Primitives, AValveWheelOfThinPartsIsOneRing) {
     return std::count_if(f.primitives.begin(), f.primitives.end(),
                          [](const Primitive& p) { return p.type == Primitive::Type::Torus; });
   };
-  for (std::uint64_t k = 0; k < 5; ++k) {
-    SCOPED_TRACE("frame " + std::to_string(k));
-    pipeline.process(afford::cloud::decode(source.frame(k).cloud), std::nullopt, source.X_WC(), frame);
+  for (std::uint64_t k = 0; k < 9; ++k) {
+    auto& from = k < 5 ? source : front_source;
+    SCOPED_TRACE((k < 5 ? "scene camera, frame " : "in front, frame ") + std::to_string(k < 5 ? k : k - 5));
+    pipeline.process(afford::cloud::decode(from.frame(k < 5 ? k : k - 5).cloud), std::nullopt, from.X_WC(), frame);
     ASSERT_EQ(count_rings(frame), 1);
     const Primitive& ring = *std::find_if(frame.primitives.begin(), frame.primitives.end(),
                                           [](const Primitive& p) { return p.type == Primitive::Type::Torus; });
@@ -389,7 +395,9 @@ TEST(Primitives, AValveWheelOfThinPartsIsOneRing) {
     EXPECT_GT(-ring.parameters[3], std::cos(5.0 * M_PI / 180.0)) << "the axis, towards the camera";
     EXPECT_NEAR(ring.parameters[6], 0.18, 0.005);
     EXPECT_NEAR(ring.parameters[7], 0.015, 0.003);
-    EXPECT_GT(ring.circular, 0.9);
+    // The share of the rim's 72 sectors its pixels cover; seen from in front, in some frames a
+    // stretch of the rim holds none of them (0.89 covered).
+    EXPECT_GT(ring.circular, k < 5 ? 0.9 : 0.85);
     EXPECT_LT(ring.fit_residual, 0.005);
     for (const auto& p : frame.primitives) {
       const Vector3d t = p.pose.translation();
