@@ -291,7 +291,11 @@ void describe_primitives(const cloud::Cloud& cloud, const PlaneSegmentation& pla
   for (const auto& region : planes.planes) {
     if (region.veil) continue;
     if (region.plate) {
-      if (auto ring = detail::describe_ring(cloud, region, focal, params.sigma_1m)) {
+      if (auto ring = detail::describe_ring(cloud, region)) {
+        // The tube's pixels seen along their rays, each with its footprint on the ring's plane.
+        const Eigen::Vector3d n = ring->normal();
+        for (auto i : ring->pixels) ring->area += footprint(at(cloud, i), n, focal);
+        ring->planar = planar_score(cloud, ring->pixels, params);
         out.push_back(std::move(*ring));
         continue;
       }

@@ -66,8 +66,7 @@ std::vector<Eigen::Vector2d> outermost(const std::vector<Eigen::Vector2d>& q, co
 
 }  // namespace
 
-std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region, double focal,
-                                       double sigma_1m, const RingParams& params) {
+std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region, const RingParams& params) {
   if (region.pixels.size() < std::size_t(params.min_rim_pixels)) return std::nullopt;
   const Eigen::Vector3d n = region.normal.normalized();  // towards the camera
   const Eigen::Vector3d X = (region.major - region.major.dot(n) * n).normalized(), Y = n.cross(X);
@@ -166,21 +165,14 @@ std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneReg
   t.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(n, X), c);
   t.extents = Eigen::Vector3d::Constant(2.0 * (major + minor));
   t.extents.z() = 2.0 * minor;
-  double residual = 0.0, area = 0.0;
-  std::size_t near_plane = 0;
+  double residual = 0.0;
   for (auto i : rim) {
     const auto& p = cloud.points[i];
-    const Eigen::Vector3d x(p.x, p.y, p.z);
-    const Eigen::Vector3d d = x - c;
+    const Eigen::Vector3d d = Eigen::Vector3d(p.x, p.y, p.z) - c;
     const double h = n.dot(d), rho = (d - h * n).norm();
     residual += std::abs(std::hypot(rho - major, h) - minor);
-    const double pixel = x.z() / focal;
-    area += pixel * pixel * x.norm() / std::max(0.2 * x.norm(), std::abs(n.dot(x)));
-    near_plane += std::abs(n.dot(x - o) - offset) <= 2.0 * sigma_1m * x.z() * x.z();
   }
   t.fit_residual = residual / double(rim.size());
-  t.area = area;
-  t.planar = double(near_plane) / double(rim.size());
   int sectors = 0;
   for (auto s : covered) sectors += s;
   t.circular = double(sectors) / kSectors;

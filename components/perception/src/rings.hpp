@@ -35,8 +35,9 @@ struct RingParams {
   int min_rim_pixels = 200;
 };
 
-// The ring `region` is, in the cloud's frame, or nothing. `focal`: [px], for the pixel footprints.
-std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region, double focal,
-                                       double sigma_1m, const RingParams& params = {});
+// The ring `region` is, in the cloud's frame, or nothing: its type, parameters, frame, extents,
+// circular score, fit residual and pixels (the caller adds what every primitive has alike: area,
+// planar score).
+std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region, const RingParams& params = {});
 
 }  // namespace afford::perception::detail
