@@ -7,6 +7,11 @@
 # normal would point down, a ceiling. Likewise the aligned and opposed bimanual grasps use
 # Delta^r at pi/2 of up(e1, e2) (eq. 15): the paper wants the hands side by side ("a horizontal
 # relative orientation", its section IV-C), and eq. 15 gives pi/2 for a horizontal displacement.
+#
+# And one reading: Lf's lambda_2 and lambda_3 "characterize the maximum dimensions of liftable
+# objects", so they bound the object's size along the hand's x and z (size_x, size_z: the width
+# of the primitive's projection), not the symmetric d_x, d_z of eq. 2, which shrinks near any
+# edge or corner: with d, a hand held slantwise over the rim of a 1 m table would lift it.
 affordances:
   - label: G-Pl
     layer: F0
@@ -44,11 +49,11 @@ affordances:
       - {gamma_t: dx, beta: lambda1}
   - label: Lf
     layer: L1
-    description: Lift
+    description: Lift (bounds on the object's size, see the note above)
     product:
       - {affordance: G-Pr}
-      - {not_gamma_t: dx, beta: lambda2}
-      - {not_gamma_t: dz, beta: lambda3}
+      - {not_gamma_t: size_x, beta: lambda2}
+      - {not_gamma_t: size_z, beta: lambda3}
   - label: Ps
     layer: L1
     description: Push

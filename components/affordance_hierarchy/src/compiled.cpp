@@ -26,6 +26,7 @@ CompiledHierarchy::CompiledHierarchy(const Hierarchy& hierarchy, const Embodimen
   const std::map<std::string, Property> properties = {
       {"dx", Property::Dx},         {"dy", Property::Dy},
       {"dz", Property::Dz},         {"up", Property::Up},
+      {"size_x", Property::SizeX}, {"size_z", Property::SizeZ},
       {"planar", Property::Planar}, {"circular", Property::Circular},
       {"spherical", Property::Spherical}, {"cylindrical", Property::Cylindrical},
       {"pair_distance", Property::PairDistance}, {"pair_angle", Property::PairAngle},
@@ -145,7 +146,15 @@ void CompiledHierarchy::unimanual(const Bound& b, const EndEffectorExtents& x, d
     if (!std::isnan(b.constant[k])) return b.constant[k];
     if (std::isnan(cache[k])) {
       const DecisionTerm& t = terms_[k];
-      cache[k] = apply(t, t.property == Property::Dx ? x.dx : t.property == Property::Dy ? x.dy : x.dz);
+      double input = x.dz;
+      switch (t.property) {
+        case Property::Dx: input = x.dx; break;
+        case Property::Dy: input = x.dy; break;
+        case Property::SizeX: input = x.size_x(); break;
+        case Property::SizeZ: input = x.size_z(); break;
+        default: break;
+      }
+      cache[k] = apply(t, input);
     }
     return cache[k];
   });

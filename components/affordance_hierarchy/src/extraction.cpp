@@ -98,7 +98,12 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
     const double r = p.parameters[6], half = 0.5 * p.extents.z();
     const Vector3d u = any_perpendicular(a), w = a.cross(u);
     const int around = std::clamp(int(std::ceil(2 * M_PI * r / dx)), 4, 64);
-    for (double t = -half + dx / 2; t < half; t += dx) {
+    // Cross-sections every dx, symmetric about the middle and through it: the middle is where the
+    // chord along the axis is longest (eq. 2), the one place a hand as broad as a short can
+    // fits along it.
+    const int sections = std::max(0, int(std::ceil(half / dx - 1e-9)) - 1);
+    for (int j = -sections; j <= sections; ++j) {
+      const double t = j * dx;
       for (int k = 0; k < around; ++k) {
         const double phi = 2 * M_PI * k / around;
         const Vector3d radial = std::cos(phi) * u + std::sin(phi) * w;

@@ -21,7 +21,7 @@ using Function = Term::Function;
 const std::map<std::string, Function> kFunctions = {
     {"gamma_t", Function::GammaT}, {"not_gamma_t", Function::NotGammaT}, {"delta_t", Function::DeltaT},
     {"gamma_r", Function::GammaR}, {"not_gamma_r", Function::NotGammaR}, {"delta_r", Function::DeltaR}};
-const std::set<std::string> kUnimanualProperties = {"dx", "dy", "dz"};
+const std::set<std::string> kUnimanualProperties = {"dx", "dy", "dz", "size_x", "size_z"};
 const std::set<std::string> kPairProperties = {"pair_distance", "pair_angle", "pair_up"};
 const std::set<std::string> kScores = {"planar", "circular", "spherical", "cylindrical"};
 

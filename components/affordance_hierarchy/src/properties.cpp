@@ -181,20 +181,70 @@ double ShapeQuery::extent(const Vector3d& x, const Vector3d& v) const {
   return 0.0;
 }
 
+double ShapeQuery::size(const Vector3d& v) const {
+  if (!v.allFinite()) return 0.0;
+  // The axis of a curved primitive and v's cosine to it.
+  const auto axis_cosine = [&](std::size_t at) {
+    return std::min(1.0, std::abs(v.dot(Vector3d(p_.parameters[at], p_.parameters[at + 1], p_.parameters[at + 2]).normalized())));
+  };
+  switch (p_.type) {
+    case Primitive::Type::Plane: {
+      if (p_.boundary.empty()) return 0.0;
+      double lo = kInfinity, hi = -kInfinity;
+      for (const Vector3d& b : p_.boundary) lo = std::min(lo, v.dot(b)), hi = std::max(hi, v.dot(b));
+      return hi - lo;
+    }
+    case Primitive::Type::Cylinder: {
+      if (p_.parameters.size() != 7) return 0.0;
+      const double c = axis_cosine(3);
+      return c * p_.extents.z() + std::sqrt(1.0 - c * c) * 2.0 * p_.parameters[6];
+    }
+    case Primitive::Type::Sphere: return p_.parameters.size() == 4 ? 2.0 * p_.parameters[3] : 0.0;
+    case Primitive::Type::Torus: {
+      if (p_.parameters.size() != 8) return 0.0;
+      const double c = axis_cosine(3), R = p_.parameters[6], r = p_.parameters[7];
+      return c * 2.0 * r + std::sqrt(1.0 - c * c) * 2.0 * (R + r);
+    }
+  }
+  return 0.0;
+}
+
 EndEffectorExtents ShapeQuery::extents_at(const Vector3d& t, const Eigen::Matrix3d& R) const {
-  if (p_.type != Primitive::Type::Plane) return {extent(t, R.col(0)), extent(t, R.col(1)), extent(t, R.col(2))};
+  EndEffectorExtents out;
+  out.shape = this, out.x_axis = R.col(0), out.z_axis = R.col(2);
+  if (p_.type != Primitive::Type::Plane) {
+    out.dx = extent(t, R.col(0)), out.dy = extent(t, R.col(1)), out.dz = extent(t, R.col(2));
+    return out;
+  }
   // One transform and one inside test for the three axes.
-  if (polygon_.empty() || !t.allFinite() || !R.allFinite()) return {};
+  if (polygon_.empty() || !t.allFinite() || !R.allFinite()) return out;
   const Vector3d x_P = X_PF_ * t;
-  if (!inside(x_P.head<2>())) return {};
+  if (!inside(x_P.head<2>())) return out;
   const Eigen::Matrix3d R_P = X_PF_.rotation_matrix() * R;
-  return {plane_extent(x_P, R_P.col(0)), plane_extent(x_P, R_P.col(1)), plane_extent(x_P, R_P.col(2))};
+  out.dx = plane_extent(x_P, R_P.col(0)), out.dy = plane_extent(x_P, R_P.col(1)), out.dz = plane_extent(x_P, R_P.col(2));
+  return out;
+}
+
+double EndEffectorExtents::size_x() const {
+  if (std::isnan(size_x_)) size_x_ = shape != nullptr ? shape->size(x_axis.normalized()) : 0.0;
+  return size_x_;
+}
+
+double EndEffectorExtents::size_z() const {
+  if (std::isnan(size_z_)) size_z_ = shape != nullptr ? shape->size(z_axis.normalized()) : 0.0;
+  return size_z_;
 }
 
 double extent(const Primitive& p, const Vector3d& x, const Vector3d& v) { return ShapeQuery(p).extent(x, v); }
 
+double size_along(const Primitive& p, const Vector3d& v) { return ShapeQuery(p).size(v.normalized()); }
+
 EndEffectorExtents extents_at(const Primitive& p, const geometry::Pose3& e) {
-  return ShapeQuery(p).extents_at(e.translation(), e.rotation_matrix());
+  const ShapeQuery shape(p);
+  EndEffectorExtents out = shape.extents_at(e.translation(), e.rotation_matrix());
+  out.size_x(), out.size_z();  // while the query lives
+  out.shape = nullptr;
+  return out;
 }
 
 double pair_distance(const geometry::Pose3& e1, const geometry::Pose3& e2) {

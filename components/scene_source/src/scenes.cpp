@@ -149,8 +149,10 @@ Scene staircase() {
   const int steps = 4;
   for (int i = 0; i < steps; ++i) {
     const std::uint32_t id = 2 + i;
-    // A tread supports hands and feet; its nosing is a free edge one grips like a rail.
-    s.objects.push_back({id, "step_" + std::to_string(i + 1), {"Sp", "Bi-Sp", "G-Pr", "Bi-G-Pr"}, {}});
+    // A tread supports hands and feet; its nosing is a free edge one grips like a rail: held
+    // (Hd: a prismatic grasp on an edge that runs on for the whole 1 m width, Table II) by one
+    // hand or by two side by side (Bi-Hd).
+    s.objects.push_back({id, "step_" + std::to_string(i + 1), {"Sp", "Bi-Sp", "G-Pr", "Hd", "Bi-G-Pr", "Bi-Hd"}, {}});
     // The top step is a landing, 0.6 m deep.
     const double depth = i + 1 == steps ? 0.6 : run;
     const double height = (i + 1) * rise;
@@ -163,7 +165,9 @@ Scene staircase() {
   const Vector3d start(x0 - 0.1, y, height), end(x0 + steps * run, y, height + steps * rise);
   s.shapes.push_back(rod(rail, start, end + (end - start).normalized() * 0.1, 0.025, 0xC0C0C8));
   const std::uint32_t posts = rail + 1;
-  s.objects.push_back({posts, "handrail_posts", {"G-Pr"}, {}});
+  // 0.88 m upright rods: held (Hd) by one hand or grasped by two, one above the other (Bi-G-Pr;
+  // not Bi-Hd, whose hands are side by side, eq. 17).
+  s.objects.push_back({posts, "handrail_posts", {"G-Pr", "Hd", "Bi-G-Pr"}, {}});
   for (double f : {0.1, 0.9}) {
     const Vector3d top = start + f * (end - start);
     // Beside the steps (|y| > 0.5), so the posts stand on the floor.
@@ -184,7 +188,8 @@ Scene ladder() {
   const double angle = 75.0 * M_PI / 180.0, length = 3.0;
   const Vector3d base(1.5 - length * std::cos(angle), 0.0, 0.0);
   const Vector3d up_ladder(std::cos(angle), 0.0, std::sin(angle));
-  s.objects.push_back({3, "ladder_rails", {"G-Pr", "Hd"}, {}});
+  // 3 m rails: held by one hand, or by two one above the other (Bi-G-Pr, not Bi-Hd).
+  s.objects.push_back({3, "ladder_rails", {"G-Pr", "Hd", "Bi-G-Pr"}, {}});
   for (double y : {-0.22, 0.22}) {
     const Vector3d centre = base + Vector3d(0, y, 0) + 0.5 * length * up_ladder - Vector3d(0.02, 0, 0);
     const Eigen::Matrix3d r = geometry::rotation_from_z_and_x_hint(up_ladder, Vector3d::UnitX());

@@ -32,7 +32,7 @@ cv::Scalar bgr(std::uint32_t rgb) { return cv::Scalar(rgb & 0xFF, (rgb >> 8) & 0
 void write_png(const cv::Mat& image, const std::string& path) {
   bool ok = false;
   try {
-    ok = cv::imwrite(path, image);
+    ok = cv::imwrite(path, image, {cv::IMWRITE_PNG_COMPRESSION, 9});
   } catch (const cv::Exception& e) {
     throw InvalidInput(path + ": cannot write the PNG: " + e.what());
   }

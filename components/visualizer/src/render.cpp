@@ -1,6 +1,7 @@
 #include "afford/visualizer/render.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 #include <numeric>
@@ -17,9 +18,34 @@ namespace {
 
 using Eigen::Vector3d;
 
+constexpr int kTitleHeight = 32;  // a panel's caption [px]
+
 bool wanted(const RenderParams& params, const DrawnAffordance& a) {
   if (!(a.certainty >= params.min_certainty)) return false;
   return params.labels.empty() || std::find(params.labels.begin(), params.labels.end(), a.label) != params.labels.end();
+}
+
+// With a spacing, one affordance per label and cube of that side (for a pair: per pair of cubes),
+// the most certain: a dense sampling of a large plane then shows as an even grid of poses.
+std::vector<std::size_t> thinned(const std::vector<DrawnAffordance>& affordances, std::vector<std::size_t> order,
+                                 double spacing) {
+  if (!(spacing > 0)) return order;
+  using Cell = std::array<long long, 6>;
+  auto cell_of = [spacing](const Vector3d& p, long long* out) {
+    for (int k = 0; k < 3; ++k) out[k] = (long long)std::floor(p[k] / spacing);
+  };
+  std::map<std::pair<std::string, Cell>, std::size_t> best;
+  for (const std::size_t i : order) {
+    const DrawnAffordance& a = affordances[i];
+    Cell cell{};
+    cell_of(a.e1.translation(), cell.data());
+    if (a.e2) cell_of(a.e2->translation(), cell.data() + 3);
+    auto [it, inserted] = best.try_emplace({a.label, cell}, i);
+    if (!inserted && a.certainty > affordances[it->second].certainty) it->second = i;
+  }
+  order.clear();
+  for (const auto& [cell, i] : best) order.push_back(i);
+  return order;
 }
 
 // Drawing order: least certain first, so the certain ones end on top.
@@ -28,9 +54,54 @@ std::vector<std::size_t> drawing_order(const std::vector<DrawnAffordance>& affor
   for (std::size_t i = 0; i < affordances.size(); ++i) {
     if (wanted(params, affordances[i])) order.push_back(i);
   }
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return affordances[a].certainty < affordances[b].certainty; });
+  order = thinned(affordances, std::move(order), params.spacing);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return affordances[a].certainty != affordances[b].certainty ? affordances[a].certainty < affordances[b].certainty
+                                                                 : a < b;
+  });
   return order;
+}
+
+// One picture of the camera's view: the affordances `order` and then the paths.
+std::size_t draw_view(detail::CameraView& view, const std::vector<DrawnAffordance>& affordances,
+                      const std::vector<std::size_t>& order, const RenderParams& params,
+                      const std::vector<DrawnPath>& paths) {
+  cv::Mat& image = view.panel().image;
+  auto project = [&](const Vector3d& p_W, cv::Point& out) { return view.project(p_W, out); };
+  std::size_t drawn = 0;
+  const int thickness = std::max(1, int(std::lround(view.scale() * 0.75)));
+  for (const std::size_t i : order) {
+    const DrawnAffordance& a = affordances[i];
+    double r, g, b;
+    certainty_colour(a.certainty, r, g, b);
+    const cv::Scalar colour(255 * b, 255 * g, 255 * r);
+    bool any = false;
+    for (const auto* e : {&a.e1, a.e2 ? &*a.e2 : nullptr}) {
+      if (e == nullptr) continue;
+      const auto [from, to] = detail::pose_line(*e, params.line_length);
+      cv::Point p0, p1;
+      if (project(from, p0) && project(to, p1)) cv::line(image, p0, p1, colour, thickness, cv::LINE_AA), any = true;
+    }
+    cv::Point q0, q1;
+    if (a.e2 && project(a.e1.translation(), q0) && project(a.e2->translation(), q1)) {
+      cv::line(image, q0, q1, colour, std::max(1, thickness / 2), cv::LINE_AA);
+    }
+    drawn += any;
+  }
+  for (const auto& path_W : paths) {
+    const cv::Scalar colour(path_W.color & 0xFF, (path_W.color >> 8) & 0xFF, (path_W.color >> 16) & 0xFF);
+    cv::Point previous;
+    bool have_previous = false;
+    for (const auto& p : path_W.points) {
+      cv::Point q;
+      const bool visible = project(p, q);
+      if (visible && have_previous) cv::line(image, previous, q, colour, thickness + 1, cv::LINE_AA);
+      if (visible && &p == &path_W.points.back()) cv::circle(image, q, 3 * thickness, colour, cv::FILLED, cv::LINE_AA);
+      previous = q;
+      have_previous = visible;
+    }
+  }
+  return drawn;
 }
 
 }  // namespace
@@ -86,43 +157,42 @@ Pinhole fit_pinhole(const cloud::Cloud& c) {
 std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
                        const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
                        const std::string& path, const std::vector<DrawnPath>& paths) {
-  // CameraView fits the intrinsics, and throws for a cloud that is not organized.
-  const double s = std::max(1.0, params.scale);
-  cv::Mat image(int(cloud_C.points.height * s), int(cloud_C.points.width * s), CV_8UC3);
-  cv::Mat key(image.size(), CV_32F);
-  detail::CameraView view(cloud_C, X_WC, s, {image, key});
-  auto project = [&](const Vector3d& p_W, cv::Point& out) { return view.project(p_W, out); };
-  std::size_t drawn = 0;
-  const int thickness = std::max(1, int(std::lround(s * 0.75)));
-  for (const std::size_t i : drawing_order(affordances, params)) {
-    const DrawnAffordance& a = affordances[i];
-    double r, g, b;
-    certainty_colour(a.certainty, r, g, b);
-    const cv::Scalar colour(255 * b, 255 * g, 255 * r);
-    bool any = false;
-    for (const auto* e : {&a.e1, a.e2 ? &*a.e2 : nullptr}) {
-      if (e == nullptr) continue;
-      const auto [from, to] = detail::pose_line(*e, params.line_length);
-      cv::Point p0, p1;
-      if (project(from, p0) && project(to, p1)) cv::line(image, p0, p1, colour, thickness, cv::LINE_AA), any = true;
+  const std::vector<std::size_t> order = drawing_order(affordances, params);
+  // The panels: one of everything, or one per label (those asked for, else those present).
+  std::vector<std::vector<std::size_t>> panels;
+  std::vector<std::string> titles;
+  if (!params.panels) {
+    panels.push_back(order);
+  } else {
+    std::vector<std::string> labels = params.labels;
+    if (labels.empty()) {
+      for (const std::size_t i : order) labels.push_back(affordances[i].label);
+      std::sort(labels.begin(), labels.end());
+      labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
     }
-    cv::Point q0, q1;
-    if (a.e2 && project(a.e1.translation(), q0) && project(a.e2->translation(), q1)) {
-      cv::line(image, q0, q1, colour, std::max(1, thickness / 2), cv::LINE_AA);
+    for (const auto& label : labels) {
+      auto& panel = panels.emplace_back();
+      for (const std::size_t i : order) {
+        if (affordances[i].label == label) panel.push_back(i);
+      }
+      titles.push_back(label + ": " + std::to_string(panel.size()) + (params.spacing > 0 ? " shown" : " poses"));
     }
-    drawn += any;
+    if (panels.empty()) panels.emplace_back(), titles.push_back("no affordances");
   }
-  for (const auto& path_W : paths) {
-    const cv::Scalar colour(path_W.color & 0xFF, (path_W.color >> 8) & 0xFF, (path_W.color >> 16) & 0xFF);
-    cv::Point previous;
-    bool have_previous = false;
-    for (const auto& p : path_W.points) {
-      cv::Point q;
-      const bool visible = project(p, q);
-      if (visible && have_previous) cv::line(image, previous, q, colour, thickness + 1, cv::LINE_AA);
-      if (visible && &p == &path_W.points.back()) cv::circle(image, q, 3 * thickness, colour, cv::FILLED, cv::LINE_AA);
-      previous = q;
-      have_previous = visible;
+  const double s = std::max(1.0, params.scale);
+  const int w = int(cloud_C.points.width * s), h = int(cloud_C.points.height * s);
+  const int title = params.panels ? kTitleHeight : 0;
+  cv::Mat image(title + h, w * int(panels.size()), CV_8UC3);
+  cv::Mat key(image.size(), CV_32F);
+  std::size_t drawn = 0;
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    const cv::Rect rect(int(k) * w, title, w, h);
+    // CameraView fits the intrinsics, and throws for a cloud that is not organized.
+    detail::CameraView view(cloud_C, X_WC, s, {image(rect), key(rect)});
+    drawn += draw_view(view, affordances, panels[k], params, paths);
+    if (params.panels) {
+      cv::Mat bar = image(cv::Rect(int(k) * w, 0, w, title));
+      detail::draw_title(bar, titles[k], title);
     }
   }
   detail::write_png(image, path);

@@ -88,6 +88,7 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  afford_visualizer --scene valve --labels Bi-Tn --png valve_bi_tn.png\n"
       "  afford_visualizer --scene staircase --labels G-Pr G-Pl --png staircase.png\n"
+      "  afford_visualizer --scene table --labels G-Pl Lf Sp --panels --spacing 0.05 --scale 1 --png table.png\n"
       "  afford_visualizer --cloud ../shared/data/mosd/learn/learn0.pcd --labels Sp G-Pr --png learn0.png\n"
       "  afford_visualizer --min-certainty 0.7"};
   afford::dds::CommonOptions common;
@@ -103,6 +104,12 @@ int main(int argc, char** argv) {
   app.add_option("--embodiment", o.embodiment, "with --png: human, armar3, armar4 or a YAML file");
   app.add_option("--labels", o.render.labels, "draw only these labels (default: all)");
   app.add_option("--min-certainty", o.render.min_certainty, "omit certainties below this (default 0.05)");
+  app.add_option("--spacing", o.render.spacing,
+                 "draw one pose per label and cube of this side [m], the most certain (default 0: all)");
+  app.add_flag("--panels", o.render.panels,
+               "with --png: one panel per label (those of --labels, else those found), side by side, as the paper's "
+               "figures show one certainty function each");
+  app.add_option("--scale", o.render.scale, "with --png: PNG pixels per cloud pixel (default 2)");
   app.add_option("--count", o.count, "node: stop after this many AffordanceArrays (0: no limit)");
   app.add_flag("--print-config", print_config, "print the drawing parameters as YAML and exit");
 

@@ -35,15 +35,21 @@ TEST(Sampling, CylinderSamplesLieOnItsSurfaceFacingTheAxis) {
   const Primitive rail = afford::test::cylinder(0.02, 0.30);
   std::vector<PoseSample> samples;
   sample_poses(rail, 3, ExtractionParams{}, samples);
-  // 10 rings along 30 cm, around: ceil(2 pi 2 cm / 3 cm) = 5, four turns.
-  EXPECT_EQ(samples.size(), 10u * 5u * 4u);
+  // 9 rings along 30 cm, every 3 cm from the middle (z = 0, +-3, ..., +-12 cm), around:
+  // ceil(2 pi 2 cm / 3 cm) = 5, four turns.
+  EXPECT_EQ(samples.size(), 9u * 5u * 4u);
+  bool middle = false;
   for (const auto& s : samples) {
     EXPECT_EQ(s.primitive, 3u);
     const Vector3d t = s.pose.translation();
+    EXPECT_LE(std::abs(t.z()), 0.12 + 1e-12);
+    EXPECT_NEAR(std::remainder(t.z(), 0.03), 0.0, 1e-12);
+    middle = middle || std::abs(t.z()) < 1e-12;
     EXPECT_NEAR(std::hypot(t.x(), t.y()), 0.02, 1e-12);
     const Vector3d z = s.pose.rotation_matrix().col(2);
     EXPECT_NEAR(z.dot(-Vector3d(t.x(), t.y(), 0).normalized()), 1.0, 1e-12);
   }
+  EXPECT_TRUE(middle);  // the cross-section where the chord along the axis is longest
 }
 
 namespace {

@@ -77,6 +77,48 @@ TEST(Hierarchy, BimanualTurnOnAValveNeedsOpposedHorizontalHands) {
   EXPECT_EQ(paper().certainty("Bi-Tn", plate, left, right_opposed, armar3), 0.0);
 }
 
+// Lf bounds the object's size (lambda_2 = 0.40 m along the hand's x, lambda_3 = 0.30 m along z):
+// a 12 cm can and the rim of a 30 cm box are lifted with one hand; a 1 m x 0.8 m table top is
+// not, at its corner or slantwise over its rim either, where the symmetric d_x (eq. 2) is short
+// but the table is as large as ever.
+TEST(Hierarchy, LiftIsForObjectsSmallAlongTheHandNotForTheCornersOfLargeOnes) {
+  const auto armar3 = load_embodiment("armar3");
+  const Primitive can = afford::test::cylinder(0.033, 0.12, Vector3d(0, 0, 0.81));
+  // Around the can: z into the axis, x along it (d_y across = the 6.6 cm diameter < beta_S).
+  const Pose3 around = hand({-0.033, 0, 0.81}, Vector3d::UnitX(), Vector3d::UnitZ());
+  EXPECT_GT(paper().certainty("G-Pr", can, around, armar3), 0.99);
+  EXPECT_GT(paper().certainty("Lf", can, around, armar3), 0.99);
+  EXPECT_NEAR(size_along(can, Vector3d::UnitZ()), 0.12, 1e-12);
+  EXPECT_NEAR(size_along(can, Vector3d::UnitX()), 0.066, 1e-12);
+  EXPECT_NEAR(size_along(can, Vector3d(1, 0, 1).normalized()), (0.12 + 0.066) / std::sqrt(2.0), 1e-12);
+  // Box and table tops: a hand over the rim 1 cm inside the edge, x along the edge.
+  const Primitive box = rectangle(0.30, 0.20);
+  const Pose3 box_rim = hand({0.0, -0.09, 0}, -Vector3d::UnitZ(), Vector3d::UnitX());
+  EXPECT_GT(paper().certainty("G-Pr", box, box_rim, armar3), 0.99);
+  EXPECT_GT(paper().certainty("Lf", box, box_rim, armar3), 0.99);
+  const Primitive table = rectangle(1.0, 0.8);
+  const Pose3 table_rim = hand({0.0, -0.39, 0}, -Vector3d::UnitZ(), Vector3d::UnitX());
+  const Pose3 near_corner = hand({0.44, -0.39, 0}, -Vector3d::UnitZ(), Vector3d::UnitX());
+  EXPECT_GT(paper().certainty("G-Pr", table, near_corner, armar3), 0.99);  // d_x = 12 cm, d_y = 2 cm
+  EXPECT_NEAR(extents_at(table, near_corner).dx, 0.12, 1e-9);
+  EXPECT_NEAR(extents_at(table, near_corner).size_x(), 1.0, 1e-9);
+  EXPECT_LT(paper().certainty("Lf", table, table_rim, armar3), 1e-6);
+  EXPECT_LT(paper().certainty("Lf", table, near_corner, armar3), 1e-6);
+  // Slantwise, 4.5 cm inside the rim at x = 0.5, x at 32 degrees to the rim: d_x = 17 cm, d_y
+  // = 10.6 cm (a grasp over the rim), and the table measures 1.21 m along x.
+  const Vector3d slant(0.53, 0.848, 0);
+  const Pose3 slantwise = hand({0.455, 0.0, 0}, -Vector3d::UnitZ(), slant);
+  EXPECT_NEAR(extents_at(table, slantwise).dy, 2 * 0.045 / 0.848 * slant.norm(), 1e-6);
+  EXPECT_GT(paper().certainty("G-Pr", table, slantwise, armar3), 0.99);
+  EXPECT_NEAR(extents_at(table, slantwise).size_x(), (0.53 * 1.0 + 0.848 * 0.8) / slant.norm(), 1e-9);
+  EXPECT_LT(paper().certainty("Lf", table, slantwise, armar3), 1e-6);
+  // A box seen beside another (the edge where they meet an occlusion boundary) measures what is
+  // seen of it.
+  Primitive beside = box;
+  beside.boundary_occluded = {0, 1, 0, 0};
+  EXPECT_GT(paper().certainty("Lf", beside, box_rim, armar3), 0.99);
+}
+
 TEST(Hierarchy, HumanShoulderLengthScalesTheBimanualWindow) {
   auto human = load_embodiment("human");
   const Primitive table = rectangle(2, 1, Vector3d::UnitZ(), Vector3d::UnitX(), Vector3d::Zero());

@@ -55,8 +55,10 @@ TEST(Visualizer, MarkersOneLineListPerLabelColouredByCertainty) {
   EXPECT_EQ(out.markers().size(), 2u);
 }
 
-TEST(Visualizer, PngDrawsThePoseWhereTheCameraSeesIt) {
-  // A 64 x 48 organized cloud of a wall 1 m in front of the camera (fx = fy = 50, c = centre).
+namespace {
+
+// A 64 x 48 organized cloud of a wall 1 m in front of the camera (fx = fy = 50, c = centre).
+afford::cloud::Cloud wall_cloud() {
   afford::cloud::Cloud cloud;
   cloud.points.width = 64, cloud.points.height = 48;
   cloud.points.resize(64 * 48);
@@ -66,6 +68,13 @@ TEST(Visualizer, PngDrawsThePoseWhereTheCameraSeesIt) {
       p.z = 1.0f, p.x = float((u - 31.5) / 50.0), p.y = float((v - 23.5) / 50.0);
     }
   }
+  return cloud;
+}
+
+}  // namespace
+
+TEST(Visualizer, PngDrawsThePoseWhereTheCameraSeesIt) {
+  const afford::cloud::Cloud cloud = wall_cloud();
   // A pose on the wall to the right of the centre, its grasp direction z sideways (+x), so its
   // 4 cm line runs from x = 0.16 to 0.20 m at 1 m; camera = world.
   const auto e = afford::test::hand({0.2, 0.0, 1.0}, Vector3d::UnitX(), Vector3d::UnitY());
@@ -87,6 +96,48 @@ TEST(Visualizer, PngDrawsThePoseWhereTheCameraSeesIt) {
   flat.points.resize(10);
   flat.points.width = 10, flat.points.height = 1;
   EXPECT_THROW(viz::render_png(flat, afford::geometry::Pose3(), {}, params, path), afford::InvalidInput);
+}
+
+// One panel per label, side by side under a caption, each with its own label's poses only; a
+// spacing keeps the most certain pose of each cube.
+TEST(Visualizer, PanelsShowOneLabelEachAndSpacingThinsThePoses) {
+  const afford::cloud::Cloud cloud = wall_cloud();
+  // Sideways 4 cm lines on the wall: two Ln 1 cm apart right of the centre (u 39.5-41.5, rows
+  // 23.5 and 24), one Sp to the left (x = -0.2: u 21.5-23.5).
+  const auto at = [](double x, double y) { return afford::test::hand({x, y, 1.0}, Vector3d::UnitX(), Vector3d::UnitY()); };
+  const std::vector<viz::DrawnAffordance> a = {{"Ln", at(0.2, 0.0), std::nullopt, 0.9},
+                                               {"Ln", at(0.2, 0.01), std::nullopt, 0.8},
+                                               {"Sp", at(-0.16, 0.0), std::nullopt, 1.0}};
+  viz::RenderParams params;
+  params.scale = 1.0;
+  params.panels = true;
+  params.labels = {"Ln", "Sp", "Bi-Tn"};
+  const std::string path = (std::filesystem::temp_directory_path() / "afford_test_panels.png").string();
+  EXPECT_EQ(viz::render_png(cloud, afford::geometry::Pose3(), a, params, path), 3u);
+  cv::Mat image = cv::imread(path);
+  ASSERT_FALSE(image.empty());
+  ASSERT_EQ(image.cols, 3 * 64);  // one panel per label asked for, an empty one too
+  const int title = image.rows - 48;
+  ASSERT_GT(title, 0);
+  const auto green = [&](int panel, int u, int v) {
+    const cv::Vec3b p = image.at<cv::Vec3b>(title + v, panel * 64 + u);
+    return p[1] > 200 && p[2] < 100;
+  };
+  EXPECT_TRUE(green(0, 41, 24));   // Ln in the first panel ...
+  EXPECT_FALSE(green(0, 22, 24));  // ... and not Sp
+  EXPECT_TRUE(green(1, 22, 24));   // Sp in the second ...
+  EXPECT_FALSE(green(1, 41, 24));  // ... and not Ln
+  for (int u = 0; u < 64; ++u) {
+    for (int v = 0; v < 48; ++v) EXPECT_FALSE(green(2, u, v)) << u << " " << v;  // no Bi-Tn
+  }
+  // 5 cm cubes: the two Ln share one, the more certain (0.9) is drawn.
+  params.spacing = 0.05;
+  params.panels = false;
+  EXPECT_EQ(viz::render_png(cloud, afford::geometry::Pose3(), a, params, path), 2u);
+  image = cv::imread(path);
+  EXPECT_EQ(image.cols, 64);
+  EXPECT_EQ(image.rows, 48);
+  std::filesystem::remove(path);
 }
 
 namespace {

@@ -56,7 +56,7 @@ class CompiledHierarchy {
                 double* values, TermMemo* memo = nullptr) const;
 
  private:
-  enum class Property : std::uint8_t { Dx, Dy, Dz, Up, Planar, Circular, Spherical, Cylindrical, PairDistance, PairAngle, PairUp };
+  enum class Property : std::uint8_t { Dx, Dy, Dz, SizeX, SizeZ, Up, Planar, Circular, Spherical, Cylindrical, PairDistance, PairAngle, PairUp };
   struct DecisionTerm {
     Property property = Property::Dx;
     bool identity = false;  // a shape score, taken as it is

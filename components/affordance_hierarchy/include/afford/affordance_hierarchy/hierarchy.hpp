@@ -16,7 +16,8 @@
 //       - score: circular            # a shape score of p (eq. 1)
 //
 // Decision functions (eqs. 5-8): gamma_t, not_gamma_t, delta_t (lengths), gamma_r, not_gamma_r,
-// delta_r (angles). Properties: dx, dy, dz (d(p, t(e), R(e) 1_*), unimanual), up (up(p), eq. 3),
+// delta_r (angles). Properties: dx, dy, dz (d(p, t(e), R(e) 1_*), unimanual), size_x, size_z
+// (the width of p's projection onto R(e) 1_*, unimanual; properties.hpp), up (up(p), eq. 3),
 // pair_distance, pair_angle, pair_up (eqs. 13-15, bimanual). Named thresholds: hand_length,
 // hand_breadth, hand_span, shoulder (Table I), lambda1..lambda5, epsilon (pi/8), pi, half_pi.
 // Scores: planar, circular, spherical, cylindrical.

@@ -18,6 +18,12 @@
 //             nearest x, until it first leaves the tube: across the tube its diameter, along the
 //             ring's tangent 2 sqrt((R + r)^2 - R^2) (15 cm on an 18 cm wheel of 3 cm tube).
 // So a hand around a 3 cm handrail sees d = 3 cm across and the rail's length along.
+//
+// Beside d, the primitive's size along a direction: the width of its projection onto it (for a
+// plane, of its boundary as seen). d says what fits around the hand where it is, and near a
+// table's corner the table is narrow for it; the size says how large the object is, which is
+// what an upper bound on an object asks (Lf's lambda_2 and lambda_3, "the maximum dimensions of
+// liftable objects"): the table is 1 m long at its corner too.
 #pragma once
 
 #include <Eigen/Core>
@@ -36,10 +42,24 @@ class EdgeSlabs;
 // d(p, x, v) (eq. 2) [m]; x, v in the frame the primitive is expressed in; v need not be unit.
 double extent(const perception::Primitive& p, const Eigen::Vector3d& x, const Eigen::Vector3d& v);
 
+// The width of p's projection onto the unit direction v [m] (see above).
+double size_along(const perception::Primitive& p, const Eigen::Vector3d& v);
+
+class ShapeQuery;
+
 // d_x, d_y, d_z of p at the end-effector pose e (Fig. 6: z into the grasp, y along the longest
-// end-effector extent): d(p, t(e), R(e) 1_axis).
+// end-effector extent): d(p, t(e), R(e) 1_axis); and p's size along R(e) 1_x and R(e) 1_z, which
+// few poses need (those past a prismatic grasp), computed when first asked for.
 struct EndEffectorExtents {
   double dx = 0, dy = 0, dz = 0;
+  double size_x() const;
+  double size_z() const;
+
+  // Set by ShapeQuery::extents_at: the query to ask (it must outlive this) and the axes; or the
+  // sizes themselves.
+  const ShapeQuery* shape = nullptr;
+  Eigen::Vector3d x_axis = Eigen::Vector3d::Zero(), z_axis = Eigen::Vector3d::Zero();
+  mutable double size_x_ = std::numeric_limits<double>::quiet_NaN(), size_z_ = size_x_;
 };
 EndEffectorExtents extents_at(const perception::Primitive& p, const geometry::Pose3& e);
 
@@ -53,6 +73,8 @@ class ShapeQuery {
   explicit ShapeQuery(const perception::Primitive& p);
   ~ShapeQuery();
   double extent(const Eigen::Vector3d& x, const Eigen::Vector3d& v) const;
+  // size_along(p, v), v a unit vector.
+  double size(const Eigen::Vector3d& v) const;
   // d_x, d_y, d_z at the pose with position t and rotation R (columns: the end effector's axes).
   EndEffectorExtents extents_at(const Eigen::Vector3d& t, const Eigen::Matrix3d& R) const;
 

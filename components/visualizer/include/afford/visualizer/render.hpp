@@ -30,6 +30,8 @@ struct RenderParams {
   double min_certainty = 0.05;      // "very low certainties are omitted" (Fig. 10)
   double line_length = 0.04;        // a pose's line [m]
   double scale = 2.0;               // PNG pixels per cloud pixel
+  double spacing = 0.0;             // one pose per label and cube of this side [m], the most certain (0: all)
+  bool panels = false;              // PNG: one panel per label, side by side, each captioned
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -37,6 +39,8 @@ struct RenderParams {
     v("min_certainty", min_certainty, "omit certainties below this");
     v("line_length", line_length, "length of a pose's line [m]");
     v("scale", scale, "PNG pixels per cloud pixel");
+    v("spacing", spacing, "draw one pose per label and cube of this side [m], the most certain (0: all)");
+    v("panels", panels, "PNG: one panel per label (the labels asked for, else those present), side by side");
   }
 };
 
@@ -53,8 +57,10 @@ std::vector<DrawnAffordance> from_msg(const afford_msgs::msg::AffordanceArray& i
 void certainty_colour(double certainty, double& r, double& g, double& b);
 
 // The affordances (world frame) over the organized cloud (camera frame, X_WC its pose) to a PNG;
-// intrinsics are fitted to the cloud. Throws InvalidInput when the cloud is not organized or the
-// file cannot be written. Returns the number of affordances drawn. `paths` are drawn on top.
+// intrinsics are fitted to the cloud. With `panels`, one view per label side by side, each with a
+// caption naming the label and its count, as the paper's figures show one certainty function
+// each. Throws InvalidInput when the cloud is not organized or the file cannot be written.
+// Returns the number of affordances drawn (summed over panels). `paths` are drawn on top.
 std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
                        const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
                        const std::string& path, const std::vector<DrawnPath>& paths = {});
