@@ -62,12 +62,18 @@ std::vector<std::size_t> drawing_order(const std::vector<DrawnAffordance>& affor
   return order;
 }
 
-// One picture of the camera's view: the affordances `order` and then the paths.
+// One picture of the camera's view: the affordances `order` and then the paths. The ends of the
+// affordances' lines within the picture are added to `ends`.
 std::size_t draw_view(detail::CameraView& view, const std::vector<DrawnAffordance>& affordances,
                       const std::vector<std::size_t>& order, const RenderParams& params,
-                      const std::vector<DrawnPath>& paths) {
+                      const std::vector<DrawnPath>& paths, std::vector<cv::Point>& ends) {
   cv::Mat& image = view.panel().image;
-  auto project = [&](const Vector3d& p_W, cv::Point& out) { return view.project(p_W, out); };
+  const cv::Rect whole(0, 0, image.cols, image.rows);
+  auto project = [&](const Vector3d& p_W, cv::Point& out) {
+    if (!view.project(p_W, out)) return false;
+    if (whole.contains(out)) ends.push_back(out);
+    return true;
+  };
   std::size_t drawn = 0;
   const int thickness = std::max(1, int(std::lround(view.scale() * 0.75)));
   for (const std::size_t i : order) {
@@ -94,7 +100,7 @@ std::size_t draw_view(detail::CameraView& view, const std::vector<DrawnAffordanc
     bool have_previous = false;
     for (const auto& p : path_W.points) {
       cv::Point q;
-      const bool visible = project(p, q);
+      const bool visible = view.project(p, q);
       if (visible && have_previous) cv::line(image, previous, q, colour, thickness + 1, cv::LINE_AA);
       if (visible && &p == &path_W.points.back()) cv::circle(image, q, 3 * thickness, colour, cv::FILLED, cv::LINE_AA);
       previous = q;
@@ -181,17 +187,49 @@ std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
   }
   const double s = std::max(1.0, params.scale);
   const int w = int(cloud_C.points.width * s), h = int(cloud_C.points.height * s);
-  const int title = params.panels ? kTitleHeight : 0;
-  cv::Mat image(title + h, w * int(panels.size()), CV_8UC3);
-  cv::Mat key(image.size(), CV_32F);
+  cv::Mat views(h, w * int(panels.size()), CV_8UC3);
+  cv::Mat key(views.size(), CV_32F);
   std::size_t drawn = 0;
+  std::vector<cv::Point> ends;  // of the lines drawn, in a panel's pixels, over all panels
   for (std::size_t k = 0; k < panels.size(); ++k) {
-    const cv::Rect rect(int(k) * w, title, w, h);
+    const cv::Rect rect(int(k) * w, 0, w, h);
     // CameraView fits the intrinsics, and throws for a cloud that is not organized.
-    detail::CameraView view(cloud_C, X_WC, s, {image(rect), key(rect)});
-    drawn += draw_view(view, affordances, panels[k], params, paths);
+    detail::CameraView view(cloud_C, X_WC, s, {views(rect), key(rect)});
+    drawn += draw_view(view, affordances, panels[k], params, paths, ends);
+  }
+  // Each panel's part shown: all of it, or around what was drawn (the 2nd to 98th percentile of
+  // the lines' ends each way, so a few strays do not widen it) with a margin of a third of its
+  // size (at least 40 pixels), at the view's aspect ratio.
+  cv::Rect shown(0, 0, w, h);
+  if (params.crop && !ends.empty()) {
+    const auto percentile = [&](bool x, double q) {
+      std::vector<int> v;
+      for (const auto& p : ends) v.push_back(x ? p.x : p.y);
+      const auto at = v.begin() + std::ptrdiff_t(q * double(v.size() - 1));
+      std::nth_element(v.begin(), at, v.end());
+      return *at;
+    };
+    const cv::Point lo(percentile(true, 0.02), percentile(false, 0.02)), hi(percentile(true, 0.98), percentile(false, 0.98));
+    const cv::Rect area(lo, hi + cv::Point(1, 1));
+    const int margin = std::max(40, std::max(area.width, area.height) / 3);
+    cv::Rect grown(area.x - margin, area.y - margin, area.width + 2 * margin, area.height + 2 * margin);
+    if (grown.width * h < grown.height * w) {
+      const int wide = (grown.height * w + h - 1) / h;
+      grown.x -= (wide - grown.width) / 2, grown.width = wide;
+    } else {
+      const int tall = (grown.width * h + w - 1) / w;
+      grown.y -= (tall - grown.height) / 2, grown.height = tall;
+    }
+    grown.width = std::min(grown.width, w), grown.height = std::min(grown.height, h);
+    grown.x = std::clamp(grown.x, 0, w - grown.width), grown.y = std::clamp(grown.y, 0, h - grown.height);
+    shown = grown;
+  }
+  const int title = params.panels ? kTitleHeight : 0;
+  cv::Mat image(title + shown.height, shown.width * int(panels.size()), CV_8UC3);
+  for (std::size_t k = 0; k < panels.size(); ++k) {
+    views(shown + cv::Point(int(k) * w, 0)).copyTo(image(cv::Rect(int(k) * shown.width, title, shown.width, shown.height)));
     if (params.panels) {
-      cv::Mat bar = image(cv::Rect(int(k) * w, 0, w, title));
+      cv::Mat bar = image(cv::Rect(int(k) * shown.width, 0, shown.width, title));
       detail::draw_title(bar, titles[k], title);
     }
   }

@@ -110,6 +110,8 @@ int main(int argc, char** argv) {
                "with --png: one panel per label (those of --labels, else those found), side by side, as the paper's "
                "figures show one certainty function each");
   app.add_option("--scale", o.render.scale, "with --png: PNG pixels per cloud pixel (default 2)");
+  app.add_flag("--crop", o.render.crop,
+               "with --png: show only the part of the view around the affordances drawn (the same in every panel)");
   app.add_option("--count", o.count, "node: stop after this many AffordanceArrays (0: no limit)");
   app.add_flag("--print-config", print_config, "print the drawing parameters as YAML and exit");
 

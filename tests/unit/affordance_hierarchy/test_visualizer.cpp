@@ -130,6 +130,29 @@ TEST(Visualizer, PanelsShowOneLabelEachAndSpacingThinsThePoses) {
   for (int u = 0; u < 64; ++u) {
     for (int v = 0; v < 48; ++v) EXPECT_FALSE(green(2, u, v)) << u << " " << v;  // no Bi-Tn
   }
+  // Cropped at 4 PNG pixels per cloud pixel (256 x 192 a panel): the lines span u = 86-166 and v
+  // = 94-98, so with the 40 px margin each panel shows about 160 x 120 of the view (a few pixels
+  // more for where the line ends round to), lines included.
+  params.scale = 4.0;
+  params.crop = true;
+  viz::render_png(cloud, afford::geometry::Pose3(), a, params, path);
+  image = cv::imread(path);
+  ASSERT_FALSE(image.empty());
+  ASSERT_EQ(image.cols % 3, 0);
+  const int shown = image.cols / 3;
+  EXPECT_GE(shown, 160);
+  EXPECT_LE(shown, 166);
+  EXPECT_NEAR(image.rows - title, shown * 0.75, 1.0);  // the view's aspect ratio
+  std::size_t green_pixels = 0;
+  for (int y = title; y < image.rows; ++y) {
+    for (int x = 0; x < shown; ++x) {
+      const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
+      green_pixels += p[1] > 200 && p[2] < 100;
+    }
+  }
+  EXPECT_GT(green_pixels, 20u);  // the Ln lines, 8 px long and 3 px thick each
+  params.scale = 1.0;
+  params.crop = false;
   // 5 cm cubes: the two Ln share one, the more certain (0.9) is drawn.
   params.spacing = 0.05;
   params.panels = false;

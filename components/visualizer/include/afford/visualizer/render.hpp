@@ -32,6 +32,7 @@ struct RenderParams {
   double scale = 2.0;               // PNG pixels per cloud pixel
   double spacing = 0.0;             // one pose per label and cube of this side [m], the most certain (0: all)
   bool panels = false;              // PNG: one panel per label, side by side, each captioned
+  bool crop = false;                // PNG: show only around what is drawn
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -41,6 +42,7 @@ struct RenderParams {
     v("scale", scale, "PNG pixels per cloud pixel");
     v("spacing", spacing, "draw one pose per label and cube of this side [m], the most certain (0: all)");
     v("panels", panels, "PNG: one panel per label (the labels asked for, else those present), side by side");
+    v("crop", crop, "PNG: show only the part of the view around the drawn affordances (the same for every panel)");
   }
 };
 
@@ -60,7 +62,9 @@ void certainty_colour(double certainty, double& r, double& g, double& b);
 // intrinsics are fitted to the cloud. With `panels`, one view per label side by side, each with a
 // caption naming the label and its count, as the paper's figures show one certainty function
 // each. Throws InvalidInput when the cloud is not organized or the file cannot be written.
-// Returns the number of affordances drawn (summed over panels). `paths` are drawn on top.
+// With `crop`, every panel shows the same part of the view: around the affordances drawn in any
+// of them, with a margin, at the view's aspect ratio. Returns the number of affordances drawn
+// (summed over panels). `paths` are drawn on top.
 std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
                        const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
                        const std::string& path, const std::vector<DrawnPath>& paths = {});
