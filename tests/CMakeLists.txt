@@ -96,6 +96,9 @@ afford_add_test(NAME test_hypothesis_fusion_node LABEL hypothesis_fusion INPUT
 afford_add_test(NAME test_eval LABEL perception INPUT
   SOURCES unit/eval/test_perception_eval.cpp
   LIBS afford_eval_perception)
+afford_add_test(NAME test_affordance_eval LABEL affordance_hierarchy
+  SOURCES unit/eval/test_affordance_eval.cpp
+  LIBS afford_eval_affordances)
 
 afford_add_test(NAME test_reachability LABEL reachability INPUT
   SOURCES unit/reachability/test_robot_model.cpp unit/reachability/test_stability_maps.cpp

@@ -35,6 +35,7 @@
 #include "afford/scene_source/readers.hpp"
 #include "afford/scene_source/source.hpp"
 #include "afford/visualizer/render.hpp"
+#include "perception_eval.hpp"
 
 namespace afford::eval {
 namespace {
@@ -229,20 +230,57 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
   return 0;
 }
 
-int evaluate_affordances_mosd(const std::string& dir, const AffordanceEvalOptions& options) {
+namespace {
+
+// Pixels of a kind (an integral image's count) within a square around (u, v).
+struct CountImage {
+  int w = 0, h = 0;
+  std::vector<std::int32_t> sum;
+  template <class Counts>
+  CountImage(int width, int height, Counts&& counts) : w(width), h(height), sum((w + 1) * std::size_t(h + 1), 0) {
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        sum[(v + 1) * std::size_t(w + 1) + u + 1] = int(counts(std::size_t(v) * w + u)) + at(v, u + 1) + at(v + 1, u) - at(v, u);
+      }
+    }
+  }
+  std::int32_t at(int y, int x) const { return sum[y * std::size_t(w + 1) + x]; }
+  std::int32_t within(int u, int v, int r) const {
+    const int u0 = std::max(0, u - r), u1 = std::min(w, u + r + 1), v0 = std::max(0, v - r), v1 = std::min(h, v + r + 1);
+    return u1 > u0 && v1 > v0 ? at(v1, u1) - at(v0, u1) - at(v1, u0) + at(v0, u0) : 0;
+  }
+};
+
+void add(PrismaticTally& into, const PrismaticTally& t) {
+  into.poses += t.poses, into.on_objects += t.on_objects, into.on_table_rim += t.on_table_rim;
+  into.inside_table += t.inside_table, into.in_free_space += t.in_free_space, into.hidden += t.hidden;
+}
+
+nlohmann::json to_json(const PrismaticTally& t) {
+  return {{"poses", t.poses},
+          {"on_objects", fraction(t.on_objects, t.poses)},
+          {"on_table_rim", fraction(t.on_table_rim, t.poses)},
+          {"inside_table", fraction(t.inside_table, t.poses)},
+          {"in_free_space", fraction(t.in_free_space, t.poses)},
+          {"hidden", fraction(t.hidden, t.poses)}};
+}
+
+}  // namespace
+
+MosdAffordanceScores score_affordances_mosd(const std::vector<std::string>& files, const AffordanceEvalOptions& options) {
   auto log = log::get("eval");
-  const auto files = scene_source::list_directory_frames(dir);
-  if (files.empty()) throw InvalidInput(dir + ": no PCD files");
   const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
   const ah::Embodiment embodiment = ah::load_embodiment(options.embodiment);
   ah::ExtractionParams xp;
   xp.threshold = options.threshold;
   const ah::Extractor extractor(hierarchy, embodiment, xp);
+  const auto categories = options.categories_file.empty() ? std::map<std::string, std::string>{}
+                                                          : read_categories(options.categories_file);
   perception::PerceptionPipeline pipeline;
   perception::PerceptionFrame frame;
   ah::Extraction out;
-  std::size_t frames = 0, support = 0, graspable = 0, grasped = 0, inside_frames = 0, done = 0;
-  std::vector<double> milliseconds;
+  MosdAffordanceScores scores;
+  std::size_t done = 0;
   for (const auto& file : files) {
     cloud::Cloud cloud;
     try {
@@ -252,12 +290,14 @@ int evaluate_affordances_mosd(const std::string& dir, const AffordanceEvalOption
       continue;
     }
     const std::string name = std::filesystem::path(file).stem().string();
+    const auto category = categories.find(name);
+    const bool boxes_only = category != categories.end() && category_shape(category->second) == ObjectShape::Box;
     const auto regions = perception::mosd_regions(cloud);  // 1 = table, k = object k
     pipeline.process(cloud, std::nullopt, geometry::Pose3(), frame);
     const auto start = std::chrono::steady_clock::now();
     extractor.extract(frame.primitives, out, {"Sp", "G-Pl", "G-Pr"});
-    milliseconds.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-    ++frames;
+    scores.milliseconds.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    ++scores.frames;
     visualizer::Pinhole projection;
     try {
       projection = visualizer::fit_pinhole(cloud);
@@ -266,17 +306,11 @@ int evaluate_affordances_mosd(const std::string& dir, const AffordanceEvalOption
       continue;
     }
     const int w = int(cloud.points.width), h = int(cloud.points.height);
-    // Integral image of "not table" pixels, for "far from the table's edges".
-    std::vector<std::int32_t> not_table((w + 1) * std::size_t(h + 1), 0);
-    for (int v = 0; v < h; ++v) {
-      for (int u = 0; u < w; ++u) {
-        const std::size_t i = std::size_t(v) * w + u;
-        const int off = !(regions[i] == 1 && std::isfinite(cloud.points[i].z));
-        not_table[(v + 1) * std::size_t(w + 1) + u + 1] = off + not_table[v * std::size_t(w + 1) + u + 1] +
-                                                         not_table[(v + 1) * std::size_t(w + 1) + u] -
-                                                         not_table[v * std::size_t(w + 1) + u];
-      }
-    }
+    const auto valid = [&](std::size_t i) { return std::isfinite(cloud.points[i].z); };
+    // "Far from the table's edges": no other pixel near; "by its rim": a pixel that is neither
+    // table nor object near (a table's foot of an object is not its rim).
+    const CountImage not_table(w, h, [&](std::size_t i) { return !(regions[i] == 1 && valid(i)); });
+    const CountImage beyond_table(w, h, [&](std::size_t i) { return regions[i] == 0 || !valid(i); });
     auto region_of = [&](const Vector3d& p, int& u0, int& v0) -> std::uint32_t {
       if (!(p.z() > 0)) return 0;
       u0 = int(std::lround(projection.fx * p.x() / p.z() + projection.cx));
@@ -296,6 +330,7 @@ int evaluate_affordances_mosd(const std::string& dir, const AffordanceEvalOption
     };
     bool support_found = false, inside = false;
     std::set<std::uint32_t> with_grasp;
+    PrismaticTally tally;
     for (const auto& a : out.affordances) {
       const std::string& label = out.label(a);
       int u = 0, v = 0;
@@ -304,17 +339,33 @@ int evaluate_affordances_mosd(const std::string& dir, const AffordanceEvalOption
       if (label == "Sp" && region == 1) support_found = true;
       if (label != "G-Pl" && label != "G-Pr") continue;
       if (region > 1) with_grasp.insert(region);
-      if (region == 1 && label == "G-Pr") {
-        // Far from the table's edges: no non-table pixel within 10 cm (in pixels at this depth).
-        const int r = int(std::ceil(0.10 * projection.fx / t.z()));
-        const int u0 = std::max(0, u - r), u1 = std::min(w, u + r + 1), v0 = std::max(0, v - r), v1 = std::min(h, v + r + 1);
-        const auto at = [&](int y, int x) { return not_table[y * std::size_t(w + 1) + x]; };
-        if (u1 > u0 && v1 > v0 && at(v1, u1) - at(v0, u1) - at(v1, u0) + at(v0, u0) == 0) inside = true;
+      if (label != "G-Pr") continue;
+      ++tally.poses;
+      if (region > 1) {
+        ++tally.on_objects;
+      } else if (region == 1) {
+        const int r = int(std::ceil(0.10 * projection.fx / t.z()));  // 10 cm in pixels at this depth
+        if (beyond_table.within(u, v, r) > 0) {
+          ++tally.on_table_rim;
+        } else {
+          ++tally.inside_table;
+          inside = inside || not_table.within(u, v, r) == 0;
+        }
+      } else {
+        // On nothing labelled: where the camera saw a surface 2 cm or more beyond the pose, it
+        // saw through the pose's place; else the pose is hidden (behind what was seen, or no depth).
+        const bool in_image = u >= 0 && v >= 0 && u < w && v < h;
+        const std::size_t i = in_image ? std::size_t(v) * w + u : 0;
+        const bool seen_through = in_image && valid(i) && cloud.points[i].z - t.z() >= 0.02;
+        ++(seen_through ? tally.in_free_space : tally.hidden);
       }
     }
-    support += support_found;
-    inside_frames += inside;
+    add(scores.prismatic, tally);
+    if (boxes_only) add(scores.prismatic_box_frames, tally), ++scores.box_frames;
+    scores.support_on_table += support_found;
+    scores.frames_with_grasp_inside_table += inside;
     if (!support_found) log->info("{}: no Sp pose on the table", name);
+    if (tally.in_free_space > 0) log->debug("{}: {} of {} G-Pr poses in seen free space", name, tally.in_free_space, tally.poses);
     // Objects that fit the hand: extents of their labelled points along their principal axes.
     std::map<std::uint32_t, std::vector<Vector3d>> points;
     for (std::size_t i = 0; i < regions.size(); ++i) {
@@ -345,8 +396,8 @@ int evaluate_affordances_mosd(const std::string& dir, const AffordanceEvalOption
         }
       }
       if (!fits) continue;
-      ++graspable;
-      grasped += with_grasp.count(region) > 0;
+      ++scores.graspable_objects;
+      scores.grasped_objects += with_grasp.count(region) > 0;
       if (!with_grasp.count(region)) {
         log->info("{}: object {} ({:.0f} x {:.0f} x {:.0f} mm) has no grasp", name, region, e(2) * 1000, e(1) * 1000,
                   e(0) * 1000);
@@ -354,13 +405,23 @@ int evaluate_affordances_mosd(const std::string& dir, const AffordanceEvalOption
     }
     if (++done % 10 == 0) log->info("{} / {} frames", done, files.size());
   }
-  nlohmann::json j = {{"frames", frames},
+  return scores;
+}
+
+int evaluate_affordances_mosd(const std::string& dir, const AffordanceEvalOptions& options) {
+  const auto files = scene_source::list_directory_frames(dir);
+  if (files.empty()) throw InvalidInput(dir + ": no PCD files");
+  const MosdAffordanceScores s = score_affordances_mosd(files, options);
+  nlohmann::json j = {{"frames", s.frames},
                       {"threshold", options.threshold},
-                      {"support_on_table", fraction(support, frames)},
-                      {"graspable_objects", graspable},
-                      {"graspable_objects_with_grasp", fraction(grasped, graspable)},
-                      {"frames_with_grasp_inside_table", inside_frames},
-                      {"ms_per_frame_median", median(milliseconds)}};
+                      {"support_on_table", fraction(s.support_on_table, s.frames)},
+                      {"graspable_objects", s.graspable_objects},
+                      {"graspable_objects_with_grasp", fraction(s.grasped_objects, s.graspable_objects)},
+                      {"frames_with_grasp_inside_table", s.frames_with_grasp_inside_table},
+                      {"prismatic", to_json(s.prismatic)},
+                      {"box_frames", s.box_frames},
+                      {"prismatic_box_frames", to_json(s.prismatic_box_frames)},
+                      {"ms_per_frame_median", median(s.milliseconds)}};
   std::cout << j.dump() << std::endl;
   return 0;
 }

@@ -58,6 +58,10 @@ int main(int argc, char** argv) {
   affordances->add_flag("--synthetic", affordance_synthetic, "the built-in scenes against their expected affordances");
   affordances->add_option("--embodiment", affordance_options.embodiment, "human, armar3, armar4 or a YAML file");
   affordances->add_option("--threshold", affordance_options.threshold, "score poses with certainty >= this");
+  affordance_options.categories_file = perception_options.categories_file;
+  affordances->add_option("--categories", affordance_options.categories_file,
+                          "mOSD: 'frame category' per line; box-only categories' prismatic grasps are also tallied "
+                          "apart (default: the mOSD learn split's file)");
   auto* fusion = app.add_subcommand(
       "fusion",
       "hypothesis fusion: --synthetic a simulated moving-camera sequence with known action poses, sensor noise, "
