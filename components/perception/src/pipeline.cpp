@@ -80,6 +80,51 @@ void PerceptionPipeline::release_plated_veil_pixels(std::size_t first) {
   }
 }
 
+// A cylinder or sphere fitted to a stretch of an assembly's part — the rim of a valve wheel seen
+// at a slant, where a 7-10 cm "cylinder" explains the tube's front along an arc — cuts the plate
+// the rest of the assembly forms, and the wheel is no longer round. Such a fit lies flat on the
+// plate's plane: its points within half the plates' max_rms of it (RMS; 4-5 mm on the valve),
+// where a real can's or ball's visible half strays from any plane by about a third of its radius
+// (1 cm and more for the smallest, r = 3 cm). Then it is part of the plate: its pixels join it.
+void PerceptionPipeline::absorb_flat_curved(const cloud::Cloud& cloud, std::size_t first) {
+  const auto& pts = cloud.points;
+  const int w = int(pts.width), h = int(pts.height);
+  primitive_of_pixel_.assign(pts.size(), 0xFFFFFFFFu);
+  for (std::size_t r = first; r < planes_.planes.size(); ++r) {
+    for (auto i : planes_.planes[r].pixels) primitive_of_pixel_[i] = std::uint32_t(r);
+  }
+  const double max_rms = 0.5 * params_.plates.max_rms;
+  auto absorbed = std::remove_if(curved_.begin(), curved_.end(), [&](CurvedPrimitive& c) {
+    // The plate it touches most (4-neighbours).
+    std::uint32_t plate = 0xFFFFFFFFu;
+    std::size_t touches = 0;
+    for (auto i : c.pixels) {
+      const int u = int(i % std::uint32_t(w)), v = int(i / std::uint32_t(w));
+      for (const auto& [du, dv] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        if (u + du < 0 || u + du >= w || v + dv < 0 || v + dv >= h) continue;
+        const std::uint32_t r = primitive_of_pixel_[std::size_t(v + dv) * w + (u + du)];
+        if (r == 0xFFFFFFFFu) continue;
+        if (r != plate && touches > 0) continue;  // the first plate met; rarely more than one
+        plate = r, ++touches;
+      }
+    }
+    if (touches == 0 || c.pixels.empty()) return false;
+    PlaneRegion& region = planes_.planes[plate];
+    double sum = 0.0;
+    for (auto i : c.pixels) {
+      const auto& p = pts[i];
+      const double d = region.normal.dot(Eigen::Vector3d(p.x, p.y, p.z)) + region.d;
+      sum += d * d;
+    }
+    if (!(std::sqrt(sum / double(c.pixels.size())) <= max_rms)) return false;
+    region.pixels.insert(region.pixels.end(), c.pixels.begin(), c.pixels.end());
+    region.moments = false;  // its moments were of its own pixels
+    for (auto i : c.pixels) primitive_of_pixel_[i] = plate;
+    return true;
+  });
+  curved_.erase(absorbed, curved_.end());
+}
+
 void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<Eigen::Vector3d>& accelerometer_C,
                                  const geometry::Pose3& X_WC, PerceptionFrame& out) {
   out.primitives.clear();
@@ -164,7 +209,7 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
     }
     const std::size_t before = planes_.planes.size();
     find_plates(cloud, taken_, params_.plates, planes_, plate_buffers_);
-    if (planes_.planes.size() > before) release_plated_veil_pixels(before);
+    if (planes_.planes.size() > before) release_plated_veil_pixels(before), absorb_flat_curved(cloud, before);
   }
   out.times.curved = ms_since(t);
   stage_done("curved");

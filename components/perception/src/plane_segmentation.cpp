@@ -608,11 +608,29 @@ void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& tak
     Eigen::Vector3d n;
     double d = 0.0, mse = 0.0;
     sums.fit_plane(n, d, mse);
+    const auto distance = [&](std::uint32_t i) { return std::abs(n.dot(Eigen::Vector3d(pts[i].x, pts[i].y, pts[i].z)) + d); };
+    // A few of its own points may stand off the plane — a valve's stem, seen at a slant behind
+    // its hub, runs back to the wall: the points within twice max_rms of the plane are refitted,
+    // up to three times, and the rest left out, when they are at most a tenth.
+    std::size_t kept = own;
+    for (int round = 0; round < 3 && !(std::sqrt(mse) <= params.max_rms); ++round) {
+      detail::PointSums near;
+      for (auto i : members) {
+        if (taken[i] != kVeil && distance(i) <= 2.0 * params.max_rms) near.add(pts[i].x, pts[i].y, pts[i].z);
+      }
+      if (near.n < 0.9 * double(own) || near.n < 3) break;
+      kept = std::size_t(near.n);
+      sums = near;
+      sums.fit_plane(n, d, mse);
+    }
     if (!(std::sqrt(mse) <= params.max_rms)) continue;
-    if (own < members.size()) {
-      const auto off_plane = [&](std::uint32_t i) {
-        return taken[i] == kVeil && !(std::abs(n.dot(Eigen::Vector3d(pts[i].x, pts[i].y, pts[i].z)) + d) <= params.max_rms);
-      };
+    if (kept < own) {
+      members.erase(std::remove_if(members.begin(), members.end(),
+                                   [&](std::uint32_t i) { return taken[i] != kVeil && !(distance(i) <= 2.0 * params.max_rms); }),
+                    members.end());
+    }
+    if (kept < members.size()) {
+      const auto off_plane = [&](std::uint32_t i) { return taken[i] == kVeil && !(distance(i) <= params.max_rms); };
       members.erase(std::remove_if(members.begin(), members.end(), off_plane), members.end());
       sums = detail::PointSums{};
       for (auto i : members) sums.add(pts[i].x, pts[i].y, pts[i].z);

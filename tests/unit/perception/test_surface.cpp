@@ -364,17 +364,29 @@ TEST(Primitives, AFloorSeenAtAGrazingAngleHasNoFreeEdgeWhereItGoesOn) {
 // 2 m, which no plane cell or cylinder fits — is found as a plate of its rim, spokes and hub, and
 // the plate described as the ring it is: a torus about the wheel's axis. The veil of mixed pixels
 // along the rim's silhouette must not cut the rim, so in every frame there is one, seen from the
-// scene's camera and from straight in front (where mixed pixels below the rim stick out of its
-// outline in some frames). Tolerances:
-// the rim's pixels give its radii to a few millimetres (3.6 mm pixels at 1.9 m, their
-// silhouette's mixed pixels); the other scenes hold no ring.
+// scene's camera, from straight in front (where mixed pixels below the rim stick out of its
+// outline in some frames) and from three slanted poses: from the side above, where a 7-10 cm
+// "cylinder" fits the tube's front along an arc (it lies flat on the plate's plane and joins
+// it), and from high on either side, where the stem shows behind the hub and runs back to the
+// wall (its points are left out of the plate's plane). Tolerances: the rim's pixels give its
+// radii to a few millimetres (3.6 mm pixels at 1.9 m, their silhouette's mixed pixels); the
+// other scenes hold no ring.
 TEST(Primitives, AValveWheelOfThinPartsIsOneRing) {
   afford::scene_source::SceneSourceParams params;
   params.scene = "valve";
-  afford::scene_source::FrameSource source(params);
-  afford::scene_source::SceneSourceParams in_front = params;
-  in_front.camera_position = {-1.2, 0.0, 1.2};
-  afford::scene_source::FrameSource front_source(in_front);
+  struct View {
+    std::vector<double> camera;  // empty: the scene's
+    std::uint64_t frames;
+    double min_circular;  // the share of the rim's 72 sectors its pixels cover
+    bool hub_apart;       // the hub's face may be a plate of its own (seen at a slant)
+  };
+  // Seen from in front or at a slant, in some frames a stretch of the rim holds no pixel of it
+  // (0.88-0.89 covered).
+  const std::vector<View> views = {{{}, 5, 0.9, false},
+                                   {{-1.2, 0.0, 1.2}, 4, 0.85, false},
+                                   {{-0.5, 0.5, 1.3}, 3, 0.85, true},
+                                   {{0.0, -0.6, 1.6}, 3, 0.85, true},
+                                   {{-0.3, -0.9, 1.8}, 3, 0.85, true}};
   PerceptionParams pp;
   pp.up = {0, 0, 1};
   PerceptionPipeline pipeline(pp);
@@ -383,28 +395,33 @@ TEST(Primitives, AValveWheelOfThinPartsIsOneRing) {
     return std::count_if(f.primitives.begin(), f.primitives.end(),
                          [](const Primitive& p) { return p.type == Primitive::Type::Torus; });
   };
-  for (std::uint64_t k = 0; k < 9; ++k) {
-    auto& from = k < 5 ? source : front_source;
-    SCOPED_TRACE((k < 5 ? "scene camera, frame " : "in front, frame ") + std::to_string(k < 5 ? k : k - 5));
-    pipeline.process(afford::cloud::decode(from.frame(k < 5 ? k : k - 5).cloud), std::nullopt, from.X_WC(), frame);
-    ASSERT_EQ(count_rings(frame), 1);
-    const Primitive& ring = *std::find_if(frame.primitives.begin(), frame.primitives.end(),
-                                          [](const Primitive& p) { return p.type == Primitive::Type::Torus; });
-    ASSERT_EQ(ring.parameters.size(), 8u);
-    EXPECT_LT((Vector3d(ring.parameters[0], ring.parameters[1], ring.parameters[2]) - Vector3d(1.05, 0.0, 1.2)).norm(), 0.01);
-    EXPECT_GT(-ring.parameters[3], std::cos(5.0 * M_PI / 180.0)) << "the axis, towards the camera";
-    EXPECT_NEAR(ring.parameters[6], 0.18, 0.005);
-    EXPECT_NEAR(ring.parameters[7], 0.015, 0.003);
-    // The share of the rim's 72 sectors its pixels cover; seen from in front, in some frames a
-    // stretch of the rim holds none of them (0.89 covered).
-    EXPECT_GT(ring.circular, k < 5 ? 0.9 : 0.85);
-    EXPECT_LT(ring.fit_residual, 0.005);
-    for (const auto& p : frame.primitives) {
-      const Vector3d t = p.pose.translation();
-      EXPECT_FALSE(p.type == Primitive::Type::Plane && std::abs(t.x() - 1.05) < 0.03 && std::hypot(t.y(), t.z() - 1.2) < 0.1)
-          << "a plate at the wheel besides the ring";
+  for (const View& view : views) {
+    afford::scene_source::SceneSourceParams from_params = params;
+    from_params.camera_position = view.camera;
+    afford::scene_source::FrameSource from(from_params);
+    for (std::uint64_t k = 0; k < view.frames; ++k) {
+      SCOPED_TRACE("camera " + (view.camera.empty() ? std::string("of the scene") : std::to_string(view.camera[0]) + " " + std::to_string(view.camera[1]) + " " + std::to_string(view.camera[2])) + ", frame " + std::to_string(k));
+      pipeline.process(afford::cloud::decode(from.frame(k).cloud), std::nullopt, from.X_WC(), frame);
+      ASSERT_EQ(count_rings(frame), 1);
+      const Primitive& ring = *std::find_if(frame.primitives.begin(), frame.primitives.end(),
+                                            [](const Primitive& p) { return p.type == Primitive::Type::Torus; });
+      ASSERT_EQ(ring.parameters.size(), 8u);
+      EXPECT_LT((Vector3d(ring.parameters[0], ring.parameters[1], ring.parameters[2]) - Vector3d(1.05, 0.0, 1.2)).norm(), 0.01);
+      EXPECT_GT(-ring.parameters[3], std::cos(5.0 * M_PI / 180.0)) << "the axis, towards the camera";
+      EXPECT_NEAR(ring.parameters[6], 0.18, 0.005);
+      EXPECT_NEAR(ring.parameters[7], 0.015, 0.003);
+      EXPECT_GT(ring.circular, view.min_circular);
+      EXPECT_LT(ring.fit_residual, 0.005);
+      for (const auto& p : frame.primitives) {
+        const Vector3d t = p.pose.translation();
+        const bool at_wheel = std::abs(t.x() - 1.05) < 0.03 && std::hypot(t.y(), t.z() - 1.2) < 0.1;
+        const bool hub = std::hypot(t.y(), t.z() - 1.2) < 0.01 && p.area < 0.005;  // its 3 cm face
+        EXPECT_FALSE(p.type == Primitive::Type::Plane && at_wheel && !(view.hub_apart && hub))
+            << "a plate at the wheel besides the ring, area " << p.area;
+      }
     }
   }
+  afford::scene_source::FrameSource source(params);
   pp.find_plates = false;
   PerceptionPipeline without(pp);
   without.process(afford::cloud::decode(source.frame(0).cloud), std::nullopt, source.X_WC(), frame);

@@ -128,6 +128,9 @@ class PerceptionPipeline {
                          PerceptionFrame& out);
   // The veil pixels that plates from planes_.planes[first] on took leave their veils.
   void release_plated_veil_pixels(std::size_t first);
+  // Curved primitives that touch a plate from planes_.planes[first] on and lie flat on its plane
+  // join it.
+  void absorb_flat_curved(const cloud::Cloud& cloud, std::size_t first);
   void stage_done(const char* stage) const {
     if (observer_ != nullptr) observer_(stage, observer_context_);
   }
