@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   auto* perception = app.add_subcommand(
       "perception",
       "primitives against labelled frames: per-category table, then one JSON line (frames, frames_rejected and why, "
-      "mean_purity, objects_covered_80, table_found, table_normal_err_deg_median, cylinders_found, "
+      "mean_purity, pixel_purity (weighted by size), objects_covered_80, table_found, table_normal_err_deg_median, cylinders_found, "
       "cylinder_radius_err_mm_median, cylinder_precision, spurious_cylinders_per_frame, the same for spheres, "
       "ms_per_frame_median)");
   std::string mosd_dir;

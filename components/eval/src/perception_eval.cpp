@@ -48,12 +48,14 @@ struct Tally {
   std::size_t cylinders_reported = 0, cylinders_on_cylinders = 0, cylinders_on_boxes = 0;
   std::size_t spheres_reported = 0, spheres_on_boxes = 0;
   std::size_t rings_reported = 0;  // tori (none of the mOSD objects is a ring)
+  std::size_t scored_pixels = 0, majority_pixels = 0;
   std::vector<double> purities, coverages, table_errors, milliseconds, primitive_milliseconds,
       cylinder_radius_errors_mm;
   void add(const afford::perception::FrameScore& s, std::uint32_t table, double ms, double primitives_ms) {
     primitive_milliseconds.push_back(primitives_ms);
     ++frames;
     purities.insert(purities.end(), s.purities.begin(), s.purities.end());
+    scored_pixels += s.scored_pixels, majority_pixels += s.majority_pixels;
     for (const auto& [region, c] : s.coverage) {
       if (region != table) coverages.push_back(c);
     }
@@ -85,6 +87,7 @@ struct Tally {
             {"rings_reported", rings_reported},
             {"spurious_spheres_per_frame", share(spheres_on_boxes, box_frames)},
             {"mean_purity", number_or_null(mean(purities))},
+            {"pixel_purity", share(majority_pixels, scored_pixels)},
             {"objects_covered_80", number_or_null(covered_80())},
             {"table_found", table_frames ? nlohmann::json(double(tables_found) / double(table_frames)) : nlohmann::json(nullptr)},
             {"table_normal_err_deg_median", number_or_null(median(table_errors))},
@@ -190,7 +193,8 @@ void print_row(const std::string& name, const Tally& t) {
     return s.str();
   };
   std::cout << std::left << std::setw(13) << name << std::right << std::setw(7) << t.frames << std::setw(9)
-            << show(j["mean_purity"], 3) << std::setw(11) << show(j["objects_covered_80"], 3) << std::setw(8)
+            << show(j["mean_purity"], 3) << std::setw(9) << show(j["pixel_purity"], 3) << std::setw(11)
+            << show(j["objects_covered_80"], 3) << std::setw(8)
             << show(j["table_found"], 2) << std::setw(11) << show(j["table_normal_err_deg_median"], 2)
             << std::setw(10) << show(j["cylinders_found"], 2) << std::setw(10) << show(j["cylinder_precision"], 2)
             << std::setw(10) << show(j["spurious_cylinders_per_frame"], 2) << std::setw(10)
@@ -199,7 +203,8 @@ void print_row(const std::string& name, const Tally& t) {
 
 void print_header() {
   std::cout << std::left << std::setw(13) << "category" << std::right << std::setw(7) << "frames" << std::setw(9)
-            << "purity" << std::setw(11) << "covered80" << std::setw(8) << "table" << std::setw(11) << "table_deg"
+            << "purity" << std::setw(9) << "px_pur" << std::setw(11) << "covered80" << std::setw(8) << "table"
+            << std::setw(11) << "table_deg"
             << std::setw(10) << "cylinders" << std::setw(10) << "cyl_prec" << std::setw(10) << "cyl/box"
             << std::setw(10) << "ms" << "\n";
 }

@@ -33,6 +33,8 @@ FrameScore score_frame(const cloud::Cloud& cloud, const std::vector<std::uint32_
     }
     if (primitive.pixels.size() >= params.min_primitive_points) {
       score.purities.push_back(double(majority_count) / double(primitive.pixels.size()));
+      score.scored_pixels += primitive.pixels.size();
+      score.majority_pixels += majority_count;
     }
     if (majority != 0) covered[majority] += majority_count;
   }

@@ -14,11 +14,18 @@ namespace {
 
 using Sums = detail::PointSums;
 
+// The widest normal angle growing and merging allow, however uncertain the normals.
+constexpr double kMaxGrowAngle = 30.0 * M_PI / 180.0;
+
 struct Cell {
   Sums sums;
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
   double d = 0.0, rms = 0.0, z = 0.0;
   double flatness = 0.0;  // rms / sigma(z): seeds are taken flattest first
+  // The standard deviation of its normal's direction [rad]: sqrt(lambda_0 / (n lambda_1)) from
+  // its points' principal variances (a slope fitted to n points spread by lambda_1 along it,
+  // scattered by lambda_0 across). 1-2 degrees at 1 m, 7 at 2.6 m (8-pixel cells).
+  double normal_sigma = 0.0;
   bool planar = false;
   std::int32_t region = -1;
   bool tried = false;
@@ -117,6 +124,7 @@ class SegmentationFrame {
   void sum_cells();      // 1. cells: running sums, continuity, planarity; the layers
   void grow_regions();   // 2. regions grown on the cell grid from the flattest cells
   void merge_regions();  // 3. coplanar regions merged
+  bool one_plane_fits_both(const Region& a, const Region& b) const;  // touching pieces, far away
   void index_owners();   // 4. pixels: which regions own and surround each cell,
   void seed_pixels();    //    the region cells' pixels within the plane band,
   void flood_pixels();   //    a flood outwards from them
@@ -182,11 +190,18 @@ void SegmentationFrame::sum_cells() {
       }
       if (cell.sums.n < min_valid) continue;
       if (!depth_continuous(cx, cy)) continue;
-      double mse = 0;
-      cell.sums.fit_plane(cell.normal, cell.d, mse);
+      // The plane fit of PointSums::fit_plane, from the one eigen-decomposition that also gives
+      // the in-plane spread for the normal's uncertainty.
+      const auto principal = cell.sums.principal();
+      const Eigen::Vector3d centroid = cell.sums.centroid();
+      cell.normal = principal.eigenvectors().col(0);
+      if (cell.normal.dot(centroid) > 0.0) cell.normal = -cell.normal;
+      cell.d = -cell.normal.dot(centroid);
+      const double mse = std::max(0.0, principal.eigenvalues()(0));
       cell.rms = std::sqrt(mse);
       cell.z = cell.sums.sz / cell.sums.n;
       cell.flatness = cell.rms / sigma(cell.z);
+      cell.normal_sigma = std::sqrt(mse / (cell.sums.n * std::max(principal.eigenvalues()(1), 1e-12)));
       cell.planar = cell.rms < params_.cell_planarity * sigma(cell.z) + 1e-4;
     }
   }
@@ -250,7 +265,7 @@ void SegmentationFrame::grow_regions() {
   }
   std::sort(order.begin(), order.end(),
             [&](std::uint32_t a, std::uint32_t b) { return cells[a].flatness < cells[b].flatness; });
-  const double cos_grow = std::cos(params_.max_normal_angle_deg * M_PI / 180.0);
+  const double max_angle = params_.max_normal_angle_deg * M_PI / 180.0, cos_grow = std::cos(max_angle);
   regions.clear();
   grown.clear();
   for (std::uint32_t seed : order) {
@@ -271,7 +286,10 @@ void SegmentationFrame::grow_regions() {
         const std::uint32_t nb = std::uint32_t(ny[k]) * cells_x + nx[k];
         Cell& cell = cells[nb];
         if (!cell.planar || cell.region >= 0) continue;
-        if (cell.normal.dot(region.normal) < cos_grow) continue;
+        // The angle allowed: max_normal_angle_deg, or three times the cell's own normal's
+        // uncertainty when that is larger (far away), up to 30 degrees.
+        const double allowed = std::min(std::max(max_angle, 3.0 * cell.normal_sigma), kMaxGrowAngle);
+        if (cell.normal.dot(region.normal) < (allowed > max_angle ? std::cos(allowed) : cos_grow)) continue;
         const Eigen::Vector3d c_nb = cell.sums.centroid();
         if (std::abs(region.normal.dot(c_nb) + region.d) > params_.max_plane_distance * sigma(cell.z)) continue;
         cell.region = id;
@@ -316,6 +334,28 @@ bool SegmentationFrame::one_cell_thin(const Region& region) const {
   return minor_variance < 0.1;  // a line of cells, one wide
 }
 
+// Far away, depth noise (sigma_1m z^2: 1 cm at 2.6 m) and the sensor's depth steps tilt and
+// shift the planes of a wall's small pieces by more than merge_angle_deg and merge_offset. Two
+// touching pieces are one surface when each passes the test a cell passes to join the other
+// while growing: normals within max_normal_angle_deg and each centroid within
+// max_plane_distance sigma(z) of the other's plane. Near the camera that is stricter than
+// merge_offset (6 mm at 1 m), so a box's top beside the table stays apart.
+bool SegmentationFrame::one_plane_fits_both(const Region& a, const Region& b) const {
+  // The normals' own uncertainty, as a cell's (sqrt(lambda_0 / (n lambda_1))), widens the angle
+  // allowed for small pieces far away, as it does for cells.
+  const auto normal_variance = [](const detail::PointSums& sums) {
+    const auto principal = sums.principal();
+    return principal.eigenvalues()(0) / (sums.n * std::max(principal.eigenvalues()(1), 1e-12));
+  };
+  const double allowed = std::min(std::max(params_.max_normal_angle_deg * M_PI / 180.0,
+                                           3.0 * std::sqrt(normal_variance(a.sums) + normal_variance(b.sums))),
+                                  kMaxGrowAngle);
+  if (a.normal.dot(b.normal) < std::cos(allowed)) return false;
+  const Eigen::Vector3d ca = a.sums.centroid(), cb = b.sums.centroid();
+  return std::abs(a.normal.dot(cb) + a.d) <= params_.max_plane_distance * sigma(cb.z()) &&
+         std::abs(b.normal.dot(ca) + b.d) <= params_.max_plane_distance * sigma(ca.z());
+}
+
 void SegmentationFrame::merge_regions() {
   const double cos_merge = std::cos(params_.merge_angle_deg * M_PI / 180.0);
   const std::size_t R = regions.size();
@@ -328,15 +368,19 @@ void SegmentationFrame::merge_regions() {
   find_touching(R);
   for (std::size_t i = 0; i < R; ++i) {
     for (std::size_t j = i + 1; j < R; ++j) {
-      if (regions[i].normal.dot(regions[j].normal) < cos_merge) continue;
       // Apart on the image, only large pieces merge (a table seen around the objects on it);
       // two boxes' tops at the same height stay two.
       const bool apart = !touching[i * R + j];
+      if (regions[i].normal.dot(regions[j].normal) < cos_merge) {
+        if (!apart && one_plane_fits_both(regions[i], regions[j])) parent[root(std::int32_t(j))] = root(std::int32_t(i));
+        continue;
+      }
       const std::size_t cells_i = regions[i].end - regions[i].begin, cells_j = regions[j].end - regions[j].begin;
       if (apart && std::min(cells_i, cells_j) < std::size_t(params_.merge_apart_min_cells)) continue;
       const Eigen::Vector3d ci = regions[i].sums.centroid(), cj = regions[j].sums.centroid();
-      if (std::abs(regions[i].normal.dot(cj) + regions[i].d) > params_.merge_offset) continue;
-      if (std::abs(regions[j].normal.dot(ci) + regions[j].d) > params_.merge_offset) continue;
+      const bool offsets_agree = std::abs(regions[i].normal.dot(cj) + regions[i].d) <= params_.merge_offset &&
+                                 std::abs(regions[j].normal.dot(ci) + regions[j].d) <= params_.merge_offset;
+      if (!offsets_agree && !(!apart && one_plane_fits_both(regions[i], regions[j]))) continue;
       parent[root(std::int32_t(j))] = root(std::int32_t(i));
     }
   }

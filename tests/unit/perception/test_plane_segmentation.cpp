@@ -99,6 +99,37 @@ TEST(PlaneSegmentation, BadInputGivesNoPlanesOrAClearError) {
   EXPECT_THROW(PlaneSegmenter().segment(unorganized, s), afford::InvalidInput);
 }
 
+// The same wall seen from 2.2 m and more, where a pixel's depth scatters by 7 mm and more
+// (sigma_1m z^2) and an 8-pixel cell's normal by 5 degrees and more: still one plane. It fell
+// into 38 pieces when growing held every cell to max_normal_angle_deg, however uncertain its
+// normal, and only pieces within merge_offset of each other's plane merged.
+TEST(PlaneSegmentation, AFarWallIsOnePlane) {
+  afford::scene_source::SceneSourceParams params;
+  params.scene = "wall";
+  params.camera_position = {-1.2, -0.5, 1.5};
+  afford::scene_source::FrameSource source(params);
+  const auto cloud = afford::cloud::decode(source.frame(0).cloud);
+  PlaneSegmentation s;
+  PlaneSegmenter().segment(cloud, s);
+  const auto truth = labels_of(cloud);
+  std::size_t wall_pixels = 0;
+  for (std::size_t i = 0; i < truth.size(); ++i) wall_pixels += truth[i] == 21 && std::isfinite(cloud.points[i].z);
+  ASSERT_GT(wall_pixels, 100000u);
+  std::size_t pieces = 0, largest = 0;
+  for (const auto& plane : s.planes) {
+    std::size_t on_wall = 0;
+    for (auto i : plane.pixels) on_wall += truth[i] == 21;
+    if (plane.veil || on_wall < plane.pixels.size() / 2) continue;
+    ++pieces;
+    largest = std::max(largest, on_wall);
+  }
+  EXPECT_LE(pieces, 3u);
+  EXPECT_GT(double(largest), 0.9 * double(wall_pixels));
+  const FrameScore score = score_frame(cloud, truth, as_detected(s), 0);
+  EXPECT_GT(score.coverage.at(21), 0.9);
+  EXPECT_GT(double(score.majority_pixels), 0.98 * double(score.scored_pixels));
+}
+
 TEST(Evaluation, PurityCoverageAndTableError) {
   afford::cloud::Cloud cloud;
   cloud.points.resize(1000);
@@ -119,6 +150,8 @@ TEST(Evaluation, PurityCoverageAndTableError) {
   const FrameScore score = score_frame(cloud, truth, {plane}, 1);
   ASSERT_EQ(score.purities.size(), 1u);
   EXPECT_NEAR(score.purities[0], 550.0 / 600.0, 1e-12);
+  EXPECT_EQ(score.scored_pixels, 600u);
+  EXPECT_EQ(score.majority_pixels, 550u);
   EXPECT_NEAR(score.coverage.at(1), 550.0 / 600.0, 1e-12);
   EXPECT_NEAR(score.coverage.at(2), 0.0, 1e-12);
   ASSERT_TRUE(score.table_normal_error_deg.has_value());
