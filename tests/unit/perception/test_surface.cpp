@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "afford/common/error.hpp"
@@ -641,6 +642,47 @@ TEST(Primitives, BallIsASphere) {
   EXPECT_TRUE(Vector3d(ball->parameters[0], ball->parameters[1], ball->parameters[2]).isApprox(Vector3d(0, 0, 0.07), 0.1));
   EXPECT_GT(ball->spherical, 0.8);
   EXPECT_EQ(ball->cylindrical, 0.0);
+}
+
+// A pack of seven bottles (7 cm cylinders standing side by side, hexagonally, on a table) looks
+// like a bumpy dome, which a sphere of the pack's size fits within the RANSAC band over much of
+// it. No sphere may stand for it, from the side or from above: the bottles are cylinders (seen
+// from the side, the three of the front row, of their radius to 5 mm: the fits' band) or planes
+// (their tops), and no curved primitive spans two of them (its pixels at least 90 % one bottle's).
+TEST(Primitives, APackOfBottlesIsNoBall) {
+  Scene scene;
+  scene.shapes.push_back(shape(Shape::Kind::Box, at({0, 0, -0.05}), {0.5, 0.5, 0.05}, 1));
+  const double r = 0.035, half = 0.12;
+  std::uint32_t id = 2;
+  scene.shapes.push_back(shape(Shape::Kind::Cylinder, at({0, 0, half}), {r, r, half}, id++));
+  for (int k = 0; k < 6; ++k) {
+    const double a = k * M_PI / 3;
+    scene.shapes.push_back(
+        shape(Shape::Kind::Cylinder, at({2 * r * std::cos(a), 2 * r * std::sin(a), half}), {r, r, half}, id++));
+  }
+  PerceptionParams params;
+  params.up = {0, 0, 1};
+  PerceptionPipeline pipeline(params);
+  PerceptionFrame frame;
+  for (const Vector3d& camera : {Vector3d(-0.8, 0, 0.6), Vector3d(-0.5, -0.3, 0.9), Vector3d(-0.2, 0.1, 1.0)}) {
+    SCOPED_TRACE("camera at " + std::to_string(camera.x()) + " " + std::to_string(camera.y()) + " " + std::to_string(camera.z()));
+    const auto rendered = render(scene, camera, {0, 0, 0.15}, true);
+    pipeline.process(rendered.cloud, std::nullopt, rendered.X_WC, frame);
+    std::size_t bottles = 0;
+    for (const auto& p : frame.primitives) {
+      EXPECT_NE(p.type, Primitive::Type::Sphere) << "a sphere of radius " << p.parameters.back() << " m";
+      if (p.type == Primitive::Type::Plane || p.pixels.empty()) continue;
+      std::map<std::uint32_t, std::size_t> votes;
+      for (auto i : p.pixels) votes[rendered.object[i]]++;
+      std::size_t best = 0;
+      for (const auto& [object, n] : votes) best = std::max(best, n);
+      EXPECT_GE(double(best), 0.9 * double(p.pixels.size())) << "a curved primitive over several bottles";
+      bottles += p.type == Primitive::Type::Cylinder && std::abs(p.parameters[6] - r) < 0.005;
+    }
+    if (camera.z() < 0.7) {
+      EXPECT_GE(bottles, 3u);  // the front row's, which the others stand behind
+    }
+  }
 }
 
 // The buffers the pipeline reuses grow with the largest frame; release_buffers gives them back,
