@@ -95,7 +95,7 @@ void PerceptionPipeline::absorb_flat_curved(const cloud::Cloud& cloud, std::size
   }
   const double max_rms = 0.5 * params_.plates.max_rms;
   auto absorbed = std::remove_if(curved_.begin(), curved_.end(), [&](CurvedPrimitive& c) {
-    // The plate it touches most (4-neighbours).
+    // The plate it touches (4-neighbours; the first one met: a fit rarely touches two).
     std::uint32_t plate = 0xFFFFFFFFu;
     std::size_t touches = 0;
     for (auto i : c.pixels) {
@@ -209,7 +209,10 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
     }
     const std::size_t before = planes_.planes.size();
     find_plates(cloud, taken_, params_.plates, planes_, plate_buffers_);
-    if (planes_.planes.size() > before) release_plated_veil_pixels(before), absorb_flat_curved(cloud, before);
+    if (planes_.planes.size() > before) {
+      release_plated_veil_pixels(before);
+      absorb_flat_curved(cloud, before);
+    }
   }
   out.times.curved = ms_since(t);
   stage_done("curved");

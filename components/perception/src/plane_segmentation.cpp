@@ -337,9 +337,10 @@ bool SegmentationFrame::one_cell_thin(const Region& region) const {
 // Far away, depth noise (sigma_1m z^2: 1 cm at 2.6 m) and the sensor's depth steps tilt and
 // shift the planes of a wall's small pieces by more than merge_angle_deg and merge_offset. Two
 // touching pieces are one surface when each passes the test a cell passes to join the other
-// while growing: normals within max_normal_angle_deg and each centroid within
-// max_plane_distance sigma(z) of the other's plane. Near the camera that is stricter than
-// merge_offset (6 mm at 1 m), so a box's top beside the table stays apart.
+// while growing: normals within max_normal_angle_deg (or three times their uncertainty, up to
+// kMaxGrowAngle) and each centroid within max_plane_distance sigma(z) of the other's plane. Near
+// the camera that is stricter than merge_offset (6 mm at 1 m), so a box's top beside the table
+// stays apart.
 bool SegmentationFrame::one_plane_fits_both(const Region& a, const Region& b) const {
   // The normals' own uncertainty, as a cell's (sqrt(lambda_0 / (n lambda_1))), widens the angle
   // allowed for small pieces far away, as it does for cells.
