@@ -124,7 +124,7 @@ class SegmentationFrame {
   void sum_cells();      // 1. cells: running sums, continuity, planarity; the layers
   void grow_regions();   // 2. regions grown on the cell grid from the flattest cells
   void merge_regions();  // 3. coplanar regions merged
-  bool one_plane_fits_both(const Region& a, const Region& b) const;  // touching pieces, far away
+  bool pass_growing_test(const Region& a, const Region& b) const;  // touching pieces, far away
   void index_owners();   // 4. pixels: which regions own and surround each cell,
   void seed_pixels();    //    the region cells' pixels within the plane band,
   void flood_pixels();   //    a flood outwards from them
@@ -201,7 +201,7 @@ void SegmentationFrame::sum_cells() {
       cell.rms = std::sqrt(mse);
       cell.z = cell.sums.sz / cell.sums.n;
       cell.flatness = cell.rms / sigma(cell.z);
-      cell.normal_sigma = std::sqrt(mse / (cell.sums.n * std::max(principal.eigenvalues()(1), 1e-12)));
+      cell.normal_sigma = std::sqrt(Sums::normal_variance(principal.eigenvalues(), cell.sums.n));
       cell.planar = cell.rms < params_.cell_planarity * sigma(cell.z) + 1e-4;
     }
   }
@@ -341,12 +341,11 @@ bool SegmentationFrame::one_cell_thin(const Region& region) const {
 // kMaxGrowAngle) and each centroid within max_plane_distance sigma(z) of the other's plane. Near
 // the camera that is stricter than merge_offset (6 mm at 1 m), so a box's top beside the table
 // stays apart.
-bool SegmentationFrame::one_plane_fits_both(const Region& a, const Region& b) const {
-  // The normals' own uncertainty, as a cell's (sqrt(lambda_0 / (n lambda_1))), widens the angle
-  // allowed for small pieces far away, as it does for cells.
-  const auto normal_variance = [](const detail::PointSums& sums) {
-    const auto principal = sums.principal();
-    return principal.eigenvalues()(0) / (sums.n * std::max(principal.eigenvalues()(1), 1e-12));
+bool SegmentationFrame::pass_growing_test(const Region& a, const Region& b) const {
+  // The normals' own uncertainty widens the angle allowed for small pieces far away, as it does
+  // for cells.
+  const auto normal_variance = [](const Sums& sums) {
+    return Sums::normal_variance(sums.principal().eigenvalues(), sums.n);
   };
   const double allowed = std::min(std::max(params_.max_normal_angle_deg * M_PI / 180.0,
                                            3.0 * std::sqrt(normal_variance(a.sums) + normal_variance(b.sums))),
@@ -373,7 +372,7 @@ void SegmentationFrame::merge_regions() {
       // two boxes' tops at the same height stay two.
       const bool apart = !touching[i * R + j];
       if (regions[i].normal.dot(regions[j].normal) < cos_merge) {
-        if (!apart && one_plane_fits_both(regions[i], regions[j])) parent[root(std::int32_t(j))] = root(std::int32_t(i));
+        if (!apart && pass_growing_test(regions[i], regions[j])) parent[root(std::int32_t(j))] = root(std::int32_t(i));
         continue;
       }
       const std::size_t cells_i = regions[i].end - regions[i].begin, cells_j = regions[j].end - regions[j].begin;
@@ -381,7 +380,7 @@ void SegmentationFrame::merge_regions() {
       const Eigen::Vector3d ci = regions[i].sums.centroid(), cj = regions[j].sums.centroid();
       const bool offsets_agree = std::abs(regions[i].normal.dot(cj) + regions[i].d) <= params_.merge_offset &&
                                  std::abs(regions[j].normal.dot(ci) + regions[j].d) <= params_.merge_offset;
-      if (!offsets_agree && !(!apart && one_plane_fits_both(regions[i], regions[j]))) continue;
+      if (!offsets_agree && !(!apart && pass_growing_test(regions[i], regions[j]))) continue;
       parent[root(std::int32_t(j))] = root(std::int32_t(i));
     }
   }

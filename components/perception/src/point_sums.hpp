@@ -44,6 +44,12 @@ struct PointSums {
   }
   // Plane through the centroid along the smallest principal direction, its normal towards the
   // camera at the origin; the smallest eigenvalue is the mean squared distance to the plane.
+  // The variance of a fitted plane's normal direction [rad^2], from the points' principal
+  // variances (ascending): a slope fitted to n points spread by lambda_1 along it and scattered by
+  // lambda_0 across has variance lambda_0 / (n lambda_1).
+  static double normal_variance(const Eigen::Vector3d& variances, double n) {
+    return std::max(0.0, variances(0)) / (n * std::max(variances(1), 1e-12));
+  }
   void fit_plane(Eigen::Vector3d& normal, double& d, double& mse) const {
     const auto eig = principal();
     const Eigen::Vector3d c = centroid();

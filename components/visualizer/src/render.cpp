@@ -160,77 +160,93 @@ Pinhole fit_pinhole(const cloud::Cloud& c) {
   return k;
 }
 
+namespace {
+
+// The panels: one of everything, or one per label (those asked for, else those present), each
+// with its caption.
+struct Panels {
+  std::vector<std::vector<std::size_t>> order;
+  std::vector<std::string> titles;
+};
+Panels panels_of(const std::vector<DrawnAffordance>& affordances, const std::vector<std::size_t>& order,
+                 const RenderParams& params) {
+  Panels out;
+  if (!params.panels) {
+    out.order.push_back(order);
+    return out;
+  }
+  std::vector<std::string> labels = params.labels;
+  if (labels.empty()) {
+    for (const std::size_t i : order) labels.push_back(affordances[i].label);
+    std::sort(labels.begin(), labels.end());
+    labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
+  }
+  for (const auto& label : labels) {
+    auto& panel = out.order.emplace_back();
+    for (const std::size_t i : order) {
+      if (affordances[i].label == label) panel.push_back(i);
+    }
+    out.titles.push_back(label + ": " + std::to_string(panel.size()) + (params.spacing > 0 ? " shown" : " poses"));
+  }
+  if (out.order.empty()) out.order.emplace_back(), out.titles.push_back("no affordances");
+  return out;
+}
+
+// The part of a w x h view around the lines' ends: the 2nd to 98th percentile of them each way
+// (so a few strays do not widen it), with a margin of a third of its size (at least 40 pixels),
+// at the view's aspect ratio.
+cv::Rect part_around(const std::vector<cv::Point>& ends, int w, int h) {
+  std::vector<int> xs, ys;
+  for (const auto& p : ends) xs.push_back(p.x), ys.push_back(p.y);
+  const auto percentile = [](std::vector<int>& v, double q) {
+    const auto at = v.begin() + std::ptrdiff_t(q * double(v.size() - 1));
+    std::nth_element(v.begin(), at, v.end());
+    return *at;
+  };
+  const cv::Point lo(percentile(xs, 0.02), percentile(ys, 0.02)), hi(percentile(xs, 0.98), percentile(ys, 0.98));
+  const cv::Rect area(lo, hi + cv::Point(1, 1));
+  const int margin = std::max(40, std::max(area.width, area.height) / 3);
+  cv::Rect grown(area.x - margin, area.y - margin, area.width + 2 * margin, area.height + 2 * margin);
+  if (grown.width * h < grown.height * w) {
+    const int wide = (grown.height * w + h - 1) / h;
+    grown.x -= (wide - grown.width) / 2, grown.width = wide;
+  } else {
+    const int tall = (grown.width * h + w - 1) / w;
+    grown.y -= (tall - grown.height) / 2, grown.height = tall;
+  }
+  grown.width = std::min(grown.width, w), grown.height = std::min(grown.height, h);
+  grown.x = std::clamp(grown.x, 0, w - grown.width), grown.y = std::clamp(grown.y, 0, h - grown.height);
+  return grown;
+}
+
+}  // namespace
+
 std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
                        const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
                        const std::string& path, const std::vector<DrawnPath>& paths) {
-  const std::vector<std::size_t> order = drawing_order(affordances, params);
-  // The panels: one of everything, or one per label (those asked for, else those present).
-  std::vector<std::vector<std::size_t>> panels;
-  std::vector<std::string> titles;
-  if (!params.panels) {
-    panels.push_back(order);
-  } else {
-    std::vector<std::string> labels = params.labels;
-    if (labels.empty()) {
-      for (const std::size_t i : order) labels.push_back(affordances[i].label);
-      std::sort(labels.begin(), labels.end());
-      labels.erase(std::unique(labels.begin(), labels.end()), labels.end());
-    }
-    for (const auto& label : labels) {
-      auto& panel = panels.emplace_back();
-      for (const std::size_t i : order) {
-        if (affordances[i].label == label) panel.push_back(i);
-      }
-      titles.push_back(label + ": " + std::to_string(panel.size()) + (params.spacing > 0 ? " shown" : " poses"));
-    }
-    if (panels.empty()) panels.emplace_back(), titles.push_back("no affordances");
-  }
+  const Panels panels = panels_of(affordances, drawing_order(affordances, params), params);
+  const int n = int(panels.order.size());
   const double s = std::max(1.0, params.scale);
   const int w = int(cloud_C.points.width * s), h = int(cloud_C.points.height * s);
-  cv::Mat views(h, w * int(panels.size()), CV_8UC3);
+  cv::Mat views(h, w * n, CV_8UC3);
   cv::Mat key(views.size(), CV_32F);
   std::size_t drawn = 0;
   std::vector<cv::Point> ends;  // of the lines drawn, in a panel's pixels, over all panels
-  for (std::size_t k = 0; k < panels.size(); ++k) {
-    const cv::Rect rect(int(k) * w, 0, w, h);
+  for (int k = 0; k < n; ++k) {
+    const cv::Rect rect(k * w, 0, w, h);
     // CameraView fits the intrinsics, and throws for a cloud that is not organized.
     detail::CameraView view(cloud_C, X_WC, s, {views(rect), key(rect)});
-    drawn += draw_view(view, affordances, panels[k], params, paths, ends);
+    drawn += draw_view(view, affordances, panels.order[std::size_t(k)], params, paths, ends);
   }
-  // Each panel's part shown: all of it, or around what was drawn (the 2nd to 98th percentile of
-  // the lines' ends each way, so a few strays do not widen it) with a margin of a third of its
-  // size (at least 40 pixels), at the view's aspect ratio.
-  cv::Rect shown(0, 0, w, h);
-  if (params.crop && !ends.empty()) {
-    const auto percentile = [&](bool x, double q) {
-      std::vector<int> v;
-      for (const auto& p : ends) v.push_back(x ? p.x : p.y);
-      const auto at = v.begin() + std::ptrdiff_t(q * double(v.size() - 1));
-      std::nth_element(v.begin(), at, v.end());
-      return *at;
-    };
-    const cv::Point lo(percentile(true, 0.02), percentile(false, 0.02)), hi(percentile(true, 0.98), percentile(false, 0.98));
-    const cv::Rect area(lo, hi + cv::Point(1, 1));
-    const int margin = std::max(40, std::max(area.width, area.height) / 3);
-    cv::Rect grown(area.x - margin, area.y - margin, area.width + 2 * margin, area.height + 2 * margin);
-    if (grown.width * h < grown.height * w) {
-      const int wide = (grown.height * w + h - 1) / h;
-      grown.x -= (wide - grown.width) / 2, grown.width = wide;
-    } else {
-      const int tall = (grown.width * h + w - 1) / w;
-      grown.y -= (tall - grown.height) / 2, grown.height = tall;
-    }
-    grown.width = std::min(grown.width, w), grown.height = std::min(grown.height, h);
-    grown.x = std::clamp(grown.x, 0, w - grown.width), grown.y = std::clamp(grown.y, 0, h - grown.height);
-    shown = grown;
-  }
+  // Each panel's part shown: all of it, or the same part around what was drawn in any of them.
+  const cv::Rect shown = params.crop && !ends.empty() ? part_around(ends, w, h) : cv::Rect(0, 0, w, h);
   const int title = params.panels ? kTitleHeight : 0;
-  cv::Mat image(title + shown.height, shown.width * int(panels.size()), CV_8UC3);
-  for (std::size_t k = 0; k < panels.size(); ++k) {
-    views(shown + cv::Point(int(k) * w, 0)).copyTo(image(cv::Rect(int(k) * shown.width, title, shown.width, shown.height)));
+  cv::Mat image(title + shown.height, shown.width * n, CV_8UC3);
+  for (int k = 0; k < n; ++k) {
+    views(shown + cv::Point(k * w, 0)).copyTo(image(cv::Rect(k * shown.width, title, shown.width, shown.height)));
     if (params.panels) {
-      cv::Mat bar = image(cv::Rect(int(k) * shown.width, 0, shown.width, title));
-      detail::draw_title(bar, titles[k], title);
+      cv::Mat bar = image(cv::Rect(k * shown.width, 0, shown.width, title));
+      detail::draw_title(bar, panels.titles[std::size_t(k)], title);
     }
   }
   detail::write_png(image, path);
