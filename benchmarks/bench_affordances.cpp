@@ -18,8 +18,8 @@ namespace {
 
 namespace ah = afford::affordance_hierarchy;
 
-const std::vector<afford::perception::Primitive>* mosd_primitives(benchmark::State& state) {
-  static std::map<std::string, std::vector<afford::perception::Primitive>> cache;
+const std::vector<afford::domain::Primitive>* mosd_primitives(benchmark::State& state) {
+  static std::map<std::string, std::vector<afford::domain::Primitive>> cache;
   const char* frames[] = {"learn0.pcd", "learn20.pcd", "learn40.pcd"};
   const std::string name = frames[state.range(0)];
   if (!cache.count(name)) {
@@ -109,7 +109,7 @@ BENCHMARK(BM_AffordanceMessages)
 // within the action radius (2.5 m, the pipeline's default) and nothing beyond. Arguments: the
 // scene (valve, wall, staircase, ladder) and the radius in cm (0: everywhere).
 void BM_ActionRadius(benchmark::State& state) {
-  static std::map<int, std::vector<afford::perception::Primitive>> cache;
+  static std::map<int, std::vector<afford::domain::Primitive>> cache;
   const char* scenes[] = {"valve", "wall", "staircase", "ladder"};
   const int scene = int(state.range(0));
   if (!cache.count(scene)) {

@@ -1,4 +1,5 @@
-# afford_common: pure C++ (geometry, config, logging, PointCloud2 layout, command lines); no DDS.
+# afford_common: pure C++ (geometry, config, logging, PointCloud2 layout, command lines, the
+# domain side of the wire's concepts in afford/domain); no DDS.
 add_library(afford_common STATIC
   src/error.cpp
   src/geometry.cpp
@@ -8,7 +9,8 @@ add_library(afford_common STATIC
   src/command_line.cpp
   src/tf_buffer.cpp
   src/memory.cpp
-  src/hash.cpp)
+  src/hash.cpp
+  src/domain/primitive.cpp)
 target_include_directories(afford_common PUBLIC include)
 target_link_libraries(afford_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE yaml-cpp CLI11::CLI11)
 
@@ -26,6 +28,7 @@ add_library(afford_dds STATIC
   src/dds/shutdown.cpp
   src/dds/conversions.cpp
   src/dds/affordance_array.cpp
+  src/dds/primitive_messages.cpp
   src/dds/cli.cpp
   src/dds/input.cpp
   src/dds/realtime.cpp

@@ -17,6 +17,21 @@ std::chrono::system_clock::time_point to_time_point(const builtin_interfaces::ms
       std::chrono::seconds(stamp.sec()) + std::chrono::nanoseconds(stamp.nanosec())));
 }
 
+void to_msg(const Eigen::Vector3d& v, geometry_msgs::msg::Vector3& out) {
+  out.x(v.x());
+  out.y(v.y());
+  out.z(v.z());
+}
+
+void to_msg(const Eigen::Vector3d& v, geometry_msgs::msg::Point& out) {
+  out.x(v.x());
+  out.y(v.y());
+  out.z(v.z());
+}
+
+Eigen::Vector3d from_msg(const geometry_msgs::msg::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+Eigen::Vector3d from_msg(const geometry_msgs::msg::Point& p) { return {p.x(), p.y(), p.z()}; }
+
 void to_msg(const geometry::Pose3& pose, geometry_msgs::msg::Pose& out) {
   out.position().x(pose.translation().x());
   out.position().y(pose.translation().y());
@@ -46,7 +61,7 @@ geometry::Pose3 from_msg(const geometry_msgs::msg::Pose& pose) {
                        std::to_string(p.y()) + ", " + std::to_string(p.z()) + ")");
   }
   if (std::abs(q.norm() - 1.0) > 1e-3) {
-    throw InvalidInput("Pose orientation is not a unit quaternion: norm " + std::to_string(q.norm()));
+    throw InvalidInput("Pose orientation is not a unit quaternion: quaternion norm " + std::to_string(q.norm()));
   }
   return geometry::Pose3(q, p);
 }

@@ -96,7 +96,7 @@ double CompiledHierarchy::apply(const DecisionTerm& t, double x) {
   return 0.0;
 }
 
-CompiledHierarchy::Bound CompiledHierarchy::bind(const perception::Primitive& p) const {
+CompiledHierarchy::Bound CompiledHierarchy::bind(const domain::Primitive& p) const {
   Bound b;
   b.primitive = &p;
   b.up = p.up;
@@ -105,7 +105,7 @@ CompiledHierarchy::Bound CompiledHierarchy::bind(const perception::Primitive& p)
     const DecisionTerm& t = terms_[k];
     double x = 0.0;
     switch (t.property) {
-      case Property::Up: x = perception::up_angle(p); break;
+      case Property::Up: x = domain::up_angle(p); break;
       case Property::Planar: x = p.planar; break;
       case Property::Circular: x = p.circular; break;
       case Property::Spherical: x = p.spherical; break;

@@ -16,7 +16,7 @@ namespace {
 
 using Eigen::Vector2d;
 using Eigen::Vector3d;
-using perception::Primitive;
+using domain::Primitive;
 
 // Poses at t with grasp direction z and x axis x0 turned by k * angle_step about z.
 void add_turns(std::uint32_t index, const Vector3d& t, const Vector3d& z, const Vector3d& x0, double angle_step,

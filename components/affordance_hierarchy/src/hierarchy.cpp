@@ -222,7 +222,7 @@ std::vector<std::string> Hierarchy::labels() const {
   return out;
 }
 
-double Hierarchy::certainty(const std::string& label, const perception::Primitive& p, const geometry::Pose3& e,
+double Hierarchy::certainty(const std::string& label, const domain::Primitive& p, const geometry::Pose3& e,
                             const Embodiment& embodiment) const {
   const Definition& d = definition(label);
   if (d.hands != 1) throw InvalidInput("affordance '" + label + "' is bimanual: give two poses");
@@ -232,7 +232,7 @@ double Hierarchy::certainty(const std::string& label, const perception::Primitiv
   return values[index_of(label)];
 }
 
-double Hierarchy::certainty(const std::string& label, const perception::Primitive& p, const geometry::Pose3& e1,
+double Hierarchy::certainty(const std::string& label, const domain::Primitive& p, const geometry::Pose3& e1,
                             const geometry::Pose3& e2, const Embodiment& embodiment) const {
   const Definition& d = definition(label);
   if (d.hands != 2) throw InvalidInput("affordance '" + label + "' is unimanual: give one pose");

@@ -12,7 +12,7 @@
 #include "afford/dds/newest_first.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
-#include "afford/perception/perception_messages.hpp"
+#include "afford/dds/primitive_messages.hpp"
 #include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -166,7 +166,7 @@ struct HierarchyNodeState {
     primitives.clear();
     ids.clear();
     dds::for_each_decoded(node, dds::ports::kPrimitives.topic, message.primitives(), [&](const auto& pm) {
-      primitives.push_back(perception::from_msg(pm));
+      primitives.push_back(dds::from_msg(pm));
       ids.push_back(pm.id());
     }, "primitive skipped");
     out.header(message.header());
@@ -255,7 +255,7 @@ struct HierarchyNodeState {
 
   // Worker-thread state, reused every frame.
   afford_msgs::msg::PrimitiveArray message;
-  std::vector<perception::Primitive> primitives;
+  std::vector<domain::Primitive> primitives;
   std::vector<std::uint32_t> ids, patch_ids;
   std::vector<std::string> labels;
   std::vector<PatchObservation> observations;

@@ -9,12 +9,12 @@
 #include <limits>
 #include <vector>
 
-#include "afford/perception/primitive.hpp"
+#include "afford/domain/primitive.hpp"
 
 namespace afford::affordance_hierarchy::detail {
 
 // The boundary in the plane's frame P (x, y of X_PF * b).
-inline std::vector<Eigen::Vector2d> plane_polygon(const perception::Primitive& p) {
+inline std::vector<Eigen::Vector2d> plane_polygon(const domain::Primitive& p) {
   const geometry::Pose3 X_PF = p.pose.inverse();
   std::vector<Eigen::Vector2d> polygon;
   polygon.reserve(p.boundary.size());

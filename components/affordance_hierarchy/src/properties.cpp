@@ -11,7 +11,7 @@ namespace {
 
 using Eigen::Vector2d;
 using Eigen::Vector3d;
-using perception::Primitive;
+using domain::Primitive;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 

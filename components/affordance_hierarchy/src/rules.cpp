@@ -10,7 +10,7 @@ namespace afford::affordance_hierarchy {
 namespace {
 
 using Eigen::Vector3d;
-using perception::Primitive;
+using domain::Primitive;
 
 // Parallel (or anti-parallel) within 10 degrees, as properties.hpp's extent allows for planes.
 bool along(const Vector3d& a, const Vector3d& b) {
@@ -57,7 +57,7 @@ void whole_body_rules(const std::vector<Primitive>& primitives, const WholeBodyR
     std::vector<Rule> fired;
     Vector3d d = p.pose.rotation_matrix().col(0);  // planes: the long in-plane axis
     if (p.type == Primitive::Type::Plane) {
-      const double up = perception::up_angle(p);
+      const double up = domain::up_angle(p);
       if (p.area >= rules.support_min_area) fired.push_back({sp, delta_r(0.0, eps, up), 0});
       if (p.area >= rules.lean_min_area) fired.push_back({ln, delta_r(M_PI / 2.0, eps, up), 0});
       if (p.area >= rules.grasp_min_area && p.area <= rules.grasp_max_area) fired.push_back({g, 1.0, 2});

@@ -9,6 +9,7 @@
 #include "afford/common/error.hpp"
 #include "afford/demonstration_learning/segments.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/primitive_messages.hpp"
 #include "afford/dds/input.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
@@ -88,17 +89,18 @@ struct LearnedGraspNodeState {
     for (const auto& p : current.primitives()) {
       ObjectSegment s;
       s.id = p.id();
+      double area = 0.0;
       try {
-        s.X_WP = dds::from_msg(p.pose());
-        s.extents = Eigen::Vector3d(p.extents().x(), p.extents().y(), p.extents().z());
-        require_input(s.extents.allFinite() && s.extents.minCoeff() >= 0.0 && std::isfinite(p.area()),
-                      "extents or area not finite or negative");
+        const domain::Primitive primitive = dds::from_msg(p);
+        s.X_WP = primitive.pose;
+        s.extents = primitive.extents;
+        area = primitive.area;
       } catch (const InvalidInput& e) {
         node.count("bad_inputs");
-        node.report_error("/afford/primitives: primitive " + std::to_string(p.id()) + ": " + e.what() + "; skipped");
+        node.report_error(std::string("/afford/primitives: ") + e.what() + "; skipped");
         continue;
       }
-      if (!is_object(s.extents, p.area(), params.max_object_area, params.max_object_extent)) continue;
+      if (!is_object(s.extents, area, params.max_object_area, params.max_object_extent)) continue;
       Eigen::Matrix2d blob;
       try {
         blob = segment_blob(s, *X_WC, params.focal);

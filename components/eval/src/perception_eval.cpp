@@ -115,7 +115,7 @@ std::vector<DetectedPrimitive> detect(Detector& pipeline, const afford::cloud::C
   std::vector<DetectedPrimitive> out;
   for (const auto& p : frame.primitives) {
     DetectedPrimitive d;
-    using T = afford::perception::Primitive::Type;
+    using T = afford::domain::Primitive::Type;
     d.type = p.type == T::Plane      ? DetectedPrimitive::Type::Plane
              : p.type == T::Cylinder ? DetectedPrimitive::Type::Cylinder
              : p.type == T::Sphere   ? DetectedPrimitive::Type::Sphere

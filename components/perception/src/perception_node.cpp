@@ -12,6 +12,7 @@
 #include "afford/dds/newest_first.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
+#include "afford/dds/primitive_messages.hpp"
 #include "afford/perception/perception_messages.hpp"
 #include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -83,12 +84,12 @@ struct PerceptionNodeState {
     primitives.clear();
     std::uint64_t dropped = 0;
     for (const auto& p : frame.primitives) {
-      if (!primitive_fault(p).empty() || degenerate_plane(p)) {
+      if (!domain::primitive_fault(p).empty() || domain::degenerate_plane(p)) {
         ++dropped;
         continue;
       }
       primitives.emplace_back();
-      to_msg(p, primitives.back());
+      dds::to_msg(p, primitives.back());
     }
     primitives_writer.write(primitives_message);
     patches_message.header(header);

@@ -7,6 +7,8 @@
 #include <vector>
 
 namespace afford::perception::detail {
+
+using domain::Primitive;
 namespace {
 
 constexpr int kSectors = 72;

@@ -22,8 +22,8 @@
 #include <optional>
 
 #include "afford/common/point_cloud.hpp"
+#include "afford/domain/primitive.hpp"
 #include "afford/perception/plane_segmentation.hpp"
-#include "afford/perception/primitive.hpp"
 
 namespace afford::perception::detail {
 
@@ -38,6 +38,6 @@ struct RingParams {
 // The ring `region` is, in the cloud's frame, or nothing: its type, parameters, frame, extents,
 // circular score, fit residual and pixels (the caller adds what every primitive has alike: area,
 // planar score).
-std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region, const RingParams& params = {});
+std::optional<domain::Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region, const RingParams& params = {});
 
 }  // namespace afford::perception::detail

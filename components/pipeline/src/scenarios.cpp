@@ -11,7 +11,6 @@
 #include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/perception/occupancy.hpp"
-#include "afford/perception/perception_messages.hpp"
 #include "afford/perception/pipeline.hpp"
 #include "afford/reach_planner/planner_messages.hpp"
 #include "afford/reachability/map_builder.hpp"
@@ -127,11 +126,7 @@ PreparedScenario prepare(const Scenario& scenario, const std::vector<reachabilit
       out.occupancy_resolution = occupancy.resolution();
       out.occupancy = occupancy.serialize();
       out.primitives = perceived.primitives.size();
-      for (const auto& p : perceived.primitives) {
-        afford_msgs::msg::Primitive m;
-        perception::to_msg(p, m);
-        out.obstacles.push_back(reach_planner::from_msg(m));
-      }
+      for (const auto& p : perceived.primitives) out.obstacles.push_back(reach_planner::to_obstacle(p));
     }
     extractor.extract(perceived.primitives, extraction, {scenario.task.label});
     out.affordances += extraction.affordances.size();

@@ -205,6 +205,37 @@ double shape_distance(const robot::CollisionShape& shape, const Eigen::Vector3d&
 
 }  // namespace
 
+ObstaclePrimitive to_obstacle(const domain::Primitive& p) {
+  ObstaclePrimitive out;
+  out.id = p.id;
+  out.X_WP = p.pose.isometry();
+  out.extents = p.extents;
+  const auto& q = p.parameters;
+  switch (p.type) {
+    case domain::Primitive::Type::Plane:
+      out.type = ObstaclePrimitive::Type::Plane;
+      out.planar_score = p.planar;
+      out.boundary = p.boundary;
+      break;
+    case domain::Primitive::Type::Cylinder:
+      out.type = ObstaclePrimitive::Type::Cylinder;
+      out.radius = q.at(6);
+      break;
+    case domain::Primitive::Type::Sphere:
+      out.type = ObstaclePrimitive::Type::Sphere;
+      out.radius = q.at(3);
+      out.X_WP.translation() = Eigen::Vector3d(q.at(0), q.at(1), q.at(2));
+      break;
+    case domain::Primitive::Type::Torus:
+      out.type = ObstaclePrimitive::Type::Torus;
+      out.radius = q.at(6);
+      out.minor_radius = q.at(7);
+      out.X_WP.translation() = Eigen::Vector3d(q.at(0), q.at(1), q.at(2));
+      break;
+  }
+  return out;
+}
+
 struct ObstacleScene::Internals {
   std::vector<EnvironmentShape> shapes;
   std::shared_ptr<const octomap::OcTree> octree;

@@ -6,56 +6,6 @@
 #include "afford/dds/conversions.hpp"
 
 namespace afford::reach_planner {
-namespace {
-
-Eigen::Isometry3d pose(const geometry_msgs::msg::Pose& p, const std::string& field) {
-  const auto& q = p.orientation();
-  const double norm = std::sqrt(q.x() * q.x() + q.y() * q.y() + q.z() * q.z() + q.w() * q.w());
-  require_input(std::isfinite(p.position().x()) && std::isfinite(p.position().y()) && std::isfinite(p.position().z()) &&
-                    std::isfinite(norm),
-                field + ": not finite");
-  require_input(std::abs(norm - 1.0) < 1e-3, field + ": quaternion norm " + std::to_string(norm) + " is not 1");
-  return dds::from_msg(p).isometry();
-}
-
-}  // namespace
-
-ObstaclePrimitive from_msg(const afford_msgs::msg::Primitive& in) {
-  const std::string name = "primitive " + std::to_string(in.id());
-  ObstaclePrimitive out;
-  out.id = in.id();
-  out.X_WP = pose(in.pose(), name + " pose");
-  out.extents = Eigen::Vector3d(in.extents().x(), in.extents().y(), in.extents().z());
-  const auto& p = in.parameters();
-  switch (in.type()) {
-    case afford_msgs::msg::Primitive_Constants::PLANE:
-      out.type = ObstaclePrimitive::Type::Plane;
-      out.planar_score = in.planar_score();
-      for (const auto& b : in.boundary()) out.boundary.emplace_back(b.x(), b.y(), b.z());
-      break;
-    case afford_msgs::msg::Primitive_Constants::CYLINDER:
-      require_input(p.size() == 7, name + ": a cylinder has 7 parameters, got " + std::to_string(p.size()));
-      out.type = ObstaclePrimitive::Type::Cylinder;
-      out.radius = p[6];
-      break;
-    case afford_msgs::msg::Primitive_Constants::SPHERE:
-      require_input(p.size() == 4, name + ": a sphere has 4 parameters, got " + std::to_string(p.size()));
-      out.type = ObstaclePrimitive::Type::Sphere;
-      out.radius = p[3];
-      out.X_WP.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
-      break;
-    case afford_msgs::msg::Primitive_Constants::TORUS:
-      require_input(p.size() == 8, name + ": a torus has 8 parameters, got " + std::to_string(p.size()));
-      out.type = ObstaclePrimitive::Type::Torus;
-      out.radius = p[6];
-      out.minor_radius = p[7];
-      out.X_WP.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
-      break;
-    default:
-      throw InvalidInput(name + ": unknown type " + std::to_string(in.type()));
-  }
-  return out;
-}
 
 ReachProblem from_msg(const afford_msgs::msg::ReachRequest& in) {
   ReachProblem out;
@@ -71,7 +21,8 @@ ReachProblem from_msg(const afford_msgs::msg::ReachRequest& in) {
                                                          printable(t.end_effector(), 40) +
                                                          "' is not a name (1..64 letters, digits and '_')");
     const std::string field = "targets[" + std::to_string(k) + "] (" + t.end_effector() + ")";
-    out.targets.push_back({t.end_effector(), pose(t.pre_grasp(), field + ".pre_grasp"), pose(t.grasp(), field + ".grasp")});
+    out.targets.push_back({t.end_effector(), dds::from_msg(t.pre_grasp(), field + ".pre_grasp").isometry(),
+                           dds::from_msg(t.grasp(), field + ".grasp").isometry()});
   }
   out.start_joint_names = in.joint_names();
   out.start_positions = in.start_positions();

@@ -14,6 +14,7 @@
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/follow_joint_trajectory.hpp"
 #include "afford/dds/input.hpp"
+#include "afford/dds/primitive_messages.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/reach_planner/planner_messages.hpp"
 #include "afford/robot/joint_state.hpp"
@@ -233,7 +234,7 @@ struct ReachPlannerNodeState {
     dds::for_each_decoded(
         node, dds::ports::kPrimitives.topic, m.primitives(),
         [&](const auto& p) {
-          ObstaclePrimitive obstacle = from_msg(p);
+          ObstaclePrimitive obstacle = to_obstacle(dds::from_msg(p));
           ObstacleScene check({obstacle}, params.planner.environment);  // its shape builds
           decoded.push_back(std::move(obstacle));
         },

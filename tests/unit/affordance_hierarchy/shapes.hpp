@@ -4,11 +4,11 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "afford/perception/primitive.hpp"
+#include "afford/domain/primitive.hpp"
 
 namespace afford::test {
 
-using perception::Primitive;
+using domain::Primitive;
 
 // An end-effector pose at t with grasp direction z and x axis x (y = z cross x, Fig. 6).
 inline geometry::Pose3 hand(const Eigen::Vector3d& t, const Eigen::Vector3d& z, const Eigen::Vector3d& x) {

@@ -12,7 +12,7 @@
 #include "shapes.hpp"
 
 using namespace afford::affordance_hierarchy;
-using afford::perception::Primitive;
+using afford::domain::Primitive;
 using Eigen::Vector3d;
 using afford::geometry::Pose3;
 

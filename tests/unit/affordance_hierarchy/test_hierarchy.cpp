@@ -12,7 +12,7 @@
 
 using namespace afford::affordance_hierarchy;
 using afford::geometry::Pose3;
-using afford::perception::Primitive;
+using afford::domain::Primitive;
 using Eigen::Vector3d;
 
 namespace {

@@ -17,7 +17,7 @@
 #include "afford/affordance_hierarchy/hierarchy_node.hpp"
 #include "afford/common/error.hpp"
 #include "afford/dds/affordance_array.hpp"
-#include "afford/perception/perception_messages.hpp"
+#include "afford/dds/primitive_messages.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
@@ -38,17 +38,17 @@ afford_msgs::msg::PrimitiveArray scene(std::int32_t sec) {
   afford_msgs::msg::PrimitiveArray m;
   m.header().stamp().sec(sec);
   m.header().frame_id("world");
-  auto add = [&](afford::perception::Primitive p, std::uint32_t id, double area) {
+  auto add = [&](afford::domain::Primitive p, std::uint32_t id, double area) {
     p.id = id;
     p.up = Vector3d::UnitZ();
     p.area = area;
     m.primitives().emplace_back();
-    afford::perception::to_msg(p, m.primitives().back());
+    afford::dds::to_msg(p, m.primitives().back());
   };
   add(afford::test::disc(0.20, 1.2), 7, 0.126);                                           // a valve wheel
   add(afford::test::rectangle(1.0, 1.0, Vector3d::UnitZ(), Vector3d::UnitX(), {2, 0, 0}), 9, 1.0);  // a floor
   m.primitives().emplace_back();
-  afford::perception::to_msg(afford::test::rectangle(0.2, 0.2), m.primitives().back());
+  afford::dds::to_msg(afford::test::rectangle(0.2, 0.2), m.primitives().back());
   m.primitives().back().id(11);
   m.primitives().back().type(5);  // no such type: skipped and counted
   return m;
@@ -388,7 +388,7 @@ TEST(HierarchyNode, AnActionRadiusFollowsTheBase) {
   p.id = 3;
   p.up = Vector3d::UnitZ();
   floor.primitives().emplace_back();
-  afford::perception::to_msg(p, floor.primitives().back());
+  afford::dds::to_msg(p, floor.primitives().back());
   // The newest affordances' largest distance from (x, 0), once a message with stamp `sec` came.
   const auto farthest_from = [&](double x, std::int32_t sec) {
     double farthest = -1.0;
@@ -448,11 +448,11 @@ TEST(HierarchyNode, APendingTaskIsExtractedFirstWhereverItsRegionLies) {
   // beyond the 1 m action radius.
   afford_msgs::msg::PrimitiveArray frame;
   frame.header().frame_id("world");
-  auto add = [&](afford::perception::Primitive p, std::uint32_t id) {
+  auto add = [&](afford::domain::Primitive p, std::uint32_t id) {
     p.id = id;
     p.up = Vector3d::UnitZ();
     frame.primitives().emplace_back();
-    afford::perception::to_msg(p, frame.primitives().back());
+    afford::dds::to_msg(p, frame.primitives().back());
   };
   add(afford::test::rectangle(6.0, 6.0), 3);
   add(afford::test::rectangle(0.5, 0.5, Vector3d::UnitZ(), Vector3d::UnitX(), {4.0, 0.0, 0.4}), 5);

@@ -8,7 +8,7 @@
 #include "shapes.hpp"
 
 using namespace afford::affordance_hierarchy;
-using afford::perception::Primitive;
+using afford::domain::Primitive;
 using Eigen::Vector3d;
 
 namespace {

@@ -10,6 +10,7 @@
 #include "afford/common/error.hpp"
 #include "afford/dds/affordance_array.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/primitive_messages.hpp"
 #include "afford/demonstration_learning/demonstration_node.hpp"
 #include "afford/demonstration_learning/segments.hpp"
 #include "afford/demonstration_learning/synthetic.hpp"
@@ -121,15 +122,15 @@ TEST(LearnedGraspNode, ProposesGraspsForAnObjectPrimitive) {
   m.header().frame_id("world");
   m.header().stamp().sec(7);
   const auto add = [&](std::uint32_t id, const Vector3d& at, const Vector3d& extents, double area) {
-    afford_msgs::msg::Primitive prim;
-    prim.id(id);
-    prim.type(afford_msgs::msg::Primitive_Constants::CYLINDER);
-    afford::dds::to_msg(Pose3(Eigen::Quaterniond::Identity(), at), prim.pose());
-    prim.extents().x(extents.x());
-    prim.extents().y(extents.y());
-    prim.extents().z(extents.z());
-    prim.area(area);
-    m.primitives().push_back(prim);
+    afford::domain::Primitive prim;  // an upright cylinder of the extents' radius
+    prim.id = id;
+    prim.type = afford::domain::Primitive::Type::Cylinder;
+    prim.parameters = {at.x(), at.y(), at.z(), 0, 0, 1, extents.x() / 2};
+    prim.pose = Pose3(Eigen::Quaterniond::Identity(), at);
+    prim.extents = extents;
+    prim.area = area;
+    m.primitives().emplace_back();
+    afford::dds::to_msg(prim, m.primitives().back());
   };
   const Vector3d can(0.5, 0.0, 0.81);
   add(3, can, Vector3d(0.07, 0.07, 0.12), 0.03);            // a can

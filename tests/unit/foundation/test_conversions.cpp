@@ -1,7 +1,9 @@
-// Round trips of every IDL <-> domain conversion in afford/dds/conversions.hpp.
+// Round trips of every IDL <-> domain conversion in afford/dds/conversions.hpp and
+// afford/dds/primitive_messages.hpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 #include <type_traits>
 
@@ -10,6 +12,7 @@
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/participant.hpp"
 #include "afford/dds/ports.hpp"
+#include "afford/dds/primitive_messages.hpp"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
@@ -194,5 +197,68 @@ TEST(Ports, AreRos2NamesWithAProfileAndTheirTypeIsChecked) {
     EXPECT_EQ(afford::dds::ros_to_dds_topic(topic), "rt" + topic);
     EXPECT_TRUE(qos == "state" || qos == "command" || qos == "status" || qos == "sensor_stream") << topic << ": " << qos;
     EXPECT_TRUE(topics.insert(topic).second) << topic << " is two ports";
+  }
+}
+
+TEST(Conversions, PrimitiveRoundTripsAndBadMessagesNameTheField) {
+  domain::Primitive p;
+  p.id = 4;
+  p.type = domain::Primitive::Type::Cylinder;
+  p.parameters = {1, 2, 3, 0, 0, 1, 0.04};
+  p.pose = geometry::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX())), {1, 2, 3});
+  p.extents = {0.08, 0.08, 0.3};
+  p.cylindrical = 0.9;
+  p.area = 0.02;
+  p.inlier_count = 900;
+  afford_msgs::msg::Primitive m;
+  afford::dds::to_msg(p, m);
+  const auto back = afford::dds::from_msg(m);
+  EXPECT_EQ(back.type, p.type);
+  EXPECT_EQ(back.parameters, p.parameters);
+  EXPECT_TRUE(back.pose.is_approx(p.pose, 1e-12));
+  EXPECT_DOUBLE_EQ(back.cylindrical, 0.9);
+  EXPECT_EQ(back.inlier_count, 900u);
+
+  m.parameters().pop_back();
+  try {
+    afford::dds::from_msg(m);
+    FAIL() << "accepted a cylinder with 6 parameters";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("parameters"), std::string::npos) << e.what();
+  }
+  m.type(9);
+  EXPECT_THROW(afford::dds::from_msg(m), InvalidInput);
+  // Values no stage can use are refused by name.
+  afford::dds::to_msg(p, m);
+  m.extents().y(std::nan(""));
+  try {
+    afford::dds::from_msg(m);
+    FAIL() << "accepted non-finite extents";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("extents"), std::string::npos) << e.what();
+  }
+  afford::dds::to_msg(p, m);
+  m.pose().position().x(3e38);
+  EXPECT_THROW(afford::dds::from_msg(m), InvalidInput);
+  afford::dds::to_msg(p, m);
+  m.cylindrical_score(2.0);
+  EXPECT_THROW(afford::dds::from_msg(m), InvalidInput);
+  afford::dds::to_msg(p, m);
+  m.area(std::numeric_limits<double>::infinity());
+  EXPECT_THROW(afford::dds::from_msg(m), InvalidInput);
+
+  // A plane's per-edge boundary flags travel with it and must match its edges.
+  domain::Primitive plane;
+  plane.parameters = {0, 0, 1, 0};
+  plane.boundary = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  plane.boundary_occluded = {0, 1, 1, 0};
+  afford::dds::to_msg(plane, m);
+  EXPECT_EQ(afford::dds::from_msg(m).boundary_occluded, plane.boundary_occluded);
+  m.boundary_occluded().pop_back();
+  try {
+    afford::dds::from_msg(m);
+    FAIL() << "accepted 3 boundary flags for 4 edges";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("boundary_occluded"), std::string::npos) << e.what();
   }
 }

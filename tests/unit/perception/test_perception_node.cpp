@@ -11,7 +11,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
-#include "afford/perception/perception_messages.hpp"
+#include "afford/dds/primitive_messages.hpp"
 #include "afford/perception/perception_node.hpp"
 #include "afford/scene_source/source.hpp"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
@@ -26,6 +26,7 @@
 namespace perception = afford::perception;
 namespace scene_source = afford::scene_source;
 namespace geometry = afford::geometry;
+namespace domain = afford::domain;
 using afford::InvalidInput;
 using afford::test::eventually;
 using namespace std::chrono_literals;
@@ -111,7 +112,7 @@ TEST(PerceptionNode, PublishesPrimitivesPatchesAndOccupancyAndSurvivesBadClouds)
     ASSERT_FALSE(a.primitives().empty());
     bool table_top = false;
     for (const auto& p : a.primitives()) {
-      const auto primitive = perception::from_msg(p);  // valid by construction
+      const auto primitive = afford::dds::from_msg(p);  // valid by construction
       if (p.type() == afford_msgs::msg::Primitive_Constants::PLANE &&
           std::abs(primitive.pose.translation().z() - 0.75) < 0.02 && primitive.normal().z() > 0.999) {
         table_top = true;
@@ -176,9 +177,9 @@ TEST(PerceptionNode, PublishesPrimitivesPatchesAndOccupancyAndSurvivesBadClouds)
   {
     std::lock_guard<std::mutex> lock(got.mutex);
     for (const auto& m : got.primitives[250].primitives()) {
-      perception::Primitive decoded;
-      EXPECT_NO_THROW(decoded = perception::from_msg(m)) << "perception published a primitive it refuses";
-      EXPECT_FALSE(perception::degenerate_plane(decoded)) << "a plane without boundary or extent was published";
+      domain::Primitive decoded;
+      EXPECT_NO_THROW(decoded = afford::dds::from_msg(m)) << "perception published a primitive it refuses";
+      EXPECT_FALSE(domain::degenerate_plane(decoded)) << "a plane without boundary or extent was published";
     }
   }
 
@@ -261,7 +262,7 @@ TEST(PerceptionNode, TakesTheCameraPoseFromTfAtTheCloudsStamp) {
     EXPECT_EQ(a.header().frame_id(), "world");
     bool table_top = false;
     for (const auto& p : a.primitives()) {
-      const auto primitive = perception::from_msg(p);
+      const auto primitive = afford::dds::from_msg(p);
       // The interpolated base pose is the true one: the table top at its height and level.
       if (p.type() == afford_msgs::msg::Primitive_Constants::PLANE &&
           std::abs(primitive.pose.translation().z() - 0.75) < 0.02 && primitive.normal().z() > 0.999) {
@@ -279,67 +280,4 @@ TEST(PerceptionNode, TakesTheCameraPoseFromTfAtTheCloudsStamp) {
   EXPECT_GE(node.node().counter("tf_lookup_failures"), 1u);
   node.stop();
   worker.join();
-}
-
-TEST(PerceptionMessages, PrimitiveRoundTripsAndBadMessagesNameTheField) {
-  perception::Primitive p;
-  p.id = 4;
-  p.type = perception::Primitive::Type::Cylinder;
-  p.parameters = {1, 2, 3, 0, 0, 1, 0.04};
-  p.pose = geometry::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX())), {1, 2, 3});
-  p.extents = {0.08, 0.08, 0.3};
-  p.cylindrical = 0.9;
-  p.area = 0.02;
-  p.inlier_count = 900;
-  afford_msgs::msg::Primitive m;
-  perception::to_msg(p, m);
-  const auto back = perception::from_msg(m);
-  EXPECT_EQ(back.type, p.type);
-  EXPECT_EQ(back.parameters, p.parameters);
-  EXPECT_TRUE(back.pose.is_approx(p.pose, 1e-12));
-  EXPECT_DOUBLE_EQ(back.cylindrical, 0.9);
-  EXPECT_EQ(back.inlier_count, 900u);
-
-  m.parameters().pop_back();
-  try {
-    perception::from_msg(m);
-    FAIL() << "accepted a cylinder with 6 parameters";
-  } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("parameters"), std::string::npos) << e.what();
-  }
-  m.type(9);
-  EXPECT_THROW(perception::from_msg(m), InvalidInput);
-  // Values no stage can use are refused by name.
-  perception::to_msg(p, m);
-  m.extents().y(std::nan(""));
-  try {
-    perception::from_msg(m);
-    FAIL() << "accepted non-finite extents";
-  } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("extents"), std::string::npos) << e.what();
-  }
-  perception::to_msg(p, m);
-  m.pose().position().x(3e38);
-  EXPECT_THROW(perception::from_msg(m), InvalidInput);
-  perception::to_msg(p, m);
-  m.cylindrical_score(2.0);
-  EXPECT_THROW(perception::from_msg(m), InvalidInput);
-  perception::to_msg(p, m);
-  m.area(std::numeric_limits<double>::infinity());
-  EXPECT_THROW(perception::from_msg(m), InvalidInput);
-
-  // A plane's per-edge boundary flags travel with it and must match its edges.
-  perception::Primitive plane;
-  plane.parameters = {0, 0, 1, 0};
-  plane.boundary = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
-  plane.boundary_occluded = {0, 1, 1, 0};
-  perception::to_msg(plane, m);
-  EXPECT_EQ(perception::from_msg(m).boundary_occluded, plane.boundary_occluded);
-  m.boundary_occluded().pop_back();
-  try {
-    perception::from_msg(m);
-    FAIL() << "accepted 3 boundary flags for 4 edges";
-  } catch (const InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("boundary_occluded"), std::string::npos) << e.what();
-  }
 }

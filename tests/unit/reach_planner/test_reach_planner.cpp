@@ -225,6 +225,36 @@ TEST(ReachPlanner, PlansACollisionFreeReachThatEndsOnTheTarget) {
 // A ring is an obstacle where its tube is and nowhere else: a hand inside the tube collides
 // with it, the same hand at the centre of a ring wide enough to clear the body is free (a disc or
 // a cylinder of its size would not be), and a torus's radii are checked.
+TEST(ObstaclePrimitive, APerceivedPrimitiveKeepsItsShapeAsAnObstacle) {
+  afford::domain::Primitive ring;
+  ring.id = 5;
+  ring.type = afford::domain::Primitive::Type::Torus;
+  ring.parameters = {1.0, 0.2, 1.1, 1, 0, 0, 0.18, 0.015};  // centre, axis, R, r
+  // The frame's origin is where perception put it; the obstacle sits at the parameters' centre.
+  ring.pose = afford::geometry::Pose3(Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), Vector3d::UnitX()),
+                                      Vector3d(0.99, 0.2, 1.1));
+  ring.extents = Vector3d(0.39, 0.39, 0.03);
+  const rp::ObstaclePrimitive o = rp::to_obstacle(ring);
+  EXPECT_EQ(o.id, 5u);
+  EXPECT_EQ(o.type, rp::ObstaclePrimitive::Type::Torus);
+  EXPECT_TRUE(o.X_WP.translation().isApprox(Vector3d(1.0, 0.2, 1.1)));
+  EXPECT_TRUE(o.X_WP.linear().col(2).isApprox(Vector3d::UnitX()));
+  EXPECT_DOUBLE_EQ(o.radius, 0.18);
+  EXPECT_DOUBLE_EQ(o.minor_radius, 0.015);
+  afford::domain::Primitive plane;
+  plane.planar = 0.93;
+  plane.parameters = {0, 0, 1, 0};
+  plane.boundary = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}};
+  const rp::ObstaclePrimitive p = rp::to_obstacle(plane);
+  EXPECT_EQ(p.type, rp::ObstaclePrimitive::Type::Plane);
+  EXPECT_DOUBLE_EQ(p.planar_score, 0.93);
+  EXPECT_EQ(p.boundary.size(), 3u);
+  afford::domain::Primitive can;
+  can.type = afford::domain::Primitive::Type::Cylinder;
+  can.parameters = {0, 0, 0, 0, 0, 1, 0.035};
+  EXPECT_DOUBLE_EQ(rp::to_obstacle(can).radius, 0.035);
+}
+
 TEST(ReachPlanner, ARingCollidesWithItsTubeNotItsHole) {
   auto planner = make_planner();
   const auto& model = planner->model();

@@ -17,6 +17,12 @@ namespace afford::dds {
 void set_stamp(builtin_interfaces::msg::Time& stamp, std::chrono::system_clock::time_point time);
 std::chrono::system_clock::time_point to_time_point(const builtin_interfaces::msg::Time& stamp);
 
+void to_msg(const Eigen::Vector3d& v, geometry_msgs::msg::Vector3& out);
+void to_msg(const Eigen::Vector3d& v, geometry_msgs::msg::Point& out);
+// Unchecked: the callers test finiteness where their field needs it.
+Eigen::Vector3d from_msg(const geometry_msgs::msg::Vector3& v);
+Eigen::Vector3d from_msg(const geometry_msgs::msg::Point& p);
+
 void to_msg(const geometry::Pose3& pose, geometry_msgs::msg::Pose& out);
 void to_msg(const geometry::Pose3& pose, geometry_msgs::msg::Transform& out);
 // Throws InvalidInput for non-finite values or a quaternion far from unit norm (> 1e-3);

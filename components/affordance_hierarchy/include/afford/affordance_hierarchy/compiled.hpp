@@ -31,11 +31,11 @@ class CompiledHierarchy {
 
   // A primitive's own terms, evaluated once. Holds a pointer: p must outlive it.
   struct Bound {
-    const perception::Primitive* primitive = nullptr;
+    const domain::Primitive* primitive = nullptr;
     Eigen::Vector3d up = Eigen::Vector3d::Zero();  // p.up (zero: unknown, up(e1, e2) = pi/2)
     std::vector<double> constant;  // per term: its value if it depends on p alone
   };
-  Bound bind(const perception::Primitive& p) const;
+  Bound bind(const domain::Primitive& p) const;
 
   // Every unimanual certainty at a pose with the extents x (values: size() entries; bimanual
   // entries are left as they are).

@@ -87,7 +87,7 @@ struct SampleRegion {
 };
 
 // S_red of one primitive (appends to `out`); with `region`, only the poses it accepts.
-void sample_poses(const perception::Primitive& p, std::uint32_t index, const ExtractionParams& params,
+void sample_poses(const domain::Primitive& p, std::uint32_t index, const ExtractionParams& params,
                   std::vector<PoseSample>& out, const SampleRegion* region = nullptr);
 
 struct ExtractionStats {
@@ -126,7 +126,7 @@ class Extractor {
   // Every certainty >= threshold of the given labels (empty: all) on every primitive, at full
   // resolution within params.action_radius of `action_centre` (the base's world x, y) when that
   // is set, and within `focus` (world) wherever it lies. Throws InvalidInput for an unknown label.
-  void extract(const std::vector<perception::Primitive>& primitives, Extraction& out,
+  void extract(const std::vector<domain::Primitive>& primitives, Extraction& out,
                const std::vector<std::string>& labels = {},
                const Eigen::Vector2d& action_centre = Eigen::Vector2d::Zero(),
                const Eigen::AlignedBox3d* focus = nullptr) const;

@@ -29,7 +29,7 @@
 
 #include "afford/affordance_hierarchy/embodiment.hpp"
 #include "afford/common/geometry.hpp"
-#include "afford/perception/primitive.hpp"
+#include "afford/domain/primitive.hpp"
 
 namespace afford::affordance_hierarchy {
 
@@ -68,9 +68,9 @@ class Hierarchy {
   // Theta_label(p, e) for a unimanual affordance; Theta_label(p, e1, e2) for a bimanual one.
   // Throws InvalidInput for an unknown label or the wrong number of poses. One evaluation at a
   // time; for many, compile the hierarchy once (compiled.hpp) as extraction does.
-  double certainty(const std::string& label, const perception::Primitive& p, const geometry::Pose3& e,
+  double certainty(const std::string& label, const domain::Primitive& p, const geometry::Pose3& e,
                    const Embodiment& embodiment) const;
-  double certainty(const std::string& label, const perception::Primitive& p, const geometry::Pose3& e1,
+  double certainty(const std::string& label, const domain::Primitive& p, const geometry::Pose3& e1,
                    const geometry::Pose3& e2, const Embodiment& embodiment) const;
 
   // The graph by layer, each affordance with its expression (Fig. 9 / Table II as text).

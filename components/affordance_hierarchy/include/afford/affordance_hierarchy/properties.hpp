@@ -32,7 +32,7 @@
 #include <vector>
 
 #include "afford/common/geometry.hpp"
-#include "afford/perception/primitive.hpp"
+#include "afford/domain/primitive.hpp"
 
 namespace afford::affordance_hierarchy {
 namespace detail {
@@ -40,10 +40,10 @@ class EdgeSlabs;
 }
 
 // d(p, x, v) (eq. 2) [m]; x, v in the frame the primitive is expressed in; v need not be unit.
-double extent(const perception::Primitive& p, const Eigen::Vector3d& x, const Eigen::Vector3d& v);
+double extent(const domain::Primitive& p, const Eigen::Vector3d& x, const Eigen::Vector3d& v);
 
 // The width of p's projection onto the unit direction v [m] (see above).
-double size_along(const perception::Primitive& p, const Eigen::Vector3d& v);
+double size_along(const domain::Primitive& p, const Eigen::Vector3d& v);
 
 class ShapeQuery;
 
@@ -61,7 +61,7 @@ struct EndEffectorExtents {
   Eigen::Vector3d x_axis = Eigen::Vector3d::Zero(), z_axis = Eigen::Vector3d::Zero();
   mutable double size_x_ = std::numeric_limits<double>::quiet_NaN(), size_z_ = size_x_;
 };
-EndEffectorExtents extents_at(const perception::Primitive& p, const geometry::Pose3& e);
+EndEffectorExtents extents_at(const domain::Primitive& p, const geometry::Pose3& e);
 
 // A primitive prepared for many extent queries: a plane's polygon is taken into its own frame
 // once, not per query, and the chords of the last position are remembered — S_red's turns of
@@ -70,7 +70,7 @@ EndEffectorExtents extents_at(const perception::Primitive& p, const geometry::Po
 // several threads at once.
 class ShapeQuery {
  public:
-  explicit ShapeQuery(const perception::Primitive& p);
+  explicit ShapeQuery(const domain::Primitive& p);
   ~ShapeQuery();
   double extent(const Eigen::Vector3d& x, const Eigen::Vector3d& v) const;
   // size_along(p, v), v a unit vector.
@@ -82,7 +82,7 @@ class ShapeQuery {
   double plane_extent(const Eigen::Vector3d& x_P, const Eigen::Vector3d& v_P) const;
   bool inside(const Eigen::Vector2d& q) const;
   double chord(const Eigen::Vector2d& q, const Eigen::Vector2d& u) const;
-  const perception::Primitive& p_;
+  const domain::Primitive& p_;
   geometry::Pose3 X_PF_;                   // world (the primitive's frame F) to the plane's frame P
   std::vector<Eigen::Vector2d> polygon_;   // planes: the boundary in P
   struct Chord {

@@ -68,7 +68,7 @@ struct WholeBodyRuleParams {
 
 // The whole-body paper's Table I on primitives; `sampling` gives S_red's steps and the reporting
 // threshold. Labels: Sp, Ln, G, Hd.
-void whole_body_rules(const std::vector<perception::Primitive>& primitives, const WholeBodyRuleParams& rules,
+void whole_body_rules(const std::vector<domain::Primitive>& primitives, const WholeBodyRuleParams& rules,
                       const ExtractionParams& sampling, Extraction& out);
 
 // A surface patch as the fusion paper's heuristics read it (perception's SurfacePatch message).

@@ -23,12 +23,16 @@
 #include <vector>
 
 #include "afford/common/geometry.hpp"
+#include "afford/domain/primitive.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/perception/curved_primitives.hpp"
 #include "afford/perception/plane_segmentation.hpp"
-#include "afford/perception/primitive.hpp"
 
 namespace afford::perception {
+
+// Perception makes the domain's primitives.
+using domain::Primitive;
+using domain::up_angle;
 
 struct DescriptionParams {
   double sigma_1m = 0.0015;            // depth noise at 1 m [m]

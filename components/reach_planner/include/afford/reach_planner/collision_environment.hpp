@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "afford/domain/primitive.hpp"
 #include "afford/robot/robot_model.hpp"
 
 namespace afford::reach_planner {
@@ -50,6 +51,10 @@ struct ObstaclePrimitive {
   // Plane: perception's planar score (hierarchy paper eq. 1); 1 when unknown.
   double planar_score = 1.0;
 };
+
+// A perceived primitive (in the world frame) as an obstacle: planes keep their boundary and
+// planar score, cylinders their radius, spheres and rings their centre (parameters) and radii.
+ObstaclePrimitive to_obstacle(const domain::Primitive& p);
 
 struct EnvironmentParams {
   double plane_thickness = 0.03;  // planes become boxes this thick behind their surface [m]

@@ -2,15 +2,10 @@
 #pragma once
 
 #include "afford/reach_planner/reach_planner.hpp"
-#include "afford_msgs/msg/Primitive.h"
 #include "afford_msgs/msg/ReachPlan.h"
 #include "afford_msgs/msg/ReachRequest.h"
 
 namespace afford::reach_planner {
-
-// A perceived primitive as an obstacle. Throws InvalidInput naming the primitive and the field
-// at fault (unknown type, parameters of the wrong count, a non-finite pose or radius).
-ObstaclePrimitive from_msg(const afford_msgs::msg::Primitive& in);
 
 // A request as the planner sees it. Throws InvalidInput naming the field at fault (a non-finite
 // pose or a quaternion far from unit).

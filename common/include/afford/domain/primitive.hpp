@@ -1,17 +1,19 @@
-// One environmental primitive (hierarchy paper II-A) as every stage after perception sees it:
-// frame, extents, boundary, shape scores, up-vector. No PCL here: the affordance hierarchy, fusion
-// and the planner include this and nothing of perception's internals.
+// One environmental primitive (hierarchy paper II-A), the domain side of afford_msgs/Primitive:
+// frame, extents, boundary, shape scores, up-vector. Perception makes them; the affordance
+// hierarchy, the planner and demonstration learning read them from /afford/primitives
+// (afford/dds/primitive_messages.hpp). Pure C++: no PCL, no DDS.
 #pragma once
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "afford/common/geometry.hpp"
 
-namespace afford::perception {
+namespace afford::domain {
 
 struct Primitive {
   enum class Type : std::uint8_t { Plane = 0, Cylinder = 1, Sphere = 2, Torus = 3 } type = Type::Plane;
@@ -50,4 +52,14 @@ inline double up_angle(const Primitive& p) {
   return std::acos(std::clamp(c, -1.0, 1.0));
 }
 
-}  // namespace afford::perception
+// Why `p` is not a primitive any stage can use (empty when it is): a parameter, pose, extent,
+// boundary point, up-vector or area that is not finite; coordinates or extents beyond 10 km (no
+// sensor sees that far: the mark of overflowed input such as 3e38 coordinates); negative extents
+// or area; shape scores outside [0, 1]. from_msg refuses such a primitive, and perception drops
+// one before publishing, so it never publishes what it would itself refuse.
+std::string primitive_fault(const Primitive& p);
+// A plane without a boundary or with no extent in its plane: perception's own output never has
+// one (it is what extreme input such as rows of +-Inf leaves), and it is dropped before publishing.
+bool degenerate_plane(const Primitive& p);
+
+}  // namespace afford::domain

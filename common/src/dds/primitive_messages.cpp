@@ -1,0 +1,78 @@
+#include "afford/dds/primitive_messages.hpp"
+
+#include <cmath>
+#include <string>
+
+#include "afford/common/error.hpp"
+#include "afford/dds/conversions.hpp"
+
+namespace afford::dds {
+void to_msg(const domain::Primitive& in, afford_msgs::msg::Primitive& out) {
+  out.id(in.id);
+  out.type(static_cast<std::uint8_t>(in.type));
+  out.parameters(in.parameters);
+  to_msg(in.pose, out.pose());
+  to_msg(in.extents, out.extents());
+  out.planar_score(in.planar);
+  out.circular_score(in.circular);
+  out.spherical_score(in.spherical);
+  out.cylindrical_score(in.cylindrical);
+  out.boundary().resize(in.boundary.size());
+  for (std::size_t i = 0; i < in.boundary.size(); ++i) to_msg(in.boundary[i], out.boundary()[i]);
+  out.boundary_occluded(in.boundary_occluded);
+  to_msg(in.up, out.up());
+  out.area(in.area);
+  out.inlier_count(in.inlier_count);
+  out.fit_residual(in.fit_residual);
+}
+
+domain::Primitive from_msg(const afford_msgs::msg::Primitive& in) {
+  domain::Primitive p;
+  p.id = in.id();
+  const std::size_t expected[] = {4, 7, 4, 8};
+  if (in.type() > 3) {
+    throw InvalidInput("Primitive " + std::to_string(in.id()) + ": type " + std::to_string(in.type()) +
+                       " is not PLANE, CYLINDER, SPHERE or TORUS");
+  }
+  p.type = static_cast<domain::Primitive::Type>(in.type());
+  if (in.parameters().size() != expected[in.type()]) {
+    throw InvalidInput("Primitive " + std::to_string(in.id()) + ": parameters has " +
+                       std::to_string(in.parameters().size()) + " values, its type needs " +
+                       std::to_string(expected[in.type()]));
+  }
+  for (double v : in.parameters()) {
+    if (!std::isfinite(v)) throw InvalidInput("Primitive " + std::to_string(in.id()) + ": parameters not finite");
+  }
+  p.parameters = in.parameters();
+  try {
+    p.pose = from_msg(in.pose());
+  } catch (const InvalidInput& e) {
+    throw InvalidInput("Primitive " + std::to_string(in.id()) + ": pose: " + e.what());
+  }
+  p.extents = from_msg(in.extents());
+  p.planar = in.planar_score();
+  p.circular = in.circular_score();
+  p.spherical = in.spherical_score();
+  p.cylindrical = in.cylindrical_score();
+  for (const auto& b : in.boundary()) {
+    const Eigen::Vector3d v(b.x(), b.y(), b.z());
+    if (!v.allFinite()) throw InvalidInput("Primitive " + std::to_string(in.id()) + ": boundary point not finite");
+    p.boundary.push_back(v);
+  }
+  if (!in.boundary_occluded().empty() && in.boundary_occluded().size() != p.boundary.size()) {
+    throw InvalidInput("Primitive " + std::to_string(in.id()) + ": boundary_occluded has " +
+                       std::to_string(in.boundary_occluded().size()) + " values for " +
+                       std::to_string(p.boundary.size()) + " boundary edges");
+  }
+  p.boundary_occluded = in.boundary_occluded();
+  p.up = from_msg(in.up());
+  p.area = in.area();
+  p.inlier_count = in.inlier_count();
+  p.fit_residual = in.fit_residual();
+  if (const std::string fault = domain::primitive_fault(p); !fault.empty()) {
+    throw InvalidInput("Primitive " + std::to_string(in.id()) + ": " + fault);
+  }
+  return p;
+}
+
+}  // namespace afford::dds
