@@ -119,6 +119,7 @@ include(cmake/afford_pch.cmake)
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(components)
+add_subdirectory(tools)
 
 if(AFFORD_BUILD_TESTS)
   enable_testing()

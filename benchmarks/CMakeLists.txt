@@ -17,7 +17,7 @@ target_compile_definitions(bench_affordances PRIVATE AFFORD_SOURCE_DIR="${AFFORD
 target_include_directories(bench_affordances PRIVATE "${PROJECT_SOURCE_DIR}/tests/support")
 
 add_executable(bench_fusion bench_fusion.cpp)
-target_link_libraries(bench_fusion PRIVATE afford_hypothesis_fusion_core afford_perception_core afford_scene_source_core
+target_link_libraries(bench_fusion PRIVATE afford_tools afford_hypothesis_fusion_core afford_perception_core afford_scene_source_core
                       benchmark::benchmark)
 
 add_executable(bench_reachability bench_reachability.cpp)

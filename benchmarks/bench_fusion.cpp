@@ -11,6 +11,7 @@
 #include "afford/hypothesis_fusion/fusion.hpp"
 #include "afford/perception/pipeline.hpp"
 #include "afford/scene_source/source.hpp"
+#include "afford/tools/extraction_samples.hpp"
 
 namespace {
 
@@ -101,7 +102,7 @@ const SceneSamples& scene_samples(const std::string& name) {
     std::vector<std::uint32_t> ids(frame.primitives.size());
     for (std::size_t i = 0; i < ids.size(); ++i) ids[i] = std::uint32_t(i);
     out.frames.emplace_back();
-    hf::samples_from_extraction(extraction, ids, 0, out.frames.back(), &actions);
+    afford::tools::samples_from_extraction(extraction, ids, 0, out.frames.back(), &actions);
   }
   return cache.emplace(name, std::move(out)).first->second;
 }

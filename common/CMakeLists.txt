@@ -28,7 +28,7 @@ add_library(afford_dds STATIC
   src/dds/shutdown.cpp
   src/dds/conversions.cpp
   src/dds/affordance_array.cpp
-  src/dds/primitive_messages.cpp
+  src/dds/domain_messages.cpp
   src/dds/cli.cpp
   src/dds/input.cpp
   src/dds/realtime.cpp

@@ -149,29 +149,4 @@ std::size_t to_msg(const std::vector<SourceExtraction>& sources, const std::stri
   return group.size() - kept;
 }
 
-PatchObservation from_msg(const afford_msgs::msg::SurfacePatch& in) {
-  const std::string at = "SurfacePatch " + std::to_string(in.id()) + ": ";
-  PatchObservation p;
-  p.id = in.id();
-  try {
-    p.local_curvature_frame = dds::from_msg(in.local_curvature_frame());
-  } catch (const InvalidInput& e) {
-    throw InvalidInput(at + "local_curvature_frame: " + e.what());
-  }
-  p.normal = Eigen::Vector3d(in.normal().x(), in.normal().y(), in.normal().z());
-  if (!p.normal.allFinite() || p.normal.norm() < 1e-9) throw InvalidInput(at + "normal is not a finite non-zero vector");
-  p.normal.normalize();
-  p.kappa_min = in.curvature_min();
-  p.kappa_max = in.curvature_max();
-  p.area = in.area();
-  p.radius = in.radius();
-  for (const auto& [name, value] : {std::pair<const char*, double>{"curvature_min", p.kappa_min},
-                                    {"curvature_max", p.kappa_max}, {"area", p.area}, {"radius", p.radius}}) {
-    if (!std::isfinite(value)) throw InvalidInput(at + name + " is not finite");
-  }
-  if (p.area < 0.0 || p.radius < 0.0) throw InvalidInput(at + "area and radius must be >= 0");
-  p.primitive_id = in.primitive_id();
-  return p;
-}
-
 }  // namespace afford::affordance_hierarchy

@@ -7,10 +7,13 @@
 #include <map>
 #include <tuple>
 
-#include "afford/affordance_hierarchy/decision.hpp"
+#include "afford/common/decision.hpp"
 #include "afford/common/error.hpp"
 
 namespace afford::affordance_hierarchy {
+
+using namespace decision;
+
 namespace {
 
 // Distinct decision terms one evaluation caches on the stack; far more than Table II's 20.

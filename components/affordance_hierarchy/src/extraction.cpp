@@ -6,12 +6,15 @@
 #include <limits>
 #include <unordered_map>
 
-#include "afford/affordance_hierarchy/decision.hpp"
+#include "afford/common/decision.hpp"
 #include "afford/affordance_hierarchy/properties.hpp"
 #include "afford/common/error.hpp"
 #include "polygon.hpp"
 
 namespace afford::affordance_hierarchy {
+
+using namespace decision;
+
 namespace {
 
 using Eigen::Vector2d;

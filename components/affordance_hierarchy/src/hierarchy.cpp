@@ -10,10 +10,13 @@
 #include <sstream>
 
 #include "afford/affordance_hierarchy/compiled.hpp"
-#include "afford/affordance_hierarchy/decision.hpp"
+#include "afford/common/decision.hpp"
 #include "afford/common/error.hpp"
 
 namespace afford::affordance_hierarchy {
+
+using namespace decision;
+
 namespace {
 
 using Function = Term::Function;

@@ -11,12 +11,11 @@ int main(int argc, char** argv) {
       "afford_affordance_hierarchy: evaluates the affordance hierarchy of the hierarchy paper (Table II: grasps, "
       "support, lean, hold, lift, push, turn and their bimanual variants), scaled to an embodiment, on end-effector "
       "poses sampled on the primitives of /afford/primitives, and publishes every certainty above the threshold on "
-      "/afford/affordances. Optionally also the whole-body paper's rule set and the fusion paper's patch "
-      "heuristics (on /afford/patches).\n"
+      "/afford/affordances. Optionally also the whole-body paper's rule set.\n"
       "Examples:\n"
       "  afford_affordance_hierarchy --print-hierarchy\n"
       "  afford_affordance_hierarchy --embodiment human --threshold 0.7\n"
-      "  afford_affordance_hierarchy --extractors hierarchy whole_body_rules patch_heuristics\n"
+      "  afford_affordance_hierarchy --extractors hierarchy whole_body_rules\n"
       "  afford_affordance_hierarchy -c hierarchy.yaml --print-config"};
   afford::dds::CommonOptions common;
   afford::dds::add_common_options(app, common);
@@ -29,7 +28,7 @@ int main(int argc, char** argv) {
   afford::dds::add_config_option(app, config_file);
   app.add_option("--embodiment", embodiment, "human, armar3, armar4 or a YAML file (default armar3)");
   app.add_option("--hierarchy-file", files, "a YAML file of user affordances added to Table II (repeatable)");
-  app.add_option("--extractors", extractors, "hierarchy, whole_body_rules, patch_heuristics (default hierarchy)");
+  app.add_option("--extractors", extractors, "hierarchy, whole_body_rules (default hierarchy)");
   app.add_option("--threshold", threshold, "publish certainties at or above this (default 0.5)");
   app.add_option("--action-radius", params.extraction.action_radius,
                  "full-resolution sampling only this far from the base [m] (0, default: everywhere)");

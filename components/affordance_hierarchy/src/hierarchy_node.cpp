@@ -12,11 +12,10 @@
 #include "afford/dds/newest_first.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
-#include "afford/dds/primitive_messages.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
-#include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 
@@ -30,17 +29,17 @@ Hierarchy load_hierarchy(const HierarchyNodeParams& params) {
 
 namespace {
 
-const std::vector<std::string> kExtractors = {"hierarchy", "whole_body_rules", "patch_heuristics"};
+const std::vector<std::string> kExtractors = {"hierarchy", "whole_body_rules"};
 
 bool uses(const HierarchyNodeParams& p, const std::string& extractor) {
   return std::find(p.extractors.begin(), p.extractors.end(), extractor) != p.extractors.end();
 }
 
 const HierarchyNodeParams& checked(const HierarchyNodeParams& p) {
-  require_input(!p.extractors.empty(), "extractors: give at least one of hierarchy, whole_body_rules, patch_heuristics");
+  require_input(!p.extractors.empty(), "extractors: give at least one of hierarchy, whole_body_rules");
   for (const auto& e : p.extractors) {
     require_input(std::find(kExtractors.begin(), kExtractors.end(), e) != kExtractors.end(),
-                  "extractors: unknown extractor '" + e + "' (hierarchy, whole_body_rules or patch_heuristics)");
+                  "extractors: unknown extractor '" + e + "' (hierarchy or whole_body_rules)");
   }
   require_input(p.extraction.threshold >= 0.0 && p.extraction.threshold <= 1.0,
                 "extraction.threshold: " + std::to_string(p.extraction.threshold) + " is not in [0, 1]");
@@ -77,10 +76,7 @@ struct HierarchyNodeState {
         }()),
         primitives_reader(node.participant(), dds::ports::kPrimitives,
                           [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { on_primitives(m); },
-                          node.error_handler()),
-        patches_reader(node.participant(), dds::ports::kPatches,
-                       [this](afford_msgs::msg::SurfacePatchArray& m, const auto&) { on_patches(m); },
-                       node.error_handler()) {
+                          node.error_handler()) {
     for (const auto& label : params.labels) hierarchy.definition(label);  // throws for an unknown one
     if (params.task_focus) {
       task_reader.emplace(node.participant(), dds::ports::kTask,
@@ -147,21 +143,8 @@ struct HierarchyNodeState {
     }
     return pending;
   }
-  void on_patches(afford_msgs::msg::SurfacePatchArray& m) {
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      latest_patches = std::move(m);
-    }
-    node.count("patch_arrays_received");
-  }
-
   // With `message` just taken from `frames`.
   void process_one() {
-    std::optional<afford_msgs::msg::SurfacePatchArray> patches;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (uses(params, "patch_heuristics")) patches = latest_patches;
-    }
     const auto start = std::chrono::steady_clock::now();
     primitives.clear();
     ids.clear();
@@ -186,18 +169,6 @@ struct HierarchyNodeState {
     if (uses(params, "whole_body_rules")) {
       whole_body_rules(primitives, params.whole_body_rules, params.extraction, extraction[1]);
       sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_RULE_SET, &extraction[1], &ids, &actions[1]});
-    }
-    if (patches) {
-      observations.clear();
-      patch_ids.clear();
-      dds::for_each_decoded(node, dds::ports::kPatches.topic, patches->patches(), [&](const auto& pm) {
-        observations.push_back(from_msg(pm));
-        patch_ids.push_back(pm.id());
-      }, "patch skipped");
-      const Eigen::Vector3d up = primitives.empty() ? Eigen::Vector3d::UnitZ() : primitives.front().up;
-      patch_heuristics(observations, up, embodiment, params.patch_heuristics, params.extraction.threshold,
-                       extraction[2]);
-      sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_PATCH, &extraction[2], &patch_ids, &actions[2]});
     }
     // Samples become actions: connected regions of a label, a few samples each.
     std::size_t action_count = 0;
@@ -246,8 +217,7 @@ struct HierarchyNodeState {
   dds::Writer<afford_msgs::msg::AffordanceArrayPubSubType> affordances_writer;
 
   dds::NewestFirst<afford_msgs::msg::PrimitiveArray> frames;
-  std::mutex mutex;  // latest_patches, X_WB, pending
-  std::optional<afford_msgs::msg::SurfacePatchArray> latest_patches;
+  std::mutex mutex;  // X_WB, pending
   std::optional<PendingTask> pending;
   geometry::Pose3 X_WB;
   dds::TfListener tf;
@@ -256,17 +226,15 @@ struct HierarchyNodeState {
   // Worker-thread state, reused every frame.
   afford_msgs::msg::PrimitiveArray message;
   std::vector<domain::Primitive> primitives;
-  std::vector<std::uint32_t> ids, patch_ids;
+  std::vector<std::uint32_t> ids;
   std::vector<std::string> labels;
-  std::vector<PatchObservation> observations;
-  std::array<Extraction, 3> extraction;  // hierarchy, whole-body rules, patch heuristics
-  std::array<std::vector<Action>, 3> actions;
+  std::array<Extraction, 2> extraction;  // hierarchy, whole-body rules
+  std::array<std::vector<Action>, 2> actions;
   std::vector<SourceExtraction> sources;
   afford_msgs::msg::AffordanceArray out;
 
   // Readers last: their callbacks use everything above.
   dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives_reader;
-  dds::Reader<afford_msgs::msg::SurfacePatchArrayPubSubType> patches_reader;
   std::optional<dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> pose_reader;
   std::optional<dds::Reader<afford_msgs::msg::TaskRequestPubSubType>> task_reader;
 };

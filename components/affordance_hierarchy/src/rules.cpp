@@ -3,10 +3,13 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "afford/affordance_hierarchy/decision.hpp"
+#include "afford/common/decision.hpp"
 #include "afford/common/error.hpp"
 
 namespace afford::affordance_hierarchy {
+
+using namespace decision;
+
 namespace {
 
 using Eigen::Vector3d;
@@ -15,11 +18,6 @@ using domain::Primitive;
 // Parallel (or anti-parallel) within 10 degrees, as properties.hpp's extent allows for planes.
 bool along(const Vector3d& a, const Vector3d& b) {
   return std::abs(a.normalized().dot(b.normalized())) > std::cos(10.0 * M_PI / 180.0);
-}
-
-double angle_between(const Vector3d& a, const Vector3d& b) {
-  if (a.norm() < 1e-12 || b.norm() < 1e-12) return M_PI / 2.0;
-  return std::acos(std::clamp(a.dot(b) / (a.norm() * b.norm()), -1.0, 1.0));
 }
 
 std::uint32_t label_index(Extraction& out, const std::string& label) {
@@ -95,41 +93,6 @@ void whole_body_rules(const std::vector<Primitive>& primitives, const WholeBodyR
         if (rule.turns == 2 && !along(R.col(1), d)) continue;
         out.affordances.push_back({rule.label, index, first + k, Extraction::kNone, rule.certainty});
       }
-    }
-  }
-}
-
-void patch_heuristics(const std::vector<PatchObservation>& patches, const Vector3d& up, const Embodiment& embodiment,
-                      const PatchHeuristicParams& params, double threshold, Extraction& out) {
-  start(out);
-  const std::uint32_t g = label_index(out, "G"), ps = label_index(out, "Ps"), sp = label_index(out, "Sp");
-  const double eps = params.orientation_epsilon;
-  for (std::uint32_t index = 0; index < patches.size(); ++index) {
-    const PatchObservation& patch = patches[index];
-    if (!patch.normal.allFinite() || patch.normal.norm() < 1e-9 || !std::isfinite(patch.kappa_min) ||
-        !std::isfinite(patch.kappa_max)) {
-      continue;
-    }
-    const double tilt = angle_between(patch.normal, up);  // 0: facing up
-    const bool convex = patch.kappa_min < -params.kappa_flat;
-    const bool flat = std::abs(patch.kappa_min) <= params.kappa_flat && std::abs(patch.kappa_max) <= params.kappa_flat;
-    // Graspability: convex, upper hemisphere (normal within pi/2 of up: not_gamma_r at pi/2),
-    // small enough for the hand.
-    const double grasp = convex && patch.radius <= 0.5 * embodiment.hand_span ? not_gamma_r(M_PI / 2.0, tilt) : 0.0;
-    const double push = delta_r(M_PI / 2.0, eps, tilt);
-    const double place = flat && patch.area >= params.place_area ? delta_r(0.0, eps, tilt) : 0.0;
-    if (std::max({grasp, push, place}) < threshold) continue;
-    // The hand's pose: y along the minimal curvature direction, z into the surface.
-    const Eigen::Matrix3d L = patch.local_curvature_frame.rotation_matrix();
-    Eigen::Matrix3d R;
-    R.col(2) = -L.col(2);
-    R.col(1) = L.col(1);
-    R.col(0) = R.col(1).cross(R.col(2));
-    out.poses.push_back({index, geometry::Pose3(R, patch.local_curvature_frame.translation()), 0.0});
-    ++out.stats.samples;
-    const auto pose = std::uint32_t(out.poses.size() - 1);
-    for (const auto& [label, c] : {std::pair{g, grasp}, std::pair{ps, push}, std::pair{sp, place}}) {
-      if (c >= threshold) out.affordances.push_back({label, index, pose, Extraction::kNone, c});
     }
   }
 }

@@ -9,7 +9,7 @@
 #include "afford/common/error.hpp"
 #include "afford/demonstration_learning/segments.hpp"
 #include "afford/dds/conversions.hpp"
-#include "afford/dds/primitive_messages.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/dds/input.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"

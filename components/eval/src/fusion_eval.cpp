@@ -10,13 +10,15 @@
 #include <random>
 
 #include "afford/affordance_hierarchy/extraction.hpp"
-#include "afford/affordance_hierarchy/rules.hpp"
+#include "afford/affordance_hierarchy/actions.hpp"
 #include "afford/common/error.hpp"
 #include "afford/common/log.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/hypothesis_fusion/fusion.hpp"
+#include "afford/hypothesis_fusion/patch_heuristics.hpp"
 #include "afford/perception/pipeline.hpp"
 #include "afford/scene_source/readers.hpp"
+#include "afford/tools/extraction_samples.hpp"
 
 namespace afford::eval {
 namespace {
@@ -289,7 +291,7 @@ int evaluate_fusion_sequence(const std::string& dir, const FusionEvalOptions&) {
   perception::PerceptionPipeline pipeline;
   perception::PerceptionFrame frame;
   hf::Fusion fusion{hf::FusionParams{}};
-  ah::Extraction extraction, patch_extraction;
+  ah::Extraction extraction;
   std::vector<ah::Action> actions;
   nlohmann::json per_frame = nlohmann::json::array();
   std::map<std::uint64_t, Pose3> previous;  // id -> mean, the frame before
@@ -303,26 +305,15 @@ int evaluate_fusion_sequence(const std::string& dir, const FusionEvalOptions&) {
     extractor.extract(frame.primitives, extraction);
     ah::group_actions(extraction, ah::ActionParams{}, actions);
     std::vector<hf::AffordanceSample> samples;
-    hf::samples_from_extraction(extraction, ids, 0, samples, &actions);
+    afford::tools::samples_from_extraction(extraction, ids, 0, samples, &actions);
     std::vector<hf::ActionObservation> observations;
     hf::observations_from_samples(samples, Pose3(), observations);
     const auto stats = fusion.step(f / 30.0, observations, Pose3(), 0);
     // The patches as the fusion paper's own observations (stream 2).
-    std::vector<ah::PatchObservation> patches;
-    for (const auto& p : frame.patches) {
-      ah::PatchObservation o;
-      o.id = p.id;
-      o.local_curvature_frame = p.local_curvature_frame;
-      o.normal = p.normal;
-      o.kappa_min = p.kappa_min, o.kappa_max = p.kappa_max;
-      o.area = p.area, o.radius = p.radius;
-      o.primitive_id = p.primitive_id;
-      patches.push_back(o);
-    }
+    const std::vector<afford::domain::SurfacePatch> patches(frame.patches.begin(), frame.patches.end());
     const Eigen::Vector3d up = frame.primitives.empty() ? Eigen::Vector3d::UnitZ() : frame.primitives.front().up;
-    ah::patch_heuristics(patches, up, embodiment, ah::PatchHeuristicParams{}, 0.5, patch_extraction);
     std::vector<hf::ActionObservation> patch_observations;
-    hf::observations_from_patches(patches, patch_extraction, 3, Pose3(), patch_observations);
+    hf::observations_from_patches(patches, up, hf::PatchHeuristicParams{}, 3, Pose3(), patch_observations);
     const auto patch_stats = fusion.step(f / 30.0, patch_observations, Pose3(), 2);
     std::size_t kept = 0;
     for (const auto& h : fusion.hypotheses()) {

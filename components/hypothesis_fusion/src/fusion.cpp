@@ -412,67 +412,6 @@ void observations_from_samples(const std::vector<AffordanceSample>& samples, con
     out.push_back(make_action(samples[first[k]], members[k], samples[first[k]].action != 0));
 }
 
-void samples_from_extraction(const affordance_hierarchy::Extraction& extraction,
-                             const std::vector<std::uint32_t>& primitive_ids, std::uint8_t source,
-                             std::vector<AffordanceSample>& out,
-                             const std::vector<affordance_hierarchy::Action>* actions) {
-  const auto add = [&](const affordance_hierarchy::Extraction::Affordance& a, std::uint32_t action) {
-    AffordanceSample s;
-    s.label = extraction.label(a);
-    s.source = source;
-    s.certainty = a.certainty;
-    const std::uint32_t id = a.primitive < primitive_ids.size() ? primitive_ids[a.primitive] : a.primitive;
-    s.primitive_ids.push_back(id);
-    s.X_FE.push_back(extraction.e1(a));
-    if (a.bimanual()) {
-      s.primitive_ids.push_back(id);
-      s.X_FE.push_back(extraction.e2(a));
-    }
-    s.action = action;
-    out.push_back(std::move(s));
-  };
-  if (actions == nullptr) {
-    out.reserve(out.size() + extraction.affordances.size());
-    for (const auto& a : extraction.affordances) add(a, 0);
-    return;
-  }
-  std::uint32_t number = 0;
-  for (const auto& action : *actions) {
-    ++number;
-    for (std::uint32_t i : action.samples) add(extraction.affordances[i], number);
-  }
-}
-
-void observations_from_patches(const std::vector<affordance_hierarchy::PatchObservation>& patches,
-                               const affordance_hierarchy::Extraction& extraction, std::uint8_t source,
-                               const Pose3& X_WF, std::vector<ActionObservation>& out) {
-  const std::size_t first = out.size();
-  for (const auto& patch : patches) {
-    ActionObservation o;
-    o.X_WA = X_WF * patch.local_curvature_frame;
-    o.X_AE.push_back(Pose3());
-    // A patch is a region: a disc of its radius about its normal, whose centre moves with how
-    // the surface is segmented (covariance r^2 / 4 along each in-plane axis).
-    const Eigen::Vector3d n = (X_WF.rotation() * patch.normal).normalized();
-    o.spread = 0.25 * patch.radius * patch.radius * (Eigen::Matrix3d::Identity() - n * n.transpose());
-    o.extent = Eigen::Vector3d(patch.radius, patch.radius, 0.0);
-    if (patch.primitive_id != affordance_hierarchy::Extraction::kNone) o.primitive_ids.push_back(patch.primitive_id);
-    out.push_back(std::move(o));
-  }
-  for (const auto& a : extraction.affordances) {
-    AFFORD_DEMAND(a.primitive < patches.size() && !a.bimanual());
-    ActionObservation& o = out[first + a.primitive];
-    o.X_AE[0] = patches[a.primitive].local_curvature_frame.inverse() * extraction.e1(a);
-    auto same = std::find_if(o.affordances.begin(), o.affordances.end(),
-                             [&](const ObservedAffordance& b) { return b.label == extraction.label(a); });
-    if (same == o.affordances.end()) {
-      o.affordances.push_back({extraction.label(a), a.certainty, source});
-    } else {
-      same->certainty = std::max(same->certainty, a.certainty);
-    }
-  }
-}
-
 void Fusion::restore(std::vector<Hypothesis> hypotheses, std::uint64_t next_id) {
   for (const auto& h : hypotheses) {
     require_input(h.id < next_id, "snapshot: hypothesis id " + std::to_string(h.id) + " is not below next_id " +

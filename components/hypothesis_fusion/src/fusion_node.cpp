@@ -9,10 +9,9 @@
 #include <mutex>
 #include <optional>
 
-#include "afford/affordance_hierarchy/affordance_messages.hpp"
-#include "afford/affordance_hierarchy/embodiment.hpp"
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/dds/input.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
@@ -40,6 +39,7 @@ const FusionNodeParams& checked(const FusionNodeParams& p) {
   require_input(p.snapshot_period > 0.0, "snapshot_period: " + std::to_string(p.snapshot_period) + " must be positive");
   if (!p.camera_pose.empty()) geometry::pose_from_vector(p.camera_pose, "camera_pose");
   p.fusion.validate();
+  p.patch_heuristics.validate();
   return p;
 }
 
@@ -53,7 +53,6 @@ struct FusionNodeState {
   FusionNodeState(dds::Node& node, const FusionNodeParams& p)
       : node(node),
         params(checked(p)),
-        embodiment(affordance_hierarchy::load_embodiment(params.embodiment)),
         fusion(params.fusion),
         tf(node, params.tf),
         hypotheses_writer(node.participant(), dds::ports::kHypotheses) {
@@ -168,13 +167,11 @@ struct FusionNodeState {
     if (stream == 2) {
       patches.clear();
       dds::for_each_decoded(node, dds::ports::kPatches.topic, patches_in.patches(),
-                            [&](const auto& pm) { patches.push_back(affordance_hierarchy::from_msg(pm)); }, "patch skipped");
+                            [&](const auto& pm) { patches.push_back(dds::from_msg(pm)); }, "patch skipped");
       // The heuristics compare normals with up in the patches' own frame (world up seen from F).
       const Eigen::Vector3d up_F = X_WF->rotation().conjugate() * Eigen::Vector3d::UnitZ();
-      affordance_hierarchy::patch_heuristics(patches, up_F, embodiment, params.patch_heuristics, params.patch_threshold,
-                                             extraction);
-      observations_from_patches(patches, extraction, afford_msgs::msg::Affordance_Constants::SOURCE_PATCH, *X_WF,
-                                observations);
+      observations_from_patches(patches, up_F, params.patch_heuristics, afford_msgs::msg::Affordance_Constants::SOURCE_PATCH,
+                                *X_WF, observations);
     } else {
       samples.clear();
       pose_table.assign(affordances_in);
@@ -250,7 +247,6 @@ struct FusionNodeState {
 
   dds::Node& node;
   FusionNodeParams params;
-  affordance_hierarchy::Embodiment embodiment;
   dds::AffordancePoses pose_table;  // the affordance array's poses, decoded once per frame
   Fusion fusion;
   std::optional<geometry::Pose3> static_X_WC;
@@ -271,8 +267,7 @@ struct FusionNodeState {
   afford_msgs::msg::AffordanceArray affordances_in;
   afford_msgs::msg::SurfacePatchArray patches_in;
   std::vector<AffordanceSample> samples;
-  std::vector<affordance_hierarchy::PatchObservation> patches;
-  affordance_hierarchy::Extraction extraction;
+  std::vector<domain::SurfacePatch> patches;
   std::vector<ActionObservation> observations;
   afford_msgs::msg::HypothesisArray out;
 

@@ -12,7 +12,7 @@
 #include "afford/dds/newest_first.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
-#include "afford/dds/primitive_messages.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/perception/perception_messages.hpp"
 #include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -105,7 +105,7 @@ struct PerceptionNodeState {
         continue;
       }
       patches.emplace_back();
-      to_msg(patch, patches.back());
+      dds::to_msg(patch, patches.back());
     }
     patches_writer.write(patches_message);
     if (dropped > 0) node.count("invalid_primitives_dropped", dropped);

@@ -391,7 +391,7 @@ void PatchFrame::emit(const Eigen::Vector3d& up_C, std::vector<SurfacePatchResul
     p.gaussian_curvature = a.K / c;
     p.area = a.area;
     p.radius = std::sqrt(a.area / M_PI);
-    p.sample_count = a.count;
+    p.point_count = a.count;
     if (a.candidate != kNone && 2 * a.votes > a.count) p.primitive_id = a.candidate;
     p.id = std::uint32_t(out.size() + 1);
     index_of[sv] = std::int32_t(out.size());

@@ -14,7 +14,7 @@
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/follow_joint_trajectory.hpp"
 #include "afford/dds/input.hpp"
-#include "afford/dds/primitive_messages.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/reach_planner/planner_messages.hpp"
 #include "afford/robot/joint_state.hpp"

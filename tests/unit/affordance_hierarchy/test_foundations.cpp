@@ -7,13 +7,14 @@
 #include <filesystem>
 #include <fstream>
 
-#include "afford/affordance_hierarchy/decision.hpp"
+#include "afford/common/decision.hpp"
 #include "afford/affordance_hierarchy/embodiment.hpp"
 #include "afford/affordance_hierarchy/properties.hpp"
 #include "afford/common/error.hpp"
 #include "shapes.hpp"
 
 using namespace afford::affordance_hierarchy;
+using namespace afford::decision;
 using afford::geometry::Pose3;
 using afford::domain::Primitive;
 using Eigen::Vector3d;

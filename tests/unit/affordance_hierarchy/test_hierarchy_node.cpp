@@ -17,10 +17,9 @@
 #include "afford/affordance_hierarchy/hierarchy_node.hpp"
 #include "afford/common/error.hpp"
 #include "afford/dds/affordance_array.hpp"
-#include "afford/dds/primitive_messages.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
-#include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "shapes.hpp"
@@ -138,30 +137,13 @@ TEST(HierarchyNode, EveryExtractorContributesAndMaxPublishedKeepsEveryLabel) {
   options.participant = afford::test::loopback_participant(115);
   options.status_period = 0;
   ah::HierarchyNodeParams params;
-  params.extractors = {"hierarchy", "whole_body_rules", "patch_heuristics"};
+  params.extractors = {"hierarchy", "whole_body_rules"};
   params.max_published = 300;
   ah::HierarchyNode node(params, options);
   std::thread worker([&] { node.run(); });
 
   Peer peer(115);
-  afford::dds::Writer<afford_msgs::msg::SurfacePatchArrayPubSubType> patches(peer.participant, "/afford/patches",
-                                                                            "state");
-  ASSERT_TRUE(eventually([&] { return peer.matched() && patches.matched_readers() > 0; }));
-  afford_msgs::msg::SurfacePatchArray patch_message;
-  patch_message.patches().resize(2);
-  auto& wall = patch_message.patches()[0];  // a flat patch facing +x: pushable
-  wall.id(3);
-  wall.normal().x(1.0);
-  wall.local_curvature_frame().orientation().w(1.0);
-  wall.area(0.003);
-  wall.radius(0.03);
-  auto& broken = patch_message.patches()[1];  // a zero normal: skipped and counted
-  broken.id(4);
-  broken.local_curvature_frame().orientation().w(1.0);
-  patches.write(patch_message);
-  // The node uses the newest patches it has when primitives arrive: wait until it has them.
-  ASSERT_TRUE(eventually([&] { return node.node().counter("patch_arrays_received") >= 1; }, std::chrono::seconds(60)))
-      << "the node received no SurfacePatchArray within 60 s of writing one";
+  ASSERT_TRUE(eventually([&] { return peer.matched(); }));
   auto message = scene(43);
   peer.primitives.write(message);
   ASSERT_TRUE(peer.received());
@@ -181,11 +163,10 @@ TEST(HierarchyNode, EveryExtractorContributesAndMaxPublishedKeepsEveryLabel) {
   EXPECT_TRUE(labels.count({Constants::SOURCE_HIERARCHY, "Bi-Tn"}));
   EXPECT_TRUE(labels.count({Constants::SOURCE_HIERARCHY, "Sp"}));
   EXPECT_TRUE(labels.count({Constants::SOURCE_RULE_SET, "Sp"}));
-  EXPECT_TRUE(labels.count({Constants::SOURCE_PATCH, "Ps"}));
   EXPECT_TRUE(sources.count(Constants::SOURCE_HIERARCHY));
   EXPECT_TRUE(sources.count(Constants::SOURCE_RULE_SET));
-  EXPECT_TRUE(sources.count(Constants::SOURCE_PATCH));
-  EXPECT_GE(node.node().counter("bad_inputs"), 2u);  // the bad primitive and the bad patch
+  EXPECT_EQ(sources.size(), 2u);
+  EXPECT_GE(node.node().counter("bad_inputs"), 1u);  // the bad primitive
 }
 
 TEST(HierarchyNode, BadParametersAreRefusedNamingTheValue) {
@@ -212,25 +193,6 @@ TEST(HierarchyNode, BadParametersAreRefusedNamingTheValue) {
   p = {};
   p.hierarchy_files = {"/nonexistent/mine.yaml"};
   EXPECT_NE(error_of(p).find("/nonexistent/mine.yaml"), std::string::npos);
-}
-
-TEST(AffordanceMessages, PatchesDecodeAndBadOnesNameTheField) {
-  afford_msgs::msg::SurfacePatch m;
-  m.id(5);
-  m.normal().z(2.0);
-  m.local_curvature_frame().orientation().w(1.0);
-  m.curvature_min(-10.0);
-  m.area(0.01);
-  const auto p = ah::from_msg(m);
-  EXPECT_NEAR(p.normal.z(), 1.0, 1e-12);  // normalized
-  EXPECT_EQ(p.kappa_min, -10.0);
-  m.curvature_max(std::nan(""));
-  try {
-    ah::from_msg(m);
-    FAIL() << "a NaN curvature was accepted";
-  } catch (const afford::InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("SurfacePatch 5: curvature_max"), std::string::npos) << e.what();
-  }
 }
 
 // to_msg selects before it builds messages, by each pair's quota; a plain round robin over

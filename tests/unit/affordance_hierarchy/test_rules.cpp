@@ -1,5 +1,5 @@
-// The other papers' rule sets as extractors: the whole-body paper's Table I on primitives and the
-// fusion paper's Table I on surface patches, with closed-form cases for each rule and its EEF.
+// The whole-body paper's rule set as an extractor: its Table I on primitives, with closed-form
+// cases for each rule and its EEF.
 #include <gtest/gtest.h>
 
 #include <map>
@@ -70,41 +70,5 @@ TEST(WholeBodyRules, TableOneOnAFloorAWallABoxFaceARailAndACan) {
     } else {
       EXPECT_GT(std::abs(R.col(0).z()), 0.98);  // x along the (vertical) axis, y closing around it
     }
-  }
-}
-
-TEST(PatchHeuristics, FusionTableOneGraspablePushablePlacable) {
-  const auto armar3 = load_embodiment("armar3");
-  auto patch = [](const Vector3d& n, double kmin, double kmax, double area, double radius) {
-    PatchObservation p;
-    p.normal = n.normalized();
-    p.kappa_min = kmin, p.kappa_max = kmax, p.area = area, p.radius = radius;
-    p.local_curvature_frame = afford::test::hand({0, 0, 0}, n, n.unitOrthogonal());
-    return p;
-  };
-  const std::vector<PatchObservation> patches = {
-      patch({0, 0, 1}, -25, -20, 0.003, 0.03),                       // 0 top of a ball: graspable
-      patch({1, 0, 0}, -0.5, 0.5, 0.003, 0.03),                      // 1 flat wall patch: pushable
-      patch({0, 0, 1}, -0.5, 0.5, 0.003, 0.03),                      // 2 flat up: placable
-      patch(Vector3d(1, 0, 1), -0.5, 0.5, 0.003, 0.03),              // 3 flat 45 degrees: none
-      patch({0, 0, 1}, -25, -20, 0.05, 0.2),                         // 4 convex but too big for the hand
-      patch({0, 0, -1}, -25, -20, 0.003, 0.03)};                     // 5 convex facing down: not graspable
-  Extraction out;
-  patch_heuristics(patches, Vector3d::UnitZ(), armar3, PatchHeuristicParams{}, 0.5, out);
-  auto t = tally(out);
-  EXPECT_GT((t[{"G", 0}].second), 0.99);
-  EXPECT_EQ((t[{"Sp", 0}].first), 0);
-  EXPECT_GT((t[{"Ps", 1}].second), 0.99);
-  EXPECT_EQ((t[{"G", 1}].first), 0);
-  EXPECT_GT((t[{"Sp", 2}].second), 0.99);
-  EXPECT_EQ((t[{"Ps", 2}].first), 0);
-  for (const char* label : {"G", "Ps", "Sp"}) EXPECT_EQ((t[{label, 3}].first), 0) << label;
-  EXPECT_EQ((t[{"G", 4}].first), 0);
-  EXPECT_EQ((t[{"G", 5}].first), 0);
-  for (const auto& a : out.affordances) {
-    const Eigen::Matrix3d R = out.e1(a).rotation_matrix();
-    const PatchObservation& p = patches[a.primitive];
-    EXPECT_NEAR(R.col(2).dot(-p.normal), 1.0, 1e-9);  // z into the surface
-    EXPECT_NEAR(R.col(1).dot(p.local_curvature_frame.rotation_matrix().col(1)), 1.0, 1e-9);  // y = LCF's y
   }
 }

@@ -10,7 +10,7 @@
 #include "afford/common/error.hpp"
 #include "afford/dds/affordance_array.hpp"
 #include "afford/dds/conversions.hpp"
-#include "afford/dds/primitive_messages.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/demonstration_learning/demonstration_node.hpp"
 #include "afford/demonstration_learning/segments.hpp"
 #include "afford/demonstration_learning/synthetic.hpp"

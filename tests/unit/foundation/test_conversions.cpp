@@ -1,5 +1,5 @@
 // Round trips of every IDL <-> domain conversion in afford/dds/conversions.hpp and
-// afford/dds/primitive_messages.hpp.
+// afford/dds/domain_messages.hpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,7 +12,7 @@
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/participant.hpp"
 #include "afford/dds/ports.hpp"
-#include "afford/dds/primitive_messages.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
@@ -260,5 +260,57 @@ TEST(Conversions, PrimitiveRoundTripsAndBadMessagesNameTheField) {
     FAIL() << "accepted 3 boundary flags for 4 edges";
   } catch (const InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("boundary_occluded"), std::string::npos) << e.what();
+  }
+}
+
+TEST(Conversions, SurfacePatchRoundTripsAndBadOnesNameTheField) {
+  domain::SurfacePatch p;
+  p.id = 5;
+  p.local_curvature_frame = geometry::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY())), {1, 2, 3});
+  p.centroid = {1, 2, 3};
+  p.normal = {0, 0, 1};
+  p.direction_min = {0, 1, 0};
+  p.direction_max = {1, 0, 0};
+  p.kappa_min = -10.0, p.kappa_max = -2.0;
+  p.area = 0.01, p.radius = 0.05;
+  p.point_count = 40;
+  p.primitive_id = 7;
+  afford_msgs::msg::SurfacePatch m;
+  afford::dds::to_msg(p, m);
+  const domain::SurfacePatch back = afford::dds::from_msg(m);
+  EXPECT_EQ(back.id, 5u);
+  EXPECT_TRUE(back.local_curvature_frame.is_approx(p.local_curvature_frame, 1e-12));
+  EXPECT_EQ(back.centroid, p.centroid);
+  EXPECT_EQ(back.direction_min, p.direction_min);
+  EXPECT_EQ(back.direction_max, p.direction_max);
+  EXPECT_EQ(back.kappa_min, -10.0);
+  EXPECT_EQ(back.kappa_max, -2.0);
+  EXPECT_EQ(back.area, 0.01);
+  EXPECT_EQ(back.radius, 0.05);
+  EXPECT_EQ(back.point_count, 40u);
+  EXPECT_EQ(back.primitive_id, 7u);
+
+  m.normal().z(2.0);
+  EXPECT_NEAR(afford::dds::from_msg(m).normal.z(), 1.0, 1e-12);  // normalized
+  m.curvature_max(std::nan(""));
+  try {
+    afford::dds::from_msg(m);
+    FAIL() << "a NaN curvature was accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("SurfacePatch 5: curvature_max"), std::string::npos) << e.what();
+  }
+  afford::dds::to_msg(p, m);
+  m.normal().z(0.0);
+  EXPECT_THROW(afford::dds::from_msg(m), InvalidInput);
+  afford::dds::to_msg(p, m);
+  m.radius(-1.0);
+  EXPECT_THROW(afford::dds::from_msg(m), InvalidInput);
+  afford::dds::to_msg(p, m);
+  m.local_curvature_frame().orientation().w(3.0);
+  try {
+    afford::dds::from_msg(m);
+    FAIL() << "a non-unit frame was accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("local_curvature_frame"), std::string::npos) << e.what();
   }
 }

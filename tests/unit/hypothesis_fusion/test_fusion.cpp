@@ -16,6 +16,7 @@
 #include "afford/common/error.hpp"
 #include "test_support.hpp"
 #include "afford/hypothesis_fusion/fusion.hpp"
+#include "afford/hypothesis_fusion/patch_heuristics.hpp"
 #include "afford/hypothesis_fusion/snapshot.hpp"
 
 namespace hf = afford::hypothesis_fusion;
@@ -534,4 +535,70 @@ TEST(Snapshot, CorruptTruncatedOrForeignFilesAreRefusedNamingWhy) {
   EXPECT_NE(error_of(load).find(path), std::string::npos);  // every message names the file
   std::filesystem::remove(path);
   EXPECT_NE(error_of(load).find("no such snapshot file"), std::string::npos);
+}
+
+// The fusion paper's Table I on surface patches, with a closed-form case for each heuristic: the
+// affordances at or above the threshold, the hand's pose on the patch, one observation per patch.
+TEST(PatchHeuristics, FusionTableOneGraspablePushablePlacable) {
+  auto patch = [](const Vector3d& n, double kmin, double kmax, double area, double radius) {
+    afford::domain::SurfacePatch p;
+    p.normal = n.normalized();
+    p.kappa_min = kmin, p.kappa_max = kmax, p.area = area, p.radius = radius;
+    Eigen::Matrix3d L;  // the LCF: z = n, y some tangent direction
+    L.col(2) = p.normal;
+    L.col(1) = p.normal.unitOrthogonal();
+    L.col(0) = L.col(1).cross(L.col(2));
+    p.local_curvature_frame = Pose3(L, Vector3d(0.1 * radius, 0, 0));
+    return p;
+  };
+  const std::vector<afford::domain::SurfacePatch> patches = {
+      patch({0, 0, 1}, -25, -20, 0.003, 0.03),           // 0 top of a ball: graspable
+      patch({1, 0, 0}, -0.5, 0.5, 0.003, 0.03),          // 1 flat wall patch: pushable
+      patch({0, 0, 1}, -0.5, 0.5, 0.003, 0.03),          // 2 flat up: placable
+      patch(Vector3d(1, 0, 1), -0.5, 0.5, 0.003, 0.03),  // 3 flat 45 degrees: none
+      patch({0, 0, 1}, -25, -20, 0.05, 0.2),             // 4 convex but too big for the hand
+      patch({0, 0, -1}, -25, -20, 0.003, 0.03)};         // 5 convex facing down: not graspable
+  const hf::PatchHeuristicParams params;  // ARMAR-III's hand span, threshold 0.5
+  const Vector3d up = Vector3d::UnitZ();
+  EXPECT_GT(hf::patch_affordances(patches[0], up, params).grasp, 0.99);
+  EXPECT_LT(hf::patch_affordances(patches[0], up, params).place, 0.5);
+  EXPECT_GT(hf::patch_affordances(patches[1], up, params).push, 0.99);
+  EXPECT_LT(hf::patch_affordances(patches[1], up, params).grasp, 0.5);
+  EXPECT_GT(hf::patch_affordances(patches[2], up, params).place, 0.99);
+  EXPECT_LT(hf::patch_affordances(patches[2], up, params).push, 0.5);
+  const hf::PatchAffordances tilted = hf::patch_affordances(patches[3], up, params);
+  EXPECT_LT(std::max({tilted.grasp, tilted.push, tilted.place}), 0.5);
+  EXPECT_LT(hf::patch_affordances(patches[4], up, params).grasp, 0.5);
+  EXPECT_LT(hf::patch_affordances(patches[5], up, params).grasp, 0.5);
+  // A hand span under twice the ball's radius: no longer graspable.
+  hf::PatchHeuristicParams small = params;
+  small.hand_span = 0.05;
+  EXPECT_LT(hf::patch_affordances(patches[0], up, small).grasp, 0.5);
+
+  // The frame F is 1 m up the world's x axis, turned a quarter about z (up unchanged).
+  const Pose3 X_WF(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ())), Vector3d(1, 0, 0));
+  std::vector<hf::ActionObservation> out;
+  hf::observations_from_patches(patches, up, params, 3, X_WF, out);
+  ASSERT_EQ(out.size(), patches.size());  // a patch that affords nothing is still an observation
+  // Patches 3-5 afford nothing: tilted by 45 degrees, too large, facing down (and vertical normals
+  // are not horizontal, so they are not pushable either).
+  const std::vector<std::vector<std::string>> expected = {{"G"}, {"Ps"}, {"Sp"}, {}, {}, {}};
+  for (std::size_t i = 0; i < patches.size(); ++i) {
+    const auto& o = out[i];
+    EXPECT_TRUE(o.X_WA.is_approx(X_WF * patches[i].local_curvature_frame, 1e-12)) << i;
+    EXPECT_NEAR(o.extent.x(), patches[i].radius, 1e-12);
+    std::vector<std::string> got;
+    for (const auto& a : o.affordances) {
+      got.push_back(a.label);
+      EXPECT_EQ(a.source, 3u);
+      EXPECT_GE(a.certainty, params.threshold);
+    }
+    EXPECT_EQ(got, expected[i]) << i;
+    if (expected[i].empty()) continue;
+    // The hand: z into the surface, y the LCF's y.
+    const Eigen::Matrix3d R = (o.X_WA * o.X_AE[0]).rotation_matrix();
+    const Vector3d n_W = X_WF.rotation() * patches[i].normal;
+    EXPECT_NEAR(R.col(2).dot(-n_W), 1.0, 1e-9) << i;
+    EXPECT_NEAR(R.col(1).dot(o.X_WA.rotation_matrix().col(1)), 1.0, 1e-9) << i;
+  }
 }

@@ -11,7 +11,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
-#include "afford/dds/primitive_messages.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/perception/perception_node.hpp"
 #include "afford/scene_source/source.hpp"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"

@@ -554,7 +554,7 @@ TEST(SurfacePatches, AreDeterministic) {
   ASSERT_EQ(fa.patches.size(), fb.patches.size());
   for (std::size_t i = 0; i < fa.patches.size(); ++i) {
     EXPECT_TRUE(fa.patches[i].centroid.isApprox(fb.patches[i].centroid));
-    EXPECT_EQ(fa.patches[i].sample_count, fb.patches[i].sample_count);
+    EXPECT_EQ(fa.patches[i].point_count, fb.patches[i].point_count);
   }
 }
 

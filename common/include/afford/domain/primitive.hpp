@@ -1,7 +1,7 @@
 // One environmental primitive (hierarchy paper II-A), the domain side of afford_msgs/Primitive:
 // frame, extents, boundary, shape scores, up-vector. Perception makes them; the affordance
 // hierarchy, the planner and demonstration learning read them from /afford/primitives
-// (afford/dds/primitive_messages.hpp). Pure C++: no PCL, no DDS.
+// (afford/dds/domain_messages.hpp). Pure C++: no PCL, no DDS.
 #pragma once
 
 #include <Eigen/Core>

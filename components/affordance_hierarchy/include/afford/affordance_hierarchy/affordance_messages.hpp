@@ -1,5 +1,4 @@
-// Affordances as ROS 2-shaped messages (afford_msgs/Affordance), and surface patches read back
-// for the patch heuristics. Round trips are tested in tests/unit/affordance_hierarchy.
+// Affordances as ROS 2-shaped messages (afford_msgs/Affordance). Round trips are tested in tests/unit/affordance_hierarchy.
 #pragma once
 
 #include <functional>
@@ -10,7 +9,6 @@
 #include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/affordance_hierarchy/rules.hpp"
 #include "afford_msgs/msg/AffordanceArray.h"
-#include "afford_msgs/msg/SurfacePatch.h"
 
 namespace afford::affordance_hierarchy {
 
@@ -39,8 +37,5 @@ struct SourceExtraction {
 using AffordanceFilter = std::function<bool(const Extraction&, const Extraction::Affordance&)>;
 std::size_t to_msg(const std::vector<SourceExtraction>& sources, const std::string& embodiment, std::size_t max,
                    afford_msgs::msg::AffordanceArray& array, const AffordanceFilter& first = {});
-
-// Throws InvalidInput naming the patch and the field at fault.
-PatchObservation from_msg(const afford_msgs::msg::SurfacePatch& in);
 
 }  // namespace afford::affordance_hierarchy

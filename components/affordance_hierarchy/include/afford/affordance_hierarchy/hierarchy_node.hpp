@@ -1,6 +1,5 @@
 // The affordance hierarchy DDS node. Ports:
 //   in  /afford/primitives   afford_msgs/msg/PrimitiveArray     state
-//   in  /afford/patches      afford_msgs/msg/SurfacePatchArray  state (patch_heuristics only)
 //   in  /tf, /tf_static, /afford/robot/base_pose: the base's position, around which
 //       extraction.action_radius (when set) bounds the full-resolution sampling
 //   in  /afford/task         afford_msgs/msg/TaskRequest        command (task_focus): a pending
@@ -9,14 +8,14 @@
 //   out /afford/affordances  afford_msgs/msg/AffordanceArray    state, the primitives' header
 //   out /afford/status       afford_msgs/msg/ComponentStatus    status: counters frames_processed,
 //       frames_dropped, bad_inputs, affordances_published, affordances_truncated,
-//       patch_arrays_received, tasks_received, task_frames (frames that kept a task's
+//       tasks_received, task_frames (frames that kept a task's
 //       affordances first), and the last frame's extraction time extract_us, actions (how many
 //       it found) and task_affordances (how many of its affordances were the task's).
 // Every primitives message yields one AffordanceArray from the configured extractors: the
-// hierarchy of Table II (source HIERARCHY), the whole-body paper's rules (RULE_SET) and the
-// fusion paper's patch heuristics on the newest patches (PATCH), grouped into actions
-// (actions.hpp): each action's kept samples are published, numbered by action. Frames are processed on a worker
-// thread, newest first, as in perception. A primitive that does not decode is skipped and
+// hierarchy of Table II (source HIERARCHY) and the whole-body paper's rules (RULE_SET), grouped
+// into actions (actions.hpp): each action's kept samples are published, numbered by action.
+// Frames are processed on a worker thread, newest first, as in perception. (The fusion paper's
+// patch heuristics are hypothesis fusion's, on /afford/patches.) A primitive that does not decode is skipped and
 // counted; the others are used.
 #pragma once
 
@@ -49,14 +48,13 @@ struct HierarchyNodeParams {
   ExtractionParams extraction;
   ActionParams actions;
   WholeBodyRuleParams whole_body_rules;
-  PatchHeuristicParams patch_heuristics;
 
   template <class Visitor>
   void visit(Visitor& v) {
     v("embodiment", embodiment, "embodiment: human, armar3, armar4 or a YAML file (Table I)");
     v("hierarchy_files", hierarchy_files, "YAML files of user affordances added to Table II");
     v("labels", labels, "hierarchy labels to extract (empty: all)");
-    v("extractors", extractors, "any of hierarchy, whole_body_rules, patch_heuristics");
+    v("extractors", extractors, "any of hierarchy, whole_body_rules");
     v("max_published", max_published, "affordances per message at most, the most certain first (0: all)");
     v("world_frame", world_frame, "the world frame of the primitives and of /tf");
     v("base_frame", base_frame, "the base frame B in /tf, whose position centres extraction.action_radius");
@@ -67,7 +65,6 @@ struct HierarchyNodeParams {
     v("extraction", extraction, "");
     v("actions", actions, "how samples become actions (connected regions of a label), and the samples each keeps");
     v("whole_body_rules", whole_body_rules, "");
-    v("patch_heuristics", patch_heuristics, "");
   }
 };
 

@@ -1,5 +1,6 @@
-// The other papers' affordance rules, as alternative extractors with the hierarchy's output
-// (Extraction, then the same AffordanceArray with source RULE_SET or PATCH).
+// The whole-body paper's affordance rules, an alternative extractor with the hierarchy's output
+// (Extraction, then the same AffordanceArray with source RULE_SET). The fusion paper's patch
+// heuristics are fusion's own (afford/hypothesis_fusion/patch_heuristics.hpp).
 //
 // The whole-body paper's Table I, on primitives:
 //   Support  planar  n up z_world, area a >= lambda1           z_eef into the surface (-n)
@@ -16,22 +17,12 @@
 // The conditions on size are hard (the table's); the orientation conditions use Delta^r of the
 // hierarchy paper (eq. 8, epsilon = pi/8) so a plane tilted by a few degrees keeps most of its
 // certainty and one tilted by 30 degrees has none.
-//
-// The fusion paper's Table I, on surface patches (supervoxels with averaged curvature):
-//   Graspability  convex (kappa_min < -kappa_flat), normal in the upper hemisphere, its radius
-//                 below half the hand span (it fits in the hand)  -> G
-//   Pushability   normal horizontal (Delta^r at pi/2)             -> Ps
-//   Placability   flat (|kappa| <= kappa_flat), normal upwards (Delta^r at 0), area at least
-//                 place_area                                      -> Sp
-// The pose is the Local Curvature Frame with z turned into the surface: y along the minimal
-// curvature direction (the fingers along it, the paper's grasp), z = -n, x = y cross z.
 #pragma once
 
 #include <Eigen/Core>
 #include <cmath>
 #include <vector>
 
-#include "afford/affordance_hierarchy/embodiment.hpp"
 #include "afford/affordance_hierarchy/extraction.hpp"
 
 namespace afford::affordance_hierarchy {
@@ -70,34 +61,5 @@ struct WholeBodyRuleParams {
 // threshold. Labels: Sp, Ln, G, Hd.
 void whole_body_rules(const std::vector<domain::Primitive>& primitives, const WholeBodyRuleParams& rules,
                       const ExtractionParams& sampling, Extraction& out);
-
-// A surface patch as the fusion paper's heuristics read it (perception's SurfacePatch message).
-struct PatchObservation {
-  std::uint32_t id = 0;
-  geometry::Pose3 local_curvature_frame;  // z = mean normal, y = mean minimal curvature direction
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-  double kappa_min = 0.0, kappa_max = 0.0;  // [1/m], normals towards the camera: convex < 0
-  double area = 0.0, radius = 0.0;          // [m^2], [m]
-  std::uint32_t primitive_id = 0xFFFFFFFFu;
-};
-
-struct PatchHeuristicParams {
-  double kappa_flat = 5.0;          // [1/m]: |kappa| below is flat (a radius over 20 cm)
-  double place_area = 0.002;        // [m^2]: a supervoxel of at least ~4.5 cm x 4.5 cm
-  double orientation_epsilon = M_PI / 8.0;  // [rad]
-
-  template <class Visitor>
-  void visit(Visitor& v) {
-    v("kappa_flat", kappa_flat, "curvatures below this are flat; convex below -kappa_flat [1/m]");
-    v("place_area", place_area, "Placability needs a patch at least this large [m^2]");
-    v("orientation_epsilon", orientation_epsilon, "half-width of the normal conditions [rad]");
-  }
-};
-
-// The fusion paper's Table I on surface patches, for an embodiment's hand (grasp size) and the
-// world's up-vector. Labels: G, Ps, Sp; `primitive` of each affordance is the patch's index.
-void patch_heuristics(const std::vector<PatchObservation>& patches, const Eigen::Vector3d& up,
-                      const Embodiment& embodiment, const PatchHeuristicParams& params, double threshold,
-                      Extraction& out);
 
 }  // namespace afford::affordance_hierarchy

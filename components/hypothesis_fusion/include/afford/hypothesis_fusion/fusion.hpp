@@ -41,8 +41,6 @@
 #include <string>
 #include <vector>
 
-#include "afford/affordance_hierarchy/actions.hpp"
-#include "afford/affordance_hierarchy/rules.hpp"
 #include "afford/hypothesis_fusion/existence.hpp"
 #include "afford/hypothesis_fusion/ukf.hpp"
 
@@ -258,23 +256,5 @@ Pose3 action_frame(const std::vector<Pose3>& X_WE);
 // samples differ in label or hand count.
 void observations_from_samples(const std::vector<AffordanceSample>& samples, const Pose3& X_WF,
                                std::vector<ActionObservation>& out);
-
-// The affordances of an extraction as samples, as the hierarchy node publishes them (to_msg):
-// `primitive_ids[i]` is the id of the i-th primitive the extraction saw. With `actions`
-// (affordance_hierarchy::group_actions), the actions' kept samples numbered by action, else every
-// affordance. Appends to `out`.
-void samples_from_extraction(const affordance_hierarchy::Extraction& extraction,
-                             const std::vector<std::uint32_t>& primitive_ids, std::uint8_t source,
-                             std::vector<AffordanceSample>& out,
-                             const std::vector<affordance_hierarchy::Action>* actions = nullptr);
-
-// Surface patches as action observations (the fusion paper's own pipeline, III-B): one per patch,
-// a region (a disc of its radius: its spread and extent), its pose the Local Curvature Frame
-// (X_WF * LCF), its affordances those `extraction` (the patch heuristics run on `patches`) found
-// on it, the end effector relative to the LCF. A patch that affords nothing is still an
-// observation: it shows the region was seen. Appends to `out`.
-void observations_from_patches(const std::vector<affordance_hierarchy::PatchObservation>& patches,
-                               const affordance_hierarchy::Extraction& extraction, std::uint8_t source,
-                               const Pose3& X_WF, std::vector<ActionObservation>& out);
 
 }  // namespace afford::hypothesis_fusion

@@ -28,11 +28,11 @@
 #include <string>
 #include <vector>
 
-#include "afford/affordance_hierarchy/rules.hpp"
 #include "afford/common/tf_buffer.hpp"
 #include "afford/dds/node.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/hypothesis_fusion/fusion.hpp"
+#include "afford/hypothesis_fusion/patch_heuristics.hpp"
 
 namespace afford::hypothesis_fusion {
 
@@ -41,13 +41,11 @@ struct FusionNodeParams {
   std::vector<double> camera_pose;
   tf::TfParams tf;
   std::vector<std::string> inputs = {"affordances", "learned_grasps", "patches"};
-  std::string embodiment = "armar3";
   double publish_min_existence = 0.0;
-  double patch_threshold = 0.5;
   std::string snapshot_file;
   double snapshot_period = 5.0;
   FusionParams fusion;
-  affordance_hierarchy::PatchHeuristicParams patch_heuristics;
+  PatchHeuristicParams patch_heuristics;
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -55,13 +53,11 @@ struct FusionNodeParams {
     v("camera_pose", camera_pose, "X_WC x y z qx qy qz qw when none is published on /afford/camera/pose; empty: none");
     v("tf", tf, "X_WF from /tf: world_frame <- an input's frame_id at its stamp, before /afford/camera/pose");
     v("inputs", inputs, "any of affordances, learned_grasps, patches");
-    v("embodiment", embodiment, "hand size for the patch heuristics: human, armar3, armar4 or a YAML file");
     v("publish_min_existence", publish_min_existence, "publish hypotheses whose existence is at least this");
-    v("patch_threshold", patch_threshold, "patch affordances at or above this certainty are observed");
     v("snapshot_file", snapshot_file, "save the hypotheses here and restore them at start; empty: none");
     v("snapshot_period", snapshot_period, "save the snapshot this often [s]");
     v("fusion", fusion, "");
-    v("patch_heuristics", patch_heuristics, "");
+    v("patch_heuristics", patch_heuristics, "the fusion paper's Table I on /afford/patches");
   }
 };
 

@@ -27,6 +27,7 @@
 
 #include "afford/common/geometry.hpp"
 #include "afford/common/point_cloud.hpp"
+#include "afford/domain/surface_patch.hpp"
 #include "afford/perception/surface_geometry.hpp"
 
 namespace afford::perception {
@@ -51,16 +52,10 @@ struct SurfacePatchParams {
   }
 };
 
-struct SurfacePatchResult {
-  std::uint32_t id = 0;
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-  Eigen::Vector3d direction_min = Eigen::Vector3d::UnitY(), direction_max = Eigen::Vector3d::UnitX();
-  double kappa_min = 0.0, kappa_max = 0.0, gaussian_curvature = 0.0;
-  double area = 0.0, radius = 0.0;
-  std::uint32_t sample_count = 0;
-  std::uint32_t primitive_id = 0xFFFFFFFFu;
-  geometry::Pose3 local_curvature_frame;
+// A patch as perception computes it: the domain's patch (what is published) and its mean
+// Gaussian curvature.
+struct SurfacePatchResult : domain::SurfacePatch {
+  double gaussian_curvature = 0.0;
 };
 
 namespace detail {

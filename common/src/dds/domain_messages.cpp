@@ -1,7 +1,8 @@
-#include "afford/dds/primitive_messages.hpp"
+#include "afford/dds/domain_messages.hpp"
 
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
@@ -72,6 +73,51 @@ domain::Primitive from_msg(const afford_msgs::msg::Primitive& in) {
   if (const std::string fault = domain::primitive_fault(p); !fault.empty()) {
     throw InvalidInput("Primitive " + std::to_string(in.id()) + ": " + fault);
   }
+  return p;
+}
+
+void to_msg(const domain::SurfacePatch& in, afford_msgs::msg::SurfacePatch& out) {
+  out.id(in.id);
+  to_msg(in.local_curvature_frame, out.local_curvature_frame());
+  to_msg(in.centroid, out.centroid());
+  to_msg(in.normal, out.normal());
+  out.curvature_max(in.kappa_max);
+  out.curvature_min(in.kappa_min);
+  to_msg(in.direction_max, out.direction_max());
+  to_msg(in.direction_min, out.direction_min());
+  out.area(in.area);
+  out.radius(in.radius);
+  out.point_count(in.point_count);
+  out.primitive_id(in.primitive_id);
+}
+
+domain::SurfacePatch from_msg(const afford_msgs::msg::SurfacePatch& in) {
+  const std::string at = "SurfacePatch " + std::to_string(in.id()) + ": ";
+  domain::SurfacePatch p;
+  p.id = in.id();
+  p.local_curvature_frame = from_msg(in.local_curvature_frame(), at + "local_curvature_frame");
+  p.centroid = from_msg(in.centroid());
+  p.normal = from_msg(in.normal());
+  p.direction_max = from_msg(in.direction_max());
+  p.direction_min = from_msg(in.direction_min());
+  for (const auto& [name, v] : {std::pair<const char*, const Eigen::Vector3d*>{"centroid", &p.centroid},
+                                {"normal", &p.normal}, {"direction_max", &p.direction_max},
+                                {"direction_min", &p.direction_min}}) {
+    if (!v->allFinite()) throw InvalidInput(at + name + " is not finite");
+  }
+  if (p.normal.norm() < 1e-9) throw InvalidInput(at + "normal is not a finite non-zero vector");
+  p.normal.normalize();
+  p.kappa_min = in.curvature_min();
+  p.kappa_max = in.curvature_max();
+  p.area = in.area();
+  p.radius = in.radius();
+  for (const auto& [name, value] : {std::pair<const char*, double>{"curvature_min", p.kappa_min},
+                                    {"curvature_max", p.kappa_max}, {"area", p.area}, {"radius", p.radius}}) {
+    if (!std::isfinite(value)) throw InvalidInput(at + name + " is not finite");
+  }
+  if (p.area < 0.0 || p.radius < 0.0) throw InvalidInput(at + "area and radius must be >= 0");
+  p.point_count = in.point_count();
+  p.primitive_id = in.primitive_id();
   return p;
 }
 

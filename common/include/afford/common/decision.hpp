@@ -1,10 +1,11 @@
-// The sigmoid decision functions of the hierarchy paper (eqs. 5-8). Lengths are in metres here,
-// so lambda_t = 1 per millimetre becomes 1000 per metre; angles in radians with lambda_r = 20.
+// The sigmoid decision functions of the hierarchy paper (eqs. 5-8), which the fusion paper's patch
+// heuristics use too. Lengths are in metres here, so lambda_t = 1 per millimetre becomes 1000 per
+// metre; angles in radians with lambda_r = 20.
 #pragma once
 
 #include <cmath>
 
-namespace afford::affordance_hierarchy {
+namespace afford::decision {
 
 inline constexpr double kLambdaT = 1000.0;       // [1/m] (paper: 1 per mm)
 inline constexpr double kLambdaR = 20.0;         // [1/rad]
@@ -39,4 +40,4 @@ inline double delta_r(double beta, double epsilon, double x) {
   return gamma_r(beta - epsilon, x) * not_gamma_r(beta + epsilon, x);
 }
 
-}  // namespace afford::affordance_hierarchy
+}  // namespace afford::decision
