@@ -79,7 +79,11 @@ afford_add_test(NAME test_affordance_hierarchy LABEL affordance_hierarchy INPUT
 
 afford_add_test(NAME test_visualizer LABEL affordance_hierarchy
   SOURCES unit/affordance_hierarchy/test_visualizer.cpp
-  LIBS afford_visualizer_core afford_affordance_hierarchy_core afford_common_pcl opencv_imgcodecs opencv_core)
+  LIBS afford_visualizer_dds afford_affordance_hierarchy_core afford_common_pcl opencv_imgcodecs opencv_core)
+
+afford_add_test(NAME test_offline_affordances LABEL tools
+  SOURCES unit/tools/test_offline_affordances.cpp
+  LIBS afford_tools)
 
 afford_add_test(NAME test_affordance_hierarchy_node LABEL affordance_hierarchy INPUT
   SOURCES unit/affordance_hierarchy/test_hierarchy_node.cpp

@@ -36,6 +36,7 @@
 #include "afford/scene_source/scene_source_node.hpp"
 #include "afford/sim_controller/sim_controller_node.hpp"
 #include "afford/pipeline/scenarios.hpp"
+#include "afford/visualizer/markers.hpp"
 #include "afford/visualizer/pictures.hpp"
 #include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"

@@ -18,12 +18,6 @@ namespace afford::visualizer::detail {
 
 cv::Scalar bgr(std::uint32_t rgb);
 
-// A pose's line: from `length` back along its z (out of the surface) to the contact.
-inline std::pair<Eigen::Vector3d, Eigen::Vector3d> pose_line(const geometry::Pose3& e, double length) {
-  const Eigen::Vector3d t = e.translation();
-  return {t - length * e.rotation_matrix().col(2), t};
-}
-
 // Throws InvalidInput naming the file when it cannot be written.
 void write_png(const cv::Mat& image, const std::string& path);
 

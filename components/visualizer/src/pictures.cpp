@@ -31,7 +31,7 @@ void draw_target(View& view, const DrawnTarget& t, bool with_text) {
   const cv::Scalar colour = detail::bgr(t.color);
   cv::Point contact, back;
   if (!view.project(t.pose.translation(), contact)) return;
-  if (view.project(detail::pose_line(t.pose, kTargetLine).first, back)) {
+  if (view.project(pose_line(t.pose, kTargetLine).first, back)) {
     cv::line(view.panel().image, back, contact, colour, 3, cv::LINE_AA);
   }
   if (t.ring) {
@@ -210,7 +210,7 @@ PictureLayout render_affordances_png(const cloud::Cloud& cloud_C, const geometry
     cv::Point p0, p1;
     for (const auto* e : {&a.e1, a.e2 ? &*a.e2 : nullptr}) {
       if (e == nullptr) continue;
-      const auto [from, to] = detail::pose_line(*e, picture.line_length);
+      const auto [from, to] = pose_line(*e, picture.line_length);
       if (camera.project(from, p0) && camera.project(to, p1)) {
         if (top) cv::line(camera.panel().image, p0, p1, cv::Scalar(20, 20, 20), thickness + 4, cv::LINE_AA);
         cv::line(camera.panel().image, p0, p1, colour, top ? thickness + 2 : thickness, cv::LINE_AA);

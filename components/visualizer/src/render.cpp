@@ -9,8 +9,6 @@
 
 #include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
-#include "afford/dds/affordance_array.hpp"
-#include "afford/dds/conversions.hpp"
 #include "canvas.hpp"
 
 namespace afford::visualizer {
@@ -48,20 +46,6 @@ std::vector<std::size_t> thinned(const std::vector<DrawnAffordance>& affordances
   return order;
 }
 
-// Drawing order: least certain first, so the certain ones end on top.
-std::vector<std::size_t> drawing_order(const std::vector<DrawnAffordance>& affordances, const RenderParams& params) {
-  std::vector<std::size_t> order;
-  for (std::size_t i = 0; i < affordances.size(); ++i) {
-    if (wanted(params, affordances[i])) order.push_back(i);
-  }
-  order = thinned(affordances, std::move(order), params.spacing);
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return affordances[a].certainty != affordances[b].certainty ? affordances[a].certainty < affordances[b].certainty
-                                                                 : a < b;
-  });
-  return order;
-}
-
 // One picture of the camera's view: the affordances `order` and then the paths. The ends of the
 // affordances' lines within the picture are added to `ends`.
 std::size_t draw_view(detail::CameraView& view, const std::vector<DrawnAffordance>& affordances,
@@ -84,7 +68,7 @@ std::size_t draw_view(detail::CameraView& view, const std::vector<DrawnAffordanc
     bool any = false;
     for (const auto* e : {&a.e1, a.e2 ? &*a.e2 : nullptr}) {
       if (e == nullptr) continue;
-      const auto [from, to] = detail::pose_line(*e, params.line_length);
+      const auto [from, to] = pose_line(*e, params.line_length);
       cv::Point p0, p1;
       if (project(from, p0) && project(to, p1)) cv::line(image, p0, p1, colour, thickness, cv::LINE_AA), any = true;
     }
@@ -112,20 +96,17 @@ std::size_t draw_view(detail::CameraView& view, const std::vector<DrawnAffordanc
 
 }  // namespace
 
-std::vector<DrawnAffordance> from_msg(const afford_msgs::msg::AffordanceArray& in) {
-  std::vector<DrawnAffordance> out;
-  out.reserve(in.affordances().size());
-  const dds::AffordancePoses poses(in);
-  for (const auto& a : in.affordances()) {
-    const auto& X = poses.of(a);
-    DrawnAffordance d;
-    d.label = a.label();
-    d.certainty = a.certainty();
-    d.e1 = X[0];
-    if (X.size() > 1) d.e2 = X[1];
-    out.push_back(std::move(d));
+std::vector<std::size_t> drawing_order(const std::vector<DrawnAffordance>& affordances, const RenderParams& params) {
+  std::vector<std::size_t> order;
+  for (std::size_t i = 0; i < affordances.size(); ++i) {
+    if (wanted(params, affordances[i])) order.push_back(i);
   }
-  return out;
+  order = thinned(affordances, std::move(order), params.spacing);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return affordances[a].certainty != affordances[b].certainty ? affordances[a].certainty < affordances[b].certainty
+                                                                 : a < b;
+  });
+  return order;
 }
 
 void certainty_colour(double c, double& r, double& g, double& b) {
@@ -251,56 +232,6 @@ std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
   }
   detail::write_png(image, path);
   return drawn;
-}
-
-void to_markers(const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
-                const std_msgs::msg::Header& header, visualization_msgs::msg::MarkerArray& out) {
-  namespace M = visualization_msgs::msg::Marker_Constants;
-  out.markers().clear();
-  visualization_msgs::msg::Marker clear;
-  clear.header(header);
-  clear.action(M::DELETEALL);
-  out.markers().push_back(clear);
-  std::map<std::string, std::size_t> marker_of;
-  auto point = [](const Vector3d& v) {
-    geometry_msgs::msg::Point p;
-    p.x(v.x()), p.y(v.y()), p.z(v.z());
-    return p;
-  };
-  for (const std::size_t i : drawing_order(affordances, params)) {
-    const DrawnAffordance& a = affordances[i];
-    auto it = marker_of.find(a.label);
-    if (it == marker_of.end()) {
-      visualization_msgs::msg::Marker m;
-      m.header(header);
-      m.ns(a.label);
-      m.id(0);
-      m.type(M::LINE_LIST);
-      m.action(M::ADD);
-      m.pose().orientation().w(1.0);
-      m.scale().x(0.004);  // line width [m]
-      m.color().a(1.0);
-      it = marker_of.emplace(a.label, out.markers().size()).first;
-      out.markers().push_back(m);
-    }
-    auto& m = out.markers()[it->second];
-    double r, g, b;
-    certainty_colour(a.certainty, r, g, b);
-    std_msgs::msg::ColorRGBA c;
-    c.r(float(r)), c.g(float(g)), c.b(float(b)), c.a(1.0f);
-    auto segment = [&](const Vector3d& p0, const Vector3d& p1) {
-      m.points().push_back(point(p0));
-      m.points().push_back(point(p1));
-      m.colors().push_back(c);
-      m.colors().push_back(c);
-    };
-    for (const auto* e : {&a.e1, a.e2 ? &*a.e2 : nullptr}) {
-      if (e == nullptr) continue;
-      const auto [from, to] = detail::pose_line(*e, params.line_length);
-      segment(from, to);
-    }
-    if (a.e2) segment(a.e1.translation(), a.e2->translation());
-  }
 }
 
 }  // namespace afford::visualizer

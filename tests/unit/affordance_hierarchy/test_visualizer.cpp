@@ -13,6 +13,7 @@
 #include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/visualizer/pictures.hpp"
+#include "afford/visualizer/markers.hpp"
 #include "afford/visualizer/render.hpp"
 #include "shapes.hpp"
 

@@ -1,16 +1,16 @@
 // Drawing affordances as the hierarchy paper's Figs. 10-12 do: every sampled end-effector pose a
 // short line (along its grasp direction z, ending at the contact) coloured from red (certainty
 // 0) to green (1), very low certainties omitted, the two hands of a bimanual pose joined by a
-// line of the pair's colour — over the scene's points, to a PNG, or as a MarkerArray for rviz2.
+// line of the pair's colour — over the scene's points, to a PNG (markers.hpp: as a MarkerArray for
+// rviz2).
 #pragma once
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "afford/common/geometry.hpp"
-#include "afford_msgs/msg/AffordanceArray.h"
-#include "visualization_msgs/msg/MarkerArray.h"
 
 namespace afford::cloud {
 struct Cloud;  // afford/common/point_cloud.hpp; kept out of this header to keep PCL out
@@ -52,8 +52,15 @@ struct DrawnPath {
   std::uint32_t color = 0x2060FF;
 };
 
-// Affordances of a message (poses in its header's frame). Throws InvalidInput for a bad pose.
-std::vector<DrawnAffordance> from_msg(const afford_msgs::msg::AffordanceArray& in);
+// A pose's line: from `length` back along its z (out of the surface) to the contact.
+inline std::pair<Eigen::Vector3d, Eigen::Vector3d> pose_line(const geometry::Pose3& e, double length) {
+  const Eigen::Vector3d t = e.translation();
+  return {t - length * e.rotation_matrix().col(2), t};
+}
+
+// The affordances drawn, by index: those wanted (label, min_certainty), thinned by `spacing`,
+// least certain first, so the certain ones end on top.
+std::vector<std::size_t> drawing_order(const std::vector<DrawnAffordance>& affordances, const RenderParams& params);
 
 // Red (0) to green (1), as r, g, b in [0, 1].
 void certainty_colour(double certainty, double& r, double& g, double& b);
@@ -68,11 +75,6 @@ void certainty_colour(double certainty, double& r, double& g, double& b);
 std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
                        const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
                        const std::string& path, const std::vector<DrawnPath>& paths = {});
-
-// One LINE_LIST marker per label (namespace = label) with per-vertex colours, in header's frame;
-// a DELETEALL first, so labels gone since the last message disappear.
-void to_markers(const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
-                const std_msgs::msg::Header& header, visualization_msgs::msg::MarkerArray& out);
 
 // Pinhole intrinsics fitted to an organized cloud by least squares (u = fx x / z + cx, ...).
 struct Pinhole {
