@@ -1,6 +1,8 @@
-# afford_tools: what the offline tools (afford_eval, the benchmarks, the visualizer's --png mode)
-# compose from several components' cores, so that no component reaches into another.
-add_library(afford_tools STATIC src/extraction_samples.cpp src/offline_affordances.cpp)
-target_include_directories(afford_tools PUBLIC include)
-target_link_libraries(afford_tools PUBLIC afford_affordance_hierarchy_core afford_hypothesis_fusion_core
-  afford_visualizer_core afford_common_pcl PRIVATE afford_perception_core afford_scene_source_core)
+# The tools that compose the components (DESIGN.md style rule 9: only they may link several):
+# afford_tools, the pieces the offline tools share; afford_eval, the evaluations; afford_pipeline,
+# every node in one process (the main job) and the planning scenarios; afford_draw, affordances
+# over a view to a PNG.
+add_subdirectory(offline)
+add_subdirectory(eval)
+add_subdirectory(pipeline)
+add_subdirectory(draw)

@@ -1,5 +1,5 @@
-# Visualizer: affordances drawn like the hierarchy paper's Figs. 10-12, to PNG and as a
-# MarkerArray; the pipeline's plan and affordance pictures (pictures.hpp).
+# Visualizer: affordances drawn like the hierarchy paper's Figs. 10-12, to PNG (the core, which
+# afford_draw and the pipeline's pictures use) and as a MarkerArray (the node).
 add_library(afford_visualizer_core STATIC src/render.cpp src/canvas.cpp src/pictures.cpp)
 target_include_directories(afford_visualizer_core PUBLIC include)
 target_link_libraries(afford_visualizer_core PUBLIC afford_common afford_robot
@@ -9,6 +9,5 @@ target_link_libraries(afford_visualizer_core PUBLIC afford_common afford_robot
 add_library(afford_visualizer_dds STATIC src/markers.cpp src/visualizer_node.cpp)
 target_link_libraries(afford_visualizer_dds PUBLIC afford_visualizer_core afford_dds)
 
-# The executable runs the node, or (--png) draws a view offline through afford_tools.
 add_executable(afford_visualizer src/visualizer_main.cpp)
-target_link_libraries(afford_visualizer PRIVATE afford_visualizer_dds afford_tools)
+target_link_libraries(afford_visualizer PRIVATE afford_visualizer_dds)

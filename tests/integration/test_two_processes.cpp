@@ -165,6 +165,22 @@ std::string run_and_capture(std::vector<std::string> argv, int& exit_code) {
 }
 }  // namespace
 
+TEST(Executables, DrawWritesAPngOfTheLabelsAskedForAndRefusesAnAmbiguousView) {
+  int code = -1;
+  const std::string png = (std::filesystem::temp_directory_path() / ("afford_draw_" + std::to_string(::getpid()) + ".png")).string();
+  const std::string log = run_and_capture({kBin + "/afford_draw", "--scene", "valve", "--labels", "Bi-Tn", "--png", png}, code);
+  EXPECT_EQ(code, 0) << log;
+  EXPECT_GT(std::filesystem::exists(png) ? std::filesystem::file_size(png) : 0u, 1000u) << log;
+  EXPECT_NE(log.find("Bi-Tn: "), std::string::npos) << log;
+  EXPECT_EQ(log.find("G-Pr: "), std::string::npos) << "a label not asked for was drawn: " << log;
+  std::filesystem::remove(png);
+  const std::string refused =
+      run_and_capture({kBin + "/afford_draw", "--scene", "valve", "--cloud", "x.pcd", "--png", png}, code);
+  EXPECT_EQ(code, 2) << refused;
+  EXPECT_NE(refused.find("exactly one of --scene or --cloud"), std::string::npos) << refused;
+  EXPECT_FALSE(std::filesystem::exists(png));
+}
+
 TEST(Executables, HelpPrintConfigAndBadYaml) {
   int code = -1;
   for (const char* exe : {"/afford_scene_source", "/afford_monitor", "/afford_perception"}) {

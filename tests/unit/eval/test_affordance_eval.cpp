@@ -14,7 +14,7 @@ namespace ev = afford::eval;
 
 TEST(AffordanceEval, PrismaticGraspsOnRealBoxFramesLieOnTheBoxesOrTheTablesRim) {
   AFFORD_REQUIRE_DATA("mosd/learn");
-  const std::string categories_file = std::string(AFFORD_SOURCE_DIR) + "/components/eval/data/mosd_learn_categories.txt";
+  const std::string categories_file = std::string(AFFORD_SOURCE_DIR) + "/tools/eval/data/mosd_learn_categories.txt";
   const auto categories = ev::read_categories(categories_file);
   std::vector<std::string> files;
   for (const auto& [name, category] : categories) {

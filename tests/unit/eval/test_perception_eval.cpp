@@ -68,7 +68,7 @@ TEST_F(PerceptionEval, CategoriesComeFromTheSidecarFile) {
   }
   EXPECT_THROW(ev::read_categories(path("missing.txt")), afford::InvalidInput);
   // The shipped file of the mOSD learn split lists its 45 frames.
-  const auto learn = ev::read_categories(std::string(AFFORD_SOURCE_DIR) + "/components/eval/data/mosd_learn_categories.txt");
+  const auto learn = ev::read_categories(std::string(AFFORD_SOURCE_DIR) + "/tools/eval/data/mosd_learn_categories.txt");
   EXPECT_EQ(learn.size(), 45u);
   EXPECT_EQ(learn.at("learn0"), "boxes");
   EXPECT_EQ(learn.at("learn44"), "cylindrical");
@@ -136,7 +136,7 @@ TEST_F(PerceptionEval, ShuffledRealFramesAreOrganizedAgainAndScored) {
   // z-buffer hides and leaves holes, so an object near 80 % may drop below it: one of 7 (0.15)
   // is allowed, no more; the table must be found in each frame.
   ev::PerceptionEvalOptions options;
-  options.categories_file = std::string(AFFORD_SOURCE_DIR) + "/components/eval/data/mosd_learn_categories.txt";
+  options.categories_file = std::string(AFFORD_SOURCE_DIR) + "/tools/eval/data/mosd_learn_categories.txt";
   const auto recorded = ev::evaluate_perception_files(files, options);
   options.unorganize_seed = 1;
   const auto out = ev::evaluate_perception_files(files, options);

@@ -33,7 +33,7 @@ int main(int argc, char** argv) {
   perception->add_option("--mosd", mosd_dir, "directory of mOSD-format labelled PCDs (label decades = objects, 1-9 = table)");
   perception->add_flag("--synthetic", synthetic, "the built-in synthetic scenes against their ground truth");
   afford::eval::PerceptionEvalOptions perception_options;
-  perception_options.categories_file = std::string(AFFORD_SOURCE_DIR) + "/components/eval/data/mosd_learn_categories.txt";
+  perception_options.categories_file = std::string(AFFORD_SOURCE_DIR) + "/tools/eval/data/mosd_learn_categories.txt";
   perception->add_option("--debug-dir", perception_options.debug_dir,
                          "write a PNG per frame here: green covered, red uncovered object pixels, blue impure");
   perception->add_option("--categories", perception_options.categories_file,
