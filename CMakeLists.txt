@@ -113,6 +113,7 @@ set(CMAKE_EXE_LINKER_FLAGS "${CMAKE_EXE_LINKER_FLAGS} -Wl,--no-as-needed ${AFFOR
 set(AFFORD_QOS_FILE "${PROJECT_SOURCE_DIR}/qos/afford_qos.xml")
 set(AFFORD_SOURCE_DIR "${PROJECT_SOURCE_DIR}")
 
+include(cmake/afford_add_component.cmake)
 include(cmake/afford_component.cmake)
 include(cmake/afford_pch.cmake)
 
@@ -135,5 +136,7 @@ if(AFFORD_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
 
-# Last, when every target exists: the shared precompiled header.
+# Last, when every target exists: no component links DDS into its core or links another
+# component, and the shared precompiled header.
+afford_check_components()
 afford_pch_apply()

@@ -1,5 +1,6 @@
 # One directory per component: afford_<name>_core (algorithm, no DDS), afford_<name>_dds (the
-# node) and the afford_<name> executable.
+# node) and the afford_<name> executable, made by afford_add_component()
+# (cmake/afford_add_component.cmake), which also checks that none links another component.
 add_subdirectory(scene_source)
 add_subdirectory(monitor)
 add_subdirectory(perception)

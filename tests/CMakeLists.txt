@@ -154,6 +154,26 @@ if(AFFORD_INPUT_TESTS_ONLY)
   return()
 endif()
 
+# afford_add_component's check refuses a wrong link: a stand-in project configured once for each
+# case (tests/cmake/component_check), the good one passing.
+foreach(check "good;"
+              "core_links_other_core;afford_a_core links afford_b_core: components meet only on topics"
+              "node_links_other_node_later;afford_a_dds links afford_b_dds: components meet only on topics"
+              "core_links_dds_through_a_helper;afford_a_core links afford_dds: a _core library has no DDS")
+  list(GET check 0 case)
+  list(GET check 1 expect)
+  set(expect_arg "")
+  if(expect)
+    set(expect_arg "-DEXPECT=${expect}")
+  endif()
+  add_test(NAME ComponentCheck.${case}
+           COMMAND "${CMAKE_COMMAND}" -DCASE=${case} "-DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/cmake/component_check"
+                   "-DBINARY=${CMAKE_CURRENT_BINARY_DIR}/component_check_${case}"
+                   "-DAFFORD_CMAKE_DIR=${PROJECT_SOURCE_DIR}/cmake" ${expect_arg}
+                   -P "${CMAKE_CURRENT_SOURCE_DIR}/cmake/run_component_check.cmake")
+  set_tests_properties(ComponentCheck.${case} PROPERTIES LABELS foundation)
+endforeach()
+
 # The rviz2 configuration checked without rviz2: its displays, topics, QoS and fixed frame.
 add_test(NAME Interop.RvizConfigShowsAffordsTopics
          COMMAND /usr/bin/python3 "${CMAKE_CURRENT_SOURCE_DIR}/interop/check_rviz.py" "${PROJECT_SOURCE_DIR}/ros2/afford.rviz"

@@ -1,6 +1,5 @@
-add_library(afford_monitor_core STATIC src/topic_stats.cpp)
-target_include_directories(afford_monitor_core PUBLIC include)
-
-add_executable(afford_monitor src/monitor_main.cpp)
-target_link_libraries(afford_monitor PRIVATE afford_monitor_core afford_dds afford_common_pcl nlohmann_json::nlohmann_json
-  opencv_imgproc opencv_imgcodecs opencv_core)
+# Monitor: every component's status and the topics' rates, latencies and sizes, live.
+afford_add_component(monitor
+  CORE src/topic_stats.cpp
+  MAIN src/monitor_main.cpp
+  MAIN_LIBS afford_dds afford_common_pcl nlohmann_json::nlohmann_json opencv_imgproc opencv_imgcodecs opencv_core)
