@@ -2,20 +2,37 @@
 // afford/dds/domain_messages.hpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <limits>
+#include <map>
+#include <regex>
 #include <set>
+#include <sstream>
 #include <type_traits>
 
 #include "afford/common/error.hpp"
 #include "afford/dds/affordance_array.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/dds/participant.hpp"
 #include "afford/dds/ports.hpp"
-#include "afford/dds/domain_messages.hpp"
+#include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
+#include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
+#include "afford_msgs/msg/GraspDemonstrationPubSubTypes.h"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
+#include "afford_msgs/msg/ReachPlanPubSubTypes.h"
+#include "afford_msgs/msg/ReachRequestPubSubTypes.h"
+#include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "octomap_msgs/msg/OctomapPubSubTypes.h"
+#include "sensor_msgs/msg/ImuPubSubTypes.h"
+#include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
+#include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 
 using namespace afford;
 
@@ -180,24 +197,113 @@ TEST(Ports, AreRos2NamesWithAProfileAndTheirTypeIsChecked) {
                                          decltype(ports::kPrimitives)>);
   static_assert(!std::is_constructible_v<Reader<afford_msgs::msg::HypothesisArrayPubSubType>, afford::dds::Participant&,
                                          decltype(ports::kTask), Reader<afford_msgs::msg::HypothesisArrayPubSubType>::Callback>);
-  const std::vector<std::pair<std::string, std::string>> all = {
-      {ports::kCameraPoints.topic, ports::kCameraPoints.qos}, {ports::kCameraImu.topic, ports::kCameraImu.qos},
-      {ports::kCameraPose.topic, ports::kCameraPose.qos},     {ports::kPrimitives.topic, ports::kPrimitives.qos},
-      {ports::kPatches.topic, ports::kPatches.qos},           {ports::kOccupancy.topic, ports::kOccupancy.qos},
-      {ports::kAffordances.topic, ports::kAffordances.qos},   {ports::kLearnedGrasps.topic, ports::kLearnedGrasps.qos},
-      {ports::kGraspDemonstrations.topic, ports::kGraspDemonstrations.qos},
-      {ports::kHypotheses.topic, ports::kHypotheses.qos},     {ports::kReachable.topic, ports::kReachable.qos},
-      {ports::kTask.topic, ports::kTask.qos},                 {ports::kReachRequest.topic, ports::kReachRequest.qos},
-      {ports::kReachPlan.topic, ports::kReachPlan.qos},       {ports::kBasePose.topic, ports::kBasePose.qos},
-      {ports::kMarkers.topic, ports::kMarkers.qos},           {ports::kReachabilityMarkers.topic, ports::kReachabilityMarkers.qos},
-      {ports::kStatus.topic, ports::kStatus.qos}};
   std::set<std::string> topics;
-  for (const auto& [topic, qos] : all) {
+  for (const auto& port : ports::kAll) {
+    const std::string topic = port.topic, qos = port.qos;
     EXPECT_EQ(topic.rfind("/afford/", 0), 0u) << topic;
     EXPECT_EQ(afford::dds::ros_to_dds_topic(topic), "rt" + topic);
     EXPECT_TRUE(qos == "state" || qos == "command" || qos == "status" || qos == "sensor_stream") << topic << ": " << qos;
     EXPECT_TRUE(topics.insert(topic).second) << topic << " is two ports";
   }
+  EXPECT_EQ(topics.size(), std::size(ports::kAll));
+  // Each port's type name is its PubSubType's, as ROS 2 maps it ("pkg/msg/Name" is DDS's
+  // "pkg::msg::dds_::Name_").
+  const auto expect_type = [](const auto& port, auto pub_sub_type) {
+    std::string name = port.type;
+    name.replace(name.find("/msg/"), 5, "::msg::dds_::");
+    EXPECT_EQ(pub_sub_type.getName(), name + "_") << port.topic;
+  };
+  expect_type(ports::kCameraPoints, sensor_msgs::msg::PointCloud2PubSubType());
+  expect_type(ports::kCameraImu, sensor_msgs::msg::ImuPubSubType());
+  expect_type(ports::kCameraPose, geometry_msgs::msg::PoseStampedPubSubType());
+  expect_type(ports::kPrimitives, afford_msgs::msg::PrimitiveArrayPubSubType());
+  expect_type(ports::kPatches, afford_msgs::msg::SurfacePatchArrayPubSubType());
+  expect_type(ports::kOccupancy, octomap_msgs::msg::OctomapPubSubType());
+  expect_type(ports::kAffordances, afford_msgs::msg::AffordanceArrayPubSubType());
+  expect_type(ports::kLearnedGrasps, afford_msgs::msg::AffordanceArrayPubSubType());
+  expect_type(ports::kGraspDemonstrations, afford_msgs::msg::GraspDemonstrationPubSubType());
+  expect_type(ports::kHypotheses, afford_msgs::msg::HypothesisArrayPubSubType());
+  expect_type(ports::kReachable, afford_msgs::msg::HypothesisArrayPubSubType());
+  expect_type(ports::kTask, afford_msgs::msg::TaskRequestPubSubType());
+  expect_type(ports::kReachRequest, afford_msgs::msg::ReachRequestPubSubType());
+  expect_type(ports::kReachPlan, afford_msgs::msg::ReachPlanPubSubType());
+  expect_type(ports::kBasePose, geometry_msgs::msg::PoseStampedPubSubType());
+  expect_type(ports::kMarkers, visualization_msgs::msg::MarkerArrayPubSubType());
+  expect_type(ports::kReachabilityMarkers, visualization_msgs::msg::MarkerArrayPubSubType());
+  expect_type(ports::kStatus, afford_msgs::msg::ComponentStatusPubSubType());
+}
+
+namespace {
+
+std::vector<std::string> cells_of(const std::string& row) {
+  std::vector<std::string> cells;
+  std::stringstream in(row.substr(1));
+  std::string cell;
+  while (std::getline(in, cell, '|')) cells.push_back(cell);
+  if (!cells.empty() && cells.back().find_first_not_of(" \t") == std::string::npos) cells.pop_back();
+  return cells;
+}
+
+std::vector<std::string> afford_topics_in(const std::string& cell) {
+  std::vector<std::string> topics;
+  static const std::regex quoted("`(/afford/[a-z_/]+)`");
+  for (auto it = std::sregex_iterator(cell.begin(), cell.end(), quoted); it != std::sregex_iterator(); ++it) {
+    topics.push_back((*it)[1]);
+  }
+  return topics;
+}
+
+}  // namespace
+
+// Every component's README lists its ports in a table: "| in | `topic` | type | qos |" or
+// "| in `topic` | type | qos | what |". Each /afford/ topic there is a port of ports.hpp, with its
+// profile, and its type when the row names one topic alone; and every port is in some README.
+TEST(Ports, EveryComponentReadmeNamesItsPortsAsPortsHppDoes) {
+  namespace ports = afford::dds::ports;
+  std::map<std::string, afford::dds::PortName> by_topic;
+  for (const auto& p : ports::kAll) by_topic[p.topic] = p;
+  std::set<std::string> documented;
+  std::size_t rows = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(AFFORD_SOURCE_DIR) + "/components")) {
+    const auto readme = entry.path() / "README.md";
+    if (!entry.is_directory()) continue;
+    ASSERT_TRUE(std::filesystem::exists(readme)) << entry.path() << " has no README naming its ports";
+    std::ifstream in(readme);
+    std::string line;
+    bool has_ports = false;
+    while (std::getline(in, line)) {
+      if (line.rfind("| in", 0) != 0 && line.rfind("| out", 0) != 0) continue;
+      const auto cells = cells_of(line);
+      if (cells.size() < 3) continue;
+      // Which shape: the topic in the first cell, or in the second.
+      const bool topic_first = !afford_topics_in(cells[0]).empty();
+      const std::string& topic_cell = topic_first ? cells[0] : cells[1];
+      const std::string& type_cell = topic_first ? cells[1] : cells[2];
+      const std::string& qos_cell = topic_first ? cells[2] : cells.back();
+      const auto topics = afford_topics_in(topic_cell);
+      if (topics.empty()) continue;
+      has_ports = true;
+      ++rows;
+      for (const auto& topic : topics) {
+        const auto port = by_topic.find(topic);
+        ASSERT_NE(port, by_topic.end()) << readme << ": " << topic << " is not a port of afford/dds/ports.hpp";
+        documented.insert(topic);
+        EXPECT_NE(qos_cell.find(port->second.qos), std::string::npos)
+            << readme << ": " << topic << " has profile " << port->second.qos << ", the README says" << qos_cell;
+        if (topics.size() == 1 && std::count(topic_cell.begin(), topic_cell.end(), '`') == 2) {  // one topic
+          std::string type = port->second.type;  // "pkg/msg/Name": the README may leave out "msg/"
+          const std::string short_type = type.substr(0, type.find('/')) + type.substr(type.find("/msg/") + 4);
+          const std::string name = type.substr(type.rfind('/') + 1);
+          const bool named = type_cell.find(type) != std::string::npos || type_cell.find(short_type) != std::string::npos ||
+                             type_cell.find(" " + name) == 0;
+          EXPECT_TRUE(named) << readme << ": " << topic << " is a " << type << ", the README says" << type_cell;
+        }
+      }
+    }
+    EXPECT_TRUE(has_ports) << readme << " has no table of /afford/ ports";
+  }
+  EXPECT_GT(rows, 40u);
+  for (const auto& p : ports::kAll) EXPECT_TRUE(documented.count(p.topic)) << p.topic << " is in no component's README";
 }
 
 TEST(Conversions, PrimitiveRoundTripsAndBadMessagesNameTheField) {
