@@ -61,8 +61,10 @@ void BM_WholeHierarchy(benchmark::State& state) {
   state.counters["pairs_skipped_by_cap"] = double(stats.pairs_skipped_by_cap);
   state.counters["pair_samples"] = double(stats.pair_samples);
   state.counters["affordances"] = double(out.affordances.size());
-  state.counters["samples_per_s"] = benchmark::Counter(double(stats.samples), benchmark::Counter::kIsIterationInvariantRate);
-  state.counters["pairs_per_s"] = benchmark::Counter(double(stats.pairs_evaluated), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["samples_per_s"] =
+      benchmark::Counter(double(stats.samples), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["pairs_per_s"] =
+      benchmark::Counter(double(stats.pairs_evaluated), benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_WholeHierarchy)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 

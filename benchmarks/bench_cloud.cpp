@@ -27,7 +27,8 @@ const scene_source::RayHits& table_hits() {
 }
 
 void BM_DecodePointCloud2_640x480(benchmark::State& state) {
-  const cloud::CloudMessage message = scene_source::simulate_sensor(table_hits(), scene_source::SensorModel{}, 1, 0);
+  const cloud::CloudMessage message =
+      scene_source::simulate_sensor(table_hits(), scene_source::SensorModel{}, 1, 0);
   cloud::Cloud out;  // reused across iterations, as a node reuses it across frames
   for (auto _ : state) {
     cloud::decode(message, out);
@@ -51,14 +52,16 @@ BENCHMARK(BM_EncodePointCloud2_640x480)->Unit(benchmark::kMillisecond);
 void BM_RenderExactTable(benchmark::State& state) {
   const auto scene = scene_source::make_scene("table");
   const auto X_WC = geometry::look_at(scene.camera_position, scene.camera_target);
-  for (auto _ : state) benchmark::DoNotOptimize(scene_source::render_exact(scene, X_WC, scene_source::SensorModel{}));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(scene_source::render_exact(scene, X_WC, scene_source::SensorModel{}));
 }
 BENCHMARK(BM_RenderExactTable)->Unit(benchmark::kMillisecond);
 
 void BM_SimulateStructuredLightSensor(benchmark::State& state) {
   std::uint64_t frame = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(scene_source::simulate_sensor(table_hits(), scene_source::SensorModel{}, 1, frame++));
+    benchmark::DoNotOptimize(
+        scene_source::simulate_sensor(table_hits(), scene_source::SensorModel{}, 1, frame++));
   }
 }
 BENCHMARK(BM_SimulateStructuredLightSensor)->Unit(benchmark::kMillisecond);

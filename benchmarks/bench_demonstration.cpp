@@ -34,8 +34,9 @@ void BM_GibbsSweep(benchmark::State& state) {
   const double updates = static_cast<double>(state.iterations()) * sweeps * n * p.affordances;
   state.counters["s_per_datum_affordance"] =
       benchmark::Counter(updates, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  state.counters["s_per_sweep"] = benchmark::Counter(static_cast<double>(state.iterations()) * sweeps,
-                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["s_per_sweep"] =
+      benchmark::Counter(static_cast<double>(state.iterations()) * sweeps,
+                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_GibbsSweep)->Arg(10)->Arg(20)->Unit(benchmark::kMillisecond)->UseRealTime();
 

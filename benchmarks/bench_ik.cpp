@@ -27,7 +27,8 @@ namespace rb = afford::robot;
 namespace {
 
 std::shared_ptr<const rb::RobotModel> model() {
-  static const auto m = rb::RobotModel::from_urdf_file(std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf");
+  static const auto m =
+      rb::RobotModel::from_urdf_file(std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf");
   return m;
 }
 
@@ -36,7 +37,8 @@ int pose_count() {
   return env ? std::max(1, std::atoi(env)) : 10000;
 }
 
-void solve(benchmark::State& state, const std::string& base, const std::string& tip, rb::InverseKinematicsSearch search) {
+void solve(benchmark::State& state, const std::string& base, const std::string& tip,
+           rb::InverseKinematicsSearch search) {
   const auto m = model();
   rb::KinematicChain chain(m, base, tip);
   const rb::InverseKinematicsParams params;
@@ -58,14 +60,16 @@ void solve(benchmark::State& state, const std::string& base, const std::string& 
     successes = attempts = by_kdl = 0;
     for (const auto& goal : goals) {
       Eigen::VectorXd solution = m->neutral_configuration();
-      const rb::InverseKinematicsOutcome out = chain.solve_inverse_kinematics(goal, solution, rng, params, search);
+      const rb::InverseKinematicsOutcome out =
+          chain.solve_inverse_kinematics(goal, solution, rng, params, search);
       ms.push_back(out.seconds * 1e3);
       attempts += out.attempts;
       if (!out.success) continue;
       const Eigen::Isometry3d X = chain.pose(solution);
       const double position = (X.translation() - goal.translation()).norm();
       const double angle = Eigen::AngleAxisd(Eigen::Matrix3d(goal.linear() * X.linear().transpose())).angle();
-      if (position <= params.position_tolerance && angle <= params.orientation_tolerance && m->within_limits(solution)) {
+      if (position <= params.position_tolerance && angle <= params.orientation_tolerance &&
+          m->within_limits(solution)) {
         successes += 1;
         by_kdl += out.by_kdl ? 1 : 0;
       }
@@ -92,19 +96,25 @@ struct Chain {
 const int registered = [] {
   // The single-arm chains start at the pelvis (torso and arm, 9 joints); the bimanual chains at
   // the torso (the arm's 7).
-  for (const Chain c : {Chain{"pelvis", "l_hand_tcp"}, Chain{"pelvis", "r_hand_tcp"}, Chain{"torso", "l_hand_tcp"},
-                        Chain{"torso", "r_hand_tcp"}}) {
+  for (const Chain c : {Chain{"pelvis", "l_hand_tcp"}, Chain{"pelvis", "r_hand_tcp"},
+                        Chain{"torso", "l_hand_tcp"}, Chain{"torso", "r_hand_tcp"}}) {
     const std::string name = std::string("IK/") + c.base + "-" + c.tip + "/";
     rb::InverseKinematicsSearch race, bounded, kdl;
     bounded.kdl = false;
     kdl.bounded = false;
     const std::string base = c.base, tip = c.tip;
-    benchmark::RegisterBenchmark((name + "race").c_str(), [=](benchmark::State& s) { solve(s, base, tip, race); })
-        ->Iterations(1)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark((name + "bounded").c_str(), [=](benchmark::State& s) { solve(s, base, tip, bounded); })
-        ->Iterations(1)->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark((name + "kdl").c_str(), [=](benchmark::State& s) { solve(s, base, tip, kdl); })
-        ->Iterations(1)->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((name + "race").c_str(),
+                                 [=](benchmark::State& s) { solve(s, base, tip, race); })
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((name + "bounded").c_str(),
+                                 [=](benchmark::State& s) { solve(s, base, tip, bounded); })
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((name + "kdl").c_str(),
+                                 [=](benchmark::State& s) { solve(s, base, tip, kdl); })
+        ->Iterations(1)
+        ->Unit(benchmark::kMillisecond);
   }
   return 0;
 }();

@@ -20,25 +20,25 @@
 //     status after a new frame) beside its hop, so compute, transport and queueing can be told apart.
 //
 // CSV columns: case,impl,transport,qos,stage,payload_bytes,samples,lost,metric,p50_us,p90_us,p99_us,max_us
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastrtps/utils/IPLocator.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <sstream>
-#include <condition_variable>
-#include <cstdio>
 #include <fstream>
 #include <map>
 #include <mutex>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -69,9 +69,13 @@ using CloudType = sensor_msgs::msg::PointCloud2PubSubType;
 namespace {
 
 std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
-std::int64_t stamp_ns(const builtin_interfaces::msg::Time& t) { return std::int64_t(t.sec()) * 1000000000 + t.nanosec(); }
+std::int64_t stamp_ns(const builtin_interfaces::msg::Time& t) {
+  return std::int64_t(t.sec()) * 1000000000 + t.nanosec();
+}
 void set_ns(builtin_interfaces::msg::Time& t, std::int64_t ns) {
   t.sec(static_cast<std::int32_t>(ns / 1000000000));
   t.nanosec(static_cast<std::uint32_t>(ns % 1000000000));
@@ -85,7 +89,9 @@ Percentiles percentiles(std::vector<double> us) {
   Percentiles p;
   if (us.empty()) return p;
   std::sort(us.begin(), us.end());
-  const auto at = [&](double q) { return us[std::min(us.size() - 1, static_cast<std::size_t>(std::ceil(q * us.size())) - 1)]; };
+  const auto at = [&](double q) {
+    return us[std::min(us.size() - 1, static_cast<std::size_t>(std::ceil(q * us.size())) - 1)];
+  };
   p.p50 = at(0.50), p.p90 = at(0.90), p.p99 = at(0.99), p.max = us.back();
   return p;
 }
@@ -97,18 +103,22 @@ class Csv {
     const bool fresh = !std::ifstream(path).good();
     out_.open(path, std::ios::app);
     if (!out_) throw afford::InvalidInput(path + ": cannot open for appending");
-    if (fresh) out_ << "case,impl,transport,qos,stage,payload_bytes,samples,lost,metric,p50_us,p90_us,p99_us,max_us\n";
+    if (fresh)
+      out_ << "case,impl,transport,qos,stage,payload_bytes,samples,lost,metric,p50_us,p90_us,p99_us,max_us\n";
   }
-  void row(const std::string& kase, const std::string& impl, const std::string& transport, const std::string& qos,
-           const std::string& stage, std::size_t bytes, std::size_t samples, std::size_t lost, const std::string& metric,
-           const Percentiles& p) {
-    std::printf("%-9s %-6s %-9s %-13s %-22s %9zu B %5zu n %3zu lost %-9s p50 %9.1f  p90 %9.1f  p99 %9.1f  max %9.1f us\n",
-                kase.c_str(), impl.c_str(), transport.c_str(), qos.c_str(), stage.c_str(), bytes, samples, lost, metric.c_str(),
-                p.p50, p.p90, p.p99, p.max);
+  void row(const std::string& kase, const std::string& impl, const std::string& transport,
+           const std::string& qos, const std::string& stage, std::size_t bytes, std::size_t samples,
+           std::size_t lost, const std::string& metric, const Percentiles& p) {
+    std::printf(
+        "%-9s %-6s %-9s %-13s %-22s %9zu B %5zu n %3zu lost %-9s p50 %9.1f  p90 %9.1f  p99 %9.1f  max %9.1f "
+        "us\n",
+        kase.c_str(), impl.c_str(), transport.c_str(), qos.c_str(), stage.c_str(), bytes, samples, lost,
+        metric.c_str(), p.p50, p.p90, p.p99, p.max);
     std::fflush(stdout);
     if (!out_.is_open()) return;
-    out_ << kase << ',' << impl << ',' << transport << ',' << qos << ',' << stage << ',' << bytes << ',' << samples << ','
-         << lost << ',' << metric << ',' << p.p50 << ',' << p.p90 << ',' << p.p99 << ',' << p.max << '\n';
+    out_ << kase << ',' << impl << ',' << transport << ',' << qos << ',' << stage << ',' << bytes << ','
+         << samples << ',' << lost << ',' << metric << ',' << p.p50 << ',' << p.p90 << ',' << p.p99 << ','
+         << p.max << '\n';
     out_.flush();
   }
 
@@ -130,9 +140,10 @@ struct End {
 
 class AffordEnd : public End {
  public:
-  AffordEnd(const ParticipantOptions& o, const std::string& out_topic, const std::string& in_topic, const std::string& qos,
-            OnCloud on)
-      : participant_(o), writer_(participant_, out_topic, qos),
+  AffordEnd(const ParticipantOptions& o, const std::string& out_topic, const std::string& in_topic,
+            const std::string& qos, OnCloud on)
+      : participant_(o),
+        writer_(participant_, out_topic, qos),
         reader_(participant_, in_topic, qos, [on](Cloud& m, const fdds::SampleInfo&) { on(m); }) {}
   void write(Cloud& m) override { writer_.write(m); }
   bool matched() const override { return writer_.matched_readers() > 0 && reader_.matched_writers() > 0; }
@@ -146,8 +157,8 @@ class AffordEnd : public End {
 // Plain Fast DDS: the entities a hand-written application creates, QoS from the same profiles.
 class RawEnd : public End, private fdds::DataReaderListener {
  public:
-  RawEnd(const ParticipantOptions& o, const std::string& out_topic, const std::string& in_topic, const std::string& qos,
-         OnCloud on)
+  RawEnd(const ParticipantOptions& o, const std::string& out_topic, const std::string& in_topic,
+         const std::string& qos, OnCloud on)
       : on_(std::move(on)) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
     afford::dds::load_qos_file(afford::dds::resolve_qos_file(o.qos_file));
@@ -159,10 +170,12 @@ class RawEnd : public End, private fdds::DataReaderListener {
       std::string address;
       while (std::getline(list, address, ',')) {
         eprosima::fastrtps::rtps::Locator_t l;
-        if (eprosima::fastrtps::rtps::IPLocator::setIPv4(l, address)) pqos.wire_protocol().builtin.initialPeersList.push_back(l);
+        if (eprosima::fastrtps::rtps::IPLocator::setIPv4(l, address))
+          pqos.wire_protocol().builtin.initialPeersList.push_back(l);
       }
     }
-    participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(afford::dds::resolve_domain_id(o.domain_id)), pqos);
+    participant_ = factory->create_participant(
+        static_cast<fdds::DomainId_t>(afford::dds::resolve_domain_id(o.domain_id)), pqos);
     if (participant_ == nullptr) throw std::runtime_error("raw: cannot create the participant");
     fdds::TypeSupport type(new CloudType());
     type.register_type(participant_);
@@ -177,7 +190,8 @@ class RawEnd : public End, private fdds::DataReaderListener {
     subscriber_->get_datareader_qos_from_profile(profile, rqos);
     writer_ = publisher_->create_datawriter(out, wqos);
     reader_ = subscriber_->create_datareader(in, rqos, this);
-    if (writer_ == nullptr || reader_ == nullptr) throw std::runtime_error("raw: cannot create the endpoints");
+    if (writer_ == nullptr || reader_ == nullptr)
+      throw std::runtime_error("raw: cannot create the endpoints");
   }
   ~RawEnd() override {
     reader_->set_listener(nullptr);
@@ -214,24 +228,30 @@ struct PingPongOptions {
   std::vector<std::size_t> sizes = {1024, 16384, 65536, 262144, 1048576, 5000000, 8388608};
   std::size_t samples = 200, warmup = 10;
   afford::dds::RealtimeOptions realtime;  // both ends (the forked pong inherits it)
-  double size_budget = 10.0;  // seconds per payload size at most
+  double size_budget = 10.0;              // seconds per payload size at most
 };
 
 ParticipantOptions participant_options(const PingPongOptions& o) {
   ParticipantOptions p;
   p.domain_id = o.domain;
-  if (o.transport == "shm") p.realtime = true;  // the shared-memory-only profile
-  else if (o.transport == "udp") p.transport = "loopback";
-  else if (o.transport == "peers") p.transport = "cross_host";
-  else if (o.transport == "intra") p.transport = "shm_udp";
-  else throw afford::InvalidInput("--transport '" + o.transport + "': expected intra, shm, udp or peers");
+  if (o.transport == "shm")
+    p.realtime = true;  // the shared-memory-only profile
+  else if (o.transport == "udp")
+    p.transport = "loopback";
+  else if (o.transport == "peers")
+    p.transport = "cross_host";
+  else if (o.transport == "intra")
+    p.transport = "shm_udp";
+  else
+    throw afford::InvalidInput("--transport '" + o.transport + "': expected intra, shm, udp or peers");
   return p;
 }
 
 std::unique_ptr<End> make_end(const PingPongOptions& o, bool ping, OnCloud on) {
   const std::string out = ping ? "/afford/bench/ping" : "/afford/bench/pong";
   const std::string in = ping ? "/afford/bench/pong" : "/afford/bench/ping";
-  if (o.impl == "afford") return std::make_unique<AffordEnd>(participant_options(o), out, in, o.qos, std::move(on));
+  if (o.impl == "afford")
+    return std::make_unique<AffordEnd>(participant_options(o), out, in, o.qos, std::move(on));
   if (o.impl == "raw") return std::make_unique<RawEnd>(participant_options(o), out, in, o.qos, std::move(on));
   throw afford::InvalidInput("--impl '" + o.impl + "': expected afford or raw");
 }
@@ -265,8 +285,8 @@ int run_ping(const PingPongOptions& o, char** argv) {
     if (*child == 0) {
       const std::string domain = std::to_string(o.domain);
       // Scheduling and affinity are inherited through fork and exec; locked memory is not.
-      std::vector<std::string> args = {argv[0], "pingpong", "--role", "pong", "--impl", o.impl, "--transport",
-                                       o.transport, "--qos", o.qos, "--domain", domain};
+      std::vector<std::string> args = {argv[0],       "pingpong",  "--role", "pong", "--impl",   o.impl,
+                                       "--transport", o.transport, "--qos",  o.qos,  "--domain", domain};
       if (o.realtime.lock_memory) args.push_back("--mlockall");
       std::vector<char*> c_args;
       for (auto& a : args) c_args.push_back(a.data());
@@ -288,10 +308,12 @@ int run_ping(const PingPongOptions& o, char** argv) {
     arrived.notify_one();
   });
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-  while (!end->matched() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (!end->matched() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   int status = 0;
   if (!end->matched()) {
-    std::fprintf(stderr, "bench_latency: no pong matched within 30 s (%s, %s)\n", o.impl.c_str(), o.transport.c_str());
+    std::fprintf(stderr, "bench_latency: no pong matched within 30 s (%s, %s)\n", o.impl.c_str(),
+                 o.transport.c_str());
     status = 1;
   }
   std::uint64_t seq = 0;
@@ -305,13 +327,17 @@ int run_ping(const PingPongOptions& o, char** argv) {
     m.row_step(m.width() * 16);
     m.fields().resize(4);
     const char* names[] = {"x", "y", "z", "rgb"};
-    for (int i = 0; i < 4; ++i) m.fields()[i].name(names[i]), m.fields()[i].offset(4 * i), m.fields()[i].datatype(7), m.fields()[i].count(1);
+    for (int i = 0; i < 4; ++i)
+      m.fields()[i].name(names[i]), m.fields()[i].offset(4 * i), m.fields()[i].datatype(7),
+          m.fields()[i].count(1);
     m.data().assign(bytes, 0x5a);
     std::vector<double> one_way, rtt_half;
     std::size_t lost = 0;
     const auto started = std::chrono::steady_clock::now();
     for (std::size_t i = 0; i < o.warmup + o.samples; ++i) {
-      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > o.size_budget && i > o.warmup + 20) break;
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() > o.size_budget &&
+          i > o.warmup + 20)
+        break;
       std::int64_t sent = 0;
       {
         std::lock_guard<std::mutex> lock(mutex);
@@ -331,9 +357,13 @@ int run_ping(const PingPongOptions& o, char** argv) {
       one_way.push_back((pong_arrival - sent) / 1e3);
       rtt_half.push_back((ping_arrival - sent) / 2e3);
     }
-    const std::string tr = (o.transport == "peers" ? "netns" : o.transport) + (o.realtime.priority > 0 ? "_rt" : "");
-    if (o.transport != "peers") csv.row("pingpong", o.impl, tr, o.qos, "one_way", bytes, one_way.size(), lost, "one_way", percentiles(one_way));
-    csv.row("pingpong", o.impl, tr, o.qos, "rtt_half", bytes, rtt_half.size(), lost, "rtt_half", percentiles(rtt_half));
+    const std::string tr =
+        (o.transport == "peers" ? "netns" : o.transport) + (o.realtime.priority > 0 ? "_rt" : "");
+    if (o.transport != "peers")
+      csv.row("pingpong", o.impl, tr, o.qos, "one_way", bytes, one_way.size(), lost, "one_way",
+              percentiles(one_way));
+    csv.row("pingpong", o.impl, tr, o.qos, "rtt_half", bytes, rtt_half.size(), lost, "rtt_half",
+            percentiles(rtt_half));
   }
   end.reset();
   local_pong.reset();
@@ -355,7 +385,7 @@ struct PipelineOptions {
 struct StageLog {
   std::mutex mutex;
   std::map<std::string, std::map<std::int64_t, std::int64_t>> arrival;  // stage -> camera stamp -> arrival
-  std::map<std::string, std::vector<double>> latency_us;              // stage -> arrival - camera stamp
+  std::map<std::string, std::vector<double>> latency_us;                // stage -> arrival - camera stamp
   void add(const std::string& stage, std::int64_t stamp, std::int64_t at) {
     std::lock_guard<std::mutex> lock(mutex);
     arrival[stage].emplace(stamp, at);
@@ -371,7 +401,9 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
   auto& p = node.participant();
   StageLog log;
   const auto started = std::chrono::steady_clock::now();
-  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  };
   const auto stage = [&](const std::string& name) {
     return [&, name](auto& m, const fdds::SampleInfo&) {
       if (elapsed() >= o.warmup) log.add(name, stamp_ns(m.header().stamp()), now_ns());
@@ -379,32 +411,38 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
   };
   using namespace afford_msgs::msg;
   afford::dds::Reader<CloudType> points(p, "/afford/camera/points", "sensor_stream", stage("camera/points"));
-  afford::dds::Reader<PrimitiveArrayPubSubType> primitives(p, "/afford/primitives", "state", stage("primitives"));
+  afford::dds::Reader<PrimitiveArrayPubSubType> primitives(p, "/afford/primitives", "state",
+                                                           stage("primitives"));
   afford::dds::Reader<SurfacePatchArrayPubSubType> patches(p, "/afford/patches", "state", stage("patches"));
-  afford::dds::Reader<octomap_msgs::msg::OctomapPubSubType> occupancy(p, "/afford/occupancy", "state", stage("occupancy"));
-  afford::dds::Reader<AffordanceArrayPubSubType> affordances(p, "/afford/affordances", "state", stage("affordances"));
-  afford::dds::Reader<HypothesisArrayPubSubType> hypotheses(p, "/afford/hypotheses", "state", stage("hypotheses"));
-  afford::dds::Reader<HypothesisArrayPubSubType> reachable(p, "/afford/reachable", "state", stage("reachable"));
+  afford::dds::Reader<octomap_msgs::msg::OctomapPubSubType> occupancy(p, "/afford/occupancy", "state",
+                                                                      stage("occupancy"));
+  afford::dds::Reader<AffordanceArrayPubSubType> affordances(p, "/afford/affordances", "state",
+                                                             stage("affordances"));
+  afford::dds::Reader<HypothesisArrayPubSubType> hypotheses(p, "/afford/hypotheses", "state",
+                                                            stage("hypotheses"));
+  afford::dds::Reader<HypothesisArrayPubSubType> reachable(p, "/afford/reachable", "state",
+                                                           stage("reachable"));
   std::mutex plans_mutex;
   std::map<std::string, std::int64_t> task_sent;
   std::vector<double> task_to_plan_us;
   std::size_t plans_ok = 0, plans_failed = 0;
-  afford::dds::Reader<ReachPlanPubSubType> plans(p, "/afford/reach_plan", "command", [&](ReachPlan& m, const fdds::SampleInfo&) {
-    const std::int64_t t = now_ns();
-    const std::string id = m.request_id().substr(0, m.request_id().find('#'));
-    std::lock_guard<std::mutex> lock(plans_mutex);
-    const auto it = task_sent.find(id);
-    if (it == task_sent.end()) return;
-    if (m.status() == ReachPlan_Constants::SUCCESS) {
-      log.add("reach_plan", stamp_ns(m.header().stamp()), t);
-      task_to_plan_us.push_back((t - it->second) / 1e3);
-      ++plans_ok;
-      task_sent.erase(it);
-    } else if (m.request_id() == id) {
-      ++plans_failed;
-      task_sent.erase(it);
-    }
-  });
+  afford::dds::Reader<ReachPlanPubSubType> plans(
+      p, "/afford/reach_plan", "command", [&](ReachPlan& m, const fdds::SampleInfo&) {
+        const std::int64_t t = now_ns();
+        const std::string id = m.request_id().substr(0, m.request_id().find('#'));
+        std::lock_guard<std::mutex> lock(plans_mutex);
+        const auto it = task_sent.find(id);
+        if (it == task_sent.end()) return;
+        if (m.status() == ReachPlan_Constants::SUCCESS) {
+          log.add("reach_plan", stamp_ns(m.header().stamp()), t);
+          task_to_plan_us.push_back((t - it->second) / 1e3);
+          ++plans_ok;
+          task_sent.erase(it);
+        } else if (m.request_id() == id) {
+          ++plans_failed;
+          task_sent.erase(it);
+        }
+      });
   std::mutex status_mutex;
   std::map<std::string, std::map<std::string, std::uint64_t>> status;  // component -> counters
   // Each stage's own compute time: the component's counter of its last frame, taken from every
@@ -421,19 +459,20 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
                                             {"reachability", "score_us", "reachable", 1.0},
                                             {"reach_planner", "plan_ms", "reach_plan", 1000.0}};
   std::map<std::string, std::vector<double>> compute_us;  // stage -> samples
-  afford::dds::Reader<ComponentStatusPubSubType> statuses(p, "/afford/status", "status", [&](ComponentStatus& m, const fdds::SampleInfo&) {
-    std::lock_guard<std::mutex> lock(status_mutex);
-    auto& c = status[m.component_name()];
-    std::map<std::string, std::uint64_t> before = c;
-    for (const auto& k : m.counters()) c[k.name()] = k.value();
-    for (const auto& k : kCompute) {
-      if (m.component_name() != k.component || !c.count(k.counter) || elapsed() < o.warmup) continue;
-      // A new frame since the last status: frames_processed moved (or, without it, the value).
-      const char* progress = c.count("frames_processed") ? "frames_processed" : k.counter;
-      if (before.count(progress) && before[progress] == c[progress]) continue;
-      compute_us[k.stage].push_back(double(c[k.counter]) * k.to_us);
-    }
-  });
+  afford::dds::Reader<ComponentStatusPubSubType> statuses(
+      p, "/afford/status", "status", [&](ComponentStatus& m, const fdds::SampleInfo&) {
+        std::lock_guard<std::mutex> lock(status_mutex);
+        auto& c = status[m.component_name()];
+        std::map<std::string, std::uint64_t> before = c;
+        for (const auto& k : m.counters()) c[k.name()] = k.value();
+        for (const auto& k : kCompute) {
+          if (m.component_name() != k.component || !c.count(k.counter) || elapsed() < o.warmup) continue;
+          // A new frame since the last status: frames_processed moved (or, without it, the value).
+          const char* progress = c.count("frames_processed") ? "frames_processed" : k.counter;
+          if (before.count(progress) && before[progress] == c[progress]) continue;
+          compute_us[k.stage].push_back(double(c[k.counter]) * k.to_us);
+        }
+      });
   afford::dds::Writer<TaskRequestPubSubType> tasks(p, "/afford/task", "command");
 
   double next_task = o.warmup, last_progress = 0;
@@ -465,8 +504,8 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
         }
       }
       std::lock_guard<std::mutex> lock(log.mutex);
-      std::printf("[bench_latency] %.0f s: %zu clouds, %zu primitives, %zu reachable, %zu plans%s\n", elapsed(),
-                  log.latency_us["camera/points"].size(), log.latency_us["primitives"].size(),
+      std::printf("[bench_latency] %.0f s: %zu clouds, %zu primitives, %zu reachable, %zu plans%s\n",
+                  elapsed(), log.latency_us["camera/points"].size(), log.latency_us["primitives"].size(),
                   log.latency_us["reachable"].size(), plans_ok, tracked.c_str());
       std::fflush(stdout);
     }
@@ -479,13 +518,15 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
   const std::vector<std::pair<std::string, std::string>> hops = {
       {"camera/points", "primitives"}, {"camera/points", "patches"}, {"primitives", "affordances"},
       {"patches", "hypotheses"},       {"hypotheses", "reachable"},  {"reachable", "reach_plan"}};
-  const std::string transport = common.node.participant.realtime ? "realtime" : common.node.participant.transport;
+  const std::string transport =
+      common.node.participant.realtime ? "realtime" : common.node.participant.transport;
   std::lock_guard<std::mutex> lock(log.mutex);
   const std::size_t clouds = log.arrival["camera/points"].size();
-  for (const char* s : {"camera/points", "primitives", "patches", "occupancy", "affordances", "hypotheses", "reachable", "reach_plan"}) {
+  for (const char* s : {"camera/points", "primitives", "patches", "occupancy", "affordances", "hypotheses",
+                        "reachable", "reach_plan"}) {
     const std::size_t n = log.latency_us[s].size();
-    csv.row(o.label, "afford", transport, "profiles", s, 0, n,
-            0, "from_camera", percentiles(log.latency_us[s]));
+    csv.row(o.label, "afford", transport, "profiles", s, 0, n, 0, "from_camera",
+            percentiles(log.latency_us[s]));
   }
   for (const auto& [from, to] : hops) {
     std::vector<double> d;
@@ -505,7 +546,8 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
     std::printf("[bench_latency] %-12s %22s %22s\n", "stage", "compute p50 / p99 ms", "hop p50 / p99 ms");
     for (const auto& k : kCompute) {
       const auto& samples = compute_us[k.stage];
-      csv.row(o.label, "afford", transport, "profiles", k.stage, 0, samples.size(), 0, "compute", percentiles(samples));
+      csv.row(o.label, "afford", transport, "profiles", k.stage, 0, samples.size(), 0, "compute",
+              percentiles(samples));
       std::string hop = "-";
       for (const auto& [from, to] : hops) {
         if (to != k.stage) continue;
@@ -533,8 +575,10 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
   }
   // Frames perception skipped (newest-first under load) and samples lost on any reader.
   const std::size_t perceived = log.arrival["primitives"].size();
-  std::printf("[bench_latency] camera frames seen %zu, perceived %zu (%.0f%% skipped by perception under load); plans %zu ok, %zu failed\n",
-              clouds, perceived, clouds ? 100.0 * (1.0 - double(perceived) / clouds) : 0.0, plans_ok, plans_failed);
+  std::printf(
+      "[bench_latency] camera frames seen %zu, perceived %zu (%.0f%% skipped by perception under load); "
+      "plans %zu ok, %zu failed\n",
+      clouds, perceived, clouds ? 100.0 * (1.0 - double(perceived) / clouds) : 0.0, plans_ok, plans_failed);
   {
     // A task still unanswered long after it was sent is a lost command (execution planning answers
     // every task, planned or failed, within its task_timeout, 20 s by default, plus a budget).
@@ -542,22 +586,26 @@ int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& com
     const std::int64_t cutoff = now_ns() - static_cast<std::int64_t>(40e9);
     std::size_t old_unanswered = 0;
     for (const auto& [id, sent_ns] : task_sent) old_unanswered += sent_ns < cutoff ? 1 : 0;
-    std::printf("[bench_latency] tasks sent %d, answered %zu, unanswered %zu of which sent over 40 s before the end %zu\n",
-                task_index, plans_ok + plans_failed, task_sent.size(), old_unanswered);
+    std::printf(
+        "[bench_latency] tasks sent %d, answered %zu, unanswered %zu of which sent over 40 s before the end "
+        "%zu\n",
+        task_index, plans_ok + plans_failed, task_sent.size(), old_unanswered);
   }
   std::lock_guard<std::mutex> slock(status_mutex);
   std::uint64_t lost_total = 0;
   for (const auto& [component, counters] : status) {
     for (const auto& [name, value] : counters) {
       if (name.rfind("samples_lost ", 0) == 0 && value > 0) {
-        std::printf("[bench_latency] %s: %s = %llu\n", component.c_str(), name.c_str(), static_cast<unsigned long long>(value));
+        std::printf("[bench_latency] %s: %s = %llu\n", component.c_str(), name.c_str(),
+                    static_cast<unsigned long long>(value));
       }
     }
     const auto it = counters.find("samples_lost");
     if (it != counters.end()) lost_total += it->second;
   }
-  std::printf("[bench_latency] samples lost, all components' readers: %llu (best-effort camera frames included)\n",
-              static_cast<unsigned long long>(lost_total));
+  std::printf(
+      "[bench_latency] samples lost, all components' readers: %llu (best-effort camera frames included)\n",
+      static_cast<unsigned long long>(lost_total));
   return 0;
 }
 
@@ -565,10 +613,14 @@ std::size_t parse_size(const std::string& s) {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);
   const std::string unit = end;
-  const double scale = unit.empty() || unit == "B" ? 1 : unit == "KiB" ? 1024 : unit == "MiB" ? 1048576 : unit == "kB" ? 1e3
-                                                                          : unit == "MB"    ? 1e6
-                                                                                            : -1;
-  if (end == s.c_str() || scale < 0 || v <= 0) throw afford::InvalidInput("payload size '" + s + "': expected e.g. 1KiB, 64KiB, 5MB, 8MiB");
+  const double scale = unit.empty() || unit == "B" ? 1
+                       : unit == "KiB"             ? 1024
+                       : unit == "MiB"             ? 1048576
+                       : unit == "kB"              ? 1e3
+                       : unit == "MB"              ? 1e6
+                                                   : -1;
+  if (end == s.c_str() || scale < 0 || v <= 0)
+    throw afford::InvalidInput("payload size '" + s + "': expected e.g. 1KiB, 64KiB, 5MB, 8MiB");
   return static_cast<std::size_t>(v * scale);
 }
 
@@ -576,8 +628,10 @@ std::size_t parse_size(const std::string& s) {
 
 int main(int argc, char** argv) {
   afford::cli::App app{
-      "bench_latency: DDS latency of afford's node runtime against plain Fast DDS (pingpong), and of the whole "
-      "pipeline from the camera stamp to every stage and to the reach plan (pipeline). launch_scripts/latency.sh runs "
+      "bench_latency: DDS latency of afford's node runtime against plain Fast DDS (pingpong), and of the "
+      "whole "
+      "pipeline from the camera stamp to every stage and to the reach plan (pipeline). "
+      "launch_scripts/latency.sh runs "
       "every case, with Cyclone's ddsperf, and plots them."};
   app.require_subcommand(1);
   afford::dds::CommonOptions common;
@@ -585,25 +639,32 @@ int main(int argc, char** argv) {
   std::vector<std::string> sizes;
   auto* pp = app.add_subcommand("pingpong", "PointCloud2 ping-pong, 1 KiB to 8 MiB");
   pp->add_option("--impl", po.impl, "afford (our runtime) or raw (plain Fast DDS)")->capture_default_str();
-  pp->add_option("--transport", po.transport, "intra, shm, udp, or peers (cross_host with AFFORD_PEERS)")->capture_default_str();
-  pp->add_option("--role", po.role, "both (ping forks its pong process), ping (the pong runs elsewhere) or pong")
+  pp->add_option("--transport", po.transport, "intra, shm, udp, or peers (cross_host with AFFORD_PEERS)")
       ->capture_default_str();
-  pp->add_option("--qos", po.qos, "endpoint QoS profile: state (reliable), sensor_stream (best effort), command")->capture_default_str();
+  pp->add_option("--role", po.role,
+                 "both (ping forks its pong process), ping (the pong runs elsewhere) or pong")
+      ->capture_default_str();
+  pp->add_option("--qos", po.qos,
+                 "endpoint QoS profile: state (reliable), sensor_stream (best effort), command")
+      ->capture_default_str();
   pp->add_option("--domain", po.domain, "DDS domain")->capture_default_str();
   pp->add_option("--sizes", sizes, "payload sizes (default 1KiB 16KiB 64KiB 256KiB 1MiB 5MB 8MiB)");
   pp->add_option("--samples", po.samples, "round trips per size")->capture_default_str();
   pp->add_option("--size-budget", po.size_budget, "seconds per size at most")->capture_default_str();
   pp->add_option("--csv", po.csv, "append the figures to this CSV file");
-  pp->add_option("--rt-priority", po.realtime.priority, "SCHED_FIFO priority of both ends (0: normal scheduling)");
+  pp->add_option("--rt-priority", po.realtime.priority,
+                 "SCHED_FIFO priority of both ends (0: normal scheduling)");
   pp->add_option("--cpu-affinity", po.realtime.cpus, "CPUs of both ends, e.g. 1 or 0-1");
   pp->add_flag("--mlockall", po.realtime.lock_memory, "lock both ends' memory");
   PipelineOptions pl;
-  auto* pipe = app.add_subcommand("pipeline", "observe a running pipeline: camera stamp -> every stage -> reach plan");
+  auto* pipe =
+      app.add_subcommand("pipeline", "observe a running pipeline: camera stamp -> every stage -> reach plan");
   afford::dds::add_common_options(*pipe, common);
   pipe->add_option("--seconds", pl.seconds, "observe this long")->capture_default_str();
   pipe->add_option("--warmup", pl.warmup, "ignore the first seconds")->capture_default_str();
   pipe->add_option("--task", pl.task, "affordance label of the tasks sent")->capture_default_str();
-  pipe->add_option("--task-period", pl.task_period, "send a task this often [s] (0: none)")->capture_default_str();
+  pipe->add_option("--task-period", pl.task_period, "send a task this often [s] (0: none)")
+      ->capture_default_str();
   pipe->add_option("--label", pl.label, "the CSV's case column")->capture_default_str();
   pipe->add_option("--csv", pl.csv, "append the figures to this CSV file");
   if (const auto exit_code = app.parse(argc, argv)) return *exit_code;
@@ -618,7 +679,8 @@ int main(int argc, char** argv) {
         for (const auto& s : sizes) po.sizes.push_back(parse_size(s));
       }
       if (po.role == "pong") return run_pong(po);
-      if (po.role != "ping" && po.role != "both") throw afford::InvalidInput("--role '" + po.role + "': expected ping, pong or both");
+      if (po.role != "ping" && po.role != "both")
+        throw afford::InvalidInput("--role '" + po.role + "': expected ping, pong or both");
       return run_ping(po, argv);
     }
     return run_pipeline(pl, common);

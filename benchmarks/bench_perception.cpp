@@ -93,8 +93,8 @@ BENCHMARK(BM_SurfaceGeometry)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 // The whole frame as the node runs it (occupancy excluded: it has its own thread), and the
 // stage times of the last run as counters.
-void whole_frame(benchmark::State& state, const afford::cloud::Cloud& cloud, const afford::geometry::Pose3& X_WC,
-                 const PerceptionParams& params) {
+void whole_frame(benchmark::State& state, const afford::cloud::Cloud& cloud,
+                 const afford::geometry::Pose3& X_WC, const PerceptionParams& params) {
   PerceptionPipeline pipeline(params);
   PerceptionFrame frame;
   StageTimes sum;

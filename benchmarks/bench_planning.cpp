@@ -21,7 +21,8 @@ namespace rp = afford::reach_planner;
 namespace {
 
 std::shared_ptr<const afford::robot::RobotModel> model() {
-  static const auto m = afford::robot::RobotModel::from_urdf_file(std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf");
+  static const auto m = afford::robot::RobotModel::from_urdf_file(std::string(AFFORD_SOURCE_DIR) +
+                                                                  "/robots/afford_humanoid.urdf");
   return m;
 }
 

@@ -16,7 +16,8 @@ using afford::geometry::Pose3;
 using Eigen::Vector3d;
 
 std::shared_ptr<const afford::robot::RobotModel> humanoid() {
-  static auto model = afford::robot::RobotModel::from_urdf_file(AFFORD_SOURCE_DIR "/robots/afford_humanoid.urdf");
+  static auto model =
+      afford::robot::RobotModel::from_urdf_file(AFFORD_SOURCE_DIR "/robots/afford_humanoid.urdf");
   return model;
 }
 
@@ -31,7 +32,8 @@ ra::MapBuildParams hand(const std::string& name, std::uint64_t samples) {
 // Maps at the paper's resolution (6 cm, 0.75 rad) with 400k draws each (~120k valid).
 std::shared_ptr<const ra::StabilityMap> map_of(const std::string& name) {
   static std::map<std::string, std::shared_ptr<const ra::StabilityMap>> maps;
-  if (!maps.count(name)) maps[name] = std::make_shared<ra::StabilityMap>(ra::MapBuilder(humanoid(), hand(name, 400000)).build());
+  if (!maps.count(name))
+    maps[name] = std::make_shared<ra::StabilityMap>(ra::MapBuilder(humanoid(), hand(name, 400000)).build());
   return maps[name];
 }
 
@@ -105,8 +107,8 @@ BENCHMARK(BM_ProjectedEq11)->Unit(benchmark::kNanosecond);
 // 1000 hypotheses in a 2 x 2 x 1.6 m box in front of the robot: grasps, supports and 10 %
 // bimanual turns, scored with both hands' maps.
 void BM_Filter(benchmark::State& state) {
-  const ra::ReachabilityScorer scorer({{"left_hand", map_of("left_hand"), {"*"}}, {"right_hand", map_of("right_hand"), {"*"}}},
-                                      {});
+  const ra::ReachabilityScorer scorer(
+      {{"left_hand", map_of("left_hand"), {"*"}}, {"right_hand", map_of("right_hand"), {"*"}}}, {});
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<ra::Candidate> candidates;
@@ -116,7 +118,8 @@ void BM_Filter(benchmark::State& state) {
     c.id = static_cast<std::uint64_t>(i);
     c.primitive = static_cast<std::uint32_t>(i % 40);
     const auto pose = [&] {
-      return Pose3(random_rotation(rng), Vector3d(2.0 * u(rng) - 0.5, 2.0 * u(rng) - 1.0, 0.2 + 1.6 * u(rng)));
+      return Pose3(random_rotation(rng),
+                   Vector3d(2.0 * u(rng) - 0.5, 2.0 * u(rng) - 1.0, 0.2 + 1.6 * u(rng)));
     };
     if (i % 10 == 0) {
       c.label = "Bi-Tn";

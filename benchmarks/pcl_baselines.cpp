@@ -2,7 +2,6 @@
 
 #include <pcl/features/integral_image_normal.h>
 
-#include <cmath>
 #include <pcl/filters/extract_indices.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
@@ -10,6 +9,7 @@
 #include <pcl/segmentation/organized_multi_plane_segmentation.h>
 #include <pcl/segmentation/region_growing.h>
 #include <pcl/segmentation/sac_segmentation.h>
+#include <cmath>
 
 namespace afford::bench {
 namespace {

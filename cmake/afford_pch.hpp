@@ -35,9 +35,9 @@
 #include <utility>
 #include <vector>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
+#include <Eigen/Core>
+#include <Eigen/Geometry>

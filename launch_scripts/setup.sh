@@ -16,6 +16,7 @@ jobs="${AFFORD_JOBS:-2}"
 
 packages=(
   build-essential cmake pkg-config ninja-build lld  # Ninja schedules the 2 jobs; lld links
+  clang-format                                # the style every C++ file keeps (a test checks)
   libfastrtps-dev fastddsgen fastdds-tools   # DDS, IDL code generation, `fastdds` CLI
   libeigen3-dev libpcl-dev libopencv-dev      # geometry, clouds, images
   liboctomap-dev                              # occupancy (perception -> reach planner)

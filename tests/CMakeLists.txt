@@ -154,6 +154,10 @@ if(AFFORD_INPUT_TESTS_ONLY)
   return()
 endif()
 
+# Every C++ file as clang-format writes it (.clang-format).
+add_test(NAME Style.ClangFormatClean COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/support/check_format.sh" "${PROJECT_SOURCE_DIR}")
+set_tests_properties(Style.ClangFormatClean PROPERTIES LABELS foundation)
+
 # afford_add_component's check refuses a wrong link: a stand-in project configured once for each
 # case (tests/cmake/component_check), the good one passing.
 foreach(check "good;"

@@ -10,13 +10,17 @@ namespace afford::cloud {
 std::size_t datatype_size(std::uint8_t datatype) {
   switch (static_cast<Datatype>(datatype)) {
     case Datatype::Int8:
-    case Datatype::Uint8: return 1;
+    case Datatype::Uint8:
+      return 1;
     case Datatype::Int16:
-    case Datatype::Uint16: return 2;
+    case Datatype::Uint16:
+      return 2;
     case Datatype::Int32:
     case Datatype::Uint32:
-    case Datatype::Float32: return 4;
-    case Datatype::Float64: return 8;
+    case Datatype::Float32:
+      return 4;
+    case Datatype::Float64:
+      return 8;
   }
   return 0;
 }
@@ -35,15 +39,15 @@ const FieldDescription* CloudMessage::find_field(const std::string& name) const 
 }
 
 void validate(const CloudMessage& m) {
-  const std::string prefix = "PointCloud2 (" + std::to_string(m.width) + "x" +
-                             std::to_string(m.height) + ", frame '" + printable(m.frame_id, 64) + "'): ";
+  const std::string prefix = "PointCloud2 (" + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                             ", frame '" + printable(m.frame_id, 64) + "'): ";
   // Fields bound what decoding allocates: every field is decoded for every point, so 20 000
   // one-byte fields sharing one offset made a 300 kB cloud ask for 49 GB. At most kMaxFields
   // fields whose values fit the point_step together keep the decoded cloud within 8 doubles per
   // byte of data.
   if (m.fields.size() > kMaxFields) {
-    throw InvalidInput(prefix + std::to_string(m.fields.size()) + " fields; at most " + std::to_string(kMaxFields) +
-                       " are accepted");
+    throw InvalidInput(prefix + std::to_string(m.fields.size()) + " fields; at most " +
+                       std::to_string(kMaxFields) + " are accepted");
   }
   std::uint64_t values_per_point = 0;
   for (const auto& field : m.fields) values_per_point += field.count;
@@ -80,10 +84,9 @@ void validate(const CloudMessage& m) {
     }
     const std::uint64_t end = std::uint64_t(field.offset) + std::uint64_t(size) * field.count;
     if (end > m.point_step) {
-      throw InvalidInput(prefix + "point_step " + std::to_string(m.point_step) +
-                         " is smaller than field '" + field.name + "' (offset " +
-                         std::to_string(field.offset) + ", " + std::to_string(size * field.count) +
-                         " bytes, ends at " + std::to_string(end) + ")");
+      throw InvalidInput(prefix + "point_step " + std::to_string(m.point_step) + " is smaller than field '" +
+                         field.name + "' (offset " + std::to_string(field.offset) + ", " +
+                         std::to_string(size * field.count) + " bytes, ends at " + std::to_string(end) + ")");
     }
   }
   for (const char* axis : {"x", "y", "z"}) {
@@ -91,8 +94,8 @@ void validate(const CloudMessage& m) {
     if (field == nullptr) throw InvalidInput(prefix + "has no field '" + axis + "'");
     if (field->datatype != std::uint8_t(Datatype::Float32) &&
         field->datatype != std::uint8_t(Datatype::Float64)) {
-      throw InvalidInput(prefix + "field '" + axis + "' has datatype " +
-                         datatype_name(field->datatype) + "; expected FLOAT32 or FLOAT64");
+      throw InvalidInput(prefix + "field '" + axis + "' has datatype " + datatype_name(field->datatype) +
+                         "; expected FLOAT32 or FLOAT64");
     }
   }
   const std::uint64_t min_row = std::uint64_t(m.width) * m.point_step;

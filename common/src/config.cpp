@@ -96,8 +96,7 @@ struct YamlLoader::Impl {
   }
 };
 
-YamlLoader::YamlLoader(const std::string& text, const std::string& source)
-    : impl_(std::make_unique<Impl>()) {
+YamlLoader::YamlLoader(const std::string& text, const std::string& source) : impl_(std::make_unique<Impl>()) {
   impl_->source = source;
   YAML::Node root;
   try {
@@ -182,8 +181,8 @@ void YamlLoader::check_unknown_keys() {
     if (level.consumed.count(key) == 0) {
       std::string known;
       for (const auto& k : level.consumed) known += (known.empty() ? "" : ", ") + k;
-      throw InvalidInput(where(impl_->source, it->first.Mark()) + ": unknown key '" +
-                         impl_->qualified(key) + "' (known keys: " + known + ")");
+      throw InvalidInput(where(impl_->source, it->first.Mark()) + ": unknown key '" + impl_->qualified(key) +
+                         "' (known keys: " + known + ")");
     }
   }
 }

@@ -52,8 +52,7 @@ bool is_request_id(std::string_view id) {
 namespace afford::detail {
 
 void demand_failed(const char* condition, const char* file, int line) {
-  std::fprintf(stderr, "afford: internal error: AFFORD_DEMAND(%s) failed at %s:%d\n", condition,
-               file, line);
+  std::fprintf(stderr, "afford: internal error: AFFORD_DEMAND(%s) failed at %s:%d\n", condition, file, line);
   std::abort();
 }
 

@@ -92,9 +92,7 @@ Eigen::Vector3d so3_log(const Eigen::Quaterniond& q_in) {
 }
 
 Eigen::Matrix3d so3_left_jacobian(const Eigen::Vector3d& omega) { return so3_jacobian_sided(omega); }
-Eigen::Matrix3d so3_right_jacobian(const Eigen::Vector3d& omega) {
-  return so3_jacobian_sided(-omega);
-}
+Eigen::Matrix3d so3_right_jacobian(const Eigen::Vector3d& omega) { return so3_jacobian_sided(-omega); }
 Eigen::Matrix3d so3_left_jacobian_inverse(const Eigen::Vector3d& omega) {
   return so3_jacobian_inverse_sided(omega);
 }
@@ -162,7 +160,8 @@ Vector6d minus_r3so3(const Pose3& y, const Pose3& x) {
 }
 
 Pose3 pose_from_vector(const std::vector<double>& c, const std::string& what) {
-  require_input(c.size() == 7, what + " must have 7 values (x y z qx qy qz qw), got " + std::to_string(c.size()));
+  require_input(c.size() == 7,
+                what + " must have 7 values (x y z qx qy qz qw), got " + std::to_string(c.size()));
   const Eigen::Quaterniond q(c[6], c[3], c[4], c[5]);
   require_input(std::isfinite(q.norm()) && std::abs(q.norm() - 1.0) < 1e-3,
                 what + ": the quaternion must have unit norm, has " + std::to_string(q.norm()));
@@ -216,8 +215,7 @@ Matrix6d covariance_to_ros(const Matrix6d& c) {
 // The swap is its own inverse.
 Matrix6d covariance_from_ros(const Matrix6d& c) { return covariance_to_ros(c); }
 
-Eigen::Matrix3d rotation_from_z_and_x_hint(const Eigen::Vector3d& z_in,
-                                           const Eigen::Vector3d& x_hint) {
+Eigen::Matrix3d rotation_from_z_and_x_hint(const Eigen::Vector3d& z_in, const Eigen::Vector3d& x_hint) {
   AFFORD_DEMAND(z_in.norm() > 1e-12);
   const Eigen::Vector3d z = z_in.normalized();
   Eigen::Vector3d x = x_hint - x_hint.dot(z) * z;
@@ -233,8 +231,7 @@ Eigen::Matrix3d rotation_from_z_and_x_hint(const Eigen::Vector3d& z_in,
   return r;
 }
 
-Pose3 look_at(const Eigen::Vector3d& p_WC, const Eigen::Vector3d& p_WTarget,
-              const Eigen::Vector3d& up) {
+Pose3 look_at(const Eigen::Vector3d& p_WC, const Eigen::Vector3d& p_WTarget, const Eigen::Vector3d& up) {
   const Eigen::Vector3d forward = p_WTarget - p_WC;
   if (forward.norm() < 1e-9) {
     throw InvalidInput("look_at: camera position equals target position");

@@ -13,14 +13,43 @@ namespace {
 
 double read_scalar(const std::uint8_t* p, std::uint8_t datatype) {
   switch (static_cast<Datatype>(datatype)) {
-    case Datatype::Int8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
-    case Datatype::Uint8: return *p;
-    case Datatype::Int16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-    case Datatype::Uint16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case Datatype::Int32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-    case Datatype::Uint32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case Datatype::Float32: { float v; std::memcpy(&v, p, 4); return v; }
-    case Datatype::Float64: { double v; std::memcpy(&v, p, 8); return v; }
+    case Datatype::Int8: {
+      std::int8_t v;
+      std::memcpy(&v, p, 1);
+      return v;
+    }
+    case Datatype::Uint8:
+      return *p;
+    case Datatype::Int16: {
+      std::int16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case Datatype::Uint16: {
+      std::uint16_t v;
+      std::memcpy(&v, p, 2);
+      return v;
+    }
+    case Datatype::Int32: {
+      std::int32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case Datatype::Uint32: {
+      std::uint32_t v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case Datatype::Float32: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    case Datatype::Float64: {
+      double v;
+      std::memcpy(&v, p, 8);
+      return v;
+    }
   }
   AFFORD_DEMAND(false && "datatype checked by validate()");
   return 0.0;
@@ -28,14 +57,45 @@ double read_scalar(const std::uint8_t* p, std::uint8_t datatype) {
 
 void write_scalar(std::uint8_t* p, std::uint8_t datatype, double value) {
   switch (static_cast<Datatype>(datatype)) {
-    case Datatype::Int8: { auto v = static_cast<std::int8_t>(value); std::memcpy(p, &v, 1); return; }
-    case Datatype::Uint8: { auto v = static_cast<std::uint8_t>(value); std::memcpy(p, &v, 1); return; }
-    case Datatype::Int16: { auto v = static_cast<std::int16_t>(value); std::memcpy(p, &v, 2); return; }
-    case Datatype::Uint16: { auto v = static_cast<std::uint16_t>(value); std::memcpy(p, &v, 2); return; }
-    case Datatype::Int32: { auto v = static_cast<std::int32_t>(value); std::memcpy(p, &v, 4); return; }
-    case Datatype::Uint32: { auto v = static_cast<std::uint32_t>(value); std::memcpy(p, &v, 4); return; }
-    case Datatype::Float32: { auto v = static_cast<float>(value); std::memcpy(p, &v, 4); return; }
-    case Datatype::Float64: { std::memcpy(p, &value, 8); return; }
+    case Datatype::Int8: {
+      auto v = static_cast<std::int8_t>(value);
+      std::memcpy(p, &v, 1);
+      return;
+    }
+    case Datatype::Uint8: {
+      auto v = static_cast<std::uint8_t>(value);
+      std::memcpy(p, &v, 1);
+      return;
+    }
+    case Datatype::Int16: {
+      auto v = static_cast<std::int16_t>(value);
+      std::memcpy(p, &v, 2);
+      return;
+    }
+    case Datatype::Uint16: {
+      auto v = static_cast<std::uint16_t>(value);
+      std::memcpy(p, &v, 2);
+      return;
+    }
+    case Datatype::Int32: {
+      auto v = static_cast<std::int32_t>(value);
+      std::memcpy(p, &v, 4);
+      return;
+    }
+    case Datatype::Uint32: {
+      auto v = static_cast<std::uint32_t>(value);
+      std::memcpy(p, &v, 4);
+      return;
+    }
+    case Datatype::Float32: {
+      auto v = static_cast<float>(value);
+      std::memcpy(p, &v, 4);
+      return;
+    }
+    case Datatype::Float64: {
+      std::memcpy(p, &value, 8);
+      return;
+    }
   }
   AFFORD_DEMAND(false && "datatype checked by the caller");
 }
@@ -187,9 +247,9 @@ void encode(const Cloud& cloud, CloudMessage& out) {
   for (const auto& extra : cloud.extras) {
     if (datatype_size(extra.datatype) == 0 || extra.values.size() != n * extra.count) {
       throw InvalidInput("encode: extra channel '" + extra.name + "' has datatype " +
-                         std::to_string(extra.datatype) + " and " +
-                         std::to_string(extra.values.size()) + " values for " +
-                         std::to_string(n) + " points x count " + std::to_string(extra.count));
+                         std::to_string(extra.datatype) + " and " + std::to_string(extra.values.size()) +
+                         " values for " + std::to_string(n) + " points x count " +
+                         std::to_string(extra.count));
     }
     add_field(extra.name, static_cast<Datatype>(extra.datatype), extra.count);
   }
@@ -251,14 +311,15 @@ namespace afford::cloud {
 std::string OrganizeResult::describe() const {
   char text[200];
   if (!refused.empty()) {
-    std::snprintf(text, sizeof(text), "unorganized cloud of %zu points that cannot be organized as a depth image: ",
-                  points);
+    std::snprintf(text, sizeof(text),
+                  "unorganized cloud of %zu points that cannot be organized as a depth image: ", points);
     return text + refused;
   }
-  std::snprintf(text, sizeof(text),
-                "unorganized cloud of %zu points organized as a %ux%u depth image from its origin (focal %.0f px; %zu "
-                "points behind nearer ones dropped)",
-                points, width, height, focal, hidden);
+  std::snprintf(
+      text, sizeof(text),
+      "unorganized cloud of %zu points organized as a %ux%u depth image from its origin (focal %.0f px; %zu "
+      "points behind nearer ones dropped)",
+      points, width, height, focal, hidden);
   return text;
 }
 
@@ -280,9 +341,10 @@ OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels) {
     return result;
   }
   if (u.size() < 1000 || u.size() * 10 < finite * 9) {
-    result.refused = std::to_string(finite - u.size()) + " of its " + std::to_string(finite) +
-                     " points are not in front of its frame (z > 0): organizing an unorganized cloud needs it in "
-                     "the camera's optical frame, seen from one place (not a 360-degree scan or a merged map)";
+    result.refused =
+        std::to_string(finite - u.size()) + " of its " + std::to_string(finite) +
+        " points are not in front of its frame (z > 0): organizing an unorganized cloud needs it in "
+        "the camera's optical frame, seen from one place (not a 360-degree scan or a merged map)";
     return result;
   }
   const auto bounds = [](std::vector<float> values) {
@@ -333,7 +395,8 @@ OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels) {
   std::vector<const ExtraChannel*> sources;  // the input channel of each out.extras
   for (const auto& e : in.extras) {
     if (e.values.size() != in.points.size() * e.count) continue;
-    out.extras.push_back({e.name, e.datatype, e.count, std::vector<double>(std::size_t(width) * height * e.count, 0.0)});
+    out.extras.push_back(
+        {e.name, e.datatype, e.count, std::vector<double>(std::size_t(width) * height * e.count, 0.0)});
     sources.push_back(&e);
   }
   pcl::PointXYZRGBA invalid;
@@ -359,7 +422,8 @@ OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels) {
     slot = p;
     for (std::size_t k = 0; k < sources.size(); ++k) {
       const std::uint32_t n = sources[k]->count;
-      for (std::uint32_t c = 0; c < n; ++c) out.extras[k].values[pixel * n + c] = sources[k]->values[i * n + c];
+      for (std::uint32_t c = 0; c < n; ++c)
+        out.extras[k].values[pixel * n + c] = sources[k]->values[i * n + c];
     }
   }
   return result;

@@ -66,8 +66,8 @@ std::string Buffer::set(const std::string& parent_in, const std::string& child_i
     const auto cache_ns = static_cast<std::int64_t>(params_.cache_seconds * 1e9);
     if (!h.empty() && stamp_ns < h.back().stamp_ns - cache_ns) {
       return refuse("stamp " + seconds(ns_to_s(stamp_ns)) + " is older than the history kept (" +
-                    seconds(params_.cache_seconds) + " behind the newest, " + seconds(ns_to_s(h.back().stamp_ns)) +
-                    ")");
+                    seconds(params_.cache_seconds) + " behind the newest, " +
+                    seconds(ns_to_s(h.back().stamp_ns)) + ")");
     }
     const auto at = std::lower_bound(h.begin(), h.end(), stamp_ns,
                                      [](const Sample& s, std::int64_t t) { return s.stamp_ns < t; });
@@ -102,8 +102,9 @@ std::string Buffer::transform_at(const std::string& child, const Frame& f, std::
   if (t >= h.back().stamp_ns) {
     const double late = ns_to_s(t - h.back().stamp_ns);
     if (late > tolerance_s) {
-      return edge + " is stale: its newest transform is " + seconds(late) + " older than the time asked for (" +
-             seconds(ns_to_s(t)) + ", tolerance " + seconds(tolerance_s) + ")";
+      return edge + " is stale: its newest transform is " + seconds(late) +
+             " older than the time asked for (" + seconds(ns_to_s(t)) + ", tolerance " +
+             seconds(tolerance_s) + ")";
     }
     X_PC = h.back().X_PC;
     return "";
@@ -113,14 +114,15 @@ std::string Buffer::transform_at(const std::string& child, const Frame& f, std::
            seconds(ns_to_s(h.front().stamp_ns - t)) + " before its oldest (history " +
            seconds(params_.cache_seconds) + ")";
   }
-  const auto next = std::upper_bound(h.begin(), h.end(), t,
-                                     [](std::int64_t v, const Sample& s) { return v < s.stamp_ns; });
+  const auto next =
+      std::upper_bound(h.begin(), h.end(), t, [](std::int64_t v, const Sample& s) { return v < s.stamp_ns; });
   const auto prev = next - 1;
   if (prev->stamp_ns == t) {
     X_PC = prev->X_PC;
     return "";
   }
-  const double a = static_cast<double>(t - prev->stamp_ns) / static_cast<double>(next->stamp_ns - prev->stamp_ns);
+  const double a =
+      static_cast<double>(t - prev->stamp_ns) / static_cast<double>(next->stamp_ns - prev->stamp_ns);
   X_PC = geometry::Pose3(prev->X_PC.rotation().slerp(a, next->X_PC.rotation()),
                          (1.0 - a) * prev->X_PC.translation() + a * next->X_PC.translation());
   return "";
@@ -149,15 +151,17 @@ Lookup Buffer::lookup(const std::string& target_in, const std::string& source_in
       }
       names += (names.empty() ? "" : ", ") + name;
     }
-    result.error = "frame '" + *f + "' is unknown (" + (all.empty() ? "no transform received yet" : "known: " + names) + ")";
+    result.error = "frame '" + *f + "' is unknown (" +
+                   (all.empty() ? "no transform received yet" : "known: " + names) + ")";
     return result;
   }
   const auto source_chain = chain(source), target_chain = chain(target);
-  const auto ancestor = std::find_first_of(source_chain.begin(), source_chain.end(), target_chain.begin(),
-                                           target_chain.end());
+  const auto ancestor =
+      std::find_first_of(source_chain.begin(), source_chain.end(), target_chain.begin(), target_chain.end());
   if (ancestor == source_chain.end()) {
-    result.error = "frames '" + target + "' and '" + source + "' are not connected (their trees have roots '" +
-                   target_chain.back() + "' and '" + source_chain.back() + "')";
+    result.error = "frames '" + target + "' and '" + source +
+                   "' are not connected (their trees have roots '" + target_chain.back() + "' and '" +
+                   source_chain.back() + "')";
     return result;
   }
   const std::size_t source_edges = static_cast<std::size_t>(ancestor - source_chain.begin());
@@ -203,7 +207,8 @@ Lookup Buffer::lookup(const std::string& target_in, const std::string& source_in
 
 bool Buffer::known(const std::string& frame) const {
   if (frames_.count(frame)) return true;
-  return std::any_of(frames_.begin(), frames_.end(), [&](const auto& kv) { return kv.second.parent == frame; });
+  return std::any_of(frames_.begin(), frames_.end(),
+                     [&](const auto& kv) { return kv.second.parent == frame; });
 }
 
 bool Buffer::has_frame(const std::string& frame) const {

@@ -23,6 +23,7 @@ int main() {
   afford_msgs::msg::ComponentStatus status;
   status.state = afford_msgs::msg::ComponentStatus::RUNNING;
   std::printf("plan %s status %u points %zu bounded %zu state %u\n", plan.request_id.c_str(), plan.status,
-              plan.trajectory.points.size(), hypotheses.hypotheses[0].end_effector_poses.size(), status.state);
+              plan.trajectory.points.size(), hypotheses.hypotheses[0].end_effector_poses.size(),
+              status.state);
   return 0;
 }

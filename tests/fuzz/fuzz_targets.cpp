@@ -79,7 +79,8 @@ void run(const std::uint8_t* data, std::size_t size) {
     check_cloud(cloud);
   } else if (is("yaml")) {
     afford::scene_source::SceneSourceParams params;
-    afford::config::load_yaml_string(std::string(reinterpret_cast<const char*>(data), size), "fuzz.yaml", params);
+    afford::config::load_yaml_string(std::string(reinterpret_cast<const char*>(data), size), "fuzz.yaml",
+                                     params);
   } else if (is("stability_map")) {
     const auto map = afford::reachability::StabilityMap::load(as_file(data, size, ".map"));
     if (map.stability_cells().size() != map.header().cell_count()) __builtin_trap();

@@ -1,15 +1,15 @@
 // afford_fuzz_seeds DIR: the fuzzers' seed corpus, DIR/<target>/<seed>, made by our own writers
 // (so every seed is a valid input of its parser) plus the text variants they do not write.
 // Generated at build time: the seeds are binary files, which the repository does not hold.
-#include <opencv2/imgcodecs.hpp>
 #include <pcl/io/pcd_io.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <cstring>
-#include <stdexcept>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <stdexcept>
 #include <string>
 
 #include "afford/common/config.hpp"
@@ -59,7 +59,8 @@ int main(int argc, char** argv) {
   }
   const fs::path dir = argv[1];
   try {
-    for (const char* target : {"pcd", "ply", "depth_image", "point_cloud2", "yaml", "stability_map", "demonstrations"}) {
+    for (const char* target :
+         {"pcd", "ply", "depth_image", "point_cloud2", "yaml", "stability_map", "demonstrations"}) {
       fs::create_directories(dir / target);
     }
     // PCD: our binary writer, PCL's binary_compressed writer (ours writes none), plus ascii.
@@ -67,7 +68,8 @@ int main(int argc, char** argv) {
     {
       const cloud::CloudMessage m = small_cloud();
       pcl::PCLPointCloud2 c;
-      c.width = m.width, c.height = m.height, c.point_step = m.point_step, c.row_step = m.row_step, c.data = m.data;
+      c.width = m.width, c.height = m.height, c.point_step = m.point_step, c.row_step = m.row_step,
+      c.data = m.data;
       for (const auto& f : m.fields) {
         pcl::PCLPointField pf;
         pf.name = f.name, pf.offset = f.offset, pf.datatype = f.datatype, pf.count = f.count;
@@ -78,7 +80,8 @@ int main(int argc, char** argv) {
       }
     }
     write(dir / "pcd/ascii.pcd",
-          "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH 3\nHEIGHT 1\n"
+          "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 1\nWIDTH "
+          "3\nHEIGHT 1\n"
           "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 3\nDATA ascii\n0.1 0.2 1.0 4.2108e+06\n0 0 0 0\nnan nan nan 0\n");
     // PLY: ascii and binary little endian.
     write(dir / "ply/ascii.ply",
@@ -86,8 +89,9 @@ int main(int argc, char** argv) {
           "property uchar red\nproperty uchar green\nproperty uchar blue\nend_header\n"
           "0 0 1 255 0 0\n0.1 0 1 0 255 0\n0 0.1 1 0 0 255\n");
     {
-      std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
-                        "property float z\nend_header\n";
+      std::string ply =
+          "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+          "property float z\nend_header\n";
       const float v[6] = {0.f, 0.f, 1.f, 0.5f, 0.25f, 2.f};
       ply.append(reinterpret_cast<const char*>(v), sizeof v);
       write(dir / "ply/binary.ply", ply);
@@ -95,7 +99,8 @@ int main(int argc, char** argv) {
     // Depth images: 16-bit PNG and PGM (millimetres; zero = invalid).
     cv::Mat depth(6, 8, CV_16UC1);
     for (int r = 0; r < depth.rows; ++r)
-      for (int c = 0; c < depth.cols; ++c) depth.at<std::uint16_t>(r, c) = (r == 2 && c == 3) ? 0 : 800 + 10 * r + c;
+      for (int c = 0; c < depth.cols; ++c)
+        depth.at<std::uint16_t>(r, c) = (r == 2 && c == 3) ? 0 : 800 + 10 * r + c;
     cv::imwrite((dir / "depth_image/depth.png").string(), depth);
     cv::imwrite((dir / "depth_image/depth.pgm").string(), depth);
     // PointCloud2 as a DDS reader receives it: CDR with its encapsulation header.
@@ -104,8 +109,10 @@ int main(int argc, char** argv) {
       afford::dds::to_msg(small_cloud(), message);
       sensor_msgs::msg::PointCloud2PubSubType type;
       eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&message)());
-      if (!type.serialize(&message, &payload)) throw std::runtime_error("cannot serialize the PointCloud2 seed");
-      write(dir / "point_cloud2/cloud.cdr", std::string(reinterpret_cast<const char*>(payload.data), payload.length));
+      if (!type.serialize(&message, &payload))
+        throw std::runtime_error("cannot serialize the PointCloud2 seed");
+      write(dir / "point_cloud2/cloud.cdr",
+            std::string(reinterpret_cast<const char*>(payload.data), payload.length));
     }
     // YAML: scene_source's parameters as --print-config prints them, and a depth-image variant.
     afford::scene_source::SceneSourceParams params;
@@ -117,7 +124,8 @@ int main(int argc, char** argv) {
     // A small stability map with a few reached cells.
     {
       afford::reachability::MapHeader h;
-      h.robot_name = "afford_humanoid", h.end_effector = "left_hand", h.tip_link = "l_hand", h.support = "both_feet";
+      h.robot_name = "afford_humanoid", h.end_effector = "left_hand", h.tip_link = "l_hand",
+      h.support = "both_feet";
       h.position_resolution = 0.2, h.orientation_resolution = 1.6;
       h.min = Eigen::Vector3d(-0.2, -0.2, 0.6);
       h.position_cells = {2, 2, 2};
@@ -136,10 +144,10 @@ int main(int argc, char** argv) {
       d.blob << 40.0, 3.0, 3.0, 25.0;
       d.centroid = Eigen::Vector3d(0.1, -0.05, 0.9);
       d.hand_position = Eigen::Vector3d(0, 0, 0.08);
-      write(dir / "demonstrations/demos.txt",
-            "# object b00 b01 b10 b11 cx cy cz px py pz qx qy qz qw\n" +
-                afford::demonstration_learning::format_demonstration(d) + "\n\n" +
-                "box 12 0 0 9 0 0 1 0.05 0 0 0 0 0.7071068 0.7071068\n");
+      write(dir / "demonstrations/demos.txt", "# object b00 b01 b10 b11 cx cy cz px py pz qx qy qz qw\n" +
+                                                  afford::demonstration_learning::format_demonstration(d) +
+                                                  "\n\n" +
+                                                  "box 12 0 0 9 0 0 1 0.05 0 0 0 0 0.7071068 0.7071068\n");
     }
   } catch (const std::exception& e) {
     std::cerr << "afford_fuzz_seeds: " << e.what() << "\n";

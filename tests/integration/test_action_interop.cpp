@@ -43,7 +43,8 @@ TEST(ActionInterop, ARawFastDdsClientDrivesTheSimulatedController) {
   std::thread runner([&] { sim.run(); });
   afford::test::raw::Peer peer(AFFORD_SOURCE_DIR "/qos/afford_qos.xml", "loopback", kDomain);
   afford::test::raw::Client client(peer, "/arm_controller/follow_joint_trajectory");
-  ASSERT_TRUE(afford::test::eventually([&] { return client.ready(); })) << "the raw client never matched the controller";
+  ASSERT_TRUE(afford::test::eventually([&] { return client.ready(); }))
+      << "the raw client never matched the controller";
 
   const auto ready = afford::robot::ready_positions();
   const double elbow = ready.positions[2];  // l_elbow in the ready configuration
@@ -60,7 +61,9 @@ TEST(ActionInterop, ARawFastDdsClientDrivesTheSimulatedController) {
   const auto status = client.status(deadline());
   ASSERT_TRUE(status) << "nothing on the status topic";
   const auto& list = status->status_list();
-  EXPECT_TRUE(std::any_of(list.begin(), list.end(), [&](const auto& s) { return s.goal_info().goal_id().uuid() == id && s.status() == 4; }));
+  EXPECT_TRUE(std::any_of(list.begin(), list.end(), [&](const auto& s) {
+    return s.goal_info().goal_id().uuid() == id && s.status() == 4;
+  }));
   // A goal for a joint the controller does not own is rejected.
   afford::test::raw::Uuid other{};
   other[0] = 8;
@@ -80,7 +83,8 @@ TEST(ActionInterop, AffordsActionClientDrivesARawFastDdsServer) {
   });
   afford::dds::Participant participant(afford::test::loopback_participant(kDomain + 1));
   afford::dds::ActionClient<Action> client(participant, kAction);
-  ASSERT_TRUE(afford::test::eventually([&] { return client.server_ready(); })) << "afford's client never matched the raw server";
+  ASSERT_TRUE(afford::test::eventually([&] { return client.server_ready(); }))
+      << "afford's client never matched the raw server";
   const auto id = afford::dds::random_goal_id();
   const auto answer = client.send_goal(id, elbow_goal(-0.3, -1.0), deadline());
   ASSERT_TRUE(answer) << "no answer from the raw server";
@@ -90,8 +94,9 @@ TEST(ActionInterop, AffordsActionClientDrivesARawFastDdsServer) {
   ASSERT_TRUE(outcome);
   EXPECT_EQ(outcome->status, afford::dds::GoalStatus::Succeeded);
   EXPECT_EQ(outcome->result.error_string(), "raw");
-  EXPECT_TRUE(afford::test::eventually([&] { return client.status(id) == afford::dds::GoalStatus::Succeeded; }))
-      << "the raw server's status topic did not reach afford's client";
+  EXPECT_TRUE(afford::test::eventually([&] {
+    return client.status(id) == afford::dds::GoalStatus::Succeeded;
+  })) << "the raw server's status topic did not reach afford's client";
   auto foreign = elbow_goal(-0.3, -1.0);
   foreign.trajectory().joint_names({"r_elbow"});
   const auto refused = client.send_goal(afford::dds::random_goal_id(), foreign, deadline());

@@ -52,13 +52,15 @@ TEST_P(Scenario, YieldsACollisionFreePlanForItsNaturalTask) {
   ASSERT_FALSE(prepared.hypotheses.empty()) << "no reachable " << scenario.task.label << " hypothesis";
   const rp::ObstacleScene scene = pl::obstacle_scene(prepared);
   rp::ReachPlannerParams params;
-  params.planning_time = 5.0 * afford::test::kSlowdown;  // generous: CI's two cores are shared with other tests
+  params.planning_time =
+      5.0 * afford::test::kSlowdown;  // generous: CI's two cores are shared with other tests
   const rp::ReachPlanner planner(afford::test::humanoid(), params);
   const pl::Outcome outcome = pl::run(prepared, planner, scene, scenario.name);
   ASSERT_EQ(outcome.result.status, rp::PlanStatus::Success)
       << scenario.name << ": " << rp::to_string(outcome.result.status) << ": " << outcome.result.reason
       << outcome.selection.reason;
-  EXPECT_FALSE(planner.verify(outcome.result, outcome.problem, scene, scenario.X_WB.isometry(), M_PI / 180.0, 0.01));
+  EXPECT_FALSE(
+      planner.verify(outcome.result, outcome.problem, scene, scenario.X_WB.isometry(), M_PI / 180.0, 0.01));
   // The trajectory ends with each hand on its target, turned only as the affordance allows: about
   // z for contacts (z kept), about x and half a turn about z for grasps (the line of x kept).
   const Eigen::VectorXd q = outcome.result.configuration(outcome.result.trajectory.positions.size() - 1);

@@ -86,7 +86,7 @@ TEST(RealData, GrabberDepthTiffsReprojectToTheirPcdExactly) {
   const auto tiffs = list_directory_frames((data_path / "tiff").string());
   ASSERT_EQ(tiffs.size(), 3u);  // three consecutive frames; the RGB TIFFs are skipped
   for (const auto& tiff : tiffs) {
-    const std::string stem = fs::path(tiff).stem().string();              // frame_..._depth
+    const std::string stem = fs::path(tiff).stem().string();  // frame_..._depth
     const std::string frame = stem.substr(0, stem.size() - std::string("_depth").size());
     const std::string xml = (data_path / "intrinsics" / (frame + ".xml")).string();
     const Intrinsics k = read_grabber_intrinsics(xml);
@@ -94,7 +94,8 @@ TEST(RealData, GrabberDepthTiffsReprojectToTheirPcdExactly) {
     DepthEncoding encoding;
     encoding.scale = read_grabber_depth_scale(xml);
     const auto from_tiff = afford::cloud::decode(read_depth_image(tiff, k, encoding));
-    const auto from_pcd = afford::cloud::decode(read_cloud_file((data_path / "pcd" / (frame + ".pcd")).string()));
+    const auto from_pcd =
+        afford::cloud::decode(read_cloud_file((data_path / "pcd" / (frame + ".pcd")).string()));
     ASSERT_EQ(from_tiff.points.size(), from_pcd.points.size()) << frame;
     std::size_t compared = 0, mismatched_validity = 0;
     double worst = 0.0;
@@ -107,7 +108,8 @@ TEST(RealData, GrabberDepthTiffsReprojectToTheirPcdExactly) {
         continue;
       }
       if (!fa) continue;
-      worst = std::max({worst, double(std::abs(a.x - b.x)), double(std::abs(a.y - b.y)), double(std::abs(a.z - b.z))});
+      worst = std::max(
+          {worst, double(std::abs(a.x - b.x)), double(std::abs(a.y - b.y)), double(std::abs(a.z - b.z))});
       ++compared;
     }
     EXPECT_GT(compared, 200000u) << frame;
@@ -120,7 +122,8 @@ TEST(RealData, GrabberDepthTiffsReprojectToTheirPcdExactly) {
 TEST(RealData, StairsKinect2InvalidZerosBecomeNanAndImuShowsGravity) {
   AFFORD_REQUIRE_DATA("stairs_kinect2");
   for (const char* frame : {"0000", "0001"}) {
-    const auto cloud = afford::cloud::decode(read_cloud_file((data_path / (std::string(frame) + "_cloud.pcd")).string()));
+    const auto cloud =
+        afford::cloud::decode(read_cloud_file((data_path / (std::string(frame) + "_cloud.pcd")).string()));
     EXPECT_EQ(cloud.points.width, 512u);
     EXPECT_EQ(cloud.points.height, 424u);
     EXPECT_FALSE(cloud.points.is_dense) << "the header claims dense; the (0,0,0) points are not";

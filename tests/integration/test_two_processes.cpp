@@ -2,12 +2,12 @@
 // this test (and afford_monitor) subscribe. Each test has its own domain id.
 #include <gtest/gtest.h>
 
+#include <pcl/io/pcd_io.h>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
-#include <pcl/io/pcd_io.h>
 
 #include "afford/common/point_cloud.hpp"
 #include "afford/dds/conversions.hpp"
@@ -74,9 +74,11 @@ struct Listener {
 TEST(TwoProcesses, SyntheticCloudsArriveAndTheSourceStopsOnSigterm) {
   constexpr int kDomain = 121;
   Listener listener(kDomain);
-  ChildProcess source({kBin + "/afford_scene_source", "--transport", "loopback", "--domain", std::to_string(kDomain),
-                       "--qos-file", kQos, "--rate", "10", "--status-period", "0.2", "--log-level", "warn"});
-  ASSERT_TRUE(eventually([&] { return listener.cloud_count() >= 3; }, 120s)) << "no clouds from afford_scene_source";
+  ChildProcess source({kBin + "/afford_scene_source", "--transport", "loopback", "--domain",
+                       std::to_string(kDomain), "--qos-file", kQos, "--rate", "10", "--status-period", "0.2",
+                       "--log-level", "warn"});
+  ASSERT_TRUE(eventually([&] { return listener.cloud_count() >= 3; }, 120s))
+      << "no clouds from afford_scene_source";
   {
     std::lock_guard<std::mutex> lock(listener.mutex);
     const auto& c = listener.clouds.back();
@@ -104,11 +106,14 @@ TEST(TwoProcesses, SyntheticCloudsArriveAndTheSourceStopsOnSigterm) {
 
 TEST(TwoProcesses, MonitorReceivesWhatTheSourcePublishes) {
   constexpr int kDomain = 122;
-  const std::string summary = std::filesystem::temp_directory_path() / ("afford_monitor_" + std::to_string(::getpid()) + ".json");
-  ChildProcess source({kBin + "/afford_scene_source", "--transport", "loopback", "--domain", std::to_string(kDomain),
-                       "--qos-file", kQos, "--scene", "valve", "--rate", "10", "--log-level", "warn"});
-  ChildProcess monitor({kBin + "/afford_monitor", "--transport", "loopback", "--domain", std::to_string(kDomain),
-                        "--qos-file", kQos, "--count", "3", "--timeout", "120", "--quiet", "--json", summary});
+  const std::string summary =
+      std::filesystem::temp_directory_path() / ("afford_monitor_" + std::to_string(::getpid()) + ".json");
+  ChildProcess source({kBin + "/afford_scene_source", "--transport", "loopback", "--domain",
+                       std::to_string(kDomain), "--qos-file", kQos, "--scene", "valve", "--rate", "10",
+                       "--log-level", "warn"});
+  ChildProcess monitor({kBin + "/afford_monitor", "--transport", "loopback", "--domain",
+                        std::to_string(kDomain), "--qos-file", kQos, "--count", "3", "--timeout", "120",
+                        "--quiet", "--json", summary});
   const auto code = monitor.wait(150s);
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 0) << "afford_monitor did not get 3 valid clouds";
@@ -129,9 +134,9 @@ TEST(TwoProcesses, SourceReportsABadFileAndKeepsPublishingTheGoodOnes) {
   pcl::io::savePCDFileBinary((dir / "a_good.pcd").string(), good);
   std::ofstream(dir / "b_bad.pcd") << "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\ngarbage\n";
   Listener listener(kDomain);
-  ChildProcess source({kBin + "/afford_scene_source", "--transport", "loopback", "--domain", std::to_string(kDomain),
-                       "--qos-file", kQos, "-i", dir.string(), "--rate", "20", "--status-period", "0.2",
-                       "--log-level", "off"});
+  ChildProcess source({kBin + "/afford_scene_source", "--transport", "loopback", "--domain",
+                       std::to_string(kDomain), "--qos-file", kQos, "-i", dir.string(), "--rate", "20",
+                       "--status-period", "0.2", "--log-level", "off"});
   ASSERT_TRUE(eventually([&] { return listener.cloud_count() >= 4; }, 120s));
   ASSERT_TRUE(eventually(
       [&] {
@@ -154,8 +159,9 @@ TEST(TwoProcesses, SourceReportsABadFileAndKeepsPublishingTheGoodOnes) {
 
 namespace {
 std::string run_and_capture(std::vector<std::string> argv, int& exit_code) {
-  const std::string out = std::filesystem::temp_directory_path() /
-                          ("afford_cli_" + std::to_string(::getpid()) + "_" + std::to_string(std::rand()) + ".txt");
+  const std::string out =
+      std::filesystem::temp_directory_path() /
+      ("afford_cli_" + std::to_string(::getpid()) + "_" + std::to_string(std::rand()) + ".txt");
   ChildProcess child(std::move(argv), out);
   exit_code = child.wait(30s).value_or(-100);
   std::ifstream in(out);
@@ -167,8 +173,11 @@ std::string run_and_capture(std::vector<std::string> argv, int& exit_code) {
 
 TEST(Executables, DrawWritesAPngOfTheLabelsAskedForAndRefusesAnAmbiguousView) {
   int code = -1;
-  const std::string png = (std::filesystem::temp_directory_path() / ("afford_draw_" + std::to_string(::getpid()) + ".png")).string();
-  const std::string log = run_and_capture({kBin + "/afford_draw", "--scene", "valve", "--labels", "Bi-Tn", "--png", png}, code);
+  const std::string png =
+      (std::filesystem::temp_directory_path() / ("afford_draw_" + std::to_string(::getpid()) + ".png"))
+          .string();
+  const std::string log =
+      run_and_capture({kBin + "/afford_draw", "--scene", "valve", "--labels", "Bi-Tn", "--png", png}, code);
   EXPECT_EQ(code, 0) << log;
   EXPECT_GT(std::filesystem::exists(png) ? std::filesystem::file_size(png) : 0u, 1000u) << log;
   EXPECT_NE(log.find("Bi-Tn: "), std::string::npos) << log;
@@ -189,30 +198,35 @@ TEST(Executables, HelpPrintConfigAndBadYaml) {
     EXPECT_NE(help.find("--transport"), std::string::npos) << exe;
   }
   // --print-config output is valid input for -c, and reads back unchanged.
-  const std::string printed = run_and_capture({kBin + "/afford_scene_source", "--scene", "ladder", "--print-config"}, code);
+  const std::string printed =
+      run_and_capture({kBin + "/afford_scene_source", "--scene", "ladder", "--print-config"}, code);
   ASSERT_EQ(code, 0) << printed;
   EXPECT_NE(printed.find("scene: \"ladder\""), std::string::npos) << printed;
   const auto dir = std::filesystem::temp_directory_path();
   const std::string config = dir / ("afford_params_" + std::to_string(::getpid()) + ".yaml");
   std::ofstream(config) << printed;
-  const std::string reprinted = run_and_capture({kBin + "/afford_scene_source", "-c", config, "--print-config"}, code);
+  const std::string reprinted =
+      run_and_capture({kBin + "/afford_scene_source", "-c", config, "--print-config"}, code);
   EXPECT_EQ(code, 0);
   EXPECT_EQ(reprinted, printed);
   // The command line overrides the file.
-  const std::string overridden =
-      run_and_capture({kBin + "/afford_scene_source", "-c", config, "--scene", "valve", "--print-config"}, code);
+  const std::string overridden = run_and_capture(
+      {kBin + "/afford_scene_source", "-c", config, "--scene", "valve", "--print-config"}, code);
   EXPECT_NE(overridden.find("scene: \"valve\""), std::string::npos);
   // Bad YAML: exit code 2 and a message naming file, line and key.
   std::ofstream(config) << "rate_hz: 10\nsensor:\n  baseline: wide\n";
   const std::string error = run_and_capture({kBin + "/afford_scene_source", "-c", config}, code);
   EXPECT_EQ(code, 2);
-  EXPECT_NE(error.find(config + ":3:13: key 'sensor.baseline': expected a number, got 'wide'"), std::string::npos)
+  EXPECT_NE(error.find(config + ":3:13: key 'sensor.baseline': expected a number, got 'wide'"),
+            std::string::npos)
       << error;
   std::filesystem::remove(config);
   // An unknown scene is named, with the known ones.
-  const std::string scene_error = run_and_capture({kBin + "/afford_scene_source", "--scene", "kitchen", "--domain", "124"}, code);
+  const std::string scene_error =
+      run_and_capture({kBin + "/afford_scene_source", "--scene", "kitchen", "--domain", "124"}, code);
   EXPECT_EQ(code, 2);
-  EXPECT_NE(scene_error.find("unknown synthetic scene 'kitchen' (known: table, staircase, ladder, valve, wall, clutter)"),
+  EXPECT_NE(scene_error.find(
+                "unknown synthetic scene 'kitchen' (known: table, staircase, ladder, valve, wall, clutter)"),
             std::string::npos)
       << scene_error;
 }
@@ -221,9 +235,9 @@ TEST(TwoProcesses, MonitorCountsAMalformedCloudAndKeepsServing) {
   constexpr int kDomain = 125;
   const std::string summary =
       std::filesystem::temp_directory_path() / ("afford_monitor_bad_" + std::to_string(::getpid()) + ".json");
-  ChildProcess monitor({kBin + "/afford_monitor", "--transport", "loopback", "--domain", std::to_string(kDomain),
-                        "--qos-file", kQos, "--count", "2", "--timeout", "120", "--quiet", "--json", summary,
-                        "--log-level", "off"});
+  ChildProcess monitor({kBin + "/afford_monitor", "--transport", "loopback", "--domain",
+                        std::to_string(kDomain), "--qos-file", kQos, "--count", "2", "--timeout", "120",
+                        "--quiet", "--json", summary, "--log-level", "off"});
   afford::dds::Participant participant(options(kDomain));
   afford::dds::Writer<sensor_msgs::msg::PointCloud2PubSubType> writer(participant, "/afford/camera/points",
                                                                       "sensor_stream");
@@ -254,7 +268,8 @@ TEST(TwoProcesses, MonitorCountsAMalformedCloudAndKeepsServing) {
   std::ifstream in(summary);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("\"invalid\": "), std::string::npos) << text;
-  EXPECT_EQ(text.find("\"invalid\": 0"), std::string::npos) << "the malformed cloud was not counted: " << text;
+  EXPECT_EQ(text.find("\"invalid\": 0"), std::string::npos)
+      << "the malformed cloud was not counted: " << text;
   std::filesystem::remove(summary);
 }
 
@@ -264,8 +279,8 @@ TEST(Pipeline, SceneSourcePerceptionMonitor) {
   constexpr int kDomain = 126;  // its own: ctest runs the malformed-cloud test (125) beside it
   const std::string summary =
       std::filesystem::temp_directory_path() / ("afford_pipeline_" + std::to_string(::getpid()) + ".json");
-  const std::vector<std::string> common = {"--transport", "loopback", "--domain", std::to_string(kDomain), "--qos-file",
-                                           kQos, "--log-level", "warn"};
+  const std::vector<std::string> common = {"--transport", "loopback", "--domain",    std::to_string(kDomain),
+                                           "--qos-file",  kQos,       "--log-level", "warn"};
   auto with = [&](std::vector<std::string> argv) {
     argv.insert(argv.end(), common.begin(), common.end());
     return argv;
@@ -273,8 +288,8 @@ TEST(Pipeline, SceneSourcePerceptionMonitor) {
   ChildProcess perception(with({kBin + "/afford_perception"}));
   ChildProcess source(with({kBin + "/afford_scene_source", "--rate", "5"}));
   // Until 3 primitive arrays (the last one's patches with them) arrived, at most 120 s.
-  ChildProcess monitor(with({kBin + "/afford_monitor", "--until", "primitives=3", "--until", "patches=3", "--timeout",
-                             "120", "--quiet", "--json", summary}));
+  ChildProcess monitor(with({kBin + "/afford_monitor", "--until", "primitives=3", "--until", "patches=3",
+                             "--timeout", "120", "--quiet", "--json", summary}));
   const auto code = monitor.wait(150s);
   ASSERT_TRUE(code.has_value());
   EXPECT_EQ(*code, 0) << "the monitor did not receive 3 primitive and 3 patch arrays within 120 s";
@@ -285,7 +300,8 @@ TEST(Pipeline, SceneSourcePerceptionMonitor) {
   bool table_top = false;
   for (const auto& p : json["primitives"]["last"]) {
     const double z = p["position"][2].get<double>();
-    if (p["type"] == "plane" && std::abs(z - 0.75) < 0.02 && p["up_deg"].get<double>() < 2.0) table_top = true;
+    if (p["type"] == "plane" && std::abs(z - 0.75) < 0.02 && p["up_deg"].get<double>() < 2.0)
+      table_top = true;
   }
   EXPECT_TRUE(table_top) << json["primitives"].dump(2);
   EXPECT_GT(json["patches"]["last_count"].get<int>(), 20);

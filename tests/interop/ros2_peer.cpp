@@ -42,12 +42,12 @@
 #include "afford_msgs/msg/SurfacePatchArray.h"
 #include "afford_msgs/msg/TaskRequest.h"
 #include "geometry_msgs/msg/PoseStamped.h"
-#include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
-#include "sensor_msgs/msg/JointState.h"
-#include "tf2_msgs/msg/TFMessage.h"
 #include "octomap_msgs/msg/Octomap.h"
+#include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "sensor_msgs/msg/Imu.h"
+#include "sensor_msgs/msg/JointState.h"
 #include "sensor_msgs/msg/PointCloud2.h"
+#include "tf2_msgs/msg/TFMessage.h"
 #include "visualization_msgs/msg/MarkerArray.h"
 
 namespace {
@@ -66,7 +66,7 @@ struct Options {
   double task_delay = 3.0;
   double seconds = 120.0;
   bool require_plan = false;
-  std::vector<std::string> components;  // expected on /afford/status and in ros_discovery_info
+  std::vector<std::string> components;   // expected on /afford/status and in ros_discovery_info
   std::vector<std::string> joint_names;  // published on /joint_states at 10 Hz
   std::vector<double> joint_positions;
   std::vector<double> base_pose{0, 0, 0, 0, 0, 0, 1};  // world -> base_footprint on /tf_static
@@ -106,16 +106,26 @@ Options parse(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "-h" || a == "--help") usage(), std::exit(0);
-    else if (a == "--pcd") o.pcd_files.push_back(value());
-    else if (a == "--domain") o.domain = std::stoi(value());
-    else if (a == "--rate") o.rate = std::stod(value());
-    else if (a == "--task") o.task = value();
-    else if (a == "--task-id") o.task_id = value();
-    else if (a == "--task-delay") o.task_delay = std::stod(value());
-    else if (a == "--seconds") o.seconds = std::stod(value());
-    else if (a == "--require-plan") o.require_plan = true;
-    else if (a == "--component") o.components.push_back(value());
+    if (a == "-h" || a == "--help")
+      usage(), std::exit(0);
+    else if (a == "--pcd")
+      o.pcd_files.push_back(value());
+    else if (a == "--domain")
+      o.domain = std::stoi(value());
+    else if (a == "--rate")
+      o.rate = std::stod(value());
+    else if (a == "--task")
+      o.task = value();
+    else if (a == "--task-id")
+      o.task_id = value();
+    else if (a == "--task-delay")
+      o.task_delay = std::stod(value());
+    else if (a == "--seconds")
+      o.seconds = std::stod(value());
+    else if (a == "--require-plan")
+      o.require_plan = true;
+    else if (a == "--component")
+      o.components.push_back(value());
     else if (a == "--joint") {
       const std::string v = value();
       const auto eq = v.find('=');
@@ -127,8 +137,7 @@ Options parse(int argc, char** argv) {
       o.joint_positions.push_back(std::stod(v.substr(eq + 1)));
     } else if (a == "--base-pose") {
       for (double& x : o.base_pose) x = std::stod(value());
-    }
-    else {
+    } else {
       std::fprintf(stderr, "afford_ros2_peer: unknown option '%s' (see --help)\n", a.c_str());
       std::exit(2);
     }
@@ -166,35 +175,48 @@ Frame read_pcd(const std::string& path) {
     std::string key;
     s >> key;
     std::string word;
-    if (key == "FIELDS") while (s >> word) names.push_back(word);
-    else if (key == "SIZE") while (s >> word) sizes.push_back(std::stoul(word));
-    else if (key == "TYPE") while (s >> word) types.push_back(word);
-    else if (key == "COUNT") while (s >> word) counts.push_back(std::stoul(word));
-    else if (key == "WIDTH") s >> f.width;
-    else if (key == "HEIGHT") s >> f.height;
-    else if (key == "VIEWPOINT") for (double& v : f.viewpoint) s >> v;
+    if (key == "FIELDS")
+      while (s >> word) names.push_back(word);
+    else if (key == "SIZE")
+      while (s >> word) sizes.push_back(std::stoul(word));
+    else if (key == "TYPE")
+      while (s >> word) types.push_back(word);
+    else if (key == "COUNT")
+      while (s >> word) counts.push_back(std::stoul(word));
+    else if (key == "WIDTH")
+      s >> f.width;
+    else if (key == "HEIGHT")
+      s >> f.height;
+    else if (key == "VIEWPOINT")
+      for (double& v : f.viewpoint) s >> v;
     else if (key == "DATA") {
       s >> word;
-      if (word != "binary") throw std::runtime_error(path + ": DATA " + word + " (only binary PCD is replayed)");
+      if (word != "binary")
+        throw std::runtime_error(path + ": DATA " + word + " (only binary PCD is replayed)");
       break;
     }
   }
-  if (names.empty() || names.size() != sizes.size() || names.size() != types.size() || names.size() != counts.size())
+  if (names.empty() || names.size() != sizes.size() || names.size() != types.size() ||
+      names.size() != counts.size())
     throw std::runtime_error(path + ": FIELDS, SIZE, TYPE and COUNT disagree");
   std::uint32_t offset = 0;
   for (std::size_t i = 0; i < names.size(); ++i) {
     const char t = types[i][0];
     std::uint8_t datatype = 0;  // sensor_msgs/PointField constants
-    if (t == 'F') datatype = sizes[i] == 4 ? 7 : 8;
-    else if (t == 'U') datatype = sizes[i] == 1 ? 2 : sizes[i] == 2 ? 4 : 6;
-    else datatype = sizes[i] == 1 ? 1 : sizes[i] == 2 ? 3 : 5;
+    if (t == 'F')
+      datatype = sizes[i] == 4 ? 7 : 8;
+    else if (t == 'U')
+      datatype = sizes[i] == 1 ? 2 : sizes[i] == 2 ? 4 : 6;
+    else
+      datatype = sizes[i] == 1 ? 1 : sizes[i] == 2 ? 3 : 5;
     if (names[i] != "_") {  // PCL's padding
       f.field_names.push_back(names[i]);
       f.fields.push_back({nullptr, offset, datatype, counts[i]});
     }
     offset += sizes[i] * counts[i];
   }
-  for (std::size_t i = 0; i < f.fields.size(); ++i) f.fields[i].name = const_cast<char*>(f.field_names[i].c_str());
+  for (std::size_t i = 0; i < f.fields.size(); ++i)
+    f.fields[i].name = const_cast<char*>(f.field_names[i].c_str());
   f.point_step = offset;
   f.data.resize(std::size_t(f.width) * f.height * f.point_step);
   in.read(reinterpret_cast<char*>(f.data.data()), static_cast<std::streamsize>(f.data.size()));
@@ -217,11 +239,13 @@ std::string ros2_type_name(const std::string& idl_name) {
   return idl_name.substr(0, last) + "::dds_::" + idl_name.substr(last + 2) + "_";
 }
 
-dds_entity_t ros2_topic(dds_entity_t participant, const dds_topic_descriptor_t& descriptor, const std::string& ros_topic) {
+dds_entity_t ros2_topic(dds_entity_t participant, const dds_topic_descriptor_t& descriptor,
+                        const std::string& ros_topic) {
   mangled_names.push_back(ros2_type_name(descriptor.m_typename));
   renamed_descriptors.push_back(descriptor);
   renamed_descriptors.back().m_typename = mangled_names.back().c_str();
-  const dds_entity_t topic = dds_create_topic(participant, &renamed_descriptors.back(), ("rt" + ros_topic).c_str(), nullptr, nullptr);
+  const dds_entity_t topic = dds_create_topic(participant, &renamed_descriptors.back(),
+                                              ("rt" + ros_topic).c_str(), nullptr, nullptr);
   if (topic < 0) throw std::runtime_error("dds_create_topic " + ros_topic + ": " + dds_strretcode(topic));
   return topic;
 }
@@ -252,19 +276,24 @@ dds_qos_t* ros2_qos(Profile p) {
 
 enum class Side { Writer, Reader };
 
-dds_entity_t make_endpoint(Side side, dds_entity_t participant, const dds_topic_descriptor_t& d, const std::string& topic,
-                           Profile p) {
+dds_entity_t make_endpoint(Side side, dds_entity_t participant, const dds_topic_descriptor_t& d,
+                           const std::string& topic, Profile p) {
   dds_qos_t* q = ros2_qos(p);
   const dds_entity_t t = ros2_topic(participant, d, topic);
-  const dds_entity_t e = side == Side::Writer ? dds_create_writer(participant, t, q, nullptr) : dds_create_reader(participant, t, q, nullptr);
+  const dds_entity_t e = side == Side::Writer ? dds_create_writer(participant, t, q, nullptr)
+                                              : dds_create_reader(participant, t, q, nullptr);
   dds_delete_qos(q);
-  if (e < 0) throw std::runtime_error(std::string(side == Side::Writer ? "dds_create_writer " : "dds_create_reader ") + topic + ": " + dds_strretcode(e));
+  if (e < 0)
+    throw std::runtime_error(std::string(side == Side::Writer ? "dds_create_writer " : "dds_create_reader ") +
+                             topic + ": " + dds_strretcode(e));
   return e;
 }
-dds_entity_t make_writer(dds_entity_t participant, const dds_topic_descriptor_t& d, const std::string& topic, Profile p) {
+dds_entity_t make_writer(dds_entity_t participant, const dds_topic_descriptor_t& d, const std::string& topic,
+                         Profile p) {
   return make_endpoint(Side::Writer, participant, d, topic, p);
 }
-dds_entity_t make_reader(dds_entity_t participant, const dds_topic_descriptor_t& d, const std::string& topic, Profile p) {
+dds_entity_t make_reader(dds_entity_t participant, const dds_topic_descriptor_t& d, const std::string& topic,
+                         Profile p) {
   return make_endpoint(Side::Reader, participant, d, topic, p);
 }
 
@@ -334,17 +363,19 @@ void check(const afford_msgs_msg_PrimitiveArray& m) {
     const auto& p = m.primitives._buffer[i];
     const std::string f = "primitives[" + std::to_string(i) + "]";
     report.check(ids.insert(p.id).second, f + ".id " + std::to_string(p.id) + " repeats");
-    report.check(p.type <= 3, f + ".type " + std::to_string(p.type) + " is not PLANE, CYLINDER, SPHERE or TORUS");
+    report.check(p.type <= 3,
+                 f + ".type " + std::to_string(p.type) + " is not PLANE, CYLINDER, SPHERE or TORUS");
     check_pose(p.pose, f + ".pose");
     report.check(p.extents.x >= 0 && p.extents.y >= 0 && p.extents.z >= 0, f + ".extents negative");
     for (double s : {p.planar_score, p.circular_score, p.spherical_score, p.cylindrical_score})
       report.check(in01(s), f + " shape score " + num(s) + " outside [0, 1]");
-    report.check(p.type != 0 || p.boundary._length >= 3, f + ": a plane with a boundary of " +
-                                                              std::to_string(p.boundary._length) + " points");
+    report.check(p.type != 0 || p.boundary._length >= 3,
+                 f + ": a plane with a boundary of " + std::to_string(p.boundary._length) + " points");
     report.check(p.boundary_occluded._length == p.boundary._length,
-                 f + ".boundary_occluded has " + std::to_string(p.boundary_occluded._length) + " entries for " +
-                     std::to_string(p.boundary._length) + " boundary points");
-    for (std::uint32_t k = 0; k < p.boundary._length; ++k) check_point(p.boundary._buffer[k], f + ".boundary");
+                 f + ".boundary_occluded has " + std::to_string(p.boundary_occluded._length) +
+                     " entries for " + std::to_string(p.boundary._length) + " boundary points");
+    for (std::uint32_t k = 0; k < p.boundary._length; ++k)
+      check_point(p.boundary._buffer[k], f + ".boundary");
     const double up = std::sqrt(p.up.x * p.up.x + p.up.y * p.up.y + p.up.z * p.up.z);
     report.check(std::abs(up - 1.0) < 1e-6, f + ".up is not a unit vector (norm " + num(up) + ")");
     report.check(p.area > 0 && finite(p.area), f + ".area " + num(p.area));
@@ -364,8 +395,8 @@ void check(const afford_msgs_msg_SurfacePatchArray& m) {
     check_point(p.centroid, f + ".centroid");
     const double n = std::sqrt(p.normal.x * p.normal.x + p.normal.y * p.normal.y + p.normal.z * p.normal.z);
     report.check(std::abs(n - 1.0) < 1e-6, f + ".normal norm " + num(n));
-    report.check(p.curvature_max >= p.curvature_min, f + ".curvature_max " + num(p.curvature_max) + " < curvature_min " +
-                                                          num(p.curvature_min));
+    report.check(p.curvature_max >= p.curvature_min,
+                 f + ".curvature_max " + num(p.curvature_max) + " < curvature_min " + num(p.curvature_min));
     report.check(p.area > 0 && p.radius > 0, f + ".area " + num(p.area) + ", radius " + num(p.radius));
     report.check(p.point_count > 0, f + ".point_count 0");
   }
@@ -387,18 +418,21 @@ void check(const afford_msgs_msg_AffordanceArray& m, bool learned) {
     const auto& a = m.affordances._buffer[i];
     const std::string f = "affordances[" + std::to_string(i) + "] (" + str(a.label) + ")";
     const std::string label = str(a.label);
-    report.check(!label.empty() && label.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz-") ==
-                                       std::string::npos,
-                 f + ".label is not a Table II label");
-    report.check(learned ? a.source == 2 : a.source <= 3,
-                 f + ".source " + std::to_string(a.source) + (learned ? ", expected SOURCE_LEARNED (2)" : ""));
+    report.check(
+        !label.empty() && label.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz-") ==
+                              std::string::npos,
+        f + ".label is not a Table II label");
+    report.check(
+        learned ? a.source == 2 : a.source <= 3,
+        f + ".source " + std::to_string(a.source) + (learned ? ", expected SOURCE_LEARNED (2)" : ""));
     report.check(a.primitive_ids._length <= 2 && a.pose_indices._length >= 1 && a.pose_indices._length <= 2,
                  f + ": " + std::to_string(a.primitive_ids._length) + " primitive ids, " +
                      std::to_string(a.pose_indices._length) + " pose indices");
     for (std::uint32_t k = 0; k < a.pose_indices._length; ++k) {
       report.check(a.pose_indices._buffer[k] < m.poses._length,
-                   f + ".pose_indices[" + std::to_string(k) + "] " + std::to_string(a.pose_indices._buffer[k]) +
-                       " is past the array's " + std::to_string(m.poses._length) + " poses");
+                   f + ".pose_indices[" + std::to_string(k) + "] " +
+                       std::to_string(a.pose_indices._buffer[k]) + " is past the array's " +
+                       std::to_string(m.poses._length) + " poses");
     }
     report.check(in01(a.certainty), f + ".certainty " + num(a.certainty));
     if (ids != primitive_ids_by_stamp.end() && a.source != 3) {  // patch affordances name no primitive
@@ -425,13 +459,16 @@ void check(const afford_msgs_msg_HypothesisArray& m, bool reachable) {
                          1e-9 * (1.0 + std::abs(h.pose.covariance[r * 6 + c])),
                      f + ".pose.covariance is not symmetric");
     }
-    for (std::uint32_t k = 0; k < h.end_effector_poses._length; ++k) check_pose(h.end_effector_poses._buffer[k], f + ".end_effector_poses");
+    for (std::uint32_t k = 0; k < h.end_effector_poses._length; ++k)
+      check_pose(h.end_effector_poses._buffer[k], f + ".end_effector_poses");
     report.check(h.affordances._length > 0, f + ".affordances is empty");
     for (std::uint32_t k = 0; k < h.affordances._length; ++k) {
       const auto& b = h.affordances._buffer[k];
-      report.check(!str(b.label).empty() && in01(b.certainty) && in01(b.existence) && b.observation_count >= 1,
-                   f + ".affordances[" + std::to_string(k) + "] " + str(b.label) + ": certainty " + num(b.certainty) +
-                       ", existence " + num(b.existence) + ", " + std::to_string(b.observation_count) + " observations");
+      report.check(
+          !str(b.label).empty() && in01(b.certainty) && in01(b.existence) && b.observation_count >= 1,
+          f + ".affordances[" + std::to_string(k) + "] " + str(b.label) + ": certainty " + num(b.certainty) +
+              ", existence " + num(b.existence) + ", " + std::to_string(b.observation_count) +
+              " observations");
     }
     const auto t = [](const builtin_interfaces_msg_Time& s) { return s.sec + 1e-9 * s.nanosec; };
     report.check(t(h.last_seen) >= t(h.first_seen), f + ".last_seen before first_seen");
@@ -443,8 +480,9 @@ void check(const afford_msgs_msg_HypothesisArray& m, bool reachable) {
         const std::string ee = str(s.end_effector);
         report.check(ee == "left_hand" || ee == "right_hand" || ee == "left_foot" || ee == "right_foot",
                      f + ".stability end_effector '" + ee + "'");
-        report.check(in01(s.stability) && s.manipulability >= 0.0,
-                     f + ".stability " + ee + ": " + num(s.stability) + ", manipulability " + num(s.manipulability));
+        report.check(
+            in01(s.stability) && s.manipulability >= 0.0,
+            f + ".stability " + ee + ": " + num(s.stability) + ", manipulability " + num(s.manipulability));
       }
       reachable_ids.insert(h.id);
     }
@@ -463,22 +501,27 @@ void check(const afford_msgs_msg_ReachRequest& m, const Options& o) {
   report.check(task_ids.count(task_of(id)) == 1 && id != task_of(id),
                "request_id '" + id + "' is not an attempt '<task>#k' of a task this peer sent");
   requested_hypotheses.insert(m.hypothesis_id);
-  report.check(str(m.affordance_label) == o.task, "affordance_label '" + str(m.affordance_label) + "', task was " + o.task);
-  report.check(m.targets._length >= 1 && m.targets._length <= 2, std::to_string(m.targets._length) + " targets");
+  report.check(str(m.affordance_label) == o.task,
+               "affordance_label '" + str(m.affordance_label) + "', task was " + o.task);
+  report.check(m.targets._length >= 1 && m.targets._length <= 2,
+               std::to_string(m.targets._length) + " targets");
   for (std::uint32_t k = 0; k < m.targets._length; ++k) {
     const auto& t = m.targets._buffer[k];
     const std::string f = "targets[" + std::to_string(k) + "]";
-    report.check(str(t.end_effector) == "left_hand" || str(t.end_effector) == "right_hand", f + ".end_effector '" + str(t.end_effector) + "'");
+    report.check(str(t.end_effector) == "left_hand" || str(t.end_effector) == "right_hand",
+                 f + ".end_effector '" + str(t.end_effector) + "'");
     check_pose(t.pre_grasp, f + ".pre_grasp");
     check_pose(t.grasp, f + ".grasp");
-    const double dx = t.pre_grasp.position.x - t.grasp.position.x, dy = t.pre_grasp.position.y - t.grasp.position.y,
+    const double dx = t.pre_grasp.position.x - t.grasp.position.x,
+                 dy = t.pre_grasp.position.y - t.grasp.position.y,
                  dz = t.pre_grasp.position.z - t.grasp.position.z;
     const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
     // Execution planning puts the pre-grasp 10 cm back along the grasp's approach axis.
     report.check(std::abs(d - 0.10) < 1e-6, f + ": pre-grasp " + num(d) + " m from the grasp, expected 0.10");
   }
   report.check(m.start_positions._length == 0 || m.start_positions._length == m.joint_names._length,
-               std::to_string(m.start_positions._length) + " start positions for " + std::to_string(m.joint_names._length) + " joints");
+               std::to_string(m.start_positions._length) + " start positions for " +
+                   std::to_string(m.joint_names._length) + " joints");
   report.check(m.planning_time >= 0.0 && finite(m.planning_time), "planning_time " + num(m.planning_time));
   std::vector<std::string> joints;
   for (std::uint32_t k = 0; k < m.joint_names._length; ++k) joints.push_back(str(m.joint_names._buffer[k]));
@@ -489,9 +532,12 @@ void check(const afford_msgs_msg_ReachRequest& m, const Options& o) {
 bool check(const afford_msgs_msg_ReachPlan& m, bool& success) {
   const std::string id = str(m.request_id);
   report.check(m.status <= 6, "status " + std::to_string(m.status) + " is not a ReachPlan constant");
-  const bool attempt = requested_joints.count(id) == 1 || (task_ids.count(task_of(id)) == 1 && id != task_of(id));
-  report.check(task_ids.count(id) == 1 || attempt, "request_id '" + id + "' answers no request of this peer's tasks");
-  report.check(m.status == 0 || !str(m.reason).empty(), "status " + std::to_string(m.status) + " without a reason");
+  const bool attempt =
+      requested_joints.count(id) == 1 || (task_ids.count(task_of(id)) == 1 && id != task_of(id));
+  report.check(task_ids.count(id) == 1 || attempt,
+               "request_id '" + id + "' answers no request of this peer's tasks");
+  report.check(m.status == 0 || !str(m.reason).empty(),
+               "status " + std::to_string(m.status) + " without a reason");
   const auto stamp = request_stamps.find(id);
   if (stamp != request_stamps.end()) {
     report.check(stamp->second == std::make_pair(m.header.stamp.sec, m.header.stamp.nanosec),
@@ -505,7 +551,8 @@ bool check(const afford_msgs_msg_ReachPlan& m, bool& success) {
     const auto req = requested_joints.find(id);
     if (req != requested_joints.end() && !req->second.empty()) {
       bool same = req->second.size() == joints;
-      for (std::size_t k = 0; same && k < joints; ++k) same = req->second[k] == str(tr.joint_names._buffer[k]);
+      for (std::size_t k = 0; same && k < joints; ++k)
+        same = req->second[k] == str(tr.joint_names._buffer[k]);
       report.check(same, "trajectory.joint_names differ from the request's joint_names");
     }
     double previous = -1.0;
@@ -513,12 +560,16 @@ bool check(const afford_msgs_msg_ReachPlan& m, bool& success) {
       const auto& p = tr.points._buffer[k];
       const std::string f = "trajectory.points[" + std::to_string(k) + "]";
       report.check(p.positions._length == joints && p.velocities._length == joints,
-                   f + ": " + std::to_string(p.positions._length) + " positions, " + std::to_string(p.velocities._length) +
-                       " velocities for " + std::to_string(joints) + " joints");
-      for (std::uint32_t j = 0; j < p.positions._length; ++j) report.check(finite(p.positions._buffer[j]), f + ".positions not finite");
+                   f + ": " + std::to_string(p.positions._length) + " positions, " +
+                       std::to_string(p.velocities._length) + " velocities for " + std::to_string(joints) +
+                       " joints");
+      for (std::uint32_t j = 0; j < p.positions._length; ++j)
+        report.check(finite(p.positions._buffer[j]), f + ".positions not finite");
       const double t = p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec;
-      report.check(k == 0 ? t == 0.0 : t > previous, f + ".time_from_start " + num(t) + " after " + num(previous));
-      report.check(p.time_from_start.nanosec < 1000000000u, f + ".time_from_start.nanosec " + std::to_string(p.time_from_start.nanosec));
+      report.check(k == 0 ? t == 0.0 : t > previous,
+                   f + ".time_from_start " + num(t) + " after " + num(previous));
+      report.check(p.time_from_start.nanosec < 1000000000u,
+                   f + ".time_from_start.nanosec " + std::to_string(p.time_from_start.nanosec));
       previous = t;
     }
     if (tr.points._length > 0) {
@@ -543,10 +594,13 @@ void check(const visualization_msgs_msg_MarkerArray& m) {
     report.check(!str(k.header.frame_id).empty(), f + ".header.frame_id is empty");
     check_pose(k.pose, f + ".pose");
     report.check(k.scale.x > 0, f + ".scale.x " + num(k.scale.x));
-    for (float c : {k.color.r, k.color.g, k.color.b, k.color.a}) report.check(in01(c), f + ".color outside [0, 1]");
-    if (k.type == 5) report.check(k.points._length % 2 == 0, f + ": a LINE_LIST with an odd number of points");
+    for (float c : {k.color.r, k.color.g, k.color.b, k.color.a})
+      report.check(in01(c), f + ".color outside [0, 1]");
+    if (k.type == 5)
+      report.check(k.points._length % 2 == 0, f + ": a LINE_LIST with an odd number of points");
     report.check(k.colors._length == 0 || k.colors._length == k.points._length,
-                 f + ": " + std::to_string(k.colors._length) + " colors for " + std::to_string(k.points._length) + " points");
+                 f + ": " + std::to_string(k.colors._length) + " colors for " +
+                     std::to_string(k.points._length) + " points");
     for (std::uint32_t c = 0; c < k.colors._length; ++c) {
       const auto& col = k.colors._buffer[c];
       report.check(in01(col.r) && in01(col.g) && in01(col.b) && in01(col.a), f + ".colors outside [0, 1]");
@@ -593,7 +647,7 @@ struct GraphNode {
   std::string ns, name;
   std::vector<Guid> readers, writers;
 };
-std::map<Guid, std::vector<GraphNode>> graph;           // by participant GID, the latest announcement
+std::map<Guid, std::vector<GraphNode>> graph;             // by participant GID, the latest announcement
 std::map<Guid, std::string> publications, subscriptions;  // endpoint GUID -> DDS topic
 
 Guid guid_of(const std::uint8_t* gid24) {
@@ -609,8 +663,10 @@ void drain_graph(dds_entity_t info_r, dds_entity_t pubs_r, dds_entity_t subs_r) 
     for (std::uint32_t i = 0; i < m.node_entities_info_seq._length; ++i) {
       const auto& n = m.node_entities_info_seq._buffer[i];
       GraphNode g{str(n.node_namespace), str(n.node_name), {}, {}};
-      for (std::uint32_t k = 0; k < n.reader_gid_seq._length; ++k) g.readers.push_back(guid_of(n.reader_gid_seq._buffer[k].data));
-      for (std::uint32_t k = 0; k < n.writer_gid_seq._length; ++k) g.writers.push_back(guid_of(n.writer_gid_seq._buffer[k].data));
+      for (std::uint32_t k = 0; k < n.reader_gid_seq._length; ++k)
+        g.readers.push_back(guid_of(n.reader_gid_seq._buffer[k].data));
+      for (std::uint32_t k = 0; k < n.writer_gid_seq._length; ++k)
+        g.writers.push_back(guid_of(n.writer_gid_seq._buffer[k].data));
       nodes.push_back(std::move(g));
     }
   });
@@ -643,30 +699,35 @@ bool check_graph(const std::vector<std::string>& components) {
       for (const auto& n : nodes)
         if (n.ns == "/afford" && n.name == c) found = &n;
     if (!found) {
-      std::printf("component %s is not the ROS 2 node /afford/%s in ros_discovery_info\n", c.c_str(), c.c_str());
+      std::printf("component %s is not the ROS 2 node /afford/%s in ros_discovery_info\n", c.c_str(),
+                  c.c_str());
       ok = false;
       continue;
     }
     std::set<std::string> topics;
     for (const auto& [ids, known, kind] : {std::tuple{&found->writers, &publications, "writer"},
-                                          std::tuple{&found->readers, &subscriptions, "reader"}}) {
+                                           std::tuple{&found->readers, &subscriptions, "reader"}}) {
       for (const auto& g : *ids) {
         const auto it = known->find(g);
-        report.check(it != known->end(), "/afford/" + c + ": a " + kind + " GID that discovery does not know");
+        report.check(it != known->end(),
+                     "/afford/" + c + ": a " + kind + " GID that discovery does not know");
         if (it != known->end()) topics.insert(std::string(kind) + " " + it->second);
       }
     }
-    report.check(topics.count("writer rt/afford/status") == 1, "/afford/" + c + " has no writer on rt/afford/status");
+    report.check(topics.count("writer rt/afford/status") == 1,
+                 "/afford/" + c + " has no writer on rt/afford/status");
     std::string list;
     for (const auto& t : topics) list += (list.empty() ? "" : ", ") + t;
-    std::printf("[peer] ROS 2 node /afford/%s: %zu writers, %zu readers (%s)\n", c.c_str(), found->writers.size(),
-                found->readers.size(), list.c_str());
+    std::printf("[peer] ROS 2 node /afford/%s: %zu writers, %zu readers (%s)\n", c.c_str(),
+                found->writers.size(), found->readers.size(), list.c_str());
   }
   return ok;
 }
 
 void set_now(builtin_interfaces_msg_Time& t) {
-  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                      std::chrono::system_clock::now().time_since_epoch())
+                      .count();
   t.sec = static_cast<std::int32_t>(ns / 1000000000);
   t.nanosec = static_cast<std::uint32_t>(ns % 1000000000);
 }
@@ -682,53 +743,73 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "afford_ros2_peer: %s\n", e.what());
     return 2;
   }
-  std::printf("[peer] %zu frame(s) of %ux%u points, domain %d, task %s\n", frames.size(), frames[0].width, frames[0].height,
-              o.domain, o.task.c_str());
+  std::printf("[peer] %zu frame(s) of %ux%u points, domain %d, task %s\n", frames.size(), frames[0].width,
+              frames[0].height, o.domain, o.task.c_str());
 
-  const dds_entity_t participant = dds_create_participant(static_cast<dds_domainid_t>(o.domain), nullptr, nullptr);
+  const dds_entity_t participant =
+      dds_create_participant(static_cast<dds_domainid_t>(o.domain), nullptr, nullptr);
   if (participant < 0) {
-    std::fprintf(stderr, "afford_ros2_peer: dds_create_participant: %s (check CYCLONEDDS_URI)\n", dds_strretcode(participant));
+    std::fprintf(stderr, "afford_ros2_peer: dds_create_participant: %s (check CYCLONEDDS_URI)\n",
+                 dds_strretcode(participant));
     return 1;
   }
   int status = 1;
   try {
-    const auto points_w = make_writer(participant, sensor_msgs_msg_PointCloud2_desc, "/afford/camera/points", Profile::SensorData);
-    const auto imu_w = make_writer(participant, sensor_msgs_msg_Imu_desc, "/afford/camera/imu", Profile::SensorData);
+    const auto points_w = make_writer(participant, sensor_msgs_msg_PointCloud2_desc, "/afford/camera/points",
+                                      Profile::SensorData);
+    const auto imu_w =
+        make_writer(participant, sensor_msgs_msg_Imu_desc, "/afford/camera/imu", Profile::SensorData);
     // The poses as a ROS 2 robot gives them: /tf_static (tf2_ros's static QoS is the latched one)
     // and its joints on /joint_states (joint_state_broadcaster's default QoS).
-    const auto tf_static_w = make_writer(participant, tf2_msgs_msg_TFMessage_desc, "/tf_static", Profile::Latched);
-    const auto joints_w = make_writer(participant, sensor_msgs_msg_JointState_desc, "/joint_states", Profile::Default);
-    const auto task_w = make_writer(participant, afford_msgs_msg_TaskRequest_desc, "/afford/task", Profile::Default);
+    const auto tf_static_w =
+        make_writer(participant, tf2_msgs_msg_TFMessage_desc, "/tf_static", Profile::Latched);
+    const auto joints_w =
+        make_writer(participant, sensor_msgs_msg_JointState_desc, "/joint_states", Profile::Default);
+    const auto task_w =
+        make_writer(participant, afford_msgs_msg_TaskRequest_desc, "/afford/task", Profile::Default);
 
-    const auto primitives_r = make_reader(participant, afford_msgs_msg_PrimitiveArray_desc, "/afford/primitives", Profile::Default);
-    const auto patches_r = make_reader(participant, afford_msgs_msg_SurfacePatchArray_desc, "/afford/patches", Profile::Default);
-    const auto occupancy_r = make_reader(participant, octomap_msgs_msg_Octomap_desc, "/afford/occupancy", Profile::Default);
-    const auto affordances_r = make_reader(participant, afford_msgs_msg_AffordanceArray_desc, "/afford/affordances", Profile::Default);
-    const auto learned_r = make_reader(participant, afford_msgs_msg_AffordanceArray_desc, "/afford/learned_grasps", Profile::Default);
-    const auto hypotheses_r = make_reader(participant, afford_msgs_msg_HypothesisArray_desc, "/afford/hypotheses", Profile::Default);
-    const auto reachable_r = make_reader(participant, afford_msgs_msg_HypothesisArray_desc, "/afford/reachable", Profile::Default);
-    const auto request_r = make_reader(participant, afford_msgs_msg_ReachRequest_desc, "/afford/reach_request", Profile::Default);
-    const auto plan_r = make_reader(participant, afford_msgs_msg_ReachPlan_desc, "/afford/reach_plan", Profile::Default);
-    const auto markers_r = make_reader(participant, visualization_msgs_msg_MarkerArray_desc, "/afford/markers", Profile::Default);
-    const auto status_r = make_reader(participant, afford_msgs_msg_ComponentStatus_desc, "/afford/status", Profile::SensorData);
-    const std::vector<std::string> outputs = {"/afford/primitives", "/afford/patches",       "/afford/occupancy",
-                                              "/afford/affordances", "/afford/learned_grasps", "/afford/hypotheses",
-                                              "/afford/reachable",
-                                              "/afford/reach_request", "/afford/reach_plan", "/afford/markers",
-                                              "/afford/status"};
+    const auto primitives_r =
+        make_reader(participant, afford_msgs_msg_PrimitiveArray_desc, "/afford/primitives", Profile::Default);
+    const auto patches_r =
+        make_reader(participant, afford_msgs_msg_SurfacePatchArray_desc, "/afford/patches", Profile::Default);
+    const auto occupancy_r =
+        make_reader(participant, octomap_msgs_msg_Octomap_desc, "/afford/occupancy", Profile::Default);
+    const auto affordances_r = make_reader(participant, afford_msgs_msg_AffordanceArray_desc,
+                                           "/afford/affordances", Profile::Default);
+    const auto learned_r = make_reader(participant, afford_msgs_msg_AffordanceArray_desc,
+                                       "/afford/learned_grasps", Profile::Default);
+    const auto hypotheses_r = make_reader(participant, afford_msgs_msg_HypothesisArray_desc,
+                                          "/afford/hypotheses", Profile::Default);
+    const auto reachable_r =
+        make_reader(participant, afford_msgs_msg_HypothesisArray_desc, "/afford/reachable", Profile::Default);
+    const auto request_r = make_reader(participant, afford_msgs_msg_ReachRequest_desc,
+                                       "/afford/reach_request", Profile::Default);
+    const auto plan_r =
+        make_reader(participant, afford_msgs_msg_ReachPlan_desc, "/afford/reach_plan", Profile::Default);
+    const auto markers_r = make_reader(participant, visualization_msgs_msg_MarkerArray_desc,
+                                       "/afford/markers", Profile::Default);
+    const auto status_r =
+        make_reader(participant, afford_msgs_msg_ComponentStatus_desc, "/afford/status", Profile::SensorData);
+    const std::vector<std::string> outputs = {
+        "/afford/primitives",     "/afford/patches",    "/afford/occupancy", "/afford/affordances",
+        "/afford/learned_grasps", "/afford/hypotheses", "/afford/reachable", "/afford/reach_request",
+        "/afford/reach_plan",     "/afford/markers",    "/afford/status"};
 
     // The ROS 2 graph and what discovery knows, to check ros_discovery_info against.
     const auto info_r = [&] {
       mangled_names.push_back(ros2_type_name(rmw_dds_common_msg_ParticipantEntitiesInfo_desc.m_typename));
       renamed_descriptors.push_back(rmw_dds_common_msg_ParticipantEntitiesInfo_desc);
       renamed_descriptors.back().m_typename = mangled_names.back().c_str();
-      const dds_entity_t t = dds_create_topic(participant, &renamed_descriptors.back(), "ros_discovery_info", nullptr, nullptr);
-      if (t < 0) throw std::runtime_error(std::string("dds_create_topic ros_discovery_info: ") + dds_strretcode(t));
+      const dds_entity_t t =
+          dds_create_topic(participant, &renamed_descriptors.back(), "ros_discovery_info", nullptr, nullptr);
+      if (t < 0)
+        throw std::runtime_error(std::string("dds_create_topic ros_discovery_info: ") + dds_strretcode(t));
       dds_qos_t* q = ros2_qos(Profile::Latched);
       dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);  // rmw_fastrtps's subscription
       const dds_entity_t r = dds_create_reader(participant, t, q, nullptr);
       dds_delete_qos(q);
-      if (r < 0) throw std::runtime_error(std::string("dds_create_reader ros_discovery_info: ") + dds_strretcode(r));
+      if (r < 0)
+        throw std::runtime_error(std::string("dds_create_reader ros_discovery_info: ") + dds_strretcode(r));
       return r;
     }();
     const auto pubs_r = dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPUBLICATION, nullptr, nullptr);
@@ -759,7 +840,8 @@ int main(int argc, char** argv) {
     double next_joint_state = 0.0;
     // Gravity as an accelerometer at rest reads it: +g along the world's up, in the camera frame.
     const double qw = v[3], qx = v[4], qy = v[5], qz = v[6];
-    const double up_C[3] = {2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx), 1 - 2 * (qx * qx + qy * qy)};  // R_WC^T e_z
+    const double up_C[3] = {2 * (qx * qz - qw * qy), 2 * (qy * qz + qw * qx),
+                            1 - 2 * (qx * qx + qy * qy)};  // R_WC^T e_z
 
     const auto started = Clock::now();
     const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - started).count(); };
@@ -812,40 +894,50 @@ int main(int argc, char** argv) {
         next_frame += 1.0 / o.rate;
       }
 
-      drain<afford_msgs_msg_PrimitiveArray>(primitives_r, "/afford/primitives", [](const auto& m) { check(m); });
+      drain<afford_msgs_msg_PrimitiveArray>(primitives_r, "/afford/primitives",
+                                            [](const auto& m) { check(m); });
       drain<afford_msgs_msg_SurfacePatchArray>(patches_r, "/afford/patches", [](const auto& m) { check(m); });
       drain<octomap_msgs_msg_Octomap>(occupancy_r, "/afford/occupancy", [](const auto& m) { check(m); });
-      drain<afford_msgs_msg_AffordanceArray>(affordances_r, "/afford/affordances", [](const auto& m) { check(m, false); });
-      drain<afford_msgs_msg_AffordanceArray>(learned_r, "/afford/learned_grasps", [](const auto& m) { check(m, true); });
-      drain<afford_msgs_msg_HypothesisArray>(hypotheses_r, "/afford/hypotheses", [](const auto& m) { check(m, false); });
+      drain<afford_msgs_msg_AffordanceArray>(affordances_r, "/afford/affordances",
+                                             [](const auto& m) { check(m, false); });
+      drain<afford_msgs_msg_AffordanceArray>(learned_r, "/afford/learned_grasps",
+                                             [](const auto& m) { check(m, true); });
+      drain<afford_msgs_msg_HypothesisArray>(hypotheses_r, "/afford/hypotheses",
+                                             [](const auto& m) { check(m, false); });
       drain<afford_msgs_msg_HypothesisArray>(reachable_r, "/afford/reachable", [&](const auto& m) {
         check(m, true);
         if (first_reachable < 0 && m.hypotheses._length > 0) first_reachable = elapsed();
       });
-      drain<afford_msgs_msg_ReachRequest>(request_r, "/afford/reach_request", [&](const auto& m) { check(m, o); });
+      drain<afford_msgs_msg_ReachRequest>(request_r, "/afford/reach_request",
+                                          [&](const auto& m) { check(m, o); });
       drain<afford_msgs_msg_ReachPlan>(plan_r, "/afford/reach_plan", [&](const auto& m) {
         bool success = false;
         const bool ours = check(m, success);
         if (ours && success && m.trajectory.points._length > 0) {
           // The plan starts from the robot's joint state, not from a configured one.
           const auto& first = m.trajectory.points._buffer[0];
-          for (std::uint32_t k = 0; k < m.trajectory.joint_names._length && k < first.positions._length; ++k) {
-            const auto it = std::find(o.joint_names.begin(), o.joint_names.end(), str(m.trajectory.joint_names._buffer[k]));
+          for (std::uint32_t k = 0; k < m.trajectory.joint_names._length && k < first.positions._length;
+               ++k) {
+            const auto it = std::find(o.joint_names.begin(), o.joint_names.end(),
+                                      str(m.trajectory.joint_names._buffer[k]));
             if (it == o.joint_names.end()) continue;
             const double want = o.joint_positions[static_cast<std::size_t>(it - o.joint_names.begin())];
             report.check(std::abs(first.positions._buffer[k] - want) < 1e-6,
-                         "the plan starts " + *it + " at " + num(first.positions._buffer[k]) + ", not at its /joint_states " +
-                             num(want));
+                         "the plan starts " + *it + " at " + num(first.positions._buffer[k]) +
+                             ", not at its /joint_states " + num(want));
           }
         }
         if (ours && !answered) {
           answered = true, answered_at = elapsed(), plan_success = success;
-          std::printf("[peer] %.1f s: task answered on /afford/reach_plan: request %s, status %u%s%s, %u points over %u joints\n",
-                      elapsed(), str(m.request_id).c_str(), m.status, str(m.reason).empty() ? "" : ", ", str(m.reason).c_str(),
-                      m.trajectory.points._length, m.trajectory.joint_names._length);
+          std::printf(
+              "[peer] %.1f s: task answered on /afford/reach_plan: request %s, status %u%s%s, %u points over "
+              "%u joints\n",
+              elapsed(), str(m.request_id).c_str(), m.status, str(m.reason).empty() ? "" : ", ",
+              str(m.reason).c_str(), m.trajectory.points._length, m.trajectory.joint_names._length);
         }
       });
-      drain<visualization_msgs_msg_MarkerArray>(markers_r, "/afford/markers", [](const auto& m) { check(m); });
+      drain<visualization_msgs_msg_MarkerArray>(markers_r, "/afford/markers",
+                                                [](const auto& m) { check(m); });
       drain<afford_msgs_msg_ComponentStatus>(status_r, "/afford/status", [](const auto& m) { check(m); });
 
       // A task answered without a plan (the planner may time out on a loaded machine) is sent
@@ -855,7 +947,8 @@ int main(int argc, char** argv) {
         answered = false, task_sent = false;
       }
       if (!task_sent && first_reachable >= 0 && elapsed() - first_reachable >= o.task_delay) {
-        const std::string id = task_ids.empty() ? o.task_id : o.task_id + "-" + std::to_string(task_ids.size() + 1);
+        const std::string id =
+            task_ids.empty() ? o.task_id : o.task_id + "-" + std::to_string(task_ids.size() + 1);
         task_ids.insert(id);
         afford_msgs_msg_TaskRequest task{};
         set_now(task.header.stamp);
@@ -864,7 +957,8 @@ int main(int argc, char** argv) {
         task.affordance_label = const_cast<char*>(o.task.c_str());
         dds_write(task_w, &task);
         task_sent = true;
-        std::printf("[peer] %.1f s: TaskRequest %s (%s) sent on /afford/task\n", elapsed(), id.c_str(), o.task.c_str());
+        std::printf("[peer] %.1f s: TaskRequest %s (%s) sent on /afford/task\n", elapsed(), id.c_str(),
+                    o.task.c_str());
       }
       // Done once answered and every output has spoken; a second more for samples in flight.
       if (answered && all_seen() && elapsed() - answered_at > 1.0) break;
@@ -882,7 +976,8 @@ int main(int argc, char** argv) {
     const bool graph_ok = check_graph(o.components);
     report.topic = "/afford/reach_request";
     for (const auto id : requested_hypotheses)
-      report.check(reachable_ids.count(id) == 1, "hypothesis_id " + std::to_string(id) + " was never published on /afford/reachable");
+      report.check(reachable_ids.count(id) == 1,
+                   "hypothesis_id " + std::to_string(id) + " was never published on /afford/reachable");
     std::printf("\n%-24s %8s %8s\n", "topic", "samples", "failed");
     bool ok = graph_ok && report.failures["ros_discovery_info"] == 0;
     for (const auto& t : outputs) {
@@ -890,12 +985,16 @@ int main(int argc, char** argv) {
       ok = ok && report.samples[t] > 0 && report.failures[t] == 0;
     }
     for (const auto& c : o.components) {
-      if (components_seen.count(c) == 0) std::printf("component %s never reported on /afford/status\n", c.c_str()), ok = false;
+      if (components_seen.count(c) == 0)
+        std::printf("component %s never reported on /afford/status\n", c.c_str()), ok = false;
     }
     for (const auto& f : report.first_failures) std::printf("FAILED %s\n", f.c_str());
-    if (!task_sent) std::printf("no reachable hypotheses arrived: the task was never sent\n"), ok = false;
-    else if (!answered) std::printf("the task was not answered within %.0f s\n", o.seconds), ok = false;
-    else if (o.require_plan && !plan_success) std::printf("the task was answered without a plan\n"), ok = false;
+    if (!task_sent)
+      std::printf("no reachable hypotheses arrived: the task was never sent\n"), ok = false;
+    else if (!answered)
+      std::printf("the task was not answered within %.0f s\n", o.seconds), ok = false;
+    else if (o.require_plan && !plan_success)
+      std::printf("the task was answered without a plan\n"), ok = false;
     std::printf("%s\n", ok ? "[peer] every output decoded and checked" : "[peer] FAILED");
     status = ok ? 0 : 1;
   } catch (const std::exception& e) {

@@ -153,11 +153,12 @@ class HostilePeer {
                        [this](afford_msgs::msg::ComponentStatus& m, const auto&) { observer_.on_status(m); }),
         plan_reader_(participant_, "/afford/reach_plan", "command",
                      [this](afford_msgs::msg::ReachPlan& m, const auto&) { observer_.on_plan(m); }),
-        primitives_reader_(participant_, "/afford/primitives", "state",
-                           [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { observer_.on_primitives(m); }) {}
+        primitives_reader_(
+            participant_, "/afford/primitives", "state",
+            [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { observer_.on_primitives(m); }) {}
 
   int run() {
-    const std::vector<std::string> components = {"scene_source",       "perception",   "affordance_hierarchy",
+    const std::vector<std::string> components = {"scene_source",      "perception",   "affordance_hierarchy",
                                                  "hypothesis_fusion", "reachability", "reach_planner",
                                                  "execution_planning"};
     await("the status of every component and the pipeline's readers of the topics sent to", [&] {
@@ -178,13 +179,14 @@ class HostilePeer {
       check(rss >= 0, c + " (pid " + std::to_string(pid) + ") is alive");
       if (rss >= 0) {
         std::printf("[hostile] %s: resident %.0f MB, peak %.0f MB\n", c.c_str(), rss, hwm);
-        check(hwm <= o_.max_peak_mb, c + "'s peak resident set " + std::to_string(int(hwm)) + " MB is within " +
-                                         std::to_string(int(o_.max_peak_mb)) + " MB");
+        check(hwm <= o_.max_peak_mb, c + "'s peak resident set " + std::to_string(int(hwm)) +
+                                         " MB is within " + std::to_string(int(o_.max_peak_mb)) + " MB");
       }
     }
     for (const auto& [c, bytes] : observer_.longest_errors()) {
-      check(bytes <= o_.max_error_bytes, c + "'s longest last_error (" + std::to_string(bytes) + " bytes) is within " +
-                                             std::to_string(o_.max_error_bytes) + " bytes");
+      check(bytes <= o_.max_error_bytes, c + "'s longest last_error (" + std::to_string(bytes) +
+                                             " bytes) is within " + std::to_string(o_.max_error_bytes) +
+                                             " bytes");
     }
     std::printf("[hostile] %d check(s) held, %d failed\n", held_, failed_);
     return failed_ == 0 ? 0 : 1;
@@ -192,7 +194,8 @@ class HostilePeer {
 
  private:
   // Waits for `done` until the deadline; false (and a failed check naming `what`) when it passed.
-  bool await(const std::string& what, const std::function<bool()>& done, const std::function<void()>& each = {}) {
+  bool await(const std::string& what, const std::function<bool()>& done,
+             const std::function<void()>& each = {}) {
     const auto start = Clock::now();
     const auto deadline = start + std::chrono::duration<double>(o_.deadline);
     while (Clock::now() < deadline) {
@@ -212,10 +215,12 @@ class HostilePeer {
     if (!ok) std::printf("[hostile] FAIL: %s\n", what.c_str());
   }
   // The answer to request or task `id`, refused (INVALID_REQUEST) within `within` of sending.
-  void expect_refused(const std::string& id, Clock::time_point sent, double within, const std::string& reason_part) {
+  void expect_refused(const std::string& id, Clock::time_point sent, double within,
+                      const std::string& reason_part) {
     afford_msgs::msg::ReachPlan plan;
     Clock::time_point at;
-    if (!await("the answer to '" + id.substr(0, 40) + "'", [&] { return observer_.plan(id, plan, at); })) return;
+    if (!await("the answer to '" + id.substr(0, 40) + "'", [&] { return observer_.plan(id, plan, at); }))
+      return;
     const double after = std::chrono::duration<double>(at - sent).count();
     std::printf("[hostile]   '%s' answered %s in %.2f s: %s\n", id.substr(0, 40).c_str(),
                 plan.status() == C::INVALID_REQUEST ? "INVALID_REQUEST" : "other", after,
@@ -247,7 +252,8 @@ class HostilePeer {
     expect_refused("hostile-planner", t0, 10.0, "planner");
   }
 
-  static sensor_msgs::msg::PointCloud2 cloud(std::uint32_t width, std::uint32_t height, std::uint32_t point_step) {
+  static sensor_msgs::msg::PointCloud2 cloud(std::uint32_t width, std::uint32_t height,
+                                             std::uint32_t point_step) {
     sensor_msgs::msg::PointCloud2 m;
     m.width(width);
     m.height(height);
@@ -272,7 +278,8 @@ class HostilePeer {
   // Sends `m` under a stamp of its own until perception answered it with a PrimitiveArray of that
   // stamp (it answers every cloud, an empty array for one it refuses; best effort drops samples),
   // then checks that `counter` (if any) counted it.
-  void feed_perception(sensor_msgs::msg::PointCloud2& m, const std::string& counter, const std::string& what) {
+  void feed_perception(sensor_msgs::msg::PointCloud2& m, const std::string& counter,
+                       const std::string& what) {
     const std::uint64_t before = counter.empty() ? 0 : observer_.counter("perception", counter);
     const std::int32_t stamp = next_stamp_++;
     m.header().stamp().sec(stamp);
@@ -291,8 +298,8 @@ class HostilePeer {
 
   // Finding: many distinct one-byte fields made decoding allocate width x height doubles each.
   void fields() {
-    for (const auto& [w, h, n] : {std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>{640, 480, 20003},
-                                  {64, 48, 200003}}) {
+    for (const auto& [w, h, n] :
+         {std::tuple<std::uint32_t, std::uint32_t, std::uint32_t>{640, 480, 20003}, {64, 48, 200003}}) {
       std::printf("[hostile] fields: %ux%u with %u one-byte fields\n", w, h, n);
       auto m = cloud(w, h, 16);
       m.header().frame_id(o_.camera_frame);
@@ -374,16 +381,20 @@ class HostilePeer {
     // and glibc hands pages back when it trims): the lowest over up to 20 s of usual frames is
     // what perception keeps.
     double after = memory_mb(pid).first;
-    for (const auto until = Clock::now() + 20s; after - before > o_.max_rss_growth_mb && Clock::now() < until;) {
+    for (const auto until = Clock::now() + 20s;
+         after - before > o_.max_rss_growth_mb && Clock::now() < until;) {
       std::this_thread::sleep_for(500ms);
       const double now = memory_mb(pid).first;
       if (now >= 0) after = std::min(after, now);
     }
-    std::printf("[hostile]   perception resident: before %.0f MB, peak %.0f MB, after %.0f MB (the lowest within 20 s)\n",
-                before, peak, after);
+    std::printf(
+        "[hostile]   perception resident: before %.0f MB, peak %.0f MB, after %.0f MB (the lowest within 20 "
+        "s)\n",
+        before, peak, after);
     check(after >= 0 && after - before <= o_.max_rss_growth_mb,
           "perception's resident set comes back within " + std::to_string(int(o_.max_rss_growth_mb)) +
-              " MB of where it was (" + std::to_string(int(before)) + " -> " + std::to_string(int(after)) + " MB)");
+              " MB of where it was (" + std::to_string(int(before)) + " -> " + std::to_string(int(after)) +
+              " MB)");
   }
 
   Options o_;
@@ -406,8 +417,10 @@ class HostilePeer {
 int main(int argc, char** argv) {
   Options o;
   afford::cli::App app{
-      "afford_hostile_peer: replays hostile input (greedy reach requests, clouds of 20 003 and 200 003 fields, a "
-      "stranger's camera pose, megabyte strings, a forged log line, an outsized cloud) against a running split "
+      "afford_hostile_peer: replays hostile input (greedy reach requests, clouds of 20 003 and 200 003 "
+      "fields, a "
+      "stranger's camera pose, megabyte strings, a forged log line, an outsized cloud) against a running "
+      "split "
       "pipeline on this host and checks that each is refused or bounded and every component survives.\n"
       "Example:\n"
       "  afford_hostile_peer --domain 205 --transport shm_udp --forged '[x] FORGED'"};
@@ -418,7 +431,8 @@ int main(int argc, char** argv) {
   app.add_option("--camera-frame", o.camera_frame, "frame_id of the clouds sent")->capture_default_str();
   app.add_option("--max-rss-growth", o.max_rss_growth_mb, "MB perception may keep after the outsized cloud")
       ->capture_default_str();
-  app.add_option("--max-peak", o.max_peak_mb, "MB of peak resident set allowed to any component")->capture_default_str();
+  app.add_option("--max-peak", o.max_peak_mb, "MB of peak resident set allowed to any component")
+      ->capture_default_str();
   if (const auto code = app.parse(argc, argv)) return *code;
   o.participant.name = "afford_hostile_peer";
   try {

@@ -10,11 +10,11 @@
 
 #include <array>
 #include <atomic>
-#include <cstring>
-#include <functional>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -25,8 +25,8 @@
 
 #include "afford/common/error.hpp"
 #include "afford/dds/node.hpp"
-#include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
+#include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
 #include "dds_test_support.hpp"
 #include "rtps_spoof.hpp"
@@ -43,9 +43,10 @@ using Primitives = afford_msgs::msg::PrimitiveArrayPubSubType;
 #define REQUIRE_KEYSTORES()                                                                             \
   const std::string keystore = AFFORD_TEST_KEYSTORE;                                                    \
   const std::string foreign_keystore = AFFORD_TEST_FOREIGN_KEYSTORE;                                    \
-  if (!fs::exists(keystore + "/public/identity_ca.cert.pem") || !fs::exists(foreign_keystore + "/public/identity_ca.cert.pem")) { \
+  if (!fs::exists(keystore + "/public/identity_ca.cert.pem") ||                                         \
+      !fs::exists(foreign_keystore + "/public/identity_ca.cert.pem")) {                                 \
     GTEST_SKIP() << "no keystores at " << keystore << " and " << foreign_keystore                       \
-                 << ": run through ctest (fixture Security.Keystores runs launch_scripts/security.sh)";  \
+                 << ": run through ctest (fixture Security.Keystores runs launch_scripts/security.sh)"; \
   }
 
 // Each test on a domain of its own: a secure participant's discovery is the shm_udp profile's
@@ -112,7 +113,8 @@ void expect_intruder_locked_out(int domain, const std::string& keystore, MakePar
   std::unique_ptr<Reader<Primitives>> spy;
   std::unique_ptr<Writer<Primitives>> forger;
   try {
-    spy = std::make_unique<Reader<Primitives>>(*intruder, "/afford/primitives", "sensor_stream", stolen.callback());
+    spy = std::make_unique<Reader<Primitives>>(*intruder, "/afford/primitives", "sensor_stream",
+                                               stolen.callback());
   } catch (const std::runtime_error&) {
     // Access control refused the reader locally: nothing can be read.
   }
@@ -133,7 +135,8 @@ void expect_intruder_locked_out(int domain, const std::string& keystore, MakePar
   });
   const auto started = std::chrono::steady_clock::now();
   const int authorised = pair.publish_until(20, 120s);
-  const double handshake_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  const double handshake_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   // Then on for at least 4 s in all (the intruder's own handshakes run beside the pair's and
   // take as long) and 10 samples more, so what the intruder sent after them had time to arrive.
   const auto at_least = started + 4s;
@@ -203,10 +206,11 @@ TEST(Security, NodesTakeTheEnclaveOfTheirComponent) {
         if (s.component_name() == "perception") statuses++;
       });
   EXPECT_TRUE(eventually([&] { return statuses.load() >= 2; }, 120s))
-      << "the monitor received " << statuses.load() << " of 2 perception statuses in 120 s (waited for the secure handshake)";
+      << "the monitor received " << statuses.load()
+      << " of 2 perception statuses in 120 s (waited for the secure handshake)";
   // ... and the permissions deny what the component does not do: perception does not read tasks.
-  EXPECT_THROW(Reader<afford_msgs::msg::TaskRequestPubSubType>(perception.participant(), "/afford/task", "command",
-                                                                [](auto&, const auto&) {}),
+  EXPECT_THROW(Reader<afford_msgs::msg::TaskRequestPubSubType>(perception.participant(), "/afford/task",
+                                                               "command", [](auto&, const auto&) {}),
                std::runtime_error);
 }
 
@@ -244,7 +248,8 @@ TEST(Security, TamperedPermissionsAreRefused) {
   const fs::path copy = fs::temp_directory_path() / ("afford_tampered_" + std::to_string(::getpid()));
   const fs::path enclave = copy / "enclaves/afford/perception";
   fs::create_directories(enclave);
-  fs::copy(fs::path(keystore) / "enclaves/afford/perception", enclave, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+  fs::copy(fs::path(keystore) / "enclaves/afford/perception", enclave,
+           fs::copy_options::recursive | fs::copy_options::overwrite_existing);
   const fs::path p7s = enclave / "permissions.p7s";
   std::stringstream text;
   text << std::ifstream(p7s).rdbuf();
@@ -309,8 +314,8 @@ bool smime_sign(const fs::path& dir, const std::string& xml, const fs::path& out
 TEST(Security, PermissionsReSignedWithAnIdentityKeyAreRefused) {
   REQUIRE_KEYSTORES();
   EnclaveCopy copy(keystore, "/afford/monitor", "resigned_permissions");
-  const std::string all_topics =
-      replaced(read_text(copy.dir / "permissions.xml"), "<topic>rt/afford/status</topic>", "<topic>*</topic>");
+  const std::string all_topics = replaced(read_text(copy.dir / "permissions.xml"),
+                                          "<topic>rt/afford/status</topic>", "<topic>*</topic>");
   ASSERT_TRUE(smime_sign(copy.dir, all_topics, copy.dir / "permissions.p7s", copy.dir / "cert.pem",
                          copy.dir / "key.pem"));
   EXPECT_THROW(Participant(secure(179, copy.root.string(), "/afford/monitor")), std::runtime_error)
@@ -322,7 +327,8 @@ TEST(Security, PermissionsReSignedWithAnIdentityKeyAreRefused) {
   Participant granted(secure(179, copy.root.string(), "/afford/monitor"));
   EXPECT_NO_THROW(Writer<afford_msgs::msg::TaskRequestPubSubType>(granted, "/afford/task", "command"));
   Participant real(secure(179, keystore, "/afford/monitor"));
-  EXPECT_THROW(Writer<afford_msgs::msg::TaskRequestPubSubType>(real, "/afford/task", "command"), std::runtime_error)
+  EXPECT_THROW(Writer<afford_msgs::msg::TaskRequestPubSubType>(real, "/afford/task", "command"),
+               std::runtime_error)
       << "the monitor's own permissions grant /afford/task: the control proves nothing";
 }
 
@@ -333,7 +339,8 @@ TEST(Security, GovernanceReSignedWithAnIdentityKeyIsRefused) {
   REQUIRE_KEYSTORES();
   EnclaveCopy copy(keystore, "/afford/monitor", "resigned_governance");
   std::string open = read_text(fs::path(keystore) / "enclaves/governance.xml");
-  open = replaced(open, "<allow_unauthenticated_participants>false", "<allow_unauthenticated_participants>true");
+  open =
+      replaced(open, "<allow_unauthenticated_participants>false", "<allow_unauthenticated_participants>true");
   open = replaced(open, "<enable_join_access_control>true", "<enable_join_access_control>false");
   ASSERT_TRUE(
       smime_sign(copy.dir, open, copy.dir / "governance.p7s", copy.dir / "cert.pem", copy.dir / "key.pem"));
@@ -355,9 +362,11 @@ TEST(Security, DeployedKeystoreHoldsNoCaKeyAndWorks) {
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
   std::vector<std::string> keys;
   for (const auto& entry : fs::recursive_directory_iterator(out)) {
-    if (entry.path().filename().string().find("key") != std::string::npos) keys.push_back(entry.path().string());
+    if (entry.path().filename().string().find("key") != std::string::npos)
+      keys.push_back(entry.path().string());
   }
-  EXPECT_EQ(keys.size(), 2u) << "a deployed keystore holds each enclave's key.pem and nothing else that signs";
+  EXPECT_EQ(keys.size(), 2u)
+      << "a deployed keystore holds each enclave's key.pem and nothing else that signs";
   for (const auto& k : keys) EXPECT_EQ(fs::path(k).filename(), "key.pem") << k;
   EXPECT_FALSE(fs::exists(out / "private"));
   EXPECT_FALSE(fs::exists(out / "enclaves/afford/monitor")) << "only the named enclaves are deployed";
@@ -370,14 +379,17 @@ TEST(Security, DeployedKeystoreHoldsNoCaKeyAndWorks) {
 TEST(Security, MissingKeystoreOrEnclaveIsNamed) {
   REQUIRE_KEYSTORES();
   ::unsetenv("ROS_SECURITY_KEYSTORE");
-  EXPECT_NE(afford::test::invalid_input_message([] { Participant p(secure(178, "", "/afford/perception")); })
-                .find("needs a keystore"),
+  EXPECT_NE(afford::test::invalid_input_message([] {
+              Participant p(secure(178, "", "/afford/perception"));
+            }).find("needs a keystore"),
             std::string::npos);
   const std::string message =
       afford::test::invalid_input_message([&] { Participant p(secure(178, keystore, "/afford/nobody")); });
-  EXPECT_NE(message.find(keystore + "/enclaves/afford/nobody/identity_ca.cert.pem"), std::string::npos) << message;
-  EXPECT_NE(afford::test::invalid_input_message([&] { Participant p(secure(178, keystore, "afford/x")); })
-                .find("not an absolute enclave name"),
+  EXPECT_NE(message.find(keystore + "/enclaves/afford/nobody/identity_ca.cert.pem"), std::string::npos)
+      << message;
+  EXPECT_NE(afford::test::invalid_input_message([&] {
+              Participant p(secure(178, keystore, "afford/x"));
+            }).find("not an absolute enclave name"),
             std::string::npos);
 }
 
@@ -393,11 +405,13 @@ TEST(Security, SpoofedParticipantRemovalIsDropped) {
   Participant perception(secure(kDomain, keystore, "/afford/perception"));
   ParticipantOptions unguarded_options = secure(kDomain, keystore, "/afford/affordance_hierarchy");
   unguarded_options.guard_removals = false;
-  Participant guarded(secure(kDomain, keystore, "/afford/affordance_hierarchy")), unguarded(unguarded_options);
+  Participant guarded(secure(kDomain, keystore, "/afford/affordance_hierarchy")),
+      unguarded(unguarded_options);
   Writer<Primitives> writer(perception, "/afford/primitives", "sensor_stream");
   Counter got_guarded, got_unguarded;
   Reader<Primitives> guarded_reader(guarded, "/afford/primitives", "sensor_stream", got_guarded.callback());
-  Reader<Primitives> unguarded_reader(unguarded, "/afford/primitives", "sensor_stream", got_unguarded.callback());
+  Reader<Primitives> unguarded_reader(unguarded, "/afford/primitives", "sensor_stream",
+                                      got_unguarded.callback());
   auto m = primitives_message("world");
   // Publishes until `done`, at most `deadline`.
   const auto publish_until = [&](const std::function<bool()>& done, std::chrono::seconds deadline) {
@@ -429,7 +443,8 @@ TEST(Security, SpoofedParticipantRemovalIsDropped) {
       << "waited 60 s for the participant without the guard to drop perception on the spoofed removal: the "
          "spoof did not reach it, and the guard's test proves nothing";
   std::cout << "[security] the spoof removed perception from the unguarded participant after " << sequence - 1
-            << " burst(s); the guarded one dropped " << guarded.peers().removals_dropped << " removal(s)" << std::endl;
+            << " burst(s); the guarded one dropped " << guarded.peers().removals_dropped << " removal(s)"
+            << std::endl;
   EXPECT_GT(guarded.peers().removals_dropped, 0u) << "the guarded participant saw none of the removals";
   EXPECT_EQ(guarded.peers().removed, 0) << "the guarded participant removed a peer";
   EXPECT_TRUE(guarded.authenticated(perception)) << "the guarded participant dropped perception";

@@ -6,13 +6,13 @@
 // listeners; for tests only.
 #pragma once
 
+#include <fastdds/rtps/common/WriteParams.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/rtps/common/WriteParams.h>
 
 #include <array>
 #include <atomic>
@@ -45,7 +45,8 @@ class Peer {
  public:
   Peer(const std::string& qos_file, const std::string& profile, int domain) {
     auto* factory = fdds::DomainParticipantFactory::get_instance();
-    if (factory->load_XML_profiles_file(qos_file) != ReturnCode_t::RETCODE_OK) throw std::runtime_error("raw: " + qos_file);
+    if (factory->load_XML_profiles_file(qos_file) != ReturnCode_t::RETCODE_OK)
+      throw std::runtime_error("raw: " + qos_file);
     participant_ = factory->create_participant_with_profile(domain, profile);
     if (participant_ == nullptr) throw std::runtime_error("raw: no participant with profile " + profile);
     publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
@@ -104,7 +105,8 @@ struct Call {
   fdds::DataWriter* request;
   fdds::DataReader* reply;
   Call(Peer& peer, const std::string& service)
-      : request(peer.writer<Req>("rq" + service + "Request")), reply(peer.reader<Rep>("rr" + service + "Reply")) {}
+      : request(peer.writer<Req>("rq" + service + "Request")),
+        reply(peer.reader<Rep>("rr" + service + "Reply")) {}
   bool ready() const { return matched(request) && matched(reply); }
   // Writes `r` naming the reply reader, then takes replies until the one to this request.
   std::optional<typename Rep::type> operator()(typename Req::type& r, Clock::time_point deadline) {
@@ -132,16 +134,18 @@ class Client {
   Client(Peer& peer, const std::string& action)
       : send_goal_(peer, action + "/_action/send_goal"),
         get_result_(peer, action + "/_action/get_result"),
-        status_(peer.reader<action_msgs::msg::GoalStatusArrayPubSubType>("rt" + action + "/_action/status", true)) {}
+        status_(peer.reader<action_msgs::msg::GoalStatusArrayPubSubType>("rt" + action + "/_action/status",
+                                                                         true)) {}
   bool ready() const { return send_goal_.ready() && get_result_.ready(); }
-  std::optional<fjt::FollowJointTrajectory_SendGoal_Response> send_goal(const Uuid& id, const fjt::FollowJointTrajectory_Goal& g,
-                                                                        Clock::time_point deadline) {
+  std::optional<fjt::FollowJointTrajectory_SendGoal_Response> send_goal(
+      const Uuid& id, const fjt::FollowJointTrajectory_Goal& g, Clock::time_point deadline) {
     fjt::FollowJointTrajectory_SendGoal_Request r;
     r.goal_id().uuid(id);
     r.goal(g);
     return send_goal_(r, deadline);
   }
-  std::optional<fjt::FollowJointTrajectory_GetResult_Response> get_result(const Uuid& id, Clock::time_point deadline) {
+  std::optional<fjt::FollowJointTrajectory_GetResult_Response> get_result(const Uuid& id,
+                                                                          Clock::time_point deadline) {
     fjt::FollowJointTrajectory_GetResult_Request r;
     r.goal_id().uuid(id);
     return get_result_(r, deadline);
@@ -161,8 +165,12 @@ class Client {
   }
 
  private:
-  Call<fjt::FollowJointTrajectory_SendGoal_RequestPubSubType, fjt::FollowJointTrajectory_SendGoal_ResponsePubSubType> send_goal_;
-  Call<fjt::FollowJointTrajectory_GetResult_RequestPubSubType, fjt::FollowJointTrajectory_GetResult_ResponsePubSubType> get_result_;
+  Call<fjt::FollowJointTrajectory_SendGoal_RequestPubSubType,
+       fjt::FollowJointTrajectory_SendGoal_ResponsePubSubType>
+      send_goal_;
+  Call<fjt::FollowJointTrajectory_GetResult_RequestPubSubType,
+       fjt::FollowJointTrajectory_GetResult_ResponsePubSubType>
+      get_result_;
   fdds::DataReader* status_;
 };
 
@@ -172,17 +180,24 @@ class Client {
 // and a cancel request is accepted. Its thread polls the request readers.
 class Server {
  public:
-  Server(Peer& peer, const std::string& action, std::function<bool(const fjt::FollowJointTrajectory_Goal&)> accept,
-         bool end_goals = true)
+  Server(Peer& peer, const std::string& action,
+         std::function<bool(const fjt::FollowJointTrajectory_Goal&)> accept, bool end_goals = true)
       : accept_(std::move(accept)),
         end_goals_(end_goals),
-        goal_requests_(peer.reader<fjt::FollowJointTrajectory_SendGoal_RequestPubSubType>("rq" + action + "/_action/send_goalRequest")),
-        goal_replies_(peer.writer<fjt::FollowJointTrajectory_SendGoal_ResponsePubSubType>("rr" + action + "/_action/send_goalReply")),
-        result_requests_(peer.reader<fjt::FollowJointTrajectory_GetResult_RequestPubSubType>("rq" + action + "/_action/get_resultRequest")),
-        result_replies_(peer.writer<fjt::FollowJointTrajectory_GetResult_ResponsePubSubType>("rr" + action + "/_action/get_resultReply")),
-        cancel_requests_(peer.reader<action_msgs::srv::CancelGoal_RequestPubSubType>("rq" + action + "/_action/cancel_goalRequest")),
-        cancel_replies_(peer.writer<action_msgs::srv::CancelGoal_ResponsePubSubType>("rr" + action + "/_action/cancel_goalReply")),
-        status_(peer.writer<action_msgs::msg::GoalStatusArrayPubSubType>("rt" + action + "/_action/status", true)),
+        goal_requests_(peer.reader<fjt::FollowJointTrajectory_SendGoal_RequestPubSubType>(
+            "rq" + action + "/_action/send_goalRequest")),
+        goal_replies_(peer.writer<fjt::FollowJointTrajectory_SendGoal_ResponsePubSubType>(
+            "rr" + action + "/_action/send_goalReply")),
+        result_requests_(peer.reader<fjt::FollowJointTrajectory_GetResult_RequestPubSubType>(
+            "rq" + action + "/_action/get_resultRequest")),
+        result_replies_(peer.writer<fjt::FollowJointTrajectory_GetResult_ResponsePubSubType>(
+            "rr" + action + "/_action/get_resultReply")),
+        cancel_requests_(peer.reader<action_msgs::srv::CancelGoal_RequestPubSubType>(
+            "rq" + action + "/_action/cancel_goalRequest")),
+        cancel_replies_(peer.writer<action_msgs::srv::CancelGoal_ResponsePubSubType>(
+            "rr" + action + "/_action/cancel_goalReply")),
+        status_(peer.writer<action_msgs::msg::GoalStatusArrayPubSubType>("rt" + action + "/_action/status",
+                                                                         true)),
         thread_([this] { loop(); }) {}
   ~Server() {
     stop_ = true;
@@ -198,7 +213,8 @@ class Server {
   void reply(fdds::DataWriter* w, Msg& m, const fdds::SampleInfo& info) {
     rtps::WriteParams params;
     const auto& named = info.related_sample_identity.writer_guid();
-    params.related_sample_identity().writer_guid() = named != rtps::GUID_t::unknown() ? named : info.sample_identity.writer_guid();
+    params.related_sample_identity().writer_guid() =
+        named != rtps::GUID_t::unknown() ? named : info.sample_identity.writer_guid();
     params.related_sample_identity().sequence_number() = info.sample_identity.sequence_number();
     const auto until = Clock::now() + std::chrono::seconds(10);
     while (!matched(w) && Clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(5));

@@ -2,8 +2,9 @@
 // message that claims to come from the victim's peer (its GUID prefix, read from its clear-text
 // SPDP announcements, in the header: Fast DDS takes a removal only from a writer it matched, the
 // peer's own SPDP writer) holding a DATA submessage of the SPDP builtin writer whose inline QoS
-// names that peer (PID_KEY_HASH) and says disposed | unregistered (PID_STATUS_INFO). RTPS 2.3, 8.3.3, 9.4.5.3 and 9.6.3; built by hand for the tests of the
-// removal guard (removal_guard.hpp) and of what it defends against.
+// names that peer (PID_KEY_HASH) and says disposed | unregistered (PID_STATUS_INFO). RTPS 2.3, 8.3.3, 9.4.5.3
+// and 9.6.3; built by hand for the tests of the removal guard (removal_guard.hpp) and of what it defends
+// against.
 #pragma once
 
 #include <arpa/inet.h>
@@ -40,24 +41,24 @@ inline std::vector<std::uint8_t> spdp_removal(const std::array<std::uint8_t, 12>
       for (int i = 3; i >= 0; --i) m.push_back(std::uint8_t(v >> (8 * i)));
     }
   };
-  m.push_back(0x15);                                        // DATA
+  m.push_back(0x15);                                                // DATA
   m.push_back(std::uint8_t((little_endian ? 0x01 : 0x00) | 0x02));  // E, Q (inline QoS), no payload
   const std::size_t length_at = m.size();
-  put16(0);                                                 // octetsToNextHeader, below
-  put16(0);                                                 // extraFlags
-  put16(16);                                                // octetsToInlineQos
+  put16(0);                                                        // octetsToNextHeader, below
+  put16(0);                                                        // extraFlags
+  put16(16);                                                       // octetsToInlineQos
   for (std::uint8_t b : {0x00, 0x01, 0x00, 0xc7}) m.push_back(b);  // SPDP builtin reader
   for (std::uint8_t b : {0x00, 0x01, 0x00, 0xc2}) m.push_back(b);  // SPDP builtin writer
-  put32(0);                                                 // sequence number, high
-  put32(sequence);                                          // sequence number, low
-  put16(0x0070);                                            // PID_KEY_HASH: the peer's GUID
+  put32(0);                                                        // sequence number, high
+  put32(sequence);                                                 // sequence number, low
+  put16(0x0070);                                                   // PID_KEY_HASH: the peer's GUID
   put16(16);
   m.insert(m.end(), peer_guid_prefix.begin(), peer_guid_prefix.end());
   for (std::uint8_t b : {0x00, 0x00, 0x01, 0xc1}) m.push_back(b);  // ENTITYID_RTPSParticipant
-  put16(0x0071);                                            // PID_STATUS_INFO
+  put16(0x0071);                                                   // PID_STATUS_INFO
   put16(4);
   for (std::uint8_t b : {std::uint8_t(0), std::uint8_t(0), std::uint8_t(0), status_flags}) m.push_back(b);
-  put16(0x0001);                                            // PID_SENTINEL
+  put16(0x0001);  // PID_SENTINEL
   put16(0);
   const std::uint16_t length = std::uint16_t(m.size() - length_at - 2);
   if (little_endian) {

@@ -68,11 +68,11 @@ inline std::string invalid_input_message(const std::function<void()>& f) {
 }  // namespace afford::test
 
 // In a test body: `data_path` is data_dir()/relative; the test is skipped when it is absent.
-#define AFFORD_REQUIRE_DATA(relative)                                                          \
-  const std::filesystem::path data_path = ::afford::test::data_dir() / (relative);            \
-  if (!std::filesystem::exists(data_path)) {                                                   \
-    GTEST_SKIP() << "real data not found at " << data_path                                     \
-                 << " (set AFFORD_DATA_DIR to the shared data folder to run this test)";       \
+#define AFFORD_REQUIRE_DATA(relative)                                                    \
+  const std::filesystem::path data_path = ::afford::test::data_dir() / (relative);       \
+  if (!std::filesystem::exists(data_path)) {                                             \
+    GTEST_SKIP() << "real data not found at " << data_path                               \
+                 << " (set AFFORD_DATA_DIR to the shared data folder to run this test)"; \
   }
 
 // In a test body: skips the test in the sanitizer build (launch_scripts/sanitize.sh), whose stage

@@ -16,8 +16,10 @@ namespace viz = afford::visualizer;
 
 int main(int argc, char** argv) {
   afford::cli::App app{
-      "afford_draw: draws affordances as the hierarchy paper's Figs. 10-12 (each end-effector pose a short line "
-      "from red, certainty 0, to green, 1; bimanual hands joined by a line) over a view, to a PNG: a built-in "
+      "afford_draw: draws affordances as the hierarchy paper's Figs. 10-12 (each end-effector pose a short "
+      "line "
+      "from red, certainty 0, to green, 1; bimanual hands joined by a line) over a view, to a PNG: a "
+      "built-in "
       "scene (--scene) or a cloud file (--cloud) through perception and the hierarchy in-process.\n"
       "Examples:\n"
       "  afford_draw --scene valve --labels Bi-Tn --png valve_bi_tn.png\n"
@@ -38,11 +40,13 @@ int main(int argc, char** argv) {
   app.add_option("--min-certainty", render.min_certainty, "omit certainties below this (default 0.05)");
   app.add_option("--spacing", render.spacing,
                  "draw one pose per label and cube of this side [m], the most certain (default 0: all)");
-  app.add_flag("--panels", render.panels,
-               "one panel per label (those of --labels, else those found), side by side, as the paper's figures "
-               "show one certainty function each");
+  app.add_flag(
+      "--panels", render.panels,
+      "one panel per label (those of --labels, else those found), side by side, as the paper's figures "
+      "show one certainty function each");
   app.add_option("--scale", render.scale, "PNG pixels per cloud pixel (default 2)");
-  app.add_flag("--crop", render.crop, "show only the part of the view around the affordances drawn (the same in every panel)");
+  app.add_flag("--crop", render.crop,
+               "show only the part of the view around the affordances drawn (the same in every panel)");
   app.add_flag("--print-config", print_config, "print the drawing parameters as YAML and exit");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
   auto log = afford::log::get("draw");
@@ -66,14 +70,18 @@ int main(int argc, char** argv) {
   if (const auto exit_code = app.parse(argc, argv)) return *exit_code;
   try {
     afford::log::set_level(log_level);
-    if (view.scene.empty() == view.cloud_file.empty()) throw afford::InvalidInput("give exactly one of --scene or --cloud");
-    const auto drawn = afford::tools::offline_affordances(view, render.labels, std::max(render.min_certainty, 1e-3));
+    if (view.scene.empty() == view.cloud_file.empty())
+      throw afford::InvalidInput("give exactly one of --scene or --cloud");
+    const auto drawn =
+        afford::tools::offline_affordances(view, render.labels, std::max(render.min_certainty, 1e-3));
     const std::size_t n = viz::render_png(drawn.cloud, drawn.X_WC, drawn.affordances, render, png);
     log->info("{}: {} primitives, {} affordances drawn", png, drawn.primitives.size(), n);
     for (const auto& p : drawn.primitives) {
-      log->debug("primitive {}: type {}, area {:.3f} m2, circular {:.2f}, {} boundary edges at ({:.2f} {:.2f} {:.2f})",
-                 p.id, int(p.type), p.area, p.circular, p.boundary.size(), p.pose.translation().x(),
-                 p.pose.translation().y(), p.pose.translation().z());
+      log->debug(
+          "primitive {}: type {}, area {:.3f} m2, circular {:.2f}, {} boundary edges at ({:.2f} {:.2f} "
+          "{:.2f})",
+          p.id, int(p.type), p.area, p.circular, p.boundary.size(), p.pose.translation().x(),
+          p.pose.translation().y(), p.pose.translation().z());
     }
     std::map<std::string, std::size_t> per_label;
     for (const auto& a : drawn.affordances) per_label[a.label]++;

@@ -33,13 +33,20 @@ std::string to_string(const GoalId& id) {
 
 const char* to_string(GoalStatus status) {
   switch (status) {
-    case GoalStatus::Unknown: return "UNKNOWN";
-    case GoalStatus::Accepted: return "ACCEPTED";
-    case GoalStatus::Executing: return "EXECUTING";
-    case GoalStatus::Canceling: return "CANCELING";
-    case GoalStatus::Succeeded: return "SUCCEEDED";
-    case GoalStatus::Canceled: return "CANCELED";
-    case GoalStatus::Aborted: return "ABORTED";
+    case GoalStatus::Unknown:
+      return "UNKNOWN";
+    case GoalStatus::Accepted:
+      return "ACCEPTED";
+    case GoalStatus::Executing:
+      return "EXECUTING";
+    case GoalStatus::Canceling:
+      return "CANCELING";
+    case GoalStatus::Succeeded:
+      return "SUCCEEDED";
+    case GoalStatus::Canceled:
+      return "CANCELED";
+    case GoalStatus::Aborted:
+      return "ABORTED";
   }
   return "UNKNOWN";
 }
@@ -58,12 +65,18 @@ std::string action_part(const std::string& action, const char* part) {
 std::string follow_joint_trajectory_error(std::int32_t error_code) {
   namespace C = control_msgs::action::FollowJointTrajectory_Result_Constants;
   switch (error_code) {
-    case C::SUCCESSFUL: return "SUCCESSFUL";
-    case C::INVALID_GOAL: return "INVALID_GOAL";
-    case C::INVALID_JOINTS: return "INVALID_JOINTS";
-    case C::OLD_HEADER_TIMESTAMP: return "OLD_HEADER_TIMESTAMP";
-    case C::PATH_TOLERANCE_VIOLATED: return "PATH_TOLERANCE_VIOLATED";
-    case C::GOAL_TOLERANCE_VIOLATED: return "GOAL_TOLERANCE_VIOLATED";
+    case C::SUCCESSFUL:
+      return "SUCCESSFUL";
+    case C::INVALID_GOAL:
+      return "INVALID_GOAL";
+    case C::INVALID_JOINTS:
+      return "INVALID_JOINTS";
+    case C::OLD_HEADER_TIMESTAMP:
+      return "OLD_HEADER_TIMESTAMP";
+    case C::PATH_TOLERANCE_VIOLATED:
+      return "PATH_TOLERANCE_VIOLATED";
+    case C::GOAL_TOLERANCE_VIOLATED:
+      return "GOAL_TOLERANCE_VIOLATED";
   }
   return std::to_string(error_code);
 }

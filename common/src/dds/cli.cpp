@@ -15,8 +15,7 @@ void add_common_options(afford::cli::App& app, CommonOptions& options) {
                  "launch_scripts/security.sh create DIR makes one)");
   app.add_option("--enclave", options.node.participant.enclave,
                  "enclave in the keystore (default: ROS_SECURITY_ENCLAVE, else /afford/<component>)");
-  app.add_option("--domain", options.node.participant.domain_id,
-                 "DDS domain id (-1: ROS_DOMAIN_ID, else 0)")
+  app.add_option("--domain", options.node.participant.domain_id, "DDS domain id (-1: ROS_DOMAIN_ID, else 0)")
       ->capture_default_str();
   app.add_option("--qos-file", options.node.participant.qos_file,
                  "Fast DDS XML profiles (default: AFFORD_QOS_FILE, FASTRTPS_DEFAULT_PROFILES_FILE, "
@@ -26,11 +25,13 @@ void add_common_options(afford::cli::App& app, CommonOptions& options) {
       ->capture_default_str();
   app.add_option("--log-level", options.log_level, "trace, debug, info, warn, error, off")
       ->capture_default_str();
-  app.add_flag("--realtime", options.node.participant.realtime,
-               "real-time QoS: participant profile 'realtime' (shared memory only) and the realtime.* endpoint "
-               "profiles (deadlines, liveliness, preallocated history); replaces --transport");
+  app.add_flag(
+      "--realtime", options.node.participant.realtime,
+      "real-time QoS: participant profile 'realtime' (shared memory only) and the realtime.* endpoint "
+      "profiles (deadlines, liveliness, preallocated history); replaces --transport");
   app.add_option("--rt-priority", options.realtime.priority,
-                 "SCHED_FIFO priority 1..99 of the component's threads (0: normal scheduling; a warning if not permitted)")
+                 "SCHED_FIFO priority 1..99 of the component's threads (0: normal scheduling; a warning if "
+                 "not permitted)")
       ->capture_default_str();
   app.add_option("--cpu-affinity", options.realtime.cpus, "CPUs to run on, e.g. 1 or 0,2-3 (default: any)");
   app.add_flag("--mlockall", options.realtime.lock_memory,
@@ -54,8 +55,8 @@ std::string find_config_argument(int argc, char** argv) {
 }
 }  // namespace
 
-int run_main(afford::cli::App& app, CommonOptions& options, const std::string& component, int argc, char** argv,
-             const std::function<int()>& body,
+int run_main(afford::cli::App& app, CommonOptions& options, const std::string& component, int argc,
+             char** argv, const std::function<int()>& body,
              const std::function<void(const std::string&)>& load_config) {
   auto log = afford::log::get(component);
   const std::string config_file = find_config_argument(argc, argv);

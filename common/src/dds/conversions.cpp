@@ -13,8 +13,9 @@ void set_stamp(builtin_interfaces::msg::Time& stamp, std::chrono::system_clock::
 }
 
 std::chrono::system_clock::time_point to_time_point(const builtin_interfaces::msg::Time& stamp) {
-  return std::chrono::system_clock::time_point(std::chrono::duration_cast<std::chrono::system_clock::duration>(
-      std::chrono::seconds(stamp.sec()) + std::chrono::nanoseconds(stamp.nanosec())));
+  return std::chrono::system_clock::time_point(
+      std::chrono::duration_cast<std::chrono::system_clock::duration>(
+          std::chrono::seconds(stamp.sec()) + std::chrono::nanoseconds(stamp.nanosec())));
 }
 
 void to_msg(const Eigen::Vector3d& v, geometry_msgs::msg::Vector3& out) {
@@ -61,7 +62,8 @@ geometry::Pose3 from_msg(const geometry_msgs::msg::Pose& pose) {
                        std::to_string(p.y()) + ", " + std::to_string(p.z()) + ")");
   }
   if (std::abs(q.norm() - 1.0) > 1e-3) {
-    throw InvalidInput("Pose orientation is not a unit quaternion: quaternion norm " + std::to_string(q.norm()));
+    throw InvalidInput("Pose orientation is not a unit quaternion: quaternion norm " +
+                       std::to_string(q.norm()));
   }
   return geometry::Pose3(q, p);
 }

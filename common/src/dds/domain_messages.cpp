@@ -42,7 +42,8 @@ domain::Primitive from_msg(const afford_msgs::msg::Primitive& in) {
                        std::to_string(expected[in.type()]));
   }
   for (double v : in.parameters()) {
-    if (!std::isfinite(v)) throw InvalidInput("Primitive " + std::to_string(in.id()) + ": parameters not finite");
+    if (!std::isfinite(v))
+      throw InvalidInput("Primitive " + std::to_string(in.id()) + ": parameters not finite");
   }
   p.parameters = in.parameters();
   try {
@@ -57,7 +58,8 @@ domain::Primitive from_msg(const afford_msgs::msg::Primitive& in) {
   p.cylindrical = in.cylindrical_score();
   for (const auto& b : in.boundary()) {
     const Eigen::Vector3d v(b.x(), b.y(), b.z());
-    if (!v.allFinite()) throw InvalidInput("Primitive " + std::to_string(in.id()) + ": boundary point not finite");
+    if (!v.allFinite())
+      throw InvalidInput("Primitive " + std::to_string(in.id()) + ": boundary point not finite");
     p.boundary.push_back(v);
   }
   if (!in.boundary_occluded().empty() && in.boundary_occluded().size() != p.boundary.size()) {
@@ -101,7 +103,8 @@ domain::SurfacePatch from_msg(const afford_msgs::msg::SurfacePatch& in) {
   p.direction_max = from_msg(in.direction_max());
   p.direction_min = from_msg(in.direction_min());
   for (const auto& [name, v] : {std::pair<const char*, const Eigen::Vector3d*>{"centroid", &p.centroid},
-                                {"normal", &p.normal}, {"direction_max", &p.direction_max},
+                                {"normal", &p.normal},
+                                {"direction_max", &p.direction_max},
                                 {"direction_min", &p.direction_min}}) {
     if (!v->allFinite()) throw InvalidInput(at + name + " is not finite");
   }
@@ -112,7 +115,9 @@ domain::SurfacePatch from_msg(const afford_msgs::msg::SurfacePatch& in) {
   p.area = in.area();
   p.radius = in.radius();
   for (const auto& [name, value] : {std::pair<const char*, double>{"curvature_min", p.kappa_min},
-                                    {"curvature_max", p.kappa_max}, {"area", p.area}, {"radius", p.radius}}) {
+                                    {"curvature_max", p.kappa_max},
+                                    {"area", p.area},
+                                    {"radius", p.radius}}) {
     if (!std::isfinite(value)) throw InvalidInput(at + name + " is not finite");
   }
   if (p.area < 0.0 || p.radius < 0.0) throw InvalidInput(at + "area and radius must be >= 0");

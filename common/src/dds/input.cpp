@@ -8,8 +8,8 @@
 
 namespace afford::dds {
 
-std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg::Pose& pose, const std::string& topic,
-                                           const std::string& instead) {
+std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg::Pose& pose,
+                                           const std::string& topic, const std::string& instead) {
   try {
     return from_msg(pose);
   } catch (const InvalidInput& e) {
@@ -31,20 +31,23 @@ bool StateOwner::admit(Node& node, const std::string& topic, const Handle& write
   node.count("foreign_writer_samples");
   if (std::find(reported_.begin(), reported_.end(), writer) == reported_.end()) {
     reported_.push_back(writer);
-    node.report_error(topic + ": a second writer publishes it while the first is alive; its samples are "
-                              "ignored (a topic like this has one source: stop the other publisher)");
+    node.report_error(topic +
+                      ": a second writer publishes it while the first is alive; its samples are "
+                      "ignored (a topic like this has one source: stop the other publisher)");
   }
   return false;
 }
 
-std::function<void(geometry_msgs::msg::PoseStamped&, const eprosima::fastdds::dds::SampleInfo&)> store_base_pose(
-    Node& node, std::mutex& mutex, geometry::Pose3& X_WB, StateOwner* owner,
-    std::function<bool(const StateOwner::Handle&)> matched) {
+std::function<void(geometry_msgs::msg::PoseStamped&, const eprosima::fastdds::dds::SampleInfo&)>
+store_base_pose(Node& node, std::mutex& mutex, geometry::Pose3& X_WB, StateOwner* owner,
+                std::function<bool(const StateOwner::Handle&)> matched) {
   return [&node, &mutex, &X_WB, owner, matched](geometry_msgs::msg::PoseStamped& m,
                                                 const eprosima::fastdds::dds::SampleInfo& info) {
-    const auto pose = decode_pose(node, m.pose(), ports::kBasePose.topic, "pose ignored, keeping the last one");
+    const auto pose =
+        decode_pose(node, m.pose(), ports::kBasePose.topic, "pose ignored, keeping the last one");
     if (!pose) return;
-    if (owner != nullptr && !owner->admit(node, ports::kBasePose.topic, info.publication_handle, matched)) return;
+    if (owner != nullptr && !owner->admit(node, ports::kBasePose.topic, info.publication_handle, matched))
+      return;
     std::lock_guard<std::mutex> lock(mutex);
     X_WB = *pose;
   };

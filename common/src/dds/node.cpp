@@ -7,8 +7,8 @@
 #include <algorithm>
 
 #include "afford/dds/conversions.hpp"
-#include "afford/dds/realtime.hpp"
 #include "afford/dds/ports.hpp"
+#include "afford/dds/realtime.hpp"
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 
 namespace afford::dds {

@@ -1,11 +1,11 @@
 #include "afford/dds/participant.hpp"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 #include <fastrtps/xmlparser/XMLProfileManager.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
 
 #include <algorithm>
 #include <cstdio>
@@ -33,8 +33,8 @@ std::string ros_to_dds_topic(const std::string& ros_topic) {
     throw InvalidInput("topic '" + ros_topic + "' is not an absolute ROS 2 topic name (e.g. /afford/x)");
   }
   for (char c : ros_topic) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '_' || c == '/';
+    const bool ok =
+        (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '/';
     if (!ok) throw InvalidInput("topic '" + ros_topic + "' contains '" + std::string(1, c) + "'");
   }
   return "rt" + ros_topic;
@@ -77,10 +77,10 @@ void load_qos_file(const std::string& path) {
   std::lock_guard<std::mutex> lock(mutex);
   if (loaded.count(path) != 0) return;
   if (loaded.empty()) apply_fastdds_log_level();
-  if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) !=
-      ReturnCode_t::RETCODE_OK) {
-    throw InvalidInput(path + ": cannot load Fast DDS XML profiles (missing file or invalid XML; "
-                              "Fast DDS logged the details above)");
+  if (DomainParticipantFactory::get_instance()->load_XML_profiles_file(path) != ReturnCode_t::RETCODE_OK) {
+    throw InvalidInput(path +
+                       ": cannot load Fast DDS XML profiles (missing file or invalid XML; "
+                       "Fast DDS logged the details above)");
   }
   loaded.insert(path);
 }
@@ -114,7 +114,8 @@ std::string from_environment(const std::string& configured, const char* variable
 
 ParticipantOptions component_participant(ParticipantOptions options, const std::string& component) {
   if (options.name == "afford") options.name = "afford_" + component;
-  if (from_environment(options.enclave, "ROS_SECURITY_ENCLAVE").empty()) options.enclave = "/afford/" + component;
+  if (from_environment(options.enclave, "ROS_SECURITY_ENCLAVE").empty())
+    options.enclave = "/afford/" + component;
   return options;
 }
 
@@ -123,14 +124,16 @@ std::vector<std::pair<std::string, std::string>> security_properties(const std::
   const std::string keystore = from_environment(keystore_option, "ROS_SECURITY_KEYSTORE");
   const std::string enclave = from_environment(enclave_option, "ROS_SECURITY_ENCLAVE");
   if (keystore.empty()) {
-    throw InvalidInput("a secure participant needs a keystore: --keystore DIR (or keystore: in YAML, or "
-                       "ROS_SECURITY_KEYSTORE); launch_scripts/security.sh create DIR makes one");
+    throw InvalidInput(
+        "a secure participant needs a keystore: --keystore DIR (or keystore: in YAML, or "
+        "ROS_SECURITY_KEYSTORE); launch_scripts/security.sh create DIR makes one");
   }
   if (enclave.empty() || enclave[0] != '/' || enclave.find("..") != std::string::npos) {
     throw InvalidInput("enclave '" + enclave + "' is not an absolute enclave name like /afford/perception");
   }
   // Fast DDS takes file:// URIs; an absolute path keeps a relative keystore valid wherever it runs.
-  const std::string dir = std::filesystem::absolute(keystore + "/enclaves" + enclave).lexically_normal().string();
+  const std::string dir =
+      std::filesystem::absolute(keystore + "/enclaves" + enclave).lexically_normal().string();
   const std::pair<const char*, const char*> files[] = {
       {"dds.sec.auth.builtin.PKI-DH.identity_ca", "identity_ca.cert.pem"},
       {"dds.sec.auth.builtin.PKI-DH.identity_certificate", "cert.pem"},
@@ -145,8 +148,8 @@ std::vector<std::pair<std::string, std::string>> security_properties(const std::
     if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
       std::fclose(f);
     } else {
-      throw InvalidInput(path + ": cannot read the enclave's " + file + " (keystore '" + keystore + "', enclave '" +
-                         enclave + "'; launch_scripts/security.sh enclave adds one)");
+      throw InvalidInput(path + ": cannot read the enclave's " + file + " (keystore '" + keystore +
+                         "', enclave '" + enclave + "'; launch_scripts/security.sh enclave adds one)");
     }
     out.emplace_back(property, "file://" + path);
   }
@@ -204,8 +207,8 @@ void use_discovery_servers_from_environment(DomainParticipantQos& qos) {
 
 }  // namespace
 
-void Participant::PeerListener::on_participant_discovery(DomainParticipant*,
-                                                         eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
+void Participant::PeerListener::on_participant_discovery(
+    DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
   using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
   const auto prefix = info.info.m_guid.guidPrefix;
   std::lock_guard<std::mutex> lock(mutex_);
@@ -240,15 +243,16 @@ void Participant::PeerListener::onParticipantAuthentication(
   ++unauthorized;
   std::ostringstream guid;
   guid << info.guid;
-  afford::log::get(name_)->warn("DDS Security refused participant {} (not secured, or its identity or "
-                                "permissions do not verify against this keystore's CAs, or its handshake failed)",
-                                guid.str());
+  afford::log::get(name_)->warn(
+      "DDS Security refused participant {} (not secured, or its identity or "
+      "permissions do not verify against this keystore's CAs, or its handshake failed)",
+      guid.str());
 }
 #endif
 
 PeerCounts Participant::peers() const {
-  return {peer_listener_.discovered.load(), peer_listener_.authorized.load(), peer_listener_.unauthorized.load(),
-          peer_listener_.removed.load(), removals_dropped_->load()};
+  return {peer_listener_.discovered.load(), peer_listener_.authorized.load(),
+          peer_listener_.unauthorized.load(), peer_listener_.removed.load(), removals_dropped_->load()};
 }
 
 // The ROS 2 graph entry of this participant (announce_node). The writer is a plain DataWriter,
@@ -309,10 +313,13 @@ Participant::Participant(const ParticipantOptions& options)
                                              StatusMask::none());
   if (participant_ == nullptr) {
     throw std::runtime_error(
-        "cannot create a DDS participant on domain " + std::to_string(domain_id_) + " with profile '" + profile + "'" +
-        (secure ? " (DDS Security refused the enclave's identity, governance or permissions: a certificate or "
-                  "document not signed by its CA, or permissions not granting this domain; Fast DDS logged why above)"
-                : ""));
+        "cannot create a DDS participant on domain " + std::to_string(domain_id_) + " with profile '" +
+        profile + "'" +
+        (secure
+             ? " (DDS Security refused the enclave's identity, governance or permissions: a certificate or "
+               "document not signed by its CA, or permissions not granting this domain; Fast DDS logged why "
+               "above)"
+             : ""));
   }
   publisher_ = participant_->create_publisher(PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(SUBSCRIBER_QOS_DEFAULT);
@@ -390,8 +397,9 @@ void Participant::announce_node(const std::string& node_namespace, const std::st
     graph_->node_namespace = node_namespace;
     graph_->node_name = node_name;
     if (graph_->writer == nullptr) {
-      Topic& t = topic("ros_discovery_info",
-                       TypeSupport(new CheckedType<rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType>()));
+      Topic& t =
+          topic("ros_discovery_info",
+                TypeSupport(new CheckedType<rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType>()));
       DataWriterQos qos = publisher_->get_default_datawriter_qos();
       qos.reliability().kind = RELIABLE_RELIABILITY_QOS;
       qos.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
@@ -400,7 +408,8 @@ void Participant::announce_node(const std::string& node_namespace, const std::st
       graph_->writer = publisher_->create_datawriter(&t, qos);
       if (graph_->writer == nullptr) {
         afford::log::get("dds")->warn(
-            "{}{}: cannot publish ros_discovery_info (not granted by the enclave's permissions?); the node is not "
+            "{}{}: cannot publish ros_discovery_info (not granted by the enclave's permissions?); the node "
+            "is not "
             "in the ROS 2 graph",
             node_namespace == "/" ? "/" : node_namespace + "/", node_name);
         return;
@@ -420,7 +429,8 @@ void Participant::publish_graph() {
   node.node_name(graph_->node_name);
   {
     std::lock_guard<std::mutex> endpoints_lock(endpoints_mutex_);
-    for (const auto& e : endpoints_) (e.writer ? node.writer_gid_seq() : node.reader_gid_seq()).push_back(to_gid(e.guid));
+    for (const auto& e : endpoints_)
+      (e.writer ? node.writer_gid_seq() : node.reader_gid_seq()).push_back(to_gid(e.guid));
   }
   info.node_entities_info_seq().push_back(std::move(node));
   graph_->writer->write(&info);

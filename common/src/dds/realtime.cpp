@@ -61,7 +61,8 @@ std::uint64_t parse_cpu_list(const std::string& cpus) {
 
 RealtimeStatus apply_realtime(const RealtimeOptions& options, spdlog::logger& log) {
   if (options.priority < 0 || options.priority > 99) {
-    throw InvalidInput("rt priority " + std::to_string(options.priority) + " is outside 0..99 (SCHED_FIFO: 1..99)");
+    throw InvalidInput("rt priority " + std::to_string(options.priority) +
+                       " is outside 0..99 (SCHED_FIFO: 1..99)");
   }
   RealtimeStatus status;
   status.requested = options.priority > 0 || !options.cpus.empty() || options.lock_memory;
@@ -72,9 +73,10 @@ RealtimeStatus apply_realtime(const RealtimeOptions& options, spdlog::logger& lo
     for (int cpu = 0; cpu < 64; ++cpu)
       if (wanted & (std::uint64_t{1} << cpu)) CPU_SET(cpu, &set);
     if (sched_setaffinity(0, sizeof(set), &set) != 0) {
-      log.warn("cpu affinity {} not applied ({}): the CPUs may not exist or not be allowed to this process "
-               "(see `nproc`, cgroup cpusets); running on any CPU",
-               options.cpus, std::strerror(errno));
+      log.warn(
+          "cpu affinity {} not applied ({}): the CPUs may not exist or not be allowed to this process "
+          "(see `nproc`, cgroup cpusets); running on any CPU",
+          options.cpus, std::strerror(errno));
     } else {
       log.info("cpu affinity: CPUs {}", options.cpus);
     }
@@ -84,9 +86,10 @@ RealtimeStatus apply_realtime(const RealtimeOptions& options, spdlog::logger& lo
     param.sched_priority = options.priority;
     const int error = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
     if (error != 0) {
-      log.warn("SCHED_FIFO priority {} not applied ({}): needs CAP_SYS_NICE or an rtprio limit "
-               "(`ulimit -r {}`, or rtprio in /etc/security/limits.conf); running with normal scheduling",
-               options.priority, std::strerror(error), options.priority);
+      log.warn(
+          "SCHED_FIFO priority {} not applied ({}): needs CAP_SYS_NICE or an rtprio limit "
+          "(`ulimit -r {}`, or rtprio in /etc/security/limits.conf); running with normal scheduling",
+          options.priority, std::strerror(error), options.priority);
     } else {
       status.priority = options.priority;
       log.info("scheduling: SCHED_FIFO priority {}", options.priority);
@@ -94,9 +97,10 @@ RealtimeStatus apply_realtime(const RealtimeOptions& options, spdlog::logger& lo
   }
   if (options.lock_memory) {
     if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
-      log.warn("mlockall not applied ({}): needs CAP_IPC_LOCK or a memlock limit above the process size "
-               "(`ulimit -l unlimited`); memory may page",
-               std::strerror(errno));
+      log.warn(
+          "mlockall not applied ({}): needs CAP_IPC_LOCK or a memlock limit above the process size "
+          "(`ulimit -l unlimited`); memory may page",
+          std::strerror(errno));
     } else {
       status.memory_locked = true;
       log.info("memory: locked (mlockall current and future)");

@@ -33,7 +33,8 @@ bool removal_in_inline_qos(const std::uint8_t* data, std::size_t begin, std::siz
     if (pid == kPidSentinel) return false;
     if (q + 4 + length > end) return false;
     // Status info is four octets, the flags in the last one (9.6.3.9: an octet array).
-    if (pid == kPidStatusInfo && length >= 4 && (data[q + 4 + 3] & (kDisposed | kUnregistered)) != 0) return true;
+    if (pid == kPidStatusInfo && length >= 4 && (data[q + 4 + 3] & (kDisposed | kUnregistered)) != 0)
+      return true;
     q += 4 + length;
   }
   return false;
@@ -54,24 +55,27 @@ class RemovalGuardTransport : public eprosima::fastdds::rtps::ChainingTransport 
 
   eprosima::fastdds::rtps::TransportDescriptorInterface* get_configuration() override { return &descriptor_; }
 
-  bool send(eprosima::fastrtps::rtps::SenderResource* low_sender_resource, const eprosima::fastrtps::rtps::octet* buffer,
-            uint32_t size, eprosima::fastrtps::rtps::LocatorsIterator* begin,
+  bool send(eprosima::fastrtps::rtps::SenderResource* low_sender_resource,
+            const eprosima::fastrtps::rtps::octet* buffer, uint32_t size,
+            eprosima::fastrtps::rtps::LocatorsIterator* begin,
             eprosima::fastrtps::rtps::LocatorsIterator* end,
             const std::chrono::steady_clock::time_point& timeout) override {
     return low_sender_resource->send(buffer, size, begin, end, timeout);
   }
 
-  void receive(eprosima::fastdds::rtps::TransportReceiverInterface* next, const eprosima::fastrtps::rtps::octet* buffer,
-               uint32_t size, const eprosima::fastrtps::rtps::Locator_t& local,
+  void receive(eprosima::fastdds::rtps::TransportReceiverInterface* next,
+               const eprosima::fastrtps::rtps::octet* buffer, uint32_t size,
+               const eprosima::fastrtps::rtps::Locator_t& local,
                const eprosima::fastrtps::rtps::Locator_t& remote) override {
     if (carries_participant_removal(buffer, size)) {
       // Logged for the first and then every 100th, so that a flood costs no log.
       if (dropped_->fetch_add(1) % 100 == 0) {
         log::get("dds")->warn(
-            "dropped an unauthenticated participant removal (SPDP dispose) from {}.{}.{}.{}:{} ({} so far): under "
+            "dropped an unauthenticated participant removal (SPDP dispose) from {}.{}.{}.{}:{} ({} so far): "
+            "under "
             "DDS Security a participant that leaves is noticed when its lease expires",
-            int(remote.address[12]), int(remote.address[13]), int(remote.address[14]), int(remote.address[15]),
-            remote.port, dropped_->load());
+            int(remote.address[12]), int(remote.address[13]), int(remote.address[14]),
+            int(remote.address[15]), remote.port, dropped_->load());
       }
       return;
     }
@@ -98,7 +102,8 @@ bool carries_participant_removal(const std::uint8_t* data, std::size_t size) {
     const std::uint16_t octets_to_next = read16(data + pos + 2, little_endian);
     const std::size_t body = pos + 4;
     // 0 means the submessage runs to the end of the message (but for PAD and INFO_TS, 9.4.5.1.3).
-    const std::size_t end = (octets_to_next == 0 && id != kPad && id != kInfoTs) ? size : body + octets_to_next;
+    const std::size_t end =
+        (octets_to_next == 0 && id != kPad && id != kInfoTs) ? size : body + octets_to_next;
     if (end > size) return false;
     // DATA and DATA_FRAG: extraFlags (2), octetsToInlineQos (2), readerId (4), writerId (4), ...
     if ((id == kData || id == kDataFrag) && (flags & kInlineQosFlag) != 0 && body + 12 <= end &&

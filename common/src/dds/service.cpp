@@ -29,20 +29,23 @@ bool is_reader(const eprosima::fastrtps::rtps::GUID_t& guid) { return (guid.enti
 using namespace eprosima::fastdds::dds;
 
 ServiceEndpoints::ServiceEndpoints(Participant& participant, const std::string& service, bool client,
-                                   TypeSupport request_type, TypeSupport reply_type, const std::string& qos_profile)
+                                   TypeSupport request_type, TypeSupport reply_type,
+                                   const std::string& qos_profile)
     : participant_(participant), service_(service) {
   auto& requests = participant.topic(service_request_topic(service), request_type);
   auto& replies = participant.topic(service_reply_topic(service), reply_type);
   // Only the match statuses until listen(): their handlers are this class's own.
-  writer_ = participant.publisher().create_datawriter(client ? &requests : &replies, writer_qos(participant, qos_profile),
-                                                      static_cast<DataWriterListener*>(this),
-                                                      StatusMask::publication_matched());
-  reader_ = participant.subscriber().create_datareader(client ? &replies : &requests, reader_qos(participant, qos_profile),
-                                                       static_cast<DataReaderListener*>(this),
-                                                       StatusMask::subscription_matched());
+  writer_ = participant.publisher().create_datawriter(
+      client ? &requests : &replies, writer_qos(participant, qos_profile),
+      static_cast<DataWriterListener*>(this), StatusMask::publication_matched());
+  reader_ = participant.subscriber().create_datareader(
+      client ? &replies : &requests, reader_qos(participant, qos_profile),
+      static_cast<DataReaderListener*>(this), StatusMask::subscription_matched());
   if (writer_ == nullptr || reader_ == nullptr) {
-    throw std::runtime_error("cannot create the " + std::string(client ? "request writer and reply reader" : "reply writer and request reader") +
-                             " of service " + service);
+    throw std::runtime_error(
+        "cannot create the " +
+        std::string(client ? "request writer and reply reader" : "reply writer and request reader") +
+        " of service " + service);
   }
   const char* written = client ? " (request)" : " (reply)";
   const char* read = client ? " (reply)" : " (request)";
@@ -84,7 +87,8 @@ void ServiceEndpoints::on_publication_matched(DataWriter*, const PublicationMatc
   matched_cv_.notify_all();
 }
 
-bool ServiceEndpoints::wait_matched(const eprosima::fastrtps::rtps::GUID_t& reader, std::chrono::milliseconds timeout) {
+bool ServiceEndpoints::wait_matched(const eprosima::fastrtps::rtps::GUID_t& reader,
+                                    std::chrono::milliseconds timeout) {
   std::unique_lock<std::mutex> lock(matched_mutex_);
   return matched_cv_.wait_for(lock, timeout, [&] { return matched_readers_.count(reader) != 0; });
 }

@@ -32,8 +32,8 @@ bool wait_for_shutdown(std::chrono::steady_clock::duration timeout) {
   while (!g_shutdown.load()) {
     const auto now = std::chrono::steady_clock::now();
     if (now >= deadline) return false;
-    std::this_thread::sleep_for(std::min<std::chrono::steady_clock::duration>(
-        deadline - now, std::chrono::milliseconds(50)));
+    std::this_thread::sleep_for(
+        std::min<std::chrono::steady_clock::duration>(deadline - now, std::chrono::milliseconds(50)));
   }
   return true;
 }

@@ -16,8 +16,11 @@ struct TfListener::Readers {
 };
 
 TfListener::TfListener(Node& node, const tf::TfParams& params)
-    : node_(node), params_(params), buffer_([&] {
-        require_input(std::isfinite(params.tolerance) && params.tolerance >= 0.0, "tf.tolerance must not be negative");
+    : node_(node),
+      params_(params),
+      buffer_([&] {
+        require_input(std::isfinite(params.tolerance) && params.tolerance >= 0.0,
+                      "tf.tolerance must not be negative");
         require_input(std::isfinite(params.cache_seconds) && params.cache_seconds > 0.0,
                       "tf.cache_seconds must be positive");
         tf::BufferParams b;
@@ -27,11 +30,13 @@ TfListener::TfListener(Node& node, const tf::TfParams& params)
       readers_(std::make_unique<Readers>()) {
   if (!params.use_tf) return;
   const auto take = [this](const std::string& topic, bool is_static) {
-    return [this, topic, is_static](tf2_msgs::msg::TFMessage& m, const eprosima::fastdds::dds::SampleInfo& info) {
+    return [this, topic, is_static](tf2_msgs::msg::TFMessage& m,
+                                    const eprosima::fastdds::dds::SampleInfo& info) {
       if (m.transforms().size() > kMaxTransformsPerMessage) {
         node_.count("bad_inputs");
-        node_.report_error(topic + ": " + std::to_string(m.transforms().size()) + " transforms in one message (at most " +
-                           std::to_string(kMaxTransformsPerMessage) + "); message ignored");
+        node_.report_error(topic + ": " + std::to_string(m.transforms().size()) +
+                           " transforms in one message (at most " + std::to_string(kMaxTransformsPerMessage) +
+                           "); message ignored");
         return;
       }
       std::size_t refused = 0, foreign = 0;
@@ -45,9 +50,10 @@ TfListener::TfListener(Node& node, const tf::TfParams& params)
         }
         const auto& r = t.transform().rotation();
         const auto& p = t.transform().translation();
-        const std::string why = buffer_.set(t.header().frame_id(), t.child_frame_id(),
-                                            Eigen::Quaterniond(r.w(), r.x(), r.y(), r.z()), Eigen::Vector3d(p.x(), p.y(), p.z()),
-                                            tf::to_ns(t.header().stamp().sec(), t.header().stamp().nanosec()), is_static);
+        const std::string why =
+            buffer_.set(t.header().frame_id(), t.child_frame_id(),
+                        Eigen::Quaterniond(r.w(), r.x(), r.y(), r.z()), Eigen::Vector3d(p.x(), p.y(), p.z()),
+                        tf::to_ns(t.header().stamp().sec(), t.header().stamp().nanosec()), is_static);
         if (!why.empty() && refused++ == 0) first_reason = why;
       }
       if (foreign > 0) {
@@ -68,12 +74,14 @@ TfListener::TfListener(Node& node, const tf::TfParams& params)
     };
   };
   readers_->dynamic.emplace(node.participant(), "/tf", "tf", take("/tf", false), node.error_handler());
-  readers_->fixed.emplace(node.participant(), "/tf_static", "tf_static", take("/tf_static", true), node.error_handler());
+  readers_->fixed.emplace(node.participant(), "/tf_static", "tf_static", take("/tf_static", true),
+                          node.error_handler());
 }
 
 TfListener::~TfListener() = default;
 
-bool TfListener::authority(const std::string& child_frame, bool is_static, const std::array<std::uint8_t, 16>& writer) {
+bool TfListener::authority(const std::string& child_frame, bool is_static,
+                           const std::array<std::uint8_t, 16>& writer) {
   std::lock_guard<std::mutex> lock(authority_mutex_);
   auto [it, inserted] = authorities_.try_emplace({child_frame, is_static}, writer);
   if (inserted || it->second == writer) return true;

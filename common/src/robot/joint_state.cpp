@@ -12,8 +12,8 @@ namespace afford::robot {
 JointPositions::JointPositions(const RobotModel& model)
     : model_(model), position_(model.num_joints(), 0.0), arrived_(model.num_joints()) {}
 
-std::string JointPositions::update(const std::vector<std::string>& names, const std::vector<double>& positions,
-                                   Clock::time_point now) {
+std::string JointPositions::update(const std::vector<std::string>& names,
+                                   const std::vector<double>& positions, Clock::time_point now) {
   if (names.size() > 4096) return std::to_string(names.size()) + " joints (at most 4096)";
   if (names.size() != positions.size()) {
     return std::to_string(names.size()) + " names but " + std::to_string(positions.size()) + " positions";
@@ -51,8 +51,8 @@ Eigen::VectorXd JointPositions::merged(const Eigen::VectorXd& fallback) const {
   return q;
 }
 
-Eigen::VectorXd JointPositions::configuration(const Eigen::VectorXd& fallback, Clock::time_point now, double max_age,
-                                              const std::string& topic) const {
+Eigen::VectorXd JointPositions::configuration(const Eigen::VectorXd& fallback, Clock::time_point now,
+                                              double max_age, const std::string& topic) const {
   if (!any_) return fallback;
   Eigen::VectorXd q = fallback;
   std::string missing, stale;
@@ -77,8 +77,9 @@ Eigen::VectorXd JointPositions::configuration(const Eigen::VectorXd& fallback, C
 }
 
 NamedPositions ready_positions() {
-  return {{"l_shoulder_pitch", "l_shoulder_roll", "l_elbow", "r_shoulder_pitch", "r_shoulder_roll", "r_elbow"},
-          {0.0, 0.2, -0.3, 0.0, -0.2, -0.3}};
+  return {
+      {"l_shoulder_pitch", "l_shoulder_roll", "l_elbow", "r_shoulder_pitch", "r_shoulder_roll", "r_elbow"},
+      {0.0, 0.2, -0.3, 0.0, -0.2, -0.3}};
 }
 
 Eigen::VectorXd with_positions(const RobotModel& model, Eigen::VectorXd q, const NamedPositions& named,

@@ -77,11 +77,13 @@ Eigen::Isometry3d to_eigen(const KDL::Frame& frame) {
 
 KDL::Frame to_kdl(const Eigen::Isometry3d& X) {
   const Eigen::Matrix3d& R = X.linear();
-  return KDL::Frame(KDL::Rotation(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)),
-                    KDL::Vector(X.translation().x(), X.translation().y(), X.translation().z()));
+  return KDL::Frame(
+      KDL::Rotation(R(0, 0), R(0, 1), R(0, 2), R(1, 0), R(1, 1), R(1, 2), R(2, 0), R(2, 1), R(2, 2)),
+      KDL::Vector(X.translation().x(), X.translation().y(), X.translation().z()));
 }
 
-std::unique_ptr<KDL::ChainIkSolverPos_LMA> make_ik(const KDL::Chain& chain, const InverseKinematicsParams& p) {
+std::unique_ptr<KDL::ChainIkSolverPos_LMA> make_ik(const KDL::Chain& chain,
+                                                   const InverseKinematicsParams& p) {
   // Weights: metres and radians counted alike, so the tolerances below are KDL's eps on |e|^2.
   Eigen::Matrix<double, 6, 1> weights;
   weights << 1.0, 1.0, 1.0, 1.0, 1.0, 1.0;
@@ -117,8 +119,8 @@ KinematicChain::KinematicChain(std::shared_ptr<const RobotModel> model, const st
     if (l.joint >= 0) joint_indices_.insert(joint_indices_.begin(), l.joint);
     link = l.parent;
   }
-  require_input(link == base, "robot '" + model_->name() + "': link '" + tip_link + "' is not below '" +
-                                  base_link + "'");
+  require_input(link == base,
+                "robot '" + model_->name() + "': link '" + tip_link + "' is not below '" + base_link + "'");
   AFFORD_DEMAND(joint_indices_.size() == solvers_->chain.getNrOfJoints());
   solvers_->fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(solvers_->chain);
   solvers_->jacobian = std::make_unique<KDL::ChainJntToJacSolver>(solvers_->chain);
@@ -129,11 +131,14 @@ KinematicChain::KinematicChain(std::shared_ptr<const RobotModel> model, const st
 
   Solvers& sv = *solvers_;
   const std::size_t n = joint_indices_.size();
-  for (int l = model_->link_index(tip_link); l != base; l = model_->links()[l].parent) sv.path.insert(sv.path.begin(), l);
+  for (int l = model_->link_index(tip_link); l != base; l = model_->links()[l].parent)
+    sv.path.insert(sv.path.begin(), l);
   for (int l : sv.path) {
     const int j = model_->links()[l].joint;
-    sv.path_joint.push_back(j < 0 ? -1 : static_cast<int>(std::find(joint_indices_.begin(), joint_indices_.end(), j) -
-                                                         joint_indices_.begin()));
+    sv.path_joint.push_back(
+        j < 0 ? -1
+              : static_cast<int>(std::find(joint_indices_.begin(), joint_indices_.end(), j) -
+                                 joint_indices_.begin()));
   }
   sv.lower.resize(n);
   sv.upper.resize(n);
@@ -298,7 +303,8 @@ InverseKinematicsOutcome KinematicChain::solve_inverse_kinematics(const Eigen::I
         s.trial[joint_indices_[k]] = std::uniform_real_distribution<double>(s.lower[k], s.upper[k])(rng);
       }
     }
-    const bool ok = kdl ? inverse_kinematics(X_base_tip, s.trial, params) : bounded_inverse_kinematics(X_base_tip, s.trial, params);
+    const bool ok = kdl ? inverse_kinematics(X_base_tip, s.trial, params)
+                        : bounded_inverse_kinematics(X_base_tip, s.trial, params);
     ++out.attempts;
     (kdl ? kdl_seconds : bounded_seconds) += elapsed() - attempt_start;
     ++(kdl ? kdl_attempts : bounded_attempts);

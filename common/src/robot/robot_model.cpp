@@ -14,9 +14,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
 #include <random>
 #include <sstream>
@@ -95,130 +95,134 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
 
   // Depth-first from the root keeps links in topological order.
   std::map<std::string, int> index_of;
-  std::function<void(const urdf::LinkConstSharedPtr&, int)> visit =
-      [&](const urdf::LinkConstSharedPtr& link, int parent) {
-        Link out;
-        out.name = link->name;
-        out.parent = parent;
-        const std::string at = where + ", link '" + link->name + "'";
-        KDL::RigidBodyInertia inertia = KDL::RigidBodyInertia::Zero();
-        if (link->inertial) {
-          const auto& inertial = *link->inertial;
-          require_input(std::isfinite(inertial.mass) && inertial.mass >= 0.0,
-                        at + ": <mass value> must be finite and >= 0, got " + std::to_string(inertial.mass));
-          out.mass = inertial.mass;
-          const Eigen::Isometry3d X_LI = to_eigen(inertial.origin);
-          out.p_LCm = X_LI.translation();
-          // KDL wants the rotational inertia about the link origin in link axes.
-          Eigen::Matrix3d I_I;
-          I_I << inertial.ixx, inertial.ixy, inertial.ixz, inertial.ixy, inertial.iyy, inertial.iyz,
-              inertial.ixz, inertial.iyz, inertial.izz;
-          require_input(I_I.allFinite(), at + ": <inertia> has a non-finite entry");
-          const Eigen::Matrix3d I_L = X_LI.linear() * I_I * X_LI.linear().transpose();
-          inertia = KDL::RigidBodyInertia(
-              inertial.mass, KDL::Vector(out.p_LCm.x(), out.p_LCm.y(), out.p_LCm.z()),
-              KDL::RotationalInertia(I_L(0, 0), I_L(1, 1), I_L(2, 2), I_L(0, 1), I_L(0, 2), I_L(1, 2)));
+  std::function<void(const urdf::LinkConstSharedPtr&, int)> visit = [&](const urdf::LinkConstSharedPtr& link,
+                                                                        int parent) {
+    Link out;
+    out.name = link->name;
+    out.parent = parent;
+    const std::string at = where + ", link '" + link->name + "'";
+    KDL::RigidBodyInertia inertia = KDL::RigidBodyInertia::Zero();
+    if (link->inertial) {
+      const auto& inertial = *link->inertial;
+      require_input(std::isfinite(inertial.mass) && inertial.mass >= 0.0,
+                    at + ": <mass value> must be finite and >= 0, got " + std::to_string(inertial.mass));
+      out.mass = inertial.mass;
+      const Eigen::Isometry3d X_LI = to_eigen(inertial.origin);
+      out.p_LCm = X_LI.translation();
+      // KDL wants the rotational inertia about the link origin in link axes.
+      Eigen::Matrix3d I_I;
+      I_I << inertial.ixx, inertial.ixy, inertial.ixz, inertial.ixy, inertial.iyy, inertial.iyz, inertial.ixz,
+          inertial.iyz, inertial.izz;
+      require_input(I_I.allFinite(), at + ": <inertia> has a non-finite entry");
+      const Eigen::Matrix3d I_L = X_LI.linear() * I_I * X_LI.linear().transpose();
+      inertia = KDL::RigidBodyInertia(
+          inertial.mass, KDL::Vector(out.p_LCm.x(), out.p_LCm.y(), out.p_LCm.z()),
+          KDL::RotationalInertia(I_L(0, 0), I_L(1, 1), I_L(2, 2), I_L(0, 1), I_L(0, 2), I_L(1, 2)));
+    }
+    for (std::size_t k = 0; k < link->collision_array.size(); ++k) {
+      const auto& collision = link->collision_array[k];
+      if (!collision || !collision->geometry) continue;
+      CollisionShape shape;
+      shape.X_LS = to_eigen(collision->origin);
+      const std::string element = at + ", <collision> " + std::to_string(k + 1);
+      switch (collision->geometry->type) {
+        case urdf::Geometry::BOX: {
+          const auto& box = static_cast<const urdf::Box&>(*collision->geometry);
+          shape.type = CollisionShape::Type::Box;
+          shape.dimensions = Eigen::Vector3d(box.dim.x, box.dim.y, box.dim.z);
+          require_input(
+              finite_positive(box.dim.x) && finite_positive(box.dim.y) && finite_positive(box.dim.z),
+              element + ": <box size> must be three positive numbers");
+          shape.bounding_radius = 0.5 * shape.dimensions.norm();
+          break;
         }
-        for (std::size_t k = 0; k < link->collision_array.size(); ++k) {
-          const auto& collision = link->collision_array[k];
-          if (!collision || !collision->geometry) continue;
-          CollisionShape shape;
-          shape.X_LS = to_eigen(collision->origin);
-          const std::string element = at + ", <collision> " + std::to_string(k + 1);
-          switch (collision->geometry->type) {
-            case urdf::Geometry::BOX: {
-              const auto& box = static_cast<const urdf::Box&>(*collision->geometry);
-              shape.type = CollisionShape::Type::Box;
-              shape.dimensions = Eigen::Vector3d(box.dim.x, box.dim.y, box.dim.z);
-              require_input(finite_positive(box.dim.x) && finite_positive(box.dim.y) && finite_positive(box.dim.z),
-                            element + ": <box size> must be three positive numbers");
-              shape.bounding_radius = 0.5 * shape.dimensions.norm();
-              break;
-            }
-            case urdf::Geometry::CYLINDER: {
-              const auto& cylinder = static_cast<const urdf::Cylinder&>(*collision->geometry);
-              require_input(finite_positive(cylinder.radius) && finite_positive(cylinder.length),
-                            element + ": <cylinder> radius and length must be positive");
-              shape.type = CollisionShape::Type::Cylinder;
-              shape.dimensions = Eigen::Vector3d(cylinder.radius, cylinder.length, 0.0);
-              shape.bounding_radius = std::hypot(cylinder.radius, 0.5 * cylinder.length);
-              break;
-            }
-            case urdf::Geometry::SPHERE: {
-              const auto& sphere = static_cast<const urdf::Sphere&>(*collision->geometry);
-              require_input(finite_positive(sphere.radius), element + ": <sphere radius> must be positive");
-              shape.type = CollisionShape::Type::Sphere;
-              shape.dimensions = Eigen::Vector3d(sphere.radius, 0.0, 0.0);
-              shape.bounding_radius = sphere.radius;
-              break;
-            }
-            default:
-              throw InvalidInput(element + ": only <box>, <cylinder> and <sphere> collision geometry is "
-                                 "supported (meshes would need a mesh loader); approximate it with those");
+        case urdf::Geometry::CYLINDER: {
+          const auto& cylinder = static_cast<const urdf::Cylinder&>(*collision->geometry);
+          require_input(finite_positive(cylinder.radius) && finite_positive(cylinder.length),
+                        element + ": <cylinder> radius and length must be positive");
+          shape.type = CollisionShape::Type::Cylinder;
+          shape.dimensions = Eigen::Vector3d(cylinder.radius, cylinder.length, 0.0);
+          shape.bounding_radius = std::hypot(cylinder.radius, 0.5 * cylinder.length);
+          break;
+        }
+        case urdf::Geometry::SPHERE: {
+          const auto& sphere = static_cast<const urdf::Sphere&>(*collision->geometry);
+          require_input(finite_positive(sphere.radius), element + ": <sphere radius> must be positive");
+          shape.type = CollisionShape::Type::Sphere;
+          shape.dimensions = Eigen::Vector3d(sphere.radius, 0.0, 0.0);
+          shape.bounding_radius = sphere.radius;
+          break;
+        }
+        default:
+          throw InvalidInput(element +
+                             ": only <box>, <cylinder> and <sphere> collision geometry is "
+                             "supported (meshes would need a mesh loader); approximate it with those");
+      }
+      out.shapes.push_back(shape);
+      in.geometry.resize(model->links_.size() + 1);
+      in.geometry[model->links_.size()].push_back(grown_geometry(shape, 0.0));
+    }
+    KDL::Segment segment;
+    Eigen::Isometry3d X_PJ_eigen = Eigen::Isometry3d::Identity();
+    Eigen::Vector3d axis_eigen = Eigen::Vector3d::Zero();
+    if (parent >= 0) {
+      const auto& joint = *link->parent_joint;
+      const std::string jat = where + ", joint '" + joint.name + "'";
+      out.joint_name = joint.name;
+      const KDL::Frame X_PJ = to_kdl(joint.parent_to_joint_origin_transform);
+      const KDL::Vector axis(joint.axis.x, joint.axis.y, joint.axis.z);
+      X_PJ_eigen = to_eigen(joint.parent_to_joint_origin_transform);
+      KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
+      switch (joint.type) {
+        case urdf::Joint::FIXED:
+          break;
+        case urdf::Joint::REVOLUTE:
+        case urdf::Joint::CONTINUOUS:
+        case urdf::Joint::PRISMATIC: {
+          require_input(axis.Norm() > 1e-9, jat + ": <axis> must not be zero");
+          Joint j;
+          j.name = joint.name;
+          j.prismatic = joint.type == urdf::Joint::PRISMATIC;
+          if (joint.type == urdf::Joint::CONTINUOUS) {
+            j.lower = -M_PI;
+            j.upper = M_PI;
+          } else {
+            require_input(
+                joint.limits != nullptr,
+                jat + ": a " + std::string(j.prismatic ? "prismatic" : "revolute") + " joint needs <limit>");
+            j.lower = joint.limits->lower;
+            j.upper = joint.limits->upper;
+            require_input(std::isfinite(j.lower) && std::isfinite(j.upper) && j.lower < j.upper,
+                          jat + ": <limit lower upper> must be finite with lower < upper, got [" +
+                              std::to_string(j.lower) + ", " + std::to_string(j.upper) + "]");
           }
-          out.shapes.push_back(shape);
-          in.geometry.resize(model->links_.size() + 1);
-          in.geometry[model->links_.size()].push_back(grown_geometry(shape, 0.0));
+          if (joint.limits) j.velocity = joint.limits->velocity;
+          require_input(std::isfinite(j.velocity) && j.velocity >= 0.0,
+                        jat + ": <limit velocity> must be finite and >= 0");
+          out.joint = static_cast<int>(model->joints_.size());
+          axis_eigen = Eigen::Vector3d(axis.x(), axis.y(), axis.z()).normalized();
+          model->joints_.push_back(j);
+          // The axis is given in the joint frame; KDL wants it in the parent frame at the origin.
+          kdl_joint = KDL::Joint(joint.name, X_PJ.p, X_PJ.M * axis,
+                                 j.prismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
+          break;
         }
-        KDL::Segment segment;
-        Eigen::Isometry3d X_PJ_eigen = Eigen::Isometry3d::Identity();
-        Eigen::Vector3d axis_eigen = Eigen::Vector3d::Zero();
-        if (parent >= 0) {
-          const auto& joint = *link->parent_joint;
-          const std::string jat = where + ", joint '" + joint.name + "'";
-          out.joint_name = joint.name;
-          const KDL::Frame X_PJ = to_kdl(joint.parent_to_joint_origin_transform);
-          const KDL::Vector axis(joint.axis.x, joint.axis.y, joint.axis.z);
-          X_PJ_eigen = to_eigen(joint.parent_to_joint_origin_transform);
-          KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
-          switch (joint.type) {
-            case urdf::Joint::FIXED:
-              break;
-            case urdf::Joint::REVOLUTE:
-            case urdf::Joint::CONTINUOUS:
-            case urdf::Joint::PRISMATIC: {
-              require_input(axis.Norm() > 1e-9, jat + ": <axis> must not be zero");
-              Joint j;
-              j.name = joint.name;
-              j.prismatic = joint.type == urdf::Joint::PRISMATIC;
-              if (joint.type == urdf::Joint::CONTINUOUS) {
-                j.lower = -M_PI;
-                j.upper = M_PI;
-              } else {
-                require_input(joint.limits != nullptr, jat + ": a " +
-                                  std::string(j.prismatic ? "prismatic" : "revolute") + " joint needs <limit>");
-                j.lower = joint.limits->lower;
-                j.upper = joint.limits->upper;
-                require_input(std::isfinite(j.lower) && std::isfinite(j.upper) && j.lower < j.upper,
-                              jat + ": <limit lower upper> must be finite with lower < upper, got [" +
-                                  std::to_string(j.lower) + ", " + std::to_string(j.upper) + "]");
-              }
-              if (joint.limits) j.velocity = joint.limits->velocity;
-              require_input(std::isfinite(j.velocity) && j.velocity >= 0.0,
-                            jat + ": <limit velocity> must be finite and >= 0");
-              out.joint = static_cast<int>(model->joints_.size());
-              axis_eigen = Eigen::Vector3d(axis.x(), axis.y(), axis.z()).normalized();
-              model->joints_.push_back(j);
-              // The axis is given in the joint frame; KDL wants it in the parent frame at the origin.
-              kdl_joint = KDL::Joint(joint.name, X_PJ.p, X_PJ.M * axis,
-                                     j.prismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
-              break;
-            }
-            default:
-              throw InvalidInput(jat + ": floating, planar and unknown joints are not supported "
-                                 "(the root link is the floating base)");
-          }
-          segment = KDL::Segment(link->name, kdl_joint, X_PJ, inertia);
-          in.tree.addSegment(segment, model->links_[parent].name);
-        }
-        const int self = static_cast<int>(model->links_.size());
-        index_of[link->name] = self;
-        model->links_.push_back(out);
-        in.X_PJ.push_back(X_PJ_eigen);
-        in.axis.push_back(axis_eigen);
-        in.geometry.resize(model->links_.size());
-        for (const auto& child : link->child_links) visit(child, self);
-      };
+        default:
+          throw InvalidInput(jat +
+                             ": floating, planar and unknown joints are not supported "
+                             "(the root link is the floating base)");
+      }
+      segment = KDL::Segment(link->name, kdl_joint, X_PJ, inertia);
+      in.tree.addSegment(segment, model->links_[parent].name);
+    }
+    const int self = static_cast<int>(model->links_.size());
+    index_of[link->name] = self;
+    model->links_.push_back(out);
+    in.X_PJ.push_back(X_PJ_eigen);
+    in.axis.push_back(axis_eigen);
+    in.geometry.resize(model->links_.size());
+    for (const auto& child : link->child_links) visit(child, self);
+  };
   visit(parsed->getRoot(), -1);
 
   for (const auto& link : model->links_) model->total_mass_ += link.mass;
@@ -231,8 +235,9 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
     canonical.precision(17);
     for (std::size_t i = 0; i < model->links_.size(); ++i) {
       const Link& l = model->links_[i];
-      canonical << l.name << '|' << l.parent << '|' << l.joint_name << '|' << l.mass << '|' << l.p_LCm.transpose()
-                << '|' << in.X_PJ[i].matrix().reshaped().transpose() << '|' << in.axis[i].transpose() << '|';
+      canonical << l.name << '|' << l.parent << '|' << l.joint_name << '|' << l.mass << '|'
+                << l.p_LCm.transpose() << '|' << in.X_PJ[i].matrix().reshaped().transpose() << '|'
+                << in.axis[i].transpose() << '|';
       if (l.joint >= 0) {
         const Joint& j = model->joints_[l.joint];
         canonical << j.prismatic << ' ' << j.lower << ' ' << j.upper << ' ' << j.velocity << '|';
@@ -248,7 +253,8 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
   require_input(model->total_mass_ > 0.0, where + ": the robot has no mass (no <inertial> with mass > 0)");
 
   model->shape_offset_.assign(1, 0);
-  for (const auto& l : model->links_) model->shape_offset_.push_back(model->shape_offset_.back() + l.shapes.size());
+  for (const auto& l : model->links_)
+    model->shape_offset_.push_back(model->shape_offset_.back() + l.shapes.size());
   model->select_collision_pairs();
   // Reach bounds: the joint origin offsets from the root down to each link (fixed by the
   // description: a revolute joint turns about its origin; a prismatic one adds its travel), plus
@@ -331,7 +337,8 @@ void RobotModel::select_collision_pairs() {
   // bounding spheres) are kept for the descent below.
   std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometryd>>> margin_geometry(links_.size());
   for (std::size_t l = 0; l < links_.size(); ++l)
-    for (const auto& shape : links_[l].shapes) margin_geometry[l].push_back(grown_geometry(shape, kPairMargin));
+    for (const auto& shape : links_[l].shapes)
+      margin_geometry[l].push_back(grown_geometry(shape, kPairMargin));
   const auto& geometry = internals_->geometry;
   const fcl::CollisionRequestd request;
   const auto shapes_near = [&](const LinkPoses& X, int a, int b, double* clearance) {
@@ -341,11 +348,14 @@ void RobotModel::select_collision_pairs() {
       for (std::size_t j = 0; j < links_[b].shapes.size(); ++j) {
         const CollisionShape& sb = links_[b].shapes[j];
         const Eigen::Isometry3d X_RB = X[b] * sb.X_LS;
-        const double gap = (X_RA.translation() - X_RB.translation()).norm() - sa.bounding_radius - sb.bounding_radius;
+        const double gap =
+            (X_RA.translation() - X_RB.translation()).norm() - sa.bounding_radius - sb.bounding_radius;
         if (clearance) *clearance = std::min(*clearance, gap);
-        if (gap > 2 * std::sqrt(3.0) * kPairMargin) continue;  // a grown box's half diagonal grows by sqrt(3) margin
+        if (gap > 2 * std::sqrt(3.0) * kPairMargin)
+          continue;  // a grown box's half diagonal grows by sqrt(3) margin
         fcl::CollisionResultd result;
-        if (fcl::collide(margin_geometry[a][i].get(), X_RA, margin_geometry[b][j].get(), X_RB, request, result) > 0)
+        if (fcl::collide(margin_geometry[a][i].get(), X_RA, margin_geometry[b][j].get(), X_RB, request,
+                         result) > 0)
           return true;
       }
     }
@@ -371,7 +381,8 @@ void RobotModel::select_collision_pairs() {
       auto& kept = closest[k];
       if (clearance < kept.back().clearance) {
         kept.back() = {clearance, q};
-        std::sort(kept.begin(), kept.end(), [](const Closest& x, const Closest& y) { return x.clearance < y.clearance; });
+        std::sort(kept.begin(), kept.end(),
+                  [](const Closest& x, const Closest& y) { return x.clearance < y.clearance; });
       }
     }
   }
@@ -385,8 +396,9 @@ void RobotModel::select_collision_pairs() {
     for (std::size_t i = 0; i < links_[a].shapes.size(); ++i)
       for (std::size_t j = 0; j < links_[b].shapes.size(); ++j) {
         fcl::DistanceResultd result;
-        d = std::min(d, fcl::distance(geometry[a][i].get(), X[a] * links_[a].shapes[i].X_LS, geometry[b][j].get(),
-                                      X[b] * links_[b].shapes[j].X_LS, distance_request, result));
+        d = std::min(
+            d, fcl::distance(geometry[a][i].get(), X[a] * links_[a].shapes[i].X_LS, geometry[b][j].get(),
+                             X[b] * links_[b].shapes[j].X_LS, distance_request, result));
       }
     return d;
   };
@@ -408,7 +420,8 @@ void RobotModel::select_collision_pairs() {
       for (int it = 0, failures = 0; it < 250 && step > 1e-3 && !near[k]; ++it) {
         const int j = moving[pick(rng)];
         Eigen::VectorXd y = x;
-        y[j] = std::clamp(y[j] + std::normal_distribution<double>(0.0, step)(rng), joints_[j].lower, joints_[j].upper);
+        y[j] = std::clamp(y[j] + std::normal_distribution<double>(0.0, step)(rng), joints_[j].lower,
+                          joints_[j].upper);
         forward_kinematics(y, X_RL);
         const double e = distance(X_RL, a, b);
         if (e < d) {
@@ -425,14 +438,17 @@ void RobotModel::select_collision_pairs() {
   }
   checked_pairs_.clear();
   never_pairs_.clear();
-  for (std::size_t k = 0; k < apart.size(); ++k) (near[k] ? checked_pairs_ : never_pairs_).push_back(apart[k]);
+  for (std::size_t k = 0; k < apart.size(); ++k)
+    (near[k] ? checked_pairs_ : never_pairs_).push_back(apart[k]);
   const auto log = log::get("robot");
   if (!touching.empty())
     log->warn("{}: link pairs touching at the neutral configuration are not checked: {}", source_, touching);
-  log->debug("{}: {} link pairs checked for self-collision; not checked: {} adjacent, {} touching at neutral, {} never "
-             "within {} m in {} sampled configurations",
-             source_, checked_pairs_.size(), adjacent, candidates.size() - apart.size(), never_pairs_.size(),
-             kPairMargin, kPairSamples);
+  log->debug(
+      "{}: {} link pairs checked for self-collision; not checked: {} adjacent, {} touching at neutral, {} "
+      "never "
+      "within {} m in {} sampled configurations",
+      source_, checked_pairs_.size(), adjacent, candidates.size() - apart.size(), never_pairs_.size(),
+      kPairMargin, kPairSamples);
 }
 
 int RobotModel::link_index(const std::string& link, const std::string& role) const {
@@ -455,15 +471,15 @@ int RobotModel::joint_index(const std::string& joint) const {
 
 Eigen::VectorXd RobotModel::neutral_configuration() const {
   Eigen::VectorXd q(joints_.size());
-  for (std::size_t i = 0; i < joints_.size(); ++i)
-    q[i] = std::clamp(0.0, joints_[i].lower, joints_[i].upper);
+  for (std::size_t i = 0; i < joints_.size(); ++i) q[i] = std::clamp(0.0, joints_[i].lower, joints_[i].upper);
   return q;
 }
 
 Eigen::VectorXd RobotModel::clamp(const Eigen::VectorXd& q) const {
   AFFORD_DEMAND(static_cast<std::size_t>(q.size()) == joints_.size());
   Eigen::VectorXd out = q;
-  for (std::size_t i = 0; i < joints_.size(); ++i) out[i] = std::clamp(q[i], joints_[i].lower, joints_[i].upper);
+  for (std::size_t i = 0; i < joints_.size(); ++i)
+    out[i] = std::clamp(q[i], joints_[i].lower, joints_[i].upper);
   return out;
 }
 
@@ -507,8 +523,10 @@ namespace {
 // Self-collision over `pairs`, the pose of link l's shape k given by pose_of(l, k, slot): slot 0
 // for a pair's first link, 1 for its second (the first's pose stays in use meanwhile).
 template <class PoseOf>
-bool pairs_collide(const std::vector<Link>& links, const std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometryd>>>& geometry,
-                   const std::vector<std::pair<int, int>>& pairs, PoseOf pose_of, std::pair<int, int>* colliding) {
+bool pairs_collide(const std::vector<Link>& links,
+                   const std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometryd>>>& geometry,
+                   const std::vector<std::pair<int, int>>& pairs, PoseOf pose_of,
+                   std::pair<int, int>* colliding) {
   const fcl::CollisionRequestd request;
   for (const auto& [a, b] : pairs) {
     for (std::size_t i = 0; i < links[a].shapes.size(); ++i) {
@@ -552,12 +570,14 @@ void RobotModel::shape_poses(const LinkPoses& X_RL, LinkPoses& X_RS) const {
       X_RS[shape_offset_[l] + k] = X_RL[l] * links_[l].shapes[k].X_LS;
 }
 
-bool RobotModel::shapes_in_self_collision(const LinkPoses& X_RS, const std::vector<std::pair<int, int>>& pairs,
+bool RobotModel::shapes_in_self_collision(const LinkPoses& X_RS,
+                                          const std::vector<std::pair<int, int>>& pairs,
                                           std::pair<int, int>* colliding) const {
   AFFORD_DEMAND(X_RS.size() == shape_offset_.back());
   return pairs_collide(
       links_, internals_->geometry, pairs,
-      [&](int l, std::size_t k, int) -> const Eigen::Isometry3d& { return X_RS[shape_offset_[l] + k]; }, colliding);
+      [&](int l, std::size_t k, int) -> const Eigen::Isometry3d& { return X_RS[shape_offset_[l] + k]; },
+      colliding);
 }
 
 double RobotModel::lowest_point(const LinkPoses& X_RL, const std::vector<int>& excluded) const {
@@ -570,8 +590,9 @@ double RobotModel::lowest_point(const LinkPoses& X_RL, const std::vector<int>& e
       double half_extent_z = 0.0;  // half of the shape's extent along R's z
       switch (shape.type) {
         case CollisionShape::Type::Box:
-          half_extent_z = 0.5 * (std::abs(R(2, 0)) * shape.dimensions.x() + std::abs(R(2, 1)) * shape.dimensions.y() +
-                                 std::abs(R(2, 2)) * shape.dimensions.z());
+          half_extent_z =
+              0.5 * (std::abs(R(2, 0)) * shape.dimensions.x() + std::abs(R(2, 1)) * shape.dimensions.y() +
+                     std::abs(R(2, 2)) * shape.dimensions.z());
           break;
         case CollisionShape::Type::Cylinder: {
           // A cylinder's support in direction z: r * |z x a| + (l/2) |z . a|, a its axis.

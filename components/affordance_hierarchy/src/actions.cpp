@@ -1,9 +1,9 @@
 #include "afford/affordance_hierarchy/actions.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
-#include <array>
 #include <map>
 #include <string>
 
@@ -63,7 +63,8 @@ void ActionParams::validate() const {
   const auto check = [](bool ok, const std::string& what) {
     require_input(ok, "affordance actions: " + what);
   };
-  check(std::isfinite(link_factor) && link_factor > 0.0, "link_factor = " + std::to_string(link_factor) + " must be > 0");
+  check(std::isfinite(link_factor) && link_factor > 0.0,
+        "link_factor = " + std::to_string(link_factor) + " must be > 0");
   check(std::isfinite(link_angle) && link_angle >= 0.0 && link_angle <= M_PI,
         "link_angle = " + std::to_string(link_angle) + " is not in [0, pi]");
   check(max_samples >= 1, "max_samples must be at least 1");
@@ -107,15 +108,17 @@ void ActionGrouper::link_sites(const Extraction& ex) {
     const Eigen::Vector3d z = poses[i].pose.rotation() * Eigen::Vector3d::UnitZ();
     const bool gridded = poses[i].step > 0.0;
     if (gridded && i > 0 && site_of_[i - 1] + 1 == sites && poses[i - 1].step == poses[i].step &&
-        poses[i - 1].primitive == poses[i].primitive && poses[i - 1].pose.translation() == poses[i].pose.translation() &&
-        site_z_.back().dot(z) >= cos_site && !entries_.empty() && entries_.back().site == sites - 1) {
+        poses[i - 1].primitive == poses[i].primitive &&
+        poses[i - 1].pose.translation() == poses[i].pose.translation() && site_z_.back().dot(z) >= cos_site &&
+        !entries_.empty() && entries_.back().site == sites - 1) {
       site_of_[i] = sites - 1;  // another turn at the last site
       continue;
     }
     site_of_[i] = sites++;
     site_z_.push_back(z);
     if (!gridded) continue;
-    const auto [it, added] = grids.try_emplace({poses[i].primitive, poses[i].step}, std::uint32_t(grids.size()));
+    const auto [it, added] =
+        grids.try_emplace({poses[i].primitive, poses[i].step}, std::uint32_t(grids.size()));
     if (added) link_of.push_back(params_.link_factor * poses[i].step);
     const auto c = cell_of(poses[i].pose.translation(), link_of[it->second]);
     entries_.push_back({cell_key(c[0], c[1], c[2]), it->second, site_of_[i], i});
@@ -134,7 +137,8 @@ void ActionGrouper::link_sites(const Extraction& ex) {
   table_.assign(capacity, Cell{});
   for (std::size_t k = 0; k < by_cell.size();) {
     std::size_t end = k + 1;
-    while (end < by_cell.size() && by_cell[end].key == by_cell[k].key && by_cell[end].grid == by_cell[k].grid) ++end;
+    while (end < by_cell.size() && by_cell[end].key == by_cell[k].key && by_cell[end].grid == by_cell[k].grid)
+      ++end;
     std::size_t slot = mix(by_cell[k].grid, by_cell[k].key) & (capacity - 1);
     while (table_[slot].count != 0) slot = (slot + 1) & (capacity - 1);
     table_[slot] = {by_cell[k].key, by_cell[k].grid, std::uint32_t(k), std::uint32_t(end - k)};
@@ -177,11 +181,13 @@ void ActionGrouper::keep_samples(const Extraction& ex, const Eigen::AlignedBox3d
   if (focus != nullptr) {  // the samples inside the focus, when the action reaches into it
     const auto inside = [&](std::uint32_t i) {
       const auto& a = ex.affordances[i];
-      return focus->contains(ex.e1(a).translation()) && (!a.bimanual() || focus->contains(ex.e2(a).translation()));
+      return focus->contains(ex.e1(a).translation()) &&
+             (!a.bimanual() || focus->contains(ex.e2(a).translation()));
     };
     if (std::any_of(members.begin(), members.end(), inside)) {
-      members.erase(std::remove_if(members.begin(), members.end(), [&](std::uint32_t i) { return !inside(i); }),
-                    members.end());
+      members.erase(
+          std::remove_if(members.begin(), members.end(), [&](std::uint32_t i) { return !inside(i); }),
+          members.end());
     }
   }
   std::uint32_t first = members[0];
@@ -222,7 +228,8 @@ void ActionGrouper::group(const Extraction& ex, std::vector<Action>& out, const 
   if (n == 0) return;
   for (const auto& a : ex.affordances) {
     if (a.label >= ex.labels.size() || a.e1 >= ex.poses.size() || (a.bimanual() && a.e2 >= ex.poses.size())) {
-      throw InvalidInput("affordance actions: an affordance refers to a label or pose the extraction does not have");
+      throw InvalidInput(
+          "affordance actions: an affordance refers to a label or pose the extraction does not have");
     }
   }
   link_sites(ex);
@@ -231,7 +238,9 @@ void ActionGrouper::group(const Extraction& ex, std::vector<Action>& out, const 
     return std::pair<const std::uint32_t*, const std::uint32_t*>(next_.data() + next_start_[site],
                                                                  next_.data() + next_start_[site + 1]);
   };
-  rows_by(n, ex.labels.size(), [&](std::size_t i) { return ex.affordances[i].label; }, label_start_, by_label_, fill_);
+  rows_by(
+      n, ex.labels.size(), [&](std::size_t i) { return ex.affordances[i].label; }, label_start_, by_label_,
+      fill_);
 
   // region_[i]: a representative affordance of i's action (the union-find root for unimanual
   // samples: the first of its region; the family's first pair for bimanual ones).
@@ -293,7 +302,8 @@ void ActionGrouper::group(const Extraction& ex, std::vector<Action>& out, const 
     for (const std::uint32_t* m = begin; m != end; ++m) {
       const auto& a = ex.affordances[*m];
       if (!a.bimanual()) continue;
-      std::uint32_t c1 = rank_[root(site_parent_, site_of_[a.e1])], c2 = rank_[root(site_parent_, site_of_[a.e2])];
+      std::uint32_t c1 = rank_[root(site_parent_, site_of_[a.e1])],
+                    c2 = rank_[root(site_parent_, site_of_[a.e2])];
       if (c1 > c2) std::swap(c1, c2);
       if (dense) {
         std::uint32_t& f = family_table_[std::size_t(c1) * regions + c2];
@@ -317,7 +327,8 @@ void ActionGrouper::group(const Extraction& ex, std::vector<Action>& out, const 
     }
     action_of_[i] = action_of_[r];  // a root's entry is its action; any other's (no root) too
   }
-  rows_by(n, out.size(), [&](std::size_t i) { return action_of_[i]; }, action_start_, by_action_, fill_);
+  rows_by(
+      n, out.size(), [&](std::size_t i) { return action_of_[i]; }, action_start_, by_action_, fill_);
   for (std::size_t k = 0; k < out.size(); ++k) {
     out[k].size = action_start_[k + 1] - action_start_[k];
     members_.assign(by_action_.begin() + action_start_[k], by_action_.begin() + action_start_[k + 1]);

@@ -12,8 +12,9 @@ namespace afford::affordance_hierarchy {
 
 namespace {
 
-void to_msg(const Extraction& in, const Extraction::Affordance& a, const std::vector<std::uint32_t>& primitive_ids,
-            std::uint8_t source, std::size_t key_offset, dds::AffordancePoseTable& poses, afford_msgs::msg::Affordance& m) {
+void to_msg(const Extraction& in, const Extraction::Affordance& a,
+            const std::vector<std::uint32_t>& primitive_ids, std::uint8_t source, std::size_t key_offset,
+            dds::AffordancePoseTable& poses, afford_msgs::msg::Affordance& m) {
   m.label(in.label(a));
   m.source(source);
   const std::uint32_t id = a.primitive < primitive_ids.size() ? primitive_ids[a.primitive] : a.primitive;
@@ -31,8 +32,8 @@ void to_msg(const Extraction& in, const Extraction::Affordance& a, const std::ve
 // their first item, rank by rank, each group's ranks most certain first (ties: the earlier item
 // first); so a group with fewer than its share leaves the rest to the others. Computed as each
 // group's quota, then its quota of most certain items, in O(n) instead of sorting.
-void keep_fair_share(const std::vector<std::uint32_t>& group, std::size_t groups, const std::vector<double>& certainty,
-                     std::size_t max, std::vector<char>& keep) {
+void keep_fair_share(const std::vector<std::uint32_t>& group, std::size_t groups,
+                     const std::vector<double>& certainty, std::size_t max, std::vector<char>& keep) {
   const std::size_t n = group.size();
   keep.assign(n, max == 0 || n <= max ? 1 : 0);
   if (max == 0 || n <= max) return;
@@ -54,7 +55,10 @@ void keep_fair_share(const std::vector<std::uint32_t>& group, std::size_t groups
   std::size_t lo = 0, hi = max;  // taken_at(lo) <= max; n > max, so some level gives more than max
   while (lo < hi) {
     const std::size_t mid = lo + (hi - lo + 1) / 2;
-    if (taken_at(mid) <= max) lo = mid; else hi = mid - 1;
+    if (taken_at(mid) <= max)
+      lo = mid;
+    else
+      hi = mid - 1;
   }
   std::size_t left = max - taken_at(lo);
   const auto more_certain = [&](std::size_t a, std::size_t b) {
@@ -63,15 +67,16 @@ void keep_fair_share(const std::vector<std::uint32_t>& group, std::size_t groups
   for (auto& m : members) {
     std::size_t quota = std::min(m.size(), lo);
     if (m.size() > lo && left > 0) ++quota, --left;
-    if (quota < m.size()) std::nth_element(m.begin(), m.begin() + std::ptrdiff_t(quota), m.end(), more_certain);
+    if (quota < m.size())
+      std::nth_element(m.begin(), m.begin() + std::ptrdiff_t(quota), m.end(), more_certain);
     for (std::size_t k = 0; k < quota; ++k) keep[m[k]] = 1;
   }
 }
 
 }  // namespace
 
-std::size_t to_msg(const std::vector<SourceExtraction>& sources, const std::string& embodiment, std::size_t max,
-                   afford_msgs::msg::AffordanceArray& array, const AffordanceFilter& first) {
+std::size_t to_msg(const std::vector<SourceExtraction>& sources, const std::string& embodiment,
+                   std::size_t max, afford_msgs::msg::AffordanceArray& array, const AffordanceFilter& first) {
   // Group ids: one per distinct (source, label), whichever extraction and label index it comes by.
   std::map<std::pair<std::uint8_t, std::string>, std::uint32_t> group_of;
   std::vector<std::uint32_t> group;
@@ -113,14 +118,17 @@ std::size_t to_msg(const std::vector<SourceExtraction>& sources, const std::stri
   } else if (priority.size() >= max) {
     // The picked ones alone fill the message: their most certain.
     std::nth_element(priority.begin(), priority.begin() + std::ptrdiff_t(max), priority.end(),
-                     [&](std::size_t a, std::size_t b) { return certainty[a] > certainty[b] || (certainty[a] == certainty[b] && a < b); });
+                     [&](std::size_t a, std::size_t b) {
+                       return certainty[a] > certainty[b] || (certainty[a] == certainty[b] && a < b);
+                     });
     keep.assign(group.size(), 0);
     for (std::size_t k = 0; k < max; ++k) keep[priority[k]] = 1;
   } else {
     // Every picked one, and the rest's fair share of what is left.
     std::vector<std::uint32_t> rest_group(rest.size());
     std::vector<double> rest_certainty(rest.size());
-    for (std::size_t k = 0; k < rest.size(); ++k) rest_group[k] = group[rest[k]], rest_certainty[k] = certainty[rest[k]];
+    for (std::size_t k = 0; k < rest.size(); ++k)
+      rest_group[k] = group[rest[k]], rest_certainty[k] = certainty[rest[k]];
     std::vector<char> rest_keep;
     keep_fair_share(rest_group, group_of.size(), rest_certainty, max - priority.size(), rest_keep);
     keep.assign(group.size(), 0);
@@ -135,15 +143,16 @@ std::size_t to_msg(const std::vector<SourceExtraction>& sources, const std::stri
   // One pose table over every source: source k's pose j is key offset_k + j.
   std::size_t keys = 0;
   std::vector<std::size_t> offset(sources.size());
-  for (std::size_t k = 0; k < sources.size(); ++k) offset[k] = keys, keys += sources[k].extraction->poses.size();
+  for (std::size_t k = 0; k < sources.size(); ++k)
+    offset[k] = keys, keys += sources[k].extraction->poses.size();
   thread_local dds::AffordancePoseTable table;  // its index buffer reused frame after frame
   table.reset(array, keys);
   for (std::size_t i = 0; i < items.size(); ++i) {
     if (!keep[i]) continue;
     const SourceExtraction& s = sources[items[i].source];
     out.emplace_back();
-    to_msg(*s.extraction, s.extraction->affordances[items[i].affordance], *s.ids, s.source, offset[items[i].source], table,
-           out.back());
+    to_msg(*s.extraction, s.extraction->affordances[items[i].affordance], *s.ids, s.source,
+           offset[items[i].source], table, out.back());
     out.back().action(items[i].action);
   }
   return group.size() - kept;

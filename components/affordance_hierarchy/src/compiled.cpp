@@ -26,14 +26,19 @@ CompiledHierarchy::CompiledHierarchy(const Hierarchy& hierarchy, const Embodimen
   validate(embodiment);
   const auto& definitions = hierarchy.definitions();
   for (const auto& d : definitions) hands_.push_back(d.hands);
-  const std::map<std::string, Property> properties = {
-      {"dx", Property::Dx},         {"dy", Property::Dy},
-      {"dz", Property::Dz},         {"up", Property::Up},
-      {"size_x", Property::SizeX}, {"size_z", Property::SizeZ},
-      {"planar", Property::Planar}, {"circular", Property::Circular},
-      {"spherical", Property::Spherical}, {"cylindrical", Property::Cylindrical},
-      {"pair_distance", Property::PairDistance}, {"pair_angle", Property::PairAngle},
-      {"pair_up", Property::PairUp}};
+  const std::map<std::string, Property> properties = {{"dx", Property::Dx},
+                                                      {"dy", Property::Dy},
+                                                      {"dz", Property::Dz},
+                                                      {"up", Property::Up},
+                                                      {"size_x", Property::SizeX},
+                                                      {"size_z", Property::SizeZ},
+                                                      {"planar", Property::Planar},
+                                                      {"circular", Property::Circular},
+                                                      {"spherical", Property::Spherical},
+                                                      {"cylindrical", Property::Cylindrical},
+                                                      {"pair_distance", Property::PairDistance},
+                                                      {"pair_angle", Property::PairAngle},
+                                                      {"pair_up", Property::PairUp}};
   // Equal terms share one slot.
   std::map<std::tuple<int, bool, int, double, double>, std::uint32_t> slots;
   auto slot = [&](const DecisionTerm& t) {
@@ -89,12 +94,18 @@ double CompiledHierarchy::apply(const DecisionTerm& t, double x) {
   if (t.identity) return x;
   using Function = Term::Function;
   switch (t.function) {
-    case Function::GammaT: return gamma_t(t.beta, x);
-    case Function::NotGammaT: return not_gamma_t(t.beta, x);
-    case Function::DeltaT: return delta_t(t.beta, t.epsilon, x);
-    case Function::GammaR: return gamma_r(t.beta, x);
-    case Function::NotGammaR: return not_gamma_r(t.beta, x);
-    case Function::DeltaR: return delta_r(t.beta, t.epsilon, x);
+    case Function::GammaT:
+      return gamma_t(t.beta, x);
+    case Function::NotGammaT:
+      return not_gamma_t(t.beta, x);
+    case Function::DeltaT:
+      return delta_t(t.beta, t.epsilon, x);
+    case Function::GammaR:
+      return gamma_r(t.beta, x);
+    case Function::NotGammaR:
+      return not_gamma_r(t.beta, x);
+    case Function::DeltaR:
+      return delta_r(t.beta, t.epsilon, x);
   }
   return 0.0;
 }
@@ -108,12 +119,23 @@ CompiledHierarchy::Bound CompiledHierarchy::bind(const domain::Primitive& p) con
     const DecisionTerm& t = terms_[k];
     double x = 0.0;
     switch (t.property) {
-      case Property::Up: x = domain::up_angle(p); break;
-      case Property::Planar: x = p.planar; break;
-      case Property::Circular: x = p.circular; break;
-      case Property::Spherical: x = p.spherical; break;
-      case Property::Cylindrical: x = p.cylindrical; break;
-      default: continue;  // depends on the poses
+      case Property::Up:
+        x = domain::up_angle(p);
+        break;
+      case Property::Planar:
+        x = p.planar;
+        break;
+      case Property::Circular:
+        x = p.circular;
+        break;
+      case Property::Spherical:
+        x = p.spherical;
+        break;
+      case Property::Cylindrical:
+        x = p.cylindrical;
+        break;
+      default:
+        continue;  // depends on the poses
     }
     b.constant[k] = apply(t, x);
   }
@@ -131,9 +153,15 @@ void CompiledHierarchy::run(const std::vector<Node>& nodes, const double* u1, co
       value = 1.0;
       for (const Factor& f : node.factors) {
         switch (f.kind) {
-          case Factor::Kind::Lower: value *= values[f.index]; break;
-          case Factor::Kind::Each: value *= u1[f.index] * u2[f.index]; break;
-          case Factor::Kind::Term: value *= term_value(f.index); break;
+          case Factor::Kind::Lower:
+            value *= values[f.index];
+            break;
+          case Factor::Kind::Each:
+            value *= u1[f.index] * u2[f.index];
+            break;
+          case Factor::Kind::Term:
+            value *= term_value(f.index);
+            break;
         }
         if (!(value >= floor) || value == 0.0) break;  // below the floor for good (NaN too)
       }
@@ -142,7 +170,8 @@ void CompiledHierarchy::run(const std::vector<Node>& nodes, const double* u1, co
   }
 }
 
-void CompiledHierarchy::unimanual(const Bound& b, const EndEffectorExtents& x, double floor, double* values) const {
+void CompiledHierarchy::unimanual(const Bound& b, const EndEffectorExtents& x, double floor,
+                                  double* values) const {
   double cache[kMaxTerms];
   std::fill(cache, cache + terms_.size(), kUnknown);
   run(unimanual_, nullptr, nullptr, floor, values, [&](std::uint32_t k) {
@@ -151,11 +180,20 @@ void CompiledHierarchy::unimanual(const Bound& b, const EndEffectorExtents& x, d
       const DecisionTerm& t = terms_[k];
       double input = x.dz;
       switch (t.property) {
-        case Property::Dx: input = x.dx; break;
-        case Property::Dy: input = x.dy; break;
-        case Property::SizeX: input = x.size_x(); break;
-        case Property::SizeZ: input = x.size_z(); break;
-        default: break;
+        case Property::Dx:
+          input = x.dx;
+          break;
+        case Property::Dy:
+          input = x.dy;
+          break;
+        case Property::SizeX:
+          input = x.size_x();
+          break;
+        case Property::SizeZ:
+          input = x.size_z();
+          break;
+        default:
+          break;
       }
       cache[k] = apply(t, input);
     }
@@ -163,8 +201,8 @@ void CompiledHierarchy::unimanual(const Bound& b, const EndEffectorExtents& x, d
   });
 }
 
-void CompiledHierarchy::bimanual(const Bound& b, const double* u1, const double* u2, const Hand& h1, const Hand& h2,
-                                 double floor, double* values, TermMemo* memo) const {
+void CompiledHierarchy::bimanual(const Bound& b, const double* u1, const double* u2, const Hand& h1,
+                                 const Hand& h2, double floor, double* values, TermMemo* memo) const {
   double cache[kMaxTerms];
   std::fill(cache, cache + terms_.size(), kUnknown);
   if (memo != nullptr && memo->input.size() != terms_.size()) {

@@ -6,8 +6,8 @@
 #include <limits>
 #include <unordered_map>
 
-#include "afford/common/decision.hpp"
 #include "afford/affordance_hierarchy/properties.hpp"
+#include "afford/common/decision.hpp"
 #include "afford/common/error.hpp"
 #include "polygon.hpp"
 
@@ -17,13 +17,13 @@ using namespace decision;
 
 namespace {
 
+using domain::Primitive;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
-using domain::Primitive;
 
 // Poses at t with grasp direction z and x axis x0 turned by k * angle_step about z.
-void add_turns(std::uint32_t index, const Vector3d& t, const Vector3d& z, const Vector3d& x0, double angle_step,
-               std::vector<PoseSample>& out) {
+void add_turns(std::uint32_t index, const Vector3d& t, const Vector3d& z, const Vector3d& x0,
+               double angle_step, std::vector<PoseSample>& out) {
   const int turns = std::max(1, int(std::lround(2.0 * M_PI / angle_step)));
   const Vector3d zn = z.normalized();
   const Vector3d xn = (x0 - x0.dot(zn) * zn).normalized();
@@ -44,8 +44,8 @@ Vector3d any_perpendicular(const Vector3d& z) {
 
 }  // namespace
 
-void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParams& params, std::vector<PoseSample>& out,
-                  const SampleRegion* region) {
+void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParams& params,
+                  std::vector<PoseSample>& out, const SampleRegion* region) {
   const double dx = params.step;
   require_input(dx > 0.0 && params.angle_step > 0.0, "affordance sampling: step and angle_step must be > 0");
   const std::size_t first = out.size();
@@ -58,9 +58,10 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
     }
   } stamp{out, first, dx};
   // The turns about z of the pose at t, when the region (if any) takes t.
-  const auto add_turns = [&](std::uint32_t i, const Vector3d& t, const Vector3d& z, const Vector3d& x, double angle_step,
-                             std::vector<PoseSample>& into) {
-    if (region == nullptr || region->accepts(t)) affordance_hierarchy::add_turns(i, t, z, x, angle_step, into);
+  const auto add_turns = [&](std::uint32_t i, const Vector3d& t, const Vector3d& z, const Vector3d& x,
+                             double angle_step, std::vector<PoseSample>& into) {
+    if (region == nullptr || region->accepts(t))
+      affordance_hierarchy::add_turns(i, t, z, x, angle_step, into);
   };
   if (p.type == Primitive::Type::Plane) {
     if (p.boundary.size() < 3) return;
@@ -143,7 +144,8 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
       const int around = std::clamp(int(std::ceil(2 * M_PI * r * std::sin(theta) / dx)), 4, 64);
       for (int k = 0; k < around; ++k) {
         const double phi = 2 * M_PI * k / around;
-        const Vector3d radial = std::cos(theta) * up + std::sin(theta) * (std::cos(phi) * u + std::sin(phi) * w);
+        const Vector3d radial =
+            std::cos(theta) * up + std::sin(theta) * (std::cos(phi) * u + std::sin(phi) * w);
         add_turns(index, c + r * radial, -radial, up.cross(radial).norm() > 1e-9 ? up.cross(radial) : u,
                   params.angle_step, out);
       }
@@ -153,9 +155,10 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
 
 Extractor::Extractor(const Hierarchy& hierarchy, const Embodiment& embodiment, const ExtractionParams& params)
     : hierarchy_(hierarchy), embodiment_(embodiment), params_(params), compiled_(hierarchy, embodiment) {
-  require_input(params_.step > 0.0 && params_.pair_step > 0.0, "affordance extraction: step and pair_step must be > 0");
-  require_input(std::isfinite(params_.action_radius) && params_.action_radius >= 0.0 && std::isfinite(params_.far_step) &&
-                    params_.far_step >= 0.0,
+  require_input(params_.step > 0.0 && params_.pair_step > 0.0,
+                "affordance extraction: step and pair_step must be > 0");
+  require_input(std::isfinite(params_.action_radius) && params_.action_radius >= 0.0 &&
+                    std::isfinite(params_.far_step) && params_.far_step >= 0.0,
                 "affordance extraction: action_radius and far_step must be finite and >= 0");
 }
 
@@ -165,7 +168,8 @@ bool Extractor::bounded_by_bimanual_grasp(const std::string& label) const {
     const Definition& d = hierarchy_.definition(label);
     auto has = [&](Term::Kind kind, const std::string& name, Term::Function f, const std::string& beta) {
       return std::any_of(d.product.begin(), d.product.end(), [&](const Term& t) {
-        return t.kind == kind && t.name == name && (kind != Term::Kind::Decision || (t.function == f && t.beta == beta));
+        return t.kind == kind && t.name == name &&
+               (kind != Term::Kind::Decision || (t.function == f && t.beta == beta));
       });
     };
     const std::string grasp = label == "Bi-G-Pl" ? "G-Pl" : "G-Pr";
@@ -175,7 +179,8 @@ bool Extractor::bounded_by_bimanual_grasp(const std::string& label) const {
   }
   const Definition& d = hierarchy_.definition(label);
   if (d.is_max) {
-    return std::all_of(d.max_of.begin(), d.max_of.end(), [&](const std::string& m) { return bounded_by_bimanual_grasp(m); });
+    return std::all_of(d.max_of.begin(), d.max_of.end(),
+                       [&](const std::string& m) { return bounded_by_bimanual_grasp(m); });
   }
   return std::any_of(d.product.begin(), d.product.end(), [&](const Term& t) {
     return t.kind == Term::Kind::Affordance && bounded_by_bimanual_grasp(t.name);
@@ -187,14 +192,17 @@ namespace {
 // Pairs (i < j) of points whose distance lies in [low, high], found through a uniform grid of
 // cells `high` wide: each point meets only the points of its own and the 26 neighbouring cells.
 template <class Accept>
-void pairs_in_window(const std::vector<Vector3d>& points, const std::vector<std::uint32_t>& candidates, double low,
-                     double high, Accept&& accept, std::vector<std::pair<std::uint32_t, std::uint32_t>>& out) {
+void pairs_in_window(const std::vector<Vector3d>& points, const std::vector<std::uint32_t>& candidates,
+                     double low, double high, Accept&& accept,
+                     std::vector<std::pair<std::uint32_t, std::uint32_t>>& out) {
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells;
   auto cell_of = [&](const Vector3d& t) {
-    return Eigen::Vector3i(int(std::floor(t.x() / high)), int(std::floor(t.y() / high)), int(std::floor(t.z() / high)));
+    return Eigen::Vector3i(int(std::floor(t.x() / high)), int(std::floor(t.y() / high)),
+                           int(std::floor(t.z() / high)));
   };
   auto key = [](const Eigen::Vector3i& c) {
-    return (std::uint64_t(std::uint32_t(c.x()) & 0x1FFFFF) << 42) | (std::uint64_t(std::uint32_t(c.y()) & 0x1FFFFF) << 21) |
+    return (std::uint64_t(std::uint32_t(c.x()) & 0x1FFFFF) << 42) |
+           (std::uint64_t(std::uint32_t(c.y()) & 0x1FFFFF) << 21) |
            std::uint64_t(std::uint32_t(c.z()) & 0x1FFFFF);
   };
   for (const std::uint32_t i : candidates) cells[key(cell_of(points[i]))].push_back(i);
@@ -220,8 +228,9 @@ void pairs_in_window(const std::vector<Vector3d>& points, const std::vector<std:
 
 }  // namespace
 
-void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& out, const std::vector<std::string>& labels,
-                        const Eigen::Vector2d& action_centre, const Eigen::AlignedBox3d* focus) const {
+void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& out,
+                        const std::vector<std::string>& labels, const Eigen::Vector2d& action_centre,
+                        const Eigen::AlignedBox3d* focus) const {
   out.labels = hierarchy_.labels();
   out.poses.clear();
   out.affordances.clear();
@@ -295,7 +304,8 @@ void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& ou
     for (std::uint32_t k = 0; k < samples.size(); ++k) {
       for (const std::size_t u : unimanual) {
         const double c = values[k * n + u];
-        if (c >= threshold) out.affordances.push_back({std::uint32_t(u), index, first_sample + k, Extraction::kNone, c});
+        if (c >= threshold)
+          out.affordances.push_back({std::uint32_t(u), index, first_sample + k, Extraction::kNone, c});
       }
     }
     if (bounded.empty() && unbounded.empty()) continue;
@@ -317,15 +327,17 @@ void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& ou
     }
     pairs.clear();
     if (unbounded.empty()) {
-      pairs_in_window(positions, candidates, low, high,
-                      [&](std::uint32_t i, std::uint32_t j) { return grasp[i] * grasp[j] >= threshold; }, pairs);
+      pairs_in_window(
+          positions, candidates, low, high,
+          [&](std::uint32_t i, std::uint32_t j) { return grasp[i] * grasp[j] >= threshold; }, pairs);
     } else {
       for (std::uint32_t i = 0; i < m; ++i) {
         for (std::uint32_t j = i + 1; j < m; ++j) pairs.emplace_back(i, j);
       }
     }
     local.pairs_in_window += pairs.size();
-    const std::size_t stride = std::max<std::size_t>(1, (pairs.size() + params_.max_pairs - 1) / params_.max_pairs);
+    const std::size_t stride =
+        std::max<std::size_t>(1, (pairs.size() + params_.max_pairs - 1) / params_.max_pairs);
     for (std::size_t q = 0; q < pairs.size(); q += stride) {
       const auto [i, j] = pairs[q];
       ++local.pairs_evaluated;
@@ -335,7 +347,8 @@ void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& ou
         for (const std::size_t b : *which) {
           const double c = pair_values[b];
           if (c >= threshold) {
-            out.affordances.push_back({std::uint32_t(b), index, first_pair_sample + i, first_pair_sample + j, c});
+            out.affordances.push_back(
+                {std::uint32_t(b), index, first_pair_sample + i, first_pair_sample + j, c});
           }
         }
       }

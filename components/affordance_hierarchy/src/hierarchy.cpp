@@ -102,7 +102,8 @@ void Hierarchy::add_yaml(const std::string& text, const std::string& origin) {
     throw InvalidInput(origin + ":" + std::to_string(e.mark.line + 1) + ": not YAML: " + e.msg);
   }
   const YAML::Node list = root.IsMap() ? root["affordances"] : root;
-  if (!list || !list.IsSequence()) throw InvalidInput(origin + ": expected a list of affordances (or a map with 'affordances')");
+  if (!list || !list.IsSequence())
+    throw InvalidInput(origin + ": expected a list of affordances (or a map with 'affordances')");
   std::vector<Definition> added;
   for (const auto& node : list) {
     const std::string at = where(origin, node);
@@ -112,7 +113,8 @@ void Hierarchy::add_yaml(const std::string& text, const std::string& origin) {
     d.label = node["label"].as<std::string>();
     for (const auto& key : node) {
       const std::string k = key.first.as<std::string>();
-      if (k != "label" && k != "layer" && k != "hands" && k != "description" && k != "product" && k != "max") {
+      if (k != "label" && k != "layer" && k != "hands" && k != "description" && k != "product" &&
+          k != "max") {
         throw InvalidInput(at + ": affordance '" + d.label + "': unknown key '" + k + "'");
       }
     }
@@ -124,8 +126,10 @@ void Hierarchy::add_yaml(const std::string& text, const std::string& origin) {
     } catch (const YAML::Exception&) {
       throw InvalidInput(at + ": affordance '" + d.label + "': hands must be 1 or 2");
     }
-    if (d.hands != 1 && d.hands != 2) throw InvalidInput(at + ": affordance '" + d.label + "': hands must be 1 or 2");
-    if (node["max"] && node["product"]) throw InvalidInput(at + ": affordance '" + d.label + "': give product or max, not both");
+    if (d.hands != 1 && d.hands != 2)
+      throw InvalidInput(at + ": affordance '" + d.label + "': hands must be 1 or 2");
+    if (node["max"] && node["product"])
+      throw InvalidInput(at + ": affordance '" + d.label + "': give product or max, not both");
     if (node["max"]) {
       d.is_max = true;
       for (const auto& m : node["max"]) d.max_of.push_back(m.as<std::string>());
@@ -140,26 +144,33 @@ void Hierarchy::add_yaml(const std::string& text, const std::string& origin) {
           term.kind = Term::Kind::Each, term.name = t["each"].as<std::string>();
         } else if (t["score"]) {
           term.kind = Term::Kind::Score, term.name = t["score"].as<std::string>();
-          if (!kScores.count(term.name)) throw InvalidInput(tat + ": affordance '" + d.label + "': unknown score '" + term.name + "'");
+          if (!kScores.count(term.name))
+            throw InvalidInput(tat + ": affordance '" + d.label + "': unknown score '" + term.name + "'");
         } else {
           bool found = false;
           for (const auto& [name, fn] : kFunctions) {
             if (!t[name]) continue;
             term.function = fn, term.name = t[name].as<std::string>(), found = true;
           }
-          if (!found) throw InvalidInput(tat + ": affordance '" + d.label + "': a term is affordance, each, score or one of gamma_t, not_gamma_t, delta_t, gamma_r, not_gamma_r, delta_r");
+          if (!found)
+            throw InvalidInput(tat + ": affordance '" + d.label +
+                               "': a term is affordance, each, score or one of gamma_t, not_gamma_t, "
+                               "delta_t, gamma_r, not_gamma_r, delta_r");
           if (t["beta"]) term.beta = t["beta"].as<std::string>();
           if (t["epsilon"]) term.epsilon = t["epsilon"].as<std::string>();
           for (const std::string& value : {term.beta, term.epsilon}) {
-            if (!is_threshold(value)) throw InvalidInput(tat + ": affordance '" + d.label + "': unknown threshold '" + value + "'");
+            if (!is_threshold(value))
+              throw InvalidInput(tat + ": affordance '" + d.label + "': unknown threshold '" + value + "'");
           }
           const bool pair = kPairProperties.count(term.name) > 0;
           if (!pair && !kUnimanualProperties.count(term.name) && term.name != "up") {
             throw InvalidInput(tat + ": affordance '" + d.label + "': unknown property '" + term.name + "'");
           }
-          if (pair && d.hands == 1) throw InvalidInput(tat + ": affordance '" + d.label + "': " + term.name + " needs hands: 2");
+          if (pair && d.hands == 1)
+            throw InvalidInput(tat + ": affordance '" + d.label + "': " + term.name + " needs hands: 2");
           if (!pair && term.name != "up" && d.hands == 2) {
-            throw InvalidInput(tat + ": affordance '" + d.label + "': " + term.name + " is a one-hand property; wrap it in a unimanual affordance and use 'each'");
+            throw InvalidInput(tat + ": affordance '" + d.label + "': " + term.name +
+                               " is a one-hand property; wrap it in a unimanual affordance and use 'each'");
           }
         }
         d.product.push_back(term);
@@ -184,25 +195,30 @@ void Hierarchy::add_yaml(const std::string& text, const std::string& origin) {
 void Hierarchy::check(const Definition& d) const {
   auto require = [&](const std::string& label, int hands) {
     auto it = index_.find(label);
-    if (it == index_.end()) throw InvalidInput(d.origin + ": affordance '" + d.label + "': unknown affordance '" + label + "'");
+    if (it == index_.end())
+      throw InvalidInput(d.origin + ": affordance '" + d.label + "': unknown affordance '" + label + "'");
     if (definitions_[it->second].hands != hands) {
       throw InvalidInput(d.origin + ": affordance '" + d.label + "': '" + label + "' has " +
-                         std::to_string(definitions_[it->second].hands) + " hand(s), " + std::to_string(hands) +
-                         " needed here" + (hands == 2 ? " (use 'each' for a unimanual one in a bimanual product)" : ""));
+                         std::to_string(definitions_[it->second].hands) + " hand(s), " +
+                         std::to_string(hands) + " needed here" +
+                         (hands == 2 ? " (use 'each' for a unimanual one in a bimanual product)" : ""));
     }
   };
   for (const auto& m : d.max_of) require(m, d.hands);
   for (const auto& t : d.product) {
     if (t.kind == Term::Kind::Affordance) require(t.name, d.hands);
     if (t.kind == Term::Kind::Each) {
-      if (d.hands != 2) throw InvalidInput(d.origin + ": affordance '" + d.label + "': 'each' needs hands: 2");
+      if (d.hands != 2)
+        throw InvalidInput(d.origin + ": affordance '" + d.label + "': 'each' needs hands: 2");
       require(t.name, 1);
     }
   }
   // No cycles: depth-first from d.
   std::set<std::string> path;
   std::function<void(const std::string&)> visit = [&](const std::string& label) {
-    if (!path.insert(label).second) throw InvalidInput(d.origin + ": affordance '" + d.label + "': its definition is cyclic through '" + label + "'");
+    if (!path.insert(label).second)
+      throw InvalidInput(d.origin + ": affordance '" + d.label + "': its definition is cyclic through '" +
+                         label + "'");
     const Definition& x = definitions_[index_.at(label)];
     for (const auto& m : x.max_of) visit(m);
     for (const auto& t : x.product) {
@@ -272,12 +288,19 @@ std::string Hierarchy::print() const {
           const Term& t = d->product[i];
           out << (i ? " * " : "");
           switch (t.kind) {
-            case Term::Kind::Affordance: out << t.name; break;
-            case Term::Kind::Each: out << t.name << "(e1) * " << t.name << "(e2)"; break;
-            case Term::Kind::Score: out << t.name << "(p)"; break;
+            case Term::Kind::Affordance:
+              out << t.name;
+              break;
+            case Term::Kind::Each:
+              out << t.name << "(e1) * " << t.name << "(e2)";
+              break;
+            case Term::Kind::Score:
+              out << t.name << "(p)";
+              break;
             case Term::Kind::Decision: {
               out << function_name(t.function) << "[" << t.beta;
-              if (t.function == Function::DeltaT || t.function == Function::DeltaR) out << " +- " << t.epsilon;
+              if (t.function == Function::DeltaT || t.function == Function::DeltaR)
+                out << " +- " << t.epsilon;
               out << "](" << t.name << ")";
               break;
             }

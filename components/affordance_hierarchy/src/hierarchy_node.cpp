@@ -8,12 +8,12 @@
 
 #include "afford/affordance_hierarchy/affordance_messages.hpp"
 #include "afford/common/error.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/dds/input.hpp"
 #include "afford/dds/newest_first.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
-#include "afford/dds/domain_messages.hpp"
-#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
@@ -69,31 +69,37 @@ struct HierarchyNodeState {
         affordances_writer(node.participant(), dds::ports::kAffordances),
         X_WB(geometry::pose_from_vector(params.base_pose, "base_pose")),
         // The base's position matters only to action_radius: without it, no /tf is listened to.
-        tf(node, [&] {
-          tf::TfParams t = params.tf;
-          t.use_tf = t.use_tf && params.extraction.action_radius > 0.0;
-          return t;
-        }()),
-        primitives_reader(node.participant(), dds::ports::kPrimitives,
-                          [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { on_primitives(m); },
-                          node.error_handler()) {
+        tf(node,
+           [&] {
+             tf::TfParams t = params.tf;
+             t.use_tf = t.use_tf && params.extraction.action_radius > 0.0;
+             return t;
+           }()),
+        primitives_reader(
+            node.participant(), dds::ports::kPrimitives,
+            [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { on_primitives(m); },
+            node.error_handler()) {
     for (const auto& label : params.labels) hierarchy.definition(label);  // throws for an unknown one
     if (params.task_focus) {
-      task_reader.emplace(node.participant(), dds::ports::kTask,
-                          [this](afford_msgs::msg::TaskRequest& m, const auto&) { on_task(m); }, node.error_handler());
+      task_reader.emplace(
+          node.participant(), dds::ports::kTask,
+          [this](afford_msgs::msg::TaskRequest& m, const auto&) { on_task(m); }, node.error_handler());
     }
     if (params.extraction.action_radius > 0.0) {
       pose_reader.emplace(node.participant(), dds::ports::kBasePose,
                           dds::store_base_pose(node, mutex, X_WB, &pose_owner,
-                                               [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
+                                               [this](const dds::StateOwner::Handle& h) {
+                                                 return pose_reader->writer_matched(h);
+                                               }),
                           node.error_handler());
     }
   }
 
   // The base's world x, y: /tf first, then /afford/robot/base_pose, then the base_pose parameter.
   Eigen::Vector2d base_position() {
-    if (const auto from_tf = tf.lookup(params.world_frame, params.base_frame, 0,
-                                       "base pose X_WB for action_radius; using /afford/robot/base_pose or base_pose")) {
+    if (const auto from_tf =
+            tf.lookup(params.world_frame, params.base_frame, 0,
+                      "base pose X_WB for action_radius; using /afford/robot/base_pose or base_pose")) {
       return from_tf->translation().head<2>();
     }
     std::lock_guard<std::mutex> lock(mutex);
@@ -115,16 +121,19 @@ struct HierarchyNodeState {
       hierarchy.definition(task.label);
     } catch (const InvalidInput&) {
       node.count("bad_inputs");
-      node.report_error(at + "label '" + printable(task.label, 64) + "' is not in the hierarchy; not focused on");
+      node.report_error(at + "label '" + printable(task.label, 64) +
+                        "' is not in the hierarchy; not focused on");
       return;
     }
     if (m.use_region()) {
       const Eigen::Vector3d lo(m.region_min().x(), m.region_min().y(), m.region_min().z());
       const Eigen::Vector3d hi(m.region_max().x(), m.region_max().y(), m.region_max().z());
-      if (m.header().frame_id() != params.world_frame || !lo.allFinite() || !hi.allFinite() || (lo.array() > hi.array()).any()) {
+      if (m.header().frame_id() != params.world_frame || !lo.allFinite() || !hi.allFinite() ||
+          (lo.array() > hi.array()).any()) {
         node.count("bad_inputs");
-        node.report_error(at + "region in frame '" + printable(m.header().frame_id(), 64) + "' is not a finite box (min <= max) in '" +
-                          params.world_frame + "'; not focused on");
+        node.report_error(at + "region in frame '" + printable(m.header().frame_id(), 64) +
+                          "' is not a finite box (min <= max) in '" + params.world_frame +
+                          "'; not focused on");
         return;
       }
       task.region = Eigen::AlignedBox3d(lo, hi);
@@ -138,7 +147,9 @@ struct HierarchyNodeState {
   // The task pending now, if any (task_hold after it came).
   std::optional<PendingTask> pending_task() {
     std::lock_guard<std::mutex> lock(mutex);
-    if (pending && std::chrono::duration<double>(std::chrono::steady_clock::now() - pending->received).count() > params.task_hold) {
+    if (pending &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - pending->received).count() >
+            params.task_hold) {
       pending.reset();
     }
     return pending;
@@ -148,10 +159,13 @@ struct HierarchyNodeState {
     const auto start = std::chrono::steady_clock::now();
     primitives.clear();
     ids.clear();
-    dds::for_each_decoded(node, dds::ports::kPrimitives.topic, message.primitives(), [&](const auto& pm) {
-      primitives.push_back(dds::from_msg(pm));
-      ids.push_back(pm.id());
-    }, "primitive skipped");
+    dds::for_each_decoded(
+        node, dds::ports::kPrimitives.topic, message.primitives(),
+        [&](const auto& pm) {
+          primitives.push_back(dds::from_msg(pm));
+          ids.push_back(pm.id());
+        },
+        "primitive skipped");
     out.header(message.header());
     sources.clear();
     const std::optional<PendingTask> task = pending_task();
@@ -162,13 +176,16 @@ struct HierarchyNodeState {
       if (task && !labels.empty() && std::find(labels.begin(), labels.end(), task->label) == labels.end()) {
         labels.push_back(task->label);
       }
-      extractor.extract(primitives, extraction[0], labels, centre, task && task->region ? &*task->region : nullptr);
+      extractor.extract(primitives, extraction[0], labels, centre,
+                        task && task->region ? &*task->region : nullptr);
       node.set_counter("samples_evaluated", extraction[0].stats.samples);
-      sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_HIERARCHY, &extraction[0], &ids, &actions[0]});
+      sources.push_back(
+          {afford_msgs::msg::Affordance_Constants::SOURCE_HIERARCHY, &extraction[0], &ids, &actions[0]});
     }
     if (uses(params, "whole_body_rules")) {
       whole_body_rules(primitives, params.whole_body_rules, params.extraction, extraction[1]);
-      sources.push_back({afford_msgs::msg::Affordance_Constants::SOURCE_RULE_SET, &extraction[1], &ids, &actions[1]});
+      sources.push_back(
+          {afford_msgs::msg::Affordance_Constants::SOURCE_RULE_SET, &extraction[1], &ids, &actions[1]});
     }
     // Samples become actions: connected regions of a label, a few samples each.
     std::size_t action_count = 0;
@@ -199,7 +216,8 @@ struct HierarchyNodeState {
       node.set_counter("task_affordances", cap == 0 ? focused : std::min<std::size_t>(focused, cap));
     }
     affordances_writer.write(out);
-    const auto us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+    const auto us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
     node.count("frames_processed");
     node.count("affordances_published", out.affordances().size());
     if (dropped > 0) node.count("affordances_truncated", dropped);
@@ -244,8 +262,9 @@ HierarchyNode::HierarchyNode(const HierarchyNodeParams& params, const dds::NodeO
   impl_ = std::make_unique<HierarchyNodeState>(*node_, params);
   std::string extractors;
   for (const auto& e : params.extractors) extractors += (extractors.empty() ? "" : ", ") + e;
-  node_->log().info("embodiment {}, extractors {}; listening on /afford/primitives; publishing /afford/affordances",
-                    impl_->embodiment.name, extractors);
+  node_->log().info(
+      "embodiment {}, extractors {}; listening on /afford/primitives; publishing /afford/affordances",
+      impl_->embodiment.name, extractors);
 }
 
 HierarchyNode::~HierarchyNode() = default;

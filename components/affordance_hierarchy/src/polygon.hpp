@@ -25,7 +25,8 @@ inline std::vector<Eigen::Vector2d> plane_polygon(const domain::Primitive& p) {
 // The even-odd rule's test of the edge from vertex j to vertex i: does the ray from q along +x
 // cross it?
 inline bool crosses_ray(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& q) {
-  return (a.y() > q.y()) != (b.y() > q.y()) && q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x();
+  return (a.y() > q.y()) != (b.y() > q.y()) &&
+         q.x() < (b.x() - a.x()) * (q.y() - a.y()) / (b.y() - a.y()) + a.x();
 }
 
 // Even-odd rule.
@@ -46,7 +47,8 @@ inline bool inside(const std::vector<Eigen::Vector2d>& polygon, const Eigen::Vec
 // within `serves` of u). Edges with skip[k] set are left out.
 class EdgeSlabs {
  public:
-  EdgeSlabs(const std::vector<Eigen::Vector2d>& polygon, const std::vector<std::uint8_t>* skip, const Eigen::Vector2d& u)
+  EdgeSlabs(const std::vector<Eigen::Vector2d>& polygon, const std::vector<std::uint8_t>* skip,
+            const Eigen::Vector2d& u)
       : u_(u) {
     const std::size_t n = polygon.size();
     if (n == 0) return;
@@ -125,7 +127,8 @@ class EdgeSlabs {
 };
 
 // The even-odd rule through an index of the polygon's edges along x (skip none).
-inline bool inside(const std::vector<Eigen::Vector2d>& polygon, const EdgeSlabs& along_x, const Eigen::Vector2d& q) {
+inline bool inside(const std::vector<Eigen::Vector2d>& polygon, const EdgeSlabs& along_x,
+                   const Eigen::Vector2d& q) {
   bool in = false;
   along_x.for_each_edge(q, polygon.size(), [&](std::size_t j, std::size_t i) {
     if (crosses_ray(polygon[i], polygon[j], q)) in = !in;

@@ -9,9 +9,9 @@
 namespace afford::affordance_hierarchy {
 namespace {
 
+using domain::Primitive;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
-using domain::Primitive;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
@@ -51,8 +51,8 @@ double symmetric_chord(const std::vector<Vector2d>& polygon, const std::vector<s
 }
 
 // The same chord from the edges an index of the real edges lists for the line.
-double symmetric_chord(const std::vector<Vector2d>& polygon, const detail::EdgeSlabs& real_edges, const Vector2d& q,
-                       const Vector2d& v) {
+double symmetric_chord(const std::vector<Vector2d>& polygon, const detail::EdgeSlabs& real_edges,
+                       const Vector2d& q, const Vector2d& v) {
   Chord chord;
   real_edges.for_each_edge(q, polygon.size(), [&](std::size_t j, std::size_t i) {
     chord.meet(polygon[j], polygon[i] - polygon[j], q, v);
@@ -174,9 +174,12 @@ double ShapeQuery::extent(const Vector3d& x, const Vector3d& v) const {
       if (polygon_.empty() || !inside(x_P.head<2>())) return 0.0;
       return plane_extent(x_P, X_PF_.rotation() * v);
     }
-    case Primitive::Type::Cylinder: return p_.parameters.size() == 7 ? cylinder_extent(p_, x, v) : 0.0;
-    case Primitive::Type::Sphere: return p_.parameters.size() == 4 ? 2.0 * p_.parameters[3] : 0.0;
-    case Primitive::Type::Torus: return p_.parameters.size() == 8 ? torus_extent(p_, x, v) : 0.0;
+    case Primitive::Type::Cylinder:
+      return p_.parameters.size() == 7 ? cylinder_extent(p_, x, v) : 0.0;
+    case Primitive::Type::Sphere:
+      return p_.parameters.size() == 4 ? 2.0 * p_.parameters[3] : 0.0;
+    case Primitive::Type::Torus:
+      return p_.parameters.size() == 8 ? torus_extent(p_, x, v) : 0.0;
   }
   return 0.0;
 }
@@ -185,7 +188,9 @@ double ShapeQuery::size(const Vector3d& v) const {
   if (!v.allFinite()) return 0.0;
   // The axis of a curved primitive and v's cosine to it.
   const auto axis_cosine = [&](std::size_t at) {
-    return std::min(1.0, std::abs(v.dot(Vector3d(p_.parameters[at], p_.parameters[at + 1], p_.parameters[at + 2]).normalized())));
+    return std::min(
+        1.0, std::abs(v.dot(
+                 Vector3d(p_.parameters[at], p_.parameters[at + 1], p_.parameters[at + 2]).normalized())));
   };
   switch (p_.type) {
     case Primitive::Type::Plane: {
@@ -199,7 +204,8 @@ double ShapeQuery::size(const Vector3d& v) const {
       const double c = axis_cosine(3);
       return c * p_.extents.z() + std::sqrt(1.0 - c * c) * 2.0 * p_.parameters[6];
     }
-    case Primitive::Type::Sphere: return p_.parameters.size() == 4 ? 2.0 * p_.parameters[3] : 0.0;
+    case Primitive::Type::Sphere:
+      return p_.parameters.size() == 4 ? 2.0 * p_.parameters[3] : 0.0;
     case Primitive::Type::Torus: {
       if (p_.parameters.size() != 8) return 0.0;
       const double c = axis_cosine(3), R = p_.parameters[6], r = p_.parameters[7];
@@ -221,7 +227,8 @@ EndEffectorExtents ShapeQuery::extents_at(const Vector3d& t, const Eigen::Matrix
   const Vector3d x_P = X_PF_ * t;
   if (!inside(x_P.head<2>())) return out;
   const Eigen::Matrix3d R_P = X_PF_.rotation_matrix() * R;
-  out.dx = plane_extent(x_P, R_P.col(0)), out.dy = plane_extent(x_P, R_P.col(1)), out.dz = plane_extent(x_P, R_P.col(2));
+  out.dx = plane_extent(x_P, R_P.col(0)), out.dy = plane_extent(x_P, R_P.col(1)),
+  out.dz = plane_extent(x_P, R_P.col(2));
   return out;
 }
 

@@ -12,8 +12,8 @@ using namespace decision;
 
 namespace {
 
-using Eigen::Vector3d;
 using domain::Primitive;
+using Eigen::Vector3d;
 
 // Parallel (or anti-parallel) within 10 degrees, as properties.hpp's extent allows for planes.
 bool along(const Vector3d& a, const Vector3d& b) {

@@ -7,13 +7,13 @@
 #include <optional>
 
 #include "afford/common/error.hpp"
-#include "afford/demonstration_learning/segments.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/domain_messages.hpp"
 #include "afford/dds/input.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
-#include "afford/dds/ports.hpp"
+#include "afford/demonstration_learning/segments.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/GraspDemonstrationPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -34,23 +34,26 @@ struct LearnedGraspNodeState {
     require_input(p.focal > 0, "focal must be positive");
     require_input(!p.label.empty(), "label must not be empty");
     if (!p.camera_pose.empty()) static_X_WC = geometry::pose_from_vector(p.camera_pose, "camera_pose");
-    pose_reader.emplace(node.participant(), dds::ports::kCameraPose,
-                        [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
-                          const auto X = dds::decode_pose(this->node, m.pose(), dds::ports::kCameraPose.topic, "pose ignored");
-                          if (!X) return;
-                          if (!pose_owner.admit(this->node, dds::ports::kCameraPose.topic, info, *pose_reader)) return;
-                          std::lock_guard<std::mutex> lock(mutex);
-                          topic_X_WC = *X;
-                        },
-                        node.error_handler());
-    primitives_reader.emplace(node.participant(), dds::ports::kPrimitives,
-                              [this](afford_msgs::msg::PrimitiveArray& m, const auto&) {
-                                std::lock_guard<std::mutex> lock(mutex);
-                                if (incoming) this->node.count("frames_dropped");
-                                incoming = std::move(m);
-                                ready.notify_one();
-                              },
-                              node.error_handler());
+    pose_reader.emplace(
+        node.participant(), dds::ports::kCameraPose,
+        [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
+          const auto X =
+              dds::decode_pose(this->node, m.pose(), dds::ports::kCameraPose.topic, "pose ignored");
+          if (!X) return;
+          if (!pose_owner.admit(this->node, dds::ports::kCameraPose.topic, info, *pose_reader)) return;
+          std::lock_guard<std::mutex> lock(mutex);
+          topic_X_WC = *X;
+        },
+        node.error_handler());
+    primitives_reader.emplace(
+        node.participant(), dds::ports::kPrimitives,
+        [this](afford_msgs::msg::PrimitiveArray& m, const auto&) {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (incoming) this->node.count("frames_dropped");
+          incoming = std::move(m);
+          ready.notify_one();
+        },
+        node.error_handler());
   }
 
   bool take(std::chrono::milliseconds timeout) {
@@ -59,8 +62,9 @@ struct LearnedGraspNodeState {
     current = std::move(*incoming);
     incoming.reset();
     const auto& stamp = current.header().stamp();
-    const auto from_tf = tf.lookup(params.world_frame, params.camera_frame, tf::to_ns(stamp.sec(), stamp.nanosec()),
-                                   "camera pose of the blob features; using /afford/camera/pose or camera_pose");
+    const auto from_tf =
+        tf.lookup(params.world_frame, params.camera_frame, tf::to_ns(stamp.sec(), stamp.nanosec()),
+                  "camera pose of the blob features; using /afford/camera/pose or camera_pose");
     X_WC = from_tf ? from_tf : topic_X_WC ? topic_X_WC : static_X_WC;
     return true;
   }
@@ -70,14 +74,15 @@ struct LearnedGraspNodeState {
     const std::string& frame = current.header().frame_id();
     if (!frame.empty() && frame != params.world_frame) {
       node.count("frames_rejected");
-      node.report_error("/afford/primitives: frame_id '" + frame + "' is not the world frame '" + params.world_frame +
-                        "'; frame not used");
+      node.report_error("/afford/primitives: frame_id '" + frame + "' is not the world frame '" +
+                        params.world_frame + "'; frame not used");
       return;
     }
     if (!X_WC) {
       node.count("frames_rejected");
-      node.report_error("no camera pose (publish /tf, /afford/camera/pose or set camera_pose): the blob features need it; "
-                        "frame not used");
+      node.report_error(
+          "no camera pose (publish /tf, /afford/camera/pose or set camera_pose): the blob features need it; "
+          "frame not used");
       return;
     }
     out.header() = current.header();
@@ -107,7 +112,8 @@ struct LearnedGraspNodeState {
         require_input(blob.determinant() > 0, "its image has no area");
       } catch (const InvalidInput& e) {
         node.count("bad_inputs");
-        node.report_error("/afford/primitives: primitive " + std::to_string(p.id()) + ": " + e.what() + "; skipped");
+        node.report_error("/afford/primitives: primitive " + std::to_string(p.id()) + ": " + e.what() +
+                          "; skipped");
         continue;
       }
       ++objects;
@@ -117,10 +123,12 @@ struct LearnedGraspNodeState {
         a.label(params.label);
         a.source(afford_msgs::msg::Affordance_Constants::SOURCE_LEARNED);
         a.primitive_ids().push_back(s.id);
-        a.pose_indices().push_back(static_cast<std::uint32_t>(out.poses().size()));  // each candidate its own pose
+        a.pose_indices().push_back(
+            static_cast<std::uint32_t>(out.poses().size()));  // each candidate its own pose
         out.poses().emplace_back();
         dds::to_msg(X_WO * geometry::Pose3(c.orientation, c.position), out.poses().back());
-        a.certainty(model.affordance_posterior(blob, static_cast<std::size_t>(c.sample), params.average_prior)[c.affordance]);
+        a.certainty(model.affordance_posterior(blob, static_cast<std::size_t>(c.sample),
+                                               params.average_prior)[c.affordance]);
         out.affordances().push_back(a);
       }
     }
@@ -128,8 +136,10 @@ struct LearnedGraspNodeState {
     node.count("frames_processed");
     node.set_counter("objects", objects);
     node.set_counter("candidates", out.affordances().size());
-    node.set_counter("predict_us", static_cast<std::uint64_t>(
-                                       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count()));
+    node.set_counter(
+        "predict_us",
+        static_cast<std::uint64_t>(
+            std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count()));
   }
 
   dds::Node& node;
@@ -152,13 +162,15 @@ struct LearnedGraspNodeState {
 LearnedGraspNode::LearnedGraspNode(const LearnedGraspParams& params, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("demonstration_learning", options);
   impl_ = std::make_unique<LearnedGraspNodeState>(*node_, params);
-  node_->log().info("model {} ({} affordances with data, {} samples); {} candidates per object on /afford/learned_grasps",
-                    params.model, [&] {
-                      int used = 0;
-                      for (const auto& a : impl_->model.samples().back().affordances) used += a.count > 0;
-                      return used;
-                    }(),
-                    impl_->model.samples().size(), params.candidates);
+  node_->log().info(
+      "model {} ({} affordances with data, {} samples); {} candidates per object on /afford/learned_grasps",
+      params.model,
+      [&] {
+        int used = 0;
+        for (const auto& a : impl_->model.samples().back().affordances) used += a.count > 0;
+        return used;
+      }(),
+      impl_->model.samples().size(), params.candidates);
 }
 
 LearnedGraspNode::~LearnedGraspNode() = default;
@@ -173,11 +185,13 @@ std::uint64_t LearnedGraspNode::run(std::uint64_t max_frames) {
 
 // ---------------------------------------------------------------------------------------------
 struct DemonstrationRecorderState {
-  DemonstrationRecorderState(dds::Node& node, const std::string& path) : node(node), path(path), file(path, std::ios::app) {
+  DemonstrationRecorderState(dds::Node& node, const std::string& path)
+      : node(node), path(path), file(path, std::ios::app) {
     require_input(file.good(), "cannot open demonstration file '" + path + "' for appending");
-    reader.emplace(node.participant(), dds::ports::kGraspDemonstrations,
-                   [this](afford_msgs::msg::GraspDemonstration& m, const auto&) { on_demonstration(m); },
-                   node.error_handler());
+    reader.emplace(
+        node.participant(), dds::ports::kGraspDemonstrations,
+        [this](afford_msgs::msg::GraspDemonstration& m, const auto&) { on_demonstration(m); },
+        node.error_handler());
   }
 
   void on_demonstration(const afford_msgs::msg::GraspDemonstration& m) {
@@ -229,7 +243,8 @@ std::uint64_t DemonstrationRecorder::run(std::uint64_t max_demonstrations) {
   // One "frame" per recorded demonstration.
   return dds::run_frames(*node_, stop_, max_demonstrations, [this] {
     std::unique_lock<std::mutex> lock(impl_->mutex);
-    if (!impl_->ready.wait_for(lock, std::chrono::milliseconds(100), [&] { return impl_->recorded > impl_->reported; }))
+    if (!impl_->ready.wait_for(lock, std::chrono::milliseconds(100),
+                               [&] { return impl_->recorded > impl_->reported; }))
       return false;
     ++impl_->reported;
     return true;

@@ -18,10 +18,12 @@ void validate(Demonstration& d, const std::string& what) {
   require_input(std::abs(d.blob(0, 1) - d.blob(1, 0)) <= 1e-9 * (1.0 + d.blob.cwiseAbs().maxCoeff()),
                 what + ": blob_moments is not symmetric (b01 = " + std::to_string(d.blob(0, 1)) +
                     ", b10 = " + std::to_string(d.blob(1, 0)) + ")");
-  require_input(d.blob(0, 0) > 0 && d.blob.determinant() > 0,
-                what + ": blob_moments is not positive definite (det = " + std::to_string(d.blob.determinant()) + ")");
+  require_input(
+      d.blob(0, 0) > 0 && d.blob.determinant() > 0,
+      what + ": blob_moments is not positive definite (det = " + std::to_string(d.blob.determinant()) + ")");
   const double n = d.hand_orientation.norm();
-  require_input(std::abs(n - 1.0) <= 1e-3, what + ": hand_orientation has norm " + std::to_string(n) + ", not 1");
+  require_input(std::abs(n - 1.0) <= 1e-3,
+                what + ": hand_orientation has norm " + std::to_string(n) + ", not 1");
   d.hand_orientation.normalize();
 }
 
@@ -32,13 +34,15 @@ bool parse_demonstration(const std::string& line, Demonstration& out, std::strin
   std::string id;
   if (!(in >> id)) return false;  // blank or comment
   double v[14];
-  static const char* names[14] = {"b00", "b01", "b10", "b11", "cx", "cy", "cz", "px",
-                                  "py",  "pz",  "qx",  "qy",  "qz", "qw"};
+  static const char* names[14] = {"b00", "b01", "b10", "b11", "cx", "cy", "cz",
+                                  "px",  "py",  "pz",  "qx",  "qy", "qz", "qw"};
   for (int i = 0; i < 14; ++i) {
     std::string token;
     if (!(in >> token)) {
-      error = "expected 15 fields (object_id b00 b01 b10 b11 cx cy cz px py pz qx qy qz qw), the line ends before " +
-              std::string(names[i]);
+      error =
+          "expected 15 fields (object_id b00 b01 b10 b11 cx cy cz px py pz qx qy qz qw), the line ends "
+          "before " +
+          std::string(names[i]);
       return false;
     }
     try {
@@ -93,8 +97,8 @@ std::string format_demonstration(const Demonstration& d) {
   std::snprintf(text, sizeof(text),
                 "%s %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g",
                 d.object_id.c_str(), d.blob(0, 0), d.blob(0, 1), d.blob(1, 0), d.blob(1, 1), d.centroid.x(),
-                d.centroid.y(), d.centroid.z(), d.hand_position.x(), d.hand_position.y(), d.hand_position.z(), q.x(),
-                q.y(), q.z(), q.w());
+                d.centroid.y(), d.centroid.z(), d.hand_position.x(), d.hand_position.y(), d.hand_position.z(),
+                q.x(), q.y(), q.z(), q.w());
   return text;
 }
 

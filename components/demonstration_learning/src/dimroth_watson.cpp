@@ -93,7 +93,8 @@ double rotation_angle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) 
   return 2.0 * std::acos(c);
 }
 
-OrientationMixture fit_orientation_mixture(const std::vector<Eigen::Quaterniond>& input, const MixtureParams& p) {
+OrientationMixture fit_orientation_mixture(const std::vector<Eigen::Quaterniond>& input,
+                                           const MixtureParams& p) {
   require_input(p.components >= 1, "orientation mixture: components must be at least 1");
   require_input(input.size() >= static_cast<std::size_t>(p.components),
                 "orientation mixture: " + std::to_string(input.size()) + " orientations for " +
@@ -101,8 +102,8 @@ OrientationMixture fit_orientation_mixture(const std::vector<Eigen::Quaterniond>
   std::vector<Eigen::Vector4d> q;
   for (std::size_t i = 0; i < input.size(); ++i) {
     const double n = input[i].coeffs().norm();
-    require_input(std::isfinite(n) && n > 1e-9, "orientation mixture: quaternion " + std::to_string(i) +
-                                                    " is zero or not finite");
+    require_input(std::isfinite(n) && n > 1e-9,
+                  "orientation mixture: quaternion " + std::to_string(i) + " is zero or not finite");
     q.push_back(input[i].coeffs() / n);
   }
   const std::size_t N = q.size();
@@ -149,7 +150,8 @@ OrientationMixture fit_orientation_mixture(const std::vector<Eigen::Quaterniond>
       double log_sum = -std::numeric_limits<double>::infinity();
       for (int k = 0; k < K; ++k) {
         const double c = q[i].dot(out.components[k].mode.coeffs());
-        r[i * K + k] = std::log(std::max(out.weights[k], 1e-300)) + out.components[k].kappa * c * c - log_norm[k];
+        r[i * K + k] =
+            std::log(std::max(out.weights[k], 1e-300)) + out.components[k].kappa * c * c - log_norm[k];
         log_sum = log_add(log_sum, r[i * K + k]);
       }
       for (int k = 0; k < K; ++k) r[i * K + k] = std::exp(r[i * K + k] - log_sum);

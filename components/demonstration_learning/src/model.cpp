@@ -134,7 +134,8 @@ void ModelParams::validate() const {
   require_input(orientations >= 1 && orientations <= 100, "model: orientations must be in [1, 100]");
   require_input(alpha > 0 && beta > 0, "model: alpha and beta must be positive");
   require_input(blob_dof > 3.0, "model: blob_dof (u0) must be > 3, got " + std::to_string(blob_dof));
-  require_input(position_dof > 4.0, "model: position_dof (nu) must be > 4, got " + std::to_string(position_dof));
+  require_input(position_dof > 4.0,
+                "model: position_dof (nu) must be > 4, got " + std::to_string(position_dof));
   require_input(position_prior > 0 && blob_prior >= 0, "model: position_prior must be > 0, blob_prior >= 0");
   require_input(burn_in >= 0 && lag >= 1 && samples >= 1, "model: burn_in >= 0, lag >= 1, samples >= 1");
   require_input(chains >= 1 && chains <= 100, "model: chains must be in [1, 100]");
@@ -143,12 +144,14 @@ void ModelParams::validate() const {
 double log_inverse_wishart_2(const Eigen::Matrix2d& b, const Eigen::Matrix2d& mean, double u) {
   // Eq. 20 with k = 2 and scale psi = mean (u - k - 1).
   const Eigen::Matrix2d psi = mean * (u - 3.0);
-  const double log_K = u * std::log(2.0) + 0.5 * std::log(M_PI) + std::lgamma(0.5 * u) + std::lgamma(0.5 * (u - 1.0));
+  const double log_K =
+      u * std::log(2.0) + 0.5 * std::log(M_PI) + std::lgamma(0.5 * u) + std::lgamma(0.5 * (u - 1.0));
   return -log_K + 0.5 * u * std::log(psi.determinant()) - 0.5 * (u + 3.0) * std::log(b.determinant()) -
          0.5 * (psi * b.inverse()).trace();
 }
 
-double log_normal_3(const Eigen::Vector3d& x, const Eigen::Vector3d& mean, const Eigen::Matrix3d& covariance) {
+double log_normal_3(const Eigen::Vector3d& x, const Eigen::Vector3d& mean,
+                    const Eigen::Matrix3d& covariance) {
   const Eigen::LLT<Eigen::Matrix3d> llt(covariance);
   const Eigen::Vector3d y = llt.matrixL().solve(x - mean);
   const double log_det = 2.0 * llt.matrixL().toDenseMatrix().diagonal().array().log().sum();
@@ -176,10 +179,12 @@ double adjusted_rand_index(const std::vector<int>& a, const std::vector<int>& b)
 }
 
 Model Model::train(const std::vector<Demonstration>& input, const ModelParams& params,
-                   const std::function<void(const TrainingProgress&)>& progress, const OrientationMixture* canonical) {
+                   const std::function<void(const TrainingProgress&)>& progress,
+                   const OrientationMixture* canonical) {
   params.validate();
   require_input(input.size() >= 2 && input.size() >= static_cast<std::size_t>(params.orientations),
-                "model: " + std::to_string(input.size()) + " demonstrations are too few (need at least 2 and Q = " +
+                "model: " + std::to_string(input.size()) +
+                    " demonstrations are too few (need at least 2 and Q = " +
                     std::to_string(params.orientations) + ")");
   Model model;
   model.params_ = params;
@@ -188,7 +193,8 @@ Model Model::train(const std::vector<Demonstration>& input, const ModelParams& p
   for (const auto& d : input) quaternions.push_back(d.hand_orientation);
   if (canonical) {
     require_input(static_cast<int>(canonical->components.size()) == params.orientations,
-                  "model: the canonical orientations given have " + std::to_string(canonical->components.size()) +
+                  "model: the canonical orientations given have " +
+                      std::to_string(canonical->components.size()) +
                       " components, not Q = " + std::to_string(params.orientations));
     model.orientations_ = *canonical;
   } else {
@@ -236,9 +242,11 @@ Model Model::train(const std::vector<Demonstration>& input, const ModelParams& p
         const Cluster& c = clusters[j];
         const Predictive pr = predictive(c, params, priors);
         // Eqs. 11 (numerator; its denominator is the same for every j), 12, 13 and 14.
-        log_p[j] = std::log(object_counts[d.object][j] + params.alpha) +
-                   std::log((c.orientation_counts[d.w] + params.beta) / (c.n + params.orientations * params.beta)) +
-                   log_normal_3(d.x, pr.mean, pr.covariance) + log_inverse_wishart_2(d.blob, pr.blob_mean, pr.blob_dof);
+        log_p[j] =
+            std::log(object_counts[d.object][j] + params.alpha) +
+            std::log((c.orientation_counts[d.w] + params.beta) / (c.n + params.orientations * params.beta)) +
+            log_normal_3(d.x, pr.mean, pr.covariance) +
+            log_inverse_wishart_2(d.blob, pr.blob_mean, pr.blob_dof);
       }
     };
     const auto place = [&](std::size_t i, int j) {
@@ -274,7 +282,8 @@ Model Model::train(const std::vector<Demonstration>& input, const ModelParams& p
         for (const auto& c : clusters) s.affordances.push_back(estimate(c, params, priors));
         for (int m = 0; m < M; ++m) {
           std::vector<double> theta(A);
-          for (int j = 0; j < A; ++j) theta[j] = (object_counts[m][j] + params.alpha) / (object_sizes[m] + A * params.alpha);
+          for (int j = 0; j < A; ++j)
+            theta[j] = (object_counts[m][j] + params.alpha) / (object_sizes[m] + A * params.alpha);
           s.theta.push_back(theta);
         }
         s.assignment = z;
@@ -304,7 +313,8 @@ Model Model::train(const std::vector<Demonstration>& input, const ModelParams& p
   return model;
 }
 
-std::vector<double> Model::affordance_posterior(const Eigen::Matrix2d& blob, std::size_t s, bool average_prior) const {
+std::vector<double> Model::affordance_posterior(const Eigen::Matrix2d& blob, std::size_t s,
+                                                bool average_prior) const {
   AFFORD_DEMAND(s < samples_.size());
   const PosteriorSample& sample = samples_[s];
   const std::size_t A = sample.affordances.size();
@@ -362,7 +372,8 @@ double Model::predictive_log_likelihood(const Demonstration& d) const {
     for (std::size_t i = 0; i < posterior.size(); ++i) {
       if (posterior[i] <= 0.0) continue;
       const AffordanceEstimate& a = samples_[s].affordances[i];
-      const double v = std::log(posterior[i]) + std::log(a.orientation[w]) + log_normal_3(d.hand_position, a.mean, a.covariance);
+      const double v = std::log(posterior[i]) + std::log(a.orientation[w]) +
+                       log_normal_3(d.hand_position, a.mean, a.covariance);
       const double hi = std::max(log_sum, v);
       log_sum = hi + std::log(std::exp(log_sum - hi) + std::exp(v - hi));
     }
@@ -414,10 +425,11 @@ Model Model::load(const std::string& path) {
     throw InvalidInput(where + " is not valid JSON: " + e.what());
   }
   try {
-    require_input(j.value("format", "") == "afford_grasp_affordance_model", where + " is not a grasp affordance model");
+    require_input(j.value("format", "") == "afford_grasp_affordance_model",
+                  where + " is not a grasp affordance model");
     require_input(j.at("version").get<int>() == kFileVersion,
-                  where + " has version " + std::to_string(j.at("version").get<int>()) + "; this build reads " +
-                      std::to_string(kFileVersion));
+                  where + " has version " + std::to_string(j.at("version").get<int>()) +
+                      "; this build reads " + std::to_string(kFileVersion));
     Model m;
     const auto& p = j.at("params");
     JsonReader reader{p};
@@ -434,8 +446,8 @@ Model Model::load(const std::string& path) {
       m.orientations_.weights.push_back(c.at("weight"));
     }
     require_input(static_cast<int>(m.orientations_.components.size()) == m.params_.orientations,
-                  where + ": " + std::to_string(m.orientations_.components.size()) + " orientations, params say " +
-                      std::to_string(m.params_.orientations));
+                  where + ": " + std::to_string(m.orientations_.components.size()) +
+                      " orientations, params say " + std::to_string(m.params_.orientations));
     for (const auto& js : j.at("samples")) {
       PosteriorSample s;
       for (const auto& a : js.at("affordances")) {
@@ -448,7 +460,8 @@ Model Model::load(const std::string& path) {
         e.orientation = a.at("orientation").get<std::vector<double>>();
         require_input(static_cast<int>(e.orientation.size()) == m.params_.orientations,
                       where + ": an affordance's orientation table has the wrong size");
-        require_input(e.covariance.llt().info() == Eigen::Success, where + ": an affordance covariance is not SPD");
+        require_input(e.covariance.llt().info() == Eigen::Success,
+                      where + ": an affordance covariance is not SPD");
         s.affordances.push_back(e);
       }
       require_input(static_cast<int>(s.affordances.size()) == m.params_.affordances,

@@ -6,7 +6,8 @@
 
 namespace afford::demonstration_learning {
 
-Eigen::Matrix2d segment_blob(const ObjectSegment& s, const geometry::Pose3& X_WC, double focal, double min_thickness) {
+Eigen::Matrix2d segment_blob(const ObjectSegment& s, const geometry::Pose3& X_WC, double focal,
+                             double min_thickness) {
   const geometry::Pose3 X_CP = X_WC.inverse() * s.X_WP;
   const Eigen::Vector3d e = s.extents.cwiseMax(min_thickness);
   // Cell centres of a 10 x 10 x 10 grid over the box: their variance along an axis is
@@ -18,7 +19,8 @@ Eigen::Matrix2d segment_blob(const ObjectSegment& s, const geometry::Pose3& X_WC
   for (int i = 0; i < kCells; ++i)
     for (int j = 0; j < kCells; ++j)
       for (int k = 0; k < kCells; ++k) {
-        const Eigen::Vector3d p_P((i + 0.5) / kCells - 0.5, (j + 0.5) / kCells - 0.5, (k + 0.5) / kCells - 0.5);
+        const Eigen::Vector3d p_P((i + 0.5) / kCells - 0.5, (j + 0.5) / kCells - 0.5,
+                                  (k + 0.5) / kCells - 0.5);
         const Eigen::Vector3d p_C = X_CP * Eigen::Vector3d(p_P.cwiseProduct(e));
         require_input(p_C.z() > 0.05, "segment " + std::to_string(s.id) + " is behind the camera");
         const Eigen::Vector2d uv(focal * p_C.x() / p_C.z(), focal * p_C.y() / p_C.z());

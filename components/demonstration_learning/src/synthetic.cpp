@@ -79,12 +79,14 @@ Eigen::Quaterniond small_rotation(double sigma, std::mt19937_64& rng) {
   std::normal_distribution<double> g(0.0, sigma);
   const Eigen::Vector3d v(g(rng), g(rng), g(rng));
   const double angle = v.norm();
-  return angle < 1e-12 ? Eigen::Quaterniond::Identity() : Eigen::Quaterniond(Eigen::AngleAxisd(angle, v / angle));
+  return angle < 1e-12 ? Eigen::Quaterniond::Identity()
+                       : Eigen::Quaterniond(Eigen::AngleAxisd(angle, v / angle));
 }
 
 }  // namespace
 
-Eigen::Matrix2d blob_feature(const SyntheticObject& o, double focal, double depth, double noise, std::mt19937_64& rng) {
+Eigen::Matrix2d blob_feature(const SyntheticObject& o, double focal, double depth, double noise,
+                             std::mt19937_64& rng) {
   std::normal_distribution<double> g(0.0, noise);
   const double scale = focal * focal / (depth * depth);
   Eigen::Matrix2d b = Eigen::Matrix2d::Zero();
@@ -99,7 +101,7 @@ bool grasp_succeeds(const SyntheticObject& o, const Eigen::Vector3d& p, const Ei
   const Eigen::Vector3d close = R.col(0), a = R.col(2);
   const Eigen::Vector3d h = 0.5 * o.size;
   if (inside(o, p) || p.z() < -h.z()) return false;  // in the object or under the table
-  if (a.z() > 0.5) return false;                      // from below the table
+  if (a.z() > 0.5) return false;                     // from below the table
   double t;
   Eigen::Vector3d n;
   if (!intersect(o, p, a, t, n) || t > hand.reach) return false;
@@ -118,7 +120,8 @@ bool grasp_succeeds(const SyntheticObject& o, const Eigen::Vector3d& p, const Ei
 }
 
 std::vector<PlantedGrasp> planted_grasps(const SyntheticObject& o, const HandModel& hand) {
-  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(), Z = Eigen::Vector3d::UnitZ();
+  const Eigen::Vector3d X = Eigen::Vector3d::UnitX(), Y = Eigen::Vector3d::UnitY(),
+                        Z = Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d h = 0.5 * o.size;
   std::vector<PlantedGrasp> candidates = {
       // Top, palm down, closing across y or across x.
@@ -163,8 +166,9 @@ SyntheticObject family_member(const ObjectFamily& family, int index, double jitt
 }
 
 std::vector<Demonstration> demonstrate(const SyntheticObject& o, const HandModel& hand, int per_type,
-                                       double position_sigma, double orientation_sigma, double focal, double depth,
-                                       double blob_noise, std::mt19937_64& rng, std::vector<int>* types) {
+                                       double position_sigma, double orientation_sigma, double focal,
+                                       double depth, double blob_noise, std::mt19937_64& rng,
+                                       std::vector<int>* types) {
   std::vector<Demonstration> out;
   const auto grasps = planted_grasps(o, hand);
   std::normal_distribution<double> g(0.0, position_sigma);
@@ -199,8 +203,8 @@ SyntheticWorld make_world(const SyntheticWorldParams& p, std::uint64_t seed) {
     for (int i = 0; i < p.train_per_family + p.test_per_family; ++i) {
       const SyntheticObject object = family_member(families[f], i, p.jitter, rng);
       std::vector<int> types;
-      const auto d = demonstrate(object, hand, p.per_type, p.position_sigma, p.orientation_sigma, p.focal, p.depth,
-                                 p.blob_noise, rng, &types);
+      const auto d = demonstrate(object, hand, p.per_type, p.position_sigma, p.orientation_sigma, p.focal,
+                                 p.depth, p.blob_noise, rng, &types);
       if (i < p.train_per_family) {
         world.train.insert(world.train.end(), d.begin(), d.end());
         for (int t : types) world.planted.push_back(static_cast<int>(f) * 3 + t);
@@ -243,13 +247,15 @@ std::vector<GraspCandidate> naive_candidates(const Eigen::Matrix2d& blob, double
   return out;
 }
 
-double naive_log_likelihood(const Demonstration& d, double focal, double depth, int orientations, double radial_sigma) {
+double naive_log_likelihood(const Demonstration& d, double focal, double depth, int orientations,
+                            double radial_sigma) {
   // Positions on the upper hemisphere of radius r blurred by radial_sigma: radially
   // N(rho; r, sigma); over directions uniform above the equator, fading out below it over sigma
   // (Phi(z / sigma)), so a grasp at the equator is not impossible. Orientation features uniform.
   const double r = hemisphere_radius(d.blob, focal, depth);
   const double rho = std::max(d.hand_position.norm(), 1e-6);
-  const double radial = -0.5 * std::pow((rho - r) / radial_sigma, 2) - std::log(radial_sigma * std::sqrt(2 * M_PI));
+  const double radial =
+      -0.5 * std::pow((rho - r) / radial_sigma, 2) - std::log(radial_sigma * std::sqrt(2 * M_PI));
   const double below = 0.5 * std::erfc(-d.hand_position.z() / (radial_sigma * std::sqrt(2.0)));
   return radial + std::log(std::max(below, 1e-300)) - std::log(2 * M_PI * rho * rho) -
          std::log(static_cast<double>(orientations));

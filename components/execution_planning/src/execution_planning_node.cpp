@@ -10,10 +10,10 @@
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/input.hpp"
-#include "afford/dds/tf_listener.hpp"
-#include "afford/execution_planning/labels.hpp"
-#include "afford/execution_planning/execution_messages.hpp"
 #include "afford/dds/ports.hpp"
+#include "afford/dds/tf_listener.hpp"
+#include "afford/execution_planning/execution_messages.hpp"
+#include "afford/execution_planning/labels.hpp"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/ReachPlanPubSubTypes.h"
 #include "afford_msgs/msg/ReachRequestPubSubTypes.h"
@@ -33,7 +33,8 @@ std::string task_fault(const Task& task, const std::vector<std::string>& labels)
            "' is not an affordance label (1..32 letters, digits and '-', e.g. G-Pr or Bi-Tn)";
   }
   if (!labels.empty() && std::find(labels.begin(), labels.end(), task.label) == labels.end()) {
-    return "affordance_label '" + task.label + "' is not a label of the hierarchy; known: " + join_labels(labels);
+    return "affordance_label '" + task.label +
+           "' is not a label of the hierarchy; known: " + join_labels(labels);
   }
   if (task.end_effectors.size() > 8) {
     return std::to_string(task.end_effectors.size()) + " end effectors asked for; at most 8";
@@ -81,7 +82,8 @@ struct ExecutionPlanningNodeState {
         request_writer(node.participant(), dds::ports::kReachRequest),
         plan_writer(node.participant(), dds::ports::kReachPlan),
         tf(node, p.tf) {
-    require_input(p.task_timeout >= 0.0 && std::isfinite(p.task_timeout), "task_timeout must be a non-negative number");
+    require_input(p.task_timeout >= 0.0 && std::isfinite(p.task_timeout),
+                  "task_timeout must be a non-negative number");
     require_input(p.max_attempts >= 1, "max_attempts must be at least 1");
     require_input(p.planning_time >= 0.0, "planning_time must not be negative");
     require_input(p.selection.pre_grasp_distance >= 0.0, "selection.pre_grasp_distance must not be negative");
@@ -92,11 +94,16 @@ struct ExecutionPlanningNodeState {
         labels.insert(labels.end(), more.begin(), more.end());
       }
     }
-    pose_reader.emplace(node.participant(), dds::ports::kBasePose, dds::store_base_pose(node, mutex, X_WB, &pose_owner, [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
+    pose_reader.emplace(node.participant(), dds::ports::kBasePose,
+                        dds::store_base_pose(node, mutex, X_WB, &pose_owner,
+                                             [this](const dds::StateOwner::Handle& h) {
+                                               return pose_reader->writer_matched(h);
+                                             }),
                         node.error_handler());
-    hypotheses_reader.emplace(node.participant(), dds::ports::kReachable,
-                              [this](afford_msgs::msg::HypothesisArray& m, const auto&) { on_hypotheses(m); },
-                              node.error_handler());
+    hypotheses_reader.emplace(
+        node.participant(), dds::ports::kReachable,
+        [this](afford_msgs::msg::HypothesisArray& m, const auto&) { on_hypotheses(m); },
+        node.error_handler());
     plan_reader.emplace(node.participant(), dds::ports::kReachPlan, dds::enqueue_into(mutex, plans, ready),
                         node.error_handler());
     task_reader.emplace(node.participant(), dds::ports::kTask, dds::enqueue_into(mutex, tasks, ready),
@@ -106,14 +113,15 @@ struct ExecutionPlanningNodeState {
   void on_hypotheses(const afford_msgs::msg::HypothesisArray& m) {
     if (!m.header().frame_id().empty() && m.header().frame_id() != params.world_frame) {
       node.count("bad_inputs");
-      node.report_error("/afford/reachable: frame_id '" + printable(m.header().frame_id(), 64) + "' is not the world frame '" +
-                        params.world_frame + "'; ignored");
+      node.report_error("/afford/reachable: frame_id '" + printable(m.header().frame_id(), 64) +
+                        "' is not the world frame '" + params.world_frame + "'; ignored");
       return;
     }
     std::vector<ReachableHypothesis> decoded;
     decoded.reserve(m.hypotheses().size());
-    dds::for_each_decoded(node, dds::ports::kReachable.topic, m.hypotheses(),
-                          [&](const auto& h) { decoded.push_back(from_msg(h)); }, "hypothesis skipped");
+    dds::for_each_decoded(
+        node, dds::ports::kReachable.topic, m.hypotheses(),
+        [&](const auto& h) { decoded.push_back(from_msg(h)); }, "hypothesis skipped");
     std::lock_guard<std::mutex> lock(mutex);
     hypotheses = std::move(decoded);
     hypotheses_stamp = m.header().stamp();
@@ -141,8 +149,8 @@ struct ExecutionPlanningNodeState {
       p.plan.request_id(p.task.request_id);
       plan_writer.write(p.plan);
       node.count("tasks_succeeded");
-      node.log().info("task '{}' ({}): planned on hypothesis {} after {} attempt(s)", p.task.request_id, p.task.label,
-                      p.selection.hypothesis_id, p.attempts);
+      node.log().info("task '{}' ({}): planned on hypothesis {} after {} attempt(s)", p.task.request_id,
+                      p.task.label, p.selection.hypothesis_id, p.attempts);
     }
     if (callback) callback(outcome);
   }
@@ -181,13 +189,15 @@ struct ExecutionPlanningNodeState {
       }
       // A sender that heard nothing writes its task again under the same id (/afford/task is
       // volatile, so the first may have reached no one): a repeat of a pending task is that task.
-      if (std::any_of(pending.begin(), pending.end(), [&](const Pending& q) { return q.task.request_id == m.request_id(); })) {
+      if (std::any_of(pending.begin(), pending.end(),
+                      [&](const Pending& q) { return q.task.request_id == m.request_id(); })) {
         node.count("tasks_repeated");
         continue;
       }
       Pending p;
       p.task = from_msg(m);
-      p.deadline = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params.task_timeout));
+      p.deadline = now + std::chrono::duration_cast<Clock::duration>(
+                             std::chrono::duration<double>(params.task_timeout));
       if (!m.header().frame_id().empty() && m.header().frame_id() != params.world_frame) {
         node.count("bad_inputs");
         settle(p, false, C::INVALID_REQUEST,
@@ -242,11 +252,14 @@ struct ExecutionPlanningNodeState {
           p.answer_deadline = now + answer_time();
           request_writer.write(p.request);
           node.count("requests_resent");
-          node.log().warn("task '{}': no answer from the reach planner to '{}'; sending it again ({} of {}, {} planner(s) matched)",
-                          p.task.request_id, p.in_flight, p.resends, kMaxResends, request_writer.matched_readers());
+          node.log().warn(
+              "task '{}': no answer from the reach planner to '{}'; sending it again ({} of {}, {} "
+              "planner(s) matched)",
+              p.task.request_id, p.in_flight, p.resends, kMaxResends, request_writer.matched_readers());
         } else if (now > p.answer_deadline) {
           settle(p, false, C::PLANNING_FAILED,
-                 "no answer from the reach planner to '" + p.in_flight + "' (sent " + std::to_string(1 + p.resends) + " times)");
+                 "no answer from the reach planner to '" + p.in_flight + "' (sent " +
+                     std::to_string(1 + p.resends) + " times)");
           done = true;
         }
       } else if (p.attempts >= params.max_attempts) {
@@ -257,7 +270,8 @@ struct ExecutionPlanningNodeState {
         if (s.status == SelectionStatus::Selected) {
           p.selection = s;
           const ReachableHypothesis& h = hyps[s.index];
-          const auto& poses = h.samples.empty() ? h.end_effector_poses : h.samples[s.sample].end_effector_poses;
+          const auto& poses =
+              h.samples.empty() ? h.end_effector_poses : h.samples[s.sample].end_effector_poses;
           p.tried.push_back({s.hypothesis_id, poses[0].translation()});
           ++p.attempts;
           p.in_flight = p.task.request_id + "#" + std::to_string(p.attempts);
@@ -274,10 +288,12 @@ struct ExecutionPlanningNodeState {
           request.planning_time(params.planning_time);
           request_writer.write(request);
           node.count("requests_sent");
-          node.log().info("task '{}': hypothesis {} of {} candidates (score {:.3f} = certainty {:.2f} x existence {:.2f} "
-                          "x stability {:.2f}{}) -> request '{}'",
-                          p.task.request_id, s.hypothesis_id, s.candidates, s.score, s.certainty, s.existence, s.stability,
-                          s.body < 1.0 ? fmt::format(" x body height {:.2f}", s.body) : std::string(), p.in_flight);
+          node.log().info(
+              "task '{}': hypothesis {} of {} candidates (score {:.3f} = certainty {:.2f} x existence {:.2f} "
+              "x stability {:.2f}{}) -> request '{}'",
+              p.task.request_id, s.hypothesis_id, s.candidates, s.score, s.certainty, s.existence,
+              s.stability, s.body < 1.0 ? fmt::format(" x body height {:.2f}", s.body) : std::string(),
+              p.in_flight);
         } else if (s.status == SelectionStatus::InvalidRequest) {
           node.count("bad_inputs");
           settle(p, false, static_cast<std::uint8_t>(s.status), s.reason);
@@ -326,10 +342,12 @@ struct ExecutionPlanningNodeState {
   std::optional<dds::Reader<afford_msgs::msg::TaskRequestPubSubType>> task_reader;
 };
 
-ExecutionPlanningNode::ExecutionPlanningNode(const ExecutionPlanningNodeParams& params, const dds::NodeOptions& options) {
+ExecutionPlanningNode::ExecutionPlanningNode(const ExecutionPlanningNodeParams& params,
+                                             const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("execution_planning", options);
   impl_ = std::make_unique<ExecutionPlanningNodeState>(*node_, params);
-  node_->log().info("selecting targets for /afford/task among /afford/reachable; requests on /afford/reach_request");
+  node_->log().info(
+      "selecting targets for /afford/task among /afford/reachable; requests on /afford/reach_request");
 }
 
 ExecutionPlanningNode::~ExecutionPlanningNode() = default;
@@ -341,7 +359,8 @@ void ExecutionPlanningNode::on_outcome(std::function<void(const TaskOutcome&)> c
 std::uint64_t ExecutionPlanningNode::run(std::uint64_t max_tasks) {
   node_->set_state(dds::NodeState::Running);
   std::uint64_t settled = 0;
-  while (!stop_ && !dds::shutdown_requested() && (max_tasks == 0 || settled < max_tasks)) settled += impl_->step();
+  while (!stop_ && !dds::shutdown_requested() && (max_tasks == 0 || settled < max_tasks))
+    settled += impl_->step();
   node_->log().info("settled {} task(s)", settled);
   return settled;
 }

@@ -18,7 +18,8 @@ std::vector<std::string> hierarchy_labels(const std::string& path) {
   }
   // A list of rules, or a map with the list under `affordances` (as the hierarchy reads them).
   const YAML::Node list = root.IsSequence() ? root : (root.IsMap() ? root["affordances"] : YAML::Node());
-  require_input(list && list.IsSequence(), path + ": neither a list of affordance rules nor an 'affordances' list");
+  require_input(list && list.IsSequence(),
+                path + ": neither a list of affordance rules nor an 'affordances' list");
   std::vector<std::string> labels;
   for (const auto& rule : list) {
     const YAML::Node label = rule["label"];

@@ -13,7 +13,9 @@ std::string fixed(double v, int digits = 2) {
   return text;
 }
 
-std::string point(const Eigen::Vector3d& p) { return "(" + fixed(p.x()) + ", " + fixed(p.y()) + ", " + fixed(p.z()) + ")"; }
+std::string point(const Eigen::Vector3d& p) {
+  return "(" + fixed(p.x()) + ", " + fixed(p.y()) + ", " + fixed(p.z()) + ")";
+}
 
 Selection refuse(SelectionStatus status, std::string reason) {
   Selection s;
@@ -22,7 +24,8 @@ Selection refuse(SelectionStatus status, std::string reason) {
   return s;
 }
 
-const EndEffectorReach* reach_of(const std::vector<EndEffectorReach>& stability, const std::string& end_effector) {
+const EndEffectorReach* reach_of(const std::vector<EndEffectorReach>& stability,
+                                 const std::string& end_effector) {
   for (const auto& s : stability) {
     if (s.end_effector == end_effector) return &s;
   }
@@ -33,35 +36,42 @@ const EndEffectorReach* reach_of(const std::vector<EndEffectorReach>& stability,
 
 bool is_bimanual(const std::string& label) { return label.rfind("Bi-", 0) == 0; }
 
-Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task& task, const geometry::Pose3& X_WB,
-                 const SelectionParams& params, const std::vector<Tried>& tried) {
+Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task& task,
+                 const geometry::Pose3& X_WB, const SelectionParams& params,
+                 const std::vector<Tried>& tried) {
   // The task itself.
-  if (task.label.empty()) return refuse(SelectionStatus::InvalidRequest, "task '" + task.request_id + "': no affordance_label");
+  if (task.label.empty())
+    return refuse(SelectionStatus::InvalidRequest, "task '" + task.request_id + "': no affordance_label");
   const bool bimanual = is_bimanual(task.label);
   for (const auto& e : task.end_effectors) {
     if (e != params.left_hand && e != params.right_hand) {
-      return refuse(SelectionStatus::InvalidRequest, "task '" + task.request_id + "': unknown end effector '" + e +
-                                                         "' (known: " + params.left_hand + ", " + params.right_hand + ")");
+      return refuse(SelectionStatus::InvalidRequest,
+                    "task '" + task.request_id + "': unknown end effector '" + e +
+                        "' (known: " + params.left_hand + ", " + params.right_hand + ")");
     }
   }
   if (bimanual && !task.end_effectors.empty() && task.end_effectors.size() != 2) {
     return refuse(SelectionStatus::InvalidRequest, "task '" + task.request_id + "': " + task.label +
                                                        " is bimanual and needs both hands, got " +
-                                                       std::to_string(task.end_effectors.size()) + " end effector(s)");
+                                                       std::to_string(task.end_effectors.size()) +
+                                                       " end effector(s)");
   }
   if (task.use_region && !(task.region_min.allFinite() && task.region_max.allFinite() &&
                            (task.region_min.array() <= task.region_max.array()).all())) {
-    return refuse(SelectionStatus::InvalidRequest, "task '" + task.request_id + "': region_min " + point(task.region_min) +
-                                                       " is not below region_max " + point(task.region_max));
+    return refuse(SelectionStatus::InvalidRequest, "task '" + task.request_id + "': region_min " +
+                                                       point(task.region_min) + " is not below region_max " +
+                                                       point(task.region_max));
   }
-  if (!(std::isfinite(params.hip_height) && std::isfinite(params.shoulder_height) && params.hip_height <= params.shoulder_height &&
-        std::isfinite(params.height_falloff) && params.height_falloff >= 0.0)) {
-    return refuse(SelectionStatus::InvalidRequest, "selection: hip_height " + fixed(params.hip_height) + " must not exceed shoulder_height " +
+  if (!(std::isfinite(params.hip_height) && std::isfinite(params.shoulder_height) &&
+        params.hip_height <= params.shoulder_height && std::isfinite(params.height_falloff) &&
+        params.height_falloff >= 0.0)) {
+    return refuse(SelectionStatus::InvalidRequest, "selection: hip_height " + fixed(params.hip_height) +
+                                                       " must not exceed shoulder_height " +
                                                        fixed(params.shoulder_height) + ", height_falloff " +
                                                        fixed(params.height_falloff) + " must be >= 0");
   }
-  const bool by_body = std::find(params.body_height_labels.begin(), params.body_height_labels.end(), task.label) !=
-                       params.body_height_labels.end();
+  const bool by_body = std::find(params.body_height_labels.begin(), params.body_height_labels.end(),
+                                 task.label) != params.body_height_labels.end();
   std::vector<std::string> allowed = task.end_effectors;
   if (allowed.empty()) allowed = {params.left_hand, params.right_hand};
 
@@ -78,7 +88,8 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
   const geometry::Pose3 X_BW = X_WB.inverse();
   const auto near_tried = [&](const std::vector<geometry::Pose3>& poses) {
     for (const auto& t : tried) {
-      if (!poses.empty() && (poses[0].translation() - t.position).norm() < params.exclusion_radius) return true;
+      if (!poses.empty() && (poses[0].translation() - t.position).norm() < params.exclusion_radius)
+        return true;
     }
     return false;
   };
@@ -86,8 +97,9 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
     return std::any_of(tried.begin(), tried.end(), [&](const Tried& t) { return t.hypothesis_id == id; });
   };
   // One place: its poses, certainty and stability.
-  const auto consider = [&](std::size_t i, std::size_t sample, const std::vector<geometry::Pose3>& poses, double certainty,
-                            double existence, const std::vector<EndEffectorReach>& stability) {
+  const auto consider = [&](std::size_t i, std::size_t sample, const std::vector<geometry::Pose3>& poses,
+                            double certainty, double existence,
+                            const std::vector<EndEffectorReach>& stability) {
     bool inside = true;
     for (std::size_t k = 0; k < (bimanual ? 2u : 1u) && task.use_region; ++k) {
       const Eigen::Vector3d p = poses[k].translation();
@@ -145,7 +157,8 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
     }
     if (!belief) continue;
     if (h.samples.empty()) {
-      if (was_tried(h.id) || h.end_effector_poses.size() < hands || near_tried(h.end_effector_poses)) continue;
+      if (was_tried(h.id) || h.end_effector_poses.size() < hands || near_tried(h.end_effector_poses))
+        continue;
       ++with_label;
       consider(i, 0, h.end_effector_poses, belief->certainty, belief->existence, h.stability);
       continue;
@@ -173,24 +186,26 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
                       (seen.empty() ? "" : " (labels seen: " + seen + ")"));
   }
   if (in_region == 0) {
-    return refuse(SelectionStatus::NoHypothesis, std::to_string(with_label) + " hypotheses afford '" + task.label +
-                                                     "' but none lies inside the region " + point(task.region_min) +
-                                                     " .. " + point(task.region_max));
+    return refuse(SelectionStatus::NoHypothesis, std::to_string(with_label) + " hypotheses afford '" +
+                                                     task.label + "' but none lies inside the region " +
+                                                     point(task.region_min) + " .. " +
+                                                     point(task.region_max));
   }
   if (scored.empty()) {
     std::string hands;
     for (const auto& e : bimanual ? std::vector<std::string>{params.left_hand, params.right_hand} : allowed)
       hands += (hands.empty() ? "" : bimanual ? " and " : " or ") + e;
-    return refuse(SelectionStatus::NotReachable, std::to_string(in_region) + " hypotheses afford '" + task.label +
-                                                     "' but none is reachable by " + hands + " (best stability " +
-                                                     fixed(best_unreachable, 3) + ")");
+    return refuse(SelectionStatus::NotReachable, std::to_string(in_region) + " hypotheses afford '" +
+                                                     task.label + "' but none is reachable by " + hands +
+                                                     " (best stability " + fixed(best_unreachable, 3) + ")");
   }
   const auto better = [&](const Scored& a, const Scored& b) {
     if (a.score != b.score) return a.score > b.score;
     const bool ha = hypotheses[a.index].hotspot, hb = hypotheses[b.index].hotspot;
     if (ha != hb) return ha;
     if (a.distance != b.distance) return a.distance < b.distance;
-    if (hypotheses[a.index].id != hypotheses[b.index].id) return hypotheses[a.index].id < hypotheses[b.index].id;
+    if (hypotheses[a.index].id != hypotheses[b.index].id)
+      return hypotheses[a.index].id < hypotheses[b.index].id;
     return a.sample < b.sample;
   };
   const Scored& best = *std::min_element(scored.begin(), scored.end(), better);
@@ -208,8 +223,10 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
   out.candidates = scored.size();
   out.contact_primitive_ids = h.primitive_ids;
   for (std::size_t k = 0; k < best.hands.size(); ++k) {
-    const geometry::Pose3& grasp = h.samples.empty() ? h.end_effector_poses[k] : h.samples[best.sample].end_effector_poses[k];
-    const geometry::Pose3 back(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0, -params.pre_grasp_distance));
+    const geometry::Pose3& grasp =
+        h.samples.empty() ? h.end_effector_poses[k] : h.samples[best.sample].end_effector_poses[k];
+    const geometry::Pose3 back(Eigen::Quaterniond::Identity(),
+                               Eigen::Vector3d(0, 0, -params.pre_grasp_distance));
     out.targets.push_back({best.hands[k], grasp * back, grasp});
   }
   return out;

@@ -21,8 +21,8 @@ struct PointSet {
     return false;
   }
 };
-using KdTree =
-    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointSet>, PointSet, 3, std::uint32_t>;
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointSet>, PointSet,
+                                                   3, std::uint32_t>;
 
 Matrix6d diagonal(double rotation_variance, double position_variance) {
   Vector6d d;
@@ -55,7 +55,8 @@ bool CameraModel::sees(const Pose3& X_WC, const Eigen::Vector3d& p_W) const {
   const Eigen::Vector3d p_C = X_WC.inverse() * p_W;
   if (!(p_C.z() >= min_depth && p_C.z() <= max_depth)) return false;
   const double u = fx * p_C.x() / p_C.z() + cx, v = fy * p_C.y() / p_C.z() + cy;
-  return u >= border - 0.5 && u < double(width) - 0.5 - border && v >= border - 0.5 && v < double(height) - 0.5 - border;
+  return u >= border - 0.5 && u < double(width) - 0.5 - border && v >= border - 0.5 &&
+         v < double(height) - 0.5 - border;
 }
 
 void FusionParams::validate() const {
@@ -72,13 +73,15 @@ void FusionParams::validate() const {
   require_in(position_gate, 1e-9, inf, "position_gate");
   require_in(orientation_gate, 1e-9, inf, "orientation_gate");
   require_in(removal_threshold, 0.0, 1.0, "removal_threshold");
-  require_input(confirm_region_observations >= 1, "hypothesis_fusion: confirm_region_observations must be at least 1");
+  require_input(confirm_region_observations >= 1,
+                "hypothesis_fusion: confirm_region_observations must be at least 1");
   require_in(visibility_radius, 0.0, inf, "visibility_radius");
   require_in(extent_noise, 0.0, 10.0, "extent_noise");
   require_in(existence.a11, 0.0, 1.0, "existence.a11");
   require_in(existence.b22, 0.0, 1.0, "existence.b22");
   require_in(existence.detection_probability, 0.0, 1.0, "existence.detection_probability");
-  require_input(camera.width > 0 && camera.height > 0, "hypothesis_fusion: camera.width and camera.height must be positive");
+  require_input(camera.width > 0 && camera.height > 0,
+                "hypothesis_fusion: camera.width and camera.height must be positive");
   require_in(camera.fx, 1e-9, inf, "camera.fx");
   require_in(camera.fy, 1e-9, inf, "camera.fy");
   require_in(camera.min_depth, 0.0, inf, "camera.min_depth");
@@ -100,7 +103,8 @@ const AffordanceBelief* Hypothesis::belief(const std::string& label) const {
 
 Fusion::Fusion(const FusionParams& params) : params_(params) {
   params_.validate();
-  r_ = diagonal(std::pow(params_.measurement_sigma_rotation, 2), std::pow(params_.measurement_sigma_position, 2));
+  r_ = diagonal(std::pow(params_.measurement_sigma_rotation, 2),
+                std::pow(params_.measurement_sigma_position, 2));
   p0_ = diagonal(std::pow(params_.initial_sigma_rotation, 2), std::pow(params_.initial_sigma_position, 2));
   q_rate_ << Eigen::Vector3d::Constant(std::pow(params_.process_sigma_rotation, 2)),
       Eigen::Vector3d::Constant(std::pow(params_.process_sigma_position, 2));
@@ -114,7 +118,8 @@ Matrix6d Fusion::measurement_noise(const Eigen::Vector3d& p_W, const std::option
   const Eigen::Matrix3d r_wc = X_WC->rotation_matrix();
   Matrix6d r = r_;
   r.bottomRightCorner<3, 3>() =
-      r_wc * Eigen::Vector3d(lateral * lateral, lateral * lateral, depth * depth).asDiagonal() * r_wc.transpose();
+      r_wc * Eigen::Vector3d(lateral * lateral, lateral * lateral, depth * depth).asDiagonal() *
+      r_wc.transpose();
   return r;
 }
 
@@ -125,9 +130,9 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
   FusionStats stats;
   stats.observations = observations.size();
   for (const auto& o : observations) {
-    require_input(o.X_AE.size() == 1 || o.X_AE.size() == 2,
-                  "hypothesis_fusion: an observation has " + std::to_string(o.X_AE.size()) +
-                      " end effectors; one or two expected");
+    require_input(o.X_AE.size() == 1 || o.X_AE.size() == 2, "hypothesis_fusion: an observation has " +
+                                                                std::to_string(o.X_AE.size()) +
+                                                                " end effectors; one or two expected");
   }
 
   std::vector<Eigen::Vector3d> positions(observations.size());
@@ -151,7 +156,8 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
       const Hypothesis& hyp = hypotheses_[h];
       const double dt = std::clamp(time - hyp.last_update, 0.0, params_.max_dt);
       const Eigen::Vector3d& t_h = hyp.X_WA().translation();
-      Matrix6d s = hyp.filter.covariance() + Matrix6d(q_rate_.asDiagonal()) * dt + measurement_noise(t_h, X_WC);
+      Matrix6d s =
+          hyp.filter.covariance() + Matrix6d(q_rate_.asDiagonal()) * dt + measurement_noise(t_h, X_WC);
       s.bottomRightCorner<3, 3>() += extent_variance * hyp.spread;
       const Eigen::Matrix3d s_t = s.bottomRightCorner<3, 3>(), s_r = s.topLeftCorner<3, 3>();
       const double radius = 3.0 * std::sqrt(s_t.cwiseAbs().rowwise().sum().maxCoeff());
@@ -165,7 +171,8 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
       // frame's observations are taken from (the sphere of visibility_radius, or the gate when
       // larger) and over every rotation (the ball of radius pi).
       const double region = std::max(params_.visibility_radius, radius);
-      const double log_other = -std::log(kBall * region * region * region) - std::log(kBall * M_PI * M_PI * M_PI);
+      const double log_other =
+          -std::log(kBall * region * region * region) - std::log(kBall * M_PI * M_PI * M_PI);
       const Eigen::Quaterniond r_h_inv = hyp.X_WA().rotation().conjugate();
       for (const auto& [i, d2] : in_sphere) {
         const ActionObservation& o = observations[i];
@@ -238,14 +245,16 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
         it->streams |= bit;
       }
       for (std::size_t k = 0; k < old_beliefs; ++k) {
-        if (!seen[k] && (hyp.beliefs[k].streams & bit)) hyp.beliefs[k].existence.step(false, hmm.detection_probability, hmm);
+        if (!seen[k] && (hyp.beliefs[k].streams & bit))
+          hyp.beliefs[k].existence.step(false, hmm.detection_probability, hmm);
       }
       ++stats.matched;
       continue;
     }
     // 4. Should it have been seen?
-    const bool from_this_stream = std::any_of(hyp.beliefs.begin(), hyp.beliefs.end(),
-                                              [&](const AffordanceBelief& b) { return (b.streams & bit) != 0; });
+    const bool from_this_stream =
+        std::any_of(hyp.beliefs.begin(), hyp.beliefs.end(),
+                    [&](const AffordanceBelief& b) { return (b.streams & bit) != 0; });
     if (!from_this_stream || observations.empty()) continue;
     const Eigen::Vector3d& t_h = hyp.X_WA().translation();
     if (params_.use_camera_frustum && X_WC && !params_.camera.sees(*X_WC, t_h)) continue;
@@ -256,9 +265,10 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
     // A region (an action of several samples, a patch) seen once and missed where it should be
     // seen again was a fragment of a surface perception split differently since (a region it
     // sees steadily is matched the next frame).
-    const bool fragment = hyp.spread.trace() > 0.0 && std::all_of(hyp.beliefs.begin(), hyp.beliefs.end(), [&](const AffordanceBelief& b) {
-      return b.observation_count < params_.confirm_region_observations;
-    });
+    const bool fragment = hyp.spread.trace() > 0.0 &&
+                          std::all_of(hyp.beliefs.begin(), hyp.beliefs.end(), [&](const AffordanceBelief& b) {
+                            return b.observation_count < params_.confirm_region_observations;
+                          });
     for (auto& b : hyp.beliefs) {
       if (fragment) {
         b.existence = Existence::with_probability(0.0);
@@ -292,8 +302,12 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
     if (o.affordances.empty()) continue;
     Matrix6d p0 = p0_;
     p0.bottomRightCorner<3, 3>() += extent_variance * o.spread;
-    Hypothesis hyp{next_id_++, PoseUkf(o.X_WA, p0, params_.ukf_alpha), o.X_AE, o.primitive_ids, {}, time, time, time,
-                   o.samples, o.spread, o.extent};
+    Hypothesis hyp{next_id_++, PoseUkf(o.X_WA, p0, params_.ukf_alpha),
+                   o.X_AE,     o.primitive_ids,
+                   {},         time,
+                   time,       time,
+                   o.samples,  o.spread,
+                   o.extent};
     for (const auto& a : o.affordances) {
       if (hyp.belief(a.label)) continue;
       AffordanceBelief b;
@@ -311,8 +325,9 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
 // ---- Building observations ----
 
 Pose3 action_frame(const std::vector<Pose3>& X_WE) {
-  require_input(X_WE.size() == 1 || X_WE.size() == 2,
-                "hypothesis_fusion: an affordance has " + std::to_string(X_WE.size()) + " end-effector poses; one or two expected");
+  require_input(X_WE.size() == 1 || X_WE.size() == 2, "hypothesis_fusion: an affordance has " +
+                                                          std::to_string(X_WE.size()) +
+                                                          " end-effector poses; one or two expected");
   if (X_WE.size() == 1) return X_WE[0];
   return Pose3(X_WE[0].rotation(), 0.5 * (X_WE[0].translation() + X_WE[1].translation()));
 }
@@ -345,7 +360,8 @@ Eigen::Quaterniond region_rotation(const std::vector<WorldSample>& members) {
 
 // An action from its samples: centroid, rotation, spread, extent; the samples in order. A grouped
 // action (numbered by the hierarchy) is framed by region_rotation, a single sample by its own.
-ActionObservation make_action(const AffordanceSample& first, const std::vector<WorldSample>& members, bool grouped) {
+ActionObservation make_action(const AffordanceSample& first, const std::vector<WorldSample>& members,
+                              bool grouped) {
   const std::size_t hands = first.X_FE.size();
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   std::size_t best = 0;
@@ -387,9 +403,9 @@ void observations_from_samples(const std::vector<AffordanceSample>& samples, con
   std::vector<std::vector<WorldSample>> members;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const AffordanceSample& s = samples[i];
-    require_input(s.X_FE.size() == 1 || s.X_FE.size() == 2,
-                  "hypothesis_fusion: affordance '" + s.label + "' has " + std::to_string(s.X_FE.size()) +
-                      " end-effector poses; one or two expected");
+    require_input(s.X_FE.size() == 1 || s.X_FE.size() == 2, "hypothesis_fusion: affordance '" + s.label +
+                                                                "' has " + std::to_string(s.X_FE.size()) +
+                                                                " end-effector poses; one or two expected");
     WorldSample w{Pose3(), {}, s.certainty};
     for (std::size_t e = 0; e < s.X_FE.size(); ++e) w.X_WE[e] = X_WF * s.X_FE[e];
     w.X_WA = s.X_FE.size() == 1 ? w.X_WE[0] : action_frame({w.X_WE[0], w.X_WE[1]});
@@ -400,9 +416,9 @@ void observations_from_samples(const std::vector<AffordanceSample>& samples, con
       if (!inserted) {
         const AffordanceSample& f = samples[first[k]];
         require_input(f.label == s.label && f.X_FE.size() == s.X_FE.size(),
-                      "hypothesis_fusion: action " + std::to_string(s.action) + " has samples of '" + f.label + "' (" +
-                          std::to_string(f.X_FE.size()) + " hands) and of '" + s.label + "' (" +
-                          std::to_string(s.X_FE.size()) + " hands); an action is one label");
+                      "hypothesis_fusion: action " + std::to_string(s.action) + " has samples of '" +
+                          f.label + "' (" + std::to_string(f.X_FE.size()) + " hands) and of '" + s.label +
+                          "' (" + std::to_string(s.X_FE.size()) + " hands); an action is one label");
       }
     }
     if (k == members.size()) first.push_back(i), members.emplace_back();
@@ -414,8 +430,8 @@ void observations_from_samples(const std::vector<AffordanceSample>& samples, con
 
 void Fusion::restore(std::vector<Hypothesis> hypotheses, std::uint64_t next_id) {
   for (const auto& h : hypotheses) {
-    require_input(h.id < next_id, "snapshot: hypothesis id " + std::to_string(h.id) + " is not below next_id " +
-                                      std::to_string(next_id));
+    require_input(h.id < next_id, "snapshot: hypothesis id " + std::to_string(h.id) +
+                                      " is not below next_id " + std::to_string(next_id));
   }
   hypotheses_ = std::move(hypotheses);
   next_id_ = next_id;

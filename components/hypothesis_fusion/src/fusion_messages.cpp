@@ -8,7 +8,9 @@
 
 namespace afford::hypothesis_fusion {
 
-double to_seconds(const builtin_interfaces::msg::Time& stamp) { return double(stamp.sec()) + 1e-9 * double(stamp.nanosec()); }
+double to_seconds(const builtin_interfaces::msg::Time& stamp) {
+  return double(stamp.sec()) + 1e-9 * double(stamp.nanosec());
+}
 
 void set_seconds(builtin_interfaces::msg::Time& stamp, double seconds) {
   const double whole = std::floor(seconds);
@@ -23,8 +25,9 @@ AffordanceSample from_msg(const afford_msgs::msg::Affordance& in, const dds::Aff
   AffordanceSample s;
   require_input(!in.label().empty(), "affordance: label is empty");
   s.label = in.label();
-  require_input(std::isfinite(in.certainty()) && in.certainty() >= 0.0 && in.certainty() <= 1.0,
-                "affordance '" + s.label + "': certainty " + std::to_string(in.certainty()) + " is not in [0, 1]");
+  require_input(
+      std::isfinite(in.certainty()) && in.certainty() >= 0.0 && in.certainty() <= 1.0,
+      "affordance '" + s.label + "': certainty " + std::to_string(in.certainty()) + " is not in [0, 1]");
   s.certainty = in.certainty();
   s.source = in.source();
   s.X_FE = poses.of(in);
@@ -41,7 +44,8 @@ void to_msg(const Hypothesis& in, afford_msgs::msg::Hypothesis& out) {
     for (int c = 0; c < 6; ++c) out.pose().covariance()[std::size_t(6 * r + c)] = ros(r, c);
   }
   out.end_effector_poses().resize(in.X_AE.size());
-  for (std::size_t i = 0; i < in.X_AE.size(); ++i) dds::to_msg(in.X_WA() * in.X_AE[i], out.end_effector_poses()[i]);
+  for (std::size_t i = 0; i < in.X_AE.size(); ++i)
+    dds::to_msg(in.X_WA() * in.X_AE[i], out.end_effector_poses()[i]);
   out.extent().x(in.extent.x());
   out.extent().y(in.extent.y());
   out.extent().z(in.extent.z());
@@ -59,7 +63,8 @@ void to_msg(const Hypothesis& in, afford_msgs::msg::Hypothesis& out) {
     for (const auto& b : in.beliefs) certainty = std::max(certainty, b.certainty);
     add_sample(in.X_AE, certainty);
   }
-  out.primitive_ids().assign(in.primitive_ids.begin(), in.primitive_ids.begin() + std::min<std::size_t>(2, in.primitive_ids.size()));
+  out.primitive_ids().assign(in.primitive_ids.begin(),
+                             in.primitive_ids.begin() + std::min<std::size_t>(2, in.primitive_ids.size()));
   out.affordances().resize(in.beliefs.size());
   for (std::size_t i = 0; i < in.beliefs.size(); ++i) {
     const AffordanceBelief& b = in.beliefs[i];

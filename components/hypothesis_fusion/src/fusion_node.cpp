@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <chrono>
-#include <limits>
 #include <condition_variable>
 #include <deque>
 #include <filesystem>
+#include <limits>
 #include <mutex>
 #include <optional>
 
@@ -13,11 +13,11 @@
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/domain_messages.hpp"
 #include "afford/dds/input.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/hypothesis_fusion/fusion_messages.hpp"
 #include "afford/hypothesis_fusion/snapshot.hpp"
-#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
@@ -36,7 +36,8 @@ const FusionNodeParams& checked(const FusionNodeParams& p) {
                   "inputs: unknown input '" + i + "' (affordances, learned_grasps or patches)");
   }
   require_input(!p.world_frame.empty(), "world_frame: must not be empty");
-  require_input(p.snapshot_period > 0.0, "snapshot_period: " + std::to_string(p.snapshot_period) + " must be positive");
+  require_input(p.snapshot_period > 0.0,
+                "snapshot_period: " + std::to_string(p.snapshot_period) + " must be positive");
   if (!p.camera_pose.empty()) geometry::pose_from_vector(p.camera_pose, "camera_pose");
   p.fusion.validate();
   p.patch_heuristics.validate();
@@ -56,27 +57,32 @@ struct FusionNodeState {
         fusion(params.fusion),
         tf(node, params.tf),
         hypotheses_writer(node.participant(), dds::ports::kHypotheses) {
-    if (!params.camera_pose.empty()) static_X_WC = geometry::pose_from_vector(params.camera_pose, "camera_pose");
+    if (!params.camera_pose.empty())
+      static_X_WC = geometry::pose_from_vector(params.camera_pose, "camera_pose");
     restore();
-    pose_reader.emplace(node.participant(), dds::ports::kCameraPose,
-                        [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
-                          on_pose(m, info);
-                        },
-                        node.error_handler());
+    pose_reader.emplace(
+        node.participant(), dds::ports::kCameraPose,
+        [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
+          on_pose(m, info);
+        },
+        node.error_handler());
     if (uses(params, "affordances")) {
-      affordances_reader.emplace(node.participant(), dds::ports::kAffordances,
-                                 [this](afford_msgs::msg::AffordanceArray& m, const auto&) { offer(m, inbox.affordances); },
-                                 node.error_handler());
+      affordances_reader.emplace(
+          node.participant(), dds::ports::kAffordances,
+          [this](afford_msgs::msg::AffordanceArray& m, const auto&) { offer(m, inbox.affordances); },
+          node.error_handler());
     }
     if (uses(params, "learned_grasps")) {
-      learned_reader.emplace(node.participant(), dds::ports::kLearnedGrasps,
-                             [this](afford_msgs::msg::AffordanceArray& m, const auto&) { offer(m, inbox.learned); },
-                             node.error_handler());
+      learned_reader.emplace(
+          node.participant(), dds::ports::kLearnedGrasps,
+          [this](afford_msgs::msg::AffordanceArray& m, const auto&) { offer(m, inbox.learned); },
+          node.error_handler());
     }
     if (uses(params, "patches")) {
-      patches_reader.emplace(node.participant(), dds::ports::kPatches,
-                             [this](afford_msgs::msg::SurfacePatchArray& m, const auto&) { offer(m, inbox.patches); },
-                             node.error_handler());
+      patches_reader.emplace(
+          node.participant(), dds::ports::kPatches,
+          [this](afford_msgs::msg::SurfacePatchArray& m, const auto&) { offer(m, inbox.patches); },
+          node.error_handler());
     }
   }
 
@@ -116,7 +122,8 @@ struct FusionNodeState {
   // Takes the waiting frame with the oldest stamp; false when none arrives within `timeout`.
   bool take(std::chrono::milliseconds timeout) {
     std::unique_lock<std::mutex> lock(inbox.mutex);
-    if (!inbox.ready.wait_for(lock, timeout, [&] { return inbox.affordances || inbox.learned || inbox.patches; })) {
+    if (!inbox.ready.wait_for(lock, timeout,
+                              [&] { return inbox.affordances || inbox.learned || inbox.patches; })) {
       return false;
     }
     double best = std::numeric_limits<double>::infinity();
@@ -135,7 +142,9 @@ struct FusionNodeState {
   }
 
   static const char* topic(unsigned stream) {
-    return stream == 0 ? dds::ports::kAffordances.topic : stream == 1 ? dds::ports::kLearnedGrasps.topic : dds::ports::kPatches.topic;
+    return stream == 0   ? dds::ports::kAffordances.topic
+           : stream == 1 ? dds::ports::kLearnedGrasps.topic
+                         : dds::ports::kPatches.topic;
   }
 
   // X_WF of a frame: identity in the world frame, else from /tf at the stamp, else the camera pose.
@@ -143,8 +152,9 @@ struct FusionNodeState {
                                             const std::optional<geometry::Pose3>& X_WC) {
     const std::string& frame_id = header.frame_id();
     if (frame_id.empty() || frame_id == params.world_frame) return geometry::Pose3();
-    if (auto X = tf.lookup(params.world_frame, frame_id, tf::to_ns(header.stamp().sec(), header.stamp().nanosec()),
-                           std::string(topic(stream)) + "'s frame; using /afford/camera/pose or camera_pose")) {
+    if (auto X =
+            tf.lookup(params.world_frame, frame_id, tf::to_ns(header.stamp().sec(), header.stamp().nanosec()),
+                      std::string(topic(stream)) + "'s frame; using /afford/camera/pose or camera_pose")) {
       return X;
     }
     return X_WC;
@@ -158,31 +168,35 @@ struct FusionNodeState {
     const std::optional<geometry::Pose3> X_WF = frame_pose(header, X_WC);
     if (!X_WF) {
       node.count("frames_rejected");
-      node.report_error(std::string(topic(stream)) + ": frame_id '" + header.frame_id() + "' is not the world frame '" +
-                        params.world_frame + "' and no camera pose is known (publish /tf, /afford/camera/pose or set "
+      node.report_error(std::string(topic(stream)) + ": frame_id '" + header.frame_id() +
+                        "' is not the world frame '" + params.world_frame +
+                        "' and no camera pose is known (publish /tf, /afford/camera/pose or set "
                         "camera_pose); frame not fused");
       return;
     }
     observations.clear();
     if (stream == 2) {
       patches.clear();
-      dds::for_each_decoded(node, dds::ports::kPatches.topic, patches_in.patches(),
-                            [&](const auto& pm) { patches.push_back(dds::from_msg(pm)); }, "patch skipped");
+      dds::for_each_decoded(
+          node, dds::ports::kPatches.topic, patches_in.patches(),
+          [&](const auto& pm) { patches.push_back(dds::from_msg(pm)); }, "patch skipped");
       // The heuristics compare normals with up in the patches' own frame (world up seen from F).
       const Eigen::Vector3d up_F = X_WF->rotation().conjugate() * Eigen::Vector3d::UnitZ();
-      observations_from_patches(patches, up_F, params.patch_heuristics, afford_msgs::msg::Affordance_Constants::SOURCE_PATCH,
-                                *X_WF, observations);
+      observations_from_patches(patches, up_F, params.patch_heuristics,
+                                afford_msgs::msg::Affordance_Constants::SOURCE_PATCH, *X_WF, observations);
     } else {
       samples.clear();
       pose_table.assign(affordances_in);
-      dds::for_each_decoded(node, topic(stream), affordances_in.affordances(),
-                            [&](const auto& am) { samples.push_back(from_msg(am, pose_table)); }, "affordance skipped");
+      dds::for_each_decoded(
+          node, topic(stream), affordances_in.affordances(),
+          [&](const auto& am) { samples.push_back(from_msg(am, pose_table)); }, "affordance skipped");
       observations_from_samples(samples, *X_WF, observations);
     }
     const FusionStats stats = fusion.step(t, observations, X_WC, stream);
     publish(header);
     save(false);
-    const auto us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+    const auto us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
     node.count("frames_processed");
     node.count("observations", stats.observations);
     node.count("matched", stats.matched);
@@ -192,10 +206,11 @@ struct FusionNodeState {
     node.count("removed", stats.removed);
     node.set_counter("hypotheses", stats.hypotheses);
     node.set_counter("fuse_us", std::uint64_t(us));
-    node.log().debug("{}: {} observations -> {} matched, {} new, {} duplicates, {} missed, {} removed; {} hypotheses "
-                     "in {:.1f} ms",
-                     topic(stream), stats.observations, stats.matched, stats.created, stats.duplicates, stats.missed,
-                     stats.removed, stats.hypotheses, us / 1000.0);
+    node.log().debug(
+        "{}: {} observations -> {} matched, {} new, {} duplicates, {} missed, {} removed; {} hypotheses "
+        "in {:.1f} ms",
+        topic(stream), stats.observations, stats.matched, stats.created, stats.duplicates, stats.missed,
+        stats.removed, stats.hypotheses, us / 1000.0);
   }
 
   // The snapshot of an earlier run, if any; published at once for the state topic's late joiners.
@@ -205,8 +220,10 @@ struct FusionNodeState {
       Snapshot s = load_snapshot(params.snapshot_file, params.fusion.ukf_alpha);
       const std::size_t n = s.hypotheses.size();
       fusion.restore(std::move(s.hypotheses), s.next_id);
-      node.log().info("restored {} hypotheses from {} (saved {:.1f} s ago)", n, params.snapshot_file,
-                      std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() - s.saved_at);
+      node.log().info(
+          "restored {} hypotheses from {} (saved {:.1f} s ago)", n, params.snapshot_file,
+          std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
+              s.saved_at);
       node.set_counter("restored", n);
       std_msgs::msg::Header header;
       dds::set_stamp(header.stamp(), std::chrono::system_clock::now());
@@ -224,8 +241,9 @@ struct FusionNodeState {
     if (!force && now - last_save < std::chrono::duration<double>(params.snapshot_period)) return;
     last_save = now;
     try {
-      save_snapshot(fusion, params.snapshot_file,
-                    std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
+      save_snapshot(
+          fusion, params.snapshot_file,
+          std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count());
       node.count("snapshots_saved");
     } catch (const InvalidInput& e) {
       node.count("snapshot_errors");

@@ -18,10 +18,13 @@ double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }  // namespace
 
 void PatchHeuristicParams::validate() const {
-  for (const auto& [name, value] : {std::pair<const char*, double>{"kappa_flat", kappa_flat}, {"place_area", place_area},
-                                    {"orientation_epsilon", orientation_epsilon}, {"hand_span", hand_span}}) {
-    require_input(std::isfinite(value) && value > 0.0,
-                  std::string("patch_heuristics.") + name + ": " + std::to_string(value) + " must be a positive number");
+  for (const auto& [name, value] : {std::pair<const char*, double>{"kappa_flat", kappa_flat},
+                                    {"place_area", place_area},
+                                    {"orientation_epsilon", orientation_epsilon},
+                                    {"hand_span", hand_span}}) {
+    require_input(std::isfinite(value) && value > 0.0, std::string("patch_heuristics.") + name + ": " +
+                                                           std::to_string(value) +
+                                                           " must be a positive number");
   }
   require_input(threshold > 0.0 && threshold <= 1.0,
                 "patch_heuristics.threshold: " + std::to_string(threshold) + " must be in (0, 1]");
@@ -37,7 +40,8 @@ PatchAffordances patch_affordances(const domain::SurfacePatch& patch, const Eige
   }
   const double tilt = angle_between(patch.normal, up);  // 0: facing up
   const bool convex = patch.kappa_min < -params.kappa_flat;
-  const bool flat = std::abs(patch.kappa_min) <= params.kappa_flat && std::abs(patch.kappa_max) <= params.kappa_flat;
+  const bool flat =
+      std::abs(patch.kappa_min) <= params.kappa_flat && std::abs(patch.kappa_max) <= params.kappa_flat;
   PatchAffordances a;
   // Graspability: convex, upper hemisphere (normal within pi/2 of up: not_gamma_r at pi/2), small
   // enough for the hand.
@@ -68,11 +72,13 @@ void observations_from_patches(const std::vector<domain::SurfacePatch>& patches,
     const Eigen::Vector3d n = (X_WF.rotation() * patch.normal).normalized();
     o.spread = 0.25 * patch.radius * patch.radius * (Eigen::Matrix3d::Identity() - n * n.transpose());
     o.extent = Eigen::Vector3d(patch.radius, patch.radius, 0.0);
-    if (patch.primitive_id != domain::SurfacePatch::kNoPrimitive) o.primitive_ids.push_back(patch.primitive_id);
+    if (patch.primitive_id != domain::SurfacePatch::kNoPrimitive)
+      o.primitive_ids.push_back(patch.primitive_id);
     const PatchAffordances a = patch_affordances(patch, up_F, params);
     if (std::max({a.grasp, a.push, a.place}) >= params.threshold) {
       o.X_AE[0] = patch.local_curvature_frame.inverse() * patch_hand_pose(patch);
-      for (const auto& [label, c] : {std::pair<const char*, double>{"G", a.grasp}, {"Ps", a.push}, {"Sp", a.place}}) {
+      for (const auto& [label, c] :
+           {std::pair<const char*, double>{"G", a.grasp}, {"Ps", a.push}, {"Sp", a.place}}) {
         if (c >= params.threshold) o.affordances.push_back({label, c, source});
       }
     }

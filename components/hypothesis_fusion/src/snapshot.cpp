@@ -40,7 +40,8 @@ class Writer {
 
 class Reader {
  public:
-  Reader(const std::string& bytes, std::size_t at, const std::string& path) : bytes_(bytes), at_(at), path_(path) {}
+  Reader(const std::string& bytes, std::size_t at, const std::string& path)
+      : bytes_(bytes), at_(at), path_(path) {}
   template <class T>
   T get(const std::string& field) {
     if (bytes_.size() - at_ < sizeof(T)) {
@@ -70,7 +71,8 @@ class Reader {
     const Eigen::Quaterniond q(v[6], v[3], v[4], v[5]);
     // Written from unit quaternions in double precision: anything else is corruption.
     if (std::abs(q.norm() - 1.0) > 1e-9) {
-      throw InvalidInput(path_ + ": " + field + " rotation is not a unit quaternion (norm " + std::to_string(q.norm()) + ")");
+      throw InvalidInput(path_ + ": " + field + " rotation is not a unit quaternion (norm " +
+                         std::to_string(q.norm()) + ")");
     }
     return Pose3(q.normalized(), Eigen::Vector3d(v[0], v[1], v[2]));
   }
@@ -157,15 +159,15 @@ Snapshot load_snapshot(const std::string& path, double ukf_alpha) {
   Reader header(bytes, 8, path);
   const auto version = header.get<std::uint32_t>("version");
   if (version != kSnapshotVersion) {
-    throw InvalidInput(path + ": snapshot version " + std::to_string(version) + ", this build reads version " +
-                       std::to_string(kSnapshotVersion));
+    throw InvalidInput(path + ": snapshot version " + std::to_string(version) +
+                       ", this build reads version " + std::to_string(kSnapshotVersion));
   }
   header.get<std::uint32_t>("reserved");
   const auto payload = header.get<std::uint64_t>("payload size");
   const auto sum = header.get<std::uint64_t>("checksum");
   if (payload != bytes.size() - kHeaderBytes) {
-    throw InvalidInput(path + ": truncated or padded: the header says " + std::to_string(payload) + " payload bytes, the file has " +
-                       std::to_string(bytes.size() - kHeaderBytes));
+    throw InvalidInput(path + ": truncated or padded: the header says " + std::to_string(payload) +
+                       " payload bytes, the file has " + std::to_string(bytes.size() - kHeaderBytes));
   }
   if (payload_checksum(bytes) != sum) throw InvalidInput(path + ": checksum mismatch (the file is corrupt)");
 
@@ -182,20 +184,31 @@ Snapshot load_snapshot(const std::string& path, double ukf_alpha) {
   s.hypotheses.reserve(count);
   for (std::uint64_t i = 0; i < count; ++i) {
     const std::string at = "hypothesis " + std::to_string(i);
-    Hypothesis h{r.get<std::uint64_t>(at + " id"), PoseUkf(Pose3(), Matrix6d::Identity(), ukf_alpha), {}, {}, {}, 0, 0, 0,
-                 {}, Eigen::Matrix3d::Zero(), Eigen::Vector3d::Zero()};
+    Hypothesis h{r.get<std::uint64_t>(at + " id"),
+                 PoseUkf(Pose3(), Matrix6d::Identity(), ukf_alpha),
+                 {},
+                 {},
+                 {},
+                 0,
+                 0,
+                 0,
+                 {},
+                 Eigen::Matrix3d::Zero(),
+                 Eigen::Vector3d::Zero()};
     const Pose3 mean = r.pose(at + " mean");
     Matrix6d P;
     for (int row = 0; row < 6; ++row)
       for (int c = 0; c < 6; ++c) P(row, c) = r.number(at + " covariance");
     if (!P.isApprox(P.transpose(), 1e-9) || P.diagonal().minCoeff() < 0.0) {
-      throw InvalidInput(path + ": " + at + " (id " + std::to_string(h.id) + ") covariance is not symmetric with a non-negative diagonal");
+      throw InvalidInput(path + ": " + at + " (id " + std::to_string(h.id) +
+                         ") covariance is not symmetric with a non-negative diagonal");
     }
     h.filter = PoseUkf(mean, P, ukf_alpha);
     const std::uint32_t ne = r.count(at + " end-effector count", 7 * 8, 2);
     for (std::uint32_t k = 0; k < ne; ++k) h.X_AE.push_back(r.pose(at + " end effector"));
     const std::uint32_t np = r.count(at + " primitive count", 4, 2);
-    for (std::uint32_t k = 0; k < np; ++k) h.primitive_ids.push_back(r.get<std::uint32_t>(at + " primitive id"));
+    for (std::uint32_t k = 0; k < np; ++k)
+      h.primitive_ids.push_back(r.get<std::uint32_t>(at + " primitive id"));
     const std::uint32_t nb = r.count(at + " belief count", 4 + 1 + 8 + 8 + 4 + 4, 1024);
     for (std::uint32_t k = 0; k < nb; ++k) {
       AffordanceBelief b;
@@ -204,8 +217,9 @@ Snapshot load_snapshot(const std::string& path, double ukf_alpha) {
       b.certainty = r.number(at + " belief certainty");
       const double p = r.number(at + " belief existence");
       if (b.certainty < 0.0 || b.certainty > 1.0 || p < 0.0 || p > 1.0) {
-        throw InvalidInput(path + ": " + at + " belief '" + b.label + "': certainty " + std::to_string(b.certainty) +
-                           " or existence " + std::to_string(p) + " outside [0, 1]");
+        throw InvalidInput(path + ": " + at + " belief '" + b.label + "': certainty " +
+                           std::to_string(b.certainty) + " or existence " + std::to_string(p) +
+                           " outside [0, 1]");
       }
       b.existence = Existence::with_probability(p);
       b.observation_count = r.get<std::uint32_t>(at + " belief observation_count");
@@ -220,7 +234,8 @@ Snapshot load_snapshot(const std::string& path, double ukf_alpha) {
       ActionSample sample;
       sample.certainty = r.number(at + " sample certainty");
       if (sample.certainty < 0.0 || sample.certainty > 1.0) {
-        throw InvalidInput(path + ": " + at + " sample certainty " + std::to_string(sample.certainty) + " outside [0, 1]");
+        throw InvalidInput(path + ": " + at + " sample certainty " + std::to_string(sample.certainty) +
+                           " outside [0, 1]");
       }
       for (std::uint32_t e = 0; e < ne; ++e) sample.X_AE.push_back(r.pose(at + " sample end effector"));
       h.samples.push_back(std::move(sample));
@@ -233,7 +248,9 @@ Snapshot load_snapshot(const std::string& path, double ukf_alpha) {
     for (int k = 0; k < 3; ++k) h.extent[k] = r.number(at + " extent");
     s.hypotheses.push_back(std::move(h));
   }
-  if (!r.done()) throw InvalidInput(path + ": " + std::to_string(bytes.size() - r.at()) + " bytes after the last hypothesis");
+  if (!r.done())
+    throw InvalidInput(path + ": " + std::to_string(bytes.size() - r.at()) +
+                       " bytes after the last hypothesis");
   return s;
 }
 

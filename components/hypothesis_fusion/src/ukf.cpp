@@ -18,7 +18,8 @@ void keep_spd(Matrix6d& p, double floor) {
   p = 0.5 * (p + p.transpose());
 }
 
-PoseUkf::PoseUkf(const Pose3& mean, const Matrix6d& covariance, double alpha) : mean_(mean), covariance_(covariance) {
+PoseUkf::PoseUkf(const Pose3& mean, const Matrix6d& covariance, double alpha)
+    : mean_(mean), covariance_(covariance) {
   require_input(alpha > 0.0 && alpha <= 1.0, "ukf alpha " + std::to_string(alpha) + " is not in (0, 1]");
   const double d = 6.0, lambda = (alpha * alpha - 1.0) * d;
   sqrt_d_lambda_ = std::sqrt(d + lambda);
@@ -34,7 +35,8 @@ void PoseUkf::propagate_static(const Matrix6d& process_noise) {
 }
 
 template <int M, class Measurement>
-void PoseUkf::update(const Measurement& h, const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, M>& r) {
+void PoseUkf::update(const Measurement& h, const Eigen::Matrix<double, M, 1>& y,
+                     const Eigen::Matrix<double, M, M>& r) {
   using VectorM = Eigen::Matrix<double, M, 1>;
   Eigen::LLT<Matrix6d> llt(covariance_);
   AFFORD_DEMAND(llt.info() == Eigen::Success);  // keep_spd() holds this between steps

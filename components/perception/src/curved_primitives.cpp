@@ -1,8 +1,8 @@
 #include "afford/perception/curved_primitives.hpp"
 
 #include <pcl/ModelCoefficients.h>
-#include <pcl/console/print.h>
 #include <pcl/PointIndices.h>
+#include <pcl/console/print.h>
 #include <pcl/sample_consensus/method_types.h>
 #include <pcl/sample_consensus/model_types.h>
 #include <pcl/segmentation/sac_segmentation.h>
@@ -17,7 +17,9 @@
 namespace afford::perception {
 namespace {
 
-bool finite(const pcl::PointXYZRGBA& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+bool finite(const pcl::PointXYZRGBA& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
 
 Eigen::Vector3f at(const cloud::Cloud& c, std::uint32_t i) {
   const auto& p = c.points[i];
@@ -27,7 +29,8 @@ Eigen::Vector3f at(const cloud::Cloud& c, std::uint32_t i) {
 // Normal at pixel i: the smallest principal direction of its (2 step + 1)^2 window, over the
 // neighbours that are depth-continuous with it (Theta), oriented towards the camera. Differences
 // of single neighbours are too noisy on a Kinect (1.5 mm noise over 6 mm baselines: ~15 deg).
-bool pixel_normal(const cloud::Cloud& c, const DepthModel& model, std::uint32_t i, int step, Eigen::Vector3f& n) {
+bool pixel_normal(const cloud::Cloud& c, const DepthModel& model, std::uint32_t i, int step,
+                  Eigen::Vector3f& n) {
   const int w = int(c.points.width), h = int(c.points.height);
   const int u = int(i % w), v = int(i / w);
   const float z = c.points[i].z;
@@ -62,8 +65,8 @@ struct Sample {
   std::size_t stride = 1;
 };
 
-Sample make_sample(const cloud::Cloud& c, const DepthModel& depth_model, const std::vector<std::uint32_t>& pixels,
-                   const CurvedPrimitiveParams& p) {
+Sample make_sample(const cloud::Cloud& c, const DepthModel& depth_model,
+                   const std::vector<std::uint32_t>& pixels, const CurvedPrimitiveParams& p) {
   Sample s;
   s.stride = std::max<std::size_t>(1, (pixels.size() + p.max_sample_points - 1) / p.max_sample_points);
   for (std::size_t k = 0; k < pixels.size(); k += s.stride) {
@@ -81,7 +84,8 @@ Sample make_sample(const cloud::Cloud& c, const DepthModel& depth_model, const s
 Sample make_sample(const SurfaceGeometry& surface, const std::vector<std::uint32_t>& samples,
                    const CurvedPrimitiveParams& p) {
   Sample s;
-  const std::size_t every = std::max<std::size_t>(1, (samples.size() + p.max_sample_points - 1) / p.max_sample_points);
+  const std::size_t every =
+      std::max<std::size_t>(1, (samples.size() + p.max_sample_points - 1) / p.max_sample_points);
   for (std::size_t k = 0; k < samples.size(); k += every) {
     const SurfacePoint& q = surface.points[samples[k]];
     s.points->push_back(pcl::PointXYZ(q.position.x(), q.position.y(), q.position.z()));
@@ -157,8 +161,8 @@ struct CrossSection {
   double circle_rms = 0.0, crease_rms = 0.0;
 };
 
-CrossSection cross_section(const cloud::Cloud& c, const std::vector<std::uint32_t>& inliers, const Eigen::Vector3d& point,
-                           const Eigen::Vector3d& axis, double radius) {
+CrossSection cross_section(const cloud::Cloud& c, const std::vector<std::uint32_t>& inliers,
+                           const Eigen::Vector3d& point, const Eigen::Vector3d& axis, double radius) {
   CrossSection out;
   const std::size_t n = inliers.size();
   if (n < 20) return out;
@@ -214,7 +218,8 @@ CrossSection cross_section(const cloud::Cloud& c, const std::vector<std::uint32_
 
 bool fit_cylinder(const cloud::Cloud& cloud, const std::vector<std::uint32_t>& pixels,
                   const CurvedPrimitiveParams& params, CurvedPrimitive& out) {
-  const Fit fit = ransac(cloud, make_sample(cloud, DepthModel(), pixels, params), pixels, pcl::SACMODEL_CYLINDER, params);
+  const Fit fit =
+      ransac(cloud, make_sample(cloud, DepthModel(), pixels, params), pixels, pcl::SACMODEL_CYLINDER, params);
   if (!fit.ok || fit.coefficients.size() != 7) return false;
   out.type = CurvedPrimitive::Type::Cylinder;
   out.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
@@ -420,8 +425,9 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
   auto& grow = ws.grow;
   for (std::size_t index : order) {
     std::vector<std::uint32_t>& pixels = segments[index];
-    pixels.erase(std::remove_if(pixels.begin(), pixels.end(), [&](std::uint32_t i) { return bool(claimed[i]); }),
-                 pixels.end());
+    pixels.erase(
+        std::remove_if(pixels.begin(), pixels.end(), [&](std::uint32_t i) { return bool(claimed[i]); }),
+        pixels.end());
     if (pixels.size() < params_.min_segment_points) continue;
     {
       // A flat segment (the leftovers of a plane: a table's border strips) holds no cylinder or
@@ -459,10 +465,13 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
       if (!fit.ok || fit.coefficients.size() != 7 || fit.inliers.size() < needed) return Fit{};
       primitive.type = CurvedPrimitive::Type::Cylinder;
       primitive.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
-      primitive.axis = Eigen::Vector3d(fit.coefficients[3], fit.coefficients[4], fit.coefficients[5]).normalized();
+      primitive.axis =
+          Eigen::Vector3d(fit.coefficients[3], fit.coefficients[4], fit.coefficients[5]).normalized();
       primitive.radius = fit.coefficients[6];
-      const CrossSection section = cross_section(cloud, fit.inliers, primitive.point, primitive.axis, primitive.radius);
-      if (section.crease_rms < params_.max_crease_ratio * section.circle_rms) return Fit{};  // a crease, not a cylinder
+      const CrossSection section =
+          cross_section(cloud, fit.inliers, primitive.point, primitive.axis, primitive.radius);
+      if (section.crease_rms < params_.max_crease_ratio * section.circle_rms)
+        return Fit{};  // a crease, not a cylinder
       return fit;
     };
     auto try_sphere = [&]() {

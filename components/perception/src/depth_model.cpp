@@ -18,8 +18,9 @@ DepthModel::DepthModel(const DepthModelParams& params)
 
 DepthModel::DepthModel(double near, double far, double step) : near_(near), far_(far), step_(step) {
   if (!(near > 0.0) || !(far > near) || !(step > 0.0)) {
-    throw InvalidInput("depth model: need 0 < near < far and a positive step; got near = " + std::to_string(near) +
-                       " m, far = " + std::to_string(far) + " m, step = " + std::to_string(step) + " 1/m");
+    throw InvalidInput(
+        "depth model: need 0 < near < far and a positive step; got near = " + std::to_string(near) +
+        " m, far = " + std::to_string(far) + " m, step = " + std::to_string(step) + " 1/m");
   }
   max_layer_ = static_cast<std::int32_t>(std::lround((1.0 / near_ - 1.0 / far_) / step_));
 }
@@ -30,9 +31,9 @@ DepthModel DepthModel::from_step(double near, double far, double inverse_depth_s
 
 DepthModel DepthModel::fit(std::vector<double> depths, double resolution, double near, double far,
                            Quantization quantization) {
-  depths.erase(std::remove_if(depths.begin(), depths.end(),
-                              [](double z) { return !(std::isfinite(z) && z > 0.0); }),
-               depths.end());
+  depths.erase(
+      std::remove_if(depths.begin(), depths.end(), [](double z) { return !(std::isfinite(z) && z > 0.0); }),
+      depths.end());
   std::sort(depths.begin(), depths.end());
   depths.erase(std::unique(depths.begin(), depths.end()), depths.end());
   // A truncated value stands for the middle of the interval above it.

@@ -15,7 +15,9 @@ struct OccupancyMap::Impl {
 };
 
 OccupancyMap::OccupancyMap(const OccupancyParams& params) : params_(params) {
-  require_input(params_.resolution > 0.0 && std::isfinite(params_.resolution), "occupancy: resolution must be a positive number of metres, got " + std::to_string(params_.resolution));
+  require_input(
+      params_.resolution > 0.0 && std::isfinite(params_.resolution),
+      "occupancy: resolution must be a positive number of metres, got " + std::to_string(params_.resolution));
   require_input(params_.pixel_stride >= 1, "occupancy: pixel_stride must be >= 1");
   impl_ = std::make_unique<Impl>(params_.resolution);
 }
@@ -42,8 +44,8 @@ std::size_t OccupancyMap::insert(const cloud::Cloud& cloud, const geometry::Pose
   }
   if (scan.size() == 0) return 0;
   // discretize: one ray per end cell, the usual speed-up for dense clouds.
-  impl_->tree.insertPointCloud(scan, octomap::point3d(float(t.x()), float(t.y()), float(t.z())), params_.max_range,
-                               false, true);
+  impl_->tree.insertPointCloud(scan, octomap::point3d(float(t.x()), float(t.y()), float(t.z())),
+                               params_.max_range, false, true);
   return scan.size();
 }
 
@@ -80,9 +82,11 @@ std::vector<std::int8_t> OccupancyMap::serialize() const {
   return std::vector<std::int8_t>(bytes.begin(), bytes.end());
 }
 
-OccupancyMap OccupancyMap::deserialize(const std::string& id, double resolution, const std::vector<std::int8_t>& data) {
+OccupancyMap OccupancyMap::deserialize(const std::string& id, double resolution,
+                                       const std::vector<std::int8_t>& data) {
   if (id != tree_type()) {
-    throw InvalidInput("octomap: id '" + id + "' is not supported (expected '" + std::string(tree_type()) + "')");
+    throw InvalidInput("octomap: id '" + id + "' is not supported (expected '" + std::string(tree_type()) +
+                       "')");
   }
   if (!(resolution > 0.0) || !std::isfinite(resolution)) {
     throw InvalidInput("octomap: resolution " + std::to_string(resolution) + " is not a positive number");

@@ -8,13 +8,13 @@
 #include "afford/common/error.hpp"
 #include "afford/common/memory.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/dds/input.hpp"
 #include "afford/dds/newest_first.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
-#include "afford/dds/domain_messages.hpp"
 #include "afford/perception/perception_messages.hpp"
-#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
@@ -40,25 +40,30 @@ struct PerceptionNodeState {
         primitives_writer(node.participant(), dds::ports::kPrimitives),
         patches_writer(node.participant(), dds::ports::kPatches),
         occupancy_writer(node.participant(), dds::ports::kOccupancy),
-        points_reader(node.participant(), dds::ports::kCameraPoints,
-                      [this](sensor_msgs::msg::PointCloud2& m, const auto&) { on_points(m); }, node.error_handler()),
-        imu_reader(node.participant(), dds::ports::kCameraImu,
-                   [this](sensor_msgs::msg::Imu& m, const auto&) { on_imu(m); }, node.error_handler()),
-        pose_reader(node.participant(), dds::ports::kCameraPose,
-                    [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
-                      on_pose(m, info);
-                    },
-                    node.error_handler()) {
+        points_reader(
+            node.participant(), dds::ports::kCameraPoints,
+            [this](sensor_msgs::msg::PointCloud2& m, const auto&) { on_points(m); }, node.error_handler()),
+        imu_reader(
+            node.participant(), dds::ports::kCameraImu,
+            [this](sensor_msgs::msg::Imu& m, const auto&) { on_imu(m); }, node.error_handler()),
+        pose_reader(
+            node.participant(), dds::ports::kCameraPose,
+            [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
+              on_pose(m, info);
+            },
+            node.error_handler()) {
     occupancy_thread = std::thread([this] { occupancy_loop(); });
   }
   ~PerceptionNodeState() { stop_occupancy(); }
 
   void on_points(sensor_msgs::msg::PointCloud2& m) { clouds.offer(m, node); }
   void on_imu(sensor_msgs::msg::Imu& m) {
-    const Eigen::Vector3d a(m.linear_acceleration().x(), m.linear_acceleration().y(), m.linear_acceleration().z());
+    const Eigen::Vector3d a(m.linear_acceleration().x(), m.linear_acceleration().y(),
+                            m.linear_acceleration().z());
     if (!a.allFinite() || a.norm() < 1e-6) {
       node.count("bad_inputs");
-      node.report_error("/afford/camera/imu: linear_acceleration is not a finite non-zero vector; sample ignored");
+      node.report_error(
+          "/afford/camera/imu: linear_acceleration is not a finite non-zero vector; sample ignored");
       return;
     }
     std::lock_guard<std::mutex> lock(mutex);
@@ -66,7 +71,8 @@ struct PerceptionNodeState {
     imu_time = std::chrono::steady_clock::now();
   }
   void on_pose(geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
-    const auto X_WC = dds::decode_pose(node, m.pose(), dds::ports::kCameraPose.topic, "keeping the previous pose");
+    const auto X_WC =
+        dds::decode_pose(node, m.pose(), dds::ports::kCameraPose.topic, "keeping the previous pose");
     if (!X_WC) return;
     if (!pose_owner.admit(node, dds::ports::kCameraPose.topic, info, pose_reader)) return;
     std::lock_guard<std::mutex> lock(mutex);
@@ -96,10 +102,10 @@ struct PerceptionNodeState {
     auto& patches = patches_message.patches();
     patches.clear();
     for (const auto& patch : frame.patches) {
-      const bool finite = patch.centroid.allFinite() && patch.normal.allFinite() && std::isfinite(patch.area) &&
-                          std::isfinite(patch.radius) && std::isfinite(patch.kappa_max) &&
-                          std::isfinite(patch.kappa_min) && patch.direction_max.allFinite() &&
-                          patch.direction_min.allFinite();
+      const bool finite = patch.centroid.allFinite() && patch.normal.allFinite() &&
+                          std::isfinite(patch.area) && std::isfinite(patch.radius) &&
+                          std::isfinite(patch.kappa_max) && std::isfinite(patch.kappa_min) &&
+                          patch.direction_max.allFinite() && patch.direction_min.allFinite();
       if (!finite) {
         ++dropped;
         continue;
@@ -134,8 +140,9 @@ struct PerceptionNodeState {
     }
     return_free_memory();
     node.count("buffers_released");
-    node.log().info("released the buffers grown by an outsized cloud of {:.1f} MB (over twice the recent ones)",
-                    double(grown_for) / 1e6);
+    node.log().info(
+        "released the buffers grown by an outsized cloud of {:.1f} MB (over twice the recent ones)",
+        double(grown_for) / 1e6);
   }
   void process_message() {
     std::optional<Eigen::Vector3d> accel;
@@ -143,15 +150,17 @@ struct PerceptionNodeState {
     std::string world_frame;
     {
       std::lock_guard<std::mutex> lock(mutex);
-      if (accelerometer_C && std::chrono::steady_clock::now() - imu_time < kImuMaxAge) accel = accelerometer_C;
+      if (accelerometer_C && std::chrono::steady_clock::now() - imu_time < kImuMaxAge)
+        accel = accelerometer_C;
       if (topic_X_WC) X_WC = *topic_X_WC, world_frame = topic_world_frame;
     }
     std_msgs::msg::Header header = message.header();
     // /tf first: the world frame <- the cloud's frame at the cloud's stamp.
     const std::string& world = pipeline.params().world_frame;
     if (!header.frame_id().empty() && header.frame_id() != world) {
-      const auto X = tf.lookup(world, header.frame_id(), tf::to_ns(header.stamp().sec(), header.stamp().nanosec()),
-                               "camera pose of /afford/camera/points; using /afford/camera/pose or camera_pose");
+      const auto X =
+          tf.lookup(world, header.frame_id(), tf::to_ns(header.stamp().sec(), header.stamp().nanosec()),
+                    "camera pose of /afford/camera/points; using /afford/camera/pose or camera_pose");
       if (X) X_WC = *X, world_frame = world;
     }
     const bool world_known = !world_frame.empty() || !pipeline.params().camera_pose.empty();
@@ -160,7 +169,8 @@ struct PerceptionNodeState {
       dds::to_cloud_message(message, cloud_message);
       cloud::decode(cloud_message, cloud);
       // Beyond 10 km is no measurement (the bound primitive_fault applies to results too).
-      if (const std::size_t far = cloud::invalidate_beyond(cloud, 1e4f); far > 0) node.count("implausible_points", far);
+      if (const std::size_t far = cloud::invalidate_beyond(cloud, 1e4f); far > 0)
+        node.count("implausible_points", far);
     } catch (const InvalidInput& e) {
       node.count("bad_inputs");
       node.report_error(std::string("/afford/camera/points: ") + e.what() + "; published no primitives");
@@ -172,7 +182,8 @@ struct PerceptionNodeState {
     ++frames;
     if (!frame.organized.empty()) {
       node.count("clouds_organized");
-      if (node.counter("clouds_organized") == 1) node.log().info("/afford/camera/points: {}", frame.organized);
+      if (node.counter("clouds_organized") == 1)
+        node.log().info("/afford/camera/points: {}", frame.organized);
     }
     if (frame.rejected.empty()) maybe_update_occupancy(header, X_WC);
     if (!frame.rejected.empty()) {
@@ -182,15 +193,17 @@ struct PerceptionNodeState {
     publish(header, frame);
     node.count("frames_processed");
     const auto& t = frame.times;
-    const std::pair<const char*, double> stages[] = {{"planes", t.planes},   {"curved", t.curved},
+    const std::pair<const char*, double> stages[] = {{"planes", t.planes},     {"curved", t.curved},
                                                      {"describe", t.describe}, {"surface", t.surface},
-                                                     {"patches", t.patches}, {"total", t.total}};
-    for (const auto& [name, ms] : stages) node.set_counter(std::string("stage_us_") + name, std::uint64_t(ms * 1000.0));
+                                                     {"patches", t.patches},   {"total", t.total}};
+    for (const auto& [name, ms] : stages)
+      node.set_counter(std::string("stage_us_") + name, std::uint64_t(ms * 1000.0));
     node.log().debug(
-        "frame: {} primitives, {} patches, up from {}; ms: planes {:.1f} curved {:.1f} describe {:.1f} surface {:.1f} "
+        "frame: {} primitives, {} patches, up from {}; ms: planes {:.1f} curved {:.1f} describe {:.1f} "
+        "surface {:.1f} "
         "patches {:.1f} total {:.1f}",
-        frame.primitives.size(), frame.patches.size(), to_string(frame.up_source), t.planes, t.curved, t.describe,
-        t.surface, t.patches, t.total);
+        frame.primitives.size(), frame.patches.size(), to_string(frame.up_source), t.planes, t.curved,
+        t.describe, t.surface, t.patches, t.total);
   }
 
   // Hands every occupancy_every-th accepted cloud to the occupancy thread, unless it is still
@@ -226,8 +239,10 @@ struct PerceptionNodeState {
       } catch (const std::exception& e) {
         node.report_error(std::string("occupancy update failed: ") + e.what());
       }
-      node.set_counter("stage_us_occupancy",
-                       std::uint64_t(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count()));
+      node.set_counter(
+          "stage_us_occupancy",
+          std::uint64_t(
+              std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count()));
       std::lock_guard<std::mutex> lock(occupancy_mutex);
       occupancy_pending = false;
       if (occupancy_release) {
@@ -289,8 +304,8 @@ struct PerceptionNodeState {
 PerceptionNode::PerceptionNode(const PerceptionParams& params, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("perception", options);
   impl_ = std::make_unique<PerceptionNodeState>(*node_, params);
-  node_->log().info("listening on {}; publishing {}, {}, {}", dds::ports::kCameraPoints.topic, dds::ports::kPrimitives.topic,
-                    dds::ports::kPatches.topic, dds::ports::kOccupancy.topic);
+  node_->log().info("listening on {}; publishing {}, {}, {}", dds::ports::kCameraPoints.topic,
+                    dds::ports::kPrimitives.topic, dds::ports::kPatches.topic, dds::ports::kOccupancy.topic);
 }
 
 PerceptionNode::~PerceptionNode() = default;

@@ -29,8 +29,8 @@ PerceptionPipeline::PerceptionPipeline(const PerceptionParams& params)
       surface_estimator_(params.surface, model_),
       patcher_(params.patches) {
   if (!params_.up.empty()) {
-    require_input(params_.up.size() == 3, "perception: up must have 3 values (x y z), got " +
-                                              std::to_string(params_.up.size()));
+    require_input(params_.up.size() == 3,
+                  "perception: up must have 3 values (x y z), got " + std::to_string(params_.up.size()));
     const Eigen::Vector3d u(params_.up[0], params_.up[1], params_.up[2]);
     require_input(u.allFinite() && u.norm() > 1e-9, "perception: up must be a finite non-zero vector");
     configured_up_ = u.normalized();
@@ -46,8 +46,8 @@ geometry::Pose3 PerceptionPipeline::configured_camera_pose() const {
 std::size_t PerceptionPipeline::retained_bytes() const {
   std::size_t bytes = planes_.labels.capacity() * sizeof(std::int32_t) +
                       planes_.layers.capacity() * sizeof(std::int32_t) +
-                      surface_.points.capacity() * sizeof(SurfacePoint) + plane_mask_.capacity() + taken_.capacity() +
-                      primitive_of_pixel_.capacity() * sizeof(std::uint32_t) +
+                      surface_.points.capacity() * sizeof(SurfacePoint) + plane_mask_.capacity() +
+                      taken_.capacity() + primitive_of_pixel_.capacity() * sizeof(std::uint32_t) +
                       organized_.points.points.capacity() * sizeof(pcl::PointXYZRGBA);
   for (const auto& plane : planes_.planes) bytes += plane.pixels.capacity() * sizeof(std::uint32_t);
   return bytes;
@@ -75,8 +75,9 @@ void PerceptionPipeline::release_plated_veil_pixels(std::size_t first) {
   for (std::size_t r = 0; r < first; ++r) {
     auto& pixels = planes_.planes[r].pixels;
     if (!planes_.planes[r].veil) continue;
-    pixels.erase(std::remove_if(pixels.begin(), pixels.end(), [&](std::uint32_t i) { return taken_[i] == kPlated; }),
-                 pixels.end());
+    pixels.erase(
+        std::remove_if(pixels.begin(), pixels.end(), [&](std::uint32_t i) { return taken_[i] == kPlated; }),
+        pixels.end());
   }
 }
 
@@ -125,7 +126,8 @@ void PerceptionPipeline::absorb_flat_curved(const cloud::Cloud& cloud, std::size
   curved_.erase(absorbed, curved_.end());
 }
 
-void PerceptionPipeline::process(const cloud::Cloud& cloud, const std::optional<Eigen::Vector3d>& accelerometer_C,
+void PerceptionPipeline::process(const cloud::Cloud& cloud,
+                                 const std::optional<Eigen::Vector3d>& accelerometer_C,
                                  const geometry::Pose3& X_WC, PerceptionFrame& out) {
   out.primitives.clear();
   out.patches.clear();
@@ -246,7 +248,8 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
       s.kappa_min = s.kappa_max = 0.0f;
       s.variation = 0.0f;
       const double spacing = double(surface_.stride) * q.z / focal;
-      s.footprint = float(spacing * spacing / std::max(0.2, std::abs(R.col(2).dot(s.position.cast<double>().normalized()))));
+      s.footprint = float(spacing * spacing /
+                          std::max(0.2, std::abs(R.col(2).dot(s.position.cast<double>().normalized()))));
       s.valid = true;
     }
     out.times.surface += ms_since(t);

@@ -45,7 +45,8 @@ void set_moments(const Sums& sums, PlaneRegion& plane) {
 }  // namespace
 
 PlaneRegion fit_plane(const std::vector<Eigen::Vector3d>& points) {
-  if (points.size() < 3) throw InvalidInput("fit_plane: " + std::to_string(points.size()) + " points; need 3");
+  if (points.size() < 3)
+    throw InvalidInput("fit_plane: " + std::to_string(points.size()) + " points; need 3");
   Sums s;
   for (const auto& p : points) s.add(p.x(), p.y(), p.z());
   PlaneRegion r;
@@ -67,17 +68,17 @@ struct PlaneWorkspace {
     std::uint32_t begin = 0, end = 0;  // its cells: grown[begin, end), in the order they joined
   };
   std::vector<Cell> cells;
-  std::vector<std::uint32_t> order;          // planar cells, flattest first
-  std::vector<std::uint32_t> grown;          // the regions' cells, region after region
+  std::vector<std::uint32_t> order;  // planar cells, flattest first
+  std::vector<std::uint32_t> grown;  // the regions' cells, region after region
   std::vector<Region> regions, merged;
   std::vector<std::int32_t> parent, region_of_cell, merged_index, cell_owner;
-  std::vector<std::uint8_t> touching;        // regions x regions: touching on the cell grid
+  std::vector<std::uint8_t> touching;                     // regions x regions: touching on the cell grid
   std::vector<std::uint32_t> merged_cells, merged_begin;  // each merged region's cells, flat
   std::vector<std::array<std::int32_t, 4>> ring;
   std::vector<int> cell_of_column, cell_of_row;
   std::vector<std::uint32_t> seeds;
   detail::PixelFifo frontier;
-  std::vector<std::uint8_t> full;            // per cell: every measured pixel labelled by the seeding
+  std::vector<std::uint8_t> full;  // per cell: every measured pixel labelled by the seeding
   std::vector<Sums> sums;
 };
 
@@ -125,10 +126,10 @@ class SegmentationFrame {
   void grow_regions();   // 2. regions grown on the cell grid from the flattest cells
   void merge_regions();  // 3. coplanar regions merged
   bool pass_growing_test(const Region& a, const Region& b) const;  // touching pieces, far away
-  void index_owners();   // 4. pixels: which regions own and surround each cell,
-  void seed_pixels();    //    the region cells' pixels within the plane band,
-  void flood_pixels();   //    a flood outwards from them
-  void fit_planes();     // 5. the planes from their pixels
+  void index_owners();  // 4. pixels: which regions own and surround each cell,
+  void seed_pixels();   //    the region cells' pixels within the plane band,
+  void flood_pixels();  //    a flood outwards from them
+  void fit_planes();    // 5. the planes from their pixels
 
  private:
   static constexpr std::int32_t kCrowded = -2;  // a cell surrounded by more than four regions
@@ -291,7 +292,8 @@ void SegmentationFrame::grow_regions() {
         const double allowed = std::min(std::max(max_angle, 3.0 * cell.normal_sigma), kMaxGrowAngle);
         if (cell.normal.dot(region.normal) < (allowed > max_angle ? std::cos(allowed) : cos_grow)) continue;
         const Eigen::Vector3d c_nb = cell.sums.centroid();
-        if (std::abs(region.normal.dot(c_nb) + region.d) > params_.max_plane_distance * sigma(cell.z)) continue;
+        if (std::abs(region.normal.dot(c_nb) + region.d) > params_.max_plane_distance * sigma(cell.z))
+          continue;
         cell.region = id;
         region.sums.add(cell.sums);
         grown.push_back(nb);
@@ -325,10 +327,15 @@ bool SegmentationFrame::one_cell_thin(const Region& region) const {
   for (std::uint32_t k = region.begin; k < region.end; ++k) {
     const std::uint32_t c = grown[k];
     const double x = double(c % cells_x), y = double(c / cells_x);
-    mx += x; my += y; mxx += x * x; myy += y * y; mxy += x * y;
+    mx += x;
+    my += y;
+    mxx += x * x;
+    myy += y * y;
+    mxy += x * y;
   }
   const double k = double(region.end - region.begin);
-  mx /= k; my /= k;
+  mx /= k;
+  my /= k;
   const double a = mxx / k - mx * mx, b = mxy / k - mx * my, e = myy / k - my * my;
   const double minor_variance = 0.5 * (a + e) - std::sqrt(0.25 * (a - e) * (a - e) + b * b);
   return minor_variance < 0.1;  // a line of cells, one wide
@@ -347,9 +354,10 @@ bool SegmentationFrame::pass_growing_test(const Region& a, const Region& b) cons
   const auto normal_variance = [](const Sums& sums) {
     return Sums::normal_variance(sums.principal().eigenvalues(), sums.n);
   };
-  const double allowed = std::min(std::max(params_.max_normal_angle_deg * M_PI / 180.0,
-                                           3.0 * std::sqrt(normal_variance(a.sums) + normal_variance(b.sums))),
-                                  kMaxGrowAngle);
+  const double allowed =
+      std::min(std::max(params_.max_normal_angle_deg * M_PI / 180.0,
+                        3.0 * std::sqrt(normal_variance(a.sums) + normal_variance(b.sums))),
+               kMaxGrowAngle);
   if (a.normal.dot(b.normal) < std::cos(allowed)) return false;
   const Eigen::Vector3d ca = a.sums.centroid(), cb = b.sums.centroid();
   return std::abs(a.normal.dot(cb) + a.d) <= params_.max_plane_distance * sigma(cb.z()) &&
@@ -372,10 +380,12 @@ void SegmentationFrame::merge_regions() {
       // two boxes' tops at the same height stay two.
       const bool apart = !touching[i * R + j];
       if (regions[i].normal.dot(regions[j].normal) < cos_merge) {
-        if (!apart && pass_growing_test(regions[i], regions[j])) parent[root(std::int32_t(j))] = root(std::int32_t(i));
+        if (!apart && pass_growing_test(regions[i], regions[j]))
+          parent[root(std::int32_t(j))] = root(std::int32_t(i));
         continue;
       }
-      const std::size_t cells_i = regions[i].end - regions[i].begin, cells_j = regions[j].end - regions[j].begin;
+      const std::size_t cells_i = regions[i].end - regions[i].begin,
+                        cells_j = regions[j].end - regions[j].begin;
       if (apart && std::min(cells_i, cells_j) < std::size_t(params_.merge_apart_min_cells)) continue;
       const Eigen::Vector3d ci = regions[i].sums.centroid(), cj = regions[j].sums.centroid();
       const bool offsets_agree = std::abs(regions[i].normal.dot(cj) + regions[i].d) <= params_.merge_offset &&
@@ -417,7 +427,8 @@ void SegmentationFrame::find_touching(std::size_t R) {
   // Regions touching on the cell grid (8-neighbourhood).
   region_of_cell.assign(cells.size(), -1);
   for (std::size_t r = 0; r < R; ++r) {
-    for (std::uint32_t k = regions[r].begin; k < regions[r].end; ++k) region_of_cell[grown[k]] = std::int32_t(r);
+    for (std::uint32_t k = regions[r].begin; k < regions[r].end; ++k)
+      region_of_cell[grown[k]] = std::int32_t(r);
   }
   touching.assign(R * R, 0);
   for (std::size_t c = 0; c < cells.size(); ++c) {
@@ -438,7 +449,8 @@ void SegmentationFrame::find_touching(std::size_t R) {
 void SegmentationFrame::index_owners() {
   cell_owner.assign(cells.size(), -1);
   for (std::size_t r = 0; r < merged.size(); ++r) {
-    for (std::uint32_t k = merged[r].begin; k < merged[r].end; ++k) cell_owner[merged_cells[k]] = std::int32_t(r);
+    for (std::uint32_t k = merged[r].begin; k < merged[r].end; ++k)
+      cell_owner[merged_cells[k]] = std::int32_t(r);
   }
   // The regions owning a cell or one of its 8 neighbours, up to four (kCrowded: more), and the
   // cell of each image column and row: the flood asks for every pixel it tests.
@@ -519,7 +531,8 @@ void SegmentationFrame::flood_pixels() {
   for (const std::uint32_t i : seeds) {
     const int u = int(i % std::uint32_t(width)), v = int(i / std::uint32_t(width));
     if ((u + 1 < width && out.labels[i + 1] < 0) || (u > 0 && out.labels[i - 1] < 0) ||
-        (v + 1 < height && out.labels[i + std::uint32_t(width)] < 0) || (v > 0 && out.labels[i - std::uint32_t(width)] < 0)) {
+        (v + 1 < height && out.labels[i + std::uint32_t(width)] < 0) ||
+        (v > 0 && out.labels[i - std::uint32_t(width)] < 0)) {
       frontier.push_back(i);
     }
   }
@@ -535,7 +548,8 @@ void SegmentationFrame::flood_pixels() {
         const Eigen::Vector3d qj(q.x, q.y, q.z);
         if (!detail::theta(layer, i, j)) {
           const Eigen::Vector3d& n = merged[r].normal;
-          const Eigen::Vector3d ray_i(pts[i].x / pts[i].z, pts[i].y / pts[i].z, 1.0), ray_j = qj / double(q.z);
+          const Eigen::Vector3d ray_i(pts[i].x / pts[i].z, pts[i].y / pts[i].z, 1.0),
+              ray_j = qj / double(q.z);
           const double zi = -merged[r].d / n.dot(ray_i), zj = -merged[r].d / n.dot(ray_j);
           const std::int32_t li = layer[i], lj = layer[j];
           const std::int32_t pi = model_.layer(zi), pj = model_.layer(zj);
@@ -615,7 +629,9 @@ void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& tak
   auto& stack = buffers.stack;
   auto& members = buffers.members;
   component.assign(pts.size(), -1);
-  auto free_at = [&](std::size_t i) { return taken[i] != kTaken && std::isfinite(pts[i].z) && component[i] < 0; };
+  auto free_at = [&](std::size_t i) {
+    return taken[i] != kTaken && std::isfinite(pts[i].z) && component[i] < 0;
+  };
   std::int32_t next = 0;
   for (std::size_t seed = 0; seed < pts.size(); ++seed) {
     if (!free_at(seed)) continue;
@@ -652,7 +668,9 @@ void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& tak
     Eigen::Vector3d n;
     double d = 0.0, mse = 0.0;
     sums.fit_plane(n, d, mse);
-    const auto distance = [&](std::uint32_t i) { return std::abs(n.dot(Eigen::Vector3d(pts[i].x, pts[i].y, pts[i].z)) + d); };
+    const auto distance = [&](std::uint32_t i) {
+      return std::abs(n.dot(Eigen::Vector3d(pts[i].x, pts[i].y, pts[i].z)) + d);
+    };
     // A few of its own points may stand off the plane — a valve's stem, seen at a slant behind
     // its hub, runs back to the wall: the points within twice max_rms of the plane are refitted,
     // up to three times, and the rest left out, when they are at most a tenth.
@@ -670,11 +688,15 @@ void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& tak
     if (!(std::sqrt(mse) <= params.max_rms)) continue;
     if (kept < own) {
       members.erase(std::remove_if(members.begin(), members.end(),
-                                   [&](std::uint32_t i) { return taken[i] != kVeil && !(distance(i) <= 2.0 * params.max_rms); }),
+                                   [&](std::uint32_t i) {
+                                     return taken[i] != kVeil && !(distance(i) <= 2.0 * params.max_rms);
+                                   }),
                     members.end());
     }
     if (kept < members.size()) {
-      const auto off_plane = [&](std::uint32_t i) { return taken[i] == kVeil && !(distance(i) <= params.max_rms); };
+      const auto off_plane = [&](std::uint32_t i) {
+        return taken[i] == kVeil && !(distance(i) <= params.max_rms);
+      };
       members.erase(std::remove_if(members.begin(), members.end(), off_plane), members.end());
       sums = detail::PointSums{};
       for (auto i : members) sums.add(pts[i].x, pts[i].y, pts[i].z);
@@ -682,7 +704,8 @@ void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& tak
     }
     const Eigen::Vector3d c = sums.centroid();
     if (n.dot(c) > 0.0) n = -n, d = -d;  // towards the camera
-    if (std::acos(std::clamp(-n.dot(c.normalized()), -1.0, 1.0)) > params.max_normal_view_deg * M_PI / 180.0) continue;
+    if (std::acos(std::clamp(-n.dot(c.normalized()), -1.0, 1.0)) > params.max_normal_view_deg * M_PI / 180.0)
+      continue;
     PlaneRegion r;
     r.normal = n;
     r.d = d;

@@ -14,15 +14,27 @@ struct PointSums {
 
   void add(double x, double y, double z) {
     n += 1;
-    sx += x; sy += y; sz += z;
-    sxx += x * x; sxy += x * y; sxz += x * z;
-    syy += y * y; syz += y * z; szz += z * z;
+    sx += x;
+    sy += y;
+    sz += z;
+    sxx += x * x;
+    sxy += x * y;
+    sxz += x * z;
+    syy += y * y;
+    syz += y * z;
+    szz += z * z;
   }
   void add(const PointSums& o) {
     n += o.n;
-    sx += o.sx; sy += o.sy; sz += o.sz;
-    sxx += o.sxx; sxy += o.sxy; sxz += o.sxz;
-    syy += o.syy; syz += o.syz; szz += o.szz;
+    sx += o.sx;
+    sy += o.sy;
+    sz += o.sz;
+    sxx += o.sxx;
+    sxy += o.sxy;
+    sxz += o.sxz;
+    syy += o.syy;
+    syz += o.syz;
+    szz += o.szz;
   }
   Eigen::Vector3d centroid() const { return Eigen::Vector3d(sx, sy, sz) / n; }
   Eigen::Matrix3d covariance() const {

@@ -30,7 +30,8 @@ double footprint(const Eigen::Vector3d& x, const Eigen::Vector3d& n, double foca
 
 // planar: share of the inliers within 2 sigma(z) of their least-squares plane (header). On a
 // fixed sample of at most 4000 inliers: a share estimated from 4000 draws is good to +-0.8 %.
-double planar_score(const cloud::Cloud& c, const std::vector<std::uint32_t>& pixels, const DescriptionParams& params) {
+double planar_score(const cloud::Cloud& c, const std::vector<std::uint32_t>& pixels,
+                    const DescriptionParams& params) {
   if (pixels.size() < 3) return 0.0;
   const std::size_t step = std::max<std::size_t>(1, pixels.size() / 4000);
   detail::PointSums sums;
@@ -63,8 +64,8 @@ double planar_score(const cloud::Cloud& c, const std::vector<std::uint32_t>& pix
 // of the same floor lies far "behind" it while it stays within the noise of the plane itself.
 // kMargin: 3 sigma of the depth noise at the point's depth, at least 1 cm.
 constexpr int kMarch = 12;  // [px]: ~2 cm at 1 m with a Kinect-class camera
-bool occluded_at(const cloud::Cloud& c, const cv::Mat& mask, int u0, int v0, int mu, int mv, const Eigen::Vector3d& n,
-                 const Eigen::Vector3d& o, const DescriptionParams& params) {
+bool occluded_at(const cloud::Cloud& c, const cv::Mat& mask, int u0, int v0, int mu, int mv,
+                 const Eigen::Vector3d& n, const Eigen::Vector3d& o, const DescriptionParams& params) {
   const int w = int(c.points.width), h = int(c.points.height);
   bool free_edge = false;
   const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
@@ -74,7 +75,8 @@ bool occluded_at(const cloud::Cloud& c, const cv::Mat& mask, int u0, int v0, int
       const int u = u0 + du[k] * step, v = v0 + dv[k] * step;
       if (u < 0 || v < 0 || u >= w || v >= h) break;
       const int lu = mu + du[k] * step, lv = mv + dv[k] * step;
-      if (lu >= 0 && lv >= 0 && lu < mask.cols && lv < mask.rows && mask.at<std::uint8_t>(lv, lu) != 0) continue;
+      if (lu >= 0 && lv >= 0 && lu < mask.cols && lv < mask.rows && mask.at<std::uint8_t>(lv, lu) != 0)
+        continue;
       const Eigen::Vector3d x = at(c, std::uint32_t(v) * std::uint32_t(w) + std::uint32_t(u));
       if (!x.allFinite() || x.norm() < 1e-6) continue;
       const Eigen::Vector3d ray = x.normalized();
@@ -130,7 +132,8 @@ std::vector<Eigen::Vector3d> plane_boundary(const cloud::Cloud& c, const std::ve
     const Eigen::Vector3d x_P = X_PC * at(c, pixel);
     if (!x_P.allFinite()) continue;
     plane_points.emplace_back(float(x_P.x()), float(x_P.y()));
-    point_occluded.push_back(occluded_at(c, mask, q.x - 1 + int(u0), q.y - 1 + int(v0), q.x, q.y, n, o, params));
+    point_occluded.push_back(
+        occluded_at(c, mask, q.x - 1 + int(u0), q.y - 1 + int(v0), q.x, q.y, n, o, params));
   }
   if (plane_points.size() < 3) return {};
   std::vector<cv::Point2f> simplified;
@@ -229,8 +232,8 @@ Primitive describe_plane(const cloud::Cloud& c, const PlaneRegion& region, const
   return p;
 }
 
-Primitive describe_curved(const cloud::Cloud& c, const CurvedPrimitive& curved, const DescriptionParams& params,
-                          double focal) {
+Primitive describe_curved(const cloud::Cloud& c, const CurvedPrimitive& curved,
+                          const DescriptionParams& params, double focal) {
   Primitive p;
   p.pixels = curved.pixels;
   p.inlier_count = std::uint32_t(curved.pixels.size());
@@ -269,8 +272,9 @@ Primitive describe_curved(const cloud::Cloud& c, const CurvedPrimitive& curved, 
       within += dist <= std::max(2.0 * sigma(params, x.z()), 0.003);
       area += footprint(x, (x - curved.point).normalized(), focal);
     }
-    p.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(-Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX()),
-                             curved.point);
+    p.pose = geometry::Pose3(
+        geometry::rotation_from_z_and_x_hint(-Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX()),
+        curved.point);
     p.extents = Eigen::Vector3d::Constant(2 * r);
     p.parameters = {curved.point.x(), curved.point.y(), curved.point.z(), r};
     p.spherical = curved.pixels.empty() ? 0.0 : double(within) / double(curved.pixels.size());
@@ -308,10 +312,14 @@ void describe_primitives(const cloud::Cloud& cloud, const PlaneSegmentation& pla
 
 const char* to_string(UpSource source) {
   switch (source) {
-    case UpSource::Imu: return "imu";
-    case UpSource::Configured: return "configured";
-    case UpSource::SupportPlane: return "support_plane";
-    case UpSource::None: return "none";
+    case UpSource::Imu:
+      return "imu";
+    case UpSource::Configured:
+      return "configured";
+    case UpSource::SupportPlane:
+      return "support_plane";
+    case UpSource::None:
+      return "none";
   }
   return "?";
 }
@@ -342,7 +350,8 @@ UpSource choose_up(const std::optional<Eigen::Vector3d>& accelerometer_C,
   return UpSource::None;
 }
 
-void finalize_primitives(std::vector<Primitive>& primitives, const Eigen::Vector3d& up_C, const geometry::Pose3& X_WC) {
+void finalize_primitives(std::vector<Primitive>& primitives, const Eigen::Vector3d& up_C,
+                         const geometry::Pose3& X_WC) {
   const Eigen::Vector3d u = up_C.normalized();
   for (auto& p : primitives) {
     p.up = u;
@@ -355,7 +364,8 @@ void finalize_primitives(std::vector<Primitive>& primitives, const Eigen::Vector
         p.parameters[3] = a.x(), p.parameters[4] = a.y(), p.parameters[5] = a.z();
       }
     } else if (p.type == Primitive::Type::Sphere) {
-      p.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(u, -p.pose.translation()), p.pose.translation());
+      p.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(u, -p.pose.translation()),
+                               p.pose.translation());
     }
     // Into the world frame.
     p.pose = X_WC * p.pose;

@@ -68,7 +68,8 @@ std::vector<Eigen::Vector2d> outermost(const std::vector<Eigen::Vector2d>& q, co
 
 }  // namespace
 
-std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region, const RingParams& params) {
+std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region,
+                                       const RingParams& params) {
   if (region.pixels.size() < std::size_t(params.min_rim_pixels)) return std::nullopt;
   const Eigen::Vector3d n = region.normal.normalized();  // towards the camera
   const Eigen::Vector3d X = (region.major - region.major.dot(n) * n).normalized(), Y = n.cross(X);

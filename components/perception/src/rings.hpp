@@ -13,9 +13,9 @@
 //   - the rim is at most max_rim_width of R_out wide.
 // Seen from the front, the tube's pixels spread evenly over the band [R - r, R + r] about the
 // centre: the torus's major radius R is their mean distance, the tube's radius r sqrt(3) times its
-// standard deviation, its axis the plate's normal; a tube seen from the front shows its surface at pi r / 4 in front of its centre
-// on average (the mean of sqrt(r^2 - y^2) over y in [-r, r]), so the centre lies that far behind
-// the rim points' mean offset from the plane. Its pixels are the rim's (spokes and hub are left
+// standard deviation, its axis the plate's normal; a tube seen from the front shows its surface at pi r / 4
+// in front of its centre on average (the mean of sqrt(r^2 - y^2) over y in [-r, r]), so the centre lies that
+// far behind the rim points' mean offset from the plane. Its pixels are the rim's (spokes and hub are left
 // out); circular is the share of the sectors the rim covers.
 #pragma once
 
@@ -38,6 +38,7 @@ struct RingParams {
 // The ring `region` is, in the cloud's frame, or nothing: its type, parameters, frame, extents,
 // circular score, fit residual and pixels (the caller adds what every primitive has alike: area,
 // planar score).
-std::optional<domain::Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region, const RingParams& params = {});
+std::optional<domain::Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region,
+                                               const RingParams& params = {});
 
 }  // namespace afford::perception::detail

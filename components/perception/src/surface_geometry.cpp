@@ -14,7 +14,9 @@ namespace {
 constexpr int kMaxSide = 8;  // samples_per_side is clamped to this
 constexpr int kGrid = 2 * kMaxSide + 1;
 
-bool finite(const pcl::PointXYZRGBA& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+bool finite(const pcl::PointXYZRGBA& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
 
 int sign(int x) { return (x > 0) - (x < 0); }
 
@@ -37,7 +39,8 @@ void principal_curvatures(double hx, double hy, double hxx, double hxy, double h
   for (int i = 0; i < 2; ++i) {
     // (W - k I) d = 0: take the row with the larger norm.
     const Eigen::Matrix2d A = W - k[i] * Eigen::Matrix2d::Identity();
-    const Eigen::Vector2d r = A.row(0).norm() >= A.row(1).norm() ? Eigen::Vector2d(A.row(0)) : Eigen::Vector2d(A.row(1));
+    const Eigen::Vector2d r =
+        A.row(0).norm() >= A.row(1).norm() ? Eigen::Vector2d(A.row(0)) : Eigen::Vector2d(A.row(1));
     if (r.norm() < 1e-12) {
       dir[i] = i == 0 ? Eigen::Vector2d(1, 0) : Eigen::Vector2d(0, 1);  // umbilic: any direction
     } else {
@@ -51,7 +54,8 @@ void principal_curvatures(double hx, double hy, double hxx, double hxy, double h
 
 SurfaceEstimator::SurfaceEstimator(const SurfaceGeometryParams& params, const DepthModel& model)
     : params_(params), model_(model) {
-  require_input(params_.stride >= 1, "surface geometry: stride must be >= 1, got " + std::to_string(params_.stride));
+  require_input(params_.stride >= 1,
+                "surface geometry: stride must be >= 1, got " + std::to_string(params_.stride));
   require_input(params_.max_window >= 1, "surface geometry: max_window must be >= 1");
   require_input(params_.samples_per_side >= 1, "surface geometry: samples_per_side must be >= 1");
   params_.samples_per_side = std::min(params_.samples_per_side, kMaxSide);
@@ -80,7 +84,8 @@ double estimate_focal_length(const cloud::Cloud& cloud) {
   double f[kMax];
   std::size_t count = 0;
   const std::size_t per_row = std::max<std::size_t>(1, pts.width / 3);
-  const std::uint32_t row_step = std::uint32_t(std::max<std::size_t>(8, (std::size_t(pts.height) * per_row + kMax - 1) / kMax));
+  const std::uint32_t row_step =
+      std::uint32_t(std::max<std::size_t>(8, (std::size_t(pts.height) * per_row + kMax - 1) / kMax));
   for (std::uint32_t v = 0; v < pts.height; v += row_step) {
     for (std::uint32_t u = 0; u + 1 < pts.width && count < kMax; u += 3) {
       const auto& a = pts[std::size_t(v) * pts.width + u];
@@ -95,12 +100,12 @@ double estimate_focal_length(const cloud::Cloud& cloud) {
   return f[count / 2];
 }
 
-void SurfaceEstimator::estimate(const cloud::Cloud& cloud, SurfaceGeometry& out, const std::vector<std::uint8_t>* skip,
-                                double focal) const {
+void SurfaceEstimator::estimate(const cloud::Cloud& cloud, SurfaceGeometry& out,
+                                const std::vector<std::uint8_t>* skip, double focal) const {
   const auto& pts = cloud.points;
   if (!pts.isOrganized() && !pts.empty()) {
-    throw InvalidInput("surface geometry needs an organized cloud (height > 1), got " + std::to_string(pts.width) +
-                       "x" + std::to_string(pts.height));
+    throw InvalidInput("surface geometry needs an organized cloud (height > 1), got " +
+                       std::to_string(pts.width) + "x" + std::to_string(pts.height));
   }
   const int s = params_.stride;
   out.stride = s;

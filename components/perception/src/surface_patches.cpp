@@ -17,7 +17,7 @@ struct Features {
   Eigen::Vector3f n = Eigen::Vector3f::UnitZ();
   Eigen::Vector3f k = Eigen::Vector3f::UnitY();  // direction of minimal curvature
   float K = 0.0f;                                // Gaussian curvature
-  float reach2 = -1.0f;  // squared neighbour distance limit; < 0: invalid sample
+  float reach2 = -1.0f;                          // squared neighbour distance limit; < 0: invalid sample
 };
 
 struct Candidate {
@@ -110,7 +110,7 @@ struct PatchWorkspace {
 SurfacePatcher::SurfacePatcher(const SurfacePatchParams& params)
     : params_(params), workspace_(std::make_unique<detail::PatchWorkspace>()) {
   require_input(params_.seed_resolution > 0.0, "surface patches: seed_resolution must be > 0, got " +
-                                                    std::to_string(params_.seed_resolution));
+                                                   std::to_string(params_.seed_resolution));
   require_input(params_.iterations >= 1, "surface patches: iterations must be >= 1");
 }
 
@@ -151,7 +151,8 @@ class PatchFrame {
   void grow();             // one pass of the competitive growth from the current seeds
   void refresh_centres();  // mean features; the member nearest the mean position as the new seed
   void accumulate(const std::vector<std::uint32_t>& primitive_of_pixel);
-  void emit(const Eigen::Vector3d& up_C, std::vector<SurfacePatchResult>& out, std::vector<std::int32_t>* labels);
+  void emit(const Eigen::Vector3d& up_C, std::vector<SurfacePatchResult>& out,
+            std::vector<std::int32_t>* labels);
 
  private:
   static constexpr double kColourDiagonal = 441.67;  // 255 sqrt(3)
@@ -161,7 +162,8 @@ class PatchFrame {
     float d = alpha * (f.t - centre.t).norm();
     if (use_colour) d += beta * (f.c - centre.c).norm();
     d += gamma * (1.0f - std::abs(f.n.dot(centre.n)));
-    d += delta * (1.0f - std::abs(f.k.dot(centre.k))) * std::min(1.0f, std::abs(f.K - centre.K) * inverse_k_scale);
+    d += delta * (1.0f - std::abs(f.k.dot(centre.k))) *
+         std::min(1.0f, std::abs(f.K - centre.K) * inverse_k_scale);
     return d;
   }
   static bool connected(const Features& a, const Features& b) {
@@ -219,7 +221,8 @@ void PatchFrame::pick_seeds() {
     if (!s.valid) continue;
     const Eigen::Vector3d t = s.position.cast<double>() / R;
     const Eigen::Vector3d cell = t.array().floor();
-    const std::int64_t key = (std::int64_t(cell.x()) & 0x1FFFFF) | ((std::int64_t(cell.y()) & 0x1FFFFF) << 21) |
+    const std::int64_t key = (std::int64_t(cell.x()) & 0x1FFFFF) |
+                             ((std::int64_t(cell.y()) & 0x1FFFFF) << 21) |
                              ((std::int64_t(cell.z()) & 0x1FFFFF) << 42);
     const float d2 = float((t - cell - Eigen::Vector3d::Constant(0.5)).squaredNorm());
     std::size_t slot = std::size_t((std::uint64_t(key) * 0x9E3779B97F4A7C15ull) >> 20) & (slots - 1);
@@ -365,7 +368,8 @@ void PatchFrame::emit(const Eigen::Vector3d& up_C, std::vector<SurfacePatchResul
                       std::vector<std::int32_t>* labels) {
   auto& index_of = ws.index_of;
   index_of.assign(seeds.size(), -1);
-  const Eigen::Vector3d up = up_C.norm() > 1e-9 ? Eigen::Vector3d(up_C.normalized()) : Eigen::Vector3d(-Eigen::Vector3d::UnitY());
+  const Eigen::Vector3d up =
+      up_C.norm() > 1e-9 ? Eigen::Vector3d(up_C.normalized()) : Eigen::Vector3d(-Eigen::Vector3d::UnitY());
   for (std::size_t sv = 0; sv < seeds.size(); ++sv) {
     const auto& a = acc[sv];
     if (a.count < params_.min_samples || a.n.norm() < 1e-9) continue;
@@ -408,8 +412,9 @@ void PatchFrame::emit(const Eigen::Vector3d& up_C, std::vector<SurfacePatchResul
 }  // namespace
 
 void SurfacePatcher::cluster(const cloud::Cloud& cloud, const SurfaceGeometry& surface,
-                             const std::vector<std::uint32_t>& primitive_of_pixel, const Eigen::Vector3d& up_C,
-                             std::vector<SurfacePatchResult>& out, std::vector<std::int32_t>* labels) const {
+                             const std::vector<std::uint32_t>& primitive_of_pixel,
+                             const Eigen::Vector3d& up_C, std::vector<SurfacePatchResult>& out,
+                             std::vector<std::int32_t>* labels) const {
   out.clear();
   PatchFrame frame(cloud, surface, params_, *workspace_);
   frame.compute_features();

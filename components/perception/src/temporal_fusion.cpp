@@ -11,8 +11,8 @@ namespace afford::perception {
 TemporalFusion::TemporalFusion(const DepthModel& model, const TemporalFusionParams& params)
     : model_(model), params_(params) {
   if (params.max_layer_deviation < 0) {
-    throw InvalidInput("temporal fusion: max_layer_deviation = " + std::to_string(params.max_layer_deviation) +
-                       " must be >= 0");
+    throw InvalidInput("temporal fusion: max_layer_deviation = " +
+                       std::to_string(params.max_layer_deviation) + " must be >= 0");
   }
 }
 

@@ -7,11 +7,11 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/collision.h>
 
+#include <octomap/OcTree.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <octomap/OcTree.h>
 #include <sstream>
 
 #include "afford/common/error.hpp"
@@ -26,8 +26,8 @@ bool finite(const Eigen::Isometry3d& X) { return X.matrix().allFinite(); }
 struct EnvironmentShape {
   std::uint32_t primitive = 0;
   std::size_t index = 0;  // of its primitive in ObstacleScene::primitives()
-  bool plane = false;  // a plane's box is moved behind the surface, away from the robot, per checker
-  bool weak = false;   // a plane whose planar score is below min_planar_score
+  bool plane = false;     // a plane's box is moved behind the surface, away from the robot, per checker
+  bool weak = false;      // a plane whose planar score is below min_planar_score
   std::shared_ptr<fcl::CollisionGeometryd> geometry;
   Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
   double bounding_radius = 0.0;
@@ -43,8 +43,9 @@ struct Rectangle {
 
 // Andrew's monotone chain: the convex hull, counter-clockwise.
 std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> points) {
-  std::sort(points.begin(), points.end(),
-            [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
   if (points.size() < 3) return points;
   const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
     return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
@@ -108,12 +109,14 @@ void add_torus(const ObstaclePrimitive& p, std::size_t index, std::vector<Enviro
     s.geometry = std::make_shared<fcl::Capsuled>(p.minor_radius, chord);
     // In X_WP (z = the torus's axis), the segment's centre lies at angle phi in the xy plane and
     // its capsule's axis (z) along the tangent.
-    const Eigen::Vector3d radial(std::cos(phi), std::sin(phi), 0.0), tangent(-std::sin(phi), std::cos(phi), 0.0);
+    const Eigen::Vector3d radial(std::cos(phi), std::sin(phi), 0.0),
+        tangent(-std::sin(phi), std::cos(phi), 0.0);
     Eigen::Matrix3d R;
     R.col(2) = tangent;
     R.col(0) = radial;
     R.col(1) = tangent.cross(radial);
-    s.X_WS = p.X_WP * Eigen::Translation3d(p.radius * std::cos(M_PI / kTorusSegments) * radial) * Eigen::Quaterniond(R);
+    s.X_WS = p.X_WP * Eigen::Translation3d(p.radius * std::cos(M_PI / kTorusSegments) * radial) *
+             Eigen::Quaterniond(R);
     s.bounding_radius = 0.5 * chord + p.minor_radius;
     s.geometry->computeLocalAABB();
     out.push_back(std::move(s));
@@ -147,13 +150,15 @@ EnvironmentShape make_shape(const ObstaclePrimitive& p, const EnvironmentParams&
       s.geometry = std::make_shared<fcl::Boxd>(r.size.x(), r.size.y(), params.plane_thickness);
       s.X_WS = p.X_WP * Eigen::Translation3d(r.centre.x(), r.centre.y(), 0.0) *
                Eigen::AngleAxisd(r.angle, Eigen::Vector3d::UnitZ());
-      s.bounding_radius = 0.5 * std::sqrt(r.size.squaredNorm() + params.plane_thickness * params.plane_thickness);
+      s.bounding_radius =
+          0.5 * std::sqrt(r.size.squaredNorm() + params.plane_thickness * params.plane_thickness);
       s.plane = true;
       s.weak = p.planar_score < params.min_planar_score;
       break;
     }
     case ObstaclePrimitive::Type::Cylinder: {
-      require_input(std::isfinite(p.radius) && p.radius > 0.0, describe(p) + ": cylinder radius must be positive");
+      require_input(std::isfinite(p.radius) && p.radius > 0.0,
+                    describe(p) + ": cylinder radius must be positive");
       require_input(std::isfinite(p.extents.z()) && p.extents.z() > 0.0,
                     describe(p) + ": cylinder length (extents.z) must be positive");
       s.geometry = std::make_shared<fcl::Cylinderd>(p.radius, p.extents.z());
@@ -162,13 +167,15 @@ EnvironmentShape make_shape(const ObstaclePrimitive& p, const EnvironmentParams&
       break;
     }
     case ObstaclePrimitive::Type::Sphere: {
-      require_input(std::isfinite(p.radius) && p.radius > 0.0, describe(p) + ": sphere radius must be positive");
+      require_input(std::isfinite(p.radius) && p.radius > 0.0,
+                    describe(p) + ": sphere radius must be positive");
       s.geometry = std::make_shared<fcl::Sphered>(p.radius);
       s.X_WS = Eigen::Isometry3d(Eigen::Translation3d(p.X_WP.translation()));
       s.bounding_radius = p.radius;
       break;
     }
-    case ObstaclePrimitive::Type::Torus: throw InvalidInput(describe(p) + ": a torus is made of capsules (add_torus)");
+    case ObstaclePrimitive::Type::Torus:
+      throw InvalidInput(describe(p) + ": a torus is made of capsules (add_torus)");
   }
   s.geometry->computeLocalAABB();
   return s;
@@ -243,10 +250,11 @@ struct ObstacleScene::Internals {
 
 ObstacleScene::ObstacleScene(std::vector<ObstaclePrimitive> primitives, const EnvironmentParams& params)
     : primitives_(std::move(primitives)), params_(params), internals_(std::make_unique<Internals>()) {
-  require_input(params_.plane_thickness > 0.0 && params_.contact_radius >= 0.0 && params_.carve_radius >= 0.0 &&
-                    params_.contact_margin >= 0.0,
-                "environment: plane_thickness must be positive, contact_radius, carve_radius and contact_margin "
-                "not negative");
+  require_input(
+      params_.plane_thickness > 0.0 && params_.contact_radius >= 0.0 && params_.carve_radius >= 0.0 &&
+          params_.contact_margin >= 0.0,
+      "environment: plane_thickness must be positive, contact_radius, carve_radius and contact_margin "
+      "not negative");
   require_input(std::isfinite(params_.self_filter_padding),
                 "environment: self_filter_padding must be a number (negative turns the self-filter off)");
   for (std::size_t k = 0; k < primitives_.size(); ++k) {
@@ -263,15 +271,17 @@ ObstacleScene::~ObstacleScene() = default;
 ObstacleScene::ObstacleScene(ObstacleScene&&) noexcept = default;
 ObstacleScene& ObstacleScene::operator=(ObstacleScene&&) noexcept = default;
 
-void ObstacleScene::set_occupancy(const std::string& id, double resolution, const std::vector<std::int8_t>& data) {
+void ObstacleScene::set_occupancy(const std::string& id, double resolution,
+                                  const std::vector<std::int8_t>& data) {
   require_input(id == "OcTree", "octomap: id '" + id + "' is not supported (expected 'OcTree')");
   require_input(std::isfinite(resolution) && resolution > 0.0,
                 "octomap: resolution " + std::to_string(resolution) + " is not a positive number");
   auto tree = std::make_shared<octomap::OcTree>(resolution);
   std::stringstream stream(std::string(data.begin(), data.end()));
   tree->readBinaryData(stream);
-  require_input(stream && stream.peek() == std::char_traits<char>::eof(),
-                "octomap: binary data of " + std::to_string(data.size()) + " bytes is truncated or has trailing bytes");
+  require_input(
+      stream && stream.peek() == std::char_traits<char>::eof(),
+      "octomap: binary data of " + std::to_string(data.size()) + " bytes is truncated or has trailing bytes");
   internals_->octree = std::move(tree);
 }
 
@@ -364,7 +374,8 @@ struct CollisionChecker::Impl {
       const double h = 0.5 * it.getSize();
       const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
       const Eigen::Array3i lo = (((c.array() - h) - grid_origin.array()) / kCell).floor().cast<int>().max(0);
-      const Eigen::Array3i hi = (((c.array() + h) - grid_origin.array()) / kCell).floor().cast<int>().min(grid_size - 1);
+      const Eigen::Array3i hi =
+          (((c.array() + h) - grid_origin.array()) / kCell).floor().cast<int>().min(grid_size - 1);
       for (int z = lo.z(); z <= hi.z(); ++z)
         for (int y = lo.y(); y <= hi.y(); ++y)
           for (int x = lo.x(); x <= hi.x(); ++x) cells[cell_index({x, y, z})] = true;
@@ -398,9 +409,9 @@ struct CollisionChecker::Impl {
   }
 };
 
-CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> model, const Eigen::Isometry3d& X_WR,
-                                   const ObstacleScene& scene, std::vector<int> moving_links, Contact contact,
-                                   double padding)
+CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> model,
+                                   const Eigen::Isometry3d& X_WR, const ObstacleScene& scene,
+                                   std::vector<int> moving_links, Contact contact, double padding)
     : impl_(std::make_unique<Impl>()) {
   require_input(padding >= 0.0 && std::isfinite(padding), "collision checker: padding must not be negative");
   Impl& m = *impl_;
@@ -416,7 +427,8 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
       if (std::find(links.begin(), links.end(), link) != links.end()) hand = static_cast<int>(h);
     }
     const auto& shapes = m.model->links()[link].shapes;
-    for (std::size_t k = 0; k < shapes.size(); ++k) m.shapes.push_back({link, k, robot::grown_geometry(shapes[k], padding), hand});
+    for (std::size_t k = 0; k < shapes.size(); ++k)
+      m.shapes.push_back({link, k, robot::grown_geometry(shapes[k], padding), hand});
   }
   std::vector<bool> moves(m.model->num_links(), false);
   for (int link : moving_links) moves.at(static_cast<std::size_t>(link)) = true;
@@ -428,18 +440,19 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
   const auto& env = scene.internals().shapes;
   std::vector<bool> touched_primitive(scene.primitives().size(), false);
   for (std::size_t e = 0; e < env.size(); ++e) {
-    bool touched = std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(), env[e].primitive) !=
-                   m.contact.primitive_ids.end();
+    bool touched = std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(),
+                             env[e].primitive) != m.contact.primitive_ids.end();
     for (const auto& h : m.contact.hands) {
       touched = touched || ((h.grasp_point - env[e].X_WS.translation()).norm() <= env[e].bounding_radius &&
-                            surface_distance(scene.primitives()[env[e].index], h.grasp_point) <= scene.params().contact_margin);
+                            surface_distance(scene.primitives()[env[e].index], h.grasp_point) <=
+                                scene.params().contact_margin);
     }
     if (touched) touched_primitive[env[e].index] = true;
   }
   for (std::size_t e = 0; e < env.size(); ++e) {
     const bool touched = touched_primitive[env[e].index];
-    if (touched && std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(), env[e].primitive) ==
-                       m.contact.primitive_ids.end())
+    if (touched && std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(),
+                             env[e].primitive) == m.contact.primitive_ids.end())
       m.contact.primitive_ids.push_back(env[e].primitive);
     m.contact_primitive.push_back(touched);
     // A plane's box lies on the far side of the surface from the robot's root.
@@ -455,7 +468,8 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
   for (int link : moving_links) reach = std::max(reach, m.model->link_reach(link));
   for (std::size_t e = 0; e < env.size(); ++e) {
     const double within = reach + padding + env[e].bounding_radius;
-    if ((m.X_WS[e].translation() - X_WR.translation()).squaredNorm() <= within * within) m.reachable.push_back(e);
+    if ((m.X_WS[e].translation() - X_WR.translation()).squaredNorm() <= within * within)
+      m.reachable.push_back(e);
   }
   if (static_cast<std::size_t>(m.contact.robot_configuration.size()) == m.model->num_joints() &&
       m.contact.robot_configuration.allFinite()) {
@@ -497,7 +511,8 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
     if (self_padding >= 0.0 && m.contact.robot_configuration.size() > 0) {
       require_input(static_cast<std::size_t>(m.contact.robot_configuration.size()) == m.model->num_joints() &&
                         m.contact.robot_configuration.allFinite(),
-                    "collision checker: the robot configuration for the self-filter must have one finite value per joint");
+                    "collision checker: the robot configuration for the self-filter must have one finite "
+                    "value per joint");
       robot::LinkPoses X_RL;
       m.model->forward_kinematics(m.contact.robot_configuration, X_RL);
       for (std::size_t l = 0; l < X_RL.size(); ++l) {
@@ -517,7 +532,8 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
     };
     std::vector<const ObstaclePrimitive*> touched;
     for (const auto& p : scene.primitives()) {
-      if (std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(), p.id) != m.contact.primitive_ids.end())
+      if (std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(), p.id) !=
+          m.contact.primitive_ids.end())
         touched.push_back(&p);
     }
     const double carve = scene.params().carve_radius, margin = scene.params().contact_margin;
@@ -567,7 +583,8 @@ CollisionChecker::CollisionChecker(const CollisionChecker& other, double padding
     : impl_(std::make_unique<Impl>(*other.impl_)) {
   require_input(padding >= 0.0 && std::isfinite(padding), "collision checker: padding must not be negative");
   impl_->padding = padding;
-  for (auto& r : impl_->shapes) r.geometry = robot::grown_geometry(impl_->model->links()[r.link].shapes[r.shape], padding);
+  for (auto& r : impl_->shapes)
+    r.geometry = robot::grown_geometry(impl_->model->links()[r.link].shapes[r.shape], padding);
 }
 
 CollisionChecker::~CollisionChecker() = default;
@@ -581,14 +598,17 @@ bool CollisionChecker::valid(const Eigen::VectorXd& q, std::string* what) {
   m.model->shape_poses(X_RL_, m.X_RS);
   std::pair<int, int> pair;
   if (m.model->shapes_in_self_collision(m.X_RS, m.self_pairs, what ? &pair : nullptr)) {
-    if (what) *what = "self-collision " + m.model->links()[pair.first].name + " vs " + m.model->links()[pair.second].name;
+    if (what)
+      *what =
+          "self-collision " + m.model->links()[pair.first].name + " vs " + m.model->links()[pair.second].name;
     return false;
   }
   // Which hands are at their contact now.
   bool at_contact[2] = {false, false};
   for (std::size_t h = 0; h < m.contact.hands.size() && h < 2; ++h) {
     const auto& hand = m.contact.hands[h];
-    at_contact[h] = (m.X_WR * X_RL_[hand.tool_link].translation() - hand.grasp_point).norm() <= m.scene->params().contact_radius;
+    at_contact[h] = (m.X_WR * X_RL_[hand.tool_link].translation() - hand.grasp_point).norm() <=
+                    m.scene->params().contact_radius;
   }
   const auto& env = m.scene->internals().shapes;
   const fcl::CollisionRequestd request;
@@ -616,7 +636,8 @@ bool CollisionChecker::valid(const Eigen::VectorXd& q, std::string* what) {
         if (what) {
           const Eigen::Vector3d c = m.X_WS[e].translation();
           char where[96];
-          std::snprintf(where, sizeof(where), " (%s at %.2f %.2f %.2f)", env[e].plane ? "plane" : "shape", c.x(), c.y(), c.z());
+          std::snprintf(where, sizeof(where), " (%s at %.2f %.2f %.2f)", env[e].plane ? "plane" : "shape",
+                        c.x(), c.y(), c.z());
           *what = m.model->links()[r.link].name + " vs primitive " + std::to_string(env[e].primitive) + where;
         }
         return false;

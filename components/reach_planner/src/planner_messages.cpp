@@ -18,8 +18,8 @@ ReachProblem from_msg(const afford_msgs::msg::ReachRequest& in) {
   for (std::size_t k = 0; k < in.targets().size(); ++k) {
     const auto& t = in.targets()[k];
     require_input(is_name(t.end_effector(), 64, "_"), "targets[" + std::to_string(k) + "]: end effector '" +
-                                                         printable(t.end_effector(), 40) +
-                                                         "' is not a name (1..64 letters, digits and '_')");
+                                                          printable(t.end_effector(), 40) +
+                                                          "' is not a name (1..64 letters, digits and '_')");
     const std::string field = "targets[" + std::to_string(k) + "] (" + t.end_effector() + ")";
     out.targets.push_back({t.end_effector(), dds::from_msg(t.pre_grasp(), field + ".pre_grasp").isometry(),
                            dds::from_msg(t.grasp(), field + ".grasp").isometry()});
@@ -52,8 +52,10 @@ void to_msg(const ReachResult& in, const std::string& request_id, afford_msgs::m
   for (std::size_t k = 0; k < t.positions.size(); ++k) {
     trajectory_msgs::msg::JointTrajectoryPoint p;
     p.positions(std::vector<double>(t.positions[k].data(), t.positions[k].data() + t.positions[k].size()));
-    p.velocities(std::vector<double>(t.velocities[k].data(), t.velocities[k].data() + t.velocities[k].size()));
-    p.accelerations(std::vector<double>(accelerations[k].data(), accelerations[k].data() + accelerations[k].size()));
+    p.velocities(
+        std::vector<double>(t.velocities[k].data(), t.velocities[k].data() + t.velocities[k].size()));
+    p.accelerations(
+        std::vector<double>(accelerations[k].data(), accelerations[k].data() + accelerations[k].size()));
     const long long ns = std::llround(t.times[k] * 1e9);
     p.time_from_start().sec(static_cast<std::int32_t>(ns / 1000000000));
     p.time_from_start().nanosec(static_cast<std::uint32_t>(ns % 1000000000));

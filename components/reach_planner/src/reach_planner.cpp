@@ -44,13 +44,20 @@ namespace afford::reach_planner {
 
 const char* to_string(PlanStatus status) {
   switch (status) {
-    case PlanStatus::Success: return "SUCCESS";
-    case PlanStatus::NoHypothesis: return "NO_HYPOTHESIS";
-    case PlanStatus::NotReachable: return "NOT_REACHABLE";
-    case PlanStatus::IkFailed: return "IK_FAILED";
-    case PlanStatus::PlanningFailed: return "PLANNING_FAILED";
-    case PlanStatus::InvalidRequest: return "INVALID_REQUEST";
-    case PlanStatus::Timeout: return "TIMEOUT";
+    case PlanStatus::Success:
+      return "SUCCESS";
+    case PlanStatus::NoHypothesis:
+      return "NO_HYPOTHESIS";
+    case PlanStatus::NotReachable:
+      return "NOT_REACHABLE";
+    case PlanStatus::IkFailed:
+      return "IK_FAILED";
+    case PlanStatus::PlanningFailed:
+      return "PLANNING_FAILED";
+    case PlanStatus::InvalidRequest:
+      return "INVALID_REQUEST";
+    case PlanStatus::Timeout:
+      return "TIMEOUT";
   }
   return "UNKNOWN";
 }
@@ -72,17 +79,24 @@ PlannerFactory make() {
   return [](const ob::SpaceInformationPtr& si) { return std::make_shared<P>(si); };
 }
 const std::map<std::string, PlannerFactory>& planners() {
-  static const std::map<std::string, PlannerFactory> table{
-      {"RRTConnect", make<og::RRTConnect>()}, {"RRT", make<og::RRT>()},
-      {"RRTstar", make<og::RRTstar>()},       {"LazyRRT", make<og::LazyRRT>()},
-      {"TRRT", make<og::TRRT>()},
-      {"BiTRRT", make<og::BiTRRT>()},         {"PRM", make<og::PRM>()},
-      {"PRMstar", make<og::PRMstar>()},       {"LazyPRM", make<og::LazyPRM>()},
-      {"LazyPRMstar", make<og::LazyPRMstar>()}, {"KPIECE1", make<og::KPIECE1>()},
-      {"BKPIECE1", make<og::BKPIECE1>()},
-      {"LBKPIECE1", make<og::LBKPIECE1>()},   {"EST", make<og::EST>()},
-      {"BiEST", make<og::BiEST>()},           {"SBL", make<og::SBL>()},
-      {"FMT", make<og::FMT>()},               {"BFMT", make<og::BFMT>()}};
+  static const std::map<std::string, PlannerFactory> table{{"RRTConnect", make<og::RRTConnect>()},
+                                                           {"RRT", make<og::RRT>()},
+                                                           {"RRTstar", make<og::RRTstar>()},
+                                                           {"LazyRRT", make<og::LazyRRT>()},
+                                                           {"TRRT", make<og::TRRT>()},
+                                                           {"BiTRRT", make<og::BiTRRT>()},
+                                                           {"PRM", make<og::PRM>()},
+                                                           {"PRMstar", make<og::PRMstar>()},
+                                                           {"LazyPRM", make<og::LazyPRM>()},
+                                                           {"LazyPRMstar", make<og::LazyPRMstar>()},
+                                                           {"KPIECE1", make<og::KPIECE1>()},
+                                                           {"BKPIECE1", make<og::BKPIECE1>()},
+                                                           {"LBKPIECE1", make<og::LBKPIECE1>()},
+                                                           {"EST", make<og::EST>()},
+                                                           {"BiEST", make<og::BiEST>()},
+                                                           {"SBL", make<og::SBL>()},
+                                                           {"FMT", make<og::FMT>()},
+                                                           {"BFMT", make<og::BFMT>()}};
   return table;
 }
 
@@ -96,16 +110,17 @@ std::string join(const std::vector<std::string>& items) {
 void apply_parameters(ob::Planner& planner, const std::vector<std::string>& parameters) {
   for (const auto& p : parameters) {
     const auto eq = p.find('=');
-    require_input(eq != std::string::npos && eq > 0,
-                  "planner parameter '" + p + "' is not name=value");
+    require_input(eq != std::string::npos && eq > 0, "planner parameter '" + p + "' is not name=value");
     const std::string name = p.substr(0, eq), value = p.substr(eq + 1);
     if (!planner.params().hasParam(name)) {
       std::vector<std::string> names;
       planner.params().getParamNames(names);
-      throw InvalidInput("planner " + planner.getName() + " has no parameter '" + name + "' (it has: " + join(names) + ")");
+      throw InvalidInput("planner " + planner.getName() + " has no parameter '" + name +
+                         "' (it has: " + join(names) + ")");
     }
-    require_input(planner.params().setParam(name, value),
-                  "planner " + planner.getName() + ": parameter " + name + " does not take the value '" + value + "'");
+    require_input(
+        planner.params().setParam(name, value),
+        "planner " + planner.getName() + ": parameter " + name + " does not take the value '" + value + "'");
   }
 }
 
@@ -122,12 +137,15 @@ ob::PlannerPtr make_planner(const std::string& name, const ob::SpaceInformationP
                             const std::vector<std::string>& parameters) {
   const auto it = planners().find(name);
   if (informed(name)) {
-    throw InvalidInput("OMPL planner '" + name + "' is not available here: Debian's libompl and liborocos-kdl " +
-                       "share Eigen instances built for different alignments, and informed sampling crashes in them "
-                       "(known: " + join(ReachPlanner::planner_names()) + ")");
+    throw InvalidInput(
+        "OMPL planner '" + name + "' is not available here: Debian's libompl and liborocos-kdl " +
+        "share Eigen instances built for different alignments, and informed sampling crashes in them "
+        "(known: " +
+        join(ReachPlanner::planner_names()) + ")");
   }
   if (it == planners().end()) {
-    throw InvalidInput("unknown OMPL planner '" + name + "' (known: " + join(ReachPlanner::planner_names()) + ")");
+    throw InvalidInput("unknown OMPL planner '" + name + "' (known: " + join(ReachPlanner::planner_names()) +
+                       ")");
   }
   ob::PlannerPtr planner = it->second(si);
   apply_parameters(*planner, parameters);
@@ -135,7 +153,8 @@ ob::PlannerPtr make_planner(const std::string& name, const ob::SpaceInformationP
 }
 
 bool finite(const Eigen::Isometry3d& X) {
-  return X.matrix().allFinite() && (X.linear().transpose() * X.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-3;
+  return X.matrix().allFinite() &&
+         (X.linear().transpose() * X.linear() - Eigen::Matrix3d::Identity()).norm() < 1e-3;
 }
 
 // Angles of the free rotation, least first: 0, d, -d, 2d, ...
@@ -153,10 +172,10 @@ std::vector<double> free_angles(int samples) {
 
 // The joints one request plans, its end effectors and their chains' roots.
 struct ReachPlanner::Group {
-  std::vector<int> joints;                         // model joint indices, in state order
-  std::vector<const EndEffectorChain*> chains;     // per target
+  std::vector<int> joints;                      // model joint indices, in state order
+  std::vector<const EndEffectorChain*> chains;  // per target
   std::vector<int> tool_links;
-  std::vector<int> torso_joints;                   // bimanual only
+  std::vector<int> torso_joints;  // bimanual only
 };
 
 void ReachPlanner::seed_random_generators(std::uint64_t seed) {
@@ -174,23 +193,27 @@ ReachPlanner::ReachPlanner(std::shared_ptr<const robot::RobotModel> model, Reach
     : model_(std::move(model)), params_(std::move(params)) {
   ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
   const auto& p = params_;
-  require_input(p.planning_time > 0.0 && std::isfinite(p.planning_time), "reach planner: planning_time must be positive");
+  require_input(p.planning_time > 0.0 && std::isfinite(p.planning_time),
+                "reach planner: planning_time must be positive");
   require_input(p.max_planning_time > 0.0 && std::isfinite(p.max_planning_time),
                 "reach planner: max_planning_time must be positive");
   require_input(p.simplify_time >= 0.0 && p.transit_slice >= 0.0 && std::isfinite(p.transit_slice),
                 "reach planner: simplify_time and transit_slice must not be negative");
-  require_input(p.ik_seeds >= 1 && p.orientation_samples >= 1 && p.max_goals >= 1 && p.ik_collision_limit >= 1,
-                "reach planner: ik_seeds, orientation_samples, max_goals and ik_collision_limit must be at least 1");
-  require_input(p.ik_time_share > 0.0 && p.ik_time_share < 1.0, "reach planner: ik_time_share must be in (0, 1)");
+  require_input(
+      p.ik_seeds >= 1 && p.orientation_samples >= 1 && p.max_goals >= 1 && p.ik_collision_limit >= 1,
+      "reach planner: ik_seeds, orientation_samples, max_goals and ik_collision_limit must be at least 1");
+  require_input(p.ik_time_share > 0.0 && p.ik_time_share < 1.0,
+                "reach planner: ik_time_share must be in (0, 1)");
   require_input(p.validity_resolution > 0.0 && p.validity_resolution < 1.0,
                 "reach planner: validity_resolution must be in (0, 1)");
   require_input(p.dense_step_angle > 0.0 && p.dense_step_distance > 0.0,
                 "reach planner: dense_step_angle and dense_step_distance must be positive");
-  require_input(p.velocity_scale > 0.0 && p.velocity_scale <= 1.0 && p.default_velocity > 0.0 &&
-                    p.max_acceleration > 0.0 && std::isfinite(p.max_acceleration),
-                "reach planner: velocity_scale must be in (0, 1], default_velocity and max_acceleration positive");
-  require_input(planners().count(p.planner) == 1,
-                "reach planner: unknown OMPL planner '" + p.planner + "' (known: " + join(planner_names()) + ")");
+  require_input(
+      p.velocity_scale > 0.0 && p.velocity_scale <= 1.0 && p.default_velocity > 0.0 &&
+          p.max_acceleration > 0.0 && std::isfinite(p.max_acceleration),
+      "reach planner: velocity_scale must be in (0, 1], default_velocity and max_acceleration positive");
+  require_input(planners().count(p.planner) == 1, "reach planner: unknown OMPL planner '" + p.planner +
+                                                      "' (known: " + join(planner_names()) + ")");
   {
     // The parameters are checked once here, on a throw-away planner.
     auto space = std::make_shared<ob::RealVectorStateSpace>(1);
@@ -210,7 +233,8 @@ ReachPlanner::ReachPlanner(std::shared_ptr<const robot::RobotModel> model, Reach
   current_ = model_->neutral_configuration();
   robot::LinkPoses X_RL;
   model_->forward_kinematics(current_, X_RL);
-  const int left = model_->link_index(p.left_sole, "the left sole"), right = model_->link_index(p.right_sole, "the right sole");
+  const int left = model_->link_index(p.left_sole, "the left sole"),
+            right = model_->link_index(p.right_sole, "the right sole");
   X_BR_ = Eigen::Translation3d(-0.5 * (X_RL[left].translation() + X_RL[right].translation()));
 
   // The ready configuration (the stance's legs are the neutral ones).
@@ -246,7 +270,8 @@ Eigen::Isometry3d ReachPlanner::tool_pose(const std::string& end_effector, const
 }
 
 const std::string& ReachPlanner::contact_link(const EndEffectorChain& chain, const std::string& label) const {
-  const bool contact = std::find(params_.z_free_labels.begin(), params_.z_free_labels.end(), label) != params_.z_free_labels.end();
+  const bool contact = std::find(params_.z_free_labels.begin(), params_.z_free_labels.end(), label) !=
+                       params_.z_free_labels.end();
   return contact ? chain.contact_link : chain.hand_link;
 }
 
@@ -262,7 +287,8 @@ ReachPlanner::Group ReachPlanner::group_for(const ReachProblem& problem) const {
       for (const auto* e : params_.end_effectors()) names.push_back(e->name);
       throw InvalidInput("unknown end effector '" + t.end_effector + "' (known: " + join(names) + ")");
     }
-    for (const auto* c : g.chains) require_input(c != chain, "end effector '" + t.end_effector + "' is targeted twice");
+    for (const auto* c : g.chains)
+      require_input(c != chain, "end effector '" + t.end_effector + "' is targeted twice");
     require_input(finite(t.X_W_grasp) && finite(t.X_W_pre_grasp),
                   "target of " + t.end_effector + ": pose not finite or rotation not orthonormal");
     g.chains.push_back(chain);
@@ -295,20 +321,22 @@ std::optional<std::string> full_self_collision(const robot::RobotModel& model, c
 
 // Steps between a and b (full configurations over `joints`) so that no joint moves more than
 // step_angle and no point of a moving link more than step_distance.
-int dense_steps(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const std::vector<int>& joints, double reach,
-                double step_angle, double step_distance) {
+int dense_steps(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const std::vector<int>& joints,
+                double reach, double step_angle, double step_distance) {
   double largest = 0.0, total = 0.0;
   for (int j : joints) {
     const double d = std::abs(b(j) - a(j));
     largest = std::max(largest, d);
     total += d;
   }
-  return std::max(1, static_cast<int>(std::ceil(std::max(largest / step_angle, total * reach / step_distance))));
+  return std::max(1,
+                  static_cast<int>(std::ceil(std::max(largest / step_angle, total * reach / step_distance))));
 }
 
 }  // namespace
 
-ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene& scene, const Eigen::Isometry3d& X_WB) const {
+ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene& scene,
+                               const Eigen::Isometry3d& X_WB) const {
   const auto started = Clock::now();
   ReachResult result;
   result.planner = problem.planner.empty() ? params_.planner : problem.planner;
@@ -329,8 +357,10 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
     require_input(finite(X_WB), "base pose is not finite");
     require_input(std::isfinite(budget) && budget > 0.0, "planning_time must be positive");
     const double limit = std::max(params_.max_planning_time, params_.planning_time);
-    require_input(budget <= limit, "planning_time " + std::to_string(budget) + " s is more than this planner grants a "
-                                   "request (" + std::to_string(limit) + " s, max_planning_time)");
+    require_input(budget <= limit, "planning_time " + std::to_string(budget) +
+                                       " s is more than this planner grants a "
+                                       "request (" +
+                                       std::to_string(limit) + " s, max_planning_time)");
 
     group = group_for(problem);
     require_input(problem.start_joint_names.size() == problem.start_positions.size(),
@@ -341,8 +371,8 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
       const auto& joint = model_->joints()[j];
       const double v = problem.start_positions[k];
       require_input(std::isfinite(v) && v >= joint.lower - 1e-6 && v <= joint.upper + 1e-6,
-                    "start: " + joint.name + " = " + std::to_string(v) + " is outside [" + std::to_string(joint.lower) +
-                        ", " + std::to_string(joint.upper) + "]");
+                    "start: " + joint.name + " = " + std::to_string(v) + " is outside [" +
+                        std::to_string(joint.lower) + ", " + std::to_string(joint.upper) + "]");
       start(j) = std::clamp(v, joint.lower, joint.upper);
     }
     auto space = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned>(group.joints.size()));
@@ -353,14 +383,14 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
     }
     space->setBounds(bounds);
     si = std::make_shared<ob::SpaceInformation>(space);
-    planner = make_planner(result.planner, si, problem.planner.empty() ? params_.planner_parameters
-                                                                       : std::vector<std::string>{});
+    planner = make_planner(result.planner, si,
+                           problem.planner.empty() ? params_.planner_parameters : std::vector<std::string>{});
     // After make_planner, so that an unknown name is named as such.
     require_input(result.planner == params_.planner ||
-                      std::find(params_.request_planners.begin(), params_.request_planners.end(), result.planner) !=
-                          params_.request_planners.end(),
-                  "planner '" + result.planner + "' is not one a request may ask for here (" + params_.planner +
-                      " or request_planners: " + join(params_.request_planners) + ")");
+                      std::find(params_.request_planners.begin(), params_.request_planners.end(),
+                                result.planner) != params_.request_planners.end(),
+                  "planner '" + result.planner + "' is not one a request may ask for here (" +
+                      params_.planner + " or request_planners: " + join(params_.request_planners) + ")");
   } catch (const std::exception& e) {
     return finish(PlanStatus::InvalidRequest, e.what());
   }
@@ -372,7 +402,8 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
   double reach = 0.0;
   std::string what;
   CollisionChecker exact = checker_for(group, problem, scene, X_WB, start, &reach);
-  if (!exact.valid(start, &what)) return finish(PlanStatus::InvalidRequest, "the start configuration collides: " + what);
+  if (!exact.valid(start, &what))
+    return finish(PlanStatus::InvalidRequest, "the start configuration collides: " + what);
   if (const auto self = full_self_collision(*model_, exact.link_poses()))
     return finish(PlanStatus::InvalidRequest, "the start configuration collides: " + *self);
   // Plans keep the padding's clearance, unless the start itself is closer than that to something.
@@ -381,7 +412,8 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
   CollisionChecker checker(exact, padding);
 
   const auto segment_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, std::string* why) {
-    const int n = dense_steps(a, b, group.joints, reach, params_.dense_step_angle, params_.dense_step_distance);
+    const int n =
+        dense_steps(a, b, group.joints, reach, params_.dense_step_angle, params_.dense_step_distance);
     for (int s = 1; s <= n; ++s) {
       if (!checker.valid(a + (b - a) * (static_cast<double>(s) / n), why)) return false;
     }
@@ -399,8 +431,8 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
     }
     return q;
   };
-  const bool z_free = std::find(params_.z_free_labels.begin(), params_.z_free_labels.end(), problem.affordance_label) !=
-                      params_.z_free_labels.end();
+  const bool z_free = std::find(params_.z_free_labels.begin(), params_.z_free_labels.end(),
+                                problem.affordance_label) != params_.z_free_labels.end();
   const Eigen::Vector3d axis = z_free ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
   // The turns searched: about the free axis, least first; a grasp about x may also be taken with
   // the hand turned half a turn about its approach axis z (fingers the other way along the same
@@ -408,7 +440,9 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
   std::vector<Eigen::Matrix3d, Eigen::aligned_allocator<Eigen::Matrix3d>> angles;
   for (double a : free_angles(params_.orientation_samples)) {
     angles.push_back(Eigen::AngleAxisd(a, axis).toRotationMatrix());
-    if (!z_free) angles.push_back((Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a, axis)).toRotationMatrix());
+    if (!z_free)
+      angles.push_back((Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a, axis))
+                           .toRotationMatrix());
   }
   // Target t turned by `turn`, in the frame `X_WF`: (pre-grasp, grasp).
   const auto targets_in = [&](std::size_t t, const Eigen::Matrix3d& turn, const Eigen::Isometry3d& X_WF) {
@@ -474,7 +508,8 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
     for (const auto* c : group.chains) arms.emplace_back(model_, params_.torso_link, c->tool_link);
     const int torso = model_->link_index(params_.torso_link);
     robot::LinkPoses X_RL;
-    for (int s = 0; s < params_.ik_seeds && ik_time_left() && static_cast<int>(goals.size()) < params_.max_goals; ++s) {
+    for (int s = 0;
+         s < params_.ik_seeds && ik_time_left() && static_cast<int>(goals.size()) < params_.max_goals; ++s) {
       Eigen::VectorXd pre = s == 0 ? start : random_over(start, group.joints);
       model_->forward_kinematics(pre, X_RL);
       const Eigen::Isometry3d X_WT = X_WR * X_RL[torso];
@@ -507,16 +542,17 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
     std::string where;
     for (const auto& t : problem.targets) {
       const Eigen::Vector3d p = t.X_W_grasp.translation();
-      where += (where.empty() ? "" : ", ") + t.end_effector + " at (" + std::to_string(p.x()).substr(0, 6) + ", " +
-               std::to_string(p.y()).substr(0, 6) + ", " + std::to_string(p.z()).substr(0, 6) + ")";
+      where += (where.empty() ? "" : ", ") + t.end_effector + " at (" + std::to_string(p.x()).substr(0, 6) +
+               ", " + std::to_string(p.y()).substr(0, 6) + ", " + std::to_string(p.z()).substr(0, 6) + ")";
     }
     if (ik_converged == 0) {
-      return finish(PlanStatus::IkFailed, "no inverse kinematics solution within the joint limits for " + where + " (" +
-                                              std::to_string(params_.ik_seeds) + " seeds x " +
+      return finish(PlanStatus::IkFailed, "no inverse kinematics solution within the joint limits for " +
+                                              where + " (" + std::to_string(params_.ik_seeds) + " seeds x " +
                                               std::to_string(angles.size()) + " turns of the grasp, " +
                                               std::to_string(result.ik_time).substr(0, 5) + " s)");
     }
-    return finish(PlanStatus::IkFailed, std::to_string(ik_converged) + " inverse kinematics solution(s) for " + where +
+    return finish(PlanStatus::IkFailed, std::to_string(ik_converged) +
+                                            " inverse kinematics solution(s) for " + where +
                                             ", all in collision (last: " + last_collision + ")");
   }
 
@@ -570,8 +606,10 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
       goal->addState(gs);
     }
     pdef->setGoal(goal);
-    if (attempt > 0) planner = make_planner(result.planner, si, problem.planner.empty() ? params_.planner_parameters
-                                                                                        : std::vector<std::string>{});
+    if (attempt > 0)
+      planner =
+          make_planner(result.planner, si,
+                       problem.planner.empty() ? params_.planner_parameters : std::vector<std::string>{});
     planner->setProblemDefinition(pdef);
     planner->setup();
     // Optimizing planners (RRT*, PRM*, ...) improve their path until their budget ends: no slices.
@@ -580,8 +618,8 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
     const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(slice));
     if (status != ob::PlannerStatus::EXACT_SOLUTION) {
       failure = std::string("no collision-free path within ") + std::to_string(budget).substr(0, 5) + " s (" +
-                result.planner + ": " + status.asString() + ", " + std::to_string(goals.size()) + " goal(s), " +
-                std::to_string(restarts) + " restart(s))";
+                result.planner + ": " + status.asString() + ", " + std::to_string(goals.size()) +
+                " goal(s), " + std::to_string(restarts) + " restart(s))";
       ++restarts;
       continue;
     }
@@ -617,7 +655,8 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
       break;
     }
     bool free = true;
-    for (std::size_t k = 0; k + 1 < candidate.size() && free; ++k) free = segment_free(candidate[k], candidate[k + 1], &what);
+    for (std::size_t k = 0; k + 1 < candidate.size() && free; ++k)
+      free = segment_free(candidate[k], candidate[k + 1], &what);
     if (!free) {
       failure = "the path failed the dense re-check (" + what + ") at every motion-check resolution tried";
       if (++refinements == 3) break;
@@ -652,15 +691,16 @@ std::optional<std::string> ReachPlanner::verify(const ReachResult& result, const
   return verify_trajectory(result, checker, reach, step_angle, step_distance);
 }
 
-CollisionChecker ReachPlanner::checker_for(const Group& group, const ReachProblem& problem, const ObstacleScene& scene,
-                                           const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& start,
-                                           double* reach) const {
+CollisionChecker ReachPlanner::checker_for(const Group& group, const ReachProblem& problem,
+                                           const ObstacleScene& scene, const Eigen::Isometry3d& X_WB,
+                                           const Eigen::VectorXd& start, double* reach) const {
   Contact contact;
   contact.primitive_ids = problem.contact_primitive_ids;
   for (std::size_t t = 0; t < problem.targets.size(); ++t) {
     Contact::Hand hand;
     hand.tool_link = group.tool_links[t];
-    hand.links = subtree_links(*model_, model_->link_index(contact_link(*group.chains[t], problem.affordance_label)));
+    hand.links =
+        subtree_links(*model_, model_->link_index(contact_link(*group.chains[t], problem.affordance_label)));
     hand.grasp_point = problem.targets[t].X_W_grasp.translation();
     contact.hands.push_back(std::move(hand));
   }
@@ -682,8 +722,9 @@ CollisionChecker ReachPlanner::collision_checker(const ReachProblem& problem, co
   return padding > 0.0 ? CollisionChecker(exact, padding) : std::move(exact);
 }
 
-std::optional<std::string> ReachPlanner::verify_trajectory(const ReachResult& result, CollisionChecker& checker,
-                                                           double reach, double step_angle, double step_distance) const {
+std::optional<std::string> ReachPlanner::verify_trajectory(const ReachResult& result,
+                                                           CollisionChecker& checker, double reach,
+                                                           double step_angle, double step_distance) const {
   // Time steps so that consecutive samples move no joint more than step_angle and no link point
   // more than step_distance; halved until they do.
   const auto full = [&](const Eigen::VectorXd& v) {

@@ -2,8 +2,8 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <mutex>
 #include <optional>
@@ -12,13 +12,13 @@
 #include "afford/common/error.hpp"
 #include "afford/dds/action.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/dds/follow_joint_trajectory.hpp"
 #include "afford/dds/input.hpp"
-#include "afford/dds/domain_messages.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/reach_planner/planner_messages.hpp"
 #include "afford/robot/joint_state.hpp"
-#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/ReachPlanPubSubTypes.h"
 #include "afford_msgs/msg/ReachRequestPubSubTypes.h"
@@ -31,11 +31,11 @@ namespace afford::reach_planner {
 namespace {
 
 std::shared_ptr<ReachPlanner> make_planner(const ReachPlannerNodeParams& p) {
-  auto planner = std::make_shared<ReachPlanner>(robot::RobotModel::from_urdf_file(p.robot.empty() ? robot::default_robot_path() : p.robot),
-                                                p.planner);
+  auto planner = std::make_shared<ReachPlanner>(
+      robot::RobotModel::from_urdf_file(p.robot.empty() ? robot::default_robot_path() : p.robot), p.planner);
   planner->set_current_configuration(robot::with_positions(planner->model(), planner->current_configuration(),
-                                                          {p.joint_names, p.joint_positions},
-                                                          "joint_names and joint_positions"));
+                                                           {p.joint_names, p.joint_positions},
+                                                           "joint_names and joint_positions"));
   return planner;
 }
 
@@ -56,7 +56,10 @@ class PlanExecutor {
 
   PlanExecutor(dds::Node& node, const ReachPlannerNodeParams& p,
                dds::Writer<afford_msgs::msg::ReachPlanPubSubType>& writer)
-      : node_(node), params_(p), writer_(writer), client_(node.participant(), p.controller_action),
+      : node_(node),
+        params_(p),
+        writer_(writer),
+        client_(node.participant(), p.controller_action),
         thread_([this] { loop(); }) {}
   ~PlanExecutor() {
     {
@@ -77,7 +80,9 @@ class PlanExecutor {
       next_ = plan;
     }
     ready_.notify_all();
-    if (replaced) finish(*replaced, C::EXECUTION_CANCELED, "superseded by plan '" + plan.request_id() + "' before it was sent", 0.0);
+    if (replaced)
+      finish(*replaced, C::EXECUTION_CANCELED,
+             "superseded by plan '" + plan.request_id() + "' before it was sent", 0.0);
   }
 
  private:
@@ -98,15 +103,18 @@ class PlanExecutor {
   void run(afford_msgs::msg::ReachPlan& plan) {
     const auto started = Clock::now();
     const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - started).count(); };
-    const auto wait = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params_.controller_wait));
+    const auto wait =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(params_.controller_wait));
     const std::string& action = params_.controller_action;
     while (!client_.server_ready() && Clock::now() - started < wait && !stopping()) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     if (!client_.server_ready()) {
       return finish(plan, C::EXECUTION_NO_CONTROLLER,
-                    "no FollowJointTrajectory server on " + action + " within " + seconds_text(params_.controller_wait) +
-                        " (is the controller running, on this domain?)", elapsed());
+                    "no FollowJointTrajectory server on " + action + " within " +
+                        seconds_text(params_.controller_wait) +
+                        " (is the controller running, on this domain?)",
+                    elapsed());
     }
     Action::Goal goal;
     goal.trajectory(plan.trajectory());
@@ -116,46 +124,60 @@ class PlanExecutor {
     const auto answer = client_.send_goal(id, goal, Clock::now() + wait);
     if (!answer) {
       return finish(plan, C::EXECUTION_NO_CONTROLLER,
-                    action + " did not answer the goal within " + seconds_text(params_.controller_wait), elapsed());
+                    action + " did not answer the goal within " + seconds_text(params_.controller_wait),
+                    elapsed());
     }
     if (!answer->accepted) {
-      return finish(plan, C::EXECUTION_REJECTED,
-                    action + " rejected the goal (joints it does not own, or a first point away from where the robot "
-                             "stands; the controller's log says which)", elapsed());
+      return finish(
+          plan, C::EXECUTION_REJECTED,
+          action +
+              " rejected the goal (joints it does not own, or a first point away from where the robot "
+              "stands; the controller's log says which)",
+          elapsed());
     }
     const auto& points = plan.trajectory().points();
     const double duration = points.empty() ? 0.0
-                                           : points.back().time_from_start().sec() + 1e-9 * points.back().time_from_start().nanosec();
-    node_.log().info("request '{}': executing on {} (goal {}, {:.2f} s)", plan.request_id(), action, dds::to_string(id), duration);
+                                           : points.back().time_from_start().sec() +
+                                                 1e-9 * points.back().time_from_start().nanosec();
+    node_.log().info("request '{}': executing on {} (goal {}, {:.2f} s)", plan.request_id(), action,
+                     dds::to_string(id), duration);
     const double budget = duration + params_.execution_margin;
-    const auto outcome = client_.get_result(
-        id, Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(budget)));
+    const auto outcome = client_.get_result(id, Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                                   std::chrono::duration<double>(budget)));
     if (!outcome) {
       const auto cancel = client_.cancel_goal(id, Clock::now() + wait);
       return finish(plan, C::EXECUTION_TIMED_OUT,
-                    "no result from " + action + " within " + seconds_text(budget) + " (the trajectory takes " +
-                        seconds_text(duration) + "); " + (cancel ? "goal canceled" : "the cancel request went unanswered"),
+                    "no result from " + action + " within " + seconds_text(budget) +
+                        " (the trajectory takes " + seconds_text(duration) + "); " +
+                        (cancel ? "goal canceled" : "the cancel request went unanswered"),
                     elapsed());
     }
     const std::string code = dds::follow_joint_trajectory_error(outcome->result.error_code());
-    const std::string text = outcome->result.error_string().empty() ? code : code + ": " + outcome->result.error_string();
+    const std::string text =
+        outcome->result.error_string().empty() ? code : code + ": " + outcome->result.error_string();
     switch (outcome->status) {
       case dds::GoalStatus::Succeeded:
-        if (outcome->result.error_code() == control_msgs::action::FollowJointTrajectory_Result_Constants::SUCCESSFUL) {
+        if (outcome->result.error_code() ==
+            control_msgs::action::FollowJointTrajectory_Result_Constants::SUCCESSFUL) {
           return finish(plan, C::EXECUTION_SUCCEEDED, "", elapsed());
         }
         return finish(plan, C::EXECUTION_ABORTED, "the controller ended the goal with " + text, elapsed());
       case dds::GoalStatus::Canceled:
-        return finish(plan, C::EXECUTION_CANCELED, "the controller canceled the goal (" + text + ")", elapsed());
+        return finish(plan, C::EXECUTION_CANCELED, "the controller canceled the goal (" + text + ")",
+                      elapsed());
       case dds::GoalStatus::Aborted:
-        return finish(plan, C::EXECUTION_ABORTED, "the controller aborted the goal (" + text + ")", elapsed());
+        return finish(plan, C::EXECUTION_ABORTED, "the controller aborted the goal (" + text + ")",
+                      elapsed());
       default:
-        return finish(plan, C::EXECUTION_ABORTED,
-                      std::string("the controller answered get_result with status ") + dds::to_string(outcome->status), elapsed());
+        return finish(
+            plan, C::EXECUTION_ABORTED,
+            std::string("the controller answered get_result with status ") + dds::to_string(outcome->status),
+            elapsed());
     }
   }
 
-  void finish(afford_msgs::msg::ReachPlan plan, std::uint8_t execution, const std::string& reason, double seconds) {
+  void finish(afford_msgs::msg::ReachPlan plan, std::uint8_t execution, const std::string& reason,
+              double seconds) {
     plan.execution(execution);
     plan.execution_reason(reason);
     plan.execution_time(seconds);
@@ -199,22 +221,28 @@ struct ReachPlannerNodeState {
     require_input(std::isfinite(p.joint_state_max_age) && p.joint_state_max_age > 0.0,
                   "joint_state_max_age must be positive");
     if (!p.joint_states_topic.empty()) {
-      joint_state_reader.emplace(node.participant(), p.joint_states_topic, "sensor_stream",
-                                 [this](sensor_msgs::msg::JointState& m, const auto&) { on_joint_state(m); },
-                                 node.error_handler());
+      joint_state_reader.emplace(
+          node.participant(), p.joint_states_topic, "sensor_stream",
+          [this](sensor_msgs::msg::JointState& m, const auto&) { on_joint_state(m); }, node.error_handler());
     }
-    pose_reader.emplace(node.participant(), dds::ports::kBasePose, dds::store_base_pose(node, mutex, X_WB, &pose_owner, [this](const dds::StateOwner::Handle& h) { return pose_reader->writer_matched(h); }),
+    pose_reader.emplace(node.participant(), dds::ports::kBasePose,
+                        dds::store_base_pose(node, mutex, X_WB, &pose_owner,
+                                             [this](const dds::StateOwner::Handle& h) {
+                                               return pose_reader->writer_matched(h);
+                                             }),
                         node.error_handler());
-    primitives_reader.emplace(node.participant(), dds::ports::kPrimitives,
-                              [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { on_primitives(m); },
-                              node.error_handler());
+    primitives_reader.emplace(
+        node.participant(), dds::ports::kPrimitives,
+        [this](afford_msgs::msg::PrimitiveArray& m, const auto&) { on_primitives(m); }, node.error_handler());
     if (p.use_occupancy) {
-      occupancy_reader.emplace(node.participant(), dds::ports::kOccupancy,
-                               [this](octomap_msgs::msg::Octomap& m, const auto&) { on_occupancy(m); },
-                               node.error_handler());
+      occupancy_reader.emplace(
+          node.participant(), dds::ports::kOccupancy,
+          [this](octomap_msgs::msg::Octomap& m, const auto&) { on_occupancy(m); }, node.error_handler());
     }
-    require_input(std::isfinite(p.controller_wait) && p.controller_wait > 0.0, "controller_wait must be positive");
-    require_input(std::isfinite(p.execution_margin) && p.execution_margin >= 0.0, "execution_margin must not be negative");
+    require_input(std::isfinite(p.controller_wait) && p.controller_wait > 0.0,
+                  "controller_wait must be positive");
+    require_input(std::isfinite(p.execution_margin) && p.execution_margin >= 0.0,
+                  "execution_margin must not be negative");
     if (!p.controller_action.empty()) executor.emplace(node, params, writer);
     request_reader.emplace(node.participant(), dds::ports::kReachRequest,
                            dds::enqueue_into(mutex, requests, ready), node.error_handler());
@@ -223,8 +251,8 @@ struct ReachPlannerNodeState {
   bool in_world(const std::string& frame, const std::string& topic) {
     if (frame.empty() || frame == params.world_frame) return true;
     node.count("bad_inputs");
-    node.report_error(topic + ": frame_id '" + printable(frame, 64) + "' is not the world frame '" + params.world_frame +
-                      "'; ignored");
+    node.report_error(topic + ": frame_id '" + printable(frame, 64) + "' is not the world frame '" +
+                      params.world_frame + "'; ignored");
     return false;
   }
 
@@ -295,7 +323,8 @@ struct ReachPlannerNodeState {
 
   bool step() {
     std::unique_lock<std::mutex> lock(mutex);
-    if (!ready.wait_for(lock, std::chrono::milliseconds(100), [&] { return !requests.empty(); })) return false;
+    if (!ready.wait_for(lock, std::chrono::milliseconds(100), [&] { return !requests.empty(); }))
+      return false;
     afford_msgs::msg::ReachRequest request = std::move(requests.front());
     requests.pop_front();
     node.count("requests");
@@ -322,8 +351,9 @@ struct ReachPlannerNodeState {
     }
     lock.unlock();
     // /tf first, as reachability takes it: the newest X_WB.
-    if (const auto from_tf = tf.lookup(params.world_frame, params.base_frame, 0,
-                                       "base pose X_WB of a reach request; using /afford/robot/base_pose or base_pose")) {
+    if (const auto from_tf =
+            tf.lookup(params.world_frame, params.base_frame, 0,
+                      "base pose X_WB of a reach request; using /afford/robot/base_pose or base_pose")) {
       base = from_tf->isometry();
     }
 
@@ -333,12 +363,12 @@ struct ReachPlannerNodeState {
     ReachResult result;
     if (!request.header().frame_id().empty() && request.header().frame_id() != params.world_frame) {
       result.status = PlanStatus::InvalidRequest;
-      result.reason =
-          "frame_id '" + printable(request.header().frame_id(), 64) + "' is not the world frame '" + params.world_frame + "'";
+      result.reason = "frame_id '" + printable(request.header().frame_id(), 64) +
+                      "' is not the world frame '" + params.world_frame + "'";
     } else if (!scene_known) {
       result.status = PlanStatus::PlanningFailed;
-      result.reason = "no scene: nothing arrived on /afford/primitives within " + std::to_string(params.scene_wait) +
-                      " s, and planning blind could hit anything";
+      result.reason = "no scene: nothing arrived on /afford/primitives within " +
+                      std::to_string(params.scene_wait) + " s, and planning blind could hit anything";
     } else if (!start) {
       result.status = PlanStatus::InvalidRequest;
       result.reason = "no start configuration: " + start_error;
@@ -397,13 +427,14 @@ struct ReachPlannerNodeState {
 ReachPlannerNode::ReachPlannerNode(const ReachPlannerNodeParams& params, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("reach_planner", options);
   impl_ = std::make_unique<ReachPlannerNodeState>(*node_, params);
-  node_->log().info("robot '{}'; planning /afford/reach_request with {} ({} s budget) against /afford/primitives{}; {}",
-                    impl_->planner->model().name(), params.planner.planner, params.planner.planning_time,
-                    params.use_occupancy ? " and /afford/occupancy" : "",
-                    params.joint_states_topic.empty()
-                        ? std::string("plans start from the configured joint state")
-                        : "plans start from " + params.joint_states_topic + " once it speaks (positions at most " +
-                              std::to_string(params.joint_state_max_age).substr(0, 4) + " s old)");
+  node_->log().info(
+      "robot '{}'; planning /afford/reach_request with {} ({} s budget) against /afford/primitives{}; {}",
+      impl_->planner->model().name(), params.planner.planner, params.planner.planning_time,
+      params.use_occupancy ? " and /afford/occupancy" : "",
+      params.joint_states_topic.empty()
+          ? std::string("plans start from the configured joint state")
+          : "plans start from " + params.joint_states_topic + " once it speaks (positions at most " +
+                std::to_string(params.joint_state_max_age).substr(0, 4) + " s old)");
 }
 
 ReachPlannerNode::~ReachPlannerNode() = default;

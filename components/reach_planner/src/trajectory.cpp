@@ -32,7 +32,8 @@ TimedPath time_parameterize(const std::vector<Eigen::VectorXd>& path, const Eige
   std::vector<Eigen::ArrayXd> mean(n > 1 ? n - 1 : 0);
   for (std::size_t k = 0; k + 1 < n; ++k) {
     const Eigen::ArrayXd dq = out.positions[k + 1] - out.positions[k];
-    const double T = std::max(1.5 * (dq.abs() / limit).maxCoeff(), std::sqrt(6.0 * (dq.abs() / acceleration_limit).maxCoeff()));
+    const double T = std::max(1.5 * (dq.abs() / limit).maxCoeff(),
+                              std::sqrt(6.0 * (dq.abs() / acceleration_limit).maxCoeff()));
     out.times[k + 1] = out.times[k] + T;
     mean[k] = dq / T;
   }
@@ -48,15 +49,19 @@ TimedPath time_parameterize(const std::vector<Eigen::VectorXd>& path, const Eige
 
 namespace {
 // Segment k at s in [0, 1] of it: the cubic Hermite basis and its derivatives.
-void hermite(const TimedPath& path, std::size_t k, double s, Eigen::VectorXd* position, Eigen::VectorXd* velocity,
-             Eigen::VectorXd* acceleration) {
+void hermite(const TimedPath& path, std::size_t k, double s, Eigen::VectorXd* position,
+             Eigen::VectorXd* velocity, Eigen::VectorXd* acceleration) {
   const double T = path.times[k + 1] - path.times[k];
   const Eigen::VectorXd &p0 = path.positions[k], &p1 = path.positions[k + 1];
   const Eigen::VectorXd m0 = path.velocities[k] * T, m1 = path.velocities[k + 1] * T;
   const double s2 = s * s, s3 = s2 * s;
-  if (position) *position = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1;
+  if (position)
+    *position =
+        (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1;
   if (velocity)
-    *velocity = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * m1) / T;
+    *velocity =
+        ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * m1) /
+        T;
   if (acceleration)
     *acceleration = ((12 * s - 6) * p0 + (6 * s - 4) * m0 + (6 - 12 * s) * p1 + (6 * s - 2) * m1) / (T * T);
 }
@@ -93,7 +98,8 @@ void evaluate(const TimedPath& path, double t, Eigen::VectorXd& position, Eigen:
     }
     return;
   }
-  hermite(path, k, (t - path.times[k]) / (path.times[k + 1] - path.times[k]), &position, &velocity, &acceleration);
+  hermite(path, k, (t - path.times[k]) / (path.times[k + 1] - path.times[k]), &position, &velocity,
+          &acceleration);
 }
 
 std::vector<Eigen::VectorXd> waypoint_accelerations(const TimedPath& path) {

@@ -33,11 +33,15 @@ std::vector<Point2> footprint(const robot::Link& link, const Eigen::Isometry3d& 
   for (const auto& shape : link.shapes) {
     Eigen::Vector3d half = Eigen::Vector3d::Zero();
     switch (shape.type) {
-      case robot::CollisionShape::Type::Box: half = 0.5 * shape.dimensions; break;
+      case robot::CollisionShape::Type::Box:
+        half = 0.5 * shape.dimensions;
+        break;
       case robot::CollisionShape::Type::Cylinder:
         half = Eigen::Vector3d(shape.dimensions.x(), shape.dimensions.x(), 0.5 * shape.dimensions.y());
         break;
-      case robot::CollisionShape::Type::Sphere: half = Eigen::Vector3d::Constant(shape.dimensions.x()); break;
+      case robot::CollisionShape::Type::Sphere:
+        half = Eigen::Vector3d::Constant(shape.dimensions.x());
+        break;
     }
     for (int corner = 0; corner < 8; ++corner) {
       const Eigen::Vector3d c((corner & 1 ? 1 : -1) * half.x(), (corner & 2 ? 1 : -1) * half.y(),
@@ -53,11 +57,16 @@ std::vector<Point2> footprint(const robot::Link& link, const Eigen::Isometry3d& 
 
 const char* to_string(Verdict verdict) {
   switch (verdict) {
-    case Verdict::Valid: return "valid";
-    case Verdict::OutOfLimits: return "out of joint limits";
-    case Verdict::SelfCollision: return "self-collision";
-    case Verdict::Ground: return "below the ground";
-    case Verdict::Unstable: return "statically unstable";
+    case Verdict::Valid:
+      return "valid";
+    case Verdict::OutOfLimits:
+      return "out of joint limits";
+    case Verdict::SelfCollision:
+      return "self-collision";
+    case Verdict::Ground:
+      return "below the ground";
+    case Verdict::Unstable:
+      return "statically unstable";
   }
   return "?";
 }
@@ -72,8 +81,9 @@ MapBuilder::MapBuilder(std::shared_ptr<const robot::RobotModel> model, MapBuildP
   right_sole_ = m.link_index(params_.stance.right_sole, "the right sole");
   left_foot_ = m.link_index(params_.stance.left_foot, "the left foot");
   right_foot_ = m.link_index(params_.stance.right_foot, "the right foot");
-  require_input(params_.support == "both_feet" || params_.support == "left_foot" || params_.support == "right_foot",
-                "map parameters: support must be both_feet, left_foot or right_foot, got '" + params_.support + "'");
+  require_input(
+      params_.support == "both_feet" || params_.support == "left_foot" || params_.support == "right_foot",
+      "map parameters: support must be both_feet, left_foot or right_foot, got '" + params_.support + "'");
   require_input(params_.samples > 0 && params_.upper_body_per_pelvis > 0 && params_.chunk_samples > 0 &&
                     params_.chunk_samples % params_.upper_body_per_pelvis == 0,
                 "map parameters: samples, upper_body_per_pelvis and chunk_samples must be positive, and "
@@ -153,7 +163,8 @@ Evaluation MapBuilder::evaluate(const Eigen::VectorXd& q, const Eigen::Isometry3
 // One thread's state: its solvers and its private grids, merged by maximum at the end.
 struct MapBuilder::Worker {
   Worker(const MapBuilder& builder, std::size_t cells)
-      : tip_chain(builder.model_, builder.model_->links()[0].name, builder.model_->links()[builder.tip_].name),
+      : tip_chain(builder.model_, builder.model_->links()[0].name,
+                  builder.model_->links()[builder.tip_].name),
         stability(cells, 0),
         manipulability(cells, 0) {}
   robot::KinematicChain tip_chain;
@@ -195,9 +206,8 @@ namespace {
 template <class Use>
 void run_chunk(const MapBuilder& builder, const std::vector<int>& free_joints,
                const std::vector<std::pair<std::string, std::string>>& leg_chains,
-               const std::vector<Eigen::Isometry3d>& sole_targets,
-               std::uint64_t seed, std::uint64_t stream, int samples, int per_pelvis, BuildProgress& counts,
-               Use&& use) {
+               const std::vector<Eigen::Isometry3d>& sole_targets, std::uint64_t seed, std::uint64_t stream,
+               int samples, int per_pelvis, BuildProgress& counts, Use&& use) {
   const robot::RobotModel& m = builder.model();
   const PelvisSampling& ps = builder.params().pelvis;
   Random random(seed, stream);
@@ -214,8 +224,9 @@ void run_chunk(const MapBuilder& builder, const std::vector<int>& free_joints,
     X_BR.translation() = Eigen::Vector3d(center.x() + random.uniform(-ps.x_range, ps.x_range),
                                          center.y() + random.uniform(-ps.y_range, ps.y_range),
                                          height + random.uniform(-ps.lowest, ps.highest));
-    X_BR.linear() = rotation_from_rpy(random.uniform(-ps.roll, ps.roll), random.uniform(-ps.pitch_back, ps.pitch_forward),
-                        random.uniform(-ps.yaw, ps.yaw));
+    X_BR.linear() =
+        rotation_from_rpy(random.uniform(-ps.roll, ps.roll), random.uniform(-ps.pitch_back, ps.pitch_forward),
+                          random.uniform(-ps.yaw, ps.yaw));
     bool legs_ok = true;
     for (std::size_t k = 0; k < legs.size() && legs_ok; ++k) {
       const Eigen::Isometry3d X_R_sole = X_BR.inverse() * sole_targets[k];
@@ -236,11 +247,21 @@ void run_chunk(const MapBuilder& builder, const std::vector<int>& free_joints,
       for (int j : free_joints) q[j] = random.uniform(m.joints()[j].lower, m.joints()[j].upper);
       const Evaluation e = builder.evaluate(q, X_BR);
       switch (e.verdict) {
-        case Verdict::Valid: use(q, e); break;
-        case Verdict::SelfCollision: ++counts.self_collision; break;
-        case Verdict::Ground: ++counts.ground; break;
-        case Verdict::Unstable: ++counts.unstable; break;
-        case Verdict::OutOfLimits: ++counts.ik_failed; break;
+        case Verdict::Valid:
+          use(q, e);
+          break;
+        case Verdict::SelfCollision:
+          ++counts.self_collision;
+          break;
+        case Verdict::Ground:
+          ++counts.ground;
+          break;
+        case Verdict::Unstable:
+          ++counts.unstable;
+          break;
+        case Verdict::OutOfLimits:
+          ++counts.ik_failed;
+          break;
       }
     }
   }
@@ -267,8 +288,9 @@ StabilityMap MapBuilder::build(const ProgressCallback& progress, const std::atom
   BuildProgress pre;
   std::vector<Eigen::Isometry3d> soles;
   for (int sole : support_legs_) soles.push_back(sole == left_sole_ ? X_B_left_sole_ : X_B_right_sole_);
-  run_chunk(*this, free_joints_, leg_chains(), soles, params_.seed, ~std::uint64_t{0}, params_.prepass_samples,
-            params_.upper_body_per_pelvis, pre, [&](const Eigen::VectorXd& q, const Evaluation& e) {
+  run_chunk(*this, free_joints_, leg_chains(), soles, params_.seed, ~std::uint64_t{0},
+            params_.prepass_samples, params_.upper_body_per_pelvis, pre,
+            [&](const Eigen::VectorXd& q, const Evaluation& e) {
               low = low.cwiseMin(e.X_BE.translation());
               high = high.cwiseMax(e.X_BE.translation());
               best_manipulability = std::max(best_manipulability, worker.tip_chain.manipulability(q));
@@ -276,7 +298,8 @@ StabilityMap MapBuilder::build(const ProgressCallback& progress, const std::atom
   require_input(low.allFinite(), "map for " + params_.end_effector + ": none of " +
                                      std::to_string(params_.prepass_samples) +
                                      " pre-pass configurations was valid; check the pelvis sampling and the "
-                                     "support ('" + params_.support + "')");
+                                     "support ('" +
+                                     params_.support + "')");
   const double r = params_.position_resolution;
   low -= Eigen::Vector3d::Constant(params_.bounds_margin);
   high += Eigen::Vector3d::Constant(params_.bounds_margin);
@@ -298,13 +321,15 @@ BuildProgress MapBuilder::extend(StabilityMap& map, std::uint64_t target, const 
   require_input(h.robot_hash == model_->description_hash(),
                 "map of robot '" + h.robot_name + "' does not match robot '" + model_->name() + "' (" +
                     model_->source() + "): description hashes differ");
-  require_input(h.end_effector == params_.end_effector && h.tip_link == params_.tip_link && h.support == params_.support,
+  require_input(h.end_effector == params_.end_effector && h.tip_link == params_.tip_link &&
+                    h.support == params_.support,
                 "map is for end effector '" + h.end_effector + "' (" + h.tip_link + ", " + h.support +
-                    "), not '" + params_.end_effector + "' (" + params_.tip_link + ", " + params_.support + ")");
+                    "), not '" + params_.end_effector + "' (" + params_.tip_link + ", " + params_.support +
+                    ")");
   const std::uint64_t chunk = static_cast<std::uint64_t>(params_.chunk_samples);
-  require_input(h.samples % chunk == 0, "map holds " + std::to_string(h.samples) +
-                                            " samples, not a whole number of chunks of " + std::to_string(chunk) +
-                                            "; resume it with the chunk_samples it was built with");
+  require_input(h.samples % chunk == 0,
+                "map holds " + std::to_string(h.samples) + " samples, not a whole number of chunks of " +
+                    std::to_string(chunk) + "; resume it with the chunk_samples it was built with");
   const std::uint64_t first_chunk = h.samples / chunk;
   const std::uint64_t end_chunk = std::max(first_chunk, (target + chunk - 1) / chunk);
   int threads = params_.threads > 0 ? params_.threads : static_cast<int>(std::thread::hardware_concurrency());
@@ -333,7 +358,8 @@ BuildProgress MapBuilder::extend(StabilityMap& map, std::uint64_t target, const 
         Worker& w = *workers[t];
         for (std::uint64_t c = next++; c < end; c = next++) {
           run_chunk(*this, free_joints_, legs, soles, params_.seed, c, params_.chunk_samples,
-                    params_.upper_body_per_pelvis, w.counts, [&](const Eigen::VectorXd& q, const Evaluation& e) {
+                    params_.upper_body_per_pelvis, w.counts,
+                    [&](const Eigen::VectorXd& q, const Evaluation& e) {
                       const std::int64_t cell = map.cell_of(e.X_BE.translation(), e.X_BE.linear());
                       if (cell < 0) {
                         ++w.counts.outside_bounds;

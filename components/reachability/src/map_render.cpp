@@ -13,10 +13,23 @@ namespace {
 // Which map axes run along the image's columns and rows (rows upwards) for a cut normal.
 void plane_axes(char axis, int& column_axis, int& row_axis, int& normal_axis) {
   switch (axis) {
-    case 'x': column_axis = 1; row_axis = 2; normal_axis = 0; break;
-    case 'y': column_axis = 0; row_axis = 2; normal_axis = 1; break;
-    case 'z': column_axis = 0; row_axis = 1; normal_axis = 2; break;
-    default: throw InvalidInput(std::string("slice axis must be x, y or z, got '") + axis + "'");
+    case 'x':
+      column_axis = 1;
+      row_axis = 2;
+      normal_axis = 0;
+      break;
+    case 'y':
+      column_axis = 0;
+      row_axis = 2;
+      normal_axis = 1;
+      break;
+    case 'z':
+      column_axis = 0;
+      row_axis = 1;
+      normal_axis = 2;
+      break;
+    default:
+      throw InvalidInput(std::string("slice axis must be x, y or z, got '") + axis + "'");
   }
 }
 }  // namespace
@@ -43,7 +56,8 @@ std::vector<double> slice_values(const StabilityMap& map, const SliceParams& sli
   const int layer = static_cast<int>(std::floor((slice.coordinate - h.min[na]) / h.position_resolution));
   require_input(layer >= 0 && layer < h.position_cells[na],
                 "slice at " + std::string(1, slice.axis) + " = " + std::to_string(slice.coordinate) +
-                    " m is outside the map [" + std::to_string(h.min[na]) + ", " + std::to_string(h.max()[na]) + "]");
+                    " m is outside the map [" + std::to_string(h.min[na]) + ", " +
+                    std::to_string(h.max()[na]) + "]");
   std::vector<double> values(static_cast<std::size_t>(columns) * rows, -1.0);
   for (int r = 0; r < rows; ++r)
     for (int c = 0; c < columns; ++c) {
@@ -99,15 +113,17 @@ void write_slice_png(const StabilityMap& map, const SliceParams& slice, const Su
       cv::polylines(image, pts, true, cv::Scalar(255, 255, 255), 2);
     }
     const Eigen::Vector2d c = polygon->center();
-    const cv::Point p = slice.axis == 'z' ? to_pixel(c.x(), c.y()) : to_pixel(slice.axis == 'y' ? c.x() : c.y(), 0.0);
+    const cv::Point p =
+        slice.axis == 'z' ? to_pixel(c.x(), c.y()) : to_pixel(slice.axis == 'y' ? c.x() : c.y(), 0.0);
     cv::rectangle(image, cv::Rect(p.x - 4, p.y - 4, 8, 8), cv::Scalar(255, 0, 0), cv::FILLED);
   }
   const char names[3] = {'x', 'y', 'z'};
   char text[200];
   std::snprintf(text, sizeof(text), "%s %s, %c = %.2f m: %c [%.2f, %.2f], %c [%.2f, %.2f], max %.3f",
-                h.end_effector.c_str(), "eq. 11", slice.axis, slice.coordinate, names[ca], h.min[ca], h.max()[ca],
-                names[ra], h.min[ra], h.max()[ra], top);
-  cv::putText(image, text, {4, rows * s + 19}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+                h.end_effector.c_str(), "eq. 11", slice.axis, slice.coordinate, names[ca], h.min[ca],
+                h.max()[ca], names[ra], h.min[ra], h.max()[ra], top);
+  cv::putText(image, text, {4, rows * s + 19}, cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
   require_input(cv::imwrite(path, image), "cannot write PNG '" + path + "'");
 }
 

@@ -14,13 +14,16 @@ Candidate from_msg(const afford_msgs::msg::Hypothesis& in) {
   const std::string what = "hypothesis " + std::to_string(in.id());
   require_input(!in.end_effector_poses().empty(), what + ": end_effector_poses is empty");
   for (std::size_t i = 0; i < in.end_effector_poses().size(); ++i) {
-    c.end_effector_poses.push_back(dds::from_msg(in.end_effector_poses()[i], what + ": end_effector_poses[" + std::to_string(i) + "]"));
+    c.end_effector_poses.push_back(
+        dds::from_msg(in.end_effector_poses()[i], what + ": end_effector_poses[" + std::to_string(i) + "]"));
   }
   for (std::size_t k = 0; k < in.samples().size(); ++k) {
     const auto& sample = in.samples()[k];
     require_input(sample.end_effector_poses().size() == c.end_effector_poses.size(),
-                  what + ": samples[" + std::to_string(k) + "] has " + std::to_string(sample.end_effector_poses().size()) +
-                      " end-effector poses, end_effector_poses " + std::to_string(c.end_effector_poses.size()));
+                  what + ": samples[" + std::to_string(k) + "] has " +
+                      std::to_string(sample.end_effector_poses().size()) +
+                      " end-effector poses, end_effector_poses " +
+                      std::to_string(c.end_effector_poses.size()));
     c.samples.emplace_back();
     for (std::size_t i = 0; i < sample.end_effector_poses().size(); ++i) {
       c.samples.back().push_back(dds::from_msg(
@@ -32,7 +35,8 @@ Candidate from_msg(const afford_msgs::msg::Hypothesis& in) {
   double best = -1.0;
   for (const auto& belief : in.affordances()) {
     const double score = belief.existence() * belief.certainty();
-    require_input(std::isfinite(score), what + ": affordance '" + belief.label() + "' has a non-finite certainty");
+    require_input(std::isfinite(score),
+                  what + ": affordance '" + belief.label() + "' has a non-finite certainty");
     if (score > best) {
       best = score;
       c.label = belief.label();
@@ -44,7 +48,8 @@ Candidate from_msg(const afford_msgs::msg::Hypothesis& in) {
 
 namespace {
 
-void to_msg(const std::vector<EndEffectorScore>& scores, std::vector<afford_msgs::msg::EndEffectorStability>& out) {
+void to_msg(const std::vector<EndEffectorScore>& scores,
+            std::vector<afford_msgs::msg::EndEffectorStability>& out) {
   out.clear();
   for (const auto& s : scores) {
     afford_msgs::msg::EndEffectorStability m;
@@ -61,7 +66,8 @@ void to_msg(const std::vector<EndEffectorScore>& scores, std::vector<afford_msgs
 void annotate(const ScoredCandidate& scored, afford_msgs::msg::Hypothesis& out) {
   to_msg(scored.scores, out.stability());
   if (!scored.sample_scores.empty() && scored.sample_scores.size() == out.samples().size()) {
-    for (std::size_t k = 0; k < out.samples().size(); ++k) to_msg(scored.sample_scores[k], out.samples()[k].stability());
+    for (std::size_t k = 0; k < out.samples().size(); ++k)
+      to_msg(scored.sample_scores[k], out.samples()[k].stability());
     // The most stable sample first, its poses the hypothesis's.
     std::swap(out.samples()[0], out.samples()[scored.best_sample]);
     out.end_effector_poses(out.samples()[0].end_effector_poses());
@@ -71,7 +77,8 @@ void annotate(const ScoredCandidate& scored, afford_msgs::msg::Hypothesis& out) 
 }
 
 void to_marker(const std::vector<ProjectedVoxel>& voxels, double voxel_size, const std::string& end_effector,
-               int id, const geometry::Pose3& X_WB, const std::string& frame_id, visualization_msgs::msg::Marker& out) {
+               int id, const geometry::Pose3& X_WB, const std::string& frame_id,
+               visualization_msgs::msg::Marker& out) {
   namespace M = visualization_msgs::msg::Marker_Constants;
   out = visualization_msgs::msg::Marker();
   out.header().frame_id(frame_id);

@@ -8,14 +8,14 @@
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/input.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford/dds/tf_listener.hpp"
 #include "afford/dds/worker.hpp"
 #include "afford/reachability/reachability_messages.hpp"
 #include "afford/robot/robot_model.hpp"
-#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
-#include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
 
 namespace afford::reachability {
 
@@ -31,8 +31,10 @@ std::string join(const std::vector<std::string>& items) {
 std::vector<EndEffectorMap> load_maps(const ReachabilityNodeParams& p, const robot::RobotModel& model,
                                       spdlog::logger& log) {
   std::vector<EndEffectorMap> maps;
-  const std::pair<const char*, const EndEffectorMapParams*> entries[] = {
-      {"left_hand", &p.left_hand}, {"right_hand", &p.right_hand}, {"left_foot", &p.left_foot}, {"right_foot", &p.right_foot}};
+  const std::pair<const char*, const EndEffectorMapParams*> entries[] = {{"left_hand", &p.left_hand},
+                                                                         {"right_hand", &p.right_hand},
+                                                                         {"left_foot", &p.left_foot},
+                                                                         {"right_foot", &p.right_foot}};
   for (const auto& [name, e] : entries) {
     if (e->map.empty()) continue;
     auto map = std::make_shared<StabilityMap>(StabilityMap::load(e->map));
@@ -42,8 +44,9 @@ std::vector<EndEffectorMap> load_maps(const ReachabilityNodeParams& p, const rob
              map->stability_cells().size() / map->header().orientation_count(), join(e->labels));
     maps.push_back({name, map, e->labels});
   }
-  require_input(!maps.empty(), "reachability: no stability map configured (left_hand.map, right_hand.map, ...); "
-                               "build them with `afford_reachability build-map`");
+  require_input(!maps.empty(),
+                "reachability: no stability map configured (left_hand.map, right_hand.map, ...); "
+                "build them with `afford_reachability build-map`");
   return maps;
 }
 
@@ -64,14 +67,16 @@ struct ReachabilityNodeState {
       for (const auto& m : scorer.maps()) voxels.push_back(projected_voxels(*m.map, p.marker_min_value));
       publish_markers();
     }
-    pose_reader.emplace(node.participant(), dds::ports::kBasePose,
-                        [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
-                          on_base_pose(m, info);
-                        },
-                        node.error_handler());
-    hypotheses_reader.emplace(node.participant(), dds::ports::kHypotheses,
-                              [this](afford_msgs::msg::HypothesisArray& m, const auto&) { on_hypotheses(m); },
-                              node.error_handler());
+    pose_reader.emplace(
+        node.participant(), dds::ports::kBasePose,
+        [this](geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
+          on_base_pose(m, info);
+        },
+        node.error_handler());
+    hypotheses_reader.emplace(
+        node.participant(), dds::ports::kHypotheses,
+        [this](afford_msgs::msg::HypothesisArray& m, const auto&) { on_hypotheses(m); },
+        node.error_handler());
   }
 
   void on_hypotheses(afford_msgs::msg::HypothesisArray& m) {
@@ -82,7 +87,8 @@ struct ReachabilityNodeState {
   }
 
   void on_base_pose(geometry_msgs::msg::PoseStamped& m, const eprosima::fastdds::dds::SampleInfo& info) {
-    const auto pose = dds::decode_pose(node, m.pose(), dds::ports::kBasePose.topic, "pose ignored, keeping the last one");
+    const auto pose =
+        dds::decode_pose(node, m.pose(), dds::ports::kBasePose.topic, "pose ignored, keeping the last one");
     if (!pose) return;
     if (!pose_owner.admit(node, dds::ports::kBasePose.topic, info, *pose_reader)) return;
     std::lock_guard<std::mutex> lock(mutex);
@@ -103,7 +109,8 @@ struct ReachabilityNodeState {
 
   // Whether the base moved enough for the reachable set to change (the maps' cells are 5 cm).
   static bool moved(const geometry::Pose3& a, const geometry::Pose3& b) {
-    return (a.translation() - b.translation()).norm() > 0.005 || a.rotation().angularDistance(b.rotation()) > 0.005;
+    return (a.translation() - b.translation()).norm() > 0.005 ||
+           a.rotation().angularDistance(b.rotation()) > 0.005;
   }
 
   // Waits for new hypotheses or a new base pose; false on timeout.
@@ -113,7 +120,8 @@ struct ReachabilityNodeState {
                                    "base pose X_WB; using /afford/robot/base_pose or base_pose");
     std::unique_lock<std::mutex> lock(mutex);
     if (from_tf) new_base_pose = moved(*from_tf, X_WB) ? from_tf : std::nullopt;
-    if (!ready.wait_for(lock, timeout, [&] { return incoming.has_value() || new_base_pose.has_value(); })) return false;
+    if (!ready.wait_for(lock, timeout, [&] { return incoming.has_value() || new_base_pose.has_value(); }))
+      return false;
     const bool base_changed = new_base_pose.has_value();
     if (new_base_pose) {
       X_WB = *new_base_pose;
@@ -145,11 +153,14 @@ struct ReachabilityNodeState {
     candidates.clear();
     kept.clear();
     std::size_t i = 0;
-    dds::for_each_decoded(node, dds::ports::kHypotheses.topic, current.hypotheses(), [&](const auto& h) {
-      const std::size_t index = i++;
-      candidates.push_back(from_msg(h));
-      kept.push_back(index);
-    }, "hypothesis skipped");
+    dds::for_each_decoded(
+        node, dds::ports::kHypotheses.topic, current.hypotheses(),
+        [&](const auto& h) {
+          const std::size_t index = i++;
+          candidates.push_back(from_msg(h));
+          kept.push_back(index);
+        },
+        "hypothesis skipped");
   }
 
   void score_and_publish() {
@@ -167,14 +178,15 @@ struct ReachabilityNodeState {
       annotate(scored[k], out.hypotheses().back());
     }
     writer.write(out);
-    const auto us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+    const auto us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
     node.count("frames_processed");
     node.set_counter("hypotheses", candidates.size());
     node.set_counter("reachable", reachable);
     node.set_counter("hotspots", hotspots);
     node.set_counter("score_us", static_cast<std::uint64_t>(us));
-    node.log().debug("{} hypotheses -> {} reachable, {} hotspots in {:.2f} ms", candidates.size(), reachable, hotspots,
-                     us / 1000.0);
+    node.log().debug("{} hypotheses -> {} reachable, {} hotspots in {:.2f} ms", candidates.size(), reachable,
+                     hotspots, us / 1000.0);
   }
 
   dds::Node& node;
@@ -206,12 +218,13 @@ struct ReachabilityNodeState {
 ReachabilityNode::ReachabilityNode(const ReachabilityNodeParams& params, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("reachability", options);
   impl_ = std::make_unique<ReachabilityNodeState>(*node_, params);
-  node_->log().info("robot '{}' ({}); scoring /afford/hypotheses at base pose {}; publishing /afford/reachable",
-                    impl_->model->name(), impl_->model->source(), [&] {
-                      std::string s;
-                      for (double v : params.base_pose) s += (s.empty() ? "" : " ") + std::to_string(v);
-                      return s;
-                    }());
+  node_->log().info(
+      "robot '{}' ({}); scoring /afford/hypotheses at base pose {}; publishing /afford/reachable",
+      impl_->model->name(), impl_->model->source(), [&] {
+        std::string s;
+        for (double v : params.base_pose) s += (s.empty() ? "" : " ") + std::to_string(v);
+        return s;
+      }());
 }
 
 ReachabilityNode::~ReachabilityNode() = default;

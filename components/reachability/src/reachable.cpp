@@ -34,7 +34,8 @@ ReachabilityScorer::ReachabilityScorer(std::vector<EndEffectorMap> maps, Reachab
   for (std::size_t i = 0; i < maps_.size(); ++i) {
     require_input(maps_[i].map != nullptr, "reachability: end effector '" + maps_[i].name + "' has no map");
     for (std::size_t j = 0; j < i; ++j)
-      require_input(maps_[j].name != maps_[i].name, "reachability: end effector '" + maps_[i].name + "' twice");
+      require_input(maps_[j].name != maps_[i].name,
+                    "reachability: end effector '" + maps_[i].name + "' twice");
   }
   for (int k = 0; k < params_.orientation_samples; ++k) {
     const double angle = 2.0 * M_PI * k / params_.orientation_samples;
@@ -68,7 +69,8 @@ EndEffectorScore ReachabilityScorer::score_pose(const EndEffectorMap& em, const 
   const std::int64_t first = map.position_cell_of(p);
   if (first < 0 || map.voxel_best(p) <= 0.0) return out;  // nothing reaches this voxel
   const Eigen::Matrix3d R = X_BE.rotation().toRotationMatrix();
-  const bool fixed = std::find(params_.fixed_labels.begin(), params_.fixed_labels.end(), label) != params_.fixed_labels.end();
+  const bool fixed = std::find(params_.fixed_labels.begin(), params_.fixed_labels.end(), label) !=
+                     params_.fixed_labels.end();
   const bool about_z = std::find(params_.z_free_labels.begin(), params_.z_free_labels.end(), label) !=
                        params_.z_free_labels.end();
   const auto& turns = about_z ? rotations_z_ : rotations_x_;
@@ -87,11 +89,13 @@ EndEffectorScore ReachabilityScorer::score_pose(const EndEffectorMap& em, const 
       cell = map.orientation_cell_rpy(first, rpy[0] + angles_[k], rpy[1], rpy[2]);
     } else {
       const double c = cos_[k], s = sin_[k];
-      const double r00 = c * R(0, 0) + s * R(0, 1), r10 = c * R(1, 0) + s * R(1, 1), r20 = c * R(2, 0) + s * R(2, 1);
+      const double r00 = c * R(0, 0) + s * R(0, 1), r10 = c * R(1, 0) + s * R(1, 1),
+                   r20 = c * R(2, 0) + s * R(2, 1);
       const double r21 = -s * R(2, 0) + c * R(2, 1);
       // asin(-r20) as atan2(-r20, cos pitch), with cos pitch = |(r00, r10)| >= 0.
-      cell = map.orientation_cell_rpy(first, fast_atan2(r21, R(2, 2)), fast_atan2(-r20, std::sqrt(r00 * r00 + r10 * r10)),
-                                      fast_atan2(r10, r00));
+      cell =
+          map.orientation_cell_rpy(first, fast_atan2(r21, R(2, 2)),
+                                   fast_atan2(-r20, std::sqrt(r00 * r00 + r10 * r10)), fast_atan2(r10, r00));
     }
     const std::uint8_t value = map.raw_stability(cell);
     if (value > best) {
@@ -102,14 +106,16 @@ EndEffectorScore ReachabilityScorer::score_pose(const EndEffectorMap& em, const 
   }
   if (best_cell < 0) return out;
   out.stability = StabilityMap::dequantize(best);
-  out.manipulability = StabilityMap::dequantize(map.raw_manipulability(best_cell)) * map.header().manipulability_scale;
+  out.manipulability =
+      StabilityMap::dequantize(map.raw_manipulability(best_cell)) * map.header().manipulability_scale;
   out.reachable = out.stability > params_.stability_threshold;
   out.best_pose_B = geometry::Pose3(Eigen::Matrix3d(R * turns[best_k]), p);
   return out;
 }
 
 double ReachabilityScorer::score_poses(const std::vector<geometry::Pose3>& X_WE, const std::string& label,
-                                       const geometry::Pose3& X_BW, std::vector<EndEffectorScore>& scores) const {
+                                       const geometry::Pose3& X_BW,
+                                       std::vector<EndEffectorScore>& scores) const {
   scores.clear();
   if (X_WE.empty()) return 0.0;
   if (is_bimanual(label)) {

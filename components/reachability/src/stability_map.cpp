@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <limits>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "afford/common/error.hpp"
@@ -73,7 +73,9 @@ class Reader {
   std::size_t offset_ = 0;
 };
 
-int bins(double range, double resolution) { return std::max(1, static_cast<int>(std::ceil(range / resolution - 1e-9))); }
+int bins(double range, double resolution) {
+  return std::max(1, static_cast<int>(std::ceil(range / resolution - 1e-9)));
+}
 
 int clamp_bin(double value, double low, double width, int count) {
   const int i = static_cast<int>(std::floor((value - low) / width));
@@ -83,19 +85,21 @@ int clamp_bin(double value, double low, double width, int count) {
 }  // namespace
 
 Eigen::Matrix3d rotation_from_rpy(double roll, double pitch, double yaw) {
-  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
 
 void require_compatible(const MapHeader& h, std::uint64_t robot_hash, const std::string& robot_name,
                         const std::string& end_effector, const std::string& path) {
-  require_input(h.robot_hash == robot_hash,
-                "map file '" + path + "' was built for robot '" + h.robot_name + "' (description hash " +
-                    std::to_string(h.robot_hash) + "), not for '" + robot_name + "' (hash " +
-                    std::to_string(robot_hash) + "); build a map for this robot");
-  require_input(end_effector.empty() || h.end_effector == end_effector,
-                "map file '" + path + "' is for end effector '" + h.end_effector + "', not '" + end_effector + "'");
+  require_input(h.robot_hash == robot_hash, "map file '" + path + "' was built for robot '" + h.robot_name +
+                                                "' (description hash " + std::to_string(h.robot_hash) +
+                                                "), not for '" + robot_name + "' (hash " +
+                                                std::to_string(robot_hash) + "); build a map for this robot");
+  require_input(
+      end_effector.empty() || h.end_effector == end_effector,
+      "map file '" + path + "' is for end effector '" + h.end_effector + "', not '" + end_effector + "'");
 }
 
 Eigen::Vector3d roll_pitch_yaw(const Eigen::Matrix3d& R) {
@@ -114,14 +118,16 @@ std::size_t MapHeader::orientation_count() const {
 }
 
 std::size_t MapHeader::cell_count() const {
-  return static_cast<std::size_t>(position_cells[0]) * position_cells[1] * position_cells[2] * orientation_count();
+  return static_cast<std::size_t>(position_cells[0]) * position_cells[1] * position_cells[2] *
+         orientation_count();
 }
 
 StabilityMap::StabilityMap(MapHeader header) : header_(std::move(header)) {
   const MapHeader& h = header_;
-  require_input(std::isfinite(h.position_resolution) && h.position_resolution >= 0.005 && h.position_resolution <= 1.0,
-                "stability map: position_resolution must be in [0.005, 1] m, got " +
-                    std::to_string(h.position_resolution));
+  require_input(
+      std::isfinite(h.position_resolution) && h.position_resolution >= 0.005 && h.position_resolution <= 1.0,
+      "stability map: position_resolution must be in [0.005, 1] m, got " +
+          std::to_string(h.position_resolution));
   require_input(std::isfinite(h.orientation_resolution) && h.orientation_resolution >= 0.05 &&
                     h.orientation_resolution <= kPi,
                 "stability map: orientation_resolution must be in [0.05, pi] rad, got " +
@@ -130,15 +136,16 @@ StabilityMap::StabilityMap(MapHeader header) : header_(std::move(header)) {
   for (int i = 0; i < 3; ++i)
     require_input(h.position_cells[i] >= 1 && h.position_cells[i] <= 2000,
                   "stability map: position cells must be in [1, 2000] per axis");
-  const std::array<int, 3> expected{bins(2 * kPi, h.orientation_resolution), bins(kPi, h.orientation_resolution),
+  const std::array<int, 3> expected{bins(2 * kPi, h.orientation_resolution),
+                                    bins(kPi, h.orientation_resolution),
                                     bins(2 * kPi, h.orientation_resolution)};
   if (h.orientation_cells == std::array<int, 3>{0, 0, 0}) header_.orientation_cells = expected;
   require_input(header_.orientation_cells == expected,
                 "stability map: orientation cells do not match orientation_resolution " +
                     std::to_string(h.orientation_resolution));
-  require_input(h.cell_count() <= (std::size_t{1} << 31),
-                "stability map: " + std::to_string(h.cell_count()) + " cells is too many (at most 2^31); "
-                "coarsen the resolution or tighten the bounds");
+  require_input(h.cell_count() <= (std::size_t{1} << 31), "stability map: " + std::to_string(h.cell_count()) +
+                                                              " cells is too many (at most 2^31); "
+                                                              "coarsen the resolution or tighten the bounds");
   require_input(std::isfinite(h.manipulability_scale) && h.manipulability_scale > 0.0,
                 "stability map: manipulability_scale must be positive");
   stability_.assign(header_.cell_count(), 0);
@@ -153,8 +160,9 @@ std::int64_t StabilityMap::position_cell_of(const Eigen::Vector3d& p) const {
   const Eigen::Vector3d f = (p - header_.min).cwiseProduct(inv_resolution_);
   const auto& n = header_.position_cells;
   if (!(f.x() >= 0 && f.y() >= 0 && f.z() >= 0 && f.x() < n[0] && f.y() < n[1] && f.z() < n[2])) return -1;
-  const std::int64_t voxel = (static_cast<std::int64_t>(f.x()) * n[1] + static_cast<std::int64_t>(f.y())) * n[2] +
-                             static_cast<std::int64_t>(f.z());
+  const std::int64_t voxel =
+      (static_cast<std::int64_t>(f.x()) * n[1] + static_cast<std::int64_t>(f.y())) * n[2] +
+      static_cast<std::int64_t>(f.z());
   return voxel * static_cast<std::int64_t>(header_.orientation_count());
 }
 
@@ -169,7 +177,8 @@ std::int64_t StabilityMap::orientation_cell(std::int64_t first, const Eigen::Mat
   return orientation_cell_rpy(first, rpy[0], rpy[1], rpy[2]);
 }
 
-std::int64_t StabilityMap::orientation_cell_rpy(std::int64_t first, double roll, double pitch, double yaw) const {
+std::int64_t StabilityMap::orientation_cell_rpy(std::int64_t first, double roll, double pitch,
+                                                double yaw) const {
   const auto wrap = [](double a) { return a - 2.0 * kPi * std::floor((a + kPi) / (2.0 * kPi)); };
   const auto& n = header_.orientation_cells;
   const int ir = clamp_bin(wrap(roll), -kPi, bin_width_[0], n[0]);
@@ -252,11 +261,13 @@ void StabilityMap::set_counts(std::uint64_t samples, std::uint64_t valid_samples
 }
 
 std::size_t StabilityMap::filled_voxels() const {
-  return static_cast<std::size_t>(std::count_if(voxel_best_.begin(), voxel_best_.end(), [](std::uint8_t v) { return v > 0; }));
+  return static_cast<std::size_t>(
+      std::count_if(voxel_best_.begin(), voxel_best_.end(), [](std::uint8_t v) { return v > 0; }));
 }
 
 std::size_t StabilityMap::filled_cells() const {
-  return static_cast<std::size_t>(std::count_if(stability_.begin(), stability_.end(), [](std::uint8_t v) { return v > 0; }));
+  return static_cast<std::size_t>(
+      std::count_if(stability_.begin(), stability_.end(), [](std::uint8_t v) { return v > 0; }));
 }
 
 std::uint8_t StabilityMap::quantize(double value01) {
@@ -295,7 +306,8 @@ void StabilityMap::save(const std::string& path) const {
     out.write(w.bytes.data(), static_cast<std::streamsize>(w.bytes.size()));
     require_input(out.good(), "writing map file '" + partial + "' failed (disk full?)");
   }
-  require_input(std::rename(partial.c_str(), path.c_str()) == 0, "cannot rename '" + partial + "' to '" + path + "'");
+  require_input(std::rename(partial.c_str(), path.c_str()) == 0,
+                "cannot rename '" + partial + "' to '" + path + "'");
 }
 
 StabilityMap StabilityMap::load(const std::string& path) {
@@ -308,9 +320,9 @@ StabilityMap StabilityMap::load(const std::string& path) {
   Reader r(bytes, path);
   r.take(8, "magic");
   const auto version = r.get<std::uint32_t>("version");
-  require_input(version == MapHeader::kVersion, where + " has format version " + std::to_string(version) +
-                                                    "; this build reads version " +
-                                                    std::to_string(MapHeader::kVersion) + " (rebuild the map)");
+  require_input(version == MapHeader::kVersion,
+                where + " has format version " + std::to_string(version) + "; this build reads version " +
+                    std::to_string(MapHeader::kVersion) + " (rebuild the map)");
   MapHeader h;
   h.robot_name = r.get_string("robot_name");
   h.robot_hash = r.get<std::uint64_t>("robot_hash");
@@ -331,17 +343,18 @@ StabilityMap StabilityMap::load(const std::string& path) {
   {
     std::uint64_t claimed = 1;
     bool overflow = false;
-    for (const auto n : {h.position_cells[0], h.position_cells[1], h.position_cells[2], h.orientation_cells[0],
-                         h.orientation_cells[1], h.orientation_cells[2]}) {
+    for (const auto n : {h.position_cells[0], h.position_cells[1], h.position_cells[2],
+                         h.orientation_cells[0], h.orientation_cells[1], h.orientation_cells[2]}) {
       if (n <= 0) break;  // the constructor names the bad count
-      overflow = overflow || claimed > std::numeric_limits<std::uint64_t>::max() / static_cast<std::uint64_t>(n);
+      overflow =
+          overflow || claimed > std::numeric_limits<std::uint64_t>::max() / static_cast<std::uint64_t>(n);
       if (!overflow) claimed *= static_cast<std::uint64_t>(n);
     }
     const std::uint64_t left = bytes.size() - r.offset();
-    require_input(!overflow && claimed <= left / 2, where + ": its header claims " +
-                                                        (overflow ? std::string("more than 2^64") : std::to_string(claimed)) +
-                                                        " cells, but " + std::to_string(left) +
-                                                        " bytes follow it (truncated or corrupted)");
+    require_input(!overflow && claimed <= left / 2,
+                  where + ": its header claims " +
+                      (overflow ? std::string("more than 2^64") : std::to_string(claimed)) + " cells, but " +
+                      std::to_string(left) + " bytes follow it (truncated or corrupted)");
   }
   StabilityMap map = [&] {
     try {

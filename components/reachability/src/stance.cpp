@@ -14,11 +14,13 @@ std::string Stance::describe() const {
   const Eigen::Vector3d p = X_WB.translation();
   const Eigen::Vector3d x = X_WB.rotation() * Eigen::Vector3d::UnitX();
   char text[320];
-  std::snprintf(text, sizeof(text), "base at (%.2f, %.2f) facing %.0f deg: %zu candidate(s) reachable, stability sum %.2f "
-                "(%zu stances scored, %zu blocked, %zu where the camera did not see; %zu candidate(s) at heights the "
-                "maps never reach)",
-                p.x(), p.y(), std::atan2(x.y(), x.x()) * 180.0 / M_PI, reachable, score, evaluated, blocked, hidden,
-                out_of_height);
+  std::snprintf(
+      text, sizeof(text),
+      "base at (%.2f, %.2f) facing %.0f deg: %zu candidate(s) reachable, stability sum %.2f "
+      "(%zu stances scored, %zu blocked, %zu where the camera did not see; %zu candidate(s) at heights the "
+      "maps never reach)",
+      p.x(), p.y(), std::atan2(x.y(), x.x()) * 180.0 / M_PI, reachable, score, evaluated, blocked, hidden,
+      out_of_height);
   return text;
 }
 
@@ -35,7 +37,8 @@ SeenFrom::SeenFrom(const std::vector<Eigen::Vector3d>& points_W, const geometry:
     if (!q.allFinite() || q.z() <= 1e-3) continue;
     const Eigen::Vector2d t(q.x() / q.z(), q.y() / q.z());
     if (t.cwiseAbs().maxCoeff() > kMaxTangent) continue;
-    const Eigen::Vector2i cell(static_cast<int>(std::floor(t.x() / bin_)), static_cast<int>(std::floor(t.y() / bin_)));
+    const Eigen::Vector2i cell(static_cast<int>(std::floor(t.x() / bin_)),
+                               static_cast<int>(std::floor(t.y() / bin_)));
     low = low.cwiseMin(cell);
     high = high.cwiseMax(cell);
     seen.emplace_back(cell, static_cast<float>(q.norm()));
@@ -85,10 +88,11 @@ bool SeenFrom::hidden(const Eigen::Vector3d& p_W, double margin) const {
 Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candidate>& candidates,
                      const std::vector<Eigen::Vector3d>& obstacles_W, const StanceSearch& search) {
   require_input(!candidates.empty(), "stance search: no candidates to reach");
-  require_input(search.min_distance >= 0.0 && search.max_distance >= search.min_distance && search.distance_step > 0.0 &&
-                    search.bearings > 0 && search.max_candidates > 0,
-                "stance search: distances must be 0 <= min <= max with a positive step, bearings and max_candidates "
-                "positive");
+  require_input(
+      search.min_distance >= 0.0 && search.max_distance >= search.min_distance &&
+          search.distance_step > 0.0 && search.bearings > 0 && search.max_candidates > 0,
+      "stance search: distances must be 0 <= min <= max with a positive step, bearings and max_candidates "
+      "positive");
   const auto position = [](const Candidate& c) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const auto& X : c.end_effector_poses) mean += X.translation();
@@ -105,9 +109,10 @@ Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candida
   }
   std::vector<Candidate> within;
   for (const auto& c : candidates) {
-    const bool inside = std::all_of(c.end_effector_poses.begin(), c.end_effector_poses.end(), [&](const geometry::Pose3& X) {
-      return X.translation().z() >= lowest && X.translation().z() <= highest;
-    });
+    const bool inside =
+        std::all_of(c.end_effector_poses.begin(), c.end_effector_poses.end(), [&](const geometry::Pose3& X) {
+          return X.translation().z() >= lowest && X.translation().z() <= highest;
+        });
     if (inside && !c.end_effector_poses.empty()) within.push_back(c);
   }
   Stance best;
@@ -129,11 +134,13 @@ Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candida
   // The obstacles that can stand in a footprint, flattened to the floor.
   std::vector<Eigen::Vector2d> columns;
   for (const auto& p : obstacles_W) {
-    if (p.allFinite() && p.z() > search.clear_from && p.z() < search.clear_to) columns.emplace_back(p.x(), p.y());
+    if (p.allFinite() && p.z() > search.clear_from && p.z() < search.clear_to)
+      columns.emplace_back(p.x(), p.y());
   }
   double extent = 0.0;  // the footprint's reach from the base
   for (const auto& disc : search.footprint) {
-    require_input(disc.allFinite() && disc.z() >= 0.0, "stance search: a footprint disc needs a finite centre and radius >= 0");
+    require_input(disc.allFinite() && disc.z() >= 0.0,
+                  "stance search: a footprint disc needs a finite centre and radius >= 0");
     extent = std::max(extent, disc.head<2>().norm() + disc.z());
   }
   // Whether a base at `at`, turned by `yaw`, keeps every seen point out of its footprint.
@@ -153,7 +160,8 @@ Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candida
     if (!search.seen_from) return false;
     const Eigen::Vector2d from = search.seen_from->camera_position().head<2>();
     const Eigen::Vector3d on_floor(at.x(), at.y(), 0.0);
-    if ((at - from).norm() > search.unseen_radius && !search.seen_from->seen(on_floor, search.hidden_margin)) return true;
+    if ((at - from).norm() > search.unseen_radius && !search.seen_from->seen(on_floor, search.hidden_margin))
+      return true;
     const int steps = static_cast<int>(std::ceil((at - from).norm() / 0.1));
     for (int k = steps; k >= 0; --k) {  // from the stance back, where hidden floor is likeliest
       const Eigen::Vector2d p = from + (at - from) * (steps > 0 ? double(k) / steps : 1.0);
@@ -168,12 +176,15 @@ Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candida
       if ((position(c) - seed).head<2>().norm() < reach) local.push_back(c);
       if (local.size() == search.max_candidates) break;
     }
-    for (double distance = search.min_distance; distance <= search.max_distance + 1e-9; distance += search.distance_step) {
+    for (double distance = search.min_distance; distance <= search.max_distance + 1e-9;
+         distance += search.distance_step) {
       for (int k = 0; k < search.bearings; ++k) {
         const double bearing = 2.0 * M_PI * k / search.bearings;
-        const Eigen::Vector2d at = seed.head<2>() + distance * Eigen::Vector2d(std::cos(bearing), std::sin(bearing));
-        if (std::any_of(search.excluded.begin(), search.excluded.end(),
-                        [&](const Eigen::Vector2d& e) { return (e - at).norm() < search.exclusion_radius; })) {
+        const Eigen::Vector2d at =
+            seed.head<2>() + distance * Eigen::Vector2d(std::cos(bearing), std::sin(bearing));
+        if (std::any_of(search.excluded.begin(), search.excluded.end(), [&](const Eigen::Vector2d& e) {
+              return (e - at).norm() < search.exclusion_radius;
+            })) {
           continue;
         }
         if (unseen_way(at)) {

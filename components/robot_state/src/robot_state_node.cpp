@@ -36,8 +36,9 @@ struct RobotStateNodeState {
         writer(node.participant(), "/tf", "tf") {
     require_input(!p.joint_states_topic.empty(), "joint_states_topic: must not be empty");
     publish_static();
-    reader.emplace(node.participant(), p.joint_states_topic, "sensor_stream",
-                   [this](sensor_msgs::msg::JointState& m, const auto&) { on_joint_state(m); }, node.error_handler());
+    reader.emplace(
+        node.participant(), p.joint_states_topic, "sensor_stream",
+        [this](sensor_msgs::msg::JointState& m, const auto&) { on_joint_state(m); }, node.error_handler());
   }
 
   // The pose of each link in its parent link from a configuration (fixed joints included).
@@ -47,12 +48,13 @@ struct RobotStateNodeState {
     return geometry::Pose3(Eigen::Matrix3d(X_PC.linear()), X_PC.translation());
   }
 
-  void add(tf2_msgs::msg::TFMessage& m, const builtin_interfaces::msg::Time& stamp, const robot::LinkPoses& X_RL,
-           std::size_t link) {
+  void add(tf2_msgs::msg::TFMessage& m, const builtin_interfaces::msg::Time& stamp,
+           const robot::LinkPoses& X_RL, std::size_t link) {
     m.transforms().emplace_back();
     auto& t = m.transforms().back();
     t.header().stamp(stamp);
-    t.header().frame_id(params.frame_prefix + model->links()[static_cast<std::size_t>(model->links()[link].parent)].name);
+    t.header().frame_id(params.frame_prefix +
+                        model->links()[static_cast<std::size_t>(model->links()[link].parent)].name);
     t.child_frame_id(params.frame_prefix + model->links()[link].name);
     dds::to_msg(link_in_parent(X_RL, link), t.transform());
   }
@@ -102,7 +104,8 @@ struct RobotStateNodeState {
     message.transforms().clear();
     for (std::size_t l = 0; l < model->num_links(); ++l) {
       const int j = model->links()[l].joint;
-      if (model->links()[l].parent >= 0 && j >= 0 && known[static_cast<std::size_t>(j)]) add(message, at, X_RL, l);
+      if (model->links()[l].parent >= 0 && j >= 0 && known[static_cast<std::size_t>(j)])
+        add(message, at, X_RL, l);
     }
     writer.write(message);
     node.count("transforms_published", message.transforms().size());

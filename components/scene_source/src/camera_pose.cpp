@@ -54,7 +54,8 @@ Samples sample_points(const cloud::CloudMessage& cloud) {
   const std::size_t n = cloud.point_count();
   const auto at = [&](std::size_t row, std::size_t column) {
     const std::uint8_t* p = cloud.data.data() + row * cloud.row_step + column * cloud.point_step;
-    return Eigen::Vector3d(read_coordinate(p + fx->offset, fx->datatype), read_coordinate(p + fy->offset, fy->datatype),
+    return Eigen::Vector3d(read_coordinate(p + fx->offset, fx->datatype),
+                           read_coordinate(p + fy->offset, fy->datatype),
                            read_coordinate(p + fz->offset, fz->datatype));
   };
   const auto point = [&](std::size_t i) { return at(i / cloud.width, i % cloud.width); };
@@ -72,7 +73,8 @@ Samples sample_points(const cloud::CloudMessage& cloud) {
     // Far away the neighbours must be farther apart than the depth quantization (a Kinect's step
     // grows as z^2: 11 cm at 6 m, where 5 pixels span 6 cm): two pixels per metre of depth more.
     const std::size_t step = kNormalStep + std::size_t(2.0 * p.z());
-    if (!organized || r < step || c < step || r + step >= cloud.height || c + step >= cloud.width) return none;
+    if (!organized || r < step || c < step || r + step >= cloud.height || c + step >= cloud.width)
+      return none;
     const Eigen::Vector3d left = at(r, c - step), right = at(r, c + step);
     const Eigen::Vector3d up = at(r - step, c), down = at(r + step, c);
     for (const auto* q : {&left, &right, &up, &down}) {
@@ -107,14 +109,18 @@ void validate(const CameraPoseEstimation& p) {
   };
   check(std::isfinite(p.support_height) && std::abs(p.support_height) < 100.0,
         "support_height " + std::to_string(p.support_height) + " m is not a height within 100 m");
-  check(p.max_tilt > 0.0 && p.max_tilt < 90.0, "max_tilt " + std::to_string(p.max_tilt) + " must be in (0, 90) degrees");
+  check(p.max_tilt > 0.0 && p.max_tilt < 90.0,
+        "max_tilt " + std::to_string(p.max_tilt) + " must be in (0, 90) degrees");
   check(p.imu_max_angle > 0.0 && p.imu_max_angle < 90.0,
         "imu_max_angle " + std::to_string(p.imu_max_angle) + " must be in (0, 90) degrees");
-  check(p.inlier_distance > 0.0 && p.inlier_distance < 1.0 && p.inlier_distance_z2 >= 0.0 && p.inlier_distance_z2 < 1.0,
+  check(p.inlier_distance > 0.0 && p.inlier_distance < 1.0 && p.inlier_distance_z2 >= 0.0 &&
+            p.inlier_distance_z2 < 1.0,
         "inlier_distance must be in (0, 1) m and inlier_distance_z2 in [0, 1)");
-  check(p.min_fraction > 0.0 && p.min_fraction < 1.0, "min_fraction " + std::to_string(p.min_fraction) + " must be in (0, 1)");
+  check(p.min_fraction > 0.0 && p.min_fraction < 1.0,
+        "min_fraction " + std::to_string(p.min_fraction) + " must be in (0, 1)");
   check(std::isfinite(p.table_height) && p.table_height >= 0.0 && p.table_height < 3.0 &&
-            std::isfinite(p.table_camera_height) && p.table_camera_height >= 0.0 && p.table_camera_height < 3.0,
+            std::isfinite(p.table_camera_height) && p.table_camera_height >= 0.0 &&
+            p.table_camera_height < 3.0,
         "table_height and table_camera_height must be in [0, 3) m");
   check(p.lower_plane_fraction > 0.0 && p.lower_plane_fraction <= 1.0,
         "lower_plane_fraction " + std::to_string(p.lower_plane_fraction) + " must be in (0, 1]");
@@ -137,7 +143,8 @@ std::string CameraPoseEstimate::describe() const {
   char text[200];
   const double pitch = std::asin(std::clamp(-up_C.z(), -1.0, 1.0)) / kDegree;
   std::snprintf(text, sizeof(text),
-                "up from the %s, support plane %.0f %% of the surface seen, camera %.2f m above it, pitched %.0f deg %s",
+                "up from the %s, support plane %.0f %% of the surface seen, camera %.2f m above it, pitched "
+                "%.0f deg %s",
                 up_from.c_str(), 100.0 * fraction, height, std::abs(pitch), pitch >= 0 ? "down" : "up");
   std::string out = text;
   if (table) {
@@ -162,7 +169,8 @@ std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage
   const std::vector<Eigen::Vector3d>& normals = samples.normals;
   if (points.size() < 500) return std::nullopt;
   const bool imu = accelerometer_C && accelerometer_C->allFinite() && accelerometer_C->norm() > 1e-6;
-  const Eigen::Vector3d prior = imu ? Eigen::Vector3d(accelerometer_C->normalized()) : Eigen::Vector3d(-Eigen::Vector3d::UnitY());
+  const Eigen::Vector3d prior =
+      imu ? Eigen::Vector3d(accelerometer_C->normalized()) : Eigen::Vector3d(-Eigen::Vector3d::UnitY());
   const double cos_limit = std::cos((imu ? params.imu_max_angle : params.max_tilt) * kDegree);
   const double cos_cluster = std::cos(kClusterAngle);
   // Each point stands for the surface its pixel sees, which grows with depth squared: a floor
@@ -202,12 +210,14 @@ std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage
   std::vector<double> bins(std::size_t(kMaxRange / kBin) + 1, 0.0);
   for (std::size_t i : facing) {
     const double h = -up.dot(points[i]);
-    if (normals[i].dot(up) >= cos_cluster && h > kMinHeight && h < kMaxRange) bins[std::size_t(h / kBin)] += weight[i];
+    if (normals[i].dot(up) >= cos_cluster && h > kMinHeight && h < kMaxRange)
+      bins[std::size_t(h / kBin)] += weight[i];
   }
   const int half = int(std::lround(kPeakHalfWidth / kBin));
   std::vector<double> windowed(bins.size(), 0.0);
   for (int b = 0; b < int(bins.size()); ++b) {
-    for (int k = std::max(0, b - half); k <= std::min(int(bins.size()) - 1, b + half); ++k) windowed[b] += bins[k];
+    for (int k = std::max(0, b - half); k <= std::min(int(bins.size()) - 1, b + half); ++k)
+      windowed[b] += bins[k];
   }
   const double largest = *std::max_element(windowed.begin(), windowed.end());
   if (largest < params.min_fraction) return std::nullopt;
@@ -230,7 +240,8 @@ std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage
   std::vector<std::size_t> members;
   for (std::size_t i : facing) {
     const double tolerance = params.inlier_distance + params.inlier_distance_z2 * points[i].squaredNorm();
-    if (normals[i].dot(up) >= cos_cluster && std::abs(-up.dot(points[i]) - h_peak) < std::max(tolerance, kPeakHalfWidth)) {
+    if (normals[i].dot(up) >= cos_cluster &&
+        std::abs(-up.dot(points[i]) - h_peak) < std::max(tolerance, kPeakHalfWidth)) {
       members.push_back(i);
       mean += points[i];
       mass += weight[i];
@@ -240,7 +251,8 @@ std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage
   mean /= double(members.size());
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
   for (std::size_t i : members) scatter += (points[i] - mean) * (points[i] - mean).transpose();
-  Eigen::Vector3d n = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0).normalized();
+  Eigen::Vector3d n =
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0).normalized();
   if (n.dot(up) < 0) n = -n;
   if (n.dot(up) < cos_cluster) n = up;  // a degenerate spread (a strip): keep the voted direction
   const double d = -n.dot(mean);

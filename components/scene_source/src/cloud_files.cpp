@@ -36,7 +36,8 @@ std::vector<std::string> split(const std::string& line) {
   return tokens;
 }
 
-std::uint64_t parse_count(const std::string& path, int line, const std::string& key, const std::string& value) {
+std::uint64_t parse_count(const std::string& path, int line, const std::string& key,
+                          const std::string& value) {
   if (value.empty() || value.size() > 12 || !std::all_of(value.begin(), value.end(), ::isdigit)) {
     throw InvalidInput(path + ":" + std::to_string(line) + ": " + key + " '" + value +
                        "' is not a non-negative integer");
@@ -60,8 +61,8 @@ struct PcdHeader {
   std::uint64_t points = 0;
   std::uint32_t point_size = 0;
   std::uint64_t values_per_point = 0;
-  std::string data;       // ascii, binary or binary_compressed
-  int data_line = 0;      // the DATA line's number
+  std::string data;              // ascii, binary or binary_compressed
+  int data_line = 0;             // the DATA line's number
   std::uint64_t data_bytes = 0;  // the file's bytes after the DATA line
   // VIEWPOINT tx ty tz qw qx qy qz (identity when the header has none).
   Eigen::Vector3d viewpoint_t = Eigen::Vector3d::Zero();
@@ -71,9 +72,12 @@ struct PcdHeader {
 std::uint8_t datatype_of(char type, std::uint32_t size) {
   using cloud::Datatype;
   switch (type) {
-    case 'F': return std::uint8_t(size == 4 ? Datatype::Float32 : Datatype::Float64);
-    case 'U': return std::uint8_t(size == 1 ? Datatype::Uint8 : size == 2 ? Datatype::Uint16 : Datatype::Uint32);
-    default: return std::uint8_t(size == 1 ? Datatype::Int8 : size == 2 ? Datatype::Int16 : Datatype::Int32);
+    case 'F':
+      return std::uint8_t(size == 4 ? Datatype::Float32 : Datatype::Float64);
+    case 'U':
+      return std::uint8_t(size == 1 ? Datatype::Uint8 : size == 2 ? Datatype::Uint16 : Datatype::Uint32);
+    default:
+      return std::uint8_t(size == 1 ? Datatype::Int8 : size == 2 ? Datatype::Int16 : Datatype::Int32);
   }
 }
 
@@ -94,23 +98,27 @@ PcdHeader read_header(const std::string& path, std::ifstream& in) {
     }
     ++line_number;
     consumed += line.size() + 1;
-    if (consumed > kMaxHeaderBytes) throw InvalidInput(path + ": not a PCD file: no DATA line in the first 64 KiB");
+    if (consumed > kMaxHeaderBytes)
+      throw InvalidInput(path + ": not a PCD file: no DATA line in the first 64 KiB");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.empty() || line[0] == '#') continue;
     auto tokens = split(line);
     if (tokens.empty()) continue;
     const std::string key = tokens[0];
-    static const char* const known[] = {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT",
-                                        "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
-    if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return key == k; }) == std::end(known)) {
+    static const char* const known[] = {"VERSION", "FIELDS", "COLUMNS",   "SIZE",   "TYPE", "COUNT",
+                                        "WIDTH",   "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    if (std::find_if(std::begin(known), std::end(known), [&](const char* k) { return key == k; }) ==
+        std::end(known)) {
       throw InvalidInput(path + ":" + std::to_string(line_number) + ": not a PCD header line: '" +
                          line.substr(0, 60) + "'");
     }
     tokens.erase(tokens.begin());
-    const bool single = key == "VERSION" || key == "WIDTH" || key == "HEIGHT" || key == "POINTS" || key == "DATA";
+    const bool single =
+        key == "VERSION" || key == "WIDTH" || key == "HEIGHT" || key == "POINTS" || key == "DATA";
     if ((single && tokens.size() != 1) || (key == "VIEWPOINT" && tokens.size() != 7)) {
-      throw InvalidInput(path + ":" + std::to_string(line_number) + ": " + key + " has " + std::to_string(tokens.size()) +
-                         " values (expected " + (single ? "1" : "7: tx ty tz qw qx qy qz") + ")");
+      throw InvalidInput(path + ":" + std::to_string(line_number) + ": " + key + " has " +
+                         std::to_string(tokens.size()) + " values (expected " +
+                         (single ? "1" : "7: tx ty tz qw qx qy qz") + ")");
     }
     header[key == "COLUMNS" ? "FIELDS" : key] = tokens;
     header_line[key == "COLUMNS" ? "FIELDS" : key] = line_number;
@@ -143,10 +151,12 @@ PcdHeader read_header(const std::string& path, std::ifstream& in) {
     const std::string& size = sizes[i];
     const std::string& type = types[i];
     if (size != "1" && size != "2" && size != "4" && size != "8") {
-      throw InvalidInput(where("SIZE") + "field '" + names[i] + "' has SIZE " + size + " (expected 1, 2, 4 or 8)");
+      throw InvalidInput(where("SIZE") + "field '" + names[i] + "' has SIZE " + size +
+                         " (expected 1, 2, 4 or 8)");
     }
     if (type != "I" && type != "U" && type != "F") {
-      throw InvalidInput(where("TYPE") + "field '" + names[i] + "' has TYPE " + type + " (expected I, U or F)");
+      throw InvalidInput(where("TYPE") + "field '" + names[i] + "' has TYPE " + type +
+                         " (expected I, U or F)");
     }
     if (type == "F" && size != "4" && size != "8") {
       throw InvalidInput(where("TYPE") + "field '" + names[i] + "' is F with SIZE " + size);
@@ -161,7 +171,8 @@ PcdHeader read_header(const std::string& path, std::ifstream& in) {
       throw InvalidInput(where("COUNT") + "field '" + names[i] + "' has COUNT " + counts[i] + " (at most " +
                          std::to_string(kMaxPointBytes) + ")");
     }
-    if (names[i] != "_" && std::any_of(h.fields.begin(), h.fields.end(), [&](const PcdField& f) { return f.name == names[i]; })) {
+    if (names[i] != "_" && std::any_of(h.fields.begin(), h.fields.end(),
+                                       [&](const PcdField& f) { return f.name == names[i]; })) {
       throw InvalidInput(where("FIELDS") + "field '" + names[i] + "' appears twice");
     }
     PcdField f;
@@ -189,7 +200,8 @@ PcdHeader read_header(const std::string& path, std::ifstream& in) {
   h.width = dimension("WIDTH");
   h.height = header.count("HEIGHT") ? dimension("HEIGHT") : 1;
   h.points = std::uint64_t(h.width) * h.height;
-  if (header.count("POINTS") && parse_count(path, header_line["POINTS"], "POINTS", header["POINTS"][0]) != h.points) {
+  if (header.count("POINTS") &&
+      parse_count(path, header_line["POINTS"], "POINTS", header["POINTS"][0]) != h.points) {
     throw InvalidInput(path + ": WIDTH " + std::to_string(h.width) + " x HEIGHT " + std::to_string(h.height) +
                        " != POINTS " + header["POINTS"][0]);
   }
@@ -211,8 +223,8 @@ PcdHeader read_header(const std::string& path, std::ifstream& in) {
     const double norm = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
     // Written with 6 to 9 significant digits, a unit quaternion is within 1e-5 of norm 1.
     if (std::abs(norm - 1.0) > 1e-3) {
-      throw InvalidInput(where("VIEWPOINT") + "VIEWPOINT quaternion (qw qx qy qz) has norm " + std::to_string(norm) +
-                         ", not 1");
+      throw InvalidInput(where("VIEWPOINT") + "VIEWPOINT quaternion (qw qx qy qz) has norm " +
+                         std::to_string(norm) + ", not 1");
     }
     h.viewpoint_t = Eigen::Vector3d(v[0], v[1], v[2]);
     h.viewpoint_q = Eigen::Quaterniond(v[3] / norm, v[4] / norm, v[5] / norm, v[6] / norm);
@@ -225,7 +237,8 @@ PcdHeader read_header(const std::string& path, std::ifstream& in) {
   if (h.data == "binary") {
     if (h.points > remaining / h.point_size) {  // by division: points x point_size may not fit 64 bits
       throw InvalidInput(path + ": truncated: binary data holds " + std::to_string(remaining) + " bytes, " +
-                         std::to_string(h.points) + " points x " + std::to_string(h.point_size) + " bytes need more");
+                         std::to_string(h.points) + " points x " + std::to_string(h.point_size) +
+                         " bytes need more");
     }
   } else if (h.data != "binary_compressed" && h.data != "ascii") {
     throw InvalidInput(where("DATA") + "DATA '" + h.data + "' is not ascii, binary or binary_compressed");
@@ -248,7 +261,8 @@ cloud::CloudMessage empty_message(const PcdHeader& h) {
 void read_binary(const std::string& path, std::ifstream& in, const PcdHeader& h, cloud::CloudMessage& m) {
   m.data.resize(h.points * h.point_size);
   if (!in.read(reinterpret_cast<char*>(m.data.data()), static_cast<std::streamsize>(m.data.size()))) {
-    throw InvalidInput(path + ": truncated: binary data ends before its " + std::to_string(m.data.size()) + " bytes");
+    throw InvalidInput(path + ": truncated: binary data ends before its " + std::to_string(m.data.size()) +
+                       " bytes");
   }
 }
 
@@ -262,8 +276,9 @@ void read_compressed(const std::string& path, std::ifstream& in, const PcdHeader
   }
   const std::uint64_t compressed = sizes[0], uncompressed = sizes[1];
   if (uncompressed % h.point_size != 0 || uncompressed / h.point_size != h.points) {  // no 64-bit product
-    throw InvalidInput(path + ": binary_compressed uncompressed size " + std::to_string(uncompressed) + " != POINTS " +
-                       std::to_string(h.points) + " x point size " + std::to_string(h.point_size));
+    throw InvalidInput(path + ": binary_compressed uncompressed size " + std::to_string(uncompressed) +
+                       " != POINTS " + std::to_string(h.points) + " x point size " +
+                       std::to_string(h.point_size));
   }
   if (remaining - 8 < compressed) {
     throw InvalidInput(path + ": truncated: binary_compressed data holds " + std::to_string(remaining - 8) +
@@ -271,16 +286,18 @@ void read_compressed(const std::string& path, std::ifstream& in, const PcdHeader
   }
   if (uncompressed > compressed * kMaxLzfRatio) {
     throw InvalidInput(path + ": binary_compressed claims " + std::to_string(uncompressed) + " bytes from " +
-                       std::to_string(compressed) + ": beyond LZF's largest ratio (" + std::to_string(kMaxLzfRatio) + ")");
+                       std::to_string(compressed) + ": beyond LZF's largest ratio (" +
+                       std::to_string(kMaxLzfRatio) + ")");
   }
   if (uncompressed == 0) return;
   std::vector<char> block(compressed), columns(uncompressed);
   in.read(block.data(), static_cast<std::streamsize>(compressed));
-  const unsigned int got = pcl::lzfDecompress(block.data(), static_cast<unsigned int>(compressed), columns.data(),
-                                              static_cast<unsigned int>(uncompressed));
+  const unsigned int got = pcl::lzfDecompress(block.data(), static_cast<unsigned int>(compressed),
+                                              columns.data(), static_cast<unsigned int>(uncompressed));
   if (got != uncompressed) {
-    throw InvalidInput(path + ": binary_compressed block does not decompress to " + std::to_string(uncompressed) +
-                       " bytes (LZF gave " + std::to_string(got) + "): corrupt data");
+    throw InvalidInput(path + ": binary_compressed block does not decompress to " +
+                       std::to_string(uncompressed) + " bytes (LZF gave " + std::to_string(got) +
+                       "): corrupt data");
   }
   m.data.resize(uncompressed);
   std::uint64_t column = 0;
@@ -306,25 +323,33 @@ bool parse_value(const std::string& text, const PcdField& f, std::uint8_t* at) {
   if (f.type == 'F') {
     const double v = std::strtod(begin, &end);
     if (end == begin || *end != '\0') return false;
-    if (f.size == 4) put(at, static_cast<float>(v));
-    else put(at, v);
+    if (f.size == 4)
+      put(at, static_cast<float>(v));
+    else
+      put(at, v);
     return true;
   }
   if (f.type == 'U') {
     if (text[0] == '-') return false;
     const unsigned long long v = std::strtoull(begin, &end, 10);
     if (end == begin || *end != '\0' || errno == ERANGE || v > (~0ull >> (64 - 8 * f.size))) return false;
-    if (f.size == 1) put(at, static_cast<std::uint8_t>(v));
-    else if (f.size == 2) put(at, static_cast<std::uint16_t>(v));
-    else put(at, static_cast<std::uint32_t>(v));
+    if (f.size == 1)
+      put(at, static_cast<std::uint8_t>(v));
+    else if (f.size == 2)
+      put(at, static_cast<std::uint16_t>(v));
+    else
+      put(at, static_cast<std::uint32_t>(v));
     return true;
   }
   const long long v = std::strtoll(begin, &end, 10);
   const long long limit = 1ll << (8 * f.size - 1);
   if (end == begin || *end != '\0' || errno == ERANGE || v < -limit || v >= limit) return false;
-  if (f.size == 1) put(at, static_cast<std::int8_t>(v));
-  else if (f.size == 2) put(at, static_cast<std::int16_t>(v));
-  else put(at, static_cast<std::int32_t>(v));
+  if (f.size == 1)
+    put(at, static_cast<std::int8_t>(v));
+  else if (f.size == 2)
+    put(at, static_cast<std::int16_t>(v));
+  else
+    put(at, static_cast<std::int32_t>(v));
   return true;
 }
 
@@ -367,8 +392,8 @@ void read_ascii(const std::string& path, std::ifstream& in, const PcdHeader& h, 
 }
 
 template <class T>
-bool all_finite(const cloud::CloudMessage& m, const cloud::FieldDescription& fx, const cloud::FieldDescription& fy,
-                const cloud::FieldDescription& fz) {
+bool all_finite(const cloud::CloudMessage& m, const cloud::FieldDescription& fx,
+                const cloud::FieldDescription& fy, const cloud::FieldDescription& fz) {
   for (std::size_t i = 0; i < m.point_count(); ++i) {
     const std::uint8_t* p = m.data.data() + i * m.point_step;
     for (const auto* f : {&fx, &fy, &fz}) {
@@ -388,15 +413,20 @@ cloud::CloudMessage read_pcd_file(const std::string& path, geometry::Pose3* view
   const PcdHeader h = read_header(path, in);
   if (viewpoint != nullptr) *viewpoint = geometry::Pose3(h.viewpoint_q, h.viewpoint_t);
   cloud::CloudMessage m = empty_message(h);
-  if (h.data == "binary") read_binary(path, in, h, m);
-  else if (h.data == "binary_compressed") read_compressed(path, in, h, m);
-  else read_ascii(path, in, h, m);
+  if (h.data == "binary")
+    read_binary(path, in, h, m);
+  else if (h.data == "binary_compressed")
+    read_compressed(path, in, h, m);
+  else
+    read_ascii(path, in, h, m);
   const auto* fx = m.find_field("x");
   const auto* fy = m.find_field("y");
   const auto* fz = m.find_field("z");
   if (fx && fy && fz && fx->datatype == fy->datatype && fy->datatype == fz->datatype) {
-    if (fx->datatype == std::uint8_t(cloud::Datatype::Float32)) m.is_dense = all_finite<float>(m, *fx, *fy, *fz);
-    if (fx->datatype == std::uint8_t(cloud::Datatype::Float64)) m.is_dense = all_finite<double>(m, *fx, *fy, *fz);
+    if (fx->datatype == std::uint8_t(cloud::Datatype::Float32))
+      m.is_dense = all_finite<float>(m, *fx, *fy, *fz);
+    if (fx->datatype == std::uint8_t(cloud::Datatype::Float64))
+      m.is_dense = all_finite<double>(m, *fx, *fy, *fz);
   }
   return m;
 }
@@ -411,10 +441,12 @@ void check_ply_file(const std::string& path) {
   // The header's grammar, checked line by line before PCL parses it: PCL's PLYReader asserts
   // (aborting the process) on some malformed headers, e.g. a blue property without red and green
   // (found by fuzz_ply).
-  static const std::vector<std::string> kTypes = {"char",  "uchar",  "short",  "ushort", "int",   "uint",
-                                                  "float", "double", "int8",   "uint8",  "int16", "uint16",
+  static const std::vector<std::string> kTypes = {"char",  "uchar",  "short",   "ushort", "int",   "uint",
+                                                  "float", "double", "int8",    "uint8",  "int16", "uint16",
                                                   "int32", "uint32", "float32", "float64"};
-  const auto is_type = [&](const std::string& t) { return std::find(kTypes.begin(), kTypes.end(), t) != kTypes.end(); };
+  const auto is_type = [&](const std::string& t) {
+    return std::find(kTypes.begin(), kTypes.end(), t) != kTypes.end();
+  };
   std::size_t consumed = line.size();
   int number = 1;
   bool format = false;
@@ -429,8 +461,10 @@ void check_ply_file(const std::string& path) {
     const auto t = split(line);
     if (t.empty() || t[0] == "comment" || t[0] == "obj_info") continue;
     if (t[0] == "format") {
-      if (t.size() != 3 || (t[1] != "ascii" && t[1] != "binary_little_endian" && t[1] != "binary_big_endian")) {
-        throw InvalidInput(where + "'" + line + "' is not 'format ascii|binary_little_endian|binary_big_endian 1.0'");
+      if (t.size() != 3 ||
+          (t[1] != "ascii" && t[1] != "binary_little_endian" && t[1] != "binary_big_endian")) {
+        throw InvalidInput(where + "'" + line +
+                           "' is not 'format ascii|binary_little_endian|binary_big_endian 1.0'");
       }
       format = true;
     } else if (t[0] == "element") {
@@ -441,13 +475,16 @@ void check_ply_file(const std::string& path) {
       if (element.empty()) throw InvalidInput(where + "property before any element");
       const bool list = t.size() == 5 && t[1] == "list" && is_type(t[2]) && is_type(t[3]);
       if (!list && !(t.size() == 3 && is_type(t[1]))) {
-        throw InvalidInput(where + "'" + line + "' is not 'property TYPE NAME' or 'property list TYPE TYPE NAME'");
+        throw InvalidInput(where + "'" + line +
+                           "' is not 'property TYPE NAME' or 'property list TYPE TYPE NAME'");
       }
       if (element == "vertex" && !list) vertex.push_back(t[2]);
     } else if (t[0] == "end_header") {
       if (!format) throw InvalidInput(path + ": PLY header has no format line");
       // Colours as PCL reads them: red, green, blue in that order, side by side (alpha may follow).
-      const auto at = [&](const char* name) { return std::find(vertex.begin(), vertex.end(), name) - vertex.begin(); };
+      const auto at = [&](const char* name) {
+        return std::find(vertex.begin(), vertex.end(), name) - vertex.begin();
+      };
       const auto n = static_cast<std::ptrdiff_t>(vertex.size());
       const auto r = at("red"), g = at("green"), b = at("blue");
       if ((r < n || g < n || b < n) && !(r < n && g == r + 1 && b == r + 2)) {

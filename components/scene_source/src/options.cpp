@@ -11,18 +11,21 @@ void add_file_options(afford::cli::App& app, SceneSourceParams& params, FileOpti
   app.add_option("--cy", params.intrinsics.cy, "depth images: principal point y [px] (239.5)");
   app.add_option("--intrinsics-xml", options.intrinsics_xml,
                  "depth images: PCL grabber intrinsics XML (sets fx fy cx cy and the depth scale)");
-  app.add_option("--depth-scale", params.depth.scale, "depth images: metres per raw unit (0.001: mm; TUM 0.0002)");
+  app.add_option("--depth-scale", params.depth.scale,
+                 "depth images: metres per raw unit (0.001: mm; TUM 0.0002)");
   app.add_option("--depth-encoding", params.depth.kind,
                  "depth images: scale, or kinect_disparity (NYU: z = 351.3 / (1092.5 - raw))");
-  app.add_option("--depth-swap-bytes", params.depth.swap_bytes, "depth images: 16-bit byte order: auto, true, false");
+  app.add_option("--depth-swap-bytes", params.depth.swap_bytes,
+                 "depth images: 16-bit byte order: auto, true, false");
   app.add_option("--imu-file", params.imu_file, "stair-perception IMU text file: gravity for every frame");
   app.add_option("--camera-pose", options.camera_pose,
                  "files: X_WC x y z qx qy qz qw of the camera in the world (default: a PCD's VIEWPOINT, else "
                  "estimated from the support plane)")
       ->expected(7);
-  app.add_option("--support-height", options.support_height,
-                 "files: world height of the support plane the estimate finds [m] (default: 0 for a floor, 0.72 for "
-                 "a table top, which is what a camera less than 1 m above the only level surface sees)");
+  app.add_option(
+      "--support-height", options.support_height,
+      "files: world height of the support plane the estimate finds [m] (default: 0 for a floor, 0.72 for "
+      "a table top, which is what a camera less than 1 m above the only level surface sees)");
   app.add_flag("--no-pose-estimate", options.no_pose_estimate,
                "files: do not estimate a camera pose (the clouds then stay in the camera frame)");
 }

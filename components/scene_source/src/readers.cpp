@@ -118,8 +118,8 @@ cloud::CloudMessage read_depth_image(const std::string& path, const Intrinsics& 
   if (raw.empty()) throw InvalidInput(path + ": cannot decode image (truncated or not an image)");
   if (raw.type() != CV_16UC1) {
     throw InvalidInput(path + ": expected a 16-bit single-channel depth image, got OpenCV type " +
-                       std::to_string(raw.type()) + " (" + std::to_string(raw.elemSize1() * 8) +
-                       "-bit, " + std::to_string(raw.channels()) + " channels)");
+                       std::to_string(raw.type()) + " (" + std::to_string(raw.elemSize1() * 8) + "-bit, " +
+                       std::to_string(raw.channels()) + " channels)");
   }
   bool swap = encoding.swap_bytes == "true";
   if (encoding.swap_bytes == "auto" && encoding.kind == "kinect_disparity") {

@@ -24,7 +24,9 @@ struct SceneSourceNode::Writers {
   Frame frame;
 
   explicit Writers(dds::Participant& p)
-      : points(p, dds::ports::kCameraPoints), imu(p, dds::ports::kCameraImu), pose(p, dds::ports::kCameraPose) {}
+      : points(p, dds::ports::kCameraPoints),
+        imu(p, dds::ports::kCameraImu),
+        pose(p, dds::ports::kCameraPose) {}
 };
 
 SceneSourceNode::SceneSourceNode(const SceneSourceParams& params, const dds::NodeOptions& options)
@@ -33,9 +35,10 @@ SceneSourceNode::SceneSourceNode(const SceneSourceParams& params, const dds::Nod
   source_ = std::make_unique<FrameSource>(params);
   writers_ = std::make_unique<Writers>(node_->participant());
   if (source_->synthetic()) {
-    node_->log().info("synthetic scene '{}', {}x{}, camera at ({:.2f}, {:.2f}, {:.2f}), seed {}", params.scene,
-                      params.sensor.width, params.sensor.height, source_->X_WC().translation().x(),
-                      source_->X_WC().translation().y(), source_->X_WC().translation().z(), params.seed);
+    node_->log().info("synthetic scene '{}', {}x{}, camera at ({:.2f}, {:.2f}, {:.2f}), seed {}",
+                      params.scene, params.sensor.width, params.sensor.height,
+                      source_->X_WC().translation().x(), source_->X_WC().translation().y(),
+                      source_->X_WC().translation().z(), params.seed);
     if (!params.ground_truth_file.empty()) {
       node_->log().info("ground truth written to {}", params.ground_truth_file);
     }
@@ -63,12 +66,13 @@ void SceneSourceNode::publish_file_pose(const Frame& frame, std::chrono::system_
   if (frame.first_read) {
     if (frame.X_WC) {
       const auto& t = frame.X_WC->translation();
-      node_->log().info("{}: camera pose from {}; X_WC at ({:.2f}, {:.2f}, {:.2f})", frame.origin, frame.pose_source,
-                        t.x(), t.y(), t.z());
+      node_->log().info("{}: camera pose from {}; X_WC at ({:.2f}, {:.2f}, {:.2f})", frame.origin,
+                        frame.pose_source, t.x(), t.y(), t.z());
     } else {
-      node_->log().warn("{}: camera pose {}: its points stay in the camera frame, which the components do not take "
-                        "as the world (give --camera-pose x y z qx qy qz qw)",
-                        frame.origin, frame.pose_source);
+      node_->log().warn(
+          "{}: camera pose {}: its points stay in the camera frame, which the components do not take "
+          "as the world (give --camera-pose x y z qx qy qz qw)",
+          frame.origin, frame.pose_source);
     }
   }
   if (!frame.X_WC) {

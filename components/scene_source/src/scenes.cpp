@@ -94,25 +94,31 @@ Scene clutter() {
   Scene s = table();
   s.name = "clutter";
   // Keep the floor, the top and its legs (objects 1-6); replace the objects on it.
-  s.objects.erase(std::remove_if(s.objects.begin(), s.objects.end(), [](const SceneObject& o) { return o.id > 6; }),
-                  s.objects.end());
-  s.shapes.erase(std::remove_if(s.shapes.begin(), s.shapes.end(), [](const Shape& sh) { return sh.object > 6; }),
-                 s.shapes.end());
+  s.objects.erase(
+      std::remove_if(s.objects.begin(), s.objects.end(), [](const SceneObject& o) { return o.id > 6; }),
+      s.objects.end());
+  s.shapes.erase(
+      std::remove_if(s.shapes.begin(), s.shapes.end(), [](const Shape& sh) { return sh.object > 6; }),
+      s.shapes.end());
   constexpr double kTop = 0.75;  // the top face of the table
   std::uint32_t id = 7;
   const Vector3d small(0.08, 0.05, 0.06), tall(0.06, 0.06, 0.1);
   // Boxes: the table scene's 16 x 10 x 12 cm (no face a palm fits) and 12 x 12 x 20 cm ones.
   const auto add_box = [&](const Vector3d& half, double x, double y, double yaw, double bottom) {
     const bool is_small = half.z() < 0.08;
-    s.objects.push_back({id, is_small ? "box_small_" + std::to_string(id) : "box_tall_" + std::to_string(id),
-                         is_small ? std::vector<std::string>{"G-Pr", "Lf"} : std::vector<std::string>{"G-Pl", "G-Pr", "Lf", "Ps"},
+    s.objects.push_back({id,
+                         is_small ? "box_small_" + std::to_string(id) : "box_tall_" + std::to_string(id),
+                         is_small ? std::vector<std::string>{"G-Pr", "Lf"}
+                                  : std::vector<std::string>{"G-Pl", "G-Pr", "Lf", "Ps"},
                          {}});
-    s.shapes.push_back(box(id, rotated_z(yaw, {x, y, bottom + half.z()}), half, 0xC83C32 + 0x0A0A00 * (id % 5)));
+    s.shapes.push_back(
+        box(id, rotated_z(yaw, {x, y, bottom + half.z()}), half, 0xC83C32 + 0x0A0A00 * (id % 5)));
     return id++;
   };
   const auto add_can = [&](double radius, double half_length, double x, double y) {
     s.objects.push_back({id, "can_" + std::to_string(id), {"G-Pr", "G", "Lf"}, {}});
-    s.shapes.push_back(cylinder(id, at({x, y, kTop + half_length}), radius, half_length, 0x32B450 + 0x0A000A * (id % 5)));
+    s.shapes.push_back(
+        cylinder(id, at({x, y, kTop + half_length}), radius, half_length, 0x32B450 + 0x0A000A * (id % 5)));
     return id++;
   };
   const auto add_ball = [&](double x, double y) {
@@ -120,22 +126,22 @@ Scene clutter() {
     s.shapes.push_back(sphere(id, {x, y, kTop + 0.06}, 0.06, 0xE07020 + 0x000A0A * (id % 5)));
     return id++;
   };
-  add_box(small, -0.25, -0.25, 0.0, kTop);           // two boxes face to face (x = -0.17)
+  add_box(small, -0.25, -0.25, 0.0, kTop);  // two boxes face to face (x = -0.17)
   add_box(small, -0.09, -0.25, 0.0, kTop);
-  add_box(small, -0.09, -0.25, 0.3, kTop + 0.12);    // ... the second with a box on it
+  add_box(small, -0.09, -0.25, 0.3, kTop + 0.12);  // ... the second with a box on it
   add_box(tall, 0.25, -0.25, -0.3, kTop);
-  add_box(small, 0.25, -0.25, -0.3, kTop + 0.20);    // stacked on the tall one
+  add_box(small, 0.25, -0.25, -0.3, kTop + 0.20);  // stacked on the tall one
   add_box(tall, 0.30, 0.10, 0.5, kTop);
   add_box(small, 0.38, -0.05, 0.0, kTop);
   add_box(small, -0.10, 0.28, 1.2, kTop);
   add_box(tall, -0.42, -0.05, 0.2, kTop);
-  add_can(0.033, 0.06, -0.30, 0.05);                  // two cans side by side
+  add_can(0.033, 0.06, -0.30, 0.05);  // two cans side by side
   add_can(0.045, 0.09, -0.222, 0.05);
   add_can(0.045, 0.09, 0.05, 0.25);
   add_can(0.033, 0.06, 0.0, 0.15);
   add_can(0.033, 0.06, -0.05, -0.12);
   add_can(0.045, 0.09, -0.42, 0.20);
-  add_ball(0.0, 0.0);                                 // two balls touching
+  add_ball(0.0, 0.0);  // two balls touching
   add_ball(0.12, 0.0);
   add_ball(-0.35, 0.30);
   return s;
@@ -152,7 +158,8 @@ Scene staircase() {
     // A tread supports hands and feet; its nosing is a free edge one grips like a rail: held
     // (Hd: a prismatic grasp on an edge that runs on for the whole 1 m width, Table II) by one
     // hand or by two side by side (Bi-Hd).
-    s.objects.push_back({id, "step_" + std::to_string(i + 1), {"Sp", "Bi-Sp", "G-Pr", "Hd", "Bi-G-Pr", "Bi-Hd"}, {}});
+    s.objects.push_back(
+        {id, "step_" + std::to_string(i + 1), {"Sp", "Bi-Sp", "G-Pr", "Hd", "Bi-G-Pr", "Bi-Hd"}, {}});
     // The top step is a landing, 0.6 m deep.
     const double depth = i + 1 == steps ? 0.6 : run;
     const double height = (i + 1) * rise;
@@ -229,7 +236,8 @@ Scene valve() {
   s.shapes.push_back(cylinder(4, along(axis, centre), 0.03, 0.02, 0x902020));
   for (int i = 0; i < 3; ++i) {
     const double a = 2.0 * M_PI * i / 3 + 0.5;
-    s.shapes.push_back(rod(4, centre, centre + major * Vector3d(0, std::cos(a), std::sin(a)), 0.01, 0x902020));
+    s.shapes.push_back(
+        rod(4, centre, centre + major * Vector3d(0, std::cos(a), std::sin(a)), 0.01, 0x902020));
   }
   s.objects.push_back({5, "valve_stem", {}, {}});
   s.shapes.push_back(rod(5, centre + Vector3d(0.01, 0, 0), Vector3d(1.25, 0, 1.2), 0.02, 0x707070));
@@ -251,7 +259,9 @@ Scene wall() {
 
 }  // namespace
 
-std::vector<std::string> scene_names() { return {"table", "staircase", "ladder", "valve", "wall", "clutter"}; }
+std::vector<std::string> scene_names() {
+  return {"table", "staircase", "ladder", "valve", "wall", "clutter"};
+}
 
 Scene make_scene(const std::string& name) {
   if (name == "table") return table();

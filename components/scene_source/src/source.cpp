@@ -80,17 +80,20 @@ FrameSource::FrameSource(const SceneSourceParams& params)
   }
   if (!params.imu_file.empty()) imu_acceleration_ = read_imu_acceleration(params.imu_file);
   validate(params.pose_estimation);
-  if (!params.camera_pose.empty()) configured_X_WC_ = geometry::pose_from_vector(params.camera_pose, "camera_pose");
+  if (!params.camera_pose.empty())
+    configured_X_WC_ = geometry::pose_from_vector(params.camera_pose, "camera_pose");
   item_poses_.resize(items_.size());
   if (items_.empty()) {
     const Scene scene = make_scene(params.scene);
-    const Eigen::Vector3d position =
-        params.camera_position.empty() ? scene.camera_position : to_vector(params.camera_position, "camera_position");
+    const Eigen::Vector3d position = params.camera_position.empty()
+                                         ? scene.camera_position
+                                         : to_vector(params.camera_position, "camera_position");
     const Eigen::Vector3d target =
         params.camera_target.empty() ? scene.camera_target : to_vector(params.camera_target, "camera_target");
     X_WC_ = geometry::look_at(position, target, Eigen::Vector3d::UnitZ());
     hits_ = render_exact(scene, X_WC_, params.sensor);
-    ground_truth_ = std::make_unique<nlohmann::json>(scene_source::ground_truth(scene, X_WC_, params.sensor, hits_));
+    ground_truth_ =
+        std::make_unique<nlohmann::json>(scene_source::ground_truth(scene, X_WC_, params.sensor, hits_));
     // The IMU at rest measures +g along world up, expressed in the camera frame.
     if (!imu_acceleration_) {
       imu_acceleration_ = X_WC_.rotation().conjugate() * Eigen::Vector3d(0.0, 0.0, 9.80665);
@@ -171,12 +174,15 @@ std::string FrameSource::depth_image_warning(const cloud::CloudMessage& cloud) c
   const DepthEncoding default_depth;
   const auto& k = params_.intrinsics;
   if (k.fx == defaults.fx && k.fy == defaults.fy && k.cx == defaults.cx && k.cy == defaults.cy) {
-    out += "intrinsics are the defaults (fx fy 525, cx 319.5, cy 239.5: a Kinect v1 at 640x480); give --fx --fy --cx --cy "
-           "(or --intrinsics-xml) for another camera";
+    out +=
+        "intrinsics are the defaults (fx fy 525, cx 319.5, cy 239.5: a Kinect v1 at 640x480); give --fx --fy "
+        "--cx --cy "
+        "(or --intrinsics-xml) for another camera";
   }
   if (params_.depth.kind == default_depth.kind && params_.depth.scale == default_depth.scale) {
-    out += std::string(out.empty() ? "" : "; ") + "depth scale is the default 0.001 m per unit (millimetres); give "
-                                                  "--depth-scale (TUM: 0.0002) if the image stores another unit";
+    out += std::string(out.empty() ? "" : "; ") +
+           "depth scale is the default 0.001 m per unit (millimetres); give "
+           "--depth-scale (TUM: 0.0002) if the image stores another unit";
   }
   // Depth range: a structured-light or time-of-flight camera indoors sees 0.3-8 m.
   std::vector<float> z;
@@ -191,24 +197,28 @@ std::string FrameSource::depth_image_warning(const cloud::CloudMessage& cloud) c
   const std::size_t decoded = (cloud.point_count() + 6) / 7;
   char text[240];
   if (z.empty()) {
-    std::snprintf(text, sizeof(text), "no pixel gives a depth within [%.2f, %.2f] m: check --depth-scale or --depth-encoding",
+    std::snprintf(text, sizeof(text),
+                  "no pixel gives a depth within [%.2f, %.2f] m: check --depth-scale or --depth-encoding",
                   params_.depth.min_depth, params_.depth.max_depth);
     out += std::string(out.empty() ? "" : "; ") + text;
   } else {
     std::nth_element(z.begin(), z.begin() + std::ptrdiff_t(z.size() / 2), z.end());
     const double median = z[z.size() / 2];
     if (median > 8.0 || median < 0.25 || z.size() * 5 < decoded) {
-      std::snprintf(text, sizeof(text),
-                    "median depth %.2f m over the %.0f %% of pixels within [%.2f, %.2f] m: a scale error is likely "
-                    "(check --depth-scale or --depth-encoding)",
-                    median, 100.0 * double(z.size()) / double(decoded), params_.depth.min_depth, params_.depth.max_depth);
+      std::snprintf(
+          text, sizeof(text),
+          "median depth %.2f m over the %.0f %% of pixels within [%.2f, %.2f] m: a scale error is likely "
+          "(check --depth-scale or --depth-encoding)",
+          median, 100.0 * double(z.size()) / double(decoded), params_.depth.min_depth,
+          params_.depth.max_depth);
       out += std::string(out.empty() ? "" : "; ") + text;
     }
   }
   return out;
 }
 
-FrameSource::ItemPose FrameSource::file_pose(const cloud::CloudMessage& cloud, const geometry::Pose3& viewpoint) const {
+FrameSource::ItemPose FrameSource::file_pose(const cloud::CloudMessage& cloud,
+                                             const geometry::Pose3& viewpoint) const {
   if (configured_X_WC_) return {configured_X_WC_, "camera_pose (configured)"};
   // A VIEWPOINT with a position is a camera pose in a world (as write_pcd_file stores X_WC). One
   // with a rotation alone is PCL's sensor orientation, which its grabbers and viewers set by

@@ -51,7 +51,6 @@ class StandardNormal {
   std::vector<double> table_;
 };
 
-
 using Eigen::Vector3d;
 
 struct Hit {
@@ -254,9 +253,15 @@ RayHits render_exact(const Scene& scene, const geometry::Pose3& X_WC, const Sens
       for (const Shape& s : scene.shapes) {
         const double before = best.t;
         switch (s.kind) {
-          case Shape::Kind::Box: intersect_box(s, o, d, best); break;
-          case Shape::Kind::Cylinder: intersect_cylinder(s, o, d, best); break;
-          case Shape::Kind::Sphere: intersect_sphere(s, o, d, best); break;
+          case Shape::Kind::Box:
+            intersect_box(s, o, d, best);
+            break;
+          case Shape::Kind::Cylinder:
+            intersect_cylinder(s, o, d, best);
+            break;
+          case Shape::Kind::Sphere:
+            intersect_sphere(s, o, d, best);
+            break;
         }
         if (best.t < before) hit_shape = &s;
       }
@@ -366,12 +371,9 @@ nlohmann::json ground_truth(const Scene& scene, const geometry::Pose3& X_WC, con
   j["X_WC"] = {{"position", vec(X_WC.translation())},
                {"orientation_xyzw",
                 {X_WC.rotation().x(), X_WC.rotation().y(), X_WC.rotation().z(), X_WC.rotation().w()}}};
-  j["intrinsics"] = {{"width", sensor.width},
-                     {"height", sensor.height},
-                     {"fx", sensor.intrinsics.fx},
-                     {"fy", sensor.intrinsics.fy},
-                     {"cx", sensor.intrinsics.cx},
-                     {"cy", sensor.intrinsics.cy}};
+  j["intrinsics"] = {{"width", sensor.width},      {"height", sensor.height},
+                     {"fx", sensor.intrinsics.fx}, {"fy", sensor.intrinsics.fy},
+                     {"cx", sensor.intrinsics.cx}, {"cy", sensor.intrinsics.cy}};
   j["sensor"] = {{"baseline", sensor.baseline},
                  {"disparity_subpixel", sensor.disparity_subpixel},
                  {"disparity_noise", sensor.disparity_noise},
@@ -392,9 +394,8 @@ nlohmann::json ground_truth(const Scene& scene, const geometry::Pose3& X_WC, con
     for (const auto& shape : scene.shapes) {
       if (shape.object != object.id) continue;
       for (auto& p : shape_primitives(shape)) {
-        p["visible_pixels"] = visible.count(p["label"].get<std::uint32_t>())
-                                  ? visible[p["label"].get<std::uint32_t>()]
-                                  : 0;
+        p["visible_pixels"] =
+            visible.count(p["label"].get<std::uint32_t>()) ? visible[p["label"].get<std::uint32_t>()] : 0;
         primitives.push_back(p);
       }
     }

@@ -13,11 +13,14 @@ namespace {
 char pcd_type(std::uint8_t datatype) {
   switch (static_cast<cloud::Datatype>(datatype)) {
     case cloud::Datatype::Float32:
-    case cloud::Datatype::Float64: return 'F';
+    case cloud::Datatype::Float64:
+      return 'F';
     case cloud::Datatype::Uint8:
     case cloud::Datatype::Uint16:
-    case cloud::Datatype::Uint32: return 'U';
-    default: return 'I';
+    case cloud::Datatype::Uint32:
+      return 'U';
+    default:
+      return 'I';
   }
 }
 
@@ -47,12 +50,12 @@ void write_pcd_file(const cloud::CloudMessage& cloud, const geometry::Pose3& X_W
   const Eigen::Quaterniond q = X_WC.rotation();
   const Eigen::Vector3d t = X_WC.translation();
   char viewpoint[256];
-  std::snprintf(viewpoint, sizeof(viewpoint), "%.9g %.9g %.9g %.9g %.9g %.9g %.9g", t.x(), t.y(), t.z(), q.w(), q.x(),
-                q.y(), q.z());
+  std::snprintf(viewpoint, sizeof(viewpoint), "%.9g %.9g %.9g %.9g %.9g %.9g %.9g", t.x(), t.y(), t.z(),
+                q.w(), q.x(), q.y(), q.z());
   out << "# .PCD v0.7 - written by afford_scene_source (frame_id " << cloud.frame_id << ")\n"
-      << "VERSION 0.7\nFIELDS" << names.str() << "\nSIZE" << sizes.str() << "\nTYPE" << types.str() << "\nCOUNT"
-      << counts.str() << "\nWIDTH " << cloud.width << "\nHEIGHT " << cloud.height << "\nVIEWPOINT " << viewpoint
-      << "\nPOINTS " << cloud.point_count() << "\nDATA binary\n";
+      << "VERSION 0.7\nFIELDS" << names.str() << "\nSIZE" << sizes.str() << "\nTYPE" << types.str()
+      << "\nCOUNT" << counts.str() << "\nWIDTH " << cloud.width << "\nHEIGHT " << cloud.height
+      << "\nVIEWPOINT " << viewpoint << "\nPOINTS " << cloud.point_count() << "\nDATA binary\n";
   // Rows may carry padding beyond width * point_step: PCD has none, so rows are written one by one.
   const std::size_t row_bytes = std::size_t(cloud.width) * cloud.point_step;
   for (std::uint32_t row = 0; row < cloud.height; ++row) {

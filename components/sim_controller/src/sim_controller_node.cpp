@@ -48,7 +48,8 @@ Action::Result result(std::int32_t code, const std::string& text) {
   return r;
 }
 
-void set_point(trajectory_msgs::msg::JointTrajectoryPoint& p, const Eigen::VectorXd& q, const Eigen::VectorXd& qd) {
+void set_point(trajectory_msgs::msg::JointTrajectoryPoint& p, const Eigen::VectorXd& q,
+               const Eigen::VectorXd& qd) {
   p.positions().assign(q.data(), q.data() + q.size());
   p.velocities().assign(qd.data(), qd.data() + qd.size());
 }
@@ -72,20 +73,24 @@ struct SimControllerNodeState {
         writer(node.participant(), p.joint_states_topic, "sensor_stream") {
     require_input(std::isfinite(p.rate) && p.rate > 0.0 && p.rate <= 2000.0, "rate must be in (0, 2000] Hz");
     require_input(std::isfinite(p.feedback_rate) && p.feedback_rate > 0.0, "feedback_rate must be positive");
-    require_input(std::isfinite(p.start_tolerance) && p.start_tolerance >= 0.0, "start_tolerance must not be negative");
-    const Eigen::VectorXd q0 = model->clamp(robot::with_positions(
-        *model, model->neutral_configuration(), {p.initial_joints, p.initial_positions}, "initial_joints and initial_positions"));
+    require_input(std::isfinite(p.start_tolerance) && p.start_tolerance >= 0.0,
+                  "start_tolerance must not be negative");
+    const Eigen::VectorXd q0 = model->clamp(robot::with_positions(*model, model->neutral_configuration(),
+                                                                  {p.initial_joints, p.initial_positions},
+                                                                  "initial_joints and initial_positions"));
     state = controller_state(*model, p.joints, q0);
     velocities.setZero(state.positions.size());
     server.emplace(node.participant(), p.action,
-                   dds::ActionServer<Action>::Handlers{[this](const dds::GoalId& id, const Action::Goal& g) { return accept(id, g); },
-                                                       [this](const dds::GoalId& id) { cancel(id); }});
+                   dds::ActionServer<Action>::Handlers{
+                       [this](const dds::GoalId& id, const Action::Goal& g) { return accept(id, g); },
+                       [this](const dds::GoalId& id) { cancel(id); }});
   }
 
   bool accept(const dds::GoalId& id, const Action::Goal& g) {
     JointTrajectoryGoal goal = from_msg(g);
     std::string why;
-    if (!g.multi_dof_trajectory().joint_names().empty()) why = "multi-DOF joints are not owned by this controller";
+    if (!g.multi_dof_trajectory().joint_names().empty())
+      why = "multi-DOF joints are not owned by this controller";
     std::lock_guard<std::mutex> lock(mutex);
     if (why.empty()) why = check_goal(goal, state, params.start_tolerance);
     if (!why.empty()) {
@@ -102,8 +107,8 @@ struct SimControllerNodeState {
     if (incoming) preempted.push_back(incoming->id);  // accepted, never begun
     incoming = std::move(a);
     node.count("goals_accepted");
-    node.log().info("goal {} accepted: {} joints, {} points, {:.2f} s", dds::to_string(id), incoming->goal.joints.size(),
-                    incoming->goal.positions.size(), incoming->goal.duration());
+    node.log().info("goal {} accepted: {} joints, {} points, {:.2f} s", dds::to_string(id),
+                    incoming->goal.joints.size(), incoming->goal.positions.size(), incoming->goal.duration());
     return true;
   }
 
@@ -116,7 +121,8 @@ struct SimControllerNodeState {
   // One control period: start a new goal, follow the active one, publish the state. Returns
   // whether a goal ended.
   bool tick() {
-    next_tick += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / params.rate));
+    next_tick +=
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / params.rate));
     const auto now = Clock::now();
     if (next_tick > now) {
       std::this_thread::sleep_until(next_tick);
@@ -125,12 +131,14 @@ struct SimControllerNodeState {
     }
     bool ended = false;
     std::unique_lock<std::mutex> lock(mutex);
-    for (const auto& id : preempted) server->canceled(id, result(Codes::SUCCESSFUL, "preempted by a newer goal"));
+    for (const auto& id : preempted)
+      server->canceled(id, result(Codes::SUCCESSFUL, "preempted by a newer goal"));
     ended = !preempted.empty();
     preempted.clear();
     if (incoming) {
       if (active) {
-        server->canceled(active->id, result(Codes::SUCCESSFUL, "preempted by goal " + dds::to_string(incoming->id)));
+        server->canceled(active->id,
+                         result(Codes::SUCCESSFUL, "preempted by goal " + dds::to_string(incoming->id)));
         node.count("goals_canceled");
         ended = true;
       }
@@ -138,7 +146,8 @@ struct SimControllerNodeState {
       incoming.reset();
       active->began = Clock::now();
       active->start.resize(static_cast<Eigen::Index>(active->index.size()));
-      for (std::size_t k = 0; k < active->index.size(); ++k) active->start(static_cast<Eigen::Index>(k)) = state.positions(active->index[k]);
+      for (std::size_t k = 0; k < active->index.size(); ++k)
+        active->start(static_cast<Eigen::Index>(k)) = state.positions(active->index[k]);
       server->executing(active->id);
     }
     velocities.setZero();
@@ -156,7 +165,9 @@ struct SimControllerNodeState {
           state.positions(active->index[k]) = q(static_cast<Eigen::Index>(k));
           velocities(active->index[k]) = qd(static_cast<Eigen::Index>(k));
         }
-        if (++ticks % std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::lround(params.rate / params.feedback_rate))) == 0) {
+        if (++ticks % std::max<std::uint64_t>(
+                          1, static_cast<std::uint64_t>(std::lround(params.rate / params.feedback_rate))) ==
+            0) {
           Action::Feedback f;
           f.header().stamp(dds::stamp_now());
           f.joint_names(active->goal.joints);
@@ -203,9 +214,9 @@ struct SimControllerNodeState {
 SimControllerNode::SimControllerNode(const SimControllerParams& params, const dds::NodeOptions& options) {
   node_ = std::make_unique<dds::Node>("sim_controller", options);
   impl_ = std::make_unique<SimControllerNodeState>(*node_, params);
-  node_->log().info("robot '{}': {} joints on {} at {:.0f} Hz; serving {} (start tolerance {})", impl_->model->name(),
-                    impl_->state.joints.size(), params.joint_states_topic, params.rate, params.action,
-                    params.start_tolerance);
+  node_->log().info("robot '{}': {} joints on {} at {:.0f} Hz; serving {} (start tolerance {})",
+                    impl_->model->name(), impl_->state.joints.size(), params.joint_states_topic, params.rate,
+                    params.action, params.start_tolerance);
 }
 
 SimControllerNode::~SimControllerNode() = default;

@@ -23,7 +23,8 @@ bool finite(const Eigen::VectorXd& v) { return v.allFinite(); }
 
 }  // namespace
 
-std::string check_goal(const JointTrajectoryGoal& goal, const ControllerState& state, double start_tolerance) {
+std::string check_goal(const JointTrajectoryGoal& goal, const ControllerState& state,
+                       double start_tolerance) {
   if (goal.joints.empty()) return "the trajectory names no joints";
   if (goal.positions.empty()) return "the trajectory has no points";
   std::set<std::string> seen;
@@ -44,18 +45,20 @@ std::string check_goal(const JointTrajectoryGoal& goal, const ControllerState& s
   for (std::size_t p = 0; p < goal.positions.size(); ++p) {
     const std::string at = "point " + std::to_string(p) + ": ";
     if (static_cast<std::size_t>(goal.positions[p].size()) != n) {
-      return at + std::to_string(goal.positions[p].size()) + " positions for " + std::to_string(n) + " joints";
+      return at + std::to_string(goal.positions[p].size()) + " positions for " + std::to_string(n) +
+             " joints";
     }
     if (!goal.velocities.empty() && static_cast<std::size_t>(goal.velocities[p].size()) != n) {
-      return at + std::to_string(goal.velocities[p].size()) + " velocities for " + std::to_string(n) + " joints";
+      return at + std::to_string(goal.velocities[p].size()) + " velocities for " + std::to_string(n) +
+             " joints";
     }
     if (!finite(goal.positions[p]) || (!goal.velocities.empty() && !finite(goal.velocities[p])) ||
         !std::isfinite(goal.times[p]) || goal.times[p] < 0.0) {
       return at + "a value or time_from_start is not finite (or the time is negative)";
     }
     if (p > 0 && !(goal.times[p] > goal.times[p - 1])) {
-      return at + "time_from_start " + std::to_string(goal.times[p]) + " s does not come after the previous point's " +
-             std::to_string(goal.times[p - 1]) + " s";
+      return at + "time_from_start " + std::to_string(goal.times[p]) +
+             " s does not come after the previous point's " + std::to_string(goal.times[p - 1]) + " s";
     }
     for (std::size_t k = 0; k < n; ++k) {
       const auto j = static_cast<Eigen::Index>(index[k]);
@@ -74,8 +77,8 @@ std::string check_goal(const JointTrajectoryGoal& goal, const ControllerState& s
     if (d > worst) worst = d, worst_joint = goal.joints[k];
   }
   if (worst > start_tolerance) {
-    return "the first point is " + std::to_string(worst) + " from the current state at joint '" + worst_joint +
-           "' (start_tolerance " + std::to_string(start_tolerance) + ")";
+    return "the first point is " + std::to_string(worst) + " from the current state at joint '" +
+           worst_joint + "' (start_tolerance " + std::to_string(start_tolerance) + ")";
   }
   return "";
 }
@@ -97,8 +100,9 @@ void sample(const JointTrajectoryGoal& goal, const Eigen::VectorXd& start, doubl
     qd = (goal.positions.front() - start) / goal.times.front();
     return;
   }
-  const std::size_t i = static_cast<std::size_t>(
-      std::upper_bound(goal.times.begin(), goal.times.end(), t) - goal.times.begin()) - 1;
+  const std::size_t i = static_cast<std::size_t>(std::upper_bound(goal.times.begin(), goal.times.end(), t) -
+                                                 goal.times.begin()) -
+                        1;
   const double h = goal.times[i + 1] - goal.times[i];
   const double s = (t - goal.times[i]) / h;
   const Eigen::VectorXd& p0 = goal.positions[i];

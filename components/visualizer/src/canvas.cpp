@@ -40,7 +40,11 @@ void write_png(const cv::Mat& image, const std::string& path) {
 }
 
 CameraView::CameraView(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC, double scale, Panel panel)
-    : k_(fit_pinhole(cloud_C)), s_(std::max(1.0, scale)), X_WC_(X_WC), X_CW_(X_WC.inverse()), panel_(std::move(panel)) {
+    : k_(fit_pinhole(cloud_C)),
+      s_(std::max(1.0, scale)),
+      X_WC_(X_WC),
+      X_CW_(X_WC.inverse()),
+      panel_(std::move(panel)) {
   panel_.image.setTo(cv::Scalar(255, 255, 255));
   panel_.key.setTo(cv::Scalar(kEmpty));
   const int w = int(cloud_C.points.width), h = int(cloud_C.points.height);
@@ -62,8 +66,8 @@ bool CameraView::project(const Vector3d& p_W, Vector3d& pixel, double near) cons
   const Vector3d p = X_CW_ * p_W;
   if (!(p.z() > near)) return false;
   // Cloud pixel u covers [u s, (u + 1) s) of the panel; its centre is (u + 0.5) s - 0.5.
-  pixel = Vector3d((k_.fx * p.x() / p.z() + k_.cx + 0.5) * s_ - 0.5, (k_.fy * p.y() / p.z() + k_.cy + 0.5) * s_ - 0.5,
-                   1.0 / p.z());
+  pixel = Vector3d((k_.fx * p.x() / p.z() + k_.cx + 0.5) * s_ - 0.5,
+                   (k_.fy * p.y() / p.z() + k_.cy + 0.5) * s_ - 0.5, 1.0 / p.z());
   return std::abs(pixel.x()) < 1e6 && std::abs(pixel.y()) < 1e6;
 }
 
@@ -99,7 +103,8 @@ OverheadView::OverheadView(const cloud::Cloud& cloud_C, const geometry::Pose3& X
     std::nth_element(v.begin(), v.begin() + long(k), v.end());
     return v[k];
   };
-  double lo[2] = {percentile(0, 0.02), percentile(1, 0.02)}, hi[2] = {percentile(0, 0.98), percentile(1, 0.98)};
+  double lo[2] = {percentile(0, 0.02), percentile(1, 0.02)},
+         hi[2] = {percentile(0, 0.98), percentile(1, 0.98)};
   if (points_W.empty()) lo[0] = lo[1] = std::numeric_limits<double>::max(), hi[0] = hi[1] = -lo[0];
   for (const auto& e : extra) {
     for (int a = 0; a < 2; ++a) lo[a] = std::min(lo[a], e[a]), hi[a] = std::max(hi[a], e[a]);
@@ -156,9 +161,12 @@ std::vector<Triangle> robot_triangles(const robot::RobotModel& model, const Eige
       const Vector3d d = shape.dimensions;
       if (shape.type == robot::CollisionShape::Type::Box) {
         const Vector3d h = 0.5 * d;
-        auto corner = [&](int k) { return Vector3d(k & 1 ? h.x() : -h.x(), k & 2 ? h.y() : -h.y(), k & 4 ? h.z() : -h.z()); };
+        auto corner = [&](int k) {
+          return Vector3d(k & 1 ? h.x() : -h.x(), k & 2 ? h.y() : -h.y(), k & 4 ? h.z() : -h.z());
+        };
         // The six faces, two triangles each (corner bits: x = 1, y = 2, z = 4).
-        static const int faces[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
+        static const int faces[6][4] = {{0, 1, 3, 2}, {4, 5, 7, 6}, {0, 1, 5, 4},
+                                        {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 3, 7, 5}};
         for (const auto& f : faces) {
           add(X_WS, corner(f[0]), corner(f[1]), corner(f[2]));
           add(X_WS, corner(f[0]), corner(f[2]), corner(f[3]));
@@ -179,7 +187,8 @@ std::vector<Triangle> robot_triangles(const robot::RobotModel& model, const Eige
         constexpr int kRings = 8;
         auto at = [&](int ring, int k) {
           const double polar = kPi * ring / kRings, azimuth = 2 * kPi * k / kSegments;
-          return Vector3d(r * std::sin(polar) * std::cos(azimuth), r * std::sin(polar) * std::sin(azimuth), r * std::cos(polar));
+          return Vector3d(r * std::sin(polar) * std::cos(azimuth), r * std::sin(polar) * std::sin(azimuth),
+                          r * std::cos(polar));
         };
         for (int ring = 0; ring < kRings; ++ring) {
           for (int k = 0; k < kSegments; ++k) {
@@ -214,7 +223,8 @@ std::size_t fill_triangle(Panel& panel, const Vector3d& a, const Vector3d& b, co
       float& buffer = panel.key.at<float>(y, x);
       if (!(key > buffer)) continue;
       cv::Vec3b& pixel = panel.image.at<cv::Vec3b>(y, x);
-      for (int k = 0; k < 3; ++k) pixel[k] = cv::saturate_cast<uchar>(alpha * colour[k] + (1.0 - alpha) * pixel[k]);
+      for (int k = 0; k < 3; ++k)
+        pixel[k] = cv::saturate_cast<uchar>(alpha * colour[k] + (1.0 - alpha) * pixel[k]);
       if (write_key) buffer = key;
       ++drawn;
     }
@@ -222,9 +232,11 @@ std::size_t fill_triangle(Panel& panel, const Vector3d& a, const Vector3d& b, co
   return drawn;
 }
 
-void put_text(cv::Mat& image, const std::string& text, cv::Point origin, double size, const cv::Scalar& colour) {
+void put_text(cv::Mat& image, const std::string& text, cv::Point origin, double size,
+              const cv::Scalar& colour) {
   const int thickness = std::max(1, int(std::lround(size * 1.6)));
-  cv::putText(image, text, origin, cv::FONT_HERSHEY_SIMPLEX, size, cv::Scalar(255, 255, 255), thickness + 3, cv::LINE_AA);
+  cv::putText(image, text, origin, cv::FONT_HERSHEY_SIMPLEX, size, cv::Scalar(255, 255, 255), thickness + 3,
+              cv::LINE_AA);
   cv::putText(image, text, origin, cv::FONT_HERSHEY_SIMPLEX, size, colour, thickness, cv::LINE_AA);
 }
 
@@ -233,11 +245,12 @@ void draw_title(cv::Mat& image, const std::string& title, int height) {
   // As large as fits the width, down to a size still readable (then cut).
   double size = 0.65;
   int baseline = 0;
-  while (size > 0.4 && cv::getTextSize(title, cv::FONT_HERSHEY_SIMPLEX, size, 1, &baseline).width > image.cols - 20) {
+  while (size > 0.4 &&
+         cv::getTextSize(title, cv::FONT_HERSHEY_SIMPLEX, size, 1, &baseline).width > image.cols - 20) {
     size -= 0.05;
   }
-  cv::putText(image, title, cv::Point(10, height - 11), cv::FONT_HERSHEY_SIMPLEX, size, cv::Scalar(255, 255, 255), 1,
-              cv::LINE_AA);
+  cv::putText(image, title, cv::Point(10, height - 11), cv::FONT_HERSHEY_SIMPLEX, size,
+              cv::Scalar(255, 255, 255), 1, cv::LINE_AA);
 }
 
 namespace {
@@ -246,7 +259,8 @@ constexpr int kLegendRow = 22, kLegendMark = 26;
 
 int entry_width(const LegendEntry& e) {
   int baseline = 0;
-  return kLegendMark + 8 + cv::getTextSize(e.text, cv::FONT_HERSHEY_SIMPLEX, kLegendText, 1, &baseline).width + 18;
+  return kLegendMark + 8 +
+         cv::getTextSize(e.text, cv::FONT_HERSHEY_SIMPLEX, kLegendText, 1, &baseline).width + 18;
 }
 }  // namespace
 
@@ -279,7 +293,8 @@ void draw_legend(cv::Mat& image, const std::vector<LegendEntry>& entries, int he
         cv::circle(image, mid, 7, e.colour, 2, cv::LINE_AA);
         break;
       case LegendEntry::Mark::Box:
-        cv::rectangle(image, cv::Point(x + 4, y - 13), cv::Point(x + kLegendMark - 4, y + 2), e.colour, cv::FILLED);
+        cv::rectangle(image, cv::Point(x + 4, y - 13), cv::Point(x + kLegendMark - 4, y + 2), e.colour,
+                      cv::FILLED);
         break;
     }
     cv::putText(image, e.text, cv::Point(x + kLegendMark + 8, y), cv::FONT_HERSHEY_SIMPLEX, kLegendText,

@@ -55,8 +55,8 @@ class CameraView {
 class OverheadView {
  public:
   // The region shown: the cloud's points (2nd to 98th percentile) and `extra` points, with a margin.
-  OverheadView(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC, const std::vector<Eigen::Vector3d>& extra,
-               Panel panel);
+  OverheadView(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
+               const std::vector<Eigen::Vector3d>& extra, Panel panel);
   bool project(const Eigen::Vector3d& p_W, Eigen::Vector3d& pixel) const;
   bool project(const Eigen::Vector3d& p_W, cv::Point& pixel) const;
   Panel& panel() { return panel_; }
@@ -80,8 +80,8 @@ std::vector<Triangle> robot_triangles(const robot::RobotModel& model, const Eige
 // Fills the triangle whose vertices are (x, y, key) in `panel`: where its key beats the
 // buffer's, the pixel takes `colour` blended by `alpha`; the buffer is updated when
 // `write_key`. Returns the number of pixels drawn.
-std::size_t fill_triangle(Panel& panel, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
-                          const cv::Scalar& colour, double alpha, bool write_key);
+std::size_t fill_triangle(Panel& panel, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                          const Eigen::Vector3d& c, const cv::Scalar& colour, double alpha, bool write_key);
 
 // Draws the robot's triangles in a view, flat-shaded by the angle to `light_W`. Returns the
 // pixels drawn.
@@ -102,7 +102,8 @@ std::size_t draw_robot(View& view, const std::vector<Triangle>& triangles, const
 }
 
 // Text with a white halo, readable over any background.
-void put_text(cv::Mat& image, const std::string& text, cv::Point origin, double size, const cv::Scalar& colour);
+void put_text(cv::Mat& image, const std::string& text, cv::Point origin, double size,
+              const cv::Scalar& colour);
 
 // A title bar across the top of `image` (its first `height` rows).
 void draw_title(cv::Mat& image, const std::string& title, int height);

@@ -20,13 +20,14 @@ constexpr int kTitleHeight = 32;  // a panel's caption [px]
 
 bool wanted(const RenderParams& params, const DrawnAffordance& a) {
   if (!(a.certainty >= params.min_certainty)) return false;
-  return params.labels.empty() || std::find(params.labels.begin(), params.labels.end(), a.label) != params.labels.end();
+  return params.labels.empty() ||
+         std::find(params.labels.begin(), params.labels.end(), a.label) != params.labels.end();
 }
 
 // With a spacing, one affordance per label and cube of that side (for a pair: per pair of cubes),
 // the most certain: a dense sampling of a large plane then shows as an even grid of poses.
-std::vector<std::size_t> thinned(const std::vector<DrawnAffordance>& affordances, std::vector<std::size_t> order,
-                                 double spacing) {
+std::vector<std::size_t> thinned(const std::vector<DrawnAffordance>& affordances,
+                                 std::vector<std::size_t> order, double spacing) {
   if (!(spacing > 0)) return order;
   using Cell = std::array<long long, 6>;
   auto cell_of = [spacing](const Vector3d& p, long long* out) {
@@ -70,7 +71,8 @@ std::size_t draw_view(detail::CameraView& view, const std::vector<DrawnAffordanc
       if (e == nullptr) continue;
       const auto [from, to] = pose_line(*e, params.line_length);
       cv::Point p0, p1;
-      if (project(from, p0) && project(to, p1)) cv::line(image, p0, p1, colour, thickness, cv::LINE_AA), any = true;
+      if (project(from, p0) && project(to, p1))
+        cv::line(image, p0, p1, colour, thickness, cv::LINE_AA), any = true;
     }
     cv::Point q0, q1;
     if (a.e2 && project(a.e1.translation(), q0) && project(a.e2->translation(), q1)) {
@@ -86,7 +88,8 @@ std::size_t draw_view(detail::CameraView& view, const std::vector<DrawnAffordanc
       cv::Point q;
       const bool visible = view.project(p, q);
       if (visible && have_previous) cv::line(image, previous, q, colour, thickness + 1, cv::LINE_AA);
-      if (visible && &p == &path_W.points.back()) cv::circle(image, q, 3 * thickness, colour, cv::FILLED, cv::LINE_AA);
+      if (visible && &p == &path_W.points.back())
+        cv::circle(image, q, 3 * thickness, colour, cv::FILLED, cv::LINE_AA);
       previous = q;
       have_previous = visible;
     }
@@ -96,15 +99,17 @@ std::size_t draw_view(detail::CameraView& view, const std::vector<DrawnAffordanc
 
 }  // namespace
 
-std::vector<std::size_t> drawing_order(const std::vector<DrawnAffordance>& affordances, const RenderParams& params) {
+std::vector<std::size_t> drawing_order(const std::vector<DrawnAffordance>& affordances,
+                                       const RenderParams& params) {
   std::vector<std::size_t> order;
   for (std::size_t i = 0; i < affordances.size(); ++i) {
     if (wanted(params, affordances[i])) order.push_back(i);
   }
   order = thinned(affordances, std::move(order), params.spacing);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return affordances[a].certainty != affordances[b].certainty ? affordances[a].certainty < affordances[b].certainty
-                                                                 : a < b;
+    return affordances[a].certainty != affordances[b].certainty
+               ? affordances[a].certainty < affordances[b].certainty
+               : a < b;
   });
   return order;
 }
@@ -116,7 +121,8 @@ void certainty_colour(double c, double& r, double& g, double& b) {
 
 Pinhole fit_pinhole(const cloud::Cloud& c) {
   const int w = int(c.points.width), h = int(c.points.height);
-  if (h <= 1) throw InvalidInput("the cloud is not organized (height " + std::to_string(h) + "): cannot project");
+  if (h <= 1)
+    throw InvalidInput("the cloud is not organized (height " + std::to_string(h) + "): cannot project");
   double su[5] = {0}, sv[5] = {0};  // n, sum a, sum a^2, sum pixel, sum a * pixel
   for (int v = 0; v < h; v += 2) {
     for (int u = 0; u < w; u += 2) {
@@ -167,7 +173,8 @@ Panels panels_of(const std::vector<DrawnAffordance>& affordances, const std::vec
     for (const std::size_t i : order) {
       if (affordances[i].label == label) panel.push_back(i);
     }
-    out.titles.push_back(label + ": " + std::to_string(panel.size()) + (params.spacing > 0 ? " shown" : " poses"));
+    out.titles.push_back(label + ": " + std::to_string(panel.size()) +
+                         (params.spacing > 0 ? " shown" : " poses"));
   }
   if (out.order.empty()) out.order.emplace_back(), out.titles.push_back("no affordances");
   return out;
@@ -184,7 +191,8 @@ cv::Rect part_around(const std::vector<cv::Point>& ends, int w, int h) {
     std::nth_element(v.begin(), at, v.end());
     return *at;
   };
-  const cv::Point lo(percentile(xs, 0.02), percentile(ys, 0.02)), hi(percentile(xs, 0.98), percentile(ys, 0.98));
+  const cv::Point lo(percentile(xs, 0.02), percentile(ys, 0.02)),
+      hi(percentile(xs, 0.98), percentile(ys, 0.98));
   const cv::Rect area(lo, hi + cv::Point(1, 1));
   const int margin = std::max(40, std::max(area.width, area.height) / 3);
   cv::Rect grown(area.x - margin, area.y - margin, area.width + 2 * margin, area.height + 2 * margin);
@@ -224,7 +232,8 @@ std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
   const int title = params.panels ? kTitleHeight : 0;
   cv::Mat image(title + shown.height, shown.width * n, CV_8UC3);
   for (int k = 0; k < n; ++k) {
-    views(shown + cv::Point(k * w, 0)).copyTo(image(cv::Rect(k * shown.width, title, shown.width, shown.height)));
+    views(shown + cv::Point(k * w, 0))
+        .copyTo(image(cv::Rect(k * shown.width, title, shown.width, shown.height)));
     if (params.panels) {
       cv::Mat bar = image(cv::Rect(k * shown.width, 0, shown.width, title));
       detail::draw_title(bar, panels.titles[std::size_t(k)], title);

@@ -16,9 +16,10 @@ namespace afford::visualizer {
 struct VisualizerNodeState {
   VisualizerNodeState(dds::Node& node, const RenderParams& params)
       : node(node), params(params), markers(node.participant(), dds::ports::kMarkers) {
-    reader.emplace(node.participant(), dds::ports::kAffordances,
-                   [this](afford_msgs::msg::AffordanceArray& m, const auto&) { on_affordances(m); },
-                   node.error_handler());
+    reader.emplace(
+        node.participant(), dds::ports::kAffordances,
+        [this](afford_msgs::msg::AffordanceArray& m, const auto&) { on_affordances(m); },
+        node.error_handler());
   }
 
   // Draws on the reader's thread: a message is turned into markers as it comes.

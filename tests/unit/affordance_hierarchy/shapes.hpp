@@ -47,7 +47,8 @@ inline Primitive cylinder(double r, double l, const Eigen::Vector3d& c = Eigen::
 // A disc of radius r in the world plane y = 0 (normal -y), centred at height h: a valve wheel as
 // perception describes it, a plane with a circular boundary (64 vertices).
 inline Primitive disc(double r, double h, double circular = 1.0) {
-  Primitive p = rectangle(1, 1, -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX(), Eigen::Vector3d(0, 0, h));
+  Primitive p =
+      rectangle(1, 1, -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitX(), Eigen::Vector3d(0, 0, h));
   p.boundary.clear();
   for (int k = 0; k < 64; ++k) {
     const double a = 2 * M_PI * k / 64;

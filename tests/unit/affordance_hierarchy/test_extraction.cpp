@@ -13,8 +13,8 @@
 
 using namespace afford::affordance_hierarchy;
 using afford::domain::Primitive;
-using Eigen::Vector3d;
 using afford::geometry::Pose3;
+using Eigen::Vector3d;
 
 TEST(Sampling, PlaneGridAndEdgeSamplesLieOnThePlaneFacingIntoIt) {
   const Primitive square = afford::test::rectangle(0.30, 0.30);
@@ -56,10 +56,10 @@ namespace {
 
 // A 20 cm valve at 1.2 m, a 1 m square floor at x = 2 m and a 1.5 cm rail 0.8 m long, z up.
 std::vector<Primitive> valve_floor_rail() {
-  std::vector<Primitive> primitives = {afford::test::disc(0.20, 1.2),
-                                       afford::test::rectangle(1.0, 1.0, Vector3d::UnitZ(), Vector3d::UnitX(),
-                                                               Vector3d(2, 0, 0)),
-                                       afford::test::cylinder(0.015, 0.8, Vector3d(0, 2, 1))};
+  std::vector<Primitive> primitives = {
+      afford::test::disc(0.20, 1.2),
+      afford::test::rectangle(1.0, 1.0, Vector3d::UnitZ(), Vector3d::UnitX(), Vector3d(2, 0, 0)),
+      afford::test::cylinder(0.015, 0.8, Vector3d(0, 2, 1))};
   for (auto& p : primitives) p.up = Vector3d::UnitZ();
   return primitives;
 }
@@ -68,7 +68,8 @@ std::vector<Primitive> valve_floor_rail() {
 struct PaperExtractor {
   Hierarchy hierarchy = Hierarchy::paper();
   Extractor extractor;
-  explicit PaperExtractor(double threshold) : extractor(hierarchy, load_embodiment("armar3"), at(threshold)) {}
+  explicit PaperExtractor(double threshold)
+      : extractor(hierarchy, load_embodiment("armar3"), at(threshold)) {}
   static ExtractionParams at(double threshold) {
     ExtractionParams params;
     params.threshold = threshold;
@@ -130,7 +131,8 @@ TEST(Extraction, ARingIsTurnedWithBothHandsOnItsRim) {
     if (e.bimanual()) hands.push_back(out.e2(e));
     for (const Pose3& hand : hands) {
       const Vector3d t = hand.translation();
-      EXPECT_NEAR(std::hypot(std::hypot(t.x(), t.z() - 1.2) - R, t.y()), r, 1e-9) << out.label(e) << " at " << t.transpose();
+      EXPECT_NEAR(std::hypot(std::hypot(t.x(), t.z() - 1.2) - R, t.y()), r, 1e-9)
+          << out.label(e) << " at " << t.transpose();
     }
     if (out.label(e) == "Bi-Tn") {
       EXPECT_LT(hands[0].rotation_matrix().col(0).dot(hands[1].rotation_matrix().col(0)), -0.9);
@@ -159,10 +161,10 @@ TEST(Extraction, PrunedExtractionReportsExactlyWhatBruteForceReports) {
   ExtractionParams params;
   params.threshold = 0.6;
   const Extractor extractor(hierarchy, armar3, params);
-  std::vector<Primitive> primitives = {afford::test::disc(0.20, 1.2),
-                                       afford::test::rectangle(0.6, 0.45, Vector3d::UnitZ(), Vector3d::UnitX(),
-                                                               Vector3d(2, 0, 0.7)),
-                                       afford::test::cylinder(0.015, 0.8, Vector3d(0, 2, 1))};
+  std::vector<Primitive> primitives = {
+      afford::test::disc(0.20, 1.2),
+      afford::test::rectangle(0.6, 0.45, Vector3d::UnitZ(), Vector3d::UnitX(), Vector3d(2, 0, 0.7)),
+      afford::test::cylinder(0.015, 0.8, Vector3d(0, 2, 1))};
   for (auto& p : primitives) p.up = Vector3d::UnitZ();
   Extraction out;
   extractor.extract(primitives, out);
@@ -229,7 +231,7 @@ TEST(Extraction, PrunedExtractionReportsExactlyWhatBruteForceReports) {
   }
   std::size_t bimanual = 0;
   for (const auto& e : out.affordances) bimanual += e.bimanual();
-  EXPECT_GT(bimanual, 50u);                 // the valve's turns and the board's bimanual grasps
+  EXPECT_GT(bimanual, 50u);                     // the valve's turns and the board's bimanual grasps
   EXPECT_LT(stats.pairs_evaluated, pairs / 4);  // the bounds prune most pairs
 }
 
@@ -323,7 +325,9 @@ TEST(Actions, AFloorIsOneSupportActionARailAFewGraspsEachSampleInOne) {
   for (const auto& e : out.affordances) {
     if (out.label(e) != "Sp" || e.primitive != 1) continue;
     double nearest = 1e9;
-    for (std::uint32_t k : floor.samples) nearest = std::min(nearest, (out.e1(out.affordances[k]).translation() - out.e1(e).translation()).norm());
+    for (std::uint32_t k : floor.samples)
+      nearest =
+          std::min(nearest, (out.e1(out.affordances[k]).translation() - out.e1(e).translation()).norm());
     EXPECT_LT(nearest, 0.25);
   }
   // The 1.5 cm rail: sampled every 3 cm around, its grasp axes 120 deg apart, so one action per
@@ -335,7 +339,9 @@ TEST(Actions, AFloorIsOneSupportActionARailAFewGraspsEachSampleInOne) {
   for (const Action* a : rail) {
     for (std::uint32_t i : a->samples)
       for (std::uint32_t j : a->samples)
-        span = std::max(span, (out.e1(out.affordances[i]).translation() - out.e1(out.affordances[j]).translation()).norm());
+        span = std::max(
+            span,
+            (out.e1(out.affordances[i]).translation() - out.e1(out.affordances[j]).translation()).norm());
   }
   EXPECT_GT(span, 0.6);
   // The valve's turns: bimanual families, fewer than their pairs.

@@ -7,16 +7,16 @@
 #include <filesystem>
 #include <fstream>
 
-#include "afford/common/decision.hpp"
 #include "afford/affordance_hierarchy/embodiment.hpp"
 #include "afford/affordance_hierarchy/properties.hpp"
+#include "afford/common/decision.hpp"
 #include "afford/common/error.hpp"
 #include "shapes.hpp"
 
 using namespace afford::affordance_hierarchy;
 using namespace afford::decision;
-using afford::geometry::Pose3;
 using afford::domain::Primitive;
+using afford::geometry::Pose3;
 using Eigen::Vector3d;
 
 namespace {
@@ -29,7 +29,9 @@ Primitive rectangle(double a, double b) { return afford::test::rectangle(a, b); 
 
 // A prismatic grasp pose on a vertical cylinder's surface: z into the grasp (towards the axis),
 // x along the axis (the hand's breadth), y across (the span the fingers close over).
-Pose3 grasp_on_vertical_cylinder(double r) { return hand(Vector3d(-r, 0, 0), Vector3d::UnitX(), Vector3d::UnitZ()); }
+Pose3 grasp_on_vertical_cylinder(double r) {
+  return hand(Vector3d(-r, 0, 0), Vector3d::UnitX(), Vector3d::UnitZ());
+}
 
 double g_pr(const Embodiment& e, const Primitive& p, const Pose3& pose) {
   const auto d = extents_at(p, pose);
@@ -122,9 +124,9 @@ TEST(Extent, ConcavePolygonStopsAtTheNotch) {
 
 TEST(Extent, CylinderAndSphere) {
   const auto c = cylinder(0.015, 1.0);
-  EXPECT_NEAR(extent(c, {-0.015, 0, 0}, Vector3d::UnitY()), 0.03, 1e-12);  // across: the diameter
-  EXPECT_NEAR(extent(c, {-0.015, 0, 0}, Vector3d::UnitZ()), 1.0, 1e-12);   // along, at the middle
-  EXPECT_NEAR(extent(c, {-0.015, 0, 0.3}, Vector3d::UnitZ()), 0.4, 1e-12); // 0.2 to the nearer end
+  EXPECT_NEAR(extent(c, {-0.015, 0, 0}, Vector3d::UnitY()), 0.03, 1e-12);   // across: the diameter
+  EXPECT_NEAR(extent(c, {-0.015, 0, 0}, Vector3d::UnitZ()), 1.0, 1e-12);    // along, at the middle
+  EXPECT_NEAR(extent(c, {-0.015, 0, 0.3}, Vector3d::UnitZ()), 0.4, 1e-12);  // 0.2 to the nearer end
   EXPECT_NEAR(extent(c, {0, 0, 0}, Vector3d(1, 0, 1)), 0.03 * std::sqrt(2.0), 1e-12);
   Primitive s;
   s.type = Primitive::Type::Sphere;
@@ -152,7 +154,8 @@ TEST(FundamentalGrasps, PrismaticOnAHandrailNotOnAPillarPlatformOnAFloor) {
   EXPECT_LT(g_pr(armar3, pillar, grasp_on_vertical_cylinder(0.15)), 1e-6);
   // A hand flat on a 2 m x 2 m floor: z into the floor, y along the hand's length.
   const auto floor = rectangle(2.0, 2.0);
-  const Pose3 palm_down(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitX())), Vector3d(0.3, 0.2, 0));
+  const Pose3 palm_down(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitX())),
+                        Vector3d(0.3, 0.2, 0));
   EXPECT_GT(g_pl(armar3, floor, palm_down), 0.99);
   // At the floor's edge the hand overhangs: no platform.
   const Pose3 at_edge(palm_down.rotation(), Vector3d(0.99, 0.0, 0));

@@ -11,8 +11,8 @@
 #include "shapes.hpp"
 
 using namespace afford::affordance_hierarchy;
-using afford::geometry::Pose3;
 using afford::domain::Primitive;
+using afford::geometry::Pose3;
 using Eigen::Vector3d;
 
 namespace {
@@ -29,13 +29,14 @@ const Hierarchy& paper() {
 }  // namespace
 
 TEST(Hierarchy, HasTheWholeOfTableIIInItsLayers) {
-  const std::vector<std::string> expected = {"G-Pl", "G-Pr", "G", "Sp", "Ln", "Hd", "Lf", "Ps", "Tn",
-                                             "Bi-G-Pl", "Bi-G-Pr", "Bi-G", "Bi-G-Al-Pl", "Bi-G-Al-Pr",
-                                             "Bi-G-Op-Pl", "Bi-G-Op-Pr", "Bi-Sp", "Bi-Ln", "Bi-Hd", "Bi-Lf",
-                                             "Bi-Ps", "Bi-Tn"};
+  const std::vector<std::string> expected = {
+      "G-Pl",  "G-Pr",    "G",       "Sp",    "Ln",         "Hd",         "Lf",         "Ps",
+      "Tn",    "Bi-G-Pl", "Bi-G-Pr", "Bi-G",  "Bi-G-Al-Pl", "Bi-G-Al-Pr", "Bi-G-Op-Pl", "Bi-G-Op-Pr",
+      "Bi-Sp", "Bi-Ln",   "Bi-Hd",   "Bi-Lf", "Bi-Ps",      "Bi-Tn"};
   EXPECT_EQ(paper().labels(), expected);
   const std::string printed = paper().print();
-  for (const char* layer : {"F0\n", "L1\n", "L2\n", "L3\n", "L4\n"}) EXPECT_NE(printed.find(layer), std::string::npos);
+  for (const char* layer : {"F0\n", "L1\n", "L2\n", "L3\n", "L4\n"})
+    EXPECT_NE(printed.find(layer), std::string::npos);
   EXPECT_NE(printed.find("Bi-Tn(p, e1, e2) = Bi-G-Op-Pr * circular(p)"), std::string::npos) << printed;
   EXPECT_EQ(paper().definition("Bi-Hd").layer, "L4");
 }
@@ -124,7 +125,7 @@ TEST(Hierarchy, HumanShoulderLengthScalesTheBimanualWindow) {
   const Primitive table = rectangle(2, 1, Vector3d::UnitZ(), Vector3d::UnitX(), Vector3d::Zero());
   const Pose3 a = hand({-0.21, 0, 0}, -Vector3d::UnitZ(), Vector3d::UnitX());
   const Pose3 b = hand({0.21, 0, 0}, -Vector3d::UnitZ(), Vector3d::UnitX());  // 42 cm apart
-  human.body_height = 1.90;  // beta_Sh = 0.49 m
+  human.body_height = 1.90;                                                   // beta_Sh = 0.49 m
   EXPECT_GT(paper().certainty("Bi-Sp", table, a, b, human), 0.99);
   human.body_height = 1.50;  // beta_Sh = 0.387 m
   EXPECT_LT(paper().certainty("Bi-Sp", table, a, b, human), 1e-6);
@@ -133,24 +134,28 @@ TEST(Hierarchy, HumanShoulderLengthScalesTheBimanualWindow) {
 // Table II's products: no certainty exceeds a lower certainty it multiplies, on random poses.
 TEST(Hierarchy, ProductsNeverExceedTheirInputs) {
   const auto armar3 = load_embodiment("armar3");
-  const std::vector<Primitive> primitives = {disc(0.2, 1.0),
-                                             rectangle(0.3, 0.2, Vector3d::UnitZ(), Vector3d::UnitX(), Vector3d::Zero())};
+  const std::vector<Primitive> primitives = {
+      disc(0.2, 1.0), rectangle(0.3, 0.2, Vector3d::UnitZ(), Vector3d::UnitX(), Vector3d::Zero())};
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> u(-0.25, 0.25);
   std::size_t checked = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const Primitive& p = primitives[trial % 2];
     const Vector3d c = p.pose.translation();
-    const Pose3 e1 = hand(c + Vector3d(u(rng), u(rng), u(rng)) * 0.5, Vector3d(u(rng), u(rng), u(rng)), Vector3d(u(rng), u(rng), u(rng)));
-    const Pose3 e2 = hand(c + Vector3d(u(rng), u(rng), u(rng)), Vector3d(u(rng), u(rng), u(rng)), Vector3d(u(rng), u(rng), u(rng)));
+    const Pose3 e1 = hand(c + Vector3d(u(rng), u(rng), u(rng)) * 0.5, Vector3d(u(rng), u(rng), u(rng)),
+                          Vector3d(u(rng), u(rng), u(rng)));
+    const Pose3 e2 = hand(c + Vector3d(u(rng), u(rng), u(rng)), Vector3d(u(rng), u(rng), u(rng)),
+                          Vector3d(u(rng), u(rng), u(rng)));
     for (const auto& label : paper().labels()) {
       const Definition& d = paper().definition(label);
-      const double value = d.hands == 1 ? paper().certainty(label, p, e1, armar3) : paper().certainty(label, p, e1, e2, armar3);
+      const double value = d.hands == 1 ? paper().certainty(label, p, e1, armar3)
+                                        : paper().certainty(label, p, e1, e2, armar3);
       EXPECT_GE(value, 0.0);
       EXPECT_LE(value, 1.0);
       for (const auto& t : d.product) {
         if (t.kind == Term::Kind::Affordance) {
-          const double lower = d.hands == 1 ? paper().certainty(t.name, p, e1, armar3) : paper().certainty(t.name, p, e1, e2, armar3);
+          const double lower = d.hands == 1 ? paper().certainty(t.name, p, e1, armar3)
+                                            : paper().certainty(t.name, p, e1, e2, armar3);
           EXPECT_LE(value, lower + 1e-12) << label << " > " << t.name;
           ++checked;
         } else if (t.kind == Term::Kind::Each) {
@@ -173,7 +178,8 @@ TEST(Hierarchy, UserAffordancesComposeWithoutRecompiling) {
   product:
     - {affordance: Sp}
     - {gamma_t: dy, beta: 0.30}
-)", "user.yaml");
+)",
+             "user.yaml");
   const auto armar3 = load_embodiment("armar3");
   const Primitive stool = rectangle(0.4, 0.4, Vector3d::UnitZ(), Vector3d::UnitX(), Vector3d(0, 0, 0.45));
   const Primitive step = rectangle(0.6, 0.2, Vector3d::UnitZ(), Vector3d::UnitX(), Vector3d(0, 0, 0.2));
@@ -194,21 +200,32 @@ TEST(Hierarchy, BadDefinitionsNameFileLineAndProblem) {
     }
     return std::string("accepted");
   };
-  EXPECT_NE(error_of("- {label: X, product: [{affordance: Nope}]}").find("unknown affordance 'Nope'"), std::string::npos);
-  EXPECT_NE(error_of("- {label: G-Pl, product: [{score: planar}]}").find("already defined"), std::string::npos);
-  EXPECT_NE(error_of("- {label: X, product: [{gamma_t: width}]}").find("unknown property 'width'"), std::string::npos);
-  EXPECT_NE(error_of("- {label: X, product: [{gamma_t: dx, beta: tall}]}").find("unknown threshold 'tall'"), std::string::npos);
-  EXPECT_NE(error_of("- {label: X, hands: 2, product: [{gamma_t: dx}]}").find("one-hand property"), std::string::npos);
-  EXPECT_NE(error_of("- {label: X, hands: 2, product: [{affordance: G-Pl}]}").find("use 'each'"), std::string::npos);
-  EXPECT_NE(error_of("- {label: X, product: [{gamma_t: pair_distance}]}").find("needs hands: 2"), std::string::npos);
-  EXPECT_NE(error_of("- {label: A, product: [{affordance: B}]}\n- {label: B, product: [{affordance: A}]}").find("cyclic"),
+  EXPECT_NE(error_of("- {label: X, product: [{affordance: Nope}]}").find("unknown affordance 'Nope'"),
             std::string::npos);
-  const std::string bad_line = error_of("- {label: Ok, product: [{score: planar}]}\n- {label: Y, product: [{frobnicate: dx}]}");
+  EXPECT_NE(error_of("- {label: G-Pl, product: [{score: planar}]}").find("already defined"),
+            std::string::npos);
+  EXPECT_NE(error_of("- {label: X, product: [{gamma_t: width}]}").find("unknown property 'width'"),
+            std::string::npos);
+  EXPECT_NE(error_of("- {label: X, product: [{gamma_t: dx, beta: tall}]}").find("unknown threshold 'tall'"),
+            std::string::npos);
+  EXPECT_NE(error_of("- {label: X, hands: 2, product: [{gamma_t: dx}]}").find("one-hand property"),
+            std::string::npos);
+  EXPECT_NE(error_of("- {label: X, hands: 2, product: [{affordance: G-Pl}]}").find("use 'each'"),
+            std::string::npos);
+  EXPECT_NE(error_of("- {label: X, product: [{gamma_t: pair_distance}]}").find("needs hands: 2"),
+            std::string::npos);
+  EXPECT_NE(error_of("- {label: A, product: [{affordance: B}]}\n- {label: B, product: [{affordance: A}]}")
+                .find("cyclic"),
+            std::string::npos);
+  const std::string bad_line =
+      error_of("- {label: Ok, product: [{score: planar}]}\n- {label: Y, product: [{frobnicate: dx}]}");
   EXPECT_NE(bad_line.find("user.yaml:2"), std::string::npos) << bad_line;
   // A failed file adds nothing.
   Hierarchy h = Hierarchy::paper();
-  EXPECT_THROW(h.add_yaml("- {label: Ok, product: [{score: planar}]}\n- {label: Z, product: [{affordance: Nope}]}", "u"),
-               afford::InvalidInput);
+  EXPECT_THROW(
+      h.add_yaml("- {label: Ok, product: [{score: planar}]}\n- {label: Z, product: [{affordance: Nope}]}",
+                 "u"),
+      afford::InvalidInput);
   EXPECT_FALSE(h.contains("Ok"));
   EXPECT_THROW(h.certainty("Bi-Tn", Primitive{}, Pose3(), load_embodiment("armar3")), afford::InvalidInput);
 }

@@ -7,9 +7,9 @@
 #include <array>
 #include <cmath>
 #include <map>
-#include <random>
 #include <mutex>
 #include <optional>
+#include <random>
 #include <set>
 #include <thread>
 
@@ -21,9 +21,9 @@
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
+#include "dds_test_support.hpp"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "shapes.hpp"
-#include "dds_test_support.hpp"
 #include "test_support.hpp"
 
 namespace ah = afford::affordance_hierarchy;
@@ -44,7 +44,7 @@ afford_msgs::msg::PrimitiveArray scene(std::int32_t sec) {
     m.primitives().emplace_back();
     afford::dds::to_msg(p, m.primitives().back());
   };
-  add(afford::test::disc(0.20, 1.2), 7, 0.126);                                           // a valve wheel
+  add(afford::test::disc(0.20, 1.2), 7, 0.126);  // a valve wheel
   add(afford::test::rectangle(1.0, 1.0, Vector3d::UnitZ(), Vector3d::UnitX(), {2, 0, 0}), 9, 1.0);  // a floor
   m.primitives().emplace_back();
   afford::dds::to_msg(afford::test::rectangle(0.2, 0.2), m.primitives().back());
@@ -208,18 +208,21 @@ TEST(AffordanceMessages, TruncationKeepsWhatARoundRobinKeeps) {
       const int n = std::uniform_int_distribution<int>(0, 60)(rng);
       for (int i = 0; i < n; ++i) {
         // Skewed labels and a few certainty values, so groups differ in size and ties are common.
-        const auto label = std::uint32_t(std::min(4.0, std::floor(std::exponential_distribution<double>(0.8)(rng))));
+        const auto label =
+            std::uint32_t(std::min(4.0, std::floor(std::exponential_distribution<double>(0.8)(rng))));
         const double c = 0.5 + 0.1 * std::uniform_int_distribution<int>(0, 5)(rng);
         const auto pose = std::uint32_t(ex[s].poses.size());
-        ex[s].poses.push_back({0, afford::geometry::Pose3(Eigen::Quaterniond::Identity(), Vector3d(pose, s, 0))});
+        ex[s].poses.push_back(
+            {0, afford::geometry::Pose3(Eigen::Quaterniond::Identity(), Vector3d(pose, s, 0))});
         ex[s].affordances.push_back({label, 0, pose, ah::Extraction::kNone, c});
         items.emplace_back(s, pose);
       }
     }
     const std::size_t max = std::uniform_int_distribution<std::size_t>(1, 80)(rng);
     afford_msgs::msg::AffordanceArray got;
-    const std::size_t dropped = ah::to_msg(
-        {{Constants::SOURCE_HIERARCHY, &ex[0], &ids}, {Constants::SOURCE_RULE_SET, &ex[1], &ids}}, "human", max, got);
+    const std::size_t dropped =
+        ah::to_msg({{Constants::SOURCE_HIERARCHY, &ex[0], &ids}, {Constants::SOURCE_RULE_SET, &ex[1], &ids}},
+                   "human", max, got);
 
     // The rule as stated: groups in order of first appearance, each sorted most certain first
     // (stable), taken rank by rank.
@@ -232,9 +235,12 @@ TEST(AffordanceMessages, TruncationKeepsWhatARoundRobinKeeps) {
       if (it == order.end()) order.push_back(key), groups.emplace_back(), it = order.end() - 1;
       groups[std::size_t(it - order.begin())].push_back(i);
     }
-    const auto certainty = [&](std::size_t i) { return ex[items[i].first].affordances[items[i].second].certainty; };
+    const auto certainty = [&](std::size_t i) {
+      return ex[items[i].first].affordances[items[i].second].certainty;
+    };
     for (auto& g : groups) {
-      std::stable_sort(g.begin(), g.end(), [&](std::size_t a, std::size_t b) { return certainty(a) > certainty(b); });
+      std::stable_sort(g.begin(), g.end(),
+                       [&](std::size_t a, std::size_t b) { return certainty(a) > certainty(b); });
     }
     std::vector<char> keep(items.size(), items.size() <= max ? 1 : 0);
     for (std::size_t rank = 0, kept = 0; items.size() > max && kept < max; ++rank) {
@@ -250,7 +256,8 @@ TEST(AffordanceMessages, TruncationKeepsWhatARoundRobinKeeps) {
       const auto& p = got.poses().at(m.pose_indices().at(0)).position();
       kept_items.emplace_back(int(p.y()), std::uint32_t(p.x()));
     }
-    ASSERT_EQ(kept_items, expected) << "trial " << trial << ", max " << max << ", " << items.size() << " candidates";
+    ASSERT_EQ(kept_items, expected) << "trial " << trial << ", max " << max << ", " << items.size()
+                                    << " candidates";
     EXPECT_EQ(dropped, items.size() - expected.size());
   }
 }
@@ -288,7 +295,8 @@ TEST(AffordanceMessages, TruncationSharesTheMaximumAmongLabelsMostCertainFirst) 
     ASSERT_EQ(x.pose_indices().size(), hands);
     EXPECT_EQ(array.poses().at(x.pose_indices().back()).position().y(), hands == 2 ? 0.3 : 0.0);
   }
-  EXPECT_EQ(afford::dds::AffordancePoses(array).of(a.back()).back().translation().z(), a.back().label() == "Bi-Tn" ? 1.0 : 0.0);
+  EXPECT_EQ(afford::dds::AffordancePoses(array).of(a.back()).back().translation().z(),
+            a.back().label() == "Bi-Tn" ? 1.0 : 0.0);
 
   // No maximum: all 14, in order.
   EXPECT_EQ(ah::to_msg({from_hierarchy}, "armar3", 0, array), 0u);
@@ -297,7 +305,9 @@ TEST(AffordanceMessages, TruncationSharesTheMaximumAmongLabelsMostCertainFirst) 
 
   // A task's label first: all three Sp kept before the round robin shares the other two places;
   // with two places, its two most certain alone.
-  const ah::AffordanceFilter sp = [](const ah::Extraction& e, const ah::Extraction::Affordance& x) { return e.label(x) == "Sp"; };
+  const ah::AffordanceFilter sp = [](const ah::Extraction& e, const ah::Extraction::Affordance& x) {
+    return e.label(x) == "Sp";
+  };
   EXPECT_EQ(ah::to_msg({from_hierarchy}, "armar3", 5, array, sp), 9u);
   by_label.clear();
   for (const auto& x : a) by_label[x.label()].push_back(x.certainty());
@@ -340,8 +350,8 @@ TEST(HierarchyNode, AnActionRadiusFollowsTheBase) {
   ah::HierarchyNode node(params, options);
   std::thread worker([&] { node.run(); });
   Peer peer(kDomain);
-  afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType> base(peer.participant, "/afford/robot/base_pose",
-                                                                     "state");
+  afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType> base(peer.participant,
+                                                                      "/afford/robot/base_pose", "state");
   ASSERT_TRUE(eventually([&] { return peer.matched() && base.matched_readers() > 0; }))
       << "waited for the node's readers and writer";
   afford_msgs::msg::PrimitiveArray floor;
@@ -354,23 +364,26 @@ TEST(HierarchyNode, AnActionRadiusFollowsTheBase) {
   // The newest affordances' largest distance from (x, 0), once a message with stamp `sec` came.
   const auto farthest_from = [&](double x, std::int32_t sec) {
     double farthest = -1.0;
-    const bool got = eventually([&] {
-      floor.header().stamp().sec(sec);
-      peer.primitives.write(floor);
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      std::lock_guard<std::mutex> lock(peer.got.mutex);
-      if (!peer.got.message || peer.got.message->header().stamp().sec() != sec) return false;
-      farthest = 0.0;
-      for (const auto& a : peer.got.message->affordances()) {
-        const auto& t = peer.got.message->poses().at(a.pose_indices().at(0)).position();
-        farthest = std::max(farthest, std::hypot(t.x() - x, t.y()));
-      }
-      return !peer.got.message->affordances().empty();
-    }, std::chrono::seconds(60));
+    const bool got = eventually(
+        [&] {
+          floor.header().stamp().sec(sec);
+          peer.primitives.write(floor);
+          std::this_thread::sleep_for(std::chrono::milliseconds(100));
+          std::lock_guard<std::mutex> lock(peer.got.mutex);
+          if (!peer.got.message || peer.got.message->header().stamp().sec() != sec) return false;
+          farthest = 0.0;
+          for (const auto& a : peer.got.message->affordances()) {
+            const auto& t = peer.got.message->poses().at(a.pose_indices().at(0)).position();
+            farthest = std::max(farthest, std::hypot(t.x() - x, t.y()));
+          }
+          return !peer.got.message->affordances().empty();
+        },
+        std::chrono::seconds(60));
     EXPECT_TRUE(got) << "waited for affordances of the frame stamped " << sec;
     return farthest;
   };
-  EXPECT_LE(farthest_from(0.0, 1), 1.0 + 1e-6) << "sampled beyond the action radius around the base_pose parameter";
+  EXPECT_LE(farthest_from(0.0, 1), 1.0 + 1e-6)
+      << "sampled beyond the action radius around the base_pose parameter";
   geometry_msgs::msg::PoseStamped moved;
   moved.header().frame_id("world");
   moved.pose().position().x(2.0);
@@ -403,7 +416,8 @@ TEST(HierarchyNode, APendingTaskIsExtractedFirstWhereverItsRegionLies) {
   ah::HierarchyNode node(params, options);
   std::thread worker([&] { node.run(); });
   Peer peer(kDomain);
-  afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(peer.participant, "/afford/task", "command");
+  afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(peer.participant, "/afford/task",
+                                                                     "command");
   ASSERT_TRUE(eventually([&] { return peer.matched() && tasks.matched_readers() > 0; }))
       << "waited for the node's readers and writer";
   // A 6 m floor around the base at the origin, and a 0.5 m box top at (4, 0, 0.4): the box is
@@ -421,14 +435,17 @@ TEST(HierarchyNode, APendingTaskIsExtractedFirstWhereverItsRegionLies) {
   // The newest message once one stamped `sec` came (after `before` task requests were counted).
   const auto frame_at = [&](std::int32_t sec) {
     std::optional<afford_msgs::msg::AffordanceArray> got;
-    EXPECT_TRUE(eventually([&] {
-      frame.header().stamp().sec(sec);
-      peer.primitives.write(frame);
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      std::lock_guard<std::mutex> lock(peer.got.mutex);
-      if (peer.got.message && peer.got.message->header().stamp().sec() == sec) got = peer.got.message;
-      return got.has_value();
-    }, std::chrono::seconds(60))) << "waited for the affordances of the frame stamped " << sec;
+    EXPECT_TRUE(eventually(
+        [&] {
+          frame.header().stamp().sec(sec);
+          peer.primitives.write(frame);
+          std::this_thread::sleep_for(std::chrono::milliseconds(100));
+          std::lock_guard<std::mutex> lock(peer.got.mutex);
+          if (peer.got.message && peer.got.message->header().stamp().sec() == sec) got = peer.got.message;
+          return got.has_value();
+        },
+        std::chrono::seconds(60)))
+        << "waited for the affordances of the frame stamped " << sec;
     return got.value_or(afford_msgs::msg::AffordanceArray{});
   };
   const auto count = [](const afford_msgs::msg::AffordanceArray& m, const std::string& label, bool on_box) {
@@ -453,7 +470,8 @@ TEST(HierarchyNode, APendingTaskIsExtractedFirstWhereverItsRegionLies) {
   task.region_min().x(3.6), task.region_min().y(-0.4), task.region_min().z(0.2);
   task.region_max().x(4.4), task.region_max().y(0.4), task.region_max().z(0.6);
   tasks.write(task);
-  ASSERT_TRUE(eventually([&] { return node.node().counter("tasks_received") == 1; }, std::chrono::seconds(60)))
+  ASSERT_TRUE(
+      eventually([&] { return node.node().counter("tasks_received") == 1; }, std::chrono::seconds(60)))
       << "waited for the node to take the task";
   afford_msgs::msg::AffordanceArray focused;
   for (std::int32_t sec = 2; sec < 40 && count(focused, "G-Pr", true) == 0; ++sec) focused = frame_at(sec);
@@ -468,12 +486,14 @@ TEST(HierarchyNode, APendingTaskIsExtractedFirstWhereverItsRegionLies) {
   for (const auto& edge : std::vector<std::pair<int, double>>{{0, 3.75}, {0, 4.25}, {1, -0.25}, {1, 0.25}}) {
     const int axis = edge.first;  // named copies: a lambda cannot capture structured bindings in C++17
     const double at = edge.second;
-    const bool near_edge = std::any_of(focused.affordances().begin(), focused.affordances().end(), [&](const auto& a) {
-      if (a.label() != "G-Pr") return false;
-      const auto& p = focused.poses().at(a.pose_indices().at(0)).position();
-      return std::abs((axis == 0 ? p.x() : p.y()) - at) < 0.04;
-    });
-    EXPECT_TRUE(near_edge) << "no kept G-Pr sample by the box's edge at " << (axis == 0 ? "x" : "y") << " = " << at;
+    const bool near_edge =
+        std::any_of(focused.affordances().begin(), focused.affordances().end(), [&](const auto& a) {
+          if (a.label() != "G-Pr") return false;
+          const auto& p = focused.poses().at(a.pose_indices().at(0)).position();
+          return std::abs((axis == 0 ? p.x() : p.y()) - at) < 0.04;
+        });
+    EXPECT_TRUE(near_edge) << "no kept G-Pr sample by the box's edge at " << (axis == 0 ? "x" : "y") << " = "
+                           << at;
   }
   EXPECT_GT(node.node().counter("task_frames"), 0u);
   // A request in another frame is refused and counted; the pending task stays.

@@ -35,12 +35,14 @@ Primitive with_area(Primitive p, double area) {
 TEST(WholeBodyRules, TableOneOnAFloorAWallABoxFaceARailAndACan) {
   using afford::test::rectangle;
   std::vector<Primitive> primitives = {
-      with_area(rectangle(1.0, 1.0), 1.0),                                                     // 0 floor
-      with_area(rectangle(2.0, 1.0, Vector3d::UnitX(), Vector3d::UnitY(), {1, 0, 1}), 2.0),     // 1 wall
-      with_area(rectangle(0.1, 0.08, Vector3d::UnitX(), Vector3d::UnitY(), {0, 1, 0.5}), 0.008),  // 2 box side
-      with_area(afford::test::cylinder(0.015, 0.8, {0, 2, 1}), 0.0),                            // 3 rail
-      with_area(afford::test::cylinder(0.035, 0.12, {0, 3, 0.8}), 0.0),                         // 4 can
-      with_area(rectangle(1.0, 1.0, Vector3d(1, 0, 1).normalized(), Vector3d::UnitY()), 1.0)};  // 5 45-degree ramp
+      with_area(rectangle(1.0, 1.0), 1.0),                                                   // 0 floor
+      with_area(rectangle(2.0, 1.0, Vector3d::UnitX(), Vector3d::UnitY(), {1, 0, 1}), 2.0),  // 1 wall
+      with_area(rectangle(0.1, 0.08, Vector3d::UnitX(), Vector3d::UnitY(), {0, 1, 0.5}),
+                0.008),                                                  // 2 box side
+      with_area(afford::test::cylinder(0.015, 0.8, {0, 2, 1}), 0.0),     // 3 rail
+      with_area(afford::test::cylinder(0.035, 0.12, {0, 3, 0.8}), 0.0),  // 4 can
+      with_area(rectangle(1.0, 1.0, Vector3d(1, 0, 1).normalized(), Vector3d::UnitY()),
+                1.0)};  // 5 45-degree ramp
   Extraction out;
   ExtractionParams sampling;
   whole_body_rules(primitives, WholeBodyRuleParams{}, sampling, out);

@@ -7,13 +7,13 @@
 
 #include <cmath>
 #include <filesystem>
-#include <set>
 #include <opencv2/imgcodecs.hpp>
+#include <set>
 
 #include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
-#include "afford/visualizer/pictures.hpp"
 #include "afford/visualizer/markers.hpp"
+#include "afford/visualizer/pictures.hpp"
 #include "afford/visualizer/render.hpp"
 #include "shapes.hpp"
 
@@ -40,14 +40,14 @@ TEST(Visualizer, MarkersOneLineListPerLabelColouredByCertainty) {
   const auto& sp = *by_ns.at("Sp");
   EXPECT_EQ(sp.type(), M::LINE_LIST);
   EXPECT_EQ(sp.header().frame_id(), "world");
-  ASSERT_EQ(sp.points().size(), 2u);                 // one pose: one segment
+  ASSERT_EQ(sp.points().size(), 2u);  // one pose: one segment
   EXPECT_EQ(sp.colors().size(), sp.points().size());
-  EXPECT_FLOAT_EQ(sp.colors()[0].g(), 1.0f);         // certainty 1: green
+  EXPECT_FLOAT_EQ(sp.colors()[0].g(), 1.0f);  // certainty 1: green
   EXPECT_FLOAT_EQ(sp.colors()[0].r(), 0.0f);
-  EXPECT_NEAR(sp.points()[0].z(), 0.04, 1e-12);      // from 4 cm out of the surface ...
-  EXPECT_NEAR(sp.points()[1].z(), 0.0, 1e-12);       // ... to the contact
+  EXPECT_NEAR(sp.points()[0].z(), 0.04, 1e-12);  // from 4 cm out of the surface ...
+  EXPECT_NEAR(sp.points()[1].z(), 0.0, 1e-12);   // ... to the contact
   const auto& tn = *by_ns.at("Bi-Tn");
-  ASSERT_EQ(tn.points().size(), 6u);                 // two hands and the line joining them
+  ASSERT_EQ(tn.points().size(), 6u);  // two hands and the line joining them
   EXPECT_NEAR(tn.points()[4].y(), 0.2, 1e-12);
   EXPECT_NEAR(tn.points()[5].y(), -0.2, 1e-12);
   EXPECT_FLOAT_EQ(tn.colors()[0].r(), 0.5f);
@@ -82,7 +82,8 @@ TEST(Visualizer, PngDrawsThePoseWhereTheCameraSeesIt) {
   viz::RenderParams params;
   params.scale = 1.0;
   const std::string path = (std::filesystem::temp_directory_path() / "afford_test_visualizer.png").string();
-  EXPECT_EQ(viz::render_png(cloud, afford::geometry::Pose3(), {{"Ln", e, std::nullopt, 1.0}}, params, path), 1u);
+  EXPECT_EQ(viz::render_png(cloud, afford::geometry::Pose3(), {{"Ln", e, std::nullopt, 1.0}}, params, path),
+            1u);
   const cv::Mat image = cv::imread(path);
   ASSERT_FALSE(image.empty());
   // u = 50 x + 31.5 over x in [0.16, 0.20]: pixels 39.5-41.5 (centres), row 23.5. Pixel (41, 24)
@@ -105,7 +106,9 @@ TEST(Visualizer, PanelsShowOneLabelEachAndSpacingThinsThePoses) {
   const afford::cloud::Cloud cloud = wall_cloud();
   // Sideways 4 cm lines on the wall: two Ln 1 cm apart right of the centre (u 39.5-41.5, rows
   // 23.5 and 24), one Sp to the left (x = -0.2: u 21.5-23.5).
-  const auto at = [](double x, double y) { return afford::test::hand({x, y, 1.0}, Vector3d::UnitX(), Vector3d::UnitY()); };
+  const auto at = [](double x, double y) {
+    return afford::test::hand({x, y, 1.0}, Vector3d::UnitX(), Vector3d::UnitY());
+  };
   const std::vector<viz::DrawnAffordance> a = {{"Ln", at(0.2, 0.0), std::nullopt, 0.9},
                                                {"Ln", at(0.2, 0.01), std::nullopt, 0.8},
                                                {"Sp", at(-0.16, 0.0), std::nullopt, 1.0}};
@@ -183,7 +186,7 @@ struct Room {
       for (int u = 0; u < 160; ++u) {
         const Vector3d ray((u - kCx) / kF, (v - kCy) / kF, 1.0);  // camera frame, z = 1
         const Vector3d ray_W = R * ray;
-        double t = (kWall - 0.0) / ray_W.x();                       // the wall
+        double t = (kWall - 0.0) / ray_W.x();                      // the wall
         if (ray_W.z() < 0) t = std::min(t, -kHeight / ray_W.z());  // the floor, when nearer
         const Vector3d p = t * ray;
         auto& q = cloud.points[std::size_t(v) * 160 + u];
@@ -194,15 +197,19 @@ struct Room {
   // Where the plan picture draws a world point of the camera view (PNG pixel).
   cv::Point pixel(const viz::PictureLayout& l, const Vector3d& p_W) const {
     const Vector3d p = X_WC.inverse() * p_W;
-    const double u = l.intrinsics.fx * p.x() / p.z() + l.intrinsics.cx, v = l.intrinsics.fy * p.y() / p.z() + l.intrinsics.cy;
+    const double u = l.intrinsics.fx * p.x() / p.z() + l.intrinsics.cx,
+                 v = l.intrinsics.fy * p.y() / p.z() + l.intrinsics.cy;
     return cv::Point(l.camera_x + int(std::lround((u + 0.5) * l.camera_scale - 0.5)),
                      l.camera_y + int(std::lround((v + 0.5) * l.camera_scale - 0.5)));
   }
   // ... and of the overhead view.
   static cv::Point overhead_pixel(const viz::PictureLayout& l, const Vector3d& p_W) {
     const double m = l.overhead_metres_per_pixel;
-    return cv::Point(l.overhead_x + int(std::lround(0.5 * l.overhead_width + (p_W.x() - l.overhead_centre_W.x()) / m - 0.5)),
-                     l.overhead_y + int(std::lround(0.5 * l.overhead_height - (p_W.y() - l.overhead_centre_W.y()) / m - 0.5)));
+    return cv::Point(
+        l.overhead_x +
+            int(std::lround(0.5 * l.overhead_width + (p_W.x() - l.overhead_centre_W.x()) / m - 0.5)),
+        l.overhead_y +
+            int(std::lround(0.5 * l.overhead_height - (p_W.y() - l.overhead_centre_W.y()) / m - 0.5)));
   }
 };
 
@@ -221,7 +228,8 @@ std::size_t robot_pixels(const cv::Mat& image, const cv::Rect& region) {
 // The robot standing on the floor with its root above (x, y), facing the camera.
 viz::DrawnRobot standing_robot(double x, double y) {
   viz::DrawnRobot robot;
-  robot.model = afford::robot::RobotModel::from_urdf_file(std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf");
+  robot.model = afford::robot::RobotModel::from_urdf_file(std::string(AFFORD_SOURCE_DIR) +
+                                                          "/robots/afford_humanoid.urdf");
   robot.configuration = Eigen::VectorXd::Zero(Eigen::Index(robot.model->num_joints()));
   afford::robot::LinkPoses X_RL;
   robot.model->forward_kinematics(robot.configuration, X_RL);
@@ -240,7 +248,8 @@ TEST(Visualizer, PlanPictureShowsTheRobotWhereItStandsAndTheTargetWhereItIs) {
   picture.robot = standing_robot(2.0, 0.0);
   // A grasp 1 m in front of the camera, to the robot's side and in the open: nothing hides it.
   const Vector3d grasp(1.2, 0.5, 1.0);
-  picture.targets.push_back({"left grasp", afford::test::hand(grasp, Vector3d::UnitX(), Vector3d::UnitZ()), 0x00B400, false});
+  picture.targets.push_back(
+      {"left grasp", afford::test::hand(grasp, Vector3d::UnitX(), Vector3d::UnitZ()), 0x00B400, false});
   viz::DrawnPath path;
   path.points = {grasp + Vector3d(0.3, 0, -0.3), grasp};
   picture.paths.push_back(path);
@@ -255,7 +264,8 @@ TEST(Visualizer, PlanPictureShowsTheRobotWhereItStandsAndTheTargetWhereItIs) {
   EXPECT_EQ(layout.overhead_x, 640 + 4);
   EXPECT_NEAR(layout.intrinsics.fx, Room::kF, 1e-3);  // fitted to float coordinates
   const cv::Rect camera(layout.camera_x, layout.camera_y, 640, 480);
-  const cv::Rect overhead(layout.overhead_x, layout.overhead_y, layout.overhead_width, layout.overhead_height);
+  const cv::Rect overhead(layout.overhead_x, layout.overhead_y, layout.overhead_width,
+                          layout.overhead_height);
   ASSERT_LE(overhead.x + overhead.width, image.cols);
   ASSERT_LE(camera.y + camera.height, image.rows);
   // The robot, 2 m in front of a camera with a 77 degree field of view, is seen: its pelvis
@@ -290,7 +300,8 @@ TEST(Visualizer, PlanPictureHidesTheRobotBehindTheWall) {
   ASSERT_FALSE(image.empty());
   std::filesystem::remove(file);
   const cv::Rect camera(layout.camera_x, layout.camera_y, 640, 480);
-  const cv::Rect overhead(layout.overhead_x, layout.overhead_y, layout.overhead_width, layout.overhead_height);
+  const cv::Rect overhead(layout.overhead_x, layout.overhead_y, layout.overhead_width,
+                          layout.overhead_height);
   EXPECT_EQ(layout.robot_pixels_camera, 0u);
   EXPECT_EQ(robot_pixels(image, camera), 0u);
   EXPECT_GT(robot_pixels(image, overhead), 100u);  // from above nothing hides it
@@ -309,7 +320,8 @@ TEST(Visualizer, AffordancePictureColoursByLabelTheTasksOnTopAndRingsTheTarget) 
   picture.scale = 4.0;
   picture.line_length = 0.1;
   picture.ringed.push_back(afford::geometry::Pose3(Eigen::Quaterniond::Identity(), spot));
-  const std::string file = (std::filesystem::temp_directory_path() / "afford_test_affordance_picture.png").string();
+  const std::string file =
+      (std::filesystem::temp_directory_path() / "afford_test_affordance_picture.png").string();
   const viz::PictureLayout layout = viz::render_affordances_png(room.cloud, room.X_WC, a, picture, file);
   const cv::Mat image = cv::imread(file);
   ASSERT_FALSE(image.empty());
@@ -333,7 +345,8 @@ TEST(Visualizer, AffordancePictureColoursByLabelTheTasksOnTopAndRingsTheTarget) 
   }
   // Distinct colours for the hierarchy's labels.
   std::set<std::uint32_t> colours;
-  for (const char* label : {"Sp", "Ln", "G", "G-Pl", "G-Pr", "Hd", "Lf", "Ps", "Tn", "Bi-Sp", "Bi-G-Pr", "Bi-Hd", "Bi-Tn"}) {
+  for (const char* label :
+       {"Sp", "Ln", "G", "G-Pl", "G-Pr", "Hd", "Lf", "Ps", "Tn", "Bi-Sp", "Bi-G-Pr", "Bi-Hd", "Bi-Tn"}) {
     colours.insert(viz::label_colour(label));
   }
   EXPECT_EQ(colours.size(), 13u);

@@ -118,14 +118,14 @@ TEST(Demonstrations, FileRoundTripAndMalformedLinesNamedAndSkipped) {
     std::ofstream out(path);
     out << "# object_id b00 b01 b10 b11 cx cy cz px py pz qx qy qz qw\n";
     out << dl::format_demonstration(d) << "\n";
-    out << "mug 1 0 0 1 0 0 0 0 0 0 0 0 0\n";                       // 3: too few fields
-    out << "mug 1 0 0 1 0 0 0 0 0 zero 0 0 0 1\n";                  // 4: not a number
-    out << "mug 1 2 0 1 0 0 0 0 0 0 0 0 0 1\n";                     // 5: blob not symmetric
-    out << "mug -1 0 0 1 0 0 0 0 0 0 0 0 0 1\n";                    // 6: blob not positive
-    out << "mug 1 0 0 1 0 0 0 0 0 0 0 0 0 2\n";                     // 7: quaternion not unit
+    out << "mug 1 0 0 1 0 0 0 0 0 0 0 0 0\n";       // 3: too few fields
+    out << "mug 1 0 0 1 0 0 0 0 0 zero 0 0 0 1\n";  // 4: not a number
+    out << "mug 1 2 0 1 0 0 0 0 0 0 0 0 0 1\n";     // 5: blob not symmetric
+    out << "mug -1 0 0 1 0 0 0 0 0 0 0 0 0 1\n";    // 6: blob not positive
+    out << "mug 1 0 0 1 0 0 0 0 0 0 0 0 0 2\n";     // 7: quaternion not unit
     out << "\n";
-    out << dl::format_demonstration(d) << "  # a comment\n";       // 9: fine
-    out << "mug 1 0 0 1 0 0 0 0 0 0 0 0 0 1 7\n";                   // 10: too many fields
+    out << dl::format_demonstration(d) << "  # a comment\n";  // 9: fine
+    out << "mug 1 0 0 1 0 0 0 0 0 0 0 0 0 1 7\n";             // 10: too many fields
   }
   std::vector<dl::LineError> errors;
   const auto read = dl::read_demonstrations(path, errors);
@@ -136,11 +136,13 @@ TEST(Demonstrations, FileRoundTripAndMalformedLinesNamedAndSkipped) {
   EXPECT_TRUE(read[0].hand_orientation.isApprox(d.hand_orientation, 1e-15));
   ASSERT_EQ(errors.size(), 6u);
   const int lines[] = {3, 4, 5, 6, 7, 10};
-  const char* words[] = {"ends before", "not a number", "not symmetric", "positive definite", "norm", "more than 15"};
+  const char* words[] = {"ends before",       "not a number", "not symmetric",
+                         "positive definite", "norm",         "more than 15"};
   for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(errors[i].line, lines[i]);
     EXPECT_NE(errors[i].message.find(words[i]), std::string::npos) << errors[i].message;
-    EXPECT_NE(errors[i].message.find(":" + std::to_string(lines[i]) + ":"), std::string::npos) << errors[i].message;
+    EXPECT_NE(errors[i].message.find(":" + std::to_string(lines[i]) + ":"), std::string::npos)
+        << errors[i].message;
   }
   EXPECT_THROW(dl::read_demonstrations("/nonexistent/demos.txt", errors), afford::InvalidInput);
 }
@@ -197,7 +199,8 @@ TEST(GraspModel, RecoversPlantedSharedAffordancesAndBeatsTheBaseline) {
   int model_hits = 0, naive_hits = 0;
   for (const auto& o : world.test_objects) {
     const auto blob = dl::blob_feature(o, 580, 1.0, 0.05, rng);
-    for (const auto& c : model.propose(blob, 6, rng)) model_hits += dl::grasp_succeeds(o, c.position, c.orientation, {});
+    for (const auto& c : model.propose(blob, 6, rng))
+      model_hits += dl::grasp_succeeds(o, c.position, c.orientation, {});
     for (const auto& c : dl::naive_candidates(blob, 580, 1.0, 6, rng))
       naive_hits += dl::grasp_succeeds(o, c.position, c.orientation, {});
   }
@@ -238,5 +241,6 @@ TEST(GraspModel, TrainingIsReproducibleAndModelFilesRoundTrip) {
 
 TEST(GraspModel, AdjustedRandIndex) {
   EXPECT_NEAR(dl::adjusted_rand_index({0, 0, 1, 1}, {5, 5, 3, 3}), 1.0, 1e-12);  // same partition
-  EXPECT_NEAR(dl::adjusted_rand_index({0, 0, 1, 1, 2, 2}, {0, 1, 0, 1, 0, 1}), -4.0 / 11.0, 1e-12);  // by hand: (0 - 1.2) / (4.5 - 1.2)
+  EXPECT_NEAR(dl::adjusted_rand_index({0, 0, 1, 1, 2, 2}, {0, 1, 0, 1, 0, 1}), -4.0 / 11.0,
+              1e-12);  // by hand: (0 - 1.2) / (4.5 - 1.2)
 }

@@ -66,8 +66,8 @@ TEST(DemonstrationRecorder, WritesWhatArrivesAndSkipsMalformedDemonstrations) {
   dl::DemonstrationRecorder recorder(path, afford::test::loopback_node(160));
   std::thread worker([&] { recorder.run(); });
   afford::dds::Participant peer(afford::test::loopback_participant(160));
-  afford::dds::Writer<afford_msgs::msg::GraspDemonstrationPubSubType> writer(peer, "/afford/grasp_demonstrations",
-                                                                          "command");
+  afford::dds::Writer<afford_msgs::msg::GraspDemonstrationPubSubType> writer(
+      peer, "/afford/grasp_demonstrations", "command");
   ASSERT_TRUE(eventually([&] { return writer.matched_readers() > 0; }));
   for (int i = 0; i < 4; ++i) {
     afford_msgs::msg::GraspDemonstration m;
@@ -96,7 +96,8 @@ TEST(LearnedGraspNode, ProposesGraspsForAnObjectPrimitive) {
   std::vector<dl::Demonstration> data;
   for (const auto& family : dl::default_families())
     for (int i = 0; i < 5; ++i) {
-      const auto d = dl::demonstrate(dl::family_member(family, i, 0.08, rng), {}, 5, 0.008, 0.07, 580, 1.0, 0.05, rng);
+      const auto d =
+          dl::demonstrate(dl::family_member(family, i, 0.08, rng), {}, 5, 0.008, 0.07, 580, 1.0, 0.05, rng);
       data.insert(data.end(), d.begin(), d.end());
     }
   dl::ModelParams mp;
@@ -112,10 +113,11 @@ TEST(LearnedGraspNode, ProposesGraspsForAnObjectPrimitive) {
   dl::LearnedGraspNode node(p, afford::test::loopback_node(161));
   std::thread worker([&] { node.run(); });
   afford::dds::Participant peer(afford::test::loopback_participant(161));
-  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(peer, "/afford/primitives", "state");
+  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(peer, "/afford/primitives",
+                                                                             "state");
   afford::test::Inbox<afford_msgs::msg::AffordanceArray> inbox;
-  afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType> grasps(peer, "/afford/learned_grasps", "state",
-                                                                         inbox.callback());
+  afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType> grasps(peer, "/afford/learned_grasps",
+                                                                          "state", inbox.callback());
   ASSERT_TRUE(eventually([&] { return primitives.matched_readers() > 0 && grasps.matched_writers() > 0; }));
 
   afford_msgs::msg::PrimitiveArray m;
@@ -133,10 +135,10 @@ TEST(LearnedGraspNode, ProposesGraspsForAnObjectPrimitive) {
     afford::dds::to_msg(prim, m.primitives().back());
   };
   const Vector3d can(0.5, 0.0, 0.81);
-  add(3, can, Vector3d(0.07, 0.07, 0.12), 0.03);            // a can
+  add(3, can, Vector3d(0.07, 0.07, 0.12), 0.03);               // a can
   add(4, Vector3d(0.5, 0, 0.75), Vector3d(1.0, 0.7, 0), 0.7);  // the table: not an object
   add(5, can, Vector3d(0.07, 0.07, 0.12), 0.03);
-  m.primitives().back().pose().position().x(std::nan(""));   // a broken primitive
+  m.primitives().back().pose().position().x(std::nan(""));  // a broken primitive
   primitives.write(m);
   ASSERT_TRUE(inbox.at_least(1));
   const auto out = inbox.last();

@@ -14,11 +14,13 @@ namespace ev = afford::eval;
 
 TEST(AffordanceEval, PrismaticGraspsOnRealBoxFramesLieOnTheBoxesOrTheTablesRim) {
   AFFORD_REQUIRE_DATA("mosd/learn");
-  const std::string categories_file = std::string(AFFORD_SOURCE_DIR) + "/tools/eval/data/mosd_learn_categories.txt";
+  const std::string categories_file =
+      std::string(AFFORD_SOURCE_DIR) + "/tools/eval/data/mosd_learn_categories.txt";
   const auto categories = ev::read_categories(categories_file);
   std::vector<std::string> files;
   for (const auto& [name, category] : categories) {
-    if (ev::category_shape(category) == ev::ObjectShape::Box) files.push_back((data_path / (name + ".pcd")).string());
+    if (ev::category_shape(category) == ev::ObjectShape::Box)
+      files.push_back((data_path / (name + ".pcd")).string());
   }
   ASSERT_GE(files.size(), 20u) << "the learn split's box-only frames";
   ev::AffordanceEvalOptions options;

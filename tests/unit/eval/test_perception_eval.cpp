@@ -45,7 +45,8 @@ afford::cloud::CloudMessage table_frame() {
 }  // namespace
 
 TEST_F(PerceptionEval, CategoriesComeFromTheSidecarFile) {
-  const auto categories = ev::read_categories(write("c.txt", "# comment\n\nframe_a boxes\nframe_b  cylindrical  # note\n"));
+  const auto categories =
+      ev::read_categories(write("c.txt", "# comment\n\nframe_a boxes\nframe_b  cylindrical  # note\n"));
   ASSERT_EQ(categories.size(), 2u);
   EXPECT_EQ(categories.at("frame_a"), "boxes");
   EXPECT_EQ(categories.at("frame_b"), "cylindrical");
@@ -68,7 +69,8 @@ TEST_F(PerceptionEval, CategoriesComeFromTheSidecarFile) {
   }
   EXPECT_THROW(ev::read_categories(path("missing.txt")), afford::InvalidInput);
   // The shipped file of the mOSD learn split lists its 45 frames.
-  const auto learn = ev::read_categories(std::string(AFFORD_SOURCE_DIR) + "/tools/eval/data/mosd_learn_categories.txt");
+  const auto learn =
+      ev::read_categories(std::string(AFFORD_SOURCE_DIR) + "/tools/eval/data/mosd_learn_categories.txt");
   EXPECT_EQ(learn.size(), 45u);
   EXPECT_EQ(learn.at("learn0"), "boxes");
   EXPECT_EQ(learn.at("learn44"), "cylindrical");
@@ -87,7 +89,8 @@ TEST_F(PerceptionEval, FramesThatCannotBeScoredAreCountedWithTheirReason) {
   const std::string categories = write("categories.txt", "good boxes\nrow boxes\n");
   ev::PerceptionEvalOptions options;
   options.categories_file = categories;
-  const auto out = ev::evaluate_perception_files({path("good.pcd"), path("row.pcd"), path("broken.pcd")}, options);
+  const auto out =
+      ev::evaluate_perception_files({path("good.pcd"), path("row.pcd"), path("broken.pcd")}, options);
   EXPECT_EQ(out["frames"], 2u);
   ASSERT_EQ(out["frames_rejected"], 1u);
   const std::string broken_reason = out["rejected"][0]["reason"];
@@ -118,7 +121,8 @@ TEST_F(PerceptionEval, ShuffledRealFramesAreOrganizedAgainAndScored) {
   // Perception must find the same table and objects.
   AFFORD_REQUIRE_DATA("mosd/learn");
   std::vector<std::string> files;
-  for (const char* name : {"learn0.pcd", "learn27.pcd", "learn44.pcd"}) files.push_back((data_path / name).string());
+  for (const char* name : {"learn0.pcd", "learn27.pcd", "learn44.pcd"})
+    files.push_back((data_path / name).string());
   // The shuffle itself: every finite point once, labels with their points, order changed.
   const auto organized = afford::cloud::decode(afford::scene_source::read_cloud_file(files[0]));
   const auto shuffled = ev::unorganized(organized, 7);

@@ -17,11 +17,11 @@
 #include "afford_msgs/msg/ReachPlanPubSubTypes.h"
 #include "afford_msgs/msg/ReachRequestPubSubTypes.h"
 #include "afford_msgs/msg/TaskRequestPubSubTypes.h"
-#include "sensor_msgs/msg/JointStatePubSubTypes.h"
 #include "dds_test_support.hpp"
-#include "reach_requests.hpp"
-#include "test_support.hpp"
 #include "humanoid.hpp"
+#include "reach_requests.hpp"
+#include "sensor_msgs/msg/JointStatePubSubTypes.h"
+#include "test_support.hpp"
 
 namespace ep = afford::execution_planning;
 namespace rp = afford::reach_planner;
@@ -90,17 +90,21 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
   afford::dds::Participant participant(afford::test::loopback_participant(kDomain));
   afford::test::Inbox<afford_msgs::msg::ReachPlan> plans;
   afford::test::Inbox<afford_msgs::msg::ReachRequest> requests;
-  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant, "/afford/primitives", "state");
-  afford::dds::Writer<afford_msgs::msg::HypothesisArrayPubSubType> reachable(participant, "/afford/reachable", "state");
+  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant,
+                                                                             "/afford/primitives", "state");
+  afford::dds::Writer<afford_msgs::msg::HypothesisArrayPubSubType> reachable(participant, "/afford/reachable",
+                                                                             "state");
   afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(participant, "/afford/task", "command");
-  afford::dds::Writer<afford_msgs::msg::ReachRequestPubSubType> raw_requests(participant, "/afford/reach_request", "command");
-  afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plan_reader(participant, "/afford/reach_plan", "command",
-                                                                          plans.callback());
-  afford::dds::Reader<afford_msgs::msg::ReachRequestPubSubType> request_reader(participant, "/afford/reach_request",
-                                                                                "command", requests.callback());
+  afford::dds::Writer<afford_msgs::msg::ReachRequestPubSubType> raw_requests(
+      participant, "/afford/reach_request", "command");
+  afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plan_reader(participant, "/afford/reach_plan",
+                                                                         "command", plans.callback());
+  afford::dds::Reader<afford_msgs::msg::ReachRequestPubSubType> request_reader(
+      participant, "/afford/reach_request", "command", requests.callback());
   ASSERT_TRUE(afford::test::eventually([&] {
-    return primitives.matched_readers() > 0 && reachable.matched_readers() > 0 && tasks.matched_readers() > 0 &&
-           raw_requests.matched_readers() > 0 && plan_reader.matched_writers() >= 2;
+    return primitives.matched_readers() > 0 && reachable.matched_readers() > 0 &&
+           tasks.matched_readers() > 0 && raw_requests.matched_readers() > 0 &&
+           plan_reader.matched_writers() >= 2;
   }));
   auto scene = afford::test::floor_only();
   primitives.write(scene);
@@ -154,8 +158,9 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
       << by_id["forged"].reason();
   ASSERT_EQ(by_id.count("unknown"), 1u);
   EXPECT_EQ(by_id["unknown"].status(), C::INVALID_REQUEST);
-  EXPECT_NE(by_id["unknown"].reason().find("'Grasp' is not a label of the hierarchy; known: G-Pl, G-Pr, G, Sp"),
-            std::string::npos)
+  EXPECT_NE(
+      by_id["unknown"].reason().find("'Grasp' is not a label of the hierarchy; known: G-Pl, G-Pr, G, Sp"),
+      std::string::npos)
       << by_id["unknown"].reason();
 
   ASSERT_EQ(by_id.count("grasp#1"), 1u);  // the first attempt's plan
@@ -192,7 +197,8 @@ TEST(PlanningNodes, ATaskBecomesAPlanAndAnUnfitTaskItsReason) {
 
   ASSERT_EQ(by_id.count("turn"), 1u);
   EXPECT_EQ(by_id["turn"].status(), C::NO_HYPOTHESIS);
-  EXPECT_NE(by_id["turn"].reason().find("no hypothesis affords 'Bi-Tn'"), std::string::npos) << by_id["turn"].reason();
+  EXPECT_NE(by_id["turn"].reason().find("no hypothesis affords 'Bi-Tn'"), std::string::npos)
+      << by_id["turn"].reason();
   std::lock_guard<std::mutex> lock(outcomes_mutex);
   ASSERT_EQ(outcomes.size(), 4u);  // grasp, turn, the forged label and the unknown one
 }
@@ -210,15 +216,18 @@ TEST(PlanningNodes, PlansStartFromTheLatestJointStateAndRefuseStaleOrPartialOnes
 
   afford::dds::Participant participant(afford::test::loopback_participant(kJointDomain));
   afford::test::Inbox<afford_msgs::msg::ReachPlan> plans;
-  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant, "/afford/primitives", "state");
+  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant,
+                                                                             "/afford/primitives", "state");
   // ROS 2's default publisher QoS for /joint_states: reliable, volatile.
-  afford::dds::Writer<sensor_msgs::msg::JointStatePubSubType> joint_states(participant, "/joint_states", "command");
-  afford::dds::Writer<afford_msgs::msg::ReachRequestPubSubType> requests(participant, "/afford/reach_request", "command");
-  afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plan_reader(participant, "/afford/reach_plan", "command",
-                                                                          plans.callback());
+  afford::dds::Writer<sensor_msgs::msg::JointStatePubSubType> joint_states(participant, "/joint_states",
+                                                                           "command");
+  afford::dds::Writer<afford_msgs::msg::ReachRequestPubSubType> requests(participant, "/afford/reach_request",
+                                                                         "command");
+  afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plan_reader(participant, "/afford/reach_plan",
+                                                                         "command", plans.callback());
   ASSERT_TRUE(afford::test::eventually([&] {
-    return primitives.matched_readers() > 0 && joint_states.matched_readers() > 0 && requests.matched_readers() > 0 &&
-           plan_reader.matched_writers() > 0;
+    return primitives.matched_readers() > 0 && joint_states.matched_readers() > 0 &&
+           requests.matched_readers() > 0 && plan_reader.matched_writers() > 0;
   })) << "the planner's readers and writer did not match";
   auto scene = afford::test::floor_only();
   primitives.write(scene);
@@ -236,8 +245,9 @@ TEST(PlanningNodes, PlansStartFromTheLatestJointStateAndRefuseStaleOrPartialOnes
     m.header().frame_id("");
     for (std::size_t j = 0; j < model->num_joints(); ++j) {
       const std::string& name = model->joints()[j].name;
-      const bool arm_or_torso = name.rfind("l_sh", 0) == 0 || name.rfind("l_el", 0) == 0 || name.rfind("l_wr", 0) == 0 ||
-                                name.rfind("r_sh", 0) == 0 || name.rfind("r_el", 0) == 0 || name.rfind("r_wr", 0) == 0 ||
+      const bool arm_or_torso = name.rfind("l_sh", 0) == 0 || name.rfind("l_el", 0) == 0 ||
+                                name.rfind("l_wr", 0) == 0 || name.rfind("r_sh", 0) == 0 ||
+                                name.rfind("r_el", 0) == 0 || name.rfind("r_wr", 0) == 0 ||
                                 name.rfind("torso", 0) == 0;
       if (arm_or_torso != arms_and_torso) continue;
       m.name().push_back(name);
@@ -322,7 +332,8 @@ TEST(PlanningNodes, PlansStartFromTheLatestJointStateAndRefuseStaleOrPartialOnes
   ASSERT_EQ(first.size(), plan.trajectory().joint_names().size());
   for (std::size_t k = 0; k < first.size(); ++k) {
     // Exactly the published positions (doubles through CDR): the malformed states changed nothing.
-    EXPECT_EQ(first[k], q(model->joint_index(plan.trajectory().joint_names()[k]))) << plan.trajectory().joint_names()[k];
+    EXPECT_EQ(first[k], q(model->joint_index(plan.trajectory().joint_names()[k])))
+        << plan.trajectory().joint_names()[k];
   }
 
   // 3. The publisher stopped: past joint_state_max_age, the state is stale.

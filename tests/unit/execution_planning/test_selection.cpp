@@ -15,8 +15,8 @@ namespace {
 
 Pose3 at(const Vector3d& p) { return Pose3(Eigen::Quaterniond::Identity(), p); }
 
-ep::ReachableHypothesis hypothesis(std::uint64_t id, const std::string& label, std::vector<Pose3> poses, double certainty,
-                                   double existence, double left, double right) {
+ep::ReachableHypothesis hypothesis(std::uint64_t id, const std::string& label, std::vector<Pose3> poses,
+                                   double certainty, double existence, double left, double right) {
   ep::ReachableHypothesis h;
   h.id = id;
   h.end_effector_poses = std::move(poses);
@@ -37,7 +37,7 @@ ep::Task task(const std::string& label) {
 
 TEST(Selection, BestScoreWinsAndTargetsBackOffAlongTheGraspAxis) {
   const std::vector<ep::ReachableHypothesis> hs{
-      hypothesis(1, "G-Pr", {at({0.5, 0.2, 1.0})}, 0.9, 0.9, 0.5, 0.2),  // 0.405 with the left hand
+      hypothesis(1, "G-Pr", {at({0.5, 0.2, 1.0})}, 0.9, 0.9, 0.5, 0.2),   // 0.405 with the left hand
       hypothesis(2, "G-Pr", {at({0.5, -0.2, 1.0})}, 1.0, 0.8, 0.1, 0.6),  // 0.48 with the right hand
       hypothesis(3, "Sp", {at({0.5, 0.0, 0.7})}, 1.0, 1.0, 0.9, 0.9)};
   const ep::Selection s = ep::select(hs, task("G-Pr"), Pose3(), {});
@@ -80,7 +80,8 @@ TEST(Selection, BimanualPairsGiveTheLeftPoseToTheLeftHand) {
   EXPECT_EQ(s.targets[0].end_effector, "right_hand");  // y = -0.18: the robot's right
   EXPECT_EQ(s.targets[1].end_effector, "left_hand");
   // Turned around (facing -x), the robot's left is -y.
-  const Pose3 facing_back(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitZ())), Vector3d(1.2, 0, 0));
+  const Pose3 facing_back(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitZ())),
+                          Vector3d(1.2, 0, 0));
   EXPECT_EQ(ep::select(hs, task("Bi-Tn"), facing_back, {}).targets[0].end_effector, "left_hand");
   // One hand out of reach: not reachable, and said so.
   std::vector<ep::ReachableHypothesis> weak = hs;
@@ -91,7 +92,8 @@ TEST(Selection, BimanualPairsGiveTheLeftPoseToTheLeftHand) {
 }
 
 TEST(Selection, SaysWhyNothingFits) {
-  const std::vector<ep::ReachableHypothesis> hs{hypothesis(1, "G-Pr", {at({0.5, 0.2, 1.0})}, 0.9, 0.9, 0.05, 0.02)};
+  const std::vector<ep::ReachableHypothesis> hs{
+      hypothesis(1, "G-Pr", {at({0.5, 0.2, 1.0})}, 0.9, 0.9, 0.05, 0.02)};
   ep::Selection s = ep::select(hs, task("Bi-Tn"), Pose3(), {});
   EXPECT_EQ(s.status, ep::SelectionStatus::NoHypothesis);
   EXPECT_NE(s.reason.find("no hypothesis affords 'Bi-Tn'"), std::string::npos) << s.reason;
@@ -117,8 +119,9 @@ TEST(Selection, SaysWhyNothingFits) {
 TEST(Selection, LeansAndPushesArePreferredBetweenHipAndShoulder) {
   // A wall 0.5 m ahead: a contact above the head the maps rate highly, one at the chest rated
   // lower. Heights are in B: with the base raised by 0.3 m both are 0.3 m lower in B.
-  const std::vector<ep::ReachableHypothesis> hs{hypothesis(1, "Ln", {at({0.5, 0.0, 1.59})}, 1.0, 1.0, 0.9, 0.9),
-                                                hypothesis(2, "Ln", {at({0.5, 0.0, 1.10})}, 1.0, 1.0, 0.6, 0.6)};
+  const std::vector<ep::ReachableHypothesis> hs{
+      hypothesis(1, "Ln", {at({0.5, 0.0, 1.59})}, 1.0, 1.0, 0.9, 0.9),
+      hypothesis(2, "Ln", {at({0.5, 0.0, 1.10})}, 1.0, 1.0, 0.6, 0.6)};
   const ep::SelectionParams params;
   const ep::Selection lean = ep::select(hs, task("Ln"), Pose3(), params);
   ASSERT_EQ(lean.status, ep::SelectionStatus::Selected) << lean.reason;
@@ -155,7 +158,9 @@ TEST(Selection, LeansAndPushesArePreferredBetweenHipAndShoulder) {
 TEST(Selection, ChoosesAmongAnActionsSamplesAndRetriesElsewhereOnIt) {
   ep::ReachableHypothesis wall = hypothesis(1, "Ln", {at({0.6, 0.0, 1.55})}, 1.0, 0.9, 0.8, 0.8);
   const auto place = [](const Vector3d& p, double certainty, double stability) {
-    return ep::Place{{at(p)}, certainty, {{"left_hand", stability, stability > 0.1}, {"right_hand", stability, stability > 0.1}}};
+    return ep::Place{{at(p)},
+                     certainty,
+                     {{"left_hand", stability, stability > 0.1}, {"right_hand", stability, stability > 0.1}}};
   };
   wall.samples = {place({0.6, 0.0, 1.55}, 1.0, 0.8),   // overhead: the most certain
                   place({0.6, 0.2, 1.10}, 0.9, 0.7),   // at the chest

@@ -67,12 +67,15 @@ TEST(Service, RepliesReachTheClientThatAskedInTheOrderGiven) {
   Participant server_side(loopback_participant(218)), client_side(loopback_participant(218));
   std::mutex mutex;
   std::vector<std::pair<afford::dds::RequestId, std::int8_t>> held;
-  afford::dds::ServiceServer<Req, Rep> server(server_side, "/svc", [&](const afford::dds::RequestId& id, auto& r) {
-    std::lock_guard<std::mutex> lock(mutex);
-    held.emplace_back(id, static_cast<std::int8_t>(r.goal_info().stamp().sec()));  // echoed as return_code
-  });
+  afford::dds::ServiceServer<Req, Rep> server(
+      server_side, "/svc", [&](const afford::dds::RequestId& id, auto& r) {
+        std::lock_guard<std::mutex> lock(mutex);
+        held.emplace_back(id,
+                          static_cast<std::int8_t>(r.goal_info().stamp().sec()));  // echoed as return_code
+      });
   afford::dds::ServiceClient<Req, Rep> a(client_side, "/svc"), b(client_side, "/svc");
-  ASSERT_TRUE(eventually([&] { return a.server_ready() && b.server_ready(); })) << "the clients never matched the server";
+  ASSERT_TRUE(eventually([&] { return a.server_ready() && b.server_ready(); }))
+      << "the clients never matched the server";
   action_msgs::srv::CancelGoal_Request r;
   r.goal_info().stamp().sec(1);
   const auto a1 = a.send(r);
@@ -105,26 +108,29 @@ TEST(Service, RepliesReachTheClientThatAskedInTheOrderGiven) {
 }
 
 struct ActionFixture : ::testing::Test {
-  const int domain = afford::test::domain_of_this_test({{"AGoalIsAcceptedExecutedAndItsResultAndFeedbackCome", 219},
-                                                        {"RejectedGoalsAndUnknownIdsAreAnsweredAsRclActionDoes", 225},
-                                                        {"CancelMarksTheGoalCancelingAndTheServerEndsIt", 226}});
+  const int domain =
+      afford::test::domain_of_this_test({{"AGoalIsAcceptedExecutedAndItsResultAndFeedbackCome", 219},
+                                         {"RejectedGoalsAndUnknownIdsAreAnsweredAsRclActionDoes", 225},
+                                         {"CancelMarksTheGoalCancelingAndTheServerEndsIt", 226}});
   Participant server_side{loopback_participant(domain)}, client_side{loopback_participant(domain)};
   std::atomic<int> accepted{0};
   std::mutex mutex;
   std::vector<GoalId> cancel_requests;
-  ActionServer<FollowJointTrajectoryAction> server{
-      server_side, "/arm_controller/follow_joint_trajectory",
-      {[this](const GoalId&, const Goal& g) {
-         ++accepted;
-         return !g.trajectory().joint_names().empty() && g.trajectory().joint_names()[0] != "not_mine";
-       },
-       [this](const GoalId& id) {
-         std::lock_guard<std::mutex> lock(mutex);
-         cancel_requests.push_back(id);
-       }}};
+  ActionServer<FollowJointTrajectoryAction> server{server_side,
+                                                   "/arm_controller/follow_joint_trajectory",
+                                                   {[this](const GoalId&, const Goal& g) {
+                                                      ++accepted;
+                                                      return !g.trajectory().joint_names().empty() &&
+                                                             g.trajectory().joint_names()[0] != "not_mine";
+                                                    },
+                                                    [this](const GoalId& id) {
+                                                      std::lock_guard<std::mutex> lock(mutex);
+                                                      cancel_requests.push_back(id);
+                                                    }}};
   ActionClient<FollowJointTrajectoryAction> client{client_side, "/arm_controller/follow_joint_trajectory"};
   void SetUp() override {
-    ASSERT_TRUE(eventually([&] { return client.server_ready(); })) << "the action client never matched the server's services";
+    ASSERT_TRUE(eventually([&] { return client.server_ready(); }))
+        << "the action client never matched the server's services";
   }
 };
 
@@ -143,7 +149,8 @@ TEST_F(ActionFixture, AGoalIsAcceptedExecutedAndItsResultAndFeedbackCome) {
   std::optional<ActionClient<FollowJointTrajectoryAction>::Outcome> outcome;
   std::thread waiter([&] { outcome = client.get_result(id, deadline()); });
   server.executing(id);
-  ASSERT_TRUE(eventually([&] { return client.status(id) == GoalStatus::Executing; })) << "status EXECUTING never came";
+  ASSERT_TRUE(eventually([&] { return client.status(id) == GoalStatus::Executing; }))
+      << "status EXECUTING never came";
   FollowJointTrajectoryAction::Feedback f;
   f.joint_names({"elbow", "wrist"});
   // Feedback is volatile: written until one arrives (the reader matched in SetUp's wait, so the
@@ -188,7 +195,8 @@ TEST_F(ActionFixture, RejectedGoalsAndUnknownIdsAreAnsweredAsRclActionDoes) {
 
 TEST_F(ActionFixture, CancelMarksTheGoalCancelingAndTheServerEndsIt) {
   const GoalId id = afford::dds::random_goal_id();
-  ASSERT_TRUE(client.send_goal(id, goal_of({"elbow"}), deadline()).value_or(decltype(client)::Answer{}).accepted);
+  ASSERT_TRUE(
+      client.send_goal(id, goal_of({"elbow"}), deadline()).value_or(decltype(client)::Answer{}).accepted);
   server.executing(id);
   const auto cancel = client.cancel_goal(id, deadline());
   ASSERT_TRUE(cancel) << "no answer to cancel_goal";

@@ -8,8 +8,8 @@
 
 #include "afford/dds/node.hpp"
 #include "afford/dds/participant.hpp"
-#include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
 #include "dds_test_support.hpp"
+#include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
 #include "test_support.hpp"
 
 namespace {
@@ -82,7 +82,7 @@ TEST(Conversions, MalformedCdrSampleDoesNotDeserializeInsteadOfThrowing) {
   EXPECT_ANY_THROW(plain.deserialize(&payload, &out));  // the generated code lets it out
   EXPECT_FALSE(checked.deserialize(&payload, &out));    // ours: dropped, not thrown
   std::copy(dense.begin(), dense.end(), payload.data);
-  EXPECT_TRUE(checked.deserialize(&payload, &out));     // a valid one still reads
+  EXPECT_TRUE(checked.deserialize(&payload, &out));  // a valid one still reads
   EXPECT_TRUE(out.is_dense());
   EXPECT_EQ(out.header().frame_id(), "camera_optical");
 }
@@ -115,11 +115,13 @@ TEST(Node, UndecodableSamplesOverDdsAreDroppedCountedAndTheValidOnesServed) {
                            eprosima::fastdds::dds::TypeSupport(new RawBytesType(type_name)));
   auto* writer = peer.publisher().create_datawriter(&topic, afford::dds::writer_qos(peer, "command"));
   ASSERT_NE(writer, nullptr);
-  ASSERT_TRUE(afford::test::eventually([&] {
-    eprosima::fastdds::dds::PublicationMatchedStatus status;
-    writer->get_publication_matched_status(status);
-    return reader.matched_writers() > 0 && status.current_count > 0;  // "command" is volatile
-  }, std::chrono::seconds(20)));
+  ASSERT_TRUE(afford::test::eventually(
+      [&] {
+        eprosima::fastdds::dds::PublicationMatchedStatus status;
+        writer->get_publication_matched_status(status);
+        return reader.matched_writers() > 0 && status.current_count > 0;  // "command" is volatile
+      },
+      std::chrono::seconds(20)));
 
   sensor_msgs::msg::PointCloud2 message;
   message.height(1), message.width(2), message.is_dense(true);
@@ -150,11 +152,14 @@ TEST(Node, UndecodableSamplesOverDdsAreDroppedCountedAndTheValidOnesServed) {
   for (Bytes sample : {valid("a"), bad_bool, valid("b"), cut, long_sequence, valid("c"), valid("d")}) {
     ASSERT_TRUE(writer->write(&sample));
   }
-  ASSERT_TRUE(afford::test::eventually([&] {
-    std::lock_guard<std::mutex> lock(mutex);
-    return served.size() >= 4;
-  }, std::chrono::seconds(20))) << served.size() << " served, " << reader.counters().undecodable << " undecodable, "
-                                << reader.counters().samples << " samples";
+  ASSERT_TRUE(afford::test::eventually(
+      [&] {
+        std::lock_guard<std::mutex> lock(mutex);
+        return served.size() >= 4;
+      },
+      std::chrono::seconds(20)))
+      << served.size() << " served, " << reader.counters().undecodable << " undecodable, "
+      << reader.counters().samples << " samples";
   {
     std::lock_guard<std::mutex> lock(mutex);
     EXPECT_EQ(served, (std::vector<std::string>{"a", "b", "c", "d"}));

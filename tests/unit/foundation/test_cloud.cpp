@@ -33,7 +33,8 @@ CloudMessage make(std::vector<FieldDescription> fields, std::uint32_t point_step
   m.data.assign(std::size_t(m.row_step) * height, 0xAB);  // padding bytes are garbage
   for (std::uint32_t r = 0; r < height; ++r) {
     for (std::uint32_t c = 0; c < width; ++c) {
-      fill(std::size_t(r) * width + c, m.data.data() + std::size_t(r) * m.row_step + std::size_t(c) * point_step);
+      fill(std::size_t(r) * width + c,
+           m.data.data() + std::size_t(r) * m.row_step + std::size_t(c) * point_step);
     }
   }
   return m;
@@ -92,13 +93,13 @@ TEST(Cloud, DecodesPclXyzRgbWithPaddingAndOrganizedRowPadding) {
 
 TEST(Cloud, DecodesMosdLayoutWithLabelFirstAndUint32Rgba) {
   // mOSD PCD: label x y z rgba (U F F F U).
-  const CloudMessage m = make({{"label", 0, U32, 1}, {"x", 4, F32, 1}, {"y", 8, F32, 1}, {"z", 12, F32, 1},
-                               {"rgba", 16, U32, 1}},
-                              20, 5, 1, 0, [](std::size_t i, std::uint8_t* p) {
-                                put<std::uint32_t>(p, 20 + std::uint32_t(i));
-                                for (int a = 0; a < 3; ++a) put(p + 4 + 4 * a, coordinate(i, a));
-                                put<std::uint32_t>(p + 16, 0x80FF0000u);
-                              });
+  const CloudMessage m = make(
+      {{"label", 0, U32, 1}, {"x", 4, F32, 1}, {"y", 8, F32, 1}, {"z", 12, F32, 1}, {"rgba", 16, U32, 1}}, 20,
+      5, 1, 0, [](std::size_t i, std::uint8_t* p) {
+        put<std::uint32_t>(p, 20 + std::uint32_t(i));
+        for (int a = 0; a < 3; ++a) put(p + 4 + 4 * a, coordinate(i, a));
+        put<std::uint32_t>(p + 16, 0x80FF0000u);
+      });
   const Cloud c = decode(m);
   const ExtraChannel* label = c.find_extra("label");
   ASSERT_NE(label, nullptr);
@@ -110,8 +111,12 @@ TEST(Cloud, DecodesMosdLayoutWithLabelFirstAndUint32Rgba) {
 
 TEST(Cloud, DecodesFloat64AndLidarStyleExtraFields) {
   // x y z as FLOAT64, then intensity (F32), ring (U16), a 2-element field (U8 x 2).
-  const CloudMessage m = make({{"x", 0, F64, 1}, {"y", 8, F64, 1}, {"z", 16, F64, 1}, {"intensity", 24, F32, 1},
-                               {"ring", 28, U16, 1}, {"flags", 30, U8, 2}},
+  const CloudMessage m = make({{"x", 0, F64, 1},
+                               {"y", 8, F64, 1},
+                               {"z", 16, F64, 1},
+                               {"intensity", 24, F32, 1},
+                               {"ring", 28, U16, 1},
+                               {"flags", 30, U8, 2}},
                               32, 3, 1, 0, [](std::size_t i, std::uint8_t* p) {
                                 for (int a = 0; a < 3; ++a) put<double>(p + 8 * a, coordinate(i, a));
                                 put<float>(p + 24, 0.5f * float(i));
@@ -153,7 +158,8 @@ TEST(Cloud, RejectsBrokenLayoutsNamingTheFault) {
   m.height = 4000000000u;
   m.row_step = 0;
   m.data.clear();
-  EXPECT_NE(error_of(m).find("an empty cloud has width 0 and height 0 or 1"), std::string::npos) << error_of(m);
+  EXPECT_NE(error_of(m).find("an empty cloud has width 0 and height 0 or 1"), std::string::npos)
+      << error_of(m);
 
   m = plain_xyz();
   m.point_step = 10;
@@ -204,20 +210,23 @@ TEST(Cloud, RefusesFieldListsThatWouldOutgrowTheSample) {
 
   m = plain_xyz();
   for (int k = 0; k < 20; ++k) m.fields.push_back({"f" + std::to_string(k), 11, U8, 1});
-  EXPECT_NE(error_of(m).find("the fields hold 23 values per point in a point_step of 12 bytes"), std::string::npos)
+  EXPECT_NE(error_of(m).find("the fields hold 23 values per point in a point_step of 12 bytes"),
+            std::string::npos)
       << error_of(m);
 
   // Within the limits: 9 one-byte extras beside x, y, z in a 24-byte point decode.
-  m = make({{"x", 0, F32, 1}, {"y", 4, F32, 1}, {"z", 8, F32, 1}}, 24, 4, 1, 0, [](std::size_t i, std::uint8_t* p) {
-    for (int a = 0; a < 3; ++a) put(p + 4 * a, coordinate(i, a));
-  });
+  m = make({{"x", 0, F32, 1}, {"y", 4, F32, 1}, {"z", 8, F32, 1}}, 24, 4, 1, 0,
+           [](std::size_t i, std::uint8_t* p) {
+             for (int a = 0; a < 3; ++a) put(p + 4 * a, coordinate(i, a));
+           });
   for (int k = 0; k < 9; ++k) m.fields.push_back({"e" + std::to_string(k), std::uint32_t(12 + k), U8, 1});
   EXPECT_EQ(error_of(m), "");
 
   // Names are printable and bounded; the frame id a message quotes is cut and escaped.
   m = plain_xyz();
   m.fields.push_back({"bad\nname", 11, U8, 1});
-  EXPECT_NE(error_of(m).find("field name 'bad\\nname' is not 1..64 letters"), std::string::npos) << error_of(m);
+  EXPECT_NE(error_of(m).find("field name 'bad\\nname' is not 1..64 letters"), std::string::npos)
+      << error_of(m);
   m = plain_xyz();
   m.frame_id = std::string(1 << 20, 'f') + "\x1b[31m";
   m.is_bigendian = true;

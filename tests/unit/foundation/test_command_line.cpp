@@ -39,8 +39,8 @@ TEST(CommandLine, ValuesOfEveryBoundTypeReachTheirVariables) {
   app.add_option("--pose", pose)->expected(3);
   app.add_option("--file", files);
   app.add_option("--limit", limit);
-  Argv a({"prog", "--name", "x", "--level=-3", "--count", "18446744073709551615", "--threshold", "0.25", "--flag",
-          "--pose", "1", "2", "3.5", "--file", "a.pcd", "--file", "b.pcd", "--limit", "2"});
+  Argv a({"prog", "--name", "x", "--level=-3", "--count", "18446744073709551615", "--threshold", "0.25",
+          "--flag", "--pose", "1", "2", "3.5", "--file", "a.pcd", "--file", "b.pcd", "--limit", "2"});
   EXPECT_FALSE(app.parse(a.argc(), a.argv()).has_value());
   EXPECT_EQ(name, "x");
   EXPECT_EQ(level, -3);

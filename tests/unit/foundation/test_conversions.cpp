@@ -37,8 +37,9 @@
 using namespace afford;
 
 TEST(Conversions, StampRoundTripKeepsNanoseconds) {
-  const auto t = std::chrono::system_clock::time_point(std::chrono::duration_cast<std::chrono::system_clock::duration>(
-      std::chrono::seconds(1765680000) + std::chrono::nanoseconds(123456789)));
+  const auto t =
+      std::chrono::system_clock::time_point(std::chrono::duration_cast<std::chrono::system_clock::duration>(
+          std::chrono::seconds(1765680000) + std::chrono::nanoseconds(123456789)));
   builtin_interfaces::msg::Time stamp;
   afford::dds::set_stamp(stamp, t);
   EXPECT_EQ(stamp.sec(), 1765680000);
@@ -66,7 +67,8 @@ TEST(Conversions, PoseRoundTripAndRejection) {
     afford::dds::from_msg(m, "hypothesis 7: samples[1]");
     ADD_FAILURE() << "a NaN pose was accepted";
   } catch (const InvalidInput& e) {
-    EXPECT_EQ(std::string(e.what()).rfind("hypothesis 7: samples[1]: Pose has non-finite values", 0), 0u) << e.what();
+    EXPECT_EQ(std::string(e.what()).rfind("hypothesis 7: samples[1]: Pose has non-finite values", 0), 0u)
+        << e.what();
   }
   afford::dds::to_msg(x, m);
   EXPECT_TRUE(afford::dds::from_msg(m, "pose").is_approx(x, 1e-12));
@@ -131,12 +133,14 @@ TEST(Conversions, PointCloud2CopyAndMoveRoundTrips) {
 }
 
 TEST(Conversions, PoseToTransformKeepsEveryComponent) {
-  const afford::geometry::Pose3 X(Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())),
-                                  Eigen::Vector3d(0.1, -2.5, 3e3));
+  const afford::geometry::Pose3 X(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())),
+      Eigen::Vector3d(0.1, -2.5, 3e3));
   geometry_msgs::msg::Transform t;
   afford::dds::to_msg(X, t);
-  const afford::geometry::Pose3 back(Eigen::Quaterniond(t.rotation().w(), t.rotation().x(), t.rotation().y(), t.rotation().z()),
-                                     Eigen::Vector3d(t.translation().x(), t.translation().y(), t.translation().z()));
+  const afford::geometry::Pose3 back(
+      Eigen::Quaterniond(t.rotation().w(), t.rotation().x(), t.rotation().y(), t.rotation().z()),
+      Eigen::Vector3d(t.translation().x(), t.translation().y(), t.translation().z()));
   EXPECT_TRUE(back.is_approx(X, 1e-15));
 }
 
@@ -147,15 +151,16 @@ TEST(AffordanceArray, ThePoseTableHoldsEachPoseOnceAndReadsItBackByIndex) {
   afford_msgs::msg::AffordanceArray array;
   afford::dds::AffordancePoseTable table;
   table.reset(array, 3);
-  const Pose3 a(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())), Eigen::Vector3d(1, 2, 3));
+  const Pose3 a(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ())),
+                Eigen::Vector3d(1, 2, 3));
   const Pose3 b(Eigen::Quaterniond::Identity(), Eigen::Vector3d(0, 0.4, 1));
   EXPECT_EQ(table.index(2, a), 0u);
   EXPECT_EQ(table.index(0, b), 1u);
   EXPECT_EQ(table.index(2, a), 0u);  // the same key: the same entry
   EXPECT_EQ(table.index(7, b), 2u);  // keys past the reset count grow the table
   ASSERT_EQ(array.poses().size(), 3u);
-  for (const auto& [label, indices] : {std::pair<std::string, std::vector<std::uint32_t>>{"G-Pr", {0}},
-                                       {"Bi-G-Pr", {0, 1}}, {"Sp", {0}}}) {
+  for (const auto& [label, indices] :
+       {std::pair<std::string, std::vector<std::uint32_t>>{"G-Pr", {0}}, {"Bi-G-Pr", {0, 1}}, {"Sp", {0}}}) {
     array.affordances().emplace_back();
     array.affordances().back().label(label);
     array.affordances().back().pose_indices(indices);
@@ -164,7 +169,10 @@ TEST(AffordanceArray, ThePoseTableHoldsEachPoseOnceAndReadsItBackByIndex) {
   EXPECT_EQ(poses.size(), 3u);
   ASSERT_EQ(poses.of(array.affordances()[1]).size(), 2u);
   EXPECT_LT((poses.of(array.affordances()[1])[1].translation() - b.translation()).norm(), 1e-12);
-  EXPECT_LT(afford::geometry::so3_log((poses.of(array.affordances()[0])[0].rotation().conjugate() * a.rotation())).norm(), 1e-9);
+  EXPECT_LT(
+      afford::geometry::so3_log((poses.of(array.affordances()[0])[0].rotation().conjugate() * a.rotation()))
+          .norm(),
+      1e-9);
   const auto error_of = [&](const afford::dds::AffordancePoses& p, const afford_msgs::msg::Affordance& x) {
     try {
       p.of(x);
@@ -191,18 +199,20 @@ TEST(Ports, AreRos2NamesWithAProfileAndTheirTypeIsChecked) {
   namespace ports = afford::dds::ports;
   using afford::dds::Reader;
   using afford::dds::Writer;
-  static_assert(std::is_constructible_v<Writer<afford_msgs::msg::PrimitiveArrayPubSubType>, afford::dds::Participant&,
-                                        decltype(ports::kPrimitives)>);
-  static_assert(!std::is_constructible_v<Writer<afford_msgs::msg::HypothesisArrayPubSubType>, afford::dds::Participant&,
-                                         decltype(ports::kPrimitives)>);
-  static_assert(!std::is_constructible_v<Reader<afford_msgs::msg::HypothesisArrayPubSubType>, afford::dds::Participant&,
-                                         decltype(ports::kTask), Reader<afford_msgs::msg::HypothesisArrayPubSubType>::Callback>);
+  static_assert(std::is_constructible_v<Writer<afford_msgs::msg::PrimitiveArrayPubSubType>,
+                                        afford::dds::Participant&, decltype(ports::kPrimitives)>);
+  static_assert(!std::is_constructible_v<Writer<afford_msgs::msg::HypothesisArrayPubSubType>,
+                                         afford::dds::Participant&, decltype(ports::kPrimitives)>);
+  static_assert(!std::is_constructible_v<Reader<afford_msgs::msg::HypothesisArrayPubSubType>,
+                                         afford::dds::Participant&, decltype(ports::kTask),
+                                         Reader<afford_msgs::msg::HypothesisArrayPubSubType>::Callback>);
   std::set<std::string> topics;
   for (const auto& port : ports::kAll) {
     const std::string topic = port.topic, qos = port.qos;
     EXPECT_EQ(topic.rfind("/afford/", 0), 0u) << topic;
     EXPECT_EQ(afford::dds::ros_to_dds_topic(topic), "rt" + topic);
-    EXPECT_TRUE(qos == "state" || qos == "command" || qos == "status" || qos == "sensor_stream") << topic << ": " << qos;
+    EXPECT_TRUE(qos == "state" || qos == "command" || qos == "status" || qos == "sensor_stream")
+        << topic << ": " << qos;
     EXPECT_TRUE(topics.insert(topic).second) << topic << " is two ports";
   }
   EXPECT_EQ(topics.size(), std::size(ports::kAll));
@@ -264,7 +274,8 @@ TEST(Ports, EveryComponentReadmeNamesItsPortsAsPortsHppDoes) {
   for (const auto& p : ports::kAll) by_topic[p.topic] = p;
   std::set<std::string> documented;
   std::size_t rows = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(std::string(AFFORD_SOURCE_DIR) + "/components")) {
+  for (const auto& entry :
+       std::filesystem::directory_iterator(std::string(AFFORD_SOURCE_DIR) + "/components")) {
     const auto readme = entry.path() / "README.md";
     if (!entry.is_directory()) continue;
     ASSERT_TRUE(std::filesystem::exists(readme)) << entry.path() << " has no README naming its ports";
@@ -286,24 +297,29 @@ TEST(Ports, EveryComponentReadmeNamesItsPortsAsPortsHppDoes) {
       ++rows;
       for (const auto& topic : topics) {
         const auto port = by_topic.find(topic);
-        ASSERT_NE(port, by_topic.end()) << readme << ": " << topic << " is not a port of afford/dds/ports.hpp";
+        ASSERT_NE(port, by_topic.end())
+            << readme << ": " << topic << " is not a port of afford/dds/ports.hpp";
         documented.insert(topic);
         EXPECT_NE(qos_cell.find(port->second.qos), std::string::npos)
-            << readme << ": " << topic << " has profile " << port->second.qos << ", the README says" << qos_cell;
+            << readme << ": " << topic << " has profile " << port->second.qos << ", the README says"
+            << qos_cell;
         if (topics.size() == 1 && std::count(topic_cell.begin(), topic_cell.end(), '`') == 2) {  // one topic
           std::string type = port->second.type;  // "pkg/msg/Name": the README may leave out "msg/"
           const std::string short_type = type.substr(0, type.find('/')) + type.substr(type.find("/msg/") + 4);
           const std::string name = type.substr(type.rfind('/') + 1);
-          const bool named = type_cell.find(type) != std::string::npos || type_cell.find(short_type) != std::string::npos ||
+          const bool named = type_cell.find(type) != std::string::npos ||
+                             type_cell.find(short_type) != std::string::npos ||
                              type_cell.find(" " + name) == 0;
-          EXPECT_TRUE(named) << readme << ": " << topic << " is a " << type << ", the README says" << type_cell;
+          EXPECT_TRUE(named) << readme << ": " << topic << " is a " << type << ", the README says"
+                             << type_cell;
         }
       }
     }
     EXPECT_TRUE(has_ports) << readme << " has no table of /afford/ ports";
   }
   EXPECT_GT(rows, 40u);
-  for (const auto& p : ports::kAll) EXPECT_TRUE(documented.count(p.topic)) << p.topic << " is in no component's README";
+  for (const auto& p : ports::kAll)
+    EXPECT_TRUE(documented.count(p.topic)) << p.topic << " is in no component's README";
 }
 
 TEST(Conversions, PrimitiveRoundTripsAndBadMessagesNameTheField) {
@@ -372,7 +388,8 @@ TEST(Conversions, PrimitiveRoundTripsAndBadMessagesNameTheField) {
 TEST(Conversions, SurfacePatchRoundTripsAndBadOnesNameTheField) {
   domain::SurfacePatch p;
   p.id = 5;
-  p.local_curvature_frame = geometry::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY())), {1, 2, 3});
+  p.local_curvature_frame =
+      geometry::Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY())), {1, 2, 3});
   p.centroid = {1, 2, 3};
   p.normal = {0, 0, 1};
   p.direction_min = {0, 1, 0};

@@ -108,7 +108,8 @@ TEST(Geometry, R3So3PlusMinusAreInverseAndShareSe3Rotation) {
 TEST(Geometry, PoseFromVectorNamesTheFault) {
   const Pose3 p = pose_from_vector({1, 2, 3, 0, 0, std::sin(0.25), std::cos(0.25)}, "camera_pose");
   EXPECT_LT((p.translation() - Vector3d(1, 2, 3)).norm(), 1e-15);
-  EXPECT_NEAR(p.rotation().angularDistance(Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Vector3d::UnitZ()))), 0.0, 1e-12);
+  EXPECT_NEAR(p.rotation().angularDistance(Eigen::Quaterniond(Eigen::AngleAxisd(0.5, Vector3d::UnitZ()))),
+              0.0, 1e-12);
   try {
     pose_from_vector({1, 2, 3}, "camera_pose");
     FAIL();
@@ -145,7 +146,7 @@ namespace {
 // the left one with the product the other way round).
 template <int N, class Exp, class Log, class Compose>
 Eigen::Matrix<double, N, N> numeric_jacobian(const Eigen::Matrix<double, N, 1>& xi, Exp exp, Log log,
-                                              Compose compose) {
+                                             Compose compose) {
   Eigen::Matrix<double, N, N> j;
   for (int k = 0; k < N; ++k) {
     Eigen::Matrix<double, N, 1> d = Eigen::Matrix<double, N, 1>::Zero();
@@ -206,9 +207,9 @@ TEST(Geometry, TangentOrderIsRotationThenTranslation) {
 
 TEST(Geometry, CovarianceBlockSwapToRosOrder) {
   Matrix6d c = Matrix6d::Zero();
-  c.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * 0.01;      // rotation [rad^2]
-  c.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() * 4.0;   // translation [m^2]
-  c(0, 3) = c(3, 0) = 0.1;                                           // rx-x correlation
+  c.topLeftCorner<3, 3>() = Eigen::Matrix3d::Identity() * 0.01;     // rotation [rad^2]
+  c.bottomRightCorner<3, 3>() = Eigen::Matrix3d::Identity() * 4.0;  // translation [m^2]
+  c(0, 3) = c(3, 0) = 0.1;                                          // rx-x correlation
   const Matrix6d ros = covariance_to_ros(c);
   EXPECT_DOUBLE_EQ(ros(0, 0), 4.0);   // x first in ROS
   EXPECT_DOUBLE_EQ(ros(3, 3), 0.01);  // rotation about x fourth

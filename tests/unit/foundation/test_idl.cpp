@@ -7,72 +7,72 @@
 #include <set>
 #include <string>
 
-#define AFFORD_IDL_TYPES(X)                                      \
-  X(builtin_interfaces, msg, Time)                                    \
-  X(builtin_interfaces, msg, Duration)                                \
-  X(std_msgs, msg, Header)                                            \
-  X(std_msgs, msg, ColorRGBA)                                         \
-  X(geometry_msgs, msg, Point)                                        \
-  X(geometry_msgs, msg, Vector3)                                      \
-  X(geometry_msgs, msg, Quaternion)                                   \
-  X(geometry_msgs, msg, Pose)                                         \
-  X(geometry_msgs, msg, PoseStamped)                                  \
-  X(geometry_msgs, msg, PoseArray)                                    \
-  X(geometry_msgs, msg, PoseWithCovariance)                           \
-  X(geometry_msgs, msg, Transform)                                    \
-  X(geometry_msgs, msg, TransformStamped)                             \
-  X(sensor_msgs, msg, PointField)                                     \
-  X(sensor_msgs, msg, PointCloud2)                                    \
-  X(sensor_msgs, msg, Imu)                                            \
-  X(sensor_msgs, msg, CompressedImage)                                \
-  X(sensor_msgs, msg, JointState)                                     \
-  X(tf2_msgs, msg, TFMessage)                                         \
-  X(rmw_dds_common, msg, Gid)                                         \
-  X(rmw_dds_common, msg, NodeEntitiesInfo)                            \
-  X(rmw_dds_common, msg, ParticipantEntitiesInfo)                     \
-  X(visualization_msgs, msg, UVCoordinate)                            \
-  X(visualization_msgs, msg, MeshFile)                                \
-  X(visualization_msgs, msg, Marker)                                  \
-  X(visualization_msgs, msg, MarkerArray)                             \
-  X(trajectory_msgs, msg, JointTrajectoryPoint)                       \
-  X(trajectory_msgs, msg, JointTrajectory)                            \
-  X(octomap_msgs, msg, Octomap)                                       \
-  X(unique_identifier_msgs, msg, UUID)                          \
-  X(action_msgs, msg, GoalInfo)                                 \
-  X(action_msgs, msg, GoalStatus)                               \
-  X(action_msgs, msg, GoalStatusArray)                          \
-  X(action_msgs, srv, CancelGoal_Request)                       \
-  X(action_msgs, srv, CancelGoal_Response)                      \
-  X(geometry_msgs, msg, Twist)                                  \
-  X(trajectory_msgs, msg, MultiDOFJointTrajectoryPoint)         \
-  X(trajectory_msgs, msg, MultiDOFJointTrajectory)              \
-  X(control_msgs, msg, JointTolerance)                          \
-  X(control_msgs, msg, JointComponentTolerance)                 \
-  X(control_msgs, action, FollowJointTrajectory_Goal)           \
-  X(control_msgs, action, FollowJointTrajectory_Result)         \
-  X(control_msgs, action, FollowJointTrajectory_Feedback)       \
-  X(control_msgs, action, FollowJointTrajectory_SendGoal_Request)  \
-  X(control_msgs, action, FollowJointTrajectory_SendGoal_Response) \
-  X(control_msgs, action, FollowJointTrajectory_GetResult_Request) \
+#define AFFORD_IDL_TYPES(X)                                         \
+  X(builtin_interfaces, msg, Time)                                  \
+  X(builtin_interfaces, msg, Duration)                              \
+  X(std_msgs, msg, Header)                                          \
+  X(std_msgs, msg, ColorRGBA)                                       \
+  X(geometry_msgs, msg, Point)                                      \
+  X(geometry_msgs, msg, Vector3)                                    \
+  X(geometry_msgs, msg, Quaternion)                                 \
+  X(geometry_msgs, msg, Pose)                                       \
+  X(geometry_msgs, msg, PoseStamped)                                \
+  X(geometry_msgs, msg, PoseArray)                                  \
+  X(geometry_msgs, msg, PoseWithCovariance)                         \
+  X(geometry_msgs, msg, Transform)                                  \
+  X(geometry_msgs, msg, TransformStamped)                           \
+  X(sensor_msgs, msg, PointField)                                   \
+  X(sensor_msgs, msg, PointCloud2)                                  \
+  X(sensor_msgs, msg, Imu)                                          \
+  X(sensor_msgs, msg, CompressedImage)                              \
+  X(sensor_msgs, msg, JointState)                                   \
+  X(tf2_msgs, msg, TFMessage)                                       \
+  X(rmw_dds_common, msg, Gid)                                       \
+  X(rmw_dds_common, msg, NodeEntitiesInfo)                          \
+  X(rmw_dds_common, msg, ParticipantEntitiesInfo)                   \
+  X(visualization_msgs, msg, UVCoordinate)                          \
+  X(visualization_msgs, msg, MeshFile)                              \
+  X(visualization_msgs, msg, Marker)                                \
+  X(visualization_msgs, msg, MarkerArray)                           \
+  X(trajectory_msgs, msg, JointTrajectoryPoint)                     \
+  X(trajectory_msgs, msg, JointTrajectory)                          \
+  X(octomap_msgs, msg, Octomap)                                     \
+  X(unique_identifier_msgs, msg, UUID)                              \
+  X(action_msgs, msg, GoalInfo)                                     \
+  X(action_msgs, msg, GoalStatus)                                   \
+  X(action_msgs, msg, GoalStatusArray)                              \
+  X(action_msgs, srv, CancelGoal_Request)                           \
+  X(action_msgs, srv, CancelGoal_Response)                          \
+  X(geometry_msgs, msg, Twist)                                      \
+  X(trajectory_msgs, msg, MultiDOFJointTrajectoryPoint)             \
+  X(trajectory_msgs, msg, MultiDOFJointTrajectory)                  \
+  X(control_msgs, msg, JointTolerance)                              \
+  X(control_msgs, msg, JointComponentTolerance)                     \
+  X(control_msgs, action, FollowJointTrajectory_Goal)               \
+  X(control_msgs, action, FollowJointTrajectory_Result)             \
+  X(control_msgs, action, FollowJointTrajectory_Feedback)           \
+  X(control_msgs, action, FollowJointTrajectory_SendGoal_Request)   \
+  X(control_msgs, action, FollowJointTrajectory_SendGoal_Response)  \
+  X(control_msgs, action, FollowJointTrajectory_GetResult_Request)  \
   X(control_msgs, action, FollowJointTrajectory_GetResult_Response) \
-  X(control_msgs, action, FollowJointTrajectory_FeedbackMessage) \
-  X(afford_msgs, msg, Primitive)                                      \
-  X(afford_msgs, msg, PrimitiveArray)                                 \
-  X(afford_msgs, msg, SurfacePatch)                                   \
-  X(afford_msgs, msg, SurfacePatchArray)                              \
-  X(afford_msgs, msg, Affordance)                                     \
-  X(afford_msgs, msg, AffordanceArray)                                \
-  X(afford_msgs, msg, AffordanceBelief)                               \
-  X(afford_msgs, msg, EndEffectorStability)                           \
-  X(afford_msgs, msg, ActionSample)                                   \
-  X(afford_msgs, msg, Hypothesis)                                     \
-  X(afford_msgs, msg, HypothesisArray)                                \
-  X(afford_msgs, msg, TaskRequest)                                    \
-  X(afford_msgs, msg, EndEffectorTarget)                              \
-  X(afford_msgs, msg, ReachRequest)                                   \
-  X(afford_msgs, msg, ReachPlan)                                      \
-  X(afford_msgs, msg, Counter)                                        \
-  X(afford_msgs, msg, ComponentStatus)                                \
+  X(control_msgs, action, FollowJointTrajectory_FeedbackMessage)    \
+  X(afford_msgs, msg, Primitive)                                    \
+  X(afford_msgs, msg, PrimitiveArray)                               \
+  X(afford_msgs, msg, SurfacePatch)                                 \
+  X(afford_msgs, msg, SurfacePatchArray)                            \
+  X(afford_msgs, msg, Affordance)                                   \
+  X(afford_msgs, msg, AffordanceArray)                              \
+  X(afford_msgs, msg, AffordanceBelief)                             \
+  X(afford_msgs, msg, EndEffectorStability)                         \
+  X(afford_msgs, msg, ActionSample)                                 \
+  X(afford_msgs, msg, Hypothesis)                                   \
+  X(afford_msgs, msg, HypothesisArray)                              \
+  X(afford_msgs, msg, TaskRequest)                                  \
+  X(afford_msgs, msg, EndEffectorTarget)                            \
+  X(afford_msgs, msg, ReachRequest)                                 \
+  X(afford_msgs, msg, ReachPlan)                                    \
+  X(afford_msgs, msg, Counter)                                      \
+  X(afford_msgs, msg, ComponentStatus)                              \
   X(afford_msgs, msg, GraspDemonstration)
 
 #include "afford_idl_includes.hpp"  // generated by tests/CMakeLists.txt: every *PubSubTypes.h
@@ -132,7 +132,8 @@ TEST(Idl, EveryIdlFileIsCoveredByTheseTests) {
   // message is one file (pkg/msg/T.idl); a service's or an action's types (T_Request, T_Goal,
   // T_SendGoal_Request, ...) share the file pkg/srv/T.idl or pkg/action/T.idl.
   std::set<std::string> files;
-  for (const auto& t : all_types()) files.insert(t.ros_name.substr(0, t.ros_name.find('_', t.ros_name.rfind('/'))));
+  for (const auto& t : all_types())
+    files.insert(t.ros_name.substr(0, t.ros_name.find('_', t.ros_name.rfind('/'))));
   EXPECT_EQ(files.size(), std::size_t(AFFORD_IDL_FILE_COUNT));
 }
 
@@ -186,9 +187,9 @@ TEST(Idl, JointStateHasRos2ClassicCdrLayout) {
   // CDR_LE; stamp 1, 2; frame_id "" (length 1); 3 pad; name: 1 string of length 2 "j\0"; 2 pad;
   // position: 1 double, 8-aligned from the payload's start; velocity and effort empty. What
   // joint_state_broadcaster sends through rmw_fastrtps for this message.
-  const std::vector<std::uint8_t> expected = {0x00, 0x01, 0x00, 0x00, 1, 0, 0, 0, 2, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0,
-                                              0,    1,    0,    0,    0, 2, 0, 0, 0, 'j', 0, 0, 0, 1, 0, 0, 0,
-                                              0,    0,    0,    0,    0, 0, 0xE0, 0x3F, 0, 0, 0, 0, 0, 0, 0, 0};
+  const std::vector<std::uint8_t> expected = {
+      0x00, 0x01, 0x00, 0x00, 1, 0, 0, 0, 2, 0, 0, 0, 1, 0, 0, 0, 0,    0,    0, 0, 1, 0, 0, 0, 2, 0,
+      0,    0,    'j',  0,    0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0xE0, 0x3F, 0, 0, 0, 0, 0, 0, 0, 0};
   ASSERT_EQ(bytes.size(), expected.size());
   for (std::size_t i = 0; i < expected.size(); ++i) {
     if (i == 17 || i == 18 || i == 19 || i == 30 || i == 31) continue;  // padding: any value
@@ -210,7 +211,8 @@ TEST(Idl, FilledMessagesRoundTripFieldByField) {
   cloud.row_step(48);
   cloud.data().assign(96, 0x5A);
   cloud.is_dense(true);
-  const auto c = deserialize<sensor_msgs::msg::PointCloud2PubSubType>(serialize<sensor_msgs::msg::PointCloud2PubSubType>(cloud));
+  const auto c = deserialize<sensor_msgs::msg::PointCloud2PubSubType>(
+      serialize<sensor_msgs::msg::PointCloud2PubSubType>(cloud));
   EXPECT_EQ(c.header().stamp().nanosec(), 123456789u);
   EXPECT_EQ(c.header().frame_id(), "camera_optical");
   EXPECT_EQ(c.fields()[1].name(), "label");
@@ -228,7 +230,8 @@ TEST(Idl, FilledMessagesRoundTripFieldByField) {
   h.stability().resize(1);
   h.stability()[0].end_effector("left_hand");
   h.hotspot(true);
-  const auto g = deserialize<afford_msgs::msg::HypothesisPubSubType>(serialize<afford_msgs::msg::HypothesisPubSubType>(h));
+  const auto g = deserialize<afford_msgs::msg::HypothesisPubSubType>(
+      serialize<afford_msgs::msg::HypothesisPubSubType>(h));
   EXPECT_EQ(g.id(), 42u);
   EXPECT_DOUBLE_EQ(g.pose().covariance()[35], 0.01);
   EXPECT_DOUBLE_EQ(g.end_effector_poses()[1].position().z(), 1.25);
@@ -241,7 +244,8 @@ TEST(Idl, FilledMessagesRoundTripFieldByField) {
   marker.type(visualization_msgs::msg::Marker_Constants::CYLINDER);
   marker.points().resize(3);
   marker.mesh_use_embedded_materials(true);
-  const auto mk = deserialize<visualization_msgs::msg::MarkerPubSubType>(serialize<visualization_msgs::msg::MarkerPubSubType>(marker));
+  const auto mk = deserialize<visualization_msgs::msg::MarkerPubSubType>(
+      serialize<visualization_msgs::msg::MarkerPubSubType>(marker));
   EXPECT_TRUE(mk == marker);
   EXPECT_EQ(mk.type(), 3);
 }

@@ -24,7 +24,8 @@ TEST(OutsizedInputs, ReleasesAfterAnOutsizedInputAndKeepsSteadyOnes) {
 TEST(OutsizedInputs, AnOutsizedFirstInputIsReleasedByTheFirstUsualOne) {
   afford::OutsizedInputs guard(16, 2.0, 8 * MB);
   EXPECT_EQ(guard.release_after(62 * MB), 0u) << "with nothing to compare it with, a first input is usual";
-  EXPECT_EQ(guard.release_after(5 * MB), 62 * MB) << "the buffers of the 62 MB input are 12x what a 5 MB one needs";
+  EXPECT_EQ(guard.release_after(5 * MB), 62 * MB)
+      << "the buffers of the 62 MB input are 12x what a 5 MB one needs";
 }
 
 TEST(OutsizedInputs, LargeInputsThatAreTheUsualOnesAreKept) {

@@ -169,9 +169,9 @@ TEST(Node, HeartbeatPublishesComponentStatus) {
   std::map<std::string, std::uint64_t> counters;
   for (const auto& c : last.counters()) counters[c.name()] = c.value();
   // The node's own counters, and its endpoints' QoS totals (nothing missed on this quiet node).
-  const std::map<std::string, std::uint64_t> expected = {
-      {"frames", 7}, {"errors", 1}, {"deadlines_missed", 0}, {"liveliness_lost", 0}, {"samples_lost", 0},
-      {"undecodable_samples", 0}};
+  const std::map<std::string, std::uint64_t> expected = {{"frames", 7},           {"errors", 1},
+                                                         {"deadlines_missed", 0}, {"liveliness_lost", 0},
+                                                         {"samples_lost", 0},     {"undecodable_samples", 0}};
   EXPECT_EQ(counters, expected);
 }
 
@@ -198,7 +198,8 @@ TEST(Node, SeveralNodesLiveInOneProcess) {
   Node first("first_in_process", node_options);
   Node second("second_in_process", node_options);
   // The two nodes also talk to each other in-process.
-  Writer<afford_msgs::msg::TaskRequestPubSubType> writer(first.participant(), "/afford/test/in_process", "command");
+  Writer<afford_msgs::msg::TaskRequestPubSubType> writer(first.participant(), "/afford/test/in_process",
+                                                         "command");
   std::atomic<int> received{0};
   Reader<afford_msgs::msg::TaskRequestPubSubType> task_reader(
       second.participant(), "/afford/test/in_process", "command",
@@ -243,9 +244,11 @@ TEST(Node, AStateTopicFollowsItsFirstLiveWriter) {
     return taken.size();
   };
   Participant camera(options()), stranger(options());
-  auto owner_writer = std::make_unique<Writer<geometry_msgs::msg::PoseStampedPubSubType>>(camera, "/afford/camera/pose", "state");
+  auto owner_writer = std::make_unique<Writer<geometry_msgs::msg::PoseStampedPubSubType>>(
+      camera, "/afford/camera/pose", "state");
   Writer<geometry_msgs::msg::PoseStampedPubSubType> stranger_writer(stranger, "/afford/camera/pose", "state");
-  ASSERT_TRUE(eventually([&] { return reader->matched_writers() == 2; })) << "waited for both writers to match";
+  ASSERT_TRUE(eventually([&] { return reader->matched_writers() == 2; }))
+      << "waited for both writers to match";
   auto m = pose(1.0);
   owner_writer->write(m);
   ASSERT_TRUE(eventually([&] { return taken_count() == 1; })) << "waited for the first writer's pose";
@@ -258,7 +261,8 @@ TEST(Node, AStateTopicFollowsItsFirstLiveWriter) {
   ASSERT_TRUE(eventually([&] { return taken_count() == 2; })) << "waited for the owner's second pose";
 
   owner_writer.reset();  // the camera's driver stops
-  ASSERT_TRUE(eventually([&] { return reader->matched_writers() == 1; })) << "waited for the owner to unmatch";
+  ASSERT_TRUE(eventually([&] { return reader->matched_writers() == 1; }))
+      << "waited for the owner to unmatch";
   m = pose(3.0);
   stranger_writer.write(m);
   ASSERT_TRUE(eventually([&] { return taken_count() == 3; })) << "waited for the next writer's pose";
@@ -285,8 +289,9 @@ TEST(Node, AnnouncesItselfOnRosDiscoveryInfoAsRos2NodesDo) {
   // The graph reader joins late, with rmw_fastrtps's subscription QoS.
   Participant graph(o);
   using Info = rmw_dds_common::msg::ParticipantEntitiesInfo;
-  auto& topic = graph.topic("ros_discovery_info",
-                            eprosima::fastdds::dds::TypeSupport(new rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType()));
+  auto& topic = graph.topic(
+      "ros_discovery_info",
+      eprosima::fastdds::dds::TypeSupport(new rmw_dds_common::msg::ParticipantEntitiesInfoPubSubType()));
   EXPECT_EQ(topic.get_type_name(), "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_");
   auto qos = graph.subscriber().get_default_datareader_qos();
   qos.reliability().kind = eprosima::fastdds::dds::RELIABLE_RELIABILITY_QOS;
@@ -300,7 +305,8 @@ TEST(Node, AnnouncesItselfOnRosDiscoveryInfoAsRos2NodesDo) {
     std::copy(std::begin(g.entityId.value), std::end(g.entityId.value), d.begin() + 12);
     return d;
   };
-  const auto contains = [](const std::vector<rmw_dds_common::msg::Gid>& seq, const std::array<std::uint8_t, 24>& gid) {
+  const auto contains = [](const std::vector<rmw_dds_common::msg::Gid>& seq,
+                           const std::array<std::uint8_t, 24>& gid) {
     return std::any_of(seq.begin(), seq.end(), [&](const auto& g) { return g.data() == gid; });
   };
   std::optional<Info> last;
@@ -312,12 +318,15 @@ TEST(Node, AnnouncesItselfOnRosDiscoveryInfoAsRos2NodesDo) {
     }
   };
   const auto reader_gid = gid_of(reader->get().guid()), writer_gid = gid_of(writer.get().guid());
-  ASSERT_TRUE(eventually([&] {
-    take_all();
-    return last && last->node_entities_info_seq().size() == 1 &&
-           contains(last->node_entities_info_seq()[0].reader_gid_seq(), reader_gid) &&
-           contains(last->node_entities_info_seq()[0].writer_gid_seq(), writer_gid);
-  }, 60s)) << "waited for the node's ros_discovery_info with its reader and writer";
+  ASSERT_TRUE(eventually(
+      [&] {
+        take_all();
+        return last && last->node_entities_info_seq().size() == 1 &&
+               contains(last->node_entities_info_seq()[0].reader_gid_seq(), reader_gid) &&
+               contains(last->node_entities_info_seq()[0].writer_gid_seq(), writer_gid);
+      },
+      60s))
+      << "waited for the node's ros_discovery_info with its reader and writer";
   const auto& entry = last->node_entities_info_seq()[0];
   EXPECT_EQ(entry.node_namespace(), "/afford");
   EXPECT_EQ(entry.node_name(), "perception");
@@ -329,9 +338,12 @@ TEST(Node, AnnouncesItselfOnRosDiscoveryInfoAsRos2NodesDo) {
 
   // A reader removed: announced again without it.
   reader.reset();
-  ASSERT_TRUE(eventually([&] {
-    take_all();
-    return last->node_entities_info_seq()[0].reader_gid_seq().empty();
-  }, 60s)) << "waited for the announcement without the removed reader";
+  ASSERT_TRUE(eventually(
+      [&] {
+        take_all();
+        return last->node_entities_info_seq()[0].reader_gid_seq().empty();
+      },
+      60s))
+      << "waited for the announcement without the removed reader";
   graph.subscriber().delete_datareader(raw);
 }

@@ -1,9 +1,9 @@
 // Every profile of qos/afford_qos.xml loads by name and carries the policies DESIGN.md fixes.
 #include <gtest/gtest.h>
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include <cstdlib>
 
@@ -96,14 +96,12 @@ TEST(Qos, EndpointProfilesCarryTheDesignedPolicies) {
     HistoryQosPolicyKind history;
     int depth;
   };
-  for (const Expected& e : {Expected{"sensor_stream", BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS,
-                                     KEEP_LAST_HISTORY_QOS, 5},
-                            Expected{"state", RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS,
-                                     KEEP_LAST_HISTORY_QOS, 1},
-                            Expected{"command", RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS,
-                                     KEEP_ALL_HISTORY_QOS, -1},
-                            Expected{"status", BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS,
-                                     KEEP_LAST_HISTORY_QOS, 1}}) {
+  for (const Expected& e :
+       {Expected{"sensor_stream", BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, KEEP_LAST_HISTORY_QOS,
+                 5},
+        Expected{"state", RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, KEEP_LAST_HISTORY_QOS, 1},
+        Expected{"command", RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, KEEP_ALL_HISTORY_QOS, -1},
+        Expected{"status", BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, KEEP_LAST_HISTORY_QOS, 1}}) {
     const DataWriterQos w = afford::dds::writer_qos(p, e.profile);
     const DataReaderQos r = afford::dds::reader_qos(p, e.profile);
     EXPECT_EQ(w.reliability().kind, e.reliability) << e.profile;
@@ -135,8 +133,10 @@ TEST(Qos, TfProfilesAreRos2s) {
     const DataWriterQos tf_w = afford::dds::writer_qos(p, "tf");
     const DataReaderQos tf_r = afford::dds::reader_qos(p, "tf");
     for (const auto& [reliability, durability, kind, depth] :
-         {std::tuple{tf_w.reliability().kind, tf_w.durability().kind, tf_w.history().kind, tf_w.history().depth},
-          std::tuple{tf_r.reliability().kind, tf_r.durability().kind, tf_r.history().kind, tf_r.history().depth}}) {
+         {std::tuple{tf_w.reliability().kind, tf_w.durability().kind, tf_w.history().kind,
+                     tf_w.history().depth},
+          std::tuple{tf_r.reliability().kind, tf_r.durability().kind, tf_r.history().kind,
+                     tf_r.history().depth}}) {
       EXPECT_EQ(reliability, RELIABLE_RELIABILITY_QOS) << realtime;
       EXPECT_EQ(durability, VOLATILE_DURABILITY_QOS) << realtime;
       EXPECT_EQ(kind, KEEP_LAST_HISTORY_QOS) << realtime;

@@ -10,14 +10,14 @@
 #include <fstream>
 #include <thread>
 
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include "afford/common/error.hpp"
 #include "afford/common/log.hpp"
 #include "afford/dds/node.hpp"
 #include "afford/dds/realtime.hpp"
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
-#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "dds_test_support.hpp"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 
 using namespace afford::dds;
 using namespace std::chrono_literals;
@@ -38,17 +38,20 @@ TEST(Realtime, ProfilesAreSharedMemoryOnlyWithDeadlinesLivelinessAndPreallocated
   const auto& transport = p.get().get_qos().transport();
   EXPECT_FALSE(transport.use_builtin_transports);
   ASSERT_EQ(transport.user_transports.size(), 1u);
-  EXPECT_NE(dynamic_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(transport.user_transports[0].get()),
+  EXPECT_NE(dynamic_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor*>(
+                transport.user_transports[0].get()),
             nullptr);
 
   const auto sensor = writer_qos(p, "sensor_stream");
   EXPECT_EQ(sensor.deadline().period, eprosima::fastrtps::Duration_t(0, 200000000));
   EXPECT_EQ(sensor.liveliness().kind, eprosima::fastdds::dds::MANUAL_BY_TOPIC_LIVELINESS_QOS);
   EXPECT_EQ(sensor.liveliness().lease_duration, eprosima::fastrtps::Duration_t(1, 0));
-  EXPECT_EQ(sensor.reliability().kind, eprosima::fastdds::dds::BEST_EFFORT_RELIABILITY_QOS);  // as ROS 2's sensor data
+  EXPECT_EQ(sensor.reliability().kind,
+            eprosima::fastdds::dds::BEST_EFFORT_RELIABILITY_QOS);  // as ROS 2's sensor data
   EXPECT_EQ(sensor.history().depth, 5);
   EXPECT_EQ(sensor.resource_limits().allocated_samples, 5);
-  EXPECT_EQ(sensor.endpoint().history_memory_policy, eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE);
+  EXPECT_EQ(sensor.endpoint().history_memory_policy,
+            eprosima::fastrtps::rtps::PREALLOCATED_WITH_REALLOC_MEMORY_MODE);
   const auto state = reader_qos(p, "state");
   EXPECT_EQ(state.deadline().period, eprosima::fastrtps::Duration_t(2, 0));
   EXPECT_EQ(state.durability().kind, eprosima::fastdds::dds::TRANSIENT_LOCAL_DURABILITY_QOS);
@@ -79,7 +82,8 @@ TEST(Realtime, SilentStreamCountsMissedDeadlinesAndLostLivelinessInComponentStat
         for (const auto& c : m.counters()) reported[c.name()] = c.value();
       });
   {
-    Writer<geometry_msgs::msg::PoseStampedPubSubType> writer(other, "/afford/test/rt_stream", "sensor_stream");
+    Writer<geometry_msgs::msg::PoseStampedPubSubType> writer(other, "/afford/test/rt_stream",
+                                                             "sensor_stream");
     ASSERT_TRUE(eventually([&] { return writer.matched_readers() > 0 && reader.matched_writers() > 0; }));
     geometry_msgs::msg::PoseStamped m;
     ASSERT_TRUE(eventually([&] {
@@ -87,8 +91,9 @@ TEST(Realtime, SilentStreamCountsMissedDeadlinesAndLostLivelinessInComponentStat
       return received > 0;
     }));
     // Then silence: the 200 ms deadline passes at once, the 1 s manual lease a second later.
-    ASSERT_TRUE(eventually([&] { return reader.counters().deadlines_missed > 0 && reader.counters().liveliness_lost > 0; },
-                           30s));
+    ASSERT_TRUE(eventually(
+        [&] { return reader.counters().deadlines_missed > 0 && reader.counters().liveliness_lost > 0; },
+        30s));
     EXPECT_GT(writer.counters().deadlines_missed.load(), 0u);
     EXPECT_TRUE(eventually([&] { return writer.counters().liveliness_lost > 0; }, 30s));
     const auto counters = node.status_counters();

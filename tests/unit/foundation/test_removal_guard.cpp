@@ -23,7 +23,8 @@ TEST(RemovalGuard, RecognisesSpdpDisposalsInEitherEndianness) {
 }
 
 TEST(RemovalGuard, PassesAnnouncementsAndOtherWritersData) {
-  EXPECT_FALSE(removal(afford::test::spdp_removal(kPeer, 1, true, 0x00))) << "status info without removal flags";
+  EXPECT_FALSE(removal(afford::test::spdp_removal(kPeer, 1, true, 0x00)))
+      << "status info without removal flags";
   auto other_writer = afford::test::spdp_removal(kPeer);
   other_writer[20 + 4 + 8 + 3] = 0x03;  // writerId 0x00010003: a user writer's DATA with a status info
   EXPECT_FALSE(removal(other_writer));

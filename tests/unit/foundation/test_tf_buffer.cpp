@@ -25,11 +25,13 @@ TEST(TfBuffer, ComposesChainsThroughTheCommonAncestor) {
   ASSERT_EQ(tf.set("odom", "base_footprint", yaw(-0.5), Vector3d(0.5, 0, 0), 5 * kSecond, false), "");
   ASSERT_EQ(tf.set("base_footprint", "pelvis", Quaterniond::Identity(), Vector3d(0, 0, 0.9), 0, true), "");
   ASSERT_EQ(tf.set("pelvis", "head", yaw(0.2), Vector3d(0, 0, 0.6), 5 * kSecond, false), "");
-  ASSERT_EQ(tf.set("/head", "camera", Quaterniond(0.5, -0.5, 0.5, -0.5), Vector3d(0.1, 0, 0.05), 0, true), "");
+  ASSERT_EQ(tf.set("/head", "camera", Quaterniond(0.5, -0.5, 0.5, -0.5), Vector3d(0.1, 0, 0.05), 0, true),
+            "");
   ASSERT_EQ(tf.set("pelvis", "hand", yaw(1.0), Vector3d(0.3, -0.2, 0.1), 5 * kSecond, false), "");
   const Pose3 X_map_odom(yaw(0.3), Vector3d(1, 2, 0)), X_odom_b(yaw(-0.5), Vector3d(0.5, 0, 0)),
       X_b_p(Quaterniond::Identity(), Vector3d(0, 0, 0.9)), X_p_h(yaw(0.2), Vector3d(0, 0, 0.6)),
-      X_h_c(Quaterniond(0.5, -0.5, 0.5, -0.5), Vector3d(0.1, 0, 0.05)), X_p_hand(yaw(1.0), Vector3d(0.3, -0.2, 0.1));
+      X_h_c(Quaterniond(0.5, -0.5, 0.5, -0.5), Vector3d(0.1, 0, 0.05)),
+      X_p_hand(yaw(1.0), Vector3d(0.3, -0.2, 0.1));
 
   const auto up = tf.lookup("map", "camera", 5 * kSecond);
   ASSERT_TRUE(up) << up.error;
@@ -60,7 +62,8 @@ TEST(TfBuffer, InterpolatesBetweenStampsAndTimeZeroIsTheNewestCommonTime) {
   const auto latest = tf.lookup("odom", "arm", 0);
   ASSERT_TRUE(latest) << latest.error;
   EXPECT_EQ(latest.stamp_ns, 11 * kSecond);
-  EXPECT_TRUE(latest.transform.is_approx(Pose3(yaw(0.5), Vector3d(1, 0, 0)) * Pose3(yaw(0), Vector3d(1, 0, 0)), 1e-12));
+  EXPECT_TRUE(latest.transform.is_approx(
+      Pose3(yaw(0.5), Vector3d(1, 0, 0)) * Pose3(yaw(0), Vector3d(1, 0, 0)), 1e-12));
 }
 
 TEST(TfBuffer, StaleAndTooOldLookupsNameTheLinkAndTheAge) {
@@ -81,7 +84,8 @@ TEST(TfBuffer, StaleAndTooOldLookupsNameTheLinkAndTheAge) {
   const auto missing = tf.lookup("world", "camera_optical", 0);
   ASSERT_FALSE(missing);
   EXPECT_NE(missing.error.find("frame 'camera_optical' is unknown"), std::string::npos) << missing.error;
-  EXPECT_NE(missing.error.find("base_footprint"), std::string::npos) << "the known frames are listed: " << missing.error;
+  EXPECT_NE(missing.error.find("base_footprint"), std::string::npos)
+      << "the known frames are listed: " << missing.error;
   ASSERT_EQ(tf.set("map", "odom", yaw(0), Vector3d(0, 0, 0), 0, true), "");
   const auto apart = tf.lookup("map", "base_footprint", 0);
   ASSERT_FALSE(apart);
@@ -92,9 +96,11 @@ TEST(TfBuffer, StaleAndTooOldLookupsNameTheLinkAndTheAge) {
 TEST(TfBuffer, RefusesBadTransformsAndCountsThem) {
   Buffer tf;
   const double nan = std::nan("");
-  EXPECT_NE(tf.set("a", "b", yaw(0), Vector3d(nan, 0, 0), kSecond, false).find("not finite"), std::string::npos);
-  EXPECT_NE(tf.set("a", "b", Quaterniond(0.5, 0, 0, 0), Vector3d::Zero(), kSecond, false).find("not normalized"),
+  EXPECT_NE(tf.set("a", "b", yaw(0), Vector3d(nan, 0, 0), kSecond, false).find("not finite"),
             std::string::npos);
+  EXPECT_NE(
+      tf.set("a", "b", Quaterniond(0.5, 0, 0, 0), Vector3d::Zero(), kSecond, false).find("not normalized"),
+      std::string::npos);
   EXPECT_NE(tf.set("a", "a", yaw(0), Vector3d::Zero(), kSecond, false).find("own parent"), std::string::npos);
   EXPECT_NE(tf.set("", "a", yaw(0), Vector3d::Zero(), kSecond, false).find("empty"), std::string::npos);
   // Within tf2's tolerance the quaternion is normalized and accepted.
@@ -123,8 +129,9 @@ TEST(TfBuffer, HistoryIsBoundedByAgeAndCount) {
   ASSERT_TRUE(kept) << kept.error;
   EXPECT_NEAR(kept.transform.translation().x(), 0.805, 1e-9);
   // A sample from before the history is refused, not inserted.
-  EXPECT_NE(tf.set("odom", "base", yaw(0), Vector3d::Zero(), 7 * kSecond, false).find("older than the history"),
-            std::string::npos);
+  EXPECT_NE(
+      tf.set("odom", "base", yaw(0), Vector3d::Zero(), 7 * kSecond, false).find("older than the history"),
+      std::string::npos);
   params.max_per_frame = 10;
   Buffer small(params);
   for (int i = 0; i < 50; ++i) small.set("odom", "base", yaw(0), Vector3d::Zero(), i * kSecond / 100, false);

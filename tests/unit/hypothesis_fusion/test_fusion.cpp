@@ -4,24 +4,24 @@
 
 #include <set>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iterator>
-#include <unistd.h>
 #include <random>
 
 #include "afford/common/error.hpp"
-#include "test_support.hpp"
 #include "afford/hypothesis_fusion/fusion.hpp"
 #include "afford/hypothesis_fusion/patch_heuristics.hpp"
 #include "afford/hypothesis_fusion/snapshot.hpp"
+#include "test_support.hpp"
 
 namespace hf = afford::hypothesis_fusion;
-using afford::geometry::minus_r3so3;
 using afford::geometry::Matrix6d;
+using afford::geometry::minus_r3so3;
 using afford::geometry::plus_r3so3;
 using afford::geometry::Pose3;
 using afford::geometry::so3_exp;
@@ -32,7 +32,8 @@ namespace {
 
 Matrix6d diag(double sigma_rotation, double sigma_position) {
   Vector6d d;
-  d << Vector3d::Constant(sigma_rotation * sigma_rotation), Vector3d::Constant(sigma_position * sigma_position);
+  d << Vector3d::Constant(sigma_rotation * sigma_rotation),
+      Vector3d::Constant(sigma_position * sigma_position);
   return d.asDiagonal();
 }
 
@@ -57,9 +58,12 @@ double chi2_quantile(double k, double z) {
   return k * std::pow(1.0 - c + z * std::sqrt(c), 3.0);
 }
 
-Pose3 at_pose(const Vector3d& t) { return Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitX())), t); }
+Pose3 at_pose(const Vector3d& t) {
+  return Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitX())), t);
+}
 
-hf::ActionObservation observation(const Pose3& X_WA, const std::string& label = "G-Pr", double certainty = 1.0) {
+hf::ActionObservation observation(const Pose3& X_WA, const std::string& label = "G-Pr",
+                                  double certainty = 1.0) {
   hf::ActionObservation o;
   o.X_WA = X_WA;
   o.affordances.push_back({label, certainty, 0});
@@ -87,7 +91,8 @@ TEST(PoseUkf, TwentyObservationsCutTheErrorToAThird) {
     fused_r += ukf.mean().rotation().angularDistance(truth.rotation());
   }
   EXPECT_LE(fused_t, single_t / 3.0) << "fused " << fused_t / 200 << " m, single " << single_t / 200 << " m";
-  EXPECT_LE(fused_r, single_r / 3.0) << "fused " << fused_r / 200 << " rad, single " << single_r / 200 << " rad";
+  EXPECT_LE(fused_r, single_r / 3.0) << "fused " << fused_r / 200 << " rad, single " << single_r / 200
+                                     << " rad";
   EXPECT_GT(fused_t, single_t / 8.0);  // not better than a perfect average could be (1/sqrt(20))
 }
 
@@ -115,9 +120,11 @@ TEST(PoseUkf, IsConsistentNeesInsideTheChiSquareBand) {
       }
     }
   }
-  const double lo = chi2_quantile(6.0 * runs, -1.959964) / runs, hi = chi2_quantile(6.0 * runs, 1.959964) / runs;
+  const double lo = chi2_quantile(6.0 * runs, -1.959964) / runs,
+               hi = chi2_quantile(6.0 * runs, 1.959964) / runs;
   for (int c = 0; c < 3; ++c) {
-    std::printf("average NEES after %d observations: %.3f (95 %% band %.3f..%.3f)\n", checks[c], nees[c] / runs, lo, hi);
+    std::printf("average NEES after %d observations: %.3f (95 %% band %.3f..%.3f)\n", checks[c],
+                nees[c] / runs, lo, hi);
     EXPECT_GT(nees[c] / runs, lo) << "after " << checks[c] << " observations";
     EXPECT_LT(nees[c] / runs, hi) << "after " << checks[c] << " observations";
   }
@@ -180,9 +187,11 @@ TEST(Existence, OnceGoneStaysGone) {
 TEST(Fusion, ARemovedObjectVanishesWithinFiveFrames) {
   hf::Fusion fusion{hf::FusionParams{}};
   std::mt19937_64 rng(3);
-  const Pose3 a(Eigen::Quaterniond::Identity(), Vector3d(0.5, 0.0, 0.8)), b(Eigen::Quaterniond::Identity(), Vector3d(0.5, 0.08, 0.8));
+  const Pose3 a(Eigen::Quaterniond::Identity(), Vector3d(0.5, 0.0, 0.8)),
+      b(Eigen::Quaterniond::Identity(), Vector3d(0.5, 0.08, 0.8));
   for (int f = 0; f < 10; ++f) {
-    fusion.step(0.1 * f, {observation(plus_r3so3(a, noise(rng, 0.02, 0.003))), observation(plus_r3so3(b, noise(rng, 0.02, 0.003)))});
+    fusion.step(0.1 * f, {observation(plus_r3so3(a, noise(rng, 0.02, 0.003))),
+                          observation(plus_r3so3(b, noise(rng, 0.02, 0.003)))});
   }
   ASSERT_EQ(fusion.hypotheses().size(), 2u);
   const std::uint64_t id_a = fusion.hypotheses()[0].id, id_b = fusion.hypotheses()[1].id;
@@ -208,7 +217,8 @@ TEST(Fusion, ARemovedObjectVanishesWithinFiveFrames) {
 // Out of the camera's view nothing is missed: a hypothesis the camera turned away from is kept.
 TEST(Fusion, WhatTheCameraCannotSeeDoesNotDecay) {
   hf::Fusion fusion{hf::FusionParams{}};
-  const Pose3 a(Eigen::Quaterniond::Identity(), Vector3d(0.0, 0.0, 2.0)), b(Eigen::Quaterniond::Identity(), Vector3d(0.1, 0.0, 2.0));
+  const Pose3 a(Eigen::Quaterniond::Identity(), Vector3d(0.0, 0.0, 2.0)),
+      b(Eigen::Quaterniond::Identity(), Vector3d(0.1, 0.0, 2.0));
   const Pose3 X_WC_looking(Eigen::Quaterniond::Identity(), Vector3d::Zero());  // optical z = world z
   fusion.step(0.0, {observation(a), observation(b)}, X_WC_looking);
   // Turned so that b (0.1 m right) is outside a 0.1-px-wide image: make the image tiny instead.
@@ -218,7 +228,8 @@ TEST(Fusion, WhatTheCameraCannotSeeDoesNotDecay) {
   hf::Fusion tiny(narrow);
   tiny.step(0.0, {observation(a), observation(b)}, X_WC_looking);
   for (int f = 1; f < 10; ++f) tiny.step(0.1 * f, {observation(a)}, X_WC_looking);
-  ASSERT_EQ(tiny.hypotheses().size(), 2u) << "b projects 29 px off the 2 px image: never expected, never missed";
+  ASSERT_EQ(tiny.hypotheses().size(), 2u)
+      << "b projects 29 px off the 2 px image: never expected, never missed";
   for (int f = 1; f < 10; ++f) fusion.step(0.1 * f, {observation(a)}, X_WC_looking);
   EXPECT_EQ(fusion.hypotheses().size(), 1u) << "in the 640 px image b is missed and removed";
 }
@@ -235,7 +246,8 @@ TEST(Fusion, TwoHypothesesTenCentimetresApartNeverMerge) {
   const Pose3 b(a.rotation(), a.translation() + Vector3d(0.0, 0.1, 0.0));
   std::uint64_t id_a = 0, id_b = 0;
   for (int f = 0; f < 100; ++f) {
-    fusion.step(f / 30.0, {observation(plus_r3so3(a, noise(rng, 0.1, 0.01))), observation(plus_r3so3(b, noise(rng, 0.1, 0.01)))});
+    fusion.step(f / 30.0, {observation(plus_r3so3(a, noise(rng, 0.1, 0.01))),
+                           observation(plus_r3so3(b, noise(rng, 0.1, 0.01)))});
     if (f == 0) id_a = fusion.hypotheses()[0].id, id_b = fusion.hypotheses()[1].id;
     const hf::Hypothesis *ha = nullptr, *hb = nullptr;
     for (const auto& h : fusion.hypotheses()) {
@@ -277,13 +289,17 @@ TEST(Fusion, ObservationsFromAMovingCameraFuseInTheWorldFrame) {
 
 // A grid of support poses 3 cm apart, as the hierarchy samples a table top, all samples of
 // action `action`: `turn` turns them about their z, `certainty` per sample.
-static std::vector<hf::AffordanceSample> grid(const std::string& label, std::uint32_t action, const Vector3d& corner,
-                                              int nx, int ny, double turn, double certainty = 0.8) {
+static std::vector<hf::AffordanceSample> grid(const std::string& label, std::uint32_t action,
+                                              const Vector3d& corner, int nx, int ny, double turn,
+                                              double certainty = 0.8) {
   std::vector<hf::AffordanceSample> out;
   const Eigen::Quaterniond down(Eigen::AngleAxisd(M_PI, Vector3d::UnitX()));
   for (int i = 0; i < nx; ++i)
     for (int j = 0; j < ny; ++j)
-      out.push_back({label, 0, certainty, {1},
+      out.push_back({label,
+                     0,
+                     certainty,
+                     {1},
                      {Pose3(down * Eigen::Quaterniond(Eigen::AngleAxisd(turn, Vector3d::UnitZ())),
                             corner + Vector3d(0.03 * i, 0.03 * j, 0.0))},
                      action});
@@ -300,8 +316,13 @@ TEST(Fusion, SamplesOfOneActionAreOneObservationFramedAtTheirCentroid) {
   const Eigen::Quaterniond r(Eigen::AngleAxisd(0.3, Vector3d::UnitY()));
   for (int k = 0; k < 6; ++k) {  // a bimanual family along a rail, its hands 40 cm apart
     const Vector3d along(0.09 * k, 0.0, 0.0);
-    samples.push_back({"Bi-G-Pr", 0, 0.8, {4, 4},
-                       {Pose3(r, Vector3d(0.3, 0.2, 1.0) + along), Pose3(r, Vector3d(0.3, -0.2, 1.0) + along)}, 3});
+    samples.push_back(
+        {"Bi-G-Pr",
+         0,
+         0.8,
+         {4, 4},
+         {Pose3(r, Vector3d(0.3, 0.2, 1.0) + along), Pose3(r, Vector3d(0.3, -0.2, 1.0) + along)},
+         3});
   }
   const Pose3 e(so3_exp(Vector3d(0.0, 0.3, 0.0)), Vector3d(0.5, 0.2, 0.9));
   samples.push_back({"G-Pr", 1, 0.7, {2}, {e}, 0});
@@ -343,7 +364,8 @@ TEST(Fusion, SamplesOfOneActionAreOneObservationFramedAtTheirCentroid) {
   std::vector<hf::AffordanceSample> mixed = grid("Sp", 1, corner, 2, 1, 0.0);
   mixed[1].label = "Ln";
   EXPECT_THROW(hf::observations_from_samples(mixed, Pose3(), obs), afford::InvalidInput);
-  EXPECT_THROW(hf::observations_from_samples({{"G-Pr", 0, 0.7, {1}, {}, 0}}, Pose3(), obs), afford::InvalidInput);
+  EXPECT_THROW(hf::observations_from_samples({{"G-Pr", 0, 0.7, {1}, {}, 0}}, Pose3(), obs),
+               afford::InvalidInput);
 }
 
 // A table top seen a little differently in each frame (the camera pans: a column fewer on one
@@ -355,7 +377,8 @@ TEST(Fusion, TracksARegionWhoseVisiblePartChangesAsOneHypothesis) {
   hf::Fusion fusion{hf::FusionParams{}};
   for (int f = 0; f < 8; ++f) {
     std::vector<hf::ActionObservation> obs;
-    hf::observations_from_samples(grid("Sp", 1, Vector3d(0.2 + 0.03 * f, -0.3, 0.75), 20, 20, 0.0), Pose3(), obs);
+    hf::observations_from_samples(grid("Sp", 1, Vector3d(0.2 + 0.03 * f, -0.3, 0.75), 20, 20, 0.0), Pose3(),
+                                  obs);
     ASSERT_EQ(obs.size(), 1u);
     const auto stats = fusion.step(f / 30.0, obs);
     EXPECT_EQ(stats.created, f == 0 ? 1u : 0u) << "frame " << f;
@@ -368,7 +391,8 @@ TEST(Fusion, TracksARegionWhoseVisiblePartChangesAsOneHypothesis) {
   const auto last = grid("Sp", 1, Vector3d(0.2 + 0.21, -0.3, 0.75), 20, 20, 0.0);
   for (const auto& sample : h.samples) {
     const Pose3 X_WE = h.X_WA() * sample.X_AE[0];
-    EXPECT_TRUE(std::any_of(last.begin(), last.end(), [&](const auto& l) { return l.X_FE[0].is_approx(X_WE, 1e-9); }))
+    EXPECT_TRUE(
+        std::any_of(last.begin(), last.end(), [&](const auto& l) { return l.X_FE[0].is_approx(X_WE, 1e-9); }))
         << "a sample at " << X_WE.translation().transpose() << " is not one of the last frame's";
   }
   // The mean lies within the region last seen.
@@ -392,7 +416,8 @@ TEST(Fusion, ARegionSeenOnceAndMissedIsAFragmentAndGoes) {
   };
   const auto fragment = grid("Sp", 1, Vector3d(0.0, 0.0, 0.75), 3, 3, 0.0);
   const auto steady = grid("Ln", 2, Vector3d(0.5, 0.0, 0.75), 3, 3, 0.0);
-  const std::vector<hf::AffordanceSample> single = {{"G-Pr", 0, 0.9, {3}, {at_pose(Vector3d(0.0, 0.5, 0.75))}, 0}};
+  const std::vector<hf::AffordanceSample> single = {
+      {"G-Pr", 0, 0.9, {3}, {at_pose(Vector3d(0.0, 0.5, 0.75))}, 0}};
   // Something else is seen near each of them in the frame they miss, so each should have been seen.
   const auto nearby = grid("Ps", 4, Vector3d(0.1, 0.1, 0.75), 2, 2, 0.0);
   const auto near_single = grid("Ps", 5, Vector3d(0.1, 0.55, 0.75), 2, 2, 0.0);
@@ -477,7 +502,8 @@ TEST(Snapshot, RestoresTheFusedStateExactly) {
     EXPECT_TRUE(y.filter.mean().rotation().coeffs().isApprox(x.filter.mean().rotation().coeffs(), 1e-14));
     EXPECT_TRUE(y.filter.covariance().isApprox(x.filter.covariance(), 1e-12));
     ASSERT_EQ(y.X_AE.size(), x.X_AE.size());
-    for (std::size_t k = 0; k < x.X_AE.size(); ++k) EXPECT_EQ(y.X_AE[k].translation(), x.X_AE[k].translation());
+    for (std::size_t k = 0; k < x.X_AE.size(); ++k)
+      EXPECT_EQ(y.X_AE[k].translation(), x.X_AE[k].translation());
     EXPECT_EQ(y.primitive_ids, x.primitive_ids);
     ASSERT_EQ(y.beliefs.size(), x.beliefs.size());
     for (std::size_t k = 0; k < x.beliefs.size(); ++k) {
@@ -501,7 +527,9 @@ TEST(Snapshot, RestoresTheFusedStateExactly) {
   ASSERT_EQ(restarted.hypotheses().size(), fusion.hypotheses().size());
   for (std::size_t i = 0; i < fusion.hypotheses().size(); ++i) {
     EXPECT_EQ(restarted.hypotheses()[i].id, fusion.hypotheses()[i].id);
-    EXPECT_LT((restarted.hypotheses()[i].X_WA().translation() - fusion.hypotheses()[i].X_WA().translation()).norm(), 1e-12);
+    EXPECT_LT(
+        (restarted.hypotheses()[i].X_WA().translation() - fusion.hypotheses()[i].X_WA().translation()).norm(),
+        1e-12);
     EXPECT_NEAR(restarted.hypotheses()[i].existence(), fusion.hypotheses()[i].existence(), 1e-12);
   }
   EXPECT_THROW(restarted.restore(s.hypotheses, 1), afford::InvalidInput);  // ids would repeat
@@ -510,7 +538,8 @@ TEST(Snapshot, RestoresTheFusedStateExactly) {
 
 TEST(Snapshot, CorruptTruncatedOrForeignFilesAreRefusedNamingWhy) {
   hf::Fusion fusion{hf::FusionParams{}};
-  fusion.step(0.0, {observation(Pose3()), observation(Pose3(Eigen::Quaterniond::Identity(), Vector3d(1, 0, 0)))});
+  fusion.step(0.0,
+              {observation(Pose3()), observation(Pose3(Eigen::Quaterniond::Identity(), Vector3d(1, 0, 0)))});
   const std::string path = snapshot_path("bad");
   hf::save_snapshot(fusion, path, 0.0);
   std::string bytes;
@@ -518,7 +547,9 @@ TEST(Snapshot, CorruptTruncatedOrForeignFilesAreRefusedNamingWhy) {
     std::ifstream in(path, std::ios::binary);
     bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
-  const auto write = [&](const std::string& b) { std::ofstream(path, std::ios::binary | std::ios::trunc) << b; };
+  const auto write = [&](const std::string& b) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << b;
+  };
   const auto load = [&] { hf::load_snapshot(path, 1e-3); };
   std::string flipped = bytes;
   flipped[bytes.size() / 2] ^= 0x10;
@@ -558,7 +589,7 @@ TEST(PatchHeuristics, FusionTableOneGraspablePushablePlacable) {
       patch(Vector3d(1, 0, 1), -0.5, 0.5, 0.003, 0.03),  // 3 flat 45 degrees: none
       patch({0, 0, 1}, -25, -20, 0.05, 0.2),             // 4 convex but too big for the hand
       patch({0, 0, -1}, -25, -20, 0.003, 0.03)};         // 5 convex facing down: not graspable
-  const hf::PatchHeuristicParams params;  // ARMAR-III's hand span, threshold 0.5
+  const hf::PatchHeuristicParams params;                 // ARMAR-III's hand span, threshold 0.5
   const Vector3d up = Vector3d::UnitZ();
   EXPECT_GT(hf::patch_affordances(patches[0], up, params).grasp, 0.99);
   EXPECT_LT(hf::patch_affordances(patches[0], up, params).place, 0.5);

@@ -4,10 +4,10 @@
 // fusing; patches become hypotheses at their Local Curvature Frame. And the message conversions.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -19,8 +19,8 @@
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
-#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "dds_test_support.hpp"
+#include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
 #include "test_support.hpp"
 
 namespace hf = afford::hypothesis_fusion;
@@ -39,8 +39,8 @@ struct Peer {
         camera(participant, "/afford/camera/pose", "state"),
         hypotheses(participant, "/afford/hypotheses", "state", inbox.callback()) {}
   bool matched() {
-    return affordances.matched_readers() > 0 && patches.matched_readers() > 0 && camera.matched_readers() > 0 &&
-           hypotheses.matched_writers() > 0;
+    return affordances.matched_readers() > 0 && patches.matched_readers() > 0 &&
+           camera.matched_readers() > 0 && hypotheses.matched_writers() > 0;
   }
   bool received_at_least(std::size_t n) { return inbox.at_least(n); }
   afford_msgs::msg::HypothesisArray last() { return inbox.last(); }
@@ -53,8 +53,8 @@ struct Peer {
 };
 
 // Appends an affordance at X_CE to `m`, its pose a new entry of the table; returns the affordance.
-afford_msgs::msg::Affordance& add_affordance(afford_msgs::msg::AffordanceArray& m, const std::string& label, const Pose3& X_CE,
-                                             double certainty) {
+afford_msgs::msg::Affordance& add_affordance(afford_msgs::msg::AffordanceArray& m, const std::string& label,
+                                             const Pose3& X_CE, double certainty) {
   afford_msgs::msg::Affordance a;
   a.label(label);
   a.certainty(certainty);
@@ -83,8 +83,9 @@ TEST(FusionNode, FusesAMovingCamerasObservationsIntoOneWorldHypothesisWithAStabl
     afford::dds::to_msg(X_WC, pose.pose());
     peer.camera.write(pose);
     // The node looks camera poses up by stamp: wait until this one has arrived.
-    ASSERT_TRUE(eventually([&] { return node.node().counter("camera_poses_received") >= std::uint64_t(f + 1); },
-                           std::chrono::seconds(60)))
+    ASSERT_TRUE(
+        eventually([&] { return node.node().counter("camera_poses_received") >= std::uint64_t(f + 1); },
+                   std::chrono::seconds(60)))
         << "the node received " << node.node().counter("camera_poses_received") << " of " << f + 1
         << " camera poses within 60 s";
     afford_msgs::msg::AffordanceArray m;
@@ -130,7 +131,8 @@ TEST(FusionNode, FusesAMovingCamerasObservationsIntoOneWorldHypothesisWithAStabl
   ASSERT_EQ(h.end_effector_poses().size(), 1u);
   // A single pose is an action of one sample: the hypothesis itself.
   ASSERT_EQ(h.samples().size(), 1u);
-  EXPECT_TRUE(afford::dds::from_msg(h.samples()[0].end_effector_poses().at(0)).is_approx(afford::dds::from_msg(h.end_effector_poses()[0]), 1e-12));
+  EXPECT_TRUE(afford::dds::from_msg(h.samples()[0].end_effector_poses().at(0))
+                  .is_approx(afford::dds::from_msg(h.end_effector_poses()[0]), 1e-12));
   EXPECT_DOUBLE_EQ(h.samples()[0].certainty(), 0.8);
   EXPECT_EQ(h.first_seen().sec(), 100);
   EXPECT_EQ(h.last_seen().sec(), 102);
@@ -167,7 +169,9 @@ TEST(FusionNode, PatchesBecomeHypothesesAtTheirLocalCurvatureFrame) {
   hf::FusionNode node(params, afford::test::loopback_node(142));
   std::thread worker([&] { node.run(); });
   Peer peer(142);
-  ASSERT_TRUE(eventually([&] { return peer.matched(); })) << peer.affordances.matched_readers() << peer.patches.matched_readers() << peer.camera.matched_readers() << peer.hypotheses.matched_writers();
+  ASSERT_TRUE(eventually([&] { return peer.matched(); }))
+      << peer.affordances.matched_readers() << peer.patches.matched_readers() << peer.camera.matched_readers()
+      << peer.hypotheses.matched_writers();
   afford_msgs::msg::SurfacePatchArray m;
   m.header().stamp().sec(9);
   m.header().frame_id("world");
@@ -224,8 +228,9 @@ TEST(FusionMessages, AffordancesDecodeAndBadOnesNameTheField) {
   EXPECT_EQ(ok.label, "G-Pr");
   ASSERT_EQ(ok.X_FE.size(), 1u);
   // A bimanual affordance on the one pose and a second one.
-  add_affordance(m, "Bi-G-Pr", Pose3(Eigen::Quaterniond::Identity(), Vector3d(0, 0.4, 0)), 0.5).pose_indices().insert(
-      m.affordances().back().pose_indices().begin(), 0u);
+  add_affordance(m, "Bi-G-Pr", Pose3(Eigen::Quaterniond::Identity(), Vector3d(0, 0.4, 0)), 0.5)
+      .pose_indices()
+      .insert(m.affordances().back().pose_indices().begin(), 0u);
   const auto pair = hf::from_msg(m.affordances()[1], afford::dds::AffordancePoses(m));
   ASSERT_EQ(pair.X_FE.size(), 2u);
   EXPECT_DOUBLE_EQ(pair.X_FE[1].translation().y(), 0.4);
@@ -272,7 +277,8 @@ TEST(FusionMessages, StampsConvertBothWays) {
 // it and publishes the same hypotheses before any new input; a corrupt snapshot is reported and
 // the node fuses from scratch.
 TEST(FusionNode, HypothesesSurviveARestartThroughTheSnapshot) {
-  const std::string file = ::testing::TempDir() + "/afford_fusion_node_" + std::to_string(::getpid()) + ".snapshot";
+  const std::string file =
+      ::testing::TempDir() + "/afford_fusion_node_" + std::to_string(::getpid()) + ".snapshot";
   std::filesystem::remove(file);
   hf::FusionNodeParams params;
   params.camera_pose = {0, 0, 0, 0, 0, 0, 1};  // the camera at the world origin

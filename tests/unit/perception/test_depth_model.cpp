@@ -41,7 +41,8 @@ TEST(DepthModel, LayerRangeGrowsQuadraticallyWithDepth) {
   for (double z : {0.5, 1.0, 2.0, 4.0}) {
     const std::int32_t i = model.layer(z);
     const double zi = model.depth(i);
-    EXPECT_NEAR(model.layer_range(i), 2.0 * zi * zi * model.inverse_depth_step(), 1e-3 * model.layer_range(i)) << z;
+    EXPECT_NEAR(model.layer_range(i), 2.0 * zi * zi * model.inverse_depth_step(), 1e-3 * model.layer_range(i))
+        << z;
   }
   EXPECT_GT(model.layer_range(model.layer(4.0)), 10 * model.layer_range(model.layer(1.0)));
 }
@@ -61,7 +62,8 @@ TEST(DepthModel, FitRecoversTheLatticeFromRoundedDepths) {
   const double step = 1.0 / (580.0 * 0.075 * 8.0);
   const DepthModel truth = DepthModel::from_step(0.5, 4.0, step);
   std::vector<double> observed;
-  for (std::int32_t i = 0; i <= truth.max_layer(); ++i) observed.push_back(std::round(truth.depth(i) * 1000.0) / 1000.0);
+  for (std::int32_t i = 0; i <= truth.max_layer(); ++i)
+    observed.push_back(std::round(truth.depth(i) * 1000.0) / 1000.0);
   const DepthModel fitted = DepthModel::fit(observed, 0.001, 0.5, 4.0);
   EXPECT_NEAR(fitted.inverse_depth_step(), step, 1e-3 * step);
   for (double z : observed) {
@@ -77,7 +79,8 @@ TEST(DepthModel, FitRecoversTheLatticeFromRoundedDepths) {
 TEST(TemporalFusion, RejectsVanishingAndDeviatingPixels) {
   const DepthModel model;
   const std::int32_t i = model.layer(1.0);
-  const float on = float(model.depth(i)), plus2 = float(model.depth(i + 2)), plus3 = float(model.depth(i + 3));
+  const float on = float(model.depth(i)), plus2 = float(model.depth(i + 2)),
+              plus3 = float(model.depth(i + 3));
   const float nan = std::nanf("");
   // Pixels: steady, within two layers, three layers apart, flickering, never measured.
   const std::vector<float> a{on, on, on, on, nan};

@@ -32,7 +32,8 @@ std::vector<std::vector<float>> load_frames(int& width, int& height) {
     height = raw.rows;
     std::vector<float> z(std::size_t(raw.rows) * raw.cols);
     for (int v = 0; v < raw.rows; ++v) {
-      for (int u = 0; u < raw.cols; ++u) z[std::size_t(v) * raw.cols + u] = raw.at<std::uint16_t>(v, u) * 0.001f;
+      for (int u = 0; u < raw.cols; ++u)
+        z[std::size_t(v) * raw.cols + u] = raw.at<std::uint16_t>(v, u) * 0.001f;
     }
     frames.push_back(std::move(z));
   }
@@ -57,8 +58,8 @@ DepthModel fit_to(const std::set<int>& distinct_mm) {
   return DepthModel::fit(depths, 0.001, 0.315, 9.870, DepthModel::Quantization::Truncate);
 }
 
-#define REQUIRE_GRABBER_DATA()                                                                      \
-  if (!fs::exists(grabber_dir())) {                                                                 \
+#define REQUIRE_GRABBER_DATA()                                                                     \
+  if (!fs::exists(grabber_dir())) {                                                                \
     GTEST_SKIP() << "real data not found at " << grabber_dir() << " (set AFFORD_DATA_DIR to run)"; \
   }
 
@@ -128,7 +129,8 @@ TEST(DepthModelRealData, TemporalFusionOfThreeConsecutiveFrames) {
     ASSERT_LE(std::abs(a - b), model.depth(near_layer + 3) - model.depth(near_layer) + 1e-6) << i;
   }
   fusion.fuse({&frames[0], &frames[1], &frames[2]}, w, h, result);
-  EXPECT_EQ(result.kept + result.rejected_vanished + result.rejected_deviation + result.never_measured, total);
+  EXPECT_EQ(result.kept + result.rejected_vanished + result.rejected_deviation + result.never_measured,
+            total);
   EXPECT_LT(result.kept, second_pair.kept);
   // Fused depths lie within the range of their three measurements.
   for (std::size_t i = 0; i < total; ++i) {
@@ -138,8 +140,9 @@ TEST(DepthModelRealData, TemporalFusionOfThreeConsecutiveFrames) {
     ASSERT_GE(result.depth[i], lo - 1e-6f);
     ASSERT_LE(result.depth[i], hi + 1e-6f);
   }
-  std::printf("temporal fusion of the grabber frames: pair 1 kept %zu, pair 2 kept %zu; all three: kept %zu, "
-              "vanished %zu, deviation %zu, never measured %zu (of %zu)\n",
-              first_pair.kept, second_pair.kept, result.kept, result.rejected_vanished, result.rejected_deviation,
-              result.never_measured, total);
+  std::printf(
+      "temporal fusion of the grabber frames: pair 1 kept %zu, pair 2 kept %zu; all three: kept %zu, "
+      "vanished %zu, deviation %zu, never measured %zu (of %zu)\n",
+      first_pair.kept, second_pair.kept, result.kept, result.rejected_vanished, result.rejected_deviation,
+      result.never_measured, total);
 }

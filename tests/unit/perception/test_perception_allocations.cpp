@@ -68,7 +68,8 @@ StageCounts steady_state_allocations(PerceptionPipeline& pipeline, const afford:
   EXPECT_FALSE(frame.primitives.empty());
   StageCounts counts;
   // Every stage name exists before the counted frame, so the map allocates nothing during it.
-  for (const char* stage : {"planes", "surface", "curved", "describe", "patches", "finalize"}) counts.per_stage[stage] = 0;
+  for (const char* stage : {"planes", "surface", "curved", "describe", "patches", "finalize"})
+    counts.per_stage[stage] = 0;
   pipeline.set_stage_observer(&StageCounts::observe, &counts);
   const long before = g_allocations.load();
   counts.last = before;
@@ -79,10 +80,12 @@ StageCounts steady_state_allocations(PerceptionPipeline& pipeline, const afford:
 
 void expect_own_stages_allocate_nothing(const StageCounts& counts) {
   for (const char* stage : {"planes", "surface", "patches", "finalize"}) {
-    EXPECT_EQ(counts.per_stage.at(stage), 0) << stage << " allocated; allocations per stage:" << counts.describe();
+    EXPECT_EQ(counts.per_stage.at(stage), 0)
+        << stage << " allocated; allocations per stage:" << counts.describe();
   }
   for (const char* stage : {"curved", "describe"}) {
-    ::testing::Test::RecordProperty(std::string("allocations_") + stage, std::to_string(counts.per_stage.at(stage)));
+    ::testing::Test::RecordProperty(std::string("allocations_") + stage,
+                                    std::to_string(counts.per_stage.at(stage)));
   }
 }
 

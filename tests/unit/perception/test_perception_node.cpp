@@ -17,11 +17,11 @@
 #include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
+#include "dds_test_support.hpp"
 #include "octomap_msgs/msg/OctomapPubSubTypes.h"
 #include "sensor_msgs/msg/PointCloud2PubSubTypes.h"
-#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
-#include "dds_test_support.hpp"
 #include "test_support.hpp"
+#include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 
 namespace perception = afford::perception;
 namespace scene_source = afford::scene_source;
@@ -54,8 +54,8 @@ TEST(PerceptionNode, PublishesPrimitivesPatchesAndOccupancyAndSurvivesBadClouds)
   perception::PerceptionParams params;
   const auto X_WC = source.X_WC();
   const auto q = X_WC.rotation();
-  params.camera_pose = {X_WC.translation().x(), X_WC.translation().y(), X_WC.translation().z(), q.x(), q.y(), q.z(),
-                        q.w()};
+  params.camera_pose = {
+      X_WC.translation().x(), X_WC.translation().y(), X_WC.translation().z(), q.x(), q.y(), q.z(), q.w()};
   params.up = {0, 0, 1};
   params.occupancy_every = 1;
   afford::dds::NodeOptions node_options;
@@ -66,7 +66,8 @@ TEST(PerceptionNode, PublishesPrimitivesPatchesAndOccupancyAndSurvivesBadClouds)
 
   afford::dds::Participant peer(participant_options());
   Received got;
-  afford::dds::Writer<sensor_msgs::msg::PointCloud2PubSubType> points(peer, "/afford/camera/points", "sensor_stream");
+  afford::dds::Writer<sensor_msgs::msg::PointCloud2PubSubType> points(peer, "/afford/camera/points",
+                                                                      "sensor_stream");
   afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(
       peer, "/afford/primitives", "state", [&](afford_msgs::msg::PrimitiveArray& m, const auto&) {
         std::lock_guard<std::mutex> lock(got.mutex);
@@ -167,7 +168,8 @@ TEST(PerceptionNode, PublishesPrimitivesPatchesAndOccupancyAndSurvivesBadClouds)
       for (std::uint32_t c = 0; c < extreme.width(); ++c) {
         for (std::uint32_t o : offsets) {
           const float v = values[(k++ / 7) % 5];
-          std::memcpy(extreme.data().data() + std::size_t(r) * extreme.row_step() + std::size_t(c) * extreme.point_step() + o,
+          std::memcpy(extreme.data().data() + std::size_t(r) * extreme.row_step() +
+                          std::size_t(c) * extreme.point_step() + o,
                       &v, sizeof(v));
         }
       }
@@ -203,7 +205,8 @@ TEST(PerceptionNode, TakesTheCameraPoseFromTfAtTheCloudsStamp) {
   const auto frame = source.frame(0);
   const geometry::Pose3 X_WC = source.X_WC();
   // world -> base_footprint moving (/tf), base_footprint -> camera_optical fixed (/tf_static).
-  const geometry::Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())), {0.3, -0.2, 0.0});
+  const geometry::Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ())),
+                             {0.3, -0.2, 0.0});
   const geometry::Pose3 X_BC = X_WB.inverse() * X_WC;
 
   perception::PerceptionParams params;
@@ -214,8 +217,10 @@ TEST(PerceptionNode, TakesTheCameraPoseFromTfAtTheCloudsStamp) {
   perception::PerceptionNode node(params, afford::test::loopback_node(kDomain, 0.2));
   std::thread worker([&] { node.run(); });
   afford::dds::Participant peer(afford::test::loopback_participant(kDomain));
-  afford::dds::Writer<sensor_msgs::msg::PointCloud2PubSubType> points(peer, "/afford/camera/points", "sensor_stream");
-  afford::dds::Writer<tf2_msgs::msg::TFMessagePubSubType> tf(peer, "/tf", "tf"), tf_static(peer, "/tf_static", "tf_static");
+  afford::dds::Writer<sensor_msgs::msg::PointCloud2PubSubType> points(peer, "/afford/camera/points",
+                                                                      "sensor_stream");
+  afford::dds::Writer<tf2_msgs::msg::TFMessagePubSubType> tf(peer, "/tf", "tf"),
+      tf_static(peer, "/tf_static", "tf_static");
   Received got;
   afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(
       peer, "/afford/primitives", "state", [&](afford_msgs::msg::PrimitiveArray& m, const auto&) {
@@ -254,8 +259,9 @@ TEST(PerceptionNode, TakesTheCameraPoseFromTfAtTheCloudsStamp) {
         },
         120s);
   };
-  ASSERT_TRUE(exchange(100, "world")) << "waited for the primitives of the cloud stamped 100 s in the world frame "
-                                         "(for /tf to reach the node)";
+  ASSERT_TRUE(exchange(100, "world"))
+      << "waited for the primitives of the cloud stamped 100 s in the world frame "
+         "(for /tf to reach the node)";
   {
     std::lock_guard<std::mutex> lock(got.mutex);
     const auto& a = got.primitives[100];

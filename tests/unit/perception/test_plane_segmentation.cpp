@@ -36,7 +36,8 @@ std::vector<std::uint32_t> labels_of(const afford::cloud::Cloud& cloud) {
 
 std::vector<DetectedPrimitive> as_detected(const PlaneSegmentation& s) {
   std::vector<DetectedPrimitive> out;
-  for (const auto& plane : s.planes) out.push_back({DetectedPrimitive::Type::Plane, plane.pixels, plane.normal, 0.0});
+  for (const auto& plane : s.planes)
+    out.push_back({DetectedPrimitive::Type::Plane, plane.pixels, plane.normal, 0.0});
   return out;
 }
 
@@ -70,7 +71,8 @@ TEST(PlaneSegmentation, TablePlaneMatchesTheSceneGeometry) {
   for (const auto& plane : s.planes) {
     std::size_t on = 0;
     for (auto i : plane.pixels) on += truth[i] == 24;
-    if (on * 2 > plane.pixels.size() && (table == nullptr || plane.pixels.size() > table->pixels.size())) table = &plane;
+    if (on * 2 > plane.pixels.size() && (table == nullptr || plane.pixels.size() > table->pixels.size()))
+      table = &plane;
   }
   ASSERT_NE(table, nullptr);
   // Noise sigma ~3 mm at 1.4 m averaged over ~80000 points: the normal is good to far below 0.1 deg.
@@ -113,7 +115,8 @@ TEST(PlaneSegmentation, AFarWallIsOnePlane) {
   PlaneSegmenter().segment(cloud, s);
   const auto truth = labels_of(cloud);
   std::size_t wall_pixels = 0;
-  for (std::size_t i = 0; i < truth.size(); ++i) wall_pixels += truth[i] == 21 && std::isfinite(cloud.points[i].z);
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    wall_pixels += truth[i] == 21 && std::isfinite(cloud.points[i].z);
   ASSERT_GT(wall_pixels, 100000u);
   std::size_t pieces = 0, largest = 0;
   for (const auto& plane : s.planes) {
@@ -144,8 +147,9 @@ TEST(Evaluation, PurityCoverageAndTableError) {
     p.z = i < 600 ? 1.0f : 0.8f;
     truth[i] = i < 600 ? 1 : 2;
   }
-  DetectedPrimitive plane{DetectedPrimitive::Type::Plane, {}, Eigen::Vector3d(0, std::sin(0.01), std::cos(0.01)), 0};
-  for (std::uint32_t i = 0; i < 550; ++i) plane.pixels.push_back(i);  // 550 table points ...
+  DetectedPrimitive plane{
+      DetectedPrimitive::Type::Plane, {}, Eigen::Vector3d(0, std::sin(0.01), std::cos(0.01)), 0};
+  for (std::uint32_t i = 0; i < 550; ++i) plane.pixels.push_back(i);    // 550 table points ...
   for (std::uint32_t i = 600; i < 650; ++i) plane.pixels.push_back(i);  // ... and 50 of the object
   const FrameScore score = score_frame(cloud, truth, {plane}, 1);
   ASSERT_EQ(score.purities.size(), 1u);
@@ -188,12 +192,14 @@ TEST(CurvedPrimitives, CansOfTheTableSceneAreCylindersOfTheirRadius) {
   afford::perception::CurvedPrimitiveFinder().find(cloud, planes, curved);
   const auto truth = labels_of(cloud);
   // can_small (object 9, side = label 90): r = 33 mm; can_large (object 10, label 100): r = 45 mm.
-  for (const auto& [label, radius] : std::vector<std::pair<std::uint32_t, double>>{{90, 0.033}, {100, 0.045}}) {
+  for (const auto& [label, radius] :
+       std::vector<std::pair<std::uint32_t, double>>{{90, 0.033}, {100, 0.045}}) {
     const afford::perception::CurvedPrimitive* match = nullptr;
     for (const auto& c : curved) {
       std::size_t on = 0;
       for (auto i : c.pixels) on += truth[i] == label;
-      if (c.type == afford::perception::CurvedPrimitive::Type::Cylinder && 2 * on > c.pixels.size()) match = &c;
+      if (c.type == afford::perception::CurvedPrimitive::Type::Cylinder && 2 * on > c.pixels.size())
+        match = &c;
     }
     ASSERT_NE(match, nullptr) << "no cylinder on label " << label;
     // The target for the radius error is 5 mm; a partial view with 2-3 mm depth noise.
@@ -238,10 +244,12 @@ afford::cloud::Cloud crease_and_can(std::uint64_t seed) {
         const double t = n.dot(edge) / n.dot(ray);
         const Eigen::Vector3d x = t * ray;
         const double along = (x - edge).dot(d);
-        if (t > 0 && along >= 0.0 && along <= 0.05 && std::abs(x.y()) <= half_height) best = std::min(best, t);
+        if (t > 0 && along >= 0.0 && along <= 0.05 && std::abs(x.y()) <= half_height)
+          best = std::min(best, t);
       }
       // The can: (t ray - can) across y has length r.
-      const double a = ray.x() * ray.x() + ray.z() * ray.z(), b = -2.0 * (ray.x() * can.x() + ray.z() * can.z()),
+      const double a = ray.x() * ray.x() + ray.z() * ray.z(),
+                   b = -2.0 * (ray.x() * can.x() + ray.z() * can.z()),
                    k = can.x() * can.x() + can.z() * can.z() - r * r, disc = b * b - 4 * a * k;
       if (disc >= 0.0) {
         const double t = (-b - std::sqrt(disc)) / (2 * a);
@@ -285,7 +293,8 @@ TEST(CurvedPrimitives, ABoxEdgeIsNoCylinderACanBesideItIs) {
     const auto cylinders = cylinders_of(cloud, CurvedPrimitiveParams{}.max_crease_ratio);
     int cans = 0;
     for (const auto& c : cylinders) {
-      EXPECT_GT(c.point.x(), 0.0) << "seed " << seed << ": a cylinder of radius " << c.radius << " on the box's edge";
+      EXPECT_GT(c.point.x(), 0.0) << "seed " << seed << ": a cylinder of radius " << c.radius
+                                  << " on the box's edge";
       if (c.point.x() > 0.0) {
         ++cans;
         EXPECT_NEAR(c.radius, 0.03, 0.005) << "seed " << seed;

@@ -54,7 +54,8 @@ double median(std::vector<double> v) {
 
 // Valid samples on `object` that face the camera (|cos| > 0.5: away from the silhouette, where
 // the neighbourhood is one-sided).
-std::vector<const SurfacePoint*> facing_samples(const SurfaceGeometry& g, const Rendered& r, std::uint32_t object) {
+std::vector<const SurfacePoint*> facing_samples(const SurfaceGeometry& g, const Rendered& r,
+                                                std::uint32_t object) {
   std::vector<const SurfacePoint*> out;
   for (std::size_t k = 0; k < g.points.size(); ++k) {
     const auto& s = g.points[k];
@@ -80,7 +81,8 @@ TEST(SurfaceGeometry, SphereHasBothPrincipalCurvaturesMinusOneOverR) {
   SurfaceGeometry g;
   SurfaceEstimator(params).estimate(rendered.cloud, g);
   std::vector<double> kmin, kmax;
-  for (const auto* s : facing_samples(g, rendered, 1)) kmin.push_back(s->kappa_min), kmax.push_back(s->kappa_max);
+  for (const auto* s : facing_samples(g, rendered, 1))
+    kmin.push_back(s->kappa_min), kmax.push_back(s->kappa_max);
   ASSERT_GT(kmin.size(), 100u);
   EXPECT_NEAR(median(kmin), -1.0 / r, 0.1 / r);
   EXPECT_NEAR(median(kmax), -1.0 / r, 0.1 / r);
@@ -177,7 +179,8 @@ Scene plates_scene() {
   Scene scene;
   scene.shapes.push_back(shape(Shape::Kind::Box, at({0.3, 0, 0}), {0.01, 1.2, 1.0}, 1));
   // Cylinder axes along world x (towards the camera): its face is a disc.
-  const Pose3 disc(afford::geometry::rotation_from_z_and_x_hint(Vector3d::UnitX(), Vector3d::UnitY()), {0, -0.3, 0});
+  const Pose3 disc(afford::geometry::rotation_from_z_and_x_hint(Vector3d::UnitX(), Vector3d::UnitY()),
+                   {0, -0.3, 0});
   scene.shapes.push_back(shape(Shape::Kind::Cylinder, disc, {0.15, 0.15, 0.02}, 2));
   // The square's face 10 cm behind the disc's: not coplanar, so not merged with it.
   scene.shapes.push_back(shape(Shape::Kind::Box, at({0.1, 0.3, 0}), {0.02, 0.14, 0.14}, 3));
@@ -248,7 +251,8 @@ TEST(Primitives, BoundaryIsACounterClockwisePolygonOnThePlane) {
   EXPECT_NEAR(area, square->area, 0.1 * square->area);
   // World frame: the plane parameters agree with the pose.
   EXPECT_NEAR(n.dot(square->pose.translation()) + d, 0.0, 1e-9);
-  EXPECT_NEAR(Vector3d(square->parameters[0], square->parameters[1], square->parameters[2]).dot(n), 1.0, 1e-9);
+  EXPECT_NEAR(Vector3d(square->parameters[0], square->parameters[1], square->parameters[2]).dot(n), 1.0,
+              1e-9);
 }
 
 // The synthetic table scene with IMU gravity: the table top is found in the world frame, its
@@ -279,7 +283,8 @@ TEST(Primitives, TableTopIsUpInTheWorldFrame) {
   EXPECT_NEAR(top->up.dot(Vector3d::UnitZ()), 1.0, 1e-4);
   bool vertical = false;
   for (const auto& p : frame.primitives) {
-    if (p.type == Primitive::Type::Plane && std::abs(up_angle(p) - M_PI / 2) < 5.0 * M_PI / 180.0) vertical = true;
+    if (p.type == Primitive::Type::Plane && std::abs(up_angle(p) - M_PI / 2) < 5.0 * M_PI / 180.0)
+      vertical = true;
   }
   EXPECT_TRUE(vertical);  // the box on the table shows a vertical face
 }
@@ -346,7 +351,9 @@ TEST(Primitives, AFloorSeenAtAGrazingAngleHasNoFreeEdgeWhereItGoesOn) {
   pipeline.process(cloud, std::nullopt, *frame_in.X_WC, frame);
   const Primitive* floor = nullptr;
   for (const auto& p : frame.primitives) {
-    if (p.type != Primitive::Type::Plane || p.normal().z() < 0.98 || std::abs(p.pose.translation().z()) > 0.05) continue;
+    if (p.type != Primitive::Type::Plane || p.normal().z() < 0.98 ||
+        std::abs(p.pose.translation().z()) > 0.05)
+      continue;
     if (floor == nullptr || p.area > floor->area) floor = &p;
   }
   ASSERT_NE(floor, nullptr) << "no level plane at the floor's height";
@@ -401,13 +408,22 @@ TEST(Primitives, AValveWheelOfThinPartsIsOneRing) {
     from_params.camera_position = view.camera;
     afford::scene_source::FrameSource from(from_params);
     for (std::uint64_t k = 0; k < view.frames; ++k) {
-      SCOPED_TRACE("camera " + (view.camera.empty() ? std::string("of the scene") : std::to_string(view.camera[0]) + " " + std::to_string(view.camera[1]) + " " + std::to_string(view.camera[2])) + ", frame " + std::to_string(k));
+      SCOPED_TRACE("camera " +
+                   (view.camera.empty()
+                        ? std::string("of the scene")
+                        : std::to_string(view.camera[0]) + " " + std::to_string(view.camera[1]) + " " +
+                              std::to_string(view.camera[2])) +
+                   ", frame " + std::to_string(k));
       pipeline.process(afford::cloud::decode(from.frame(k).cloud), std::nullopt, from.X_WC(), frame);
       ASSERT_EQ(count_rings(frame), 1);
-      const Primitive& ring = *std::find_if(frame.primitives.begin(), frame.primitives.end(),
-                                            [](const Primitive& p) { return p.type == Primitive::Type::Torus; });
+      const Primitive& ring =
+          *std::find_if(frame.primitives.begin(), frame.primitives.end(),
+                        [](const Primitive& p) { return p.type == Primitive::Type::Torus; });
       ASSERT_EQ(ring.parameters.size(), 8u);
-      EXPECT_LT((Vector3d(ring.parameters[0], ring.parameters[1], ring.parameters[2]) - Vector3d(1.05, 0.0, 1.2)).norm(), 0.01);
+      EXPECT_LT(
+          (Vector3d(ring.parameters[0], ring.parameters[1], ring.parameters[2]) - Vector3d(1.05, 0.0, 1.2))
+              .norm(),
+          0.01);
       EXPECT_GT(-ring.parameters[3], std::cos(5.0 * M_PI / 180.0)) << "the axis, towards the camera";
       EXPECT_NEAR(ring.parameters[6], 0.18, 0.005);
       EXPECT_NEAR(ring.parameters[7], 0.015, 0.003);
@@ -432,7 +448,8 @@ TEST(Primitives, AValveWheelOfThinPartsIsOneRing) {
     afford::scene_source::SceneSourceParams other;
     other.scene = name;
     afford::scene_source::FrameSource other_source(other);
-    pipeline.process(afford::cloud::decode(other_source.frame(0).cloud), std::nullopt, other_source.X_WC(), frame);
+    pipeline.process(afford::cloud::decode(other_source.frame(0).cloud), std::nullopt, other_source.X_WC(),
+                     frame);
     EXPECT_EQ(count_rings(frame), 0) << name;
   }
 }
@@ -443,7 +460,8 @@ TEST(Primitives, UpVectorPrecedenceImuThenConfiguredThenSupportPlane) {
   floor.type = Primitive::Type::Plane;
   floor.area = 2.0;
   const Vector3d up_C = X_WC.rotation().conjugate() * Vector3d::UnitZ();
-  floor.pose = Pose3(afford::geometry::rotation_from_z_and_x_hint(up_C, Vector3d::UnitX()), Vector3d(0, 0, 2));
+  floor.pose =
+      Pose3(afford::geometry::rotation_from_z_and_x_hint(up_C, Vector3d::UnitX()), Vector3d(0, 0, 2));
   Vector3d u;
   EXPECT_EQ(choose_up(Vector3d(0, -9.81, 0), Vector3d::UnitZ(), X_WC, {floor}, u), UpSource::Imu);
   EXPECT_TRUE(u.isApprox(-Vector3d::UnitY()));
@@ -516,7 +534,8 @@ TEST(SurfacePatches, LocalCurvatureFramesFollowTheSurface) {
     const std::uint32_t pixel_object = [&] {
       // The object under the centroid's pixel.
       const double f = 580.0;
-      const int u = int(std::lround(f * c_C.x() / c_C.z() + 319.5)), v = int(std::lround(f * c_C.y() / c_C.z() + 239.5));
+      const int u = int(std::lround(f * c_C.x() / c_C.z() + 319.5)),
+                v = int(std::lround(f * c_C.y() / c_C.z() + 239.5));
       if (u < 0 || v < 0 || u >= 640 || v >= 480) return 0u;
       return r.object[std::size_t(v) * 640 + u];
     }();
@@ -639,7 +658,8 @@ TEST(Primitives, BallIsASphere) {
   ASSERT_NE(ball, nullptr);
   ASSERT_EQ(ball->type, Primitive::Type::Sphere);
   EXPECT_NEAR(ball->parameters[3], 0.07, 0.007);  // 10 %: RANSAC band 8 mm over a cap
-  EXPECT_TRUE(Vector3d(ball->parameters[0], ball->parameters[1], ball->parameters[2]).isApprox(Vector3d(0, 0, 0.07), 0.1));
+  EXPECT_TRUE(Vector3d(ball->parameters[0], ball->parameters[1], ball->parameters[2])
+                  .isApprox(Vector3d(0, 0, 0.07), 0.1));
   EXPECT_GT(ball->spherical, 0.8);
   EXPECT_EQ(ball->cylindrical, 0.0);
 }
@@ -657,15 +677,17 @@ TEST(Primitives, APackOfBottlesIsNoBall) {
   scene.shapes.push_back(shape(Shape::Kind::Cylinder, at({0, 0, half}), {r, r, half}, id++));
   for (int k = 0; k < 6; ++k) {
     const double a = k * M_PI / 3;
-    scene.shapes.push_back(
-        shape(Shape::Kind::Cylinder, at({2 * r * std::cos(a), 2 * r * std::sin(a), half}), {r, r, half}, id++));
+    scene.shapes.push_back(shape(Shape::Kind::Cylinder, at({2 * r * std::cos(a), 2 * r * std::sin(a), half}),
+                                 {r, r, half}, id++));
   }
   PerceptionParams params;
   params.up = {0, 0, 1};
   PerceptionPipeline pipeline(params);
   PerceptionFrame frame;
-  for (const Vector3d& camera : {Vector3d(-0.8, 0, 0.6), Vector3d(-0.5, -0.3, 0.9), Vector3d(-0.2, 0.1, 1.0)}) {
-    SCOPED_TRACE("camera at " + std::to_string(camera.x()) + " " + std::to_string(camera.y()) + " " + std::to_string(camera.z()));
+  for (const Vector3d& camera :
+       {Vector3d(-0.8, 0, 0.6), Vector3d(-0.5, -0.3, 0.9), Vector3d(-0.2, 0.1, 1.0)}) {
+    SCOPED_TRACE("camera at " + std::to_string(camera.x()) + " " + std::to_string(camera.y()) + " " +
+                 std::to_string(camera.z()));
     const auto rendered = render(scene, camera, {0, 0, 0.15}, true);
     pipeline.process(rendered.cloud, std::nullopt, rendered.X_WC, frame);
     std::size_t bottles = 0;
@@ -697,8 +719,8 @@ TEST(PerceptionPipeline, ReleasedBuffersGoAndTheNextFrameIsTheSame) {
     sensor.height *= scale;
     sensor.intrinsics = {sensor.intrinsics.fx * scale, sensor.intrinsics.fy * scale, (sensor.width - 1) / 2.0,
                          (sensor.height - 1) / 2.0};
-    return afford::cloud::decode(
-        afford::scene_source::simulate_sensor(afford::scene_source::render_exact(scene, X_WC, sensor), sensor, 7, 0));
+    return afford::cloud::decode(afford::scene_source::simulate_sensor(
+        afford::scene_source::render_exact(scene, X_WC, sensor), sensor, 7, 0));
   };
   const auto usual = capture(1), outsized = capture(2);
   PerceptionPipeline pipeline;
@@ -710,7 +732,8 @@ TEST(PerceptionPipeline, ReleasedBuffersGoAndTheNextFrameIsTheSame) {
   EXPECT_GE(usual_bytes, 640u * 480u * 8u);
   pipeline.process(outsized, std::nullopt, X_WC, big);
   ASSERT_TRUE(big.rejected.empty()) << big.rejected;
-  EXPECT_GE(pipeline.retained_bytes(), 3 * usual_bytes) << "four times the pixels: about four times the buffers";
+  EXPECT_GE(pipeline.retained_bytes(), 3 * usual_bytes)
+      << "four times the pixels: about four times the buffers";
   pipeline.release_buffers();
   EXPECT_EQ(pipeline.retained_bytes(), 0u);
   pipeline.process(usual, std::nullopt, X_WC, after);
@@ -747,8 +770,8 @@ TEST(PerceptionPipeline, AnUnorganizedCloudIsOrganizedAndPerceived) {
         p.normal().z() > std::cos(2.0 * M_PI / 180.0))
       top = &p;
   }
-  ASSERT_NE(top, nullptr) << "no level table top at 0.75 m among " << frame.primitives.size() << " primitives ("
-                          << frame.organized << ")";
+  ASSERT_NE(top, nullptr) << "no level table top at 0.75 m among " << frame.primitives.size()
+                          << " primitives (" << frame.organized << ")";
   // Its area as in the organized frame's (within 15 %: pixels lost to the z-buffer and holes).
   PerceptionFrame reference;
   pipeline.process(organized, frame_in.linear_acceleration_C, source.X_WC(), reference);

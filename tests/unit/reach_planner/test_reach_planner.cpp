@@ -78,8 +78,8 @@ Reachable reachable_targets(const rp::ReachPlanner& planner, const rp::ObstacleS
   std::mt19937_64 rng(seed);
   const Isometry3d X_WB = Isometry3d::Identity();
   std::vector<int> joints;
-  for (const auto& name : {"l_shoulder_pitch", "l_shoulder_roll", "l_elbow", "r_shoulder_pitch", "r_shoulder_roll",
-                           "r_elbow", "torso_pitch"})
+  for (const auto& name : {"l_shoulder_pitch", "l_shoulder_roll", "l_elbow", "r_shoulder_pitch",
+                           "r_shoulder_roll", "r_elbow", "torso_pitch"})
     joints.push_back(model.joint_index(name));
   afford::reach_planner::Contact none;
   rp::CollisionChecker checker(planner.model_ptr(), X_WB * planner.root_pose_in_base(), scene,
@@ -116,7 +116,8 @@ std::shared_ptr<rp::ReachPlanner> make_planner(rp::ReachPlannerParams params = {
   return std::make_shared<rp::ReachPlanner>(afford::test::humanoid(), params);
 }
 
-void expect_on_targets(const rp::ReachPlanner& planner, const rp::ReachResult& result, const rp::ReachProblem& problem) {
+void expect_on_targets(const rp::ReachPlanner& planner, const rp::ReachResult& result,
+                       const rp::ReachProblem& problem) {
   const Eigen::VectorXd q = result.configuration(result.trajectory.positions.size() - 1);
   for (const auto& t : problem.targets) {
     const Isometry3d X = planner.tool_pose(t.end_effector, q, Isometry3d::Identity());
@@ -132,8 +133,8 @@ void expect_on_targets(const rp::ReachPlanner& planner, const rp::ReachResult& r
 
 // Peak |v| / (s v_max) and |a| / (s a_max) over the trajectory, sampled every 0.1 ms, and the
 // acceleration checked against the velocity's finite difference.
-std::pair<double, double> peak_ratios(const rp::TimedPath& timed, const Eigen::VectorXd& vmax, const Eigen::VectorXd& amax,
-                                      double scale) {
+std::pair<double, double> peak_ratios(const rp::TimedPath& timed, const Eigen::VectorXd& vmax,
+                                      const Eigen::VectorXd& amax, double scale) {
   double peak_v = 0.0, peak_a = 0.0;
   Eigen::VectorXd q, v, a, q2, v2;
   constexpr double dt = 1e-4;
@@ -148,7 +149,9 @@ std::pair<double, double> peak_ratios(const rp::TimedPath& timed, const Eigen::V
     if (next != timed.times.end() && t + dt < *next) {
       Eigen::VectorXd a2;
       rp::evaluate(timed, t + dt, q2, v2, a2);
-      EXPECT_LT(((v2 - v) / dt - 0.5 * (a + a2)).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + a.cwiseAbs().maxCoeff())) << t;
+      EXPECT_LT(((v2 - v) / dt - 0.5 * (a + a2)).cwiseAbs().maxCoeff(),
+                1e-6 * (1.0 + a.cwiseAbs().maxCoeff()))
+          << t;
     }
   }
   return {peak_v, peak_a};
@@ -212,7 +215,8 @@ TEST(ReachPlanner, PlansACollisionFreeReachThatEndsOnTheTarget) {
     const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
     ASSERT_EQ(result.status, rp::PlanStatus::Success) << result.reason;
     EXPECT_EQ(result.joint_names.size(), 9u);  // torso 2 + arm 7
-    EXPECT_FALSE(planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
+    EXPECT_FALSE(
+        planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
     expect_on_targets(*planner, result, problem);
     // The approach ends at the grasp from the pre-grasp, 10 cm back.
     const Eigen::VectorXd q_pre = result.configuration(result.approach_start);
@@ -231,8 +235,8 @@ TEST(ObstaclePrimitive, APerceivedPrimitiveKeepsItsShapeAsAnObstacle) {
   ring.type = afford::domain::Primitive::Type::Torus;
   ring.parameters = {1.0, 0.2, 1.1, 1, 0, 0, 0.18, 0.015};  // centre, axis, R, r
   // The frame's origin is where perception put it; the obstacle sits at the parameters' centre.
-  ring.pose = afford::geometry::Pose3(Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), Vector3d::UnitX()),
-                                      Vector3d(0.99, 0.2, 1.1));
+  ring.pose = afford::geometry::Pose3(
+      Eigen::Quaterniond::FromTwoVectors(Vector3d::UnitZ(), Vector3d::UnitX()), Vector3d(0.99, 0.2, 1.1));
   ring.extents = Vector3d(0.39, 0.39, 0.03);
   const rp::ObstaclePrimitive o = rp::to_obstacle(ring);
   EXPECT_EQ(o.id, 5u);
@@ -264,7 +268,8 @@ TEST(ReachPlanner, ARingCollidesWithItsTubeNotItsHole) {
   afford::reach_planner::Contact none;
   const auto moving = rp::links_moved_by(model, {model.joint_index("l_shoulder_pitch")});
   // The tube through the hand: the ring's centre 30 cm to the side, its axis vertical.
-  const rp::ObstacleScene through({floor_plane(), ring(8, hand + Vector3d(0, 0.3, 0), Vector3d::UnitZ(), 0.3, 0.02)});
+  const rp::ObstacleScene through(
+      {floor_plane(), ring(8, hand + Vector3d(0, 0.3, 0), Vector3d::UnitZ(), 0.3, 0.02)});
   rp::CollisionChecker a(planner->model_ptr(), planner->root_pose_in_base(), through, moving, none);
   std::string what;
   EXPECT_FALSE(a.valid(r.q, &what));
@@ -309,7 +314,8 @@ TEST(ReachPlanner, TargetBehindAWallIsRefusedNotPlannedThrough) {
     problem.planning_time = 0.5;
     const rp::ReachResult result = planner->plan(problem, walled, Isometry3d::Identity());
     if (result.status == rp::PlanStatus::Success) {
-      EXPECT_FALSE(planner->verify(result, problem, walled, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
+      EXPECT_FALSE(
+          planner->verify(result, problem, walled, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
     } else {
       EXPECT_TRUE(result.status == rp::PlanStatus::IkFailed || result.status == rp::PlanStatus::Timeout ||
                   result.status == rp::PlanStatus::PlanningFailed);
@@ -329,7 +335,9 @@ TEST(ReachPlanner, PlansAroundAnObstacleOnTheWay) {
   for (std::uint64_t seed : {6, 7, 8}) {
     const Reachable r = reachable_targets(*planner, open, {"left_hand"}, seed);
     // A ball between the start hand and the pre-grasp, clear of both.
-    const Vector3d a = planner->tool_pose("left_hand", planner->current_configuration(), Isometry3d::Identity()).translation();
+    const Vector3d a =
+        planner->tool_pose("left_hand", planner->current_configuration(), Isometry3d::Identity())
+            .translation();
     const Vector3d b = r.targets[0].X_W_pre_grasp.translation();
     const Vector3d c = 0.5 * (a + b);
     const double radius = std::min(0.08, 0.25 * (b - a).norm());
@@ -342,7 +350,8 @@ TEST(ReachPlanner, PlansAroundAnObstacleOnTheWay) {
     const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
     if (result.status != rp::PlanStatus::Success) continue;  // e.g. the ball blocks every goal
     ++planned;
-    EXPECT_FALSE(planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
+    EXPECT_FALSE(
+        planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
     // The same plan in the scene without the ball would be fine; with the ball it is the ball
     // that a straight joint-space reach would hit in at least one case (checked below).
   }
@@ -362,7 +371,8 @@ TEST(ReachPlanner, BimanualPlansKeepBothHandsOnTheirTargets) {
     const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
     ASSERT_EQ(result.status, rp::PlanStatus::Success) << result.reason;
     EXPECT_EQ(result.joint_names.size(), 16u);  // torso 2 + two arms of 7, planned jointly
-    EXPECT_FALSE(planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
+    EXPECT_FALSE(
+        planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
     expect_on_targets(*planner, result, problem);
   }
 }
@@ -378,9 +388,10 @@ TEST(ReachPlanner, OccupiedVoxelsAreObstaclesExceptTheTargetsOwnSurface) {
   octomap::OcTree tree(0.02);
   for (double u = 0; u < M_PI; u += 0.1)
     for (double v = 0; v < 2 * M_PI; v += 0.1)
-      tree.updateNode(octomap::point3d(centre.x() + 0.03 * std::sin(u) * std::cos(v), centre.y() + 0.03 * std::sin(u) * std::sin(v),
-                                       centre.z() + 0.03 * std::cos(u)),
-                      true);
+      tree.updateNode(
+          octomap::point3d(centre.x() + 0.03 * std::sin(u) * std::cos(v),
+                           centre.y() + 0.03 * std::sin(u) * std::sin(v), centre.z() + 0.03 * std::cos(u)),
+          true);
   std::stringstream stream;
   tree.writeBinary(stream);
   std::stringstream data_only;
@@ -402,12 +413,14 @@ TEST(ReachPlanner, OccupiedVoxelsAreObstaclesExceptTheTargetsOwnSurface) {
   // named in the request, or found as the primitive the grasp point lies on.
   rp::ObstacleScene scene({floor_plane(), sphere(4, centre, 0.03)});
   scene.set_occupancy("OcTree", 0.02, data);
-  for (const std::vector<std::uint32_t>& ids : {std::vector<std::uint32_t>{4}, std::vector<std::uint32_t>{}}) {
+  for (const std::vector<std::uint32_t>& ids :
+       {std::vector<std::uint32_t>{4}, std::vector<std::uint32_t>{}}) {
     problem.contact_primitive_ids = ids;
     problem.planning_time = generous_budget(1.0);
     const rp::ReachResult result = planner->plan(problem, scene, Isometry3d::Identity());
     ASSERT_EQ(result.status, rp::PlanStatus::Success) << result.reason;
-    EXPECT_FALSE(planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
+    EXPECT_FALSE(
+        planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
   }
 
   // Voxels alone (no primitive to carve them with) in front of the target block it.
@@ -426,7 +439,8 @@ TEST(ReachPlanner, OccupiedVoxelsAreObstaclesExceptTheTargetsOwnSurface) {
   problem.planning_time = 0.5;
   const rp::ReachResult refused = planner->plan(problem, blocked, Isometry3d::Identity());
   if (refused.status == rp::PlanStatus::Success) {
-    EXPECT_FALSE(planner->verify(refused, problem, blocked, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
+    EXPECT_FALSE(
+        planner->verify(refused, problem, blocked, Isometry3d::Identity(), kDenseAngle, kDenseDistance));
   }
   EXPECT_THROW(blocked.set_occupancy("OcTree", 0.02, std::vector<std::int8_t>(data.begin(), data.end() - 3)),
                afford::InvalidInput);
@@ -436,8 +450,8 @@ TEST(ReachPlanner, OccupiedVoxelsAreObstaclesExceptTheTargetsOwnSurface) {
 namespace {
 // What a depth camera around the robot puts into the occupancy map of the robot's own links:
 // points on the surfaces of their collision shapes at q, every 1 cm, as occupied voxels.
-void insert_robot_image(octomap::OcTree& tree, const afford::robot::RobotModel& model, const Eigen::VectorXd& q,
-                        const Isometry3d& X_WR, const std::vector<int>& links) {
+void insert_robot_image(octomap::OcTree& tree, const afford::robot::RobotModel& model,
+                        const Eigen::VectorXd& q, const Isometry3d& X_WR, const std::vector<int>& links) {
   afford::robot::LinkPoses X_RL;
   model.forward_kinematics(q, X_RL);
   const auto add = [&](const Isometry3d& X_WS, const Vector3d& p) {
@@ -455,12 +469,14 @@ void insert_robot_image(octomap::OcTree& tree, const afford::robot::RobotModel& 
         for (double a = -h.x(); a <= h.x(); a += kStep)
           for (double b = -h.y(); b <= h.y(); b += kStep)
             for (double c = -h.z(); c <= h.z(); c += kStep) {
-              const bool surface = std::abs(a) + kStep > h.x() || std::abs(b) + kStep > h.y() || std::abs(c) + kStep > h.z();
+              const bool surface =
+                  std::abs(a) + kStep > h.x() || std::abs(b) + kStep > h.y() || std::abs(c) + kStep > h.z();
               if (surface) add(X_WS, Vector3d(a, b, c));
             }
       } else if (shape.type == Type::Cylinder) {
         for (double z = -0.5 * d.y(); z <= 0.5 * d.y(); z += kStep)
-          for (double t = 0; t < 2 * M_PI; t += kStep / d.x()) add(X_WS, Vector3d(d.x() * std::cos(t), d.x() * std::sin(t), z));
+          for (double t = 0; t < 2 * M_PI; t += kStep / d.x())
+            add(X_WS, Vector3d(d.x() * std::cos(t), d.x() * std::sin(t), z));
       } else {
         for (double u = 0; u <= M_PI; u += kStep / d.x())
           for (double t = 0; t < 2 * M_PI; t += kStep / d.x())
@@ -485,8 +501,8 @@ TEST(ReachPlanner, TheRobotsOwnImageInTheMapIsNotAnObstacle) {
   const auto& model = planner->model();
   const Isometry3d X_WR = planner->root_pose_in_base();  // base at the world origin
   const Eigen::VectorXd start = planner->current_configuration();
-  const std::vector<int> arms =
-      rp::links_moved_by(model, {model.joint_index("l_shoulder_pitch"), model.joint_index("r_shoulder_pitch")});
+  const std::vector<int> arms = rp::links_moved_by(
+      model, {model.joint_index("l_shoulder_pitch"), model.joint_index("r_shoulder_pitch")});
   const Reachable r = reachable_targets(*planner, rp::ObstacleScene({floor_plane()}), {"left_hand"}, 4);
   octomap::OcTree tree(0.02);
   insert_robot_image(tree, model, start, X_WR, arms);
@@ -524,17 +540,18 @@ TEST(ReachPlanner, TheRobotsOwnImageInTheMapIsNotAnObstacle) {
   // The obstacle's voxels are not the robot's: the raised right hand hits them.
   rp::Contact contact;
   contact.robot_configuration = start;
-  rp::CollisionChecker checker(planner->model_ptr(), X_WR, scene, rp::links_moved_by(model, {model.joint_index("r_shoulder_pitch")}),
-                               contact);
+  rp::CollisionChecker checker(planner->model_ptr(), X_WR, scene,
+                               rp::links_moved_by(model, {model.joint_index("r_shoulder_pitch")}), contact);
   std::string what;
   EXPECT_TRUE(checker.valid(start, &what)) << what;
   EXPECT_FALSE(checker.valid(raised, &what));
   EXPECT_NE(what.find("occupied voxels"), std::string::npos) << what;
-  EXPECT_THROW(rp::ObstacleScene({floor_plane()}, [] {
-                 rp::EnvironmentParams p;
-                 p.self_filter_padding = std::nan("");
-                 return p;
-               }()),
+  EXPECT_THROW(rp::ObstacleScene({floor_plane()},
+                                 [] {
+                                   rp::EnvironmentParams p;
+                                   p.self_filter_padding = std::nan("");
+                                   return p;
+                                 }()),
                afford::InvalidInput);
 }
 
@@ -592,7 +609,8 @@ TEST(ReachPlanner, RequestsStayWithinTheNodesLimits) {
   problem.planning_time = 120.0;
   auto result = planner->plan(problem, scene, Isometry3d::Identity());
   EXPECT_EQ(result.status, rp::PlanStatus::InvalidRequest);
-  EXPECT_NE(result.reason.find("planning_time 120.000000 s is more than this planner grants a request (10.000000 s"),
+  EXPECT_NE(result.reason.find(
+                "planning_time 120.000000 s is more than this planner grants a request (10.000000 s"),
             std::string::npos)
       << result.reason;
   problem.planning_time = 0.0;
@@ -635,7 +653,8 @@ TEST(ReachPlanner, OtherOmplPlannersBySelectedName) {
         << name << ": " << result.reason << " (inverse kinematics " << result.ik_time << " s, transit "
         << result.transit_time << " s)";
     EXPECT_EQ(result.planner, name);
-    EXPECT_FALSE(planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance)) << name;
+    EXPECT_FALSE(planner->verify(result, problem, scene, Isometry3d::Identity(), kDenseAngle, kDenseDistance))
+        << name;
   }
 }
 
@@ -646,7 +665,8 @@ TEST(ReachPlanner, OtherOmplPlannersBySelectedName) {
 TEST(ReachPlanner, APlanLeavesTheContactItStartsIn) {
   // 0.1-0.2 s in the normal build; under the sanitizers the transit out of the contact ran past
   // the planner's 10 s request cap once. No outside input is read here.
-  AFFORD_SKIP_UNDER_SANITIZERS("a planning search of its own scene, bounded by the planner's 10 s request cap");
+  AFFORD_SKIP_UNDER_SANITIZERS(
+      "a planning search of its own scene, bounded by the planner's 10 s request cap");
   auto planner = make_planner();
   const auto& model = planner->model();
   const rp::ObstacleScene open({floor_plane()});

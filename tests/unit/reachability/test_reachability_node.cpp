@@ -4,8 +4,8 @@
 // map of another robot is refused at start. And the message conversions.
 #include <gtest/gtest.h>
 
-#include <cstdio>
 #include <unistd.h>
+#include <cstdio>
 
 #include <fstream>
 #include <mutex>
@@ -17,11 +17,11 @@
 #include "afford/reachability/reachability_messages.hpp"
 #include "afford/reachability/reachability_node.hpp"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
+#include "dds_test_support.hpp"
 #include "geometry_msgs/msg/PoseStampedPubSubTypes.h"
+#include "test_support.hpp"
 #include "tf2_msgs/msg/TFMessagePubSubTypes.h"
 #include "visualization_msgs/msg/MarkerArrayPubSubTypes.h"
-#include "dds_test_support.hpp"
-#include "test_support.hpp"
 
 namespace ra = afford::reachability;
 using afford::geometry::Pose3;
@@ -91,8 +91,8 @@ struct Peer {
   afford::dds::Reader<visualization_msgs::msg::MarkerArrayPubSubType> markers;
 };
 
-afford_msgs::msg::Hypothesis hypothesis(std::uint64_t id, const std::string& label, const std::vector<Pose3>& X_WE,
-                                        std::uint32_t primitive) {
+afford_msgs::msg::Hypothesis hypothesis(std::uint64_t id, const std::string& label,
+                                        const std::vector<Pose3>& X_WE, std::uint32_t primitive) {
   afford_msgs::msg::Hypothesis h;
   h.id(id);
   afford::dds::to_msg(X_WE[0], h.pose().pose());
@@ -175,14 +175,16 @@ TEST(ReachabilityMessages, AnActionsMostStableSampleBecomesItsPose) {
   EXPECT_TRUE(c.samples[1][0].is_approx(reachable_left_hand(), 1e-9));
   ra::ScoredCandidate scored;
   scored.best_sample = 1;
-  scored.sample_scores = {{{"left_hand", 0.0, 0.0, false, Pose3()}}, {{"left_hand", 0.7, 0.1, true, Pose3()}}};
+  scored.sample_scores = {{{"left_hand", 0.0, 0.0, false, Pose3()}},
+                          {{"left_hand", 0.7, 0.1, true, Pose3()}}};
   scored.scores = scored.sample_scores[1];
   scored.stability = 0.7;
   auto out = h;
   ra::annotate(scored, out);
   EXPECT_TRUE(afford::dds::from_msg(out.end_effector_poses().at(0)).is_approx(reachable_left_hand(), 1e-9));
   ASSERT_EQ(out.samples().size(), 2u);
-  EXPECT_TRUE(afford::dds::from_msg(out.samples()[0].end_effector_poses().at(0)).is_approx(reachable_left_hand(), 1e-9));
+  EXPECT_TRUE(afford::dds::from_msg(out.samples()[0].end_effector_poses().at(0))
+                  .is_approx(reachable_left_hand(), 1e-9));
   ASSERT_EQ(out.samples()[0].stability().size(), 1u);
   EXPECT_DOUBLE_EQ(out.samples()[0].stability()[0].stability(), 0.7);
   EXPECT_FALSE(out.samples()[1].stability()[0].reachable());
@@ -197,14 +199,16 @@ TEST(ReachabilityMessages, AnActionsMostStableSampleBecomesItsPose) {
 }
 
 TEST(ReachabilityNode, ScoresHypothesesAndReScoresWhenTheBaseMoves) {
-  AFFORD_SKIP_UNDER_SANITIZERS("scores well-formed hypotheses on maps it builds; the node's refusals are tested beside it");
+  AFFORD_SKIP_UNDER_SANITIZERS(
+      "scores well-formed hypotheses on maps it builds; the node's refusals are tested beside it");
   ra::ReachabilityNode node(params(), afford::test::loopback_node(150));
   std::thread worker([&] { node.run(); });
   Peer peer(150);
   ASSERT_TRUE(eventually([&] { return peer.matched(); }));
 
   // The robot stands at (2, 1) in the world, turned 90 degrees: B's x is the world's y.
-  const Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ())), Vector3d(2.0, 1.0, 0.0));
+  const Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ())),
+                   Vector3d(2.0, 1.0, 0.0));
   geometry_msgs::msg::PoseStamped base;
   base.header().frame_id("world");
   afford::dds::to_msg(X_WB, base.pose());
@@ -230,7 +234,8 @@ TEST(ReachabilityNode, ScoresHypothesesAndReScoresWhenTheBaseMoves) {
   in.header().stamp().sec(5);
   in.hypotheses().push_back(hypothesis(1, "G-Pr", {X_WB * reachable_left_hand()}, 7));
   // Three metres away: not in H_R.
-  in.hypotheses().push_back(hypothesis(2, "G-Pr", {Pose3(Eigen::Quaterniond::Identity(), Vector3d(5, 5, 1))}, 8));
+  in.hypotheses().push_back(
+      hypothesis(2, "G-Pr", {Pose3(Eigen::Quaterniond::Identity(), Vector3d(5, 5, 1))}, 8));
   auto broken = hypothesis(3, "G-Pr", {X_WB * hanging_left_hand()}, 7);
   broken.end_effector_poses()[0].orientation().w(std::nan(""));
   in.hypotheses().push_back(broken);
@@ -277,18 +282,21 @@ TEST(ReachabilityNode, ScoresHypothesesAndReScoresWhenTheBaseMoves) {
 // identity, so only /tf puts the robot where the hypothesis is reachable; a base that moves on
 // /tf re-scores the hypotheses.
 TEST(ReachabilityNode, TakesTheBasePoseFromTfBeforeThePoseTopic) {
-  AFFORD_SKIP_UNDER_SANITIZERS("scores well-formed hypotheses on maps it builds; the node's refusals are tested beside it");
+  AFFORD_SKIP_UNDER_SANITIZERS(
+      "scores well-formed hypotheses on maps it builds; the node's refusals are tested beside it");
   constexpr int kDomain = 217;
   ra::ReachabilityNode node(params(), afford::test::loopback_node(kDomain));
   std::thread worker([&] { node.run(); });
   Peer peer(kDomain);
   afford::dds::Writer<tf2_msgs::msg::TFMessagePubSubType> tf(peer.participant, "/tf", "tf");
-  ASSERT_TRUE(eventually([&] { return peer.matched() && tf.matched_readers() > 0; })) << "waited for the node's readers";
+  ASSERT_TRUE(eventually([&] { return peer.matched() && tf.matched_readers() > 0; }))
+      << "waited for the node's readers";
   const auto send_base = [&](const Pose3& X_WB, std::int32_t sec) {
     auto m = afford::test::tf_message("world", "base_footprint", X_WB, sec);
     tf.write(m);
   };
-  const Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ())), Vector3d(2.0, 1.0, 0.0));
+  const Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ())),
+                   Vector3d(2.0, 1.0, 0.0));
   send_base(X_WB, 10);
   afford_msgs::msg::HypothesisArray in;
   in.header().frame_id("world");
@@ -299,9 +307,11 @@ TEST(ReachabilityNode, TakesTheBasePoseFromTfBeforeThePoseTopic) {
       << "waited for the hypothesis to be reachable from the base pose on /tf";
   // /tf moves the base 3 m away: re-scored, the hypothesis leaves H_R; back again, it returns.
   send_base(Pose3(X_WB.rotation(), Vector3d(2.0, -2.0, 0.0)), 11);
-  ASSERT_TRUE(eventually([&] { return peer.last().hypotheses().empty(); })) << "waited for the re-score after /tf moved";
+  ASSERT_TRUE(eventually([&] { return peer.last().hypotheses().empty(); }))
+      << "waited for the re-score after /tf moved";
   send_base(X_WB, 12);
-  ASSERT_TRUE(eventually([&] { return peer.last().hypotheses().size() == 1; })) << "waited for the re-score back";
+  ASSERT_TRUE(eventually([&] { return peer.last().hypotheses().size() == 1; }))
+      << "waited for the re-score back";
   EXPECT_EQ(node.node().counter("tf_lookup_failures"), 0u);
   node.stop();
   worker.join();
@@ -331,5 +341,6 @@ TEST(ReachabilityNode, RefusesAMapOfAnotherRobotOrEndEffector) {
     EXPECT_NE(std::string(e.what()).find("built for robot"), std::string::npos) << e.what();
   }
   p = ra::ReachabilityNodeParams{};
-  EXPECT_THROW(ra::ReachabilityNode(p, afford::test::loopback_node(151)), afford::InvalidInput);  // no map at all
+  EXPECT_THROW(ra::ReachabilityNode(p, afford::test::loopback_node(151)),
+               afford::InvalidInput);  // no map at all
 }

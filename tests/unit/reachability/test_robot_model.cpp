@@ -165,12 +165,15 @@ TEST(RobotModel, BoundedInverseKinematicsReachesRandomPosesWithinTheLimits) {
       EXPECT_FALSE(out.by_kdl);
       EXPECT_TRUE(m->within_limits(solution)) << base << " pose " << i;
       const Eigen::Isometry3d X = arm.pose(solution);
-      EXPECT_LE((X.translation() - goal.translation()).norm(), params.position_tolerance) << base << " pose " << i;
+      EXPECT_LE((X.translation() - goal.translation()).norm(), params.position_tolerance)
+          << base << " pose " << i;
       EXPECT_LE(Eigen::AngleAxisd(Eigen::Matrix3d(goal.linear() * X.linear().transpose())).angle(),
-                params.orientation_tolerance) << base << " pose " << i;
+                params.orientation_tolerance)
+          << base << " pose " << i;
       // Only the chain's joints move.
       for (int j = 0; j < solution.size(); ++j) {
-        if (std::find(arm.joint_indices().begin(), arm.joint_indices().end(), j) == arm.joint_indices().end()) {
+        if (std::find(arm.joint_indices().begin(), arm.joint_indices().end(), j) ==
+            arm.joint_indices().end()) {
           EXPECT_EQ(solution[j], m->neutral_configuration()[j]) << m->joints()[j].name;
         }
       }
@@ -205,8 +208,9 @@ TEST(RobotModel, InverseKinematicsSearchReportsUnreachablePosesAndRacesKdl) {
   for (int i = 0; i < 20; ++i) {
     Eigen::VectorXd target = m->neutral_configuration();
     for (int j : arm.joint_indices())
-      target[j] = 0.5 * (m->joints()[j].lower + m->joints()[j].upper) +
-                  0.3 * std::uniform_real_distribution<double>(m->joints()[j].lower, m->joints()[j].upper)(rng);
+      target[j] =
+          0.5 * (m->joints()[j].lower + m->joints()[j].upper) +
+          0.3 * std::uniform_real_distribution<double>(m->joints()[j].lower, m->joints()[j].upper)(rng);
     target = m->clamp(target);
     Eigen::VectorXd solution = m->neutral_configuration();
     const auto out = arm.solve_inverse_kinematics(arm.pose(target), solution, rng, {}, search);
@@ -279,7 +283,8 @@ TEST(RobotModel, SelfCollisionPairsLeaveOutOnlyPairsThatNeverTouch) {
     m->forward_kinematics(q, X);
     std::pair<int, int> pair;
     ASSERT_FALSE(m->in_self_collision(X, never, &pair))
-        << m->links()[pair.first].name << " vs " << m->links()[pair.second].name << " collide at sample " << s;
+        << m->links()[pair.first].name << " vs " << m->links()[pair.second].name << " collide at sample "
+        << s;
     checked_collisions += m->in_self_collision(X);
   }
   EXPECT_GT(checked_collisions, 100u);
@@ -295,7 +300,8 @@ TEST(RobotModel, BadUrdfsAreRefusedNamingTheElement) {
   EXPECT_NE(error_of(replaced(good, "<box size=\"0.20 0.28 0.12\"/>", "<mesh filename=\"pelvis.stl\"/>"))
                 .find("link 'pelvis'"),
             std::string::npos);
-  const std::string limits = error_of(replaced(good, "lower=\"0.0\" upper=\"2.3\"", "lower=\"2.3\" upper=\"0.0\""));
+  const std::string limits =
+      error_of(replaced(good, "lower=\"0.0\" upper=\"2.3\"", "lower=\"2.3\" upper=\"0.0\""));
   EXPECT_NE(limits.find("joint 'l_knee'"), std::string::npos) << limits;
   const std::string mass = error_of(replaced(good, "<mass value=\"15.0\"/>", "<mass value=\"-1\"/>"));
   EXPECT_NE(mass.find("link 'torso'"), std::string::npos) << mass;
@@ -303,8 +309,9 @@ TEST(RobotModel, BadUrdfsAreRefusedNamingTheElement) {
                                                  "<joint name=\"neck_yaw\" type=\"floating\">"));
   EXPECT_NE(floating.find("joint 'neck_yaw'"), std::string::npos) << floating;
   // urdfdom's own complaint comes through: a joint naming a link that does not exist.
-  const std::string dangling = error_of(replaced(good, "<parent link=\"torso\"/>\n    <child link=\"neck_yaw_link\"/>",
-                                                 "<parent link=\"chest\"/>\n    <child link=\"neck_yaw_link\"/>"));
+  const std::string dangling =
+      error_of(replaced(good, "<parent link=\"torso\"/>\n    <child link=\"neck_yaw_link\"/>",
+                        "<parent link=\"chest\"/>\n    <child link=\"neck_yaw_link\"/>"));
   EXPECT_NE(dangling.find("test.urdf"), std::string::npos) << dangling;
   // A missing end effector names it.
   try {

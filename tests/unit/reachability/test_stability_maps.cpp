@@ -151,7 +151,7 @@ TEST(StabilityMaps, PosesBeyondReachHaveZeroStability) {
   // The arm (0.28 + 0.25 + 0.095 m) from a shoulder at most ~1.5 m up and 0.1 m + pelvis range
   // from B's origin cannot reach 1.5 m ahead, 2.3 m up or 1.2 m to the side.
   for (const Vector3d& p : {Vector3d(1.5, 0.2, 1.0), Vector3d(0.0, 0.2, 2.3), Vector3d(0.1, 1.2, 1.0),
-                           Vector3d(-1.2, 0.0, 1.0)}) {
+                            Vector3d(-1.2, 0.0, 1.0)}) {
     EXPECT_EQ(map.stability(p, R), 0.0) << p.transpose();
     EXPECT_FALSE(map.reachable(p)) << p.transpose();
   }
@@ -185,8 +185,9 @@ TEST(StabilityMaps, FileRoundTripAndRefusals) {
   std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   urdf.replace(urdf.find("<mass value=\"15.0\"/>"), 20, "<mass value=\"25.0\"/>");
   const auto other = robot::RobotModel::from_urdf_string(urdf, "heavy.urdf");
-  EXPECT_THROW(ra::require_compatible(back.header(), other->description_hash(), other->name(), "left_hand", path),
-               afford::InvalidInput);
+  EXPECT_THROW(
+      ra::require_compatible(back.header(), other->description_hash(), other->name(), "left_hand", path),
+      afford::InvalidInput);
   EXPECT_THROW(ra::require_compatible(back.header(), humanoid()->description_hash(), "afford_humanoid",
                                       "right_hand", path),
                afford::InvalidInput);
@@ -257,7 +258,9 @@ void set_cell(ra::StabilityMap& map, const Vector3d& p, const Eigen::Matrix3d& R
   map.merge_max(s, m);
 }
 
-Eigen::Matrix3d about(const Vector3d& axis, double angle) { return Eigen::AngleAxisd(angle, axis).toRotationMatrix(); }
+Eigen::Matrix3d about(const Vector3d& axis, double angle) {
+  return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+}
 }  // namespace
 
 TEST(ReachableHypotheses, Eqs12To14OnAHandMadeMap) {
@@ -292,7 +295,7 @@ TEST(ReachableHypotheses, Eqs12To14OnAHandMadeMap) {
   EXPECT_TRUE(scored[5].hotspot);
   EXPECT_NEAR(scored[0].stability, ra::StabilityMap::dequantize(ra::StabilityMap::quantize(0.8)), 1e-12);
   EXPECT_TRUE(scored[0].reachable);
-  EXPECT_TRUE(scored[0].hotspot);   // eq. 14: the best point of primitive 7 for G-Pr
+  EXPECT_TRUE(scored[0].hotspot);  // eq. 14: the best point of primitive 7 for G-Pr
   EXPECT_NEAR(scored[1].stability, 0.4, 0.5 / 255);
   EXPECT_TRUE(scored[1].reachable);
   EXPECT_FALSE(scored[1].hotspot);
@@ -313,7 +316,8 @@ TEST(ReachableHypotheses, Eqs12To14OnAHandMadeMap) {
   // An action whose samples are the three G-Pr points is as stable as its best sample, and says
   // which: eq. 12 at each place, the first (unreachable) one given as its end-effector pose.
   ra::Candidate action{7, {at({0.95, 0.45, 0.95}, R_h)}, 7, "G-Pr"};
-  action.samples = {{at({0.95, 0.45, 0.95}, R_h)}, {at({0.55, 0.05, 0.55}, R_h)}, {at({0.55, 0.25, 0.55}, R_h)}};
+  action.samples = {
+      {at({0.95, 0.45, 0.95}, R_h)}, {at({0.55, 0.05, 0.55}, R_h)}, {at({0.55, 0.25, 0.55}, R_h)}};
   const auto region = scorer.score({action}, X_WB);
   EXPECT_EQ(region[0].best_sample, 2u);
   EXPECT_NEAR(region[0].stability, scored[0].stability, 1e-12);
@@ -324,8 +328,9 @@ TEST(ReachableHypotheses, Eqs12To14OnAHandMadeMap) {
   // sigma above 0.4 drops the second point from H_R.
   ra::ReachabilityParams strict;
   strict.stability_threshold = 0.5;
-  const auto filtered = ra::ReachabilityScorer({{"left_hand", left, {"*"}}, {"right_hand", right, {"*"}}}, strict)
-                            .score(c, X_WB);
+  const auto filtered =
+      ra::ReachabilityScorer({{"left_hand", left, {"*"}}, {"right_hand", right, {"*"}}}, strict)
+          .score(c, X_WB);
   EXPECT_TRUE(filtered[0].reachable);
   EXPECT_FALSE(filtered[1].reachable);
   // The robot walks 0.2 m forward: the same world poses are now 0.2 m closer in B, out of the
@@ -389,14 +394,15 @@ TEST(Stance, StandsWhereTheMapsReachTheCandidatesClearOfObstacles) {
   ASSERT_TRUE(X_BE);
   // Candidates where a robot standing at (2.5, 0.5) facing +y would reach: a hand pose and two
   // neighbours 3 cm off along y.
-  const afford::geometry::Pose3 X_WB_hidden(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ())),
-                                            Vector3d(2.5, 0.5, 0.0));
+  const afford::geometry::Pose3 X_WB_hidden(
+      Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitZ())), Vector3d(2.5, 0.5, 0.0));
   std::vector<ra::Candidate> candidates;
   for (double dy : {0.0, 0.03, -0.03}) {
     ra::Candidate c;
     c.id = candidates.size() + 1;
     c.label = "G";
-    c.end_effector_poses = {X_WB_hidden * afford::geometry::Pose3(X_BE->rotation(), X_BE->translation() + Vector3d(0, dy, 0))};
+    c.end_effector_poses = {
+        X_WB_hidden * afford::geometry::Pose3(X_BE->rotation(), X_BE->translation() + Vector3d(0, dy, 0))};
     candidates.push_back(c);
   }
   const auto reachable_from = [&](const afford::geometry::Pose3& X_WB) {
@@ -493,7 +499,8 @@ TEST(Stance, StandsOnlyWhereTheCameraSawTheFloorAndTheWayToIt) {
   // the map reaches.
   std::vector<ra::Candidate> candidates;
   const auto add = [&](const Vector2d& at, int count) {
-    const Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Vector3d::UnitZ())), Vector3d(at.x(), at.y(), 0.0));
+    const Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI / 2, Vector3d::UnitZ())),
+                     Vector3d(at.x(), at.y(), 0.0));
     for (int k = 0; k < count; ++k) {
       ra::Candidate c;
       c.id = candidates.size() + 1;

@@ -22,8 +22,8 @@ namespace {
 
 constexpr int kDomain = 214;
 
-sensor_msgs::msg::JointState joint_state(const std::vector<std::string>& names, const std::vector<double>& positions,
-                                         std::int32_t sec) {
+sensor_msgs::msg::JointState joint_state(const std::vector<std::string>& names,
+                                         const std::vector<double>& positions, std::int32_t sec) {
   sensor_msgs::msg::JointState m;
   m.header().stamp().sec(sec);
   m.name(names);
@@ -54,14 +54,16 @@ TEST(RobotState, PublishesTheUrdfTreeThatComposesToTheModelsKinematics) {
   afford::dds::Node peer("peer", afford::test::loopback_node(kDomain));
   afford::dds::TfListener tf(peer, {});
   afford::dds::Writer<sensor_msgs::msg::JointStatePubSubType> joints(peer.participant(), "/joint_states",
-                                                                      "sensor_stream");
-  ASSERT_TRUE(eventually([&] { return joints.matched_readers() > 0; }, 60s)) << "waited for the node's /joint_states";
+                                                                     "sensor_stream");
+  ASSERT_TRUE(eventually([&] { return joints.matched_readers() > 0; }, 60s))
+      << "waited for the node's /joint_states";
   // The fixed joints arrive at once (transient local): the camera on the head.
-  ASSERT_TRUE(eventually([&] { return tf.buffer().has_frame("camera_link"); }, 60s)) << "waited for /tf_static";
+  ASSERT_TRUE(eventually([&] { return tf.buffer().has_frame("camera_link"); }, 60s))
+      << "waited for /tf_static";
 
   // The left arm and torso in one message, the right arm in another (merged by name).
   Eigen::VectorXd q = model->neutral_configuration();
-  const std::vector<std::string> left{"torso_yaw",        "torso_pitch",    "neck_yaw",    "neck_pitch",
+  const std::vector<std::string> left{"torso_yaw",        "torso_pitch",     "neck_yaw",       "neck_pitch",
                                       "l_shoulder_pitch", "l_shoulder_roll", "l_shoulder_yaw", "l_elbow",
                                       "l_wrist_yaw",      "l_wrist_pitch",   "l_wrist_roll"};
   const std::vector<std::string> right{"r_shoulder_pitch", "r_shoulder_roll", "r_shoulder_yaw", "r_elbow",
@@ -78,13 +80,17 @@ TEST(RobotState, PublishesTheUrdfTreeThatComposesToTheModelsKinematics) {
     right_q.push_back(q(j));
   }
   constexpr std::int64_t kStamp = 1000LL * 1000000000LL;
-  ASSERT_TRUE(eventually([&] {
-    auto l = joint_state(left, left_q, 1000), r = joint_state(right, right_q, 1000);
-    joints.write(l);
-    joints.write(r);
-    std::this_thread::sleep_for(50ms);
-    return tf.buffer().lookup("pelvis", "l_hand_tcp", kStamp) && tf.buffer().lookup("pelvis", "r_hand_tcp", kStamp);
-  }, 60s)) << "waited for /tf of both arms: " << tf.buffer().lookup("pelvis", "l_hand_tcp", kStamp).error;
+  ASSERT_TRUE(eventually(
+      [&] {
+        auto l = joint_state(left, left_q, 1000), r = joint_state(right, right_q, 1000);
+        joints.write(l);
+        joints.write(r);
+        std::this_thread::sleep_for(50ms);
+        return tf.buffer().lookup("pelvis", "l_hand_tcp", kStamp) &&
+               tf.buffer().lookup("pelvis", "r_hand_tcp", kStamp);
+      },
+      60s))
+      << "waited for /tf of both arms: " << tf.buffer().lookup("pelvis", "l_hand_tcp", kStamp).error;
 
   afford::robot::LinkPoses X_RL;
   model->forward_kinematics(q, X_RL);
@@ -105,12 +111,15 @@ TEST(RobotState, PublishesTheUrdfTreeThatComposesToTheModelsKinematics) {
   joints.write(nan);
   ASSERT_TRUE(eventually([&] { return node.node().counter("bad_inputs") > bad_before; }, 60s))
       << "waited for the NaN joint state to be refused";
-  ASSERT_TRUE(eventually([&] {
-    auto again = joint_state(left, left_q, 1002);
-    joints.write(again);
-    std::this_thread::sleep_for(50ms);
-    return tf.buffer().lookup("pelvis", "l_hand_tcp", 1002LL * 1000000000LL).ok;
-  }, 60s)) << "waited for /tf after the refused joint state";
+  ASSERT_TRUE(eventually(
+      [&] {
+        auto again = joint_state(left, left_q, 1002);
+        joints.write(again);
+        std::this_thread::sleep_for(50ms);
+        return tf.buffer().lookup("pelvis", "l_hand_tcp", 1002LL * 1000000000LL).ok;
+      },
+      60s))
+      << "waited for /tf after the refused joint state";
 }
 
 TEST(TfListener, RefusesBadTransformsOneByOneAndKeepsTheRest) {
@@ -118,7 +127,8 @@ TEST(TfListener, RefusesBadTransformsOneByOneAndKeepsTheRest) {
   afford::dds::TfListener tf(listener, {});
   afford::dds::Participant peer(afford::test::loopback_participant(kDomain + 1));
   afford::dds::Writer<tf2_msgs::msg::TFMessagePubSubType> writer(peer, "/tf", "tf");
-  ASSERT_TRUE(eventually([&] { return writer.matched_readers() > 0; }, 60s)) << "waited for the listener's /tf";
+  ASSERT_TRUE(eventually([&] { return writer.matched_readers() > 0; }, 60s))
+      << "waited for the listener's /tf";
   tf2_msgs::msg::TFMessage m;
   const auto add = [&](const std::string& parent, const std::string& child, double x, double qw) {
     m.transforms().emplace_back();
@@ -154,10 +164,11 @@ TEST(TfListener, AFrameIsMovedOnlyByTheWriterThatGivesIt) {
   afford::dds::TfListener tf(listener, {});
   afford::dds::Participant robot(afford::test::loopback_participant(kAuthorityDomain));
   afford::dds::Participant stranger(afford::test::loopback_participant(kAuthorityDomain));
-  auto robot_writer = std::make_unique<afford::dds::Writer<tf2_msgs::msg::TFMessagePubSubType>>(robot, "/tf", "tf");
+  auto robot_writer =
+      std::make_unique<afford::dds::Writer<tf2_msgs::msg::TFMessagePubSubType>>(robot, "/tf", "tf");
   afford::dds::Writer<tf2_msgs::msg::TFMessagePubSubType> stranger_writer(stranger, "/tf", "tf");
-  ASSERT_TRUE(eventually([&] { return robot_writer->matched_readers() > 0 && stranger_writer.matched_readers() > 0; },
-                         60s))
+  ASSERT_TRUE(eventually(
+      [&] { return robot_writer->matched_readers() > 0 && stranger_writer.matched_readers() > 0; }, 60s))
       << "waited for the listener's /tf";
   const auto base = [](double x, std::int32_t sec) {
     tf2_msgs::msg::TFMessage m;
@@ -176,7 +187,8 @@ TEST(TfListener, AFrameIsMovedOnlyByTheWriterThatGivesIt) {
   };
   auto own = base(1.0, 10);
   robot_writer->write(own);
-  ASSERT_TRUE(eventually([&] { return base_x() == 1.0; }, 60s)) << "waited for the robot's own base transform";
+  ASSERT_TRUE(eventually([&] { return base_x() == 1.0; }, 60s))
+      << "waited for the robot's own base transform";
   auto forged = base(50.0, 11);
   stranger_writer.write(forged);
   ASSERT_TRUE(eventually([&] { return listener.counter("foreign_writer_samples") >= 1; }, 60s))
@@ -184,10 +196,13 @@ TEST(TfListener, AFrameIsMovedOnlyByTheWriterThatGivesIt) {
   EXPECT_EQ(base_x(), 1.0) << "the stranger moved the robot's base";
   // The robot's publisher goes; the next writer of the frame is its authority.
   robot_writer.reset();
-  ASSERT_TRUE(eventually([&] {
-    auto next = base(2.0, 12);
-    stranger_writer.write(next);
-    std::this_thread::sleep_for(50ms);
-    return base_x() == 2.0;
-  }, 60s)) << "waited for the frame to be taken from its next writer once the first one was gone";
+  ASSERT_TRUE(eventually(
+      [&] {
+        auto next = base(2.0, 12);
+        stranger_writer.write(next);
+        std::this_thread::sleep_for(50ms);
+        return base_x() == 2.0;
+      },
+      60s))
+      << "waited for the frame to be taken from its next writer once the first one was gone";
 }

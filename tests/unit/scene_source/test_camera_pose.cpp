@@ -23,7 +23,9 @@ namespace {
 
 constexpr double kDegree = M_PI / 180.0;
 
-double angle(const Vector3d& a, const Vector3d& b) { return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)); }
+double angle(const Vector3d& a, const Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
+}
 
 // One noisy frame of a synthetic scene with the camera's true pose.
 Frame synthetic_frame(const std::string& scene) {
@@ -34,7 +36,8 @@ Frame synthetic_frame(const std::string& scene) {
 }
 
 std::string temp_file(const std::string& name) {
-  return (fs::temp_directory_path() / ("afford_camera_pose_" + std::to_string(::getpid()) + "_" + name)).string();
+  return (fs::temp_directory_path() / ("afford_camera_pose_" + std::to_string(::getpid()) + "_" + name))
+      .string();
 }
 
 }  // namespace
@@ -58,7 +61,8 @@ TEST(CameraPoseEstimate, FindsUpAndHeightFromTheFloorOfEverySyntheticScene) {
     ASSERT_TRUE(estimate) << scene;
     EXPECT_EQ(estimate->up_from, "support plane") << scene;
     EXPECT_LT(angle(estimate->up_C, true_up_C), 1.0 * kDegree) << scene << ": " << estimate->describe();
-    EXPECT_NEAR(estimate->height, frame.X_WC->translation().z(), 0.02) << scene << ": " << estimate->describe();
+    EXPECT_NEAR(estimate->height, frame.X_WC->translation().z(), 0.02)
+        << scene << ": " << estimate->describe();
     // The world frame built from it: z up, the camera straight above the origin, looking along +x.
     const Pose3& X_WC = estimate->X_WC;
     EXPECT_LT(angle(X_WC.rotation() * estimate->up_C, Vector3d::UnitZ()), 1e-9) << scene;
@@ -68,7 +72,8 @@ TEST(CameraPoseEstimate, FindsUpAndHeightFromTheFloorOfEverySyntheticScene) {
     EXPECT_NEAR(optical_W.y(), 0.0, 1e-9) << scene;
     EXPECT_GT(optical_W.x(), 0.0) << scene;
     // The same pitch as the true camera: only the yaw about up and the origin on the floor differ.
-    EXPECT_NEAR(optical_W.z(), (frame.X_WC->rotation() * Vector3d::UnitZ()).z(), std::sin(1.0 * kDegree)) << scene;
+    EXPECT_NEAR(optical_W.z(), (frame.X_WC->rotation() * Vector3d::UnitZ()).z(), std::sin(1.0 * kDegree))
+        << scene;
   }
 }
 
@@ -109,7 +114,8 @@ TEST(CameraPoseEstimate, NoPlaneToStandOnGivesNoPoseAndTheReason) {
   const Frame frame = source.frame(0);
   EXPECT_FALSE(frame.X_WC);
   EXPECT_TRUE(frame.first_read);
-  EXPECT_NE(frame.pose_source.find("no plane facing the camera's up"), std::string::npos) << frame.pose_source;
+  EXPECT_NE(frame.pose_source.find("no plane facing the camera's up"), std::string::npos)
+      << frame.pose_source;
   EXPECT_FALSE(source.frame(1).first_read);
   fs::remove(path);
 }
@@ -155,10 +161,12 @@ TEST(CameraPoseEstimate, ConfiguredPoseThenViewpointThenEstimate) {
   EXPECT_NEAR(raised.X_WC->translation().z(), synthetic.X_WC->translation().z() + 0.75, 0.02);
   // Bad parameters are refused by name before any file is read.
   params.pose_estimation.max_tilt = 95.0;
-  EXPECT_NE(afford::test::invalid_input_message([&] { FrameSource{params}; }).find("max_tilt"), std::string::npos);
+  EXPECT_NE(afford::test::invalid_input_message([&] { FrameSource{params}; }).find("max_tilt"),
+            std::string::npos);
   params.pose_estimation.max_tilt = 60.0;
   params.camera_pose = {1, 2, 3, 0, 0, 0};
-  EXPECT_NE(afford::test::invalid_input_message([&] { FrameSource{params}; }).find("camera_pose"), std::string::npos);
+  EXPECT_NE(afford::test::invalid_input_message([&] { FrameSource{params}; }).find("camera_pose"),
+            std::string::npos);
   fs::remove(plain);
   fs::remove(viewpoint);
 }
@@ -166,9 +174,10 @@ TEST(CameraPoseEstimate, ConfiguredPoseThenViewpointThenEstimate) {
 TEST(CameraPoseEstimate, AViewpointThatIsNoPoseIsRefusedNamingTheLine) {
   const std::string path = temp_file("bad_viewpoint.pcd");
   for (const char* viewpoint : {"0 0 0 2 0 0 0", "0 0 nan 1 0 0 0", "0 0 x 1 0 0 0"}) {
-    std::ofstream(path) << "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
-                           "VIEWPOINT "
-                        << viewpoint << "\nPOINTS 1\nDATA ascii\n0 0 1\n";
+    std::ofstream(path)
+        << "VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\n"
+           "VIEWPOINT "
+        << viewpoint << "\nPOINTS 1\nDATA ascii\n0 0 1\n";
     const std::string message = afford::test::invalid_input_message([&] { read_cloud_file(path); });
     EXPECT_NE(message.find(path + ":8: VIEWPOINT"), std::string::npos) << viewpoint << ": " << message;
   }
@@ -198,7 +207,8 @@ TEST(CameraPoseEstimate, TheTableOfARealScanIsTheSupportPlane) {
   }
   ASSERT_GT(heights.size(), 10000u);
   std::sort(heights.begin(), heights.end());
-  EXPECT_NE(frame.pose_source.find("taken for a table top at 0.72 m"), std::string::npos) << frame.pose_source;
+  EXPECT_NE(frame.pose_source.find("taken for a table top at 0.72 m"), std::string::npos)
+      << frame.pose_source;
   const double table = CameraPoseEstimation{}.table_height;
   EXPECT_NEAR(heights[heights.size() / 2], table, 0.01) << frame.pose_source;
   EXPECT_NEAR(heights[heights.size() / 20], table, 0.02) << frame.pose_source;
@@ -217,7 +227,7 @@ TEST(CameraPoseEstimate, AnUnorganizedPcdIsOrganizedAndItsPoseEstimated) {
   afford::cloud::Cloud dense = afford::cloud::decode(synthetic.cloud);
   pcl::PointCloud<pcl::PointXYZRGBA> kept;
   for (const auto& p : dense.points)
-    if (std::isfinite(p.z)) kept.push_back(p);  // width = size, height = 1
+    if (std::isfinite(p.z)) kept.push_back(p);           // width = size, height = 1
   std::reverse(kept.points.begin(), kept.points.end());  // the order says nothing either
   dense.points = kept;
   dense.extras.clear();

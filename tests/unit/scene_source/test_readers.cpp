@@ -11,9 +11,9 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "afford/common/error.hpp"
-#include "test_support.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/scene_source/readers.hpp"
+#include "test_support.hpp"
 
 using namespace afford::scene_source;
 namespace fs = std::filesystem;
@@ -85,11 +85,11 @@ pcl::PCLPointCloud2 every_type_cloud() {
   };
   using F = pcl::PCLPointField;
   field("x", 0, F::FLOAT32, 1), field("y", 4, F::FLOAT32, 1), field("z", 8, F::FLOAT32, 1);
-  field("hist", 12, F::FLOAT32, 5);     // 12..32
-  field("i8", 32, F::INT8, 1);          // 33..35 left as a gap
+  field("hist", 12, F::FLOAT32, 5);  // 12..32
+  field("i8", 32, F::INT8, 1);       // 33..35 left as a gap
   field("u16", 36, F::UINT16, 1), field("i16", 38, F::INT16, 1);
   field("u32", 40, F::UINT32, 1), field("i32", 44, F::INT32, 1);
-  field("u8", 48, F::UINT8, 1);         // 49..55 a gap
+  field("u8", 48, F::UINT8, 1);  // 49..55 a gap
   field("d", 56, F::FLOAT64, 1);
   c.point_step = 64, c.row_step = 64 * c.width;
   c.data.assign(std::size_t(c.row_step) * c.height, 0);
@@ -99,23 +99,35 @@ pcl::PCLPointCloud2 every_type_cloud() {
     put(0, 0.125f * i - 1.0f), put(4, -0.0625f * i), put(8, 1.0f + 0.01f * i);
     for (int k = 0; k < 5; ++k) put(12 + 4 * k, 0.1f * k + 1e-3f * i);
     put(32, std::int8_t(-100 + 9 * i)), put(36, std::uint16_t(65000 + i)), put(38, std::int16_t(-32000 + i));
-    put(40, std::uint32_t(4000000000u + i)), put(44, std::int32_t(-2000000000 + int(i))), put(48, std::uint8_t(250 + i % 6));
+    put(40, std::uint32_t(4000000000u + i)), put(44, std::int32_t(-2000000000 + int(i))),
+        put(48, std::uint8_t(250 + i % 6));
     put(56, 1e300 / (i + 1));
   }
   return c;
 }
 
 double value_of(const std::uint8_t* p, std::uint8_t datatype) {
-  const auto get = [&](auto v) { std::memcpy(&v, p, sizeof v); return double(v); };
+  const auto get = [&](auto v) {
+    std::memcpy(&v, p, sizeof v);
+    return double(v);
+  };
   switch (datatype) {
-    case 1: return get(std::int8_t{});
-    case 2: return get(std::uint8_t{});
-    case 3: return get(std::int16_t{});
-    case 4: return get(std::uint16_t{});
-    case 5: return get(std::int32_t{});
-    case 6: return get(std::uint32_t{});
-    case 7: return get(float{});
-    default: return get(double{});
+    case 1:
+      return get(std::int8_t{});
+    case 2:
+      return get(std::uint8_t{});
+    case 3:
+      return get(std::int16_t{});
+    case 4:
+      return get(std::uint16_t{});
+    case 5:
+      return get(std::int32_t{});
+    case 6:
+      return get(std::uint32_t{});
+    case 7:
+      return get(float{});
+    default:
+      return get(double{});
   }
 }
 
@@ -133,9 +145,12 @@ TEST_F(Readers, PcdReaderAgreesWithPclsInEveryEncoding) {
     SCOPED_TRACE(encoding);
     const std::string file = path(std::string(encoding) + ".pcd");
     const std::string e = encoding;
-    if (e == "ascii") writer.writeASCII(file, written, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), 8);
-    else if (e == "binary") writer.writeBinary(file, written);
-    else writer.writeBinaryCompressed(file, written);
+    if (e == "ascii")
+      writer.writeASCII(file, written, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), 8);
+    else if (e == "binary")
+      writer.writeBinary(file, written);
+    else
+      writer.writeBinaryCompressed(file, written);
     pcl::PCLPointCloud2 theirs;
     ASSERT_EQ(pcl::io::loadPCDFile(file, theirs), 0);
     const auto ours = read_cloud_file(file);
@@ -152,10 +167,14 @@ TEST_F(Readers, PcdReaderAgreesWithPclsInEveryEncoding) {
       const std::size_t size = afford::cloud::datatype_size(f.datatype);
       for (std::size_t i = 0; i < std::size_t(ours.width) * ours.height; ++i) {
         for (std::uint32_t k = 0; k < f.count; ++k) {
-          const double a = value_of(ours.data.data() + i * ours.point_step + g->offset + k * size, g->datatype);
-          const double b = value_of(theirs.data.data() + i * theirs.point_step + f.offset + k * size, f.datatype);
-          if (f.datatype >= 7) EXPECT_NEAR(a, b, 1e-6 * std::abs(b)) << f.name << " point " << i;
-          else EXPECT_EQ(a, b) << f.name << " point " << i;
+          const double a =
+              value_of(ours.data.data() + i * ours.point_step + g->offset + k * size, g->datatype);
+          const double b =
+              value_of(theirs.data.data() + i * theirs.point_step + f.offset + k * size, f.datatype);
+          if (f.datatype >= 7)
+            EXPECT_NEAR(a, b, 1e-6 * std::abs(b)) << f.name << " point " << i;
+          else
+            EXPECT_EQ(a, b) << f.name << " point " << i;
           ++compared;
         }
       }
@@ -164,7 +183,8 @@ TEST_F(Readers, PcdReaderAgreesWithPclsInEveryEncoding) {
   }
   // The values written are the values read (binary: bytes).
   const auto ours = read_cloud_file(path("binary.pcd"));
-  EXPECT_EQ(value_of(ours.data.data() + 20 * ours.point_step + ours.find_field("u32")->offset, 6), 4000000020.0);
+  EXPECT_EQ(value_of(ours.data.data() + 20 * ours.point_step + ours.find_field("u32")->offset, 6),
+            4000000020.0);
   EXPECT_EQ(value_of(ours.data.data() + 4 * ours.point_step + ours.find_field("i8")->offset, 1), -64.0);
 }
 
@@ -200,7 +220,8 @@ TEST_F(Readers, PcdSizesThatCannotBeTrueAreRefusedBeforeAllocating) {
     std::ofstream(path(name), std::ios::binary) << body;
     return error_of([&] { read_cloud_file(path(name)); });
   };
-  EXPECT_NE(refusal("wide.pcd", head + "WIDTH 4294967296\nHEIGHT 1\nDATA binary\n").find("WIDTH 4294967296 exceeds"),
+  EXPECT_NE(refusal("wide.pcd", head + "WIDTH 4294967296\nHEIGHT 1\nDATA binary\n")
+                .find("WIDTH 4294967296 exceeds"),
             std::string::npos);
   EXPECT_NE(refusal("huge.pcd", head + "WIDTH 65536\nHEIGHT 65536\nDATA binary\n" + std::string(64, 'a'))
                 .find("truncated: binary data holds 64 bytes"),
@@ -213,18 +234,22 @@ TEST_F(Readers, PcdSizesThatCannotBeTrueAreRefusedBeforeAllocating) {
   const std::uint32_t small[2] = {8, 24};
   corrupt.append(reinterpret_cast<const char*>(small), 8).append(8, '\xff');  // not an LZF block
   EXPECT_NE(refusal("corrupt.pcd", corrupt).find("does not decompress to 24 bytes"), std::string::npos);
-  EXPECT_NE(refusal("int64.pcd", "VERSION 0.7\nFIELDS x y z t\nSIZE 4 4 4 8\nTYPE F F F U\nWIDTH 1\nDATA ascii\n1 2 3 4\n")
+  EXPECT_NE(refusal("int64.pcd",
+                    "VERSION 0.7\nFIELDS x y z t\nSIZE 4 4 4 8\nTYPE F F F U\nWIDTH 1\nDATA ascii\n1 2 3 4\n")
                 .find("field 't' is U with SIZE 8: PointCloud2 has no 64-bit integer type"),
             std::string::npos);
-  EXPECT_NE(refusal("twice.pcd", "VERSION 0.7\nFIELDS x y x\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2 3\n")
-                .find("twice.pcd:2: field 'x' appears twice"),
-            std::string::npos);
+  EXPECT_NE(
+      refusal("twice.pcd", "VERSION 0.7\nFIELDS x y x\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2 3\n")
+          .find("twice.pcd:2: field 'x' appears twice"),
+      std::string::npos);
   EXPECT_NE(refusal("text.pcd", head + "WIDTH 2\nDATA ascii\n1 2 3\n1 two 3\n")
                 .find("text.pcd:9: field 'y' value 'two' is not a 4-byte floating-point (TYPE F)"),
             std::string::npos);
-  EXPECT_NE(refusal("range.pcd", "VERSION 0.7\nFIELDS x y z n\nSIZE 4 4 4 1\nTYPE F F F U\nWIDTH 1\nDATA ascii\n1 2 3 256\n")
-                .find("field 'n' value '256' is not a 1-byte unsigned integer"),
-            std::string::npos);
+  EXPECT_NE(
+      refusal("range.pcd",
+              "VERSION 0.7\nFIELDS x y z n\nSIZE 4 4 4 1\nTYPE F F F U\nWIDTH 1\nDATA ascii\n1 2 3 256\n")
+          .find("field 'n' value '256' is not a 1-byte unsigned integer"),
+      std::string::npos);
 }
 
 TEST_F(Readers, PcdAsciiAndPly) {
@@ -253,15 +278,18 @@ TEST_F(Readers, BrokenCloudFilesAreRejectedNamingTheFile) {
     const std::string p = path(binary ? "truncated_bin.pcd" : "truncated_ascii.pcd");
     pcl::PointCloud<pcl::PointXYZRGBL> big(64, 48);
     for (auto& point : big) point.z = 1.0f;
-    if (binary) pcl::io::savePCDFileBinary(p, big);
-    else pcl::io::savePCDFileASCII(p, big);
+    if (binary)
+      pcl::io::savePCDFileBinary(p, big);
+    else
+      pcl::io::savePCDFileASCII(p, big);
     truncate_file(p, 0.5);
     EXPECT_NE(error_of([&] { read_cloud_file(p); }).find(p), std::string::npos) << p;
   }
   pcl::io::savePCDFile(path("truncated_compressed.pcd"), labelled_cloud(), true);
   truncate_file(path("truncated_compressed.pcd"), 0.8);
-  EXPECT_NE(error_of([&] { read_cloud_file(path("truncated_compressed.pcd")); }).find("truncated_compressed.pcd"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([&] { read_cloud_file(path("truncated_compressed.pcd")); }).find("truncated_compressed.pcd"),
+      std::string::npos);
 }
 
 TEST_F(Readers, DepthPngBackProjectsThroughIntrinsics) {
@@ -288,14 +316,16 @@ TEST_F(Readers, DepthTiffAndColourImage) {
   cv::imwrite(path("d.tiff"), depth);
   cv::Mat color(2, 3, CV_8UC3, cv::Scalar(10, 20, 30));  // BGR
   cv::imwrite(path("c.png"), color);
-  const auto c = afford::cloud::decode(read_depth_image(path("d.tiff"), Intrinsics{}, DepthEncoding{}, path("c.png")));
+  const auto c =
+      afford::cloud::decode(read_depth_image(path("d.tiff"), Intrinsics{}, DepthEncoding{}, path("c.png")));
   EXPECT_EQ(c.finite_count(), 6u);
   EXPECT_TRUE(c.has_color);
   EXPECT_EQ(c.points[0].r, 30);
   EXPECT_EQ(c.points[0].b, 10);
   cv::imwrite(path("small.png"), cv::Mat(1, 1, CV_8UC3, cv::Scalar(0, 0, 0)));
-  EXPECT_NE(error_of([&] { read_depth_image(path("d.tiff"), Intrinsics{}, DepthEncoding{}, path("small.png")); })
-                .find("colour image is 1x1"),
+  EXPECT_NE(error_of([&] {
+              read_depth_image(path("d.tiff"), Intrinsics{}, DepthEncoding{}, path("small.png"));
+            }).find("colour image is 1x1"),
             std::string::npos);
 }
 
@@ -317,8 +347,9 @@ TEST_F(Readers, NyuStyleKinectDisparityPgm) {
 
 TEST_F(Readers, BrokenDepthImagesAreRejected) {
   cv::imwrite(path("rgb.png"), cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3)));
-  EXPECT_NE(error_of([&] { read_depth_image(path("rgb.png"), Intrinsics{}, DepthEncoding{}); })
-                .find("expected a 16-bit single-channel depth image"),
+  EXPECT_NE(error_of([&] {
+              read_depth_image(path("rgb.png"), Intrinsics{}, DepthEncoding{});
+            }).find("expected a 16-bit single-channel depth image"),
             std::string::npos);
   cv::imwrite(path("d.png"), cv::Mat(64, 64, CV_16UC1, cv::Scalar(1000)));
   truncate_file(path("d.png"), 0.3);
@@ -332,10 +363,11 @@ TEST_F(Readers, BrokenDepthImagesAreRejected) {
 }
 
 TEST_F(Readers, GrabberIntrinsicsXml) {
-  std::ofstream(path("k.xml")) << "<?xml version=\"1.0\"?>\n<rgb><focal_length_x>1</focal_length_x></rgb>\n"
-                                  "<depth>\n<focal_length_x>525</focal_length_x>\n<focal_length_y>526</focal_length_y>\n"
-                                  "<principal_point_x>320</principal_point_x>\n<principal_point_y>240.5</principal_point_y>\n"
-                                  "<z_multiplication_factor>0.001</z_multiplication_factor>\n</depth>\n";
+  std::ofstream(path("k.xml"))
+      << "<?xml version=\"1.0\"?>\n<rgb><focal_length_x>1</focal_length_x></rgb>\n"
+         "<depth>\n<focal_length_x>525</focal_length_x>\n<focal_length_y>526</focal_length_y>\n"
+         "<principal_point_x>320</principal_point_x>\n<principal_point_y>240.5</principal_point_y>\n"
+         "<z_multiplication_factor>0.001</z_multiplication_factor>\n</depth>\n";
   const Intrinsics k = read_grabber_intrinsics(path("k.xml"));
   EXPECT_DOUBLE_EQ(k.fx, 525.0);
   EXPECT_DOUBLE_EQ(k.fy, 526.0);
@@ -380,8 +412,9 @@ TEST_F(Readers, KinectDisparityWithSwappedBytesIsDetected) {
 TEST_F(Readers, WrittenPcdReadsBackByteForByteWithTheCameraPose) {
   pcl::io::savePCDFileBinary(path("in.pcd"), labelled_cloud());
   const auto original = read_cloud_file(path("in.pcd"));
-  const afford::geometry::Pose3 X_WC(Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized())),
-                                     Eigen::Vector3d(0.5, -1.25, 1.5));
+  const afford::geometry::Pose3 X_WC(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized())),
+      Eigen::Vector3d(0.5, -1.25, 1.5));
   write_pcd_file(original, X_WC, path("out.pcd"));
   const auto copy = read_cloud_file(path("out.pcd"));
   EXPECT_EQ(copy.width, original.width);
@@ -401,7 +434,8 @@ TEST_F(Readers, WrittenPcdReadsBackByteForByteWithTheCameraPose) {
   Eigen::Quaternionf orientation;
   int version = 0, type = 0;
   unsigned int offset = 0;
-  ASSERT_EQ(pcl::PCDReader().readHeader(path("out.pcd"), header, origin, orientation, version, type, offset), 0);
+  ASSERT_EQ(pcl::PCDReader().readHeader(path("out.pcd"), header, origin, orientation, version, type, offset),
+            0);
   EXPECT_LT((origin.head<3>().cast<double>() - X_WC.translation()).norm(), 1e-6);
   EXPECT_GT(std::abs(orientation.cast<double>().dot(X_WC.rotation())), 1.0 - 1e-6);
 }
@@ -413,8 +447,11 @@ TEST_F(Readers, FuzzFoundPlyAndImageHeadersAreRefusedNotCrashing) {
   // its garbage lines; and the same with only the colour rule broken).
   std::ofstream(path("blue_only.ply"), std::ios::binary)
       << "ply\nformat binary_little_endian 1.0\nelement vertex 2\nprogreen\nproperty uchar blue\n"
-         "end_hproperty float z\nend_header\n" << std::string(16, '\0');
-  EXPECT_NE(error_of([&] { read_cloud_file(path("blue_only.ply")); }).find("blue_only.ply:4: 'progreen' is not a PLY header line"),
+         "end_hproperty float z\nend_header\n"
+      << std::string(16, '\0');
+  EXPECT_NE(error_of([&] {
+              read_cloud_file(path("blue_only.ply"));
+            }).find("blue_only.ply:4: 'progreen' is not a PLY header line"),
             std::string::npos);
   std::ofstream(path("colours.ply"), std::ios::binary)
       << "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
@@ -425,8 +462,11 @@ TEST_F(Readers, FuzzFoundPlyAndImageHeadersAreRefusedNotCrashing) {
       << "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nend_header\n0 0\n";
   EXPECT_NE(error_of([&] { read_cloud_file(path("no_z.ply")); }).find("no x, y and z"), std::string::npos);
   // OpenCV's PGM decoder threw a cv::Exception (not InvalidInput) on this header.
-  std::ofstream(path("bad.pgm"), std::ios::binary) << "P5\n85535\n# \x03/vsisparseP 6\n65535\n# \x03/vsisparseP5\n8 6\n6";
-  EXPECT_NE(error_of([&] { read_depth_image(path("bad.pgm"), Intrinsics{}, DepthEncoding{}); }).find("bad.pgm: cannot decode image"),
+  std::ofstream(path("bad.pgm"), std::ios::binary)
+      << "P5\n85535\n# \x03/vsisparseP 6\n65535\n# \x03/vsisparseP5\n8 6\n6";
+  EXPECT_NE(error_of([&] {
+              read_depth_image(path("bad.pgm"), Intrinsics{}, DepthEncoding{});
+            }).find("bad.pgm: cannot decode image"),
             std::string::npos);
 }
 
@@ -439,7 +479,9 @@ TEST_F(Readers, FuzzFoundPcdHeaderIsRefusedNotCrashing) {
   EXPECT_NE(error_of([&] { read_cloud_file(path("run_on.pcd")); }).find("run_on.pcd:7: WIDTH has 3 values"),
             std::string::npos);
   std::ofstream(path("viewpoint.pcd"), std::ios::binary)
-      << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1\n"
+      << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 "
+         "1\n"
          "POINTS 1\nDATA ascii\n1 2 3\n";
-  EXPECT_NE(error_of([&] { read_cloud_file(path("viewpoint.pcd")); }).find("VIEWPOINT has 4 values"), std::string::npos);
+  EXPECT_NE(error_of([&] { read_cloud_file(path("viewpoint.pcd")); }).find("VIEWPOINT has 4 values"),
+            std::string::npos);
 }

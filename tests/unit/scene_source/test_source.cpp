@@ -14,8 +14,9 @@ namespace fs = std::filesystem;
 
 namespace {
 struct TempDir {
-  fs::path path = fs::temp_directory_path() / ("afford_source_" + std::to_string(::getpid()) + "_" +
-                                               ::testing::UnitTest::GetInstance()->current_test_info()->name());
+  fs::path path =
+      fs::temp_directory_path() / ("afford_source_" + std::to_string(::getpid()) + "_" +
+                                   ::testing::UnitTest::GetInstance()->current_test_info()->name());
   TempDir() { fs::create_directories(path); }
   ~TempDir() { fs::remove_all(path); }
   std::string operator/(const std::string& name) const { return (path / name).string(); }
@@ -98,7 +99,7 @@ TEST(FrameSourceFiles, MissingAndUnsupportedInputsAreNamed) {
 // as mm puts a 1.2 m wall at 9.6 m) are called a likely scale error.
 TEST(FrameSourceFiles, DepthImagesWarnOfDefaultsAndImplausibleDepths) {
   TempDir dir;
-  cv::imwrite(dir / "mm.png", cv::Mat(48, 64, CV_16UC1, cv::Scalar(1200)));      // 1.2 m in mm
+  cv::imwrite(dir / "mm.png", cv::Mat(48, 64, CV_16UC1, cv::Scalar(1200)));       // 1.2 m in mm
   cv::imwrite(dir / "mm8.png", cv::Mat(48, 64, CV_16UC1, cv::Scalar(1200 * 8)));  // 1.2 m in mm x 8
   SceneSourceParams params;
   params.inputs = {dir / "mm.png", dir / "mm8.png"};

@@ -42,15 +42,17 @@ TEST(PlanExecution, PlansAreExecutedAndTheNextStartsWhereTheLastEnded) {
   afford::dds::Participant participant(afford::test::loopback_participant(kLoopDomain));
   afford::test::Inbox<afford_msgs::msg::ReachPlan> plans;
   afford::test::Inbox<sensor_msgs::msg::JointState> states;
-  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant, "/afford/primitives", "state");
-  afford::dds::Writer<afford_msgs::msg::ReachRequestPubSubType> requests(participant, "/afford/reach_request", "command");
-  afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plan_reader(participant, "/afford/reach_plan", "command",
-                                                                          plans.callback());
-  afford::dds::Reader<sensor_msgs::msg::JointStatePubSubType> state_reader(participant, "/joint_states", "sensor_stream",
-                                                                           states.callback());
+  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant,
+                                                                             "/afford/primitives", "state");
+  afford::dds::Writer<afford_msgs::msg::ReachRequestPubSubType> requests(participant, "/afford/reach_request",
+                                                                         "command");
+  afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plan_reader(participant, "/afford/reach_plan",
+                                                                         "command", plans.callback());
+  afford::dds::Reader<sensor_msgs::msg::JointStatePubSubType> state_reader(
+      participant, "/joint_states", "sensor_stream", states.callback());
   ASSERT_TRUE(afford::test::eventually([&] {
-    return primitives.matched_readers() >= 1 && requests.matched_readers() >= 1 && plan_reader.matched_writers() >= 1 &&
-           states.at_least(1);
+    return primitives.matched_readers() >= 1 && requests.matched_readers() >= 1 &&
+           plan_reader.matched_writers() >= 1 && states.at_least(1);
   })) << "the planner and the controller did not match the test's endpoints";
   auto scene = afford::test::floor_only();
   primitives.write(scene);
@@ -68,14 +70,16 @@ TEST(PlanExecution, PlansAreExecutedAndTheNextStartsWhereTheLastEnded) {
   // and execution take seconds; the wait is for the event, with a deadline far beyond it.
   const auto executed = [&](const std::string& id) {
     afford_msgs::msg::ReachPlan out;
-    const bool got = afford::test::eventually([&] {
-      for (const auto& p : plans.all())
-        if (p.request_id() == id && (p.status() != C::SUCCESS || p.execution() != C::EXECUTION_SENT)) {
-          out = p;
-          return true;
-        }
-      return false;
-    }, std::chrono::seconds(120));
+    const bool got = afford::test::eventually(
+        [&] {
+          for (const auto& p : plans.all())
+            if (p.request_id() == id && (p.status() != C::SUCCESS || p.execution() != C::EXECUTION_SENT)) {
+              out = p;
+              return true;
+            }
+          return false;
+        },
+        std::chrono::seconds(120));
     EXPECT_TRUE(got) << "no executed plan for request '" << id << "'";
     return out;
   };
@@ -142,15 +146,18 @@ TEST(PlanExecution, RejectedUnservedOrStuckExecutionsAreReportedOnThePlan) {
   right_params.joint_states_topic = "/right_arm/joint_states";
   for (const auto& j : model->joints())
     if (j.name.rfind("r_", 0) == 0) right_params.joints.push_back(j.name);
-  afford::sim_controller::SimControllerNode right_arm(right_params, afford::test::loopback_node(kRejectDomain));
+  afford::sim_controller::SimControllerNode right_arm(right_params,
+                                                      afford::test::loopback_node(kRejectDomain));
   std::thread state_thread([&] { state.run(); }), right_thread([&] { right_arm.run(); });
 
   afford::dds::Participant participant(afford::test::loopback_participant(kRejectDomain));
   afford::test::Inbox<afford_msgs::msg::ReachPlan> plans;
-  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant, "/afford/primitives", "state");
-  afford::dds::Writer<afford_msgs::msg::ReachRequestPubSubType> requests(participant, "/afford/reach_request", "command");
-  afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plan_reader(participant, "/afford/reach_plan", "command",
-                                                                          plans.callback());
+  afford::dds::Writer<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant,
+                                                                             "/afford/primitives", "state");
+  afford::dds::Writer<afford_msgs::msg::ReachRequestPubSubType> requests(participant, "/afford/reach_request",
+                                                                         "command");
+  afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plan_reader(participant, "/afford/reach_plan",
+                                                                         "command", plans.callback());
   rp::ReachPlanner reference(model, {});
   Eigen::VectorXd q = reference.current_configuration();
   q(model->joint_index("l_shoulder_pitch")) = -0.9;
@@ -171,21 +178,25 @@ TEST(PlanExecution, RejectedUnservedOrStuckExecutionsAreReportedOnThePlan) {
     rp::ReachPlannerNode planner(params, afford::test::loopback_node(kRejectDomain));
     std::thread t([&] { planner.run(); });
     EXPECT_TRUE(afford::test::eventually([&] {
-      return primitives.matched_readers() >= 1 && requests.matched_readers() >= 1 && plan_reader.matched_writers() >= 1;
+      return primitives.matched_readers() >= 1 && requests.matched_readers() >= 1 &&
+             plan_reader.matched_writers() >= 1;
     })) << "the planner did not match the test's endpoints";
     auto scene = afford::test::floor_only();
     primitives.write(scene);
     r.request_id(id);
     requests.write(r);
     afford_msgs::msg::ReachPlan out;
-    EXPECT_TRUE(afford::test::eventually([&] {
-      for (const auto& p : plans.all())
-        if (p.request_id() == id && p.status() == C::SUCCESS && p.execution() != C::EXECUTION_SENT) {
-          out = p;
-          return true;
-        }
-      return false;
-    }, std::chrono::seconds(120))) << "no executed plan for request '" << id << "'";
+    EXPECT_TRUE(afford::test::eventually(
+        [&] {
+          for (const auto& p : plans.all())
+            if (p.request_id() == id && p.status() == C::SUCCESS && p.execution() != C::EXECUTION_SENT) {
+              out = p;
+              return true;
+            }
+          return false;
+        },
+        std::chrono::seconds(120)))
+        << "no executed plan for request '" << id << "'";
     EXPECT_GE(planner.node().counter("executions_failed"), 1u);
     planner.stop();
     t.join();
@@ -201,11 +212,14 @@ TEST(PlanExecution, RejectedUnservedOrStuckExecutionsAreReportedOnThePlan) {
   // A controller (plain Fast DDS) that accepts the goal and never ends it: after the trajectory's
   // duration and the margin the planner cancels it and says so.
   afford::test::raw::Peer peer(AFFORD_SOURCE_DIR "/qos/afford_qos.xml", "loopback", kRejectDomain);
-  afford::test::raw::Server stuck(peer, "/stuck_controller/follow_joint_trajectory",
-                                  [](const auto&) { return true; }, /*end_goals=*/false);
-  const auto timed_out = executed_on("/stuck_controller/follow_joint_trajectory", "to-a-stuck-controller", 0.5);
+  afford::test::raw::Server stuck(
+      peer, "/stuck_controller/follow_joint_trajectory", [](const auto&) { return true; },
+      /*end_goals=*/false);
+  const auto timed_out =
+      executed_on("/stuck_controller/follow_joint_trajectory", "to-a-stuck-controller", 0.5);
   EXPECT_EQ(timed_out.execution(), C::EXECUTION_TIMED_OUT) << timed_out.execution_reason();
-  EXPECT_NE(timed_out.execution_reason().find("goal canceled"), std::string::npos) << timed_out.execution_reason();
+  EXPECT_NE(timed_out.execution_reason().find("goal canceled"), std::string::npos)
+      << timed_out.execution_reason();
   EXPECT_EQ(stuck.cancels(), 1);
   state.stop();
   right_arm.stop();

@@ -52,7 +52,8 @@ TEST(TrajectoryFollower, GoalsAreCheckedAsAControllerChecksThem) {
   EXPECT_EQ(sc::check_goal(ramp(), s, 0.05), "");
   auto g = ramp();
   g.joints = {"a", "c"};
-  EXPECT_NE(sc::check_goal(g, s, 0.05).find("does not own: c"), std::string::npos) << sc::check_goal(g, s, 0.05);
+  EXPECT_NE(sc::check_goal(g, s, 0.05).find("does not own: c"), std::string::npos)
+      << sc::check_goal(g, s, 0.05);
   g = ramp();
   g.positions[0] = vec({0.2, 1.0});  // 0.2 from where joint a stands
   EXPECT_NE(sc::check_goal(g, s, 0.05).find("joint 'a'"), std::string::npos) << sc::check_goal(g, s, 0.05);
@@ -112,9 +113,10 @@ TEST(TrajectoryFollower, SamplesInterpolateThePointsAndHoldTheLast) {
 namespace {
 
 struct SimFixture : ::testing::Test {
-  const int domain = afford::test::domain_of_this_test({{"StartsAtTheReadyConfigurationAndFollowsAGoalToItsEnd", 220},
-                                                        {"RejectsGoalsForOtherJointsOrFromElsewhere", 227},
-                                                        {"ACancelStopsTheArmWhereItIsAndANewerGoalPreempts", 228}});
+  const int domain =
+      afford::test::domain_of_this_test({{"StartsAtTheReadyConfigurationAndFollowsAGoalToItsEnd", 220},
+                                         {"RejectsGoalsForOtherJointsOrFromElsewhere", 227},
+                                         {"ACancelStopsTheArmWhereItIsAndANewerGoalPreempts", 228}});
   sc::SimControllerParams params = [] {
     sc::SimControllerParams p;
     p.action = "/arm_controller/follow_joint_trajectory";
@@ -124,13 +126,14 @@ struct SimFixture : ::testing::Test {
   std::thread runner{[this] { sim.run(); }};
   afford::dds::Participant participant{afford::test::loopback_participant(domain)};
   afford::test::Inbox<sensor_msgs::msg::JointState> states;
-  afford::dds::Reader<sensor_msgs::msg::JointStatePubSubType> state_reader{participant, "/joint_states", "sensor_stream",
-                                                                           states.callback()};
+  afford::dds::Reader<sensor_msgs::msg::JointStatePubSubType> state_reader{
+      participant, "/joint_states", "sensor_stream", states.callback()};
   afford::dds::ActionClient<Action> client{participant, "/arm_controller/follow_joint_trajectory"};
   std::shared_ptr<const afford::robot::RobotModel> model = afford::test::humanoid();
 
   void SetUp() override {
-    ASSERT_TRUE(afford::test::eventually([&] { return client.server_ready(); })) << "the controller's action never matched";
+    ASSERT_TRUE(afford::test::eventually([&] { return client.server_ready(); }))
+        << "the controller's action never matched";
     ASSERT_TRUE(states.at_least(1)) << "no joint state from the controller";
   }
   void TearDown() override {
@@ -153,7 +156,8 @@ struct SimFixture : ::testing::Test {
     g.trajectory().points()[0].positions({position("l_elbow") + from_offset});
     g.trajectory().points()[1].positions({to});
     g.trajectory().points()[1].time_from_start().sec(static_cast<std::int32_t>(seconds));
-    g.trajectory().points()[1].time_from_start().nanosec(static_cast<std::uint32_t>((seconds - std::floor(seconds)) * 1e9));
+    g.trajectory().points()[1].time_from_start().nanosec(
+        static_cast<std::uint32_t>((seconds - std::floor(seconds)) * 1e9));
     return g;
   }
   Clock::time_point deadline() { return Clock::now() + std::chrono::seconds(60); }
@@ -165,7 +169,8 @@ TEST_F(SimFixture, StartsAtTheReadyConfigurationAndFollowsAGoalToItsEnd) {
   // Every movable joint of the URDF, at the ready configuration.
   EXPECT_EQ(states.last().name().size(), model->num_joints());
   const auto ready = afford::robot::ready_positions();
-  for (std::size_t k = 0; k < ready.joints.size(); ++k) EXPECT_NEAR(position(ready.joints[k]), ready.positions[k], 1e-12);
+  for (std::size_t k = 0; k < ready.joints.size(); ++k)
+    EXPECT_NEAR(position(ready.joints[k]), ready.positions[k], 1e-12);
   std::atomic<int> feedback{0};
   const auto id = afford::dds::random_goal_id();
   client.on_feedback([&](const afford::dds::GoalId& from, const Action::Feedback& f) {
@@ -199,8 +204,10 @@ TEST_F(SimFixture, RejectsGoalsForOtherJointsOrFromElsewhere) {
 TEST_F(SimFixture, ACancelStopsTheArmWhereItIsAndANewerGoalPreempts) {
   const double from = position("l_elbow");
   const auto id = afford::dds::random_goal_id();
-  ASSERT_TRUE(client.send_goal(id, elbow_to(-1.3, 4.0), deadline()).value_or(decltype(client)::Answer{}).accepted);
-  ASSERT_TRUE(afford::test::eventually([&] { return position("l_elbow") < from - 0.02; })) << "the elbow did not move";
+  ASSERT_TRUE(
+      client.send_goal(id, elbow_to(-1.3, 4.0), deadline()).value_or(decltype(client)::Answer{}).accepted);
+  ASSERT_TRUE(afford::test::eventually([&] { return position("l_elbow") < from - 0.02; }))
+      << "the elbow did not move";
   const auto cancel = client.cancel_goal(id, deadline());
   ASSERT_TRUE(cancel);
   EXPECT_EQ(cancel->return_code(), action_msgs::srv::CancelGoal_Response_Constants::ERROR_NONE);
@@ -215,13 +222,17 @@ TEST_F(SimFixture, ACancelStopsTheArmWhereItIsAndANewerGoalPreempts) {
   EXPECT_DOUBLE_EQ(position("l_elbow"), stopped);
 
   const auto first = afford::dds::random_goal_id(), second = afford::dds::random_goal_id();
-  ASSERT_TRUE(client.send_goal(first, elbow_to(-1.3, 4.0), deadline()).value_or(decltype(client)::Answer{}).accepted);
+  ASSERT_TRUE(
+      client.send_goal(first, elbow_to(-1.3, 4.0), deadline()).value_or(decltype(client)::Answer{}).accepted);
   ASSERT_TRUE(afford::test::eventually([&] { return client.status(first) == GoalStatus::Executing; }));
-  ASSERT_TRUE(client.send_goal(second, elbow_to(-0.5, 0.3), deadline()).value_or(decltype(client)::Answer{}).accepted);
+  ASSERT_TRUE(client.send_goal(second, elbow_to(-0.5, 0.3), deadline())
+                  .value_or(decltype(client)::Answer{})
+                  .accepted);
   const auto preempted = client.get_result(first, deadline());
   ASSERT_TRUE(preempted);
   EXPECT_EQ(preempted->status, GoalStatus::Canceled);
-  EXPECT_NE(preempted->result.error_string().find("preempted"), std::string::npos) << preempted->result.error_string();
+  EXPECT_NE(preempted->result.error_string().find("preempted"), std::string::npos)
+      << preempted->result.error_string();
   const auto done = client.get_result(second, deadline());
   ASSERT_TRUE(done);
   EXPECT_EQ(done->status, GoalStatus::Succeeded);

@@ -64,7 +64,8 @@ std::set<std::string> implied(const ah::Hierarchy& h, const std::vector<std::str
           if (t.kind == ah::Term::Kind::Affordance || t.kind == ah::Term::Kind::Each) add.push_back(t.name);
         }
       }
-      if (d.is_max && std::any_of(d.max_of.begin(), d.max_of.end(), [&](const auto& m) { return out.count(m) > 0; })) {
+      if (d.is_max &&
+          std::any_of(d.max_of.begin(), d.max_of.end(), [&](const auto& m) { return out.count(m) > 0; })) {
         add.push_back(d.label);
       }
       for (const auto& a : add) grown = out.insert(a).second || grown;
@@ -129,7 +130,8 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
     ah::Extraction out;
     const auto start = std::chrono::steady_clock::now();
     extractor.extract(frame.primitives, out);
-    milliseconds.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    milliseconds.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
 
     std::map<std::uint32_t, std::set<std::string>> expects;  // object -> implied labels
     std::set<std::string> scored;
@@ -141,7 +143,8 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
     std::map<std::uint32_t, std::size_t> pixels;  // visible pixels per object
     if (const auto* label = cloud.find_extra("label")) {
       for (std::size_t i = 0; i < label->values.size(); ++i) {
-        if (std::isfinite(cloud.points[i].z) && label->values[i] >= 10) pixels[std::uint32_t(label->values[i]) / 10]++;
+        if (std::isfinite(cloud.points[i].z) && label->values[i] >= 10)
+          pixels[std::uint32_t(label->values[i]) / 10]++;
       }
     }
     std::map<std::pair<std::uint32_t, std::string>, bool> found;
@@ -151,11 +154,13 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
       const std::string& label = out.label(a);
       if (!scored.count(label)) continue;
       const std::uint32_t o1 = object_at(scene, out.e1(a).translation(), options.on_object_tolerance);
-      const std::uint32_t o2 = a.bimanual() ? object_at(scene, out.e2(a).translation(), options.on_object_tolerance) : o1;
+      const std::uint32_t o2 =
+          a.bimanual() ? object_at(scene, out.e2(a).translation(), options.on_object_tolerance) : o1;
       const bool judged = [&] {
         for (const auto o : {o1, o2}) {
           if (o == 0) return true;  // on nothing: wrong
-          auto it = std::find_if(scene.objects.begin(), scene.objects.end(), [&](const auto& x) { return x.id == o; });
+          auto it = std::find_if(scene.objects.begin(), scene.objects.end(),
+                                 [&](const auto& x) { return x.id == o; });
           if (it != scene.objects.end() && !it->expected_affordances.empty()) return true;
         }
         return false;  // both on unannotated objects
@@ -190,14 +195,16 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
       poses += t.poses, correct += t.correct;
       auto& all = by_label[label];
       all.poses += t.poses, all.correct += t.correct, all.expected += t.expected, all.found += t.found;
-      if (t.poses > t.correct) log->debug("{}: {} of {} {} poses off their objects", name, t.poses - t.correct, t.poses, label);
+      if (t.poses > t.correct)
+        log->debug("{}: {} of {} {} poses off their objects", name, t.poses - t.correct, t.poses, label);
     }
     log->info("{}: {} primitives, {} affordances >= {}, {} scored, precision {:.3f}, {:.1f} ms", name,
               frame.primitives.size(), out.affordances.size(), options.threshold, poses,
               poses ? double(correct) / double(poses) : std::nan(""), milliseconds.back());
   }
   std::cout << std::left << std::setw(12) << "label" << std::right << std::setw(9) << "poses" << std::setw(11)
-            << "precision" << std::setw(10) << "expected" << std::setw(8) << "recall" << "\n";
+            << "precision" << std::setw(10) << "expected" << std::setw(8) << "recall"
+            << "\n";
   std::size_t poses = 0, correct = 0, expected = 0, found = 0;
   double precision_sum = 0.0;
   std::size_t precision_labels = 0;
@@ -207,25 +214,29 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
     if (t.poses > 0) precision_sum += double(t.correct) / double(t.poses), ++precision_labels;
     auto show = [](std::size_t a, std::size_t b) {
       std::ostringstream s;
-      if (b == 0) s << "-";
-      else s << std::fixed << std::setprecision(3) << double(a) / double(b);
+      if (b == 0)
+        s << "-";
+      else
+        s << std::fixed << std::setprecision(3) << double(a) / double(b);
       return s.str();
     };
     std::cout << std::left << std::setw(12) << label << std::right << std::setw(9) << t.poses << std::setw(11)
-              << show(t.correct, t.poses) << std::setw(10) << t.expected << std::setw(8) << show(t.found, t.expected)
-              << "\n";
-    per_label[label] = {{"precision", fraction(t.correct, t.poses)}, {"recall", fraction(t.found, t.expected)}};
+              << show(t.correct, t.poses) << std::setw(10) << t.expected << std::setw(8)
+              << show(t.found, t.expected) << "\n";
+    per_label[label] = {{"precision", fraction(t.correct, t.poses)},
+                        {"recall", fraction(t.found, t.expected)}};
   }
-  nlohmann::json j = {{"scenes", scene_source::scene_names().size()},
-                      {"threshold", options.threshold},
-                      {"precision", fraction(correct, poses)},
-                      {"recall", fraction(found, expected)},
-                      {"precision_macro", precision_labels ? nlohmann::json(precision_sum / double(precision_labels))
-                                                           : nlohmann::json(nullptr)},
-                      {"poses_scored", poses},
-                      {"pairs_expected", expected},
-                      {"ms_per_frame_median", median(milliseconds)},
-                      {"per_label", per_label}};
+  nlohmann::json j = {
+      {"scenes", scene_source::scene_names().size()},
+      {"threshold", options.threshold},
+      {"precision", fraction(correct, poses)},
+      {"recall", fraction(found, expected)},
+      {"precision_macro",
+       precision_labels ? nlohmann::json(precision_sum / double(precision_labels)) : nlohmann::json(nullptr)},
+      {"poses_scored", poses},
+      {"pairs_expected", expected},
+      {"ms_per_frame_median", median(milliseconds)},
+      {"per_label", per_label}};
   std::cout << j.dump() << std::endl;
   return 0;
 }
@@ -237,16 +248,19 @@ struct CountImage {
   int w = 0, h = 0;
   std::vector<std::int32_t> sum;
   template <class Counts>
-  CountImage(int width, int height, Counts&& counts) : w(width), h(height), sum((w + 1) * std::size_t(h + 1), 0) {
+  CountImage(int width, int height, Counts&& counts)
+      : w(width), h(height), sum((w + 1) * std::size_t(h + 1), 0) {
     for (int v = 0; v < h; ++v) {
       for (int u = 0; u < w; ++u) {
-        sum[(v + 1) * std::size_t(w + 1) + u + 1] = int(counts(std::size_t(v) * w + u)) + at(v, u + 1) + at(v + 1, u) - at(v, u);
+        sum[(v + 1) * std::size_t(w + 1) + u + 1] =
+            int(counts(std::size_t(v) * w + u)) + at(v, u + 1) + at(v + 1, u) - at(v, u);
       }
     }
   }
   std::int32_t at(int y, int x) const { return sum[y * std::size_t(w + 1) + x]; }
   std::int32_t within(int u, int v, int r) const {
-    const int u0 = std::max(0, u - r), u1 = std::min(w, u + r + 1), v0 = std::max(0, v - r), v1 = std::min(h, v + r + 1);
+    const int u0 = std::max(0, u - r), u1 = std::min(w, u + r + 1), v0 = std::max(0, v - r),
+              v1 = std::min(h, v + r + 1);
     return u1 > u0 && v1 > v0 ? at(v1, u1) - at(v0, u1) - at(v1, u0) + at(v0, u0) : 0;
   }
 };
@@ -267,7 +281,8 @@ nlohmann::json to_json(const PrismaticTally& t) {
 
 }  // namespace
 
-MosdAffordanceScores score_affordances_mosd(const std::vector<std::string>& files, const AffordanceEvalOptions& options) {
+MosdAffordanceScores score_affordances_mosd(const std::vector<std::string>& files,
+                                            const AffordanceEvalOptions& options) {
   auto log = log::get("eval");
   const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
   const ah::Embodiment embodiment = ah::load_embodiment(options.embodiment);
@@ -291,12 +306,14 @@ MosdAffordanceScores score_affordances_mosd(const std::vector<std::string>& file
     }
     const std::string name = std::filesystem::path(file).stem().string();
     const auto category = categories.find(name);
-    const bool boxes_only = category != categories.end() && category_shape(category->second) == ObjectShape::Box;
+    const bool boxes_only =
+        category != categories.end() && category_shape(category->second) == ObjectShape::Box;
     const auto regions = perception::mosd_regions(cloud);  // 1 = table, k = object k
     pipeline.process(cloud, std::nullopt, geometry::Pose3(), frame);
     const auto start = std::chrono::steady_clock::now();
     extractor.extract(frame.primitives, out, {"Sp", "G-Pl", "G-Pr"});
-    scores.milliseconds.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+    scores.milliseconds.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
     ++scores.frames;
     visualizer::Pinhole projection;
     try {
@@ -365,7 +382,8 @@ MosdAffordanceScores score_affordances_mosd(const std::vector<std::string>& file
     scores.support_on_table += support_found;
     scores.frames_with_grasp_inside_table += inside;
     if (!support_found) log->info("{}: no Sp pose on the table", name);
-    if (tally.in_free_space > 0) log->debug("{}: {} of {} G-Pr poses in seen free space", name, tally.in_free_space, tally.poses);
+    if (tally.in_free_space > 0)
+      log->debug("{}: {} of {} G-Pr poses in seen free space", name, tally.in_free_space, tally.poses);
     // Objects that fit the hand: extents of their labelled points along their principal axes.
     std::map<std::uint32_t, std::vector<Vector3d>> points;
     for (std::size_t i = 0; i < regions.size(); ++i) {
@@ -399,8 +417,8 @@ MosdAffordanceScores score_affordances_mosd(const std::vector<std::string>& file
       ++scores.graspable_objects;
       scores.grasped_objects += with_grasp.count(region) > 0;
       if (!with_grasp.count(region)) {
-        log->info("{}: object {} ({:.0f} x {:.0f} x {:.0f} mm) has no grasp", name, region, e(2) * 1000, e(1) * 1000,
-                  e(0) * 1000);
+        log->info("{}: object {} ({:.0f} x {:.0f} x {:.0f} mm) has no grasp", name, region, e(2) * 1000,
+                  e(1) * 1000, e(0) * 1000);
       }
     }
     if (++done % 10 == 0) log->info("{} / {} frames", done, files.size());

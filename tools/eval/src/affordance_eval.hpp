@@ -35,7 +35,8 @@ struct MosdAffordanceScores {
 };
 
 // The mOSD frames (files) through perception and the hierarchy.
-MosdAffordanceScores score_affordances_mosd(const std::vector<std::string>& files, const AffordanceEvalOptions& options);
+MosdAffordanceScores score_affordances_mosd(const std::vector<std::string>& files,
+                                            const AffordanceEvalOptions& options);
 
 // Each built-in scene through perception and the hierarchy; per label precision and recall.
 // Last line: one JSON object. Returns the exit code.

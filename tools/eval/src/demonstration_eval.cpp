@@ -30,10 +30,12 @@ int evaluate_demonstration_synthetic(const DemonstrationEvalOptions& options) {
     std::mt19937_64 rng(1000 + seed);
     int learned = 0, naive = 0, tries = 0;
     for (const auto& object : world.test_objects) {
-      const auto blob = dl::blob_feature(object, world_params.focal, world_params.depth, world_params.blob_noise, rng);
+      const auto blob =
+          dl::blob_feature(object, world_params.focal, world_params.depth, world_params.blob_noise, rng);
       for (const auto& c : model.propose(blob, options.candidates, rng))
         learned += dl::grasp_succeeds(object, c.position, c.orientation, hand);
-      for (const auto& c : dl::naive_candidates(blob, world_params.focal, world_params.depth, options.candidates, rng))
+      for (const auto& c :
+           dl::naive_candidates(blob, world_params.focal, world_params.depth, options.candidates, rng))
         naive += dl::grasp_succeeds(object, c.position, c.orientation, hand);
       tries += options.candidates;
     }
@@ -46,10 +48,12 @@ int evaluate_demonstration_synthetic(const DemonstrationEvalOptions& options) {
     baseline /= world.test.size();
     int used = 0;
     for (const auto& a : model.samples().back().affordances) used += a.count > 0;
-    std::printf("seed %d: %zu training demonstrations of %zu objects, %d affordances in use, ARI %.3f; learned %d/%d, "
-                "naive %d/%d; held-out log-likelihood %.2f vs baseline %.2f; trained in %.2f s\n",
-                seed, world.train.size(), model.objects().size(), used, ari, learned, tries, naive, tries, heldout,
-                baseline, train_seconds.back());
+    std::printf(
+        "seed %d: %zu training demonstrations of %zu objects, %d affordances in use, ARI %.3f; learned "
+        "%d/%d, "
+        "naive %d/%d; held-out log-likelihood %.2f vs baseline %.2f; trained in %.2f s\n",
+        seed, world.train.size(), model.objects().size(), used, ari, learned, tries, naive, tries, heldout,
+        baseline, train_seconds.back());
     ari_sum += ari;
     heldout_sum += heldout;
     baseline_sum += baseline;

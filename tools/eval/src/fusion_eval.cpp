@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
-#include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/affordance_hierarchy/actions.hpp"
+#include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/common/error.hpp"
 #include "afford/common/log.hpp"
 #include "afford/common/point_cloud.hpp"
@@ -25,8 +25,8 @@ namespace {
 
 namespace hf = hypothesis_fusion;
 namespace ah = affordance_hierarchy;
-using geometry::Pose3;
 using Eigen::Vector3d;
+using geometry::Pose3;
 
 double mean(const std::vector<double>& v) {
   if (v.empty()) return std::nan("");
@@ -35,7 +35,9 @@ double mean(const std::vector<double>& v) {
   return s / double(v.size());
 }
 
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 // ---- The synthetic sequence ----
 //
@@ -71,19 +73,23 @@ const std::vector<Footprint>& footprints() {
 
 std::vector<TrueAction> true_actions() {
   const auto pose = [](double yaw, const Vector3d& p) {
-    return Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) * Eigen::AngleAxisd(M_PI, Vector3d::UnitX())), p);
+    return Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Vector3d::UnitZ()) *
+                                    Eigen::AngleAxisd(M_PI, Vector3d::UnitX())),
+                 p);
   };
   std::vector<TrueAction> a = {
       {pose(0.0, {0.05, -0.25, 0.95}), "G-Pl", 0}, {pose(M_PI / 2, {0.05, -0.15, 0.95}), "G-Pr", 0},
       {pose(0.3, {0.15, 0.05, 0.88}), "G-Pr", 1},  {pose(0.3, {0.15, 0.05, 0.82}), "Hd", 1},
-      {pose(0.0, {0.0, 0.25, 0.90}), "G-Pl", 2},    {pose(M_PI / 2, {0.06, 0.30, 0.90}), "G-Pr", 2}};
+      {pose(0.0, {0.0, 0.25, 0.90}), "G-Pl", 2},   {pose(M_PI / 2, {0.06, 0.30, 0.90}), "G-Pr", 2}};
   for (int i = -3; i <= 3; ++i) {
     for (int j = -3; j <= 3; ++j) a.push_back({pose(0.0, {0.1 * i, 0.1 * j, 0.75}), "Sp", -1});
   }
   return a;
 }
 
-bool removed_object(const TrueAction& a) { return a.object >= 0 && footprints()[std::size_t(a.object)].removed; }
+bool removed_object(const TrueAction& a) {
+  return a.object >= 0 && footprints()[std::size_t(a.object)].removed;
+}
 
 // Present at frame f and not hidden under an object standing there.
 bool observable(const TrueAction& a, int f, int removal) {
@@ -163,8 +169,9 @@ RunResult run_synthetic(int seed, int frames) {
     Vector3d p_clutter;
     do {
       p_clutter = Vector3d(-0.35 + 0.7 * unit(rng), -0.35 + 0.7 * unit(rng), 0.75);
-    } while (std::any_of(actions.begin(), actions.end(),
-                         [&](const TrueAction& a) { return (a.X_WA.translation() - p_clutter).norm() < 0.05; }));
+    } while (std::any_of(actions.begin(), actions.end(), [&](const TrueAction& a) {
+      return (a.X_WA.translation() - p_clutter).norm() < 0.05;
+    }));
     const Pose3 clutter(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitX())), p_clutter);
     samples.push_back({"Sp", 0, 0.8, {2}, {X_CW * clutter}, 0});
     std::vector<hf::ActionObservation> observations;
@@ -172,16 +179,18 @@ RunResult run_synthetic(int seed, int frames) {
     const auto start = std::chrono::steady_clock::now();
     const auto stats = fusion.step(t, observations, X_WC);
     if (std::getenv("AFFORD_EVAL_TRACE")) {
-      std::cout << "  frame " << f << ": " << stats.observations << " observations, " << stats.matched << " matched, "
-                << stats.created << " new, " << stats.duplicates << " duplicates, " << stats.missed << " missed, "
-                << stats.removed << " removed, " << stats.hypotheses << " hypotheses" << std::endl;
+      std::cout << "  frame " << f << ": " << stats.observations << " observations, " << stats.matched
+                << " matched, " << stats.created << " new, " << stats.duplicates << " duplicates, "
+                << stats.missed << " missed, " << stats.removed << " removed, " << stats.hypotheses
+                << " hypotheses" << std::endl;
     }
     if (const char* watch = std::getenv("AFFORD_EVAL_WATCH")) {
       for (const auto& h : fusion.hypotheses()) {
         if (h.id != std::stoull(watch)) continue;
-        std::cout << "  frame " << f << ": hypothesis " << h.id << " existence " << h.existence() << " last seen frame "
-                  << std::lround(h.last_seen * 30.0) << " at " << h.X_WA().translation().transpose() << " sigma "
-                  << std::sqrt(h.filter.covariance()(3, 3)) << std::endl;
+        std::cout << "  frame " << f << ": hypothesis " << h.id << " existence " << h.existence()
+                  << " last seen frame " << std::lround(h.last_seen * 30.0) << " at "
+                  << h.X_WA().translation().transpose() << " sigma " << std::sqrt(h.filter.covariance()(3, 3))
+                  << std::endl;
       }
     }
     step_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -193,13 +202,16 @@ RunResult run_synthetic(int seed, int frames) {
     for (const auto& h : fusion.hypotheses()) {
       const int a = associated_action(h, actions);
       if (a < 0) continue;
-      if (removed_object(actions[std::size_t(a)]) && f >= removal && h.existence() >= 0.5) removed_alive = true;
+      if (removed_object(actions[std::size_t(a)]) && f >= removal && h.existence() >= 0.5)
+        removed_alive = true;
       auto& slot = tracked[std::size_t(a)];
-      if (!slot || h.first_seen < slot->first_seen || (h.first_seen == slot->first_seen && h.id < slot->id)) slot = &h;
+      if (!slot || h.first_seen < slot->first_seen || (h.first_seen == slot->first_seen && h.id < slot->id))
+        slot = &h;
     }
     for (const auto& [a, h] : tracked) {
       if (removed_object(actions[a]) && f >= removal) continue;
-      if (h->existence() >= 0.5 && f - int(std::lround(h->first_seen * 30.0)) >= 10) {  // fused over 10 frames or more
+      if (h->existence() >= 0.5 &&
+          f - int(std::lround(h->first_seen * 30.0)) >= 10) {  // fused over 10 frames or more
         result.fused_t.push_back((h->X_WA().translation() - actions[a].X_WA.translation()).norm());
         result.fused_r.push_back(h->X_WA().rotation().angularDistance(actions[a].X_WA.rotation()));
       }
@@ -209,21 +221,26 @@ RunResult run_synthetic(int seed, int frames) {
         if (std::getenv("AFFORD_EVAL_TRACE")) {
           bool old_alive = false;
           for (const auto& o : fusion.hypotheses()) old_alive = old_alive || o.id == it->second;
-          std::cout << "  frame " << f << ": action " << a << " (" << actions[a].label << ") now tracked by hypothesis "
-                    << h->id << " (first seen frame " << std::lround(h->first_seen * 30.0) << "), was " << it->second
+          std::cout << "  frame " << f << ": action " << a << " (" << actions[a].label
+                    << ") now tracked by hypothesis " << h->id << " (first seen frame "
+                    << std::lround(h->first_seen * 30.0) << "), was " << it->second
                     << (old_alive ? " (still alive)" : " (removed)") << std::endl;
         }
       }
       last_id[a] = h->id;
     }
-    if (f >= removal && result.frames_to_vanish < 0 && !removed_alive) result.frames_to_vanish = f - removal + 1;
+    if (f >= removal && result.frames_to_vanish < 0 && !removed_alive)
+      result.frames_to_vanish = f - removal + 1;
     if (f == frames - 1) {
       for (const auto& h : fusion.hypotheses()) {
         const bool old_enough = t - h.first_seen >= 5.0 / 30.0 - 1e-9;
-        if (h.existence() >= 0.5 && old_enough && associated_action(h, actions) < 0) ++result.false_hypotheses_at_end;
+        if (h.existence() >= 0.5 && old_enough && associated_action(h, actions) < 0)
+          ++result.false_hypotheses_at_end;
       }
-      for (const auto& [a, h] : tracked) result.actions_tracked_at_end += !removed_object(actions[a]) && h->existence() >= 0.5;
-      for (const auto& a : actions) result.actions_static += !removed_object(a) && observable(a, frames - 1, removal);
+      for (const auto& [a, h] : tracked)
+        result.actions_tracked_at_end += !removed_object(actions[a]) && h->existence() >= 0.5;
+      for (const auto& a : actions)
+        result.actions_static += !removed_object(a) && observable(a, frames - 1, removal);
     }
   }
   result.ms_per_step = step_ms / frames;
@@ -259,19 +276,22 @@ int evaluate_fusion_synthetic(const FusionEvalOptions& options) {
     false_end.push_back(r.false_hypotheses_at_end);
     ms.push_back(r.ms_per_step);
     std::cout << "seed " << seed << ": position error single " << 1e3 * mean(r.single_t) << " mm, fused "
-              << 1e3 * mean(r.fused_t) << " mm; removed object gone after " << r.frames_to_vanish << " frame(s); "
-              << r.id_switches << " id switches; " << r.actions_tracked_at_end << "/" << r.actions_static
-              << " static actions tracked, " << r.false_hypotheses_at_end << " false hypotheses 5+ frames old at the end"
-              << std::endl;
+              << 1e3 * mean(r.fused_t) << " mm; removed object gone after " << r.frames_to_vanish
+              << " frame(s); " << r.id_switches << " id switches; " << r.actions_tracked_at_end << "/"
+              << r.actions_static << " static actions tracked, " << r.false_hypotheses_at_end
+              << " false hypotheses 5+ frames old at the end" << std::endl;
   }
-  const bool all_vanished = std::none_of(vanish.begin(), vanish.end(), [](double v) { return std::isnan(v); });
+  const bool all_vanished =
+      std::none_of(vanish.begin(), vanish.end(), [](double v) { return std::isnan(v); });
   nlohmann::json j = {{"runs", options.seeds},
                       {"frames", options.frames},
                       {"single_frame_pos_err_mm", 1e3 * mean(all.single_t)},
                       {"fused_pos_err_mm", number_or_null(1e3 * mean(all.fused_t))},
                       {"single_frame_rot_err_deg", mean(all.single_r) * 180.0 / M_PI},
                       {"fused_rot_err_deg", number_or_null(mean(all.fused_r) * 180.0 / M_PI)},
-                      {"removed_object_frames_to_vanish", all_vanished ? nlohmann::json(*std::max_element(vanish.begin(), vanish.end())) : nlohmann::json(nullptr)},
+                      {"removed_object_frames_to_vanish",
+                       all_vanished ? nlohmann::json(*std::max_element(vanish.begin(), vanish.end()))
+                                    : nlohmann::json(nullptr)},
                       {"id_switches", switches},
                       {"static_actions_tracked_at_end", mean(tracked)},
                       {"false_hypotheses_5_frames_old_at_end", mean(false_end)},
@@ -284,7 +304,8 @@ int evaluate_fusion_sequence(const std::string& dir, const FusionEvalOptions&) {
   auto log = log::get("eval");
   require_input(std::filesystem::is_directory(dir), "fusion: " + dir + " is not a directory");
   const std::vector<std::string> files = pcd_files(dir);
-  require_input(files.size() >= 2, "fusion: " + dir + " holds " + std::to_string(files.size()) + " PCD file(s); a sequence needs two or more");
+  require_input(files.size() >= 2, "fusion: " + dir + " holds " + std::to_string(files.size()) +
+                                       " PCD file(s); a sequence needs two or more");
   const ah::Hierarchy hierarchy = ah::Hierarchy::paper();
   const ah::Embodiment embodiment = ah::load_embodiment("armar3");
   const ah::Extractor extractor(hierarchy, embodiment, ah::ExtractionParams{});
@@ -311,7 +332,8 @@ int evaluate_fusion_sequence(const std::string& dir, const FusionEvalOptions&) {
     const auto stats = fusion.step(f / 30.0, observations, Pose3(), 0);
     // The patches as the fusion paper's own observations (stream 2).
     const std::vector<afford::domain::SurfacePatch> patches(frame.patches.begin(), frame.patches.end());
-    const Eigen::Vector3d up = frame.primitives.empty() ? Eigen::Vector3d::UnitZ() : frame.primitives.front().up;
+    const Eigen::Vector3d up =
+        frame.primitives.empty() ? Eigen::Vector3d::UnitZ() : frame.primitives.front().up;
     std::vector<hf::ActionObservation> patch_observations;
     hf::observations_from_patches(patches, up, hf::PatchHeuristicParams{}, 3, Pose3(), patch_observations);
     const auto patch_stats = fusion.step(f / 30.0, patch_observations, Pose3(), 2);
@@ -329,11 +351,12 @@ int evaluate_fusion_sequence(const std::string& dir, const FusionEvalOptions&) {
     if (f == 0) {
       for (const auto& h : fusion.hypotheses()) first_ids.push_back(h.id);
     }
-    std::cout << std::filesystem::path(files[f]).filename().string() << ": " << frame.primitives.size() << " primitives, "
-              << observations.size() << " affordance and " << patch_observations.size() << " patch observations; "
-              << stats.matched + patch_stats.matched << " matched, " << stats.created + patch_stats.created << " new, "
-              << stats.removed + patch_stats.removed << " removed; " << fusion.hypotheses().size() << " hypotheses, "
-              << kept << " of the previous frame's " << before << " kept" << std::endl;
+    std::cout << std::filesystem::path(files[f]).filename().string() << ": " << frame.primitives.size()
+              << " primitives, " << observations.size() << " affordance and " << patch_observations.size()
+              << " patch observations; " << stats.matched + patch_stats.matched << " matched, "
+              << stats.created + patch_stats.created << " new, " << stats.removed + patch_stats.removed
+              << " removed; " << fusion.hypotheses().size() << " hypotheses, " << kept
+              << " of the previous frame's " << before << " kept" << std::endl;
     per_frame.push_back({{"file", std::filesystem::path(files[f]).filename().string()},
                          {"observations", observations.size() + patch_observations.size()},
                          {"matched", stats.matched + patch_stats.matched},
@@ -342,10 +365,12 @@ int evaluate_fusion_sequence(const std::string& dir, const FusionEvalOptions&) {
                          {"kept_from_previous", kept}});
   }
   std::size_t first_kept = 0;
-  for (const auto& h : fusion.hypotheses()) first_kept += std::count(first_ids.begin(), first_ids.end(), h.id);
+  for (const auto& h : fusion.hypotheses())
+    first_kept += std::count(first_ids.begin(), first_ids.end(), h.id);
   nlohmann::json j = {{"frames", files.size()},
                       {"hypotheses_first_frame", first_ids.size()},
-                      {"first_frame_ids_kept_to_last", first_ids.empty() ? 0.0 : double(first_kept) / double(first_ids.size())},
+                      {"first_frame_ids_kept_to_last",
+                       first_ids.empty() ? 0.0 : double(first_kept) / double(first_ids.size())},
                       {"pose_jitter_mm_mean", number_or_null(1e3 * mean(jitter_t))},
                       {"pose_jitter_deg_mean", number_or_null(mean(jitter_r) * 180.0 / M_PI)},
                       {"per_frame", per_frame}};

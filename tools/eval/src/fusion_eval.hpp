@@ -7,8 +7,8 @@
 namespace afford::eval {
 
 struct FusionEvalOptions {
-  int seeds = 10;       // synthetic: runs averaged
-  int frames = 40;      // synthetic: frames per run; the removed object goes at frames / 2
+  int seeds = 10;   // synthetic: runs averaged
+  int frames = 40;  // synthetic: frames per run; the removed object goes at frames / 2
 };
 
 // Last line: one JSON object (single_frame_pos_err_mm, fused_pos_err_mm, single_frame_rot_err_deg,

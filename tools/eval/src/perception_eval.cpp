@@ -38,7 +38,9 @@ double mean(const std::vector<double>& v) {
   for (double x : v) s += x;
   return s / double(v.size());
 }
-nlohmann::json number_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::json number_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
 
 struct Tally {
   std::size_t frames = 0, table_frames = 0, tables_found = 0, cylinder_objects = 0, cylinders_found = 0;
@@ -89,7 +91,8 @@ struct Tally {
             {"mean_purity", number_or_null(mean(purities))},
             {"pixel_purity", share(majority_pixels, scored_pixels)},
             {"objects_covered_80", number_or_null(covered_80())},
-            {"table_found", table_frames ? nlohmann::json(double(tables_found) / double(table_frames)) : nlohmann::json(nullptr)},
+            {"table_found", table_frames ? nlohmann::json(double(tables_found) / double(table_frames))
+                                         : nlohmann::json(nullptr)},
             {"table_normal_err_deg_median", number_or_null(median(table_errors))},
             {"cylinders_found", share(cylinders_found, cylinder_objects)},
             {"cylinder_objects", cylinder_objects},
@@ -143,8 +146,8 @@ void log_primitives(const std::string& frame, const std::vector<DetectedPrimitiv
     }
     const char* const kinds[] = {"plane", "cylinder", "sphere", "torus"};
     const char* kind = kinds[int(p.type)];
-    log->debug("{}: {} of {} px, n = ({:.3f} {:.3f} {:.3f}), r = {:.1f} mm, regions{}", frame, kind, p.pixels.size(),
-               p.normal.x(), p.normal.y(), p.normal.z(), p.radius * 1000.0, text);
+    log->debug("{}: {} of {} px, n = ({:.3f} {:.3f} {:.3f}), r = {:.1f} mm, regions{}", frame, kind,
+               p.pixels.size(), p.normal.x(), p.normal.y(), p.normal.z(), p.radius * 1000.0, text);
   }
 }
 
@@ -163,8 +166,9 @@ std::uint32_t majority_region(const DetectedPrimitive& p, const std::vector<std:
 // With --debug-dir: one PNG per frame showing what the scores count. Green: a ground-truth
 // object's pixel inside a primitive whose majority it is (covered); red: an object's pixel
 // outside (uncovered); blue: a primitive's pixel of another region (impure); grey: the rest.
-void write_debug_image(const std::string& debug_dir, const std::string& frame, const afford::cloud::Cloud& cloud,
-                       const std::vector<DetectedPrimitive>& detected, const std::vector<std::uint32_t>& truth) {
+void write_debug_image(const std::string& debug_dir, const std::string& frame,
+                       const afford::cloud::Cloud& cloud, const std::vector<DetectedPrimitive>& detected,
+                       const std::vector<std::uint32_t>& truth) {
   if (debug_dir.empty()) return;
   const int w = int(cloud.points.width), h = int(cloud.points.height);
   cv::Mat image(h, w, CV_8UC3, cv::Scalar(0, 0, 0));
@@ -175,8 +179,9 @@ void write_debug_image(const std::string& debug_dir, const std::string& frame, c
   for (const auto& p : detected) {
     const std::uint32_t majority = majority_region(p, truth);
     for (auto i : p.pixels) {
-      cv::Vec3b colour = truth[i] == majority ? (majority > 1 ? cv::Vec3b(0, 200, 0) : cv::Vec3b(140, 140, 140))
-                                              : cv::Vec3b(220, 80, 0);
+      cv::Vec3b colour = truth[i] == majority
+                             ? (majority > 1 ? cv::Vec3b(0, 200, 0) : cv::Vec3b(140, 140, 140))
+                             : cv::Vec3b(220, 80, 0);
       image.at<cv::Vec3b>(int(i) / w, int(i) % w) = colour;
     }
   }
@@ -188,27 +193,28 @@ void print_row(const std::string& name, const Tally& t) {
   const auto j = t.json();
   auto show = [](const nlohmann::json& v, int precision) {
     std::ostringstream s;
-    if (v.is_null()) s << "-";
-    else s << std::fixed << std::setprecision(precision) << v.get<double>();
+    if (v.is_null())
+      s << "-";
+    else
+      s << std::fixed << std::setprecision(precision) << v.get<double>();
     return s.str();
   };
   std::cout << std::left << std::setw(13) << name << std::right << std::setw(7) << t.frames << std::setw(9)
             << show(j["mean_purity"], 3) << std::setw(9) << show(j["pixel_purity"], 3) << std::setw(11)
-            << show(j["objects_covered_80"], 3) << std::setw(8)
-            << show(j["table_found"], 2) << std::setw(11) << show(j["table_normal_err_deg_median"], 2)
-            << std::setw(10) << show(j["cylinders_found"], 2) << std::setw(10) << show(j["cylinder_precision"], 2)
-            << std::setw(10) << show(j["spurious_cylinders_per_frame"], 2) << std::setw(10)
+            << show(j["objects_covered_80"], 3) << std::setw(8) << show(j["table_found"], 2) << std::setw(11)
+            << show(j["table_normal_err_deg_median"], 2) << std::setw(10) << show(j["cylinders_found"], 2)
+            << std::setw(10) << show(j["cylinder_precision"], 2) << std::setw(10)
+            << show(j["spurious_cylinders_per_frame"], 2) << std::setw(10)
             << show(j["ms_per_frame_median"], 1) << "\n";
 }
 
 void print_header() {
-  std::cout << std::left << std::setw(13) << "category" << std::right << std::setw(7) << "frames" << std::setw(9)
-            << "purity" << std::setw(9) << "px_pur" << std::setw(11) << "covered80" << std::setw(8) << "table"
-            << std::setw(11) << "table_deg"
-            << std::setw(10) << "cylinders" << std::setw(10) << "cyl_prec" << std::setw(10) << "cyl/box"
-            << std::setw(10) << "ms" << "\n";
+  std::cout << std::left << std::setw(13) << "category" << std::right << std::setw(7) << "frames"
+            << std::setw(9) << "purity" << std::setw(9) << "px_pur" << std::setw(11) << "covered80"
+            << std::setw(8) << "table" << std::setw(11) << "table_deg" << std::setw(10) << "cylinders"
+            << std::setw(10) << "cyl_prec" << std::setw(10) << "cyl/box" << std::setw(10) << "ms"
+            << "\n";
 }
-
 
 }  // namespace
 
@@ -224,7 +230,8 @@ std::map<std::string, std::string> read_categories(const std::string& path) {
     std::string name, category, extra;
     if (!(fields >> name)) continue;
     if (!(fields >> category) || (fields >> extra)) {
-      throw InvalidInput(path + ":" + std::to_string(number) + ": expected 'frame category', got '" + line + "'");
+      throw InvalidInput(path + ":" + std::to_string(number) + ": expected 'frame category', got '" + line +
+                         "'");
     }
     if (!out.emplace(name, category).second) {
       throw InvalidInput(path + ":" + std::to_string(number) + ": frame '" + name + "' is listed twice");
@@ -265,17 +272,20 @@ afford::cloud::Cloud unorganized(const afford::cloud::Cloud& in, std::uint64_t s
     c.values.clear();
     c.values.reserve(kept.size() * channel.count);
     for (const std::uint32_t i : kept) {
-      for (std::uint32_t k = 0; k < channel.count; ++k) c.values.push_back(channel.values[std::size_t(i) * channel.count + k]);
+      for (std::uint32_t k = 0; k < channel.count; ++k)
+        c.values.push_back(channel.values[std::size_t(i) * channel.count + k]);
     }
     out.extras.push_back(std::move(c));
   }
   return out;
 }
 
-nlohmann::json evaluate_perception_files(const std::vector<std::string>& files, const PerceptionEvalOptions& options) {
+nlohmann::json evaluate_perception_files(const std::vector<std::string>& files,
+                                         const PerceptionEvalOptions& options) {
   auto log = afford::log::get("eval");
-  const std::map<std::string, std::string> categories =
-      options.categories_file.empty() ? std::map<std::string, std::string>{} : read_categories(options.categories_file);
+  const std::map<std::string, std::string> categories = options.categories_file.empty()
+                                                            ? std::map<std::string, std::string>{}
+                                                            : read_categories(options.categories_file);
   if (!options.debug_dir.empty()) std::filesystem::create_directories(options.debug_dir);
   Detector segmenter;
   std::map<std::string, Tally> by_category;
@@ -302,9 +312,11 @@ nlohmann::json evaluate_perception_files(const std::vector<std::string>& files, 
         const auto start = std::chrono::steady_clock::now();
         afford::cloud::Cloud organized;
         const auto result = afford::cloud::organize(cloud, organized);
-        if (!result.refused.empty()) throw afford::InvalidInput("unorganized, and cannot be organized: " + result.refused);
+        if (!result.refused.empty())
+          throw afford::InvalidInput("unorganized, and cannot be organized: " + result.refused);
         cloud = std::move(organized);
-        organize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        organize_ms =
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       }
       truth = afford::perception::mosd_regions(cloud);
     } catch (const afford::InvalidInput& e) {
@@ -379,7 +391,8 @@ nlohmann::json evaluate_perception_files(const std::vector<std::string>& files, 
           if (p.type != DetectedPrimitive::Type::Cylinder) continue;
           std::size_t on = 0;
           for (auto i : p.pixels) on += truth[i] == region;
-          if (2 * on > p.pixels.size() && (match == nullptr || p.pixels.size() > match->pixels.size())) match = &p;
+          if (2 * on > p.pixels.size() && (match == nullptr || p.pixels.size() > match->pixels.size()))
+            match = &p;
         }
         if (match == nullptr) continue;
         for (Tally* t : {&mine, &all}) {
@@ -395,9 +408,12 @@ nlohmann::json evaluate_perception_files(const std::vector<std::string>& files, 
     if (++done % 10 == 0) log->info("{} / {} frames", done, files.size());
   }
   if (uncategorised > 0) {
-    log->warn("{} of {} frames scored are not in {}: they count in every figure but the shape ones (cylinders_found, "
-              "cylinder_precision, spurious_*)",
-              uncategorised, all.frames, options.categories_file.empty() ? "a categories file (none given)" : options.categories_file);
+    log->warn(
+        "{} of {} frames scored are not in {}: they count in every figure but the shape ones "
+        "(cylinders_found, "
+        "cylinder_precision, spurious_*)",
+        uncategorised, all.frames,
+        options.categories_file.empty() ? "a categories file (none given)" : options.categories_file);
   }
   print_header();
   std::set<std::string> printed;

@@ -47,7 +47,8 @@ afford::cloud::Cloud unorganized(const afford::cloud::Cloud& in, std::uint64_t s
 // cylinder_precision (share of reported cylinders on frames of known shapes whose majority is a
 // cylindrical object), spurious_cylinders_per_frame (on box-only frames), the same two for
 // spheres (no mOSD object is a ball), ms_per_frame_median — each with the frame count it is over.
-nlohmann::json evaluate_perception_files(const std::vector<std::string>& files, const PerceptionEvalOptions& options);
+nlohmann::json evaluate_perception_files(const std::vector<std::string>& files,
+                                         const PerceptionEvalOptions& options);
 
 // afford_eval perception --mosd DIR / --synthetic: prints the tables and the JSON line; exit code.
 int evaluate_perception_mosd(const std::string& dir, const PerceptionEvalOptions& options);

@@ -40,7 +40,8 @@ std::vector<Eigen::VectorXd> start_configurations(const reach_planner::ReachPlan
 
 int evaluate_planning_scenarios(const PlanningEvalOptions& o) {
   const std::string dir = o.maps_dir.empty() ? std::string(AFFORD_SOURCE_DIR) + "/build/maps" : o.maps_dir;
-  const auto model = robot::RobotModel::from_urdf_file(std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf");
+  const auto model =
+      robot::RobotModel::from_urdf_file(std::string(AFFORD_SOURCE_DIR) + "/robots/afford_humanoid.urdf");
   const std::vector<reachability::EndEffectorMap> maps = pipeline::hand_maps(dir, model, false);
   reach_planner::ReachPlanner::seed_random_generators(1);
   reach_planner::ReachPlannerParams params;
@@ -57,7 +58,8 @@ int evaluate_planning_scenarios(const PlanningEvalOptions& o) {
     if (!o.only.empty() && scenario.name != o.only) continue;
     if (!o.base_pose.empty()) scenario.X_WB = geometry::pose_from_vector(o.base_pose, "--base-pose");
     for (int seed = 0; seed < o.seeds; ++seed) {
-      const pipeline::PreparedScenario prepared = pipeline::prepare(scenario, maps, static_cast<std::uint64_t>(seed) * o.frames, o.frames);
+      const pipeline::PreparedScenario prepared =
+          pipeline::prepare(scenario, maps, static_cast<std::uint64_t>(seed) * o.frames, o.frames);
       const reach_planner::ObstacleScene scene = pipeline::obstacle_scene(prepared, params.environment);
       params.seed = 1 + seed;
       reach_planner::ReachPlanner planner(model, params);
@@ -73,12 +75,13 @@ int evaluate_planning_scenarios(const PlanningEvalOptions& o) {
         r.success = outcome.result.status == reach_planner::PlanStatus::Success && outcome.attempts > 0;
         std::string detail;
         if (r.success) {
-          const auto collision = planner.verify(outcome.result, outcome.problem, scene, scenario.X_WB.isometry(),
-                                                M_PI / 180.0, 0.01);
+          const auto collision = planner.verify(outcome.result, outcome.problem, scene,
+                                                scenario.X_WB.isometry(), M_PI / 180.0, 0.01);
           r.collision_free = !collision;
           char timing[128];
-          std::snprintf(timing, sizeof(timing), "ik %.0f ms, transit %.0f ms, %llu checks; ", outcome.result.ik_time * 1e3,
-                        outcome.result.transit_time * 1e3, static_cast<unsigned long long>(outcome.result.collision_checks));
+          std::snprintf(timing, sizeof(timing), "ik %.0f ms, transit %.0f ms, %llu checks; ",
+                        outcome.result.ik_time * 1e3, outcome.result.transit_time * 1e3,
+                        static_cast<unsigned long long>(outcome.result.collision_checks));
           detail = timing + std::to_string(outcome.result.trajectory.positions.size()) + " waypoints, " +
                    std::to_string(outcome.result.trajectory.duration()).substr(0, 4) + " s" +
                    (collision ? ", DENSE RE-CHECK FAILED: " + *collision : ", dense re-check clean");
@@ -87,19 +90,21 @@ int evaluate_planning_scenarios(const PlanningEvalOptions& o) {
           for (const auto& t : outcome.problem.targets) {
             const Eigen::Matrix3d R = t.X_W_grasp.linear();
             char axes[160];
-            std::snprintf(axes, sizeof(axes), "[%s grasp x (%.2f %.2f %.2f) z (%.2f %.2f %.2f)] ", t.end_effector.c_str(),
-                          R(0, 0), R(1, 0), R(2, 0), R(0, 2), R(1, 2), R(2, 2));
+            std::snprintf(axes, sizeof(axes), "[%s grasp x (%.2f %.2f %.2f) z (%.2f %.2f %.2f)] ",
+                          t.end_effector.c_str(), R(0, 0), R(1, 0), R(2, 0), R(0, 2), R(1, 2), R(2, 2));
             detail += axes;
           }
           detail += outcome.attempts == 0 ? outcome.selection.reason
-                                         : std::string(reach_planner::to_string(outcome.result.status)) + ": " +
-                                               outcome.result.reason;
+                                          : std::string(reach_planner::to_string(outcome.result.status)) +
+                                                ": " + outcome.result.reason;
         }
-        std::printf("%-12s frame %d start %zu: %zu primitives, %zu %s affordances, %zu reachable; %s after %d attempt(s) "
-                    "in %.1f ms; %s\n",
-                    scenario.name.c_str(), seed, s, prepared.primitives, prepared.affordances,
-                    scenario.task.label.c_str(), prepared.hypotheses.size(), r.success ? "planned" : "FAILED",
-                    outcome.attempts, r.plan_ms, detail.c_str());
+        std::printf(
+            "%-12s frame %d start %zu: %zu primitives, %zu %s affordances, %zu reachable; %s after %d "
+            "attempt(s) "
+            "in %.1f ms; %s\n",
+            scenario.name.c_str(), seed, s, prepared.primitives, prepared.affordances,
+            scenario.task.label.c_str(), prepared.hypotheses.size(), r.success ? "planned" : "FAILED",
+            outcome.attempts, r.plan_ms, detail.c_str());
         std::fflush(stdout);
         runs.push_back(r);
       }

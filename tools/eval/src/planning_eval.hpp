@@ -14,7 +14,7 @@ struct PlanningEvalOptions {
   int starts = 3;  // start configurations: the ready one and perturbations of it
   std::string planner = "RRTConnect";
   double planning_time = 1.0;
-  std::string only;  // one scenario by name (empty: all)
+  std::string only;               // one scenario by name (empty: all)
   std::vector<double> base_pose;  // X_WB for the scenarios run (empty: each scenario's own)
   int frames = 5;                 // frames pooled per run
 };

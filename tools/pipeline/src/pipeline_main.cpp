@@ -16,18 +16,20 @@
 #include <set>
 #include <thread>
 
+#include "afford/affordance_hierarchy/hierarchy.hpp"
+#include "afford/affordance_hierarchy/hierarchy_node.hpp"
 #include "afford/common/error.hpp"
 #include "afford/common/log.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/dds/cli.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford/dds/shutdown.hpp"
-#include "afford/affordance_hierarchy/hierarchy.hpp"
-#include "afford/affordance_hierarchy/hierarchy_node.hpp"
 #include "afford/demonstration_learning/demonstration_node.hpp"
 #include "afford/execution_planning/execution_planning_node.hpp"
 #include "afford/hypothesis_fusion/fusion_node.hpp"
 #include "afford/perception/perception_node.hpp"
+#include "afford/pipeline/scenarios.hpp"
 #include "afford/reach_planner/reach_planner_node.hpp"
 #include "afford/reachability/reachability_messages.hpp"
 #include "afford/reachability/reachability_node.hpp"
@@ -35,10 +37,8 @@
 #include "afford/scene_source/options.hpp"
 #include "afford/scene_source/scene_source_node.hpp"
 #include "afford/sim_controller/sim_controller_node.hpp"
-#include "afford/pipeline/scenarios.hpp"
 #include "afford/visualizer/markers.hpp"
 #include "afford/visualizer/pictures.hpp"
-#include "afford/dds/ports.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
@@ -92,7 +92,7 @@ struct Seen {
   std::optional<sensor_msgs::msg::JointState> joint_state;
   std::optional<afford_msgs::msg::ReachPlan> executed;
   std::map<std::string, double> joints_after_first;  // the joint state once the first plan ran
-  std::optional<afford_msgs::msg::ReachPlan> again;   // the second plan, when the run ends
+  std::optional<afford_msgs::msg::ReachPlan> again;  // the second plan, when the run ends
   // --base-pose auto: the latest fused hypotheses that afford the task, most certain first.
   std::vector<afford::reachability::Candidate> task_candidates;
   std::size_t hypothesis_arrays = 0;
@@ -104,13 +104,16 @@ std::string fixed(double v, int digits = 2) {
   std::snprintf(text, sizeof(text), "%.*f", digits, v);
   return text;
 }
-std::string point(const Eigen::Vector3d& p) { return "(" + fixed(p.x()) + ", " + fixed(p.y()) + ", " + fixed(p.z()) + ")"; }
+std::string point(const Eigen::Vector3d& p) {
+  return "(" + fixed(p.x()) + ", " + fixed(p.y()) + ", " + fixed(p.z()) + ")";
+}
 
 // --base-pose as given: x y z qx qy qz qw, or x y yaw with the yaw in degrees about the vertical.
 std::vector<double> parse_base_pose(const std::vector<std::string>& text) {
-  afford::require_input(text.size() == 7 || text.size() == 3,
-                        "--base-pose takes 7 numbers (x y z qx qy qz qw), 3 (x y yaw-degrees) or 'auto', got " +
-                            std::to_string(text.size()) + " value(s)");
+  afford::require_input(
+      text.size() == 7 || text.size() == 3,
+      "--base-pose takes 7 numbers (x y z qx qy qz qw), 3 (x y yaw-degrees) or 'auto', got " +
+          std::to_string(text.size()) + " value(s)");
   std::vector<double> v;
   for (const auto& t : text) {
     char* end = nullptr;
@@ -135,13 +138,14 @@ std::string input_name(const Options& o) {
 }
 
 const char* execution_name(std::uint8_t e) {
-  static const char* names[] = {"NOT_SENT", "SENT", "SUCCEEDED", "REJECTED", "ABORTED", "CANCELED", "TIMED_OUT",
-                                "NO_CONTROLLER"};
+  static const char* names[] = {"NOT_SENT", "SENT",     "SUCCEEDED", "REJECTED",
+                                "ABORTED",  "CANCELED", "TIMED_OUT", "NO_CONTROLLER"};
   return e < sizeof(names) / sizeof(names[0]) ? names[e] : "UNKNOWN";
 }
 
 // The largest |q - q_ref| over the trajectory's joints, q from `positions` by name.
-double largest_difference(const trajectory_msgs::msg::JointTrajectory& t, const trajectory_msgs::msg::JointTrajectoryPoint& ref,
+double largest_difference(const trajectory_msgs::msg::JointTrajectory& t,
+                          const trajectory_msgs::msg::JointTrajectoryPoint& ref,
                           const std::map<std::string, double>& positions) {
   double worst = 0.0;
   for (std::size_t k = 0; k < t.joint_names().size(); ++k) {
@@ -153,7 +157,8 @@ double largest_difference(const trajectory_msgs::msg::JointTrajectory& t, const 
 
 std::map<std::string, double> by_name(const sensor_msgs::msg::JointState& m) {
   std::map<std::string, double> out;
-  for (std::size_t k = 0; k < m.name().size() && k < m.position().size(); ++k) out[m.name()[k]] = m.position()[k];
+  for (std::size_t k = 0; k < m.name().size() && k < m.position().size(); ++k)
+    out[m.name()[k]] = m.position()[k];
   return out;
 }
 
@@ -162,21 +167,27 @@ std::map<std::string, double> by_name(const sensor_msgs::msg::JointState& m) {
 void print_execution(const Seen& seen) {
   const auto& plan = *seen.plan;
   const auto& t = plan.trajectory();
-  std::printf("execution:          %s on the simulated controller in %.2f s%s%s\n", execution_name(plan.execution()),
-              plan.execution_time(), plan.execution_reason().empty() ? "" : ": ", plan.execution_reason().c_str());
+  std::printf("execution:          %s on the simulated controller in %.2f s%s%s\n",
+              execution_name(plan.execution()), plan.execution_time(),
+              plan.execution_reason().empty() ? "" : ": ", plan.execution_reason().c_str());
   if (!seen.executed) return;
-  std::printf("                    joint state after it: max |q - q_goal| = %.1e rad over the plan's %zu joints\n",
-              largest_difference(t, t.points().back(), seen.joints_after_first), t.joint_names().size());
+  std::printf(
+      "                    joint state after it: max |q - q_goal| = %.1e rad over the plan's %zu joints\n",
+      largest_difference(t, t.points().back(), seen.joints_after_first), t.joint_names().size());
   if (!seen.again) {
     std::printf("next task:          no answer within the run\n");
   } else if (seen.again->status() != 0) {
-    std::printf("next task:          %s: %s\n", rp::to_string(rp::PlanStatus(seen.again->status())), seen.again->reason().c_str());
+    std::printf("next task:          %s: %s\n", rp::to_string(rp::PlanStatus(seen.again->status())),
+                seen.again->reason().c_str());
   } else {
     const auto& u = seen.again->trajectory();
-    std::printf("next task:          %s again: SUCCESS, %zu waypoints, starting where the robot stands (max |q_start - q| = "
-                "%.1e rad); executed: %s\n",
-                seen.again->request_id().c_str(), u.points().size(),
-                largest_difference(u, u.points().front(), seen.joints_after_first), execution_name(seen.again->execution()));
+    std::printf(
+        "next task:          %s again: SUCCESS, %zu waypoints, starting where the robot stands (max |q_start "
+        "- q| = "
+        "%.1e rad); executed: %s\n",
+        seen.again->request_id().c_str(), u.points().size(),
+        largest_difference(u, u.points().front(), seen.joints_after_first),
+        execution_name(seen.again->execution()));
   }
 }
 
@@ -201,16 +212,19 @@ void print_summary(Seen& seen, const Options& o) {
     top += (top.empty() ? "" : ", ") + order[k].second + " " + std::to_string(order[k].first) + " (max " +
            fixed(labels[order[k].second].second) + ")";
   }
-  std::printf("top affordances:    %zu in the last frame: %s\n", seen.affordances.affordances().size(), top.c_str());
-  std::printf("fused hypotheses:   %zu, of them reachable (eq. 13) %zu with %zu hotspots (eq. 14)\n", seen.hypotheses,
-              seen.reachable, seen.hotspots);
+  std::printf("top affordances:    %zu in the last frame: %s\n", seen.affordances.affordances().size(),
+              top.c_str());
+  std::printf("fused hypotheses:   %zu, of them reachable (eq. 13) %zu with %zu hotspots (eq. 14)\n",
+              seen.hypotheses, seen.reachable, seen.hotspots);
   if (seen.outcome && seen.outcome->selection.status == ep::SelectionStatus::Selected) {
     const auto& s = seen.outcome->selection;
     const std::string body = s.body < 1.0 ? " x body height " + fixed(s.body) : "";
-    std::printf("selected target:    hypothesis %llu, score %.3f = certainty %.2f x existence %.2f x stability %.2f%s "
-                "(%zu candidates, attempt %d)\n",
-                static_cast<unsigned long long>(s.hypothesis_id), s.score, s.certainty, s.existence, s.stability,
-                body.c_str(), s.candidates, seen.outcome->attempts);
+    std::printf(
+        "selected target:    hypothesis %llu, score %.3f = certainty %.2f x existence %.2f x stability "
+        "%.2f%s "
+        "(%zu candidates, attempt %d)\n",
+        static_cast<unsigned long long>(s.hypothesis_id), s.score, s.certainty, s.existence, s.stability,
+        body.c_str(), s.candidates, seen.outcome->attempts);
     for (const auto& t : s.targets) {
       std::printf("                    %s: grasp at %s, pre-grasp at %s\n", t.end_effector.c_str(),
                   point(t.grasp.translation()).c_str(), point(t.pre_grasp.translation()).c_str());
@@ -233,10 +247,12 @@ void print_summary(Seen& seen, const Options& o) {
     std::printf("plan:               none within %.0f s\n", o.seconds);
   }
   if ((!seen.plan || seen.plan->status() != 0) && seen.hypotheses > 0 && seen.reachable == 0) {
-    std::printf("                    nothing of the %zu fused hypotheses is within reach from the base pose (%.2f, %.2f, "
-                "%.2f)%s\n",
-                seen.hypotheses, o.base_pose[0], o.base_pose[1], o.base_pose[2],
-                o.auto_stance ? "" : ": --base-pose auto finds where to stand");
+    std::printf(
+        "                    nothing of the %zu fused hypotheses is within reach from the base pose (%.2f, "
+        "%.2f, "
+        "%.2f)%s\n",
+        seen.hypotheses, o.base_pose[0], o.base_pose[1], o.base_pose[2],
+        o.auto_stance ? "" : ": --base-pose auto finds where to stand");
   }
 }
 
@@ -268,8 +284,10 @@ void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlo
   }
   const std::string scene_png = o.out + "/scene_affordances.png";
   viz::render_affordances_png(cloud, *seen.X_WC, drawn, affordances, scene_png);
-  std::printf("picture:            %s (the last frame's affordances, one colour per label, brighter = more certain%s)\n",
-              scene_png.c_str(), planned ? "; the chosen target ringed" : "");
+  std::printf(
+      "picture:            %s (the last frame's affordances, one colour per label, brighter = more "
+      "certain%s)\n",
+      scene_png.c_str(), planned ? "; the chosen target ringed" : "");
   if (!planned) return;
 
   // The robot and its hands along the trajectory, by forward kinematics at the time samples.
@@ -277,7 +295,8 @@ void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlo
   rp::TimedPath path;
   for (const auto& p : t.points()) {
     path.positions.push_back(Eigen::Map<const Eigen::VectorXd>(p.positions().data(), p.positions().size()));
-    path.velocities.push_back(Eigen::Map<const Eigen::VectorXd>(p.velocities().data(), p.velocities().size()));
+    path.velocities.push_back(
+        Eigen::Map<const Eigen::VectorXd>(p.velocities().data(), p.velocities().size()));
     path.times.push_back(p.time_from_start().sec() + 1e-9 * p.time_from_start().nanosec());
   }
   const Eigen::Isometry3d X_WB = afford::geometry::pose_from_vector(o.base_pose, "base_pose").isometry();
@@ -285,12 +304,13 @@ void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlo
     Eigen::VectorXd q, v;
     rp::evaluate(path, path.duration() * fraction, q, v);
     Eigen::VectorXd full = planner.current_configuration();
-    for (std::size_t j = 0; j < t.joint_names().size(); ++j) full(planner.model().joint_index(t.joint_names()[j])) = q(j);
+    for (std::size_t j = 0; j < t.joint_names().size(); ++j)
+      full(planner.model().joint_index(t.joint_names()[j])) = q(j);
     return full;
   };
   viz::PlanPicture picture;
-  picture.title = input_name(o) + "  |  task " + o.task + "  |  " + result + " (" + seen.plan->planner() + ", " +
-                  fixed(path.duration(), 1) + " s)";
+  picture.title = input_name(o) + "  |  task " + o.task + "  |  " + result + " (" + seen.plan->planner() +
+                  ", " + fixed(path.duration(), 1) + " s)";
   viz::DrawnRobot robot;
   robot.model = planner.model_ptr();
   robot.X_WR = X_WB * planner.root_pose_in_base();
@@ -299,11 +319,14 @@ void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlo
   picture.robot = robot;
   for (const auto& target : seen.outcome->selection.targets) {
     const bool left = target.end_effector == "left_hand";
-    const std::string hand = left ? "left" : target.end_effector == "right_hand" ? "right" : target.end_effector;
+    const std::string hand = left                                  ? "left"
+                             : target.end_effector == "right_hand" ? "right"
+                                                                   : target.end_effector;
     viz::DrawnPath trace;
     trace.color = left ? 0x1E64FF : 0xFF8C00;
     for (int k = 0; k <= 60; ++k) {
-      trace.points.push_back(planner.tool_pose(target.end_effector, configuration_at(k / 60.0), X_WB).translation());
+      trace.points.push_back(
+          planner.tool_pose(target.end_effector, configuration_at(k / 60.0), X_WB).translation());
     }
     picture.paths.push_back(trace);
     picture.path_names.push_back(hand + " hand's path");
@@ -312,8 +335,10 @@ void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlo
   }
   const std::string plan_png = o.out + "/plan.png";
   viz::render_plan_png(cloud, *seen.X_WC, picture, plan_png);
-  std::printf("picture:            %s (the robot at its stance carrying out the plan, seen from the camera and from "
-              "above; the legend names the rest)\n", plan_png.c_str());
+  std::printf(
+      "picture:            %s (the robot at its stance carrying out the plan, seen from the camera and from "
+      "above; the legend names the rest)\n",
+      plan_png.c_str());
 }
 
 }  // namespace
@@ -324,62 +349,79 @@ int main(int argc, char** argv) {
       "hypothesis_fusion, demonstration_learning (with --grasp-model), reachability, execution_planning and "
       "reach_planner — then one task, a summary and two pictures.\n"
       "Examples:\n"
-      "  afford_pipeline --scene valve --task Bi-Tn --left-hand-map build/maps/left_hand.map --right-hand-map "
+      "  afford_pipeline --scene valve --task Bi-Tn --left-hand-map build/maps/left_hand.map "
+      "--right-hand-map "
       "build/maps/right_hand.map\n"
-      "  afford_pipeline --input scan.pcd --task G-Pr ...   (camera pose estimated, the robot stands where it reaches)\n"
-      "  afford_pipeline --input depth.png --fx 535.4 --fy 539.2 --cx 320.1 --cy 247.6 --depth-scale 0.0002 --task G-Pr ...\n"
-      "  afford_pipeline --no-source --task Sp ...   (clouds from another publisher of /afford/camera/points)"};
+      "  afford_pipeline --input scan.pcd --task G-Pr ...   (camera pose estimated, the robot stands where "
+      "it reaches)\n"
+      "  afford_pipeline --input depth.png --fx 535.4 --fy 539.2 --cx 320.1 --cy 247.6 --depth-scale 0.0002 "
+      "--task G-Pr ...\n"
+      "  afford_pipeline --no-source --task Sp ...   (clouds from another publisher of "
+      "/afford/camera/points)"};
   afford::dds::CommonOptions common;
   afford::dds::add_common_options(app, common);
   Options o;
   o.source.rate_hz = 10.0;
-  app.add_option("--scene", o.source.scene, "built-in synthetic scene: table, staircase, ladder, valve, wall, clutter (valve)");
-  app.add_option("--input", o.source.inputs, "PCD/PLY/depth files or directories instead of a synthetic scene");
+  app.add_option("--scene", o.source.scene,
+                 "built-in synthetic scene: table, staircase, ladder, valve, wall, clutter (valve)");
+  app.add_option("--input", o.source.inputs,
+                 "PCD/PLY/depth files or directories instead of a synthetic scene");
   app.add_option("--camera-position", o.source.camera_position, "synthetic camera position [m]")->expected(3);
-  app.add_option("--camera-target", o.source.camera_target, "synthetic camera look-at target [m]")->expected(3);
+  app.add_option("--camera-target", o.source.camera_target, "synthetic camera look-at target [m]")
+      ->expected(3);
   afford::scene_source::FileOptions file_options;
   afford::scene_source::add_file_options(app, o.source, file_options);
   app.add_option("--rate", o.source.rate_hz, "frames per second (10)");
   app.add_flag("--no-source", o.no_source, "no scene_source: clouds come from another publisher");
-  app.add_flag("--observe", o.observe,
-               "run no node: send the task to, and summarize, a pipeline running as one process per component");
+  app.add_flag(
+      "--observe", o.observe,
+      "run no node: send the task to, and summarize, a pipeline running as one process per component");
   app.add_flag("--serve", o.serve,
                "send no task: serve the tasks other nodes publish on /afford/task until --seconds or Ctrl-C")
       ->excludes("--observe");
-  app.add_flag("--stay", o.stay,
-               "once the task is answered, keep every node running (for observers that join late) until --seconds "
-               "or SIGTERM/Ctrl-C; the exit status is still the task's");
-  app.add_flag("--execute", o.execute,
-               "execute the plan on a simulated joint_trajectory_controller in this process (afford_sim_controller, "
-               "its FollowJointTrajectory action and /joint_states), then ask the task again: the second plan starts "
-               "where the first left the robot");
+  app.add_flag(
+      "--stay", o.stay,
+      "once the task is answered, keep every node running (for observers that join late) until --seconds "
+      "or SIGTERM/Ctrl-C; the exit status is still the task's");
+  app.add_flag(
+      "--execute", o.execute,
+      "execute the plan on a simulated joint_trajectory_controller in this process (afford_sim_controller, "
+      "its FollowJointTrajectory action and /joint_states), then ask the task again: the second plan starts "
+      "where the first left the robot");
   app.add_option("--task", o.task, "affordance label of the task (Bi-Tn: turn with both hands)");
-  app.add_option("--task-id", o.task_id, "request id of the task (default pipeline-<task>; unique per request)");
+  app.add_option("--task-id", o.task_id,
+                 "request id of the task (default pipeline-<task>; unique per request)");
   app.add_option("--end-effector", o.end_effectors, "end effectors to use (repeatable; default any)");
   app.add_option("--region", o.region, "region of interest x0 y0 z0 x1 y1 z1 [m], world frame")->expected(6);
-  app.add_option("--base-pose", o.base_pose_text,
-                 "X_WB as x y z qx qy qz qw, or x y yaw (yaw in degrees, on the floor), or auto: stand where the "
-                 "stability maps best reach the task's candidates, clear of what the camera sees (default 0.45 0 0 "
-                 "0 0 0 1; with --input auto)")
+  app.add_option(
+         "--base-pose", o.base_pose_text,
+         "X_WB as x y z qx qy qz qw, or x y yaw (yaw in degrees, on the floor), or auto: stand where the "
+         "stability maps best reach the task's candidates, clear of what the camera sees (default 0.45 0 0 "
+         "0 0 0 1; with --input auto)")
       ->expected(1, 7);
-  app.add_option("--scenario", o.scenario,
-                 "a planning scenario of afford_eval planning: its scene, task, region and stance, each unless given "
-                 "(valve_turn, ladder_rung, box_lift, wall_lean, handrail)");
+  app.add_option(
+      "--scenario", o.scenario,
+      "a planning scenario of afford_eval planning: its scene, task, region and stance, each unless given "
+      "(valve_turn, ladder_rung, box_lift, wall_lean, handrail)");
   app.add_option("--left-hand-map", o.left_map, "left hand stability map (required unless --observe)");
   app.add_option("--right-hand-map", o.right_map, "right hand stability map (required unless --observe)");
   app.add_option("--grasp-model", o.grasp_model, "learned grasp model (afford_demonstration_learning train)");
-  app.add_option("--action-radius", o.action_radius,
-                 "with a base pose given (not auto): the hierarchy samples at full resolution only this far from the "
-                 "base, its reach plus a walking radius [m] (2.5; 0: everywhere)");
-  app.add_option("--task-delay", o.task_delay, "send the task this long after the first reachable hypotheses [s] (4)");
+  app.add_option(
+      "--action-radius", o.action_radius,
+      "with a base pose given (not auto): the hierarchy samples at full resolution only this far from the "
+      "base, its reach plus a walking radius [m] (2.5; 0: everywhere)");
+  app.add_option("--task-delay", o.task_delay,
+                 "send the task this long after the first reachable hypotheses [s] (4)");
   app.add_option("--seconds", o.seconds, "give up after this long [s] (90)");
   app.add_option("--task-timeout", o.task_timeout,
                  "execution planning waits this long for a reachable hypothesis that fits the task [s] (20)");
-  app.add_option("--scene-wait", o.scene_wait,
-                 "a reach request waits this long for the planner's first primitives [s] (3); it ends when they arrive");
-  app.add_option("--handshake-wait", o.handshake_wait,
-                 "secured (--transport secure): a node whose handshakes with the nodes started before it have not "
-                 "completed after this long is started again with a new participant, up to 3 times [s] (20)");
+  app.add_option(
+      "--scene-wait", o.scene_wait,
+      "a reach request waits this long for the planner's first primitives [s] (3); it ends when they arrive");
+  app.add_option(
+      "--handshake-wait", o.handshake_wait,
+      "secured (--transport secure): a node whose handshakes with the nodes started before it have not "
+      "completed after this long is started again with a new participant, up to 3 times [s] (20)");
   app.add_option("--planner", o.planner, "OMPL planner (default RRTConnect)");
   app.add_option("--planning-time", o.planning_time, "planning budget [s] (default 1)");
   app.add_option("--out", o.out, "directory of the pictures (build/run)");
@@ -414,7 +456,8 @@ int main(int argc, char** argv) {
       o.auto_stance = true;  // a file's world has no robot in it: find where it stands
     }
     if (o.auto_stance) {
-      afford::require_input(!o.serve && !o.observe, "--base-pose auto needs the task of this run (not --serve or --observe)");
+      afford::require_input(!o.serve && !o.observe,
+                            "--base-pose auto needs the task of this run (not --serve or --observe)");
       // Until the stance is chosen the robot waits at the origin, below an estimated camera.
       o.base_pose = {0, 0, 0, 0, 0, 0, 1};
     }
@@ -424,20 +467,24 @@ int main(int argc, char** argv) {
       if (std::find(labels.begin(), labels.end(), o.task) == labels.end()) {
         std::string known;
         for (const auto& l : labels) known += (known.empty() ? "" : ", ") + l;
-        throw afford::InvalidInput("--task '" + afford::printable(o.task, 40) + "' is no affordance label of the hierarchy; "
-                                   "known labels: " + known);
+        throw afford::InvalidInput("--task '" + afford::printable(o.task, 40) +
+                                   "' is no affordance label of the hierarchy; "
+                                   "known labels: " +
+                                   known);
       }
     }
     // Pictures of an earlier run would pass for this run's.
     if (!o.serve) {
       for (const char* name : {"scene_affordances.png", "plan.png"}) {
         std::error_code ec;
-        if (std::filesystem::remove(std::filesystem::path(o.out) / name, ec)) log->info("removed the earlier {}/{}", o.out, name);
+        if (std::filesystem::remove(std::filesystem::path(o.out) / name, ec))
+          log->info("removed the earlier {}/{}", o.out, name);
       }
     }
-    afford::require_input(o.observe || (!o.left_map.empty() && !o.right_map.empty()),
-                          "--left-hand-map and --right-hand-map are required (build them with afford_reachability "
-                          "build-map)");
+    afford::require_input(
+        o.observe || (!o.left_map.empty() && !o.right_map.empty()),
+        "--left-hand-map and --right-hand-map are required (build them with afford_reachability "
+        "build-map)");
     // No intra-process delivery between the nodes: in Fast DDS 2.9.1 it deadlocks the writer
     // liveliness protocol of two participants of one process (each participant's event thread,
     // asserting liveliness, holds its WLP lock while delivering to the other's WLP reader, whose
@@ -497,8 +544,9 @@ int main(int argc, char** argv) {
           log->warn("no completed handshake between {} after {} attempts; going on", missing, attempt);
           break;
         }
-        log->warn("no completed handshake between {} within {:.0f} s: starting {} again with a new participant",
-                  missing, o.handshake_wait, name);
+        log->warn(
+            "no completed handshake between {} within {:.0f} s: starting {} again with a new participant",
+            missing, o.handshake_wait, name);
         component.reset();
       }
       started_participants.push_back(&component->node().participant());
@@ -539,8 +587,9 @@ int main(int argc, char** argv) {
       start(executive, "execution_planning", ep_params, node);
     }
     // The planner's model, for the hands' paths in the picture.
-    const rp::ReachPlanner kinematics(afford::robot::RobotModel::from_urdf_file(afford::robot::default_robot_path()),
-                                      planner_params.planner);
+    const rp::ReachPlanner kinematics(
+        afford::robot::RobotModel::from_urdf_file(afford::robot::default_robot_path()),
+        planner_params.planner);
 
     Seen seen;
     std::atomic<bool> stance_chosen{false};
@@ -556,7 +605,8 @@ int main(int argc, char** argv) {
       const auto add = [&](auto& component) {
         if (component) out.push_back(&component->node());
       };
-      add(source), add(perception), add(hierarchy), add(fusion), add(learned), add(reachability), add(controller), add(planner);
+      add(source), add(perception), add(hierarchy), add(fusion), add(learned), add(reachability),
+          add(controller), add(planner);
       add(executive);
       return out;
     };
@@ -581,8 +631,8 @@ int main(int argc, char** argv) {
         field = m;
       };
     };
-    afford::dds::Reader<sensor_msgs::msg::PointCloud2PubSubType> clouds(participant, afford::dds::ports::kCameraPoints,
-                                                                        keep(seen.cloud), observer.error_handler());
+    afford::dds::Reader<sensor_msgs::msg::PointCloud2PubSubType> clouds(
+        participant, afford::dds::ports::kCameraPoints, keep(seen.cloud), observer.error_handler());
     afford::dds::Reader<geometry_msgs::msg::PoseStampedPubSubType> camera(
         participant, afford::dds::ports::kCameraPose,
         [&](geometry_msgs::msg::PoseStamped& m, const auto&) {
@@ -590,8 +640,8 @@ int main(int argc, char** argv) {
           seen.X_WC = afford::dds::from_msg(m.pose());
         },
         observer.error_handler());
-    afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(participant, afford::dds::ports::kPrimitives,
-                                                                                keep(seen.primitives), observer.error_handler());
+    afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(
+        participant, afford::dds::ports::kPrimitives, keep(seen.primitives), observer.error_handler());
     afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType> affordances(
         participant, afford::dds::ports::kAffordances, keep(seen.affordances), observer.error_handler());
     afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> hypotheses(
@@ -623,7 +673,8 @@ int main(int argc, char** argv) {
               }
             }
           }
-          std::stable_sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+          std::stable_sort(found.begin(), found.end(),
+                           [](const auto& a, const auto& b) { return a.first > b.first; });
           seen.task_candidates.clear();
           for (auto& f : found) seen.task_candidates.push_back(std::move(f.second));
         },
@@ -633,7 +684,8 @@ int main(int argc, char** argv) {
         [&](afford_msgs::msg::HypothesisArray& m, const auto&) {
           std::lock_guard<std::mutex> lock(seen.mutex);
           seen.reachable = m.hypotheses().size();
-          seen.hotspots = std::count_if(m.hypotheses().begin(), m.hypotheses().end(), [](const auto& h) { return h.hotspot(); });
+          seen.hotspots = std::count_if(m.hypotheses().begin(), m.hypotheses().end(),
+                                        [](const auto& h) { return h.hotspot(); });
           ++seen.reachable_arrays;
         },
         observer.error_handler());
@@ -651,14 +703,17 @@ int main(int argc, char** argv) {
           // come from different writers, so an answer resent late over UDP can arrive after the
           // attempt's "executed". It then must not replace the attempt, whose execution is newer.
           const bool attempt = m.request_id().rfind(task_id + "#", 0) == 0 && m.status() == 0;
-          const bool holding_attempt = seen.plan && seen.plan->request_id() != task_id && seen.plan->status() == 0;
+          const bool holding_attempt =
+              seen.plan && seen.plan->request_id() != task_id && seen.plan->status() == 0;
           if (attempt || (m.request_id() == task_id && !holding_attempt)) seen.plan = m;
         },
         observer.error_handler());
-    afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(participant, afford::dds::ports::kTask);
+    afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(participant,
+                                                                       afford::dds::ports::kTask);
     std::optional<afford::dds::Reader<sensor_msgs::msg::JointStatePubSubType>> joint_states;
     if (o.execute) {
-      joint_states.emplace(participant, "/joint_states", "sensor_stream", keep(seen.joint_state), observer.error_handler());
+      joint_states.emplace(participant, "/joint_states", "sensor_stream", keep(seen.joint_state),
+                           observer.error_handler());
     }
     std::optional<afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType>> base_pose_writer;
     if (o.auto_stance) base_pose_writer.emplace(participant, afford::dds::ports::kBasePose);
@@ -704,7 +759,7 @@ int main(int argc, char** argv) {
     std::size_t reachable_before_stance = 0;  // reachable arrays scored from the stance before it
     std::vector<Eigen::Vector2d> stances_tried;
     std::optional<afford::reachability::ReachabilityScorer> stance_scorer;  // --base-pose auto
-    constexpr std::size_t kMaxStances = 2;  // further stances after the first
+    constexpr std::size_t kMaxStances = 2;                                  // further stances after the first
     while (!afford::dds::shutdown_requested() && elapsed() < o.seconds && !answered) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
       // Files that cannot be read, or that give no world frame, end the run at once.
@@ -727,7 +782,8 @@ int main(int argc, char** argv) {
           if (elapsed() - *first_hypotheses < o.task_delay + 10.0) continue;
           std::string labels;
           for (const auto& l : seen.labels_fused) labels += (labels.empty() ? "" : ", ") + l;
-          gave_up = "no fused hypothesis affords '" + o.task + "' (the scene affords: " + (labels.empty() ? "nothing" : labels) + ")";
+          gave_up = "no fused hypothesis affords '" + o.task +
+                    "' (the scene affords: " + (labels.empty() ? "nothing" : labels) + ")";
           break;
         }
         std::vector<Eigen::Vector3d> obstacles;
@@ -747,11 +803,13 @@ int main(int argc, char** argv) {
         log->info("choosing where to stand for {} among {} candidate(s) ...", o.task, candidates.size());
         if (!stance_scorer) {  // loaded once, for every stance tried
           const auto load = [](const std::string& path) {
-            return std::make_shared<const afford::reachability::StabilityMap>(afford::reachability::StabilityMap::load(path));
+            return std::make_shared<const afford::reachability::StabilityMap>(
+                afford::reachability::StabilityMap::load(path));
           };
-          stance_scorer.emplace(std::vector<afford::reachability::EndEffectorMap>{{"left_hand", load(o.left_map), {"*"}},
-                                                                                 {"right_hand", load(o.right_map), {"*"}}},
-                                afford::reachability::ReachabilityParams{});
+          stance_scorer.emplace(
+              std::vector<afford::reachability::EndEffectorMap>{{"left_hand", load(o.left_map), {"*"}},
+                                                                {"right_hand", load(o.right_map), {"*"}}},
+              afford::reachability::ReachabilityParams{});
         }
         const afford::reachability::ReachabilityScorer& scorer = *stance_scorer;
         // The footprint: the body, and each hand where the reach starts from (the planner's
@@ -762,14 +820,17 @@ int main(int argc, char** argv) {
         if (X_WC) seen_from.emplace(obstacles, *X_WC);
         search.seen_from = seen_from ? &*seen_from : nullptr;
         for (const char* hand : {"left_hand", "right_hand"}) {
-          const Eigen::Vector3d p = kinematics.tool_pose(hand, kinematics.current_configuration(), Eigen::Isometry3d::Identity()).translation();
+          const Eigen::Vector3d p =
+              kinematics.tool_pose(hand, kinematics.current_configuration(), Eigen::Isometry3d::Identity())
+                  .translation();
           search.footprint.emplace_back(p.x(), p.y(), 0.2);  // the hand and the planner's clearance around it
         }
-        const afford::reachability::Stance stance = afford::reachability::choose_stance(scorer, candidates, obstacles, search);
+        const afford::reachability::Stance stance =
+            afford::reachability::choose_stance(scorer, candidates, obstacles, search);
         if (stance.reachable == 0) {
           lock.lock();
-          gave_up = "no base pose on the floor near the " + std::to_string(candidates.size()) + " '" + o.task +
-                    "' candidate(s) reaches one (" + stance.describe() + ")";
+          gave_up = "no base pose on the floor near the " + std::to_string(candidates.size()) + " '" +
+                    o.task + "' candidate(s) reaches one (" + stance.describe() + ")";
           break;
         }
         const auto& t = stance.X_WB.translation();
@@ -780,8 +841,8 @@ int main(int argc, char** argv) {
         afford::dds::set_stamp(pose.header().stamp(), std::chrono::system_clock::now());
         afford::dds::to_msg(stance.X_WB, pose.pose());
         base_pose_writer->write(pose);
-        log->info("stance for {}: {}; --base-pose {:.3f} {:.3f} 0 0 0 {:.4f} {:.4f} repeats it", o.task, stance.describe(),
-                  t.x(), t.y(), q.z(), q.w());
+        log->info("stance for {}: {}; --base-pose {:.3f} {:.3f} 0 0 0 {:.4f} {:.4f} repeats it", o.task,
+                  stance.describe(), t.x(), t.y(), q.z(), q.w());
         stance_chosen = true;
         lock.lock();
         reachable_before_stance = seen.reachable_arrays;
@@ -792,11 +853,14 @@ int main(int argc, char** argv) {
       // /afford/task is volatile, so a request written before discovery completes reaches no one.
       const bool matched = tasks.matched_readers() > 0 && plans.matched_writers() > 0;
       if (!sent && !o.serve && first_reachable >= 0 && !matched && elapsed() - last_progress >= 5.0) {
-        log->info("waiting for execution planning to match /afford/task ({} reader(s) matched) and the reach planner "
-                  "/afford/reach_plan ({} writer(s) matched)",
-                  tasks.matched_readers(), plans.matched_writers());
+        log->info(
+            "waiting for execution planning to match /afford/task ({} reader(s) matched) and the reach "
+            "planner "
+            "/afford/reach_plan ({} writer(s) matched)",
+            tasks.matched_readers(), plans.matched_writers());
       }
-      if (!sent && !o.serve && first_reachable >= 0 && matched && elapsed() - first_reachable >= o.task_delay) {
+      if (!sent && !o.serve && first_reachable >= 0 && matched &&
+          elapsed() - first_reachable >= o.task_delay) {
         afford_msgs::msg::TaskRequest task;
         task.header().frame_id("world");
         afford::dds::set_stamp(task.header().stamp(), std::chrono::system_clock::now());
@@ -805,21 +869,25 @@ int main(int argc, char** argv) {
         task.end_effectors(o.end_effectors);
         if (o.region.size() == 6) {
           task.use_region(true);
-          task.region_min().x(o.region[0]), task.region_min().y(o.region[1]), task.region_min().z(o.region[2]);
-          task.region_max().x(o.region[3]), task.region_max().y(o.region[4]), task.region_max().z(o.region[5]);
+          task.region_min().x(o.region[0]), task.region_min().y(o.region[1]),
+              task.region_min().z(o.region[2]);
+          task.region_max().x(o.region[3]), task.region_max().y(o.region[4]),
+              task.region_max().z(o.region[5]);
         }
         tasks.write(task);
         sent = true;
         sent_at = elapsed();
         resends = 0;
         task_sent = task;
-        log->info("task '{}' sent: {} ({} fused hypotheses, {} reachable)", task_id, o.task, seen.hypotheses, seen.reachable);
-      } else if (sent && !seen.plan && !seen.outcome && resends < kMaxResends && elapsed() - sent_at >= kResendPeriod) {
+        log->info("task '{}' sent: {} ({} fused hypotheses, {} reachable)", task_id, o.task, seen.hypotheses,
+                  seen.reachable);
+      } else if (sent && !seen.plan && !seen.outcome && resends < kMaxResends &&
+                 elapsed() - sent_at >= kResendPeriod) {
         tasks.write(task_sent);
         sent_at = elapsed();
         ++resends;
-        log->info("task '{}' unanswered after {:.0f} s: sent again ({} of {}; {} task reader(s) matched)", task_id,
-                  kResendPeriod, resends, kMaxResends, tasks.matched_readers());
+        log->info("task '{}' unanswered after {:.0f} s: sent again ({} of {}; {} task reader(s) matched)",
+                  task_id, kResendPeriod, resends, kMaxResends, tasks.matched_readers());
       }
       answered = seen.plan.has_value() && (seen.outcome.has_value() || o.observe);
       // --execute: a successful plan is answered once its execution has ended; the first one
@@ -830,14 +898,15 @@ int main(int argc, char** argv) {
             seen.plan->execution() == afford_msgs::msg::ReachPlan_Constants::EXECUTION_SUCCEEDED) {
           // The controller's last state, once it holds the plan's end (it publishes at 100 Hz).
           const auto& t = seen.plan->trajectory();
-          if (!seen.joint_state || largest_difference(t, t.points().back(), by_name(*seen.joint_state)) > 1e-6) {
+          if (!seen.joint_state ||
+              largest_difference(t, t.points().back(), by_name(*seen.joint_state)) > 1e-6) {
             answered = false;
             continue;
           }
           seen.executed = seen.plan;
           seen.joints_after_first = by_name(*seen.joint_state);
-          log->info("plan '{}' executed in {:.2f} s; asking for '{}' again from where the robot stands", seen.plan->request_id(),
-                    seen.plan->execution_time(), o.task);
+          log->info("plan '{}' executed in {:.2f} s; asking for '{}' again from where the robot stands",
+                    seen.plan->request_id(), seen.plan->execution_time(), o.task);
           seen.plan.reset();
           seen.outcome.reset();
           answered = sent = false;
@@ -867,13 +936,13 @@ int main(int argc, char** argv) {
           log->info("  {}", observer.connectivity());
         }
         log->info("{:.0f} s: {} primitives, {} affordances, {} hypotheses, {} reachable{}", elapsed(),
-                 seen.primitives.primitives().size(), seen.affordances.affordances().size(), seen.hypotheses,
-                 seen.reachable, sent ? ", task sent, waiting for the plan" : "");
+                  seen.primitives.primitives().size(), seen.affordances.affordances().size(), seen.hypotheses,
+                  seen.reachable, sent ? ", task sent, waiting for the plan" : "");
       }
     }
     if (o.stay && answered && gave_up.empty()) {
-      log->info("task answered after {:.1f} s (plan status {}); staying up until {:.0f} s or a signal", elapsed(),
-                seen.plan->status(), o.seconds);
+      log->info("task answered after {:.1f} s (plan status {}); staying up until {:.0f} s or a signal",
+                elapsed(), seen.plan->status(), o.seconds);
       while (!afford::dds::shutdown_requested() && elapsed() < o.seconds) {
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
       }
@@ -906,7 +975,9 @@ int main(int argc, char** argv) {
     // was blocked delivering a liveliness assertion intra-process). Everything is written.
     std::fflush(stdout);
     std::fflush(stderr);
-    const bool executed = !o.execute || (seen.plan && seen.plan->execution() == afford_msgs::msg::ReachPlan_Constants::EXECUTION_SUCCEEDED);
+    const bool executed =
+        !o.execute ||
+        (seen.plan && seen.plan->execution() == afford_msgs::msg::ReachPlan_Constants::EXECUTION_SUCCEEDED);
     std::_Exit(o.serve || (seen.plan && seen.plan->status() == 0 && executed) ? 0 : 3);
   });
 }

@@ -23,8 +23,8 @@ namespace {
 namespace ah = affordance_hierarchy;
 using Clock = std::chrono::steady_clock;
 
-Scenario make(const std::string& name, const std::string& scene, const std::string& label, const Eigen::Vector3d& base,
-              double yaw = 0.0) {
+Scenario make(const std::string& name, const std::string& scene, const std::string& label,
+              const Eigen::Vector3d& base, double yaw = 0.0) {
   Scenario s;
   s.name = name;
   s.scene = scene;
@@ -70,8 +70,10 @@ std::vector<reachability::EndEffectorMap> hand_maps(const std::string& directory
       map = std::make_shared<reachability::StabilityMap>(reachability::StabilityMap::load(path));
       reachability::require_compatible(map->header(), model->description_hash(), model->name(), hand, path);
     } else {
-      require_input(build_missing, path + ": no stability map; build it with `afford_reachability build-map --end-effector " +
-                                       hand + " --out " + path + "` (or run ./launch_scripts/run.sh once)");
+      require_input(build_missing,
+                    path +
+                        ": no stability map; build it with `afford_reachability build-map --end-effector " +
+                        hand + " --out " + path + "` (or run ./launch_scripts/run.sh once)");
       reachability::MapBuildParams p;
       p.end_effector = hand;
       p.tip_link = std::string(hand) == "left_hand" ? "l_hand_tcp" : "r_hand_tcp";
@@ -118,7 +120,8 @@ PreparedScenario prepare(const Scenario& scenario, const std::vector<reachabilit
   for (int f = 0; f < frames; ++f) {
     const cloud::Cloud cloud = cloud::decode(source.frame(first + f).cloud);
     perceiver.process(cloud, std::nullopt, source.X_WC(), perceived);
-    require_input(perceived.rejected.empty(), scenario.name + ": perception rejected a frame: " + perceived.rejected);
+    require_input(perceived.rejected.empty(),
+                  scenario.name + ": perception rejected a frame: " + perceived.rejected);
     if (f == 0) {
       perception::OccupancyMap occupancy;
       occupancy.insert(cloud, source.X_WC());
@@ -175,7 +178,8 @@ PreparedScenario prepare(const Scenario& scenario, const std::vector<reachabilit
   return out;
 }
 
-reach_planner::ObstacleScene obstacle_scene(const PreparedScenario& prepared, const reach_planner::EnvironmentParams& params) {
+reach_planner::ObstacleScene obstacle_scene(const PreparedScenario& prepared,
+                                            const reach_planner::EnvironmentParams& params) {
   reach_planner::ObstacleScene scene(prepared.obstacles, params);
   scene.set_occupancy(prepared.occupancy_id, prepared.occupancy_resolution, prepared.occupancy);
   return scene;
@@ -189,11 +193,14 @@ Outcome run(const PreparedScenario& prepared, const reach_planner::ReachPlanner&
   execution_planning::Task task = prepared.scenario.task;
   task.request_id = request_id;
   for (int attempt = 1; attempt <= max_attempts; ++attempt) {
-    out.selection = execution_planning::select(prepared.hypotheses, task, prepared.scenario.X_WB, selection, tried);
+    out.selection =
+        execution_planning::select(prepared.hypotheses, task, prepared.scenario.X_WB, selection, tried);
     if (out.selection.status != execution_planning::SelectionStatus::Selected) break;
     const auto& h = prepared.hypotheses[out.selection.index];
-    tried.push_back({out.selection.hypothesis_id,
-                     (h.samples.empty() ? h.end_effector_poses : h.samples[out.selection.sample].end_effector_poses)[0].translation()});
+    tried.push_back(
+        {out.selection.hypothesis_id,
+         (h.samples.empty() ? h.end_effector_poses : h.samples[out.selection.sample].end_effector_poses)[0]
+             .translation()});
     out.attempts = attempt;
     out.problem = reach_planner::ReachProblem{};
     out.problem.request_id = request_id + "#" + std::to_string(attempt);
@@ -207,9 +214,11 @@ Outcome run(const PreparedScenario& prepared, const reach_planner::ReachPlanner&
     if (out.result.status == reach_planner::PlanStatus::Success) break;
     char ms[32];
     std::snprintf(ms, sizeof(ms), " (%.0f ms)", out.result.planning_time * 1000.0);
-    out.failed_attempts.push_back(std::string(reach_planner::to_string(out.result.status)) + ": " + out.result.reason + ms);
+    out.failed_attempts.push_back(std::string(reach_planner::to_string(out.result.status)) + ": " +
+                                  out.result.reason + ms);
   }
-  if (out.result.status != reach_planner::PlanStatus::Success && !out.failed_attempts.empty()) out.failed_attempts.pop_back();
+  if (out.result.status != reach_planner::PlanStatus::Success && !out.failed_attempts.empty())
+    out.failed_attempts.pop_back();
   return out;
 }
 

@@ -24,10 +24,10 @@ namespace afford::cli {
 class Option {
  public:
   explicit Option(CLI::Option* option) : option_(option) {}
-  Option* expected(int count);             // exactly `count` values
-  Option* expected(int min, int max);      // between `min` and `max` values
+  Option* expected(int count);         // exactly `count` values
+  Option* expected(int min, int max);  // between `min` and `max` values
   Option* required();
-  Option* capture_default_str();           // --help shows the variable's value at definition
+  Option* capture_default_str();  // --help shows the variable's value at definition
   Option* excludes(const std::string& other_option);
 
  private:
@@ -49,9 +49,9 @@ class App {
   Option* add_flag(const std::string& name, bool& value, const std::string& description = "");
   App* add_subcommand(const std::string& name, const std::string& description = "");
 
-  void require_subcommand(int count);         // exactly `count` (0: any number)
+  void require_subcommand(int count);  // exactly `count` (0: any number)
   void require_subcommand(int min, int max);
-  App* fallthrough();                         // options of the parent accepted after this subcommand
+  App* fallthrough();  // options of the parent accepted after this subcommand
 
   std::size_t count(const std::string& option_name) const;  // times the option was given
   bool parsed() const;                                      // this (sub)command was on the command line

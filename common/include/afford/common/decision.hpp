@@ -7,9 +7,9 @@
 
 namespace afford::decision {
 
-inline constexpr double kLambdaT = 1000.0;       // [1/m] (paper: 1 per mm)
-inline constexpr double kLambdaR = 20.0;         // [1/rad]
-inline constexpr double kEpsilon = M_PI / 8.0;   // interval half-width of Delta^r (Table II)
+inline constexpr double kLambdaT = 1000.0;      // [1/m] (paper: 1 per mm)
+inline constexpr double kLambdaR = 20.0;        // [1/rad]
+inline constexpr double kEpsilon = M_PI / 8.0;  // interval half-width of Delta^r (Table II)
 
 // sigm_{lambda,beta}(x) = 1 / (1 + exp(-lambda (x - beta))) (eq. 5), computed without overflow.
 // Saturated without exp where |lambda (x - beta)| > 40: 1 is then exact in double (1 - 4e-18

@@ -44,7 +44,7 @@ namespace detail {
 }  // namespace afford
 
 // A programming error: the condition must hold whatever the input. Aborts with a message.
-#define AFFORD_DEMAND(condition)                                            \
-  do {                                                                      \
+#define AFFORD_DEMAND(condition)                                                       \
+  do {                                                                                 \
     if (!(condition)) ::afford::detail::demand_failed(#condition, __FILE__, __LINE__); \
   } while (false)

@@ -14,7 +14,8 @@ class OutsizedInputs {
   // The last `window` input sizes are remembered; buffers are released when what they hold (the
   // largest input since the last release) is more than `factor` times the median recent input,
   // and more than `floor_bytes` (small buffers are not worth reallocating).
-  explicit OutsizedInputs(std::size_t window = 16, double factor = 2.0, std::size_t floor_bytes = std::size_t(8) << 20);
+  explicit OutsizedInputs(std::size_t window = 16, double factor = 2.0,
+                          std::size_t floor_bytes = std::size_t(8) << 20);
 
   // After processing an input of `bytes`: when the buffers sized by the inputs so far should be
   // released now (the caller releases them; the next input allocates what it needs), the size of

@@ -52,8 +52,8 @@ std::size_t invalidate_beyond(Cloud& cloud, float max_abs);
 // 15 % so that pixels between points are rarely empty; the image is capped at max_pixels. Each
 // pixel takes its nearest point (a z-buffer) with its extra channels (0 in an empty pixel).
 struct OrganizeResult {
-  std::string refused;  // why the cloud could not be organized (empty on success)
-  double focal = 0.0;   // of the virtual camera [px]
+  std::string refused;                           // why the cloud could not be organized (empty on success)
+  double focal = 0.0;                            // of the virtual camera [px]
   std::size_t points = 0, kept = 0, hidden = 0;  // input points; placed; behind a nearer one in their pixel
   std::uint32_t width = 0, height = 0;           // of the image
   // "unorganized cloud of N points organized as a WxH depth image (...)", or why it was not.

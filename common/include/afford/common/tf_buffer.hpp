@@ -21,7 +21,7 @@
 namespace afford::tf {
 
 struct BufferParams {
-  double cache_seconds = 10.0;      // history kept per frame behind its newest stamp (tf2's default)
+  double cache_seconds = 10.0;       // history kept per frame behind its newest stamp (tf2's default)
   std::size_t max_per_frame = 4096;  // and at most this many stamps per frame
 };
 
@@ -33,7 +33,8 @@ struct TfParams {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("use_tf", use_tf, "take poses from /tf and /tf_static when they give them (the pose topics are the fallback)");
+    v("use_tf", use_tf,
+      "take poses from /tf and /tf_static when they give them (the pose topics are the fallback)");
     v("tolerance", tolerance, "a stamp at most this much newer than the newest /tf is still served [s]");
     v("cache_seconds", cache_seconds, "history of /tf kept per frame [s]");
   }
@@ -52,8 +53,8 @@ class Buffer {
  public:
   explicit Buffer(BufferParams params = {});
 
-  // Adds the transform X_parent_child (rotation, translation) at `stamp_ns` (nanoseconds; static ones hold at every time).
-  // Returns "" when accepted, else why it was refused: empty or equal frame names, a non-finite
+  // Adds the transform X_parent_child (rotation, translation) at `stamp_ns` (nanoseconds; static ones hold at
+  // every time). Returns "" when accepted, else why it was refused: empty or equal frame names, a non-finite
   // value, a quaternion whose squared norm is off 1 by more than 0.01 (tf2's test; closer ones
   // are normalized), a parent that would close a loop. A child that changes parent starts a new
   // history under the new one. Leading '/' in frame names is dropped, as tf2 does.

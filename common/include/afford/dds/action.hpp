@@ -36,7 +36,13 @@ std::string to_string(const GoalId& id);
 
 // action_msgs/msg/GoalStatus's codes.
 enum class GoalStatus : std::int8_t {
-  Unknown = 0, Accepted = 1, Executing = 2, Canceling = 3, Succeeded = 4, Canceled = 5, Aborted = 6,
+  Unknown = 0,
+  Accepted = 1,
+  Executing = 2,
+  Canceling = 3,
+  Succeeded = 4,
+  Canceled = 5,
+  Aborted = 6,
 };
 const char* to_string(GoalStatus status);
 // The system clock now, as a ROS 2 stamp.
@@ -72,10 +78,13 @@ class ActionServer {
         result_keep_(result_keep),
         status_(participant, action_part(action, "status"), "action_status"),
         feedback_(participant, action_part(action, "feedback"), "service"),
-        send_goal_(participant, action_part(action, "send_goal"),
-                   [this](const RequestId& id, typename Action::SendGoalRequest::type& r) { on_send_goal(id, r); }),
+        send_goal_(
+            participant, action_part(action, "send_goal"),
+            [this](const RequestId& id, typename Action::SendGoalRequest::type& r) { on_send_goal(id, r); }),
         get_result_(participant, action_part(action, "get_result"),
-                    [this](const RequestId& id, typename Action::GetResultRequest::type& r) { on_get_result(id, r); }),
+                    [this](const RequestId& id, typename Action::GetResultRequest::type& r) {
+                      on_get_result(id, r);
+                    }),
         cancel_(participant, action_part(action, "cancel_goal"),
                 [this](const RequestId& id, action_msgs::srv::CancelGoal_Request& r) { on_cancel(id, r); }) {
     publish_status();
@@ -166,9 +175,9 @@ class ActionServer {
         const bool by_id = !any_id && gid == id;
         // CancelGoal.srv: a zero id and a zero stamp cancel all goals; a stamp, those accepted
         // at or before it (besides the goal named).
-        const bool by_time = (any_id && any_time) ||
-                             (!any_time && std::make_pair(g.accepted.sec(), g.accepted.nanosec()) <=
-                                               std::make_pair(stamp.sec(), stamp.nanosec()));
+        const bool by_time =
+            (any_id && any_time) || (!any_time && std::make_pair(g.accepted.sec(), g.accepted.nanosec()) <=
+                                                      std::make_pair(stamp.sec(), stamp.nanosec()));
         if (!by_id && !by_time) continue;
         found = true;
         if (terminal(g.status)) {
@@ -184,10 +193,10 @@ class ActionServer {
       }
     }
     namespace Codes = action_msgs::srv::CancelGoal_Response_Constants;
-    response.return_code(!canceling.empty() ? Codes::ERROR_NONE
-                         : terminated       ? Codes::ERROR_GOAL_TERMINATED
+    response.return_code(!canceling.empty()  ? Codes::ERROR_NONE
+                         : terminated        ? Codes::ERROR_GOAL_TERMINATED
                          : !found && !any_id ? Codes::ERROR_UNKNOWN_GOAL_ID
-                                            : Codes::ERROR_NONE);
+                                             : Codes::ERROR_NONE);
     cancel_.reply(request, response);
     if (!canceling.empty()) publish_status();
     if (handlers_.cancel) {
@@ -250,7 +259,9 @@ class ActionServer {
   Writer<typename Action::FeedbackMessage> feedback_;
   ServiceServer<typename Action::SendGoalRequest, typename Action::SendGoalResponse> send_goal_;
   ServiceServer<typename Action::GetResultRequest, typename Action::GetResultResponse> get_result_;
-  ServiceServer<action_msgs::srv::CancelGoal_RequestPubSubType, action_msgs::srv::CancelGoal_ResponsePubSubType> cancel_;
+  ServiceServer<action_msgs::srv::CancelGoal_RequestPubSubType,
+                action_msgs::srv::CancelGoal_ResponsePubSubType>
+      cancel_;
 };
 
 // The client side of an action: calls that wait for the server's answer until a deadline, and
@@ -288,7 +299,8 @@ class ActionClient {
         status_(participant, action_part(action, "status"), "action_status",
                 [this](action_msgs::msg::GoalStatusArray& m, const auto&) {
                   std::lock_guard<std::mutex> lock(mutex_);
-                  for (const auto& s : m.status_list()) statuses_[s.goal_info().goal_id().uuid()] = GoalStatus(s.status());
+                  for (const auto& s : m.status_list())
+                    statuses_[s.goal_info().goal_id().uuid()] = GoalStatus(s.status());
                 }) {}
 
   // Whether a server's three services have matched this client (goals sent before that are lost).
@@ -324,7 +336,8 @@ class ActionClient {
   }
   // Asks the server to cancel goal `id`; its answer (return_code and the goals canceling), or
   // nullopt when none came before `deadline`.
-  std::optional<action_msgs::srv::CancelGoal_Response> cancel_goal(const GoalId& id, Clock::time_point deadline) {
+  std::optional<action_msgs::srv::CancelGoal_Response> cancel_goal(const GoalId& id,
+                                                                   Clock::time_point deadline) {
     action_msgs::srv::CancelGoal_Request request;
     request.goal_info().goal_id().uuid(id);
     const auto sequence = cancel_.send(request);
@@ -349,7 +362,9 @@ class ActionClient {
   std::string action_;
   ServiceClient<typename Action::SendGoalRequest, typename Action::SendGoalResponse> send_goal_;
   ServiceClient<typename Action::GetResultRequest, typename Action::GetResultResponse> get_result_;
-  ServiceClient<action_msgs::srv::CancelGoal_RequestPubSubType, action_msgs::srv::CancelGoal_ResponsePubSubType> cancel_;
+  ServiceClient<action_msgs::srv::CancelGoal_RequestPubSubType,
+                action_msgs::srv::CancelGoal_ResponsePubSubType>
+      cancel_;
   mutable std::mutex mutex_;
   std::map<GoalId, GoalStatus> statuses_;
   std::function<void(const GoalId&, const Feedback&)> on_feedback_;

@@ -20,8 +20,8 @@
 namespace afford::dds {
 
 // The pose, or nullopt after counting and reporting "<topic>: <why>; <instead>".
-std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg::Pose& pose, const std::string& topic,
-                                           const std::string& instead);
+std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg::Pose& pose,
+                                           const std::string& topic, const std::string& instead);
 
 // Each item of a message (its primitives, hypotheses, affordances, ...) given to `use`, which
 // decodes and keeps it; an item for which `use` throws InvalidInput is counted as `bad_inputs`
@@ -54,12 +54,14 @@ class StateOwner {
  public:
   using Handle = eprosima::fastrtps::rtps::InstanceHandle_t;
   // True when a sample of `writer` may be used; `matched(h)` says whether writer h is matched now.
-  bool admit(Node& node, const std::string& topic, const Handle& writer, const std::function<bool(const Handle&)>& matched);
+  bool admit(Node& node, const std::string& topic, const Handle& writer,
+             const std::function<bool(const Handle&)>& matched);
   // The same for a sample `info` taken by `reader` (a Reader, which knows its matched writers).
   template <class ReaderT>
   bool admit(Node& node, const std::string& topic, const eprosima::fastdds::dds::SampleInfo& info,
              const ReaderT& reader) {
-    return admit(node, topic, info.publication_handle, [&reader](const Handle& h) { return reader.writer_matched(h); });
+    return admit(node, topic, info.publication_handle,
+                 [&reader](const Handle& h) { return reader.writer_matched(h); });
   }
 
  private:
@@ -71,9 +73,9 @@ class StateOwner {
 // A /afford/robot/base_pose reader callback: each valid pose replaces `X_WB` under `mutex`; a bad
 // one is counted and reported, and the last pose kept. With `owner` and `matched`, only the
 // owning writer's poses are taken (StateOwner).
-std::function<void(geometry_msgs::msg::PoseStamped&, const eprosima::fastdds::dds::SampleInfo&)> store_base_pose(
-    Node& node, std::mutex& mutex, geometry::Pose3& X_WB, StateOwner* owner = nullptr,
-    std::function<bool(const StateOwner::Handle&)> matched = {});
+std::function<void(geometry_msgs::msg::PoseStamped&, const eprosima::fastdds::dds::SampleInfo&)>
+store_base_pose(Node& node, std::mutex& mutex, geometry::Pose3& X_WB, StateOwner* owner = nullptr,
+                std::function<bool(const StateOwner::Handle&)> matched = {});
 
 // A reader callback that appends every sample to `queue` under `mutex` and wakes `ready`: how a
 // command topic (reliable, keep all: nothing accepted is lost) feeds a node's worker thread.

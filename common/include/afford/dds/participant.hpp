@@ -110,10 +110,10 @@ struct EndpointStatus {
 // What a participant has learnt of the others on its domain: discovered, and under DDS Security
 // authenticated (the handshake completed and the permissions were accepted) or refused.
 struct PeerCounts {
-  int discovered = 0;     // remote participants known now
-  int authorized = 0;     // handshakes completed, in total
-  int unauthorized = 0;   // handshakes or permissions refused, in total
-  int removed = 0;        // participants removed on their (or a spoofed) announcement of leaving
+  int discovered = 0;                  // remote participants known now
+  int authorized = 0;                  // handshakes completed, in total
+  int unauthorized = 0;                // handshakes or permissions refused, in total
+  int removed = 0;                     // participants removed on their (or a spoofed) announcement of leaving
   std::uint64_t removals_dropped = 0;  // unauthenticated removals dropped (guard_removals)
 };
 
@@ -209,7 +209,8 @@ class Participant {
   };
   PeerListener peer_listener_;
   bool secure_ = false;
-  std::shared_ptr<std::atomic<std::uint64_t>> removals_dropped_ = std::make_shared<std::atomic<std::uint64_t>>(0);
+  std::shared_ptr<std::atomic<std::uint64_t>> removals_dropped_ =
+      std::make_shared<std::atomic<std::uint64_t>>(0);
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
@@ -244,7 +245,8 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   using Message = typename PubSubType::type;
 
   // On a port of the project (afford/dds/ports.hpp): its topic and profile, its type checked.
-  Writer(Participant& participant, const Port<PubSubType>& port) : Writer(participant, port.topic, port.qos) {}
+  Writer(Participant& participant, const Port<PubSubType>& port)
+      : Writer(participant, port.topic, port.qos) {}
   Writer(Participant& participant, const std::string& ros_topic, const std::string& qos_profile)
       : participant_(participant), ros_topic_(ros_topic) {
     auto& topic = participant.topic(ros_to_dds_topic(ros_topic),
@@ -274,7 +276,9 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
   // Kept by the listener, so that asking takes no Fast DDS lock: get_publication_matched_status
   // takes the writer's mutex, and a caller holding a lock its own reader callbacks also take
   // (while Fast DDS holds that mutex to call them) would deadlock.
-  std::size_t matched_readers() const { return static_cast<std::size_t>(std::max(0, counters_.matched.load())); }
+  std::size_t matched_readers() const {
+    return static_cast<std::size_t>(std::max(0, counters_.matched.load()));
+  }
   const std::string& ros_topic() const { return ros_topic_; }
   EndpointCounters& counters() { return counters_; }
   eprosima::fastdds::dds::DataWriter& get() { return *writer_; }
@@ -284,8 +288,9 @@ class Writer : private eprosima::fastdds::dds::DataWriterListener {
                               const eprosima::fastdds::dds::PublicationMatchedStatus& status) override {
     counters_.matched = status.current_count;
   }
-  void on_offered_deadline_missed(eprosima::fastdds::dds::DataWriter*,
-                                  const eprosima::fastdds::dds::OfferedDeadlineMissedStatus& status) override {
+  void on_offered_deadline_missed(
+      eprosima::fastdds::dds::DataWriter*,
+      const eprosima::fastdds::dds::OfferedDeadlineMissedStatus& status) override {
     counters_.deadlines_missed = static_cast<std::uint64_t>(status.total_count);
   }
   void on_liveliness_lost(eprosima::fastdds::dds::DataWriter*,
@@ -305,7 +310,8 @@ enum class ReaderFault {
   Undecodable,    // the sample does not deserialize as the topic's type (malformed CDR): dropped
 };
 // Called with the topic, the fault and a description.
-using ErrorHandler = std::function<void(const std::string& topic, ReaderFault fault, const std::string& what)>;
+using ErrorHandler =
+    std::function<void(const std::string& topic, ReaderFault fault, const std::string& what)>;
 
 // A typed data reader calling `callback` for every valid sample, from Fast DDS's listener
 // thread. The sample object is reused between calls (no allocation per sample once its
@@ -318,7 +324,8 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   using Message = typename PubSubType::type;
   using Callback = std::function<void(Message&, const eprosima::fastdds::dds::SampleInfo&)>;
 
-  Reader(Participant& participant, const Port<PubSubType>& port, Callback callback, ErrorHandler on_error = {})
+  Reader(Participant& participant, const Port<PubSubType>& port, Callback callback,
+         ErrorHandler on_error = {})
       : Reader(participant, port.topic, port.qos, std::move(callback), std::move(on_error)) {}
   Reader(Participant& participant, const std::string& ros_topic, const std::string& qos_profile,
          Callback callback, ErrorHandler on_error = {})
@@ -328,8 +335,8 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
         on_error_(std::move(on_error)) {
     auto& topic = participant.topic(ros_to_dds_topic(ros_topic),
                                     eprosima::fastdds::dds::TypeSupport(new CheckedType<PubSubType>()));
-    reader_ = participant.subscriber().create_datareader(
-        &topic, reader_qos(participant, qos_profile), this, eprosima::fastdds::dds::StatusMask::all());
+    reader_ = participant.subscriber().create_datareader(&topic, reader_qos(participant, qos_profile), this,
+                                                         eprosima::fastdds::dds::StatusMask::all());
     if (reader_ == nullptr) {
       throw std::runtime_error("cannot create a reader on " + ros_topic + " with QoS profile '" +
                                qos_profile + "'");
@@ -347,11 +354,14 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   // Kept by the listener: get_subscription_matched_status takes the reader's mutex, which Fast
   // DDS holds while it calls on_data_available; asking it while holding a lock the callback
   // takes deadlocked afford_pipeline's observer.
-  std::size_t matched_writers() const { return static_cast<std::size_t>(std::max(0, counters_.matched.load())); }
+  std::size_t matched_writers() const {
+    return static_cast<std::size_t>(std::max(0, counters_.matched.load()));
+  }
   // Whether the writer of `publication_handle` (SampleInfo::publication_handle) is matched now.
   bool writer_matched(const eprosima::fastrtps::rtps::InstanceHandle_t& publication_handle) const {
     std::lock_guard<std::mutex> lock(matched_mutex_);
-    return std::find(matched_handles_.begin(), matched_handles_.end(), publication_handle) != matched_handles_.end();
+    return std::find(matched_handles_.begin(), matched_handles_.end(), publication_handle) !=
+           matched_handles_.end();
   }
   const std::string& ros_topic() const { return ros_topic_; }
   EndpointCounters& counters() { return counters_; }

@@ -14,14 +14,14 @@ class logger;
 namespace afford::dds {
 
 struct RealtimeOptions {
-  int priority = 0;     // SCHED_FIFO priority 1..99; 0 = normal scheduling
-  std::string cpus;     // CPU list such as "1" or "0,2-3"; empty = any CPU
+  int priority = 0;          // SCHED_FIFO priority 1..99; 0 = normal scheduling
+  std::string cpus;          // CPU list such as "1" or "0,2-3"; empty = any CPU
   bool lock_memory = false;  // mlockall(MCL_CURRENT | MCL_FUTURE): no page faults once running
 };
 
 struct RealtimeStatus {
   bool requested = false;
-  int priority = 0;            // the SCHED_FIFO priority in effect, 0 if none
+  int priority = 0;  // the SCHED_FIFO priority in effect, 0 if none
   bool memory_locked = false;
   std::uint64_t cpu_mask = 0;  // the CPUs the process may run on (bit i = CPU i, first 64)
 };

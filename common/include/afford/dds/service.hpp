@@ -62,8 +62,8 @@ class ServiceEndpoints : protected eprosima::fastdds::dds::DataReaderListener,
  protected:
   // `client`: requests written, replies read; else the other way round.
   ServiceEndpoints(Participant& participant, const std::string& service, bool client,
-                   eprosima::fastdds::dds::TypeSupport request_type, eprosima::fastdds::dds::TypeSupport reply_type,
-                   const std::string& qos_profile);
+                   eprosima::fastdds::dds::TypeSupport request_type,
+                   eprosima::fastdds::dds::TypeSupport reply_type, const std::string& qos_profile);
   ~ServiceEndpoints() override;
   // Attaches this object as both endpoints' listener; unlisten() detaches it (a derived class's
   // destructor calls it before its members go).
@@ -111,7 +111,9 @@ class ServiceClient : public detail::ServiceEndpoints {
   ~ServiceClient() override { unlisten(); }
 
   // Whether a server's request reader and reply writer have both matched this client.
-  bool server_ready() const { return writer_counters_.matched.load() > 0 && reader_counters_.matched.load() > 0; }
+  bool server_ready() const {
+    return writer_counters_.matched.load() > 0 && reader_counters_.matched.load() > 0;
+  }
   // Sends `request`; its sequence number, or nullopt when Fast DDS refused the sample.
   std::optional<std::int64_t> send(Request& request) {
     eprosima::fastrtps::rtps::WriteParams params;
@@ -222,7 +224,8 @@ class ServiceServer : public detail::ServiceEndpoints {
       id.sequence = detail::to_int64(info.sample_identity.sequence_number());
       // The client's reply reader when it named one (rmw_fastrtps's clients do), else its writer.
       const auto& named = info.related_sample_identity.writer_guid();
-      id.client = named != eprosima::fastrtps::rtps::GUID_t::unknown() ? named : info.sample_identity.writer_guid();
+      id.client =
+          named != eprosima::fastrtps::rtps::GUID_t::unknown() ? named : info.sample_identity.writer_guid();
       try {
         handler_(id, request_);
       } catch (const std::exception&) {

@@ -25,7 +25,6 @@ namespace afford::dds {
 
 class Node;
 
-
 class TfListener {
  public:
   // Subscribes /tf and /tf_static on the node's participant when params.use_tf. Throws
@@ -39,8 +38,8 @@ class TfListener {
   // not this one, the reason is counted under "tf_lookup_failures" and reported, at most once a
   // second per pair of frames, with `purpose` ("camera pose of /afford/camera/points; using
   // /afford/camera/pose").
-  std::optional<geometry::Pose3> lookup(const std::string& target, const std::string& source, std::int64_t stamp_ns,
-                                        const std::string& purpose);
+  std::optional<geometry::Pose3> lookup(const std::string& target, const std::string& source,
+                                        std::int64_t stamp_ns, const std::string& purpose);
   // Whether any transform arrived.
   bool active() const { return buffer_.accepted() > 0; }
   const tf::Buffer& buffer() const { return buffer_; }

@@ -39,7 +39,7 @@ struct Primitive {
   Eigen::Vector3d up = Eigen::Vector3d::UnitZ();  // the global up-vector u (frame F)
   double area = 0.0;  // [m^2], from the inlier pixels' footprints (holes excluded)
   std::uint32_t inlier_count = 0;
-  double fit_residual = 0.0;  // mean distance of the inliers to the model [m]
+  double fit_residual = 0.0;          // mean distance of the inliers to the model [m]
   std::vector<std::uint32_t> pixels;  // inlier pixels (row-major), not published
 
   // The primitive's normal n(p): planes' z axis; curved primitives have none, and use z.

@@ -17,9 +17,9 @@ struct SurfacePatch {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();  // unit, towards the camera
   Eigen::Vector3d direction_min = Eigen::Vector3d::UnitY(), direction_max = Eigen::Vector3d::UnitX();
-  double kappa_min = 0.0, kappa_max = 0.0;  // principal curvatures [1/m]; convex < 0
-  double area = 0.0, radius = 0.0;          // [m^2], [m]
-  std::uint32_t point_count = 0;            // surface samples in the patch
+  double kappa_min = 0.0, kappa_max = 0.0;   // principal curvatures [1/m]; convex < 0
+  double area = 0.0, radius = 0.0;           // [m^2], [m]
+  std::uint32_t point_count = 0;             // surface samples in the patch
   std::uint32_t primitive_id = 0xFFFFFFFFu;  // the primitive it lies on, if any
 
   static constexpr std::uint32_t kNoPrimitive = 0xFFFFFFFFu;

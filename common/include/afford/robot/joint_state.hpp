@@ -35,7 +35,8 @@ class JointPositions {
   explicit JointPositions(const RobotModel& model);
 
   // Merges one message received at `now`; returns "" or why it was refused (nothing is taken).
-  std::string update(const std::vector<std::string>& names, const std::vector<double>& positions, Clock::time_point now);
+  std::string update(const std::vector<std::string>& names, const std::vector<double>& positions,
+                     Clock::time_point now);
 
   bool any() const { return any_; }
   bool known(std::size_t joint) const { return arrived_[joint].has_value(); }

@@ -81,7 +81,8 @@ class KinematicChain {
   // (InverseKinematicsSearch): the bounded solver and KDL's take turns, each from its own start.
   // On success q holds the solution; otherwise q is unchanged.
   InverseKinematicsOutcome solve_inverse_kinematics(const Eigen::Isometry3d& X_base_tip, Eigen::VectorXd& q,
-                                                    std::mt19937_64& rng, const InverseKinematicsParams& params = {},
+                                                    std::mt19937_64& rng,
+                                                    const InverseKinematicsParams& params = {},
                                                     const InverseKinematicsSearch& search = {});
 
  private:

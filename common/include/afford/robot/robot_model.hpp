@@ -141,5 +141,4 @@ class RobotModel {
   std::unique_ptr<Internals> internals_;
 };
 
-
 }  // namespace afford::robot

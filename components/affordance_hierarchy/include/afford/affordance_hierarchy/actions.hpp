@@ -35,8 +35,10 @@ struct ActionParams {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("link_factor", link_factor, "samples within this many sampling steps (and rotated alike) are one action");
-    v("link_angle", link_angle, "neighbouring samples of one action have grasp axes at most this apart [rad]");
+    v("link_factor", link_factor,
+      "samples within this many sampling steps (and rotated alike) are one action");
+    v("link_angle", link_angle,
+      "neighbouring samples of one action have grasp axes at most this apart [rad]");
     v("max_samples", max_samples, "samples an action keeps (its most certain, spread over its region)");
     v("certainty_tier", certainty_tier, "kept samples are at most this much less certain than the best");
   }
@@ -45,7 +47,7 @@ struct ActionParams {
 };
 
 struct Action {
-  std::uint32_t label = 0;             // index into the extraction's labels
+  std::uint32_t label = 0;  // index into the extraction's labels
   std::uint32_t primitive = 0;
   bool bimanual = false;
   std::uint32_t size = 0;              // samples in the region
@@ -65,7 +67,8 @@ void group_actions(const Extraction& extraction, const ActionParams& params, std
 class ActionGrouper {
  public:
   explicit ActionGrouper(const ActionParams& params = {});
-  void group(const Extraction& extraction, std::vector<Action>& out, const Eigen::AlignedBox3d* focus = nullptr);
+  void group(const Extraction& extraction, std::vector<Action>& out,
+             const Eigen::AlignedBox3d* focus = nullptr);
   const ActionParams& params() const { return params_; }
 
  private:
@@ -79,7 +82,8 @@ class ActionGrouper {
   };
   void link_sites(const Extraction& extraction);
   const Cell* find(std::uint32_t grid, std::uint64_t key) const;
-  void keep_samples(const Extraction& extraction, const Eigen::AlignedBox3d* focus, std::vector<std::uint32_t>& kept);
+  void keep_samples(const Extraction& extraction, const Eigen::AlignedBox3d* focus,
+                    std::vector<std::uint32_t>& kept);
 
   ActionParams params_;
   // Each pose's site; the sites linked to each site with a larger index (links are symmetric),

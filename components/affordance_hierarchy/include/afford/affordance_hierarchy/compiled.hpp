@@ -33,7 +33,7 @@ class CompiledHierarchy {
   struct Bound {
     const domain::Primitive* primitive = nullptr;
     Eigen::Vector3d up = Eigen::Vector3d::Zero();  // p.up (zero: unknown, up(e1, e2) = pi/2)
-    std::vector<double> constant;  // per term: its value if it depends on p alone
+    std::vector<double> constant;                  // per term: its value if it depends on p alone
   };
   Bound bind(const domain::Primitive& p) const;
 
@@ -52,11 +52,25 @@ class CompiledHierarchy {
   struct TermMemo {
     std::vector<double> input, value;
   };
-  void bimanual(const Bound& b, const double* u1, const double* u2, const Hand& h1, const Hand& h2, double floor,
-                double* values, TermMemo* memo = nullptr) const;
+  void bimanual(const Bound& b, const double* u1, const double* u2, const Hand& h1, const Hand& h2,
+                double floor, double* values, TermMemo* memo = nullptr) const;
 
  private:
-  enum class Property : std::uint8_t { Dx, Dy, Dz, SizeX, SizeZ, Up, Planar, Circular, Spherical, Cylindrical, PairDistance, PairAngle, PairUp };
+  enum class Property : std::uint8_t {
+    Dx,
+    Dy,
+    Dz,
+    SizeX,
+    SizeZ,
+    Up,
+    Planar,
+    Circular,
+    Spherical,
+    Cylindrical,
+    PairDistance,
+    PairAngle,
+    PairUp
+  };
   struct DecisionTerm {
     Property property = Property::Dx;
     bool identity = false;  // a shape score, taken as it is
@@ -70,7 +84,7 @@ class CompiledHierarchy {
   struct Node {
     std::uint32_t index = 0;  // the definition
     bool is_max = false;
-    std::vector<Factor> factors;       // product
+    std::vector<Factor> factors;  // product
     std::vector<std::uint32_t> max_of;
   };
   template <class TermValue>

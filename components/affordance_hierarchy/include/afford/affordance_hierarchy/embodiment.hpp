@@ -10,9 +10,9 @@ namespace afford::affordance_hierarchy {
 struct Embodiment {
   std::string name = "armar3";
   // Table I [m]; the defaults are ARMAR-III's, the embodiment of all the paper's experiments.
-  double hand_length = 0.170;   // beta_L
-  double hand_breadth = 0.100;  // beta_B
-  double hand_span = 0.130;     // beta_S
+  double hand_length = 0.170;      // beta_L
+  double hand_breadth = 0.100;     // beta_B
+  double hand_span = 0.130;        // beta_S
   double shoulder_length = 0.400;  // beta_Sh
   // A human's shoulder length is 0.258 H (Table I, after [27]): with body_height > 0,
   // beta_Sh = shoulder_length_per_height * body_height and shoulder_length is ignored.
@@ -32,7 +32,9 @@ struct Embodiment {
   double lambda5 = 0.50;
 
   // beta_Sh, from body_height when given.
-  double shoulder() const { return body_height > 0.0 ? shoulder_length_per_height * body_height : shoulder_length; }
+  double shoulder() const {
+    return body_height > 0.0 ? shoulder_length_per_height * body_height : shoulder_length;
+  }
 
   template <class Visitor>
   void visit(Visitor& v) {

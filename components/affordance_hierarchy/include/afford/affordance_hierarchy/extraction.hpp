@@ -22,8 +22,8 @@
 // grid of beta_Sh cells, not by scanning all pairs, and pruned before evaluation by two bounds
 // that hold for every bimanual affordance built on Bi-G-Pl or Bi-G-Pr (all of Table II): the
 // hands' distance lies in [beta_L, beta_Sh] (widened to where the sigmoids at 1/mm reach the
-// threshold: by 1 mm at 0.5, by 1 cm at 1e-4), and G(e1) G(e2) reaches the threshold (a product never exceeds its inputs). User
-// bimanual affordances not built on those are evaluated on every pair of the pair samples.
+// threshold: by 1 mm at 0.5, by 1 cm at 1e-4), and G(e1) G(e2) reaches the threshold (a product never exceeds
+// its inputs). User bimanual affordances not built on those are evaluated on every pair of the pair samples.
 // Certainties are evaluated pruned at the threshold (compiled.hpp): every reported one is exact.
 #pragma once
 
@@ -38,19 +38,19 @@
 namespace afford::affordance_hierarchy {
 
 struct ExtractionParams {
-  double step = 0.03;                // Delta x [m]
-  double angle_step = M_PI / 2.0;    // Delta phi [rad]
-  double edge_inset = 0.01;          // boundary samples this far inside the polygon [m]
-  double threshold = 0.5;            // certainties below are not reported
-  double pair_step = 0.09;           // Delta x of the poses bimanual pairs are made of [m]
-  std::size_t max_pairs = 200000;    // evaluated pairs per primitive at most (evenly strided)
+  double step = 0.03;              // Delta x [m]
+  double angle_step = M_PI / 2.0;  // Delta phi [rad]
+  double edge_inset = 0.01;        // boundary samples this far inside the polygon [m]
+  double threshold = 0.5;          // certainties below are not reported
+  double pair_step = 0.09;         // Delta x of the poses bimanual pairs are made of [m]
+  std::size_t max_pairs = 200000;  // evaluated pairs per primitive at most (evenly strided)
   // Where the robot can act. With action_radius > 0, S_red is sampled at `step` only within
   // action_radius of the base's position (horizontally; Extractor::extract's action_centre), and
   // bimanual pairs only there; beyond it at far_step (0: not at all). A robot acts within its
   // reach of where it stands plus a few steps: the rest of what the camera sees (up to 12 m of
   // floor on the synthetic scenes) costs a coarse pass or nothing.
-  double action_radius = 0.0;        // [m]; 0: everywhere at step
-  double far_step = 0.0;             // [m]; 0: nothing beyond action_radius
+  double action_radius = 0.0;  // [m]; 0: everywhere at step
+  double far_step = 0.0;       // [m]; 0: nothing beyond action_radius
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -61,7 +61,8 @@ struct ExtractionParams {
     v("pair_step", pair_step, "spatial step of the poses paired for bimanual affordances [m]");
     v("max_pairs", max_pairs, "bimanual pairs evaluated per primitive at most");
     v("action_radius", action_radius,
-      "full-resolution sampling only this far from the base (its reach plus a walking radius) [m]; 0: everywhere");
+      "full-resolution sampling only this far from the base (its reach plus a walking radius) [m]; 0: "
+      "everywhere");
     v("far_step", far_step, "sampling step beyond action_radius [m]; 0: no sampling there");
   }
 };
@@ -69,7 +70,7 @@ struct ExtractionParams {
 struct PoseSample {
   std::uint32_t primitive = 0;  // index into the primitives
   geometry::Pose3 pose;
-  double step = 0.0;            // the spatial step it was sampled at [m]; 0: not from a grid
+  double step = 0.0;  // the spatial step it was sampled at [m]; 0: not from a grid
 };
 
 // A vertical cylinder around `centre` (world x, y), joined by `box` when given (a pending task's
@@ -81,7 +82,8 @@ struct SampleRegion {
   bool inside = true;
   const Eigen::AlignedBox3d* box = nullptr;
   bool accepts(const Eigen::Vector3d& t) const {
-    const bool within = (t.head<2>() - centre).squaredNorm() <= radius * radius || (box != nullptr && box->contains(t));
+    const bool within =
+        (t.head<2>() - centre).squaredNorm() <= radius * radius || (box != nullptr && box->contains(t));
     return within == inside;
   }
 };

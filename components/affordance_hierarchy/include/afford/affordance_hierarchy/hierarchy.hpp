@@ -36,7 +36,7 @@ namespace afford::affordance_hierarchy {
 struct Term {
   enum class Kind { Affordance, Each, Decision, Score } kind = Kind::Decision;
   enum class Function { GammaT, NotGammaT, DeltaT, GammaR, NotGammaR, DeltaR } function = Function::GammaT;
-  std::string name;     // affordance label, property or score
+  std::string name;  // affordance label, property or score
   std::string beta = "0", epsilon = "epsilon";
 };
 

@@ -15,8 +15,8 @@
 // hierarchy of Table II (source HIERARCHY) and the whole-body paper's rules (RULE_SET), grouped
 // into actions (actions.hpp): each action's kept samples are published, numbered by action.
 // Frames are processed on a worker thread, newest first, as in perception. (The fusion paper's
-// patch heuristics are hypothesis fusion's, on /afford/patches.) A primitive that does not decode is skipped and
-// counted; the others are used.
+// patch heuristics are hypothesis fusion's, on /afford/patches.) A primitive that does not decode is skipped
+// and counted; the others are used.
 #pragma once
 
 #include <atomic>
@@ -60,10 +60,12 @@ struct HierarchyNodeParams {
     v("base_frame", base_frame, "the base frame B in /tf, whose position centres extraction.action_radius");
     v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /tf or /afford/robot/base_pose says otherwise");
     v("tf", tf, "X_WB from /tf: world_frame <- base_frame, before /afford/robot/base_pose");
-    v("task_focus", task_focus, "listen to /afford/task: the pending task's label and region first, at full resolution");
+    v("task_focus", task_focus,
+      "listen to /afford/task: the pending task's label and region first, at full resolution");
     v("task_hold", task_hold, "a task is pending this long after it came, or until the next one [s]");
     v("extraction", extraction, "");
-    v("actions", actions, "how samples become actions (connected regions of a label), and the samples each keeps");
+    v("actions", actions,
+      "how samples become actions (connected regions of a label), and the samples each keeps");
     v("whole_body_rules", whole_body_rules, "");
   }
 };

@@ -83,13 +83,14 @@ class ShapeQuery {
   bool inside(const Eigen::Vector2d& q) const;
   double chord(const Eigen::Vector2d& q, const Eigen::Vector2d& u) const;
   const domain::Primitive& p_;
-  geometry::Pose3 X_PF_;                   // world (the primitive's frame F) to the plane's frame P
-  std::vector<Eigen::Vector2d> polygon_;   // planes: the boundary in P
+  geometry::Pose3 X_PF_;                  // world (the primitive's frame F) to the plane's frame P
+  std::vector<Eigen::Vector2d> polygon_;  // planes: the boundary in P
   struct Chord {
     Eigen::Vector2d direction;
     double length;
   };
-  mutable Eigen::Vector2d last_position_ = Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
+  mutable Eigen::Vector2d last_position_ =
+      Eigen::Vector2d::Constant(std::numeric_limits<double>::quiet_NaN());
   mutable std::vector<Chord> last_chords_;  // at last_position_
   // Indexes of the polygon's edges (detail::EdgeSlabs): along x for the inside test, along the
   // directions asked for repeatedly (real edges only) for chords.

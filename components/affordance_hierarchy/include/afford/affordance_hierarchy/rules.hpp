@@ -29,21 +29,22 @@ namespace afford::affordance_hierarchy {
 
 struct WholeBodyRuleParams {
   // Defaults for a hand of ARMAR-III's size on household and industrial surfaces.
-  double support_min_area = 0.04;   // lambda1 [m^2]: two hand footprints (0.2 m x 0.2 m)
-  double lean_min_area = 0.25;      // lambda2 [m^2]: a wall or door, not a box's side
-  double grasp_min_area = 0.0025;   // lambda3 [m^2]: a 5 cm x 5 cm face is still graspable
-  double grasp_max_area = 0.04;     // lambda4 [m^2]: a 20 cm x 20 cm face fits between the hands' fingers
-  double grasp_min_radius = 0.01;   // lambda5 [m]
-  double grasp_max_radius = 0.06;   // lambda6 [m]: a 12 cm can
-  double grasp_max_length = 0.30;   // lambda7 [m]: short, graspable as a whole
-  double hold_min_radius = 0.01;    // lambda8 [m]
-  double hold_max_radius = 0.04;    // lambda9 [m]: a handrail or a ladder's rung
-  double hold_min_length = 0.30;    // lambda10 [m]: long enough to slide along
+  double support_min_area = 0.04;  // lambda1 [m^2]: two hand footprints (0.2 m x 0.2 m)
+  double lean_min_area = 0.25;     // lambda2 [m^2]: a wall or door, not a box's side
+  double grasp_min_area = 0.0025;  // lambda3 [m^2]: a 5 cm x 5 cm face is still graspable
+  double grasp_max_area = 0.04;    // lambda4 [m^2]: a 20 cm x 20 cm face fits between the hands' fingers
+  double grasp_min_radius = 0.01;  // lambda5 [m]
+  double grasp_max_radius = 0.06;  // lambda6 [m]: a 12 cm can
+  double grasp_max_length = 0.30;  // lambda7 [m]: short, graspable as a whole
+  double hold_min_radius = 0.01;   // lambda8 [m]
+  double hold_max_radius = 0.04;   // lambda9 [m]: a handrail or a ladder's rung
+  double hold_min_length = 0.30;   // lambda10 [m]: long enough to slide along
   double orientation_epsilon = M_PI / 8.0;  // half-width of "up" / "perpendicular" [rad]
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("support_min_area", support_min_area, "lambda1: Support needs a horizontal plane at least this large [m^2]");
+    v("support_min_area", support_min_area,
+      "lambda1: Support needs a horizontal plane at least this large [m^2]");
     v("lean_min_area", lean_min_area, "lambda2: Lean needs a vertical plane at least this large [m^2]");
     v("grasp_min_area", grasp_min_area, "lambda3: planar Grasp from this area [m^2]");
     v("grasp_max_area", grasp_max_area, "lambda4: planar Grasp up to this area [m^2]");

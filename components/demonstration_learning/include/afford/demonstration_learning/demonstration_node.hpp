@@ -24,9 +24,9 @@
 #include <vector>
 
 #include "afford/common/tf_buffer.hpp"
-#include "afford/demonstration_learning/model.hpp"
 #include "afford/dds/node.hpp"
 #include "afford/dds/worker.hpp"
+#include "afford/demonstration_learning/model.hpp"
 
 namespace afford::demonstration_learning {
 
@@ -36,12 +36,12 @@ struct LearnedGraspParams {
   std::vector<double> camera_pose;  // X_WC x y z qx qy qz qw until /afford/camera/pose arrives
   std::string camera_frame = "camera_optical";
   tf::TfParams tf;
-  double focal = 580.0;             // px, the camera's focal length (blob features are in px^2)
-  int candidates = 6;               // per object; the paper's 6
-  bool average_prior = false;       // eq. 18 instead of eq. 17's uniform prior over affordances
-  double max_object_area = 0.15;    // m^2
-  double max_object_extent = 0.4;   // m
-  std::string label = "G";          // the hierarchy's grasp label, so fusion treats them alike
+  double focal = 580.0;            // px, the camera's focal length (blob features are in px^2)
+  int candidates = 6;              // per object; the paper's 6
+  bool average_prior = false;      // eq. 18 instead of eq. 17's uniform prior over affordances
+  double max_object_area = 0.15;   // m^2
+  double max_object_extent = 0.4;  // m
+  std::string label = "G";         // the hierarchy's grasp label, so fusion treats them alike
   std::uint64_t seed = 1;
   template <class V>
   void visit(V& v) {
@@ -49,7 +49,8 @@ struct LearnedGraspParams {
     v("world_frame", world_frame, "frame_id of the primitives and of the output");
     v("camera_pose", camera_pose, "X_WC x y z qx qy qz qw when none is published on /afford/camera/pose");
     v("camera_frame", camera_frame, "the camera's frame in /tf (the clouds' frame_id)");
-    v("tf", tf, "X_WC from /tf: world_frame <- camera_frame at the primitives' stamp, before /afford/camera/pose");
+    v("tf", tf,
+      "X_WC from /tf: world_frame <- camera_frame at the primitives' stamp, before /afford/camera/pose");
     v("focal", focal, "focal length [px] for the blob features");
     v("candidates", candidates, "grasps per object (paper: 6)");
     v("average_prior", average_prior, "p(z) from the training objects (eq. 18) instead of uniform (eq. 17)");

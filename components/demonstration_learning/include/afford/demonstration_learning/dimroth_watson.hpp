@@ -42,11 +42,11 @@ struct OrientationMixture {
 };
 
 struct MixtureParams {
-  int components = 6;        // Q; the paper uses 6
+  int components = 6;  // Q; the paper uses 6
   int max_iterations = 200;
-  double tolerance = 1e-8;   // on the mean log-likelihood
-  double max_kappa = 1e4;    // caps a component that collapses onto a few points
-  std::uint64_t seed = 1;    // k-means++-style seeding on |q . q'|
+  double tolerance = 1e-8;  // on the mean log-likelihood
+  double max_kappa = 1e4;   // caps a component that collapses onto a few points
+  std::uint64_t seed = 1;   // k-means++-style seeding on |q . q'|
 };
 
 // EM for the mixture. Throws InvalidInput for fewer quaternions than components or a

@@ -29,21 +29,21 @@
 namespace afford::demonstration_learning {
 
 struct ModelParams {
-  int affordances = 10;        // A; the paper uses 10
-  int orientations = 6;        // Q canonical orientations; the paper uses 6
+  int affordances = 10;  // A; the paper uses 10
+  int orientations = 6;  // Q canonical orientations; the paper uses 6
   // The paper gives no values for alpha, beta, u0, Psi0, nu, Xi; these recover planted affordances
   // in the synthetic evaluation (afford_eval demonstration --synthetic).
-  double alpha = 5.0;          // symmetric Dirichlet over affordances per object (eq. 11)
-  double beta = 0.5;           // symmetric Dirichlet over orientations per affordance (eq. 12)
-  double blob_dof = 5.0;       // u0 (> 3 for a 2x2 inverse-Wishart with a mean)
-  double blob_prior = 0.0;     // Psi0 = blob_prior * I [px^2]; 0: the mean training blob
-  double position_dof = 5.0;   // nu (> 4, eq. 13's delta)
+  double alpha = 5.0;             // symmetric Dirichlet over affordances per object (eq. 11)
+  double beta = 0.5;              // symmetric Dirichlet over orientations per affordance (eq. 12)
+  double blob_dof = 5.0;          // u0 (> 3 for a 2x2 inverse-Wishart with a mean)
+  double blob_prior = 0.0;        // Psi0 = blob_prior * I [px^2]; 0: the mean training blob
+  double position_dof = 5.0;      // nu (> 4, eq. 13's delta)
   double position_prior = 0.015;  // Xi = position_prior^2 I [m^2]: a lone grasp's spread
-  int burn_in = 200;           // the paper's 200
-  int lag = 10;                // the paper's 10
-  int samples = 10;            // the paper's 10
+  int burn_in = 200;              // the paper's 200
+  int lag = 10;                   // the paper's 10
+  int samples = 10;               // the paper's 10
   std::uint64_t seed = 1;
-  int chains = 4;              // independent chains; the best explained is kept (not in the paper)
+  int chains = 4;  // independent chains; the best explained is kept (not in the paper)
   template <class V>
   void visit(V& v) {
     v("affordances", affordances, "A, shared affordances (paper: 10)");
@@ -65,11 +65,11 @@ struct ModelParams {
 
 // One affordance as estimated from one posterior sample.
 struct AffordanceEstimate {
-  int count = 0;                 // n_j
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();        // mu_hat (eq. 13) [m, object frame]
+  int count = 0;                                             // n_j
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();            // mu_hat (eq. 13) [m, object frame]
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  // Sigma_hat (eq. 13)
   Eigen::Matrix2d blob_mean = Eigen::Matrix2d::Identity();   // psi_hat (eq. 15)
-  double blob_dof = 0.0;         // u_hat (eq. 15)
+  double blob_dof = 0.0;                                     // u_hat (eq. 15)
   std::vector<double> orientation;  // phi_j over the Q canonical orientations (eq. 12)
 };
 
@@ -112,7 +112,8 @@ class Model {
 
   // Eq. 17 (uniform prior) or, with `average_prior`, eq. 18: p(z = i | b) for sample s, over the
   // affordances with data.
-  std::vector<double> affordance_posterior(const Eigen::Matrix2d& blob, std::size_t s, bool average_prior = false) const;
+  std::vector<double> affordance_posterior(const Eigen::Matrix2d& blob, std::size_t s,
+                                           bool average_prior = false) const;
   // Eq. 16: `n` candidate grasps for a novel object with blob `blob`; candidate k uses sample
   // k mod samples. Positions are relative to the object's centroid; orientations are the modes
   // of the canonical orientations drawn.

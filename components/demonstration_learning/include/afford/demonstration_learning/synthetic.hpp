@@ -25,10 +25,10 @@ struct SyntheticObject {
 };
 
 struct HandModel {
-  double span = 0.13;           // widest closing [m]: ARMAR-III's hand span (hierarchy paper Table I)
-  double min_width = 0.01;      // narrowest that still holds [m]
-  double reach = 0.08;          // how far in front of the palm the fingers close [m]
-  double standoff = 0.03;       // palm to surface in demonstrations [m]
+  double span = 0.13;       // widest closing [m]: ARMAR-III's hand span (hierarchy paper Table I)
+  double min_width = 0.01;  // narrowest that still holds [m]
+  double reach = 0.08;      // how far in front of the palm the fingers close [m]
+  double standoff = 0.03;   // palm to surface in demonstrations [m]
   double approach_tolerance = 30.0 * M_PI / 180;  // palm normal vs the face's inward normal
   double closing_tolerance = 30.0 * M_PI / 180;   // closing axis vs the object's axis it closes across
 };
@@ -43,8 +43,8 @@ Eigen::Matrix2d blob_feature(const SyntheticObject& object, double focal, double
 // (the palm outside the object), approach the face it hits squarely (within the tolerance), close
 // across an extent between min_width and span (a box's side, a cylinder's diameter, or its height
 // when closing along the axis), and come from above the table.
-bool grasp_succeeds(const SyntheticObject& object, const Eigen::Vector3d& p_OH, const Eigen::Quaterniond& q_OH,
-                    const HandModel& hand);
+bool grasp_succeeds(const SyntheticObject& object, const Eigen::Vector3d& p_OH,
+                    const Eigen::Quaterniond& q_OH, const HandModel& hand);
 
 // The planted grasp types: 0 top (palm down, closing across x or y), 1 front (from the camera
 // side, closing across y), 2 side (from the right, closing across x). Each returns the nominal
@@ -71,22 +71,23 @@ SyntheticObject family_member(const ObjectFamily& family, int index, double jitt
 // `per_type` noisy demonstrations (position sigma, orientation sigma) of every planted grasp the
 // oracle accepts; `types` receives the planted type of each.
 std::vector<Demonstration> demonstrate(const SyntheticObject& object, const HandModel& hand, int per_type,
-                                       double position_sigma, double orientation_sigma, double focal, double depth,
-                                       double blob_noise, std::mt19937_64& rng, std::vector<int>* types = nullptr);
+                                       double position_sigma, double orientation_sigma, double focal,
+                                       double depth, double blob_noise, std::mt19937_64& rng,
+                                       std::vector<int>* types = nullptr);
 
 // A study like the paper's (VI): members of every family, the first `train_per_family` of each
 // demonstrated for training (planted label family * 3 + type), the rest novel test objects with
 // their own demonstrations held out.
 struct SyntheticWorldParams {
-  int train_per_family = 6;   // 3 families: 18 training objects (the paper: 19)
-  int test_per_family = 4;    // 12 test objects, as the paper's
-  int per_type = 5;           // demonstrations per grasp type and object (the paper: five)
-  double position_sigma = 0.008;     // m
-  double orientation_sigma = 0.07;   // rad (4 degrees)
-  double focal = 580.0;              // px
-  double depth = 1.0;                // m, camera to object
-  double blob_noise = 0.05;          // relative
-  double jitter = 0.08;              // relative size variation in a family
+  int train_per_family = 6;         // 3 families: 18 training objects (the paper: 19)
+  int test_per_family = 4;          // 12 test objects, as the paper's
+  int per_type = 5;                 // demonstrations per grasp type and object (the paper: five)
+  double position_sigma = 0.008;    // m
+  double orientation_sigma = 0.07;  // rad (4 degrees)
+  double focal = 580.0;             // px
+  double depth = 1.0;               // m, camera to object
+  double blob_noise = 0.05;         // relative
+  double jitter = 0.08;             // relative size variation in a family
 };
 struct SyntheticWorld {
   std::vector<Demonstration> train, test;

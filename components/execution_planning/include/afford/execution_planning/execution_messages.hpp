@@ -14,6 +14,7 @@ ReachableHypothesis from_msg(const afford_msgs::msg::Hypothesis& in);
 // Throws InvalidInput for a non-finite region.
 Task from_msg(const afford_msgs::msg::TaskRequest& in);
 // The ReachRequest of a selection (targets, contact primitives, hypothesis and label).
-void to_msg(const Selection& selection, const Task& task, const std::string& request_id, afford_msgs::msg::ReachRequest& out);
+void to_msg(const Selection& selection, const Task& task, const std::string& request_id,
+            afford_msgs::msg::ReachRequest& out);
 
 }  // namespace afford::execution_planning

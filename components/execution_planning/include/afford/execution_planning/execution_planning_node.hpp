@@ -52,15 +52,18 @@ struct ExecutionPlanningNodeParams {
   template <class V>
   void visit(V& v) {
     v("world_frame", world_frame, "frame_id of hypotheses and targets");
-    v("base_frame", base_frame, "the base frame B in /tf: on the floor, z up, between the soles (base_footprint)");
+    v("base_frame", base_frame,
+      "the base frame B in /tf: on the floor, z up, between the soles (base_footprint)");
     v("tf", tf, "X_WB from /tf: world_frame <- base_frame, before /afford/robot/base_pose");
     v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /tf or /afford/robot/base_pose says otherwise");
     v("task_timeout", task_timeout, "a task waits this long for a hypothesis that fits [s]");
     v("max_attempts", max_attempts, "hypotheses tried per task when plans fail");
     v("planner", planner, "OMPL planner asked for (empty: the reach planner's default)");
     v("planning_time", planning_time, "planning budget asked for [s] (0: the reach planner's default)");
-    v("check_labels", check_labels, "refuse at once a task whose label is not Table II's or a hierarchy_files' one");
-    v("hierarchy_files", hierarchy_files, "the hierarchy's YAML files of user affordances: their labels are known too");
+    v("check_labels", check_labels,
+      "refuse at once a task whose label is not Table II's or a hierarchy_files' one");
+    v("hierarchy_files", hierarchy_files,
+      "the hierarchy's YAML files of user affordances: their labels are known too");
     v("selection", selection, "");
   }
 };

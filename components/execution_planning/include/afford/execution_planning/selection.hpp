@@ -31,7 +31,12 @@
 namespace afford::execution_planning {
 
 // ReachPlan's status codes (idl/afford_msgs/msg/ReachPlan.idl) that selection can give.
-enum class SelectionStatus : std::uint8_t { Selected = 0, NoHypothesis = 1, NotReachable = 2, InvalidRequest = 5 };
+enum class SelectionStatus : std::uint8_t {
+  Selected = 0,
+  NoHypothesis = 1,
+  NotReachable = 2,
+  InvalidRequest = 5
+};
 
 struct Belief {
   std::string label;
@@ -95,8 +100,10 @@ struct SelectionParams {
   template <class V>
   void visit(V& v) {
     v("pre_grasp_distance", pre_grasp_distance, "pre-grasp pose this far back along the grasp axis [m]");
-    v("exclusion_radius", exclusion_radius, "after a failed plan, skip places this close to the tried ones [m]");
-    v("body_height_labels", body_height_labels, "labels whose hands are preferred between hip and shoulder height");
+    v("exclusion_radius", exclusion_radius,
+      "after a failed plan, skip places this close to the tried ones [m]");
+    v("body_height_labels", body_height_labels,
+      "labels whose hands are preferred between hip and shoulder height");
     v("hip_height", hip_height, "the hips' height in B [m]");
     v("shoulder_height", shoulder_height, "the shoulders' height in B [m]");
     v("height_falloff", height_falloff, "how fast the preference falls outside hip..shoulder [m]; 0: none");
@@ -112,10 +119,10 @@ struct Target {
 
 struct Selection {
   SelectionStatus status = SelectionStatus::NoHypothesis;
-  std::string reason;          // why nothing was selected, in words
-  std::size_t index = 0;       // of the selected hypothesis in the input
+  std::string reason;     // why nothing was selected, in words
+  std::size_t index = 0;  // of the selected hypothesis in the input
   std::uint64_t hypothesis_id = 0;
-  std::size_t sample = 0;      // the place chosen among its samples (0 without samples)
+  std::size_t sample = 0;  // the place chosen among its samples (0 without samples)
   double score = 0.0, certainty = 0.0, existence = 0.0, stability = 0.0;
   double body = 1.0;           // the hip-to-shoulder preference (1 for other labels)
   std::size_t candidates = 0;  // places that fitted
@@ -128,7 +135,8 @@ bool is_bimanual(const std::string& label);
 // The best place for `task` at base pose X_WB: each sample of each hypothesis is scored as above
 // with its own certainty and stability (a hypothesis without samples is one place). Places within
 // exclusion_radius of a tried one are left out, and so are sample-less hypotheses tried before.
-Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task& task, const geometry::Pose3& X_WB,
-                 const SelectionParams& params, const std::vector<Tried>& tried = {});
+Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task& task,
+                 const geometry::Pose3& X_WB, const SelectionParams& params,
+                 const std::vector<Tried>& tried = {});
 
 }  // namespace afford::execution_planning

@@ -71,8 +71,8 @@ struct CameraModel {
 };
 
 struct FusionParams {
-  double initial_sigma_position = 0.01;   // paper IV-A: 1 cm
-  double initial_sigma_rotation = 0.1;    // paper IV-A: 0.1 rad
+  double initial_sigma_position = 0.01;  // paper IV-A: 1 cm
+  double initial_sigma_rotation = 0.1;   // paper IV-A: 0.1 rad
   double measurement_sigma_position = 0.01;
   double measurement_sigma_rotation = 0.1;
   // Depth noise of an RGB-D sensor grows with z^2 (disparity noise; Kinect v1 ~2.85 mm/m^2):
@@ -83,8 +83,8 @@ struct FusionParams {
   double process_sigma_rotation = 0.02;   // random walk [rad / sqrt(s)]
   double max_dt = 1.0;                    // [s] process noise accrues over at most this long a gap
   double ukf_alpha = 1e-3;
-  double position_gate = 14.16;           // chi^2(3) at 99.7 %: the 3-sigma ellipsoid inside the sphere
-  double orientation_gate = 14.16;        // chi^2(3) at 99.7 %: its analogue for the rotation
+  double position_gate = 14.16;     // chi^2(3) at 99.7 %: the 3-sigma ellipsoid inside the sphere
+  double orientation_gate = 14.16;  // chi^2(3) at 99.7 %: its analogue for the rotation
   // The paper leaves it open. Reported gone (< 0.5) after two missed frames, a hypothesis is kept
   // until six, so that three missed detections in a row (1e-3 per frame at a 10 % miss rate)
   // do not give a static action a new id; 0.1 (removal after three or four) did, 14 times in the
@@ -107,24 +107,32 @@ struct FusionParams {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("initial_sigma_position", initial_sigma_position, "standard deviation of a new hypothesis's position [m] (paper: 0.01)");
-    v("initial_sigma_rotation", initial_sigma_rotation, "standard deviation of a new hypothesis's rotation [rad] (paper: 0.1)");
+    v("initial_sigma_position", initial_sigma_position,
+      "standard deviation of a new hypothesis's position [m] (paper: 0.01)");
+    v("initial_sigma_rotation", initial_sigma_rotation,
+      "standard deviation of a new hypothesis's rotation [rad] (paper: 0.1)");
     v("measurement_sigma_position", measurement_sigma_position, "observation noise, position [m]");
     v("measurement_sigma_rotation", measurement_sigma_rotation, "observation noise, rotation [rad]");
     v("measurement_depth_coefficient", measurement_depth_coefficient,
-      "observation noise along the viewing ray grows by this times depth^2 [1/m] (needs the camera pose; 0: isotropic)");
+      "observation noise along the viewing ray grows by this times depth^2 [1/m] (needs the camera pose; 0: "
+      "isotropic)");
     v("process_sigma_position", process_sigma_position, "process noise, position random walk [m/sqrt(s)]");
     v("process_sigma_rotation", process_sigma_rotation, "process noise, rotation random walk [rad/sqrt(s)]");
     v("max_dt", max_dt, "process noise accrues over at most this long a gap [s]");
     v("ukf_alpha", ukf_alpha, "UKF-M sigma-point spread alpha");
-    v("position_gate", position_gate, "largest squared Mahalanobis distance of a corresponding position (chi^2, 3 dof)");
-    v("orientation_gate", orientation_gate, "largest squared Mahalanobis distance of a corresponding rotation (chi^2, 3 dof)");
+    v("position_gate", position_gate,
+      "largest squared Mahalanobis distance of a corresponding position (chi^2, 3 dof)");
+    v("orientation_gate", orientation_gate,
+      "largest squared Mahalanobis distance of a corresponding rotation (chi^2, 3 dof)");
     v("removal_threshold", removal_threshold, "affordances whose existence falls below this are removed");
-    v("visibility_radius", visibility_radius, "a hypothesis counts as seen-but-missing when the frame observed something this close [m]");
+    v("visibility_radius", visibility_radius,
+      "a hypothesis counts as seen-but-missing when the frame observed something this close [m]");
     v("confirm_region_observations", confirm_region_observations,
       "a region observed fewer times than this is removed at its first miss (1: never)");
-    v("extent_noise", extent_noise, "an action's position noise grows by this fraction of its samples' spread");
-    v("use_camera_frustum", use_camera_frustum, "only hypotheses inside the camera's view can be missed (needs the camera pose)");
+    v("extent_noise", extent_noise,
+      "an action's position noise grows by this fraction of its samples' spread");
+    v("use_camera_frustum", use_camera_frustum,
+      "only hypotheses inside the camera's view can be missed (needs the camera pose)");
     v("existence", existence, "");
     v("camera", camera, "");
   }
@@ -147,11 +155,11 @@ struct ActionSample {
 // A_t = (X, t, {a_i}) of the paper; t is the step's time. An action is a region of samples (see
 // group_actions); the paper's single pose is a region of one.
 struct ActionObservation {
-  Pose3 X_WA;                             // the action frame (the LCF for patches)
+  Pose3 X_WA;  // the action frame (the LCF for patches)
   std::vector<ObservedAffordance> affordances;
-  std::vector<Pose3> X_AE;                // end effectors of the best sample: 1, or 2 (bimanual)
+  std::vector<Pose3> X_AE;  // end effectors of the best sample: 1, or 2 (bimanual)
   std::vector<std::uint32_t> primitive_ids;
-  std::vector<ActionSample> samples;      // the region's best samples, best first; empty: X_AE only
+  std::vector<ActionSample> samples;  // the region's best samples, best first; empty: X_AE only
   Eigen::Matrix3d spread = Eigen::Matrix3d::Zero();  // covariance of the region's sample positions (W)
   Eigen::Vector3d extent = Eigen::Vector3d::Zero();  // half the region's size along A's axes [m]
 };
@@ -172,7 +180,7 @@ struct Hypothesis {
   std::vector<std::uint32_t> primitive_ids;
   std::vector<AffordanceBelief> beliefs;
   double first_seen = 0.0, last_seen = 0.0;  // [s]
-  double last_update = 0.0;                   // time the covariance was last propagated to [s]
+  double last_update = 0.0;                  // time the covariance was last propagated to [s]
   // The region, from the last observation: its best samples (X_AE relative to the mean), the
   // spread of its sample positions and its extent (ActionObservation).
   std::vector<ActionSample> samples;
@@ -238,7 +246,7 @@ struct AffordanceSample {
   std::uint8_t source = 0;
   double certainty = 0.0;
   std::vector<std::uint32_t> primitive_ids;
-  std::vector<Pose3> X_FE;  // 1, or 2 (left, right)
+  std::vector<Pose3> X_FE;   // 1, or 2 (left, right)
   std::uint32_t action = 0;  // samples with one non-zero number are one action; 0: its own
 };
 
@@ -249,8 +257,8 @@ Pose3 action_frame(const std::vector<Pose3>& X_WE);
 // The observations of a frame's samples (in frame F, X_WF into the world): one action per
 // non-zero action number, framed at the centroid of its samples' action frames, z their mean
 // grasp axis and x the world's x made perpendicular to it (the samples turn about their axes:
-// their rotations have no mean), its samples in the order given (the hierarchy sends the best first), its affordance
-// certainty the best sample's; every sample without a number is an action of its own, framed by
+// their rotations have no mean), its samples in the order given (the hierarchy sends the best first), its
+// affordance certainty the best sample's; every sample without a number is an action of its own, framed by
 // its own pose (the paper's observation). Appends to
 // `out`. Throws InvalidInput for a sample without one or two end effectors, or an action whose
 // samples differ in label or hand count.

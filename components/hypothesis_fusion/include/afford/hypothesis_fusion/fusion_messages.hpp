@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "afford/hypothesis_fusion/fusion.hpp"
 #include "afford/dds/affordance_array.hpp"
+#include "afford/hypothesis_fusion/fusion.hpp"
 #include "afford_msgs/msg/Affordance.h"
 #include "afford_msgs/msg/Hypothesis.h"
 #include "builtin_interfaces/msg/Time.h"

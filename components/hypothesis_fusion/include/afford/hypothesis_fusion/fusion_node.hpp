@@ -50,7 +50,8 @@ struct FusionNodeParams {
   template <class Visitor>
   void visit(Visitor& v) {
     v("world_frame", world_frame, "frame_id of the world; other frame_ids are taken as the camera frame");
-    v("camera_pose", camera_pose, "X_WC x y z qx qy qz qw when none is published on /afford/camera/pose; empty: none");
+    v("camera_pose", camera_pose,
+      "X_WC x y z qx qy qz qw when none is published on /afford/camera/pose; empty: none");
     v("tf", tf, "X_WF from /tf: world_frame <- an input's frame_id at its stamp, before /afford/camera/pose");
     v("inputs", inputs, "any of affordances, learned_grasps, patches");
     v("publish_min_existence", publish_min_existence, "publish hypotheses whose existence is at least this");

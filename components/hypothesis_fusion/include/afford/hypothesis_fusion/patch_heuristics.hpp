@@ -33,7 +33,8 @@ struct PatchHeuristicParams {
     v("kappa_flat", kappa_flat, "curvatures below this are flat; convex below -kappa_flat [1/m]");
     v("place_area", place_area, "Placability needs a patch at least this large [m^2]");
     v("orientation_epsilon", orientation_epsilon, "half-width of the normal conditions [rad]");
-    v("hand_span", hand_span, "the hand's span beta_S: Graspability needs a patch radius below half of it [m]");
+    v("hand_span", hand_span,
+      "the hand's span beta_S: Graspability needs a patch radius below half of it [m]");
     v("threshold", threshold, "patch affordances at or above this certainty are observed");
   }
   // Throws InvalidInput naming the parameter that is not a positive number (threshold: in (0, 1]).

@@ -51,7 +51,8 @@ class PoseUkf {
  private:
   // The UKF-M update with a measurement y = h(X) + v, v ~ N(0, R) in R^M (defined in ukf.cpp).
   template <int M, class Measurement>
-  void update(const Measurement& h, const Eigen::Matrix<double, M, 1>& y, const Eigen::Matrix<double, M, M>& r);
+  void update(const Measurement& h, const Eigen::Matrix<double, M, 1>& y,
+              const Eigen::Matrix<double, M, M>& r);
 
   Pose3 mean_;
   Matrix6d covariance_;

@@ -20,10 +20,10 @@ namespace afford::perception {
 
 struct CurvedPrimitiveParams {
   std::size_t min_segment_points = 300;
-  double narrow_plane_width = 0.015;   // planes whose in-plane minor std dev is below this [m] are re-examined
+  double narrow_plane_width = 0.015;  // planes whose in-plane minor std dev is below this [m] are re-examined
   double max_neighbour_distance = 0.02;  // segment growing: 3D step between neighbouring pixels [m]
-  int normal_step = 3;                 // normals from neighbours this many pixels away
-  double distance_threshold = 0.008;   // RANSAC inlier band [m]
+  int normal_step = 3;                   // normals from neighbours this many pixels away
+  double distance_threshold = 0.008;     // RANSAC inlier band [m]
   // PCL adds weight * angle [rad] to the (1 - weight) * distance [m]: a weight of 0.1 spends
   // the whole band on 3 degrees of normal noise.
   double normal_distance_weight = 0.02;
@@ -35,7 +35,7 @@ struct CurvedPrimitiveParams {
   // counted over the whole segment. Cost per segment: iterations x sample, not x segment size.
   std::size_t max_sample_points = 600;
   double min_radius = 0.015, max_radius = 0.15;  // cylinders [m]; mOSD cans: 3.5-6 cm
-  double sigma_1m = 0.0015;  // depth noise at 1 m [m]: flatter segments are not examined
+  double sigma_1m = 0.0015;                      // depth noise at 1 m [m]: flatter segments are not examined
   double min_inlier_fraction = 0.6;
   // A cylinder is refused when two planes parallel to its axis (a crease: a box's edge) fit its
   // inliers' cross-section with an RMS distance below this share of its circle's. On the mOSD
@@ -62,7 +62,9 @@ struct CurvedPrimitiveParams {
     v("min_radius", min_radius, "smallest cylinder/sphere radius [m]");
     v("max_radius", max_radius, "largest cylinder/sphere radius [m]");
     v("min_inlier_fraction", min_inlier_fraction, "a fit must explain this share of its segment");
-    v("max_crease_ratio", max_crease_ratio, "refuse a cylinder whose cross-section two planes fit with an RMS below this share of its circle's (0: off)");
+    v("max_crease_ratio", max_crease_ratio,
+      "refuse a cylinder whose cross-section two planes fit with an RMS below this share of its circle's (0: "
+      "off)");
     v("sigma_1m", sigma_1m, "depth noise at 1 m [m]; segments flatter than 2 sigma(z) are skipped");
     v("max_normal_angle_deg", max_normal_angle_deg, "region growing: normal angle between neighbours [deg]");
     v("max_variation_difference", max_variation_difference, "region growing: surface variation difference");
@@ -85,7 +87,8 @@ struct CurvedWorkspace;
 // allocates its own. One finder per thread; a copy gets buffers of its own.
 class CurvedPrimitiveFinder {
  public:
-  explicit CurvedPrimitiveFinder(const CurvedPrimitiveParams& params = {}, const DepthModel& model = DepthModel());
+  explicit CurvedPrimitiveFinder(const CurvedPrimitiveParams& params = {},
+                                 const DepthModel& model = DepthModel());
   CurvedPrimitiveFinder(const CurvedPrimitiveFinder& other);
   CurvedPrimitiveFinder& operator=(const CurvedPrimitiveFinder& other);
   ~CurvedPrimitiveFinder();
@@ -98,10 +101,12 @@ class CurvedPrimitiveFinder {
             const SurfaceGeometry* surface = nullptr, const std::vector<bool>* narrow = nullptr) const;
   // Per plane: whether it is narrow (its in-plane minor spread below narrow_plane_width), i.e. a
   // candidate part of a cylinder.
-  void narrow_planes(const cloud::Cloud& cloud, const PlaneSegmentation& planes, std::vector<bool>& narrow) const;
+  void narrow_planes(const cloud::Cloud& cloud, const PlaneSegmentation& planes,
+                     std::vector<bool>& narrow) const;
 
  private:
-  void grow_on_surface(const cloud::Cloud& cloud, const SurfaceGeometry& surface, detail::CurvedWorkspace& ws) const;
+  void grow_on_surface(const cloud::Cloud& cloud, const SurfaceGeometry& surface,
+                       detail::CurvedWorkspace& ws) const;
   CurvedPrimitiveParams params_;
   DepthModel model_;
   std::unique_ptr<detail::CurvedWorkspace> workspace_;

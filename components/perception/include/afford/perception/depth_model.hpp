@@ -20,8 +20,8 @@ inline constexpr std::int32_t kNoLayer = std::numeric_limits<std::int32_t>::min(
 
 struct DepthModelParams {
   // The paper's ASUS Xtion Pro (Fig. 3): N = 315 mm, F = 9870 mm, L_max = 820.
-  double near = 0.315;        // N [m]
-  double far = 9.870;         // F [m]
+  double near = 0.315;           // N [m]
+  double far = 9.870;            // F [m]
   std::int32_t max_layer = 820;  // L_max
 
   template <class Visitor>
@@ -54,7 +54,8 @@ class DepthModel {
   // Lambda(z) (eq. 1): the nearest layer, or kNoLayer for z <= 0, NaN or outside [N, F].
   // Inline: it runs for every pixel of a frame and for the neighbours the flood fills test.
   std::int32_t layer(double z) const {
-    if (!(z > 0.0) || !std::isfinite(z) || z < near_ * (1.0 - 1e-9) || z > far_ * (1.0 + 1e-9)) return kNoLayer;
+    if (!(z > 0.0) || !std::isfinite(z) || z < near_ * (1.0 - 1e-9) || z > far_ * (1.0 + 1e-9))
+      return kNoLayer;
     // Non-negative here (z >= N), so adding 0.5 and truncating rounds (std::lround is 5x slower).
     return static_cast<std::int32_t>((1.0 / near_ - 1.0 / z) / step_ + 0.5);
   }

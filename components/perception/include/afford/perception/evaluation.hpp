@@ -22,13 +22,13 @@ struct DetectedPrimitive {
 };
 
 struct FrameScore {
-  std::vector<double> purities;                 // per primitive with >= min_primitive_points
+  std::vector<double> purities;  // per primitive with >= min_primitive_points
   // Over the same primitives: their pixels, and those of each one's majority region. Their ratio
   // weighs a primitive by its size, so splitting a wall into pure pieces does not raise it.
   std::size_t scored_pixels = 0, majority_pixels = 0;
-  std::map<std::uint32_t, double> coverage;     // per ground-truth region with >= min_region_points
-  std::optional<double> table_normal_error_deg; // when the frame has a table region
-  bool table_found = false;                     // a plane assigned to the table within 2 degrees
+  std::map<std::uint32_t, double> coverage;      // per ground-truth region with >= min_region_points
+  std::optional<double> table_normal_error_deg;  // when the frame has a table region
+  bool table_found = false;                      // a plane assigned to the table within 2 degrees
 };
 
 struct EvaluationParams {

@@ -24,7 +24,7 @@ struct OccupancyParams {
   // Cast every stride-th pixel of every stride-th row: 80x60 rays of a VGA frame; 8 px span
   // 1.4 cm at 1 m and 2.8 cm at 2 m against 2 cm leaves, so near surfaces get no holes.
   int pixel_stride = 8;
-  bool accumulate = true;    // false: every frame starts a new map
+  bool accumulate = true;  // false: every frame starts a new map
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -58,7 +58,8 @@ class OccupancyMap {
   static const char* tree_type() { return "OcTree"; }
   std::vector<std::int8_t> serialize() const;
   // The inverse; throws InvalidInput naming what is wrong (type, resolution, truncated data).
-  static OccupancyMap deserialize(const std::string& id, double resolution, const std::vector<std::int8_t>& data);
+  static OccupancyMap deserialize(const std::string& id, double resolution,
+                                  const std::vector<std::int8_t>& data);
 
  private:
   struct Impl;

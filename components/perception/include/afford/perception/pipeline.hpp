@@ -67,7 +67,8 @@ struct PerceptionParams {
     v("up", up, "up-vector x y z in the world frame when there is no IMU; empty = support plane");
     v("camera_pose", camera_pose, "X_WC x y z qx qy qz qw when none is published; empty = identity");
     v("world_frame", world_frame, "frame_id of the outputs when X_WC is known");
-    v("tf", tf, "X_WC from /tf: world_frame <- the cloud's frame_id at its stamp, before /afford/camera/pose");
+    v("tf", tf,
+      "X_WC from /tf: world_frame <- the cloud's frame_id at its stamp, before /afford/camera/pose");
     v("max_points", max_points, "larger clouds are rejected");
   }
 };
@@ -78,8 +79,8 @@ struct StageTimes {
 };
 
 struct PerceptionFrame {
-  std::vector<Primitive> primitives;           // world frame
-  std::vector<SurfacePatchResult> patches;     // world frame
+  std::vector<Primitive> primitives;        // world frame
+  std::vector<SurfacePatchResult> patches;  // world frame
   UpSource up_source = UpSource::None;
   Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();
   StageTimes times;

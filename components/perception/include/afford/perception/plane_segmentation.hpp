@@ -20,20 +20,20 @@
 namespace afford::perception {
 
 struct PlaneSegmentationParams {
-  int cell_size = 8;                    // cells of cell_size x cell_size pixels
-  double min_valid_fraction = 0.75;     // a cell needs this share of measured pixels
-  double sigma_1m = 0.0015;             // depth noise at 1 m [m]; sigma(z) = sigma_1m z^2
+  int cell_size = 8;                 // cells of cell_size x cell_size pixels
+  double min_valid_fraction = 0.75;  // a cell needs this share of measured pixels
+  double sigma_1m = 0.0015;          // depth noise at 1 m [m]; sigma(z) = sigma_1m z^2
   // Planar cell: RMS plane distance < this * sigma(z). 64 points on a plane scatter with an RMS
   // of ~sigma(z); the iso-disparity staircase of a steep face adds up to a layer / sqrt(12).
   double cell_planarity = 2.0;
-  double max_normal_angle_deg = 12.0;   // growing: cell normal vs region normal
-  double max_plane_distance = 4.0;      // growing and refinement: distance < this * sigma(z)
-  int min_region_cells = 4;             // smaller regions are dropped
+  double max_normal_angle_deg = 12.0;  // growing: cell normal vs region normal
+  double max_plane_distance = 4.0;     // growing and refinement: distance < this * sigma(z)
+  int min_region_cells = 4;            // smaller regions are dropped
   // Planes whose normal lies further than this from the ray to their centroid are veils (below).
   double max_incidence_deg = 80.0;
-  double merge_angle_deg = 5.0;         // coplanar regions: normals within this angle ...
-  double merge_offset = 0.015;          // ... and plane offsets within this [m] ...
-  int merge_apart_min_cells = 64;       // ... and, unless they touch, both of at least this many cells
+  double merge_angle_deg = 5.0;    // coplanar regions: normals within this angle ...
+  double merge_offset = 0.015;     // ... and plane offsets within this [m] ...
+  int merge_apart_min_cells = 64;  // ... and, unless they touch, both of at least this many cells
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -44,10 +44,12 @@ struct PlaneSegmentationParams {
     v("max_normal_angle_deg", max_normal_angle_deg, "region growing: cell vs region normal [deg]");
     v("max_plane_distance", max_plane_distance, "growing/refinement: plane distance < this * sigma(z)");
     v("min_region_cells", min_region_cells, "regions with fewer cells are dropped");
-    v("max_incidence_deg", max_incidence_deg, "planes seen more obliquely (normal to view ray) are veils, not described [deg]");
+    v("max_incidence_deg", max_incidence_deg,
+      "planes seen more obliquely (normal to view ray) are veils, not described [deg]");
     v("merge_angle_deg", merge_angle_deg, "coplanar merge: normal angle [deg]");
     v("merge_offset", merge_offset, "coplanar merge: plane offset [m]");
-    v("merge_apart_min_cells", merge_apart_min_cells, "coplanar merge of regions that do not touch: both this big [cells]");
+    v("merge_apart_min_cells", merge_apart_min_cells,
+      "coplanar merge of regions that do not touch: both this big [cells]");
   }
 };
 
@@ -56,7 +58,7 @@ struct PlaneRegion {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   double d = 0.0;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  double rms = 0.0;  // RMS distance of the inliers to the plane [m]
+  double rms = 0.0;                   // RMS distance of the inliers to the plane [m]
   std::vector<std::uint32_t> pixels;  // row-major pixel indices of the inliers
   // The inliers' principal variances (ascending) [m^2] and their direction of largest spread,
   // when `moments` (the segmenter and find_plates set them, from the sums they fit the plane from;
@@ -79,9 +81,9 @@ struct PlaneRegion {
 // they all lie near (RMS below max_rms) becomes one plane whose outer boundary spans the
 // assembly; the hierarchy paper's perception sees a valve so, as one circular plane (its IV-C).
 struct PlateParams {
-  int min_pixels = 300;           // smaller leftovers are noise or object rims
-  double max_rms = 0.012;         // [m]: a 3 cm tube's front lies within its radius of a plane
-  double max_depth_step = 0.02;   // [m] between neighbouring pixels of one assembly
+  int min_pixels = 300;               // smaller leftovers are noise or object rims
+  double max_rms = 0.012;             // [m]: a 3 cm tube's front lies within its radius of a plane
+  double max_depth_step = 0.02;       // [m] between neighbouring pixels of one assembly
   double max_normal_view_deg = 70.0;  // plates seen more obliquely are left alone
 
   template <class Visitor>

@@ -23,8 +23,8 @@
 #include <vector>
 
 #include "afford/common/geometry.hpp"
-#include "afford/domain/primitive.hpp"
 #include "afford/common/point_cloud.hpp"
+#include "afford/domain/primitive.hpp"
 #include "afford/perception/curved_primitives.hpp"
 #include "afford/perception/plane_segmentation.hpp"
 
@@ -35,9 +35,9 @@ using domain::Primitive;
 using domain::up_angle;
 
 struct DescriptionParams {
-  double sigma_1m = 0.0015;            // depth noise at 1 m [m]
-  double boundary_tolerance = 0.005;   // boundary polygon simplification (Douglas-Peucker) [m]
-  double focal_length = 0.0;           // [px]; 0: estimated from the cloud
+  double sigma_1m = 0.0015;           // depth noise at 1 m [m]
+  double boundary_tolerance = 0.005;  // boundary polygon simplification (Douglas-Peucker) [m]
+  double focal_length = 0.0;          // [px]; 0: estimated from the cloud
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -66,6 +66,7 @@ UpSource choose_up(const std::optional<Eigen::Vector3d>& accelerometer_C,
 
 // Sets u (frame C), orients cylinder axes and sphere frames with it, then re-expresses everything
 // in the world frame: primitives_W = X_WC * primitives_C.
-void finalize_primitives(std::vector<Primitive>& primitives, const Eigen::Vector3d& up_C, const geometry::Pose3& X_WC);
+void finalize_primitives(std::vector<Primitive>& primitives, const Eigen::Vector3d& up_C,
+                         const geometry::Pose3& X_WC);
 
 }  // namespace afford::perception

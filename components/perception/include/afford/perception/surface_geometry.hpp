@@ -37,9 +37,9 @@ struct SurfaceGeometryParams {
   // a Kinect's Gamma = 7.5 mm at 1 m, a0 = 8 mm and a1 = 2.5 give w = 2.7 cm at 1 m and 1.4 cm at
   // 0.6 m: about 8 layers of depth noise on either side, and 13 px at 525 px focal length.
   double a0 = 0.008, a1 = 2.5, a2 = 0.0, a3 = 0.0;
-  int max_window = 12;     // window half-size cap [px]
+  int max_window = 12;       // window half-size cap [px]
   int samples_per_side = 4;  // the window is sampled on a (2 k + 1)^2 grid
-  int min_neighbours = 8;  // fewer neighbours in A(u): no estimate
+  int min_neighbours = 8;    // fewer neighbours in A(u): no estimate
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -88,8 +88,8 @@ class SurfaceEstimator {
   // invalid (the pipeline skips pixels whose plane already gives normal and zero curvature).
   // `focal`: the camera's focal length [px] when known (0: focal_length_of the cloud).
   // Throws InvalidInput for an unorganized cloud.
-  void estimate(const cloud::Cloud& cloud, SurfaceGeometry& out, const std::vector<std::uint8_t>* skip = nullptr,
-                double focal = 0.0) const;
+  void estimate(const cloud::Cloud& cloud, SurfaceGeometry& out,
+                const std::vector<std::uint8_t>* skip = nullptr, double focal = 0.0) const;
 
   // w(u) for a depth z (eq. 5) [m].
   double bandwidth(double z) const;

@@ -33,11 +33,11 @@
 namespace afford::perception {
 
 struct SurfacePatchParams {
-  double seed_resolution = 0.05;  // [m]
+  double seed_resolution = 0.05;                             // [m]
   double alpha = 5.0, beta = 5.0, gamma = 5.0, delta = 5.0;  // fusion paper IV: 5 each
-  double curvature_scale = 1.0 / (0.03 * 0.03);  // K normalization [1/m^2]: a 3 cm sphere's K
-  std::size_t min_samples = 12;  // smaller supervoxels are dropped
-  int iterations = 2;            // growth passes, centres refreshed in between
+  double curvature_scale = 1.0 / (0.03 * 0.03);              // K normalization [1/m^2]: a 3 cm sphere's K
+  std::size_t min_samples = 12;                              // smaller supervoxels are dropped
+  int iterations = 2;                                        // growth passes, centres refreshed in between
 
   template <class Visitor>
   void visit(Visitor& v) {

@@ -20,7 +20,8 @@ struct TemporalFusionParams {
 
   template <class Visitor>
   void visit(Visitor& v) {
-    v("max_layer_deviation", max_layer_deviation, "largest accepted layer deviation (paper: 2, i.e. reject >= 3)");
+    v("max_layer_deviation", max_layer_deviation,
+      "largest accepted layer deviation (paper: 2, i.e. reject >= 3)");
   }
 };
 

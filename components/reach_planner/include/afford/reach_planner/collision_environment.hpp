@@ -9,9 +9,9 @@
 //
 // Contact: at a grasp the hand touches its target, so the hand's links are excepted from the
 // target's own primitives (and from any primitive whose surface passes within contact_margin of a
-// grasp point: perception may split one surface into several primitives) while the hand is at the contact — its tool frame within
-// contact_radius of its grasp position, which covers the approach from the pre-grasp pose — and
-// the octree's voxels near those primitives' surfaces within carve_radius of each grasp position
+// grasp point: perception may split one surface into several primitives) while the hand is at the contact —
+// its tool frame within contact_radius of its grasp position, which covers the approach from the pre-grasp
+// pose — and the octree's voxels near those primitives' surfaces within carve_radius of each grasp position
 // are carved out (they are the same surface, seen by the camera). Everywhere else the target is
 // an obstacle like any other.
 //
@@ -74,14 +74,19 @@ struct EnvironmentParams {
   double self_filter_padding = 0.02;
   template <class V>
   void visit(V& v) {
-    v("plane_thickness", plane_thickness, "planes become boxes this thick, behind the surface seen from the robot [m]");
-    v("contact_radius", contact_radius, "the hand is at the contact when its tool frame is this close to its grasp [m]");
-    v("carve_radius", carve_radius, "occupied voxels near the contact primitives are carved this close to a grasp [m]");
+    v("plane_thickness", plane_thickness,
+      "planes become boxes this thick, behind the surface seen from the robot [m]");
+    v("contact_radius", contact_radius,
+      "the hand is at the contact when its tool frame is this close to its grasp [m]");
+    v("carve_radius", carve_radius,
+      "occupied voxels near the contact primitives are carved this close to a grasp [m]");
     v("contact_margin", contact_margin, "occupied voxels this close to a contact primitive are carved [m]");
-    v("min_planar_score", min_planar_score, "with occupancy: planes scoring below this are left to the voxels");
+    v("min_planar_score", min_planar_score,
+      "with occupancy: planes scoring below this are left to the voxels");
     v("padding", padding, "clearance plans keep from the environment [m]");
     v("self_filter_padding", self_filter_padding,
-      "voxels this close to the robot's own links at its current configuration are carved [m]; negative: none");
+      "voxels this close to the robot's own links at its current configuration are carved [m]; negative: "
+      "none");
   }
 };
 
@@ -137,7 +142,8 @@ struct Contact {
 class CollisionChecker {
  public:
   CollisionChecker(std::shared_ptr<const robot::RobotModel> model, const Eigen::Isometry3d& X_WR,
-                   const ObstacleScene& scene, std::vector<int> moving_links, Contact contact, double padding = 0.0);
+                   const ObstacleScene& scene, std::vector<int> moving_links, Contact contact,
+                   double padding = 0.0);
   // The same checker (environment, carved voxels, contact) with the robot's shapes grown by
   // `padding` instead: carving is done once per request.
   CollisionChecker(const CollisionChecker& other, double padding);

@@ -55,7 +55,7 @@ struct EndEffectorTargets {
 
 struct ReachProblem {
   std::string request_id;
-  std::string affordance_label;  // chooses the free rotation searched at the goal
+  std::string affordance_label;             // chooses the free rotation searched at the goal
   std::vector<EndEffectorTargets> targets;  // one or two
   // Start: these joints at these values over the current configuration (empty: current).
   std::vector<std::string> start_joint_names;
@@ -101,17 +101,18 @@ struct ReachPlannerParams {
   std::string planner = "RRTConnect";
   // OMPL planner parameters as name=value (e.g. range=0.5); each is checked against the planner.
   std::vector<std::string> planner_parameters;
-  double planning_time = 1.0;       // default budget [s], goals and transit together
+  double planning_time = 1.0;  // default budget [s], goals and transit together
   // What one request may ask for: a budget of at most this (or planning_time when larger) [s],
   // and planners of this list or `planner` (the optimizing ones plan until their budget ends).
   double max_planning_time = 10.0;
-  std::vector<std::string> request_planners{"RRTConnect", "RRT", "BiTRRT", "LazyRRT", "KPIECE1", "PRM", "LazyPRM"};
-  double simplify_time = 0.015;     // at most this of it simplifying [s] (one pass at least)
+  std::vector<std::string> request_planners{"RRTConnect", "RRT", "BiTRRT", "LazyRRT",
+                                            "KPIECE1",    "PRM", "LazyPRM"};
+  double simplify_time = 0.015;  // at most this of it simplifying [s] (one pass at least)
   // A transit search that has not connected within this is restarted with fresh trees while the
   // budget lasts [s]; 0: one search for the whole budget. Optimizing planners are not restarted.
   double transit_slice = 0.3;
-  int ik_seeds = 24;                // configurations each IK starts from (at most)
-  int ik_iterations = 100;          // Levenberg-Marquardt iterations per solve
+  int ik_seeds = 24;        // configurations each IK starts from (at most)
+  int ik_iterations = 100;  // Levenberg-Marquardt iterations per solve
   // Solves from each seed: the bounded solver's, then KDL's (KinematicChain::solve_inverse_kinematics).
   int ik_attempts = 2;
   int orientation_samples = 16;     // of the free rotation
@@ -121,11 +122,11 @@ struct ReachPlannerParams {
   // Inverse kinematics gives up after this many solutions, all in collision: a target the hand
   // cannot reach without touching something costs milliseconds, not the IK budget.
   int ik_collision_limit = 48;
-  double validity_resolution = 0.01;  // OMPL motion checks every this share of the space's extent
+  double validity_resolution = 0.01;       // OMPL motion checks every this share of the space's extent
   double dense_step_angle = M_PI / 180.0;  // dense re-check: joint step [rad]
   double dense_step_distance = 0.01;       // dense re-check: link displacement [m]
-  double velocity_scale = 0.5;      // share of the joint velocity and acceleration limits
-  double default_velocity = 1.0;    // rad/s for joints whose URDF gives none
+  double velocity_scale = 0.5;             // share of the joint velocity and acceleration limits
+  double default_velocity = 1.0;           // rad/s for joints whose URDF gives none
   // URDF has no acceleration limits: every joint gets this one [rad/s^2 or m/s^2] (scaled by
   // velocity_scale like the velocity limits).
   double max_acceleration = 3.0;
@@ -146,21 +147,26 @@ struct ReachPlannerParams {
 
   template <class V>
   void visit(V& v) {
-    v("planner", planner, "OMPL geometric planner: RRTConnect, RRT, RRTstar, PRM, PRMstar, LazyPRM, KPIECE1, ...");
+    v("planner", planner,
+      "OMPL geometric planner: RRTConnect, RRT, RRTstar, PRM, PRMstar, LazyPRM, KPIECE1, ...");
     v("planner_parameters", planner_parameters, "OMPL planner parameters, name=value");
     v("planning_time", planning_time, "time budget of a request without its own [s]");
-    v("max_planning_time", max_planning_time, "largest budget a request may ask for [s] (planning_time when larger)");
+    v("max_planning_time", max_planning_time,
+      "largest budget a request may ask for [s] (planning_time when larger)");
     v("request_planners", request_planners, "planners a request may ask for (besides planner)");
     v("simplify_time", simplify_time, "at most this long simplifying the path [s]");
-    v("transit_slice", transit_slice, "a transit search not connected after this long restarts with fresh trees [s]; 0: never");
+    v("transit_slice", transit_slice,
+      "a transit search not connected after this long restarts with fresh trees [s]; 0: never");
     v("ik_seeds", ik_seeds, "starting configurations for inverse kinematics");
     v("ik_iterations", ik_iterations, "Levenberg-Marquardt iterations per inverse kinematics solve");
-    v("ik_attempts", ik_attempts, "inverse kinematics solves from each seed (bounded Levenberg-Marquardt, then KDL's)");
+    v("ik_attempts", ik_attempts,
+      "inverse kinematics solves from each seed (bounded Levenberg-Marquardt, then KDL's)");
     v("orientation_samples", orientation_samples, "samples of the affordance's free rotation at the goal");
     v("max_goals", max_goals, "goal configurations handed to OMPL");
     v("ik_time_share", ik_time_share, "share of the budget inverse kinematics may use");
     v("goal_search_time", goal_search_time, "time spent looking for more goals once one is found [s]");
-    v("ik_collision_limit", ik_collision_limit, "inverse kinematics gives up after this many solutions all in collision");
+    v("ik_collision_limit", ik_collision_limit,
+      "inverse kinematics gives up after this many solutions all in collision");
     v("validity_resolution", validity_resolution, "OMPL motion check step, share of the space's extent");
     v("dense_step_angle", dense_step_angle, "final re-check: largest joint step [rad]");
     v("dense_step_distance", dense_step_distance, "final re-check: largest link displacement [m]");
@@ -192,29 +198,33 @@ class ReachPlanner {
   const ReachPlannerParams& params() const { return params_; }
   // The pelvis in B while standing (legs at the neutral configuration).
   const Eigen::Isometry3d& root_pose_in_base() const { return X_BR_; }
-  // The current configuration: where plans start. The ready configuration until set; throws InvalidInput for a
-  // wrong size, a non-finite value or a value outside the limits.
+  // The current configuration: where plans start. The ready configuration until set; throws InvalidInput for
+  // a wrong size, a non-finite value or a value outside the limits.
   void set_current_configuration(const Eigen::VectorXd& q);
   const Eigen::VectorXd& current_configuration() const { return current_; }
 
   // Plans one request with the robot's base at X_WB. Never throws for a bad request: the
   // status says what went wrong and the reason how.
-  ReachResult plan(const ReachProblem& problem, const ObstacleScene& scene, const Eigen::Isometry3d& X_WB) const;
+  ReachResult plan(const ReachProblem& problem, const ObstacleScene& scene,
+                   const Eigen::Isometry3d& X_WB) const;
 
   // Re-checks `result`'s waypoints and the straight segments between them at the dense steps
   // (the transit with the full environment, the approach with the hands at their contact).
   // Returns what collides and where, or nothing when it is collision-free.
-  std::optional<std::string> verify(const ReachResult& result, const ReachProblem& problem, const ObstacleScene& scene,
-                                    const Eigen::Isometry3d& X_WB, double step_angle, double step_distance) const;
+  std::optional<std::string> verify(const ReachResult& result, const ReachProblem& problem,
+                                    const ObstacleScene& scene, const Eigen::Isometry3d& X_WB,
+                                    double step_angle, double step_distance) const;
 
   // The collision checks plan() makes for `problem` from `start` (a full configuration): the
   // request's moving links, its hands' contact, the self-filter at `start`, the robot's shapes
   // grown by `padding`. For benchmarks and tests; throws InvalidInput for a bad request.
-  CollisionChecker collision_checker(const ReachProblem& problem, const ObstacleScene& scene, const Eigen::Isometry3d& X_WB,
-                                     const Eigen::VectorXd& start, double padding = 0.0) const;
+  CollisionChecker collision_checker(const ReachProblem& problem, const ObstacleScene& scene,
+                                     const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& start,
+                                     double padding = 0.0) const;
 
   // The end effector's tool pose in W at a full configuration.
-  Eigen::Isometry3d tool_pose(const std::string& end_effector, const Eigen::VectorXd& q, const Eigen::Isometry3d& X_WB) const;
+  Eigen::Isometry3d tool_pose(const std::string& end_effector, const Eigen::VectorXd& q,
+                              const Eigen::Isometry3d& X_WB) const;
   // Seeds OMPL's random generators: the first call in a process counts, before any planning
   // (OMPL seeds every planner's generator from one process-wide sequence); later calls do
   // nothing. For reproducible evaluations.
@@ -228,9 +238,10 @@ class ReachPlanner {
   Group group_for(const ReachProblem& problem) const;
   // The checker of one request; `reach`, when given, receives its moving links' reach bound.
   CollisionChecker checker_for(const Group& group, const ReachProblem& problem, const ObstacleScene& scene,
-                               const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& start, double* reach) const;
-  std::optional<std::string> verify_trajectory(const ReachResult& result, CollisionChecker& checker, double reach,
-                                               double step_angle, double step_distance) const;
+                               const Eigen::Isometry3d& X_WB, const Eigen::VectorXd& start,
+                               double* reach) const;
+  std::optional<std::string> verify_trajectory(const ReachResult& result, CollisionChecker& checker,
+                                               double reach, double step_angle, double step_distance) const;
   // The first link that may touch the target: the hand for grasps, contact_link for contacts.
   const std::string& contact_link(const EndEffectorChain& chain, const std::string& label) const;
   std::shared_ptr<const robot::RobotModel> model_;

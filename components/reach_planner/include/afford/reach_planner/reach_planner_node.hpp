@@ -56,15 +56,16 @@ struct ReachPlannerNodeParams {
   // The robot's FollowJointTrajectory action (ros2_control: /<controller>/follow_joint_trajectory);
   // empty: plans are published, not executed.
   std::string controller_action;
-  double controller_wait = 5.0;    // s for the controller to be found and to answer a goal
-  double execution_margin = 5.0;   // s past the trajectory's duration before the goal is canceled
+  double controller_wait = 5.0;   // s for the controller to be found and to answer a goal
+  double execution_margin = 5.0;  // s past the trajectory's duration before the goal is canceled
   ReachPlannerParams planner;
 
   template <class V>
   void visit(V& v) {
     v("robot", robot, "robot URDF; empty: robots/afford_humanoid.urdf");
     v("world_frame", world_frame, "frame_id of primitives, occupancy and targets");
-    v("base_frame", base_frame, "the base frame B in /tf: on the floor, z up, between the soles (base_footprint)");
+    v("base_frame", base_frame,
+      "the base frame B in /tf: on the floor, z up, between the soles (base_footprint)");
     v("tf", tf, "X_WB from /tf: world_frame <- base_frame, before /afford/robot/base_pose");
     v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /tf or /afford/robot/base_pose says otherwise");
     v("joint_names", joint_names, "current joint state: these joints (others neutral)");

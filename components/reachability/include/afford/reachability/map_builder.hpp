@@ -32,14 +32,14 @@ namespace afford::reachability {
 
 // Pelvis poses relative to the support polygon's centre and the straight-leg height.
 struct PelvisSampling {
-  double x_range = 0.10;         // m, +-
-  double y_range = 0.08;         // m, +-
-  double lowest = 0.30;          // m below the straight-leg height
-  double highest = 0.0;          // m above it (straight legs cannot rise)
-  double roll = 0.25;            // rad, +-
-  double pitch_back = 0.3;       // rad
-  double pitch_forward = 0.7;    // rad (bending forward reaches lower and further)
-  double yaw = 0.4;              // rad, +-
+  double x_range = 0.10;       // m, +-
+  double y_range = 0.08;       // m, +-
+  double lowest = 0.30;        // m below the straight-leg height
+  double highest = 0.0;        // m above it (straight legs cannot rise)
+  double roll = 0.25;          // rad, +-
+  double pitch_back = 0.3;     // rad
+  double pitch_forward = 0.7;  // rad (bending forward reaches lower and further)
+  double yaw = 0.4;            // rad, +-
   template <class V>
   void visit(V& v) {
     v("x_range", x_range, "pelvis x offset from the support centre, +- [m]");
@@ -79,12 +79,12 @@ struct MapBuildParams {
   double orientation_resolution = 0.75;  // rad: whole-body paper, footnote 2
   std::uint64_t samples = 1000000;       // configurations to draw in total
   std::uint64_t seed = 1;
-  int threads = 0;                       // 0: all cores
+  int threads = 0;  // 0: all cores
   int upper_body_per_pelvis = 16;
   int chunk_samples = 4096;
-  int prepass_samples = 20000;           // fixes bounds and manipulability scale of a new map
-  double bounds_margin = 0.12;           // m around the pre-pass's end-effector positions
-  double ground_tolerance = 0.005;       // m a link may dip below the ground (numerical slack)
+  int prepass_samples = 20000;      // fixes bounds and manipulability scale of a new map
+  double bounds_margin = 0.12;      // m around the pre-pass's end-effector positions
+  double ground_tolerance = 0.005;  // m a link may dip below the ground (numerical slack)
   template <class V>
   void visit(V& v) {
     v("end_effector", end_effector, "name of the end effector the map is for");
@@ -161,9 +161,9 @@ class MapBuilder {
   std::shared_ptr<const robot::RobotModel> model_;
   MapBuildParams params_;
   int tip_ = -1, left_sole_ = -1, right_sole_ = -1, left_foot_ = -1, right_foot_ = -1;
-  std::vector<int> support_legs_;        // sole links whose legs follow the pelvis by IK
-  std::vector<int> free_joints_;         // drawn uniformly
-  std::vector<int> ground_excluded_;     // links allowed on the ground (supporting feet)
+  std::vector<int> support_legs_;     // sole links whose legs follow the pelvis by IK
+  std::vector<int> free_joints_;      // drawn uniformly
+  std::vector<int> ground_excluded_;  // links allowed on the ground (supporting feet)
   Eigen::Isometry3d X_B_left_sole_, X_B_right_sole_, X_BR0_;
   SupportPolygon polygon_;
 };

@@ -20,8 +20,8 @@ struct ProjectedVoxel {
 std::vector<ProjectedVoxel> projected_voxels(const StabilityMap& map, double min_value = 0.0);
 
 struct SliceParams {
-  char axis = 'y';            // the cut's normal: 'x', 'y' or 'z'
-  double coordinate = 0.0;    // m, in B
+  char axis = 'y';          // the cut's normal: 'x', 'y' or 'z'
+  double coordinate = 0.0;  // m, in B
   int pixels_per_voxel = 12;
 };
 

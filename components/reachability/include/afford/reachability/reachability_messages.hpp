@@ -20,6 +20,7 @@ void annotate(const ScoredCandidate& scored, afford_msgs::msg::Hypothesis& out);
 // Eq. 11's voxels of one map as a CUBE_LIST (namespace "stability/<end effector>", colour blue
 // -> red over [0, the largest value]), placed at X_WB in `frame_id`.
 void to_marker(const std::vector<ProjectedVoxel>& voxels, double voxel_size, const std::string& end_effector,
-               int id, const geometry::Pose3& X_WB, const std::string& frame_id, visualization_msgs::msg::Marker& out);
+               int id, const geometry::Pose3& X_WB, const std::string& frame_id,
+               visualization_msgs::msg::Marker& out);
 
 }  // namespace afford::reachability

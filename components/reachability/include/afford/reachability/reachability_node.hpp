@@ -55,7 +55,8 @@ struct ReachabilityNodeParams {
   void visit(V& v) {
     v("robot", robot, "robot URDF; empty: robots/afford_humanoid.urdf");
     v("world_frame", world_frame, "frame_id of the hypotheses");
-    v("base_frame", base_frame, "the base frame B in /tf: on the floor, z up, between the soles (REP 105's base_footprint)");
+    v("base_frame", base_frame,
+      "the base frame B in /tf: on the floor, z up, between the soles (REP 105's base_footprint)");
     v("base_pose", base_pose, "X_WB x y z qx qy qz qw until /tf or /afford/robot/base_pose says otherwise");
     v("tf", tf, "X_WB from /tf: world_frame <- base_frame, before /afford/robot/base_pose");
     v("publish_unreachable", publish_unreachable, "also publish hypotheses outside H_R (eq. 13)");

@@ -24,9 +24,9 @@
 namespace afford::reachability {
 
 struct EndEffectorMap {
-  std::string name;                  // e.g. left_hand
+  std::string name;  // e.g. left_hand
   std::shared_ptr<const StabilityMap> map;
-  std::vector<std::string> labels;   // affordance labels it scores; "*" = every unimanual label
+  std::vector<std::string> labels;  // affordance labels it scores; "*" = every unimanual label
 };
 
 struct ReachabilityParams {
@@ -58,9 +58,9 @@ struct ReachabilityParams {
 // (a region of its label on its primitive), or at end_effector_poses alone when it has none.
 struct Candidate {
   std::uint64_t id = 0;
-  std::vector<geometry::Pose3> end_effector_poses;  // X_WE, one or two
-  std::uint32_t primitive = 0;                      // groups eq. 14's hotspots
-  std::string label;                                // the affordance scored (the most certain)
+  std::vector<geometry::Pose3> end_effector_poses;      // X_WE, one or two
+  std::uint32_t primitive = 0;                          // groups eq. 14's hotspots
+  std::string label;                                    // the affordance scored (the most certain)
   std::vector<std::vector<geometry::Pose3>> samples{};  // X_WE of each sample, one or two each
 };
 
@@ -75,7 +75,7 @@ struct EndEffectorScore {
 struct ScoredCandidate {
   std::vector<EndEffectorScore> scores;  // of the best sample
   double stability = 0.0;  // the hypothesis' value: best end effector (both hands: the weaker), best sample
-  std::size_t best_sample = 0;  // the sample that gave it (0 without samples)
+  std::size_t best_sample = 0;                               // the sample that gave it (0 without samples)
   std::vector<std::vector<EndEffectorScore>> sample_scores;  // per sample (empty without samples)
   std::vector<double> sample_stability;
   bool reachable = false;  // in H_R (eq. 13)
@@ -92,18 +92,20 @@ class ReachabilityScorer {
   const ReachabilityParams& params() const { return params_; }
 
   // Eq. 12 at one pose of one end effector, X_BE in the base frame.
-  EndEffectorScore score_pose(const EndEffectorMap& map, const geometry::Pose3& X_BE, const std::string& label) const;
+  EndEffectorScore score_pose(const EndEffectorMap& map, const geometry::Pose3& X_BE,
+                              const std::string& label) const;
   // Eqs. 12-14 for every candidate at base pose X_WB, each scored at its most stable sample.
   // Unreachable ones are returned too (reachable = false), in the input order.
-  std::vector<ScoredCandidate> score(const std::vector<Candidate>& candidates, const geometry::Pose3& X_WB) const;
+  std::vector<ScoredCandidate> score(const std::vector<Candidate>& candidates,
+                                     const geometry::Pose3& X_WB) const;
 
   static bool is_bimanual(const std::string& label) { return label.rfind("Bi-", 0) == 0; }
 
  private:
   const EndEffectorMap* find(const std::string& name) const;
   // Eq. 12 at one pose set of a candidate: the scores and the hypothesis's value.
-  double score_poses(const std::vector<geometry::Pose3>& X_WE, const std::string& label, const geometry::Pose3& X_BW,
-                     std::vector<EndEffectorScore>& scores) const;
+  double score_poses(const std::vector<geometry::Pose3>& X_WE, const std::string& label,
+                     const geometry::Pose3& X_BW, std::vector<EndEffectorScore>& scores) const;
   bool applies(const EndEffectorMap& map, const std::string& label) const;
   std::vector<EndEffectorMap> maps_;
   ReachabilityParams params_;

@@ -26,15 +26,15 @@ namespace afford::reachability {
 struct MapHeader {
   static constexpr std::uint32_t kVersion = 1;
   std::string robot_name;
-  std::uint64_t robot_hash = 0;  // RobotModel::description_hash()
-  std::string end_effector;      // e.g. left_hand
-  std::string tip_link;          // the URDF link whose pose is mapped
-  std::string support;           // both_feet | left_foot | right_foot
-  double position_resolution = 0.06;     // m
-  double orientation_resolution = 0.75;  // rad (requested; bins divide the ranges evenly)
-  Eigen::Vector3d min = Eigen::Vector3d::Zero();       // m, corner of cell (0, 0, 0)
-  std::array<int, 3> position_cells{0, 0, 0};          // x, y, z
-  std::array<int, 3> orientation_cells{0, 0, 0};       // roll, pitch, yaw
+  std::uint64_t robot_hash = 0;                   // RobotModel::description_hash()
+  std::string end_effector;                       // e.g. left_hand
+  std::string tip_link;                           // the URDF link whose pose is mapped
+  std::string support;                            // both_feet | left_foot | right_foot
+  double position_resolution = 0.06;              // m
+  double orientation_resolution = 0.75;           // rad (requested; bins divide the ranges evenly)
+  Eigen::Vector3d min = Eigen::Vector3d::Zero();  // m, corner of cell (0, 0, 0)
+  std::array<int, 3> position_cells{0, 0, 0};     // x, y, z
+  std::array<int, 3> orientation_cells{0, 0, 0};  // roll, pitch, yaw
   std::uint64_t seed = 1;
   std::uint64_t samples = 0;        // configurations drawn so far (resume and refine go on from here)
   std::uint64_t valid_samples = 0;  // of those: within limits, collision-free, statically stable

@@ -73,11 +73,11 @@ struct StanceSearch {
 
 struct Stance {
   geometry::Pose3 X_WB;
-  double score = 0.0;          // the sum of eq. 12 stability over the reachable candidates
-  std::size_t reachable = 0;   // candidates in H_R (eq. 13) from it
-  std::size_t evaluated = 0;   // stances scored (clear of obstacles)
-  std::size_t blocked = 0;     // stances refused for a seen point in the footprint
-  std::size_t hidden = 0;      // stances refused for lying or being reached where the camera did not see
+  double score = 0.0;             // the sum of eq. 12 stability over the reachable candidates
+  std::size_t reachable = 0;      // candidates in H_R (eq. 13) from it
+  std::size_t evaluated = 0;      // stances scored (clear of obstacles)
+  std::size_t blocked = 0;        // stances refused for a seen point in the footprint
+  std::size_t hidden = 0;         // stances refused for lying or being reached where the camera did not see
   std::size_t out_of_height = 0;  // candidates above or below every height the maps reach
   std::string describe() const;
 };

@@ -54,8 +54,7 @@ struct DepthEncoding {
 // and pinhole intrinsics, in the camera optical frame. `color_path`, when not empty, names an
 // 8-bit colour image registered to the depth image (same size) whose colours are attached.
 cloud::CloudMessage read_depth_image(const std::string& path, const Intrinsics& intrinsics,
-                                     const DepthEncoding& encoding,
-                                     const std::string& color_path = "");
+                                     const DepthEncoding& encoding, const std::string& color_path = "");
 
 // The <depth> intrinsics of a PCL grabber XML file (focal_length_x/y, principal_point_x/y).
 Intrinsics read_grabber_intrinsics(const std::string& path);

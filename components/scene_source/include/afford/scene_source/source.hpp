@@ -62,7 +62,8 @@ struct SceneSourceParams {
     v("ground_truth_file", ground_truth_file, "write synthetic ground truth JSON here; empty = none");
     v("save_directory", save_directory, "write every published frame here as binary PCD; empty = none");
     v("camera_pose", camera_pose, "files: X_WC x y z qx qy qz qw; [] = VIEWPOINT, else estimated");
-    v("pose_estimation", pose_estimation, "files without a camera pose: the estimate from their support plane");
+    v("pose_estimation", pose_estimation,
+      "files without a camera pose: the estimate from their support plane");
   }
 };
 

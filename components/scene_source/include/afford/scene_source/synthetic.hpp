@@ -75,16 +75,16 @@ struct SensorModel {
   std::uint32_t width = 640;
   std::uint32_t height = 480;
   Intrinsics intrinsics{580.0, 580.0, 319.5, 239.5};
-  double baseline = 0.075;            // projector-camera baseline [m]
-  double disparity_subpixel = 8.0;    // disparity steps per pixel
-  double disparity_noise = 0.05;      // sigma of disparity noise [px]
-  double min_depth = 0.5;             // [m], Kinect v1 near limit
-  double max_depth = 8.0;             // [m]
-  double grazing_start = 70.0;        // incidence angle where dropping starts [deg]
-  double grazing_end = 85.0;          // incidence angle where every pixel is lost [deg]
-  double edge_jump = 0.04;            // relative depth jump that marks an edge
-  double edge_dropout = 0.6;          // probability to lose the far pixel beside an edge
-  bool noise = true;                  // false: exact depths (no quantization, noise or dropout)
+  double baseline = 0.075;          // projector-camera baseline [m]
+  double disparity_subpixel = 8.0;  // disparity steps per pixel
+  double disparity_noise = 0.05;    // sigma of disparity noise [px]
+  double min_depth = 0.5;           // [m], Kinect v1 near limit
+  double max_depth = 8.0;           // [m]
+  double grazing_start = 70.0;      // incidence angle where dropping starts [deg]
+  double grazing_end = 85.0;        // incidence angle where every pixel is lost [deg]
+  double edge_jump = 0.04;          // relative depth jump that marks an edge
+  double edge_dropout = 0.6;        // probability to lose the far pixel beside an edge
+  bool noise = true;                // false: exact depths (no quantization, noise or dropout)
 
   template <class Visitor>
   void visit(Visitor& v) {
@@ -107,18 +107,18 @@ struct SensorModel {
 // The exact geometry seen by each pixel, independent of noise (rendered once per camera pose).
 struct RayHits {
   std::uint32_t width = 0, height = 0;
-  std::vector<float> depth;           // z in the camera frame [m]; 0 = nothing hit
-  std::vector<float> cos_incidence;   // |cos| of the angle between ray and surface normal
-  std::vector<std::uint32_t> label;   // 10 * object + part; 0 = nothing
-  std::vector<std::uint32_t> color;   // 0xRRGGBB, shaded
+  std::vector<float> depth;          // z in the camera frame [m]; 0 = nothing hit
+  std::vector<float> cos_incidence;  // |cos| of the angle between ray and surface normal
+  std::vector<std::uint32_t> label;  // 10 * object + part; 0 = nothing
+  std::vector<std::uint32_t> color;  // 0xRRGGBB, shaded
 };
 
 RayHits render_exact(const Scene& scene, const geometry::Pose3& X_WC, const SensorModel& sensor);
 
 // The sensor's view of `hits` for one frame: organized cloud (x y z rgb label) in the camera
 // optical frame. `seed` and `frame_index` make the noise reproducible and different per frame.
-cloud::CloudMessage simulate_sensor(const RayHits& hits, const SensorModel& sensor,
-                                    std::uint64_t seed, std::uint64_t frame_index);
+cloud::CloudMessage simulate_sensor(const RayHits& hits, const SensorModel& sensor, std::uint64_t seed,
+                                    std::uint64_t frame_index);
 // The same into `out`, reusing its buffers and those of `scratch` (no allocation per frame once
 // they have grown).
 void simulate_sensor(const RayHits& hits, const SensorModel& sensor, std::uint64_t seed,

@@ -30,9 +30,9 @@ struct SimControllerParams {
   std::vector<std::string> initial_joints = robot::ready_positions().joints;
   std::vector<double> initial_positions = robot::ready_positions().positions;
   std::string joint_states_topic = "/joint_states";
-  double rate = 100.0;           // /joint_states and the trajectory's sampling [Hz]
-  double feedback_rate = 20.0;   // feedback of the executing goal [Hz]
-  double start_tolerance = 0.05; // rad or m between the first point and the state
+  double rate = 100.0;            // /joint_states and the trajectory's sampling [Hz]
+  double feedback_rate = 20.0;    // feedback of the executing goal [Hz]
+  double start_tolerance = 0.05;  // rad or m between the first point and the state
 
   template <class V>
   void visit(V& v) {
@@ -44,7 +44,8 @@ struct SimControllerParams {
     v("joint_states_topic", joint_states_topic, "sensor_msgs/JointState topic published");
     v("rate", rate, "joint state rate and trajectory sampling [Hz]");
     v("feedback_rate", feedback_rate, "action feedback rate while a goal executes [Hz]");
-    v("start_tolerance", start_tolerance, "a goal whose first point is farther from the state is rejected [rad or m]");
+    v("start_tolerance", start_tolerance,
+      "a goal whose first point is farther from the state is rejected [rad or m]");
   }
 };
 

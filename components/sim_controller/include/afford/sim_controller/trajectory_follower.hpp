@@ -14,9 +14,9 @@ namespace afford::sim_controller {
 // One trajectory goal: points at times since its start.
 struct JointTrajectoryGoal {
   std::vector<std::string> joints;
-  std::vector<double> times;                   // time_from_start of each point [s]
-  std::vector<Eigen::VectorXd> positions;      // per point, one per joint
-  std::vector<Eigen::VectorXd> velocities;     // per point (empty: none given)
+  std::vector<double> times;                // time_from_start of each point [s]
+  std::vector<Eigen::VectorXd> positions;   // per point, one per joint
+  std::vector<Eigen::VectorXd> velocities;  // per point (empty: none given)
   double duration() const { return times.empty() ? 0.0 : times.back(); }
 };
 

@@ -46,7 +46,7 @@ struct PictureLayout {
   Pinhole intrinsics;              // of the cloud, as fitted
   int overhead_x = 0, overhead_y = 0, overhead_width = 0, overhead_height = 0;  // 0 when absent
   double overhead_metres_per_pixel = 0.0;
-  Eigen::Vector2d overhead_centre_W = Eigen::Vector2d::Zero();  // world x, y at the panel's centre
+  Eigen::Vector2d overhead_centre_W = Eigen::Vector2d::Zero();     // world x, y at the panel's centre
   std::size_t robot_pixels_camera = 0, robot_pixels_overhead = 0;  // pixels the solid robot covers
 };
 
@@ -56,8 +56,8 @@ constexpr std::uint32_t kRobotColour = 0x9670D2;
 // The camera's view of the organized cloud (X_WC its pose) beside an overhead view of the cloud,
 // robot and targets. Throws InvalidInput when the cloud is not organized or the file cannot be
 // written.
-PictureLayout render_plan_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC, const PlanPicture& picture,
-                              const std::string& path);
+PictureLayout render_plan_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
+                              const PlanPicture& picture, const std::string& path);
 
 struct AffordancePicture {
   std::string title;

@@ -42,7 +42,8 @@ struct RenderParams {
     v("scale", scale, "PNG pixels per cloud pixel");
     v("spacing", spacing, "draw one pose per label and cube of this side [m], the most certain (0: all)");
     v("panels", panels, "PNG: one panel per label (the labels asked for, else those present), side by side");
-    v("crop", crop, "PNG: show only the part of the view around the drawn affordances (the same for every panel)");
+    v("crop", crop,
+      "PNG: show only the part of the view around the drawn affordances (the same for every panel)");
   }
 };
 
@@ -60,7 +61,8 @@ inline std::pair<Eigen::Vector3d, Eigen::Vector3d> pose_line(const geometry::Pos
 
 // The affordances drawn, by index: those wanted (label, min_certainty), thinned by `spacing`,
 // least certain first, so the certain ones end on top.
-std::vector<std::size_t> drawing_order(const std::vector<DrawnAffordance>& affordances, const RenderParams& params);
+std::vector<std::size_t> drawing_order(const std::vector<DrawnAffordance>& affordances,
+                                       const RenderParams& params);
 
 // Red (0) to green (1), as r, g, b in [0, 1].
 void certainty_colour(double certainty, double& r, double& g, double& b);

@@ -23,7 +23,7 @@ struct OfflineView {
 struct OfflineAffordances {
   cloud::Cloud cloud;  // camera frame
   geometry::Pose3 X_WC;
-  std::vector<domain::Primitive> primitives;              // world frame
+  std::vector<domain::Primitive> primitives;             // world frame
   std::vector<visualizer::DrawnAffordance> affordances;  // world frame
 };
 

@@ -56,7 +56,8 @@ PreparedScenario prepare(const Scenario& scenario, const std::vector<reachabilit
                          std::uint64_t first = 0, int frames = 5);
 
 // The obstacles of a prepared scenario: its primitives and occupancy map.
-reach_planner::ObstacleScene obstacle_scene(const PreparedScenario& prepared, const reach_planner::EnvironmentParams& params = {});
+reach_planner::ObstacleScene obstacle_scene(const PreparedScenario& prepared,
+                                            const reach_planner::EnvironmentParams& params = {});
 
 // One task settled as execution planning settles it: the best hypothesis, then the next when a
 // plan fails, up to `max_attempts`.
@@ -65,7 +66,7 @@ struct Outcome {
   reach_planner::ReachProblem problem;
   reach_planner::ReachResult result;
   int attempts = 0;
-  double plan_ms = 0.0;  // the planning time of all attempts
+  double plan_ms = 0.0;                      // the planning time of all attempts
   std::vector<std::string> failed_attempts;  // "STATUS: reason (N ms)" of each attempt before the last
 };
 Outcome run(const PreparedScenario& prepared, const reach_planner::ReachPlanner& planner,
