@@ -3,14 +3,16 @@
 #include <iostream>
 
 #include "afford/affordance_hierarchy/hierarchy_node.hpp"
-#include "afford/common/config.hpp"
 #include "afford/dds/cli.hpp"
 
 int main(int argc, char** argv) {
   afford::cli::App app{
-      "afford_affordance_hierarchy: evaluates the affordance hierarchy of the hierarchy paper (Table II: grasps, "
-      "support, lean, hold, lift, push, turn and their bimanual variants), scaled to an embodiment, on end-effector "
-      "poses sampled on the primitives of /afford/primitives, and publishes every certainty above the threshold on "
+      "afford_affordance_hierarchy: evaluates the affordance hierarchy of the hierarchy paper (Table II: "
+      "grasps, "
+      "support, lean, hold, lift, push, turn and their bimanual variants), scaled to an embodiment, on "
+      "end-effector "
+      "poses sampled on the primitives of /afford/primitives, and publishes every certainty above the "
+      "threshold on "
       "/afford/affordances. Optionally also the whole-body paper's rule set.\n"
       "Examples:\n"
       "  afford_affordance_hierarchy --print-hierarchy\n"
@@ -33,27 +35,24 @@ int main(int argc, char** argv) {
   app.add_option("--action-radius", params.extraction.action_radius,
                  "full-resolution sampling only this far from the base [m] (0, default: everywhere)");
   app.add_option("--base-pose", params.base_pose,
-                 "X_WB x y z qx qy qz qw, the base until /tf or /afford/robot/base_pose gives it (with --action-radius)")
+                 "X_WB x y z qx qy qz qw, the base until /tf or /afford/robot/base_pose gives it (with "
+                 "--action-radius)")
       ->expected(7);
   app.add_option("--count", count, "stop after this many frames (0: no limit)");
   app.add_flag("--print-hierarchy", print_hierarchy, "print the hierarchy by layer (Fig. 9) and exit");
   app.add_flag("--print-config", print_config, "print the effective parameters as YAML and exit");
 
-  return afford::dds::run_main(app, common, "affordance_hierarchy", argc, argv, [&]() -> int {
-    if (!embodiment.empty()) params.embodiment = embodiment;
-    if (!extractors.empty()) params.extractors = extractors;
-    params.hierarchy_files.insert(params.hierarchy_files.end(), files.begin(), files.end());
-    if (threshold >= 0.0) params.extraction.threshold = threshold;
-    if (print_config) {
-      std::cout << afford::config::to_yaml(params);
-      return 0;
-    }
-    if (print_hierarchy) {
-      std::cout << afford::affordance_hierarchy::load_hierarchy(params).print();
-      return 0;
-    }
-    afford::affordance_hierarchy::HierarchyNode node(params, common.node);
-    node.run(count);
-    return 0;
-  }, [&](const std::string& path) { afford::config::load_yaml_file(path, params); });
+  return afford::dds::run_node<afford::affordance_hierarchy::HierarchyNode>(
+      app, common, "affordance_hierarchy", argc, argv, params, print_config, count,
+      [&]() -> std::optional<int> {
+        if (!embodiment.empty()) params.embodiment = embodiment;
+        if (!extractors.empty()) params.extractors = extractors;
+        params.hierarchy_files.insert(params.hierarchy_files.end(), files.begin(), files.end());
+        if (threshold >= 0.0) params.extraction.threshold = threshold;
+        if (print_hierarchy) {
+          std::cout << afford::affordance_hierarchy::load_hierarchy(params).print();
+          return 0;
+        }
+        return std::nullopt;
+      });
 }

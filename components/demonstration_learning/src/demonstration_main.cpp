@@ -4,11 +4,11 @@
 #include <cstdio>
 #include <iostream>
 
+#include <fstream>
 #include "afford/common/config.hpp"
 #include "afford/common/error.hpp"
 #include "afford/common/log.hpp"
 #include "afford/dds/cli.hpp"
-#include <fstream>
 
 #include "afford/demonstration_learning/demonstration_node.hpp"
 #include "afford/demonstration_learning/synthetic.hpp"
@@ -17,15 +17,19 @@ namespace dl = afford::demonstration_learning;
 
 int main(int argc, char** argv) {
   afford::cli::App app{
-      "afford_demonstration_learning: the demonstration paper's topic model of grasp affordances shared among "
-      "objects. `train` fits it to demonstration files (canonical orientations by Dimroth-Watson EM, affordances "
+      "afford_demonstration_learning: the demonstration paper's topic model of grasp affordances shared "
+      "among "
+      "objects. `train` fits it to demonstration files (canonical orientations by Dimroth-Watson EM, "
+      "affordances "
       "by collapsed Gibbs sampling, eqs. 10-15); `record` writes demonstrations arriving on "
       "/afford/grasp_demonstrations to a file; without a subcommand it runs the node that turns perception's "
-      "object primitives into blob features and publishes grasp candidates (eqs. 16-18) on /afford/learned_grasps.\n"
+      "object primitives into blob features and publishes grasp candidates (eqs. 16-18) on "
+      "/afford/learned_grasps.\n"
       "Examples:\n"
       "  afford_demonstration_learning record --out demos.txt\n"
       "  afford_demonstration_learning train --demonstrations demos.txt --out grasp_model.json\n"
-      "  afford_demonstration_learning --model grasp_model.json --camera-pose -1.1 0 1.45 0.616 -0.616 0.346 -0.346"};
+      "  afford_demonstration_learning --model grasp_model.json --camera-pose -1.1 0 1.45 0.616 -0.616 0.346 "
+      "-0.346"};
   app.require_subcommand(0, 1);
   afford::dds::CommonOptions common;
   afford::dds::add_common_options(app, common);
@@ -47,7 +51,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> demonstration_files;
   std::string model_out, model_config;
   dl::ModelParams model_params;
-  train->add_option("--demonstrations", demonstration_files, "demonstration files (one line per grasp)")->required();
+  train->add_option("--demonstrations", demonstration_files, "demonstration files (one line per grasp)")
+      ->required();
   train->add_option("--out", model_out, "model file to write (JSON)")->required();
   train->add_option("--params", model_config, "YAML file of model parameters (see --print-params)");
   train->add_option("--affordances", model_params.affordances, "A, shared affordances (default 10)");
@@ -55,15 +60,17 @@ int main(int argc, char** argv) {
   bool print_params = false;
   train->add_flag("--print-params", print_params, "print the model parameters as YAML and exit");
 
-  auto* record = app.add_subcommand("record", "append demonstrations from /afford/grasp_demonstrations to a file");
+  auto* record =
+      app.add_subcommand("record", "append demonstrations from /afford/grasp_demonstrations to a file");
   std::string record_out;
   std::uint64_t record_count = 0;
   record->add_option("--out", record_out, "demonstration file (appended to)")->required();
   record->add_option("--count", record_count, "stop after this many demonstrations (0: no limit)");
 
   auto* synthesize = app.add_subcommand(
-      "synthesize", "write the training demonstrations of the synthetic grasping world (afford_eval demonstration's) "
-                    "to a file, to try train and the node without a robot");
+      "synthesize",
+      "write the training demonstrations of the synthetic grasping world (afford_eval demonstration's) "
+      "to a file, to try train and the node without a robot");
   std::string synthesize_out;
   std::uint64_t synthesize_seed = 1;
   synthesize->add_option("--out", synthesize_out, "demonstration file to write")->required();
@@ -72,63 +79,68 @@ int main(int argc, char** argv) {
   // The shared options (--domain, --log-level, ...) may also follow a subcommand.
   for (auto* sub : {train, record, synthesize}) sub->fallthrough();
 
-  return afford::dds::run_main(app, common, "demonstration_learning", argc, argv, [&]() -> int {
-    auto log = afford::log::get("demonstration_learning");
-    if (*train) {
-      if (!model_config.empty()) afford::config::load_yaml_file(model_config, model_params);
-      if (print_params) {
-        std::cout << afford::config::to_yaml(model_params);
-        return 0;
-      }
-      std::vector<dl::Demonstration> data;
-      for (const auto& file : demonstration_files) {
-        std::vector<dl::LineError> errors;
-        const auto read = dl::read_demonstrations(file, errors);
-        for (const auto& e : errors) log->warn("{}", e.message);
-        log->info("{}: {} demonstrations ({} lines skipped)", file, read.size(), errors.size());
-        data.insert(data.end(), read.begin(), read.end());
-      }
-      int last = -1;
-      const auto model = dl::Model::train(data, model_params, [&](const dl::TrainingProgress& p) {
-        const int pct = 100 * p.sweep / p.sweeps;
-        if (pct / 10 != last / 10 || p.sweep == p.sweeps) {
-          last = pct;
-          log->info("chain {}/{}: sweep {}/{} ({}%), {} affordances in use, sum log p {:.1f}", p.chain + 1, p.chains,
-                    p.sweep, p.sweeps, pct, p.used_affordances, p.log_likelihood);
+  return afford::dds::run_main(
+      app, common, "demonstration_learning", argc, argv,
+      [&]() -> int {
+        auto log = afford::log::get("demonstration_learning");
+        if (*train) {
+          if (!model_config.empty()) afford::config::load_yaml_file(model_config, model_params);
+          if (print_params) {
+            std::cout << afford::config::to_yaml(model_params);
+            return 0;
+          }
+          std::vector<dl::Demonstration> data;
+          for (const auto& file : demonstration_files) {
+            std::vector<dl::LineError> errors;
+            const auto read = dl::read_demonstrations(file, errors);
+            for (const auto& e : errors) log->warn("{}", e.message);
+            log->info("{}: {} demonstrations ({} lines skipped)", file, read.size(), errors.size());
+            data.insert(data.end(), read.begin(), read.end());
+          }
+          int last = -1;
+          const auto model = dl::Model::train(data, model_params, [&](const dl::TrainingProgress& p) {
+            const int pct = 100 * p.sweep / p.sweeps;
+            if (pct / 10 != last / 10 || p.sweep == p.sweeps) {
+              last = pct;
+              log->info("chain {}/{}: sweep {}/{} ({}%), {} affordances in use, sum log p {:.1f}",
+                        p.chain + 1, p.chains, p.sweep, p.sweeps, pct, p.used_affordances, p.log_likelihood);
+            }
+          });
+          model.save(model_out);
+          int used = 0;
+          for (const auto& a : model.samples().back().affordances) used += a.count > 0;
+          log->info(
+              "wrote {}: {} objects, {} demonstrations, {} of {} affordances in use, {} samples (chain {})",
+              model_out, model.objects().size(), data.size(), used, model_params.affordances,
+              model.samples().size(), model.chain() + 1);
+          return 0;
         }
-      });
-      model.save(model_out);
-      int used = 0;
-      for (const auto& a : model.samples().back().affordances) used += a.count > 0;
-      log->info("wrote {}: {} objects, {} demonstrations, {} of {} affordances in use, {} samples (chain {})", model_out,
-                model.objects().size(), data.size(), used, model_params.affordances, model.samples().size(),
-                model.chain() + 1);
-      return 0;
-    }
-    if (*synthesize) {
-      const auto world = dl::make_world({}, synthesize_seed);
-      std::ofstream out(synthesize_out);
-      afford::require_input(out.good(), "cannot write '" + synthesize_out + "'");
-      out << "# object_id b00 b01 b10 b11 cx cy cz px py pz qx qy qz qw  (synthetic grasping world, seed "
-          << synthesize_seed << ")\n";
-      for (const auto& d : world.train) out << dl::format_demonstration(d) << "\n";
-      afford::require_input(out.good(), "writing '" + synthesize_out + "' failed");
-      log->info("wrote {} demonstrations of {} objects to {}", world.train.size(), 18, synthesize_out);
-      return 0;
-    }
-    if (*record) {
-      dl::DemonstrationRecorder recorder(record_out, common.node);
-      const auto n = recorder.run(record_count);
-      log->info("recorded {} demonstrations into {}", n, record_out);
-      return 0;
-    }
-    if (print_config) {
-      std::cout << afford::config::to_yaml(node_params);
-      return 0;
-    }
-    afford::require_input(!node_params.model.empty(), "--model: give a trained model file (see `train --help`)");
-    dl::LearnedGraspNode node(node_params, common.node);
-    node.run(count);
-    return 0;
-  }, [&](const std::string& path) { afford::config::load_yaml_file(path, node_params); });
+        if (*synthesize) {
+          const auto world = dl::make_world({}, synthesize_seed);
+          std::ofstream out(synthesize_out);
+          afford::require_input(out.good(), "cannot write '" + synthesize_out + "'");
+          out << "# object_id b00 b01 b10 b11 cx cy cz px py pz qx qy qz qw  (synthetic grasping world, seed "
+              << synthesize_seed << ")\n";
+          for (const auto& d : world.train) out << dl::format_demonstration(d) << "\n";
+          afford::require_input(out.good(), "writing '" + synthesize_out + "' failed");
+          log->info("wrote {} demonstrations of {} objects to {}", world.train.size(), 18, synthesize_out);
+          return 0;
+        }
+        if (*record) {
+          dl::DemonstrationRecorder recorder(record_out, common.node);
+          const auto n = recorder.run(record_count);
+          log->info("recorded {} demonstrations into {}", n, record_out);
+          return 0;
+        }
+        if (print_config) {
+          std::cout << afford::config::to_yaml(node_params);
+          return 0;
+        }
+        afford::require_input(!node_params.model.empty(),
+                              "--model: give a trained model file (see `train --help`)");
+        dl::LearnedGraspNode node(node_params, common.node);
+        node.run(count);
+        return 0;
+      },
+      [&](const std::string& path) { afford::config::load_yaml_file(path, node_params); });
 }

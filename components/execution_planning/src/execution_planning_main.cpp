@@ -1,7 +1,4 @@
 // afford_execution_planning: from a task to a reach request, and the task's outcome.
-#include <iostream>
-
-#include "afford/common/config.hpp"
 #include "afford/dds/cli.hpp"
 #include "afford/execution_planning/execution_planning_node.hpp"
 
@@ -9,9 +6,12 @@ namespace ep = afford::execution_planning;
 
 int main(int argc, char** argv) {
   afford::cli::App app{
-      "afford_execution_planning: for each TaskRequest on /afford/task (an affordance label of Table II, optional "
-      "end effectors and region) selects the best reachable hypothesis of /afford/reachable (certainty x existence x "
-      "stability; ties: hotspot, nearest the base, smallest id), derives pre-grasp and grasp poses and sends a "
+      "afford_execution_planning: for each TaskRequest on /afford/task (an affordance label of Table II, "
+      "optional "
+      "end effectors and region) selects the best reachable hypothesis of /afford/reachable (certainty x "
+      "existence x "
+      "stability; ties: hotspot, nearest the base, smallest id), derives pre-grasp and grasp poses and sends "
+      "a "
       "ReachRequest to the reach planner; when nothing fits it says why on /afford/reach_plan.\n"
       "Examples:\n"
       "  afford_execution_planning --base-pose 0.45 0 0 0 0 0 1\n"
@@ -24,23 +24,23 @@ int main(int argc, char** argv) {
   std::vector<double> base_pose;
   std::uint64_t count = 0;
   bool print_config = false;
-  app.add_option("--base-pose", base_pose, "X_WB x y z qx qy qz qw until /afford/robot/base_pose is published")
+  app.add_option("--base-pose", base_pose,
+                 "X_WB x y z qx qy qz qw until /afford/robot/base_pose is published")
       ->expected(7);
-  app.add_option("--task-timeout", params.task_timeout, "a task waits this long for a fitting hypothesis [s] (10)");
+  app.add_option("--task-timeout", params.task_timeout,
+                 "a task waits this long for a fitting hypothesis [s] (10)");
   app.add_option("--max-attempts", params.max_attempts, "hypotheses tried per task when plans fail (5)");
   app.add_option("--pre-grasp-distance", params.selection.pre_grasp_distance, "pre-grasp offset [m] (0.10)");
   app.add_option("--planner", params.planner, "OMPL planner to ask for (default: the reach planner's)");
-  app.add_option("--planning-time", params.planning_time, "planning budget to ask for [s] (default: the planner's)");
+  app.add_option("--planning-time", params.planning_time,
+                 "planning budget to ask for [s] (default: the planner's)");
   app.add_option("--count", count, "stop after settling this many tasks (0: no limit)");
   app.add_flag("--print-config", print_config, "print the node's effective parameters as YAML and exit");
-  return afford::dds::run_main(app, common, "execution_planning", argc, argv, [&]() -> int {
-    if (!base_pose.empty()) params.base_pose = base_pose;
-    if (print_config) {
-      std::cout << afford::config::to_yaml(params);
-      return 0;
-    }
-    ep::ExecutionPlanningNode node(params, common.node);
-    node.run(count);
-    return 0;
-  }, [&](const std::string& path) { afford::config::load_yaml_file(path, params); });
+  return afford::dds::run_node<ep::ExecutionPlanningNode>(app, common, "execution_planning", argc, argv,
+                                                          params, print_config, count,
+                                                          [&]() -> std::optional<int> {
+                                                            if (!base_pose.empty())
+                                                              params.base_pose = base_pose;
+                                                            return std::nullopt;
+                                                          });
 }

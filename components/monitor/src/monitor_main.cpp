@@ -6,25 +6,25 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <sstream>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <mutex>
-#include <vector>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <vector>
 
 #include "afford/common/error.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/dds/cli.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/ports.hpp"
 #include "afford/dds/shutdown.hpp"
 #include "afford/monitor/topic_stats.hpp"
-#include "afford/dds/ports.hpp"
-#include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
+#include "afford_msgs/msg/ComponentStatusPubSubTypes.h"
 #include "afford_msgs/msg/HypothesisArrayPubSubTypes.h"
 #include "afford_msgs/msg/PrimitiveArrayPubSubTypes.h"
 #include "afford_msgs/msg/SurfacePatchArrayPubSubTypes.h"
@@ -37,7 +37,9 @@ namespace {
 // Colour and depth of an organized cloud side by side, so a person can see what arrived.
 void write_snapshot(const afford::cloud::Cloud& cloud, const std::string& path) {
   const int w = static_cast<int>(cloud.points.width), h = static_cast<int>(cloud.points.height);
-  if (h <= 1) throw afford::InvalidInput("--snapshot: the last cloud is unorganized (" + std::to_string(w) + " points)");
+  if (h <= 1)
+    throw afford::InvalidInput("--snapshot: the last cloud is unorganized (" + std::to_string(w) +
+                               " points)");
   float z_min = INFINITY, z_max = -INFINITY;
   for (const auto& p : cloud.points) {
     if (std::isfinite(p.z)) {
@@ -72,18 +74,19 @@ nlohmann::json describe(const afford_msgs::msg::Primitive& p) {
                zz = 1 - 2 * (q.x() * q.x() + q.y() * q.y());
   const double up_deg =
       std::acos(std::clamp(zx * p.up().x() + zy * p.up().y() + zz * p.up().z(), -1.0, 1.0)) * 180.0 / M_PI;
-  nlohmann::json j = {{"id", p.id()},
-                      {"type", p.type() < 4 ? kTypes[p.type()] : "unknown"},
-                      {"position", {p.pose().position().x(), p.pose().position().y(), p.pose().position().z()}},
-                      {"extents", {p.extents().x(), p.extents().y(), p.extents().z()}},
-                      {"area", p.area()},
-                      {"up_deg", up_deg},
-                      {"planar", p.planar_score()},
-                      {"circular", p.circular_score()},
-                      {"cylindrical", p.cylindrical_score()},
-                      {"spherical", p.spherical_score()},
-                      {"boundary_points", p.boundary().size()},
-                      {"inliers", p.inlier_count()}};
+  nlohmann::json j = {
+      {"id", p.id()},
+      {"type", p.type() < 4 ? kTypes[p.type()] : "unknown"},
+      {"position", {p.pose().position().x(), p.pose().position().y(), p.pose().position().z()}},
+      {"extents", {p.extents().x(), p.extents().y(), p.extents().z()}},
+      {"area", p.area()},
+      {"up_deg", up_deg},
+      {"planar", p.planar_score()},
+      {"circular", p.circular_score()},
+      {"cylindrical", p.cylindrical_score()},
+      {"spherical", p.spherical_score()},
+      {"boundary_points", p.boundary().size()},
+      {"inliers", p.inlier_count()}};
   if (p.type() != 0 && !p.parameters().empty()) j["radius"] = p.parameters().back();
   return j;
 }
@@ -91,10 +94,11 @@ nlohmann::json describe(const afford_msgs::msg::Primitive& p) {
 }  // namespace
 
 int main(int argc, char** argv) {
-
   afford::cli::App app{
-      "afford_monitor: subscribes to /afford/camera/points, /afford/camera/imu, /afford/primitives, /afford/patches, "
-      "/afford/occupancy, /afford/affordances, /afford/hypotheses, /afford/reachable and /afford/status and prints what arrives (topic, DDS type, points, primitives, rate). "
+      "afford_monitor: subscribes to /afford/camera/points, /afford/camera/imu, /afford/primitives, "
+      "/afford/patches, "
+      "/afford/occupancy, /afford/affordances, /afford/hypotheses, /afford/reachable and /afford/status and "
+      "prints what arrives (topic, DDS type, points, primitives, rate). "
       "Clouds are decoded and validated as a consumer would."};
   afford::dds::CommonOptions common;
   common.node.status_period = 0.0;  // a listener, not a component: no heartbeat of its own
@@ -107,9 +111,10 @@ int main(int argc, char** argv) {
   std::vector<std::string> until_args;
   app.add_option("--duration", duration, "stop after this many seconds (0: until Ctrl-C)");
   app.add_option("--count", expect, "stop with exit 0 once this many valid clouds arrived");
-  app.add_option("--until", until_args,
-                 "stop with exit 0 once TOPIC (points, imu, primitives, patches, occupancy, affordances, hypotheses, "
-                 "reachable, status) received N messages; TOPIC=N, repeatable (all must hold)");
+  app.add_option(
+      "--until", until_args,
+      "stop with exit 0 once TOPIC (points, imu, primitives, patches, occupancy, affordances, hypotheses, "
+      "reachable, status) received N messages; TOPIC=N, repeatable (all must hold)");
   app.add_option("--timeout", timeout, "with --count or --until: give up after this many seconds (exit 3)");
   app.add_option("--json", json_file, "write a summary (counts, rates, last cloud) as JSON here");
   app.add_flag("-q,--quiet", quiet, "print only the summary");
@@ -118,9 +123,11 @@ int main(int argc, char** argv) {
 
   return afford::dds::run_main(app, common, "monitor", argc, argv, [&]() -> int {
     auto log = afford::log::get("monitor");
-    afford::dds::Participant participant(afford::dds::component_participant(common.node.participant, "monitor"));
+    afford::dds::Participant participant(
+        afford::dds::component_participant(common.node.participant, "monitor"));
     std::mutex mutex;
-    afford::monitor::TopicStats cloud_stats, imu_stats, status_stats, primitive_stats, patch_stats, occupancy_stats;
+    afford::monitor::TopicStats cloud_stats, imu_stats, status_stats, primitive_stats, patch_stats,
+        occupancy_stats;
     nlohmann::json last_primitives = nlohmann::json::array(), last_occupancy = nlohmann::json::object();
     std::string primitives_frame;
     std::size_t last_patch_count = 0;
@@ -173,7 +180,8 @@ int main(int argc, char** argv) {
             const auto& a = m.linear_acceleration();
             std::cout << "rt/afford/camera/imu     " << sensor_msgs::msg::ImuPubSubType().getName()
                       << "  linear_acceleration (" << std::setprecision(2) << a.x() << ", " << a.y() << ", "
-                      << a.z() << ") m/s^2  " << std::setprecision(1) << imu_stats.rate() << " Hz" << std::endl;
+                      << a.z() << ") m/s^2  " << std::setprecision(1) << imu_stats.rate() << " Hz"
+                      << std::endl;
           }
         },
         on_error);
@@ -185,10 +193,10 @@ int main(int argc, char** argv) {
           if (!quiet) {
             std::string counters;
             for (const auto& c : m.counters()) counters += " " + c.name() + "=" + std::to_string(c.value());
-            std::cout << "rt/afford/status         " << afford_msgs::msg::ComponentStatusPubSubType().getName()
-                      << "  " << m.component_name() << " pid " << m.pid() << " state " << int(m.state())
-                      << counters << (m.last_error().empty() ? "" : "  last_error: " + m.last_error())
-                      << std::endl;
+            std::cout << "rt/afford/status         "
+                      << afford_msgs::msg::ComponentStatusPubSubType().getName() << "  " << m.component_name()
+                      << " pid " << m.pid() << " state " << int(m.state()) << counters
+                      << (m.last_error().empty() ? "" : "  last_error: " + m.last_error()) << std::endl;
           }
         },
         on_error);
@@ -208,17 +216,20 @@ int main(int argc, char** argv) {
           if (!quiet && primitive_stats.count() % 10 == 1) {
             std::string text;
             for (const auto& [k, n] : kinds) text += " " + std::to_string(n) + " " + k + (n > 1 ? "s" : "");
-            std::cout << "rt/afford/primitives     " << afford_msgs::msg::PrimitiveArrayPubSubType().getName() << " "
-                      << m.primitives().size() << " primitives:" << text << "  frame '" << primitives_frame << "'  "
-                      << std::fixed << std::setprecision(1) << primitive_stats.rate() << " Hz" << std::endl;
+            std::cout << "rt/afford/primitives     " << afford_msgs::msg::PrimitiveArrayPubSubType().getName()
+                      << " " << m.primitives().size() << " primitives:" << text << "  frame '"
+                      << primitives_frame << "'  " << std::fixed << std::setprecision(1)
+                      << primitive_stats.rate() << " Hz" << std::endl;
             for (const auto& j : last_primitives) {
-              std::cout << "    #" << j["id"] << " " << std::setw(8) << std::left << j["type"].get<std::string>()
-                        << std::right << std::setprecision(3) << " area " << j["area"].get<double>() << " m^2"
-                        << std::setprecision(1) << "  up " << j["up_deg"].get<double>() << " deg" << std::setprecision(2)
-                        << "  planar " << j["planar"].get<double>() << " circular " << j["circular"].get<double>()
+              std::cout << "    #" << j["id"] << " " << std::setw(8) << std::left
+                        << j["type"].get<std::string>() << std::right << std::setprecision(3) << " area "
+                        << j["area"].get<double>() << " m^2" << std::setprecision(1) << "  up "
+                        << j["up_deg"].get<double>() << " deg" << std::setprecision(2) << "  planar "
+                        << j["planar"].get<double>() << " circular " << j["circular"].get<double>()
                         << " cylindrical " << j["cylindrical"].get<double>() << " spherical "
                         << j["spherical"].get<double>();
-              if (j.contains("radius")) std::cout << std::setprecision(1) << "  r " << j["radius"].get<double>() * 100 << " cm";
+              if (j.contains("radius"))
+                std::cout << std::setprecision(1) << "  r " << j["radius"].get<double>() * 100 << " cm";
               std::cout << std::endl;
             }
           }
@@ -231,8 +242,9 @@ int main(int argc, char** argv) {
           patch_stats.add(m.patches().size());
           last_patch_count = m.patches().size();
           if (!quiet && patch_stats.count() % 10 == 1) {
-            std::cout << "rt/afford/patches        " << afford_msgs::msg::SurfacePatchArrayPubSubType().getName()
-                      << " " << m.patches().size() << " surface patches  " << std::fixed << std::setprecision(1)
+            std::cout << "rt/afford/patches        "
+                      << afford_msgs::msg::SurfacePatchArrayPubSubType().getName() << " "
+                      << m.patches().size() << " surface patches  " << std::fixed << std::setprecision(1)
                       << patch_stats.rate() << " Hz" << std::endl;
           }
         },
@@ -257,7 +269,8 @@ int main(int argc, char** argv) {
             text << " " << label << " " << cb.first;
           }
           if (!quiet && affordance_stats.count() % 10 == 1) {
-            std::cout << "rt/afford/affordances    " << afford_msgs::msg::AffordanceArrayPubSubType().getName() << " "
+            std::cout << "rt/afford/affordances    "
+                      << afford_msgs::msg::AffordanceArrayPubSubType().getName() << " "
                       << m.affordances().size() << " affordances on " << m.poses().size() << " poses ("
                       << m.embodiment() << "):" << text.str() << std::endl;
           }
@@ -287,7 +300,8 @@ int main(int argc, char** argv) {
             text << " " << label << " " << cb.first;
           }
           if (!quiet && hypothesis_stats.count() % 10 == 1) {
-            std::cout << "rt/afford/hypotheses     " << afford_msgs::msg::HypothesisArrayPubSubType().getName() << " "
+            std::cout << "rt/afford/hypotheses     "
+                      << afford_msgs::msg::HypothesisArrayPubSubType().getName() << " "
                       << m.hypotheses().size() << " hypotheses:" << text.str() << std::endl;
           }
         },
@@ -319,12 +333,14 @@ int main(int argc, char** argv) {
           last_reachable = nlohmann::json::object();
           std::ostringstream text;
           for (const auto& [label, e] : by_label) {
-            last_reachable[label] = {{"count", e.count}, {"hotspots", e.hotspots}, {"best_stability", e.best}};
-            text << " " << label << " " << e.count << " (" << e.hotspots << " hotspots, best " << std::setprecision(2)
-                 << e.best << ")";
+            last_reachable[label] = {
+                {"count", e.count}, {"hotspots", e.hotspots}, {"best_stability", e.best}};
+            text << " " << label << " " << e.count << " (" << e.hotspots << " hotspots, best "
+                 << std::setprecision(2) << e.best << ")";
           }
           if (!quiet && reachable_stats.count() % 10 == 1) {
-            std::cout << "rt/afford/reachable      " << afford_msgs::msg::HypothesisArrayPubSubType().getName() << " "
+            std::cout << "rt/afford/reachable      "
+                      << afford_msgs::msg::HypothesisArrayPubSubType().getName() << " "
                       << m.hypotheses().size() << " reachable:" << text.str() << std::endl;
           }
         },
@@ -336,17 +352,19 @@ int main(int argc, char** argv) {
           occupancy_stats.add(m.data().size());
           last_occupancy = {{"id", m.id()}, {"resolution", m.resolution()}, {"bytes", m.data().size()}};
           if (!quiet && occupancy_stats.count() % 10 == 1) {
-            std::cout << "rt/afford/occupancy      " << octomap_msgs::msg::OctomapPubSubType().getName() << " "
-                      << m.id() << " at " << m.resolution() * 100 << " cm, " << m.data().size() / 1024 << " KiB"
-                      << std::endl;
+            std::cout << "rt/afford/occupancy      " << octomap_msgs::msg::OctomapPubSubType().getName()
+                      << " " << m.id() << " at " << m.resolution() * 100 << " cm, " << m.data().size() / 1024
+                      << " KiB" << std::endl;
           }
         },
         on_error);
 
     const std::map<std::string, const afford::monitor::TopicStats*> by_topic = {
-        {"points", &cloud_stats},        {"imu", &imu_stats},          {"primitives", &primitive_stats},
-        {"patches", &patch_stats},       {"occupancy", &occupancy_stats}, {"affordances", &affordance_stats},
-        {"hypotheses", &hypothesis_stats}, {"reachable", &reachable_stats}, {"status", &status_stats}};
+        {"points", &cloud_stats},          {"imu", &imu_stats},
+        {"primitives", &primitive_stats},  {"patches", &patch_stats},
+        {"occupancy", &occupancy_stats},   {"affordances", &affordance_stats},
+        {"hypotheses", &hypothesis_stats}, {"reachable", &reachable_stats},
+        {"status", &status_stats}};
     std::vector<std::pair<std::string, std::uint64_t>> until;
     for (const auto& arg : until_args) {
       const auto eq = arg.find('=');
@@ -361,14 +379,15 @@ int main(int argc, char** argv) {
       if (eq == std::string::npos || used == 0 || used != arg.size() - eq - 1 || n == 0) {
         throw afford::InvalidInput("--until '" + arg + "': expected TOPIC=N with N a positive count");
       }
-      if (!by_topic.count(topic)) throw afford::InvalidInput("--until '" + arg + "': no topic '" + topic + "'");
+      if (!by_topic.count(topic))
+        throw afford::InvalidInput("--until '" + arg + "': no topic '" + topic + "'");
       until.emplace_back(topic, n);
     }
     auto until_text = [&] {
       std::string text;
       for (const auto& [topic, n] : until) {
-        text += (text.empty() ? "" : ", ") + topic + " " + std::to_string(by_topic.at(topic)->count()) + " of " +
-                std::to_string(n);
+        text += (text.empty() ? "" : ", ") + topic + " " + std::to_string(by_topic.at(topic)->count()) +
+                " of " + std::to_string(n);
       }
       return text;
     };
@@ -385,7 +404,8 @@ int main(int argc, char** argv) {
         });
         if ((expect > 0 || !until.empty()) && clouds_done && until_done) break;
         if ((expect > 0 || !until.empty()) && timeout > 0.0 && elapsed >= timeout) {
-          if (!clouds_done) log->error("timeout: {} of {} clouds after {:.1f} s", valid_clouds, expect, elapsed);
+          if (!clouds_done)
+            log->error("timeout: {} of {} clouds after {:.1f} s", valid_clouds, expect, elapsed);
           if (!until_done) log->error("timeout after {:.1f} s waiting for {}", elapsed, until_text());
           exit_code = 3;
           break;
@@ -394,39 +414,42 @@ int main(int argc, char** argv) {
       if (duration > 0.0 && elapsed >= duration) break;
     }
     std::lock_guard<std::mutex> lock(mutex);
-    nlohmann::json summary = {{"points", {{"topic", "rt/afford/camera/points"},
-                                          {"type", points_type},
-                                          {"received", cloud_stats.count()},
-                                          {"valid", valid_clouds},
-                                          {"invalid", invalid_clouds},
-                                          {"rate_hz", cloud_stats.rate()},
-                                          {"last", last_cloud}}},
-                              {"imu", {{"received", imu_stats.count()}}},
-                              {"primitives", {{"received", primitive_stats.count()},
-                                              {"frame_id", primitives_frame},
-                                              {"last", last_primitives}}},
-                              {"patches", {{"received", patch_stats.count()}, {"last_count", last_patch_count}}},
-                              {"occupancy", {{"received", occupancy_stats.count()}, {"last", last_occupancy}}},
-                              {"affordances", {{"received", affordance_stats.count()}, {"last", last_affordances}}},
-                              {"hypotheses", {{"received", hypothesis_stats.count()},
-                                              {"last_count", last_hypothesis_count},
-                                              {"last", last_hypotheses}}},
-                              {"reachable", {{"received", reachable_stats.count()},
-                                             {"last_count", last_reachable_count},
-                                             {"last", last_reachable}}},
-                              {"status", {{"received", status_stats.count()}}}};
+    nlohmann::json summary = {
+        {"points",
+         {{"topic", "rt/afford/camera/points"},
+          {"type", points_type},
+          {"received", cloud_stats.count()},
+          {"valid", valid_clouds},
+          {"invalid", invalid_clouds},
+          {"rate_hz", cloud_stats.rate()},
+          {"last", last_cloud}}},
+        {"imu", {{"received", imu_stats.count()}}},
+        {"primitives",
+         {{"received", primitive_stats.count()}, {"frame_id", primitives_frame}, {"last", last_primitives}}},
+        {"patches", {{"received", patch_stats.count()}, {"last_count", last_patch_count}}},
+        {"occupancy", {{"received", occupancy_stats.count()}, {"last", last_occupancy}}},
+        {"affordances", {{"received", affordance_stats.count()}, {"last", last_affordances}}},
+        {"hypotheses",
+         {{"received", hypothesis_stats.count()},
+          {"last_count", last_hypothesis_count},
+          {"last", last_hypotheses}}},
+        {"reachable",
+         {{"received", reachable_stats.count()},
+          {"last_count", last_reachable_count},
+          {"last", last_reachable}}},
+        {"status", {{"received", status_stats.count()}}}};
     if (!snapshot_file.empty() && valid_clouds > 0) {
       write_snapshot(decoded, snapshot_file);
       std::cout << "snapshot of the last cloud written to " << snapshot_file << std::endl;
     }
-    std::cout << "summary: " << cloud_stats.count() << " clouds (" << valid_clouds << " valid, " << invalid_clouds
-              << " invalid), " << imu_stats.count() << " imu, " << primitive_stats.count() << " primitive arrays (last: "
-              << last_primitives.size() << " primitives), " << patch_stats.count() << " patch arrays, "
-              << occupancy_stats.count() << " occupancy maps, " << affordance_stats.count() << " affordance arrays, "
-              << hypothesis_stats.count() << " hypothesis arrays (last: " << last_hypothesis_count << " hypotheses), "
-              << reachable_stats.count() << " reachable arrays (last: " << last_reachable_count << " reachable), "
-              << status_stats.count() << " status messages"
-              << std::endl;
+    std::cout << "summary: " << cloud_stats.count() << " clouds (" << valid_clouds << " valid, "
+              << invalid_clouds << " invalid), " << imu_stats.count() << " imu, " << primitive_stats.count()
+              << " primitive arrays (last: " << last_primitives.size() << " primitives), "
+              << patch_stats.count() << " patch arrays, " << occupancy_stats.count() << " occupancy maps, "
+              << affordance_stats.count() << " affordance arrays, " << hypothesis_stats.count()
+              << " hypothesis arrays (last: " << last_hypothesis_count << " hypotheses), "
+              << reachable_stats.count() << " reachable arrays (last: " << last_reachable_count
+              << " reachable), " << status_stats.count() << " status messages" << std::endl;
     if (!json_file.empty()) {
       std::ofstream out(json_file);
       if (!out) throw afford::InvalidInput(json_file + ": cannot open for writing");

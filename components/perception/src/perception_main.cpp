@@ -1,14 +1,13 @@
 // afford_perception: environmental primitives, surface patches and occupancy from RGB-D clouds.
-#include <iostream>
-
-#include "afford/common/config.hpp"
 #include "afford/dds/cli.hpp"
 #include "afford/perception/perception_node.hpp"
 
 int main(int argc, char** argv) {
   afford::cli::App app{
-      "afford_perception: turns organized RGB-D clouds from /afford/camera/points into environmental primitives "
-      "(planes, cylinders, spheres with shape scores, boundary polygons and up-vector) on /afford/primitives, "
+      "afford_perception: turns organized RGB-D clouds from /afford/camera/points into environmental "
+      "primitives "
+      "(planes, cylinders, spheres with shape scores, boundary polygons and up-vector) on "
+      "/afford/primitives, "
       "supervoxel surface patches with their Local Curvature Frames on /afford/patches, and an OctoMap of "
       "occupied and free space on /afford/occupancy, all in the world frame given by /afford/camera/pose or "
       "--camera-pose.\n"
@@ -24,24 +23,21 @@ int main(int argc, char** argv) {
   std::uint64_t count = 0;
   std::vector<double> camera_pose, up;
   afford::dds::add_config_option(app, config_file);
-  app.add_option("--camera-pose", camera_pose, "X_WC x y z qx qy qz qw when none arrives on /afford/camera/pose")
+  app.add_option("--camera-pose", camera_pose,
+                 "X_WC x y z qx qy qz qw when none arrives on /afford/camera/pose")
       ->expected(7);
   app.add_option("--up", up, "up-vector x y z in the world frame when there is no IMU")->expected(3);
   app.add_option("--count", count, "stop after this many frames (0: no limit)");
   app.add_flag("--no-patches", no_patches, "skip the surface patches");
-  app.add_option("--occupancy-every", params.occupancy_every, "update the occupancy map every n-th frame (0: never)");
+  app.add_option("--occupancy-every", params.occupancy_every,
+                 "update the occupancy map every n-th frame (0: never)");
   app.add_flag("--print-config", print_config, "print the effective parameters as YAML and exit");
 
-  return afford::dds::run_main(app, common, "perception", argc, argv, [&]() -> int {
-    if (!camera_pose.empty()) params.camera_pose = camera_pose;
-    if (!up.empty()) params.up = up;
-    if (no_patches) params.find_patches = false;
-    if (print_config) {
-      std::cout << afford::config::to_yaml(params);
-      return 0;
-    }
-    afford::perception::PerceptionNode node(params, common.node);
-    node.run(count);
-    return 0;
-  }, [&](const std::string& path) { afford::config::load_yaml_file(path, params); });
+  return afford::dds::run_node<afford::perception::PerceptionNode>(
+      app, common, "perception", argc, argv, params, print_config, count, [&]() -> std::optional<int> {
+        if (!camera_pose.empty()) params.camera_pose = camera_pose;
+        if (!up.empty()) params.up = up;
+        if (no_patches) params.find_patches = false;
+        return std::nullopt;
+      });
 }

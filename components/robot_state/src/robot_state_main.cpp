@@ -1,15 +1,14 @@
 // afford_robot_state: /tf and /tf_static of the robot from /joint_states and its URDF.
-#include <iostream>
-
-#include "afford/common/config.hpp"
 #include "afford/dds/cli.hpp"
 #include "afford/robot_state/robot_state_node.hpp"
 
 int main(int argc, char** argv) {
   afford::cli::App app{
       "afford_robot_state: publishes the robot's link transforms as robot_state_publisher does, so that the "
-      "system runs without ROS 2: /tf_static once with every fixed joint of the URDF, and /tf with every moving "
-      "joint for each sensor_msgs/JointState on /joint_states (parent link -> child link, at the joint state's "
+      "system runs without ROS 2: /tf_static once with every fixed joint of the URDF, and /tf with every "
+      "moving "
+      "joint for each sensor_msgs/JointState on /joint_states (parent link -> child link, at the joint "
+      "state's "
       "stamp).\n"
       "Examples:\n"
       "  afford_robot_state\n"
@@ -23,17 +22,11 @@ int main(int argc, char** argv) {
   bool print_config = false;
   afford::dds::add_config_option(app, config_file);
   app.add_option("--robot", params.robot, "robot URDF (default: robots/afford_humanoid.urdf)");
-  app.add_option("--joint-states", params.joint_states_topic, "sensor_msgs/JointState topic (default /joint_states)");
+  app.add_option("--joint-states", params.joint_states_topic,
+                 "sensor_msgs/JointState topic (default /joint_states)");
   app.add_option("--frame-prefix", params.frame_prefix, "prefix of every frame name (default none)");
   app.add_option("--count", count, "stop after publishing this many joint states (0: no limit)");
   app.add_flag("--print-config", print_config, "print the effective parameters as YAML and exit");
-  return afford::dds::run_main(app, common, "robot_state", argc, argv, [&]() -> int {
-    if (print_config) {
-      std::cout << afford::config::to_yaml(params);
-      return 0;
-    }
-    afford::robot_state::RobotStateNode node(params, common.node);
-    node.run(count);
-    return 0;
-  }, [&](const std::string& path) { afford::config::load_yaml_file(path, params); });
+  return afford::dds::run_node<afford::robot_state::RobotStateNode>(app, common, "robot_state", argc, argv,
+                                                                    params, print_config, count);
 }

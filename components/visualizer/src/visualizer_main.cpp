@@ -1,16 +1,15 @@
 // afford_visualizer: the node that draws every AffordanceArray on /afford/affordances as a
 // MarkerArray on /afford/markers for rviz2 (afford_draw draws a view to a PNG).
-#include <iostream>
-
-#include "afford/common/config.hpp"
 #include "afford/dds/cli.hpp"
 #include "afford/visualizer/visualizer_node.hpp"
 
 int main(int argc, char** argv) {
   afford::cli::App app{
-      "afford_visualizer: turns every AffordanceArray on /afford/affordances into a visualization_msgs/MarkerArray "
+      "afford_visualizer: turns every AffordanceArray on /afford/affordances into a "
+      "visualization_msgs/MarkerArray "
       "on /afford/markers for rviz2: one LINE_LIST per label, each end-effector pose a short line from red, "
-      "certainty 0, to green, 1, bimanual hands joined by a line (the hierarchy paper's Figs. 10-12). To draw a "
+      "certainty 0, to green, 1, bimanual hands joined by a line (the hierarchy paper's Figs. 10-12). To "
+      "draw a "
       "scene or a cloud file to a PNG, use afford_draw.\n"
       "Examples:\n"
       "  afford_visualizer\n"
@@ -30,13 +29,6 @@ int main(int argc, char** argv) {
   app.add_option("--count", count, "stop after this many AffordanceArrays (0: no limit)");
   app.add_flag("--print-config", print_config, "print the drawing parameters as YAML and exit");
 
-  return afford::dds::run_main(app, common, "visualizer", argc, argv, [&]() -> int {
-    if (print_config) {
-      std::cout << afford::config::to_yaml(render);
-      return 0;
-    }
-    afford::visualizer::VisualizerNode node(render, common.node);
-    node.run(count);
-    return 0;
-  }, [&](const std::string& path) { afford::config::load_yaml_file(path, render); });
+  return afford::dds::run_node<afford::visualizer::VisualizerNode>(app, common, "visualizer", argc, argv,
+                                                                   render, print_config, count);
 }
