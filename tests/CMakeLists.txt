@@ -38,8 +38,8 @@ afford_add_test(NAME test_synthetic LABEL scene_source
   LIBS afford_scene_source_core afford_common_pcl)
 
 afford_add_test(NAME test_monitor LABEL monitor
-  SOURCES unit/monitor/test_topic_stats.cpp
-  LIBS afford_monitor_core)
+  SOURCES unit/monitor/test_topic_stats.cpp unit/monitor/test_until.cpp
+  LIBS afford_monitor_dds)
 
 afford_add_test(NAME test_real_data LABEL scene_source INPUT
   SOURCES integration/test_real_data.cpp

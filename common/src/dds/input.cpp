@@ -19,6 +19,15 @@ std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg:
   }
 }
 
+bool in_world_frame(Node& node, const std::string& frame_id, const std::string& world_frame,
+                    const std::string& topic, const std::string& counter, const std::string& instead) {
+  if (frame_id.empty() || frame_id == world_frame) return true;
+  node.count(counter);
+  node.report_error(topic + ": frame_id '" + printable(frame_id, 64) + "' is not the world frame '" +
+                    world_frame + "'; " + instead);
+  return false;
+}
+
 bool StateOwner::admit(Node& node, const std::string& topic, const Handle& writer,
                        const std::function<bool(const Handle&)>& matched) {
   std::lock_guard<std::mutex> lock(mutex_);

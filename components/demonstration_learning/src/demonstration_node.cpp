@@ -71,11 +71,8 @@ struct LearnedGraspNodeState {
 
   void process() {
     const auto start = std::chrono::steady_clock::now();
-    const std::string& frame = current.header().frame_id();
-    if (!frame.empty() && frame != params.world_frame) {
-      node.count("frames_rejected");
-      node.report_error("/afford/primitives: frame_id '" + frame + "' is not the world frame '" +
-                        params.world_frame + "'; frame not used");
+    if (!dds::in_world_frame(node, current.header().frame_id(), params.world_frame,
+                             dds::ports::kPrimitives.topic, "frames_rejected", "frame not used")) {
       return;
     }
     if (!X_WC) {

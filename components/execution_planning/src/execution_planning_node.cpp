@@ -111,10 +111,8 @@ struct ExecutionPlanningNodeState {
   }
 
   void on_hypotheses(const afford_msgs::msg::HypothesisArray& m) {
-    if (!m.header().frame_id().empty() && m.header().frame_id() != params.world_frame) {
-      node.count("bad_inputs");
-      node.report_error("/afford/reachable: frame_id '" + printable(m.header().frame_id(), 64) +
-                        "' is not the world frame '" + params.world_frame + "'; ignored");
+    if (!dds::in_world_frame(node, m.header().frame_id(), params.world_frame, dds::ports::kReachable.topic,
+                             "bad_inputs", "ignored")) {
       return;
     }
     std::vector<ReachableHypothesis> decoded;

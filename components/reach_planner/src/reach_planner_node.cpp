@@ -249,11 +249,7 @@ struct ReachPlannerNodeState {
   }
 
   bool in_world(const std::string& frame, const std::string& topic) {
-    if (frame.empty() || frame == params.world_frame) return true;
-    node.count("bad_inputs");
-    node.report_error(topic + ": frame_id '" + printable(frame, 64) + "' is not the world frame '" +
-                      params.world_frame + "'; ignored");
-    return false;
+    return dds::in_world_frame(node, frame, params.world_frame, topic, "bad_inputs", "ignored");
   }
 
   void on_primitives(const afford_msgs::msg::PrimitiveArray& m) {

@@ -132,10 +132,8 @@ struct ReachabilityNodeState {
       lock.lock();
     }
     if (incoming) {
-      if (!incoming->header().frame_id().empty() && incoming->header().frame_id() != params.world_frame) {
-        node.count("frames_rejected");
-        node.report_error("/afford/hypotheses: frame_id '" + incoming->header().frame_id() +
-                          "' is not the world frame '" + params.world_frame + "'; frame not scored");
+      if (!dds::in_world_frame(node, incoming->header().frame_id(), params.world_frame,
+                               dds::ports::kHypotheses.topic, "frames_rejected", "frame not scored")) {
         incoming.reset();
         return base_changed && have_hypotheses;
       }

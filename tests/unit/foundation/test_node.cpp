@@ -139,6 +139,23 @@ TEST(Node, ExceptionsInCallbacksAreCountedAndTheReaderGoesOn) {
   EXPECT_EQ(node.counter("errors"), 2u);
 }
 
+TEST(Node, AMessageOutOfTheWorldFrameIsCountedAndRefused) {
+  NodeOptions node_options;
+  node_options.participant = options();
+  node_options.status_period = 0.0;
+  Node node("test_node", node_options);
+  EXPECT_TRUE(afford::dds::in_world_frame(node, "world", "world", "/afford/test", "bad_inputs", "ignored"));
+  EXPECT_TRUE(afford::dds::in_world_frame(node, "", "world", "/afford/test", "bad_inputs", "ignored"));
+  EXPECT_EQ(node.counter("bad_inputs"), 0u);
+  EXPECT_FALSE(
+      afford::dds::in_world_frame(node, "camera_optical", "world", "/afford/test", "bad_inputs", "ignored"));
+  EXPECT_FALSE(afford::dds::in_world_frame(node, std::string(1 << 20, 'x'), "world", "/afford/test",
+                                           "frames_rejected", "frame not used"));
+  EXPECT_EQ(node.counter("bad_inputs"), 1u);
+  EXPECT_EQ(node.counter("frames_rejected"), 1u);
+  EXPECT_EQ(node.counter("errors"), 2u);  // each reported
+}
+
 TEST(Node, HeartbeatPublishesComponentStatus) {
   Participant monitor(options());
   std::mutex mutex;

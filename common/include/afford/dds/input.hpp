@@ -23,6 +23,13 @@ namespace afford::dds {
 std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg::Pose& pose,
                                            const std::string& topic, const std::string& instead);
 
+// Whether a message in frame `frame_id` is in the world frame (an empty frame_id says it is); if
+// not, counts `counter` ("bad_inputs", or "frames_rejected" for a whole frame), names the topic,
+// the frame (quoted short: a peer's frame_id may be megabytes) and the world frame in last_error
+// as "<topic>: frame_id '<frame>' is not the world frame '<world>'; <instead>", and returns false.
+bool in_world_frame(Node& node, const std::string& frame_id, const std::string& world_frame,
+                    const std::string& topic, const std::string& counter, const std::string& instead);
+
 // Each item of a message (its primitives, hypotheses, affordances, ...) given to `use`, which
 // decodes and keeps it; an item for which `use` throws InvalidInput is counted as `bad_inputs`
 // and named in last_error as "<topic>: <why>; <instead>", and the others are used. `use` must
