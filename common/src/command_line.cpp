@@ -100,4 +100,13 @@ AFFORD_CLI_OPTION_TYPE(std::vector<float>)
 AFFORD_CLI_OPTION_TYPE(std::vector<double>)
 #undef AFFORD_CLI_OPTION_TYPE
 
+std::string config_argument(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if ((arg == "-c" || arg == "--config") && i + 1 < argc) return argv[i + 1];
+    if (arg.rfind("--config=", 0) == 0) return arg.substr(9);
+  }
+  return "";
+}
+
 }  // namespace afford::cli

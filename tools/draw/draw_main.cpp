@@ -17,10 +17,8 @@ namespace viz = afford::visualizer;
 int main(int argc, char** argv) {
   afford::cli::App app{
       "afford_draw: draws affordances as the hierarchy paper's Figs. 10-12 (each end-effector pose a short "
-      "line "
-      "from red, certainty 0, to green, 1; bimanual hands joined by a line) over a view, to a PNG: a "
-      "built-in "
-      "scene (--scene) or a cloud file (--cloud) through perception and the hierarchy in-process.\n"
+      "line from red, certainty 0, to green, 1; bimanual hands joined by a line) over a view, to a PNG: a "
+      "built-in scene (--scene) or a cloud file (--cloud) through perception and the hierarchy in-process.\n"
       "Examples:\n"
       "  afford_draw --scene valve --labels Bi-Tn --png valve_bi_tn.png\n"
       "  afford_draw --scene staircase --labels G-Pr G-Pl --png staircase.png\n"
@@ -30,7 +28,7 @@ int main(int argc, char** argv) {
   viz::RenderParams render;
   std::string png, config_file, log_level = "info";
   bool print_config = false;
-  app.add_option("--png", png, "the PNG file to write")->required();
+  app.add_option("--png", png, "the PNG file to write (needed unless --print-config)");
   app.add_option("--scene", view.scene, "a built-in scene (table, staircase, ladder, valve, wall, clutter)");
   app.add_option("--cloud", view.cloud_file, "an organized cloud file (PCD, PLY, depth image)");
   app.add_option("--camera-pose", view.camera_pose, "with --cloud: X_WC x y z qx qy qz qw")->expected(7);
@@ -50,26 +48,23 @@ int main(int argc, char** argv) {
   app.add_flag("--print-config", print_config, "print the drawing parameters as YAML and exit");
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off");
   auto log = afford::log::get("draw");
-  // The config file first, so that the command line's options override what it sets; and
-  // --print-config needs no --png.
+  // The config file first, so that the command line's options override what it sets.
   try {
-    for (int i = 1; i + 1 < argc; ++i) {
-      const std::string a = argv[i];
-      if (a == "-c" || a == "--config") afford::config::load_yaml_file(argv[i + 1], render);
+    if (const std::string file = afford::cli::config_argument(argc, argv); !file.empty()) {
+      afford::config::load_yaml_file(file, render);
     }
   } catch (const afford::InvalidInput& e) {
     log->error("{}", e.what());
     return 2;
   }
-  for (int i = 1; i < argc; ++i) {
-    if (std::string(argv[i]) == "--print-config") {
-      std::cout << afford::config::to_yaml(render);
-      return 0;
-    }
-  }
   if (const auto exit_code = app.parse(argc, argv)) return *exit_code;
+  if (print_config) {
+    std::cout << afford::config::to_yaml(render);
+    return 0;
+  }
   try {
     afford::log::set_level(log_level);
+    if (png.empty()) throw afford::InvalidInput("--png: give the PNG file to write");
     if (view.scene.empty() == view.cloud_file.empty())
       throw afford::InvalidInput("give exactly one of --scene or --cloud");
     const auto drawn =

@@ -43,23 +43,11 @@ void add_config_option(afford::cli::App& app, std::string& config_file) {
                  "YAML parameter file (see --print-config); command-line options override it");
 }
 
-namespace {
-// The value of -c/--config in argv, or "" (CLI11 parses it again later, harmlessly).
-std::string find_config_argument(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if ((arg == "-c" || arg == "--config") && i + 1 < argc) return argv[i + 1];
-    if (arg.rfind("--config=", 0) == 0) return arg.substr(9);
-  }
-  return "";
-}
-}  // namespace
-
 int run_main(afford::cli::App& app, CommonOptions& options, const std::string& component, int argc,
              char** argv, const std::function<int()>& body,
              const std::function<void(const std::string&)>& load_config) {
   auto log = afford::log::get(component);
-  const std::string config_file = find_config_argument(argc, argv);
+  const std::string config_file = afford::cli::config_argument(argc, argv);
   if (!config_file.empty() && load_config) {
     try {
       load_config(config_file);

@@ -70,4 +70,8 @@ class App {
   Option* keep(CLI::Option* option);
 };
 
+// The value of -c/--config FILE (or --config=FILE) in argv, or "": what a main loads before it
+// parses the rest, so that the command line's options override the file's.
+std::string config_argument(int argc, char** argv);
+
 }  // namespace afford::cli
