@@ -10,12 +10,13 @@ add_library(afford_common STATIC
   src/tf_buffer.cpp
   src/memory.cpp
   src/hash.cpp
+  src/binary_file.cpp
   src/domain/primitive.cpp)
 target_include_directories(afford_common PUBLIC include)
-target_link_libraries(afford_common PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE yaml-cpp CLI11::CLI11)
+target_link_libraries(afford_common PUBLIC Eigen3::Eigen spdlog::spdlog fmt::fmt PRIVATE yaml-cpp CLI11::CLI11)
 
 # afford_common_pcl: PointCloud2 layout <-> PCL. Only code that handles points links it.
-add_library(afford_common_pcl STATIC src/point_cloud.cpp)
+add_library(afford_common_pcl STATIC src/point_cloud.cpp src/cloud_intrinsics.cpp)
 target_link_libraries(afford_common_pcl PUBLIC afford_common ${PCL_COMMON_LIBRARIES})
 target_include_directories(afford_common_pcl SYSTEM PUBLIC ${PCL_INCLUDE_DIRS})
 target_compile_definitions(afford_common_pcl PUBLIC ${PCL_DEFINITIONS})

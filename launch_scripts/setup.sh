@@ -20,7 +20,7 @@ packages=(
   libfastrtps-dev fastddsgen fastdds-tools   # DDS, IDL code generation, `fastdds` CLI
   libeigen3-dev libpcl-dev libopencv-dev      # geometry, clouds, images
   liboctomap-dev                              # occupancy (perception -> reach planner)
-  libyaml-cpp-dev libspdlog-dev libcli11-dev nlohmann-json3-dev
+  libyaml-cpp-dev libfmt-dev libspdlog-dev libcli11-dev nlohmann-json3-dev
   libnanoflann-dev                            # kd-trees of hypothesis fusion
   liburdfdom-dev liborocos-kdl-dev libfcl-dev # robot model: URDF, kinematics, collision
   libompl-dev                                 # reach planner: sampling-based motion planning

@@ -17,7 +17,8 @@ file(CONFIGURE OUTPUT "${CMAKE_BINARY_DIR}/generated/tests/afford_idl_includes.h
 afford_add_test(NAME test_foundation LABEL foundation INPUT
   SOURCES unit/foundation/test_geometry.cpp unit/foundation/test_config.cpp unit/foundation/test_cloud.cpp
           unit/foundation/test_error.cpp unit/foundation/test_command_line.cpp unit/foundation/test_tf_buffer.cpp
-          unit/foundation/test_memory.cpp
+          unit/foundation/test_memory.cpp unit/foundation/test_binary_file.cpp
+          unit/foundation/test_cloud_intrinsics.cpp
   LIBS afford_common afford_common_pcl)
 
 afford_add_test(NAME test_foundation_dds LABEL foundation INPUT
@@ -133,7 +134,7 @@ afford_add_test(NAME test_reach_planner LABEL reach_planner INPUT
   LIBS afford_reach_planner_core ${OCTOMAP_LIBRARIES})
 
 afford_add_test(NAME test_execution_planning LABEL execution_planning
-  SOURCES unit/execution_planning/test_selection.cpp
+  SOURCES unit/execution_planning/test_selection.cpp unit/execution_planning/test_task_tracker.cpp
   LIBS afford_execution_planning_core)
 
 afford_add_test(NAME test_planning_nodes LABEL execution_planning INPUT

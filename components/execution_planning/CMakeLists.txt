@@ -1,6 +1,6 @@
 # Execution planning: from a task to end-effector targets and a reach request.
 afford_add_component(execution_planning
-  CORE src/selection.cpp src/labels.cpp
+  CORE src/selection.cpp src/labels.cpp src/task_tracker.cpp
   CORE_PUBLIC afford_common
   CORE_PRIVATE yaml-cpp
   DDS src/execution_messages.cpp src/execution_planning_node.cpp

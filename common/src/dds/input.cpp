@@ -8,13 +8,18 @@
 
 namespace afford::dds {
 
+void reject_input(Node& node, const std::string& topic, const std::string& why, const std::string& instead,
+                  const std::string& counter) {
+  node.count(counter);
+  node.report_error(topic + ": " + why + "; " + instead);
+}
+
 std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg::Pose& pose,
                                            const std::string& topic, const std::string& instead) {
   try {
     return from_msg(pose);
   } catch (const InvalidInput& e) {
-    node.count("bad_inputs");
-    node.report_error(topic + ": " + e.what() + "; " + instead);
+    reject_input(node, topic, e.what(), instead);
     return std::nullopt;
   }
 }
@@ -22,9 +27,9 @@ std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg:
 bool in_world_frame(Node& node, const std::string& frame_id, const std::string& world_frame,
                     const std::string& topic, const std::string& counter, const std::string& instead) {
   if (frame_id.empty() || frame_id == world_frame) return true;
-  node.count(counter);
-  node.report_error(topic + ": frame_id '" + printable(frame_id, 64) + "' is not the world frame '" +
-                    world_frame + "'; " + instead);
+  reject_input(node, topic,
+               "frame_id '" + printable(frame_id, 64) + "' is not the world frame '" + world_frame + "'",
+               instead, counter);
   return false;
 }
 

@@ -6,6 +6,8 @@
 #include <mutex>
 #include <optional>
 
+#include <fmt/format.h>
+
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/dds/domain_messages.hpp"
@@ -98,8 +100,7 @@ struct LearnedGraspNodeState {
         s.extents = primitive.extents;
         area = primitive.area;
       } catch (const InvalidInput& e) {
-        node.count("bad_inputs");
-        node.report_error(std::string("/afford/primitives: ") + e.what() + "; skipped");
+        dds::reject_input(node, dds::ports::kPrimitives.topic, e.what(), "skipped");
         continue;
       }
       if (!is_object(s.extents, area, params.max_object_area, params.max_object_extent)) continue;
@@ -108,9 +109,8 @@ struct LearnedGraspNodeState {
         blob = segment_blob(s, *X_WC, params.focal);
         require_input(blob.determinant() > 0, "its image has no area");
       } catch (const InvalidInput& e) {
-        node.count("bad_inputs");
-        node.report_error("/afford/primitives: primitive " + std::to_string(p.id()) + ": " + e.what() +
-                          "; skipped");
+        dds::reject_input(node, dds::ports::kPrimitives.topic,
+                          fmt::format("primitive {}: {}", p.id(), e.what()), "skipped");
         continue;
       }
       ++objects;

@@ -61,9 +61,8 @@ struct PerceptionNodeState {
     const Eigen::Vector3d a(m.linear_acceleration().x(), m.linear_acceleration().y(),
                             m.linear_acceleration().z());
     if (!a.allFinite() || a.norm() < 1e-6) {
-      node.count("bad_inputs");
-      node.report_error(
-          "/afford/camera/imu: linear_acceleration is not a finite non-zero vector; sample ignored");
+      dds::reject_input(node, dds::ports::kCameraImu.topic,
+                        "linear_acceleration is not a finite non-zero vector", "sample ignored");
       return;
     }
     std::lock_guard<std::mutex> lock(mutex);
@@ -172,8 +171,7 @@ struct PerceptionNodeState {
       if (const std::size_t far = cloud::invalidate_beyond(cloud, 1e4f); far > 0)
         node.count("implausible_points", far);
     } catch (const InvalidInput& e) {
-      node.count("bad_inputs");
-      node.report_error(std::string("/afford/camera/points: ") + e.what() + "; published no primitives");
+      dds::reject_input(node, dds::ports::kCameraPoints.topic, e.what(), "published no primitives");
       frame = PerceptionFrame{};
       publish(header, frame);
       return;

@@ -68,38 +68,6 @@ double SurfaceEstimator::bandwidth(double z) const {
   return params_.a0 + g * (params_.a1 + g * (params_.a2 + g * params_.a3));
 }
 
-double focal_length_of(const cloud::Cloud& cloud, double configured) {
-  if (configured > 0.0) return configured;
-  const double estimate = estimate_focal_length(cloud);
-  return estimate > 0.0 ? estimate : kFallbackFocalLength;
-}
-
-double estimate_focal_length(const cloud::Cloud& cloud) {
-  const auto& pts = cloud.points;
-  if (pts.height <= 1) return 0.0;
-  // z / dx of horizontal neighbours at one depth, on every 3rd pixel of rows spaced so that at
-  // most kMax are looked at (every 8th row of a VGA frame would be 12.8 k), in a buffer on the
-  // stack: a frame allocates nothing here.
-  constexpr std::size_t kMax = 4096;
-  double f[kMax];
-  std::size_t count = 0;
-  const std::size_t per_row = std::max<std::size_t>(1, pts.width / 3);
-  const std::uint32_t row_step =
-      std::uint32_t(std::max<std::size_t>(8, (std::size_t(pts.height) * per_row + kMax - 1) / kMax));
-  for (std::uint32_t v = 0; v < pts.height; v += row_step) {
-    for (std::uint32_t u = 0; u + 1 < pts.width && count < kMax; u += 3) {
-      const auto& a = pts[std::size_t(v) * pts.width + u];
-      const auto& b = pts[std::size_t(v) * pts.width + u + 1];
-      if (!finite(a) || !finite(b) || a.z != b.z || a.z <= 0.0f) continue;
-      const double dx = std::abs(double(b.x) - double(a.x));
-      if (dx > 1e-7) f[count++] = double(a.z) / dx;
-    }
-  }
-  if (count < 20) return 0.0;
-  std::nth_element(f, f + count / 2, f + count);
-  return f[count / 2];
-}
-
 void SurfaceEstimator::estimate(const cloud::Cloud& cloud, SurfaceGeometry& out,
                                 const std::vector<std::uint8_t>* skip, double focal) const {
   const auto& pts = cloud.points;

@@ -277,8 +277,7 @@ struct ReachPlannerNodeState {
       ObstacleScene check({}, params.planner.environment);
       check.set_occupancy(m.id(), m.resolution(), m.data());
     } catch (const InvalidInput& e) {
-      node.count("bad_inputs");
-      node.report_error(std::string("/afford/occupancy: ") + e.what() + "; keeping the last occupancy");
+      dds::reject_input(node, dds::ports::kOccupancy.topic, e.what(), "keeping the last occupancy");
       return;
     }
     std::lock_guard<std::mutex> lock(mutex);
@@ -293,8 +292,7 @@ struct ReachPlannerNodeState {
     const std::string why = joints.update(m.name(), m.position(), std::chrono::steady_clock::now());
     lock.unlock();
     if (!why.empty()) {
-      node.count("bad_inputs");
-      node.report_error(params.joint_states_topic + ": " + why + "; joint state ignored");
+      dds::reject_input(node, params.joint_states_topic, why, "joint state ignored");
       return;
     }
     node.count("joint_states");

@@ -1,9 +1,6 @@
 // afford_reachability: whole-body stability maps (build, inspect, cut, query) and the node that
 // scores fused hypotheses with them (whole-body paper III-B to III-D).
 #include <atomic>
-#include <cmath>
-#include <cstdio>
-#include <filesystem>
 #include <iostream>
 #include <thread>
 
@@ -12,71 +9,33 @@
 #include "afford/common/log.hpp"
 #include "afford/dds/cli.hpp"
 #include "afford/dds/shutdown.hpp"
-#include "afford/reachability/map_builder.hpp"
 #include "afford/reachability/map_render.hpp"
+#include "afford/reachability/map_tools.hpp"
 #include "afford/reachability/reachability_node.hpp"
 
 namespace ra = afford::reachability;
 
 namespace {
 
-// The humanoid's end effectors: tool link and support by name, so `--end-effector left_hand` is
-// enough for it. Other robots give --tip-link and --support.
-void apply_end_effector_defaults(ra::MapBuildParams& p, const std::string& tip, const std::string& support) {
-  struct Default {
-    const char *name, *tip, *support;
-  };
-  static const Default defaults[] = {{"left_hand", "l_hand_tcp", "both_feet"},
-                                     {"right_hand", "r_hand_tcp", "both_feet"},
-                                     {"left_foot", "l_sole", "right_foot"},
-                                     {"right_foot", "r_sole", "left_foot"}};
-  bool known = false;
-  for (const auto& d : defaults) {
-    if (p.end_effector == d.name) {
-      p.tip_link = d.tip;
-      p.support = d.support;
-      known = true;
+// Runs build-map, ending the build after the current round on Ctrl-C (the map is saved and can be
+// resumed). The watcher is joined however the build ends, an exception included.
+int build_map(const ra::MapFileJob& job) {
+  std::atomic<bool> stop{false}, done{false};
+  struct Watcher {
+    std::atomic<bool>& done;
+    std::thread thread;
+    ~Watcher() {
+      done = true;
+      thread.join();
     }
-  }
-  afford::require_input(
-      known || !tip.empty(),
-      "--end-effector '" + p.end_effector +
-          "' has no default tool link (the humanoid's are left_hand, right_hand, left_foot, "
-          "right_foot); give --tip-link LINK and --support");
-  if (!tip.empty()) p.tip_link = tip;
-  if (!support.empty()) p.support = support;
-}
-
-std::string duration(double seconds) {
-  char text[32];
-  if (seconds >= 60) {
-    std::snprintf(text, sizeof(text), "%dm%02ds", static_cast<int>(seconds / 60),
-                  static_cast<int>(seconds) % 60);
-  } else {
-    std::snprintf(text, sizeof(text), "%.0fs", seconds);
-  }
-  return text;
-}
-
-void print_info(const ra::StabilityMap& map, const std::string& path) {
-  const ra::MapHeader& h = map.header();
-  const std::size_t voxels = map.stability_cells().size() / h.orientation_count();
-  const double voxel_volume = std::pow(h.position_resolution, 3);
-  std::printf("%s\n  robot %s (hash %016llx), end effector %s (link %s), support %s\n", path.c_str(),
-              h.robot_name.c_str(), static_cast<unsigned long long>(h.robot_hash), h.end_effector.c_str(),
-              h.tip_link.c_str(), h.support.c_str());
-  std::printf("  resolution %.3f m, %.3f rad; cells %d x %d x %d positions x %d x %d x %d orientations\n",
-              h.position_resolution, h.orientation_resolution, h.position_cells[0], h.position_cells[1],
-              h.position_cells[2], h.orientation_cells[0], h.orientation_cells[1], h.orientation_cells[2]);
-  std::printf("  bounds [%.2f %.2f %.2f] .. [%.2f %.2f %.2f] m\n", h.min.x(), h.min.y(), h.min.z(),
-              h.max().x(), h.max().y(), h.max().z());
-  std::printf("  samples %llu, valid %llu (%.1f %%), seed %llu\n", static_cast<unsigned long long>(h.samples),
-              static_cast<unsigned long long>(h.valid_samples),
-              h.samples ? 100.0 * h.valid_samples / h.samples : 0.0, static_cast<unsigned long long>(h.seed));
-  std::printf(
-      "  coverage: %zu of %zu voxels reached (%.3f m^3 reachable volume), %zu of %zu cells (%.2f %%)\n",
-      map.filled_voxels(), voxels, map.filled_voxels() * voxel_volume, map.filled_cells(),
-      map.stability_cells().size(), 100.0 * map.filled_cells() / map.stability_cells().size());
+  } watcher{done, std::thread([&] {
+              while (!done && !stop) {
+                if (afford::dds::wait_for_shutdown(std::chrono::milliseconds(200))) stop = true;
+              }
+            })};
+  const ra::MapFileResult result = ra::build_map_file(job, &stop);
+  std::cout << ra::map_info(result.map, job.out_path);
+  return result.interrupted ? 130 : 0;
 }
 
 }  // namespace
@@ -125,9 +84,10 @@ int main(int argc, char** argv) {
   auto* build = app.add_subcommand("build-map",
                                    "sample whole-body configurations into a stability map file; an "
                                    "existing --out file is resumed or refined up to --samples");
-  ra::MapBuildParams map_params;
-  std::string robot_path, out_path, tip_link, support, map_config;
-  build->add_option("--robot", robot_path, "robot URDF (default: robots/afford_humanoid.urdf)");
+  ra::MapFileJob job;
+  ra::MapBuildParams& map_params = job.params;
+  std::string tip_link, support, map_config;
+  build->add_option("--robot", job.robot_path, "robot URDF (default: robots/afford_humanoid.urdf)");
   build
       ->add_option(
           "--end-effector", map_params.end_effector,
@@ -142,10 +102,10 @@ int main(int argc, char** argv) {
   build->add_option("--orientation-resolution", map_params.orientation_resolution,
                     "orientation bin [rad] (0.75)");
   build->add_option("--params", map_config, "YAML file of map parameters (pelvis sampling, stance, ...)");
-  build->add_option("--out", out_path, "map file to write")->required();
-  bool print_map_config = false, replace_stale = false;
+  build->add_option("--out", job.out_path, "map file to write")->required();
+  bool print_map_config = false;
   build->add_flag(
-      "--replace-stale", replace_stale,
+      "--replace-stale", job.replace_stale,
       "rebuild an existing --out map of another robot, end effector, tool link or support instead of "
       "refusing it");
   build->add_flag("--print-config", print_map_config, "print the map parameters as YAML and exit");
@@ -178,110 +138,29 @@ int main(int argc, char** argv) {
       app, common, "reachability", argc, argv,
       [&]() -> int {
         if (*build) {
-          if (robot_path.empty()) robot_path = afford::robot::default_robot_path();
-          if (!map_config.empty()) afford::config::load_yaml_file(map_config, map_params);
-          apply_end_effector_defaults(map_params, tip_link, support);
+          if (job.robot_path.empty()) job.robot_path = afford::robot::default_robot_path();
+          if (!map_config.empty()) afford::config::load_yaml_file(map_config, job.params);
+          ra::apply_end_effector_defaults(job.params, tip_link, support);
           if (print_map_config) {
-            std::cout << afford::config::to_yaml(map_params);
+            std::cout << afford::config::to_yaml(job.params);
             return 0;
           }
-          auto log = afford::log::get("reachability");
-          const auto model = afford::robot::RobotModel::from_urdf_file(robot_path);
-          ra::MapBuilder builder(model, map_params);
-          const int threads =
-              map_params.threads > 0 ? map_params.threads : int(std::thread::hardware_concurrency());
-          // Ctrl-C stops the build after the current round (the map is saved and can be resumed). The
-          // watcher is joined however the build ends, an exception included.
-          std::atomic<bool> stop{false}, done{false};
-          struct Watcher {
-            std::atomic<bool>& done;
-            std::thread thread;
-            ~Watcher() {
-              done = true;
-              thread.join();
-            }
-          } watcher{done, std::thread([&] {
-                      while (!done && !stop) {
-                        if (afford::dds::wait_for_shutdown(std::chrono::milliseconds(200))) stop = true;
-                      }
-                    })};
-          double last = -10.0;
-          const auto progress = [&](const ra::BuildProgress& p) {
-            if (p.seconds - last < 2.0 && p.samples < p.target) return;
-            last = p.seconds;
-            const double rate = p.seconds > 0 ? (p.samples) / p.seconds : 0.0;
-            const double pct = 100.0 * p.samples / std::max<std::uint64_t>(1, p.target);
-            const auto share = [&](std::uint64_t n) {
-              return 100.0 * n / std::max<std::uint64_t>(1, p.samples);
-            };
-            log->info(
-                "{}: {:.0f}% {}/{} samples, {} valid ({:.0f}%; rejected: ik {:.0f}%, collision {:.0f}%, "
-                "ground "
-                "{:.0f}%, unstable {:.0f}%), {:.0f} samples/s, ETA {}",
-                map_params.end_effector, pct, p.samples, p.target, p.valid, share(p.valid),
-                share(p.ik_failed), share(p.self_collision), share(p.ground), share(p.unstable), rate,
-                duration(rate > 0 ? (p.target - std::min(p.target, p.samples)) / rate : 0.0));
-          };
-          ra::StabilityMap map;
-          const auto start = std::chrono::steady_clock::now();
-          bool resume = std::filesystem::exists(out_path);
-          if (resume && replace_stale) {
-            try {
-              const auto existing = ra::StabilityMap::load(out_path);
-              ra::require_compatible(existing.header(), model->description_hash(), model->name(),
-                                     map_params.end_effector, out_path);
-              afford::require_input(existing.header().tip_link == map_params.tip_link &&
-                                        existing.header().support == map_params.support,
-                                    "map file '" + out_path + "' maps link '" + existing.header().tip_link +
-                                        "' on " + existing.header().support + ", not '" +
-                                        map_params.tip_link + "' on " + map_params.support);
-            } catch (const afford::InvalidInput& e) {
-              log->warn("{}; building it again", e.what());
-              resume = false;
-            }
-          }
-          if (resume) {
-            map = ra::StabilityMap::load(out_path);
-            ra::require_compatible(map.header(), model->description_hash(), model->name(),
-                                   map_params.end_effector, out_path);
-            log->info("{}: resuming {} at {} samples, up to {}", map_params.end_effector, out_path,
-                      map.header().samples, map_params.samples);
-            builder.extend(map, map_params.samples, progress, &stop);
-          } else {
-            log->info("{}: building {} (link {}, support {}) from {} with {} samples on {} threads, seed {}",
-                      map_params.end_effector, out_path, map_params.tip_link, map_params.support, robot_path,
-                      map_params.samples, threads, map_params.seed);
-            map = builder.build(progress, &stop);
-          }
-          const bool interrupted = stop.load();
-          if (const auto dir = std::filesystem::path(out_path).parent_path(); !dir.empty())
-            std::filesystem::create_directories(dir);
-          map.save(out_path);
-          const double seconds =
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-          log->info("{}: wrote {} ({} samples, {} valid) in {}{}", map_params.end_effector, out_path,
-                    map.header().samples, map.header().valid_samples, duration(seconds),
-                    interrupted ? "; interrupted: run the same command again to resume" : "");
-          print_info(map, out_path);
-          return interrupted ? 130 : 0;
+          return build_map(job);
         }
         if (*info) {
-          print_info(ra::StabilityMap::load(info_path), info_path);
+          std::cout << ra::map_info(ra::StabilityMap::load(info_path), info_path);
           return 0;
         }
         if (*slice) {
           const auto map = ra::StabilityMap::load(slice_path);
           afford::require_input(axis.size() == 1, "--axis must be x, y or z, got '" + axis + "'");
           ra::write_slice_png(map, {axis[0], at, pixels}, nullptr, png_path);
-          std::printf("%s\n", png_path.c_str());
+          std::cout << png_path << "\n";
           return 0;
         }
         if (*query) {
-          const auto map = ra::StabilityMap::load(query_path);
-          const Eigen::Vector3d p(pose[0], pose[1], pose[2]);
-          const Eigen::Matrix3d R = ra::rotation_from_rpy(pose[3], pose[4], pose[5]);
-          std::printf("stability %.4f  manipulability %.5f  projected (eq. 11) %.4f  best in voxel %.4f\n",
-                      map.stability(p, R), map.manipulability(p, R), map.projected(p), map.voxel_best(p));
+          std::cout << ra::query_map(ra::StabilityMap::load(query_path), {pose[0], pose[1], pose[2]},
+                                     {pose[3], pose[4], pose[5]});
           return 0;
         }
         if (!base_pose.empty()) node_params.base_pose = base_pose;

@@ -3,75 +3,23 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <limits>
 #include <sstream>
 
+#include <fmt/format.h>
+
+#include "afford/common/binary_file.hpp"
 #include "afford/common/error.hpp"
-#include "afford/common/hash.hpp"
 #include "afford/robot/robot_model.hpp"
 
 namespace afford::reachability {
 namespace {
 
-constexpr char kMagic[8] = {'A', 'F', 'F', 'O', 'R', 'D', 'S', 'M'};
+constexpr binary::Format kFormat{{'A', 'F', 'F', 'O', 'R', 'D', 'S', 'M'},
+                                 MapHeader::kVersion,
+                                 "an afford stability map",
+                                 "rebuild it: afford_reachability build-map --replace-stale"};
 constexpr double kPi = M_PI;
-
-// Little-endian fields, one after another (x86 and arm64 are little-endian; a big-endian host
-// would need byte swaps here and nowhere else).
-class Writer {
- public:
-  template <class T>
-  void put(const T& value) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    const auto* p = reinterpret_cast<const char*>(&value);
-    bytes.insert(bytes.end(), p, p + sizeof(T));
-  }
-  void put_string(const std::string& s) {
-    put(static_cast<std::uint32_t>(s.size()));
-    bytes.insert(bytes.end(), s.begin(), s.end());
-  }
-  std::vector<char> bytes;
-};
-
-class Reader {
- public:
-  Reader(const std::vector<char>& bytes, std::string path) : bytes_(bytes), path_(std::move(path)) {}
-  template <class T>
-  T get(const char* field) {
-    T value;
-    need(sizeof(T), field);
-    std::memcpy(&value, bytes_.data() + offset_, sizeof(T));
-    offset_ += sizeof(T);
-    return value;
-  }
-  std::string get_string(const char* field) {
-    const auto size = get<std::uint32_t>(field);
-    require_input(size <= 4096, "map file '" + path_ + "': field '" + field + "' has an implausible length " +
-                                    std::to_string(size) + " (corrupted file?)");
-    need(size, field);
-    std::string s(bytes_.data() + offset_, size);
-    offset_ += size;
-    return s;
-  }
-  const char* take(std::size_t size, const char* field) {
-    need(size, field);
-    const char* p = bytes_.data() + offset_;
-    offset_ += size;
-    return p;
-  }
-  std::size_t offset() const { return offset_; }
-
- private:
-  void need(std::size_t size, const char* field) const {
-    require_input(offset_ + size <= bytes_.size(),
-                  "map file '" + path_ + "' is truncated: it ends in field '" + field + "' at byte " +
-                      std::to_string(bytes_.size()) + " (needs " + std::to_string(offset_ + size) + ")");
-  }
-  const std::vector<char>& bytes_;
-  std::string path_;
-  std::size_t offset_ = 0;
-};
 
 int bins(double range, double resolution) {
   return std::max(1, static_cast<int>(std::ceil(range / resolution - 1e-9)));
@@ -276,9 +224,7 @@ std::uint8_t StabilityMap::quantize(double value01) {
 }
 
 void StabilityMap::save(const std::string& path) const {
-  Writer w;
-  w.bytes.insert(w.bytes.end(), kMagic, kMagic + 8);
-  w.put(MapHeader::kVersion);
+  binary::Writer w;
   const MapHeader& h = header_;
   w.put_string(h.robot_name);
   w.put(h.robot_hash);
@@ -294,50 +240,29 @@ void StabilityMap::save(const std::string& path) const {
   w.put(h.samples);
   w.put(h.valid_samples);
   w.put(h.manipulability_scale);
-  w.bytes.insert(w.bytes.end(), stability_.begin(), stability_.end());
-  w.bytes.insert(w.bytes.end(), manipulability_.begin(), manipulability_.end());
-  const std::uint64_t checksum = afford::fnv1a64(w.bytes.data(), w.bytes.size());
-  w.put(checksum);
-  // Write next to the target, then rename: a reader never sees half a map.
-  const std::string partial = path + ".partial";
-  {
-    std::ofstream out(partial, std::ios::binary | std::ios::trunc);
-    require_input(out.good(), "cannot write map file '" + partial + "'");
-    out.write(w.bytes.data(), static_cast<std::streamsize>(w.bytes.size()));
-    require_input(out.good(), "writing map file '" + partial + "' failed (disk full?)");
-  }
-  require_input(std::rename(partial.c_str(), path.c_str()) == 0,
-                "cannot rename '" + partial + "' to '" + path + "'");
+  w.put_bytes(stability_.data(), stability_.size());
+  w.put_bytes(manipulability_.data(), manipulability_.size());
+  binary::write_file(path, kFormat, w.bytes());
 }
 
 StabilityMap StabilityMap::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  require_input(in.good(), "cannot open map file '" + path + "'");
-  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  const std::string where = "map file '" + path + "'";
-  require_input(bytes.size() >= 8 && std::memcmp(bytes.data(), kMagic, 8) == 0,
-                where + " is not an afford stability map (no AFFORDSM magic)");
-  Reader r(bytes, path);
-  r.take(8, "magic");
-  const auto version = r.get<std::uint32_t>("version");
-  require_input(version == MapHeader::kVersion,
-                where + " has format version " + std::to_string(version) + "; this build reads version " +
-                    std::to_string(MapHeader::kVersion) + " (rebuild the map)");
+  const std::string bytes = binary::read_file(path, kFormat);
+  binary::Reader r(bytes, path);
   MapHeader h;
-  h.robot_name = r.get_string("robot_name");
+  h.robot_name = r.string("robot_name");
   h.robot_hash = r.get<std::uint64_t>("robot_hash");
-  h.end_effector = r.get_string("end_effector");
-  h.tip_link = r.get_string("tip_link");
-  h.support = r.get_string("support");
-  h.position_resolution = r.get<double>("position_resolution");
-  h.orientation_resolution = r.get<double>("orientation_resolution");
-  for (int i = 0; i < 3; ++i) h.min[i] = r.get<double>("min");
+  h.end_effector = r.string("end_effector");
+  h.tip_link = r.string("tip_link");
+  h.support = r.string("support");
+  h.position_resolution = r.number("position_resolution");
+  h.orientation_resolution = r.number("orientation_resolution");
+  for (int i = 0; i < 3; ++i) h.min[i] = r.number("min");
   for (int i = 0; i < 3; ++i) h.position_cells[i] = r.get<std::int32_t>("position_cells");
   for (int i = 0; i < 3; ++i) h.orientation_cells[i] = r.get<std::int32_t>("orientation_cells");
   h.seed = r.get<std::uint64_t>("seed");
   h.samples = r.get<std::uint64_t>("samples");
   h.valid_samples = r.get<std::uint64_t>("valid_samples");
-  h.manipulability_scale = r.get<double>("manipulability_scale");
+  h.manipulability_scale = r.number("manipulability_scale");
   // The cells the header claims must be in the file before they are allocated: a corrupt header
   // claiming billions of cells made the constructor allocate them (found by fuzz_stability_map).
   {
@@ -350,30 +275,22 @@ StabilityMap StabilityMap::load(const std::string& path) {
           overflow || claimed > std::numeric_limits<std::uint64_t>::max() / static_cast<std::uint64_t>(n);
       if (!overflow) claimed *= static_cast<std::uint64_t>(n);
     }
-    const std::uint64_t left = bytes.size() - r.offset();
-    require_input(!overflow && claimed <= left / 2,
-                  where + ": its header claims " +
-                      (overflow ? std::string("more than 2^64") : std::to_string(claimed)) + " cells, but " +
-                      std::to_string(left) + " bytes follow it (truncated or corrupted)");
+    if (overflow || claimed > r.remaining() / 2) {
+      r.fail(fmt::format("its header claims {} cells, but {} bytes follow it (truncated or corrupted)",
+                         overflow ? std::string("more than 2^64") : std::to_string(claimed), r.remaining()));
+    }
   }
   StabilityMap map = [&] {
     try {
       return StabilityMap(h);
     } catch (const InvalidInput& e) {
-      throw InvalidInput(where + ": inconsistent header: " + e.what());
+      r.fail(std::string("inconsistent header: ") + e.what());
     }
   }();
   const std::size_t cells = map.header_.cell_count();
-  const char* stability = r.take(cells, "stability cells");
-  const char* manipulability = r.take(cells, "manipulability cells");
-  const std::size_t payload = r.offset();
-  const auto stored = r.get<std::uint64_t>("checksum");
-  require_input(r.offset() == bytes.size(), where + " has " + std::to_string(bytes.size() - r.offset()) +
-                                                " unexpected bytes after the checksum");
-  require_input(afford::fnv1a64(bytes.data(), payload) == stored,
-                where + " is corrupted: its checksum does not match its contents");
-  std::memcpy(map.stability_.data(), stability, cells);
-  std::memcpy(map.manipulability_.data(), manipulability, cells);
+  std::memcpy(map.stability_.data(), r.take(cells, "stability cells"), cells);
+  std::memcpy(map.manipulability_.data(), r.take(cells, "manipulability cells"), cells);
+  r.expect_end("the manipulability cells");
   map.update_voxel_best();
   return map;
 }

@@ -8,6 +8,7 @@
 #include "afford/common/error.hpp"
 #include "afford/common/geometry.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/input.hpp"
 #include "afford/robot/joint_state.hpp"
 #include "afford/robot/robot_model.hpp"
 #include "sensor_msgs/msg/JointStatePubSubTypes.h"
@@ -76,8 +77,7 @@ struct RobotStateNodeState {
     std::lock_guard<std::mutex> lock(mutex);
     const std::string why = joints.update(m.name(), m.position(), std::chrono::steady_clock::now());
     if (!why.empty()) {
-      node.count("bad_inputs");
-      node.report_error(params.joint_states_topic + ": " + why + "; joint state ignored");
+      dds::reject_input(node, params.joint_states_topic, why, "joint state ignored");
       return;
     }
     node.count("joint_states");

@@ -40,7 +40,7 @@ void write_png(const cv::Mat& image, const std::string& path) {
 }
 
 CameraView::CameraView(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC, double scale, Panel panel)
-    : k_(fit_pinhole(cloud_C)),
+    : k_(cloud::fit_intrinsics(cloud_C)),
       s_(std::max(1.0, scale)),
       X_WC_(X_WC),
       X_CW_(X_WC.inverse()),

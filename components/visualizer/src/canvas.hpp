@@ -40,12 +40,12 @@ class CameraView {
   bool project(const Eigen::Vector3d& p_W, cv::Point& pixel) const;
   Panel& panel() { return panel_; }
   double scale() const { return s_; }
-  const Pinhole& intrinsics() const { return k_; }
+  const domain::CameraIntrinsics& intrinsics() const { return k_; }
   // The camera's viewing direction in the world (its z axis).
   Eigen::Vector3d forward_W() const { return X_WC_.rotation_matrix().col(2); }
 
  private:
-  Pinhole k_;
+  domain::CameraIntrinsics k_;
   double s_ = 1.0;
   geometry::Pose3 X_WC_, X_CW_;
   Panel panel_;

@@ -119,34 +119,6 @@ void certainty_colour(double c, double& r, double& g, double& b) {
   r = 1.0 - c, g = c, b = 0.0;
 }
 
-Pinhole fit_pinhole(const cloud::Cloud& c) {
-  const int w = int(c.points.width), h = int(c.points.height);
-  if (h <= 1)
-    throw InvalidInput("the cloud is not organized (height " + std::to_string(h) + "): cannot project");
-  double su[5] = {0}, sv[5] = {0};  // n, sum a, sum a^2, sum pixel, sum a * pixel
-  for (int v = 0; v < h; v += 2) {
-    for (int u = 0; u < w; u += 2) {
-      const auto& p = c.points[std::size_t(v) * w + u];
-      if (!std::isfinite(p.z) || p.z <= 0) continue;
-      const double a = p.x / p.z, b = p.y / p.z;
-      su[0] += 1, su[1] += a, su[2] += a * a, su[3] += u, su[4] += a * u;
-      sv[0] += 1, sv[1] += b, sv[2] += b * b, sv[3] += v, sv[4] += b * v;
-    }
-  }
-  Pinhole k;
-  auto solve = [](const double* s, double& f, double& c0) {
-    const double det = s[0] * s[2] - s[1] * s[1];
-    if (s[0] < 100 || std::abs(det) < 1e-12 * s[0] * s[0]) return false;
-    f = (s[0] * s[4] - s[1] * s[3]) / det;
-    c0 = (s[3] - f * s[1]) / s[0];
-    return std::isfinite(f) && f > 0;
-  };
-  if (!solve(su, k.fx, k.cx) || !solve(sv, k.fy, k.cy)) {
-    throw InvalidInput("too few valid points spread over the image to fit the camera's intrinsics");
-  }
-  return k;
-}
-
 namespace {
 
 // The panels: one of everything, or one per label (those asked for, else those present), each

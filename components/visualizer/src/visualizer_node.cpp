@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "afford/common/error.hpp"
+#include "afford/dds/input.hpp"
 #include "afford/dds/ports.hpp"
 #include "afford/visualizer/markers.hpp"
 #include "afford_msgs/msg/AffordanceArrayPubSubTypes.h"
@@ -28,8 +29,7 @@ struct VisualizerNodeState {
     try {
       to_markers(from_msg(m), params, m.header(), message);
     } catch (const InvalidInput& e) {
-      node.count("bad_inputs");
-      node.report_error(std::string(dds::ports::kAffordances.topic) + ": " + e.what() + "; message skipped");
+      dds::reject_input(node, dds::ports::kAffordances.topic, e.what(), "message skipped");
       return;
     }
     markers.write(message);

@@ -560,12 +560,12 @@ TEST(Snapshot, CorruptTruncatedOrForeignFilesAreRefusedNamingWhy) {
   std::string other = bytes;
   other[8] = 9;  // version 9
   write(other);
-  EXPECT_NE(error_of(load).find("snapshot version 9"), std::string::npos);
+  EXPECT_NE(error_of(load).find("version 9"), std::string::npos);
   write("{\"hypotheses\": []}");
   EXPECT_NE(error_of(load).find("not a fusion snapshot"), std::string::npos);
   EXPECT_NE(error_of(load).find(path), std::string::npos);  // every message names the file
   std::filesystem::remove(path);
-  EXPECT_NE(error_of(load).find("no such snapshot file"), std::string::npos);
+  EXPECT_NE(error_of(load).find("cannot open"), std::string::npos);
 }
 
 // The fusion paper's Table I on surface patches, with a closed-form case for each heuristic: the

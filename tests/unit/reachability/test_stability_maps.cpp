@@ -12,7 +12,9 @@
 #include <optional>
 #include <thread>
 
+#include "afford/common/binary_file.hpp"
 #include "afford/common/error.hpp"
+#include "afford/common/hash.hpp"
 #include "afford/reachability/map_builder.hpp"
 #include "afford/reachability/map_render.hpp"
 #include "afford/reachability/reachable.hpp"
@@ -226,6 +228,10 @@ TEST(StabilityMaps, FileRoundTripAndRefusals) {
     ASSERT_NE(at, huge.end());
     const std::int32_t big[3] = {100000, 100000, 100000};
     std::memcpy(&*at, big, sizeof big);
+    // With a matching checksum, as a hand-made or maliciously crafted file would have.
+    const std::uint64_t sum = afford::fnv1a64(huge.data() + afford::binary::kHeaderBytes,
+                                              huge.size() - afford::binary::kHeaderBytes);
+    std::memcpy(huge.data() + 24, &sum, sizeof sum);
     write(bad, huge);
     EXPECT_NE(error_of_load(bad).find("cells, but"), std::string::npos) << error_of_load(bad);
   }

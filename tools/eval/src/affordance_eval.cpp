@@ -13,7 +13,7 @@
 //
 // mOSD: frames are processed in the camera frame, up from the table (perception's choose_up).
 // A pose is on the region whose labelled pixel, within 3 px of its projection, has a depth within
-// 2 cm of the pose's; intrinsics are fitted to the organized cloud (visualizer::fit_pinhole).
+// 2 cm of the pose's; intrinsics are fitted to the organized cloud (cloud::fit_intrinsics).
 #include "affordance_eval.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -27,6 +27,7 @@
 #include <set>
 
 #include "afford/affordance_hierarchy/extraction.hpp"
+#include "afford/common/cloud_intrinsics.hpp"
 #include "afford/common/error.hpp"
 #include "afford/common/log.hpp"
 #include "afford/common/point_cloud.hpp"
@@ -315,9 +316,9 @@ MosdAffordanceScores score_affordances_mosd(const std::vector<std::string>& file
     scores.milliseconds.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
     ++scores.frames;
-    visualizer::Pinhole projection;
+    domain::CameraIntrinsics projection;
     try {
-      projection = visualizer::fit_pinhole(cloud);
+      projection = cloud::fit_intrinsics(cloud);
     } catch (const InvalidInput& e) {
       log->error("{}: {}; frame skipped", name, e.what());
       continue;

@@ -9,11 +9,13 @@
 #include "afford/affordance_hierarchy/extraction.hpp"
 #include "afford/affordance_hierarchy/hierarchy.hpp"
 #include "afford/common/error.hpp"
+#include "afford/common/log.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/perception/occupancy.hpp"
 #include "afford/perception/pipeline.hpp"
 #include "afford/reach_planner/planner_messages.hpp"
 #include "afford/reachability/map_builder.hpp"
+#include "afford/reachability/map_tools.hpp"
 #include "afford/reachability/stability_map.hpp"
 #include "afford/scene_source/source.hpp"
 
@@ -67,16 +69,24 @@ std::vector<reachability::EndEffectorMap> hand_maps(const std::string& directory
     const std::string path = directory + "/" + hand + ".map";
     std::shared_ptr<reachability::StabilityMap> map;
     if (std::filesystem::exists(path)) {
-      map = std::make_shared<reachability::StabilityMap>(reachability::StabilityMap::load(path));
-      reachability::require_compatible(map->header(), model->description_hash(), model->name(), hand, path);
-    } else {
+      try {
+        map = std::make_shared<reachability::StabilityMap>(reachability::StabilityMap::load(path));
+        reachability::require_compatible(map->header(), model->description_hash(), model->name(), hand, path);
+      } catch (const InvalidInput& e) {
+        // A cache of maps (build_missing) rebuilds one it cannot use: of an older format, say.
+        if (!build_missing) throw;
+        log::get("pipeline")->warn("{}; building it again", e.what());
+        map.reset();
+      }
+    }
+    if (!map) {
       require_input(build_missing,
                     path +
                         ": no stability map; build it with `afford_reachability build-map --end-effector " +
                         hand + " --out " + path + "` (or run ./launch_scripts/run.sh once)");
       reachability::MapBuildParams p;
       p.end_effector = hand;
-      p.tip_link = std::string(hand) == "left_hand" ? "l_hand_tcp" : "r_hand_tcp";
+      reachability::apply_end_effector_defaults(p, "", "");
       std::filesystem::create_directories(directory);
       map = std::make_shared<reachability::StabilityMap>(reachability::MapBuilder(model, p).build());
       map->save(path);  // a .partial file renamed: a parallel reader sees all or nothing

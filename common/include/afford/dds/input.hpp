@@ -19,6 +19,11 @@
 
 namespace afford::dds {
 
+// What a node does with an input it cannot use: counts `counter` ("bad_inputs", or
+// "frames_rejected" for a whole frame) and names "<topic>: <why>; <instead>" in last_error.
+void reject_input(Node& node, const std::string& topic, const std::string& why, const std::string& instead,
+                  const std::string& counter = "bad_inputs");
+
 // The pose, or nullopt after counting and reporting "<topic>: <why>; <instead>".
 std::optional<geometry::Pose3> decode_pose(Node& node, const geometry_msgs::msg::Pose& pose,
                                            const std::string& topic, const std::string& instead);
@@ -43,8 +48,7 @@ std::size_t for_each_decoded(Node& node, const std::string& topic, const Items& 
       use(item);
     } catch (const InvalidInput& e) {
       ++skipped;
-      node.count("bad_inputs");
-      node.report_error(topic + ": " + e.what() + "; " + instead);
+      reject_input(node, topic, e.what(), instead);
     }
   }
   return skipped;

@@ -15,11 +15,11 @@
 //   out /afford/status           afford_msgs/msg/ComponentStatus   status: counters tasks,
 //       requests_sent, requests_resent, tasks_succeeded, tasks_failed, bad_inputs
 //
-// A task waits up to task_timeout for a hypothesis that fits (fusion and reachability may still
-// be warming up); a plan that fails (IK, planning, timeout) makes it try the next best hypothesis,
-// up to max_attempts. A request the reach planner does not answer within its budget + 10 s (it
-// died, or was not yet there) is sent again, three times at most, so an accepted task survives a
-// planner restart.
+// What becomes of a task is the TaskTracker's (task_tracker.hpp): it waits up to task_timeout for
+// a hypothesis that fits (fusion and reachability may still be warming up); a plan that fails
+// (IK, planning, timeout) makes it try the next best hypothesis, up to max_attempts; a request the
+// reach planner does not answer within its budget + 10 s (it died, or was not yet there) is sent
+// again, three times at most, so an accepted task survives a planner restart.
 #pragma once
 
 #include <cstdint>
@@ -31,7 +31,7 @@
 #include "afford/common/tf_buffer.hpp"
 #include "afford/dds/node.hpp"
 #include "afford/dds/worker.hpp"
-#include "afford/execution_planning/selection.hpp"
+#include "afford/execution_planning/task_tracker.hpp"
 
 namespace afford::execution_planning {
 
@@ -66,16 +66,6 @@ struct ExecutionPlanningNodeParams {
       "the hierarchy's YAML files of user affordances: their labels are known too");
     v("selection", selection, "");
   }
-};
-
-// What became of one task, for logs and summaries.
-struct TaskOutcome {
-  std::string request_id;
-  bool success = false;
-  std::uint8_t status = 0;  // ReachPlan's status code
-  std::string reason;
-  Selection selection;  // the last selected hypothesis (status says whether there was one)
-  int attempts = 0;
 };
 
 struct ExecutionPlanningNodeState;

@@ -1,16 +1,16 @@
 // Fusion's state on disk, so fused hypotheses survive a restart of the fusion component.
 //
-// A snapshot file is binary, little-endian:
-//   "AFFSNAP\0"  u32 version (1)  u32 0  u64 payload bytes  u64 FNV-1a-64 of the payload
-//   payload: u64 next_id, f64 saved_at (Unix time [s]), u64 count, then per hypothesis
+// A snapshot is an afford binary file (afford/common/binary_file.hpp: header, checksum,
+// write-then-rename) with magic "AFFSNAP\0" and the payload, little-endian:
+//   u64 next_id, f64 saved_at (Unix time [s]), u64 count, then per hypothesis
 //     u64 id; mean t xyz, q xyzw (7 f64); covariance (36 f64, row-major, tangent [rotation;
 //     translation] as PoseUkf); u32 n, n end-effector poses in the action frame (7 f64 each);
 //     u32 n, n primitive ids (u32); u32 n, n beliefs (u32 length + label bytes, u8 source,
 //     f64 certainty, f64 existence p_E, u32 observation_count, u32 streams); first_seen,
-//     last_seen, last_update (f64).
-// Written to "<file>.partial" and renamed, so a reader (or a crash mid-write) never sees half a
-// file. Every read checks the magic, the version, the size and the checksum, then every value
-// (finite numbers, unit quaternions, a symmetric covariance, counts that fit the bytes left).
+//     last_seen, last_update (f64); u32 n, n samples (f64 certainty, one pose per end effector);
+//     spread (9 f64, row-major), extent (3 f64).
+// Every read checks the container, then every value (finite numbers, unit quaternions, a
+// symmetric covariance, counts that fit the bytes left).
 #pragma once
 
 #include <cstdint>

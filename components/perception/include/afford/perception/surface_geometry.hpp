@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "afford/common/cloud_intrinsics.hpp"
 #include "afford/common/point_cloud.hpp"
 #include "afford/perception/depth_model.hpp"
 
@@ -99,12 +100,8 @@ class SurfaceEstimator {
   DepthModel model_;
 };
 
-// Focal length [px] of an organized cloud, from the spacing of horizontally neighbouring points
-// at equal depth (median over a sample of rows). 0 when the cloud shows too little.
-double estimate_focal_length(const cloud::Cloud& cloud);
-// A Kinect v1's focal length at 640x480, taken when a cloud shows too little to tell its own.
-constexpr double kFallbackFocalLength = 525.0;
-// `configured` when positive, else the estimate, else kFallbackFocalLength [px].
-double focal_length_of(const cloud::Cloud& cloud, double configured = 0.0);
+// The camera's focal length: afford/common/cloud_intrinsics.hpp.
+using cloud::estimate_focal_length;
+using cloud::focal_length_of;
 
 }  // namespace afford::perception

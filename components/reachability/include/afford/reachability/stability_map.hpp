@@ -24,7 +24,7 @@
 namespace afford::reachability {
 
 struct MapHeader {
-  static constexpr std::uint32_t kVersion = 1;
+  static constexpr std::uint32_t kVersion = 2;  // 2: the common binary-file container
   std::string robot_name;
   std::uint64_t robot_hash = 0;                   // RobotModel::description_hash()
   std::string end_effector;                       // e.g. left_hand
@@ -92,9 +92,9 @@ class StabilityMap {
   // map gives lowest > highest.
   std::pair<double, double> reached_heights() const;
 
-  // Writes the versioned binary file: magic "AFFORDSM", version, header, stability cells,
-  // manipulability cells, FNV-1a 64 checksum of all that. Throws InvalidInput when the file
-  // cannot be written.
+  // Writes an afford binary file (afford/common/binary_file.hpp: magic "AFFORDSM", version,
+  // checksum) whose payload is the header, the stability cells and the manipulability cells.
+  // Throws InvalidInput when the file cannot be written.
   void save(const std::string& path) const;
   // Throws InvalidInput naming the file and what is wrong: not a map, another version, truncated,
   // corrupted (checksum), or inconsistent header fields.

@@ -8,6 +8,7 @@
 
 #include "afford/common/cloud_message.hpp"
 #include "afford/common/geometry.hpp"
+#include "afford/domain/camera_intrinsics.hpp"
 
 namespace afford::scene_source {
 
@@ -32,19 +33,6 @@ struct Frame {
 };
 
 // Pinhole intrinsics of an organized depth image [px].
-struct Intrinsics {
-  double fx = 525.0;
-  double fy = 525.0;
-  double cx = 319.5;
-  double cy = 239.5;
-
-  template <class Visitor>
-  void visit(Visitor& v) {
-    v("fx", fx, "focal length x [px]");
-    v("fy", fy, "focal length y [px]");
-    v("cx", cx, "principal point x [px]");
-    v("cy", cy, "principal point y [px]");
-  }
-};
+using Intrinsics = domain::CameraIntrinsics;
 
 }  // namespace afford::scene_source

@@ -41,9 +41,9 @@ struct PlanPicture {
 // Where a picture's parts are, in PNG pixels, for whoever reads the picture back.
 struct PictureLayout {
   int title_height = 0;
-  int camera_x = 0, camera_y = 0;  // the camera view's top-left corner ...
-  double camera_scale = 1.0;       // ... and PNG pixels per cloud pixel
-  Pinhole intrinsics;              // of the cloud, as fitted
+  int camera_x = 0, camera_y = 0;       // the camera view's top-left corner ...
+  double camera_scale = 1.0;            // ... and PNG pixels per cloud pixel
+  domain::CameraIntrinsics intrinsics;  // of the cloud, as fitted
   int overhead_x = 0, overhead_y = 0, overhead_width = 0, overhead_height = 0;  // 0 when absent
   double overhead_metres_per_pixel = 0.0;
   Eigen::Vector2d overhead_centre_W = Eigen::Vector2d::Zero();     // world x, y at the panel's centre

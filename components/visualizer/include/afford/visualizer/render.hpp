@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "afford/common/cloud_intrinsics.hpp"
 #include "afford/common/geometry.hpp"
 
 namespace afford::cloud {
@@ -77,12 +78,5 @@ void certainty_colour(double certainty, double& r, double& g, double& b);
 std::size_t render_png(const cloud::Cloud& cloud_C, const geometry::Pose3& X_WC,
                        const std::vector<DrawnAffordance>& affordances, const RenderParams& params,
                        const std::string& path, const std::vector<DrawnPath>& paths = {});
-
-// Pinhole intrinsics fitted to an organized cloud by least squares (u = fx x / z + cx, ...).
-struct Pinhole {
-  double fx = 525, fy = 525, cx = 319.5, cy = 239.5;
-};
-// Throws InvalidInput when the cloud has too few valid points.
-Pinhole fit_pinhole(const cloud::Cloud& cloud);
 
 }  // namespace afford::visualizer
