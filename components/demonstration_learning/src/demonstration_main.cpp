@@ -1,17 +1,14 @@
 // afford_demonstration_learning: shared grasp affordances learned from demonstration
 // (demonstration paper): train a model from demonstration files, record demonstrations from DDS,
 // and the node that proposes grasps for novel objects on /afford/learned_grasps.
-#include <cstdio>
 #include <iostream>
 
-#include <fstream>
 #include "afford/common/config.hpp"
 #include "afford/common/error.hpp"
 #include "afford/common/log.hpp"
 #include "afford/dds/cli.hpp"
-
 #include "afford/demonstration_learning/demonstration_node.hpp"
-#include "afford/demonstration_learning/synthetic.hpp"
+#include "afford/demonstration_learning/model_tools.hpp"
 
 namespace dl = afford::demonstration_learning;
 
@@ -89,41 +86,11 @@ int main(int argc, char** argv) {
             std::cout << afford::config::to_yaml(model_params);
             return 0;
           }
-          std::vector<dl::Demonstration> data;
-          for (const auto& file : demonstration_files) {
-            std::vector<dl::LineError> errors;
-            const auto read = dl::read_demonstrations(file, errors);
-            for (const auto& e : errors) log->warn("{}", e.message);
-            log->info("{}: {} demonstrations ({} lines skipped)", file, read.size(), errors.size());
-            data.insert(data.end(), read.begin(), read.end());
-          }
-          int last = -1;
-          const auto model = dl::Model::train(data, model_params, [&](const dl::TrainingProgress& p) {
-            const int pct = 100 * p.sweep / p.sweeps;
-            if (pct / 10 != last / 10 || p.sweep == p.sweeps) {
-              last = pct;
-              log->info("chain {}/{}: sweep {}/{} ({}%), {} affordances in use, sum log p {:.1f}",
-                        p.chain + 1, p.chains, p.sweep, p.sweeps, pct, p.used_affordances, p.log_likelihood);
-            }
-          });
-          model.save(model_out);
-          int used = 0;
-          for (const auto& a : model.samples().back().affordances) used += a.count > 0;
-          log->info(
-              "wrote {}: {} objects, {} demonstrations, {} of {} affordances in use, {} samples (chain {})",
-              model_out, model.objects().size(), data.size(), used, model_params.affordances,
-              model.samples().size(), model.chain() + 1);
+          dl::train_model_files(demonstration_files, model_params, model_out);
           return 0;
         }
         if (*synthesize) {
-          const auto world = dl::make_world({}, synthesize_seed);
-          std::ofstream out(synthesize_out);
-          afford::require_input(out.good(), "cannot write '" + synthesize_out + "'");
-          out << "# object_id b00 b01 b10 b11 cx cy cz px py pz qx qy qz qw  (synthetic grasping world, seed "
-              << synthesize_seed << ")\n";
-          for (const auto& d : world.train) out << dl::format_demonstration(d) << "\n";
-          afford::require_input(out.good(), "writing '" + synthesize_out + "' failed");
-          log->info("wrote {} demonstrations of {} objects to {}", world.train.size(), 18, synthesize_out);
+          dl::write_synthetic_demonstrations(synthesize_out, synthesize_seed);
           return 0;
         }
         if (*record) {

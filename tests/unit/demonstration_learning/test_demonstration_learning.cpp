@@ -11,6 +11,7 @@
 #include <set>
 
 #include "afford/common/error.hpp"
+#include "afford/demonstration_learning/model_tools.hpp"
 #include "afford/demonstration_learning/synthetic.hpp"
 #include "test_support.hpp"
 
@@ -237,6 +238,38 @@ TEST(GraspModel, TrainingIsReproducibleAndModelFilesRoundTrip) {
   p.blob_dof = 2.0;
   EXPECT_THROW(dl::Model::train(world.train, p), afford::InvalidInput);
   EXPECT_THROW(dl::Model::train({world.train[0]}, dl::ModelParams{}), afford::InvalidInput);
+}
+
+// The executable's `synthesize` then `train`: the file written holds the synthetic world's
+// training demonstrations exactly, and the model trained from it is the one trained in memory.
+TEST(ModelTools, SynthesizedDemonstrationsTrainTheSameModelAsInMemory) {
+  const std::string demos = ::testing::TempDir() + "/afford_synthetic_demos.txt";
+  const std::string model_path = ::testing::TempDir() + "/afford_tools_model.json";
+  const dl::SyntheticWorld world = dl::make_world({}, 3);
+  EXPECT_EQ(dl::write_synthetic_demonstrations(demos, 3), world.train.size());
+  std::vector<dl::LineError> errors;
+  const auto read = dl::read_demonstrations(demos, errors);
+  EXPECT_TRUE(errors.empty());
+  ASSERT_EQ(read.size(), world.train.size());
+  // 17 significant digits read back exactly; the reader renormalizes the hand's quaternion (a
+  // few ulp).
+  for (std::size_t i = 0; i < read.size(); ++i) {
+    EXPECT_EQ(read[i].object_id, world.train[i].object_id) << "line " << i + 2;
+    EXPECT_EQ(read[i].blob, world.train[i].blob) << "line " << i + 2;
+    EXPECT_EQ(read[i].hand_position, world.train[i].hand_position) << "line " << i + 2;
+    EXPECT_LT(read[i].hand_orientation.angularDistance(world.train[i].hand_orientation), 1e-12)
+        << "line " << i + 2;
+  }
+  dl::ModelParams p;
+  p.burn_in = 20;
+  p.chains = 1;
+  const dl::Model trained = dl::train_model_files({demos}, p, model_path);
+  const dl::Model loaded = dl::Model::load(model_path);
+  EXPECT_EQ(loaded.objects(), trained.objects());
+  EXPECT_EQ(trained.samples().back().assignment,
+            dl::Model::train(world.train, p).samples().back().assignment);
+  EXPECT_THROW(dl::train_model_files({demos + ".missing"}, p, model_path), afford::InvalidInput);
+  EXPECT_THROW(dl::write_synthetic_demonstrations("/nonexistent/dir/demos.txt", 1), afford::InvalidInput);
 }
 
 TEST(GraspModel, AdjustedRandIndex) {

@@ -7,6 +7,7 @@
 #include <cstring>
 
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <optional>
@@ -17,6 +18,7 @@
 #include "afford/common/hash.hpp"
 #include "afford/reachability/map_builder.hpp"
 #include "afford/reachability/map_render.hpp"
+#include "afford/reachability/map_tools.hpp"
 #include "afford/reachability/reachable.hpp"
 #include "afford/reachability/stance.hpp"
 #include "humanoid.hpp"
@@ -544,4 +546,55 @@ TEST(Stance, StandsOnlyWhereTheCameraSawTheFloorAndTheWayToIt) {
   const ra::Stance none = ra::choose_stance(scorer, {floor}, seen, search);
   EXPECT_EQ(none.reachable, 0u);
   EXPECT_EQ(none.out_of_height, 1u);
+}
+
+// afford_reachability build-map / info / query as core functions: a build resumes to more
+// samples, a stale file is refused or (replace_stale) rebuilt, and info and query say what the map
+// holds.
+TEST(MapTools, BuildResumeReplaceInfoAndQuery) {
+  ra::MapFileJob job;
+  job.robot_path = kHumanoid;
+  job.params = small_params(16384);
+  job.params.end_effector = "left_hand";
+  ra::apply_end_effector_defaults(job.params, "", "");
+  EXPECT_EQ(job.params.tip_link, "l_hand_tcp");
+  EXPECT_EQ(job.params.support, "both_feet");
+  job.out_path = temp_path("tools/left_hand.map");  // the directory is made
+  std::filesystem::remove_all(temp_path("tools"));
+
+  const ra::MapFileResult first = ra::build_map_file(job);
+  EXPECT_FALSE(first.interrupted);
+  EXPECT_EQ(first.map.header().samples, 16384u);
+  job.params.samples = 32768;
+  const ra::MapFileResult resumed = ra::build_map_file(job);
+  EXPECT_EQ(resumed.map.header().samples, 32768u) << "the existing file is resumed up to --samples";
+  // The same as one build of all the samples (the builder's chunks are seeded by position).
+  const ra::StabilityMap direct = ra::MapBuilder(humanoid(), job.params).build();
+  EXPECT_EQ(resumed.map.stability_cells(), direct.stability_cells());
+
+  // A right-hand job on the left hand's file: refused, unless it may replace it.
+  ra::MapFileJob other = job;
+  other.params.end_effector = "right_hand";
+  ra::apply_end_effector_defaults(other.params, "", "");
+  other.params.samples = 16384;
+  EXPECT_THROW(ra::build_map_file(other), afford::InvalidInput);
+  other.replace_stale = true;
+  EXPECT_EQ(ra::build_map_file(other).map.header().end_effector, "right_hand");
+
+  const std::string info = ra::map_info(direct, "m.map");
+  EXPECT_EQ(info.rfind("m.map\n  robot afford_humanoid", 0), 0u) << info;
+  EXPECT_NE(info.find("samples 32768, valid " + std::to_string(direct.header().valid_samples)),
+            std::string::npos)
+      << info;
+  const std::string q = ra::query_map(direct, {0.4, 0.2, 1.0}, {0, 0, 0});
+  EXPECT_EQ(q.rfind("stability ", 0), 0u) << q;
+  EXPECT_EQ(ra::format_duration(65.2), "1m05s");
+  EXPECT_EQ(ra::format_duration(41.6), "42s");
+
+  ra::MapBuildParams unknown;
+  unknown.end_effector = "tail";
+  EXPECT_THROW(ra::apply_end_effector_defaults(unknown, "", ""), afford::InvalidInput);
+  EXPECT_NO_THROW(ra::apply_end_effector_defaults(unknown, "tail_tip", "both_feet"));
+  EXPECT_EQ(unknown.tip_link, "tail_tip");
+  std::filesystem::remove_all(temp_path("tools"));
 }
