@@ -341,26 +341,7 @@ void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlo
       plan_png.c_str());
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  afford::cli::App app{
-      "afford_pipeline: the whole pipeline in one process — scene_source, perception, affordance_hierarchy, "
-      "hypothesis_fusion, demonstration_learning (with --grasp-model), reachability, execution_planning and "
-      "reach_planner — then one task, a summary and two pictures.\n"
-      "Examples:\n"
-      "  afford_pipeline --scene valve --task Bi-Tn --left-hand-map build/maps/left_hand.map "
-      "--right-hand-map "
-      "build/maps/right_hand.map\n"
-      "  afford_pipeline --input scan.pcd --task G-Pr ...   (camera pose estimated, the robot stands where "
-      "it reaches)\n"
-      "  afford_pipeline --input depth.png --fx 535.4 --fy 539.2 --cx 320.1 --cy 247.6 --depth-scale 0.0002 "
-      "--task G-Pr ...\n"
-      "  afford_pipeline --no-source --task Sp ...   (clouds from another publisher of "
-      "/afford/camera/points)"};
-  afford::dds::CommonOptions common;
-  afford::dds::add_common_options(app, common);
-  Options o;
+void add_options(afford::cli::App& app, Options& o, afford::scene_source::FileOptions& file_options) {
   o.source.rate_hz = 10.0;
   app.add_option("--scene", o.source.scene,
                  "built-in synthetic scene: table, staircase, ladder, valve, wall, clutter (valve)");
@@ -369,7 +350,6 @@ int main(int argc, char** argv) {
   app.add_option("--camera-position", o.source.camera_position, "synthetic camera position [m]")->expected(3);
   app.add_option("--camera-target", o.source.camera_target, "synthetic camera look-at target [m]")
       ->expected(3);
-  afford::scene_source::FileOptions file_options;
   afford::scene_source::add_file_options(app, o.source, file_options);
   app.add_option("--rate", o.source.rate_hz, "frames per second (10)");
   app.add_flag("--no-source", o.no_source, "no scene_source: clouds come from another publisher");
@@ -426,558 +406,681 @@ int main(int argc, char** argv) {
   app.add_option("--planning-time", o.planning_time, "planning budget [s] (default 1)");
   app.add_option("--out", o.out, "directory of the pictures (build/run)");
   o.source.scene = "valve";
+}
+
+// A scenario gives the scene, task, stance and region that the options do not; the base pose is
+// parsed or left to the stance search; a task no component produces is refused now, not after
+// the whole run; pictures of an earlier run are removed (they would pass for this run's).
+void resolve_options(const afford::cli::App& app, Options& o, spdlog::logger& log) {
+  std::optional<afford::pipeline::Scenario> scenario;
+  if (!o.scenario.empty()) {
+    scenario = afford::pipeline::builtin_scenario(o.scenario);
+    if (app.count("--scene") == 0) o.source.scene = scenario->scene;
+    if (app.count("--task") == 0) o.task = scenario->task.label;
+    if (app.count("--region") == 0 && scenario->task.use_region) {
+      const auto &lo = scenario->task.region_min, &hi = scenario->task.region_max;
+      o.region = {lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()};
+    }
+    log.info("scenario {}: scene {}, task {}{}", o.scenario, o.source.scene, o.task,
+             app.count("--base-pose") ? "" : ", its stance");
+  }
+  // On files the world's origin is below the camera (a configured pose or VIEWPOINT aside, where
+  // it is the user's): the robot stands there unless told otherwise.
+  if (o.base_pose_text.size() == 1 && o.base_pose_text[0] == "auto") {
+    o.auto_stance = true;
+  } else if (!o.base_pose_text.empty()) {
+    o.base_pose = parse_base_pose(o.base_pose_text);
+  } else if (scenario) {
+    const auto& p = scenario->X_WB;
+    o.base_pose = {p.translation().x(), p.translation().y(), p.translation().z(), p.rotation().x(),
+                   p.rotation().y(),    p.rotation().z(),    p.rotation().w()};
+  } else if (!o.source.inputs.empty() && !o.no_source) {
+    o.auto_stance = true;  // a file's world has no robot in it: find where it stands
+  }
+  if (o.auto_stance) {
+    afford::require_input(!o.serve && !o.observe,
+                          "--base-pose auto needs the task of this run (not --serve or --observe)");
+    // Until the stance is chosen the robot waits at the origin, below an estimated camera.
+    o.base_pose = {0, 0, 0, 0, 0, 0, 1};
+  }
+  if (!o.serve) {
+    const auto labels = afford::affordance_hierarchy::Hierarchy::paper().labels();
+    if (std::find(labels.begin(), labels.end(), o.task) == labels.end()) {
+      std::string known;
+      for (const auto& l : labels) known += (known.empty() ? "" : ", ") + l;
+      throw afford::InvalidInput("--task '" + afford::printable(o.task, 40) +
+                                 "' is no affordance label of the hierarchy; known labels: " + known);
+    }
+    for (const char* name : {"scene_affordances.png", "plan.png"}) {
+      std::error_code ec;
+      if (std::filesystem::remove(std::filesystem::path(o.out) / name, ec))
+        log.info("removed the earlier {}/{}", o.out, name);
+    }
+  }
+  afford::require_input(
+      o.observe || (!o.left_map.empty() && !o.right_map.empty()),
+      "--left-hand-map and --right-hand-map are required (build them with afford_reachability "
+      "build-map)");
+}
+
+// The observer: the task client and the summary's eyes, a Node (with a node() like the
+// components', so that it starts as they do).
+struct Observer {
+  afford::dds::Node n;
+  explicit Observer(const afford::dds::NodeOptions& options) : n("pipeline", options) {}
+  afford::dds::Node& node() { return n; }
+};
+
+// Every node in this process, in pipeline order (none with --observe), each on a thread of its own.
+class Nodes {
+ public:
+  Nodes(const Options& o, const afford::dds::NodeOptions& node, spdlog::logger& log)
+      : o_(o), node_(node), log_(log) {
+    if (o.execute) planner_params.controller_action = controller_params_.action;
+    planner_params.base_pose = o.base_pose;
+    if (!o.planner.empty()) planner_params.planner.planner = o.planner;
+    if (o.planning_time > 0) planner_params.planner.planning_time = o.planning_time;
+    planner_params.scene_wait = o.scene_wait;
+  }
+  ~Nodes() { stop(); }
+
+  void start_components() {
+    if (!o_.no_source) start(source, "scene_source", o_.source, node_);
+    start(perception, "perception", afford::perception::PerceptionParams{}, node_);
+    // Where the robot stands is known (not --base-pose auto, which chooses it from the candidates
+    // everywhere): affordances are computed at full resolution only around it.
+    afford::affordance_hierarchy::HierarchyNodeParams hierarchy_params;
+    if (!o_.auto_stance) {
+      hierarchy_params.extraction.action_radius = o_.action_radius;
+      hierarchy_params.base_pose = o_.base_pose;
+    }
+    start(hierarchy, "affordance_hierarchy", hierarchy_params, node_);
+    start(fusion, "hypothesis_fusion", afford::hypothesis_fusion::FusionNodeParams{}, node_);
+    if (!o_.grasp_model.empty()) {
+      afford::demonstration_learning::LearnedGraspParams lp;
+      lp.model = o_.grasp_model;
+      start(learned, "demonstration_learning", lp, node_);
+    }
+    afford::reachability::ReachabilityNodeParams rp_params;
+    rp_params.base_pose = o_.base_pose;
+    rp_params.left_hand.map = o_.left_map;
+    rp_params.right_hand.map = o_.right_map;
+    start(reachability, "reachability", rp_params, node_);
+    if (o_.execute) {
+      // The robot stands where plans start without a joint state.
+      controller_params_.initial_joints = planner_params.planner.ready_joints;
+      controller_params_.initial_positions = planner_params.planner.ready_positions;
+      start(controller, "sim_controller", controller_params_, node_);
+    }
+    start(planner, "reach_planner", planner_params, node_);
+    ep::ExecutionPlanningNodeParams ep_params;
+    ep_params.base_pose = o_.base_pose;
+    ep_params.task_timeout = o_.task_timeout;
+    start(executive, "execution_planning", ep_params, node_);
+  }
+
+  // Under DDS Security the participants of this process start one at a time, each once it and
+  // every one started before it have authenticated each other. Fast DDS 2.9.1 leaves the odd
+  // pair of secured participants that start together without a completed handshake for good
+  // (seen in about 1 run in 5: both sides discovered, neither authorized, no refusal), and then
+  // one topic between them stays silent. A node whose handshakes are not all done within
+  // --handshake-wait is made again: a new participant is a new handshake.
+  template <class Component, class... Args>
+  void start(std::optional<Component>& component, const std::string& name, Args&&... args) {
+    for (int attempt = 1;; ++attempt) {
+      component.emplace(args...);
+      afford::dds::Participant& p = component->node().participant();
+      if (!p.secure()) break;
+      const std::string missing = handshakes_missing(p, name);
+      if (missing.empty()) break;
+      if (attempt == 3) {
+        log_.warn("no completed handshake between {} after {} attempts; going on", missing, attempt);
+        break;
+      }
+      log_.warn("no completed handshake between {} within {:.0f} s: starting {} again with a new participant",
+                missing, o_.handshake_wait, name);
+      component.reset();
+    }
+    started_participants_.push_back(&component->node().participant());
+    started_names_.push_back(name);
+  }
+
+  // The in-process nodes, for the connectivity lines of the progress log.
+  std::vector<afford::dds::Node*> nodes() {
+    std::vector<afford::dds::Node*> out;
+    const auto add = [&](auto& component) {
+      if (component) out.push_back(&component->node());
+    };
+    add(source), add(perception), add(hierarchy), add(fusion), add(learned), add(reachability),
+        add(controller), add(planner), add(executive);
+    return out;
+  }
+
+  void run_all() {
+    if (source) {
+      threads_.emplace_back([&] {
+        if (source->run() == 0 && !afford::dds::shutdown_requested()) source_gave_up = true;
+      });
+    }
+    const auto run = [&](auto& component) {
+      if (component) threads_.emplace_back([&component] { component->run(); });
+    };
+    run(perception), run(hierarchy), run(fusion), run(learned), run(reachability), run(planner),
+        run(executive), run(controller);
+  }
+
+  void stop() {
+    afford::dds::request_shutdown();
+    for (auto& t : threads_) t.join();
+    threads_.clear();
+  }
+
+  std::optional<afford::scene_source::SceneSourceNode> source;
+  std::optional<afford::perception::PerceptionNode> perception;
+  std::optional<afford::affordance_hierarchy::HierarchyNode> hierarchy;
+  std::optional<afford::hypothesis_fusion::FusionNode> fusion;
+  std::optional<afford::demonstration_learning::LearnedGraspNode> learned;
+  std::optional<afford::reachability::ReachabilityNode> reachability;
+  std::optional<rp::ReachPlannerNode> planner;
+  std::optional<ep::ExecutionPlanningNode> executive;
+  std::optional<afford::sim_controller::SimControllerNode> controller;
+  rp::ReachPlannerNodeParams planner_params;
+  std::atomic<bool> source_gave_up{false};
+
+ private:
+  // "" once `p` and every participant started before it have authenticated each other, else
+  // after --handshake-wait the pairs that have not.
+  std::string handshakes_missing(afford::dds::Participant& p, const std::string& name) {
+    const auto deadline = Clock::now() + std::chrono::duration<double>(o_.handshake_wait);
+    std::vector<std::string> missing;
+    do {
+      missing.clear();
+      for (std::size_t i = 0; i < started_participants_.size(); ++i) {
+        const auto* q = started_participants_[i];
+        if (!p.authenticated(*q) || !q->authenticated(p)) missing.push_back(started_names_[i]);
+      }
+      if (missing.empty()) return std::string();
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    } while (Clock::now() < deadline);
+    std::string out = name + " and ";
+    for (std::size_t i = 0; i < missing.size(); ++i) out += (i ? ", " : "") + missing[i];
+    return out;
+  }
+
+  const Options& o_;
+  const afford::dds::NodeOptions& node_;
+  spdlog::logger& log_;
+  afford::sim_controller::SimControllerParams controller_params_;
+  std::vector<afford::dds::Participant*> started_participants_;
+  std::vector<std::string> started_names_;
+  std::vector<std::thread> threads_;
+};
+
+// Fused hypotheses that afford `task`, each sample a place a stance may serve, most certain first.
+std::vector<afford::reachability::Candidate> task_candidates(const afford_msgs::msg::HypothesisArray& m,
+                                                             const std::string& task,
+                                                             std::set<std::string>& labels_fused) {
+  std::vector<std::pair<double, afford::reachability::Candidate>> found;
+  for (const auto& h : m.hypotheses()) {
+    for (const auto& b : h.affordances()) {
+      labels_fused.insert(b.label());
+      if (b.label() != task) continue;
+      try {
+        afford::reachability::Candidate c = afford::reachability::from_msg(h);
+        c.label = task;
+        if (c.samples.empty()) {
+          found.emplace_back(b.certainty() * b.existence(), std::move(c));
+          continue;
+        }
+        for (std::size_t k = 0; k < c.samples.size(); ++k) {
+          afford::reachability::Candidate place{c.id, std::move(c.samples[k]), c.primitive, c.label};
+          found.emplace_back(h.samples()[k].certainty() * b.existence(), std::move(place));
+        }
+      } catch (const afford::InvalidInput&) {
+        // reachability reports bad hypotheses; the stance search skips them
+      }
+    }
+  }
+  std::stable_sort(found.begin(), found.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<afford::reachability::Candidate> out;
+  for (auto& f : found) out.push_back(std::move(f.second));
+  return out;
+}
+
+// One run: the nodes, the observer's readers and the task client, from the first frame to the
+// task's answer (or --seconds).
+class PipelineRun {
+ public:
+  PipelineRun(Options& o, const afford::dds::NodeOptions& node, spdlog::logger& log)
+      : o_(o),
+        log_(log),
+        nodes_(o, node, log),
+        kinematics_(afford::robot::RobotModel::from_urdf_file(afford::robot::default_robot_path()),
+                    nodes_.planner_params.planner),  // the planner's model, for the hands' paths
+        first_task_id_(o.task_id.empty() ? "pipeline-" + o.task : o.task_id),
+        task_id_(first_task_id_) {
+    if (!o.observe) nodes_.start_components();
+    if (nodes_.executive) {
+      nodes_.executive->on_outcome([this](const ep::TaskOutcome& outcome) {
+        std::lock_guard<std::mutex> lock(seen_.mutex);
+        seen_.outcome = outcome;
+      });
+    }
+    nodes_.start(observer_slot_, "the observer", [&] {
+      auto n = node;
+      n.status_period = 0.0;
+      return n;
+    }());
+    open_topics(observer_slot_->node());
+  }
+
+  // Until the task is answered, the run gives up, --seconds pass or a signal.
+  void run() {
+    nodes_.run_all();
+    started_ = Clock::now();
+    log_.info("waiting for reachable hypotheses (fusion and reachability warming up)");
+    while (!afford::dds::shutdown_requested() && elapsed() < o_.seconds && !answered_) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      if (inputs_failed()) break;
+      std::unique_lock<std::mutex> lock(seen_.mutex);
+      if (o_.auto_stance && !stance_chosen_) {
+        if (!choose_stance(lock)) break;
+        continue;
+      }
+      if (first_reachable_ < 0 && seen_.reachable_arrays > reachable_before_stance_)
+        first_reachable_ = elapsed();
+      send_task();
+      answered_ = seen_.plan.has_value() && (seen_.outcome.has_value() || o_.observe);
+      if (!execution_ended()) continue;
+      next_stance_after_failure();
+      log_progress();
+    }
+    if (o_.stay && answered_ && gave_up_.empty()) {
+      log_.info("task answered after {:.1f} s (plan status {}); staying up until {:.0f} s or a signal",
+                elapsed(), seen_.plan->status(), o_.seconds);
+      while (!afford::dds::shutdown_requested() && elapsed() < o_.seconds) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      }
+    }
+    nodes_.stop();
+  }
+
+  // The summary, the pictures and the exit status. Leaves without destroying the participants:
+  // tearing down the nine in-process participants deadlocked once in Fast DDS 2.9 (a writer's
+  // destructor waiting for its event thread, which was blocked delivering a liveliness assertion
+  // intra-process). Everything is written.
+  [[noreturn]] void finish() {
+    if (seen_.executed) {  // the summary and pictures are the first plan's; the second is its sequel
+      seen_.again = std::move(seen_.plan);
+      seen_.plan = seen_.executed;
+    }
+    if (!gave_up_.empty()) {
+      log_.error("stopped after {:.0f} s: {}", elapsed(), gave_up_);
+      std::fflush(stdout);
+      std::fflush(stderr);
+      std::_Exit(3);
+    }
+    if (o_.serve) {
+      log_.info("served for {:.0f} s", elapsed());
+    } else {
+      print_summary(seen_, o_);
+      try {
+        render(seen_, o_, kinematics_, log_);
+      } catch (const afford::InvalidInput& e) {
+        // A cloud that cannot be drawn from its camera (not organized) or an unwritable folder
+        // costs the pictures, not the run's result.
+        log_.warn("no pictures: {}", e.what());
+      }
+    }
+    std::fflush(stdout);
+    std::fflush(stderr);
+    const bool executed =
+        !o_.execute ||
+        (seen_.plan && seen_.plan->execution() == afford_msgs::msg::ReachPlan_Constants::EXECUTION_SUCCEEDED);
+    std::_Exit(o_.serve || (seen_.plan && seen_.plan->status() == 0 && executed) ? 0 : 3);
+  }
+
+ private:
+  double elapsed() const { return std::chrono::duration<double>(Clock::now() - started_).count(); }
+
+  template <class Field>
+  auto keep(Field& field) {
+    return [this, &field](auto& m, const auto&) {
+      std::lock_guard<std::mutex> lock(seen_.mutex);
+      field = m;
+    };
+  }
+
+  void open_topics(afford::dds::Node& observer) {
+    auto& participant = observer.participant();
+    const auto errors = observer.error_handler();
+    namespace ports = afford::dds::ports;
+    clouds_.emplace(participant, ports::kCameraPoints, keep(seen_.cloud), errors);
+    camera_.emplace(
+        participant, ports::kCameraPose,
+        [this](geometry_msgs::msg::PoseStamped& m, const auto&) {
+          std::lock_guard<std::mutex> lock(seen_.mutex);
+          seen_.X_WC = afford::dds::from_msg(m.pose());
+        },
+        errors);
+    primitives_.emplace(participant, ports::kPrimitives, keep(seen_.primitives), errors);
+    affordances_.emplace(participant, ports::kAffordances, keep(seen_.affordances), errors);
+    hypotheses_.emplace(
+        participant, ports::kHypotheses,
+        [this](afford_msgs::msg::HypothesisArray& m, const auto&) {
+          std::lock_guard<std::mutex> lock(seen_.mutex);
+          seen_.hypotheses = m.hypotheses().size();
+          ++seen_.hypothesis_arrays;
+          if (o_.auto_stance && !stance_chosen_)
+            seen_.task_candidates = task_candidates(m, o_.task, seen_.labels_fused);
+        },
+        errors);
+    reachable_.emplace(
+        participant, ports::kReachable,
+        [this](afford_msgs::msg::HypothesisArray& m, const auto&) {
+          std::lock_guard<std::mutex> lock(seen_.mutex);
+          seen_.reachable = m.hypotheses().size();
+          seen_.hotspots = std::count_if(m.hypotheses().begin(), m.hypotheses().end(),
+                                         [](const auto& h) { return h.hotspot(); });
+          ++seen_.reachable_arrays;
+        },
+        errors);
+    plans_.emplace(
+        participant, ports::kReachPlan,
+        [this](afford_msgs::msg::ReachPlan& m, const auto&) {
+          std::lock_guard<std::mutex> lock(seen_.mutex);
+          // The task's final answer: the plan of an attempt ("<id>#k"), or the task's answer ("<id>").
+          // The answer repeats its successful attempt's plan as it was when planned, while the
+          // attempt's own samples (the reach planner's) carry its execution as it goes on; the two
+          // come from different writers, so an answer resent late over UDP can arrive after the
+          // attempt's "executed". It then must not replace the attempt, whose execution is newer.
+          const bool attempt = m.request_id().rfind(task_id_ + "#", 0) == 0 && m.status() == 0;
+          const bool holding_attempt =
+              seen_.plan && seen_.plan->request_id() != task_id_ && seen_.plan->status() == 0;
+          if (attempt || (m.request_id() == task_id_ && !holding_attempt)) seen_.plan = m;
+        },
+        errors);
+    tasks_.emplace(participant, ports::kTask);
+    if (o_.execute)
+      joint_states_.emplace(participant, "/joint_states", "sensor_stream", keep(seen_.joint_state), errors);
+    if (o_.auto_stance) base_pose_writer_.emplace(participant, ports::kBasePose);
+  }
+
+  // Files that cannot be read, or that give no world frame, end the run at once.
+  bool inputs_failed() {
+    if (nodes_.source_gave_up) {
+      gave_up_ = "none of the inputs could be read (see the errors above)";
+      return true;
+    }
+    auto& source = nodes_.source;
+    if (source && !o_.source.inputs.empty() && source->node().counter("camera_poses_published") == 0 &&
+        source->node().counter("frames_without_pose") >= source->frame_source().items().size()) {
+      gave_up_ = "no input has a camera pose (see the warnings above): give --camera-pose x y z qx qy qz qw";
+      return true;
+    }
+    return false;
+  }
+
+  // The points the camera sees, in the world frame (every 4th), as the stance search's obstacles.
+  static std::vector<Eigen::Vector3d> world_points(sensor_msgs::msg::PointCloud2& cloud_message,
+                                                   const afford::geometry::Pose3& X_WC) {
+    std::vector<Eigen::Vector3d> obstacles;
+    afford::cloud::CloudMessage message;
+    afford::dds::to_cloud_message(cloud_message, message);
+    const afford::cloud::Cloud cloud = afford::cloud::decode(message);
+    for (std::size_t i = 0; i < cloud.points.size(); i += 4) {
+      const auto& q = cloud.points[i];
+      if (std::isfinite(q.z)) obstacles.push_back(X_WC * Eigen::Vector3d(q.x, q.y, q.z));
+    }
+    return obstacles;
+  }
+
+  // --base-pose auto: once fusion has gathered a few frames, where to stand for the task's
+  // candidates, published on /afford/robot/base_pose. False when there is none (gave_up_ says
+  // why); `lock` (seen_.mutex) is released during the search and held again on return.
+  bool choose_stance(std::unique_lock<std::mutex>& lock) {
+    if (seen_.hypothesis_arrays == 0) return true;
+    if (!first_hypotheses_) first_hypotheses_ = elapsed();
+    if (elapsed() - *first_hypotheses_ < o_.task_delay) return true;
+    if (seen_.task_candidates.empty()) {
+      if (elapsed() - *first_hypotheses_ < o_.task_delay + 10.0) return true;
+      std::string labels;
+      for (const auto& l : seen_.labels_fused) labels += (labels.empty() ? "" : ", ") + l;
+      gave_up_ = "no fused hypothesis affords '" + o_.task +
+                 "' (the scene affords: " + (labels.empty() ? "nothing" : labels) + ")";
+      return false;
+    }
+    const auto candidates = seen_.task_candidates;
+    auto cloud_message = seen_.cloud;
+    const auto X_WC = seen_.X_WC;
+    lock.unlock();  // the search takes a second or two; the readers go on meanwhile
+    const std::vector<Eigen::Vector3d> obstacles =
+        cloud_message && X_WC ? world_points(*cloud_message, *X_WC) : std::vector<Eigen::Vector3d>{};
+    log_.info("choosing where to stand for {} among {} candidate(s) ...", o_.task, candidates.size());
+    if (!stance_scorer_) {  // loaded once, for every stance tried
+      const auto load = [](const std::string& path) {
+        return std::make_shared<const afford::reachability::StabilityMap>(
+            afford::reachability::StabilityMap::load(path));
+      };
+      stance_scorer_.emplace(
+          std::vector<afford::reachability::EndEffectorMap>{{"left_hand", load(o_.left_map), {"*"}},
+                                                            {"right_hand", load(o_.right_map), {"*"}}},
+          afford::reachability::ReachabilityParams{});
+    }
+    // The footprint: the body, and each hand where the reach starts from (the planner's start
+    // configuration), so that no stance begins with a hand inside the table.
+    afford::reachability::StanceSearch search;
+    search.excluded = stances_tried_;
+    std::optional<afford::reachability::SeenFrom> seen_from;
+    if (X_WC) seen_from.emplace(obstacles, *X_WC);
+    search.seen_from = seen_from ? &*seen_from : nullptr;
+    for (const char* hand : {"left_hand", "right_hand"}) {
+      const Eigen::Vector3d p =
+          kinematics_.tool_pose(hand, kinematics_.current_configuration(), Eigen::Isometry3d::Identity())
+              .translation();
+      search.footprint.emplace_back(p.x(), p.y(), 0.2);  // the hand and the planner's clearance around it
+    }
+    const afford::reachability::Stance stance =
+        afford::reachability::choose_stance(*stance_scorer_, candidates, obstacles, search);
+    if (stance.reachable == 0) {
+      lock.lock();
+      gave_up_ = "no base pose on the floor near the " + std::to_string(candidates.size()) + " '" + o_.task +
+                 "' candidate(s) reaches one (" + stance.describe() + ")";
+      return false;
+    }
+    const auto& t = stance.X_WB.translation();
+    const auto& q = stance.X_WB.rotation();
+    o_.base_pose = {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
+    geometry_msgs::msg::PoseStamped pose;
+    pose.header().frame_id("world");
+    afford::dds::set_stamp(pose.header().stamp(), std::chrono::system_clock::now());
+    afford::dds::to_msg(stance.X_WB, pose.pose());
+    base_pose_writer_->write(pose);
+    log_.info("stance for {}: {}; --base-pose {:.3f} {:.3f} 0 0 0 {:.4f} {:.4f} repeats it", o_.task,
+              stance.describe(), t.x(), t.y(), q.z(), q.w());
+    stance_chosen_ = true;
+    lock.lock();
+    reachable_before_stance_ = seen_.reachable_arrays;
+    return true;
+  }
+
+  afford_msgs::msg::TaskRequest task_request() const {
+    afford_msgs::msg::TaskRequest task;
+    task.header().frame_id("world");
+    afford::dds::set_stamp(task.header().stamp(), std::chrono::system_clock::now());
+    task.request_id(task_id_);
+    task.affordance_label(o_.task);
+    task.end_effectors(o_.end_effectors);
+    if (o_.region.size() == 6) {
+      task.use_region(true);
+      task.region_min().x(o_.region[0]), task.region_min().y(o_.region[1]), task.region_min().z(o_.region[2]);
+      task.region_max().x(o_.region[3]), task.region_max().y(o_.region[4]), task.region_max().z(o_.region[5]);
+    }
+    return task;
+  }
+
+  // The task goes out once execution planning's task reader and a plan writer have matched:
+  // /afford/task is volatile, so a request written before discovery completes reaches no one. For
+  // the same reason an unanswered task is written again, under the same id, every kResendPeriod
+  // seconds; execution planning takes a repeat of a task it holds pending for the same task.
+  void send_task() {
+    constexpr double kResendPeriod = 10.0;
+    constexpr int kMaxResends = 5;
+    const bool matched = tasks_->matched_readers() > 0 && plans_->matched_writers() > 0;
+    if (!sent_ && !o_.serve && first_reachable_ >= 0 && !matched && elapsed() - last_progress_ >= 5.0) {
+      log_.info(
+          "waiting for execution planning to match /afford/task ({} reader(s) matched) and the reach planner "
+          "/afford/reach_plan ({} writer(s) matched)",
+          tasks_->matched_readers(), plans_->matched_writers());
+    }
+    if (!sent_ && !o_.serve && first_reachable_ >= 0 && matched &&
+        elapsed() - first_reachable_ >= o_.task_delay) {
+      task_sent_ = task_request();
+      tasks_->write(task_sent_);
+      sent_ = true;
+      sent_at_ = elapsed();
+      resends_ = 0;
+      log_.info("task '{}' sent: {} ({} fused hypotheses, {} reachable)", task_id_, o_.task, seen_.hypotheses,
+                seen_.reachable);
+    } else if (sent_ && !seen_.plan && !seen_.outcome && resends_ < kMaxResends &&
+               elapsed() - sent_at_ >= kResendPeriod) {
+      tasks_->write(task_sent_);
+      sent_at_ = elapsed();
+      ++resends_;
+      log_.info("task '{}' unanswered after {:.0f} s: sent again ({} of {}; {} task reader(s) matched)",
+                task_id_, kResendPeriod, resends_, kMaxResends, tasks_->matched_readers());
+    }
+  }
+
+  // --execute: a successful plan is answered once its execution has ended; the first one
+  // executed, the task is asked again from where the robot now stands. False while the
+  // controller's joint state does not yet hold the plan's end.
+  bool execution_ended() {
+    if (!answered_ || !o_.execute || seen_.plan->status() != 0) return true;
+    answered_ = seen_.plan->execution() != afford_msgs::msg::ReachPlan_Constants::EXECUTION_SENT;
+    if (!answered_ || seen_.executed ||
+        seen_.plan->execution() != afford_msgs::msg::ReachPlan_Constants::EXECUTION_SUCCEEDED) {
+      return true;
+    }
+    // The controller's last state, once it holds the plan's end (it publishes at 100 Hz).
+    const auto& t = seen_.plan->trajectory();
+    if (!seen_.joint_state || largest_difference(t, t.points().back(), by_name(*seen_.joint_state)) > 1e-6) {
+      answered_ = false;
+      return false;
+    }
+    seen_.executed = seen_.plan;
+    seen_.joints_after_first = by_name(*seen_.joint_state);
+    log_.info("plan '{}' executed in {:.2f} s; asking for '{}' again from where the robot stands",
+              seen_.plan->request_id(), seen_.plan->execution_time(), o_.task);
+    seen_.plan.reset();
+    seen_.outcome.reset();
+    answered_ = sent_ = false;
+    task_id_ = first_task_id_ + "-again";
+    first_reachable_ = elapsed() - o_.task_delay;  // fusion has converged: send it at once
+    return true;
+  }
+
+  // A stance from which every attempt failed (the maps are coarser than inverse kinematics and
+  // collision checks): the next best stance, away from those tried.
+  void next_stance_after_failure() {
+    constexpr std::size_t kMaxStances = 2;  // further stances after the first
+    if (!answered_ || !o_.auto_stance || seen_.plan->status() == 0 || stances_tried_.size() >= kMaxStances)
+      return;
+    stances_tried_.emplace_back(o_.base_pose[0], o_.base_pose[1]);
+    log_.warn("the task failed from stance {} ({}); trying stance {} of at most {}", stances_tried_.size(),
+              seen_.plan->reason(), stances_tried_.size() + 1, kMaxStances + 1);
+    seen_.plan.reset();
+    seen_.outcome.reset();
+    answered_ = sent_ = false;
+    stance_chosen_ = false;
+    first_reachable_ = -1.0;
+    task_id_ = first_task_id_ + "-stance" + std::to_string(stances_tried_.size() + 1);
+  }
+
+  // Every 5 s what has arrived; every 30 s without an answer how each participant is connected,
+  // which names the pair that never matched when data stops at one stage.
+  void log_progress() {
+    if (elapsed() - last_progress_ < 5.0) return;
+    last_progress_ = elapsed();
+    if (!answered_ && static_cast<int>(last_progress_) / 5 % 6 == 0) {
+      for (afford::dds::Node* n : nodes_.nodes()) log_.info("  {}", n->connectivity());
+      log_.info("  {}", observer_slot_->node().connectivity());
+    }
+    log_.info("{:.0f} s: {} primitives, {} affordances, {} hypotheses, {} reachable{}", elapsed(),
+              seen_.primitives.primitives().size(), seen_.affordances.affordances().size(), seen_.hypotheses,
+              seen_.reachable, sent_ ? ", task sent, waiting for the plan" : "");
+  }
+
+  Options& o_;
+  spdlog::logger& log_;
+  Nodes nodes_;
+  const rp::ReachPlanner kinematics_;
+  Seen seen_;
+  std::optional<Observer> observer_slot_;
+  std::optional<afford::dds::Reader<sensor_msgs::msg::PointCloud2PubSubType>> clouds_;
+  std::optional<afford::dds::Reader<geometry_msgs::msg::PoseStampedPubSubType>> camera_;
+  std::optional<afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType>> primitives_;
+  std::optional<afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType>> affordances_;
+  std::optional<afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType>> hypotheses_, reachable_;
+  std::optional<afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType>> plans_;
+  std::optional<afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType>> tasks_;
+  std::optional<afford::dds::Reader<sensor_msgs::msg::JointStatePubSubType>> joint_states_;
+  std::optional<afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType>> base_pose_writer_;
+
+  // The request id; with --base-pose auto each further stance tried sends the task anew as
+  // <id>-stance<k> (a request id answers once).
+  const std::string first_task_id_;
+  std::string task_id_;
+  Clock::time_point started_ = Clock::now();  // of run()
+  std::atomic<bool> stance_chosen_{false};
+  double first_reachable_ = -1.0;  // when the first reachable hypotheses arrived [s]; < 0: not yet
+  bool sent_ = false, answered_ = false;
+  double last_progress_ = 0.0, sent_at_ = 0.0;
+  int resends_ = 0;
+  afford_msgs::msg::TaskRequest task_sent_;
+  std::string gave_up_;  // why the run cannot produce a plan, when it cannot
+  std::optional<double> first_hypotheses_;
+  std::size_t reachable_before_stance_ = 0;  // reachable arrays scored from the stance before it
+  std::vector<Eigen::Vector2d> stances_tried_;
+  std::optional<afford::reachability::ReachabilityScorer> stance_scorer_;  // --base-pose auto
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  afford::cli::App app{
+      "afford_pipeline: the whole pipeline in one process — scene_source, perception, affordance_hierarchy, "
+      "hypothesis_fusion, demonstration_learning (with --grasp-model), reachability, execution_planning and "
+      "reach_planner — then one task, a summary and two pictures.\n"
+      "Examples:\n"
+      "  afford_pipeline --scene valve --task Bi-Tn --left-hand-map build/maps/left_hand.map "
+      "--right-hand-map "
+      "build/maps/right_hand.map\n"
+      "  afford_pipeline --input scan.pcd --task G-Pr ...   (camera pose estimated, the robot stands where "
+      "it reaches)\n"
+      "  afford_pipeline --input depth.png --fx 535.4 --fy 539.2 --cx 320.1 --cy 247.6 --depth-scale 0.0002 "
+      "--task G-Pr ...\n"
+      "  afford_pipeline --no-source --task Sp ...   (clouds from another publisher of "
+      "/afford/camera/points)"};
+  afford::dds::CommonOptions common;
+  afford::dds::add_common_options(app, common);
+  Options o;
+  afford::scene_source::FileOptions file_options;
+  add_options(app, o, file_options);
   return afford::dds::run_main(app, common, "pipeline", argc, argv, [&]() -> int {
     auto log = afford::log::get("pipeline");
     afford::scene_source::apply_file_options(file_options, o.source);
-    // A scenario gives the scene, task, stance and region that the options do not.
-    std::optional<afford::pipeline::Scenario> scenario;
-    if (!o.scenario.empty()) {
-      scenario = afford::pipeline::builtin_scenario(o.scenario);
-      if (app.count("--scene") == 0) o.source.scene = scenario->scene;
-      if (app.count("--task") == 0) o.task = scenario->task.label;
-      if (app.count("--region") == 0 && scenario->task.use_region) {
-        const auto &lo = scenario->task.region_min, &hi = scenario->task.region_max;
-        o.region = {lo.x(), lo.y(), lo.z(), hi.x(), hi.y(), hi.z()};
-      }
-      log->info("scenario {}: scene {}, task {}{}", o.scenario, o.source.scene, o.task,
-                app.count("--base-pose") ? "" : ", its stance");
-    }
-    // On files the world's origin is below the camera (a configured pose or VIEWPOINT aside, where
-    // it is the user's): the robot stands there unless told otherwise.
-    if (o.base_pose_text.size() == 1 && o.base_pose_text[0] == "auto") {
-      o.auto_stance = true;
-    } else if (!o.base_pose_text.empty()) {
-      o.base_pose = parse_base_pose(o.base_pose_text);
-    } else if (!o.scenario.empty()) {
-      const auto& p = scenario->X_WB;
-      o.base_pose = {p.translation().x(), p.translation().y(), p.translation().z(), p.rotation().x(),
-                     p.rotation().y(),    p.rotation().z(),    p.rotation().w()};
-    } else if (!o.source.inputs.empty() && !o.no_source) {
-      o.auto_stance = true;  // a file's world has no robot in it: find where it stands
-    }
-    if (o.auto_stance) {
-      afford::require_input(!o.serve && !o.observe,
-                            "--base-pose auto needs the task of this run (not --serve or --observe)");
-      // Until the stance is chosen the robot waits at the origin, below an estimated camera.
-      o.base_pose = {0, 0, 0, 0, 0, 0, 1};
-    }
-    // A task for an affordance no component produces is refused now, not after the whole run.
-    if (!o.serve) {
-      const auto labels = afford::affordance_hierarchy::Hierarchy::paper().labels();
-      if (std::find(labels.begin(), labels.end(), o.task) == labels.end()) {
-        std::string known;
-        for (const auto& l : labels) known += (known.empty() ? "" : ", ") + l;
-        throw afford::InvalidInput("--task '" + afford::printable(o.task, 40) +
-                                   "' is no affordance label of the hierarchy; "
-                                   "known labels: " +
-                                   known);
-      }
-    }
-    // Pictures of an earlier run would pass for this run's.
-    if (!o.serve) {
-      for (const char* name : {"scene_affordances.png", "plan.png"}) {
-        std::error_code ec;
-        if (std::filesystem::remove(std::filesystem::path(o.out) / name, ec))
-          log->info("removed the earlier {}/{}", o.out, name);
-      }
-    }
-    afford::require_input(
-        o.observe || (!o.left_map.empty() && !o.right_map.empty()),
-        "--left-hand-map and --right-hand-map are required (build them with afford_reachability "
-        "build-map)");
+    resolve_options(app, o, *log);
     // No intra-process delivery between the nodes: in Fast DDS 2.9.1 it deadlocks the writer
     // liveliness protocol of two participants of one process (each participant's event thread,
     // asserting liveliness, holds its WLP lock while delivering to the other's WLP reader, whose
     // listener waits for the other's WLP lock; seen on a loaded machine in 1 of 4 runs of
     // Interop.Ros2PeerOnCycloneDds, after which no sample reached any node).
     common.node.participant.intraprocess = false;
-    const auto& node = common.node;
-    // Every node, in pipeline order (none with --observe).
-    std::optional<afford::scene_source::SceneSourceNode> source;
-    std::optional<afford::perception::PerceptionNode> perception;
-    std::optional<afford::affordance_hierarchy::HierarchyNode> hierarchy;
-    std::optional<afford::hypothesis_fusion::FusionNode> fusion;
-    std::optional<afford::demonstration_learning::LearnedGraspNode> learned;
-    std::optional<afford::reachability::ReachabilityNode> reachability;
-    std::optional<rp::ReachPlannerNode> planner;
-    std::optional<ep::ExecutionPlanningNode> executive;
-    std::optional<afford::sim_controller::SimControllerNode> controller;
-    afford::sim_controller::SimControllerParams controller_params;
-    rp::ReachPlannerNodeParams planner_params;
-    if (o.execute) planner_params.controller_action = controller_params.action;
-    planner_params.base_pose = o.base_pose;
-    if (!o.planner.empty()) planner_params.planner.planner = o.planner;
-    if (o.planning_time > 0) planner_params.planner.planning_time = o.planning_time;
-    planner_params.scene_wait = o.scene_wait;
-    // Under DDS Security the participants of this process start one at a time, each once it and
-    // every one started before it have authenticated each other. Fast DDS 2.9.1 leaves the odd
-    // pair of secured participants that start together without a completed handshake for good
-    // (seen in about 1 run in 5: both sides discovered, neither authorized, no refusal), and then
-    // one topic between them stays silent. A node whose handshakes are not all done within
-    // --handshake-wait is made again: a new participant is a new handshake.
-    std::vector<afford::dds::Participant*> started_participants;
-    std::vector<std::string> started_names;
-    const auto handshakes_missing = [&](afford::dds::Participant& p, const std::string& name) {
-      const auto deadline = Clock::now() + std::chrono::duration<double>(o.handshake_wait);
-      std::vector<std::string> missing;
-      do {
-        missing.clear();
-        for (std::size_t i = 0; i < started_participants.size(); ++i) {
-          const auto* q = started_participants[i];
-          if (!p.authenticated(*q) || !q->authenticated(p)) missing.push_back(started_names[i]);
-        }
-        if (missing.empty()) return std::string();
-        std::this_thread::sleep_for(std::chrono::milliseconds(50));
-      } while (Clock::now() < deadline);
-      std::string out = name + " and ";
-      for (std::size_t i = 0; i < missing.size(); ++i) out += (i ? ", " : "") + missing[i];
-      return out;
-    };
-    const auto start = [&](auto& component, const std::string& name, auto&&... args) {
-      for (int attempt = 1;; ++attempt) {
-        component.emplace(args...);
-        afford::dds::Participant& p = component->node().participant();
-        if (!p.secure()) break;
-        const std::string missing = handshakes_missing(p, name);
-        if (missing.empty()) break;
-        if (attempt == 3) {
-          log->warn("no completed handshake between {} after {} attempts; going on", missing, attempt);
-          break;
-        }
-        log->warn(
-            "no completed handshake between {} within {:.0f} s: starting {} again with a new participant",
-            missing, o.handshake_wait, name);
-        component.reset();
-      }
-      started_participants.push_back(&component->node().participant());
-      started_names.push_back(name);
-    };
-    if (!o.observe) {
-      if (!o.no_source) start(source, "scene_source", o.source, node);
-      start(perception, "perception", afford::perception::PerceptionParams{}, node);
-      // Where the robot stands is known (not --base-pose auto, which chooses it from the candidates
-      // everywhere): affordances are computed at full resolution only around it.
-      afford::affordance_hierarchy::HierarchyNodeParams hierarchy_params;
-      if (!o.auto_stance) {
-        hierarchy_params.extraction.action_radius = o.action_radius;
-        hierarchy_params.base_pose = o.base_pose;
-      }
-      start(hierarchy, "affordance_hierarchy", hierarchy_params, node);
-      start(fusion, "hypothesis_fusion", afford::hypothesis_fusion::FusionNodeParams{}, node);
-      if (!o.grasp_model.empty()) {
-        afford::demonstration_learning::LearnedGraspParams lp;
-        lp.model = o.grasp_model;
-        start(learned, "demonstration_learning", lp, node);
-      }
-      afford::reachability::ReachabilityNodeParams rp_params;
-      rp_params.base_pose = o.base_pose;
-      rp_params.left_hand.map = o.left_map;
-      rp_params.right_hand.map = o.right_map;
-      start(reachability, "reachability", rp_params, node);
-      if (o.execute) {
-        // The robot stands where plans start without a joint state.
-        controller_params.initial_joints = planner_params.planner.ready_joints;
-        controller_params.initial_positions = planner_params.planner.ready_positions;
-        start(controller, "sim_controller", controller_params, node);
-      }
-      start(planner, "reach_planner", planner_params, node);
-      ep::ExecutionPlanningNodeParams ep_params;
-      ep_params.base_pose = o.base_pose;
-      ep_params.task_timeout = o.task_timeout;
-      start(executive, "execution_planning", ep_params, node);
-    }
-    // The planner's model, for the hands' paths in the picture.
-    const rp::ReachPlanner kinematics(
-        afford::robot::RobotModel::from_urdf_file(afford::robot::default_robot_path()),
-        planner_params.planner);
-
-    Seen seen;
-    std::atomic<bool> stance_chosen{false};
-    if (executive) {
-      executive->on_outcome([&](const ep::TaskOutcome& outcome) {
-        std::lock_guard<std::mutex> lock(seen.mutex);
-        seen.outcome = outcome;
-      });
-    }
-    // The in-process nodes, for the connectivity lines of the progress log.
-    const auto nodes = [&] {
-      std::vector<afford::dds::Node*> out;
-      const auto add = [&](auto& component) {
-        if (component) out.push_back(&component->node());
-      };
-      add(source), add(perception), add(hierarchy), add(fusion), add(learned), add(reachability),
-          add(controller), add(planner);
-      add(executive);
-      return out;
-    };
-    // The observer: the task client and the summary's eyes, a Node (with a node() like the
-    // components', so that it starts as they do).
-    struct Observer {
-      afford::dds::Node n;
-      explicit Observer(const afford::dds::NodeOptions& options) : n("pipeline", options) {}
-      afford::dds::Node& node() { return n; }
-    };
-    std::optional<Observer> observer_slot;
-    start(observer_slot, "the observer", [&] {
-      auto n = node;
-      n.status_period = 0.0;
-      return n;
-    }());
-    afford::dds::Node& observer = observer_slot->node();
-    auto& participant = observer.participant();
-    const auto keep = [&](auto& field) {
-      return [&](auto& m, const auto&) {
-        std::lock_guard<std::mutex> lock(seen.mutex);
-        field = m;
-      };
-    };
-    afford::dds::Reader<sensor_msgs::msg::PointCloud2PubSubType> clouds(
-        participant, afford::dds::ports::kCameraPoints, keep(seen.cloud), observer.error_handler());
-    afford::dds::Reader<geometry_msgs::msg::PoseStampedPubSubType> camera(
-        participant, afford::dds::ports::kCameraPose,
-        [&](geometry_msgs::msg::PoseStamped& m, const auto&) {
-          std::lock_guard<std::mutex> lock(seen.mutex);
-          seen.X_WC = afford::dds::from_msg(m.pose());
-        },
-        observer.error_handler());
-    afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType> primitives(
-        participant, afford::dds::ports::kPrimitives, keep(seen.primitives), observer.error_handler());
-    afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType> affordances(
-        participant, afford::dds::ports::kAffordances, keep(seen.affordances), observer.error_handler());
-    afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> hypotheses(
-        participant, afford::dds::ports::kHypotheses,
-        [&](afford_msgs::msg::HypothesisArray& m, const auto&) {
-          std::lock_guard<std::mutex> lock(seen.mutex);
-          seen.hypotheses = m.hypotheses().size();
-          ++seen.hypothesis_arrays;
-          if (!o.auto_stance || stance_chosen) return;
-          std::vector<std::pair<double, afford::reachability::Candidate>> found;
-          for (const auto& h : m.hypotheses()) {
-            for (const auto& b : h.affordances()) {
-              seen.labels_fused.insert(b.label());
-              if (b.label() != o.task) continue;
-              try {
-                // Each sample of the action is a place the stance may serve.
-                afford::reachability::Candidate c = afford::reachability::from_msg(h);
-                c.label = o.task;
-                if (c.samples.empty()) {
-                  found.emplace_back(b.certainty() * b.existence(), std::move(c));
-                  continue;
-                }
-                for (std::size_t k = 0; k < c.samples.size(); ++k) {
-                  afford::reachability::Candidate place{c.id, std::move(c.samples[k]), c.primitive, c.label};
-                  found.emplace_back(h.samples()[k].certainty() * b.existence(), std::move(place));
-                }
-              } catch (const afford::InvalidInput&) {
-                // reachability reports bad hypotheses; the stance search skips them
-              }
-            }
-          }
-          std::stable_sort(found.begin(), found.end(),
-                           [](const auto& a, const auto& b) { return a.first > b.first; });
-          seen.task_candidates.clear();
-          for (auto& f : found) seen.task_candidates.push_back(std::move(f.second));
-        },
-        observer.error_handler());
-    afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType> reachable(
-        participant, afford::dds::ports::kReachable,
-        [&](afford_msgs::msg::HypothesisArray& m, const auto&) {
-          std::lock_guard<std::mutex> lock(seen.mutex);
-          seen.reachable = m.hypotheses().size();
-          seen.hotspots = std::count_if(m.hypotheses().begin(), m.hypotheses().end(),
-                                        [](const auto& h) { return h.hotspot(); });
-          ++seen.reachable_arrays;
-        },
-        observer.error_handler());
-    // The request id; with --base-pose auto each further stance tried sends the task anew as
-    // <id>-stance<k> (a request id answers once).
-    const std::string first_task_id = o.task_id.empty() ? "pipeline-" + o.task : o.task_id;
-    std::string task_id = first_task_id;
-    afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType> plans(
-        participant, afford::dds::ports::kReachPlan,
-        [&](afford_msgs::msg::ReachPlan& m, const auto&) {
-          std::lock_guard<std::mutex> lock(seen.mutex);
-          // The task's final answer: the plan of an attempt ("<id>#k"), or the task's answer ("<id>").
-          // The answer repeats its successful attempt's plan as it was when planned, while the
-          // attempt's own samples (the reach planner's) carry its execution as it goes on; the two
-          // come from different writers, so an answer resent late over UDP can arrive after the
-          // attempt's "executed". It then must not replace the attempt, whose execution is newer.
-          const bool attempt = m.request_id().rfind(task_id + "#", 0) == 0 && m.status() == 0;
-          const bool holding_attempt =
-              seen.plan && seen.plan->request_id() != task_id && seen.plan->status() == 0;
-          if (attempt || (m.request_id() == task_id && !holding_attempt)) seen.plan = m;
-        },
-        observer.error_handler());
-    afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(participant,
-                                                                       afford::dds::ports::kTask);
-    std::optional<afford::dds::Reader<sensor_msgs::msg::JointStatePubSubType>> joint_states;
-    if (o.execute) {
-      joint_states.emplace(participant, "/joint_states", "sensor_stream", keep(seen.joint_state),
-                           observer.error_handler());
-    }
-    std::optional<afford::dds::Writer<geometry_msgs::msg::PoseStampedPubSubType>> base_pose_writer;
-    if (o.auto_stance) base_pose_writer.emplace(participant, afford::dds::ports::kBasePose);
-
-    std::vector<std::thread> threads;
-    std::atomic<bool> source_gave_up{false};
-    if (source) {
-      threads.emplace_back([&] {
-        if (source->run() == 0 && !afford::dds::shutdown_requested()) source_gave_up = true;
-      });
-    }
-    if (perception) threads.emplace_back([&] { perception->run(); });
-    if (hierarchy) threads.emplace_back([&] { hierarchy->run(); });
-    if (fusion) threads.emplace_back([&] { fusion->run(); });
-    if (learned) threads.emplace_back([&] { learned->run(); });
-    if (reachability) threads.emplace_back([&] { reachability->run(); });
-    if (planner) threads.emplace_back([&] { planner->run(); });
-    if (executive) threads.emplace_back([&] { executive->run(); });
-    if (controller) threads.emplace_back([&] { controller->run(); });
-    const auto stop_all = [&] {
-      afford::dds::request_shutdown();
-      for (auto& t : threads) t.join();
-    };
-
-    // Wait for reachable hypotheses, let fusion gather a few frames, then send the task.
-    const auto started = Clock::now();
-    const auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - started).count(); };
-    log->info("waiting for reachable hypotheses (fusion and reachability warming up)");
-    double first_reachable = -1.0;  // when the first reachable hypotheses arrived [s]; < 0: not yet
-    bool sent = false, answered = false;
-    double last_progress = 0.0;
-    // /afford/task is volatile: a request written while execution planning's reader has not yet
-    // matched our writer on its side (the writer sees the match first) reaches no one. So an
-    // unanswered task is written again, under the same id, every kResendPeriod seconds;
-    // execution planning takes a repeat of a task it holds pending for the same task.
-    constexpr double kResendPeriod = 10.0;
-    constexpr int kMaxResends = 5;
-    double sent_at = 0.0;
-    int resends = 0;
-    afford_msgs::msg::TaskRequest task_sent;
-    std::string gave_up;  // why the run cannot produce a plan, when it cannot
-    std::optional<double> first_hypotheses;
-    std::size_t reachable_before_stance = 0;  // reachable arrays scored from the stance before it
-    std::vector<Eigen::Vector2d> stances_tried;
-    std::optional<afford::reachability::ReachabilityScorer> stance_scorer;  // --base-pose auto
-    constexpr std::size_t kMaxStances = 2;                                  // further stances after the first
-    while (!afford::dds::shutdown_requested() && elapsed() < o.seconds && !answered) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      // Files that cannot be read, or that give no world frame, end the run at once.
-      if (source_gave_up) {
-        gave_up = "none of the inputs could be read (see the errors above)";
-        break;
-      }
-      if (source && !o.source.inputs.empty() && source->node().counter("camera_poses_published") == 0 &&
-          source->node().counter("frames_without_pose") >= source->frame_source().items().size()) {
-        gave_up = "no input has a camera pose (see the warnings above): give --camera-pose x y z qx qy qz qw";
-        break;
-      }
-      std::unique_lock<std::mutex> lock(seen.mutex);
-      if (o.auto_stance && !stance_chosen) {
-        if (seen.hypothesis_arrays == 0) continue;
-        if (!first_hypotheses) first_hypotheses = elapsed();
-        // Fusion gathers a few frames first, as for the task itself.
-        if (elapsed() - *first_hypotheses < o.task_delay) continue;
-        if (seen.task_candidates.empty()) {
-          if (elapsed() - *first_hypotheses < o.task_delay + 10.0) continue;
-          std::string labels;
-          for (const auto& l : seen.labels_fused) labels += (labels.empty() ? "" : ", ") + l;
-          gave_up = "no fused hypothesis affords '" + o.task +
-                    "' (the scene affords: " + (labels.empty() ? "nothing" : labels) + ")";
-          break;
-        }
-        std::vector<Eigen::Vector3d> obstacles;
-        const auto candidates = seen.task_candidates;
-        auto cloud_message = seen.cloud;
-        const auto X_WC = seen.X_WC;
-        lock.unlock();  // the search takes a second or two; the readers go on meanwhile
-        if (cloud_message && X_WC) {
-          afford::cloud::CloudMessage message;
-          afford::dds::to_cloud_message(*cloud_message, message);
-          const afford::cloud::Cloud cloud = afford::cloud::decode(message);
-          for (std::size_t i = 0; i < cloud.points.size(); i += 4) {
-            const auto& q = cloud.points[i];
-            if (std::isfinite(q.z)) obstacles.push_back(*X_WC * Eigen::Vector3d(q.x, q.y, q.z));
-          }
-        }
-        log->info("choosing where to stand for {} among {} candidate(s) ...", o.task, candidates.size());
-        if (!stance_scorer) {  // loaded once, for every stance tried
-          const auto load = [](const std::string& path) {
-            return std::make_shared<const afford::reachability::StabilityMap>(
-                afford::reachability::StabilityMap::load(path));
-          };
-          stance_scorer.emplace(
-              std::vector<afford::reachability::EndEffectorMap>{{"left_hand", load(o.left_map), {"*"}},
-                                                                {"right_hand", load(o.right_map), {"*"}}},
-              afford::reachability::ReachabilityParams{});
-        }
-        const afford::reachability::ReachabilityScorer& scorer = *stance_scorer;
-        // The footprint: the body, and each hand where the reach starts from (the planner's
-        // start configuration), so that no stance begins with a hand inside the table.
-        afford::reachability::StanceSearch search;
-        search.excluded = stances_tried;
-        std::optional<afford::reachability::SeenFrom> seen_from;
-        if (X_WC) seen_from.emplace(obstacles, *X_WC);
-        search.seen_from = seen_from ? &*seen_from : nullptr;
-        for (const char* hand : {"left_hand", "right_hand"}) {
-          const Eigen::Vector3d p =
-              kinematics.tool_pose(hand, kinematics.current_configuration(), Eigen::Isometry3d::Identity())
-                  .translation();
-          search.footprint.emplace_back(p.x(), p.y(), 0.2);  // the hand and the planner's clearance around it
-        }
-        const afford::reachability::Stance stance =
-            afford::reachability::choose_stance(scorer, candidates, obstacles, search);
-        if (stance.reachable == 0) {
-          lock.lock();
-          gave_up = "no base pose on the floor near the " + std::to_string(candidates.size()) + " '" +
-                    o.task + "' candidate(s) reaches one (" + stance.describe() + ")";
-          break;
-        }
-        const auto& t = stance.X_WB.translation();
-        const auto& q = stance.X_WB.rotation();
-        o.base_pose = {t.x(), t.y(), t.z(), q.x(), q.y(), q.z(), q.w()};
-        geometry_msgs::msg::PoseStamped pose;
-        pose.header().frame_id("world");
-        afford::dds::set_stamp(pose.header().stamp(), std::chrono::system_clock::now());
-        afford::dds::to_msg(stance.X_WB, pose.pose());
-        base_pose_writer->write(pose);
-        log->info("stance for {}: {}; --base-pose {:.3f} {:.3f} 0 0 0 {:.4f} {:.4f} repeats it", o.task,
-                  stance.describe(), t.x(), t.y(), q.z(), q.w());
-        stance_chosen = true;
-        lock.lock();
-        reachable_before_stance = seen.reachable_arrays;
-        continue;
-      }
-      if (first_reachable < 0 && seen.reachable_arrays > reachable_before_stance) first_reachable = elapsed();
-      // The task goes out once execution planning's task reader and a plan writer have matched:
-      // /afford/task is volatile, so a request written before discovery completes reaches no one.
-      const bool matched = tasks.matched_readers() > 0 && plans.matched_writers() > 0;
-      if (!sent && !o.serve && first_reachable >= 0 && !matched && elapsed() - last_progress >= 5.0) {
-        log->info(
-            "waiting for execution planning to match /afford/task ({} reader(s) matched) and the reach "
-            "planner "
-            "/afford/reach_plan ({} writer(s) matched)",
-            tasks.matched_readers(), plans.matched_writers());
-      }
-      if (!sent && !o.serve && first_reachable >= 0 && matched &&
-          elapsed() - first_reachable >= o.task_delay) {
-        afford_msgs::msg::TaskRequest task;
-        task.header().frame_id("world");
-        afford::dds::set_stamp(task.header().stamp(), std::chrono::system_clock::now());
-        task.request_id(task_id);
-        task.affordance_label(o.task);
-        task.end_effectors(o.end_effectors);
-        if (o.region.size() == 6) {
-          task.use_region(true);
-          task.region_min().x(o.region[0]), task.region_min().y(o.region[1]),
-              task.region_min().z(o.region[2]);
-          task.region_max().x(o.region[3]), task.region_max().y(o.region[4]),
-              task.region_max().z(o.region[5]);
-        }
-        tasks.write(task);
-        sent = true;
-        sent_at = elapsed();
-        resends = 0;
-        task_sent = task;
-        log->info("task '{}' sent: {} ({} fused hypotheses, {} reachable)", task_id, o.task, seen.hypotheses,
-                  seen.reachable);
-      } else if (sent && !seen.plan && !seen.outcome && resends < kMaxResends &&
-                 elapsed() - sent_at >= kResendPeriod) {
-        tasks.write(task_sent);
-        sent_at = elapsed();
-        ++resends;
-        log->info("task '{}' unanswered after {:.0f} s: sent again ({} of {}; {} task reader(s) matched)",
-                  task_id, kResendPeriod, resends, kMaxResends, tasks.matched_readers());
-      }
-      answered = seen.plan.has_value() && (seen.outcome.has_value() || o.observe);
-      // --execute: a successful plan is answered once its execution has ended; the first one
-      // executed, the task is asked again from where the robot now stands.
-      if (answered && o.execute && seen.plan->status() == 0) {
-        answered = seen.plan->execution() != afford_msgs::msg::ReachPlan_Constants::EXECUTION_SENT;
-        if (answered && !seen.executed &&
-            seen.plan->execution() == afford_msgs::msg::ReachPlan_Constants::EXECUTION_SUCCEEDED) {
-          // The controller's last state, once it holds the plan's end (it publishes at 100 Hz).
-          const auto& t = seen.plan->trajectory();
-          if (!seen.joint_state ||
-              largest_difference(t, t.points().back(), by_name(*seen.joint_state)) > 1e-6) {
-            answered = false;
-            continue;
-          }
-          seen.executed = seen.plan;
-          seen.joints_after_first = by_name(*seen.joint_state);
-          log->info("plan '{}' executed in {:.2f} s; asking for '{}' again from where the robot stands",
-                    seen.plan->request_id(), seen.plan->execution_time(), o.task);
-          seen.plan.reset();
-          seen.outcome.reset();
-          answered = sent = false;
-          task_id = first_task_id + "-again";
-          first_reachable = elapsed() - o.task_delay;  // fusion has converged: send it at once
-        }
-      }
-      // A stance from which every attempt failed (the maps are coarser than inverse kinematics
-      // and collision checks): the next best stance, away from those tried.
-      if (answered && o.auto_stance && seen.plan->status() != 0 && stances_tried.size() < kMaxStances) {
-        stances_tried.emplace_back(o.base_pose[0], o.base_pose[1]);
-        log->warn("the task failed from stance {} ({}); trying stance {} of at most {}", stances_tried.size(),
-                  seen.plan->reason(), stances_tried.size() + 1, kMaxStances + 1);
-        seen.plan.reset();
-        seen.outcome.reset();
-        answered = sent = false;
-        stance_chosen = false;
-        first_reachable = -1.0;
-        task_id = first_task_id + "-stance" + std::to_string(stances_tried.size() + 1);
-      }
-      if (elapsed() - last_progress >= 5.0) {
-        last_progress = elapsed();
-        // Every 30 s without an answer: how each participant is connected, which names the pair
-        // that never matched when data stops at one stage.
-        if (!answered && static_cast<int>(last_progress) / 5 % 6 == 0) {
-          for (afford::dds::Node* n : nodes()) log->info("  {}", n->connectivity());
-          log->info("  {}", observer.connectivity());
-        }
-        log->info("{:.0f} s: {} primitives, {} affordances, {} hypotheses, {} reachable{}", elapsed(),
-                  seen.primitives.primitives().size(), seen.affordances.affordances().size(), seen.hypotheses,
-                  seen.reachable, sent ? ", task sent, waiting for the plan" : "");
-      }
-    }
-    if (o.stay && answered && gave_up.empty()) {
-      log->info("task answered after {:.1f} s (plan status {}); staying up until {:.0f} s or a signal",
-                elapsed(), seen.plan->status(), o.seconds);
-      while (!afford::dds::shutdown_requested() && elapsed() < o.seconds) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      }
-    }
-    stop_all();
-    if (seen.executed) {  // the summary and pictures are the first plan's; the second is its sequel
-      seen.again = std::move(seen.plan);
-      seen.plan = seen.executed;
-    }
-    if (!gave_up.empty()) {
-      log->error("stopped after {:.0f} s: {}", elapsed(), gave_up);
-      std::fflush(stdout);
-      std::fflush(stderr);
-      std::_Exit(3);
-    }
-    if (o.serve) {
-      log->info("served for {:.0f} s", elapsed());
-    } else {
-      print_summary(seen, o);
-      try {
-        render(seen, o, kinematics, *log);
-      } catch (const afford::InvalidInput& e) {
-        // A cloud that cannot be drawn from its camera (not organized) or an unwritable folder
-        // costs the pictures, not the run's result.
-        log->warn("no pictures: {}", e.what());
-      }
-    }
-    // Leave without destroying the participants: tearing down the nine in-process participants
-    // deadlocked once in Fast DDS 2.9 (a writer's destructor waiting for its event thread, which
-    // was blocked delivering a liveliness assertion intra-process). Everything is written.
-    std::fflush(stdout);
-    std::fflush(stderr);
-    const bool executed =
-        !o.execute ||
-        (seen.plan && seen.plan->execution() == afford_msgs::msg::ReachPlan_Constants::EXECUTION_SUCCEEDED);
-    std::_Exit(o.serve || (seen.plan && seen.plan->status() == 0 && executed) ? 0 : 3);
+    // Made once and never destroyed: finish() leaves without tearing the participants down.
+    auto* run = new PipelineRun(o, common.node, *log);
+    run->run();
+    run->finish();
   });
 }
