@@ -8,6 +8,8 @@
 #include <limits>
 #include <unordered_map>
 
+#include <fmt/format.h>
+
 namespace afford::hypothesis_fusion {
 namespace {
 
@@ -123,72 +125,108 @@ Matrix6d Fusion::measurement_noise(const Eigen::Vector3d& p_W, const std::option
   return r;
 }
 
+struct Fusion::Frame {
+  Frame(double time, const std::vector<ActionObservation>& observations, const std::optional<Pose3>& X_WC,
+        unsigned stream, double extent_noise)
+      : time(time),
+        observations(observations),
+        X_WC(X_WC),
+        bit(1u << stream),
+        extent_variance(extent_noise * extent_noise),
+        positions(positions_of(observations)),
+        point_set{positions},
+        tree(3, point_set, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {}
+  static std::vector<Eigen::Vector3d> positions_of(const std::vector<ActionObservation>& observations) {
+    std::vector<Eigen::Vector3d> out(observations.size());
+    for (std::size_t i = 0; i < observations.size(); ++i) out[i] = observations[i].X_WA.translation();
+    return out;
+  }
+
+  const double time;
+  const std::vector<ActionObservation>& observations;
+  const std::optional<Pose3>& X_WC;
+  const std::uint32_t bit;
+  const double extent_variance;
+  const std::vector<Eigen::Vector3d> positions;
+  const PointSet point_set;
+  KdTree tree;
+};
+
 FusionStats Fusion::step(double time, const std::vector<ActionObservation>& observations,
                          const std::optional<Pose3>& X_WC, unsigned stream) {
   AFFORD_DEMAND(stream < 32);
-  const std::uint32_t bit = 1u << stream;
   FusionStats stats;
   stats.observations = observations.size();
   for (const auto& o : observations) {
-    require_input(o.X_AE.size() == 1 || o.X_AE.size() == 2, "hypothesis_fusion: an observation has " +
-                                                                std::to_string(o.X_AE.size()) +
-                                                                " end effectors; one or two expected");
+    require_input(o.X_AE.size() == 1 || o.X_AE.size() == 2,
+                  fmt::format("hypothesis_fusion: an observation has {} end effectors; one or two expected",
+                              o.X_AE.size()));
   }
-
-  std::vector<Eigen::Vector3d> positions(observations.size());
-  for (std::size_t i = 0; i < observations.size(); ++i) positions[i] = observations[i].X_WA.translation();
-  const PointSet point_set{positions};
-  KdTree tree(3, point_set, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-
-  const double extent_variance = params_.extent_noise * params_.extent_noise;
+  const Frame f(time, observations, X_WC, stream, params_.extent_noise);
   const std::size_t n_h = hypotheses_.size();
   candidates_.clear();
   hypothesis_match_.assign(n_h, -1);
   match_p_.assign(n_h, 0.0);
   observation_match_.assign(observations.size(), -1);
   gated_.assign(observations.size(), 0);
-  std::vector<std::pair<std::uint32_t, double>> in_sphere;
-  const nanoflann::SearchParams unsorted(32, 0.0f, false);
-
-  // 1-2. Gate and score.
-  if (!observations.empty()) {
-    for (std::size_t h = 0; h < n_h; ++h) {
-      const Hypothesis& hyp = hypotheses_[h];
-      const double dt = std::clamp(time - hyp.last_update, 0.0, params_.max_dt);
-      const Eigen::Vector3d& t_h = hyp.X_WA().translation();
-      Matrix6d s =
-          hyp.filter.covariance() + Matrix6d(q_rate_.asDiagonal()) * dt + measurement_noise(t_h, X_WC);
-      s.bottomRightCorner<3, 3>() += extent_variance * hyp.spread;
-      const Eigen::Matrix3d s_t = s.bottomRightCorner<3, 3>(), s_r = s.topLeftCorner<3, 3>();
-      const double radius = 3.0 * std::sqrt(s_t.cwiseAbs().rowwise().sum().maxCoeff());
-      in_sphere.clear();
-      tree.radiusSearch(t_h.data(), radius * radius, in_sphere, unsorted);
-      if (in_sphere.empty()) continue;
-      const Eigen::Matrix3d s_t_inv = s_t.inverse(), s_r_inv = s_r.inverse();
-      const double log_det_r = std::log(s_r.determinant());
-      const double log_norm = 0.5 * (6.0 * kLog2Pi + std::log(s_t.determinant()) + log_det_r);
-      // log of the density of an observation of some other action: uniform over the region the
-      // frame's observations are taken from (the sphere of visibility_radius, or the gate when
-      // larger) and over every rotation (the ball of radius pi).
-      const double region = std::max(params_.visibility_radius, radius);
-      const double log_other =
-          -std::log(kBall * region * region * region) - std::log(kBall * M_PI * M_PI * M_PI);
-      const Eigen::Quaterniond r_h_inv = hyp.X_WA().rotation().conjugate();
-      for (const auto& [i, d2] : in_sphere) {
-        const ActionObservation& o = observations[i];
-        if (o.X_AE.size() != hyp.X_AE.size() || !same_action(hyp, o)) continue;
-        const Eigen::Vector3d e_r = geometry::so3_log(r_h_inv * o.X_WA.rotation());
-        const double d_r = e_r.dot(s_r_inv * e_r);
-        if (d_r > params_.orientation_gate) continue;
-        const Eigen::Vector3d e_t = o.X_WA.translation() - t_h;
-        const double d_t = e_t.dot(s_t_inv * e_t);
-        if (d_t > params_.position_gate) continue;
-        const double score = -0.5 * (d_t + d_r) - log_norm;
-        candidates_.push_back({score, 1.0 / (1.0 + std::exp(log_other - score)), std::uint32_t(h), i});
-        gated_[i] = 1;
-      }
+  if (!observations.empty()) gate_and_score(f);
+  assign();
+  for (std::size_t h = 0; h < n_h; ++h) {
+    if (hypothesis_match_[h] >= 0) {
+      fuse(h, f);
+      ++stats.matched;
+    } else if (missed(hypotheses_[h], f)) {
+      ++stats.missed;
     }
   }
+  stats.removed = remove_vanished();
+  create(f, stats);
+  stats.hypotheses = hypotheses_.size();
+  return stats;
+}
+
+void Fusion::gate_and_score(const Frame& f) {
+  std::vector<std::pair<std::uint32_t, double>> in_sphere;
+  const nanoflann::SearchParams unsorted(32, 0.0f, false);
+  for (std::size_t h = 0; h < hypotheses_.size(); ++h) {
+    const Hypothesis& hyp = hypotheses_[h];
+    const double dt = std::clamp(f.time - hyp.last_update, 0.0, params_.max_dt);
+    const Eigen::Vector3d& t_h = hyp.X_WA().translation();
+    Matrix6d s =
+        hyp.filter.covariance() + Matrix6d(q_rate_.asDiagonal()) * dt + measurement_noise(t_h, f.X_WC);
+    s.bottomRightCorner<3, 3>() += f.extent_variance * hyp.spread;
+    const Eigen::Matrix3d s_t = s.bottomRightCorner<3, 3>(), s_r = s.topLeftCorner<3, 3>();
+    const double radius = 3.0 * std::sqrt(s_t.cwiseAbs().rowwise().sum().maxCoeff());
+    in_sphere.clear();
+    f.tree.radiusSearch(t_h.data(), radius * radius, in_sphere, unsorted);
+    if (in_sphere.empty()) continue;
+    const Eigen::Matrix3d s_t_inv = s_t.inverse(), s_r_inv = s_r.inverse();
+    const double log_det_r = std::log(s_r.determinant());
+    const double log_norm = 0.5 * (6.0 * kLog2Pi + std::log(s_t.determinant()) + log_det_r);
+    // log of the density of an observation of some other action: uniform over the region the
+    // frame's observations are taken from (the sphere of visibility_radius, or the gate when
+    // larger) and over every rotation (the ball of radius pi).
+    const double region = std::max(params_.visibility_radius, radius);
+    const double log_other =
+        -std::log(kBall * region * region * region) - std::log(kBall * M_PI * M_PI * M_PI);
+    const Eigen::Quaterniond r_h_inv = hyp.X_WA().rotation().conjugate();
+    for (const auto& [i, d2] : in_sphere) {
+      const ActionObservation& o = f.observations[i];
+      if (o.X_AE.size() != hyp.X_AE.size() || !same_action(hyp, o)) continue;
+      const Eigen::Vector3d e_r = geometry::so3_log(r_h_inv * o.X_WA.rotation());
+      const double d_r = e_r.dot(s_r_inv * e_r);
+      if (d_r > params_.orientation_gate) continue;
+      const Eigen::Vector3d e_t = o.X_WA.translation() - t_h;
+      const double d_t = e_t.dot(s_t_inv * e_t);
+      if (d_t > params_.position_gate) continue;
+      const double score = -0.5 * (d_t + d_r) - log_norm;
+      candidates_.push_back({score, 1.0 / (1.0 + std::exp(log_other - score)), std::uint32_t(h), i});
+      gated_[i] = 1;
+    }
+  }
+}
+
+void Fusion::assign() {
   std::sort(candidates_.begin(), candidates_.end(),
             [](const Candidate& a, const Candidate& b) { return a.score > b.score; });
   for (const Candidate& c : candidates_) {
@@ -197,89 +235,91 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
     observation_match_[c.observation] = std::int32_t(c.hypothesis);
     match_p_[c.hypothesis] = c.p;
   }
+}
 
+// Fuse the pose and step the observed affordances with o1.
+void Fusion::fuse(std::size_t h, const Frame& f) {
+  Hypothesis& hyp = hypotheses_[h];
+  const ActionObservation& o = f.observations[std::size_t(hypothesis_match_[h])];
   const ExistenceParams& hmm = params_.existence;
-  for (std::size_t h = 0; h < n_h; ++h) {
-    Hypothesis& hyp = hypotheses_[h];
-    if (hypothesis_match_[h] >= 0) {
-      // 3. Fuse the pose and step the observed affordances with o1.
-      const ActionObservation& o = observations[std::size_t(hypothesis_match_[h])];
-      const double dt = std::clamp(time - hyp.last_update, 0.0, params_.max_dt);
-      hyp.filter.propagate_static(Matrix6d(q_rate_.asDiagonal()) * dt);
-      Matrix6d r = measurement_noise(o.X_WA.translation(), X_WC);
-      r.bottomRightCorner<3, 3>() += extent_variance * o.spread;
-      hyp.filter.update_pose(o.X_WA, r);
-      hyp.last_update = std::max(hyp.last_update, time);
-      hyp.last_seen = std::max(hyp.last_seen, time);
-      hyp.X_AE = o.X_AE;
-      hyp.primitive_ids = o.primitive_ids;
-      hyp.samples = o.samples;
-      hyp.spread = o.spread;
-      hyp.extent = o.extent;
-      if (o.spread.trace() > 0.0) {
-        // A region: its samples stay where this frame saw them. Its centroid moves with what is
-        // seen of it, so the filtered mean follows the action, not the samples' geometry; a single
-        // pose keeps the fused one.
-        const Pose3 X_HO = hyp.X_WA().inverse() * o.X_WA;
-        for (auto& X : hyp.X_AE) X = X_HO * X;
-        for (auto& sample : hyp.samples)
-          for (auto& X : sample.X_AE) X = X_HO * X;
-      }
-      const std::size_t old_beliefs = hyp.beliefs.size();
-      std::vector<char> seen(old_beliefs, 0);
-      for (const auto& a : o.affordances) {
-        auto it = std::find_if(hyp.beliefs.begin(), hyp.beliefs.end(),
-                               [&](const AffordanceBelief& b) { return b.label == a.label; });
-        if (it == hyp.beliefs.end()) {
-          AffordanceBelief b;
-          b.label = a.label, b.source = a.source, b.certainty = a.certainty;
-          b.observation_count = 1, b.streams = bit;
-          hyp.beliefs.push_back(std::move(b));
-          continue;
-        }
-        const std::size_t k = std::size_t(it - hyp.beliefs.begin());
-        if (k < old_beliefs) seen[k] = 1;
-        it->existence.step(true, match_p_[h], hmm);
-        it->certainty = a.certainty, it->source = a.source;
-        ++it->observation_count;
-        it->streams |= bit;
-      }
-      for (std::size_t k = 0; k < old_beliefs; ++k) {
-        if (!seen[k] && (hyp.beliefs[k].streams & bit))
-          hyp.beliefs[k].existence.step(false, hmm.detection_probability, hmm);
-      }
-      ++stats.matched;
+  const double dt = std::clamp(f.time - hyp.last_update, 0.0, params_.max_dt);
+  hyp.filter.propagate_static(Matrix6d(q_rate_.asDiagonal()) * dt);
+  Matrix6d r = measurement_noise(o.X_WA.translation(), f.X_WC);
+  r.bottomRightCorner<3, 3>() += f.extent_variance * o.spread;
+  hyp.filter.update_pose(o.X_WA, r);
+  hyp.last_update = std::max(hyp.last_update, f.time);
+  hyp.last_seen = std::max(hyp.last_seen, f.time);
+  hyp.X_AE = o.X_AE;
+  hyp.primitive_ids = o.primitive_ids;
+  hyp.samples = o.samples;
+  hyp.spread = o.spread;
+  hyp.extent = o.extent;
+  if (o.spread.trace() > 0.0) {
+    // A region: its samples stay where this frame saw them. Its centroid moves with what is
+    // seen of it, so the filtered mean follows the action, not the samples' geometry; a single
+    // pose keeps the fused one.
+    const Pose3 X_HO = hyp.X_WA().inverse() * o.X_WA;
+    for (auto& X : hyp.X_AE) X = X_HO * X;
+    for (auto& sample : hyp.samples)
+      for (auto& X : sample.X_AE) X = X_HO * X;
+  }
+  const std::size_t old_beliefs = hyp.beliefs.size();
+  std::vector<char> seen(old_beliefs, 0);
+  for (const auto& a : o.affordances) {
+    auto it = std::find_if(hyp.beliefs.begin(), hyp.beliefs.end(),
+                           [&](const AffordanceBelief& b) { return b.label == a.label; });
+    if (it == hyp.beliefs.end()) {
+      AffordanceBelief b;
+      b.label = a.label, b.source = a.source, b.certainty = a.certainty;
+      b.observation_count = 1, b.streams = f.bit;
+      hyp.beliefs.push_back(std::move(b));
       continue;
     }
-    // 4. Should it have been seen?
-    const bool from_this_stream =
-        std::any_of(hyp.beliefs.begin(), hyp.beliefs.end(),
-                    [&](const AffordanceBelief& b) { return (b.streams & bit) != 0; });
-    if (!from_this_stream || observations.empty()) continue;
-    const Eigen::Vector3d& t_h = hyp.X_WA().translation();
-    if (params_.use_camera_frustum && X_WC && !params_.camera.sees(*X_WC, t_h)) continue;
-    std::uint32_t nearest = 0;
-    double nearest_d2 = 0.0;
-    tree.knnSearch(t_h.data(), 1, &nearest, &nearest_d2);
-    if (nearest_d2 > params_.visibility_radius * params_.visibility_radius) continue;
-    // A region (an action of several samples, a patch) seen once and missed where it should be
-    // seen again was a fragment of a surface perception split differently since (a region it
-    // sees steadily is matched the next frame).
-    const bool fragment = hyp.spread.trace() > 0.0 &&
-                          std::all_of(hyp.beliefs.begin(), hyp.beliefs.end(), [&](const AffordanceBelief& b) {
-                            return b.observation_count < params_.confirm_region_observations;
-                          });
-    for (auto& b : hyp.beliefs) {
-      if (fragment) {
-        b.existence = Existence::with_probability(0.0);
-      } else if (b.streams & bit) {
-        b.existence.step(false, hmm.detection_probability, hmm);
-      }
-    }
-    ++stats.missed;
+    const std::size_t k = std::size_t(it - hyp.beliefs.begin());
+    if (k < old_beliefs) seen[k] = 1;
+    it->existence.step(true, match_p_[h], hmm);
+    it->certainty = a.certainty, it->source = a.source;
+    ++it->observation_count;
+    it->streams |= f.bit;
   }
+  for (std::size_t k = 0; k < old_beliefs; ++k) {
+    if (!seen[k] && (hyp.beliefs[k].streams & f.bit))
+      hyp.beliefs[k].existence.step(false, hmm.detection_probability, hmm);
+  }
+}
 
-  // 5. Remove what vanished, start what is new.
+// Should it have been seen? Only by the stream that saw it, in the camera's view, near what this
+// frame observed.
+bool Fusion::missed(Hypothesis& hyp, const Frame& f) {
+  const bool from_this_stream =
+      std::any_of(hyp.beliefs.begin(), hyp.beliefs.end(),
+                  [&](const AffordanceBelief& b) { return (b.streams & f.bit) != 0; });
+  if (!from_this_stream || f.observations.empty()) return false;
+  const Eigen::Vector3d& t_h = hyp.X_WA().translation();
+  if (params_.use_camera_frustum && f.X_WC && !params_.camera.sees(*f.X_WC, t_h)) return false;
+  std::uint32_t nearest = 0;
+  double nearest_d2 = 0.0;
+  f.tree.knnSearch(t_h.data(), 1, &nearest, &nearest_d2);
+  if (nearest_d2 > params_.visibility_radius * params_.visibility_radius) return false;
+  // A region (an action of several samples, a patch) seen once and missed where it should be
+  // seen again was a fragment of a surface perception split differently since (a region it
+  // sees steadily is matched the next frame).
+  const bool fragment = hyp.spread.trace() > 0.0 &&
+                        std::all_of(hyp.beliefs.begin(), hyp.beliefs.end(), [&](const AffordanceBelief& b) {
+                          return b.observation_count < params_.confirm_region_observations;
+                        });
+  const ExistenceParams& hmm = params_.existence;
+  for (auto& b : hyp.beliefs) {
+    if (fragment) {
+      b.existence = Existence::with_probability(0.0);
+    } else if (b.streams & f.bit) {
+      b.existence.step(false, hmm.detection_probability, hmm);
+    }
+  }
+  return true;
+}
+
+std::size_t Fusion::remove_vanished() {
   for (auto& hyp : hypotheses_) {
     hyp.beliefs.erase(std::remove_if(hyp.beliefs.begin(), hyp.beliefs.end(),
                                      [&](const AffordanceBelief& b) {
@@ -291,35 +331,38 @@ FusionStats Fusion::step(double time, const std::vector<ActionObservation>& obse
   hypotheses_.erase(std::remove_if(hypotheses_.begin(), hypotheses_.end(),
                                    [](const Hypothesis& h) { return h.beliefs.empty(); }),
                     hypotheses_.end());
-  stats.removed = before - hypotheses_.size();
-  for (std::size_t i = 0; i < observations.size(); ++i) {
+  return before - hypotheses_.size();
+}
+
+// Unmatched observations start hypotheses, unless they were gated by one (a duplicate of what it
+// matched) or afford nothing.
+void Fusion::create(const Frame& f, FusionStats& stats) {
+  for (std::size_t i = 0; i < f.observations.size(); ++i) {
     if (observation_match_[i] >= 0) continue;
     if (gated_[i]) {
       ++stats.duplicates;
       continue;
     }
-    const ActionObservation& o = observations[i];
+    const ActionObservation& o = f.observations[i];
     if (o.affordances.empty()) continue;
     Matrix6d p0 = p0_;
-    p0.bottomRightCorner<3, 3>() += extent_variance * o.spread;
+    p0.bottomRightCorner<3, 3>() += f.extent_variance * o.spread;
     Hypothesis hyp{next_id_++, PoseUkf(o.X_WA, p0, params_.ukf_alpha),
                    o.X_AE,     o.primitive_ids,
-                   {},         time,
-                   time,       time,
+                   {},         f.time,
+                   f.time,     f.time,
                    o.samples,  o.spread,
                    o.extent};
     for (const auto& a : o.affordances) {
       if (hyp.belief(a.label)) continue;
       AffordanceBelief b;
       b.label = a.label, b.source = a.source, b.certainty = a.certainty;
-      b.observation_count = 1, b.streams = bit;
+      b.observation_count = 1, b.streams = f.bit;
       hyp.beliefs.push_back(std::move(b));
     }
     hypotheses_.push_back(std::move(hyp));
     ++stats.created;
   }
-  stats.hypotheses = hypotheses_.size();
-  return stats;
 }
 
 // ---- Building observations ----

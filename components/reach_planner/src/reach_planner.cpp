@@ -34,6 +34,8 @@
 #include <mutex>
 #include <random>
 
+#include <fmt/format.h>
+
 #include "afford/common/error.hpp"
 #include "afford/robot/kinematic_chain.hpp"
 
@@ -335,163 +337,202 @@ int dense_steps(const Eigen::VectorXd& a, const Eigen::VectorXd& b, const std::v
 
 }  // namespace
 
-ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene& scene,
-                               const Eigen::Isometry3d& X_WB) const {
-  const auto started = Clock::now();
-  ReachResult result;
-  result.planner = problem.planner.empty() ? params_.planner : problem.planner;
-  const double budget = problem.planning_time > 0.0 ? problem.planning_time : params_.planning_time;
-  const auto finish = [&](PlanStatus status, std::string reason) {
+// One plan() call: the request's joint group and start, its collision checkers, the goals inverse
+// kinematics finds, and the transit to one of them. Its stages are the plan's:
+//   0. the request (prepare, check_start), 1. goals by inverse kinematics (find_goals),
+//   2. transit with OMPL (transit), 3. the approach and 4. timing (time_path).
+struct ReachPlanner::Planning {
+  struct Goal {
+    Eigen::VectorXd pre, grasp;
+  };
+  using Rotations = std::vector<Eigen::Matrix3d, Eigen::aligned_allocator<Eigen::Matrix3d>>;
+
+  Planning(const ReachPlanner& planner, const ReachProblem& problem, const ObstacleScene& scene,
+           const Eigen::Isometry3d& X_WB)
+      : self(planner), params(planner.params_), problem(problem), scene(scene), X_WB(X_WB) {
+    result.planner = problem.planner.empty() ? params.planner : problem.planner;
+    budget = problem.planning_time > 0.0 ? problem.planning_time : params.planning_time;
+  }
+
+  ReachResult run() {
+    try {
+      prepare();
+    } catch (const std::exception& e) {
+      return finish(PlanStatus::InvalidRequest, e.what());
+    }
+    if (auto refused = check_start()) return finish(PlanStatus::InvalidRequest, *refused);
+    find_goals();
+    if (goals.empty()) return no_goals();
+    return transit();
+  }
+
+ private:
+  ReachResult finish(PlanStatus status, std::string reason) {
     result.status = status;
     result.reason = std::move(reason);
     result.planning_time = seconds_since(started);
     return result;
-  };
+  }
 
-  // The request.
-  Group group;
-  Eigen::VectorXd start = current_;
-  ob::PlannerPtr planner;
-  ob::SpaceInformationPtr si;
-  try {
+  std::vector<std::string> planner_parameters() const {
+    return problem.planner.empty() ? params.planner_parameters : std::vector<std::string>{};
+  }
+
+  // The request: base pose, budget, joint group, start and planner, each checked; throws
+  // InvalidInput naming what is wrong.
+  void prepare() {
+    const auto& model = *self.model_;
     require_input(finite(X_WB), "base pose is not finite");
     require_input(std::isfinite(budget) && budget > 0.0, "planning_time must be positive");
-    const double limit = std::max(params_.max_planning_time, params_.planning_time);
-    require_input(budget <= limit, "planning_time " + std::to_string(budget) +
-                                       " s is more than this planner grants a "
-                                       "request (" +
-                                       std::to_string(limit) + " s, max_planning_time)");
-
-    group = group_for(problem);
+    const double limit = std::max(params.max_planning_time, params.planning_time);
+    require_input(
+        budget <= limit,
+        fmt::format("planning_time {} s is more than this planner grants a request ({} s, max_planning_time)",
+                    budget, limit));
+    group = self.group_for(problem);
+    start = self.current_;
     require_input(problem.start_joint_names.size() == problem.start_positions.size(),
-                  "start: " + std::to_string(problem.start_joint_names.size()) + " joint names but " +
-                      std::to_string(problem.start_positions.size()) + " positions");
+                  fmt::format("start: {} joint names but {} positions", problem.start_joint_names.size(),
+                              problem.start_positions.size()));
     for (std::size_t k = 0; k < problem.start_joint_names.size(); ++k) {
-      const int j = model_->joint_index(problem.start_joint_names[k]);
-      const auto& joint = model_->joints()[j];
+      const int j = model.joint_index(problem.start_joint_names[k]);
+      const auto& joint = model.joints()[j];
       const double v = problem.start_positions[k];
-      require_input(std::isfinite(v) && v >= joint.lower - 1e-6 && v <= joint.upper + 1e-6,
-                    "start: " + joint.name + " = " + std::to_string(v) + " is outside [" +
-                        std::to_string(joint.lower) + ", " + std::to_string(joint.upper) + "]");
+      require_input(
+          std::isfinite(v) && v >= joint.lower - 1e-6 && v <= joint.upper + 1e-6,
+          fmt::format("start: {} = {} is outside [{}, {}]", joint.name, v, joint.lower, joint.upper));
       start(j) = std::clamp(v, joint.lower, joint.upper);
     }
     auto space = std::make_shared<ob::RealVectorStateSpace>(static_cast<unsigned>(group.joints.size()));
     ob::RealVectorBounds bounds(static_cast<unsigned>(group.joints.size()));
     for (std::size_t k = 0; k < group.joints.size(); ++k) {
-      bounds.setLow(k, model_->joints()[group.joints[k]].lower);
-      bounds.setHigh(k, model_->joints()[group.joints[k]].upper);
+      bounds.setLow(k, model.joints()[group.joints[k]].lower);
+      bounds.setHigh(k, model.joints()[group.joints[k]].upper);
     }
     space->setBounds(bounds);
     si = std::make_shared<ob::SpaceInformation>(space);
-    planner = make_planner(result.planner, si,
-                           problem.planner.empty() ? params_.planner_parameters : std::vector<std::string>{});
+    planner = make_planner(result.planner, si, planner_parameters());
     // After make_planner, so that an unknown name is named as such.
-    require_input(result.planner == params_.planner ||
-                      std::find(params_.request_planners.begin(), params_.request_planners.end(),
-                                result.planner) != params_.request_planners.end(),
-                  "planner '" + result.planner + "' is not one a request may ask for here (" +
-                      params_.planner + " or request_planners: " + join(params_.request_planners) + ")");
-  } catch (const std::exception& e) {
-    return finish(PlanStatus::InvalidRequest, e.what());
+    require_input(
+        result.planner == params.planner ||
+            std::find(params.request_planners.begin(), params.request_planners.end(), result.planner) !=
+                params.request_planners.end(),
+        fmt::format("planner '{}' is not one a request may ask for here ({} or request_planners: {})",
+                    result.planner, params.planner, join(params.request_planners)));
   }
-  result.start = start;
-  result.joint_indices = group.joints;
-  for (int j : group.joints) result.joint_names.push_back(model_->joints()[j].name);
 
-  const Eigen::Isometry3d X_WR = X_WB * X_BR_;
-  double reach = 0.0;
-  std::string what;
-  CollisionChecker exact = checker_for(group, problem, scene, X_WB, start, &reach);
-  if (!exact.valid(start, &what))
-    return finish(PlanStatus::InvalidRequest, "the start configuration collides: " + what);
-  if (const auto self = full_self_collision(*model_, exact.link_poses()))
-    return finish(PlanStatus::InvalidRequest, "the start configuration collides: " + *self);
-  // Plans keep the padding's clearance, unless the start itself is closer than that to something.
-  double padding = scene.params().padding;
-  if (padding > 0.0 && !CollisionChecker(exact, padding).valid(start)) padding = 0.0;
-  CollisionChecker checker(exact, padding);
+  // The checkers; why the start cannot be planned from (it collides), if it cannot.
+  std::optional<std::string> check_start() {
+    result.start = start;
+    result.joint_indices = group.joints;
+    for (int j : group.joints) result.joint_names.push_back(self.model_->joints()[j].name);
+    exact.emplace(self.checker_for(group, problem, scene, X_WB, start, &reach));
+    std::string what;
+    if (!exact->valid(start, &what)) return "the start configuration collides: " + what;
+    if (const auto collision = full_self_collision(*self.model_, exact->link_poses()))
+      return "the start configuration collides: " + *collision;
+    // Plans keep the padding's clearance, unless the start itself is closer than that to something.
+    double padding = scene.params().padding;
+    if (padding > 0.0 && !CollisionChecker(*exact, padding).valid(start)) padding = 0.0;
+    checker.emplace(*exact, padding);
+    return std::nullopt;
+  }
 
-  const auto segment_free = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b, std::string* why) {
-    const int n =
-        dense_steps(a, b, group.joints, reach, params_.dense_step_angle, params_.dense_step_distance);
+  bool segment_free(const Eigen::VectorXd& a, const Eigen::VectorXd& b, std::string* why) {
+    const int n = dense_steps(a, b, group.joints, reach, params.dense_step_angle, params.dense_step_distance);
     for (int s = 1; s <= n; ++s) {
-      if (!checker.valid(a + (b - a) * (static_cast<double>(s) / n), why)) return false;
+      if (!checker->valid(a + (b - a) * (static_cast<double>(s) / n), why)) return false;
     }
     return true;
-  };
+  }
 
-  // 1. Goals by inverse kinematics.
-  const auto ik_start = Clock::now();
-  const double ik_budget = params_.ik_time_share * budget;
-  std::mt19937_64 rng(params_.seed ^ std::hash<std::string>()(problem.request_id));
-  const auto random_over = [&](Eigen::VectorXd q, const std::vector<int>& joints) {
+  // ---- 1. Goals by inverse kinematics ----
+
+  Eigen::VectorXd random_over(Eigen::VectorXd q, const std::vector<int>& joints) {
     for (int j : joints) {
-      std::uniform_real_distribution<double> u(model_->joints()[j].lower, model_->joints()[j].upper);
+      std::uniform_real_distribution<double> u(self.model_->joints()[j].lower,
+                                               self.model_->joints()[j].upper);
       q(j) = u(rng);
     }
     return q;
-  };
-  const bool z_free = std::find(params_.z_free_labels.begin(), params_.z_free_labels.end(),
-                                problem.affordance_label) != params_.z_free_labels.end();
-  const Eigen::Vector3d axis = z_free ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+  }
+
   // The turns searched: about the free axis, least first; a grasp about x may also be taken with
   // the hand turned half a turn about its approach axis z (fingers the other way along the same
   // rod), which a bimanual grasp of one rim needs when the hands' fingers would meet.
-  std::vector<Eigen::Matrix3d, Eigen::aligned_allocator<Eigen::Matrix3d>> angles;
-  for (double a : free_angles(params_.orientation_samples)) {
-    angles.push_back(Eigen::AngleAxisd(a, axis).toRotationMatrix());
-    if (!z_free)
-      angles.push_back((Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a, axis))
-                           .toRotationMatrix());
+  Rotations turns() const {
+    const bool z_free = std::find(params.z_free_labels.begin(), params.z_free_labels.end(),
+                                  problem.affordance_label) != params.z_free_labels.end();
+    const Eigen::Vector3d axis = z_free ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+    Rotations out;
+    for (double a : free_angles(params.orientation_samples)) {
+      out.push_back(Eigen::AngleAxisd(a, axis).toRotationMatrix());
+      if (!z_free)
+        out.push_back((Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(a, axis))
+                          .toRotationMatrix());
+    }
+    return out;
   }
+
   // Target t turned by `turn`, in the frame `X_WF`: (pre-grasp, grasp).
-  const auto targets_in = [&](std::size_t t, const Eigen::Matrix3d& turn, const Eigen::Isometry3d& X_WF) {
+  std::pair<Eigen::Isometry3d, Eigen::Isometry3d> targets_in(std::size_t t, const Eigen::Matrix3d& turn,
+                                                             const Eigen::Isometry3d& X_WF) const {
     const auto& target = problem.targets[t];
     Eigen::Isometry3d X_WG = target.X_W_grasp;
     X_WG.linear() = target.X_W_grasp.linear() * turn;
     const Eigen::Isometry3d X_WP = X_WG * (target.X_W_grasp.inverse() * target.X_W_pre_grasp);
     return std::make_pair(X_WF.inverse() * X_WP, X_WF.inverse() * X_WG);
-  };
-  struct Goal {
-    Eigen::VectorXd pre, grasp;
-  };
-  std::vector<Goal> goals;
-  std::size_t ik_converged = 0;
-  std::string last_collision;
-  const auto accept = [&](const Eigen::VectorXd& pre, const Eigen::VectorXd& grasp) {
+  }
+
+  bool accept(const Eigen::VectorXd& pre, const Eigen::VectorXd& grasp) {
     ++ik_converged;
     std::string why;
-    if (!checker.valid(pre, &why) || !checker.valid(grasp, &why) || !segment_free(pre, grasp, &why)) {
+    if (!checker->valid(pre, &why) || !checker->valid(grasp, &why) || !segment_free(pre, grasp, &why)) {
       last_collision = why;
       return false;
     }
     goals.push_back({pre, grasp});
     return true;
-  };
+  }
+
   // IK stops at its share of the budget, and once a goal is found after goal_search_time more.
-  std::optional<Clock::time_point> first_goal;
-  const auto ik_time_left = [&] {
+  bool ik_time_left() {
     if (!goals.empty() && !first_goal) first_goal = Clock::now();
-    if (first_goal && seconds_since(*first_goal) >= params_.goal_search_time) return false;
-    if (goals.empty() && static_cast<int>(ik_converged) >= params_.ik_collision_limit) return false;
+    if (first_goal && seconds_since(*first_goal) >= params.goal_search_time) return false;
+    if (goals.empty() && static_cast<int>(ik_converged) >= params.ik_collision_limit) return false;
     return seconds_since(ik_start) < ik_budget;
-  };
-  const int root = 0;
-  robot::InverseKinematicsParams ik;
-  ik.max_iterations = params_.ik_iterations;
-  // From each seed: our bounded solver (limits as bounds), then KDL's from the same seed when
-  // it fails; the seeds themselves are the restarts.
-  const auto solve = [&](robot::KinematicChain& c, const Eigen::Isometry3d& X, Eigen::VectorXd& q) {
+  }
+
+  // From each seed: our bounded solver (limits as bounds), then KDL's from the same seed when it
+  // fails; the seeds themselves are the restarts.
+  bool solve(robot::KinematicChain& c, const Eigen::Isometry3d& X, Eigen::VectorXd& q) {
+    robot::InverseKinematicsParams ik;
+    ik.max_iterations = params.ik_iterations;
     robot::InverseKinematicsSearch search;
-    search.max_attempts = params_.ik_attempts;
+    search.max_attempts = params.ik_attempts;
     search.timeout = std::max(0.0, ik_budget - seconds_since(ik_start));
     return c.solve_inverse_kinematics(X, q, rng, ik, search).success;
-  };
-  if (group.chains.size() == 1) {
-    robot::KinematicChain chain(model_, model_->links()[root].name, group.chains[0]->tool_link);
-    // Every turn from the start first, then from seeded random configurations: one goal per seed.
-    for (int s = 0; s < params_.ik_seeds; ++s) {
-      if (static_cast<int>(goals.size()) >= params_.max_goals || !ik_time_left()) break;
+  }
+
+  void find_goals() {
+    ik_start = Clock::now();
+    ik_budget = params.ik_time_share * budget;
+    rng.seed(params.seed ^ std::hash<std::string>()(problem.request_id));
+    angles = turns();
+    const Eigen::Isometry3d X_WR = X_WB * self.X_BR_;
+    if (group.chains.size() == 1) {
+      goals_of_one_hand(X_WR);
+    } else {
+      goals_of_two_hands(X_WR);
+    }
+    result.ik_time = seconds_since(ik_start);
+  }
+
+  // Every turn from the start first, then from seeded random configurations: one goal per seed.
+  void goals_of_one_hand(const Eigen::Isometry3d& X_WR) {
+    robot::KinematicChain chain(self.model_, self.model_->links()[0].name, group.chains[0]->tool_link);
+    for (int s = 0; s < params.ik_seeds; ++s) {
+      if (static_cast<int>(goals.size()) >= params.max_goals || !ik_time_left()) break;
       const Eigen::VectorXd seed = s == 0 ? start : random_over(start, group.joints);
       for (const auto& a : angles) {
         if (!ik_time_left()) break;
@@ -503,96 +544,135 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
         if (accept(pre, grasp)) break;
       }
     }
-  } else {
+  }
+
+  // Both arms from the torso of each seed, each target at its first turn that both poses reach.
+  void goals_of_two_hands(const Eigen::Isometry3d& X_WR) {
     std::vector<robot::KinematicChain> arms;
-    for (const auto* c : group.chains) arms.emplace_back(model_, params_.torso_link, c->tool_link);
-    const int torso = model_->link_index(params_.torso_link);
+    for (const auto* c : group.chains) arms.emplace_back(self.model_, params.torso_link, c->tool_link);
+    const int torso = self.model_->link_index(params.torso_link);
     robot::LinkPoses X_RL;
     for (int s = 0;
-         s < params_.ik_seeds && ik_time_left() && static_cast<int>(goals.size()) < params_.max_goals; ++s) {
+         s < params.ik_seeds && ik_time_left() && static_cast<int>(goals.size()) < params.max_goals; ++s) {
       Eigen::VectorXd pre = s == 0 ? start : random_over(start, group.joints);
-      model_->forward_kinematics(pre, X_RL);
+      self.model_->forward_kinematics(pre, X_RL);
       const Eigen::Isometry3d X_WT = X_WR * X_RL[torso];
       Eigen::VectorXd grasp = pre;
       bool both = true;
-      for (std::size_t t = 0; t < 2 && both; ++t) {
-        bool found = false;
-        for (const auto& a : angles) {
-          if (!ik_time_left()) break;
-          const auto [X_T_pre, X_T_grasp] = targets_in(t, a, X_WT);
-          Eigen::VectorXd p = pre;
-          if (!solve(arms[t], X_T_pre, p)) continue;
-          Eigen::VectorXd g = grasp;
-          for (int j : arms[t].joint_indices()) g(j) = p(j);
-          if (!solve(arms[t], X_T_grasp, g)) continue;
-          for (int j : arms[t].joint_indices()) {
-            pre(j) = p(j);
-            grasp(j) = g(j);
-          }
-          found = true;
-          break;
-        }
-        both = found;
-      }
+      for (std::size_t t = 0; t < 2 && both; ++t) both = arm_goal(arms[t], t, X_WT, pre, grasp);
       if (both) accept(pre, grasp);
     }
   }
-  result.ik_time = seconds_since(ik_start);
-  if (goals.empty()) {
+
+  // Target t for one arm from the torso pose X_WT: its joints in `pre` and `grasp` at the first
+  // turn whose pre-grasp and grasp it reaches.
+  bool arm_goal(robot::KinematicChain& arm, std::size_t t, const Eigen::Isometry3d& X_WT,
+                Eigen::VectorXd& pre, Eigen::VectorXd& grasp) {
+    for (const auto& a : angles) {
+      if (!ik_time_left()) break;
+      const auto [X_T_pre, X_T_grasp] = targets_in(t, a, X_WT);
+      Eigen::VectorXd p = pre;
+      if (!solve(arm, X_T_pre, p)) continue;
+      Eigen::VectorXd g = grasp;
+      for (int j : arm.joint_indices()) g(j) = p(j);
+      if (!solve(arm, X_T_grasp, g)) continue;
+      for (int j : arm.joint_indices()) {
+        pre(j) = p(j);
+        grasp(j) = g(j);
+      }
+      return true;
+    }
+    return false;
+  }
+
+  ReachResult no_goals() {
     std::string where;
     for (const auto& t : problem.targets) {
       const Eigen::Vector3d p = t.X_W_grasp.translation();
-      where += (where.empty() ? "" : ", ") + t.end_effector + " at (" + std::to_string(p.x()).substr(0, 6) +
-               ", " + std::to_string(p.y()).substr(0, 6) + ", " + std::to_string(p.z()).substr(0, 6) + ")";
+      where += fmt::format("{}{} at ({:.3f}, {:.3f}, {:.3f})", where.empty() ? "" : ", ", t.end_effector,
+                           p.x(), p.y(), p.z());
     }
     if (ik_converged == 0) {
-      return finish(PlanStatus::IkFailed, "no inverse kinematics solution within the joint limits for " +
-                                              where + " (" + std::to_string(params_.ik_seeds) + " seeds x " +
-                                              std::to_string(angles.size()) + " turns of the grasp, " +
-                                              std::to_string(result.ik_time).substr(0, 5) + " s)");
+      return finish(
+          PlanStatus::IkFailed,
+          fmt::format("no inverse kinematics solution within the joint limits for {} ({} seeds x {} "
+                      "turns of the grasp, {:.2f} s)",
+                      where, params.ik_seeds, angles.size(), result.ik_time));
     }
-    return finish(PlanStatus::IkFailed, std::to_string(ik_converged) +
-                                            " inverse kinematics solution(s) for " + where +
-                                            ", all in collision (last: " + last_collision + ")");
+    return finish(PlanStatus::IkFailed,
+                  fmt::format("{} inverse kinematics solution(s) for {}, all in collision (last: {})",
+                              ik_converged, where, last_collision));
   }
 
-  // 2. Transit with OMPL, re-checked densely; a path that fails the re-check is planned again
-  // with a finer motion check.
-  const auto to_full = [&](const ob::State* state) {
+  // ---- 2. Transit with OMPL, re-checked densely ----
+
+  Eigen::VectorXd to_full(const ob::State* state) const {
     Eigen::VectorXd q = start;
     const double* v = state->as<ob::RealVectorStateSpace::StateType>()->values;
     for (std::size_t k = 0; k < group.joints.size(); ++k) q(group.joints[k]) = v[k];
     return q;
-  };
-  const auto set_state = [&](ob::State* state, const Eigen::VectorXd& q) {
+  }
+  void set_state(ob::State* state, const Eigen::VectorXd& q) const {
     double* v = state->as<ob::RealVectorStateSpace::StateType>()->values;
     for (std::size_t k = 0; k < group.joints.size(); ++k) v[k] = q(group.joints[k]);
-  };
-  si->setStateValidityChecker([&](const ob::State* state) { return checker.valid(to_full(state)); });
-  double resolution = params_.validity_resolution;
-  const Goal* reached = nullptr;
-  Eigen::VectorXd limits(group.joints.size());
-  for (std::size_t k = 0; k < group.joints.size(); ++k) {
-    const double v = model_->joints()[group.joints[k]].velocity;
-    limits(k) = v > 0.0 ? v : params_.default_velocity;
   }
-  const Eigen::VectorXd accelerations = Eigen::VectorXd::Constant(limits.size(), params_.max_acceleration);
   // A full configuration's planned joints.
-  const auto planned = [&](const Eigen::VectorXd& q) {
+  Eigen::VectorXd planned(const Eigen::VectorXd& q) const {
     Eigen::VectorXd v(group.joints.size());
     for (std::size_t k = 0; k < group.joints.size(); ++k) v(k) = q(group.joints[k]);
     return v;
-  };
-  const auto transit_start = Clock::now();
-  std::string failure;
+  }
+
   // Sampling planners' solve times are heavy-tailed: a run that has not connected within
   // transit_slice is restarted with fresh trees (Luby et al.'s argument for restarts), until the
   // budget ends. A path that fails the dense re-check is planned again with a 4x finer motion
   // check, at most twice.
-  int restarts = 0, refinements = 0;
-  for (int attempt = 0; !reached; ++attempt) {
-    const double left = budget - seconds_since(started);
-    if (left <= 0.0) break;
+  ReachResult transit() {
+    si->setStateValidityChecker([this](const ob::State* state) { return checker->valid(to_full(state)); });
+    limits.resize(group.joints.size());
+    for (std::size_t k = 0; k < group.joints.size(); ++k) {
+      const double v = self.model_->joints()[group.joints[k]].velocity;
+      limits(k) = v > 0.0 ? v : params.default_velocity;
+    }
+    const auto transit_start = Clock::now();
+    double resolution = params.validity_resolution;
+    int restarts = 0, refinements = 0;
+    bool reached = false;
+    std::string failure;
+    for (int attempt = 0; !reached; ++attempt) {
+      const double left = budget - seconds_since(started);
+      if (left <= 0.0) break;
+      std::vector<Eigen::VectorXd> path;
+      const Goal* end = solve_transit(attempt, resolution, left, path);
+      if (!end) {
+        failure = fmt::format("no collision-free path within {:.2f} s ({}: {}, {} goal(s), {} restart(s))",
+                              budget, result.planner, last_status, goals.size(), restarts);
+        ++restarts;
+        continue;
+      }
+      std::string what;
+      if (time_path(path, *end, what)) {
+        reached = true;
+      } else {
+        failure = "the path failed the dense re-check (" + what + ") at every motion-check resolution tried";
+        if (++refinements == 3) break;
+        resolution *= 0.25;
+      }
+    }
+    result.transit_time = seconds_since(transit_start);
+    result.collision_checks = checker->checks() + exact->checks();
+    if (!reached) {
+      const bool out_of_time = seconds_since(started) >= budget;
+      return finish(out_of_time ? PlanStatus::Timeout : PlanStatus::PlanningFailed,
+                    failure.empty() ? "no time left for the transit after inverse kinematics" : failure);
+    }
+    return finish(PlanStatus::Success, "");
+  }
+
+  // One OMPL run from the start to any goal's pre-grasp, within `left` seconds (or a slice of it),
+  // simplified; `path` receives its full configurations, ending exactly at the goal it reached,
+  // which is returned (nullptr when the planner found no exact solution).
+  const Goal* solve_transit(int attempt, double resolution, double left, std::vector<Eigen::VectorXd>& path) {
     si->setStateValidityCheckingResolution(resolution);
     si->setup();
     auto pdef = std::make_shared<ob::ProblemDefinition>(si);
@@ -606,74 +686,91 @@ ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene&
       goal->addState(gs);
     }
     pdef->setGoal(goal);
-    if (attempt > 0)
-      planner =
-          make_planner(result.planner, si,
-                       problem.planner.empty() ? params_.planner_parameters : std::vector<std::string>{});
+    if (attempt > 0) planner = make_planner(result.planner, si, planner_parameters());
     planner->setProblemDefinition(pdef);
     planner->setup();
     // Optimizing planners (RRT*, PRM*, ...) improve their path until their budget ends: no slices.
-    const bool sliced = params_.transit_slice > 0.0 && !planner->getSpecs().optimizingPaths;
-    const double slice = sliced ? std::min(left, params_.transit_slice) : left;
+    const bool sliced = params.transit_slice > 0.0 && !planner->getSpecs().optimizingPaths;
+    const double slice = sliced ? std::min(left, params.transit_slice) : left;
     const ob::PlannerStatus status = planner->solve(ob::timedPlannerTerminationCondition(slice));
     if (status != ob::PlannerStatus::EXACT_SOLUTION) {
-      failure = std::string("no collision-free path within ") + std::to_string(budget).substr(0, 5) + " s (" +
-                result.planner + ": " + status.asString() + ", " + std::to_string(goals.size()) +
-                " goal(s), " + std::to_string(restarts) + " restart(s))";
-      ++restarts;
-      continue;
+      last_status = status.asString();
+      return nullptr;
     }
-    auto& path = *pdef->getSolutionPath()->as<og::PathGeometric>();
+    auto& solution = *pdef->getSolutionPath()->as<og::PathGeometric>();
     const auto simplify_start = Clock::now();
-    const double simplify = std::min(params_.simplify_time, std::max(0.0, budget - seconds_since(started)));
+    const double simplify = std::min(params.simplify_time, std::max(0.0, budget - seconds_since(started)));
     if (simplify > 0.0) {
       og::PathSimplifier simplifier(si);
-      simplifier.simplify(path, simplify);
+      simplifier.simplify(solution, simplify);
     }
     result.simplify_time += seconds_since(simplify_start);
-    std::vector<Eigen::VectorXd> candidate;
-    for (std::size_t k = 0; k < path.getStateCount(); ++k) candidate.push_back(to_full(path.getState(k)));
+    path.clear();
+    for (std::size_t k = 0; k < solution.getStateCount(); ++k) path.push_back(to_full(solution.getState(k)));
     // Which goal it ended at.
     const Goal* end = nullptr;
     for (const auto& g : goals) {
-      if (!end || (g.pre - candidate.back()).norm() < (end->pre - candidate.back()).norm()) end = &g;
+      if (!end || (g.pre - path.back()).norm() < (end->pre - path.back()).norm()) end = &g;
     }
-    candidate.back() = end->pre;
-    // 3. The approach, and 4. timing. The timed curve is re-checked densely first (without the
-    // padding, as verify() does): free, the plan is done. Its monotone velocities bend it off the
-    // straight segments; when that bend touches something, the straight segments themselves are
-    // re-checked densely (with the padding) and, free, become the motion with a stop at every
-    // waypoint, which follows them exactly.
+    path.back() = end->pre;
+    return end;
+  }
+
+  // 3. The approach, and 4. timing. The timed curve is re-checked densely first (without the
+  // padding, as verify() does): free, the plan is done. Its monotone velocities bend it off the
+  // straight segments; when that bend touches something, the straight segments themselves are
+  // re-checked densely (with the padding) and, free, become the motion with a stop at every
+  // waypoint, which follows them exactly. False (and `what` touched) when they are not free.
+  bool time_path(const std::vector<Eigen::VectorXd>& path, const Goal& end, std::string& what) {
     std::vector<Eigen::VectorXd> timed_path;
-    for (const auto& q : candidate) timed_path.push_back(planned(q));
-    timed_path.push_back(planned(end->grasp));
-    result.trajectory = time_parameterize(timed_path, limits, accelerations, params_.velocity_scale);
+    for (const auto& q : path) timed_path.push_back(planned(q));
+    timed_path.push_back(planned(end.grasp));
+    const Eigen::VectorXd accelerations = Eigen::VectorXd::Constant(limits.size(), params.max_acceleration);
+    result.trajectory = time_parameterize(timed_path, limits, accelerations, params.velocity_scale);
     // The approach index on the de-duplicated waypoints.
-    result.approach_start = std::min(candidate.size() - 1, result.trajectory.positions.size() - 1);
-    if (!verify_trajectory(result, exact, reach, params_.dense_step_angle, params_.dense_step_distance)) {
-      reached = end;
-      break;
+    result.approach_start = std::min(path.size() - 1, result.trajectory.positions.size() - 1);
+    if (!self.verify_trajectory(result, *exact, reach, params.dense_step_angle, params.dense_step_distance)) {
+      return true;
     }
-    bool free = true;
-    for (std::size_t k = 0; k + 1 < candidate.size() && free; ++k)
-      free = segment_free(candidate[k], candidate[k + 1], &what);
-    if (!free) {
-      failure = "the path failed the dense re-check (" + what + ") at every motion-check resolution tried";
-      if (++refinements == 3) break;
-      resolution *= 0.25;
-      continue;
+    for (std::size_t k = 0; k + 1 < path.size(); ++k) {
+      if (!segment_free(path[k], path[k + 1], &what)) return false;
     }
     for (auto& v : result.trajectory.velocities) v.setZero();
-    reached = end;
+    return true;
   }
-  result.transit_time = seconds_since(transit_start);
-  result.collision_checks = checker.checks() + exact.checks();
-  if (!reached) {
-    const bool out_of_time = seconds_since(started) >= budget;
-    return finish(out_of_time ? PlanStatus::Timeout : PlanStatus::PlanningFailed,
-                  failure.empty() ? "no time left for the transit after inverse kinematics" : failure);
-  }
-  return finish(PlanStatus::Success, "");
+
+  const ReachPlanner& self;
+  const ReachPlannerParams& params;
+  const ReachProblem& problem;
+  const ObstacleScene& scene;
+  const Eigen::Isometry3d X_WB;
+  const Clock::time_point started = Clock::now();
+  ReachResult result;
+  double budget = 0.0;
+
+  Group group;
+  Eigen::VectorXd start;
+  ob::PlannerPtr planner;
+  ob::SpaceInformationPtr si;
+  std::optional<CollisionChecker> exact, checker;  // without and with the padding
+  double reach = 0.0;                              // the moving links' reach bound
+
+  std::mt19937_64 rng;
+  Clock::time_point ik_start;
+  double ik_budget = 0.0;
+  Rotations angles;
+  std::vector<Goal> goals;
+  std::size_t ik_converged = 0;
+  std::string last_collision;
+  std::optional<Clock::time_point> first_goal;
+
+  Eigen::VectorXd limits;   // joint velocities
+  std::string last_status;  // of the last OMPL run without an exact solution
+};
+
+ReachResult ReachPlanner::plan(const ReachProblem& problem, const ObstacleScene& scene,
+                               const Eigen::Isometry3d& X_WB) const {
+  return Planning(*this, problem, scene, X_WB).run();
 }
 
 std::optional<std::string> ReachPlanner::verify(const ReachResult& result, const ReachProblem& problem,

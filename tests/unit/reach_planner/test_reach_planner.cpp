@@ -609,8 +609,7 @@ TEST(ReachPlanner, RequestsStayWithinTheNodesLimits) {
   problem.planning_time = 120.0;
   auto result = planner->plan(problem, scene, Isometry3d::Identity());
   EXPECT_EQ(result.status, rp::PlanStatus::InvalidRequest);
-  EXPECT_NE(result.reason.find(
-                "planning_time 120.000000 s is more than this planner grants a request (10.000000 s"),
+  EXPECT_NE(result.reason.find("planning_time 120 s is more than this planner grants a request (10 s"),
             std::string::npos)
       << result.reason;
   problem.planning_time = 0.0;

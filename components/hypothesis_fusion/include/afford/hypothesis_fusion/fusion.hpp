@@ -236,6 +236,15 @@ class Fusion {
   std::vector<std::int32_t> observation_match_, hypothesis_match_;
   std::vector<double> match_p_;
   std::vector<char> gated_;
+
+  // The stages of step(), on one frame's observations (their k-d tree, the camera, the stream).
+  struct Frame;
+  void gate_and_score(const Frame& f);       // 1-2: candidates_
+  void assign();                             // the best-scored pairs, each hypothesis and observation once
+  void fuse(std::size_t h, const Frame& f);  // 3: hypothesis h with its observation
+  bool missed(Hypothesis& hyp, const Frame& f);     // 4: unmatched where it should have been seen
+  std::size_t remove_vanished();                    // 5: beliefs and hypotheses below removal_threshold
+  void create(const Frame& f, FusionStats& stats);  // 5: a hypothesis per new observation
 };
 
 // ---- Building observations ----

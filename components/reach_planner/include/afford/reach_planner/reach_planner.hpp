@@ -233,6 +233,7 @@ class ReachPlanner {
   static std::vector<std::string> planner_names();
 
   struct Group;
+  struct Planning;  // one plan() call
 
  private:
   Group group_for(const ReachProblem& problem) const;
