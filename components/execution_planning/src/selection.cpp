@@ -24,6 +24,8 @@ Selection refuse(SelectionStatus status, std::string reason) {
   return s;
 }
 
+bool label_is_bimanual(const std::string& label) { return label.rfind("Bi-", 0) == 0; }
+
 const EndEffectorReach* reach_of(const std::vector<EndEffectorReach>& stability,
                                  const std::string& end_effector) {
   for (const auto& s : stability) {
@@ -32,183 +34,203 @@ const EndEffectorReach* reach_of(const std::vector<EndEffectorReach>& stability,
   return nullptr;
 }
 
-}  // namespace
-
-bool is_bimanual(const std::string& label) { return label.rfind("Bi-", 0) == 0; }
-
-Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task& task,
-                 const geometry::Pose3& X_WB, const SelectionParams& params,
-                 const std::vector<Tried>& tried) {
-  // The task itself.
-  if (task.label.empty())
-    return refuse(SelectionStatus::InvalidRequest, "task '" + task.request_id + "': no affordance_label");
-  const bool bimanual = is_bimanual(task.label);
+// Why a task cannot be selected for whatever the hypotheses (empty when it can).
+std::string task_fault(const Task& task, const SelectionParams& params) {
+  const std::string at = "task '" + task.request_id + "': ";
+  if (task.label.empty()) return at + "no affordance_label";
   for (const auto& e : task.end_effectors) {
-    if (e != params.left_hand && e != params.right_hand) {
-      return refuse(SelectionStatus::InvalidRequest,
-                    "task '" + task.request_id + "': unknown end effector '" + e +
-                        "' (known: " + params.left_hand + ", " + params.right_hand + ")");
-    }
+    if (e != params.left_hand && e != params.right_hand)
+      return at + "unknown end effector '" + e + "' (known: " + params.left_hand + ", " + params.right_hand +
+             ")";
   }
-  if (bimanual && !task.end_effectors.empty() && task.end_effectors.size() != 2) {
-    return refuse(SelectionStatus::InvalidRequest, "task '" + task.request_id + "': " + task.label +
-                                                       " is bimanual and needs both hands, got " +
-                                                       std::to_string(task.end_effectors.size()) +
-                                                       " end effector(s)");
+  if (label_is_bimanual(task.label) && !task.end_effectors.empty() && task.end_effectors.size() != 2) {
+    return at + task.label + " is bimanual and needs both hands, got " +
+           std::to_string(task.end_effectors.size()) + " end effector(s)";
   }
   if (task.use_region && !(task.region_min.allFinite() && task.region_max.allFinite() &&
                            (task.region_min.array() <= task.region_max.array()).all())) {
-    return refuse(SelectionStatus::InvalidRequest, "task '" + task.request_id + "': region_min " +
-                                                       point(task.region_min) + " is not below region_max " +
-                                                       point(task.region_max));
+    return at + "region_min " + point(task.region_min) + " is not below region_max " + point(task.region_max);
   }
   if (!(std::isfinite(params.hip_height) && std::isfinite(params.shoulder_height) &&
         params.hip_height <= params.shoulder_height && std::isfinite(params.height_falloff) &&
         params.height_falloff >= 0.0)) {
-    return refuse(SelectionStatus::InvalidRequest, "selection: hip_height " + fixed(params.hip_height) +
-                                                       " must not exceed shoulder_height " +
-                                                       fixed(params.shoulder_height) + ", height_falloff " +
-                                                       fixed(params.height_falloff) + " must be >= 0");
+    return "selection: hip_height " + fixed(params.hip_height) + " must not exceed shoulder_height " +
+           fixed(params.shoulder_height) + ", height_falloff " + fixed(params.height_falloff) +
+           " must be >= 0";
   }
-  const bool by_body = std::find(params.body_height_labels.begin(), params.body_height_labels.end(),
-                                 task.label) != params.body_height_labels.end();
-  std::vector<std::string> allowed = task.end_effectors;
-  if (allowed.empty()) allowed = {params.left_hand, params.right_hand};
+  return {};
+}
 
-  // The places that afford the label, in the region, reachable by the allowed hands.
-  std::map<std::string, std::size_t> labels_seen;
-  std::size_t with_label = 0, in_region = 0;
-  double best_unreachable = 0.0;
-  struct Scored {
-    std::size_t index, sample;
-    double score, certainty, existence, stability, distance, body;
-    std::vector<std::string> hands;
-  };
-  std::vector<Scored> scored;
-  const geometry::Pose3 X_BW = X_WB.inverse();
-  const auto near_tried = [&](const std::vector<geometry::Pose3>& poses) {
-    for (const auto& t : tried) {
-      if (!poses.empty() && (poses[0].translation() - t.position).norm() < params.exclusion_radius)
+// One place scored for the task.
+struct Scored {
+  std::size_t index, sample;
+  double score, certainty, existence, stability, distance, body;
+  std::vector<std::string> hands;
+};
+
+// The places that afford the task's label, in its region, reachable by the allowed hands, each
+// scored; and what was seen on the way, for saying why none fits.
+class PlaceScorer {
+ public:
+  PlaceScorer(const Task& task, const geometry::Pose3& X_WB, const SelectionParams& params,
+              const std::vector<Tried>& tried)
+      : task_(task),
+        params_(params),
+        tried_(tried),
+        X_BW_(X_WB.inverse()),
+        bimanual_(label_is_bimanual(task.label)),
+        hands_(bimanual_ ? 2u : 1u),
+        by_body_(std::find(params.body_height_labels.begin(), params.body_height_labels.end(), task.label) !=
+                 params.body_height_labels.end()),
+        allowed_(task.end_effectors.empty() ? std::vector<std::string>{params.left_hand, params.right_hand}
+                                            : task.end_effectors) {}
+
+  void scan(const std::vector<ReachableHypothesis>& hypotheses) {
+    for (std::size_t i = 0; i < hypotheses.size(); ++i) {
+      const auto& h = hypotheses[i];
+      const Belief* belief = nullptr;
+      for (const auto& b : h.beliefs) {
+        ++labels_seen_[b.label];
+        if (b.label == task_.label) belief = &b;
+      }
+      if (!belief) continue;
+      if (h.samples.empty()) {
+        if (was_tried(h.id) || h.end_effector_poses.size() < hands_ || near_tried(h.end_effector_poses))
+          continue;
+        ++with_label_;
+        consider(i, 0, h.end_effector_poses, belief->certainty, belief->existence, h.stability);
+        continue;
+      }
+      bool counted = false;
+      for (std::size_t k = 0; k < h.samples.size(); ++k) {
+        const Place& place = h.samples[k];
+        if (place.end_effector_poses.size() < hands_ || near_tried(place.end_effector_poses)) continue;
+        if (!counted) ++with_label_, counted = true;
+        consider(i, k, place.end_effector_poses, place.certainty, belief->existence, place.stability);
+      }
+    }
+  }
+
+  const std::vector<Scored>& scored() const { return scored_; }
+
+  // Why no place fits, when none does.
+  Selection refusal(std::size_t hypotheses) const {
+    if (with_label_ == 0) {
+      std::vector<std::pair<std::size_t, std::string>> counts;
+      for (const auto& [label, n] : labels_seen_) counts.emplace_back(n, label);
+      std::sort(counts.rbegin(), counts.rend());
+      std::string seen;
+      for (std::size_t k = 0; k < counts.size() && k < 8; ++k) {
+        seen += (seen.empty() ? "" : ", ") + counts[k].second + " " + std::to_string(counts[k].first);
+      }
+      return refuse(SelectionStatus::NoHypothesis, "no hypothesis affords '" + task_.label + "' among " +
+                                                       std::to_string(hypotheses) + " reachable hypotheses" +
+                                                       (tried_.empty() ? "" : " not yet tried") +
+                                                       (seen.empty() ? "" : " (labels seen: " + seen + ")"));
+    }
+    if (in_region_ == 0) {
+      return refuse(SelectionStatus::NoHypothesis, std::to_string(with_label_) + " hypotheses afford '" +
+                                                       task_.label + "' but none lies inside the region " +
+                                                       point(task_.region_min) + " .. " +
+                                                       point(task_.region_max));
+    }
+    std::string hands;
+    for (const auto& e :
+         bimanual_ ? std::vector<std::string>{params_.left_hand, params_.right_hand} : allowed_)
+      hands += (hands.empty() ? "" : bimanual_ ? " and " : " or ") + e;
+    return refuse(SelectionStatus::NotReachable, std::to_string(in_region_) + " hypotheses afford '" +
+                                                     task_.label + "' but none is reachable by " + hands +
+                                                     " (best stability " + fixed(best_unreachable_, 3) + ")");
+  }
+
+ private:
+  bool near_tried(const std::vector<geometry::Pose3>& poses) const {
+    for (const auto& t : tried_) {
+      if (!poses.empty() && (poses[0].translation() - t.position).norm() < params_.exclusion_radius)
         return true;
     }
     return false;
-  };
-  const auto was_tried = [&](std::uint64_t id) {
-    return std::any_of(tried.begin(), tried.end(), [&](const Tried& t) { return t.hypothesis_id == id; });
-  };
+  }
+  bool was_tried(std::uint64_t id) const {
+    return std::any_of(tried_.begin(), tried_.end(), [&](const Tried& t) { return t.hypothesis_id == id; });
+  }
+
   // One place: its poses, certainty and stability.
-  const auto consider = [&](std::size_t i, std::size_t sample, const std::vector<geometry::Pose3>& poses,
-                            double certainty, double existence,
-                            const std::vector<EndEffectorReach>& stability) {
-    bool inside = true;
-    for (std::size_t k = 0; k < (bimanual ? 2u : 1u) && task.use_region; ++k) {
+  void consider(std::size_t i, std::size_t sample, const std::vector<geometry::Pose3>& poses,
+                double certainty, double existence, const std::vector<EndEffectorReach>& stability) {
+    for (std::size_t k = 0; k < hands_ && task_.use_region; ++k) {
       const Eigen::Vector3d p = poses[k].translation();
-      inside &= (p.array() >= task.region_min.array()).all() && (p.array() <= task.region_max.array()).all();
-    }
-    if (!inside) return;
-    ++in_region;
-    Scored s{i, sample, 0.0, certainty, existence, 0.0, 0.0, 1.0, {}};
-    if (bimanual) {
-      const EndEffectorReach* l = reach_of(stability, params.left_hand);
-      const EndEffectorReach* r = reach_of(stability, params.right_hand);
-      const double st = std::min(l ? l->stability : 0.0, r ? r->stability : 0.0);
-      if (!(l && r && l->reachable && r->reachable)) {
-        best_unreachable = std::max(best_unreachable, st);
+      if (!((p.array() >= task_.region_min.array()).all() && (p.array() <= task_.region_max.array()).all()))
         return;
-      }
-      s.stability = st;
-      // The pose on the robot's left goes to the left hand.
-      const bool first_left = (X_BW * poses[0].translation()).y() >= (X_BW * poses[1].translation()).y();
-      s.hands = first_left ? std::vector<std::string>{params.left_hand, params.right_hand}
-                           : std::vector<std::string>{params.right_hand, params.left_hand};
-    } else {
-      const EndEffectorReach* best = nullptr;
-      for (const auto& e : allowed) {
-        const EndEffectorReach* r = reach_of(stability, e);
-        if (!r) continue;
-        if (!r->reachable) {
-          best_unreachable = std::max(best_unreachable, r->stability);
-          continue;
-        }
-        if (!best || r->stability > best->stability) best = r;
-      }
-      if (!best) return;
-      s.stability = best->stability;
-      s.hands = {best->end_effector};
     }
-    if (by_body && params.height_falloff > 0.0) {
-      for (std::size_t k = 0; k < (bimanual ? 2u : 1u); ++k) {
-        const double z = (X_BW * poses[k].translation()).z();
-        const double d = std::max({0.0, params.hip_height - z, z - params.shoulder_height});
-        s.body *= std::exp(-0.5 * d * d / (params.height_falloff * params.height_falloff));
+    ++in_region_;
+    Scored s{i, sample, 0.0, certainty, existence, 0.0, 0.0, 1.0, {}};
+    if (!(bimanual_ ? reach_both(poses, stability, s) : reach_one(stability, s))) return;
+    if (by_body_ && params_.height_falloff > 0.0) {
+      for (std::size_t k = 0; k < hands_; ++k) {
+        const double z = (X_BW_ * poses[k].translation()).z();
+        const double d = std::max({0.0, params_.hip_height - z, z - params_.shoulder_height});
+        s.body *= std::exp(-0.5 * d * d / (params_.height_falloff * params_.height_falloff));
       }
     }
     s.score = s.certainty * s.existence * s.stability * s.body;
-    s.distance = (X_BW * poses[0].translation()).head<2>().norm();
-    scored.push_back(std::move(s));
-  };
-  const std::size_t hands = bimanual ? 2u : 1u;
-  for (std::size_t i = 0; i < hypotheses.size(); ++i) {
-    const auto& h = hypotheses[i];
-    const Belief* belief = nullptr;
-    for (const auto& b : h.beliefs) {
-      ++labels_seen[b.label];
-      if (b.label == task.label) belief = &b;
-    }
-    if (!belief) continue;
-    if (h.samples.empty()) {
-      if (was_tried(h.id) || h.end_effector_poses.size() < hands || near_tried(h.end_effector_poses))
-        continue;
-      ++with_label;
-      consider(i, 0, h.end_effector_poses, belief->certainty, belief->existence, h.stability);
-      continue;
-    }
-    bool counted = false;
-    for (std::size_t k = 0; k < h.samples.size(); ++k) {
-      const Place& place = h.samples[k];
-      if (place.end_effector_poses.size() < hands || near_tried(place.end_effector_poses)) continue;
-      if (!counted) ++with_label, counted = true;
-      consider(i, k, place.end_effector_poses, place.certainty, belief->existence, place.stability);
-    }
+    s.distance = (X_BW_ * poses[0].translation()).head<2>().norm();
+    scored_.push_back(std::move(s));
   }
 
-  if (with_label == 0) {
-    std::vector<std::pair<std::size_t, std::string>> counts;
-    for (const auto& [label, n] : labels_seen) counts.emplace_back(n, label);
-    std::sort(counts.rbegin(), counts.rend());
-    std::string seen;
-    for (std::size_t k = 0; k < counts.size() && k < 8; ++k) {
-      seen += (seen.empty() ? "" : ", ") + counts[k].second + " " + std::to_string(counts[k].first);
+  // Both hands reach it: the weaker hand's stability, and the pose on the robot's left goes to
+  // the left hand.
+  bool reach_both(const std::vector<geometry::Pose3>& poses, const std::vector<EndEffectorReach>& stability,
+                  Scored& s) {
+    const EndEffectorReach* l = reach_of(stability, params_.left_hand);
+    const EndEffectorReach* r = reach_of(stability, params_.right_hand);
+    const double st = std::min(l ? l->stability : 0.0, r ? r->stability : 0.0);
+    if (!(l && r && l->reachable && r->reachable)) {
+      best_unreachable_ = std::max(best_unreachable_, st);
+      return false;
     }
-    return refuse(SelectionStatus::NoHypothesis,
-                  "no hypothesis affords '" + task.label + "' among " + std::to_string(hypotheses.size()) +
-                      " reachable hypotheses" + (tried.empty() ? "" : " not yet tried") +
-                      (seen.empty() ? "" : " (labels seen: " + seen + ")"));
+    s.stability = st;
+    const bool first_left = (X_BW_ * poses[0].translation()).y() >= (X_BW_ * poses[1].translation()).y();
+    s.hands = first_left ? std::vector<std::string>{params_.left_hand, params_.right_hand}
+                         : std::vector<std::string>{params_.right_hand, params_.left_hand};
+    return true;
   }
-  if (in_region == 0) {
-    return refuse(SelectionStatus::NoHypothesis, std::to_string(with_label) + " hypotheses afford '" +
-                                                     task.label + "' but none lies inside the region " +
-                                                     point(task.region_min) + " .. " +
-                                                     point(task.region_max));
+
+  // The allowed hand that reaches it most stably.
+  bool reach_one(const std::vector<EndEffectorReach>& stability, Scored& s) {
+    const EndEffectorReach* best = nullptr;
+    for (const auto& e : allowed_) {
+      const EndEffectorReach* r = reach_of(stability, e);
+      if (!r) continue;
+      if (!r->reachable) {
+        best_unreachable_ = std::max(best_unreachable_, r->stability);
+        continue;
+      }
+      if (!best || r->stability > best->stability) best = r;
+    }
+    if (!best) return false;
+    s.stability = best->stability;
+    s.hands = {best->end_effector};
+    return true;
   }
-  if (scored.empty()) {
-    std::string hands;
-    for (const auto& e : bimanual ? std::vector<std::string>{params.left_hand, params.right_hand} : allowed)
-      hands += (hands.empty() ? "" : bimanual ? " and " : " or ") + e;
-    return refuse(SelectionStatus::NotReachable, std::to_string(in_region) + " hypotheses afford '" +
-                                                     task.label + "' but none is reachable by " + hands +
-                                                     " (best stability " + fixed(best_unreachable, 3) + ")");
-  }
-  const auto better = [&](const Scored& a, const Scored& b) {
-    if (a.score != b.score) return a.score > b.score;
-    const bool ha = hypotheses[a.index].hotspot, hb = hypotheses[b.index].hotspot;
-    if (ha != hb) return ha;
-    if (a.distance != b.distance) return a.distance < b.distance;
-    if (hypotheses[a.index].id != hypotheses[b.index].id)
-      return hypotheses[a.index].id < hypotheses[b.index].id;
-    return a.sample < b.sample;
-  };
-  const Scored& best = *std::min_element(scored.begin(), scored.end(), better);
+
+  const Task& task_;
+  const SelectionParams& params_;
+  const std::vector<Tried>& tried_;
+  const geometry::Pose3 X_BW_;
+  const bool bimanual_;
+  const std::size_t hands_;
+  const bool by_body_;
+  const std::vector<std::string> allowed_;
+  std::map<std::string, std::size_t> labels_seen_;
+  std::size_t with_label_ = 0, in_region_ = 0;
+  double best_unreachable_ = 0.0;
+  std::vector<Scored> scored_;
+};
+
+// The chosen place as a selection: its hypothesis, scores and the hands' targets.
+Selection selected(const Scored& best, const std::vector<ReachableHypothesis>& hypotheses,
+                   std::size_t candidates, const SelectionParams& params) {
   const auto& h = hypotheses[best.index];
   Selection out;
   out.status = SelectionStatus::Selected;
@@ -220,7 +242,7 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
   out.existence = best.existence;
   out.stability = best.stability;
   out.body = best.body;
-  out.candidates = scored.size();
+  out.candidates = candidates;
   out.contact_primitive_ids = h.primitive_ids;
   for (std::size_t k = 0; k < best.hands.size(); ++k) {
     const geometry::Pose3& grasp =
@@ -230,6 +252,33 @@ Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task&
     out.targets.push_back({best.hands[k], grasp * back, grasp});
   }
   return out;
+}
+
+}  // namespace
+
+bool is_bimanual(const std::string& label) { return label_is_bimanual(label); }
+
+Selection select(const std::vector<ReachableHypothesis>& hypotheses, const Task& task,
+                 const geometry::Pose3& X_WB, const SelectionParams& params,
+                 const std::vector<Tried>& tried) {
+  if (std::string fault = task_fault(task, params); !fault.empty())
+    return refuse(SelectionStatus::InvalidRequest, std::move(fault));
+  PlaceScorer scorer(task, X_WB, params, tried);
+  scorer.scan(hypotheses);
+  const auto& scored = scorer.scored();
+  if (scored.empty()) return scorer.refusal(hypotheses.size());
+  // Ties (certainties often saturate at 1) go to the hotspot, then the nearest, then the smaller
+  // id, then the earlier sample.
+  const auto better = [&](const Scored& a, const Scored& b) {
+    if (a.score != b.score) return a.score > b.score;
+    const bool ha = hypotheses[a.index].hotspot, hb = hypotheses[b.index].hotspot;
+    if (ha != hb) return ha;
+    if (a.distance != b.distance) return a.distance < b.distance;
+    if (hypotheses[a.index].id != hypotheses[b.index].id)
+      return hypotheses[a.index].id < hypotheses[b.index].id;
+    return a.sample < b.sample;
+  };
+  return selected(*std::min_element(scored.begin(), scored.end(), better), hypotheses, scored.size(), params);
 }
 
 }  // namespace afford::execution_planning
