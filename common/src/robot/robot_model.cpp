@@ -18,6 +18,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -57,7 +58,152 @@ Eigen::Isometry3d to_eigen(const urdf::Pose& pose) {
   return X;
 }
 
+using Isometries = std::vector<Eigen::Isometry3d, Eigen::aligned_allocator<Eigen::Isometry3d>>;
+
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
+
+// The link's mass, centre of mass and rotational inertia (into `out`), as KDL's inertia about the
+// link origin in link axes.
+KDL::RigidBodyInertia link_inertia(const urdf::Link& link, Link& out, const std::string& at) {
+  if (!link.inertial) return KDL::RigidBodyInertia::Zero();
+  const auto& inertial = *link.inertial;
+  require_input(std::isfinite(inertial.mass) && inertial.mass >= 0.0,
+                at + ": <mass value> must be finite and >= 0, got " + std::to_string(inertial.mass));
+  out.mass = inertial.mass;
+  const Eigen::Isometry3d X_LI = to_eigen(inertial.origin);
+  out.p_LCm = X_LI.translation();
+  Eigen::Matrix3d I_I;
+  I_I << inertial.ixx, inertial.ixy, inertial.ixz, inertial.ixy, inertial.iyy, inertial.iyz, inertial.ixz,
+      inertial.iyz, inertial.izz;
+  require_input(I_I.allFinite(), at + ": <inertia> has a non-finite entry");
+  const Eigen::Matrix3d I_L = X_LI.linear() * I_I * X_LI.linear().transpose();
+  return KDL::RigidBodyInertia(
+      inertial.mass, KDL::Vector(out.p_LCm.x(), out.p_LCm.y(), out.p_LCm.z()),
+      KDL::RotationalInertia(I_L(0, 0), I_L(1, 1), I_L(2, 2), I_L(0, 1), I_L(0, 2), I_L(1, 2)));
+}
+
+// A <collision> element's shape; boxes, cylinders and spheres only.
+CollisionShape collision_shape(const urdf::Collision& collision, const std::string& element) {
+  CollisionShape shape;
+  shape.X_LS = to_eigen(collision.origin);
+  switch (collision.geometry->type) {
+    case urdf::Geometry::BOX: {
+      const auto& box = static_cast<const urdf::Box&>(*collision.geometry);
+      shape.type = CollisionShape::Type::Box;
+      shape.dimensions = Eigen::Vector3d(box.dim.x, box.dim.y, box.dim.z);
+      require_input(finite_positive(box.dim.x) && finite_positive(box.dim.y) && finite_positive(box.dim.z),
+                    element + ": <box size> must be three positive numbers");
+      shape.bounding_radius = 0.5 * shape.dimensions.norm();
+      return shape;
+    }
+    case urdf::Geometry::CYLINDER: {
+      const auto& cylinder = static_cast<const urdf::Cylinder&>(*collision.geometry);
+      require_input(finite_positive(cylinder.radius) && finite_positive(cylinder.length),
+                    element + ": <cylinder> radius and length must be positive");
+      shape.type = CollisionShape::Type::Cylinder;
+      shape.dimensions = Eigen::Vector3d(cylinder.radius, cylinder.length, 0.0);
+      shape.bounding_radius = std::hypot(cylinder.radius, 0.5 * cylinder.length);
+      return shape;
+    }
+    case urdf::Geometry::SPHERE: {
+      const auto& sphere = static_cast<const urdf::Sphere&>(*collision.geometry);
+      require_input(finite_positive(sphere.radius), element + ": <sphere radius> must be positive");
+      shape.type = CollisionShape::Type::Sphere;
+      shape.dimensions = Eigen::Vector3d(sphere.radius, 0.0, 0.0);
+      shape.bounding_radius = sphere.radius;
+      return shape;
+    }
+    default:
+      throw InvalidInput(element +
+                         ": only <box>, <cylinder> and <sphere> collision geometry is "
+                         "supported (meshes would need a mesh loader); approximate it with those");
+  }
+}
+
+// A movable joint (revolute, continuous, prismatic) with its limits, or nullopt for a fixed one;
+// `kdl_joint` receives KDL's joint, whose axis is in the parent frame at the joint origin.
+std::optional<Joint> movable_joint(const urdf::Joint& joint, const std::string& jat, KDL::Joint& kdl_joint) {
+  const KDL::Frame X_PJ = to_kdl(joint.parent_to_joint_origin_transform);
+  const KDL::Vector axis(joint.axis.x, joint.axis.y, joint.axis.z);
+  kdl_joint = KDL::Joint(joint.name, KDL::Joint::Fixed);
+  if (joint.type == urdf::Joint::FIXED) return std::nullopt;
+  if (joint.type != urdf::Joint::REVOLUTE && joint.type != urdf::Joint::CONTINUOUS &&
+      joint.type != urdf::Joint::PRISMATIC) {
+    throw InvalidInput(jat +
+                       ": floating, planar and unknown joints are not supported (the root link is the "
+                       "floating base)");
+  }
+  require_input(axis.Norm() > 1e-9, jat + ": <axis> must not be zero");
+  Joint j;
+  j.name = joint.name;
+  j.prismatic = joint.type == urdf::Joint::PRISMATIC;
+  if (joint.type == urdf::Joint::CONTINUOUS) {
+    j.lower = -M_PI;
+    j.upper = M_PI;
+  } else {
+    require_input(
+        joint.limits != nullptr,
+        jat + ": a " + std::string(j.prismatic ? "prismatic" : "revolute") + " joint needs <limit>");
+    j.lower = joint.limits->lower;
+    j.upper = joint.limits->upper;
+    require_input(std::isfinite(j.lower) && std::isfinite(j.upper) && j.lower < j.upper,
+                  jat + ": <limit lower upper> must be finite with lower < upper, got [" +
+                      std::to_string(j.lower) + ", " + std::to_string(j.upper) + "]");
+  }
+  if (joint.limits) j.velocity = joint.limits->velocity;
+  require_input(std::isfinite(j.velocity) && j.velocity >= 0.0,
+                jat + ": <limit velocity> must be finite and >= 0");
+  kdl_joint = KDL::Joint(joint.name, X_PJ.p, X_PJ.M * axis,
+                         j.prismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
+  return j;
+}
+
+// The description hash covers what the robot is, not how its file is written: links, joints
+// (type, origin, axis, limits), masses, centres of mass and collision shapes, so comments and
+// formatting do not invalidate its maps.
+std::uint64_t hash_of_description(const std::vector<Link>& links, const std::vector<Joint>& joints,
+                                  const Isometries& X_PJ, const std::vector<Eigen::Vector3d>& axes) {
+  std::ostringstream canonical;
+  canonical.precision(17);
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const Link& l = links[i];
+    canonical << l.name << '|' << l.parent << '|' << l.joint_name << '|' << l.mass << '|'
+              << l.p_LCm.transpose() << '|' << X_PJ[i].matrix().reshaped().transpose() << '|'
+              << axes[i].transpose() << '|';
+    if (l.joint >= 0) {
+      const Joint& j = joints[l.joint];
+      canonical << j.prismatic << ' ' << j.lower << ' ' << j.upper << ' ' << j.velocity << '|';
+    }
+    for (const auto& shape : l.shapes)
+      canonical << static_cast<int>(shape.type) << ' ' << shape.dimensions.transpose() << ' '
+                << shape.X_LS.matrix().reshaped().transpose() << ';';
+    canonical << '\n';
+  }
+  const std::string text = canonical.str();
+  return fnv1a64(text.data(), text.size());
+}
+
+// Reach bounds: the joint origin offsets from the root down to each link (fixed by the
+// description: a revolute joint turns about its origin; a prismatic one adds its travel), plus
+// the link's shapes' extent.
+std::vector<double> reach_bounds(const std::vector<Link>& links, const std::vector<Joint>& joints,
+                                 const Isometries& X_PJ) {
+  std::vector<double> chain(links.size(), 0.0), out(links.size(), 0.0);
+  for (std::size_t i = 1; i < links.size(); ++i) {
+    const Link& l = links[i];
+    double travel = 0.0;
+    if (l.joint >= 0 && joints[l.joint].prismatic)
+      travel = std::max(std::abs(joints[l.joint].lower), std::abs(joints[l.joint].upper));
+    chain[i] = chain[l.parent] + X_PJ[i].translation().norm() + travel;
+  }
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    double extent = 0.0;
+    for (const auto& shape : links[i].shapes)
+      extent = std::max(extent, shape.X_LS.translation().norm() + shape.bounding_radius);
+    out[i] = chain[i] + extent;
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -90,190 +236,56 @@ std::shared_ptr<const RobotModel> RobotModel::from_urdf_string(const std::string
   model->source_ = source;
   model->urdf_ = urdf_text;
   Internals& in = *model->internals_;
-  const std::string root = parsed->getRoot()->name;
-  in.tree = KDL::Tree(root);
+  in.tree = KDL::Tree(parsed->getRoot()->name);
 
   // Depth-first from the root keeps links in topological order.
-  std::map<std::string, int> index_of;
   std::function<void(const urdf::LinkConstSharedPtr&, int)> visit = [&](const urdf::LinkConstSharedPtr& link,
                                                                         int parent) {
     Link out;
     out.name = link->name;
     out.parent = parent;
     const std::string at = where + ", link '" + link->name + "'";
-    KDL::RigidBodyInertia inertia = KDL::RigidBodyInertia::Zero();
-    if (link->inertial) {
-      const auto& inertial = *link->inertial;
-      require_input(std::isfinite(inertial.mass) && inertial.mass >= 0.0,
-                    at + ": <mass value> must be finite and >= 0, got " + std::to_string(inertial.mass));
-      out.mass = inertial.mass;
-      const Eigen::Isometry3d X_LI = to_eigen(inertial.origin);
-      out.p_LCm = X_LI.translation();
-      // KDL wants the rotational inertia about the link origin in link axes.
-      Eigen::Matrix3d I_I;
-      I_I << inertial.ixx, inertial.ixy, inertial.ixz, inertial.ixy, inertial.iyy, inertial.iyz, inertial.ixz,
-          inertial.iyz, inertial.izz;
-      require_input(I_I.allFinite(), at + ": <inertia> has a non-finite entry");
-      const Eigen::Matrix3d I_L = X_LI.linear() * I_I * X_LI.linear().transpose();
-      inertia = KDL::RigidBodyInertia(
-          inertial.mass, KDL::Vector(out.p_LCm.x(), out.p_LCm.y(), out.p_LCm.z()),
-          KDL::RotationalInertia(I_L(0, 0), I_L(1, 1), I_L(2, 2), I_L(0, 1), I_L(0, 2), I_L(1, 2)));
-    }
+    const KDL::RigidBodyInertia inertia = link_inertia(*link, out, at);
+    in.geometry.resize(model->links_.size() + 1);
     for (std::size_t k = 0; k < link->collision_array.size(); ++k) {
       const auto& collision = link->collision_array[k];
       if (!collision || !collision->geometry) continue;
-      CollisionShape shape;
-      shape.X_LS = to_eigen(collision->origin);
-      const std::string element = at + ", <collision> " + std::to_string(k + 1);
-      switch (collision->geometry->type) {
-        case urdf::Geometry::BOX: {
-          const auto& box = static_cast<const urdf::Box&>(*collision->geometry);
-          shape.type = CollisionShape::Type::Box;
-          shape.dimensions = Eigen::Vector3d(box.dim.x, box.dim.y, box.dim.z);
-          require_input(
-              finite_positive(box.dim.x) && finite_positive(box.dim.y) && finite_positive(box.dim.z),
-              element + ": <box size> must be three positive numbers");
-          shape.bounding_radius = 0.5 * shape.dimensions.norm();
-          break;
-        }
-        case urdf::Geometry::CYLINDER: {
-          const auto& cylinder = static_cast<const urdf::Cylinder&>(*collision->geometry);
-          require_input(finite_positive(cylinder.radius) && finite_positive(cylinder.length),
-                        element + ": <cylinder> radius and length must be positive");
-          shape.type = CollisionShape::Type::Cylinder;
-          shape.dimensions = Eigen::Vector3d(cylinder.radius, cylinder.length, 0.0);
-          shape.bounding_radius = std::hypot(cylinder.radius, 0.5 * cylinder.length);
-          break;
-        }
-        case urdf::Geometry::SPHERE: {
-          const auto& sphere = static_cast<const urdf::Sphere&>(*collision->geometry);
-          require_input(finite_positive(sphere.radius), element + ": <sphere radius> must be positive");
-          shape.type = CollisionShape::Type::Sphere;
-          shape.dimensions = Eigen::Vector3d(sphere.radius, 0.0, 0.0);
-          shape.bounding_radius = sphere.radius;
-          break;
-        }
-        default:
-          throw InvalidInput(element +
-                             ": only <box>, <cylinder> and <sphere> collision geometry is "
-                             "supported (meshes would need a mesh loader); approximate it with those");
-      }
-      out.shapes.push_back(shape);
-      in.geometry.resize(model->links_.size() + 1);
-      in.geometry[model->links_.size()].push_back(grown_geometry(shape, 0.0));
+      out.shapes.push_back(collision_shape(*collision, at + ", <collision> " + std::to_string(k + 1)));
+      in.geometry[model->links_.size()].push_back(grown_geometry(out.shapes.back(), 0.0));
     }
-    KDL::Segment segment;
-    Eigen::Isometry3d X_PJ_eigen = Eigen::Isometry3d::Identity();
-    Eigen::Vector3d axis_eigen = Eigen::Vector3d::Zero();
+    Eigen::Isometry3d X_PJ = Eigen::Isometry3d::Identity();
+    Eigen::Vector3d axis = Eigen::Vector3d::Zero();
     if (parent >= 0) {
       const auto& joint = *link->parent_joint;
-      const std::string jat = where + ", joint '" + joint.name + "'";
       out.joint_name = joint.name;
-      const KDL::Frame X_PJ = to_kdl(joint.parent_to_joint_origin_transform);
-      const KDL::Vector axis(joint.axis.x, joint.axis.y, joint.axis.z);
-      X_PJ_eigen = to_eigen(joint.parent_to_joint_origin_transform);
-      KDL::Joint kdl_joint(joint.name, KDL::Joint::Fixed);
-      switch (joint.type) {
-        case urdf::Joint::FIXED:
-          break;
-        case urdf::Joint::REVOLUTE:
-        case urdf::Joint::CONTINUOUS:
-        case urdf::Joint::PRISMATIC: {
-          require_input(axis.Norm() > 1e-9, jat + ": <axis> must not be zero");
-          Joint j;
-          j.name = joint.name;
-          j.prismatic = joint.type == urdf::Joint::PRISMATIC;
-          if (joint.type == urdf::Joint::CONTINUOUS) {
-            j.lower = -M_PI;
-            j.upper = M_PI;
-          } else {
-            require_input(
-                joint.limits != nullptr,
-                jat + ": a " + std::string(j.prismatic ? "prismatic" : "revolute") + " joint needs <limit>");
-            j.lower = joint.limits->lower;
-            j.upper = joint.limits->upper;
-            require_input(std::isfinite(j.lower) && std::isfinite(j.upper) && j.lower < j.upper,
-                          jat + ": <limit lower upper> must be finite with lower < upper, got [" +
-                              std::to_string(j.lower) + ", " + std::to_string(j.upper) + "]");
-          }
-          if (joint.limits) j.velocity = joint.limits->velocity;
-          require_input(std::isfinite(j.velocity) && j.velocity >= 0.0,
-                        jat + ": <limit velocity> must be finite and >= 0");
-          out.joint = static_cast<int>(model->joints_.size());
-          axis_eigen = Eigen::Vector3d(axis.x(), axis.y(), axis.z()).normalized();
-          model->joints_.push_back(j);
-          // The axis is given in the joint frame; KDL wants it in the parent frame at the origin.
-          kdl_joint = KDL::Joint(joint.name, X_PJ.p, X_PJ.M * axis,
-                                 j.prismatic ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
-          break;
-        }
-        default:
-          throw InvalidInput(jat +
-                             ": floating, planar and unknown joints are not supported "
-                             "(the root link is the floating base)");
+      X_PJ = to_eigen(joint.parent_to_joint_origin_transform);
+      KDL::Joint kdl_joint;
+      if (auto j = movable_joint(joint, where + ", joint '" + joint.name + "'", kdl_joint)) {
+        out.joint = static_cast<int>(model->joints_.size());
+        axis = Eigen::Vector3d(joint.axis.x, joint.axis.y, joint.axis.z).normalized();
+        model->joints_.push_back(*j);
       }
-      segment = KDL::Segment(link->name, kdl_joint, X_PJ, inertia);
-      in.tree.addSegment(segment, model->links_[parent].name);
+      in.tree.addSegment(
+          KDL::Segment(link->name, kdl_joint, to_kdl(joint.parent_to_joint_origin_transform), inertia),
+          model->links_[parent].name);
     }
     const int self = static_cast<int>(model->links_.size());
-    index_of[link->name] = self;
     model->links_.push_back(out);
-    in.X_PJ.push_back(X_PJ_eigen);
-    in.axis.push_back(axis_eigen);
+    in.X_PJ.push_back(X_PJ);
+    in.axis.push_back(axis);
     in.geometry.resize(model->links_.size());
     for (const auto& child : link->child_links) visit(child, self);
   };
   visit(parsed->getRoot(), -1);
 
   for (const auto& link : model->links_) model->total_mass_ += link.mass;
-
-  // The description hash covers what the robot is, not how its file is written: links, joints
-  // (type, origin, axis, limits), masses, centres of mass and collision shapes, so comments and
-  // formatting do not invalidate its maps.
-  {
-    std::ostringstream canonical;
-    canonical.precision(17);
-    for (std::size_t i = 0; i < model->links_.size(); ++i) {
-      const Link& l = model->links_[i];
-      canonical << l.name << '|' << l.parent << '|' << l.joint_name << '|' << l.mass << '|'
-                << l.p_LCm.transpose() << '|' << in.X_PJ[i].matrix().reshaped().transpose() << '|'
-                << in.axis[i].transpose() << '|';
-      if (l.joint >= 0) {
-        const Joint& j = model->joints_[l.joint];
-        canonical << j.prismatic << ' ' << j.lower << ' ' << j.upper << ' ' << j.velocity << '|';
-      }
-      for (const auto& shape : l.shapes)
-        canonical << static_cast<int>(shape.type) << ' ' << shape.dimensions.transpose() << ' '
-                  << shape.X_LS.matrix().reshaped().transpose() << ';';
-      canonical << '\n';
-    }
-    const std::string text = canonical.str();
-    model->hash_ = fnv1a64(text.data(), text.size());
-  }
+  model->hash_ = hash_of_description(model->links_, model->joints_, in.X_PJ, in.axis);
   require_input(model->total_mass_ > 0.0, where + ": the robot has no mass (no <inertial> with mass > 0)");
-
   model->shape_offset_.assign(1, 0);
   for (const auto& l : model->links_)
     model->shape_offset_.push_back(model->shape_offset_.back() + l.shapes.size());
   model->select_collision_pairs();
-  // Reach bounds: the joint origin offsets from the root down to each link (fixed by the
-  // description: a revolute joint turns about its origin; a prismatic one adds its travel), plus
-  // the link's shapes' extent.
-  model->link_reach_.assign(model->links_.size(), 0.0);
-  std::vector<double> chain(model->links_.size(), 0.0);
-  for (std::size_t i = 1; i < model->links_.size(); ++i) {
-    const Link& l = model->links_[i];
-    double travel = 0.0;
-    if (l.joint >= 0 && model->joints_[l.joint].prismatic)
-      travel = std::max(std::abs(model->joints_[l.joint].lower), std::abs(model->joints_[l.joint].upper));
-    chain[i] = chain[l.parent] + in.X_PJ[i].translation().norm() + travel;
-  }
-  for (std::size_t i = 0; i < model->links_.size(); ++i) {
-    double extent = 0.0;
-    for (const auto& shape : model->links_[i].shapes)
-      extent = std::max(extent, shape.X_LS.translation().norm() + shape.bounding_radius);
-    model->link_reach_[i] = chain[i] + extent;
-  }
+  model->link_reach_ = reach_bounds(model->links_, model->joints_, in.X_PJ);
   return model;
 }
 
