@@ -355,6 +355,13 @@ struct CollisionChecker::Impl {
   std::shared_ptr<fcl::OcTreed> octree;
   std::shared_ptr<const octomap::OcTree> tree;  // the (carved) voxels octree wraps
 
+  // The constructor's stages.
+  void add_moving_links(const std::vector<int>& moving_links);
+  void place_scene_shapes(const ObstacleScene& scene);
+  void select_reachable(const ObstacleScene& scene, double reach);
+  void record_start_contacts(const ObstacleScene& scene);
+  void carve_octree(const ObstacleScene& scene, double reach);
+
   // Coarse cells (kCell edge) holding an occupied voxel, as a dense grid over the box the moving
   // links can reach: one lookup per cell rules out most spheres before octomap's key-range
   // iteration does. Spheres reaching outside the box are left to octomap.
@@ -420,29 +427,48 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
   m.padding = padding;
   m.scene = &scene;
   m.contact = std::move(contact);
+  m.add_moving_links(moving_links);
+  m.place_scene_shapes(scene);
+  double reach = 0.0;
+  for (int link : moving_links) reach = std::max(reach, m.model->link_reach(link));
+  m.select_reachable(scene, reach);
+  if (static_cast<std::size_t>(m.contact.robot_configuration.size()) == m.model->num_joints() &&
+      m.contact.robot_configuration.allFinite()) {
+    m.record_start_contacts(scene);
+  }
+  if (scene.internals().octree) m.carve_octree(scene, reach);
+}
+
+// The moving links' shapes (each with the hand it belongs to) and the self-collision pairs with
+// a moving link.
+void CollisionChecker::Impl::add_moving_links(const std::vector<int>& moving_links) {
   for (int link : moving_links) {
     int hand = -1;
-    for (std::size_t h = 0; h < m.contact.hands.size(); ++h) {
-      const auto& links = m.contact.hands[h].links;
+    for (std::size_t h = 0; h < contact.hands.size(); ++h) {
+      const auto& links = contact.hands[h].links;
       if (std::find(links.begin(), links.end(), link) != links.end()) hand = static_cast<int>(h);
     }
-    const auto& shapes = m.model->links()[link].shapes;
-    for (std::size_t k = 0; k < shapes.size(); ++k)
-      m.shapes.push_back({link, k, robot::grown_geometry(shapes[k], padding), hand});
+    const auto& link_shapes = model->links()[link].shapes;
+    for (std::size_t k = 0; k < link_shapes.size(); ++k)
+      shapes.push_back({link, k, robot::grown_geometry(link_shapes[k], padding), hand});
   }
-  std::vector<bool> moves(m.model->num_links(), false);
+  std::vector<bool> moves(model->num_links(), false);
   for (int link : moving_links) moves.at(static_cast<std::size_t>(link)) = true;
-  for (const auto& pair : m.model->checked_link_pairs())
-    if (moves[pair.first] || moves[pair.second]) m.self_pairs.push_back(pair);
-  // The target's primitives, and any other the grasp touches: perception may split one surface
-  // into several primitives (a valve wheel into plane fragments), and the hand touches them all.
-  // A primitive made of several shapes (a torus) is touched when one of them is.
+  for (const auto& pair : model->checked_link_pairs())
+    if (moves[pair.first] || moves[pair.second]) self_pairs.push_back(pair);
+}
+
+// The target's primitives, and any other the grasp touches: perception may split one surface
+// into several primitives (a valve wheel into plane fragments), and the hand touches them all. A
+// primitive made of several shapes (a torus) is touched when one of them is. Each scene shape's
+// pose: a plane's box lies on the far side of the surface from the robot's root.
+void CollisionChecker::Impl::place_scene_shapes(const ObstacleScene& scene) {
   const auto& env = scene.internals().shapes;
   std::vector<bool> touched_primitive(scene.primitives().size(), false);
   for (std::size_t e = 0; e < env.size(); ++e) {
-    bool touched = std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(),
-                             env[e].primitive) != m.contact.primitive_ids.end();
-    for (const auto& h : m.contact.hands) {
+    bool touched = std::find(contact.primitive_ids.begin(), contact.primitive_ids.end(), env[e].primitive) !=
+                   contact.primitive_ids.end();
+    for (const auto& h : contact.hands) {
       touched = touched || ((h.grasp_point - env[e].X_WS.translation()).norm() <= env[e].bounding_radius &&
                             surface_distance(scene.primitives()[env[e].index], h.grasp_point) <=
                                 scene.params().contact_margin);
@@ -451,132 +477,135 @@ CollisionChecker::CollisionChecker(std::shared_ptr<const robot::RobotModel> mode
   }
   for (std::size_t e = 0; e < env.size(); ++e) {
     const bool touched = touched_primitive[env[e].index];
-    if (touched && std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(),
-                             env[e].primitive) == m.contact.primitive_ids.end())
-      m.contact.primitive_ids.push_back(env[e].primitive);
-    m.contact_primitive.push_back(touched);
-    // A plane's box lies on the far side of the surface from the robot's root.
+    if (touched && std::find(contact.primitive_ids.begin(), contact.primitive_ids.end(), env[e].primitive) ==
+                       contact.primitive_ids.end())
+      contact.primitive_ids.push_back(env[e].primitive);
+    contact_primitive.push_back(touched);
     Eigen::Isometry3d X = env[e].X_WS;
     if (env[e].plane) {
       const Eigen::Vector3d n = X.linear().col(2);
       const double side = n.dot(X_WR.translation() - X.translation()) >= 0.0 ? -1.0 : 1.0;
       X.translation() += side * 0.5 * scene.params().plane_thickness * n;
     }
-    m.X_WS.push_back(X);
+    X_WS.push_back(X);
   }
-  double reach = 0.0;
-  for (int link : moving_links) reach = std::max(reach, m.model->link_reach(link));
+}
+
+void CollisionChecker::Impl::select_reachable(const ObstacleScene& scene, double reach) {
+  const auto& env = scene.internals().shapes;
   for (std::size_t e = 0; e < env.size(); ++e) {
     const double within = reach + padding + env[e].bounding_radius;
-    if ((m.X_WS[e].translation() - X_WR.translation()).squaredNorm() <= within * within)
-      m.reachable.push_back(e);
+    if ((X_WS[e].translation() - X_WR.translation()).squaredNorm() <= within * within) reachable.push_back(e);
   }
-  if (static_cast<std::size_t>(m.contact.robot_configuration.size()) == m.model->num_joints() &&
-      m.contact.robot_configuration.allFinite()) {
-    robot::LinkPoses X_RL, X_RS;
-    m.model->forward_kinematics(m.contact.robot_configuration, X_RL);
-    m.model->shape_poses(X_RL, X_RS);
-    const fcl::CollisionRequestd request;
-    bool any = false;
-    m.start_touching.resize(m.shapes.size());
-    for (std::size_t i = 0; i < m.shapes.size(); ++i) {
-      const auto& r = m.shapes[i];
-      const Eigen::Isometry3d X_WS = X_WR * X_RS[m.model->shape_offset(r.link) + r.shape];
-      m.start_position.push_back(X_WS.translation());
-      const double radius = m.model->links()[r.link].shapes[r.shape].bounding_radius + padding;
-      for (const std::size_t e : m.reachable) {
-        const double within = radius + env[e].bounding_radius;
-        if ((X_WS.translation() - m.X_WS[e].translation()).squaredNorm() > within * within) continue;
-        fcl::CollisionResultd result;
-        if (fcl::collide(r.geometry.get(), X_WS, env[e].geometry.get(), m.X_WS[e], request, result) > 0) {
-          m.start_touching[i].push_back(e);
-          any = true;
+}
+
+// Where the robot touches the scene in the contact's start configuration (none: no exemptions).
+void CollisionChecker::Impl::record_start_contacts(const ObstacleScene& scene) {
+  const auto& env = scene.internals().shapes;
+  robot::LinkPoses X_RL, X_RS_start;
+  model->forward_kinematics(contact.robot_configuration, X_RL);
+  model->shape_poses(X_RL, X_RS_start);
+  const fcl::CollisionRequestd request;
+  bool any = false;
+  start_touching.resize(shapes.size());
+  for (std::size_t i = 0; i < shapes.size(); ++i) {
+    const auto& r = shapes[i];
+    const Eigen::Isometry3d X_WS_r = X_WR * X_RS_start[model->shape_offset(r.link) + r.shape];
+    start_position.push_back(X_WS_r.translation());
+    const double radius = model->links()[r.link].shapes[r.shape].bounding_radius + padding;
+    for (const std::size_t e : reachable) {
+      const double within = radius + env[e].bounding_radius;
+      if ((X_WS_r.translation() - X_WS[e].translation()).squaredNorm() > within * within) continue;
+      fcl::CollisionResultd result;
+      if (fcl::collide(r.geometry.get(), X_WS_r, env[e].geometry.get(), X_WS[e], request, result) > 0) {
+        start_touching[i].push_back(e);
+        any = true;
+      }
+    }
+  }
+  if (!any) start_touching.clear();
+}
+
+// Carve the target's own surface out of the octree around each grasp, and the robot's own
+// image: a new tree of the kept occupied leaves (octomap 1.9's deleteNode corrupts trees with
+// pruned inner nodes).
+void CollisionChecker::Impl::carve_octree(const ObstacleScene& scene, double reach) {
+  const auto& source = *scene.internals().octree;
+  struct SelfShape {
+    const robot::CollisionShape* shape;
+    Eigen::Isometry3d X_SW;  // world -> shape frame
+    Eigen::Vector3d centre;  // world
+  };
+  std::vector<SelfShape, Eigen::aligned_allocator<SelfShape>> self;
+  const double self_padding = scene.params().self_filter_padding;
+  if (self_padding >= 0.0 && contact.robot_configuration.size() > 0) {
+    require_input(static_cast<std::size_t>(contact.robot_configuration.size()) == model->num_joints() &&
+                      contact.robot_configuration.allFinite(),
+                  "collision checker: the robot configuration for the self-filter must have one finite "
+                  "value per joint");
+    robot::LinkPoses X_RL;
+    model->forward_kinematics(contact.robot_configuration, X_RL);
+    for (std::size_t l = 0; l < X_RL.size(); ++l) {
+      for (const auto& shape : model->links()[l].shapes) {
+        const Eigen::Isometry3d X_WS = X_WR * X_RL[l] * shape.X_LS;
+        self.push_back({&shape, X_WS.inverse(), X_WS.translation()});
+      }
+    }
+  }
+  const auto robot_image = [&](const Eigen::Vector3d& c, double half_diagonal) {
+    for (const auto& s : self) {
+      const double reach = s.shape->bounding_radius + self_padding + half_diagonal;
+      if ((c - s.centre).squaredNorm() > reach * reach) continue;
+      if (shape_distance(*s.shape, s.X_SW * c) <= self_padding + half_diagonal) return true;
+    }
+    return false;
+  };
+  std::vector<const ObstaclePrimitive*> touched;
+  for (const auto& p : scene.primitives()) {
+    if (std::find(contact.primitive_ids.begin(), contact.primitive_ids.end(), p.id) !=
+        contact.primitive_ids.end())
+      touched.push_back(&p);
+  }
+  const double carve = scene.params().carve_radius, margin = scene.params().contact_margin;
+  const auto carved = [&](const Eigen::Vector3d& c, double size) {
+    const double half_diagonal = 0.5 * std::sqrt(3.0) * size;
+    if (robot_image(c, half_diagonal)) return true;
+    bool near_grasp = false;
+    for (const auto& h : contact.hands) near_grasp |= (c - h.grasp_point).norm() <= carve + half_diagonal;
+    if (!near_grasp) return false;
+    for (const auto* p : touched) {
+      if (surface_distance(*p, c) <= margin + half_diagonal) return true;
+    }
+    return false;
+  };
+  // The voxels kept: those in the box the moving links reach (with room for a copy's larger
+  // padding) that are not carved, as a new tree; voxels beyond the links' reach cost nothing
+  // per check.
+  const double box = reach + padding + 0.25;
+  const Eigen::Vector3d centre = X_WR.translation();
+  const octomap::point3d lo(centre.x() - box, centre.y() - box, centre.z() - box);
+  const octomap::point3d hi(centre.x() + box, centre.y() + box, centre.z() + box);
+  auto tree = std::make_shared<octomap::OcTree>(source.getResolution());
+  const double res = source.getResolution();
+  const float occupied = source.getClampingThresMaxLog();
+  for (auto it = source.begin_leafs_bbx(lo, hi), end = source.end_leafs_bbx(); it != end; ++it) {
+    if (!source.isNodeOccupied(*it)) continue;
+    const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
+    if (carved(c, it.getSize())) continue;
+    const int n = std::max(1, static_cast<int>(std::lround(it.getSize() / res)));
+    const Eigen::Vector3d first = c - Eigen::Vector3d::Constant(0.5 * (n - 1) * res);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < n; ++k) {
+          const Eigen::Vector3d p = first + res * Eigen::Vector3d(i, j, k);
+          tree->setNodeValue(octomap::point3d(p.x(), p.y(), p.z()), occupied, true);
         }
-      }
-    }
-    if (!any) m.start_touching.clear();
   }
-  if (scene.internals().octree) {
-    // Carve the target's own surface out of the octree around each grasp, and the robot's own
-    // image: a new tree of the kept occupied leaves (octomap 1.9's deleteNode corrupts trees with
-    // pruned inner nodes).
-    const auto& source = *scene.internals().octree;
-    struct SelfShape {
-      const robot::CollisionShape* shape;
-      Eigen::Isometry3d X_SW;  // world -> shape frame
-      Eigen::Vector3d centre;  // world
-    };
-    std::vector<SelfShape, Eigen::aligned_allocator<SelfShape>> self;
-    const double self_padding = scene.params().self_filter_padding;
-    if (self_padding >= 0.0 && m.contact.robot_configuration.size() > 0) {
-      require_input(static_cast<std::size_t>(m.contact.robot_configuration.size()) == m.model->num_joints() &&
-                        m.contact.robot_configuration.allFinite(),
-                    "collision checker: the robot configuration for the self-filter must have one finite "
-                    "value per joint");
-      robot::LinkPoses X_RL;
-      m.model->forward_kinematics(m.contact.robot_configuration, X_RL);
-      for (std::size_t l = 0; l < X_RL.size(); ++l) {
-        for (const auto& shape : m.model->links()[l].shapes) {
-          const Eigen::Isometry3d X_WS = X_WR * X_RL[l] * shape.X_LS;
-          self.push_back({&shape, X_WS.inverse(), X_WS.translation()});
-        }
-      }
-    }
-    const auto robot_image = [&](const Eigen::Vector3d& c, double half_diagonal) {
-      for (const auto& s : self) {
-        const double reach = s.shape->bounding_radius + self_padding + half_diagonal;
-        if ((c - s.centre).squaredNorm() > reach * reach) continue;
-        if (shape_distance(*s.shape, s.X_SW * c) <= self_padding + half_diagonal) return true;
-      }
-      return false;
-    };
-    std::vector<const ObstaclePrimitive*> touched;
-    for (const auto& p : scene.primitives()) {
-      if (std::find(m.contact.primitive_ids.begin(), m.contact.primitive_ids.end(), p.id) !=
-          m.contact.primitive_ids.end())
-        touched.push_back(&p);
-    }
-    const double carve = scene.params().carve_radius, margin = scene.params().contact_margin;
-    const auto carved = [&](const Eigen::Vector3d& c, double size) {
-      const double half_diagonal = 0.5 * std::sqrt(3.0) * size;
-      if (robot_image(c, half_diagonal)) return true;
-      bool near_grasp = false;
-      for (const auto& h : m.contact.hands) near_grasp |= (c - h.grasp_point).norm() <= carve + half_diagonal;
-      if (!near_grasp) return false;
-      for (const auto* p : touched) {
-        if (surface_distance(*p, c) <= margin + half_diagonal) return true;
-      }
-      return false;
-    };
-    // The voxels kept: those in the box the moving links reach (with room for a copy's larger
-    // padding) that are not carved, as a new tree; voxels beyond the links' reach cost nothing
-    // per check.
-    const double box = reach + padding + 0.25;
-    const Eigen::Vector3d centre = X_WR.translation();
-    const octomap::point3d lo(centre.x() - box, centre.y() - box, centre.z() - box);
-    const octomap::point3d hi(centre.x() + box, centre.y() + box, centre.z() + box);
-    auto tree = std::make_shared<octomap::OcTree>(source.getResolution());
-    const double res = source.getResolution();
-    const float occupied = source.getClampingThresMaxLog();
-    for (auto it = source.begin_leafs_bbx(lo, hi), end = source.end_leafs_bbx(); it != end; ++it) {
-      if (!source.isNodeOccupied(*it)) continue;
-      const Eigen::Vector3d c(it.getX(), it.getY(), it.getZ());
-      if (carved(c, it.getSize())) continue;
-      const int n = std::max(1, static_cast<int>(std::lround(it.getSize() / res)));
-      const Eigen::Vector3d first = c - Eigen::Vector3d::Constant(0.5 * (n - 1) * res);
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j)
-          for (int k = 0; k < n; ++k) {
-            const Eigen::Vector3d p = first + res * Eigen::Vector3d(i, j, k);
-            tree->setNodeValue(octomap::point3d(p.x(), p.y(), p.z()), occupied, true);
-          }
-    }
-    tree->updateInnerOccupancy();
-    m.tree = tree;
-    m.index_cells(centre, box);
-    m.octree = std::make_shared<fcl::OcTreed>(tree);
-    m.octree->computeLocalAABB();
-  }
+  tree->updateInnerOccupancy();
+  this->tree = tree;
+  index_cells(centre, box);
+  octree = std::make_shared<fcl::OcTreed>(tree);
+  octree->computeLocalAABB();
 }
 
 CollisionChecker::CollisionChecker(const CollisionChecker& other, double padding)
