@@ -81,13 +81,31 @@ std::uint8_t datatype_of(char type, std::uint32_t size) {
   }
 }
 
-// The header, every line checked: PCD v0.7's keys, each with its number of values, FIELDS,
-// SIZE, TYPE and COUNT agreeing, WIDTH x HEIGHT = POINTS, and the data the header announces
-// present in the file (binary: all of it; binary_compressed: its size header and block).
-PcdHeader read_header(const std::string& path, std::ifstream& in) {
-  const std::uint64_t file_size = std::filesystem::file_size(path);
-  std::map<std::string, std::vector<std::string>> header;
-  std::map<std::string, int> header_line;
+// A PCD header's lines by key (COLUMNS read as FIELDS), with the line each came from.
+struct HeaderLines {
+  std::string path;
+  std::map<std::string, std::vector<std::string>> values;
+  std::map<std::string, int> line_of;
+
+  bool has(const char* key) const { return values.count(key) > 0; }
+  int line(const char* key) const {
+    const auto it = line_of.find(key);
+    return it == line_of.end() ? 0 : it->second;
+  }
+  // "<path>:<line>: ", for a message about the line of `key`.
+  std::string where(const char* key) const { return path + ":" + std::to_string(line(key)) + ": "; }
+  const std::vector<std::string>& require(const char* key) const {
+    auto it = values.find(key);
+    if (it == values.end() || it->second.empty()) {
+      throw InvalidInput(path + ": PCD header has no " + std::string(key) + " line");
+    }
+    return it->second;
+  }
+};
+
+// Every line up to DATA: PCD v0.7's keys only, each with its number of values.
+HeaderLines read_header_lines(const std::string& path, std::ifstream& in) {
+  HeaderLines header{path, {}, {}};
   std::string line;
   int line_number = 0;
   std::size_t consumed = 0;
@@ -120,117 +138,137 @@ PcdHeader read_header(const std::string& path, std::ifstream& in) {
                          std::to_string(tokens.size()) + " values (expected " +
                          (single ? "1" : "7: tx ty tz qw qx qy qz") + ")");
     }
-    header[key == "COLUMNS" ? "FIELDS" : key] = tokens;
-    header_line[key == "COLUMNS" ? "FIELDS" : key] = line_number;
-    if (key == "DATA") break;
+    header.values[key == "COLUMNS" ? "FIELDS" : key] = tokens;
+    header.line_of[key == "COLUMNS" ? "FIELDS" : key] = line_number;
+    if (key == "DATA") return header;
   }
-  auto require = [&](const char* key) -> const std::vector<std::string>& {
-    auto it = header.find(key);
-    if (it == header.end() || it->second.empty()) {
-      throw InvalidInput(path + ": PCD header has no " + std::string(key) + " line");
-    }
-    return it->second;
-  };
-  const auto where = [&](const char* key) { return path + ":" + std::to_string(header_line[key]) + ": "; };
-  const auto& names = require("FIELDS");
-  const auto& sizes = require("SIZE");
-  const auto& types = require("TYPE");
+}
+
+// One field of FIELDS with its SIZE, TYPE and COUNT, checked, at `offset` bytes into a point.
+PcdField parse_field(const HeaderLines& header, const std::vector<PcdField>& before, const std::string& name,
+                     const std::string& size, const std::string& type, const std::string& count_text,
+                     std::uint64_t offset) {
+  if (size != "1" && size != "2" && size != "4" && size != "8") {
+    throw InvalidInput(header.where("SIZE") + "field '" + name + "' has SIZE " + size +
+                       " (expected 1, 2, 4 or 8)");
+  }
+  if (type != "I" && type != "U" && type != "F") {
+    throw InvalidInput(header.where("TYPE") + "field '" + name + "' has TYPE " + type +
+                       " (expected I, U or F)");
+  }
+  if (type == "F" && size != "4" && size != "8") {
+    throw InvalidInput(header.where("TYPE") + "field '" + name + "' is F with SIZE " + size);
+  }
+  if (type != "F" && size == "8") {
+    throw InvalidInput(header.where("TYPE") + "field '" + name + "' is " + type +
+                       " with SIZE 8: PointCloud2 has no 64-bit integer type");
+  }
+  const std::uint64_t count = parse_count(header.path, header.line("COUNT"), "COUNT", count_text);
+  if (count == 0) throw InvalidInput(header.where("COUNT") + "field '" + name + "' has COUNT 0");
+  if (count > kMaxPointBytes) {
+    throw InvalidInput(header.where("COUNT") + "field '" + name + "' has COUNT " + count_text + " (at most " +
+                       std::to_string(kMaxPointBytes) + ")");
+  }
+  if (name != "_" &&
+      std::any_of(before.begin(), before.end(), [&](const PcdField& f) { return f.name == name; })) {
+    throw InvalidInput(header.where("FIELDS") + "field '" + name + "' appears twice");
+  }
+  PcdField f;
+  f.name = name;
+  f.type = type[0];
+  f.size = static_cast<std::uint32_t>(std::stoul(size));
+  f.count = static_cast<std::uint32_t>(count);
+  f.offset = static_cast<std::uint32_t>(offset);
+  f.datatype = datatype_of(f.type, f.size);
+  return f;
+}
+
+// FIELDS, SIZE, TYPE and COUNT agreeing, each field checked; a point's size bounded.
+void parse_fields(const HeaderLines& header, PcdHeader& h) {
+  const auto& names = header.require("FIELDS");
+  const auto& sizes = header.require("SIZE");
+  const auto& types = header.require("TYPE");
   std::vector<std::string> counts(names.size(), "1");
-  if (header.count("COUNT")) counts = header["COUNT"];
+  if (header.has("COUNT")) counts = header.values.at("COUNT");
   for (const auto& [key, values] : std::map<std::string, const std::vector<std::string>*>{
            {"SIZE", &sizes}, {"TYPE", &types}, {"COUNT", &counts}}) {
     if (values->size() != names.size()) {
-      throw InvalidInput(path + ":" + std::to_string(header_line[key]) + ": " + key + " has " +
-                         std::to_string(values->size()) + " entries for " + std::to_string(names.size()) +
-                         " FIELDS");
+      throw InvalidInput(header.where(key.c_str()) + key + " has " + std::to_string(values->size()) +
+                         " entries for " + std::to_string(names.size()) + " FIELDS");
     }
   }
-  PcdHeader h;
   std::uint64_t point_size = 0;
   for (std::size_t i = 0; i < names.size(); ++i) {
-    const std::string& size = sizes[i];
-    const std::string& type = types[i];
-    if (size != "1" && size != "2" && size != "4" && size != "8") {
-      throw InvalidInput(where("SIZE") + "field '" + names[i] + "' has SIZE " + size +
-                         " (expected 1, 2, 4 or 8)");
-    }
-    if (type != "I" && type != "U" && type != "F") {
-      throw InvalidInput(where("TYPE") + "field '" + names[i] + "' has TYPE " + type +
-                         " (expected I, U or F)");
-    }
-    if (type == "F" && size != "4" && size != "8") {
-      throw InvalidInput(where("TYPE") + "field '" + names[i] + "' is F with SIZE " + size);
-    }
-    if (type != "F" && size == "8") {
-      throw InvalidInput(where("TYPE") + "field '" + names[i] + "' is " + type +
-                         " with SIZE 8: PointCloud2 has no 64-bit integer type");
-    }
-    const std::uint64_t count = parse_count(path, header_line["COUNT"], "COUNT", counts[i]);
-    if (count == 0) throw InvalidInput(where("COUNT") + "field '" + names[i] + "' has COUNT 0");
-    if (count > kMaxPointBytes) {
-      throw InvalidInput(where("COUNT") + "field '" + names[i] + "' has COUNT " + counts[i] + " (at most " +
-                         std::to_string(kMaxPointBytes) + ")");
-    }
-    if (names[i] != "_" && std::any_of(h.fields.begin(), h.fields.end(),
-                                       [&](const PcdField& f) { return f.name == names[i]; })) {
-      throw InvalidInput(where("FIELDS") + "field '" + names[i] + "' appears twice");
-    }
-    PcdField f;
-    f.name = names[i];
-    f.type = type[0];
-    f.size = static_cast<std::uint32_t>(std::stoul(size));
-    f.count = static_cast<std::uint32_t>(count);
-    f.offset = static_cast<std::uint32_t>(point_size);
-    f.datatype = datatype_of(f.type, f.size);
-    point_size += std::uint64_t(f.size) * count;
+    const PcdField f = parse_field(header, h.fields, names[i], sizes[i], types[i], counts[i], point_size);
+    point_size += std::uint64_t(f.size) * f.count;
     if (point_size > kMaxPointBytes) {
-      throw InvalidInput(where("FIELDS") + "a point of over " + std::to_string(kMaxPointBytes) + " bytes");
+      throw InvalidInput(header.where("FIELDS") + "a point of over " + std::to_string(kMaxPointBytes) +
+                         " bytes");
     }
-    h.values_per_point += count;
+    h.values_per_point += f.count;
     h.fields.push_back(f);
   }
   h.point_size = static_cast<std::uint32_t>(point_size);
+}
+
+// WIDTH x HEIGHT = POINTS, within PointCloud2's 32-bit sizes.
+void parse_dimensions(const HeaderLines& header, PcdHeader& h) {
   const auto dimension = [&](const char* key) {
-    const std::uint64_t v = parse_count(path, header_line[key], key, require(key)[0]);
+    const std::uint64_t v = parse_count(header.path, header.line(key), key, header.require(key)[0]);
     if (v > std::numeric_limits<std::uint32_t>::max()) {
-      throw InvalidInput(where(key) + key + " " + std::to_string(v) + " exceeds PointCloud2's 32 bits");
+      throw InvalidInput(header.where(key) + key + " " + std::to_string(v) +
+                         " exceeds PointCloud2's 32 bits");
     }
     return static_cast<std::uint32_t>(v);
   };
   h.width = dimension("WIDTH");
-  h.height = header.count("HEIGHT") ? dimension("HEIGHT") : 1;
+  h.height = header.has("HEIGHT") ? dimension("HEIGHT") : 1;
   h.points = std::uint64_t(h.width) * h.height;
-  if (header.count("POINTS") &&
-      parse_count(path, header_line["POINTS"], "POINTS", header["POINTS"][0]) != h.points) {
-    throw InvalidInput(path + ": WIDTH " + std::to_string(h.width) + " x HEIGHT " + std::to_string(h.height) +
-                       " != POINTS " + header["POINTS"][0]);
+  if (header.has("POINTS") &&
+      parse_count(header.path, header.line("POINTS"), "POINTS", header.values.at("POINTS")[0]) != h.points) {
+    throw InvalidInput(header.path + ": WIDTH " + std::to_string(h.width) + " x HEIGHT " +
+                       std::to_string(h.height) + " != POINTS " + header.values.at("POINTS")[0]);
   }
   if (std::uint64_t(h.width) * h.point_size > std::numeric_limits<std::uint32_t>::max()) {
-    throw InvalidInput(where("WIDTH") + "a row of " + std::to_string(h.width) + " points x " +
+    throw InvalidInput(header.where("WIDTH") + "a row of " + std::to_string(h.width) + " points x " +
                        std::to_string(h.point_size) + " bytes exceeds PointCloud2's 32-bit row_step");
   }
-  if (header.count("VIEWPOINT")) {
-    double v[7];
-    const auto& tokens = header["VIEWPOINT"];
-    for (int i = 0; i < 7; ++i) {
-      char* end = nullptr;
-      v[i] = std::strtod(tokens[i].c_str(), &end);
-      if (end == tokens[i].c_str() || *end != '\0' || !std::isfinite(v[i])) {
-        throw InvalidInput(where("VIEWPOINT") + "VIEWPOINT value " + std::to_string(i + 1) + " '" +
-                           tokens[i].substr(0, 32) + "' is not a finite number");
-      }
+}
+
+// VIEWPOINT tx ty tz qw qx qy qz: seven finite numbers, the quaternion of unit norm.
+void parse_viewpoint(const HeaderLines& header, PcdHeader& h) {
+  double v[7];
+  const auto& tokens = header.values.at("VIEWPOINT");
+  for (int i = 0; i < 7; ++i) {
+    char* end = nullptr;
+    v[i] = std::strtod(tokens[i].c_str(), &end);
+    if (end == tokens[i].c_str() || *end != '\0' || !std::isfinite(v[i])) {
+      throw InvalidInput(header.where("VIEWPOINT") + "VIEWPOINT value " + std::to_string(i + 1) + " '" +
+                         tokens[i].substr(0, 32) + "' is not a finite number");
     }
-    const double norm = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
-    // Written with 6 to 9 significant digits, a unit quaternion is within 1e-5 of norm 1.
-    if (std::abs(norm - 1.0) > 1e-3) {
-      throw InvalidInput(where("VIEWPOINT") + "VIEWPOINT quaternion (qw qx qy qz) has norm " +
-                         std::to_string(norm) + ", not 1");
-    }
-    h.viewpoint_t = Eigen::Vector3d(v[0], v[1], v[2]);
-    h.viewpoint_q = Eigen::Quaterniond(v[3] / norm, v[4] / norm, v[5] / norm, v[6] / norm);
   }
-  h.data = require("DATA")[0];
-  h.data_line = header_line["DATA"];
+  const double norm = std::sqrt(v[3] * v[3] + v[4] * v[4] + v[5] * v[5] + v[6] * v[6]);
+  // Written with 6 to 9 significant digits, a unit quaternion is within 1e-5 of norm 1.
+  if (std::abs(norm - 1.0) > 1e-3) {
+    throw InvalidInput(header.where("VIEWPOINT") + "VIEWPOINT quaternion (qw qx qy qz) has norm " +
+                       std::to_string(norm) + ", not 1");
+  }
+  h.viewpoint_t = Eigen::Vector3d(v[0], v[1], v[2]);
+  h.viewpoint_q = Eigen::Quaterniond(v[3] / norm, v[4] / norm, v[5] / norm, v[6] / norm);
+}
+
+// The header, every line checked: PCD v0.7's keys, each with its number of values, FIELDS,
+// SIZE, TYPE and COUNT agreeing, WIDTH x HEIGHT = POINTS, and the data the header announces
+// present in the file (binary: all of it; binary_compressed: its size header and block).
+PcdHeader read_header(const std::string& path, std::ifstream& in) {
+  const std::uint64_t file_size = std::filesystem::file_size(path);
+  const HeaderLines header = read_header_lines(path, in);
+  PcdHeader h;
+  parse_fields(header, h);
+  parse_dimensions(header, h);
+  if (header.has("VIEWPOINT")) parse_viewpoint(header, h);
+  h.data = header.require("DATA")[0];
+  h.data_line = header.line("DATA");
   const std::uint64_t data_start = static_cast<std::uint64_t>(in.tellg());
   h.data_bytes = file_size >= data_start ? file_size - data_start : 0;
   const std::uint64_t remaining = h.data_bytes;
@@ -241,7 +279,8 @@ PcdHeader read_header(const std::string& path, std::ifstream& in) {
                          " bytes need more");
     }
   } else if (h.data != "binary_compressed" && h.data != "ascii") {
-    throw InvalidInput(where("DATA") + "DATA '" + h.data + "' is not ascii, binary or binary_compressed");
+    throw InvalidInput(header.where("DATA") + "DATA '" + h.data +
+                       "' is not ascii, binary or binary_compressed");
   }
   return h;
 }
