@@ -205,6 +205,168 @@ std::vector<double> reach_bounds(const std::vector<Link>& links, const std::vect
   return out;
 }
 
+using LinkPairs = std::vector<std::pair<int, int>>;
+using LinkGeometry = std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometryd>>>;
+
+// Every pair of links with geometry except adjacent ones (parent and child, skipping links
+// without geometry: their joint touches), counted in `adjacent`.
+LinkPairs non_adjacent_pairs(const std::vector<Link>& links, std::size_t& adjacent) {
+  const auto nearest_with_geometry = [&](int link) {
+    int p = links[link].parent;
+    while (p >= 0 && links[p].shapes.empty()) p = links[p].parent;
+    return p;
+  };
+  LinkPairs out;
+  for (int a = 0; a < static_cast<int>(links.size()); ++a) {
+    if (links[a].shapes.empty()) continue;
+    for (int b = a + 1; b < static_cast<int>(links.size()); ++b) {
+      if (links[b].shapes.empty()) continue;
+      if (nearest_with_geometry(a) == b || nearest_with_geometry(b) == a) {
+        ++adjacent;
+        continue;
+      }
+      out.emplace_back(a, b);
+    }
+  }
+  return out;
+}
+
+// Whether each pair comes within kPairMargin in some configuration: kPairSamples uniform samples
+// inside the joint limits with every shape grown by the margin, then, for the pairs that never
+// did, a descent on their exact distance from the samples that came closest.
+class NearPairSearch {
+ public:
+  NearPairSearch(const RobotModel& model, const LinkGeometry& exact)
+      : model_(model), links_(model.links()), exact_(exact) {
+    grown_.resize(links_.size());
+    for (std::size_t l = 0; l < links_.size(); ++l)
+      for (const auto& shape : links_[l].shapes)
+        grown_[l].push_back(grown_geometry(shape, RobotModel::kPairMargin));
+  }
+
+  std::vector<bool> near(const LinkPairs& pairs) {
+    std::vector<bool> out(pairs.size(), false);
+    std::vector<std::array<Closest, kStarts>> closest(pairs.size());
+    sample(pairs, out, closest);
+    // Pairs that touch only in a corner of the joint space (a foot kicked up to a lowered hand)
+    // are rare among uniform samples: from each pair's closest samples, a descent over the
+    // joints that move either link finds whether they come within the margin.
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      if (!out[k]) out[k] = descend(pairs[k], closest[k]);
+    }
+    return out;
+  }
+
+ private:
+  static constexpr int kStarts = 2;
+  struct Closest {
+    double clearance = std::numeric_limits<double>::infinity();
+    Eigen::VectorXd q;
+  };
+
+  // Whether links a and b, grown by the margin, touch at X; `clearance` receives the smallest gap
+  // between their shapes' bounding spheres.
+  bool shapes_near(const LinkPoses& X, int a, int b, double* clearance) const {
+    const fcl::CollisionRequestd request;
+    for (std::size_t i = 0; i < links_[a].shapes.size(); ++i) {
+      const CollisionShape& sa = links_[a].shapes[i];
+      const Eigen::Isometry3d X_RA = X[a] * sa.X_LS;
+      for (std::size_t j = 0; j < links_[b].shapes.size(); ++j) {
+        const CollisionShape& sb = links_[b].shapes[j];
+        const Eigen::Isometry3d X_RB = X[b] * sb.X_LS;
+        const double gap =
+            (X_RA.translation() - X_RB.translation()).norm() - sa.bounding_radius - sb.bounding_radius;
+        *clearance = std::min(*clearance, gap);
+        // A grown box's half diagonal grows by sqrt(3) margin.
+        if (gap > 2 * std::sqrt(3.0) * RobotModel::kPairMargin) continue;
+        fcl::CollisionResultd result;
+        if (fcl::collide(grown_[a][i].get(), X_RA, grown_[b][j].get(), X_RB, request, result) > 0)
+          return true;
+      }
+    }
+    return false;
+  }
+
+  // The exact distance between links a and b at X (FCL).
+  double distance(const LinkPoses& X, int a, int b) const {
+    const fcl::DistanceRequestd request;
+    double d = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < links_[a].shapes.size(); ++i)
+      for (std::size_t j = 0; j < links_[b].shapes.size(); ++j) {
+        fcl::DistanceResultd result;
+        d = std::min(d, fcl::distance(exact_[a][i].get(), X[a] * links_[a].shapes[i].X_LS, exact_[b][j].get(),
+                                      X[b] * links_[b].shapes[j].X_LS, request, result));
+      }
+    return d;
+  }
+
+  // Uniform samples; per pair the samples that came closest (by bounding spheres) are kept.
+  void sample(const LinkPairs& pairs, std::vector<bool>& near,
+              std::vector<std::array<Closest, kStarts>>& closest) {
+    const auto& joints = model_.joints();
+    Eigen::VectorXd q(joints.size());
+    for (int s = 0; s < RobotModel::kPairSamples; ++s) {
+      for (std::size_t j = 0; j < joints.size(); ++j)
+        q[j] = std::uniform_real_distribution<double>(joints[j].lower, joints[j].upper)(rng_);
+      model_.forward_kinematics(q, X_RL_);
+      for (std::size_t k = 0; k < pairs.size(); ++k) {
+        if (near[k]) continue;
+        double clearance = std::numeric_limits<double>::infinity();
+        near[k] = shapes_near(X_RL_, pairs[k].first, pairs[k].second, &clearance);
+        auto& kept = closest[k];
+        if (clearance < kept.back().clearance) {
+          kept.back() = {clearance, q};
+          std::sort(kept.begin(), kept.end(),
+                    [](const Closest& x, const Closest& y) { return x.clearance < y.clearance; });
+        }
+      }
+    }
+  }
+
+  bool descend(const std::pair<int, int>& pair, const std::array<Closest, kStarts>& starts) {
+    const auto [a, b] = pair;
+    const auto& joints = model_.joints();
+    std::vector<int> moving;
+    for (int l : {a, b})
+      for (int x = l; x >= 0; x = links_[x].parent)
+        if (links_[x].joint >= 0 && std::find(moving.begin(), moving.end(), links_[x].joint) == moving.end())
+          moving.push_back(links_[x].joint);
+    if (moving.empty()) return false;
+    std::uniform_int_distribution<std::size_t> pick(0, moving.size() - 1);
+    for (const Closest& from : starts) {
+      if (from.q.size() == 0) break;
+      Eigen::VectorXd x = from.q;
+      model_.forward_kinematics(x, X_RL_);
+      double d = distance(X_RL_, a, b), step = 0.5;
+      for (int it = 0, failures = 0; it < 250 && step > 1e-3; ++it) {
+        const int j = moving[pick(rng_)];
+        Eigen::VectorXd y = x;
+        y[j] = std::clamp(y[j] + std::normal_distribution<double>(0.0, step)(rng_), joints[j].lower,
+                          joints[j].upper);
+        model_.forward_kinematics(y, X_RL_);
+        const double e = distance(X_RL_, a, b);
+        if (e < d) {
+          x = y;
+          d = e;
+          failures = 0;
+          if (d <= RobotModel::kPairMargin) return true;
+        } else if (++failures == 20) {
+          step *= 0.5;
+          failures = 0;
+        }
+      }
+    }
+    return false;
+  }
+
+  const RobotModel& model_;
+  const std::vector<Link>& links_;
+  const LinkGeometry& exact_;
+  LinkGeometry grown_;
+  std::mt19937_64 rng_{0x5eedc0111de5ull};
+  LinkPoses X_RL_;
+};
+
 }  // namespace
 
 RobotModel::RobotModel() : internals_(std::make_unique<Internals>()) {}
@@ -314,29 +476,13 @@ void RobotModel::select_collision_pairs() {
   //  - pairs touching at the neutral configuration ("default" collisions);
   //  - pairs that never come within kPairMargin of each other ("never" collisions): not in
   //    kPairSamples configurations drawn uniformly inside the joint limits, nor in a descent on
-  //    their exact distance from the samples that came closest (below). The margin makes the
-  //    search conservative.
-  const auto nearest_with_geometry = [&](int link) {
-    int p = links_[link].parent;
-    while (p >= 0 && links_[p].shapes.empty()) p = links_[p].parent;
-    return p;
-  };
-  std::vector<std::pair<int, int>> candidates;
+  //    their exact distance from the samples that came closest (NearPairSearch). The margin makes
+  //    the search conservative.
   std::size_t adjacent = 0;
-  for (int a = 0; a < static_cast<int>(links_.size()); ++a) {
-    if (links_[a].shapes.empty()) continue;
-    for (int b = a + 1; b < static_cast<int>(links_.size()); ++b) {
-      if (links_[b].shapes.empty()) continue;
-      if (nearest_with_geometry(a) == b || nearest_with_geometry(b) == a) {
-        ++adjacent;
-        continue;
-      }
-      candidates.emplace_back(a, b);
-    }
-  }
+  const LinkPairs candidates = non_adjacent_pairs(links_, adjacent);
   LinkPoses X_RL;
   forward_kinematics(neutral_configuration(), X_RL);
-  std::vector<std::pair<int, int>> apart;
+  LinkPairs apart;
   std::string touching;
   for (const auto& pair : candidates) {
     if (in_self_collision(X_RL, {pair})) {
@@ -345,109 +491,7 @@ void RobotModel::select_collision_pairs() {
       apart.push_back(pair);
     }
   }
-  // Sampling, with every shape grown by the margin; per pair the samples that came closest (by
-  // bounding spheres) are kept for the descent below.
-  std::vector<std::vector<std::shared_ptr<fcl::CollisionGeometryd>>> margin_geometry(links_.size());
-  for (std::size_t l = 0; l < links_.size(); ++l)
-    for (const auto& shape : links_[l].shapes)
-      margin_geometry[l].push_back(grown_geometry(shape, kPairMargin));
-  const auto& geometry = internals_->geometry;
-  const fcl::CollisionRequestd request;
-  const auto shapes_near = [&](const LinkPoses& X, int a, int b, double* clearance) {
-    for (std::size_t i = 0; i < links_[a].shapes.size(); ++i) {
-      const CollisionShape& sa = links_[a].shapes[i];
-      const Eigen::Isometry3d X_RA = X[a] * sa.X_LS;
-      for (std::size_t j = 0; j < links_[b].shapes.size(); ++j) {
-        const CollisionShape& sb = links_[b].shapes[j];
-        const Eigen::Isometry3d X_RB = X[b] * sb.X_LS;
-        const double gap =
-            (X_RA.translation() - X_RB.translation()).norm() - sa.bounding_radius - sb.bounding_radius;
-        if (clearance) *clearance = std::min(*clearance, gap);
-        if (gap > 2 * std::sqrt(3.0) * kPairMargin)
-          continue;  // a grown box's half diagonal grows by sqrt(3) margin
-        fcl::CollisionResultd result;
-        if (fcl::collide(margin_geometry[a][i].get(), X_RA, margin_geometry[b][j].get(), X_RB, request,
-                         result) > 0)
-          return true;
-      }
-    }
-    return false;
-  };
-  constexpr int kStarts = 2;
-  struct Closest {
-    double clearance = std::numeric_limits<double>::infinity();
-    Eigen::VectorXd q;
-  };
-  std::vector<bool> near(apart.size(), false);
-  std::vector<std::array<Closest, kStarts>> closest(apart.size());
-  std::mt19937_64 rng(0x5eedc0111de5ull);
-  Eigen::VectorXd q(joints_.size());
-  for (int s = 0; s < kPairSamples; ++s) {
-    for (std::size_t j = 0; j < joints_.size(); ++j)
-      q[j] = std::uniform_real_distribution<double>(joints_[j].lower, joints_[j].upper)(rng);
-    forward_kinematics(q, X_RL);
-    for (std::size_t k = 0; k < apart.size(); ++k) {
-      if (near[k]) continue;
-      double clearance = std::numeric_limits<double>::infinity();
-      near[k] = shapes_near(X_RL, apart[k].first, apart[k].second, &clearance);
-      auto& kept = closest[k];
-      if (clearance < kept.back().clearance) {
-        kept.back() = {clearance, q};
-        std::sort(kept.begin(), kept.end(),
-                  [](const Closest& x, const Closest& y) { return x.clearance < y.clearance; });
-      }
-    }
-  }
-  // Pairs that touch only in a corner of the joint space (a foot kicked up to a lowered hand)
-  // are rare among uniform samples: from each pair's closest samples, a descent on the exact
-  // distance between its shapes (FCL), over the joints that move either link, finds whether they
-  // come within the margin.
-  const fcl::DistanceRequestd distance_request;
-  const auto distance = [&](const LinkPoses& X, int a, int b) {
-    double d = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < links_[a].shapes.size(); ++i)
-      for (std::size_t j = 0; j < links_[b].shapes.size(); ++j) {
-        fcl::DistanceResultd result;
-        d = std::min(
-            d, fcl::distance(geometry[a][i].get(), X[a] * links_[a].shapes[i].X_LS, geometry[b][j].get(),
-                             X[b] * links_[b].shapes[j].X_LS, distance_request, result));
-      }
-    return d;
-  };
-  for (std::size_t k = 0; k < apart.size(); ++k) {
-    if (near[k]) continue;
-    const auto [a, b] = apart[k];
-    std::vector<int> moving;
-    for (int l : {a, b})
-      for (int x = l; x >= 0; x = links_[x].parent)
-        if (links_[x].joint >= 0 && std::find(moving.begin(), moving.end(), links_[x].joint) == moving.end())
-          moving.push_back(links_[x].joint);
-    if (moving.empty()) continue;
-    std::uniform_int_distribution<std::size_t> pick(0, moving.size() - 1);
-    for (const Closest& from : closest[k]) {
-      if (near[k] || from.q.size() == 0) break;
-      Eigen::VectorXd x = from.q;
-      forward_kinematics(x, X_RL);
-      double d = distance(X_RL, a, b), step = 0.5;
-      for (int it = 0, failures = 0; it < 250 && step > 1e-3 && !near[k]; ++it) {
-        const int j = moving[pick(rng)];
-        Eigen::VectorXd y = x;
-        y[j] = std::clamp(y[j] + std::normal_distribution<double>(0.0, step)(rng), joints_[j].lower,
-                          joints_[j].upper);
-        forward_kinematics(y, X_RL);
-        const double e = distance(X_RL, a, b);
-        if (e < d) {
-          x = y;
-          d = e;
-          failures = 0;
-          near[k] = d <= kPairMargin;
-        } else if (++failures == 20) {
-          step *= 0.5;
-          failures = 0;
-        }
-      }
-    }
-  }
+  const std::vector<bool> near = NearPairSearch(*this, internals_->geometry).near(apart);
   checked_pairs_.clear();
   never_pairs_.clear();
   for (std::size_t k = 0; k < apart.size(); ++k)
