@@ -356,6 +356,36 @@ void CurvedPrimitiveFinder::grow_on_surface(const cloud::Cloud& cloud, const Sur
   }
 }
 
+namespace {
+
+// A flat segment (the leftovers of a plane: a table's border strips) holds no cylinder or
+// sphere. Flat: RMS distance to its PCA plane below 2 sigma(z); a cylinder of radius r seen over
+// an arc of 90 degrees deviates from its chord plane by ~0.1 r, 3 mm for the smallest 3 cm can.
+bool is_flat(const cloud::Cloud& cloud, const std::vector<std::uint32_t>& pixels, double sigma_1m) {
+  detail::PointSums sums;
+  for (auto i : pixels) sums.add(cloud.points[i].x, cloud.points[i].y, cloud.points[i].z);
+  const double z = sums.sz / sums.n;
+  const double rms = std::sqrt(std::max(0.0, sums.principal().eigenvalues()(0)));
+  return rms < 2.0 * sigma_1m * z * z;
+}
+
+// Whether a segment's principal curvatures agree (median kappa_max / kappa_min above 1/2: a ball
+// gives 1, a cylinder 0), so that it is tried as a sphere first: a cylinder fitted to a ball's
+// cap explains most of it too.
+bool curvatures_agree(const SurfaceGeometry& surface, const std::vector<std::uint32_t>& samples,
+                      std::vector<float>& ratio) {
+  ratio.clear();
+  for (auto k : samples) {
+    const SurfacePoint& q = surface.points[k];
+    if (q.kappa_min < -1.0f) ratio.push_back(q.kappa_max / q.kappa_min);
+  }
+  if (ratio.size() < 10) return false;
+  std::nth_element(ratio.begin(), ratio.begin() + ratio.size() / 2, ratio.end());
+  return ratio[ratio.size() / 2] > 0.5f;
+}
+
+}  // namespace
+
 void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& planes,
                                  std::vector<CurvedPrimitive>& out, const SurfaceGeometry* surface,
                                  const std::vector<bool>* narrow_given) const {
@@ -366,151 +396,145 @@ void CurvedPrimitiveFinder::find(const cloud::Cloud& cloud, PlaneSegmentation& p
     planes.layers.resize(n);
     for (std::size_t i = 0; i < n; ++i) planes.layers[i] = model_.layer(cloud.points[i].z);
   }
-  const int w = int(cloud.points.width), h = int(cloud.points.height);
   detail::CurvedWorkspace& ws = *workspace_;
   // 1. Candidates: pixels outside planes, and the pixels of narrow planes.
   const bool given = narrow_given != nullptr && narrow_given->size() == planes.planes.size();
   if (!given) narrow_planes(cloud, planes, ws.narrow);
   const std::vector<bool>& narrow = given ? *narrow_given : ws.narrow;
-  auto& candidate = ws.candidate;
-  candidate.resize(n);
+  ws.candidate.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t r = planes.labels[i];
-    candidate[i] = finite(cloud.points[i]) && (r < 0 || narrow[r]);
+    ws.candidate[i] = finite(cloud.points[i]) && (r < 0 || narrow[r]);
   }
   // 2. Segments.
-  auto& segments = ws.segments;
-  auto& segment_samples = ws.samples;  // with `surface`: grid samples per segment
-  segments.clear();
-  segment_samples.clear();
+  ws.segments.clear();
+  ws.samples.clear();
   if (surface != nullptr) {
     grow_on_surface(cloud, *surface, ws);
   } else {
-    // Connected, depth-continuous segments of pixels.
-    auto& segment = ws.segment;
-    segment.assign(n, -1);
-    auto& queue = ws.queue;
-    const float max_step2 = float(params_.max_neighbour_distance * params_.max_neighbour_distance);
-    for (std::uint32_t seed = 0; seed < n; ++seed) {
-      if (!candidate[seed] || segment[seed] >= 0) continue;
-      const auto id = std::int32_t(segments.size());
-      segments.add().push_back(seed);
-      segment[seed] = id;
-      queue.clear();
-      queue.push_back(seed);
-      detail::flood4(
-          queue, w, h,
-          [&](std::uint32_t i, std::uint32_t j) {
-            return candidate[j] && segment[j] < 0 && detail::theta(planes.layers, i, j) &&
-                   (at(cloud, i) - at(cloud, j)).squaredNorm() <= max_step2;
-          },
-          [&](std::uint32_t, std::uint32_t j) {
-            segment[j] = id;
-            segments.back().push_back(j);
-          });
-    }
+    flood_segments(cloud, planes, ws);
   }
   // 3. A cylinder, else a sphere, per segment, largest first; a fitted primitive grows over the
   // neighbouring candidate pixels its model explains (a can split in two segments by a shading
   // of normals becomes one), and those are no longer available to later segments.
-  auto& claimed = ws.claimed;
-  claimed.assign(n, 0);
-  auto& order = ws.order;
-  order.resize(segments.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  ws.claimed.assign(n, 0);
+  ws.order.resize(ws.segments.size());
+  for (std::size_t k = 0; k < ws.order.size(); ++k) ws.order[k] = k;
   // Largest first, ties in segment order (std::stable_sort's order without its buffer).
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return segments[a].size() != segments[b].size() ? segments[a].size() > segments[b].size() : a < b;
+  std::sort(ws.order.begin(), ws.order.end(), [&](std::size_t a, std::size_t b) {
+    return ws.segments[a].size() != ws.segments[b].size() ? ws.segments[a].size() > ws.segments[b].size()
+                                                          : a < b;
   });
-  auto& grow = ws.grow;
-  for (std::size_t index : order) {
-    std::vector<std::uint32_t>& pixels = segments[index];
+  for (std::size_t index : ws.order) {
+    std::vector<std::uint32_t>& pixels = ws.segments[index];
     pixels.erase(
-        std::remove_if(pixels.begin(), pixels.end(), [&](std::uint32_t i) { return bool(claimed[i]); }),
+        std::remove_if(pixels.begin(), pixels.end(), [&](std::uint32_t i) { return bool(ws.claimed[i]); }),
         pixels.end());
-    if (pixels.size() < params_.min_segment_points) continue;
-    {
-      // A flat segment (the leftovers of a plane: a table's border strips) holds no cylinder or
-      // sphere: skip its RANSAC. Flat: RMS distance to its PCA plane below 2 sigma(z) — a
-      // cylinder of radius r seen over an arc of 90 degrees deviates from its chord plane by
-      // ~0.1 r, 3 mm for the smallest 3 cm can.
-      detail::PointSums sums;
-      for (auto i : pixels) sums.add(cloud.points[i].x, cloud.points[i].y, cloud.points[i].z);
-      const double z = sums.sz / sums.n;
-      const double rms = std::sqrt(std::max(0.0, sums.principal().eigenvalues()(0)));
-      if (rms < 2.0 * params_.sigma_1m * z * z) continue;
-    }
+    if (pixels.size() < params_.min_segment_points || is_flat(cloud, pixels, params_.sigma_1m)) continue;
     CurvedPrimitive primitive;
-    const Sample sample = surface != nullptr ? make_sample(*surface, segment_samples[index], params_)
-                                             : make_sample(cloud, model_, pixels, params_);
-    // Which model first: with surface samples, a segment whose principal curvatures agree
-    // (median kappa_max / kappa_min above 1/2: a ball gives 1, a cylinder 0) is tried as a
-    // sphere first — a cylinder fitted to a ball's cap explains most of it too.
-    bool sphere_first = false;
-    if (surface != nullptr) {
-      auto& ratio = ws.ratio;
-      ratio.clear();
-      for (auto k : segment_samples[index]) {
-        const SurfacePoint& q = surface->points[k];
-        if (q.kappa_min < -1.0f) ratio.push_back(q.kappa_max / q.kappa_min);
-      }
-      if (ratio.size() >= 10) {
-        std::nth_element(ratio.begin(), ratio.begin() + ratio.size() / 2, ratio.end());
-        sphere_first = ratio[ratio.size() / 2] > 0.5f;
-      }
-    }
-    const std::size_t needed = std::size_t(std::ceil(params_.min_inlier_fraction * double(pixels.size())));
-    auto try_cylinder = [&]() {
-      const Fit fit = ransac(cloud, sample, pixels, pcl::SACMODEL_CYLINDER, params_);
-      if (!fit.ok || fit.coefficients.size() != 7 || fit.inliers.size() < needed) return Fit{};
-      primitive.type = CurvedPrimitive::Type::Cylinder;
-      primitive.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
-      primitive.axis =
-          Eigen::Vector3d(fit.coefficients[3], fit.coefficients[4], fit.coefficients[5]).normalized();
-      primitive.radius = fit.coefficients[6];
-      const CrossSection section =
-          cross_section(cloud, fit.inliers, primitive.point, primitive.axis, primitive.radius);
-      if (section.crease_rms < params_.max_crease_ratio * section.circle_rms)
-        return Fit{};  // a crease, not a cylinder
-      return fit;
-    };
-    auto try_sphere = [&]() {
-      const Fit fit = ransac(cloud, sample, pixels, pcl::SACMODEL_NORMAL_SPHERE, params_);
-      if (!fit.ok || fit.coefficients.size() != 4 || fit.inliers.size() < needed) return Fit{};
-      primitive.type = CurvedPrimitive::Type::Sphere;
-      primitive.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
-      primitive.radius = fit.coefficients[3];
-      return fit;
-    };
-    Fit fit = sphere_first ? try_sphere() : try_cylinder();
-    if (!fit.ok) fit = sphere_first ? try_cylinder() : try_sphere();
-    if (!fit.ok) continue;
-    primitive.pixels = std::move(fit.inliers);
-    for (auto i : primitive.pixels) claimed[i] = 1;
-    // Growth over unclaimed candidates within the model's band, depth-continuous (Theta).
-    grow.clear();
-    for (auto i : primitive.pixels) grow.push_back(i);
-    detail::flood4(
-        grow, w, h,
-        [&](std::uint32_t i, std::uint32_t j) {
-          return candidate[j] && !claimed[j] && detail::theta(planes.layers, i, j) &&
-                 model_distance(primitive, at(cloud, j).cast<double>()) <= params_.distance_threshold;
-        },
-        [&](std::uint32_t, std::uint32_t j) {
-          claimed[j] = 1;
-          primitive.pixels.push_back(j);
-        });
+    if (!fit_segment(cloud, surface, index, ws, primitive)) continue;
+    for (auto i : primitive.pixels) ws.claimed[i] = 1;
+    grow_primitive(cloud, planes, ws, primitive);
     out.push_back(std::move(primitive));
   }
-  // 4. Narrow planes now inside a curved primitive are no planes: the kept ones move up in place
-  //    (their pixel lists with them), the others' pixel lists go to the spare pool.
+  drop_covered_planes(planes, narrow, ws);
+}
+
+// Connected, depth-continuous segments of candidate pixels (without surface geometry).
+void CurvedPrimitiveFinder::flood_segments(const cloud::Cloud& cloud, const PlaneSegmentation& planes,
+                                           detail::CurvedWorkspace& ws) const {
+  const std::size_t n = cloud.points.size();
+  const int w = int(cloud.points.width), h = int(cloud.points.height);
+  auto& segment = ws.segment;
+  segment.assign(n, -1);
+  const float max_step2 = float(params_.max_neighbour_distance * params_.max_neighbour_distance);
+  for (std::uint32_t seed = 0; seed < n; ++seed) {
+    if (!ws.candidate[seed] || segment[seed] >= 0) continue;
+    const auto id = std::int32_t(ws.segments.size());
+    ws.segments.add().push_back(seed);
+    segment[seed] = id;
+    ws.queue.clear();
+    ws.queue.push_back(seed);
+    detail::flood4(
+        ws.queue, w, h,
+        [&](std::uint32_t i, std::uint32_t j) {
+          return ws.candidate[j] && segment[j] < 0 && detail::theta(planes.layers, i, j) &&
+                 (at(cloud, i) - at(cloud, j)).squaredNorm() <= max_step2;
+        },
+        [&](std::uint32_t, std::uint32_t j) {
+          segment[j] = id;
+          ws.segments.back().push_back(j);
+        });
+  }
+}
+
+// A cylinder (not a crease), else a sphere, by RANSAC on segment `index`, explaining at least
+// min_inlier_fraction of its pixels; `primitive` receives it with its inliers as pixels.
+bool CurvedPrimitiveFinder::fit_segment(const cloud::Cloud& cloud, const SurfaceGeometry* surface,
+                                        std::size_t index, detail::CurvedWorkspace& ws,
+                                        CurvedPrimitive& primitive) const {
+  const std::vector<std::uint32_t>& pixels = ws.segments[index];
+  const Sample sample = surface != nullptr ? make_sample(*surface, ws.samples[index], params_)
+                                           : make_sample(cloud, model_, pixels, params_);
+  const bool sphere_first = surface != nullptr && curvatures_agree(*surface, ws.samples[index], ws.ratio);
+  const std::size_t needed = std::size_t(std::ceil(params_.min_inlier_fraction * double(pixels.size())));
+  auto try_cylinder = [&]() {
+    const Fit fit = ransac(cloud, sample, pixels, pcl::SACMODEL_CYLINDER, params_);
+    if (!fit.ok || fit.coefficients.size() != 7 || fit.inliers.size() < needed) return Fit{};
+    primitive.type = CurvedPrimitive::Type::Cylinder;
+    primitive.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
+    primitive.axis =
+        Eigen::Vector3d(fit.coefficients[3], fit.coefficients[4], fit.coefficients[5]).normalized();
+    primitive.radius = fit.coefficients[6];
+    const CrossSection section =
+        cross_section(cloud, fit.inliers, primitive.point, primitive.axis, primitive.radius);
+    if (section.crease_rms < params_.max_crease_ratio * section.circle_rms) return Fit{};  // a crease
+    return fit;
+  };
+  auto try_sphere = [&]() {
+    const Fit fit = ransac(cloud, sample, pixels, pcl::SACMODEL_NORMAL_SPHERE, params_);
+    if (!fit.ok || fit.coefficients.size() != 4 || fit.inliers.size() < needed) return Fit{};
+    primitive.type = CurvedPrimitive::Type::Sphere;
+    primitive.point = Eigen::Vector3d(fit.coefficients[0], fit.coefficients[1], fit.coefficients[2]);
+    primitive.radius = fit.coefficients[3];
+    return fit;
+  };
+  Fit fit = sphere_first ? try_sphere() : try_cylinder();
+  if (!fit.ok) fit = sphere_first ? try_cylinder() : try_sphere();
+  if (!fit.ok) return false;
+  primitive.pixels = std::move(fit.inliers);
+  return true;
+}
+
+// Growth over unclaimed candidates within the model's band, depth-continuous (Theta).
+void CurvedPrimitiveFinder::grow_primitive(const cloud::Cloud& cloud, const PlaneSegmentation& planes,
+                                           detail::CurvedWorkspace& ws, CurvedPrimitive& primitive) const {
+  const int w = int(cloud.points.width), h = int(cloud.points.height);
+  ws.grow.clear();
+  for (auto i : primitive.pixels) ws.grow.push_back(i);
+  detail::flood4(
+      ws.grow, w, h,
+      [&](std::uint32_t i, std::uint32_t j) {
+        return ws.candidate[j] && !ws.claimed[j] && detail::theta(planes.layers, i, j) &&
+               model_distance(primitive, at(cloud, j).cast<double>()) <= params_.distance_threshold;
+      },
+      [&](std::uint32_t, std::uint32_t j) {
+        ws.claimed[j] = 1;
+        primitive.pixels.push_back(j);
+      });
+}
+
+// 4. Narrow planes now inside a curved primitive are no planes: the kept ones move up in place
+//    (their pixel lists with them), the others' pixel lists go to the spare pool.
+void CurvedPrimitiveFinder::drop_covered_planes(PlaneSegmentation& planes, const std::vector<bool>& narrow,
+                                                detail::CurvedWorkspace& ws) {
   auto& remap = ws.remap;
   remap.assign(planes.planes.size(), -1);
   std::size_t kept = 0;
   for (std::size_t r = 0; r < planes.planes.size(); ++r) {
     if (narrow[r]) {
       std::size_t inside = 0;
-      for (auto i : planes.planes[r].pixels) inside += claimed[i];
+      for (auto i : planes.planes[r].pixels) inside += ws.claimed[i];
       if (2 * inside > planes.planes[r].pixels.size()) {
         planes.spare_pixels.push_back(std::move(planes.planes[r].pixels));
         continue;

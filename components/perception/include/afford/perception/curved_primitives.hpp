@@ -107,6 +107,15 @@ class CurvedPrimitiveFinder {
  private:
   void grow_on_surface(const cloud::Cloud& cloud, const SurfaceGeometry& surface,
                        detail::CurvedWorkspace& ws) const;
+  // find()'s stages.
+  void flood_segments(const cloud::Cloud& cloud, const PlaneSegmentation& planes,
+                      detail::CurvedWorkspace& ws) const;
+  bool fit_segment(const cloud::Cloud& cloud, const SurfaceGeometry* surface, std::size_t index,
+                   detail::CurvedWorkspace& ws, CurvedPrimitive& primitive) const;
+  void grow_primitive(const cloud::Cloud& cloud, const PlaneSegmentation& planes, detail::CurvedWorkspace& ws,
+                      CurvedPrimitive& primitive) const;
+  static void drop_covered_planes(PlaneSegmentation& planes, const std::vector<bool>& narrow,
+                                  detail::CurvedWorkspace& ws);
   CurvedPrimitiveParams params_;
   DepthModel model_;
   std::unique_ptr<detail::CurvedWorkspace> workspace_;
