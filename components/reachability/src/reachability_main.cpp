@@ -2,6 +2,7 @@
 // scores fused hypotheses with them (whole-body paper III-B to III-D).
 #include <atomic>
 #include <iostream>
+#include <optional>
 #include <thread>
 
 #include "afford/common/config.hpp"
@@ -37,6 +38,101 @@ int build_map(const ra::MapFileJob& job) {
   std::cout << ra::map_info(result.map, job.out_path);
   return result.interrupted ? 130 : 0;
 }
+
+// The map tools' subcommands (build-map, info, slice, query): their options and their run.
+struct MapCommands {
+  void add(afford::cli::App& app) {
+    add_build(app);
+    add_inspection(app);
+    // The shared options (--domain, --log-level, ...) may also follow a subcommand.
+    for (auto* sub : {build, info, slice, query}) sub->fallthrough();
+  }
+
+  void add_build(afford::cli::App& app) {
+    build = app.add_subcommand("build-map",
+                               "sample whole-body configurations into a stability map file; an "
+                               "existing --out file is resumed or refined up to --samples");
+    build->add_option("--robot", job.robot_path, "robot URDF (default: robots/afford_humanoid.urdf)");
+    build
+        ->add_option("--end-effector", job.params.end_effector,
+                     "end effector name; left_hand, right_hand, left_foot and right_foot have defaults for "
+                     "the humanoid")
+        ->required();
+    build->add_option("--tip-link", tip_link, "URDF link of the end effector's tool frame");
+    build->add_option("--support", support, "both_feet | left_foot | right_foot");
+    build->add_option("--samples", job.params.samples, "configurations to draw in total (default 1000000)");
+    build->add_option("--seed", job.params.seed, "random seed (default 1)");
+    build->add_option("--threads", job.params.threads, "worker threads (default: all cores)");
+    build->add_option("--position-resolution", job.params.position_resolution,
+                      "voxel size [m] (default 0.06)");
+    build->add_option("--orientation-resolution", job.params.orientation_resolution,
+                      "orientation bin [rad] (0.75)");
+    build->add_option("--params", map_config, "YAML file of map parameters (pelvis sampling, stance, ...)");
+    build->add_option("--out", job.out_path, "map file to write")->required();
+    build->add_flag(
+        "--replace-stale", job.replace_stale,
+        "rebuild an existing --out map of another robot, end effector, tool link or support instead of "
+        "refusing it");
+    build->add_flag("--print-config", print_map_config, "print the map parameters as YAML and exit");
+  }
+
+  void add_inspection(afford::cli::App& app) {
+    info = app.add_subcommand("info", "print a map's header and coverage");
+    info->add_option("map", info_path, "map file")->required();
+
+    slice =
+        app.add_subcommand("slice", "write eq. 11 on a plane through a map as a PNG (the paper's Fig. 8)");
+    slice->add_option("map", slice_path, "map file")->required();
+    slice->add_option("--axis", axis, "normal of the cut: x, y or z (default y)");
+    slice->add_option("--at", at, "coordinate of the cut in the base frame [m] (default 0)");
+    slice->add_option("--pixels", pixels, "pixels per voxel (default 12)");
+    slice->add_option("--png", png_path, "PNG file to write")->required();
+
+    query = app.add_subcommand("query", "S_e(x, R) of a pose in the base frame");
+    query->add_option("map", query_path, "map file")->required();
+    query->add_option("pose", pose, "x y z roll pitch yaw (m, rad)")->expected(6)->required();
+  }
+
+  // The exit status of the subcommand given, or nullopt when none was (the node runs).
+  std::optional<int> run() {
+    if (*build) {
+      if (job.robot_path.empty()) job.robot_path = afford::robot::default_robot_path();
+      if (!map_config.empty()) afford::config::load_yaml_file(map_config, job.params);
+      ra::apply_end_effector_defaults(job.params, tip_link, support);
+      if (print_map_config) {
+        std::cout << afford::config::to_yaml(job.params);
+        return 0;
+      }
+      return build_map(job);
+    }
+    if (*info) {
+      std::cout << ra::map_info(ra::StabilityMap::load(info_path), info_path);
+      return 0;
+    }
+    if (*slice) {
+      const auto map = ra::StabilityMap::load(slice_path);
+      afford::require_input(axis.size() == 1, "--axis must be x, y or z, got '" + axis + "'");
+      ra::write_slice_png(map, {axis[0], at, pixels}, nullptr, png_path);
+      std::cout << png_path << "\n";
+      return 0;
+    }
+    if (*query) {
+      std::cout << ra::query_map(ra::StabilityMap::load(query_path), {pose[0], pose[1], pose[2]},
+                                 {pose[3], pose[4], pose[5]});
+      return 0;
+    }
+    return std::nullopt;
+  }
+
+  afford::cli::App *build = nullptr, *info = nullptr, *slice = nullptr, *query = nullptr;
+  ra::MapFileJob job;
+  std::string tip_link, support, map_config;
+  bool print_map_config = false;
+  std::string info_path, slice_path, png_path, axis = "y", query_path;
+  double at = 0.0;
+  int pixels = 12;
+  std::vector<double> pose;
+};
 
 }  // namespace
 
@@ -80,89 +176,13 @@ int main(int argc, char** argv) {
   app.add_option("--count", count, "stop after this many publications (0: no limit)");
   app.add_flag("--print-config", print_config, "print the node's effective parameters as YAML and exit");
 
-  // build-map
-  auto* build = app.add_subcommand("build-map",
-                                   "sample whole-body configurations into a stability map file; an "
-                                   "existing --out file is resumed or refined up to --samples");
-  ra::MapFileJob job;
-  ra::MapBuildParams& map_params = job.params;
-  std::string tip_link, support, map_config;
-  build->add_option("--robot", job.robot_path, "robot URDF (default: robots/afford_humanoid.urdf)");
-  build
-      ->add_option(
-          "--end-effector", map_params.end_effector,
-          "end effector name; left_hand, right_hand, left_foot and right_foot have defaults for the humanoid")
-      ->required();
-  build->add_option("--tip-link", tip_link, "URDF link of the end effector's tool frame");
-  build->add_option("--support", support, "both_feet | left_foot | right_foot");
-  build->add_option("--samples", map_params.samples, "configurations to draw in total (default 1000000)");
-  build->add_option("--seed", map_params.seed, "random seed (default 1)");
-  build->add_option("--threads", map_params.threads, "worker threads (default: all cores)");
-  build->add_option("--position-resolution", map_params.position_resolution, "voxel size [m] (default 0.06)");
-  build->add_option("--orientation-resolution", map_params.orientation_resolution,
-                    "orientation bin [rad] (0.75)");
-  build->add_option("--params", map_config, "YAML file of map parameters (pelvis sampling, stance, ...)");
-  build->add_option("--out", job.out_path, "map file to write")->required();
-  bool print_map_config = false;
-  build->add_flag(
-      "--replace-stale", job.replace_stale,
-      "rebuild an existing --out map of another robot, end effector, tool link or support instead of "
-      "refusing it");
-  build->add_flag("--print-config", print_map_config, "print the map parameters as YAML and exit");
-
-  auto* info = app.add_subcommand("info", "print a map's header and coverage");
-  std::string info_path;
-  info->add_option("map", info_path, "map file")->required();
-
-  auto* slice =
-      app.add_subcommand("slice", "write eq. 11 on a plane through a map as a PNG (the paper's Fig. 8)");
-  std::string slice_path, png_path, axis = "y";
-  double at = 0.0;
-  int pixels = 12;
-  slice->add_option("map", slice_path, "map file")->required();
-  slice->add_option("--axis", axis, "normal of the cut: x, y or z (default y)");
-  slice->add_option("--at", at, "coordinate of the cut in the base frame [m] (default 0)");
-  slice->add_option("--pixels", pixels, "pixels per voxel (default 12)");
-  slice->add_option("--png", png_path, "PNG file to write")->required();
-
-  auto* query = app.add_subcommand("query", "S_e(x, R) of a pose in the base frame");
-  std::string query_path;
-  std::vector<double> pose;
-  query->add_option("map", query_path, "map file")->required();
-  query->add_option("pose", pose, "x y z roll pitch yaw (m, rad)")->expected(6)->required();
-
-  // The shared options (--domain, --log-level, ...) may also follow a subcommand.
-  for (auto* sub : {build, info, slice, query}) sub->fallthrough();
+  MapCommands maps;
+  maps.add(app);
 
   return afford::dds::run_main(
       app, common, "reachability", argc, argv,
       [&]() -> int {
-        if (*build) {
-          if (job.robot_path.empty()) job.robot_path = afford::robot::default_robot_path();
-          if (!map_config.empty()) afford::config::load_yaml_file(map_config, job.params);
-          ra::apply_end_effector_defaults(job.params, tip_link, support);
-          if (print_map_config) {
-            std::cout << afford::config::to_yaml(job.params);
-            return 0;
-          }
-          return build_map(job);
-        }
-        if (*info) {
-          std::cout << ra::map_info(ra::StabilityMap::load(info_path), info_path);
-          return 0;
-        }
-        if (*slice) {
-          const auto map = ra::StabilityMap::load(slice_path);
-          afford::require_input(axis.size() == 1, "--axis must be x, y or z, got '" + axis + "'");
-          ra::write_slice_png(map, {axis[0], at, pixels}, nullptr, png_path);
-          std::cout << png_path << "\n";
-          return 0;
-        }
-        if (*query) {
-          std::cout << ra::query_map(ra::StabilityMap::load(query_path), {pose[0], pose[1], pose[2]},
-                                     {pose[3], pose[4], pose[5]});
-          return 0;
-        }
+        if (const auto status = maps.run()) return *status;
         if (!base_pose.empty()) node_params.base_pose = base_pose;
         if (print_config) {
           std::cout << afford::config::to_yaml(node_params);
