@@ -393,220 +393,272 @@ struct StageLog {
   }
 };
 
-int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& common) {
-  Csv csv(o.csv);
-  auto node_options = common.node;
-  node_options.status_period = 0.0;
-  afford::dds::Node node("bench_latency", node_options);
-  auto& p = node.participant();
-  StageLog log;
-  const auto started = std::chrono::steady_clock::now();
-  const auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  };
-  const auto stage = [&](const std::string& name) {
-    return [&, name](auto& m, const fdds::SampleInfo&) {
-      if (elapsed() >= o.warmup) log.add(name, stamp_ns(m.header().stamp()), now_ns());
+// Each stage's own compute time: the component's counter of its last frame, taken from every
+// status message that follows a new frame (one sample a status period).
+struct ComputeCounter {
+  const char* component;
+  const char* counter;
+  const char* stage;
+  double to_us;
+};
+constexpr ComputeCounter kCompute[] = {{"perception", "stage_us_total", "primitives", 1.0},
+                                       {"affordance_hierarchy", "extract_us", "affordances", 1.0},
+                                       {"hypothesis_fusion", "fuse_us", "hypotheses", 1.0},
+                                       {"reachability", "score_us", "reachable", 1.0},
+                                       {"reach_planner", "plan_ms", "reach_plan", 1000.0}};
+
+// Per hop: the difference between consecutive stages for the same camera frame (only frames that
+// reached both). Fusion publishes a frame's hypotheses when the first of its inputs (patches or
+// affordances) arrives, so its hop is measured from the patches.
+const std::vector<std::pair<std::string, std::string>> kHops = {
+    {"camera/points", "primitives"}, {"camera/points", "patches"}, {"primitives", "affordances"},
+    {"patches", "hypotheses"},       {"hypotheses", "reachable"},  {"reachable", "reach_plan"}};
+
+// The running pipeline seen from outside: every stage's output stamped on arrival, the tasks sent
+// and their plans, the components' status counters; then the report.
+class PipelineProbe {
+ public:
+  PipelineProbe(const PipelineOptions& o, const afford::dds::CommonOptions& common)
+      : o_(o), common_(common), node_("bench_latency", [&] {
+          auto n = common.node;
+          n.status_period = 0.0;
+          return n;
+        }()) {}
+
+  int run() {
+    Csv csv(o_.csv);
+    open_readers();
+    afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType> tasks(node_.participant(), "/afford/task",
+                                                                       "command");
+    double next_task = o_.warmup, last_progress = 0;
+    while (elapsed() < o_.seconds && !afford::dds::shutdown_requested()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      if (o_.task_period > 0 && elapsed() >= next_task) {
+        send_task(tasks);
+        next_task += o_.task_period;
+      }
+      if (elapsed() - last_progress >= 10) {
+        last_progress = elapsed();
+        print_progress();
+      }
+    }
+    report(csv);
+    return 0;
+  }
+
+ private:
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  }
+
+  auto stage(const std::string& name) {
+    return [this, name](auto& m, const fdds::SampleInfo&) {
+      if (elapsed() >= o_.warmup) log_.add(name, stamp_ns(m.header().stamp()), now_ns());
     };
-  };
-  using namespace afford_msgs::msg;
-  afford::dds::Reader<CloudType> points(p, "/afford/camera/points", "sensor_stream", stage("camera/points"));
-  afford::dds::Reader<PrimitiveArrayPubSubType> primitives(p, "/afford/primitives", "state",
-                                                           stage("primitives"));
-  afford::dds::Reader<SurfacePatchArrayPubSubType> patches(p, "/afford/patches", "state", stage("patches"));
-  afford::dds::Reader<octomap_msgs::msg::OctomapPubSubType> occupancy(p, "/afford/occupancy", "state",
-                                                                      stage("occupancy"));
-  afford::dds::Reader<AffordanceArrayPubSubType> affordances(p, "/afford/affordances", "state",
-                                                             stage("affordances"));
-  afford::dds::Reader<HypothesisArrayPubSubType> hypotheses(p, "/afford/hypotheses", "state",
-                                                            stage("hypotheses"));
-  afford::dds::Reader<HypothesisArrayPubSubType> reachable(p, "/afford/reachable", "state",
-                                                           stage("reachable"));
-  std::mutex plans_mutex;
-  std::map<std::string, std::int64_t> task_sent;
-  std::vector<double> task_to_plan_us;
-  std::size_t plans_ok = 0, plans_failed = 0;
-  afford::dds::Reader<ReachPlanPubSubType> plans(
-      p, "/afford/reach_plan", "command", [&](ReachPlan& m, const fdds::SampleInfo&) {
-        const std::int64_t t = now_ns();
-        const std::string id = m.request_id().substr(0, m.request_id().find('#'));
-        std::lock_guard<std::mutex> lock(plans_mutex);
-        const auto it = task_sent.find(id);
-        if (it == task_sent.end()) return;
-        if (m.status() == ReachPlan_Constants::SUCCESS) {
-          log.add("reach_plan", stamp_ns(m.header().stamp()), t);
-          task_to_plan_us.push_back((t - it->second) / 1e3);
-          ++plans_ok;
-          task_sent.erase(it);
-        } else if (m.request_id() == id) {
-          ++plans_failed;
-          task_sent.erase(it);
-        }
-      });
-  std::mutex status_mutex;
-  std::map<std::string, std::map<std::string, std::uint64_t>> status;  // component -> counters
-  // Each stage's own compute time: the component's counter of its last frame, taken from every
-  // status message that follows a new frame (one sample a status period).
-  struct ComputeCounter {
-    const char* component;
-    const char* counter;
-    const char* stage;
-    double to_us;
-  };
-  static const ComputeCounter kCompute[] = {{"perception", "stage_us_total", "primitives", 1.0},
-                                            {"affordance_hierarchy", "extract_us", "affordances", 1.0},
-                                            {"hypothesis_fusion", "fuse_us", "hypotheses", 1.0},
-                                            {"reachability", "score_us", "reachable", 1.0},
-                                            {"reach_planner", "plan_ms", "reach_plan", 1000.0}};
-  std::map<std::string, std::vector<double>> compute_us;  // stage -> samples
-  afford::dds::Reader<ComponentStatusPubSubType> statuses(
-      p, "/afford/status", "status", [&](ComponentStatus& m, const fdds::SampleInfo&) {
-        std::lock_guard<std::mutex> lock(status_mutex);
-        auto& c = status[m.component_name()];
-        std::map<std::string, std::uint64_t> before = c;
-        for (const auto& k : m.counters()) c[k.name()] = k.value();
-        for (const auto& k : kCompute) {
-          if (m.component_name() != k.component || !c.count(k.counter) || elapsed() < o.warmup) continue;
-          // A new frame since the last status: frames_processed moved (or, without it, the value).
-          const char* progress = c.count("frames_processed") ? "frames_processed" : k.counter;
-          if (before.count(progress) && before[progress] == c[progress]) continue;
-          compute_us[k.stage].push_back(double(c[k.counter]) * k.to_us);
-        }
-      });
-  afford::dds::Writer<TaskRequestPubSubType> tasks(p, "/afford/task", "command");
+  }
 
-  double next_task = o.warmup, last_progress = 0;
-  int task_index = 0;
-  while (elapsed() < o.seconds && !afford::dds::shutdown_requested()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (o.task_period > 0 && elapsed() >= next_task) {
-      TaskRequest t;
-      t.header().frame_id("world");
-      afford::dds::set_stamp(t.header().stamp(), std::chrono::system_clock::now());
-      t.request_id("latency-" + std::to_string(++task_index));
-      t.affordance_label(o.task);
-      {
-        std::lock_guard<std::mutex> lock(plans_mutex);
-        task_sent[t.request_id()] = now_ns();
-      }
-      tasks.write(t);
-      next_task += o.task_period;
-    }
-    if (elapsed() - last_progress >= 10) {
-      last_progress = elapsed();
-      // The fusion's state size (its `hypotheses` counter), beside the soak's memory samples.
-      std::string tracked;
-      {
-        std::lock_guard<std::mutex> slock(status_mutex);
-        const auto f = status.find("hypothesis_fusion");
-        if (f != status.end() && f->second.count("hypotheses")) {
-          tracked = ", " + std::to_string(f->second.at("hypotheses")) + " hypotheses tracked";
-        }
-      }
-      std::lock_guard<std::mutex> lock(log.mutex);
-      std::printf("[bench_latency] %.0f s: %zu clouds, %zu primitives, %zu reachable, %zu plans%s\n",
-                  elapsed(), log.latency_us["camera/points"].size(), log.latency_us["primitives"].size(),
-                  log.latency_us["reachable"].size(), plans_ok, tracked.c_str());
-      std::fflush(stdout);
+  void open_readers() {
+    using namespace afford_msgs::msg;
+    auto& p = node_.participant();
+    points_.emplace(p, "/afford/camera/points", "sensor_stream", stage("camera/points"));
+    primitives_.emplace(p, "/afford/primitives", "state", stage("primitives"));
+    patches_.emplace(p, "/afford/patches", "state", stage("patches"));
+    occupancy_.emplace(p, "/afford/occupancy", "state", stage("occupancy"));
+    affordances_.emplace(p, "/afford/affordances", "state", stage("affordances"));
+    hypotheses_.emplace(p, "/afford/hypotheses", "state", stage("hypotheses"));
+    reachable_.emplace(p, "/afford/reachable", "state", stage("reachable"));
+    plans_.emplace(p, "/afford/reach_plan", "command",
+                   [this](ReachPlan& m, const fdds::SampleInfo&) { on_plan(m); });
+    statuses_.emplace(p, "/afford/status", "status",
+                      [this](ComponentStatus& m, const fdds::SampleInfo&) { on_status(m); });
+  }
+
+  void on_plan(const afford_msgs::msg::ReachPlan& m) {
+    const std::int64_t t = now_ns();
+    const std::string id = m.request_id().substr(0, m.request_id().find('#'));
+    std::lock_guard<std::mutex> lock(plans_mutex_);
+    const auto it = task_sent_.find(id);
+    if (it == task_sent_.end()) return;
+    if (m.status() == afford_msgs::msg::ReachPlan_Constants::SUCCESS) {
+      log_.add("reach_plan", stamp_ns(m.header().stamp()), t);
+      task_to_plan_us_.push_back((t - it->second) / 1e3);
+      ++plans_ok_;
+      task_sent_.erase(it);
+    } else if (m.request_id() == id) {
+      ++plans_failed_;
+      task_sent_.erase(it);
     }
   }
 
-  // Per stage: camera stamp -> arrival here. Per hop: the difference between consecutive stages
-  // for the same camera frame (only frames that reached both).
-  // Fusion publishes a frame's hypotheses when the first of its inputs (patches or affordances)
-  // arrives, so its hop is measured from the patches.
-  const std::vector<std::pair<std::string, std::string>> hops = {
-      {"camera/points", "primitives"}, {"camera/points", "patches"}, {"primitives", "affordances"},
-      {"patches", "hypotheses"},       {"hypotheses", "reachable"},  {"reachable", "reach_plan"}};
-  const std::string transport =
-      common.node.participant.realtime ? "realtime" : common.node.participant.transport;
-  std::lock_guard<std::mutex> lock(log.mutex);
-  const std::size_t clouds = log.arrival["camera/points"].size();
-  for (const char* s : {"camera/points", "primitives", "patches", "occupancy", "affordances", "hypotheses",
-                        "reachable", "reach_plan"}) {
-    const std::size_t n = log.latency_us[s].size();
-    csv.row(o.label, "afford", transport, "profiles", s, 0, n, 0, "from_camera",
-            percentiles(log.latency_us[s]));
+  void on_status(const afford_msgs::msg::ComponentStatus& m) {
+    std::lock_guard<std::mutex> lock(status_mutex_);
+    auto& c = status_[m.component_name()];
+    std::map<std::string, std::uint64_t> before = c;
+    for (const auto& k : m.counters()) c[k.name()] = k.value();
+    for (const auto& k : kCompute) {
+      if (m.component_name() != k.component || !c.count(k.counter) || elapsed() < o_.warmup) continue;
+      // A new frame since the last status: frames_processed moved (or, without it, the value).
+      const char* progress = c.count("frames_processed") ? "frames_processed" : k.counter;
+      if (before.count(progress) && before[progress] == c[progress]) continue;
+      compute_us_[k.stage].push_back(double(c[k.counter]) * k.to_us);
+    }
   }
-  for (const auto& [from, to] : hops) {
+
+  void send_task(afford::dds::Writer<afford_msgs::msg::TaskRequestPubSubType>& tasks) {
+    afford_msgs::msg::TaskRequest t;
+    t.header().frame_id("world");
+    afford::dds::set_stamp(t.header().stamp(), std::chrono::system_clock::now());
+    t.request_id("latency-" + std::to_string(++task_index_));
+    t.affordance_label(o_.task);
+    {
+      std::lock_guard<std::mutex> lock(plans_mutex_);
+      task_sent_[t.request_id()] = now_ns();
+    }
+    tasks.write(t);
+  }
+
+  void print_progress() {
+    // The fusion's state size (its `hypotheses` counter), beside the soak's memory samples.
+    std::string tracked;
+    {
+      std::lock_guard<std::mutex> slock(status_mutex_);
+      const auto f = status_.find("hypothesis_fusion");
+      if (f != status_.end() && f->second.count("hypotheses")) {
+        tracked = ", " + std::to_string(f->second.at("hypotheses")) + " hypotheses tracked";
+      }
+    }
+    std::lock_guard<std::mutex> lock(log_.mutex);
+    std::printf("[bench_latency] %.0f s: %zu clouds, %zu primitives, %zu reachable, %zu plans%s\n", elapsed(),
+                log_.latency_us["camera/points"].size(), log_.latency_us["primitives"].size(),
+                log_.latency_us["reachable"].size(), plans_ok_, tracked.c_str());
+    std::fflush(stdout);
+  }
+
+  // The hop `from` -> `to` of every camera frame that reached both [us]. Under log_.mutex.
+  std::vector<double> hop(const std::string& from, const std::string& to) {
     std::vector<double> d;
-    for (const auto& [stamp, at] : log.arrival[to]) {
-      const auto f = log.arrival[from].find(stamp);
-      if (f != log.arrival[from].end()) d.push_back((at - f->second) / 1e3);
+    for (const auto& [stamp, at] : log_.arrival[to]) {
+      const auto f = log_.arrival[from].find(stamp);
+      if (f != log_.arrival[from].end()) d.push_back((at - f->second) / 1e3);
     }
-    csv.row(o.label, "afford", transport, "profiles", from + "->" + to, 0, d.size(), 0, "hop",
-            percentiles(d));
+    return d;
   }
-  csv.row(o.label, "afford", transport, "command", "task->reach_plan", 0, task_to_plan_us.size(),
-          plans_failed, "task", percentiles(task_to_plan_us));
-  {
-    // Compute beside transport and queueing: a stage's latency from the camera is the stages
-    // before it plus its hop, and its hop is its own compute plus the wait for it.
-    std::lock_guard<std::mutex> slock(status_mutex);
+
+  void report(Csv& csv) {
+    const std::string transport =
+        common_.node.participant.realtime ? "realtime" : common_.node.participant.transport;
+    std::lock_guard<std::mutex> lock(log_.mutex);
+    // Per stage: camera stamp -> arrival here; per hop; task -> plan.
+    for (const char* s : {"camera/points", "primitives", "patches", "occupancy", "affordances", "hypotheses",
+                          "reachable", "reach_plan"}) {
+      csv.row(o_.label, "afford", transport, "profiles", s, 0, log_.latency_us[s].size(), 0, "from_camera",
+              percentiles(log_.latency_us[s]));
+    }
+    for (const auto& [from, to] : kHops) {
+      const auto d = hop(from, to);
+      csv.row(o_.label, "afford", transport, "profiles", from + "->" + to, 0, d.size(), 0, "hop",
+              percentiles(d));
+    }
+    csv.row(o_.label, "afford", transport, "command", "task->reach_plan", 0, task_to_plan_us_.size(),
+            plans_failed_, "task", percentiles(task_to_plan_us_));
+    report_compute(csv, transport);
+    report_losses();
+  }
+
+  // Compute beside transport and queueing: a stage's latency from the camera is the stages before
+  // it plus its hop, and its hop is its own compute plus the wait for it. Under log_.mutex.
+  void report_compute(Csv& csv, const std::string& transport) {
+    const auto p50_p99 = [](const std::vector<double>& v) {
+      const auto q = percentiles(v);
+      char text[64];
+      std::snprintf(text, sizeof(text), "%.1f / %.1f", q.p50 / 1e3, q.p99 / 1e3);
+      return std::string(text);
+    };
+    std::lock_guard<std::mutex> slock(status_mutex_);
     std::printf("[bench_latency] %-12s %22s %22s\n", "stage", "compute p50 / p99 ms", "hop p50 / p99 ms");
     for (const auto& k : kCompute) {
-      const auto& samples = compute_us[k.stage];
-      csv.row(o.label, "afford", transport, "profiles", k.stage, 0, samples.size(), 0, "compute",
+      const auto& samples = compute_us_[k.stage];
+      csv.row(o_.label, "afford", transport, "profiles", k.stage, 0, samples.size(), 0, "compute",
               percentiles(samples));
-      std::string hop = "-";
-      for (const auto& [from, to] : hops) {
+      std::string hop_text = "-";
+      for (const auto& [from, to] : kHops) {
         if (to != k.stage) continue;
-        std::vector<double> d;
-        for (const auto& [stamp, at] : log.arrival[to]) {
-          const auto f = log.arrival[from].find(stamp);
-          if (f != log.arrival[from].end()) d.push_back((at - f->second) / 1e3);
-        }
-        if (d.empty()) break;
-        const auto q = percentiles(d);
-        char text[64];
-        std::snprintf(text, sizeof(text), "%.1f / %.1f", q.p50 / 1e3, q.p99 / 1e3);
-        hop = text;
+        const auto d = hop(from, to);
+        if (!d.empty()) hop_text = p50_p99(d);
         break;
       }
-      if (samples.empty()) {
-        std::printf("[bench_latency] %-12s %22s %22s\n", k.stage, "-", hop.c_str());
-      } else {
-        const auto q = percentiles(samples);
-        char text[64];
-        std::snprintf(text, sizeof(text), "%.1f / %.1f", q.p50 / 1e3, q.p99 / 1e3);
-        std::printf("[bench_latency] %-12s %22s %22s\n", k.stage, text, hop.c_str());
-      }
+      std::printf("[bench_latency] %-12s %22s %22s\n", k.stage,
+                  samples.empty() ? "-" : p50_p99(samples).c_str(), hop_text.c_str());
     }
   }
-  // Frames perception skipped (newest-first under load) and samples lost on any reader.
-  const std::size_t perceived = log.arrival["primitives"].size();
-  std::printf(
-      "[bench_latency] camera frames seen %zu, perceived %zu (%.0f%% skipped by perception under load); "
-      "plans %zu ok, %zu failed\n",
-      clouds, perceived, clouds ? 100.0 * (1.0 - double(perceived) / clouds) : 0.0, plans_ok, plans_failed);
-  {
-    // A task still unanswered long after it was sent is a lost command (execution planning answers
-    // every task, planned or failed, within its task_timeout, 20 s by default, plus a budget).
-    std::lock_guard<std::mutex> plock(plans_mutex);
-    const std::int64_t cutoff = now_ns() - static_cast<std::int64_t>(40e9);
-    std::size_t old_unanswered = 0;
-    for (const auto& [id, sent_ns] : task_sent) old_unanswered += sent_ns < cutoff ? 1 : 0;
+
+  // Frames perception skipped (newest-first under load), tasks never answered and samples lost
+  // on any reader. Under log_.mutex.
+  void report_losses() {
+    const std::size_t clouds = log_.arrival["camera/points"].size();
+    const std::size_t perceived = log_.arrival["primitives"].size();
     std::printf(
-        "[bench_latency] tasks sent %d, answered %zu, unanswered %zu of which sent over 40 s before the end "
-        "%zu\n",
-        task_index, plans_ok + plans_failed, task_sent.size(), old_unanswered);
-  }
-  std::lock_guard<std::mutex> slock(status_mutex);
-  std::uint64_t lost_total = 0;
-  for (const auto& [component, counters] : status) {
-    for (const auto& [name, value] : counters) {
-      if (name.rfind("samples_lost ", 0) == 0 && value > 0) {
-        std::printf("[bench_latency] %s: %s = %llu\n", component.c_str(), name.c_str(),
-                    static_cast<unsigned long long>(value));
-      }
+        "[bench_latency] camera frames seen %zu, perceived %zu (%.0f%% skipped by perception under load); "
+        "plans %zu ok, %zu failed\n",
+        clouds, perceived, clouds ? 100.0 * (1.0 - double(perceived) / clouds) : 0.0, plans_ok_,
+        plans_failed_);
+    {
+      // A task still unanswered long after it was sent is a lost command (execution planning
+      // answers every task, planned or failed, within its task_timeout, 20 s by default, plus a
+      // budget).
+      std::lock_guard<std::mutex> plock(plans_mutex_);
+      const std::int64_t cutoff = now_ns() - static_cast<std::int64_t>(40e9);
+      std::size_t old_unanswered = 0;
+      for (const auto& [id, sent_ns] : task_sent_) old_unanswered += sent_ns < cutoff ? 1 : 0;
+      std::printf(
+          "[bench_latency] tasks sent %d, answered %zu, unanswered %zu of which sent over 40 s before the "
+          "end "
+          "%zu\n",
+          task_index_, plans_ok_ + plans_failed_, task_sent_.size(), old_unanswered);
     }
-    const auto it = counters.find("samples_lost");
-    if (it != counters.end()) lost_total += it->second;
+    std::lock_guard<std::mutex> slock(status_mutex_);
+    std::uint64_t lost_total = 0;
+    for (const auto& [component, counters] : status_) {
+      for (const auto& [name, value] : counters) {
+        if (name.rfind("samples_lost ", 0) == 0 && value > 0) {
+          std::printf("[bench_latency] %s: %s = %llu\n", component.c_str(), name.c_str(),
+                      static_cast<unsigned long long>(value));
+        }
+      }
+      const auto it = counters.find("samples_lost");
+      if (it != counters.end()) lost_total += it->second;
+    }
+    std::printf(
+        "[bench_latency] samples lost, all components' readers: %llu (best-effort camera frames included)\n",
+        static_cast<unsigned long long>(lost_total));
   }
-  std::printf(
-      "[bench_latency] samples lost, all components' readers: %llu (best-effort camera frames included)\n",
-      static_cast<unsigned long long>(lost_total));
-  return 0;
+
+  const PipelineOptions& o_;
+  const afford::dds::CommonOptions& common_;
+  afford::dds::Node node_;
+  const std::chrono::steady_clock::time_point started_ = std::chrono::steady_clock::now();
+  StageLog log_;
+  std::optional<afford::dds::Reader<CloudType>> points_;
+  std::optional<afford::dds::Reader<afford_msgs::msg::PrimitiveArrayPubSubType>> primitives_;
+  std::optional<afford::dds::Reader<afford_msgs::msg::SurfacePatchArrayPubSubType>> patches_;
+  std::optional<afford::dds::Reader<octomap_msgs::msg::OctomapPubSubType>> occupancy_;
+  std::optional<afford::dds::Reader<afford_msgs::msg::AffordanceArrayPubSubType>> affordances_;
+  std::optional<afford::dds::Reader<afford_msgs::msg::HypothesisArrayPubSubType>> hypotheses_, reachable_;
+  std::optional<afford::dds::Reader<afford_msgs::msg::ReachPlanPubSubType>> plans_;
+  std::optional<afford::dds::Reader<afford_msgs::msg::ComponentStatusPubSubType>> statuses_;
+
+  std::mutex plans_mutex_;
+  std::map<std::string, std::int64_t> task_sent_;
+  std::vector<double> task_to_plan_us_;
+  std::size_t plans_ok_ = 0, plans_failed_ = 0;
+  int task_index_ = 0;
+  std::mutex status_mutex_;
+  std::map<std::string, std::map<std::string, std::uint64_t>> status_;  // component -> counters
+  std::map<std::string, std::vector<double>> compute_us_;               // stage -> samples
+};
+
+int run_pipeline(const PipelineOptions& o, const afford::dds::CommonOptions& common) {
+  return PipelineProbe(o, common).run();
 }
 
 std::size_t parse_size(const std::string& s) {

@@ -228,94 +228,101 @@ void pairs_in_window(const std::vector<Vector3d>& points, const std::vector<std:
 
 }  // namespace
 
-void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& out,
-                        const std::vector<std::string>& labels, const Eigen::Vector2d& action_centre,
-                        const Eigen::AlignedBox3d* focus) const {
-  out.labels = hierarchy_.labels();
-  out.poses.clear();
-  out.affordances.clear();
-  ExtractionStats& local = out.stats;
-  local = {};
-  const std::vector<std::string> wanted = labels.empty() ? hierarchy_.labels() : labels;
-  std::vector<std::size_t> unimanual, bounded, unbounded;
-  for (const auto& label : wanted) {
-    const std::size_t index = hierarchy_.index_of(label);
-    if (hierarchy_.definition(label).hands == 1) {
-      unimanual.push_back(index);
-    } else {
-      (bounded_by_bimanual_grasp(label) ? bounded : unbounded).push_back(index);
+// One extract() call: the labels asked for by kind (unimanual, bimanual bounded by the pair
+// grasp, other bimanual), the pair window, the sampling regions, and the scratch reused over the
+// primitives.
+struct Extractor::Pass {
+  Pass(const Extractor& x, const std::vector<std::string>& labels, const Eigen::Vector2d& action_centre,
+       const Eigen::AlignedBox3d* focus)
+      : x(x),
+        n(x.compiled_.size()),
+        threshold(x.params_.threshold),
+        cropped(x.params_.action_radius > 0.0),
+        near{action_centre, x.params_.action_radius, true, focus},
+        far{action_centre, x.params_.action_radius, false, focus},
+        pair_values(n) {
+    for (const auto& label : labels.empty() ? x.hierarchy_.labels() : labels) {
+      const std::size_t index = x.hierarchy_.index_of(label);
+      if (x.hierarchy_.definition(label).hands == 1) {
+        unimanual_labels.push_back(index);
+      } else {
+        (x.bounded_by_bimanual_grasp(label) ? bounded : unbounded).push_back(index);
+      }
+    }
+    // G(e) = max(G-Pl, G-Pr), the pair bound of the bounded labels (Table II defines both).
+    pl = bounded.empty() ? 0 : x.hierarchy_.index_of("G-Pl");
+    pr = bounded.empty() ? 0 : x.hierarchy_.index_of("G-Pr");
+    // The window's margin: beyond it the distance sigmoid (lambda_t, eq. 5) is below the
+    // threshold, sigm < t  <=>  lambda_t |d - beta| > ln(1/t - 1); plus 1 mm. A threshold <= 0
+    // reports every certainty: then every pair is evaluated.
+    const double margin = threshold > 0.0 ? std::max(0.0, std::log(1.0 / threshold - 1.0)) / kLambdaT + 0.001
+                                          : std::numeric_limits<double>::infinity();
+    if (!std::isfinite(margin)) {
+      unbounded.insert(unbounded.end(), bounded.begin(), bounded.end());
+      bounded.clear();
+    }
+    low = x.embodiment_.hand_length - margin;
+    high = x.embodiment_.shoulder() + margin;
+    pair_params = x.params_;
+    pair_params.step = x.params_.pair_step;
+    // Where the robot can act (action_radius) and the task's region (`focus`): full resolution
+    // and pairs inside, far_step beyond.
+    far_params = x.params_;
+    far_params.step = x.params_.far_step;
+  }
+
+  void primitive(const Primitive& p, std::uint32_t index, Extraction& out) {
+    const ShapeQuery shape(p);
+    const CompiledHierarchy::Bound bound = x.compiled_.bind(p);
+    unimanual(p, index, shape, bound, out);
+    if (!bounded.empty() || !unbounded.empty()) bimanual(p, index, shape, bound, out);
+  }
+
+ private:
+  void evaluate_unimanual(const CompiledHierarchy::Bound& bound, const ShapeQuery& shape,
+                          const std::vector<PoseSample>& poses, std::vector<double>& into,
+                          std::vector<CompiledHierarchy::Hand>* hands_out) const {
+    into.assign(poses.size() * n, 0.0);
+    if (hands_out != nullptr) hands_out->resize(poses.size());
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      const Eigen::Matrix3d R = poses[k].pose.rotation_matrix();
+      const Vector3d& t = poses[k].pose.translation();
+      x.compiled_.unimanual(bound, shape.extents_at(t, R), threshold, &into[k * n]);
+      if (hands_out != nullptr) (*hands_out)[k] = {t, R.col(0)};
     }
   }
-  const std::size_t n = compiled_.size();
-  const double threshold = params_.threshold;
-  // G(e) = max(G-Pl, G-Pr), the pair bound of the bounded labels (Table II defines both).
-  const std::size_t pl = bounded.empty() ? 0 : hierarchy_.index_of("G-Pl");
-  const std::size_t pr = bounded.empty() ? 0 : hierarchy_.index_of("G-Pr");
-  // The window's margin: beyond it the distance sigmoid (lambda_t, eq. 5) is below the threshold,
-  // sigm < t  <=>  lambda_t |d - beta| > ln(1/t - 1); plus 1 mm. A threshold <= 0 reports every
-  // certainty: then every pair is evaluated.
-  const double margin = threshold > 0.0 ? std::max(0.0, std::log(1.0 / threshold - 1.0)) / kLambdaT + 0.001
-                                        : std::numeric_limits<double>::infinity();
-  if (!std::isfinite(margin)) {
-    unbounded.insert(unbounded.end(), bounded.begin(), bounded.end());
-    bounded.clear();
-  }
-  const double low = embodiment_.hand_length - margin, high = embodiment_.shoulder() + margin;
-  ExtractionParams pair_params = params_;
-  pair_params.step = params_.pair_step;
-  // Where the robot can act (params_.action_radius) and the task's region (`focus`): full
-  // resolution and pairs inside, far_step beyond.
-  const bool cropped = params_.action_radius > 0.0;
-  const SampleRegion near{action_centre, params_.action_radius, true, focus},
-      far{action_centre, params_.action_radius, false, focus};
-  ExtractionParams far_params = params_;
-  far_params.step = params_.far_step;
 
-  std::vector<PoseSample> samples, pair_samples;
-  std::vector<double> values, pair_unimanual, pair_values(n);
-  std::vector<Vector3d> positions;
-  std::vector<CompiledHierarchy::Hand> hands;
-  std::vector<double> grasp;
-  std::vector<std::uint32_t> candidates;
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
-  CompiledHierarchy::TermMemo memo;
-  for (std::uint32_t index = 0; index < primitives.size(); ++index) {
-    const Primitive& p = primitives[index];
-    const ShapeQuery shape(p);
-    const CompiledHierarchy::Bound bound = compiled_.bind(p);
-    auto evaluate_unimanual = [&](const std::vector<PoseSample>& poses, std::vector<double>& into,
-                                  std::vector<CompiledHierarchy::Hand>* hands_out) {
-      into.assign(poses.size() * n, 0.0);
-      if (hands_out != nullptr) hands_out->resize(poses.size());
-      for (std::size_t k = 0; k < poses.size(); ++k) {
-        const Eigen::Matrix3d R = poses[k].pose.rotation_matrix();
-        const Vector3d& t = poses[k].pose.translation();
-        compiled_.unimanual(bound, shape.extents_at(t, R), threshold, &into[k * n]);
-        if (hands_out != nullptr) (*hands_out)[k] = {t, R.col(0)};
-      }
-    };
+  // The primitive's pose samples (full resolution where the robot acts, far_step beyond) and the
+  // unimanual labels at or above the threshold on each.
+  void unimanual(const Primitive& p, std::uint32_t index, const ShapeQuery& shape,
+                 const CompiledHierarchy::Bound& bound, Extraction& out) {
     samples.clear();
-    sample_poses(p, index, params_, samples, cropped ? &near : nullptr);
-    if (cropped && params_.far_step > 0.0) sample_poses(p, index, far_params, samples, &far);
-    local.samples += samples.size();
-    evaluate_unimanual(samples, values, nullptr);
+    sample_poses(p, index, x.params_, samples, cropped ? &near : nullptr);
+    if (cropped && x.params_.far_step > 0.0) sample_poses(p, index, far_params, samples, &far);
+    out.stats.samples += samples.size();
+    evaluate_unimanual(bound, shape, samples, values, nullptr);
     const auto first_sample = std::uint32_t(out.poses.size());
     out.poses.insert(out.poses.end(), samples.begin(), samples.end());
     for (std::uint32_t k = 0; k < samples.size(); ++k) {
-      for (const std::size_t u : unimanual) {
+      for (const std::size_t u : unimanual_labels) {
         const double c = values[k * n + u];
         if (c >= threshold)
           out.affordances.push_back({std::uint32_t(u), index, first_sample + k, Extraction::kNone, c});
       }
     }
-    if (bounded.empty() && unbounded.empty()) continue;
+  }
 
+  // Pairs of the primitive's pair samples within the hands' window (bounded by the pair grasp
+  // when every bimanual label asked for is), at most max_pairs evenly strided, and the bimanual
+  // labels at or above the threshold on each.
+  void bimanual(const Primitive& p, std::uint32_t index, const ShapeQuery& shape,
+                const CompiledHierarchy::Bound& bound, Extraction& out) {
     pair_samples.clear();
     sample_poses(p, index, pair_params, pair_samples, cropped ? &near : nullptr);
-    local.pair_samples += pair_samples.size();
+    out.stats.pair_samples += pair_samples.size();
     const auto first_pair_sample = std::uint32_t(out.poses.size());
     out.poses.insert(out.poses.end(), pair_samples.begin(), pair_samples.end());
-    evaluate_unimanual(pair_samples, pair_unimanual, &hands);
+    evaluate_unimanual(bound, shape, pair_samples, pair_unimanual, &hands);
     const std::size_t m = pair_samples.size();
     grasp.assign(m, 0.0);
     candidates.clear();
@@ -335,26 +342,56 @@ void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& ou
         for (std::uint32_t j = i + 1; j < m; ++j) pairs.emplace_back(i, j);
       }
     }
-    local.pairs_in_window += pairs.size();
+    out.stats.pairs_in_window += pairs.size();
     const std::size_t stride =
-        std::max<std::size_t>(1, (pairs.size() + params_.max_pairs - 1) / params_.max_pairs);
+        std::max<std::size_t>(1, (pairs.size() + x.params_.max_pairs - 1) / x.params_.max_pairs);
     for (std::size_t q = 0; q < pairs.size(); q += stride) {
       const auto [i, j] = pairs[q];
-      ++local.pairs_evaluated;
-      compiled_.bimanual(bound, &pair_unimanual[i * n], &pair_unimanual[j * n], hands[i], hands[j], threshold,
-                         pair_values.data(), &memo);
+      ++out.stats.pairs_evaluated;
+      x.compiled_.bimanual(bound, &pair_unimanual[i * n], &pair_unimanual[j * n], hands[i], hands[j],
+                           threshold, pair_values.data(), &memo);
       for (const auto* which : {&bounded, &unbounded}) {
         for (const std::size_t b : *which) {
           const double c = pair_values[b];
-          if (c >= threshold) {
+          if (c >= threshold)
             out.affordances.push_back(
                 {std::uint32_t(b), index, first_pair_sample + i, first_pair_sample + j, c});
-          }
         }
       }
     }
-    local.pairs_skipped_by_cap += pairs.size() - (pairs.size() + stride - 1) / stride;
+    out.stats.pairs_skipped_by_cap += pairs.size() - (pairs.size() + stride - 1) / stride;
   }
+
+  const Extractor& x;
+  const std::size_t n;
+  const double threshold;
+  const bool cropped;
+  const SampleRegion near, far;
+  std::vector<std::size_t> unimanual_labels, bounded, unbounded;
+  std::size_t pl = 0, pr = 0;
+  double low = 0.0, high = 0.0;
+  ExtractionParams pair_params, far_params;
+
+  std::vector<PoseSample> samples, pair_samples;
+  std::vector<double> values, pair_unimanual, pair_values;
+  std::vector<Vector3d> positions;
+  std::vector<CompiledHierarchy::Hand> hands;
+  std::vector<double> grasp;
+  std::vector<std::uint32_t> candidates;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;
+  CompiledHierarchy::TermMemo memo;
+};
+
+void Extractor::extract(const std::vector<Primitive>& primitives, Extraction& out,
+                        const std::vector<std::string>& labels, const Eigen::Vector2d& action_centre,
+                        const Eigen::AlignedBox3d* focus) const {
+  out.labels = hierarchy_.labels();
+  out.poses.clear();
+  out.affordances.clear();
+  out.stats = {};
+  Pass pass(*this, labels, action_centre, focus);
+  for (std::uint32_t index = 0; index < primitives.size(); ++index)
+    pass.primitive(primitives[index], index, out);
 }
 
 }  // namespace afford::affordance_hierarchy

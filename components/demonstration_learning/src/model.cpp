@@ -127,7 +127,188 @@ struct JsonReader {
   }
 };
 
+// The training data by object (documents), and the priors it sets (the mean position, the mean
+// blob when blob_prior is 0).
+struct TrainingData {
+  std::vector<std::string> objects;
+  std::vector<Datum> data;
+  Priors priors;
+};
+
+TrainingData training_data(const std::vector<Demonstration>& input, const ModelParams& params,
+                           const OrientationMixture& orientations) {
+  TrainingData out;
+  std::map<std::string, int> object_index;
+  out.priors.data_mean.setZero();
+  Eigen::Matrix2d mean_blob = Eigen::Matrix2d::Zero();
+  for (std::size_t i = 0; i < input.size(); ++i) {
+    Demonstration d = input[i];
+    validate(d, "demonstration " + std::to_string(i));
+    auto [it, inserted] = object_index.emplace(d.object_id, static_cast<int>(out.objects.size()));
+    if (inserted) out.objects.push_back(d.object_id);
+    out.data.push_back({it->second, d.blob, d.hand_position, orientations.feature(d.hand_orientation)});
+    out.priors.data_mean += d.hand_position;
+    mean_blob += d.blob;
+  }
+  const double n = static_cast<double>(out.data.size());
+  out.priors.data_mean /= n;
+  out.priors.Psi0 = params.blob_prior > 0 ? Eigen::Matrix2d(params.blob_prior * Eigen::Matrix2d::Identity())
+                                          : Eigen::Matrix2d(mean_blob / n);
+  out.priors.Xi = params.position_prior * params.position_prior * Eigen::Matrix3d::Identity();
+  return out;
+}
+
+// One collapsed Gibbs chain (eqs. 10-15): its posterior samples and its score, the mean over
+// them of sum_i log p(z_i | z_-i, D) (unnormalized eq. 10 at the drawn labels).
+class GibbsChain {
+ public:
+  GibbsChain(const TrainingData& t, const ModelParams& params, int chain)
+      : t_(t),
+        params_(params),
+        A_(params.affordances),
+        M_(static_cast<int>(t.objects.size())),
+        rng_(params.seed + 7919 * static_cast<std::uint64_t>(chain)),
+        clusters_(A_),
+        object_counts_(M_, std::vector<int>(A_, 0)),
+        object_sizes_(M_, 0),
+        z_(t.data.size(), -1),
+        log_p_(A_) {
+    for (auto& c : clusters_) c.orientation_counts.assign(params.orientations, 0);
+  }
+
+  // Sequential initialization: the data in random order, each drawn from eq. 10 given those
+  // placed before it (a far better start than uniform labels, which leaves the chain merging
+  // affordances it cannot split again one datum at a time).
+  void initialize() {
+    std::vector<std::size_t> order(t_.data.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::shuffle(order.begin(), order.end(), rng_);
+    for (std::size_t i : order) {
+      ++object_sizes_[t_.data[i].object];
+      conditional(i);
+      place(i, sample_index(log_p_, rng_));
+    }
+  }
+
+  // One sweep over every datum; the sum of log p of the labels drawn.
+  double sweep() {
+    double log_likelihood = 0.0;
+    for (std::size_t i = 0; i < t_.data.size(); ++i) {
+      clusters_[z_[i]].add(t_.data[i], -1);
+      --object_counts_[t_.data[i].object][z_[i]];
+      conditional(i);
+      const int j = sample_index(log_p_, rng_);
+      log_likelihood += log_p_[j];
+      place(i, j);
+    }
+    return log_likelihood;
+  }
+
+  PosteriorSample sample() const {
+    PosteriorSample s;
+    for (const auto& c : clusters_) s.affordances.push_back(estimate(c, params_, t_.priors));
+    for (int m = 0; m < M_; ++m) {
+      std::vector<double> theta(A_);
+      for (int j = 0; j < A_; ++j)
+        theta[j] = (object_counts_[m][j] + params_.alpha) / (object_sizes_[m] + A_ * params_.alpha);
+      s.theta.push_back(theta);
+    }
+    s.assignment = z_;
+    return s;
+  }
+
+  int used_affordances() const {
+    int n = 0;
+    for (const auto& c : clusters_) n += c.n > 0;
+    return n;
+  }
+
+ private:
+  // Eq. 10 for datum i given the others (which must not include i).
+  void conditional(std::size_t i) {
+    const Datum& d = t_.data[i];
+    for (int j = 0; j < A_; ++j) {
+      const Cluster& c = clusters_[j];
+      const Predictive pr = predictive(c, params_, t_.priors);
+      // Eqs. 11 (numerator; its denominator is the same for every j), 12, 13 and 14.
+      log_p_[j] =
+          std::log(object_counts_[d.object][j] + params_.alpha) +
+          std::log((c.orientation_counts[d.w] + params_.beta) / (c.n + params_.orientations * params_.beta)) +
+          log_normal_3(d.x, pr.mean, pr.covariance) +
+          log_inverse_wishart_2(d.blob, pr.blob_mean, pr.blob_dof);
+    }
+  }
+  void place(std::size_t i, int j) {
+    z_[i] = j;
+    clusters_[j].add(t_.data[i], +1);
+    ++object_counts_[t_.data[i].object][j];
+  }
+
+  const TrainingData& t_;
+  const ModelParams& params_;
+  const int A_, M_;
+  std::mt19937_64 rng_;
+  std::vector<Cluster> clusters_;
+  std::vector<std::vector<int>> object_counts_;  // n^O_jl
+  std::vector<int> object_sizes_;
+  std::vector<int> z_;
+  std::vector<double> log_p_;
+};
+
 }  // namespace
+
+Model Model::train(const std::vector<Demonstration>& input, const ModelParams& params,
+                   const std::function<void(const TrainingProgress&)>& progress,
+                   const OrientationMixture* canonical) {
+  params.validate();
+  require_input(input.size() >= 2 && input.size() >= static_cast<std::size_t>(params.orientations),
+                "model: " + std::to_string(input.size()) +
+                    " demonstrations are too few (need at least 2 and Q = " +
+                    std::to_string(params.orientations) + ")");
+  Model model;
+  model.params_ = params;
+  // Canonical orientations (III-C) from the training hand orientations.
+  if (canonical) {
+    require_input(static_cast<int>(canonical->components.size()) == params.orientations,
+                  "model: the canonical orientations given have " +
+                      std::to_string(canonical->components.size()) +
+                      " components, not Q = " + std::to_string(params.orientations));
+    model.orientations_ = *canonical;
+  } else {
+    std::vector<Eigen::Quaterniond> quaternions;
+    for (const auto& d : input) quaternions.push_back(d.hand_orientation);
+    MixtureParams mp;
+    mp.components = params.orientations;
+    mp.seed = params.seed;
+    model.orientations_ = fit_orientation_mixture(quaternions, mp);
+  }
+  const TrainingData data = training_data(input, params, model.orientations_);
+  model.objects_ = data.objects;
+  const int sweeps = params.burn_in + params.lag * params.samples;
+  double best_score = -std::numeric_limits<double>::infinity();
+  for (int chain = 0; chain < params.chains; ++chain) {
+    GibbsChain gibbs(data, params, chain);
+    gibbs.initialize();
+    std::vector<PosteriorSample> samples;
+    double score = 0.0;
+    for (int sweep = 1; sweep <= sweeps; ++sweep) {
+      const double log_likelihood = gibbs.sweep();
+      if (sweep > params.burn_in && (sweep - params.burn_in) % params.lag == 0) {
+        samples.push_back(gibbs.sample());
+        score += log_likelihood / params.samples;
+      }
+      if (progress) progress({chain, params.chains, sweep, sweeps, gibbs.used_affordances(), log_likelihood});
+    }
+    // The chain that explains the data best is kept.
+    if (score > best_score) {
+      best_score = score;
+      model.samples_ = std::move(samples);
+      model.chain_score_ = score;
+      model.chain_ = chain;
+    }
+  }
+  return model;
+}
 
 void ModelParams::validate() const {
   require_input(affordances >= 1 && affordances <= 1000, "model: affordances must be in [1, 1000]");
@@ -176,141 +357,6 @@ double adjusted_rand_index(const std::vector<int>& a, const std::vector<int>& b)
   const double max_index = 0.5 * (sum_rows + sum_cols);
   if (max_index == expected) return 1.0;  // both labelings trivial
   return (index - expected) / (max_index - expected);
-}
-
-Model Model::train(const std::vector<Demonstration>& input, const ModelParams& params,
-                   const std::function<void(const TrainingProgress&)>& progress,
-                   const OrientationMixture* canonical) {
-  params.validate();
-  require_input(input.size() >= 2 && input.size() >= static_cast<std::size_t>(params.orientations),
-                "model: " + std::to_string(input.size()) +
-                    " demonstrations are too few (need at least 2 and Q = " +
-                    std::to_string(params.orientations) + ")");
-  Model model;
-  model.params_ = params;
-  // Canonical orientations (III-C) from the training hand orientations.
-  std::vector<Eigen::Quaterniond> quaternions;
-  for (const auto& d : input) quaternions.push_back(d.hand_orientation);
-  if (canonical) {
-    require_input(static_cast<int>(canonical->components.size()) == params.orientations,
-                  "model: the canonical orientations given have " +
-                      std::to_string(canonical->components.size()) +
-                      " components, not Q = " + std::to_string(params.orientations));
-    model.orientations_ = *canonical;
-  } else {
-    MixtureParams mp;
-    mp.components = params.orientations;
-    mp.seed = params.seed;
-    model.orientations_ = fit_orientation_mixture(quaternions, mp);
-  }
-
-  // Data by object (documents).
-  std::map<std::string, int> object_index;
-  std::vector<Datum> data;
-  Priors priors;
-  priors.data_mean.setZero();
-  Eigen::Matrix2d mean_blob = Eigen::Matrix2d::Zero();
-  for (std::size_t i = 0; i < input.size(); ++i) {
-    Demonstration d = input[i];
-    validate(d, "demonstration " + std::to_string(i));
-    auto [it, inserted] = object_index.emplace(d.object_id, static_cast<int>(model.objects_.size()));
-    if (inserted) model.objects_.push_back(d.object_id);
-    data.push_back({it->second, d.blob, d.hand_position, model.orientations_.feature(d.hand_orientation)});
-    priors.data_mean += d.hand_position;
-    mean_blob += d.blob;
-  }
-  priors.data_mean /= static_cast<double>(data.size());
-  priors.Psi0 = params.blob_prior > 0 ? Eigen::Matrix2d(params.blob_prior * Eigen::Matrix2d::Identity())
-                                      : Eigen::Matrix2d(mean_blob / static_cast<double>(data.size()));
-  priors.Xi = params.position_prior * params.position_prior * Eigen::Matrix3d::Identity();
-
-  const int A = params.affordances, M = static_cast<int>(model.objects_.size());
-  const int sweeps = params.burn_in + params.lag * params.samples;
-  double best_score = -std::numeric_limits<double>::infinity();
-  for (int chain = 0; chain < params.chains; ++chain) {
-    std::mt19937_64 rng(params.seed + 7919 * static_cast<std::uint64_t>(chain));
-    std::vector<Cluster> clusters(A);
-    for (auto& c : clusters) c.orientation_counts.assign(params.orientations, 0);
-    std::vector<std::vector<int>> object_counts(M, std::vector<int>(A, 0));  // n^O_jl
-    std::vector<int> object_sizes(M, 0);
-    std::vector<int> z(data.size(), -1);
-    std::vector<double> log_p(A);
-    // Eq. 10 for datum i given the others (which must not include i).
-    const auto conditional = [&](std::size_t i) {
-      const Datum& d = data[i];
-      for (int j = 0; j < A; ++j) {
-        const Cluster& c = clusters[j];
-        const Predictive pr = predictive(c, params, priors);
-        // Eqs. 11 (numerator; its denominator is the same for every j), 12, 13 and 14.
-        log_p[j] =
-            std::log(object_counts[d.object][j] + params.alpha) +
-            std::log((c.orientation_counts[d.w] + params.beta) / (c.n + params.orientations * params.beta)) +
-            log_normal_3(d.x, pr.mean, pr.covariance) +
-            log_inverse_wishart_2(d.blob, pr.blob_mean, pr.blob_dof);
-      }
-    };
-    const auto place = [&](std::size_t i, int j) {
-      z[i] = j;
-      clusters[j].add(data[i], +1);
-      ++object_counts[data[i].object][j];
-    };
-    // Sequential initialization: the data in random order, each drawn from eq. 10 given those
-    // placed before it (a far better start than uniform labels, which leaves the chain merging
-    // affordances it cannot split again one datum at a time).
-    std::vector<std::size_t> order(data.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::shuffle(order.begin(), order.end(), rng);
-    for (std::size_t i : order) {
-      ++object_sizes[data[i].object];
-      conditional(i);
-      place(i, sample_index(log_p, rng));
-    }
-    std::vector<PosteriorSample> samples;
-    double score = 0.0;
-    for (int sweep = 1; sweep <= sweeps; ++sweep) {
-      double log_likelihood = 0.0;
-      for (std::size_t i = 0; i < data.size(); ++i) {
-        clusters[z[i]].add(data[i], -1);
-        --object_counts[data[i].object][z[i]];
-        conditional(i);
-        const int j = sample_index(log_p, rng);
-        log_likelihood += log_p[j];
-        place(i, j);
-      }
-      if (sweep > params.burn_in && (sweep - params.burn_in) % params.lag == 0) {
-        PosteriorSample s;
-        for (const auto& c : clusters) s.affordances.push_back(estimate(c, params, priors));
-        for (int m = 0; m < M; ++m) {
-          std::vector<double> theta(A);
-          for (int j = 0; j < A; ++j)
-            theta[j] = (object_counts[m][j] + params.alpha) / (object_sizes[m] + A * params.alpha);
-          s.theta.push_back(theta);
-        }
-        s.assignment = z;
-        samples.push_back(std::move(s));
-        score += log_likelihood / params.samples;
-      }
-      if (progress) {
-        TrainingProgress tp;
-        tp.chain = chain;
-        tp.chains = params.chains;
-        tp.sweep = sweep;
-        tp.sweeps = sweeps;
-        tp.log_likelihood = log_likelihood;
-        for (const auto& c : clusters) tp.used_affordances += c.n > 0;
-        progress(tp);
-      }
-    }
-    // Chains are compared by the mean over their stored samples of sum_i log p(z_i | z_-i, D)
-    // (unnormalized eq. 10 at the drawn labels): the chain that explains the data best is kept.
-    if (score > best_score) {
-      best_score = score;
-      model.samples_ = std::move(samples);
-      model.chain_score_ = score;
-      model.chain_ = chain;
-    }
-  }
-  return model;
 }
 
 std::vector<double> Model::affordance_posterior(const Eigen::Matrix2d& blob, std::size_t s,

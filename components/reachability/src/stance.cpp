@@ -85,22 +85,19 @@ bool SeenFrom::hidden(const Eigen::Vector3d& p_W, double margin) const {
   return bin_of(p_W, u, v, range) && nearest(u, v) < range - margin;
 }
 
-Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candidate>& candidates,
-                     const std::vector<Eigen::Vector3d>& obstacles_W, const StanceSearch& search) {
-  require_input(!candidates.empty(), "stance search: no candidates to reach");
-  require_input(
-      search.min_distance >= 0.0 && search.max_distance >= search.min_distance &&
-          search.distance_step > 0.0 && search.bearings > 0 && search.max_candidates > 0,
-      "stance search: distances must be 0 <= min <= max with a positive step, bearings and max_candidates "
-      "positive");
-  const auto position = [](const Candidate& c) {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& X : c.end_effector_poses) mean += X.translation();
-    return Eigen::Vector3d(mean / double(std::max<std::size_t>(1, c.end_effector_poses.size())));
-  };
-  // With the base on the floor, a candidate above or below every height the maps reach (an edge
-  // of the floor, the ceiling) is out of reach from any stance: it neither seeds a search nor is
-  // scored, so that it cannot crowd out the ones that can be reached.
+namespace {
+
+Eigen::Vector3d mean_position(const Candidate& c) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& X : c.end_effector_poses) mean += X.translation();
+  return Eigen::Vector3d(mean / double(std::max<std::size_t>(1, c.end_effector_poses.size())));
+}
+
+// With the base on the floor, a candidate above or below every height the maps reach (an edge of
+// the floor, the ceiling) is out of reach from any stance: it neither seeds a search nor is
+// scored, so that it cannot crowd out the ones that can be reached.
+std::vector<Candidate> within_reached_heights(const ReachabilityScorer& scorer,
+                                              const std::vector<Candidate>& candidates) {
   double lowest = std::numeric_limits<double>::infinity(), highest = -lowest;
   for (const auto& m : scorer.maps()) {
     const auto [low, high] = m.map->reached_heights();
@@ -115,15 +112,15 @@ Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candida
         });
     if (inside && !c.end_effector_poses.empty()) within.push_back(c);
   }
-  Stance best;
-  best.out_of_height = candidates.size() - within.size();
-  if (within.empty()) return best;
-  // Seeds: the most certain candidates, each at least seed_spacing from the others, so that
-  // separate objects (a desk, a shelf across the room) each get their own search; the stances of
-  // a seed are scored on the candidates within reach of it.
+  return within;
+}
+
+// Seeds: the most certain candidates, each at least seed_spacing from the others, so that
+// separate objects (a desk, a shelf across the room) each get their own search.
+std::vector<Eigen::Vector3d> search_seeds(const std::vector<Candidate>& within, const StanceSearch& search) {
   std::vector<Eigen::Vector3d> seeds;
   for (const auto& c : within) {
-    const Eigen::Vector3d p = position(c);
+    const Eigen::Vector3d p = mean_position(c);
     if (!p.allFinite()) continue;
     bool near = false;
     for (const auto& q : seeds) near = near || (q - p).head<2>().norm() < search.seed_spacing;
@@ -131,88 +128,127 @@ Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candida
     if (seeds.size() == search.seeds) break;
   }
   require_input(!seeds.empty(), "stance search: no candidate has a finite position");
-  // The obstacles that can stand in a footprint, flattened to the floor.
-  std::vector<Eigen::Vector2d> columns;
-  for (const auto& p : obstacles_W) {
-    if (p.allFinite() && p.z() > search.clear_from && p.z() < search.clear_to)
-      columns.emplace_back(p.x(), p.y());
+  return seeds;
+}
+
+// Where a base may stand: its footprint clear of what the camera saw, and the walk to it from
+// below the camera in view.
+class StanceGround {
+ public:
+  StanceGround(const std::vector<Eigen::Vector3d>& obstacles_W, const StanceSearch& search)
+      : search_(search) {
+    // The obstacles that can stand in a footprint, flattened to the floor.
+    for (const auto& p : obstacles_W) {
+      if (p.allFinite() && p.z() > search.clear_from && p.z() < search.clear_to)
+        columns_.emplace_back(p.x(), p.y());
+    }
+    for (const auto& disc : search.footprint) {
+      require_input(disc.allFinite() && disc.z() >= 0.0,
+                    "stance search: a footprint disc needs a finite centre and radius >= 0");
+      extent_ = std::max(extent_, disc.head<2>().norm() + disc.z());
+    }
   }
-  double extent = 0.0;  // the footprint's reach from the base
-  for (const auto& disc : search.footprint) {
-    require_input(disc.allFinite() && disc.z() >= 0.0,
-                  "stance search: a footprint disc needs a finite centre and radius >= 0");
-    extent = std::max(extent, disc.head<2>().norm() + disc.z());
-  }
+
   // Whether a base at `at`, turned by `yaw`, keeps every seen point out of its footprint.
-  const auto clear = [&](const Eigen::Vector2d& at, double yaw) {
+  bool clear(const Eigen::Vector2d& at, double yaw) const {
     const Eigen::Rotation2Dd R(yaw);
-    for (const auto& q : columns) {
-      if ((q - at).squaredNorm() > extent * extent) continue;
-      for (const auto& disc : search.footprint) {
+    for (const auto& q : columns_) {
+      if ((q - at).squaredNorm() > extent_ * extent_) continue;
+      for (const auto& disc : search_.footprint) {
         if ((q - at - R * disc.head<2>()).squaredNorm() < disc.z() * disc.z()) return false;
       }
     }
     return true;
-  };
+  }
+
   // Whether the floor on the way from below the camera to `at` (a straight walk) runs behind
   // something the camera saw: the stance is then behind a wall or across a table.
-  const auto unseen_way = [&](const Eigen::Vector2d& at) {
-    if (!search.seen_from) return false;
-    const Eigen::Vector2d from = search.seen_from->camera_position().head<2>();
+  bool unseen_way(const Eigen::Vector2d& at) const {
+    if (!search_.seen_from) return false;
+    const Eigen::Vector2d from = search_.seen_from->camera_position().head<2>();
     const Eigen::Vector3d on_floor(at.x(), at.y(), 0.0);
-    if ((at - from).norm() > search.unseen_radius && !search.seen_from->seen(on_floor, search.hidden_margin))
+    if ((at - from).norm() > search_.unseen_radius &&
+        !search_.seen_from->seen(on_floor, search_.hidden_margin))
       return true;
     const int steps = static_cast<int>(std::ceil((at - from).norm() / 0.1));
     for (int k = steps; k >= 0; --k) {  // from the stance back, where hidden floor is likeliest
       const Eigen::Vector2d p = from + (at - from) * (steps > 0 ? double(k) / steps : 1.0);
-      if (search.seen_from->hidden(Eigen::Vector3d(p.x(), p.y(), 0.0), search.hidden_margin)) return true;
+      if (search_.seen_from->hidden(Eigen::Vector3d(p.x(), p.y(), 0.0), search_.hidden_margin)) return true;
     }
     return false;
-  };
+  }
+
+ private:
+  const StanceSearch& search_;
+  std::vector<Eigen::Vector2d> columns_;
+  double extent_ = 0.0;  // the footprint's reach from the base
+};
+
+// The stances around one seed (rings of distances, bearings, yaws facing it), each scored on the
+// candidates within reach of the seed; the best so far and the counts go to `best`.
+void search_around(const Eigen::Vector3d& seed, const std::vector<Candidate>& within,
+                   const ReachabilityScorer& scorer, const StanceGround& ground, const StanceSearch& search,
+                   Stance& best) {
   const double reach = search.max_distance + search.arm_reach;
-  for (const auto& seed : seeds) {
-    std::vector<Candidate> local;
-    for (const auto& c : within) {
-      if ((position(c) - seed).head<2>().norm() < reach) local.push_back(c);
-      if (local.size() == search.max_candidates) break;
-    }
-    for (double distance = search.min_distance; distance <= search.max_distance + 1e-9;
-         distance += search.distance_step) {
-      for (int k = 0; k < search.bearings; ++k) {
-        const double bearing = 2.0 * M_PI * k / search.bearings;
-        const Eigen::Vector2d at =
-            seed.head<2>() + distance * Eigen::Vector2d(std::cos(bearing), std::sin(bearing));
-        if (std::any_of(search.excluded.begin(), search.excluded.end(), [&](const Eigen::Vector2d& e) {
-              return (e - at).norm() < search.exclusion_radius;
-            })) {
+  std::vector<Candidate> local;
+  for (const auto& c : within) {
+    if ((mean_position(c) - seed).head<2>().norm() < reach) local.push_back(c);
+    if (local.size() == search.max_candidates) break;
+  }
+  for (double distance = search.min_distance; distance <= search.max_distance + 1e-9;
+       distance += search.distance_step) {
+    for (int k = 0; k < search.bearings; ++k) {
+      const double bearing = 2.0 * M_PI * k / search.bearings;
+      const Eigen::Vector2d at =
+          seed.head<2>() + distance * Eigen::Vector2d(std::cos(bearing), std::sin(bearing));
+      if (std::any_of(search.excluded.begin(), search.excluded.end(),
+                      [&](const Eigen::Vector2d& e) { return (e - at).norm() < search.exclusion_radius; })) {
+        continue;
+      }
+      if (ground.unseen_way(at)) {
+        best.hidden += search.yaw_offsets.size();
+        continue;
+      }
+      const double facing = std::atan2(seed.y() - at.y(), seed.x() - at.x());
+      for (double offset : search.yaw_offsets) {
+        const double yaw = facing + offset * M_PI / 180.0;
+        if (!ground.clear(at, yaw)) {
+          ++best.blocked;
           continue;
         }
-        if (unseen_way(at)) {
-          best.hidden += search.yaw_offsets.size();
-          continue;
+        const geometry::Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
+                                   Eigen::Vector3d(at.x(), at.y(), 0.0));
+        ++best.evaluated;
+        double score = 0.0;
+        std::size_t reachable = 0;
+        for (const auto& s : scorer.score(local, X_WB)) {
+          if (!s.reachable) continue;
+          ++reachable;
+          score += s.stability;
         }
-        const double facing = std::atan2(seed.y() - at.y(), seed.x() - at.x());
-        for (double offset : search.yaw_offsets) {
-          const double yaw = facing + offset * M_PI / 180.0;
-          if (!clear(at, yaw)) {
-            ++best.blocked;
-            continue;
-          }
-          const geometry::Pose3 X_WB(Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ())),
-                                     Eigen::Vector3d(at.x(), at.y(), 0.0));
-          ++best.evaluated;
-          double score = 0.0;
-          std::size_t reachable = 0;
-          for (const auto& s : scorer.score(local, X_WB)) {
-            if (!s.reachable) continue;
-            ++reachable;
-            score += s.stability;
-          }
-          if (score > best.score) best.X_WB = X_WB, best.score = score, best.reachable = reachable;
-        }
+        if (score > best.score) best.X_WB = X_WB, best.score = score, best.reachable = reachable;
       }
     }
   }
+}
+
+}  // namespace
+
+Stance choose_stance(const ReachabilityScorer& scorer, const std::vector<Candidate>& candidates,
+                     const std::vector<Eigen::Vector3d>& obstacles_W, const StanceSearch& search) {
+  require_input(!candidates.empty(), "stance search: no candidates to reach");
+  require_input(
+      search.min_distance >= 0.0 && search.max_distance >= search.min_distance &&
+          search.distance_step > 0.0 && search.bearings > 0 && search.max_candidates > 0,
+      "stance search: distances must be 0 <= min <= max with a positive step, bearings and max_candidates "
+      "positive");
+  const std::vector<Candidate> within = within_reached_heights(scorer, candidates);
+  Stance best;
+  best.out_of_height = candidates.size() - within.size();
+  if (within.empty()) return best;
+  const std::vector<Eigen::Vector3d> seeds = search_seeds(within, search);
+  const StanceGround ground(obstacles_W, search);
+  for (const auto& seed : seeds) search_around(seed, within, scorer, ground, search, best);
   return best;
 }
 

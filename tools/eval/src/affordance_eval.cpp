@@ -106,6 +106,116 @@ struct LabelTally {
   std::size_t poses = 0, correct = 0, expected = 0, found = 0;
 };
 
+// Visible pixels per object of a synthetic frame (its label channel).
+std::map<std::uint32_t, std::size_t> visible_pixels(const cloud::Cloud& cloud) {
+  std::map<std::uint32_t, std::size_t> pixels;
+  if (const auto* label = cloud.find_extra("label")) {
+    for (std::size_t i = 0; i < label->values.size(); ++i) {
+      if (std::isfinite(cloud.points[i].z) && label->values[i] >= 10)
+        pixels[std::uint32_t(label->values[i]) / 10]++;
+    }
+  }
+  return pixels;
+}
+
+// One scene's extraction against its ground truth, per label: poses, poses on an object that
+// affords the label (hierarchy-implied labels included), and expected (object, label) pairs found
+// on objects of at least 200 visible pixels.
+std::map<std::string, LabelTally> score_scene(const std::string& name, const scene_source::Scene& scene,
+                                              const cloud::Cloud& cloud, const ah::Extraction& out,
+                                              const ah::Hierarchy& hierarchy,
+                                              const AffordanceEvalOptions& options) {
+  auto log = log::get("eval");
+  std::map<std::uint32_t, std::set<std::string>> expects;  // object -> implied labels
+  std::set<std::string> scored;
+  for (const auto& o : scene.objects) {
+    if (o.expected_affordances.empty()) continue;
+    expects[o.id] = implied(hierarchy, o.expected_affordances);
+    scored.insert(expects[o.id].begin(), expects[o.id].end());
+  }
+  const auto annotated = [&](std::uint32_t o) {
+    const auto it =
+        std::find_if(scene.objects.begin(), scene.objects.end(), [&](const auto& x) { return x.id == o; });
+    return it != scene.objects.end() && !it->expected_affordances.empty();
+  };
+  std::map<std::pair<std::uint32_t, std::string>, bool> found;
+  std::map<std::string, LabelTally> tally;
+  std::map<std::pair<std::string, std::uint32_t>, std::size_t> wrong;  // (label, object) of wrong poses
+  for (const auto& a : out.affordances) {
+    const std::string& label = out.label(a);
+    if (!scored.count(label)) continue;
+    const std::uint32_t o1 = object_at(scene, out.e1(a).translation(), options.on_object_tolerance);
+    const std::uint32_t o2 =
+        a.bimanual() ? object_at(scene, out.e2(a).translation(), options.on_object_tolerance) : o1;
+    // Judged unless both hands are on unannotated objects; on nothing is wrong.
+    if (!(o1 == 0 || o2 == 0 || annotated(o1) || annotated(o2))) continue;
+    const bool correct = o1 != 0 && o1 == o2 && expects.count(o1) && expects[o1].count(label);
+    if (!correct) wrong[{label, o1 == o2 ? o1 : 1000 + o1}]++;
+    auto& t = tally[label];
+    ++t.poses;
+    t.correct += correct;
+    if (correct) found[{o1, label}] = true;
+  }
+  auto pixels = visible_pixels(cloud);
+  for (const auto& o : scene.objects) {
+    if (pixels[o.id] < 200) continue;
+    for (const auto& label : o.expected_affordances) {
+      auto& t = tally[label];
+      ++t.expected;
+      t.found += found.count({o.id, label}) > 0;
+      if (!found.count({o.id, label})) log->info("{}: no {} pose on {}", name, label, o.name);
+    }
+  }
+  for (const auto& [key, count] : wrong) {
+    std::string object = "nothing";
+    for (const auto& o : scene.objects) {
+      if (o.id == key.second % 1000) object = o.name;
+    }
+    if (key.second >= 1000) object += " and another";
+    log->debug("{}: {} {} poses on {}", name, count, key.first, object);
+  }
+  return tally;
+}
+
+// The per-label table, and the figures over all labels as JSON.
+nlohmann::json label_table(const std::map<std::string, LabelTally>& by_label,
+                           const AffordanceEvalOptions& options, const std::vector<double>& milliseconds) {
+  std::cout << std::left << std::setw(12) << "label" << std::right << std::setw(9) << "poses" << std::setw(11)
+            << "precision" << std::setw(10) << "expected" << std::setw(8) << "recall"
+            << "\n";
+  std::size_t poses = 0, correct = 0, expected = 0, found = 0;
+  double precision_sum = 0.0;
+  std::size_t precision_labels = 0;
+  nlohmann::json per_label = nlohmann::json::object();
+  const auto show = [](std::size_t a, std::size_t b) {
+    std::ostringstream s;
+    if (b == 0)
+      s << "-";
+    else
+      s << std::fixed << std::setprecision(3) << double(a) / double(b);
+    return s.str();
+  };
+  for (const auto& [label, t] : by_label) {
+    poses += t.poses, correct += t.correct, expected += t.expected, found += t.found;
+    if (t.poses > 0) precision_sum += double(t.correct) / double(t.poses), ++precision_labels;
+    std::cout << std::left << std::setw(12) << label << std::right << std::setw(9) << t.poses << std::setw(11)
+              << show(t.correct, t.poses) << std::setw(10) << t.expected << std::setw(8)
+              << show(t.found, t.expected) << "\n";
+    per_label[label] = {{"precision", fraction(t.correct, t.poses)},
+                        {"recall", fraction(t.found, t.expected)}};
+  }
+  return {{"scenes", scene_source::scene_names().size()},
+          {"threshold", options.threshold},
+          {"precision", fraction(correct, poses)},
+          {"recall", fraction(found, expected)},
+          {"precision_macro", precision_labels ? nlohmann::json(precision_sum / double(precision_labels))
+                                               : nlohmann::json(nullptr)},
+          {"poses_scored", poses},
+          {"pairs_expected", expected},
+          {"ms_per_frame_median", median(milliseconds)},
+          {"per_label", per_label}};
+}
+
 }  // namespace
 
 int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
@@ -133,66 +243,8 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
     extractor.extract(frame.primitives, out);
     milliseconds.push_back(
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-
-    std::map<std::uint32_t, std::set<std::string>> expects;  // object -> implied labels
-    std::set<std::string> scored;
-    for (const auto& o : scene.objects) {
-      if (o.expected_affordances.empty()) continue;
-      expects[o.id] = implied(hierarchy, o.expected_affordances);
-      scored.insert(expects[o.id].begin(), expects[o.id].end());
-    }
-    std::map<std::uint32_t, std::size_t> pixels;  // visible pixels per object
-    if (const auto* label = cloud.find_extra("label")) {
-      for (std::size_t i = 0; i < label->values.size(); ++i) {
-        if (std::isfinite(cloud.points[i].z) && label->values[i] >= 10)
-          pixels[std::uint32_t(label->values[i]) / 10]++;
-      }
-    }
-    std::map<std::pair<std::uint32_t, std::string>, bool> found;
-    std::map<std::string, LabelTally> scene_tally;
-    std::map<std::pair<std::string, std::uint32_t>, std::size_t> wrong;  // (label, object) of wrong poses
-    for (const auto& a : out.affordances) {
-      const std::string& label = out.label(a);
-      if (!scored.count(label)) continue;
-      const std::uint32_t o1 = object_at(scene, out.e1(a).translation(), options.on_object_tolerance);
-      const std::uint32_t o2 =
-          a.bimanual() ? object_at(scene, out.e2(a).translation(), options.on_object_tolerance) : o1;
-      const bool judged = [&] {
-        for (const auto o : {o1, o2}) {
-          if (o == 0) return true;  // on nothing: wrong
-          auto it = std::find_if(scene.objects.begin(), scene.objects.end(),
-                                 [&](const auto& x) { return x.id == o; });
-          if (it != scene.objects.end() && !it->expected_affordances.empty()) return true;
-        }
-        return false;  // both on unannotated objects
-      }();
-      if (!judged) continue;
-      const bool correct = o1 != 0 && o1 == o2 && expects.count(o1) && expects[o1].count(label);
-      if (!correct) wrong[{label, o1 == o2 ? o1 : 1000 + o1}]++;
-      auto& t = scene_tally[label];
-      ++t.poses;
-      t.correct += correct;
-      if (correct) found[{o1, label}] = true;
-    }
-    for (const auto& o : scene.objects) {
-      if (pixels[o.id] < 200) continue;
-      for (const auto& label : o.expected_affordances) {
-        auto& t = scene_tally[label];
-        ++t.expected;
-        t.found += found.count({o.id, label}) > 0;
-        if (!found.count({o.id, label})) log->info("{}: no {} pose on {}", name, label, o.name);
-      }
-    }
-    for (const auto& [key, count] : wrong) {
-      std::string object = "nothing";
-      for (const auto& o : scene.objects) {
-        if (o.id == key.second % 1000) object = o.name;
-      }
-      if (key.second >= 1000) object += " and another";
-      log->debug("{}: {} {} poses on {}", name, count, key.first, object);
-    }
     std::size_t poses = 0, correct = 0;
-    for (const auto& [label, t] : scene_tally) {
+    for (const auto& [label, t] : score_scene(name, scene, cloud, out, hierarchy, options)) {
       poses += t.poses, correct += t.correct;
       auto& all = by_label[label];
       all.poses += t.poses, all.correct += t.correct, all.expected += t.expected, all.found += t.found;
@@ -203,42 +255,7 @@ int evaluate_affordances_synthetic(const AffordanceEvalOptions& options) {
               frame.primitives.size(), out.affordances.size(), options.threshold, poses,
               poses ? double(correct) / double(poses) : std::nan(""), milliseconds.back());
   }
-  std::cout << std::left << std::setw(12) << "label" << std::right << std::setw(9) << "poses" << std::setw(11)
-            << "precision" << std::setw(10) << "expected" << std::setw(8) << "recall"
-            << "\n";
-  std::size_t poses = 0, correct = 0, expected = 0, found = 0;
-  double precision_sum = 0.0;
-  std::size_t precision_labels = 0;
-  nlohmann::json per_label = nlohmann::json::object();
-  for (const auto& [label, t] : by_label) {
-    poses += t.poses, correct += t.correct, expected += t.expected, found += t.found;
-    if (t.poses > 0) precision_sum += double(t.correct) / double(t.poses), ++precision_labels;
-    auto show = [](std::size_t a, std::size_t b) {
-      std::ostringstream s;
-      if (b == 0)
-        s << "-";
-      else
-        s << std::fixed << std::setprecision(3) << double(a) / double(b);
-      return s.str();
-    };
-    std::cout << std::left << std::setw(12) << label << std::right << std::setw(9) << t.poses << std::setw(11)
-              << show(t.correct, t.poses) << std::setw(10) << t.expected << std::setw(8)
-              << show(t.found, t.expected) << "\n";
-    per_label[label] = {{"precision", fraction(t.correct, t.poses)},
-                        {"recall", fraction(t.found, t.expected)}};
-  }
-  nlohmann::json j = {
-      {"scenes", scene_source::scene_names().size()},
-      {"threshold", options.threshold},
-      {"precision", fraction(correct, poses)},
-      {"recall", fraction(found, expected)},
-      {"precision_macro",
-       precision_labels ? nlohmann::json(precision_sum / double(precision_labels)) : nlohmann::json(nullptr)},
-      {"poses_scored", poses},
-      {"pairs_expected", expected},
-      {"ms_per_frame_median", median(milliseconds)},
-      {"per_label", per_label}};
-  std::cout << j.dump() << std::endl;
+  std::cout << label_table(by_label, options, milliseconds).dump() << std::endl;
   return 0;
 }
 

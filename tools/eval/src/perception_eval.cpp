@@ -280,6 +280,114 @@ afford::cloud::Cloud unorganized(const afford::cloud::Cloud& in, std::uint64_t s
   return out;
 }
 
+namespace {
+
+// A labelled frame, organized (an unorganized file is organized here, labels with their points,
+// so that perception's pixels and the labels' are the same image; `organize_ms` receives the
+// time it takes, which counts as perception's). Throws InvalidInput when it cannot be scored.
+afford::cloud::Cloud load_labelled(const std::string& file, const std::string& name,
+                                   const PerceptionEvalOptions& options, double& organize_ms) {
+  afford::cloud::Cloud cloud = afford::cloud::decode(afford::scene_source::read_cloud_file(file));
+  if (options.unorganize_seed && cloud.points.isOrganized()) {
+    cloud = unorganized(cloud, *options.unorganize_seed ^ afford::fnv1a64(name.data(), name.size()));
+  }
+  organize_ms = 0.0;
+  if (!cloud.points.isOrganized()) {
+    const auto start = std::chrono::steady_clock::now();
+    afford::cloud::Cloud organized;
+    const auto result = afford::cloud::organize(cloud, organized);
+    if (!result.refused.empty())
+      throw afford::InvalidInput("unorganized, and cannot be organized: " + result.refused);
+    cloud = std::move(organized);
+    organize_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  }
+  return cloud;
+}
+
+// Curved primitives on frames whose objects are all of one shape: a cylinder whose majority is
+// an object of a cylindrical frame is right; on a box-only frame (object, table or background
+// alike) it is spurious. No object is a ball.
+void tally_curved(const std::vector<DetectedPrimitive>& detected, const std::vector<std::uint32_t>& truth,
+                  ObjectShape shape, std::size_t min_pixels, std::initializer_list<Tally*> tallies) {
+  for (Tally* t : tallies) {
+    ++t->shape_frames;
+    t->box_frames += shape == ObjectShape::Box;
+  }
+  for (const auto& p : detected) {
+    if (p.type == DetectedPrimitive::Type::Plane || p.pixels.size() < min_pixels) continue;
+    const std::uint32_t region = majority_region(p, truth);
+    for (Tally* t : tallies) {
+      if (p.type == DetectedPrimitive::Type::Torus) {
+        ++t->rings_reported;
+      } else if (p.type == DetectedPrimitive::Type::Cylinder) {
+        ++t->cylinders_reported;
+        t->cylinders_on_cylinders += shape == ObjectShape::Cylinder && region > 1;
+        t->cylinders_on_boxes += shape == ObjectShape::Box;
+      } else {
+        ++t->spheres_reported;
+        t->spheres_on_boxes += shape == ObjectShape::Box;
+      }
+    }
+  }
+}
+
+// Cylindrical frames: each object is a cylinder. Found when a cylinder primitive's majority is
+// the object; its radius is compared with a cylinder fitted to the object's labelled points.
+void tally_cylinder_objects(const std::string& name, const afford::cloud::Cloud& cloud,
+                            const std::vector<std::uint32_t>& truth,
+                            const afford::perception::FrameScore& score,
+                            const std::vector<DetectedPrimitive>& detected,
+                            std::initializer_list<Tally*> tallies) {
+  auto log = afford::log::get("eval");
+  for (const auto& [region, c] : score.coverage) {
+    if (region == 1) continue;
+    std::vector<std::uint32_t> object_pixels;
+    for (std::uint32_t i = 0; i < truth.size(); ++i) {
+      if (truth[i] == region && std::isfinite(cloud.points[i].z)) object_pixels.push_back(i);
+    }
+    afford::perception::CurvedPrimitive reference;
+    // The reference sees (nearly) every labelled point and searches longer than the detector.
+    afford::perception::CurvedPrimitiveParams reference_params;
+    reference_params.max_sample_points = 5000;
+    reference_params.max_iterations = 500;
+    if (!afford::perception::fit_cylinder(cloud, object_pixels, reference_params, reference)) {
+      log->warn("{}: no reference cylinder fits object {}", name, region);
+      continue;
+    }
+    for (Tally* t : tallies) t->cylinder_objects++;
+    const DetectedPrimitive* match = nullptr;
+    for (const auto& p : detected) {
+      if (p.type != DetectedPrimitive::Type::Cylinder) continue;
+      std::size_t on = 0;
+      for (auto i : p.pixels) on += truth[i] == region;
+      if (2 * on > p.pixels.size() && (match == nullptr || p.pixels.size() > match->pixels.size()))
+        match = &p;
+    }
+    if (match == nullptr) continue;
+    for (Tally* t : tallies) {
+      t->cylinders_found++;
+      t->cylinder_radius_errors_mm.push_back(std::abs(match->radius - reference.radius) * 1000.0);
+    }
+    log->debug("{}: object {} reference radius {:.1f} mm, detected {:.1f} mm", name, region,
+               reference.radius * 1000.0, match->radius * 1000.0);
+  }
+}
+
+// The per-category table: the mOSD learn split's categories first, then any other, then all.
+void print_table(std::map<std::string, Tally>& by_category, const Tally& all) {
+  print_header();
+  std::set<std::string> printed;
+  for (const char* c : {"boxes", "stacked", "occluded", "cylindrical"}) {
+    if (by_category.count(c)) print_row(c, by_category[c]), printed.insert(c);
+  }
+  for (const auto& [c, t] : by_category) {
+    if (!printed.count(c)) print_row(c, t);
+  }
+  print_row("all", all);
+}
+
+}  // namespace
+
 nlohmann::json evaluate_perception_files(const std::vector<std::string>& files,
                                          const PerceptionEvalOptions& options) {
   auto log = afford::log::get("eval");
@@ -302,22 +410,7 @@ nlohmann::json evaluate_perception_files(const std::vector<std::string>& files,
     std::vector<std::uint32_t> truth;
     double organize_ms = 0.0;
     try {
-      cloud = afford::cloud::decode(afford::scene_source::read_cloud_file(file));
-      if (options.unorganize_seed && cloud.points.isOrganized()) {
-        cloud = unorganized(cloud, *options.unorganize_seed ^ afford::fnv1a64(name.data(), name.size()));
-      }
-      // An unorganized file is organized here, labels with their points, so that perception's
-      // pixels and the labels' are the same image; the time it takes counts as perception's.
-      if (!cloud.points.isOrganized()) {
-        const auto start = std::chrono::steady_clock::now();
-        afford::cloud::Cloud organized;
-        const auto result = afford::cloud::organize(cloud, organized);
-        if (!result.refused.empty())
-          throw afford::InvalidInput("unorganized, and cannot be organized: " + result.refused);
-        cloud = std::move(organized);
-        organize_ms =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-      }
+      cloud = load_labelled(file, name, options, organize_ms);
       truth = afford::perception::mosd_regions(cloud);
     } catch (const afford::InvalidInput& e) {
       reject(file, e.what());
@@ -342,67 +435,10 @@ nlohmann::json evaluate_perception_files(const std::vector<std::string>& files,
       if (c < 0.8) log->debug("{}: region {} covered {:.2f}", name, region, c);
     }
     Tally& mine = by_category[category];
-    // Curved primitives on frames whose objects are all of one shape: a cylinder whose majority
-    // is an object of a cylindrical frame is right; on a box-only frame (object, table or
-    // background alike) it is spurious. No object is a ball.
-    if (shape != ObjectShape::Unknown) {
-      for (Tally* t : {&mine, &all}) {
-        ++t->shape_frames;
-        t->box_frames += shape == ObjectShape::Box;
-      }
-      for (const auto& p : detected) {
-        if (p.type == DetectedPrimitive::Type::Plane || p.pixels.size() < options.min_curved_pixels) continue;
-        const std::uint32_t region = majority_region(p, truth);
-        for (Tally* t : {&mine, &all}) {
-          if (p.type == DetectedPrimitive::Type::Torus) {
-            ++t->rings_reported;
-          } else if (p.type == DetectedPrimitive::Type::Cylinder) {
-            ++t->cylinders_reported;
-            t->cylinders_on_cylinders += shape == ObjectShape::Cylinder && region > 1;
-            t->cylinders_on_boxes += shape == ObjectShape::Box;
-          } else {
-            ++t->spheres_reported;
-            t->spheres_on_boxes += shape == ObjectShape::Box;
-          }
-        }
-      }
-    }
-    // Cylindrical frames: each object is a cylinder. Found when a cylinder primitive's majority
-    // is the object; its radius is compared with a cylinder fitted to the object's labelled points.
-    if (shape == ObjectShape::Cylinder) {
-      for (const auto& [region, c] : score.coverage) {
-        if (region == 1) continue;
-        std::vector<std::uint32_t> object_pixels;
-        for (std::uint32_t i = 0; i < truth.size(); ++i) {
-          if (truth[i] == region && std::isfinite(cloud.points[i].z)) object_pixels.push_back(i);
-        }
-        afford::perception::CurvedPrimitive reference;
-        // The reference sees (nearly) every labelled point and searches longer than the detector.
-        afford::perception::CurvedPrimitiveParams reference_params;
-        reference_params.max_sample_points = 5000;
-        reference_params.max_iterations = 500;
-        if (!afford::perception::fit_cylinder(cloud, object_pixels, reference_params, reference)) {
-          log->warn("{}: no reference cylinder fits object {}", name, region);
-          continue;
-        }
-        for (Tally* t : {&mine, &all}) t->cylinder_objects++;
-        const DetectedPrimitive* match = nullptr;
-        for (const auto& p : detected) {
-          if (p.type != DetectedPrimitive::Type::Cylinder) continue;
-          std::size_t on = 0;
-          for (auto i : p.pixels) on += truth[i] == region;
-          if (2 * on > p.pixels.size() && (match == nullptr || p.pixels.size() > match->pixels.size()))
-            match = &p;
-        }
-        if (match == nullptr) continue;
-        for (Tally* t : {&mine, &all}) {
-          t->cylinders_found++;
-          t->cylinder_radius_errors_mm.push_back(std::abs(match->radius - reference.radius) * 1000.0);
-        }
-        log->debug("{}: object {} reference radius {:.1f} mm, detected {:.1f} mm", name, region,
-                   reference.radius * 1000.0, match->radius * 1000.0);
-      }
-    }
+    if (shape != ObjectShape::Unknown)
+      tally_curved(detected, truth, shape, options.min_curved_pixels, {&mine, &all});
+    if (shape == ObjectShape::Cylinder)
+      tally_cylinder_objects(name, cloud, truth, score, detected, {&mine, &all});
     mine.add(score, 1, ms, primitives_ms);
     all.add(score, 1, ms, primitives_ms);
     if (++done % 10 == 0) log->info("{} / {} frames", done, files.size());
@@ -415,15 +451,7 @@ nlohmann::json evaluate_perception_files(const std::vector<std::string>& files,
         uncategorised, all.frames,
         options.categories_file.empty() ? "a categories file (none given)" : options.categories_file);
   }
-  print_header();
-  std::set<std::string> printed;
-  for (const char* c : {"boxes", "stacked", "occluded", "cylindrical"}) {
-    if (by_category.count(c)) print_row(c, by_category[c]), printed.insert(c);
-  }
-  for (const auto& [c, t] : by_category) {
-    if (!printed.count(c)) print_row(c, t);
-  }
-  print_row("all", all);
+  print_table(by_category, all);
   nlohmann::json out = all.json();
   out["frames_rejected"] = rejected.size();
   out["rejected"] = rejected;

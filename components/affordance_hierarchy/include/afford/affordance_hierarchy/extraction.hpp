@@ -134,6 +134,7 @@ class Extractor {
                const Eigen::AlignedBox3d* focus = nullptr) const;
 
  private:
+  struct Pass;  // one extract() call
   // Whether a bimanual label is bounded by Table II's Bi-G-Pl or Bi-G-Pr (so the pair bounds apply).
   bool bounded_by_bimanual_grasp(const std::string& label) const;
   const Hierarchy& hierarchy_;
