@@ -297,6 +297,130 @@ nlohmann::json to_json(const PrismaticTally& t) {
           {"hidden", fraction(t.hidden, t.poses)}};
 }
 
+// A labelled frame as the scoring sees it: regions (1 = table, k = object k), the fitted camera,
+// and counts of "not table" and "beyond the table" pixels around any pixel.
+struct LabelledView {
+  LabelledView(const cloud::Cloud& c, std::vector<std::uint32_t> r, const domain::CameraIntrinsics& k)
+      : cloud(c),
+        regions(std::move(r)),
+        projection(k),
+        w(int(c.points.width)),
+        h(int(c.points.height)),
+        // "Far from the table's edges": no other pixel near; "by its rim": a pixel that is
+        // neither table nor object near (a table's foot of an object is not its rim).
+        not_table(w, h, [&](std::size_t i) { return !(regions[i] == 1 && valid(i)); }),
+        beyond_table(w, h, [&](std::size_t i) { return regions[i] == 0 || !valid(i); }) {}
+
+  bool valid(std::size_t i) const { return std::isfinite(cloud.points[i].z); }
+
+  // The region of the pixel within 3 px of p's projection (u0, v0) whose depth is nearest p's,
+  // within 2 cm; 0 for none.
+  std::uint32_t region_of(const Vector3d& p, int& u0, int& v0) const {
+    if (!(p.z() > 0)) return 0;
+    u0 = int(std::lround(projection.fx * p.x() / p.z() + projection.cx));
+    v0 = int(std::lround(projection.fy * p.y() / p.z() + projection.cy));
+    std::uint32_t best = 0;
+    double best_dz = 0.02;
+    for (int dv = -3; dv <= 3; ++dv) {
+      for (int du = -3; du <= 3; ++du) {
+        const int u = u0 + du, v = v0 + dv;
+        if (u < 0 || v < 0 || u >= w || v >= h) continue;
+        const std::size_t i = std::size_t(v) * w + u;
+        const double dz = std::abs(cloud.points[i].z - p.z());
+        if (regions[i] != 0 && dz <= best_dz) best_dz = dz, best = regions[i];
+      }
+    }
+    return best;
+  }
+
+  const cloud::Cloud& cloud;
+  const std::vector<std::uint32_t> regions;
+  const domain::CameraIntrinsics projection;
+  const int w, h;
+  const CountImage not_table, beyond_table;
+};
+
+// What a frame's Sp, G-Pl and G-Pr poses say: support on the table, the objects with a grasp,
+// where the prismatic grasps lie, and whether one lies well inside the table.
+struct FramePoses {
+  bool support_found = false, inside_table = false;
+  std::set<std::uint32_t> with_grasp;
+  PrismaticTally tally;
+};
+
+FramePoses judge_poses(const ah::Extraction& out, const LabelledView& view) {
+  FramePoses f;
+  for (const auto& a : out.affordances) {
+    const std::string& label = out.label(a);
+    int u = 0, v = 0;
+    const Vector3d t = out.e1(a).translation();
+    const std::uint32_t region = view.region_of(t, u, v);
+    if (label == "Sp" && region == 1) f.support_found = true;
+    if (label != "G-Pl" && label != "G-Pr") continue;
+    if (region > 1) f.with_grasp.insert(region);
+    if (label != "G-Pr") continue;
+    ++f.tally.poses;
+    if (region > 1) {
+      ++f.tally.on_objects;
+    } else if (region == 1) {
+      const int r = int(std::ceil(0.10 * view.projection.fx / t.z()));  // 10 cm in pixels at this depth
+      if (view.beyond_table.within(u, v, r) > 0) {
+        ++f.tally.on_table_rim;
+      } else {
+        ++f.tally.inside_table;
+        f.inside_table = f.inside_table || view.not_table.within(u, v, r) == 0;
+      }
+    } else {
+      // On nothing labelled: where the camera saw a surface 2 cm or more beyond the pose, it saw
+      // through the pose's place; else the pose is hidden (behind what was seen, or no depth).
+      const bool in_image = u >= 0 && v >= 0 && u < view.w && v < view.h;
+      const std::size_t i = in_image ? std::size_t(v) * view.w + u : 0;
+      const bool seen_through = in_image && view.valid(i) && view.cloud.points[i].z - t.z() >= 0.02;
+      ++(seen_through ? f.tally.in_free_space : f.tally.hidden);
+    }
+  }
+  return f;
+}
+
+// Objects (of at least 200 labelled points) that fit the hand, with their extents along their
+// principal axes (ascending variance: e(2) the longest). Fits clearly (1 cm from the sigmoids'
+// thresholds): a face along two of its extents with one >= beta_B and the other <= beta_S
+// (prismatic) or >= beta_L (platform).
+std::map<std::uint32_t, Vector3d> objects_that_fit(const cloud::Cloud& cloud,
+                                                   const std::vector<std::uint32_t>& regions,
+                                                   const ah::Embodiment& embodiment) {
+  std::map<std::uint32_t, std::vector<Vector3d>> points;
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    const auto& p = cloud.points[i];
+    if (regions[i] > 1 && std::isfinite(p.z)) points[regions[i]].emplace_back(p.x, p.y, p.z);
+  }
+  std::map<std::uint32_t, Vector3d> out;
+  for (const auto& [region, pts] : points) {
+    if (pts.size() < 200) continue;
+    Vector3d mean = Vector3d::Zero();
+    for (const auto& p : pts) mean += p;
+    mean /= double(pts.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+    Vector3d lo = Vector3d::Constant(1e9), hi = Vector3d::Constant(-1e9);
+    for (const auto& p : pts) {
+      const Vector3d q = es.eigenvectors().transpose() * (p - mean);
+      lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+    }
+    const Vector3d e = hi - lo;
+    bool fits = false;
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) {
+        if (i == j || e(i) < embodiment.hand_breadth + 0.01) continue;
+        if (e(j) <= embodiment.hand_span - 0.01 || e(j) >= embodiment.hand_length + 0.01) fits = true;
+      }
+    }
+    if (fits) out[region] = e;
+  }
+  return out;
+}
+
 }  // namespace
 
 MosdAffordanceScores score_affordances_mosd(const std::vector<std::string>& files,
@@ -326,7 +450,7 @@ MosdAffordanceScores score_affordances_mosd(const std::vector<std::string>& file
     const auto category = categories.find(name);
     const bool boxes_only =
         category != categories.end() && category_shape(category->second) == ObjectShape::Box;
-    const auto regions = perception::mosd_regions(cloud);  // 1 = table, k = object k
+    auto regions = perception::mosd_regions(cloud);  // 1 = table, k = object k
     pipeline.process(cloud, std::nullopt, geometry::Pose3(), frame);
     const auto start = std::chrono::steady_clock::now();
     extractor.extract(frame.primitives, out, {"Sp", "G-Pl", "G-Pr"});
@@ -340,101 +464,19 @@ MosdAffordanceScores score_affordances_mosd(const std::vector<std::string>& file
       log->error("{}: {}; frame skipped", name, e.what());
       continue;
     }
-    const int w = int(cloud.points.width), h = int(cloud.points.height);
-    const auto valid = [&](std::size_t i) { return std::isfinite(cloud.points[i].z); };
-    // "Far from the table's edges": no other pixel near; "by its rim": a pixel that is neither
-    // table nor object near (a table's foot of an object is not its rim).
-    const CountImage not_table(w, h, [&](std::size_t i) { return !(regions[i] == 1 && valid(i)); });
-    const CountImage beyond_table(w, h, [&](std::size_t i) { return regions[i] == 0 || !valid(i); });
-    auto region_of = [&](const Vector3d& p, int& u0, int& v0) -> std::uint32_t {
-      if (!(p.z() > 0)) return 0;
-      u0 = int(std::lround(projection.fx * p.x() / p.z() + projection.cx));
-      v0 = int(std::lround(projection.fy * p.y() / p.z() + projection.cy));
-      std::uint32_t best = 0;
-      double best_dz = 0.02;
-      for (int dv = -3; dv <= 3; ++dv) {
-        for (int du = -3; du <= 3; ++du) {
-          const int u = u0 + du, v = v0 + dv;
-          if (u < 0 || v < 0 || u >= w || v >= h) continue;
-          const std::size_t i = std::size_t(v) * w + u;
-          const double dz = std::abs(cloud.points[i].z - p.z());
-          if (regions[i] != 0 && dz <= best_dz) best_dz = dz, best = regions[i];
-        }
-      }
-      return best;
-    };
-    bool support_found = false, inside = false;
-    std::set<std::uint32_t> with_grasp;
-    PrismaticTally tally;
-    for (const auto& a : out.affordances) {
-      const std::string& label = out.label(a);
-      int u = 0, v = 0;
-      const Vector3d t = out.e1(a).translation();
-      const std::uint32_t region = region_of(t, u, v);
-      if (label == "Sp" && region == 1) support_found = true;
-      if (label != "G-Pl" && label != "G-Pr") continue;
-      if (region > 1) with_grasp.insert(region);
-      if (label != "G-Pr") continue;
-      ++tally.poses;
-      if (region > 1) {
-        ++tally.on_objects;
-      } else if (region == 1) {
-        const int r = int(std::ceil(0.10 * projection.fx / t.z()));  // 10 cm in pixels at this depth
-        if (beyond_table.within(u, v, r) > 0) {
-          ++tally.on_table_rim;
-        } else {
-          ++tally.inside_table;
-          inside = inside || not_table.within(u, v, r) == 0;
-        }
-      } else {
-        // On nothing labelled: where the camera saw a surface 2 cm or more beyond the pose, it
-        // saw through the pose's place; else the pose is hidden (behind what was seen, or no depth).
-        const bool in_image = u >= 0 && v >= 0 && u < w && v < h;
-        const std::size_t i = in_image ? std::size_t(v) * w + u : 0;
-        const bool seen_through = in_image && valid(i) && cloud.points[i].z - t.z() >= 0.02;
-        ++(seen_through ? tally.in_free_space : tally.hidden);
-      }
-    }
-    add(scores.prismatic, tally);
-    if (boxes_only) add(scores.prismatic_box_frames, tally), ++scores.box_frames;
-    scores.support_on_table += support_found;
-    scores.frames_with_grasp_inside_table += inside;
-    if (!support_found) log->info("{}: no Sp pose on the table", name);
-    if (tally.in_free_space > 0)
-      log->debug("{}: {} of {} G-Pr poses in seen free space", name, tally.in_free_space, tally.poses);
-    // Objects that fit the hand: extents of their labelled points along their principal axes.
-    std::map<std::uint32_t, std::vector<Vector3d>> points;
-    for (std::size_t i = 0; i < regions.size(); ++i) {
-      const auto& p = cloud.points[i];
-      if (regions[i] > 1 && std::isfinite(p.z)) points[regions[i]].emplace_back(p.x, p.y, p.z);
-    }
-    for (const auto& [region, pts] : points) {
-      if (pts.size() < 200) continue;
-      Vector3d mean = Vector3d::Zero();
-      for (const auto& p : pts) mean += p;
-      mean /= double(pts.size());
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
-      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-      Vector3d lo = Vector3d::Constant(1e9), hi = Vector3d::Constant(-1e9);
-      for (const auto& p : pts) {
-        const Vector3d q = es.eigenvectors().transpose() * (p - mean);
-        lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
-      }
-      const Vector3d e = hi - lo;  // ascending principal variance: e(2) the longest
-      // Fits clearly (1 cm from the sigmoids' thresholds): a face along two of its extents with
-      // one >= beta_B and the other <= beta_S (prismatic) or >= beta_L (platform).
-      bool fits = false;
-      for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) {
-          if (i == j || e(i) < embodiment.hand_breadth + 0.01) continue;
-          if (e(j) <= embodiment.hand_span - 0.01 || e(j) >= embodiment.hand_length + 0.01) fits = true;
-        }
-      }
-      if (!fits) continue;
+    const LabelledView view(cloud, std::move(regions), projection);
+    const FramePoses f = judge_poses(out, view);
+    add(scores.prismatic, f.tally);
+    if (boxes_only) add(scores.prismatic_box_frames, f.tally), ++scores.box_frames;
+    scores.support_on_table += f.support_found;
+    scores.frames_with_grasp_inside_table += f.inside_table;
+    if (!f.support_found) log->info("{}: no Sp pose on the table", name);
+    if (f.tally.in_free_space > 0)
+      log->debug("{}: {} of {} G-Pr poses in seen free space", name, f.tally.in_free_space, f.tally.poses);
+    for (const auto& [region, e] : objects_that_fit(cloud, view.regions, embodiment)) {
       ++scores.graspable_objects;
-      scores.grasped_objects += with_grasp.count(region) > 0;
-      if (!with_grasp.count(region)) {
+      scores.grasped_objects += f.with_grasp.count(region) > 0;
+      if (!f.with_grasp.count(region)) {
         log->info("{}: object {} ({:.0f} x {:.0f} x {:.0f} mm) has no grasp", name, region, e(2) * 1000,
                   e(1) * 1000, e(0) * 1000);
       }
