@@ -96,6 +96,10 @@ class SurfaceEstimator {
   double bandwidth(double z) const;
 
  private:
+  struct Window;  // A(u) of one sample
+  // The geometry at pixel (u, v), bandwidth w, into `sp` (left invalid when A(u) is too thin).
+  void estimate_at(const cloud::Cloud& cloud, int u, int v, double w, double focal, Window& window,
+                   SurfacePoint& sp) const;
   SurfaceGeometryParams params_;
   DepthModel model_;
 };
