@@ -66,27 +66,11 @@ std::vector<Eigen::Vector2d> outermost(const std::vector<Eigen::Vector2d>& q, co
   return out;
 }
 
-}  // namespace
-
-std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region,
-                                       const RingParams& params) {
-  if (region.pixels.size() < std::size_t(params.min_rim_pixels)) return std::nullopt;
-  const Eigen::Vector3d n = region.normal.normalized();  // towards the camera
-  const Eigen::Vector3d X = (region.major - region.major.dot(n) * n).normalized(), Y = n.cross(X);
-  const Eigen::Vector3d o = region.centroid - (n.dot(region.centroid) + region.d) * n;
-  std::vector<Eigen::Vector2d> q;
-  q.reserve(region.pixels.size());
-  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-  for (auto i : region.pixels) {
-    const auto& p = cloud.points[i];
-    const Eigen::Vector3d d = Eigen::Vector3d(p.x, p.y, p.z) - o;
-    q.emplace_back(X.dot(d), Y.dot(d));
-    mean += q.back();
-  }
-  mean /= double(q.size());
-  // The outline's circle, about the centroid and then about its own centre; then again without
-  // the sectors whose outermost point lies off it by more than 3 times the median (something
-  // attached to the rim there: mixed pixels, a stem), when they are at most a tenth.
+// The outline's circle, about the centroid and then about its own centre; then again without the
+// sectors whose outermost point lies off it by more than 3 times the median (something attached
+// to the rim there: mixed pixels, a stem), when they are at most a tenth. Nullopt when the
+// outline covers less than 9 sectors in 10 or fits no circle.
+std::optional<Circle> outline_circle(const std::vector<Eigen::Vector2d>& q, const Eigen::Vector2d& mean) {
   std::optional<Circle> circle;
   Eigen::Vector2d centre = mean;
   std::vector<Eigen::Vector2d> outline;
@@ -106,15 +90,16 @@ std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneReg
   for (std::size_t k = 0; k < outline.size(); ++k) {
     if (off[k] <= limit) kept.push_back(outline[k]);
   }
-  if (kept.size() < outline.size() && kept.size() >= std::size_t(kSectors * 8 / 10)) {
+  if (kept.size() < outline.size() && kept.size() >= std::size_t(kSectors * 8 / 10))
     circle = fit_circle(kept);
-    if (!circle) return std::nullopt;
-    centre = circle->centre;
-  }
-  const double R_out = circle->radius;
-  if (circle->rms > params.max_outline_rms * R_out) return std::nullopt;
-  // Sector occupancy per radius.
-  const double step = 1.05 * R_out / kRadii;
+  return circle;
+}
+
+// The rim's inner radius from the sectors' occupancy per radius (steps of `step` from `centre`):
+// the run of well-occupied radii at the outline, no wider than max_rim_width, with a hole inside
+// it. Nullopt when the region is no ring.
+std::optional<double> rim_inner_radius(const std::vector<Eigen::Vector2d>& q, const Eigen::Vector2d& centre,
+                                       double R_out, double step, const RingParams& params) {
   std::vector<std::uint8_t> hit(std::size_t(kRadii) * kSectors, 0);
   for (const auto& p : q) {
     const Eigen::Vector2d d = p - centre;
@@ -139,9 +124,22 @@ std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneReg
   double hole = 0.0;
   for (int k = hole_from; k < hole_to; ++k) hole += occupancy[std::size_t(k)];
   if (hole / double(hole_to - hole_from) > params.max_hole_occupancy) return std::nullopt;
-  // The rim's pixels and the sectors they cover. Seen from the front, the tube's pixels spread
-  // evenly over the band [R - r, R + r]: R is their mean distance from the centre, r sqrt(3)
-  // times its standard deviation.
+  return r_in;
+}
+
+// The plane frame a region's points are projected into: origin o on the plane, axes X (its
+// major direction) and Y, normal n towards the camera.
+struct PlaneFrame {
+  Eigen::Vector3d n, X, Y, o;
+};
+
+// The torus of the rim's pixels. Seen from the front, the tube's pixels spread evenly over the
+// band [R - r, R + r]: R is their mean distance from the centre, r sqrt(3) times its standard
+// deviation.
+std::optional<Primitive> rim_torus(const cloud::Cloud& cloud, const PlaneRegion& region,
+                                   const std::vector<Eigen::Vector2d>& q, const Eigen::Vector2d& centre,
+                                   const PlaneFrame& f, double r_in, double R_out, double step,
+                                   const RingParams& params) {
   std::vector<std::uint32_t> rim;
   std::array<std::uint8_t, kSectors> covered{};
   double offset = 0.0, sum = 0.0, sum_sq = 0.0;
@@ -152,7 +150,7 @@ std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneReg
     rim.push_back(region.pixels[k]);
     covered[std::size_t(sector_of(d))] = 1;
     const auto& p = cloud.points[region.pixels[k]];
-    offset += n.dot(Eigen::Vector3d(p.x, p.y, p.z) - o);
+    offset += f.n.dot(Eigen::Vector3d(p.x, p.y, p.z) - f.o);
     sum += rho, sum_sq += rho * rho;
   }
   if (rim.size() < std::size_t(params.min_rim_pixels)) return std::nullopt;
@@ -161,18 +159,18 @@ std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneReg
   const double major = sum / count;
   const double minor = std::sqrt(3.0 * std::max(0.0, sum_sq / count - major * major));
   if (!(minor > 0.0)) return std::nullopt;
-  const Eigen::Vector3d c = o + centre.x() * X + centre.y() * Y + (offset - M_PI * minor / 4.0) * n;
+  const Eigen::Vector3d c = f.o + centre.x() * f.X + centre.y() * f.Y + (offset - M_PI * minor / 4.0) * f.n;
   Primitive t;
   t.type = Primitive::Type::Torus;
-  t.parameters = {c.x(), c.y(), c.z(), n.x(), n.y(), n.z(), major, minor};
-  t.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(n, X), c);
+  t.parameters = {c.x(), c.y(), c.z(), f.n.x(), f.n.y(), f.n.z(), major, minor};
+  t.pose = geometry::Pose3(geometry::rotation_from_z_and_x_hint(f.n, f.X), c);
   t.extents = Eigen::Vector3d::Constant(2.0 * (major + minor));
   t.extents.z() = 2.0 * minor;
   double residual = 0.0;
   for (auto i : rim) {
     const auto& p = cloud.points[i];
     const Eigen::Vector3d d = Eigen::Vector3d(p.x, p.y, p.z) - c;
-    const double h = n.dot(d), rho = (d - h * n).norm();
+    const double h = f.n.dot(d), rho = (d - h * f.n).norm();
     residual += std::abs(std::hypot(rho - major, h) - minor);
   }
   t.fit_residual = residual / double(rim.size());
@@ -182,6 +180,37 @@ std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneReg
   t.inlier_count = std::uint32_t(rim.size());
   t.pixels = std::move(rim);
   return t;
+}
+
+}  // namespace
+
+std::optional<Primitive> describe_ring(const cloud::Cloud& cloud, const PlaneRegion& region,
+                                       const RingParams& params) {
+  if (region.pixels.size() < std::size_t(params.min_rim_pixels)) return std::nullopt;
+  PlaneFrame f;
+  f.n = region.normal.normalized();  // towards the camera
+  f.X = (region.major - region.major.dot(f.n) * f.n).normalized();
+  f.Y = f.n.cross(f.X);
+  f.o = region.centroid - (f.n.dot(region.centroid) + region.d) * f.n;
+  std::vector<Eigen::Vector2d> q;
+  q.reserve(region.pixels.size());
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (auto i : region.pixels) {
+    const auto& p = cloud.points[i];
+    const Eigen::Vector3d d = Eigen::Vector3d(p.x, p.y, p.z) - f.o;
+    q.emplace_back(f.X.dot(d), f.Y.dot(d));
+    mean += q.back();
+  }
+  mean /= double(q.size());
+  const std::optional<Circle> circle = outline_circle(q, mean);
+  if (!circle) return std::nullopt;
+  const Eigen::Vector2d centre = circle->centre;
+  const double R_out = circle->radius;
+  if (circle->rms > params.max_outline_rms * R_out) return std::nullopt;
+  const double step = 1.05 * R_out / kRadii;
+  const std::optional<double> r_in = rim_inner_radius(q, centre, R_out, step, params);
+  if (!r_in) return std::nullopt;
+  return rim_torus(cloud, region, q, centre, f, *r_in, R_out, step, params);
 }
 
 }  // namespace afford::perception::detail
