@@ -132,6 +132,113 @@ struct RunResult {
   double ms_per_step = 0.0;
 };
 
+// The simulated sensor of one frame: each true action in view seen with 90 % probability, its
+// pose with the camera's noise (the single-frame errors go to `result`), and one false
+// observation on the table top, at least 5 cm from every true action (else it would be a true
+// observation).
+class SimulatedSensor {
+ public:
+  explicit SimulatedSensor(int seed) : rng_{std::uint64_t(seed)} {}
+
+  std::vector<hf::AffordanceSample> frame(const std::vector<TrueAction>& actions, int f, int removal,
+                                          const Pose3& X_WC, const hf::FusionParams& params,
+                                          RunResult& result) {
+    const Pose3 X_CW = X_WC.inverse();
+    std::vector<hf::AffordanceSample> samples;
+    for (const auto& a : actions) {
+      if (!observable(a, f, removal)) continue;
+      if (!params.camera.sees(X_WC, a.X_WA.translation()) || unit_(rng_) > 0.9) continue;
+      const Pose3 X_CA = X_CW * a.X_WA;
+      const double z = X_CA.translation().z();
+      const Vector3d dp(0.003 * normal_(rng_), 0.003 * normal_(rng_),
+                        (0.0015 + 0.00285 * z * z) * normal_(rng_));
+      const Vector3d dr(0.05 * normal_(rng_), 0.05 * normal_(rng_), 0.05 * normal_(rng_));
+      const Pose3 noisy(X_CA.rotation() * geometry::so3_exp(dr), X_CA.translation() + dp);
+      samples.push_back({a.label, 0, 0.9, {1}, {noisy}, 0});
+      const Pose3 X_WO = X_WC * noisy;
+      result.single_t.push_back((X_WO.translation() - a.X_WA.translation()).norm());
+      result.single_r.push_back(X_WO.rotation().angularDistance(a.X_WA.rotation()));
+    }
+    Vector3d p_clutter;
+    do {
+      p_clutter = Vector3d(-0.35 + 0.7 * unit_(rng_), -0.35 + 0.7 * unit_(rng_), 0.75);
+    } while (std::any_of(actions.begin(), actions.end(), [&](const TrueAction& a) {
+      return (a.X_WA.translation() - p_clutter).norm() < 0.05;
+    }));
+    const Pose3 clutter(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitX())), p_clutter);
+    samples.push_back({"Sp", 0, 0.8, {2}, {X_CW * clutter}, 0});
+    return samples;
+  }
+
+ private:
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> normal_{0.0, 1.0};
+  std::uniform_real_distribution<double> unit_{0.0, 1.0};
+};
+
+// AFFORD_EVAL_TRACE: each step's counts; AFFORD_EVAL_WATCH=<id>: one hypothesis per frame.
+void trace_step(int f, const hf::FusionStats& stats, const hf::Fusion& fusion) {
+  if (std::getenv("AFFORD_EVAL_TRACE")) {
+    std::cout << "  frame " << f << ": " << stats.observations << " observations, " << stats.matched
+              << " matched, " << stats.created << " new, " << stats.duplicates << " duplicates, "
+              << stats.missed << " missed, " << stats.removed << " removed, " << stats.hypotheses
+              << " hypotheses" << std::endl;
+  }
+  if (const char* watch = std::getenv("AFFORD_EVAL_WATCH")) {
+    for (const auto& h : fusion.hypotheses()) {
+      if (h.id != std::stoull(watch)) continue;
+      std::cout << "  frame " << f << ": hypothesis " << h.id << " existence " << h.existence()
+                << " last seen frame " << std::lround(h.last_seen * 30.0) << " at "
+                << h.X_WA().translation().transpose() << " sigma " << std::sqrt(h.filter.covariance()(3, 3))
+                << std::endl;
+    }
+  }
+}
+
+// Per true action the hypothesis a consumer keeps seeing for it, the oldest one associated with
+// it; `removed_alive` says whether the removed object's is still believed.
+std::map<std::size_t, const hf::Hypothesis*> tracked_actions(const hf::Fusion& fusion,
+                                                             const std::vector<TrueAction>& actions, int f,
+                                                             int removal, bool& removed_alive) {
+  std::map<std::size_t, const hf::Hypothesis*> tracked;
+  removed_alive = false;
+  for (const auto& h : fusion.hypotheses()) {
+    const int a = associated_action(h, actions);
+    if (a < 0) continue;
+    if (removed_object(actions[std::size_t(a)]) && f >= removal && h.existence() >= 0.5) removed_alive = true;
+    auto& slot = tracked[std::size_t(a)];
+    if (!slot || h.first_seen < slot->first_seen || (h.first_seen == slot->first_seen && h.id < slot->id))
+      slot = &h;
+  }
+  return tracked;
+}
+
+// The fused errors of the actions fused over 10 frames or more, and the id switches.
+void score_tracked(const std::map<std::size_t, const hf::Hypothesis*>& tracked, const hf::Fusion& fusion,
+                   const std::vector<TrueAction>& actions, int f, int removal,
+                   std::map<std::size_t, std::uint64_t>& last_id, RunResult& result) {
+  for (const auto& [a, h] : tracked) {
+    if (removed_object(actions[a]) && f >= removal) continue;
+    if (h->existence() >= 0.5 && f - int(std::lround(h->first_seen * 30.0)) >= 10) {
+      result.fused_t.push_back((h->X_WA().translation() - actions[a].X_WA.translation()).norm());
+      result.fused_r.push_back(h->X_WA().rotation().angularDistance(actions[a].X_WA.rotation()));
+    }
+    auto it = last_id.find(a);
+    if (it != last_id.end() && it->second != h->id) {
+      ++result.id_switches;
+      if (std::getenv("AFFORD_EVAL_TRACE")) {
+        bool old_alive = false;
+        for (const auto& o : fusion.hypotheses()) old_alive = old_alive || o.id == it->second;
+        std::cout << "  frame " << f << ": action " << a << " (" << actions[a].label
+                  << ") now tracked by hypothesis " << h->id << " (first seen frame "
+                  << std::lround(h->first_seen * 30.0) << "), was " << it->second
+                  << (old_alive ? " (still alive)" : " (removed)") << std::endl;
+      }
+    }
+    last_id[a] = h->id;
+  }
+}
+
 RunResult run_synthetic(int seed, int frames) {
   const std::vector<TrueAction> actions = true_actions();
   hf::FusionParams params;
@@ -139,9 +246,7 @@ RunResult run_synthetic(int seed, int frames) {
   params.measurement_depth_coefficient = 0.00285;
   params.measurement_sigma_rotation = 0.05;
   hf::Fusion fusion(params);
-  std::mt19937_64 rng{std::uint64_t(seed)};
-  std::normal_distribution<double> normal(0.0, 1.0);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  SimulatedSensor sensor(seed);
   RunResult result;
   const int removal = frames / 2;
   std::map<std::size_t, std::uint64_t> last_id;  // action -> hypothesis id
@@ -149,86 +254,16 @@ RunResult run_synthetic(int seed, int frames) {
   for (int f = 0; f < frames; ++f) {
     const double t = f / 30.0;
     const Pose3 X_WC = camera_pose(f, frames);
-    const Pose3 X_CW = X_WC.inverse();
-    std::vector<hf::AffordanceSample> samples;
-    for (const auto& a : actions) {
-      if (!observable(a, f, removal)) continue;
-      if (!params.camera.sees(X_WC, a.X_WA.translation()) || unit(rng) > 0.9) continue;
-      const Pose3 X_CA = X_CW * a.X_WA;
-      const double z = X_CA.translation().z();
-      const Vector3d dp(0.003 * normal(rng), 0.003 * normal(rng), (0.0015 + 0.00285 * z * z) * normal(rng));
-      const Vector3d dr(0.05 * normal(rng), 0.05 * normal(rng), 0.05 * normal(rng));
-      const Pose3 noisy(X_CA.rotation() * geometry::so3_exp(dr), X_CA.translation() + dp);
-      samples.push_back({a.label, 0, 0.9, {1}, {noisy}, 0});
-      const Pose3 X_WO = X_WC * noisy;
-      result.single_t.push_back((X_WO.translation() - a.X_WA.translation()).norm());
-      result.single_r.push_back(X_WO.rotation().angularDistance(a.X_WA.rotation()));
-    }
-    // One false observation on the table top, at least 5 cm from every true action (else it
-    // would be a true observation).
-    Vector3d p_clutter;
-    do {
-      p_clutter = Vector3d(-0.35 + 0.7 * unit(rng), -0.35 + 0.7 * unit(rng), 0.75);
-    } while (std::any_of(actions.begin(), actions.end(), [&](const TrueAction& a) {
-      return (a.X_WA.translation() - p_clutter).norm() < 0.05;
-    }));
-    const Pose3 clutter(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Vector3d::UnitX())), p_clutter);
-    samples.push_back({"Sp", 0, 0.8, {2}, {X_CW * clutter}, 0});
+    const std::vector<hf::AffordanceSample> samples = sensor.frame(actions, f, removal, X_WC, params, result);
     std::vector<hf::ActionObservation> observations;
     hf::observations_from_samples(samples, X_WC, observations);
     const auto start = std::chrono::steady_clock::now();
     const auto stats = fusion.step(t, observations, X_WC);
-    if (std::getenv("AFFORD_EVAL_TRACE")) {
-      std::cout << "  frame " << f << ": " << stats.observations << " observations, " << stats.matched
-                << " matched, " << stats.created << " new, " << stats.duplicates << " duplicates, "
-                << stats.missed << " missed, " << stats.removed << " removed, " << stats.hypotheses
-                << " hypotheses" << std::endl;
-    }
-    if (const char* watch = std::getenv("AFFORD_EVAL_WATCH")) {
-      for (const auto& h : fusion.hypotheses()) {
-        if (h.id != std::stoull(watch)) continue;
-        std::cout << "  frame " << f << ": hypothesis " << h.id << " existence " << h.existence()
-                  << " last seen frame " << std::lround(h.last_seen * 30.0) << " at "
-                  << h.X_WA().translation().transpose() << " sigma " << std::sqrt(h.filter.covariance()(3, 3))
-                  << std::endl;
-      }
-    }
+    trace_step(f, stats, fusion);
     step_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-
-    // Score: per true action the hypothesis a consumer keeps seeing for it, the oldest one
-    // associated with it.
-    std::map<std::size_t, const hf::Hypothesis*> tracked;
     bool removed_alive = false;
-    for (const auto& h : fusion.hypotheses()) {
-      const int a = associated_action(h, actions);
-      if (a < 0) continue;
-      if (removed_object(actions[std::size_t(a)]) && f >= removal && h.existence() >= 0.5)
-        removed_alive = true;
-      auto& slot = tracked[std::size_t(a)];
-      if (!slot || h.first_seen < slot->first_seen || (h.first_seen == slot->first_seen && h.id < slot->id))
-        slot = &h;
-    }
-    for (const auto& [a, h] : tracked) {
-      if (removed_object(actions[a]) && f >= removal) continue;
-      if (h->existence() >= 0.5 &&
-          f - int(std::lround(h->first_seen * 30.0)) >= 10) {  // fused over 10 frames or more
-        result.fused_t.push_back((h->X_WA().translation() - actions[a].X_WA.translation()).norm());
-        result.fused_r.push_back(h->X_WA().rotation().angularDistance(actions[a].X_WA.rotation()));
-      }
-      auto it = last_id.find(a);
-      if (it != last_id.end() && it->second != h->id) {
-        ++result.id_switches;
-        if (std::getenv("AFFORD_EVAL_TRACE")) {
-          bool old_alive = false;
-          for (const auto& o : fusion.hypotheses()) old_alive = old_alive || o.id == it->second;
-          std::cout << "  frame " << f << ": action " << a << " (" << actions[a].label
-                    << ") now tracked by hypothesis " << h->id << " (first seen frame "
-                    << std::lround(h->first_seen * 30.0) << "), was " << it->second
-                    << (old_alive ? " (still alive)" : " (removed)") << std::endl;
-        }
-      }
-      last_id[a] = h->id;
-    }
+    const auto tracked = tracked_actions(fusion, actions, f, removal, removed_alive);
+    score_tracked(tracked, fusion, actions, f, removal, last_id, result);
     if (f >= removal && result.frames_to_vanish < 0 && !removed_alive)
       result.frames_to_vanish = f - removal + 1;
     if (f == frames - 1) {
