@@ -138,8 +138,8 @@ afford_add_test(NAME test_execution_planning LABEL execution_planning
   LIBS afford_execution_planning_core)
 
 afford_add_test(NAME test_planning_nodes LABEL execution_planning INPUT
-  SOURCES unit/execution_planning/test_planning_nodes.cpp
-  LIBS afford_execution_planning_dds afford_reach_planner_dds)
+  SOURCES unit/execution_planning/test_planning_nodes.cpp unit/execution_planning/test_planning_messages.cpp
+  LIBS afford_execution_planning_dds afford_reach_planner_dds afford_reachability_dds)
 
 afford_add_test(NAME test_planning_scenarios LABEL execution_planning
   SOURCES integration/test_planning_scenarios.cpp

@@ -323,6 +323,106 @@ std::string OrganizeResult::describe() const {
   return text;
 }
 
+namespace {
+
+// The depth image an unorganized cloud is organized into: its corner (u0, v0) in image-plane
+// coordinates (x / z, y / z), the pitch of a pixel there, and its size.
+struct ImageGrid {
+  double u0 = 0, v0 = 0, pitch = 1;
+  std::uint32_t width = 0, height = 0;
+};
+
+// The image-plane bounds (1st to 99th percentile of the points' coordinates) and a pitch that
+// gives about one point per pixel over the share of the field of view the points cover (at most
+// max_pixels). An empty `refused` when the points span a usable image.
+ImageGrid choose_grid(const std::vector<float>& u, const std::vector<float>& v, std::size_t max_pixels,
+                      std::string& refused) {
+  const auto bounds = [](std::vector<float> values) {
+    const auto at = [&](double q) {
+      const auto k = values.begin() + std::ptrdiff_t(q * double(values.size() - 1));
+      std::nth_element(values.begin(), k, values.end());
+      return double(*k);
+    };
+    return std::pair<double, double>(at(0.01), at(0.99));
+  };
+  ImageGrid g;
+  const auto [u0, u1] = bounds(u);
+  const auto [v0, v1] = bounds(v);
+  g.u0 = u0, g.v0 = v0;
+  const double du = u1 - u0, dv = v1 - v0;
+  if (!(du > 1e-6 && dv > 1e-6) || du > 20.0 || dv > 20.0) {
+    refused = "its points span no usable field of view from the origin";
+    return g;
+  }
+  constexpr int kGrid = 128;
+  std::vector<std::uint8_t> occupied(kGrid * kGrid, 0);
+  std::size_t inside = 0;
+  for (std::size_t i = 0; i < u.size(); ++i) {
+    const int gx = int((u[i] - u0) / du * kGrid), gy = int((v[i] - v0) / dv * kGrid);
+    if (gx < 0 || gy < 0 || gx >= kGrid || gy >= kGrid) continue;
+    occupied[std::size_t(gy) * kGrid + std::size_t(gx)] = 1;
+    ++inside;
+  }
+  std::size_t cells = 0;
+  for (auto o : occupied) cells += o;
+  const double area = du * dv * double(cells) / double(kGrid * kGrid);
+  g.pitch = 1.15 * std::sqrt(area / double(std::max<std::size_t>(inside, 1)));
+  if ((du / g.pitch) * (dv / g.pitch) > double(max_pixels)) g.pitch = std::sqrt(du * dv / double(max_pixels));
+  g.width = std::uint32_t(std::ceil(du / g.pitch));
+  g.height = std::uint32_t(std::ceil(dv / g.pitch));
+  if (g.width < 16 || g.height < 16) {
+    refused = "its points would make a depth image of only " + std::to_string(g.width) + "x" +
+              std::to_string(g.height) + " pixels";
+  }
+  return g;
+}
+
+// Each point into its pixel, the nearest of those that share one kept; extra channels (labels,
+// intensities) follow their points, an empty pixel holding 0.
+void project(const Cloud& in, const ImageGrid& g, Cloud& out, OrganizeResult& result) {
+  out.frame_id = in.frame_id;
+  out.stamp_sec = in.stamp_sec;
+  out.stamp_nanosec = in.stamp_nanosec;
+  out.has_color = in.has_color;
+  out.extras.clear();
+  std::vector<const ExtraChannel*> sources;  // the input channel of each out.extras
+  for (const auto& e : in.extras) {
+    if (e.values.size() != in.points.size() * e.count) continue;
+    out.extras.push_back(
+        {e.name, e.datatype, e.count, std::vector<double>(std::size_t(g.width) * g.height * e.count, 0.0)});
+    sources.push_back(&e);
+  }
+  pcl::PointXYZRGBA invalid;
+  invalid.x = invalid.y = invalid.z = std::numeric_limits<float>::quiet_NaN();
+  invalid.rgba = 0xffffffffu;
+  out.points.width = g.width;
+  out.points.height = g.height;
+  out.points.is_dense = false;
+  out.points.points.assign(std::size_t(g.width) * g.height, invalid);
+  for (std::size_t i = 0; i < in.points.size(); ++i) {
+    const auto& p = in.points[i];
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || p.z <= 1e-3f) continue;
+    const double px = (p.x / p.z - g.u0) / g.pitch, py = (p.y / p.z - g.v0) / g.pitch;
+    if (px < 0 || py < 0 || px >= g.width || py >= g.height) continue;
+    const std::size_t pixel = std::size_t(py) * g.width + std::size_t(px);
+    auto& slot = out.points.points[pixel];
+    if (std::isfinite(slot.z)) {
+      ++result.hidden;
+      if (slot.z <= p.z) continue;
+    } else {
+      ++result.kept;
+    }
+    slot = p;
+    for (std::size_t k = 0; k < sources.size(); ++k) {
+      const std::uint32_t n = sources[k]->count;
+      for (std::uint32_t c = 0; c < n; ++c)
+        out.extras[k].values[pixel * n + c] = sources[k]->values[i * n + c];
+    }
+  }
+}
+
+}  // namespace
+
 OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels) {
   OrganizeResult result;
   result.points = in.points.size();
@@ -347,85 +447,12 @@ OrganizeResult organize(const Cloud& in, Cloud& out, std::size_t max_pixels) {
         "the camera's optical frame, seen from one place (not a 360-degree scan or a merged map)";
     return result;
   }
-  const auto bounds = [](std::vector<float> values) {
-    const auto at = [&](double q) {
-      const auto k = values.begin() + std::ptrdiff_t(q * double(values.size() - 1));
-      std::nth_element(values.begin(), k, values.end());
-      return double(*k);
-    };
-    return std::pair<double, double>(at(0.01), at(0.99));
-  };
-  const auto [u0, u1] = bounds(u);
-  const auto [v0, v1] = bounds(v);
-  const double du = u1 - u0, dv = v1 - v0;
-  if (!(du > 1e-6 && dv > 1e-6) || du > 20.0 || dv > 20.0) {
-    result.refused = "its points span no usable field of view from the origin";
-    return result;
-  }
-  // The share of the field of view the points cover.
-  constexpr int kGrid = 128;
-  std::vector<std::uint8_t> occupied(kGrid * kGrid, 0);
-  std::size_t inside = 0;
-  for (std::size_t i = 0; i < u.size(); ++i) {
-    const int gx = int((u[i] - u0) / du * kGrid), gy = int((v[i] - v0) / dv * kGrid);
-    if (gx < 0 || gy < 0 || gx >= kGrid || gy >= kGrid) continue;
-    occupied[std::size_t(gy) * kGrid + std::size_t(gx)] = 1;
-    ++inside;
-  }
-  std::size_t cells = 0;
-  for (auto o : occupied) cells += o;
-  const double area = du * dv * double(cells) / double(kGrid * kGrid);
-  double pitch = 1.15 * std::sqrt(area / double(std::max<std::size_t>(inside, 1)));
-  if ((du / pitch) * (dv / pitch) > double(max_pixels)) pitch = std::sqrt(du * dv / double(max_pixels));
-  const auto width = std::uint32_t(std::ceil(du / pitch)), height = std::uint32_t(std::ceil(dv / pitch));
-  if (width < 16 || height < 16) {
-    result.refused = "its points would make a depth image of only " + std::to_string(width) + "x" +
-                     std::to_string(height) + " pixels";
-    return result;
-  }
-  result.focal = 1.0 / pitch;
-  result.width = width;
-  result.height = height;
-  out.frame_id = in.frame_id;
-  out.stamp_sec = in.stamp_sec;
-  out.stamp_nanosec = in.stamp_nanosec;
-  out.has_color = in.has_color;
-  // Extra channels (labels, intensities) follow their points; an empty pixel holds 0.
-  out.extras.clear();
-  std::vector<const ExtraChannel*> sources;  // the input channel of each out.extras
-  for (const auto& e : in.extras) {
-    if (e.values.size() != in.points.size() * e.count) continue;
-    out.extras.push_back(
-        {e.name, e.datatype, e.count, std::vector<double>(std::size_t(width) * height * e.count, 0.0)});
-    sources.push_back(&e);
-  }
-  pcl::PointXYZRGBA invalid;
-  invalid.x = invalid.y = invalid.z = std::numeric_limits<float>::quiet_NaN();
-  invalid.rgba = 0xffffffffu;
-  out.points.width = width;
-  out.points.height = height;
-  out.points.is_dense = false;
-  out.points.points.assign(std::size_t(width) * height, invalid);
-  for (std::size_t i = 0; i < in.points.size(); ++i) {
-    const auto& p = in.points[i];
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z) || p.z <= 1e-3f) continue;
-    const double px = (p.x / p.z - u0) / pitch, py = (p.y / p.z - v0) / pitch;
-    if (px < 0 || py < 0 || px >= width || py >= height) continue;
-    const std::size_t pixel = std::size_t(py) * width + std::size_t(px);
-    auto& slot = out.points.points[pixel];
-    if (std::isfinite(slot.z)) {
-      ++result.hidden;
-      if (slot.z <= p.z) continue;
-    } else {
-      ++result.kept;
-    }
-    slot = p;
-    for (std::size_t k = 0; k < sources.size(); ++k) {
-      const std::uint32_t n = sources[k]->count;
-      for (std::uint32_t c = 0; c < n; ++c)
-        out.extras[k].values[pixel * n + c] = sources[k]->values[i * n + c];
-    }
-  }
+  const ImageGrid grid = choose_grid(u, v, max_pixels, result.refused);
+  if (!result.refused.empty()) return result;
+  result.focal = 1.0 / grid.pitch;
+  result.width = grid.width;
+  result.height = grid.height;
+  project(in, grid, out, result);
   return result;
 }
 

@@ -234,14 +234,9 @@ void ActionGrouper::group(const Extraction& ex, std::vector<Action>& out, const 
   }
   link_sites(ex);
   const std::size_t sites = next_start_.size() - 1;
-  const auto next = [&](std::uint32_t site) {
-    return std::pair<const std::uint32_t*, const std::uint32_t*>(next_.data() + next_start_[site],
-                                                                 next_.data() + next_start_[site + 1]);
-  };
   rows_by(
       n, ex.labels.size(), [&](std::size_t i) { return ex.affordances[i].label; }, label_start_, by_label_,
       fill_);
-
   // region_[i]: a representative affordance of i's action (the union-find root for unimanual
   // samples: the first of its region; the family's first pair for bimanual ones).
   region_.resize(n);
@@ -252,71 +247,93 @@ void ActionGrouper::group(const Extraction& ex, std::vector<Action>& out, const 
   for (std::size_t label = 0; label < ex.labels.size(); ++label) {
     const std::uint32_t* const begin = by_label_.data() + label_start_[label];
     const std::uint32_t* const end = by_label_.data() + label_start_[label + 1];
-    // Unimanual: the samples at one site, and at linked sites, are one region.
-    bool any_bimanual = false;
-    touched_.clear();
-    for (const std::uint32_t* m = begin; m != end; ++m) {
-      const auto& a = ex.affordances[*m];
-      if (a.bimanual()) {
-        any_bimanual = true;
-        continue;
-      }
-      const std::uint32_t s = site_of_[a.e1];
-      if (at_[s] == kNone) {
-        at_[s] = *m;
-        touched_.push_back(s);
-      } else {
-        unite(region_, *m, at_[s]);
-      }
-    }
-    for (std::uint32_t s : touched_) {
-      for (auto [t, t_end] = next(s); t != t_end; ++t) {
-        if (at_[*t] != kNone) unite(region_, at_[s], at_[*t]);
-      }
-    }
-    for (std::uint32_t s : touched_) at_[s] = kNone;
-    if (!any_bimanual) continue;
-    // Bimanual: the regions of this label's hand sites, then one family per pair of regions.
-    touched_.clear();
-    for (const std::uint32_t* m = begin; m != end; ++m) {
-      const auto& a = ex.affordances[*m];
-      if (!a.bimanual()) continue;
-      for (std::uint32_t p : {a.e1, a.e2}) {
-        const std::uint32_t s = site_of_[p];
-        if (at_[s] == kNone) at_[s] = s, site_parent_[s] = s, touched_.push_back(s);
-      }
-    }
-    for (std::uint32_t s : touched_) {
-      for (auto [t, t_end] = next(s); t != t_end; ++t) {
-        if (at_[*t] != kNone) unite(site_parent_, s, *t);
-      }
-    }
-    // Compact region numbers, and a table of families by the pair of them.
-    std::uint32_t regions = 0;
-    for (std::uint32_t s : touched_) {
-      if (root(site_parent_, s) == s) rank_[s] = regions++;
-    }
-    const bool dense = std::size_t(regions) * regions <= 1u << 20;
-    if (dense) family_table_.assign(std::size_t(regions) * regions, kNone);
-    family_.clear();
-    for (const std::uint32_t* m = begin; m != end; ++m) {
-      const auto& a = ex.affordances[*m];
-      if (!a.bimanual()) continue;
-      std::uint32_t c1 = rank_[root(site_parent_, site_of_[a.e1])],
-                    c2 = rank_[root(site_parent_, site_of_[a.e2])];
-      if (c1 > c2) std::swap(c1, c2);
-      if (dense) {
-        std::uint32_t& f = family_table_[std::size_t(c1) * regions + c2];
-        if (f == kNone) f = *m;
-        region_[*m] = f;
-      } else {
-        region_[*m] = family_.try_emplace((std::uint64_t(c1) << 32) | c2, *m).first->second;
-      }
-    }
-    for (std::uint32_t s : touched_) at_[s] = kNone;
+    if (unimanual_regions(ex, begin, end)) bimanual_families(ex, begin, end);
   }
+  collect_actions(ex, out, focus);
+}
 
-  // The actions in the order of their first sample, and their members in index order.
+// The links of `site` to its neighbours (link_sites).
+std::pair<const std::uint32_t*, const std::uint32_t*> ActionGrouper::neighbours(std::uint32_t site) const {
+  return {next_.data() + next_start_[site], next_.data() + next_start_[site + 1]};
+}
+
+// Unimanual: the samples at one site, and at linked sites, are one region. True when the label's
+// affordances [begin, end) include bimanual ones.
+bool ActionGrouper::unimanual_regions(const Extraction& ex, const std::uint32_t* begin,
+                                      const std::uint32_t* end) {
+  bool any_bimanual = false;
+  touched_.clear();
+  for (const std::uint32_t* m = begin; m != end; ++m) {
+    const auto& a = ex.affordances[*m];
+    if (a.bimanual()) {
+      any_bimanual = true;
+      continue;
+    }
+    const std::uint32_t s = site_of_[a.e1];
+    if (at_[s] == kNone) {
+      at_[s] = *m;
+      touched_.push_back(s);
+    } else {
+      unite(region_, *m, at_[s]);
+    }
+  }
+  for (std::uint32_t s : touched_) {
+    for (auto [t, t_end] = neighbours(s); t != t_end; ++t) {
+      if (at_[*t] != kNone) unite(region_, at_[s], at_[*t]);
+    }
+  }
+  for (std::uint32_t s : touched_) at_[s] = kNone;
+  return any_bimanual;
+}
+
+// Bimanual: the regions of this label's hand sites, then one family per pair of regions
+// (compact region numbers, and a table of families by the pair of them; a hash map when the
+// table would be too large).
+void ActionGrouper::bimanual_families(const Extraction& ex, const std::uint32_t* begin,
+                                      const std::uint32_t* end) {
+  touched_.clear();
+  for (const std::uint32_t* m = begin; m != end; ++m) {
+    const auto& a = ex.affordances[*m];
+    if (!a.bimanual()) continue;
+    for (std::uint32_t p : {a.e1, a.e2}) {
+      const std::uint32_t s = site_of_[p];
+      if (at_[s] == kNone) at_[s] = s, site_parent_[s] = s, touched_.push_back(s);
+    }
+  }
+  for (std::uint32_t s : touched_) {
+    for (auto [t, t_end] = neighbours(s); t != t_end; ++t) {
+      if (at_[*t] != kNone) unite(site_parent_, s, *t);
+    }
+  }
+  std::uint32_t regions = 0;
+  for (std::uint32_t s : touched_) {
+    if (root(site_parent_, s) == s) rank_[s] = regions++;
+  }
+  const bool dense = std::size_t(regions) * regions <= 1u << 20;
+  if (dense) family_table_.assign(std::size_t(regions) * regions, kNone);
+  family_.clear();
+  for (const std::uint32_t* m = begin; m != end; ++m) {
+    const auto& a = ex.affordances[*m];
+    if (!a.bimanual()) continue;
+    std::uint32_t c1 = rank_[root(site_parent_, site_of_[a.e1])],
+                  c2 = rank_[root(site_parent_, site_of_[a.e2])];
+    if (c1 > c2) std::swap(c1, c2);
+    if (dense) {
+      std::uint32_t& f = family_table_[std::size_t(c1) * regions + c2];
+      if (f == kNone) f = *m;
+      region_[*m] = f;
+    } else {
+      region_[*m] = family_.try_emplace((std::uint64_t(c1) << 32) | c2, *m).first->second;
+    }
+  }
+  for (std::uint32_t s : touched_) at_[s] = kNone;
+}
+
+// The actions in the order of their first sample, and their members in index order, each with
+// the samples it keeps.
+void ActionGrouper::collect_actions(const Extraction& ex, std::vector<Action>& out,
+                                    const Eigen::AlignedBox3d* focus) {
+  const std::size_t n = ex.affordances.size();
   action_of_.assign(n, kNone);
   for (std::uint32_t i = 0; i < n; ++i) {
     const auto& a = ex.affordances[i];

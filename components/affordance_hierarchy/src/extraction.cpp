@@ -42,6 +42,111 @@ Vector3d any_perpendicular(const Vector3d& z) {
   return z.cross(a).normalized();
 }
 
+// Where the samples of one primitive go: each pose's turns about z, when the region (if any)
+// takes its position.
+struct PoseSink {
+  std::uint32_t index;
+  const SampleRegion* region;
+  double angle_step;
+  std::vector<PoseSample>& out;
+  void operator()(const Vector3d& t, const Vector3d& z, const Vector3d& x) const {
+    if (region == nullptr || region->accepts(t)) add_turns(index, t, z, x, angle_step, out);
+  }
+};
+
+// A plane's interior grid, offset by half a step so a square's samples sit symmetrically; then
+// along the boundary every dx of arc length (over the whole boundary, so edges shorter than dx
+// are not skipped), inset towards the inside of the edge (polygons are counter-clockwise about
+// n, so the inside is to the left of each edge).
+void sample_plane(const Primitive& p, double dx, double edge_inset, const PoseSink& add) {
+  if (p.boundary.size() < 3) return;
+  const Eigen::Matrix3d R = p.pose.rotation_matrix();
+  const Vector3d n = R.col(2);
+  const std::vector<Vector2d> polygon = detail::plane_polygon(p);
+  const detail::EdgeSlabs along_x(polygon, nullptr, Vector2d::UnitX());
+  Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
+  for (const auto& q : polygon) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  for (double y = lo.y() + dx / 2; y < hi.y(); y += dx) {
+    for (double x = lo.x() + dx / 2; x < hi.x(); x += dx) {
+      if (detail::inside(polygon, along_x, {x, y})) add(p.pose * Vector3d(x, y, 0), -n, R.col(0));
+    }
+  }
+  double next = dx / 2;  // arc length of the next sample
+  double walked = 0.0;   // arc length at the start of the current edge
+  for (std::size_t i = 0; i < polygon.size(); ++i) {
+    const Vector2d a = polygon[i], b = polygon[(i + 1) % polygon.size()];
+    const double length = (b - a).norm();
+    if (length < 1e-9) continue;
+    const Vector2d tangent = (b - a) / length, left(-tangent.y(), tangent.x());
+    for (; next < walked + length; next += dx) {
+      const Vector2d q = a + (next - walked) * tangent + edge_inset * left;
+      if (!detail::inside(polygon, along_x, q)) continue;
+      add(p.pose * Vector3d(q.x(), q.y(), 0), -n, R * Vector3d(tangent.x(), tangent.y(), 0));
+    }
+    walked += length;
+  }
+}
+
+// Cross-sections every dx, symmetric about the middle and through it: the middle is where the
+// chord along the axis is longest (eq. 2), the one place a hand as broad as a short can fits
+// along it.
+void sample_cylinder(const Primitive& p, double dx, const PoseSink& add) {
+  const Vector3d c(p.parameters[0], p.parameters[1], p.parameters[2]);
+  const Vector3d a = Vector3d(p.parameters[3], p.parameters[4], p.parameters[5]).normalized();
+  const double r = p.parameters[6], half = 0.5 * p.extents.z();
+  const Vector3d u = any_perpendicular(a), w = a.cross(u);
+  const int around = std::clamp(int(std::ceil(2 * M_PI * r / dx)), 4, 64);
+  const int sections = std::max(0, int(std::ceil(half / dx - 1e-9)) - 1);
+  for (int j = -sections; j <= sections; ++j) {
+    const double t = j * dx;
+    for (int k = 0; k < around; ++k) {
+      const double phi = 2 * M_PI * k / around;
+      const Vector3d radial = std::cos(phi) * u + std::sin(phi) * w;
+      add(c + t * a + r * radial, -radial, a);
+    }
+  }
+}
+
+// The half of the tube facing along the axis, the side perception saw (the axis points towards
+// the camera): from the ring's outer edge over its front to its inner edge. The far side faces
+// what the ring is mounted on (a valve's wall, a steering column).
+void sample_torus(const Primitive& p, double dx, const PoseSink& add) {
+  const Vector3d c(p.parameters[0], p.parameters[1], p.parameters[2]);
+  const Vector3d a = Vector3d(p.parameters[3], p.parameters[4], p.parameters[5]).normalized();
+  const double R = p.parameters[6], r = p.parameters[7];
+  const Vector3d u = any_perpendicular(a), w = a.cross(u);
+  const int along = std::clamp(int(std::ceil(2 * M_PI * R / dx)), 8, 256);
+  const int around = std::clamp(int(std::ceil(M_PI * r / dx)) + 1, 3, 33);
+  for (int i = 0; i < along; ++i) {
+    const double phi = 2 * M_PI * i / along;
+    const Vector3d out_of_ring = std::cos(phi) * u + std::sin(phi) * w, tangent = a.cross(out_of_ring);
+    for (int k = 0; k < around; ++k) {
+      const double theta = M_PI * k / (around - 1);
+      const Vector3d radial = std::cos(theta) * out_of_ring + std::sin(theta) * a;
+      add(c + R * out_of_ring + r * radial, -radial, tangent);
+    }
+  }
+}
+
+// Rings of latitude about the primitive's up, every dx of arc, poles left out.
+void sample_sphere(const Primitive& p, double dx, const PoseSink& add) {
+  const Vector3d c(p.parameters[0], p.parameters[1], p.parameters[2]);
+  const double r = p.parameters[3];
+  const Vector3d up = p.up.norm() > 0 ? Vector3d(p.up.normalized()) : Vector3d::UnitZ();
+  const Vector3d u = any_perpendicular(up), w = up.cross(u);
+  const int rings = std::max(2, int(std::ceil(M_PI * r / dx)));
+  for (int i = 1; i < rings; ++i) {
+    const double theta = M_PI * i / rings;
+    const int around = std::clamp(int(std::ceil(2 * M_PI * r * std::sin(theta) / dx)), 4, 64);
+    for (int k = 0; k < around; ++k) {
+      const double phi = 2 * M_PI * k / around;
+      const Vector3d radial =
+          std::cos(theta) * up + std::sin(theta) * (std::cos(phi) * u + std::sin(phi) * w);
+      add(c + r * radial, -radial, up.cross(radial).norm() > 1e-9 ? up.cross(radial) : u);
+    }
+  }
+}
+
 }  // namespace
 
 void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParams& params,
@@ -49,108 +154,18 @@ void sample_poses(const Primitive& p, std::uint32_t index, const ExtractionParam
   const double dx = params.step;
   require_input(dx > 0.0 && params.angle_step > 0.0, "affordance sampling: step and angle_step must be > 0");
   const std::size_t first = out.size();
-  struct StepStamp {  // every pose added is stamped with the step it was sampled at
-    std::vector<PoseSample>& out;
-    std::size_t first;
-    double step;
-    ~StepStamp() {
-      for (std::size_t k = first; k < out.size(); ++k) out[k].step = step;
-    }
-  } stamp{out, first, dx};
-  // The turns about z of the pose at t, when the region (if any) takes t.
-  const auto add_turns = [&](std::uint32_t i, const Vector3d& t, const Vector3d& z, const Vector3d& x,
-                             double angle_step, std::vector<PoseSample>& into) {
-    if (region == nullptr || region->accepts(t))
-      affordance_hierarchy::add_turns(i, t, z, x, angle_step, into);
-  };
+  const PoseSink add{index, region, params.angle_step, out};
   if (p.type == Primitive::Type::Plane) {
-    if (p.boundary.size() < 3) return;
-    const Eigen::Matrix3d R = p.pose.rotation_matrix();
-    const Vector3d n = R.col(2);
-    const std::vector<Vector2d> polygon = detail::plane_polygon(p);
-    const detail::EdgeSlabs along_x(polygon, nullptr, Vector2d::UnitX());
-    Vector2d lo(1e9, 1e9), hi(-1e9, -1e9);
-    for (const auto& q : polygon) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
-    // The interior grid, offset by half a step so a square's samples sit symmetrically.
-    for (double y = lo.y() + dx / 2; y < hi.y(); y += dx) {
-      for (double x = lo.x() + dx / 2; x < hi.x(); x += dx) {
-        if (!detail::inside(polygon, along_x, {x, y})) continue;
-        add_turns(index, p.pose * Vector3d(x, y, 0), -n, R.col(0), params.angle_step, out);
-      }
-    }
-    // Along the boundary every dx of arc length (over the whole boundary, so edges shorter than
-    // dx are not skipped), inset towards the inside of the edge (polygons are counter-clockwise
-    // about n, so the inside is to the left of each edge).
-    double next = dx / 2;  // arc length of the next sample
-    double walked = 0.0;   // arc length at the start of the current edge
-    for (std::size_t i = 0; i < polygon.size(); ++i) {
-      const Vector2d a = polygon[i], b = polygon[(i + 1) % polygon.size()];
-      const double length = (b - a).norm();
-      if (length < 1e-9) continue;
-      const Vector2d tangent = (b - a) / length, left(-tangent.y(), tangent.x());
-      for (; next < walked + length; next += dx) {
-        const Vector2d q = a + (next - walked) * tangent + params.edge_inset * left;
-        if (!detail::inside(polygon, along_x, q)) continue;
-        add_turns(index, p.pose * Vector3d(q.x(), q.y(), 0), -n, R * Vector3d(tangent.x(), tangent.y(), 0),
-                  params.angle_step, out);
-      }
-      walked += length;
-    }
+    sample_plane(p, dx, params.edge_inset, add);
   } else if (p.type == Primitive::Type::Cylinder && p.parameters.size() == 7) {
-    const Vector3d c(p.parameters[0], p.parameters[1], p.parameters[2]);
-    const Vector3d a = Vector3d(p.parameters[3], p.parameters[4], p.parameters[5]).normalized();
-    const double r = p.parameters[6], half = 0.5 * p.extents.z();
-    const Vector3d u = any_perpendicular(a), w = a.cross(u);
-    const int around = std::clamp(int(std::ceil(2 * M_PI * r / dx)), 4, 64);
-    // Cross-sections every dx, symmetric about the middle and through it: the middle is where the
-    // chord along the axis is longest (eq. 2), the one place a hand as broad as a short can
-    // fits along it.
-    const int sections = std::max(0, int(std::ceil(half / dx - 1e-9)) - 1);
-    for (int j = -sections; j <= sections; ++j) {
-      const double t = j * dx;
-      for (int k = 0; k < around; ++k) {
-        const double phi = 2 * M_PI * k / around;
-        const Vector3d radial = std::cos(phi) * u + std::sin(phi) * w;
-        add_turns(index, c + t * a + r * radial, -radial, a, params.angle_step, out);
-      }
-    }
+    sample_cylinder(p, dx, add);
   } else if (p.type == Primitive::Type::Torus && p.parameters.size() == 8) {
-    const Vector3d c(p.parameters[0], p.parameters[1], p.parameters[2]);
-    const Vector3d a = Vector3d(p.parameters[3], p.parameters[4], p.parameters[5]).normalized();
-    const double R = p.parameters[6], r = p.parameters[7];
-    const Vector3d u = any_perpendicular(a), w = a.cross(u);
-    // The half of the tube facing along the axis, the side perception saw (the axis points
-    // towards the camera): from the ring's outer edge over its front to its inner edge. The far
-    // side faces what the ring is mounted on (a valve's wall, a steering column).
-    const int along = std::clamp(int(std::ceil(2 * M_PI * R / dx)), 8, 256);
-    const int around = std::clamp(int(std::ceil(M_PI * r / dx)) + 1, 3, 33);
-    for (int i = 0; i < along; ++i) {
-      const double phi = 2 * M_PI * i / along;
-      const Vector3d out_of_ring = std::cos(phi) * u + std::sin(phi) * w, tangent = a.cross(out_of_ring);
-      for (int k = 0; k < around; ++k) {
-        const double theta = M_PI * k / (around - 1);
-        const Vector3d radial = std::cos(theta) * out_of_ring + std::sin(theta) * a;
-        add_turns(index, c + R * out_of_ring + r * radial, -radial, tangent, params.angle_step, out);
-      }
-    }
+    sample_torus(p, dx, add);
   } else if (p.type == Primitive::Type::Sphere && p.parameters.size() == 4) {
-    const Vector3d c(p.parameters[0], p.parameters[1], p.parameters[2]);
-    const double r = p.parameters[3];
-    const Vector3d up = p.up.norm() > 0 ? Vector3d(p.up.normalized()) : Vector3d::UnitZ();
-    const Vector3d u = any_perpendicular(up), w = up.cross(u);
-    const int rings = std::max(2, int(std::ceil(M_PI * r / dx)));
-    for (int i = 1; i < rings; ++i) {
-      const double theta = M_PI * i / rings;
-      const int around = std::clamp(int(std::ceil(2 * M_PI * r * std::sin(theta) / dx)), 4, 64);
-      for (int k = 0; k < around; ++k) {
-        const double phi = 2 * M_PI * k / around;
-        const Vector3d radial =
-            std::cos(theta) * up + std::sin(theta) * (std::cos(phi) * u + std::sin(phi) * w);
-        add_turns(index, c + r * radial, -radial, up.cross(radial).norm() > 1e-9 ? up.cross(radial) : u,
-                  params.angle_step, out);
-      }
-    }
+    sample_sphere(p, dx, add);
   }
+  // Every pose added is stamped with the step it was sampled at.
+  for (std::size_t k = first; k < out.size(); ++k) out[k].step = dx;
 }
 
 Extractor::Extractor(const Hierarchy& hierarchy, const Embodiment& embodiment, const ExtractionParams& params)

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <functional>
@@ -94,6 +95,94 @@ void Hierarchy::add_file(const std::string& path) {
   add_yaml(text.str(), path);
 }
 
+namespace {
+
+// One term of a product: another affordance, each hand's affordance, a score, or a certainty
+// function of a property with its thresholds. Throws InvalidInput naming the line.
+Term parse_term(const YAML::Node& t, const std::string& origin, const Definition& d) {
+  const std::string tat = where(origin, t);
+  const std::string of = tat + ": affordance '" + d.label + "': ";
+  Term term;
+  if (t["affordance"]) {
+    term.kind = Term::Kind::Affordance, term.name = t["affordance"].as<std::string>();
+    return term;
+  }
+  if (t["each"]) {
+    term.kind = Term::Kind::Each, term.name = t["each"].as<std::string>();
+    return term;
+  }
+  if (t["score"]) {
+    term.kind = Term::Kind::Score, term.name = t["score"].as<std::string>();
+    if (!kScores.count(term.name)) throw InvalidInput(of + "unknown score '" + term.name + "'");
+    return term;
+  }
+  bool found = false;
+  for (const auto& [name, fn] : kFunctions) {
+    if (!t[name]) continue;
+    term.function = fn, term.name = t[name].as<std::string>(), found = true;
+  }
+  if (!found) {
+    throw InvalidInput(of +
+                       "a term is affordance, each, score or one of gamma_t, not_gamma_t, delta_t, gamma_r, "
+                       "not_gamma_r, delta_r");
+  }
+  if (t["beta"]) term.beta = t["beta"].as<std::string>();
+  if (t["epsilon"]) term.epsilon = t["epsilon"].as<std::string>();
+  for (const std::string& value : {term.beta, term.epsilon}) {
+    if (!is_threshold(value)) throw InvalidInput(of + "unknown threshold '" + value + "'");
+  }
+  const bool pair = kPairProperties.count(term.name) > 0;
+  if (!pair && !kUnimanualProperties.count(term.name) && term.name != "up") {
+    throw InvalidInput(of + "unknown property '" + term.name + "'");
+  }
+  if (pair && d.hands == 1) throw InvalidInput(of + term.name + " needs hands: 2");
+  if (!pair && term.name != "up" && d.hands == 2) {
+    throw InvalidInput(of + term.name +
+                       " is a one-hand property; wrap it in a unimanual affordance and use 'each'");
+  }
+  return term;
+}
+
+// One affordance of the list: label, layer, hands, description, and a product of terms or a max
+// of affordances. Throws InvalidInput naming the line and the key or value at fault.
+Definition parse_definition(const YAML::Node& node, const std::string& origin) {
+  const std::string at = where(origin, node);
+  if (!node.IsMap() || !node["label"]) throw InvalidInput(at + ": an affordance needs a 'label'");
+  Definition d;
+  d.origin = at;
+  d.label = node["label"].as<std::string>();
+  const std::string of = at + ": affordance '" + d.label + "': ";
+  for (const auto& key : node) {
+    const std::string k = key.first.as<std::string>();
+    if (k != "label" && k != "layer" && k != "hands" && k != "description" && k != "product" && k != "max") {
+      throw InvalidInput(of + "unknown key '" + k + "'");
+    }
+  }
+  d.layer = node["layer"] ? node["layer"].as<std::string>() : "";
+  d.description = node["description"] ? node["description"].as<std::string>() : "";
+  try {
+    d.hands = node["hands"] ? node["hands"].as<int>() : 1;
+  } catch (const YAML::Exception&) {
+    throw InvalidInput(of + "hands must be 1 or 2");
+  }
+  if (d.hands != 1 && d.hands != 2) throw InvalidInput(of + "hands must be 1 or 2");
+  if (node["max"] && node["product"]) throw InvalidInput(of + "give product or max, not both");
+  if (node["max"]) {
+    d.is_max = true;
+    for (const auto& m : node["max"]) d.max_of.push_back(m.as<std::string>());
+    if (d.max_of.empty()) throw InvalidInput(of + "max of nothing");
+  } else if (node["product"] && node["product"].IsSequence()) {
+    for (const auto& t : node["product"]) d.product.push_back(parse_term(t, origin, d));
+    if (d.product.empty()) throw InvalidInput(of + "empty product");
+  } else {
+    throw InvalidInput(of + "needs a product (a list of terms) or a max");
+  }
+  return d;
+}
+
+}  // namespace
+
+// All or nothing: a file with one bad affordance adds none of its affordances.
 void Hierarchy::add_yaml(const std::string& text, const std::string& origin) {
   YAML::Node root;
   try {
@@ -106,82 +195,16 @@ void Hierarchy::add_yaml(const std::string& text, const std::string& origin) {
     throw InvalidInput(origin + ": expected a list of affordances (or a map with 'affordances')");
   std::vector<Definition> added;
   for (const auto& node : list) {
-    const std::string at = where(origin, node);
-    if (!node.IsMap() || !node["label"]) throw InvalidInput(at + ": an affordance needs a 'label'");
-    Definition d;
-    d.origin = at;
-    d.label = node["label"].as<std::string>();
-    for (const auto& key : node) {
-      const std::string k = key.first.as<std::string>();
-      if (k != "label" && k != "layer" && k != "hands" && k != "description" && k != "product" &&
-          k != "max") {
-        throw InvalidInput(at + ": affordance '" + d.label + "': unknown key '" + k + "'");
-      }
-    }
-    if (index_.count(d.label)) throw InvalidInput(at + ": affordance '" + d.label + "' is already defined");
-    d.layer = node["layer"] ? node["layer"].as<std::string>() : "";
-    d.description = node["description"] ? node["description"].as<std::string>() : "";
-    try {
-      d.hands = node["hands"] ? node["hands"].as<int>() : 1;
-    } catch (const YAML::Exception&) {
-      throw InvalidInput(at + ": affordance '" + d.label + "': hands must be 1 or 2");
-    }
-    if (d.hands != 1 && d.hands != 2)
-      throw InvalidInput(at + ": affordance '" + d.label + "': hands must be 1 or 2");
-    if (node["max"] && node["product"])
-      throw InvalidInput(at + ": affordance '" + d.label + "': give product or max, not both");
-    if (node["max"]) {
-      d.is_max = true;
-      for (const auto& m : node["max"]) d.max_of.push_back(m.as<std::string>());
-      if (d.max_of.empty()) throw InvalidInput(at + ": affordance '" + d.label + "': max of nothing");
-    } else if (node["product"] && node["product"].IsSequence()) {
-      for (const auto& t : node["product"]) {
-        const std::string tat = where(origin, t);
-        Term term;
-        if (t["affordance"]) {
-          term.kind = Term::Kind::Affordance, term.name = t["affordance"].as<std::string>();
-        } else if (t["each"]) {
-          term.kind = Term::Kind::Each, term.name = t["each"].as<std::string>();
-        } else if (t["score"]) {
-          term.kind = Term::Kind::Score, term.name = t["score"].as<std::string>();
-          if (!kScores.count(term.name))
-            throw InvalidInput(tat + ": affordance '" + d.label + "': unknown score '" + term.name + "'");
-        } else {
-          bool found = false;
-          for (const auto& [name, fn] : kFunctions) {
-            if (!t[name]) continue;
-            term.function = fn, term.name = t[name].as<std::string>(), found = true;
-          }
-          if (!found)
-            throw InvalidInput(tat + ": affordance '" + d.label +
-                               "': a term is affordance, each, score or one of gamma_t, not_gamma_t, "
-                               "delta_t, gamma_r, not_gamma_r, delta_r");
-          if (t["beta"]) term.beta = t["beta"].as<std::string>();
-          if (t["epsilon"]) term.epsilon = t["epsilon"].as<std::string>();
-          for (const std::string& value : {term.beta, term.epsilon}) {
-            if (!is_threshold(value))
-              throw InvalidInput(tat + ": affordance '" + d.label + "': unknown threshold '" + value + "'");
-          }
-          const bool pair = kPairProperties.count(term.name) > 0;
-          if (!pair && !kUnimanualProperties.count(term.name) && term.name != "up") {
-            throw InvalidInput(tat + ": affordance '" + d.label + "': unknown property '" + term.name + "'");
-          }
-          if (pair && d.hands == 1)
-            throw InvalidInput(tat + ": affordance '" + d.label + "': " + term.name + " needs hands: 2");
-          if (!pair && term.name != "up" && d.hands == 2) {
-            throw InvalidInput(tat + ": affordance '" + d.label + "': " + term.name +
-                               " is a one-hand property; wrap it in a unimanual affordance and use 'each'");
-          }
-        }
-        d.product.push_back(term);
-      }
-      if (d.product.empty()) throw InvalidInput(at + ": affordance '" + d.label + "': empty product");
-    } else {
-      throw InvalidInput(at + ": affordance '" + d.label + "': needs a product (a list of terms) or a max");
-    }
+    Definition d = parse_definition(node, origin);
+    const bool defined =
+        index_.count(d.label) > 0 ||
+        std::any_of(added.begin(), added.end(), [&](const Definition& a) { return a.label == d.label; });
+    if (defined) throw InvalidInput(d.origin + ": affordance '" + d.label + "' is already defined");
+    added.push_back(std::move(d));
+  }
+  for (const auto& d : added) {
     index_[d.label] = definitions_.size();
     definitions_.push_back(d);
-    added.push_back(d);
   }
   try {
     for (const auto& d : added) check(d);

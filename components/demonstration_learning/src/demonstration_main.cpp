@@ -2,6 +2,7 @@
 // (demonstration paper): train a model from demonstration files, record demonstrations from DDS,
 // and the node that proposes grasps for novel objects on /afford/learned_grasps.
 #include <iostream>
+#include <optional>
 
 #include "afford/common/config.hpp"
 #include "afford/common/error.hpp"
@@ -11,6 +12,67 @@
 #include "afford/demonstration_learning/model_tools.hpp"
 
 namespace dl = afford::demonstration_learning;
+
+namespace {
+
+// The model tools' subcommands (train, synthesize) and record: their options and, but for
+// record (a DDS node), their run.
+struct ModelCommands {
+  void add(afford::cli::App& app) {
+    train = app.add_subcommand("train", "fit the model to demonstration files and write it");
+    train->add_option("--demonstrations", demonstration_files, "demonstration files (one line per grasp)")
+        ->required();
+    train->add_option("--out", model_out, "model file to write (JSON)")->required();
+    train->add_option("--params", model_config, "YAML file of model parameters (see --print-params)");
+    train->add_option("--affordances", model_params.affordances, "A, shared affordances (default 10)");
+    train->add_option("--seed", model_params.seed, "random seed (default 1)");
+    train->add_flag("--print-params", print_params, "print the model parameters as YAML and exit");
+
+    record =
+        app.add_subcommand("record", "append demonstrations from /afford/grasp_demonstrations to a file");
+    record->add_option("--out", record_out, "demonstration file (appended to)")->required();
+    record->add_option("--count", record_count, "stop after this many demonstrations (0: no limit)");
+
+    synthesize = app.add_subcommand(
+        "synthesize",
+        "write the training demonstrations of the synthetic grasping world (afford_eval demonstration's) "
+        "to a file, to try train and the node without a robot");
+    synthesize->add_option("--out", synthesize_out, "demonstration file to write")->required();
+    synthesize->add_option("--seed", synthesize_seed, "world seed (default 1)");
+    // The shared options (--domain, --log-level, ...) may also follow a subcommand.
+    for (auto* sub : {train, record, synthesize}) sub->fallthrough();
+  }
+
+  // The exit status of train or synthesize when given, else nullopt.
+  std::optional<int> run() {
+    if (*train) {
+      if (!model_config.empty()) afford::config::load_yaml_file(model_config, model_params);
+      if (print_params) {
+        std::cout << afford::config::to_yaml(model_params);
+        return 0;
+      }
+      dl::train_model_files(demonstration_files, model_params, model_out);
+      return 0;
+    }
+    if (*synthesize) {
+      dl::write_synthetic_demonstrations(synthesize_out, synthesize_seed);
+      return 0;
+    }
+    return std::nullopt;
+  }
+
+  afford::cli::App *train = nullptr, *record = nullptr, *synthesize = nullptr;
+  std::vector<std::string> demonstration_files;
+  std::string model_out, model_config;
+  dl::ModelParams model_params;
+  bool print_params = false;
+  std::string record_out;
+  std::uint64_t record_count = 0;
+  std::string synthesize_out;
+  std::uint64_t synthesize_seed = 1;
+};
+
+}  // namespace
 
 int main(int argc, char** argv) {
   afford::cli::App app{
@@ -44,59 +106,18 @@ int main(int argc, char** argv) {
   app.add_option("--count", count, "stop after this many primitive frames (0: no limit)");
   app.add_flag("--print-config", print_config, "print the node's effective parameters as YAML and exit");
 
-  auto* train = app.add_subcommand("train", "fit the model to demonstration files and write it");
-  std::vector<std::string> demonstration_files;
-  std::string model_out, model_config;
-  dl::ModelParams model_params;
-  train->add_option("--demonstrations", demonstration_files, "demonstration files (one line per grasp)")
-      ->required();
-  train->add_option("--out", model_out, "model file to write (JSON)")->required();
-  train->add_option("--params", model_config, "YAML file of model parameters (see --print-params)");
-  train->add_option("--affordances", model_params.affordances, "A, shared affordances (default 10)");
-  train->add_option("--seed", model_params.seed, "random seed (default 1)");
-  bool print_params = false;
-  train->add_flag("--print-params", print_params, "print the model parameters as YAML and exit");
-
-  auto* record =
-      app.add_subcommand("record", "append demonstrations from /afford/grasp_demonstrations to a file");
-  std::string record_out;
-  std::uint64_t record_count = 0;
-  record->add_option("--out", record_out, "demonstration file (appended to)")->required();
-  record->add_option("--count", record_count, "stop after this many demonstrations (0: no limit)");
-
-  auto* synthesize = app.add_subcommand(
-      "synthesize",
-      "write the training demonstrations of the synthetic grasping world (afford_eval demonstration's) "
-      "to a file, to try train and the node without a robot");
-  std::string synthesize_out;
-  std::uint64_t synthesize_seed = 1;
-  synthesize->add_option("--out", synthesize_out, "demonstration file to write")->required();
-  synthesize->add_option("--seed", synthesize_seed, "world seed (default 1)");
-
-  // The shared options (--domain, --log-level, ...) may also follow a subcommand.
-  for (auto* sub : {train, record, synthesize}) sub->fallthrough();
+  ModelCommands tools;
+  tools.add(app);
 
   return afford::dds::run_main(
       app, common, "demonstration_learning", argc, argv,
       [&]() -> int {
         auto log = afford::log::get("demonstration_learning");
-        if (*train) {
-          if (!model_config.empty()) afford::config::load_yaml_file(model_config, model_params);
-          if (print_params) {
-            std::cout << afford::config::to_yaml(model_params);
-            return 0;
-          }
-          dl::train_model_files(demonstration_files, model_params, model_out);
-          return 0;
-        }
-        if (*synthesize) {
-          dl::write_synthetic_demonstrations(synthesize_out, synthesize_seed);
-          return 0;
-        }
-        if (*record) {
-          dl::DemonstrationRecorder recorder(record_out, common.node);
-          const auto n = recorder.run(record_count);
-          log->info("recorded {} demonstrations into {}", n, record_out);
+        if (const auto status = tools.run()) return *status;
+        if (*tools.record) {
+          dl::DemonstrationRecorder recorder(tools.record_out, common.node);
+          const auto n = recorder.run(tools.record_count);
+          log->info("recorded {} demonstrations into {}", n, tools.record_out);
           return 0;
         }
         if (print_config) {

@@ -93,24 +93,11 @@ double rotation_angle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) 
   return 2.0 * std::acos(c);
 }
 
-OrientationMixture fit_orientation_mixture(const std::vector<Eigen::Quaterniond>& input,
-                                           const MixtureParams& p) {
-  require_input(p.components >= 1, "orientation mixture: components must be at least 1");
-  require_input(input.size() >= static_cast<std::size_t>(p.components),
-                "orientation mixture: " + std::to_string(input.size()) + " orientations for " +
-                    std::to_string(p.components) + " components");
-  std::vector<Eigen::Vector4d> q;
-  for (std::size_t i = 0; i < input.size(); ++i) {
-    const double n = input[i].coeffs().norm();
-    require_input(std::isfinite(n) && n > 1e-9,
-                  "orientation mixture: quaternion " + std::to_string(i) + " is zero or not finite");
-    q.push_back(input[i].coeffs() / n);
-  }
-  const std::size_t N = q.size();
-  const int K = p.components;
-  std::mt19937_64 rng(p.seed);
+namespace {
 
-  // Seeding: spread the modes by the antipodal distance 1 - (q . c)^2, as k-means++ does.
+// Seeding: spread the modes by the antipodal distance 1 - (q . c)^2, as k-means++ does.
+std::vector<Eigen::Vector4d> seed_modes(const std::vector<Eigen::Vector4d>& q, int K, std::mt19937_64& rng) {
+  const std::size_t N = q.size();
   std::vector<Eigen::Vector4d> modes;
   modes.push_back(q[std::uniform_int_distribution<std::size_t>(0, N - 1)(rng)]);
   std::vector<double> distance(N);
@@ -131,6 +118,70 @@ OrientationMixture fit_orientation_mixture(const std::vector<Eigen::Quaterniond>
     }
     modes.push_back(q[pick]);
   }
+  return modes;
+}
+
+// E-step: the responsibilities r (N x K), in log space; returns the log-likelihood.
+double expectation(const std::vector<Eigen::Vector4d>& q, const OrientationMixture& m,
+                   std::vector<double>& r) {
+  const std::size_t N = q.size();
+  const std::size_t K = m.components.size();
+  double total = 0.0;
+  std::vector<double> log_norm(K);
+  for (std::size_t k = 0; k < K; ++k) log_norm[k] = log_kummer_half(2.0, m.components[k].kappa);
+  for (std::size_t i = 0; i < N; ++i) {
+    double log_sum = -std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < K; ++k) {
+      const double c = q[i].dot(m.components[k].mode.coeffs());
+      r[i * K + k] = std::log(std::max(m.weights[k], 1e-300)) + m.components[k].kappa * c * c - log_norm[k];
+      log_sum = log_add(log_sum, r[i * K + k]);
+    }
+    for (std::size_t k = 0; k < K; ++k) r[i * K + k] = std::exp(r[i * K + k] - log_sum);
+    total += log_sum;
+  }
+  return total;
+}
+
+// M-step: weights; mode = principal eigenvector of the weighted scatter (sign-free, so q and -q
+// count alike); kappa from its eigenvalue, E[(q . mode)^2].
+void maximization(const std::vector<Eigen::Vector4d>& q, const std::vector<double>& r, double max_kappa,
+                  OrientationMixture& m) {
+  const std::size_t N = q.size();
+  const std::size_t K = m.components.size();
+  for (std::size_t k = 0; k < K; ++k) {
+    Eigen::Matrix4d S = Eigen::Matrix4d::Zero();
+    double w = 0.0;
+    for (std::size_t i = 0; i < N; ++i) {
+      S += r[i * K + k] * q[i] * q[i].transpose();
+      w += r[i * K + k];
+    }
+    m.weights[k] = w / N;
+    if (w < 1e-9) continue;  // an empty component keeps its parameters
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(S / w);
+    m.components[k].mode = Eigen::Quaterniond(Eigen::Vector4d(eig.eigenvectors().col(3)));
+    m.components[k].kappa = std::min(max_kappa, watson_concentration(2.0, eig.eigenvalues()[3]));
+  }
+}
+
+}  // namespace
+
+OrientationMixture fit_orientation_mixture(const std::vector<Eigen::Quaterniond>& input,
+                                           const MixtureParams& p) {
+  require_input(p.components >= 1, "orientation mixture: components must be at least 1");
+  require_input(input.size() >= static_cast<std::size_t>(p.components),
+                "orientation mixture: " + std::to_string(input.size()) + " orientations for " +
+                    std::to_string(p.components) + " components");
+  std::vector<Eigen::Vector4d> q;
+  for (std::size_t i = 0; i < input.size(); ++i) {
+    const double n = input[i].coeffs().norm();
+    require_input(std::isfinite(n) && n > 1e-9,
+                  "orientation mixture: quaternion " + std::to_string(i) + " is zero or not finite");
+    q.push_back(input[i].coeffs() / n);
+  }
+  const std::size_t N = q.size();
+  const int K = p.components;
+  std::mt19937_64 rng(p.seed);
+  const std::vector<Eigen::Vector4d> modes = seed_modes(q, K, rng);
   OrientationMixture out;
   out.components.resize(K);
   out.weights.assign(K, 1.0 / K);
@@ -138,44 +189,15 @@ OrientationMixture fit_orientation_mixture(const std::vector<Eigen::Quaterniond>
     out.components[k].mode = Eigen::Quaterniond(modes[k]);  // coeffs order x y z w
     out.components[k].kappa = 10.0;
   }
-
   std::vector<double> r(N * K);
   double previous = -std::numeric_limits<double>::infinity();
   for (int it = 0; it < p.max_iterations; ++it) {
-    // E-step: responsibilities, in log space.
-    double total = 0.0;
-    std::vector<double> log_norm(K);
-    for (int k = 0; k < K; ++k) log_norm[k] = log_kummer_half(2.0, out.components[k].kappa);
-    for (std::size_t i = 0; i < N; ++i) {
-      double log_sum = -std::numeric_limits<double>::infinity();
-      for (int k = 0; k < K; ++k) {
-        const double c = q[i].dot(out.components[k].mode.coeffs());
-        r[i * K + k] =
-            std::log(std::max(out.weights[k], 1e-300)) + out.components[k].kappa * c * c - log_norm[k];
-        log_sum = log_add(log_sum, r[i * K + k]);
-      }
-      for (int k = 0; k < K; ++k) r[i * K + k] = std::exp(r[i * K + k] - log_sum);
-      total += log_sum;
-    }
+    const double total = expectation(q, out, r);
     out.log_likelihood = total;
     out.iterations = it + 1;
     if (total / N - previous / N < p.tolerance && it > 0) break;
     previous = total;
-    // M-step: weights; mode = principal eigenvector of the weighted scatter (sign-free, so q and
-    // -q count alike); kappa from its eigenvalue, E[(q . mode)^2].
-    for (int k = 0; k < K; ++k) {
-      Eigen::Matrix4d S = Eigen::Matrix4d::Zero();
-      double w = 0.0;
-      for (std::size_t i = 0; i < N; ++i) {
-        S += r[i * K + k] * q[i] * q[i].transpose();
-        w += r[i * K + k];
-      }
-      out.weights[k] = w / N;
-      if (w < 1e-9) continue;  // an empty component keeps its parameters
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(S / w);
-      out.components[k].mode = Eigen::Quaterniond(Eigen::Vector4d(eig.eigenvectors().col(3)));
-      out.components[k].kappa = std::min(p.max_kappa, watson_concentration(2.0, eig.eigenvalues()[3]));
-    }
+    maximization(q, r, p.max_kappa, out);
   }
   // A canonical sign (w >= 0) for readable files; the density does not depend on it.
   for (auto& c : out.components)

@@ -162,7 +162,6 @@ void PerceptionPipeline::process(const cloud::Cloud& cloud,
 void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double known_focal,
                                            const std::optional<Eigen::Vector3d>& accelerometer_C,
                                            const geometry::Pose3& X_WC, PerceptionFrame& out) {
-  const auto& pts = cloud.points;
   if (!X_WC.is_valid(1e-6)) {
     out.rejected = "invalid camera pose X_WC";
     return;
@@ -183,39 +182,12 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
   stage_done("planes");
   // Surface geometry (normals, curvatures) except on the pixels of planes that cannot be part of
   // a cylinder (all but the narrow ones): those take their plane's normal and zero curvature.
-  const bool need_surface = params_.find_curved || params_.find_patches;
-  plane_mask_.assign(pts.size(), 0);
-  narrow_.clear();
-  if (need_surface) curved_finder_.narrow_planes(cloud, planes_, narrow_);
-  if (need_surface) {
-    for (std::size_t r = 0; r < planes_.planes.size(); ++r) {
-      if (narrow_[r]) continue;
-      for (auto i : planes_.planes[r].pixels) plane_mask_[i] = 1;
-    }
-    surface_estimator_.estimate(cloud, surface_, &plane_mask_, description.focal_length);
-  }
+  estimate_surface(cloud, description.focal_length);
   out.times.surface = ms_since(t);
   stage_done("surface");
   curved_.clear();
   if (params_.find_curved) curved_finder_.find(cloud, planes_, curved_, &surface_, &narrow_);
-  if (params_.find_plates) {
-    // Plates among the points neither a plane nor a cylinder or sphere took; a veil's points go
-    // to the plate whose plane they lie on (a valve's rim, where the veil along its silhouette
-    // cut into it), and leave the veil.
-    taken_.assign(pts.size(), kFree);
-    for (const auto& r : planes_.planes) {
-      for (auto i : r.pixels) taken_[i] = r.veil ? kVeil : kTaken;
-    }
-    for (const auto& c : curved_) {
-      for (auto i : c.pixels) taken_[i] = kTaken;
-    }
-    const std::size_t before = planes_.planes.size();
-    find_plates(cloud, taken_, params_.plates, planes_, plate_buffers_);
-    if (planes_.planes.size() > before) {
-      release_plated_veil_pixels(before);
-      absorb_flat_curved(cloud, before);
-    }
-  }
+  if (params_.find_plates) find_plates_in_rest(cloud);
   out.times.curved = ms_since(t);
   stage_done("curved");
 
@@ -227,31 +199,7 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
   stage_done("describe");
 
   if (params_.find_patches) {
-    primitive_of_pixel_.assign(pts.size(), 0xFFFFFFFFu);
-    for (const auto& p : primitives) {
-      for (auto i : p.pixels) primitive_of_pixel_[i] = p.id;
-    }
-    const double focal = description.focal_length;
-    // The samples skipped on planes: their plane's normal and frame, zero curvature.
-    for (std::size_t k = 0; k < surface_.points.size(); ++k) {
-      const std::uint32_t pixel = surface_.pixel(k);
-      if (!plane_mask_[pixel] || primitive_of_pixel_[pixel] == 0xFFFFFFFFu) continue;
-      const Primitive& plane = primitives[primitive_of_pixel_[pixel] - 1];
-      if (plane.type != Primitive::Type::Plane) continue;
-      const auto& q = pts[pixel];
-      SurfacePoint& s = surface_.points[k];
-      const Eigen::Matrix3d R = plane.pose.rotation_matrix();
-      s.position = Eigen::Vector3f(q.x, q.y, q.z);
-      s.normal = R.col(2).cast<float>();
-      s.direction_max = R.col(0).cast<float>();
-      s.direction_min = R.col(1).cast<float>();
-      s.kappa_min = s.kappa_max = 0.0f;
-      s.variation = 0.0f;
-      const double spacing = double(surface_.stride) * q.z / focal;
-      s.footprint = float(spacing * spacing /
-                          std::max(0.2, std::abs(R.col(2).dot(s.position.cast<double>().normalized()))));
-      s.valid = true;
-    }
+    fill_plane_samples(cloud, primitives, description.focal_length);
     out.times.surface += ms_since(t);
     stage_done("surface");
     patcher_.cluster(cloud, surface_, primitive_of_pixel_, up_C, out.patches);
@@ -263,6 +211,69 @@ void PerceptionPipeline::process_organized(const cloud::Cloud& cloud, double kno
   out.up_W = X_WC.rotation() * up_C;
   stage_done("finalize");
   out.times.total = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Surface geometry (normals, curvatures) except on the pixels of planes that cannot be part of a
+// cylinder (all but the narrow ones): those take their plane's normal and zero curvature.
+void PerceptionPipeline::estimate_surface(const cloud::Cloud& cloud, double focal) {
+  const bool need_surface = params_.find_curved || params_.find_patches;
+  plane_mask_.assign(cloud.points.size(), 0);
+  narrow_.clear();
+  if (!need_surface) return;
+  curved_finder_.narrow_planes(cloud, planes_, narrow_);
+  for (std::size_t r = 0; r < planes_.planes.size(); ++r) {
+    if (narrow_[r]) continue;
+    for (auto i : planes_.planes[r].pixels) plane_mask_[i] = 1;
+  }
+  surface_estimator_.estimate(cloud, surface_, &plane_mask_, focal);
+}
+
+// Plates among the points neither a plane nor a cylinder or sphere took; a veil's points go to
+// the plate whose plane they lie on (a valve's rim, where the veil along its silhouette cut into
+// it), and leave the veil.
+void PerceptionPipeline::find_plates_in_rest(const cloud::Cloud& cloud) {
+  taken_.assign(cloud.points.size(), kFree);
+  for (const auto& r : planes_.planes) {
+    for (auto i : r.pixels) taken_[i] = r.veil ? kVeil : kTaken;
+  }
+  for (const auto& c : curved_) {
+    for (auto i : c.pixels) taken_[i] = kTaken;
+  }
+  const std::size_t before = planes_.planes.size();
+  find_plates(cloud, taken_, params_.plates, planes_, plate_buffers_);
+  if (planes_.planes.size() > before) {
+    release_plated_veil_pixels(before);
+    absorb_flat_curved(cloud, before);
+  }
+}
+
+// The surface samples skipped on planes: their plane's normal and frame, zero curvature.
+void PerceptionPipeline::fill_plane_samples(const cloud::Cloud& cloud,
+                                            const std::vector<Primitive>& primitives, double focal) {
+  const auto& pts = cloud.points;
+  primitive_of_pixel_.assign(pts.size(), 0xFFFFFFFFu);
+  for (const auto& p : primitives) {
+    for (auto i : p.pixels) primitive_of_pixel_[i] = p.id;
+  }
+  for (std::size_t k = 0; k < surface_.points.size(); ++k) {
+    const std::uint32_t pixel = surface_.pixel(k);
+    if (!plane_mask_[pixel] || primitive_of_pixel_[pixel] == 0xFFFFFFFFu) continue;
+    const Primitive& plane = primitives[primitive_of_pixel_[pixel] - 1];
+    if (plane.type != Primitive::Type::Plane) continue;
+    const auto& q = pts[pixel];
+    SurfacePoint& s = surface_.points[k];
+    const Eigen::Matrix3d R = plane.pose.rotation_matrix();
+    s.position = Eigen::Vector3f(q.x, q.y, q.z);
+    s.normal = R.col(2).cast<float>();
+    s.direction_max = R.col(0).cast<float>();
+    s.direction_min = R.col(1).cast<float>();
+    s.kappa_min = s.kappa_max = 0.0f;
+    s.variation = 0.0f;
+    const double spacing = double(surface_.stride) * q.z / focal;
+    s.footprint = float(spacing * spacing /
+                        std::max(0.2, std::abs(R.col(2).dot(s.position.cast<double>().normalized()))));
+    s.valid = true;
+  }
 }
 
 }  // namespace afford::perception

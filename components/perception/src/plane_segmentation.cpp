@@ -621,87 +621,105 @@ void PlaneSegmenter::segment(const cloud::Cloud& cloud, PlaneSegmentation& out) 
   frame.fit_planes();
 }
 
-void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& taken, const PlateParams& params,
-                 PlaneSegmentation& planes, PlateBuffers& buffers) {
+namespace {
+
+// The connected, depth-continuous component of free pixels at `seed` (numbered `id` in
+// buffers.component) into buffers.members.
+void flood_free_component(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& taken,
+                          const PlateParams& params, std::size_t seed, std::int32_t id,
+                          PlateBuffers& buffers) {
   const auto& pts = cloud.points;
   const int w = int(pts.width), h = int(pts.height);
   auto& component = buffers.component;
-  auto& stack = buffers.stack;
-  auto& members = buffers.members;
-  component.assign(pts.size(), -1);
-  auto free_at = [&](std::size_t i) {
+  const auto free_at = [&](std::size_t i) {
     return taken[i] != kTaken && std::isfinite(pts[i].z) && component[i] < 0;
   };
+  buffers.members.clear();
+  buffers.stack.assign(1, std::uint32_t(seed));
+  component[seed] = id;
+  while (!buffers.stack.empty()) {
+    const std::uint32_t i = buffers.stack.back();
+    buffers.stack.pop_back();
+    buffers.members.push_back(i);
+    const int u = int(i % std::uint32_t(w)), v = int(i / std::uint32_t(w));
+    const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+    for (int k = 0; k < 4; ++k) {
+      const int x = u + du[k], y = v + dv[k];
+      if (x < 0 || y < 0 || x >= w || y >= h) continue;
+      const std::size_t j = std::size_t(y) * std::size_t(w) + std::size_t(x);
+      if (!free_at(j) || std::abs(pts[j].z - pts[i].z) > params.max_depth_step) continue;
+      component[j] = id;
+      buffers.stack.push_back(std::uint32_t(j));
+    }
+  }
+}
+
+// The plate of one component: a plane fitted to the assembly's own points; veil points (mixed
+// pixels along its silhouette, which connect its parts across the gaps a veil plane cut) join it
+// where they lie on that plane, and are left where they drift towards what lies behind. A few of
+// its own points may stand off the plane (a valve's stem, seen at a slant behind its hub, runs
+// back to the wall): the points within twice max_rms of the plane are refitted, up to three
+// times, and the rest left out, when they are at most a tenth. False when it is no plate.
+bool fit_plate(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& taken, const PlateParams& params,
+               std::vector<std::uint32_t>& members, detail::PointSums& sums, Eigen::Vector3d& n, double& d,
+               double& mse) {
+  const auto& pts = cloud.points;
+  std::size_t own = 0;
+  for (auto i : members) {
+    if (taken[i] == kVeil) continue;
+    sums.add(pts[i].x, pts[i].y, pts[i].z);
+    ++own;
+  }
+  if (int(own) < params.min_pixels) return false;
+  sums.fit_plane(n, d, mse);
+  const auto distance = [&](std::uint32_t i) {
+    return std::abs(n.dot(Eigen::Vector3d(pts[i].x, pts[i].y, pts[i].z)) + d);
+  };
+  std::size_t kept = own;
+  for (int round = 0; round < 3 && !(std::sqrt(mse) <= params.max_rms); ++round) {
+    detail::PointSums near;
+    for (auto i : members) {
+      if (taken[i] != kVeil && distance(i) <= 2.0 * params.max_rms) near.add(pts[i].x, pts[i].y, pts[i].z);
+    }
+    if (near.n < 0.9 * double(own) || near.n < 3) break;
+    kept = std::size_t(near.n);
+    sums = near;
+    sums.fit_plane(n, d, mse);
+  }
+  if (!(std::sqrt(mse) <= params.max_rms)) return false;
+  if (kept < own) {
+    members.erase(std::remove_if(members.begin(), members.end(),
+                                 [&](std::uint32_t i) {
+                                   return taken[i] != kVeil && !(distance(i) <= 2.0 * params.max_rms);
+                                 }),
+                  members.end());
+  }
+  if (kept < members.size()) {
+    const auto off_plane = [&](std::uint32_t i) {
+      return taken[i] == kVeil && !(distance(i) <= params.max_rms);
+    };
+    members.erase(std::remove_if(members.begin(), members.end(), off_plane), members.end());
+    sums = detail::PointSums{};
+    for (auto i : members) sums.add(pts[i].x, pts[i].y, pts[i].z);
+    sums.fit_plane(n, d, mse);
+  }
+  return true;
+}
+
+}  // namespace
+
+void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& taken, const PlateParams& params,
+                 PlaneSegmentation& planes, PlateBuffers& buffers) {
+  const auto& pts = cloud.points;
+  buffers.component.assign(pts.size(), -1);
   std::int32_t next = 0;
   for (std::size_t seed = 0; seed < pts.size(); ++seed) {
-    if (!free_at(seed)) continue;
-    members.clear();
-    stack.assign(1, std::uint32_t(seed));
-    component[seed] = next;
-    while (!stack.empty()) {
-      const std::uint32_t i = stack.back();
-      stack.pop_back();
-      members.push_back(i);
-      const int u = int(i % std::uint32_t(w)), v = int(i / std::uint32_t(w));
-      const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
-      for (int k = 0; k < 4; ++k) {
-        const int x = u + du[k], y = v + dv[k];
-        if (x < 0 || y < 0 || x >= w || y >= h) continue;
-        const std::size_t j = std::size_t(y) * std::size_t(w) + std::size_t(x);
-        if (!free_at(j) || std::abs(pts[j].z - pts[i].z) > params.max_depth_step) continue;
-        component[j] = next;
-        stack.push_back(std::uint32_t(j));
-      }
-    }
-    ++next;
-    // The plane is fitted to the assembly's own points; veil points (mixed pixels along its
-    // silhouette, which connect its parts across the gaps a veil plane cut) join it where they
-    // lie on that plane, and are left where they drift towards what lies behind.
+    if (taken[seed] == kTaken || !std::isfinite(pts[seed].z) || buffers.component[seed] >= 0) continue;
+    flood_free_component(cloud, taken, params, seed, next++, buffers);
     detail::PointSums sums;
-    std::size_t own = 0;
-    for (auto i : members) {
-      if (taken[i] == kVeil) continue;
-      sums.add(pts[i].x, pts[i].y, pts[i].z);
-      ++own;
-    }
-    if (int(own) < params.min_pixels) continue;
     Eigen::Vector3d n;
     double d = 0.0, mse = 0.0;
-    sums.fit_plane(n, d, mse);
-    const auto distance = [&](std::uint32_t i) {
-      return std::abs(n.dot(Eigen::Vector3d(pts[i].x, pts[i].y, pts[i].z)) + d);
-    };
-    // A few of its own points may stand off the plane — a valve's stem, seen at a slant behind
-    // its hub, runs back to the wall: the points within twice max_rms of the plane are refitted,
-    // up to three times, and the rest left out, when they are at most a tenth.
-    std::size_t kept = own;
-    for (int round = 0; round < 3 && !(std::sqrt(mse) <= params.max_rms); ++round) {
-      detail::PointSums near;
-      for (auto i : members) {
-        if (taken[i] != kVeil && distance(i) <= 2.0 * params.max_rms) near.add(pts[i].x, pts[i].y, pts[i].z);
-      }
-      if (near.n < 0.9 * double(own) || near.n < 3) break;
-      kept = std::size_t(near.n);
-      sums = near;
-      sums.fit_plane(n, d, mse);
-    }
-    if (!(std::sqrt(mse) <= params.max_rms)) continue;
-    if (kept < own) {
-      members.erase(std::remove_if(members.begin(), members.end(),
-                                   [&](std::uint32_t i) {
-                                     return taken[i] != kVeil && !(distance(i) <= 2.0 * params.max_rms);
-                                   }),
-                    members.end());
-    }
-    if (kept < members.size()) {
-      const auto off_plane = [&](std::uint32_t i) {
-        return taken[i] == kVeil && !(distance(i) <= params.max_rms);
-      };
-      members.erase(std::remove_if(members.begin(), members.end(), off_plane), members.end());
-      sums = detail::PointSums{};
-      for (auto i : members) sums.add(pts[i].x, pts[i].y, pts[i].z);
-      sums.fit_plane(n, d, mse);
-    }
+    if (!fit_plate(cloud, taken, params, buffers.members, sums, n, d, mse)) continue;
     const Eigen::Vector3d c = sums.centroid();
     if (n.dot(c) > 0.0) n = -n, d = -d;  // towards the camera
     if (std::acos(std::clamp(-n.dot(c.normalized()), -1.0, 1.0)) > params.max_normal_view_deg * M_PI / 180.0)
@@ -714,7 +732,7 @@ void find_plates(const cloud::Cloud& cloud, const std::vector<std::uint8_t>& tak
     r.plate = true;
     set_moments(sums, r);
     r.pixels = planes.take_spare_pixels();
-    r.pixels.assign(members.begin(), members.end());
+    r.pixels.assign(buffers.members.begin(), buffers.members.end());
     std::sort(r.pixels.begin(), r.pixels.end());
     planes.planes.push_back(std::move(r));
   }

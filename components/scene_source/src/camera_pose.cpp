@@ -160,57 +160,43 @@ std::string CameraPoseEstimate::describe() const {
   return out;
 }
 
-std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage& cloud,
-                                                       const std::optional<Eigen::Vector3d>& accelerometer_C,
-                                                       const CameraPoseEstimation& params) {
-  validate(params);
-  const Samples samples = sample_points(cloud);
-  const std::vector<Eigen::Vector3d>& points = samples.points;
-  const std::vector<Eigen::Vector3d>& normals = samples.normals;
-  if (points.size() < 500) return std::nullopt;
-  const bool imu = accelerometer_C && accelerometer_C->allFinite() && accelerometer_C->norm() > 1e-6;
-  const Eigen::Vector3d prior =
-      imu ? Eigen::Vector3d(accelerometer_C->normalized()) : Eigen::Vector3d(-Eigen::Vector3d::UnitY());
-  const double cos_limit = std::cos((imu ? params.imu_max_angle : params.max_tilt) * kDegree);
-  const double cos_cluster = std::cos(kClusterAngle);
-  // Each point stands for the surface its pixel sees, which grows with depth squared: a floor
-  // seen far away in a few rows is as large as it is, not as small as its pixel count.
-  std::vector<double> weight(points.size());
-  double total = 0.0;
-  for (std::size_t i = 0; i < points.size(); ++i) total += (weight[i] = points[i].squaredNorm());
-  for (double& w : weight) w /= total;
-  // The points whose surface faces up enough to stand on.
-  std::vector<std::size_t> facing;
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (normals[i].allFinite() && normals[i].dot(prior) >= cos_limit) facing.push_back(i);
-  }
-  if (facing.empty()) return std::nullopt;
-  // 1. Up: the normal direction shared by the most surface (with an IMU, gravity's). Candidates
-  // are the facing points' own normals, each scored by the weight of normals within
-  // kClusterAngle; the winner's cluster mean is the direction.
+namespace {
+
+// 1. Up: the normal direction shared by the most surface. Candidates are the facing points' own
+// normals, each scored by the weight of normals within kClusterAngle; the winner's cluster mean
+// is the direction.
+Eigen::Vector3d vote_up(const Samples& s, const std::vector<double>& weight,
+                        const std::vector<std::size_t>& facing, const Eigen::Vector3d& prior,
+                        double cos_cluster) {
   Eigen::Vector3d up = prior;
-  if (!imu) {
-    const std::size_t stride = std::max<std::size_t>(1, facing.size() / kCandidates);
-    double best = -1.0;
-    for (std::size_t k = 0; k < facing.size(); k += stride) {
-      const Eigen::Vector3d& c = normals[facing[k]];
-      double score = 0.0;
-      for (std::size_t i : facing) score += normals[i].dot(c) >= cos_cluster ? weight[i] : 0.0;
-      if (score > best) best = score, up = c;
-    }
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (std::size_t i : facing) {
-      if (normals[i].dot(up) >= cos_cluster) mean += weight[i] * normals[i];
-    }
-    up = mean.normalized();
+  const std::size_t stride = std::max<std::size_t>(1, facing.size() / kCandidates);
+  double best = -1.0;
+  for (std::size_t k = 0; k < facing.size(); k += stride) {
+    const Eigen::Vector3d& c = s.normals[facing[k]];
+    double score = 0.0;
+    for (std::size_t i : facing) score += s.normals[i].dot(c) >= cos_cluster ? weight[i] : 0.0;
+    if (score > best) best = score, up = c;
   }
-  // 2. Height: the planes perpendicular to up are peaks of the camera's height above each such
-  // point, h = -up . p. Of the peaks with at least lower_plane_fraction of the largest's surface,
-  // the highest h is the lowest plane: the floor rather than a table top when both are in view.
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (std::size_t i : facing) {
+    if (s.normals[i].dot(up) >= cos_cluster) mean += weight[i] * s.normals[i];
+  }
+  return mean.normalized();
+}
+
+// 2. Height: the planes perpendicular to up are peaks of the camera's height above each such
+// point, h = -up . p. Of the peaks with at least lower_plane_fraction of the largest's surface,
+// the highest h is the lowest plane: the floor rather than a table top when both are in view.
+// `one_level`: whether the peaks found lie within 10 cm (one plane's noise), not a table top
+// above a floor.
+std::optional<double> lowest_plane_height(const Samples& s, const std::vector<double>& weight,
+                                          const std::vector<std::size_t>& facing, const Eigen::Vector3d& up,
+                                          double cos_cluster, const CameraPoseEstimation& params,
+                                          bool& one_level) {
   std::vector<double> bins(std::size_t(kMaxRange / kBin) + 1, 0.0);
   for (std::size_t i : facing) {
-    const double h = -up.dot(points[i]);
-    if (normals[i].dot(up) >= cos_cluster && h > kMinHeight && h < kMaxRange)
+    const double h = -up.dot(s.points[i]);
+    if (s.normals[i].dot(up) >= cos_cluster && h > kMinHeight && h < kMaxRange)
       bins[std::size_t(h / kBin)] += weight[i];
   }
   const int half = int(std::lround(kPeakHalfWidth / kBin));
@@ -230,32 +216,77 @@ std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage
       if (first_peak < 0) first_peak = b;
     }
   }
-  // Planes closer than 10 cm are one plane's noise; farther apart, a table top above a floor.
-  const bool one_level = (peak - first_peak) * kBin < 0.1;
-  const double h_peak = (peak + 0.5) * kBin;
-  // 3. The plane by least squares (PCA) over that peak's points, within the depth-dependent
-  // inlier distance of it.
+  one_level = (peak - first_peak) * kBin < 0.1;
+  return (peak + 0.5) * kBin;
+}
+
+// 3. The plane n.p + d = 0 by least squares (PCA) over the points of the peak at h_peak, within
+// the depth-dependent inlier distance of it; `mass` receives their share of the surface.
+std::optional<Eigen::Vector4d> support_plane(const Samples& s, const std::vector<double>& weight,
+                                             const std::vector<std::size_t>& facing,
+                                             const Eigen::Vector3d& up, double h_peak, double cos_cluster,
+                                             const CameraPoseEstimation& params, double& mass) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  double mass = 0.0;
+  mass = 0.0;
   std::vector<std::size_t> members;
   for (std::size_t i : facing) {
-    const double tolerance = params.inlier_distance + params.inlier_distance_z2 * points[i].squaredNorm();
-    if (normals[i].dot(up) >= cos_cluster &&
-        std::abs(-up.dot(points[i]) - h_peak) < std::max(tolerance, kPeakHalfWidth)) {
+    const double tolerance = params.inlier_distance + params.inlier_distance_z2 * s.points[i].squaredNorm();
+    if (s.normals[i].dot(up) >= cos_cluster &&
+        std::abs(-up.dot(s.points[i]) - h_peak) < std::max(tolerance, kPeakHalfWidth)) {
       members.push_back(i);
-      mean += points[i];
+      mean += s.points[i];
       mass += weight[i];
     }
   }
   if (members.size() < 3) return std::nullopt;
   mean /= double(members.size());
   Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (std::size_t i : members) scatter += (points[i] - mean) * (points[i] - mean).transpose();
+  for (std::size_t i : members) scatter += (s.points[i] - mean) * (s.points[i] - mean).transpose();
   Eigen::Vector3d n =
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0).normalized();
   if (n.dot(up) < 0) n = -n;
   if (n.dot(up) < cos_cluster) n = up;  // a degenerate spread (a strip): keep the voted direction
-  const double d = -n.dot(mean);
+  Eigen::Vector4d plane;
+  plane << n, -n.dot(mean);
+  return plane;
+}
+
+}  // namespace
+
+std::optional<CameraPoseEstimate> estimate_camera_pose(const cloud::CloudMessage& cloud,
+                                                       const std::optional<Eigen::Vector3d>& accelerometer_C,
+                                                       const CameraPoseEstimation& params) {
+  validate(params);
+  const Samples samples = sample_points(cloud);
+  const std::vector<Eigen::Vector3d>& points = samples.points;
+  if (points.size() < 500) return std::nullopt;
+  const bool imu = accelerometer_C && accelerometer_C->allFinite() && accelerometer_C->norm() > 1e-6;
+  const Eigen::Vector3d prior =
+      imu ? Eigen::Vector3d(accelerometer_C->normalized()) : Eigen::Vector3d(-Eigen::Vector3d::UnitY());
+  const double cos_limit = std::cos((imu ? params.imu_max_angle : params.max_tilt) * kDegree);
+  const double cos_cluster = std::cos(kClusterAngle);
+  // Each point stands for the surface its pixel sees, which grows with depth squared: a floor
+  // seen far away in a few rows is as large as it is, not as small as its pixel count.
+  std::vector<double> weight(points.size());
+  double total = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) total += (weight[i] = points[i].squaredNorm());
+  for (double& w : weight) w /= total;
+  // The points whose surface faces up enough to stand on.
+  std::vector<std::size_t> facing;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (samples.normals[i].allFinite() && samples.normals[i].dot(prior) >= cos_limit) facing.push_back(i);
+  }
+  if (facing.empty()) return std::nullopt;
+  // With an IMU, up is gravity's.
+  const Eigen::Vector3d up = imu ? prior : vote_up(samples, weight, facing, prior, cos_cluster);
+  bool one_level = false;
+  const auto h_peak = lowest_plane_height(samples, weight, facing, up, cos_cluster, params, one_level);
+  if (!h_peak) return std::nullopt;
+  double mass = 0.0;
+  const auto plane = support_plane(samples, weight, facing, up, *h_peak, cos_cluster, params, mass);
+  if (!plane) return std::nullopt;
+  const Eigen::Vector3d n = plane->head<3>();
+  const double d = (*plane)(3);
   if (d < kMinHeight) return std::nullopt;
   CameraPoseEstimate out;
   out.up_C = imu ? prior : n;

@@ -94,20 +94,11 @@ cloud::CloudMessage read_cloud_file(const std::string& path, geometry::Pose3* vi
   return m;
 }
 
-cloud::CloudMessage read_depth_image(const std::string& path, const Intrinsics& intrinsics,
-                                     const DepthEncoding& encoding, const std::string& color_path) {
-  require_file(path);
-  if (!(intrinsics.fx > 0 && intrinsics.fy > 0)) {
-    throw InvalidInput(path + ": intrinsics fx = " + std::to_string(intrinsics.fx) +
-                       ", fy = " + std::to_string(intrinsics.fy) + " must be positive");
-  }
-  if (encoding.kind != "scale" && encoding.kind != "kinect_disparity") {
-    throw InvalidInput(path + ": depth encoding kind '" + encoding.kind +
-                       "' is not one of scale, kinect_disparity");
-  }
-  if (encoding.swap_bytes != "auto" && encoding.swap_bytes != "true" && encoding.swap_bytes != "false") {
-    throw InvalidInput(path + ": swap_bytes '" + encoding.swap_bytes + "' is not one of auto, true, false");
-  }
+namespace {
+
+// A 16-bit single-channel depth image, its bytes swapped when asked or (Kinect disparity, auto)
+// when they are the wrong way round.
+cv::Mat read_raw_depth(const std::string& path, const DepthEncoding& encoding) {
   cv::Mat raw;
   try {
     raw = cv::imread(path, cv::IMREAD_ANYDEPTH);
@@ -141,21 +132,56 @@ cloud::CloudMessage read_depth_image(const std::string& path, const Intrinsics& 
       for (int u = 0; u < raw.cols; ++u) row[u] = std::uint16_t((row[u] >> 8) | (row[u] << 8));
     }
   }
+  return raw;
+}
+
+// The colour image of the same size as the depth image, or none without a path.
+cv::Mat read_colour(const std::string& color_path, const cv::Mat& raw, const std::string& path) {
   cv::Mat color;
-  if (!color_path.empty()) {
-    require_file(color_path);
-    try {
-      color = cv::imread(color_path, cv::IMREAD_COLOR);
-    } catch (const cv::Exception& e) {
-      throw InvalidInput(color_path + ": cannot decode colour image: " + e.what());
-    }
-    if (color.empty()) throw InvalidInput(color_path + ": cannot decode colour image");
-    if (color.rows != raw.rows || color.cols != raw.cols) {
-      throw InvalidInput(color_path + ": colour image is " + std::to_string(color.cols) + "x" +
-                         std::to_string(color.rows) + ", depth image " + path + " is " +
-                         std::to_string(raw.cols) + "x" + std::to_string(raw.rows));
-    }
+  if (color_path.empty()) return color;
+  require_file(color_path);
+  try {
+    color = cv::imread(color_path, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    throw InvalidInput(color_path + ": cannot decode colour image: " + e.what());
   }
+  if (color.empty()) throw InvalidInput(color_path + ": cannot decode colour image");
+  if (color.rows != raw.rows || color.cols != raw.cols) {
+    throw InvalidInput(color_path + ": colour image is " + std::to_string(color.cols) + "x" +
+                       std::to_string(color.rows) + ", depth image " + path + " is " +
+                       std::to_string(raw.cols) + "x" + std::to_string(raw.rows));
+  }
+  return color;
+}
+
+// The depth [m] of a raw value; 0 (no measurement) for a zero depth or a disparity out of range.
+double depth_of(double value, const DepthEncoding& encoding, bool disparity) {
+  if (disparity) {
+    return value < encoding.disparity_max_valid
+               ? encoding.disparity_numerator / (encoding.disparity_offset - value)
+               : 0.0;
+  }
+  return value == 0.0 ? 0.0 : value * encoding.scale;
+}
+
+}  // namespace
+
+cloud::CloudMessage read_depth_image(const std::string& path, const Intrinsics& intrinsics,
+                                     const DepthEncoding& encoding, const std::string& color_path) {
+  require_file(path);
+  if (!(intrinsics.fx > 0 && intrinsics.fy > 0)) {
+    throw InvalidInput(path + ": intrinsics fx = " + std::to_string(intrinsics.fx) +
+                       ", fy = " + std::to_string(intrinsics.fy) + " must be positive");
+  }
+  if (encoding.kind != "scale" && encoding.kind != "kinect_disparity") {
+    throw InvalidInput(path + ": depth encoding kind '" + encoding.kind +
+                       "' is not one of scale, kinect_disparity");
+  }
+  if (encoding.swap_bytes != "auto" && encoding.swap_bytes != "true" && encoding.swap_bytes != "false") {
+    throw InvalidInput(path + ": swap_bytes '" + encoding.swap_bytes + "' is not one of auto, true, false");
+  }
+  const cv::Mat raw = read_raw_depth(path, encoding);
+  const cv::Mat color = read_colour(color_path, raw, path);
   cloud::Cloud cloud;
   cloud.frame_id = "camera_optical";
   cloud.has_color = !color.empty();
@@ -168,16 +194,7 @@ cloud::CloudMessage read_depth_image(const std::string& path, const Intrinsics& 
     const std::uint16_t* row = raw.ptr<std::uint16_t>(v);
     for (int u = 0; u < raw.cols; ++u) {
       auto& p = cloud.points[std::size_t(v) * raw.cols + u];  // at(u, v) refuses a single row
-      const double value = row[u];
-      double z = 0.0;
-      if (disparity) {
-        if (value < encoding.disparity_max_valid) {
-          z = encoding.disparity_numerator / (encoding.disparity_offset - value);
-        }
-      } else {
-        z = value * encoding.scale;
-      }
-      if (value == 0.0 && !disparity) z = 0.0;  // zero depth = no measurement
+      const double z = depth_of(row[u], encoding, disparity);
       if (z >= encoding.min_depth && z <= encoding.max_depth) {
         p.x = static_cast<float>((u - intrinsics.cx) * z / intrinsics.fx);
         p.y = static_cast<float>((v - intrinsics.cy) * z / intrinsics.fy);

@@ -227,6 +227,14 @@ TEST(Hierarchy, BadDefinitionsNameFileLineAndProblem) {
                  "u"),
       afford::InvalidInput);
   EXPECT_FALSE(h.contains("Ok"));
+  // Nor when the bad definition is malformed rather than unresolved, or repeats one of the file.
+  EXPECT_THROW(
+      h.add_yaml("- {label: Ok, product: [{score: planar}]}\n- {label: Y, product: [{frobnicate: dx}]}", "u"),
+      afford::InvalidInput);
+  EXPECT_FALSE(h.contains("Ok"));
+  EXPECT_NE(error_of("- {label: Ok, product: [{score: planar}]}\n- {label: Ok, product: [{score: planar}]}")
+                .find("user.yaml:2: affordance 'Ok' is already defined"),
+            std::string::npos);
   EXPECT_THROW(h.certainty("Bi-Tn", Primitive{}, Pose3(), load_embodiment("armar3")), afford::InvalidInput);
 }
 

@@ -256,41 +256,9 @@ void print_summary(Seen& seen, const Options& o) {
   }
 }
 
-// The two pictures: the last frame's affordances by label; the robot carrying out the plan.
-void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlog::logger& log) {
-  std::lock_guard<std::mutex> lock(seen.mutex);
-  if (!seen.cloud || !seen.X_WC) {
-    log.warn("no cloud with a camera pose arrived: no pictures");
-    return;
-  }
-  afford::cloud::CloudMessage message;
-  afford::dds::to_cloud_message(*seen.cloud, message);
-  const afford::cloud::Cloud cloud = afford::cloud::decode(message);
-  std::vector<viz::DrawnAffordance> drawn;
-  try {
-    drawn = viz::from_msg(seen.affordances);
-  } catch (const afford::InvalidInput& e) {
-    log.warn("the affordances cannot be drawn: {}", e.what());
-  }
-  const std::string result = seen.plan ? rp::to_string(rp::PlanStatus(seen.plan->status())) : "no plan";
-  const bool planned = seen.plan && seen.plan->status() == 0 && seen.outcome;
-  std::filesystem::create_directories(o.out);
-
-  viz::AffordancePicture affordances;
-  affordances.title = input_name(o) + "  |  the last frame's affordances  |  task " + o.task;
-  affordances.top_label = o.task;
-  if (planned) {
-    for (const auto& target : seen.outcome->selection.targets) affordances.ringed.push_back(target.grasp);
-  }
-  const std::string scene_png = o.out + "/scene_affordances.png";
-  viz::render_affordances_png(cloud, *seen.X_WC, drawn, affordances, scene_png);
-  std::printf(
-      "picture:            %s (the last frame's affordances, one colour per label, brighter = more "
-      "certain%s)\n",
-      scene_png.c_str(), planned ? "; the chosen target ringed" : "");
-  if (!planned) return;
-
-  // The robot and its hands along the trajectory, by forward kinematics at the time samples.
+// The robot and its hands along the trajectory, by forward kinematics at the time samples.
+viz::PlanPicture plan_picture(const Seen& seen, const Options& o, const rp::ReachPlanner& planner,
+                              const std::string& result) {
   const auto& t = seen.plan->trajectory();
   rp::TimedPath path;
   for (const auto& p : t.points()) {
@@ -333,8 +301,44 @@ void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlo
     picture.targets.push_back({hand + " pre-grasp", target.pre_grasp, 0xFFC800, true});
     picture.targets.push_back({hand + " grasp", target.grasp, 0x00B400, false});
   }
+  return picture;
+}
+
+// The two pictures: the last frame's affordances by label; the robot carrying out the plan.
+void render(Seen& seen, const Options& o, const rp::ReachPlanner& planner, spdlog::logger& log) {
+  std::lock_guard<std::mutex> lock(seen.mutex);
+  if (!seen.cloud || !seen.X_WC) {
+    log.warn("no cloud with a camera pose arrived: no pictures");
+    return;
+  }
+  afford::cloud::CloudMessage message;
+  afford::dds::to_cloud_message(*seen.cloud, message);
+  const afford::cloud::Cloud cloud = afford::cloud::decode(message);
+  std::vector<viz::DrawnAffordance> drawn;
+  try {
+    drawn = viz::from_msg(seen.affordances);
+  } catch (const afford::InvalidInput& e) {
+    log.warn("the affordances cannot be drawn: {}", e.what());
+  }
+  const std::string result = seen.plan ? rp::to_string(rp::PlanStatus(seen.plan->status())) : "no plan";
+  const bool planned = seen.plan && seen.plan->status() == 0 && seen.outcome;
+  std::filesystem::create_directories(o.out);
+
+  viz::AffordancePicture affordances;
+  affordances.title = input_name(o) + "  |  the last frame's affordances  |  task " + o.task;
+  affordances.top_label = o.task;
+  if (planned) {
+    for (const auto& target : seen.outcome->selection.targets) affordances.ringed.push_back(target.grasp);
+  }
+  const std::string scene_png = o.out + "/scene_affordances.png";
+  viz::render_affordances_png(cloud, *seen.X_WC, drawn, affordances, scene_png);
+  std::printf(
+      "picture:            %s (the last frame's affordances, one colour per label, brighter = more "
+      "certain%s)\n",
+      scene_png.c_str(), planned ? "; the chosen target ringed" : "");
+  if (!planned) return;
   const std::string plan_png = o.out + "/plan.png";
-  viz::render_plan_png(cloud, *seen.X_WC, picture, plan_png);
+  viz::render_plan_png(cloud, *seen.X_WC, plan_picture(seen, o, planner, result), plan_png);
   std::printf(
       "picture:            %s (the robot at its stance carrying out the plan, seen from the camera and from "
       "above; the legend names the rest)\n",

@@ -81,6 +81,11 @@ class ActionGrouper {
     std::uint32_t grid, site, pose;
   };
   void link_sites(const Extraction& extraction);
+  // group()'s stages, per label's affordances [begin, end) of by_label_.
+  std::pair<const std::uint32_t*, const std::uint32_t*> neighbours(std::uint32_t site) const;
+  bool unimanual_regions(const Extraction& ex, const std::uint32_t* begin, const std::uint32_t* end);
+  void bimanual_families(const Extraction& ex, const std::uint32_t* begin, const std::uint32_t* end);
+  void collect_actions(const Extraction& ex, std::vector<Action>& out, const Eigen::AlignedBox3d* focus);
   const Cell* find(std::uint32_t grid, std::uint64_t key) const;
   void keep_samples(const Extraction& extraction, const Eigen::AlignedBox3d* focus,
                     std::vector<std::uint32_t>& kept);

@@ -127,6 +127,10 @@ class PerceptionPipeline {
   void process_organized(const cloud::Cloud& cloud, double known_focal,
                          const std::optional<Eigen::Vector3d>& accelerometer_C, const geometry::Pose3& X_WC,
                          PerceptionFrame& out);
+  // process_organized()'s stages.
+  void estimate_surface(const cloud::Cloud& cloud, double focal);
+  void find_plates_in_rest(const cloud::Cloud& cloud);
+  void fill_plane_samples(const cloud::Cloud& cloud, const std::vector<Primitive>& primitives, double focal);
   // The veil pixels that plates from planes_.planes[first] on took leave their veils.
   void release_plated_veil_pixels(std::size_t first);
   // Curved primitives that touch a plate from planes_.planes[first] on and lie flat on its plane
