@@ -274,6 +274,41 @@ int run_pong(const PingPongOptions& o) {
   return 0;
 }
 
+// The pong end as a process of its own (this executable again), on the same options.
+pid_t spawn_pong(const PingPongOptions& o, char** argv) {
+  const pid_t child = fork();
+  if (child == 0) {
+    const std::string domain = std::to_string(o.domain);
+    // Scheduling and affinity are inherited through fork and exec; locked memory is not.
+    std::vector<std::string> args = {argv[0],       "pingpong",  "--role", "pong", "--impl",   o.impl,
+                                     "--transport", o.transport, "--qos",  o.qos,  "--domain", domain};
+    if (o.realtime.lock_memory) args.push_back("--mlockall");
+    std::vector<char*> c_args;
+    for (auto& a : args) c_args.push_back(a.data());
+    c_args.push_back(nullptr);
+    execv("/proc/self/exe", c_args.data());
+    std::_Exit(127);
+  }
+  return child;
+}
+
+// A PointCloud2 of `bytes` bytes of x y z rgb points.
+Cloud ping_cloud(std::size_t bytes) {
+  Cloud m;
+  m.header().frame_id("0");
+  m.height(1);
+  m.point_step(16);
+  m.width(static_cast<std::uint32_t>(std::max<std::size_t>(1, bytes / 16)));
+  m.row_step(m.width() * 16);
+  m.fields().resize(4);
+  const char* names[] = {"x", "y", "z", "rgb"};
+  for (int i = 0; i < 4; ++i)
+    m.fields()[i].name(names[i]), m.fields()[i].offset(4 * i), m.fields()[i].datatype(7),
+        m.fields()[i].count(1);
+  m.data().assign(bytes, 0x5a);
+  return m;
+}
+
 int run_ping(const PingPongOptions& o, char** argv) {
   Csv csv(o.csv);
   std::optional<pid_t> child;
@@ -281,19 +316,7 @@ int run_ping(const PingPongOptions& o, char** argv) {
   if (o.transport == "intra") {
     local_pong = make_pong(o);
   } else if (o.role == "both") {
-    child = fork();
-    if (*child == 0) {
-      const std::string domain = std::to_string(o.domain);
-      // Scheduling and affinity are inherited through fork and exec; locked memory is not.
-      std::vector<std::string> args = {argv[0],       "pingpong",  "--role", "pong", "--impl",   o.impl,
-                                       "--transport", o.transport, "--qos",  o.qos,  "--domain", domain};
-      if (o.realtime.lock_memory) args.push_back("--mlockall");
-      std::vector<char*> c_args;
-      for (auto& a : args) c_args.push_back(a.data());
-      c_args.push_back(nullptr);
-      execv("/proc/self/exe", c_args.data());
-      std::_Exit(127);
-    }
+    child = spawn_pong(o, argv);
   }
   std::mutex mutex;
   std::condition_variable arrived;
@@ -319,18 +342,7 @@ int run_ping(const PingPongOptions& o, char** argv) {
   std::uint64_t seq = 0;
   for (std::size_t bytes : o.sizes) {
     if (status != 0 || afford::dds::shutdown_requested()) break;
-    Cloud m;
-    m.header().frame_id("0");
-    m.height(1);
-    m.point_step(16);
-    m.width(static_cast<std::uint32_t>(std::max<std::size_t>(1, bytes / 16)));
-    m.row_step(m.width() * 16);
-    m.fields().resize(4);
-    const char* names[] = {"x", "y", "z", "rgb"};
-    for (int i = 0; i < 4; ++i)
-      m.fields()[i].name(names[i]), m.fields()[i].offset(4 * i), m.fields()[i].datatype(7),
-          m.fields()[i].count(1);
-    m.data().assign(bytes, 0x5a);
+    Cloud m = ping_cloud(bytes);
     std::vector<double> one_way, rtt_half;
     std::size_t lost = 0;
     const auto started = std::chrono::steady_clock::now();

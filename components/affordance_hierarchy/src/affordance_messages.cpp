@@ -73,6 +73,35 @@ void keep_fair_share(const std::vector<std::uint32_t>& group, std::size_t groups
   }
 }
 
+// Which candidates a message of at most `max` keeps: every label's fair share; with `priority`
+// (those the filter picks), every picked one first, then the rest's fair share of what is left
+// (or, when the picked ones alone fill it, their most certain).
+void choose_kept(const std::vector<std::uint32_t>& group, std::size_t groups,
+                 const std::vector<double>& certainty, std::vector<std::size_t>& priority,
+                 const std::vector<std::size_t>& rest, std::size_t max, std::vector<char>& keep) {
+  if (priority.empty() || max == 0 || group.size() <= max) {
+    keep_fair_share(group, groups, certainty, max, keep);
+    return;
+  }
+  keep.assign(group.size(), 0);
+  if (priority.size() >= max) {
+    std::nth_element(priority.begin(), priority.begin() + std::ptrdiff_t(max), priority.end(),
+                     [&](std::size_t a, std::size_t b) {
+                       return certainty[a] > certainty[b] || (certainty[a] == certainty[b] && a < b);
+                     });
+    for (std::size_t k = 0; k < max; ++k) keep[priority[k]] = 1;
+    return;
+  }
+  std::vector<std::uint32_t> rest_group(rest.size());
+  std::vector<double> rest_certainty(rest.size());
+  for (std::size_t k = 0; k < rest.size(); ++k)
+    rest_group[k] = group[rest[k]], rest_certainty[k] = certainty[rest[k]];
+  std::vector<char> rest_keep;
+  keep_fair_share(rest_group, groups, rest_certainty, max - priority.size(), rest_keep);
+  for (const std::size_t i : priority) keep[i] = 1;
+  for (std::size_t k = 0; k < rest.size(); ++k) keep[rest[k]] = rest_keep[k];
+}
+
 }  // namespace
 
 std::size_t to_msg(const std::vector<SourceExtraction>& sources, const std::string& embodiment,
@@ -113,28 +142,7 @@ std::size_t to_msg(const std::vector<SourceExtraction>& sources, const std::stri
     }
   }
   std::vector<char> keep;
-  if (priority.empty() || max == 0 || group.size() <= max) {
-    keep_fair_share(group, group_of.size(), certainty, max, keep);
-  } else if (priority.size() >= max) {
-    // The picked ones alone fill the message: their most certain.
-    std::nth_element(priority.begin(), priority.begin() + std::ptrdiff_t(max), priority.end(),
-                     [&](std::size_t a, std::size_t b) {
-                       return certainty[a] > certainty[b] || (certainty[a] == certainty[b] && a < b);
-                     });
-    keep.assign(group.size(), 0);
-    for (std::size_t k = 0; k < max; ++k) keep[priority[k]] = 1;
-  } else {
-    // Every picked one, and the rest's fair share of what is left.
-    std::vector<std::uint32_t> rest_group(rest.size());
-    std::vector<double> rest_certainty(rest.size());
-    for (std::size_t k = 0; k < rest.size(); ++k)
-      rest_group[k] = group[rest[k]], rest_certainty[k] = certainty[rest[k]];
-    std::vector<char> rest_keep;
-    keep_fair_share(rest_group, group_of.size(), rest_certainty, max - priority.size(), rest_keep);
-    keep.assign(group.size(), 0);
-    for (const std::size_t i : priority) keep[i] = 1;
-    for (std::size_t k = 0; k < rest.size(); ++k) keep[rest[k]] = rest_keep[k];
-  }
+  choose_kept(group, group_of.size(), certainty, priority, rest, max, keep);
   const auto kept = std::size_t(std::count(keep.begin(), keep.end(), char(1)));
   array.embodiment(embodiment);
   auto& out = array.affordances();

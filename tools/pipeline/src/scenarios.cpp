@@ -105,6 +105,65 @@ Scenario builtin_scenario(const std::string& name) {
   throw InvalidInput("unknown scenario '" + name + "' (known: " + known + ")");
 }
 
+namespace {
+
+// One candidate per action, its samples' poses and certainties; primitive ids are per frame, so
+// only the first frame's (`primitives`, else none) are the obstacles' ids.
+void add_candidates(const ah::Extraction& extraction, const std::vector<ah::Action>& actions,
+                    const std::vector<domain::Primitive>* primitives,
+                    std::vector<reachability::Candidate>& candidates,
+                    std::vector<std::vector<double>>& certainties) {
+  for (const auto& action : actions) {
+    reachability::Candidate c;
+    c.id = candidates.size() + 1;
+    std::vector<double> certainty;
+    for (const std::uint32_t i : action.samples) {
+      const auto& a = extraction.affordances[i];
+      c.samples.push_back({extraction.e1(a)});
+      if (a.bimanual()) c.samples.back().push_back(extraction.e2(a));
+      certainty.push_back(a.certainty);
+    }
+    c.end_effector_poses = c.samples.front();
+    c.primitive = primitives ? (*primitives)[action.primitive].id : 0;
+    c.label = extraction.labels[action.label];
+    candidates.push_back(std::move(c));
+    certainties.push_back(std::move(certainty));
+  }
+}
+
+// The candidates reachability keeps at X_WB, as execution planning reads them off
+// /afford/reachable: each at its most stable sample, with every sample's stability.
+std::vector<execution_planning::ReachableHypothesis> reachable_hypotheses(
+    const std::vector<reachability::EndEffectorMap>& maps,
+    const std::vector<reachability::Candidate>& candidates,
+    const std::vector<std::vector<double>>& certainties, const geometry::Pose3& X_WB) {
+  const reachability::ReachabilityScorer scorer(maps, {});
+  const auto scored = scorer.score(candidates, X_WB);
+  const auto reach = [](const std::vector<reachability::EndEffectorScore>& scores) {
+    std::vector<execution_planning::EndEffectorReach> out;
+    for (const auto& s : scores) out.push_back({s.end_effector, s.stability, s.reachable});
+    return out;
+  };
+  std::vector<execution_planning::ReachableHypothesis> out;
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (!scored[i].reachable) continue;
+    execution_planning::ReachableHypothesis h;
+    h.id = candidates[i].id;
+    h.end_effector_poses = candidates[i].samples[scored[i].best_sample];
+    if (candidates[i].primitive != 0) h.primitive_ids = {candidates[i].primitive};
+    h.beliefs = {{candidates[i].label, certainties[i].front(), 1.0}};
+    h.stability = reach(scored[i].scores);
+    for (std::size_t k = 0; k < candidates[i].samples.size(); ++k) {
+      h.samples.push_back({candidates[i].samples[k], certainties[i][k], reach(scored[i].sample_scores[k])});
+    }
+    h.hotspot = scored[i].hotspot;
+    out.push_back(std::move(h));
+  }
+  return out;
+}
+
+}  // namespace
+
 PreparedScenario prepare(const Scenario& scenario, const std::vector<reachability::EndEffectorMap>& maps,
                          std::uint64_t first, int frames) {
   require_input(frames >= 1, "prepare: frames must be at least 1");
@@ -145,45 +204,9 @@ PreparedScenario prepare(const Scenario& scenario, const std::vector<reachabilit
     out.affordances += extraction.affordances.size();
     // As the hierarchy node publishes them: actions, each with its kept samples.
     ah::group_actions(extraction, ah::ActionParams{}, actions);
-    for (const auto& action : actions) {
-      reachability::Candidate c;
-      c.id = candidates.size() + 1;
-      std::vector<double> certainty;
-      for (const std::uint32_t i : action.samples) {
-        const auto& a = extraction.affordances[i];
-        c.samples.push_back({extraction.e1(a)});
-        if (a.bimanual()) c.samples.back().push_back(extraction.e2(a));
-        certainty.push_back(a.certainty);
-      }
-      c.end_effector_poses = c.samples.front();
-      // Primitive ids are per frame; only the first frame's are the obstacles' ids.
-      c.primitive = f == 0 ? perceived.primitives[action.primitive].id : 0;
-      c.label = extraction.labels[action.label];
-      candidates.push_back(std::move(c));
-      certainties.push_back(std::move(certainty));
-    }
+    add_candidates(extraction, actions, f == 0 ? &perceived.primitives : nullptr, candidates, certainties);
   }
-  const reachability::ReachabilityScorer scorer(maps, {});
-  const auto scored = scorer.score(candidates, scenario.X_WB);
-  const auto reach = [](const std::vector<reachability::EndEffectorScore>& scores) {
-    std::vector<execution_planning::EndEffectorReach> out;
-    for (const auto& s : scores) out.push_back({s.end_effector, s.stability, s.reachable});
-    return out;
-  };
-  for (std::size_t i = 0; i < candidates.size(); ++i) {
-    if (!scored[i].reachable) continue;
-    execution_planning::ReachableHypothesis h;
-    h.id = candidates[i].id;
-    h.end_effector_poses = candidates[i].samples[scored[i].best_sample];
-    if (candidates[i].primitive != 0) h.primitive_ids = {candidates[i].primitive};
-    h.beliefs = {{candidates[i].label, certainties[i].front(), 1.0}};
-    h.stability = reach(scored[i].scores);
-    for (std::size_t k = 0; k < candidates[i].samples.size(); ++k) {
-      h.samples.push_back({candidates[i].samples[k], certainties[i][k], reach(scored[i].sample_scores[k])});
-    }
-    h.hotspot = scored[i].hotspot;
-    out.hypotheses.push_back(std::move(h));
-  }
+  out.hypotheses = reachable_hypotheses(maps, candidates, certainties, scenario.X_WB);
   out.perceive_ms = std::chrono::duration<double, std::milli>(Clock::now() - started).count();
   return out;
 }
