@@ -4,11 +4,14 @@
 // one is refused naming it.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
 #include "afford/execution_planning/execution_messages.hpp"
 #include "afford/reach_planner/planner_messages.hpp"
 #include "afford/reachability/reachability_messages.hpp"
+#include "test_support.hpp"
 
 namespace ep = afford::execution_planning;
 namespace ra = afford::reachability;
@@ -22,15 +25,7 @@ Pose3 pose(double angle, const Vector3d& axis, const Vector3d& t) {
   return Pose3(Eigen::Quaterniond(Eigen::AngleAxisd(angle, axis.normalized())), t);
 }
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const afford::InvalidInput& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string error_of(const std::function<void()>& f) { return afford::test::invalid_input_message(f); }
 
 }  // namespace
 

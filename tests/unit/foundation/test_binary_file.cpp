@@ -4,11 +4,13 @@
 
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <limits>
 
 #include "afford/common/binary_file.hpp"
 #include "afford/common/error.hpp"
+#include "test_support.hpp"
 
 namespace bf = afford::binary;
 using afford::geometry::Pose3;
@@ -30,15 +32,7 @@ void write_bytes(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
 }
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const afford::InvalidInput& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string error_of(const std::function<void()>& f) { return afford::test::invalid_input_message(f); }
 
 }  // namespace
 
