@@ -4,6 +4,8 @@
 #include <string>
 #include <utility>
 
+#include <fmt/format.h>
+
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
 
@@ -124,6 +126,55 @@ domain::SurfacePatch from_msg(const afford_msgs::msg::SurfacePatch& in) {
   p.point_count = in.point_count();
   p.primitive_id = in.primitive_id();
   return p;
+}
+
+namespace {
+
+std::vector<domain::EndEffectorReach> reach_of(
+    const std::vector<afford_msgs::msg::EndEffectorStability>& in) {
+  std::vector<domain::EndEffectorReach> out;
+  out.reserve(in.size());
+  for (const auto& s : in) out.push_back({s.end_effector(), s.stability(), s.reachable()});
+  return out;
+}
+
+}  // namespace
+
+domain::HypothesisView from_msg(const afford_msgs::msg::Hypothesis& in) {
+  domain::HypothesisView out;
+  out.id = in.id();
+  const std::string name = fmt::format("hypothesis {}", in.id());
+  require_input(!in.end_effector_poses().empty(), name + ": no end_effector_poses");
+  for (std::size_t k = 0; k < in.end_effector_poses().size(); ++k) {
+    out.end_effector_poses.push_back(
+        from_msg(in.end_effector_poses()[k], fmt::format("{}: end_effector_poses[{}]", name, k)));
+  }
+  out.primitive_ids = in.primitive_ids();
+  for (const auto& b : in.affordances()) {
+    require_input(std::isfinite(b.certainty()) && std::isfinite(b.existence()),
+                  fmt::format("{}: affordance '{}' has a non-finite certainty or existence", name,
+                              printable(b.label(), 40)));
+    out.beliefs.push_back({b.label(), b.certainty(), b.existence()});
+  }
+  out.stability = reach_of(in.stability());
+  out.hotspot = in.hotspot();
+  for (std::size_t k = 0; k < in.samples().size(); ++k) {
+    const auto& sample = in.samples()[k];
+    require_input(sample.end_effector_poses().size() == out.end_effector_poses.size(),
+                  fmt::format("{}: samples[{}] has {} end-effector poses, end_effector_poses {}", name, k,
+                              sample.end_effector_poses().size(), out.end_effector_poses.size()));
+    domain::Place place;
+    for (std::size_t e = 0; e < sample.end_effector_poses().size(); ++e) {
+      place.end_effector_poses.push_back(from_msg(
+          sample.end_effector_poses()[e], fmt::format("{}: samples[{}].end_effector_poses[{}]", name, k, e)));
+    }
+    require_input(std::isfinite(sample.certainty()),
+                  fmt::format("{}: samples[{}].certainty is not finite", name, k));
+    place.certainty = sample.certainty();
+    place.stability = reach_of(sample.stability());
+    out.samples.push_back(std::move(place));
+  }
+  return out;
 }
 
 }  // namespace afford::dds

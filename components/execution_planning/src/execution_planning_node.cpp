@@ -9,6 +9,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/dds/input.hpp"
 #include "afford/dds/ports.hpp"
 #include "afford/dds/tf_listener.hpp"
@@ -88,7 +89,7 @@ struct ExecutionPlanningNodeState {
     decoded.reserve(m.hypotheses().size());
     dds::for_each_decoded(
         node, dds::ports::kReachable.topic, m.hypotheses(),
-        [&](const auto& h) { decoded.push_back(from_msg(h)); }, "hypothesis skipped");
+        [&](const auto& h) { decoded.push_back(dds::from_msg(h)); }, "hypothesis skipped");
     std::lock_guard<std::mutex> lock(mutex);
     hypotheses = std::move(decoded);
     hypotheses_stamp = m.header().stamp();

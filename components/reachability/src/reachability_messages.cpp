@@ -8,44 +8,6 @@
 
 namespace afford::reachability {
 
-Candidate from_msg(const afford_msgs::msg::Hypothesis& in) {
-  Candidate c;
-  c.id = in.id();
-  const std::string what = "hypothesis " + std::to_string(in.id());
-  require_input(!in.end_effector_poses().empty(), what + ": end_effector_poses is empty");
-  for (std::size_t i = 0; i < in.end_effector_poses().size(); ++i) {
-    c.end_effector_poses.push_back(
-        dds::from_msg(in.end_effector_poses()[i], what + ": end_effector_poses[" + std::to_string(i) + "]"));
-  }
-  for (std::size_t k = 0; k < in.samples().size(); ++k) {
-    const auto& sample = in.samples()[k];
-    require_input(sample.end_effector_poses().size() == c.end_effector_poses.size(),
-                  what + ": samples[" + std::to_string(k) + "] has " +
-                      std::to_string(sample.end_effector_poses().size()) +
-                      " end-effector poses, end_effector_poses " +
-                      std::to_string(c.end_effector_poses.size()));
-    c.samples.emplace_back();
-    for (std::size_t i = 0; i < sample.end_effector_poses().size(); ++i) {
-      c.samples.back().push_back(dds::from_msg(
-          sample.end_effector_poses()[i],
-          what + ": samples[" + std::to_string(k) + "].end_effector_poses[" + std::to_string(i) + "]"));
-    }
-  }
-  c.primitive = in.primitive_ids().empty() ? 0u : in.primitive_ids()[0];
-  double best = -1.0;
-  for (const auto& belief : in.affordances()) {
-    const double score = belief.existence() * belief.certainty();
-    require_input(std::isfinite(score),
-                  what + ": affordance '" + belief.label() + "' has a non-finite certainty");
-    if (score > best) {
-      best = score;
-      c.label = belief.label();
-    }
-  }
-  require_input(!c.label.empty(), what + ": affordances is empty");
-  return c;
-}
-
 namespace {
 
 void to_msg(const std::vector<EndEffectorScore>& scores,

@@ -7,6 +7,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/dds/input.hpp"
 #include "afford/dds/ports.hpp"
 #include "afford/dds/tf_listener.hpp"
@@ -155,7 +156,7 @@ struct ReachabilityNodeState {
         node, dds::ports::kHypotheses.topic, current.hypotheses(),
         [&](const auto& h) {
           const std::size_t index = i++;
-          candidates.push_back(from_msg(h));
+          candidates.push_back(candidate_of(dds::from_msg(h)));
           kept.push_back(index);
         },
         "hypothesis skipped");

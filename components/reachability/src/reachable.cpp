@@ -175,4 +175,22 @@ std::vector<ScoredCandidate> ReachabilityScorer::score(const std::vector<Candida
   return out;
 }
 
+Candidate candidate_of(const domain::HypothesisView& h) {
+  Candidate c;
+  c.id = h.id;
+  c.end_effector_poses = h.end_effector_poses;
+  for (const auto& place : h.samples) c.samples.push_back(place.end_effector_poses);
+  c.primitive = h.primitive_ids.empty() ? 0u : h.primitive_ids[0];
+  double best = -1.0;
+  for (const auto& belief : h.beliefs) {
+    const double score = belief.existence * belief.certainty;
+    if (score > best) {
+      best = score;
+      c.label = belief.label;
+    }
+  }
+  require_input(!c.label.empty(), "hypothesis " + std::to_string(h.id) + ": affordances is empty");
+  return c;
+}
+
 }  // namespace afford::reachability

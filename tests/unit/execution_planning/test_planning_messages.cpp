@@ -8,6 +8,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/execution_planning/execution_messages.hpp"
 #include "afford/reach_planner/planner_messages.hpp"
 #include "afford/reachability/reachability_messages.hpp"
@@ -96,7 +97,7 @@ TEST(PlanningMessages, AReachableHypothesisArrivesWithItsStabilityAndItsBestSamp
   scored.hotspot = true;
   ra::annotate(scored, h);
 
-  const ep::ReachableHypothesis r = ep::from_msg(h);
+  const ep::ReachableHypothesis r = afford::dds::from_msg(h);
   EXPECT_EQ(r.id, 9u);
   EXPECT_EQ(r.primitive_ids, std::vector<std::uint32_t>{4});
   EXPECT_TRUE(r.hotspot);
@@ -117,10 +118,11 @@ TEST(PlanningMessages, AReachableHypothesisArrivesWithItsStabilityAndItsBestSamp
   EXPECT_TRUE(r.samples[1].end_effector_poses[0].is_approx(first, 1e-12));
 
   h.samples()[1].certainty(std::nan(""));
-  EXPECT_NE(error_of([&] { ep::from_msg(h); }).find("hypothesis 9: samples[1].certainty is not finite"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([&] { afford::dds::from_msg(h); }).find("hypothesis 9: samples[1].certainty is not finite"),
+      std::string::npos);
   h.end_effector_poses().clear();
-  EXPECT_NE(error_of([&] { ep::from_msg(h); }).find("hypothesis 9: no end_effector_poses"),
+  EXPECT_NE(error_of([&] { afford::dds::from_msg(h); }).find("hypothesis 9: no end_effector_poses"),
             std::string::npos);
 }
 

@@ -437,3 +437,69 @@ TEST(Conversions, SurfacePatchRoundTripsAndBadOnesNameTheField) {
     EXPECT_NE(std::string(e.what()).find("local_curvature_frame"), std::string::npos) << e.what();
   }
 }
+
+// The one decoder of afford_msgs/Hypothesis (fusion's and reachability's outputs): every field of
+// the view, and refusals naming the hypothesis and the field.
+TEST(Conversions, HypothesisDecodesToItsViewAndBadOnesNameTheField) {
+  afford_msgs::msg::Hypothesis h;
+  h.id(5);
+  h.primitive_ids({2, 3});
+  const afford::geometry::Pose3 X(Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitX())),
+                                  Eigen::Vector3d(0.3, -0.1, 0.9));
+  geometry_msgs::msg::Pose pose;
+  afford::dds::to_msg(X, pose);
+  h.end_effector_poses({pose});
+  afford_msgs::msg::AffordanceBelief b;
+  b.label("Sp");
+  b.certainty(0.6);
+  b.existence(0.9);
+  h.affordances({b});
+  afford_msgs::msg::EndEffectorStability s;
+  s.end_effector("right_hand");
+  s.stability(0.4);
+  s.reachable(true);
+  h.stability({s});
+  h.hotspot(true);
+  afford_msgs::msg::ActionSample sample;
+  sample.end_effector_poses({pose});
+  sample.certainty(0.5);
+  sample.stability({s});
+  h.samples({sample});
+
+  const afford::domain::HypothesisView v = afford::dds::from_msg(h);
+  EXPECT_EQ(v.id, 5u);
+  EXPECT_EQ(v.primitive_ids, (std::vector<std::uint32_t>{2, 3}));
+  ASSERT_EQ(v.end_effector_poses.size(), 1u);
+  EXPECT_TRUE(v.end_effector_poses[0].is_approx(X, 1e-12));
+  ASSERT_EQ(v.beliefs.size(), 1u);
+  EXPECT_EQ(v.beliefs[0].label, "Sp");
+  EXPECT_DOUBLE_EQ(v.beliefs[0].certainty, 0.6);
+  EXPECT_DOUBLE_EQ(v.beliefs[0].existence, 0.9);
+  ASSERT_EQ(v.stability.size(), 1u);
+  EXPECT_EQ(v.stability[0].end_effector, "right_hand");
+  EXPECT_TRUE(v.stability[0].reachable);
+  EXPECT_TRUE(v.hotspot);
+  ASSERT_EQ(v.samples.size(), 1u);
+  EXPECT_DOUBLE_EQ(v.samples[0].certainty, 0.5);
+  EXPECT_DOUBLE_EQ(v.samples[0].stability[0].stability, 0.4);
+
+  const auto error_of = [](const afford_msgs::msg::Hypothesis& m) {
+    try {
+      afford::dds::from_msg(m);
+    } catch (const afford::InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  auto two = h;
+  two.samples()[0].end_effector_poses().push_back(pose);
+  EXPECT_NE(error_of(two).find("hypothesis 5: samples[0] has 2 end-effector poses, end_effector_poses 1"),
+            std::string::npos)
+      << error_of(two);
+  auto nan = h;
+  nan.affordances()[0].existence(std::nan(""));
+  EXPECT_NE(error_of(nan).find("affordance 'Sp' has a non-finite certainty or existence"), std::string::npos);
+  auto empty = h;
+  empty.end_effector_poses().clear();
+  EXPECT_NE(error_of(empty).find("hypothesis 5: no end_effector_poses"), std::string::npos);
+}

@@ -13,6 +13,7 @@
 
 #include "afford/common/error.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/reachability/map_builder.hpp"
 #include "afford/reachability/reachability_messages.hpp"
 #include "afford/reachability/reachability_node.hpp"
@@ -133,6 +134,11 @@ Pose3 hanging_left_hand() {
   return Pose3(R, Vector3d(0.0, 0.18, 0.74));
 }
 
+// A hypothesis as reachability reads it: the one decoder, then its candidate.
+ra::Candidate candidate(const afford_msgs::msg::Hypothesis& h) {
+  return ra::candidate_of(afford::dds::from_msg(h));
+}
+
 }  // namespace
 
 TEST(ReachabilityMessages, CandidateFromAHypothesis) {
@@ -142,7 +148,7 @@ TEST(ReachabilityMessages, CandidateFromAHypothesis) {
   weaker.certainty(0.5);
   weaker.existence(0.5);
   h.affordances().push_back(weaker);
-  const ra::Candidate c = ra::from_msg(h);
+  const ra::Candidate c = candidate(h);
   EXPECT_EQ(c.id, 9u);
   EXPECT_EQ(c.label, "G-Pr");  // 0.72 beats 0.25
   EXPECT_EQ(c.primitive, 3u);
@@ -150,13 +156,13 @@ TEST(ReachabilityMessages, CandidateFromAHypothesis) {
   EXPECT_TRUE(c.end_effector_poses[0].is_approx(hanging_left_hand(), 1e-9));
   auto no_pose = h;
   no_pose.end_effector_poses().clear();
-  EXPECT_THROW(ra::from_msg(no_pose), afford::InvalidInput);
+  EXPECT_THROW(candidate(no_pose), afford::InvalidInput);
   auto no_affordance = h;
   no_affordance.affordances().clear();
-  EXPECT_THROW(ra::from_msg(no_affordance), afford::InvalidInput);
+  EXPECT_THROW(candidate(no_affordance), afford::InvalidInput);
   auto nan = h;
   nan.end_effector_poses()[0].position().x(std::nan(""));
-  EXPECT_THROW(ra::from_msg(nan), afford::InvalidInput);
+  EXPECT_THROW(candidate(nan), afford::InvalidInput);
 }
 
 // An action's samples: read with the hypothesis (a broken one named), and once scored the most
@@ -170,7 +176,7 @@ TEST(ReachabilityMessages, AnActionsMostStableSampleBecomesItsPose) {
     sample.certainty(0.9);
     h.samples().push_back(sample);
   }
-  const ra::Candidate c = ra::from_msg(h);
+  const ra::Candidate c = candidate(h);
   ASSERT_EQ(c.samples.size(), 2u);
   EXPECT_TRUE(c.samples[1][0].is_approx(reachable_left_hand(), 1e-9));
   ra::ScoredCandidate scored;
@@ -191,7 +197,7 @@ TEST(ReachabilityMessages, AnActionsMostStableSampleBecomesItsPose) {
   auto broken = h;
   broken.samples()[1].end_effector_poses()[0].orientation().w(std::nan(""));
   try {
-    ra::from_msg(broken);
+    candidate(broken);
     ADD_FAILURE() << "a broken sample pose was accepted";
   } catch (const afford::InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("samples[1]"), std::string::npos) << e.what();

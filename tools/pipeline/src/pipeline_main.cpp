@@ -23,6 +23,7 @@
 #include "afford/common/point_cloud.hpp"
 #include "afford/dds/cli.hpp"
 #include "afford/dds/conversions.hpp"
+#include "afford/dds/domain_messages.hpp"
 #include "afford/dds/ports.hpp"
 #include "afford/dds/shutdown.hpp"
 #include "afford/demonstration_learning/demonstration_node.hpp"
@@ -630,7 +631,7 @@ std::vector<afford::reachability::Candidate> task_candidates(const afford_msgs::
       labels_fused.insert(b.label());
       if (b.label() != task) continue;
       try {
-        afford::reachability::Candidate c = afford::reachability::from_msg(h);
+        afford::reachability::Candidate c = afford::reachability::candidate_of(afford::dds::from_msg(h));
         c.label = task;
         if (c.samples.empty()) {
           found.emplace_back(b.certainty() * b.existence(), std::move(c));

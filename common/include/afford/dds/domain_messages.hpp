@@ -1,11 +1,14 @@
 // The wire's domain types <-> their messages: afford_msgs/Primitive <-> domain::Primitive and
 // afford_msgs/SurfacePatch <-> domain::SurfacePatch, the one pair of conversions every reader and
-// writer of /afford/primitives and /afford/patches uses. The round trip is tested in
+// writer of /afford/primitives and /afford/patches uses, and afford_msgs/Hypothesis ->
+// domain::HypothesisView, the one decoder of /afford/hypotheses and /afford/reachable. Tested in
 // tests/unit/foundation/test_conversions.cpp.
 #pragma once
 
+#include "afford/domain/hypothesis.hpp"
 #include "afford/domain/primitive.hpp"
 #include "afford/domain/surface_patch.hpp"
+#include "afford_msgs/msg/Hypothesis.h"
 #include "afford_msgs/msg/Primitive.h"
 #include "afford_msgs/msg/SurfacePatch.h"
 
@@ -21,5 +24,10 @@ void to_msg(const domain::SurfacePatch& in, afford_msgs::msg::SurfacePatch& out)
 // not finite, a zero normal (the decoded normal is unit), curvatures, area or radius that are not
 // finite, a negative area or radius.
 domain::SurfacePatch from_msg(const afford_msgs::msg::SurfacePatch& in);
+
+// Throws InvalidInput naming the hypothesis and the field at fault: no end-effector pose, a pose
+// that is not finite or whose quaternion is far from unit, a sample with another number of poses,
+// a non-finite certainty or existence.
+domain::HypothesisView from_msg(const afford_msgs::msg::Hypothesis& in);
 
 }  // namespace afford::dds

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "afford/common/geometry.hpp"
+#include "afford/domain/hypothesis.hpp"
 
 namespace afford::execution_planning {
 
@@ -38,36 +39,11 @@ enum class SelectionStatus : std::uint8_t {
   InvalidRequest = 5
 };
 
-struct Belief {
-  std::string label;
-  double certainty = 0.0;
-  double existence = 0.0;
-};
-
-struct EndEffectorReach {
-  std::string end_effector;
-  double stability = 0.0;
-  bool reachable = false;
-};
-
-// One place where a hypothesis's action can be taken: a sample of its region.
-struct Place {
-  std::vector<geometry::Pose3> end_effector_poses;  // world frame
-  double certainty = 0.0;
-  std::vector<EndEffectorReach> stability;
-};
-
-// A hypothesis of /afford/reachable: an action, to be taken at one of its samples (or at
-// end_effector_poses with `stability` when it has none).
-struct ReachableHypothesis {
-  std::uint64_t id = 0;
-  std::vector<geometry::Pose3> end_effector_poses;  // world frame
-  std::vector<std::uint32_t> primitive_ids;
-  std::vector<Belief> beliefs;
-  std::vector<EndEffectorReach> stability;
-  bool hotspot = false;
-  std::vector<Place> samples;
-};
+// The hypotheses selection reads: /afford/reachable's, decoded once (afford/dds/domain_messages.hpp).
+using Belief = domain::Belief;
+using EndEffectorReach = domain::EndEffectorReach;
+using Place = domain::Place;
+using ReachableHypothesis = domain::HypothesisView;
 
 // A target already tried: its hypothesis and where its first hand was to go.
 struct Tried {

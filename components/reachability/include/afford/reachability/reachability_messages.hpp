@@ -8,10 +8,7 @@
 
 namespace afford::reachability {
 
-// The candidate of a hypothesis: its end-effector poses, first primitive and most existent
-// affordance (existence x certainty; ties by order). Throws InvalidInput naming the field at
-// fault: no end-effector pose, a non-finite pose or a quaternion far from unit, no affordance.
-Candidate from_msg(const afford_msgs::msg::Hypothesis& in);
+// Hypotheses are decoded by dds::from_msg (afford/dds/domain_messages.hpp), then candidate_of.
 
 // Writes the stability per end effector, hotspot and hotspot_score into `out` (a copy of the
 // input hypothesis).

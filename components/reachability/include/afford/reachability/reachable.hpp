@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "afford/common/geometry.hpp"
+#include "afford/domain/hypothesis.hpp"
 #include "afford/reachability/stability_map.hpp"
 
 namespace afford::reachability {
@@ -63,6 +64,11 @@ struct Candidate {
   std::string label;                                    // the affordance scored (the most certain)
   std::vector<std::vector<geometry::Pose3>> samples{};  // X_WE of each sample, one or two each
 };
+
+// The candidate of a hypothesis: its end-effector poses and samples, first primitive and most
+// existent affordance (existence x certainty; ties by order). Throws InvalidInput when it has no
+// affordance.
+Candidate candidate_of(const domain::HypothesisView& h);
 
 struct EndEffectorScore {
   std::string end_effector;
