@@ -47,10 +47,6 @@ TaskTrackerParams tracker_params(const ExecutionPlanningNodeParams& p) {
   return t;
 }
 
-std::int64_t nanoseconds(const builtin_interfaces::msg::Time& t) {
-  return std::int64_t{t.sec()} * 1000000000 + t.nanosec();
-}
-
 }  // namespace
 
 // The node around the TaskTracker: readers hand tasks, plans and hypotheses to one worker, whose
@@ -103,8 +99,7 @@ struct ExecutionPlanningNodeState {
     request.header().frame_id(params.world_frame);
     // The time of the data the request is built on: the camera frame behind the reachable
     // hypotheses (so a plan's age is measured from the camera, as ROS 2 headers mean it).
-    request.header().stamp().sec(static_cast<std::int32_t>(r.data_stamp_ns / 1000000000));
-    request.header().stamp().nanosec(static_cast<std::uint32_t>(r.data_stamp_ns % 1000000000));
+    dds::set_stamp(request.header().stamp(), r.data_stamp);
     to_msg(r.selection, r.task, r.request_id, request);
     request.planner(params.planner);
     request.planning_time(params.planning_time);
@@ -167,7 +162,7 @@ struct ExecutionPlanningNodeState {
     new_plans.swap(plans);
     seen_version = hypotheses_version;
     const std::vector<ReachableHypothesis> hyps = hypotheses;
-    HypothesesView view{&hyps, nanoseconds(hypotheses_stamp), have_hypotheses, X_WB};
+    HypothesesView view{&hyps, dds::to_time_point(hypotheses_stamp), have_hypotheses, X_WB};
     lock.unlock();
     // /tf first, as reachability takes it: the newest X_WB.
     if (const auto from_tf = tf.lookup(params.world_frame, params.base_frame, 0,

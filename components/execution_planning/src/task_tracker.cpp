@@ -166,7 +166,7 @@ bool TaskTracker::advance(Clock::time_point now, Pending& p, const HypothesesVie
     const auto& poses = h.samples.empty() ? h.end_effector_poses : h.samples[s.sample].end_effector_poses;
     p.tried.push_back({s.hypothesis_id, poses[0].translation()});
     ++p.attempts;
-    p.request = PlanRequest{fmt::format("{}#{}", p.task.request_id, p.attempts), p.task, s, view.stamp_ns, 1};
+    p.request = PlanRequest{fmt::format("{}#{}", p.task.request_id, p.attempts), p.task, s, view.stamp, 1};
     p.answer_deadline = now + answer_time();
     out.requests.push_back(p.request);
     return false;

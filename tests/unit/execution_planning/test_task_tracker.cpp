@@ -44,8 +44,10 @@ ep::TaskTrackerParams params() {
 const std::vector<ep::ReachableHypothesis> kTwo{hypothesis(1, {0.5, 0.2, 1.0}, 0.9),
                                                 hypothesis(2, {0.5, -0.3, 1.0}, 0.6)};
 
+const std::chrono::system_clock::time_point kStamp{std::chrono::nanoseconds(1234567890123456789)};
+
 ep::HypothesesView view(const std::vector<ep::ReachableHypothesis>& hs) {
-  return {&hs, 1234567890123456789, true, Pose3()};
+  return {&hs, kStamp, true, Pose3()};
 }
 
 }  // namespace
@@ -59,8 +61,7 @@ TEST(TaskTracker, ASelectedHypothesisIsRequestedAndItsPlanAnswersTheTask) {
   EXPECT_EQ(out.requests[0].request_id, "t#1");
   EXPECT_EQ(out.requests[0].selection.hypothesis_id, 1u);
   EXPECT_EQ(out.requests[0].sends, 1);
-  EXPECT_EQ(out.requests[0].data_stamp_ns, 1234567890123456789)
-      << "the hypotheses' stamp goes with the request";
+  EXPECT_EQ(out.requests[0].data_stamp, kStamp) << "the hypotheses' stamp goes with the request";
   EXPECT_TRUE(out.settled.empty());
   EXPECT_EQ(tracker.pending(), 1u);
 
@@ -124,7 +125,7 @@ TEST(TaskTracker, AnUnansweredRequestIsSentAgainThreeTimesThenTheTaskFails) {
 TEST(TaskTracker, ATaskWaitsForAHypothesisUntilItsTimeout) {
   ep::TaskTracker tracker(params());
   const std::vector<ep::ReachableHypothesis> none;
-  const ep::HypothesesView nothing{&none, 0, false, Pose3()};
+  const ep::HypothesesView nothing{&none, {}, false, Pose3()};
   const Time t0;
   EXPECT_TRUE(tracker.step(t0, {task("t")}, {}, nothing).settled.empty());
   EXPECT_TRUE(tracker.step(t0 + seconds(9), {}, {}, nothing).settled.empty());

@@ -58,7 +58,7 @@ struct PlanRequest {
   std::string request_id;  // "<task>#<attempt>"
   Task task;
   Selection selection;
-  std::int64_t data_stamp_ns = 0;  // of the hypotheses the selection was made on
+  std::chrono::system_clock::time_point data_stamp;  // of the hypotheses the selection was made on
   int sends = 1;
 };
 
@@ -86,7 +86,7 @@ struct TrackerStep {
 // The hypotheses a step selects among.
 struct HypothesesView {
   const std::vector<ReachableHypothesis>* hypotheses = nullptr;
-  std::int64_t stamp_ns = 0;
+  std::chrono::system_clock::time_point stamp;
   bool arrived = false;  // anything on /afford/reachable yet
   geometry::Pose3 X_WB;
 };
